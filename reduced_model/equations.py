@@ -1,0 +1,132 @@
+"""Fast right-hand side and exact Jacobians of the reduced model.
+
+The kernels are generated from the symbolic model (:mod:`reduced_model.codegen`) and compiled
+with numba on first use (cached on disk afterwards). :class:`MLGSystem` binds a
+:class:`Parameters` set to them and offers
+
+* ``f(x, V, Fz)`` - the right-hand side, one state (7,) or many states (N, 7);
+* ``jacobian(x, V, Fz)`` - df/dx, and ``jacobian_params`` - df/d(V, Fz), both exact;
+* ``k(V, Fz)`` - the flat kernel vector, for callers that loop in compiled code.
+
+Units: angles [rad], rates [rad/s], lambda [m], V [m/s], Fz [N], time [s].
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+
+import numba
+import numpy as np
+
+from . import _kernels
+from .errors import ParameterError
+from .geometry import Geometry
+from .kernel_layout import IDX_FZ, IDX_MEXT, IDX_V, kernel_vector
+from .parameters import Parameters, validate_operating_point
+
+__all__ = ["MLGSystem", "STATE_NAMES", "N_STATE", "rhs_kernel", "rhs_jac_kernel",
+           "rhs_many_kernel", "rhs_jac_many_kernel"]
+
+#: Names of the seven states, in order.
+STATE_NAMES = ("psi", "delta", "beta", "psi_rate", "delta_rate", "beta_rate", "lambda")
+N_STATE = 7
+
+rhs_kernel = numba.njit(cache=True, fastmath=False, error_model="numpy")(_kernels.rhs)
+rhs_jac_kernel = numba.njit(cache=True, fastmath=False, error_model="numpy")(_kernels.rhs_jac)
+
+
+@numba.njit(cache=True)
+def rhs_many_kernel(X: np.ndarray, k: np.ndarray, out: np.ndarray) -> None:  # pragma: no cover
+    """f at many states X (N, 7) into out (N, 7)."""
+    for i in range(X.shape[0]):
+        rhs_kernel(X[i], k, out[i])
+
+
+@numba.njit(cache=True)
+def rhs_jac_many_kernel(X: np.ndarray, k: np.ndarray, out: np.ndarray, jac: np.ndarray,
+                        jac_p: np.ndarray) -> None:  # pragma: no cover
+    """f, df/dx and df/d(V, Fz) at many states X (N, 7)."""
+    for i in range(X.shape[0]):
+        rhs_jac_kernel(X[i], k, out[i], jac[i], jac_p[i])
+
+
+def _as_states(x: np.ndarray) -> tuple[np.ndarray, bool]:
+    arr = np.ascontiguousarray(x, dtype=np.float64)
+    if arr.ndim == 1:
+        if arr.shape[0] != N_STATE:
+            raise ParameterError(f"state x must have {N_STATE} entries (psi, delta, beta, "
+                                 f"psi', delta', beta', lambda), got shape {arr.shape}")
+        return arr[None, :], True
+    if arr.ndim != 2 or arr.shape[1] != N_STATE:
+        raise ParameterError(f"states must have shape (N, {N_STATE}), got {arr.shape}")
+    return arr, False
+
+
+@dataclass(frozen=True)
+class MLGSystem:
+    """The reduced model (2.1)-(2.9) for one parameter set.
+
+    Parameters
+    ----------
+    params : Parameters
+        Table 1 values (and any variant).
+
+    Examples
+    --------
+    >>> sys = MLGSystem(Parameters())
+    >>> f = sys.f(np.zeros(7), V=40.0, Fz=2e5)
+    """
+
+    params: Parameters = field(default_factory=Parameters)
+    geometry: Geometry = field(init=False, repr=False)
+    _k0: np.ndarray = field(init=False, repr=False)
+
+    def __post_init__(self) -> None:
+        geom = Geometry.from_parameters(self.params)
+        object.__setattr__(self, "geometry", geom)
+        object.__setattr__(self, "_k0", kernel_vector(geom, 1.0, 0.0))
+
+    def k(self, V: float, Fz: float, M_ext: tuple[float, float, float] | None = None,
+          *, check: bool = True) -> np.ndarray:
+        """Flat kernel parameter vector for (V [m/s], Fz [N]) and external moments [N m]."""
+        if check:
+            V, Fz = validate_operating_point(V, Fz)
+        k = self._k0.copy()
+        k[IDX_V] = V
+        k[IDX_FZ] = Fz
+        if M_ext is not None:
+            for i, m in zip(IDX_MEXT, M_ext):
+                k[i] = m
+        return k
+
+    def f(self, x: np.ndarray, V: float, Fz: float) -> np.ndarray:
+        """Right-hand side at one state (7,) or many states (N, 7); same shape as ``x``."""
+        X, single = _as_states(x)
+        out = np.empty_like(X)
+        rhs_many_kernel(X, self.k(V, Fz), out)
+        return out[0] if single else out
+
+    def f_and_jacobians(self, x: np.ndarray, V: float, Fz: float
+                        ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """``(f, df/dx, df/d(V, Fz))``, shapes (7,), (7, 7), (7, 2) - or with a leading N."""
+        X, single = _as_states(x)
+        n = X.shape[0]
+        out = np.empty((n, N_STATE))
+        jac = np.empty((n, N_STATE, N_STATE))
+        jac_p = np.empty((n, N_STATE, 2))
+        rhs_jac_many_kernel(X, self.k(V, Fz), out, jac, jac_p)
+        if single:
+            return out[0], jac[0], jac_p[0]
+        return out, jac, jac_p
+
+    def jacobian(self, x: np.ndarray, V: float, Fz: float) -> np.ndarray:
+        """Exact state Jacobian df/dx, (7, 7) or (N, 7, 7)."""
+        return self.f_and_jacobians(x, V, Fz)[1]
+
+    def jacobian_params(self, x: np.ndarray, V: float, Fz: float) -> np.ndarray:
+        """Exact derivatives df/dV (column 0) and df/dFz (column 1), (7, 2) or (N, 7, 2)."""
+        return self.f_and_jacobians(x, V, Fz)[2]
+
+    def with_params(self, **changes: float) -> "MLGSystem":
+        """A system for ``params.replace(**changes)``."""
+        return MLGSystem(self.params.replace(**changes))

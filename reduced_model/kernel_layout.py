@@ -1,0 +1,55 @@
+"""Layout of the flat parameter vector ``k`` that the compiled kernels read.
+
+The kernels do not know about :class:`Parameters`; they read V, Fz, the tyre and structural
+constants and the derived geometry (unit vectors and rake-rotated body points) from one float64
+array, so changing mu, rho or the rake only changes numbers, never code.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from .geometry import Geometry
+
+__all__ = ["K_NAMES", "K_INDEX", "N_K", "kernel_vector", "IDX_V", "IDX_FZ", "IDX_MEXT"]
+
+_SCALARS = ["V", "Fz", "a", "r", "h", "L", "k_t", "k_alpha", "k_lambda", "c_lambda", "alpha_m",
+            "I_psi", "I_delta", "I_beta", "c_psi", "c_delta", "c_beta", "k_psi", "k_delta",
+            "k_beta", "sin_p", "cos_p", "M_ext_psi", "M_ext_delta", "M_ext_beta"]
+_VECTORS = ["u_psi0", "u_beta", "u_delta0", "q_beta", "q_0", "q_L", "q_R"]
+
+#: Names of the entries of ``k``, in order.
+K_NAMES: tuple[str, ...] = tuple(_SCALARS + [f"{v}_{c}" for v in _VECTORS for c in "xyz"])
+K_INDEX: dict[str, int] = {n: i for i, n in enumerate(K_NAMES)}
+N_K = len(K_NAMES)
+IDX_V = K_INDEX["V"]
+IDX_FZ = K_INDEX["Fz"]
+IDX_MEXT = (K_INDEX["M_ext_psi"], K_INDEX["M_ext_delta"], K_INDEX["M_ext_beta"])
+
+
+def kernel_vector(geom: Geometry, V: float, Fz: float,
+                  M_ext: tuple[float, float, float] = (0.0, 0.0, 0.0)) -> np.ndarray:
+    """Build ``k`` for a geometry and operating point.
+
+    Parameters
+    ----------
+    geom : Geometry
+        Derived geometry (and its :class:`Parameters`).
+    V : float
+        Forward velocity [m/s].
+    Fz : float
+        Vertical force [N].
+    M_ext : tuple of 3 floats
+        External generalised moments on psi, delta, beta [N m].
+    """
+    prm = geom.params
+    k = np.empty(N_K)
+    vals = {"V": V, "Fz": Fz, "sin_p": np.sin(geom.p), "cos_p": np.cos(geom.p),
+            "M_ext_psi": M_ext[0], "M_ext_delta": M_ext[1], "M_ext_beta": M_ext[2]}
+    for name in _SCALARS:
+        k[K_INDEX[name]] = vals[name] if name in vals else getattr(prm, name)
+    for v in _VECTORS:
+        arr = getattr(geom, v)
+        for i, c in enumerate("xyz"):
+            k[K_INDEX[f"{v}_{c}"]] = arr[i]
+    return k

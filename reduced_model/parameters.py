@@ -1,0 +1,272 @@
+"""Table 1 of Howcroft et al. (2013) as a validated, immutable parameter set.
+
+Angles that describe the geometry (``mu``, ``rho``, ``phi0``) are given in degrees at the
+interface and converted to radians inside (properties ``mu_rad``, ``rho_rad``, ``phi0_rad``).
+The maximum slip angle ``alpha_m`` is kept in radians, exactly as Table 1 lists it.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import json
+import math
+from dataclasses import dataclass, fields
+from pathlib import Path
+from typing import Any
+
+from .errors import ParameterError
+from .io import atomic_write_text
+
+__all__ = ["Parameters", "validate_operating_point", "V_MIN_DEFAULT"]
+
+#: Default lower end of the forward velocity [m/s]. V -> 0 is singular (the c_lambda / V
+#: tyre damping term and the V / L relaxation term), see docs/model.md.
+V_MIN_DEFAULT = 0.05
+
+# (lower, upper, lower_open, upper_open, unit) for every field; None = unbounded.
+_RANGES: dict[str, tuple[float | None, float | None, bool, bool, str]] = {
+    "rho": (-80.0, 80.0, False, False, "deg"),
+    "mu": (-90.0, 90.0, False, False, "deg"),
+    "e": (-1.0, 1.0, False, False, "m"),
+    "phi0": (-30.0, 30.0, False, False, "deg"),
+    "a": (0.0, 2.0, True, False, "m"),
+    "L_delta": (0.0, None, True, False, "m"),
+    "L_beta": (0.0, None, True, False, "m"),
+    "I_psi": (0.0, None, True, False, "kg m^2"),
+    "I_delta": (0.0, None, True, False, "kg m^2"),
+    "I_beta": (0.0, None, True, False, "kg m^2"),
+    "c_psi": (0.0, None, False, False, "N m s/rad"),
+    "c_delta": (0.0, None, False, False, "N m s/rad"),
+    "c_beta": (0.0, None, False, False, "N m s/rad"),
+    "k_psi": (0.0, None, True, False, "N m/rad"),
+    "k_delta": (0.0, None, True, False, "N m/rad"),
+    "k_beta": (0.0, None, True, False, "N m/rad"),
+    "r": (0.0, 3.0, True, False, "m"),
+    "h": (0.0, None, True, False, "m"),
+    "L": (0.0, None, True, False, "m"),
+    "k_t": (0.0, None, True, False, "N/m"),
+    "k_alpha": (0.0, None, False, False, "m"),
+    "k_lambda": (0.0, None, False, False, "1/rad"),
+    "c_lambda": (0.0, None, False, False, "N m^2/rad"),
+    "alpha_m": (0.0, math.pi / 2, True, True, "rad"),
+}
+
+
+def _fmt_range(lo: float | None, hi: float | None, lo_open: bool, hi_open: bool) -> str:
+    left = "(" if lo_open or lo is None else "["
+    right = ")" if hi_open or hi is None else "]"
+    lo_s = "-inf" if lo is None else f"{lo:g}"
+    hi_s = "inf" if hi is None else f"{hi:g}"
+    return f"{left}{lo_s}, {hi_s}{right}"
+
+
+def _check_range(name: str, value: Any, lo: float | None, hi: float | None,
+                 lo_open: bool, hi_open: bool, unit: str, owner: str) -> float:
+    try:
+        v = float(value)
+    except (TypeError, ValueError):
+        raise ParameterError(f"{owner}{name} = {value!r} is not a number; allowed range "
+                             f"{_fmt_range(lo, hi, lo_open, hi_open)} {unit}") from None
+    bad = not math.isfinite(v)
+    if not bad and lo is not None:
+        bad = v <= lo if lo_open else v < lo
+    if not bad and hi is not None:
+        bad = v >= hi if hi_open else v > hi
+    if bad:
+        raise ParameterError(f"{owner}{name} = {value!r} {unit} is outside the allowed range "
+                             f"{_fmt_range(lo, hi, lo_open, hi_open)} {unit}")
+    return v
+
+
+@dataclass(frozen=True)
+class Parameters:
+    """Parameters of the dual-wheel main landing gear (Table 1 of the paper).
+
+    Geometric parameters
+    --------------------
+    rho : float
+        Inclination of the side-stay attachment point relative to the strut attachment [deg].
+    mu : float
+        Orientation of the attachment-point line in the (X, Y)-plane, from the Y-axis [deg];
+        0 = side-stay perpendicular to the direction of travel, 90 = aligned with it.
+    e : float
+        Caster length: distance from the strut axis to the wheel-axle centre line [m].
+    phi0 : float
+        Static rake angle of the main strut from the vertical Z-axis [deg] (Table 1: 0.05236 rad).
+    a : float
+        Half track width: distance of each wheel from the axle centre [m].
+    L_delta : float
+        Radius of the in-plane deflection: height of the delta pivot P_delta above the axle [m].
+    L_beta : float
+        Gear length from the axle centre to the top of the main strut [m].
+
+    Structural parameters
+    ---------------------
+    I_psi, I_delta, I_beta : float
+        Torsional, in-plane and out-of-plane inertia [kg m^2].
+    c_psi, c_delta, c_beta : float
+        Torsional, in-plane and out-of-plane damping [N m s/rad].
+    k_psi, k_delta, k_beta : float
+        Torsional, in-plane and out-of-plane stiffness [N m/rad].
+
+    Tyre parameters
+    ---------------
+    r : float
+        Tyre radius [m].
+    h : float
+        Contact-patch length [m].
+    L : float
+        Relaxation length of the von Schlippe tyre model [m].
+    k_t : float
+        Vertical tyre stiffness [N/m].
+    k_alpha : float
+        Self-aligning coefficient [m] (moment per unit vertical load).
+    k_lambda : float
+        Lateral restoring coefficient [1/rad] (force per unit vertical load).
+    c_lambda : float
+        Tyre (contact-patch) rotational damping coefficient [N m^2/rad].
+    alpha_m : float
+        Maximum slip angle beyond which the self-aligning moment vanishes [rad].
+
+    Notes
+    -----
+    The continuation parameters V (forward velocity, m/s) and Fz (vertical force, N) are not
+    fields: they are the operating point, passed alongside a ``Parameters`` object.
+    """
+
+    rho: float = 0.0
+    mu: float = 0.0
+    e: float = 0.12
+    phi0: float = 3.0
+    a: float = 0.25
+    L_delta: float = 0.75
+    L_beta: float = 2.5
+    I_psi: float = 100.0
+    I_delta: float = 600.0
+    I_beta: float = 750.0
+    c_psi: float = 300.0
+    c_delta: float = 300.0
+    c_beta: float = 300.0
+    k_psi: float = 3.8e5
+    k_delta: float = 6.1e6
+    k_beta: float = 5.5e6
+    r: float = 0.362
+    h: float = 0.1
+    L: float = 0.3
+    k_t: float = 7.0e5
+    k_alpha: float = 1.0
+    k_lambda: float = 0.002
+    c_lambda: float = 570.0
+    alpha_m: float = 0.1745
+
+    def __post_init__(self) -> None:
+        for f in fields(self):
+            lo, hi, lo_open, hi_open, unit = _RANGES[f.name]
+            v = _check_range(f.name, getattr(self, f.name), lo, hi, lo_open, hi_open, unit,
+                             "Parameters.")
+            object.__setattr__(self, f.name, v)
+        if self.L_beta <= self.L_delta:
+            raise ParameterError(
+                f"Parameters.L_beta = {self.L_beta:g} m must exceed L_delta = {self.L_delta:g} m "
+                "(the delta pivot lies between the axle and the top of the strut)")
+        if self.h >= 2.0 * self.r:
+            raise ParameterError(
+                f"Parameters.h = {self.h:g} m must be shorter than the tyre diameter 2 r = "
+                f"{2 * self.r:g} m")
+
+    # ------------------------------------------------------------------ conversions
+    @property
+    def mu_rad(self) -> float:
+        """Side-stay orientation angle mu [rad]."""
+        return math.radians(self.mu)
+
+    @property
+    def rho_rad(self) -> float:
+        """Attachment-point inclination rho [rad]."""
+        return math.radians(self.rho)
+
+    @property
+    def phi0_rad(self) -> float:
+        """Static rake angle phi0 [rad]."""
+        return math.radians(self.phi0)
+
+    @property
+    def uncoupled_frequencies_hz(self) -> dict[str, float]:
+        """Uncoupled linear frequencies sqrt(k/I)/(2 pi) of psi, delta and beta [Hz]."""
+        return {
+            "psi": math.sqrt(self.k_psi / self.I_psi) / (2 * math.pi),
+            "delta": math.sqrt(self.k_delta / self.I_delta) / (2 * math.pi),
+            "beta": math.sqrt(self.k_beta / self.I_beta) / (2 * math.pi),
+        }
+
+    # ------------------------------------------------------------------ variants, I/O
+    def replace(self, **changes: float) -> "Parameters":
+        """Return a copy with some fields changed (validated like the original).
+
+        Raises
+        ------
+        ParameterError
+            If a name is not a field or a value is outside its allowed range.
+        """
+        unknown = sorted(set(changes) - {f.name for f in fields(self)})
+        if unknown:
+            raise ParameterError(f"unknown parameter(s) {unknown}; known: "
+                                 f"{[f.name for f in fields(self)]}")
+        return dataclasses.replace(self, **changes)
+
+    def to_dict(self) -> dict[str, float]:
+        """All fields as a plain dict (angles in degrees, alpha_m in rad)."""
+        return {f.name: getattr(self, f.name) for f in fields(self)}
+
+    @classmethod
+    def from_dict(cls, data: dict[str, Any]) -> "Parameters":
+        """Build from a dict as written by :meth:`to_dict` (unknown keys are an error)."""
+        unknown = sorted(set(data) - {f.name for f in fields(cls)})
+        if unknown:
+            raise ParameterError(f"unknown parameter(s) {unknown}")
+        return cls(**data)
+
+    def to_json(self) -> str:
+        """JSON text of :meth:`to_dict`."""
+        return json.dumps(self.to_dict(), indent=2)
+
+    def save(self, path: str | Path) -> None:
+        """Write the parameters to a JSON file (atomically)."""
+        atomic_write_text(Path(path), self.to_json())
+
+    @classmethod
+    def load(cls, path: str | Path) -> "Parameters":
+        """Read parameters written by :meth:`save`."""
+        return cls.from_dict(json.loads(Path(path).read_text()))
+
+    @staticmethod
+    def allowed_range(name: str) -> str:
+        """Human-readable allowed range of a field, e.g. ``'[-90, 90] deg'``."""
+        lo, hi, lo_open, hi_open, unit = _RANGES[name]
+        return f"{_fmt_range(lo, hi, lo_open, hi_open)} {unit}"
+
+
+def validate_operating_point(V: Any, Fz: Any, *, v_min: float = 0.0) -> tuple[float, float]:
+    """Check the forward velocity and vertical force.
+
+    Parameters
+    ----------
+    V : float
+        Forward velocity [m/s]; must be finite and > ``v_min`` (and > 0: the tyre model has
+        c_lambda / V and V / L terms).
+    Fz : float
+        Vertical force on the gear [N]; must be finite and >= 0.
+
+    Returns
+    -------
+    (float, float)
+        ``(V, Fz)`` as floats.
+
+    Raises
+    ------
+    ParameterError
+        Naming the offending quantity and its allowed range.
+    """
+    v = _check_range("V", V, max(v_min, 0.0), None, True, False, "m/s", "")
+    fz = _check_range("Fz", Fz, 0.0, None, False, False, "N", "")
+    return v, fz

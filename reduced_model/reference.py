@@ -1,0 +1,89 @@
+"""A plain numpy transcription of equations (2.1)-(2.9), written to be read, not to be fast.
+
+It is the oracle the generated fast kernels are tested against, and the baseline right-hand
+side of the benchmarks (integrated with scipy's ``solve_ivp``). It computes every point and
+vector of section 2.3 with explicit rotation matrices (:meth:`Geometry.configuration`), then
+the moments, exactly in the order of the paper. The interpretations of ambiguous symbols are
+those of docs/model.md (psi_s = psi + beta sin p in the rotations, e_z = global vertical in
+F_L,R, u_r = R(u_f, -pi/2) u_a).
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from .geometry import E_Z, Geometry
+from .tire import aligning_moment, lateral_force
+
+__all__ = ["reference_rhs", "reference_moments"]
+
+
+def reference_moments(x: np.ndarray, geom: Geometry, V: float, Fz: float) -> dict[str, float]:
+    """Moments M_psi, M_delta, M_beta* and M_beta of (2.7)-(2.9) and the tyre rate [SI units].
+
+    Returns a dict with keys ``M_psi``, ``M_delta``, ``M_beta_star``, ``M_beta`` [N m] and
+    ``lambda_rate`` [m/s] (the right-hand side of (2.4)).
+    """
+    prm = geom.params
+    psi, delta, beta, dpsi, ddelta, dbeta, lam = (float(v) for v in x)
+    c = geom.configuration(psi, delta, beta)
+    sin_p = geom.sin_p
+    dpsi_s = dpsi + dbeta * sin_p  # rate of the rotation applied about the strut axis
+
+    def point_velocity(P: np.ndarray) -> np.ndarray:
+        return (np.cross(c.u_psi, P - c.P_0) * dpsi_s + np.cross(c.u_delta, P - c.P_delta)
+                * ddelta + np.cross(c.u_beta, P - c.P_beta) * dbeta)
+
+    V_LCF = point_velocity(c.P_LCF)
+    V_RCF = point_velocity(c.P_RCF)
+    lam_rate = -V / prm.L * lam - V * c.u_lambda[0] - 0.5 * (V_LCF + V_RCF) @ c.u_lambda
+
+    F_lambda = c.u_lambda * float(lateral_force(lam, Fz, prm))
+    eps = np.arcsin(c.u_a[2])
+    F_L = (0.5 * Fz - prm.a * eps * prm.k_t) * E_Z
+    F_R = (0.5 * Fz + prm.a * eps * prm.k_t) * E_Z
+    M_alpha = (float(aligning_moment(lam, Fz, prm)) + prm.c_lambda * dpsi * c.u_psi[2] / V) * E_Z
+
+    def moment_about(P: np.ndarray) -> np.ndarray:
+        return (np.cross(c.P_LC - P, F_L) + np.cross(c.P_RC - P, F_R)
+                + np.cross(c.P_C - P, F_lambda))
+
+    M_psi = float((moment_about(c.P_0) - M_alpha) @ c.u_psi)
+    M_delta = float(moment_about(c.P_delta) @ c.u_delta)
+    M_beta_star = float(moment_about(c.P_beta) @ c.u_beta)
+    M_beta = M_beta_star - M_psi * float(c.u_beta @ c.u_psi)
+    return {"M_psi": M_psi, "M_delta": M_delta, "M_beta_star": M_beta_star, "M_beta": M_beta,
+            "lambda_rate": float(lam_rate)}
+
+
+def reference_rhs(t: float, x: np.ndarray, geom: Geometry, V: float, Fz: float,
+                  M_ext: tuple[float, float, float] = (0.0, 0.0, 0.0)) -> np.ndarray:
+    """Right-hand side of the 7-state system, x = (psi, delta, beta, psi', delta', beta', lambda).
+
+    Parameters
+    ----------
+    t : float
+        Time [s] (unused: the system is autonomous; kept for ``solve_ivp``).
+    x : ndarray (7,)
+        State: angles [rad], rates [rad/s], tyre deflection lambda [m].
+    geom : Geometry
+        Geometry and parameters.
+    V : float
+        Forward velocity [m/s], > 0.
+    Fz : float
+        Vertical force [N].
+    M_ext : tuple of 3 floats
+        External generalised moments on psi, delta, beta [N m] (impulse windows).
+    """
+    prm = geom.params
+    psi, delta, beta, dpsi, ddelta, dbeta, _ = (float(v) for v in x)
+    mom = reference_moments(x, geom, V, Fz)
+    sp = geom.sin_p
+    cp2 = 1.0 - sp * sp
+    ddpsi = (mom["M_psi"] + M_ext[0] - prm.c_psi * (dpsi + dbeta * sp)
+             - prm.k_psi * (psi + beta * sp)) / prm.I_psi
+    dddelta = (mom["M_delta"] + M_ext[1] - prm.c_delta * ddelta - prm.k_delta * delta) / prm.I_delta
+    ddbeta = (mom["M_beta"] + M_ext[2] - (prm.c_beta + prm.c_psi * sp * sp) * dbeta
+              - prm.c_psi * sp * dpsi - (prm.k_beta + prm.k_psi * sp * sp) * beta
+              - prm.k_psi * sp * psi) / (prm.I_beta * cp2)
+    return np.array([dpsi, ddelta, dbeta, ddpsi, dddelta, ddbeta, mom["lambda_rate"]])
