@@ -1,0 +1,29 @@
+"""The reduced 7-state model of a dual-wheel main landing gear (Howcroft et al. 2013).
+
+State x = (psi, delta, beta, psi', delta', beta', lambda): torsion, in-plane and out-of-plane
+angles [rad], their rates [rad/s], and the lateral tyre deflection [m]. Continuation
+parameters V (forward velocity, m/s) and Fz (vertical force, N).
+
+Public API
+----------
+Parameters, Geometry                  - Table 1 and the section 2.3 geometry
+MLGSystem                             - fast right-hand side and exact Jacobians
+straight_rolling, linear_analysis     - equilibrium and its eigenvalues
+simulate, Impulse, SimulationResult   - time simulation with perturbations
+"""
+
+from .equations import N_STATE, STATE_NAMES, MLGSystem
+from .equilibrium import Equilibrium, straight_rolling
+from .errors import ConvergenceError, ModelError, ParameterError
+from .geometry import Geometry
+from .linear import LinearAnalysis, Mode, linear_analysis
+from .parameters import V_MIN_DEFAULT, Parameters, validate_operating_point
+from .simulate import simulate
+from .timeseries import Impulse, SimulationResult, SimulationStats, SteadyState, parse_impulse
+
+__all__ = [
+    "Parameters", "Geometry", "MLGSystem", "STATE_NAMES", "N_STATE", "Equilibrium",
+    "straight_rolling", "LinearAnalysis", "Mode", "linear_analysis", "simulate", "Impulse",
+    "SimulationResult", "SimulationStats", "SteadyState", "parse_impulse", "ParameterError",
+    "ConvergenceError", "ModelError", "V_MIN_DEFAULT", "validate_operating_point",
+]

@@ -14,13 +14,15 @@ import io
 import json
 import os
 import tempfile
+import types
+import typing
 from pathlib import Path
 from typing import Any, TypeVar
 
 import numpy as np
 
 __all__ = ["atomic_write_bytes", "atomic_write_text", "save_dataclass", "load_dataclass",
-           "to_jsonable"]
+           "to_jsonable", "from_jsonable", "save_json", "load_json"]
 
 T = TypeVar("T")
 
@@ -72,6 +74,69 @@ def to_jsonable(obj: Any) -> Any:
     return obj
 
 
+def _from_value(tp: Any, value: Any) -> Any:
+    """Rebuild a value of (annotated) type ``tp`` from its JSON form."""
+    if value is None:
+        return None
+    origin = typing.get_origin(tp)
+    args = typing.get_args(tp)
+    if origin in (typing.Union, types.UnionType):
+        non_none = [a for a in args if a is not type(None)]
+        for a in non_none:
+            try:
+                return _from_value(a, value)
+            except (TypeError, ValueError, KeyError):
+                continue
+        return value
+    if tp is np.ndarray:
+        if isinstance(value, dict) and value.get("__complex_array__"):
+            return np.asarray(value["re"]) + 1j * np.asarray(value["im"])
+        return np.asarray(value, dtype=float)
+    if tp is complex:
+        return complex(value["re"], value["im"]) if isinstance(value, dict) else complex(value)
+    if isinstance(tp, type) and dataclasses.is_dataclass(tp):
+        return from_jsonable(tp, value)
+    if origin is tuple:
+        if len(args) == 2 and args[1] is Ellipsis:
+            return tuple(_from_value(args[0], v) for v in value)
+        if args:
+            return tuple(_from_value(a, v) for a, v in zip(args, value))
+        return tuple(value)
+    if origin is list:
+        return [_from_value(args[0], v) for v in value] if args else list(value)
+    if origin is dict:
+        return {k: _from_value(args[1], v) for k, v in value.items()} if args else dict(value)
+    if tp is float:
+        return float(value)
+    if tp is int:
+        return int(value)
+    return value
+
+
+def from_jsonable(cls: type[T], data: dict[str, Any]) -> T:
+    """Rebuild dataclass ``cls`` from the output of :func:`to_jsonable`, using its type hints.
+
+    Fields declared with ``init=False`` are skipped (they are derived in ``__post_init__``).
+    """
+    hints = typing.get_type_hints(cls)
+    kwargs = {}
+    for f in dataclasses.fields(cls):
+        if not f.init or f.name not in data:
+            continue
+        kwargs[f.name] = _from_value(hints.get(f.name, Any), data[f.name])
+    return cls(**kwargs)
+
+
+def save_json(obj: Any, path: str | Path) -> None:
+    """Write a dataclass (or JSON-able object) as indented JSON, atomically."""
+    atomic_write_text(path, json.dumps(to_jsonable(obj), indent=2))
+
+
+def load_json(cls: type[T], path: str | Path) -> T:
+    """Read a dataclass written by :func:`save_json`."""
+    return from_jsonable(cls, json.loads(Path(path).read_text()))
+
+
 def save_dataclass(obj: Any, path: str | Path) -> None:
     """Save a (possibly nested) dataclass of arrays and scalars to an ``.npz`` file atomically.
 
@@ -92,18 +157,15 @@ def save_dataclass(obj: Any, path: str | Path) -> None:
 
 
 def load_dataclass(cls: type[T], path: str | Path) -> T:
-    """Load an object written by :func:`save_dataclass`.
-
-    ``cls`` may define a classmethod ``_from_saved(fields: dict)`` to rebuild nested
-    dataclasses from their JSON form; otherwise the fields are passed to ``cls`` as they are.
-    """
+    """Load an object written by :func:`save_dataclass` (nested dataclasses are rebuilt from
+    the type hints of ``cls``)."""
     with np.load(Path(path), allow_pickle=False) as data:
         meta = json.loads(str(data["__meta__"]))
         values: dict[str, Any] = {k: data[k] for k in data.files if k != "__meta__"}
     stored = meta.pop("__class__", None)
     if stored is not None and stored != cls.__qualname__:
         raise ValueError(f"{path} holds a {stored}, not a {cls.__qualname__}")
-    values.update(meta)
-    if hasattr(cls, "_from_saved"):
-        return cls._from_saved(values)  # type: ignore[attr-defined]
+    hints = typing.get_type_hints(cls)
+    for name, v in meta.items():
+        values[name] = _from_value(hints.get(name, Any), v)
     return cls(**values)

@@ -1,0 +1,1 @@
+"""Command-line interface of mlg-shimmy (``mlg-shimmy --help``)."""

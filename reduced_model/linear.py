@@ -1,0 +1,170 @@
+"""Linear stability of straight rolling: eigenvalues, frequencies and mode participation.
+
+Each eigenvalue s of the Jacobian at the equilibrium is reported with its growth rate Re s
+[1/s], frequency |Im s| / (2 pi) [Hz], damping ratio -Re s / |s|, and the participation of the
+three mechanical DoFs in its eigenvector v: the modal energy share
+
+    w_i = (k_i + I_i |s|^2) |v_i|^2 / sum_j (k_j + I_j |s|^2) |v_j|^2,   i in (psi, delta, beta),
+
+i.e. the fraction of (peak potential plus peak kinetic) energy of the mode carried by each
+oscillator. A mode is called psi-, delta- or beta-dominated by the largest share, as the paper
+does; a real eigenvalue whose eigenvector is mostly tyre deflection (|v_lambda| / L larger than
+every angle component) is the tyre relaxation mode, ``dominant_dof = 'lambda'``.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+
+from .equations import MLGSystem
+from .equilibrium import Equilibrium, straight_rolling
+from .io import load_json, save_json, to_jsonable
+from .parameters import Parameters
+
+__all__ = ["Mode", "LinearAnalysis", "linear_analysis", "modal_participation", "DOFS"]
+
+DOFS = ("psi", "delta", "beta")
+
+
+@dataclass(frozen=True)
+class Mode:
+    """One eigenvalue of straight rolling and its eigenvector.
+
+    Attributes
+    ----------
+    eigenvalue : complex
+        s [1/s].
+    growth_rate : float
+        Re s [1/s]; positive = unstable.
+    freq_hz : float
+        |Im s| / (2 pi) [Hz].
+    damping_ratio : float
+        -Re s / |s| (dimensionless).
+    participation : dict
+        Energy shares of psi, delta, beta (sum to 1).
+    dominant_dof : str
+        'psi', 'delta', 'beta' or 'lambda' (tyre relaxation mode).
+    eigenvector : ndarray (7,) complex
+        Normalised to unit 2-norm with its largest angle component real and positive.
+    """
+
+    eigenvalue: complex
+    growth_rate: float
+    freq_hz: float
+    damping_ratio: float
+    participation: dict[str, float]
+    dominant_dof: str
+    eigenvector: np.ndarray
+
+    def summary(self) -> dict:
+        """The JSON record of the CLI: re, im, freq_hz, dominant_dof and more."""
+        return {"re": float(self.eigenvalue.real), "im": float(self.eigenvalue.imag),
+                "freq_hz": self.freq_hz, "damping_ratio": self.damping_ratio,
+                "dominant_dof": self.dominant_dof,
+                "participation": dict(self.participation)}
+
+
+def modal_participation(s: complex, v: np.ndarray, params: Parameters) -> dict[str, float]:
+    """Energy shares of psi, delta and beta in an eigenvector v of eigenvalue s (see module)."""
+    k = (params.k_psi, params.k_delta, params.k_beta)
+    inertia = (params.I_psi, params.I_delta, params.I_beta)
+    s2 = abs(s) ** 2
+    w = [(k[i] + inertia[i] * s2) * abs(v[i]) ** 2 for i in range(3)]
+    tot = sum(w)
+    if tot == 0.0:
+        return {d: 0.0 for d in DOFS}
+    return {d: float(wi / tot) for d, wi in zip(DOFS, w)}
+
+
+def _classify(s: complex, v: np.ndarray, part: dict[str, float], params: Parameters) -> str:
+    if abs(s.imag) < 1e-9 * max(1.0, abs(s)):
+        if abs(v[6]) / params.L > max(abs(v[0]), abs(v[1]), abs(v[2])):
+            return "lambda"
+    return max(part, key=part.get)
+
+
+@dataclass(frozen=True)
+class LinearAnalysis:
+    """Eigen-analysis of straight rolling at one operating point.
+
+    Attributes
+    ----------
+    equilibrium : Equilibrium
+        The straight-rolling state.
+    modes : tuple of Mode
+        Sorted by decreasing growth rate (conjugate pairs adjacent, Im >= 0 first).
+    jacobian : ndarray (7, 7)
+        df/dx at the equilibrium.
+    """
+
+    equilibrium: Equilibrium
+    modes: tuple[Mode, ...]
+    jacobian: np.ndarray
+
+    @property
+    def stable(self) -> bool:
+        """True if every eigenvalue has a negative real part."""
+        return all(m.growth_rate < 0.0 for m in self.modes)
+
+    @property
+    def eigenvalues(self) -> np.ndarray:
+        """All eigenvalues, sorted as :attr:`modes`."""
+        return np.array([m.eigenvalue for m in self.modes])
+
+    def leading(self, dof: str | None = None) -> Mode:
+        """The mode with the largest growth rate (optionally among one dominant DoF)."""
+        for m in self.modes:
+            if dof is None or m.dominant_dof == dof:
+                return m
+        raise KeyError(f"no mode dominated by {dof!r}")
+
+    def oscillatory_modes(self) -> list[Mode]:
+        """The modes with Im s > 0 (one per conjugate pair)."""
+        return [m for m in self.modes if m.eigenvalue.imag > 0]
+
+    def to_dict(self) -> dict:
+        """The CLI's JSON object: ``equilibrium`` (7 floats), ``eigenvalues``, ``stable``."""
+        eq = self.equilibrium
+        return {"V": eq.V, "Fz": eq.Fz, "mu": eq.params.mu, "rho": eq.params.rho,
+                "equilibrium": [float(v) for v in eq.x], "stable": self.stable,
+                "eigenvalues": [m.summary() for m in self.modes]}
+
+    def save(self, path: str) -> None:
+        """Write everything (including eigenvectors and the Jacobian) as JSON, atomically."""
+        save_json(self, path)
+
+    @classmethod
+    def load(cls, path: str) -> "LinearAnalysis":
+        """Read a file written by :meth:`save`."""
+        return load_json(cls, path)
+
+
+def _modes_from_jacobian(J: np.ndarray, params: Parameters) -> tuple[Mode, ...]:
+    vals, vecs = np.linalg.eig(J)
+    order = sorted(range(len(vals)), key=lambda i: (-round(vals[i].real, 9), -vals[i].imag))
+    modes = []
+    for i in order:
+        s = complex(vals[i])
+        v = vecs[:, i].copy()
+        j = int(np.argmax(np.abs(v[:3]))) if np.max(np.abs(v[:3])) > 0 else 6
+        if abs(v[j]) > 0:
+            v = v * (abs(v[j]) / v[j])
+        v = v / np.linalg.norm(v)
+        part = modal_participation(s, v, params)
+        modes.append(Mode(eigenvalue=s, growth_rate=s.real, freq_hz=abs(s.imag) / (2 * math.pi),
+                          damping_ratio=(-s.real / abs(s)) if abs(s) > 0 else 0.0,
+                          participation=part, dominant_dof=_classify(s, v, part, params),
+                          eigenvector=v))
+    return tuple(modes)
+
+
+def linear_analysis(system: MLGSystem | Parameters, V: float, Fz: float,
+                    x0: np.ndarray | None = None) -> LinearAnalysis:
+    """Straight rolling at (V [m/s], Fz [N]) and the eigenvalues of its linearisation."""
+    sys_ = system if isinstance(system, MLGSystem) else MLGSystem(system)
+    eq = straight_rolling(sys_, V, Fz, x0)
+    J = sys_.jacobian(eq.x, V, Fz)
+    return LinearAnalysis(equilibrium=eq, modes=_modes_from_jacobian(J, sys_.params), jacobian=J)

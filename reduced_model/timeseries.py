@@ -1,0 +1,288 @@
+"""Result types of time simulations, shared by the reduced and the multibody model.
+
+A :class:`SimulationResult` holds the sampled states of a run in the reduced model's
+coordinates x = (psi, delta, beta, psi', delta', beta', lambda) and derives from them what the
+paper plots: psi in degrees, the strut-bottom deflections delta~ and beta~ in millimetres (the
+displacement of P_0, section 3.1) and the tyre deflection. Steady-state amplitudes, dominant
+frequencies and the shimmy type come from :meth:`SimulationResult.steady_state` and
+:meth:`SimulationResult.window`.
+"""
+
+from __future__ import annotations
+
+import functools
+import math
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from .errors import ParameterError
+from .geometry import Geometry
+from .io import load_dataclass, save_dataclass, to_jsonable
+from .parameters import Parameters
+from .signals import amplitude, dominant_frequency, energy_shares, shimmy_type
+
+__all__ = ["Impulse", "SimulationStats", "SteadyState", "SimulationResult", "DOF_INDEX",
+           "parse_impulse"]
+
+DOF_INDEX = {"psi": 0, "delta": 1, "beta": 2}
+
+
+@dataclass(frozen=True)
+class Impulse:
+    """An angular impulse on one DoF, spread uniformly over a time window (Fig. 14).
+
+    Attributes
+    ----------
+    dof : str
+        'psi', 'delta' or 'beta'.
+    t : float
+        Start of the window [s].
+    magnitude : float
+        Angular impulse [N m s] (the paper's 10 kN m s is 1e4).
+    duration : float
+        Length of the window [s] (paper: 0.05 s). The generalised moment applied during the
+        window is magnitude / duration [N m].
+    """
+
+    dof: str
+    t: float
+    magnitude: float
+    duration: float = 0.05
+
+    def __post_init__(self) -> None:
+        if self.dof not in DOF_INDEX:
+            raise ParameterError(f"impulse dof = {self.dof!r} must be one of psi, delta, beta")
+        for name, lo in (("t", 0.0), ("duration", 0.0)):
+            v = getattr(self, name)
+            if not math.isfinite(v) or v < lo or (name == "duration" and v == 0.0):
+                raise ParameterError(f"impulse {name} = {v!r} s must be finite and "
+                                     f"{'> 0' if name == 'duration' else '>= 0'}")
+        if not math.isfinite(self.magnitude):
+            raise ParameterError(f"impulse magnitude = {self.magnitude!r} N m s must be finite")
+
+    @property
+    def moment(self) -> float:
+        """Generalised moment during the window [N m]."""
+        return self.magnitude / self.duration
+
+    @property
+    def t_end(self) -> float:
+        """End of the window [s]."""
+        return self.t + self.duration
+
+
+def parse_impulse(text: str) -> Impulse:
+    """Parse ``DOF:T:KNMS[:DURATION]``, e.g. ``delta:20:10`` = 10 kN m s on delta at 20 s.
+
+    Raises
+    ------
+    ParameterError
+        With the expected format.
+    """
+    parts = text.split(":")
+    if len(parts) not in (3, 4):
+        raise ParameterError(f"--impulse {text!r}: expected DOF:T:KNMS[:DURATION_S], "
+                             "e.g. delta:20:10")
+    try:
+        t = float(parts[1])
+        mag = float(parts[2]) * 1e3
+        dur = float(parts[3]) if len(parts) == 4 else 0.05
+    except ValueError:
+        raise ParameterError(f"--impulse {text!r}: T, KNMS and DURATION must be numbers") from None
+    return Impulse(dof=parts[0], t=t, magnitude=mag, duration=dur)
+
+
+@dataclass(frozen=True)
+class SimulationStats:
+    """Cost and settings of a run."""
+
+    method: str
+    rtol: float
+    atol: float
+    n_fev: int = 0
+    n_steps: int = 0
+    n_rejected: int = 0
+    wall_time_s: float = 0.0
+    status: str = "success"
+
+
+@dataclass(frozen=True)
+class SteadyState:
+    """Amplitudes, frequencies and shimmy type over an analysis window.
+
+    Attributes
+    ----------
+    t_start, t_end : float
+        Window [s].
+    psi_amplitude_deg, delta_tilde_amplitude_mm, beta_tilde_amplitude_mm : float
+        Half peak-to-peak of psi [deg] and of the deflections delta~, beta~ [mm].
+    lambda_amplitude_mm : float
+        Half peak-to-peak of the tyre deflection [mm].
+    psi_max_deg, delta_tilde_max_mm, beta_tilde_max_mm : float
+        Maxima over the window (what the paper's bifurcation diagrams plot).
+    dominant_freq_hz : dict
+        Dominant frequency of psi, delta (delta~), beta (beta~) and lambda [Hz].
+    energy_shares : dict
+        Oscillation-energy shares of psi, delta, beta.
+    shimmy_type : str
+        'psi', 'delta', 'beta' or 'none'.
+    amplitude_trend : float
+        psi-energy-weighted amplitude in the second half of the window divided by that in the
+        first half: ~1 for a settled oscillation, < 1 decaying, > 1 growing.
+    """
+
+    t_start: float
+    t_end: float
+    psi_amplitude_deg: float
+    delta_tilde_amplitude_mm: float
+    beta_tilde_amplitude_mm: float
+    lambda_amplitude_mm: float
+    psi_max_deg: float
+    delta_tilde_max_mm: float
+    beta_tilde_max_mm: float
+    dominant_freq_hz: dict[str, float]
+    energy_shares: dict[str, float]
+    shimmy_type: str
+    amplitude_trend: float
+
+    @property
+    def settled(self) -> bool:
+        """True if the amplitude changed by less than 2 % across the window."""
+        return abs(self.amplitude_trend - 1.0) < 0.02
+
+    def to_dict(self) -> dict:
+        """JSON-ready dict (the keys of ``mlg-shimmy simulate --json``)."""
+        d = to_jsonable(self)
+        d["settled"] = self.settled
+        return d
+
+
+@dataclass(frozen=True)
+class SimulationResult:
+    """A time simulation of the gear in the reduced model's coordinates.
+
+    Attributes
+    ----------
+    t : ndarray (N,)
+        Sample times [s].
+    x : ndarray (N, 7)
+        States (psi, delta, beta [rad], rates [rad/s], lambda [m]).
+    params : Parameters
+        Parameter set.
+    V, Fz : float
+        Forward velocity [m/s] and vertical force [N].
+    impulses : tuple of Impulse
+        Perturbations applied.
+    stats : SimulationStats
+        Solver settings and cost.
+    model : str
+        'reduced' or 'multibody' (plus its configuration, e.g. 'multibody/matched').
+    """
+
+    t: np.ndarray
+    x: np.ndarray
+    params: Parameters
+    V: float
+    Fz: float
+    impulses: tuple[Impulse, ...] = ()
+    stats: SimulationStats = field(default_factory=lambda: SimulationStats("unknown", 0, 0))
+    model: str = "reduced"
+
+    # ---------------------------------------------------------------- derived signals
+    @functools.cached_property
+    def _geometry(self) -> Geometry:
+        return Geometry.from_parameters(self.params)
+
+    @property
+    def psi_deg(self) -> np.ndarray:
+        """Torsion angle psi [deg]."""
+        return np.degrees(self.x[:, 0])
+
+    @functools.cached_property
+    def _deflections_mm(self) -> tuple[np.ndarray, np.ndarray]:
+        d, b = self._geometry.deflections(self.x[:, 1], self.x[:, 2])
+        return 1e3 * d, 1e3 * b
+
+    @property
+    def delta_tilde_mm(self) -> np.ndarray:
+        """In-plane deflection delta~ of the strut bottom P_0 [mm]."""
+        return self._deflections_mm[0]
+
+    @property
+    def beta_tilde_mm(self) -> np.ndarray:
+        """Out-of-plane deflection beta~ of the strut bottom P_0 [mm]."""
+        return self._deflections_mm[1]
+
+    @property
+    def lambda_mm(self) -> np.ndarray:
+        """Lateral tyre deflection lambda [mm]."""
+        return 1e3 * self.x[:, 6]
+
+    def signal(self, name: str) -> np.ndarray:
+        """One of 'psi' [deg], 'delta' (delta~ [mm]), 'beta' (beta~ [mm]), 'lambda' [mm]."""
+        table = {"psi": self.psi_deg, "delta": self.delta_tilde_mm, "beta": self.beta_tilde_mm,
+                 "lambda": self.lambda_mm}
+        if name not in table:
+            raise ParameterError(f"signal {name!r}: choose one of {sorted(table)}")
+        return table[name]
+
+    # ---------------------------------------------------------------- analysis
+    def window(self, t_start: float, t_end: float | None = None) -> SteadyState:
+        """Amplitudes, frequencies and shimmy type over [t_start, t_end] [s]."""
+        t_end = float(self.t[-1]) if t_end is None else float(t_end)
+        m = (self.t >= t_start - 1e-12) & (self.t <= t_end + 1e-12)
+        if np.count_nonzero(m) < 8:
+            raise ParameterError(f"analysis window [{t_start:g}, {t_end:g}] s holds fewer than "
+                                 f"8 samples of a run over [{self.t[0]:g}, {self.t[-1]:g}] s")
+        t = self.t[m]
+        sig = {n: self.signal(n)[m] for n in ("psi", "delta", "beta", "lambda")}
+        amps = {n: amplitude(s) for n, s in sig.items()}
+        shares = energy_shares(self.x[m], self.params)
+        half = t.size // 2
+        a1 = amplitude(sig["psi"][:half]) + amplitude(sig["delta"][:half]) + amplitude(
+            sig["beta"][:half])
+        a2 = amplitude(sig["psi"][half:]) + amplitude(sig["delta"][half:]) + amplitude(
+            sig["beta"][half:])
+        trend = a2 / a1 if a1 > 0 else 1.0
+        return SteadyState(
+            t_start=float(t[0]), t_end=float(t[-1]),
+            psi_amplitude_deg=amps["psi"], delta_tilde_amplitude_mm=amps["delta"],
+            beta_tilde_amplitude_mm=amps["beta"], lambda_amplitude_mm=amps["lambda"],
+            psi_max_deg=float(np.max(sig["psi"])), delta_tilde_max_mm=float(np.max(sig["delta"])),
+            beta_tilde_max_mm=float(np.max(sig["beta"])),
+            dominant_freq_hz={n: dominant_frequency(t, s) for n, s in sig.items()},
+            energy_shares=shares,
+            shimmy_type=shimmy_type(amps["psi"], amps["delta"], amps["beta"], shares),
+            amplitude_trend=float(trend))
+
+    def steady_state(self, fraction: float = 0.2, min_duration: float = 1.0,
+                     max_duration: float = 10.0) -> SteadyState:
+        """Analysis over the last part of the run (default: the last 20 %, at least 1 s and at
+        most 10 s, never before the last impulse has ended)."""
+        t0, t1 = float(self.t[0]), float(self.t[-1])
+        dur = min(max((t1 - t0) * fraction, min_duration), max_duration, t1 - t0)
+        start = t1 - dur
+        if self.impulses:
+            start = max(start, min(t1 - 8 * (t1 - t0) / max(self.t.size - 1, 1),
+                                   max(i.t_end for i in self.impulses)))
+        return self.window(start, t1)
+
+    # ---------------------------------------------------------------- I/O
+    def summary(self) -> dict:
+        """JSON-ready summary: operating point, steady state, solver statistics."""
+        ss = self.steady_state()
+        d = ss.to_dict()
+        d.update({"model": self.model, "V": self.V, "Fz": self.Fz, "mu": self.params.mu,
+                  "rho": self.params.rho, "t_end": float(self.t[-1]),
+                  "impulses": to_jsonable(self.impulses), "stats": to_jsonable(self.stats)})
+        return d
+
+    def save(self, path: str) -> None:
+        """Write to an ``.npz`` file (atomically)."""
+        save_dataclass(self, path)
+
+    @classmethod
+    def load(cls, path: str) -> "SimulationResult":
+        """Read a file written by :meth:`save`."""
+        return load_dataclass(cls, path)
