@@ -150,10 +150,16 @@ class Geometry:
         return np.asarray(psi) + np.asarray(beta) * self.sin_p
 
     def strut_bottom(self, delta: np.ndarray, beta: np.ndarray) -> np.ndarray:
-        """Position of P_0 for (arrays of) delta and beta [rad]; shape (..., 3) [m]."""
+        """Position of the strut bottom P_0 relative to the fixed airframe [m], shape (..., 3).
+
+        The airframe holds the top of the strut P_beta, so beta rotates about the line through
+        P_beta; delta rotates about P_delta, which moves with beta:
+        ``P_0 = q_beta + R(u_beta, beta) (R(u_delta0, delta) q_0 - q_beta)``.
+        """
         delta = np.asarray(delta, dtype=float)
         q = np.broadcast_to(self.q_0, delta.shape + (3,))
-        return rotate(self.u_beta, beta, rotate(self.u_delta0, delta, q))
+        rel = rotate(self.u_delta0, delta, q) - self.q_beta
+        return self.q_beta + rotate(self.u_beta, beta, rel)
 
     def deflections(self, delta: np.ndarray, beta: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         """Deflections (delta~, beta~) of the strut bottom P_0 [m].

@@ -1,0 +1,82 @@
+"""The command line: JSON contracts, units in --help, one-line errors."""
+
+from __future__ import annotations
+
+import json
+import subprocess
+import sys
+
+import pytest
+
+from mlg_shimmy.cli import main
+
+
+def run(capsys, *argv: str) -> tuple[int, str, str]:
+    try:
+        code = main(list(argv))
+    except SystemExit as exc:
+        code = int(exc.code or 0)
+    out = capsys.readouterr()
+    return code, out.out, out.err
+
+
+def test_linear_json(capsys) -> None:
+    code, out, _ = run(capsys, "linear", "--mu", "0", "--v", "40", "--fz", "2e5", "--json")
+    assert code == 0
+    d = json.loads(out)
+    assert len(d["equilibrium"]) == 7 and d["equilibrium"][2] > 0
+    ev = d["eigenvalues"]
+    assert len(ev) == 7
+    assert [e["re"] for e in ev] == sorted((e["re"] for e in ev), reverse=True)
+    assert set(ev[0]) >= {"re", "im", "freq_hz", "dominant_dof"}
+    assert ev[0]["dominant_dof"] == "psi" and ev[0]["re"] == pytest.approx(2.196, abs=1e-3)
+
+
+def test_simulate_json_and_files(capsys, tmp_path) -> None:
+    out_file, png = tmp_path / "r.npz", tmp_path / "r.png"
+    code, out, _ = run(capsys, "simulate", "--mu", "0", "--v", "40", "--fz", "2e5", "--t-end",
+                       "8", "--out", str(out_file), "--plot", str(png), "--json")
+    assert code == 0
+    d = json.loads(out)
+    for key in ("psi_amplitude_deg", "delta_tilde_amplitude_mm", "beta_tilde_amplitude_mm",
+                "dominant_freq_hz", "shimmy_type"):
+        assert key in d
+    assert set(d["dominant_freq_hz"]) == {"psi", "delta", "beta", "lambda"}
+    assert d["shimmy_type"] == "psi"
+    assert out_file.stat().st_size > 1000 and png.stat().st_size > 10000
+
+
+def test_simulate_init_and_impulse(capsys) -> None:
+    code, out, _ = run(capsys, "simulate", "--mu", "0", "--v", "100", "--fz", "4e5",
+                       "--t-end", "8", "--init", "delta=4.6", "--json")
+    assert code == 0 and json.loads(out)["shimmy_type"] == "delta"
+    code, out, _ = run(capsys, "simulate", "--mu", "24", "--v", "30", "--fz", "5e5", "--t-end",
+                       "30", "--init", "psi=10", "--impulse", "delta:20:10", "--json")
+    assert code == 0 and json.loads(out)["shimmy_type"] == "delta"
+
+
+@pytest.mark.parametrize("argv,fragment", [
+    (["linear", "--mu", "0", "--v", "-3", "--fz", "1e5"], "--v"),
+    (["linear", "--mu", "120", "--v", "3", "--fz", "1e5"], "--mu"),
+    (["linear", "--mu", "0", "--v", "3", "--fz", "abc"], "--fz"),
+    (["linear", "--mu", "0", "--v", "3", "--fz", "1e5", "--param", "k_psi=-1"], "k_psi"),
+    (["simulate", "--mu", "0", "--v", "3", "--fz", "1e5", "--t-end", "1", "--init", "x=1"],
+     "--init"),
+    (["simulate", "--mu", "0", "--v", "3", "--fz", "1e5", "--t-end", "1", "--impulse", "psi:1"],
+     "--impulse"),
+    (["simulate", "--mu", "0", "--v", "3", "--fz", "1e5", "--t-end", "nan"], "--t-end"),
+])
+def test_bad_values_one_line_error(capsys, argv, fragment) -> None:
+    code, _, err = run(capsys, *argv)
+    assert code == 2
+    lines = [ln for ln in err.strip().splitlines() if ln]
+    assert len(lines) == 1 and fragment in lines[0] and "Traceback" not in err
+
+
+@pytest.mark.parametrize("cmd,units", [("linear", ["[deg]", "[m/s]", "[N]"]),
+                                       ("simulate", ["[deg]", "[m/s]", "[N]", "[s]", "[kN m s]"])])
+def test_help_has_units(cmd: str, units: list[str]) -> None:
+    out = subprocess.run([sys.executable, "-m", "mlg_shimmy.cli", cmd, "--help"],
+                         capture_output=True, text=True, check=True).stdout
+    for u in units:
+        assert u in out

@@ -1,0 +1,87 @@
+"""Straight rolling and its eigenvalues."""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import pytest
+
+from reduced_model import MLGSystem, Parameters, linear_analysis, straight_rolling
+from reduced_model.linear import LinearAnalysis
+from reduced_model.reference import reference_moments
+
+
+def test_equilibrium_is_not_zero_and_balances_moments(sys_mu0: MLGSystem) -> None:
+    eq = straight_rolling(sys_mu0, 40.0, 2e5)
+    assert eq.residual < 1e-9
+    # mu = 0: symmetric in psi, delta, lambda; beta deflected by the load's moment arm
+    assert abs(eq.x[0]) < 1e-14 and abs(eq.x[1]) < 1e-14 and abs(eq.x[6]) < 1e-14
+    mom = reference_moments(eq.x, sys_mu0.geometry, 40.0, 2e5)
+    assert eq.x[2] == pytest.approx(mom["M_beta"] / 5.5e6, rel=1e-10)
+    # first-order statics: Fz acts with lever l = L_beta sin phi0 - e cos phi0 (contact centre
+    # ahead of the strut top) and softens the beta spring by Fz * H (H = height of P_beta above
+    # the ground); the remaining 1.5 % are the second-order geometric terms
+    phi0 = math.radians(3.0)
+    lever = 2.5 * math.sin(phi0) - 0.12 * math.cos(phi0)
+    H = 2.5 * math.cos(phi0) + 0.12 * math.sin(phi0) + 0.362
+    assert eq.x[2] == pytest.approx(2e5 * lever / (5.5e6 - 2e5 * H), rel=0.02)
+
+
+def test_equilibrium_mu24_all_dofs_deflected(sys_mu24: MLGSystem) -> None:
+    eq = straight_rolling(sys_mu24, 30.0, 5e5)
+    assert eq.residual < 1e-9
+    assert np.all(np.abs(eq.x[[0, 1, 2]]) > 1e-7)
+    assert np.all(np.abs(eq.x[3:6]) < 1e-14)
+
+
+def test_fz_zero_analytic_eigenvalues() -> None:
+    # Fz = 0, no rake, mu = 0: tyre forces vanish; psi, beta and lambda decouple exactly:
+    # psi: I s^2 + (c_psi + c_lambda / V) s + k = 0;  beta: I s^2 + c s + k = 0;  lambda: -V/L
+    p = Parameters(phi0=0.0)
+    V = 50.0
+    la = linear_analysis(p, V, 0.0)
+    ev = la.eigenvalues
+
+    def roots(I: float, c: float, k: float) -> complex:
+        return complex(-c / (2 * I), math.sqrt(k / I - (c / (2 * I)) ** 2))
+
+    for s in (roots(p.I_psi, p.c_psi + p.c_lambda / V, p.k_psi), roots(p.I_beta, p.c_beta, p.k_beta),
+              complex(-V / p.L, 0.0)):
+        assert np.min(np.abs(ev - s)) < 1e-9 * abs(s)
+    assert la.leading("psi").freq_hz == pytest.approx(
+        math.sqrt(p.k_psi / p.I_psi - ((p.c_psi + p.c_lambda / V) / (2 * p.I_psi)) ** 2)
+        / (2 * math.pi), rel=1e-10)
+
+
+def test_fig7_point_psi_mode_unstable(sys_mu0: MLGSystem) -> None:
+    la = linear_analysis(sys_mu0, 40.0, 2e5)
+    lead = la.modes[0]
+    assert not la.stable
+    assert lead.dominant_dof == "psi" and lead.growth_rate > 0
+    # the growing psi mode is near the uncoupled torsional frequency, raised by the tyre's
+    # aligning stiffness (k_alpha Fz): between 9.81 and sqrt((k_psi + k_alpha Fz)/I_psi)/2pi
+    assert 9.81 < lead.freq_hz < math.sqrt((3.8e5 + 2e5) / 100) / (2 * math.pi)
+    assert la.modes[-1].dominant_dof == "lambda"
+    assert la.modes[-1].eigenvalue.real == pytest.approx(-141.04, abs=0.01)
+    re = [m.growth_rate for m in la.modes]
+    assert re == sorted(re, reverse=True)
+    for m in la.modes:
+        assert sum(m.participation.values()) == pytest.approx(1.0, abs=1e-12)
+
+
+def test_delta_mode_unstable_at_fig8_point(sys_mu0: MLGSystem) -> None:
+    la = linear_analysis(sys_mu0, 100.0, 4e5)
+    unstable = {m.dominant_dof for m in la.modes if m.growth_rate > 0}
+    assert unstable == {"psi", "delta"}
+    assert la.leading("delta").freq_hz == pytest.approx(15.5, abs=0.3)
+
+
+def test_linear_roundtrip(tmp_path, sys_mu24: MLGSystem) -> None:
+    la = linear_analysis(sys_mu24, 30.0, 5e5)
+    la.save(tmp_path / "lin.json")
+    back = LinearAnalysis.load(tmp_path / "lin.json")
+    np.testing.assert_array_equal(back.eigenvalues, la.eigenvalues)
+    np.testing.assert_array_equal(back.equilibrium.x, la.equilibrium.x)
+    assert back.equilibrium.params == la.equilibrium.params
+    assert back.to_dict() == la.to_dict()
