@@ -62,12 +62,23 @@ def dominant_frequency(t: np.ndarray, signal: np.ndarray) -> float:
     return float(f[i])
 
 
-def energy_shares(x: np.ndarray, params: Parameters) -> dict[str, float]:
-    """Oscillation-energy shares of psi, delta, beta over a window of states x (N, 7)."""
+def energy_shares(x: np.ndarray, params: Parameters,
+                  weights: np.ndarray | None = None) -> dict[str, float]:
+    """Oscillation-energy shares of psi, delta, beta over states x (N, 7).
+
+    ``weights`` (N,) are quadrature weights of the samples (uniform if omitted), so that the
+    same measure serves uniformly sampled time series and collocation meshes.
+    """
     x = np.asarray(x, dtype=float)
+    w = (np.full(x.shape[0], 1.0 / x.shape[0]) if weights is None
+         else np.asarray(weights, dtype=float) / np.sum(weights))
     k = (params.k_psi, params.k_delta, params.k_beta)
     inertia = (params.I_psi, params.I_delta, params.I_beta)
-    e = [k[i] * np.var(x[:, i]) + inertia[i] * np.var(x[:, 3 + i]) for i in range(3)]
+
+    def var(v: np.ndarray) -> float:
+        return float(w @ (v - w @ v) ** 2)
+
+    e = [k[i] * var(x[:, i]) + inertia[i] * var(x[:, 3 + i]) for i in range(3)]
     tot = float(sum(e))
     if tot == 0.0:
         return {"psi": 0.0, "delta": 0.0, "beta": 0.0}

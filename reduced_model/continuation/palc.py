@@ -1,0 +1,366 @@
+"""Pseudo-arclength continuation (PALC): the driver shared by equilibria and periodic orbits.
+
+A curve of solutions of F(y) = 0, F: R^(N+1) -> R^N, is followed from a point y0 along the
+tangent t (the null vector of DF, oriented by the previous tangent). Each step predicts
+y_pred = y + ds t and corrects with Newton's method on
+
+    F(y) = 0,    t^T W (y - y_k) - ds = 0,
+
+with W a diagonal weight (so that states, periods and parameters of different units enter the
+arclength sensibly). The step adapts to the Newton iteration count and is halved after a
+failure. After every accepted step, user test functions are evaluated; a sign change is
+located by the secant-bisection (Illinois) method on the step length, re-solving the corrector
+from the previous point, and reported as an event.
+
+The driver is model-agnostic: it only sees callables (residual/Jacobian, bordered linear
+solve, test functions). It keeps every accepted point when it stops - at the end of the
+parameter window, at the step limit, on repeated Newton failures (with a message saying where
+and why) or on KeyboardInterrupt.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Callable, Sequence
+from dataclasses import dataclass, field
+from typing import Any
+
+import numpy as np
+
+from ..errors import ConvergenceError
+
+__all__ = ["ContinuationSettings", "PALCProblem", "PALCPoint", "PALCEvent", "PALCResult",
+           "palc"]
+
+
+@dataclass(frozen=True)
+class ContinuationSettings:
+    """How a continuation runs.
+
+    Attributes
+    ----------
+    ds : float
+        Initial step in (weighted) arclength.
+    ds_min, ds_max : float
+        Step bounds.
+    max_steps : int
+        Maximum number of accepted steps.
+    newton_tol : float
+        Newton converges when the weighted max-norm of the update is below this.
+    newton_max_iter : int
+        Newton iterations per corrector.
+    p_min, p_max : float
+        Window of the continuation parameter; the run stops on leaving it (the last point is
+        placed on the boundary).
+    grow, shrink : float
+        Step growth after an easy step (<= 3 Newton iterations) and shrink after a failure.
+    locate_tol : float
+        Events are located until the step-length bracket is below this fraction of ds.
+    max_location_iter : int
+        Iterations of the event location.
+    """
+
+    ds: float = 1.0
+    ds_min: float = 1e-7
+    ds_max: float = 5.0
+    max_steps: int = 2000
+    newton_tol: float = 1e-9
+    newton_max_iter: int = 8
+    p_min: float = -math.inf
+    p_max: float = math.inf
+    grow: float = 1.4
+    shrink: float = 0.5
+    locate_tol: float = 1e-9
+    max_location_iter: int = 40
+
+    def __post_init__(self) -> None:
+        from ..errors import ParameterError
+
+        if not (0 < self.ds_min <= abs(self.ds) <= self.ds_max):
+            raise ParameterError(f"continuation steps must satisfy 0 < ds_min <= |ds| <= ds_max "
+                                 f"(got ds_min={self.ds_min}, ds={self.ds}, ds_max={self.ds_max})")
+        if not self.p_min < self.p_max:
+            raise ParameterError(f"continuation window p_min = {self.p_min} must be below "
+                                 f"p_max = {self.p_max}")
+        if self.max_steps < 1 or self.newton_max_iter < 1:
+            raise ParameterError("max_steps and newton_max_iter must be >= 1")
+
+
+@dataclass
+class PALCProblem:
+    """The callables the driver needs.
+
+    Attributes
+    ----------
+    residual_jacobian : callable
+        ``y -> (F (N,), DF)``; DF is anything ``solve`` accepts.
+    solve : callable
+        ``(DF, t, rhs) -> z`` solving the bordered system [DF; t^T W] z = rhs (N+1).
+    weights : ndarray (N+1,)
+        Diagonal arclength weights W.
+    param_index : int
+        Position of the continuation parameter in y.
+    tests : callable, optional
+        ``(y, DF, t) -> (values (m,), aux)`` (t = oriented unit tangent): test functions whose sign changes are events, and
+        any per-point data to store (eigenvalues, multipliers, ...).
+    test_names : sequence of str
+        Names of the test functions (event types).
+    accept : callable, optional
+        ``(y, DF) -> y`` called after each accepted step (e.g. update a phase reference or
+        adapt a mesh); returns the (possibly re-discretised) point.
+    describe : callable, optional
+        ``y -> str``: where a point is, for messages (e.g. 'V = 12.3 m/s').
+    on_accept : callable, optional
+        ``point -> None`` called after a point has been appended (e.g. to update the reference
+        that test functions compare against).
+    """
+
+    residual_jacobian: Callable[[np.ndarray], tuple[np.ndarray, Any]]
+    solve: Callable[[Any, np.ndarray, np.ndarray], np.ndarray]
+    weights: np.ndarray
+    param_index: int
+    tests: Callable[[np.ndarray, Any, np.ndarray], tuple[np.ndarray, Any]] | None = None
+    test_names: Sequence[str] = ()
+    accept: Callable[[np.ndarray, Any], np.ndarray] | None = None
+    describe: Callable[[np.ndarray], str] = field(default=lambda y: "")
+    on_accept: Callable[["PALCPoint"], None] | None = None
+
+
+@dataclass
+class PALCPoint:
+    """An accepted point: solution y, tangent t, test values and auxiliary data."""
+
+    y: np.ndarray
+    t: np.ndarray
+    tests: np.ndarray
+    aux: Any
+    ds: float
+    newton_iter: int
+
+
+@dataclass
+class PALCEvent:
+    """A located sign change of test function ``name`` between points index-1 and index."""
+
+    name: str
+    index: int
+    point: PALCPoint
+    bracket: tuple[float, float]
+    residual: float
+    converged: bool
+
+
+@dataclass
+class PALCResult:
+    """Points (in order), events, and why the run stopped."""
+
+    points: list[PALCPoint]
+    events: list[PALCEvent]
+    status: str
+    message: str
+
+
+def _wnorm(z: np.ndarray, w: np.ndarray) -> float:
+    return float(np.sqrt(np.sum(w * z * z)))
+
+
+def _tangent(prob: PALCProblem, DF: Any, t_prev: np.ndarray) -> np.ndarray:
+    rhs = np.zeros(t_prev.size)
+    rhs[-1] = 1.0
+    t = prob.solve(DF, t_prev, rhs)
+    t = t / _wnorm(t, prob.weights)
+    if np.sum(prob.weights * t * t_prev) < 0:
+        t = -t
+    return t
+
+
+def _correct(prob: PALCProblem, y_pred: np.ndarray, y_prev: np.ndarray, t_prev: np.ndarray,
+             ds: float, settings: ContinuationSettings) -> tuple[np.ndarray, Any, int, float]:
+    """Newton on [F(y); t^T W (y - y_prev) - ds]; returns (y, DF, iterations, last update)."""
+    y = y_pred.copy()
+    w = prob.weights
+    upd = math.inf
+    for it in range(1, settings.newton_max_iter + 1):
+        F, DF = prob.residual_jacobian(y)
+        if not np.all(np.isfinite(F)):
+            raise ConvergenceError("non-finite residual")
+        arc = float(np.sum(w * t_prev * (y - y_prev)) - ds)
+        dy = prob.solve(DF, t_prev, -np.append(F, arc))
+        y = y + dy
+        upd = float(np.max(np.abs(dy) * np.sqrt(w)))
+        if not math.isfinite(upd):
+            raise ConvergenceError("non-finite Newton update")
+        if upd < settings.newton_tol:
+            F, DF = prob.residual_jacobian(y)
+            return y, DF, it, upd
+    raise ConvergenceError(f"Newton did not converge in {settings.newton_max_iter} iterations "
+                           f"(last update {upd:.2e})")
+
+
+def palc(prob: PALCProblem, y0: np.ndarray, t0: np.ndarray, settings: ContinuationSettings,
+         *, progress: Callable[[PALCPoint], None] | None = None,
+         max_failures: int = 60) -> PALCResult:
+    """Continue from the solution y0 along the initial direction t0.
+
+    Parameters
+    ----------
+    prob : PALCProblem
+        Callables of the curve.
+    y0 : ndarray (N+1,)
+        A solution (F(y0) = 0 within tolerance; it is corrected once with t0 as the border).
+    t0 : ndarray (N+1,)
+        Initial direction (its sign sets the direction of continuation).
+    settings : ContinuationSettings
+        Steps, tolerances, parameter window.
+    progress : callable, optional
+        Called with every accepted point.
+    max_failures : int
+        Consecutive corrector failures (each halving the step) before giving up.
+
+    Returns
+    -------
+    PALCResult
+        Never raises on a numerical failure after the first point: the status says what
+        happened and ``points`` holds everything accepted so far.
+    """
+    w = prob.weights
+    pi = prob.param_index
+    y, DF, it0, _ = _correct(prob, y0, y0, t0 / _wnorm(t0, w), 0.0, settings)
+    t = _tangent(prob, DF, t0 / _wnorm(t0, w))
+    tv, aux = prob.tests(y, DF, t) if prob.tests else (np.zeros(0), None)
+    pts = [PALCPoint(y=y, t=t, tests=np.asarray(tv, float), aux=aux, ds=0.0, newton_iter=it0)]
+    _accepted(prob, pts[-1], progress)
+    events: list[PALCEvent] = []
+    ds = abs(settings.ds)
+    failures = 0
+    status, message = "max_steps", f"reached the step limit max_steps = {settings.max_steps}"
+    try:
+        while len(pts) <= settings.max_steps:
+            prev = pts[-1]
+            try:
+                y_new, DF_new, nit, _ = _correct(prob, prev.y + ds * prev.t, prev.y, prev.t, ds,
+                                                 settings)
+                # reject steps that turn back sharply (jumping onto another branch)
+                t_new = _tangent(prob, DF_new, prev.t)
+                if np.sum(w * t_new * prev.t) < 0.5 and ds > settings.ds_min * 4:
+                    raise ConvergenceError("tangent turned by more than 60 degrees")
+            except (ConvergenceError, np.linalg.LinAlgError, ValueError, RuntimeError) as exc:
+                failures += 1
+                ds *= settings.shrink
+                if ds < settings.ds_min or failures > max_failures:
+                    status = "failed"
+                    message = (f"corrector failed at {prob.describe(prev.y)} with step "
+                               f"{ds / settings.shrink:.3g}: {exc}")
+                    break
+                continue
+            failures = 0
+            p_new = y_new[pi]
+            out_of_window = p_new < settings.p_min or p_new > settings.p_max
+            if out_of_window:
+                bound = settings.p_max if p_new > settings.p_max else settings.p_min
+                # land on the boundary: secant on the step length
+                frac = (bound - prev.y[pi]) / (p_new - prev.y[pi])
+                try:
+                    s_b = ds * frac
+                    y_b, DF_b, nit, _ = _correct(prob, prev.y + s_b * prev.t, prev.y, prev.t, s_b,
+                                                 settings)
+                    for _ in range(6):
+                        if abs(y_b[pi] - bound) < 1e-10 * max(1.0, abs(bound)):
+                            break
+                        t_b = _tangent(prob, DF_b, prev.t)
+                        s_b += (bound - y_b[pi]) / t_b[pi]
+                        y_b, DF_b, nit, _ = _correct(prob, prev.y + s_b * prev.t, prev.y,
+                                                     prev.t, s_b, settings)
+                    y_new, DF_new, ds_used = y_b, DF_b, s_b
+                except (ConvergenceError, np.linalg.LinAlgError, ValueError):
+                    ds_used = ds
+                    y_new = None
+                if y_new is not None:
+                    pt = _make_point(prob, y_new, DF_new, prev.t, ds_used, nit)
+                    _detect(prob, settings, pts, pt, events)
+                    pts.append(pt)
+                    _accepted(prob, pt, progress)
+                status = "completed"
+                message = (f"reached the end of the window at {prob.describe(pts[-1].y)}")
+                break
+            if prob.accept is not None:
+                y_new = prob.accept(y_new, DF_new)
+                _, DF_new = prob.residual_jacobian(y_new)
+            pt = _make_point(prob, y_new, DF_new, prev.t, ds, nit)
+            _detect(prob, settings, pts, pt, events)
+            pts.append(pt)
+            _accepted(prob, pt, progress)
+            if nit <= 3:
+                ds = min(ds * settings.grow, settings.ds_max)
+            elif nit >= 6:
+                ds = max(ds * 0.7, settings.ds_min)
+    except KeyboardInterrupt:
+        status = "interrupted"
+        message = f"interrupted by the user at {prob.describe(pts[-1].y)}"
+    return PALCResult(points=pts, events=events, status=status, message=message)
+
+
+def _accepted(prob: PALCProblem, pt: PALCPoint,
+              progress: Callable[[PALCPoint], None] | None) -> None:
+    if prob.on_accept is not None:
+        prob.on_accept(pt)
+    if progress is not None:
+        progress(pt)
+
+
+def _make_point(prob: PALCProblem, y: np.ndarray, DF: Any, t_prev: np.ndarray, ds: float,
+                nit: int) -> PALCPoint:
+    t = _tangent(prob, DF, t_prev)
+    tv, aux = prob.tests(y, DF, t) if prob.tests else (np.zeros(0), None)
+    return PALCPoint(y=y, t=t, tests=np.asarray(tv, float), aux=aux, ds=ds, newton_iter=nit)
+
+
+def _detect(prob: PALCProblem, settings: ContinuationSettings, pts: list[PALCPoint],
+            new: PALCPoint, events: list[PALCEvent]) -> None:
+    prev = pts[-1]
+    if prev.tests.size == 0:
+        return
+    for i, name in enumerate(prob.test_names):
+        a, b = prev.tests[i], new.tests[i]
+        if not (math.isfinite(a) and math.isfinite(b)) or a == 0.0 or np.sign(a) == np.sign(b):
+            continue
+        ev = _locate(prob, settings, prev, new, i, name, len(pts))
+        events.append(ev)
+
+
+def _locate(prob: PALCProblem, settings: ContinuationSettings, prev: PALCPoint, new: PALCPoint,
+            i: int, name: str, index: int) -> PALCEvent:
+    """Illinois iteration on the step length s in (0, new.ds) for test i = 0."""
+    s_lo, s_hi = 0.0, new.ds
+    f_lo, f_hi = prev.tests[i], new.tests[i]
+    best = new
+    best_val = abs(f_hi)
+    side = 0
+    converged = False
+    for _ in range(settings.max_location_iter):
+        s = (s_lo * f_hi - s_hi * f_lo) / (f_hi - f_lo) if f_hi != f_lo else 0.5 * (s_lo + s_hi)
+        if not (s_lo < s < s_hi):
+            s = 0.5 * (s_lo + s_hi)
+        try:
+            y, DF, nit, _ = _correct(prob, prev.y + s * prev.t, prev.y, prev.t, s, settings)
+        except (ConvergenceError, np.linalg.LinAlgError, ValueError):
+            break
+        pt = _make_point(prob, y, DF, prev.t, s, nit)
+        val = pt.tests[i]
+        if abs(val) < best_val:
+            best, best_val = pt, abs(val)
+        if np.sign(val) == np.sign(f_lo):
+            s_lo, f_lo = s, val
+            if side == -1:
+                f_hi *= 0.5
+            side = -1
+        else:
+            s_hi, f_hi = s, val
+            if side == 1:
+                f_lo *= 0.5
+            side = 1
+        if s_hi - s_lo < settings.locate_tol * max(new.ds, 1e-300) or val == 0.0:
+            converged = True
+            break
+    return PALCEvent(name=name, index=index, point=best, bracket=(s_lo, s_hi),
+                     residual=float(best_val), converged=converged)
