@@ -198,8 +198,9 @@ def _correct(prob: PALCProblem, y_pred: np.ndarray, y_prev: np.ndarray, t_prev: 
 
 
 def palc(prob: PALCProblem, y0: np.ndarray, t0: np.ndarray, settings: ContinuationSettings,
-         *, progress: Callable[[PALCPoint], None] | None = None,
-         max_failures: int = 60) -> PALCResult:
+         *, progress: Callable[[PALCPoint], None] | None = None, max_failures: int = 60,
+         stop: Callable[[], str | None] | None = None,
+         predict_first: bool = False) -> PALCResult:
     """Continue from the solution y0 along the initial direction t0.
 
     Parameters
@@ -216,6 +217,12 @@ def palc(prob: PALCProblem, y0: np.ndarray, t0: np.ndarray, settings: Continuati
         Called with every accepted point.
     max_failures : int
         Consecutive corrector failures (each halving the step) before giving up.
+    stop : callable, optional
+        Called after every accepted point; a returned string ends the run (status
+        'completed') with that reason.
+    predict_first : bool
+        Do not correct y0 itself (it may be a singular point, e.g. a Hopf point as a trivial
+        cycle): the first stored point is the corrected prediction y0 + ds t0.
 
     Returns
     -------
@@ -225,8 +232,21 @@ def palc(prob: PALCProblem, y0: np.ndarray, t0: np.ndarray, settings: Continuati
     """
     w = prob.weights
     pi = prob.param_index
-    y, DF, it0, _ = _correct(prob, y0, y0, t0 / _wnorm(t0, w), 0.0, settings)
-    t = _tangent(prob, DF, t0 / _wnorm(t0, w))
+    t0 = t0 / _wnorm(t0, w)
+    if predict_first:
+        ds0 = abs(settings.ds)
+        for _ in range(12):
+            try:
+                y, DF, it0, _ = _correct(prob, y0 + ds0 * t0, y0, t0, ds0, settings)
+                break
+            except (ConvergenceError, np.linalg.LinAlgError, ValueError, RuntimeError):
+                ds0 *= 0.5
+        else:
+            raise ConvergenceError("the first step off the starting point did not converge",
+                                   where=prob.describe(y0))
+    else:
+        y, DF, it0, _ = _correct(prob, y0, y0, t0, 0.0, settings)
+    t = _tangent(prob, DF, t0)
     tv, aux = prob.tests(y, DF, t) if prob.tests else (np.zeros(0), None)
     pts = [PALCPoint(y=y, t=t, tests=np.asarray(tv, float), aux=aux, ds=0.0, newton_iter=it0)]
     _accepted(prob, pts[-1], progress)
@@ -236,6 +256,11 @@ def palc(prob: PALCProblem, y0: np.ndarray, t0: np.ndarray, settings: Continuati
     status, message = "max_steps", f"reached the step limit max_steps = {settings.max_steps}"
     try:
         while len(pts) <= settings.max_steps:
+            if stop is not None:
+                reason = stop()
+                if reason:
+                    status, message = "completed", reason
+                    break
             prev = pts[-1]
             try:
                 y_new, DF_new, nit, _ = _correct(prob, prev.y + ds * prev.t, prev.y, prev.t, ds,

@@ -1,0 +1,425 @@
+"""Orthogonal collocation of periodic orbits (the discretisation AUTO-07p uses).
+
+A periodic orbit x(t) of period T is written u(tau) = x(T tau), tau in [0, 1]. The interval
+[0, 1] is split into NTST mesh intervals; on each, u is a polynomial of degree NCOL given by
+its values at NCOL + 1 equally spaced nodes (the end nodes shared with the neighbours). The
+ODE u' = T f(u, a) is imposed at the NCOL Gauss-Legendre points of every interval; u(0) =
+u(1) closes the orbit, and the integral phase condition int_0^1 u . u_ref' dtau = 0 (u_ref:
+the previous orbit) fixes the phase.
+
+Unknowns: the (NTST NCOL + 1) node values (n each), T and the parameter a; equations:
+NTST NCOL n collocation, n periodicity, 1 phase - one fewer than unknowns, the curve that the
+pseudo-arclength driver follows. The Jacobian is sparse (block bidiagonal plus the dense phase
+row) and is factorised with SuperLU.
+
+Floquet multipliers come from the same blocks: on each interval the collocation equations of
+the variational problem are condensed onto the end nodes, giving the interval's transfer matrix
+G_j; the monodromy matrix is G_{NTST-1} ... G_0.
+
+Mesh adaptation equidistributes the estimated local error h_j^(NCOL+1) |u^(NCOL+1)| (the
+(NCOL+1)-th derivative estimated from the jumps of the piecewise-constant NCOL-th derivative
+between intervals), as in AUTO.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+from functools import cached_property
+
+import numpy as np
+import scipy.sparse as sps
+import scipy.sparse.linalg as spla
+
+__all__ = ["CollocationMesh", "Discretisation", "CollocationJacobian"]
+
+
+def _lagrange_matrices(m: int, sigma: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """Values and derivatives at points sigma of the Lagrange basis on nodes i/m, i = 0..m."""
+    nodes = np.arange(m + 1) / m
+    L = np.ones((sigma.size, m + 1))
+    D = np.zeros((sigma.size, m + 1))
+    for i in range(m + 1):
+        others = [j for j in range(m + 1) if j != i]
+        denom = np.prod([nodes[i] - nodes[j] for j in others])
+        for s_idx, s in enumerate(sigma):
+            terms = [s - nodes[j] for j in others]
+            L[s_idx, i] = np.prod(terms) / denom
+            d = 0.0
+            for a in range(len(others)):
+                d += np.prod([terms[b] for b in range(len(others)) if b != a])
+            D[s_idx, i] = d / denom
+    return L, D
+
+
+@dataclass(frozen=True)
+class CollocationMesh:
+    """Mesh of [0, 1] with NTST intervals and NCOL collocation points per interval.
+
+    Attributes
+    ----------
+    tau : ndarray (NTST + 1,)
+        Mesh points, 0 = tau_0 < ... < tau_NTST = 1.
+    ncol : int
+        Collocation points per interval (polynomial degree).
+    """
+
+    tau: np.ndarray
+    ncol: int
+
+    @classmethod
+    def uniform(cls, ntst: int, ncol: int) -> "CollocationMesh":
+        """A uniform mesh."""
+        if ntst < 2 or not 2 <= ncol <= 7:
+            from ..errors import ParameterError
+            raise ParameterError(f"ntst = {ntst} must be >= 2 and ncol = {ncol} in [2, 7]")
+        return cls(np.linspace(0.0, 1.0, ntst + 1), ncol)
+
+    @property
+    def ntst(self) -> int:
+        """Number of mesh intervals."""
+        return self.tau.size - 1
+
+    @property
+    def h(self) -> np.ndarray:
+        """Interval lengths (NTST,)."""
+        return np.diff(self.tau)
+
+    @cached_property
+    def nodes(self) -> np.ndarray:
+        """All node positions (NTST NCOL + 1,)."""
+        m = self.ncol
+        t = (self.tau[:-1, None] + self.h[:, None] * (np.arange(m) / m)[None, :]).ravel()
+        return np.append(t, 1.0)
+
+    @cached_property
+    def gauss(self) -> tuple[np.ndarray, np.ndarray]:
+        """Gauss-Legendre points and weights on [0, 1]."""
+        z, w = np.polynomial.legendre.leggauss(self.ncol)
+        return 0.5 * (z + 1.0), 0.5 * w
+
+    @cached_property
+    def basis(self) -> tuple[np.ndarray, np.ndarray]:
+        """(Lc, Dc): Lagrange values and d/dsigma at the Gauss points, (NCOL, NCOL + 1)."""
+        return _lagrange_matrices(self.ncol, self.gauss[0])
+
+    @cached_property
+    def colloc_points(self) -> np.ndarray:
+        """Collocation points tau_{j,k} (NTST, NCOL)."""
+        return self.tau[:-1, None] + self.h[:, None] * self.gauss[0][None, :]
+
+    @cached_property
+    def quadrature_weights(self) -> np.ndarray:
+        """Weights of the Gauss quadrature over [0, 1] at the collocation points (NTST, NCOL)."""
+        return self.h[:, None] * self.gauss[1][None, :]
+
+    @cached_property
+    def node_weights(self) -> np.ndarray:
+        """Quadrature weights of the node values (Newton-Cotes by interval), (NTST NCOL + 1,)."""
+        m = self.ncol
+        Lc, _ = self.basis
+        wq = self.gauss[1] @ Lc  # integral of each basis polynomial over [0, 1]
+        w = np.zeros(self.nodes.size)
+        for j, hj in enumerate(self.h):
+            w[j * m:j * m + m + 1] += hj * wq
+        return w
+
+
+class Discretisation:
+    """Collocation system of an :class:`~reduced_model.continuation.problem.ODEProblem` for
+    periodic orbits in one parameter.
+
+    The unknown vector is ``y = (u nodes (flattened), T, a)``.
+    """
+
+    def __init__(self, problem, p: np.ndarray, param_index: int, mesh: CollocationMesh):
+        self.problem = problem
+        self.p = np.array(p, dtype=float)
+        self.ip = param_index
+        self.n = problem.n
+        self.set_mesh(mesh)
+        self.ref_deriv: np.ndarray | None = None  # u_ref'(tau_jk), (NTST, NCOL, n)
+
+    # ------------------------------------------------------------------ structure
+    def set_mesh(self, mesh: CollocationMesh) -> None:
+        """Use a new mesh (the sparsity pattern is rebuilt)."""
+        self.mesh = mesh
+        N, m, n = mesh.ntst, mesh.ncol, self.n
+        self.n_nodes = N * m + 1
+        self.n_u = self.n_nodes * n
+        self.size = self.n_u + 2
+        # collocation blocks: rows (j, k, r), columns (j, i, c) for node j*m + i
+        j, k, i, r, c = np.meshgrid(np.arange(N), np.arange(m), np.arange(m + 1), np.arange(n),
+                                    np.arange(n), indexing="ij")
+        self._blk_rows = ((j * m + k) * n + r).ravel()
+        self._blk_cols = ((j * m + i) * n + c).ravel()
+        jj, kk, rr = np.meshgrid(np.arange(N), np.arange(m), np.arange(n), indexing="ij")
+        self._vec_rows = ((jj * m + kk) * n + rr).ravel()
+        n_col = N * m * n
+        self._per_rows = n_col + np.arange(n)
+        self._phase_row = n_col + n
+
+    def params_of(self, y: np.ndarray) -> np.ndarray:
+        """Parameter vector of an unknown vector."""
+        q = self.p.copy()
+        q[self.ip] = y[-1]
+        return q
+
+    def nodes_of(self, y: np.ndarray) -> np.ndarray:
+        """Node values (NTST NCOL + 1, n)."""
+        return y[:self.n_u].reshape(self.n_nodes, self.n)
+
+    def interval_nodes(self, U: np.ndarray) -> np.ndarray:
+        """Nodes grouped by interval (NTST, NCOL + 1, n) (end nodes repeated)."""
+        N, m = self.mesh.ntst, self.mesh.ncol
+        idx = np.arange(N)[:, None] * m + np.arange(m + 1)[None, :]
+        return U[idx]
+
+    def colloc_values(self, U: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """u and du/dtau at the collocation points, each (NTST, NCOL, n)."""
+        Lc, Dc = self.mesh.basis
+        G = self.interval_nodes(U)
+        u = np.einsum("ki,jic->jkc", Lc, G)
+        du = np.einsum("ki,jic->jkc", Dc, G) / self.mesh.h[:, None, None]
+        return u, du
+
+    def set_reference(self, y: np.ndarray) -> None:
+        """Use the orbit of y as the phase reference."""
+        self.ref_deriv = self.colloc_values(self.nodes_of(y))[1]
+
+    # ------------------------------------------------------------------ residual, Jacobian
+    def residual_jacobian(self, y: np.ndarray) -> tuple[np.ndarray, "CollocationJacobian"]:
+        """F(y) (size - 1,) and the structured Jacobian ((size - 1) x size)."""
+        mesh = self.mesh
+        N, m, n = mesh.ntst, mesh.ncol, self.n
+        Lc, Dc = mesh.basis
+        U = self.nodes_of(y)
+        T = y[-2]
+        q = self.params_of(y)
+        G = self.interval_nodes(U)
+        uc = np.einsum("ki,jic->jkc", Lc, G)
+        duc = np.einsum("ki,jic->jkc", Dc, G)          # d/dsigma (= h d/dtau)
+        X = uc.reshape(N * m, n)
+        f, J = self.problem.f_fx(X, q)
+        fa = self.problem.fp(X, q, self.ip)
+        h = mesh.h
+        f = f.reshape(N, m, n)
+        J = J.reshape(N, m, n, n)
+        fa = fa.reshape(N, m, n)
+        hT = (h * T)[:, None, None]
+        r_col = duc - hT * f
+        r_per = U[-1] - U[0]
+        if self.ref_deriv is None:
+            raise RuntimeError("phase reference not set")
+        wq = mesh.quadrature_weights
+        r_phase = np.einsum("jk,jkc,jkc->", wq, uc, self.ref_deriv)
+        F = np.concatenate([r_col.ravel(), r_per, [r_phase]])
+        # collocation blocks Dc[k,i] I - h T Lc[k,i] J_jk, as (N, m n, (m+1) n)
+        eye = np.eye(n)
+        blk = (Dc[None, :, :, None, None] * eye[None, None, None, :, :]
+               - (h * T)[:, None, None, None, None] * Lc[None, :, :, None, None]
+               * J[:, :, None, :, :])
+        C = blk.transpose(0, 1, 3, 2, 4).reshape(N, m * n, (m + 1) * n)
+        Cz = np.stack([(-h[:, None, None] * f).reshape(N, m * n),
+                       (-hT * fa).reshape(N, m * n)], axis=2)
+        # phase row: d/dU of sum_jk w_jk (Lc u)_jk . ref_jk
+        coef = np.einsum("jk,ki,jkc->jic", wq, Lc, self.ref_deriv)  # (N, m+1, n)
+        prow = np.zeros((self.n_nodes, n))
+        np.add.at(prow, (np.arange(N)[:, None] * m + np.arange(m + 1)[None, :]), coef)
+        return F, CollocationJacobian(C=C, Cz=Cz, phase=prow.ravel(), n=n, ntst=N, ncol=m)
+
+    def solve_bordered(self, DF: "CollocationJacobian", t: np.ndarray, w: np.ndarray,
+                       rhs: np.ndarray) -> np.ndarray:
+        """Solve [DF; (w t)^T] z = rhs."""
+        return DF.solve_bordered(w * t, rhs)
+
+    def monodromy(self, DF: "CollocationJacobian") -> np.ndarray:
+        """Monodromy matrix of the orbit at which DF was evaluated."""
+        return DF.monodromy()
+
+    # ------------------------------------------------------------------ mesh adaptation
+    def evaluate(self, U: np.ndarray, tau: np.ndarray) -> np.ndarray:
+        """The piecewise polynomial of node values U at points tau in [0, 1] (periodic)."""
+        mesh = self.mesh
+        m = mesh.ncol
+        tau = np.mod(np.asarray(tau, float), 1.0)
+        j = np.clip(np.searchsorted(mesh.tau, tau, side="right") - 1, 0, mesh.ntst - 1)
+        s = (tau - mesh.tau[j]) / mesh.h[j]
+        nodes = np.arange(m + 1) / m
+        # Lagrange basis at s (vectorised)
+        L = np.ones((tau.size, m + 1))
+        for i in range(m + 1):
+            for jj in range(m + 1):
+                if jj != i:
+                    L[:, i] *= (s - nodes[jj]) / (nodes[i] - nodes[jj])
+        G = self.interval_nodes(U)[j]                  # (P, m+1, n)
+        return np.einsum("pi,pic->pc", L, G)
+
+    def adapted_mesh(self, U: np.ndarray, scale: np.ndarray | None = None) -> CollocationMesh:
+        """A mesh with the same NTST equidistributing the local error estimate of U."""
+        mesh = self.mesh
+        N, m = mesh.ntst, mesh.ncol
+        h = mesh.h
+        G = self.interval_nodes(U)                     # (N, m+1, n)
+        # m-th derivative (constant per interval): m-th forward difference / (h/m)^m
+        coeff = np.array([(-1) ** (m - i) * math.comb(m, i) for i in range(m + 1)], float)
+        dm = np.einsum("i,jic->jc", coeff, G) / (h[:, None] / m) ** m
+        if scale is not None:
+            dm = dm / scale
+        # (m+1)-th derivative from jumps to both neighbours (periodic)
+        right = np.abs(np.roll(dm, -1, axis=0) - dm) / (0.5 * (h + np.roll(h, -1)))[:, None]
+        left = np.abs(dm - np.roll(dm, 1, axis=0)) / (0.5 * (h + np.roll(h, 1)))[:, None]
+        dm1 = np.max(0.5 * (right + left), axis=1)
+        dens = (dm1 + 1e-12 * max(float(np.max(dm1)), 1e-300)) ** (1.0 / (m + 1))
+        # equidistribute sum_j h_j dens_j, with a floor so no interval collapses
+        dens = np.maximum(dens, 0.05 * float(np.mean(dens)))
+        cum = np.concatenate([[0.0], np.cumsum(h * dens)])
+        cum /= cum[-1]
+        new_tau = np.interp(np.linspace(0.0, 1.0, N + 1), cum, mesh.tau)
+        new_tau[0], new_tau[-1] = 0.0, 1.0
+        return CollocationMesh(new_tau, m)
+
+    def remesh(self, y: np.ndarray, mesh: CollocationMesh) -> np.ndarray:
+        """Interpolate the orbit of y onto ``mesh``, switch to it, and make the interpolated
+        orbit the phase reference; returns the new unknown vector."""
+        new_U = self.evaluate(self.nodes_of(y), mesh.nodes)
+        new_U[-1] = new_U[0]
+        self.set_mesh(mesh)
+        y_new = np.concatenate([new_U.ravel(), y[-2:]])
+        self.set_reference(y_new)
+        return y_new
+
+
+class CollocationJacobian:
+    """The Jacobian of the collocation system, kept in blocks, with AUTO-style condensation.
+
+    Rows: NTST NCOL n collocation equations, n periodicity equations, 1 phase equation.
+    Columns: the node values, then (T, a).
+
+    Parameters
+    ----------
+    C : ndarray (NTST, NCOL n, (NCOL + 1) n)
+        Collocation blocks of each interval with respect to its nodes (left, interior, right).
+    Cz : ndarray (NTST, NCOL n, 2)
+        Collocation derivatives with respect to (T, a).
+    phase : ndarray (n_nodes n,)
+        Phase-condition row (no (T, a) dependence).
+
+    Notes
+    -----
+    The interior nodes of every interval are eliminated by a QR factorisation of their columns
+    (condensation of parameters); what remains is a system in the NTST + 1 mesh-point values
+    and (T, a), of size (NTST + 1) n + 2, solved densely with LU. The condensed interval
+    equations Chat_L U_j + Chat_R U_(j+1) + Chat_z z give the transfer matrices
+    -Chat_R^-1 Chat_L whose product is the monodromy matrix.
+    """
+
+    def __init__(self, C: np.ndarray, Cz: np.ndarray, phase: np.ndarray, n: int, ntst: int,
+                 ncol: int):
+        self.C, self.Cz, self.phase = C, Cz, phase
+        self.n, self.N, self.m = n, ntst, ncol
+        self.n_nodes = ntst * ncol + 1
+        self.shape = (self.n_nodes * n + 1, self.n_nodes * n + 2)
+        self._cond: tuple | None = None
+
+    def _condense(self) -> tuple:
+        if self._cond is None:
+            n, m = self.n, self.m
+            A_I = self.C[:, :, n:m * n]                      # interior columns (N, mn, (m-1)n)
+            Q, R = np.linalg.qr(A_I, mode="complete")        # Q (N, mn, mn), R (N, mn, (m-1)n)
+            Qt = np.swapaxes(Q, 1, 2)
+            QC = Qt @ self.C                                 # (N, mn, (m+1)n)
+            QCz = Qt @ self.Cz                               # (N, mn, 2)
+            k = (m - 1) * n
+            self._cond = (Qt, R[:, :k, :], QC, QCz, k)
+        return self._cond
+
+    def monodromy(self) -> np.ndarray:
+        """Product of the interval transfer matrices."""
+        n, m = self.n, self.m
+        _, _, QC, _, k = self._condense()
+        CL = QC[:, k:, :n]
+        CR = QC[:, k:, m * n:]
+        Gs = -np.linalg.solve(CR, CL)
+        M = np.eye(n)
+        for j in range(self.N):
+            M = Gs[j] @ M
+        return M
+
+    def solve_bordered(self, brow: np.ndarray, rhs: np.ndarray) -> np.ndarray:
+        """Solve [J; brow^T] z = rhs (brow: an extra full row, e.g. the arclength row)."""
+        n, m, N = self.n, self.m, self.N
+        Qt, R1, QC, QCz, k = self._condense()
+        nu = self.n_nodes * n
+        r_col = rhs[:N * m * n].reshape(N, m * n)
+        r_per = rhs[N * m * n:N * m * n + n]
+        r_b = rhs[N * m * n + n:]                            # phase, border
+        Qr = np.einsum("jab,jb->ja", Qt, r_col)
+        # rows of the border (phase and brow) over the node values
+        Bn = np.stack([self.phase, brow[:nu]]).reshape(2, self.n_nodes, n)
+        Bz = np.stack([np.zeros(2), brow[nu:]])              # (2 rows, 2 cols)
+        # eliminate interior nodes: W_j = R1^-1 (Qr1 - T_L U_j - T_R U_j+1 - T_z z)
+        TL, TR, Tz = QC[:, :k, :n], QC[:, :k, m * n:], QCz[:, :k, :]
+        Rinv = np.linalg.inv(R1)                             # (N, k, k)
+        a = np.einsum("jab,jb->ja", Rinv, Qr[:, :k])
+        BL, BR, Bz_j = Rinv @ TL, Rinv @ TR, Rinv @ Tz       # W = a - BL U_j - BR U_j+1 - Bz z
+        nred = (N + 1) * n + 2
+        CLh, CRh, Czh = QC[:, k:, :n], QC[:, k:, m * n:], QCz[:, k:, :]
+        # border rows with the interior nodes substituted
+        idx_mesh = np.arange(N + 1) * m
+        Bmesh = Bn[:, idx_mesh, :]                           # (2, N+1, n)
+        interior = (np.arange(N)[:, None] * m + np.arange(1, m)[None, :])
+        Bint = Bn[:, interior, :].reshape(2, N, k)           # (2, N, k)
+        Bm = Bmesh.copy()
+        Bm[:, :-1, :] -= np.einsum("rjk,jkc->rjc", Bint, BL)
+        Bm[:, 1:, :] -= np.einsum("rjk,jkc->rjc", Bint, BR)
+        Bzz = Bz - np.einsum("rjk,jkz->rz", Bint, Bz_j)
+        rows, cols, vals = self._reduced_pattern()
+        data = np.concatenate([CLh.ravel(), CRh.ravel(), Czh.ravel(),
+                               np.ones(n), -np.ones(n), Bm.reshape(2, -1).ravel(), Bzz.ravel()])
+        A = sps.csc_matrix((data, (rows, cols)), shape=(nred, nred))
+        b = np.concatenate([Qr[:, k:].ravel(), r_per, r_b - np.einsum("rjk,jk->r", Bint, a)])
+        x = spla.splu(A, permc_spec="COLAMD").solve(b)
+        Um = x[:(N + 1) * n].reshape(N + 1, n)
+        z = x[nred - 2:]
+        W = a - np.einsum("jkc,jc->jk", BL, Um[:-1]) - np.einsum("jkc,jc->jk", BR, Um[1:]) \
+            - Bz_j @ z
+        out = np.empty(nu + 2)
+        Unodes = out[:nu].reshape(self.n_nodes, n)
+        Unodes[idx_mesh] = Um
+        Unodes[interior.ravel()] = W.reshape(N * (m - 1), n)
+        out[nu:] = z
+        return out
+
+    def _reduced_pattern(self) -> tuple[np.ndarray, np.ndarray, None]:
+        """Row/column indices of the condensed system, in the order solve_bordered fills it."""
+        n, N = self.n, self.N
+        nred = (N + 1) * n + 2
+        j, r, c = np.meshgrid(np.arange(N), np.arange(n), np.arange(n), indexing="ij")
+        rl, cl = (j * n + r).ravel(), (j * n + c).ravel()
+        rr, cr = rl, ((j + 1) * n + c).ravel()
+        jz, rz, z = np.meshgrid(np.arange(N), np.arange(n), np.arange(2), indexing="ij")
+        rzz, czz = (jz * n + rz).ravel(), (nred - 2 + z).ravel()
+        rp = N * n + np.arange(n)
+        rb, cb = np.meshgrid(nred - 2 + np.arange(2), np.arange((N + 1) * n), indexing="ij")
+        rbz, cbz = np.meshgrid(nred - 2 + np.arange(2), nred - 2 + np.arange(2), indexing="ij")
+        rows = np.concatenate([rl, rr, rzz, rp, rp, rb.ravel(), rbz.ravel()])
+        cols = np.concatenate([cl, cr, czz, N * n + np.arange(n), np.arange(n), cb.ravel(),
+                               cbz.ravel()])
+        return rows, cols, None
+
+    def to_sparse(self) -> sps.csr_matrix:
+        """The Jacobian as a sparse matrix (for tests and diagnostics)."""
+        n, m, N = self.n, self.m, self.N
+        nu = self.n_nodes * n
+        A = sps.lil_matrix(self.shape)
+        for j in range(N):
+            r0 = j * m * n
+            c0 = j * m * n
+            A[r0:r0 + m * n, c0:c0 + (m + 1) * n] = self.C[j]
+            A[r0:r0 + m * n, nu:nu + 2] = self.Cz[j]
+        rp = N * m * n
+        A[rp:rp + n, nu - n:nu] = np.eye(n)
+        A[rp:rp + n, 0:n] = -np.eye(n)
+        A[rp + n, :nu] = self.phase
+        return A.tocsr()
