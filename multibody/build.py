@@ -41,7 +41,7 @@ from reduced_model.parameters import Parameters, validate_operating_point
 
 from .geometry import GearGeometry
 from .masses import MASS_CONFIGURATIONS, MassConfiguration, mass_configuration
-from .tyre import ALIGNING_MODES, TyreLoads
+from .tyre import ALIGNING_MODES, PROJECTIONS, TyreLoads
 
 __all__ = ["GearModel", "GEOMETRIC_FIELDS", "N_JOINTS", "N_FULL", "geometry_key"]
 
@@ -73,6 +73,10 @@ class GearModel:
         Wheels rolling at V / r (True) or not spinning (False, as in the paper).
     aligning : str
         'torsional' (paper) or 'assembly' (see :mod:`multibody.tyre`).
+    projection : str
+        How the ground loads reach the joints: 'joint' (virtual work in the tree's force
+        user function, default, faster) or 'exudyn' (Exudyn marker loads); see
+        :mod:`multibody.tyre`.
 
     Raises
     ------
@@ -81,7 +85,7 @@ class GearModel:
     """
 
     def __init__(self, params: Parameters, mass: str = "matched", gyroscopic: bool = False,
-                 aligning: str = "torsional") -> None:
+                 aligning: str = "torsional", projection: str = "joint") -> None:
         import exudyn as exu
         import exudyn.itemInterface as ei
 
@@ -91,6 +95,8 @@ class GearModel:
             raise ParameterError(f"mass = {mass!r}: choose one of {MASS_CONFIGURATIONS}")
         if aligning not in ALIGNING_MODES:
             raise ParameterError(f"aligning = {aligning!r}: choose one of {ALIGNING_MODES}")
+        if projection not in PROJECTIONS:
+            raise ParameterError(f"projection = {projection!r}: choose one of {PROJECTIONS}")
         if not isinstance(gyroscopic, bool):
             raise ParameterError(f"gyroscopic = {gyroscopic!r} must be True or False")
         self._exu = exu
@@ -99,6 +105,7 @@ class GearModel:
         self.masses: MassConfiguration = mass_configuration(mass, self.geometry)
         self.gyroscopic = gyroscopic
         self.aligning = aligning
+        self.projection = projection
         self.key = geometry_key(params)
         g = self.geometry
 
@@ -131,17 +138,19 @@ class GearModel:
             objectNumber=self.tree, linkNumber=0, localPosition=[0.0, 0.0, 0.0]))
         self.marker_lower = mbs.AddMarker(ei.MarkerKinematicTreeRigid(
             objectNumber=self.tree, linkNumber=1, localPosition=[0.0, 0.0, 0.0]))
-        self.tyre = TyreLoads(params, self.marker, aligning)
+        self.tyre = TyreLoads(params, self.marker, aligning, projection, g)
         mbs.SetObjectParameter(self.tree, "forceUserFunction", self.tyre.joint_forces)
         self.node_lambda = mbs.AddNode(ei.NodeGenericODE1(
             referenceCoordinates=[0.0], initialCoordinates=[0.0], numberOfODE1Coordinates=1))
         self.ode1 = mbs.AddObject(ei.ObjectGenericODE1(
             nodeNumbers=[self.node_lambda], rhsUserFunction=self.tyre.lambda_rate))
-        mbs.AddLoad(ei.LoadForceVector(markerNumber=self.marker, loadVector=[0.0, 0.0, 0.0],
-                                       bodyFixed=False, loadVectorUserFunction=self.tyre.force))
-        mbs.AddLoad(ei.LoadTorqueVector(markerNumber=self.marker, loadVector=[0.0, 0.0, 0.0],
-                                        bodyFixed=False,
-                                        loadVectorUserFunction=self.tyre.torque))
+        if projection == "exudyn":
+            mbs.AddLoad(ei.LoadForceVector(
+                markerNumber=self.marker, loadVector=[0.0, 0.0, 0.0], bodyFixed=False,
+                loadVectorUserFunction=self.tyre.force))
+            mbs.AddLoad(ei.LoadTorqueVector(
+                markerNumber=self.marker, loadVector=[0.0, 0.0, 0.0], bodyFixed=False,
+                loadVectorUserFunction=self.tyre.torque))
         self.sensor_q = mbs.AddSensor(ei.SensorNode(
             nodeNumber=self.node, outputVariableType=exu.OutputVariableType.Coordinates,
             storeInternal=True, writeToFile=False))
@@ -156,9 +165,9 @@ class GearModel:
         self.set_parameters(params)
         self._settings = exu.SimulationSettings()
         self._settings.timeIntegration.verboseMode = 0
-        self._settings.solutionSettings.writeSolutionToFile = False
+        self._settings.solution.file.write = False
         self._settings.timeIntegration.solverType = exu.DynamicSolverType.RK44
-        self._settings.timeIntegration.explicitIntegration.computeEndOfStepAccelerations = False
+        self._settings.timeIntegration.explicit.computeEndOfStepAccelerations = False
         self._solver = exu.MainSolverExplicit()
         self._solver.InitializeSolver(mbs, self._settings)
 
@@ -320,5 +329,5 @@ class GearModel:
     def parameter_summary(self) -> dict[str, Any]:
         """Build options and the non-geometric parameters currently set."""
         return {"mass": self.mass_name, "gyroscopic": self.gyroscopic,
-                "aligning": self.aligning, "V": self.V, "Fz": self.Fz,
+                "aligning": self.aligning, "projection": self.projection, "V": self.V, "Fz": self.Fz,
                 **{f.name: getattr(self.params, f.name) for f in fields(self.params)}}

@@ -281,6 +281,8 @@ def straight_rolling(model: GearModel, V: float, Fz: float, x0: np.ndarray | Non
     idx = [0, 1, 2, IDX_LAMBDA]          # unknowns
     rows = [N_JOINTS, N_JOINTS + 1, N_JOINTS + 2, IDX_LAMBDA]  # accelerations, lambda'
     scale = np.array([1.0, 1.0, 1.0, model.params.L])
+    if not model.tyre.ground:            # no tyre: lambda is frozen, only the angles move
+        idx, rows, scale = idx[:3], rows[:3], scale[:3]
     for it in range(1, max_iter + 1):
         f = model.rhs(x)
         J = full_jacobian_columns(model, x, idx)[rows]
