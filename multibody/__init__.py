@@ -1,0 +1,28 @@
+"""Exudyn rigid-body model of the dual-wheel main landing gear (independent of the reduced
+model's equations).
+
+Modules
+-------
+geometry   - joint axes, points and link frames from Table 1 (mu, rho, rake)
+masses     - the 'matched' and 'physical' mass configurations
+tyre       - the von Schlippe tyre: ODE1 state and ground loads as Exudyn user functions
+build      - the Exudyn system (kinematic tree + ODE1 node), state maps, right-hand side
+linear     - straight rolling, linearisation, eigenvalues, Hopf points in V
+simulate   - time simulation returning reduced_model.SimulationResult
+backend    - MultibodyBackend for the command line
+
+See docs/multibody.md.
+"""
+
+from .backend import MultibodyBackend
+from .build import GearModel
+from .geometry import GearGeometry
+from .linear import (HopfPoint, MultibodyEquilibrium, MultibodyLinearAnalysis, hopf_points,
+                     linear_analysis, straight_rolling)
+from .masses import MassConfiguration, mass_configuration
+from .simulate import simulate
+
+__all__ = ["MultibodyBackend", "GearModel", "GearGeometry", "MassConfiguration",
+           "mass_configuration", "HopfPoint", "MultibodyEquilibrium",
+           "MultibodyLinearAnalysis", "hopf_points", "linear_analysis", "straight_rolling",
+           "simulate"]

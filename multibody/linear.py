@@ -31,6 +31,7 @@ same finite-difference Jacobian. (Exudyn's static solver does not handle the ODE
 from __future__ import annotations
 
 import math
+from collections.abc import Callable
 from dataclasses import dataclass
 
 import numpy as np
@@ -43,7 +44,8 @@ from reduced_model.parameters import Parameters, validate_operating_point
 from .build import IDX_LAMBDA, N_FULL, N_JOINTS, GearModel
 
 __all__ = ["MultibodyEquilibrium", "MultibodyLinearAnalysis", "straight_rolling",
-           "linearise", "linear_analysis", "hopf_points", "HopfPoint", "FD_STEPS"]
+           "linearise", "linear_analysis", "hopf_points", "hopf_crossings", "HopfPoint",
+           "FD_STEPS", "full_jacobian", "reduced_jacobian", "effective_inertia", "modes_of"]
 
 #: Central-difference steps for angles [rad], angular rates [rad/s] and lambda [m]. The
 #: truncation error (step^2 times third derivatives) and the rounding error (1e-16 |f| / step)
@@ -359,21 +361,60 @@ def linear_analysis(model: GearModel, V: float, Fz: float,
 
 
 # ---------------------------------------------------------------------- Hopf points
-def _pairs(model: GearModel, V: float, Fz: float, guess: np.ndarray | None
-           ) -> tuple[np.ndarray, np.ndarray, MultibodyLinearAnalysis]:
-    la = linear_analysis(model, V, Fz, guess)
-    osc = la.oscillatory_modes()
-    return np.array([m.eigenvalue for m in osc]), la.equilibrium.x, la
+def hopf_crossings(pairs: Callable[[float], np.ndarray], v_min: float, v_max: float,
+                   n_grid: int = 60, xtol: float = 1e-6
+                   ) -> list[tuple[float, complex, str]]:
+    """Crossings of the imaginary axis by complex pairs as V varies (model-independent).
+
+    Every complex pair (``pairs(V)`` returns the eigenvalues with Im > 0 [1/s]) is followed
+    over a geometric grid of ``n_grid`` velocities in [v_min, v_max], matched between
+    neighbouring grid points by the assignment that minimises the eigenvalue distances. Where
+    the real part of a pair changes sign, Brent's method locates the crossing on the real part
+    of the pair closest to the linear interpolation of the tracked eigenvalue.
+
+    Returns
+    -------
+    list of (V [m/s], eigenvalue at V, 'loss' or 'gain')
+        Sorted by V. 'loss': the pair's real part increases through zero with V.
+    """
+    grid = np.geomspace(v_min, v_max, int(n_grid))
+    tracks: list[list[complex]] = []
+    prev = None
+    for V in grid:
+        ev = np.asarray(pairs(float(V)))
+        if prev is None:
+            tracks = [[complex(z)] for z in ev]
+        else:
+            if len(ev) != len(prev):
+                raise ConvergenceError("the number of complex pairs changed along the V grid",
+                                       where=f"V = {V:g} m/s")
+            r, c = linear_sum_assignment(np.abs(prev[:, None] - ev[None, :]))
+            for i, j in zip(r, c):
+                tracks[i].append(complex(ev[j]))
+        prev = np.array([tr[-1] for tr in tracks])
+    out: list[tuple[float, complex, str]] = []
+    for tr in tracks:
+        re = np.array([z.real for z in tr])
+        for k in range(len(grid) - 1):
+            if not (re[k] * re[k + 1] < 0.0 or re[k + 1] == 0.0):
+                continue
+            a, b = float(grid[k]), float(grid[k + 1])
+            sa, sb = tr[k], tr[k + 1]
+
+            def nearest(V: float, a: float = a, b: float = b, sa: complex = sa,
+                        sb: complex = sb) -> complex:
+                ev = np.asarray(pairs(V))
+                guess = sa + (V - a) / (b - a) * (sb - sa)
+                return complex(ev[int(np.argmin(np.abs(ev - guess)))])
+
+            v0 = brentq(lambda V: nearest(V).real, a, b, xtol=xtol)
+            out.append((float(v0), nearest(v0), "loss" if re[k + 1] > re[k] else "gain"))
+    return sorted(out, key=lambda h: h[0])
 
 
 def hopf_points(model: GearModel, Fz: float, v_min: float = 0.05, v_max: float = 350.0,
                 n_grid: int = 60, xtol: float = 1e-6) -> list[HopfPoint]:
-    """Hopf points of straight rolling in V at fixed Fz.
-
-    Every complex pair is followed over a geometric grid of ``n_grid`` velocities (pairs are
-    matched between neighbouring grid points by nearest eigenvalue); where the real part of a
-    pair changes sign between grid points, the crossing is located with Brent's method on the
-    real part of that pair (the pair closest to the interpolated eigenvalue).
+    """Hopf points of straight rolling of the multibody model in V at fixed Fz.
 
     Parameters
     ----------
@@ -384,59 +425,29 @@ def hopf_points(model: GearModel, Fz: float, v_min: float = 0.05, v_max: float =
     v_min, v_max : float
         Velocity range [m/s], 0 < v_min < v_max.
     n_grid : int
-        Grid points (>= 8).
+        Grid points of the pair tracking (>= 8), see :func:`hopf_crossings`.
     xtol : float
         Absolute tolerance of the crossing velocity [m/s].
 
     Returns
     -------
     list of HopfPoint
-        Sorted by velocity.
+        Sorted by velocity, with the frequency and dominant DoF of the critical pair.
     """
     validate_operating_point(v_min, Fz)
-    if not (math.isfinite(v_max) and v_max > v_min):
+    if not (isinstance(v_max, (int, float)) and math.isfinite(v_max) and v_max > v_min):
         raise ParameterError(f"v_max = {v_max!r} m/s must be finite and > v_min = {v_min:g}")
     if int(n_grid) < 8:
         raise ParameterError(f"n_grid = {n_grid!r} must be >= 8")
-    grid = np.geomspace(v_min, v_max, int(n_grid))
-    tracks: list[list[complex]] = []
-    guess = None
-    prev = None
-    for V in grid:
-        ev, guess, _ = _pairs(model, float(V), Fz, guess)
-        if prev is None:
-            tracks = [[complex(s)] for s in ev]
-        else:
-            if len(ev) != len(prev):
-                raise ConvergenceError("the number of complex pairs changed along the V grid",
-                                       where=f"V = {V:g} m/s, Fz = {Fz:g} N")
-            cost = np.abs(prev[:, None] - ev[None, :])
-            r, c = linear_sum_assignment(cost)
-            for i, j in zip(r, c):
-                tracks[i].append(complex(ev[j]))
-            ev = np.array([tracks[i][-1] for i in range(len(tracks))])
-        prev = ev
-    out: list[HopfPoint] = []
-    for tr in tracks:
-        re = np.array([s.real for s in tr])
-        for k in range(len(grid) - 1):
-            if re[k] == 0.0 or re[k] * re[k + 1] < 0.0:
-                a, b = float(grid[k]), float(grid[k + 1])
-                sa, sb = tr[k], tr[k + 1]
 
-                def target(V: float, a=a, b=b, sa=sa, sb=sb) -> complex:
-                    w = (V - a) / (b - a)
-                    return sa + w * (sb - sa)
+    def pairs(V: float) -> np.ndarray:
+        return np.array([m.eigenvalue for m in
+                         linear_analysis(model, V, Fz).oscillatory_modes()])
 
-                def f(V: float, target=target) -> float:
-                    ev, _, _ = _pairs(model, V, Fz, None)
-                    return float(ev[np.argmin(np.abs(ev - target(V)))].real)
-
-                v0 = brentq(f, a, b, xtol=xtol)
-                ev, _, la = _pairs(model, v0, Fz, None)
-                i = int(np.argmin(np.abs(ev - target(v0))))
-                mode = la.oscillatory_modes()[i]
-                out.append(HopfPoint(v=float(v0), freq_hz=mode.freq_hz,
-                                     dominant_dof=mode.dominant_dof,
-                                     direction="loss" if re[k + 1] > re[k] else "gain"))
-    return sorted(out, key=lambda h: h.v)
+    out = []
+    for v, s, direction in hopf_crossings(pairs, v_min, v_max, n_grid, xtol):
+        la = linear_analysis(model, v, Fz)
+        mode = min(la.oscillatory_modes(), key=lambda m: abs(m.eigenvalue - s))
+        out.append(HopfPoint(v=v, freq_hz=mode.freq_hz, dominant_dof=mode.dominant_dof,
+                             direction=direction))
+    return out
