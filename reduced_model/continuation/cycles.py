@@ -173,7 +173,18 @@ class CycleBranch:
             if hi > lo:
                 out.append((float(lo), float(hi), dom))
             i = j + 1
-        return out
+        # merge overlapping runs of the same type (a closed loop started inside a stable run
+        # has that run split at its start)
+        out.sort()
+        merged: list[tuple[float, float, str]] = []
+        for a, b, d in out:
+            for k, (a2, b2, d2) in enumerate(merged):
+                if d2 == d and a <= b2 + 1e-9 * max(1.0, abs(b2)) and b >= a2:
+                    merged[k] = (min(a, a2), max(b, b2), d)
+                    break
+            else:
+                merged.append((a, b, d))
+        return merged
 
     def _edge(self, i: int, side: int, sp_by_index: dict) -> float:
         """Parameter of the boundary of a stable run at point i (side -1: before, +1: after)."""
@@ -320,15 +331,18 @@ def _run(problem: ODEProblem, disc: Discretisation, y0: np.ndarray, t0: np.ndarr
         if st.steps > 2 and amp < cyc.min_amplitude * st.max_amp:
             st.stop_reason = "the orbit shrank to a Hopf point"
             st.hopf_end = True
-        if not from_hopf and st.steps > 5:
-            # closed loop: back near the start in parameter, period and amplitude
-            d_par = abs(pt.y[-1] - st.start_y[-1]) / max(1.0, abs(st.start_y[-1]))
+        if not from_hopf:
+            # closed loop: the branch passes the start parameter again with (nearly) the
+            # starting orbit - same period and amplitude within 1 % - after having left it
+            d_par = pt.y[-1] - st.start_y[-1]
+            prev_d = st.extra.get("prev_d_par")
+            st.extra["prev_d_par"] = d_par
             d_T = abs(pt.y[-2] - st.extra["start_T"]) / st.extra["start_T"]
             d_amp = abs(amp - st.extra["start_amp"]) / max(st.extra["start_amp"], 1e-300)
-            far = d_par > 0.02 or d_amp > 0.1
-            if far:
+            if d_amp > 0.05 or d_T > 0.02:
                 st.left_start = True
-            elif st.left_start and d_par < 2e-3 and d_T < 2e-3 and d_amp < 1e-2:
+            if (st.left_start and prev_d is not None and prev_d != 0.0
+                    and np.sign(prev_d) != np.sign(d_par) and d_T < 0.01 and d_amp < 0.01):
                 st.stop_reason = "the branch closed on itself (isola)"
                 st.closed = True
 
@@ -412,15 +426,14 @@ def _assemble(problem: ODEProblem, disc: Discretisation, res: PALCResult, st: _S
             data["torus_angle"] = float(abs(np.angle(crit)))
         specials.append(SpecialPoint(type=e.name, index=idx, param=float(y[-1]),
                                      x=y[:n].copy(), period=float(y[-2]), data=data))
-    end_type = "EP"
-    if st.hopf_end:
-        end_type = "H"
     last = pts[-1]
-    specials.append(SpecialPoint(type=end_type, index=M - 1, param=float(last.y[-1]),
-                                 x=last.y[:n].copy(), period=float(last.y[-2]),
-                                 data={"status": res.status, "message": res.message,
-                                       "dominant_dof": dom[-1],
-                                       "closed": st.closed}))
+    end = SpecialPoint(type="EP", index=M - 1, param=float(last.y[-1]), x=last.y[:n].copy(),
+                       period=float(last.y[-2]),
+                       data={"status": res.status, "message": res.message,
+                             "dominant_dof": dom[-1], "closed": st.closed})
+    if st.hopf_end:
+        end = _terminal_hopf(problem, p, param, last, cyc, n, dom[-1], M - 1) or end
+    specials.append(end)
     status = res.status
     message = res.message
     if st.stop_reason:
@@ -435,6 +448,27 @@ def _assemble(problem: ODEProblem, disc: Discretisation, res: PALCResult, st: _S
                        dominant_dof=tuple(dom), mesh=np.array(meshes),
                        profiles=np.array(profs), special_points=tuple(specials),
                        status=status, message=message)
+
+
+def _terminal_hopf(problem: ODEProblem, p: np.ndarray, param: str, last, cyc: CycleSettings,
+                   n: int, dom: str, index: int) -> SpecialPoint | None:
+    """Locate the Hopf point a shrinking branch ends at, from its last (small) orbit."""
+    from .equilibria import locate_hopf
+
+    ip = problem.index(param)
+    q = p.copy()
+    q[ip] = last.y[-1]
+    mesh = CollocationMesh(last.aux["tau"], cyc.ncol)
+    x_mean = mesh.node_weights @ last.y[:-2].reshape(-1, n)
+    try:
+        h = locate_hopf(problem, x_mean, q, param)
+    except ConvergenceError:
+        return None
+    if abs(h.param - last.y[-1]) > 0.05 * max(1.0, abs(last.y[-1])):
+        return None
+    return SpecialPoint(type="H", index=index, param=h.param, x=h.x, period=h.period,
+                        data={"freq_hz": h.freq_hz, "lyapunov": h.lyapunov, "kind": h.kind,
+                              "located": True, "dominant_dof": dom})
 
 
 def continue_cycles_from_hopf(problem: ODEProblem, hopf: HopfPoint, p: np.ndarray, param: str,
