@@ -29,7 +29,8 @@ from functools import cached_property
 
 import numpy as np
 import scipy.sparse as sps
-import scipy.sparse.linalg as spla
+
+from ._babd import babd_monodromy, babd_solve
 
 __all__ = ["CollocationMesh", "Discretisation", "CollocationJacobian"]
 
@@ -200,8 +201,7 @@ class Discretisation:
         uc = np.einsum("ki,jic->jkc", Lc, G)
         duc = np.einsum("ki,jic->jkc", Dc, G)          # d/dsigma (= h d/dtau)
         X = uc.reshape(N * m, n)
-        f, J = self.problem.f_fx(X, q)
-        fa = self.problem.fp(X, q, self.ip)
+        f, J, fa = self.problem.f_fx_fp(X, q, self.ip)
         h = mesh.h
         f = f.reshape(N, m, n)
         J = J.reshape(N, m, n, n)
@@ -219,9 +219,9 @@ class Discretisation:
         blk = (Dc[None, :, :, None, None] * eye[None, None, None, :, :]
                - (h * T)[:, None, None, None, None] * Lc[None, :, :, None, None]
                * J[:, :, None, :, :])
-        C = blk.transpose(0, 1, 3, 2, 4).reshape(N, m * n, (m + 1) * n)
-        Cz = np.stack([(-h[:, None, None] * f).reshape(N, m * n),
-                       (-hT * fa).reshape(N, m * n)], axis=2)
+        C = np.ascontiguousarray(blk.transpose(0, 1, 3, 2, 4).reshape(N, m * n, (m + 1) * n))
+        Cz = np.ascontiguousarray(np.stack([(-h[:, None, None] * f).reshape(N, m * n),
+                                            (-hT * fa).reshape(N, m * n)], axis=2))
         # phase row: d/dU of sum_jk w_jk (Lc u)_jk . ref_jk
         coef = np.einsum("jk,ki,jkc->jic", wq, Lc, self.ref_deriv)  # (N, m+1, n)
         prow = np.zeros((self.n_nodes, n))
@@ -307,9 +307,8 @@ class CollocationJacobian:
 
     Notes
     -----
-    The interior nodes of every interval are eliminated by a QR factorisation of their columns
-    (condensation of parameters); what remains is a system in the NTST + 1 mesh-point values
-    and (T, a), of size (NTST + 1) n + 2, solved densely with LU. The condensed interval
+    Solved by the compiled structured elimination of :mod:`._babd` (condensation of the
+    interior nodes, then stable local elimination of the mesh points). The condensed interval
     equations Chat_L U_j + Chat_R U_(j+1) + Chat_z z give the transfer matrices
     -Chat_R^-1 Chat_L whose product is the monodromy matrix.
     """
@@ -320,93 +319,15 @@ class CollocationJacobian:
         self.n, self.N, self.m = n, ntst, ncol
         self.n_nodes = ntst * ncol + 1
         self.shape = (self.n_nodes * n + 1, self.n_nodes * n + 2)
-        self._cond: tuple | None = None
-
-    def _condense(self) -> tuple:
-        if self._cond is None:
-            n, m = self.n, self.m
-            A_I = self.C[:, :, n:m * n]                      # interior columns (N, mn, (m-1)n)
-            Q, R = np.linalg.qr(A_I, mode="complete")        # Q (N, mn, mn), R (N, mn, (m-1)n)
-            Qt = np.swapaxes(Q, 1, 2)
-            QC = Qt @ self.C                                 # (N, mn, (m+1)n)
-            QCz = Qt @ self.Cz                               # (N, mn, 2)
-            k = (m - 1) * n
-            self._cond = (Qt, R[:, :k, :], QC, QCz, k)
-        return self._cond
 
     def monodromy(self) -> np.ndarray:
         """Product of the interval transfer matrices."""
-        n, m = self.n, self.m
-        _, _, QC, _, k = self._condense()
-        CL = QC[:, k:, :n]
-        CR = QC[:, k:, m * n:]
-        Gs = -np.linalg.solve(CR, CL)
-        M = np.eye(n)
-        for j in range(self.N):
-            M = Gs[j] @ M
-        return M
+        return babd_monodromy(self.C, self.n, self.N, self.m)
 
     def solve_bordered(self, brow: np.ndarray, rhs: np.ndarray) -> np.ndarray:
         """Solve [J; brow^T] z = rhs (brow: an extra full row, e.g. the arclength row)."""
-        n, m, N = self.n, self.m, self.N
-        Qt, R1, QC, QCz, k = self._condense()
-        nu = self.n_nodes * n
-        r_col = rhs[:N * m * n].reshape(N, m * n)
-        r_per = rhs[N * m * n:N * m * n + n]
-        r_b = rhs[N * m * n + n:]                            # phase, border
-        Qr = np.einsum("jab,jb->ja", Qt, r_col)
-        # rows of the border (phase and brow) over the node values
-        Bn = np.stack([self.phase, brow[:nu]]).reshape(2, self.n_nodes, n)
-        Bz = np.stack([np.zeros(2), brow[nu:]])              # (2 rows, 2 cols)
-        # eliminate interior nodes: W_j = R1^-1 (Qr1 - T_L U_j - T_R U_j+1 - T_z z)
-        TL, TR, Tz = QC[:, :k, :n], QC[:, :k, m * n:], QCz[:, :k, :]
-        Rinv = np.linalg.inv(R1)                             # (N, k, k)
-        a = np.einsum("jab,jb->ja", Rinv, Qr[:, :k])
-        BL, BR, Bz_j = Rinv @ TL, Rinv @ TR, Rinv @ Tz       # W = a - BL U_j - BR U_j+1 - Bz z
-        nred = (N + 1) * n + 2
-        CLh, CRh, Czh = QC[:, k:, :n], QC[:, k:, m * n:], QCz[:, k:, :]
-        # border rows with the interior nodes substituted
-        idx_mesh = np.arange(N + 1) * m
-        Bmesh = Bn[:, idx_mesh, :]                           # (2, N+1, n)
-        interior = (np.arange(N)[:, None] * m + np.arange(1, m)[None, :])
-        Bint = Bn[:, interior, :].reshape(2, N, k)           # (2, N, k)
-        Bm = Bmesh.copy()
-        Bm[:, :-1, :] -= np.einsum("rjk,jkc->rjc", Bint, BL)
-        Bm[:, 1:, :] -= np.einsum("rjk,jkc->rjc", Bint, BR)
-        Bzz = Bz - np.einsum("rjk,jkz->rz", Bint, Bz_j)
-        rows, cols, vals = self._reduced_pattern()
-        data = np.concatenate([CLh.ravel(), CRh.ravel(), Czh.ravel(),
-                               np.ones(n), -np.ones(n), Bm.reshape(2, -1).ravel(), Bzz.ravel()])
-        A = sps.csc_matrix((data, (rows, cols)), shape=(nred, nred))
-        b = np.concatenate([Qr[:, k:].ravel(), r_per, r_b - np.einsum("rjk,jk->r", Bint, a)])
-        x = spla.splu(A, permc_spec="COLAMD").solve(b)
-        Um = x[:(N + 1) * n].reshape(N + 1, n)
-        z = x[nred - 2:]
-        W = a - np.einsum("jkc,jc->jk", BL, Um[:-1]) - np.einsum("jkc,jc->jk", BR, Um[1:]) \
-            - Bz_j @ z
-        out = np.empty(nu + 2)
-        Unodes = out[:nu].reshape(self.n_nodes, n)
-        Unodes[idx_mesh] = Um
-        Unodes[interior.ravel()] = W.reshape(N * (m - 1), n)
-        out[nu:] = z
-        return out
-
-    def _reduced_pattern(self) -> tuple[np.ndarray, np.ndarray, None]:
-        """Row/column indices of the condensed system, in the order solve_bordered fills it."""
-        n, N = self.n, self.N
-        nred = (N + 1) * n + 2
-        j, r, c = np.meshgrid(np.arange(N), np.arange(n), np.arange(n), indexing="ij")
-        rl, cl = (j * n + r).ravel(), (j * n + c).ravel()
-        rr, cr = rl, ((j + 1) * n + c).ravel()
-        jz, rz, z = np.meshgrid(np.arange(N), np.arange(n), np.arange(2), indexing="ij")
-        rzz, czz = (jz * n + rz).ravel(), (nred - 2 + z).ravel()
-        rp = N * n + np.arange(n)
-        rb, cb = np.meshgrid(nred - 2 + np.arange(2), np.arange((N + 1) * n), indexing="ij")
-        rbz, cbz = np.meshgrid(nred - 2 + np.arange(2), nred - 2 + np.arange(2), indexing="ij")
-        rows = np.concatenate([rl, rr, rzz, rp, rp, rb.ravel(), rbz.ravel()])
-        cols = np.concatenate([cl, cr, czz, N * n + np.arange(n), np.arange(n), cb.ravel(),
-                               cbz.ravel()])
-        return rows, cols, None
+        return babd_solve(self.C, self.Cz, self.phase, np.ascontiguousarray(brow, dtype=float),
+                          np.ascontiguousarray(rhs, dtype=float), self.n, self.N, self.m)
 
     def to_sparse(self) -> sps.csr_matrix:
         """The Jacobian as a sparse matrix (for tests and diagnostics)."""

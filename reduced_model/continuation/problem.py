@@ -63,6 +63,12 @@ class ODEProblem:
         """Right-hand side and state Jacobians together."""
         return self.f(X, p), self.fx(X, p)
 
+    def f_fx_fp(self, X: np.ndarray, p: np.ndarray, i: int
+                ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """Right-hand side, state Jacobians and the derivative along parameter i together."""
+        f, J = self.f_fx(X, p)
+        return f, J, self.fp(X, p, i)
+
     def fp(self, X: np.ndarray, p: np.ndarray, i: int) -> np.ndarray:
         """Derivative of f with respect to parameter i, (N, n) (default: central differences)."""
         h = 1e-6 * max(1.0, abs(float(p[i])))
@@ -201,6 +207,18 @@ class MLGProblem(ODEProblem):
 
     def fx(self, X: np.ndarray, p: np.ndarray) -> np.ndarray:
         return self.f_fx(X, p)[1]
+
+    def f_fx_fp(self, X: np.ndarray, p: np.ndarray, i: int
+                ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        if i > 1:
+            return super().f_fx_fp(X, p, i)
+        X = np.ascontiguousarray(np.atleast_2d(X), dtype=float)
+        N = X.shape[0]
+        out = np.empty((N, 7))
+        J = np.empty((N, 7, 7))
+        Jp = np.empty((N, 7, 2))
+        rhs_jac_many_kernel(X, self._k(p), out, J, Jp)
+        return out, J, Jp[:, :, i]
 
     def fp(self, X: np.ndarray, p: np.ndarray, i: int) -> np.ndarray:
         if i > 1:
