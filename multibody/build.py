@@ -138,7 +138,7 @@ class GearModel:
             objectNumber=self.tree, linkNumber=0, localPosition=[0.0, 0.0, 0.0]))
         self.marker_lower = mbs.AddMarker(ei.MarkerKinematicTreeRigid(
             objectNumber=self.tree, linkNumber=1, localPosition=[0.0, 0.0, 0.0]))
-        self.tyre = TyreLoads(params, self.marker, aligning, projection, g)
+        self.tyre = TyreLoads(params, self.marker, g, aligning, projection)
         mbs.SetObjectParameter(self.tree, "forceUserFunction", self.tyre.joint_forces)
         self.node_lambda = mbs.AddNode(ei.NodeGenericODE1(
             referenceCoordinates=[0.0], initialCoordinates=[0.0], numberOfODE1Coordinates=1))
@@ -147,10 +147,10 @@ class GearModel:
         if projection == "exudyn":
             mbs.AddLoad(ei.LoadForceVector(
                 markerNumber=self.marker, loadVector=[0.0, 0.0, 0.0], bodyFixed=False,
-                loadVectorUserFunction=self.tyre.force))
+                loadVectorUserFunction=self.tyre.force_uf))
             mbs.AddLoad(ei.LoadTorqueVector(
                 markerNumber=self.marker, loadVector=[0.0, 0.0, 0.0], bodyFixed=False,
-                loadVectorUserFunction=self.tyre.torque))
+                loadVectorUserFunction=self.tyre.torque_uf))
         self.sensor_q = mbs.AddSensor(ei.SensorNode(
             nodeNumber=self.node, outputVariableType=exu.OutputVariableType.Coordinates,
             storeInternal=True, writeToFile=False))

@@ -5,7 +5,7 @@ plus offsets (angles in deg, rates in deg/s, lambda in m; default psi + 1 deg), 
 generalised moments on the reduced DoFs psi, delta, beta spread over their windows, and the
 result is a :class:`reduced_model.SimulationResult` in the reduced model's coordinates.
 
-Integration: Exudyn's RK44 (classical Runge-Kutta) at a fixed step, 2.5 ms by default, reduced
+Integration: Exudyn's RK44 (classical Runge-Kutta) at a fixed step, 3 ms by default, reduced
 when needed so that h V / L stays below 1.5 (the tyre relaxation eigenvalue -V/L must stay
 inside RK4's stability region) and h omega below 0.3 for the fastest joint mode. (Exudyn's
 adaptive DOPRI5 needed more right-hand-side evaluations for the same accuracy here.) Exudyn's implicit integrators are not used: they treat the
@@ -36,9 +36,10 @@ from .linear import effective_inertia, straight_rolling
 __all__ = ["simulate", "DEFAULT_STEP", "MAX_STEP_RELAXATION", "MAX_STEP_OSCILLATION",
            "fastest_structural_rate", "model_name"]
 
-#: Default (largest) RK44 step [s]. At the Fig. 7 point the limit-cycle amplitude at this
-#: step differs from that at 1 ms by 1.5e-5 relative (docs/multibody.md).
-DEFAULT_STEP = 2.5e-3
+#: Default (largest) RK44 step [s]; with the Table 1 stiffnesses the oscillation cap below
+#: makes it 2.98 ms for the matched masses. At the Fig. 7 point the limit-cycle amplitude
+#: differs from that at 1 ms by 4e-5 relative and the frequency by 3e-6 (docs/multibody.md).
+DEFAULT_STEP = 3e-3
 #: Largest h V / L accepted (RK4 is stable on the negative real axis up to 2.785).
 MAX_STEP_RELAXATION = 1.5
 #: Largest h omega accepted for the fastest uncoupled structural mode (RK4 phase error per

@@ -2,27 +2,15 @@
 
 The lateral tyre deflection lambda is the single coordinate of an Exudyn ``NodeGenericODE1``
 driven by an ``ObjectGenericODE1`` whose right-hand side is :meth:`TyreLoads.lambda_rate`.
-The ground forces act on the wheel-assembly link of the kinematic tree, reduced to a force F
-at the axle centre A and a moment tau about A. Two ways of projecting them onto the joints
-give the same generalised forces (the tests check it to rounding):
+The ground forces act on the wheel-assembly link (link 2) of the kinematic tree, reduced to a
+force F at the axle centre A and a moment tau about A.
 
-``projection='exudyn'``
-    a ``LoadForceVector`` and a ``LoadTorqueVector`` with user functions on a
-    ``MarkerKinematicTreeRigid`` at A; Exudyn projects them with its own kinematics;
-``projection='joint'`` (default, about twice as fast per stage)
-    the tree's ``forceUserFunction`` returns the virtual-work projection
-    Q_j = u_j . (tau + (A - o_j) x F) on the three hinges, with the current hinge axes
-    u_beta, u_delta = u_psi x u_beta / |.|, u_psi (from Exudyn's rotation matrix) and hinge
-    points o_beta = P_beta, o_delta = o_psi = P_delta. Exudyn's marker loads on a kinematic
-    tree cost about 5 us each per stage, more than all of the tyre arithmetic.
-
-Everything the tyre needs about the gear is read from Exudyn's body kinematics at the marker:
-position P_A and velocity v_A of the axle centre, angular velocity omega and rotation matrix
-R of the wheel assembly (columns: x_s forward, u_a along the axle to the left wheel, u_psi
-along the strut). From these, in the global frame (Z up):
+What the tyre needs about the gear is the orientation R of the wheel assembly (columns: x_s
+forward, u_a along the axle to the left wheel, u_psi along the strut), its angular velocity
+omega and the velocity v_A of the axle centre. From these, in the global frame (Z up):
 
 * heading: u_lambda = (u_a,X, u_a,Y, 0) / |.| (horizontal, along the axle) and
-  u_f = (u_a,Y, -u_a,X, 0) / |.| (horizontal, forward along the wheel plane);
+  u_f = (u_a,Y, -u_a,X, 0) / |.| (horizontal, forward in the wheel plane);
 * contact points: the lowest point of each wheel disc, P_LC,RC = W_L,R + r u_r with
   u_r = -(e_Z - u_a,Z u_a) / |.|; contact centre P_C = A + r u_r; contact-front points
   P_LCF,RCF = P_LC,RC + h/2 u_f, moving as points of the wheel assembly, so their mean
@@ -33,24 +21,42 @@ along the strut). From these, in the global frame (Z up):
 * aligning moment M_alpha = (M_kalpha(lambda) + c_lambda psi' u_psi,Z / V) e_Z with the twist
   rate psi' = omega . u_psi (2.6 and section 2.3).
 
+Two coupling paths (``projection``) give the same right-hand side to rounding (tested):
+
+``'exudyn'`` (reference path)
+    R, omega and v_A are Exudyn's outputs of a ``MarkerKinematicTreeRigid`` at A, and F, tau
+    are a ``LoadForceVector`` and a ``LoadTorqueVector`` with user functions on that marker,
+    projected onto the joints by Exudyn;
+``'joint'`` (default, twice as fast)
+    R is Exudyn's marker output and the joint angles and rates are Exudyn's coordinates;
+    omega, v_A and the generalised forces use the tree's velocity Jacobian in closed form:
+    hinge axes u_beta (fixed), u_delta = u_psi x u_beta / |.| and u_psi (from R), hinge
+    points P_beta (fixed) and P_delta,
+
+        omega = beta' u_beta + delta' u_delta + psi_s' u_psi,
+        v_A = beta' u_beta x (A - P_beta) + (delta' u_delta + psi_s' u_psi) x (A - P_delta),
+        Q_j = u_j . (tau + (A - o_j) x F)        (virtual power),
+
+    returned by the tree's ``forceUserFunction``. Exudyn's velocity outputs and marker loads
+    on a kinematic tree cost about 5 us each per call, more than all of the tyre arithmetic.
+
 Where the aligning moment goes is a modelling choice (``aligning``):
 
 ``'torsional'`` (default, the paper's assumption "felt only by the torsional DoF")
-    it acts in the torsion joint, as the generalised force -M_alpha . u_psi on psi_s (through
-    the tree's ``forceUserFunction``);
+    it acts in the torsion joint, as the generalised force -M_alpha . u_psi on psi_s;
 ``'assembly'``
     the free moment -M_alpha acts on the wheel assembly and is reacted by the ground, so it
-    also loads the in-plane and out-of-plane hinges (through the torque load).
+    also loads the in-plane and out-of-plane hinges.
 
 Call order: Exudyn's explicit integrators evaluate the ODE1 right-hand side first at each
-stage, then the kinematic tree and the loads. So :meth:`lambda_rate` reads the state and
-computes all tyre quantities once per stage; the three other callbacks return them.
-:class:`multibody.build.GearModel` keeps the same order when it evaluates the right-hand side
-for the linearisation.
+stage, then the kinematic tree (and loads). So :meth:`TyreLoads.lambda_rate` reads the state
+and computes all tyre quantities once per stage; the other callbacks return them.
+:meth:`multibody.build.GearModel.rhs` keeps the same order for the linearisation.
 
-The constitutive laws (2.5) and (2.6) are the same as :mod:`reduced_model.tire` (Table 1
+The constitutive laws (2.5) and (2.6) are those of :mod:`reduced_model.tire` (Table 1
 material laws, shared by both models); they are restated here for scalars with ``math``
-because the numpy versions cost more than the rest of a stage (tests check they agree).
+because the numpy versions cost more than the rest of a stage (tests check they agree). The
+arithmetic itself runs in a numba kernel (:mod:`multibody._kernel`).
 """
 
 from __future__ import annotations
@@ -62,6 +68,8 @@ import numpy as np
 
 from reduced_model.parameters import Parameters
 from reduced_model.tire import MAGIC_B, MAGIC_C
+
+from ._kernel import N_CONST, N_OUT, tyre_kernel
 
 __all__ = ["TyreLoads", "lateral_force_scalar", "aligning_moment_scalar", "ALIGNING_MODES",
            "PROJECTIONS"]
@@ -99,39 +107,45 @@ class TyreLoads:
         False switches every ground force off and freezes lambda (a freely suspended gear).
     aligning : str
         'torsional' or 'assembly' (see module).
-    joint_load : list of float
-        Extra generalised forces on the five joints [N m] (impulse windows).
     projection : str
         'joint' or 'exudyn' (see module).
+    joint_load : list of float
+        Extra generalised forces on the five joints [N m] (impulse windows).
+    reuse_same_point : bool
+        See :meth:`lambda_rate` (set by the time integration only).
+    n_evaluations : int
+        Number of tyre evaluations so far.
     """
 
-    def __init__(self, params: Parameters, marker: Any, aligning: str = "torsional",
-                 projection: str = "joint", geometry: Any = None) -> None:
+    def __init__(self, params: Parameters, marker: Any, geometry: Any,
+                 aligning: str = "torsional", projection: str = "joint") -> None:
         import exudyn as exu
-        self._ov = exu.OutputVariableType
+        ov = exu.OutputVariableType
+        self._ovR, self._ovV, self._ovW = ov.RotationMatrix, ov.Velocity, ov.AngularVelocity
+        self._cur = exu.ConfigurationType.Current
         self.marker = marker
-        self.aligning = aligning
         self.projection = projection
-        if geometry is not None:
-            g = geometry
-            ub = [float(c) for c in g.u_beta]
-            w0 = [float(c) for c in (np.zeros(3) - g.P_beta)]  # P_delta - P_beta at rest
-            self._ub = ub
-            self._w0 = w0
-            self._ubxw0 = [ub[1] * w0[2] - ub[2] * w0[1], ub[2] * w0[0] - ub[0] * w0[2],
-                           ub[0] * w0[1] - ub[1] * w0[0]]
-            self._ubw0 = sum(a * b for a, b in zip(ub, w0))
-            self._a_loc = (float(g.axle_centre_local[0]), float(g.axle_centre_local[2]))
-        self._geo = (0.0,) * 9
+        self._c = np.zeros(N_CONST)
+        self._out = np.zeros(N_OUT)
+        self._zero3 = np.zeros(3)
+        self._zero5 = np.zeros(5)
+        c = self._c
+        ub = np.asarray(geometry.u_beta, dtype=float)
+        w0 = -np.asarray(geometry.P_beta, dtype=float)  # P_delta - P_beta at rest
+        c[13] = float(geometry.axle_centre_local[0])
+        c[14] = float(geometry.axle_centre_local[2])
+        c[15] = float(ub @ w0)
+        c[16:19] = ub
+        c[19:22] = w0
+        c[22:25] = np.cross(ub, w0)
+        c[25], c[26] = MAGIC_B, MAGIC_C
+        self.aligning = aligning
         self.V = 1.0
         self.Fz = 0.0
         self.ground = True
         self.joint_load = [0.0] * 5
         self.reuse_same_point = False
         self.n_evaluations = 0
-        self._force = [0.0, 0.0, 0.0]
-        self._torque = [0.0, 0.0, 0.0]
-        self._m_torsion = 0.0
         self._rate = 0.0
         self._last = (math.nan, math.nan)
         self.params = params
@@ -144,9 +158,36 @@ class TyreLoads:
     @params.setter
     def params(self, prm: Parameters) -> None:
         self._params = prm
-        self._k = (prm.r, 0.5 * prm.h, 1.0 / prm.L, prm.a, prm.k_t, prm.k_lambda,
-                   prm.k_alpha * prm.alpha_m / math.pi, math.pi / prm.alpha_m, prm.alpha_m,
-                   prm.c_lambda)
+        self._c[:10] = (prm.r, 0.5 * prm.h, 1.0 / prm.L, prm.a, prm.k_t, prm.k_lambda,
+                        prm.k_alpha * prm.alpha_m / math.pi, math.pi / prm.alpha_m,
+                        prm.alpha_m, prm.c_lambda)
+
+    @property
+    def V(self) -> float:
+        """Forward velocity [m/s]."""
+        return float(self._c[10])
+
+    @V.setter
+    def V(self, value: float) -> None:
+        self._c[10] = value
+
+    @property
+    def Fz(self) -> float:
+        """Vertical force [N]."""
+        return float(self._c[11])
+
+    @Fz.setter
+    def Fz(self, value: float) -> None:
+        self._c[11] = value
+
+    @property
+    def aligning(self) -> str:
+        """'torsional' or 'assembly'."""
+        return "assembly" if self._c[12] > 0.5 else "torsional"
+
+    @aligning.setter
+    def aligning(self, value: str) -> None:
+        self._c[12] = 1.0 if value == "assembly" else 0.0
 
     def reset_cache(self) -> None:
         """Forget the last (t, lambda) so the next ODE1 call recomputes."""
@@ -163,61 +204,31 @@ class TyreLoads:
             lambda' [m/s].
         """
         self.n_evaluations += 1
+        out = self._out
         if not self.ground:
-            self._force = [0.0, 0.0, 0.0]
-            self._torque = [0.0, 0.0, 0.0]
-            self._m_torsion = 0.0
+            out[:] = 0.0
             self._rate = 0.0
             return 0.0
-        ov = self._ov
-        mk = self.marker
-        get = mbs.GetMarkerOutput
-        # Python floats: scalar arithmetic on numpy float64 would be several times slower
-        R = get(mk, ov.RotationMatrix).tolist()  # row-major 3x3
-        v = get(mk, ov.Velocity).tolist()
-        w = get(mk, ov.AngularVelocity).tolist()
-        r, hh, invL, a, k_t, k_lambda, ma, pa, alpha_m, c_lambda = self._k
-        V, Fz = self.V, self.Fz
-        # axle direction u_a (2nd column) and strut direction u_psi (3rd column)
-        ax, ay, az = R[1], R[4], R[7]
-        pz = R[8]
-        nh = math.sqrt(ax * ax + ay * ay)
-        lx, ly = ax / nh, ay / nh            # u_lambda
-        # u_f = (ly, -lx, 0); u_r = -(e_Z - az u_a) / |.|, the lowest direction in the disc
-        s = 1.0 / math.sqrt(1.0 - az * az)
-        rx, ry, rz = az * ax * s, az * ay * s, -(1.0 - az * az) * s
-        # d = r u_r + h/2 u_f: from A to the mean contact-front point
-        dx, dy, dz = r * rx + hh * ly, r * ry - hh * lx, r * rz
-        wx, wy, wz = w[0], w[1], w[2]
-        vfx = v[0] + wy * dz - wz * dy
-        vfy = v[1] + wz * dx - wx * dz
-        rate = -V * invL * lam - V * lx - (vfx * lx + vfy * ly)
-        # lateral force (2.5) along u_lambda at P_C
-        g = math.atan(MAGIC_B * lam * invL)
-        F = k_lambda * g * math.cos(MAGIC_C * g) * Fz
-        Flx, Fly = F * lx, F * ly
-        dF = -2.0 * a * math.asin(az) * k_t   # F_L - F_R (vertical), eps = asin(u_a,Z)
-        # torque about A: r u_r x (F_lambda + Fz e_Z) + a u_a x (dF e_Z)
-        tx = r * (ry * Fz - rz * Fly) + a * ay * dF
-        ty = r * (rz * Flx - rx * Fz) - a * ax * dF
-        tz = r * (rx * Fly - ry * Flx)
-        # aligning moment (2.6) and contact-patch damping, about e_Z
-        alpha = math.atan(lam * invL)
-        M_alpha = ma * math.sin(pa * alpha) * Fz if abs(alpha) <= alpha_m else 0.0
-        M_alpha += c_lambda * (wx * R[2] + wy * R[5] + wz * pz) * pz / V
-        if self.aligning == "assembly":
-            tz -= M_alpha
-            self._m_torsion = 0.0
+        R = mbs.GetMarkerOutput(self.marker, self._ovR)
+        if self.projection == "exudyn":
+            v = mbs.GetMarkerOutput(self.marker, self._ovV)
+            w = mbs.GetMarkerOutput(self.marker, self._ovW)
+            tyre_kernel(R, self._zero5, self._zero5, v, w, True, lam, self._c, out)
+            out[8:11] = 0.0  # Exudyn's marker loads carry the forces on this path
         else:
-            self._m_torsion = -M_alpha * pz
-        self._force = [Flx, Fly, Fz]
-        self._torque = [tx, ty, tz]
-        self._rate = rate
-        # u_psi and A - P_delta = R (-e, 0, -L_delta), for the joint projection
-        ex, ez = self._a_loc
-        self._geo = (R[2], R[5], pz, ex * R[0] + ez * R[2], ex * R[3] + ez * R[5],
-                     ex * R[6] + ez * pz)
+            sd = mbs.systemData
+            q = sd.GetODE2Coordinates(self._cur, copy=False)
+            qt = sd.GetODE2Coordinates_t(self._cur, copy=False)
+            tyre_kernel(R, q, qt, self._zero3, self._zero3, False, lam, self._c, out)
+        self._rate = rate = float(out[0])
         return rate
+
+    def loads(self) -> dict[str, np.ndarray | float]:
+        """The last evaluation: force F at the axle centre [N], moment tau about it [N m],
+        torsion-joint moment [N m] and hinge forces Q ('joint' path) [N m], global frame."""
+        o = self._out
+        return {"force": o[1:4].copy(), "torque": o[4:7].copy(), "torsion": float(o[7]),
+                "Q": o[8:11].copy(), "lambda_rate": float(o[0])}
 
     # ------------------------------------------------------------------ Exudyn callbacks
     def lambda_rate(self, mbs: Any, t: float, itemNumber: Any, q: Any) -> list[float]:
@@ -235,39 +246,22 @@ class TyreLoads:
         self._last = key
         return [self.evaluate(mbs, lam)]
 
-    def force(self, mbs: Any, t: float, loadVector: Any) -> list[float]:
-        """``LoadForceVector`` user function: F_lambda + F_L + F_R at A [N]."""
-        return self._force
+    def force_uf(self, mbs: Any, t: float, loadVector: Any) -> list[float]:
+        """``LoadForceVector`` user function ('exudyn' path): F_lambda + F_L + F_R at A [N]."""
+        o = self._out
+        return [o[1], o[2], o[3]]
 
-    def torque(self, mbs: Any, t: float, loadVector: Any) -> list[float]:
-        """``LoadTorqueVector`` user function: moment of the ground forces about A [N m]."""
-        return self._torque
+    def torque_uf(self, mbs: Any, t: float, loadVector: Any) -> list[float]:
+        """``LoadTorqueVector`` user function ('exudyn' path): moment of the ground forces
+        about A [N m]."""
+        o = self._out
+        return [o[4], o[5], o[6]]
 
     def joint_forces(self, mbs: Any, t: float, itemNumber: Any, q: Any, q_t: Any
                      ) -> list[float]:
-        """``ObjectKinematicTree.forceUserFunction``: the ground loads projected on the
-        hinges (mode 'joint'), the aligning moment in the torsion joint (mode 'torsional')
-        and :attr:`joint_load` [N m]."""
+        """``ObjectKinematicTree.forceUserFunction``: the ground loads on the hinges ('joint'
+        path), the aligning moment in the torsion joint ('torsional') and
+        :attr:`joint_load` [N m]."""
         jl = self.joint_load
-        if self.projection != "joint" or not self.ground:
-            return [jl[0], jl[1], jl[2] + self._m_torsion, jl[3], jl[4]]
-        Fx, Fy, Fz = self._force
-        tx, ty, tz = self._torque
-        px, py, pz, ax, ay, az = self._geo
-        # A - P_beta = (A - P_delta) + R(u_beta, beta) (P_delta0 - P_beta)
-        b = q[0]
-        c, s = math.cos(b), math.sin(b)
-        ub, w0, uw, k = self._ub, self._w0, self._ubxw0, self._ubw0 * (1.0 - c)
-        bx = ax + w0[0] * c + uw[0] * s + ub[0] * k
-        by = ay + w0[1] * c + uw[1] * s + ub[1] * k
-        bz = az + w0[2] * c + uw[2] * s + ub[2] * k
-        # moments about P_delta and P_beta
-        mdx, mdy, mdz = tx + ay * Fz - az * Fy, ty + az * Fx - ax * Fz, tz + ax * Fy - ay * Fx
-        mbx, mby, mbz = tx + by * Fz - bz * Fy, ty + bz * Fx - bx * Fz, tz + bx * Fy - by * Fx
-        # u_delta = u_psi x u_beta / |.|
-        dx, dy, dz = py * ub[2] - pz * ub[1], pz * ub[0] - px * ub[2], px * ub[1] - py * ub[0]
-        n = 1.0 / math.sqrt(dx * dx + dy * dy + dz * dz)
-        Qb = mbx * ub[0] + mby * ub[1] + mbz * ub[2]
-        Qd = (mdx * dx + mdy * dy + mdz * dz) * n
-        Qp = mdx * px + mdy * py + mdz * pz
-        return [jl[0] + Qb, jl[1] + Qd, jl[2] + Qp + self._m_torsion, jl[3], jl[4]]
+        o = self._out
+        return [jl[0] + o[8], jl[1] + o[9], jl[2] + o[10] + o[7], jl[3], jl[4]]
