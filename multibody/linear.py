@@ -368,7 +368,9 @@ def hopf_crossings(pairs: Callable[[float], np.ndarray], v_min: float, v_max: fl
 
     Every complex pair (``pairs(V)`` returns the eigenvalues with Im > 0 [1/s]) is followed
     over a geometric grid of ``n_grid`` velocities in [v_min, v_max], matched between
-    neighbouring grid points by the assignment that minimises the eigenvalue distances. Where
+    neighbouring grid points by the assignment that minimises the eigenvalue distances (a
+    pair that appears or disappears, where a mode becomes overdamped, starts or ends a
+    track; a real eigenvalue crossing zero is not a Hopf point and is not reported). Where
     the real part of a pair changes sign, Brent's method locates the crossing on the real part
     of the pair closest to the linear interpolation of the tracked eigenvalue.
 
@@ -378,37 +380,43 @@ def hopf_crossings(pairs: Callable[[float], np.ndarray], v_min: float, v_max: fl
         Sorted by V. 'loss': the pair's real part increases through zero with V.
     """
     grid = np.geomspace(v_min, v_max, int(n_grid))
-    tracks: list[list[complex]] = []
-    prev = None
-    for V in grid:
-        ev = np.asarray(pairs(float(V)))
-        if prev is None:
-            tracks = [[complex(z)] for z in ev]
-        else:
-            if len(ev) != len(prev):
-                raise ConvergenceError("the number of complex pairs changed along the V grid",
-                                       where=f"V = {V:g} m/s")
-            r, c = linear_sum_assignment(np.abs(prev[:, None] - ev[None, :]))
+    # a track is a list of (grid index, eigenvalue); pairs may appear or disappear where a
+    # complex pair turns into two real eigenvalues (overdamping), so the count may change
+    tracks: list[list[tuple[int, complex]]] = []
+    active: list[int] = []
+    for gi, V in enumerate(grid):
+        ev = np.asarray(pairs(float(V)), dtype=complex)
+        new_active: list[int] = []
+        used: set[int] = set()
+        if active and ev.size:
+            last = np.array([tracks[i][-1][1] for i in active])
+            r, c = linear_sum_assignment(np.abs(last[:, None] - ev[None, :]))
             for i, j in zip(r, c):
-                tracks[i].append(complex(ev[j]))
-        prev = np.array([tr[-1] for tr in tracks])
+                tracks[active[i]].append((gi, complex(ev[j])))
+                new_active.append(active[i])
+                used.add(int(j))
+        for j in range(ev.size):
+            if j not in used:
+                tracks.append([(gi, complex(ev[j]))])
+                new_active.append(len(tracks) - 1)
+        active = new_active
     out: list[tuple[float, complex, str]] = []
     for tr in tracks:
-        re = np.array([z.real for z in tr])
-        for k in range(len(grid) - 1):
-            if not (re[k] * re[k + 1] < 0.0 or re[k + 1] == 0.0):
+        for (k, sa), (k1, sb) in zip(tr[:-1], tr[1:]):
+            if not (sa.real * sb.real < 0.0 or sb.real == 0.0):
                 continue
-            a, b = float(grid[k]), float(grid[k + 1])
-            sa, sb = tr[k], tr[k + 1]
+            a, b = float(grid[k]), float(grid[k1])
 
             def nearest(V: float, a: float = a, b: float = b, sa: complex = sa,
                         sb: complex = sb) -> complex:
-                ev = np.asarray(pairs(V))
+                ev = np.asarray(pairs(V), dtype=complex)
                 guess = sa + (V - a) / (b - a) * (sb - sa)
+                if ev.size == 0:
+                    return guess
                 return complex(ev[int(np.argmin(np.abs(ev - guess)))])
 
             v0 = brentq(lambda V: nearest(V).real, a, b, xtol=xtol)
-            out.append((float(v0), nearest(v0), "loss" if re[k + 1] > re[k] else "gain"))
+            out.append((float(v0), nearest(v0), "loss" if sb.real > sa.real else "gain"))
     return sorted(out, key=lambda h: h[0])
 
 

@@ -101,6 +101,17 @@ def test_joint_projection_equals_exudyn_marker_loads(aligning: str) -> None:
         assert np.max(np.abs(ra - rb)) <= 1e-12 * np.max(np.abs(rb))
 
 
+def test_joint_and_exudyn_paths_integrate_alike() -> None:
+    """The fast path reads Exudyn's joint coordinates at every RK stage; over 0.5 s at the
+    Fig. 14 point (mu = 24 deg, psi + 5 deg) it follows the all-Exudyn reference path to
+    rounding."""
+    p = Parameters(mu=24.0)
+    runs = [simulate(GearModel(p, projection=pr), 30.0, 5e5, 0.5, init={"psi": 5.0})
+            for pr in ("joint", "exudyn")]
+    scale = np.max(np.abs(runs[1].x), axis=0)
+    assert np.max(np.abs(runs[0].x - runs[1].x) / scale) < 1e-9
+
+
 # ------------------------------------------------------------------------ mass configurations
 @pytest.mark.parametrize("mu", [0.0, 24.0])
 def test_matched_mass_matrix_reproduces_reduced_inertias(mu: float) -> None:
