@@ -226,6 +226,35 @@ def test_hopf_points_mu0_match_reduced_model(mb0: GearModel, Fz: float) -> None:
         assert [round(h.v, 2) for h in mb] == [4.48, 128.35]
 
 
+@pytest.mark.slow
+def test_hopf_points_mu24_explained_by_the_consistent_reduced_model(mb24: GearModel) -> None:
+    """mu = 24 deg, Fz = 5e5 N (Fig. 13): the multibody Hopf points are within 5 % of the
+    paper's equations (measured 0.4-2 %: the O(delta) inconsistency of the module docstring
+    moves slow crossings) and within 1e-3 of the consistent reduced model (measured 7e-5)."""
+    p = Parameters(mu=24.0)
+    Fz = 5e5
+    geom = Geometry.from_parameters(p)
+    h = np.array([1e-7] * 6 + [1e-8])
+
+    def consistent_pairs(V: float) -> np.ndarray:
+        x0 = reduced_linear(p, V, Fz).equilibrium.x
+        xe = fsolve(lambda z: _consistent_reduced_rhs(z, geom, V, Fz), x0, xtol=1e-13)
+        J = np.column_stack([(_consistent_reduced_rhs(xe + hj * e, geom, V, Fz)
+                              - _consistent_reduced_rhs(xe - hj * e, geom, V, Fz)) / (2 * hj)
+                             for hj, e in zip(h, np.eye(7))])
+        ev = np.linalg.eigvals(J)
+        return ev[ev.imag > 1e-6]
+
+    mb = hopf_points(mb24, Fz)
+    paper = _reduced_hopf(p, Fz)
+    consistent = hopf_crossings(consistent_pairs, 0.05, 350.0, 60, 1e-8)
+    assert len(mb) == len(paper) == len(consistent) == 3
+    for a, b, c in zip(mb, paper, consistent):
+        assert a.v == pytest.approx(b[0], rel=0.05)
+        assert a.v == pytest.approx(c[0], rel=1e-3)
+    assert max(abs(a.v - b[0]) / b[0] for a, b in zip(mb, paper)) > 1e-3
+
+
 # ------------------------------------------------------------------------ time simulation
 def test_fig7_limit_cycle_amplitude_and_frequency(mb0: GearModel) -> None:
     """V = 40 m/s, Fz = 2e5 N, psi + 1 deg: the stable psi-shimmy of Fig. 7. Issue: within
@@ -243,6 +272,25 @@ def test_fig7_limit_cycle_amplitude_and_frequency(mb0: GearModel) -> None:
     assert ss.dominant_freq_hz["psi"] == pytest.approx(ref.dominant_freq_hz["psi"], rel=1e-4)
     assert ss.psi_amplitude_deg == pytest.approx(8.98, abs=0.01)
     assert ss.dominant_freq_hz["psi"] == pytest.approx(10.61, abs=0.02)
+
+
+@pytest.mark.slow
+def test_fig14_shimmy_sequence(mb24: GearModel) -> None:
+    """Fig. 14 (mu = 24 deg, V = 30 m/s, Fz = 5e5 N, psi + 10 deg, impulses of 10 kN m s on
+    delta at 20 s and 4 kN m s on beta at 40 s): the multibody model switches psi -> delta ->
+    beta shimmy like the reduced model, window frequencies within 0.2 % (measured 0.12 %) and
+    the dominant amplitudes within 5 % (measured 0.4-3 %)."""
+    p = Parameters(mu=24.0)
+    imps = (Impulse("delta", 20.0, 1e4), Impulse("beta", 40.0, 4e3))
+    r = simulate(mb24, 30.0, 5e5, 60.0, init={"psi": 10.0}, impulses=imps)
+    ref = reduced_simulate(p, 30.0, 5e5, 60.0, init={"psi": 10.0}, impulses=imps)
+    for (a, b), kind, key in (((15.0, 20.0), "psi", "psi_amplitude_deg"),
+                              ((35.0, 40.0), "delta", "delta_tilde_amplitude_mm"),
+                              ((55.0, 60.0), "beta", "beta_tilde_amplitude_mm")):
+        w, wr = r.window(a, b), ref.window(a, b)
+        assert w.shimmy_type == wr.shimmy_type == kind
+        assert w.dominant_freq_hz["psi"] == pytest.approx(wr.dominant_freq_hz["psi"], rel=2e-3)
+        assert getattr(w, key) == pytest.approx(getattr(wr, key), rel=0.05)
 
 
 @pytest.mark.parametrize("mu, tol", [(0.0, 5e-4), (24.0, 3e-3)])
