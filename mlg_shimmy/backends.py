@@ -29,6 +29,9 @@ class Backend(Protocol):
                  init: Mapping[str, float] | None, impulses: Sequence[Impulse],
                  progress: bool) -> SimulationResult: ...
 
+    def hopf(self, params: Parameters, Fz: float, v_min: float, v_max: float,
+             progress: bool = False) -> list[dict]: ...
+
 
 class ReducedBackend:
     """The paper's 7-state ODE model."""
@@ -42,6 +45,13 @@ class ReducedBackend:
                  init: Mapping[str, float] | None, impulses: Sequence[Impulse],
                  progress: bool) -> SimulationResult:
         return simulate(params, V, Fz, t_end, init=init, impulses=impulses, progress=progress)
+
+    def hopf(self, params: Parameters, Fz: float, v_min: float, v_max: float,
+             progress: bool = False) -> list[dict]:
+        from reduced_model.bifurcation import hopf_points
+
+        return [h.summary() for h in hopf_points(params, Fz, v_min, v_max,
+                                                 progress=progress).hopf]
 
 
 def add_model_options(p: argparse.ArgumentParser) -> None:

@@ -13,6 +13,8 @@ __all__ = ["main", "build_parser", "COMMANDS"]
 COMMANDS = {
     "linear": "linear",
     "simulate": "simulate",
+    "hopf": "hopf",
+    "branch": "branch",
 }
 
 

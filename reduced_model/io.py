@@ -88,6 +88,8 @@ def _from_value(tp: Any, value: Any) -> Any:
             except (TypeError, ValueError, KeyError):
                 continue
         return value
+    if isinstance(value, np.ndarray):
+        return value
     if tp is np.ndarray:
         if isinstance(value, dict) and value.get("__complex_array__"):
             return np.asarray(value["re"]) + 1j * np.asarray(value["im"])
@@ -137,20 +139,43 @@ def load_json(cls: type[T], path: str | Path) -> T:
     return from_jsonable(cls, json.loads(Path(path).read_text()))
 
 
+def _split_arrays(obj: Any, arrays: dict[str, np.ndarray], path: str) -> Any:
+    """Like :func:`to_jsonable`, but numeric arrays go to ``arrays`` (by path) and are replaced
+    by ``{"__npz__": key}``."""
+    if isinstance(obj, np.ndarray) and obj.dtype.kind in "biufc":
+        arrays[path] = obj
+        return {"__npz__": path}
+    if dataclasses.is_dataclass(obj) and not isinstance(obj, type):
+        return {f.name: _split_arrays(getattr(obj, f.name), arrays, f"{path}.{f.name}")
+                for f in dataclasses.fields(obj)}
+    if isinstance(obj, (list, tuple)):
+        return [_split_arrays(v, arrays, f"{path}[{i}]") for i, v in enumerate(obj)]
+    if isinstance(obj, dict):
+        return {str(k): _split_arrays(v, arrays, f"{path}{{{k}}}") for k, v in obj.items()}
+    return to_jsonable(obj)
+
+
+def _join_arrays(obj: Any, arrays: dict[str, np.ndarray]) -> Any:
+    if isinstance(obj, dict):
+        if set(obj) == {"__npz__"}:
+            return arrays[obj["__npz__"]]
+        return {k: _join_arrays(v, arrays) for k, v in obj.items()}
+    if isinstance(obj, list):
+        return [_join_arrays(v, arrays) for v in obj]
+    return obj
+
+
 def save_dataclass(obj: Any, path: str | Path) -> None:
     """Save a (possibly nested) dataclass of arrays and scalars to an ``.npz`` file atomically.
 
-    Top-level numpy-array fields become arrays of the archive; all other fields are stored as
-    JSON. Use :func:`load_dataclass` with the same class to read it back.
+    Numeric arrays anywhere in the object (also inside nested dataclasses, lists and dicts)
+    become arrays of the archive; everything else is stored as one JSON document. Use
+    :func:`load_dataclass` with the same class to read it back.
     """
     arrays: dict[str, np.ndarray] = {}
     meta: dict[str, Any] = {"__class__": type(obj).__qualname__}
     for f in dataclasses.fields(obj):
-        v = getattr(obj, f.name)
-        if isinstance(v, np.ndarray):
-            arrays[f.name] = v
-        else:
-            meta[f.name] = to_jsonable(v)
+        meta[f.name] = _split_arrays(getattr(obj, f.name), arrays, f.name)
     buf = io.BytesIO()
     np.savez_compressed(buf, __meta__=np.array(json.dumps(meta)), **arrays)
     atomic_write_bytes(path, buf.getvalue())
@@ -161,11 +186,14 @@ def load_dataclass(cls: type[T], path: str | Path) -> T:
     the type hints of ``cls``)."""
     with np.load(Path(path), allow_pickle=False) as data:
         meta = json.loads(str(data["__meta__"]))
-        values: dict[str, Any] = {k: data[k] for k in data.files if k != "__meta__"}
+        arrays: dict[str, Any] = {k: data[k] for k in data.files if k != "__meta__"}
     stored = meta.pop("__class__", None)
     if stored is not None and stored != cls.__qualname__:
         raise ValueError(f"{path} holds a {stored}, not a {cls.__qualname__}")
     hints = typing.get_type_hints(cls)
-    for name, v in meta.items():
-        values[name] = _from_value(hints.get(name, Any), v)
+    values: dict[str, Any] = {}
+    for f in dataclasses.fields(cls):
+        if f.name in meta:
+            values[f.name] = _from_value(hints.get(f.name, Any), _join_arrays(meta[f.name],
+                                                                            arrays))
     return cls(**values)

@@ -24,7 +24,8 @@ from .equilibrium import Equilibrium, straight_rolling
 from .io import load_json, save_json, to_jsonable
 from .parameters import Parameters
 
-__all__ = ["Mode", "LinearAnalysis", "linear_analysis", "modal_participation", "DOFS"]
+__all__ = ["Mode", "LinearAnalysis", "linear_analysis", "modal_participation", "mode_families",
+           "DOFS"]
 
 DOFS = ("psi", "delta", "beta")
 
@@ -168,3 +169,44 @@ def linear_analysis(system: MLGSystem | Parameters, V: float, Fz: float,
     eq = straight_rolling(sys_, V, Fz, x0)
     J = sys_.jacobian(eq.x, V, Fz)
     return LinearAnalysis(equilibrium=eq, modes=_modes_from_jacobian(J, sys_.params), jacobian=J)
+
+
+def mode_families(system: MLGSystem | Parameters, V: float, Fz: float,
+                  eigenvalues: np.ndarray, n_steps: int = 60) -> list[str]:
+    """The uncoupled DoF each eigenvalue descends from.
+
+    The modes at (V, Fz) are followed by continuity along Fz -> 0 at fixed V, matching every
+    step by eigenvector overlap (so that modes whose frequencies cross are not swapped) with
+    the eigenvalue distance as a tie-breaker; at Fz = 0 the tyre forces vanish and the modes
+    are nearly the uncoupled psi, delta and beta oscillators (and the tyre relaxation mode),
+    whose dominant DoF names the family. This is the mode identity the paper colours its Hopf
+    curves by (the frequency of the bifurcating orbit near the linear frequency of a DoF); it
+    can differ from the energy-dominant DoF of a strongly mixed mode.
+
+    Returns
+    -------
+    list of str
+        'psi', 'delta', 'beta' or 'lambda' for every entry of ``eigenvalues``.
+    """
+    from scipy.optimize import linear_sum_assignment
+
+    sys_ = system if isinstance(system, MLGSystem) else MLGSystem(system)
+    target = np.asarray(eigenvalues, dtype=complex)
+    la = linear_analysis(sys_, V, Fz)
+    ev0 = la.eigenvalues
+    _, cols = linear_sum_assignment(np.abs(target[:, None] - ev0[None, :]))
+    vals = ev0[cols]
+    vecs = np.array([la.modes[c].eigenvector for c in cols])
+    x = la.equilibrium.x
+    for fz in np.linspace(Fz, 0.0, n_steps + 1)[1:]:
+        la = linear_analysis(sys_, V, float(fz), x0=x)
+        x = la.equilibrium.x
+        ev = la.eigenvalues
+        W = np.array([m.eigenvector for m in la.modes])
+        overlap = np.abs(np.conj(vecs) @ W.T)            # unit-norm eigenvectors
+        dist = np.abs(vals[:, None] - ev[None, :]) / (1.0 + np.abs(vals[:, None]))
+        _, cols = linear_sum_assignment((1.0 - overlap) + 0.1 * dist)
+        vals, vecs = ev[cols], W[cols]
+    fam = [m.dominant_dof for m in la.modes]
+    index = {complex(m.eigenvalue): i for i, m in enumerate(la.modes)}
+    return [fam[index[complex(s)]] for s in vals]

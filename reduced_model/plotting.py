@@ -20,7 +20,8 @@ from .io import atomic_write_bytes  # noqa: E402
 from .signals import spectrum  # noqa: E402
 from .timeseries import SimulationResult  # noqa: E402
 
-__all__ = ["plot_time_series", "save_figure"]
+__all__ = ["plot_time_series", "save_figure", "plot_bifurcation_diagram", "plot_bifurcation_panels",
+           "STABLE_COLOR", "UNSTABLE_COLOR"]
 
 _SIGNALS = (("psi", r"$\psi$ [deg]"), ("delta", r"$\tilde\delta$ [mm]"),
             ("beta", r"$\tilde\beta$ [mm]"), ("lambda", r"$\lambda$ [mm]"))
@@ -99,5 +100,104 @@ def plot_time_series(results: SimulationResult | Sequence[SimulationResult], *,
     fig.suptitle(title or (f"mu = {r0.params.mu:g} deg, V = {r0.V:g} m/s, Fz = {r0.Fz:g} N: "
                            f"{ss.shimmy_type}-shimmy" if ss.shimmy_type != "none" else
                            f"mu = {r0.params.mu:g} deg, V = {r0.V:g} m/s, Fz = {r0.Fz:g} N"))
+    fig.tight_layout()
+    return fig
+
+
+# ----------------------------------------------------------------------------- bifurcation
+STABLE_COLOR = "#1a9c3c"     # green, as in the paper
+UNSTABLE_COLOR = "#d62728"   # red
+_MARKERS = {"H": dict(color=UNSTABLE_COLOR, marker="o", ms=5, zorder=5),
+            "TR": dict(color="black", marker="o", ms=5, zorder=5),
+            "LPC": dict(color=STABLE_COLOR, marker="o", ms=5, zorder=5, mec="black", mew=0.5),
+            "PD": dict(color="tab:blue", marker="s", ms=5, zorder=5),
+            "BP": dict(color="tab:purple", marker="^", ms=5, zorder=5)}
+_LABELS = {"psi": r"max $\psi$ [deg]", "delta": r"max $\tilde\delta$ [mm]",
+           "beta": r"max $\tilde\beta$ [mm]", "lambda": r"max $\lambda$ [mm]"}
+
+
+def _runs(mask: np.ndarray) -> list[tuple[int, int]]:
+    """Index ranges [i, j] of constant mask value (consecutive, overlapping at the ends)."""
+    out = []
+    i = 0
+    while i < mask.size:
+        j = i
+        while j + 1 < mask.size and mask[j + 1] == mask[i]:
+            j += 1
+        out.append((i, min(j + 1, mask.size - 1)))
+        i = j + 1
+    return out
+
+
+def plot_bifurcation_diagram(diagram, observable: str = "psi", ax=None, *,
+                             annotate: bool = True, v_range: tuple[float, float] | None = None):
+    """Amplitude against V in the style of Figs. 9 and 13.
+
+    Stable solutions green, unstable red (dashed); Hopf points red dots, torus points black
+    dots, folds of cycles green dots; straight rolling drawn at its own value of the observable.
+
+    Parameters
+    ----------
+    diagram : BifurcationDiagram
+        From :func:`reduced_model.bifurcation.bifurcation_diagram`.
+    observable : str
+        'psi' [deg], 'delta' or 'beta' (strut-bottom deflections [mm]), 'lambda' [mm].
+    ax : matplotlib Axes, optional
+        Where to draw (a new figure otherwise).
+    annotate : bool
+        Label each branch with its shimmy type near its largest amplitude.
+    v_range : (float, float), optional
+        V axis limits [m/s].
+    """
+    if ax is None:
+        _, ax = plt.subplots(figsize=(7, 4.5))
+    eq = diagram.hopf.equilibria
+    from reduced_model.continuation.problem import MLGProblem
+    prob = MLGProblem(diagram.params)
+    p = prob.with_values(V=1.0, Fz=diagram.Fz)
+    eq_obs = prob.observables(eq.x, p)[observable]
+    for i, j in _runs(eq.stable):
+        st = eq.stable[i]
+        ax.plot(eq.param[i:j + 1], eq_obs[i:j + 1], color=STABLE_COLOR if st else UNSTABLE_COLOR,
+                lw=1.6 if st else 1.0, ls="-" if st else "--")
+    for br in diagram.branches:
+        y = br.observable(observable)
+        for i, j in _runs(br.stable):
+            st = br.stable[i]
+            ax.plot(br.param[i:j + 1], y[i:j + 1], color=STABLE_COLOR if st else UNSTABLE_COLOR,
+                    lw=1.6 if st else 1.0, ls="-" if st else "--")
+        for s in br.special_points:
+            if s.type in _MARKERS and s.type != "H":
+                k = min(max(s.index, 0), br.param.size - 1)
+                ax.plot([s.param], [y[k]], ls="none", **_MARKERS[s.type])
+        if annotate and br.param.size:
+            k = int(np.argmax(y))
+            dofs = [d for d in br.dominant_dof if d]
+            if dofs:
+                dom = max(set(dofs), key=dofs.count)
+                ax.annotate(rf"$\{dom}$-shimmy" if dom in ("psi", "delta", "beta") else dom,
+                            (br.param[k], y[k]), textcoords="offset points", xytext=(4, 4),
+                            fontsize=8)
+    for h in diagram.hopf.hopf:
+        k = int(np.argmin(np.abs(eq.param - h.v)))
+        ax.plot([h.v], [eq_obs[k]], ls="none", **_MARKERS["H"])
+    ax.set_xlabel("V [m/s]")
+    ax.set_ylabel(_LABELS.get(observable, observable))
+    if v_range:
+        ax.set_xlim(*v_range)
+    ax.grid(alpha=0.3)
+    ax.set_title(f"mu = {diagram.params.mu:g} deg, Fz = {diagram.Fz:g} N", fontsize=9)
+    return ax
+
+
+def plot_bifurcation_panels(diagrams, observables: Sequence[str] = ("psi", "delta"),
+                            v_range: tuple[float, float] | None = None) -> "plt.Figure":
+    """A grid of diagrams (rows) by observables (columns), like Fig. 9."""
+    diagrams = list(diagrams)
+    fig, axes = plt.subplots(len(diagrams), len(observables),
+                             figsize=(5.2 * len(observables), 3.6 * len(diagrams)), squeeze=False)
+    for r, d in enumerate(diagrams):
+        for c, obs in enumerate(observables):
+            plot_bifurcation_diagram(d, obs, axes[r, c], v_range=v_range)
     fig.tight_layout()
     return fig

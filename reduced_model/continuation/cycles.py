@@ -190,6 +190,8 @@ class CycleBranch:
         """Parameter of the boundary of a stable run at point i (side -1: before, +1: after)."""
         k = i if side < 0 else i + 1
         cands = sp_by_index.get(k, [])
+        if not cands and side > 0 and i == self.param.size - 1:
+            cands = sp_by_index.get(i, [])
         if cands:
             return cands[0].param
         if side < 0 and i == 0 or side > 0 and i == self.param.size - 1:

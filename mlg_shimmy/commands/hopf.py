@@ -1,0 +1,54 @@
+"""``mlg-shimmy hopf``: Hopf points of straight rolling in V."""
+
+from __future__ import annotations
+
+import argparse
+
+from reduced_model.parameters import V_MIN_DEFAULT
+
+from .._common import (CliError, add_geometry_options, nonneg_float, parameters_from_args,
+                       print_json, positive_float, run_guarded)
+from ..backends import add_model_options, backend_from_args
+
+
+def register(sub: "argparse._SubParsersAction") -> None:
+    p = sub.add_parser(
+        "hopf", help="Hopf points of straight rolling in V at one Fz",
+        description="Continue straight rolling in V and locate every Hopf point: velocity "
+                    "[m/s], frequency [Hz], first Lyapunov coefficient (< 0: supercritical) and "
+                    "the DoF that dominates the critical mode.")
+    add_geometry_options(p)
+    p.add_argument("--fz", type=nonneg_float("--fz", "N"), required=True,
+                   help="vertical force Fz [N] (>= 0)")
+    p.add_argument("--v-min", type=positive_float("--v-min", "m/s"), default=V_MIN_DEFAULT,
+                   help=f"lower end of V [m/s] (default {V_MIN_DEFAULT}; V = 0 is singular)")
+    p.add_argument("--v-max", type=positive_float("--v-max", "m/s"), default=350.0,
+                   help="upper end of V [m/s] (default 350)")
+    add_model_options(p)
+    p.add_argument("--progress", action="store_true", help="show a progress bar")
+    p.add_argument("--json", action="store_true",
+                   help='print a JSON list of {"v", "freq_hz", "lyapunov", "dominant_dof"}')
+    p.set_defaults(run=lambda a: run_guarded("mlg-shimmy hopf", lambda: _run(a)))
+
+
+def _run(args: argparse.Namespace) -> int:
+    if args.v_min >= args.v_max:
+        raise CliError(f"--v-min {args.v_min:g} m/s must be below --v-max {args.v_max:g} m/s")
+    params = parameters_from_args(args)
+    backend = backend_from_args(args)
+    records = backend.hopf(params, args.fz, args.v_min, args.v_max, args.progress)
+    if args.json:
+        print_json(records)
+        return 0
+    print("  (dominant: DoF with the largest energy share of the critical mode; family: the "
+          "uncoupled DoF it descends from as Fz -> 0)")
+    print(f"Hopf points of straight rolling ({backend.name} model), mu = {params.mu:g} deg, "
+          f"Fz = {args.fz:g} N, V in [{args.v_min:g}, {args.v_max:g}] m/s:")
+    if not records:
+        print("  none")
+    for r in records:
+        l1 = r.get("lyapunov")
+        l1s = f"{l1: .3e}" if isinstance(l1, float) else "      n/a"
+        print(f"  V = {r['v']:10.4f} m/s  f = {r['freq_hz']:8.4f} Hz  l1 = {l1s}  "
+              f"{r.get('kind', ''):13s} {r['dominant_dof']:6s} (family {r.get('mode_family', '')})")
+    return 0
