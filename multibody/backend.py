@@ -79,9 +79,11 @@ class MultibodyBackend:
                         progress=progress, **options)
 
     def hopf(self, params: Parameters, Fz: float, v_min: float = V_MIN_DEFAULT,
-             v_max: float = 350.0, n_grid: int = 60) -> list[dict]:
-        """Hopf points of straight rolling in V at fixed Fz, as dicts with keys v [m/s],
-        freq_hz, lyapunov (None: not computed for the multibody model), dominant_dof and
-        direction ('loss' or 'gain' of stability with increasing V)."""
+             v_max: float = 350.0, progress: bool = False, n_grid: int = 60) -> list[dict]:
+        """Hopf points of straight rolling in V at fixed Fz [N] over [v_min, v_max] [m/s], as
+        dicts with keys v [m/s], freq_hz, lyapunov (None: not computed for the multibody
+        model), dominant_dof and direction ('loss' or 'gain' of stability with increasing
+        V). ``progress`` shows a bar over the V grid."""
         return [h.to_dict() for h in hopf_points(self.model(params), Fz, v_min=v_min,
-                                                  v_max=v_max, n_grid=n_grid)]
+                                                  v_max=v_max, n_grid=n_grid,
+                                                  progress=progress)]

@@ -362,7 +362,8 @@ def linear_analysis(model: GearModel, V: float, Fz: float,
 
 # ---------------------------------------------------------------------- Hopf points
 def hopf_crossings(pairs: Callable[[float], np.ndarray], v_min: float, v_max: float,
-                   n_grid: int = 60, xtol: float = 1e-6
+                   n_grid: int = 60, xtol: float = 1e-6,
+                   on_grid_point: Callable[[float], None] | None = None
                    ) -> list[tuple[float, complex, str]]:
     """Crossings of the imaginary axis by complex pairs as V varies (model-independent).
 
@@ -373,6 +374,8 @@ def hopf_crossings(pairs: Callable[[float], np.ndarray], v_min: float, v_max: fl
     track; a real eigenvalue crossing zero is not a Hopf point and is not reported). Where
     the real part of a pair changes sign, Brent's method locates the crossing on the real part
     of the pair closest to the linear interpolation of the tracked eigenvalue.
+
+    ``on_grid_point(V)`` is called after each grid point (progress reporting).
 
     Returns
     -------
@@ -400,6 +403,8 @@ def hopf_crossings(pairs: Callable[[float], np.ndarray], v_min: float, v_max: fl
                 tracks.append([(gi, complex(ev[j]))])
                 new_active.append(len(tracks) - 1)
         active = new_active
+        if on_grid_point is not None:
+            on_grid_point(float(V))
     out: list[tuple[float, complex, str]] = []
     for tr in tracks:
         for (k, sa), (k1, sb) in zip(tr[:-1], tr[1:]):
@@ -421,7 +426,8 @@ def hopf_crossings(pairs: Callable[[float], np.ndarray], v_min: float, v_max: fl
 
 
 def hopf_points(model: GearModel, Fz: float, v_min: float = 0.05, v_max: float = 350.0,
-                n_grid: int = 60, xtol: float = 1e-6) -> list[HopfPoint]:
+                n_grid: int = 60, xtol: float = 1e-6, progress: bool = False
+                ) -> list[HopfPoint]:
     """Hopf points of straight rolling of the multibody model in V at fixed Fz.
 
     Parameters
@@ -436,6 +442,8 @@ def hopf_points(model: GearModel, Fz: float, v_min: float = 0.05, v_max: float =
         Grid points of the pair tracking (>= 8), see :func:`hopf_crossings`.
     xtol : float
         Absolute tolerance of the crossing velocity [m/s].
+    progress : bool
+        Show a tqdm progress bar over the V grid.
 
     Returns
     -------
@@ -452,8 +460,18 @@ def hopf_points(model: GearModel, Fz: float, v_min: float = 0.05, v_max: float =
         return np.array([m.eigenvalue for m in
                          linear_analysis(model, V, Fz).oscillatory_modes()])
 
+    bar = None
+    if progress:
+        from tqdm.auto import tqdm
+        bar = tqdm(total=int(n_grid), desc=f"multibody Hopf scan Fz={Fz:g}", unit="V")
+    try:
+        crossings = hopf_crossings(pairs, v_min, v_max, n_grid, xtol,
+                                   (lambda _v: bar.update(1)) if bar is not None else None)
+    finally:
+        if bar is not None:
+            bar.close()
     out = []
-    for v, s, direction in hopf_crossings(pairs, v_min, v_max, n_grid, xtol):
+    for v, s, direction in crossings:
         la = linear_analysis(model, v, Fz)
         mode = min(la.oscillatory_modes(), key=lambda m: abs(m.eigenvalue - s))
         out.append(HopfPoint(v=v, freq_hz=mode.freq_hz, dominant_dof=mode.dominant_dof,

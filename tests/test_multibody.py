@@ -384,7 +384,7 @@ def test_backend_json_has_the_reduced_keys() -> None:
     be.linear(p.replace(k_psi=4e5), 60.0, 3e5)
     assert be.model(p) is m1
     assert be.model(p.replace(mu=10.0)) is not m1
-    hp = be.hopf(p, 2e5, n_grid=30)
+    hp = be.hopf(p, 2e5, 0.05, 350.0, False, n_grid=30)  # the CLI passes these positionally
     assert {"v", "freq_hz", "lyapunov", "dominant_dof"} <= set(hp[0])
     assert hp[0]["lyapunov"] is None
 
