@@ -17,12 +17,28 @@ See docs/multibody.md.
 from .backend import MultibodyBackend
 from .build import GearModel
 from .geometry import GearGeometry
-from .linear import (HopfPoint, MultibodyEquilibrium, MultibodyLinearAnalysis, hopf_points,
-                     linear_analysis, straight_rolling)
+from .linear import (
+                     HopfPoint,
+                     MultibodyEquilibrium,
+                     MultibodyLinearAnalysis,
+                     hopf_points,
+                     linear_analysis,
+                     straight_rolling,
+)
 from .masses import MassConfiguration, mass_configuration
 from .simulate import simulate
 
-__all__ = ["MultibodyBackend", "GearModel", "GearGeometry", "MassConfiguration",
-           "mass_configuration", "HopfPoint", "MultibodyEquilibrium",
-           "MultibodyLinearAnalysis", "hopf_points", "linear_analysis", "straight_rolling",
-           "simulate"]
+__all__ = [
+                     "GearGeometry",
+                     "GearModel",
+                     "HopfPoint",
+                     "MassConfiguration",
+                     "MultibodyBackend",
+                     "MultibodyEquilibrium",
+                     "MultibodyLinearAnalysis",
+                     "hopf_points",
+                     "linear_analysis",
+                     "mass_configuration",
+                     "simulate",
+                     "straight_rolling",
+]

@@ -26,7 +26,7 @@ import math
 import numpy as np
 from numba import njit
 
-__all__ = ["tyre_kernel", "N_CONST", "N_OUT"]
+__all__ = ["N_CONST", "N_OUT", "tyre_kernel"]
 
 N_CONST = 27
 N_OUT = 11

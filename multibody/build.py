@@ -43,7 +43,7 @@ from .geometry import GearGeometry
 from .masses import MASS_CONFIGURATIONS, MassConfiguration, mass_configuration
 from .tyre import ALIGNING_MODES, PROJECTIONS, TyreLoads
 
-__all__ = ["GearModel", "GEOMETRIC_FIELDS", "N_JOINTS", "N_FULL", "geometry_key"]
+__all__ = ["GEOMETRIC_FIELDS", "N_FULL", "N_JOINTS", "GearModel", "geometry_key"]
 
 N_JOINTS = 5
 N_FULL = 2 * N_JOINTS + 1

@@ -30,7 +30,7 @@ import numpy as np
 from reduced_model.errors import ParameterError
 from reduced_model.parameters import Parameters
 
-__all__ = ["GearGeometry", "P_LIMIT_DEG", "rot", "unit"]
+__all__ = ["P_LIMIT_DEG", "GearGeometry", "rot", "unit"]
 
 #: Largest accepted |p| [deg], p = asin(-u_beta . u_psi0): at 90 deg the beta hinge would lie
 #: along the strut and beta and psi would be the same motion.
@@ -109,7 +109,7 @@ class GearGeometry:
     origins: tuple[np.ndarray, ...]
 
     @classmethod
-    def from_parameters(cls, params: Parameters) -> "GearGeometry":
+    def from_parameters(cls, params: Parameters) -> GearGeometry:
         """Derive the geometry from Table 1 parameters.
 
         Raises

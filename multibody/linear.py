@@ -43,9 +43,21 @@ from reduced_model.parameters import Parameters, validate_operating_point
 
 from .build import IDX_LAMBDA, N_FULL, N_JOINTS, GearModel
 
-__all__ = ["MultibodyEquilibrium", "MultibodyLinearAnalysis", "straight_rolling",
-           "linearise", "linear_analysis", "hopf_points", "hopf_crossings", "HopfPoint",
-           "FD_STEPS", "full_jacobian", "reduced_jacobian", "effective_inertia", "modes_of"]
+__all__ = [
+    "FD_STEPS",
+    "HopfPoint",
+    "MultibodyEquilibrium",
+    "MultibodyLinearAnalysis",
+    "effective_inertia",
+    "full_jacobian",
+    "hopf_crossings",
+    "hopf_points",
+    "linear_analysis",
+    "linearise",
+    "modes_of",
+    "reduced_jacobian",
+    "straight_rolling",
+]
 
 #: Central-difference steps for angles [rad], angular rates [rad/s] and lambda [m]. The
 #: truncation error (step^2 times third derivatives) and the rounding error (1e-16 |f| / step)

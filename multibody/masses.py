@@ -40,9 +40,19 @@ from reduced_model.errors import ParameterError
 
 from .geometry import GearGeometry
 
-__all__ = ["LinkMass", "MassConfiguration", "Component", "matched_configuration", "TINY_MASS",
-           "physical_configuration", "mass_configuration", "MASS_CONFIGURATIONS",
-           "WHEEL_MASS", "WHEEL_POLAR_INERTIA", "WHEEL_DIAMETRAL_INERTIA"]
+__all__ = [
+    "MASS_CONFIGURATIONS",
+    "TINY_MASS",
+    "WHEEL_DIAMETRAL_INERTIA",
+    "WHEEL_MASS",
+    "WHEEL_POLAR_INERTIA",
+    "Component",
+    "LinkMass",
+    "MassConfiguration",
+    "mass_configuration",
+    "matched_configuration",
+    "physical_configuration",
+]
 
 MASS_CONFIGURATIONS = ("matched", "physical")
 

@@ -33,8 +33,14 @@ from reduced_model.timeseries import DOF_INDEX, Impulse, SimulationResult, Simul
 from .build import N_JOINTS, GearModel
 from .linear import effective_inertia, straight_rolling
 
-__all__ = ["simulate", "DEFAULT_STEP", "MAX_STEP_RELAXATION", "MAX_STEP_OSCILLATION",
-           "fastest_structural_rate", "model_name"]
+__all__ = [
+    "DEFAULT_STEP",
+    "MAX_STEP_OSCILLATION",
+    "MAX_STEP_RELAXATION",
+    "fastest_structural_rate",
+    "model_name",
+    "simulate",
+]
 
 #: Default (largest) RK44 step [s]; with the Table 1 stiffnesses the oscillation cap below
 #: makes it 2.98 ms for the matched masses. At the Fig. 7 point the limit-cycle amplitude

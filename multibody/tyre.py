@@ -71,8 +71,13 @@ from reduced_model.tire import MAGIC_B, MAGIC_C
 
 from ._kernel import N_CONST, N_OUT, tyre_kernel
 
-__all__ = ["TyreLoads", "lateral_force_scalar", "aligning_moment_scalar", "ALIGNING_MODES",
-           "PROJECTIONS"]
+__all__ = [
+    "ALIGNING_MODES",
+    "PROJECTIONS",
+    "TyreLoads",
+    "aligning_moment_scalar",
+    "lateral_force_scalar",
+]
 
 ALIGNING_MODES = ("torsional", "assembly")
 PROJECTIONS = ("joint", "exudyn")

@@ -392,7 +392,7 @@ def test_backend_json_has_the_reduced_keys() -> None:
 def test_cli_linear_multibody_json() -> None:
     out = subprocess.run([sys.executable, "-m", "mlg_shimmy.cli", "linear", "--model",
                           "multibody", "--mu", "0", "--v", "40", "--fz", "2e5", "--json"],
-                         capture_output=True, text=True, timeout=120,
+                         check=False, capture_output=True, text=True, timeout=120,
                          cwd=str(Path(__file__).resolve().parents[1]))
     assert out.returncode == 0, out.stderr
     import json
