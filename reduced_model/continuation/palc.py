@@ -190,7 +190,9 @@ def _correct(prob: PALCProblem, y_pred: np.ndarray, y_prev: np.ndarray, t_prev: 
         upd = float(np.max(np.abs(dy) * np.sqrt(w)))
         if not math.isfinite(upd):
             raise ConvergenceError("non-finite Newton update")
-        if upd < settings.newton_tol:
+        # converged in the weighted norm and, component by component, to 100 x the tolerance
+        if upd < settings.newton_tol and float(
+                np.max(np.abs(dy) / (1.0 + np.abs(y)))) < 100 * settings.newton_tol:
             F, DF = prob.residual_jacobian(y)
             return y, DF, it, upd
     raise ConvergenceError(f"Newton did not converge in {settings.newton_max_iter} iterations "

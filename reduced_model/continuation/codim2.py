@@ -1,0 +1,350 @@
+"""Two-parameter continuation of Hopf points, with detection of codimension-two points.
+
+A Hopf curve in the plane of two parameters (a, b) is followed on the standard defining system
+
+    f(x; a, b) = 0,   J v_r + w v_i = 0,   J v_i - w v_r = 0,   c^T v_r = 1,   c^T v_i = 0
+
+(3n + 2 equations in x, w, v_r, v_i, a, b) by pseudo-arclength continuation, the arclength
+measured in the parameters scaled by their windows. The normalisation vector c is reset to the
+current v_r after every step (and v rotated so the point satisfies the new normalisation
+exactly), so it never degenerates.
+
+Test functions along the curve:
+
+* DH (degenerate Hopf / Bautin) - the first Lyapunov coefficient l1;
+* HH (double Hopf)  - Re s of every other complex eigenvalue pair (tracked by continuity);
+* ZH (fold-Hopf / zero-Hopf) - every real eigenvalue;
+* BT (Bogdanov-Takens) - w.
+
+A curve ends when it leaves the window, closes on itself (recognised as closed), or fails
+(with the message).
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+
+from ..errors import ConvergenceError, ParameterError
+from ..io import load_dataclass, save_dataclass
+from .equilibria import (HopfPoint, _dJ, _jac, first_lyapunov_coefficient,
+                         match_eigenvalues)
+from .palc import ContinuationSettings, PALCProblem, palc
+from .problem import ODEProblem
+
+__all__ = ["Window", "Codim2Point", "HopfCurve", "continue_hopf_curve"]
+
+
+@dataclass(frozen=True)
+class Window:
+    """A rectangle of two parameters: a in [a_min, a_max], b in [b_min, b_max]."""
+
+    a_min: float
+    a_max: float
+    b_min: float
+    b_max: float
+
+    def __post_init__(self) -> None:
+        if not (self.a_min < self.a_max and self.b_min < self.b_max):
+            raise ParameterError(f"window [{self.a_min}, {self.a_max}] x [{self.b_min}, "
+                                 f"{self.b_max}] is empty")
+
+    def contains(self, a: float, b: float) -> bool:
+        """Inside (boundary included)?"""
+        return self.a_min <= a <= self.a_max and self.b_min <= b <= self.b_max
+
+    @property
+    def scales(self) -> tuple[float, float]:
+        """Widths of the window."""
+        return self.a_max - self.a_min, self.b_max - self.b_min
+
+
+@dataclass(frozen=True)
+class Codim2Point:
+    """A codimension-two point on a curve.
+
+    Attributes
+    ----------
+    type : str
+        'HH', 'DH', 'BT' or 'ZH'.
+    a, b : float
+        Parameter values.
+    index : int
+        Index of the nearest stored curve point.
+    data : dict
+        Frequencies [Hz] of the critical pairs, l1, located flag.
+    """
+
+    type: str
+    a: float
+    b: float
+    index: int
+    data: dict
+
+
+@dataclass(frozen=True)
+class HopfCurve:
+    """A curve of Hopf points in two parameters.
+
+    Attributes
+    ----------
+    param_names : tuple of str
+        (a, b).
+    p : ndarray
+        Full parameter vector (others fixed).
+    a, b : ndarray (M,)
+        The curve.
+    x : ndarray (M, n)
+        Equilibria.
+    omega : ndarray (M,)
+        Angular frequency of the critical pair [rad/s].
+    lyapunov : ndarray (M,)
+        First Lyapunov coefficient along the curve.
+    points : tuple of Codim2Point
+        HH, DH, BT, ZH points.
+    closed : bool
+        The curve closed on itself.
+    status, message : str
+        How it ended.
+    """
+
+    param_names: tuple[str, str]
+    p: np.ndarray
+    a: np.ndarray
+    b: np.ndarray
+    x: np.ndarray
+    omega: np.ndarray
+    lyapunov: np.ndarray
+    points: tuple[Codim2Point, ...]
+    closed: bool
+    status: str
+    message: str
+
+    @property
+    def freq_hz(self) -> np.ndarray:
+        """Frequency of the critical pair [Hz]."""
+        return self.omega / (2 * math.pi)
+
+    def save(self, path: str) -> None:
+        """Write to ``.npz`` atomically."""
+        save_dataclass(self, path)
+
+    @classmethod
+    def load(cls, path: str) -> "HopfCurve":
+        """Read a file written by :meth:`save`."""
+        return load_dataclass(cls, path)
+
+
+def _critical_split(ev: np.ndarray, omega: float) -> tuple[np.ndarray, np.ndarray]:
+    """Indices of the critical pair (nearest +-i omega) and of the others."""
+    i1 = int(np.argmin(np.abs(ev - 1j * omega)))
+    i2 = int(np.argmin(np.abs(ev + 1j * omega) + (np.arange(ev.size) == i1) * 1e300))
+    others = np.array([k for k in range(ev.size) if k not in (i1, i2)], dtype=int)
+    return np.array([i1, i2]), others
+
+
+def continue_hopf_curve(problem: ODEProblem, hopf: HopfPoint, p: np.ndarray,
+                        params: tuple[str, str], window: Window, *, direction: int = 1,
+                        ds: float = 0.01, ds_max: float = 0.02, max_steps: int = 2000,
+                        progress: bool = False) -> HopfCurve:
+    """Follow the Hopf curve through ``hopf`` in the parameters ``params = (a, b)``.
+
+    Parameters
+    ----------
+    problem : ODEProblem
+        The ODE.
+    hopf : HopfPoint
+        A located Hopf point (its ``param`` is the value of a; b is read from p).
+    p : ndarray
+        Parameter vector.
+    params : (str, str)
+        The two free parameters; ``hopf`` was located in the first.
+    window : Window
+        Where to follow it.
+    direction : {+1, -1}
+        Initial direction (in b).
+    ds, ds_max : float
+        Initial and largest step, as a fraction of the window (scaled arclength).
+    max_steps : int
+        Step limit.
+    progress : bool
+        Show a progress bar.
+    """
+    n = problem.n
+    ia, ib = problem.index(params[0]), problem.index(params[1])
+    p = np.array(p, dtype=float)
+    p[ia] = hopf.param
+    sa, sb = window.scales
+    q0 = hopf.q * np.exp(-1j * np.angle(hopf.q[np.argmax(np.abs(hopf.q))]))
+    state = {"c": q0.real / float(q0.real @ q0.real), "ref_ev": None, "start": None,
+             "left": False, "stop": None, "prev_side": None, "steps": 0}
+    # unknowns z = (x, w, vr, vi, a, b); weights: parameters in window units
+    w = np.concatenate([np.full(n, 1e-10), [1e-10], np.full(2 * n, 1e-10),
+                        [1.0 / sa ** 2, 1.0 / sb ** 2]])
+    N = 3 * n + 3
+
+    def unpack(z: np.ndarray):
+        q = p.copy()
+        q[ia], q[ib] = z[-2], z[-1]
+        return z[:n], z[n], z[n + 1:2 * n + 1], z[2 * n + 1:3 * n + 1], q
+
+    def residual_jacobian(z: np.ndarray):
+        x, om, vr, vi, q = unpack(z)
+        problem.check_parameters(q)
+        c = state["c"]
+        F, Jb = problem.f_fx(x[None, :], q)
+        J = Jb[0]
+        G = np.concatenate([F[0], J @ vr + om * vi, J @ vi - om * vr, [c @ vr - 1.0, c @ vi]])
+        M = np.zeros((3 * n + 2, N))
+        M[:n, :n] = J
+        scale_x = 1e-6 * max(1e-3, float(np.max(np.abs(x))))
+        for k in range(n):
+            e = np.zeros(n)
+            e[k] = 1.0
+            dJk = _dJ(problem, x, q, e, scale_x)
+            M[n:2 * n, k] = dJk @ vr
+            M[2 * n:3 * n, k] = dJk @ vi
+        M[n:2 * n, n] = vi
+        M[2 * n:3 * n, n] = -vr
+        M[n:2 * n, n + 1:2 * n + 1] = J
+        M[n:2 * n, 2 * n + 1:3 * n + 1] = om * np.eye(n)
+        M[2 * n:3 * n, n + 1:2 * n + 1] = -om * np.eye(n)
+        M[2 * n:3 * n, 2 * n + 1:3 * n + 1] = J
+        M[3 * n, n + 1:2 * n + 1] = c
+        M[3 * n + 1, 2 * n + 1:3 * n + 1] = c
+        for col, ip in ((N - 2, ia), (N - 1, ib)):
+            M[:n, col] = problem.fp(x[None, :], q, ip)[0]
+            h = 1e-6 * max(1.0, abs(q[ip]))
+            qp, qm = q.copy(), q.copy()
+            qp[ip] += h
+            qm[ip] -= h
+            dJp = (_jac(problem, x, qp) - _jac(problem, x, qm)) / (2 * h)
+            M[n:2 * n, col] = dJp @ vr
+            M[2 * n:3 * n, col] = dJp @ vi
+        return G, M
+
+    def solve(DF, t, rhs):
+        return np.linalg.solve(np.vstack([DF, w * t]), rhs)
+
+    def tests(z, DF, t):
+        x, om, vr, vi, q = unpack(z)
+        J = DF[:n, :n]
+        ev = np.linalg.eigvals(J)
+        if state["ref_ev"] is not None:
+            ev = match_eigenvalues(state["ref_ev"], ev)
+        crit, others = _critical_split(ev, abs(om))
+        hh = np.full(n, np.nan)
+        zh = np.full(n, np.nan)
+        for k in others:
+            s = ev[k]
+            if abs(s.imag) > 1e-7 * max(1.0, abs(s)):
+                if s.imag > 0:
+                    hh[k] = s.real
+            else:
+                zh[k] = s.real
+        qv = vr + 1j * vi
+        qv = qv / np.linalg.norm(qv)
+        try:
+            l1 = first_lyapunov_coefficient(problem, x, q, abs(om), qv) if abs(om) > 1e-9 \
+                else math.nan
+        except np.linalg.LinAlgError:
+            l1 = math.nan
+        vals = np.concatenate([[l1, abs(om)], hh, zh])
+        return vals, {"ev": ev, "l1": l1}
+
+    def accept(z, DF):
+        # renormalise with c = current v_r
+        x, om, vr, vi, q = unpack(z)
+        c_new = vr / float(vr @ vr)
+        v = vr + 1j * vi
+        alpha = c_new @ v
+        v = v / alpha
+        state["c"] = c_new
+        z = z.copy()
+        z[n + 1:2 * n + 1] = v.real
+        z[2 * n + 1:3 * n + 1] = v.imag
+        state["steps"] += 1
+        return z
+
+    def on_accept(pt):
+        state["ref_ev"] = pt.aux["ev"]
+        a, b = pt.y[-2], pt.y[-1]
+        if state["start"] is None:
+            state["start"] = (a, b)
+            return
+        if not window.contains(a, b):
+            state["stop"] = f"left the window at ({params[0]}, {params[1]}) = ({a:.6g}, {b:.6g})"
+            return
+        da = (a - state["start"][0]) / sa
+        db = (b - state["start"][1]) / sb
+        dist = math.hypot(da, db)
+        if dist > 5 * ds_max:
+            state["left"] = True
+        elif state["left"] and dist < 1.5 * ds_max:
+            state["stop"] = "the curve closed on itself"
+            state["closed"] = True
+
+    z0 = np.concatenate([hopf.x, [hopf.omega], q0.real / (state["c"] @ q0.real),
+                         q0.imag / (state["c"] @ q0.real), [p[ia], p[ib]]])
+    # direction: along b
+    t0 = np.zeros(N)
+    t0[-1] = (1.0 if direction >= 0 else -1.0) * sb
+    prob = PALCProblem(residual_jacobian=residual_jacobian, solve=solve, weights=w,
+                       param_index=N - 1, tests=tests,
+                       test_names=("DH", "BT") + ("HH",) * n + ("ZH",) * n, accept=accept,
+                       describe=lambda z: f"({params[0]}, {params[1]}) = ({z[-2]:.6g}, "
+                                          f"{z[-1]:.6g})",
+                       on_accept=on_accept)
+    settings = ContinuationSettings(ds=ds, ds_min=1e-7, ds_max=ds_max, max_steps=max_steps,
+                                    newton_tol=1e-9, newton_max_iter=10)
+    bar = None
+    cb = None
+    if progress:
+        from tqdm.auto import tqdm
+        bar = tqdm(total=max_steps, desc=f"Hopf curve in ({params[0]}, {params[1]})", unit="pt")
+
+        def cb(pt):
+            bar.update(1)
+    try:
+        res = palc(prob, z0, t0, settings, progress=cb, stop=lambda: state["stop"])
+    finally:
+        if bar is not None:
+            bar.close()
+    pts = res.points
+    # drop a last point outside the window (kept only to know where it left)
+    if pts and not window.contains(pts[-1].y[-2], pts[-1].y[-1]) and len(pts) > 1:
+        last_out = pts[-1]
+        pts = pts[:-1]
+    else:
+        last_out = None
+    Z = np.array([pt.y for pt in pts])
+    specials = []
+    for e in res.events:
+        if e.index >= len(pts) + (1 if last_out is not None else 0):
+            continue
+        z = e.point.y
+        x, om, vr, vi, q = unpack(z)
+        if not window.contains(z[-2], z[-1]):
+            continue
+        data = {"located": e.converged, "freq_hz": abs(om) / (2 * math.pi),
+                "lyapunov": e.point.aux["l1"]}
+        if e.name == "HH":
+            ev = e.point.aux["ev"]
+            crit, others = _critical_split(ev, abs(om))
+            sec = ev[others]
+            sec = sec[sec.imag > 0]
+            k2 = int(np.argmin(np.abs(sec.real))) if sec.size else None
+            if k2 is not None:
+                data["freq2_hz"] = float(abs(sec[k2].imag) / (2 * math.pi))
+        specials.append(Codim2Point(type=e.name, a=float(z[-2]), b=float(z[-1]),
+                                    index=min(e.index, len(pts) - 1), data=data))
+    msg = res.message
+    status = res.status
+    if state["stop"]:
+        status, msg = "completed", state["stop"]
+    return HopfCurve(param_names=tuple(params), p=p, a=Z[:, -2], b=Z[:, -1], x=Z[:, :n],
+                     omega=np.abs(Z[:, n]), lyapunov=np.array([pt.aux["l1"] for pt in pts]),
+                     points=tuple(specials), closed=bool(state.get("closed", False)),
+                     status=status, message=msg)
