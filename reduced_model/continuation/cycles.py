@@ -333,20 +333,39 @@ def _run(problem: ODEProblem, disc: Discretisation, y0: np.ndarray, t0: np.ndarr
         if st.steps > 2 and amp < cyc.min_amplitude * st.max_amp:
             st.stop_reason = "the orbit shrank to a Hopf point"
             st.hopf_end = True
-        if not from_hopf:
-            # closed loop: the branch passes the start parameter again with (nearly) the
-            # starting orbit - same period and amplitude within 1 % - after having left it
-            d_par = pt.y[-1] - st.start_y[-1]
-            prev_d = st.extra.get("prev_d_par")
-            st.extra["prev_d_par"] = d_par
-            d_T = abs(pt.y[-2] - st.extra["start_T"]) / st.extra["start_T"]
-            d_amp = abs(amp - st.extra["start_amp"]) / max(st.extra["start_amp"], 1e-300)
-            if d_amp > 0.05 or d_T > 0.02:
-                st.left_start = True
-            if (st.left_start and prev_d is not None and prev_d != 0.0
-                    and np.sign(prev_d) != np.sign(d_par) and d_T < 0.01 and d_amp < 0.01):
-                st.stop_reason = "the branch closed on itself (isola)"
+        # closed loop: the branch passes a point it has already visited (the start, for an
+        # isola continued from a simulated orbit; any earlier point, for a branch that has
+        # jumped onto a loop) - same parameter, period and amplitude within 0.5 %
+        # (moving in the same direction: the two sides of a fold also come close)
+        trace = st.extra.setdefault("trace", [])
+        t_par = float(pt.t[-1] / max(np.sqrt(np.sum(w * pt.t * pt.t)), 1e-300))
+        cur = (float(pt.y[-1]), float(pt.y[-2]), amp, t_par)
+        if len(trace) > 8:
+            old = np.array(trace[:-6])
+            d_par = np.abs(old[:, 0] - cur[0]) / max(1.0, abs(cur[0]))
+            d_T = np.abs(old[:, 1] - cur[1]) / cur[1]
+            d_amp = np.abs(old[:, 2] - cur[2]) / max(st.max_amp, 1e-300)
+            same_way = (old[:, 3] * cur[3] > 0) & (np.abs(cur[3]) > 0.05)
+            hit = np.where((d_par < 5e-3) & (d_T < 5e-3) & (d_amp < 5e-3) & same_way)[0]
+            # ... and only if the branch went far from that point in between
+            arr = np.array(trace)
+            far = []
+            for i in hit:
+                later = arr[i + 1:]
+                exc = np.max(np.maximum.reduce([
+                    np.abs(later[:, 0] - arr[i, 0]) / max(1.0, abs(arr[i, 0])),
+                    np.abs(later[:, 1] - arr[i, 1]) / arr[i, 1],
+                    np.abs(later[:, 2] - arr[i, 2]) / max(st.max_amp, 1e-300)]))
+                if exc > 0.05:
+                    far.append(i)
+            hit = np.array(far, dtype=int)
+            if hit.size and not st.hopf_end:
+                st.stop_reason = ("the branch closed on itself (isola)" if hit[0] == 0 and
+                                  not from_hopf else
+                                  f"the branch returned to an earlier point (at {label} = "
+                                  f"{old[hit[0], 0]:.6g}): a closed loop")
                 st.closed = True
+        trace.append(cur)
 
     prob = PALCProblem(residual_jacobian=residual_jacobian, solve=solve, weights=w,
                        param_index=disc.size - 1, tests=tests,
