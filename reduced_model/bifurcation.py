@@ -218,7 +218,9 @@ def bifurcation_diagram(params: Parameters, Fz: float, v_min: float = V_MIN_DEFA
                         v_max: float = 350.0, *, ntst: int = 40, ncol: int = 4,
                         isolas: bool = True, isola_v: Sequence[float] | None = None,
                         isola_starts: Sequence[dict[str, float]] = DEFAULT_ISOLA_STARTS,
-                        max_steps: int = 800, progress: bool = False) -> BifurcationDiagram:
+                        max_steps: int = 800, v_scan_max: float | None = None,
+                        ds_max: float | None = None,
+                        progress: bool = False) -> BifurcationDiagram:
     """All periodic-orbit branches in V over [v_min, v_max] at Fz [N].
 
     Parameters
@@ -239,18 +241,28 @@ def bifurcation_diagram(params: Parameters, Fz: float, v_min: float = V_MIN_DEFA
         Initial offsets of the isola search (see :data:`DEFAULT_ISOLA_STARTS`).
     max_steps : int
         Step limit per branch.
+    v_scan_max : float, optional
+        Also look for Hopf points in (v_max, v_scan_max] [m/s] and continue their branches
+        over [v_min, v_scan_max]: branches born beyond the window that come into it (the
+        delta-shimmy of high loads). Hopf points and branch parts beyond v_max are kept.
+    ds_max : float, optional
+        Largest continuation step in V [m/s] (default: 3, at most a 20th of the window).
     progress : bool
         Show progress bars.
     """
     from .simulate import simulate
 
-    scan = hopf_points(params, Fz, v_min, v_max, progress=progress)
+    v_scan = max(v_max, v_scan_max or v_max)
+    scan = hopf_points(params, Fz, v_min, v_scan, progress=progress)
     prob = MLGProblem(params)
     p = prob.with_values(V=v_min, Fz=Fz)
     cyc = CycleSettings(ntst=ntst, ncol=ncol)
     span = v_max - v_min
-    settings = ContinuationSettings(ds=0.05, ds_min=1e-8, ds_max=min(3.0, span / 20),
+    settings = ContinuationSettings(ds=0.05, ds_min=1e-8,
+                                    ds_max=ds_max if ds_max else min(3.0, span / 20),
                                     p_min=v_min, p_max=v_max, max_steps=max_steps)
+    import dataclasses
+    settings_ext = dataclasses.replace(settings, p_max=v_scan)
     branches: list[CycleBranch] = []
     origins: list[str] = []
     notes: list[str] = []
@@ -263,8 +275,9 @@ def bifurcation_diagram(params: Parameters, Fz: float, v_min: float = V_MIN_DEFA
         except ConvergenceError as exc:
             notes.append(f"Hopf point at V = {rec.v:.6g}: {exc}")
             continue
-        br = continue_cycles_from_hopf(prob, h, p, "V", settings=settings, cycle_settings=cyc,
-                                       progress=progress)
+        br = continue_cycles_from_hopf(prob, h, p, "V",
+                                       settings=settings if rec.v <= v_max else settings_ext,
+                                       cycle_settings=cyc, progress=progress)
         branches.append(br)
         origins.append(f"hopf V={rec.v:.6g}")
         end = br.special_points[-1]

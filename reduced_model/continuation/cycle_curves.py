@@ -92,7 +92,11 @@ class CycleCurve:
     theta : ndarray (M,)
         Torus rotation angle [rad] (NS; nan for LPC).
     amplitude : ndarray (M,)
-        Weighted L2 amplitude of the critical orbit (same units as the state).
+        RMS amplitude of the critical orbit (same units as the state).
+    mesh : ndarray (M, NTST + 1)
+        Mesh of each critical orbit.
+    profiles : ndarray (M, NTST NCOL + 1, n)
+        Node values of each critical orbit (to restart one-parameter continuation from).
     closed : bool
         The curve closed on itself.
     end_reason : str
@@ -109,6 +113,9 @@ class CycleCurve:
     period: np.ndarray
     theta: np.ndarray
     amplitude: np.ndarray
+    mesh: np.ndarray
+    profiles: np.ndarray
+    ncol: int
     closed: bool
     end_reason: str
     status: str
@@ -313,7 +320,7 @@ def _run_curve(kind: str, problem: ODEProblem, start: StartOrbit, p: np.ndarray,
             for comp, fac in ((v.real, 1.0), (v.imag, 1j)):
                 vv = np.zeros(sysm.size)
                 vv[:nu] = comp
-                eps = 1e-7 * (1.0 + np.linalg.norm(yy)) / max(np.linalg.norm(comp), 1e-300)
+                eps = 1e-6 * (1.0 + np.linalg.norm(yy[:nu])) / max(np.linalg.norm(comp), 1e-300)
                 _, Fp, _ = sysm.evaluate(yy + eps * vv)
                 _, Fm, _ = sysm.evaluate(yy - eps * vv)
                 grad += fac * ((Fp - Fm).T @ w_rows) / (2 * eps)
@@ -329,7 +336,7 @@ def _run_curve(kind: str, problem: ODEProblem, start: StartOrbit, p: np.ndarray,
         else:
             vv = np.zeros(sysm.size)
             vv[:nu + 1] = v
-            eps = 1e-7 * (1.0 + np.linalg.norm(yy)) / max(np.linalg.norm(v), 1e-300)
+            eps = 1e-6 * (1.0 + np.linalg.norm(yy[:nu])) / max(np.linalg.norm(v), 1e-300)
             _, Fp, _ = sysm.evaluate(yy + eps * vv)
             _, Fm, _ = sysm.evaluate(yy - eps * vv)
             dg = -((Fp - Fm).T @ wv) / (2 * eps)
@@ -394,13 +401,16 @@ def _run_curve(kind: str, problem: ODEProblem, start: StartOrbit, p: np.ndarray,
     N_y = y0.size
     t0 = np.zeros(N_y)
     t0[sysm.nu + 2] = (1.0 if direction >= 0 else -1.0) * sb
+    def tests(y, DF, t):
+        return np.zeros(0), {"tau": disc.mesh.tau.copy()}
+
     prob = PALCProblem(residual_jacobian=residual_jacobian, solve=solve, weights=w,
-                       param_index=sysm.nu + 2, accept=accept,
+                       param_index=sysm.nu + 2, accept=accept, tests=tests,
                        describe=lambda y: f"({params[0]}, {params[1]}) = "
                                           f"({y[sysm.nu + 1]:.6g}, {y[sysm.nu + 2]:.6g})",
                        on_accept=on_accept)
     settings = ContinuationSettings(ds=ds, ds_min=1e-7, ds_max=ds_max, max_steps=max_steps,
-                                    newton_tol=1e-8, newton_max_iter=10)
+                                    newton_tol=1e-8, newton_max_iter=15)
     bar = None
     cb = None
     if progress:
@@ -424,17 +434,20 @@ def _run_curve(kind: str, problem: ODEProblem, start: StartOrbit, p: np.ndarray,
     b = np.array([pt.y[sysm.nu + 2] for pt in pts])
     T = np.array([pt.y[sysm.nu] for pt in pts])
     th = np.array([pt.y[-1] for pt in pts]) if is_ns else np.full(a.size, math.nan)
-    amps = []
+    amps, profs, meshes = [], [], []
     for pt in pts:
         U = pt.y[:sysm.nu].reshape(-1, n)
         dev = U - U.mean(axis=0)
         amps.append(float(np.sqrt(np.mean(dev * dev) * n)))
+        profs.append(U)
+        meshes.append(pt.aux["tau"])
     reason = st["reason"] or res.status
     status, msg = res.status, res.message
     if st["stop"]:
         status, msg = "completed", st["stop"]
     return CycleCurve(kind=kind, param_names=tuple(params), p=p, a=a, b=b, period=T, theta=th,
-                      amplitude=np.array(amps), closed=st["closed"], end_reason=reason,
+                      amplitude=np.array(amps), mesh=np.array(meshes), profiles=np.array(profs),
+                      ncol=disc.mesh.ncol, closed=st["closed"], end_reason=reason,
                       status=status, message=msg)
 
 

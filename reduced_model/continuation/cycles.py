@@ -441,7 +441,8 @@ def _assemble(problem: ODEProblem, disc: Discretisation, res: PALCResult, st: _S
         mu = e.point.aux["mu"]
         idx = e.index
         data = {"located": e.converged, "multipliers": mu[np.argsort(-np.abs(mu))],
-                "dominant_dof": dom[min(idx, M - 1)]}
+                "dominant_dof": dom[min(idx, M - 1)],
+                "profile": y[:-2].reshape(-1, n).copy(), "mesh": e.point.aux["tau"].copy()}
         if e.name == "TR":
             crit = mu[np.argmin(np.abs(np.abs(mu) - 1.0) + 10 * (np.abs(mu.imag) < 1e-9))]
             data["torus_angle"] = float(abs(np.angle(crit)))

@@ -400,6 +400,28 @@ def locate_hopf(problem: ODEProblem, x0: np.ndarray, p: np.ndarray, param: str, 
         return np.concatenate([f, Jx @ vr + om * vi, Jx @ vi - om * vr, [c @ vr - 1.0, c @ vi]])
 
     res = math.inf
+    try:
+        z = _hopf_newton(problem, z, unpack, system, n, ip, c, scale_x, tol, max_iter)
+    except ParameterError as exc:
+        raise ConvergenceError(f"Hopf iteration left the parameter domain: {exc}",
+                               where=f"{param} near {p[ip]:.6g}") from None
+    res = float(np.max(np.abs(system(z))))
+    x, q, om, vr, vi = unpack(z)
+    try:
+        problem.check_parameters(q)
+    except ParameterError as exc:
+        raise ConvergenceError(f"Hopf iteration left the parameter domain: {exc}") from None
+    if om < 0:
+        om, vi = -om, -vi
+    qv = vr + 1j * vi
+    qv = qv / np.linalg.norm(qv)
+    l1 = first_lyapunov_coefficient(problem, x, q, om, qv)
+    return HopfPoint(param=float(q[ip]), x=x, omega=float(om), q=qv, lyapunov=l1, residual=res)
+
+
+def _hopf_newton(problem: ODEProblem, z: np.ndarray, unpack, system, n: int, ip: int,
+                 c: np.ndarray, scale_x: float, tol: float, max_iter: int) -> np.ndarray:
+    """Newton iterations on the Hopf system (steps in the parameter limited to 20 %)."""
     for _ in range(max_iter):
         x, q, om, vr, vi = unpack(z)
         Jx = _jac(problem, x, q)
@@ -431,24 +453,15 @@ def locate_hopf(problem: ODEProblem, x0: np.ndarray, p: np.ndarray, param: str, 
         M[3 * n + 1, 2 * n + 2:] = c
         G = system(z)
         dz = np.linalg.solve(M, -G)
+        lim = 0.2 * max(1.0, abs(z[n]))
+        if abs(dz[n]) > lim:
+            dz *= lim / abs(dz[n])
         z = z + dz
-        res = float(np.max(np.abs(system(z))))
         if np.max(np.abs(dz[:n + 2]) / (1.0 + np.abs(z[:n + 2]))) < tol:
-            break
-    else:
-        raise ConvergenceError(f"Hopf system did not converge (residual {res:.2e})",
-                               where=f"{param} near {p[ip]:.6g}")
-    x, q, om, vr, vi = unpack(z)
-    try:
-        problem.check_parameters(q)
-    except ParameterError as exc:
-        raise ConvergenceError(f"Hopf iteration left the parameter domain: {exc}") from None
-    if om < 0:
-        om, vi = -om, -vi
-    qv = vr + 1j * vi
-    qv = qv / np.linalg.norm(qv)
-    l1 = first_lyapunov_coefficient(problem, x, q, om, qv)
-    return HopfPoint(param=float(q[ip]), x=x, omega=float(om), q=qv, lyapunov=l1, residual=res)
+            return z
+    res = float(np.max(np.abs(system(z))))
+    raise ConvergenceError(f"Hopf system did not converge (residual {res:.2e})",
+                           where=f"parameter near {z[n]:.6g}")
 
 
 def first_lyapunov_coefficient(problem: ODEProblem, x: np.ndarray, p: np.ndarray, omega: float,

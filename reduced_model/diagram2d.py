@@ -1,0 +1,548 @@
+"""Two-parameter bifurcation diagrams in (V, Fz) for one side-stay angle (Figs. 10-12).
+
+:func:`two_parameter_diagram` assembles, for one parameter set:
+
+1. a dense family of one-parameter slices: straight rolling and every periodic-orbit branch in V
+   at Fz values every few per cent of the Fz window (run on a local process pool);
+2. the Hopf curves through the Hopf points of the slices (each curve once), with their
+   double-Hopf, degenerate-Hopf, fold-Hopf and Bogdanov-Takens points;
+3. the fold-of-cycles (LPC) and torus (NS) curves through the LPC and TR points of the slices;
+4. branches the slices missed - isolas not connected to any Hopf point - started on every slice
+   that an LPC curve crosses without a matching fold on that slice;
+5. the stability regions by shimmy type (from the slices) and a check that every boundary of a
+   region lies on a curve of the right type.
+
+Results are a :class:`Diagram2D`, saved as one ``.npz``.
+"""
+
+from __future__ import annotations
+
+import math
+import time
+from collections.abc import Sequence
+from concurrent.futures import ProcessPoolExecutor
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from .bifurcation import BifurcationDiagram, HopfRecord, bifurcation_diagram
+from .continuation.codim2 import Codim2Point, HopfCurve, Window, continue_hopf_curve
+from .continuation.cycle_curves import (CycleCurve, StartOrbit, continue_lpc_curve,
+                                        continue_ns_curve)
+from .continuation.cycles import (CycleBranch, CycleSettings, continue_cycles_from_orbit)
+from .continuation.equilibria import locate_hopf
+from .continuation.palc import ContinuationSettings
+from .continuation.problem import MLGProblem
+from .errors import ConvergenceError, ParameterError
+from .io import load_dataclass, save_dataclass, to_jsonable
+from .parameters import V_MIN_DEFAULT, Parameters
+
+__all__ = ["SliceResult", "Diagram2D", "two_parameter_diagram", "BoundaryCheck"]
+
+
+@dataclass(frozen=True)
+class SliceResult:
+    """What one Fz slice contributes to the regions.
+
+    Attributes
+    ----------
+    Fz : float
+        Vertical force [N].
+    straight_stable : tuple of (float, float)
+        V intervals where straight rolling is stable [m/s].
+    stable : tuple of (float, float, str)
+        V intervals of stable shimmy and its type.
+    special : tuple of (str, float)
+        (type, V) of the H, LPC, TR and PD points on the slice.
+    n_branches : int
+        Periodic-orbit branches on the slice.
+    """
+
+    Fz: float
+    straight_stable: tuple[tuple[float, float], ...]
+    stable: tuple[tuple[float, float, str], ...]
+    special: tuple[tuple[str, float], ...]
+    n_branches: int
+
+
+@dataclass(frozen=True)
+class BoundaryCheck:
+    """Distance of a region boundary (a slice's interval end) to the nearest curve.
+
+    Attributes
+    ----------
+    Fz, V : float
+        The boundary point.
+    type : str
+        The special point that bounds the interval there (H, LPC, TR, ...).
+    curve_type : str
+        The curve family it should lie on ('hopf', 'lpc', 'ns').
+    distance : float
+        Distance to the nearest curve of that family, in window units (V / V-range, Fz /
+        Fz-range); nan if no curve of that family was computed.
+    """
+
+    Fz: float
+    V: float
+    type: str
+    curve_type: str
+    distance: float
+
+
+@dataclass(frozen=True)
+class Diagram2D:
+    """The two-parameter diagram of one parameter set.
+
+    Attributes
+    ----------
+    params : Parameters
+        Geometry and Table 1 values.
+    window : Window
+        V [m/s] by Fz [N].
+    hopf_curves, lpc_curves, ns_curves : tuple
+        The curves.
+    codim2 : tuple of Codim2Point
+        HH, DH, BT, ZH points (duplicates on intersecting curves merged).
+    slices : tuple of SliceResult
+        The one-parameter family behind the regions.
+    boundary : tuple of BoundaryCheck
+        Every region boundary and its distance to the curves.
+    notes : tuple of str
+        Failures and skipped seeds.
+    timings : dict
+        Wall time of each stage [s].
+    """
+
+    params: Parameters
+    window: Window
+    hopf_curves: tuple[HopfCurve, ...]
+    lpc_curves: tuple[CycleCurve, ...]
+    ns_curves: tuple[CycleCurve, ...]
+    codim2: tuple[Codim2Point, ...]
+    slices: tuple[SliceResult, ...]
+    boundary: tuple[BoundaryCheck, ...]
+    notes: tuple[str, ...] = field(default=())
+    timings: dict = field(default_factory=dict)
+
+    def to_json(self) -> dict:
+        """``curves`` (type hopf | lpc | ns, points [{v, fz, freq_hz?}], closed) and
+        ``codim2_points`` ([{type, v, fz}]), plus the slices and the boundary check."""
+        curves = []
+        for c in self.hopf_curves:
+            curves.append({"type": "hopf", "closed": c.closed,
+                           "points": [{"v": float(a), "fz": float(b), "freq_hz": float(f)}
+                                      for a, b, f in zip(c.a, c.b, c.freq_hz)]})
+        for kind, group in (("lpc", self.lpc_curves), ("ns", self.ns_curves)):
+            for c in group:
+                curves.append({"type": kind, "closed": c.closed, "end": c.end_reason,
+                               "points": [{"v": float(a), "fz": float(b), "period": float(T)}
+                                          for a, b, T in zip(c.a, c.b, c.period)]})
+        return {"mu": self.params.mu, "window": to_jsonable(self.window), "curves": curves,
+                "codim2_points": [{"type": p.type, "v": p.a, "fz": p.b,
+                                   **{k: v for k, v in to_jsonable(p.data).items()
+                                      if k in ("freq_hz", "freq2_hz", "lyapunov")}}
+                                  for p in self.codim2],
+                "slices": to_jsonable(self.slices),
+                "boundary_max_distance": self.max_boundary_distance(),
+                "notes": list(self.notes), "timings": dict(self.timings)}
+
+    def max_boundary_distance(self) -> float:
+        """Largest distance of a region boundary to its curve (window units; nan if none)."""
+        d = [b.distance for b in self.boundary if math.isfinite(b.distance)]
+        return max(d) if d else math.nan
+
+    def save(self, path: str) -> None:
+        """Write to ``.npz`` atomically."""
+        save_dataclass(self, path)
+
+    @classmethod
+    def load(cls, path: str) -> "Diagram2D":
+        """Read a file written by :meth:`save`."""
+        return load_dataclass(cls, path)
+
+
+# ----------------------------------------------------------------------------- slices
+def _slice_job(args: tuple) -> BifurcationDiagram:
+    params_dict, Fz, v_min, v_max, v_scan, ntst = args
+    return bifurcation_diagram(Parameters(**params_dict), Fz, v_min, v_max, ntst=ntst,
+                               ncol=4, isolas=False, v_scan_max=v_scan,
+                               ds_max=(v_max - v_min) / 40)
+
+
+def _run_slices(params: Parameters, fzs: Sequence[float], v_min: float, v_max: float,
+                v_scan: float, ntst: int, workers: int,
+                progress: bool) -> list[BifurcationDiagram]:
+    jobs = [(params.to_dict(), float(fz), v_min, v_max, v_scan, ntst) for fz in fzs]
+    bar = None
+    if progress:
+        from tqdm.auto import tqdm
+        bar = tqdm(total=len(jobs), desc=f"slices mu={params.mu:g}", unit="slice")
+    out: list[BifurcationDiagram] = []
+    try:
+        if workers > 1:
+            with ProcessPoolExecutor(max_workers=workers) as ex:
+                for d in ex.map(_slice_job, jobs):
+                    out.append(d)
+                    if bar is not None:
+                        bar.update(1)
+        else:
+            for job in jobs:
+                out.append(_slice_job(job))
+                if bar is not None:
+                    bar.update(1)
+    finally:
+        if bar is not None:
+            bar.close()
+    return out
+
+
+def _summarise(d: BifurcationDiagram) -> SliceResult:
+    eq = d.hopf.equilibria
+    st = eq.stable
+    ss = []
+    i = 0
+    while i < st.size:
+        if st[i]:
+            j = i
+            while j + 1 < st.size and st[j + 1]:
+                j += 1
+            ss.append((float(eq.param[i]), float(eq.param[j])))
+            i = j + 1
+        else:
+            i += 1
+    # snap straight-rolling interval ends to the Hopf points
+    hv = [h.v for h in d.hopf.hopf]
+
+    def snap(v: float) -> float:
+        if not hv:
+            return v
+        k = int(np.argmin([abs(v - h) for h in hv]))
+        return hv[k] if abs(v - hv[k]) < 0.05 * max(1.0, v) else v
+
+    ss = [(snap(a) if a > d.v_min + 1e-9 else a, snap(b) if b < d.v_max - 1e-9 else b)
+          for a, b in ss]
+    special = []
+    for br in d.branches:
+        for s in br.special_points:
+            if s.type in ("H", "LPC", "TR", "PD"):
+                special.append((s.type, float(s.param)))
+    return SliceResult(Fz=d.Fz, straight_stable=tuple(ss),
+                       stable=tuple((a, b, dof) for a, b, dof in d.stable_intervals()),
+                       special=tuple(sorted(set(special), key=lambda t: t[1])),
+                       n_branches=len(d.branches))
+
+
+def _clip(sl: SliceResult, window: Window) -> SliceResult:
+    """Restrict a slice's intervals and special points to the V window."""
+    import dataclasses
+
+    lo, hi = window.a_min, window.a_max
+
+    def cut(a: float, b: float) -> tuple[float, float] | None:
+        a2, b2 = max(a, lo), min(b, hi)
+        return (a2, b2) if b2 > a2 else None
+
+    ss = tuple(c for c in (cut(a, b) for a, b in sl.straight_stable) if c)
+    st = tuple((*c, t) for a, b, t in sl.stable if (c := cut(a, b)))
+    sp = tuple((t, v) for t, v in sl.special if lo <= v <= hi)
+    return dataclasses.replace(sl, straight_stable=ss, stable=st, special=sp)
+
+
+# ----------------------------------------------------------------------------- curves
+def _near_polyline(a: np.ndarray, b: np.ndarray, V: float, Fz: float, window: Window) -> float:
+    """Distance of (V, Fz) to the polyline (a, b), in window units."""
+    sa, sb = window.scales
+    if a.size == 0:
+        return math.inf
+    P = np.column_stack([a / sa, b / sb])
+    q = np.array([V / sa, Fz / sb])
+    if P.shape[0] == 1:
+        return float(np.linalg.norm(P[0] - q))
+    A, B = P[:-1], P[1:]
+    AB = B - A
+    t = np.clip(np.einsum("ij,ij->i", q - A, AB) / np.maximum(np.einsum("ij,ij->i", AB, AB),
+                                                                1e-300), 0.0, 1.0)
+    proj = A + t[:, None] * AB
+    return float(np.min(np.linalg.norm(proj - q, axis=1)))
+
+
+def _join_curves(c1, c2):
+    """Join two halves of a curve continued from the same point in opposite directions."""
+    import dataclasses
+
+    def cat(x1, x2):
+        return np.concatenate([x1[::-1], x2[1:]], axis=0)
+
+    if isinstance(c1, HopfCurve):
+        n1 = c1.a.size
+        pts = [dataclasses.replace(pt, index=n1 - 1 - pt.index) for pt in c1.points] + [
+            dataclasses.replace(pt, index=n1 - 1 + pt.index) for pt in c2.points]
+        return dataclasses.replace(c2, a=cat(c1.a, c2.a), b=cat(c1.b, c2.b), x=cat(c1.x, c2.x),
+                                   omega=cat(c1.omega, c2.omega),
+                                   lyapunov=cat(c1.lyapunov, c2.lyapunov), points=tuple(pts),
+                                   message=f"{c1.message}; {c2.message}")
+    return dataclasses.replace(c2, a=cat(c1.a, c2.a), b=cat(c1.b, c2.b),
+                               period=cat(c1.period, c2.period), theta=cat(c1.theta, c2.theta),
+                               amplitude=cat(c1.amplitude, c2.amplitude),
+                               mesh=cat(c1.mesh, c2.mesh), profiles=cat(c1.profiles, c2.profiles),
+                               end_reason=f"{c1.end_reason}/{c2.end_reason}",
+                               message=f"{c1.message}; {c2.message}")
+
+
+def _both_ways(fn, *args, **kw):
+    c1 = fn(*args, direction=1, **kw)
+    if c1.closed:
+        return c1
+    c2 = fn(*args, direction=-1, **kw)
+    return _join_curves(c2, c1)
+
+
+def _merge_codim2(points: list[Codim2Point], window: Window) -> list[Codim2Point]:
+    out: list[Codim2Point] = []
+    sa, sb = window.scales
+    for p in sorted(points, key=lambda p: (p.type, p.a)):
+        if any(q.type == p.type and math.hypot((q.a - p.a) / sa, (q.b - p.b) / sb) < 5e-3
+               for q in out):
+            continue
+        out.append(p)
+    return out
+
+
+def _curve_distance(curves, V: float, Fz: float, window: Window) -> float:
+    return min((_near_polyline(c.a, c.b, V, Fz, window) for c in curves), default=math.inf)
+
+
+# ----------------------------------------------------------------------------- main
+def two_parameter_diagram(params: Parameters, *, v_min: float = V_MIN_DEFAULT,
+                          v_max: float = 350.0, fz_min: float = 0.0, fz_max: float = 1e6,
+                          n_slices: int = 24, ntst: int = 20, workers: int = 2,
+                          curves: bool = True, slice_v_factor: float = 3.0,
+                          progress: bool = False) -> Diagram2D:
+    """The (V, Fz) diagram of one parameter set.
+
+    Parameters
+    ----------
+    params : Parameters
+        Geometry (mu, rho, ...) and Table 1 values.
+    v_min, v_max : float
+        V window [m/s] (v_min > 0).
+    fz_min, fz_max : float
+        Fz window [N].
+    n_slices : int
+        One-parameter slices, at the centres of n_slices equal Fz cells.
+    ntst : int
+        Collocation mesh of the slices (curves use 25 intervals).
+    workers : int
+        Processes for the slices (1: in this process).
+    slice_v_factor : float
+        The slices are continued up to ``slice_v_factor * v_max``, so that branches born at
+        Hopf points beyond the window (the delta-shimmy of high loads) are found; regions and
+        curves are clipped to the window.
+    curves : bool
+        Compute the two-parameter curves (False: slices and regions only).
+    progress : bool
+        Show progress bars.
+    """
+    if not (0 < v_min < v_max and 0 <= fz_min < fz_max) or not all(
+            map(math.isfinite, (v_min, v_max, fz_min, fz_max))):
+        raise ParameterError(f"window V in [{v_min}, {v_max}] m/s, Fz in [{fz_min}, {fz_max}] N "
+                             "must satisfy 0 < v_min < v_max and 0 <= fz_min < fz_max")
+    if n_slices < 2:
+        raise ParameterError(f"n_slices = {n_slices} must be >= 2")
+    window = Window(v_min, v_max, fz_min, fz_max)
+    timings: dict[str, float] = {}
+    notes: list[str] = []
+    t0 = time.perf_counter()
+    dz = (fz_max - fz_min) / n_slices
+    fzs = [fz_min + (k + 0.5) * dz for k in range(n_slices)]
+    diags = _run_slices(params, fzs, v_min, v_max, max(v_max, slice_v_factor * v_max), ntst,
+                        workers, progress)
+    timings["slices"] = time.perf_counter() - t0
+    prob = MLGProblem(params)
+    hopf_curves: list[HopfCurve] = []
+    lpc_curves: list[CycleCurve] = []
+    ns_curves: list[CycleCurve] = []
+    if curves:
+        t1 = time.perf_counter()
+        hopf_curves = _hopf_curves(prob, diags, window, notes, progress)
+        timings["hopf_curves"] = time.perf_counter() - t1
+        t1 = time.perf_counter()
+        tried: set = set()
+        lpc_curves = _cycle_curves("LPC", prob, diags, window, notes, progress, tried=tried)
+        timings["lpc_curves"] = time.perf_counter() - t1
+        t1 = time.perf_counter()
+        ns_curves = _cycle_curves("TR", prob, diags, window, notes, progress, tried=tried)
+        timings["ns_curves"] = time.perf_counter() - t1
+        t1 = time.perf_counter()
+        n_before = sum(len(d.branches) for d in diags)
+        diags = _fill_missing_branches(prob, diags, lpc_curves, window, ntst, notes)
+        if sum(len(d.branches) for d in diags) > n_before:
+            # the new branches may carry folds and torus points of curves not yet followed
+            lpc_curves = _cycle_curves("LPC", prob, diags, window, notes, progress, lpc_curves,
+                                       tried)
+            ns_curves = _cycle_curves("TR", prob, diags, window, notes, progress, ns_curves,
+                                      tried)
+        timings["isolas"] = time.perf_counter() - t1
+    slices = [_clip(_summarise(d), window) for d in diags]
+    codim2 = _merge_codim2([p for c in hopf_curves for p in c.points], window)
+    boundary = _boundary_checks(slices, hopf_curves, lpc_curves, ns_curves, window) \
+        if curves else []
+    timings["total"] = time.perf_counter() - t0
+    for d in diags:
+        notes.extend(f"Fz = {d.Fz:g} N: {n}" for n in d.notes)
+    return Diagram2D(params=params, window=window, hopf_curves=tuple(hopf_curves),
+                     lpc_curves=tuple(lpc_curves), ns_curves=tuple(ns_curves),
+                     codim2=tuple(codim2), slices=tuple(slices), boundary=tuple(boundary),
+                     notes=tuple(notes), timings=timings)
+
+
+def _hopf_curves(prob: MLGProblem, diags: list[BifurcationDiagram], window: Window,
+                 notes: list[str], progress: bool) -> list[HopfCurve]:
+    out: list[HopfCurve] = []
+    seeds: list[tuple[float, HopfRecord]] = [(d.Fz, h) for d in diags for h in d.hopf.hopf
+                                             if window.contains(h.v, d.Fz)]
+    for Fz, h in seeds:
+        covered = False
+        for c in out:
+            if _near_polyline(c.a, c.b, h.v, Fz, window) < 4e-3:
+                k = int(np.argmin(np.hypot((c.a - h.v) / window.scales[0],
+                                           (c.b - Fz) / window.scales[1])))
+                if abs(c.freq_hz[k] - h.freq_hz) < 0.03 * h.freq_hz:
+                    covered = True
+                    break
+        if covered:
+            continue
+        p = prob.with_values(V=h.v, Fz=Fz)
+        try:
+            hp = locate_hopf(prob, h.x, p, "V")
+            c = _both_ways(continue_hopf_curve, prob, hp, p, ("V", "Fz"), window,
+                           progress=progress)
+        except (ConvergenceError, ParameterError, np.linalg.LinAlgError) as exc:
+            notes.append(f"Hopf curve from (V, Fz) = ({h.v:.4g}, {Fz:.4g}): {exc}")
+            continue
+        out.append(c)
+    return out
+
+
+def _cycle_curves(kind: str, prob: MLGProblem, diags: list[BifurcationDiagram],
+                  window: Window, notes: list[str], progress: bool,
+                  existing: Sequence[CycleCurve] = (),
+                  tried: set | None = None) -> list[CycleCurve]:
+    out: list[CycleCurve] = list(existing)
+    tried = set() if tried is None else tried
+    fn = continue_lpc_curve if kind == "LPC" else continue_ns_curve
+    for d in diags:
+        for br in d.branches:
+            for s in br.special_points:
+                if s.type != kind or "profile" not in s.data:
+                    continue
+                if not window.contains(s.param, d.Fz):
+                    continue
+                key = (kind, round(s.param, 6), round(d.Fz, 3))
+                if key in tried or any(
+                        _near_polyline(c.a, c.b, s.param, d.Fz, window) < 4e-3 for c in out):
+                    continue
+                tried.add(key)
+                theta = float(s.data.get("torus_angle", math.nan))
+                start = StartOrbit(tau=np.asarray(s.data["mesh"]), ncol=br.ncol,
+                                   profile=np.asarray(s.data["profile"]), period=s.period,
+                                   a=s.param, theta=theta)
+                p = prob.with_values(V=s.param, Fz=d.Fz)
+                try:
+                    c = _both_ways(fn, prob, start, p, ("V", "Fz"), window, progress=progress)
+                except (ConvergenceError, ParameterError, np.linalg.LinAlgError,
+                        RuntimeError) as exc:
+                    notes.append(f"{kind} curve from (V, Fz) = ({s.param:.4g}, {d.Fz:.4g}): "
+                                 f"{exc}")
+                    continue
+                if c.a.size >= 2:
+                    out.append(c)
+    return out
+
+
+def _fill_missing_branches(prob: MLGProblem, diags: list[BifurcationDiagram],
+                           lpc_curves: list[CycleCurve], window: Window, ntst: int,
+                           notes: list[str]) -> list[BifurcationDiagram]:
+    """Start branches on slices that an LPC curve crosses without a fold there (isolas)."""
+    import dataclasses
+
+    out = []
+    cyc = CycleSettings(ntst=ntst, ncol=4)
+    span = window.a_max - window.a_min
+    settings = ContinuationSettings(ds=0.5, ds_min=1e-8, ds_max=min(3.0, span / 20),
+                                    p_min=window.a_min, p_max=window.a_max, max_steps=800)
+    for d in diags:
+        have = [s.param for br in d.branches for s in br.special_points if s.type == "LPC"]
+        new_branches = list(d.branches)
+        origins = list(d.origins)
+        for c in lpc_curves:
+            for j in range(c.b.size - 1):
+                lo, hi = sorted((c.b[j], c.b[j + 1]))
+                if not lo <= d.Fz < hi:
+                    continue
+                s = (d.Fz - c.b[j]) / (c.b[j + 1] - c.b[j])
+                V_cross = float(c.a[j] + s * (c.a[j + 1] - c.a[j]))
+                if any(abs(v - V_cross) < 0.01 * max(1.0, V_cross) + 0.5 for v in have):
+                    continue
+                k = j if abs(s) < 0.5 else j + 1
+                from .continuation.collocation import CollocationMesh
+                mesh = CollocationMesh(c.mesh[k], c.ncol)
+                tau = mesh.nodes[:-1]
+                X = c.profiles[k][:-1]
+                br = None
+                for dv in (0.0, 0.01, -0.01, 0.03, -0.03):
+                    V0 = float(np.clip(c.a[k] * (1 + dv), window.a_min, window.a_max))
+                    try:
+                        br = continue_cycles_from_orbit(prob, float(c.period[k]), tau, X,
+                                                        prob.with_values(V=V0, Fz=d.Fz), "V",
+                                                        settings=settings, cycle_settings=cyc)
+                        if br.param.size > 5:
+                            break
+                        br = None
+                    except (ConvergenceError, ParameterError, np.linalg.LinAlgError):
+                        br = None
+                if br is None:
+                    notes.append(f"Fz = {d.Fz:g} N: LPC curve crosses at V = {V_cross:.4g} but "
+                                 "no branch could be started there")
+                    continue
+                if not br.special_points[-1].data.get("closed", False):
+                    from .bifurcation import _join
+                    try:
+                        br2 = continue_cycles_from_orbit(
+                            prob, float(c.period[k]), tau, X,
+                            prob.with_values(V=float(br.param[0]), Fz=d.Fz), "V",
+                            settings=settings, cycle_settings=cyc, direction=-1)
+                        br = _join(br2, br)
+                    except ConvergenceError:
+                        pass
+                new_branches.append(br)
+                origins.append(f"LPC curve crossing V={V_cross:.4g}")
+                have.extend(s.param for s in br.special_points if s.type == "LPC")
+        out.append(dataclasses.replace(d, branches=tuple(new_branches), origins=tuple(origins)))
+    return out
+
+
+def _boundary_checks(slices: list[SliceResult], hopf_curves: list[HopfCurve],
+                     lpc_curves: list[CycleCurve], ns_curves: list[CycleCurve],
+                     window: Window) -> list[BoundaryCheck]:
+    fam = {"H": ("hopf", hopf_curves), "LPC": ("lpc", lpc_curves), "TR": ("ns", ns_curves)}
+    out = []
+    for sl in slices:
+        specials = list(sl.special)
+        ends = [(a, "start") for a, _, _ in sl.stable] + [(b, "end") for _, b, _ in sl.stable]
+        ends += [(a, "start") for a, _ in sl.straight_stable] + [
+            (b, "end") for _, b in sl.straight_stable]
+        for V, _ in ends:
+            if V <= window.a_min + 1e-9 or V >= window.a_max - 1e-9:
+                continue  # the window edge bounds it
+            cand = [(t, v) for t, v in specials if abs(v - V) < 1e-6 * max(1.0, V)]
+            if not cand:
+                continue
+            t = cand[0][0]
+            if t not in fam:
+                continue
+            ctype, group = fam[t]
+            dist = _curve_distance(group, V, sl.Fz, window) if group else math.nan
+            out.append(BoundaryCheck(Fz=sl.Fz, V=float(V), type=t, curve_type=ctype,
+                                     distance=float(dist) if math.isfinite(dist) else math.nan))
+    return out

@@ -1,0 +1,152 @@
+"""Figures of two-parameter diagrams in the style of Figs. 10-12 of the paper.
+
+Curves: Hopf red, fold of cycles (LPC) green, torus (NS) black; codimension-two points labelled.
+Regions of stable shimmy from the one-parameter slices: psi left-slanted hatching, delta
+right-slanted, beta dotted; where straight rolling is stable the plane is left white.
+Fig. 11 draws the Hopf curves coloured by the frequency of the bifurcating orbit, with the
+uncoupled frequencies of psi, beta and delta marked on the colour bar.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Sequence
+
+import matplotlib
+
+if matplotlib.get_backend().lower() not in ("agg", "pdf", "svg", "ps", "cairo"):
+    matplotlib.use("Agg")
+import matplotlib.pyplot as plt  # noqa: E402
+import numpy as np  # noqa: E402
+from matplotlib.collections import LineCollection  # noqa: E402
+from matplotlib.colors import LinearSegmentedColormap  # noqa: E402
+from matplotlib.patches import Polygon  # noqa: E402
+
+from .plotting import STABLE_COLOR, UNSTABLE_COLOR  # noqa: E402
+
+__all__ = ["plot_diagram2d", "plot_hopf_frequency", "plot_atlas", "HATCH", "FREQ_CMAP"]
+
+HATCH = {"psi": "////", "delta": "\\\\\\\\", "beta": "...."}
+_REGION_COLOR = {"psi": "tab:blue", "delta": "tab:red", "beta": "tab:green"}
+#: psi blue (9.81 Hz) -> beta light green (13.63 Hz) -> delta red (16.05 Hz), as in Fig. 11
+FREQ_CMAP = LinearSegmentedColormap.from_list(
+    "mlg_hopf", [(0.0, "#1f3fbf"), (0.35, "#2fa8e0"), (0.58, "#7fd17f"), (0.8, "#f0a030"),
+                 (1.0, "#d0202a")])
+F_RANGE = (9.0, 17.0)
+
+
+def _regions(ax, d, kinds: Sequence[str] = ("psi", "delta", "beta")) -> None:
+    slices = sorted(d.slices, key=lambda s: s.Fz)
+    if len(slices) < 2:
+        return
+    half = 0.5 * (slices[1].Fz - slices[0].Fz)
+    for kind in kinds:
+        for k, sl in enumerate(slices):
+            ivs = [(a, b) for a, b, t in sl.stable if t == kind]
+            nxt = slices[k + 1] if k + 1 < len(slices) else None
+            nivs = [(a, b) for a, b, t in nxt.stable if t == kind] if nxt else []
+            for a, b in ivs:
+                partners = [(c, e) for c, e in nivs if c <= b and e >= a]
+                if partners:
+                    for c, e in partners:
+                        poly = [(a, sl.Fz), (b, sl.Fz), (e, nxt.Fz), (c, nxt.Fz)]
+                        ax.add_patch(Polygon(poly, closed=True, fill=False, lw=0,
+                                             hatch=HATCH[kind], ec=_REGION_COLOR[kind],
+                                             alpha=0.45, zorder=1))
+                else:
+                    poly = [(a, sl.Fz - 0.5 * half), (b, sl.Fz - 0.5 * half),
+                            (b, sl.Fz + 0.5 * half), (a, sl.Fz + 0.5 * half)]
+                    ax.add_patch(Polygon(poly, closed=True, fill=False, lw=0,
+                                         hatch=HATCH[kind], ec=_REGION_COLOR[kind], alpha=0.45,
+                                         zorder=1))
+
+
+def plot_diagram2d(d, ax=None, *, regions: bool = True, labels: bool = True):
+    """Curves, codimension-two points and regions of a :class:`Diagram2D` (Figs. 10, 12)."""
+    if ax is None:
+        _, ax = plt.subplots(figsize=(7.5, 5.5))
+    if regions:
+        _regions(ax, d)
+    for c in d.hopf_curves:
+        ax.plot(c.a, c.b, color=UNSTABLE_COLOR, lw=1.5, zorder=3)
+    for c in d.lpc_curves:
+        ax.plot(c.a, c.b, color=STABLE_COLOR, lw=1.3, zorder=3)
+    for c in d.ns_curves:
+        ax.plot(c.a, c.b, color="black", lw=1.1, zorder=3)
+    for p in d.codim2:
+        ax.plot([p.a], [p.b], "o", ms=5, color="black", mfc="white", zorder=5)
+        if labels:
+            ax.annotate(p.type, (p.a, p.b), textcoords="offset points", xytext=(4, 4),
+                        fontsize=8, zorder=6)
+    w = d.window
+    ax.set_xlim(0.0 if w.a_min < 1 else w.a_min, w.a_max)
+    ax.set_ylim(w.b_min, w.b_max)
+    ax.set_xlabel("V [m/s]")
+    ax.set_ylabel("Fz [N]")
+    ax.set_title(f"mu = {d.params.mu:g} deg", fontsize=10)
+    from matplotlib.lines import Line2D
+    from matplotlib.patches import Patch
+    handles = [Line2D([], [], color=UNSTABLE_COLOR, label="Hopf"),
+               Line2D([], [], color=STABLE_COLOR, label="fold of cycles"),
+               Line2D([], [], color="black", label="torus")]
+    if regions:
+        handles += [Patch(fill=False, hatch=HATCH[k], ec=_REGION_COLOR[k], label=f"{k}-shimmy")
+                    for k in ("psi", "delta", "beta")]
+    ax.legend(handles=handles, fontsize=7, loc="upper right", framealpha=0.85)
+    return ax
+
+
+def plot_hopf_frequency(d, ax=None, *, colorbar: bool = True, params=None):
+    """Hopf curves coloured by the frequency of the bifurcating orbit (Fig. 11)."""
+    if ax is None:
+        _, ax = plt.subplots(figsize=(7.5, 5.5))
+    norm = plt.Normalize(*F_RANGE)
+    lc = None
+    for c in d.hopf_curves:
+        pts = np.column_stack([c.a, c.b])
+        segs = np.stack([pts[:-1], pts[1:]], axis=1)
+        lc = LineCollection(segs, cmap=FREQ_CMAP, norm=norm, lw=2.0)
+        lc.set_array(0.5 * (c.freq_hz[:-1] + c.freq_hz[1:]))
+        ax.add_collection(lc)
+    w = d.window
+    ax.set_xlim(0.0 if w.a_min < 1 else w.a_min, w.a_max)
+    ax.set_ylim(w.b_min, w.b_max)
+    ax.set_xlabel("V [m/s]")
+    ax.set_ylabel("Fz [N]")
+    ax.set_title(f"mu = {d.params.mu:g} deg", fontsize=10)
+    if colorbar:
+        sm = plt.cm.ScalarMappable(norm=norm, cmap=FREQ_CMAP)
+        cb = ax.figure.colorbar(sm, ax=ax)
+        f = (params or d.params).uncoupled_frequencies_hz
+        cb.set_ticks([f["psi"], f["beta"], f["delta"]])
+        cb.set_ticklabels([f"psi {f['psi']:.2f}", f"beta {f['beta']:.2f}",
+                           f"delta {f['delta']:.2f}"])
+        cb.set_label("Hopf frequency [Hz]")
+    return ax
+
+
+def plot_atlas(diagrams, kind: str = "regions", ncols: int = 4) -> "plt.Figure":
+    """All panels of Fig. 11 (``kind='frequency'``) or Fig. 12 (``kind='regions'``)."""
+    diagrams = sorted(diagrams, key=lambda d: d.params.mu)
+    nrows = int(np.ceil(len(diagrams) / ncols))
+    fig, axes = plt.subplots(nrows, ncols, figsize=(4.2 * ncols, 3.4 * nrows), squeeze=False)
+    for ax, d in zip(axes.ravel(), diagrams):
+        if kind == "frequency":
+            plot_hopf_frequency(d, ax, colorbar=False)
+        else:
+            plot_diagram2d(d, ax, labels=False)
+            if ax.get_legend():
+                ax.get_legend().remove()
+    for ax in axes.ravel()[len(diagrams):]:
+        ax.axis("off")
+    if kind == "frequency" and diagrams:
+        norm = plt.Normalize(*F_RANGE)
+        sm = plt.cm.ScalarMappable(norm=norm, cmap=FREQ_CMAP)
+        cb = fig.colorbar(sm, ax=axes.ravel().tolist(), shrink=0.8)
+        f = diagrams[0].params.uncoupled_frequencies_hz
+        cb.set_ticks([f["psi"], f["beta"], f["delta"]])
+        cb.set_ticklabels([f"psi {f['psi']:.2f}", f"beta {f['beta']:.2f}",
+                           f"delta {f['delta']:.2f}"])
+        cb.set_label("Hopf frequency [Hz]")
+    else:
+        fig.tight_layout()
+    return fig
