@@ -15,6 +15,8 @@ COMMANDS = {
     "simulate": "simulate",
     "hopf": "hopf",
     "branch": "branch",
+    "diagram": "diagram",
+    "atlas": "diagram",
 }
 
 
@@ -32,7 +34,7 @@ def build_parser() -> argparse.ArgumentParser:
         description="Shimmy analysis of a dual-wheel aircraft main landing gear "
                     "(Howcroft et al. 2013): reduced model, multibody model, comparison.")
     sub = parser.add_subparsers(dest="command", metavar="COMMAND")
-    for name, module in COMMANDS.items():
+    for module in dict.fromkeys(COMMANDS.values()):
         importlib.import_module(f"mlg_shimmy.commands.{module}").register(sub)
     return parser
 

@@ -163,16 +163,21 @@ class Diagram2D:
 
 # ----------------------------------------------------------------------------- slices
 def _slice_job(args: tuple) -> BifurcationDiagram:
-    params_dict, Fz, v_min, v_max, v_scan, ntst = args
-    return bifurcation_diagram(Parameters(**params_dict), Fz, v_min, v_max, ntst=ntst,
-                               ncol=4, isolas=False, v_scan_max=v_scan,
-                               ds_max=(v_max - v_min) / 40)
+    params_dict, Fz, v_min, v_max, v_scan, ntst, cycles = args
+    params = Parameters(**params_dict)
+    if not cycles:
+        from .bifurcation import hopf_points
+        scan = hopf_points(params, Fz, v_min, v_max)
+        return BifurcationDiagram(params=params, Fz=float(Fz), v_min=v_min, v_max=v_max,
+                                  hopf=scan, branches=(), origins=())
+    return bifurcation_diagram(params, Fz, v_min, v_max, ntst=ntst, ncol=4, isolas=False,
+                               v_scan_max=v_scan, ds_max=(v_max - v_min) / 40)
 
 
 def _run_slices(params: Parameters, fzs: Sequence[float], v_min: float, v_max: float,
-                v_scan: float, ntst: int, workers: int,
-                progress: bool) -> list[BifurcationDiagram]:
-    jobs = [(params.to_dict(), float(fz), v_min, v_max, v_scan, ntst) for fz in fzs]
+                v_scan: float, ntst: int, workers: int, progress: bool,
+                cycles: bool = True) -> list[BifurcationDiagram]:
+    jobs = [(params.to_dict(), float(fz), v_min, v_max, v_scan, ntst, cycles) for fz in fzs]
     bar = None
     if progress:
         from tqdm.auto import tqdm
@@ -316,8 +321,8 @@ def _curve_distance(curves, V: float, Fz: float, window: Window) -> float:
 def two_parameter_diagram(params: Parameters, *, v_min: float = V_MIN_DEFAULT,
                           v_max: float = 350.0, fz_min: float = 0.0, fz_max: float = 1e6,
                           n_slices: int = 24, ntst: int = 20, workers: int = 2,
-                          curves: bool = True, slice_v_factor: float = 3.0,
-                          progress: bool = False) -> Diagram2D:
+                          curves: bool = True, cycles: bool = True,
+                          slice_v_factor: float = 3.0, progress: bool = False) -> Diagram2D:
     """The (V, Fz) diagram of one parameter set.
 
     Parameters
@@ -340,6 +345,9 @@ def two_parameter_diagram(params: Parameters, *, v_min: float = V_MIN_DEFAULT,
         curves are clipped to the window.
     curves : bool
         Compute the two-parameter curves (False: slices and regions only).
+    cycles : bool
+        Compute periodic orbits (slices' branches, LPC and NS curves, regions); False gives
+        the Hopf curves alone (Fig. 11), much faster.
     progress : bool
         Show progress bars.
     """
@@ -356,7 +364,7 @@ def two_parameter_diagram(params: Parameters, *, v_min: float = V_MIN_DEFAULT,
     dz = (fz_max - fz_min) / n_slices
     fzs = [fz_min + (k + 0.5) * dz for k in range(n_slices)]
     diags = _run_slices(params, fzs, v_min, v_max, max(v_max, slice_v_factor * v_max), ntst,
-                        workers, progress)
+                        workers, progress, cycles)
     timings["slices"] = time.perf_counter() - t0
     prob = MLGProblem(params)
     hopf_curves: list[HopfCurve] = []
@@ -366,6 +374,7 @@ def two_parameter_diagram(params: Parameters, *, v_min: float = V_MIN_DEFAULT,
         t1 = time.perf_counter()
         hopf_curves = _hopf_curves(prob, diags, window, notes, progress)
         timings["hopf_curves"] = time.perf_counter() - t1
+    if curves and cycles:
         t1 = time.perf_counter()
         tried: set = set()
         lpc_curves = _cycle_curves("LPC", prob, diags, window, notes, progress, tried=tried)
@@ -420,8 +429,18 @@ def _hopf_curves(prob: MLGProblem, diags: list[BifurcationDiagram], window: Wind
         except (ConvergenceError, ParameterError, np.linalg.LinAlgError) as exc:
             notes.append(f"Hopf curve from (V, Fz) = ({h.v:.4g}, {Fz:.4g}): {exc}")
             continue
-        out.append(c)
+        if not any(_same_curve(c, o, window) for o in out):
+            out.append(c)
     return out
+
+
+def _same_curve(c, other, window: Window, tol: float = 5e-3) -> bool:
+    """Does curve c run along ``other`` (80 % of its points within tol, window units)?"""
+    if c.a.size == 0 or other.a.size < 2:
+        return False
+    k = np.linspace(0, c.a.size - 1, min(c.a.size, 40)).astype(int)
+    near = [_near_polyline(other.a, other.b, c.a[i], c.b[i], window) < tol for i in k]
+    return float(np.mean(near)) > 0.8
 
 
 def _cycle_curves(kind: str, prob: MLGProblem, diags: list[BifurcationDiagram],
@@ -455,7 +474,7 @@ def _cycle_curves(kind: str, prob: MLGProblem, diags: list[BifurcationDiagram],
                     notes.append(f"{kind} curve from (V, Fz) = ({s.param:.4g}, {d.Fz:.4g}): "
                                  f"{exc}")
                     continue
-                if c.a.size >= 2:
+                if c.a.size >= 2 and not any(_same_curve(c, o, window) for o in out):
                     out.append(c)
     return out
 

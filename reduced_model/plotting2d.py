@@ -34,6 +34,13 @@ FREQ_CMAP = LinearSegmentedColormap.from_list(
 F_RANGE = (9.0, 17.0)
 
 
+def _xy(c) -> tuple[np.ndarray, np.ndarray]:
+    """Curve coordinates, with a closed curve closed."""
+    if getattr(c, "closed", False) and c.a.size > 2:
+        return np.append(c.a, c.a[0]), np.append(c.b, c.b[0])
+    return c.a, c.b
+
+
 def _regions(ax, d, kinds: Sequence[str] = ("psi", "delta", "beta")) -> None:
     slices = sorted(d.slices, key=lambda s: s.Fz)
     if len(slices) < 2:
@@ -67,11 +74,11 @@ def plot_diagram2d(d, ax=None, *, regions: bool = True, labels: bool = True):
     if regions:
         _regions(ax, d)
     for c in d.hopf_curves:
-        ax.plot(c.a, c.b, color=UNSTABLE_COLOR, lw=1.5, zorder=3)
+        ax.plot(*_xy(c), color=UNSTABLE_COLOR, lw=1.5, zorder=3)
     for c in d.lpc_curves:
-        ax.plot(c.a, c.b, color=STABLE_COLOR, lw=1.3, zorder=3)
+        ax.plot(*_xy(c), color=STABLE_COLOR, lw=1.3, zorder=3)
     for c in d.ns_curves:
-        ax.plot(c.a, c.b, color="black", lw=1.1, zorder=3)
+        ax.plot(*_xy(c), color="black", lw=1.1, zorder=3)
     for p in d.codim2:
         ax.plot([p.a], [p.b], "o", ms=5, color="black", mfc="white", zorder=5)
         if labels:
@@ -102,10 +109,12 @@ def plot_hopf_frequency(d, ax=None, *, colorbar: bool = True, params=None):
     norm = plt.Normalize(*F_RANGE)
     lc = None
     for c in d.hopf_curves:
-        pts = np.column_stack([c.a, c.b])
+        a, b = _xy(c)
+        f = c.freq_hz if a.size == c.a.size else np.append(c.freq_hz, c.freq_hz[0])
+        pts = np.column_stack([a, b])
         segs = np.stack([pts[:-1], pts[1:]], axis=1)
         lc = LineCollection(segs, cmap=FREQ_CMAP, norm=norm, lw=2.0)
-        lc.set_array(0.5 * (c.freq_hz[:-1] + c.freq_hz[1:]))
+        lc.set_array(0.5 * (f[:-1] + f[1:]))
         ax.add_collection(lc)
     w = d.window
     ax.set_xlim(0.0 if w.a_min < 1 else w.a_min, w.a_max)
@@ -128,7 +137,8 @@ def plot_atlas(diagrams, kind: str = "regions", ncols: int = 4) -> "plt.Figure":
     """All panels of Fig. 11 (``kind='frequency'``) or Fig. 12 (``kind='regions'``)."""
     diagrams = sorted(diagrams, key=lambda d: d.params.mu)
     nrows = int(np.ceil(len(diagrams) / ncols))
-    fig, axes = plt.subplots(nrows, ncols, figsize=(4.2 * ncols, 3.4 * nrows), squeeze=False)
+    fig, axes = plt.subplots(nrows, ncols, figsize=(4.4 * ncols, 3.8 * nrows), squeeze=False,
+                             constrained_layout=True)
     for ax, d in zip(axes.ravel(), diagrams):
         if kind == "frequency":
             plot_hopf_frequency(d, ax, colorbar=False)
@@ -141,12 +151,10 @@ def plot_atlas(diagrams, kind: str = "regions", ncols: int = 4) -> "plt.Figure":
     if kind == "frequency" and diagrams:
         norm = plt.Normalize(*F_RANGE)
         sm = plt.cm.ScalarMappable(norm=norm, cmap=FREQ_CMAP)
-        cb = fig.colorbar(sm, ax=axes.ravel().tolist(), shrink=0.8)
+        cb = fig.colorbar(sm, ax=axes.ravel().tolist(), shrink=0.6)
         f = diagrams[0].params.uncoupled_frequencies_hz
         cb.set_ticks([f["psi"], f["beta"], f["delta"]])
         cb.set_ticklabels([f"psi {f['psi']:.2f}", f"beta {f['beta']:.2f}",
                            f"delta {f['delta']:.2f}"])
         cb.set_label("Hopf frequency [Hz]")
-    else:
-        fig.tight_layout()
     return fig
