@@ -147,7 +147,7 @@ def _critical_split(ev: np.ndarray, omega: float) -> tuple[np.ndarray, np.ndarra
 
 def continue_hopf_curve(problem: ODEProblem, hopf: HopfPoint, p: np.ndarray,
                         params: tuple[str, str], window: Window, *, direction: int = 1,
-                        ds: float = 0.01, ds_max: float = 0.02, max_steps: int = 2000,
+                        ds: float = 0.005, ds_max: float = 0.01, max_steps: int = 4000,
                         progress: bool = False) -> HopfCurve:
     """Follow the Hopf curve through ``hopf`` in the parameters ``params = (a, b)``.
 

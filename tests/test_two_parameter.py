@@ -1,0 +1,174 @@
+"""Two-parameter diagrams in (V, Fz) (paper Figs. 10-12): Hopf, LPC and NS curves,
+codimension-two points, the mu-transitions of the Hopf curves, and the stability regions,
+checked against one-parameter continuation and time simulation."""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import pytest
+
+from reduced_model import Parameters, simulate
+from reduced_model.atlas import atlas, panel_path
+from reduced_model.bifurcation import bifurcation_diagram, hopf_points
+from reduced_model.diagram2d import Diagram2D, _near_polyline, two_parameter_diagram
+
+pytestmark = pytest.mark.slow
+
+
+@pytest.fixture(scope="module")
+def mu0() -> Diagram2D:
+    return two_parameter_diagram(Parameters(mu=0.0), n_slices=12, workers=2)
+
+
+@pytest.fixture(scope="module")
+def hopf_only() -> dict[float, Diagram2D]:
+    return {mu: two_parameter_diagram(Parameters(mu=mu), cycles=False, n_slices=24, workers=1)
+            for mu in (7.0, 20.0, 21.0, 22.0, 23.0, 24.0)}
+
+
+def _dist(curves, V, Fz, window) -> float:
+    return min(_near_polyline(c.a, c.b, V, Fz, window) for c in curves)
+
+
+def test_mu0_hopf_curves_through_one_parameter_hopf_points(mu0) -> None:
+    for Fz in (2e5, 4e5):
+        for h in hopf_points(Parameters(mu=0.0), Fz).hopf:
+            # 1e-3 of the window = 0.35 m/s or 1 kN: the curves are sampled every ~1 %
+            assert _dist(mu0.hopf_curves, h.v, Fz, mu0.window) < 1e-3, (h.v, Fz)
+
+
+def test_mu0_codimension_two_points(mu0) -> None:
+    # Fig. 10: a closed Hopf curve meets a second Hopf curve at two HH points; two DH points
+    kinds = sorted(p.type for p in mu0.codim2)
+    assert kinds == ["DH", "DH", "HH", "HH"]
+    assert any(c.closed for c in mu0.hopf_curves)
+    hh = sorted((p.a, p.b) for p in mu0.codim2 if p.type == "HH")
+    assert hh[0][0] < 10 and hh[1][0] > 150          # one at low, one at high speed
+    for p in mu0.codim2:
+        assert p.data["located"]
+
+
+def test_mu0_lpc_curves_emanate_from_dh_points(mu0) -> None:
+    dh = [p for p in mu0.codim2 if p.type == "DH"]
+    ends = [(c.a[k], c.b[k]) for c in mu0.lpc_curves for k in (0, -1)]
+    for p in dh:
+        d = min(math.hypot((p.a - a) / 350, (p.b - b) / 1e6) for a, b in ends)
+        assert d < 0.02, (p.a, p.b, d)
+
+
+def test_mu0_ns_curve_through_torus_points(mu0) -> None:
+    d = bifurcation_diagram(Parameters(mu=0.0), 4e5, isolas=False, ntst=20)
+    trs = [s.param for br in d.branches for s in br.special_points if s.type == "TR"]
+    for v in (min(trs), 205.686):   # the torus points bounding the bistable interval
+        assert _dist(mu0.ns_curves, v, 4e5, mu0.window) < 2e-3, v
+
+
+def test_region_boundaries_lie_on_curves(mu0) -> None:
+    checks = [b for b in mu0.boundary if math.isfinite(b.distance)]
+    assert len(checks) > 20
+    hopf = [b.distance for b in checks if b.curve_type == "hopf"]
+    assert max(hopf) < 2e-3
+    close = np.mean([b.distance < 0.01 for b in checks])
+    assert close > 0.85, sorted((b.distance, b.type, b.V, b.Fz) for b in checks)[-8:]
+
+
+def test_region_samples_by_simulation(mu0) -> None:
+    # inside a psi- and a delta-shimmy region: start on the predicted orbit, simulate 8 s
+    samples = {}
+    for sl in mu0.slices:
+        for a, b, dof in sl.stable:
+            if dof in ("psi", "delta") and b - a > 40 and dof not in samples:
+                samples[dof] = (sl.Fz, 0.5 * (a + b))
+    assert set(samples) == {"psi", "delta"}
+    for dof, (Fz, V) in samples.items():
+        d = bifurcation_diagram(Parameters(mu=0.0), Fz, isolas=False, ntst=20)
+        best = None
+        for br in d.branches:
+            for k in range(br.param.size):
+                if br.stable[k] and br.dominant_dof[k] == dof:
+                    if best is None or abs(br.param[k] - V) < abs(best[0].param[best[1]] - V):
+                        best = (br, k)
+        br, k = best
+        V_k = float(br.param[k])
+        run = simulate(Parameters(mu=0.0), V_k, Fz, 8.0, x0=br.profiles[k][0], init={})
+        ss = run.window(6.0, 8.0)
+        assert ss.shimmy_type == dof and ss.settled
+        assert ss.psi_max_deg == pytest.approx(br.observable("psi")[k], rel=0.02)
+
+
+def test_mu7_loop_with_double_hopf_near_145(hopf_only) -> None:
+    d = hopf_only[7.0]
+    hh = [p for p in d.codim2 if p.type == "HH"]
+    near = [p for p in hh if 135.0 < p.a < 155.0]
+    assert near, [(p.a, p.b) for p in hh]
+    # the loop's section born there oscillates near the beta frequency (Fig. 11(b))
+    p = near[0]
+    f = sorted([p.data["freq_hz"], p.data.get("freq2_hz", p.data["freq_hz"])])
+    assert any(abs(x - 13.0) < 1.5 for x in f)
+
+
+def _ends(d: Diagram2D) -> set[frozenset]:
+    """Connectivity signature: each open curve as the pair of window sides it ends on."""
+    w = d.window
+
+    def side(a: float, b: float) -> str:
+        cands = {"left": abs(a - w.a_min) / 350, "right": abs(a - w.a_max) / 350,
+                 "bottom": abs(b - w.b_min) / 1e6, "top": abs(b - w.b_max) / 1e6}
+        s = min(cands, key=cands.get)
+        pos = b if s in ("left", "right") else a
+        return f"{s}:{round(pos / (1e5 if s in ('left', 'right') else 25))}"
+
+    return {frozenset({side(c.a[0], c.b[0]), side(c.a[-1], c.b[-1])})
+            for c in d.hopf_curves if not c.closed}
+
+
+def _gap_near(d: Diagram2D, V: float, Fz: float, box_v: float, box_f: float) -> float:
+    """Smallest distance between two different Hopf curves inside a box around (V, Fz)."""
+    pts = []
+    for i, c in enumerate(d.hopf_curves):
+        m = (np.abs(c.a - V) < box_v) & (np.abs(c.b - Fz) < box_f)
+        pts.append(np.column_stack([c.a[m] / 350, c.b[m] / 1e6]))
+    best = math.inf
+    for i in range(len(pts)):
+        for j in range(i + 1, len(pts)):
+            if pts[i].size and pts[j].size:
+                dd = np.linalg.norm(pts[i][:, None, :] - pts[j][None, :, :], axis=2)
+                best = min(best, float(dd.min()))
+    return best
+
+
+def test_saddle_transitions_of_hopf_curves(hopf_only) -> None:
+    # between mu = 20 and 22 near (7, 5.1e5) and between 22 and 24 near (9, 2.6e5) the
+    # Hopf curves change connectivity; in between, two curves nearly touch there
+    assert _ends(hopf_only[20.0]) != _ends(hopf_only[22.0])
+    assert _ends(hopf_only[22.0]) != _ends(hopf_only[24.0])
+    assert _gap_near(hopf_only[21.0], 7.0, 5.1e5, 6.0, 0.6e5) < 0.01
+    assert _gap_near(hopf_only[23.0], 9.0, 2.6e5, 8.0, 0.6e5) < 0.01
+
+
+def test_diagram_json_contract_and_roundtrip(tmp_path, mu0) -> None:
+    j = mu0.to_json()
+    types = {c["type"] for c in j["curves"]}
+    assert types == {"hopf", "lpc", "ns"}
+    hopf = [c for c in j["curves"] if c["type"] == "hopf"]
+    assert all({"v", "fz", "freq_hz"} <= set(c["points"][0]) for c in hopf)
+    assert {p["type"] for p in j["codim2_points"]} == {"HH", "DH"}
+    mu0.save(tmp_path / "d.npz")
+    back = Diagram2D.load(tmp_path / "d.npz")
+    assert back.to_json() == j
+
+
+def test_atlas_on_local_dask_cluster_and_resume(tmp_path) -> None:
+    distributed = pytest.importorskip("dask.distributed")
+    kw = dict(cycles=False, n_slices=4, v_max=100.0, fz_max=4e5)
+    with distributed.LocalCluster(n_workers=1, threads_per_worker=1, processes=True,
+                                  dashboard_address=None) as cluster:
+        ds = atlas([0.0, 40.0], tmp_path, scheduler=cluster.scheduler_address, **kw)
+    assert [d.params.mu for d in ds] == [0.0, 40.0]
+    assert all(panel_path(tmp_path, m).exists() for m in (0.0, 40.0))
+    stamp = panel_path(tmp_path, 0.0).stat().st_mtime_ns
+    ds2 = atlas([0.0, 40.0, 90.0], tmp_path, workers=1, **kw)   # resumes: only 90 is new
+    assert panel_path(tmp_path, 0.0).stat().st_mtime_ns == stamp
+    assert len(ds2) == 3 and ds2[0].to_json() == ds[0].to_json()
