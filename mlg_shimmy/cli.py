@@ -17,6 +17,7 @@ COMMANDS = {
     "branch": "branch",
     "diagram": "diagram",
     "atlas": "diagram",
+    "report": "report",
 }
 
 

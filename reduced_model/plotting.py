@@ -68,18 +68,18 @@ def plot_time_series(results: SimulationResult | Sequence[SimulationResult], *,
                              sharex="col")
     ss = runs[0].steady_state()
     sw = spectrum_window or (ss.t_start, ss.t_end)
-    colors = ["C0", "C3", "C2", "C1"]
+    colors = ["C0", "C3", "C2", "C1", "C4", "C5", "C6", "C8"]
     for row, (name, ylabel) in enumerate(_SIGNALS):
         ax_t, ax_f = axes[row]
         for j, r in enumerate(runs):
             sig = r.signal(name)
             m = np.ones(r.t.size, bool) if t_range is None else (
                 (r.t >= t_range[0]) & (r.t <= t_range[1]))
-            ax_t.plot(r.t[m], sig[m], lw=0.6, color=colors[j % 4], label=labels[j])
+            ax_t.plot(r.t[m], sig[m], lw=0.6, color=colors[j % len(colors)], label=labels[j])
             ms = (r.t >= sw[0]) & (r.t <= sw[1])
             f, mag = spectrum(r.t[ms], sig[ms])
             keep = f <= f_max
-            ax_f.plot(f[keep], mag[keep], lw=0.9, color=colors[j % 4])
+            ax_f.plot(f[keep], mag[keep], lw=0.9, color=colors[j % len(colors)])
         for (a, b) in windows:
             ax_t.axvspan(a, b, color="0.85", zorder=0)
             if row == 0:
