@@ -1,0 +1,125 @@
+"""The landing gear along an operating path, as a continuation problem in the arc length s.
+
+:class:`PathProblem` wraps :class:`~reduced_model.continuation.problem.MLGProblem`: its
+parameter vector is ``(s, <every Parameters field>)`` and the operating point is
+(V, Fz) = (V(s), Fz(s)) of an :class:`~reduced_model.operations.paths.OperatingPath`. The
+derivative in s is exact (chain rule on the exact V and Fz derivatives of the generated
+kernels, with the exact derivatives of the path interpolant); derivatives in the other
+parameters (e.g. the damping c_psi) are central differences, as in ``MLGProblem``.
+
+Every continuation tool of the engine works on it unchanged: equilibria and periodic orbits in
+s (Hopf, fold and torus points are then located exactly where the path crosses the curves),
+and curves in (s, c_psi) for the damper study.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from ..continuation.problem import MLGProblem, ODEProblem
+from ..equations import rhs_jac_many_kernel
+from ..errors import ParameterError
+from ..parameters import Parameters
+from .paths import OperatingPath
+
+__all__ = ["PathProblem"]
+
+_FIELDS = tuple(Parameters.__dataclass_fields__)
+
+
+class PathProblem(ODEProblem):
+    """The reduced MLG model on an operating path.
+
+    Parameters
+    ----------
+    path : OperatingPath
+        The path (V(s) [m/s], Fz(s) [N]) with s in [0, path.length] [m/s].
+    params : Parameters
+        Geometry and Table 1 values (their values fill ``p0``, with s = 0).
+
+    Notes
+    -----
+    The parameter vector is ``(s, rho, mu, e, ...)`` with the units of :class:`Parameters`
+    (mu, rho, phi0 in degrees; damping in N m s/rad).
+    """
+
+    def __init__(self, path: OperatingPath, params: Parameters | None = None) -> None:
+        self.path = path
+        self.params = params or Parameters()
+        self.base = MLGProblem(self.params)
+        self.n = 7
+        self.param_names = ("s",) + _FIELDS
+        self.p0 = np.array([0.0] + [getattr(self.params, f) for f in _FIELDS])
+
+    # --------------------------------------------------------------- parameters
+    def mlg_parameters(self, p: np.ndarray) -> np.ndarray:
+        """The ``MLGProblem`` parameter vector (V, Fz, fields...) of a path parameter vector."""
+        V, Fz, _, _ = self.path.at(p[0])
+        return np.concatenate([[V, Fz], p[1:]])
+
+    def operating_point(self, s: float) -> tuple[float, float]:
+        """(V [m/s], Fz [N]) at arc length s."""
+        V, Fz, _, _ = self.path.at(s)
+        return V, Fz
+
+    def parameters_at(self, p: np.ndarray) -> Parameters:
+        """The :class:`Parameters` of a parameter vector (validated)."""
+        return self.base.parameters_at(self.mlg_parameters(p))
+
+    def with_values(self, **values: float) -> np.ndarray:
+        """p0 with some entries replaced by name (``s`` or any Parameters field)."""
+        p = self.p0.copy()
+        for name, v in values.items():
+            p[self.index(name)] = v
+        return p
+
+    def check_parameters(self, p: np.ndarray) -> None:
+        try:
+            q = self.mlg_parameters(p)
+        except ParameterError:
+            raise
+        self.base.check_parameters(q)
+
+    # --------------------------------------------------------------- evaluations
+    def f(self, X: np.ndarray, p: np.ndarray) -> np.ndarray:
+        return self.base.f(X, self.mlg_parameters(p))
+
+    def f_fx(self, X: np.ndarray, p: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        return self.base.f_fx(X, self.mlg_parameters(p))
+
+    def fx(self, X: np.ndarray, p: np.ndarray) -> np.ndarray:
+        return self.f_fx(X, p)[1]
+
+    def _f_fx_fs(self, X: np.ndarray, p: np.ndarray
+                 ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        V, Fz, dV, dFz = self.path.at(p[0])
+        q = np.concatenate([[V, Fz], p[1:]])
+        X = np.ascontiguousarray(np.atleast_2d(X), dtype=float)
+        N = X.shape[0]
+        out = np.empty((N, 7))
+        J = np.empty((N, 7, 7))
+        Jp = np.empty((N, 7, 2))
+        rhs_jac_many_kernel(X, self.base._k(q), out, J, Jp)
+        return out, J, Jp[:, :, 0] * dV + Jp[:, :, 1] * dFz
+
+    def f_fx_fp(self, X: np.ndarray, p: np.ndarray, i: int
+                ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        if i == 0:
+            return self._f_fx_fs(X, p)
+        f, J = self.f_fx(X, p)
+        return f, J, self.fp(X, p, i)
+
+    def fp(self, X: np.ndarray, p: np.ndarray, i: int) -> np.ndarray:
+        if i == 0:
+            return self._f_fx_fs(X, p)[2]
+        # a Parameters field: MLGProblem's index is one more (V, Fz replace s)
+        return self.base.fp(X, self.mlg_parameters(p), i + 1)
+
+    def observables(self, X: np.ndarray, p: np.ndarray) -> dict[str, np.ndarray]:
+        """psi [deg], delta~ and beta~ [mm] (strut-bottom deflections), lambda [mm]."""
+        return self.base.observables(X, self.mlg_parameters(p))
+
+    def energy_shares(self, X: np.ndarray, p: np.ndarray, weights: np.ndarray | None = None
+                      ) -> dict[str, float]:
+        """Oscillation-energy shares of psi, delta, beta along an orbit."""
+        return self.base.energy_shares(X, self.mlg_parameters(p), weights)
