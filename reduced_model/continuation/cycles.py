@@ -271,6 +271,25 @@ def _trivial_index(mu: np.ndarray) -> int:
     return int(np.argmin(np.abs(mu - 1.0)))
 
 
+_EVENT_TOL = 1e-4
+
+
+def _event_is_genuine(name: str, mu: np.ndarray) -> bool:
+    """At a located TR, PD or BP point some non-trivial multiplier must sit on the unit
+    circle, at -1 or at +1 (within _EVENT_TOL)."""
+    if name == "LPC":
+        return True
+    others = np.delete(mu, _trivial_index(mu))
+    cplx = np.abs(others.imag) > 1e-7 * np.maximum(1.0, np.abs(others))
+    if name == "TR":
+        d = np.abs(np.abs(others[cplx]) - 1.0)
+    elif name == "PD":
+        d = np.abs(others[~cplx].real + 1.0)
+    else:
+        d = np.abs(others[~cplx].real - 1.0)
+    return bool(d.size and float(np.min(d)) < _EVENT_TOL)
+
+
 def _cycle_tests(mu: np.ndarray, t_param: float) -> np.ndarray:
     n = mu.size
     itriv = _trivial_index(mu)
@@ -436,6 +455,11 @@ def _assemble(problem: ODEProblem, disc: Discretisation, res: PALCResult, st: _S
     lpc_steps = {e.index for e in res.events if e.name == "LPC"}
     for e in res.events:
         if e.name == "BP" and e.index in lpc_steps:
+            continue
+        if not _event_is_genuine(e.name, e.point.aux["mu"]):
+            # a sign change of a tracked multiplier that is not a crossing: two pairs whose
+            # arguments pass each other can swap slots in the matching (no multiplier is on
+            # the unit circle / at -1 / at +1 at the located point)
             continue
         y = e.point.y
         mu = e.point.aux["mu"]

@@ -113,6 +113,10 @@ class PALCProblem:
     on_accept : callable, optional
         ``point -> None`` called after a point has been appended (e.g. to update the reference
         that test functions compare against).
+    reuse_jacobian : bool
+        After Newton has converged, use the Jacobian of the last iterate for the tangent and
+        the test functions instead of evaluating it once more (the difference is of the size
+        of the last update).
     """
 
     residual_jacobian: Callable[[np.ndarray], tuple[np.ndarray, Any]]
@@ -124,6 +128,7 @@ class PALCProblem:
     accept: Callable[[np.ndarray, Any], np.ndarray] | None = None
     describe: Callable[[np.ndarray], str] = field(default=lambda y: "")
     on_accept: Callable[["PALCPoint"], None] | None = None
+    reuse_jacobian: bool = True
 
 
 @dataclass
@@ -193,7 +198,10 @@ def _correct(prob: PALCProblem, y_pred: np.ndarray, y_prev: np.ndarray, t_prev: 
         # converged in the weighted norm and, component by component, to 100 x the tolerance
         if upd < settings.newton_tol and float(
                 np.max(np.abs(dy) / (1.0 + np.abs(y)))) < 100 * settings.newton_tol:
-            F, DF = prob.residual_jacobian(y)
+            if not prob.reuse_jacobian:
+                F, DF = prob.residual_jacobian(y)
+            # else: the Jacobian of the last iterate differs from that at y by O(|dy|), far
+            # below what the tangent and the test functions need - it is not re-evaluated
             return y, DF, it, upd
     raise ConvergenceError(f"Newton did not converge in {settings.newton_max_iter} iterations "
                            f"(last update {upd:.2e})")
