@@ -24,7 +24,7 @@ import numpy as np
 __all__ = ["babd_solve", "babd_monodromy"]
 
 
-@numba.njit(cache=True)
+@numba.njit(cache=True, fastmath=True)
 def _eliminate(A: np.ndarray, k: int) -> None:  # pragma: no cover - compiled
     """In-place Gaussian elimination with partial pivoting on the first k columns of A."""
     r, c = A.shape

@@ -32,7 +32,7 @@ import scipy.sparse as sps
 
 from ._babd import babd_monodromy, babd_solve
 
-__all__ = ["CollocationMesh", "Discretisation", "CollocationJacobian"]
+__all__ = ["CollocationMesh", "Discretisation", "CollocationJacobian", "evaluate_piecewise"]
 
 
 def _lagrange_matrices(m: int, sigma: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
@@ -124,6 +124,24 @@ class CollocationMesh:
         for j, hj in enumerate(self.h):
             w[j * m:j * m + m + 1] += hj * wq
         return w
+
+
+def evaluate_piecewise(mesh: CollocationMesh, U: np.ndarray, tau: np.ndarray) -> np.ndarray:
+    """The collocation polynomial with node values U (n_nodes, n) on ``mesh`` at points tau
+    in [0, 1] (taken modulo 1), shape (P, n)."""
+    m = mesh.ncol
+    tau = np.mod(np.asarray(tau, float), 1.0)
+    j = np.clip(np.searchsorted(mesh.tau, tau, side="right") - 1, 0, mesh.ntst - 1)
+    s = (tau - mesh.tau[j]) / mesh.h[j]
+    nodes = np.arange(m + 1) / m
+    L = np.ones((tau.size, m + 1))
+    for i in range(m + 1):
+        for jj in range(m + 1):
+            if jj != i:
+                L[:, i] *= (s - nodes[jj]) / (nodes[i] - nodes[jj])
+    idx = np.arange(mesh.ntst)[:, None] * m + np.arange(m + 1)[None, :]
+    G = np.asarray(U)[idx][j]                         # (P, m+1, n)
+    return np.einsum("pi,pic->pc", L, G)
 
 
 class Discretisation:
@@ -240,20 +258,7 @@ class Discretisation:
     # ------------------------------------------------------------------ mesh adaptation
     def evaluate(self, U: np.ndarray, tau: np.ndarray) -> np.ndarray:
         """The piecewise polynomial of node values U at points tau in [0, 1] (periodic)."""
-        mesh = self.mesh
-        m = mesh.ncol
-        tau = np.mod(np.asarray(tau, float), 1.0)
-        j = np.clip(np.searchsorted(mesh.tau, tau, side="right") - 1, 0, mesh.ntst - 1)
-        s = (tau - mesh.tau[j]) / mesh.h[j]
-        nodes = np.arange(m + 1) / m
-        # Lagrange basis at s (vectorised)
-        L = np.ones((tau.size, m + 1))
-        for i in range(m + 1):
-            for jj in range(m + 1):
-                if jj != i:
-                    L[:, i] *= (s - nodes[jj]) / (nodes[i] - nodes[jj])
-        G = self.interval_nodes(U)[j]                  # (P, m+1, n)
-        return np.einsum("pi,pic->pc", L, G)
+        return evaluate_piecewise(self.mesh, U, tau)
 
     def adapted_mesh(self, U: np.ndarray, scale: np.ndarray | None = None) -> CollocationMesh:
         """A mesh with the same NTST equidistributing the local error estimate of U."""

@@ -26,7 +26,7 @@ import numpy as np
 
 from ..errors import ConvergenceError, ParameterError
 from ..io import load_dataclass, save_dataclass, to_jsonable
-from .collocation import CollocationMesh, Discretisation
+from .collocation import CollocationMesh, Discretisation, evaluate_piecewise
 from .equilibria import HopfPoint, SpecialPoint, match_eigenvalues
 from .palc import ContinuationSettings, PALCProblem, PALCResult, palc
 from .problem import ODEProblem
@@ -143,9 +143,8 @@ class CycleBranch:
     def orbit(self, index: int, n_points: int = 400) -> tuple[np.ndarray, np.ndarray]:
         """Orbit ``index`` sampled uniformly in time: (t [s] (P,), states (P, n))."""
         m = CollocationMesh(self.mesh[index], self.ncol)
-        d = _evaluator(m, self.profiles.shape[2])
         tau = np.linspace(0.0, 1.0, n_points, endpoint=False)
-        return tau * self.period[index], d.evaluate(self.profiles[index], tau)
+        return tau * self.period[index], evaluate_piecewise(m, self.profiles[index], tau)
 
     def stable_intervals(self) -> list[tuple[float, float, str]]:
         """Parameter intervals of stable orbits, ``(start, end, dominant_dof)``, with the ends
@@ -226,15 +225,6 @@ def _sp_summary(br: CycleBranch, s: SpecialPoint) -> dict:
     return d
 
 
-def _evaluator(mesh: CollocationMesh, n: int) -> Discretisation:
-    class _Dummy:
-        pass
-
-    dummy = _Dummy()
-    dummy.n = n
-    return Discretisation(dummy, np.zeros(1), 0, mesh)
-
-
 # ---------------------------------------------------------------------------- driver
 @dataclass
 class _State:
@@ -291,22 +281,21 @@ def _event_is_genuine(name: str, mu: np.ndarray) -> bool:
 
 
 def _cycle_tests(mu: np.ndarray, t_param: float) -> np.ndarray:
-    n = mu.size
-    itriv = _trivial_index(mu)
-    tr = np.full(n, np.nan)
-    pd = np.full(n, np.nan)
-    bp = np.full(n, np.nan)
-    cplx = np.abs(mu.imag) > 1e-7 * np.maximum(1.0, np.abs(mu))
-    for i in range(n):
-        if i == itriv:
-            continue
-        if cplx[i]:
-            if mu[i].imag > 0:
-                tr[i] = abs(mu[i]) - 1.0
-        else:
-            pd[i] = mu[i].real + 1.0
-            bp[i] = mu[i].real - 1.0
-    return np.concatenate([[t_param], tr, pd, bp])
+    """(LPC, TR, PD, BP) test functions from the multipliers.
+
+    TR, PD and BP are products over the relevant non-trivial multipliers - of tanh((|mu| - 1)
+    / 0.01) over the complex pairs, of tanh((mu + 1) / 0.01) and tanh((mu - 1) / 0.01) over the
+    real ones - so that they change sign only when a multiplier crosses, not when two pairs
+    exchange their order.
+    """
+    others = np.delete(mu, _trivial_index(mu))
+    cplx = np.abs(others.imag) > 1e-7 * np.maximum(1.0, np.abs(others))
+    pairs = others[cplx & (others.imag > 0)]
+    real = others[~cplx].real
+    tr = float(np.prod(np.tanh((np.abs(pairs) - 1.0) / 0.01))) if pairs.size else 1.0
+    pd = float(np.prod(np.tanh((real + 1.0) / 0.01))) if real.size else 1.0
+    bp = float(np.prod(np.tanh((real - 1.0) / 0.01))) if real.size else 1.0
+    return np.array([t_param, tr, pd, bp])
 
 
 def _run(problem: ODEProblem, disc: Discretisation, y0: np.ndarray, t0: np.ndarray,
@@ -388,7 +377,7 @@ def _run(problem: ODEProblem, disc: Discretisation, y0: np.ndarray, t0: np.ndarr
 
     prob = PALCProblem(residual_jacobian=residual_jacobian, solve=solve, weights=w,
                        param_index=disc.size - 1, tests=tests,
-                       test_names=("LPC",) + ("TR",) * n + ("PD",) * n + ("BP",) * n,
+                       test_names=("LPC", "TR", "PD", "BP"),
                        accept=accept, describe=lambda y: f"{label} = {y[-1]:.6g}",
                        on_accept=on_accept)
     bar = None
@@ -424,10 +413,9 @@ def _assemble(problem: ODEProblem, disc: Discretisation, res: PALCResult, st: _S
         q = p.copy()
         q[ip] = y[-1]
         mesh = CollocationMesh(pt.aux["tau"], cyc.ncol)
-        d = _evaluator(mesh, n)
         U = y[:-2].reshape(-1, n)
         tau = np.linspace(0.0, 1.0, 512, endpoint=False)
-        X = d.evaluate(U, tau)
+        X = evaluate_piecewise(mesh, U, tau)
         obs = problem.observables(X, q)
         names = tuple(obs)
         maxima.append([float(np.max(v)) for v in obs.values()])
@@ -452,9 +440,17 @@ def _assemble(problem: ODEProblem, disc: Discretisation, res: PALCResult, st: _S
     specials: list[SpecialPoint] = []
     if start is not None:
         specials.append(start)
+    # orbit size along the branch (each observable relative to its largest amplitude)
+    amp_norm = (np.max(np.array(amps) / np.maximum(np.max(np.abs(np.array(amps)), axis=0),
+                                                    1e-300), axis=1) if amps else np.ones(1))
+    max_size = float(np.max(amp_norm))
     lpc_steps = {e.index for e in res.events if e.name == "LPC"}
     for e in res.events:
         if e.name == "BP" and e.index in lpc_steps:
+            continue
+        size = float(amp_norm[min(e.index, amp_norm.size - 1)])
+        if e.name in ("BP", "PD", "TR") and size < 0.05 * max_size:
+            # next to a Hopf end point the radial multiplier tends to 1: not a bifurcation
             continue
         if not _event_is_genuine(e.name, e.point.aux["mu"]):
             # a sign change of a tracked multiplier that is not a crossing: two pairs whose

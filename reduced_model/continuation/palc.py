@@ -64,13 +64,13 @@ class ContinuationSettings:
     ds_min: float = 1e-7
     ds_max: float = 5.0
     max_steps: int = 2000
-    newton_tol: float = 1e-9
+    newton_tol: float = 1e-8
     newton_max_iter: int = 8
     p_min: float = -math.inf
     p_max: float = math.inf
     grow: float = 1.4
     shrink: float = 0.5
-    locate_tol: float = 1e-9
+    locate_tol: float = 1e-7
     max_location_iter: int = 40
 
     def __post_init__(self) -> None:
