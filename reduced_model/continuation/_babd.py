@@ -21,7 +21,36 @@ from __future__ import annotations
 import numba
 import numpy as np
 
-__all__ = ["babd_solve", "babd_monodromy"]
+__all__ = ["babd_solve", "babd_monodromy", "collocation_blocks"]
+
+
+@numba.njit(cache=True)
+def collocation_blocks(Dc: np.ndarray, Lc: np.ndarray, h: np.ndarray, T: float, J: np.ndarray,
+                       f: np.ndarray, fa: np.ndarray, C: np.ndarray,
+                       Cz: np.ndarray) -> None:  # pragma: no cover - compiled
+    """Fill the interval blocks C[j] = Dc (x) I - h_j T Lc (x) J_jk and the (T, a) columns
+    Cz[j] = (-h_j f_jk, -h_j T f_a,jk) of the collocation Jacobian.
+
+    Shapes: Dc, Lc (m, m+1); h (N,); J (N, m, n, n); f, fa (N, m, n); C (N, m n, (m+1) n);
+    Cz (N, m n, 2).
+    """
+    N = J.shape[0]
+    m = J.shape[1]
+    n = J.shape[2]
+    for j in range(N):
+        hT = h[j] * T
+        for k in range(m):
+            for r in range(n):
+                row = k * n + r
+                for i in range(m + 1):
+                    lc = hT * Lc[k, i]
+                    dc = Dc[k, i]
+                    base = i * n
+                    for c in range(n):
+                        C[j, row, base + c] = -lc * J[j, k, r, c]
+                    C[j, row, base + r] += dc
+                Cz[j, row, 0] = -h[j] * f[j, k, r]
+                Cz[j, row, 1] = -hT * fa[j, k, r]
 
 
 @numba.njit(cache=True, fastmath=True)

@@ -30,7 +30,7 @@ from functools import cached_property
 import numpy as np
 import scipy.sparse as sps
 
-from ._babd import babd_monodromy, babd_solve
+from ._babd import babd_monodromy, babd_solve, collocation_blocks
 
 __all__ = ["CollocationMesh", "Discretisation", "CollocationJacobian", "evaluate_piecewise"]
 
@@ -233,13 +233,10 @@ class Discretisation:
         r_phase = np.einsum("jk,jkc,jkc->", wq, uc, self.ref_deriv)
         F = np.concatenate([r_col.ravel(), r_per, [r_phase]])
         # collocation blocks Dc[k,i] I - h T Lc[k,i] J_jk, as (N, m n, (m+1) n)
-        eye = np.eye(n)
-        blk = (Dc[None, :, :, None, None] * eye[None, None, None, :, :]
-               - (h * T)[:, None, None, None, None] * Lc[None, :, :, None, None]
-               * J[:, :, None, :, :])
-        C = np.ascontiguousarray(blk.transpose(0, 1, 3, 2, 4).reshape(N, m * n, (m + 1) * n))
-        Cz = np.ascontiguousarray(np.stack([(-h[:, None, None] * f).reshape(N, m * n),
-                                            (-hT * fa).reshape(N, m * n)], axis=2))
+        C = np.empty((N, m * n, (m + 1) * n))
+        Cz = np.empty((N, m * n, 2))
+        collocation_blocks(Dc, Lc, h, float(T), np.ascontiguousarray(J), np.ascontiguousarray(f),
+                           np.ascontiguousarray(fa), C, Cz)
         # phase row: d/dU of sum_jk w_jk (Lc u)_jk . ref_jk
         coef = np.einsum("jk,ki,jkc->jic", wq, Lc, self.ref_deriv)  # (N, m+1, n)
         prow = np.zeros((self.n_nodes, n))
