@@ -48,7 +48,7 @@ from .paths import OperatingPath
 from .problem import PathProblem
 
 __all__ = ["RiskInterval", "PathEvent", "PathRisk", "analyze_path", "ISOLA_STARTS",
-           "RISK_KINDS"]
+           "RISK_KINDS", "PlaneCurve", "CrossingCurves", "crossing_curves", "status_along"]
 
 #: Initial offsets from straight rolling tried by the isola search [deg].
 ISOLA_STARTS: tuple[dict[str, float], ...] = (
@@ -545,6 +545,11 @@ def _stable_pieces(br: CycleBranch, k: int, L: float) -> list[_Piece]:
     # the window ends are path ends
     fixed = []
     for pc in out:
+        # a branch may step a little past an end of the path before landing on it
+        if pc.lo < 0.0:
+            pc.lo, pc.bound_lo = 0.0, "path"
+        if pc.hi > L:
+            pc.hi, pc.bound_hi = L, "path"
         if pc.bound_lo == "end" and min(abs(pc.lo), abs(pc.lo - L)) < 1e-7 * max(L, 1.0):
             pc.bound_lo = "path"
         if pc.bound_hi == "end" and min(abs(pc.hi), abs(pc.hi - L)) < 1e-7 * max(L, 1.0):
@@ -746,3 +751,187 @@ def _merge_rows(rows: list[RiskInterval], tol: float) -> list[RiskInterval]:
         else:
             out.append(r)
     return out
+
+
+# ============================================================================ curves crossed
+@dataclass(frozen=True)
+class PlaneCurve:
+    """A bifurcation curve in the (V, Fz) plane through a point where the path crosses it.
+
+    Attributes
+    ----------
+    type : str
+        'H', 'LPC' or 'NS'.
+    V, Fz : ndarray
+        The curve [m/s], [N].
+    freq_hz : ndarray
+        Frequency along it [Hz] (Hopf: of the critical pair; LPC/NS: 1 / period).
+    dominant_dof : str
+        Type at the crossing.
+    message : str
+        How its halves ended.
+    """
+
+    type: str
+    V: np.ndarray
+    Fz: np.ndarray
+    freq_hz: np.ndarray
+    dominant_dof: str
+    message: str
+
+
+@dataclass(frozen=True)
+class CrossingCurves:
+    """The (V, Fz) curves through the bifurcation points of a path (for the path plot)."""
+
+    window: tuple[float, float, float, float]
+    curves: tuple[PlaneCurve, ...]
+    notes: tuple[str, ...] = ()
+
+    def save(self, path: str) -> None:
+        """Write to ``.npz`` atomically."""
+        save_dataclass(self, path)
+
+    @classmethod
+    def load(cls, path: str) -> "CrossingCurves":
+        """Read a file written by :meth:`save`."""
+        return load_dataclass(cls, path)
+
+
+def _near_plane(curves: Sequence[PlaneCurve], kind: str, V: float, Fz: float,
+                sv: float, sf: float) -> bool:
+    for c in curves:
+        if c.type != kind or c.V.size < 2:
+            continue
+        P = np.column_stack([c.V / sv, c.Fz / sf])
+        q = np.array([V / sv, Fz / sf])
+        A, B = P[:-1], P[1:]
+        AB = B - A
+        w = np.clip(np.einsum("ij,ij->i", q - A, AB)
+                    / np.maximum(np.einsum("ij,ij->i", AB, AB), 1e-300), 0.0, 1.0)
+        if float(np.min(np.linalg.norm(A + w[:, None] * AB - q, axis=1))) < 4e-3:
+            return True
+    return False
+
+
+def crossing_curves(risk: PathRisk, window: tuple[float, float, float, float] | None = None,
+                    *, cycles: bool = True, progress: bool = False) -> CrossingCurves:
+    """Continue, in the (V, Fz) plane, the Hopf curve through every Hopf point of the path and
+    (if ``cycles``) the fold and torus curves through its LPC and TR points.
+
+    Parameters
+    ----------
+    risk : PathRisk
+        A path analysis.
+    window : (v_min, v_max, fz_min, fz_max), optional
+        Where to follow the curves [m/s, m/s, N, N] (default: 0.05 m/s to 1.3 times the
+        largest V of the path, 0 to 1.3 times its largest Fz).
+    cycles : bool
+        Also follow LPC and NS curves (slower).
+    progress : bool
+        Show progress bars.
+    """
+    from ..continuation.codim2 import Window, continue_hopf_curve
+    from ..continuation.cycle_curves import StartOrbit, continue_lpc_curve, continue_ns_curve
+    from ..continuation.problem import MLGProblem
+
+    path = risk.path
+    if window is None:
+        window = (0.05, 1.3 * path.v_range[1], 0.0, 1.3 * max(path.fz_range[1], 1e4))
+    win = Window(*window)
+    sv, sf = win.scales
+    mlg = MLGProblem(risk.params)
+    out: list[PlaneCurve] = []
+    notes: list[str] = []
+
+    def both(fn, *args) -> list:
+        halves = []
+        for d in (-1, 1):
+            try:
+                halves.append(fn(*args, direction=d, progress=progress))
+            except (ConvergenceError, ParameterError, np.linalg.LinAlgError,
+                    RuntimeError) as exc:
+                notes.append(f"curve from {args[1] if len(args) > 1 else ''}: {exc}")
+        return halves
+
+    for e in risk.events:
+        if e.type != "H" or _near_plane(out, "H", e.V, e.Fz, sv, sf):
+            continue
+        sp = min((q for q in risk.equilibria.special_points if q.type == "H"),
+                 key=lambda q: abs(q.param - e.s))
+        p = mlg.with_values(V=e.V, Fz=e.Fz)
+        hp = None
+        for name in ("V", "Fz"):
+            try:
+                hp = locate_hopf(mlg, sp.x, p, name)
+                first = name
+                break
+            except ConvergenceError:
+                continue
+        if hp is None:
+            notes.append(f"Hopf point at (V, Fz) = ({e.V:.5g}, {e.Fz:.5g}) not located")
+            continue
+        pair = ("V", "Fz") if first == "V" else ("Fz", "V")
+        w = win if first == "V" else Window(window[2], window[3], window[0], window[1])
+        halves = both(continue_hopf_curve, mlg, hp, mlg.with_values(V=e.V, Fz=e.Fz), pair, w)
+        if not halves:
+            continue
+        a = np.concatenate([halves[0].a[::-1]] + [h.a for h in halves[1:]])
+        b = np.concatenate([halves[0].b[::-1]] + [h.b for h in halves[1:]])
+        f = np.concatenate([halves[0].freq_hz[::-1]] + [h.freq_hz for h in halves[1:]])
+        V, Fz = (a, b) if first == "V" else (b, a)
+        out.append(PlaneCurve(type="H", V=V, Fz=Fz, freq_hz=f, dominant_dof=e.dominant_dof,
+                              message="; ".join(h.message for h in halves)))
+    if cycles:
+        for e in risk.events:
+            if e.type not in ("LPC", "TR") or e.branch < 0:
+                continue
+            kind = "LPC" if e.type == "LPC" else "NS"
+            if _near_plane(out, kind, e.V, e.Fz, sv, sf):
+                continue
+            br = risk.branches[e.branch]
+            cand = [q for q in br.special_points if q.type == e.type and "profile" in q.data]
+            if not cand:
+                continue
+            sp = min(cand, key=lambda q: abs(q.param - e.s))
+            start = StartOrbit(tau=np.asarray(sp.data["mesh"]), ncol=br.ncol,
+                               profile=np.asarray(sp.data["profile"]), period=sp.period,
+                               a=e.V, theta=float(sp.data.get("torus_angle", math.nan)))
+            fn = continue_lpc_curve if kind == "LPC" else continue_ns_curve
+            halves = [h for h in both(fn, mlg, start, mlg.with_values(V=e.V, Fz=e.Fz),
+                                      ("V", "Fz"), win) if h.a.size]
+            if not halves:
+                continue
+            V = np.concatenate([halves[0].a[::-1]] + [h.a for h in halves[1:]])
+            Fz = np.concatenate([halves[0].b[::-1]] + [h.b for h in halves[1:]])
+            T = np.concatenate([halves[0].period[::-1]] + [h.period for h in halves[1:]])
+            out.append(PlaneCurve(type=kind, V=V, Fz=Fz, freq_hz=1.0 / T,
+                                  dominant_dof=e.dominant_dof,
+                                  message="; ".join(h.message for h in halves)))
+    return CrossingCurves(window=tuple(float(x) for x in window), curves=tuple(out),
+                          notes=tuple(notes))
+
+
+#: Status of a point of the path, from the risk table (see :func:`status_along`).
+STATUSES = ("safe", "hysteresis", "shimmy", "no_stable_orbit")
+
+
+def status_along(risk: PathRisk, s: Sequence[float] | np.ndarray) -> np.ndarray:
+    """What can happen at arc lengths s [m/s]: 'safe' (straight rolling stable, no stable
+    orbit), 'hysteresis' (stable shimmy coexists with stable straight rolling), 'shimmy'
+    (straight rolling unstable, stable shimmy) or 'no_stable_orbit' (straight rolling
+    unstable, no stable periodic orbit)."""
+    s = np.atleast_1d(np.asarray(s, dtype=float))
+    out = np.full(s.size, "safe", dtype=object)
+
+    def covered(kind: str) -> np.ndarray:
+        m = np.zeros(s.size, bool)
+        for iv in risk.intervals_of(kind):
+            m |= (s >= iv.s_start) & (s <= iv.s_end)
+        return m
+
+    out[covered("hysteresis")] = "hysteresis"
+    uns = covered("straight_rolling_unstable")
+    out[uns] = "no_stable_orbit"
+    out[uns & covered("stable_shimmy")] = "shimmy"
+    return out.astype(str)
