@@ -18,6 +18,8 @@ COMMANDS = {
     "diagram": "diagram",
     "atlas": "diagram",
     "report": "report",
+    "path": "operations",
+    "damper": "operations",
 }
 
 

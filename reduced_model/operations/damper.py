@@ -307,7 +307,8 @@ class DamperResult:
                 "c_min": None if not math.isfinite(self.c_min) else self.c_min,
                 "c_baseline": getattr(self.params, self.damper),
                 "limiting_type": lim.dominant_dof, "limiting_bifurcation": lim.type,
-                "v": lim.V, "fz": lim.Fz, "freq_hz": lim.freq_hz, "feasible": self.feasible,
+                "v": _num(lim.V), "fz": _num(lim.Fz), "freq_hz": _num(lim.freq_hz),
+                "feasible": self.feasible,
                 "confirmed": self.confirmed, "persistent": list(self.persistent),
                 "by_type": self.by_type(), "box": list(self.box),
                 "c_search_max": self.c_search_max,
@@ -362,6 +363,10 @@ class DamperStudy:
 
 
 # ============================================================================ helpers
+def _num(x: float) -> float | None:
+    return float(x) if math.isfinite(x) else None
+
+
 @dataclass
 class _Ctx:
     """What the curve runners need: the damper, its window, notes."""

@@ -95,7 +95,7 @@ class PathEvent:
     def to_dict(self) -> dict:
         """JSON-ready record."""
         return {"type": self.type, "s": self.s, "v": self.V, "fz": self.Fz,
-                "freq_hz": self.freq_hz, "dominant_dof": self.dominant_dof,
+                "freq_hz": _json_num(self.freq_hz), "dominant_dof": self.dominant_dof,
                 "branch": self.branch, "detail": self.detail}
 
 
@@ -149,11 +149,22 @@ class RiskInterval:
         """The record of ``mlg-shimmy path --json``: ``v_start``, ``v_end``, ``kind``,
         ``dominant_dof``, ``freq_hz`` ([min, max]) and the other fields."""
         return {"v_start": self.v_start, "v_end": self.v_end, "kind": self.kind,
-                "dominant_dof": self.dominant_dof, "freq_hz": list(self.freq_hz),
+                "dominant_dof": self.dominant_dof, "freq_hz": _json_pair(self.freq_hz),
                 "fz_start": self.fz_start, "fz_end": self.fz_end, "s_start": self.s_start,
-                "s_end": self.s_end, "psi_amp_deg": list(self.psi_amp_deg),
-                "delta_amp_mm": list(self.delta_amp_mm), "beta_amp_mm": list(self.beta_amp_mm),
+                "s_end": self.s_end, "psi_amp_deg": _json_pair(self.psi_amp_deg),
+                "delta_amp_mm": _json_pair(self.delta_amp_mm),
+                "beta_amp_mm": _json_pair(self.beta_amp_mm),
                 "branch": self.branch, "bounded_by": list(self.bounded_by)}
+
+
+def _json_num(x: float) -> float | None:
+    """A float for JSON: None for nan / inf (JSON has no NaN)."""
+    return float(x) if math.isfinite(x) else None
+
+
+def _json_pair(a: tuple[float, float]) -> list[float | None] | None:
+    """A (min, max) range for JSON, or None if it is undefined (no orbit)."""
+    return [float(a[0]), float(a[1])] if all(map(math.isfinite, a)) else None
 
 
 @dataclass(frozen=True)

@@ -1,0 +1,282 @@
+"""``mlg-shimmy path`` and ``mlg-shimmy damper``: shimmy risk along take-off and landing runs,
+and the least damping that removes stable shimmy (section 5 of the paper)."""
+
+from __future__ import annotations
+
+import argparse
+from pathlib import Path
+
+from .._common import (CliError, add_geometry_options, finite_float, nonneg_float,
+                       parameters_from_args, print_json, positive_float, run_guarded)
+
+
+def _path_options(p: argparse.ArgumentParser, *, required: bool) -> None:
+    g = p.add_mutually_exclusive_group(required=required)
+    g.add_argument("--csv", metavar="FILE",
+                   help="path as a CSV table of V [m/s], Fz [N] rows in the order travelled "
+                        "(header optional, e.g. V_mps,Fz_N)")
+    g.add_argument("--takeoff", action="store_true",
+                   help="take-off run Fz = static load (1 - (V / V_R)^2) from --v-start to "
+                        "--vr (needs --static-load and --vr)")
+    g.add_argument("--landing", action="store_true",
+                   help="landing run Fz = static load (1 - (V / V_TD)^2) from --vtd down to "
+                        "--v-taxi (needs --static-load and --vtd)")
+    p.add_argument("--static-load", type=positive_float("--static-load", "N"), default=None,
+                   help="vertical force on the gear at rest [N] (take-off, landing)")
+    p.add_argument("--vr", type=positive_float("--vr", "m/s"), default=None,
+                   help="rotation (take-off) speed V_R [m/s]: the gear is unloaded there")
+    p.add_argument("--vtd", type=positive_float("--vtd", "m/s"), default=None,
+                   help="touchdown speed V_TD [m/s] of a landing")
+    p.add_argument("--v-start", type=positive_float("--v-start", "m/s"), default=None,
+                   help="speed where a take-off run starts [m/s] (default 1)")
+    p.add_argument("--v-taxi", type=positive_float("--v-taxi", "m/s"), default=None,
+                   help="speed where a landing run ends [m/s] (default 10)")
+    p.add_argument("--interpolation", choices=("pchip", "linear"), default="pchip",
+                   help="interpolation between CSV points: shape-preserving cubic (default) "
+                        "or linear")
+
+
+def _build_path(args: argparse.Namespace):
+    from reduced_model.operations.paths import (V_START_DEFAULT, V_TAXI_DEFAULT, landing_path,
+                                                load_path_csv, takeoff_path)
+
+    if args.csv:
+        for opt in ("static_load", "vr", "vtd", "v_start", "v_taxi"):
+            if getattr(args, opt) is not None:
+                raise CliError(f"--{opt.replace('_', '-')} applies to --takeoff / --landing, "
+                               "not to --csv")
+        return load_path_csv(args.csv, interpolation=args.interpolation)
+    if args.takeoff:
+        if args.static_load is None or args.vr is None:
+            raise CliError("--takeoff needs --static-load N and --vr MPS")
+        if args.vtd is not None or args.v_taxi is not None:
+            raise CliError("--vtd and --v-taxi apply to --landing, not to --takeoff")
+        v0 = V_START_DEFAULT if args.v_start is None else args.v_start
+        if v0 >= args.vr:
+            raise CliError(f"--v-start {v0:g} m/s must be below --vr {args.vr:g} m/s")
+        return takeoff_path(args.static_load, args.vr, v_start=v0)
+    if args.landing:
+        if args.static_load is None or args.vtd is None:
+            raise CliError("--landing needs --static-load N and --vtd MPS")
+        if args.vr is not None or args.v_start is not None:
+            raise CliError("--vr and --v-start apply to --takeoff, not to --landing")
+        vt = V_TAXI_DEFAULT if args.v_taxi is None else args.v_taxi
+        if vt >= args.vtd:
+            raise CliError(f"--v-taxi {vt:g} m/s must be below --vtd {args.vtd:g} m/s")
+        return landing_path(args.static_load, args.vtd, v_taxi=vt)
+    return None
+
+
+def _analysis_options(p: argparse.ArgumentParser) -> None:
+    p.add_argument("--ntst", type=int, default=40,
+                   help="collocation mesh intervals of the periodic orbits (default 40)")
+    p.add_argument("--no-isolas", action="store_true",
+                   help="skip the search by simulation for branches not born at a Hopf point "
+                        "on the path (faster; may miss isolas)")
+
+
+def _check_ntst(args: argparse.Namespace) -> None:
+    if args.ntst < 4:
+        raise CliError(f"--ntst {args.ntst} must be >= 4")
+
+
+def register(sub: "argparse._SubParsersAction") -> None:
+    p = sub.add_parser(
+        "path", help="shimmy risk along a take-off or landing run in (V, Fz)",
+        description="Continue straight rolling and all periodic orbits along a path in the "
+                    "(V, Fz) plane as a one-parameter problem in its arc length, so Hopf, "
+                    "fold and torus points are located where the path crosses their curves; "
+                    "print the risk table: V intervals where straight rolling is unstable, "
+                    "where stable shimmy of each type exists (also hysteresis zones where "
+                    "straight rolling is stable too), with frequency and amplitude ranges.")
+    add_geometry_options(p)
+    _path_options(p, required=True)
+    _analysis_options(p)
+    p.add_argument("--out", metavar="DIR",
+                   help="write DIR/risk.npz (everything), DIR/risk.json (table and events), "
+                        "DIR/path.csv (the path nodes) and, with --plot, DIR/curves.npz")
+    p.add_argument("--plot", metavar="PNG",
+                   help="plot the path over the (V, Fz) diagram, coloured by risk, with the "
+                        "branches along it")
+    p.add_argument("--diagram", metavar="FILE",
+                   help="a two-parameter diagram (.npz from `mlg-shimmy diagram --out`) to "
+                        "draw under the path instead of the curves through its crossings")
+    p.add_argument("--no-curves", action="store_true",
+                   help="with --plot: do not continue the (V, Fz) curves through the path's "
+                        "bifurcation points (faster)")
+    p.add_argument("--progress", action="store_true", help="show progress bars")
+    p.add_argument("--json", action="store_true",
+                   help="print the risk intervals as a JSON list of {v_start, v_end [m/s], "
+                        "kind, dominant_dof, freq_hz [Hz, min and max], fz_start, fz_end [N], "
+                        "s_start, s_end [m/s], psi_amp_deg, delta_amp_mm, beta_amp_mm, "
+                        "branch, bounded_by}")
+    p.set_defaults(run=lambda a: run_guarded("mlg-shimmy path", lambda: _run_path(a)))
+
+    q = sub.add_parser(
+        "damper", help="least damping without stable shimmy along a path or over a box",
+        description="Find, by continuation in the damping parameter, the least torsional "
+                    "damping c_psi (or c_delta, c_beta) for which no stable shimmy exists "
+                    "along a path or anywhere in an operating box, and the shimmy type that "
+                    "sets it; for one or more side-stay angles mu.")
+    q.add_argument("--mu", type=finite_float("--mu", "deg", -90, 90), nargs="+", required=True,
+                   metavar="DEG", help="side-stay orientation angle(s) mu [deg]")
+    q.add_argument("--rho", type=finite_float("--rho", "deg", -80, 80), default=None,
+                   help="attachment-point inclination rho [deg] (default Table 1: 0)")
+    q.add_argument("--param", action="append", default=[], metavar="NAME=VALUE",
+                   help="override any Table 1 field, e.g. c_delta=600 [N m s/rad]; units as "
+                        "in `Parameters` (repeatable)")
+    q.add_argument("--params", metavar="FILE", default=None,
+                   help="JSON file of parameters (as written by Parameters.save)")
+    q.add_argument("--damper", choices=("c_psi", "c_delta", "c_beta"), default="c_psi",
+                   help="damping coefficient to size [N m s/rad] (default c_psi, torsional)")
+    q.add_argument("--v-min", type=positive_float("--v-min", "m/s"), default=1.0,
+                   help="box: lowest speed [m/s] (default 1; the model is singular at V = 0)")
+    q.add_argument("--v-max", type=positive_float("--v-max", "m/s"), default=80.0,
+                   help="box: highest speed [m/s] (default 80)")
+    q.add_argument("--fz-min", type=nonneg_float("--fz-min", "N"), default=0.0,
+                   help="box: lowest load [N] (default 0)")
+    q.add_argument("--fz-max", type=positive_float("--fz-max", "N"), default=4e5,
+                   help="box: highest load [N] (default 4e5)")
+    q.add_argument("--levels", type=int, default=5,
+                   help="box: load lines the box is analysed on (default 5)")
+    _path_options(q, required=False)
+    q.add_argument("--c-max", type=positive_float("--c-max", "N m s/rad"), default=5000.0,
+                   help="largest damping considered [N m s/rad] (default 5000)")
+    q.add_argument("--margin", type=positive_float("--margin", "1"), default=0.01,
+                   help="relative margin of the confirming analyses at c_min (1 + margin) "
+                        "(default 0.01)")
+    _analysis_options(q)
+    q.add_argument("--workers", type=int, default=1,
+                   help="processes over the mu values (default 1)")
+    q.add_argument("--out", metavar="DIR",
+                   help="write DIR/damper.npz (all results) and DIR/damper.json (summaries)")
+    q.add_argument("--plot", metavar="PNG",
+                   help="plot the damping curves (one mu) or c_min against mu (several)")
+    q.add_argument("--progress", action="store_true", help="print the analyses as they run")
+    q.add_argument("--json", action="store_true",
+                   help="print a JSON list, one object per mu: mu [deg], damper, c_min "
+                        "[N m s/rad] (null if infeasible), limiting_type (psi, delta, beta), "
+                        "limiting_bifurcation (H, LPC, NS), v [m/s], fz [N], freq_hz [Hz], "
+                        "feasible, confirmed, persistent, by_type")
+    q.set_defaults(run=lambda a: run_guarded("mlg-shimmy damper", lambda: _run_damper(a)))
+
+
+def _run_path(args: argparse.Namespace) -> int:
+    from reduced_model.operations.risk import analyze_path, crossing_curves
+
+    _check_ntst(args)
+    params = parameters_from_args(args)
+    path = _build_path(args)
+    if args.diagram and not Path(args.diagram).is_file():
+        raise CliError(f"--diagram {args.diagram!r}: no such file")
+    risk = analyze_path(params, path, ntst=args.ntst, isolas=not args.no_isolas,
+                        progress=args.progress)
+    out = Path(args.out) if args.out else None
+    if out is not None:
+        out.mkdir(parents=True, exist_ok=True)
+        risk.save(str(out / "risk.npz"))
+        risk.save_json(str(out / "risk.json"))
+        path.to_csv(out / "path.csv")
+    if args.plot:
+        from reduced_model.operations.plotting import plot_path_risk
+        from reduced_model.plotting import save_figure
+        diagram = curves = None
+        if args.diagram:
+            from reduced_model.diagram2d import Diagram2D
+            try:
+                diagram = Diagram2D.load(args.diagram)
+            except (OSError, ValueError, KeyError) as exc:
+                raise CliError(f"--diagram {args.diagram!r}: {exc}") from None
+        elif not args.no_curves:
+            curves = crossing_curves(risk, progress=args.progress)
+            if out is not None:
+                curves.save(str(out / "curves.npz"))
+        save_figure(plot_path_risk(risk, diagram=diagram, curves=curves), args.plot)
+    if args.json:
+        print_json([iv.to_dict() for iv in risk.intervals])
+        return 0
+    print(f"mu = {params.mu:g} deg, {path.description} (arc length {path.length:.4g} m/s)")
+    print("bifurcation points on the path:")
+    for e in risk.events:
+        extra = f" {e.detail}" if e.detail else ""
+        print(f"  {e.type:4s} V = {e.V:9.4f} m/s  Fz = {e.Fz:11.6g} N  f = {e.freq_hz:7.3f} Hz"
+              f"  {e.dominant_dof}{extra}")
+    if not risk.intervals:
+        print("no shimmy risk: straight rolling is stable along the whole path and no stable "
+              "periodic orbit was found")
+    else:
+        print("risk table (in the order travelled):")
+        print("  " + risk.table().replace("\n", "\n  "))
+    for note in risk.notes:
+        print(f"  note: {note}")
+    return 0
+
+
+def _run_damper(args: argparse.Namespace) -> int:
+    from reduced_model.operations.damper import damper_study
+
+    _check_ntst(args)
+    if args.levels < 1:
+        raise CliError(f"--levels {args.levels} must be >= 1")
+    if args.workers < 1:
+        raise CliError(f"--workers {args.workers} must be >= 1")
+    if not args.margin < 0.5:
+        raise CliError(f"--margin {args.margin:g} must be below 0.5")
+    mus = list(args.mu)
+    ns = argparse.Namespace(**{**vars(args), "mu": None})
+    base = parameters_from_args(ns)
+    if not getattr(base, args.damper) <= args.c_max:
+        raise CliError(f"--c-max {args.c_max:g} N m s/rad must be at least the baseline "
+                       f"{args.damper} = {getattr(base, args.damper):g} N m s/rad")
+    path = _build_path(args)
+    kw = dict(damper=args.damper, c_max=args.c_max, margin=args.margin,
+              isolas=not args.no_isolas, ntst=args.ntst, progress=args.progress)
+    if path is None:
+        if args.v_min >= args.v_max:
+            raise CliError(f"--v-min {args.v_min:g} m/s must be below --v-max {args.v_max:g} "
+                           "m/s")
+        if args.fz_min >= args.fz_max:
+            raise CliError(f"--fz-min {args.fz_min:g} N must be below --fz-max "
+                           f"{args.fz_max:g} N")
+        kw.update(v_min=args.v_min, v_max=args.v_max, fz_min=args.fz_min, fz_max=args.fz_max,
+                  n_levels=args.levels)
+    study = damper_study(base, mus, path=path, workers=args.workers, **kw)
+    if args.out:
+        out = Path(args.out)
+        out.mkdir(parents=True, exist_ok=True)
+        study.save(str(out / "damper.npz"))
+        study.save_json(str(out / "damper.json"))
+    if args.plot:
+        from reduced_model.operations.plotting import plot_damper, plot_damper_study
+        from reduced_model.plotting import save_figure
+        fig = (plot_damper(study.results[0]) if len(study.results) == 1
+               else plot_damper_study(study))
+        save_figure(fig, args.plot)
+    rows = []
+    for r in study.results:
+        d = r.summary()
+        d[f"{r.damper}_min"] = d["c_min"]
+        rows.append(d)
+    if args.json:
+        print_json(rows)
+        return 0
+    where = (study.results[0].paths[0].description if path is not None else
+             f"box V in [{args.v_min:g}, {args.v_max:g}] m/s, Fz in [{args.fz_min:g}, "
+             f"{args.fz_max:g}] N")
+    print(f"least {args.damper} without stable shimmy, {where}:")
+    for r in study.results:
+        lim = r.limiting
+        if r.feasible:
+            print(f"  mu = {r.params.mu:5g} deg: {args.damper} = {r.c_min:9.2f} N m s/rad, set by "
+                  f"{lim.dominant_dof}-shimmy ({lim.type} at V = {lim.V:.3f} m/s, "
+                  f"Fz = {lim.Fz:.5g} N, f = {lim.freq_hz:.2f} Hz)"
+                  + ("" if r.confirmed else " [not confirmed]"))
+        else:
+            need = ", ".join(f"{k}: {v if isinstance(v, str) else f'{v:.1f}'}"
+                             for k, v in r.by_type().items())
+            print(f"  mu = {r.params.mu:5g} deg: not removable by {args.damper} up to "
+                  f"{args.c_max:g} N m s/rad (persistent: {', '.join(r.persistent)}; "
+                  f"needs by type: {need})")
+        for note in r.notes:
+            print(f"      note: {note}")
+    return 0
