@@ -69,11 +69,12 @@ class OperatingPath:
         The model inputs (static load [N], reference speed [m/s], ...), for the record.
     interpolation : str
         'pchip' (shape-preserving cubic, default) or 'linear'.
-    s_nodes : ndarray (M,)
-        Arc length of the nodes [m/s] (derived; 0 at the first node, ``length`` at the last):
-        the chord length in the metric ds^2 = dV^2 + (dFz / FZ_SCALE)^2.
-    length : float
-        Arc length of the whole path [m/s] (derived).
+
+    Notes
+    -----
+    ``s_nodes`` (arc length of the nodes [m/s]: 0 at the first, ``length`` at the last; the
+    chord length in the metric ds^2 = dV^2 + (dFz / FZ_SCALE)^2) and ``length`` (of the whole
+    path [m/s]) are derived from the nodes.
     """
 
     V: np.ndarray
@@ -82,8 +83,6 @@ class OperatingPath:
     description: str = ""
     inputs: dict = field(default_factory=dict)
     interpolation: str = "pchip"
-    s_nodes: np.ndarray = field(init=False)
-    length: float = field(init=False)
 
     def __post_init__(self) -> None:
         V = np.asarray(self.V, dtype=float).ravel()
@@ -108,11 +107,19 @@ class OperatingPath:
         seg = seg[seg > 1e-9]
         if V.size < 2:
             raise ParameterError("path: all points coincide; a path needs two distinct points")
-        s = np.concatenate([[0.0], np.cumsum(seg)])
         object.__setattr__(self, "V", V)
         object.__setattr__(self, "Fz", Fz)
-        object.__setattr__(self, "s_nodes", s)
-        object.__setattr__(self, "length", float(s[-1]))
+
+    @functools.cached_property
+    def s_nodes(self) -> np.ndarray:
+        """Arc length of the nodes [m/s] (0 at the first node)."""
+        seg = np.hypot(np.diff(self.V), np.diff(self.Fz) / FZ_SCALE)
+        return np.concatenate([[0.0], np.cumsum(seg)])
+
+    @property
+    def length(self) -> float:
+        """Arc length of the whole path [m/s]."""
+        return float(self.s_nodes[-1])
 
     # ------------------------------------------------------------------ evaluation
     @functools.cached_property
@@ -149,13 +156,19 @@ class OperatingPath:
                                  f"[{-m:.4g}, {L + m:.4g}] m/s (the path is s in [0, {L:.6g}])")
         iv, ifz, div, difz, ends = self._interp
         if s < 0.0:
-            return (float(self.V[0]) + s * ends[0], float(self.Fz[0]) + s * ends[1],
-                    ends[0], ends[1])
-        if s > L:
+            V, Fz, dV, dFz = (float(self.V[0]) + s * ends[0], float(self.Fz[0]) + s * ends[1],
+                              ends[0], ends[1])
+        elif s > L:
             d = s - L
-            return (float(self.V[-1]) + d * ends[2], float(self.Fz[-1]) + d * ends[3],
-                    ends[2], ends[3])
-        return float(iv(s)), float(ifz(s)), float(div(s)), float(difz(s))
+            V, Fz, dV, dFz = (float(self.V[-1]) + d * ends[2],
+                              float(self.Fz[-1]) + d * ends[3], ends[2], ends[3])
+        else:
+            V, Fz, dV, dFz = float(iv(s)), float(ifz(s)), float(div(s)), float(difz(s))
+        # the load of an unloaded end (take-off, touchdown) stays 0, also in round-off and in
+        # the extension along the end tangent
+        if Fz < 0.0:
+            Fz, dFz = 0.0, 0.0
+        return V, Fz, dV, dFz
 
     def evaluate(self, s: Sequence[float] | np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         """V [m/s] and Fz [N] at arc lengths s [m/s] (array)."""

@@ -402,9 +402,14 @@ def analyze_path(params: Parameters, path: OperatingPath, *, ntst: int = 40, nco
         except (ConvergenceError, ParameterError) as exc:
             notes.append(f"branch from the Hopf point at s = {h.param:.6g}: {exc}")
             continue
+        end = br.special_points[-1]
+        if _duplicate(br, branches):
+            # the branch of an earlier Hopf point that ended elsewhere than at this one
+            notes.append(f"branch from the Hopf point at s = {h.param:.6g} repeats an "
+                         "earlier branch; dropped")
+            continue
         branches.append(br)
         origins.append(f"hopf s={h.param:.6g}")
-        end = br.special_points[-1]
         if end.type == "H":
             reached.append(end.param)
         if br.status == "failed":
@@ -648,9 +653,14 @@ def _piece_values(br: CycleBranch, pc: _Piece, lo: float, hi: float) -> dict:
             "delta": br.observable("delta", "amp")[idx],
             "beta": br.observable("beta", "amp")[idx]}
     inside = (s >= lo - 1e-12) & (s <= hi + 1e-12)
+    # an end at a Hopf point: the orbit shrinks to zero amplitude at the Hopf frequency
+    hopf_ends = [sp for sp in br.special_points if sp.type == "H" and sp.period > 0
+                 and min(abs(sp.param - lo), abs(sp.param - hi)) < 1e-9 * max(1.0, abs(hi))]
     out = {}
     for key, v in vals.items():
         pts = list(v[inside]) + [float(np.interp(lo, s, v)), float(np.interp(hi, s, v))]
+        for sp in hopf_ends:
+            pts.append(1.0 / sp.period if key == "freq" else 0.0)
         out[key] = _range(pts)
     return out
 
@@ -741,7 +751,7 @@ def _merge_rows(rows: list[RiskInterval], tol: float) -> list[RiskInterval]:
     for r in sorted(rows, key=lambda r: r.s_start):
         for k, o in enumerate(out):
             if (o.kind, o.dominant_dof, o.branch) != (r.kind, r.dominant_dof, r.branch) \
-                    or r.branch < 0:
+                    or (r.branch < 0 and r.kind != "no_stable_orbit"):
                 continue
             if r.s_start <= o.s_end + tol and r.s_end >= o.s_start - tol:
                 first = o if o.s_start <= r.s_start else r
