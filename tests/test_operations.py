@@ -15,14 +15,27 @@ import numpy as np
 import pytest
 
 from mlg_shimmy.cli import main
-from reduced_model import Parameters, ParameterError, linear_analysis, simulate
+from reduced_model import ParameterError, Parameters, linear_analysis, simulate
 from reduced_model.bifurcation import bifurcation_diagram, hopf_points
 from reduced_model.continuation.problem import MLGProblem
-from reduced_model.operations import (FZ_SCALE, OperatingPath, PathProblem, PathRisk,
-                                      analyze_path, landing_path, line_path, load_path_csv,
-                                      table_path, takeoff_path)
-from reduced_model.operations.damper import (DamperResult, minimum_damping_box,
-                                             minimum_damping_path, simulate_below)
+from reduced_model.operations import (
+    FZ_SCALE,
+    OperatingPath,
+    PathProblem,
+    PathRisk,
+    analyze_path,
+    landing_path,
+    line_path,
+    load_path_csv,
+    table_path,
+    takeoff_path,
+)
+from reduced_model.operations.damper import (
+    DamperResult,
+    minimum_damping_box,
+    minimum_damping_path,
+    simulate_below,
+)
 from reduced_model.operations.risk import _risk_intervals, status_along
 
 # --------------------------------------------------------------------------- fixtures
@@ -92,7 +105,7 @@ def test_csv_paths(tmp_path) -> None:
     # the interpolant passes through the points and never overshoots them
     V, Fz = p.evaluate(p.s_nodes)
     assert np.allclose(V, p.V, rtol=1e-12) and np.allclose(Fz, p.Fz, rtol=1e-12)
-    Vd, Fd = p.evaluate(np.linspace(0, p.length, 500))
+    _, Fd = p.evaluate(np.linspace(0, p.length, 500))
     assert Fd.max() <= 3e5 * (1 + 1e-12) and Fd.min() >= 1e5 * (1 - 1e-12)
     (tmp_path / "bad.csv").write_text("V,Fz\n1,2e5\nfast,3e5\n")
     with pytest.raises(ParameterError, match="line 3"):
@@ -156,7 +169,7 @@ def test_path_along_fz_2e5_reproduces_one_parameter_hopf_points(line_2e5) -> Non
     # slanted path through the first Hopf point
     slant = analyze_path(Parameters(), table_path([2.0, ref[0], 30.0], [1.5e5, 2e5, 3e5]),
                          isolas=False)
-    first = [e for e in slant.events if e.type == "H"][0]
+    first = next(e for e in slant.events if e.type == "H")
     assert first.V == pytest.approx(ref[0], abs=1e-7) and first.Fz == pytest.approx(2e5,
                                                                                     rel=1e-9)
 
@@ -239,8 +252,8 @@ def test_hysteresis_when_straight_rolling_is_stable(line_2e5) -> None:
     rows = _risk_intervals(prob, eq2, line_2e5.branches, line_2e5.params)
     kinds = [(r.kind, r.dominant_dof) for r in rows]
     assert ("hysteresis", "psi") in kinds and ("stable_shimmy", "psi") in kinds
-    hy = [r for r in rows if r.kind == "hysteresis"][0]
-    st = [r for r in rows if r.kind == "stable_shimmy"][0]
+    hy = next(r for r in rows if r.kind == "hysteresis")
+    st = next(r for r in rows if r.kind == "stable_shimmy")
     assert hy.v_start == pytest.approx(4.4775, abs=1e-3) and hy.v_end == st.v_start
     assert 39.5 < hy.v_end < 41.5 and st.v_end == pytest.approx(128.352, abs=1e-3)
     assert hy.bounded_by == ("H", "stability")
@@ -325,7 +338,7 @@ def test_damper_along_takeoff_runs() -> None:
     assert not inf.feasible and "delta" in inf.persistent
     assert math.isnan(inf.c_min) and inf.summary()["c_min"] is None
     assert inf.by_type()["psi"] == pytest.approx(1189.4, abs=0.5)
-    pb = [p for p in inf.probes if p.persistent and p.kind == "orbit"][0]
+    pb = next(p for p in inf.probes if p.persistent and p.kind == "orbit")
     run = simulate(Parameters(c_psi=1.05 * inf.by_type()["psi"]), pb.V, pb.Fz, 20.0,
                    init={"delta": 1.0})
     w = run.window(17.0, 20.0)

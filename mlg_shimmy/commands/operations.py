@@ -6,8 +6,16 @@ from __future__ import annotations
 import argparse
 from pathlib import Path
 
-from .._common import (CliError, add_geometry_options, finite_float, nonneg_float,
-                       parameters_from_args, print_json, positive_float, run_guarded)
+from .._common import (
+    CliError,
+    add_geometry_options,
+    finite_float,
+    nonneg_float,
+    parameters_from_args,
+    positive_float,
+    print_json,
+    run_guarded,
+)
 
 
 def _path_options(p: argparse.ArgumentParser, *, required: bool) -> None:
@@ -37,8 +45,13 @@ def _path_options(p: argparse.ArgumentParser, *, required: bool) -> None:
 
 
 def _build_path(args: argparse.Namespace):
-    from reduced_model.operations.paths import (V_START_DEFAULT, V_TAXI_DEFAULT, landing_path,
-                                                load_path_csv, takeoff_path)
+    from reduced_model.operations.paths import (
+        V_START_DEFAULT,
+        V_TAXI_DEFAULT,
+        landing_path,
+        load_path_csv,
+        takeoff_path,
+    )
 
     if args.csv:
         for opt in ("static_load", "vr", "vtd", "v_start", "v_taxi"):
@@ -80,7 +93,7 @@ def _check_ntst(args: argparse.Namespace) -> None:
         raise CliError(f"--ntst {args.ntst} must be >= 4")
 
 
-def register(sub: "argparse._SubParsersAction") -> None:
+def register(sub: argparse._SubParsersAction) -> None:
     p = sub.add_parser(
         "path", help="shimmy risk along a take-off or landing run in (V, Fz)",
         description="Continue straight rolling and all periodic orbits along a path in the "

@@ -11,11 +11,30 @@ shimmy-damper design study (section 5 of Howcroft et al. 2013).
 * :mod:`.plotting` - figures of both.
 """
 
-from .paths import (FZ_SCALE, OperatingPath, landing_path, line_path, load_path_csv,
-                    table_path, takeoff_path)
+from .paths import (
+                    FZ_SCALE,
+                    OperatingPath,
+                    landing_path,
+                    line_path,
+                    load_path_csv,
+                    table_path,
+                    takeoff_path,
+)
 from .problem import PathProblem
 from .risk import RISK_KINDS, PathEvent, PathRisk, RiskInterval, analyze_path
 
-__all__ = ["OperatingPath", "takeoff_path", "landing_path", "line_path", "table_path",
-           "load_path_csv", "FZ_SCALE", "PathProblem", "PathRisk", "RiskInterval", "PathEvent",
-           "analyze_path", "RISK_KINDS"]
+__all__ = [
+                    "FZ_SCALE",
+                    "RISK_KINDS",
+                    "OperatingPath",
+                    "PathEvent",
+                    "PathProblem",
+                    "PathRisk",
+                    "RiskInterval",
+                    "analyze_path",
+                    "landing_path",
+                    "line_path",
+                    "load_path_csv",
+                    "table_path",
+                    "takeoff_path",
+]

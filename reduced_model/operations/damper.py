@@ -63,9 +63,19 @@ from .paths import OperatingPath, line_path
 from .problem import PathProblem
 from .risk import PathRisk, _stable_pieces, analyze_path
 
-__all__ = ["DampingCurve", "Probe", "DamperCheck", "LimitingPoint", "DamperResult",
-           "DamperStudy", "minimum_damping_path", "minimum_damping_box", "damper_study",
-           "DAMPERS", "simulate_below"]
+__all__ = [
+    "DAMPERS",
+    "DamperCheck",
+    "DamperResult",
+    "DamperStudy",
+    "DampingCurve",
+    "LimitingPoint",
+    "Probe",
+    "damper_study",
+    "minimum_damping_box",
+    "minimum_damping_path",
+    "simulate_below",
+]
 
 #: The damping coefficients a study can vary [N m s/rad].
 DAMPERS = ("c_psi", "c_delta", "c_beta")
@@ -333,7 +343,7 @@ class DamperResult:
         save_dataclass(self, path)
 
     @classmethod
-    def load(cls, path: str) -> "DamperResult":
+    def load(cls, path: str) -> DamperResult:
         """Read a file written by :meth:`save`."""
         return load_dataclass(cls, path)
 
@@ -353,7 +363,7 @@ class DamperStudy:
         save_dataclass(self, path)
 
     @classmethod
-    def load(cls, path: str) -> "DamperStudy":
+    def load(cls, path: str) -> DamperStudy:
         """Read a file written by :meth:`save`."""
         return load_dataclass(cls, path)
 

@@ -35,8 +35,17 @@ import numpy as np
 from ..errors import ParameterError
 from ..io import atomic_write_text, load_dataclass, save_dataclass
 
-__all__ = ["OperatingPath", "takeoff_path", "landing_path", "line_path", "table_path",
-           "load_path_csv", "V_START_DEFAULT", "V_TAXI_DEFAULT", "FZ_SCALE"]
+__all__ = [
+    "FZ_SCALE",
+    "V_START_DEFAULT",
+    "V_TAXI_DEFAULT",
+    "OperatingPath",
+    "landing_path",
+    "line_path",
+    "load_path_csv",
+    "table_path",
+    "takeoff_path",
+]
 
 #: Lowest speed of a generated take-off run [m/s]: the model is singular at V = 0 (tyre terms
 #: c_lambda / V and V / L); at 1 m/s (3.6 km/h) the aircraft is just rolling away.
@@ -209,7 +218,7 @@ class OperatingPath:
         save_dataclass(self, path)
 
     @classmethod
-    def load(cls, path: str | Path) -> "OperatingPath":
+    def load(cls, path: str | Path) -> OperatingPath:
         """Read a file written by :meth:`save`."""
         return load_dataclass(cls, path)
 

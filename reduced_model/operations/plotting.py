@@ -11,18 +11,24 @@
 from __future__ import annotations
 
 import math
+
 import matplotlib
 
 if matplotlib.get_backend().lower() not in ("agg", "pdf", "svg", "ps", "cairo"):
     matplotlib.use("Agg")
-import matplotlib.pyplot as plt  # noqa: E402
-import numpy as np  # noqa: E402
+import matplotlib.pyplot as plt
+import numpy as np
 
-from ..plotting import STABLE_COLOR, UNSTABLE_COLOR  # noqa: E402
-from .risk import CrossingCurves, PathRisk, status_along  # noqa: E402
+from ..plotting import STABLE_COLOR, UNSTABLE_COLOR
+from .risk import CrossingCurves, PathRisk, status_along
 
-__all__ = ["plot_path_risk", "plot_damper", "plot_damper_study", "STATUS_COLORS",
-           "DOF_COLORS"]
+__all__ = [
+    "DOF_COLORS",
+    "STATUS_COLORS",
+    "plot_damper",
+    "plot_damper_study",
+    "plot_path_risk",
+]
 
 #: Colours of the path by status.
 STATUS_COLORS = {"safe": "#2ca02c", "hysteresis": "#ff9f1c", "shimmy": "#d62728",
@@ -45,7 +51,7 @@ def _xaxis(risk: PathRisk, s: np.ndarray) -> tuple[np.ndarray, str]:
 
 
 def plot_path_risk(risk: PathRisk, *, diagram=None, curves: CrossingCurves | None = None,
-                   title: str | None = None) -> "plt.Figure":
+                   title: str | None = None) -> plt.Figure:
     """The path over the (V, Fz) diagram and the branches along it.
 
     Parameters
@@ -109,7 +115,7 @@ def plot_path_risk(risk: PathRisk, *, diagram=None, curves: CrossingCurves | Non
     ax_p.legend(handles=handles, fontsize=7, loc="upper right", framealpha=0.9)
     ax_p.set_title(title or f"mu = {risk.params.mu:g} deg: {path.description}", fontsize=9)
     # ---------------------------------------------------------------- branches along the path
-    x_s, xlabel = _xaxis(risk, s)
+    _, xlabel = _xaxis(risk, s)
     eq = risk.equilibria
     xe, _ = _xaxis(risk, eq.param)
     for k in range(eq.param.size - 1):
@@ -169,7 +175,7 @@ def plot_path_risk(risk: PathRisk, *, diagram=None, curves: CrossingCurves | Non
     return fig
 
 
-def plot_damper(result, *, ax=None) -> "plt.Figure":
+def plot_damper(result, *, ax=None) -> plt.Figure:
     """Curves of a damper study against V (counted parts solid, others dotted), the limiting
     point and the minimum damping; a box study adds the damping each load line needs."""
     box = result.region == "box"
@@ -262,7 +268,7 @@ def plot_damper(result, *, ax=None) -> "plt.Figure":
     return fig
 
 
-def plot_damper_study(study, ax=None) -> "plt.Figure":
+def plot_damper_study(study, ax=None) -> plt.Figure:
     """Minimum damping against mu, marked by the limiting shimmy type; infeasible angles are
     drawn at the top of the axis with the persistent types."""
     if ax is None:

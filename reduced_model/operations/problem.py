@@ -18,7 +18,6 @@ import numpy as np
 
 from ..continuation.problem import MLGProblem, ODEProblem
 from ..equations import rhs_jac_many_kernel
-from ..errors import ParameterError
 from ..parameters import Parameters
 from .paths import OperatingPath
 
@@ -74,11 +73,9 @@ class PathProblem(ODEProblem):
         return p
 
     def check_parameters(self, p: np.ndarray) -> None:
-        try:
-            q = self.mlg_parameters(p)
-        except ParameterError:
-            raise
-        self.base.check_parameters(q)
+        """Raise :class:`ParameterError` if s is off the path or (V(s), Fz(s)) or a field is
+        outside its range."""
+        self.base.check_parameters(self.mlg_parameters(p))
 
     # --------------------------------------------------------------- evaluations
     def f(self, X: np.ndarray, p: np.ndarray) -> np.ndarray:

@@ -36,8 +36,13 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from ..continuation.cycles import (CycleBranch, CycleSettings, continue_cycles_from_hopf,
-                                   continue_cycles_from_orbit, orbit_guess_from_samples)
+from ..continuation.cycles import (
+    CycleBranch,
+    CycleSettings,
+    continue_cycles_from_hopf,
+    continue_cycles_from_orbit,
+    orbit_guess_from_samples,
+)
 from ..continuation.equilibria import EquilibriumBranch, continue_equilibria, locate_hopf
 from ..continuation.palc import ContinuationSettings
 from ..errors import ConvergenceError, ParameterError
@@ -47,8 +52,18 @@ from ..parameters import Parameters
 from .paths import OperatingPath
 from .problem import PathProblem
 
-__all__ = ["RiskInterval", "PathEvent", "PathRisk", "analyze_path", "ISOLA_STARTS",
-           "RISK_KINDS", "PlaneCurve", "CrossingCurves", "crossing_curves", "status_along"]
+__all__ = [
+    "ISOLA_STARTS",
+    "RISK_KINDS",
+    "CrossingCurves",
+    "PathEvent",
+    "PathRisk",
+    "PlaneCurve",
+    "RiskInterval",
+    "analyze_path",
+    "crossing_curves",
+    "status_along",
+]
 
 #: Initial offsets from straight rolling tried by the isola search [deg].
 ISOLA_STARTS: tuple[dict[str, float], ...] = (
@@ -253,7 +268,7 @@ class PathRisk:
         save_dataclass(self, path)
 
     @classmethod
-    def load(cls, path: str) -> "PathRisk":
+    def load(cls, path: str) -> PathRisk:
         """Read a file written by :meth:`save`."""
         return load_dataclass(cls, path)
 
@@ -814,7 +829,7 @@ class CrossingCurves:
         save_dataclass(self, path)
 
     @classmethod
-    def load(cls, path: str) -> "CrossingCurves":
+    def load(cls, path: str) -> CrossingCurves:
         """Read a file written by :meth:`save`."""
         return load_dataclass(cls, path)
 
