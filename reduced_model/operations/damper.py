@@ -713,8 +713,9 @@ def _path_seeds(risk: PathRisk, prob: PathProblem, p: np.ndarray, k_path: int, c
         if cv is not None:
             curves.append(cv)
     for kb, br in enumerate(risk.branches):
-        bounding = [(pc.bound_lo, pc.lo) for pc in _stable_pieces(br, kb, L)]
-        bounding += [(pc.bound_hi, pc.hi) for pc in _stable_pieces(br, kb, L)]
+        pieces = _stable_pieces(br, kb, L)
+        bounding = [(pc.bound_lo, pc.lo) for pc in pieces] + [(pc.bound_hi, pc.hi)
+                                                                for pc in pieces]
         for sp in br.special_points:
             if sp.type not in ("LPC", "TR") or "profile" not in sp.data:
                 continue

@@ -510,12 +510,23 @@ def _events(prob: PathProblem, eq: EquilibriumBranch, branches: Sequence[CycleBr
         for sp in br.special_points:
             if sp.type not in ("LPC", "TR", "PD", "BP"):
                 continue
+            if sp.type == "LPC" and not _genuine_fold(br, sp):
+                continue
             V, Fz = prob.operating_point(sp.param)
             out.append(PathEvent(type=sp.type, s=float(sp.param), V=V, Fz=Fz,
                                  freq_hz=1.0 / sp.period if sp.period > 0 else math.nan,
                                  dominant_dof=str(sp.data.get("dominant_dof", "")), branch=k))
     out.sort(key=lambda e: (e.s, e.branch))
     return out
+
+
+def _genuine_fold(br: CycleBranch, sp) -> bool:
+    """Does a fold of cycles change the number of unstable multipliers (a bifurcation), or is
+    it the turn of a branch that passed through a Hopf point and runs back along itself?"""
+    i = sp.index
+    if 0 < i < br.n_unstable.size:
+        return bool(br.n_unstable[i - 1] != br.n_unstable[i])
+    return True
 
 
 # ============================================================================ risk table
@@ -533,7 +544,10 @@ class _Piece:
     bound_hi: str
 
 
-def _stable_pieces(br: CycleBranch, k: int, L: float) -> list[_Piece]:
+def _stable_pieces(br: CycleBranch, k: int, L: float,
+                   hopf_s: Sequence[float] = ()) -> list[_Piece]:
+    """Stretches of stable orbits of one type on branch br (number k); ``hopf_s`` are the Hopf
+    points of straight rolling on the path, where a branch that turns back ends."""
     st = br.stable
     M = st.size
     by_index: dict[int, list] = {}
@@ -564,9 +578,25 @@ def _stable_pieces(br: CycleBranch, k: int, L: float) -> list[_Piece]:
             b, tb = float(br.param[-1]), "end"
         else:
             b, tb = 0.5 * float(br.param[j] + br.param[j + 1]), "stability"
-        # split at changes of the dominant DoF
+        # split at changes of the dominant DoF, and where the branch turns back inside a
+        # stable run (a fold with stable orbits on both sides is no bifurcation: the branch
+        # has passed through a Hopf point and runs back along itself)
         start, s_a, t_a = i, a, ta
+        direction = 0.0
         for m in range(i, j):
+            step = float(br.param[m + 1] - br.param[m])
+            if direction and step * direction < 0:
+                lpc = [sp for sp in by_index.get(m + 1, []) + by_index.get(m, [])
+                       if sp.type == "LPC"]
+                s_t = lpc[0].param if lpc else float(br.param[m])
+                t_t = "turn"
+                near = [h for h in hopf_s if abs(h - s_t) < 0.01 * max(L, 1.0)]
+                if near:
+                    s_t, t_t = min(near, key=lambda h: abs(h - s_t)), "H"
+                out.append(_mk_piece(k, start, m, s_a, s_t, br.dominant_dof[m], t_a, t_t))
+                start, s_a, t_a = m, s_t, t_t
+            if step != 0.0:
+                direction = step
             if br.dominant_dof[m + 1] != br.dominant_dof[m]:
                 s_mid = 0.5 * float(br.param[m] + br.param[m + 1])
                 out.append(_mk_piece(k, start, m, s_a, s_mid, br.dominant_dof[m], t_a, "type"))
@@ -709,7 +739,8 @@ def _risk_intervals(prob: PathProblem, eq: EquilibriumBranch,
     L = prob.path.length
     tol = 1e-9 * max(L, 1.0)
     runs = _straight_runs(eq, L)
-    pieces = [pc for k, br in enumerate(branches) for pc in _stable_pieces(br, k, L)]
+    hopf_s = [sp.param for sp in eq.special_points if sp.type == "H"]
+    pieces = [pc for k, br in enumerate(branches) for pc in _stable_pieces(br, k, L, hopf_s)]
 
     def unstable_at(s: float) -> bool:
         return any(a - tol <= s <= b + tol for a, b, *_ in runs)
