@@ -969,9 +969,9 @@ def _solve(params: Parameters, paths: list[OperatingPath], damper: str, *, c_min
         if all(r.shimmy_free for r in risks):
             confirmed = True
             break
+        left = sorted({f"{iv.kind}:{iv.dominant_dof}" for r in risks for iv in r.intervals})
         notes.append(f"round {rnd}: shimmy remains at {damper} = {c_next:.6g} N m s/rad "
-                     f"({sorted({iv.kind + ':' + iv.dominant_dof for r in risks for iv in r.intervals})}); "
-                     "seeding again")
+                     f"({left}); seeding again")
         c_now = c_next
     feasible = not persistent and best is not None and confirmed
     if persistent:
@@ -1060,7 +1060,7 @@ def _ascend(best: LimitingPoint, curves: list[DampingCurve], ctx: _Ctx, params: 
     orbit = (cv.top_profile, cv.top_mesh, cv.top_period, cv.top_theta, cv.ncol)
     cur = cv
     moved = False
-    for it in range(max_iter):
+    for _ in range(max_iter):
         improved = False
         for coord in ("Fz", "V"):
             p = mlg.with_values(V=V, Fz=Fz)

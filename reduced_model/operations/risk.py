@@ -398,7 +398,9 @@ def analyze_path(params: Parameters, path: OperatingPath, *, ntst: int = 40, nco
                              progress=progress)
     if eq.param[-1] < L * (1 - 1e-9):
         notes.append(f"straight rolling: {eq.message}")
-    cyc = CycleSettings(ntst=ntst, ncol=ncol)
+    # a branch ends at a Hopf point once its orbit has shrunk below 6 % of its largest size
+    # (the engine's 3 % lets a coarse step pass through the Hopf point and run back)
+    cyc = CycleSettings(ntst=ntst, ncol=ncol, min_amplitude=0.06)
     settings = _cycle_settings(L, max_steps)
     branches: list[CycleBranch] = []
     origins: list[str] = []
