@@ -136,11 +136,7 @@ def plot_path_risk(risk: PathRisk, *, diagram=None, curves: CrossingCurves | Non
     for e in risk.events:
         mk, col = _EVENT_MARK.get(e.type, ("x", "0.3"))
         xe_, _ = _xaxis(risk, np.array([e.s]))
-        y = 0.0
-        if e.branch >= 0:
-            br = risk.branches[e.branch]
-            k = int(np.argmin(np.abs(br.param - e.s)))
-            y = float(br.observable("psi", "amp")[k])
+        y = e.psi_amp_deg if e.branch >= 0 else 0.0
         ax_a.plot(xe_, [y], mk, color=col, mfc="white" if e.type == "H" else col, ms=5)
     ax_a.set_ylabel("psi amplitude [deg]")
     ax_f.set_ylabel("frequency [Hz]")

@@ -96,6 +96,8 @@ class PathEvent:
         Index of the periodic-orbit branch (-1 for a Hopf point of straight rolling).
     detail : str
         'supercritical' / 'subcritical' for Hopf points, '' otherwise.
+    psi_amp_deg : float
+        Half peak-to-peak psi of the orbit at the point [deg] (0 for a Hopf point).
     """
 
     type: str
@@ -106,12 +108,14 @@ class PathEvent:
     dominant_dof: str
     branch: int
     detail: str = ""
+    psi_amp_deg: float = 0.0
 
     def to_dict(self) -> dict:
         """JSON-ready record."""
         return {"type": self.type, "s": self.s, "v": self.V, "fz": self.Fz,
                 "freq_hz": _json_num(self.freq_hz), "dominant_dof": self.dominant_dof,
-                "branch": self.branch, "detail": self.detail}
+                "branch": self.branch, "detail": self.detail,
+                "psi_amp_deg": _json_num(self.psi_amp_deg)}
 
 
 @dataclass(frozen=True)
@@ -515,9 +519,11 @@ def _events(prob: PathProblem, eq: EquilibriumBranch, branches: Sequence[CycleBr
             if sp.type == "LPC" and not _genuine_fold(br, sp):
                 continue
             V, Fz = prob.operating_point(sp.param)
+            i = min(sp.index, br.param.size - 1)
             out.append(PathEvent(type=sp.type, s=float(sp.param), V=V, Fz=Fz,
                                  freq_hz=1.0 / sp.period if sp.period > 0 else math.nan,
-                                 dominant_dof=str(sp.data.get("dominant_dof", "")), branch=k))
+                                 dominant_dof=str(sp.data.get("dominant_dof", "")), branch=k,
+                                 psi_amp_deg=float(br.observable("psi", "amp")[i])))
     out.sort(key=lambda e: (e.s, e.branch))
     return out
 
