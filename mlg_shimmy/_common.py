@@ -15,7 +15,8 @@ from reduced_model.io import to_jsonable
 from reduced_model.parameters import Parameters
 
 __all__ = ["CliError", "finite_float", "positive_float", "nonneg_float", "add_geometry_options",
-           "parameters_from_args", "print_json", "fail", "run_guarded"]
+           "add_v_window", "check_v_window", "parameters_from_args", "print_json", "fail",
+           "run_guarded"]
 
 
 class CliError(Exception):
@@ -72,6 +73,22 @@ def add_geometry_options(p: argparse.ArgumentParser, *, mu_required: bool = True
                         "units as in `Parameters` (repeatable)")
     p.add_argument("--params", metavar="FILE", default=None,
                    help="JSON file of parameters (as written by Parameters.save) to start from")
+
+
+def add_v_window(p: argparse.ArgumentParser) -> None:
+    """--v-min and --v-max [m/s] (defaults 0.05 and 350)."""
+    from reduced_model.parameters import V_MIN_DEFAULT
+
+    p.add_argument("--v-min", type=positive_float("--v-min", "m/s"), default=V_MIN_DEFAULT,
+                   help=f"lower end of V [m/s] (default {V_MIN_DEFAULT}; V = 0 is singular)")
+    p.add_argument("--v-max", type=positive_float("--v-max", "m/s"), default=350.0,
+                   help="upper end of V [m/s] (default 350)")
+
+
+def check_v_window(args: argparse.Namespace) -> None:
+    """Raise :class:`CliError` unless --v-min < --v-max."""
+    if args.v_min >= args.v_max:
+        raise CliError(f"--v-min {args.v_min:g} m/s must be below --v-max {args.v_max:g} m/s")
 
 
 def parameters_from_args(args: argparse.Namespace) -> Parameters:

@@ -38,7 +38,7 @@ import numpy as np
 from scipy.optimize import brentq, linear_sum_assignment
 
 from reduced_model.errors import ConvergenceError, ParameterError
-from reduced_model.linear import Mode, modal_participation
+from reduced_model.linear import ModalAnalysisMixin, Mode, modal_participation
 from reduced_model.parameters import Parameters, validate_operating_point
 
 from .build import IDX_LAMBDA, N_FULL, N_JOINTS, GearModel
@@ -97,7 +97,7 @@ class MultibodyEquilibrium:
 
 
 @dataclass(frozen=True)
-class MultibodyLinearAnalysis:
+class MultibodyLinearAnalysis(ModalAnalysisMixin):
     """Eigen-analysis of straight rolling of the multibody model.
 
     Attributes
@@ -124,34 +124,6 @@ class MultibodyLinearAnalysis:
     mass: str
     gyroscopic: bool
     effective_inertia: np.ndarray
-
-    @property
-    def stable(self) -> bool:
-        """True if every eigenvalue has a negative real part."""
-        return all(m.growth_rate < 0.0 for m in self.modes)
-
-    @property
-    def eigenvalues(self) -> np.ndarray:
-        """All eigenvalues, sorted as :attr:`modes` [1/s]."""
-        return np.array([m.eigenvalue for m in self.modes])
-
-    def leading(self, dof: str | None = None) -> Mode:
-        """The mode with the largest real part (optionally among one dominant DoF)."""
-        for m in self.modes:
-            if dof is None or m.dominant_dof == dof:
-                return m
-        raise KeyError(f"no mode dominated by {dof!r}")
-
-    def oscillatory_modes(self) -> list[Mode]:
-        """Modes with Im s > 0 (one per conjugate pair)."""
-        return [m for m in self.modes if m.eigenvalue.imag > 0]
-
-    def to_dict(self) -> dict:
-        """The CLI's JSON object, same keys as ``reduced_model.LinearAnalysis.to_dict``."""
-        eq = self.equilibrium
-        return {"V": eq.V, "Fz": eq.Fz, "mu": eq.params.mu, "rho": eq.params.rho,
-                "equilibrium": [float(v) for v in eq.x], "stable": self.stable,
-                "eigenvalues": [m.summary() for m in self.modes]}
 
 
 @dataclass(frozen=True)

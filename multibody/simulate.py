@@ -28,7 +28,7 @@ import numpy as np
 
 from reduced_model.errors import ConvergenceError, ParameterError
 from reduced_model.simulate import initial_state
-from reduced_model.timeseries import DOF_INDEX, Impulse, SimulationResult, SimulationStats
+from reduced_model.timeseries import Impulse, SimulationResult, SimulationStats, impulse_pieces
 
 from .build import N_JOINTS, GearModel
 from .linear import effective_inertia, straight_rolling
@@ -78,27 +78,6 @@ def _check_positive(name: str, value: float) -> float:
     if not math.isfinite(v) or v <= 0.0:
         raise ParameterError(f"{name} = {value!r} must be a finite number > 0")
     return v
-
-
-def _pieces(t_end: float, impulses: Sequence[Impulse], chunk: float
-            ) -> list[tuple[float, float, np.ndarray]]:
-    edges = {0.0, t_end}
-    for imp in impulses:
-        for e in (imp.t, imp.t_end):
-            if 0.0 < e < t_end:
-                edges.add(e)
-    pts = sorted(edges)
-    out = []
-    for a, b in zip(pts[:-1], pts[1:]):
-        mid = 0.5 * (a + b)
-        m = np.zeros(3)
-        for imp in impulses:
-            if imp.t <= mid < imp.t_end:
-                m[DOF_INDEX[imp.dof]] += imp.moment
-        n = max(1, int(math.ceil((b - a) / chunk - 1e-9)))
-        e = np.linspace(a, b, n + 1)
-        out += [(float(e[i]), float(e[i + 1]), m) for i in range(n)]
-    return out
 
 
 def simulate(model: GearModel, V: float, Fz: float, t_end: float, *,
@@ -198,7 +177,7 @@ def simulate(model: GearModel, V: float, Fz: float, t_end: float, *,
     t_wall = time.perf_counter()
     model.tyre.reuse_same_point = True
     try:
-        for a, b, m in _pieces(t_end, list(impulses), chunk):
+        for a, b, m in impulse_pieces(t_end, list(impulses), chunk):
             n = max(1, int(round((b - a) / h)))
             load = BT @ m
             model.tyre.joint_load = [float(load[0]), float(load[1]), float(load[2]), 0.0, 0.0]

@@ -24,8 +24,8 @@ from .equilibrium import Equilibrium, straight_rolling
 from .io import load_json, save_json, to_jsonable
 from .parameters import Parameters
 
-__all__ = ["Mode", "LinearAnalysis", "linear_analysis", "modal_participation", "mode_families",
-           "DOFS"]
+__all__ = ["Mode", "LinearAnalysis", "ModalAnalysisMixin", "linear_analysis",
+           "modal_participation", "mode_families", "DOFS"]
 
 DOFS = ("psi", "delta", "beta")
 
@@ -87,23 +87,14 @@ def _classify(s: complex, v: np.ndarray, part: dict[str, float], params: Paramet
     return max(part, key=part.get)
 
 
-@dataclass(frozen=True)
-class LinearAnalysis:
-    """Eigen-analysis of straight rolling at one operating point.
+class ModalAnalysisMixin:
+    """Queries shared by eigen-analyses of straight rolling (reduced and multibody models).
 
-    Attributes
-    ----------
-    equilibrium : Equilibrium
-        The straight-rolling state.
-    modes : tuple of Mode
-        Sorted by decreasing growth rate (conjugate pairs adjacent, Im >= 0 first).
-    jacobian : ndarray (7, 7)
-        df/dx at the equilibrium.
+    Needs ``modes`` (tuple of :class:`Mode`, sorted by decreasing growth rate) and
+    ``equilibrium`` (with ``x``, ``V``, ``Fz`` and ``params``).
     """
 
-    equilibrium: Equilibrium
     modes: tuple[Mode, ...]
-    jacobian: np.ndarray
 
     @property
     def stable(self) -> bool:
@@ -112,7 +103,7 @@ class LinearAnalysis:
 
     @property
     def eigenvalues(self) -> np.ndarray:
-        """All eigenvalues, sorted as :attr:`modes`."""
+        """All eigenvalues [1/s], sorted as :attr:`modes`."""
         return np.array([m.eigenvalue for m in self.modes])
 
     def leading(self, dof: str | None = None) -> Mode:
@@ -128,10 +119,29 @@ class LinearAnalysis:
 
     def to_dict(self) -> dict:
         """The CLI's JSON object: ``equilibrium`` (7 floats), ``eigenvalues``, ``stable``."""
-        eq = self.equilibrium
+        eq = self.equilibrium  # type: ignore[attr-defined]
         return {"V": eq.V, "Fz": eq.Fz, "mu": eq.params.mu, "rho": eq.params.rho,
                 "equilibrium": [float(v) for v in eq.x], "stable": self.stable,
                 "eigenvalues": [m.summary() for m in self.modes]}
+
+
+@dataclass(frozen=True)
+class LinearAnalysis(ModalAnalysisMixin):
+    """Eigen-analysis of straight rolling at one operating point.
+
+    Attributes
+    ----------
+    equilibrium : Equilibrium
+        The straight-rolling state.
+    modes : tuple of Mode
+        Sorted by decreasing growth rate (conjugate pairs adjacent, Im >= 0 first).
+    jacobian : ndarray (7, 7)
+        df/dx at the equilibrium.
+    """
+
+    equilibrium: Equilibrium
+    modes: tuple[Mode, ...]
+    jacobian: np.ndarray
 
     def save(self, path: str) -> None:
         """Write everything (including eigenvectors and the Jacobian) as JSON, atomically."""

@@ -24,7 +24,7 @@ from .errors import ConvergenceError, ParameterError
 from .integrators import STATUS_MESSAGES, dopri5
 from .kernel_layout import IDX_MEXT
 from .parameters import Parameters
-from .timeseries import DOF_INDEX, Impulse, SimulationResult, SimulationStats
+from .timeseries import Impulse, SimulationResult, SimulationStats, impulse_pieces
 
 __all__ = ["simulate", "initial_state", "INIT_UNITS"]
 
@@ -51,25 +51,6 @@ def initial_state(base: np.ndarray, offsets: Mapping[str, float] | None) -> np.n
             raise ParameterError(f"initial offset {name} = {value!r} must be finite")
         x[_INIT_INDEX[name]] += v if name == "lambda" else math.radians(v)
     return x
-
-
-def _segments(t_end: float, impulses: Sequence[Impulse]) -> list[tuple[float, float, np.ndarray]]:
-    """Split [0, t_end] at impulse-window edges; each piece with its external moments."""
-    edges = {0.0, t_end}
-    for imp in impulses:
-        for e in (imp.t, imp.t_end):
-            if 0.0 < e < t_end:
-                edges.add(e)
-    pts = sorted(edges)
-    segs = []
-    for a, b in zip(pts[:-1], pts[1:]):
-        mid = 0.5 * (a + b)
-        m = np.zeros(3)
-        for imp in impulses:
-            if imp.t <= mid < imp.t_end:
-                m[DOF_INDEX[imp.dof]] += imp.moment
-        segs.append((a, b, m))
-    return segs
 
 
 def simulate(system: MLGSystem | Parameters, V: float, Fz: float, t_end: float, *,
@@ -147,13 +128,8 @@ def simulate(system: MLGSystem | Parameters, V: float, Fz: float, t_end: float, 
     t_grid = np.arange(n_samples) / sample_rate
     y = np.empty((n_samples, 7))
     k_base = sys_.k(V, Fz)
-    segs = _segments(float(t_end), list(impulses))
-    # chunk the segments for progress reporting / interruption
-    pieces = []
-    for a, b, m in segs:
-        n = max(1, int(math.ceil((b - a) / chunk - 1e-9)))
-        edges = np.linspace(a, b, n + 1)
-        pieces += [(edges[i], edges[i + 1], m) for i in range(n)]
+    # split at impulse edges, and into chunks for progress reporting / interruption
+    pieces = impulse_pieces(float(t_end), list(impulses), chunk)
 
     bar = None
     if progress:

@@ -12,6 +12,7 @@ from __future__ import annotations
 
 import functools
 import math
+from collections.abc import Sequence
 from dataclasses import dataclass, field
 
 import numpy as np
@@ -23,7 +24,7 @@ from .parameters import Parameters
 from .signals import amplitude, dominant_frequency, energy_shares, shimmy_type
 
 __all__ = ["Impulse", "SimulationStats", "SteadyState", "SimulationResult", "DOF_INDEX",
-           "parse_impulse"]
+           "parse_impulse", "impulse_pieces"]
 
 DOF_INDEX = {"psi": 0, "delta": 1, "beta": 2}
 
@@ -70,6 +71,30 @@ class Impulse:
     def t_end(self) -> float:
         """End of the window [s]."""
         return self.t + self.duration
+
+
+def impulse_pieces(t_end: float, impulses: Sequence[Impulse], chunk: float
+                   ) -> list[tuple[float, float, np.ndarray]]:
+    """Split [0, t_end] [s] at every impulse-window edge and into pieces of at most ``chunk``
+    [s]; each piece ``(t_a, t_b, M)`` carries the generalised moments M [N m] on (psi, delta,
+    beta) that act on it (an integrator can then treat each piece as smooth)."""
+    edges = {0.0, float(t_end)}
+    for imp in impulses:
+        for e in (imp.t, imp.t_end):
+            if 0.0 < e < t_end:
+                edges.add(float(e))
+    pts = sorted(edges)
+    out: list[tuple[float, float, np.ndarray]] = []
+    for a, b in zip(pts[:-1], pts[1:]):
+        mid = 0.5 * (a + b)
+        m = np.zeros(3)
+        for imp in impulses:
+            if imp.t <= mid < imp.t_end:
+                m[DOF_INDEX[imp.dof]] += imp.moment
+        n = max(1, int(math.ceil((b - a) / chunk - 1e-9)))
+        e = np.linspace(a, b, n + 1)
+        out += [(float(e[i]), float(e[i + 1]), m) for i in range(n)]
+    return out
 
 
 def parse_impulse(text: str) -> Impulse:

@@ -4,10 +4,8 @@ from __future__ import annotations
 
 import argparse
 
-from reduced_model.parameters import V_MIN_DEFAULT
-
-from .._common import (CliError, add_geometry_options, nonneg_float, parameters_from_args,
-                       print_json, positive_float, run_guarded)
+from .._common import (CliError, add_geometry_options, add_v_window, check_v_window,
+                       nonneg_float, parameters_from_args, print_json, run_guarded)
 
 
 def register(sub: "argparse._SubParsersAction") -> None:
@@ -19,10 +17,7 @@ def register(sub: "argparse._SubParsersAction") -> None:
     add_geometry_options(p)
     p.add_argument("--fz", type=nonneg_float("--fz", "N"), required=True,
                    help="vertical force Fz [N] (>= 0)")
-    p.add_argument("--v-min", type=positive_float("--v-min", "m/s"), default=V_MIN_DEFAULT,
-                   help=f"lower end of V [m/s] (default {V_MIN_DEFAULT})")
-    p.add_argument("--v-max", type=positive_float("--v-max", "m/s"), default=350.0,
-                   help="upper end of V [m/s] (default 350)")
+    add_v_window(p)
     p.add_argument("--ntst", type=int, default=40, help="collocation mesh intervals (default 40)")
     p.add_argument("--ncol", type=int, default=4,
                    help="collocation points per interval (default 4)")
@@ -39,8 +34,7 @@ def register(sub: "argparse._SubParsersAction") -> None:
 def _run(args: argparse.Namespace) -> int:
     from reduced_model.bifurcation import bifurcation_diagram
 
-    if args.v_min >= args.v_max:
-        raise CliError(f"--v-min {args.v_min:g} m/s must be below --v-max {args.v_max:g} m/s")
+    check_v_window(args)
     if args.ntst < 4 or not 2 <= args.ncol <= 7:
         raise CliError(f"--ntst {args.ntst} must be >= 4 and --ncol {args.ncol} in [2, 7]")
     params = parameters_from_args(args)

@@ -4,10 +4,8 @@ from __future__ import annotations
 
 import argparse
 
-from reduced_model.parameters import V_MIN_DEFAULT
-
-from .._common import (CliError, add_geometry_options, nonneg_float, parameters_from_args,
-                       print_json, positive_float, run_guarded)
+from .._common import (add_geometry_options, add_v_window, check_v_window,
+                       nonneg_float, parameters_from_args, print_json, run_guarded)
 from ..backends import add_model_options, backend_from_args
 
 
@@ -20,10 +18,7 @@ def register(sub: "argparse._SubParsersAction") -> None:
     add_geometry_options(p)
     p.add_argument("--fz", type=nonneg_float("--fz", "N"), required=True,
                    help="vertical force Fz [N] (>= 0)")
-    p.add_argument("--v-min", type=positive_float("--v-min", "m/s"), default=V_MIN_DEFAULT,
-                   help=f"lower end of V [m/s] (default {V_MIN_DEFAULT}; V = 0 is singular)")
-    p.add_argument("--v-max", type=positive_float("--v-max", "m/s"), default=350.0,
-                   help="upper end of V [m/s] (default 350)")
+    add_v_window(p)
     add_model_options(p)
     p.add_argument("--progress", action="store_true", help="show a progress bar")
     p.add_argument("--json", action="store_true",
@@ -32,8 +27,7 @@ def register(sub: "argparse._SubParsersAction") -> None:
 
 
 def _run(args: argparse.Namespace) -> int:
-    if args.v_min >= args.v_max:
-        raise CliError(f"--v-min {args.v_min:g} m/s must be below --v-max {args.v_max:g} m/s")
+    check_v_window(args)
     params = parameters_from_args(args)
     backend = backend_from_args(args)
     records = backend.hopf(params, args.fz, args.v_min, args.v_max, args.progress)

@@ -31,7 +31,7 @@ from ..errors import ConvergenceError, ParameterError
 from ..io import load_dataclass, save_dataclass
 from .equilibria import (HopfPoint, _dJ, _jac, first_lyapunov_coefficient,
                          match_eigenvalues)
-from .palc import ContinuationSettings, PALCProblem, palc
+from .palc import ContinuationSettings, PALCProblem, palc, point_counter
 from .problem import ODEProblem
 
 __all__ = ["Window", "Codim2Point", "HopfCurve", "continue_hopf_curve"]
@@ -299,14 +299,7 @@ def continue_hopf_curve(problem: ODEProblem, hopf: HopfPoint, p: np.ndarray,
                        on_accept=on_accept)
     settings = ContinuationSettings(ds=ds, ds_min=1e-7, ds_max=ds_max, max_steps=max_steps,
                                     newton_tol=1e-9, newton_max_iter=10)
-    bar = None
-    cb = None
-    if progress:
-        from tqdm.auto import tqdm
-        bar = tqdm(total=max_steps, desc=f"Hopf curve in ({params[0]}, {params[1]})", unit="pt")
-
-        def cb(pt):
-            bar.update(1)
+    bar, cb = point_counter(progress, max_steps, f"Hopf curve in ({params[0]}, {params[1]})")
     try:
         res = palc(prob, z0, t0, settings, progress=cb, stop=lambda: state["stop"])
     finally:

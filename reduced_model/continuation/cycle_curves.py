@@ -39,7 +39,7 @@ from ..errors import ConvergenceError
 from ..io import load_dataclass, save_dataclass
 from .codim2 import Window
 from .collocation import CollocationMesh, Discretisation
-from .palc import ContinuationSettings, PALCProblem, palc
+from .palc import ContinuationSettings, PALCProblem, palc, point_counter
 from .problem import ODEProblem
 
 __all__ = ["CycleCurve", "continue_lpc_curve", "continue_ns_curve", "StartOrbit"]
@@ -411,14 +411,7 @@ def _run_curve(kind: str, problem: ODEProblem, start: StartOrbit, p: np.ndarray,
                        on_accept=on_accept)
     settings = ContinuationSettings(ds=ds, ds_min=1e-7, ds_max=ds_max, max_steps=max_steps,
                                     newton_tol=1e-8, newton_max_iter=15)
-    bar = None
-    cb = None
-    if progress:
-        from tqdm.auto import tqdm
-        bar = tqdm(total=max_steps, desc=f"{kind.upper()} curve", unit="pt")
-
-        def cb(pt):
-            bar.update(1)
+    bar, cb = point_counter(progress, max_steps, f"{kind.upper()} curve")
     try:
         res = palc(prob, y0, t0, settings, progress=cb, stop=lambda: st["stop"])
     except ConvergenceError as exc:

@@ -30,7 +30,7 @@ import numpy as np
 from ..errors import ConvergenceError
 
 __all__ = ["ContinuationSettings", "PALCProblem", "PALCPoint", "PALCEvent", "PALCResult",
-           "palc"]
+           "palc", "point_counter"]
 
 
 @dataclass(frozen=True)
@@ -163,6 +163,23 @@ class PALCResult:
     events: list[PALCEvent]
     status: str
     message: str
+
+
+def point_counter(enabled: bool, total: int, desc: str):
+    """A tqdm bar counting accepted points, and the callback that advances it.
+
+    Returns ``(bar, callback)``, both None when ``enabled`` is False; close the bar when done.
+    """
+    if not enabled:
+        return None, None
+    from tqdm.auto import tqdm
+
+    bar = tqdm(total=total, desc=desc, unit="pt")
+
+    def callback(pt: "PALCPoint") -> None:
+        bar.update(1)
+
+    return bar, callback
 
 
 def _wnorm(z: np.ndarray, w: np.ndarray) -> float:

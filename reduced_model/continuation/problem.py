@@ -196,40 +196,34 @@ class MLGProblem(ODEProblem):
         rhs_many_kernel(X, self._k(p), out)
         return out
 
-    def f_fx(self, X: np.ndarray, p: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    def _all(self, X: np.ndarray, p: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """One kernel call: f, df/dx and df/d(V, Fz) at states X."""
         X = np.ascontiguousarray(np.atleast_2d(X), dtype=float)
         N = X.shape[0]
         out = np.empty((N, 7))
         J = np.empty((N, 7, 7))
         Jp = np.empty((N, 7, 2))
         rhs_jac_many_kernel(X, self._k(p), out, J, Jp)
+        return out, J, Jp
+
+    def f_fx(self, X: np.ndarray, p: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        out, J, _ = self._all(X, p)
         return out, J
 
     def fx(self, X: np.ndarray, p: np.ndarray) -> np.ndarray:
-        return self.f_fx(X, p)[1]
+        return self._all(X, p)[1]
 
     def f_fx_fp(self, X: np.ndarray, p: np.ndarray, i: int
                 ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         if i > 1:
             return super().f_fx_fp(X, p, i)
-        X = np.ascontiguousarray(np.atleast_2d(X), dtype=float)
-        N = X.shape[0]
-        out = np.empty((N, 7))
-        J = np.empty((N, 7, 7))
-        Jp = np.empty((N, 7, 2))
-        rhs_jac_many_kernel(X, self._k(p), out, J, Jp)
+        out, J, Jp = self._all(X, p)
         return out, J, Jp[:, :, i]
 
     def fp(self, X: np.ndarray, p: np.ndarray, i: int) -> np.ndarray:
         if i > 1:
             return super().fp(X, p, i)
-        X = np.ascontiguousarray(np.atleast_2d(X), dtype=float)
-        N = X.shape[0]
-        out = np.empty((N, 7))
-        J = np.empty((N, 7, 7))
-        Jp = np.empty((N, 7, 2))
-        rhs_jac_many_kernel(X, self._k(p), out, J, Jp)
-        return Jp[:, :, i]
+        return self._all(X, p)[2][:, :, i]
 
     def observables(self, X: np.ndarray, p: np.ndarray) -> dict[str, np.ndarray]:
         """psi [deg], delta~ and beta~ [mm] (strut-bottom deflections), lambda [mm]."""
