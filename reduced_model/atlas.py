@@ -36,7 +36,7 @@ def _panel_job(params_dict: dict, out: str, kwargs: dict) -> str:
 
 def atlas(mu_list: Sequence[float] = PAPER_MU_LIST, out_dir: str | Path = "atlas", *,
           base: Parameters | None = None, scheduler: str | None = None, workers: int = 2,
-          progress: bool = False, **diagram_kwargs) -> list[Diagram2D]:
+          n_slices: int = 16, progress: bool = False, **diagram_kwargs) -> list[Diagram2D]:
     """Compute (or load) the (V, Fz) diagram for every mu in ``mu_list`` [deg].
 
     Parameters
@@ -51,6 +51,9 @@ def atlas(mu_list: Sequence[float] = PAPER_MU_LIST, out_dir: str | Path = "atlas
         Address of a Dask scheduler (e.g. ``tcp://host:8786``); needs ``dask.distributed``.
     workers : int
         Local processes when no scheduler is given.
+    n_slices : int
+        One-parameter slices per panel (default 16, a slice every 6 % of the Fz window; the
+        single-panel default of :func:`two_parameter_diagram` is 24).
     progress : bool
         Show a progress bar over panels.
     **diagram_kwargs
@@ -68,8 +71,8 @@ def atlas(mu_list: Sequence[float] = PAPER_MU_LIST, out_dir: str | Path = "atlas
     if not mus:
         raise ParameterError("mu_list is empty")
     todo = [m for m in mus if not panel_path(out, m).exists()]
-    jobs = {m: (base.replace(mu=m).to_dict(), str(panel_path(out, m)), dict(diagram_kwargs))
-            for m in todo}
+    kwargs = dict(diagram_kwargs, n_slices=n_slices)
+    jobs = {m: (base.replace(mu=m).to_dict(), str(panel_path(out, m)), kwargs) for m in todo}
     bar = None
     if progress:
         from tqdm.auto import tqdm

@@ -11,7 +11,7 @@ from .._common import (CliError, add_geometry_options, finite_float, nonneg_floa
                        parameters_from_args, print_json, positive_float, run_guarded)
 
 
-def _window_options(p: argparse.ArgumentParser) -> None:
+def _window_options(p: argparse.ArgumentParser, slices: int = 24) -> None:
     p.add_argument("--v-min", type=positive_float("--v-min", "m/s"), default=V_MIN_DEFAULT,
                    help=f"lower end of V [m/s] (default {V_MIN_DEFAULT})")
     p.add_argument("--v-max", type=positive_float("--v-max", "m/s"), default=350.0,
@@ -20,8 +20,8 @@ def _window_options(p: argparse.ArgumentParser) -> None:
                    help="lower end of Fz [N] (default 0)")
     p.add_argument("--fz-max", type=positive_float("--fz-max", "N"), default=1e6,
                    help="upper end of Fz [N] (default 1e6)")
-    p.add_argument("--slices", type=int, default=24,
-                   help="one-parameter slices in Fz behind the regions (default 24)")
+    p.add_argument("--slices", type=int, default=slices,
+                   help=f"one-parameter slices in Fz behind the regions (default {slices})")
     p.add_argument("--ntst", type=int, default=20, help="collocation intervals (default 20)")
 
 
@@ -63,7 +63,7 @@ def register(sub: "argparse._SubParsersAction") -> None:
     q.add_argument("--param", action="append", default=[], metavar="NAME=VALUE",
                    help="override a Table 1 field (units as in Parameters); repeatable")
     q.add_argument("--params", metavar="FILE", default=None, help="JSON parameter file")
-    _window_options(q)
+    _window_options(q, slices=16)
     q.add_argument("--out", metavar="DIR", required=True, help="directory of the panels")
     q.add_argument("--scheduler", metavar="ADDRESS", default=None,
                    help="Dask scheduler address (needs dask.distributed)")

@@ -410,7 +410,7 @@ def _run_curve(kind: str, problem: ODEProblem, start: StartOrbit, p: np.ndarray,
                                           f"({y[sysm.nu + 1]:.6g}, {y[sysm.nu + 2]:.6g})",
                        on_accept=on_accept)
     settings = ContinuationSettings(ds=ds, ds_min=1e-7, ds_max=ds_max, max_steps=max_steps,
-                                    newton_tol=1e-8, newton_max_iter=15)
+                                    newton_tol=1e-7, newton_max_iter=15)
     bar, cb = point_counter(progress, max_steps, f"{kind.upper()} curve")
     try:
         res = palc(prob, y0, t0, settings, progress=cb, stop=lambda: st["stop"])
@@ -446,7 +446,7 @@ def _run_curve(kind: str, problem: ODEProblem, start: StartOrbit, p: np.ndarray,
 
 def continue_lpc_curve(problem: ODEProblem, start: StartOrbit, p: np.ndarray,
                        params: tuple[str, str], window: Window, *, direction: int = 1,
-                       ds: float = 0.005, ds_max: float = 0.02, max_steps: int = 500,
+                       ds: float = 0.005, ds_max: float = 0.03, max_steps: int = 500,
                        adapt_every: int = 5, ntst: int | None = 25,
                        progress: bool = False) -> CycleCurve:
     """Follow a curve of folds of cycles through the orbit ``start`` in ``params = (a, b)``.
@@ -460,7 +460,7 @@ def continue_lpc_curve(problem: ODEProblem, start: StartOrbit, p: np.ndarray,
 
 def continue_ns_curve(problem: ODEProblem, start: StartOrbit, p: np.ndarray,
                       params: tuple[str, str], window: Window, *, direction: int = 1,
-                      ds: float = 0.005, ds_max: float = 0.02, max_steps: int = 500,
+                      ds: float = 0.005, ds_max: float = 0.03, max_steps: int = 500,
                       adapt_every: int = 5, ntst: int | None = 25,
                       progress: bool = False) -> CycleCurve:
     """Follow a curve of torus (Neimark-Sacker) bifurcations through ``start`` (which must

@@ -249,7 +249,7 @@ def _lift_curve(static_load: float, v_ref: float, v_lo: float, n: int
 
 
 def takeoff_path(static_load: float, v_rotation: float, *, v_start: float = V_START_DEFAULT,
-                 n_nodes: int = 201) -> OperatingPath:
+                 n_nodes: int = 401) -> OperatingPath:
     """A take-off run: Fz = Fz_static (1 - (V / V_R)^2) from V = v_start up to V = V_R.
 
     Parameters
@@ -261,8 +261,8 @@ def takeoff_path(static_load: float, v_rotation: float, *, v_start: float = V_ST
     v_start : float
         Speed at which the analysis starts [m/s] (default 1; must be below V_R).
     n_nodes : int
-        Nodes of the interpolated path (default 201; the interpolation error of Fz is then
-        below 1e-6 of the static load).
+        Nodes of the interpolated path (default 401: the interpolation error of Fz is then
+        below 2e-7 of the static load).
     """
     fz0 = _check_positive("static load", static_load, "N")
     vr = _check_positive("rotation speed V_R", v_rotation, "m/s")
@@ -279,7 +279,7 @@ def takeoff_path(static_load: float, v_rotation: float, *, v_start: float = V_ST
 
 
 def landing_path(static_load: float, v_touchdown: float, *, v_taxi: float = V_TAXI_DEFAULT,
-                 n_nodes: int = 201) -> OperatingPath:
+                 n_nodes: int = 401) -> OperatingPath:
     """A landing run: Fz = Fz_static (1 - (V / V_TD)^2) from touchdown at V_TD down to v_taxi.
 
     Parameters
@@ -291,7 +291,7 @@ def landing_path(static_load: float, v_touchdown: float, *, v_taxi: float = V_TA
     v_taxi : float
         Speed at which the run ends [m/s] (default 10; must be below V_TD).
     n_nodes : int
-        Nodes of the interpolated path.
+        Nodes of the interpolated path (default 401).
     """
     fz0 = _check_positive("static load", static_load, "N")
     vtd = _check_positive("touchdown speed V_TD", v_touchdown, "m/s")
