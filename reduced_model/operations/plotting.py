@@ -264,34 +264,47 @@ def plot_damper(result, *, ax=None) -> plt.Figure:
     return fig
 
 
-def plot_damper_study(study, ax=None) -> plt.Figure:
-    """Minimum damping against mu, marked by the limiting shimmy type; infeasible angles are
-    drawn at the top of the axis with the persistent types."""
+def plot_damper_study(study, ax=None) -> "plt.Figure":
+    """Minimum damping against mu, marked by the limiting shimmy type. Angles where the damper
+    alone cannot remove every shimmy are drawn as crosses at the top with the persistent types;
+    hollow markers give what the other types need there."""
     if ax is None:
-        fig, ax = plt.subplots(figsize=(7, 4.5), constrained_layout=True)
+        fig, ax = plt.subplots(figsize=(7.5, 4.8), constrained_layout=True)
     else:
         fig = ax.figure
     res = sorted(study.results, key=lambda r: r.params.mu)
-    top = max([r.c_min for r in res if r.feasible] + [getattr(res[0].params, res[0].damper)])
-    for r in res:
+    partial = [v for r in res for v in r.by_type().values() if not isinstance(v, str)]
+    top = max([r.c_min for r in res if r.feasible] + partial
+              + [getattr(res[0].params, res[0].damper)])
+    for k, r in enumerate(res):
         mu = r.params.mu
         if r.feasible:
             d = r.limiting.dominant_dof
             ax.plot([mu], [r.c_min], "o", ms=9, color=DOF_COLORS.get(d, "0.4"))
-            ax.annotate(f"{r.limiting.type}/{d}\nV={r.limiting.V:.1f}", (mu, r.c_min),
-                        fontsize=7, xytext=(6, -4), textcoords="offset points")
-        else:
-            ax.plot([mu], [1.15 * top], "x", ms=10, color="black")
-            ax.annotate("not removable:\n" + ", ".join(r.persistent), (mu, 1.15 * top),
-                        fontsize=7, xytext=(6, -4), textcoords="offset points")
+            ax.annotate(f"{r.c_min:.0f}\n{r.limiting.type}, V={r.limiting.V:.1f}",
+                        (mu, r.c_min), fontsize=7, xytext=(6, -4), textcoords="offset points")
+            continue
+        kinds = sorted({p.split("(")[-1].rstrip(")") for p in r.persistent})
+        ax.plot([mu], [1.12 * top], "x", ms=10, color="black")
+        ax.annotate("+".join(kinds), (mu, 1.12 * top), fontsize=7, ha="center",
+                    xytext=(0, 7 if k % 2 == 0 else -14), textcoords="offset points")
+        for dof, v in r.by_type().items():
+            if not isinstance(v, str):
+                ax.plot([mu], [v], "o", ms=8, mfc="white", color=DOF_COLORS.get(dof, "0.4"))
     c0 = getattr(res[0].params, res[0].damper)
-    ax.axhline(c0, color="0.5", ls="--", lw=0.8, label=f"baseline {c0:g}")
+    ax.axhline(c0, color="0.5", ls="--", lw=0.8)
+    ax.axhline(1.12 * top, color="0.8", lw=0.6)
     ax.set_xlabel("side-stay angle mu [deg]")
     ax.set_ylabel(f"minimum {res[0].damper} [N m s/rad]")
-    ax.set_ylim(0, 1.3 * top)
+    ax.set_ylim(0, 1.25 * top)
     ax.grid(alpha=0.3)
     from matplotlib.lines import Line2D
     handles = [Line2D([], [], ls="", marker="o", color=DOF_COLORS[d], label=f"{d}-shimmy limits")
                for d in ("psi", "delta", "beta")]
-    ax.legend(handles=handles, fontsize=7, loc="upper left")
+    handles += [Line2D([], [], ls="", marker="o", mfc="white", color="0.3",
+                       label="needed by one type (others persist)"),
+                Line2D([], [], ls="", marker="x", color="black",
+                       label=f"not removable by {res[0].damper} alone"),
+                Line2D([], [], ls="--", color="0.5", label=f"baseline {c0:g}")]
+    ax.legend(handles=handles, fontsize=7, loc="center right")
     return fig
