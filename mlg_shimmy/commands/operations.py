@@ -85,7 +85,8 @@ def _analysis_options(p: argparse.ArgumentParser) -> None:
                    help="collocation mesh intervals of the periodic orbits (default 40)")
     p.add_argument("--no-isolas", action="store_true",
                    help="skip the search by simulation for branches not born at a Hopf point "
-                        "on the path (faster; may miss isolas)")
+                        "on the path (faster; misses isolas and shimmy born before the start "
+                        "of the path)")
 
 
 def _check_ntst(args: argparse.Namespace) -> None:

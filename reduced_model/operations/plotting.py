@@ -82,10 +82,13 @@ def plot_path_risk(risk: PathRisk, *, diagram=None, curves: CrossingCurves | Non
     elif curves is not None:
         for c in curves.curves:
             ax_p.plot(c.V, c.Fz, **_CURVE_STYLE.get(c.type, {}), zorder=2)
-    st = status_along(risk, s)
-    for k in range(s.size - 1):
-        ax_p.plot(V[k:k + 2], Fz[k:k + 2], color=STATUS_COLORS[st[k]], lw=4.0,
-                  solid_capstyle="butt", zorder=4)
+    st = status_along(risk, 0.5 * (s[:-1] + s[1:]))
+    k0 = 0
+    for k in range(1, st.size + 1):          # one polyline per run of equal status
+        if k == st.size or st[k] != st[k0]:
+            ax_p.plot(V[k0:k + 1], Fz[k0:k + 1], color=STATUS_COLORS[st[k0]], lw=4.0,
+                      solid_capstyle="butt", solid_joinstyle="round", zorder=4)
+            k0 = k
     k_arrow = int(0.55 * s.size)
     ax_p.annotate("", xy=(V[k_arrow + 3], Fz[k_arrow + 3]), xytext=(V[k_arrow], Fz[k_arrow]),
                   arrowprops=dict(arrowstyle="-|>", color="black", lw=1.2), zorder=6)

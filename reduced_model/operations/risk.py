@@ -998,11 +998,12 @@ def status_along(risk: PathRisk, s: Sequence[float] | np.ndarray) -> np.ndarray:
     unstable, no stable periodic orbit)."""
     s = np.atleast_1d(np.asarray(s, dtype=float))
     out = np.full(s.size, "safe", dtype=object)
+    tol = 1e-9 * max(risk.path.length, 1.0)
 
     def covered(kind: str) -> np.ndarray:
         m = np.zeros(s.size, bool)
         for iv in risk.intervals_of(kind):
-            m |= (s >= iv.s_start) & (s <= iv.s_end)
+            m |= (s >= iv.s_start - tol) & (s <= iv.s_end + tol)
         return m
 
     out[covered("hysteresis")] = "hysteresis"
