@@ -173,6 +173,11 @@ class OperatingPath:
                               float(self.Fz[-1]) + d * ends[3], ends[2], ends[3])
         else:
             V, Fz, dV, dFz = float(iv(s)), float(ifz(s)), float(div(s)), float(difz(s))
+            # the ends exactly (an unloaded end stays at Fz = 0, not at round-off)
+            if s <= 1e-12 * L:
+                V, Fz = float(self.V[0]), float(self.Fz[0])
+            elif s >= L * (1 - 1e-12):
+                V, Fz = float(self.V[-1]), float(self.Fz[-1])
         # the load of an unloaded end (take-off, touchdown) stays 0, also in round-off and in
         # the extension along the end tangent
         if Fz < 0.0:
