@@ -196,7 +196,7 @@ def load_dataclass(cls: type[T], path: str | Path) -> T:
     hints = typing.get_type_hints(cls)
     values: dict[str, Any] = {}
     for f in dataclasses.fields(cls):
-        if f.name in meta:
+        if f.init and f.name in meta:
             values[f.name] = _from_value(hints.get(f.name, Any), _join_arrays(meta[f.name],
                                                                             arrays))
     return cls(**values)

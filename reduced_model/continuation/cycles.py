@@ -338,8 +338,19 @@ def _run(problem: ODEProblem, disc: Discretisation, y0: np.ndarray, t0: np.ndarr
         st.max_amp = max(st.max_amp, amp)
         if pt.y[-2] > cyc.max_period:
             st.stop_reason = f"the period exceeds max_period = {cyc.max_period:g} s"
+        prev_amp = st.extra.get("prev_amp")
+        falling = st.extra.get("falling", False)
+        st.extra["prev_amp"] = amp
+        if prev_amp is not None:
+            st.extra["falling"] = amp < prev_amp
         if st.steps > 2 and amp < cyc.min_amplitude * st.max_amp:
             st.stop_reason = "the orbit shrank to a Hopf point"
+            st.hopf_end = True
+        elif (st.steps > 2 and falling and prev_amp is not None and amp > prev_amp
+              and prev_amp < 0.15 * st.max_amp):
+            # a large step went through the Hopf point and the branch is running back along
+            # itself (the amplitude has a minimum at a small value): it ended there
+            st.stop_reason = "the orbit shrank to a Hopf point (stepped through it)"
             st.hopf_end = True
         # closed loop: the branch passes a point it has already visited (the start, for an
         # isola continued from a simulated orbit; any earlier point, for a branch that has
@@ -506,7 +517,7 @@ def _terminal_hopf(problem: ODEProblem, p: np.ndarray, param: str, last, cyc: Cy
         h = locate_hopf(problem, x_mean, q, param)
     except ConvergenceError:
         return None
-    if abs(h.param - last.y[-1]) > 0.05 * max(1.0, abs(last.y[-1])):
+    if abs(h.param - last.y[-1]) > 0.15 * max(1.0, abs(last.y[-1])):
         return None
     return SpecialPoint(type="H", index=index, param=h.param, x=h.x, period=h.period,
                         data={"freq_hz": h.freq_hz, "lyapunov": h.lyapunov, "kind": h.kind,
