@@ -467,8 +467,14 @@ def _cycle_curves(kind: str, prob: MLGProblem, diags: list[BifurcationDiagram],
                                    profile=np.asarray(s.data["profile"]), period=s.period,
                                    a=s.param, theta=theta)
                 p = prob.with_values(V=s.param, Fz=d.Fz)
+                done = list(out)
+
+                def known(a: float, b: float, done=done) -> bool:
+                    return any(_near_polyline(c.a, c.b, a, b, window) < 4e-3 for c in done)
+
                 try:
-                    c = _both_ways(fn, prob, start, p, ("V", "Fz"), window, progress=progress)
+                    c = _both_ways(fn, prob, start, p, ("V", "Fz"), window, progress=progress,
+                                   known=known)
                 except (ConvergenceError, ParameterError, np.linalg.LinAlgError,
                         RuntimeError) as exc:
                     notes.append(f"{kind} curve from (V, Fz) = ({s.param:.4g}, {d.Fz:.4g}): "

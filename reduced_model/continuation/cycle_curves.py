@@ -223,7 +223,7 @@ def _amplitude(disc: Discretisation, U: np.ndarray) -> float:
 def _run_curve(kind: str, problem: ODEProblem, start: StartOrbit, p: np.ndarray,
                params: tuple[str, str], window: Window, direction: int, ds: float,
                ds_max: float, max_steps: int, adapt_every: int, progress: bool,
-               ntst: int | None) -> CycleCurve:
+               ntst: int | None, known=None) -> CycleCurve:
     n = problem.n
     ia, ib = problem.index(params[0]), problem.index(params[1])
     p = np.array(p, dtype=float)
@@ -389,6 +389,14 @@ def _run_curve(kind: str, problem: ODEProblem, start: StartOrbit, p: np.ndarray,
             st["stop"] = f"the torus angle reached a strong resonance (theta = {y[-1]:.4f})"
             st["reason"] = "resonance"
             return
+        if known is not None and known(a, b):
+            st["near_known"] = st.get("near_known", 0) + 1
+            if st["near_known"] >= 3 and st["steps"] >= 3:
+                st["stop"] = "the curve ran onto a curve already computed"
+                st["reason"] = "joined"
+                return
+        else:
+            st["near_known"] = 0
         dist = math.hypot((a - st["start"][0]) / sa, (b - st["start"][1]) / sb)
         if dist > 5 * ds_max:
             st["left"] = True
@@ -448,25 +456,27 @@ def continue_lpc_curve(problem: ODEProblem, start: StartOrbit, p: np.ndarray,
                        params: tuple[str, str], window: Window, *, direction: int = 1,
                        ds: float = 0.005, ds_max: float = 0.03, max_steps: int = 500,
                        adapt_every: int = 5, ntst: int | None = 25,
-                       progress: bool = False) -> CycleCurve:
+                       progress: bool = False, known=None) -> CycleCurve:
     """Follow a curve of folds of cycles through the orbit ``start`` in ``params = (a, b)``.
 
     Steps are fractions of the window (scaled arclength in the two parameters); the start
-    orbit is re-discretised on ``ntst`` mesh intervals (None: keep its mesh).
+    orbit is re-discretised on ``ntst`` mesh intervals (None: keep its mesh). ``known(a, b)``
+    (optional) says whether a point lies on a curve already computed; the continuation stops
+    when it has run along one for three steps.
     """
     return _run_curve("lpc", problem, start, p, params, window, direction, ds, ds_max,
-                      max_steps, adapt_every, progress, ntst)
+                      max_steps, adapt_every, progress, ntst, known)
 
 
 def continue_ns_curve(problem: ODEProblem, start: StartOrbit, p: np.ndarray,
                       params: tuple[str, str], window: Window, *, direction: int = 1,
                       ds: float = 0.005, ds_max: float = 0.03, max_steps: int = 500,
                       adapt_every: int = 5, ntst: int | None = 25,
-                      progress: bool = False) -> CycleCurve:
+                      progress: bool = False, known=None) -> CycleCurve:
     """Follow a curve of torus (Neimark-Sacker) bifurcations through ``start`` (which must
     carry the rotation angle ``theta`` of its critical multipliers) in ``params = (a, b)``."""
     if not math.isfinite(start.theta):
         from ..errors import ParameterError
         raise ParameterError("an NS curve needs the torus angle theta of the start orbit")
     return _run_curve("ns", problem, start, p, params, window, direction, ds, ds_max,
-                      max_steps, adapt_every, progress, ntst)
+                      max_steps, adapt_every, progress, ntst, known)
