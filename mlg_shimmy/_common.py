@@ -15,7 +15,7 @@ from reduced_model.io import to_jsonable
 from reduced_model.parameters import Parameters
 
 __all__ = ["CliError", "finite_float", "positive_float", "nonneg_float", "add_geometry_options",
-           "add_v_window", "check_v_window", "parameters_from_args", "print_json", "fail",
+           "add_operating_point", "add_v_window", "check_v_window", "parameters_from_args", "print_json", "fail",
            "run_guarded"]
 
 
@@ -73,6 +73,14 @@ def add_geometry_options(p: argparse.ArgumentParser, *, mu_required: bool = True
                         "units as in `Parameters` (repeatable)")
     p.add_argument("--params", metavar="FILE", default=None,
                    help="JSON file of parameters (as written by Parameters.save) to start from")
+
+
+def add_operating_point(p: argparse.ArgumentParser) -> None:
+    """--v [m/s] and --fz [N], both required."""
+    p.add_argument("--v", type=positive_float("--v", "m/s"), required=True,
+                   help="forward velocity V [m/s] (> 0)")
+    p.add_argument("--fz", type=nonneg_float("--fz", "N"), required=True,
+                   help="vertical force Fz [N] (>= 0)")
 
 
 def add_v_window(p: argparse.ArgumentParser) -> None:

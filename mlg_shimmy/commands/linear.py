@@ -4,8 +4,8 @@ from __future__ import annotations
 
 import argparse
 
-from .._common import (add_geometry_options, nonneg_float, parameters_from_args, print_json,
-                       positive_float, run_guarded)
+from .._common import (add_geometry_options, add_operating_point, parameters_from_args,
+                       print_json, run_guarded)
 from ..backends import add_model_options, backend_from_args
 
 
@@ -16,10 +16,7 @@ def register(sub: "argparse._SubParsersAction") -> None:
                     "linearisation with growth rate [1/s], frequency [Hz] and dominant DoF, "
                     "sorted by decreasing real part.")
     add_geometry_options(p)
-    p.add_argument("--v", type=positive_float("--v", "m/s"), required=True,
-                   help="forward velocity V [m/s] (> 0)")
-    p.add_argument("--fz", type=nonneg_float("--fz", "N"), required=True,
-                   help="vertical force Fz [N] (>= 0)")
+    add_operating_point(p)
     add_model_options(p)
     p.add_argument("--json", action="store_true", help="print one JSON object")
     p.set_defaults(run=lambda a: run_guarded("mlg-shimmy linear", lambda: _run(a)))

@@ -7,8 +7,8 @@ import argparse
 from reduced_model.simulate import INIT_UNITS
 from reduced_model.timeseries import parse_impulse
 
-from .._common import (CliError, add_geometry_options, nonneg_float, parameters_from_args,
-                       print_json, positive_float, run_guarded)
+from .._common import (CliError, add_geometry_options, add_operating_point,
+                       parameters_from_args, print_json, positive_float, run_guarded)
 from ..backends import add_model_options, backend_from_args
 
 
@@ -20,10 +20,7 @@ def register(sub: "argparse._SubParsersAction") -> None:
                     "report steady-state amplitudes, dominant frequencies and the shimmy type "
                     "over the last part of the run.")
     add_geometry_options(p)
-    p.add_argument("--v", type=positive_float("--v", "m/s"), required=True,
-                   help="forward velocity V [m/s] (> 0)")
-    p.add_argument("--fz", type=nonneg_float("--fz", "N"), required=True,
-                   help="vertical force Fz [N] (>= 0)")
+    add_operating_point(p)
     p.add_argument("--t-end", type=positive_float("--t-end", "s"), required=True,
                    help="duration of the run [s]")
     p.add_argument("--init", action="append", default=[], metavar="NAME=VALUE",
