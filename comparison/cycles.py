@@ -9,7 +9,8 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from reduced_model import Parameters, SimulationResult, simulate
-from reduced_model.continuation import ContinuationSettings, MLGProblem
+from reduced_model.continuation import ContinuationSettings
+from reduced_model.problem import MLGProblem
 from reduced_model.continuation.cycles import (CycleSettings, continue_cycles_from_orbit,
                                                orbit_guess_from_samples)
 from reduced_model.errors import ConvergenceError

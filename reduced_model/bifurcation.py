@@ -20,7 +20,7 @@ from .continuation.cycles import (CycleBranch, CycleSettings, continue_cycles_fr
                                   continue_cycles_from_orbit, orbit_guess_from_samples)
 from .continuation.equilibria import EquilibriumBranch, HopfPoint, continue_equilibria, locate_hopf
 from .continuation.palc import ContinuationSettings
-from .continuation.problem import MLGProblem
+from .problem import MLGProblem
 from .errors import ConvergenceError, ParameterError
 from .io import load_dataclass, save_dataclass, to_jsonable
 from .linear import modal_participation, mode_families

@@ -32,7 +32,7 @@ from .continuation.cycle_curves import (CycleCurve, StartOrbit, continue_lpc_cur
 from .continuation.cycles import (CycleBranch, CycleSettings, continue_cycles_from_orbit)
 from .continuation.equilibria import locate_hopf
 from .continuation.palc import ContinuationSettings
-from .continuation.problem import MLGProblem
+from .problem import MLGProblem
 from .errors import ConvergenceError, ParameterError
 from .io import load_dataclass, save_dataclass, to_jsonable
 from .parameters import V_MIN_DEFAULT, Parameters

@@ -1,29 +1,15 @@
-"""Exception types of the project. Every error names the quantity at fault."""
+"""Exception types of the project. Every error names the quantity at fault.
+
+:class:`ParameterError` and :class:`ConvergenceError` are the continuation engine's own
+(:mod:`reduced_model.continuation.errors`), so that an error raised inside the engine and one
+raised by the gear are the same type.
+"""
 
 from __future__ import annotations
 
+from .continuation.errors import ConvergenceError, ParameterError
+
 __all__ = ["ParameterError", "ConvergenceError", "ModelError"]
-
-
-class ParameterError(ValueError):
-    """A parameter, state or option is outside its allowed range."""
-
-
-class ConvergenceError(RuntimeError):
-    """A Newton iteration, root solve or integration did not converge.
-
-    Attributes
-    ----------
-    where : str
-        Where it failed (e.g. ``'V = 12.3 m/s'``).
-    partial : object or None
-        What was computed before the failure, if anything.
-    """
-
-    def __init__(self, message: str, *, where: str = "", partial: object | None = None):
-        super().__init__(message if not where else f"{message} (at {where})")
-        self.where = where
-        self.partial = partial
 
 
 class ModelError(RuntimeError):

@@ -19,6 +19,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from .dof import DOFS, modal_participation
 from .equations import MLGSystem
 from .equilibrium import Equilibrium, straight_rolling
 from .io import load_json, save_json, to_jsonable
@@ -27,7 +28,6 @@ from .parameters import Parameters
 __all__ = ["Mode", "LinearAnalysis", "ModalAnalysisMixin", "linear_analysis",
            "modal_participation", "mode_families", "DOFS"]
 
-DOFS = ("psi", "delta", "beta")
 
 
 @dataclass(frozen=True)
@@ -66,18 +66,6 @@ class Mode:
                 "freq_hz": self.freq_hz, "damping_ratio": self.damping_ratio,
                 "dominant_dof": self.dominant_dof,
                 "participation": dict(self.participation)}
-
-
-def modal_participation(s: complex, v: np.ndarray, params: Parameters) -> dict[str, float]:
-    """Energy shares of psi, delta and beta in an eigenvector v of eigenvalue s (see module)."""
-    k = (params.k_psi, params.k_delta, params.k_beta)
-    inertia = (params.I_psi, params.I_delta, params.I_beta)
-    s2 = abs(s) ** 2
-    w = [(k[i] + inertia[i] * s2) * abs(v[i]) ** 2 for i in range(3)]
-    tot = sum(w)
-    if tot == 0.0:
-        return {d: 0.0 for d in DOFS}
-    return {d: float(wi / tot) for d, wi in zip(DOFS, w)}
 
 
 def _classify(s: complex, v: np.ndarray, part: dict[str, float], params: Parameters) -> str:

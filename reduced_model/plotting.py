@@ -152,7 +152,7 @@ def plot_bifurcation_diagram(diagram, observable: str = "psi", ax=None, *,
     if ax is None:
         _, ax = plt.subplots(figsize=(7, 4.5))
     eq = diagram.hopf.equilibria
-    from reduced_model.continuation.problem import MLGProblem
+    from reduced_model.problem import MLGProblem
     prob = MLGProblem(diagram.params)
     p = prob.with_values(V=1.0, Fz=diagram.Fz)
     eq_obs = prob.observables(eq.x, p)[observable]

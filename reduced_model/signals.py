@@ -14,7 +14,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from .parameters import Parameters
+from .dof import dominant_dof, energy_shares
 
 __all__ = ["amplitude", "dominant_frequency", "spectrum", "energy_shares", "shimmy_type",
            "NONE_THRESHOLD_DEG", "NONE_THRESHOLD_MM"]
@@ -62,33 +62,10 @@ def dominant_frequency(t: np.ndarray, signal: np.ndarray) -> float:
     return float(f[i])
 
 
-def energy_shares(x: np.ndarray, params: Parameters,
-                  weights: np.ndarray | None = None) -> dict[str, float]:
-    """Oscillation-energy shares of psi, delta, beta over states x (N, 7).
-
-    ``weights`` (N,) are quadrature weights of the samples (uniform if omitted), so that the
-    same measure serves uniformly sampled time series and collocation meshes.
-    """
-    x = np.asarray(x, dtype=float)
-    w = (np.full(x.shape[0], 1.0 / x.shape[0]) if weights is None
-         else np.asarray(weights, dtype=float) / np.sum(weights))
-    k = (params.k_psi, params.k_delta, params.k_beta)
-    inertia = (params.I_psi, params.I_delta, params.I_beta)
-
-    def var(v: np.ndarray) -> float:
-        return float(w @ (v - w @ v) ** 2)
-
-    e = [k[i] * var(x[:, i]) + inertia[i] * var(x[:, 3 + i]) for i in range(3)]
-    tot = float(sum(e))
-    if tot == 0.0:
-        return {"psi": 0.0, "delta": 0.0, "beta": 0.0}
-    return {d: float(ei / tot) for d, ei in zip(("psi", "delta", "beta"), e)}
-
-
 def shimmy_type(psi_amp_deg: float, delta_amp_mm: float, beta_amp_mm: float,
                 shares: dict[str, float]) -> str:
     """'psi', 'delta', 'beta' (largest energy share) or 'none' (motion died out)."""
     if (psi_amp_deg < NONE_THRESHOLD_DEG and delta_amp_mm < NONE_THRESHOLD_MM
             and beta_amp_mm < NONE_THRESHOLD_MM):
         return "none"
-    return max(shares, key=shares.get)
+    return dominant_dof(shares)

@@ -12,7 +12,8 @@ from scipy.integrate import solve_ivp
 
 from reduced_model import Parameters, linear_analysis, simulate
 from reduced_model.bifurcation import BifurcationDiagram, bifurcation_diagram, hopf_points
-from reduced_model.continuation import (ContinuationSettings, FunctionProblem, MLGProblem,
+from reduced_model.problem import MLGProblem
+from reduced_model.continuation import (ContinuationSettings, FunctionProblem,
                                         continue_equilibria, locate_hopf)
 from reduced_model.continuation.cycles import (CycleBranch, CycleSettings,
                                                continue_cycles_from_hopf,

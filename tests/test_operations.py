@@ -17,7 +17,7 @@ import pytest
 from mlg_shimmy.cli import main
 from reduced_model import ParameterError, Parameters, linear_analysis, simulate
 from reduced_model.bifurcation import bifurcation_diagram, hopf_points
-from reduced_model.continuation.problem import MLGProblem
+from reduced_model.problem import MLGProblem
 from reduced_model.operations import (
     FZ_SCALE,
     OperatingPath,

@@ -8,8 +8,8 @@
 from .equilibria import (EquilibriumBranch, HopfPoint, SpecialPoint, continue_equilibria,
                          first_lyapunov_coefficient, locate_hopf, solve_equilibrium)
 from .palc import ContinuationSettings
-from .problem import FunctionProblem, MLGProblem, ODEProblem
+from .problem import FunctionProblem, ODEProblem
 
-__all__ = ["ODEProblem", "FunctionProblem", "MLGProblem", "ContinuationSettings",
+__all__ = ["ODEProblem", "FunctionProblem", "ContinuationSettings",
            "EquilibriumBranch", "HopfPoint", "SpecialPoint", "continue_equilibria",
            "locate_hopf", "first_lyapunov_coefficient", "solve_equilibrium"]

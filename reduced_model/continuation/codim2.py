@@ -27,8 +27,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from ..errors import ConvergenceError, ParameterError
-from ..io import load_dataclass, save_dataclass
+from .errors import ConvergenceError, ParameterError
+from .io import load_dataclass, save_dataclass
 from .equilibria import (HopfPoint, _dJ, _jac, first_lyapunov_coefficient,
                          match_eigenvalues)
 from .palc import ContinuationSettings, PALCProblem, palc, point_counter

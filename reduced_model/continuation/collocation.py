@@ -72,7 +72,7 @@ class CollocationMesh:
     def uniform(cls, ntst: int, ncol: int) -> "CollocationMesh":
         """A uniform mesh."""
         if ntst < 2 or not 2 <= ncol <= 7:
-            from ..errors import ParameterError
+            from .errors import ParameterError
             raise ParameterError(f"ntst = {ntst} must be >= 2 and ncol = {ncol} in [2, 7]")
         return cls(np.linspace(0.0, 1.0, ntst + 1), ncol)
 

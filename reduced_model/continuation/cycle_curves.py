@@ -35,8 +35,8 @@ import numpy as np
 import scipy.sparse as sps
 import scipy.sparse.linalg as spla
 
-from ..errors import ConvergenceError
-from ..io import load_dataclass, save_dataclass
+from .errors import ConvergenceError
+from .io import load_dataclass, save_dataclass
 from .codim2 import Window
 from .collocation import CollocationMesh, Discretisation
 from .palc import ContinuationSettings, PALCProblem, palc, point_counter
@@ -476,7 +476,7 @@ def continue_ns_curve(problem: ODEProblem, start: StartOrbit, p: np.ndarray,
     """Follow a curve of torus (Neimark-Sacker) bifurcations through ``start`` (which must
     carry the rotation angle ``theta`` of its critical multipliers) in ``params = (a, b)``."""
     if not math.isfinite(start.theta):
-        from ..errors import ParameterError
+        from .errors import ParameterError
         raise ParameterError("an NS curve needs the torus angle theta of the start orbit")
     return _run_curve("ns", problem, start, p, params, window, direction, ds, ds_max,
                       max_steps, adapt_every, progress, ntst, known)

@@ -24,8 +24,8 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from ..errors import ConvergenceError, ParameterError
-from ..io import load_dataclass, save_dataclass, to_jsonable
+from .errors import ConvergenceError, ParameterError
+from .io import load_dataclass, save_dataclass, to_jsonable
 from .collocation import CollocationMesh, Discretisation, evaluate_piecewise
 from .equilibria import HopfPoint, SpecialPoint, match_eigenvalues
 from .palc import ContinuationSettings, PALCProblem, PALCResult, palc
@@ -431,11 +431,7 @@ def _assemble(problem: ODEProblem, disc: Discretisation, res: PALCResult, st: _S
         names = tuple(obs)
         maxima.append([float(np.max(v)) for v in obs.values()])
         amps.append([0.5 * float(np.ptp(v)) for v in obs.values()])
-        if hasattr(problem, "energy_shares"):
-            shares = problem.energy_shares(X, q)
-            dom.append(max(shares, key=shares.get))
-        else:
-            dom.append("")
+        dom.append(problem.classify_orbit(X, q))
         mu = pt.aux["mu"]
         order = np.argsort(-np.abs(mu))
         mu_sorted = mu[order]

@@ -17,8 +17,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from ..errors import ConvergenceError, ParameterError
-from ..io import load_dataclass, save_dataclass
+from .errors import ConvergenceError, ParameterError
+from .io import load_dataclass, save_dataclass
 from .palc import ContinuationSettings, PALCProblem, PALCResult, palc
 from .problem import ODEProblem
 
@@ -56,7 +56,7 @@ class SpecialPoint:
 
     def summary(self) -> dict:
         """JSON-ready record."""
-        from ..io import to_jsonable
+        from .io import to_jsonable
         return {"type": self.type, "param": self.param, "period": self.period,
                 **to_jsonable(self.data)}
 

@@ -27,7 +27,7 @@ from typing import Any
 
 import numpy as np
 
-from ..errors import ConvergenceError
+from .errors import ConvergenceError
 
 __all__ = ["ContinuationSettings", "PALCProblem", "PALCPoint", "PALCEvent", "PALCResult",
            "palc", "point_counter"]
@@ -74,7 +74,7 @@ class ContinuationSettings:
     max_location_iter: int = 40
 
     def __post_init__(self) -> None:
-        from ..errors import ParameterError
+        from .errors import ParameterError
 
         if not (0 < self.ds_min <= abs(self.ds) <= self.ds_max):
             raise ParameterError(f"continuation steps must satisfy 0 < ds_min <= |ds| <= ds_max "

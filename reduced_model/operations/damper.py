@@ -54,7 +54,8 @@ from ..continuation.cycle_curves import StartOrbit, continue_lpc_curve, continue
 from ..continuation.cycles import CycleBranch, continue_cycles_from_orbit
 from ..continuation.equilibria import HopfPoint, continue_equilibria, locate_hopf
 from ..continuation.palc import ContinuationSettings
-from ..continuation.problem import MLGProblem, ODEProblem
+from ..continuation.problem import ODEProblem
+from ..problem import MLGProblem
 from ..errors import ConvergenceError, ParameterError
 from ..io import load_dataclass, save_dataclass, save_json
 from ..linear import modal_participation
@@ -398,10 +399,7 @@ def _hopf_dof(problem: ODEProblem, x: np.ndarray, p: np.ndarray, omega: float,
 
 
 def _orbit_dof(problem: ODEProblem, U: np.ndarray, p: np.ndarray) -> str:
-    if not hasattr(problem, "energy_shares"):
-        return ""
-    sh = problem.energy_shares(U, p)
-    return max(sh, key=sh.get)
+    return problem.classify_orbit(U, p)
 
 
 def _operating(problem: ODEProblem, p: np.ndarray) -> tuple[float, float]:

@@ -16,7 +16,8 @@ from __future__ import annotations
 
 import numpy as np
 
-from ..continuation.problem import MLGProblem, ODEProblem
+from ..continuation.problem import ODEProblem
+from ..problem import MLGProblem
 from ..equations import rhs_jac_many_kernel
 from ..parameters import Parameters
 from .paths import OperatingPath
@@ -116,7 +117,11 @@ class PathProblem(ODEProblem):
         """psi [deg], delta~ and beta~ [mm] (strut-bottom deflections), lambda [mm]."""
         return self.base.observables(X, self.mlg_parameters(p))
 
-    def energy_shares(self, X: np.ndarray, p: np.ndarray, weights: np.ndarray | None = None
-                      ) -> dict[str, float]:
-        """Oscillation-energy shares of psi, delta, beta along an orbit."""
-        return self.base.energy_shares(X, self.mlg_parameters(p), weights)
+    def classify_orbit(self, X: np.ndarray, p: np.ndarray) -> str:
+        """The shimmy type of an orbit (see :meth:`MLGProblem.classify_orbit`)."""
+        return self.base.classify_orbit(X, self.mlg_parameters(p))
+
+    def classify_mode(self, eigenvalue: complex, eigenvector: np.ndarray, x: np.ndarray,
+                      p: np.ndarray) -> str:
+        """The dominant DoF of a critical mode (see :meth:`MLGProblem.classify_mode`)."""
+        return self.base.classify_mode(eigenvalue, eigenvector, x, self.mlg_parameters(p))

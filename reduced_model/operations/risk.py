@@ -908,7 +908,7 @@ def crossing_curves(risk: PathRisk, window: tuple[float, float, float, float] | 
     """
     from ..continuation.codim2 import Window, continue_hopf_curve
     from ..continuation.cycle_curves import StartOrbit, continue_lpc_curve, continue_ns_curve
-    from ..continuation.problem import MLGProblem
+    from ..problem import MLGProblem
 
     path = risk.path
     if window is None:

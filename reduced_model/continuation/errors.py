@@ -1,0 +1,29 @@
+"""Exception types of the continuation engine (re-exported by the gear's ``errors``).
+
+Every error names the quantity at fault.
+"""
+
+from __future__ import annotations
+
+__all__ = ["ParameterError", "ConvergenceError"]
+
+
+class ParameterError(ValueError):
+    """A parameter, state or option is outside its allowed range."""
+
+
+class ConvergenceError(RuntimeError):
+    """A Newton iteration, root solve or integration did not converge.
+
+    Attributes
+    ----------
+    where : str
+        Where it failed (e.g. ``'V = 12.3 m/s'``).
+    partial : object or None
+        What was computed before the failure, if anything.
+    """
+
+    def __init__(self, message: str, *, where: str = "", partial: object | None = None):
+        super().__init__(message if not where else f"{message} (at {where})")
+        self.where = where
+        self.partial = partial

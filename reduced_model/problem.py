@@ -1,0 +1,164 @@
+"""The reduced landing-gear model as a problem of the continuation engine.
+
+:class:`MLGProblem` puts the compiled kernels of :mod:`reduced_model.equations` behind the
+engine's :class:`~reduced_model.continuation.problem.ODEProblem` interface: the parameter
+vector is ``(V, Fz, <every numeric Parameters field>)``, derivatives in V and Fz are exact,
+and the optional hooks label orbits and modes by the paper's degrees of freedom (psi, delta,
+beta).
+"""
+
+from __future__ import annotations
+
+import dataclasses
+from dataclasses import dataclass
+
+import numpy as np
+
+from .continuation.problem import ODEProblem
+from .equations import MLGSystem, rhs_jac_many_kernel, rhs_many_kernel
+from .errors import ParameterError
+from .parameters import Parameters
+from .dof import dominant_dof_of_mode, dominant_dof_of_orbit
+
+__all__ = ["MLGProblem"]
+
+
+#: The numeric fields of :class:`Parameters`, in order: the continuation parameters after V, Fz.
+_MLG_FIELDS = tuple(f.name for f in dataclasses.fields(Parameters)
+                    if f.type in (float, "float"))
+
+#: Units of the parameters, for messages.
+_UNITS = {"V": "m/s", "Fz": "N"}
+
+
+@dataclass
+class _KCache:
+    key: tuple | None = None
+    k: np.ndarray | None = None
+
+
+class MLGProblem(ODEProblem):
+    """The reduced MLG model as a continuation problem.
+
+    The parameter vector is ``(V, Fz, <every numeric Parameters field>)`` with the units of
+    :class:`Parameters` (mu, rho, phi0 in degrees). Derivatives with respect to V and Fz are
+    exact (generated kernels); with respect to other parameters, central differences.
+    Non-numeric fields (choices of model form) are taken from ``params`` and fixed.
+
+    Parameters
+    ----------
+    params : Parameters
+        Base parameter set (its values fill ``p0``).
+    V, Fz : float
+        Default operating point [m/s], [N].
+    """
+
+    def __init__(self, params: Parameters | None = None, V: float = 40.0, Fz: float = 2e5):
+        self.params = params or Parameters()
+        self.n = 7
+        self.param_names = ("V", "Fz") + _MLG_FIELDS
+        self.p0 = np.array([V, Fz] + [getattr(self.params, f) for f in _MLG_FIELDS])
+        self._cache = _KCache()
+
+    # --------------------------------------------------------------- parameters
+    def parameters_at(self, p: np.ndarray) -> Parameters:
+        """The :class:`Parameters` of a parameter vector (validated)."""
+        return dataclasses.replace(self.params,
+                                   **{f: float(v) for f, v in zip(_MLG_FIELDS, p[2:])})
+
+    def system_at(self, p: np.ndarray) -> MLGSystem:
+        """An :class:`MLGSystem` for the Table 1 part of a parameter vector."""
+        return MLGSystem(self.parameters_at(p))
+
+    def with_values(self, **values: float) -> np.ndarray:
+        """p0 with some entries replaced by name."""
+        p = self.p0.copy()
+        for name, v in values.items():
+            p[self.index(name)] = v
+        return p
+
+    def check_parameters(self, p: np.ndarray) -> None:
+        self._k(p)
+
+    def _k(self, p: np.ndarray) -> np.ndarray:
+        key = tuple(p[2:].tolist())
+        if self._cache.key != key:
+            self._cache.k = self.system_at(p).k(1.0, 0.0)
+            self._cache.key = key
+        k = self._cache.k.copy()
+        if not (np.isfinite(p[0]) and p[0] > 0.0):
+            raise ParameterError(f"V = {p[0]!r} m/s is outside the allowed range (0, inf) m/s")
+        if not (np.isfinite(p[1]) and p[1] >= 0.0):
+            raise ParameterError(f"Fz = {p[1]!r} N is outside the allowed range [0, inf) N")
+        k[0], k[1] = p[0], p[1]
+        return k
+
+    # --------------------------------------------------------------- evaluations
+    def f(self, X: np.ndarray, p: np.ndarray) -> np.ndarray:
+        X = np.ascontiguousarray(np.atleast_2d(X), dtype=float)
+        out = np.empty_like(X)
+        rhs_many_kernel(X, self._k(p), out)
+        return out
+
+    def _all(self, X: np.ndarray, p: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """One kernel call: f, df/dx and df/d(V, Fz) at states X."""
+        X = np.ascontiguousarray(np.atleast_2d(X), dtype=float)
+        N = X.shape[0]
+        out = np.empty((N, 7))
+        J = np.empty((N, 7, 7))
+        Jp = np.empty((N, 7, 2))
+        rhs_jac_many_kernel(X, self._k(p), out, J, Jp)
+        return out, J, Jp
+
+    def f_fx(self, X: np.ndarray, p: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        out, J, _ = self._all(X, p)
+        return out, J
+
+    def fx(self, X: np.ndarray, p: np.ndarray) -> np.ndarray:
+        return self._all(X, p)[1]
+
+    def f_fx_fp(self, X: np.ndarray, p: np.ndarray, i: int
+                ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        if i > 1:
+            return super().f_fx_fp(X, p, i)
+        out, J, Jp = self._all(X, p)
+        return out, J, Jp[:, :, i]
+
+    def fp(self, X: np.ndarray, p: np.ndarray, i: int) -> np.ndarray:
+        if i > 1:
+            return super().fp(X, p, i)
+        return self._all(X, p)[2][:, :, i]
+
+    def observables(self, X: np.ndarray, p: np.ndarray) -> dict[str, np.ndarray]:
+        """psi [deg], delta~ and beta~ [mm] (strut-bottom deflections), lambda [mm]."""
+        geom = self.system_at(p).geometry
+        d, b = geom.deflections(X[:, 1], X[:, 2])
+        return {"psi": np.degrees(X[:, 0]), "delta": 1e3 * d, "beta": 1e3 * b,
+                "lambda": 1e3 * X[:, 6]}
+
+    # --------------------------------------------------------------- hooks
+    def classify_orbit(self, X: np.ndarray, p: np.ndarray) -> str:
+        """The shimmy type of an orbit: the DoF with the largest oscillation-energy share."""
+        return dominant_dof_of_orbit(X, self.parameters_at(p))
+
+    def classify_mode(self, eigenvalue: complex, eigenvector: np.ndarray, x: np.ndarray,
+                      p: np.ndarray) -> str:
+        """The DoF with the largest energy share in a critical eigenvector."""
+        return dominant_dof_of_mode(eigenvalue, eigenvector, self.parameters_at(p))
+
+    def mode_family(self, eigenvalue: complex, x: np.ndarray, p: np.ndarray) -> str:
+        """The uncoupled DoF the mode descends from (followed to Fz = 0, see
+        :func:`reduced_model.linear.mode_families`); '' if that cannot be followed."""
+        from .errors import ConvergenceError
+        from .linear import mode_families
+
+        try:
+            return mode_families(self.parameters_at(p), float(p[0]), float(p[1]),
+                                 np.array([eigenvalue]))[0]
+        except ConvergenceError:
+            return ""
+
+    def describe(self, name: str, value: float) -> str:
+        unit = _UNITS.get(name) or Parameters.unit(name) if name in _MLG_FIELDS else \
+            _UNITS.get(name, "")
+        return f"{name} = {value:.6g}" + (f" {unit}" if unit else "")
