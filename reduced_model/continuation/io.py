@@ -115,6 +115,8 @@ def _from_value(tp: Any, value: Any) -> Any:
     if tp is complex:
         return complex(value["re"], value["im"]) if isinstance(value, dict) else complex(value)
     if isinstance(tp, type) and dataclasses.is_dataclass(tp):
+        if isinstance(value, dict) and value.get("__type__") not in (None, tp.__qualname__):
+            tp = _subclass_named(tp, value["__type__"])
         return from_jsonable(tp, value)
     if origin is tuple:
         if len(args) == 2 and args[1] is Ellipsis:
@@ -131,6 +133,17 @@ def _from_value(tp: Any, value: Any) -> Any:
     if tp is int:
         return int(value)
     return value
+
+
+def _subclass_named(tp: type, name: str) -> type:
+    """The subclass of ``tp`` called ``name`` (for fields annotated with a base class)."""
+    todo = list(tp.__subclasses__())
+    while todo:
+        c = todo.pop()
+        if c.__qualname__ == name:
+            return c
+        todo.extend(c.__subclasses__())
+    raise ValueError(f"a stored {name} is not a kind of {tp.__qualname__}")
 
 
 def from_jsonable(cls: type[T], data: dict[str, Any]) -> T:
@@ -164,8 +177,10 @@ def _split_arrays(obj: Any, arrays: dict[str, np.ndarray], path: str) -> Any:
         arrays[path] = obj
         return {"__npz__": path}
     if dataclasses.is_dataclass(obj) and not isinstance(obj, type):
-        return {f.name: _split_arrays(getattr(obj, f.name), arrays, f"{path}.{f.name}")
-                for f in stored_fields(obj)}
+        out = {f.name: _split_arrays(getattr(obj, f.name), arrays, f"{path}.{f.name}")
+               for f in stored_fields(obj)}
+        out["__type__"] = type(obj).__qualname__   # subclasses are rebuilt as themselves
+        return out
     if isinstance(obj, (list, tuple)):
         return [_split_arrays(v, arrays, f"{path}[{i}]") for i, v in enumerate(obj)]
     if isinstance(obj, dict):
