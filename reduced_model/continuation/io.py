@@ -5,6 +5,14 @@ array, everything else (numbers, strings, nested dataclasses, lists) as one JSON
 under the key ``__meta__``. Files are written to a temporary file in the same directory and
 then renamed over the target, so a crash never leaves a half-written file and an existing file
 is only replaced by a complete one.
+
+Every saved result carries its kind (the class name, ``__class__``) and the format version
+(``__format__``, :data:`FORMAT_VERSION`); an ``.npz`` file also carries a manifest of its arrays
+(shape, dtype, whether all values were finite, CRC-32 of the bytes). Loading checks all of them
+and raises :class:`ResultFileError` - one line naming the file and the fault - for a missing,
+truncated, foreign, corrupted or newer file, so a caller can recompute instead of failing later.
+A class may also define ``check_loaded(self)`` (raising ``ValueError``) for checks of its own
+(shapes that must agree, values that must be finite); it runs after every load.
 """
 
 from __future__ import annotations
@@ -17,16 +25,42 @@ import os
 import tempfile
 import types
 import typing
+import zipfile
+import zlib
 from pathlib import Path
 from typing import Any, TypeVar
 
 import numpy as np
 
+from .errors import ParameterError
+
 __all__ = ["atomic_write_bytes", "atomic_write_text", "save_dataclass", "load_dataclass",
            "to_jsonable", "from_jsonable", "save_json", "load_json", "TRANSIENT",
-           "stored_fields"]
+           "stored_fields", "FORMAT_VERSION", "ResultFileError"]
 
 T = TypeVar("T")
+
+#: Version of the saved-file layout. 1: kind, version and array manifest in ``__meta__``
+#: (files without ``__format__`` are version 0 and load without the manifest checks).
+FORMAT_VERSION = 1
+
+
+class ResultFileError(ParameterError):
+    """A saved result cannot be used: missing, unreadable, truncated, foreign, corrupted or
+    written by a newer version. The message names the file and the fault.
+
+    Attributes
+    ----------
+    path : str
+        The file.
+    fault : str
+        What is wrong with it.
+    """
+
+    def __init__(self, path: str | Path, fault: str):
+        super().__init__(f"result file {str(path)!r}: {fault}")
+        self.path = str(path)
+        self.fault = fault
 
 #: Field metadata marking a field that is not saved (e.g. the problem a branch was computed
 #: for, which is code, not data): ``field(default=None, metadata=TRANSIENT)``.
@@ -161,13 +195,84 @@ def from_jsonable(cls: type[T], data: dict[str, Any]) -> T:
 
 
 def save_json(obj: Any, path: str | Path) -> None:
-    """Write a dataclass (or JSON-able object) as indented JSON, atomically."""
-    atomic_write_text(path, json.dumps(to_jsonable(obj), indent=2))
+    """Write a dataclass (or JSON-able object) as indented JSON, atomically.
+
+    A dataclass is written with its kind (``__class__``) and the format version
+    (``__format__``) as the first keys, which :func:`load_json` checks.
+    """
+    data = to_jsonable(obj)
+    if dataclasses.is_dataclass(obj) and not isinstance(obj, type):
+        data = {"__class__": type(obj).__qualname__, "__format__": FORMAT_VERSION, **data}
+    atomic_write_text(path, json.dumps(data, indent=2))
 
 
 def load_json(cls: type[T], path: str | Path) -> T:
-    """Read a dataclass written by :func:`save_json`."""
-    return from_jsonable(cls, json.loads(Path(path).read_text()))
+    """Read a dataclass written by :func:`save_json`.
+
+    Raises
+    ------
+    ResultFileError
+        If the file is missing, not UTF-8 JSON, holds another kind of object or a newer
+        format, or its values do not make a ``cls``.
+    """
+    raw = _read_file(path)
+    try:
+        data = json.loads(raw.decode("utf-8"))
+    except UnicodeDecodeError as exc:
+        raise ResultFileError(path, f"not UTF-8 text (byte {exc.start})") from None
+    except json.JSONDecodeError as exc:
+        raise ResultFileError(path, f"not valid JSON (line {exc.lineno}, column {exc.colno}: "
+                                    f"{exc.msg}); the file may be truncated") from None
+    if not isinstance(data, dict):
+        raise ResultFileError(path, f"holds a JSON {type(data).__name__}, not a saved "
+                                    f"{cls.__qualname__}")
+    _check_kind(path, data, cls)
+    return _rebuild(path, cls, lambda: from_jsonable(cls, data))
+
+
+def _read_file(path: str | Path) -> bytes:
+    """The bytes of a result file, or :class:`ResultFileError` saying why not."""
+    p = Path(path)
+    try:
+        return p.read_bytes()
+    except FileNotFoundError:
+        raise ResultFileError(path, "no such file") from None
+    except IsADirectoryError:
+        raise ResultFileError(path, "is a directory, not a file") from None
+    except PermissionError:
+        raise ResultFileError(path, "permission denied") from None
+    except OSError as exc:
+        raise ResultFileError(path, f"cannot be read ({exc.strerror or exc})") from None
+
+
+def _check_kind(path: str | Path, meta: dict, cls: type) -> None:
+    """Check the stored kind and format version against ``cls`` and this program."""
+    stored = meta.pop("__class__", None)
+    if stored is not None and stored != cls.__qualname__:
+        raise ResultFileError(path, f"holds a {stored}, not a {cls.__qualname__}")
+    version = meta.pop("__format__", 0)
+    if isinstance(version, bool) or not isinstance(version, int) or version < 0:
+        raise ResultFileError(path, f"format version {version!r} is not a version number")
+    if version > FORMAT_VERSION:
+        raise ResultFileError(path, f"written in format version {version}, newer than this "
+                                    f"program reads ({FORMAT_VERSION}); update mlg-shimmy")
+
+
+def _rebuild(path: str | Path, cls: type[T], build: Any) -> T:
+    """Run ``build()`` and the class's own ``check_loaded``; any fault becomes a
+    :class:`ResultFileError` naming the file."""
+    try:
+        obj = build()
+        check = getattr(obj, "check_loaded", None)
+        if callable(check):
+            check()
+    except ResultFileError:
+        raise
+    except (TypeError, ValueError, KeyError, IndexError, AttributeError) as exc:
+        raise ResultFileError(path, f"does not make a valid {cls.__qualname__}: "
+                                    f"{str(exc).splitlines()[0] if str(exc) else type(exc).__name__}"
+                              ) from None
+    return obj
 
 
 def _split_arrays(obj: Any, arrays: dict[str, np.ndarray], path: str) -> Any:
@@ -198,35 +303,120 @@ def _join_arrays(obj: Any, arrays: dict[str, np.ndarray]) -> Any:
     return obj
 
 
+def _crc32(a: np.ndarray) -> int:
+    """CRC-32 of the values of an array (in C order)."""
+    return zlib.crc32(np.ascontiguousarray(a).reshape(-1).view(np.uint8)) if a.size else 0
+
+
+def _manifest_entry(a: np.ndarray) -> dict[str, Any]:
+    finite = bool(np.all(np.isfinite(a))) if a.dtype.kind in "fc" else True
+    return {"shape": list(a.shape), "dtype": a.dtype.str, "finite": finite,
+            "crc32": _crc32(a)}
+
+
 def save_dataclass(obj: Any, path: str | Path) -> None:
     """Save a (possibly nested) dataclass of arrays and scalars to an ``.npz`` file atomically.
 
     Numeric arrays anywhere in the object (also inside nested dataclasses, lists and dicts)
-    become arrays of the archive; everything else is stored as one JSON document. Use
-    :func:`load_dataclass` with the same class to read it back.
+    become arrays of the archive; everything else is stored as one JSON document, with the
+    kind (``__class__``), the format version (``__format__``) and the array manifest
+    (``__arrays__``). Use :func:`load_dataclass` with the same class to read it back.
     """
     arrays: dict[str, np.ndarray] = {}
-    meta: dict[str, Any] = {"__class__": type(obj).__qualname__}
+    meta: dict[str, Any] = {"__class__": type(obj).__qualname__, "__format__": FORMAT_VERSION}
     for f in stored_fields(obj):
         meta[f.name] = _split_arrays(getattr(obj, f.name), arrays, f.name)
+    meta["__arrays__"] = {k: _manifest_entry(a) for k, a in arrays.items()}
     buf = io.BytesIO()
     np.savez_compressed(buf, __meta__=np.array(json.dumps(meta)), **arrays)
     atomic_write_bytes(path, buf.getvalue())
 
 
+def _read_npz(path: str | Path) -> tuple[dict[str, Any], dict[str, np.ndarray]]:
+    """The metadata and arrays of an ``.npz`` result file (checked against its manifest)."""
+    raw = _read_file(path)
+    if not raw.startswith(b"PK"):
+        raise ResultFileError(path, "not an .npz archive (a saved result starts as a zip "
+                                    "file); the file is foreign or damaged")
+    try:
+        with np.load(io.BytesIO(raw), allow_pickle=False) as data:
+            files = list(data.files)
+            if "__meta__" not in files:
+                raise ResultFileError(path, "an .npz archive without the __meta__ record: "
+                                            "not a result saved by mlg-shimmy")
+            text = str(data["__meta__"])
+            arrays = {k: data[k] for k in files if k != "__meta__"}
+    except ResultFileError:
+        raise
+    except (zipfile.BadZipFile, zlib.error, EOFError, ValueError, OSError, KeyError) as exc:
+        detail = str(exc).splitlines()[0] if str(exc) else type(exc).__name__
+        if "allow_pickle" in detail:
+            detail = "it holds pickled objects, which are never loaded"
+        raise ResultFileError(path, f"truncated or corrupted archive ({detail})") from None
+    try:
+        meta = json.loads(text)
+    except json.JSONDecodeError as exc:
+        raise ResultFileError(path, f"corrupted __meta__ record ({exc.msg})") from None
+    if not isinstance(meta, dict):
+        raise ResultFileError(path, "corrupted __meta__ record (not a JSON object)")
+    manifest = meta.pop("__arrays__", None)
+    if manifest is not None:
+        _check_manifest(path, manifest, arrays)
+    return meta, arrays
+
+
+def _check_manifest(path: str | Path, manifest: Any, arrays: dict[str, np.ndarray]) -> None:
+    if not isinstance(manifest, dict):
+        raise ResultFileError(path, "corrupted array manifest")
+    for k in arrays:
+        if k not in manifest:
+            raise ResultFileError(path, f"array {k!r} is not in the manifest (the archive "
+                                        "was changed after it was saved)")
+    for k, entry in manifest.items():
+        if k not in arrays:
+            raise ResultFileError(path, f"array {k!r} is missing")
+        if not isinstance(entry, dict):
+            raise ResultFileError(path, f"corrupted manifest entry of array {k!r}")
+        a = arrays[k]
+        if list(a.shape) != entry.get("shape"):
+            raise ResultFileError(path, f"array {k!r} has shape {tuple(a.shape)}, saved as "
+                                        f"{tuple(entry.get('shape') or ())}")
+        if a.dtype.str != entry.get("dtype"):
+            raise ResultFileError(path, f"array {k!r} has dtype {a.dtype.str}, saved as "
+                                        f"{entry.get('dtype')}")
+        if entry.get("finite") and a.dtype.kind in "fc" and not np.all(np.isfinite(a)):
+            raise ResultFileError(path, f"array {k!r} holds NaN or inf values (all were "
+                                        "finite when it was saved)")
+        if _crc32(a) != entry.get("crc32"):
+            raise ResultFileError(path, f"array {k!r} is corrupted (checksum mismatch)")
+
+
 def load_dataclass(cls: type[T], path: str | Path) -> T:
     """Load an object written by :func:`save_dataclass` (nested dataclasses are rebuilt from
-    the type hints of ``cls``)."""
-    with np.load(Path(path), allow_pickle=False) as data:
-        meta = json.loads(str(data["__meta__"]))
-        arrays: dict[str, Any] = {k: data[k] for k in data.files if k != "__meta__"}
-    stored = meta.pop("__class__", None)
-    if stored is not None and stored != cls.__qualname__:
-        raise ValueError(f"{path} holds a {stored}, not a {cls.__qualname__}")
-    hints = typing.get_type_hints(cls)
-    values: dict[str, Any] = {}
-    for f in stored_fields(cls):
-        if f.init and f.name in meta:
-            values[f.name] = _from_value(hints.get(f.name, Any), _join_arrays(meta[f.name],
-                                                                            arrays))
-    return cls(**values)
+    the type hints of ``cls``).
+
+    Raises
+    ------
+    ResultFileError
+        If the file is missing, not an archive written by :func:`save_dataclass` (truncated,
+        foreign, pickled), holds another kind of object or a newer format, an array differs
+        from the manifest (shape, dtype, NaN/inf, checksum), or the values do not make a
+        ``cls`` (including the class's own ``check_loaded``).
+    """
+    meta, arrays = _read_npz(path)
+    _check_kind(path, meta, cls)
+
+    def build() -> T:
+        hints = typing.get_type_hints(cls)
+        values: dict[str, Any] = {}
+        for f in stored_fields(cls):
+            if f.init and f.name in meta:
+                try:
+                    joined = _join_arrays(meta[f.name], arrays)
+                except KeyError as exc:
+                    raise ResultFileError(path, f"field {f.name!r} refers to a missing array "
+                                                f"{exc}") from None
+                values[f.name] = _from_value(hints.get(f.name, Any), joined)
+        return cls(**values)
+
+    return _rebuild(path, cls, build)
