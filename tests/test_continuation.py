@@ -12,12 +12,9 @@ from scipy.integrate import solve_ivp
 
 from reduced_model import Parameters, linear_analysis, simulate
 from reduced_model.bifurcation import BifurcationDiagram, bifurcation_diagram, hopf_points
+from reduced_model.continuation import (ContinuationSettings, CycleBranch, FunctionProblem,
+                                        continuation, orbit_guess_from_samples)
 from reduced_model.problem import MLGProblem
-from reduced_model.continuation import (ContinuationSettings, FunctionProblem,
-                                        continue_equilibria, locate_hopf)
-from reduced_model.continuation.cycles import (CycleBranch, CycleSettings,
-                                               continue_cycles_from_hopf,
-                                               orbit_guess_from_samples)
 
 
 # ----------------------------------------------------------------------------- Hopf normal form
@@ -34,19 +31,27 @@ def _nf_problem(sig: float) -> FunctionProblem:
     return FunctionProblem(normal_form, 3, ("mu", "omega", "sigma"), [-0.5, 2.0, sig])
 
 
+def _first_hopf(prob, x0, p, param: str, lo: float, hi: float):
+    """The first Hopf point of the equilibrium branch from (x0, p[param] = lo) up to hi."""
+    q = np.array(p, dtype=float)
+    q[prob.index(param)] = lo
+    eq = continuation(prob, x0, q, param,
+                      settings=ContinuationSettings(ds=0.05, ds_max=0.25, p_min=lo, p_max=hi))
+    return eq.point("H", 1)
+
+
 @pytest.mark.parametrize("sig", [-1.0, 0.5])
 def test_normal_form_hopf_point_and_lyapunov(sig: float) -> None:
     prob = _nf_problem(sig)
-    br = continue_equilibria(prob, np.zeros(3), prob.p0, "mu",
-                             settings=ContinuationSettings(ds=0.1, ds_max=0.2, p_min=-0.5,
-                                                           p_max=0.5))
+    br = continuation(prob, np.zeros(3), prob.p0, "mu",
+                      settings=ContinuationSettings(ds=0.1, ds_max=0.2, p_min=-0.5, p_max=0.5))
     (h,) = br.hopf_points()
     assert h.param == pytest.approx(0.0, abs=1e-10)
-    assert h.data["omega"] == pytest.approx(2.0, rel=1e-10)
+    assert h.omega == pytest.approx(2.0, rel=1e-10)
     # l1 = Re(c1) / omega with c1 = 2 sigma for the normalisation q^H q = 1 (Kuznetsov);
     # the x^5 and x^2 terms do not enter l1 but test the finite-difference forms
-    assert h.data["lyapunov"] == pytest.approx(2 * sig / 2.0, rel=1e-4)
-    assert h.data["kind"] == ("supercritical" if sig < 0 else "subcritical")
+    assert h.lyapunov == pytest.approx(2 * sig / 2.0, rel=1e-4)
+    assert h.kind == ("supercritical" if sig < 0 else "subcritical")
     assert br.status == "completed"
     assert np.all(br.n_unstable[br.param < -1e-6] == 0)
     assert np.all(br.n_unstable[br.param > 1e-6] == 2)
@@ -56,11 +61,9 @@ def test_normal_form_cycles_closed_form() -> None:
     # x^5 term removed so that the orbits are exact circles r^2 = -mu / sigma, T = pi
     prob = FunctionProblem(lambda x, p: normal_form(x, p) - np.array([0.3 * x[0] ** 5, 0, x[0] ** 2]),
                            3, ("mu", "omega", "sigma"), [0.0, 2.0, -1.0])
-    h = locate_hopf(prob, np.zeros(3), prob.p0, "mu")
-    br = continue_cycles_from_hopf(prob, h, prob.p0, "mu",
-                                   settings=ContinuationSettings(ds=0.05, ds_max=0.1, p_min=-1,
-                                                                 p_max=0.8),
-                                   cycle_settings=CycleSettings(ntst=20, ncol=4))
+    h = _first_hopf(prob, np.zeros(3), prob.p0, "mu", -0.5, 0.5)
+    br = continuation(h, settings=ContinuationSettings(ds=0.05, ds_max=0.1, p_min=-1,
+                                                       p_max=0.8, ntst=20, ncol=4))
     mu = br.param
     assert br.status == "completed" and mu.max() == pytest.approx(0.8)
     np.testing.assert_allclose(br.amplitudes[:, 0], np.sqrt(mu), atol=1e-9)
@@ -77,11 +80,9 @@ def test_normal_form_cycles_closed_form() -> None:
 def test_subcritical_branch_is_unstable_and_bends_back() -> None:
     prob = FunctionProblem(lambda x, p: normal_form(x, p) - np.array([0.3 * x[0] ** 5, 0, 0]),
                            3, ("mu", "omega", "sigma"), [0.0, 2.0, 0.5])
-    h = locate_hopf(prob, np.zeros(3), prob.p0, "mu")
-    br = continue_cycles_from_hopf(prob, h, prob.p0, "mu",
-                                   settings=ContinuationSettings(ds=0.05, ds_max=0.1, p_min=-0.5,
-                                                                 p_max=0.5),
-                                   cycle_settings=CycleSettings(ntst=20, ncol=4))
+    h = _first_hopf(prob, np.zeros(3), prob.p0, "mu", -0.5, 0.5)
+    br = continuation(h, settings=ContinuationSettings(ds=0.05, ds_max=0.1, p_min=-0.5,
+                                                       p_max=0.5, ntst=20, ncol=4))
     assert np.all(br.param[1:] < 0)            # orbits exist for mu < 0 only
     assert np.all(br.n_unstable[1:] == 1)      # one multiplier outside the unit circle
     np.testing.assert_allclose(br.amplitudes[1:, 0], np.sqrt(-br.param[1:] / 0.5), rtol=1e-6)
@@ -95,9 +96,8 @@ def test_failure_is_reported_with_partial_branch() -> None:
         return np.array([-(x[0] - p[0]) + bad, -x[1]])
 
     prob = FunctionProblem(f, 2, ("mu",), [-0.5])
-    br = continue_equilibria(prob, np.zeros(2), prob.p0, "mu",
-                             settings=ContinuationSettings(ds=0.05, ds_max=0.05, p_min=-0.5,
-                                                           p_max=0.5))
+    br = continuation(prob, np.zeros(2), prob.p0, "mu",
+                      settings=ContinuationSettings(ds=0.05, ds_max=0.05, p_min=-0.5, p_max=0.5))
     assert br.status == "failed"
     assert "corrector failed at mu = 0.2" in br.message or "corrector failed at mu = 0.19999" in br.message
     assert "non-finite" in br.message
@@ -122,11 +122,11 @@ def test_fig9a_two_supercritical_hopf_points_joined_by_psi_shimmy(fig9a) -> None
     assert all(h.kind == "supercritical" and h.mode_family == "psi" for h in hopf)
     (br,) = fig9a.branches
     assert br.special_points[0].type == "H" and br.special_points[-1].type == "H"
-    assert br.special_points[-1].param == pytest.approx(hopf[1].v, rel=1e-8)
+    assert br.special_points[-1].param == pytest.approx(hopf[1].param, rel=1e-8)
     (iv,) = br.stable_intervals()
     assert iv[2] == "psi"
-    assert iv[0] == pytest.approx(hopf[0].v, rel=1e-8) and iv[1] == pytest.approx(hopf[1].v,
-                                                                                  rel=1e-8)
+    assert iv[0] == pytest.approx(hopf[0].param, rel=1e-8) and iv[1] == pytest.approx(
+        hopf[1].param, rel=1e-8)
     assert not [s for s in br.special_points if s.type in ("TR", "LPC", "PD")]
 
 
@@ -140,7 +140,7 @@ def test_hopf_points_match_eigenvalue_sign_changes(fig9a, fig9b) -> None:
                 la = linear_analysis(p, V, diag.Fz)
                 m = min(la.oscillatory_modes(), key=lambda m: abs(m.freq_hz - h.freq_hz))
                 return m.growth_rate
-            a, b = h.v * (1 - 1e-3), h.v * (1 + 2e-3)
+            a, b = h.param * (1 - 1e-3), h.param * (1 + 2e-3)
             ga, gb = growth(a), growth(b)
             assert ga * gb < 0
             for _ in range(40):
@@ -153,7 +153,7 @@ def test_hopf_points_match_eigenvalue_sign_changes(fig9a, fig9b) -> None:
                     b = c
                 else:
                     a, ga = c, gc
-            assert h.v == pytest.approx(0.5 * (a + b), rel=1e-7)
+            assert h.param == pytest.approx(0.5 * (a + b), rel=1e-7)
 
 
 def test_fig9b_delta_pair_and_torus_points(fig9b) -> None:
@@ -176,7 +176,6 @@ def test_fig9b_delta_pair_and_torus_points(fig9b) -> None:
 def test_branch_agrees_with_long_simulation(fig9a) -> None:
     # the continued orbit at V = 40 m/s against a 40 s simulation (period and amplitude)
     (br,) = fig9a.branches
-    prob = MLGProblem(Parameters(mu=0.0))
     k = int(np.argmin(np.abs(br.param - 40.0)))
     V = float(br.param[k])
     run = simulate(Parameters(mu=0.0), V, 2e5, 40.0, rtol=1e-10, atol=1e-12, sample_rate=4000)
@@ -216,13 +215,12 @@ def test_floquet_multipliers_against_variational_integration(fig9b) -> None:
 def test_mesh_refinement_converges() -> None:
     # the torus point at the left end of the delta-shimmy interval, Fz = 4e5 N
     prob = MLGProblem(Parameters(mu=0.0))
-    h = locate_hopf(prob, np.zeros(7), prob.with_values(V=7.9, Fz=4e5), "V")
+    h = _first_hopf(prob, np.zeros(7), prob.with_values(Fz=4e5), "V", 7.5, 8.5)
+    assert h.param == pytest.approx(7.927, abs=1e-3)
     vals = []
     for ntst in (10, 20, 40):
-        br = continue_cycles_from_hopf(prob, h, prob.with_values(V=7.9, Fz=4e5), "V",
-                                       settings=ContinuationSettings(ds=0.05, ds_max=2.0,
-                                                                     p_min=0.05, p_max=30.0),
-                                       cycle_settings=CycleSettings(ntst=ntst, ncol=4))
+        br = continuation(h, settings=ContinuationSettings(ds=0.05, ds_max=2.0, p_min=0.05,
+                                                           p_max=30.0, ntst=ntst, ncol=4))
         (tr,) = [s.param for s in br.special_points if s.type == "TR"]
         vals.append(tr)
     d1, d2 = abs(vals[0] - vals[2]), abs(vals[1] - vals[2])
@@ -233,7 +231,7 @@ def test_mesh_refinement_converges() -> None:
 def test_fig13_isola_and_tristability() -> None:
     d = bifurcation_diagram(Parameters(mu=24.0), 5e5)
     isolas = [br for br, o in zip(d.branches, d.origins) if o.startswith("simulation")]
-    loop = [br for br in isolas if br.special_points[-1].data.get("closed")]
+    loop = [br for br in isolas if br.closed]
     assert loop, "the psi-shimmy loop was not found"
     lpc = sorted(s.param for s in loop[0].special_points if s.type == "LPC")
     assert len(lpc) == 2

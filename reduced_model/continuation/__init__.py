@@ -1,15 +1,38 @@
-"""Numerical continuation for smooth ODEs x' = f(x, p) (the tools the paper used AUTO-07p for).
+"""Numerical continuation for smooth ODEs x' = f(x, p): the tools the paper used AUTO-07p for.
 
-* :mod:`.problem` - the ODE interface; :class:`MLGProblem` is the landing gear.
-* :mod:`.palc` - pseudo-arclength driver with step control and event location.
-* :mod:`.equilibria` - equilibria, folds, branch points, Hopf points and l1.
+One verb, applied again to its own results (see :mod:`.verb` and docs/engine.md)::
+
+    eq   = continuation(problem, x0, p, "a")            # equilibria, with H / LP / BP points
+    cyc  = continuation(eq.point("H", 1))               # cycles born at the first Hopf point
+    hc   = continuation(eq.point("H", 1), ("a", "b"))   # the Hopf curve
+    lpc  = continuation(cyc.point("LPC", 1), ("a", "b"))  # the fold-of-cycles curve
+    dbl  = continuation(cyc.point("PD", 1))             # the period-doubled branch
+
+Modules: :mod:`.problem` (the ODE interface and its hooks), :mod:`.settings` (one settings
+type, the run status), :mod:`.points` (typed special points), :mod:`.branch` (reversal,
+joining, export), :mod:`.palc` (pseudo-arclength driver), :mod:`.equilibria`,
+:mod:`.collocation` and :mod:`.cycles` (periodic orbits, Floquet multipliers),
+:mod:`.codim2` (Hopf curves), :mod:`.cycle_curves` (LPC, TR and PD curves), :mod:`.verb`.
+
+The package imports nothing outside itself but numpy, scipy, numba and tqdm.
 """
 
-from .equilibria import (EquilibriumBranch, HopfPoint, SpecialPoint, continue_equilibria,
-                         first_lyapunov_coefficient, locate_hopf, solve_equilibrium)
-from .palc import ContinuationSettings
+from .branch import concatenate
+from .codim2 import HopfCurve
+from .cycle_curves import CycleCurve, floquet_eigenfunction
+from .cycles import CycleBranch, OrbitGuess, orbit_guess_from_samples
+from .equilibria import EquilibriumBranch, first_lyapunov_coefficient, solve_equilibrium
+from .errors import ConvergenceError, ParameterError
+from .points import Codim2Point, CyclePoint, EquilibriumPoint, HopfPoint, SpecialPoint
 from .problem import FunctionProblem, ODEProblem
+from .settings import KIND_DEFAULTS, ContinuationSettings, Status, Window
+from .verb import continuation, switching_direction
 
-__all__ = ["ODEProblem", "FunctionProblem", "ContinuationSettings",
-           "EquilibriumBranch", "HopfPoint", "SpecialPoint", "continue_equilibria",
-           "locate_hopf", "first_lyapunov_coefficient", "solve_equilibrium"]
+__all__ = [
+    "continuation", "ODEProblem", "FunctionProblem", "ContinuationSettings", "KIND_DEFAULTS",
+    "Status", "Window", "OrbitGuess", "orbit_guess_from_samples", "EquilibriumBranch",
+    "CycleBranch", "HopfCurve", "CycleCurve", "SpecialPoint", "EquilibriumPoint", "HopfPoint",
+    "CyclePoint", "Codim2Point", "concatenate", "switching_direction",
+    "floquet_eigenfunction", "first_lyapunov_coefficient", "solve_equilibrium",
+    "ConvergenceError", "ParameterError",
+]

@@ -14,6 +14,30 @@ and two dense rows (phase condition and pseudo-arclength). It is solved in O(NTS
 
 The border rows are carried along and reduced at every elimination. Everything runs inside
 numba. The transfer matrices of the condensed interval equations give the monodromy matrix.
+
+Factorisation kept for several solves
+-------------------------------------
+:func:`babd_solve` eliminates and solves in one pass. :func:`babd_factor` performs the same
+elimination once and keeps every multiplier, so that :func:`babd_factor_solve` (x = M^-1 b),
+:func:`babd_factor_solve_transpose` (x = M^-T b) and :func:`babd_factor_monodromy` cost
+O(NTST NCOL^2 n^2) each afterwards. It handles a more general structured matrix M, of which
+the periodic-orbit Jacobian is the case ``nc = 1, R = I, Pz = 0``:
+
+* ``nc`` copies X^0 .. X^(nc-1) of the node values (each (NTST NCOL + 1) x n) that share the
+  interval blocks C_j (e.g. the real and imaginary parts of a complex Floquet eigenfunction),
+  plus ``nz`` dense unknowns z;
+* rows, per copy c: the collocation rows C_j [X^c_left, X^c_interior, X^c_right] + Cz[c, j] z
+  and the boundary rows X^c_N - sum_c' R[c, c'] X^c'_0 + Pz[c] z (R an (nc n) x (nc n)
+  matrix, read in n x n blocks R[c, c']); then ``nb = nz`` dense border rows
+  sum_c Brd[:, c] . X^c + Bz z.
+
+Vector layouts: an unknown vector is ``(X^0 nodes (flattened), ..., X^(nc-1) nodes, z)``; a
+right-hand side is ``(copy 0: collocation rows, boundary rows, ..., copy nc-1: ..., border
+rows)``. The elimination is the one above: interior nodes condensed interval by interval,
+mesh points U_1 .. U_(N-1) eliminated in sequence by partial pivoting over 2n rows (the same
+multipliers for every copy), then X_N = R X_0 - Pz z + r substituted and a dense
+(nc n + nz) system solved in (X^c_0, z). The transposed solve runs the adjoint of every step
+in reverse order with the same factors.
 """
 
 from __future__ import annotations
@@ -21,7 +45,9 @@ from __future__ import annotations
 import numba
 import numpy as np
 
-__all__ = ["babd_solve", "babd_monodromy", "collocation_blocks"]
+__all__ = ["babd_solve", "babd_monodromy", "collocation_blocks", "collocation_system",
+           "colloc_interp", "babd_factor", "babd_factor_solve", "babd_factor_solve_transpose",
+           "babd_factor_monodromy"]
 
 
 @numba.njit(cache=True)
@@ -329,3 +355,707 @@ def babd_monodromy(C: np.ndarray, n: int, N: int, m: int) -> np.ndarray:  # prag
         G = -np.linalg.solve(CR, CL)
         M = G @ M
     return M
+
+
+# ============================================================================ fused assembly
+
+@numba.njit(cache=True)
+def colloc_interp(U: np.ndarray, Lc: np.ndarray, Dc: np.ndarray, N: int, m: int,
+                  n: int) -> tuple[np.ndarray, np.ndarray]:  # pragma: no cover - compiled
+    """u and du/dsigma at the collocation points from the node values U (nodes, n): two
+    (N m, n) arrays (row j m + k: interval j, Gauss point k)."""
+    uc = np.zeros((N * m, n))
+    duc = np.zeros((N * m, n))
+    for j in range(N):
+        for k in range(m):
+            row = j * m + k
+            for i in range(m + 1):
+                lc = Lc[k, i]
+                dc = Dc[k, i]
+                q = j * m + i
+                for c in range(n):
+                    uc[row, c] += lc * U[q, c]
+                    duc[row, c] += dc * U[q, c]
+    return uc, duc
+
+
+@numba.njit(cache=True)
+def collocation_system(Dc: np.ndarray, Lc: np.ndarray, h: np.ndarray, T: float, U: np.ndarray,
+                       duc: np.ndarray, f: np.ndarray, J: np.ndarray, fa: np.ndarray,
+                       uc: np.ndarray, wref: np.ndarray, F: np.ndarray, C: np.ndarray,
+                       Cz: np.ndarray) -> None:  # pragma: no cover - compiled
+    """Residual and blocks of the collocation system in one pass.
+
+    Fills F (N m n + n + 1,) with the collocation residuals du/dsigma - h_j T f, the
+    periodicity residual U_N - U_0 and the phase residual sum_jk wref_jk . u_jk (wref = the
+    quadrature weight times the reference derivative, (N m, n)), and the blocks C, Cz as
+    :func:`collocation_blocks` does. Shapes: U (N m + 1, n); duc, f, fa, uc (N m, n);
+    J (N m, n, n).
+    """
+    N = h.shape[0]
+    m = Lc.shape[0]
+    n = U.shape[1]
+    ph = 0.0
+    for j in range(N):
+        hT = h[j] * T
+        for k in range(m):
+            p = j * m + k
+            for r in range(n):
+                row = k * n + r
+                F[p * n + r] = duc[p, r] - hT * f[p, r]
+                ph += wref[p, r] * uc[p, r]
+                for i in range(m + 1):
+                    lc = hT * Lc[k, i]
+                    base = i * n
+                    for c in range(n):
+                        C[j, row, base + c] = -lc * J[p, r, c]
+                    C[j, row, base + r] += Dc[k, i]
+                Cz[j, row, 0] = -h[j] * f[p, r]
+                Cz[j, row, 1] = -hT * fa[p, r]
+    nc = N * m * n
+    last = N * m
+    for r in range(n):
+        F[nc + r] = U[last, r] - U[0, r]
+    F[nc + n] = ph
+
+
+# ============================================================================ factorisation
+
+@numba.njit(cache=True)
+def _lu_partial(A: np.ndarray, k: int, piv: np.ndarray) -> None:  # pragma: no cover
+    """In-place LU with partial (row) pivoting of the first k columns of A (r x c, r >= k).
+
+    At step col the rows col and piv[col] are exchanged in columns col.. only, so the stored
+    multipliers (below the diagonal of the first k columns) are applied interleaved with the
+    exchanges (see :func:`_apply_e`). Afterwards rows 0..k-1 hold U (upper triangular in the
+    first k columns) and rows k.. the eliminated rows (zero in the first k columns, which hold
+    multipliers instead).
+    """
+    r, c = A.shape
+    for col in range(k):
+        p = col
+        best = abs(A[col, col])
+        for i in range(col + 1, r):
+            v = abs(A[i, col])
+            if v > best:
+                best = v
+                p = i
+        piv[col] = p
+        if p != col:
+            for jj in range(col, c):
+                tmp = A[col, jj]
+                A[col, jj] = A[p, jj]
+                A[p, jj] = tmp
+        d = A[col, col]
+        if d == 0.0:
+            continue
+        for i in range(col + 1, r):
+            fct = A[i, col] / d
+            A[i, col] = fct
+            if fct != 0.0:
+                for jj in range(col + 1, c):
+                    A[i, jj] -= fct * A[col, jj]
+
+
+@numba.njit(cache=True)
+def _apply_e(A: np.ndarray, piv: np.ndarray, k: int, y: np.ndarray) -> None:  # pragma: no cover
+    """y <- E y with E = L_(k-1)^-1 P_(k-1) ... L_0^-1 P_0 the elimination of _lu_partial."""
+    r = y.shape[0]
+    for col in range(k):
+        p = piv[col]
+        if p != col:
+            tmp = y[col]
+            y[col] = y[p]
+            y[p] = tmp
+        yc = y[col]
+        if yc != 0.0:
+            for i in range(col + 1, r):
+                y[i] -= A[i, col] * yc
+
+
+@numba.njit(cache=True)
+def _apply_et(A: np.ndarray, piv: np.ndarray, k: int, y: np.ndarray) -> None:  # pragma: no cover
+    """y <- E^T y (the transpose of :func:`_apply_e`)."""
+    r = y.shape[0]
+    for col in range(k - 1, -1, -1):
+        s = y[col]
+        for i in range(col + 1, r):
+            s -= A[i, col] * y[i]
+        y[col] = s
+        p = piv[col]
+        if p != col:
+            tmp = y[col]
+            y[col] = y[p]
+            y[p] = tmp
+
+
+@numba.njit(cache=True)
+def _usolve(A: np.ndarray, k: int, y: np.ndarray) -> None:  # pragma: no cover - compiled
+    """y <- U^-1 y, U the upper triangle of A[:k, :k]."""
+    for i in range(k - 1, -1, -1):
+        s = y[i]
+        for jj in range(i + 1, k):
+            s -= A[i, jj] * y[jj]
+        y[i] = s / A[i, i]
+
+
+@numba.njit(cache=True)
+def _utsolve(A: np.ndarray, k: int, y: np.ndarray) -> None:  # pragma: no cover - compiled
+    """y <- U^-T y, U the upper triangle of A[:k, :k]."""
+    for i in range(k):
+        s = y[i]
+        for jj in range(i):
+            s -= A[jj, i] * y[jj]
+        y[i] = s / A[i, i]
+
+
+@numba.njit(cache=True)
+def babd_factor(C: np.ndarray, Cz: np.ndarray, R: np.ndarray, Pz: np.ndarray, Brd: np.ndarray,
+                Bz: np.ndarray):  # pragma: no cover - compiled
+    """Factorise the structured matrix described in the module docstring.
+
+    Parameters
+    ----------
+    C : (N, m n, (m+1) n)
+        Interval blocks (columns: left mesh point, interior nodes, right mesh point), shared by
+        all copies.
+    Cz : (nc, N, m n, nz)
+        z columns of the collocation rows of each copy.
+    R : (nc n, nc n)
+        Boundary coupling: the boundary rows of copy c are X^c_N - sum_c' R[c, c'] X^c'_0.
+    Pz : (nc, n, nz)
+        z columns of the boundary rows.
+    Brd : (nb, nc, N m + 1, n)
+        Border rows over the node values of each copy (nb = nz).
+    Bz : (nb, nz)
+        Border rows over z.
+
+    Returns
+    -------
+    tuple
+        ``(LU1, piv1, Zs, beta, LU2, piv2, gamma, SN, BmN, LUf, pivf)``, the factors used by
+        :func:`babd_factor_solve`, :func:`babd_factor_solve_transpose` and
+        :func:`babd_factor_monodromy`.
+    """
+    N = C.shape[0]
+    mn = C.shape[1]
+    nc = Cz.shape[0]
+    nz = Cz.shape[3]
+    nb = Brd.shape[0]
+    n = Brd.shape[3]
+    m = mn // n
+    k = (m - 1) * n
+    w1 = k + 2 * n
+    # ---- 1. condensation of every interval: columns [interior | left | right]
+    LU1 = np.empty((N, mn, w1))
+    piv1 = np.zeros((N, k), dtype=np.int64)
+    Zs = np.empty((nc, N, mn, nz))
+    beta = np.zeros((nc, N, nb, k))
+    Bm = np.zeros((nb, nc, N + 1, n))   # border rows over the mesh points
+    Bzw = Bz.copy()
+    for i in range(nb):
+        for c in range(nc):
+            for q in range(N + 1):
+                for r in range(n):
+                    Bm[i, c, q, r] = Brd[i, c, q * m, r]
+    y = np.empty(mn)
+    for j in range(N):
+        A = LU1[j]
+        for r in range(mn):
+            for cc in range(k):
+                A[r, cc] = C[j, r, n + cc]
+            for cc in range(n):
+                A[r, k + cc] = C[j, r, cc]
+                A[r, k + n + cc] = C[j, r, m * n + cc]
+        _lu_partial(A, k, piv1[j])
+        for c in range(nc):
+            for t in range(nz):
+                for r in range(mn):
+                    y[r] = Cz[c, j, r, t]
+                _apply_e(A, piv1[j], k, y)
+                for r in range(mn):
+                    Zs[c, j, r, t] = y[r]
+            # border rows: beta U11 = Brd[interior of j]; then reduce the mesh and z columns
+            for i in range(nb):
+                b = beta[c, j, i]
+                for cc in range(k):
+                    b[cc] = Brd[i, c, j * m + 1 + cc // n, cc % n]
+                # row-vector solve b <- b U11^-1 (= U11^-T b)
+                _utsolve(A, k, b)
+                for cc in range(n):
+                    sL = 0.0
+                    sR = 0.0
+                    for t in range(k):
+                        sL += b[t] * A[t, k + cc]
+                        sR += b[t] * A[t, k + n + cc]
+                    Bm[i, c, j, cc] -= sL
+                    Bm[i, c, j + 1, cc] -= sR
+                for t2 in range(nz):
+                    s = 0.0
+                    for t in range(k):
+                        s += b[t] * Zs[c, j, t, t2]
+                    Bzw[i, t2] -= s
+    # ---- 2. sequential elimination of U_1 .. U_(N-1)
+    ncz = nc * nz
+    w2 = 3 * n + ncz
+    nm = max(N - 1, 1)
+    LU2 = np.zeros((nm, 2 * n, w2))
+    piv2 = np.zeros((nm, n), dtype=np.int64)
+    gamma = np.zeros((nc, nm, nb, n))
+    S0 = np.empty((n, n))     # coefficient of U_0
+    Sj = np.empty((n, n))     # coefficient of U_j
+    Szz = np.empty((n, ncz))  # z columns of every copy
+    for r in range(n):
+        for cc in range(n):
+            S0[r, cc] = LU1[0, k + r, k + cc]
+            Sj[r, cc] = LU1[0, k + r, k + n + cc]
+        for c in range(nc):
+            for t in range(nz):
+                Szz[r, c * nz + t] = Zs[c, 0, k + r, t]
+    for j in range(1, N):
+        M2 = LU2[j - 1]
+        for r in range(n):
+            for cc in range(n):
+                M2[r, cc] = Sj[r, cc]
+                M2[r, n + cc] = S0[r, cc]
+                M2[n + r, cc] = LU1[j, k + r, k + cc]
+                M2[n + r, 2 * n + cc] = LU1[j, k + r, k + n + cc]
+            for t in range(ncz):
+                M2[r, 3 * n + t] = Szz[r, t]
+            for c in range(nc):
+                for t in range(nz):
+                    M2[n + r, 3 * n + c * nz + t] = Zs[c, j, k + r, t]
+        _lu_partial(M2, n, piv2[j - 1])
+        for r in range(n):
+            for cc in range(n):
+                S0[r, cc] = M2[n + r, n + cc]
+                Sj[r, cc] = M2[n + r, 2 * n + cc]
+            for t in range(ncz):
+                Szz[r, t] = M2[n + r, 3 * n + t]
+        for c in range(nc):
+            for i in range(nb):
+                g = gamma[c, j - 1, i]
+                for cc in range(n):
+                    g[cc] = Bm[i, c, j, cc]
+                _utsolve(M2, n, g)
+                for cc in range(n):
+                    s0 = 0.0
+                    s1 = 0.0
+                    for t in range(n):
+                        s0 += g[t] * M2[t, n + cc]
+                        s1 += g[t] * M2[t, 2 * n + cc]
+                    Bm[i, c, 0, cc] -= s0
+                    Bm[i, c, j + 1, cc] -= s1
+                for t2 in range(nz):
+                    s = 0.0
+                    for t in range(n):
+                        s += g[t] * M2[t, 3 * n + c * nz + t2]
+                    Bzw[i, t2] -= s
+    # ---- 3. X_N = R X_0 - Pz z + r: the dense system in (X^c_0, z)
+    nf = nc * n + nz
+    LUf = np.zeros((nf, nf))
+    SN = Sj.copy()
+    BmN = np.empty((nb, nc, n))
+    for i in range(nb):
+        for c in range(nc):
+            for r in range(n):
+                BmN[i, c, r] = Bm[i, c, N, r]
+    for c in range(nc):
+        for r in range(n):
+            row = c * n + r
+            for cc in range(n):
+                LUf[row, c * n + cc] += S0[r, cc]
+            for c2 in range(nc):
+                for cc in range(n):
+                    s = 0.0
+                    for t in range(n):
+                        s += SN[r, t] * R[c * n + t, c2 * n + cc]
+                    LUf[row, c2 * n + cc] += s
+            for t2 in range(nz):
+                s = Szz[r, c * nz + t2]
+                for t in range(n):
+                    s -= SN[r, t] * Pz[c, t, t2]
+                LUf[row, nc * n + t2] = s
+    for i in range(nb):
+        row = nc * n + i
+        for c2 in range(nc):
+            for cc in range(n):
+                s = Bm[i, c2, 0, cc]
+                for c in range(nc):
+                    for t in range(n):
+                        s += BmN[i, c, t] * R[c * n + t, c2 * n + cc]
+                LUf[row, c2 * n + cc] = s
+        for t2 in range(nz):
+            s = Bzw[i, t2]
+            for c in range(nc):
+                for t in range(n):
+                    s -= BmN[i, c, t] * Pz[c, t, t2]
+            LUf[row, nc * n + t2] = s
+    pivf = np.zeros(nf, dtype=np.int64)
+    _lu_partial(LUf, nf, pivf)
+    return LU1, piv1, Zs, beta, LU2, piv2, gamma, SN, BmN, LUf, pivf
+
+
+@numba.njit(cache=True)
+def babd_factor_solve(LU1, piv1, Zs, beta, LU2, piv2, gamma, SN, BmN, LUf, pivf, R, Pz,
+                      b):  # pragma: no cover - compiled
+    """x = M^-1 b with the factors of :func:`babd_factor` (layouts in the module docstring).
+    ``b`` may hold several right-hand sides as columns, shape (size,) or (size, p)."""
+    if b.ndim == 1:
+        return _fsolve(LU1, piv1, Zs, beta, LU2, piv2, gamma, SN, BmN, LUf, pivf, R, Pz,
+                       b.reshape((b.shape[0], 1)))[:, 0]
+    return _fsolve(LU1, piv1, Zs, beta, LU2, piv2, gamma, SN, BmN, LUf, pivf, R, Pz, b)
+
+
+@numba.njit(cache=True)
+def _fsolve(LU1, piv1, Zs, beta, LU2, piv2, gamma, SN, BmN, LUf, pivf, R, Pz,
+            B):  # pragma: no cover - compiled
+    N = LU1.shape[0]
+    mn = LU1.shape[1]
+    n = SN.shape[0]
+    k = LU1.shape[2] - 2 * n
+    m = mn // n
+    nc = Zs.shape[0]
+    nz = Zs.shape[3]
+    nb = BmN.shape[0]
+    nodes = N * m + 1
+    nu = nodes * n
+    nf = nc * n + nz
+    P = B.shape[1]
+    X = np.zeros((nc * nu + nz, P))
+    top = np.empty((nc, N, mn))
+    t2 = np.empty((nc, max(N - 1, 1), n))
+    y = np.empty(mn)
+    v = np.empty(2 * n)
+    s = np.empty((nc, n))
+    g = np.empty(nf)
+    bB = np.empty(nb)
+    rhs = np.empty(max(k, n))
+    for col in range(P):
+        for i in range(nb):
+            bB[i] = B[nc * nu + i, col]
+        # 1. interval eliminations
+        for c in range(nc):
+            off = c * nu
+            for j in range(N):
+                for r in range(mn):
+                    y[r] = B[off + j * mn + r, col]
+                _apply_e(LU1[j], piv1[j], k, y)
+                for r in range(mn):
+                    top[c, j, r] = y[r]
+                for i in range(nb):
+                    acc = 0.0
+                    for t in range(k):
+                        acc += beta[c, j, i, t] * y[t]
+                    bB[i] -= acc
+        # 2. chain
+        for c in range(nc):
+            for r in range(n):
+                s[c, r] = top[c, 0, k + r]
+            for j in range(1, N):
+                for r in range(n):
+                    v[r] = s[c, r]
+                    v[n + r] = top[c, j, k + r]
+                _apply_e(LU2[j - 1], piv2[j - 1], n, v)
+                for r in range(n):
+                    t2[c, j - 1, r] = v[r]
+                    s[c, r] = v[n + r]
+                for i in range(nb):
+                    acc = 0.0
+                    for t in range(n):
+                        acc += gamma[c, j - 1, i, t] * v[t]
+                    bB[i] -= acc
+        # 3. closure and the dense system
+        for c in range(nc):
+            off = c * nu + N * mn
+            for r in range(n):
+                acc = s[c, r]
+                for t in range(n):
+                    acc -= SN[r, t] * B[off + t, col]
+                g[c * n + r] = acc
+        for i in range(nb):
+            acc = bB[i]
+            for c in range(nc):
+                off = c * nu + N * mn
+                for t in range(n):
+                    acc -= BmN[i, c, t] * B[off + t, col]
+            g[nc * n + i] = acc
+        _apply_e(LUf, pivf, nf, g)
+        _usolve(LUf, nf, g)
+        for i in range(nz):
+            X[nc * nu + i, col] = g[nc * n + i]
+        # 4. back-substitution: X_N, then U_(N-1) .. U_1
+        for c in range(nc):
+            off = c * nu
+            for r in range(n):
+                X[off + r, col] = g[c * n + r]
+            for r in range(n):
+                acc = B[off + N * mn + r, col]
+                for c2 in range(nc):
+                    for t in range(n):
+                        acc += R[c * n + r, c2 * n + t] * g[c2 * n + t]
+                for t in range(nz):
+                    acc -= Pz[c, r, t] * g[nc * n + t]
+                X[off + N * m * n + r, col] = acc
+            for j in range(N - 1, 0, -1):
+                M2 = LU2[j - 1]
+                for r in range(n):
+                    acc = t2[c, j - 1, r]
+                    for t in range(n):
+                        acc -= M2[r, n + t] * X[off + t, col]
+                        acc -= M2[r, 2 * n + t] * X[off + (j + 1) * m * n + t, col]
+                    for t in range(nz):
+                        acc -= M2[r, 3 * n + c * nz + t] * g[nc * n + t]
+                    rhs[r] = acc
+                _usolve(M2, n, rhs)
+                for r in range(n):
+                    X[off + j * m * n + r, col] = rhs[r]
+            # 5. interior nodes
+            for j in range(N):
+                A = LU1[j]
+                for r in range(k):
+                    acc = top[c, j, r]
+                    for t in range(n):
+                        acc -= A[r, k + t] * X[off + j * m * n + t, col]
+                        acc -= A[r, k + n + t] * X[off + (j + 1) * m * n + t, col]
+                    for t in range(nz):
+                        acc -= Zs[c, j, r, t] * g[nc * n + t]
+                    rhs[r] = acc
+                _usolve(A, k, rhs)
+                for r in range(k):
+                    X[off + j * m * n + n + r, col] = rhs[r]
+    return X
+
+
+@numba.njit(cache=True)
+def babd_factor_solve_transpose(LU1, piv1, Zs, beta, LU2, piv2, gamma, SN, BmN, LUf, pivf, R,
+                                Pz, b):  # pragma: no cover - compiled
+    """x = M^-T b with the factors of :func:`babd_factor`: ``b`` in the layout of an unknown
+    vector, ``x`` in the layout of a right-hand side. ``b`` is (size,) or (size, p)."""
+    if b.ndim == 1:
+        return _tsolve(LU1, piv1, Zs, beta, LU2, piv2, gamma, SN, BmN, LUf, pivf, R, Pz,
+                       b.reshape((b.shape[0], 1)))[:, 0]
+    return _tsolve(LU1, piv1, Zs, beta, LU2, piv2, gamma, SN, BmN, LUf, pivf, R, Pz, b)
+
+
+@numba.njit(cache=True)
+def _tsolve(LU1, piv1, Zs, beta, LU2, piv2, gamma, SN, BmN, LUf, pivf, R, Pz,
+            B):  # pragma: no cover - compiled
+    # The adjoint of every step of _fsolve, in reverse order.
+    N = LU1.shape[0]
+    mn = LU1.shape[1]
+    n = SN.shape[0]
+    k = LU1.shape[2] - 2 * n
+    m = mn // n
+    nc = Zs.shape[0]
+    nz = Zs.shape[3]
+    nb = BmN.shape[0]
+    nodes = N * m + 1
+    nu = nodes * n
+    nf = nc * n + nz
+    P = B.shape[1]
+    Y = np.zeros((nc * nu + nb, P))
+    Xb = np.empty(nc * nu)
+    zb = np.empty(nz)
+    top = np.zeros((nc, N, mn))
+    t2 = np.zeros((nc, max(N - 1, 1), n))
+    q = np.empty(max(k, n))
+    v = np.empty(2 * n)
+    y = np.empty(mn)
+    g = np.empty(nf)
+    sb = np.empty((nc, n))
+    for col in range(P):
+        for i in range(nc * nu):
+            Xb[i] = B[i, col]
+        for i in range(nz):
+            zb[i] = B[nc * nu + i, col]
+        for c in range(nc):
+            off = c * nu
+            # 5'. interior nodes
+            for j in range(N):
+                A = LU1[j]
+                for r in range(k):
+                    q[r] = Xb[off + j * m * n + n + r]
+                _utsolve(A, k, q)
+                for r in range(k):
+                    top[c, j, r] = q[r]
+                for t in range(n):
+                    aL = 0.0
+                    aR = 0.0
+                    for r in range(k):
+                        aL += A[r, k + t] * q[r]
+                        aR += A[r, k + n + t] * q[r]
+                    Xb[off + j * m * n + t] -= aL
+                    Xb[off + (j + 1) * m * n + t] -= aR
+                for t in range(nz):
+                    acc = 0.0
+                    for r in range(k):
+                        acc += Zs[c, j, r, t] * q[r]
+                    zb[t] -= acc
+            # 4'. mesh points U_1 .. U_(N-1) (reverse of the back-substitution order)
+            for j in range(1, N):
+                M2 = LU2[j - 1]
+                for r in range(n):
+                    q[r] = Xb[off + j * m * n + r]
+                _utsolve(M2, n, q)
+                for r in range(n):
+                    t2[c, j - 1, r] = q[r]
+                for t in range(n):
+                    a0 = 0.0
+                    a1 = 0.0
+                    for r in range(n):
+                        a0 += M2[r, n + t] * q[r]
+                        a1 += M2[r, 2 * n + t] * q[r]
+                    Xb[off + t] -= a0
+                    Xb[off + (j + 1) * m * n + t] -= a1
+                for t in range(nz):
+                    acc = 0.0
+                    for r in range(n):
+                        acc += M2[r, 3 * n + c * nz + t] * q[r]
+                    zb[t] -= acc
+        # X_N = R X_0 - Pz z + b_bc
+        for c in range(nc):
+            offN = c * nu + N * m * n
+            for r in range(n):
+                Y[c * nu + N * mn + r, col] = Xb[offN + r]
+        for c2 in range(nc):
+            for t in range(n):
+                acc = 0.0
+                for c in range(nc):
+                    for r in range(n):
+                        acc += R[c * n + r, c2 * n + t] * Xb[c * nu + N * m * n + r]
+                g[c2 * n + t] = Xb[c2 * nu + t] + acc
+        for t in range(nz):
+            acc = 0.0
+            for c in range(nc):
+                for r in range(n):
+                    acc += Pz[c, r, t] * Xb[c * nu + N * m * n + r]
+            g[nc * n + t] = zb[t] - acc
+        # 3'. dense system (transposed) and closure
+        _utsolve(LUf, nf, g)
+        _apply_et(LUf, pivf, nf, g)
+        for i in range(nb):
+            Y[nc * nu + i, col] = g[nc * n + i]
+        for c in range(nc):
+            rb = c * nu + N * mn
+            for t in range(n):
+                acc = 0.0
+                for r in range(n):
+                    acc += SN[r, t] * g[c * n + r]
+                for i in range(nb):
+                    acc += BmN[i, c, t] * g[nc * n + i]
+                Y[rb + t, col] -= acc
+            for r in range(n):
+                sb[c, r] = g[c * n + r]
+        # 2'. chain, in reverse
+        for c in range(nc):
+            for j in range(1, N):
+                for r in range(n):
+                    acc = 0.0
+                    for i in range(nb):
+                        acc += gamma[c, j - 1, i, r] * g[nc * n + i]
+                    t2[c, j - 1, r] -= acc
+            for j in range(N - 1, 0, -1):
+                for r in range(n):
+                    v[r] = t2[c, j - 1, r]
+                    v[n + r] = sb[c, r]
+                _apply_et(LU2[j - 1], piv2[j - 1], n, v)
+                for r in range(n):
+                    sb[c, r] = v[r]
+                    top[c, j, k + r] = v[n + r]
+            for r in range(n):
+                top[c, 0, k + r] = sb[c, r]
+            # 1'. interval eliminations
+            off = c * nu
+            for j in range(N):
+                for r in range(k):
+                    acc = 0.0
+                    for i in range(nb):
+                        acc += beta[c, j, i, r] * g[nc * n + i]
+                    y[r] = top[c, j, r] - acc
+                for r in range(k, mn):
+                    y[r] = top[c, j, r]
+                _apply_et(LU1[j], piv1[j], k, y)
+                for r in range(mn):
+                    Y[off + j * mn + r, col] = y[r]
+    return Y
+
+
+@numba.njit(cache=True)
+def babd_factor_monodromy(LU1: np.ndarray, n: int) -> np.ndarray:  # pragma: no cover
+    """Monodromy matrix G_(N-1) ... G_0 from the condensed interval equations of the
+    factorisation, G_j = -S_R,j^-1 S_L,j (the same transfer matrices as
+    :func:`babd_monodromy`)."""
+    N = LU1.shape[0]
+    k = LU1.shape[2] - 2 * n
+    M = np.eye(n)
+    for j in range(N):
+        CL = np.ascontiguousarray(LU1[j, k:, k:k + n])
+        CR = np.ascontiguousarray(LU1[j, k:, k + n:k + 2 * n])
+        G = -np.linalg.solve(CR, CL)
+        M = G @ M
+    return M
+
+
+@numba.njit(cache=True)
+def babd_condense(C: np.ndarray, n: int):  # pragma: no cover - compiled
+    """Only stage 1 of :func:`babd_factor` (the interval condensation), for the monodromy
+    matrix of a Jacobian that is not solved with."""
+    N = C.shape[0]
+    mn = C.shape[1]
+    m = mn // n
+    k = (m - 1) * n
+    LU1 = np.empty((N, mn, k + 2 * n))
+    piv = np.zeros(k, dtype=np.int64)
+    for j in range(N):
+        A = LU1[j]
+        for r in range(mn):
+            for cc in range(k):
+                A[r, cc] = C[j, r, n + cc]
+            for cc in range(n):
+                A[r, k + cc] = C[j, r, cc]
+                A[r, k + n + cc] = C[j, r, m * n + cc]
+        _lu_partial(A, k, piv)
+    return LU1
+
+
+class BABDFactors:
+    """A factorised structured matrix (see the module docstring): solve, transposed solve
+    and monodromy matrix.
+
+    Parameters are those of :func:`babd_factor`; they are not kept (only the factors and
+    ``R``, ``Pz``).
+    """
+
+    __slots__ = ("f", "R", "Pz", "n", "N", "m", "nc", "nz", "size")
+
+    def __init__(self, C: np.ndarray, Cz: np.ndarray, R: np.ndarray, Pz: np.ndarray,
+                 Brd: np.ndarray, Bz: np.ndarray):
+        C = np.ascontiguousarray(C, dtype=float)
+        Cz = np.ascontiguousarray(Cz, dtype=float)
+        self.R = np.ascontiguousarray(R, dtype=float)
+        self.Pz = np.ascontiguousarray(Pz, dtype=float)
+        Brd = np.ascontiguousarray(Brd, dtype=float)
+        Bz = np.ascontiguousarray(Bz, dtype=float)
+        self.N, mn = C.shape[0], C.shape[1]
+        self.nc, self.nz = Cz.shape[0], Cz.shape[3]
+        self.n = Brd.shape[3]
+        self.m = mn // self.n
+        if Brd.shape[0] != self.nz or Bz.shape != (self.nz, self.nz):
+            raise ValueError("the bordered system must be square: nb = nz border rows")
+        self.size = self.nc * (self.N * self.m + 1) * self.n + self.nz
+        self.f = babd_factor(C, Cz, self.R, self.Pz, Brd, Bz)
+
+    def solve(self, b: np.ndarray) -> np.ndarray:
+        """x = M^-1 b; b (size,) or (size, p)."""
+        return babd_factor_solve(*self.f, self.R, self.Pz,
+                                 np.ascontiguousarray(b, dtype=float))
+
+    def solve_transpose(self, b: np.ndarray) -> np.ndarray:
+        """x = M^-T b; b (size,) or (size, p)."""
+        return babd_factor_solve_transpose(*self.f, self.R, self.Pz,
+                                           np.ascontiguousarray(b, dtype=float))
+
+    def monodromy(self) -> np.ndarray:
+        """Product of the interval transfer matrices (n x n)."""
+        return babd_factor_monodromy(self.f[0], self.n)

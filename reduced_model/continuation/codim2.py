@@ -23,69 +23,24 @@ A curve ends when it leaves the window, closes on itself (recognised as closed),
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass
+from dataclasses import dataclass, field
+from typing import Any
 
 import numpy as np
 
-from .errors import ConvergenceError, ParameterError
-from .io import load_dataclass, save_dataclass
-from .equilibria import (HopfPoint, _dJ, _jac, first_lyapunov_coefficient,
-                         match_eigenvalues)
-from .palc import ContinuationSettings, PALCProblem, palc, point_counter
-from .problem import ODEProblem
+from .branch import BranchMixin
+from .equilibria import _dJ, _jac, first_lyapunov_coefficient, match_eigenvalues
+from .errors import ParameterError
+from .io import TRANSIENT
+from .palc import PALCProblem, palc, point_counter
+from .points import Codim2Point, HopfPoint
+from .settings import ContinuationSettings, Status, Window
 
-__all__ = ["Window", "Codim2Point", "HopfCurve", "continue_hopf_curve"]
-
-
-@dataclass(frozen=True)
-class Window:
-    """A rectangle of two parameters: a in [a_min, a_max], b in [b_min, b_max]."""
-
-    a_min: float
-    a_max: float
-    b_min: float
-    b_max: float
-
-    def __post_init__(self) -> None:
-        if not (self.a_min < self.a_max and self.b_min < self.b_max):
-            raise ParameterError(f"window [{self.a_min}, {self.a_max}] x [{self.b_min}, "
-                                 f"{self.b_max}] is empty")
-
-    def contains(self, a: float, b: float) -> bool:
-        """Inside (boundary included)?"""
-        return self.a_min <= a <= self.a_max and self.b_min <= b <= self.b_max
-
-    @property
-    def scales(self) -> tuple[float, float]:
-        """Widths of the window."""
-        return self.a_max - self.a_min, self.b_max - self.b_min
+__all__ = ["Window", "Codim2Point", "HopfCurve", "hopf_curve"]
 
 
 @dataclass(frozen=True)
-class Codim2Point:
-    """A codimension-two point on a curve.
-
-    Attributes
-    ----------
-    type : str
-        'HH', 'DH', 'BT' or 'ZH'.
-    a, b : float
-        Parameter values.
-    index : int
-        Index of the nearest stored curve point.
-    data : dict
-        Frequencies [Hz] of the critical pairs, l1, located flag.
-    """
-
-    type: str
-    a: float
-    b: float
-    index: int
-    data: dict
-
-
-@dataclass(frozen=True)
-class HopfCurve:
+class HopfCurve(BranchMixin):
     """A curve of Hopf points in two parameters.
 
     Attributes
@@ -102,13 +57,21 @@ class HopfCurve:
         Angular frequency of the critical pair [rad/s].
     lyapunov : ndarray (M,)
         First Lyapunov coefficient along the curve.
-    points : tuple of Codim2Point
+    special_points : tuple of Codim2Point
         HH, DH, BT, ZH points.
     closed : bool
         The curve closed on itself.
-    status, message : str
+    status : Status
         How it ended.
+    message : str
+        How it ended, and where.
+    settings : ContinuationSettings
+        The resolved settings (window included).
+    problem : ODEProblem or None
+        The problem (transient: not saved).
     """
+
+    _along = ("a", "b", "x", "omega", "lyapunov")
 
     param_names: tuple[str, str]
     p: np.ndarray
@@ -117,24 +80,21 @@ class HopfCurve:
     x: np.ndarray
     omega: np.ndarray
     lyapunov: np.ndarray
-    points: tuple[Codim2Point, ...]
+    special_points: tuple[Codim2Point, ...]
     closed: bool
-    status: str
+    status: Status
     message: str
+    settings: ContinuationSettings = field(default_factory=ContinuationSettings)
+    problem: Any = field(default=None, compare=False, repr=False, metadata=TRANSIENT)
 
     @property
     def freq_hz(self) -> np.ndarray:
         """Frequency of the critical pair [Hz]."""
         return self.omega / (2 * math.pi)
 
-    def save(self, path: str) -> None:
-        """Write to ``.npz`` atomically."""
-        save_dataclass(self, path)
-
-    @classmethod
-    def load(cls, path: str) -> "HopfCurve":
-        """Read a file written by :meth:`save`."""
-        return load_dataclass(cls, path)
+    def _columns(self) -> dict[str, np.ndarray]:
+        a, b = self.param_names
+        return {a: self.a, b: self.b, "freq_hz": self.freq_hz, "lyapunov": self.lyapunov}
 
 
 def _critical_split(ev: np.ndarray, omega: float) -> tuple[np.ndarray, np.ndarray]:
@@ -145,37 +105,37 @@ def _critical_split(ev: np.ndarray, omega: float) -> tuple[np.ndarray, np.ndarra
     return np.array([i1, i2]), others
 
 
-def continue_hopf_curve(problem: ODEProblem, hopf: HopfPoint, p: np.ndarray,
-                        params: tuple[str, str], window: Window, *, direction: int = 1,
-                        ds: float = 0.005, ds_max: float = 0.01, max_steps: int = 4000,
-                        progress: bool = False) -> HopfCurve:
-    """Follow the Hopf curve through ``hopf`` in the parameters ``params = (a, b)``.
+def hopf_curve(hopf: HopfPoint, params: tuple[str, str], *,
+               settings: ContinuationSettings | None = None, direction: int = 1,
+               progress: bool = False, problem=None) -> HopfCurve:
+    """Follow the Hopf curve through ``hopf`` in the parameters ``params = (a, b)`` in one
+    direction (the worker of :func:`~reduced_model.continuation.continuation` for
+    ``continuation(hopf_point, (a, b))``).
 
     Parameters
     ----------
-    problem : ODEProblem
-        The ODE.
     hopf : HopfPoint
-        A located Hopf point (its ``param`` is the value of a; b is read from p).
-    p : ndarray
-        Parameter vector.
+        A located Hopf point (bound to its problem, or pass ``problem``).
     params : (str, str)
-        The two free parameters; ``hopf`` was located in the first.
-    window : Window
-        Where to follow it.
+        The two free parameters.
+    settings : ContinuationSettings
+        Must give ``window`` (the rectangle in (a, b)); steps are fractions of it (kind
+        ``hopf_curve``: ds = 0.005, ds_max = 0.01, max_steps = 4000).
     direction : {+1, -1}
         Initial direction (in b).
-    ds, ds_max : float
-        Initial and largest step, as a fraction of the window (scaled arclength).
-    max_steps : int
-        Step limit.
     progress : bool
         Show a progress bar.
     """
+    problem = problem or hopf.problem
+    settings = (settings or ContinuationSettings()).resolved("hopf_curve")
+    window = settings.window
+    if window is None:
+        raise ParameterError("a Hopf curve needs settings.window = Window(a_min, a_max, b_min, "
+                             "b_max)")
+    ds_max, max_steps = settings.ds_max, settings.max_steps
     n = problem.n
     ia, ib = problem.index(params[0]), problem.index(params[1])
-    p = np.array(p, dtype=float)
-    p[ia] = hopf.param
+    p = np.array(hopf.p, dtype=float)
     sa, sb = window.scales
     q0 = hopf.q * np.exp(-1j * np.angle(hopf.q[np.argmax(np.abs(hopf.q))]))
     state = {"c": q0.real / float(q0.real @ q0.real), "ref_ev": None, "start": None,
@@ -234,7 +194,7 @@ def continue_hopf_curve(problem: ODEProblem, hopf: HopfPoint, p: np.ndarray,
         ev = np.linalg.eigvals(J)
         if state["ref_ev"] is not None:
             ev = match_eigenvalues(state["ref_ev"], ev)
-        crit, others = _critical_split(ev, abs(om))
+        _, others = _critical_split(ev, abs(om))
         hh = np.full(n, np.nan)
         zh = np.full(n, np.nan)
         for k in others:
@@ -297,8 +257,6 @@ def continue_hopf_curve(problem: ODEProblem, hopf: HopfPoint, p: np.ndarray,
                        describe=lambda z: f"({params[0]}, {params[1]}) = ({z[-2]:.6g}, "
                                           f"{z[-1]:.6g})",
                        on_accept=on_accept)
-    settings = ContinuationSettings(ds=ds, ds_min=1e-7, ds_max=ds_max, max_steps=max_steps,
-                                    newton_tol=1e-9, newton_max_iter=10)
     bar, cb = point_counter(progress, max_steps, f"Hopf curve in ({params[0]}, {params[1]})")
     try:
         res = palc(prob, z0, t0, settings, progress=cb, stop=lambda: state["stop"])
@@ -321,23 +279,24 @@ def continue_hopf_curve(problem: ODEProblem, hopf: HopfPoint, p: np.ndarray,
         x, om, vr, vi, q = unpack(z)
         if not window.contains(z[-2], z[-1]):
             continue
-        data = {"located": e.converged, "freq_hz": abs(om) / (2 * math.pi),
-                "lyapunov": e.point.aux["l1"]}
+        freq2 = math.nan
         if e.name == "HH":
             ev = e.point.aux["ev"]
-            crit, others = _critical_split(ev, abs(om))
+            _, others = _critical_split(ev, abs(om))
             sec = ev[others]
             sec = sec[sec.imag > 0]
             k2 = int(np.argmin(np.abs(sec.real))) if sec.size else None
             if k2 is not None:
-                data["freq2_hz"] = float(abs(sec[k2].imag) / (2 * math.pi))
+                freq2 = float(abs(sec[k2].imag) / (2 * math.pi))
         specials.append(Codim2Point(type=e.name, a=float(z[-2]), b=float(z[-1]),
-                                    index=min(e.index, len(pts) - 1), data=data))
+                                    index=min(e.index, len(pts) - 1),
+                                    freq_hz=abs(om) / (2 * math.pi), freq2_hz=freq2,
+                                    lyapunov=float(e.point.aux["l1"]), located=e.converged))
     msg = res.message
     status = res.status
-    if state["stop"]:
-        status, msg = "completed", state["stop"]
+    if state["stop"] and status is not Status.INTERRUPTED:
+        status, msg = Status.COMPLETED, state["stop"]
     return HopfCurve(param_names=tuple(params), p=p, a=Z[:, -2], b=Z[:, -1], x=Z[:, :n],
                      omega=np.abs(Z[:, n]), lyapunov=np.array([pt.aux["l1"] for pt in pts]),
-                     points=tuple(specials), closed=bool(state.get("closed", False)),
-                     status=status, message=msg)
+                     special_points=tuple(specials), closed=bool(state.get("closed", False)),
+                     status=status, message=msg, settings=settings, problem=problem)

@@ -9,8 +9,10 @@ the previous orbit) fixes the phase.
 
 Unknowns: the (NTST NCOL + 1) node values (n each), T and the parameter a; equations:
 NTST NCOL n collocation, n periodicity, 1 phase - one fewer than unknowns, the curve that the
-pseudo-arclength driver follows. The Jacobian is sparse (block bidiagonal plus the dense phase
-row) and is factorised with SuperLU.
+pseudo-arclength driver follows. The Jacobian is kept in blocks (block bidiagonal plus the
+dense phase row) and solved by the compiled structured elimination of :mod:`._babd`; a
+:class:`CollocationJacobian` keeps its factorisation, so the Newton update, the tangent and the
+Floquet multipliers of one point share a single elimination.
 
 Floquet multipliers come from the same blocks: on each interval the collocation equations of
 the variational problem are condensed onto the end nodes, giving the interval's transfer matrix
@@ -25,14 +27,32 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass
-from functools import cached_property
+from functools import cached_property, lru_cache
 
 import numpy as np
 import scipy.sparse as sps
 
-from ._babd import babd_monodromy, babd_solve, collocation_blocks
+from ._babd import (BABDFactors, babd_condense, babd_factor_monodromy, babd_monodromy,
+                    babd_solve, colloc_interp, collocation_blocks, collocation_system)
 
 __all__ = ["CollocationMesh", "Discretisation", "CollocationJacobian", "evaluate_piecewise"]
+
+
+@lru_cache(maxsize=None)
+def _gauss(m: int) -> tuple[np.ndarray, np.ndarray]:
+    z, w = np.polynomial.legendre.leggauss(m)
+    g = (0.5 * (z + 1.0), 0.5 * w)
+    for a in g:
+        a.setflags(write=False)
+    return g
+
+
+@lru_cache(maxsize=None)
+def _basis(m: int) -> tuple[np.ndarray, np.ndarray]:
+    L, D = _lagrange_matrices(m, _gauss(m)[0])
+    for a in (L, D):
+        a.setflags(write=False)
+    return L, D
 
 
 def _lagrange_matrices(m: int, sigma: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
@@ -95,14 +115,14 @@ class CollocationMesh:
 
     @cached_property
     def gauss(self) -> tuple[np.ndarray, np.ndarray]:
-        """Gauss-Legendre points and weights on [0, 1]."""
-        z, w = np.polynomial.legendre.leggauss(self.ncol)
-        return 0.5 * (z + 1.0), 0.5 * w
+        """Gauss-Legendre points and weights on [0, 1] (read-only, shared by all meshes)."""
+        return _gauss(self.ncol)
 
     @cached_property
     def basis(self) -> tuple[np.ndarray, np.ndarray]:
-        """(Lc, Dc): Lagrange values and d/dsigma at the Gauss points, (NCOL, NCOL + 1)."""
-        return _lagrange_matrices(self.ncol, self.gauss[0])
+        """(Lc, Dc): Lagrange values and d/dsigma at the Gauss points, (NCOL, NCOL + 1)
+        (read-only, shared by all meshes)."""
+        return _basis(self.ncol)
 
     @cached_property
     def colloc_points(self) -> np.ndarray:
@@ -121,8 +141,9 @@ class CollocationMesh:
         Lc, _ = self.basis
         wq = self.gauss[1] @ Lc  # integral of each basis polynomial over [0, 1]
         w = np.zeros(self.nodes.size)
-        for j, hj in enumerate(self.h):
-            w[j * m:j * m + m + 1] += hj * wq
+        h = self.h
+        w[:-1].reshape(self.ntst, m)[:] = h[:, None] * wq[None, :m]
+        w[m::m] += h * wq[m]
         return w
 
 
@@ -156,27 +177,48 @@ class Discretisation:
         self.p = np.array(p, dtype=float)
         self.ip = param_index
         self.n = problem.n
+        self._ref_deriv: np.ndarray | None = None
         self.set_mesh(mesh)
-        self.ref_deriv: np.ndarray | None = None  # u_ref'(tau_jk), (NTST, NCOL, n)
 
     # ------------------------------------------------------------------ structure
     def set_mesh(self, mesh: CollocationMesh) -> None:
-        """Use a new mesh (the sparsity pattern is rebuilt)."""
+        """Use a new mesh (the phase reference must be set again for it)."""
         self.mesh = mesh
         N, m, n = mesh.ntst, mesh.ncol, self.n
         self.n_nodes = N * m + 1
         self.n_u = self.n_nodes * n
         self.size = self.n_u + 2
-        # collocation blocks: rows (j, k, r), columns (j, i, c) for node j*m + i
-        j, k, i, r, c = np.meshgrid(np.arange(N), np.arange(m), np.arange(m + 1), np.arange(n),
-                                    np.arange(n), indexing="ij")
-        self._blk_rows = ((j * m + k) * n + r).ravel()
-        self._blk_cols = ((j * m + i) * n + c).ravel()
-        jj, kk, rr = np.meshgrid(np.arange(N), np.arange(m), np.arange(n), indexing="ij")
-        self._vec_rows = ((jj * m + kk) * n + rr).ravel()
-        n_col = N * m * n
-        self._per_rows = n_col + np.arange(n)
-        self._phase_row = n_col + n
+        self._phase = None
+
+    @property
+    def ref_deriv(self) -> np.ndarray | None:
+        """u_ref'(tau_jk) of the phase reference, (NTST, NCOL, n)."""
+        return self._ref_deriv
+
+    @ref_deriv.setter
+    def ref_deriv(self, value: np.ndarray | None) -> None:
+        self._ref_deriv = value
+        self._phase = None
+
+    def _phase_data(self) -> tuple[np.ndarray, np.ndarray]:
+        """(quadrature weight x reference derivative (N m, n), phase row (n_u,)), cached until
+        the reference or the mesh changes."""
+        if self._phase is None:
+            if self._ref_deriv is None:
+                raise RuntimeError("phase reference not set")
+            mesh = self.mesh
+            N, m, n = mesh.ntst, mesh.ncol, self.n
+            ref = np.asarray(self._ref_deriv, float)
+            if ref.shape != (N, m, n):
+                raise RuntimeError("phase reference does not match the mesh")
+            wref = mesh.quadrature_weights[:, :, None] * ref            # (N, m, n)
+            Lc = mesh.basis[0]
+            coef = np.einsum("ki,jkc->jic", Lc, wref)                   # (N, m+1, n)
+            prow = np.zeros((self.n_nodes, n))
+            prow[:-1].reshape(N, m, n)[:] = coef[:, :m]
+            prow[m::m] += coef[:, m]
+            self._phase = (np.ascontiguousarray(wref.reshape(N * m, n)), prow.ravel())
+        return self._phase
 
     def params_of(self, y: np.ndarray) -> np.ndarray:
         """Parameter vector of an unknown vector."""
@@ -208,7 +250,36 @@ class Discretisation:
 
     # ------------------------------------------------------------------ residual, Jacobian
     def residual_jacobian(self, y: np.ndarray) -> tuple[np.ndarray, "CollocationJacobian"]:
-        """F(y) (size - 1,) and the structured Jacobian ((size - 1) x size)."""
+        """F(y) (size - 1,) and the structured Jacobian ((size - 1) x size).
+
+        One call of the problem's ``f_fx_fp`` at the N m collocation points between two
+        compiled passes (interpolation; residual and blocks); the phase row is cached per
+        reference.
+        """
+        mesh = self.mesh
+        N, m, n = mesh.ntst, mesh.ncol, self.n
+        Lc, Dc = mesh.basis
+        y = np.asarray(y, dtype=float)
+        U = np.ascontiguousarray(y[:self.n_u]).reshape(self.n_nodes, n)
+        T = float(y[-2])
+        q = self.params_of(y)
+        wref, prow = self._phase_data()
+        uc, duc = colloc_interp(U, Lc, Dc, N, m, n)
+        f, J, fa = self.problem.f_fx_fp(uc, q, self.ip)
+        F = np.empty(N * m * n + n + 1)
+        C = np.empty((N, m * n, (m + 1) * n))
+        Cz = np.empty((N, m * n, 2))
+        collocation_system(Dc, Lc, mesh.h, T, U, duc,
+                           np.ascontiguousarray(f, dtype=float).reshape(N * m, n),
+                           np.ascontiguousarray(J, dtype=float).reshape(N * m, n, n),
+                           np.ascontiguousarray(fa, dtype=float).reshape(N * m, n),
+                           uc, wref, F, C, Cz)
+        return F, CollocationJacobian(C=C, Cz=Cz, phase=prow, n=n, ntst=N, ncol=m)
+
+    def residual_jacobian_reference(self, y: np.ndarray
+                                    ) -> tuple[np.ndarray, "CollocationJacobian"]:
+        """The same as :meth:`residual_jacobian`, assembled with numpy (the previous
+        implementation, kept for tests)."""
         mesh = self.mesh
         N, m, n = mesh.ntst, mesh.ncol, self.n
         Lc, Dc = mesh.basis
@@ -313,6 +384,11 @@ class CollocationJacobian:
     interior nodes, then stable local elimination of the mesh points). The condensed interval
     equations Chat_L U_j + Chat_R U_(j+1) + Chat_z z give the transfer matrices
     -Chat_R^-1 Chat_L whose product is the monodromy matrix.
+
+    The factorisation of [J; brow^T] is kept for the last border row ``brow``: a second
+    :meth:`solve_bordered` with the same row (the tangent after a Newton step: the same
+    matrix) costs only the forward and back substitutions, and :meth:`monodromy` reuses the
+    condensed interval blocks. The blocks must not be changed after the first solve.
     """
 
     def __init__(self, C: np.ndarray, Cz: np.ndarray, phase: np.ndarray, n: int, ntst: int,
@@ -321,15 +397,56 @@ class CollocationJacobian:
         self.n, self.N, self.m = n, ntst, ncol
         self.n_nodes = ntst * ncol + 1
         self.shape = (self.n_nodes * n + 1, self.n_nodes * n + 2)
+        self._brow: np.ndarray | None = None
+        self._fac: BABDFactors | None = None
+        self._condensed: np.ndarray | None = None
+        self._mono: np.ndarray | None = None
 
     def monodromy(self) -> np.ndarray:
-        """Product of the interval transfer matrices."""
-        return babd_monodromy(self.C, self.n, self.N, self.m)
+        """Product of the interval transfer matrices (from the kept factorisation, if any)."""
+        if self._mono is None:
+            if self._fac is not None:
+                LU1 = self._fac.f[0]
+            else:
+                if self._condensed is None:
+                    self._condensed = babd_condense(np.ascontiguousarray(self.C), self.n)
+                LU1 = self._condensed
+            self._mono = babd_factor_monodromy(LU1, self.n)
+        return self._mono.copy()
+
+    def factorise(self, brow: np.ndarray) -> BABDFactors:
+        """The factorisation of [J; brow^T] (kept; refactorised only for a different row)."""
+        brow = np.asarray(brow, dtype=float)
+        if self._fac is None or not np.array_equal(brow, self._brow):
+            n, N, m = self.n, self.N, self.m
+            nu = self.n_nodes * n
+            Brd = np.empty((2, 1, self.n_nodes, n))
+            Brd[0, 0] = self.phase.reshape(self.n_nodes, n)
+            Brd[1, 0] = brow[:nu].reshape(self.n_nodes, n)
+            Bz = np.array([[0.0, 0.0], [brow[nu], brow[nu + 1]]])
+            self._fac = BABDFactors(self.C, self.Cz.reshape(1, N, m * n, 2), np.eye(n),
+                                    np.zeros((1, n, 2)), Brd, Bz)
+            self._brow = brow.copy()
+        return self._fac
 
     def solve_bordered(self, brow: np.ndarray, rhs: np.ndarray) -> np.ndarray:
-        """Solve [J; brow^T] z = rhs (brow: an extra full row, e.g. the arclength row)."""
+        """Solve [J; brow^T] z = rhs (brow: an extra full row, e.g. the arclength row);
+        rhs (size,) or (size, p)."""
+        return self.factorise(brow).solve(rhs)
+
+    def solve_bordered_transpose(self, brow: np.ndarray, rhs: np.ndarray) -> np.ndarray:
+        """Solve [J; brow^T]^T z = rhs."""
+        return self.factorise(brow).solve_transpose(rhs)
+
+    def solve_bordered_once(self, brow: np.ndarray, rhs: np.ndarray) -> np.ndarray:
+        """The one-pass elimination of :func:`._babd.babd_solve` (no factorisation kept; the
+        previous implementation, for tests and benchmarks)."""
         return babd_solve(self.C, self.Cz, self.phase, np.ascontiguousarray(brow, dtype=float),
                           np.ascontiguousarray(rhs, dtype=float), self.n, self.N, self.m)
+
+    def monodromy_once(self) -> np.ndarray:
+        """The monodromy matrix by :func:`._babd.babd_monodromy` (previous implementation)."""
+        return babd_monodromy(np.ascontiguousarray(self.C), self.n, self.N, self.m)
 
     def to_sparse(self) -> sps.csr_matrix:
         """The Jacobian as a sparse matrix (for tests and diagnostics)."""

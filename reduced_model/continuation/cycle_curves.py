@@ -1,4 +1,5 @@
-"""Two-parameter continuation of folds (LPC) and torus bifurcations (NS) of periodic orbits.
+"""Two-parameter continuation of folds (LPC), torus bifurcations (TR) and period doublings
+(PD) of periodic orbits.
 
 Both use minimally augmented systems on the collocation discretisation (as MatCont and
 BifurcationKit do): the periodic orbit (u, T) at parameters (a, b) satisfies the collocation
@@ -11,76 +12,57 @@ scalar functions g, defined by a bordered linear system, vanish at the bifurcati
       [C' 0] [g] = [1],         [C' 0]   [g] = [1],
 
   g = 0 on the fold curve, and dg/dz = -w' (dA/dz) v.
-* NS (torus): the variational operator with a Floquet boundary condition,
+* TR (torus, Neimark-Sacker): the variational operator with a Floquet boundary condition,
   L_theta v = (v' - T f_x(u) v on the mesh, v(1) - exp(i theta) v(0)), has a complex kernel
   when exp(i theta) is a multiplier. With complex borders, g(u, T, a, b, theta) is complex and
   Re g = Im g = 0 (one extra unknown theta, the torus rotation angle).
+* PD (period doubling): the same operator at theta = pi, v(1) + v(0) = 0, which is real, so g
+  is one real function as for the fold.
 
 The derivatives of w' A(z) v are second derivatives of F; they are computed without any tensor
 as central differences of the sparse Jacobian along v: grad (w' A(z) v) ~= [F_z(z + e v)' w -
 F_z(z - e v)' w] / (2 e). The border vectors are reset to the current null vectors after every
-step. Linear systems are solved with SuperLU (complex for NS).
+step. Linear systems are solved with SuperLU (complex for TR).
 
 A curve ends when it leaves the window, closes on itself, when its orbits shrink to zero
-amplitude (it has reached a degenerate Hopf point, for LPC, or a double Hopf point, for NS),
-when theta reaches 0 or pi (strong resonances, NS), or on a failure.
+amplitude (it has reached a degenerate Hopf point, for LPC, or a double Hopf point, for TR),
+when theta reaches 0 or pi (strong resonances, TR), or on a failure.
 """
 
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass
+from collections.abc import Callable
+from dataclasses import dataclass, field
+from typing import Any
 
 import numpy as np
 import scipy.sparse as sps
 import scipy.sparse.linalg as spla
 
-from .errors import ConvergenceError
-from .io import load_dataclass, save_dataclass
-from .codim2 import Window
+from .branch import BranchMixin
 from .collocation import CollocationMesh, Discretisation
-from .palc import ContinuationSettings, PALCProblem, palc, point_counter
+from .errors import ConvergenceError, ParameterError
+from .io import TRANSIENT
+from .palc import PALCProblem, palc, point_counter
+from .points import Codim2Point, CyclePoint
 from .problem import ODEProblem
+from .settings import ContinuationSettings, Status
 
-__all__ = ["CycleCurve", "continue_lpc_curve", "continue_ns_curve", "StartOrbit"]
+__all__ = ["CycleCurve", "cycle_curve", "CURVE_KINDS"]
 
-
-@dataclass(frozen=True)
-class StartOrbit:
-    """A periodic orbit to start a curve from (e.g. an LPC or TR point of a branch).
-
-    Attributes
-    ----------
-    tau : ndarray (NTST + 1,)
-        Mesh.
-    ncol : int
-        Collocation points per interval.
-    profile : ndarray (NTST NCOL + 1, n)
-        Node values.
-    period : float
-        Period [s].
-    a : float
-        Value of the first free parameter (the other is read from the parameter vector).
-    theta : float
-        Torus rotation angle [rad] (NS curves only).
-    """
-
-    tau: np.ndarray
-    ncol: int
-    profile: np.ndarray
-    period: float
-    a: float
-    theta: float = math.nan
+#: The kinds of cycle curves, by the special point they continue.
+CURVE_KINDS = ("LPC", "TR", "PD")
 
 
 @dataclass(frozen=True)
-class CycleCurve:
-    """A curve of LPC or NS points in two parameters.
+class CycleCurve(BranchMixin):
+    """A curve of LPC, TR or PD points in two parameters.
 
     Attributes
     ----------
     kind : str
-        'lpc' or 'ns'.
+        'LPC' (fold of cycles), 'TR' (torus) or 'PD' (period doubling).
     param_names : tuple of str
         (a, b).
     p : ndarray
@@ -90,20 +72,32 @@ class CycleCurve:
     period : ndarray (M,)
         Period of the critical orbit [s].
     theta : ndarray (M,)
-        Torus rotation angle [rad] (NS; nan for LPC).
+        Torus rotation angle [rad] (TR; pi for PD; nan for LPC).
     amplitude : ndarray (M,)
         RMS amplitude of the critical orbit (same units as the state).
     mesh : ndarray (M, NTST + 1)
         Mesh of each critical orbit.
     profiles : ndarray (M, NTST NCOL + 1, n)
         Node values of each critical orbit (to restart one-parameter continuation from).
+    ncol : int
+        Collocation points per interval.
     closed : bool
         The curve closed on itself.
     end_reason : str
-        Why it ended (window, closed, zero amplitude, resonance, failure).
-    status, message : str
-        Driver status and message.
+        Why it ended (window, closed, zero_amplitude, resonance, joined, or the driver status).
+    status : Status
+        Driver status.
+    message : str
+        How it ended, and where.
+    special_points : tuple of Codim2Point
+        Codimension-two points found on the curve (none are detected on cycle curves yet).
+    settings : ContinuationSettings
+        The resolved settings (window included).
+    problem : ODEProblem or None
+        The problem (transient: not saved).
     """
+
+    _along = ("a", "b", "period", "theta", "amplitude", "mesh", "profiles")
 
     kind: str
     param_names: tuple[str, str]
@@ -118,17 +112,16 @@ class CycleCurve:
     ncol: int
     closed: bool
     end_reason: str
-    status: str
+    status: Status
     message: str
+    special_points: tuple[Codim2Point, ...] = ()
+    settings: ContinuationSettings = field(default_factory=ContinuationSettings)
+    problem: Any = field(default=None, compare=False, repr=False, metadata=TRANSIENT)
 
-    def save(self, path: str) -> None:
-        """Write to ``.npz`` atomically."""
-        save_dataclass(self, path)
-
-    @classmethod
-    def load(cls, path: str) -> "CycleCurve":
-        """Read a file written by :meth:`save`."""
-        return load_dataclass(cls, path)
+    def _columns(self) -> dict[str, np.ndarray]:
+        a, b = self.param_names
+        return {a: self.a, b: self.b, "period": self.period, "theta": self.theta,
+                "amplitude": self.amplitude}
 
 
 class _Sparse:
@@ -210,6 +203,61 @@ class _TwoParamSystem:
         return F, (A + phase).tocsr(), CJ
 
 
+def _bordered_solve(Lm: sps.csr_matrix, B: np.ndarray, C: np.ndarray, hermitian: bool
+                    ) -> tuple[np.ndarray, np.ndarray, complex]:
+    """v, w, g of the bordered system [L B; C^H 0] (v, g) = e and its (conjugate) transpose:
+    L v = -g B, C^H v = 1, and w^H L = -g C^H; g = 0 exactly when L is singular."""
+    size = Lm.shape[0]
+    M = sps.bmat([[Lm, sps.csr_matrix(B[:, None])],
+                  [sps.csr_matrix(np.conj(C)[None, :]), None]], format="csc")
+    lu = spla.splu(M, permc_spec="MMD_AT_PLUS_A")
+    e = np.zeros(size + 1, dtype=M.dtype)
+    e[-1] = 1.0
+    x = lu.solve(e)
+    xt = lu.solve(e, trans="H" if hermitian else "T")
+    return x[:-1], xt[:-1], x[-1]
+
+
+def _null_vectors(Lm: sps.csr_matrix, rng: np.random.Generator, complex_: bool
+                  ) -> tuple[np.ndarray, np.ndarray]:
+    """Approximate right and left null vectors of a (nearly) singular L, unit norm: four
+    rounds of the bordered system from random borders."""
+    size = Lm.shape[0]
+    if complex_:
+        B = _unit(rng.normal(size=size) + 1j * rng.normal(size=size))
+        C = _unit(rng.normal(size=size) + 1j * rng.normal(size=size))
+    else:
+        B = _unit(rng.normal(size=size))
+        C = _unit(rng.normal(size=size))
+    for _ in range(4):
+        v, wv, _ = _bordered_solve(Lm, B, C, complex_)
+        C, B = _unit(v), _unit(wv)
+    return C, B
+
+
+def floquet_eigenfunction(point: CyclePoint, theta: float, *,
+                          problem: ODEProblem | None = None) -> np.ndarray:
+    """The Floquet eigenfunction of the orbit of ``point`` for the multiplier exp(i theta):
+    node values v (NTST NCOL + 1, n) of v' = T f_x(u) v with v(1) = exp(i theta) v(0), unit
+    norm (real for theta = 0 or pi). At a PD point, theta = pi gives the direction in which the
+    period-doubled orbit leaves."""
+    problem = problem or point.problem
+    mesh = CollocationMesh(np.asarray(point.mesh, float), int(point.ncol))
+    ip = problem.index(point.param_name)
+    disc = Discretisation(problem, np.asarray(point.p, float), ip, mesh)
+    y = np.concatenate([np.asarray(point.profile, float).ravel(), [point.period, point.param]])
+    disc.set_reference(y)
+    _, CJ = disc.residual_jacobian(y)
+    n = problem.n
+    sp = _Sparse(mesh.ntst, mesh.ncol, n, 0)
+    Cz0 = np.zeros((CJ.C.shape[0], CJ.C.shape[1], 0))
+    real = abs(math.sin(theta)) < 1e-12
+    per = 1.0 if real and math.cos(theta) < 0 else (-1.0 if real else -np.exp(1j * theta))
+    Lm = sp.coll_rows(CJ.C, Cz0, (sp.nu, sp.nu), per_left=per)
+    v, _ = _null_vectors(Lm, np.random.default_rng(11), not real)
+    return v.reshape(-1, n)
+
+
 def _unit(v: np.ndarray) -> np.ndarray:
     return v / np.linalg.norm(v)
 
@@ -220,37 +268,60 @@ def _amplitude(disc: Discretisation, U: np.ndarray) -> float:
     return float(np.sqrt(np.sum(w[:, None] * dev * dev)))
 
 
-def _run_curve(kind: str, problem: ODEProblem, start: StartOrbit, p: np.ndarray,
-               params: tuple[str, str], window: Window, direction: int, ds: float,
-               ds_max: float, max_steps: int, adapt_every: int, progress: bool,
-               ntst: int | None, known=None) -> CycleCurve:
+def cycle_curve(point: CyclePoint, params: tuple[str, str], *,
+                settings: ContinuationSettings | None = None, direction: int = 1,
+                progress: bool = False, known: Callable[[float, float], bool] | None = None,
+                problem: ODEProblem | None = None) -> CycleCurve:
+    """Follow the fold (LPC), torus (TR) or period-doubling (PD) curve through the orbit of
+    ``point`` in ``params = (a, b)``, in one direction (the worker of
+    :func:`~reduced_model.continuation.continuation` for ``continuation(cycle_point, (a,
+    b))``).
+
+    The kind of curve is the point's type. The start orbit is re-discretised on
+    ``settings.ntst`` intervals of an error-equidistributing mesh (kind ``cycle_curve``: 25;
+    set it to the point's NTST to keep its mesh); steps are fractions of ``settings.window``.
+    ``known(a, b)`` (optional) says whether a point lies on a curve already computed; the
+    continuation stops when it has run along one for three steps.
+    """
+    problem = problem or point.problem
+    kind = point.type
+    if kind not in CURVE_KINDS:
+        raise ParameterError(f"a two-parameter curve of cycles starts at an LPC, TR or PD "
+                             f"point, not at a {kind!r} point")
+    settings = (settings or ContinuationSettings()).resolved("cycle_curve")
+    window = settings.window
+    if window is None:
+        raise ParameterError("a curve needs settings.window = Window(a_min, a_max, b_min, "
+                             "b_max)")
+    ds_max, max_steps = settings.ds_max, settings.max_steps
+    adapt_every, ntst = settings.adapt_every, settings.ntst
+    theta0 = float(point.torus_angle) if kind == "TR" else math.pi
+    if kind == "TR" and not math.isfinite(theta0):
+        raise ParameterError("a torus curve needs the torus angle of the start orbit")
     n = problem.n
     ia, ib = problem.index(params[0]), problem.index(params[1])
-    p = np.array(p, dtype=float)
-    p[ia] = start.a
-    mesh = CollocationMesh(np.asarray(start.tau, float), start.ncol)
+    p = np.array(point.p, dtype=float)
+    tau0, ncol = np.asarray(point.mesh, float), int(point.ncol)
+    profile = np.asarray(point.profile, float)
+    mesh = CollocationMesh(tau0, ncol)
     sysm = _TwoParamSystem(problem, p, ia, ib, mesh)
     disc = sysm.disc
-    if ntst is not None and ntst != mesh.ntst:
+    if ntst != mesh.ntst:
         # re-discretise the start orbit on an error-equidistributing mesh of ntst intervals
-        U = np.asarray(start.profile, float)
-        coarse = CollocationMesh.uniform(ntst, start.ncol)
         tmp = Discretisation(problem, p, ia, mesh)
-        fine = tmp.adapted_mesh(U, np.maximum(np.max(np.abs(U), axis=0), 1e-12))
+        fine = tmp.adapted_mesh(profile, np.maximum(np.max(np.abs(profile), axis=0), 1e-12))
         tau_new = np.interp(np.linspace(0, 1, ntst + 1), np.linspace(0, 1, fine.ntst + 1),
                             fine.tau)
-        coarse = CollocationMesh(tau_new, start.ncol)
-        U_new = tmp.evaluate(U, coarse.nodes)
-        U_new[-1] = U_new[0]
-        start = StartOrbit(tau=coarse.tau, ncol=start.ncol, profile=U_new, period=start.period,
-                           a=start.a, theta=start.theta)
+        coarse = CollocationMesh(tau_new, ncol)
+        profile = tmp.evaluate(profile, coarse.nodes)
+        profile[-1] = profile[0]
         sysm.set_mesh(coarse)
-    is_ns = kind == "ns"
+    is_ns = kind == "TR"              # complex Floquet operator, theta an unknown
+    floquet = kind in ("TR", "PD")    # the operator with a Floquet boundary condition
     sa, sb = window.scales
-    y0 = np.concatenate([np.asarray(start.profile, float).ravel(), [start.period, start.a,
-                                                                     p[ib]]])
+    y0 = np.concatenate([profile.ravel(), [point.period, p[ia], p[ib]]])
     if is_ns:
-        y0 = np.append(y0, start.theta)
+        y0 = np.append(y0, theta0)
     disc.set_reference(y0[:sysm.nu + 2])
     rng = np.random.default_rng(7)
     st = {"B": None, "C": None, "start": None, "left": False, "stop": None, "closed": False,
@@ -267,42 +338,23 @@ def _run_curve(kind: str, problem: ODEProblem, start: StartOrbit, p: np.ndarray,
     def L_matrix(y: np.ndarray, CJ) -> sps.csr_matrix:
         """The operator whose singularity defines the curve (without borders)."""
         nu = sysm.nu
-        if not is_ns:
+        if not floquet:
             F, Fy, _ = st["cache"]["eval"]
             return Fy[:, :nu + 1]
-        theta = y[-1]
         Cz0 = np.zeros((CJ.C.shape[0], CJ.C.shape[1], 0))
         sp = _Sparse(disc.mesh.ntst, disc.mesh.ncol, n, 0)
+        if not is_ns:
+            return sp.coll_rows(CJ.C, Cz0, (nu, nu), per_left=1.0)    # v(1) + v(0) = 0
+        theta = y[-1]
         return sp.coll_rows(CJ.C, Cz0, (nu, nu), per_left=-np.exp(1j * theta))
 
     def bordered(Lm: sps.csr_matrix):
-        B, C = st["B"], st["C"]
-        size = Lm.shape[0]
-        M = sps.bmat([[Lm, sps.csr_matrix(B[:, None])],
-                      [sps.csr_matrix(np.conj(C)[None, :]), None]], format="csc")
-        lu = spla.splu(M, permc_spec="MMD_AT_PLUS_A")
-        e = np.zeros(size + 1, dtype=M.dtype)
-        e[-1] = 1.0
-        x = lu.solve(e)
-        xt = lu.solve(e, trans="H" if is_ns else "T")
-        v, g = x[:-1], x[-1]
-        wv = xt[:-1]
-        return v, wv, g
+        return _bordered_solve(Lm, st["B"], st["C"], is_ns)
 
     def init_borders(y: np.ndarray) -> None:
         F, Fy, CJ = sysm.evaluate(y[:sysm.size])
         st["cache"]["eval"] = (F, Fy, CJ)
-        Lm = L_matrix(y, CJ)
-        size = Lm.shape[0]
-        if is_ns:
-            st["B"] = _unit(rng.normal(size=size) + 1j * rng.normal(size=size))
-            st["C"] = _unit(rng.normal(size=size) + 1j * rng.normal(size=size))
-        else:
-            st["B"] = _unit(rng.normal(size=size))
-            st["C"] = _unit(rng.normal(size=size))
-        for _ in range(4):
-            v, wv, g = bordered(Lm)
-            st["C"], st["B"] = _unit(v), _unit(wv)
+        st["C"], st["B"] = _null_vectors(L_matrix(y, CJ), rng, is_ns)
 
     # ------------------------------------------------------------ residual / Jacobian
     def residual_jacobian(y: np.ndarray):
@@ -333,6 +385,19 @@ def _run_curve(kind: str, problem: ODEProblem, start: StartOrbit, p: np.ndarray,
             rows = np.vstack([dg_full.real, dg_full.imag])
             Fy_ext = sps.hstack([Fy, sps.csr_matrix((nu + 1, 1))])
             J = sps.vstack([Fy_ext, sps.csr_matrix(rows)], format="csr")
+        elif floquet:
+            # PD: the real operator at theta = pi; the collocation rows of L are those of F_y
+            ncoll = sysm.sp.N * sysm.sp.m * n
+            w_rows = np.zeros(nu + 1)
+            w_rows[:ncoll] = wv[:ncoll]
+            vv = np.zeros(sysm.size)
+            vv[:nu] = v
+            eps = 1e-6 * (1.0 + np.linalg.norm(yy[:nu])) / max(np.linalg.norm(v), 1e-300)
+            _, Fp, _ = sysm.evaluate(yy + eps * vv)
+            _, Fm, _ = sysm.evaluate(yy - eps * vv)
+            dg = -((Fp - Fm).T @ w_rows) / (2 * eps)
+            G = np.concatenate([F, [g]])
+            J = sps.vstack([Fy, sps.csr_matrix(dg[None, :])], format="csr")
         else:
             vv = np.zeros(sysm.size)
             vv[:nu + 1] = v
@@ -379,9 +444,10 @@ def _run_curve(kind: str, problem: ODEProblem, start: StartOrbit, p: np.ndarray,
             st["reason"] = "window"
             return
         if amp < 0.03 * st["max_amp"]:
-            st["stop"] = ("the orbits shrank to zero amplitude (a degenerate Hopf point)"
-                          if not is_ns else
-                          "the orbits shrank to zero amplitude (a double Hopf point)")
+            st["stop"] = {"LPC": "the orbits shrank to zero amplitude (a degenerate Hopf "
+                                 "point)",
+                          "TR": "the orbits shrank to zero amplitude (a double Hopf point)"
+                          }.get(kind, "the orbits shrank to zero amplitude")
             st["reason"] = "zero_amplitude"
             return
         if is_ns and not (0.02 < y[-1] % (2 * math.pi) < math.pi - 0.02
@@ -417,14 +483,12 @@ def _run_curve(kind: str, problem: ODEProblem, start: StartOrbit, p: np.ndarray,
                        describe=lambda y: f"({params[0]}, {params[1]}) = "
                                           f"({y[sysm.nu + 1]:.6g}, {y[sysm.nu + 2]:.6g})",
                        on_accept=on_accept)
-    settings = ContinuationSettings(ds=ds, ds_min=1e-7, ds_max=ds_max, max_steps=max_steps,
-                                    newton_tol=1e-7, newton_max_iter=15)
-    bar, cb = point_counter(progress, max_steps, f"{kind.upper()} curve")
+    bar, cb = point_counter(progress, max_steps, f"{kind} curve")
     try:
         res = palc(prob, y0, t0, settings, progress=cb, stop=lambda: st["stop"])
     except ConvergenceError as exc:
-        raise ConvergenceError(f"{kind.upper()} curve could not start: {exc}",
-                               where=f"{params[0]} = {start.a:g}") from None
+        raise ConvergenceError(f"{kind} curve could not start: {exc}",
+                               where=problem.describe(params[0], float(p[ia]))) from None
     finally:
         if bar is not None:
             bar.close()
@@ -442,41 +506,16 @@ def _run_curve(kind: str, problem: ODEProblem, start: StartOrbit, p: np.ndarray,
         amps.append(float(np.sqrt(np.mean(dev * dev) * n)))
         profs.append(U)
         meshes.append(pt.aux["tau"])
-    reason = st["reason"] or res.status
+    reason = st["reason"] or str(res.status)
     status, msg = res.status, res.message
-    if st["stop"]:
-        status, msg = "completed", st["stop"]
+    if st["stop"] and status is not Status.INTERRUPTED:
+        status, msg = Status.COMPLETED, st["stop"]
+    if kind == "PD":
+        th = np.full(a.size, math.pi)
     return CycleCurve(kind=kind, param_names=tuple(params), p=p, a=a, b=b, period=T, theta=th,
                       amplitude=np.array(amps), mesh=np.array(meshes), profiles=np.array(profs),
                       ncol=disc.mesh.ncol, closed=st["closed"], end_reason=reason,
-                      status=status, message=msg)
+                      status=status, message=msg, settings=settings, problem=problem)
 
 
-def continue_lpc_curve(problem: ODEProblem, start: StartOrbit, p: np.ndarray,
-                       params: tuple[str, str], window: Window, *, direction: int = 1,
-                       ds: float = 0.005, ds_max: float = 0.03, max_steps: int = 500,
-                       adapt_every: int = 5, ntst: int | None = 25,
-                       progress: bool = False, known=None) -> CycleCurve:
-    """Follow a curve of folds of cycles through the orbit ``start`` in ``params = (a, b)``.
 
-    Steps are fractions of the window (scaled arclength in the two parameters); the start
-    orbit is re-discretised on ``ntst`` mesh intervals (None: keep its mesh). ``known(a, b)``
-    (optional) says whether a point lies on a curve already computed; the continuation stops
-    when it has run along one for three steps.
-    """
-    return _run_curve("lpc", problem, start, p, params, window, direction, ds, ds_max,
-                      max_steps, adapt_every, progress, ntst, known)
-
-
-def continue_ns_curve(problem: ODEProblem, start: StartOrbit, p: np.ndarray,
-                      params: tuple[str, str], window: Window, *, direction: int = 1,
-                      ds: float = 0.005, ds_max: float = 0.03, max_steps: int = 500,
-                      adapt_every: int = 5, ntst: int | None = 25,
-                      progress: bool = False, known=None) -> CycleCurve:
-    """Follow a curve of torus (Neimark-Sacker) bifurcations through ``start`` (which must
-    carry the rotation angle ``theta`` of its critical multipliers) in ``params = (a, b)``."""
-    if not math.isfinite(start.theta):
-        from .errors import ParameterError
-        raise ParameterError("an NS curve needs the torus angle theta of the start orbit")
-    return _run_curve("ns", problem, start, p, params, window, direction, ds, ds_max,
-                      max_steps, adapt_every, progress, ntst, known)

@@ -1,7 +1,10 @@
 """Continuation of periodic orbits in one parameter by orthogonal collocation.
 
-Branches start at a Hopf point (the first step is taken along the critical eigenvector) or at
-a periodic orbit found by time simulation (needed for isolas, which no Hopf point reaches).
+Branches start at a Hopf point (the first step is taken along the critical eigenvector), at a
+periodic orbit found by time simulation (:class:`OrbitGuess`; needed for isolas, which no Hopf
+point reaches), at a branch point of cycles (the step is taken along the second null vector)
+or at a period-doubling point (the orbit traversed twice, left along the Floquet eigenfunction
+of the multiplier -1).
 Along the branch, Floquet multipliers from the condensed collocation blocks give stability and
 the test functions:
 
@@ -14,65 +17,75 @@ the test functions:
 
 Each sign change is located by secant iteration on the step length. A branch ends where it
 returns to a Hopf point (amplitude -> 0), where it closes on itself (an isola), on leaving the
-parameter window, or on a failure (the message says where and why).
+parameter window, or on a failure (the message says where and why). A branch that closes on
+itself (an isola) ends on its first point exactly and is marked ``closed``; its stable
+intervals are counted round the loop.
 """
 
 from __future__ import annotations
 
+import dataclasses
 import math
 from dataclasses import dataclass, field
+from typing import Any
 
 import numpy as np
 
-from .errors import ConvergenceError, ParameterError
-from .io import load_dataclass, save_dataclass, to_jsonable
+from .branch import BranchMixin
 from .collocation import CollocationMesh, Discretisation, evaluate_piecewise
-from .equilibria import HopfPoint, SpecialPoint, match_eigenvalues
-from .palc import ContinuationSettings, PALCProblem, PALCResult, palc
+from .errors import ConvergenceError, ParameterError
+from .io import TRANSIENT
+from .equilibria import match_eigenvalues
+from .palc import PALCProblem, PALCResult, palc
+from .points import CyclePoint, HopfPoint, SpecialPoint
 from .problem import ODEProblem
+from .settings import ContinuationSettings, Status
 
-__all__ = ["CycleBranch", "CycleSettings", "continue_cycles_from_hopf",
-           "continue_cycles_from_orbit", "orbit_guess_from_samples"]
+__all__ = ["CycleBranch", "OrbitGuess", "cycles_from_hopf", "cycles_from_orbit",
+           "cycles_from_point", "orbit_guess_from_samples"]
 
 _STABLE_TOL = 1e-6
 
 
 @dataclass(frozen=True)
-class CycleSettings:
-    """Discretisation and stopping of a periodic-orbit continuation.
+class OrbitGuess:
+    """An approximate periodic orbit to start a cycle branch from (e.g. from a simulation).
 
     Attributes
     ----------
-    ntst : int
-        Mesh intervals (AUTO's NTST).
-    ncol : int
-        Collocation points per interval (AUTO's NCOL).
-    adapt_every : int
-        Re-distribute the mesh every this many steps (0 = never; AUTO's IAD).
-    first_step : float
-        Weighted-norm size of the first step off a Hopf point.
-    min_amplitude : float
-        A branch whose orbit shrinks below this fraction of its largest amplitude so far has
-        reached a Hopf point, and ends there.
-    max_period : float
-        Stop if the period exceeds this [s] (approach to a homoclinic orbit).
+    problem : ODEProblem
+        The ODE.
+    period : float
+        Period [s].
+    tau : ndarray (K,)
+        Phases in [0, 1) of the samples.
+    states : ndarray (K, n)
+        States of one period at the phases tau.
+    p : ndarray
+        Parameter vector.
+    param : str
+        The continuation parameter.
     """
 
-    ntst: int = 40
-    ncol: int = 4
-    adapt_every: int = 3
-    first_step: float = 0.05
-    min_amplitude: float = 0.03
-    max_period: float = 1e3
+    problem: Any
+    period: float
+    tau: np.ndarray
+    states: np.ndarray
+    p: np.ndarray
+    param: str
 
-    def __post_init__(self) -> None:
-        if self.ntst < 4 or not 2 <= self.ncol <= 7:
-            raise ParameterError(f"ntst = {self.ntst} must be >= 4 and ncol = {self.ncol} in "
-                                 "[2, 7]")
+    @classmethod
+    def from_samples(cls, problem: ODEProblem, t: np.ndarray, x: np.ndarray, p: np.ndarray,
+                     param: str, *, component: int | None = None) -> "OrbitGuess":
+        """One period of a settled, uniformly sampled oscillation (t [s], x (N, n)); see
+        :func:`orbit_guess_from_samples`."""
+        T, tau, X = orbit_guess_from_samples(t, x, component=component)
+        return cls(problem=problem, period=T, tau=tau, states=X, p=np.array(p, dtype=float),
+                   param=param)
 
 
 @dataclass(frozen=True)
-class CycleBranch:
+class CycleBranch(BranchMixin):
     """A branch of periodic orbits in one parameter.
 
     Attributes
@@ -94,22 +107,34 @@ class CycleBranch:
     n_unstable : ndarray (M,)
         Multipliers outside the unit circle (the trivial one excluded).
     observable_names : tuple of str
-        Names of the observables (for the MLG: psi [deg], delta, beta (strut-bottom
-        deflections, mm), lambda [mm]).
+        Names of the observables (the problem's ``observables`` hook; for the MLG: psi [deg],
+        delta, beta (strut-bottom deflections, mm), lambda [mm]).
     maxima, amplitudes : ndarray (M, K)
         Maximum and half peak-to-peak of each observable over the orbit.
     dominant_dof : tuple of str
-        Shimmy type of each orbit (largest oscillation-energy share), or '' if the problem has
-        no such notion.
+        The problem's label of each orbit (``classify_orbit`` hook; for the MLG its shimmy
+        type), '' if the problem has none.
     mesh : ndarray (M, ntst + 1)
         Mesh of each orbit.
     profiles : ndarray (M, ntst ncol + 1, n)
         Node values of each orbit (tau = mesh nodes, t = T tau).
     special_points : tuple of SpecialPoint
-        H, LPC, TR, PD, BP and EP points.
-    status, message : str
+        :class:`HopfPoint` (H) and :class:`CyclePoint` (LPC, TR, PD, BP, EP), in branch order.
+    status : Status
+        Why the branch ended.
+    message : str
         Why the branch ended, and where.
+    closed : bool
+        The branch closed on itself (an isola, or a loop it ran onto): its last point is its
+        first (for an isola) or an earlier point.
+    settings : ContinuationSettings
+        The resolved settings it was computed with.
+    problem : ODEProblem or None
+        The problem (transient: not saved; :meth:`with_problem` after loading).
     """
+
+    _along = ("param", "period", "multipliers", "trivial_error", "n_unstable", "maxima",
+              "amplitudes", "dominant_dof", "mesh", "profiles")
 
     param_name: str
     p: np.ndarray
@@ -127,8 +152,11 @@ class CycleBranch:
     mesh: np.ndarray
     profiles: np.ndarray
     special_points: tuple[SpecialPoint, ...]
-    status: str
+    status: Status
     message: str
+    closed: bool = False
+    settings: ContinuationSettings = field(default_factory=ContinuationSettings)
+    problem: Any = field(default=None, compare=False, repr=False, metadata=TRANSIENT)
 
     @property
     def stable(self) -> np.ndarray:
@@ -146,17 +174,23 @@ class CycleBranch:
         tau = np.linspace(0.0, 1.0, n_points, endpoint=False)
         return tau * self.period[index], evaluate_piecewise(m, self.profiles[index], tau)
 
+    def orbit_at(self, index: int) -> CyclePoint:
+        """Orbit ``index`` as a point to continue from (``continuation(br.orbit_at(k))``)."""
+        return self._bind(_cycle_point("EP", index, self, self.multipliers[index]))
+
     def stable_intervals(self) -> list[tuple[float, float, str]]:
         """Parameter intervals of stable orbits, ``(start, end, dominant_dof)``, with the ends
-        at located special points where one bounds the interval."""
+        at located special points where one bounds the interval. On a closed branch a stable
+        run through its first (= last) point is one interval."""
         out = []
         st = self.stable
         M = st.size
         i = 0
-        sp_by_index = {}
+        sp_by_index: dict[int, list] = {}
         for s in self.special_points:
             if s.type in ("TR", "LPC", "PD", "BP", "H"):
                 sp_by_index.setdefault(s.index, []).append(s)
+        runs = []
         while i < M:
             if not st[i]:
                 i += 1
@@ -164,16 +198,31 @@ class CycleBranch:
             j = i
             while j + 1 < M and st[j + 1]:
                 j += 1
+            runs.append((i, j))
+            i = j + 1
+        wrap = (self.closed and len(runs) > 1 and runs[0][0] == 0 and runs[-1][1] == M - 1
+                and self._closes_on_start())
+        for k, (i, j) in enumerate(runs):
+            if wrap and k == 0:
+                continue
             a = self._edge(i, -1, sp_by_index)
             b = self._edge(j, +1, sp_by_index)
-            dofs = [d for d in self.dominant_dof[i:j + 1] if d]
+            idx = list(range(i, j + 1))
+            if wrap and k == len(runs) - 1:
+                b = self._edge(runs[0][1], +1, sp_by_index)
+                idx += list(range(runs[0][0], runs[0][1] + 1))
+            dofs = [self.dominant_dof[q] for q in idx if self.dominant_dof[q]]
             dom = max(set(dofs), key=dofs.count) if dofs else ""
-            lo, hi = sorted((a, b))
+            if wrap and k == len(runs) - 1:
+                lo = min(self.param[q] for q in idx)
+                hi = max(self.param[q] for q in idx)
+                lo, hi = min(lo, a, b), max(hi, a, b)
+            else:
+                lo, hi = sorted((a, b))
             if hi > lo:
                 out.append((float(lo), float(hi), dom))
-            i = j + 1
-        # merge overlapping runs of the same type (a closed loop started inside a stable run
-        # has that run split at its start)
+        # merge overlapping runs of the same type (a loop started inside a stable run has that
+        # run split at its start)
         out.sort()
         merged: list[tuple[float, float, str]] = []
         for a, b, d in out:
@@ -184,6 +233,9 @@ class CycleBranch:
             else:
                 merged.append((a, b, d))
         return merged
+
+    def _closes_on_start(self) -> bool:
+        return bool(self.param[0] == self.param[-1] and self.period[0] == self.period[-1])
 
     def _edge(self, i: int, side: int, sp_by_index: dict) -> float:
         """Parameter of the boundary of a stable run at point i (side -1: before, +1: after)."""
@@ -200,28 +252,26 @@ class CycleBranch:
 
     def summary(self) -> dict:
         """JSON-ready summary: special points and stable intervals."""
-        return {"param_name": self.param_name, "status": self.status, "message": self.message,
+        return {"param_name": self.param_name, "status": str(self.status),
+                "message": self.message, "closed": self.closed,
                 "n_points": int(self.param.size),
-                "special_points": [_sp_summary(self, s) for s in self.special_points],
+                "special_points": [_sp_summary(s) for s in self.special_points],
                 "stable_intervals": [[a, b, d] for a, b, d in self.stable_intervals()]}
 
-    def save(self, path: str) -> None:
-        """Write to ``.npz`` atomically."""
-        save_dataclass(self, path)
+    def _columns(self) -> dict[str, np.ndarray]:
+        cols: dict[str, Any] = {self.param_name: self.param, "period": self.period,
+                                "n_unstable": self.n_unstable, "stable": self.stable,
+                                "dominant_dof": np.array(self.dominant_dof, dtype=object),
+                                "max_abs_multiplier": np.abs(self.multipliers).max(axis=1)}
+        for k, name in enumerate(self.observable_names):
+            cols[f"{name}_max"] = self.maxima[:, k]
+            cols[f"{name}_amplitude"] = self.amplitudes[:, k]
+        return cols
 
-    @classmethod
-    def load(cls, path: str) -> "CycleBranch":
-        """Read a file written by :meth:`save`."""
-        return load_dataclass(cls, path)
 
-
-def _sp_summary(br: CycleBranch, s: SpecialPoint) -> dict:
-    d = {"type": s.type, br.param_name.lower() if br.param_name == "V" else br.param_name:
-         s.param, "param": s.param, "period": s.period}
-    d["dominant_dof"] = s.data.get("dominant_dof", "")
-    for key in ("multipliers", "freq_hz", "lyapunov", "located", "amplitude_max"):
-        if key in s.data:
-            d[key] = to_jsonable(s.data[key])
+def _sp_summary(s: SpecialPoint) -> dict:
+    d = s.summary()
+    d.setdefault("dominant_dof", "")
     return d
 
 
@@ -299,9 +349,9 @@ def _cycle_tests(mu: np.ndarray, t_param: float) -> np.ndarray:
 
 
 def _run(problem: ODEProblem, disc: Discretisation, y0: np.ndarray, t0: np.ndarray,
-         settings: ContinuationSettings, cyc: CycleSettings, *, from_hopf: bool,
+         settings: ContinuationSettings, *, from_hopf: bool, predict_first: bool,
          progress: bool, label: str) -> tuple[PALCResult, _State]:
-    n = problem.n
+    cyc = settings
     st = _State(disc=disc, start_y=None)
     w = _weights(disc)
 
@@ -384,12 +434,13 @@ def _run(problem: ODEProblem, disc: Discretisation, y0: np.ndarray, t0: np.ndarr
                                   f"the branch returned to an earlier point (at {label} = "
                                   f"{old[hit[0], 0]:.6g}): a closed loop")
                 st.closed = True
+                st.extra["closed_on"] = int(hit[0])
         trace.append(cur)
 
     prob = PALCProblem(residual_jacobian=residual_jacobian, solve=solve, weights=w,
                        param_index=disc.size - 1, tests=tests,
                        test_names=("LPC", "TR", "PD", "BP"),
-                       accept=accept, describe=lambda y: f"{label} = {y[-1]:.6g}",
+                       accept=accept, describe=lambda y: problem.describe(label, float(y[-1])),
                        on_accept=on_accept)
     bar = None
     cb = None
@@ -402,28 +453,71 @@ def _run(problem: ODEProblem, disc: Discretisation, y0: np.ndarray, t0: np.ndarr
             bar.set_postfix_str(f"{label}={pt.y[-1]:.4g} T={pt.y[-2]:.4g}")
     try:
         res = palc(prob, y0, t0, settings, progress=cb, stop=lambda: st.stop_reason,
-                   predict_first=from_hopf)
+                   predict_first=predict_first)
     finally:
         if bar is not None:
             bar.close()
     return res, st
 
 
+def _cycle_point(type_: str, index: int, br_or_none, mu: np.ndarray, *,
+                 y: np.ndarray | None = None, tau: np.ndarray | None = None, ncol: int = 4,
+                 param_name: str = "", p: np.ndarray | None = None, dom: str = "",
+                 located: bool = True, problem: Any = None,
+                 tangent: np.ndarray | None = None) -> CyclePoint:
+    """A :class:`CyclePoint` from a solution vector (y, mesh tau) or from orbit ``index`` of a
+    branch."""
+    if br_or_none is not None:
+        br = br_or_none
+        U = br.profiles[index]
+        tau, ncol, T, a = br.mesh[index], br.ncol, float(br.period[index]), float(
+            br.param[index])
+        param_name, p, dom = br.param_name, br.p, br.dominant_dof[index]
+    else:
+        n = problem.n
+        U = y[:-2].reshape(-1, n)
+        T, a = float(y[-2]), float(y[-1])
+    q = np.array(p, dtype=float)
+    q[_index_of(br_or_none, problem, param_name)] = a
+    mu_sorted = mu[np.argsort(-np.abs(mu))]
+    angle = math.nan
+    if type_ == "TR":
+        crit = mu[np.argmin(np.abs(np.abs(mu) - 1.0) + 10 * (np.abs(mu.imag) < 1e-9))]
+        angle = float(abs(np.angle(crit)))
+    return CyclePoint(type=type_, index=int(index), param_name=param_name, param=a, p=q,
+                      x=np.array(U[0], dtype=float), located=located, period=T,
+                      ncol=int(ncol), mesh=np.array(tau, dtype=float),
+                      profile=np.array(U, dtype=float), multipliers=mu_sorted,
+                      dominant_dof=dom, torus_angle=angle, problem=problem,
+                      tangent=np.zeros(0) if tangent is None else np.array(tangent, float))
+
+
+def _index_of(br, problem, param_name: str) -> int:
+    prob = problem if problem is not None else getattr(br, "problem", None)
+    if prob is None:
+        raise ParameterError("this branch is not bound to a problem (it was loaded from a "
+                             "file): use branch.with_problem(problem) first")
+    return prob.index(param_name)
+
+
 def _assemble(problem: ODEProblem, disc: Discretisation, res: PALCResult, st: _State,
-              p: np.ndarray, param: str, cyc: CycleSettings,
+              p: np.ndarray, param: str, settings: ContinuationSettings,
               start: SpecialPoint | None) -> CycleBranch:
-    ip = problem.index(param)
     n = problem.n
-    pts = res.points
+    pts = list(res.points)
+    if st.closed and st.extra.get("closed_on") == 0 and len(pts) > 2:
+        # an isola: end exactly on the first point, so the loop is closed
+        pts[-1] = pts[0]
     M = len(pts)
     params, periods, mults, triv, nun = [], [], [], [], []
     maxima, amps, dom, meshes, profs = [], [], [], [], []
     names: tuple[str, ...] = ()
+    ip = problem.index(param)
     for pt in pts:
         y = pt.y
         q = p.copy()
         q[ip] = y[-1]
-        mesh = CollocationMesh(pt.aux["tau"], cyc.ncol)
+        mesh = CollocationMesh(pt.aux["tau"], settings.ncol)
         U = y[:-2].reshape(-1, n)
         tau = np.linspace(0.0, 1.0, 512, endpoint=False)
         X = evaluate_piecewise(mesh, U, tau)
@@ -434,14 +528,13 @@ def _assemble(problem: ODEProblem, disc: Discretisation, res: PALCResult, st: _S
         dom.append(problem.classify_orbit(X, q))
         mu = pt.aux["mu"]
         order = np.argsort(-np.abs(mu))
-        mu_sorted = mu[order]
         it = _trivial_index(mu)
         triv.append(float(abs(mu[it] - 1.0)))
         others = np.delete(mu, it)
         nun.append(int(np.sum(np.abs(others) > 1.0 + _STABLE_TOL)))
         params.append(float(y[-1]))
         periods.append(float(y[-2]))
-        mults.append(mu_sorted)
+        mults.append(mu[order])
         meshes.append(mesh.tau)
         profs.append(U)
     specials: list[SpecialPoint] = []
@@ -453,6 +546,8 @@ def _assemble(problem: ODEProblem, disc: Discretisation, res: PALCResult, st: _S
     max_size = float(np.max(amp_norm))
     lpc_steps = {e.index for e in res.events if e.name == "LPC"}
     for e in res.events:
+        if e.index >= M + (0 if not st.closed else 1):
+            continue
         if e.name == "BP" and e.index in lpc_steps:
             continue
         size = float(amp_norm[min(e.index, amp_norm.size - 1)])
@@ -464,93 +559,74 @@ def _assemble(problem: ODEProblem, disc: Discretisation, res: PALCResult, st: _S
             # arguments pass each other can swap slots in the matching (no multiplier is on
             # the unit circle / at -1 / at +1 at the located point)
             continue
-        y = e.point.y
-        mu = e.point.aux["mu"]
-        idx = e.index
-        data = {"located": e.converged, "multipliers": mu[np.argsort(-np.abs(mu))],
-                "dominant_dof": dom[min(idx, M - 1)],
-                "profile": y[:-2].reshape(-1, n).copy(), "mesh": e.point.aux["tau"].copy()}
-        if e.name == "TR":
-            crit = mu[np.argmin(np.abs(np.abs(mu) - 1.0) + 10 * (np.abs(mu.imag) < 1e-9))]
-            data["torus_angle"] = float(abs(np.angle(crit)))
-        specials.append(SpecialPoint(type=e.name, index=idx, param=float(y[-1]),
-                                     x=y[:n].copy(), period=float(y[-2]), data=data))
+        idx = min(e.index, M - 1)
+        specials.append(_cycle_point(e.name, idx, None, e.point.aux["mu"], y=e.point.y,
+                                     tau=e.point.aux["tau"], ncol=settings.ncol,
+                                     param_name=param, p=p, dom=dom[idx],
+                                     located=e.converged, problem=problem, tangent=e.point.t))
     last = pts[-1]
-    end = SpecialPoint(type="EP", index=M - 1, param=float(last.y[-1]), x=last.y[:n].copy(),
-                       period=float(last.y[-2]),
-                       data={"status": res.status, "message": res.message,
-                             "dominant_dof": dom[-1], "closed": st.closed})
+    end = _cycle_point("EP", M - 1, None, last.aux["mu"], y=last.y, tau=last.aux["tau"],
+                       ncol=settings.ncol, param_name=param, p=p, dom=dom[-1],
+                       problem=problem, tangent=last.t)
     if st.hopf_end:
-        end = _terminal_hopf(problem, p, param, last, cyc, n, dom[-1], M - 1) or end
+        end = _terminal_hopf(problem, p, param, last, settings, n, M - 1) or end
     specials.append(end)
     status = res.status
     message = res.message
-    if st.stop_reason:
-        status = "completed"
-        message = f"stopped at {param} = {last.y[-1]:.6g}: {st.stop_reason}"
+    if st.stop_reason and status is not Status.INTERRUPTED:
+        status = Status.COMPLETED
+        message = f"stopped at {problem.describe(param, float(last.y[-1]))}: {st.stop_reason}"
     specials.sort(key=lambda s: s.index)
-    return CycleBranch(param_name=param, p=p.copy(), ntst=cyc.ntst, ncol=cyc.ncol,
-                       param=np.array(params), period=np.array(periods),
-                       multipliers=np.array(mults), trivial_error=np.array(triv),
-                       n_unstable=np.array(nun), observable_names=names,
-                       maxima=np.array(maxima), amplitudes=np.array(amps),
-                       dominant_dof=tuple(dom), mesh=np.array(meshes),
-                       profiles=np.array(profs), special_points=tuple(specials),
-                       status=status, message=message)
+    return CycleBranch(param_name=param, p=p.copy(), ntst=int(settings.ntst),
+                       ncol=int(settings.ncol), param=np.array(params),
+                       period=np.array(periods), multipliers=np.array(mults),
+                       trivial_error=np.array(triv), n_unstable=np.array(nun),
+                       observable_names=names, maxima=np.array(maxima),
+                       amplitudes=np.array(amps), dominant_dof=tuple(dom),
+                       mesh=np.array(meshes), profiles=np.array(profs),
+                       special_points=tuple(specials), status=status, message=message,
+                       closed=bool(st.closed), settings=settings, problem=problem)
 
 
-def _terminal_hopf(problem: ODEProblem, p: np.ndarray, param: str, last, cyc: CycleSettings,
-                   n: int, dom: str, index: int) -> SpecialPoint | None:
+def _terminal_hopf(problem: ODEProblem, p: np.ndarray, param: str, last,
+                   settings: ContinuationSettings, n: int, index: int) -> HopfPoint | None:
     """Locate the Hopf point a shrinking branch ends at, from its last (small) orbit."""
     from .equilibria import locate_hopf
 
     ip = problem.index(param)
     q = p.copy()
     q[ip] = last.y[-1]
-    mesh = CollocationMesh(last.aux["tau"], cyc.ncol)
+    mesh = CollocationMesh(last.aux["tau"], settings.ncol)
     x_mean = mesh.node_weights @ last.y[:-2].reshape(-1, n)
     try:
-        h = locate_hopf(problem, x_mean, q, param)
+        h = locate_hopf(problem, x_mean, q, param, index=index)
     except ConvergenceError:
         return None
     if abs(h.param - last.y[-1]) > 0.15 * max(1.0, abs(last.y[-1])):
         return None
-    return SpecialPoint(type="H", index=index, param=h.param, x=h.x, period=h.period,
-                        data={"freq_hz": h.freq_hz, "lyapunov": h.lyapunov, "kind": h.kind,
-                              "located": True, "dominant_dof": dom})
+    return h
 
 
-def continue_cycles_from_hopf(problem: ODEProblem, hopf: HopfPoint, p: np.ndarray, param: str,
-                              *, settings: ContinuationSettings | None = None,
-                              cycle_settings: CycleSettings | None = None,
-                              progress: bool = False) -> CycleBranch:
-    """The branch of periodic orbits born at a Hopf point.
-
-    Parameters
-    ----------
-    problem : ODEProblem
-        The ODE.
-    hopf : HopfPoint
-        A located Hopf point (:func:`locate_hopf`).
-    p : ndarray
-        Parameter vector (the continuation parameter is taken from ``hopf``).
-    param : str
-        Continuation parameter.
-    settings : ContinuationSettings, optional
-        Steps and parameter window.
-    cycle_settings : CycleSettings, optional
-        Mesh and stopping.
-    progress : bool
-        Show a progress bar.
-    """
-    settings = settings or ContinuationSettings(ds=0.05, ds_max=2.0)
-    cyc = cycle_settings or CycleSettings()
+def _start_disc(problem: ODEProblem, p: np.ndarray, param: str,
+                mesh: CollocationMesh) -> tuple[Discretisation, int]:
     ip = problem.index(param)
-    p = np.array(p, dtype=float)
-    p[ip] = hopf.param
-    n = problem.n
-    mesh = CollocationMesh.uniform(cyc.ntst, cyc.ncol)
-    disc = Discretisation(problem, p, ip, mesh)
+    return Discretisation(problem, np.array(p, dtype=float), ip, mesh), ip
+
+
+def cycles_from_hopf(hopf: HopfPoint, *, settings: ContinuationSettings | None = None,
+                     progress: bool = False, problem: ODEProblem | None = None) -> CycleBranch:
+    """The branch of periodic orbits born at a located Hopf point (one-direction worker of
+    :func:`~reduced_model.continuation.continuation`).
+
+    The first step (``first_step``, weighted norm) is taken along the critical eigenvector;
+    the branch is continued in the Hopf point's parameter.
+    """
+    problem = problem or hopf.problem
+    settings = (settings or ContinuationSettings()).resolved("cycles")
+    param = hopf.param_name
+    p = np.array(hopf.p, dtype=float)
+    mesh = CollocationMesh.uniform(settings.ntst, settings.ncol)
+    disc, ip = _start_disc(problem, p, param, mesh)
     tau = mesh.nodes
     shape = np.real(hopf.q[None, :] * np.exp(2j * math.pi * tau)[:, None])
     y0 = np.concatenate([np.tile(hopf.x, tau.size), [hopf.period, hopf.param]])
@@ -558,31 +634,17 @@ def continue_cycles_from_hopf(problem: ODEProblem, hopf: HopfPoint, p: np.ndarra
     w = _weights(disc)
     t0 /= math.sqrt(np.sum(w * t0 * t0))
     disc.set_reference(np.concatenate([shape.ravel(), [hopf.period, hopf.param]]))
-    settings = _with_ds(settings, cyc.first_step)
-    res, st = _run(problem, disc, y0, t0, settings, cyc, from_hopf=True, progress=progress,
-                   label=param)
-    start = SpecialPoint(type="H", index=0, param=float(hopf.param), x=hopf.x.copy(),
-                         period=hopf.period,
-                         data={"freq_hz": hopf.freq_hz, "lyapunov": hopf.lyapunov,
-                               "kind": hopf.kind, "located": True,
-                               "dominant_dof": ""})
-    br = _assemble(problem, disc, res, st, p, param, cyc, start)
-    # the Hopf point's shimmy type: that of the first orbits
+    run_settings = settings.replace(ds=math.copysign(
+        min(max(settings.first_step, settings.ds_min), settings.ds_max), settings.ds))
+    res, st = _run(problem, disc, y0, t0, run_settings, from_hopf=True, predict_first=True,
+                   progress=progress, label=param)
+    start = dataclasses.replace(hopf, index=0, problem=None, settings=None)
+    br = _assemble(problem, disc, res, st, p, param, settings, start)
+    # the Hopf point's label: that of the first orbits where the problem labels none
     sp = list(br.special_points)
-    sp[0] = SpecialPoint(type="H", index=0, param=start.param, x=start.x, period=start.period,
-                         data={**start.data, "dominant_dof": br.dominant_dof[0]})
-    return _replace_specials(br, sp)
-
-
-def _replace_specials(br: CycleBranch, sp: list[SpecialPoint]) -> CycleBranch:
-    import dataclasses
+    if not sp[0].dominant_dof and br.dominant_dof[0]:
+        sp[0] = dataclasses.replace(sp[0], dominant_dof=br.dominant_dof[0])
     return dataclasses.replace(br, special_points=tuple(sp))
-
-
-def _with_ds(settings: ContinuationSettings, ds: float) -> ContinuationSettings:
-    import dataclasses
-    ds = min(max(ds, settings.ds_min), settings.ds_max)
-    return dataclasses.replace(settings, ds=math.copysign(ds, settings.ds))
 
 
 def orbit_guess_from_samples(t: np.ndarray, x: np.ndarray, *, component: int | None = None
@@ -624,30 +686,71 @@ def orbit_guess_from_samples(t: np.ndarray, x: np.ndarray, *, component: int | N
     return T, tau, X
 
 
-def continue_cycles_from_orbit(problem: ODEProblem, T: float, tau: np.ndarray, X: np.ndarray,
-                               p: np.ndarray, param: str, *,
-                               settings: ContinuationSettings | None = None,
-                               cycle_settings: CycleSettings | None = None, direction: int = 1,
-                               progress: bool = False) -> CycleBranch:
-    """A branch of periodic orbits started from an approximate orbit (e.g. from simulation).
+def cycles_from_orbit(guess: OrbitGuess, *, settings: ContinuationSettings | None = None,
+                      direction: int = 1, progress: bool = False) -> CycleBranch:
+    """A branch of periodic orbits started from an approximate orbit (one-direction worker of
+    :func:`~reduced_model.continuation.continuation`).
 
-    The guess (period T [s], one period of states X sampled at phases tau) is interpolated onto
-    the mesh and corrected at the fixed parameter value, then continued in ``direction``.
+    The guess (period T [s], one period of states sampled at phases tau) is interpolated onto
+    a uniform mesh and corrected at the fixed parameter value, then continued in
+    ``direction``.
     """
-    settings = settings or ContinuationSettings(ds=0.5, ds_max=2.0)
-    cyc = cycle_settings or CycleSettings()
-    ip = problem.index(param)
-    p = np.array(p, dtype=float)
+    problem = guess.problem
+    settings = (settings or ContinuationSettings()).resolved("cycles")
+    param = guess.param
     n = problem.n
-    mesh = CollocationMesh.uniform(cyc.ntst, cyc.ncol)
-    disc = Discretisation(problem, p, ip, mesh)
-    tt = np.append(tau, 1.0)
-    XX = np.vstack([X, X[:1]])
+    mesh = CollocationMesh.uniform(settings.ntst, settings.ncol)
+    disc, ip = _start_disc(problem, guess.p, param, mesh)
+    tt = np.append(guess.tau, 1.0)
+    XX = np.vstack([guess.states, guess.states[:1]])
     U = np.array([np.interp(mesh.nodes, tt, XX[:, i]) for i in range(n)]).T
-    y0 = np.concatenate([U.ravel(), [T, p[ip]]])
+    y0 = np.concatenate([U.ravel(), [guess.period, guess.p[ip]]])
     disc.set_reference(y0)
     t0 = np.zeros(y0.size)
     t0[-1] = 1.0 if direction >= 0 else -1.0
-    res, st = _run(problem, disc, y0, t0, settings, cyc, from_hopf=False, progress=progress,
-                   label=param)
-    return _assemble(problem, disc, res, st, p, param, cyc, None)
+    res, st = _run(problem, disc, y0, t0, settings, from_hopf=False, predict_first=False,
+                   progress=progress, label=param)
+    return _assemble(problem, disc, res, st, np.array(guess.p, dtype=float), param, settings,
+                     None)
+
+
+def cycles_from_point(point: CyclePoint, *, settings: ContinuationSettings | None = None,
+                      direction: int = 1, progress: bool = False, tangent: np.ndarray | None
+                      = None, problem: ODEProblem | None = None) -> CycleBranch:
+    """Continue cycles from the orbit of a special point (one-direction worker of
+    :func:`~reduced_model.continuation.continuation`).
+
+    Without ``tangent`` the orbit is corrected and continued in ``direction`` of the
+    parameter (a restart, e.g. from an end point). With ``tangent`` (unknowns (nodes, T, a) on
+    the point's mesh) the branch leaves the point along it without correcting the point itself
+    - the step off a branch point of cycles or off a period-doubling point.
+    """
+    problem = problem or point.problem
+    settings = (settings or ContinuationSettings()).resolved("cycles")
+    param = point.param_name
+    mesh = CollocationMesh(np.asarray(point.mesh, float), point.ncol)
+    if settings.ncol != point.ncol:
+        settings = settings.replace(ncol=point.ncol)
+    if settings.ntst != mesh.ntst:
+        settings = settings.replace(ntst=mesh.ntst)
+    disc, ip = _start_disc(problem, point.p, param, mesh)
+    y0 = np.concatenate([np.asarray(point.profile, float).ravel(), [point.period,
+                                                                     point.param]])
+    disc.set_reference(y0)
+    w = _weights(disc)
+    if tangent is None:
+        t0 = np.zeros(y0.size)
+        t0[-1] = 1.0 if direction >= 0 else -1.0
+        run_settings = settings
+    else:
+        t0 = (1.0 if direction >= 0 else -1.0) * np.asarray(tangent, float)
+        t0 = t0 / math.sqrt(np.sum(w * t0 * t0))
+        run_settings = settings.replace(ds=math.copysign(
+            min(max(settings.first_step, settings.ds_min), settings.ds_max), settings.ds))
+    res, st = _run(problem, disc, y0, t0, run_settings, from_hopf=False,
+                   predict_first=tangent is not None, progress=progress, label=param)
+    start = None
+    if tangent is not None:
+        start = dataclasses.replace(point, index=0, problem=None, settings=None)
+    return _assemble(problem, disc, res, st, np.array(point.p, dtype=float), param, settings,
+                     start)

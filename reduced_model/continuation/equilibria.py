@@ -13,102 +13,25 @@ Test functions along the branch (evaluated from the eigenvalues of f_x at every 
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass
+from dataclasses import dataclass, field
+from typing import Any
 
 import numpy as np
 
+from .branch import BranchMixin
 from .errors import ConvergenceError, ParameterError
-from .io import load_dataclass, save_dataclass
-from .palc import ContinuationSettings, PALCProblem, PALCResult, palc
+from .io import TRANSIENT
+from .palc import PALCProblem, PALCResult, palc
+from .points import EquilibriumPoint, HopfPoint, SpecialPoint
 from .problem import ODEProblem
+from .settings import ContinuationSettings, Status
 
-__all__ = ["SpecialPoint", "EquilibriumBranch", "HopfPoint", "continue_equilibria",
-           "locate_hopf", "first_lyapunov_coefficient", "solve_equilibrium"]
-
-
-@dataclass(frozen=True)
-class SpecialPoint:
-    """A labelled point of a branch.
-
-    Attributes
-    ----------
-    type : str
-        'H' (Hopf), 'LP' (fold), 'BP' (branch point), 'LPC' (fold of cycles), 'TR' (torus /
-        Neimark-Sacker), 'PD' (period doubling), 'EP' (end point).
-    index : int
-        Index of the nearest stored point of the branch.
-    param : float
-        Continuation parameter at the point.
-    x : ndarray
-        State (equilibria) or a point of the orbit (cycles).
-    period : float
-        Period [s] (cycles; 2 pi / omega for Hopf points; nan otherwise).
-    data : dict
-        Type-specific numbers (freq_hz, lyapunov, multipliers, dominant_dof, ...).
-    """
-
-    type: str
-    index: int
-    param: float
-    x: np.ndarray
-    period: float
-    data: dict
-
-    def summary(self) -> dict:
-        """JSON-ready record."""
-        from .io import to_jsonable
-        return {"type": self.type, "param": self.param, "period": self.period,
-                **to_jsonable(self.data)}
+__all__ = ["EquilibriumBranch", "equilibrium_branch", "locate_hopf",
+           "first_lyapunov_coefficient", "solve_equilibrium", "make_hopf_point"]
 
 
 @dataclass(frozen=True)
-class HopfPoint:
-    """A Hopf point located on its defining system.
-
-    Attributes
-    ----------
-    param : float
-        Parameter value.
-    x : ndarray (n,)
-        Equilibrium.
-    omega : float
-        Angular frequency of the critical pair [rad/s] (freq = omega / 2 pi).
-    q : ndarray (n,) complex
-        Critical eigenvector (A q = i omega q, q^H q = 1).
-    lyapunov : float
-        First Lyapunov coefficient (Kuznetsov's normalisation, q^H q = 1, p^H q = 1); < 0 means
-        supercritical (stable cycles born), > 0 subcritical.
-    residual : float
-        Max-norm of the defining system at the solution.
-    """
-
-    param: float
-    x: np.ndarray
-    omega: float
-    q: np.ndarray
-    lyapunov: float
-    residual: float
-
-    @property
-    def freq_hz(self) -> float:
-        """omega / (2 pi) [Hz]."""
-        return self.omega / (2 * math.pi)
-
-    @property
-    def period(self) -> float:
-        """2 pi / omega [s]."""
-        return 2 * math.pi / self.omega
-
-    @property
-    def kind(self) -> str:
-        """'supercritical', 'subcritical' or 'degenerate' (|l1| tiny)."""
-        if not math.isfinite(self.lyapunov) or self.lyapunov == 0.0:
-            return "degenerate"
-        return "supercritical" if self.lyapunov < 0 else "subcritical"
-
-
-@dataclass(frozen=True)
-class EquilibriumBranch:
+class EquilibriumBranch(BranchMixin):
     """A branch of equilibria in one parameter.
 
     Attributes
@@ -126,12 +49,18 @@ class EquilibriumBranch:
     n_unstable : ndarray (M,)
         Number of eigenvalues with positive real part.
     special_points : tuple of SpecialPoint
-        H, LP, BP and end points.
-    status : str
-        'completed', 'max_steps', 'failed' or 'interrupted'.
+        :class:`HopfPoint` (H) and :class:`EquilibriumPoint` (LP, BP, EP), in branch order.
+    status : Status
+        Why it stopped (``completed``, ``max_steps``, ``failed``, ``interrupted``).
     message : str
-        Why it stopped, and where.
+        Why it stopped, and where (and what to change when it stopped early).
+    settings : ContinuationSettings
+        The resolved settings it was computed with.
+    problem : ODEProblem or None
+        The problem (transient: not saved; :meth:`with_problem` after loading).
     """
+
+    _along = ("param", "x", "eigenvalues", "n_unstable")
 
     param_name: str
     p: np.ndarray
@@ -140,26 +69,27 @@ class EquilibriumBranch:
     eigenvalues: np.ndarray
     n_unstable: np.ndarray
     special_points: tuple[SpecialPoint, ...]
-    status: str
+    status: Status
     message: str
+    settings: ContinuationSettings = field(default_factory=ContinuationSettings)
+    problem: Any = field(default=None, compare=False, repr=False, metadata=TRANSIENT)
 
     @property
     def stable(self) -> np.ndarray:
         """Boolean stability of each point."""
         return self.n_unstable == 0
 
-    def hopf_points(self) -> list[SpecialPoint]:
-        """The special points of type 'H', in branch order."""
-        return [s for s in self.special_points if s.type == "H"]
+    def hopf_points(self) -> list[HopfPoint]:
+        """The Hopf points, in branch order (``points("H")``)."""
+        return self.points("H")
 
-    def save(self, path: str) -> None:
-        """Write to ``.npz`` (atomically)."""
-        save_dataclass(self, path)
-
-    @classmethod
-    def load(cls, path: str) -> "EquilibriumBranch":
-        """Read a file written by :meth:`save`."""
-        return load_dataclass(cls, path)
+    def _columns(self) -> dict[str, np.ndarray]:
+        cols = {self.param_name: self.param}
+        for i in range(self.x.shape[1]):
+            cols[f"x{i}"] = self.x[:, i]
+        cols["n_unstable"] = self.n_unstable
+        cols["max_re_eigenvalue"] = self.eigenvalues.real.max(axis=1)
+        return cols
 
 
 # ---------------------------------------------------------------------------- helpers
@@ -208,41 +138,49 @@ def solve_equilibrium(problem: ODEProblem, x0: np.ndarray, p: np.ndarray, *, tol
 
 
 # ---------------------------------------------------------------------------- continuation
-def continue_equilibria(problem: ODEProblem, x0: np.ndarray, p: np.ndarray, param: str, *,
-                        settings: ContinuationSettings | None = None, direction: int = 1,
-                        locate: bool = True, progress: bool = False) -> EquilibriumBranch:
-    """Follow equilibria of ``problem`` in parameter ``param`` from (x0, p).
+def equilibrium_branch(problem: ODEProblem, x0: np.ndarray, p: np.ndarray, param: str, *,
+                       settings: ContinuationSettings | None = None, direction: int = 1,
+                       locate: bool = True, progress: bool = False,
+                       tangent: np.ndarray | None = None) -> EquilibriumBranch:
+    """Follow equilibria of ``problem`` in parameter ``param`` from (x0, p) in one direction.
+
+    Use :func:`~reduced_model.continuation.continuation` (``continuation(problem, x0, p,
+    param)``); this is its one-direction worker.
 
     Parameters
     ----------
     problem : ODEProblem
         The ODE.
     x0 : ndarray (n,)
-        An equilibrium or a guess (corrected first).
+        An equilibrium or a guess (corrected first; not with ``tangent``).
     p : ndarray
         Parameter vector (``param`` at its start value).
     param : str
         Continuation parameter.
     settings : ContinuationSettings, optional
-        Steps and window (defaults: ds = 1, ds_max = 5 in parameter units).
+        Steps and window (kind ``equilibria``: ds = 1, ds_max = 5 in parameter units).
     direction : {+1, -1}
-        Initial direction in the parameter.
+        Initial direction in the parameter (or along ``tangent``).
     locate : bool
         Locate Hopf points on the Hopf defining system (and compute their l1).
     progress : bool
         Show a tqdm bar over the parameter window.
+    tangent : ndarray (n + 1,), optional
+        Leave (x0, p[param]) - a branch point - along this direction instead (branch
+        switching): the first stored point is the corrected prediction.
 
     Returns
     -------
     EquilibriumBranch
         Whatever was computed; see ``status`` and ``message``.
     """
-    settings = settings or ContinuationSettings()
+    settings = (settings or ContinuationSettings()).resolved("equilibria")
     ip = problem.index(param)
     p = np.array(p, dtype=float)
     problem.check_parameters(p)
     n = problem.n
-    x0 = solve_equilibrium(problem, x0, p)
+    if tangent is None:
+        x0 = solve_equilibrium(problem, x0, p)
 
     def unpack(y: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         q = p.copy()
@@ -277,17 +215,22 @@ def continue_equilibria(problem: ODEProblem, x0: np.ndarray, p: np.ndarray, para
 
     prob = PALCProblem(residual_jacobian=residual_jacobian, solve=solve, weights=w,
                        param_index=n, tests=tests, test_names=("LP", "BP") + ("H",) * n,
-                       describe=lambda y: f"{param} = {y[n]:.6g}", on_accept=on_accept)
+                       describe=lambda y: problem.describe(param, float(y[n])),
+                       on_accept=on_accept)
     y0 = np.append(x0, p[ip])
-    t0 = np.zeros(n + 1)
-    t0[n] = 1.0 if direction >= 0 else -1.0
+    sign = 1.0 if direction >= 0 else -1.0
+    if tangent is None:
+        t0 = np.zeros(n + 1)
+        t0[n] = sign
+    else:
+        t0 = sign * np.asarray(tangent, dtype=float)
     bar, cb = _progress_bar(progress, settings, param)
     try:
-        res = palc(prob, y0, t0, settings, progress=cb)
+        res = palc(prob, y0, t0, settings, progress=cb, predict_first=tangent is not None)
     finally:
         if bar is not None:
             bar.close()
-    return _branch_from_result(problem, res, p, param, ip, n, locate)
+    return _branch_from_result(problem, res, p, param, ip, n, locate, settings)
 
 
 def _progress_bar(progress: bool, settings: ContinuationSettings, param: str):
@@ -308,7 +251,8 @@ def _progress_bar(progress: bool, settings: ContinuationSettings, param: str):
 
 
 def _branch_from_result(problem: ODEProblem, res: PALCResult, p: np.ndarray, param: str,
-                        ip: int, n: int, locate: bool) -> EquilibriumBranch:
+                        ip: int, n: int, locate: bool,
+                        settings: ContinuationSettings) -> EquilibriumBranch:
     ys = np.array([pt.y for pt in res.points])
     ev = np.array([_sorted_eigs_of(pt.aux) for pt in res.points])
     specials: list[SpecialPoint] = []
@@ -316,38 +260,58 @@ def _branch_from_result(problem: ODEProblem, res: PALCResult, p: np.ndarray, par
         y = e.point.y
         q = p.copy()
         q[ip] = y[n]
-        data: dict = {"located": e.converged}
         if e.name == "H":
-            x = y[:n]
-            evs = e.point.aux
+            h = None
             if locate:
                 try:
-                    h = locate_hopf(problem, x, q, param)
-                    data.update({"freq_hz": h.freq_hz, "omega": h.omega, "lyapunov": h.lyapunov,
-                                 "kind": h.kind, "residual": h.residual,
-                                 "eigenvector": h.q})
-                    x, q = h.x, q.copy()
-                    q[ip] = h.param
-                except ConvergenceError as exc:
-                    data["error"] = str(exc)
-            if "omega" not in data:
-                crit = evs[np.argmin(np.abs(evs.real) + 1e9 * (evs.imag <= 0))]
-                data.update({"freq_hz": abs(crit.imag) / (2 * math.pi), "omega": abs(crit.imag)})
-            period = 2 * math.pi / data["omega"]
-            specials.append(SpecialPoint(type="H", index=e.index, param=float(q[ip]), x=x,
-                                         period=period, data=data))
+                    h = locate_hopf(problem, y[:n], q, param, index=e.index)
+                except ConvergenceError:
+                    h = None
+            if h is None:
+                h = _unlocated_hopf(problem, y[:n], q, param, e.point.aux, e.index)
+            specials.append(h)
         else:
-            specials.append(SpecialPoint(type=e.name, index=e.index, param=float(y[n]),
-                                         x=y[:n], period=math.nan, data=data))
+            specials.append(EquilibriumPoint(
+                type=e.name, index=e.index, param_name=param, param=float(y[n]), p=q,
+                x=y[:n].copy(), located=e.converged,
+                eigenvalues=_sorted_eigs_of(e.point.aux), tangent=e.point.t.copy()))
     for idx in (0, len(res.points) - 1):
-        specials.append(SpecialPoint(type="EP", index=idx, param=float(ys[idx, n]),
-                                     x=ys[idx, :n], period=math.nan,
-                                     data={"status": res.status} if idx else {}))
+        q = p.copy()
+        q[ip] = ys[idx, n]
+        specials.append(EquilibriumPoint(
+            type="EP", index=idx, param_name=param, param=float(ys[idx, n]), p=q,
+            x=ys[idx, :n].copy(), eigenvalues=ev[idx], tangent=res.points[idx].t.copy()))
     specials.sort(key=lambda s: (s.index, s.type != "EP"))
     return EquilibriumBranch(param_name=param, p=p, param=ys[:, n], x=ys[:, :n],
                              eigenvalues=ev, n_unstable=np.sum(ev.real > 0, axis=1),
                              special_points=tuple(specials), status=res.status,
-                             message=res.message)
+                             message=res.message, settings=settings, problem=problem)
+
+
+def _unlocated_hopf(problem: ODEProblem, x: np.ndarray, q: np.ndarray, param: str,
+                    evs: np.ndarray, index: int) -> HopfPoint:
+    """A Hopf point known only from the eigenvalues of the step where a pair crossed."""
+    crit = evs[np.argmin(np.abs(evs.real) + 1e9 * (evs.imag <= 0))]
+    ev, V = np.linalg.eig(_jac(problem, x, q))
+    k = int(np.argmin(np.abs(ev - crit)))
+    vec = V[:, k] / np.linalg.norm(V[:, k])
+    return make_hopf_point(problem, x, q, param, omega=abs(float(crit.imag)), q=vec,
+                           lyapunov=math.nan, residual=math.nan, index=index, located=False)
+
+
+def make_hopf_point(problem: ODEProblem, x: np.ndarray, p: np.ndarray, param: str, *,
+                    omega: float, q: np.ndarray, lyapunov: float, residual: float,
+                    index: int = 0, located: bool = True) -> HopfPoint:
+    """A :class:`HopfPoint` with the problem's labels of its critical mode (``classify_mode``
+    and ``mode_family`` hooks)."""
+    ip = problem.index(param)
+    s = 1j * omega
+    return HopfPoint(type="H", index=index, param_name=param, param=float(p[ip]),
+                     p=np.array(p, dtype=float), x=np.array(x, dtype=float), located=located,
+                     omega=float(omega), q=np.asarray(q, dtype=complex),
+                     lyapunov=float(lyapunov), residual=float(residual),
+                     dominant_dof=problem.classify_mode(s, q, x, p),
+                     mode_family=problem.mode_family(s, x, p), problem=problem)
 
 
 # ---------------------------------------------------------------------------- Hopf points
@@ -361,7 +325,7 @@ def _dJ(problem: ODEProblem, x: np.ndarray, p: np.ndarray, u: np.ndarray, h: flo
 
 
 def locate_hopf(problem: ODEProblem, x0: np.ndarray, p: np.ndarray, param: str, *,
-                tol: float = 1e-10, max_iter: int = 25) -> HopfPoint:
+                tol: float = 1e-10, max_iter: int = 25, index: int = 0) -> HopfPoint:
     """Newton's method on the Hopf system from an approximate Hopf point.
 
     Unknowns (x, a, omega, v_r, v_i) with a the parameter; equations
@@ -416,7 +380,8 @@ def locate_hopf(problem: ODEProblem, x0: np.ndarray, p: np.ndarray, param: str, 
     qv = vr + 1j * vi
     qv = qv / np.linalg.norm(qv)
     l1 = first_lyapunov_coefficient(problem, x, q, om, qv)
-    return HopfPoint(param=float(q[ip]), x=x, omega=float(om), q=qv, lyapunov=l1, residual=res)
+    return make_hopf_point(problem, x, q, param, omega=float(om), q=qv, lyapunov=l1,
+                           residual=res, index=index)
 
 
 def _hopf_newton(problem: ODEProblem, z: np.ndarray, unpack, system, n: int, ip: int,

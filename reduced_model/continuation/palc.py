@@ -28,62 +28,10 @@ from typing import Any
 import numpy as np
 
 from .errors import ConvergenceError
+from .settings import ContinuationSettings, Status
 
-__all__ = ["ContinuationSettings", "PALCProblem", "PALCPoint", "PALCEvent", "PALCResult",
-           "palc", "point_counter"]
-
-
-@dataclass(frozen=True)
-class ContinuationSettings:
-    """How a continuation runs.
-
-    Attributes
-    ----------
-    ds : float
-        Initial step in (weighted) arclength.
-    ds_min, ds_max : float
-        Step bounds.
-    max_steps : int
-        Maximum number of accepted steps.
-    newton_tol : float
-        Newton converges when the weighted max-norm of the update is below this.
-    newton_max_iter : int
-        Newton iterations per corrector.
-    p_min, p_max : float
-        Window of the continuation parameter; the run stops on leaving it (the last point is
-        placed on the boundary).
-    grow, shrink : float
-        Step growth after an easy step (<= 3 Newton iterations) and shrink after a failure.
-    locate_tol : float
-        Events are located until the step-length bracket is below this fraction of ds.
-    max_location_iter : int
-        Iterations of the event location.
-    """
-
-    ds: float = 1.0
-    ds_min: float = 1e-7
-    ds_max: float = 5.0
-    max_steps: int = 2000
-    newton_tol: float = 1e-8
-    newton_max_iter: int = 8
-    p_min: float = -math.inf
-    p_max: float = math.inf
-    grow: float = 1.4
-    shrink: float = 0.5
-    locate_tol: float = 1e-7
-    max_location_iter: int = 40
-
-    def __post_init__(self) -> None:
-        from .errors import ParameterError
-
-        if not (0 < self.ds_min <= abs(self.ds) <= self.ds_max):
-            raise ParameterError(f"continuation steps must satisfy 0 < ds_min <= |ds| <= ds_max "
-                                 f"(got ds_min={self.ds_min}, ds={self.ds}, ds_max={self.ds_max})")
-        if not self.p_min < self.p_max:
-            raise ParameterError(f"continuation window p_min = {self.p_min} must be below "
-                                 f"p_max = {self.p_max}")
-        if self.max_steps < 1 or self.newton_max_iter < 1:
-            raise ParameterError("max_steps and newton_max_iter must be >= 1")
+__all__ = ["PALCProblem", "PALCPoint", "PALCEvent", "PALCResult", "palc", "point_counter",
+           "is_interrupt"]
 
 
 @dataclass
@@ -161,8 +109,20 @@ class PALCResult:
 
     points: list[PALCPoint]
     events: list[PALCEvent]
-    status: str
+    status: Status
     message: str
+
+
+def is_interrupt(exc: BaseException) -> bool:
+    """Whether ``exc`` is a KeyboardInterrupt, or one that surfaced inside compiled code
+    (numba reports it as a SystemError whose context is the KeyboardInterrupt)."""
+    while exc is not None:
+        if isinstance(exc, KeyboardInterrupt):
+            return True
+        if not isinstance(exc, SystemError):
+            return False
+        exc = exc.__context__ or exc.__cause__
+    return False
 
 
 def point_counter(enabled: bool, total: int, desc: str):
@@ -255,8 +215,12 @@ def palc(prob: PALCProblem, y0: np.ndarray, t0: np.ndarray, settings: Continuati
     -------
     PALCResult
         Never raises on a numerical failure after the first point: the status says what
-        happened and ``points`` holds everything accepted so far.
+        happened and ``points`` holds everything accepted so far. A KeyboardInterrupt (also
+        one raised inside compiled code) ends the run with status ``interrupted``.
     """
+    if any(getattr(settings, f) is None for f in ("ds", "ds_min", "ds_max", "max_steps",
+                                                   "newton_tol", "newton_max_iter")):
+        raise ValueError("palc needs resolved settings (ContinuationSettings.resolved(kind))")
     w = prob.weights
     pi = prob.param_index
     t0 = t0 / _wnorm(t0, w)
@@ -280,13 +244,14 @@ def palc(prob: PALCProblem, y0: np.ndarray, t0: np.ndarray, settings: Continuati
     events: list[PALCEvent] = []
     ds = abs(settings.ds)
     failures = 0
-    status, message = "max_steps", f"reached the step limit max_steps = {settings.max_steps}"
+    status: Status | None = None
+    message = ""
     try:
         while len(pts) <= settings.max_steps:
             if stop is not None:
                 reason = stop()
                 if reason:
-                    status, message = "completed", reason
+                    status, message = Status.COMPLETED, reason
                     break
             prev = pts[-1]
             try:
@@ -300,9 +265,10 @@ def palc(prob: PALCProblem, y0: np.ndarray, t0: np.ndarray, settings: Continuati
                 failures += 1
                 ds *= settings.shrink
                 if ds < settings.ds_min or failures > max_failures:
-                    status = "failed"
+                    status = Status.FAILED
                     message = (f"corrector failed at {prob.describe(prev.y)} with step "
-                               f"{ds / settings.shrink:.3g}: {exc}")
+                               f"{ds / settings.shrink:.3g}: {exc} (try a smaller ds_min, "
+                               "more newton_max_iter or a finer mesh)")
                     break
                 continue
             failures = 0
@@ -332,7 +298,7 @@ def palc(prob: PALCProblem, y0: np.ndarray, t0: np.ndarray, settings: Continuati
                     _detect(prob, settings, pts, pt, events)
                     pts.append(pt)
                     _accepted(prob, pt, progress)
-                status = "completed"
+                status = Status.COMPLETED
                 message = (f"reached the end of the window at {prob.describe(pts[-1].y)}")
                 break
             if prob.accept is not None:
@@ -346,9 +312,17 @@ def palc(prob: PALCProblem, y0: np.ndarray, t0: np.ndarray, settings: Continuati
                 ds = min(ds * settings.grow, settings.ds_max)
             elif nit >= 6:
                 ds = max(ds * 0.7, settings.ds_min)
-    except KeyboardInterrupt:
-        status = "interrupted"
+    except (KeyboardInterrupt, SystemError) as exc:
+        if not is_interrupt(exc):
+            raise
+        status = Status.INTERRUPTED
         message = f"interrupted by the user at {prob.describe(pts[-1].y)}"
+    if status is None and stop is not None and (reason := stop()):
+        status, message = Status.COMPLETED, reason
+    if status is None:
+        status = Status.MAX_STEPS
+        message = (f"reached the step limit max_steps = {settings.max_steps} at "
+                   f"{prob.describe(pts[-1].y)}: increase max_steps (or ds_max) to go further")
     return PALCResult(points=pts, events=events, status=status, message=message)
 
 

@@ -1,0 +1,192 @@
+"""What every branch and curve of the engine can do: its special points, reversal, joining,
+export.
+
+A branch is a frozen dataclass whose per-point data lie in the fields named by ``_along``
+(arrays or tuples whose first axis runs along the branch) and whose labelled points (with an
+``index`` into those) lie in ``_points_field``. On that alone this module builds
+
+* :meth:`BranchMixin.point` / :meth:`BranchMixin.points` - special points bound to the
+  branch's problem and settings, ready to continue from;
+* :meth:`BranchMixin.reversed` and :func:`concatenate` - the only place where branches are
+  turned round and joined (``direction="both"`` uses them);
+* :meth:`BranchMixin.to_dataframe` (pandas, optional) and :meth:`BranchMixin.to_csv`;
+* :meth:`BranchMixin.save` / :meth:`BranchMixin.load` - atomic ``.npz`` files.
+"""
+
+from __future__ import annotations
+
+import csv
+import dataclasses
+import io as _io
+from pathlib import Path
+from typing import Any, ClassVar, TypeVar
+
+import numpy as np
+
+from .errors import ParameterError
+from .io import atomic_write_text, load_dataclass, save_dataclass
+from .settings import worst_status
+
+__all__ = ["BranchMixin", "concatenate"]
+
+B = TypeVar("B", bound="BranchMixin")
+
+
+class BranchMixin:
+    """Shared behaviour of branches and curves (see the module docstring)."""
+
+    _along: ClassVar[tuple[str, ...]] = ()
+    _points_field: ClassVar[str] = "special_points"
+
+    # ------------------------------------------------------------------ size, points
+    def __len__(self) -> int:
+        return len(getattr(self, self._along[0]))
+
+    def _bind(self, pt: Any) -> Any:
+        if "problem" in getattr(pt, "__dataclass_fields__", {}):
+            return dataclasses.replace(pt, problem=getattr(self, "problem", None),
+                                       settings=getattr(self, "settings", None))
+        return pt
+
+    def points(self, type: str | None = None) -> list:
+        """Special points (of one ``type``, e.g. 'H', 'LPC', 'TR', 'HH'), in branch order, bound
+        to the branch's problem."""
+        return [self._bind(s) for s in getattr(self, self._points_field)
+                if type is None or s.type == type]
+
+    def point(self, type: str, k: int = 1):
+        """The k-th special point of ``type`` (1-based, in branch order; -1 = the last).
+
+        Raises
+        ------
+        ParameterError
+            If the branch has fewer such points, naming the types it has.
+        """
+        pts = self.points(type)
+        if isinstance(k, bool) or not isinstance(k, (int, np.integer)) or k == 0:
+            raise ParameterError(f"k = {k!r} must be a non-zero integer (1 = the first)")
+        if not pts or abs(k) > len(pts):
+            have = sorted({s.type for s in getattr(self, self._points_field)})
+            raise ParameterError(f"the branch has {len(pts)} point(s) of type {type!r}, so no "
+                                 f"point number {k}; it has points of types {have}")
+        return pts[k - 1] if k > 0 else pts[k]
+
+    def with_problem(self: B, problem: Any) -> B:
+        """A copy bound to ``problem`` (e.g. after :meth:`load`, which cannot restore it)."""
+        return dataclasses.replace(self, problem=problem)
+
+    # ------------------------------------------------------------------ reversal
+    def reversed(self: B) -> B:
+        """The same branch traversed the other way (indices of special points mapped)."""
+        M = len(self)
+        changes = {}
+        for name in self._along:
+            v = getattr(self, name)
+            changes[name] = v[::-1] if not isinstance(v, tuple) else tuple(reversed(v))
+            if isinstance(v, np.ndarray):
+                changes[name] = np.ascontiguousarray(changes[name])
+        pts = [dataclasses.replace(s, index=M - 1 - s.index)
+               for s in getattr(self, self._points_field)]
+        pts.sort(key=lambda s: s.index)
+        changes[self._points_field] = tuple(pts)
+        return dataclasses.replace(self, **changes)
+
+    # ------------------------------------------------------------------ export
+    def _columns(self) -> dict[str, np.ndarray]:
+        """Per-point scalar columns for tables (override to add derived columns)."""
+        cols: dict[str, np.ndarray] = {}
+        for name in self._along:
+            v = getattr(self, name)
+            if isinstance(v, tuple):
+                cols[name] = np.array(v, dtype=object)
+                continue
+            v = np.asarray(v)
+            if v.ndim == 1:
+                cols[name] = v
+        return cols
+
+    def to_dataframe(self):
+        """One row per point (pandas, an optional dependency: ``pip install pandas``)."""
+        try:
+            import pandas as pd
+        except ImportError as exc:
+            raise ImportError("to_dataframe needs pandas: pip install pandas "
+                              "(or use to_csv)") from exc
+        df = pd.DataFrame(self._columns())
+        labels = [""] * len(self)
+        for s in getattr(self, self._points_field):
+            if 0 <= s.index < len(labels):
+                labels[s.index] = (labels[s.index] + "," if labels[s.index] else "") + s.type
+        df["special"] = labels
+        return df
+
+    def to_csv(self, path: str | Path) -> None:
+        """Write :meth:`_columns` (one row per point, a 'special' column with the labels of the
+        special points nearest each row) as CSV, atomically."""
+        cols = self._columns()
+        labels = [""] * len(self)
+        for s in getattr(self, self._points_field):
+            if 0 <= s.index < len(labels):
+                labels[s.index] = (labels[s.index] + ";" if labels[s.index] else "") + s.type
+        buf = _io.StringIO()
+        w = csv.writer(buf)
+        names = list(cols) + ["special"]
+        w.writerow(names)
+        for i in range(len(self)):
+            w.writerow([_cell(cols[c][i]) for c in cols] + [labels[i]])
+        atomic_write_text(path, buf.getvalue())
+
+    # ------------------------------------------------------------------ files
+    def save(self, path: str | Path) -> None:
+        """Write to ``.npz`` atomically (the problem is not saved: see :meth:`with_problem`)."""
+        save_dataclass(self, path)
+
+    @classmethod
+    def load(cls: type[B], path: str | Path) -> B:
+        """Read a file written by :meth:`save`."""
+        return load_dataclass(cls, path)
+
+
+def _cell(v: Any) -> Any:
+    if isinstance(v, (np.floating, float)):
+        return repr(float(v))
+    if isinstance(v, (np.integer, int)):
+        return int(v)
+    return v
+
+
+def concatenate(first: B, second: B, *, message: str | None = None) -> B:
+    """``first`` followed by ``second``, which must start where ``first`` ends (their shared
+    point is kept once). Special points keep their order; the status is the worse of the two.
+
+    The usual use is joining the two halves of a branch continued from one point in opposite
+    directions: ``concatenate(backward.reversed(), forward)``.
+    """
+    if type(first) is not type(second):
+        raise ParameterError(f"cannot join a {type(first).__name__} and a "
+                             f"{type(second).__name__}")
+    n1 = len(first)
+    changes: dict[str, Any] = {}
+    for name in first._along:
+        a, b = getattr(first, name), getattr(second, name)
+        if isinstance(a, tuple):
+            changes[name] = a + tuple(b[1:])
+        else:
+            changes[name] = np.concatenate([a, b[1:]], axis=0)
+    field = first._points_field
+    # the junction is an interior point: end points there are dropped, and a point both halves
+    # carry there (e.g. the start of both) is kept once
+    pts = [q for q in getattr(first, field) if not (q.index == n1 - 1 and q.type == "EP")]
+    for s in getattr(second, field):
+        if s.index == 0 and (s.type == "EP" or any(q.index == n1 - 1 and q.type == s.type
+                                                   for q in pts)):
+            continue
+        pts.append(dataclasses.replace(s, index=n1 - 1 + s.index))
+    pts.sort(key=lambda s: s.index)
+    changes[field] = tuple(pts)
+    if hasattr(first, "status"):
+        changes["status"] = worst_status([first.status, second.status])
+    if hasattr(first, "message"):
+        changes["message"] = message if message is not None else \
+            f"{first.message}; {second.message}"
+    return dataclasses.replace(second, **changes)

@@ -1,0 +1,301 @@
+"""The one verb of the engine: :func:`continuation`.
+
+What is computed follows from what it starts from (and whether two parameters are given):
+
+========================================  ==================  ===============================
+start                                     parameters          result
+========================================  ==================  ===============================
+``problem, x0, p, "a"`` (an ODEProblem)   -                   :class:`EquilibriumBranch` in a
+:class:`HopfPoint`                        -                   :class:`CycleBranch` born there
+:class:`HopfPoint`                        ``("a", "b")``      :class:`HopfCurve`
+:class:`CyclePoint` LPC / TR / PD         ``("a", "b")``      :class:`CycleCurve` of the kind
+:class:`CyclePoint` PD                    -                   the period-doubled CycleBranch
+:class:`CyclePoint` BP                    -                   the other CycleBranch (switch)
+:class:`EquilibriumPoint` BP              -                   the other EquilibriumBranch
+:class:`CyclePoint` / EP of equilibria    -                   the same kind of branch, resumed
+:class:`OrbitGuess` (e.g. a simulation)   -                   the CycleBranch through it
+========================================  ==================  ===============================
+
+``direction`` is +1 or -1 (initial direction in the parameter, or along the switching
+direction), or ``"both"``: the two halves are computed and joined here (a closed first half is
+returned alone). Settings left at ``None`` take the defaults of the kind of branch
+(:data:`~reduced_model.continuation.settings.KIND_DEFAULTS`); a restart from a special point
+inherits the parameter window (``p_min``/``p_max`` for the same parameter, ``window`` for
+curves) of the branch the point was found on.
+
+Branch switching (BP): at a branch point the null space of the extended Jacobian
+[f_x f_a] (of the collocation system, for cycles) is two-dimensional; the branch's own tangent t
+spans one direction, and the other is the near-null vector of the bordered matrix
+[DF; t^T W], found by two steps of inverse iteration. The new branch leaves along it.
+
+Period doubling (PD): the orbit u of period T is written as an orbit of period 2T on a doubled
+mesh (u traversed twice); at the PD point that doubled orbit is a branch point of the doubled
+system, and the period-doubled branch leaves it along (v, -v), v the Floquet eigenfunction of
+the multiplier -1 (v(1) = -v(0)).
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Callable, Sequence
+from typing import Any
+
+import numpy as np
+
+from .branch import concatenate
+from .codim2 import HopfCurve, hopf_curve
+from .cycle_curves import CURVE_KINDS, CycleCurve, cycle_curve, floquet_eigenfunction
+from .cycles import (CycleBranch, OrbitGuess, _weights, cycles_from_hopf, cycles_from_orbit,
+                     cycles_from_point)
+from .collocation import CollocationMesh, Discretisation
+from .equilibria import EquilibriumBranch, equilibrium_branch
+from .errors import ParameterError
+from .points import CyclePoint, EquilibriumPoint, HopfPoint, SpecialPoint
+from .problem import ODEProblem
+from .settings import ContinuationSettings, Status
+
+__all__ = ["continuation", "switching_direction"]
+
+Result = EquilibriumBranch | CycleBranch | HopfCurve | CycleCurve
+
+
+def continuation(start: Any, *args: Any, settings: ContinuationSettings | None = None,
+                 direction: int | str = 1, progress: bool = False,
+                 problem: ODEProblem | None = None, locate: bool = True,
+                 known: Callable[[float, float], bool] | None = None) -> Result:
+    """Continue from ``start`` (see the module docstring for what each start gives).
+
+    Parameters
+    ----------
+    start : ODEProblem, HopfPoint, CyclePoint, EquilibriumPoint or OrbitGuess
+        Where to start. With a problem, the next three positional arguments are the initial
+        state guess x0 (n,), the parameter vector p and the name of the continuation
+        parameter.
+    *args
+        ``x0, p, param`` after a problem; optionally ``(a, b)``, the two parameters of a curve,
+        after a Hopf, LPC, TR or PD point.
+    settings : ContinuationSettings, optional
+        Steps, tolerances, window, mesh; ``None`` fields take the kind's defaults.
+    direction : {1, -1, "both"}
+        Initial direction (in the parameter; in b for curves; along the switching direction at a
+        BP or PD point), or both directions joined into one branch.
+    progress : bool
+        Show a progress bar.
+    problem : ODEProblem, optional
+        The problem of a special point that is not bound to one (e.g. taken from a loaded
+        branch).
+    locate : bool
+        Equilibria: locate Hopf points on their defining system (with l1).
+    known : callable, optional
+        Cycle curves: ``known(a, b)`` says whether (a, b) lies on a curve already computed; the
+        curve stops after running along one for three steps.
+
+    Returns
+    -------
+    EquilibriumBranch, CycleBranch, HopfCurve or CycleCurve
+        Never raises on a numerical failure after the first point: ``status`` and ``message``
+        say how it ended; everything computed is kept.
+
+    Raises
+    ------
+    ParameterError
+        For a start or arguments that do not fit together (the message says what does).
+    ConvergenceError
+        If not even the first point converges.
+    """
+    both = direction == "both"
+    if not both and direction not in (1, -1):
+        raise ParameterError(f"direction = {direction!r} must be 1, -1 or 'both'")
+    sign = 1 if both else int(direction)
+
+    if isinstance(start, ODEProblem):
+        if len(args) != 3:
+            raise ParameterError("continuation(problem, x0, p, param): give the initial state, "
+                                 "the parameter vector and the continuation parameter's name")
+        x0, p, param = args
+        settings = settings or ContinuationSettings()
+
+        def run(d: int) -> EquilibriumBranch:
+            return equilibrium_branch(start, np.asarray(x0, float), p, param,
+                                      settings=settings, direction=d, locate=locate,
+                                      progress=progress)
+        return _directions(run, both, sign)
+
+    if isinstance(start, OrbitGuess):
+        _no_params(args, "an orbit guess")
+        return _directions(lambda d: cycles_from_orbit(start, settings=settings, direction=d,
+                                                       progress=progress), both, sign)
+
+    if not isinstance(start, SpecialPoint):
+        raise ParameterError(f"cannot continue from a {type(start).__name__}: give a problem "
+                             "with an initial point, a special point of a branch, or an "
+                             "OrbitGuess")
+    problem = problem or start.problem
+    if problem is None:
+        raise ParameterError("this special point is not bound to a problem (take it with "
+                             "branch.point(...), or pass problem=)")
+    params = _two_params(args)
+
+    if isinstance(start, HopfPoint):
+        if params is None:
+            st = _inherit(start, settings, "cycles")
+            return cycles_from_hopf(start, settings=st, progress=progress, problem=problem)
+        st = _inherit(start, settings, "hopf_curve")
+        return _directions(lambda d: hopf_curve(start, params, settings=st, direction=d,
+                                                progress=progress, problem=problem),
+                           both, sign)
+
+    if isinstance(start, CyclePoint):
+        if params is not None:
+            if start.type not in CURVE_KINDS:
+                raise ParameterError(f"a curve in {params} starts at an LPC, TR or PD point, "
+                                     f"not at a {start.type!r} point")
+            st = _inherit(start, settings, "cycle_curve")
+            return _directions(lambda d: cycle_curve(start, params, settings=st, direction=d,
+                                                     progress=progress, known=known,
+                                                     problem=problem), both, sign)
+        st = _inherit(start, settings, "cycles")
+        if start.type == "PD":
+            doubled, tangent = _period_doubled(start, problem)
+            st = st.replace(ntst=2 * (np.asarray(start.mesh).size - 1))
+            return _directions(lambda d: cycles_from_point(doubled, settings=st, direction=d,
+                                                           tangent=tangent, progress=progress,
+                                                           problem=problem), both, sign)
+        if start.type == "BP":
+            tangent = switching_direction(start, problem)
+            return _directions(lambda d: cycles_from_point(start, settings=st, direction=d,
+                                                           tangent=tangent, progress=progress,
+                                                           problem=problem), both, sign)
+        return _directions(lambda d: cycles_from_point(start, settings=st, direction=d,
+                                                       progress=progress, problem=problem),
+                           both, sign)
+
+    if isinstance(start, EquilibriumPoint):
+        if params is not None:
+            raise ParameterError(f"two-parameter curves of {start.type!r} points of equilibria "
+                                 "are not available; Hopf curves start at an 'H' point")
+        st = _inherit(start, settings, "equilibria")
+        tangent = switching_direction(start, problem) if start.type == "BP" else None
+
+        def run_eq(d: int) -> EquilibriumBranch:
+            return equilibrium_branch(problem, start.x, start.p, start.param_name,
+                                      settings=st, direction=d, locate=locate,
+                                      progress=progress, tangent=tangent)
+        return _directions(run_eq, both, sign)
+
+    raise ParameterError(f"cannot continue from a {type(start).__name__}")
+
+
+# ---------------------------------------------------------------------------- helpers
+def _no_params(args: Sequence, what: str) -> None:
+    if args:
+        raise ParameterError(f"continuation from {what} takes no positional parameters")
+
+
+def _two_params(args: Sequence) -> tuple[str, str] | None:
+    if not args:
+        return None
+    if len(args) == 1 and isinstance(args[0], (tuple, list)) and len(args[0]) == 2 and all(
+            isinstance(a, str) for a in args[0]):
+        return (args[0][0], args[0][1])
+    raise ParameterError(f"expected the two parameters of a curve as a pair of names, e.g. "
+                         f"('V', 'Fz'), got {args!r}")
+
+
+def _inherit(start: SpecialPoint, settings: ContinuationSettings | None,
+             kind: str) -> ContinuationSettings:
+    """The user's settings, with the window of the branch the point came from where the user
+    set none."""
+    user = settings or ContinuationSettings()
+    parent = start.settings
+    if parent is None:
+        return user
+    changes: dict = {}
+    if kind in ("equilibria", "cycles"):
+        if user.p_min is None and user.p_max is None and parent.p_min is not None:
+            changes.update(p_min=parent.p_min, p_max=parent.p_max)
+        if kind == "cycles" and user.ncol is None and isinstance(start, CyclePoint):
+            changes["ncol"] = start.ncol
+    elif user.window is None and parent.window is not None:
+        changes["window"] = parent.window
+    return user.replace(**changes) if changes else user
+
+
+def _directions(run: Callable[[int], Result], both: bool, sign: int) -> Result:
+    """One direction, or both joined (backward reversed, then forward)."""
+    first = run(sign)
+    if not both or getattr(first, "closed", False) or first.status is Status.INTERRUPTED:
+        return first
+    second = run(-sign)
+    backward, forward = (second, first) if sign > 0 else (first, second)
+    return concatenate(backward.reversed(), forward,
+                       message=f"backward: {backward.message}; forward: {forward.message}")
+
+
+def switching_direction(point: EquilibriumPoint | CyclePoint,
+                        problem: ODEProblem | None = None) -> np.ndarray:
+    """The direction of the other branch through a branch point (unit, weighted norm for
+    cycles): the near-null vector of [DF; t^T W] by two steps of inverse iteration, t the
+    tangent of the branch the point was found on.
+
+    Raises
+    ------
+    ParameterError
+        If the point carries no tangent (it was not found as a BP of a branch).
+    """
+    problem = problem or point.problem
+    t = np.asarray(point.tangent, float)
+    if t.size == 0:
+        raise ParameterError("branch switching needs the tangent of the branch at the point; "
+                             "take the BP point from the branch it was found on")
+    rng = np.random.default_rng(3)
+    if isinstance(point, EquilibriumPoint):
+        n = problem.n
+        ip = problem.index(point.param_name)
+        F, J = problem.f_fx(point.x[None, :], point.p)
+        Fa = problem.fp(point.x[None, :], point.p, ip)
+        DF = np.hstack([J[0], Fa[0][:, None]])
+        A = np.vstack([DF, t])
+        w = np.ones(n + 1)
+
+        def solve(rhs: np.ndarray) -> np.ndarray:
+            try:
+                return np.linalg.solve(A, rhs)
+            except np.linalg.LinAlgError:
+                return np.linalg.lstsq(A + 1e-12 * np.eye(n + 1), rhs, rcond=None)[0]
+    else:
+        mesh = CollocationMesh(np.asarray(point.mesh, float), int(point.ncol))
+        disc = Discretisation(problem, np.asarray(point.p, float),
+                              problem.index(point.param_name), mesh)
+        y = np.concatenate([np.asarray(point.profile, float).ravel(), [point.period,
+                                                                         point.param]])
+        disc.set_reference(y)
+        _, DF = disc.residual_jacobian(y)
+        w = _weights(disc)
+
+        def solve(rhs: np.ndarray) -> np.ndarray:
+            return disc.solve_bordered(DF, t, w, rhs)
+    z = rng.normal(size=t.size)
+    for _ in range(2):
+        z = solve(z)
+        z = z - (np.sum(w * z * t) / np.sum(w * t * t)) * t
+        z = z / math.sqrt(np.sum(w * z * z))
+    return z
+
+
+def _period_doubled(point: CyclePoint, problem: ODEProblem) -> tuple[CyclePoint, np.ndarray]:
+    """The orbit of a PD point traversed twice (period 2T, doubled mesh) and the direction
+    (v, -v) in which the period-doubled branch leaves it."""
+    import dataclasses
+
+    tau = np.asarray(point.mesh, float)
+    U = np.asarray(point.profile, float)
+    v = floquet_eigenfunction(point, math.pi, problem=problem)
+    v = np.real(v)
+    tau2 = np.concatenate([0.5 * tau, 0.5 + 0.5 * tau[1:]])
+    U2 = np.vstack([U, U[1:]])
+    V2 = np.vstack([v, -v[1:]])
+    doubled = dataclasses.replace(point, mesh=tau2, profile=U2, period=2.0 * point.period,
+                                  x=U2[0].copy(), tangent=np.zeros(0), index=0)
+    tangent = np.concatenate([V2.ravel(), [0.0, 0.0]])
+    return doubled, tangent
