@@ -7,17 +7,21 @@ The maximum slip angle ``alpha_m`` is kept in radians, exactly as Table 1 lists 
 
 from __future__ import annotations
 
+import contextlib
 import dataclasses
 import json
 import math
+from collections.abc import Iterator
 from dataclasses import dataclass, fields
 from pathlib import Path
 from typing import Any
 
+from .continuation.checks import as_real
 from .errors import ParameterError
 from .io import atomic_write_text
 
-__all__ = ["Parameters", "validate_operating_point", "V_MIN_DEFAULT"]
+__all__ = ["Parameters", "validate_operating_point", "V_MIN_DEFAULT", "OperatingEnvelope",
+           "OPERATING_ENVELOPE", "operating_envelope", "current_envelope"]
 
 #: Default lower end of the forward velocity [m/s]. V -> 0 is singular (the c_lambda / V
 #: tyre damping term and the V / L relaxation term), see docs/model.md.
@@ -62,11 +66,13 @@ def _fmt_range(lo: float | None, hi: float | None, lo_open: bool, hi_open: bool)
 
 def _check_range(name: str, value: Any, lo: float | None, hi: float | None,
                  lo_open: bool, hi_open: bool, unit: str, owner: str) -> float:
-    try:
-        v = float(value)
-    except (TypeError, ValueError):
-        raise ParameterError(f"{owner}{name} = {value!r} is not a number; allowed range "
-                             f"{_fmt_range(lo, hi, lo_open, hi_open)} {unit}") from None
+    """``float(value)`` if it is a real number in the range, else :class:`ParameterError`.
+
+    Real numbers are Python and numpy ints and floats; bool and strings are refused with the
+    message of :func:`reduced_model.continuation.checks.as_real`.
+    """
+    v = as_real(value, f"{owner}{name}", f"{_fmt_range(lo, hi, lo_open, hi_open)} {unit}",
+                finite=False)
     bad = not math.isfinite(v)
     if not bad and lo is not None:
         bad = v <= lo if lo_open else v < lo
@@ -253,9 +259,10 @@ def validate_operating_point(V: Any, Fz: Any, *, v_min: float = 0.0) -> tuple[fl
     ----------
     V : float
         Forward velocity [m/s]; must be finite and > ``v_min`` (and > 0: the tyre model has
-        c_lambda / V and V / L terms).
+        c_lambda / V and V / L terms), and inside the operating envelope.
     Fz : float
-        Vertical force on the gear [N]; must be finite and >= 0.
+        Vertical force on the gear [N]; must be finite and >= 0, and inside the operating
+        envelope.
 
     Returns
     -------
@@ -265,8 +272,105 @@ def validate_operating_point(V: Any, Fz: Any, *, v_min: float = 0.0) -> tuple[fl
     Raises
     ------
     ParameterError
-        Naming the offending quantity and its allowed range.
+        Naming the offending quantity and its allowed range (with the envelope, unless
+        :func:`operating_envelope` lifted it).
+
+    Notes
+    -----
+    The envelope in force is :func:`current_envelope` (default :data:`OPERATING_ENVELOPE`:
+    V in [0.05, 400] m/s, Fz in [0, 1e7] N).
     """
     v = _check_range("V", V, max(v_min, 0.0), None, True, False, "m/s", "")
     fz = _check_range("Fz", Fz, 0.0, None, False, False, "N", "")
+    env = current_envelope()
+    if env is not None:
+        env.check(v, fz)
     return v, fz
+
+
+@dataclass(frozen=True)
+class OperatingEnvelope:
+    """The physical operating envelope: the (V, Fz) rectangle where the model is meant to be
+    used and every analysis accepts operating points.
+
+    Attributes
+    ----------
+    v_min : float
+        Lowest forward velocity [m/s] (default :data:`V_MIN_DEFAULT` = 0.05: the model is
+        singular at V = 0, and below this round-off decides stability).
+    v_max : float
+        Highest forward velocity [m/s] (default 400, beyond any take-off or landing run).
+    fz_min, fz_max : float
+        Vertical force on the gear [N] (default 0 to 1e7, ten times the largest load of the
+        paper's diagrams).
+    """
+
+    v_min: float = V_MIN_DEFAULT
+    v_max: float = 400.0
+    fz_min: float = 0.0
+    fz_max: float = 1e7
+
+    def __post_init__(self) -> None:
+        for name in ("v_min", "v_max", "fz_min", "fz_max"):
+            object.__setattr__(self, name, as_real(getattr(self, name),
+                                                   f"OperatingEnvelope.{name}"))
+        if not (0.0 < self.v_min < self.v_max and 0.0 <= self.fz_min < self.fz_max):
+            raise ParameterError(f"operating envelope {self.describe()} is empty or includes "
+                                 "V <= 0 or Fz < 0")
+
+    def describe(self) -> str:
+        """``'V in [0.05, 400] m/s, Fz in [0, 1e+07] N'``."""
+        return (f"V in [{self.v_min:g}, {self.v_max:g}] m/s, Fz in [{self.fz_min:g}, "
+                f"{self.fz_max:g}] N")
+
+    def contains(self, V: float, Fz: float) -> bool:
+        """Is (V [m/s], Fz [N]) inside (boundary included)?"""
+        return self.v_min <= V <= self.v_max and self.fz_min <= Fz <= self.fz_max
+
+    def check(self, V: float, Fz: float, *, what: str = "") -> None:
+        """Raise :class:`ParameterError` with the envelope if (V, Fz) lies outside.
+
+        Parameters
+        ----------
+        V, Fz : float
+            Operating point [m/s], [N].
+        what : str
+            Prefix of the message (e.g. ``'path point 3: '``).
+        """
+        for name, x, lo, hi, unit in (("V", V, self.v_min, self.v_max, "m/s"),
+                                      ("Fz", Fz, self.fz_min, self.fz_max, "N")):
+            if not lo <= x <= hi:
+                raise ParameterError(
+                    f"{what}{name} = {x:g} {unit} is outside the operating envelope "
+                    f"{self.describe()} (for research, lift it: --outside-envelope on the "
+                    "command line, reduced_model.parameters.operating_envelope(None) in Python)")
+
+
+#: The default operating envelope (V in [0.05, 400] m/s, Fz in [0, 1e7] N).
+OPERATING_ENVELOPE = OperatingEnvelope()
+_ENVELOPES: list[OperatingEnvelope | None] = [OPERATING_ENVELOPE]
+
+
+def current_envelope() -> OperatingEnvelope | None:
+    """The envelope operating points are checked against (None: lifted)."""
+    return _ENVELOPES[-1]
+
+
+@contextlib.contextmanager
+def operating_envelope(envelope: OperatingEnvelope | None) -> Iterator[None]:
+    """Check operating points against ``envelope`` inside the ``with`` block (``None``
+    lifts the envelope for research: only V > 0 and Fz >= 0, finite, remain).
+
+    Examples
+    --------
+    >>> with operating_envelope(None):
+    ...     linear_analysis(Parameters(), 600.0, 2e7)     # outside the default envelope
+    """
+    if envelope is not None and not isinstance(envelope, OperatingEnvelope):
+        raise ParameterError(f"operating_envelope({envelope!r}): give an OperatingEnvelope "
+                             "or None")
+    _ENVELOPES.append(envelope)
+    try:
+        yield
+    finally:
+        _ENVELOPES.pop()

@@ -7,26 +7,38 @@ uniform grid. The default integrator is the compiled Dormand-Prince 5(4) of
 instead (implicit ones get the exact Jacobian).
 
 Long runs are integrated in chunks of simulated time with a progress bar; Ctrl-C returns
-what was computed so far (``stats.status == 'interrupted'``).
+what was computed so far (``status == 'interrupted'``), also when the interrupt lands inside
+the compiled integrator (see :mod:`reduced_model.continuation.interrupt`). Before anything is
+allocated the memory of the samples is estimated (:func:`memory_estimate`) and a run above
+``memory_limit`` is refused.
 """
 
 from __future__ import annotations
 
 import math
 import time
-from collections.abc import Mapping, Sequence
+from collections.abc import Iterable, Mapping, Sequence
 
 import numpy as np
 
+from .continuation import interrupt
+from .continuation.checks import as_int, as_real
 from .equations import MLGSystem, rhs_jac_kernel, rhs_kernel
 from .equilibrium import straight_rolling
 from .errors import ConvergenceError, ParameterError
 from .integrators import STATUS_MESSAGES, dopri5
 from .kernel_layout import IDX_MEXT
-from .parameters import Parameters
+from .parameters import Parameters, validate_operating_point
 from .timeseries import Impulse, SimulationResult, SimulationStats, impulse_pieces
 
-__all__ = ["simulate", "initial_state", "INIT_UNITS"]
+__all__ = ["simulate", "initial_state", "INIT_UNITS", "memory_estimate", "MEMORY_LIMIT"]
+
+#: Default largest memory a simulation may take for its samples [bytes] (2 GB: 1000 samples/s
+#: for about 4 hours of simulated time).
+MEMORY_LIMIT = 2e9
+#: Bytes per output sample: the state (7 floats) and its time, twice (the integration buffer
+#: and the result, which a partial run copies).
+_BYTES_PER_SAMPLE = 2 * 8 * 8
 
 #: Names accepted as initial offsets, with the unit they are given in.
 INIT_UNITS = {"psi": "deg", "delta": "deg", "beta": "deg", "psi_rate": "deg/s",
@@ -44,13 +56,18 @@ def initial_state(base: np.ndarray, offsets: Mapping[str, float] | None) -> np.n
     """
     x = np.array(base, dtype=float)
     for name, value in (offsets or {}).items():
-        if name not in _INIT_INDEX:
+        if not isinstance(name, str) or name not in _INIT_INDEX:
             raise ParameterError(f"initial offset {name!r}: choose one of {list(INIT_UNITS)}")
-        v = float(value)
-        if not math.isfinite(v):
-            raise ParameterError(f"initial offset {name} = {value!r} must be finite")
+        v = as_real(value, f"initial offset {name}", f"(-inf, inf) {INIT_UNITS[name]}")
         x[_INIT_INDEX[name]] += v if name == "lambda" else math.radians(v)
     return x
+
+
+def memory_estimate(t_end: float, sample_rate: float = 1000.0) -> float:
+    """Memory a simulation of ``t_end`` [s] sampled at ``sample_rate`` [Hz] needs for its
+    samples [bytes] (two copies of time and state per sample)."""
+    n = t_end * sample_rate
+    return (math.floor(n + 1e-9) + 1) * _BYTES_PER_SAMPLE if math.isfinite(n) else math.inf
 
 
 def simulate(system: MLGSystem | Parameters, V: float, Fz: float, t_end: float, *,
@@ -58,7 +75,7 @@ def simulate(system: MLGSystem | Parameters, V: float, Fz: float, t_end: float, 
              impulses: Sequence[Impulse] = (), sample_rate: float = 1000.0,
              rtol: float = 1e-8, atol: float = 1e-10, method: str = "dopri5",
              max_steps: int = 50_000_000, progress: bool = False,
-             chunk: float = 1.0) -> SimulationResult:
+             chunk: float = 1.0, memory_limit: float = MEMORY_LIMIT) -> SimulationResult:
     """Simulate the gear at (V, Fz) from straight rolling plus a perturbation.
 
     Parameters
@@ -92,6 +109,9 @@ def simulate(system: MLGSystem | Parameters, V: float, Fz: float, t_end: float, 
         Show a tqdm progress bar over simulated time.
     chunk : float
         Simulated time per progress update [s].
+    memory_limit : float
+        Largest memory the samples may take [bytes] (default :data:`MEMORY_LIMIT`, 2 GB);
+        see :func:`memory_estimate`.
 
     Returns
     -------
@@ -102,21 +122,55 @@ def simulate(system: MLGSystem | Parameters, V: float, Fz: float, t_end: float, 
     Raises
     ------
     ParameterError
-        For invalid inputs.
+        For invalid inputs: numbers that are not real numbers (bool and strings are not),
+        out of range, an impulse that starts at or after ``t_end``, or samples that would
+        need more than ``memory_limit``.
     ConvergenceError
         If the integrator fails; ``partial`` holds the result up to the failure.
     """
+    if not isinstance(system, (MLGSystem, Parameters)):
+        raise ParameterError(f"system = {system!r}: give an MLGSystem or Parameters")
     sys_ = system if isinstance(system, MLGSystem) else MLGSystem(system)
-    sys_.k(V, Fz)  # validates V and Fz
-    for name, val, lo in (("t_end", t_end, 0.0), ("sample_rate", sample_rate, 0.0),
-                          ("rtol", rtol, 0.0), ("atol", atol, 0.0), ("chunk", chunk, 0.0)):
-        if not (isinstance(val, (int, float)) and math.isfinite(val) and val > lo):
-            raise ParameterError(f"{name} = {val!r} must be a finite number > {lo:g}")
+    V, Fz = validate_operating_point(V, Fz)
+    values = {}
+    for name, val, unit in (("t_end", t_end, "s"), ("sample_rate", sample_rate, "Hz"),
+                            ("rtol", rtol, "1"), ("atol", atol, "1"), ("chunk", chunk, "s"),
+                            ("memory_limit", memory_limit, "bytes")):
+        v = as_real(val, name, f"(0, inf) {unit}")
+        if not v > 0.0:
+            raise ParameterError(f"{name} = {val!r} {unit} is outside the allowed range "
+                                 f"(0, inf) {unit}")
+        values[name] = v
+    t_end, sample_rate, rtol, atol, chunk = (values[n] for n in
+                                             ("t_end", "sample_rate", "rtol", "atol", "chunk"))
+    max_steps = as_int(max_steps, "max_steps", 1)
     methods = ("dopri5", "RK45", "RK23", "DOP853", "Radau", "BDF", "LSODA")
-    if method not in methods:
+    if not isinstance(method, str) or method not in methods:
         raise ParameterError(f"method = {method!r}: choose one of {methods}")
+    if init is not None and not isinstance(init, Mapping):
+        raise ParameterError(f"init = {init!r}: give a mapping of offsets, e.g. {{'psi': 1.0}}")
+    if isinstance(impulses, (str, bytes, Impulse)) or not isinstance(impulses, Iterable):
+        raise ParameterError(f"impulses = {impulses!r}: give a sequence of Impulse")
+    impulses = tuple(impulses)
+    for imp in impulses:
+        if not isinstance(imp, Impulse):
+            raise ParameterError(f"impulses: {imp!r} is not an Impulse")
+        if imp.t >= t_end:
+            raise ParameterError(f"impulse on {imp.dof} at t = {imp.t:g} s starts at or after "
+                                 f"the end of the run t_end = {t_end:g} s")
+    need = memory_estimate(t_end, sample_rate)
+    if need > values["memory_limit"]:
+        raise ParameterError(
+            f"t_end = {t_end:g} s at sample_rate = {sample_rate:g} Hz keeps "
+            f"{need / _BYTES_PER_SAMPLE:.3g} samples, about {need / 1e9:.3g} GB, above the "
+            f"memory limit of {values['memory_limit'] / 1e9:.3g} GB; shorten t_end, lower "
+            "sample_rate or raise memory_limit (--max-memory)")
     if x0 is not None:
-        x_start = np.array(x0, dtype=float)
+        try:
+            x_start = np.array(x0, dtype=float)
+        except (TypeError, ValueError):
+            raise ParameterError(f"x0 = {x0!r} is not 7 numbers (psi, delta, beta, rates, "
+                                 "lambda)") from None
         if x_start.shape != (7,) or not np.all(np.isfinite(x_start)):
             raise ParameterError("x0 must be 7 finite numbers (psi, delta, beta, rates, lambda)")
         x_start = initial_state(x_start, init)
@@ -145,6 +199,7 @@ def simulate(system: MLGSystem | Parameters, V: float, Fz: float, t_end: float, 
     t_wall = time.perf_counter()
     try:
         for a, b, m in pieces:
+            interrupt.check()   # an interrupt absorbed elsewhere in this computation
             k = k_base.copy()
             for i, idx in enumerate(IDX_MEXT):
                 k[idx] = m[i]
@@ -175,14 +230,26 @@ def simulate(system: MLGSystem | Parameters, V: float, Fz: float, t_end: float, 
                 bar.update(float(b - a))
     except KeyboardInterrupt:
         status = "interrupted"
+        interrupt.note_interrupt()
+    except SystemError as exc:          # an interrupt that landed inside dopri5
+        if not interrupt.is_interrupt(exc):
+            raise
+        status = "interrupted"
+        interrupt.note_interrupt()
     except ConvergenceError as exc:
-        exc.partial = _result(sys_, V, Fz, t_grid[:written], y[:written], impulses, method,
-                              rtol, atol, n_fev, n_steps, n_rej, t_wall, status)
+        exc.partial = _result(sys_, V, Fz, t_grid[:written].copy(), y[:written].copy(),
+                              impulses, method, rtol, atol, n_fev, n_steps, n_rej, t_wall,
+                              status)
         raise
     finally:
         if bar is not None:
             bar.close()
-    return _result(sys_, V, Fz, t_grid[:written], y[:written], impulses, method, rtol, atol,
+    # a complete run hands over its buffers; a partial one keeps a copy of what it filled
+    if written == n_samples:
+        t_res, y_res = t_grid, y
+    else:
+        t_res, y_res = t_grid[:written].copy(), y[:written].copy()
+    return _result(sys_, V, Fz, t_res, y_res, impulses, method, rtol, atol,
                    n_fev, n_steps, n_rej, t_wall, status)
 
 
@@ -192,8 +259,8 @@ def _result(sys_: MLGSystem, V: float, Fz: float, t: np.ndarray, y: np.ndarray,
     stats = SimulationStats(method=method, rtol=rtol, atol=atol, n_fev=int(n_fev),
                             n_steps=int(n_steps), n_rejected=int(n_rej),
                             wall_time_s=time.perf_counter() - t_wall, status=status)
-    return SimulationResult(t=t.copy(), x=y.copy(), params=sys_.params, V=float(V),
-                            Fz=float(Fz), impulses=tuple(impulses), stats=stats)
+    return SimulationResult(t=t, x=y, params=sys_.params, V=float(V), Fz=float(Fz),
+                            impulses=tuple(impulses), stats=stats)
 
 
 def _solve_ivp_piece(k: np.ndarray, x: np.ndarray, a: float, b: float, t_out: np.ndarray,

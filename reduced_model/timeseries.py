@@ -17,6 +17,8 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
+from .continuation.checks import as_real
+from .continuation.settings import Status
 from .errors import ParameterError
 from .geometry import Geometry
 from .io import load_dataclass, save_dataclass, to_jsonable
@@ -24,9 +26,17 @@ from .parameters import Parameters
 from .signals import amplitude, dominant_frequency, energy_shares, shimmy_type
 
 __all__ = ["Impulse", "SimulationStats", "SteadyState", "SimulationResult", "DOF_INDEX",
-           "parse_impulse", "impulse_pieces"]
+           "parse_impulse", "impulse_pieces", "IMPULSE_MIN_DURATION", "WINDOW_MIN_DURATION"]
 
 DOF_INDEX = {"psi": 0, "delta": 1, "beta": 2}
+
+#: Shortest impulse window [s] the simulation resolves: the integrator stops exactly at both
+#: window edges, so the window must be a representable, non-negligible interval of time (the
+#: integrator's smallest step is 1e-14 of the time reached). Shorter windows are refused
+#: instead of being dropped.
+IMPULSE_MIN_DURATION = 1e-6
+#: Shortest analysis window of :meth:`SimulationResult.steady_state` [s].
+WINDOW_MIN_DURATION = 1.0
 
 
 @dataclass(frozen=True)
@@ -42,8 +52,8 @@ class Impulse:
     magnitude : float
         Angular impulse [N m s] (the paper's 10 kN m s is 1e4).
     duration : float
-        Length of the window [s] (paper: 0.05 s). The generalised moment applied during the
-        window is magnitude / duration [N m].
+        Length of the window [s] (paper: 0.05 s; at least :data:`IMPULSE_MIN_DURATION`). The
+        generalised moment applied during the window is magnitude / duration [N m].
     """
 
     dof: str
@@ -52,15 +62,22 @@ class Impulse:
     duration: float = 0.05
 
     def __post_init__(self) -> None:
-        if self.dof not in DOF_INDEX:
+        if not isinstance(self.dof, str) or self.dof not in DOF_INDEX:
             raise ParameterError(f"impulse dof = {self.dof!r} must be one of psi, delta, beta")
-        for name, lo in (("t", 0.0), ("duration", 0.0)):
-            v = getattr(self, name)
-            if not math.isfinite(v) or v < lo or (name == "duration" and v == 0.0):
-                raise ParameterError(f"impulse {name} = {v!r} s must be finite and "
-                                     f"{'> 0' if name == 'duration' else '>= 0'}")
-        if not math.isfinite(self.magnitude):
-            raise ParameterError(f"impulse magnitude = {self.magnitude!r} N m s must be finite")
+        t = as_real(self.t, "impulse t", "[0, inf) s")
+        if t < 0.0:
+            raise ParameterError(f"impulse t = {self.t!r} s is outside the allowed range "
+                                 "[0, inf) s")
+        dur = as_real(self.duration, "impulse duration", f"[{IMPULSE_MIN_DURATION:g}, inf) s")
+        if dur < IMPULSE_MIN_DURATION or t + dur <= t:
+            raise ParameterError(
+                f"impulse duration = {self.duration!r} s is shorter than the simulation "
+                f"resolves; allowed range [{IMPULSE_MIN_DURATION:g}, inf) s (the same angular "
+                "impulse over a longer window acts the same on the gear)")
+        mag = as_real(self.magnitude, "impulse magnitude", "(-inf, inf) N m s")
+        object.__setattr__(self, "t", t)
+        object.__setattr__(self, "duration", dur)
+        object.__setattr__(self, "magnitude", mag)
 
     @property
     def moment(self) -> float:
@@ -281,16 +298,36 @@ class SimulationResult:
             shimmy_type=shimmy_type(amps["psi"], amps["delta"], amps["beta"], shares),
             amplitude_trend=float(trend))
 
-    def steady_state(self, fraction: float = 0.2, min_duration: float = 1.0,
+    def steady_state(self, fraction: float = 0.2, min_duration: float = WINDOW_MIN_DURATION,
                      max_duration: float = 10.0) -> SteadyState:
         """Analysis over the last part of the run (default: the last 20 %, at least 1 s and at
-        most 10 s, never before the last impulse has ended)."""
+        most 10 s, never before the last impulse has ended).
+
+        Raises
+        ------
+        ParameterError
+            If the run, or its part after the last impulse, is shorter than ``min_duration``
+            [s]: the window never shrinks below it (the message names ``t_end``).
+        """
         t0, t1 = float(self.t[0]), float(self.t[-1])
-        dur = min(max((t1 - t0) * fraction, min_duration), max_duration, t1 - t0)
+        span = t1 - t0
+        slack = 1e-9 * max(1.0, abs(t1))
+        if span < min_duration - slack:
+            raise ParameterError(
+                f"the run covers {span:g} s, less than the analysis window of at least "
+                f"{min_duration:g} s; make t_end (--t-end) at least {t0 + min_duration:g} s")
+        dur = min(max(span * fraction, min_duration), max_duration, span)
         start = t1 - dur
         if self.impulses:
-            start = max(start, min(t1 - 8 * (t1 - t0) / max(self.t.size - 1, 1),
-                                   max(i.t_end for i in self.impulses)))
+            last = max(i.t_end for i in self.impulses)
+            if last > start:
+                if t1 - last < min_duration - slack:
+                    raise ParameterError(
+                        f"the analysis window after the last impulse (it ends at {last:g} s) "
+                        f"would be {max(t1 - last, 0.0):g} s, less than its minimum "
+                        f"{min_duration:g} s; make t_end (--t-end) at least "
+                        f"{last + min_duration:g} s")
+                start = last
         return self.window(start, t1)
 
     # ---------------------------------------------------------------- I/O
@@ -303,11 +340,60 @@ class SimulationResult:
                   "impulses": to_jsonable(self.impulses), "stats": to_jsonable(self.stats)})
         return d
 
+    @property
+    def status(self) -> Status:
+        """How the run ended: ``completed`` (reached its end time), ``interrupted`` (Ctrl-C:
+        the samples computed so far) or ``failed`` (the integrator gave up; see
+        ``stats.status`` for why)."""
+        st = self.stats.status
+        if st == "success":
+            return Status.COMPLETED
+        if st == "interrupted":
+            return Status.INTERRUPTED
+        return Status.FAILED
+
+    @property
+    def message(self) -> str:
+        """One line on how the run ended and the time reached."""
+        end = float(self.t[-1]) if self.t.size else 0.0
+        if self.status is Status.COMPLETED:
+            return f"completed to t = {end:g} s"
+        return f"{self.stats.status} at t = {end:g} s"
+
+    def check_loaded(self) -> None:
+        """Consistency of a loaded run: t (N,) increasing and x (N, 7), all finite.
+
+        Raises
+        ------
+        ValueError
+            Naming the array at fault.
+        """
+        t, x = np.asarray(self.t), np.asarray(self.x)
+        if t.ndim != 1 or t.size < 1:
+            raise ValueError(f"t must be a non-empty 1-d array of times, got shape {t.shape}")
+        if x.shape != (t.size, 7):
+            raise ValueError(f"x must have shape ({t.size}, 7) to match t, got {x.shape}")
+        if not (np.all(np.isfinite(t)) and np.all(np.isfinite(x))):
+            raise ValueError("t and x must be finite (the file holds NaN or inf samples)")
+        if t.size > 1 and not np.all(np.diff(t) > 0):
+            raise ValueError("t must increase")
+        if not (math.isfinite(self.V) and self.V > 0 and math.isfinite(self.Fz)
+                and self.Fz >= 0):
+            raise ValueError(f"V = {self.V!r} m/s and Fz = {self.Fz!r} N must be finite, "
+                             "V > 0 and Fz >= 0")
+
     def save(self, path: str) -> None:
         """Write to an ``.npz`` file (atomically)."""
         save_dataclass(self, path)
 
     @classmethod
     def load(cls, path: str) -> "SimulationResult":
-        """Read a file written by :meth:`save`."""
+        """Read a file written by :meth:`save`.
+
+        Raises
+        ------
+        ResultFileError
+            If the file is missing, damaged or foreign, or its samples are inconsistent
+            (see :meth:`check_loaded`).
+        """
         return load_dataclass(cls, path)

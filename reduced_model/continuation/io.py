@@ -269,8 +269,8 @@ def _rebuild(path: str | Path, cls: type[T], build: Any) -> T:
     except ResultFileError:
         raise
     except (TypeError, ValueError, KeyError, IndexError, AttributeError) as exc:
-        raise ResultFileError(path, f"does not make a valid {cls.__qualname__}: "
-                                    f"{str(exc).splitlines()[0] if str(exc) else type(exc).__name__}"
+        detail = str(exc).splitlines()[0] if str(exc) else type(exc).__name__
+        raise ResultFileError(path, f"does not make a valid {cls.__qualname__}: {detail}"
                               ) from None
     return obj
 

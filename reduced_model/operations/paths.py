@@ -26,6 +26,7 @@ from __future__ import annotations
 import csv
 import functools
 import math
+import re
 from collections.abc import Sequence
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -34,6 +35,7 @@ import numpy as np
 
 from ..errors import ParameterError
 from ..io import atomic_write_text, load_dataclass, save_dataclass
+from ..parameters import current_envelope
 
 __all__ = [
     "FZ_SCALE",
@@ -43,6 +45,7 @@ __all__ = [
     "landing_path",
     "line_path",
     "load_path_csv",
+    "MAX_PATH_ROWS",
     "table_path",
     "takeoff_path",
 ]
@@ -334,24 +337,88 @@ def table_path(V: Sequence[float], Fz: Sequence[float], *, description: str = "t
                          interpolation=interpolation)
 
 
-def load_path_csv(path: str | Path, *, interpolation: str = "pchip") -> OperatingPath:
-    """Read a path from a CSV file of (V [m/s], Fz [N]) rows, in the order travelled.
+#: Most rows a path table may have (a take-off run needs a few hundred nodes; thin longer
+#: recordings before analysing them).
+MAX_PATH_ROWS = 10_000
+#: Units a CSV header may give, with their factor to m/s and N.
+V_UNITS = {"m/s": 1.0, "mps": 1.0, "ms": 1.0, "km/h": 1 / 3.6, "kmh": 1 / 3.6, "kph": 1 / 3.6,
+           "kt": 0.514444, "kts": 0.514444, "kn": 0.514444, "knots": 0.514444}
+FZ_UNITS = {"n": 1.0, "kn": 1e3}
+_V_NAMES = ("v", "velocity", "speed")
+_FZ_NAMES = ("fz", "load")
+_HEADER_CELL = re.compile(r"^(?P<name>[A-Za-z]+)(?:[\s_]*(?:\[(?P<u1>[^\]]*)\]|\((?P<u2>[^)]*)\)"
+                          r"|(?P<u3>[A-Za-z/]+)))?$")
 
-    The file may start with a header; columns are found by name (a name starting with 'v' is
-    V, one starting with 'fz' or 'f' is Fz, e.g. ``V_mps,Fz_N`` or ``V [m/s], Fz [N]``),
-    otherwise the first two columns are V and Fz. Lines starting with '#' are comments;
-    commas, semicolons, tabs or spaces separate the columns.
+
+def _header_columns(cells: list[str], where: str) -> tuple[int, float, int, float]:
+    """Columns and unit factors of V and Fz named by a header row, or ParameterError."""
+    found: dict[str, tuple[int, float]] = {}
+    for i, cell in enumerate(cells):
+        m = _HEADER_CELL.match(cell.strip())
+        if not m:
+            continue
+        name = m["name"].lower()
+        unit = (m["u1"] or m["u2"] or m["u3"] or "").strip()
+        if name in _V_NAMES:
+            key, units, default, shown = "V", V_UNITS, "m/s", "m/s (default), km/h or kt"
+        elif name in _FZ_NAMES:
+            key, units, default, shown = "Fz", FZ_UNITS, "N", "N (default) or kN"
+        else:
+            continue
+        factor = units.get((unit or default).lower())
+        if factor is None:
+            raise ParameterError(f"{where}: column {cell.strip()!r} gives the unit {unit!r}; "
+                                 f"{key} takes {shown}")
+        if key in found:
+            raise ParameterError(f"{where}: the header names two {key} columns")
+        found[key] = (i, factor)
+    if set(found) != {"V", "Fz"}:
+        raise ParameterError(f"{where}: header {cells} names no V and Fz columns (write e.g. "
+                             "V_mps,Fz_N or 'V [km/h]; Fz [kN]')")
+    return found["V"][0], found["V"][1], found["Fz"][0], found["Fz"][1]
+
+
+def load_path_csv(path: str | Path, *, interpolation: str = "pchip",
+                  max_rows: int = MAX_PATH_ROWS) -> OperatingPath:
+    """Read a path from a CSV file of (V, Fz) rows, in the order travelled.
+
+    A header row names the columns: V (or velocity, speed) and Fz (or load), each with an
+    optional unit - ``V_mps,Fz_N``, ``V [km/h]; Fz [kN]``, ``speed (kt), load (N)``; V takes
+    m/s (default), km/h or kt, Fz takes N (default) or kN; other columns are ignored. Without a
+    header the first two columns are V [m/s] and Fz [N]. Every point must lie inside the
+    operating envelope (:func:`reduced_model.parameters.current_envelope`), which catches
+    swapped columns and wrong units. Lines starting with '#' are comments; commas, semicolons,
+    tabs or spaces separate the columns.
+
+    Parameters
+    ----------
+    path : path
+        The CSV file (UTF-8).
+    interpolation : str
+        'pchip' or 'linear' (see :class:`OperatingPath`).
+    max_rows : int
+        Most data rows accepted (default :data:`MAX_PATH_ROWS`).
 
     Raises
     ------
     ParameterError
-        If the file cannot be read or a value is not a number (the message names the line).
+        One line naming the file (and the line) and the fault: unreadable, not UTF-8, no rows,
+        a header without V and Fz or with an unknown unit, a value that is not a number, a
+        point outside the envelope, too many rows.
     """
     p = Path(path)
+    where = f"path file {str(p)!r}"
     try:
-        text = p.read_text()
+        raw = p.read_bytes()
+    except IsADirectoryError:
+        raise ParameterError(f"{where} is a directory, not a file") from None
     except OSError as exc:
-        raise ParameterError(f"path file {str(p)!r}: {exc.strerror or exc}") from None
+        raise ParameterError(f"{where}: {exc.strerror or exc}") from None
+    try:
+        text = raw.decode("utf-8-sig")
+    except UnicodeDecodeError as exc:
+        raise ParameterError(f"{where} is not UTF-8 text (byte {exc.start}); save it as "
+                             "UTF-8 CSV") from None
     rows: list[list[str]] = []
     lines: list[int] = []
     for k, line in enumerate(text.splitlines(), 1):
@@ -360,14 +427,20 @@ def load_path_csv(path: str | Path, *, interpolation: str = "pchip") -> Operatin
             continue
         if "," in line or ";" in line or "\t" in line:
             delim = "," if "," in line else (";" if ";" in line else "\t")
-            cells = [c.strip() for c in next(csv.reader([line], delimiter=delim))]
+            try:
+                cells = [c.strip() for c in next(csv.reader([line], delimiter=delim))]
+            except csv.Error as exc:
+                raise ParameterError(f"{where} line {k}: {exc}") from None
         else:
             cells = line.split()
         rows.append(cells)
         lines.append(k)
+        if len(rows) > max_rows + 1:
+            raise ParameterError(f"{where} holds more than {max_rows} rows; thin the table (a "
+                                 "take-off run is described well by a few hundred points)")
     if not rows:
-        raise ParameterError(f"path file {str(p)!r} holds no (V, Fz) rows")
-    iv, ifz = 0, 1
+        raise ParameterError(f"{where} holds no (V, Fz) rows")
+    iv, ifz, fv, ffz = 0, 1, 1.0, 1.0
 
     def numeric(cells: list[str]) -> bool:
         try:
@@ -376,31 +449,41 @@ def load_path_csv(path: str | Path, *, interpolation: str = "pchip") -> Operatin
         except ValueError:
             return False
 
-    if not numeric(rows[0]):
-        names = [c.lower() for c in rows[0]]
-        cand_v = [i for i, c in enumerate(names) if c.startswith("v")]
-        cand_f = [i for i, c in enumerate(names) if c.startswith("fz")] or [
-            i for i, c in enumerate(names) if c.startswith("f")]
-        if not cand_v or not cand_f:
-            raise ParameterError(f"path file {str(p)!r} line {lines[0]}: header {rows[0]} "
-                                 "names no V and Fz columns")
-        iv, ifz = cand_v[0], cand_f[0]
+    header = not numeric(rows[0])
+    if header:
+        iv, fv, ifz, ffz = _header_columns(rows[0], f"{where} line {lines[0]}")
         rows, lines = rows[1:], lines[1:]
+    if not rows:
+        raise ParameterError(f"{where} holds a header but no (V, Fz) rows")
+    if len(rows) > max_rows:
+        raise ParameterError(f"{where} holds {len(rows)} rows, more than {max_rows}; thin the "
+                             "table (a take-off run is described well by a few hundred points)")
+    env = current_envelope()
+    hint = ("" if header else " (without a header the columns are read as V [m/s], Fz [N]: "
+            "are they swapped? a header such as V_mps,Fz_N names them)")
     V, Fz = [], []
     for cells, k in zip(rows, lines):
         if len(cells) <= max(iv, ifz):
-            raise ParameterError(f"path file {str(p)!r} line {k}: expected V and Fz columns, "
-                                 f"got {cells}")
+            raise ParameterError(f"{where} line {k}: expected V and Fz columns, got {cells}")
         try:
-            V.append(float(cells[iv]))
-            Fz.append(float(cells[ifz]))
+            v, f = float(cells[iv]) * fv, float(cells[ifz]) * ffz
         except ValueError:
-            raise ParameterError(f"path file {str(p)!r} line {k}: {cells} is not a pair of "
-                                 "numbers (V [m/s], Fz [N])") from None
+            raise ParameterError(f"{where} line {k}: {cells} is not a pair of numbers "
+                                 "(V [m/s], Fz [N])") from None
+        if not (math.isfinite(v) and math.isfinite(f)):
+            raise ParameterError(f"{where} line {k}: V = {v!r} m/s, Fz = {f!r} N must be "
+                                 "finite")
+        if env is not None:
+            try:
+                env.check(v, f)
+            except ParameterError as exc:
+                raise ParameterError(f"{where} line {k}: {exc}{hint}") from None
+        V.append(v)
+        Fz.append(f)
     try:
         return OperatingPath(V=np.array(V), Fz=np.array(Fz), kind="table",
                              description=f"table {p.name} ({len(V)} points)",
                              inputs={"file": str(p), "n_points": len(V)},
                              interpolation=interpolation)
     except ParameterError as exc:
-        raise ParameterError(f"path file {str(p)!r}: {exc}") from None
+        raise ParameterError(f"{where}: {exc}") from None
