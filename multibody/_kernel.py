@@ -12,7 +12,7 @@ Layout of ``c`` (constants, set by :class:`multibody.tyre.TyreLoads`):
     0 r, 1 h/2, 2 1/L, 3 a, 4 k_t, 5 k_lambda, 6 k_alpha alpha_m / pi, 7 pi / alpha_m,
     8 alpha_m, 9 c_lambda, 10 V, 11 Fz, 12 aligning on the assembly (1) or torsion joint (0),
     13 -e, 14 -L_delta, 15 u_beta . w0, 16-18 u_beta, 19-21 w0 = P_delta - P_beta at rest,
-    22-24 u_beta x w0, 25 B (2.5), 26 C (2.5)
+    22-24 u_beta x w0, 25 B (2.5), 26 C (2.5), 27 sin p
 
 Layout of ``out``:
 
@@ -28,15 +28,16 @@ from numba import njit
 
 __all__ = ["N_CONST", "N_OUT", "tyre_kernel"]
 
-N_CONST = 27
+N_CONST = 28
 N_OUT = 11
 
 
 @njit(cache=True, fastmath=False)
 def tyre_kernel(R: np.ndarray, q: np.ndarray, qt: np.ndarray, v: np.ndarray, w: np.ndarray,
                 use_vw: bool, lam: float, c: np.ndarray, out: np.ndarray) -> None:
-    """Tyre quantities for rotation R (9, row-major), joint angles q, rates qt (used unless
-    ``use_vw``), or axle-centre velocity v and angular velocity w (used if ``use_vw``)."""
+    """Tyre quantities for rotation R (9, row-major), joint angles q and rates qt, and (if
+    ``use_vw``) Exudyn's axle-centre velocity v and angular velocity w instead of the closed
+    form from the joint rates (the twist rate of the c_lambda term always comes from qt)."""
     px, py, pz = R[2], R[5], R[8]
     ub0, ub1, ub2 = c[16], c[17], c[18]
     ex, ez = c[13], c[14]
@@ -86,7 +87,8 @@ def tyre_kernel(R: np.ndarray, q: np.ndarray, qt: np.ndarray, v: np.ndarray, w: 
     tz = r * (rx * Fly - ry * Flx)
     alpha = math.atan(lam * invL)
     M = c[6] * math.sin(c[7] * alpha) * Fz if abs(alpha) <= c[8] else 0.0
-    M += c[9] * (wx * px + wy * py + wz * pz) * pz / V
+    # c_lambda psi' u_psi,Z / V with psi' = psi_s' - beta' sin p, the rate of the paper's psi
+    M += c[9] * (qt[2] - c[27] * qt[0]) * pz / V
     if c[12] > 0.5:
         tz -= M
         out[7] = 0.0

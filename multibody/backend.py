@@ -2,9 +2,13 @@
 
 :class:`MultibodyBackend` offers the same calls as ``mlg_shimmy.backends.ReducedBackend``:
 ``linear`` (straight rolling and eigenvalues, JSON with the reduced model's keys),
-``simulate`` (a :class:`reduced_model.SimulationResult`) and ``hopf`` (Hopf points in V).
-Built Exudyn systems are cached per geometry (:data:`multibody.build.GEOMETRIC_FIELDS`), so a
-sweep over V and Fz, or over stiffness, damping and tyre constants, reuses one system.
+``simulate`` (a :class:`reduced_model.SimulationResult`), ``hopf`` (Hopf points in V, as the
+engine's :class:`~reduced_model.continuation.HopfPoint`), ``branch`` (all periodic-orbit
+branches in V, a :class:`reduced_model.bifurcation.BifurcationDiagram`) and ``hopf_curves``
+(Hopf curves in (V, Fz)). Built Exudyn systems are cached per geometry
+(:data:`multibody.build.GEOMETRIC_FIELDS`), so a sweep over V and Fz, or over stiffness,
+damping and tyre constants, reuses one system; :meth:`MultibodyBackend.problem` shares that
+cache with the continuation problem.
 """
 
 from __future__ import annotations
@@ -12,13 +16,16 @@ from __future__ import annotations
 from collections.abc import Mapping, Sequence
 from typing import Any
 
+from reduced_model.bifurcation import BifurcationDiagram
+from reduced_model.continuation import HopfCurve, HopfPoint, Window
 from reduced_model.errors import ParameterError
 from reduced_model.parameters import V_MIN_DEFAULT, Parameters, validate_operating_point
 from reduced_model.timeseries import Impulse, SimulationResult
 
 from .build import GearModel, geometry_key
-from .linear import MultibodyLinearAnalysis, hopf_points, linear_analysis
+from .linear import MultibodyLinearAnalysis, linear_analysis
 from .masses import MASS_CONFIGURATIONS
+from .problem import MultibodyProblem
 from .simulate import simulate
 
 __all__ = ["MultibodyBackend"]
@@ -78,12 +85,41 @@ class MultibodyBackend:
         return simulate(self.model(params), V, Fz, t_end, init=init, impulses=impulses,
                         progress=progress, **options)
 
+    def problem(self, params: Parameters) -> MultibodyProblem:
+        """The continuation problem of this configuration at ``params`` (sharing the built
+        systems with :meth:`model`)."""
+        if not isinstance(params, Parameters):
+            raise ParameterError(f"params must be a Parameters object, not {type(params)!r}")
+        return MultibodyProblem(params, mass=self.mass, gyroscopic=self.gyroscopic,
+                                aligning=self.aligning, models=self._models)
+
     def hopf(self, params: Parameters, Fz: float, v_min: float = V_MIN_DEFAULT,
-             v_max: float = 350.0, progress: bool = False, n_grid: int = 60) -> list[dict]:
-        """Hopf points of straight rolling in V at fixed Fz [N] over [v_min, v_max] [m/s], as
-        dicts with keys v [m/s], freq_hz, lyapunov (None: not computed for the multibody
-        model), dominant_dof and direction ('loss' or 'gain' of stability with increasing
-        V). ``progress`` shows a bar over the V grid."""
-        return [h.to_dict() for h in hopf_points(self.model(params), Fz, v_min=v_min,
-                                                  v_max=v_max, n_grid=n_grid,
-                                                  progress=progress)]
+             v_max: float = 350.0, progress: bool = False) -> list[HopfPoint]:
+        """Hopf points of straight rolling in V at fixed Fz [N] over [v_min, v_max] [m/s]:
+        the engine's :class:`~reduced_model.continuation.HopfPoint` (V in ``param``,
+        ``freq_hz``, ``lyapunov``, ``dominant_dof``, ``mode_family``), in order of V."""
+        from .bifurcation import hopf_points
+
+        return list(hopf_points(self.problem(params), Fz, v_min, v_max,
+                                progress=progress).hopf)
+
+    def branch(self, params: Parameters, Fz: float, v_min: float = V_MIN_DEFAULT,
+               v_max: float = 350.0, *, ntst: int = 40, ncol: int = 4, isolas: bool = True,
+               progress: bool = False) -> BifurcationDiagram:
+        """All periodic-orbit branches in V at Fz [N] (from every Hopf point and, with
+        ``isolas``, from orbits found by multibody simulation)."""
+        from .bifurcation import bifurcation_diagram
+
+        return bifurcation_diagram(self.problem(params), Fz, v_min, v_max, ntst=ntst,
+                                   ncol=ncol, isolas=isolas, progress=progress)
+
+    def hopf_curves(self, params: Parameters, window: Window, fz_seeds: Sequence[float],
+                    progress: bool = False) -> tuple[HopfCurve, ...]:
+        """The Hopf curves in (V, Fz) inside ``window`` through the Hopf points of the slices
+        Fz in ``fz_seeds`` [N]."""
+        from .bifurcation import hopf_curves, hopf_points
+
+        prob = self.problem(params)
+        seeds = [h for fz in fz_seeds for h in hopf_points(prob, fz, window.a_min,
+                                                           window.a_max).hopf]
+        return hopf_curves(prob, seeds, window, progress=progress)

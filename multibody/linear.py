@@ -1,31 +1,33 @@
-"""Straight rolling, linearisation and eigenvalues of the multibody model; Hopf points in V.
+"""Straight rolling, linearisation and eigenvalues of the multibody model.
 
 Method
 ------
 Exudyn's own ``ComputeODE2Eigenvalues`` / ``ComputeLinearizedSystem`` ignore ODE1 coordinates
-(the tyre deflection) and the stiffness of the tyre loads, so the Jacobian is taken by central
-differences of the assembled system's right-hand side ``GearModel.rhs`` (Exudyn's
-``ComputeODE1RHS``, ``ComputeODE2RHS`` and ``ComputeMassMatrix``), which contains every
-coupling: joint springs and dampers, tyre user functions, inertia and gyroscopic terms.
+(the tyre deflection) and the stiffness of the tyre loads, so the Jacobian is taken from the
+assembled system's right-hand side (Exudyn's ``ComputeODE1RHS``, ``ComputeODE2RHS`` and
+``ComputeMassMatrix``), which contains every coupling: joint springs and dampers, tyre user
+functions, inertia and gyroscopic terms. Two routes compute it:
 
-The eleven full states are reduced to seven before the eigenvalue problem:
+* :func:`linear_analysis` and :func:`straight_rolling` use :class:`multibody.rhs.ReducedRHS`
+  (the right-hand side directly in reduced coordinates on the set where the absolute wheel
+  spin rates keep their conserved value; fourth-order stencils, ~1e-11 relative);
+* :func:`full_jacobian` / :func:`linearise` / :func:`reduced_jacobian` difference the 11 full
+  states (``GearModel.rhs``, steps :data:`FD_STEPS`) and reduce them afterwards - an
+  independent check of the first route (they agree to ~1e-11, tests/test_multibody.py).
 
-* the wheel spin angles are cyclic (axisymmetric wheels): their columns vanish and they are
-  dropped;
-* the absolute spin rate of each wheel, relative spin rate + omega_assembly . u_a, is
-  conserved (free bearings, no torque about the axle). Perturbations keep it fixed, which
-  expresses the relative spin-rate perturbations through the strut rates; the spin-rate rows
-  are then implied and dropped. This removes the two zero eigenvalues of the conserved spin
-  momenta without changing any other eigenvalue.
-
-The remaining states (beta, delta, psi_s, their rates, lambda) are mapped to the reduced
-model's coordinates (psi, delta, beta, psi', delta', beta', lambda) with psi = psi_s - beta
-sin p, so that eigenvectors, participation and the equilibrium are reported in the same
-coordinates as the reduced model.
+The reduction from 11 to 7 states: the wheel spin angles are cyclic (axisymmetric wheels) and
+dropped; the absolute spin rate of each wheel, relative spin rate + omega_assembly . u_a, is
+conserved (free bearings, no torque about the axle), so perturbations keep it fixed, which
+expresses the relative spin-rate perturbations through the strut rates and removes the two
+zero eigenvalues of the conserved spin momenta without changing any other eigenvalue. The
+remaining states are the reduced model's (psi, delta, beta, psi', delta', beta', lambda) with
+psi = psi_s - beta sin p, so that eigenvectors, participation and the equilibrium are reported
+in the same coordinates as the reduced model.
 
 Straight rolling is a root of the right-hand side with all rates zero (and the wheels
-spinning at V / r when gyroscopic): Newton's method on (beta, delta, psi_s, lambda) with the
-same finite-difference Jacobian. (Exudyn's static solver does not handle the ODE1 tyre state.)
+spinning at V / r when gyroscopic): Newton's method on (psi, delta, beta, lambda). (Exudyn's
+static solver does not handle the ODE1 tyre state.) Hopf points, periodic orbits and curves
+come from the continuation engine (:mod:`multibody.problem`, :mod:`multibody.bifurcation`).
 """
 
 from __future__ import annotations
@@ -37,25 +39,27 @@ from dataclasses import dataclass
 import numpy as np
 from scipy.optimize import brentq, linear_sum_assignment
 
-from reduced_model.errors import ConvergenceError, ParameterError
-from reduced_model.linear import ModalAnalysisMixin, Mode, modal_participation
-from reduced_model.parameters import Parameters, validate_operating_point
+from reduced_model.errors import ConvergenceError
+from reduced_model.dof import dominant_dof, modal_participation
+from reduced_model.linear import ModalAnalysisMixin, Mode
+from reduced_model.parameters import Parameters
 
 from .build import IDX_LAMBDA, N_FULL, N_JOINTS, GearModel
+from .rhs import ReducedRHS
 
 __all__ = [
     "FD_STEPS",
-    "HopfPoint",
     "MultibodyEquilibrium",
     "MultibodyLinearAnalysis",
     "effective_inertia",
     "full_jacobian",
     "hopf_crossings",
-    "hopf_points",
     "linear_analysis",
     "linearise",
+    "mode_families",
     "modes_of",
     "reduced_jacobian",
+    "reduced_rhs",
     "straight_rolling",
 ]
 
@@ -124,33 +128,6 @@ class MultibodyLinearAnalysis(ModalAnalysisMixin):
     mass: str
     gyroscopic: bool
     effective_inertia: np.ndarray
-
-
-@dataclass(frozen=True)
-class HopfPoint:
-    """A crossing of the imaginary axis by a complex pair as V varies.
-
-    Attributes
-    ----------
-    v : float
-        Forward velocity [m/s].
-    freq_hz : float
-        Frequency of the critical pair [Hz].
-    dominant_dof : str
-        psi, delta or beta.
-    direction : str
-        'loss' (the pair becomes unstable as V increases) or 'gain'.
-    """
-
-    v: float
-    freq_hz: float
-    dominant_dof: str
-    direction: str
-
-    def to_dict(self) -> dict:
-        """The CLI record: v, freq_hz, lyapunov (None: not computed), dominant_dof."""
-        return {"v": self.v, "freq_hz": self.freq_hz, "lyapunov": None,
-                "dominant_dof": self.dominant_dof, "direction": self.direction}
 
 
 # ---------------------------------------------------------------------- Jacobians
@@ -237,9 +214,22 @@ def effective_inertia(model: GearModel, x: np.ndarray) -> np.ndarray:
 
 
 # ---------------------------------------------------------------------- equilibrium
+def reduced_rhs(model: GearModel) -> ReducedRHS:
+    """The fast reduced-coordinate evaluator of a model (:class:`multibody.rhs.ReducedRHS`,
+    created on first use and kept with the model)."""
+    r = model.__dict__.get("_reduced_rhs")
+    if r is None:
+        r = model.__dict__["_reduced_rhs"] = ReducedRHS(model)
+    return r
+
+
 def straight_rolling(model: GearModel, V: float, Fz: float, x0: np.ndarray | None = None,
                      *, tol: float = 1e-11, max_iter: int = 30) -> MultibodyEquilibrium:
     """Straight rolling at (V [m/s], Fz [N]): Newton on the multibody right-hand side.
+
+    The unknowns are (psi, delta, beta, lambda) with all rates zero (and the wheels spinning
+    at V / r if gyroscopic); the equations are the three accelerations and lambda' of
+    :class:`multibody.rhs.ReducedRHS`, with its Jacobian.
 
     Parameters
     ----------
@@ -263,27 +253,26 @@ def straight_rolling(model: GearModel, V: float, Fz: float, x0: np.ndarray | Non
     V, Fz = model.V, model.Fz
     y = np.zeros(7) if x0 is None else np.array(x0, dtype=float)
     y[3:6] = 0.0
-    x = model.full_state(y)
-    idx = [0, 1, 2, IDX_LAMBDA]          # unknowns
-    rows = [N_JOINTS, N_JOINTS + 1, N_JOINTS + 2, IDX_LAMBDA]  # accelerations, lambda'
+    ev = reduced_rhs(model)
+    idx = [0, 1, 2, 6]                   # unknowns psi, delta, beta, lambda
+    rows = [3, 4, 5, 6]                  # accelerations, lambda'
     scale = np.array([1.0, 1.0, 1.0, model.params.L])
     if not model.tyre.ground:            # no tyre: lambda is frozen, only the angles move
         idx, rows, scale = idx[:3], rows[:3], scale[:3]
     for it in range(1, max_iter + 1):
-        f = model.rhs(x)
-        J = full_jacobian_columns(model, x, idx)[rows]
+        f, J = ev.f_fx(y[None, :])
+        A = J[0][np.ix_(rows, idx)]
         try:
-            dx = np.linalg.solve(J, -f[rows])
+            dx = np.linalg.solve(A, -f[0][rows])
         except np.linalg.LinAlgError:
             raise ConvergenceError("singular Jacobian while solving for straight rolling",
                                    where=f"V = {V:g} m/s, Fz = {Fz:g} N") from None
         big = float(np.max(np.abs(dx[:3])))
         damp = max(1.0, big / 0.3)
-        x[idx] += dx / damp
+        y[idx] += dx / damp
         if float(np.max(np.abs(dx / scale))) < tol and damp == 1.0:
-            x = model.full_state(model.reduced_state(x))  # spin rates consistent
-            res = float(np.max(np.abs(model.rhs(x)[rows])))
-            return MultibodyEquilibrium(x=model.reduced_state(x), x_full=x, V=V, Fz=Fz,
+            res = float(np.max(np.abs(ev.f(y[None, :])[0][rows])))
+            return MultibodyEquilibrium(x=y.copy(), x_full=model.full_state(y), V=V, Fz=Fz,
                                         residual=res, iterations=it, params=model.params)
     raise ConvergenceError(f"Newton's method did not converge in {max_iter} iterations",
                            where=f"V = {V:g} m/s, Fz = {Fz:g} N")
@@ -306,7 +295,7 @@ def _classify(s: complex, v: np.ndarray, part: dict[str, float], L: float) -> st
     if abs(s.imag) < 1e-9 * max(1.0, abs(s)):
         if abs(v[6]) / L > max(abs(v[0]), abs(v[1]), abs(v[2])):
             return "lambda"
-    return max(part, key=part.get)
+    return dominant_dof(part)
 
 
 def modes_of(J: np.ndarray, params: Parameters, inertia: np.ndarray) -> tuple[Mode, ...]:
@@ -337,11 +326,47 @@ def linear_analysis(model: GearModel, V: float, Fz: float,
                     x0: np.ndarray | None = None) -> MultibodyLinearAnalysis:
     """Straight rolling at (V, Fz) and the eigenvalues of the linearised multibody model."""
     eq = straight_rolling(model, V, Fz, x0)
-    J = reduced_jacobian(model, eq.x_full)
+    J = reduced_rhs(model).f_fx(eq.x[None, :])[1][0]
     inertia = effective_inertia(model, eq.x_full)
     return MultibodyLinearAnalysis(equilibrium=eq, modes=modes_of(J, model.params, inertia),
                                    jacobian=J, mass=model.mass_name,
                                    gyroscopic=model.gyroscopic, effective_inertia=inertia)
+
+
+def mode_families(model: GearModel, V: float, Fz: float, eigenvalues: np.ndarray,
+                  n_steps: int = 60) -> list[str]:
+    """The uncoupled DoF each eigenvalue of straight rolling at (V, Fz) descends from.
+
+    The multibody model's modes are followed by continuity along Fz -> 0 at fixed V (steps
+    matched by eigenvector overlap with the eigenvalue distance as a tie-breaker); at Fz = 0
+    the tyre forces vanish and the dominant DoF of each mode names its family - the same
+    definition as :func:`reduced_model.linear.mode_families`, applied to this model.
+
+    Returns
+    -------
+    list of str
+        'psi', 'delta', 'beta' or 'lambda' for every entry of ``eigenvalues``.
+    """
+    target = np.asarray(eigenvalues, dtype=complex)
+    la = linear_analysis(model, V, Fz)
+    ev0 = la.eigenvalues
+    _, cols = linear_sum_assignment(np.abs(target[:, None] - ev0[None, :]))
+    vals = ev0[cols]
+    vecs = np.array([la.modes[c].eigenvector for c in cols])
+    x = la.equilibrium.x
+    for fz in np.linspace(Fz, 0.0, n_steps + 1)[1:]:
+        la = linear_analysis(model, V, float(fz), x0=x)
+        x = la.equilibrium.x
+        ev = la.eigenvalues
+        W = np.array([m.eigenvector for m in la.modes])
+        overlap = np.abs(np.conj(vecs) @ W.T)
+        dist = np.abs(vals[:, None] - ev[None, :]) / (1.0 + np.abs(vals[:, None]))
+        _, cols = linear_sum_assignment((1.0 - overlap) + 0.1 * dist)
+        vals, vecs = ev[cols], W[cols]
+    model.set_operating_point(V, Fz)
+    fam = [m.dominant_dof for m in la.modes]
+    index = {complex(m.eigenvalue): i for i, m in enumerate(la.modes)}
+    return [fam[index[complex(s)]] for s in vals]
 
 
 # ---------------------------------------------------------------------- Hopf points
@@ -407,57 +432,3 @@ def hopf_crossings(pairs: Callable[[float], np.ndarray], v_min: float, v_max: fl
             v0 = brentq(lambda V: nearest(V).real, a, b, xtol=xtol)
             out.append((float(v0), nearest(v0), "loss" if sb.real > sa.real else "gain"))
     return sorted(out, key=lambda h: h[0])
-
-
-def hopf_points(model: GearModel, Fz: float, v_min: float = 0.05, v_max: float = 350.0,
-                n_grid: int = 60, xtol: float = 1e-6, progress: bool = False
-                ) -> list[HopfPoint]:
-    """Hopf points of straight rolling of the multibody model in V at fixed Fz.
-
-    Parameters
-    ----------
-    model : GearModel
-        The model.
-    Fz : float
-        Vertical force [N] (>= 0).
-    v_min, v_max : float
-        Velocity range [m/s], 0 < v_min < v_max.
-    n_grid : int
-        Grid points of the pair tracking (>= 8), see :func:`hopf_crossings`.
-    xtol : float
-        Absolute tolerance of the crossing velocity [m/s].
-    progress : bool
-        Show a tqdm progress bar over the V grid.
-
-    Returns
-    -------
-    list of HopfPoint
-        Sorted by velocity, with the frequency and dominant DoF of the critical pair.
-    """
-    validate_operating_point(v_min, Fz)
-    if not (isinstance(v_max, (int, float)) and math.isfinite(v_max) and v_max > v_min):
-        raise ParameterError(f"v_max = {v_max!r} m/s must be finite and > v_min = {v_min:g}")
-    if int(n_grid) < 8:
-        raise ParameterError(f"n_grid = {n_grid!r} must be >= 8")
-
-    def pairs(V: float) -> np.ndarray:
-        return np.array([m.eigenvalue for m in
-                         linear_analysis(model, V, Fz).oscillatory_modes()])
-
-    bar = None
-    if progress:
-        from tqdm.auto import tqdm
-        bar = tqdm(total=int(n_grid), desc=f"multibody Hopf scan Fz={Fz:g}", unit="V")
-    try:
-        crossings = hopf_crossings(pairs, v_min, v_max, n_grid, xtol,
-                                   (lambda _v: bar.update(1)) if bar is not None else None)
-    finally:
-        if bar is not None:
-            bar.close()
-    out = []
-    for v, s, direction in crossings:
-        la = linear_analysis(model, v, Fz)
-        mode = min(la.oscillatory_modes(), key=lambda m: abs(m.eigenvalue - s))
-        out.append(HopfPoint(v=v, freq_hz=mode.freq_hz, dominant_dof=mode.dominant_dof,
-                             direction=direction))
-    return out

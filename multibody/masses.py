@@ -126,7 +126,7 @@ class MassConfiguration:
 #: Mass given to the "massless" links of the matched configuration [kg], placed at the joint
 #: origins: Exudyn's kinematic tree needs a positive mass per link (zero gives NaN in its mass
 #: matrix). Its largest effect, 1e-6 kg at 1.75 m from the beta hinge, is 3e-6 kg m^2.
-TINY_MASS = 1e-6
+TINY_MASS = 1e-12
 
 
 def _rank_one(value: float) -> np.ndarray:

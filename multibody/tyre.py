@@ -18,8 +18,11 @@ omega and the velocity v_A of the axle centre. From these, in the global frame (
 * tyre ODE (2.4): lambda' = -V/L lambda - V u_lambda,X - (V_LCF + V_RCF)/2 . u_lambda;
 * lateral force F_lambda = u_lambda F_klambda(lambda) at P_C (2.5);
 * vertical reactions F_L,R = (Fz/2 -+ a eps k_t) e_Z at P_LC, P_RC, eps = asin(u_a,Z);
-* aligning moment M_alpha = (M_kalpha(lambda) + c_lambda psi' u_psi,Z / V) e_Z with the twist
-  rate psi' = omega . u_psi (2.6 and section 2.3).
+* aligning moment M_alpha = (M_kalpha(lambda) + c_lambda psi' u_psi,Z / V) e_Z (2.6 and
+  section 2.3), with psi' = psi_s' - beta' sin p the rate of the reduced coordinate psi, as
+  the paper's psi'. (The wheel assembly's rate about the strut, omega . u_psi, differs from it
+  by beta' (u_beta . u_psi + sin p) = O(delta) beta'; using it moved the Fig. 9b torus point of
+  the delta-shimmy branch by 1.1e-4 against a Lagrangian reduced model.)
 
 Two coupling paths (``projection``) give the same right-hand side to rounding (tested):
 
@@ -118,6 +121,13 @@ class TyreLoads:
         Extra generalised forces on the five joints [N m] (impulse windows).
     reuse_same_point : bool
         See :meth:`lambda_rate` (set by the time integration only).
+    kinematics : tuple or None
+        ``(R, q, q_t)``: the wheel assembly's rotation matrix (Exudyn's marker output, 9
+        values row-major) and the joint angles and rates that the caller has just written into
+        Exudyn's current configuration ('joint' path only). When set, :meth:`evaluate` uses
+        them instead of reading them back from Exudyn (three reads of about 2.5 us each);
+        :class:`multibody.rhs.ReducedRHS` sets it around its own evaluations. None (default):
+        read from Exudyn.
     n_evaluations : int
         Number of tyre evaluations so far.
     """
@@ -144,12 +154,14 @@ class TyreLoads:
         c[19:22] = w0
         c[22:25] = np.cross(ub, w0)
         c[25], c[26] = MAGIC_B, MAGIC_C
+        c[27] = float(geometry.sin_p)
         self.aligning = aligning
         self.V = 1.0
         self.Fz = 0.0
         self.ground = True
         self.joint_load = [0.0] * 5
         self.reuse_same_point = False
+        self.kinematics: tuple[Any, Any, Any] | None = None
         self.n_evaluations = 0
         self._rate = 0.0
         self._last = (math.nan, math.nan)
@@ -214,11 +226,19 @@ class TyreLoads:
             out[:] = 0.0
             self._rate = 0.0
             return 0.0
+        kin = self.kinematics
+        if kin is not None and self.projection == "joint":
+            tyre_kernel(kin[0], kin[1], kin[2], self._zero3, self._zero3, False, lam, self._c,
+                        out)
+            self._rate = rate = float(out[0])
+            return rate
         R = mbs.GetMarkerOutput(self.marker, self._ovR)
         if self.projection == "exudyn":
             v = mbs.GetMarkerOutput(self.marker, self._ovV)
             w = mbs.GetMarkerOutput(self.marker, self._ovW)
-            tyre_kernel(R, self._zero5, self._zero5, v, w, True, lam, self._c, out)
+            sd = mbs.systemData
+            tyre_kernel(R, self._zero5, sd.GetODE2Coordinates_t(self._cur, copy=False), v, w,
+                        True, lam, self._c, out)
             out[8:11] = 0.0  # Exudyn's marker loads carry the forces on this path
         else:
             sd = mbs.systemData

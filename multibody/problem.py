@@ -1,0 +1,265 @@
+"""The Exudyn gear as a problem of the continuation engine.
+
+:class:`MultibodyProblem` puts the assembled multibody system of :mod:`multibody.build`
+behind the engine's :class:`~reduced_model.continuation.problem.ODEProblem` interface, in the
+reduced model's coordinates and with the reduced model's parameter vector, so that every
+analysis the engine runs on :class:`reduced_model.problem.MLGProblem` (straight rolling, Hopf
+points with first Lyapunov coefficients, periodic orbits with Floquet multipliers, Hopf, fold
+and torus curves) runs unchanged on the rigid-body gear:
+
+* states ``y = (psi, delta, beta [rad], psi', delta', beta' [rad/s], lambda [m])`` (the wheel
+  spin angles are cyclic and the absolute spin rates conserved: see :mod:`multibody.rhs`);
+* parameters ``(V [m/s], Fz [N], <every numeric Parameters field>)``, in the order of
+  :class:`~reduced_model.problem.MLGProblem`;
+* right-hand side and Jacobian from the assembled Exudyn system (:class:`multibody.rhs.
+  ReducedRHS`: Exudyn's ODE1/ODE2 right-hand sides and mass matrix; a fourth-order stencil
+  along angles and lambda, exact central differences along the rates; ~1e-11 relative);
+* the same observables (psi [deg], strut-bottom deflections delta~ and beta~ [mm], lambda
+  [mm]) and hooks (shimmy type of an orbit, dominant DoF and family of a critical mode).
+
+The mass configuration, the gyroscopic effect and where the aligning moment acts are choices
+of the problem (fixed for its lifetime). Parameters that change the bodies or axes
+(:data:`multibody.build.GEOMETRIC_FIELDS`) select a separately built Exudyn system (built on
+first use and cached); all others are set on the built system in place.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import math
+
+import numpy as np
+
+from reduced_model.continuation.problem import ODEProblem
+from reduced_model.dof import dominant_dof_of_mode, dominant_dof_of_orbit
+from reduced_model.errors import ConvergenceError, ParameterError
+from reduced_model.geometry import Geometry
+from reduced_model.parameters import Parameters
+
+from .build import GearModel, geometry_key
+from .masses import MASS_CONFIGURATIONS
+from .rhs import PARAM_REL_STEP, ReducedRHS
+
+__all__ = ["MultibodyProblem", "PARAMETER_FIELDS"]
+
+#: The numeric fields of :class:`Parameters`, in declaration order: the entries of the
+#: parameter vector after V and Fz (the same rule, and so the same order, as
+#: :class:`reduced_model.problem.MLGProblem`).
+PARAMETER_FIELDS = tuple(f.name for f in dataclasses.fields(Parameters)
+                         if f.type in (float, "float"))
+
+_UNITS = {"V": "m/s", "Fz": "N"}
+
+#: Relative step of the one-sided difference in Fz (the right-hand side is affine in Fz, so any
+#: step is exact up to rounding) and its floor [N].
+_FZ_STEP, _FZ_STEP_MIN = 0.1, 1e4
+
+
+class MultibodyProblem(ODEProblem):
+    """The multibody gear as a continuation problem (see the module docstring).
+
+    Parameters
+    ----------
+    params : Parameters, optional
+        Base parameter set (its numeric values fill ``p0``; Table 1 if omitted).
+    mass : str
+        'matched' or 'physical' (:mod:`multibody.masses`).
+    gyroscopic : bool
+        Wheels spinning at V / r (True) or not (False, the paper's assumption).
+    aligning : str
+        'torsional' (paper) or 'assembly' (:mod:`multibody.tyre`).
+    V, Fz : float
+        Default operating point [m/s], [N].
+    models : dict, optional
+        A cache of built models by geometry key to share (e.g. a
+        :class:`~multibody.MultibodyBackend`'s); must hold models of the same configuration.
+
+    Raises
+    ------
+    ParameterError
+        For an unknown configuration.
+    """
+
+    def __init__(self, params: Parameters | None = None, *, mass: str = "matched",
+                 gyroscopic: bool = False, aligning: str = "torsional", V: float = 40.0,
+                 Fz: float = 2e5, models: dict | None = None) -> None:
+        if mass not in MASS_CONFIGURATIONS:
+            raise ParameterError(f"mass = {mass!r}: choose one of {MASS_CONFIGURATIONS}")
+        if not isinstance(gyroscopic, bool):
+            raise ParameterError(f"gyroscopic = {gyroscopic!r} must be True or False")
+        self.params = params or Parameters()
+        self.mass = mass
+        self.gyroscopic = gyroscopic
+        self.aligning = aligning
+        self.n = 7
+        self.param_names = ("V", "Fz") + PARAMETER_FIELDS
+        self.p0 = np.array([V, Fz] + [getattr(self.params, f) for f in PARAMETER_FIELDS],
+                           dtype=float)
+        self._models: dict[tuple[float, ...], GearModel] = {} if models is None else models
+        self._rhs: dict[int, ReducedRHS] = {}
+        self._params_cache: tuple[tuple[float, ...] | None, Parameters | None] = (None, None)
+        self._weights: dict[tuple, Parameters] = {}
+        self._geom: dict[tuple, Geometry] = {}
+
+    @property
+    def label(self) -> str:
+        """'multibody/<mass>' plus '+gyro' (as :attr:`SimulationResult.model`)."""
+        return f"multibody/{self.mass}" + ("+gyro" if self.gyroscopic else "")
+
+    # --------------------------------------------------------------- parameters
+    def with_values(self, **values: float) -> np.ndarray:
+        """p0 with some entries replaced by name."""
+        p = self.p0.copy()
+        for name, v in values.items():
+            p[self.index(name)] = v
+        return p
+
+    def parameters_at(self, p: np.ndarray) -> Parameters:
+        """The :class:`Parameters` of a parameter vector (validated)."""
+        key = tuple(float(v) for v in p[2:])
+        if self._params_cache[0] != key:
+            prm = dataclasses.replace(self.params, **dict(zip(PARAMETER_FIELDS, key)))
+            self._params_cache = (key, prm)
+        return self._params_cache[1]
+
+    def check_parameters(self, p: np.ndarray) -> None:
+        """Raise :class:`ParameterError` outside the domain (V > 0, Fz >= 0, valid Table 1
+        values and geometry)."""
+        if not (np.isfinite(p[0]) and p[0] > 0.0):
+            raise ParameterError(f"V = {p[0]!r} m/s is outside the allowed range (0, inf) m/s")
+        if not (np.isfinite(p[1]) and p[1] >= 0.0):
+            raise ParameterError(f"Fz = {p[1]!r} N is outside the allowed range [0, inf) N")
+        self.model_at(p)
+
+    def model_at(self, p: np.ndarray) -> GearModel:
+        """The built Exudyn model for the parameter vector, with its parameters and operating
+        point set (built on first use of a geometry)."""
+        prm = self.parameters_at(p)
+        key = geometry_key(prm)
+        m = self._models.get(key)
+        if m is None:
+            m = GearModel(prm, mass=self.mass, gyroscopic=self.gyroscopic,
+                          aligning=self.aligning)
+            self._models[key] = m
+        elif m.params is not prm and m.params != prm:
+            m.set_parameters(prm)
+        V, Fz = float(p[0]), float(p[1])
+        if not (math.isfinite(V) and V > 0.0 and math.isfinite(Fz) and Fz >= 0.0):
+            raise ParameterError(f"(V, Fz) = ({V!r} m/s, {Fz!r} N) is outside the domain "
+                                 "V > 0, Fz >= 0")
+        # set directly: the difference stencils step slightly outside the CLI's operating
+        # envelope at its edges, which the model itself does not mind
+        m.tyre.V, m.tyre.Fz = V, Fz
+        return m
+
+    def _evaluator(self, p: np.ndarray) -> ReducedRHS:
+        m = self.model_at(p)
+        r = self._rhs.get(id(m))
+        if r is None or r.model is not m:
+            r = self._rhs[id(m)] = ReducedRHS(m)
+        return r
+
+    # --------------------------------------------------------------- evaluations
+    def f(self, X: np.ndarray, p: np.ndarray) -> np.ndarray:
+        """dy/dt at states X (N, 7)."""
+        return self._evaluator(p).f(X)
+
+    def f_fx(self, X: np.ndarray, p: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """dy/dt (N, 7) and df/dy (N, 7, 7)."""
+        return self._evaluator(p).f_fx(X)
+
+    def fx(self, X: np.ndarray, p: np.ndarray) -> np.ndarray:
+        """df/dy (N, 7, 7)."""
+        return self.f_fx(X, p)[1]
+
+    def fp(self, X: np.ndarray, p: np.ndarray, i: int) -> np.ndarray:
+        """df/dp_i (N, 7): exact (one-sided) in Fz, a fourth-order stencil otherwise."""
+        X = np.atleast_2d(np.asarray(X, dtype=float))
+        p = np.asarray(p, dtype=float)
+        if i == 1:
+            h = _FZ_STEP * max(abs(float(p[1])), _FZ_STEP_MIN)
+            q = p.copy()
+            q[1] += h
+            return (self.f(X, q) - self.f(X, p)) / h
+        h = PARAM_REL_STEP * max(abs(float(p[i])), 1e-3 if i == 0 else 1.0)
+        vals = []
+        for s in (h, -h, 2 * h, -2 * h):
+            q = p.copy()
+            q[i] += s
+            vals.append(self.f(X, q))
+        return (8.0 * (vals[0] - vals[1]) - (vals[2] - vals[3])) / (12.0 * h)
+
+    def f_fx_fp(self, X: np.ndarray, p: np.ndarray, i: int
+                ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        f, J = self.f_fx(X, p)
+        return f, J, self.fp(X, p, i)
+
+    # --------------------------------------------------------------- hooks
+    def _geometry(self, prm: Parameters) -> Geometry:
+        key = geometry_key(prm)
+        g = self._geom.get(key)
+        if g is None:
+            g = self._geom[key] = Geometry.from_parameters(prm)
+        return g
+
+    def dof_weights(self, p: np.ndarray) -> Parameters:
+        """The parameters with I_psi, I_delta, I_beta replaced by the configuration's
+        effective inertias at the undeflected state (the weights of the energy shares behind
+        every dominant-DoF label, as in :func:`multibody.linear.modes_of`)."""
+        from .linear import effective_inertia
+
+        prm = self.parameters_at(p)
+        key = (geometry_key(prm), prm.k_psi, prm.k_delta, prm.k_beta)
+        w = self._weights.get(key)
+        if w is None:
+            m = self.model_at(p)
+            inertia = effective_inertia(m, m.full_state(np.zeros(7)))
+            w = prm.replace(I_psi=float(max(inertia[0], 1e-12)),
+                            I_delta=float(max(inertia[1], 1e-12)),
+                            I_beta=float(max(inertia[2], 1e-12)))
+            self._weights[key] = w
+        return w
+
+    def observables(self, X: np.ndarray, p: np.ndarray) -> dict[str, np.ndarray]:
+        """psi [deg], delta~ and beta~ [mm] (strut-bottom deflections, the reduced model's
+        definition), lambda [mm]."""
+        d, b = self._geometry(self.parameters_at(p)).deflections(X[:, 1], X[:, 2])
+        return {"psi": np.degrees(X[:, 0]), "delta": 1e3 * d, "beta": 1e3 * b,
+                "lambda": 1e3 * X[:, 6]}
+
+    def classify_orbit(self, X: np.ndarray, p: np.ndarray) -> str:
+        """The shimmy type of an orbit: the DoF with the largest oscillation-energy share
+        (:func:`reduced_model.dof.dominant_dof_of_orbit`, effective inertias)."""
+        return dominant_dof_of_orbit(X, self.dof_weights(p))
+
+    def classify_mode(self, eigenvalue: complex, eigenvector: np.ndarray, x: np.ndarray,
+                      p: np.ndarray) -> str:
+        """The DoF with the largest energy share in a critical eigenvector."""
+        return dominant_dof_of_mode(eigenvalue, eigenvector, self.dof_weights(p))
+
+    def mode_family(self, eigenvalue: complex, x: np.ndarray, p: np.ndarray) -> str:
+        """The uncoupled DoF the mode descends from, followed to Fz = 0 on the multibody
+        model (:func:`multibody.linear.mode_families`); '' if that cannot be followed."""
+        from .linear import mode_families
+
+        try:
+            return mode_families(self.model_at(p), float(p[0]), float(p[1]),
+                                 np.array([eigenvalue]))[0]
+        except (ConvergenceError, ParameterError):
+            return ""
+
+    def describe(self, name: str, value: float) -> str:
+        unit = _UNITS.get(name, "")
+        return f"{name} = {value:.6g}" + (f" {unit}" if unit else "")
+
+    # --------------------------------------------------------------- helpers
+    def straight_rolling(self, p: np.ndarray, x0: np.ndarray | None = None) -> np.ndarray:
+        """Straight rolling (7,) at the parameter vector (Newton on :meth:`f`)."""
+        from .linear import straight_rolling
+
+        m = self.model_at(p)
+        return straight_rolling(m, float(p[0]), float(p[1]), x0).x
+
+    def __repr__(self) -> str:
+        return (f"MultibodyProblem(mass={self.mass!r}, gyroscopic={self.gyroscopic}, "
+                f"aligning={self.aligning!r}, mu={self.params.mu:g})")
