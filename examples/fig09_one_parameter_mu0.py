@@ -14,7 +14,7 @@ out = sys.argv[1] if len(sys.argv) > 1 else "fig09.png"
 diagrams = [bifurcation_diagram(Parameters(mu=0.0), Fz, isolas=False, progress=True)
             for Fz in (2e5, 4e5)]
 for d in diagrams:
-    print(f"Fz = {d.Fz:g} N: Hopf points at V = " + ", ".join(f"{h.v:.4g}" for h in d.hopf.hopf))
+    print(f"Fz = {d.Fz:g} N: Hopf points at V = " + ", ".join(f"{h.param:.4g}" for h in d.hopf.hopf))
     for a, b, dof in d.stable_intervals():
         print(f"  stable {dof}-shimmy for V in ({a:.2f}, {b:.2f}) m/s")
 save_figure(plot_bifurcation_panels(diagrams, ("psi", "delta")), out)

@@ -16,7 +16,7 @@ out = sys.argv[1] if len(sys.argv) > 1 else "fig10.png"
 d = two_parameter_diagram(Parameters(mu=0.0), progress=True)
 for p in d.codim2:
     print(f"{p.type} at V = {p.a:.2f} m/s, Fz = {p.b:.4g} N")
-print(f"{len(d.hopf_curves)} Hopf, {len(d.lpc_curves)} LPC, {len(d.ns_curves)} NS curves in "
+print(f"{len(d.hopf_curves)} Hopf, {len(d.lpc_curves)} LPC, {len(d.tr_curves)} TR curves in "
       f"{d.timings['total']:.0f} s; region boundaries within "
       f"{d.max_boundary_distance():.3g} (window units) of a curve")
 save_figure(plot_diagram2d(d).figure, out)

@@ -6,7 +6,7 @@
    at Fz values every few per cent of the Fz window (run on a local process pool);
 2. the Hopf curves through the Hopf points of the slices (each curve once), with their
    double-Hopf, degenerate-Hopf, fold-Hopf and Bogdanov-Takens points;
-3. the fold-of-cycles (LPC) and torus (NS) curves through the LPC and TR points of the slices;
+3. the fold-of-cycles (LPC) and torus (TR) curves through the LPC and TR points of the slices;
 4. branches the slices missed - isolas not connected to any Hopf point - started on every slice
    that an LPC curve crosses without a matching fold on that slice;
 5. the stability regions by shimmy type (from the slices) and a check that every boundary of a
@@ -25,17 +25,17 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from .bifurcation import BifurcationDiagram, HopfRecord, bifurcation_diagram
-from .continuation.codim2 import Codim2Point, HopfCurve, Window, continue_hopf_curve
-from .continuation.cycle_curves import (CycleCurve, StartOrbit, continue_lpc_curve,
-                                        continue_ns_curve)
-from .continuation.cycles import (CycleBranch, CycleSettings, continue_cycles_from_orbit)
-from .continuation.equilibria import locate_hopf
-from .continuation.palc import ContinuationSettings
-from .problem import MLGProblem
+from .bifurcation import BifurcationDiagram, bifurcation_diagram
+from .continuation import (Codim2Point, ContinuationSettings, CycleCurve, HopfCurve,
+                           HopfPoint, OrbitGuess, Status, Window, concatenate, continuation)
+from .continuation.collocation import CollocationMesh
+from .continuation.settings import worst_status
 from .errors import ConvergenceError, ParameterError
 from .io import load_dataclass, save_dataclass, to_jsonable
 from .parameters import V_MIN_DEFAULT, Parameters
+from .problem import MLGProblem
+from .proximity import (ON_CURVE_TOL, SAME_POINT_TOL, distance_to_curves,
+                        distance_to_polyline, on_any_curve, same_curve)
 
 __all__ = ["SliceResult", "Diagram2D", "two_parameter_diagram", "BoundaryCheck"]
 
@@ -76,7 +76,7 @@ class BoundaryCheck:
     type : str
         The special point that bounds the interval there (H, LPC, TR, ...).
     curve_type : str
-        The curve family it should lie on ('hopf', 'lpc', 'ns').
+        The curve family it should lie on ('hopf', 'lpc', 'tr').
     distance : float
         Distance to the nearest curve of that family, in window units (V / V-range, Fz /
         Fz-range); nan if no curve of that family was computed.
@@ -99,8 +99,8 @@ class Diagram2D:
         Geometry and Table 1 values.
     window : Window
         V [m/s] by Fz [N].
-    hopf_curves, lpc_curves, ns_curves : tuple
-        The curves.
+    hopf_curves, lpc_curves, tr_curves : tuple
+        The Hopf, fold-of-cycles and torus curves.
     codim2 : tuple of Codim2Point
         HH, DH, BT, ZH points (duplicates on intersecting curves merged).
     slices : tuple of SliceResult
@@ -111,39 +111,48 @@ class Diagram2D:
         Failures and skipped seeds.
     timings : dict
         Wall time of each stage [s].
+    status : Status
+        ``completed`` when every slice and curve ran to its end; otherwise the worst status
+        (``interrupted`` if the user stopped the run: the stages not reached are empty).
+    message : str
+        What stopped early, if anything.
     """
 
     params: Parameters
     window: Window
     hopf_curves: tuple[HopfCurve, ...]
     lpc_curves: tuple[CycleCurve, ...]
-    ns_curves: tuple[CycleCurve, ...]
+    tr_curves: tuple[CycleCurve, ...]
     codim2: tuple[Codim2Point, ...]
     slices: tuple[SliceResult, ...]
     boundary: tuple[BoundaryCheck, ...]
     notes: tuple[str, ...] = field(default=())
     timings: dict = field(default_factory=dict)
+    status: Status = Status.COMPLETED
+    message: str = ""
 
     def to_json(self) -> dict:
-        """``curves`` (type hopf | lpc | ns, points [{v, fz, freq_hz?}], closed) and
+        """``curves`` (type hopf | lpc | tr, points [{v, fz, freq_hz?}], closed) and
         ``codim2_points`` ([{type, v, fz}]), plus the slices and the boundary check."""
         curves = []
         for c in self.hopf_curves:
             curves.append({"type": "hopf", "closed": c.closed,
                            "points": [{"v": float(a), "fz": float(b), "freq_hz": float(f)}
                                       for a, b, f in zip(c.a, c.b, c.freq_hz)]})
-        for kind, group in (("lpc", self.lpc_curves), ("ns", self.ns_curves)):
+        for kind, group in (("lpc", self.lpc_curves), ("tr", self.tr_curves)):
             for c in group:
                 curves.append({"type": kind, "closed": c.closed, "end": c.end_reason,
                                "points": [{"v": float(a), "fz": float(b), "period": float(T)}
                                           for a, b, T in zip(c.a, c.b, c.period)]})
         return {"mu": self.params.mu, "window": to_jsonable(self.window), "curves": curves,
                 "codim2_points": [{"type": p.type, "v": p.a, "fz": p.b,
-                                   **{k: v for k, v in to_jsonable(p.data).items()
-                                      if k in ("freq_hz", "freq2_hz", "lyapunov")}}
+                                   **{k: getattr(p, k) for k in ("freq_hz", "freq2_hz",
+                                                                  "lyapunov")
+                                      if math.isfinite(getattr(p, k))}}
                                   for p in self.codim2],
                 "slices": to_jsonable(self.slices),
                 "boundary_max_distance": self.max_boundary_distance(),
+                "status": str(self.status), "message": self.message,
                 "notes": list(self.notes), "timings": dict(self.timings)}
 
     def max_boundary_distance(self) -> float:
@@ -169,20 +178,23 @@ def _slice_job(args: tuple) -> BifurcationDiagram:
         from .bifurcation import hopf_points
         scan = hopf_points(params, Fz, v_min, v_max)
         return BifurcationDiagram(params=params, Fz=float(Fz), v_min=v_min, v_max=v_max,
-                                  hopf=scan, branches=(), origins=())
+                                  hopf=scan, branches=(), origins=(), status=scan.status,
+                                  message=scan.message)
     return bifurcation_diagram(params, Fz, v_min, v_max, ntst=ntst, ncol=4, isolas=False,
                                v_scan_max=v_scan, ds_max=(v_max - v_min) / 40)
 
 
 def _run_slices(params: Parameters, fzs: Sequence[float], v_min: float, v_max: float,
                 v_scan: float, ntst: int, workers: int, progress: bool,
-                cycles: bool = True) -> list[BifurcationDiagram]:
+                cycles: bool = True, out: list | None = None) -> list[BifurcationDiagram]:
+    """The slices, in order of Fz (appended to ``out`` as they finish, so that an interrupted
+    run keeps the finished ones)."""
     jobs = [(params.to_dict(), float(fz), v_min, v_max, v_scan, ntst, cycles) for fz in fzs]
     bar = None
     if progress:
         from tqdm.auto import tqdm
         bar = tqdm(total=len(jobs), desc=f"slices mu={params.mu:g}", unit="slice")
-    out: list[BifurcationDiagram] = []
+    out = [] if out is None else out
     try:
         if workers > 1:
             with ProcessPoolExecutor(max_workers=workers) as ex:
@@ -216,7 +228,7 @@ def _summarise(d: BifurcationDiagram) -> SliceResult:
         else:
             i += 1
     # snap straight-rolling interval ends to the Hopf points
-    hv = [h.v for h in d.hopf.hopf]
+    hv = [h.param for h in d.hopf.hopf]
 
     def snap(v: float) -> float:
         if not hv:
@@ -254,67 +266,15 @@ def _clip(sl: SliceResult, window: Window) -> SliceResult:
 
 
 # ----------------------------------------------------------------------------- curves
-def _near_polyline(a: np.ndarray, b: np.ndarray, V: float, Fz: float, window: Window) -> float:
-    """Distance of (V, Fz) to the polyline (a, b), in window units."""
-    sa, sb = window.scales
-    if a.size == 0:
-        return math.inf
-    P = np.column_stack([a / sa, b / sb])
-    q = np.array([V / sa, Fz / sb])
-    if P.shape[0] == 1:
-        return float(np.linalg.norm(P[0] - q))
-    A, B = P[:-1], P[1:]
-    AB = B - A
-    t = np.clip(np.einsum("ij,ij->i", q - A, AB) / np.maximum(np.einsum("ij,ij->i", AB, AB),
-                                                                1e-300), 0.0, 1.0)
-    proj = A + t[:, None] * AB
-    return float(np.min(np.linalg.norm(proj - q, axis=1)))
-
-
-def _join_curves(c1, c2):
-    """Join two halves of a curve continued from the same point in opposite directions."""
-    import dataclasses
-
-    def cat(x1, x2):
-        return np.concatenate([x1[::-1], x2[1:]], axis=0)
-
-    if isinstance(c1, HopfCurve):
-        n1 = c1.a.size
-        pts = [dataclasses.replace(pt, index=n1 - 1 - pt.index) for pt in c1.points] + [
-            dataclasses.replace(pt, index=n1 - 1 + pt.index) for pt in c2.points]
-        return dataclasses.replace(c2, a=cat(c1.a, c2.a), b=cat(c1.b, c2.b), x=cat(c1.x, c2.x),
-                                   omega=cat(c1.omega, c2.omega),
-                                   lyapunov=cat(c1.lyapunov, c2.lyapunov), points=tuple(pts),
-                                   message=f"{c1.message}; {c2.message}")
-    return dataclasses.replace(c2, a=cat(c1.a, c2.a), b=cat(c1.b, c2.b),
-                               period=cat(c1.period, c2.period), theta=cat(c1.theta, c2.theta),
-                               amplitude=cat(c1.amplitude, c2.amplitude),
-                               mesh=cat(c1.mesh, c2.mesh), profiles=cat(c1.profiles, c2.profiles),
-                               end_reason=f"{c1.end_reason}/{c2.end_reason}",
-                               message=f"{c1.message}; {c2.message}")
-
-
-def _both_ways(fn, *args, **kw):
-    c1 = fn(*args, direction=1, **kw)
-    if c1.closed:
-        return c1
-    c2 = fn(*args, direction=-1, **kw)
-    return _join_curves(c2, c1)
-
-
 def _merge_codim2(points: list[Codim2Point], window: Window) -> list[Codim2Point]:
     out: list[Codim2Point] = []
     sa, sb = window.scales
     for p in sorted(points, key=lambda p: (p.type, p.a)):
-        if any(q.type == p.type and math.hypot((q.a - p.a) / sa, (q.b - p.b) / sb) < 5e-3
-               for q in out):
+        if any(q.type == p.type and math.hypot((q.a - p.a) / sa, (q.b - p.b) / sb)
+               < SAME_POINT_TOL for q in out):
             continue
         out.append(p)
     return out
-
-
-def _curve_distance(curves, V: float, Fz: float, window: Window) -> float:
-    return min((_near_polyline(c.a, c.b, V, Fz, window) for c in curves), default=math.inf)
 
 
 # ----------------------------------------------------------------------------- main
@@ -363,84 +323,93 @@ def two_parameter_diagram(params: Parameters, *, v_min: float = V_MIN_DEFAULT,
     t0 = time.perf_counter()
     dz = (fz_max - fz_min) / n_slices
     fzs = [fz_min + (k + 0.5) * dz for k in range(n_slices)]
-    diags = _run_slices(params, fzs, v_min, v_max, max(v_max, slice_v_factor * v_max), ntst,
-                        workers, progress, cycles)
+    diags: list[BifurcationDiagram] = []
+    sliced_ok = True
+    try:
+        _run_slices(params, fzs, v_min, v_max, max(v_max, slice_v_factor * v_max), ntst,
+                    workers, progress, cycles, out=diags)
+    except KeyboardInterrupt:
+        sliced_ok = False
     timings["slices"] = time.perf_counter() - t0
     prob = MLGProblem(params)
     hopf_curves: list[HopfCurve] = []
     lpc_curves: list[CycleCurve] = []
-    ns_curves: list[CycleCurve] = []
-    if curves:
-        t1 = time.perf_counter()
-        hopf_curves = _hopf_curves(prob, diags, window, notes, progress)
-        timings["hopf_curves"] = time.perf_counter() - t1
-    if curves and cycles:
-        t1 = time.perf_counter()
-        tried: set = set()
-        lpc_curves = _cycle_curves("LPC", prob, diags, window, notes, progress, tried=tried)
-        timings["lpc_curves"] = time.perf_counter() - t1
-        t1 = time.perf_counter()
-        ns_curves = _cycle_curves("TR", prob, diags, window, notes, progress, tried=tried)
-        timings["ns_curves"] = time.perf_counter() - t1
-        t1 = time.perf_counter()
-        n_before = sum(len(d.branches) for d in diags)
-        diags = _fill_missing_branches(prob, diags, lpc_curves, window, ntst, notes)
-        if sum(len(d.branches) for d in diags) > n_before:
-            # the new branches may carry folds and torus points of curves not yet followed
-            lpc_curves = _cycle_curves("LPC", prob, diags, window, notes, progress, lpc_curves,
-                                       tried)
-            ns_curves = _cycle_curves("TR", prob, diags, window, notes, progress, ns_curves,
-                                      tried)
-        timings["isolas"] = time.perf_counter() - t1
+    tr_curves: list[CycleCurve] = []
+    statuses = [d.status for d in diags]
+    interrupted = Status.INTERRUPTED in statuses or not sliced_ok
+    try:
+        if curves and not interrupted:
+            t1 = time.perf_counter()
+            hopf_curves = _hopf_curves(prob, diags, window, notes, progress)
+            timings["hopf_curves"] = time.perf_counter() - t1
+        if curves and cycles and not interrupted:
+            t1 = time.perf_counter()
+            tried: set = set()
+            lpc_curves = _cycle_curves("LPC", prob, diags, window, notes, progress,
+                                       tried=tried)
+            timings["lpc_curves"] = time.perf_counter() - t1
+            t1 = time.perf_counter()
+            tr_curves = _cycle_curves("TR", prob, diags, window, notes, progress, tried=tried)
+            timings["tr_curves"] = time.perf_counter() - t1
+            t1 = time.perf_counter()
+            n_before = sum(len(d.branches) for d in diags)
+            diags = _fill_missing_branches(prob, diags, lpc_curves, window, ntst, notes)
+            if sum(len(d.branches) for d in diags) > n_before:
+                # the new branches may carry folds and torus points of curves not yet followed
+                lpc_curves = _cycle_curves("LPC", prob, diags, window, notes, progress,
+                                           lpc_curves, tried)
+                tr_curves = _cycle_curves("TR", prob, diags, window, notes, progress,
+                                          tr_curves, tried)
+            timings["isolas"] = time.perf_counter() - t1
+    except KeyboardInterrupt:
+        interrupted = True
+    statuses += [c.status for group in (hopf_curves, lpc_curves, tr_curves) for c in group]
+    status = Status.INTERRUPTED if interrupted else worst_status(statuses)
     slices = [_clip(_summarise(d), window) for d in diags]
-    codim2 = _merge_codim2([p for c in hopf_curves for p in c.points], window)
-    boundary = _boundary_checks(slices, hopf_curves, lpc_curves, ns_curves, window) \
+    codim2 = _merge_codim2([p for c in hopf_curves for p in c.special_points], window)
+    boundary = _boundary_checks(slices, hopf_curves, lpc_curves, tr_curves, window) \
         if curves else []
     timings["total"] = time.perf_counter() - t0
     for d in diags:
         notes.extend(f"Fz = {d.Fz:g} N: {n}" for n in d.notes)
+    message = ("interrupted by the user" if interrupted else
+               "" if status is Status.COMPLETED else
+               f"{sum(s is not Status.COMPLETED for s in statuses)} of {len(statuses)} slices "
+               "and curves did not run to their ends (see notes)")
     return Diagram2D(params=params, window=window, hopf_curves=tuple(hopf_curves),
-                     lpc_curves=tuple(lpc_curves), ns_curves=tuple(ns_curves),
+                     lpc_curves=tuple(lpc_curves), tr_curves=tuple(tr_curves),
                      codim2=tuple(codim2), slices=tuple(slices), boundary=tuple(boundary),
-                     notes=tuple(notes), timings=timings)
+                     notes=tuple(notes), timings=timings, status=status, message=message)
 
 
 def _hopf_curves(prob: MLGProblem, diags: list[BifurcationDiagram], window: Window,
                  notes: list[str], progress: bool) -> list[HopfCurve]:
     out: list[HopfCurve] = []
-    seeds: list[tuple[float, HopfRecord]] = [(d.Fz, h) for d in diags for h in d.hopf.hopf
-                                             if window.contains(h.v, d.Fz)]
+    seeds: list[tuple[float, HopfPoint]] = [(d.Fz, h) for d in diags for h in d.hopf.hopf
+                                            if window.contains(h.param, d.Fz)]
+    settings = ContinuationSettings(window=window)
     for Fz, h in seeds:
         covered = False
         for c in out:
-            if _near_polyline(c.a, c.b, h.v, Fz, window) < 4e-3:
-                k = int(np.argmin(np.hypot((c.a - h.v) / window.scales[0],
+            if distance_to_polyline(c.a, c.b, h.param, Fz, window.scales) < ON_CURVE_TOL:
+                k = int(np.argmin(np.hypot((c.a - h.param) / window.scales[0],
                                            (c.b - Fz) / window.scales[1])))
                 if abs(c.freq_hz[k] - h.freq_hz) < 0.03 * h.freq_hz:
                     covered = True
                     break
         if covered:
             continue
-        p = prob.with_values(V=h.v, Fz=Fz)
         try:
-            hp = locate_hopf(prob, h.x, p, "V")
-            c = _both_ways(continue_hopf_curve, prob, hp, p, ("V", "Fz"), window,
-                           progress=progress)
+            c = continuation(h, ("V", "Fz"), settings=settings, direction="both",
+                             progress=progress, problem=prob)
         except (ConvergenceError, ParameterError, np.linalg.LinAlgError) as exc:
-            notes.append(f"Hopf curve from (V, Fz) = ({h.v:.4g}, {Fz:.4g}): {exc}")
+            notes.append(f"Hopf curve from (V, Fz) = ({h.param:.4g}, {Fz:.4g}): {exc}")
             continue
-        if not any(_same_curve(c, o, window) for o in out):
+        if c.status is Status.INTERRUPTED:
+            raise KeyboardInterrupt
+        if not any(same_curve(c, o, window.scales) for o in out):
             out.append(c)
     return out
-
-
-def _same_curve(c, other, window: Window, tol: float = 5e-3) -> bool:
-    """Does curve c run along ``other`` (80 % of its points within tol, window units)?"""
-    if c.a.size == 0 or other.a.size < 2:
-        return False
-    k = np.linspace(0, c.a.size - 1, min(c.a.size, 40)).astype(int)
-    near = [_near_polyline(other.a, other.b, c.a[i], c.b[i], window) < tol for i in k]
-    return float(np.mean(near)) > 0.8
 
 
 def _cycle_curves(kind: str, prob: MLGProblem, diags: list[BifurcationDiagram],
@@ -449,38 +418,34 @@ def _cycle_curves(kind: str, prob: MLGProblem, diags: list[BifurcationDiagram],
                   tried: set | None = None) -> list[CycleCurve]:
     out: list[CycleCurve] = list(existing)
     tried = set() if tried is None else tried
-    fn = continue_lpc_curve if kind == "LPC" else continue_ns_curve
+    settings = ContinuationSettings(window=window)
     for d in diags:
         for br in d.branches:
             for s in br.special_points:
-                if s.type != kind or "profile" not in s.data:
+                if s.type != kind:
                     continue
                 if not window.contains(s.param, d.Fz):
                     continue
                 key = (kind, round(s.param, 6), round(d.Fz, 3))
-                if key in tried or any(
-                        _near_polyline(c.a, c.b, s.param, d.Fz, window) < 4e-3 for c in out):
+                if key in tried or on_any_curve(out, s.param, d.Fz, window.scales):
                     continue
                 tried.add(key)
-                theta = float(s.data.get("torus_angle", math.nan))
-                start = StartOrbit(tau=np.asarray(s.data["mesh"]), ncol=br.ncol,
-                                   profile=np.asarray(s.data["profile"]), period=s.period,
-                                   a=s.param, theta=theta)
-                p = prob.with_values(V=s.param, Fz=d.Fz)
                 done = list(out)
 
                 def known(a: float, b: float, done=done) -> bool:
-                    return any(_near_polyline(c.a, c.b, a, b, window) < 4e-3 for c in done)
+                    return on_any_curve(done, a, b, window.scales)
 
                 try:
-                    c = _both_ways(fn, prob, start, p, ("V", "Fz"), window, progress=progress,
-                                   known=known)
+                    c = continuation(s, ("V", "Fz"), settings=settings, direction="both",
+                                     progress=progress, known=known, problem=prob)
                 except (ConvergenceError, ParameterError, np.linalg.LinAlgError,
                         RuntimeError) as exc:
                     notes.append(f"{kind} curve from (V, Fz) = ({s.param:.4g}, {d.Fz:.4g}): "
                                  f"{exc}")
                     continue
-                if c.a.size >= 2 and not any(_same_curve(c, o, window) for o in out):
+                if c.status is Status.INTERRUPTED:
+                    raise KeyboardInterrupt
+                if c.a.size >= 2 and not any(same_curve(c, o, window.scales) for o in out):
                     out.append(c)
     return out
 
@@ -492,10 +457,10 @@ def _fill_missing_branches(prob: MLGProblem, diags: list[BifurcationDiagram],
     import dataclasses
 
     out = []
-    cyc = CycleSettings(ntst=ntst, ncol=4)
     span = window.a_max - window.a_min
     settings = ContinuationSettings(ds=0.5, ds_min=1e-8, ds_max=min(3.0, span / 20),
-                                    p_min=window.a_min, p_max=window.a_max, max_steps=800)
+                                    p_min=window.a_min, p_max=window.a_max, max_steps=800,
+                                    ntst=ntst, ncol=4)
     for d in diags:
         have = [s.param for br in d.branches for s in br.special_points if s.type == "LPC"]
         new_branches = list(d.branches)
@@ -510,17 +475,16 @@ def _fill_missing_branches(prob: MLGProblem, diags: list[BifurcationDiagram],
                 if any(abs(v - V_cross) < 0.01 * max(1.0, V_cross) + 0.5 for v in have):
                     continue
                 k = j if abs(s) < 0.5 else j + 1
-                from .continuation.collocation import CollocationMesh
                 mesh = CollocationMesh(c.mesh[k], c.ncol)
                 tau = mesh.nodes[:-1]
                 X = c.profiles[k][:-1]
-                br = None
+                br = guess = None
                 for dv in (0.0, 0.01, -0.01, 0.03, -0.03):
                     V0 = float(np.clip(c.a[k] * (1 + dv), window.a_min, window.a_max))
+                    guess = OrbitGuess(problem=prob, period=float(c.period[k]), tau=tau,
+                                       states=X, p=prob.with_values(V=V0, Fz=d.Fz), param="V")
                     try:
-                        br = continue_cycles_from_orbit(prob, float(c.period[k]), tau, X,
-                                                        prob.with_values(V=V0, Fz=d.Fz), "V",
-                                                        settings=settings, cycle_settings=cyc)
+                        br = continuation(guess, settings=settings)
                         if br.param.size > 5:
                             break
                         br = None
@@ -530,14 +494,11 @@ def _fill_missing_branches(prob: MLGProblem, diags: list[BifurcationDiagram],
                     notes.append(f"Fz = {d.Fz:g} N: LPC curve crosses at V = {V_cross:.4g} but "
                                  "no branch could be started there")
                     continue
-                if not br.special_points[-1].data.get("closed", False):
-                    from .bifurcation import _join
+                if not br.closed:
                     try:
-                        br2 = continue_cycles_from_orbit(
-                            prob, float(c.period[k]), tau, X,
-                            prob.with_values(V=float(br.param[0]), Fz=d.Fz), "V",
-                            settings=settings, cycle_settings=cyc, direction=-1)
-                        br = _join(br2, br)
+                        br2 = continuation(guess, settings=settings, direction=-1)
+                        br = concatenate(br2.reversed(), br, message=f"backward: {br2.message}; "
+                                                                     f"forward: {br.message}")
                     except ConvergenceError:
                         pass
                 new_branches.append(br)
@@ -548,9 +509,9 @@ def _fill_missing_branches(prob: MLGProblem, diags: list[BifurcationDiagram],
 
 
 def _boundary_checks(slices: list[SliceResult], hopf_curves: list[HopfCurve],
-                     lpc_curves: list[CycleCurve], ns_curves: list[CycleCurve],
+                     lpc_curves: list[CycleCurve], tr_curves: list[CycleCurve],
                      window: Window) -> list[BoundaryCheck]:
-    fam = {"H": ("hopf", hopf_curves), "LPC": ("lpc", lpc_curves), "TR": ("ns", ns_curves)}
+    fam = {"H": ("hopf", hopf_curves), "LPC": ("lpc", lpc_curves), "TR": ("tr", tr_curves)}
     out = []
     for sl in slices:
         specials = list(sl.special)
@@ -567,7 +528,7 @@ def _boundary_checks(slices: list[SliceResult], hopf_curves: list[HopfCurve],
             if t not in fam:
                 continue
             ctype, group = fam[t]
-            dist = _curve_distance(group, V, sl.Fz, window) if group else math.nan
+            dist = distance_to_curves(group, V, sl.Fz, window.scales) if group else math.nan
             out.append(BoundaryCheck(Fz=sl.Fz, V=float(V), type=t, curve_type=ctype,
                                      distance=float(dist) if math.isfinite(dist) else math.nan))
     return out

@@ -179,8 +179,8 @@ def plot_bifurcation_diagram(diagram, observable: str = "psi", ax=None, *,
                             (br.param[k], y[k]), textcoords="offset points", xytext=(4, 4),
                             fontsize=8)
     for h in diagram.hopf.hopf:
-        k = int(np.argmin(np.abs(eq.param - h.v)))
-        ax.plot([h.v], [eq_obs[k]], ls="none", **_MARKERS["H"])
+        k = int(np.argmin(np.abs(eq.param - h.param)))
+        ax.plot([h.param], [eq_obs[k]], ls="none", **_MARKERS["H"])
     ax.set_xlabel("V [m/s]")
     ax.set_ylabel(_LABELS.get(observable, observable))
     if v_range:

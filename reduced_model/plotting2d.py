@@ -1,6 +1,6 @@
 """Figures of two-parameter diagrams in the style of Figs. 10-12 of the paper.
 
-Curves: Hopf red, fold of cycles (LPC) green, torus (NS) black; codimension-two points labelled.
+Curves: Hopf red, fold of cycles (LPC) green, torus (TR) black; codimension-two points labelled.
 Regions of stable shimmy from the one-parameter slices: psi left-slanted hatching, delta
 right-slanted, beta dotted; where straight rolling is stable the plane is left white.
 Fig. 11 draws the Hopf curves coloured by the frequency of the bifurcating orbit, with the
@@ -77,7 +77,7 @@ def plot_diagram2d(d, ax=None, *, regions: bool = True, labels: bool = True):
         ax.plot(*_xy(c), color=UNSTABLE_COLOR, lw=1.5, zorder=3)
     for c in d.lpc_curves:
         ax.plot(*_xy(c), color=STABLE_COLOR, lw=1.3, zorder=3)
-    for c in d.ns_curves:
+    for c in d.tr_curves:
         ax.plot(*_xy(c), color="black", lw=1.1, zorder=3)
     for p in d.codim2:
         ax.plot([p.a], [p.b], "o", ms=5, color="black", mfc="white", zorder=5)

@@ -151,10 +151,14 @@ class MLGProblem(ODEProblem):
         :func:`reduced_model.linear.mode_families`); '' if that cannot be followed."""
         from .errors import ConvergenceError
         from .linear import mode_families
+        from .parameters import operating_envelope
 
         try:
-            return mode_families(self.parameters_at(p), float(p[0]), float(p[1]),
-                                 np.array([eigenvalue]))[0]
+            # an internal step of an analysis (e.g. slices continued beyond the window): the
+            # operating envelope guards user input, not the model's domain (V > 0, Fz >= 0)
+            with operating_envelope(None):
+                return mode_families(self.parameters_at(p), float(p[0]), float(p[1]),
+                                     np.array([eigenvalue]))[0]
         except ConvergenceError:
             return ""
 

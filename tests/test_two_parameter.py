@@ -1,4 +1,4 @@
-"""Two-parameter diagrams in (V, Fz) (paper Figs. 10-12): Hopf, LPC and NS curves,
+"""Two-parameter diagrams in (V, Fz) (paper Figs. 10-12): Hopf, LPC and TR curves,
 codimension-two points, the mu-transitions of the Hopf curves, and the stability regions,
 checked against one-parameter continuation and time simulation."""
 
@@ -12,7 +12,8 @@ import pytest
 from reduced_model import Parameters, simulate
 from reduced_model.atlas import atlas, panel_path
 from reduced_model.bifurcation import bifurcation_diagram, hopf_points
-from reduced_model.diagram2d import Diagram2D, _near_polyline, two_parameter_diagram
+from reduced_model.diagram2d import Diagram2D, two_parameter_diagram
+from reduced_model.proximity import distance_to_curves
 
 pytestmark = pytest.mark.slow
 
@@ -29,14 +30,14 @@ def hopf_only() -> dict[float, Diagram2D]:
 
 
 def _dist(curves, V, Fz, window) -> float:
-    return min(_near_polyline(c.a, c.b, V, Fz, window) for c in curves)
+    return distance_to_curves(curves, V, Fz, window.scales)
 
 
 def test_mu0_hopf_curves_through_one_parameter_hopf_points(mu0) -> None:
     for Fz in (2e5, 4e5):
         for h in hopf_points(Parameters(mu=0.0), Fz).hopf:
             # 1e-3 of the window = 0.35 m/s or 1 kN: the curves are sampled every ~1 %
-            assert _dist(mu0.hopf_curves, h.v, Fz, mu0.window) < 1e-3, (h.v, Fz)
+            assert _dist(mu0.hopf_curves, h.param, Fz, mu0.window) < 1e-3, (h.param, Fz)
 
 
 def test_mu0_codimension_two_points(mu0) -> None:
@@ -47,7 +48,7 @@ def test_mu0_codimension_two_points(mu0) -> None:
     hh = sorted((p.a, p.b) for p in mu0.codim2 if p.type == "HH")
     assert hh[0][0] < 10 and hh[1][0] > 150          # one at low, one at high speed
     for p in mu0.codim2:
-        assert p.data["located"]
+        assert p.located
 
 
 def test_mu0_lpc_curves_emanate_from_dh_points(mu0) -> None:
@@ -58,11 +59,11 @@ def test_mu0_lpc_curves_emanate_from_dh_points(mu0) -> None:
         assert d < 0.02, (p.a, p.b, d)
 
 
-def test_mu0_ns_curve_through_torus_points(mu0) -> None:
+def test_mu0_tr_curve_through_torus_points(mu0) -> None:
     d = bifurcation_diagram(Parameters(mu=0.0), 4e5, isolas=False, ntst=20)
     trs = [s.param for br in d.branches for s in br.special_points if s.type == "TR"]
     for v in (min(trs), 205.686):   # the torus points bounding the bistable interval
-        assert _dist(mu0.ns_curves, v, 4e5, mu0.window) < 2e-3, v
+        assert _dist(mu0.tr_curves, v, 4e5, mu0.window) < 2e-3, v
 
 
 def test_region_boundaries_lie_on_curves(mu0) -> None:
@@ -105,7 +106,7 @@ def test_mu7_loop_with_double_hopf_near_145(hopf_only) -> None:
     assert near, [(p.a, p.b) for p in hh]
     # the loop's section born there oscillates near the beta frequency (Fig. 11(b))
     p = near[0]
-    f = sorted([p.data["freq_hz"], p.data.get("freq2_hz", p.data["freq_hz"])])
+    f = sorted([p.freq_hz, p.freq2_hz if math.isfinite(p.freq2_hz) else p.freq_hz])
     assert any(abs(x - 13.0) < 1.5 for x in f)
 
 
@@ -151,7 +152,7 @@ def test_saddle_transitions_of_hopf_curves(hopf_only) -> None:
 def test_diagram_json_contract_and_roundtrip(tmp_path, mu0) -> None:
     j = mu0.to_json()
     types = {c["type"] for c in j["curves"]}
-    assert types == {"hopf", "lpc", "ns"}
+    assert types == {"hopf", "lpc", "tr"}
     hopf = [c for c in j["curves"] if c["type"] == "hopf"]
     assert all({"v", "fz", "freq_hz"} <= set(c["points"][0]) for c in hopf)
     assert {p["type"] for p in j["codim2_points"]} == {"HH", "DH"}

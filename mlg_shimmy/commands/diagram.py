@@ -97,7 +97,7 @@ def _run_diagram(args: argparse.Namespace) -> int:
         print_json(d.to_json())
         return 0
     print(f"(V, Fz) diagram, mu = {params.mu:g} deg: {len(d.hopf_curves)} Hopf, "
-          f"{len(d.lpc_curves)} LPC and {len(d.ns_curves)} NS curves; "
+          f"{len(d.lpc_curves)} LPC and {len(d.tr_curves)} TR curves; "
           f"{d.timings.get('total', 0):.1f} s")
     for pt in d.codim2:
         print(f"  {pt.type:2s} at V = {pt.a:8.3f} m/s, Fz = {pt.b:10.1f} N")
@@ -128,7 +128,7 @@ def _run_atlas(args: argparse.Namespace) -> int:
     save_figure(plot_atlas(diags, "frequency"), out / "fig11_hopf_frequency.png")
     save_figure(plot_atlas(diags, "regions"), out / "fig12_regions.png")
     summary = [{"mu": d.params.mu, "hopf_curves": len(d.hopf_curves),
-                "lpc_curves": len(d.lpc_curves), "ns_curves": len(d.ns_curves),
+                "lpc_curves": len(d.lpc_curves), "tr_curves": len(d.tr_curves),
                 "codim2_points": [{"type": p.type, "v": p.a, "fz": p.b} for p in d.codim2],
                 "seconds": d.timings.get("total")} for d in diags]
     if args.json:
@@ -136,6 +136,6 @@ def _run_atlas(args: argparse.Namespace) -> int:
         return 0
     for s in summary:
         print(f"mu = {s['mu']:5g} deg: {s['hopf_curves']} Hopf, {s['lpc_curves']} LPC, "
-              f"{s['ns_curves']} NS curves, {len(s['codim2_points'])} codim-2 points")
+              f"{s["tr_curves"]} TR curves, {len(s['codim2_points'])} codim-2 points")
     print(f"wrote {out / 'fig11_hopf_frequency.png'} and {out / 'fig12_regions.png'}")
     return 0

@@ -37,6 +37,8 @@ class BranchMixin:
 
     _along: ClassVar[tuple[str, ...]] = ()
     _points_field: ClassVar[str] = "special_points"
+    #: text fields that describe how each half ended, joined as 'first/second'
+    _joined: ClassVar[tuple[str, ...]] = ()
 
     # ------------------------------------------------------------------ size, points
     def __len__(self) -> int:
@@ -189,4 +191,6 @@ def concatenate(first: B, second: B, *, message: str | None = None) -> B:
     if hasattr(first, "message"):
         changes["message"] = message if message is not None else \
             f"{first.message}; {second.message}"
+    for name in first._joined:
+        changes[name] = f"{getattr(first, name)}/{getattr(second, name)}"
     return dataclasses.replace(second, **changes)

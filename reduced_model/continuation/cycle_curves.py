@@ -98,6 +98,7 @@ class CycleCurve(BranchMixin):
     """
 
     _along = ("a", "b", "period", "theta", "amplitude", "mesh", "profiles")
+    _joined = ("end_reason",)
 
     kind: str
     param_names: tuple[str, str]
