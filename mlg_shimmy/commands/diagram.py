@@ -136,6 +136,6 @@ def _run_atlas(args: argparse.Namespace) -> int:
         return 0
     for s in summary:
         print(f"mu = {s['mu']:5g} deg: {s['hopf_curves']} Hopf, {s['lpc_curves']} LPC, "
-              f"{s["tr_curves"]} TR curves, {len(s['codim2_points'])} codim-2 points")
+              f"{s['tr_curves']} TR curves, {len(s['codim2_points'])} codim-2 points")
     print(f"wrote {out / 'fig11_hopf_frequency.png'} and {out / 'fig12_regions.png'}")
     return 0
