@@ -9,11 +9,10 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from reduced_model import Parameters, SimulationResult, simulate
-from reduced_model.continuation import ContinuationSettings
-from reduced_model.problem import MLGProblem
-from reduced_model.continuation.cycles import (CycleSettings, continue_cycles_from_orbit,
-                                               orbit_guess_from_samples)
+from reduced_model.continuation import (ContinuationSettings, OrbitGuess, continuation,
+                                        orbit_guess_from_samples)
 from reduced_model.errors import ConvergenceError
+from reduced_model.problem import MLGProblem
 
 from .configs import Configuration
 from .metrics import Metric, tolerance
@@ -78,11 +77,9 @@ def reduced_orbit(sample: CycleSample, t_end: float = 20.0) -> ReducedOrbit:
     prob = MLGProblem(params)
     p = prob.with_values(V=sample.V, Fz=sample.Fz)
     try:
-        br = continue_cycles_from_orbit(prob, T, tau, X, p, "V",
-                                        settings=ContinuationSettings(ds=0.01, ds_max=0.01,
-                                                                      max_steps=1),
-                                        cycle_settings=CycleSettings(ntst=60, ncol=4,
-                                                                     adapt_every=0))
+        br = continuation(OrbitGuess(problem=prob, period=T, tau=tau, states=X, p=p, param="V"),
+                          settings=ContinuationSettings(ds=0.01, ds_max=0.01, max_steps=1,
+                                                        ntst=60, ncol=4, adapt_every=0))
         k = 0
         amps = {n: br.observable(n, "amp")[k] for n in ("psi", "delta", "beta")}
         period = float(br.period[k])

@@ -41,7 +41,7 @@ def compare_hopf(params: Parameters, Fz: float, cfg: Configuration, backend,
     pairs: list[HopfPair] = []
     used_m: set[int] = set()
     if red and mb:
-        vr = np.array([h.v for h in red])
+        vr = np.array([h.param for h in red])
         fr = np.array([h.freq_hz for h in red])
         vm = np.array([h["v"] for h in mb])
         fm = np.array([h["freq_hz"] for h in mb])
@@ -56,8 +56,8 @@ def compare_hopf(params: Parameters, Fz: float, cfg: Configuration, backend,
                                   float(fm[j]), red[i].mode_family))
     matched_r = {p.v_reduced for p in pairs}
     for h in red:
-        if h.v not in matched_r:
-            pairs.append(HopfPair(mu, Fz, cfg.name, h.v, math.nan, h.freq_hz, math.nan,
+        if h.param not in matched_r:
+            pairs.append(HopfPair(mu, Fz, cfg.name, h.param, math.nan, h.freq_hz, math.nan,
                                   h.mode_family))
     for j, h in enumerate(mb):
         if j not in used_m:
