@@ -5,6 +5,7 @@ from __future__ import annotations
 
 import argparse
 import importlib
+import re
 import sys
 
 __all__ = ["main", "build_parser", "COMMANDS"]
@@ -23,8 +24,18 @@ COMMANDS = {
 }
 
 
+#: Arguments that are negative numbers, not options: ``--fz -2e5``, ``--mu -10``, ``-inf``.
+_NEGATIVE_NUMBER = re.compile(r"^-(?:(?:\d+\.?\d*|\.\d+)(?:[eE][-+]?\d+)?|inf|infinity|nan)$",
+                              re.IGNORECASE)
+
+
 class _Parser(argparse.ArgumentParser):
-    """argparse with one-line error messages (``prog: error: ...``, exit status 2)."""
+    """argparse with one-line error messages (``prog: error: ...``, exit status 2), and
+    negative numbers in any notation (``-2e5``) read as values, not as options."""
+
+    def __init__(self, *args, **kwargs) -> None:
+        super().__init__(*args, **kwargs)
+        self._negative_number_matcher = _NEGATIVE_NUMBER
 
     def error(self, message: str):  # type: ignore[override]
         self.exit(2, f"{self.prog}: error: {message} (see --help)\n")
@@ -43,9 +54,17 @@ def build_parser() -> argparse.ArgumentParser:
 
 
 def main(argv: list[str] | None = None) -> int:
-    """Entry point of the console script."""
-    parser = build_parser()
-    args = parser.parse_args(argv)
+    """Entry point of the console script.
+
+    Returns (or exits with) 0 when done, 1 when the computation failed or is incomplete, 2
+    for bad input and 130 when interrupted (see :mod:`mlg_shimmy._common`).
+    """
+    try:
+        parser = build_parser()
+        args = parser.parse_args(argv)
+    except KeyboardInterrupt:
+        sys.stderr.write("mlg-shimmy: interrupted while starting; nothing computed\n")
+        raise SystemExit(130) from None
     if not getattr(args, "command", None):
         parser.print_help()
         return 2

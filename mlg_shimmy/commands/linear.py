@@ -4,8 +4,8 @@ from __future__ import annotations
 
 import argparse
 
-from .._common import (add_geometry_options, add_operating_point, parameters_from_args,
-                       print_json, run_guarded)
+from .._common import (add_geometry_options, add_operating_point, check_envelope, finish,
+                       parameters_from_args, print_json, run_guarded)
 from ..backends import add_model_options, backend_from_args
 
 
@@ -19,12 +19,15 @@ def register(sub: "argparse._SubParsersAction") -> None:
     add_operating_point(p)
     add_model_options(p)
     p.add_argument("--json", action="store_true", help="print one JSON object")
-    p.set_defaults(run=lambda a: run_guarded("mlg-shimmy linear", lambda: _run(a)))
+    p.set_defaults(run=lambda a: run_guarded("mlg-shimmy linear", lambda: _run(a), a))
 
 
 def _run(args: argparse.Namespace) -> int:
+    check_envelope("--v", v=args.v)
+    check_envelope("--fz", fz=args.fz)
     params = parameters_from_args(args)
     la = backend_from_args(args).linear(params, args.v, args.fz)
+    finish(la, finished="nothing (the eigenvalues were not finished)")
     d = la.to_dict()
     if args.json:
         print_json(d)
