@@ -350,7 +350,7 @@ def _cycle_tests(mu: np.ndarray, t_param: float) -> np.ndarray:
 
 def _run(problem: ODEProblem, disc: Discretisation, y0: np.ndarray, t0: np.ndarray,
          settings: ContinuationSettings, *, from_hopf: bool, predict_first: bool,
-         progress: bool, label: str) -> tuple[PALCResult, _State]:
+         progress: bool, label: str, keep_start: bool = False) -> tuple[PALCResult, _State]:
     cyc = settings
     st = _State(disc=disc, start_y=None)
     w = _weights(disc)
@@ -453,7 +453,7 @@ def _run(problem: ODEProblem, disc: Discretisation, y0: np.ndarray, t0: np.ndarr
             bar.set_postfix_str(f"{label}={pt.y[-1]:.4g} T={pt.y[-2]:.4g}")
     try:
         res = palc(prob, y0, t0, settings, progress=cb, stop=lambda: st.stop_reason,
-                   predict_first=predict_first)
+                   predict_first=predict_first, keep_start=keep_start)
     finally:
         if bar is not None:
             bar.close()
@@ -748,7 +748,8 @@ def cycles_from_point(point: CyclePoint, *, settings: ContinuationSettings | Non
         run_settings = settings.replace(ds=math.copysign(
             min(max(settings.first_step, settings.ds_min), settings.ds_max), settings.ds))
     res, st = _run(problem, disc, y0, t0, run_settings, from_hopf=False,
-                   predict_first=tangent is not None, progress=progress, label=param)
+                   predict_first=tangent is not None, keep_start=tangent is not None,
+                   progress=progress, label=param)
     start = None
     if tangent is not None:
         start = dataclasses.replace(point, index=0, problem=None, settings=None)

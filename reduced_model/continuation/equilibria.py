@@ -226,7 +226,8 @@ def equilibrium_branch(problem: ODEProblem, x0: np.ndarray, p: np.ndarray, param
         t0 = sign * np.asarray(tangent, dtype=float)
     bar, cb = _progress_bar(progress, settings, param)
     try:
-        res = palc(prob, y0, t0, settings, progress=cb, predict_first=tangent is not None)
+        res = palc(prob, y0, t0, settings, progress=cb, predict_first=tangent is not None,
+                   keep_start=tangent is not None)
     finally:
         if bar is not None:
             bar.close()

@@ -187,7 +187,7 @@ def _correct(prob: PALCProblem, y_pred: np.ndarray, y_prev: np.ndarray, t_prev: 
 def palc(prob: PALCProblem, y0: np.ndarray, t0: np.ndarray, settings: ContinuationSettings,
          *, progress: Callable[[PALCPoint], None] | None = None, max_failures: int = 60,
          stop: Callable[[], str | None] | None = None,
-         predict_first: bool = False) -> PALCResult:
+         predict_first: bool = False, keep_start: bool = False) -> PALCResult:
     """Continue from the solution y0 along the initial direction t0.
 
     Parameters
@@ -210,6 +210,9 @@ def palc(prob: PALCProblem, y0: np.ndarray, t0: np.ndarray, settings: Continuati
     predict_first : bool
         Do not correct y0 itself (it may be a singular point, e.g. a Hopf point as a trivial
         cycle): the first stored point is the corrected prediction y0 + ds t0.
+    keep_start : bool
+        With ``predict_first``: store y0 itself (a solution, e.g. a branch point) as the first
+        point, with t0 as its tangent; no event is detected in the step off it.
 
     Returns
     -------
@@ -239,7 +242,16 @@ def palc(prob: PALCProblem, y0: np.ndarray, t0: np.ndarray, settings: Continuati
         y, DF, it0, _ = _correct(prob, y0, y0, t0, 0.0, settings)
     t = _tangent(prob, DF, t0)
     tv, aux = prob.tests(y, DF, t) if prob.tests else (np.zeros(0), None)
-    pts = [PALCPoint(y=y, t=t, tests=np.asarray(tv, float), aux=aux, ds=0.0, newton_iter=it0)]
+    pts = []
+    if predict_first and keep_start:
+        F0, DF0 = prob.residual_jacobian(y0)
+        tv0, aux0 = prob.tests(y0, DF0, t0) if prob.tests else (np.zeros(0), None)
+        pts.append(PALCPoint(y=np.array(y0, dtype=float), t=t0.copy(),
+                             tests=np.full(np.size(tv0), np.nan), aux=aux0, ds=0.0,
+                             newton_iter=0))
+        _accepted(prob, pts[-1], progress)
+    pts.append(PALCPoint(y=y, t=t, tests=np.asarray(tv, float), aux=aux,
+                         ds=ds0 if keep_start else 0.0, newton_iter=it0))
     _accepted(prob, pts[-1], progress)
     events: list[PALCEvent] = []
     ds = abs(settings.ds)
