@@ -18,9 +18,9 @@ See docs/multibody.md.
 """
 
 from .backend import MultibodyBackend
+from .bifurcation import bifurcation_diagram, hopf_curves, hopf_points
 from .build import GearModel
 from .geometry import GearGeometry
-from .bifurcation import bifurcation_diagram, hopf_curves, hopf_points
 from .linear import (
                      MultibodyEquilibrium,
                      MultibodyLinearAnalysis,

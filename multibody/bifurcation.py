@@ -24,8 +24,14 @@ from collections.abc import Sequence
 import numpy as np
 
 from reduced_model.bifurcation import DEFAULT_ISOLA_STARTS, BifurcationDiagram, HopfScan
-from reduced_model.continuation import (ContinuationSettings, HopfCurve, HopfPoint, Status,
-                                        Window, continuation)
+from reduced_model.continuation import (
+    ContinuationSettings,
+    HopfCurve,
+    HopfPoint,
+    Status,
+    Window,
+    continuation,
+)
 from reduced_model.continuation.settings import worst_status
 from reduced_model.discovery import OrbitSearch, periodic_branches
 from reduced_model.errors import ConvergenceError, ParameterError
@@ -34,8 +40,13 @@ from reduced_model.proximity import on_any_curve, same_curve
 
 from .problem import MultibodyProblem
 
-__all__ = ["hopf_points", "bifurcation_diagram", "hopf_curves", "ISOLA_T_END",
-           "ISOLA_STEP"]
+__all__ = [
+    "ISOLA_STEP",
+    "ISOLA_T_END",
+    "bifurcation_diagram",
+    "hopf_curves",
+    "hopf_points",
+]
 
 #: Duration [s] and RK44 step [s] of each isola-search simulation (the last 3 s are analysed).
 ISOLA_T_END = 15.0

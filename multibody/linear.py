@@ -39,8 +39,8 @@ from dataclasses import dataclass
 import numpy as np
 from scipy.optimize import brentq, linear_sum_assignment
 
-from reduced_model.errors import ConvergenceError
 from reduced_model.dof import dominant_dof, modal_participation
+from reduced_model.errors import ConvergenceError
 from reduced_model.linear import ModalAnalysisMixin, Mode
 from reduced_model.parameters import Parameters
 

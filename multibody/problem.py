@@ -40,7 +40,7 @@ from .build import GearModel, geometry_key
 from .masses import MASS_CONFIGURATIONS
 from .rhs import PARAM_REL_STEP, ReducedRHS
 
-__all__ = ["MultibodyProblem", "PARAMETER_FIELDS"]
+__all__ = ["PARAMETER_FIELDS", "MultibodyProblem"]
 
 #: The numeric fields of :class:`Parameters`, in declaration order: the entries of the
 #: parameter vector after V and Fz (the same rule, and so the same order, as

@@ -44,9 +44,9 @@ import math
 import numpy as np
 from numba import njit
 
-from .build import IDX_LAMBDA, N_JOINTS, GearModel
+from .build import N_JOINTS, GearModel
 
-__all__ = ["ReducedRHS", "RATE_STEP", "ANGLE_STEP", "LAMBDA_STEP", "PARAM_REL_STEP"]
+__all__ = ["ANGLE_STEP", "LAMBDA_STEP", "PARAM_REL_STEP", "RATE_STEP", "ReducedRHS"]
 
 #: Step of the (exact) central differences along the rates [rad/s].
 RATE_STEP = 1.0
@@ -223,7 +223,6 @@ class ReducedRHS:
                 Jk = J[k]
                 # base point, then the columns that keep the angles (mass matrix and R reused)
                 self._eval(y0, F[k])
-                M0, R0, Rl0 = self._M, self._R, self._Rl
                 yp = y0.copy()
                 for j in (3, 4, 5):
                     yp[j] = y0[j] + RATE_STEP

@@ -2,17 +2,24 @@
 
 Tolerances and why they are not zero
 -------------------------------------
-* mu = 0 (p = 0): the two models are the same mechanics; eigenvalues agree to ~1e-8 relative,
-  the finite-difference noise of the multibody Jacobian (central differences, FD_STEPS).
-  Asserted: 1e-6.
-* mu = 24 deg: the reduced model's equations (2.1)-(2.3), (2.9) treat the twist rate as
-  omega . u_psi in the inertia and in M_beta but the twist angle as psi + beta sin p in the
-  springs; the two differ by O(delta) beta' and the straight-rolling state has delta ~ -1e-3
-  rad, so the reduced model's linearisation carries O(1e-3) coupling terms the Lagrangian
-  multibody model does not. Eigenvalues differ by ~2e-4 relative (asserted: 1e-3). A
-  reduced model made consistent (M_beta = M_beta* + sin p M_psi and the kinetic energy
-  I_psi (psi' + (u_beta . u_psi + sin p) beta')^2 / 2) agrees with the multibody model to
-  ~2e-8 (asserted: 1e-6), which pins the difference on that inconsistency.
+* Numerics of the multibody model: its reduced-coordinate right-hand side reproduces the
+  full-state route to rounding (1e-14); its Jacobian (fourth-order stencils, exact central
+  differences along the rates) is accurate to ~1e-13 relative, measured against the reduced
+  model's generated exact Jacobian at mu = 0 where the two linearisations are the same.
+  Asserted: 1e-11.
+* The multibody model (matched masses, no gyroscopic effect) *is* a Lagrangian model of the
+  gear: its right-hand side equals, at arbitrary large states and for any geometry, that of a
+  reduced model with the kinetic energy I_psi (psi' + c(delta) beta')^2 / 2 + I_delta delta'^2
+  / 2 + I_beta cos^2 p beta'^2 / 2, c(delta) = u_beta . u_psi + sin p, and the generalised
+  force M_beta* + sin p M_psi (:func:`_lagrangian_rhs`, derived here independently). Measured
+  2.5e-14, asserted 1e-12.
+* The paper's equations differ from that Lagrangian model by terms of relative size O(delta)
+  (delta: the in-plane deflection; docs/model.md reading 14): at mu = 24 deg straight rolling
+  has delta ~ -1e-3 to -3e-3 rad, and eigenvalues differ by ~2e-4 relative (asserted below
+  1e-3, above 1e-6); at mu = 0 straight rolling has delta = 0 (linearisations equal), but on
+  a delta-shimmy orbit delta is not small and the Fig. 9b torus point of that branch moves by
+  1.2e-3 relative (asserted: between 5e-4 and 5e-3), while that of the psi-shimmy branch moves
+  by 4e-5 (asserted < 1e-4).
 """
 
 from __future__ import annotations
@@ -26,15 +33,19 @@ import numpy as np
 import pytest
 from scipy.optimize import fsolve
 
-from multibody import GearModel, MultibodyBackend, linear_analysis, simulate
-from multibody.linear import effective_inertia, hopf_crossings, hopf_points, reduced_jacobian
+from multibody import GearModel, MultibodyBackend, MultibodyProblem, linear_analysis, simulate
+from multibody.bifurcation import hopf_points
+from multibody.linear import effective_inertia, hopf_crossings, reduced_jacobian
+from multibody.rhs import RATE_STEP, ReducedRHS
 from multibody.tyre import aligning_moment_scalar, lateral_force_scalar
 from reduced_model import Impulse, Parameters, SimulationResult
 from reduced_model import linear_analysis as reduced_linear
 from reduced_model import simulate as reduced_simulate
+from reduced_model.bifurcation import hopf_points as reduced_hopf_points
+from reduced_model.continuation import ContinuationSettings, HopfPoint, continuation
 from reduced_model.errors import ParameterError
 from reduced_model.geometry import Geometry
-from reduced_model.reference import reference_moments
+from reduced_model.problem import MLGProblem
 from reduced_model.tire import aligning_moment, lateral_force
 
 
@@ -119,7 +130,8 @@ def test_matched_mass_matrix_reproduces_reduced_inertias(mu: float) -> None:
     m = GearModel(p)
     inertia = effective_inertia(m, m.full_state(np.zeros(7)))
     cos2p = 1.0 - m.geometry.sin_p ** 2
-    np.testing.assert_allclose(inertia, [p.I_psi, p.I_delta, p.I_beta * cos2p], rtol=1e-7)
+    # exact up to the 1e-12 kg token masses at the joint origins (relative effect ~1e-14)
+    np.testing.assert_allclose(inertia, [p.I_psi, p.I_delta, p.I_beta * cos2p], rtol=1e-12)
 
 
 def test_uncoupled_frequencies_of_the_free_undamped_gear() -> None:
@@ -131,10 +143,10 @@ def test_uncoupled_frequencies_of_the_free_undamped_gear() -> None:
     la = linear_analysis(m, 40.0, 0.0)
     f = {md.dominant_dof: md.freq_hz for md in la.oscillatory_modes()}
     for dof, paper in (("psi", 9.81), ("delta", 16.05), ("beta", 13.63)):
-        assert f[dof] == pytest.approx(paper, rel=5e-3)
+        assert f[dof] == pytest.approx(paper, rel=5e-3)     # the paper prints 4 digits
         exact = math.sqrt(getattr(p, f"k_{dof}") / getattr(p, f"I_{dof}")) / (2 * math.pi)
-        assert f[dof] == pytest.approx(exact, rel=1e-6)
-    assert all(abs(md.growth_rate) < 1e-6 for md in la.oscillatory_modes())
+        assert f[dof] == pytest.approx(exact, rel=1e-11)
+    assert all(abs(md.growth_rate) < 1e-9 for md in la.oscillatory_modes())
 
 
 def test_physical_configuration_is_plausible() -> None:
@@ -149,116 +161,298 @@ def test_physical_configuration_is_plausible() -> None:
     assert len(la.oscillatory_modes()) == 3
 
 
-# ------------------------------------------------------------------------ linearisation
+# ------------------------------------------------------------------------ right-hand side
+def _lagrangian_rhs(X: np.ndarray, p: Parameters, V: float, Fz: float) -> np.ndarray:
+    """The reduced model made Lagrangian, from the paper's right-hand side (states X (N, 7)).
+
+    Kinetic energy T = I_psi w^2 / 2 + I_delta delta'^2 / 2 + I_beta cos^2 p beta'^2 / 2 with
+    w = psi' + c(delta) beta' (the wheel assembly's rate about the strut), c = u_beta . u_psi
+    + sin p; u_beta . u_psi = -sin p cos delta + s2 sin delta with s2 = u_beta . (u_delta0 x
+    u_psi0) (u_psi turns about u_delta0 by delta; a beta rotation leaves the product alone).
+    Generalised forces: those of the paper's (2.1)-(2.3) except M_beta = M_beta* - M_psi
+    (u_beta . u_psi) -> M_beta* + sin p M_psi, i.e. Q_beta = (paper's beta force) + M_psi c.
+    Lagrange's equations then read M(delta) q'' = Q - (Coriolis terms of T).
+    """
+    prob = MLGProblem(p)
+    F = prob.f(X, prob.with_values(V=V, Fz=Fz))
+    g = Geometry.from_parameters(p)
+    sp = g.sin_p
+    s2 = float(g.u_beta @ np.cross(g.u_delta0, g.u_psi0))
+    psi, delta, beta, dpsi, ddelta, dbeta = X[:, :6].T
+    c = sp * (1.0 - np.cos(delta)) + s2 * np.sin(delta)
+    c1 = sp * np.sin(delta) + s2 * np.cos(delta)             # dc / d delta
+    Ip, Id, Ibc = p.I_psi, p.I_delta, p.I_beta * (1.0 - sp * sp)
+    M_psi = Ip * F[:, 3] + p.c_psi * (dpsi + dbeta * sp) + p.k_psi * (psi + beta * sp)
+    Q = np.column_stack([Ip * F[:, 3], Id * F[:, 4], Ibc * F[:, 5] + M_psi * c])
+    w = dpsi + c * dbeta
+    Q -= np.column_stack([Ip * c1 * ddelta * dbeta, -Ip * w * c1 * dbeta,
+                          Ip * c * c1 * ddelta * dbeta + Ip * w * c1 * ddelta])
+    M = np.zeros((X.shape[0], 3, 3))
+    M[:, 0, 0], M[:, 1, 1] = Ip, Id
+    M[:, 0, 2] = M[:, 2, 0] = Ip * c
+    M[:, 2, 2] = Ibc + Ip * c * c
+    out = F.copy()
+    out[:, 3:6] = np.linalg.solve(M, Q[:, :, None])[:, :, 0]
+    return out
+
+
+@pytest.mark.parametrize("mu, rho", [(0.0, 0.0), (24.0, 0.0), (60.0, 10.0)])
+def test_rhs_is_the_lagrangian_reduced_model(mu: float, rho: float) -> None:
+    """At large, arbitrary states (psi to 0.2 rad, rates to 10 rad/s) the matched multibody
+    gear and the Lagrangian reduced model have the same right-hand side (measured 2.5e-14 of
+    each row's largest value); the paper's equations differ at the 1e-2 level there."""
+    p = Parameters(mu=mu, rho=rho)
+    mb = MultibodyProblem(p)
+    rng = np.random.default_rng(5)
+    X = rng.normal(size=(8, 7)) * np.array([0.1, 0.03, 0.03, 5.0, 2.0, 2.0, 0.02])
+    a = mb.f(X, mb.with_values(V=30.0, Fz=5e5))
+    scale = np.max(np.abs(a), axis=0)
+    assert np.max(np.abs(a - _lagrangian_rhs(X, p, 30.0, 5e5)) / scale) < 1e-12
+    paper = MLGProblem(p).f(X, mb.with_values(V=30.0, Fz=5e5))
+    assert np.max(np.abs(a - paper)[:, 3:6] / scale[3:6]) > 1e-3
+
+
+def test_reduced_rhs_equals_the_full_state_route(mb24: GearModel) -> None:
+    """The fast evaluator (states written in place, spin rates from the axle direction)
+    gives Exudyn's full-state right-hand side mapped to reduced coordinates, with the
+    gyroscopic effect on. Its Jacobian equals the independent full-state central differences
+    (FD_STEPS, ~1e-11) at states with zero rates (where that route, which differentiates at
+    fixed relative spin rates, is valid); at moving states its angle columns equal a
+    second-order difference of the evaluator (h = 1e-5 rad, error ~1e-9), and its rate
+    columns are exact for any step (the right-hand side is quadratic in the rates)."""
+    p = Parameters(mu=24.0)
+    m = GearModel(p, gyroscopic=True)
+    m.set_operating_point(40.0, 2e5)
+    ev = ReducedRHS(m)
+    rng = np.random.default_rng(1)
+    Y = rng.normal(size=(4, 7)) * np.array([0.1, 0.01, 0.01, 5.0, 1.0, 1.0, 0.01])
+    C = m.geometry.to_reduced()
+    for y, f in zip(Y, ev.f(Y)):
+        r = m.rhs(m.full_state(y))
+        ref = np.concatenate([C @ r[:3], C @ r[5:8], r[10:]])
+        assert np.max(np.abs(f - ref)) <= 1e-14 * np.max(np.abs(ref))
+    Y0 = Y.copy()
+    Y0[:, 3:6] = 0.0
+    for y, Jk in zip(Y0, ev.f_fx(Y0)[1]):
+        Jref = reduced_jacobian(m, m.full_state(y))
+        assert np.max(np.abs(Jk - Jref)) <= 1e-9 * np.max(np.abs(Jref))
+    J = ev.f_fx(Y)[1]
+    scale = np.max(np.abs(J[:, 3:, :]))
+    for j, h in ((0, 1e-5), (1, 1e-5), (2, 1e-5), (3, 1e-2), (4, 1e-2), (5, 1e-2)):
+        e = np.zeros(7)
+        e[j] = h
+        col = (ev.f(Y + e) - ev.f(Y - e)) / (2 * h)
+        assert np.max(np.abs(col - J[:, :, j])) <= (1e-11 if j > 2 else 1e-8) * scale, j
+    assert RATE_STEP == 1.0
+
+
 @pytest.mark.parametrize("V, Fz", [(10.0, 1e5), (40.0, 2e5), (100.0, 4e5), (250.0, 6e5)])
 def test_eigenvalues_match_reduced_model_mu0(mb0: GearModel, V: float, Fz: float) -> None:
+    """At mu = 0 straight rolling has delta = 0, where the paper's equations and the
+    multibody model have the same linearisation: the Jacobians agree to 1e-11 of their
+    largest entry (measured 2e-14; the generated kernels' Jacobian is exact)."""
     la = linear_analysis(mb0, V, Fz)
     red = reduced_linear(Parameters(mu=0.0), V, Fz)
-    assert _match(la.eigenvalues, red.eigenvalues) < 1e-6
-    np.testing.assert_allclose(la.equilibrium.x, red.equilibrium.x, atol=1e-10)
+    prob = MLGProblem(Parameters(mu=0.0))
+    Jr = prob.fx(red.equilibrium.x[None, :], prob.with_values(V=V, Fz=Fz))[0]
+    assert np.max(np.abs(la.jacobian - Jr)) < 1e-11 * np.max(np.abs(Jr))
+    assert _match(la.eigenvalues, red.eigenvalues) < 1e-11
+    np.testing.assert_allclose(la.equilibrium.x, red.equilibrium.x, atol=1e-13)
     assert la.stable == red.stable
     assert [m.dominant_dof for m in la.modes] == [m.dominant_dof for m in red.modes]
 
 
 def test_fig7_point_psi_eigenvalue(mb0: GearModel) -> None:
-    s = linear_analysis(mb0, 40.0, 2e5).leading().eigenvalue
-    assert s.real == pytest.approx(2.196, abs=5e-4)
-    assert s.imag == pytest.approx(73.96, abs=5e-3)
+    s = linear_analysis(mb0, 40.0, 2e5).leading().eigenvalue   # docs/multibody.md
+    assert s.real == pytest.approx(2.19600, abs=5e-6)
+    assert s.imag == pytest.approx(73.96259, abs=5e-6)
 
 
-def _consistent_reduced_rhs(x: np.ndarray, geom: Geometry, V: float, Fz: float) -> np.ndarray:
-    """The reduced model with M_beta = M_beta* + sin p M_psi and the kinetic energy of a
-    holonomic twist psi = psi_s - beta sin p (see module docstring)."""
-    prm = geom.params
-    psi, delta, beta, dpsi, ddelta, dbeta, _ = x
-    conf = geom.configuration(psi, delta, beta)
-    sp = geom.sin_p
-    cc = float(conf.u_beta @ conf.u_psi) + sp
-    mom = reference_moments(x, geom, V, Fz)
-    F = np.array([
-        mom["M_psi"] - prm.c_psi * (dpsi + dbeta * sp) - prm.k_psi * (psi + beta * sp),
-        mom["M_delta"] - prm.c_delta * ddelta - prm.k_delta * delta,
-        mom["M_beta_star"] + sp * mom["M_psi"] - (prm.c_beta + prm.c_psi * sp * sp) * dbeta
-        - prm.c_psi * sp * dpsi - (prm.k_beta + prm.k_psi * sp * sp) * beta
-        - prm.k_psi * sp * psi])
-    M = np.array([[prm.I_psi, 0.0, prm.I_psi * cc], [0.0, prm.I_delta, 0.0],
-                  [prm.I_psi * cc, 0.0, prm.I_beta * (1 - sp * sp) + prm.I_psi * cc ** 2]])
-    acc = np.linalg.solve(M, F)
-    return np.array([dpsi, ddelta, dbeta, *acc, mom["lambda_rate"]])
+def _lagrangian_jacobian(x: np.ndarray, p: Parameters, V: float, Fz: float) -> np.ndarray:
+    h = np.array([1e-6] * 3 + [1e-4] * 3 + [1e-8])
+    return np.column_stack([(_lagrangian_rhs((x + hj * e)[None], p, V, Fz)[0]
+                             - _lagrangian_rhs((x - hj * e)[None], p, V, Fz)[0]) / (2 * hj)
+                            for hj, e in zip(h, np.eye(7))])
 
 
-@pytest.mark.parametrize("V, Fz", [(10.0, 1e5), (40.0, 2e5), (100.0, 4e5)])
-def test_eigenvalues_mu24_paper_and_consistent_reduced_model(mb24: GearModel, V: float,
-                                                             Fz: float) -> None:
+@pytest.mark.parametrize("V, Fz", [(10.0, 1e5), (40.0, 2e5), (30.0, 5e5)])
+def test_eigenvalues_mu24_paper_and_lagrangian_reduced_model(mb24: GearModel, V: float,
+                                                            Fz: float) -> None:
+    """mu = 24 deg: the paper's equations differ from the multibody model by 1e-5 to 1e-3
+    relative (measured 4e-5 to 6e-4: O(delta) terms with delta = -1e-3 to -3e-3 rad); the
+    Lagrangian reduced model agrees to 1e-9 (its Jacobian here is a central difference,
+    ~1e-10)."""
     p = Parameters(mu=24.0)
     la = linear_analysis(mb24, V, Fz)
     red = reduced_linear(p, V, Fz)
     d_paper = _match(la.eigenvalues, red.eigenvalues)
-    assert 1e-6 < d_paper < 1e-3
-    geom = Geometry.from_parameters(p)
-    xe = fsolve(lambda z: _consistent_reduced_rhs(z, geom, V, Fz), red.equilibrium.x,
-                xtol=1e-13)
-    h = np.array([1e-7] * 6 + [1e-8])
-    J = np.column_stack([(_consistent_reduced_rhs(xe + hj * e, geom, V, Fz)
-                          - _consistent_reduced_rhs(xe - hj * e, geom, V, Fz)) / (2 * hj)
-                         for hj, e in zip(h, np.eye(7))])
-    assert _match(la.eigenvalues, np.linalg.eigvals(J)) < 1e-6
-    np.testing.assert_allclose(la.equilibrium.x, xe, rtol=1e-6, atol=1e-12)
+    assert 1e-5 < d_paper < 1e-3
+    xe = fsolve(lambda z: _lagrangian_rhs(z[None], p, V, Fz)[0], red.equilibrium.x,
+                xtol=1e-14)
+    np.testing.assert_allclose(la.equilibrium.x, xe, rtol=1e-9, atol=1e-14)
+    assert _match(la.eigenvalues, np.linalg.eigvals(_lagrangian_jacobian(xe, p, V, Fz))) < 1e-9
 
 
-def _reduced_hopf(p: Parameters, Fz: float) -> list[tuple[float, complex, str]]:
-    def pairs(V: float) -> np.ndarray:
-        return np.array([m.eigenvalue for m in reduced_linear(p, V, Fz).oscillatory_modes()])
-    return hopf_crossings(pairs, 0.05, 350.0, 60, 1e-8)
+# ------------------------------------------------------------------------ continuation
+@pytest.fixture(scope="module")
+def scan0_4e5() -> tuple:
+    p = Parameters(mu=0.0)
+    return hopf_points(MultibodyProblem(p), 4e5), reduced_hopf_points(p, 4e5)
 
 
-@pytest.mark.parametrize("Fz", [2e5, 4e5])
-def test_hopf_points_mu0_match_reduced_model(mb0: GearModel, Fz: float) -> None:
-    mb = hopf_points(mb0, Fz)
-    red = _reduced_hopf(Parameters(mu=0.0), Fz)
-    assert len(mb) == len(red) >= 2
-    for h, (v, s, direction) in zip(mb, red):
-        assert h.v == pytest.approx(v, rel=1e-2)      # issue: 1 %; measured ~1e-7
-        assert h.v == pytest.approx(v, rel=1e-5)
-        assert h.freq_hz == pytest.approx(abs(s.imag) / (2 * math.pi), rel=1e-4)
-        assert h.direction == direction
-    if Fz == 2e5:  # the psi-shimmy window of Fig. 9(a)
-        assert [round(h.v, 2) for h in mb] == [4.48, 128.35]
+def test_hopf_points_mu0_match_reduced_model(scan0_4e5) -> None:
+    """mu = 0, Fz = 4e5 N (Fig. 9b): the five Hopf points of the multibody model through the
+    engine equal the paper's to 1e-10 in V and frequency (the same linearisation; measured
+    6e-15). Their first Lyapunov coefficients differ by 0.1-0.5 % (measured): l1 depends on
+    second and third derivatives, where the paper drops the O(delta) inertial terms the
+    Lagrangian multibody model has; all stay supercritical."""
+    mb, red = scan0_4e5
+    assert mb.status == "completed"
+    assert len(mb.hopf) == len(red.hopf) == 5
+    for a, b in zip(mb.hopf, red.hopf):
+        assert a.param == pytest.approx(b.param, rel=1e-10)
+        assert a.freq_hz == pytest.approx(b.freq_hz, rel=1e-10)
+        assert a.kind == b.kind == "supercritical"
+        assert 1e-4 < abs(a.lyapunov / b.lyapunov - 1.0) < 1e-2
+        assert a.dominant_dof == b.dominant_dof and a.mode_family == b.mode_family
+    assert [round(h.param, 4) for h in mb.hopf] == [1.2145, 3.1081, 7.9270, 214.5989,
+                                                     332.6383]
+
+
+def _lagrangian_problem(p: Parameters, mb: MultibodyProblem):
+    """The Lagrangian reduced model as an engine problem, with a fourth-order difference
+    Jacobian (steps 1e-3 rad, 1e-5 m; exact central differences along the rates, in which the
+    right-hand side is quadratic)."""
+    from reduced_model.continuation import FunctionProblem
+
+    def f(X, q):
+        return _lagrangian_rhs(np.atleast_2d(X), p, float(q[0]), float(q[1]))
+
+    def jac(X, q):
+        X = np.atleast_2d(X)
+        J = np.empty((X.shape[0], 7, 7))
+        for j, h in enumerate((1e-3, 1e-3, 1e-3, 1.0, 1.0, 1.0, 1e-5)):
+            e = np.zeros(7)
+            e[j] = h
+            if 3 <= j <= 5:
+                J[:, :, j] = (f(X + e, q) - f(X - e, q)) / (2 * h)
+            else:
+                J[:, :, j] = (8 * (f(X + e, q) - f(X - e, q))
+                              - (f(X + 2 * e, q) - f(X - 2 * e, q))) / (12 * h)
+        return J
+
+    return FunctionProblem(f, 7, mb.param_names, mb.p0, jac=jac, vectorized=True)
+
+
+def test_lyapunov_coefficient_is_the_lagrangian_models() -> None:
+    """The first Lyapunov coefficient of the multibody model at the delta-shimmy Hopf point
+    of Fig. 9b (V = 7.927 m/s) equals that of the Lagrangian reduced model (its own
+    difference Jacobian) to 1e-4 (measured 2.6e-5). l1 is a small difference of third
+    derivatives: with the engine's default step the helper's value still moves by 2e-3
+    between step scales 0.3 and 3 (the multibody value by 1.3e-5), so the helper is evaluated
+    at scale 3 (truncation ~1e-5). The paper's equations give 0.33 % more (measured)."""
+    from reduced_model.continuation import first_lyapunov_coefficient
+
+    p = Parameters(mu=0.0)
+    mb = MultibodyProblem(p)
+    h = hopf_points(mb, 4e5, 7.0, 9.0).hopf[0]
+    q = mb.with_values(V=h.param, Fz=4e5)
+    l1 = first_lyapunov_coefficient(_lagrangian_problem(p, mb), h.x, q, h.omega, h.q, 3.0)
+    assert h.lyapunov == pytest.approx(l1, rel=1e-4)
+    paper = reduced_hopf_points(p, 4e5, 7.0, 9.0).hopf[0]
+    assert paper.lyapunov / h.lyapunov - 1.0 == pytest.approx(3.3e-3, abs=5e-4)
+
+
+def test_fig9b_torus_points_lagrangian_and_paper() -> None:
+    """mu = 0, Fz = 4e5 N: the torus points bounding the bistable interval of Fig. 9b, on the
+    multibody model, continued (downwards in V, over a window of 0.04 and 0.015 m/s) from the
+    paper model's torus orbits. Psi-shimmy branch: 205.6777 against the paper's 205.6864
+    (4e-5, asserted < 1e-4); delta-shimmy branch: 20.0216 against 20.0460 (1.2e-3: on that
+    orbit delta is not small and the O(delta) terms of the paper's equations show; asserted
+    between 5e-4 and 5e-3) - and both against the Lagrangian reduced model's to 3e-13
+    (measured; asserted 1e-6)."""
+    p = Parameters(mu=0.0)
+    prob = MLGProblem(p)
+    trs = []
+    for h, v_end in zip(reduced_hopf_points(p, 4e5).hopf[1:3], (210.0, 25.0)):
+        st = ContinuationSettings(ds=0.05, ds_min=1e-8, ds_max=3.0, p_min=0.05, p_max=v_end)
+        trs += continuation(h, settings=st, problem=prob).points("TR")
+    trs.sort(key=lambda s: s.param)
+    assert [round(s.param, 4) for s in trs] == [20.0460, 205.6864]
+    mb = MultibodyProblem(p)
+    found = {}
+    for name, model in (("mb", mb), ("lag", _lagrangian_problem(p, mb))):
+        for s, width in zip(trs, (0.04, 0.015)):
+            st = ContinuationSettings(ds=-0.5 * width, ds_max=width, p_min=s.param - width,
+                                      p_max=s.param + width)
+            tr = continuation(s, settings=st, direction=-1, problem=model).points("TR")
+            assert len(tr) == 1, (name, s.param)
+            found[name, round(s.param)] = tr[0].param
+    assert abs(found["mb", 206] / trs[1].param - 1.0) < 1e-4
+    assert 5e-4 < abs(found["mb", 20] / trs[0].param - 1.0) < 5e-3
+    assert found["mb", 20] == pytest.approx(found["lag", 20], rel=1e-6)
+    assert found["mb", 206] == pytest.approx(found["lag", 206], rel=1e-6)
+    assert [round(found["mb", k], 4) for k in (20, 206)] == [20.0216, 205.6777]
+
+
+def test_periodic_orbit_from_continuation_matches_simulation(mb0: GearModel) -> None:
+    """The psi-shimmy orbit of Fig. 7 (mu = 0, V = 40 m/s, Fz = 2e5 N), corrected by
+    collocation on the multibody problem from a multibody simulation, and a multibody
+    simulation started on it (RK44 at 0.5 ms) agree in period and psi amplitude to 1e-3
+    (measured 1e-6 and 2e-5: RK4 phase error and the zero-crossing estimate)."""
+    from reduced_model.continuation import OrbitGuess
+
+    mb = MultibodyProblem(Parameters(mu=0.0), models={mb0.key: mb0})
+    q = mb.with_values(V=40.0, Fz=2e5)
+    run = simulate(mb0, 40.0, 2e5, 20.0, init={"psi": 1.0}, sample_rate=1000.0, step=1e-3)
+    m = run.t >= 16.0
+    guess = OrbitGuess.from_samples(mb, run.t[m], run.x[m], q, "V")
+    br = continuation(guess, settings=ContinuationSettings(ds=0.01, ds_max=0.01, max_steps=1))
+    T = float(br.period[0])
+    psi_amp = float(br.observable("psi", "amp")[0])
+    assert br.dominant_dof[0] == "psi" and br.stable[0]
+    _, X = br.orbit(0, 8)
+    sim = simulate(mb0, 40.0, 2e5, 3.0, x0=X[0], init={}, sample_rate=2000.0, step=5e-4)
+    ss = sim.window(1.0, 3.0)
+    t_up = _upward_crossings(sim.t, sim.x[:, 0] - np.mean(sim.x[:, 0]))
+    assert np.mean(np.diff(t_up)) == pytest.approx(T, rel=1e-3)
+    assert ss.psi_amplitude_deg == pytest.approx(psi_amp, rel=1e-3)
+    assert psi_amp == pytest.approx(8.98, abs=0.01)
+
+
+def _upward_crossings(t: np.ndarray, s: np.ndarray) -> np.ndarray:
+    i = np.where((s[:-1] < 0) & (s[1:] >= 0))[0]
+    return t[i] - s[i] * (t[i + 1] - t[i]) / (s[i + 1] - s[i])
 
 
 @pytest.mark.slow
-def test_hopf_points_mu24_explained_by_the_consistent_reduced_model(mb24: GearModel) -> None:
-    """mu = 24 deg, Fz = 5e5 N (Fig. 13): the multibody Hopf points are within 5 % of the
-    paper's equations (measured 0.4-2 %: the O(delta) inconsistency of the module docstring
-    moves slow crossings) and within 1e-3 of the consistent reduced model (measured 7e-5)."""
+def test_hopf_points_mu24_paper_and_lagrangian(mb24: GearModel) -> None:
+    """mu = 24 deg, Fz = 5e5 N (Fig. 13): the multibody Hopf points are 0.4-2 % from the
+    paper's equations (the O(delta) terms move slow crossings) and within 1e-7 of the
+    Lagrangian reduced model's (grid + Brent on its eigenvalues, xtol 1e-9 m/s)."""
     p = Parameters(mu=24.0)
     Fz = 5e5
-    geom = Geometry.from_parameters(p)
-    h = np.array([1e-7] * 6 + [1e-8])
 
-    def consistent_pairs(V: float) -> np.ndarray:
+    def lagrangian_pairs(V: float) -> np.ndarray:
         x0 = reduced_linear(p, V, Fz).equilibrium.x
-        xe = fsolve(lambda z: _consistent_reduced_rhs(z, geom, V, Fz), x0, xtol=1e-13)
-        J = np.column_stack([(_consistent_reduced_rhs(xe + hj * e, geom, V, Fz)
-                              - _consistent_reduced_rhs(xe - hj * e, geom, V, Fz)) / (2 * hj)
-                             for hj, e in zip(h, np.eye(7))])
-        ev = np.linalg.eigvals(J)
+        xe = fsolve(lambda z: _lagrangian_rhs(z[None], p, V, Fz)[0], x0, xtol=1e-14)
+        ev = np.linalg.eigvals(_lagrangian_jacobian(xe, p, V, Fz))
         return ev[ev.imag > 1e-6]
 
-    mb = hopf_points(mb24, Fz)
-    paper = _reduced_hopf(p, Fz)
-    consistent = hopf_crossings(consistent_pairs, 0.05, 350.0, 60, 1e-8)
-    assert len(mb) == len(paper) == len(consistent) == 3
-    for a, b, c in zip(mb, paper, consistent):
-        assert a.v == pytest.approx(b[0], rel=0.05)
-        assert a.v == pytest.approx(c[0], rel=1e-3)
-    assert max(abs(a.v - b[0]) / b[0] for a, b in zip(mb, paper)) > 1e-3
+    mb = hopf_points(MultibodyProblem(p), Fz).hopf
+    paper = reduced_hopf_points(p, Fz).hopf
+    lag = hopf_crossings(lagrangian_pairs, 0.05, 350.0, 60, 1e-9)
+    assert len(mb) == len(paper) == len(lag) == 3
+    for a, b, c in zip(mb, paper, lag):
+        assert 1e-3 < abs(a.param / b.param - 1.0) < 0.05
+        assert a.param == pytest.approx(c[0], rel=1e-7)
 
 
 # ------------------------------------------------------------------------ time simulation
 def test_fig7_limit_cycle_amplitude_and_frequency(mb0: GearModel) -> None:
-    """V = 40 m/s, Fz = 2e5 N, psi + 1 deg: the stable psi-shimmy of Fig. 7. Issue: within
-    5 % of the reduced model; measured: amplitude 6e-6, frequency 1e-6 relative."""
+    """V = 40 m/s, Fz = 2e5 N, psi + 1 deg: the stable psi-shimmy of Fig. 7 agrees with the
+    reduced model's to 1e-3 in amplitude and 1e-4 in frequency (measured 1e-4 and 6e-6 at the
+    default RK44 step: its phase error)."""
     p = Parameters(mu=0.0)
     r = simulate(mb0, 40.0, 2e5, 30.0)
     assert isinstance(r, SimulationResult) and r.model == "multibody/matched"
@@ -266,8 +460,6 @@ def test_fig7_limit_cycle_amplitude_and_frequency(mb0: GearModel) -> None:
     ref = reduced_simulate(p, 40.0, 2e5, 30.0).steady_state()
     ss = r.steady_state()
     assert ss.shimmy_type == "psi"
-    assert ss.psi_amplitude_deg == pytest.approx(ref.psi_amplitude_deg, rel=0.05)
-    assert ss.dominant_freq_hz["psi"] == pytest.approx(ref.dominant_freq_hz["psi"], rel=0.05)
     assert ss.psi_amplitude_deg == pytest.approx(ref.psi_amplitude_deg, rel=1e-3)
     assert ss.dominant_freq_hz["psi"] == pytest.approx(ref.dominant_freq_hz["psi"], rel=1e-4)
     assert ss.psi_amplitude_deg == pytest.approx(8.98, abs=0.01)
@@ -384,9 +576,11 @@ def test_backend_json_has_the_reduced_keys() -> None:
     be.linear(p.replace(k_psi=4e5), 60.0, 3e5)
     assert be.model(p) is m1
     assert be.model(p.replace(mu=10.0)) is not m1
-    hp = be.hopf(p, 2e5, 0.05, 350.0, False, n_grid=30)  # the CLI passes these positionally
-    assert {"v", "freq_hz", "lyapunov", "dominant_dof"} <= set(hp[0])
-    assert hp[0]["lyapunov"] is None
+    hp = be.hopf(p, 2e5, 0.05, 350.0, False)  # the CLI passes these positionally
+    assert isinstance(hp[0], HopfPoint)       # the engine's type, as for the reduced model
+    assert [round(h.param, 4) for h in hp] == [4.4775, 128.3519]
+    assert hp[0].kind == "supercritical" and hp[0].dominant_dof == "psi"
+    assert be.problem(p).model_at(be.problem(p).p0) is m1
 
 
 def test_cli_linear_multibody_json() -> None:
@@ -419,8 +613,10 @@ def test_bad_inputs_name_the_parameter(mb0: GearModel) -> None:
         simulate(mb0, 40.0, 2e5, 0.1, init={"gamma": 1.0})
     with pytest.raises(ParameterError, match="mu"):
         mb0.set_parameters(p.replace(mu=30.0))
-    with pytest.raises(ParameterError, match="v_max"):
-        hopf_points(mb0, 2e5, v_min=10.0, v_max=5.0)
+    with pytest.raises(ParameterError, match="V window"):
+        hopf_points(MultibodyProblem(p), 2e5, v_min=10.0, v_max=5.0)
+    with pytest.raises(ParameterError, match="V"):
+        MultibodyProblem(p).check_parameters(np.r_[-1.0, MultibodyProblem(p).p0[1:]])
     with pytest.raises(ParameterError, match="mass"):
         MultibodyBackend(mass="heavy")
 
