@@ -27,7 +27,7 @@ from .errors import ParameterError
 from .io import atomic_write_text, load_dataclass, save_dataclass
 from .settings import worst_status
 
-__all__ = ["BranchMixin", "concatenate"]
+__all__ = ["BranchMixin", "concatenate", "stacked_columns", "write_csv", "to_frame"]
 
 B = TypeVar("B", bound="BranchMixin")
 
@@ -107,36 +107,24 @@ class BranchMixin:
                 cols[name] = v
         return cols
 
-    def to_dataframe(self):
-        """One row per point (pandas, an optional dependency: ``pip install pandas``)."""
-        try:
-            import pandas as pd
-        except ImportError as exc:
-            raise ImportError("to_dataframe needs pandas: pip install pandas "
-                              "(or use to_csv)") from exc
-        df = pd.DataFrame(self._columns())
-        labels = [""] * len(self)
-        for s in getattr(self, self._points_field):
-            if 0 <= s.index < len(labels):
-                labels[s.index] = (labels[s.index] + "," if labels[s.index] else "") + s.type
-        df["special"] = labels
-        return df
-
-    def to_csv(self, path: str | Path) -> None:
-        """Write :meth:`_columns` (one row per point, a 'special' column with the labels of the
-        special points nearest each row) as CSV, atomically."""
-        cols = self._columns()
+    def table(self) -> dict[str, np.ndarray]:
+        """One column per quantity (:meth:`_columns`) and a 'special' column with the labels of
+        the special points nearest each row."""
+        cols = dict(self._columns())
         labels = [""] * len(self)
         for s in getattr(self, self._points_field):
             if 0 <= s.index < len(labels):
                 labels[s.index] = (labels[s.index] + ";" if labels[s.index] else "") + s.type
-        buf = _io.StringIO()
-        w = csv.writer(buf)
-        names = list(cols) + ["special"]
-        w.writerow(names)
-        for i in range(len(self)):
-            w.writerow([_cell(cols[c][i]) for c in cols] + [labels[i]])
-        atomic_write_text(path, buf.getvalue())
+        cols["special"] = np.array(labels, dtype=object)
+        return cols
+
+    def to_dataframe(self):
+        """One row per point (pandas, an optional dependency: ``pip install pandas``)."""
+        return to_frame(self.table())
+
+    def to_csv(self, path: str | Path) -> None:
+        """Write :meth:`table` as CSV (one row per point), atomically."""
+        write_csv(self.table(), path)
 
     # ------------------------------------------------------------------ files
     def save(self, path: str | Path) -> None:
@@ -149,7 +137,64 @@ class BranchMixin:
         return load_dataclass(cls, path)
 
 
+def stacked_columns(parts) -> dict[str, np.ndarray]:
+    """The tables of several branches or curves one under the other.
+
+    ``parts`` is a sequence of ``(tags, branch)``: every row of ``branch.table()`` gets the
+    (constant) columns of the dict ``tags`` (e.g. ``{"branch": 2, "origin": "hopf V=3.1"}``).
+    Columns missing from a part are left empty (nan or '').
+    """
+    tables = []
+    for tags, br in parts:
+        t = dict(tags)
+        body = br.table()
+        n = len(br)
+        cols = {k: np.full(n, v, dtype=object if isinstance(v, str) else
+                           int if isinstance(v, (int, np.integer)) else float)
+                for k, v in t.items()}
+        cols.update(body)
+        tables.append((n, cols))
+    names: list[str] = []
+    for _, cols in tables:
+        names += [k for k in cols if k not in names]
+    out: dict[str, np.ndarray] = {}
+    for name in names:
+        pieces = []
+        for n, cols in tables:
+            if name in cols:
+                pieces.append(np.asarray(cols[name], dtype=object))
+            else:
+                pieces.append(np.full(n, "", dtype=object))
+        out[name] = np.concatenate(pieces) if pieces else np.zeros(0, dtype=object)
+    return out
+
+
+def to_frame(columns: dict[str, np.ndarray]):
+    """A pandas DataFrame of ``columns`` (pandas is optional: ``pip install pandas``)."""
+    try:
+        import pandas as pd
+    except ImportError as exc:
+        raise ImportError("to_dataframe needs pandas: pip install pandas (or use to_csv)") \
+            from exc
+    df = pd.DataFrame({k: list(v) for k, v in columns.items()})
+    return df.infer_objects()
+
+
+def write_csv(columns: dict[str, np.ndarray], path: str | Path) -> None:
+    """Write ``columns`` (equal lengths) as CSV with a header row, atomically."""
+    buf = _io.StringIO()
+    w = csv.writer(buf)
+    names = list(columns)
+    w.writerow(names)
+    n = len(next(iter(columns.values()))) if columns else 0
+    for i in range(n):
+        w.writerow([_cell(columns[c][i]) for c in names])
+    atomic_write_text(path, buf.getvalue())
+
+
 def _cell(v: Any) -> Any:
+    if isinstance(v, (bool, np.bool_)):
+        return int(v)
     if isinstance(v, (np.floating, float)):
         return repr(float(v))
     if isinstance(v, (np.integer, int)):
