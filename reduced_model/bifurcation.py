@@ -24,6 +24,7 @@ import numpy as np
 
 from .continuation import (ContinuationSettings, CycleBranch, EquilibriumBranch, HopfPoint,
                            Status, continuation)
+from .continuation.branch import stacked_columns, to_frame, write_csv
 from .continuation.settings import worst_status
 from .discovery import OrbitSearch, periodic_branches
 from .errors import ParameterError
@@ -174,6 +175,20 @@ class BifurcationDiagram:
     def stable_intervals(self) -> list[tuple[float, float, str]]:
         """Stable intervals of all branches, sorted."""
         return sorted(iv for br in self.branches for iv in br.stable_intervals())
+
+    def table(self) -> dict[str, np.ndarray]:
+        """All branches one under the other (columns of :meth:`CycleBranch.table` plus
+        ``branch`` (index) and ``origin``)."""
+        return stacked_columns([({"branch": k, "origin": o}, br)
+                                for k, (br, o) in enumerate(zip(self.branches, self.origins))])
+
+    def to_dataframe(self):
+        """:meth:`table` as a pandas DataFrame (pandas is optional)."""
+        return to_frame(self.table())
+
+    def to_csv(self, path: str) -> None:
+        """Write :meth:`table` as CSV, atomically."""
+        write_csv(self.table(), path)
 
     def save(self, path: str) -> None:
         """Write to ``.npz`` atomically."""

@@ -28,6 +28,7 @@ import numpy as np
 from .bifurcation import BifurcationDiagram, bifurcation_diagram
 from .continuation import (Codim2Point, ContinuationSettings, CycleCurve, HopfCurve,
                            HopfPoint, OrbitGuess, Status, Window, concatenate, continuation)
+from .continuation.branch import stacked_columns, to_frame, write_csv
 from .continuation.collocation import CollocationMesh
 from .continuation.settings import worst_status
 from .errors import ConvergenceError, ParameterError
@@ -159,6 +160,22 @@ class Diagram2D:
         """Largest distance of a region boundary to its curve (window units; nan if none)."""
         d = [b.distance for b in self.boundary if math.isfinite(b.distance)]
         return max(d) if d else math.nan
+
+    def table(self) -> dict[str, np.ndarray]:
+        """All curves one under the other: columns ``curve`` (index), ``type`` (hopf, lpc,
+        tr), V, Fz and the curve's own columns (freq_hz, period, ...)."""
+        parts = [({"curve": k, "type": t}, c) for k, (t, c) in enumerate(
+            [("hopf", c) for c in self.hopf_curves] + [("lpc", c) for c in self.lpc_curves]
+            + [("tr", c) for c in self.tr_curves])]
+        return stacked_columns(parts)
+
+    def to_dataframe(self):
+        """:meth:`table` as a pandas DataFrame (pandas is optional)."""
+        return to_frame(self.table())
+
+    def to_csv(self, path: str) -> None:
+        """Write :meth:`table` as CSV, atomically."""
+        write_csv(self.table(), path)
 
     def save(self, path: str) -> None:
         """Write to ``.npz`` atomically."""

@@ -264,3 +264,18 @@ def test_hopf_scan_reports_window_errors() -> None:
         hopf_points(Parameters(), 2e5, 10.0, 5.0)
     with pytest.raises(ParameterError, match="Fz"):
         hopf_points(Parameters(), -1.0)
+
+
+def test_diagram_exports_one_row_per_orbit(tmp_path, fig9b) -> None:
+    import csv
+    fig9b.to_csv(tmp_path / "d.csv")
+    rows = list(csv.DictReader((tmp_path / "d.csv").open()))
+    assert len(rows) == sum(len(br) for br in fig9b.branches)
+    tr = [r for r in rows if "TR" in r["special"]]
+    assert {round(float(r["V"]), 1) for r in tr} >= {20.0, 205.7}   # the torus points' orbits
+    k = fig9b.branches.index(max(fig9b.branches, key=len))
+    mine = [r for r in rows if int(r["branch"]) == k]
+    np.testing.assert_allclose([float(r["period"]) for r in mine], fig9b.branches[k].period)
+    pd = pytest.importorskip("pandas")
+    df = fig9b.to_dataframe()
+    assert isinstance(df, pd.DataFrame) and len(df) == len(rows)
