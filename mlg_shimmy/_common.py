@@ -37,9 +37,10 @@ __all__ = ["CliError", "Interrupted", "Incomplete", "finite_float", "positive_fl
            "check_fz_window", "add_mesh_options", "check_mesh", "add_progress_option",
            "progress_enabled", "add_envelope_option", "check_envelope", "add_out_option",
            "add_plot_option", "check_output_dir", "check_output_file", "check_outputs",
-           "parameters_from_args", "mus_from_args", "read_params_file", "status_of", "finish", "print_json",
-           "write_json", "fail", "run_guarded", "EXIT_OK", "EXIT_INCOMPLETE", "EXIT_INPUT",
-           "EXIT_INTERRUPTED", "NTST_DEFAULT", "NCOL_DEFAULT", "NTST_MAX", "PLOT_SUFFIXES"]
+           "parameters_from_args", "mus_from_args", "read_params_file", "status_of", "finish",
+           "print_json", "write_json", "fail", "run_guarded", "EXIT_OK", "EXIT_INCOMPLETE",
+           "EXIT_INPUT", "EXIT_INTERRUPTED", "NTST_DEFAULT", "NCOL_DEFAULT", "NTST_MAX",
+           "PLOT_SUFFIXES"]
 
 EXIT_OK, EXIT_INCOMPLETE, EXIT_INPUT, EXIT_INTERRUPTED = 0, 1, 2, 130
 
@@ -52,6 +53,8 @@ NTST_MAX = 1000
 #: Figure formats ``--plot`` writes (matplotlib's).
 PLOT_SUFFIXES = (".png", ".pdf", ".svg", ".svgz", ".jpg", ".jpeg", ".eps", ".ps", ".tif",
                  ".tiff", ".webp", ".pgf")
+#: Suffixes that mark a file name where a directory is expected.
+_FILE_SUFFIXES = {".npz", ".npy", ".json", ".csv", ".txt", ".html", ".md"} | set(PLOT_SUFFIXES)
 #: Fields of Parameters that have their own option.
 OWN_OPTION = {"mu": "--mu", "rho": "--rho"}
 
@@ -282,11 +285,12 @@ def check_envelope(option: str, *, v: float | None = None, fz: float | None = No
 
 
 def add_out_option(p: argparse.ArgumentParser, files: str, *, required: bool = False,
-                   default: str | None = None) -> None:
+                   default: str | None = None,
+                   replaced: str = "files of these names are replaced") -> None:
     """--out DIR: the directory the command writes ``files`` into."""
     p.add_argument("--out", metavar="DIR", required=required, default=default,
-                   help=f"directory to write {files} into (created if needed; files of these "
-                        "names are replaced" + (f"; default {default}" if default else "") + ")")
+                   help=f"directory to write {files} into (created if needed; {replaced}"
+                        + (f"; default {default}" if default else "") + ")")
 
 
 def add_plot_option(p: argparse.ArgumentParser, what: str) -> None:
@@ -327,7 +331,10 @@ def check_output_dir(option: str, path: str, names: Sequence[str] = ()) -> Path:
         raise CliError(f"{option}: give a directory")
     p = Path(path)
     if p.exists() and not p.is_dir():
-        raise CliError(f"{option} {path!r} is an existing file; --out names a directory")
+        raise CliError(f"{option} {path!r} is an existing file; {option} names a directory")
+    if not p.exists() and p.suffix.lower() in _FILE_SUFFIXES:
+        raise CliError(f"{option} {path!r} looks like a file name; {option} names a directory "
+                       f"(the command writes {', '.join(names) or 'its files'} into it)")
     _check_writable_dir(option, path, p if p.exists() else _nearest_existing(p))
     for name in names:
         q = p / name

@@ -50,8 +50,19 @@ class ReducedBackend:
              progress: bool = False) -> list[dict]:
         from reduced_model.bifurcation import hopf_points
 
-        return [h.summary() for h in hopf_points(params, Fz, v_min, v_max,
-                                                 progress=progress).hopf]
+        scan = hopf_points(params, Fz, v_min, v_max, progress=progress)
+        return HopfRecords(scan.summary(), status=str(scan.status), message=scan.message)
+
+
+class HopfRecords(list):
+    """Hopf records (dicts) with the ``status`` and ``message`` of the scan behind them
+    (only a ``completed`` scan lists every Hopf point of the window)."""
+
+    def __init__(self, records: Sequence[dict], *, status: str = "completed",
+                 message: str = "") -> None:
+        super().__init__(records)
+        self.status = status
+        self.message = message
 
 
 def add_model_options(p: argparse.ArgumentParser) -> None:

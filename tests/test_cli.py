@@ -33,17 +33,19 @@ def test_linear_json(capsys) -> None:
 
 
 def test_simulate_json_and_files(capsys, tmp_path) -> None:
-    out_file, png = tmp_path / "r.npz", tmp_path / "r.png"
+    out_file, png = tmp_path / "run" / "simulation.npz", tmp_path / "r.png"
     code, out, _ = run(capsys, "simulate", "--mu", "0", "--v", "40", "--fz", "2e5", "--t-end",
-                       "8", "--out", str(out_file), "--plot", str(png), "--json")
+                       "8", "--out", str(tmp_path / "run"), "--plot", str(png), "--json")
     assert code == 0
     d = json.loads(out)
     for key in ("psi_amplitude_deg", "delta_tilde_amplitude_mm", "beta_tilde_amplitude_mm",
                 "dominant_freq_hz", "shimmy_type"):
         assert key in d
     assert set(d["dominant_freq_hz"]) == {"psi", "delta", "beta", "lambda"}
-    assert d["shimmy_type"] == "psi"
+    assert d["shimmy_type"] == "psi" and d["status"] == "completed"
     assert out_file.stat().st_size > 1000 and png.stat().st_size > 10000
+    saved = json.loads((tmp_path / "run" / "simulation.json").read_text())
+    assert saved["status"] == "completed" and saved["shimmy_type"] == "psi"
 
 
 def test_simulate_init_and_impulse(capsys) -> None:

@@ -3,9 +3,16 @@
 from __future__ import annotations
 
 import argparse
+from pathlib import Path
 
-from .._common import (CliError, add_geometry_options, add_v_window, check_v_window,
-                       nonneg_float, parameters_from_args, print_json, run_guarded)
+from .._common import (Incomplete, add_geometry_options, add_mesh_options, add_out_option,
+                       add_plot_option, add_progress_option, add_v_window, check_envelope,
+                       check_outputs, check_v_window, finish, nonneg_float,
+                       parameters_from_args, print_json, progress_enabled, run_guarded,
+                       write_json)
+
+#: Files written into --out DIR.
+OUT_NPZ, OUT_JSON = "branches.npz", "branches.json"
 
 
 def register(sub: "argparse._SubParsersAction") -> None:
@@ -18,37 +25,53 @@ def register(sub: "argparse._SubParsersAction") -> None:
     p.add_argument("--fz", type=nonneg_float("--fz", "N"), required=True,
                    help="vertical force Fz [N] (>= 0)")
     add_v_window(p)
-    p.add_argument("--ntst", type=int, default=40, help="collocation mesh intervals (default 40)")
-    p.add_argument("--ncol", type=int, default=4,
-                   help="collocation points per interval (default 4)")
+    add_mesh_options(p)
     p.add_argument("--no-isolas", action="store_true",
                    help="skip the search for isolas by simulation")
-    p.add_argument("--out", metavar="FILE", help="save the diagram (.npz)")
-    p.add_argument("--plot", metavar="PNG", help="plot max psi and max delta~ against V")
-    p.add_argument("--progress", action="store_true", help="show progress bars")
+    add_out_option(p, f"{OUT_NPZ} (the diagram, with its status) and {OUT_JSON} (its summary)")
+    add_plot_option(p, "plot max psi and max delta~ against V")
+    add_progress_option(p)
     p.add_argument("--json", action="store_true",
                    help="print a JSON list of branches with special_points and stable_intervals")
-    p.set_defaults(run=lambda a: run_guarded("mlg-shimmy branch", lambda: _run(a)))
+    p.set_defaults(run=lambda a: run_guarded("mlg-shimmy branch", lambda: _run(a), a))
 
 
 def _run(args: argparse.Namespace) -> int:
     from reduced_model.bifurcation import bifurcation_diagram
 
     check_v_window(args)
-    if args.ntst < 4 or not 2 <= args.ncol <= 7:
-        raise CliError(f"--ntst {args.ntst} must be >= 4 and --ncol {args.ncol} in [2, 7]")
+    check_envelope("--fz", fz=args.fz)
+    check_outputs(args, (OUT_NPZ, OUT_JSON))
     params = parameters_from_args(args)
     d = bifurcation_diagram(params, args.fz, args.v_min, args.v_max, ntst=args.ntst,
-                            ncol=args.ncol, isolas=not args.no_isolas, progress=args.progress)
+                            ncol=args.ncol, isolas=not args.no_isolas,
+                            progress=progress_enabled(args))
+    saved = ""
     if args.out:
-        d.save(args.out)
+        out = Path(args.out)
+        d.save(str(out / OUT_NPZ))
+        write_json(out / OUT_JSON, d.to_json())
+        saved = str(out / OUT_NPZ)
+    n_pts = sum(len(b.param) for b in d.branches)
+    try:
+        finish(d, finished=f"{len(d.branches)} branch(es) of periodic orbits ({n_pts} points, "
+                           "the last one partial)", saved=saved)
+    except Incomplete:
+        if not args.json:
+            _print(d, params, args, "INCOMPLETE (partial branches, no verdict) - ")
+        raise
     if args.plot:
         from reduced_model.plotting import plot_bifurcation_panels, save_figure
         save_figure(plot_bifurcation_panels([d], ("psi", "delta")), args.plot)
     if args.json:
         print_json(d.summary())
         return 0
-    print(f"periodic orbits in V, mu = {params.mu:g} deg, Fz = {args.fz:g} N:")
+    _print(d, params, args)
+    return 0
+
+
+def _print(d, params, args: argparse.Namespace, head: str = "") -> None:
+    print(f"{head}periodic orbits in V, mu = {params.mu:g} deg, Fz = {args.fz:g} N:")
     for b in d.summary():
         print(f"- branch from {b['origin']} ({b['n_points']} points; {b['message']})")
         for s in b["special_points"]:
@@ -58,4 +81,3 @@ def _run(args: argparse.Namespace) -> int:
             print(f"    stable {dof}-shimmy for V in ({a:.4f}, {bb:.4f})")
     for note in d.notes:
         print(f"  note: {note}")
-    return 0

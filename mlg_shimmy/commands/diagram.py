@@ -7,31 +7,38 @@ from pathlib import Path
 
 from reduced_model.parameters import V_MIN_DEFAULT
 
-from .._common import (CliError, add_geometry_options, finite_float, nonneg_float,
-                       parameters_from_args, print_json, positive_float, run_guarded)
+from .._common import (Incomplete, Interrupted, add_fz_window, add_geometry_options,
+                       add_mesh_options, add_mu_list_option, add_out_option, add_plot_option,
+                       add_progress_option, add_v_window, check_fz_window, check_outputs,
+                       check_v_window, finish, int_option, mus_from_args, parameters_from_args,
+                       print_json, progress_enabled, run_guarded)
+
+#: Default collocation mesh of the diagrams' slices (their curves use 25 intervals).
+DIAGRAM_NTST = 20
+PAPER_MU = (0.0, 7.0, 20.0, 22.0, 24.0, 40.0, 60.0, 90.0)
+ATLAS_FIGURES = ("fig11_hopf_frequency.png", "fig12_regions.png")
 
 
 def _window_options(p: argparse.ArgumentParser, slices: int = 24) -> None:
-    p.add_argument("--v-min", type=positive_float("--v-min", "m/s"), default=V_MIN_DEFAULT,
-                   help=f"lower end of V [m/s] (default {V_MIN_DEFAULT})")
-    p.add_argument("--v-max", type=positive_float("--v-max", "m/s"), default=350.0,
-                   help="upper end of V [m/s] (default 350)")
-    p.add_argument("--fz-min", type=nonneg_float("--fz-min", "N"), default=0.0,
-                   help="lower end of Fz [N] (default 0)")
-    p.add_argument("--fz-max", type=positive_float("--fz-max", "N"), default=1e6,
-                   help="upper end of Fz [N] (default 1e6)")
-    p.add_argument("--slices", type=int, default=slices,
-                   help=f"one-parameter slices in Fz behind the regions (default {slices})")
-    p.add_argument("--ntst", type=int, default=20, help="collocation intervals (default 20)")
+    add_v_window(p, V_MIN_DEFAULT, 350.0)
+    add_fz_window(p, 0.0, 1e6)
+    p.add_argument("--slices", type=int_option("--slices", 2, 200), default=slices,
+                   help=f"one-parameter slices in Fz behind the regions, 2..200 (default "
+                        f"{slices})")
+    add_mesh_options(p, ntst=DIAGRAM_NTST, ncol=False,
+                     why=" for the slices of a diagram; its curves use 25")
 
 
 def _kwargs(args: argparse.Namespace) -> dict:
-    if args.v_min >= args.v_max or args.fz_min >= args.fz_max:
-        raise CliError("the window needs --v-min < --v-max and --fz-min < --fz-max")
-    if args.slices < 2 or args.ntst < 4:
-        raise CliError(f"--slices {args.slices} must be >= 2 and --ntst {args.ntst} >= 4")
+    check_v_window(args)
+    check_fz_window(args)
     return dict(v_min=args.v_min, v_max=args.v_max, fz_min=args.fz_min, fz_max=args.fz_max,
                 n_slices=args.slices, ntst=args.ntst)
+
+
+def _workers_option(p: argparse.ArgumentParser, what: str) -> None:
+    p.add_argument("--workers", type=int_option("--workers", 1, 64), default=2,
+                   help=f"{what}, 1..64 (default 2)")
 
 
 def register(sub: "argparse._SubParsersAction") -> None:
@@ -42,47 +49,52 @@ def register(sub: "argparse._SubParsersAction") -> None:
                     "beta-shimmy from a family of one-parameter slices.")
     add_geometry_options(p)
     _window_options(p)
-    p.add_argument("--workers", type=int, default=2, help="processes for the slices (default 2)")
-    p.add_argument("--out", metavar="DIR", help="save the diagram as DIR/mu_<mu>.npz")
-    p.add_argument("--plot", metavar="PNG", help="plot curves and regions (and the Hopf "
-                                                  "frequency panel)")
-    p.add_argument("--progress", action="store_true", help="show progress bars")
+    _workers_option(p, "processes for the slices")
+    add_out_option(p, "mu_<mu>.npz (the diagram, with its status; the atlas reads it)")
+    add_plot_option(p, "plot curves and regions (and the Hopf frequency panel)")
+    add_progress_option(p)
     p.add_argument("--json", action="store_true",
                    help="print curves and codim2_points as JSON")
-    p.set_defaults(run=lambda a: run_guarded("mlg-shimmy diagram", lambda: _run_diagram(a)))
+    p.set_defaults(run=lambda a: run_guarded("mlg-shimmy diagram", lambda: _run_diagram(a), a))
 
     q = sub.add_parser(
         "atlas", help="diagrams for a list of mu (all panels of Figs. 11 and 12)",
         description="Two-parameter diagrams for several side-stay angles, in parallel (local "
                     "processes or a Dask cluster). Finished panels are saved as they complete "
                     "and a rerun skips them.")
-    q.add_argument("--mu-list", default="0,7,20,22,24,40,60,90",
-                   help="comma-separated side-stay angles [deg] (default: the paper's)")
-    q.add_argument("--rho", type=finite_float("--rho", "deg", -80, 80), default=None,
-                   help="attachment-point inclination rho [deg] (default 0)")
-    q.add_argument("--param", action="append", default=[], metavar="NAME=VALUE",
-                   help="override a Table 1 field (units as in Parameters); repeatable")
-    q.add_argument("--params", metavar="FILE", default=None, help="JSON parameter file")
+    add_mu_list_option(q, default=PAPER_MU, what="side-stay angles of the panels")
+    add_geometry_options(q, mu=False)
     _window_options(q, slices=16)
-    q.add_argument("--out", metavar="DIR", required=True, help="directory of the panels")
+    add_out_option(q, "mu_<mu>.npz (one per panel) and " + ", ".join(ATLAS_FIGURES),
+                   required=True, replaced="panels already there are loaded, not recomputed")
     q.add_argument("--scheduler", metavar="ADDRESS", default=None,
                    help="Dask scheduler address (needs dask.distributed)")
-    q.add_argument("--workers", type=int, default=2,
-                   help="local processes when no scheduler is given (default 2)")
-    q.add_argument("--progress", action="store_true", help="show a progress bar")
+    _workers_option(q, "local processes when no scheduler is given")
+    add_progress_option(q)
     q.add_argument("--json", action="store_true", help="print a summary per panel as JSON")
-    q.set_defaults(run=lambda a: run_guarded("mlg-shimmy atlas", lambda: _run_atlas(a)))
+    q.set_defaults(run=lambda a: run_guarded("mlg-shimmy atlas", lambda: _run_atlas(a), a))
 
 
 def _run_diagram(args: argparse.Namespace) -> int:
+    from reduced_model.atlas import panel_path
     from reduced_model.diagram2d import two_parameter_diagram
 
+    kwargs = _kwargs(args)
     params = parameters_from_args(args)
-    d = two_parameter_diagram(params, workers=max(1, args.workers), progress=args.progress,
-                              **_kwargs(args))
-    if args.out:
-        from reduced_model.atlas import panel_path
-        d.save(str(panel_path(args.out, params.mu)))
+    target = panel_path(args.out, params.mu) if args.out else None
+    check_outputs(args, (target.name,) if target is not None else ())
+    d = two_parameter_diagram(params, workers=args.workers, progress=progress_enabled(args),
+                              **kwargs)
+    if target is not None:
+        d.save(str(target))
+    try:
+        finish(d, finished=f"{len(d.slices)} slices and {len(d.hopf_curves)} Hopf, "
+                           f"{len(d.lpc_curves)} LPC, {len(d.tr_curves)} TR curves",
+               saved=str(target) if target is not None else "")
+    except Incomplete:
+        if not args.json:
+            _print_diagram(d, params, "INCOMPLETE (partial diagram, no verdict) - ")
+        raise
     if args.plot:
         import matplotlib.pyplot as plt
 
@@ -96,7 +108,12 @@ def _run_diagram(args: argparse.Namespace) -> int:
     if args.json:
         print_json(d.to_json())
         return 0
-    print(f"(V, Fz) diagram, mu = {params.mu:g} deg: {len(d.hopf_curves)} Hopf, "
+    _print_diagram(d, params)
+    return 0
+
+
+def _print_diagram(d, params, head: str = "") -> None:
+    print(f"{head}(V, Fz) diagram, mu = {params.mu:g} deg: {len(d.hopf_curves)} Hopf, "
           f"{len(d.lpc_curves)} LPC and {len(d.tr_curves)} TR curves; "
           f"{d.timings.get('total', 0):.1f} s")
     for pt in d.codim2:
@@ -105,37 +122,57 @@ def _run_diagram(args: argparse.Namespace) -> int:
           "(window units)")
     for n in d.notes[:20]:
         print(f"  note: {n}")
-    return 0
 
 
 def _run_atlas(args: argparse.Namespace) -> int:
-    from reduced_model.atlas import atlas
-    from reduced_model.plotting import save_figure
-    from reduced_model.plotting2d import plot_atlas
+    from reduced_model.atlas import atlas, panel_path
+    from reduced_model.continuation.interrupt import is_interrupt
+
+    mus = mus_from_args(args)
+    kwargs = _kwargs(args)
+    base = parameters_from_args(args)
+    out = Path(args.out)
+    check_outputs(args, [panel_path(out, m).name for m in mus] + list(ATLAS_FIGURES))
+
+    def kept() -> str:
+        n = sum(panel_path(out, m).is_file() for m in mus)
+        return (f"{n} of {len(mus)} panels finished and kept in {out} (a rerun computes only "
+                "the missing ones)")
 
     try:
-        mus = [float(m) for m in args.mu_list.split(",") if m.strip()]
-    except ValueError:
-        raise CliError(f"--mu-list {args.mu_list!r}: expected comma-separated numbers [deg]")
-    for m in mus:
-        if not -90 <= m <= 90:
-            raise CliError(f"--mu-list: {m:g} deg is outside [-90, 90] deg")
-    args.mu = None
-    base = parameters_from_args(args)
-    diags = atlas(mus, args.out, base=base, scheduler=args.scheduler,
-                  workers=max(1, args.workers), progress=args.progress, **_kwargs(args))
-    out = Path(args.out)
-    save_figure(plot_atlas(diags, "frequency"), out / "fig11_hopf_frequency.png")
-    save_figure(plot_atlas(diags, "regions"), out / "fig12_regions.png")
-    summary = [{"mu": d.params.mu, "hopf_curves": len(d.hopf_curves),
-                "lpc_curves": len(d.lpc_curves), "tr_curves": len(d.tr_curves),
+        diags = atlas(mus, out, base=base, scheduler=args.scheduler, workers=args.workers,
+                      progress=progress_enabled(args), **kwargs)
+    except (KeyboardInterrupt, SystemError) as exc:
+        if not is_interrupt(exc):
+            raise
+        raise Interrupted(f"interrupted: {kept()}") from None
+    summary = [{"mu": d.params.mu, "status": str(getattr(d, "status", "completed")),
+                "hopf_curves": len(d.hopf_curves), "lpc_curves": len(d.lpc_curves),
+                "tr_curves": len(d.tr_curves),
                 "codim2_points": [{"type": p.type, "v": p.a, "fz": p.b} for p in d.codim2],
                 "seconds": d.timings.get("total")} for d in diags]
+    try:
+        for d in diags:
+            finish(d, finished=kept())
+    except Incomplete:
+        if not args.json:
+            print("INCOMPLETE (some panels stopped early; no figures written):")
+            _print_atlas(summary)
+        raise
+    from reduced_model.plotting import save_figure
+    from reduced_model.plotting2d import plot_atlas
+    save_figure(plot_atlas(diags, "frequency"), out / ATLAS_FIGURES[0])
+    save_figure(plot_atlas(diags, "regions"), out / ATLAS_FIGURES[1])
     if args.json:
         print_json(summary)
         return 0
+    _print_atlas(summary)
+    print(f"wrote {out / ATLAS_FIGURES[0]} and {out / ATLAS_FIGURES[1]}")
+    return 0
+
+
+def _print_atlas(summary: list[dict]) -> None:
     for s in summary:
         print(f"mu = {s['mu']:5g} deg: {s['hopf_curves']} Hopf, {s['lpc_curves']} LPC, "
-              f"{s['tr_curves']} TR curves, {len(s['codim2_points'])} codim-2 points")
-    print(f"wrote {out / 'fig11_hopf_frequency.png'} and {out / 'fig12_regions.png'}")
-    return 0
+              f"{s['tr_curves']} TR curves, {len(s['codim2_points'])} codim-2 points"
+              + ("" if s["status"] == "completed" else f" ({s['status']})"))

@@ -4,8 +4,9 @@ from __future__ import annotations
 
 import argparse
 
-from .._common import (add_geometry_options, add_v_window, check_v_window,
-                       nonneg_float, parameters_from_args, print_json, run_guarded)
+from .._common import (add_geometry_options, add_progress_option, add_v_window, check_envelope,
+                       check_v_window, finish, nonneg_float, parameters_from_args, print_json,
+                       progress_enabled, run_guarded)
 from ..backends import add_model_options, backend_from_args
 
 
@@ -20,17 +21,20 @@ def register(sub: "argparse._SubParsersAction") -> None:
                    help="vertical force Fz [N] (>= 0)")
     add_v_window(p)
     add_model_options(p)
-    p.add_argument("--progress", action="store_true", help="show a progress bar")
+    add_progress_option(p)
     p.add_argument("--json", action="store_true",
                    help='print a JSON list of {"v", "freq_hz", "lyapunov", "dominant_dof"}')
-    p.set_defaults(run=lambda a: run_guarded("mlg-shimmy hopf", lambda: _run(a)))
+    p.set_defaults(run=lambda a: run_guarded("mlg-shimmy hopf", lambda: _run(a), a))
 
 
 def _run(args: argparse.Namespace) -> int:
     check_v_window(args)
+    check_envelope("--fz", fz=args.fz)
     params = parameters_from_args(args)
     backend = backend_from_args(args)
-    records = backend.hopf(params, args.fz, args.v_min, args.v_max, args.progress)
+    records = backend.hopf(params, args.fz, args.v_min, args.v_max, progress_enabled(args))
+    finish(records, finished=f"straight rolling in V up to the point reached, "
+                             f"{len(records)} Hopf point(s) so far")
     if args.json:
         print_json(records)
         return 0

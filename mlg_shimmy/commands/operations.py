@@ -8,21 +8,44 @@ from pathlib import Path
 
 from .._common import (
     CliError,
+    Incomplete,
+    Interrupted,
+    add_fz_window,
     add_geometry_options,
-    finite_float,
-    nonneg_float,
+    add_mesh_options,
+    add_mu_list_option,
+    add_out_option,
+    add_plot_option,
+    add_progress_option,
+    add_v_window,
+    check_envelope,
+    check_fz_window,
+    check_outputs,
+    check_v_window,
+    finish,
+    int_option,
+    mus_from_args,
     parameters_from_args,
     positive_float,
     print_json,
+    progress_enabled,
     run_guarded,
+    status_of,
+    write_json,
 )
+
+#: Files written into --out DIR.
+PATH_FILES = ("risk.npz", "risk.json", "path.csv", "curves.npz")
+DAMPER_FILES = ("damper.npz", "damper.json")
 
 
 def _path_options(p: argparse.ArgumentParser, *, required: bool) -> None:
     g = p.add_mutually_exclusive_group(required=required)
     g.add_argument("--csv", metavar="FILE",
-                   help="path as a CSV table of V [m/s], Fz [N] rows in the order travelled "
-                        "(header optional, e.g. V_mps,Fz_N)")
+                   help="path as a CSV table of (V, Fz) rows in the order travelled; a header "
+                        "names the columns with units (V_mps or 'V [km/h]' or V_kt, Fz_N or "
+                        "Fz_kN), without one the columns are V [m/s], Fz [N]; every point must "
+                        "lie in the operating envelope; at most 10000 rows")
     g.add_argument("--takeoff", action="store_true",
                    help="take-off run Fz = static load (1 - (V / V_R)^2) from --v-start to "
                         "--vr (needs --static-load and --vr)")
@@ -53,6 +76,10 @@ def _build_path(args: argparse.Namespace):
         takeoff_path,
     )
 
+    for opt, kind in (("static_load", "fz"), ("vr", "v"), ("vtd", "v"), ("v_start", "v"),
+                      ("v_taxi", "v")):
+        if getattr(args, opt) is not None:
+            check_envelope(f"--{opt.replace('_', '-')}", **{kind: getattr(args, opt)})
     if args.csv:
         for opt in ("static_load", "vr", "vtd", "v_start", "v_taxi"):
             if getattr(args, opt) is not None:
@@ -80,18 +107,12 @@ def _build_path(args: argparse.Namespace):
     return None
 
 
-def _analysis_options(p: argparse.ArgumentParser) -> None:
-    p.add_argument("--ntst", type=int, default=40,
-                   help="collocation mesh intervals of the periodic orbits (default 40)")
+def _analysis_options(p: argparse.ArgumentParser, *, ncol: bool) -> None:
+    add_mesh_options(p, ncol=ncol)
     p.add_argument("--no-isolas", action="store_true",
                    help="skip the search by simulation for branches not born at a Hopf point "
                         "on the path (faster; misses isolas and shimmy born before the start "
                         "of the path)")
-
-
-def _check_ntst(args: argparse.Namespace) -> None:
-    if args.ntst < 4:
-        raise CliError(f"--ntst {args.ntst} must be >= 4")
 
 
 def register(sub: argparse._SubParsersAction) -> None:
@@ -105,26 +126,25 @@ def register(sub: argparse._SubParsersAction) -> None:
                     "straight rolling is stable too), with frequency and amplitude ranges.")
     add_geometry_options(p)
     _path_options(p, required=True)
-    _analysis_options(p)
-    p.add_argument("--out", metavar="DIR",
-                   help="write DIR/risk.npz (everything), DIR/risk.json (table and events), "
-                        "DIR/path.csv (the path nodes) and, with --plot, DIR/curves.npz")
-    p.add_argument("--plot", metavar="PNG",
-                   help="plot the path over the (V, Fz) diagram, coloured by risk, with the "
-                        "branches along it")
+    _analysis_options(p, ncol=True)
+    add_out_option(p, "risk.npz (everything), risk.json (status, table and events), path.csv "
+                      "(the path nodes) and, with --plot, curves.npz")
+    add_plot_option(p, "plot the path over the (V, Fz) diagram, coloured by risk, with the "
+                       "branches along it")
     p.add_argument("--diagram", metavar="FILE",
                    help="a two-parameter diagram (.npz from `mlg-shimmy diagram --out`) to "
-                        "draw under the path instead of the curves through its crossings")
+                        "draw under the path instead of the curves through its crossings "
+                        "(checked before the analysis)")
     p.add_argument("--no-curves", action="store_true",
                    help="with --plot: do not continue the (V, Fz) curves through the path's "
                         "bifurcation points (faster)")
-    p.add_argument("--progress", action="store_true", help="show progress bars")
+    add_progress_option(p)
     p.add_argument("--json", action="store_true",
                    help="print the risk intervals as a JSON list of {v_start, v_end [m/s], "
                         "kind, dominant_dof, freq_hz [Hz, min and max], fz_start, fz_end [N], "
                         "s_start, s_end [m/s], psi_amp_deg, delta_amp_mm, beta_amp_mm, "
                         "branch, bounded_by}")
-    p.set_defaults(run=lambda a: run_guarded("mlg-shimmy path", lambda: _run_path(a)))
+    p.set_defaults(run=lambda a: run_guarded("mlg-shimmy path", lambda: _run_path(a), a))
 
     q = sub.add_parser(
         "damper", help="least damping without stable shimmy along a path or over a box",
@@ -132,90 +152,108 @@ def register(sub: argparse._SubParsersAction) -> None:
                     "damping c_psi (or c_delta, c_beta) for which no stable shimmy exists "
                     "along a path or anywhere in an operating box, and the shimmy type that "
                     "sets it; for one or more side-stay angles mu.")
-    q.add_argument("--mu", type=finite_float("--mu", "deg", -90, 90), nargs="+", required=True,
-                   metavar="DEG", help="side-stay orientation angle(s) mu [deg]")
-    q.add_argument("--rho", type=finite_float("--rho", "deg", -80, 80), default=None,
-                   help="attachment-point inclination rho [deg] (default Table 1: 0)")
-    q.add_argument("--param", action="append", default=[], metavar="NAME=VALUE",
-                   help="override any Table 1 field, e.g. c_delta=600 [N m s/rad]; units as "
-                        "in `Parameters` (repeatable)")
-    q.add_argument("--params", metavar="FILE", default=None,
-                   help="JSON file of parameters (as written by Parameters.save)")
+    add_mu_list_option(q, default=None)
+    add_geometry_options(q, mu=False)
     q.add_argument("--damper", choices=("c_psi", "c_delta", "c_beta"), default="c_psi",
                    help="damping coefficient to size [N m s/rad] (default c_psi, torsional)")
-    q.add_argument("--v-min", type=positive_float("--v-min", "m/s"), default=1.0,
-                   help="box: lowest speed [m/s] (default 1; the model is singular at V = 0)")
-    q.add_argument("--v-max", type=positive_float("--v-max", "m/s"), default=80.0,
-                   help="box: highest speed [m/s] (default 80)")
-    q.add_argument("--fz-min", type=nonneg_float("--fz-min", "N"), default=0.0,
-                   help="box: lowest load [N] (default 0)")
-    q.add_argument("--fz-max", type=positive_float("--fz-max", "N"), default=4e5,
-                   help="box: highest load [N] (default 4e5)")
-    q.add_argument("--levels", type=int, default=5,
-                   help="box: load lines the box is analysed on (default 5)")
+    add_v_window(q, 1.0, 80.0, what="box: ")
+    add_fz_window(q, 0.0, 4e5, what="box: ")
+    q.add_argument("--levels", type=int_option("--levels", 1, 100), default=5,
+                   help="box: load lines the box is analysed on, 1..100 (default 5)")
     _path_options(q, required=False)
     q.add_argument("--c-max", type=positive_float("--c-max", "N m s/rad"), default=5000.0,
                    help="largest damping considered [N m s/rad] (default 5000)")
     q.add_argument("--margin", type=positive_float("--margin", "1"), default=0.01,
                    help="relative margin of the confirming analyses at c_min (1 + margin) "
                         "(default 0.01)")
-    _analysis_options(q)
-    q.add_argument("--workers", type=int, default=1,
-                   help="processes over the mu values (default 1)")
-    q.add_argument("--out", metavar="DIR",
-                   help="write DIR/damper.npz (all results) and DIR/damper.json (summaries)")
-    q.add_argument("--plot", metavar="PNG",
-                   help="plot the damping curves (one mu) or c_min against mu (several)")
-    q.add_argument("--progress", action="store_true", help="print the analyses as they run")
+    _analysis_options(q, ncol=False)
+    q.add_argument("--workers", type=int_option("--workers", 1, 64), default=1,
+                   help="processes over the mu values, 1..64 (default 1)")
+    add_out_option(q, "damper.npz (all results) and damper.json (status and summaries)")
+    add_plot_option(q, "plot the damping curves (one mu) or c_min against mu (several)")
+    add_progress_option(q)
     q.add_argument("--json", action="store_true",
                    help="print a JSON list, one object per mu: mu [deg], damper, c_min "
                         "[N m s/rad] (null if infeasible), limiting_type (psi, delta, beta), "
-                        "limiting_bifurcation (H, LPC, NS), v [m/s], fz [N], freq_hz [Hz], "
+                        "limiting_bifurcation (H, LPC, TR), v [m/s], fz [N], freq_hz [Hz], "
                         "feasible, confirmed, persistent, by_type")
-    q.set_defaults(run=lambda a: run_guarded("mlg-shimmy damper", lambda: _run_damper(a)))
+    q.set_defaults(run=lambda a: run_guarded("mlg-shimmy damper", lambda: _run_damper(a), a))
+
+
+def _has_status(obj) -> bool:
+    """Does a saved ``obj`` say itself whether it is complete?"""
+    return getattr(obj, "status", None) is not None
+
+
+def _save(obj, path: Path, complete: bool, notes: list[str]) -> str:
+    """Save a result if it is complete or says its own status; else note why not."""
+    if complete or _has_status(obj):
+        obj.save(str(path))
+        return str(path)
+    notes.append(f"{path.name} not written: the partial result does not record its status")
+    return ""
 
 
 def _run_path(args: argparse.Namespace) -> int:
     from reduced_model.operations.risk import analyze_path, crossing_curves
 
-    _check_ntst(args)
     params = parameters_from_args(args)
     path = _build_path(args)
-    if args.diagram and not Path(args.diagram).is_file():
-        raise CliError(f"--diagram {args.diagram!r}: no such file")
-    risk = analyze_path(params, path, ntst=args.ntst, isolas=not args.no_isolas,
-                        progress=args.progress)
+    check_outputs(args, PATH_FILES)
+    diagram = None
+    if args.diagram:
+        from reduced_model.diagram2d import Diagram2D
+        diagram = Diagram2D.load(args.diagram)     # ResultFileError names file and fault
+    risk = analyze_path(params, path, ntst=args.ntst, ncol=args.ncol,
+                        isolas=not args.no_isolas, progress=progress_enabled(args))
+    status, message = status_of(risk)
+    complete = status == "completed"
     out = Path(args.out) if args.out else None
+    saved, notes = "", []
     if out is not None:
-        out.mkdir(parents=True, exist_ok=True)
-        risk.save(str(out / "risk.npz"))
-        risk.save_json(str(out / "risk.json"))
+        saved = _save(risk, out / "risk.npz", complete, notes)
+        write_json(out / "risk.json", {"status": status, "message": message, **risk.summary()})
         path.to_csv(out / "path.csv")
-    if args.plot:
-        from reduced_model.operations.plotting import plot_path_risk
-        from reduced_model.plotting import save_figure
-        diagram = curves = None
-        if args.diagram:
-            from reduced_model.diagram2d import Diagram2D
-            try:
-                diagram = Diagram2D.load(args.diagram)
-            except (OSError, ValueError, KeyError) as exc:
-                raise CliError(f"--diagram {args.diagram!r}: {exc}") from None
-        elif not args.no_curves:
-            curves = crossing_curves(risk, progress=args.progress)
-            if out is not None:
-                curves.save(str(out / "curves.npz"))
-        save_figure(plot_path_risk(risk, diagram=diagram, curves=curves), args.plot)
+    try:
+        finish(risk, finished=f"{len(risk.branches)} branch(es) along the path, "
+                              f"{len(risk.events)} event(s) located", saved=saved)
+    except Incomplete:
+        if not args.json:
+            _print_path(risk, params, path, head="INCOMPLETE (partial analysis, no verdict) - ")
+        raise
+    try:
+        if args.plot:
+            from reduced_model.operations.plotting import plot_path_risk
+            from reduced_model.plotting import save_figure
+            curves = None
+            if diagram is None and not args.no_curves:
+                curves = crossing_curves(risk, progress=progress_enabled(args))
+                if out is not None:
+                    curves.save(str(out / "curves.npz"))
+            save_figure(plot_path_risk(risk, diagram=diagram, curves=curves), args.plot)
+    except KeyboardInterrupt:
+        raise Interrupted("interrupted after the analysis was finished, while plotting; "
+                          + (f"the analysis is saved to {saved}" if saved else
+                             "nothing saved")) from None
     if args.json:
         print_json([iv.to_dict() for iv in risk.intervals])
         return 0
-    print(f"mu = {params.mu:g} deg, {path.description} (arc length {path.length:.4g} m/s)")
+    _print_path(risk, params, path)
+    return 0
+
+
+def _print_path(risk, params, path, head: str = "") -> None:
+    print(f"{head}mu = {params.mu:g} deg, {path.description} (arc length {path.length:.4g} "
+          "m/s)")
     print("bifurcation points on the path:")
     for e in risk.events:
         extra = f" {e.detail}" if e.detail else ""
         print(f"  {e.type:4s} V = {e.V:9.4f} m/s  Fz = {e.Fz:11.6g} N  f = {e.freq_hz:7.3f} Hz"
               f"  {e.dominant_dof}{extra}")
-    if not risk.intervals:
+    if head:
+        print("risk table (partial):")
+        print("  " + risk.table().replace("\n", "\n  "))
+    elif not risk.intervals:
         print("no shimmy risk: straight rolling is stable along the whole path and no stable "
               "periodic orbit was found")
     else:
@@ -223,43 +261,38 @@ def _run_path(args: argparse.Namespace) -> int:
         print("  " + risk.table().replace("\n", "\n  "))
     for note in risk.notes:
         print(f"  note: {note}")
-    return 0
 
 
 def _run_damper(args: argparse.Namespace) -> int:
     from reduced_model.operations.damper import damper_study
 
-    _check_ntst(args)
-    if args.levels < 1:
-        raise CliError(f"--levels {args.levels} must be >= 1")
-    if args.workers < 1:
-        raise CliError(f"--workers {args.workers} must be >= 1")
     if not args.margin < 0.5:
         raise CliError(f"--margin {args.margin:g} must be below 0.5")
-    mus = list(args.mu)
-    ns = argparse.Namespace(**{**vars(args), "mu": None})
-    base = parameters_from_args(ns)
+    mus = mus_from_args(args)
+    base = parameters_from_args(args)
     if not getattr(base, args.damper) <= args.c_max:
         raise CliError(f"--c-max {args.c_max:g} N m s/rad must be at least the baseline "
                        f"{args.damper} = {getattr(base, args.damper):g} N m s/rad")
     path = _build_path(args)
     kw = dict(damper=args.damper, c_max=args.c_max, margin=args.margin,
-              isolas=not args.no_isolas, ntst=args.ntst, progress=args.progress)
+              isolas=not args.no_isolas, ntst=args.ntst, progress=progress_enabled(args))
     if path is None:
-        if args.v_min >= args.v_max:
-            raise CliError(f"--v-min {args.v_min:g} m/s must be below --v-max {args.v_max:g} "
-                           "m/s")
-        if args.fz_min >= args.fz_max:
-            raise CliError(f"--fz-min {args.fz_min:g} N must be below --fz-max "
-                           f"{args.fz_max:g} N")
+        check_v_window(args)
+        check_fz_window(args)
         kw.update(v_min=args.v_min, v_max=args.v_max, fz_min=args.fz_min, fz_max=args.fz_max,
                   n_levels=args.levels)
+    check_outputs(args, DAMPER_FILES)
     study = damper_study(base, mus, path=path, workers=args.workers, **kw)
+    status, message = status_of(study)
+    complete = status == "completed"
+    saved, notes = "", []
     if args.out:
         out = Path(args.out)
-        out.mkdir(parents=True, exist_ok=True)
-        study.save(str(out / "damper.npz"))
-        study.save_json(str(out / "damper.json"))
+        saved = _save(study, out / "damper.npz", complete, notes)
+        write_json(out / "damper.json", {"status": status, "message": message,
+                                         "results": [r.summary() for r in study.results]})
+    finish(study, finished=f"{len(study.results)} of {len(mus)} damper studies",
+           saved=saved)
     if args.plot:
         from reduced_model.operations.plotting import plot_damper, plot_damper_study
         from reduced_model.plotting import save_figure

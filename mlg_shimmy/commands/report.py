@@ -3,8 +3,17 @@
 from __future__ import annotations
 
 import argparse
+import dataclasses
+from pathlib import Path
 
-from .._common import CliError, run_guarded
+from reduced_model.parameters import Parameters
+
+from .._common import (CliError, Interrupted, add_geometry_options, add_mu_list_option,
+                       add_out_option, add_progress_option, check_outputs, mus_from_args,
+                       parameters_from_args, progress_enabled, run_guarded)
+
+#: Files written into --out DIR (besides the figures).
+REPORT_FILES = ("report.html", "report.md", "summary.json")
 
 
 def register(sub: "argparse._SubParsersAction") -> None:
@@ -15,33 +24,49 @@ def register(sub: "argparse._SubParsersAction") -> None:
                     "amplitudes and frequencies at the paper's shimmy examples, for the "
                     "multibody model with matched and physical masses, with and without the "
                     "gyroscopic effect. Writes report.html (self-contained), report.md, "
-                    "summary.json and the figures.")
-    p.add_argument("--out", metavar="DIR", default="report",
-                   help="output directory (default ./report)")
-    p.add_argument("--mu-list", default="0,24",
-                   help="comma-separated side-stay angles [deg] (default 0,24)")
-    p.add_argument("--quiet", action="store_true", help="no progress bar")
+                    "summary.json and the figures. Exit status 0 if every checked metric is "
+                    "within its tolerance, 1 otherwise.")
+    add_out_option(p, "report.html, report.md, summary.json and the figures", default="report")
+    add_mu_list_option(p, default=(0.0, 24.0), what="side-stay angles compared")
+    add_geometry_options(p, mu=False)
+    add_progress_option(p)
+    p.add_argument("--quiet", dest="progress", action="store_false", help=argparse.SUPPRESS)
     p.add_argument("--json", action="store_true", help="print summary.json on stdout")
-    p.set_defaults(run=lambda a: run_guarded("mlg-shimmy report", lambda: _run(a)))
+    p.set_defaults(run=lambda a: run_guarded("mlg-shimmy report", lambda: _run(a), a))
+
+
+def _settings(mus: tuple[float, ...], base: Parameters):
+    """ReportSettings for these angles, on ``base`` if the comparison takes base parameters."""
+    from comparison import ReportSettings
+
+    names = {f.name for f in dataclasses.fields(ReportSettings)}
+    if base == Parameters():
+        return ReportSettings(mu_list=mus)
+    if "base" in names:
+        return ReportSettings(mu_list=mus, base=base)
+    raise CliError("--param/--params/--rho: the comparison runs on Table 1 only in this "
+                   "version (comparison.ReportSettings has no base parameters)")
 
 
 def _run(args: argparse.Namespace) -> int:
     import json
-    from pathlib import Path
 
-    from comparison import ReportSettings, run_report
+    from comparison import run_report
 
+    mus = tuple(mus_from_args(args))
+    base = parameters_from_args(args)
+    check_outputs(args, REPORT_FILES)
+    settings = _settings(mus, base)
+    out = Path(args.out)
     try:
-        mus = tuple(float(m) for m in args.mu_list.split(",") if m.strip())
-    except ValueError:
-        raise CliError(f"--mu-list {args.mu_list!r}: expected comma-separated numbers [deg]")
-    if not mus or any(not -90 <= m <= 90 for m in mus):
-        raise CliError(f"--mu-list {args.mu_list!r}: angles must lie in [-90, 90] deg")
-    res = run_report(args.out, ReportSettings(mu_list=mus), progress=not args.quiet)
+        res = run_report(args.out, settings, progress=progress_enabled(args))
+    except KeyboardInterrupt:
+        raise Interrupted(f"interrupted before the report was written; {out} may hold some "
+                          "figures of this run, but no new report.html or summary.json"
+                          ) from None
     if args.json:
         print(json.dumps(res.summary(), indent=2))
         return 0 if res.passed else 1
-    out = Path(args.out)
     print(f"{'PASSED' if res.passed else 'FAILED'}: {len(res.checked)} checked metrics, "
           f"{len(res.failures())} outside tolerance, "
           f"{len(res.metrics) - len(res.checked)} sensitivities "
