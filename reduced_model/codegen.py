@@ -52,7 +52,7 @@ def generate_source() -> str:
     nd = len(directions)
 
     wsyms = sp.numbered_symbols("w")
-    repl, reduced = sp.cse(list(f), symbols=wsyms, optimizations="basic")
+    repl, reduced = sp.cse(list(f), symbols=wsyms)
 
     tangents: dict = {}
     for d, s in enumerate(directions):
@@ -91,8 +91,7 @@ def generate_source() -> str:
     out_tangents = [propagate(r, f"f{i}") for i, r in enumerate(reduced)]
 
     # common subexpressions among the partial derivatives (they depend on values only)
-    prepl, preduced = sp.cse([e for _, e in partial_exprs], symbols=sp.numbered_symbols("c"),
-                             optimizations="basic")
+    prepl, preduced = sp.cse([e for _, e in partial_exprs], symbols=sp.numbered_symbols("c"))
 
     printer = PythonCodePrinter({"standard": "python3", "fully_qualified_modules": True})
 

@@ -145,27 +145,45 @@ class Geometry:
         """Unit vector of the in-plane (delta) motion of the strut bottom: u_psi0 x u_delta0."""
         return np.cross(self.u_psi0, self.u_delta0)
 
+    @property
+    def psi_s_factor(self) -> float:
+        """Coefficient of beta in psi_s: sin p for ``psi_s = 'twist'``, 0 for ``'torsion'``."""
+        return self.sin_p if self.params.psi_s == "twist" else 0.0
+
     def psi_s(self, psi: np.ndarray, beta: np.ndarray) -> np.ndarray:
-        """Twist of the lower strut relative to the upper strut, psi + beta sin p [rad]."""
-        return np.asarray(psi) + np.asarray(beta) * self.sin_p
+        """Angle of the wheel rotation about the strut axis [rad] (docs/model.md, reading 2).
+
+        ``psi_s = 'twist'`` (default): psi + beta sin p, the twist of the lower strut relative
+        to the upper strut (the deflection of the torsion spring); ``'torsion'``: psi as
+        printed.
+        """
+        return np.asarray(psi) + np.asarray(beta) * self.psi_s_factor
 
     def strut_bottom(self, delta: np.ndarray, beta: np.ndarray) -> np.ndarray:
-        """Position of the strut bottom P_0 relative to the fixed airframe [m], shape (..., 3).
+        """Position of the strut bottom P_0 [m], shape (..., 3), for the deflections.
 
-        The airframe holds the top of the strut P_beta, so beta rotates about the line through
-        P_beta; delta rotates about P_delta, which moves with beta:
-        ``P_0 = q_beta + R(u_beta, beta) (R(u_delta0, delta) q_0 - q_beta)``.
+        ``beta_pivot = 'P_beta'`` (default): the airframe holds the top of the strut P_beta, so
+        beta rotates about the line through P_beta; delta rotates about P_delta, which moves
+        with beta: ``P_0 = q_beta + R(u_beta, beta) (R(u_delta0, delta) q_0 - q_beta)``.
+        ``'origin'``: the printed ``P_0 = R(u_beta, beta) R(u_delta0, delta) q_0``, beta about
+        the line through the origin P_delta. (The two differ by a translation of the whole gear,
+        which the equations of motion do not see: they use differences of points only.)
         """
         delta = np.asarray(delta, dtype=float)
         q = np.broadcast_to(self.q_0, delta.shape + (3,))
+        if self.params.beta_pivot == "origin":
+            return rotate(self.u_beta, beta, rotate(self.u_delta0, delta, q))
         rel = rotate(self.u_delta0, delta, q) - self.q_beta
         return self.q_beta + rotate(self.u_beta, beta, rel)
 
     def deflections(self, delta: np.ndarray, beta: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         """Deflections (delta~, beta~) of the strut bottom P_0 [m].
 
-        The displacement of P_0 from its undeflected position is resolved along the in-plane
-        direction ``n_inplane`` (delta~) and the side-stay-plane normal ``u_delta0`` (beta~).
+        The displacement of P_0 from its undeflected position (:meth:`strut_bottom`, with the
+        pivot of ``params.beta_pivot``) is resolved along the in-plane direction ``n_inplane``
+        (delta~) and the side-stay-plane normal ``u_delta0`` (beta~). For small angles
+        delta~ = L_delta delta, and beta~ = L_beta cos p beta ('P_beta') or L_delta cos p beta
+        ('origin').
         """
         dP = self.strut_bottom(delta, beta) - self.q_0
         return dP @ self.n_inplane, dP @ self.u_delta0

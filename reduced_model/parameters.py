@@ -3,6 +3,10 @@
 Angles that describe the geometry (``mu``, ``rho``, ``phi0``) are given in degrees at the
 interface and converted to radians inside (properties ``mu_rad``, ``rho_rad``, ``phi0_rad``).
 The maximum slip angle ``alpha_m`` is kept in radians, exactly as Table 1 lists it.
+
+Three string fields choose the model form where the paper's text admits more than one reading
+(docs/model.md): ``psi_s``, ``beta_pivot`` and ``equations``. Their defaults are the readings the
+project has always used; :data:`MODEL_FORM_CHOICES` lists the allowed values.
 """
 
 from __future__ import annotations
@@ -21,7 +25,8 @@ from .errors import ParameterError
 from .io import atomic_write_text
 
 __all__ = ["Parameters", "validate_operating_point", "V_MIN_DEFAULT", "OperatingEnvelope",
-           "OPERATING_ENVELOPE", "operating_envelope", "current_envelope"]
+           "OPERATING_ENVELOPE", "operating_envelope", "current_envelope",
+           "MODEL_FORM_CHOICES"]
 
 #: Default lower end of the forward velocity [m/s]. V -> 0 is singular (the c_lambda / V
 #: tyre damping term and the V / L relaxation term), see docs/model.md.
@@ -84,6 +89,43 @@ def _check_range(name: str, value: Any, lo: float | None, hi: float | None,
     return v
 
 
+# ---------------------------------------------------------------------- model-form options
+#: The model-form options: field -> allowed values, the default (today's reading) first.
+#: ``psi_s``: angle of the wheel rotation about the strut in P_L, P_R, u_a and the rate in the
+#: contact-front velocities - 'twist' = psi + beta sin p (and its rate), 'torsion' = psi (and
+#: psi') as printed. ``beta_pivot``: the point the beta rotation turns P_0 about in the
+#: deflection beta~ - 'P_beta' (the top of the strut, held by the airframe) or 'origin' (the
+#: delta pivot, as the printed formula for P_0 has it). ``equations``: 'paper' = (2.1)-(2.3) and
+#: (2.9) as printed, 'lagrangian' = Lagrange's equations of the same kinetic energy and springs
+#: (docs/model.md, reading 14).
+MODEL_FORM_CHOICES: dict[str, tuple[str, ...]] = {
+    "psi_s": ("twist", "torsion"),
+    "beta_pivot": ("P_beta", "origin"),
+    "equations": ("paper", "lagrangian"),
+}
+
+
+def _check_choice(name: str, value: Any, owner: str) -> str:
+    """``value`` if it is one of the allowed values of the option ``name``, else
+    :class:`ParameterError` naming the field and the allowed values."""
+    allowed = MODEL_FORM_CHOICES[name]
+    if not isinstance(value, str) or value not in allowed:
+        raise ParameterError(f"{owner}{name} = {value!r} is not an allowed choice; choose one "
+                             f"of {', '.join(repr(a) for a in allowed)}")
+    return value
+
+
+def _check_model_form(prm: "Parameters") -> None:
+    """Check the model-form options of ``prm`` and their combination."""
+    for name in MODEL_FORM_CHOICES:
+        _check_choice(name, getattr(prm, name), "Parameters.")
+    if prm.equations == "lagrangian" and prm.psi_s != "twist":
+        raise ParameterError(
+            "Parameters.equations = 'lagrangian' needs psi_s = 'twist': its kinetic energy is "
+            "that of wheels turned by psi + beta sin p, the angle the torsion spring acts on "
+            "(with psi_s = 'torsion' the wheels and the spring would not turn by the same angle)")
+
+
 @dataclass(frozen=True)
 class Parameters:
     """Parameters of the dual-wheel main landing gear (Table 1 of the paper).
@@ -134,10 +176,28 @@ class Parameters:
     alpha_m : float
         Maximum slip angle beyond which the self-aligning moment vanishes [rad].
 
+    Model-form options (strings; see :data:`MODEL_FORM_CHOICES` and docs/model.md)
+    ---------------------------------------------------------------------------------
+    psi_s : str
+        'twist' (default): the wheels turn about the strut by psi + beta sin p, the deflection
+        of the torsion spring, and the contact fronts move with its rate; 'torsion': by psi and
+        with psi', as printed (reading 2).
+    beta_pivot : str
+        'P_beta' (default): the beta rotation turns the strut bottom P_0 about the top of the
+        strut in the deflection beta~ (about L_beta cos p beta); 'origin': about the delta
+        pivot, as the printed P_0 (about L_delta cos p beta). Output only (reading 10).
+    equations : str
+        'paper' (default): (2.1)-(2.3) and (2.9) as printed; 'lagrangian': Lagrange's equations
+        of the kinetic energy I_psi w^2/2 + I_delta delta'^2/2 + I_beta cos^2 p beta'^2/2 with
+        the twist rate w = psi' + (u_beta . u_psi + sin p) beta' and the same springs, dampers
+        and tyre forces (reading 14). Needs psi_s = 'twist'.
+
     Notes
     -----
     The continuation parameters V (forward velocity, m/s) and Fz (vertical force, N) are not
-    fields: they are the operating point, passed alongside a ``Parameters`` object.
+    fields: they are the operating point, passed alongside a ``Parameters`` object. Only the
+    float fields are numeric parameters of the continuation problem; the string fields are
+    fixed choices.
     """
 
     rho: float = 0.0
@@ -164,9 +224,15 @@ class Parameters:
     k_lambda: float = 0.002
     c_lambda: float = 570.0
     alpha_m: float = 0.1745
+    psi_s: str = "twist"
+    beta_pivot: str = "P_beta"
+    equations: str = "paper"
 
     def __post_init__(self) -> None:
+        _check_model_form(self)
         for f in fields(self):
+            if f.name in MODEL_FORM_CHOICES:
+                continue
             lo, hi, lo_open, hi_open, unit = _RANGES[f.name]
             v = _check_range(f.name, getattr(self, f.name), lo, hi, lo_open, hi_open, unit,
                              "Parameters.")
@@ -206,7 +272,7 @@ class Parameters:
         }
 
     # ------------------------------------------------------------------ variants, I/O
-    def replace(self, **changes: float) -> "Parameters":
+    def replace(self, **changes: float | str) -> "Parameters":
         """Return a copy with some fields changed (validated like the original).
 
         Raises
@@ -220,8 +286,9 @@ class Parameters:
                                  f"{[f.name for f in fields(self)]}")
         return dataclasses.replace(self, **changes)
 
-    def to_dict(self) -> dict[str, float]:
-        """All fields as a plain dict (angles in degrees, alpha_m in rad)."""
+    def to_dict(self) -> dict[str, float | str]:
+        """All fields as a plain dict (angles in degrees, alpha_m in rad; the model-form
+        options as their strings)."""
         return {f.name: getattr(self, f.name) for f in fields(self)}
 
     @classmethod
@@ -247,7 +314,10 @@ class Parameters:
 
     @staticmethod
     def allowed_range(name: str) -> str:
-        """Human-readable allowed range of a field, e.g. ``'[-90, 90] deg'``."""
+        """Human-readable allowed range of a field, e.g. ``'[-90, 90] deg'`` (for a model-form
+        option the allowed values, e.g. ``"one of 'twist', 'torsion'"``)."""
+        if name in MODEL_FORM_CHOICES:
+            return "one of " + ", ".join(repr(a) for a in MODEL_FORM_CHOICES[name])
         lo, hi, lo_open, hi_open, unit = _RANGES[name]
         return f"{_fmt_range(lo, hi, lo_open, hi_open)} {unit}"
 

@@ -4,8 +4,10 @@ It is the oracle the generated fast kernels are tested against, and the baseline
 side of the benchmarks (integrated with scipy's ``solve_ivp``). It computes every point and
 vector of section 2.3 with explicit rotation matrices (:meth:`Geometry.configuration`), then
 the moments, exactly in the order of the paper. The interpretations of ambiguous symbols are
-those of docs/model.md (psi_s = psi + beta sin p in the rotations, e_z = global vertical in
-F_L,R, u_r = R(u_f, -pi/2) u_a).
+those of docs/model.md (e_z = global vertical in F_L,R, u_r = R(u_f, -pi/2) u_a) and the
+model-form options of the parameters: psi_s (reading 2) and equations (reading 14; the
+Lagrangian accelerations come from an explicit 3 x 3 mass matrix and Coriolis vector here,
+where the generated kernels use a closed-form elimination).
 """
 
 from __future__ import annotations
@@ -21,14 +23,15 @@ __all__ = ["reference_rhs", "reference_moments"]
 def reference_moments(x: np.ndarray, geom: Geometry, V: float, Fz: float) -> dict[str, float]:
     """Moments M_psi, M_delta, M_beta* and M_beta of (2.7)-(2.9) and the tyre rate [SI units].
 
-    Returns a dict with keys ``M_psi``, ``M_delta``, ``M_beta_star``, ``M_beta`` [N m] and
-    ``lambda_rate`` [m/s] (the right-hand side of (2.4)).
+    Returns a dict with keys ``M_psi``, ``M_delta``, ``M_beta_star``, ``M_beta`` (the paper's
+    (2.9)) [N m], ``lambda_rate`` [m/s] (the right-hand side of (2.4)), and the coupling of the
+    Lagrangian equations: ``u_beta_dot_u_psi`` and its derivative in delta, ``dc_ddelta`` =
+    u_beta . (u_delta x u_psi) [-].
     """
     prm = geom.params
     psi, delta, beta, dpsi, ddelta, dbeta, lam = (float(v) for v in x)
     c = geom.configuration(psi, delta, beta)
-    sin_p = geom.sin_p
-    dpsi_s = dpsi + dbeta * sin_p  # rate of the rotation applied about the strut axis
+    dpsi_s = dpsi + dbeta * geom.psi_s_factor  # rate of the rotation applied about the strut
 
     def point_velocity(P: np.ndarray) -> np.ndarray:
         return (np.cross(c.u_psi, P - c.P_0) * dpsi_s + np.cross(c.u_delta, P - c.P_delta)
@@ -53,7 +56,8 @@ def reference_moments(x: np.ndarray, geom: Geometry, V: float, Fz: float) -> dic
     M_beta_star = float(moment_about(c.P_beta) @ c.u_beta)
     M_beta = M_beta_star - M_psi * float(c.u_beta @ c.u_psi)
     return {"M_psi": M_psi, "M_delta": M_delta, "M_beta_star": M_beta_star, "M_beta": M_beta,
-            "lambda_rate": float(lam_rate)}
+            "lambda_rate": float(lam_rate), "u_beta_dot_u_psi": float(c.u_beta @ c.u_psi),
+            "dc_ddelta": float(c.u_beta @ np.cross(c.u_delta, c.u_psi))}
 
 
 def reference_rhs(t: float, x: np.ndarray, geom: Geometry, V: float, Fz: float,
@@ -80,10 +84,28 @@ def reference_rhs(t: float, x: np.ndarray, geom: Geometry, V: float, Fz: float,
     mom = reference_moments(x, geom, V, Fz)
     sp = geom.sin_p
     cp2 = 1.0 - sp * sp
-    ddpsi = (mom["M_psi"] + M_ext[0] - prm.c_psi * (dpsi + dbeta * sp)
-             - prm.k_psi * (psi + beta * sp)) / prm.I_psi
-    dddelta = (mom["M_delta"] + M_ext[1] - prm.c_delta * ddelta - prm.k_delta * delta) / prm.I_delta
-    ddbeta = (mom["M_beta"] + M_ext[2] - (prm.c_beta + prm.c_psi * sp * sp) * dbeta
-              - prm.c_psi * sp * dpsi - (prm.k_beta + prm.k_psi * sp * sp) * beta
-              - prm.k_psi * sp * psi) / (prm.I_beta * cp2)
+    Q_psi = (mom["M_psi"] + M_ext[0] - prm.c_psi * (dpsi + dbeta * sp)
+             - prm.k_psi * (psi + beta * sp))
+    Q_delta = mom["M_delta"] + M_ext[1] - prm.c_delta * ddelta - prm.k_delta * delta
+    Q_beta_springs = (M_ext[2] - (prm.c_beta + prm.c_psi * sp * sp) * dbeta
+                      - prm.c_psi * sp * dpsi - (prm.k_beta + prm.k_psi * sp * sp) * beta
+                      - prm.k_psi * sp * psi)
+    if prm.equations == "paper":
+        ddpsi = Q_psi / prm.I_psi
+        dddelta = Q_delta / prm.I_delta
+        ddbeta = (mom["M_beta"] + Q_beta_springs) / (prm.I_beta * cp2)
+    else:
+        # Lagrange's equations of T = I_psi w^2/2 + I_delta delta'^2/2 + I_beta cos^2 p
+        # beta'^2/2, w = psi' + c beta', c(delta) = u_beta . u_psi + sin p: M(q) q'' = Q - C
+        c = mom["u_beta_dot_u_psi"] + sp
+        dc = mom["dc_ddelta"]
+        w = dpsi + c * dbeta
+        Ip = prm.I_psi
+        M = np.array([[Ip, 0.0, Ip * c], [0.0, prm.I_delta, 0.0],
+                      [Ip * c, 0.0, prm.I_beta * cp2 + Ip * c * c]])
+        # C = d/dt(dT/dq') - dT/dq - M q'' (the velocity terms; dT/d beta = 0)
+        C = np.array([Ip * dc * ddelta * dbeta, -Ip * w * dc * dbeta,
+                      Ip * c * dc * ddelta * dbeta + Ip * w * dc * ddelta])
+        Q = np.array([Q_psi, Q_delta, mom["M_beta_star"] + sp * mom["M_psi"] + Q_beta_springs])
+        ddpsi, dddelta, ddbeta = np.linalg.solve(M, Q - C)
     return np.array([dpsi, ddelta, dbeta, ddpsi, dddelta, ddbeta, mom["lambda_rate"]])

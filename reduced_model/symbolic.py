@@ -4,6 +4,17 @@ This is the source from which :mod:`reduced_model._kernels` is generated (see
 :mod:`reduced_model.codegen`). It uses the same symbols as the flat kernel vector
 (:data:`reduced_model.kernel_layout.K_NAMES`) and the state ``x0..x6`` =
 (psi, delta, beta, psi', delta', beta', lambda).
+
+The model-form options enter through the two switch symbols ``psi_s_twist`` and
+``lagrangian`` of the kernel vector (0 or 1, see :mod:`reduced_model.kernel_layout`):
+
+* the angle of the wheel rotation about the strut is psi_s = psi + psi_s_twist beta sin p, its
+  rate psi' + psi_s_twist beta' sin p (docs/model.md, reading 2);
+* with c = lagrangian (u_beta . u_psi + sin p) and c' = lagrangian u_beta . (u_delta x u_psi)
+  = dc/d delta, the equations of motion are Lagrange's equations of the kinetic energy
+  T = I_psi w^2 / 2 + I_delta delta'^2 / 2 + I_beta cos^2 p beta'^2 / 2, w = psi' + c beta',
+  with the generalised force M_beta* - M_psi (u_beta . u_psi) + c M_psi on beta (docs/model.md,
+  reading 14). With lagrangian = 0, c = c' = 0 and they are the paper's (2.1)-(2.3), (2.9).
 """
 
 from __future__ import annotations
@@ -39,13 +50,14 @@ def build_symbolic_model() -> SymbolicModel:
     u_psi0, u_beta, u_delta0 = vec("u_psi0"), vec("u_beta"), vec("u_delta0")
     q_beta, q_0, q_L, q_R = vec("q_beta"), vec("q_0"), vec("q_L"), vec("q_R")
     sin_p, cos_p = K["sin_p"], K["cos_p"]
+    twist, lagrangian = K["psi_s_twist"], K["lagrangian"]
 
     def rot(v: "sp.Matrix", th: "sp.Expr") -> "sp.Matrix":
         Kx = sp.Matrix([[0, -v[2], v[1]], [v[2], 0, -v[0]], [-v[1], v[0], 0]])
         return sp.eye(3) * sp.cos(th) + sp.sin(th) * Kx + (1 - sp.cos(th)) * (v * v.T)
 
-    psi_s = psi + beta * sin_p
-    dpsi_s = dpsi + dbeta * sin_p
+    psi_s = psi + twist * beta * sin_p
+    dpsi_s = dpsi + twist * dbeta * sin_p
     R_b = rot(u_beta, beta)
     R_bd = R_b * rot(u_delta0, delta)
     R_bdp = R_bd * rot(u_psi0, psi_s)
@@ -84,16 +96,26 @@ def build_symbolic_model() -> SymbolicModel:
     def moment_about(P: "sp.Matrix") -> "sp.Matrix":
         return (P_LC - P).cross(F_L) + (P_RC - P).cross(F_R) + (P_C - P).cross(F_lam)
 
+    ub_up = u_beta.dot(u_psi)
+    c = lagrangian * (ub_up + sin_p)                        # 0 for the paper's equations
+    c_delta = lagrangian * u_beta.dot(u_delta.cross(u_psi))  # dc/d delta
     M_psi = (moment_about(P_0) - M_alpha).dot(u_psi)
     M_delta = moment_about(sp.zeros(3, 1)).dot(u_delta)
-    M_beta = moment_about(P_beta).dot(u_beta) - M_psi * u_beta.dot(u_psi)
+    M_beta = moment_about(P_beta).dot(u_beta) - M_psi * ub_up + c * M_psi
 
-    ddpsi = (M_psi + K["M_ext_psi"] - K["c_psi"] * (dpsi + dbeta * sin_p)
-             - K["k_psi"] * (psi + beta * sin_p)) / K["I_psi"]
-    dddelta = (M_delta + K["M_ext_delta"] - K["c_delta"] * ddelta
-               - K["k_delta"] * delta) / K["I_delta"]
-    ddbeta = (M_beta + K["M_ext_beta"] - (K["c_beta"] + K["c_psi"] * sin_p ** 2) * dbeta
+    Q_psi = (M_psi + K["M_ext_psi"] - K["c_psi"] * (dpsi + dbeta * sin_p)
+             - K["k_psi"] * (psi + beta * sin_p))
+    Q_delta = M_delta + K["M_ext_delta"] - K["c_delta"] * ddelta - K["k_delta"] * delta
+    Q_beta = (M_beta + K["M_ext_beta"] - (K["c_beta"] + K["c_psi"] * sin_p ** 2) * dbeta
               - K["c_psi"] * sin_p * dpsi - (K["k_beta"] + K["k_psi"] * sin_p ** 2) * beta
-              - K["k_psi"] * sin_p * psi) / (K["I_beta"] * cos_p ** 2)
+              - K["k_psi"] * sin_p * psi)
+    # Lagrange's equations of T (see the module docstring), solved for the accelerations:
+    # I_psi w' = Q_psi, I_delta delta'' - I_psi w c' beta' = Q_delta,
+    # I_psi c w' + I_psi w c' delta' + I_beta cos^2 p beta'' = Q_beta
+    I_psi = K["I_psi"]
+    w = dpsi + c * dbeta
+    ddbeta = (Q_beta - c * Q_psi - I_psi * w * c_delta * ddelta) / (K["I_beta"] * cos_p ** 2)
+    ddpsi = Q_psi / I_psi - c * ddbeta - c_delta * ddelta * dbeta
+    dddelta = (Q_delta + I_psi * w * c_delta * dbeta) / K["I_delta"]
     f = (dpsi, ddelta, dbeta, ddpsi, dddelta, ddbeta, lam_rate)
     return SymbolicModel(x=tuple(x), k=ks, f=f)

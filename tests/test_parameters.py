@@ -8,7 +8,7 @@ import numpy as np
 import pytest
 
 from reduced_model import Geometry, ParameterError, Parameters
-from reduced_model.geometry import rotation_matrix
+from reduced_model.parameters import MODEL_FORM_CHOICES
 
 
 def test_table1_values(table1: Parameters) -> None:
@@ -54,9 +54,52 @@ def test_replace_validates_and_rejects_unknown(table1: Parameters) -> None:
 
 
 def test_parameters_roundtrip(tmp_path, table1: Parameters) -> None:
-    p = table1.replace(mu=22.0, c_psi=450.0)
+    p = table1.replace(mu=22.0, c_psi=450.0, psi_s="torsion", beta_pivot="origin")
     p.save(tmp_path / "p.json")
-    assert Parameters.load(tmp_path / "p.json") == p
+    back = Parameters.load(tmp_path / "p.json")
+    assert back == p and (back.psi_s, back.beta_pivot, back.equations) == (
+        "torsion", "origin", "paper")
+    q = table1.replace(equations="lagrangian")
+    assert Parameters.from_dict(q.to_dict()) == q and q.to_dict()["equations"] == "lagrangian"
+    # a file written before the options existed reads with today's readings
+    old = {k: v for k, v in table1.to_dict().items() if k not in MODEL_FORM_CHOICES}
+    assert Parameters.from_dict(old) == table1
+
+
+def test_model_form_defaults_are_todays_readings(table1: Parameters) -> None:
+    assert (table1.psi_s, table1.beta_pivot, table1.equations) == ("twist", "P_beta", "paper")
+    assert {n: v[0] for n, v in MODEL_FORM_CHOICES.items()} == {
+        "psi_s": "twist", "beta_pivot": "P_beta", "equations": "paper"}
+    assert Parameters.allowed_range("psi_s") == "one of 'twist', 'torsion'"
+
+
+@pytest.mark.parametrize("field,value", [("psi_s", "twisted"), ("beta_pivot", "P_0"),
+                                         ("equations", "Lagrangian"), ("equations", 1.0),
+                                         ("psi_s", None)])
+def test_model_form_choice_is_validated(field: str, value: object) -> None:
+    allowed = ", ".join(repr(a) for a in MODEL_FORM_CHOICES[field])
+    with pytest.raises(ParameterError) as exc:
+        Parameters(**{field: value})
+    assert f"Parameters.{field} = {value!r} is not an allowed choice; choose one of {allowed}" \
+        in str(exc.value)
+    with pytest.raises(ParameterError, match=f"Parameters.{field}"):
+        Parameters().replace(**{field: value})
+
+
+def test_lagrangian_equations_need_the_twist_reading() -> None:
+    with pytest.raises(ParameterError, match="equations = 'lagrangian' needs psi_s = 'twist'"):
+        Parameters(equations="lagrangian", psi_s="torsion")
+
+
+def test_options_are_not_continuation_parameters() -> None:
+    # the continuation's parameter vector holds the float fields only; options are carried
+    # from the base set into every parameter set it builds
+    from reduced_model.problem import MLGProblem
+
+    prob = MLGProblem(Parameters(mu=24.0, equations="lagrangian", beta_pivot="origin"))
+    assert not set(MODEL_FORM_CHOICES) & set(prob.param_names)
+    q = prob.parameters_at(prob.with_values(mu=30.0))
+    assert (q.mu, q.equations, q.beta_pivot, q.psi_s) == (30.0, "lagrangian", "origin", "twist")
 
 
 @pytest.mark.parametrize("mu,rho", [(0, 0), (24, 0), (60, 10), (90, -20), (-35, 5)])
@@ -67,21 +110,18 @@ def test_p_m_equal_rho_mu_without_rake(mu: float, rho: float) -> None:
 
 
 @pytest.mark.parametrize("mu,rho,phi0", [(0, 0, 3), (24, 0, 3), (60, 10, 8), (90, -20, 3)])
-def test_axes_orthogonality_and_paper_formula(mu: float, rho: float, phi0: float) -> None:
+def test_paper_formula_for_u_delta0_is_the_side_stay_normal(mu: float, rho: float,
+                                                             phi0: float) -> None:
+    # docs/model.md reading 3: the paper's u_delta0 = (cos m cos phi0, -sin m, cos m sin phi0),
+    # with (p, m) the polar angles of u_beta in the strut frame, is the unit normal of the
+    # side-stay plane spanned by u_psi0 and u_beta, oriented as u_psi0 x u_beta, to rounding.
+    # Reading m as mu instead misses the normal by 4.7e-4 at mu = 24 and 6.8e-3 at (mu, rho,
+    # phi0) = (60, 10, 8) deg, far above the 1e-15 asserted here.
     g = Geometry.from_parameters(Parameters(mu=mu, rho=rho, phi0=phi0))
-    # u_delta0 (paper's formula in m) is the normal of the side-stay plane (u_psi0, u_beta)
-    assert g.u_delta0 @ g.u_psi0 == pytest.approx(0.0, abs=1e-14)
-    assert g.u_delta0 @ g.u_beta == pytest.approx(0.0, abs=1e-14)
+    ph, m = math.radians(phi0), g.m
+    paper = np.array([math.cos(m) * math.cos(ph), -math.sin(m), math.cos(m) * math.sin(ph)])
     cross = np.cross(g.u_psi0, g.u_beta)
-    np.testing.assert_allclose(cross / np.linalg.norm(cross), g.u_delta0, atol=1e-14)
-    # |u_psi0 x u_beta| = cos p and sin p = -u_beta . u_psi0
-    assert np.linalg.norm(cross) == pytest.approx(math.cos(g.p), abs=1e-14)
-    assert g.sin_p == pytest.approx(-(g.u_beta @ g.u_psi0), abs=1e-14)
-    # u_beta in the strut frame has the global formula with (rho, mu) -> (p, m)
-    R = rotation_matrix(-np.array([0, 1.0, 0]), math.radians(phi0))
-    ub_strut = R.T @ g.u_beta
-    expect = [-math.cos(g.p) * math.sin(g.m), -math.cos(g.p) * math.cos(g.m), -math.sin(g.p)]
-    np.testing.assert_allclose(ub_strut, expect, atol=1e-14)
+    np.testing.assert_allclose(cross / np.linalg.norm(cross), paper, atol=1e-15)
 
 
 def test_p_under_rake_and_mu() -> None:
@@ -113,9 +153,13 @@ def test_rejects_beta_axis_along_strut() -> None:
         Geometry.from_parameters(Parameters(rho=80.0, mu=-90.0, phi0=10.0))
 
 
-def test_deflections_small_angle(table1: Parameters) -> None:
-    g = Geometry.from_parameters(table1.replace(mu=24.0))
+@pytest.mark.parametrize("pivot,arm", [("P_beta", 2.5), ("origin", 0.75)])
+def test_deflections_small_angle(table1: Parameters, pivot: str, arm: float) -> None:
+    # delta~ = L_delta delta; beta~ = (distance of P_0 from the beta pivot) cos p beta:
+    # L_beta for the top of the strut, L_delta for the origin (docs/model.md, reading 10);
+    # relative error O(angle) = 1e-6
+    g = Geometry.from_parameters(table1.replace(mu=24.0, rho=10.0, beta_pivot=pivot))
     d, b = g.deflections(np.array([1e-6, 0.0]), np.array([0.0, 1e-6]))
-    assert d[0] == pytest.approx(0.75e-6, rel=1e-5)      # delta~ = L_delta delta
+    assert d[0] == pytest.approx(0.75e-6, rel=1e-5)
     assert b[0] == pytest.approx(0.0, abs=1e-15)
-    assert b[1] == pytest.approx(2.5e-6 * math.cos(g.p), rel=1e-5)  # beta~ = L_beta cos p beta
+    assert b[1] == pytest.approx(arm * 1e-6 * math.cos(g.p), rel=1e-5)
