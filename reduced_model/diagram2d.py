@@ -9,8 +9,9 @@
 3. the fold-of-cycles (LPC) and torus (TR) curves through the LPC and TR points of the slices;
 4. branches the slices missed - isolas not connected to any Hopf point - started on every slice
    that an LPC curve crosses without a matching fold on that slice;
-5. the stability regions by shimmy type (from the slices) and a check that every boundary of a
-   region lies on a curve of the right type.
+5. the stability regions: the faces of the arrangement of the curves, each classified by the
+   stable states the slices find inside it (:mod:`reduced_model.regions`), plus a check that
+   every interval end of a slice lies on a curve of the right type.
 
 Results are a :class:`Diagram2D`, saved as one ``.npz``.
 """
@@ -35,6 +36,7 @@ from .errors import ConvergenceError, ParameterError
 from .io import load_dataclass, save_dataclass, to_jsonable
 from .parameters import V_MIN_DEFAULT, Parameters
 from .problem import MLGProblem
+from .regions import Region, regions_from_curves
 from .proximity import (ON_CURVE_TOL, SAME_POINT_TOL, distance_to_curves,
                         distance_to_polyline, on_any_curve, same_curve)
 
@@ -107,7 +109,10 @@ class Diagram2D:
     slices : tuple of SliceResult
         The one-parameter family behind the regions.
     boundary : tuple of BoundaryCheck
-        Every region boundary and its distance to the curves.
+        Every interval end of a slice and its distance to the curves.
+    regions : tuple of Region
+        The faces of the arrangement of the curves with their stable states (empty without
+        cycles or curves).
     notes : tuple of str
         Failures and skipped seeds.
     timings : dict
@@ -127,6 +132,7 @@ class Diagram2D:
     codim2: tuple[Codim2Point, ...]
     slices: tuple[SliceResult, ...]
     boundary: tuple[BoundaryCheck, ...]
+    regions: tuple[Region, ...] = ()
     notes: tuple[str, ...] = field(default=())
     timings: dict = field(default_factory=dict)
     status: Status = Status.COMPLETED
@@ -152,6 +158,11 @@ class Diagram2D:
                                       if math.isfinite(getattr(p, k))}}
                                   for p in self.codim2],
                 "slices": to_jsonable(self.slices),
+                "regions": [{"label": r.label, "status": r.status,
+                             "straight_stable": r.straight_stable, "shimmy": list(r.shimmy),
+                             "sample": {"v": float(r.sample[0]), "fz": float(r.sample[1])},
+                             "area": r.area, "n_samples": r.n_samples,
+                             "agreement": r.agreement} for r in self.regions],
                 "boundary_max_distance": self.max_boundary_distance(),
                 "status": str(self.status), "message": self.message,
                 "notes": list(self.notes), "timings": dict(self.timings)}
@@ -386,6 +397,28 @@ def two_parameter_diagram(params: Parameters, *, v_min: float = V_MIN_DEFAULT,
     codim2 = _merge_codim2([p for c in hopf_curves for p in c.special_points], window)
     boundary = _boundary_checks(slices, hopf_curves, lpc_curves, tr_curves, window) \
         if curves else []
+    regions: list[Region] = []
+    if curves and cycles and not interrupted:
+        t1 = time.perf_counter()
+
+        def extra_slice(Fz: float):
+            # a face no slice crosses: one more slice through it
+            try:
+                d = _slice_job((params.to_dict(), float(Fz), v_min, v_max,
+                                max(v_max, slice_v_factor * v_max), ntst, True))
+            except (ConvergenceError, ParameterError) as exc:
+                notes.append(f"extra slice at Fz = {Fz:g} N: {exc}")
+                return None
+            return _clip(_summarise(d), window)
+
+        try:
+            regions, more = regions_from_curves(
+                list(hopf_curves) + list(lpc_curves) + list(tr_curves), slices, window,
+                extra_slice=extra_slice)
+            slices = sorted(slices + more, key=lambda sl: sl.Fz)
+        except KeyboardInterrupt:
+            interrupted, status = True, Status.INTERRUPTED
+        timings["regions"] = time.perf_counter() - t1
     timings["total"] = time.perf_counter() - t0
     for d in diags:
         notes.extend(f"Fz = {d.Fz:g} N: {n}" for n in d.notes)
@@ -396,7 +429,8 @@ def two_parameter_diagram(params: Parameters, *, v_min: float = V_MIN_DEFAULT,
     return Diagram2D(params=params, window=window, hopf_curves=tuple(hopf_curves),
                      lpc_curves=tuple(lpc_curves), tr_curves=tuple(tr_curves),
                      codim2=tuple(codim2), slices=tuple(slices), boundary=tuple(boundary),
-                     notes=tuple(notes), timings=timings, status=status, message=message)
+                     regions=tuple(regions), notes=tuple(notes), timings=timings,
+                     status=status, message=message)
 
 
 def _hopf_curves(prob: MLGProblem, diags: list[BifurcationDiagram], window: Window,

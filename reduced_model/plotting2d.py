@@ -1,8 +1,11 @@
 """Figures of two-parameter diagrams in the style of Figs. 10-12 of the paper.
 
 Curves: Hopf red, fold of cycles (LPC) green, torus (TR) black; codimension-two points labelled.
-Regions of stable shimmy from the one-parameter slices: psi left-slanted hatching, delta
-right-slanted, beta dotted; where straight rolling is stable the plane is left white.
+Regions of stable shimmy are the faces of the arrangement of the curves
+(:mod:`reduced_model.regions`): psi left-slanted hatching, delta right-slanted, beta dotted
+(overlaid where several are stable); where only straight rolling is stable the plane is left
+white; a face whose slices disagree (a bounding curve was not followed) is drawn grey with a
+'?' and named in the legend, not shaded with a guess.
 Fig. 11 draws the Hopf curves coloured by the frequency of the bifurcating orbit, with the
 uncoupled frequencies of psi, beta and delta marked on the colour bar.
 """
@@ -41,38 +44,32 @@ def _xy(c) -> tuple[np.ndarray, np.ndarray]:
     return c.a, c.b
 
 
-def _regions(ax, d, kinds: Sequence[str] = ("psi", "delta", "beta")) -> None:
-    slices = sorted(d.slices, key=lambda s: s.Fz)
-    if len(slices) < 2:
-        return
-    half = 0.5 * (slices[1].Fz - slices[0].Fz)
-    for kind in kinds:
-        for k, sl in enumerate(slices):
-            ivs = [(a, b) for a, b, t in sl.stable if t == kind]
-            nxt = slices[k + 1] if k + 1 < len(slices) else None
-            nivs = [(a, b) for a, b, t in nxt.stable if t == kind] if nxt else []
-            for a, b in ivs:
-                partners = [(c, e) for c, e in nivs if c <= b and e >= a]
-                if partners:
-                    for c, e in partners:
-                        poly = [(a, sl.Fz), (b, sl.Fz), (e, nxt.Fz), (c, nxt.Fz)]
-                        ax.add_patch(Polygon(poly, closed=True, fill=False, lw=0,
-                                             hatch=HATCH[kind], ec=_REGION_COLOR[kind],
-                                             alpha=0.45, zorder=1))
-                else:
-                    poly = [(a, sl.Fz - 0.5 * half), (b, sl.Fz - 0.5 * half),
-                            (b, sl.Fz + 0.5 * half), (a, sl.Fz + 0.5 * half)]
-                    ax.add_patch(Polygon(poly, closed=True, fill=False, lw=0,
-                                         hatch=HATCH[kind], ec=_REGION_COLOR[kind], alpha=0.45,
-                                         zorder=1))
+def _regions(ax, d, kinds: Sequence[str] = ("psi", "delta", "beta")) -> bool:
+    """Shade the regions of ``d``; returns whether any face is unresolved."""
+    unresolved = False
+    for r in getattr(d, "regions", ()):
+        if r.status == "unresolved":
+            unresolved = True
+            ax.add_patch(Polygon(r.exterior, closed=True, fc="0.85", ec="0.5", lw=0.3,
+                                 alpha=0.6, zorder=0.5, hatch="xx"))
+            ax.annotate("?", tuple(r.sample), fontsize=8, color="0.3", ha="center",
+                        va="center", zorder=4)
+            continue
+        if r.status != "classified":
+            continue
+        for kind in kinds:
+            if kind in r.shimmy:
+                ax.add_patch(Polygon(r.exterior, closed=True, fill=False, lw=0,
+                                     hatch=HATCH[kind], ec=_REGION_COLOR[kind], alpha=0.45,
+                                     zorder=1))
+    return unresolved
 
 
 def plot_diagram2d(d, ax=None, *, regions: bool = True, labels: bool = True):
     """Curves, codimension-two points and regions of a :class:`Diagram2D` (Figs. 10, 12)."""
     if ax is None:
         _, ax = plt.subplots(figsize=(7.5, 5.5))
-    if regions:
-        _regions(ax, d)
+    unresolved = _regions(ax, d) if regions else False
     for c in d.hopf_curves:
         ax.plot(*_xy(c), color=UNSTABLE_COLOR, lw=1.5, zorder=3)
     for c in d.lpc_curves:
@@ -98,6 +95,9 @@ def plot_diagram2d(d, ax=None, *, regions: bool = True, labels: bool = True):
     if regions:
         handles += [Patch(fill=False, hatch=HATCH[k], ec=_REGION_COLOR[k], label=f"{k}-shimmy")
                     for k in ("psi", "delta", "beta")]
+        if unresolved:
+            handles.append(Patch(fc="0.85", ec="0.5", hatch="xx",
+                                 label="? unresolved (a bounding curve was not followed)"))
     ax.legend(handles=handles, fontsize=7, loc="upper right", framealpha=0.85)
     return ax
 

@@ -1,0 +1,225 @@
+"""Stability regions of a (V, Fz) diagram as the faces of the arrangement of its curves.
+
+Inside the window, the computed Hopf, fold-of-cycles (LPC) and torus (TR) curves cut the plane
+into faces (shapely's ``polygonize`` of the union of the curves and the window's edge). On a
+face the set of stable states - straight rolling and each stable shimmy type - does not
+change, because every change of stability happens on one of those curves. Each face is
+classified from the one-parameter slices that cross it: a slice at Fz gives, at every V, which
+states are stable; the face's samples are the midpoints of its chords along the slices.
+
+* ``classified`` - at least :data:`AGREEMENT` of the samples agree (a single slice can miss a
+  branch where its continuation failed; the majority decides, and ``agreement`` records it);
+* ``unresolved`` - no such majority: a curve that bounds a region inside the face was not
+  followed (it ended, or was never started); the figure says so rather than shade a guess;
+* ``unsampled`` - no slice crosses the face (:func:`regions_from_curves` can run extra slices
+  through such faces).
+
+Samples closer to a face's boundary than :data:`EDGE_MARGIN` (window units) are not used: a
+slice's interval ends and the curves agree only to the continuation's accuracy.
+
+Two repairs make the arrangement what the mathematics says it is:
+
+* a curve that ends inside the window where its orbits shrank to zero amplitude (an LPC curve
+  at a degenerate Hopf point, a TR curve at a double Hopf point) ends on a Hopf curve; the
+  continuation stops a little before it (at 3 % of the largest amplitude), so that end is
+  joined to the nearest point of another curve within :data:`SNAP_TOL`;
+* faces smaller than :data:`MIN_AREA` (window units) are slivers between curves that run
+  together (a torus curve leaving a Hopf curve at a double Hopf point); they are not regions.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Callable, Sequence
+from dataclasses import dataclass
+
+import numpy as np
+
+__all__ = ["Region", "regions_from_curves", "face_polygons", "states_at", "EDGE_MARGIN",
+           "SNAP_TOL", "MIN_AREA", "AGREEMENT"]
+
+#: Samples within this distance of a face's boundary (window units) are not used.
+EDGE_MARGIN = 2e-3
+#: A curve end inside the window this close to another curve (window units) is joined to it.
+SNAP_TOL = 0.03
+#: Faces smaller than this (fraction of the window) are slivers, not regions.
+MIN_AREA = 2e-4
+#: Fraction of a face's samples that must agree for it to be classified.
+AGREEMENT = 0.6
+
+
+@dataclass(frozen=True)
+class Region:
+    """One face of the arrangement of the curves.
+
+    Attributes
+    ----------
+    exterior : ndarray (K, 2)
+        Boundary of the face, (V [m/s], Fz [N]).
+    interiors : tuple of ndarray
+        Holes (faces nested inside it are separate regions).
+    sample : ndarray (2,)
+        An interior point (V, Fz) of the face on a slice (or the representative point).
+    straight_stable : bool
+        Straight rolling is stable on the face (meaningful when classified).
+    shimmy : tuple of str
+        The stable shimmy types on the face ('psi', 'delta', 'beta'), sorted.
+    status : str
+        'classified', 'unresolved' or 'unsampled'.
+    n_samples : int
+        Slice samples inside the face.
+    agreement : float
+        Fraction of the samples with the face's classification.
+    area : float
+        Area in window units (fraction of the window).
+    """
+
+    exterior: np.ndarray
+    interiors: tuple[np.ndarray, ...]
+    sample: np.ndarray
+    straight_stable: bool
+    shimmy: tuple[str, ...]
+    status: str
+    n_samples: int
+    agreement: float
+    area: float
+
+    @property
+    def label(self) -> str:
+        """'straight', 'psi', 'psi+delta', ... ('straight+psi' where both are stable)."""
+        parts = (["straight"] if self.straight_stable else []) + list(self.shimmy)
+        return "+".join(parts) if parts else "none"
+
+
+def face_polygons(curves: Sequence, window) -> list:
+    """The faces (shapely Polygons, window units) of the arrangement of ``curves`` (objects with
+    ``a``, ``b`` and optionally ``closed``) inside ``window``, open ends snapped to the nearest
+    other curve within :data:`SNAP_TOL`, slivers below :data:`MIN_AREA` dropped."""
+    from shapely.geometry import LineString, Point, box
+    from shapely.ops import nearest_points, polygonize, unary_union
+
+    sa, sb = window.scales
+    frame = box(0.0, 0.0, 1.0, 1.0)
+    lines = []
+    for c in curves:
+        a = (np.asarray(c.a, float) - window.a_min) / sa
+        b = (np.asarray(c.b, float) - window.b_min) / sb
+        if a.size < 2:
+            continue
+        if getattr(c, "closed", False) and a.size > 2:
+            a, b = np.append(a, a[0]), np.append(b, b[0])
+        line = LineString(np.column_stack([a, b]))
+        if line.length > 0.0:
+            lines.append((line, bool(getattr(c, "closed", False))))
+    pieces = [frame.boundary]
+    for k, (line, closed) in enumerate(lines):
+        pieces.append(line)
+        if closed:
+            continue
+        others = unary_union([frame.boundary] + [ln for j, (ln, _) in enumerate(lines)
+                                                  if j != k])
+        for end in (Point(line.coords[0]), Point(line.coords[-1])):
+            if frame.boundary.distance(end) < 1e-9 or others.distance(end) < 1e-12:
+                continue
+            if others.distance(end) < SNAP_TOL:
+                target = nearest_points(end, others)[1]
+                pieces.append(LineString([end, target]))
+    merged = unary_union([pc.intersection(frame) for pc in pieces])
+    return [f for f in polygonize(merged) if f.area > MIN_AREA]
+
+
+def states_at(slice_, V: float) -> tuple[bool, tuple[str, ...]]:
+    """(straight rolling stable, stable shimmy types) of a slice at V [m/s]."""
+    straight = any(a <= V <= b for a, b in slice_.straight_stable)
+    shimmy = tuple(sorted({t for a, b, t in slice_.stable if a <= V <= b}))
+    return straight, shimmy
+
+
+def _samples(face, slices: Sequence, window) -> list[tuple[float, float, bool, tuple]]:
+    """Slice samples inside a face: chord midpoints of each slice line, off the boundary."""
+    from shapely.geometry import LineString, Point
+
+    sa, sb = window.scales
+    out = []
+    boundary = face.boundary
+    for sl in slices:
+        y = (sl.Fz - window.b_min) / sb
+        if not 0.0 < y < 1.0:
+            continue
+        chord = face.intersection(LineString([(-0.01, y), (1.01, y)]))
+        parts = getattr(chord, "geoms", [chord])
+        for seg in parts:
+            if seg.is_empty or seg.geom_type != "LineString" or seg.length < 4 * EDGE_MARGIN:
+                continue
+            xm = 0.5 * (seg.coords[0][0] + seg.coords[-1][0])
+            if boundary.distance(Point(xm, y)) < EDGE_MARGIN:
+                continue
+            V = window.a_min + xm * sa
+            straight, shimmy = states_at(sl, V)
+            out.append((V, sl.Fz, straight, shimmy))
+    return out
+
+
+def regions_from_curves(curves: Sequence, slices: Sequence, window, *,
+                        extra_slice: Callable[[float], object] | None = None
+                        ) -> tuple[list[Region], list]:
+    """The faces of the arrangement of ``curves`` in ``window``, classified from ``slices``.
+
+    Parameters
+    ----------
+    curves : sequence
+        Hopf, LPC and TR curves (with ``a`` = V [m/s], ``b`` = Fz [N]).
+    slices : sequence of SliceResult
+        One-parameter slices (``Fz``, ``straight_stable``, ``stable``), clipped to the window.
+    window : Window
+        V by Fz.
+    extra_slice : callable, optional
+        ``Fz -> SliceResult``: a slice to compute through a face no slice crosses (at the Fz
+        of the face's representative point). Its results are returned too.
+
+    Returns
+    -------
+    (regions, new_slices)
+    """
+    sa, sb = window.scales
+    faces = face_polygons(curves, window)
+    regions: list[Region] = []
+    new_slices: list = []
+    for face in faces:
+        samples = _samples(face, list(slices) + new_slices, window)
+        if not samples and extra_slice is not None:
+            rp = face.representative_point()
+            sl = extra_slice(window.b_min + rp.y * sb)
+            if sl is not None:
+                new_slices.append(sl)
+                samples = _samples(face, [sl], window)
+        agreement = 0.0
+        if samples:
+            votes: dict[tuple, int] = {}
+            for smp in samples:
+                votes[(smp[2], smp[3])] = votes.get((smp[2], smp[3]), 0) + 1
+            state = max(votes, key=lambda k: (votes[k], k))
+            agreement = votes[state] / len(samples)
+            status = "classified" if agreement >= AGREEMENT else "unresolved"
+            # of the samples with that state, the one nearest the face's centre stands for it
+            cx, cy = face.centroid.x, face.centroid.y
+            V, Fz, straight, shimmy = min(
+                (smp for smp in samples if (smp[2], smp[3]) == state),
+                key=lambda smp: math.hypot((smp[0] - window.a_min) / sa - cx,
+                                           (smp[1] - window.b_min) / sb - cy))
+            sample = np.array([V, Fz])
+        else:
+            rp = face.representative_point()
+            sample = np.array([window.a_min + rp.x * sa, window.b_min + rp.y * sb])
+            straight, shimmy, status = False, (), "unsampled"
+        ext = np.asarray(face.exterior.coords)
+        ints = tuple(np.asarray(r.coords) for r in face.interiors)
+
+        def to_phys(P: np.ndarray) -> np.ndarray:
+            return np.column_stack([window.a_min + P[:, 0] * sa, window.b_min + P[:, 1] * sb])
+
+        regions.append(Region(exterior=to_phys(ext), interiors=tuple(to_phys(r) for r in ints),
+                              sample=sample, straight_stable=bool(straight),
+                              shimmy=tuple(shimmy), status=status, n_samples=len(samples),
+                              agreement=float(agreement), area=float(face.area)))
+    return regions, new_slices
