@@ -32,7 +32,7 @@ Timing
 ------
 Wall time of the continuation runs only: for AUTO the AUTO executable (one process per run,
 started by this script, constants and restart files already written); for the project the
-calls of ``continue_equilibria``, ``locate_hopf`` and ``continue_cycles_from_hopf`` after a
+calls of ``continuation`` (equilibria; cycles from the located Hopf point) after a
 warm-up call (numba compilation excluded). Code generation and compilation of the AUTO
 equations file and the numba warm-up are one-off costs and are reported separately. Each
 timing is the best of ``--repeat`` runs (the shipped bifpy build is timed once unless
@@ -60,9 +60,8 @@ sys.path.insert(0, str(Path(__file__).resolve().parent))
 from _common import write_results  # noqa: E402
 
 from reduced_model import Geometry, MLGSystem, Parameters  # noqa: E402
-from reduced_model.continuation import (ContinuationSettings, MLGProblem,  # noqa: E402
-                                        continue_equilibria, locate_hopf)
-from reduced_model.continuation.cycles import CycleSettings, continue_cycles_from_hopf  # noqa: E402
+from _engine import (MLGProblem, cycles_from_hopf, equilibria as eq_branch,  # noqa: E402
+                     hopf_near, special_points)
 from reduced_model.kernel_layout import K_NAMES, kernel_vector  # noqa: E402
 from reduced_model.symbolic import build_symbolic_model  # noqa: E402
 
@@ -490,18 +489,16 @@ def build_shipped(u, V, Fz, F, states, vs, ntst, ncol) -> tuple[AutoBuild, dict]
 
 def project_sequence(ntst: int, ncol: int, repeat: int) -> dict:
     prob = MLGProblem(Parameters(mu=MU))
-    cont = ContinuationSettings(ds=DS, ds_max=DS_MAX, p_min=V_MIN, p_max=V_MAX, max_steps=3000)
-    cyc = ContinuationSettings(ds=DS, ds_max=DS_MAX, p_min=V_MIN, p_max=V_MAX, max_steps=800)
+    cont = dict(ds=DS, ds_max=DS_MAX, p_min=V_MIN, p_max=V_MAX, max_steps=3000)
+    cyc = dict(ds=DS, ds_max=DS_MAX, p_min=V_MIN, p_max=V_MAX, max_steps=800)
 
     def equilibria():
-        return continue_equilibria(prob, np.zeros(7), prob.with_values(V=V_MIN, Fz=FZ), "V",
-                                   settings=cont)
+        return eq_branch(prob, np.zeros(7), prob.with_values(V=V_MIN, Fz=FZ), "V", **cont)
 
     def branch(v0):
         p = prob.with_values(V=v0, Fz=FZ)
-        h = locate_hopf(prob, np.zeros(7), p, "V")
-        return continue_cycles_from_hopf(prob, h, p, "V", settings=cyc,
-                                         cycle_settings=CycleSettings(ntst=ntst, ncol=ncol))
+        h = hopf_near(prob, np.zeros(7), p, "V")
+        return cycles_from_hopf(prob, h, p, "V", ntst=ntst, ncol=ncol, **cyc)
 
     def best(fn):
         out, tb = None, math.inf
@@ -517,23 +514,21 @@ def project_sequence(ntst: int, ncol: int, repeat: int) -> dict:
     warm = time.perf_counter() - t0
     times = {}
     times["equilibria"], eq = best(equilibria)
-    hopf = [{"v": s.param, "period": 2 * math.pi / s.data["omega"]} if "omega" in s.data
-            else {"v": s.param} for s in eq.hopf_points()]
+    hopf = [{"v": d["v"], "period": d["period"]} for d in special_points(eq) if d["type"] == "H"]
     branches = {}
     for name, v0 in BRANCH_STARTS.items():
         times[f"branch_{name}"], br = best(lambda: branch(v0))
         sps = []
-        for s in br.special_points:
-            d = {"type": s.type, "v": s.param, "period": getattr(s, "period", None)}
-            if s.type == "TR" and "multipliers" in s.data:
+        for d in special_points(br):
+            mu = d.pop("multipliers", None)
+            if d["type"] == "TR" and mu is not None:
                 # distance of the nearest non-trivial multiplier from the unit circle at the
                 # located point (0 for a genuine torus point)
-                mu = np.asarray(s.data["multipliers"])
                 mu = np.delete(mu, np.argmin(np.abs(mu - 1.0)))
                 d["min_abs_mu_minus_1"] = float(np.min(np.abs(np.abs(mu) - 1.0)))
             sps.append(d)
         branches[name] = {"start_hopf_v": sps[0]["v"] if sps and sps[0]["type"] == "H" else None,
-                          "special_points": [s for s in sps[1:] if s["type"] != "H"],
+                          "special_points": [s for s in sps[1:] if s["type"] not in ("H", "EP")],
                           "end_hopf_v": sps[-1]["v"] if sps[-1]["type"] == "H" else None,
                           "n_points": len(br.param)}
     times["total"] = sum(times.values())

@@ -421,7 +421,7 @@ def collocation_system(Dc: np.ndarray, Lc: np.ndarray, h: np.ndarray, T: float, 
 
 # ============================================================================ factorisation
 
-@numba.njit(cache=True)
+@numba.njit(cache=True, fastmath=True)
 def _lu_partial(A: np.ndarray, k: int, piv: np.ndarray) -> None:  # pragma: no cover
     """In-place LU with partial (row) pivoting of the first k columns of A (r x c, r >= k).
 
@@ -432,6 +432,7 @@ def _lu_partial(A: np.ndarray, k: int, piv: np.ndarray) -> None:  # pragma: no c
     multipliers instead).
     """
     r, c = A.shape
+    buf = np.empty(c)   # the pivot row, apart from A (no aliasing: the update vectorises)
     for col in range(k):
         p = col
         best = abs(A[col, col])
@@ -449,15 +450,18 @@ def _lu_partial(A: np.ndarray, k: int, piv: np.ndarray) -> None:  # pragma: no c
         d = A[col, col]
         if d == 0.0:
             continue
+        w = c - col - 1
+        for jj in range(w):
+            buf[jj] = A[col, col + 1 + jj]
         for i in range(col + 1, r):
             fct = A[i, col] / d
             A[i, col] = fct
-            if fct != 0.0:
-                for jj in range(col + 1, c):
-                    A[i, jj] -= fct * A[col, jj]
+            row = A[i, col + 1:]
+            for jj in range(w):   # (no test for fct == 0 here: it stops the vectorisation)
+                row[jj] -= fct * buf[jj]
 
 
-@numba.njit(cache=True)
+@numba.njit(cache=True, fastmath=True)
 def _apply_e(A: np.ndarray, piv: np.ndarray, k: int, y: np.ndarray) -> None:  # pragma: no cover
     """y <- E y with E = L_(k-1)^-1 P_(k-1) ... L_0^-1 P_0 the elimination of _lu_partial."""
     r = y.shape[0]
@@ -473,7 +477,7 @@ def _apply_e(A: np.ndarray, piv: np.ndarray, k: int, y: np.ndarray) -> None:  # 
                 y[i] -= A[i, col] * yc
 
 
-@numba.njit(cache=True)
+@numba.njit(cache=True, fastmath=True)
 def _apply_et(A: np.ndarray, piv: np.ndarray, k: int, y: np.ndarray) -> None:  # pragma: no cover
     """y <- E^T y (the transpose of :func:`_apply_e`)."""
     r = y.shape[0]
@@ -489,7 +493,7 @@ def _apply_et(A: np.ndarray, piv: np.ndarray, k: int, y: np.ndarray) -> None:  #
             y[p] = tmp
 
 
-@numba.njit(cache=True)
+@numba.njit(cache=True, fastmath=True)
 def _usolve(A: np.ndarray, k: int, y: np.ndarray) -> None:  # pragma: no cover - compiled
     """y <- U^-1 y, U the upper triangle of A[:k, :k]."""
     for i in range(k - 1, -1, -1):
@@ -499,14 +503,15 @@ def _usolve(A: np.ndarray, k: int, y: np.ndarray) -> None:  # pragma: no cover -
         y[i] = s / A[i, i]
 
 
-@numba.njit(cache=True)
+@numba.njit(cache=True, fastmath=True)
 def _utsolve(A: np.ndarray, k: int, y: np.ndarray) -> None:  # pragma: no cover - compiled
     """y <- U^-T y, U the upper triangle of A[:k, :k]."""
     for i in range(k):
-        s = y[i]
-        for jj in range(i):
-            s -= A[jj, i] * y[jj]
-        y[i] = s / A[i, i]
+        yi = y[i] / A[i, i]
+        y[i] = yi
+        row = A[i]
+        for jj in range(i + 1, k):
+            y[jj] -= row[jj] * yi
 
 
 @numba.njit(cache=True)
@@ -545,8 +550,9 @@ def babd_factor(C: np.ndarray, Cz: np.ndarray, R: np.ndarray, Pz: np.ndarray, Br
     n = Brd.shape[3]
     m = mn // n
     k = (m - 1) * n
-    w1 = k + 2 * n
-    # ---- 1. condensation of every interval: columns [interior | left | right]
+    ncz = nc * nz
+    w1 = k + 2 * n + ncz
+    # ---- 1. condensation of every interval: columns [interior | left | right | z of copies]
     LU1 = np.empty((N, mn, w1))
     piv1 = np.zeros((N, k), dtype=np.int64)
     Zs = np.empty((nc, N, mn, nz))
@@ -558,7 +564,6 @@ def babd_factor(C: np.ndarray, Cz: np.ndarray, R: np.ndarray, Pz: np.ndarray, Br
             for q in range(N + 1):
                 for r in range(n):
                     Bm[i, c, q, r] = Brd[i, c, q * m, r]
-    y = np.empty(mn)
     for j in range(N):
         A = LU1[j]
         for r in range(mn):
@@ -567,14 +572,14 @@ def babd_factor(C: np.ndarray, Cz: np.ndarray, R: np.ndarray, Pz: np.ndarray, Br
             for cc in range(n):
                 A[r, k + cc] = C[j, r, cc]
                 A[r, k + n + cc] = C[j, r, m * n + cc]
+            for c in range(nc):
+                for t in range(nz):
+                    A[r, k + 2 * n + c * nz + t] = Cz[c, j, r, t]
         _lu_partial(A, k, piv1[j])
         for c in range(nc):
-            for t in range(nz):
-                for r in range(mn):
-                    y[r] = Cz[c, j, r, t]
-                _apply_e(A, piv1[j], k, y)
-                for r in range(mn):
-                    Zs[c, j, r, t] = y[r]
+            for r in range(mn):
+                for t in range(nz):
+                    Zs[c, j, r, t] = A[r, k + 2 * n + c * nz + t]
             # border rows: beta U11 = Brd[interior of j]; then reduce the mesh and z columns
             for i in range(nb):
                 b = beta[c, j, i]
@@ -582,21 +587,18 @@ def babd_factor(C: np.ndarray, Cz: np.ndarray, R: np.ndarray, Pz: np.ndarray, Br
                     b[cc] = Brd[i, c, j * m + 1 + cc // n, cc % n]
                 # row-vector solve b <- b U11^-1 (= U11^-T b)
                 _utsolve(A, k, b)
-                for cc in range(n):
-                    sL = 0.0
-                    sR = 0.0
-                    for t in range(k):
-                        sL += b[t] * A[t, k + cc]
-                        sR += b[t] * A[t, k + n + cc]
-                    Bm[i, c, j, cc] -= sL
-                    Bm[i, c, j + 1, cc] -= sR
-                for t2 in range(nz):
-                    s = 0.0
-                    for t in range(k):
-                        s += b[t] * Zs[c, j, t, t2]
-                    Bzw[i, t2] -= s
+                BL = Bm[i, c, j]
+                BR = Bm[i, c, j + 1]
+                Bi = Bzw[i]
+                for t in range(k):
+                    bt = b[t]
+                    row = A[t]
+                    for cc in range(n):
+                        BL[cc] -= bt * row[k + cc]
+                        BR[cc] -= bt * row[k + n + cc]
+                    for t2 in range(nz):
+                        Bi[t2] -= bt * row[k + 2 * n + c * nz + t2]
     # ---- 2. sequential elimination of U_1 .. U_(N-1)
-    ncz = nc * nz
     w2 = 3 * n + ncz
     nm = max(N - 1, 1)
     LU2 = np.zeros((nm, 2 * n, w2))
@@ -638,19 +640,17 @@ def babd_factor(C: np.ndarray, Cz: np.ndarray, R: np.ndarray, Pz: np.ndarray, Br
                 for cc in range(n):
                     g[cc] = Bm[i, c, j, cc]
                 _utsolve(M2, n, g)
-                for cc in range(n):
-                    s0 = 0.0
-                    s1 = 0.0
-                    for t in range(n):
-                        s0 += g[t] * M2[t, n + cc]
-                        s1 += g[t] * M2[t, 2 * n + cc]
-                    Bm[i, c, 0, cc] -= s0
-                    Bm[i, c, j + 1, cc] -= s1
-                for t2 in range(nz):
-                    s = 0.0
-                    for t in range(n):
-                        s += g[t] * M2[t, 3 * n + c * nz + t2]
-                    Bzw[i, t2] -= s
+                B0 = Bm[i, c, 0]
+                B1 = Bm[i, c, j + 1]
+                Bi = Bzw[i]
+                for t in range(n):
+                    gt = g[t]
+                    row = M2[t]
+                    for cc in range(n):
+                        B0[cc] -= gt * row[n + cc]
+                        B1[cc] -= gt * row[2 * n + cc]
+                    for t2 in range(nz):
+                        Bi[t2] -= gt * row[3 * n + c * nz + t2]
     # ---- 3. X_N = R X_0 - Pz z + r: the dense system in (X^c_0, z)
     nf = nc * n + nz
     LUf = np.zeros((nf, nf))
@@ -696,15 +696,14 @@ def babd_factor(C: np.ndarray, Cz: np.ndarray, R: np.ndarray, Pz: np.ndarray, Br
     return LU1, piv1, Zs, beta, LU2, piv2, gamma, SN, BmN, LUf, pivf
 
 
-@numba.njit(cache=True)
 def babd_factor_solve(LU1, piv1, Zs, beta, LU2, piv2, gamma, SN, BmN, LUf, pivf, R, Pz,
-                      b):  # pragma: no cover - compiled
+                      b: np.ndarray) -> np.ndarray:
     """x = M^-1 b with the factors of :func:`babd_factor` (layouts in the module docstring).
     ``b`` may hold several right-hand sides as columns, shape (size,) or (size, p)."""
-    if b.ndim == 1:
-        return _fsolve(LU1, piv1, Zs, beta, LU2, piv2, gamma, SN, BmN, LUf, pivf, R, Pz,
-                       b.reshape((b.shape[0], 1)))[:, 0]
-    return _fsolve(LU1, piv1, Zs, beta, LU2, piv2, gamma, SN, BmN, LUf, pivf, R, Pz, b)
+    b = np.asarray(b, dtype=float)
+    B = np.ascontiguousarray(b.reshape(b.shape[0], -1))
+    X = _fsolve(LU1, piv1, Zs, beta, LU2, piv2, gamma, SN, BmN, LUf, pivf, R, Pz, B)
+    return X[:, 0] if b.ndim == 1 else X
 
 
 @numba.njit(cache=True)
@@ -713,8 +712,8 @@ def _fsolve(LU1, piv1, Zs, beta, LU2, piv2, gamma, SN, BmN, LUf, pivf, R, Pz,
     N = LU1.shape[0]
     mn = LU1.shape[1]
     n = SN.shape[0]
-    k = LU1.shape[2] - 2 * n
     m = mn // n
+    k = (m - 1) * n
     nc = Zs.shape[0]
     nz = Zs.shape[3]
     nb = BmN.shape[0]
@@ -827,15 +826,14 @@ def _fsolve(LU1, piv1, Zs, beta, LU2, piv2, gamma, SN, BmN, LUf, pivf, R, Pz,
     return X
 
 
-@numba.njit(cache=True)
 def babd_factor_solve_transpose(LU1, piv1, Zs, beta, LU2, piv2, gamma, SN, BmN, LUf, pivf, R,
-                                Pz, b):  # pragma: no cover - compiled
+                                Pz, b: np.ndarray) -> np.ndarray:
     """x = M^-T b with the factors of :func:`babd_factor`: ``b`` in the layout of an unknown
     vector, ``x`` in the layout of a right-hand side. ``b`` is (size,) or (size, p)."""
-    if b.ndim == 1:
-        return _tsolve(LU1, piv1, Zs, beta, LU2, piv2, gamma, SN, BmN, LUf, pivf, R, Pz,
-                       b.reshape((b.shape[0], 1)))[:, 0]
-    return _tsolve(LU1, piv1, Zs, beta, LU2, piv2, gamma, SN, BmN, LUf, pivf, R, Pz, b)
+    b = np.asarray(b, dtype=float)
+    B = np.ascontiguousarray(b.reshape(b.shape[0], -1))
+    X = _tsolve(LU1, piv1, Zs, beta, LU2, piv2, gamma, SN, BmN, LUf, pivf, R, Pz, B)
+    return X[:, 0] if b.ndim == 1 else X
 
 
 @numba.njit(cache=True)
@@ -845,8 +843,8 @@ def _tsolve(LU1, piv1, Zs, beta, LU2, piv2, gamma, SN, BmN, LUf, pivf, R, Pz,
     N = LU1.shape[0]
     mn = LU1.shape[1]
     n = SN.shape[0]
-    k = LU1.shape[2] - 2 * n
     m = mn // n
+    k = (m - 1) * n
     nc = Zs.shape[0]
     nz = Zs.shape[3]
     nb = BmN.shape[0]
@@ -987,13 +985,29 @@ def babd_factor_monodromy(LU1: np.ndarray, n: int) -> np.ndarray:  # pragma: no 
     factorisation, G_j = -S_R,j^-1 S_L,j (the same transfer matrices as
     :func:`babd_monodromy`)."""
     N = LU1.shape[0]
-    k = LU1.shape[2] - 2 * n
+    k = (LU1.shape[1] // n - 1) * n
     M = np.eye(n)
+    Mn = np.empty((n, n))
+    A = np.empty((n, 2 * n))       # [S_R | S_L M]: G M = -S_R^-1 (S_L M)
+    piv = np.zeros(n, dtype=np.int64)
     for j in range(N):
-        CL = np.ascontiguousarray(LU1[j, k:, k:k + n])
-        CR = np.ascontiguousarray(LU1[j, k:, k + n:k + 2 * n])
-        G = -np.linalg.solve(CR, CL)
-        M = G @ M
+        for r in range(n):
+            for c in range(n):
+                A[r, c] = LU1[j, k + r, k + n + c]
+                s = 0.0
+                for t in range(n):
+                    s += LU1[j, k + r, k + t] * M[t, c]
+                A[r, n + c] = s
+        _lu_partial(A, n, piv)
+        for c in range(n):
+            for i in range(n - 1, -1, -1):
+                s = A[i, n + c]
+                for t in range(i + 1, n):
+                    s -= A[i, t] * Mn[t, c]
+                Mn[i, c] = s / A[i, i]
+        for r in range(n):
+            for c in range(n):
+                M[r, c] = -Mn[r, c]
     return M
 
 
@@ -1048,13 +1062,11 @@ class BABDFactors:
 
     def solve(self, b: np.ndarray) -> np.ndarray:
         """x = M^-1 b; b (size,) or (size, p)."""
-        return babd_factor_solve(*self.f, self.R, self.Pz,
-                                 np.ascontiguousarray(b, dtype=float))
+        return babd_factor_solve(*self.f, self.R, self.Pz, b)
 
     def solve_transpose(self, b: np.ndarray) -> np.ndarray:
         """x = M^-T b; b (size,) or (size, p)."""
-        return babd_factor_solve_transpose(*self.f, self.R, self.Pz,
-                                           np.ascontiguousarray(b, dtype=float))
+        return babd_factor_solve_transpose(*self.f, self.R, self.Pz, b)
 
     def monodromy(self) -> np.ndarray:
         """Product of the interval transfer matrices (n x n)."""

@@ -1,0 +1,216 @@
+"""The compiled structured solvers against dense and sparse (SuperLU) solutions of the same
+systems: the factorised BABD elimination of the cycle Jacobian, and the bordered fold (LPC),
+torus (TR) and period-doubling (PD) systems and Newton systems of cycle curves
+(reduced_model/continuation/_babd_curves.py), at real LPC and TR points of the gear
+(tests/data/curve_points.npz, written by benchmarks/make_curve_points.py)."""
+
+from __future__ import annotations
+
+import math
+from pathlib import Path
+
+import numpy as np
+import pytest
+import scipy.sparse as sps
+import scipy.sparse.linalg as spla
+
+from reduced_model import Parameters
+from reduced_model.continuation._babd import BABDFactors
+from reduced_model.continuation._babd_curves import (CurveJacobian, collocation_vecmat,
+                                                     floquet_bordered, floquet_null_vectors,
+                                                     fold_bordered, fold_null_vectors)
+from reduced_model.continuation.collocation import CollocationMesh, Discretisation
+from reduced_model.problem import MLGProblem
+
+DATA = Path(__file__).resolve().parent / "data" / "curve_points.npz"
+TOL = 1e-10
+
+
+def _rel(a: np.ndarray, b: np.ndarray) -> float:
+    return float(np.max(np.abs(a - b)) / np.max(np.abs(b)))
+
+
+def _dense(C, Cz, R, Pz, Brd, Bz) -> np.ndarray:
+    """The structured matrix of reduced_model.continuation._babd, written out."""
+    N, mn, _ = C.shape
+    nc, nz = Cz.shape[0], Cz.shape[3]
+    nb, _, nodes, n = Brd.shape
+    m = mn // n
+    nu = nodes * n
+    M = np.zeros((nc * nu + nz, nc * nu + nz))
+    for c in range(nc):
+        for j in range(N):
+            r0, c0 = c * nu + j * mn, c * nu + j * m * n
+            M[r0:r0 + mn, c0:c0 + (m + 1) * n] = C[j]
+            M[r0:r0 + mn, nc * nu:] = Cz[c, j]
+        rb = c * nu + N * mn
+        M[rb:rb + n, c * nu + N * m * n:(c + 1) * nu] += np.eye(n)
+        for c2 in range(nc):
+            M[rb:rb + n, c2 * nu:c2 * nu + n] -= R[c * n:(c + 1) * n, c2 * n:(c2 + 1) * n]
+        M[rb:rb + n, nc * nu:] = Pz[c]
+    for i in range(nb):
+        M[nc * nu + i, :nc * nu] = Brd[i].ravel()
+        M[nc * nu + i, nc * nu:] = Bz[i]
+    return M
+
+
+@pytest.mark.parametrize("N, m, n, nc, nz", [(3, 2, 2, 1, 2), (4, 3, 3, 2, 2), (5, 4, 7, 1, 3),
+                                             (6, 4, 3, 2, 4), (1, 3, 2, 2, 1)])
+def test_structured_factorisation_against_dense(N, m, n, nc, nz) -> None:
+    rng = np.random.default_rng(N * 100 + m * 10 + n)
+    args = (rng.normal(size=(N, m * n, (m + 1) * n)), rng.normal(size=(nc, N, m * n, nz)),
+            rng.normal(size=(nc * n, nc * n)), rng.normal(size=(nc, n, nz)),
+            rng.normal(size=(nz, nc, N * m + 1, n)), rng.normal(size=(nz, nz)))
+    M = _dense(*args)
+    f = BABDFactors(*args)
+    b = rng.normal(size=(M.shape[0], 3))
+    x_ref = np.linalg.solve(M, b)
+    xt_ref = np.linalg.solve(M.T, b)
+    assert _rel(f.solve(b), x_ref) < 1e-11
+    assert _rel(f.solve_transpose(b), xt_ref) < 1e-11
+    assert _rel(f.solve(b[:, 0]), x_ref[:, 0]) < 1e-11
+
+
+# ----------------------------------------------------------------------------- the gear
+@pytest.fixture(scope="module")
+def points() -> list[dict]:
+    d = np.load(DATA)
+    out = []
+    for i in range(int(d["n"])):
+        mu, fz, V, T, theta = d[f"p{i}_meta"]
+        prob = MLGProblem(Parameters(mu=float(mu)))
+        p = prob.with_values(V=float(V), Fz=float(fz))
+        mesh = CollocationMesh(d[f"p{i}_mesh"], 4)
+        disc = Discretisation(prob, p, prob.index("V"), mesh)
+        y = np.concatenate([d[f"p{i}_profile"].ravel(), [T, V]])
+        disc.set_reference(y)
+        F, CJ = disc.residual_jacobian(y)
+        out.append({"kind": str(d[f"p{i}_kind"]), "V": float(V), "theta": float(theta),
+                    "disc": disc, "y": y, "F": F, "CJ": CJ, "prob": prob, "p": p})
+    return out
+
+
+def _coll_rows(CJ, per_left) -> sps.csr_matrix:
+    """Collocation rows and the rows v_N + per_left v_0, as a sparse matrix (nu x nu)."""
+    n, N, m = CJ.n, CJ.N, CJ.m
+    nu = (N * m + 1) * n
+    dtype = complex if np.iscomplexobj(per_left) else float
+    A = sps.lil_matrix((nu, nu), dtype=dtype)
+    for j in range(N):
+        A[j * m * n:(j + 1) * m * n, j * m * n:(j * m + m + 1) * n] = CJ.C[j]
+    r = N * m * n
+    A[r:r + n, nu - n:nu] = np.eye(n)
+    A[r:r + n, :n] = per_left * np.eye(n)
+    return A.tocsr()
+
+
+def _superlu_bordered(L, B, C, hermitian: bool):
+    """The sparse-LU solution (SuperLU), as cycle_curves computes it."""
+    M = sps.bmat([[L, sps.csr_matrix(B[:, None])], [sps.csr_matrix(np.conj(C)[None, :]), None]],
+                 format="csc")
+    lu = spla.splu(M, permc_spec="MMD_AT_PLUS_A")
+    e = np.zeros(M.shape[0], dtype=M.dtype)
+    e[-1] = 1.0
+    x = lu.solve(e)
+    xt = lu.solve(e, trans="H" if hermitian else "T")
+    return x[:-1], xt[:-1], x[-1]
+
+
+def test_cycle_jacobian_assembly_solve_and_monodromy(points) -> None:
+    for pt in points[:2]:
+        disc, y, CJ, F = pt["disc"], pt["y"], pt["CJ"], pt["F"]
+        # the fused compiled assembly against numpy
+        mesh, n = disc.mesh, CJ.n
+        N, m = mesh.ntst, mesh.ncol
+        Lc, Dc = mesh.basis
+        U = disc.nodes_of(y)
+        G = disc.interval_nodes(U)
+        uc = np.einsum("ki,jic->jkc", Lc, G)
+        duc = np.einsum("ki,jic->jkc", Dc, G)
+        f, Jx, fa = pt["prob"].f_fx_fp(uc.reshape(-1, n), pt["p"], 0)
+        hT = (mesh.h * y[-2])[:, None, None]
+        r_col = duc - hT * f.reshape(N, m, n)
+        r_ph = np.einsum("jk,jkc,jkc->", mesh.quadrature_weights, uc, disc.ref_deriv)
+        F_ref = np.concatenate([r_col.ravel(), U[-1] - U[0], [r_ph]])
+        assert np.max(np.abs(F - F_ref)) < 1e-12 * max(1.0, np.max(np.abs(F_ref)))
+        C_ref = (np.einsum("ki,rc->kric", Dc, np.eye(n))[None]
+                 - np.einsum("j,ki,jkrc->jkric", mesh.h * y[-2], Lc, Jx.reshape(N, m, n, n)))
+        np.testing.assert_allclose(CJ.C, C_ref.reshape(N, m * n, (m + 1) * n), rtol=1e-13,
+                                   atol=1e-13 * np.max(np.abs(C_ref)))
+        # factorised solve (twice: kept factors), transposed solve, against SuperLU
+        rng = np.random.default_rng(0)
+        brow = rng.normal(size=y.size)
+        rhs = rng.normal(size=y.size)
+        A = sps.vstack([CJ.to_sparse(), sps.csr_matrix(brow[None, :])], format="csc")
+        lu = spla.splu(A)
+        assert _rel(CJ.solve_bordered(brow, rhs), lu.solve(rhs)) < TOL
+        assert _rel(CJ.solve_bordered(brow, rhs), lu.solve(rhs)) < TOL
+        assert _rel(CJ.solve_bordered_transpose(brow, rhs), lu.solve(rhs, trans="T")) < TOL
+        # monodromy: the product of the condensed transfer matrices, from numpy
+        k = (m - 1) * n
+        M_ref = np.eye(n)
+        for j in range(N):
+            Cj = CJ.C[j]
+            Ai, AL, AR = Cj[:, n:n + k], Cj[:, :n], Cj[:, m * n:]
+            Q, _ = np.linalg.qr(Ai, mode="complete")
+            P = Q[:, k:].T                     # rows annihilating the interior columns
+            M_ref = -np.linalg.solve(P @ AR, P @ AL) @ M_ref
+        assert _rel(CJ.monodromy(), M_ref) < 1e-9
+        mu = np.linalg.eigvals(CJ.monodromy())
+        assert np.min(np.abs(mu - 1.0)) < 1e-6                            # trivial multiplier
+
+
+def test_fold_bordered_against_superlu(points) -> None:
+    for pt in (q for q in points if q["kind"] == "LPC"):
+        CJ = pt["CJ"]
+        nu = CJ.n_nodes * CJ.n
+        A = CJ.to_sparse()[:, :nu + 1]                # d(coll, per, phase)/d(u, T)
+        C, B = fold_null_vectors(CJ, np.random.default_rng(7))
+        v, w, g = fold_bordered(CJ, B, C)
+        v0, w0, g0 = _superlu_bordered(A, B, C, False)
+        assert _rel(v, v0) < TOL and _rel(w, w0) < TOL
+        assert abs(g - g0) < TOL * max(abs(g0), np.max(np.abs(v0)))
+        # at the fold A is (nearly) singular: g is small against the null vector scale
+        assert abs(g) < 1e-4 * np.max(np.abs(v))
+
+
+def test_torus_and_pd_bordered_against_superlu(points) -> None:
+    for pt in (q for q in points if q["kind"] == "TR"):
+        CJ, theta = pt["CJ"], pt["theta"]
+        L = _coll_rows(CJ, -np.exp(1j * theta))
+        C, B = floquet_null_vectors(CJ, theta, np.random.default_rng(7))
+        v, w, g = floquet_bordered(CJ, theta, B, C)
+        v0, w0, g0 = _superlu_bordered(L, B, C, True)
+        assert _rel(v, v0) < TOL and _rel(w, w0) < TOL
+        assert abs(g - g0) < TOL * max(abs(g0), np.max(np.abs(v0)))
+        assert abs(g) < 1e-4 * np.max(np.abs(v))       # exp(i theta) is a multiplier
+        # PD (theta = pi), on the same orbit (L_pi is regular here)
+        Lp = _coll_rows(CJ, 1.0)
+        rng = np.random.default_rng(3)
+        Br, Cr = rng.normal(size=L.shape[0]), rng.normal(size=L.shape[0])
+        v, w, g = floquet_bordered(CJ, math.pi, Br, Cr)
+        v0, w0, g0 = _superlu_bordered(Lp, Br, Cr, False)
+        assert _rel(v, v0) < TOL and _rel(w, w0) < TOL and abs(g - g0) < TOL * abs(g0)
+
+
+def test_curve_newton_system_against_superlu(points) -> None:
+    for pt, n_extra in ((points[0], 1), (points[2], 0)):
+        CJ, disc, prob, y = pt["CJ"], pt["disc"], pt["prob"], pt["y"]
+        nu = CJ.n_nodes * CJ.n
+        N, m, n = CJ.N, CJ.m, CJ.n
+        uc = disc.colloc_values(disc.nodes_of(y))[0].reshape(N * m, n)
+        fb = prob.fp(uc, pt["p"], prob.index("Fz")).reshape(N, m * n)
+        Cb = -(disc.mesh.h * y[-2])[:, None] * fb
+        rng = np.random.default_rng(5)
+        grad = rng.normal(size=(1 + n_extra, nu + 3 + n_extra))
+        J = CurveJacobian(CJ, Cb, grad, n_extra=n_extra)
+        brow = rng.normal(size=nu + 3 + n_extra)
+        rhs = rng.normal(size=nu + 3 + n_extra)
+        A = sps.vstack([J.to_sparse(), sps.csr_matrix(brow[None, :])], format="csc")
+        x_ref = spla.splu(A, permc_spec="MMD_AT_PLUS_A").solve(rhs)
+        assert _rel(J.solve_bordered(brow, rhs), x_ref) < TOL
+        # the gradient helper: w^T dF_coll/d(u, T, a, b) from the blocks
+        wc = rng.normal(size=N * m * n)
+        ref = J.to_sparse()[:N * m * n].T @ wc
+        got = collocation_vecmat(CJ.C, J.Cz[0][:, :, :3], wc)
+        assert _rel(got, ref[:nu + 3]) < 1e-12
