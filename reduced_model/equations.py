@@ -31,6 +31,50 @@ __all__ = ["MLGSystem", "STATE_NAMES", "N_STATE", "rhs_kernel", "rhs_jac_kernel"
 STATE_NAMES = ("psi", "delta", "beta", "psi_rate", "delta_rate", "beta_rate", "lambda")
 N_STATE = 7
 
+#: Modules whose numba-cached functions call the generated kernels (compiled in).
+_KERNEL_CALLERS = ("_kernels", "equations", "integrators")
+
+
+def _drop_stale_kernel_caches() -> None:
+    """Drop numba's disk cache of every compiled caller of the kernels after _kernels.py
+    changed.
+
+    numba keys the cache of a compiled function on that function's own source file, not on
+    the functions it calls, so after the kernels are regenerated (or a checkout changes them)
+    a cached caller such as ``rhs_many_kernel`` or the integrator would keep the old kernels
+    compiled in - and read the new kernel vector with them. A stamp of _kernels.py beside the
+    cache detects the change; the stale cache files are removed before anything is compiled.
+    """
+    import hashlib
+    import os
+    from pathlib import Path
+
+    here = Path(__file__).resolve().parent
+    stamp = hashlib.sha1((here / "_kernels.py").read_bytes()).hexdigest()
+    dirs = [here / "__pycache__"]
+    if numba.config.CACHE_DIR:
+        dirs.append(Path(numba.config.CACHE_DIR))
+    for d in dirs:
+        marker = d / "mlg_kernels.stamp"
+        try:
+            if marker.read_text() == stamp:
+                continue
+        except OSError:
+            pass
+        try:
+            for mod in _KERNEL_CALLERS:
+                for f in d.rglob(f"{mod}.*.nb[ci]"):
+                    f.unlink()
+            d.mkdir(parents=True, exist_ok=True)
+            tmp = d / f".mlg_kernels.stamp.{os.getpid()}"
+            tmp.write_text(stamp)
+            os.replace(tmp, marker)
+        except OSError:
+            pass   # a read-only install: nothing cached there to go stale
+
+
+_drop_stale_kernel_caches()
+
 rhs_kernel = numba.njit(cache=True, fastmath=False, error_model="numpy")(_kernels.rhs)
 rhs_jac_kernel = numba.njit(cache=True, fastmath=False, error_model="numpy")(_kernels.rhs_jac)
 
