@@ -149,7 +149,7 @@ def test_path_along_fz_2e5_reproduces_one_parameter_hopf_points(line_2e5) -> Non
     """Issue test 1: a path crossing the mu = 0, Fz = 2e5 N line finds the one-parameter Hopf
     points there - along the line (to 1e-8 m/s of hopf_points) and on a slanted table path
     through the first one (its crossing lies on the node, to 1e-7 m/s)."""
-    ref = [h.v for h in hopf_points(Parameters(), 2e5, 0.5, 150.0).hopf]
+    ref = [h.param for h in hopf_points(Parameters(), 2e5, 0.5, 150.0).hopf]
     assert ref == pytest.approx([4.4775, 128.352], abs=1e-3)
     ev = [e for e in line_2e5.events if e.type == "H"]
     assert [e.V for e in ev] == pytest.approx(ref, abs=1e-8)
@@ -181,7 +181,7 @@ def test_line_fz_4e5_hopf_and_torus_points() -> None:
     r = analyze_path(Parameters(), line_path(0.5, 350.0, 4e5), isolas=False)
     hs = [e.V for e in r.events if e.type == "H"]
     assert hs == pytest.approx([1.21453, 3.10806, 7.92702, 214.59887, 332.63827], abs=1e-4)
-    ref = [h.v for h in hopf_points(Parameters(), 4e5, 0.5, 350.0).hopf]
+    ref = [h.param for h in hopf_points(Parameters(), 4e5, 0.5, 350.0).hopf]
     assert hs == pytest.approx(ref, abs=1e-7)
     tr = sorted(e.V for e in r.events if e.type == "TR")
     assert any(abs(v - 20.046) < 1e-3 for v in tr) and any(abs(v - 205.686) < 1e-3 for v in tr)
@@ -249,7 +249,7 @@ def test_hysteresis_when_straight_rolling_is_stable(line_2e5) -> None:
     sps = tuple(sp for sp in eq.special_points if not (sp.type == "H" and sp.param < 39.5))
     eq2 = dataclasses.replace(eq, n_unstable=nun, special_points=sps)
     prob = PathProblem(line_2e5.path, line_2e5.params)
-    rows = _risk_intervals(prob, eq2, line_2e5.branches, line_2e5.params)
+    rows = _risk_intervals(prob, eq2, line_2e5.branches)
     kinds = [(r.kind, r.dominant_dof) for r in rows]
     assert ("hysteresis", "psi") in kinds and ("stable_shimmy", "psi") in kinds
     hy = next(r for r in rows if r.kind == "hysteresis")

@@ -4,7 +4,7 @@ over an operating box, by continuation in the damping parameter.
 Let c be one damping coefficient (``c_psi`` by default; ``c_delta`` or ``c_beta`` optionally).
 On a path with arc length s, the set of (s, c) where straight rolling is unstable is bounded
 by Hopf curves, and the set where a stable periodic orbit exists by Hopf, fold-of-cycles
-(LPC) and torus (NS) curves. The least damping without shimmy is the largest c on those
+(LPC) and torus (TR) curves. The least damping without shimmy is the largest c on those
 parts of the curves that bound unstable straight rolling or a stable orbit - a point where
 two Hopf points (or two folds, two torus points) on the path meet and vanish, or where a
 curve leaves the path through one of its ends. :func:`minimum_damping_path` finds it:
@@ -16,10 +16,10 @@ curve leaves the path through one of its ends. :func:`minimum_damping_path` find
    unstable straight rolling) up to the point where it loses stability (that point lies on
    the upper boundary of the interval's region, also when the region reaches both ends of
    the path);
-3. follow each curve in (s, c) in both directions; on LPC and NS curves keep the points
+3. follow each curve in (s, c) in both directions; on LPC and TR curves keep the points
    whose critical orbit has no other multiplier outside the unit circle (those bound a stable
    orbit); the top of every curve is refined (Hopf: Brent's method on the Hopf point located
-   in c at fixed s; LPC/NS: a parabola through the three highest points), or located on the
+   in c at fixed s; LPC/TR: a parabola through the three highest points), or located on the
    path end where the curve leaves it;
 4. the candidate is the highest top; the path is analysed again just above it (1 % by
    default). If shimmy remains (a region not seen before), its intervals seed new curves and
@@ -37,6 +37,13 @@ its top no longer rises. The verification also runs on a line through the refine
 
 No damping value is ever found by trying values on a grid: every candidate is a located
 point of a continued curve; the path analyses at c* (1 + margin) only confirm it.
+
+Every curve starts from a special point a branch located (a Hopf point of straight rolling or
+of a probe, an LPC or TR point of a cycle branch) and is followed with the engine's verb in
+both directions. A result has a ``status``: a study whose path analyses or probes did not all
+run to their ends gives no verdict (``c_min`` nan, ``feasible`` and ``confirmed``
+False, null in the summary), and an interruption (Ctrl-C) stops the study with status
+``interrupted``.
 """
 
 from __future__ import annotations
@@ -45,24 +52,32 @@ import dataclasses
 import math
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass, field
+from typing import Any
 
 import numpy as np
 
-from ..continuation.codim2 import Window, continue_hopf_curve
+from ..continuation import (
+    ContinuationSettings,
+    CyclePoint,
+    HopfPoint,
+    OrbitGuess,
+    Status,
+    Window,
+    continuation,
+    interrupt,
+)
 from ..continuation.collocation import CollocationMesh, Discretisation
-from ..continuation.cycle_curves import StartOrbit, continue_lpc_curve, continue_ns_curve
-from ..continuation.cycles import CycleBranch, continue_cycles_from_orbit
-from ..continuation.equilibria import HopfPoint, continue_equilibria, locate_hopf
-from ..continuation.palc import ContinuationSettings
+from ..continuation.equilibria import locate_hopf
 from ..continuation.problem import ODEProblem
-from ..problem import MLGProblem
+from ..continuation.settings import worst_status
 from ..errors import ConvergenceError, ParameterError
-from ..io import load_dataclass, save_dataclass, save_json
-from ..linear import modal_participation
+from ..io import TRANSIENT, load_dataclass, save_dataclass, save_json
 from ..parameters import Parameters
+from ..problem import MLGProblem
+from ..proximity import distance_to_polyline
 from .paths import OperatingPath, line_path
 from .problem import PathProblem
-from .risk import PathRisk, _stable_pieces, analyze_path
+from .risk import PathRisk, _mode_dof, _stable_pieces, analyze_path
 
 __all__ = [
     "DAMPERS",
@@ -81,6 +96,13 @@ __all__ = [
 #: The damping coefficients a study can vary [N m s/rad].
 DAMPERS = ("c_psi", "c_delta", "c_beta")
 
+#: A seed within this distance (window units: s or V or Fz over its window, c over the damping
+#: window) of a curve of the same kind already followed on the same path starts no new curve.
+#: Half of :data:`reduced_model.proximity.ON_CURVE_TOL`: the (s, c) window is tall (c up to
+#: 5000 N m s/rad), so 4e-3 is 20 N m s/rad, and the Hopf point that a probe finds on the
+#: upper branch of a Hopf curve can lie that close to the lower branch of another one.
+DAMPER_ON_CURVE_TOL = 2e-3
+
 _MULT_TOL = 1e-4
 
 
@@ -92,7 +114,7 @@ class DampingCurve:
     Attributes
     ----------
     type : str
-        'H' (Hopf), 'LPC' (fold of cycles) or 'NS' (torus).
+        'H' (Hopf), 'LPC' (fold of cycles) or 'TR' (torus).
     coordinate : str
         's' (arc length of path ``path_index`` [m/s]), 'V' [m/s] or 'Fz' [N].
     x, c : ndarray (M,)
@@ -101,7 +123,7 @@ class DampingCurve:
         Operating point of every curve point [m/s], [N].
     counted : ndarray (M,) of bool
         Points that bound unstable straight rolling (every Hopf point) or a stable orbit (LPC
-        and NS points whose critical orbit has no other multiplier outside the unit circle).
+        and TR points whose critical orbit has no other multiplier outside the unit circle).
     c_top, x_top, V_top, Fz_top : float
         Highest counted point (refined), nan if none.
     dominant_dof : str
@@ -117,15 +139,19 @@ class DampingCurve:
     top_state : ndarray (7,)
         Equilibrium at the top (Hopf curves; zeros otherwise).
     top_profile : ndarray (K, 7)
-        Critical orbit at the top point (LPC/NS; empty for Hopf curves).
+        Critical orbit at the top point (LPC/TR; empty for Hopf curves).
     top_mesh : ndarray
         Its mesh.
     top_period : float
         Its period [s].
     top_theta : float
-        Torus angle at the top [rad] (NS; nan otherwise).
+        Torus angle at the top [rad] (TR; nan otherwise).
     ncol : int
         Collocation points per interval of the stored orbit.
+    status : Status
+        How the continuation of the curve ended (the worse of its two halves).
+    top_point : HopfPoint or None
+        The Hopf point located at a refined top (transient: not saved).
     """
 
     type: str
@@ -150,6 +176,8 @@ class DampingCurve:
     top_period: float
     top_theta: float
     ncol: int
+    status: Status = Status.COMPLETED
+    top_point: Any = field(default=None, compare=False, repr=False, metadata=TRANSIENT)
 
 
 @dataclass(frozen=True)
@@ -177,6 +205,8 @@ class Probe:
         The shimmy (or instability) persisted up to the largest damping considered.
     message : str
         How the continuation ended.
+    status : Status
+        Its status (a probe that did not run to its end proves no persistence).
     """
 
     kind: str
@@ -190,6 +220,7 @@ class Probe:
     hit_type: str
     persistent: bool
     message: str
+    status: Status = Status.COMPLETED
 
 
 @dataclass(frozen=True)
@@ -202,19 +233,22 @@ class DamperCheck:
         The damping [N m s/rad].
     path_index : int
         Which path (line).
-    shimmy_free : bool
-        No risk interval at all on that path.
+    shimmy_free : bool or None
+        No risk interval at all on that path (None: the analysis is incomplete).
     kinds : tuple of str
         The risk kinds present.
     types : tuple of str
         The shimmy types present (stable_shimmy and hysteresis intervals).
+    status : Status
+        The status of the analysis.
     """
 
     damping: float
     path_index: int
-    shimmy_free: bool
+    shimmy_free: bool | None
     kinds: tuple[str, ...]
     types: tuple[str, ...]
+    status: Status = Status.COMPLETED
 
 
 @dataclass(frozen=True)
@@ -224,7 +258,7 @@ class LimitingPoint:
     Attributes
     ----------
     type : str
-        'H', 'LPC', 'NS' (top of a curve), 'probe' (a one-parameter continuation in c only,
+        'H', 'LPC', 'TR' (top of a curve), 'probe' (a one-parameter continuation in c only,
         for a boundary without curve continuation, e.g. period doubling), or 'none'.
     damping : float
         Damping at the point [N m s/rad].
@@ -268,11 +302,12 @@ class DamperResult:
     box : tuple of float
         (v_min, v_max, fz_min, fz_max) [m/s, m/s, N, N] of a box study; empty for a path.
     c_min : float
-        Minimum damping without stable shimmy [N m s/rad] (nan if infeasible).
+        Minimum damping without stable shimmy [N m s/rad] (nan if infeasible or incomplete).
     feasible : bool
-        Was it found below ``c_search_max``?
+        Was it found below ``c_search_max``? (False if the study is incomplete.)
     confirmed : bool
-        Did every path analysis at c_min (1 + margin) find no shimmy?
+        Did every path analysis at c_min (1 + margin) find no shimmy? (False if the study is
+        incomplete.)
     limiting : LimitingPoint
         What sets c_min.
     persistent : tuple of str
@@ -289,6 +324,14 @@ class DamperResult:
         Relative margin of the confirmation.
     notes : tuple of str
         Failures and skipped seeds.
+    status : Status
+        ``completed`` when every path analysis and probe ran to its end; otherwise the worst of
+        their statuses (``interrupted``: the user stopped the study, which ended there). Only
+        a complete study gives a verdict (``c_min``, ``feasible``, ``confirmed``). Curves that
+        stopped early are noted (their status is on each curve): they can only lower a
+        candidate, which the confirming analyses check.
+    message : str
+        What did not run to its end ('' when complete).
     """
 
     params: Parameters
@@ -308,19 +351,31 @@ class DamperResult:
     c_search_max: float
     margin: float
     notes: tuple[str, ...] = field(default=())
+    status: Status = Status.COMPLETED
+    message: str = ""
+
+    @property
+    def complete(self) -> bool:
+        """Did every part of the study run to its end (only then is there a verdict)?"""
+        return Status(self.status).complete
 
     def summary(self) -> dict:
-        """The record of ``mlg-shimmy damper --json``: ``mu``, ``damper``, ``c_min``,
-        ``limiting_type``, ``limiting_bifurcation``, ``v``, ``fz``, ``freq_hz``, ``feasible``,
-        ``confirmed``, ``persistent`` and the baseline damping."""
+        """The record of ``mlg-shimmy damper --json``: ``mu``, ``damper``, ``status``,
+        ``complete``, ``message``, ``c_min``, ``limiting_type``, ``limiting_bifurcation``,
+        ``v``, ``fz``, ``freq_hz``, ``feasible``, ``confirmed``, ``persistent`` and the
+        baseline damping. The verdict (``c_min``, ``feasible``, ``confirmed``) is null for an
+        incomplete study; the limiting point is then the candidate reached so far."""
         lim = self.limiting
+        verdict = self.complete
         return {"mu": self.params.mu, "damper": self.damper, "region": self.region,
-                "c_min": None if not math.isfinite(self.c_min) else self.c_min,
+                "status": str(self.status), "complete": verdict, "message": self.message,
+                "c_min": _num(self.c_min) if verdict else None,
                 "c_baseline": getattr(self.params, self.damper),
                 "limiting_type": lim.dominant_dof, "limiting_bifurcation": lim.type,
                 "v": _num(lim.V), "fz": _num(lim.Fz), "freq_hz": _num(lim.freq_hz),
-                "feasible": self.feasible,
-                "confirmed": self.confirmed, "persistent": list(self.persistent),
+                "feasible": self.feasible if verdict else None,
+                "confirmed": self.confirmed if verdict else None,
+                "persistent": list(self.persistent),
                 "by_type": self.by_type(), "box": list(self.box),
                 "c_search_max": self.c_search_max,
                 "n_curves": len(self.curves), "n_probes": len(self.probes),
@@ -351,9 +406,21 @@ class DamperResult:
 
 @dataclass(frozen=True)
 class DamperStudy:
-    """Damper results for a list of side-stay angles mu."""
+    """Damper results for a list of side-stay angles mu.
+
+    ``status`` is the worst of the results' (``interrupted``: the study stopped there and
+    ``results`` holds the angles finished, the interrupted one last); ``message`` says what
+    did not run to its end.
+    """
 
     results: tuple[DamperResult, ...]
+    status: Status = Status.COMPLETED
+    message: str = ""
+
+    @property
+    def complete(self) -> bool:
+        """Did every angle's study run to its end?"""
+        return Status(self.status).complete
 
     def summary(self) -> list[dict]:
         """One :meth:`DamperResult.summary` per mu."""
@@ -380,26 +447,41 @@ def _num(x: float) -> float | None:
 
 @dataclass
 class _Ctx:
-    """What the curve runners need: the damper, its window, notes."""
+    """What the curve runners need: the damper, its window, notes, the status of every part."""
 
     damper: str
     c_lo: float
     c_hi: float
     notes: list[str]
     ntst: int = 25
+    statuses: list[Status] = field(default_factory=list)
+    incomplete: list[str] = field(default_factory=list)
+
+    def part(self, what: str, result: Any, *, verdict: bool = True) -> None:
+        """Record the status of a part of the study; an interrupted part stops the study.
+
+        The verdict rests on the path analyses and the probes (``verdict=True``): a curve
+        that stops early (e.g. where it runs into c = 0, the edge of the damper's domain) can
+        only lower the candidate, which the confirming analyses at c* (1 + margin) then
+        catch, so it is noted but leaves the status alone."""
+        status = Status(result.status)
+        if status is Status.INTERRUPTED:
+            self.statuses.append(status)
+            raise KeyboardInterrupt(f"{what}: interrupted")
+        if not status.complete:
+            (self.incomplete if verdict else self.notes).append(
+                f"{what} ({status}): {result.message}")
+        if verdict:
+            self.statuses.append(status)
 
 
-def _hopf_dof(problem: ODEProblem, x: np.ndarray, p: np.ndarray, omega: float,
-              params: Parameters) -> str:
-    J = problem.fx(x[None, :], p)[0]
-    ev, W = np.linalg.eig(J)
-    i = int(np.argmin(np.abs(ev - 1j * omega)))
-    part = modal_participation(ev[i], W[:, i], params)
-    return max(part, key=part.get)
+class _PlaneProblem(MLGProblem):
+    """The gear in (V, Fz, c) for the box refinement, without the mode-family label (which
+    follows each mode to Fz = 0, about 0.1 s per Hopf point; the refinement locates dozens of
+    Hopf points and needs only their dominant DoF)."""
 
-
-def _orbit_dof(problem: ODEProblem, U: np.ndarray, p: np.ndarray) -> str:
-    return problem.classify_orbit(U, p)
+    def mode_family(self, eigenvalue: complex, x: np.ndarray, p: np.ndarray) -> str:
+        return ""
 
 
 def _operating(problem: ODEProblem, p: np.ndarray) -> tuple[float, float]:
@@ -408,9 +490,130 @@ def _operating(problem: ODEProblem, p: np.ndarray) -> tuple[float, float]:
     return float(p[0]), float(p[1])
 
 
+def _with(p: np.ndarray, i: int, v: float) -> np.ndarray:
+    q = np.array(p, dtype=float)
+    q[i] = v
+    return q
+
+
+def _near_existing(curves: Sequence[DampingCurve], kind: str, coordinate: str, path_index: int,
+                   x: float, c: float, xscale: float, cscale: float) -> bool:
+    """Does (x, c) lie on a curve of this kind already followed on this path?"""
+    return any(cv.type == kind and cv.coordinate == coordinate and cv.path_index == path_index
+               and distance_to_polyline(cv.x, cv.c, x, c, (xscale, cscale))
+               < DAMPER_ON_CURVE_TOL for cv in curves)
+
+
+def _window(located_in: str, coord: str, xwin: tuple[float, float], ctx: _Ctx
+            ) -> tuple[str, Window]:
+    """The second parameter of a curve through a point located in ``located_in`` (the
+    coordinate or the damper), and the window in (located_in, other)."""
+    if located_in == coord:
+        return ctx.damper, Window(xwin[0], xwin[1], ctx.c_lo, ctx.c_hi)
+    return coord, Window(ctx.c_lo, ctx.c_hi, xwin[0], xwin[1])
+
+
+# ---------------------------------------------------------------------------- Hopf curves
+def _hopf_curve(problem: ODEProblem, hp: HopfPoint, coord: str, xwin: tuple[float, float],
+                ctx: _Ctx, path_index: int, seed: str) -> DampingCurve | None:
+    """Follow the Hopf curve through the located Hopf point hp (found in its ``param_name``,
+    either ``coord`` or the damper) in (coord, damper), both directions; refine its top."""
+    located_in = hp.param_name
+    other, win = _window(located_in, coord, xwin, ctx)
+    try:
+        h = continuation(hp, (located_in, other), settings=ContinuationSettings(window=win),
+                         direction="both", problem=problem)
+    except (ConvergenceError, ParameterError, np.linalg.LinAlgError) as exc:
+        ctx.notes.append(f"Hopf curve ({seed}): {exc}")
+        return None
+    ctx.part(f"Hopf curve ({seed})", h, verdict=False)
+    xs, cs = (h.a, h.b) if located_in == coord else (h.b, h.a)
+    p = np.asarray(hp.p, float)
+    ix, ic = problem.index(coord), problem.index(ctx.damper)
+    V = np.empty(xs.size)
+    Fz = np.empty(xs.size)
+    for k in range(xs.size):
+        V[k], Fz[k] = _operating(problem, _with(_with(p, ix, xs[k]), ic, cs[k]))
+    curve = DampingCurve(type="H", coordinate=coord, x=xs, c=cs, V=V, Fz=Fz,
+                         counted=np.ones(xs.size, bool), c_top=math.nan, x_top=math.nan,
+                         V_top=math.nan, Fz_top=math.nan, dominant_dof="", freq_hz=math.nan,
+                         path_index=path_index, seed=seed, message=h.message,
+                         top_state=np.zeros(problem.n), top_profile=np.zeros((0, problem.n)),
+                         top_mesh=np.zeros(0), top_period=math.nan, top_theta=math.nan,
+                         ncol=0, status=h.status)
+    return _hopf_top(problem, curve, h.x, h.omega, p, xwin, ctx)
+
+
+def _locate_in_c(problem: ODEProblem, x0: np.ndarray, p: np.ndarray, ix: int, xval: float,
+                 cval: float, ctx: _Ctx, omega: float) -> HopfPoint:
+    """The Hopf point of the mode of frequency omega at coordinate xval, located in the
+    damping from (x0, cval) (regular at the top of a curve, where locating in x is not)."""
+    h = locate_hopf(problem, x0, _with(_with(p, ix, xval), problem.index(ctx.damper), cval),
+                    ctx.damper)
+    if abs(h.omega - omega) > 0.03 * omega:
+        raise ConvergenceError("located a Hopf point of another mode")
+    return h
+
+
+def _hopf_top(problem: ODEProblem, curve: DampingCurve, X: np.ndarray, om: np.ndarray,
+              p: np.ndarray, xwin: tuple[float, float], ctx: _Ctx) -> DampingCurve:
+    """Refine the top of a Hopf curve: Brent's method on c_H(x) (the Hopf point located in c at
+    fixed x) around the highest point, or the Hopf point on the window edge the curve left
+    through."""
+    from scipy.optimize import minimize_scalar
+
+    xs, cs = curve.x, curve.c
+    ix, ic = problem.index(curve.coordinate), problem.index(ctx.damper)
+    k = int(np.argmax(cs))
+    x_top, c_top, state, w = float(xs[k]), float(cs[k]), X[k], float(om[k])
+    top: HopfPoint | None = None
+    span = xwin[1] - xwin[0]
+    try:
+        if 0 < k < xs.size - 1:
+            lo, hi = sorted((float(xs[k - 1]), float(xs[k + 1])))
+            cache: dict[float, HopfPoint] = {}
+
+            def g(xv: float) -> float:
+                cg = float(np.interp(xv, *_sorted_pair(xs[k - 1:k + 2], cs[k - 1:k + 2])))
+                h = _locate_in_c(problem, state, p, ix, xv, cg, ctx, w)
+                cache[xv] = h
+                return -h.param
+
+            if hi - lo > 1e-12 * max(1.0, span):
+                res = minimize_scalar(g, bounds=(lo, hi), method="bounded",
+                                      options={"xatol": 1e-9 * max(1.0, span)})
+                h = cache.get(float(res.x)) or _locate_in_c(problem, state, p, ix,
+                                                            float(res.x), c_top, ctx, w)
+                if h.param >= c_top - 1e-6 * max(1.0, c_top):
+                    x_top, top = float(res.x), h
+        else:
+            # the curve left the window: if through an x-edge, locate the Hopf point there
+            for edge in xwin:
+                if abs(xs[k] - edge) < 0.03 * span:
+                    h = _locate_in_c(problem, state, p, ix, edge, c_top, ctx, w)
+                    if h.param > c_top:
+                        x_top, top = float(edge), h
+                    break
+    except (ConvergenceError, ParameterError, np.linalg.LinAlgError) as exc:
+        ctx.notes.append(f"Hopf top refinement ({curve.seed}): {exc}")
+    if top is not None:
+        c_top, state, w = float(top.param), top.x, top.omega
+    q = _with(_with(p, ix, x_top), ic, c_top)
+    V, Fz = _operating(problem, q)
+    dof = top.dominant_dof if top is not None else _mode_dof(problem, state, q, w)
+    return dataclasses.replace(curve, c_top=c_top, x_top=x_top, V_top=V, Fz_top=Fz,
+                               dominant_dof=dof, freq_hz=w / (2 * math.pi),
+                               top_state=np.asarray(state, float), top_point=top)
+
+
+def _sorted_pair(a: np.ndarray, b: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    o = np.argsort(a)
+    return np.asarray(a)[o], np.asarray(b)[o]
+
+
 def _counted_cycle(problem: ODEProblem, kind: str, q: np.ndarray, ia: int, mesh: np.ndarray,
                    ncol: int, U: np.ndarray, T: float, a: float) -> bool:
-    """Does the critical orbit of an LPC / NS point bound a stable orbit (no multiplier outside
+    """Does the critical orbit of an LPC / TR point bound a stable orbit (no multiplier outside
     the unit circle besides the trivial and the critical ones)?"""
     disc = Discretisation(problem, q, ia, CollocationMesh(np.asarray(mesh, float), ncol))
     y = np.concatenate([np.asarray(U, float).ravel(), [T, a]])
@@ -450,208 +653,45 @@ def _parabola_top(t: np.ndarray, x: np.ndarray, c: np.ndarray, k: int
     return float(np.polyval(xx, ts)), float(np.polyval(cc, ts)), ts
 
 
-def _join_halves(h1, h2, fields: Sequence[str]) -> dict:
-    """Arrays of two halves of a curve continued from one point, h1 reversed then h2."""
-    return {f: np.concatenate([np.asarray(getattr(h1, f))[::-1],
-                               np.asarray(getattr(h2, f))[1:]], axis=0) for f in fields}
-
-
-def _near_existing(curves: Sequence[DampingCurve], kind: str, coordinate: str, path_index: int,
-                   x: float, c: float, xscale: float, cscale: float) -> bool:
-    for cv in curves:
-        if cv.type != kind or cv.coordinate != coordinate or cv.path_index != path_index:
-            continue
-        if cv.x.size == 0:
-            continue
-        P = np.column_stack([cv.x / xscale, cv.c / cscale])
-        q = np.array([x / xscale, c / cscale])
-        if P.shape[0] == 1:
-            d = float(np.linalg.norm(P[0] - q))
-        else:
-            A, B = P[:-1], P[1:]
-            AB = B - A
-            w = np.clip(np.einsum("ij,ij->i", q - A, AB)
-                        / np.maximum(np.einsum("ij,ij->i", AB, AB), 1e-300), 0.0, 1.0)
-            d = float(np.min(np.linalg.norm(A + w[:, None] * AB - q, axis=1)))
-        if d < 2e-3:
-            return True
-    return False
-
-
-# ---------------------------------------------------------------------------- Hopf curves
-def _hopf_curve(problem: ODEProblem, hp: HopfPoint, p: np.ndarray, located_in: str,
-                coord: str, xwin: tuple[float, float], ctx: _Ctx, params: Parameters,
-                path_index: int, seed: str) -> DampingCurve | None:
-    """Follow the Hopf curve through hp (located in ``located_in``, either ``coord`` or the
-    damper) in (coord, damper), both directions; refine its top."""
-    other = ctx.damper if located_in == coord else coord
-    if located_in == coord:
-        win = Window(xwin[0], xwin[1], ctx.c_lo, ctx.c_hi)
-    else:
-        win = Window(ctx.c_lo, ctx.c_hi, xwin[0], xwin[1])
-    halves = []
-    msgs = []
-    for d in (-1, 1):
-        try:
-            h = continue_hopf_curve(problem, hp, p, (located_in, other), win, direction=d)
-        except (ConvergenceError, ParameterError, np.linalg.LinAlgError) as exc:
-            ctx.notes.append(f"Hopf curve ({seed}, direction {d}): {exc}")
-            continue
-        halves.append(h)
-        msgs.append(h.message)
-    if not halves:
-        return None
-    if len(halves) == 2:
-        arr = _join_halves(halves[0], halves[1], ("a", "b", "x", "omega"))
-    else:
-        h = halves[0]
-        arr = {"a": h.a, "b": h.b, "x": h.x, "omega": h.omega}
-    if located_in == coord:
-        xs, cs = arr["a"], arr["b"]
-    else:
-        xs, cs = arr["b"], arr["a"]
-    ix, ic = problem.index(coord), problem.index(ctx.damper)
-    V = np.empty(xs.size)
-    Fz = np.empty(xs.size)
-    for k in range(xs.size):
-        q = p.copy()
-        q[ix], q[ic] = xs[k], cs[k]
-        V[k], Fz[k] = _operating(problem, q)
-    counted = np.ones(xs.size, bool)
-    curve = DampingCurve(type="H", coordinate=coord, x=xs, c=cs, V=V, Fz=Fz, counted=counted,
-                         c_top=math.nan, x_top=math.nan, V_top=math.nan, Fz_top=math.nan,
-                         dominant_dof="", freq_hz=math.nan, path_index=path_index, seed=seed,
-                         message="; ".join(msgs), top_state=np.zeros(problem.n),
-                         top_profile=np.zeros((0, problem.n)), top_mesh=np.zeros(0),
-                         top_period=math.nan, top_theta=math.nan, ncol=0)
-    return _hopf_top(problem, curve, arr["x"], arr["omega"], p, xwin, ctx, params)
-
-
-def _locate_in_c(problem: ODEProblem, x0: np.ndarray, p: np.ndarray, ix: int, xval: float,
-                 cval: float, ctx: _Ctx, omega: float) -> HopfPoint:
-    q = p.copy()
-    q[ix] = xval
-    q[problem.index(ctx.damper)] = cval
-    h = locate_hopf(problem, x0, q, ctx.damper)
-    if abs(h.omega - omega) > 0.03 * omega:
-        raise ConvergenceError("located a Hopf point of another mode")
-    return h
-
-
-def _hopf_top(problem: ODEProblem, curve: DampingCurve, X: np.ndarray, om: np.ndarray,
-              p: np.ndarray, xwin: tuple[float, float], ctx: _Ctx,
-              params: Parameters) -> DampingCurve:
-    """Refine the top of a Hopf curve: Brent's method on c_H(x) (the Hopf point located in c at
-    fixed x) around the highest point, or the Hopf point on the window edge the curve left
-    through."""
-    from scipy.optimize import minimize_scalar
-
-    xs, cs = curve.x, curve.c
-    ix, ic = problem.index(curve.coordinate), problem.index(ctx.damper)
-    k = int(np.argmax(cs))
-    x_top, c_top, state, w = float(xs[k]), float(cs[k]), X[k], float(om[k])
-    span = xwin[1] - xwin[0]
+# ---------------------------------------------------------------------------- LPC / TR curves
+def _cycle_curve(problem: ODEProblem, start: CyclePoint, coord: str, xwin: tuple[float, float],
+                 ctx: _Ctx, path_index: int, seed: str) -> DampingCurve | None:
+    """Follow the LPC or TR curve through the located point ``start`` (found in its
+    ``param_name``, ``coord`` or the damper) in (coord, damper), both directions; mark the
+    points bounding a stable orbit and refine the top."""
+    kind, located_in = start.type, start.param_name
+    other, win = _window(located_in, coord, xwin, ctx)
     try:
-        if 0 < k < xs.size - 1:
-            lo, hi = sorted((float(xs[k - 1]), float(xs[k + 1])))
-            cache: dict[float, HopfPoint] = {}
-
-            def g(xv: float) -> float:
-                cg = float(np.interp(xv, *_sorted_pair(xs[k - 1:k + 2], cs[k - 1:k + 2])))
-                h = _locate_in_c(problem, state, p, ix, xv, cg, ctx, w)
-                cache[xv] = h
-                return -h.param
-
-            if hi - lo > 1e-12 * max(1.0, span):
-                res = minimize_scalar(g, bounds=(lo, hi), method="bounded",
-                                      options={"xatol": 1e-9 * max(1.0, span)})
-                h = cache.get(float(res.x)) or _locate_in_c(problem, state, p, ix,
-                                                            float(res.x), c_top, ctx, w)
-                if h.param >= c_top - 1e-6 * max(1.0, c_top):
-                    x_top, c_top, state, w = float(res.x), float(h.param), h.x, h.omega
-        else:
-            # the curve left the window: if through an x-edge, locate the Hopf point there
-            for edge in xwin:
-                if abs(xs[k] - edge) < 0.03 * span:
-                    h = _locate_in_c(problem, state, p, ix, edge, c_top, ctx, w)
-                    if h.param > c_top:
-                        x_top, c_top, state, w = float(edge), float(h.param), h.x, h.omega
-                    break
-    except (ConvergenceError, ParameterError, np.linalg.LinAlgError) as exc:
-        ctx.notes.append(f"Hopf top refinement ({curve.seed}): {exc}")
-    q = p.copy()
-    q[ix], q[ic] = x_top, c_top
-    V, Fz = _operating(problem, q)
-    return dataclasses.replace(curve, c_top=c_top, x_top=x_top, V_top=V, Fz_top=Fz,
-                               dominant_dof=_hopf_dof(problem, state, q, w, params),
-                               freq_hz=w / (2 * math.pi), top_state=np.asarray(state, float))
-
-
-def _sorted_pair(a: np.ndarray, b: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-    o = np.argsort(a)
-    return np.asarray(a)[o], np.asarray(b)[o]
-
-
-# ---------------------------------------------------------------------------- LPC / NS curves
-def _cycle_curve(problem: ODEProblem, kind: str, start: StartOrbit, p: np.ndarray,
-                 located_in: str, coord: str, xwin: tuple[float, float], ctx: _Ctx,
-                 path_index: int, seed: str) -> DampingCurve | None:
-    """Follow the LPC or NS curve through ``start`` in (coord, damper), both directions; mark
-    the points bounding a stable orbit and refine the top."""
-    fn = continue_lpc_curve if kind == "LPC" else continue_ns_curve
-    other = ctx.damper if located_in == coord else coord
-    if located_in == coord:
-        win = Window(xwin[0], xwin[1], ctx.c_lo, ctx.c_hi)
-    else:
-        win = Window(ctx.c_lo, ctx.c_hi, xwin[0], xwin[1])
-    halves = []
-    msgs = []
-    for d in (-1, 1):
-        try:
-            c = fn(problem, start, p, (located_in, other), win, direction=d, ntst=ctx.ntst)
-        except (ConvergenceError, ParameterError, np.linalg.LinAlgError, RuntimeError) as exc:
-            ctx.notes.append(f"{kind} curve ({seed}, direction {d}): {exc}")
-            continue
-        if c.a.size:
-            halves.append(c)
-            msgs.append(c.message)
-    if not halves:
+        c = continuation(start, (located_in, other),
+                         settings=ContinuationSettings(window=win, ntst=ctx.ntst),
+                         direction="both", problem=problem)
+    except (ConvergenceError, ParameterError, np.linalg.LinAlgError, RuntimeError) as exc:
+        ctx.notes.append(f"{kind} curve ({seed}): {exc}")
         return None
-    flds = ("a", "b", "period", "theta", "mesh", "profiles")
-    if len(halves) == 2 and halves[0].mesh.shape[1:] == halves[1].mesh.shape[1:] \
-            and halves[0].profiles.shape[1:] == halves[1].profiles.shape[1:]:
-        arr = _join_halves(halves[0], halves[1], flds)
-    else:
-        h = max(halves, key=lambda h: float(np.max(h.b if located_in == coord else h.a)))
-        arr = {f: np.asarray(getattr(h, f)) for f in flds}
-    ncol = halves[0].ncol
-    ia = problem.index(located_in)
-    ib = problem.index(other)
-    if located_in == coord:
-        xs, cs = arr["a"], arr["b"]
-    else:
-        xs, cs = arr["b"], arr["a"]
+    ctx.part(f"{kind} curve ({seed})", c, verdict=False)
+    p = np.asarray(start.p, float)
+    ia, ib = problem.index(located_in), problem.index(other)
+    xs, cs = (c.a, c.b) if located_in == coord else (c.b, c.a)
     M = xs.size
     V = np.empty(M)
     Fz = np.empty(M)
     counted = np.zeros(M, bool)
     ix, ic = problem.index(coord), problem.index(ctx.damper)
     for k in range(M):
-        q = p.copy()
-        q[ia], q[ib] = arr["a"][k], arr["b"][k]
+        q = _with(_with(p, ia, c.a[k]), ib, c.b[k])
         V[k], Fz[k] = _operating(problem, q)
         try:
-            counted[k] = _counted_cycle(problem, kind, q, ia, arr["mesh"][k], ncol,
-                                        arr["profiles"][k], float(arr["period"][k]),
-                                        float(arr["a"][k]))
+            counted[k] = _counted_cycle(problem, kind, q, ia, c.mesh[k], c.ncol,
+                                        c.profiles[k], float(c.period[k]), float(c.a[k]))
         except (ConvergenceError, ParameterError, np.linalg.LinAlgError, ValueError):
             counted[k] = False
     curve = DampingCurve(type=kind, coordinate=coord, x=xs, c=cs, V=V, Fz=Fz, counted=counted,
                          c_top=math.nan, x_top=math.nan, V_top=math.nan, Fz_top=math.nan,
                          dominant_dof="", freq_hz=math.nan, path_index=path_index, seed=seed,
-                         message="; ".join(msgs), top_state=np.zeros(problem.n),
+                         message=c.message, top_state=np.zeros(problem.n),
                          top_profile=np.zeros((0, problem.n)), top_mesh=np.zeros(0),
-                         top_period=math.nan, top_theta=math.nan, ncol=ncol)
+                         top_period=math.nan, top_theta=math.nan, ncol=c.ncol,
+                         status=c.status)
     if not np.any(counted):
         return curve
     cm = np.where(counted, cs, -np.inf)
@@ -672,42 +712,33 @@ def _cycle_curve(problem: ODEProblem, kind: str, start: StartOrbit, p: np.ndarra
                     if c_e > c_top and (edge - xs[k]) * (xs[k] - xs[nb]) > 0:
                         x_top, c_top = float(edge), float(c_e)
                     break
-    q = p.copy()
-    q[ix], q[ic] = x_top, c_top
+    q = _with(_with(p, ix, x_top), ic, c_top)
     Vt, Ft = _operating(problem, q)
-    U = np.asarray(arr["profiles"][k])
+    U = np.asarray(c.profiles[k])
     return dataclasses.replace(curve, c_top=c_top, x_top=x_top, V_top=Vt, Fz_top=Ft,
-                               dominant_dof=_orbit_dof(problem, U, q),
-                               freq_hz=1.0 / float(arr["period"][k]), top_profile=U,
-                               top_mesh=np.asarray(arr["mesh"][k]),
-                               top_period=float(arr["period"][k]),
-                               top_theta=float(arr["theta"][k]))
+                               dominant_dof=problem.classify_orbit(U, q),
+                               freq_hz=1.0 / float(c.period[k]), top_profile=U,
+                               top_mesh=np.asarray(c.mesh[k]), top_period=float(c.period[k]),
+                               top_theta=float(c.theta[k]))
 
 
 # ============================================================================ seeds
-def _start_orbit(sp, br: CycleBranch, a: float) -> StartOrbit:
-    return StartOrbit(tau=np.asarray(sp.data["mesh"]), ncol=br.ncol,
-                      profile=np.asarray(sp.data["profile"]), period=sp.period, a=a,
-                      theta=float(sp.data.get("torus_angle", math.nan)))
-
-
 def _path_seeds(risk: PathRisk, prob: PathProblem, p: np.ndarray, k_path: int, ctx: _Ctx,
-                curves: list[DampingCurve], params: Parameters) -> None:
+                curves: list[DampingCurve]) -> None:
     """Curves in (s, c) from the Hopf points of straight rolling and from the LPC and torus
     points that bound a stable orbit on the path."""
     L = prob.path.length
     cscale = ctx.c_hi - ctx.c_lo
     c_now = float(p[prob.index(ctx.damper)])
-    for sp in risk.equilibria.hopf_points():
-        if _near_existing(curves, "H", "s", k_path, sp.param, c_now, L, cscale):
+    for hp in risk.equilibria.points("H"):
+        interrupt.check()
+        if _near_existing(curves, "H", "s", k_path, hp.param, c_now, L, cscale):
             continue
-        try:
-            hp = locate_hopf(prob, sp.x, _with(p, 0, sp.param), "s")
-        except (ConvergenceError, ParameterError) as exc:
-            ctx.notes.append(f"path {k_path}: Hopf point at s = {sp.param:.6g}: {exc}")
+        if not hp.located:
+            ctx.notes.append(f"path {k_path}: Hopf point at s = {hp.param:.6g} not located")
             continue
-        cv = _hopf_curve(prob, hp, _with(p, 0, hp.param), "s", "s", (0.0, L), ctx, params,
-                         k_path, f"path {k_path} H s={hp.param:.6g} c={c_now:g}")
+        cv = _hopf_curve(prob, hp, "s", (0.0, L), ctx, k_path,
+                         f"path {k_path} H s={hp.param:.6g} c={c_now:g}")
         if cv is not None:
             curves.append(cv)
     for kb, br in enumerate(risk.branches):
@@ -715,28 +746,21 @@ def _path_seeds(risk: PathRisk, prob: PathProblem, p: np.ndarray, k_path: int, c
         bounding = [(pc.bound_lo, pc.lo) for pc in pieces] + [(pc.bound_hi, pc.hi)
                                                                 for pc in pieces]
         for sp in br.special_points:
-            if sp.type not in ("LPC", "TR") or "profile" not in sp.data:
+            if sp.type not in ("LPC", "TR"):
                 continue
             if not any(t == sp.type and abs(v - sp.param) < 1e-9 * max(1.0, L)
                        for t, v in bounding):
                 continue
-            kind = "LPC" if sp.type == "LPC" else "NS"
-            if _near_existing(curves, kind, "s", k_path, sp.param, c_now, L, cscale):
+            interrupt.check()
+            if _near_existing(curves, sp.type, "s", k_path, sp.param, c_now, L, cscale):
                 continue
-            cv = _cycle_curve(prob, kind, _start_orbit(sp, br, sp.param),
-                              _with(p, 0, sp.param), "s", "s", (0.0, L), ctx, k_path,
+            cv = _cycle_curve(prob, sp, "s", (0.0, L), ctx, k_path,
                               f"path {k_path} {sp.type} s={sp.param:.6g} c={c_now:g}")
             if cv is not None:
                 curves.append(cv)
 
 
-def _with(p: np.ndarray, i: int, v: float) -> np.ndarray:
-    q = np.array(p, dtype=float)
-    q[i] = v
-    return q
-
-
-def _probe_settings(ctx: _Ctx, c0: float) -> ContinuationSettings:
+def _probe_settings(ctx: _Ctx) -> ContinuationSettings:
     span = ctx.c_hi - ctx.c_lo
     return ContinuationSettings(ds=min(5.0, span / 500), ds_min=1e-7 * span,
                                 ds_max=span / 200, p_min=ctx.c_lo, p_max=ctx.c_hi,
@@ -744,53 +768,46 @@ def _probe_settings(ctx: _Ctx, c0: float) -> ContinuationSettings:
 
 
 def _probes(risk: PathRisk, prob: PathProblem, p: np.ndarray, k_path: int, ctx: _Ctx,
-            curves: list[DampingCurve], probes: list[Probe], params: Parameters) -> None:
-    """Continue in the damping from the middle of every risk interval of the path."""
+            curves: list[DampingCurve], probes: list[Probe]) -> None:
+    """Continue in the damping from the middle of every risk interval of the path; follow the
+    curve through the point where the probe's shimmy (or instability) ends."""
     L = prob.path.length
-    c0 = float(p[prob.index(ctx.damper)])
+    ic = prob.index(ctx.damper)
+    c0 = float(p[ic])
     cscale = ctx.c_hi - ctx.c_lo
     eq = risk.equilibria
     for iv in risk.intervals:
+        interrupt.check()
         s_mid = 0.5 * (iv.s_start + iv.s_end)
         V, Fz = prob.operating_point(s_mid)
-        if iv.kind in ("straight_rolling_unstable",):
+        if iv.kind == "straight_rolling_unstable":
             k = int(np.argmin(np.abs(eq.param - s_mid)))
             q = _with(p, 0, float(eq.param[k]))
             try:
-                br = continue_equilibria(prob, eq.x[k], q, ctx.damper,
-                                         settings=_probe_settings(ctx, c0))
+                br = continuation(prob, eq.x[k], q, ctx.damper, settings=_probe_settings(ctx))
             except (ConvergenceError, ParameterError) as exc:
                 ctx.notes.append(f"path {k_path}: straight-rolling probe at s = {s_mid:.4g}: "
                                  f"{exc}")
                 continue
-            hs = [sp for sp in br.hopf_points() if sp.param > c0]
+            ctx.part(f"path {k_path}: straight-rolling probe at s = {s_mid:.4g}", br)
+            hs = [h for h in br.points("H") if h.param > c0]
             persistent = bool(br.n_unstable[-1] > 0 and br.param[-1] >= ctx.c_hi * (1 - 1e-9))
-            dof = iv.dominant_dof
-            if persistent:
-                # the mode still unstable at the largest damping
-                qe = _with(q, prob.index(ctx.damper), float(br.param[-1]))
-                J = prob.fx(br.x[-1][None, :], qe)[0]
-                ev, W = np.linalg.eig(J)
-                m = int(np.argmax(ev.real))
-                part = modal_participation(ev[m], W[:, m], params)
-                dof = max(part, key=part.get)
+            # the mode still unstable at the largest damping
+            dof = (_mode_dof(prob, br.x[-1], _with(q, ic, float(br.param[-1]))) if persistent
+                   else iv.dominant_dof)
             probes.append(Probe(kind="straight", path_index=k_path, s=float(q[0]), V=V, Fz=Fz,
                                 dominant_dof=dof, c_start=c0,
                                 c_hit=float(hs[-1].param) if hs else math.nan,
                                 hit_type="H" if hs else "", persistent=persistent,
-                                message=br.message))
-            for sp in hs:
-                if _near_existing(curves, "H", "s", k_path, float(q[0]), sp.param, L, cscale):
+                                message=br.message, status=br.status))
+            for hp in hs:
+                if _near_existing(curves, "H", "s", k_path, float(q[0]), hp.param, L, cscale):
                     continue
-                try:
-                    hp = locate_hopf(prob, sp.x, _with(q, prob.index(ctx.damper), sp.param),
-                                     ctx.damper)
-                except (ConvergenceError, ParameterError) as exc:
+                if not hp.located:
                     ctx.notes.append(f"path {k_path}: Hopf point in {ctx.damper} at s = "
-                                     f"{q[0]:.4g}: {exc}")
+                                     f"{q[0]:.4g} not located")
                     continue
-                cv = _hopf_curve(prob, hp, _with(q, prob.index(ctx.damper), hp.param),
-                                 ctx.damper, "s", (0.0, L), ctx, params, k_path,
+                cv = _hopf_curve(prob, hp, "s", (0.0, L), ctx, k_path,
                                  f"path {k_path} probe s={q[0]:.6g} H c={hp.param:.6g}")
                 if cv is not None:
                     curves.append(cv)
@@ -804,14 +821,14 @@ def _probes(risk: PathRisk, prob: PathProblem, p: np.ndarray, k_path: int, ctx: 
             s_m = float(br0.param[m])
             t, X = br0.orbit(m, 300)
             T = float(br0.period[m])
-            q = _with(p, 0, s_m)
+            guess = OrbitGuess(problem=prob, period=T, tau=t / T, states=X, p=_with(p, 0, s_m),
+                               param=ctx.damper)
             try:
-                br = continue_cycles_from_orbit(prob, T, t / T, X, q, ctx.damper,
-                                                settings=_probe_settings(ctx, c0),
-                                                direction=1)
+                br = continuation(guess, settings=_probe_settings(ctx), direction=1)
             except (ConvergenceError, ParameterError, np.linalg.LinAlgError) as exc:
                 ctx.notes.append(f"path {k_path}: orbit probe at s = {s_m:.4g}: {exc}")
                 continue
+            ctx.part(f"path {k_path}: orbit probe at s = {s_m:.4g}", br)
             hit = None
             for sp in br.special_points:
                 if sp.index == 0 and sp.type != "H":
@@ -827,42 +844,31 @@ def _probes(risk: PathRisk, prob: PathProblem, p: np.ndarray, k_path: int, ctx: 
                                 dominant_dof=iv.dominant_dof, c_start=c0,
                                 c_hit=float(hit.param) if hit is not None else math.nan,
                                 hit_type=hit.type if hit is not None else "",
-                                persistent=bool(persistent), message=br.message))
-            if hit is None:
+                                persistent=bool(persistent), message=br.message,
+                                status=br.status))
+            if hit is None or hit.type not in ("LPC", "TR", "H"):
                 continue
-            if hit.type in ("LPC", "TR") and "profile" in hit.data:
-                kind = "LPC" if hit.type == "LPC" else "NS"
-                if _near_existing(curves, kind, "s", k_path, s_m, hit.param, L, cscale):
-                    continue
-                cv = _cycle_curve(prob, kind, _start_orbit(hit, br, hit.param),
-                                  _with(q, prob.index(ctx.damper), hit.param), ctx.damper,
-                                  "s", (0.0, L), ctx, k_path,
-                                  f"path {k_path} probe s={s_m:.6g} {hit.type} "
-                                  f"c={hit.param:.6g}")
-                if cv is not None:
-                    curves.append(cv)
-            elif hit.type == "H":
-                if _near_existing(curves, "H", "s", k_path, s_m, hit.param, L, cscale):
-                    continue
-                try:
-                    hp = locate_hopf(prob, hit.x, _with(q, prob.index(ctx.damper), hit.param),
-                                     ctx.damper)
-                except (ConvergenceError, ParameterError) as exc:
-                    ctx.notes.append(f"path {k_path}: Hopf point ending the orbit probe at "
-                                     f"s = {s_m:.4g}: {exc}")
-                    continue
-                cv = _hopf_curve(prob, hp, _with(q, prob.index(ctx.damper), hp.param),
-                                 ctx.damper, "s", (0.0, L), ctx, params, k_path,
-                                 f"path {k_path} probe s={s_m:.6g} H c={hp.param:.6g}")
-                if cv is not None:
-                    curves.append(cv)
+            if _near_existing(curves, hit.type, "s", k_path, s_m, hit.param, L, cscale):
+                continue
+            seed = f"path {k_path} probe s={s_m:.6g} {hit.type} c={hit.param:.6g}"
+            cv = (_hopf_curve(prob, hit, "s", (0.0, L), ctx, k_path, seed) if hit.type == "H"
+                  else _cycle_curve(prob, hit, "s", (0.0, L), ctx, k_path, seed))
+            if cv is not None:
+                curves.append(cv)
 
 
 # ============================================================================ main loop
-def _check(damper: str, c: float, risks: Sequence[PathRisk]) -> list[DamperCheck]:
+def _check(c: float, risks: Sequence[PathRisk]) -> list[DamperCheck]:
     return [DamperCheck(damping=float(c), path_index=k, shimmy_free=r.shimmy_free,
                         kinds=tuple(sorted({iv.kind for iv in r.intervals})),
-                        types=r.stable_shimmy_types) for k, r in enumerate(risks)]
+                        types=r.stable_shimmy_types, status=r.status)
+            for k, r in enumerate(risks)]
+
+
+def _no_shimmy(risks: Sequence[PathRisk]) -> bool:
+    """No risk interval on any path (the loop's test; the verdict also needs every analysis
+    complete, which the result's status records)."""
+    return all(not r.intervals for r in risks)
 
 
 def _best(curves: Sequence[DampingCurve], probes: Sequence[Probe]) -> LimitingPoint | None:
@@ -902,85 +908,101 @@ def _solve(params: Parameters, paths: list[OperatingPath], damper: str, *, c_min
         raise ParameterError(f"margin = {margin!r} must be in (0, 0.5)")
     notes: list[str] = []
     ctx = _Ctx(damper=damper, c_lo=c_min, c_hi=c_max, notes=notes)
-    c_now = float(getattr(params, damper))
-    if not c_min <= c_now <= c_max:
-        c_now = min(max(c_now, c_min), c_max)
+    c_now = min(max(float(getattr(params, damper)), c_min), c_max)
     curves: list[DampingCurve] = []
     probes: list[Probe] = []
     checks: list[DamperCheck] = []
+    best: LimitingPoint | None = None
+    confirmed = False
+    persistent: set[str] = set()
 
     def run(c: float) -> list[PathRisk]:
         pr = params.replace(**{damper: c})
         out = []
         for k, path in enumerate(paths):
+            interrupt.check()
             if progress:
                 print(f"  analysing path {k} ({path.description}) at {damper} = {c:.6g}")
             out.append(analyze_path(pr, path, **analysis))
+            ctx.part(f"path {k} at {damper} = {c:.6g}", out[-1])
+        checks.extend(_check(c, out))
         return out
 
-    risks = run(c_now)
-    checks += _check(damper, c_now, risks)
-    if all(r.shimmy_free for r in risks):
-        if c_now > c_min:
+    try:
+        risks = run(c_now)
+        if _no_shimmy(risks) and c_now > c_min:
             c_now = c_min
             risks = run(c_now)
-            checks += _check(damper, c_now, risks)
-        if all(r.shimmy_free for r in risks):
+        if _no_shimmy(risks):
             notes.append(f"no shimmy at the smallest damping considered, {damper} = "
                          f"{c_min:g} N m s/rad")
-            return dict(c_min=c_min, feasible=True, confirmed=True, limiting=_none_point(),
-                        persistent=(), curves=curves, probes=probes, checks=checks,
-                        notes=notes, paths=paths)
-    best: LimitingPoint | None = None
-    confirmed = False
-    persistent: set[str] = set()
-    for rnd in range(max_rounds):
-        pr = params.replace(**{damper: c_now})
-        for k, (path, risk) in enumerate(zip(paths, risks)):
-            prob = PathProblem(path, pr)
-            p = prob.with_values(s=0.0)
-            _path_seeds(risk, prob, p, k, ctx, curves, pr)
-            _probes(risk, prob, p, k, ctx, curves, probes, pr)
-        for pb in probes:
-            if pb.persistent:
-                persistent.add(pb.dominant_dof if pb.kind == "orbit"
-                               else f"straight_rolling({pb.dominant_dof})")
-        if persistent:
-            break
-        best = _best(curves, probes)
-        if best is None:
-            notes.append("no bifurcation curve could be followed from the shimmy found")
-            break
-        if refine is not None:
-            best, extra = refine(best, curves, ctx, pr)
-            if extra is not None and all(extra.description != q.description for q in paths):
-                paths.append(extra)
-        if best.damping >= c_max * (1 - 1e-6):
-            persistent.add(best.dominant_dof or best.type)
-            break
-        c_next = best.damping * (1.0 + margin)
-        if c_next > c_max:
-            persistent.add(best.dominant_dof or best.type)
-            break
-        risks = run(c_next)
-        checks += _check(damper, c_next, risks)
-        if all(r.shimmy_free for r in risks):
-            confirmed = True
-            break
-        left = sorted({f"{iv.kind}:{iv.dominant_dof}" for r in risks for iv in r.intervals})
-        notes.append(f"round {rnd}: shimmy remains at {damper} = {c_next:.6g} N m s/rad "
-                     f"({left}); seeding again")
-        c_now = c_next
+            return _outcome(ctx, c_min, True, True, _none_point(), persistent, curves, probes,
+                            checks, paths)
+        for rnd in range(max_rounds):
+            pr = params.replace(**{damper: c_now})
+            for k, (path, risk) in enumerate(zip(paths, risks)):
+                prob = PathProblem(path, pr)
+                p = prob.with_values(s=0.0)
+                _path_seeds(risk, prob, p, k, ctx, curves)
+                _probes(risk, prob, p, k, ctx, curves, probes)
+            for pb in probes:
+                if pb.persistent:
+                    persistent.add(pb.dominant_dof if pb.kind == "orbit"
+                                   else f"straight_rolling({pb.dominant_dof})")
+            if persistent:
+                break
+            best = _best(curves, probes)
+            if best is None:
+                notes.append("no bifurcation curve could be followed from the shimmy found")
+                break
+            if refine is not None:
+                best, extra = refine(best, curves, ctx, pr)
+                if extra is not None and all(extra.description != q.description
+                                             for q in paths):
+                    paths.append(extra)
+            c_next = best.damping * (1.0 + margin)
+            if best.damping >= c_max * (1 - 1e-6) or c_next > c_max:
+                persistent.add(best.dominant_dof or best.type)
+                break
+            risks = run(c_next)
+            if _no_shimmy(risks):
+                confirmed = True
+                break
+            left = sorted({f"{iv.kind}:{iv.dominant_dof}" for r in risks for iv in r.intervals})
+            notes.append(f"round {rnd}: shimmy remains at {damper} = {c_next:.6g} N m s/rad "
+                         f"({left}); seeding again")
+            c_now = c_next
+    except (KeyboardInterrupt, SystemError) as exc:
+        if not interrupt.is_interrupt(exc):
+            raise
+        interrupt.note_interrupt()
+        ctx.statuses.append(Status.INTERRUPTED)
+        ctx.incomplete.insert(0, "interrupted by the user: the study stopped there")
+        return _outcome(ctx, math.nan, False, False, best or _none_point(), persistent,
+                        curves, probes, checks, paths)
     feasible = not persistent and best is not None and confirmed
     if persistent:
         notes.append(f"{damper} alone does not remove {sorted(persistent)} up to "
                      f"{c_max:g} N m s/rad")
     elif not confirmed:
         notes.append(f"not confirmed after {max_rounds} rounds")
-    return dict(c_min=best.damping if feasible else math.nan, feasible=feasible,
-                confirmed=confirmed, limiting=best or _none_point(),
-                persistent=tuple(sorted(persistent)), curves=curves, probes=probes,
-                checks=checks, notes=notes, paths=paths)
+    return _outcome(ctx, best.damping if feasible else math.nan, feasible, confirmed,
+                    best or _none_point(), persistent, curves, probes, checks, paths)
+
+
+def _outcome(ctx: _Ctx, c_min: float, feasible: bool, confirmed: bool, limiting: LimitingPoint,
+             persistent: set[str], curves: list, probes: list, checks: list,
+             paths: list) -> dict:
+    """The fields of a DamperResult; the verdict is withheld unless every part completed."""
+    status = worst_status(ctx.statuses)
+    message = "; ".join(ctx.incomplete)
+    if not status.complete:
+        ctx.notes.append(f"incomplete ({status}): no verdict; {message}")
+        c_min, feasible, confirmed = math.nan, False, False
+    return dict(c_min=c_min, feasible=feasible, confirmed=confirmed, limiting=limiting,
+                persistent=tuple(sorted(persistent)), curves=tuple(curves),
+                probes=tuple(probes), checks=tuple(checks), notes=tuple(ctx.notes),
+                paths=tuple(paths), status=status, message=message)
 
 
 def minimum_damping_path(params: Parameters, path: OperatingPath, *, damper: str = "c_psi",
@@ -1013,19 +1035,15 @@ def minimum_damping_path(params: Parameters, path: OperatingPath, *, damper: str
     Returns
     -------
     DamperResult
-        ``c_min`` and what sets it, or ``feasible = False`` with the persistent shimmy types.
+        ``c_min`` and what sets it, or ``feasible = False`` with the persistent shimmy types;
+        its ``status`` says whether every part ran to its end (only then is there a verdict).
     """
     out = _solve(params, [path], damper, c_min=c_min, c_max=c_max, margin=margin,
                  max_rounds=max_rounds, analysis={"isolas": isolas, "ntst": ntst},
                  refine=None, progress=progress)
-    return DamperResult(params=params, damper=damper, region="path",
-                        paths=tuple(out["paths"]), box=(), c_min=out["c_min"],
-                        feasible=out["feasible"], confirmed=out["confirmed"],
-                        limiting=out["limiting"], persistent=out["persistent"],
-                        curves=tuple(out["curves"]), probes=tuple(out["probes"]),
-                        checks=tuple(out["checks"]), c_search_min=float(c_min),
-                        c_search_max=float(c_max), margin=float(margin),
-                        notes=tuple(out["notes"]))
+    return DamperResult(params=params, damper=damper, region="path", box=(),
+                        c_search_min=float(c_min), c_search_max=float(c_max),
+                        margin=float(margin), **out)
 
 
 def box_lines(v_min: float, v_max: float, fz_min: float, fz_max: float,
@@ -1039,45 +1057,52 @@ def box_lines(v_min: float, v_max: float, fz_min: float, fz_max: float,
     return [line_path(v_min, v_max, float(f)) for f in levels]
 
 
+def _top_start(cv: DampingCurve, kind: str, mlg: MLGProblem, p: np.ndarray, damper: str):
+    """What continues the curve through the top of ``cv`` in the plane problem: its located
+    Hopf point (mapped from the path, nothing located again), a Hopf point located in the
+    damping at a top that was not refined, or the critical orbit at the top (LPC, TR)."""
+    if kind != "H":
+        return CyclePoint(type=kind, index=0, param_name=damper, param=float(p[mlg.index(damper)]),
+                          p=p, x=np.asarray(cv.top_profile[0], float), period=cv.top_period,
+                          ncol=cv.ncol, mesh=cv.top_mesh, profile=cv.top_profile,
+                          torus_angle=cv.top_theta, problem=mlg)
+    h = cv.top_point
+    if h is None:
+        return locate_hopf(mlg, cv.top_state, p, damper)
+    if isinstance(h.problem, PathProblem):
+        h = h.problem.plane_point(h)
+    return dataclasses.replace(h, problem=mlg)
+
+
 def _ascend(best: LimitingPoint, curves: list[DampingCurve], ctx: _Ctx, params: Parameters,
             box: tuple[float, float, float, float], max_iter: int = 6
             ) -> tuple[LimitingPoint, OperatingPath | None]:
     """Move the limiting point of a box study off its line: follow its curve in (Fz, c) at
     fixed V, then in (V, c) at fixed Fz, ... while its top rises."""
     v_min, v_max, fz_min, fz_max = box
-    if best.type not in ("H", "LPC", "NS"):
+    if best.type not in ("H", "LPC", "TR"):
         return best, None
     src = [cv for cv in curves if cv.type == best.type and cv.c_top == best.damping]
     if not src:
         return best, None
-    cv = src[0]
-    mlg = MLGProblem(params)
+    mlg = _PlaneProblem(params)
     ic = mlg.index(ctx.damper)
     V, Fz, c = best.V, best.Fz, best.damping
-    state = cv.top_state
-    orbit = (cv.top_profile, cv.top_mesh, cv.top_period, cv.top_theta, cv.ncol)
-    cur = cv
+    cur = src[0]
     moved = False
     for _ in range(max_iter):
         improved = False
         for coord in ("Fz", "V"):
-            p = mlg.with_values(V=V, Fz=Fz)
-            p[ic] = c
+            interrupt.check()
+            p = _with(mlg.with_values(V=V, Fz=Fz), ic, c)
             xwin = (fz_min, fz_max) if coord == "Fz" else (v_min, v_max)
             seed = f"box refinement {coord} at (V, Fz) = ({V:.5g}, {Fz:.5g})"
-            # located in the damping at fixed (V, Fz): regular at a top, where locating in
-            # the coordinate of the previous curve would be singular
+            # continued from the top located in the damping at fixed (V, Fz): regular at a
+            # top, where locating in the coordinate of the previous curve would be singular
             try:
-                if best.type == "H":
-                    hp = locate_hopf(mlg, state, p, ctx.damper)
-                    new = _hopf_curve(mlg, hp, _with(p, ic, hp.param), ctx.damper, coord, xwin,
-                                      ctx, params, -1, seed)
-                else:
-                    prof, mesh, T, theta, ncol = orbit
-                    start = StartOrbit(tau=mesh, ncol=ncol, profile=prof, period=T, a=c,
-                                       theta=theta)
-                    new = _cycle_curve(mlg, best.type, start, p, ctx.damper, coord, xwin, ctx,
-                                       -1, seed)
+                start = _top_start(cur, best.type, mlg, p, ctx.damper)
+                new = (_hopf_curve(mlg, start, coord, xwin, ctx, -1, seed) if best.type == "H"
+                       else _cycle_curve(mlg, start, coord, xwin, ctx, -1, seed))
             except (ConvergenceError, ParameterError, np.linalg.LinAlgError) as exc:
                 ctx.notes.append(f"{seed}: {exc}")
                 new = None
@@ -1086,10 +1111,6 @@ def _ascend(best: LimitingPoint, curves: list[DampingCurve], ctx: _Ctx, params: 
             curves.append(new)
             if new.c_top > c * (1 + 1e-7):
                 V, Fz, c = float(new.V_top), float(new.Fz_top), float(new.c_top)
-                state = new.top_state
-                if new.top_profile.size:
-                    orbit = (new.top_profile, new.top_mesh, new.top_period, new.top_theta,
-                             new.ncol)
                 cur = new
                 improved = moved = True
         if not improved:
@@ -1145,13 +1166,9 @@ def minimum_damping_box(params: Parameters, *, v_min: float = 1.0, v_max: float 
     out = _solve(params, lines, damper, c_min=c_min, c_max=c_max, margin=margin,
                  max_rounds=max_rounds, analysis={"isolas": isolas, "ntst": ntst},
                  refine=refine, progress=progress)
-    return DamperResult(params=params, damper=damper, region="box", paths=tuple(out["paths"]),
-                        box=box, c_min=out["c_min"], feasible=out["feasible"],
-                        confirmed=out["confirmed"], limiting=out["limiting"],
-                        persistent=out["persistent"], curves=tuple(out["curves"]),
-                        probes=tuple(out["probes"]), checks=tuple(out["checks"]),
+    return DamperResult(params=params, damper=damper, region="box", box=box,
                         c_search_min=float(c_min), c_search_max=float(c_max),
-                        margin=float(margin), notes=tuple(out["notes"]))
+                        margin=float(margin), **out)
 
 
 def _study_job(args: tuple) -> DamperResult:
@@ -1168,7 +1185,8 @@ def damper_study(params: Parameters, mus: Sequence[float], *,
                  **kwargs) -> DamperStudy:
     """:func:`minimum_damping_path` (if ``path`` is given) or :func:`minimum_damping_box` for
     every side-stay angle in ``mus`` [deg] (other parameters from ``params``), optionally on a
-    process pool of ``workers`` processes."""
+    process pool of ``workers`` processes. An interruption stops the study: the result holds
+    the angles finished and has status ``interrupted``."""
     jobs = []
     for mu in mus:
         pm = params.replace(mu=float(mu))
@@ -1178,13 +1196,34 @@ def damper_study(params: Parameters, mus: Sequence[float], *,
             jobs.append((pm.to_dict(), "path", kw))
         else:
             jobs.append((pm.to_dict(), "box", kw))
-    if workers > 1 and len(jobs) > 1:
-        from concurrent.futures import ProcessPoolExecutor
-        with ProcessPoolExecutor(max_workers=workers) as ex:
-            results = list(ex.map(_study_job, jobs))
-    else:
-        results = [_study_job(j) for j in jobs]
-    return DamperStudy(results=tuple(results))
+    results: list[DamperResult] = []
+    statuses: list[Status] = []
+    try:
+        if workers > 1 and len(jobs) > 1:
+            from concurrent.futures import ProcessPoolExecutor
+            with ProcessPoolExecutor(max_workers=workers) as ex:
+                for r in ex.map(_study_job, jobs):
+                    results.append(r)
+        else:
+            for job in jobs:
+                interrupt.check()
+                results.append(_study_job(job))
+                if results[-1].status is Status.INTERRUPTED:
+                    break
+    except (KeyboardInterrupt, SystemError) as exc:
+        if not interrupt.is_interrupt(exc):
+            raise
+        interrupt.note_interrupt()
+        statuses.append(Status.INTERRUPTED)
+    status = worst_status(statuses + [r.status for r in results])
+    if len(results) < len(jobs) and status.complete:   # pragma: no cover - defensive
+        status = Status.INTERRUPTED
+    message = "; ".join(f"mu = {r.params.mu:g}: {r.message}" for r in results
+                        if not r.complete)
+    if status is Status.INTERRUPTED and len(results) < len(jobs):
+        message = (f"interrupted by the user after {len(results)} of {len(jobs)} angles"
+                   + (f"; {message}" if message else ""))
+    return DamperStudy(results=tuple(results), status=status, message=message)
 
 
 def simulate_below(result: DamperResult, factor: float = 0.9, *, t_end: float = 40.0,
@@ -1192,13 +1231,16 @@ def simulate_below(result: DamperResult, factor: float = 0.9, *, t_end: float = 
     """Simulate at the limiting point with the damping ``factor`` times the minimum (default
     10 % below): the shimmy it sets should be there.
 
-    Starts from the critical orbit of an LPC/NS limit (a point of it, so that the stable orbit
+    Starts from the critical orbit of an LPC/TR limit (a point of it, so that the stable orbit
     nearby is reached), or from straight rolling plus psi = 2 deg for a Hopf limit (straight
     rolling is unstable there below c_min). Returns the
     :class:`~reduced_model.timeseries.SteadyState` of the last 3 s.
     """
     from ..simulate import simulate
 
+    if not result.complete:
+        raise ParameterError(f"the study is incomplete ({result.status}: {result.message}): "
+                             "there is no minimum damping to go below")
     if not result.feasible:
         raise ParameterError("the result is infeasible: there is no minimum damping to go "
                              "below")
@@ -1214,4 +1256,3 @@ def simulate_below(result: DamperResult, factor: float = 0.9, *, t_end: float = 
             init = {"psi": 2.0}
     run = simulate(pr, lim.V, lim.Fz, t_end, init=init, x0=x0, sample_rate=1000.0)
     return run.window(t_end - 3.0, t_end)
-

@@ -1,7 +1,7 @@
 """The landing gear along an operating path, as a continuation problem in the arc length s.
 
 :class:`PathProblem` wraps :class:`~reduced_model.continuation.problem.MLGProblem`: its
-parameter vector is ``(s, <every Parameters field>)`` and the operating point is
+parameter vector is ``(s, <every numeric Parameters field>)`` and the operating point is
 (V, Fz) = (V(s), Fz(s)) of an :class:`~reduced_model.operations.paths.OperatingPath`. The
 derivative in s is exact (chain rule on the exact V and Fz derivatives of the generated
 kernels, with the exact derivatives of the path interpolant); derivatives in the other
@@ -14,18 +14,17 @@ and curves in (s, c_psi) for the damper study.
 
 from __future__ import annotations
 
+import dataclasses
+
 import numpy as np
 
 from ..continuation.problem import ODEProblem
-from ..problem import MLGProblem
 from ..equations import rhs_jac_many_kernel
 from ..parameters import Parameters
+from ..problem import MLGProblem
 from .paths import OperatingPath
 
 __all__ = ["PathProblem"]
-
-_FIELDS = tuple(Parameters.__dataclass_fields__)
-
 
 class PathProblem(ODEProblem):
     """The reduced MLG model on an operating path.
@@ -39,7 +38,8 @@ class PathProblem(ODEProblem):
 
     Notes
     -----
-    The parameter vector is ``(s, rho, mu, e, ...)`` with the units of :class:`Parameters`
+    The parameter vector is ``(s, rho, mu, e, ...)`` (the numeric fields) with the units of
+    :class:`Parameters`
     (mu, rho, phi0 in degrees; damping in N m s/rad).
     """
 
@@ -48,14 +48,28 @@ class PathProblem(ODEProblem):
         self.params = params or Parameters()
         self.base = MLGProblem(self.params)
         self.n = 7
-        self.param_names = ("s",) + _FIELDS
-        self.p0 = np.array([0.0] + [getattr(self.params, f) for f in _FIELDS])
+        # MLGProblem's parameters with (V, Fz) replaced by s (non-numeric fields, choices of
+        # model form, are fixed by ``params``)
+        self.param_names = ("s",) + self.base.param_names[2:]
+        self.p0 = np.concatenate([[0.0], self.base.p0[2:]])
 
     # --------------------------------------------------------------- parameters
     def mlg_parameters(self, p: np.ndarray) -> np.ndarray:
         """The ``MLGProblem`` parameter vector (V, Fz, fields...) of a path parameter vector."""
         V, Fz, _, _ = self.path.at(p[0])
         return np.concatenate([[V, Fz], p[1:]])
+
+    def plane_point(self, point):
+        """A special point of a branch on the path (a Hopf point, an LPC or TR point of a cycle
+        branch) as the same point of ``MLGProblem`` (parameters V, Fz, fields...), ready to be
+        continued in the (V, Fz) plane or, if it was found in a damping, at its operating
+        point: the parameter vector is mapped, the state, eigenvector or orbit are the same
+        (nothing is located again). A point found in s is labelled as found in V."""
+        p = self.mlg_parameters(point.p)
+        name = "V" if point.param_name == "s" else point.param_name
+        changes = {"tangent": np.zeros(0)} if hasattr(point, "tangent") else {}
+        return dataclasses.replace(point, param_name=name, param=float(p[self.base.index(name)]),
+                                   p=p, problem=self.base, settings=None, **changes)
 
     def operating_point(self, s: float) -> tuple[float, float]:
         """(V [m/s], Fz [N]) at arc length s."""

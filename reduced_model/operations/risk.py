@@ -11,8 +11,9 @@ one-parameter problem in its arc length s (:class:`~reduced_model.operations.pro
    are found by simulation from several initial conditions at points along the path and
    continued from the simulated orbit in both directions.
 
-The result, :class:`PathRisk`, holds the branches and a table of :class:`RiskInterval`\\ s in
-the order the path is travelled:
+Steps 2 and 3 are :func:`reduced_model.discovery.periodic_branches`. The result,
+:class:`PathRisk`, holds the branches and a table of :class:`RiskInterval`\\ s in the order the
+path is travelled:
 
 * ``straight_rolling_unstable`` - straight rolling is unstable (any perturbation grows); the
   dominant DoF and frequencies are those of the growing modes;
@@ -25,6 +26,12 @@ the order the path is travelled:
 
 Each shimmy interval has its frequency and amplitude ranges (psi [deg], strut-bottom
 deflections delta~ and beta~ [mm]) from the orbits of the branch.
+
+Every result has a ``status`` (:class:`~reduced_model.continuation.Status`): ``completed`` only
+when straight rolling, every branch and the orbit search ran to their ends. An interruption
+(Ctrl-C) stops the analysis; the partial result has status ``interrupted``. The verdicts
+(:attr:`PathRisk.shimmy_free`, :attr:`PathRisk.straight_rolling_stable`) are None for a result
+that is not complete.
 """
 
 from __future__ import annotations
@@ -36,19 +43,22 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from ..continuation.cycles import (
+from ..continuation import (
+    ContinuationSettings,
     CycleBranch,
-    CycleSettings,
-    continue_cycles_from_hopf,
-    continue_cycles_from_orbit,
-    orbit_guess_from_samples,
+    EquilibriumBranch,
+    HopfPoint,
+    Status,
+    Window,
+    continuation,
+    interrupt,
 )
-from ..continuation.equilibria import EquilibriumBranch, continue_equilibria, locate_hopf
-from ..continuation.palc import ContinuationSettings
+from ..continuation.settings import worst_status
+from ..discovery import OrbitSearch, periodic_branches
 from ..errors import ConvergenceError, ParameterError
 from ..io import load_dataclass, save_dataclass, save_json, to_jsonable
-from ..linear import modal_participation
 from ..parameters import Parameters
+from ..proximity import ON_CURVE_TOL, distance_to_polyline
 from .paths import OperatingPath
 from .problem import PathProblem
 
@@ -205,9 +215,16 @@ class PathRisk:
     events : tuple of PathEvent
         Located bifurcation points on the path, in path order.
     intervals : tuple of RiskInterval
-        The risk table, by s_start.
+        The risk table, by s_start (of the work finished, if the status is not
+        ``completed``).
     notes : tuple of str
         Failures and skipped starts.
+    status : Status
+        ``completed`` when straight rolling, every branch and the orbit search ran to their
+        ends; otherwise the worst status of the parts (``interrupted`` if the user stopped the
+        analysis, which then ended there).
+    message : str
+        What stopped early ('' when complete).
     """
 
     params: Parameters
@@ -218,41 +235,58 @@ class PathRisk:
     events: tuple[PathEvent, ...]
     intervals: tuple[RiskInterval, ...]
     notes: tuple[str, ...] = field(default=())
+    status: Status = Status.COMPLETED
+    message: str = ""
 
     # ------------------------------------------------------------------ queries
+    @property
+    def complete(self) -> bool:
+        """Did every part of the analysis run to its end (only then is there a verdict)?"""
+        return Status(self.status).complete
+
     def intervals_of(self, kind: str) -> list[RiskInterval]:
         """The intervals of one kind."""
         return [iv for iv in self.intervals if iv.kind == kind]
 
     @property
-    def straight_rolling_stable(self) -> bool:
-        """Is straight rolling stable along the whole path?"""
+    def straight_rolling_stable(self) -> bool | None:
+        """Is straight rolling stable along the whole path? None if the analysis is incomplete
+        (no verdict)."""
+        if not self.complete:
+            return None
         return not self.intervals_of("straight_rolling_unstable")
 
     @property
     def stable_shimmy_types(self) -> tuple[str, ...]:
-        """Types of stable shimmy that exist somewhere on the path (with or without stable
-        straight rolling)."""
+        """Types of stable shimmy found somewhere on the path (with or without stable straight
+        rolling); of the work finished if the analysis is incomplete."""
         return tuple(sorted({iv.dominant_dof for iv in self.intervals
                              if iv.kind in ("stable_shimmy", "hysteresis")}))
 
     @property
-    def shimmy_free(self) -> bool:
-        """No risk at all: straight rolling stable everywhere and no stable periodic orbit."""
+    def shimmy_free(self) -> bool | None:
+        """No risk at all: straight rolling stable everywhere and no stable periodic orbit.
+        None if the analysis is incomplete: an incomplete analysis gives no verdict."""
+        if not self.complete:
+            return None
         return not self.intervals
 
     def summary(self) -> dict:
-        """JSON-ready: the path, the events and the risk table."""
-        return {"mu": self.params.mu, "path": {"kind": self.path.kind,
-                                               "description": self.path.description,
-                                               "inputs": to_jsonable(self.path.inputs),
-                                               "length": self.path.length},
+        """JSON-ready: the status, the verdict (null when incomplete), the path, the events and
+        the risk table."""
+        return {"mu": self.params.mu, "status": str(self.status), "complete": self.complete,
+                "message": self.message, "shimmy_free": self.shimmy_free,
+                "straight_rolling_stable": self.straight_rolling_stable,
+                "path": {"kind": self.path.kind, "description": self.path.description,
+                         "inputs": to_jsonable(self.path.inputs),
+                         "length": self.path.length},
                 "events": [e.to_dict() for e in self.events],
                 "intervals": [iv.to_dict() for iv in self.intervals],
                 "notes": list(self.notes)}
 
     def table(self) -> str:
-        """The risk table as plain text (one row per interval)."""
+        """The risk table as plain text (one row per interval; a last line says so if the
+        analysis is incomplete)."""
         rows = [f"{'kind':26s} {'type':6s} {'V from':>8s} {'V to':>8s} {'Fz from':>10s} "
                 f"{'Fz to':>10s} {'f [Hz]':>13s} {'psi [deg]':>13s} {'delta~ [mm]':>13s}"]
         for iv in self.intervals:
@@ -264,6 +298,9 @@ class PathRisk:
                         f"{iv.v_end:8.3f} {iv.fz_start:10.4g} {iv.fz_end:10.4g} "
                         f"{rng(iv.freq_hz):>13s} {rng(iv.psi_amp_deg):>13s} "
                         f"{rng(iv.delta_amp_mm, '.3f'):>13s}")
+        if not self.complete:
+            rows.append(f"INCOMPLETE ({self.status}): {self.message}; the table holds only "
+                        "the work finished")
         return "\n".join(rows)
 
     # ------------------------------------------------------------------ files
@@ -287,72 +324,13 @@ def _eq_settings(L: float) -> ContinuationSettings:
                                 p_min=0.0, p_max=L, max_steps=5000)
 
 
-def _cycle_settings(L: float, max_steps: int, ds: float = 0.05) -> ContinuationSettings:
-    return ContinuationSettings(ds=ds, ds_min=1e-8, ds_max=min(3.0, L / 20), p_min=0.0,
-                                p_max=L, max_steps=max_steps)
-
-
-def _on_branch(br: CycleBranch, s: float, T: float, psi_max: float) -> bool:
-    """Is the orbit (s, period T [s], max psi [deg]) on branch br?
-
-    Period within 1 %, max psi within 3 % of itself plus 3 % of the two neighbouring orbits'
-    difference (near a Hopf point the amplitude grows like a square root, which linear
-    interpolation between stored orbits does not follow)."""
-    par = br.param
-    ipsi = br.observable_names.index("psi") if "psi" in br.observable_names else 0
-    for i in range(par.size - 1):
-        a, b = par[i], par[i + 1]
-        if min(a, b) - 1e-9 <= s <= max(a, b) + 1e-9:
-            w = 0.0 if b == a else (s - a) / (b - a)
-            Ti = br.period[i] + w * (br.period[i + 1] - br.period[i])
-            m0, m1 = br.maxima[i, ipsi], br.maxima[i + 1, ipsi]
-            mi = m0 + w * (m1 - m0)
-            tol = 0.03 * max(abs(psi_max), 0.1) + 0.5 * abs(m1 - m0)
-            if abs(Ti - T) < 0.01 * T + 0.5 * abs(br.period[i + 1] - br.period[i]) \
-                    and abs(mi - psi_max) < tol:
-                return True
-    return False
-
-
-def _duplicate(new: CycleBranch, branches: Sequence[CycleBranch]) -> bool:
-    """Do most of seven orbits spread along ``new`` lie on one known branch?"""
-    k = np.unique(np.linspace(0, new.param.size - 1, 7).astype(int))
-    psi = new.observable("psi")
-    for b in branches:
-        hits = sum(_on_branch(b, float(new.param[i]), float(new.period[i]), float(psi[i]))
-                   for i in k)
-        if hits >= max(2, (2 * k.size) // 3):
-            return True
-    return False
-
-
-def _join(backward: CycleBranch, forward: CycleBranch) -> CycleBranch:
-    """One branch from two continued from the same orbit in opposite directions."""
-    nb = backward.param.size
-    arrays = {}
-    for name in ("param", "period", "multipliers", "trivial_error", "n_unstable", "maxima",
-                 "amplitudes", "mesh", "profiles"):
-        a, b = getattr(backward, name), getattr(forward, name)
-        arrays[name] = np.concatenate([a[::-1], b[1:]], axis=0)
-    dom = tuple(reversed(backward.dominant_dof)) + forward.dominant_dof[1:]
-    sps = [dataclasses.replace(sp, index=nb - 1 - sp.index) for sp in backward.special_points]
-    sps += [dataclasses.replace(sp, index=nb - 1 + sp.index) for sp in forward.special_points
-            if sp.index > 0]
-    sps.sort(key=lambda sp: sp.index)
-    status = "failed" if "failed" in (backward.status, forward.status) else "completed"
-    return dataclasses.replace(forward, dominant_dof=dom, special_points=tuple(sps),
-                               status=status,
-                               message=f"backward: {backward.message}; forward: "
-                                       f"{forward.message}", **arrays)
-
-
-def _hopf_dof(sp, params: Parameters) -> str:
-    q = sp.data.get("eigenvector")
-    om = sp.data.get("omega")
-    if q is None or om is None:
-        return ""
-    part = modal_participation(1j * om, np.asarray(q), params)
-    return max(part, key=part.get)
+def _cycle_settings(L: float, ntst: int, ncol: int, max_steps: int) -> ContinuationSettings:
+    # a branch ends at a Hopf point once its orbit has shrunk below 6 % of its largest size
+    # (the engine's 3 % lets a coarse step pass through the Hopf point and run back)
+    ds_max = min(3.0, L / 20)
+    return ContinuationSettings(ds=min(0.05, ds_max), ds_min=1e-8, ds_max=ds_max, p_min=0.0,
+                                p_max=L, max_steps=max_steps, ntst=ntst, ncol=ncol,
+                                min_amplitude=0.06)
 
 
 def analyze_path(params: Parameters, path: OperatingPath, *, ntst: int = 40, ncol: int = 4,
@@ -386,6 +364,8 @@ def analyze_path(params: Parameters, path: OperatingPath, *, ntst: int = 40, nco
     Returns
     -------
     PathRisk
+        With ``status`` ``completed``, or the partial result of an analysis that stopped early
+        (``interrupted``: the user stopped it, and nothing after the interrupt was started).
 
     Raises
     ------
@@ -398,120 +378,73 @@ def analyze_path(params: Parameters, path: OperatingPath, *, ntst: int = 40, nco
     L = path.length
     p = prob.with_values(s=0.0)
     notes: list[str] = []
-    eq = continue_equilibria(prob, np.zeros(7), p, "s", settings=_eq_settings(L),
-                             progress=progress)
+    eq = continuation(prob, np.zeros(7), p, "s", settings=_eq_settings(L), progress=progress)
     if eq.param[-1] < L * (1 - 1e-9):
         notes.append(f"straight rolling: {eq.message}")
-    # a branch ends at a Hopf point once its orbit has shrunk below 6 % of its largest size
-    # (the engine's 3 % lets a coarse step pass through the Hopf point and run back)
-    cyc = CycleSettings(ntst=ntst, ncol=ncol, min_amplitude=0.06)
-    settings = _cycle_settings(L, max_steps)
-    branches: list[CycleBranch] = []
-    origins: list[str] = []
-    reached: list[float] = []
-    for sp in eq.hopf_points():
-        if any(abs(sp.param - r) < 1e-6 * max(1.0, L) for r in reached):
-            continue
-        try:
-            h = locate_hopf(prob, sp.x, prob.with_values(s=sp.param), "s")
-        except ConvergenceError as exc:
-            notes.append(f"Hopf point at s = {sp.param:.6g}: {exc}")
-            continue
-        try:
-            br = continue_cycles_from_hopf(prob, h, p, "s", settings=settings,
-                                           cycle_settings=cyc, progress=progress)
-        except (ConvergenceError, ParameterError) as exc:
-            notes.append(f"branch from the Hopf point at s = {h.param:.6g}: {exc}")
-            continue
-        end = br.special_points[-1]
-        if _duplicate(br, branches):
-            # the branch of an earlier Hopf point that ended elsewhere than at this one
-            notes.append(f"branch from the Hopf point at s = {h.param:.6g} repeats an "
-                         "earlier branch; dropped")
-            continue
-        branches.append(br)
-        origins.append(f"hopf s={h.param:.6g}")
-        if end.type == "H":
-            reached.append(end.param)
-        if br.status == "failed":
-            notes.append(f"branch from the Hopf point at s = {h.param:.6g}: {br.message}")
-    if isolas and isola_points > 0:
-        _isola_search(prob, params, path, branches, origins, notes, cyc, settings,
-                      isola_points, isola_starts, isola_t_end, progress, simulate)
-    events = _events(prob, eq, branches, params)
-    intervals = _risk_intervals(prob, eq, branches, params)
-    return PathRisk(params=params, path=path, equilibria=eq, branches=tuple(branches),
-                    origins=tuple(origins), events=tuple(events), intervals=tuple(intervals),
-                    notes=tuple(notes))
+    if eq.status is Status.INTERRUPTED:
+        return _path_risk(prob, eq, (), (), notes, Status.INTERRUPTED, eq.message)
 
-
-def _isola_search(prob: PathProblem, params: Parameters, path: OperatingPath,
-                  branches: list[CycleBranch], origins: list[str], notes: list[str],
-                  cyc: CycleSettings, settings: ContinuationSettings, n_points: int,
-                  starts: Sequence[dict[str, float]], t_end: float, progress: bool,
-                  simulate) -> None:
-    L = path.length
-    ss = np.linspace(0.04 * L, 0.96 * L, int(n_points))
-    jobs = [(float(s), dict(init)) for s in ss for init in starts]
-    if progress:
-        from tqdm.auto import tqdm
-        jobs = tqdm(jobs, desc="isola search", unit="run")
-    t_an = max(t_end - 3.0, 0.5 * t_end)
-    iset = dataclasses.replace(settings, ds=0.5)
-    for s, init in jobs:
+    def simulate_at(s: float, init: dict[str, float]):
         V, Fz = prob.operating_point(s)
-        try:
-            run = simulate(params, V, Fz, t_end, init=init, sample_rate=2000.0)
-        except (ConvergenceError, ParameterError) as exc:
-            notes.append(f"isola search at s = {s:.4g} ({init}): {exc}")
-            continue
-        st = run.window(t_an, t_end)
-        if st.shimmy_type == "none" or not st.settled:
-            continue
-        m = run.t >= t_an
-        try:
-            T, tau, X = orbit_guess_from_samples(run.t[m], run.x[m])
-        except ConvergenceError:
-            continue
-        if any(_on_branch(b, s, T, st.psi_max_deg) for b in branches):
-            continue
-        q = prob.with_values(s=s)
-        try:
-            fwd = continue_cycles_from_orbit(prob, T, tau, X, q, "s", settings=iset,
-                                             cycle_settings=cyc, direction=1)
-        except (ConvergenceError, ParameterError, np.linalg.LinAlgError) as exc:
-            notes.append(f"orbit simulated at s = {s:.4g} ({init}) did not converge: {exc}")
-            continue
-        if any(_on_branch(b, float(fwd.param[0]), float(fwd.period[0]),
-                          float(fwd.observable("psi")[0])) for b in branches):
-            continue
-        br = fwd
-        if not fwd.special_points[-1].data.get("closed", False):
-            try:
-                bwd = continue_cycles_from_orbit(prob, T, tau, X, q, "s", settings=iset,
-                                                 cycle_settings=cyc, direction=-1)
-                br = _join(bwd, fwd)
-            except (ConvergenceError, ParameterError, np.linalg.LinAlgError) as exc:
-                notes.append(f"backward half of the orbit from s = {s:.4g}: {exc}")
-        if _duplicate(br, branches):
-            continue
-        branches.append(br)
-        origins.append(f"simulation s={s:.6g} init={init}")
+        return simulate(params, V, Fz, isola_t_end, init=init, sample_rate=2000.0)
+
+    search = None
+    if isolas and isola_points > 0:
+        search = OrbitSearch(values=[float(s) for s in np.linspace(0.04 * L, 0.96 * L,
+                                                                   int(isola_points))],
+                             starts=tuple(isola_starts), simulate_at=simulate_at,
+                             t_end=isola_t_end)
+    try:
+        found = periodic_branches(eq.points("H"), settings=_cycle_settings(L, ntst, ncol,
+                                                                           max_steps),
+                                  search=search, problem=prob, p=p, param="s",
+                                  drop_repeats=True, describe=lambda v: f"s={v:.6g}",
+                                  progress=progress)
+    except (KeyboardInterrupt, SystemError) as exc:
+        if not interrupt.is_interrupt(exc):
+            raise
+        interrupt.note_interrupt()
+        return _path_risk(prob, eq, (), (), notes, Status.INTERRUPTED, "interrupted by the user")
+    notes += found.notes
+    status = worst_status([eq.status, found.status])
+    message = "" if status is Status.COMPLETED else (
+        found.message if found.status is not Status.COMPLETED else
+        f"straight rolling: {eq.message}")
+    return _path_risk(prob, eq, found.branches, found.origins, notes, status, message)
+
+
+def _path_risk(prob: PathProblem, eq: EquilibriumBranch, branches: Sequence[CycleBranch],
+               origins: Sequence[str], notes: list[str], status: Status,
+               message: str) -> PathRisk:
+    """The result, with its events and risk table; an interrupt while they are built leaves
+    them empty and the status ``interrupted``."""
+    try:
+        events = _events(prob, eq, branches)
+        intervals = _risk_intervals(prob, eq, branches)
+    except (KeyboardInterrupt, SystemError) as exc:
+        if not interrupt.is_interrupt(exc):
+            raise
+        interrupt.note_interrupt()
+        events, intervals = [], []
+        status, message = Status.INTERRUPTED, "interrupted by the user"
+    return PathRisk(params=prob.params, path=prob.path, equilibria=eq, branches=tuple(branches),
+                    origins=tuple(origins), events=tuple(events), intervals=tuple(intervals),
+                    notes=tuple(notes), status=status, message=message)
 
 
 # ============================================================================ events
-def _events(prob: PathProblem, eq: EquilibriumBranch, branches: Sequence[CycleBranch],
-            params: Parameters) -> list[PathEvent]:
+def _events(prob: PathProblem, eq: EquilibriumBranch,
+            branches: Sequence[CycleBranch]) -> list[PathEvent]:
     out: list[PathEvent] = []
     for sp in eq.special_points:
         if sp.type not in ("H", "LP", "BP"):
             continue
         V, Fz = prob.operating_point(sp.param)
-        out.append(PathEvent(type=sp.type if sp.type == "H" else f"{sp.type}(eq)",
-                             s=float(sp.param), V=V, Fz=Fz,
-                             freq_hz=float(sp.data.get("freq_hz", math.nan)),
-                             dominant_dof=_hopf_dof(sp, params) if sp.type == "H" else "",
-                             branch=-1, detail=str(sp.data.get("kind", ""))))
+        hopf = isinstance(sp, HopfPoint)
+        out.append(PathEvent(type="H" if hopf else f"{sp.type}(eq)", s=float(sp.param), V=V,
+                             Fz=Fz, freq_hz=sp.freq_hz if hopf else math.nan,
+                             dominant_dof=sp.dominant_dof if hopf else "", branch=-1,
+                             detail=sp.kind if hopf and sp.located else ""))
     for k, br in enumerate(branches):
         for sp in br.special_points:
             if sp.type not in ("LPC", "TR", "PD", "BP"):
@@ -522,7 +455,7 @@ def _events(prob: PathProblem, eq: EquilibriumBranch, branches: Sequence[CycleBr
             i = min(sp.index, br.param.size - 1)
             out.append(PathEvent(type=sp.type, s=float(sp.param), V=V, Fz=Fz,
                                  freq_hz=1.0 / sp.period if sp.period > 0 else math.nan,
-                                 dominant_dof=str(sp.data.get("dominant_dof", "")), branch=k,
+                                 dominant_dof=sp.dominant_dof, branch=k,
                                  psi_amp_deg=float(br.observable("psi", "amp")[i])))
     out.sort(key=lambda e: (e.s, e.branch))
     return out
@@ -670,13 +603,13 @@ def _straight_runs(eq: EquilibriumBranch, L: float) -> list[tuple[float, float, 
     return out
 
 
-def _merge_runs(prob: PathProblem, eq: EquilibriumBranch, runs: list, params: Parameters
+def _merge_runs(prob: PathProblem, eq: EquilibriumBranch, runs: list
                 ) -> list[tuple[float, float, str, str, str, tuple[float, float]]]:
     """Join adjacent unstable sub-runs whose fastest-growing mode has the same DoF:
     (lo, hi, bound_lo, bound_hi, dof, frequency range)."""
     out: list = []
     for a, b, ta, tb, k in runs:
-        dof, fr = _eigen_info(prob, eq, k, a, b, params)
+        dof, fr = _eigen_info(prob, eq, k, a, b)
         if out and abs(out[-1][1] - a) < 1e-9 * max(1.0, abs(a)) and out[-1][4] == dof:
             a0, _, ta0, _, _, fr0 = out[-1]
             out[-1] = (a0, b, ta0, tb, dof, _range([*fr0, *fr]))
@@ -718,18 +651,21 @@ def _piece_values(br: CycleBranch, pc: _Piece, lo: float, hi: float) -> dict:
     return out
 
 
-def _eigen_info(prob: PathProblem, eq: EquilibriumBranch, k: int, lo: float, hi: float,
-                params: Parameters) -> tuple[str, tuple[float, float]]:
+def _mode_dof(problem, x: np.ndarray, p: np.ndarray, omega: float | None = None) -> str:
+    """The problem's label (its ``classify_mode`` hook: the dominant DoF) of the
+    fastest-growing mode of f_x at (x, p), or of the mode nearest i omega."""
+    ev, W = np.linalg.eig(problem.fx(x[None, :], p)[0])
+    m = int(np.argmax(ev.real)) if omega is None else int(np.argmin(np.abs(ev - 1j * omega)))
+    return problem.classify_mode(ev[m], W[:, m], x, p)
+
+
+def _eigen_info(prob: PathProblem, eq: EquilibriumBranch, k: int, lo: float,
+                hi: float) -> tuple[str, tuple[float, float]]:
     """Dominant DoF of the fastest-growing mode at eq point k, and the frequency range of the
     unstable complex eigenvalues over the eq points in [lo, hi] [Hz]."""
-    x = eq.x[k]
     p = eq.p.copy()
     p[0] = eq.param[k]
-    J = prob.fx(x[None, :], p)[0]
-    ev, W = np.linalg.eig(J)
-    m = int(np.argmax(ev.real))
-    part = modal_participation(ev[m], W[:, m], params)
-    dof = max(part, key=part.get)
+    dof = _mode_dof(prob, eq.x[k], p)
     sel = (eq.param >= lo - 1e-12) & (eq.param <= hi + 1e-12)
     freqs = []
     for evs in eq.eigenvalues[sel]:
@@ -737,13 +673,13 @@ def _eigen_info(prob: PathProblem, eq: EquilibriumBranch, k: int, lo: float, hi:
         freqs.extend(np.abs(u.imag) / (2 * math.pi))
     # at the Hopf ends the critical pair has its located frequency
     for sp in eq.special_points:
-        if sp.type == "H" and lo - 1e-9 <= sp.param <= hi + 1e-9 and "freq_hz" in sp.data:
-            freqs.append(float(sp.data["freq_hz"]))
+        if isinstance(sp, HopfPoint) and lo - 1e-9 <= sp.param <= hi + 1e-9:
+            freqs.append(float(sp.freq_hz))
     return dof, _range(freqs)
 
 
 def _risk_intervals(prob: PathProblem, eq: EquilibriumBranch,
-                    branches: Sequence[CycleBranch], params: Parameters) -> list[RiskInterval]:
+                    branches: Sequence[CycleBranch]) -> list[RiskInterval]:
     L = prob.path.length
     tol = 1e-9 * max(L, 1.0)
     runs = _straight_runs(eq, L)
@@ -767,7 +703,7 @@ def _risk_intervals(prob: PathProblem, eq: EquilibriumBranch,
 
     out: list[RiskInterval] = []
     # 1. straight rolling unstable
-    for a, b, ta, tb, dof, fr in _merge_runs(prob, eq, runs, params):
+    for a, b, ta, tb, dof, fr in _merge_runs(prob, eq, runs):
         out.append(row("straight_rolling_unstable", dof, a, b, {"freq": fr}, -1, (ta, tb)))
     # 2. stable orbits, split where straight rolling changes stability
     cuts = sorted({x for a, b, *_ in runs for x in (a, b)})
@@ -836,15 +772,17 @@ class PlaneCurve:
     Attributes
     ----------
     type : str
-        'H', 'LPC' or 'NS'.
+        'H', 'LPC' or 'TR'.
     V, Fz : ndarray
         The curve [m/s], [N].
     freq_hz : ndarray
-        Frequency along it [Hz] (Hopf: of the critical pair; LPC/NS: 1 / period).
+        Frequency along it [Hz] (Hopf: of the critical pair; LPC/TR: 1 / period).
     dominant_dof : str
         Type at the crossing.
     message : str
         How its halves ended.
+    status : Status
+        How the continuation ended (the worse of its two halves).
     """
 
     type: str
@@ -853,15 +791,27 @@ class PlaneCurve:
     freq_hz: np.ndarray
     dominant_dof: str
     message: str
+    status: Status = Status.COMPLETED
 
 
 @dataclass(frozen=True)
 class CrossingCurves:
-    """The (V, Fz) curves through the bifurcation points of a path (for the path plot)."""
+    """The (V, Fz) curves through the bifurcation points of a path (for the path plot).
+
+    ``status`` is the worst of the curves' statuses (``interrupted`` if the user stopped the
+    computation, which then ended there); ``message`` says what stopped early.
+    """
 
     window: tuple[float, float, float, float]
     curves: tuple[PlaneCurve, ...]
     notes: tuple[str, ...] = ()
+    status: Status = Status.COMPLETED
+    message: str = ""
+
+    @property
+    def complete(self) -> bool:
+        """Did every curve run to its end?"""
+        return Status(self.status).complete
 
     def save(self, path: str) -> None:
         """Write to ``.npz`` atomically."""
@@ -871,22 +821,6 @@ class CrossingCurves:
     def load(cls, path: str) -> CrossingCurves:
         """Read a file written by :meth:`save`."""
         return load_dataclass(cls, path)
-
-
-def _near_plane(curves: Sequence[PlaneCurve], kind: str, V: float, Fz: float,
-                sv: float, sf: float) -> bool:
-    for c in curves:
-        if c.type != kind or c.V.size < 2:
-            continue
-        P = np.column_stack([c.V / sv, c.Fz / sf])
-        q = np.array([V / sv, Fz / sf])
-        A, B = P[:-1], P[1:]
-        AB = B - A
-        w = np.clip(np.einsum("ij,ij->i", q - A, AB)
-                    / np.maximum(np.einsum("ij,ij->i", AB, AB), 1e-300), 0.0, 1.0)
-        if float(np.min(np.linalg.norm(A + w[:, None] * AB - q, axis=1))) < 4e-3:
-            return True
-    return False
 
 
 def crossing_curves(risk: PathRisk, window: tuple[float, float, float, float] | None = None,
@@ -902,89 +836,66 @@ def crossing_curves(risk: PathRisk, window: tuple[float, float, float, float] | 
         Where to follow the curves [m/s, m/s, N, N] (default: 0.05 m/s to 1.3 times the
         largest V of the path, 0 to 1.3 times its largest Fz).
     cycles : bool
-        Also follow LPC and NS curves (slower).
+        Also follow LPC and TR curves (slower).
     progress : bool
         Show progress bars.
     """
-    from ..continuation.codim2 import Window, continue_hopf_curve
-    from ..continuation.cycle_curves import StartOrbit, continue_lpc_curve, continue_ns_curve
-    from ..problem import MLGProblem
-
     path = risk.path
     if window is None:
         window = (0.05, 1.3 * path.v_range[1], 0.0, 1.3 * max(path.fz_range[1], 1e4))
-    win = Window(*window)
-    sv, sf = win.scales
-    mlg = MLGProblem(risk.params)
+    settings = ContinuationSettings(window=Window(*window))
+    scales = settings.window.scales
+    prob = PathProblem(path, risk.params)
     out: list[PlaneCurve] = []
     notes: list[str] = []
 
-    def both(fn, *args) -> list:
-        halves = []
-        for d in (-1, 1):
-            try:
-                halves.append(fn(*args, direction=d, progress=progress))
-            except (ConvergenceError, ParameterError, np.linalg.LinAlgError,
-                    RuntimeError) as exc:
-                notes.append(f"curve from {args[1] if len(args) > 1 else ''}: {exc}")
-        return halves
+    def near(kind: str, e: PathEvent) -> bool:
+        return any(c.type == kind and distance_to_polyline(c.V, c.Fz, e.V, e.Fz, scales)
+                   < ON_CURVE_TOL for c in out)
 
-    for e in risk.events:
-        if e.type != "H" or _near_plane(out, "H", e.V, e.Fz, sv, sf):
-            continue
-        sp = min((q for q in risk.equilibria.special_points if q.type == "H"),
-                 key=lambda q: abs(q.param - e.s))
-        p = mlg.with_values(V=e.V, Fz=e.Fz)
-        hp = None
-        for name in ("V", "Fz"):
-            try:
-                hp = locate_hopf(mlg, sp.x, p, name)
-                first = name
-                break
-            except ConvergenceError:
-                continue
-        if hp is None:
-            notes.append(f"Hopf point at (V, Fz) = ({e.V:.5g}, {e.Fz:.5g}) not located")
-            continue
-        pair = ("V", "Fz") if first == "V" else ("Fz", "V")
-        w = win if first == "V" else Window(window[2], window[3], window[0], window[1])
-        halves = both(continue_hopf_curve, mlg, hp, mlg.with_values(V=e.V, Fz=e.Fz), pair, w)
-        if not halves:
-            continue
-        a = np.concatenate([halves[0].a[::-1]] + [h.a for h in halves[1:]])
-        b = np.concatenate([halves[0].b[::-1]] + [h.b for h in halves[1:]])
-        f = np.concatenate([halves[0].freq_hz[::-1]] + [h.freq_hz for h in halves[1:]])
-        V, Fz = (a, b) if first == "V" else (b, a)
-        out.append(PlaneCurve(type="H", V=V, Fz=Fz, freq_hz=f, dominant_dof=e.dominant_dof,
-                              message="; ".join(h.message for h in halves)))
-    if cycles:
+    def follow(kind: str, point, e: PathEvent) -> bool:
+        """Add the curve through ``point`` (of the path, taken to the plane); False once the
+        user has interrupted."""
+        try:
+            cv = continuation(prob.plane_point(point), ("V", "Fz"), settings=settings,
+                              direction="both", progress=progress)
+        except (ConvergenceError, ParameterError, np.linalg.LinAlgError, RuntimeError) as exc:
+            notes.append(f"{kind} curve from (V, Fz) = ({e.V:.5g}, {e.Fz:.5g}): {exc}")
+            return True
+        freq = cv.freq_hz if kind == "H" else 1.0 / cv.period
+        out.append(PlaneCurve(type=kind, V=cv.a, Fz=cv.b, freq_hz=freq,
+                              dominant_dof=e.dominant_dof, message=cv.message,
+                              status=cv.status))
+        return cv.status is not Status.INTERRUPTED
+
+    hopf = risk.equilibria.points("H")
+    try:
         for e in risk.events:
-            if e.type not in ("LPC", "TR") or e.branch < 0:
+            if e.type != "H" or near("H", e):
                 continue
-            kind = "LPC" if e.type == "LPC" else "NS"
-            if _near_plane(out, kind, e.V, e.Fz, sv, sf):
-                continue
-            br = risk.branches[e.branch]
-            cand = [q for q in br.special_points if q.type == e.type and "profile" in q.data]
-            if not cand:
-                continue
-            sp = min(cand, key=lambda q: abs(q.param - e.s))
-            start = StartOrbit(tau=np.asarray(sp.data["mesh"]), ncol=br.ncol,
-                               profile=np.asarray(sp.data["profile"]), period=sp.period,
-                               a=e.V, theta=float(sp.data.get("torus_angle", math.nan)))
-            fn = continue_lpc_curve if kind == "LPC" else continue_ns_curve
-            halves = [h for h in both(fn, mlg, start, mlg.with_values(V=e.V, Fz=e.Fz),
-                                      ("V", "Fz"), win) if h.a.size]
-            if not halves:
-                continue
-            V = np.concatenate([halves[0].a[::-1]] + [h.a for h in halves[1:]])
-            Fz = np.concatenate([halves[0].b[::-1]] + [h.b for h in halves[1:]])
-            T = np.concatenate([halves[0].period[::-1]] + [h.period for h in halves[1:]])
-            out.append(PlaneCurve(type=kind, V=V, Fz=Fz, freq_hz=1.0 / T,
-                                  dominant_dof=e.dominant_dof,
-                                  message="; ".join(h.message for h in halves)))
+            if not follow("H", min(hopf, key=lambda q: abs(q.param - e.s)), e):
+                break
+        else:
+            for e in risk.events if cycles else ():
+                if e.type not in ("LPC", "TR") or e.branch < 0 or near(e.type, e):
+                    continue
+                cand = [q for q in risk.branches[e.branch].special_points if q.type == e.type]
+                if cand and not follow(e.type, min(cand, key=lambda q: abs(q.param - e.s)), e):
+                    break
+    except (KeyboardInterrupt, SystemError) as exc:
+        if not interrupt.is_interrupt(exc):
+            raise
+        interrupt.note_interrupt()
+        notes.append("interrupted by the user")
+        status = Status.INTERRUPTED
+    else:
+        status = worst_status([c.status for c in out])
+    message = "; ".join(f"{c.type} curve: {c.message}" for c in out
+                        if c.status is not Status.COMPLETED)
     return CrossingCurves(window=tuple(float(x) for x in window), curves=tuple(out),
-                          notes=tuple(notes))
+                          notes=tuple(notes), status=status,
+                          message=message or ("interrupted by the user"
+                                              if status is Status.INTERRUPTED else ""))
 
 
 #: Status of a point of the path, from the risk table (see :func:`status_along`).
