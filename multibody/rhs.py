@@ -87,6 +87,21 @@ def _solve_small(M: np.ndarray, f: np.ndarray, out: np.ndarray) -> None:
         out[i] = s / A[i, i]
 
 
+@njit(cache=True)
+def _finish(M: np.ndarray, f: np.ndarray, sin_p: float, y: np.ndarray, lam_rate: float,
+            acc: np.ndarray, out: np.ndarray) -> None:
+    """Joint accelerations from M a = f (first five entries of f), mapped to the reduced
+    rates of change (psi'' = psi_s'' - sin p beta'') into out (7,)."""
+    _solve_small(M, f[:5], acc)
+    out[0] = y[3]
+    out[1] = y[4]
+    out[2] = y[5]
+    out[3] = acc[2] - sin_p * acc[0]
+    out[4] = acc[1]
+    out[5] = acc[0]
+    out[6] = lam_rate
+
+
 class ReducedRHS:
     """Right-hand side and Jacobian of a :class:`GearModel` in reduced coordinates.
 
@@ -168,27 +183,29 @@ class ReducedRHS:
         self._lam[0] = y[6]
 
     def _compute(self, with_mass: bool, out: np.ndarray, y: np.ndarray) -> None:
-        """Exudyn's ODE1 and ODE2 right-hand sides (and mass matrix) at the state written;
-        the reduced rate of change into out (7,)."""
+        """The ODE1 and ODE2 right-hand sides (and mass matrix) of the assembled system at the
+        state written; the reduced rate of change into out (7,).
+
+        On the 'joint' path the ODE1 right-hand side is the tyre user function itself
+        (``ObjectGenericODE1`` adds nothing to it), so it is called directly with the
+        kinematics just written instead of through ``ComputeODE1RHS``; it also caches the
+        ground loads that ``ComputeODE2RHS`` then reads through the tree's force user
+        function.
+        """
         s = self.model._solver
         mbs = self.model.mbs
         self.n_evaluations += 1
-        s.ComputeODE1RHS(mbs)
-        lam_rate = s.GetSystemResidual()[N_JOINTS]
+        if self._joint_path:
+            lam_rate = self.model.tyre.evaluate(mbs, float(self._lam[0]))
+        else:
+            s.ComputeODE1RHS(mbs)
+            lam_rate = float(s.GetSystemResidual()[N_JOINTS])
         s.ComputeODE2RHS(mbs)
         f = s.GetSystemResidual()
         if with_mass:
             s.ComputeMassMatrix(mbs)
             self._M = s.GetSystemMassMatrix()
-        acc = self._acc
-        _solve_small(self._M, f[:N_JOINTS], acc)
-        out[0] = y[3]
-        out[1] = y[4]
-        out[2] = y[5]
-        out[3] = acc[2] - self._sin_p * acc[0]
-        out[4] = acc[1]
-        out[5] = acc[0]
-        out[6] = lam_rate
+        _finish(self._M, f, self._sin_p, y, lam_rate, self._acc, out)
 
     def _eval(self, y: np.ndarray, out: np.ndarray) -> None:
         self._set_angles(y)
