@@ -1,0 +1,290 @@
+"""Where the time of a one-parameter cycle branch goes, and what each change gains (issue 11,
+target 1).
+
+Branches (each timed best of ``--repeat``, numba compilation excluded):
+
+* Fig. 9b (mu = 0, Fz = 4e5 N): the psi- and delta-shimmy branches from the Hopf points near
+  V = 3.108 and 7.927, DS = 0.05, DSMAX = 3, V in [0.05, 350], NTST 40, NCOL 4 (the branches
+  of ``bench_auto.py``);
+* Fig. 13 (mu = 24 deg, Fz = 5e5 N): the branches from the Hopf points of straight rolling
+  and the psi-shimmy isola continued both ways from a simulated orbit at V = 30 m/s (the
+  settings of ``bifurcation_diagram``; the simulation is not timed).
+
+Variants, in the same run:
+
+* ``previous`` - the collocation kernels before issue 11: numpy assembly
+  (``Discretisation.residual_jacobian_reference``), the one-pass elimination without kept
+  factors (``CollocationJacobian.solve_bordered_once``) and the monodromy matrix by a second
+  condensation (``monodromy_once``);
+* ``current`` - the fused compiled assembly, the factorisation kept per Jacobian (tangent
+  and multipliers from the Newton factors), the monodromy from the factors;
+* ``no_reeval`` - ``current`` plus, emulated from outside, a change in palc.py: after an
+  accepted step whose point the ``accept`` hook did not change (no remeshing), the Jacobian
+  of the last Newton iterate is reused instead of being evaluated and factorised once more
+  (``PALCProblem.reuse_jacobian`` already says the difference does not matter).
+
+Every variant is profiled by wrapping the kernels: the model (``f_fx_fp``), assembly,
+factorisation, substitutions, multipliers (monodromy + eigenvalues + matching), remeshing,
+branch post-processing (``cycles._assemble``: observables on 512 samples per orbit,
+classification) and the rest (the Python driver). Special points of every variant are
+compared with ``current``.
+
+Usage: python benchmarks/bench_branches.py [--repeat 3] [--only fig9b|fig13]
+Writes benchmarks/results/branches.json.
+"""
+
+from __future__ import annotations
+
+import argparse
+import collections
+import contextlib
+import math
+import sys
+import time
+from pathlib import Path
+
+import numpy as np
+
+sys.path.insert(0, str(Path(__file__).resolve().parent))
+from _common import write_results  # noqa: E402
+from _engine import MLGProblem, cycles_from_hopf, hopf_near, settings, special_points  # noqa: E402
+
+import reduced_model.continuation._babd as babd  # noqa: E402
+import reduced_model.continuation.collocation as col  # noqa: E402
+import reduced_model.continuation.cycles as cycles  # noqa: E402
+from reduced_model import Parameters  # noqa: E402
+
+V_MIN, V_MAX, DS, DS_MAX = 0.05, 350.0, 0.05, 3.0
+
+
+# ---------------------------------------------------------------------------- instrumentation
+class Profile:
+    """Wall time and call counts of wrapped functions (exclusive of wrapped callees)."""
+
+    def __init__(self):
+        self.t = collections.defaultdict(float)
+        self.n = collections.Counter()
+        self._stack: list[list[float]] = []
+
+    def wrap(self, fn, key):
+        prof = self
+
+        def w(*a, **k):
+            prof._stack.append([0.0])
+            t0 = time.perf_counter()
+            try:
+                return fn(*a, **k)
+            finally:
+                dt = time.perf_counter() - t0
+                inner = prof._stack.pop()[0]
+                prof.t[key] += dt - inner
+                prof.n[key] += 1
+                if prof._stack:
+                    prof._stack[-1][0] += dt
+        w.__wrapped__ = fn
+        return w
+
+
+@contextlib.contextmanager
+def patched(targets):
+    """Temporarily set attributes: targets = [(obj, name, value)]."""
+    old = [(o, nm, o.__dict__[nm] if isinstance(o, type) else getattr(o, nm))
+           for o, nm, _ in targets]
+    try:
+        for o, nm, v in targets:
+            setattr(o, nm, v)
+        yield
+    finally:
+        for o, nm, v in reversed(old):
+            setattr(o, nm, v)
+
+
+def variant_patches(name: str, prof: Profile, problem_cls) -> list:
+    P = []
+    if name == "previous":
+        P += [(col.Discretisation, "residual_jacobian",
+               prof.wrap(col.Discretisation.residual_jacobian_reference, "assembly")),
+              (col.CollocationJacobian, "solve_bordered",
+               prof.wrap(col.CollocationJacobian.solve_bordered_once, "factorisation")),
+              (col.CollocationJacobian, "monodromy",
+               prof.wrap(col.CollocationJacobian.monodromy_once, "multipliers"))]
+    else:
+        P += [(col.Discretisation, "residual_jacobian",
+               prof.wrap(col.Discretisation.residual_jacobian, "assembly")),
+              (babd.BABDFactors, "__init__", prof.wrap(babd.BABDFactors.__init__,
+                                                       "factorisation")),
+              (babd.BABDFactors, "solve", prof.wrap(babd.BABDFactors.solve, "substitution")),
+              (col.CollocationJacobian, "monodromy",
+               prof.wrap(col.CollocationJacobian.monodromy, "multipliers"))]
+    P += [(problem_cls, "f_fx_fp", prof.wrap(problem_cls.f_fx_fp, "model kernel")),
+          (cycles, "_multipliers", prof.wrap(cycles._multipliers, "multipliers")),
+          (cycles, "match_eigenvalues", prof.wrap(cycles.match_eigenvalues, "multipliers")),
+          (col.Discretisation, "remesh", prof.wrap(col.Discretisation.remesh, "remesh")),
+          (col.Discretisation, "adapted_mesh", prof.wrap(col.Discretisation.adapted_mesh,
+                                                         "remesh")),
+          (cycles, "_assemble", prof.wrap(cycles._assemble, "post-processing")),
+          (cycles, "_terminal_hopf", prof.wrap(cycles._terminal_hopf, "post-processing"))]
+    if name == "no_reeval":
+        P.append((cycles, "PALCProblem", _no_reeval_problem(cycles.PALCProblem)))
+    return P
+
+
+def _no_reeval_problem(cls):
+    """A PALCProblem whose residual_jacobian returns the last Newton Jacobian when palc asks
+    for it right after an ``accept`` that left the point unchanged (emulates the change in
+    palc.py described in the module docstring)."""
+
+    def make(*, residual_jacobian, accept=None, **kw):
+        last = {}
+
+        def rj(y):
+            if last.get("skip") is not None and last["skip"][0] is y:
+                F, DF = last.pop("skip")[1:]
+                return F, DF
+            last.pop("skip", None)
+            F, DF = residual_jacobian(y)
+            last["F"], last["DF"], last["y"] = F, DF, y
+            return F, DF
+
+        def acc(y, DF):
+            y2 = accept(y, DF) if accept is not None else y
+            if y2 is y:
+                last["skip"] = (y, None, DF)
+            return y2
+
+        return cls(residual_jacobian=rj, accept=acc, **kw)
+    return make
+
+
+# ---------------------------------------------------------------------------- branches
+def fig9b_jobs():
+    prob = MLGProblem(Parameters(mu=0.0))
+    kw = dict(ds=DS, ds_max=DS_MAX, p_min=V_MIN, p_max=V_MAX, max_steps=800)
+    jobs = []
+    for name, v0 in (("psi", 3.108), ("delta", 7.927)):
+        p = prob.with_values(V=v0, Fz=4e5)
+        h = hopf_near(prob, np.zeros(7), p, "V")
+        jobs.append((f"fig9b {name} (H {h.param:.4f})",
+                     lambda h=h, p=p: cycles_from_hopf(prob, h, p, "V", **kw)))
+    return prob, jobs
+
+
+def fig13_jobs():
+    from reduced_model import simulate
+    from reduced_model.continuation import OrbitGuess, continuation
+    from _engine import equilibria
+
+    prob = MLGProblem(Parameters(mu=24.0))
+    fz = 5e5
+    kw = dict(ds=DS, ds_min=1e-8, ds_max=DS_MAX, p_min=V_MIN, p_max=V_MAX, max_steps=800)
+    eq = equilibria(prob, np.zeros(7), prob.with_values(V=V_MIN, Fz=fz), "V", ds=DS,
+                    ds_max=DS_MAX, p_min=V_MIN, p_max=V_MAX, max_steps=3000)
+    jobs = []
+    for h in eq.hopf_points():
+        jobs.append((f"fig13 from H {h.param:.4f}",
+                     lambda h=h: continuation(h, settings=settings(ntst=40, ncol=4, **kw),
+                                              problem=prob)))
+    run = simulate(Parameters(mu=24.0), 30.0, fz, 15.0, init={"psi": 10.0}, sample_rate=2000.0)
+    m = run.t >= 12.0
+    guess = OrbitGuess.from_samples(prob, run.t[m], run.x[m], prob.with_values(V=30.0, Fz=fz),
+                                    "V")
+    st = settings(ntst=40, ncol=4, **dict(kw, ds=0.5))
+    jobs.append(("fig13 psi isola (both ways from V = 30)",
+                 lambda: continuation(guess, settings=st, direction="both")))
+    return prob, jobs
+
+
+def run_variant(variant: str, jobs, problem_cls, repeat: int) -> dict:
+    out = {}
+    for label, fn in jobs:
+        best = None
+        for _ in range(repeat):
+            prof = Profile()
+            with patched(variant_patches(variant, prof, problem_cls)):
+                t0 = time.perf_counter()
+                br = fn()
+                total = time.perf_counter() - t0
+            if best is None or total < best["total_s"]:
+                parts = dict(prof.t)
+                parts["driver and the rest"] = total - sum(parts.values())
+                best = {"total_s": total, "parts_s": parts, "calls": dict(prof.n),
+                        "n_points": int(len(br.param)),
+                        "special_points": [{k: d[k] for k in ("type", "v", "period")}
+                                           for d in special_points(br)]}
+        out[label] = best
+    return out
+
+
+def compare_points(a: list[dict], b: list[dict]) -> float:
+    """Largest relative difference of the parameter values of same-type special points."""
+    worst = 0.0
+    ta = [d for d in a if d["type"] in ("H", "TR", "LPC", "PD", "BP")]
+    tb = [d for d in b if d["type"] in ("H", "TR", "LPC", "PD", "BP")]
+    if [d["type"] for d in ta] != [d["type"] for d in tb]:
+        return math.inf
+    for x, y in zip(ta, tb):
+        worst = max(worst, abs(x["v"] - y["v"]) / abs(y["v"]))
+    return worst
+
+
+def main() -> None:
+    ap = argparse.ArgumentParser(description=__doc__.split("\n")[0])
+    ap.add_argument("--repeat", type=int, default=3)
+    ap.add_argument("--only", choices=("fig9b", "fig13"))
+    ap.add_argument("--variants", default="previous,current,no_reeval")
+    args = ap.parse_args()
+    variants = args.variants.split(",")
+    res: dict = {"variants": {}, "setup": {"ds": DS, "ds_max": DS_MAX, "v_window": [V_MIN, V_MAX],
+                                           "ntst": 40, "ncol": 4, "repeat": args.repeat}}
+    sets = []
+    if args.only in (None, "fig9b"):
+        sets.append(("fig9b",) + fig9b_jobs())
+    if args.only in (None, "fig13"):
+        sets.append(("fig13",) + fig13_jobs())
+    for _, prob, jobs in sets:           # warm-up: numba compilation of every path
+        for v in variants:
+            with patched(variant_patches(v, Profile(), type(prob))):
+                jobs[0][1]()
+    for setname, prob, jobs in sets:
+        for v in variants:
+            r = run_variant(v, jobs, type(prob), args.repeat)
+            res["variants"].setdefault(v, {}).update(r)
+    cur = res["variants"].get("current", {})
+    print(f"{'branch':42s} " + " ".join(f"{v:>11s}" for v in variants) + "   points")
+    for label in cur:
+        row = [res["variants"][v][label]["total_s"] for v in variants]
+        pts = "/".join(str(res["variants"][v][label]["n_points"]) for v in variants)
+        print(f"{label:42s} " + " ".join(f"{t:11.3f}" for t in row) + f"   {pts}")
+        for v in variants:
+            d = compare_points(res["variants"][v][label]["special_points"],
+                               cur[label]["special_points"])
+            res["variants"][v][label]["special_points_rel_diff_to_current"] = d
+    for setname in ("fig9b", "fig13"):
+        labels = [lb for lb in cur if lb.startswith(setname)]
+        if not labels:
+            continue
+        tot = {v: sum(res["variants"][v][lb]["total_s"] for lb in labels) for v in variants}
+        res.setdefault("totals_s", {})[setname] = tot
+        print(f"{setname + ' total':42s} " + " ".join(f"{tot[v]:11.3f}" for v in variants))
+    print("\nwhere the time goes (s, summed over the branches):")
+    keys = sorted({k for v in variants for lb in cur for k in res["variants"][v][lb]["parts_s"]})
+    print(f"{'':24s}" + " ".join(f"{v:>11s}" for v in variants))
+    for k in keys:
+        vals = [sum(res["variants"][v][lb]["parts_s"].get(k, 0.0) for lb in cur)
+                for v in variants]
+        print(f"{k:24s}" + " ".join(f"{x:11.3f}" for x in vals))
+    calls = {v: collections.Counter() for v in variants}
+    for v in variants:
+        for lb in cur:
+            calls[v].update(res["variants"][v][lb]["calls"])
+    res["calls_total"] = {v: dict(c) for v, c in calls.items()}
+    print("calls:", {v: dict(c) for v, c in calls.items()})
+    worst = {v: max(res["variants"][v][lb]["special_points_rel_diff_to_current"] for lb in cur)
+             for v in variants}
+    res["worst_special_point_rel_diff_to_current"] = worst
+    print("largest special-point difference to 'current':", worst)
+    print("wrote", write_results("branches", res))
+
+
+if __name__ == "__main__":
+    main()
