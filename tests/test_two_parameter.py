@@ -99,6 +99,55 @@ def test_region_samples_by_simulation(mu0) -> None:
         assert ss.psi_max_deg == pytest.approx(br.observable("psi")[k], rel=0.02)
 
 
+def _attractors(params: Parameters, V: float, Fz: float) -> set[str]:
+    """What simulations from five starts at (V, Fz) settle on: 'none' (straight rolling) or a
+    shimmy type. A run that has not settled after 16 s is continued for 16 s more."""
+    starts = ({"psi": 0.2}, {"psi": 10.0}, {"delta": 3.0}, {"delta": 1.0}, {"psi": 3.0})
+    out = set()
+    for init in starts:
+        run = simulate(params, V, Fz, 16.0, init=init, sample_rate=1000.0)
+        ss = run.window(13.0, 16.0)
+        if not ss.settled and ss.shimmy_type != "none" and ss.amplitude_trend > 0.8:
+            run = simulate(params, V, Fz, 16.0, x0=run.x[-1], init={}, sample_rate=1000.0)
+            ss = run.window(13.0, 16.0)
+        decaying = ss.amplitude_trend < 0.8 or ss.shimmy_type == "none"
+        out.add("none" if decaying else ss.shimmy_type)
+    return out
+
+
+def test_region_faces_reached_by_simulation(mu0) -> None:
+    # the faces of the curves' arrangement, classified from the slices: simulations from
+    # several starts at a face's sample reach exactly the face's stable states
+    faces = [r for r in mu0.regions if r.status == "classified" and r.sample[0] < 220]
+    assert sum(r.area for r in mu0.regions if r.status == "classified") > 0.75
+    chosen = {}
+    for r in sorted(faces, key=lambda r: -r.area):
+        chosen.setdefault(r.label, r)
+    assert {"straight", "psi", "delta+psi"} <= set(chosen)
+    for label in ("straight", "psi", "delta+psi"):
+        r = chosen[label]
+        expected = set(r.shimmy) | ({"none"} if r.straight_stable else set())
+        V, Fz = map(float, r.sample)
+        assert _attractors(mu0.params, V, Fz) == expected, (label, V, Fz)
+
+
+def test_region_faces_reached_by_simulation_mu24() -> None:
+    # a second panel: mu = 24 deg, a window of low loads where straight rolling and psi-shimmy
+    # share the plane
+    d = two_parameter_diagram(Parameters(mu=24.0), v_min=5.0, v_max=120.0, fz_min=1e5,
+                              fz_max=3.5e5, n_slices=6, workers=2)
+    faces = [r for r in d.regions if r.status == "classified" and r.area > 0.05]
+    chosen = {}
+    for r in sorted(faces, key=lambda r: -r.area):
+        chosen.setdefault(r.label, r)
+    assert {"straight", "psi"} <= set(chosen)
+    for label in ("straight", "psi"):
+        r = chosen[label]
+        expected = set(r.shimmy) | ({"none"} if r.straight_stable else set())
+        V, Fz = map(float, r.sample)
+        assert _attractors(d.params, V, Fz) == expected, (label, V, Fz)
+
+
 def test_mu7_loop_with_double_hopf_near_145(hopf_only) -> None:
     d = hopf_only[7.0]
     hh = [p for p in d.codim2 if p.type == "HH"]
