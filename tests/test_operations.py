@@ -8,6 +8,7 @@ Fz = 4e5 N Hopf points 1.2145, 3.1081, 7.9270, 214.599, 332.638 and torus points
 from __future__ import annotations
 
 import dataclasses
+import importlib
 import json
 import math
 
@@ -274,6 +275,26 @@ def test_landing_path_order_and_files(tmp_path) -> None:
     assert json.loads(text)["intervals"][0]["kind"] == r.intervals[0].kind
 
 
+def test_incomplete_or_interrupted_analysis_gives_no_verdict(monkeypatch) -> None:
+    """Issue 14: an analysis whose branch hits its step limit, or that is interrupted (here
+    in the orbit search), carries that status and gives no verdict (None, null in JSON)."""
+    path = line_path(0.5, 150.0, 2e5)
+    short = analyze_path(Parameters(), path, isolas=False, max_steps=3)
+    assert short.status == "max_steps" and not short.complete
+    assert short.shimmy_free is None and short.straight_rolling_stable is None
+    js = json.loads(json.dumps(short.summary(), allow_nan=False))
+    assert js["complete"] is False and js["shimmy_free"] is None
+    assert "INCOMPLETE" in short.table()
+
+    def interrupt(*args, **kwargs):
+        raise KeyboardInterrupt
+
+    monkeypatch.setattr(importlib.import_module("reduced_model.simulate"), "simulate",
+                        interrupt)
+    r = analyze_path(Parameters(), path, isola_points=1)
+    assert r.status == "interrupted" and r.shimmy_free is None and len(r.branches) == 1
+
+
 # --------------------------------------------------------------------------- damper
 def test_minimum_damping_removes_all_shimmy_in_the_box(box_mu0) -> None:
     """Issue test 2: c_psi_min over V in [1, 80] m/s, Fz <= 2e5 N (mu = 0) is 916.15 N m s/rad,
@@ -344,6 +365,30 @@ def test_damper_along_takeoff_runs() -> None:
     w = run.window(17.0, 20.0)
     assert w.shimmy_type == "delta" and w.dominant_freq_hz["delta"] == pytest.approx(15.7,
                                                                                     abs=0.1)
+
+
+def test_interrupted_damper_study_gives_no_verdict(monkeypatch) -> None:
+    """An interrupt in the confirming analysis stops the study: status interrupted, no c_min,
+    null verdict fields, nothing to simulate below."""
+    import reduced_model.operations.damper as damper
+
+    calls = []
+
+    def analyze(*args, **kwargs):
+        calls.append(1)
+        if len(calls) > 1:
+            raise KeyboardInterrupt
+        return analyze_path(*args, **kwargs)
+
+    monkeypatch.setattr(damper, "analyze_path", analyze)
+    r = minimum_damping_path(Parameters(), takeoff_path(2e5, 75.0), isolas=False)
+    assert r.status == "interrupted" and not r.complete and len(calls) == 2
+    assert math.isnan(r.c_min) and not r.feasible and not r.confirmed
+    js = r.summary()
+    assert js["c_min"] is None and js["feasible"] is None and js["confirmed"] is None
+    assert js["status"] == "interrupted" and r.limiting.type == "H"
+    with pytest.raises(ParameterError, match="incomplete"):
+        simulate_below(r)
 
 
 # --------------------------------------------------------------------------- CLI and plots

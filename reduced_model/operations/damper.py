@@ -124,20 +124,22 @@ class DampingCurve:
     counted : ndarray (M,) of bool
         Points that bound unstable straight rolling (every Hopf point) or a stable orbit (LPC
         and TR points whose critical orbit has no other multiplier outside the unit circle).
-    c_top, x_top, V_top, Fz_top : float
-        Highest counted point (refined), nan if none.
-    dominant_dof : str
-        Shimmy type at the top (critical mode or orbit).
-    freq_hz : float
-        Frequency at the top [Hz].
     path_index : int
         Path (line) of an s-curve; -1 for V- and Fz-curves of the box refinement.
     seed : str
         Where the curve was started.
     message : str
         How its two halves ended.
+    status : Status
+        How the continuation of the curve ended (the worse of its two halves).
+    c_top, x_top, V_top, Fz_top : float
+        Highest counted point (refined), nan if none.
+    dominant_dof : str
+        Shimmy type at the top (critical mode or orbit).
+    freq_hz : float
+        Frequency at the top [Hz].
     top_state : ndarray (7,)
-        Equilibrium at the top (Hopf curves; zeros otherwise).
+        Equilibrium at the top (Hopf curves; empty otherwise).
     top_profile : ndarray (K, 7)
         Critical orbit at the top point (LPC/TR; empty for Hopf curves).
     top_mesh : ndarray
@@ -148,8 +150,6 @@ class DampingCurve:
         Torus angle at the top [rad] (TR; nan otherwise).
     ncol : int
         Collocation points per interval of the stored orbit.
-    status : Status
-        How the continuation of the curve ended (the worse of its two halves).
     top_point : HopfPoint or None
         The Hopf point located at a refined top (transient: not saved).
     """
@@ -161,22 +161,22 @@ class DampingCurve:
     V: np.ndarray
     Fz: np.ndarray
     counted: np.ndarray
-    c_top: float
-    x_top: float
-    V_top: float
-    Fz_top: float
-    dominant_dof: str
-    freq_hz: float
     path_index: int
     seed: str
     message: str
-    top_state: np.ndarray
-    top_profile: np.ndarray
-    top_mesh: np.ndarray
-    top_period: float
-    top_theta: float
-    ncol: int
     status: Status = Status.COMPLETED
+    c_top: float = math.nan
+    x_top: float = math.nan
+    V_top: float = math.nan
+    Fz_top: float = math.nan
+    dominant_dof: str = ""
+    freq_hz: float = math.nan
+    top_state: np.ndarray = field(default_factory=lambda: np.zeros(0))
+    top_profile: np.ndarray = field(default_factory=lambda: np.zeros((0, 0)))
+    top_mesh: np.ndarray = field(default_factory=lambda: np.zeros(0))
+    top_period: float = math.nan
+    top_theta: float = math.nan
+    ncol: int = 0
     top_point: Any = field(default=None, compare=False, repr=False, metadata=TRANSIENT)
 
 
@@ -504,46 +504,44 @@ def _near_existing(curves: Sequence[DampingCurve], kind: str, coordinate: str, p
                < DAMPER_ON_CURVE_TOL for cv in curves)
 
 
-def _window(located_in: str, coord: str, xwin: tuple[float, float], ctx: _Ctx
-            ) -> tuple[str, Window]:
-    """The second parameter of a curve through a point located in ``located_in`` (the
-    coordinate or the damper), and the window in (located_in, other)."""
+def _curve(problem: ODEProblem, start: HopfPoint | CyclePoint, coord: str,
+           xwin: tuple[float, float], ctx: _Ctx, path_index: int,
+           seed: str) -> DampingCurve | None:
+    """Follow the Hopf, LPC or TR curve through the located point ``start`` (found in its
+    ``param_name``: ``coord`` or the damper) in (coord, damper), both directions; mark the
+    points that count and refine the top."""
+    kind, located_in = start.type, start.param_name
     if located_in == coord:
-        return ctx.damper, Window(xwin[0], xwin[1], ctx.c_lo, ctx.c_hi)
-    return coord, Window(ctx.c_lo, ctx.c_hi, xwin[0], xwin[1])
+        other, win = ctx.damper, Window(xwin[0], xwin[1], ctx.c_lo, ctx.c_hi)
+    else:
+        other, win = coord, Window(ctx.c_lo, ctx.c_hi, xwin[0], xwin[1])
+    st = ContinuationSettings(window=win, ntst=None if kind == "H" else ctx.ntst)
+    what = f"{'Hopf' if kind == 'H' else kind} curve ({seed})"
+    try:
+        cv = continuation(start, (located_in, other), settings=st, direction="both",
+                          problem=problem)
+    except (ConvergenceError, ParameterError, np.linalg.LinAlgError, RuntimeError) as exc:
+        ctx.notes.append(f"{what}: {exc}")
+        return None
+    ctx.part(what, cv, verdict=False)
+    p = np.asarray(start.p, float)
+    ia, ib = problem.index(located_in), problem.index(other)
+    qs = [_with(_with(p, ia, a), ib, b) for a, b in zip(cv.a, cv.b)]
+    VF = np.array([_operating(problem, q) for q in qs]).reshape(-1, 2)
+    xs, cs = (cv.a, cv.b) if located_in == coord else (cv.b, cv.a)
+    curve = DampingCurve(type=kind, coordinate=coord, x=xs, c=cs, V=VF[:, 0], Fz=VF[:, 1],
+                         counted=np.ones(xs.size, bool), path_index=path_index, seed=seed,
+                         message=cv.message, status=cv.status)
+    if kind == "H":
+        return _hopf_top(problem, curve, cv.x, cv.omega, p, xwin, ctx)
+    counted = np.array([_counted_cycle(problem, kind, q, ia, cv.mesh[k], cv.ncol,
+                                       cv.profiles[k], float(cv.period[k]), float(cv.a[k]))
+                        for k, q in enumerate(qs)], bool)
+    return _cycle_top(problem, dataclasses.replace(curve, counted=counted, ncol=cv.ncol), cv,
+                      p, xwin, ctx)
 
 
 # ---------------------------------------------------------------------------- Hopf curves
-def _hopf_curve(problem: ODEProblem, hp: HopfPoint, coord: str, xwin: tuple[float, float],
-                ctx: _Ctx, path_index: int, seed: str) -> DampingCurve | None:
-    """Follow the Hopf curve through the located Hopf point hp (found in its ``param_name``,
-    either ``coord`` or the damper) in (coord, damper), both directions; refine its top."""
-    located_in = hp.param_name
-    other, win = _window(located_in, coord, xwin, ctx)
-    try:
-        h = continuation(hp, (located_in, other), settings=ContinuationSettings(window=win),
-                         direction="both", problem=problem)
-    except (ConvergenceError, ParameterError, np.linalg.LinAlgError) as exc:
-        ctx.notes.append(f"Hopf curve ({seed}): {exc}")
-        return None
-    ctx.part(f"Hopf curve ({seed})", h, verdict=False)
-    xs, cs = (h.a, h.b) if located_in == coord else (h.b, h.a)
-    p = np.asarray(hp.p, float)
-    ix, ic = problem.index(coord), problem.index(ctx.damper)
-    V = np.empty(xs.size)
-    Fz = np.empty(xs.size)
-    for k in range(xs.size):
-        V[k], Fz[k] = _operating(problem, _with(_with(p, ix, xs[k]), ic, cs[k]))
-    curve = DampingCurve(type="H", coordinate=coord, x=xs, c=cs, V=V, Fz=Fz,
-                         counted=np.ones(xs.size, bool), c_top=math.nan, x_top=math.nan,
-                         V_top=math.nan, Fz_top=math.nan, dominant_dof="", freq_hz=math.nan,
-                         path_index=path_index, seed=seed, message=h.message,
-                         top_state=np.zeros(problem.n), top_profile=np.zeros((0, problem.n)),
-                         top_mesh=np.zeros(0), top_period=math.nan, top_theta=math.nan,
-                         ncol=0, status=h.status)
-    return _hopf_top(problem, curve, h.x, h.omega, p, xwin, ctx)
-
-
 def _locate_in_c(problem: ODEProblem, x0: np.ndarray, p: np.ndarray, ix: int, xval: float,
                  cval: float, ctx: _Ctx, omega: float) -> HopfPoint:
     """The Hopf point of the mode of frequency omega at coordinate xval, located in the
@@ -614,12 +612,16 @@ def _sorted_pair(a: np.ndarray, b: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
 def _counted_cycle(problem: ODEProblem, kind: str, q: np.ndarray, ia: int, mesh: np.ndarray,
                    ncol: int, U: np.ndarray, T: float, a: float) -> bool:
     """Does the critical orbit of an LPC / TR point bound a stable orbit (no multiplier outside
-    the unit circle besides the trivial and the critical ones)?"""
-    disc = Discretisation(problem, q, ia, CollocationMesh(np.asarray(mesh, float), ncol))
-    y = np.concatenate([np.asarray(U, float).ravel(), [T, a]])
-    disc.set_reference(y)
-    _, DF = disc.residual_jacobian(y)
-    mu = np.linalg.eigvals(disc.monodromy(DF))
+    the unit circle besides the trivial and the critical ones)? False where that cannot be
+    computed."""
+    try:
+        disc = Discretisation(problem, q, ia, CollocationMesh(np.asarray(mesh, float), ncol))
+        y = np.concatenate([np.asarray(U, float).ravel(), [T, a]])
+        disc.set_reference(y)
+        _, DF = disc.residual_jacobian(y)
+        mu = np.linalg.eigvals(disc.monodromy(DF))
+    except (ConvergenceError, ParameterError, np.linalg.LinAlgError, ValueError):
+        return False
     drop = [int(np.argmin(np.abs(mu - 1.0)))]
     if kind == "LPC":
         rest = [k for k in range(mu.size) if k not in drop]
@@ -654,44 +656,12 @@ def _parabola_top(t: np.ndarray, x: np.ndarray, c: np.ndarray, k: int
 
 
 # ---------------------------------------------------------------------------- LPC / TR curves
-def _cycle_curve(problem: ODEProblem, start: CyclePoint, coord: str, xwin: tuple[float, float],
-                 ctx: _Ctx, path_index: int, seed: str) -> DampingCurve | None:
-    """Follow the LPC or TR curve through the located point ``start`` (found in its
-    ``param_name``, ``coord`` or the damper) in (coord, damper), both directions; mark the
-    points bounding a stable orbit and refine the top."""
-    kind, located_in = start.type, start.param_name
-    other, win = _window(located_in, coord, xwin, ctx)
-    try:
-        c = continuation(start, (located_in, other),
-                         settings=ContinuationSettings(window=win, ntst=ctx.ntst),
-                         direction="both", problem=problem)
-    except (ConvergenceError, ParameterError, np.linalg.LinAlgError, RuntimeError) as exc:
-        ctx.notes.append(f"{kind} curve ({seed}): {exc}")
-        return None
-    ctx.part(f"{kind} curve ({seed})", c, verdict=False)
-    p = np.asarray(start.p, float)
-    ia, ib = problem.index(located_in), problem.index(other)
-    xs, cs = (c.a, c.b) if located_in == coord else (c.b, c.a)
-    M = xs.size
-    V = np.empty(M)
-    Fz = np.empty(M)
-    counted = np.zeros(M, bool)
-    ix, ic = problem.index(coord), problem.index(ctx.damper)
-    for k in range(M):
-        q = _with(_with(p, ia, c.a[k]), ib, c.b[k])
-        V[k], Fz[k] = _operating(problem, q)
-        try:
-            counted[k] = _counted_cycle(problem, kind, q, ia, c.mesh[k], c.ncol,
-                                        c.profiles[k], float(c.period[k]), float(c.a[k]))
-        except (ConvergenceError, ParameterError, np.linalg.LinAlgError, ValueError):
-            counted[k] = False
-    curve = DampingCurve(type=kind, coordinate=coord, x=xs, c=cs, V=V, Fz=Fz, counted=counted,
-                         c_top=math.nan, x_top=math.nan, V_top=math.nan, Fz_top=math.nan,
-                         dominant_dof="", freq_hz=math.nan, path_index=path_index, seed=seed,
-                         message=c.message, top_state=np.zeros(problem.n),
-                         top_profile=np.zeros((0, problem.n)), top_mesh=np.zeros(0),
-                         top_period=math.nan, top_theta=math.nan, ncol=c.ncol,
-                         status=c.status)
+def _cycle_top(problem: ODEProblem, curve: DampingCurve, c, p: np.ndarray,
+               xwin: tuple[float, float], ctx: _Ctx) -> DampingCurve:
+    """Refine the top of an LPC or TR curve ``c`` (the engine's): a parabola through the three
+    highest counted points, or the linear extrapolation to the x-edge the curve left through."""
+    xs, cs, counted, M = curve.x, curve.c, curve.counted, curve.x.size
+    ix, ic = problem.index(curve.coordinate), problem.index(ctx.damper)
     if not np.any(counted):
         return curve
     cm = np.where(counted, cs, -np.inf)
@@ -737,7 +707,7 @@ def _path_seeds(risk: PathRisk, prob: PathProblem, p: np.ndarray, k_path: int, c
         if not hp.located:
             ctx.notes.append(f"path {k_path}: Hopf point at s = {hp.param:.6g} not located")
             continue
-        cv = _hopf_curve(prob, hp, "s", (0.0, L), ctx, k_path,
+        cv = _curve(prob, hp, "s", (0.0, L), ctx, k_path,
                          f"path {k_path} H s={hp.param:.6g} c={c_now:g}")
         if cv is not None:
             curves.append(cv)
@@ -754,7 +724,7 @@ def _path_seeds(risk: PathRisk, prob: PathProblem, p: np.ndarray, k_path: int, c
             interrupt.check()
             if _near_existing(curves, sp.type, "s", k_path, sp.param, c_now, L, cscale):
                 continue
-            cv = _cycle_curve(prob, sp, "s", (0.0, L), ctx, k_path,
+            cv = _curve(prob, sp, "s", (0.0, L), ctx, k_path,
                               f"path {k_path} {sp.type} s={sp.param:.6g} c={c_now:g}")
             if cv is not None:
                 curves.append(cv)
@@ -807,7 +777,7 @@ def _probes(risk: PathRisk, prob: PathProblem, p: np.ndarray, k_path: int, ctx: 
                     ctx.notes.append(f"path {k_path}: Hopf point in {ctx.damper} at s = "
                                      f"{q[0]:.4g} not located")
                     continue
-                cv = _hopf_curve(prob, hp, "s", (0.0, L), ctx, k_path,
+                cv = _curve(prob, hp, "s", (0.0, L), ctx, k_path,
                                  f"path {k_path} probe s={q[0]:.6g} H c={hp.param:.6g}")
                 if cv is not None:
                     curves.append(cv)
@@ -851,8 +821,7 @@ def _probes(risk: PathRisk, prob: PathProblem, p: np.ndarray, k_path: int, ctx: 
             if _near_existing(curves, hit.type, "s", k_path, s_m, hit.param, L, cscale):
                 continue
             seed = f"path {k_path} probe s={s_m:.6g} {hit.type} c={hit.param:.6g}"
-            cv = (_hopf_curve(prob, hit, "s", (0.0, L), ctx, k_path, seed) if hit.type == "H"
-                  else _cycle_curve(prob, hit, "s", (0.0, L), ctx, k_path, seed))
+            cv = _curve(prob, hit, "s", (0.0, L), ctx, k_path, seed)
             if cv is not None:
                 curves.append(cv)
 
@@ -1101,8 +1070,7 @@ def _ascend(best: LimitingPoint, curves: list[DampingCurve], ctx: _Ctx, params: 
             # top, where locating in the coordinate of the previous curve would be singular
             try:
                 start = _top_start(cur, best.type, mlg, p, ctx.damper)
-                new = (_hopf_curve(mlg, start, coord, xwin, ctx, -1, seed) if best.type == "H"
-                       else _cycle_curve(mlg, start, coord, xwin, ctx, -1, seed))
+                new = _curve(mlg, start, coord, xwin, ctx, -1, seed)
             except (ConvergenceError, ParameterError, np.linalg.LinAlgError) as exc:
                 ctx.notes.append(f"{seed}: {exc}")
                 new = None
@@ -1187,23 +1155,15 @@ def damper_study(params: Parameters, mus: Sequence[float], *,
     every side-stay angle in ``mus`` [deg] (other parameters from ``params``), optionally on a
     process pool of ``workers`` processes. An interruption stops the study: the result holds
     the angles finished and has status ``interrupted``."""
-    jobs = []
-    for mu in mus:
-        pm = params.replace(mu=float(mu))
-        kw = dict(kwargs)
-        if path is not None:
-            kw["path"] = path
-            jobs.append((pm.to_dict(), "path", kw))
-        else:
-            jobs.append((pm.to_dict(), "box", kw))
+    kind = "box" if path is None else "path"
+    extra = {} if path is None else {"path": path}
+    jobs = [(params.replace(mu=float(mu)).to_dict(), kind, {**kwargs, **extra}) for mu in mus]
     results: list[DamperResult] = []
-    statuses: list[Status] = []
     try:
         if workers > 1 and len(jobs) > 1:
             from concurrent.futures import ProcessPoolExecutor
             with ProcessPoolExecutor(max_workers=workers) as ex:
-                for r in ex.map(_study_job, jobs):
-                    results.append(r)
+                results.extend(ex.map(_study_job, jobs))
         else:
             for job in jobs:
                 interrupt.check()
@@ -1214,16 +1174,13 @@ def damper_study(params: Parameters, mus: Sequence[float], *,
         if not interrupt.is_interrupt(exc):
             raise
         interrupt.note_interrupt()
+    parts = [f"mu = {r.params.mu:g}: {r.message}" for r in results if not r.complete]
+    statuses = [r.status for r in results]
+    if len(results) < len(jobs):
+        parts.insert(0, f"interrupted by the user after {len(results)} of {len(jobs)} angles")
         statuses.append(Status.INTERRUPTED)
-    status = worst_status(statuses + [r.status for r in results])
-    if len(results) < len(jobs) and status.complete:   # pragma: no cover - defensive
-        status = Status.INTERRUPTED
-    message = "; ".join(f"mu = {r.params.mu:g}: {r.message}" for r in results
-                        if not r.complete)
-    if status is Status.INTERRUPTED and len(results) < len(jobs):
-        message = (f"interrupted by the user after {len(results)} of {len(jobs)} angles"
-                   + (f"; {message}" if message else ""))
-    return DamperStudy(results=tuple(results), status=status, message=message)
+    return DamperStudy(results=tuple(results), status=worst_status(statuses),
+                       message="; ".join(parts))
 
 
 def simulate_below(result: DamperResult, factor: float = 0.9, *, t_end: float = 40.0,

@@ -36,7 +36,7 @@ STATUS_COLORS = {"safe": "#2ca02c", "hysteresis": "#ff9f1c", "shimmy": "#d62728"
 #: Colours of the shimmy types.
 DOF_COLORS = {"psi": "tab:blue", "delta": "tab:red", "beta": "tab:green", "": "0.4"}
 _CURVE_STYLE = {"H": dict(color=UNSTABLE_COLOR, lw=1.2), "LPC": dict(color=STABLE_COLOR, lw=1.1),
-                "NS": dict(color="black", lw=0.9)}
+                "TR": dict(color="black", lw=0.9)}
 _EVENT_MARK = {"H": ("o", UNSTABLE_COLOR), "LPC": ("s", STABLE_COLOR), "TR": ("D", "black"),
                "PD": ("^", "tab:purple"), "BP": ("v", "0.3")}
 _KIND_LABEL = {"straight_rolling_unstable": "straight rolling unstable",
@@ -113,10 +113,11 @@ def plot_path_risk(risk: PathRisk, *, diagram=None, curves: CrossingCurves | Non
                 for t, lab in (("H", "Hopf"), ("LPC", "fold of cycles"), ("TR", "torus"))]
     if curves is not None and diagram is None:
         handles += [Line2D([], [], **_CURVE_STYLE[t], label=f"{lab} curve") for t, lab in
-                    (("H", "Hopf"), ("LPC", "fold"), ("NS", "torus"))
+                    (("H", "Hopf"), ("LPC", "fold"), ("TR", "torus"))
                     if any(c.type == t for c in curves.curves)]
     ax_p.legend(handles=handles, fontsize=7, loc="upper right", framealpha=0.9)
-    ax_p.set_title(title or f"mu = {risk.params.mu:g} deg: {path.description}", fontsize=9)
+    ax_p.set_title((title or f"mu = {risk.params.mu:g} deg: {path.description}")
+                   + ("" if risk.complete else f" - INCOMPLETE ({risk.status})"), fontsize=9)
     # ---------------------------------------------------------------- branches along the path
     _, xlabel = _xaxis(risk, s)
     eq = risk.equilibria
@@ -211,7 +212,9 @@ def plot_damper(result, *, ax=None) -> plt.Figure:
     ax.axhline(c0, color="0.5", lw=0.8, ls="--")
     ax.annotate(f"baseline {c0:g}", (ax.get_xlim()[0], c0), fontsize=7, color="0.4",
                 xytext=(3, 3), textcoords="offset points")
-    if result.feasible and math.isfinite(result.c_min):
+    if not result.complete:
+        ax.set_title(f"incomplete ({result.status}): no verdict", fontsize=9)
+    elif result.feasible and math.isfinite(result.c_min):
         ax.axhline(result.c_min, color="black", lw=1.0)
         ax.plot([lim.V], [lim.damping], "*", color="gold", mec="black", ms=14, zorder=6)
         ax.annotate(f"{result.damper} = {result.c_min:.1f} N m s/rad\n"
@@ -238,7 +241,8 @@ def plot_damper(result, *, ax=None) -> plt.Figure:
             ax.set_title(f"mu = {result.params.mu:g} deg: damper study along "
                          f"{result.paths[0].description}", fontsize=9)
         return fig
-    state = (f"{result.damper} >= {result.c_min:.1f}" if result.feasible else
+    state = (f"incomplete ({result.status})" if not result.complete else
+             f"{result.damper} >= {result.c_min:.1f}" if result.feasible else
              f"infeasible: {', '.join(result.persistent)} persist")
     ax.set_title(f"mu = {result.params.mu:g} deg: box V in [{result.box[0]:g}, "
                  f"{result.box[1]:g}] m/s, Fz <= {result.box[3]:g} N ({state}; lines coloured "
@@ -287,7 +291,8 @@ def plot_damper_study(study, ax=None) -> "plt.Figure":
             ax.annotate(f"{r.c_min:.0f}\n{r.limiting.type}, V={r.limiting.V:.1f}",
                         (mu, r.c_min), fontsize=7, xytext=(6, -4), textcoords="offset points")
             continue
-        kinds = sorted({p.split("(")[-1].rstrip(")") for p in r.persistent})
+        kinds = (sorted({p.split("(")[-1].rstrip(")") for p in r.persistent}) if r.complete
+                 else [f"incomplete ({r.status})"])
         ax.plot([mu], [1.12 * top], "x", ms=10, color="black")
         ax.annotate("+".join(kinds), (mu, 1.12 * top), fontsize=7, ha="center",
                     xytext=(0, 7 if k % 2 == 0 else -14), textcoords="offset points")
