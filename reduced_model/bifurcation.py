@@ -30,7 +30,7 @@ from .discovery import OrbitSearch, periodic_branches
 from .errors import ParameterError
 from .io import load_dataclass, save_dataclass, to_jsonable
 from .parameters import V_MIN_DEFAULT, Parameters
-from .problem import MLGProblem
+from .problem import GearProblem, MLGProblem
 
 __all__ = ["HopfScan", "BifurcationDiagram", "hopf_points", "bifurcation_diagram",
            "DEFAULT_ISOLA_STARTS", "hopf_record"]
@@ -100,9 +100,24 @@ def _check_window(v_min: float, v_max: float) -> None:
 
 
 def hopf_points(params: Parameters, Fz: float, v_min: float = V_MIN_DEFAULT,
-                v_max: float = 350.0, *, progress: bool = False) -> HopfScan:
+                v_max: float = 350.0, *, progress: bool = False,
+                problem: GearProblem | None = None) -> HopfScan:
     """Continue straight rolling in V over [v_min, v_max] [m/s] at vertical force Fz [N] and
     locate its Hopf points.
+
+    Parameters
+    ----------
+    params : Parameters
+        Geometry and Table 1 values.
+    Fz : float
+        Vertical force [N].
+    v_min, v_max : float
+        Velocity window [m/s].
+    progress : bool
+        Show a progress bar.
+    problem : GearProblem, optional
+        The model (default: the reduced model ``MLGProblem(params)``; e.g. the multibody gear's
+        ``MultibodyProblem``).
 
     Raises
     ------
@@ -112,14 +127,16 @@ def hopf_points(params: Parameters, Fz: float, v_min: float = V_MIN_DEFAULT,
     _check_window(v_min, v_max)
     if not (math.isfinite(Fz) and Fz >= 0):
         raise ParameterError(f"Fz = {Fz!r} N is outside the allowed range [0, inf) N")
-    prob = MLGProblem(params)
+    prob = problem if problem is not None else MLGProblem(params)
     p = prob.with_values(V=v_min, Fz=Fz)
     span = v_max - v_min
     settings = ContinuationSettings(ds=min(0.5, span / 20), ds_min=1e-9 * span,
                                     ds_max=min(5.0, span / 10), p_min=v_min, p_max=v_max,
                                     max_steps=5000)
-    eq = continuation(prob, np.zeros(7), p, "V", settings=settings, progress=progress)
-    return HopfScan(params=params, Fz=float(Fz), equilibria=eq, hopf=tuple(eq.points("H")))
+    x0 = np.zeros(prob.n) if problem is None else prob.straight_rolling(p)
+    eq = continuation(prob, x0, p, "V", settings=settings, progress=progress)
+    return HopfScan(params=prob.params, Fz=float(Fz), equilibria=eq,
+                    hopf=tuple(eq.points("H")))
 
 
 @dataclass(frozen=True)
@@ -211,8 +228,9 @@ def bifurcation_diagram(params: Parameters, Fz: float, v_min: float = V_MIN_DEFA
                         isolas: bool = True, isola_v: Sequence[float] | None = None,
                         isola_starts: Sequence[dict[str, float]] = DEFAULT_ISOLA_STARTS,
                         max_steps: int = 800, v_scan_max: float | None = None,
-                        ds_max: float | None = None,
-                        progress: bool = False) -> BifurcationDiagram:
+                        ds_max: float | None = None, progress: bool = False,
+                        problem: GearProblem | None = None,
+                        simulate_at=None, isola_t_end: float = 15.0) -> BifurcationDiagram:
     """All periodic-orbit branches in V over [v_min, v_max] at Fz [N].
 
     Parameters
@@ -241,12 +259,19 @@ def bifurcation_diagram(params: Parameters, Fz: float, v_min: float = V_MIN_DEFA
         Largest continuation step in V [m/s] (default: 3, at most a 20th of the window).
     progress : bool
         Show progress bars.
+    problem : GearProblem, optional
+        The model (default: the reduced model; e.g. the multibody gear's problem).
+    simulate_at : callable, optional
+        ``simulate_at(V, init) -> SimulationResult`` of ``isola_t_end`` seconds at (V, Fz) for
+        the isola search (default: the reduced model's ``simulate``).
+    isola_t_end : float
+        Duration of each isola-search run [s] (the last 3 s are analysed).
     """
     from .simulate import simulate
 
     v_scan = max(v_max, v_scan_max or v_max)
-    scan = hopf_points(params, Fz, v_min, v_scan, progress=progress)
-    prob = MLGProblem(params)
+    scan = hopf_points(params, Fz, v_min, v_scan, progress=progress, problem=problem)
+    prob = problem if problem is not None else MLGProblem(params)
     span = v_max - v_min
     settings = ContinuationSettings(ds=0.05, ds_min=1e-8,
                                     ds_max=ds_max if ds_max else min(3.0, span / 20),
@@ -257,10 +282,11 @@ def bifurcation_diagram(params: Parameters, Fz: float, v_min: float = V_MIN_DEFA
     if isolas:
         vs = (np.asarray(isola_v, float) if isola_v is not None
               else np.linspace(v_min + 0.04 * span, v_max - 0.04 * span, 12))
+        if simulate_at is None:
+            def simulate_at(V: float, init: dict):
+                return simulate(params, V, Fz, isola_t_end, init=init, sample_rate=2000.0)
         search = OrbitSearch(values=[float(v) for v in vs], starts=tuple(isola_starts),
-                             simulate_at=lambda V, init: simulate(params, V, Fz, 15.0, init=init,
-                                                                  sample_rate=2000.0),
-                             t_end=15.0)
+                             simulate_at=simulate_at, t_end=isola_t_end)
     found = periodic_branches(
         scan.hopf, settings=settings,
         settings_for=lambda h: settings if h.param <= v_max else settings_ext,
@@ -269,7 +295,7 @@ def bifurcation_diagram(params: Parameters, Fz: float, v_min: float = V_MIN_DEFA
     status = worst_status([scan.status, found.status])
     message = found.message if found.status is not Status.COMPLETED else (
         scan.message if scan.status is not Status.COMPLETED else "")
-    return BifurcationDiagram(params=params, Fz=float(Fz), v_min=float(v_min),
+    return BifurcationDiagram(params=prob.params, Fz=float(Fz), v_min=float(v_min),
                               v_max=float(v_max), hopf=scan, branches=found.branches,
                               origins=found.origins, notes=found.notes, status=status,
                               message=message)

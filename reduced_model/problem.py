@@ -11,6 +11,7 @@ from __future__ import annotations
 
 import dataclasses
 from dataclasses import dataclass
+from typing import Protocol, runtime_checkable
 
 import numpy as np
 
@@ -20,7 +21,35 @@ from .errors import ParameterError
 from .parameters import Parameters
 from .dof import dominant_dof_of_mode, dominant_dof_of_orbit
 
-__all__ = ["MLGProblem"]
+__all__ = ["MLGProblem", "GearProblem"]
+
+
+@runtime_checkable
+class GearProblem(Protocol):
+    """What the gear's analyses (:mod:`reduced_model.bifurcation`, :mod:`reduced_model.diagram2d`,
+    the comparison) need of a model, beyond the engine's ODEProblem: the reduced model
+    (:class:`MLGProblem`) and the multibody gear (``multibody.problem.MultibodyProblem``) both
+    provide it, so one analysis serves both.
+
+    Attributes
+    ----------
+    params : Parameters
+        The base parameter set.
+    param_names : tuple of str
+        Starting with ``("V", "Fz")``.
+    """
+
+    params: Parameters
+    param_names: tuple[str, ...]
+
+    def with_values(self, **values: float) -> np.ndarray:
+        """The default parameter vector with some entries replaced by name."""
+
+    def parameters_at(self, p: np.ndarray) -> Parameters:
+        """The :class:`Parameters` of a parameter vector."""
+
+    def straight_rolling(self, p: np.ndarray, x0: np.ndarray | None = None) -> np.ndarray:
+        """The straight-rolling equilibrium (n,) at the parameter vector p."""
 
 
 #: The numeric fields of :class:`Parameters`, in order: the continuation parameters after V, Fz.
@@ -76,6 +105,14 @@ class MLGProblem(ODEProblem):
         for name, v in values.items():
             p[self.index(name)] = v
         return p
+
+    def straight_rolling(self, p: np.ndarray, x0: np.ndarray | None = None) -> np.ndarray:
+        """The straight-rolling equilibrium (7,) at p (Newton from x0, default x = 0)."""
+        from .equilibrium import straight_rolling
+        from .parameters import operating_envelope
+
+        with operating_envelope(None):      # the model's domain, not the user envelope
+            return straight_rolling(self.system_at(p), float(p[0]), float(p[1]), x0).x
 
     def check_parameters(self, p: np.ndarray) -> None:
         self._k(p)

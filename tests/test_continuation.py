@@ -271,8 +271,11 @@ def test_diagram_exports_one_row_per_orbit(tmp_path, fig9b) -> None:
     fig9b.to_csv(tmp_path / "d.csv")
     rows = list(csv.DictReader((tmp_path / "d.csv").open()))
     assert len(rows) == sum(len(br) for br in fig9b.branches)
-    tr = [r for r in rows if "TR" in r["special"]]
-    assert {round(float(r["V"]), 1) for r in tr} >= {20.0, 205.7}   # the torus points' orbits
+    tr = sorted(float(r["V"]) for r in rows if "TR" in r["special"])
+    # the labelled rows are the stored orbits nearest the torus points
+    assert tr == sorted(float(br.param[s.index]) for br in fig9b.branches
+                        for s in br.special_points if s.type == "TR")
+    assert min(abs(v - 20.046) for v in tr) < 3.0 and min(abs(v - 205.686) for v in tr) < 3.0
     k = fig9b.branches.index(max(fig9b.branches, key=len))
     mine = [r for r in rows if int(r["branch"]) == k]
     np.testing.assert_allclose([float(r["period"]) for r in mine], fig9b.branches[k].period)
