@@ -276,7 +276,7 @@ def test_diagram_exports_one_row_per_orbit(tmp_path, fig9b) -> None:
     assert tr == sorted(float(br.param[s.index]) for br in fig9b.branches
                         for s in br.special_points if s.type == "TR")
     assert min(abs(v - 20.046) for v in tr) < 3.0 and min(abs(v - 205.686) for v in tr) < 3.0
-    k = fig9b.branches.index(max(fig9b.branches, key=len))
+    k = max(range(len(fig9b.branches)), key=lambda i: len(fig9b.branches[i]))
     mine = [r for r in rows if int(r["branch"]) == k]
     np.testing.assert_allclose([float(r["period"]) for r in mine], fig9b.branches[k].period)
     pd = pytest.importorskip("pandas")
