@@ -21,6 +21,7 @@ COMMANDS = {
     "report": "report",
     "path": "operations",
     "damper": "operations",
+    "validate": "validate",
 }
 
 

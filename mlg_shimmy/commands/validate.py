@@ -1,0 +1,92 @@
+"""``mlg-shimmy validate``: the paper's numbers against the project's, written into the docs.
+
+Computes every quantity of :mod:`reduced_model.paper_numbers` with the project's API
+(:mod:`reduced_model.validation`) and rewrites the generated tables of docs/validation.md
+between their markers (the hand-written text around them is kept); with ``--readings`` also
+the table of docs/model.md that shows what each model-form option changes. ``--check``
+compares instead of writing and exits 1 if a committed number differs from the computed one
+at the precision it is printed with.
+"""
+
+from __future__ import annotations
+
+import argparse
+import sys
+from pathlib import Path
+
+from .._common import CliError, Incomplete, run_guarded
+
+_TIERS = ("cheap", "slow", "atlas")
+
+
+def register(sub: "argparse._SubParsersAction") -> None:
+    p = sub.add_parser(
+        "validate", help="compute the paper's numbers and write/check docs/validation.md",
+        description="Compute every quantitative statement of the paper that the project "
+                    "reproduces (frequencies [Hz], velocities [m/s], forces [N], amplitudes "
+                    "[deg, mm]) with the project's API, and write the paper-vs-project tables "
+                    "into the generated blocks of the document (about 2 minutes; 'atlas' "
+                    "rows take most of it).")
+    p.add_argument("--out", metavar="FILE", default="docs/validation.md",
+                   help="the document to update or check (default docs/validation.md)")
+    p.add_argument("--tiers", default=",".join(_TIERS),
+                   help="comma-separated cost tiers to compute: cheap (~1 s), slow (~10 s), "
+                        "atlas (~1 min); rows of other tiers keep their printed values "
+                        "(default: all)")
+    p.add_argument("--readings", metavar="FILE", nargs="?", const="docs/model.md",
+                   help="also regenerate the readings table of FILE (default docs/model.md; "
+                        "about 1 minute)")
+    p.add_argument("--check", action="store_true",
+                   help="do not write: exit 1 and list the rows whose printed number differs "
+                        "from the computed one at its printed precision")
+    p.set_defaults(run=lambda a: run_guarded("mlg-shimmy validate", lambda: _run(a), a))
+
+
+def _read(option: str, path: str) -> str:
+    p = Path(path)
+    if not p.is_file():
+        raise CliError(f"{option}: {path} is not a file")
+    return p.read_text(encoding="utf-8")
+
+
+def _run(args: argparse.Namespace) -> int:
+    from reduced_model import validation as val
+    from reduced_model.io import atomic_write_text
+
+    tiers = tuple(t.strip() for t in args.tiers.split(",") if t.strip())
+    bad = sorted(set(tiers) - set(_TIERS))
+    if bad or not tiers:
+        raise CliError(f"--tiers: {','.join(bad) or '(empty)'} is not a tier; choose from "
+                       f"{', '.join(_TIERS)}")
+    text = _read("--out", args.out)
+    readings_text = _read("--readings", args.readings) if args.readings else None
+
+    def note(name: str) -> None:
+        sys.stderr.write(f"  computing {name}\n")
+
+    values = val.compute(tiers, progress=note)
+    stale = val.mismatches(text, values)
+    readings = None
+    if readings_text is not None:
+        readings = val.reading_values(progress=note)
+        stale += val.reading_mismatches(readings_text, readings)
+    if args.check:
+        for line in stale:
+            print(line)
+        if stale:
+            raise Incomplete(f"{len(stale)} printed number(s) differ from the code: run "
+                             "`mlg-shimmy validate` to regenerate")
+        print(f"{len(values)} computed numbers agree with {args.out} at their printed "
+              "precision")
+        return 0
+    # rows of tiers not computed keep the numbers the document prints
+    merged = {**val.document_values(text), **values}
+    command = "mlg-shimmy validate" + ("" if tiers == _TIERS else f" --tiers {args.tiers}")
+    atomic_write_text(Path(args.out), val.update_document(text, merged, command))
+    print(f"wrote {args.out} ({len(values)} numbers computed, {len(stale)} changed)")
+    if readings is not None:
+        atomic_write_text(Path(args.readings),
+                          val.update_readings(readings_text, readings,
+                                              "mlg-shimmy validate --readings"))
+        print(f"wrote the readings table of {args.readings}")
+    return 0
