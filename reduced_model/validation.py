@@ -545,9 +545,10 @@ def _version() -> str:
     try:
         rev = subprocess.run(["git", "-C", str(root), "rev-parse", "--short", "HEAD"],
                              capture_output=True, text=True, timeout=10, check=False)
+        # the generated documents themselves do not count as a change of the code
         dirty = subprocess.run(["git", "-C", str(root), "status", "--porcelain",
-                                "--untracked-files=no"], capture_output=True, text=True,
-                               timeout=10, check=False)
+                                "--untracked-files=no", "--", ".", ":(exclude)docs"],
+                               capture_output=True, text=True, timeout=10, check=False)
     except (OSError, subprocess.SubprocessError):  # pragma: no cover - no git
         return v
     if rev.returncode == 0 and rev.stdout.strip():
