@@ -40,7 +40,8 @@ from .regions import Region, regions_from_curves
 from .proximity import (ON_CURVE_TOL, SAME_POINT_TOL, distance_to_curves,
                         distance_to_polyline, on_any_curve, same_curve)
 
-__all__ = ["SliceResult", "Diagram2D", "two_parameter_diagram", "BoundaryCheck"]
+__all__ = ["SliceResult", "Diagram2D", "two_parameter_diagram", "BoundaryCheck",
+           "hopf_curves"]
 
 
 @dataclass(frozen=True)
@@ -360,7 +361,7 @@ def two_parameter_diagram(params: Parameters, *, v_min: float = V_MIN_DEFAULT,
         sliced_ok = False
     timings["slices"] = time.perf_counter() - t0
     prob = MLGProblem(params)
-    hopf_curves: list[HopfCurve] = []
+    hopf_list: list[HopfCurve] = []
     lpc_curves: list[CycleCurve] = []
     tr_curves: list[CycleCurve] = []
     statuses = [d.status for d in diags]
@@ -368,7 +369,8 @@ def two_parameter_diagram(params: Parameters, *, v_min: float = V_MIN_DEFAULT,
     try:
         if curves and not interrupted:
             t1 = time.perf_counter()
-            hopf_curves = _hopf_curves(prob, diags, window, notes, progress)
+            hopf_list = hopf_curves(prob, [h for d in diags for h in d.hopf.hopf], window,
+                                       notes=notes, progress=progress)
             timings["hopf_curves"] = time.perf_counter() - t1
         if curves and cycles and not interrupted:
             t1 = time.perf_counter()
@@ -391,11 +393,11 @@ def two_parameter_diagram(params: Parameters, *, v_min: float = V_MIN_DEFAULT,
             timings["isolas"] = time.perf_counter() - t1
     except KeyboardInterrupt:
         interrupted = True
-    statuses += [c.status for group in (hopf_curves, lpc_curves, tr_curves) for c in group]
+    statuses += [c.status for group in (hopf_list, lpc_curves, tr_curves) for c in group]
     status = Status.INTERRUPTED if interrupted else worst_status(statuses)
     slices = [_clip(_summarise(d), window) for d in diags]
-    codim2 = _merge_codim2([p for c in hopf_curves for p in c.special_points], window)
-    boundary = _boundary_checks(slices, hopf_curves, lpc_curves, tr_curves, window) \
+    codim2 = _merge_codim2([p for c in hopf_list for p in c.special_points], window)
+    boundary = _boundary_checks(slices, hopf_list, lpc_curves, tr_curves, window) \
         if curves else []
     regions: list[Region] = []
     if curves and cycles and not interrupted:
@@ -413,7 +415,7 @@ def two_parameter_diagram(params: Parameters, *, v_min: float = V_MIN_DEFAULT,
 
         try:
             regions, more = regions_from_curves(
-                list(hopf_curves) + list(lpc_curves) + list(tr_curves), slices, window,
+                list(hopf_list) + list(lpc_curves) + list(tr_curves), slices, window,
                 extra_slice=extra_slice)
             slices = sorted(slices + more, key=lambda sl: sl.Fz)
         except KeyboardInterrupt:
@@ -426,20 +428,30 @@ def two_parameter_diagram(params: Parameters, *, v_min: float = V_MIN_DEFAULT,
                "" if status is Status.COMPLETED else
                f"{sum(s is not Status.COMPLETED for s in statuses)} of {len(statuses)} slices "
                "and curves did not run to their ends (see notes)")
-    return Diagram2D(params=params, window=window, hopf_curves=tuple(hopf_curves),
+    return Diagram2D(params=params, window=window, hopf_curves=tuple(hopf_list),
                      lpc_curves=tuple(lpc_curves), tr_curves=tuple(tr_curves),
                      codim2=tuple(codim2), slices=tuple(slices), boundary=tuple(boundary),
                      regions=tuple(regions), notes=tuple(notes), timings=timings,
                      status=status, message=message)
 
 
-def _hopf_curves(prob: MLGProblem, diags: list[BifurcationDiagram], window: Window,
-                 notes: list[str], progress: bool) -> list[HopfCurve]:
+def hopf_curves(problem, seeds: Sequence[HopfPoint], window: Window, *,
+                notes: list[str] | None = None, progress: bool = False) -> list[HopfCurve]:
+    """The Hopf curves in (V, Fz) through ``seeds`` (Hopf points in V, e.g. of Fz slices),
+    each curve once, for any gear problem (reduced or multibody).
+
+    A seed already on a computed curve (within :data:`reduced_model.proximity.ON_CURVE_TOL`,
+    with a frequency within 3 %) starts none; a curve that repeats another is dropped.
+    Failures are appended to ``notes``. An interruption raises KeyboardInterrupt.
+    """
+    notes = [] if notes is None else notes
     out: list[HopfCurve] = []
-    seeds: list[tuple[float, HopfPoint]] = [(d.Fz, h) for d in diags for h in d.hopf.hopf
-                                            if window.contains(h.param, d.Fz)]
+    ifz = problem.index("Fz")
     settings = ContinuationSettings(window=window)
-    for Fz, h in seeds:
+    for h in seeds:
+        Fz = float(h.p[ifz])
+        if not window.contains(h.param, Fz):
+            continue
         covered = False
         for c in out:
             if distance_to_polyline(c.a, c.b, h.param, Fz, window.scales) < ON_CURVE_TOL:
@@ -452,7 +464,7 @@ def _hopf_curves(prob: MLGProblem, diags: list[BifurcationDiagram], window: Wind
             continue
         try:
             c = continuation(h, ("V", "Fz"), settings=settings, direction="both",
-                             progress=progress, problem=prob)
+                             progress=progress, problem=problem)
         except (ConvergenceError, ParameterError, np.linalg.LinAlgError) as exc:
             notes.append(f"Hopf curve from (V, Fz) = ({h.param:.4g}, {Fz:.4g}): {exc}")
             continue
@@ -583,3 +595,4 @@ def _boundary_checks(slices: list[SliceResult], hopf_curves: list[HopfCurve],
             out.append(BoundaryCheck(Fz=sl.Fz, V=float(V), type=t, curve_type=ctype,
                                      distance=float(dist) if math.isfinite(dist) else math.nan))
     return out
+
