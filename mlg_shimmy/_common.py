@@ -34,7 +34,8 @@ from reduced_model.parameters import (OPERATING_ENVELOPE, V_MIN_DEFAULT, Paramet
 __all__ = ["CliError", "Interrupted", "Incomplete", "finite_float", "positive_float",
            "nonneg_float", "int_option", "mu_list", "add_geometry_options", "add_mu_list_option",
            "add_operating_point", "add_v_window", "add_fz_window", "check_v_window",
-           "check_fz_window", "add_mesh_options", "check_mesh", "add_progress_option",
+           "check_fz_window", "add_mesh_options", "add_max_steps_option", "check_mesh",
+           "add_progress_option",
            "progress_enabled", "add_envelope_option", "check_envelope", "add_out_option",
            "add_plot_option", "check_output_dir", "check_output_file", "check_outputs",
            "parameters_from_args", "mus_from_args", "read_params_file", "status_of", "finish",
@@ -237,6 +238,14 @@ def add_mesh_options(p: argparse.ArgumentParser, *, ntst: int = NTST_DEFAULT,
     if ncol:
         p.add_argument("--ncol", type=int_option("--ncol", 2, 7), default=NCOL_DEFAULT,
                        help=f"collocation points per interval, 2..7 (default {NCOL_DEFAULT})")
+
+
+def add_max_steps_option(p: argparse.ArgumentParser, default: int = 800) -> None:
+    """--max-steps N: the step limit of every branch (a branch that reaches it is
+    incomplete)."""
+    p.add_argument("--max-steps", type=int_option("--max-steps", 1, 100_000), default=default,
+                   help=f"continuation steps per branch, 1..100000 (default {default}); a "
+                        "branch that reaches the limit makes the result incomplete (exit 1)")
 
 
 def check_mesh(args: argparse.Namespace) -> None:

@@ -5,7 +5,9 @@ from __future__ import annotations
 
 import argparse
 import importlib
+import os
 import re
+import signal
 import sys
 
 __all__ = ["main", "build_parser", "COMMANDS"]
@@ -54,6 +56,40 @@ def build_parser() -> argparse.ArgumentParser:
     return parser
 
 
+class _Startup:
+    """SIGINT while the modules load (before a command's own interruption scope exists):
+    recorded, also when it lands where Python can only report it as "Exception ignored"."""
+
+    def __init__(self) -> None:
+        self.interrupted = False
+        self._handler = self._hook = None
+
+    def _on_signal(self, signum, frame) -> None:
+        self.interrupted = True
+        raise KeyboardInterrupt
+
+    def _on_unraisable(self, info) -> None:
+        if info.exc_type is not None and issubclass(info.exc_type, KeyboardInterrupt):
+            self.interrupted = True
+            return
+        (self._hook or sys.__unraisablehook__)(info)
+
+    def __enter__(self) -> "_Startup":
+        try:
+            self._handler = signal.getsignal(signal.SIGINT)
+            if self._handler is not signal.SIG_IGN:
+                signal.signal(signal.SIGINT, self._on_signal)
+        except ValueError:          # pragma: no cover - not the main thread
+            self._handler = None
+        self._hook, sys.unraisablehook = sys.unraisablehook, self._on_unraisable
+        return self
+
+    def __exit__(self, *exc) -> None:
+        sys.unraisablehook = self._hook
+        if self._handler is not None and self._handler is not signal.SIG_IGN:
+            signal.signal(signal.SIGINT, self._handler)
+
+
 def main(argv: list[str] | None = None) -> int:
     """Entry point of the console script.
 
@@ -61,10 +97,20 @@ def main(argv: list[str] | None = None) -> int:
     for bad input and 130 when interrupted (see :mod:`mlg_shimmy._common`).
     """
     try:
-        parser = build_parser()
-        args = parser.parse_args(argv)
+        with _Startup() as startup:
+            parser = build_parser()
+            args = parser.parse_args(argv)
+            if startup.interrupted:
+                raise KeyboardInterrupt
     except KeyboardInterrupt:
         sys.stderr.write("mlg-shimmy: interrupted while starting; nothing computed\n")
+        if argv is None:
+            # the process entry point: an interrupt inside an extension's import can leave
+            # CPython's "unhandled KeyboardInterrupt" flag set, which would turn the exit
+            # status into a kill by SIGINT; nothing is running yet, so leave directly
+            sys.stdout.flush()
+            sys.stderr.flush()
+            os._exit(130)
         raise SystemExit(130) from None
     if not getattr(args, "command", None):
         parser.print_help()

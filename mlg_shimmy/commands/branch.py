@@ -5,7 +5,8 @@ from __future__ import annotations
 import argparse
 from pathlib import Path
 
-from .._common import (Incomplete, add_geometry_options, add_mesh_options, add_out_option,
+from .._common import (Incomplete, add_geometry_options, add_max_steps_option,
+                       add_mesh_options, add_out_option,
                        add_plot_option, add_progress_option, add_v_window, check_envelope,
                        check_outputs, check_v_window, finish, nonneg_float,
                        parameters_from_args, print_json, progress_enabled, run_guarded,
@@ -26,6 +27,7 @@ def register(sub: "argparse._SubParsersAction") -> None:
                    help="vertical force Fz [N] (>= 0)")
     add_v_window(p)
     add_mesh_options(p)
+    add_max_steps_option(p)
     p.add_argument("--no-isolas", action="store_true",
                    help="skip the search for isolas by simulation")
     add_out_option(p, f"{OUT_NPZ} (the diagram, with its status) and {OUT_JSON} (its summary)")
@@ -45,7 +47,7 @@ def _run(args: argparse.Namespace) -> int:
     params = parameters_from_args(args)
     d = bifurcation_diagram(params, args.fz, args.v_min, args.v_max, ntst=args.ntst,
                             ncol=args.ncol, isolas=not args.no_isolas,
-                            progress=progress_enabled(args))
+                            max_steps=args.max_steps, progress=progress_enabled(args))
     saved = ""
     if args.out:
         out = Path(args.out)
@@ -54,8 +56,8 @@ def _run(args: argparse.Namespace) -> int:
         saved = str(out / OUT_NPZ)
     n_pts = sum(len(b.param) for b in d.branches)
     try:
-        finish(d, finished=f"{len(d.branches)} branch(es) of periodic orbits ({n_pts} points, "
-                           "the last one partial)", saved=saved)
+        finish(d, finished=f"{len(d.branches)} branch(es) of periodic orbits ({n_pts} "
+                           "points)", saved=saved)
     except Incomplete:
         if not args.json:
             _print(d, params, args, "INCOMPLETE (partial branches, no verdict) - ")
@@ -77,6 +79,8 @@ def _print(d, params, args: argparse.Namespace, head: str = "") -> None:
         for s in b["special_points"]:
             print(f"    {s['type']:4s} V = {s['v']:10.4f} m/s  T = {s['period']:.5f} s  "
                   f"{s['dominant_dof']}")
+        if head:        # an incomplete branch states no stability intervals
+            continue
         for a, bb, dof in b["stable_intervals"]:
             print(f"    stable {dof}-shimmy for V in ({a:.4f}, {bb:.4f})")
     for note in d.notes:

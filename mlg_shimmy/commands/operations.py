@@ -12,6 +12,7 @@ from .._common import (
     Interrupted,
     add_fz_window,
     add_geometry_options,
+    add_max_steps_option,
     add_mesh_options,
     add_mu_list_option,
     add_out_option,
@@ -127,6 +128,7 @@ def register(sub: argparse._SubParsersAction) -> None:
     add_geometry_options(p)
     _path_options(p, required=True)
     _analysis_options(p, ncol=True)
+    add_max_steps_option(p)
     add_out_option(p, "risk.npz (everything), risk.json (status, table and events), path.csv "
                       "(the path nodes) and, with --plot, curves.npz")
     add_plot_option(p, "plot the path over the (V, Fz) diagram, coloured by risk, with the "
@@ -205,7 +207,8 @@ def _run_path(args: argparse.Namespace) -> int:
         from reduced_model.diagram2d import Diagram2D
         diagram = Diagram2D.load(args.diagram)     # ResultFileError names file and fault
     risk = analyze_path(params, path, ntst=args.ntst, ncol=args.ncol,
-                        isolas=not args.no_isolas, progress=progress_enabled(args))
+                        isolas=not args.no_isolas, max_steps=args.max_steps,
+                        progress=progress_enabled(args))
     status, message = status_of(risk)
     complete = status == "completed"
     out = Path(args.out) if args.out else None
@@ -250,9 +253,8 @@ def _print_path(risk, params, path, head: str = "") -> None:
         extra = f" {e.detail}" if e.detail else ""
         print(f"  {e.type:4s} V = {e.V:9.4f} m/s  Fz = {e.Fz:11.6g} N  f = {e.freq_hz:7.3f} Hz"
               f"  {e.dominant_dof}{extra}")
-    if head:
-        print("risk table (partial):")
-        print("  " + risk.table().replace("\n", "\n  "))
+    if head:            # an incomplete analysis states no risk table
+        pass
     elif not risk.intervals:
         print("no shimmy risk: straight rolling is stable along the whole path and no stable "
               "periodic orbit was found")

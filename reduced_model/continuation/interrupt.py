@@ -8,6 +8,10 @@ with the :class:`KeyboardInterrupt` as its cause. :func:`is_interrupt` recognise
 ``except`` clauses that guard compiled calls use it (or :func:`reraise_interrupt`) so that an
 interrupt is never mistaken for a numerical failure.
 
+While numba compiles or loads a cached kernel into LLVM, an exception raised by the signal
+handler can corrupt the JIT and crash the process; inside an :class:`InterruptScope` the
+interrupt is then held back until the compiler is done (a few milliseconds).
+
 An :class:`InterruptScope` (used by the command line around one command) records that an
 interrupt happened, even if a loop deep down turned it into a partial result and carried on;
 :func:`check` raises :class:`KeyboardInterrupt` again at the next safe point of any loop that
@@ -19,14 +23,43 @@ This module imports nothing from the gear (or any other part of the project).
 
 from __future__ import annotations
 
+import _thread
 import signal
+import sys
 import threading
+import time
 from types import FrameType, TracebackType
 
 __all__ = ["is_interrupt", "reraise_interrupt", "InterruptScope", "interrupted", "check",
            "note_interrupt"]
 
 _scopes: list["InterruptScope"] = []
+
+
+def _compiler_lock():
+    """numba's global compiler lock (held while it compiles or loads cached kernels), or
+    None if numba is not loaded; found without importing numba."""
+    mod = sys.modules.get("numba.core.compiler_lock")
+    return getattr(getattr(mod, "global_compiler_lock", None), "_lock", None)
+
+
+def _compiler_busy() -> bool:
+    """Does this thread hold numba's compiler lock (it is inside a compilation)?"""
+    lock = _compiler_lock()
+    try:
+        return bool(lock is not None and lock._is_owned())
+    except Exception:                  # pragma: no cover - another numba lock type
+        return False
+
+
+def _wait_for_compiler() -> None:
+    """Wait (from another thread) until no thread holds numba's compiler lock."""
+    lock = _compiler_lock()
+    if lock is None:
+        return
+    while not lock.acquire(blocking=False):
+        time.sleep(0.002)
+    lock.release()
 
 
 def is_interrupt(exc: BaseException | None) -> bool:
@@ -94,8 +127,10 @@ class InterruptScope:
     """Context manager: record SIGINT while a computation runs.
 
     Inside the scope, SIGINT raises :class:`KeyboardInterrupt` as usual and also sets
-    :attr:`interrupted`; the previous handler is restored on exit. Outside the main thread the
-    handler cannot be installed and only :func:`note_interrupt` sets the flag.
+    :attr:`interrupted`; an interrupt that Python could not raise (inside a callback from
+    compiled code) sets it too, silently. The previous handlers are restored on exit. Outside
+    the main thread the handler cannot be installed and only :func:`note_interrupt` sets the
+    flag.
 
     Examples
     --------
@@ -109,10 +144,33 @@ class InterruptScope:
         self.interrupted = False
         self._previous = None
         self._installed = False
+        self._unraisable = None
+        self._deferred = False
 
     def _handler(self, signum: int, frame: FrameType | None) -> None:
         self.interrupted = True
+        if _compiler_busy():
+            # numba is compiling or loading a cached kernel into LLVM: an exception raised
+            # there can corrupt the JIT (and crash the process); raise it once that is done
+            if not self._deferred:
+                self._deferred = True
+                threading.Thread(target=self._redeliver, daemon=True).start()
+            return
         raise KeyboardInterrupt
+
+    def _redeliver(self) -> None:
+        time.sleep(0.001)
+        _wait_for_compiler()
+        self._deferred = False
+        _thread.interrupt_main()
+
+    def _unraisable_hook(self, info) -> None:
+        # an interrupt raised where Python cannot propagate it (a ctypes callback of the
+        # compiler, a destructor) is recorded, not printed as an "Exception ignored" traceback
+        if info.exc_type is not None and issubclass(info.exc_type, KeyboardInterrupt):
+            self.interrupted = True
+            return
+        (self._unraisable or sys.__unraisablehook__)(info)
 
     def __enter__(self) -> "InterruptScope":
         if threading.current_thread() is threading.main_thread():
@@ -123,6 +181,8 @@ class InterruptScope:
                     self._installed = True
             except (ValueError, OSError):   # pragma: no cover - embedded interpreters
                 self._installed = False
+        self._unraisable = sys.unraisablehook
+        sys.unraisablehook = self._unraisable_hook
         _scopes.append(self)
         return self
 
@@ -134,6 +194,8 @@ class InterruptScope:
             _scopes.pop()
         elif self in _scopes:             # pragma: no cover - scopes closed out of order
             _scopes.remove(self)
+        if sys.unraisablehook == self._unraisable_hook:
+            sys.unraisablehook = self._unraisable
         if self._installed:
             signal.signal(signal.SIGINT, self._previous)
             self._installed = False
