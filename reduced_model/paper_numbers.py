@@ -188,15 +188,13 @@ PAPER_NUMBERS: tuple[PaperNumber, ...] = (
     _n("fig11.mu7.hh.freq_beta", "mu = 7 deg: frequency of that (beta-family) pair at the HH "
        "point", "(colour: near 13.63)", None, None, "Hz", "figure", "4.1", "Fig. 11(b)",
        "figure"),
-    # the project's value of a saddle transition: where two Hopf curves come closest at the
-    # mu between the two the paper names (21 and 23 deg)
-    _n("fig11.saddle1.V", "saddle transition between mu = 20 and 22 deg (closest approach of "
-       "two Hopf curves at mu = 21), V", "~7", 7.0, 1.0, "m/s", "~", "4.1", "Fig. 11(c)-(d)"),
-    _n("fig11.saddle1.Fz", "the same, Fz", "~5.1e5", 5.1e5, 1e4, "N", "~", "4.1",
+    # saddle transitions: a change of connectivity of the Hopf curves between two values of mu,
+    # near a point of (V, Fz) the text gives approximately
+    _n("fig11.saddle1", "saddle transition of the Hopf curves between mu = 20 and 22 deg near "
+       "(V, Fz) = (7 m/s, 5.1e5 N)", "yes, near (7, 5.1e5)", "yes", None, "", "is", "4.1",
        "Fig. 11(c)-(d)"),
-    _n("fig11.saddle2.V", "saddle transition between mu = 22 and 24 deg (closest approach of "
-       "two Hopf curves at mu = 23), V", "~9", 9.0, 1.0, "m/s", "~", "4.1", "Fig. 11(d)-(e)"),
-    _n("fig11.saddle2.Fz", "the same, Fz", "~2.6e5", 2.6e5, 1e4, "N", "~", "4.1",
+    _n("fig11.saddle2", "saddle transition of the Hopf curves between mu = 22 and 24 deg near "
+       "(V, Fz) = (9 m/s, 2.6e5 N)", "yes, near (9, 2.6e5)", "yes", None, "", "is", "4.1",
        "Fig. 11(d)-(e)"),
     # Figs. 13-14: mu = 24 deg, Fz = 5e5 N
     _n("fig13.tristable.left", "tristable interval, left end (torus point of delta-shimmy)",

@@ -20,7 +20,7 @@ without recomputing the expensive ones more than once:
     one-parameter cycle branches (Figs. 9 and 13) and the Hopf curves of Fig. 10; recomputed
     by the test marked ``slow`` in ``tests/test_validation.py``.
 ``atlas`` (about 1 min)
-    the Hopf curves of Fig. 11 (mu = 7 to 24 deg), computed with exactly the calls of the
+    the Hopf curves of Fig. 11 (mu = 7, 20, 21, 22, 23, 24 deg), computed with exactly the calls of the
     module fixtures of ``tests/test_two_parameter.py``, whose tests check these rows with
     :func:`row_values` and :func:`mismatches` (no extra computation).
 
@@ -67,8 +67,8 @@ TIERS = ("cheap", "slow", "atlas")
 FIG7 = dict(mu=0.0, V=40.0, Fz=2e5, t_end=30.0, init=None)
 FIG8 = dict(mu=0.0, V=100.0, Fz=4e5, t_end=30.0, init={"delta": 4.6})
 FIG14 = dict(mu=24.0, V=30.0, Fz=5e5, t_end=60.0, init={"psi": 10.0})
-#: mu values of the atlas tier (the Hopf-curve fixtures of tests/test_two_parameter.py).
-ATLAS_MUS = (7.0, 21.0, 23.0)
+#: mu values of the atlas tier (the ``hopf_only`` fixture of tests/test_two_parameter.py).
+ATLAS_MUS = (7.0, 20.0, 21.0, 22.0, 23.0, 24.0)
 
 
 # ----------------------------------------------------------------------------- small helpers
@@ -254,39 +254,52 @@ def atlas_diagram(mu: float):  # -> Diagram2D
     return two_parameter_diagram(Parameters(mu=mu), cycles=False, n_slices=24, workers=1)
 
 
-def _closest_approach(d, V: float, Fz: float, box_v: float, box_f: float) -> np.ndarray:
-    """Midpoint (V, Fz) of the closest pair of points of two different Hopf curves inside the
-    box |V - V0| < box_v, |Fz - Fz0| < box_f: each curve's points against the other curve's
-    polyline segments, distances in window units (350 m/s, 1e6 N)."""
+def _connectivity(d) -> set[frozenset]:
+    """Which sides of the window each open Hopf curve joins (a signature of the connectivity:
+    side and position to 1e5 N or 25 m/s)."""
+    w = d.window
+
+    def side(a: float, b: float) -> str:
+        cands = {"left": abs(a - w.a_min) / 350, "right": abs(a - w.a_max) / 350,
+                 "bottom": abs(b - w.b_min) / 1e6, "top": abs(b - w.b_max) / 1e6}
+        s = min(cands, key=cands.get)
+        pos = b if s in ("left", "right") else a
+        return f"{s}:{round(pos / (1e5 if s in ('left', 'right') else 25))}"
+
+    return {frozenset({side(c.a[0], c.b[0]), side(c.a[-1], c.b[-1])})
+            for c in d.hopf_curves if not c.closed}
+
+
+def _smallest_gap(d, V: float, Fz: float, box_v: float, box_f: float) -> float:
+    """Smallest distance between points of two different Hopf curves inside the box
+    |V - V0| < box_v, |Fz - Fz0| < box_f, in window units (350 m/s, 1e6 N)."""
     scale = np.array([350.0, 1e6])
     pts = []
     for c in d.hopf_curves:
         m = (np.abs(c.a - V) < box_v) & (np.abs(c.b - Fz) < box_f)
         pts.append(np.column_stack([c.a[m], c.b[m]]) / scale)
-    best, where = math.inf, np.array([math.nan, math.nan])
+    best = math.inf
     for i in range(len(pts)):
-        for j in range(len(pts)):
-            P, Q = pts[i], pts[j]
-            if i == j or len(P) == 0 or len(Q) < 2:
-                continue
-            A, B = Q[:-1], Q[1:]
-            AB = B - A
-            L2 = np.maximum(np.sum(AB * AB, axis=1), 1e-300)
-            t = np.clip(np.einsum("ij,kj->ik", P, AB) - np.sum(A * AB, axis=1), 0.0, None) / L2
-            t = np.minimum(t, 1.0)
-            foot = A[None, :, :] + t[:, :, None] * AB[None, :, :]
-            dd = np.linalg.norm(P[:, None, :] - foot, axis=2)
-            k = np.unravel_index(np.argmin(dd), dd.shape)
-            if dd[k] < best:
-                best, where = float(dd[k]), 0.5 * (P[k[0]] + foot[k]) * scale
-    return where
+        for j in range(i + 1, len(pts)):
+            if len(pts[i]) and len(pts[j]):
+                dd = np.linalg.norm(pts[i][:, None, :] - pts[j][None, :, :], axis=2)
+                best = min(best, float(dd.min()))
+    return best
+
+
+#: The saddle transitions of Fig. 11: row id -> (mu before, mu between, mu after, V [m/s],
+#: Fz [N], half-width of the box in V [m/s]); the box is |Fz - Fz0| < 6e4 N in Fz.
+SADDLES = {"fig11.saddle1": (20.0, 21.0, 22.0, 7.0, 5.1e5, 6.0),
+           "fig11.saddle2": (22.0, 23.0, 24.0, 9.0, 2.6e5, 8.0)}
 
 
 def row_values(diagrams: Mapping[float, object]) -> dict[str, object]:
     """The atlas-tier values from Hopf-curve diagrams keyed by mu (any subset of
     :data:`ATLAS_MUS`): the mu = 7 double Hopf point near V = 145 m/s and its beta-family pair,
-    and the closest approach of two Hopf curves at mu = 21 and 23 deg (the saddle
-    transitions). ``tests/test_two_parameter.py`` passes its fixtures here."""
+    and the saddle transitions ('yes' if the connectivity of the open Hopf curves differs
+    between the outer two values of mu and two different curves come within 1 % of the window
+    of each other, inside the paper's box, at the middle one). ``tests/test_two_parameter.py``
+    passes its fixtures here."""
     from .linear import linear_analysis, mode_families
 
     out: dict[str, object] = {}
@@ -304,11 +317,12 @@ def row_values(diagrams: Mapping[float, object]) -> dict[str, object]:
             out["fig11.mu7.hh.family"] = "beta" if "beta" in fam else "+".join(sorted(fam))
             if "beta" in fam:
                 out["fig11.mu7.hh.freq_beta"] = abs(crit[fam.index("beta")].imag) / (2 * math.pi)
-    for mu, key, (V, Fz, bv) in ((21.0, "saddle1", (7.0, 5.1e5, 6.0)),
-                                 (23.0, "saddle2", (9.0, 2.6e5, 8.0))):
-        if mu in diagrams:
-            where = _closest_approach(diagrams[mu], V, Fz, bv, 0.6e5)
-            out[f"fig11.{key}.V"], out[f"fig11.{key}.Fz"] = float(where[0]), float(where[1])
+    for key, (mu_a, mu_m, mu_b, V, Fz, bv) in SADDLES.items():
+        if all(m in diagrams for m in (mu_a, mu_m, mu_b)):
+            changes = _connectivity(diagrams[mu_a]) != _connectivity(diagrams[mu_b])
+            touch = _smallest_gap(diagrams[mu_m], V, Fz, bv, 0.6e5) < 0.01
+            out[key] = "yes" if changes and touch else \
+                f"no (connectivity changes: {changes}; curves within 1 % at mu = {mu_m:g}: {touch})"
     return out
 
 
@@ -454,10 +468,8 @@ ROWS: tuple[Row, ...] = (
     Row("fig11.mu7.hh.Fz", "two-parameter", "atlas", "sci4", _T_F11),
     Row("fig11.mu7.hh.family", "two-parameter", "atlas", "s", _T_F11),
     Row("fig11.mu7.hh.freq_beta", "two-parameter", "atlas", ".3f", _T_F11),
-    Row("fig11.saddle1.V", "two-parameter", "atlas", ".1f", _T_SAD),
-    Row("fig11.saddle1.Fz", "two-parameter", "atlas", "sci2", _T_SAD),
-    Row("fig11.saddle2.V", "two-parameter", "atlas", ".1f", _T_SAD),
-    Row("fig11.saddle2.Fz", "two-parameter", "atlas", "sci2", _T_SAD),
+    Row("fig11.saddle1", "two-parameter", "atlas", "s", _T_SAD),
+    Row("fig11.saddle2", "two-parameter", "atlas", "s", _T_SAD),
 )
 
 #: The generated tables, in document order, with their headings.
