@@ -29,7 +29,8 @@ Fold of cycles (LPC): :func:`fold_bordered`
 Period doubling (PD): :func:`floquet_bordered` with theta = pi
     L v = (collocation rows of the variational equation, v_N + v_0) (nu x nu) is singular when
     -1 is a Floquet multiplier. Bordered as above with B, C in R^nu: nc = 1, z = (g,),
-    R = -I, Cz = B_coll, Pz = B_bc, border row C.
+    R = -I, Cz = B_coll, Pz = B_bc, border row C. theta = 0 (v_N - v_0, R = I: the trivial
+    multiplier) is real in the same way.
 
 Torus (TR): :func:`floquet_bordered` with 0 < theta < pi
     L_theta v = (collocation rows, v_N - e^(i theta) v_0) is singular when e^(i theta) is a
@@ -70,7 +71,7 @@ API
 ``fold_bordered(CJ, B, C) -> (v, w, g)``
     v, w (nu + 1,), g float.
 ``floquet_bordered(CJ, theta, B, C) -> (v, w, g)``
-    theta = pi: real B, C (nu,), v, w real, g float; otherwise complex B, C, v, w, g.
+    theta = pi (or 0): real B, C (nu,), v, w real, g float; otherwise complex B, C, v, w, g.
     ``w`` is laid out as the rows of L (coll, then bc rows).
 ``floquet_null_vectors(CJ, theta, rng, rounds=4) -> (v, w)``, ``fold_null_vectors``
     Unit right and left null vector approximations from random borders (the starting borders
@@ -133,27 +134,29 @@ def fold_bordered(CJ, B: np.ndarray, C: np.ndarray) -> tuple[np.ndarray, np.ndar
 
 
 # ---------------------------------------------------------------------------- PD / TR
-def _is_pd(theta: float) -> bool:
-    return abs(math.sin(theta)) < 1e-12 and math.cos(theta) < 0
+def _is_real(theta: float) -> bool:
+    """theta = 0 or pi (within 1e-12): the Floquet operator is real."""
+    return abs(math.sin(theta)) < 1e-12
 
 
 def floquet_factors(CJ, theta: float, B: np.ndarray, C: np.ndarray) -> BABDFactors:
-    """Factors of [L_theta B; C^H 0] (module docstring): real (nc = 1, R = -I) for theta =
-    pi, otherwise the real form of the complex system (nc = 2).
+    """Factors of [L_theta B; C^H 0] (module docstring): real (nc = 1, R = -I or I) for
+    theta = pi or 0, otherwise the real form of the complex system (nc = 2).
 
-    Unknown layout: (v nodes, g) for PD; (Re v nodes, Im v nodes, Re g, Im g) for TR. Row
-    layout: (coll, bc, C row) for PD; (Re coll, Re bc, Im coll, Im bc, Re C row, Im C row)
-    for TR.
+    Unknown layout: (v nodes, g) when real; (Re v nodes, Im v nodes, Re g, Im g) otherwise.
+    Row layout: (coll, bc, C row) when real; (Re coll, Re bc, Im coll, Im bc, Re C row,
+    Im C row) otherwise.
     """
     n, N, m, nu = _shape(CJ)
     ncoll = N * m * n
-    if _is_pd(theta):
+    if _is_real(theta):
         B = np.asarray(B, dtype=float)
         C = np.asarray(C, dtype=float)
         Cz = B[:ncoll].reshape(1, N, m * n, 1)
         Pz = B[ncoll:nu].reshape(1, n, 1)
         Brd = C.reshape(1, 1, N * m + 1, n)
-        return BABDFactors(CJ.C, Cz, -np.eye(n), Pz, Brd, np.zeros((1, 1)))
+        R = np.eye(n) * (1.0 if math.cos(theta) > 0 else -1.0)
+        return BABDFactors(CJ.C, Cz, R, Pz, Brd, np.zeros((1, 1)))
     B = np.asarray(B, dtype=complex)
     C = np.asarray(C, dtype=complex)
     Br, Bi = B.real, B.imag
@@ -177,10 +180,10 @@ def floquet_factors(CJ, theta: float, B: np.ndarray, C: np.ndarray) -> BABDFacto
 
 def floquet_bordered(CJ, theta: float, B: np.ndarray, C: np.ndarray):
     """v, w and g of the Floquet operator's bordered system and its (conjugate) transpose:
-    L v = -g B, C^H v = 1, w^H L = -g' C^H (module docstring). Real for theta = pi."""
+    L v = -g B, C^H v = 1, w^H L = -g' C^H (module docstring). Real for theta = 0, pi."""
     _, _, _, nu = _shape(CJ)
     f = floquet_factors(CJ, theta, B, C)
-    if _is_pd(theta):
+    if _is_real(theta):
         e = np.zeros(nu + 1)
         e[-1] = 1.0
         x = f.solve(e)
@@ -205,7 +208,7 @@ def floquet_null_vectors(CJ, theta: float, rng: np.random.Generator, rounds: int
     """Unit approximations (v, w) of the right and left null vectors of L_theta: ``rounds``
     bordered solves from random borders, each taking the last solutions as new borders."""
     _, _, _, nu = _shape(CJ)
-    if _is_pd(theta):
+    if _is_real(theta):
         B, C = _unit(rng.normal(size=nu)), _unit(rng.normal(size=nu))
     else:
         B = _unit(rng.normal(size=nu) + 1j * rng.normal(size=nu))
