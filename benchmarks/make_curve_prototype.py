@@ -16,10 +16,11 @@ def rep(old, new):
     assert src.count(old) == 1, old
     src = src.replace(old, new)
 rep("def cycle_curve(", "def structured_cycle_curve(")
-rep("    sysm = _TwoParamSystem(problem, p, ia, ib, mesh)", "    sysm = _TwoParamBlocks(problem, p, ia, ib, mesh)")
+rep("    sysm = _TwoParamSystem(problem, p, ia, ib, mesh)",
+    "    sysm = _TwoParamBlocks(problem, p, ia, ib, mesh)")
 # L_matrix + bordered + init_borders
 start = src.index("    def L_matrix(")
-end = src.index("    # ------------------------------------------------------------ residual / Jacobian")
+end = src.index("    # " + "-" * 60 + " residual / Jacobian")
 src = src[:start] + '''    def bordered(y: np.ndarray, CJ):
         """v, w, g of the bordered system of the curve's singular operator (structured)."""
         if not floquet:
