@@ -1,6 +1,8 @@
 """Operational analysis: take-off/landing paths, the risk table along a path, the damper study.
 
-Reference numbers (mu = 0, Table 1): Fz = 2e5 N Hopf points at V = 4.4775 and 128.352 m/s;
+Reference numbers - regression values, produced by this code, not the paper's (the paper's
+numbers and their comparison: docs/validation.md) - (mu = 0, Table 1): Fz = 2e5 N Hopf points
+at V = 4.4775 and 128.352 m/s;
 Fz = 4e5 N Hopf points 1.2145, 3.1081, 7.9270, 214.599, 332.638 and torus points 20.046,
 205.686 m/s; mu = 24, Fz = 5e5 N: psi-shimmy isola between folds at 8.5685 and 44.2173 m/s.
 """

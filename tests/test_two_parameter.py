@@ -149,14 +149,32 @@ def test_region_faces_reached_by_simulation_mu24() -> None:
 
 
 def test_mu7_loop_with_double_hopf_near_145(hopf_only) -> None:
+    from pathlib import Path
+
+    from reduced_model import linear_analysis
+    from reduced_model.linear import mode_families
+    from reduced_model.validation import mismatches, row_values
+
     d = hopf_only[7.0]
     hh = [p for p in d.codim2 if p.type == "HH"]
     near = [p for p in hh if 135.0 < p.a < 155.0]
     assert near, [(p.a, p.b) for p in hh]
-    # the loop's section born there oscillates near the beta frequency (Fig. 11(b))
+    # the loop's section born there oscillates near the beta frequency (Fig. 11(b)). A window
+    # of frequencies cannot tell: both critical pairs at this HH point lie at 12.7-12.8 Hz,
+    # between the linear psi (9.81) and beta (13.63) frequencies. Their identity can: followed
+    # to Fz = 0 at fixed V (mode_families), one pair descends from the beta oscillator - the
+    # paper's green section - and the other from psi.
     p = near[0]
-    f = sorted([p.freq_hz, p.freq2_hz if math.isfinite(p.freq2_hz) else p.freq_hz])
-    assert any(abs(x - 13.0) < 1.5 for x in f)
+    prm = Parameters(mu=7.0)
+    ev = np.array([m.eigenvalue for m in linear_analysis(prm, p.a, p.b).oscillatory_modes()])
+    crit = ev[np.argsort(np.abs(ev.real))[:2]]
+    assert np.max(np.abs(crit.real)) < 1e-6              # both pairs critical (measured 7e-13)
+    assert sorted(mode_families(prm, p.a, p.b, crit)) == ["beta", "psi"]
+    # docs/validation.md's rows of this point are current (atlas tier of
+    # reduced_model.validation, computed from this fixture)
+    rows = {k: v for k, v in row_values({7.0: d}).items() if k.startswith("fig11.mu7")}
+    doc = Path(__file__).resolve().parent.parent / "docs" / "validation.md"
+    assert not mismatches(doc.read_text(encoding="utf-8"), rows)
 
 
 def _ends(d: Diagram2D) -> set[frozenset]:
