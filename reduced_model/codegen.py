@@ -1,13 +1,16 @@
 """Generate the compiled kernels of the reduced model from its symbolic form.
 
 Run ``python -m reduced_model.codegen`` (needs sympy) to rewrite
-``reduced_model/_kernels.py``. The test suite checks that the committed file is what this
-generator produces.
+``reduced_model/_kernels.py``. The test suite checks that the committed file computes what this
+generator's output computes (numerically, at random states and options: independent of how a
+sympy release prints or orders the program).
 
 Method
 ------
 1. The right-hand side f(x, k) of :mod:`reduced_model.symbolic` is split into a straight-line
-   program (static single assignments) by sympy's common-subexpression elimination.
+   program (static single assignments) by sympy's common-subexpression elimination, without
+   its ``factor_terms`` preprocessing (which took 95 % of the generation time and gave a
+   program 1.8 times as long).
 2. Exact derivatives are propagated through that program in forward mode: for every
    assignment w = g(a1, a2, ...) the generator writes the partials dg/da_i symbolically and
    the tangents dw/dz = sum_i dg/da_i da_i/dz for the nine directions z = (x0..x6, V, Fz).

@@ -8,6 +8,11 @@ with numba on first use (cached on disk afterwards). :class:`MLGSystem` binds a
 * ``jacobian(x, V, Fz)`` - df/dx, and ``jacobian_params`` - df/d(V, Fz), both exact;
 * ``k(V, Fz)`` - the flat kernel vector, for callers that loop in compiled code.
 
+The model-form options of :class:`Parameters` (``psi_s``, ``equations``) are switch entries of
+that vector (:mod:`reduced_model.kernel_layout`), so every caller of the kernels - the
+integrator, Newton's method for straight rolling, the continuation problem - follows them with
+no dispatch of its own.
+
 Units: angles [rad], rates [rad/s], lambda [m], V [m/s], Fz [N], time [s].
 """
 
@@ -171,6 +176,6 @@ class MLGSystem:
         """Exact derivatives df/dV (column 0) and df/dFz (column 1), (7, 2) or (N, 7, 2)."""
         return self.f_and_jacobians(x, V, Fz)[2]
 
-    def with_params(self, **changes: float) -> "MLGSystem":
+    def with_params(self, **changes: float | str) -> "MLGSystem":
         """A system for ``params.replace(**changes)``."""
         return MLGSystem(self.params.replace(**changes))

@@ -13,10 +13,10 @@ Cost tiers
 Each group of rows belongs to a tier, so that the test suite can check the committed numbers
 without recomputing the expensive ones more than once:
 
-``cheap`` (about 1 s)
+``cheap`` (1.2 s with the compiled code cached)
     formulas, the simulations of Figs. 7, 8 and 14, straight rolling and its Hopf points;
     recomputed by ``tests/test_validation.py`` on every run.
-``slow`` (about 10 s)
+``slow`` (4.7 s)
     one-parameter cycle branches (Figs. 9 and 13) and the Hopf curves of Fig. 10; recomputed
     by the test marked ``slow`` in ``tests/test_validation.py``.
 ``atlas`` (about 1 min)
@@ -199,8 +199,8 @@ def _fig9b() -> dict[str, object]:
 def mu0_hopf_curves():  # -> Diagram2D
     """The Hopf curves of Fig. 10 (mu = 0): ``two_parameter_diagram(Parameters(mu=0),
     cycles=False, n_slices=4, workers=1)``. The codimension-two points are located on the
-    curves (Newton), so the number of seeding slices does not move them (checked: 4, 8 and 24
-    slices agree to 1e-10)."""
+    curves (Newton), so the number of seeding slices does not move them (measured: 4, 8 and
+    24 slices agree to 3e-8 relative)."""
     from .diagram2d import two_parameter_diagram
 
     return two_parameter_diagram(Parameters(mu=0.0), cycles=False, n_slices=4, workers=1)
