@@ -1,11 +1,14 @@
-"""Cross-validation of the reduced model against the multibody model.
+"""Cross-validation of the reduced models against the multibody model.
 
-* :mod:`.metrics`  - the Metric record and the tolerance policy;
-* :mod:`.configs`  - the multibody configurations compared (mass, gyroscopic effect);
-* :mod:`.linear`   - linear frequencies and damping of straight rolling on a (V, Fz) grid;
+* :mod:`.configs`  - the models compared: the Lagrangian variant (reference), the paper's
+  equations, the multibody configurations (mass, gyroscopic effect);
+* :mod:`.metrics`  - the Metric record, its kinds (checked, model-form, sensitivity) and the
+  tolerance policy;
+* :mod:`.linear`   - eigenvalues of straight rolling on a (V, Fz) grid;
 * :mod:`.hopf`     - Hopf points in V on (mu, Fz) slices;
-* :mod:`.cycles`   - limit-cycle amplitude and frequency inside the shimmy regions;
-* :mod:`.figures`  - overlays, Hopf points on the Hopf curve, deviation plots;
+* :mod:`.cycles`   - limit cycles at the paper's shimmy examples;
+* :mod:`.diagrams` - special points of cycle branches and Hopf curves (the diagram section);
+* :mod:`.figures`  - the report's figures;
 * :mod:`.report`   - the whole run, written as HTML, Markdown and summary.json.
 """
 
@@ -13,5 +16,11 @@ from .configs import CONFIGURATIONS, Configuration
 from .metrics import ComparisonResult, Metric
 from .report import ReportSettings, run_report
 
-__all__ = ["Configuration", "CONFIGURATIONS", "Metric", "ComparisonResult", "ReportSettings",
-           "run_report"]
+__all__ = [
+           "CONFIGURATIONS",
+           "ComparisonResult",
+           "Configuration",
+           "Metric",
+           "ReportSettings",
+           "run_report",
+]

@@ -1,10 +1,28 @@
-"""The multibody configurations the report compares with the reduced model."""
+"""The models the report compares: two forms of the reduced equations and four multibody
+configurations.
+
+* the **reference**: the Lagrangian variant of the reduced equations
+  (``Parameters(equations="lagrangian")``);
+* the **paper's equations** (2.1)-(2.9) as printed (``Parameters()``): a model-form
+  comparison against the reference;
+* the multibody configurations (:data:`CONFIGURATIONS`): ``matched`` (Table 1 inertias, no
+  gyroscopic effect - the reduced model's assumptions) is *checked* against the reference; the
+  others (spinning wheels, physical masses) are sensitivities.
+"""
 
 from __future__ import annotations
 
 from dataclasses import dataclass
 
-__all__ = ["Configuration", "CONFIGURATIONS", "REFERENCE"]
+from reduced_model import Parameters
+
+__all__ = [
+    "CONFIGURATIONS",
+    "REFERENCE",
+    "Configuration",
+    "paper_parameters",
+    "reference_parameters",
+]
 
 
 @dataclass(frozen=True)
@@ -20,9 +38,9 @@ class Configuration:
     gyroscopic : bool
         Wheels spinning at V / r.
     checked : bool
-        True for the configuration that represents the reduced model's assumptions (matched
-        inertias, no gyroscopic effect): its metrics carry tolerances. The others show what a
-        modelling assumption changes and are reported without a pass/fail.
+        True for the configuration with the reduced model's assumptions (matched inertias,
+        no gyroscopic effect): its metrics against the Lagrangian variant carry tolerances.
+        The others show what a modelling assumption changes (sensitivities, no verdict).
     """
 
     name: str
@@ -36,6 +54,16 @@ class Configuration:
         g = "with" if self.gyroscopic else "without"
         return f"{self.mass} masses, {g} gyroscopic effect"
 
+    @property
+    def model(self) -> str:
+        """The name of the model in metrics and tables: 'multibody <name>'."""
+        return f"multibody {self.name}"
+
+    @property
+    def kind(self) -> str:
+        """'checked' or 'sensitivity'."""
+        return "checked" if self.checked else "sensitivity"
+
 
 REFERENCE = Configuration("matched", "matched", False, True)
 CONFIGURATIONS: tuple[Configuration, ...] = (
@@ -44,3 +72,13 @@ CONFIGURATIONS: tuple[Configuration, ...] = (
     Configuration("physical", "physical", False, False),
     Configuration("physical+gyro", "physical", True, False),
 )
+
+
+def reference_parameters(mu: float, **fields: float) -> Parameters:
+    """Table 1 at side-stay angle mu [deg] with the Lagrangian equations (the reference)."""
+    return Parameters(mu=mu, equations="lagrangian", **fields)
+
+
+def paper_parameters(mu: float, **fields: float) -> Parameters:
+    """Table 1 at side-stay angle mu [deg] with the paper's equations."""
+    return Parameters(mu=mu, **fields)

@@ -1,23 +1,40 @@
-"""Limit cycles inside the shimmy regions: reduced model (continuation and simulation)
-against multibody (simulation started on the reduced model's orbit)."""
+"""Limit cycles inside the shimmy regions: the reduced models' orbits (simulation corrected by
+collocation) against multibody simulations started on the reference orbit."""
 
 from __future__ import annotations
 
 import math
+from collections.abc import Mapping, Sequence
 from dataclasses import dataclass, field
 
 import numpy as np
 
 from reduced_model import Parameters, SimulationResult, simulate
-from reduced_model.continuation import (ContinuationSettings, OrbitGuess, continuation,
-                                        orbit_guess_from_samples)
+from reduced_model.continuation import (
+    ContinuationSettings,
+    OrbitGuess,
+    continuation,
+    orbit_guess_from_samples,
+)
 from reduced_model.errors import ConvergenceError
 from reduced_model.problem import MLGProblem
 
-from .configs import Configuration
-from .metrics import Metric, tolerance
+from .configs import Configuration, paper_parameters, reference_parameters
+from .metrics import PAPER_MODEL, Metric
+from .words import fz_words, mu_words
 
-__all__ = ["CycleSample", "ReducedOrbit", "reduced_orbit", "compare_cycle", "PAPER_SAMPLES"]
+__all__ = [
+    "MB_STEP",
+    "PAPER_SAMPLES",
+    "CycleSample",
+    "ReducedOrbit",
+    "compare_cycles",
+    "reduced_orbit",
+]
+
+#: RK44 step of the multibody runs started on the reference orbit [s] (keeps the integration
+#: error of a 16 Hz cycle over 12 s below 3e-4).
+MB_STEP = 1e-3
 
 
 @dataclass(frozen=True)
@@ -43,6 +60,11 @@ class CycleSample:
     init: dict = field(default_factory=dict)
     expected: str = ""
 
+    @property
+    def where(self) -> str:
+        """'mu 0 deg, V 40 m/s, Fz 2e5 N'."""
+        return f"{mu_words(self.mu)}, V {self.V:g} m/s, {fz_words(self.Fz)}"
+
 
 #: The paper's shimmy examples: Figs. 7 and 8, and the three orbits of Fig. 14.
 PAPER_SAMPLES: tuple[CycleSample, ...] = (
@@ -56,7 +78,29 @@ PAPER_SAMPLES: tuple[CycleSample, ...] = (
 
 @dataclass(frozen=True)
 class ReducedOrbit:
-    """The reduced model's orbit at a sample: from a simulation, corrected by collocation."""
+    """A reduced model's orbit at a sample: from a simulation, corrected by collocation.
+
+    Attributes
+    ----------
+    sample : CycleSample
+        Where.
+    run : SimulationResult
+        The simulation that found it.
+    period : float
+        Period [s].
+    psi_amp_deg, delta_amp_mm, beta_amp_mm : float
+        Half peak-to-peak of psi [deg], delta~ and beta~ [mm].
+    shimmy_type : str
+        Dominant DoF of the orbit.
+    x0 : ndarray (7,)
+        A point of the orbit.
+    delta_max : float
+        Largest |delta| over the orbit [rad] (the small parameter of the model-form
+        difference).
+    corrected : bool
+        Whether the collocation correction converged (else the numbers are the
+        simulation's).
+    """
 
     sample: CycleSample
     run: SimulationResult
@@ -66,11 +110,13 @@ class ReducedOrbit:
     beta_amp_mm: float
     shimmy_type: str
     x0: np.ndarray
+    delta_max: float
+    corrected: bool
 
 
-def reduced_orbit(sample: CycleSample, t_end: float = 20.0) -> ReducedOrbit:
-    """Simulate the reduced model at the sample, then correct the orbit by collocation."""
-    params = Parameters(mu=sample.mu)
+def reduced_orbit(sample: CycleSample, params: Parameters, t_end: float = 20.0) -> ReducedOrbit:
+    """Simulate the reduced model ``params`` at the sample, then correct the orbit by
+    collocation (60 intervals)."""
     run = simulate(params, sample.V, sample.Fz, t_end, init=sample.init, sample_rate=2000.0)
     m = run.t >= t_end - 4.0
     T, tau, X = orbit_guess_from_samples(run.t[m], run.x[m])
@@ -80,56 +126,92 @@ def reduced_orbit(sample: CycleSample, t_end: float = 20.0) -> ReducedOrbit:
         br = continuation(OrbitGuess(problem=prob, period=T, tau=tau, states=X, p=p, param="V"),
                           settings=ContinuationSettings(ds=0.01, ds_max=0.01, max_steps=1,
                                                         ntst=60, ncol=4, adapt_every=0))
-        k = 0
-        amps = {n: br.observable(n, "amp")[k] for n in ("psi", "delta", "beta")}
-        period = float(br.period[k])
-        dom = br.dominant_dof[k]
-        _, Xo = br.orbit(k, 8)
-        x0 = Xo[0]
+        amps = {n: br.observable(n, "amp")[0] for n in ("psi", "delta", "beta")}
+        period = float(br.period[0])
+        dom = br.dominant_dof[0]
+        _, Xo = br.orbit(0, 400)
+        x0, dmax, ok = Xo[0], float(np.max(np.abs(Xo[:, 1]))), True
     except ConvergenceError:
         ss = run.window(t_end - 4.0)
         amps = {"psi": ss.psi_amplitude_deg, "delta": ss.delta_tilde_amplitude_mm,
                 "beta": ss.beta_tilde_amplitude_mm}
         period, dom, x0 = T, ss.shimmy_type, run.x[-1]
+        dmax, ok = float(np.max(np.abs(run.x[m, 1]))), False
     return ReducedOrbit(sample=sample, run=run, period=period, psi_amp_deg=float(amps["psi"]),
                         delta_amp_mm=float(amps["delta"]), beta_amp_mm=float(amps["beta"]),
-                        shimmy_type=dom, x0=np.asarray(x0))
+                        shimmy_type=dom, x0=np.asarray(x0), delta_max=dmax, corrected=ok)
 
 
-def compare_cycle(orbit: ReducedOrbit, cfg: Configuration, backend, t_end: float = 12.0,
-                  step: float = 1e-3) -> tuple[list[Metric], SimulationResult]:
-    """Multibody simulation started on the reduced orbit (RK4 step ``step`` [s]; 1 ms keeps the
-    integration error of a 16 Hz cycle below 3e-4); amplitudes and frequency compared."""
-    s = orbit.sample
-    params = Parameters(mu=s.mu)
-    run = backend.simulate(params, s.V, s.Fz, t_end, init={}, x0=orbit.x0, step=step)
-    ss = run.window(t_end - 4.0)
-    freq_r = 1.0 / orbit.period
-    freq_m = ss.dominant_freq_hz["psi"] if ss.shimmy_type != "none" else math.nan
-    tol = tolerance("cycle", s.mu)
-    tag = f"cycle/{s.name}/mu={s.mu:g}/V={s.V:g}/Fz={s.Fz:g}"
-    metrics = [
-        Metric.make(f"{tag}/type", "cycle", cfg.name, 0.0,
-                    0.0 if ss.shimmy_type == orbit.shimmy_type else 1.0, "", cfg.checked, 0.5,
-                    note=f"shimmy type: reduced {orbit.shimmy_type}, multibody {ss.shimmy_type}"),
-        Metric.make(f"{tag}/frequency", "cycle", cfg.name, freq_r, freq_m, "Hz", cfg.checked,
-                    tol, note="1 / period (reduced, collocation) vs dominant frequency "
-                              "(multibody, last 4 s)"),
-        Metric.make(f"{tag}/psi_amplitude", "cycle", cfg.name, orbit.psi_amp_deg,
-                    ss.psi_amplitude_deg, "deg", cfg.checked, tol,
-                    note="half peak-to-peak of psi"),
-    ]
-    scale = max(orbit.delta_amp_mm, orbit.beta_amp_mm, 1e-9)
-    for name, red, mb in (("delta_tilde_amplitude", orbit.delta_amp_mm,
-                           ss.delta_tilde_amplitude_mm),
-                          ("beta_tilde_amplitude", orbit.beta_amp_mm, ss.beta_tilde_amplitude_mm)):
-        # both deflections are compared against the larger one; the smaller is a passive,
-        # second-order response with its own tolerance (see comparison.metrics)
-        passive = red < 0.2 * scale
+def _main_and_passive(o: ReducedOrbit) -> tuple[str, str]:
+    """Names of the larger ('main') and smaller ('passive') strut deflection of an orbit."""
+    return ("delta", "beta") if o.delta_amp_mm >= o.beta_amp_mm else ("beta", "delta")
+
+
+def compare_cycles(sample: CycleSample, configurations: Sequence[Configuration],
+                   backends: Mapping[str, object], t_end: float = 12.0
+                   ) -> tuple[list[Metric], ReducedOrbit, list[SimulationResult]]:
+    """The orbit at ``sample`` in every model.
+
+    The reference orbit is the Lagrangian variant's (simulated, corrected by collocation);
+    the paper's equations give theirs the same way (model-form; estimate: the largest |delta|
+    on the reference orbit); each multibody configuration is simulated for ``t_end`` s from a
+    point of the reference orbit (RK44 at :data:`MB_STEP`) and analysed over the last 4 s.
+    Compared: shimmy type, frequency, psi amplitude and the main strut deflection's amplitude.
+    The passive deflection (the smaller one, e.g. beta~ at twice the shimmy frequency) is a
+    second-order response to inertial and geometric couplings: its amplitude in each model is
+    reported side by side, as a sensitivity without a verdict.
+
+    Returns
+    -------
+    (metrics, reference orbit, multibody runs in the order of ``configurations``)
+    """
+    ref = reduced_orbit(sample, reference_parameters(sample.mu))
+    paper = reduced_orbit(sample, paper_parameters(sample.mu))
+    main, passive = _main_and_passive(ref)
+    tag = f"cycle/{sample.name}"
+    lab = f"{sample.name} orbit ({sample.where})"
+    metrics: list[Metric] = []
+    ref_vals = {"freq": 1.0 / ref.period, "psi": ref.psi_amp_deg,
+                "delta": ref.delta_amp_mm, "beta": ref.beta_amp_mm}
+    rows = [(PAPER_MODEL, "model-form", {"freq": 1.0 / paper.period, "psi": paper.psi_amp_deg,
+                                        "delta": paper.delta_amp_mm,
+                                        "beta": paper.beta_amp_mm}, paper.shimmy_type,
+             "1 / period of the collocation-corrected orbit")]
+    runs = []
+    for cfg in configurations:
+        run = backends[cfg.name].simulate(paper_parameters(sample.mu), sample.V, sample.Fz,
+                                          t_end, init={}, impulses=(), progress=False,
+                                          x0=ref.x0, step=MB_STEP)
+        runs.append(run)
+        ss = run.window(t_end - 4.0)
+        freq = ss.dominant_freq_hz["psi"] if ss.shimmy_type != "none" else math.nan
+        rows.append((cfg.model, cfg.kind,
+                     {"freq": freq, "psi": ss.psi_amplitude_deg,
+                      "delta": ss.delta_tilde_amplitude_mm, "beta": ss.beta_tilde_amplitude_mm},
+                     ss.shimmy_type, "dominant frequency of psi over the last 4 s of the run"))
+    for model, kind, vals, dom, how in rows:
+        mf = kind == "model-form"
+        est = ref.delta_max if mf else None
+        metrics += [
+            Metric.make(f"{tag}/type/{model}", f"{lab}: shimmy type", "cycle", kind, model,
+                        0.0, 0.0 if dom == ref.shimmy_type else 1.0, "", quantity="cycle_type",
+                        difference=0.0 if dom == ref.shimmy_type else 1.0,
+                        note=f"dominant DoF: reference {ref.shimmy_type}, {model} {dom}"),
+            Metric.make(f"{tag}/frequency/{model}", f"{lab}: frequency", "cycle", kind, model,
+                        ref_vals["freq"], vals["freq"], "Hz", quantity="cycle", estimate=est,
+                        note=f"reference: 1 / period (collocation); {model}: {how}"),
+            Metric.make(f"{tag}/psi_amplitude/{model}", f"{lab}: psi amplitude", "cycle",
+                        kind, model, ref_vals["psi"], vals["psi"], "deg", quantity="cycle",
+                        estimate=est, note="half peak-to-peak of psi"),
+            Metric.make(f"{tag}/{main}_amplitude/{model}", f"{lab}: {main}~ amplitude "
+                        "(main strut deflection)", "cycle", kind, model, ref_vals[main],
+                        vals[main], "mm", quantity="cycle", estimate=est,
+                        note=f"half peak-to-peak of the strut-bottom deflection {main}~"),
+        ]
+    for model, _, vals, _, _ in rows:
         metrics.append(Metric.make(
-            f"{tag}/{name}", "cycle", cfg.name, red, mb, "mm", cfg.checked,
-            tolerance("cycle_passive", s.mu) if passive else tol,
-            difference=abs(red - mb) / scale,
-            note="half peak-to-peak, difference relative to the larger of the orbit's two "
-                 "deflection amplitudes" + (" (passive deflection)" if passive else "")))
-    return metrics, run
+            f"{tag}/{passive}_amplitude/{model}", f"{lab}: passive {passive}~ amplitude",
+            "cycle", "sensitivity", model, ref_vals[passive], vals[passive], "mm",
+            note=f"the smaller strut deflection, a second-order response; amplitudes side by "
+                 f"side, no verdict (main deflection: {main}~ = {ref_vals[main]:.4g} mm)"))
+    return metrics, ref, runs

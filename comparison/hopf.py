@@ -1,80 +1,152 @@
-"""Hopf points of straight rolling in V: reduced model against multibody."""
+"""Hopf points of straight rolling in V on Fz slices: every model against the Lagrangian
+variant of the reduced equations."""
 
 from __future__ import annotations
 
 import math
+from collections.abc import Mapping, Sequence
 from dataclasses import dataclass
 
 import numpy as np
 from scipy.optimize import linear_sum_assignment
 
-from reduced_model import Parameters
+from reduced_model import linear_analysis
 from reduced_model.bifurcation import hopf_points
+from reduced_model.continuation import HopfPoint
 
-from .configs import Configuration
-from .metrics import Metric, tolerance
+from .configs import Configuration, paper_parameters, reference_parameters
+from .metrics import PAPER_MODEL, Metric
+from .words import fz_words, mu_words
 
-__all__ = ["HopfPair", "compare_hopf"]
+__all__ = ["HopfPair", "compare_hopf", "match_points"]
 
 
 @dataclass(frozen=True)
 class HopfPair:
-    """A Hopf point in both models (nan where one model has none)."""
+    """A Hopf point of the reference and the matching one of a compared model (nan where one
+    model has none).
+
+    Attributes
+    ----------
+    mu, Fz : float
+        Side-stay angle [deg], vertical force [N].
+    model : str
+        The compared model.
+    v_reference, v_value : float
+        Velocities [m/s].
+    freq_reference, freq_value : float
+        Frequencies of the critical pair [Hz].
+    family : str
+        Mode family of the point (the reference's, or the compared model's if only it has the
+        point).
+    """
 
     mu: float
     Fz: float
-    configuration: str
-    v_reduced: float
-    v_multibody: float
-    freq_reduced: float
-    freq_multibody: float
+    model: str
+    v_reference: float
+    v_value: float
+    freq_reference: float
+    freq_value: float
     family: str
 
 
-def compare_hopf(params: Parameters, Fz: float, cfg: Configuration, backend,
-                 v_min: float = 0.05, v_max: float = 350.0
+def match_points(ref: Sequence[HopfPoint], other: Sequence[HopfPoint]
+                 ) -> tuple[list[tuple[int, int]], list[int], list[int]]:
+    """Pair two lists of Hopf points in V by velocity and frequency (minimum total relative
+    distance; a pair further apart than 1 in that measure is no pair). Returns the pairs
+    (i, j), the unmatched indices of ``ref`` and of ``other``."""
+    if not ref or not other:
+        return [], list(range(len(ref))), list(range(len(other)))
+    vr = np.array([h.param for h in ref])
+    fr = np.array([h.freq_hz for h in ref])
+    vm = np.array([h.param for h in other])
+    fm = np.array([h.freq_hz for h in other])
+    cost = (np.abs(vr[:, None] - vm[None, :]) / np.maximum(vr[:, None], 1.0)
+            + np.abs(fr[:, None] - fm[None, :]) / fr[:, None])
+    rows, cols = linear_sum_assignment(cost)
+    pairs = [(int(i), int(j)) for i, j in zip(rows, cols) if cost[i, j] <= 1.0]
+    mi = {i for i, _ in pairs}
+    mj = {j for _, j in pairs}
+    return (pairs, [i for i in range(len(ref)) if i not in mi],
+            [j for j in range(len(other)) if j not in mj])
+
+
+def _crossing_speed(mu: float, h: HopfPoint, Fz: float) -> float:
+    """|d Re s / dV| of the critical pair at a Hopf point of the reference [1/m]."""
+    p = reference_parameters(mu)
+    dv = 1e-3 * max(h.param, 0.05)
+    res = []
+    for V in (h.param - dv, h.param + dv):
+        ev = linear_analysis(p, V, Fz).eigenvalues
+        res.append(ev[int(np.argmin(np.abs(ev - 1j * h.omega)))].real)
+    return abs(res[1] - res[0]) / (2 * dv)
+
+
+def compare_hopf(mu: float, Fz: float, configurations: Sequence[Configuration],
+                 backends: Mapping[str, object], v_min: float = 0.05, v_max: float = 350.0
                  ) -> tuple[list[Metric], list[HopfPair]]:
-    """Hopf points in V over [v_min, v_max] at Fz [N], matched by velocity and frequency."""
-    red = hopf_points(params, Fz, v_min, v_max).hopf
-    mb = backend.hopf(params, Fz, v_min, v_max)
-    mu = params.mu
-    pairs: list[HopfPair] = []
-    used_m: set[int] = set()
-    if red and mb:
-        vr = np.array([h.param for h in red])
-        fr = np.array([h.freq_hz for h in red])
-        vm = np.array([h["v"] for h in mb])
-        fm = np.array([h["freq_hz"] for h in mb])
-        cost = (np.abs(vr[:, None] - vm[None, :]) / np.maximum(vr[:, None], 1.0)
-                + np.abs(fr[:, None] - fm[None, :]) / fr[:, None])
-        rows, cols = linear_sum_assignment(cost)
-        for i, j in zip(rows, cols):
-            if cost[i, j] > 1.0:
-                continue
-            used_m.add(int(j))
-            pairs.append(HopfPair(mu, Fz, cfg.name, float(vr[i]), float(vm[j]), float(fr[i]),
-                                  float(fm[j]), red[i].mode_family))
-    matched_r = {p.v_reduced for p in pairs}
-    for h in red:
-        if h.param not in matched_r:
-            pairs.append(HopfPair(mu, Fz, cfg.name, h.param, math.nan, h.freq_hz, math.nan,
-                                  h.mode_family))
-    for j, h in enumerate(mb):
-        if j not in used_m:
-            pairs.append(HopfPair(mu, Fz, cfg.name, math.nan, h["v"], math.nan, h["freq_hz"],
-                                  h["dominant_dof"]))
-    pairs.sort(key=lambda p: p.v_reduced if math.isfinite(p.v_reduced) else p.v_multibody)
-    metrics = []
-    for k, p in enumerate(pairs):
-        tag = f"hopf/mu={mu:g}/Fz={Fz:g}/H{k + 1}({p.family})"
-        metrics.append(Metric.make(f"{tag}/V", "hopf", cfg.name, p.v_reduced, p.v_multibody,
-                                   "m/s", cfg.checked, tolerance("hopf_v", mu),
-                                   note="velocity of the Hopf point"
-                                        + ("" if math.isfinite(p.v_reduced + p.v_multibody)
-                                           else " (present in one model only)")))
-        if math.isfinite(p.freq_reduced + p.freq_multibody):
-            metrics.append(Metric.make(f"{tag}/frequency", "hopf", cfg.name, p.freq_reduced,
-                                       p.freq_multibody, "Hz", cfg.checked,
-                                       tolerance("hopf_freq", mu),
-                                       note="frequency of the critical pair"))
-    return metrics, pairs
+    """Hopf points in V over [v_min, v_max] [m/s] at Fz [N] and mu [deg]: velocity,
+    frequency and first Lyapunov coefficient of every point, in every model.
+
+    The model-form estimate of a velocity is |delta| of straight rolling times the critical
+    frequency divided by the crossing speed V |d Re s / dV| (an O(delta) relative change of
+    the eigenvalue moves a slow crossing far); of a frequency, |delta|. The first Lyapunov
+    coefficient has no such estimate (the O(delta) terms enter the cubic normal form at
+    leading order).
+    """
+    ref_p, paper_p = reference_parameters(mu), paper_parameters(mu)
+    ref = list(hopf_points(ref_p, Fz, v_min, v_max).hopf)
+    models: list[tuple[str, str, list[HopfPoint]]] = [
+        (PAPER_MODEL, "model-form", list(hopf_points(paper_p, Fz, v_min, v_max).hopf))]
+    for cfg in configurations:
+        models.append((cfg.model, cfg.kind,
+                       list(backends[cfg.name].hopf(paper_p, Fz, v_min, v_max))))
+    metrics: list[Metric] = []
+    hp: list[HopfPair] = []
+    where = f"{mu_words(mu)}, {fz_words(Fz)}"
+    speed = {i: _crossing_speed(mu, h, Fz) for i, h in enumerate(ref)}
+    for model, kind, pts in models:
+        pairs, only_ref, only_other = match_points(ref, pts)
+        rows = [(i, j) for i, j in pairs] + [(i, None) for i in only_ref]
+        for i, j in sorted(rows):
+            h = ref[i]
+            o = pts[j] if j is not None else None
+            tag = f"hopf/mu={mu:g}/Fz={Fz:g}/H{i + 1}"
+            lab = f"Hopf point {i + 1} ({h.mode_family or h.dominant_dof} family), {where}"
+            d = abs(float(h.x[1]))
+            mf = kind == "model-form"
+            v = o.param if o is not None else math.nan
+            f = o.freq_hz if o is not None else math.nan
+            l1 = o.lyapunov if o is not None else math.nan
+            miss = "" if o is not None else f" (no matching point in the {model})"
+            est_v = (d * h.omega / (h.param * speed[i])) if mf and speed[i] > 0 else None
+            metrics += [
+                Metric.make(f"{tag}/V/{model}", f"{lab}: V", "hopf", kind, model, h.param, v,
+                            "m/s", quantity="hopf_v", estimate=est_v,
+                            note="velocity of the Hopf point" + miss
+                                 + (f"; estimate |delta| omega / (V |dRe s/dV|) with |delta| "
+                                    f"= {d:.3g} rad" if est_v is not None else "")),
+                Metric.make(f"{tag}/frequency/{model}", f"{lab}: frequency", "hopf", kind,
+                            model, h.freq_hz, f, "Hz", quantity="hopf_freq",
+                            estimate=d if mf else None,
+                            note="frequency of the critical pair" + miss),
+                Metric.make(f"{tag}/lyapunov/{model}", f"{lab}: first Lyapunov coefficient",
+                            "hopf", kind, model, h.lyapunov, l1, "", quantity="lyapunov",
+                            note="l1 (Kuznetsov's normalisation), relative difference" + miss
+                                 + ("; no O(delta) estimate: the neglected terms enter the "
+                                    "cubic normal form at leading order" if mf else "")),
+            ]
+            hp.append(HopfPair(mu, Fz, model, h.param, v, h.freq_hz, f,
+                               h.mode_family or h.dominant_dof))
+        for j in only_other:
+            o = pts[j]
+            metrics.append(Metric.make(
+                f"hopf/mu={mu:g}/Fz={Fz:g}/extra{j + 1}/V/{model}",
+                f"Hopf point at V {o.param:.4g} m/s ({o.mode_family or o.dominant_dof} "
+                f"family) only in the {model}, {where}: V", "hopf", kind, model, math.nan,
+                o.param, "m/s", quantity="hopf_v",
+                note="a Hopf point the reference does not have"))
+            hp.append(HopfPair(mu, Fz, model, math.nan, o.param, math.nan, o.freq_hz,
+                               o.mode_family or o.dominant_dof))
+    return metrics, hp

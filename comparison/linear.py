@@ -1,102 +1,110 @@
-"""Linear frequencies and damping of straight rolling: reduced model against multibody."""
+"""Eigenvalues of straight rolling on a (V, Fz) grid: every model against the Lagrangian
+variant of the reduced equations."""
 
 from __future__ import annotations
 
-import math
-from collections.abc import Sequence
+from collections.abc import Mapping, Sequence
 from dataclasses import dataclass
 
 import numpy as np
 from scipy.optimize import linear_sum_assignment
 
-from reduced_model import Parameters, linear_analysis
+from reduced_model import linear_analysis
 
-from .configs import Configuration
-from .metrics import Metric, tolerance
+from .configs import Configuration, paper_parameters, reference_parameters
+from .metrics import PAPER_MODEL, Metric
+from .words import fz_words
 
 __all__ = ["ModePair", "compare_linear"]
 
 
 @dataclass(frozen=True)
 class ModePair:
-    """One oscillatory mode of straight rolling in both models at one operating point.
+    """One oscillatory mode of straight rolling in the reference and in a compared model.
 
     Attributes
     ----------
     mu, V, Fz : float
         Side-stay angle [deg], velocity [m/s], vertical force [N].
-    configuration : str
-        Multibody configuration.
+    model : str
+        The compared model ("paper's equations", 'multibody matched', ...).
     dof : str
-        Dominant DoF in the reduced model.
-    s_reduced, s_multibody : complex
+        Dominant DoF in the reference.
+    s_reference, s_value : complex
         Eigenvalues [1/s].
+    delta_eq : float
+        In-plane deflection delta of straight rolling in the reference [rad] (the small
+        parameter of the model-form difference).
     """
 
     mu: float
     V: float
     Fz: float
-    configuration: str
+    model: str
     dof: str
-    s_reduced: complex
-    s_multibody: complex
+    s_reference: complex
+    s_value: complex
+    delta_eq: float
 
     @property
-    def freq_rel_diff(self) -> float:
-        """Relative difference of the frequencies |Im s|."""
-        a, b = abs(self.s_reduced.imag), abs(self.s_multibody.imag)
-        return abs(a - b) / max(a, b)
-
-    @property
-    def growth_diff(self) -> float:
-        """Difference of the growth rates Re s, relative to |s| of the reduced model."""
-        return abs(self.s_reduced.real - self.s_multibody.real) / abs(self.s_reduced)
+    def rel_diff(self) -> float:
+        """|s_value - s_reference| / |s_reference|."""
+        return abs(self.s_value - self.s_reference) / abs(self.s_reference)
 
 
-def _pairs(params: Parameters, V: float, Fz: float, backend, cfg: Configuration
-           ) -> list[ModePair]:
-    red = linear_analysis(params, V, Fz).oscillatory_modes()
-    mb = backend.linear(params, V, Fz).oscillatory_modes()
-    if not red or not mb:
+def _pairs(ref, other, mu: float, V: float, Fz: float, model: str) -> list[ModePair]:
+    red = ref.oscillatory_modes()
+    cmp_ = other.oscillatory_modes()
+    if not red or not cmp_:
         return []
     sr = np.array([m.eigenvalue for m in red])
-    sm = np.array([m.eigenvalue for m in mb])
+    sm = np.array([m.eigenvalue for m in cmp_])
     cost = np.abs(sr[:, None] - sm[None, :]) / np.abs(sr)[:, None]
     rows, cols = linear_sum_assignment(cost)
-    return [ModePair(mu=params.mu, V=V, Fz=Fz, configuration=cfg.name,
-                     dof=red[i].dominant_dof, s_reduced=complex(sr[i]),
-                     s_multibody=complex(sm[j])) for i, j in zip(rows, cols)]
+    d = float(ref.equilibrium.x[1])
+    return [ModePair(mu=mu, V=V, Fz=Fz, model=model, dof=red[i].dominant_dof,
+                     s_reference=complex(sr[i]), s_value=complex(sm[j]), delta_eq=d)
+            for i, j in zip(rows, cols)]
 
 
-def compare_linear(params: Parameters, V_grid: Sequence[float], Fz_grid: Sequence[float],
-                   cfg: Configuration, backend) -> tuple[list[Metric], list[ModePair]]:
-    """Modes of straight rolling on the grid V_grid x Fz_grid [m/s x N] in both models.
+def compare_linear(mu: float, V_grid: Sequence[float], Fz_grid: Sequence[float],
+                   configurations: Sequence[Configuration], backends: Mapping[str, object]
+                   ) -> tuple[list[Metric], list[ModePair]]:
+    """Modes of straight rolling on V_grid x Fz_grid [m/s x N] at side-stay angle mu [deg].
 
-    Returns the worst-case metrics (frequency and growth rate, per dominant DoF) and every
-    matched mode pair (for the deviation plot).
+    For each model - the paper's equations and every multibody configuration - and each
+    dominant DoF of the reference's modes, the metric is the largest |s - s_ref| / |s_ref|
+    over the grid (checked for the matched multibody configuration; model-form, with the
+    |delta| of straight rolling at the worst point as its O(delta) estimate, for the paper's
+    equations; sensitivities otherwise). Returns the metrics and every mode pair.
     """
+    ref_p, paper_p = reference_parameters(mu), paper_parameters(mu)
     pairs: list[ModePair] = []
     for V in V_grid:
         for Fz in Fz_grid:
-            pairs.extend(_pairs(params, float(V), float(Fz), backend, cfg))
+            V, Fz = float(V), float(Fz)
+            ref = linear_analysis(ref_p, V, Fz)
+            pairs += _pairs(ref, linear_analysis(paper_p, V, Fz), mu, V, Fz, PAPER_MODEL)
+            for cfg in configurations:
+                pairs += _pairs(ref, backends[cfg.name].linear(paper_p, V, Fz), mu, V, Fz,
+                                cfg.model)
+    models = [(PAPER_MODEL, "model-form")] + [(c.model, c.kind) for c in configurations]
     metrics = []
-    mu = params.mu
-    for dof in ("psi", "delta", "beta"):
-        sel = [p for p in pairs if p.dof == dof]
-        if not sel:
-            continue
-        worst = max(sel, key=lambda p: p.freq_rel_diff)
-        metrics.append(Metric.make(
-            f"linear/mu={mu:g}/{dof}/frequency", "linear", cfg.name,
-            abs(worst.s_reduced.imag) / (2 * math.pi), abs(worst.s_multibody.imag) / (2 * math.pi),
-            "Hz", cfg.checked, tolerance("freq", mu), difference=worst.freq_rel_diff,
-            note=f"largest relative difference over {len(sel)} {dof}-dominated modes, at "
-                 f"V = {worst.V:g} m/s, Fz = {worst.Fz:g} N"))
-        worst = max(sel, key=lambda p: p.growth_diff)
-        metrics.append(Metric.make(
-            f"linear/mu={mu:g}/{dof}/growth_rate", "linear", cfg.name, worst.s_reduced.real,
-            worst.s_multibody.real, "1/s", cfg.checked, tolerance("growth", mu),
-            difference=worst.growth_diff,
-            note=f"largest |Re s difference| / |s| over {len(sel)} {dof}-dominated modes, at "
-                 f"V = {worst.V:g} m/s, Fz = {worst.Fz:g} N"))
+    for model, kind in models:
+        for dof in ("psi", "delta", "beta"):
+            sel = [p for p in pairs if p.model == model and p.dof == dof]
+            if not sel:
+                continue
+            w = max(sel, key=lambda p: p.rel_diff)
+            est = abs(w.delta_eq) if kind == "model-form" else None
+            metrics.append(Metric.make(
+                f"linear/mu={mu:g}/{dof}/eigenvalue/{model}",
+                f"{dof}-dominated modes, mu {mu:g} deg: eigenvalue",
+                "linear", kind, model, abs(w.s_reference), abs(w.s_value), "1/s",
+                quantity="eigenvalue", difference=w.rel_diff, estimate=est,
+                note=f"largest |s - s_ref| / |s_ref| over {len(sel)} {dof}-dominated modes of "
+                     f"the grid, at V = {w.V:g} m/s, {fz_words(w.Fz)} (s_ref = "
+                     f"{w.s_reference.real:.6g} {w.s_reference.imag:+.6g}i)"
+                     + ("; estimate |delta| of straight rolling there" if est is not None
+                        else "")))
     return metrics, pairs

@@ -1,28 +1,47 @@
-"""Metrics of the comparison and the tolerance policy.
+"""Metrics of the comparison, their kinds and the tolerance policy.
 
-Every metric compares one number of the reduced model with the same number of a multibody
-configuration. Metrics of the reference configuration (matched inertias, no gyroscopic effect:
-the reduced model's own assumptions) have a tolerance and a verdict; metrics of the other
-configurations are sensitivities - they show what an assumption the paper makes changes - and
-have ``tolerance = None`` and ``passed = None``.
+Three models at every side-stay angle
+-------------------------------------
+Every metric compares one number of a *compared model* with the same number of the
+*reference*, the Lagrangian variant of the reduced equations (``Parameters(equations=
+"lagrangian")``: Lagrange's equations of the gear's kinetic energy and springs, docs/model.md
+reading 14). Metrics are of three kinds:
 
-Tolerances (relative unless stated), with the reason:
+``checked``
+    the multibody model with matched masses and no gyroscopic effect against the Lagrangian
+    variant. The two are the same mechanics written twice - one assembled by Exudyn from
+    bodies and joints, one generated from the Lagrangian - so only numerics separate them,
+    and the tolerances below are derived from the numerics. These carry a verdict.
+``model-form``
+    the paper's equations (2.1)-(2.9) against the Lagrangian variant: they differ by terms of
+    relative size O(delta) (delta the in-plane deflection: the twist rate is taken as
+    omega . u_psi in the inertia and in M_beta but the spring acts on psi + beta sin p).
+    Reported with the O(delta) size estimate beside it (:attr:`Metric.estimate`), no verdict.
+``sensitivity``
+    the other multibody configurations (physical masses, spinning wheels) against the
+    Lagrangian variant: what an assumption of the paper moves. No verdict. The passive
+    deflection of a limit cycle (beta~ at twice the shimmy frequency) is shown as its
+    amplitude in each model side by side, also without a verdict.
 
-* mu = 0: the two models are the same equations written twice (one generated, one assembled
-  by Exudyn from bodies and joints), so only the finite-difference linearisation (~1e-8), the
-  Hopf root finding (1e-6 m/s) and the fixed-step RK4 integration of the multibody model
-  (~1e-4 on a limit cycle at the default step) separate them:
-  frequencies 1e-6, growth rates 1e-4 of |s|, Hopf V 1e-5, cycle amplitude and frequency 2e-3.
-* mu != 0: the paper's equations (2.1)-(2.9) treat the twist psi + beta sin p and the
-  generalised force (2.9) consistently only to first order in delta; straight rolling at
-  mu = 24 deg sits at delta of 1e-3 to 3e-3 rad, and the rigid-body model shows the difference
-  (docs/validation.md): frequencies 1e-3, growth rates 2e-2 of |s|, Hopf V 6e-2, cycle
-  amplitude and frequency 5e-2.
-* passive deflections of a limit cycle (the smaller of delta~ and beta~, e.g. beta~ at twice the
-  shimmy frequency for mu = 0): 5e-2 of the orbit's larger deflection, for every mu. They are
-  second-order responses driven by the inertial couplings the paper neglects on purpose
-  (section 2.1: centrifugal and longitudinal-momentum terms, constant inertia), which the
-  rigid-body model contains; the reduced model cannot be closer than that.
+Tolerances of the checked metrics (relative unless stated) and where they come from
+------------------------------------------------------------------------------------
+* ``eigenvalue`` 1e-6 of |s|: the multibody Jacobian is a fourth-order difference of the
+  assembled system accurate to ~1e-12 (measured against the generated exact Jacobian, 6e-13
+  at large states), the variant's is exact; measured agreement 1e-13.
+* ``hopf_v``, ``hopf_freq`` 1e-6: both Hopf points solve the Hopf defining system by Newton's
+  method to 1e-10 with those Jacobians; measured 1e-12.
+* ``lyapunov`` 1e-3: l1 is a small difference of third derivatives, formed by central
+  differences of the Jacobian with a 1e-3 step; the multibody value moves by ~1e-5 between
+  step scales 0.3 and 3 and agrees with the variant's to 1e-4 (measured worst 1.1e-4).
+* ``cycle`` 2e-3: the multibody orbit comes from a fixed-step RK44 simulation (1 ms) started on
+  the reference orbit (collocation); over the last 4 s the amplitude and the frequency carry
+  RK4's phase and amplitude error, measured 1e-4 (amplitude) and 6e-6 (frequency) at the
+  default step.
+* ``special_v`` 1e-4 (TR and LPC points of cycle branches, interval ends): both branches use
+  the same collocation mesh (40 intervals, 4 points) and event location; measured 3e-13.
+* ``hopf_curve`` 1e-6 in window units (V / V-range, Fz / Fz-range): the distance of each
+  Hopf point of the variant (on the report's Fz slices) to the multibody Hopf curve, measured
+  at the point's Fz by correcting the nearest curve point on the Hopf defining system.
 """
 
 from __future__ import annotations
@@ -32,22 +51,49 @@ from dataclasses import dataclass, field
 
 from reduced_model.io import load_json, save_json, to_jsonable
 
-__all__ = ["Metric", "ComparisonResult", "tolerance", "rel_diff", "TOLERANCES"]
+__all__ = [
+    "GROUPS",
+    "KINDS",
+    "PAPER_MODEL",
+    "REFERENCE_MODEL",
+    "TOLERANCES",
+    "ComparisonResult",
+    "Metric",
+    "rel_diff",
+    "tolerance",
+]
 
-#: (quantity, mu == 0) -> relative tolerance; see the module docstring.
-TOLERANCES = {
-    ("freq", True): 1e-6, ("freq", False): 1e-3,
-    ("growth", True): 1e-4, ("growth", False): 2e-2,
-    ("hopf_v", True): 1e-5, ("hopf_v", False): 6e-2,
-    ("hopf_freq", True): 1e-5, ("hopf_freq", False): 1e-2,
-    ("cycle", True): 2e-3, ("cycle", False): 5e-2,
-    ("cycle_passive", True): 5e-2, ("cycle_passive", False): 5e-2,
+#: Quantity -> tolerance of the checked metrics (see the module docstring).
+TOLERANCES: dict[str, float] = {
+    "eigenvalue": 1e-6,
+    "hopf_v": 1e-6,
+    "hopf_freq": 1e-6,
+    "lyapunov": 1e-3,
+    "cycle": 2e-3,
+    "cycle_type": 0.5,
+    "special_v": 1e-4,
+    "hopf_curve": 1e-6,
 }
 
+#: The groups of the report, in report order, with their headings.
+GROUPS: dict[str, str] = {
+    "linear": "Linear modes of straight rolling",
+    "hopf": "Hopf points in V",
+    "cycle": "Limit cycles (simulation)",
+    "diagram": "Bifurcation diagrams",
+}
 
-def tolerance(quantity: str, mu: float) -> float:
-    """The tolerance of a quantity at side-stay angle mu [deg]."""
-    return TOLERANCES[(quantity, abs(mu) < 1e-12)]
+#: Kinds of metric (see the module docstring).
+KINDS = ("checked", "model-form", "sensitivity")
+
+#: Names of the two reduced models as the report prints them.
+REFERENCE_MODEL = "Lagrangian variant"
+PAPER_MODEL = "paper's equations"
+
+
+def tolerance(quantity: str) -> float:
+    """The tolerance of a checked quantity (see :data:`TOLERANCES`)."""
+    return TOLERANCES[quantity]
 
 
 def rel_diff(a: float, b: float, scale: float | None = None) -> float:
@@ -63,48 +109,109 @@ class Metric:
     Attributes
     ----------
     name : str
-        Unique name, e.g. 'hopf/mu=0/Fz=2e5/H1/V'.
-    category : str
-        'linear', 'hopf' or 'cycle'.
-    configuration : str
-        Multibody configuration ('matched', 'matched+gyro', ...).
-    reduced, multibody : float
-        The two values (units in ``unit``); nan if one model has no such point.
+        Unique key, e.g. 'hopf/mu=24/Fz=200000/H1/V/multibody matched'.
+    label : str
+        The metric in words, e.g. 'Hopf point 1 (beta family), mu 24 deg, Fz 2e5 N: V'.
+    group : str
+        One of :data:`GROUPS`.
+    kind : str
+        One of :data:`KINDS`.
+    model : str
+        The compared model ('multibody matched', "paper's equations", ...).
+    reference : float
+        Value of the reference model (the Lagrangian variant) [unit].
+    value : float
+        Value of the compared model [unit]; nan if it has no such point.
     unit : str
         Unit of the values.
     difference : float
         Relative difference (or the normalised difference stated in ``note``).
     tolerance : float or None
-        Allowed difference (None for sensitivities).
+        Allowed difference (checked metrics only).
     passed : bool or None
-        ``difference <= tolerance`` (None for sensitivities).
+        ``difference <= tolerance`` (checked metrics only).
+    estimate : float or None
+        O(delta) size estimate of a model-form difference (relative, as ``difference``).
     note : str
         What is compared and how.
     """
 
     name: str
-    category: str
-    configuration: str
-    reduced: float
-    multibody: float
+    label: str
+    group: str
+    kind: str
+    model: str
+    reference: float
+    value: float
     unit: str
     difference: float
-    tolerance: float | None
-    passed: bool | None
+    tolerance: float | None = None
+    passed: bool | None = None
+    estimate: float | None = None
     note: str = ""
 
     @classmethod
-    def make(cls, name: str, category: str, configuration: str, reduced: float,
-             multibody: float, unit: str, checked: bool, tol: float,
-             difference: float | None = None, note: str = "") -> "Metric":
-        """Build a metric; the verdict is computed for checked configurations."""
-        diff = rel_diff(reduced, multibody) if difference is None else difference
-        if not (math.isfinite(reduced) and math.isfinite(multibody)):
+    def make(cls, name: str, label: str, group: str, kind: str, model: str, reference: float,
+             value: float, unit: str, *, quantity: str | None = None,
+             difference: float | None = None, estimate: float | None = None,
+             note: str = "") -> Metric:
+        """Build a metric; a checked one gets the tolerance of ``quantity`` and its verdict.
+
+        A value missing in either model (nan) is an infinite difference (a checked metric
+        then fails).
+        """
+        if group not in GROUPS or kind not in KINDS:
+            raise ValueError(f"group {group!r} / kind {kind!r} unknown")
+        diff = rel_diff(reference, value) if difference is None else difference
+        if not (math.isfinite(reference) and math.isfinite(value)):
             diff = math.inf
-        return cls(name=name, category=category, configuration=configuration,
-                   reduced=float(reduced), multibody=float(multibody), unit=unit,
-                   difference=float(diff), tolerance=float(tol) if checked else None,
-                   passed=(bool(diff <= tol) if checked else None), note=note)
+        tol = tolerance(quantity) if kind == "checked" and quantity is not None else None
+        if kind == "checked" and tol is None:
+            raise ValueError(f"checked metric {name!r} needs a quantity with a tolerance")
+        return cls(name=name, label=label, group=group, kind=kind, model=model,
+                   reference=float(reference), value=float(value), unit=unit,
+                   difference=float(diff), tolerance=tol,
+                   passed=(bool(diff <= tol) if tol is not None else None),
+                   estimate=None if estimate is None else float(estimate), note=note)
+
+    @property
+    def ratio(self) -> float:
+        """difference / tolerance (checked), difference / estimate (model-form), else nan."""
+        if self.tolerance:
+            return self.difference / self.tolerance
+        if self.estimate:
+            return self.difference / self.estimate
+        return math.nan
+
+
+@dataclass(frozen=True)
+class GroupSummary:
+    """One line of the report's summary: a group and its worst checked metric.
+
+    Attributes
+    ----------
+    group : str
+        Key of :data:`GROUPS`.
+    title : str
+        Heading.
+    n_checked, n_failed, n_model_form, n_sensitivity : int
+        Counts by kind.
+    worst : Metric or None
+        The checked metric with the largest difference / tolerance.
+    """
+
+    group: str
+    title: str
+    n_checked: int
+    n_failed: int
+    n_model_form: int
+    n_sensitivity: int
+    worst: Metric | None
+
+    @property
+    def passed(self) -> bool:
+        """Every checked metric of the group within tolerance."""
+        return self.n_failed == 0
 
 
 @dataclass(frozen=True)
@@ -121,41 +228,74 @@ class ComparisonResult:
         Wall time per stage [s].
     figures : tuple of str
         File names of the figures (relative to the report directory).
+    tables : dict
+        Extra tables of the report (e.g. ``special_points``: rows of the special points of
+        the diagrams in every model), JSON-ready.
     """
 
     metrics: tuple[Metric, ...]
     settings: dict = field(default_factory=dict)
     timings: dict = field(default_factory=dict)
     figures: tuple[str, ...] = ()
+    tables: dict = field(default_factory=dict)
 
     @property
     def checked(self) -> list[Metric]:
         """Metrics with a tolerance."""
-        return [m for m in self.metrics if m.passed is not None]
+        return [m for m in self.metrics if m.kind == "checked"]
 
     @property
     def passed(self) -> bool:
-        """All checked metrics within tolerance."""
-        return all(m.passed for m in self.checked)
+        """All checked metrics within tolerance (and at least one checked)."""
+        return bool(self.checked) and all(m.passed for m in self.checked)
 
     def failures(self) -> list[Metric]:
         """Checked metrics outside their tolerance."""
         return [m for m in self.checked if not m.passed]
 
+    def of(self, group: str | None = None, kind: str | None = None) -> list[Metric]:
+        """The metrics of one group and/or kind, in report order."""
+        return [m for m in self.metrics if (group is None or m.group == group)
+                and (kind is None or m.kind == kind)]
+
+    def groups(self) -> list[GroupSummary]:
+        """One :class:`GroupSummary` per group that has metrics, in report order."""
+        out = []
+        for g, title in GROUPS.items():
+            ms = self.of(g)
+            if not ms:
+                continue
+            chk = [m for m in ms if m.kind == "checked"]
+            worst = max(chk, key=lambda m: m.ratio) if chk else None
+            out.append(GroupSummary(group=g, title=title, n_checked=len(chk),
+                                    n_failed=sum(not m.passed for m in chk),
+                                    n_model_form=sum(m.kind == "model-form" for m in ms),
+                                    n_sensitivity=sum(m.kind == "sensitivity" for m in ms),
+                                    worst=worst))
+        return out
+
     def summary(self) -> dict:
-        """The content of summary.json: ``metrics`` and ``passed`` (plus counts, timings)."""
+        """The content of summary.json: ``passed``, counts, ``groups``, ``metrics``,
+        settings, timings, figures and tables."""
         return {"passed": self.passed,
                 "n_metrics": len(self.metrics), "n_checked": len(self.checked),
                 "n_failed": len(self.failures()),
+                "n_model_form": len(self.of(kind="model-form")),
+                "n_sensitivity": len(self.of(kind="sensitivity")),
+                "groups": [{"group": s.group, "title": s.title, "n_checked": s.n_checked,
+                            "n_failed": s.n_failed, "passed": s.passed,
+                            "worst": None if s.worst is None else s.worst.label,
+                            "worst_ratio": None if s.worst is None else s.worst.ratio}
+                           for s in self.groups()],
                 "metrics": [to_jsonable(m) for m in self.metrics],
                 "settings": to_jsonable(self.settings), "timings": dict(self.timings),
-                "figures": list(self.figures)}
+                "figures": list(self.figures), "tables": to_jsonable(self.tables)}
 
     def save(self, path: str) -> None:
         """Write as JSON (atomically)."""
         save_json(self, path)
 
     @classmethod
-    def load(cls, path: str) -> "ComparisonResult":
+    def load(cls, path: str) -> ComparisonResult:
         """Read a file written by :meth:`save`."""
         return load_json(cls, path)

@@ -1,5 +1,14 @@
-"""The cross-validation report: both models on the same parameters, every difference with its
-tolerance, written as a self-contained HTML page, a Markdown page and ``summary.json``."""
+"""The cross-validation report: every model on the same parameters, every difference with its
+tolerance or its size estimate, written as a self-contained HTML page, a Markdown page (same
+order) and ``summary.json``.
+
+Layout (both pages): the verdict and a summary - one line per group (linear modes, Hopf points,
+limit cycles, bifurcation diagrams) with its worst checked difference against its tolerance,
+drawn as one chart - then one section per group, each figure beside the table it illustrates,
+metrics labelled in words, long tables folded (``<details>``). The optional diagram section
+(:attr:`ReportSettings.diagrams`) compares special points of cycle branches and Hopf curves
+(:mod:`comparison.diagrams`).
+"""
 
 from __future__ import annotations
 
@@ -12,20 +21,35 @@ import time
 from dataclasses import dataclass, field
 from pathlib import Path
 
-from reduced_model import Parameters
 from reduced_model.diagram2d import two_parameter_diagram
 from reduced_model.io import atomic_write_bytes, atomic_write_text, to_jsonable
-from reduced_model.plotting import save_figure
 
-from .configs import CONFIGURATIONS, Configuration
-from .cycles import PAPER_SAMPLES, CycleSample, compare_cycle, reduced_orbit
-from .figures import (hopf_curve_figure, hopf_deviation_figure, linear_deviation_figure,
-                      overlay_figure)
+from .configs import CONFIGURATIONS, Configuration, reference_parameters
+from .cycles import PAPER_SAMPLES, CycleSample, compare_cycles
+from .diagrams import (
+    DIAGRAM_SLICES,
+    HOPF_CURVE_MU,
+    compute_diagrams,
+    diagram_metrics,
+    special_point_table,
+)
+from .figures import (
+    curves_figure,
+    hopf_curve_figure,
+    hopf_deviation_figure,
+    linear_deviation_figure,
+    overlay_figure,
+    slice_figure,
+    summary_chart,
+)
 from .hopf import compare_hopf
 from .linear import compare_linear
-from .metrics import ComparisonResult, Metric, TOLERANCES
+from .metrics import PAPER_MODEL, REFERENCE_MODEL, TOLERANCES, ComparisonResult, Metric
 
-__all__ = ["ReportSettings", "run_report"]
+__all__ = ["FOLD_ROWS", "ReportSettings", "run_report"]
+
+#: Tables longer than this fold (``<details>``).
+FOLD_ROWS = 12
 
 
 @dataclass(frozen=True)
@@ -47,7 +71,13 @@ class ReportSettings:
     cycle_t_end : float
         Multibody simulation time of a cycle sample [s].
     hopf_curves : bool
-        Draw the reduced model's Hopf curves under the Hopf points.
+        Draw the reference's Hopf curves under the Hopf points.
+    diagrams : bool
+        Add the bifurcation-diagram section (special points of cycle branches on the Fig. 9b
+        and Fig. 13 slices, Hopf curves at mu = 0 and 24 deg, every model; about 15 minutes
+        on two cores, docs/report.md).
+    diagram_workers : int
+        Processes of the diagram section.
     """
 
     mu_list: tuple[float, ...] = (0.0, 24.0)
@@ -58,13 +88,15 @@ class ReportSettings:
     configurations: tuple[Configuration, ...] = CONFIGURATIONS
     cycle_t_end: float = 12.0
     hopf_curves: bool = True
+    diagrams: bool = False
+    diagram_workers: int = 2
 
 
 def _fig_bytes(fig) -> bytes:
     import matplotlib.pyplot as plt
 
     buf = io.BytesIO()
-    fig.savefig(buf, format="png", dpi=110, bbox_inches="tight")
+    fig.savefig(buf, format="png", dpi=100, bbox_inches="tight")
     plt.close(fig)
     return buf.getvalue()
 
@@ -72,12 +104,12 @@ def _fig_bytes(fig) -> bytes:
 @dataclass
 class _Figures:
     out: Path
-    items: list[tuple[str, str, bytes]] = field(default_factory=list)  # (file, caption, png)
+    items: dict[str, tuple[str, str, bytes]] = field(default_factory=dict)  # key -> file, cap
 
-    def add(self, fig, name: str, caption: str) -> None:
+    def add(self, key: str, fig, name: str, caption: str) -> None:
         data = _fig_bytes(fig)
         atomic_write_bytes(self.out / name, data)
-        self.items.append((name, caption, data))
+        self.items[key] = (name, caption, data)
 
 
 def run_report(out_dir: str | Path = "report", settings: ReportSettings | None = None, *,
@@ -90,7 +122,8 @@ def run_report(out_dir: str | Path = "report", settings: ReportSettings | None =
     out_dir : path
         Output directory (created).
     settings : ReportSettings, optional
-        What to compare (defaults: mu = 0 and 24 deg, the paper's shimmy examples).
+        What to compare (defaults: mu = 0 and 24 deg, the paper's shimmy examples, no diagram
+        section).
     progress : bool
         Show a progress bar over the stages.
     """
@@ -100,10 +133,11 @@ def run_report(out_dir: str | Path = "report", settings: ReportSettings | None =
     out = Path(out_dir)
     out.mkdir(parents=True, exist_ok=True)
     figs = _Figures(out)
-    backends = {c.name: MultibodyBackend(mass=c.mass, gyroscopic=c.gyroscopic)
-                for c in settings.configurations}
+    cfgs = settings.configurations
+    backends = {c.name: MultibodyBackend(mass=c.mass, gyroscopic=c.gyroscopic) for c in cfgs}
     samples = [s for s in settings.samples if s.mu in settings.mu_list]
-    n_stages = len(settings.mu_list) * (2 + int(settings.hopf_curves)) + len(samples) + 2
+    n_stages = (len(settings.mu_list) * (2 + int(settings.hopf_curves)) + len(samples) + 2
+                + int(settings.diagrams))
     bar = None
     if progress:
         from tqdm.auto import tqdm
@@ -115,63 +149,80 @@ def run_report(out_dir: str | Path = "report", settings: ReportSettings | None =
             bar.update(1)
 
     metrics: list[Metric] = []
-    mode_pairs = []
-    hopf_pairs = []
+    mode_pairs, hopf_pairs = [], []
     timings: dict[str, float] = {}
+    tables: dict = {}
     t_all = time.perf_counter()
     try:
         for mu in settings.mu_list:
-            params = Parameters(mu=mu)
             t0 = time.perf_counter()
-            for cfg in settings.configurations:
-                m, pairs = compare_linear(params, settings.V_grid, settings.Fz_grid, cfg,
-                                          backends[cfg.name])
-                metrics += m
-                mode_pairs += pairs
+            m, pairs = compare_linear(mu, settings.V_grid, settings.Fz_grid, cfgs, backends)
+            metrics += m
+            mode_pairs += pairs
             timings[f"linear mu={mu:g}"] = time.perf_counter() - t0
             tick(f"linear mu={mu:g}")
             t0 = time.perf_counter()
             for Fz in settings.hopf_fz:
-                for cfg in settings.configurations:
-                    m, pairs = compare_hopf(params, Fz, cfg, backends[cfg.name])
-                    metrics += m
-                    hopf_pairs += pairs
+                m, pairs = compare_hopf(mu, Fz, cfgs, backends)
+                metrics += m
+                hopf_pairs += pairs
             timings[f"hopf mu={mu:g}"] = time.perf_counter() - t0
             tick(f"hopf mu={mu:g}")
             if settings.hopf_curves:
                 t0 = time.perf_counter()
-                d = two_parameter_diagram(params, cycles=False, n_slices=16, workers=1)
-                figs.add(hopf_curve_figure(d.hopf_curves, hopf_pairs, mu),
+                d = two_parameter_diagram(reference_parameters(mu), cycles=False, n_slices=16,
+                                          workers=1)
+                figs.add(f"hopf_curves_{mu:g}", hopf_curve_figure(d.hopf_curves, hopf_pairs, mu),
                          f"hopf_points_mu{mu:g}.png",
-                         f"Hopf points of straight rolling at the Fz slices, mu = {mu:g} deg: "
-                         "reduced model (circles) and the multibody configurations, on the "
-                         "reduced model's Hopf curves (grey).")
+                         f"Hopf points at the Fz slices, mu = {mu:g} deg: the Lagrangian variant "
+                         "(circles) and every other model, on the variant's Hopf curves.")
                 timings[f"hopf curves mu={mu:g}"] = time.perf_counter() - t0
                 tick(f"Hopf curves mu={mu:g}")
+        passive_rows = []
         for s in samples:
             t0 = time.perf_counter()
-            orbit = reduced_orbit(s)
-            runs, labels = [], []
-            for cfg in settings.configurations:
-                m, run = compare_cycle(orbit, cfg, backends[cfg.name], settings.cycle_t_end)
-                metrics += m
-                runs.append(run)
-                labels.append(f"multibody {cfg.name}")
-            figs.add(overlay_figure(orbit.run, runs, labels,
-                                    f"{s.name}: mu = {s.mu:g} deg, V = {s.V:g} m/s, Fz = "
-                                    f"{s.Fz:g} N ({orbit.shimmy_type}-shimmy in the reduced "
-                                    "model)"),
-                     f"overlay_{_slug(s.name)}.png",
-                     f"{s.name}: steady oscillation of the reduced model and of the multibody "
-                     "configurations started on the reduced orbit (last 0.6 s, spectra of the "
-                     "last 4 s).")
+            m, orbit, runs = compare_cycles(s, cfgs, backends, settings.cycle_t_end)
+            metrics += m
+            passive_rows.append((s, orbit, [x for x in m if "passive" in x.label]))
+            figs.add(f"overlay_{s.name}", overlay_figure(
+                orbit.run, runs, [c.model for c in cfgs],
+                f"{s.name}: {s.where} ({orbit.shimmy_type}-shimmy)"),
+                f"overlay_{_slug(s.name)}.png",
+                f"{s.name}: the Lagrangian variant's orbit and the multibody configurations "
+                "started on it (last 0.6 s, spectra of the last 4 s).")
             timings[f"cycle {s.name}"] = time.perf_counter() - t0
             tick(s.name)
-        figs.add(linear_deviation_figure(mode_pairs), "linear_deviation.png",
-                 "Differences of the eigenvalues of straight rolling on the (V, Fz) grid, every "
-                 "mode and configuration.")
-        figs.add(hopf_deviation_figure(hopf_pairs), "hopf_deviation.png",
-                 "Relative difference of every Hopf velocity, by configuration.")
+        tables["passive"] = [{"sample": s.name, "where": s.where,
+                              "deflection": ps[0].label.rsplit("passive ", 1)[-1] if ps else "",
+                              REFERENCE_MODEL: ps[0].reference if ps else math.nan,
+                              **{x.model: x.value for x in ps}}
+                             for s, _, ps in passive_rows]
+        if settings.diagrams:
+            t0 = time.perf_counter()
+            res = compute_diagrams(cfgs, workers=settings.diagram_workers, progress=progress)
+            metrics += diagram_metrics(res)
+            tables["special_points"] = special_point_table(res)
+            tables["diagram_models"] = [m for m, _ in res.models]
+            tables["diagram_seconds"] = {f"{o.model} / {o.slice}": o.seconds
+                                         for o in res.slices}
+            tables["diagram_seconds"].update({f"{o.model} / Hopf curves mu={o.mu:g}": o.seconds
+                                              for o in res.curves})
+            res.save(str(out / "diagrams.json"))
+            for spec in DIAGRAM_SLICES:
+                figs.add(f"slice_{spec.name}", slice_figure(res, spec),
+                         f"diagram_{_slug(spec.name)}.png",
+                         f"{spec.name} ({spec.where}): the periodic orbits of every model, the "
+                         f"{spec.interval_name} interval shaded.")
+            for mu in HOPF_CURVE_MU:
+                figs.add(f"curves_{mu:g}", curves_figure(res, mu), f"hopf_curves_mu{mu:g}.png",
+                         f"Hopf curves at mu = {mu:g} deg in every model.")
+            timings["diagrams"] = time.perf_counter() - t0
+            tick("diagrams")
+        figs.add("linear_deviation", linear_deviation_figure(mode_pairs), "linear_deviation.png",
+                 "|s - s_ref| / |s_ref| of every oscillatory mode of straight rolling on the "
+                 "(V, Fz) grid, by model.")
+        figs.add("hopf_deviation", hopf_deviation_figure(hopf_pairs), "hopf_deviation.png",
+                 "Relative difference of every Hopf velocity from the Lagrangian variant's.")
         tick("figures")
     finally:
         if bar is not None:
@@ -182,10 +233,15 @@ def run_report(out_dir: str | Path = "report", settings: ReportSettings | None =
         settings={"mu_list": list(settings.mu_list), "V_grid": list(settings.V_grid),
                   "Fz_grid": list(settings.Fz_grid), "hopf_fz": list(settings.hopf_fz),
                   "samples": [to_jsonable(s) for s in samples],
-                  "configurations": [to_jsonable(c) for c in settings.configurations],
-                  "tolerances": {f"{q}/{'mu=0' if z else 'mu!=0'}": v
-                                 for (q, z), v in TOLERANCES.items()}},
-        timings=timings, figures=tuple(f for f, _, _ in figs.items))
+                  "configurations": [to_jsonable(c) for c in cfgs],
+                  "diagrams": settings.diagrams, "reference": REFERENCE_MODEL,
+                  "tolerances": dict(TOLERANCES)},
+        timings=timings, figures=tuple(f for f, _, _ in figs.items.values()), tables=tables)
+    figs.add("summary", summary_chart(result.groups()), "summary.png",
+             "Worst checked difference of each group divided by its tolerance.")
+    result = ComparisonResult(metrics=result.metrics, settings=result.settings,
+                              timings=timings,
+                              figures=tuple(f for f, _, _ in figs.items.values()), tables=tables)
     atomic_write_text(out / "summary.json", json.dumps(result.summary(), indent=2))
     atomic_write_text(out / "report.md", _markdown(result, figs))
     atomic_write_text(out / "report.html", _html(result, figs))
@@ -202,96 +258,275 @@ def _fmt(x: float | None) -> str:
     if x is None:
         return "-"
     if isinstance(x, float) and not math.isfinite(x):
-        return "n/a"
+        return "none" if math.isnan(x) else "inf"
     return f"{x:.6g}"
 
 
+def _fmt2(x: float | None) -> str:
+    if x is None:
+        return "-"
+    if isinstance(x, float) and not math.isfinite(x):
+        return "none" if math.isnan(x) else "inf"
+    return f"{x:.2g}"
+
+
+# ---------------------------------------------------------------------------- text
 _INTRO = (
-    "Both models run on the same parameters (Table 1 of Howcroft et al. 2013, side-stay "
-    "angle mu as listed). The reference multibody configuration has the reduced model's "
-    "assumptions - inertias matched to I_psi, I_delta, I_beta and no gyroscopic effect - so "
-    "its differences measure how faithfully the rigid-body model and the reduced equations "
-    "describe the same gear; they carry tolerances. The other configurations (physical "
-    "masses, spinning wheels) show what each assumption of the paper moves; they are "
-    "sensitivities, reported without a verdict.")
+    "Three models of the gear run on the same parameters (Table 1 of Howcroft et al. 2013, "
+    "side-stay angle mu as listed). The reference is the Lagrangian variant of the reduced "
+    "equations (Lagrange's equations of the gear's kinetic energy and springs). The multibody "
+    "model with matched masses and no gyroscopic effect is the same mechanics assembled by "
+    "Exudyn from bodies and joints: it is checked against the reference with tolerances "
+    "derived from the numerics. The paper's equations (2.1)-(2.9) differ from the reference by "
+    "terms of relative size O(delta), delta the in-plane deflection: that is a model-form "
+    "difference, shown beside its O(delta) size estimate. The other multibody configurations "
+    "(spinning wheels, physical masses) show what an assumption of the paper moves: "
+    "sensitivities, without a verdict.")
 
-_EXPLAIN = (
-    "At mu = 0 the two models agree to the accuracy of the numerics (finite-difference "
-    "linearisation, Hopf root finding, fixed-step RK4 of the multibody model). At mu != 0 the "
-    "paper's equations (2.1)-(2.9) treat the twist psi + beta sin p and the generalised force "
-    "(2.9) consistently only to first order in delta, while the rigid-body model is exact; "
-    "straight rolling at mu = 24 deg sits at delta of 1e-3 to 3e-3 rad, which moves Hopf "
-    "velocities by up to a few per cent (docs/validation.md). The tolerances for mu != 0 state "
-    "that bound; a failure there means the difference exceeds it.")
+_GROUP_TEXT = {
+    "linear": "Eigenvalues of straight rolling on the (V, Fz) grid; for each model and each "
+              "dominant DoF the largest relative eigenvalue difference over the grid.",
+    "hopf": "Hopf points of straight rolling in V on the Fz slices: velocity, frequency and "
+            "first Lyapunov coefficient of each point of the reference and the matching point "
+            "of each model.",
+    "cycle": "The paper's limit cycles: the reference orbit (simulation corrected by "
+             "collocation), the paper's orbit found the same way, and multibody simulations "
+             "started on the reference orbit (RK44 at 1 ms, last 4 s). The passive strut "
+             "deflection is shown as amplitudes side by side, without a verdict.",
+    "diagram": "Special points of the periodic-orbit branches (torus points TR, folds of "
+               "cycles LPC) on the Fig. 9b and Fig. 13 slices, the bistable and tristable "
+               "intervals they bound, and the Hopf curves at mu = 0 and 24 deg, in every "
+               "model.",
+}
+
+_KIND_TITLE = {"checked": "Checked: multibody (matched masses, no gyroscopic effect) against "
+                          "the Lagrangian variant",
+               "model-form": "Model form: the paper's equations against the Lagrangian variant",
+               "sensitivity": "Sensitivities: the other multibody configurations"}
+
+_HEAD = {"checked": ["metric", "reference", "multibody", "unit", "difference", "tolerance",
+                     "verdict", "note"],
+         "model-form": ["metric", "reference", "paper", "unit", "difference",
+                        "O(delta) estimate", "note"],
+         "sensitivity": ["metric", "model", "reference", "value", "unit", "difference",
+                         "note"]}
 
 
-def _rows(metrics: list[Metric]) -> list[list[str]]:
-    return [[m.name, m.configuration, _fmt(m.reduced), _fmt(m.multibody), m.unit,
-             _fmt(m.difference), _fmt(m.tolerance),
-             "-" if m.passed is None else ("pass" if m.passed else "FAIL"), m.note]
-            for m in metrics]
+def _row(m: Metric) -> list[str]:
+    if m.kind == "checked":
+        return [m.label, _fmt(m.reference), _fmt(m.value), m.unit, _fmt2(m.difference),
+                _fmt2(m.tolerance), "pass" if m.passed else "FAIL", m.note]
+    if m.kind == "model-form":
+        return [m.label, _fmt(m.reference), _fmt(m.value), m.unit, _fmt2(m.difference),
+                _fmt2(m.estimate), m.note]
+    return [m.label, m.model, _fmt(m.reference), _fmt(m.value), m.unit, _fmt2(m.difference),
+            m.note]
 
 
-_HEAD = ["metric", "configuration", "reduced", "multibody", "unit", "difference", "tolerance",
-         "verdict", "note"]
+def _verdict(res: ComparisonResult) -> str:
+    v = "PASSED" if res.passed else "FAILED"
+    return (f"{v}: {len(res.checked)} checked metrics, {len(res.failures())} outside "
+            f"tolerance; {len(res.of(kind='model-form'))} model-form differences and "
+            f"{len(res.of(kind='sensitivity'))} sensitivities reported without a verdict.")
+
+
+def _summary_rows(res: ComparisonResult) -> list[list[str]]:
+    rows = []
+    for g in res.groups():
+        w = g.worst
+        rows.append([g.title, str(g.n_checked),
+                     w.label if w is not None else "-",
+                     f"{_fmt2(w.difference)} / {_fmt2(w.tolerance)}" if w is not None else "-",
+                     _fmt2(w.ratio) if w is not None else "-",
+                     "pass" if g.passed else "FAIL"])
+    return rows
+
+
+_SUMMARY_HEAD = ["group", "checked metrics", "worst checked metric", "difference / tolerance",
+                 "ratio", "verdict"]
+
+
+def _passive_rows(res: ComparisonResult) -> tuple[list[str], list[list[str]]]:
+    rows = res.tables.get("passive", [])
+    models = [REFERENCE_MODEL, PAPER_MODEL] + [f"multibody {c['name']}"
+                                               for c in res.settings.get("configurations", [])]
+    head = ["orbit", "passive deflection"] + [f"{m} [mm]" for m in models]
+    body = [[f"{r['sample']} ({r['where']})", r["deflection"]] + [_fmt(r.get(m)) for m in models]
+            for r in rows]
+    return head, body
+
+
+def _special_rows(res: ComparisonResult) -> tuple[list[str], list[list[str]]]:
+    rows = res.tables.get("special_points", [])
+    models = res.tables.get("diagram_models", [])
+    head = ["slice", "point"] + [f"{m}: V [m/s] (shift)" for m in models]
+    body = []
+    for r in rows:
+        cells = [f"{r['slice']} ({r['where']})", r["point"]]
+        for m in models:
+            e = r["models"].get(m)
+            if e is None or not math.isfinite(e["V"]):
+                cells.append("none")
+            elif m == REFERENCE_MODEL:
+                cells.append(f"{e['V']:.6g}")
+            else:
+                cells.append(f"{e['V']:.6g} ({e['shift']:+.2g})")
+        body.append(cells)
+    return head, body
+
+
+_GROUP_FIGURES = {"linear": ["linear_deviation"], "hopf": ["hopf_deviation", "hopf_curves_0",
+                                                           "hopf_curves_24"],
+                  "cycle": [], "diagram": ["slice_Fig. 9b", "slice_Fig. 13", "curves_0",
+                                           "curves_24"]}
+
+
+def _group_figures(group: str, figs: _Figures) -> list[tuple[str, str, bytes]]:
+    keys = list(_GROUP_FIGURES.get(group, []))
+    if group == "cycle":
+        keys += [k for k in figs.items if k.startswith("overlay_")]
+    if group == "hopf":
+        keys += [k for k in figs.items if k.startswith("hopf_curves_") and k not in keys]
+    return [figs.items[k] for k in keys if k in figs.items]
+
+
+# ---------------------------------------------------------------------------- Markdown
+def _md_table(head: list[str], rows: list[list[str]], fold: str | None = None) -> list[str]:
+    def esc(c: str) -> str:
+        return c.replace("|", "\\|")
+
+    out = ["| " + " | ".join(head) + " |", "|" + "---|" * len(head)]
+    out += ["| " + " | ".join(esc(c) for c in r) + " |" for r in rows]
+    if fold and len(rows) > FOLD_ROWS:
+        return ["<details>", f"<summary>{fold} ({len(rows)} rows)</summary>", ""] + out + [
+            "", "</details>"]
+    return out
 
 
 def _markdown(res: ComparisonResult, figs: _Figures) -> str:
-    lines = ["# Cross-validation: reduced model against multibody model", "",
-             f"**Verdict: {'PASSED' if res.passed else 'FAILED'}** - {len(res.checked)} "
-             f"checked metrics, {len(res.failures())} outside tolerance; "
-             f"{len(res.metrics) - len(res.checked)} sensitivities. Run time "
-             f"{res.timings.get('total', 0):.0f} s.", "", _INTRO, "", _EXPLAIN, ""]
-    for title, sel in (("Checked metrics (matched masses, no gyroscopic effect)", res.checked),
-                       ("Sensitivities (other configurations)",
-                        [m for m in res.metrics if m.passed is None])):
-        lines += [f"## {title}", "", "| " + " | ".join(_HEAD) + " |",
-                  "|" + "---|" * len(_HEAD)]
-        lines += ["| " + " | ".join(r) + " |" for r in _rows(sel)]
-        lines.append("")
-    lines += ["## Figures", ""]
-    for name, cap, _ in figs.items:
-        lines += [f"![{cap}]({name})", "", f"*{cap}*", ""]
-    return "\n".join(lines)
+    lines = ["# Cross-validation: reduced models against the multibody model", "",
+             f"**Verdict: {_verdict(res)}** Run time {res.timings.get('total', 0):.0f} s.", "",
+             "## Summary", ""]
+    lines += _md_table(_SUMMARY_HEAD, _summary_rows(res))
+    s = figs.items.get("summary")
+    if s:
+        lines += ["", f"![{s[1]}]({s[0]})", ""]
+    lines += ["", _INTRO, ""]
+    for g in res.groups():
+        lines += [f"## {g.title}", "", _GROUP_TEXT[g.group], ""]
+        for name, cap, _ in _group_figures(g.group, figs):
+            lines += [f"![{cap}]({name})", "", f"*{cap}*", ""]
+        if g.group == "cycle" and res.tables.get("passive"):
+            head, body = _passive_rows(res)
+            lines += ["### Passive deflection, side by side (no verdict)", ""]
+            lines += _md_table(head, body) + [""]
+        if g.group == "diagram" and res.tables.get("special_points"):
+            head, body = _special_rows(res)
+            lines += ["### How far each special point moves (V, and shift relative to the "
+                      "Lagrangian variant)", ""]
+            lines += _md_table(head, body) + [""]
+        for kind in ("checked", "model-form", "sensitivity"):
+            sel = res.of(g.group, kind)
+            if sel:
+                lines += [f"### {_KIND_TITLE[kind]}", ""]
+                lines += _md_table(_HEAD[kind], [_row(m) for m in sel], fold=_KIND_TITLE[kind])
+                lines.append("")
+    lines += ["## Timings", "", "| stage | seconds |", "|---|---|"]
+    lines += [f"| {k} | {v:.1f} |" for k, v in res.timings.items()]
+    return "\n".join(lines) + "\n"
+
+
+# ---------------------------------------------------------------------------- HTML
+def _html_table(head: list[str], rows: list[list[str]], *, cls: str = "", tid: str = "",
+                row_classes: list[str] | None = None) -> str:
+    th = "".join(f"<th>{html.escape(h)}</th>" for h in head)
+    body = []
+    for k, r in enumerate(rows):
+        rc = row_classes[k] if row_classes else ""
+        body.append(f"<tr class='{rc}'>" + "".join(f"<td>{html.escape(c)}</td>" for c in r)
+                    + "</tr>")
+    idattr = f" id='{tid}'" if tid else ""
+    return (f"<table class='{cls}'{idattr}><thead><tr>{th}</tr></thead>"
+            f"<tbody>{''.join(body)}</tbody></table>")
+
+
+def _fold(title: str, inner: str, n: int, open_: bool = False) -> str:
+    if n <= FOLD_ROWS:
+        return f"<h4>{html.escape(title)}</h4>{inner}"
+    return (f"<details{' open' if open_ else ''}><summary>{html.escape(title)} ({n} rows)"
+            f"</summary>{inner}</details>")
+
+
+def _img(name: str, cap: str, data: bytes) -> str:
+    return (f"<figure><img class='fig' alt='{html.escape(cap)}' "
+            f"src='data:image/png;base64,{base64.b64encode(data).decode()}'>"
+            f"<figcaption>{html.escape(cap)}</figcaption></figure>")
 
 
 def _html(res: ComparisonResult, figs: _Figures) -> str:
-    def table(sel: list[Metric]) -> str:
-        head = "".join(f"<th>{html.escape(h)}</th>" for h in _HEAD)
-        body = []
-        for r, m in zip(_rows(sel), sel):
-            cls = "" if m.passed is None else ("pass" if m.passed else "fail")
-            body.append(f"<tr class='{cls}'>" + "".join(f"<td>{html.escape(c)}</td>" for c in r)
-                        + "</tr>")
-        return f"<table><thead><tr>{head}</tr></thead><tbody>{''.join(body)}</tbody></table>"
-
-    fig_html = "".join(
-        f"<figure><img class='fig' alt='{html.escape(cap)}' "
-        f"src='data:image/png;base64,{base64.b64encode(data).decode()}'>"
-        f"<figcaption>{html.escape(cap)}</figcaption></figure>" for name, cap, data in figs.items)
-    verdict = "PASSED" if res.passed else "FAILED"
+    ok = res.passed
+    summ = _html_table(_SUMMARY_HEAD, _summary_rows(res), cls="summary", tid="summary",
+                       row_classes=["pass" if g.passed else "fail" for g in res.groups()])
+    chart = figs.items.get("summary")
+    parts = [f"<section id='summary-section'><h2>Summary</h2><div class='row'>"
+             f"<div class='tables'>{summ}<p class='intro'>{html.escape(_INTRO)}</p></div>"
+             + (f"<div class='figs'>{_img(*chart)}</div>" if chart else "")
+             + "</div></section>"]
+    for g in res.groups():
+        fig_html = "".join(_img(*f) for f in _group_figures(g.group, figs))
+        tabs = []
+        if g.group == "cycle" and res.tables.get("passive"):
+            head, body = _passive_rows(res)
+            tabs.append("<h4>Passive deflection, side by side (no verdict)</h4>"
+                        + _html_table(head, body, tid="passive"))
+        if g.group == "diagram" and res.tables.get("special_points"):
+            head, body = _special_rows(res)
+            tabs.append("<h4>How far each special point moves (V, and shift relative to the "
+                        "Lagrangian variant)</h4>"
+                        + _html_table(head, body, tid="special-points"))
+        for kind in ("checked", "model-form", "sensitivity"):
+            sel = res.of(g.group, kind)
+            if not sel:
+                continue
+            rc = [("pass" if m.passed else "fail") if m.kind == "checked" else "" for m in sel]
+            t = _html_table(_HEAD[kind], [_row(m) for m in sel], cls=f"metrics {kind}",
+                            row_classes=rc)
+            tabs.append(_fold(_KIND_TITLE[kind], t, len(sel),
+                              open_=(kind == "checked" and not g.passed)))
+        parts.append(f"<section id='group-{g.group}'><h2>{html.escape(g.title)}</h2>"
+                     f"<p>{html.escape(_GROUP_TEXT[g.group])}</p><div class='row'>"
+                     f"<div class='figs'>{fig_html}</div><div class='tables'>{''.join(tabs)}"
+                     "</div></div></section>")
+    timing_rows = [[k, f"{v:.1f}"] for k, v in res.timings.items()]
+    parts.append(_fold("Timings [s]", _html_table(["stage", "seconds"], timing_rows),
+                       len(timing_rows)))
+    n_fig = len(figs.items)
     return f"""<!DOCTYPE html>
 <html lang="en"><head><meta charset="utf-8">
 <title>mlg-shimmy cross-validation report</title>
 <style>
-body {{ font-family: sans-serif; margin: 2em; max-width: 1400px; }}
-table {{ border-collapse: collapse; font-size: 12px; margin-bottom: 2em; }}
-td, th {{ border: 1px solid #ccc; padding: 2px 6px; }}
-tr.pass td:nth-child(8) {{ color: #1a7f37; font-weight: bold; }}
+body {{ font-family: sans-serif; margin: 1.5em; max-width: 1500px; }}
+table {{ border-collapse: collapse; font-size: 12px; margin-bottom: 1em; }}
+td, th {{ border: 1px solid #ccc; padding: 2px 6px; vertical-align: top; }}
+th {{ background: #f3f3f3; }}
+tr.pass td:nth-last-child(2), table.summary tr.pass td:last-child
+  {{ color: #1a7f37; font-weight: bold; }}
 tr.fail td {{ background: #ffe5e5; }}
-figure {{ margin: 1em 0 2em 0; }} img.fig {{ max-width: 100%; }}
-.verdict {{ font-size: 1.3em; font-weight: bold; color: {'#1a7f37' if res.passed else '#c00'}; }}
+.row {{ display: flex; flex-wrap: wrap; gap: 1.5em; align-items: flex-start; }}
+.figs {{ flex: 1 1 480px; max-width: 640px; }} .tables {{ flex: 2 1 560px; min-width: 0;
+  overflow-x: auto; }}
+figure {{ margin: 0 0 1em 0; }} img.fig {{ max-width: 100%; }}
+figcaption {{ font-size: 11px; color: #555; }}
+details summary {{ cursor: pointer; font-weight: bold; margin: 0.6em 0; }}
+.verdict {{ font-size: 1.25em; font-weight: bold; color: {'#1a7f37' if ok else '#c00'}; }}
+.intro {{ font-size: 13px; }}
 </style></head><body>
-<h1>Cross-validation: reduced model against multibody model</h1>
-<p class="verdict">{verdict}: {len(res.checked)} checked metrics, {len(res.failures())} outside
-tolerance; {len(res.metrics) - len(res.checked)} sensitivities.
+<h1>Cross-validation: reduced models against the multibody model</h1>
+<p class="verdict" id="verdict" data-passed="{str(ok).lower()}"
+ data-n-checked="{len(res.checked)}">{html.escape(_verdict(res))}
 Run time {res.timings.get('total', 0):.0f} s.</p>
-<p>{html.escape(_INTRO)}</p><p>{html.escape(_EXPLAIN)}</p>
-<div id="figure-check">figures not checked</div>
-<h2>Checked metrics (matched masses, no gyroscopic effect)</h2>{table(res.checked)}
-<h2>Sensitivities (other configurations)</h2>
-{table([m for m in res.metrics if m.passed is None])}
-<h2>Figures</h2>{fig_html}
+{''.join(parts)}
+<div id="figure-check" hidden data-expected="{n_fig}">figures not checked</div>
 <script>
 window.addEventListener('load', function () {{
   var imgs = document.querySelectorAll('img.fig'), ok = 0;

@@ -2,25 +2,29 @@
 
 :class:`MultibodyBackend` offers the same calls as ``mlg_shimmy.backends.ReducedBackend``:
 ``linear`` (straight rolling and eigenvalues, JSON with the reduced model's keys),
-``simulate`` (a :class:`reduced_model.SimulationResult`), ``hopf`` (Hopf points in V, as the
-engine's :class:`~reduced_model.continuation.HopfPoint`), ``branch`` (all periodic-orbit
-branches in V, a :class:`reduced_model.bifurcation.BifurcationDiagram`) and ``hopf_curves``
-(Hopf curves in (V, Fz)). Built Exudyn systems are cached per geometry
-(:data:`multibody.build.GEOMETRIC_FIELDS`), so a sweep over V and Fz, or over stiffness,
-damping and tyre constants, reuses one system; :meth:`MultibodyBackend.problem` shares that
-cache with the continuation problem.
+``simulate`` (a :class:`reduced_model.SimulationResult`), ``hopf`` (a
+:class:`reduced_model.bifurcation.HopfScan` of the engine's HopfPoint), ``branch`` (all
+periodic-orbit branches in V, a :class:`reduced_model.bifurcation.BifurcationDiagram`),
+``hopf_curves`` and ``diagram`` (Hopf curves in (V, Fz)). Built Exudyn systems are cached per
+geometry (:data:`multibody.build.GEOMETRIC_FIELDS`), so a sweep over V and Fz, or over
+stiffness, damping and tyre constants, reuses one system; :meth:`MultibodyBackend.problem`
+shares that cache with the continuation problem.
 """
 
 from __future__ import annotations
 
 from collections.abc import Mapping, Sequence
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
-from reduced_model.bifurcation import BifurcationDiagram
-from reduced_model.continuation import HopfCurve, HopfPoint, Window
+from reduced_model.bifurcation import BifurcationDiagram, HopfScan
+from reduced_model.continuation import HopfCurve, Window
+from reduced_model.continuation.settings import worst_status
 from reduced_model.errors import ParameterError
 from reduced_model.parameters import V_MIN_DEFAULT, Parameters, validate_operating_point
 from reduced_model.timeseries import Impulse, SimulationResult
+
+if TYPE_CHECKING:
+    from reduced_model.diagram2d import Diagram2D
 
 from .build import GearModel, geometry_key
 from .linear import MultibodyLinearAnalysis, linear_analysis
@@ -94,24 +98,25 @@ class MultibodyBackend:
                                 aligning=self.aligning, models=self._models)
 
     def hopf(self, params: Parameters, Fz: float, v_min: float = V_MIN_DEFAULT,
-             v_max: float = 350.0, progress: bool = False) -> list[HopfPoint]:
-        """Hopf points of straight rolling in V at fixed Fz [N] over [v_min, v_max] [m/s]:
-        the engine's :class:`~reduced_model.continuation.HopfPoint` (V in ``param``,
-        ``freq_hz``, ``lyapunov``, ``dominant_dof``, ``mode_family``), in order of V."""
+             v_max: float = 350.0, progress: bool = False) -> HopfScan:
+        """Straight rolling in V at fixed Fz [N] over [v_min, v_max] [m/s] and its Hopf
+        points: a :class:`reduced_model.bifurcation.HopfScan` whose ``hopf`` are the engine's
+        :class:`~reduced_model.continuation.HopfPoint` (V in ``param``, ``freq_hz``,
+        ``lyapunov``, ``dominant_dof``, ``mode_family``), in order of V."""
         from .bifurcation import hopf_points
 
-        return list(hopf_points(self.problem(params), Fz, v_min, v_max,
-                                progress=progress).hopf)
+        return hopf_points(self.problem(params), Fz, v_min, v_max, progress=progress)
 
     def branch(self, params: Parameters, Fz: float, v_min: float = V_MIN_DEFAULT,
                v_max: float = 350.0, *, ntst: int = 40, ncol: int = 4, isolas: bool = True,
-               progress: bool = False) -> BifurcationDiagram:
+               max_steps: int = 800, progress: bool = False) -> BifurcationDiagram:
         """All periodic-orbit branches in V at Fz [N] (from every Hopf point and, with
         ``isolas``, from orbits found by multibody simulation)."""
         from .bifurcation import bifurcation_diagram
 
         return bifurcation_diagram(self.problem(params), Fz, v_min, v_max, ntst=ntst,
-                                   ncol=ncol, isolas=isolas, progress=progress)
+                                   ncol=ncol, isolas=isolas, max_steps=max_steps,
+                                   progress=progress)
 
     def hopf_curves(self, params: Parameters, window: Window, fz_seeds: Sequence[float],
                     progress: bool = False) -> tuple[HopfCurve, ...]:
@@ -123,3 +128,32 @@ class MultibodyBackend:
         seeds = [h for fz in fz_seeds for h in hopf_points(prob, fz, window.a_min,
                                                            window.a_max).hopf]
         return hopf_curves(prob, seeds, window, progress=progress)
+
+    def diagram(self, params: Parameters, *, v_min: float = V_MIN_DEFAULT,
+                v_max: float = 350.0, fz_min: float = 0.0, fz_max: float = 1e6,
+                n_slices: int = 8, ntst: int = 20, workers: int = 1,
+                progress: bool = False) -> Diagram2D:
+        """The Hopf curves of the (V, Fz) diagram (Fig. 11) with their codimension-two points,
+        seeded by the Hopf points of ``n_slices`` Fz slices (``ntst`` and ``workers`` are
+        accepted for the CLI and unused). Curves of periodic orbits (folds, torus points) and
+        the regions are not computed for the multibody model: each of its cycle branches
+        takes 20-60 s, a full diagram hours (docs/multibody.md)."""
+        import time
+
+        from reduced_model.diagram2d import Diagram2D
+
+        from .bifurcation import codim2_points
+
+        t0 = time.perf_counter()
+        window = Window(v_min, v_max, fz_min, fz_max)
+        dz = (fz_max - fz_min) / n_slices
+        curves = self.hopf_curves(params, window, [fz_min + (k + 0.5) * dz
+                                                   for k in range(n_slices)], progress)
+        status = worst_status([c.status for c in curves])
+        return Diagram2D(params=params, window=window, hopf_curves=curves, lpc_curves=(),
+                         tr_curves=(), codim2=codim2_points(curves, window),
+                         slices=(), boundary=(),
+                         notes=(f"{self.name} model ({self.mass} masses, gyroscopic "
+                                f"{self.gyroscopic}): Hopf curves only",),
+                         timings={"total": time.perf_counter() - t0}, status=status,
+                         message="" if status == "completed" else "a Hopf curve stopped early")

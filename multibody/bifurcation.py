@@ -36,7 +36,7 @@ from reduced_model.continuation.settings import worst_status
 from reduced_model.discovery import OrbitSearch, periodic_branches
 from reduced_model.errors import ConvergenceError, ParameterError
 from reduced_model.parameters import V_MIN_DEFAULT
-from reduced_model.proximity import on_any_curve, same_curve
+from reduced_model.proximity import SAME_POINT_TOL, on_any_curve, same_curve
 
 from .problem import MultibodyProblem
 
@@ -151,18 +151,20 @@ def bifurcation_diagram(problem: MultibodyProblem, Fz: float, v_min: float = V_M
                               message=message)
 
 
-def hopf_curves(problem: MultibodyProblem, seeds: Sequence[HopfPoint], window: Window, *,
+def hopf_curves(problem: ODEProblem, seeds: Sequence[HopfPoint], window: Window, *,
                 max_steps: int | None = None, notes: list[str] | None = None,
                 progress: bool = False) -> tuple[HopfCurve, ...]:
     """The Hopf curves in (V, Fz) through ``seeds`` (Hopf points in V of some Fz slices,
-    e.g. ``hopf_points(problem, Fz).hopf`` for a few Fz), each curve once.
+    e.g. ``hopf_points(problem, Fz).hopf`` for a few Fz, bound to their problem), each curve
+    once. Any problem with parameters 'V' and 'Fz' will do (the multibody or the reduced
+    model), so that both are seeded and followed the same way.
 
     A seed that lies on a curve already computed (:func:`reduced_model.proximity.
     on_any_curve`, window units) is skipped; a curve that repeats an earlier one
     (:func:`reduced_model.proximity.same_curve`) is dropped. Failures are appended to
     ``notes``.
     """
-    problem = _problem(problem)
+    problem.index("V"), problem.index("Fz")
     out: list[HopfCurve] = []
     scales = window.scales
     settings = ContinuationSettings(window=window, max_steps=max_steps)
@@ -172,7 +174,7 @@ def hopf_curves(problem: MultibodyProblem, seeds: Sequence[HopfPoint], window: W
             continue
         try:
             c = continuation(h, ("V", "Fz"), settings=settings, direction="both",
-                             progress=progress)
+                             progress=progress, problem=problem)
         except (ConvergenceError, ParameterError, np.linalg.LinAlgError) as exc:
             if notes is not None:
                 notes.append(f"Hopf curve from (V, Fz) = ({V:.4g}, {Fz:.4g}): {exc}")
@@ -180,3 +182,18 @@ def hopf_curves(problem: MultibodyProblem, seeds: Sequence[HopfPoint], window: W
         if not any(same_curve(c, o, scales) for o in out):
             out.append(c)
     return tuple(out)
+
+
+def codim2_points(curves: Sequence[HopfCurve], window: Window) -> tuple:
+    """The codimension-two points of ``curves``, each once (points of one type closer than
+    :data:`reduced_model.proximity.SAME_POINT_TOL` in window units are one point; a curve
+    continued both ways from a seed lists a point near the seed twice)."""
+    out: list = []
+    sa, sb = window.scales
+    for p in sorted((p for c in curves for p in c.special_points), key=lambda p: (p.type, p.a)):
+        if any(q.type == p.type and math.hypot((q.a - p.a) / sa, (q.b - p.b) / sb)
+               < SAME_POINT_TOL for q in out):
+            continue
+        out.append(p)
+    return tuple(out)
+

@@ -11,6 +11,7 @@ from .._common import (Incomplete, add_geometry_options, add_max_steps_option,
                        check_outputs, check_v_window, finish, nonneg_float,
                        parameters_from_args, print_json, progress_enabled, run_guarded,
                        write_json)
+from ..backends import add_model_options, backend_from_args
 
 #: Files written into --out DIR.
 OUT_NPZ, OUT_JSON = "branches.npz", "branches.json"
@@ -32,6 +33,7 @@ def register(sub: "argparse._SubParsersAction") -> None:
                    help="skip the search for isolas by simulation")
     add_out_option(p, f"{OUT_NPZ} (the diagram, with its status) and {OUT_JSON} (its summary)")
     add_plot_option(p, "plot max psi and max delta~ against V")
+    add_model_options(p)
     add_progress_option(p)
     p.add_argument("--json", action="store_true",
                    help="print a JSON list of branches with special_points and stable_intervals")
@@ -39,15 +41,14 @@ def register(sub: "argparse._SubParsersAction") -> None:
 
 
 def _run(args: argparse.Namespace) -> int:
-    from reduced_model.bifurcation import bifurcation_diagram
-
     check_v_window(args)
     check_envelope("--fz", fz=args.fz)
     check_outputs(args, (OUT_NPZ, OUT_JSON))
     params = parameters_from_args(args)
-    d = bifurcation_diagram(params, args.fz, args.v_min, args.v_max, ntst=args.ntst,
-                            ncol=args.ncol, isolas=not args.no_isolas,
-                            max_steps=args.max_steps, progress=progress_enabled(args))
+    d = backend_from_args(args).branch(params, args.fz, args.v_min, args.v_max,
+                                       ntst=args.ntst, ncol=args.ncol,
+                                       isolas=not args.no_isolas, max_steps=args.max_steps,
+                                       progress=progress_enabled(args))
     saved = ""
     if args.out:
         out = Path(args.out)

@@ -12,6 +12,7 @@ from .._common import (Incomplete, Interrupted, add_fz_window, add_geometry_opti
                        add_progress_option, add_v_window, check_fz_window, check_outputs,
                        check_v_window, finish, int_option, mus_from_args, parameters_from_args,
                        print_json, progress_enabled, run_guarded)
+from ..backends import add_model_options, backend_from_args
 
 #: Default collocation mesh of the diagrams' slices (their curves use 25 intervals).
 DIAGRAM_NTST = 20
@@ -50,6 +51,8 @@ def register(sub: "argparse._SubParsersAction") -> None:
     add_geometry_options(p)
     _window_options(p)
     _workers_option(p, "processes for the slices")
+    add_model_options(p, note="multibody: the Hopf curves only, seeded on --slices slices "
+                              "(its cycle branches take 20-60 s each)")
     add_out_option(p, "mu_<mu>.npz (the diagram, with its status; the atlas reads it)")
     add_plot_option(p, "plot curves and regions (and the Hopf frequency panel)")
     add_progress_option(p)
@@ -83,8 +86,12 @@ def _run_diagram(args: argparse.Namespace) -> int:
     params = parameters_from_args(args)
     target = panel_path(args.out, params.mu) if args.out else None
     check_outputs(args, (target.name,) if target is not None else ())
-    d = two_parameter_diagram(params, workers=args.workers, progress=progress_enabled(args),
-                              **kwargs)
+    if args.model == "multibody":   # Hopf curves only (see MultibodyBackend.diagram)
+        d = backend_from_args(args).diagram(params, workers=args.workers,
+                                            progress=progress_enabled(args), **kwargs)
+    else:
+        d = two_parameter_diagram(params, workers=args.workers,
+                                  progress=progress_enabled(args), **kwargs)
     if target is not None:
         d.save(str(target))
     try:

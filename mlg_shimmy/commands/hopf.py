@@ -32,9 +32,10 @@ def _run(args: argparse.Namespace) -> int:
     check_envelope("--fz", fz=args.fz)
     params = parameters_from_args(args)
     backend = backend_from_args(args)
-    records = backend.hopf(params, args.fz, args.v_min, args.v_max, progress_enabled(args))
-    finish(records, finished=f"straight rolling in V up to the point reached, "
-                             f"{len(records)} Hopf point(s) so far")
+    scan = backend.hopf(params, args.fz, args.v_min, args.v_max, progress_enabled(args))
+    records = scan.summary()          # one record per HopfPoint, the same keys for both models
+    finish(scan, finished=f"straight rolling in V up to the point reached, "
+                          f"{len(records)} Hopf point(s) so far")
     if args.json:
         print_json(records)
         return 0

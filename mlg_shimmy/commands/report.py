@@ -29,6 +29,12 @@ def register(sub: "argparse._SubParsersAction") -> None:
     add_out_option(p, "report.html, report.md, summary.json and the figures", default="report")
     add_mu_list_option(p, default=(0.0, 24.0), what="side-stay angles compared")
     add_geometry_options(p, mu=False)
+    p.add_argument("--diagrams", action="store_true",
+                   help="add the bifurcation-diagram section: torus points and folds of cycles "
+                        "of the Fig. 9b and Fig. 13 slices and the Hopf curves at mu = 0 and "
+                        "24 deg in every model (about 15 min on 2 cores; docs/report.md)")
+    p.add_argument("--diagram-workers", type=int, default=2,
+                   help="processes of the diagram section (default 2)")
     add_progress_option(p)
     p.add_argument("--quiet", dest="progress", action="store_false", help=argparse.SUPPRESS)
     p.add_argument("--json", action="store_true", help="print summary.json on stdout")
@@ -56,7 +62,8 @@ def _run(args: argparse.Namespace) -> int:
     mus = tuple(mus_from_args(args))
     base = parameters_from_args(args)
     check_outputs(args, REPORT_FILES)
-    settings = _settings(mus, base)
+    settings = dataclasses.replace(_settings(mus, base), diagrams=args.diagrams,
+                                   diagram_workers=max(1, args.diagram_workers))
     out = Path(args.out)
     try:
         res = run_report(args.out, settings, progress=progress_enabled(args))
@@ -68,11 +75,12 @@ def _run(args: argparse.Namespace) -> int:
         print(json.dumps(res.summary(), indent=2))
         return 0 if res.passed else 1
     print(f"{'PASSED' if res.passed else 'FAILED'}: {len(res.checked)} checked metrics, "
-          f"{len(res.failures())} outside tolerance, "
-          f"{len(res.metrics) - len(res.checked)} sensitivities "
+          f"{len(res.failures())} outside tolerance; "
+          f"{len(res.of(kind='model-form'))} model-form differences and "
+          f"{len(res.of(kind='sensitivity'))} sensitivities without a verdict "
           f"({res.timings.get('total', 0):.0f} s)")
     for m in res.failures():
-        print(f"  FAIL {m.name} ({m.configuration}): reduced {m.reduced:.6g}, multibody "
-              f"{m.multibody:.6g} {m.unit}, difference {m.difference:.3g} > {m.tolerance:.3g}")
+        print(f"  FAIL {m.label} ({m.model}): reference {m.reference:.6g}, {m.model} "
+              f"{m.value:.6g} {m.unit}, difference {m.difference:.3g} > {m.tolerance:.3g}")
     print(f"wrote {out / 'report.html'}, {out / 'report.md'}, {out / 'summary.json'}")
     return 0 if res.passed else 1

@@ -1,0 +1,610 @@
+"""Cross-validation at the level of bifurcation diagrams (issue 12): special points of cycle
+branches and Hopf curves in every model.
+
+What is compared
+----------------
+* **Fig. 9b** (mu = 0, Fz = 4e5 N): the cycle branches from every Hopf point; the interval
+  where psi- and delta-shimmy are both stable (the bistable interval, bounded by torus
+  points) and every TR / LPC / PD point;
+* **Fig. 13** (mu = 24 deg, Fz = 5e5 N): the same, plus the psi-shimmy isola (found by
+  simulation at V = 30 m/s from psi + 10 deg, the start of Fig. 14); the interval where psi-,
+  delta- and beta-shimmy are all stable (the tristable interval: a torus point and a fold of
+  cycles);
+* **Hopf curves** in (V, Fz) at mu = 0 and 24 deg, seeded the same way in every model (the
+  Hopf points of :data:`SEED_FZ`, then of :data:`CHECK_FZ` not yet on a curve); the distance
+  of each Hopf point of the reference on the :data:`CHECK_FZ` slices to each model's curves.
+
+Models: the reference (Lagrangian variant), the paper's equations and each multibody
+configuration. Each (model, slice) or (model, mu) is one job; jobs run on a process pool and
+return plain records (:class:`SliceOutcome`, :class:`CurveOutcome`), so nothing of Exudyn
+crosses a process boundary. Run time: docs/report.md.
+"""
+
+from __future__ import annotations
+
+import math
+import time
+from collections.abc import Sequence
+from concurrent.futures import ProcessPoolExecutor
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from reduced_model.continuation import Window
+from reduced_model.io import load_json, save_json
+from reduced_model.problem import MLGProblem
+from reduced_model.proximity import distance_to_curves, on_any_curve
+
+from .configs import CONFIGURATIONS, Configuration, paper_parameters, reference_parameters
+from .metrics import PAPER_MODEL, REFERENCE_MODEL, Metric
+from .words import fz_words, mu_words
+
+__all__ = [
+    "CHECK_FZ",
+    "DIAGRAM_SLICES",
+    "HOPF_CURVE_MU",
+    "SEED_FZ",
+    "WINDOW",
+    "BranchTrace",
+    "CurveCheck",
+    "CurveOutcome",
+    "DiagramResults",
+    "DiagramSlice",
+    "SliceOutcome",
+    "SpecialRecord",
+    "compute_diagrams",
+    "curve_outcome",
+    "diagram_metrics",
+    "slice_outcome",
+    "special_point_table",
+]
+
+#: The (V, Fz) window of the Hopf curves [m/s, N].
+WINDOW = Window(0.05, 350.0, 0.0, 1e6)
+#: Side-stay angles of the Hopf-curve comparison [deg].
+HOPF_CURVE_MU = (0.0, 24.0)
+#: Fz slices whose Hopf points seed the curves first [N].
+SEED_FZ = (2e5, 5e5, 8e5)
+#: Fz slices whose Hopf points (of the reference) are checked against every model's curves;
+#: points not yet on a curve also seed one [N].
+CHECK_FZ = (1e5, 3e5, 4e5, 6e5, 7e5, 9e5)
+#: Largest distance (window units) at which a reference Hopf point is corrected onto a curve.
+_CORRECT_WITHIN = 0.05
+
+
+@dataclass(frozen=True)
+class DiagramSlice:
+    """A one-parameter slice of the diagram section.
+
+    Attributes
+    ----------
+    name : str
+        'Fig. 9b' or 'Fig. 13'.
+    mu, Fz : float
+        Side-stay angle [deg], vertical force [N].
+    interval : tuple of str
+        The shimmy types whose common stable interval is the slice's feature.
+    interval_name : str
+        What that interval is called ('bistable', 'tristable').
+    isola_v : tuple of float
+        Velocities of the isola search by simulation [m/s] (empty: none).
+    isola_starts : tuple of dict
+        Initial offsets of the isola search (deg).
+    """
+
+    name: str
+    mu: float
+    Fz: float
+    interval: tuple[str, ...]
+    interval_name: str
+    isola_v: tuple[float, ...] = ()
+    isola_starts: tuple[dict, ...] = ()
+
+    @property
+    def where(self) -> str:
+        """'mu 0 deg, Fz 4e5 N'."""
+        return f"{mu_words(self.mu)}, {fz_words(self.Fz)}"
+
+
+DIAGRAM_SLICES: tuple[DiagramSlice, ...] = (
+    DiagramSlice("Fig. 9b", 0.0, 4e5, ("psi", "delta"), "bistable"),
+    DiagramSlice("Fig. 13", 24.0, 5e5, ("psi", "delta", "beta"), "tristable",
+                 isola_v=(30.0,), isola_starts=({"psi": 10.0},)),
+)
+
+
+@dataclass(frozen=True)
+class SpecialRecord:
+    """A special point of a cycle branch.
+
+    Attributes
+    ----------
+    type : str
+        'TR', 'LPC', 'PD' or 'BP'.
+    V : float
+        Velocity [m/s].
+    dof : str
+        Shimmy type of the orbit there.
+    period : float
+        Period [s].
+    delta_max : float
+        Largest |delta| over the orbit [rad] (the model-form difference's small parameter).
+    branch : int
+        Index of the branch in :attr:`SliceOutcome.branches`.
+    """
+
+    type: str
+    V: float
+    dof: str
+    period: float
+    delta_max: float
+    branch: int
+
+
+@dataclass(frozen=True)
+class BranchTrace:
+    """What the figures need of a cycle branch.
+
+    Attributes
+    ----------
+    V : ndarray (M,)
+        Velocity [m/s].
+    psi_max : ndarray (M,)
+        Maximum of psi over each orbit [deg].
+    stable : ndarray (M,)
+        Stability of each orbit.
+    dof : tuple of str
+        Shimmy type of each orbit.
+    origin : str
+        How the branch was started.
+    """
+
+    V: np.ndarray
+    psi_max: np.ndarray
+    stable: np.ndarray
+    dof: tuple[str, ...]
+    origin: str
+
+
+@dataclass(frozen=True)
+class SliceOutcome:
+    """One model's branches on one slice.
+
+    Attributes
+    ----------
+    model : str
+        Model name.
+    slice : str
+        :attr:`DiagramSlice.name`.
+    hopf : tuple of float
+        Hopf points in V [m/s].
+    special : tuple of SpecialRecord
+        TR, LPC, PD and BP points of all branches, in order of V.
+    stable : tuple of (float, float, str)
+        Stable intervals (start, end, shimmy type) [m/s].
+    branches : tuple of BranchTrace
+        The branches.
+    status : str
+        Worst status of the computation.
+    message : str
+        What stopped early, if anything.
+    seconds : float
+        Wall time [s].
+    """
+
+    model: str
+    slice: str
+    hopf: tuple[float, ...]
+    special: tuple[SpecialRecord, ...]
+    stable: tuple[tuple[float, float, str], ...]
+    branches: tuple[BranchTrace, ...]
+    status: str
+    message: str
+    seconds: float
+
+    def common_interval(self, types: Sequence[str]) -> tuple[float, float] | None:
+        """The longest V interval in which every shimmy type of ``types`` is stable."""
+        runs = [[(a, b) for a, b, d in self.stable if d == t] for t in types]
+        if any(not r for r in runs):
+            return None
+        cur = runs[0]
+        for r in runs[1:]:
+            cur = [(max(a, c), min(b, d)) for a, b in cur for c, d in r if min(b, d) > max(a, c)]
+        return max(cur, key=lambda ab: ab[1] - ab[0]) if cur else None
+
+    def point_at(self, V: float) -> SpecialRecord | None:
+        """The special point at V (relative 1e-9), if any: the end of a stable interval."""
+        c = [s for s in self.special if abs(s.V - V) <= 1e-9 * max(1.0, abs(V))]
+        return c[0] if c else None
+
+    def save(self, path: str) -> None:
+        """Write as JSON (atomically)."""
+        save_json(self, path)
+
+    @classmethod
+    def load(cls, path: str) -> SliceOutcome:
+        """Read a file written by :meth:`save`."""
+        return load_json(cls, path)
+
+
+@dataclass(frozen=True)
+class CurveCheck:
+    """A Hopf point of the reference and a model's Hopf curves.
+
+    Attributes
+    ----------
+    Fz, V : float
+        The reference's Hopf point [N], [m/s].
+    freq_hz : float
+        Its frequency [Hz].
+    polyline : float
+        Distance to the nearest curve as stored (polyline), window units (inf: no curve).
+    corrected : float
+        Distance |V_curve - V| / V-range to the curve's point at the same Fz, found by
+        correcting the nearest stored point on the Hopf defining system (nan if the nearest
+        point is further than 0.05 or the correction failed or found another mode).
+    seeded : bool
+        Whether this point seeded a curve of the model itself (then the curve passes through
+        the model's own Hopf point at this Fz by construction).
+    """
+
+    Fz: float
+    V: float
+    freq_hz: float
+    polyline: float
+    corrected: float
+    seeded: bool
+
+
+@dataclass(frozen=True)
+class CurveOutcome:
+    """One model's Hopf curves at one mu.
+
+    Attributes
+    ----------
+    model : str
+        Model name.
+    mu : float
+        Side-stay angle [deg].
+    curves : tuple of ndarray (M, 2)
+        (V [m/s], Fz [N]) of each curve.
+    codim2 : tuple of (str, float, float)
+        Codimension-two points (type, V, Fz).
+    checks : tuple of CurveCheck
+        The reference's Hopf points of :data:`CHECK_FZ` against these curves.
+    status, message : str
+        Worst status of the curves, and the notes.
+    seconds : float
+        Wall time [s].
+    """
+
+    model: str
+    mu: float
+    curves: tuple[np.ndarray, ...]
+    codim2: tuple[tuple[str, float, float], ...]
+    checks: tuple[CurveCheck, ...]
+    status: str
+    message: str
+    seconds: float
+
+
+@dataclass(frozen=True)
+class DiagramResults:
+    """Every model's slices and Hopf curves.
+
+    Attributes
+    ----------
+    slices : tuple of SliceOutcome
+    curves : tuple of CurveOutcome
+    models : tuple of (str, str)
+        (model name, kind) in report order: the reference, the paper's equations, each
+        multibody configuration.
+    """
+
+    slices: tuple[SliceOutcome, ...]
+    curves: tuple[CurveOutcome, ...]
+    models: tuple[tuple[str, str], ...] = field(default=())
+
+    def slice_of(self, model: str, name: str) -> SliceOutcome | None:
+        """One model's outcome on one slice."""
+        return next((s for s in self.slices if s.model == model and s.slice == name), None)
+
+    def curves_of(self, model: str, mu: float) -> CurveOutcome | None:
+        """One model's Hopf curves at one mu."""
+        return next((c for c in self.curves if c.model == model and c.mu == mu), None)
+
+    def save(self, path: str) -> None:
+        """Write as JSON (atomically)."""
+        save_json(self, path)
+
+    @classmethod
+    def load(cls, path: str) -> DiagramResults:
+        """Read a file written by :meth:`save`."""
+        return load_json(cls, path)
+
+
+# ---------------------------------------------------------------------------- jobs
+def _problem(model: str, mu: float):
+    """The continuation problem of a model at mu (built in the process that runs the job)."""
+    if model == REFERENCE_MODEL:
+        return MLGProblem(reference_parameters(mu))
+    if model == PAPER_MODEL:
+        return MLGProblem(paper_parameters(mu))
+    from multibody import MultibodyProblem
+
+    cfg = next(c for c in CONFIGURATIONS if c.model == model)
+    return MultibodyProblem(paper_parameters(mu), mass=cfg.mass, gyroscopic=cfg.gyroscopic)
+
+
+def slice_outcome(model: str, spec: DiagramSlice, *, ntst: int = 40,
+                  max_steps: int = 800) -> SliceOutcome:
+    """All cycle branches of ``model`` on the slice ``spec`` (same settings in every model)."""
+    t0 = time.perf_counter()
+    prob = _problem(model, spec.mu)
+    kw = dict(ntst=ntst, ncol=4, isolas=bool(spec.isola_v), max_steps=max_steps,
+              isola_v=list(spec.isola_v) or None, isola_starts=tuple(spec.isola_starts))
+    if isinstance(prob, MLGProblem):
+        from reduced_model.bifurcation import bifurcation_diagram
+
+        d = bifurcation_diagram(prob.params, spec.Fz, **kw)
+    else:
+        from multibody.bifurcation import bifurcation_diagram
+
+        d = bifurcation_diagram(prob, spec.Fz, **kw)
+    special, traces = [], []
+    for k, (br, origin) in enumerate(zip(d.branches, d.origins)):
+        ipsi = br.observable_names.index("psi")
+        traces.append(BranchTrace(V=np.asarray(br.param), psi_max=np.asarray(br.maxima[:, ipsi]),
+                                  stable=np.asarray(br.stable), dof=tuple(br.dominant_dof),
+                                  origin=origin))
+        for s in br.special_points:
+            if s.type not in ("TR", "LPC", "PD", "BP"):
+                continue
+            dmax = float(np.max(np.abs(np.asarray(s.profile)[:, 1]))) if np.size(
+                s.profile) else math.nan
+            special.append(SpecialRecord(type=s.type, V=float(s.param), dof=s.dominant_dof,
+                                         period=float(s.period), delta_max=dmax, branch=k))
+    special.sort(key=lambda r: r.V)
+    return SliceOutcome(model=model, slice=spec.name, hopf=tuple(h.param for h in d.hopf.hopf),
+                        special=tuple(special),
+                        stable=tuple((float(a), float(b), t) for a, b, t in d.stable_intervals()),
+                        branches=tuple(traces), status=str(d.status), message=d.message,
+                        seconds=time.perf_counter() - t0)
+
+
+def curve_outcome(model: str, mu: float, *, max_steps: int = 2000) -> CurveOutcome:
+    """The Hopf curves of ``model`` at mu in :data:`WINDOW`, and the reference's Hopf points
+    of :data:`CHECK_FZ` against them."""
+    from multibody.bifurcation import codim2_points, hopf_curves, hopf_points
+    from reduced_model.bifurcation import hopf_points as reduced_hopf_points
+    from reduced_model.continuation.equilibria import locate_hopf
+
+    t0 = time.perf_counter()
+    prob = _problem(model, mu)
+    notes: list[str] = []
+
+    def points(fz: float):
+        if isinstance(prob, MLGProblem):
+            return list(reduced_hopf_points(prob.params, fz, WINDOW.a_min, WINDOW.a_max).hopf)
+        return list(hopf_points(prob, fz, WINDOW.a_min, WINDOW.a_max).hopf)
+
+    seeds = [h for fz in SEED_FZ for h in points(fz)]
+    check_own = {fz: points(fz) for fz in CHECK_FZ}
+    curves = list(hopf_curves(prob, seeds, WINDOW, max_steps=max_steps, notes=notes))
+    seeded: set[tuple[float, float]] = set()
+    for fz in CHECK_FZ:
+        for h in check_own[fz]:
+            if on_any_curve(curves, h.param, fz, WINDOW.scales):
+                continue
+            new = hopf_curves(prob, [h], WINDOW, max_steps=max_steps, notes=notes)
+            fresh = [c for c in new if distance_to_curves(curves, float(c.a[len(c.a) // 2]),
+                                                          float(c.b[len(c.b) // 2]),
+                                                          WINDOW.scales) > 4e-3]
+            if fresh:
+                curves += fresh
+                seeded.add((fz, round(h.param, 6)))
+    ref = MLGProblem(reference_parameters(mu))
+    checks = []
+    for fz in CHECK_FZ:
+        for h in reduced_hopf_points(ref.params, fz, WINDOW.a_min, WINDOW.a_max).hopf:
+            dpoly = distance_to_curves(curves, h.param, fz, WINDOW.scales)
+            corr = math.nan
+            if dpoly < _CORRECT_WITHIN:
+                c, k = _nearest(curves, h.param, fz)
+                q = prob.p0.copy()
+                q[prob.index("V")], q[prob.index("Fz")] = c.a[k], fz
+                try:
+                    hh = locate_hopf(prob, c.x[k], q, "V")
+                    if abs(hh.omega - h.omega) < 0.01 * h.omega:
+                        corr = abs(hh.param - h.param) / WINDOW.scales[0]
+                except Exception as exc:  # noqa: BLE001 - recorded, the check then fails
+                    notes.append(f"correcting onto the curve at Fz = {fz:g}: {exc}")
+            own = any(abs(o.param - h.param) < 1e-3 * max(1.0, h.param) and
+                      (fz, round(o.param, 6)) in seeded for o in check_own[fz])
+            checks.append(CurveCheck(Fz=fz, V=float(h.param), freq_hz=float(h.freq_hz),
+                                     polyline=float(dpoly), corrected=float(corr),
+                                     seeded=bool(own)))
+    statuses = {str(c.status) for c in curves}
+    status = "completed" if statuses <= {"completed"} else sorted(statuses - {"completed"})[0]
+    return CurveOutcome(model=model, mu=mu,
+                        curves=tuple(np.column_stack([c.a, c.b]) for c in curves),
+                        codim2=tuple((p.type, float(p.a), float(p.b))
+                                     for p in codim2_points(curves, WINDOW)),
+                        checks=tuple(checks), status=status, message="; ".join(notes),
+                        seconds=time.perf_counter() - t0)
+
+
+def _nearest(curves, V: float, Fz: float):
+    sa, sb = WINDOW.scales
+    best = None
+    for c in curves:
+        d = np.hypot((c.a - V) / sa, (c.b - Fz) / sb)
+        k = int(np.argmin(d))
+        if best is None or d[k] < best[0]:
+            best = (d[k], c, k)
+    return best[1], best[2]
+
+
+def _job(args: tuple) -> SliceOutcome | CurveOutcome:
+    kind, model, what = args
+    if kind == "slice":
+        return slice_outcome(model, what)
+    return curve_outcome(model, what)
+
+
+def compute_diagrams(configurations: Sequence[Configuration] = CONFIGURATIONS, *,
+                     slices: Sequence[DiagramSlice] = DIAGRAM_SLICES,
+                     curve_mu: Sequence[float] = HOPF_CURVE_MU, workers: int = 2,
+                     progress: bool = False) -> DiagramResults:
+    """Every model's slices and Hopf curves (``workers`` processes; 1: in this process)."""
+    models = ((REFERENCE_MODEL, "reference"), (PAPER_MODEL, "model-form")) + tuple(
+        (c.model, c.kind) for c in configurations)
+    jobs = [("slice", m, s) for m, _ in models for s in slices]
+    jobs += [("curves", m, mu) for m, _ in models for mu in curve_mu]
+    # the multibody jobs are the long ones: start them first
+    jobs.sort(key=lambda j: not j[1].startswith("multibody"))
+    bar = None
+    if progress:
+        from tqdm.auto import tqdm
+        bar = tqdm(total=len(jobs), desc="diagram section", unit="job")
+    out: list = []
+    try:
+        if workers > 1:
+            with ProcessPoolExecutor(max_workers=workers) as ex:
+                for r in ex.map(_job, jobs):
+                    out.append(r)
+                    if bar is not None:
+                        bar.update(1)
+        else:
+            for j in jobs:
+                out.append(_job(j))
+                if bar is not None:
+                    bar.update(1)
+    finally:
+        if bar is not None:
+            bar.close()
+    return DiagramResults(slices=tuple(r for r in out if isinstance(r, SliceOutcome)),
+                          curves=tuple(r for r in out if isinstance(r, CurveOutcome)),
+                          models=models)
+
+
+# ---------------------------------------------------------------------------- metrics
+def _match_special(ref: SpecialRecord, cand: Sequence[SpecialRecord]) -> SpecialRecord | None:
+    """The point of the same type and shimmy type nearest in V (within a factor 2)."""
+    same = [s for s in cand if s.type == ref.type and s.dof == ref.dof
+            and 0.5 * ref.V <= s.V <= 2.0 * ref.V]
+    return min(same, key=lambda s: abs(s.V - ref.V)) if same else None
+
+
+def diagram_metrics(res: DiagramResults, slices: Sequence[DiagramSlice] = DIAGRAM_SLICES
+                    ) -> list[Metric]:
+    """The metrics of the diagram section: interval ends, every TR / LPC / PD point of the
+    reference and the Hopf-curve checks, for every model."""
+    metrics: list[Metric] = []
+    compared = [(m, k) for m, k in res.models if m != REFERENCE_MODEL]
+    for spec in slices:
+        ref = res.slice_of(REFERENCE_MODEL, spec.name)
+        if ref is None:
+            continue
+        ri = ref.common_interval(spec.interval)
+        types = "-, ".join(spec.interval[:-1]) + f"- and {spec.interval[-1]}-shimmy"
+        for model, kind in compared:
+            o = res.slice_of(model, spec.name)
+            if o is None:
+                continue
+            oi = o.common_interval(spec.interval)
+            if ri is not None:
+                for end, k in (("lower", 0), ("upper", 1)):
+                    rp = ref.point_at(ri[k])
+                    what = rp.type if rp is not None else "end"
+                    v = oi[k] if oi is not None else math.nan
+                    op = o.point_at(v) if oi is not None else None
+                    est = rp.delta_max if (kind == "model-form" and rp is not None) else None
+                    metrics.append(Metric.make(
+                        f"diagram/{spec.name}/{spec.interval_name}/{end}/{model}",
+                        f"{spec.name} {spec.interval_name} interval ({types} stable, "
+                        f"{spec.where}): {end} end ({what}), V", "diagram", kind, model,
+                        ri[k], v, "m/s", quantity="special_v", estimate=est,
+                        note=f"{model}: "
+                             + (f"{op.type if op else 'end'} at V = {v:.6g} m/s"
+                                if oi is not None else f"no {spec.interval_name} interval")
+                             + (f"; estimate max |delta| on the orbit = {est:.3g} rad"
+                                if est is not None else "")))
+            for i, rp in enumerate(ref.special):
+                if rp.type not in ("TR", "LPC", "PD"):
+                    continue
+                op = _match_special(rp, o.special)
+                est = rp.delta_max if kind == "model-form" else None
+                metrics.append(Metric.make(
+                    f"diagram/{spec.name}/{rp.type}{i + 1}/{model}",
+                    f"{spec.name} {_type_words(rp.type)} ({rp.dof}-shimmy branch) near V "
+                    f"{rp.V:.4g} m/s, {spec.where}: V", "diagram", kind, model, rp.V,
+                    op.V if op is not None else math.nan, "m/s", quantity="special_v",
+                    estimate=est,
+                    note=("matched by type, shimmy type and nearest V" if op is not None else
+                          f"no {rp.type} point of a {rp.dof}-shimmy branch in the {model}")
+                         + (f"; estimate max |delta| on the orbit = {est:.3g} rad"
+                            if est is not None else "")))
+    for mu in sorted({c.mu for c in res.curves}):
+        refc = res.curves_of(REFERENCE_MODEL, mu)
+        for model, kind in compared:
+            o = res.curves_of(model, mu)
+            if o is None:
+                continue
+            for j, ck in enumerate(o.checks):
+                d = ck.corrected if kind == "checked" else ck.polyline
+                metrics.append(Metric.make(
+                    f"diagram/hopf_curves/mu={mu:g}/{j + 1}/{model}",
+                    f"Hopf curves, {mu_words(mu)}: through the reference's Hopf point at V "
+                    f"{ck.V:.4g} m/s, {fz_words(ck.Fz)} (distance)", "diagram", kind, model,
+                    0.0, d, "", quantity="hopf_curve", difference=d,
+                    note=("distance |V_curve - V| / V-range at the point's Fz (nearest curve "
+                          "point corrected on the Hopf defining system)" if kind == "checked"
+                          else "distance to the nearest curve, window units (polyline)")
+                         + ("; this point seeded one of the model's curves" if ck.seeded
+                            else "")
+                         + (f"; reference: {len(refc.curves)} curves" if refc else "")))
+    return metrics
+
+
+def _type_words(t: str) -> str:
+    return {"TR": "torus point", "LPC": "fold of cycles", "PD": "period doubling"}.get(t, t)
+
+
+def special_point_table(res: DiagramResults, slices: Sequence[DiagramSlice] = DIAGRAM_SLICES
+                        ) -> list[dict]:
+    """Rows of the table 'how far each special point moves': each TR / LPC / PD point of the
+    reference (and each interval end), its V in every model and the relative shift."""
+    rows = []
+    models = [m for m, _ in res.models]
+    for spec in slices:
+        ref = res.slice_of(REFERENCE_MODEL, spec.name)
+        if ref is None:
+            continue
+        items = []
+        ri = ref.common_interval(spec.interval)
+        if ri is not None:
+            for end, k in (("lower", 0), ("upper", 1)):
+                rp = ref.point_at(ri[k])
+                items.append((f"{spec.interval_name} interval, {end} end"
+                              + (f" ({rp.type})" if rp else ""), ri[k], ("end", k)))
+        for rp in ref.special:
+            if rp.type in ("TR", "LPC", "PD"):
+                items.append((f"{_type_words(rp.type)}, {rp.dof}-shimmy branch", rp.V, rp))
+        for what, v_ref, key in items:
+            row = {"slice": spec.name, "where": spec.where, "point": what, "V_reference": v_ref,
+                   "models": {}}
+            for m in models:
+                o = res.slice_of(m, spec.name)
+                if o is None:
+                    continue
+                if isinstance(key, tuple):
+                    oi = o.common_interval(spec.interval)
+                    v = oi[key[1]] if oi is not None else math.nan
+                else:
+                    op = _match_special(key, o.special)
+                    v = op.V if op is not None else math.nan
+                row["models"][m] = {"V": v, "shift": (v - v_ref) / v_ref if math.isfinite(v)
+                                    else math.nan}
+            rows.append(row)
+    return rows
