@@ -28,6 +28,7 @@ from reduced_model.continuation import (
     ContinuationSettings,
     HopfCurve,
     HopfPoint,
+    ODEProblem,
     Status,
     Window,
     continuation,
