@@ -20,7 +20,6 @@ import pytest
 from mlg_shimmy.cli import main
 from reduced_model import ParameterError, Parameters, linear_analysis, simulate
 from reduced_model.bifurcation import bifurcation_diagram, hopf_points
-from reduced_model.problem import MLGProblem
 from reduced_model.operations import (
     FZ_SCALE,
     OperatingPath,
@@ -40,6 +39,7 @@ from reduced_model.operations.damper import (
     simulate_below,
 )
 from reduced_model.operations.risk import _risk_intervals, status_along
+from reduced_model.problem import MLGProblem
 
 # --------------------------------------------------------------------------- fixtures
 
@@ -372,7 +372,7 @@ def test_damper_along_takeoff_runs() -> None:
 def test_interrupted_damper_study_gives_no_verdict(monkeypatch) -> None:
     """An interrupt in the confirming analysis stops the study: status interrupted, no c_min,
     null verdict fields, nothing to simulate below."""
-    import reduced_model.operations.damper as damper
+    from reduced_model.operations import damper
 
     calls = []
 

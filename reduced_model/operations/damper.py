@@ -325,11 +325,14 @@ class DamperResult:
     notes : tuple of str
         Failures and skipped seeds.
     status : Status
-        ``completed`` when every path analysis and probe ran to its end; otherwise the worst of
-        their statuses (``interrupted``: the user stopped the study, which ended there). Only
-        a complete study gives a verdict (``c_min``, ``feasible``, ``confirmed``). Curves that
-        stopped early are noted (their status is on each curve): they can only lower a
-        candidate, which the confirming analyses check.
+        The worst status of the work the verdict rests on: the analyses at c_min (1 + margin)
+        for a confirmed minimum (at the smallest damping if there is no shimmy there), the
+        probes that persisted for an infeasible one; ``max_steps`` if ``max_rounds`` ran out
+        before a confirmation, ``failed`` if no curve could be followed, ``interrupted`` if the
+        user stopped the study (which ended there). Only a complete study gives a verdict
+        (``c_min``, ``feasible``, ``confirmed``). Other parts that stopped early (an analysis
+        at a lower damping, a curve that ran into c = 0) are noted: they can only have hidden a
+        seed, i.e. lowered a candidate, which the confirming analyses then catch.
     message : str
         What did not run to its end ('' when complete).
     """
@@ -447,32 +450,21 @@ def _num(x: float) -> float | None:
 
 @dataclass
 class _Ctx:
-    """What the curve runners need: the damper, its window, notes, the status of every part."""
+    """What the curve runners need: the damper, its window, notes."""
 
     damper: str
     c_lo: float
     c_hi: float
     notes: list[str]
     ntst: int = 25
-    statuses: list[Status] = field(default_factory=list)
-    incomplete: list[str] = field(default_factory=list)
 
-    def part(self, what: str, result: Any, *, verdict: bool = True) -> None:
-        """Record the status of a part of the study; an interrupted part stops the study.
-
-        The verdict rests on the path analyses and the probes (``verdict=True``): a curve
-        that stops early (e.g. where it runs into c = 0, the edge of the damper's domain) can
-        only lower the candidate, which the confirming analyses at c* (1 + margin) then
-        catch, so it is noted but leaves the status alone."""
+    def part(self, what: str, result: Any) -> None:
+        """Note a part that did not run to its end; an interrupted part stops the study."""
         status = Status(result.status)
         if status is Status.INTERRUPTED:
-            self.statuses.append(status)
             raise KeyboardInterrupt(f"{what}: interrupted")
         if not status.complete:
-            (self.incomplete if verdict else self.notes).append(
-                f"{what} ({status}): {result.message}")
-        if verdict:
-            self.statuses.append(status)
+            self.notes.append(f"{what} did not run to its end ({status}): {result.message}")
 
 
 class _PlaneProblem(MLGProblem):
@@ -523,7 +515,7 @@ def _curve(problem: ODEProblem, start: HopfPoint | CyclePoint, coord: str,
     except (ConvergenceError, ParameterError, np.linalg.LinAlgError, RuntimeError) as exc:
         ctx.notes.append(f"{what}: {exc}")
         return None
-    ctx.part(what, cv, verdict=False)
+    ctx.part(what, cv)
     p = np.asarray(start.p, float)
     ia, ib = problem.index(located_in), problem.index(other)
     qs = [_with(_with(p, ia, a), ib, b) for a, b in zip(cv.a, cv.b)]
@@ -905,8 +897,8 @@ def _solve(params: Parameters, paths: list[OperatingPath], damper: str, *, c_min
         if _no_shimmy(risks):
             notes.append(f"no shimmy at the smallest damping considered, {damper} = "
                          f"{c_min:g} N m s/rad")
-            return _outcome(ctx, c_min, True, True, _none_point(), persistent, curves, probes,
-                            checks, paths)
+            return _outcome(ctx, _basis(risks, damper, c_now), c_min, True, True, _none_point(),
+                            persistent, curves, probes, checks, paths)
         for rnd in range(max_rounds):
             pr = params.replace(**{damper: c_now})
             for k, (path, risk) in enumerate(zip(paths, risks)):
@@ -945,33 +937,44 @@ def _solve(params: Parameters, paths: list[OperatingPath], damper: str, *, c_min
         if not interrupt.is_interrupt(exc):
             raise
         interrupt.note_interrupt()
-        ctx.statuses.append(Status.INTERRUPTED)
-        ctx.incomplete.insert(0, "interrupted by the user: the study stopped there")
-        return _outcome(ctx, math.nan, False, False, best or _none_point(), persistent,
-                        curves, probes, checks, paths)
+        return _outcome(ctx, [(Status.INTERRUPTED, "interrupted by the user")], math.nan, False,
+                        False, best or _none_point(), persistent, curves, probes, checks, paths)
     feasible = not persistent and best is not None and confirmed
     if persistent:
         notes.append(f"{damper} alone does not remove {sorted(persistent)} up to "
                      f"{c_max:g} N m s/rad")
-    elif not confirmed:
+        basis = [(pb.status, f"probe at s = {pb.s:.4g} of path {pb.path_index}: {pb.message}")
+                 for pb in probes if pb.persistent]
+    elif confirmed:
+        basis = _basis(risks, damper, checks[-1].damping)
+    elif best is None:
+        basis = [(Status.FAILED, notes[-1])]
+    else:
         notes.append(f"not confirmed after {max_rounds} rounds")
-    return _outcome(ctx, best.damping if feasible else math.nan, feasible, confirmed,
+        basis = [(Status.MAX_STEPS, f"{notes[-1]} (raise max_rounds)")]
+    return _outcome(ctx, basis, best.damping if feasible else math.nan, feasible, confirmed,
                     best or _none_point(), persistent, curves, probes, checks, paths)
 
 
-def _outcome(ctx: _Ctx, c_min: float, feasible: bool, confirmed: bool, limiting: LimitingPoint,
-             persistent: set[str], curves: list, probes: list, checks: list,
-             paths: list) -> dict:
-    """The fields of a DamperResult; the verdict is withheld unless every part completed."""
-    status = worst_status(ctx.statuses)
-    message = "; ".join(ctx.incomplete)
+def _basis(risks: Sequence[PathRisk], damper: str, c: float) -> list[tuple[Status, str]]:
+    return [(r.status, f"path {k} at {damper} = {c:.6g}: {r.message}")
+            for k, r in enumerate(risks)]
+
+
+def _outcome(ctx: _Ctx, basis: list[tuple[Status, str]], c_min: float, feasible: bool,
+             confirmed: bool, limiting: LimitingPoint, persistent: set[str], curves: list,
+             probes: list, checks: list, paths: list) -> dict:
+    """The fields of a DamperResult; the verdict is withheld unless every part it rests on
+    (``basis``: statuses and what they are) ran to its end."""
+    status = worst_status([st for st, _ in basis])
+    message = "; ".join(m for st, m in basis if not Status(st).complete)
     if not status.complete:
         ctx.notes.append(f"incomplete ({status}): no verdict; {message}")
         c_min, feasible, confirmed = math.nan, False, False
-    return dict(c_min=c_min, feasible=feasible, confirmed=confirmed, limiting=limiting,
-                persistent=tuple(sorted(persistent)), curves=tuple(curves),
-                probes=tuple(probes), checks=tuple(checks), notes=tuple(ctx.notes),
-                paths=tuple(paths), status=status, message=message)
+    return {"c_min": c_min, "feasible": feasible, "confirmed": confirmed, "limiting": limiting,
+            "persistent": tuple(sorted(persistent)), "curves": tuple(curves),
+            "probes": tuple(probes), "checks": tuple(checks), "notes": tuple(ctx.notes),
+            "paths": tuple(paths), "status": status, "message": message}
 
 
 def minimum_damping_path(params: Parameters, path: OperatingPath, *, damper: str = "c_psi",

@@ -407,9 +407,10 @@ def analyze_path(params: Parameters, path: OperatingPath, *, ntst: int = 40, nco
         return _path_risk(prob, eq, (), (), notes, Status.INTERRUPTED, "interrupted by the user")
     notes += found.notes
     status = worst_status([eq.status, found.status])
-    message = "" if status is Status.COMPLETED else (
-        found.message if found.status is not Status.COMPLETED else
-        f"straight rolling: {eq.message}")
+    parts = [] if eq.status.complete else [f"straight rolling: {eq.message}"]
+    parts += [f"branch from {o}: {b.message}" for b, o in zip(found.branches, found.origins)
+              if not Status(b.status).complete]
+    message = "; ".join(parts) or ("" if status.complete else found.message)
     return _path_risk(prob, eq, found.branches, found.origins, notes, status, message)
 
 
