@@ -34,7 +34,9 @@ print(f"least c_psi without stable shimmy, V in [1, 80] m/s, Fz <= {args.fz_max:
       f"(baseline c_psi = {Parameters().c_psi:g} N m s/rad):")
 for r in study.results:
     lim = r.limiting
-    if r.feasible:
+    if not r.complete:
+        print(f"  mu = {r.params.mu:4g} deg: incomplete ({r.status}), no verdict: {r.message}")
+    elif r.feasible:
         print(f"  mu = {r.params.mu:4g} deg: c_psi = {r.c_min:8.2f} N m s/rad, set by "
               f"{lim.dominant_dof}-shimmy ({lim.type} at V = {lim.V:.2f} m/s, Fz = {lim.Fz:.4g} "
               f"N, {lim.freq_hz:.2f} Hz)")

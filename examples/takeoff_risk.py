@@ -31,7 +31,7 @@ for mu in (0.0, 24.0):
     for e in risk.events:
         print(f"  {e.type:4s} at V = {e.V:8.3f} m/s, Fz = {e.Fz:9.4g} N  "
               f"({e.dominant_dof}, {e.freq_hz:.2f} Hz) {e.detail}")
-    print("  " + risk.table().replace("\n", "\n  "))
+    print("  " + risk.table().replace("\n", "\n  "))   # its last line says if incomplete
     curves = None if args.quick else crossing_curves(risk)
     out = f"{args.prefix}_mu{mu:g}.png"
     save_figure(plot_path_risk(risk, curves=curves), out)

@@ -38,12 +38,9 @@ its top no longer rises. The verification also runs on a line through the refine
 No damping value is ever found by trying values on a grid: every candidate is a located
 point of a continued curve; the path analyses at c* (1 + margin) only confirm it.
 
-Every curve starts from a special point a branch located (a Hopf point of straight rolling or
-of a probe, an LPC or TR point of a cycle branch) and is followed with the engine's verb in
-both directions. A result has a ``status``: a study whose path analyses or probes did not all
-run to their ends gives no verdict (``c_min`` nan, ``feasible`` and ``confirmed``
-False, null in the summary), and an interruption (Ctrl-C) stops the study with status
-``interrupted``.
+Every curve starts from a point a branch located and is followed with the engine's verb in
+both directions. A result has a ``status`` (see :class:`DamperResult`): no verdict comes from
+work that did not run to its end, and an interruption (Ctrl-C) stops the study.
 """
 
 from __future__ import annotations
@@ -56,16 +53,8 @@ from typing import Any
 
 import numpy as np
 
-from ..continuation import (
-    ContinuationSettings,
-    CyclePoint,
-    HopfPoint,
-    OrbitGuess,
-    Status,
-    Window,
-    continuation,
-    interrupt,
-)
+from ..continuation import (ContinuationSettings, CyclePoint, HopfPoint, OrbitGuess, Status,
+                            Window, continuation, interrupt)
 from ..continuation.collocation import CollocationMesh, Discretisation
 from ..continuation.equilibria import locate_hopf
 from ..continuation.problem import ODEProblem
@@ -700,7 +689,7 @@ def _path_seeds(risk: PathRisk, prob: PathProblem, p: np.ndarray, k_path: int, c
             ctx.notes.append(f"path {k_path}: Hopf point at s = {hp.param:.6g} not located")
             continue
         cv = _curve(prob, hp, "s", (0.0, L), ctx, k_path,
-                         f"path {k_path} H s={hp.param:.6g} c={c_now:g}")
+                    f"path {k_path} H s={hp.param:.6g} c={c_now:g}")
         if cv is not None:
             curves.append(cv)
     for kb, br in enumerate(risk.branches):
@@ -717,7 +706,7 @@ def _path_seeds(risk: PathRisk, prob: PathProblem, p: np.ndarray, k_path: int, c
             if _near_existing(curves, sp.type, "s", k_path, sp.param, c_now, L, cscale):
                 continue
             cv = _curve(prob, sp, "s", (0.0, L), ctx, k_path,
-                              f"path {k_path} {sp.type} s={sp.param:.6g} c={c_now:g}")
+                        f"path {k_path} {sp.type} s={sp.param:.6g} c={c_now:g}")
             if cv is not None:
                 curves.append(cv)
 
@@ -770,7 +759,7 @@ def _probes(risk: PathRisk, prob: PathProblem, p: np.ndarray, k_path: int, ctx: 
                                      f"{q[0]:.4g} not located")
                     continue
                 cv = _curve(prob, hp, "s", (0.0, L), ctx, k_path,
-                                 f"path {k_path} probe s={q[0]:.6g} H c={hp.param:.6g}")
+                            f"path {k_path} probe s={q[0]:.6g} H c={hp.param:.6g}")
                 if cv is not None:
                     curves.append(cv)
         elif iv.kind in ("stable_shimmy", "hysteresis") and iv.branch >= 0:
@@ -1041,9 +1030,8 @@ def _top_start(cv: DampingCurve, kind: str, mlg: MLGProblem, p: np.ndarray, damp
     h = cv.top_point
     if h is None:
         return locate_hopf(mlg, cv.top_state, p, damper)
-    if isinstance(h.problem, PathProblem):
-        h = h.problem.plane_point(h)
-    return dataclasses.replace(h, problem=mlg)
+    return dataclasses.replace(h.problem.plane_point(h) if isinstance(h.problem, PathProblem)
+                               else h, problem=mlg)
 
 
 def _ascend(best: LimitingPoint, curves: list[DampingCurve], ctx: _Ctx, params: Parameters,

@@ -43,16 +43,8 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from ..continuation import (
-    ContinuationSettings,
-    CycleBranch,
-    EquilibriumBranch,
-    HopfPoint,
-    Status,
-    Window,
-    continuation,
-    interrupt,
-)
+from ..continuation import (ContinuationSettings, CycleBranch, EquilibriumBranch, HopfPoint,
+                            Status, Window, continuation, interrupt)
 from ..continuation.settings import worst_status
 from ..discovery import OrbitSearch, periodic_branches
 from ..errors import ConvergenceError, ParameterError
