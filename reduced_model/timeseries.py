@@ -361,14 +361,28 @@ class SimulationResult:
         return f"{self.stats.status} at t = {end:g} s"
 
     def check_loaded(self) -> None:
-        """Consistency of a loaded run: t (N,) increasing and x (N, 7), all finite.
+        """Consistency of a loaded run: the parts of the right types, t (N,) increasing and
+        x (N, 7), all finite.
 
         Raises
         ------
         ValueError
             Naming the array at fault.
         """
-        t, x = np.asarray(self.t), np.asarray(self.x)
+        for name, tp in (("params", Parameters), ("stats", SimulationStats)):
+            if not isinstance(getattr(self, name), tp):
+                raise ValueError(f"{name} = {getattr(self, name)!r:.60} is not a "
+                                 f"{tp.__name__}")
+        if not (isinstance(self.impulses, tuple)
+                and all(isinstance(i, Impulse) for i in self.impulses)):
+            raise ValueError(f"impulses = {self.impulses!r:.60} is not a tuple of Impulse")
+        if not isinstance(self.model, str):
+            raise ValueError(f"model = {self.model!r:.60} is not a name")
+        for name in ("V", "Fz"):
+            as_real(getattr(self, name), name)
+        if not (isinstance(self.t, np.ndarray) and isinstance(self.x, np.ndarray)):
+            raise ValueError("t and x must be arrays")
+        t, x = self.t, self.x
         if t.ndim != 1 or t.size < 1:
             raise ValueError(f"t must be a non-empty 1-d array of times, got shape {t.shape}")
         if x.shape != (t.size, 7):

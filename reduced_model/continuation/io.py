@@ -327,9 +327,23 @@ def save_dataclass(obj: Any, path: str | Path) -> None:
     for f in stored_fields(obj):
         meta[f.name] = _split_arrays(getattr(obj, f.name), arrays, f.name)
     meta["__arrays__"] = {k: _manifest_entry(a) for k, a in arrays.items()}
+    atomic_write_bytes(path, _npz_bytes({"__meta__": np.array(json.dumps(meta)), **arrays}))
+
+
+def _npz_bytes(arrays: dict[str, np.ndarray]) -> bytes:
+    """An ``.npz`` archive (what ``numpy.load`` reads): members up to 1 MB deflated, larger ones
+    stored (sampled states do not compress - their low-order bits are noise - and deflating
+    them made saving a long simulation take seconds)."""
     buf = io.BytesIO()
-    np.savez_compressed(buf, __meta__=np.array(json.dumps(meta)), **arrays)
-    atomic_write_bytes(path, buf.getvalue())
+    with zipfile.ZipFile(buf, "w", allowZip64=True) as zf:
+        for key, a in arrays.items():
+            a = np.asanyarray(a)
+            small = a.nbytes <= 1 << 20
+            info = zipfile.ZipInfo(f"{key}.npy", date_time=(1980, 1, 1, 0, 0, 0))
+            info.compress_type = zipfile.ZIP_DEFLATED if small else zipfile.ZIP_STORED
+            with zf.open(info, "w", force_zip64=True) as fh:
+                np.lib.format.write_array(fh, a, allow_pickle=False)
+    return buf.getvalue()
 
 
 def _read_npz(path: str | Path) -> tuple[dict[str, Any], dict[str, np.ndarray]]:
@@ -348,10 +362,16 @@ def _read_npz(path: str | Path) -> tuple[dict[str, Any], dict[str, np.ndarray]]:
             arrays = {k: data[k] for k in files if k != "__meta__"}
     except ResultFileError:
         raise
-    except (zipfile.BadZipFile, zlib.error, EOFError, ValueError, OSError, KeyError) as exc:
+    except MemoryError:
+        raise ResultFileError(path, "corrupted archive (an array claims more memory than "
+                                    "there is)") from None
+    except Exception as exc:  # noqa: BLE001 - whatever a damaged archive raises is its fault
         detail = str(exc).splitlines()[0] if str(exc) else type(exc).__name__
         if "allow_pickle" in detail:
             detail = "it holds pickled objects, which are never loaded"
+        if not isinstance(exc, (zipfile.BadZipFile, zlib.error, EOFError, ValueError, OSError,
+                                KeyError)):
+            detail = f"{type(exc).__name__}: {detail}"
         raise ResultFileError(path, f"truncated or corrupted archive ({detail})") from None
     try:
         meta = json.loads(text)
