@@ -86,3 +86,27 @@ def test_paper_numbers_quote_the_paper() -> None:
             assert val.printed_resolution(mant) * 10 ** exp == pytest.approx(p.resolution), p.key
             if text is not None:
                 assert mant in text, (p.key, mant)
+
+
+def test_cli_check_and_regenerate(tmp_path, doc: str, capsys) -> None:
+    """``mlg-shimmy validate --tiers cheap``: --check exits 1 naming a stale row; writing
+    regenerates it and keeps every other row and the hand-written text."""
+    from mlg_shimmy.cli import main
+
+    stale = doc.replace("| 13.6292 |", "| 13.6276 |")
+    assert stale != doc
+    path = tmp_path / "validation.md"
+    path.write_text(stale, encoding="utf-8")
+    with pytest.raises(SystemExit) as exc:
+        main(["validate", "--tiers", "cheap", "--check", "--out", str(path)])
+    assert exc.value.code == 1
+    assert "linear.beta: document says 13.6276" in capsys.readouterr().out
+    assert main(["validate", "--tiers", "cheap", "--out", str(path)]) == 0
+    new = path.read_text(encoding="utf-8")
+    assert val.document_values(new) == val.document_values(doc)
+    strip = re.compile(r"<!-- BEGIN GENERATED: citation -->.*?<!-- END GENERATED: citation -->",
+                       re.S)
+    assert strip.sub("", new) == strip.sub("", doc)
+    with pytest.raises(SystemExit) as exc:
+        main(["validate", "--tiers", "cheep", "--out", str(path)])
+    assert exc.value.code == 2
