@@ -110,3 +110,14 @@ def test_cli_check_and_regenerate(tmp_path, doc: str, capsys) -> None:
     with pytest.raises(SystemExit) as exc:
         main(["validate", "--tiers", "cheep", "--out", str(path)])
     assert exc.value.code == 2
+
+
+def test_the_tests_the_tables_cite_exist(doc: str) -> None:
+    """Every test named in a row (and in the hand-written tables) is defined."""
+    tests = Path(__file__).resolve().parent
+    names = {r.test for r in val.ROWS if r.test}
+    names |= set(re.findall(r"`(test_\w+::test_\w+)`", doc))
+    for name in names:
+        module, func = name.split("::")
+        assert re.search(rf"^def {func}\(", (tests / f"{module}.py").read_text(),
+                         re.MULTILINE), name
