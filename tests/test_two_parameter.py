@@ -5,6 +5,7 @@ checked against one-parameter continuation and time simulation."""
 from __future__ import annotations
 
 import math
+from pathlib import Path
 
 import numpy as np
 import pytest
@@ -214,6 +215,11 @@ def test_saddle_transitions_of_hopf_curves(hopf_only) -> None:
     assert _ends(hopf_only[22.0]) != _ends(hopf_only[24.0])
     assert _gap_near(hopf_only[21.0], 7.0, 5.1e5, 6.0, 0.6e5) < 0.01
     assert _gap_near(hopf_only[23.0], 9.0, 2.6e5, 8.0, 0.6e5) < 0.01
+    # ... and docs/validation.md says what these diagrams give (staleness of its rows)
+    from reduced_model.validation import mismatches, row_values
+    vals = {k: v for k, v in row_values(hopf_only).items() if k.startswith("fig11.saddle")}
+    assert vals
+    assert not mismatches((Path(__file__).parents[1] / "docs/validation.md").read_text(), vals)
 
 
 def test_diagram_json_contract_and_roundtrip(tmp_path, mu0) -> None:
