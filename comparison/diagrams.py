@@ -31,6 +31,7 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from reduced_model.continuation import Window
+from reduced_model.errors import ConvergenceError, ParameterError
 from reduced_model.io import load_json, save_json
 from reduced_model.problem import MLGProblem
 from reduced_model.proximity import distance_to_curves, on_any_curve
@@ -41,11 +42,13 @@ from .words import fz_words, mu_words
 
 __all__ = [
     "CHECK_FZ",
+    "DIAGRAM_CURVES",
     "DIAGRAM_SLICES",
     "HOPF_CURVE_MU",
     "SEED_FZ",
     "WINDOW",
     "BranchTrace",
+    "CurveSpec",
     "CurveCheck",
     "CurveOutcome",
     "DiagramResults",
@@ -99,6 +102,8 @@ class DiagramSlice:
     interval_name: str
     isola_v: tuple[float, ...] = ()
     isola_starts: tuple[dict, ...] = ()
+    v_min: float = 0.05
+    v_max: float = 350.0
 
     @property
     def where(self) -> str:
@@ -106,11 +111,39 @@ class DiagramSlice:
         return f"{mu_words(self.mu)}, {fz_words(self.Fz)}"
 
 
+@dataclass(frozen=True)
+class CurveSpec:
+    """The Hopf curves of one side-stay angle.
+
+    Attributes
+    ----------
+    mu : float
+        Side-stay angle [deg].
+    window : Window
+        (V [m/s], Fz [N]) window.
+    seed_fz : tuple of float
+        Fz slices whose Hopf points seed the curves first [N].
+    check_fz : tuple of float
+        Fz slices whose Hopf points (of the reference) are checked against every model's
+        curves; points not yet on a curve also seed one [N].
+    ds_max : float, optional
+        Largest step along a curve, in window units (default: the engine's, 0.01).
+    """
+
+    mu: float
+    window: Window
+    seed_fz: tuple[float, ...]
+    check_fz: tuple[float, ...]
+    ds_max: float | None = None
+
+
 DIAGRAM_SLICES: tuple[DiagramSlice, ...] = (
     DiagramSlice("Fig. 9b", 0.0, 4e5, ("psi", "delta"), "bistable"),
     DiagramSlice("Fig. 13", 24.0, 5e5, ("psi", "delta", "beta"), "tristable",
                  isola_v=(30.0,), isola_starts=({"psi": 10.0},)),
 )
+DIAGRAM_CURVES: tuple[CurveSpec, ...] = tuple(CurveSpec(mu, WINDOW, SEED_FZ, CHECK_FZ)
+                                              for mu in HOPF_CURVE_MU)
 
 
 @dataclass(frozen=True)
@@ -346,11 +379,11 @@ def slice_outcome(model: str, spec: DiagramSlice, *, ntst: int = 40,
     if isinstance(prob, MLGProblem):
         from reduced_model.bifurcation import bifurcation_diagram
 
-        d = bifurcation_diagram(prob.params, spec.Fz, **kw)
+        d = bifurcation_diagram(prob.params, spec.Fz, spec.v_min, spec.v_max, **kw)
     else:
         from multibody.bifurcation import bifurcation_diagram
 
-        d = bifurcation_diagram(prob, spec.Fz, **kw)
+        d = bifurcation_diagram(prob, spec.Fz, spec.v_min, spec.v_max, **kw)
     special, traces = [], []
     for k, (br, origin) in enumerate(zip(d.branches, d.origins)):
         ipsi = br.observable_names.index("psi")
@@ -372,52 +405,55 @@ def slice_outcome(model: str, spec: DiagramSlice, *, ntst: int = 40,
                         seconds=time.perf_counter() - t0)
 
 
-def curve_outcome(model: str, mu: float, *, max_steps: int = 2000) -> CurveOutcome:
-    """The Hopf curves of ``model`` at mu in :data:`WINDOW`, and the reference's Hopf points
-    of :data:`CHECK_FZ` against them."""
+def curve_outcome(model: str, spec: CurveSpec, *, max_steps: int = 2000) -> CurveOutcome:
+    """The Hopf curves of ``model`` at ``spec.mu`` in ``spec.window``, and the reference's
+    Hopf points of ``spec.check_fz`` against them."""
     from multibody.bifurcation import codim2_points, hopf_curves, hopf_points
     from reduced_model.bifurcation import hopf_points as reduced_hopf_points
     from reduced_model.continuation.equilibria import locate_hopf
 
     t0 = time.perf_counter()
+    mu, window = spec.mu, spec.window
     prob = _problem(model, mu)
     notes: list[str] = []
 
     def points(fz: float):
         if isinstance(prob, MLGProblem):
-            return list(reduced_hopf_points(prob.params, fz, WINDOW.a_min, WINDOW.a_max).hopf)
-        return list(hopf_points(prob, fz, WINDOW.a_min, WINDOW.a_max).hopf)
+            return list(reduced_hopf_points(prob.params, fz, window.a_min, window.a_max).hopf)
+        return list(hopf_points(prob, fz, window.a_min, window.a_max).hopf)
 
-    seeds = [h for fz in SEED_FZ for h in points(fz)]
-    check_own = {fz: points(fz) for fz in CHECK_FZ}
-    curves = list(hopf_curves(prob, seeds, WINDOW, max_steps=max_steps, notes=notes))
+    seeds = [h for fz in spec.seed_fz for h in points(fz)]
+    check_own = {fz: points(fz) for fz in spec.check_fz}
+    curves = list(hopf_curves(prob, seeds, window, max_steps=max_steps, ds_max=spec.ds_max,
+                              notes=notes))
     seeded: set[tuple[float, float]] = set()
-    for fz in CHECK_FZ:
+    for fz in spec.check_fz:
         for h in check_own[fz]:
-            if on_any_curve(curves, h.param, fz, WINDOW.scales):
+            if on_any_curve(curves, h.param, fz, window.scales):
                 continue
-            new = hopf_curves(prob, [h], WINDOW, max_steps=max_steps, notes=notes)
+            new = hopf_curves(prob, [h], window, max_steps=max_steps, ds_max=spec.ds_max,
+                              notes=notes)
             fresh = [c for c in new if distance_to_curves(curves, float(c.a[len(c.a) // 2]),
                                                           float(c.b[len(c.b) // 2]),
-                                                          WINDOW.scales) > 4e-3]
+                                                          window.scales) > 4e-3]
             if fresh:
                 curves += fresh
                 seeded.add((fz, round(h.param, 6)))
     ref = MLGProblem(reference_parameters(mu))
     checks = []
-    for fz in CHECK_FZ:
-        for h in reduced_hopf_points(ref.params, fz, WINDOW.a_min, WINDOW.a_max).hopf:
-            dpoly = distance_to_curves(curves, h.param, fz, WINDOW.scales)
+    for fz in spec.check_fz:
+        for h in reduced_hopf_points(ref.params, fz, window.a_min, window.a_max).hopf:
+            dpoly = distance_to_curves(curves, h.param, fz, window.scales)
             corr = math.nan
             if dpoly < _CORRECT_WITHIN:
-                c, k = _nearest(curves, h.param, fz)
+                c, k = _nearest(curves, h.param, fz, window)
                 q = prob.p0.copy()
                 q[prob.index("V")], q[prob.index("Fz")] = c.a[k], fz
                 try:
                     hh = locate_hopf(prob, c.x[k], q, "V")
                     if abs(hh.omega - h.omega) < 0.01 * h.omega:
-                        corr = abs(hh.param - h.param) / WINDOW.scales[0]
-                except Exception as exc:  # noqa: BLE001 - recorded, the check then fails
+                        corr = abs(hh.param - h.param) / window.scales[0]
+                except (ConvergenceError, ParameterError, np.linalg.LinAlgError) as exc:
                     notes.append(f"correcting onto the curve at Fz = {fz:g}: {exc}")
             own = any(abs(o.param - h.param) < 1e-3 * max(1.0, h.param) and
                       (fz, round(o.param, 6)) in seeded for o in check_own[fz])
@@ -429,13 +465,13 @@ def curve_outcome(model: str, mu: float, *, max_steps: int = 2000) -> CurveOutco
     return CurveOutcome(model=model, mu=mu,
                         curves=tuple(np.column_stack([c.a, c.b]) for c in curves),
                         codim2=tuple((p.type, float(p.a), float(p.b))
-                                     for p in codim2_points(curves, WINDOW)),
+                                     for p in codim2_points(curves, window)),
                         checks=tuple(checks), status=status, message="; ".join(notes),
                         seconds=time.perf_counter() - t0)
 
 
-def _nearest(curves, V: float, Fz: float):
-    sa, sb = WINDOW.scales
+def _nearest(curves, V: float, Fz: float, window: Window):
+    sa, sb = window.scales
     best = None
     for c in curves:
         d = np.hypot((c.a - V) / sa, (c.b - Fz) / sb)
@@ -454,13 +490,13 @@ def _job(args: tuple) -> SliceOutcome | CurveOutcome:
 
 def compute_diagrams(configurations: Sequence[Configuration] = CONFIGURATIONS, *,
                      slices: Sequence[DiagramSlice] = DIAGRAM_SLICES,
-                     curve_mu: Sequence[float] = HOPF_CURVE_MU, workers: int = 2,
+                     curves: Sequence[CurveSpec] = DIAGRAM_CURVES, workers: int = 2,
                      progress: bool = False) -> DiagramResults:
     """Every model's slices and Hopf curves (``workers`` processes; 1: in this process)."""
     models = ((REFERENCE_MODEL, "reference"), (PAPER_MODEL, "model-form")) + tuple(
         (c.model, c.kind) for c in configurations)
     jobs = [("slice", m, s) for m, _ in models for s in slices]
-    jobs += [("curves", m, mu) for m, _ in models for mu in curve_mu]
+    jobs += [("curves", m, c) for m, _ in models for c in curves]
     # the multibody jobs are the long ones: start them first
     jobs.sort(key=lambda j: not j[1].startswith("multibody"))
     bar = None

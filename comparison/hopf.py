@@ -72,15 +72,35 @@ def match_points(ref: Sequence[HopfPoint], other: Sequence[HopfPoint]
             [j for j in range(len(other)) if j not in mj])
 
 
-def _crossing_speed(mu: float, h: HopfPoint, Fz: float) -> float:
-    """|d Re s / dV| of the critical pair at a Hopf point of the reference [1/m]."""
+def _first_order_shift(mu: float, h: HopfPoint, Fz: float) -> tuple[float, float]:
+    """First-order estimate of how far the paper's equations move a Hopf point of the
+    reference, and the crossing speed.
+
+    With J_l, J_p the Jacobians of straight rolling of the reference and of the paper's
+    equations at the reference's Hopf point (V_h, Fz), J_l v = i omega v and w^H J_l = i omega
+    w^H, the critical eigenvalue moves by ds = w^H (J_p - J_l) v / (w^H v), and the crossing
+    by dV = -Re ds / (d Re s / dV). J_p - J_l holds exactly the O(delta) terms.
+
+    Returns
+    -------
+    (|dV| / V_h, |d Re s / dV| [1/m])
+    """
+    Jl = linear_analysis(reference_parameters(mu), h.param, Fz).jacobian
+    Jp = linear_analysis(paper_parameters(mu), h.param, Fz).jacobian
+    ev, R = np.linalg.eig(Jl)
+    i = int(np.argmin(np.abs(ev - 1j * h.omega)))
+    evl, L = np.linalg.eig(Jl.conj().T)
+    k = int(np.argmin(np.abs(evl + 1j * h.omega)))
+    v, w = R[:, i], L[:, k]
+    ds = (w.conj() @ (Jp - Jl) @ v) / (w.conj() @ v)
     p = reference_parameters(mu)
     dv = 1e-3 * max(h.param, 0.05)
     res = []
     for V in (h.param - dv, h.param + dv):
-        ev = linear_analysis(p, V, Fz).eigenvalues
-        res.append(ev[int(np.argmin(np.abs(ev - 1j * h.omega)))].real)
-    return abs(res[1] - res[0]) / (2 * dv)
+        e = linear_analysis(p, V, Fz).eigenvalues
+        res.append(e[int(np.argmin(np.abs(e - 1j * h.omega)))].real)
+    speed = abs(res[1] - res[0]) / (2 * dv)
+    return (abs(ds.real) / (h.param * speed) if speed > 0 else math.inf), speed
 
 
 def compare_hopf(mu: float, Fz: float, configurations: Sequence[Configuration],
@@ -89,11 +109,11 @@ def compare_hopf(mu: float, Fz: float, configurations: Sequence[Configuration],
     """Hopf points in V over [v_min, v_max] [m/s] at Fz [N] and mu [deg]: velocity,
     frequency and first Lyapunov coefficient of every point, in every model.
 
-    The model-form estimate of a velocity is |delta| of straight rolling times the critical
-    frequency divided by the crossing speed V |d Re s / dV| (an O(delta) relative change of
-    the eigenvalue moves a slow crossing far); of a frequency, |delta|. The first Lyapunov
-    coefficient has no such estimate (the O(delta) terms enter the cubic normal form at
-    leading order).
+    The model-form estimate of a velocity is the first-order shift that the O(delta) terms of
+    the Jacobian give (:func:`_first_order_shift`: an O(delta) change of the eigenvalue moves
+    a slowly crossing pair far); of a frequency, |delta| of straight rolling (the relative
+    size of the neglected terms). The first Lyapunov coefficient has no such estimate (the
+    O(delta) terms enter the cubic normal form at leading order).
     """
     ref_p, paper_p = reference_parameters(mu), paper_parameters(mu)
     ref = list(hopf_points(ref_p, Fz, v_min, v_max).hopf)
@@ -101,11 +121,11 @@ def compare_hopf(mu: float, Fz: float, configurations: Sequence[Configuration],
         (PAPER_MODEL, "model-form", list(hopf_points(paper_p, Fz, v_min, v_max).hopf))]
     for cfg in configurations:
         models.append((cfg.model, cfg.kind,
-                       list(backends[cfg.name].hopf(paper_p, Fz, v_min, v_max))))
+                       list(backends[cfg.name].hopf(paper_p, Fz, v_min, v_max).hopf)))
     metrics: list[Metric] = []
     hp: list[HopfPair] = []
     where = f"{mu_words(mu)}, {fz_words(Fz)}"
-    speed = {i: _crossing_speed(mu, h, Fz) for i, h in enumerate(ref)}
+    shift = {i: _first_order_shift(mu, h, Fz) for i, h in enumerate(ref)}
     for model, kind, pts in models:
         pairs, only_ref, only_other = match_points(ref, pts)
         rows = [(i, j) for i, j in pairs] + [(i, None) for i in only_ref]
@@ -120,13 +140,14 @@ def compare_hopf(mu: float, Fz: float, configurations: Sequence[Configuration],
             f = o.freq_hz if o is not None else math.nan
             l1 = o.lyapunov if o is not None else math.nan
             miss = "" if o is not None else f" (no matching point in the {model})"
-            est_v = (d * h.omega / (h.param * speed[i])) if mf and speed[i] > 0 else None
+            est_v = shift[i][0] if mf else None
             metrics += [
                 Metric.make(f"{tag}/V/{model}", f"{lab}: V", "hopf", kind, model, h.param, v,
                             "m/s", quantity="hopf_v", estimate=est_v,
                             note="velocity of the Hopf point" + miss
-                                 + (f"; estimate |delta| omega / (V |dRe s/dV|) with |delta| "
-                                    f"= {d:.3g} rad" if est_v is not None else "")),
+                                 + (f"; estimate: first-order shift by the O(delta) terms of the "
+                                    f"Jacobian (|delta| = {d:.3g} rad, |dRe s/dV| = "
+                                    f"{shift[i][1]:.3g} 1/m)" if est_v is not None else "")),
                 Metric.make(f"{tag}/frequency/{model}", f"{lab}: frequency", "hopf", kind,
                             model, h.freq_hz, f, "Hz", quantity="hopf_freq",
                             estimate=d if mf else None,

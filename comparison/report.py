@@ -27,8 +27,10 @@ from reduced_model.io import atomic_write_bytes, atomic_write_text, to_jsonable
 from .configs import CONFIGURATIONS, Configuration, reference_parameters
 from .cycles import PAPER_SAMPLES, CycleSample, compare_cycles
 from .diagrams import (
+    DIAGRAM_CURVES,
     DIAGRAM_SLICES,
-    HOPF_CURVE_MU,
+    CurveSpec,
+    DiagramSlice,
     compute_diagrams,
     diagram_metrics,
     special_point_table,
@@ -78,6 +80,10 @@ class ReportSettings:
         on two cores, docs/report.md).
     diagram_workers : int
         Processes of the diagram section.
+    diagram_slices : tuple of DiagramSlice
+        The one-parameter slices of the diagram section.
+    diagram_curves : tuple of CurveSpec
+        The Hopf-curve comparisons of the diagram section.
     """
 
     mu_list: tuple[float, ...] = (0.0, 24.0)
@@ -90,6 +96,8 @@ class ReportSettings:
     hopf_curves: bool = True
     diagrams: bool = False
     diagram_workers: int = 2
+    diagram_slices: tuple[DiagramSlice, ...] = DIAGRAM_SLICES
+    diagram_curves: tuple[CurveSpec, ...] = DIAGRAM_CURVES
 
 
 def _fig_bytes(fig) -> bytes:
@@ -199,23 +207,26 @@ def run_report(out_dir: str | Path = "report", settings: ReportSettings | None =
                              for s, _, ps in passive_rows]
         if settings.diagrams:
             t0 = time.perf_counter()
-            res = compute_diagrams(cfgs, workers=settings.diagram_workers, progress=progress)
-            metrics += diagram_metrics(res)
-            tables["special_points"] = special_point_table(res)
+            res = compute_diagrams(cfgs, slices=settings.diagram_slices,
+                                   curves=settings.diagram_curves,
+                                   workers=settings.diagram_workers, progress=progress)
+            metrics += diagram_metrics(res, settings.diagram_slices)
+            tables["special_points"] = special_point_table(res, settings.diagram_slices)
             tables["diagram_models"] = [m for m, _ in res.models]
             tables["diagram_seconds"] = {f"{o.model} / {o.slice}": o.seconds
                                          for o in res.slices}
             tables["diagram_seconds"].update({f"{o.model} / Hopf curves mu={o.mu:g}": o.seconds
                                               for o in res.curves})
             res.save(str(out / "diagrams.json"))
-            for spec in DIAGRAM_SLICES:
+            for spec in settings.diagram_slices:
                 figs.add(f"slice_{spec.name}", slice_figure(res, spec),
                          f"diagram_{_slug(spec.name)}.png",
                          f"{spec.name} ({spec.where}): the periodic orbits of every model, the "
                          f"{spec.interval_name} interval shaded.")
-            for mu in HOPF_CURVE_MU:
-                figs.add(f"curves_{mu:g}", curves_figure(res, mu), f"hopf_curves_mu{mu:g}.png",
-                         f"Hopf curves at mu = {mu:g} deg in every model.")
+            for cs in settings.diagram_curves:
+                figs.add(f"curves_{cs.mu:g}", curves_figure(res, cs.mu),
+                         f"hopf_curves_mu{cs.mu:g}.png",
+                         f"Hopf curves at mu = {cs.mu:g} deg in every model.")
             timings["diagrams"] = time.perf_counter() - t0
             tick("diagrams")
         figs.add("linear_deviation", linear_deviation_figure(mode_pairs), "linear_deviation.png",
@@ -375,19 +386,14 @@ def _special_rows(res: ComparisonResult) -> tuple[list[str], list[list[str]]]:
     return head, body
 
 
-_GROUP_FIGURES = {"linear": ["linear_deviation"], "hopf": ["hopf_deviation", "hopf_curves_0",
-                                                           "hopf_curves_24"],
-                  "cycle": [], "diagram": ["slice_Fig. 9b", "slice_Fig. 13", "curves_0",
-                                           "curves_24"]}
+#: Figures of each group: keys of :class:`_Figures` (by prefix), in order.
+_GROUP_FIGURES = {"linear": ("linear_deviation",), "hopf": ("hopf_deviation", "hopf_curves_"),
+                  "cycle": ("overlay_",), "diagram": ("slice_", "curves_")}
 
 
 def _group_figures(group: str, figs: _Figures) -> list[tuple[str, str, bytes]]:
-    keys = list(_GROUP_FIGURES.get(group, []))
-    if group == "cycle":
-        keys += [k for k in figs.items if k.startswith("overlay_")]
-    if group == "hopf":
-        keys += [k for k in figs.items if k.startswith("hopf_curves_") and k not in keys]
-    return [figs.items[k] for k in keys if k in figs.items]
+    return [figs.items[k] for pre in _GROUP_FIGURES.get(group, ()) for k in figs.items
+            if k.startswith(pre)]
 
 
 # ---------------------------------------------------------------------------- Markdown

@@ -153,8 +153,9 @@ def bifurcation_diagram(problem: MultibodyProblem, Fz: float, v_min: float = V_M
 
 
 def hopf_curves(problem: ODEProblem, seeds: Sequence[HopfPoint], window: Window, *,
-                max_steps: int | None = None, notes: list[str] | None = None,
-                progress: bool = False) -> tuple[HopfCurve, ...]:
+                max_steps: int | None = None, ds_max: float | None = None,
+                notes: list[str] | None = None, progress: bool = False
+                ) -> tuple[HopfCurve, ...]:
     """The Hopf curves in (V, Fz) through ``seeds`` (Hopf points in V of some Fz slices,
     e.g. ``hopf_points(problem, Fz).hopf`` for a few Fz, bound to their problem), each curve
     once. Any problem with parameters 'V' and 'Fz' will do (the multibody or the reduced
@@ -163,12 +164,12 @@ def hopf_curves(problem: ODEProblem, seeds: Sequence[HopfPoint], window: Window,
     A seed that lies on a curve already computed (:func:`reduced_model.proximity.
     on_any_curve`, window units) is skipped; a curve that repeats an earlier one
     (:func:`reduced_model.proximity.same_curve`) is dropped. Failures are appended to
-    ``notes``.
+    ``notes``. ``max_steps`` and ``ds_max`` (window units) override the engine's defaults.
     """
     problem.index("V"), problem.index("Fz")
     out: list[HopfCurve] = []
     scales = window.scales
-    settings = ContinuationSettings(window=window, max_steps=max_steps)
+    settings = ContinuationSettings(window=window, max_steps=max_steps, ds_max=ds_max)
     for h in seeds:
         V, Fz = float(h.param), float(h.value("Fz"))
         if not window.contains(V, Fz) or on_any_curve(out, V, Fz, scales):

@@ -1,76 +1,138 @@
-"""Cross-validation of the reduced model against the multibody model, and the report."""
+"""Cross-validation of the reduced models against the multibody model, and the report.
+
+The reference is the Lagrangian variant of the reduced equations; the matched multibody model
+is checked against it (tolerances: comparison.metrics), the paper's equations are a
+model-form comparison. The numbers asserted here come from independent computations: the
+reduced kernels (generated from the Lagrangian) against Exudyn's assembled system, and
+first-order perturbation theory against the computed model-form shifts.
+"""
 
 from __future__ import annotations
 
+import dataclasses
 import json
+import math
 import shutil
 import subprocess
 
 import pytest
 
-from comparison import CONFIGURATIONS, ReportSettings, run_report
+from comparison import ReportSettings, run_report
 from comparison.configs import REFERENCE
-from comparison.cycles import PAPER_SAMPLES, compare_cycle, reduced_orbit
+from comparison.cycles import PAPER_SAMPLES, compare_cycles
+from comparison.diagrams import CurveSpec, DiagramSlice
 from comparison.hopf import compare_hopf
 from comparison.linear import compare_linear
+from comparison.metrics import PAPER_MODEL
 from multibody import MultibodyBackend
 from reduced_model import Parameters
+from reduced_model.continuation import Window
+
+LAGRANGIAN = "equations" in [f.name for f in dataclasses.fields(Parameters)]
+pytestmark = pytest.mark.skipif(
+    not LAGRANGIAN, reason="reduced_model.Parameters has no 'equations' option yet: the "
+                           "Lagrangian variant (issue 12 item 3) is the comparison's reference")
 
 
 @pytest.fixture(scope="module")
-def matched() -> MultibodyBackend:
-    return MultibodyBackend(mass="matched", gyroscopic=False)
+def backends() -> dict:
+    return {"matched": MultibodyBackend(mass="matched", gyroscopic=False)}
 
 
-def test_linear_modes_agree_at_mu0(matched) -> None:
-    metrics, pairs = compare_linear(Parameters(mu=0.0), (20.0, 150.0), (2e5, 5e5), REFERENCE,
-                                    matched)
-    assert len(pairs) == 12                              # 3 oscillatory modes x 4 points
-    assert all(m.passed for m in metrics)
-    assert max(p.freq_rel_diff for p in pairs) < 1e-6   # same equations, FD linearisation
-    assert max(p.growth_diff for p in pairs) < 1e-5
+def test_linear_and_hopf_mu24_three_models(backends) -> None:
+    """mu = 24 deg: the matched multibody model equals the Lagrangian variant to 1e-11 in
+    eigenvalues and Hopf velocities (measured 5e-14 and 2e-12) and to 1e-3 in l1 (measured
+    1.1e-4); the paper's equations differ by O(delta): eigenvalues by up to 1.1e-3 (below
+    |delta| of straight rolling there, 5e-4 to 2.9e-3), the Fig. 13 Hopf points by 2.05 %,
+    1.97 % and 0.43 %, which first-order perturbation by the O(delta) terms of the Jacobian
+    predicts to within 5 % of the shift."""
+    lin, _ = compare_linear(24.0, (10.0, 40.0), (1e5, 5e5), (REFERENCE,), backends)
+    hopf, pairs = compare_hopf(24.0, 5e5, (REFERENCE,), backends)
+    checked = [m for m in lin + hopf if m.kind == "checked"]
+    assert len(checked) == 3 + 9 and all(m.passed for m in checked)
+    assert max(m.difference for m in lin if m.kind == "checked") < 1e-11
+    assert max(m.difference for m in hopf if m.kind == "checked" and
+               m.label.endswith(": V")) < 1e-10
+    mf = [m for m in lin if m.kind == "model-form"]
+    assert all(m.model == PAPER_MODEL and m.passed is None and m.tolerance is None for m in mf)
+    assert all(1e-8 < m.difference < m.estimate for m in mf)
+    assert max(m.difference for m in mf) == pytest.approx(1.12e-3, rel=0.01)
+    vs = [m for m in hopf if m.kind == "model-form" and m.label.endswith(": V")]
+    assert [round(m.reference, 4) for m in vs] == [2.7792, 10.3038, 183.2825]
+    assert [round(m.value, 4) for m in vs] == [2.7222, 10.5113, 184.0761]
+    for m in vs:
+        assert m.estimate == pytest.approx(m.difference, rel=0.05)
+    assert {p.family for p in pairs} == {"delta", "beta"}
 
 
-def test_hopf_points_agree_at_mu0_and_gyro_moves_them(matched) -> None:
-    m, pairs = compare_hopf(Parameters(mu=0.0), 2e5, REFERENCE, matched)
-    assert len(pairs) == 2 and all(x.passed for x in m)
-    assert pairs[0].v_reduced == pytest.approx(4.4775, abs=1e-3)
-    assert abs(pairs[0].v_multibody - pairs[0].v_reduced) < 1e-4
-    gyro = [c for c in CONFIGURATIONS if c.name == "matched+gyro"][0]
-    mg, pg = compare_hopf(Parameters(mu=0.0), 2e5, gyro,
-                          MultibodyBackend(mass="matched", gyroscopic=True))
-    assert all(x.passed is None and x.tolerance is None for x in mg)   # a sensitivity
-    shift = [abs(p.v_multibody - p.v_reduced) / p.v_reduced for p in pg]
-    assert max(shift) > 1e-2                 # spinning wheels move the psi-shimmy Hopf points
-
-
-def test_fig7_cycle_agrees(matched) -> None:
-    orbit = reduced_orbit(PAPER_SAMPLES[0])
-    assert orbit.shimmy_type == "psi"
+def test_fig7_cycle_and_passive_deflection(backends) -> None:
+    """Fig. 7 (mu = 0, V = 40 m/s, Fz = 2e5 N): the multibody simulation started on the
+    Lagrangian variant's orbit agrees in type, frequency, psi amplitude and delta~ to 2e-3
+    (RK44 at 1 ms; measured 2e-4). The passive beta~ (twice the shimmy frequency) is a
+    sensitivity: 0.00545 mm in the variant and the multibody model (agreeing to 1e-3;
+    measured 2e-5), 0.0247 mm - 4.5 times more - in the paper's equations, whose O(delta)
+    inertial terms drive it at second order."""
+    metrics, orbit, runs = compare_cycles(PAPER_SAMPLES[0], (REFERENCE,), backends, t_end=6.0)
+    assert orbit.shimmy_type == "psi" and orbit.corrected
     assert orbit.psi_amp_deg == pytest.approx(8.9798, abs=1e-3)
-    metrics, run = compare_cycle(orbit, REFERENCE, matched, t_end=8.0)
-    byname = {m.name.split("/")[-1]: m for m in metrics}
-    assert all(m.passed for m in metrics)
-    assert byname["psi_amplitude"].difference < 2e-3
-    assert byname["frequency"].difference < 1e-3
+    checked = [m for m in metrics if m.kind == "checked"]
+    assert len(checked) == 4 and all(m.passed for m in checked)
+    passive = {m.model: m for m in metrics if "passive" in m.label}
+    assert set(passive) == {PAPER_MODEL, "multibody matched"}
+    assert all(m.passed is None and m.tolerance is None for m in passive.values())
+    ref = passive["multibody matched"].reference
+    assert ref == pytest.approx(0.00545, abs=5e-5)
+    assert passive["multibody matched"].value == pytest.approx(ref, rel=1e-3)
+    assert passive[PAPER_MODEL].value / ref == pytest.approx(4.5, abs=0.2)
+    assert len(runs) == 1 and runs[0].model == "multibody/matched"
+
+
+#: A slice and a Hopf-curve window cheap enough for the test suite: the delta-shimmy branch of
+#: Fig. 9b up to V = 24 m/s (its torus point at 20.02 m/s bounds the stable delta-shimmy) and
+#: the Hopf curves near Fz = 4e5 N at mu = 0.
+TEST_SLICE = DiagramSlice("Fig. 9b delta branch", 0.0, 4e5, ("delta",), "delta-stable",
+                          v_min=7.0, v_max=22.0)
+TEST_CURVES = CurveSpec(0.0, Window(0.05, 20.0, 3.5e5, 4.5e5), (4e5,), (3.8e5, 4.2e5),
+                        ds_max=0.05)
 
 
 @pytest.mark.slow
 def test_report_files_and_browser(tmp_path) -> None:
-    settings = ReportSettings(mu_list=(0.0,), V_grid=(40.0, 150.0), Fz_grid=(2e5, 4e5),
-                              hopf_fz=(2e5,), samples=PAPER_SAMPLES[:1], cycle_t_end=6.0)
+    """The report with its diagram section (reduced to the slice and window above): verdict,
+    counts and the special-point table in the summary, the Markdown in the same order, and the
+    page as a real browser renders it (DOM: verdict, number of checked metrics, the new
+    section's table; no test marker in sight). The torus point moves from 20.0460 (paper) to
+    20.0216 (Lagrangian variant and multibody, 3e-13 apart)."""
+    settings = ReportSettings(mu_list=(0.0,), V_grid=(40.0,), Fz_grid=(2e5,), hopf_fz=(2e5,),
+                              samples=PAPER_SAMPLES[:1], configurations=(REFERENCE,),
+                              cycle_t_end=6.0, hopf_curves=False, diagrams=True,
+                              diagram_workers=1, diagram_slices=(TEST_SLICE,),
+                              diagram_curves=(TEST_CURVES,))
     res = run_report(tmp_path, settings, progress=False)
     summary = json.loads((tmp_path / "summary.json").read_text())
     assert summary["passed"] is True and summary["passed"] == res.passed
-    assert summary["metrics"] and all(
-        {"name", "reduced", "multibody", "tolerance", "passed"} <= set(m)
-        for m in summary["metrics"])
-    checked = [m for m in summary["metrics"] if m["passed"] is not None]
-    assert len(checked) > 10
+    assert [g["group"] for g in summary["groups"]] == ["linear", "hopf", "cycle", "diagram"]
+    assert all(g["passed"] and g["worst_ratio"] < 1.0 for g in summary["groups"])
+    n_checked = summary["n_checked"]
+    assert n_checked == len(res.checked) > 20
+    assert all({"name", "label", "kind", "reference", "value", "tolerance", "passed"}
+               <= set(m) for m in summary["metrics"])
+    tr = [m for m in res.of("diagram", "checked") if "torus point" in m.label]
+    assert len(tr) == 1 and tr[0].reference == pytest.approx(20.0216, abs=1e-4)
+    assert tr[0].difference < 1e-10
+    rows = summary["tables"]["special_points"]
+    row = next(r for r in rows if r["point"].startswith("torus point"))
+    assert row["models"][PAPER_MODEL]["V"] == pytest.approx(20.0460, abs=1e-4)
+    assert row["models"]["multibody matched"]["shift"] == pytest.approx(0.0, abs=1e-10)
+    curve_checks = [m for m in res.of("diagram", "checked") if m.label.startswith("Hopf curves")]
+    assert len(curve_checks) >= 4 and max(m.difference for m in curve_checks) < 1e-6
     for f in summary["figures"]:
         assert (tmp_path / f).stat().st_size > 5000
     md = (tmp_path / "report.md").read_text()
-    assert "PASSED" in md and "| metric |" in md
+    order = [md.index(h) for h in ("## Summary", "## Linear modes", "## Hopf points",
+                                   "## Limit cycles", "## Bifurcation diagrams")]
+    assert order == sorted(order) and "PASSED" in md
+    assert "How far each special point moves" in md
     chromium = shutil.which("chromium") or shutil.which("chromium-browser")
     if chromium is None:
         pytest.skip("Debian's chromium is not installed (README's test command installs it)")
@@ -80,5 +142,14 @@ def test_report_files_and_browser(tmp_path) -> None:
          "--disable-sync", f"--user-data-dir={tmp_path / 'chrome'}",
          "--virtual-time-budget=10000", "--dump-dom", (tmp_path / "report.html").as_uri()],
         capture_output=True, text=True, timeout=120)
+    dom = out.stdout
     n = len(summary["figures"])
-    assert f"figures-loaded:{n}/{n}" in out.stdout, out.stdout[-500:]
+    assert f"figures-loaded:{n}/{n}" in dom, dom[-500:]
+    assert 'id="figure-check" hidden' in dom          # the marker is out of sight
+    assert f'data-n-checked="{n_checked}"' in dom and f"PASSED: {n_checked} checked" in dom
+    assert 'id="summary"' in dom and dom.count("<tr class=\"pass\"") >= 4
+    table = dom[dom.index('id="special-points"'):]
+    table = table[:table.index("</table>")]
+    assert "torus point, delta-shimmy branch" in table and "20.0216" in table
+    assert "20.046" in table
+    assert not math.isnan(res.timings["diagrams"])
