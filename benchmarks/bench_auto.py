@@ -30,7 +30,9 @@ the same special points; they differ only in speed.
 
 Timing
 ------
-Wall time of the continuation runs only: for AUTO the AUTO executable (one process per run,
+Wall time and CPU time (user + system: ``time.process_time`` for the project, the child's
+``getrusage`` for AUTO - on a machine shared with other jobs the CPU time is the steadier
+measure) of the continuation runs only: for AUTO the AUTO executable (one process per run,
 started by this script, constants and restart files already written); for the project the
 calls of ``continuation`` (equilibria; cycles from the located Hopf point) after a
 warm-up call (numba compilation excluded). Code generation and compilation of the AUTO
@@ -45,8 +47,8 @@ from __future__ import annotations
 
 import argparse
 import itertools
-import json
 import math
+import resource
 import shutil
 import subprocess
 import sys
@@ -296,13 +298,26 @@ def run_auto(exe: Path, rundir: Path, c: dict, fort3: Path | None = None,
     if fort3 is not None:
         shutil.copy(fort3, rundir / "fort.3")
     best = math.inf
+    cpu = math.inf
     for _ in range(repeat):
         t0 = time.perf_counter()
+        c0 = _children_cpu()
         r = subprocess.run([str(exe)], cwd=rundir, capture_output=True, text=True)
         best = min(best, time.perf_counter() - t0)
+        cpu = min(cpu, _children_cpu() - c0)
         if r.returncode != 0:
             raise RuntimeError(f"AUTO failed in {rundir}:\n{r.stdout}\n{r.stderr}")
+    LAST_CPU[0] = cpu
     return best, parse_fort7(rundir / "fort.7")
+
+
+#: CPU time (user + system) of the last run_auto call's best run [s]
+LAST_CPU = [math.nan]
+
+
+def _children_cpu() -> float:
+    ru = resource.getrusage(resource.RUSAGE_CHILDREN)
+    return ru.ru_utime + ru.ru_stime
 
 
 def parse_fort7(path: Path) -> list[dict]:
@@ -354,10 +369,12 @@ def auto_sequence(build: AutoBuild, ntst: int, ncol: int, repeat: int, tag: str)
     """Hopf points of straight rolling, then the two periodic-orbit branches, in AUTO."""
     base = WORK / f"{build.name}-{tag}"
     times = {}
+    cpu = {}
     t, eq1 = run_auto(build.eq_exe, base / "eq1", constants(NTST=ntst, NCOL=ncol,
                                                            UZR={1: [REFINE_WINDOW[0]]}),
                       repeat=repeat)
     times["equilibria"] = t
+    cpu["equilibria"] = LAST_CPU[0]
     hopf = [{"v": p["V"], "period": p["last"], "run": "eq1", "lab": p["lab"]}
             for p in labelled(eq1, 3)]
     in_window = [h for h in hopf if REFINE_WINDOW[0] < h["v"] < REFINE_WINDOW[1]]
@@ -370,6 +387,7 @@ def auto_sequence(build: AutoBuild, ntst: int, ncol: int, repeat: int, tag: str)
                                     RL0=REFINE_WINDOW[0] - 0.5, RL1=REFINE_WINDOW[1]),
                           fort3=base / "eq1" / "fort.8", repeat=repeat)
         times["equilibria_refine"] = t
+        cpu["equilibria"] += LAST_CPU[0]
         found = [{"v": p["V"], "period": p["last"], "run": "eq2", "lab": p["lab"]}
                  for p in labelled(eq2, 3)]
         missed = [h["v"] for h in found]
@@ -382,12 +400,15 @@ def auto_sequence(build: AutoBuild, ntst: int, ncol: int, repeat: int, tag: str)
         t, pts = run_auto(build.cyc_exe, base / f"po-{name}", c,
                           fort3=base / h["run"] / "fort.8", repeat=repeat)
         times[f"branch_{name}"] = t
+        cpu[f"branch_{name}"] = LAST_CPU[0]
         sps, collapse = cycle_special_points(pts)
         branches[name] = {"start_hopf_v": h["v"], "special_points": sps, "n_points": len(pts),
                           "collapse_v": None if collapse is None else collapse["V"]}
     times["total"] = sum(times.values())
+    cpu["total"] = sum(cpu.values())
     return {"hopf": [{"v": h["v"], "period": h["period"]} for h in hopf],
-            "hopf_found_only_by_refinement": missed, "branches": branches, "times_s": times}
+            "hopf_found_only_by_refinement": missed, "branches": branches, "times_s": times,
+            "cpu_times_s": cpu}
 
 
 # --------------------------------------------------------------------------- AUTO builds
@@ -500,12 +521,16 @@ def project_sequence(ntst: int, ncol: int, repeat: int) -> dict:
         h = hopf_near(prob, np.zeros(7), p, "V")
         return cycles_from_hopf(prob, h, p, "V", ntst=ntst, ncol=ncol, **cyc)
 
-    def best(fn):
-        out, tb = None, math.inf
+    cpu = {}
+
+    def best(fn, key):
+        out, tb, tc = None, math.inf, math.inf
         for _ in range(repeat):
-            t0 = time.perf_counter()
+            t0, c0 = time.perf_counter(), time.process_time()
             out = fn()
             tb = min(tb, time.perf_counter() - t0)
+            tc = min(tc, time.process_time() - c0)
+        cpu[key] = tc
         return tb, out
 
     t0 = time.perf_counter()
@@ -513,11 +538,11 @@ def project_sequence(ntst: int, ncol: int, repeat: int) -> dict:
     branch(BRANCH_STARTS["delta"])  # warm-up: numba compilation (cached on disk afterwards)
     warm = time.perf_counter() - t0
     times = {}
-    times["equilibria"], eq = best(equilibria)
+    times["equilibria"], eq = best(equilibria, "equilibria")
     hopf = [{"v": d["v"], "period": d["period"]} for d in special_points(eq) if d["type"] == "H"]
     branches = {}
     for name, v0 in BRANCH_STARTS.items():
-        times[f"branch_{name}"], br = best(lambda: branch(v0))
+        times[f"branch_{name}"], br = best(lambda: branch(v0), f"branch_{name}")
         sps = []
         for d in special_points(br):
             mu = d.pop("multipliers", None)
@@ -532,7 +557,9 @@ def project_sequence(ntst: int, ncol: int, repeat: int) -> dict:
                           "end_hopf_v": sps[-1]["v"] if sps[-1]["type"] == "H" else None,
                           "n_points": len(br.param)}
     times["total"] = sum(times.values())
-    return {"hopf": hopf, "branches": branches, "times_s": times, "warmup_s": warm}
+    cpu["total"] = sum(cpu.values())
+    return {"hopf": hopf, "branches": branches, "times_s": times, "cpu_times_s": cpu,
+            "warmup_s": warm}
 
 
 # --------------------------------------------------------------------------- comparison
@@ -655,6 +682,14 @@ def main() -> None:
             pa = proj["times_s"][k]
             cols = " ".join(f"{autos[n]['times_s'].get(k, math.nan):13.3f}" for n in autos)
             ao = autos["o2"]["times_s"].get(k)
+            ratio = f"{pa / ao:.2f}" if ao else "-"
+            print(f"{k:22s} {pa:9.3f} {cols}  {ratio}")
+        print(f"\n{'CPU time [s]':22s} {'project':>9s} " +
+              " ".join(f"{'AUTO ' + n:>13s}" for n in autos) + "  ratio project/AUTO-O2")
+        for k in proj["cpu_times_s"]:
+            pa = proj["cpu_times_s"][k]
+            cols = " ".join(f"{autos[n]['cpu_times_s'].get(k, math.nan):13.3f}" for n in autos)
+            ao = autos["o2"]["cpu_times_s"].get(k)
             ratio = f"{pa / ao:.2f}" if ao else "-"
             print(f"{k:22s} {pa:9.3f} {cols}  {ratio}")
         for n in autos:

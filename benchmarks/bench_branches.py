@@ -21,9 +21,21 @@ Variants, in the same run:
 * ``no_reeval`` - ``current`` plus, emulated from outside, a change in palc.py: after an
   accepted step whose point the ``accept`` hook did not change (no remeshing), the Jacobian
   of the last Newton iterate is reused instead of being evaluated and factorised once more
-  (``PALCProblem.reuse_jacobian`` already says the difference does not matter).
+  (``PALCProblem.reuse_jacobian`` already says the difference does not matter);
+* ``lean`` - ``no_reeval`` plus two changes in reduced_model/problem.py, emulated here:
+  ``MLGProblem.parameters_at`` keeps the Parameters of the last parameter vector (today every
+  orbit's observables and classification rebuild and re-validate a Parameters object, 4420
+  range checks per branch), and the mode family of a branch's terminal Hopf point is not
+  computed (today ``locate_hopf`` -> ``mode_family`` follows the mode to Fz = 0 with ~60
+  linear analyses for every branch end; it could be computed when first asked for);
+* ``no_reeval+newton`` - ``no_reeval`` plus a second change in palc.py (``_correct``
+  replaced here by a copy with one changed test): Newton also stops when the next update,
+  estimated from the quadratic convergence of the last two, |dy_k|^2 / |dy_(k-1)|, is below
+  the tolerance - which saves the last, confirming iteration of most correctors.
 
-Every variant is profiled by wrapping the kernels: the model (``f_fx_fp``), assembly,
+Times are CPU times (``time.process_time``: on a machine shared with other jobs the steadier
+measure; the wall time of the best run is stored too). Every variant is profiled by wrapping
+the kernels: the model (``f_fx_fp``), assembly,
 factorisation, substitutions, multipliers (monodromy + eigenvalues + matching), remeshing,
 branch post-processing (``cycles._assemble``: observables on 512 samples per orbit,
 classification) and the rest (the Python driver). Special points of every variant are
@@ -52,6 +64,7 @@ from _engine import MLGProblem, cycles_from_hopf, hopf_near, settings, special_p
 import reduced_model.continuation._babd as babd  # noqa: E402
 import reduced_model.continuation.collocation as col  # noqa: E402
 import reduced_model.continuation.cycles as cycles  # noqa: E402
+import reduced_model.continuation.palc as palc_mod  # noqa: E402
 from reduced_model import Parameters  # noqa: E402
 
 V_MIN, V_MAX, DS, DS_MAX = 0.05, 350.0, 0.05, 3.0
@@ -59,7 +72,7 @@ V_MIN, V_MAX, DS, DS_MAX = 0.05, 350.0, 0.05, 3.0
 
 # ---------------------------------------------------------------------------- instrumentation
 class Profile:
-    """Wall time and call counts of wrapped functions (exclusive of wrapped callees)."""
+    """CPU time and call counts of wrapped functions (exclusive of wrapped callees)."""
 
     def __init__(self):
         self.t = collections.defaultdict(float)
@@ -71,11 +84,11 @@ class Profile:
 
         def w(*a, **k):
             prof._stack.append([0.0])
-            t0 = time.perf_counter()
+            t0 = time.process_time()
             try:
                 return fn(*a, **k)
             finally:
-                dt = time.perf_counter() - t0
+                dt = time.process_time() - t0
                 inner = prof._stack.pop()[0]
                 prof.t[key] += dt - inner
                 prof.n[key] += 1
@@ -124,9 +137,52 @@ def variant_patches(name: str, prof: Profile, problem_cls) -> list:
                                                          "remesh")),
           (cycles, "_assemble", prof.wrap(cycles._assemble, "post-processing")),
           (cycles, "_terminal_hopf", prof.wrap(cycles._terminal_hopf, "post-processing"))]
-    if name == "no_reeval":
+    if name.startswith("no_reeval") or name == "lean":
         P.append((cycles, "PALCProblem", _no_reeval_problem(cycles.PALCProblem)))
+    if name == "lean":
+        orig = problem_cls.parameters_at
+        cache = {}
+
+        def parameters_at(self, p):
+            key = (id(self), tuple(np.asarray(p[2:]).tolist()))
+            if key not in cache:
+                cache.clear()
+                cache[key] = orig(self, p)
+            return cache[key]
+        P += [(problem_cls, "parameters_at", parameters_at),
+              (problem_cls, "mode_family", lambda self, *a, **k: "")]
+    if name.endswith("+newton"):
+        P.append((palc_mod, "_correct", _correct_contraction))
     return P
+
+
+def _correct_contraction(prob, y_pred, y_prev, t_prev, ds, settings):
+    """palc._correct with one more stopping test: the next update estimated from the last
+    two (quadratic convergence) is below the tolerance."""
+    from reduced_model.continuation.errors import ConvergenceError
+    y = y_pred.copy()
+    w = prob.weights
+    sw = np.sqrt(w)
+    upd = prev = math.inf
+    for it in range(1, settings.newton_max_iter + 1):
+        F, DF = prob.residual_jacobian(y)
+        if not np.all(np.isfinite(F)):
+            raise ConvergenceError("non-finite residual")
+        arc = float(np.sum(w * t_prev * (y - y_prev)) - ds)
+        dy = prob.solve(DF, t_prev, -np.append(F, arc))
+        y = y + dy
+        prev, upd = upd, float(np.max(np.abs(dy) * sw))
+        if not math.isfinite(upd):
+            raise ConvergenceError("non-finite Newton update")
+        rel = float(np.max(np.abs(dy) / (1.0 + np.abs(y))))
+        est = upd * upd / prev if it > 1 and upd < prev else math.inf   # next update
+        if ((upd < settings.newton_tol and rel < 100 * settings.newton_tol)
+                or (est < settings.newton_tol and rel * est / upd < 100 * settings.newton_tol)):
+            if not prob.reuse_jacobian:
+                F, DF = prob.residual_jacobian(y)
+            return y, DF, it, upd
+    raise ConvergenceError(f"Newton did not converge in {settings.newton_max_iter} iterations "
+                           f"(last update {upd:.2e})")
 
 
 def _no_reeval_problem(cls):
@@ -201,13 +257,14 @@ def run_variant(variant: str, jobs, problem_cls, repeat: int) -> dict:
         for _ in range(repeat):
             prof = Profile()
             with patched(variant_patches(variant, prof, problem_cls)):
-                t0 = time.perf_counter()
+                t0, c0 = time.perf_counter(), time.process_time()
                 br = fn()
-                total = time.perf_counter() - t0
+                wall, total = time.perf_counter() - t0, time.process_time() - c0
             if best is None or total < best["total_s"]:
                 parts = dict(prof.t)
                 parts["driver and the rest"] = total - sum(parts.values())
-                best = {"total_s": total, "parts_s": parts, "calls": dict(prof.n),
+                best = {"total_s": total, "wall_s": wall, "parts_s": parts,
+                        "calls": dict(prof.n),
                         "n_points": int(len(br.param)),
                         "special_points": [{k: d[k] for k in ("type", "v", "period")}
                                            for d in special_points(br)]}
@@ -231,7 +288,7 @@ def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.split("\n")[0])
     ap.add_argument("--repeat", type=int, default=3)
     ap.add_argument("--only", choices=("fig9b", "fig13"))
-    ap.add_argument("--variants", default="previous,current,no_reeval")
+    ap.add_argument("--variants", default="previous,current,no_reeval,lean")
     args = ap.parse_args()
     variants = args.variants.split(",")
     res: dict = {"variants": {}, "setup": {"ds": DS, "ds_max": DS_MAX, "v_window": [V_MIN, V_MAX],
@@ -250,7 +307,8 @@ def main() -> None:
             r = run_variant(v, jobs, type(prob), args.repeat)
             res["variants"].setdefault(v, {}).update(r)
     cur = res["variants"].get("current", {})
-    print(f"{'branch':42s} " + " ".join(f"{v:>11s}" for v in variants) + "   points")
+    print(f"CPU time [s]\n{'branch':42s} " + " ".join(f"{v:>11s}" for v in variants)
+          + "   points")
     for label in cur:
         row = [res["variants"][v][label]["total_s"] for v in variants]
         pts = "/".join(str(res["variants"][v][label]["n_points"]) for v in variants)
