@@ -63,7 +63,7 @@ from ..errors import ConvergenceError, ParameterError
 from ..io import TRANSIENT, load_dataclass, save_dataclass, save_json
 from ..parameters import Parameters
 from ..problem import MLGProblem
-from ..proximity import distance_to_polyline
+from ..proximity import ON_CURVE_TOL, distance_to_polyline
 from .paths import OperatingPath, line_path
 from .problem import PathProblem
 from .risk import PathRisk, _mode_dof, _stable_pieces, analyze_path
@@ -84,13 +84,6 @@ __all__ = [
 
 #: The damping coefficients a study can vary [N m s/rad].
 DAMPERS = ("c_psi", "c_delta", "c_beta")
-
-#: A seed within this distance (window units: s or V or Fz over its window, c over the damping
-#: window) of a curve of the same kind already followed on the same path starts no new curve.
-#: Half of :data:`reduced_model.proximity.ON_CURVE_TOL`: the (s, c) window is tall (c up to
-#: 5000 N m s/rad), so 4e-3 is 20 N m s/rad, and the Hopf point that a probe finds on the
-#: upper branch of a Hopf curve can lie that close to the lower branch of another one.
-DAMPER_ON_CURVE_TOL = 2e-3
 
 _MULT_TOL = 1e-4
 
@@ -445,7 +438,6 @@ class _Ctx:
     c_lo: float
     c_hi: float
     notes: list[str]
-    ntst: int = 25
 
     def part(self, what: str, result: Any) -> None:
         """Note a part that did not run to its end; an interrupted part stops the study."""
@@ -479,10 +471,11 @@ def _with(p: np.ndarray, i: int, v: float) -> np.ndarray:
 
 def _near_existing(curves: Sequence[DampingCurve], kind: str, coordinate: str, path_index: int,
                    x: float, c: float, xscale: float, cscale: float) -> bool:
-    """Does (x, c) lie on a curve of this kind already followed on this path?"""
+    """Does (x, c) lie on a curve of this kind already followed on this path (within the
+    shared ON_CURVE_TOL in window units)?"""
     return any(cv.type == kind and cv.coordinate == coordinate and cv.path_index == path_index
-               and distance_to_polyline(cv.x, cv.c, x, c, (xscale, cscale))
-               < DAMPER_ON_CURVE_TOL for cv in curves)
+               and distance_to_polyline(cv.x, cv.c, x, c, (xscale, cscale)) < ON_CURVE_TOL
+               for cv in curves)
 
 
 def _curve(problem: ODEProblem, start: HopfPoint | CyclePoint, coord: str,
@@ -496,11 +489,10 @@ def _curve(problem: ODEProblem, start: HopfPoint | CyclePoint, coord: str,
         other, win = ctx.damper, Window(xwin[0], xwin[1], ctx.c_lo, ctx.c_hi)
     else:
         other, win = coord, Window(ctx.c_lo, ctx.c_hi, xwin[0], xwin[1])
-    st = ContinuationSettings(window=win, ntst=None if kind == "H" else ctx.ntst)
     what = f"{'Hopf' if kind == 'H' else kind} curve ({seed})"
-    try:
-        cv = continuation(start, (located_in, other), settings=st, direction="both",
-                          problem=problem)
+    try:   # the kinds' default steps; LPC/TR curves on 25 mesh intervals
+        cv = continuation(start, (located_in, other), settings=ContinuationSettings(window=win),
+                          direction="both", problem=problem)
     except (ConvergenceError, ParameterError, np.linalg.LinAlgError, RuntimeError) as exc:
         ctx.notes.append(f"{what}: {exc}")
         return None
