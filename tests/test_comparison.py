@@ -15,6 +15,7 @@ import math
 import shutil
 import subprocess
 
+import numpy as np
 import pytest
 
 from comparison import ReportSettings, run_report
@@ -153,3 +154,47 @@ def test_report_files_and_browser(tmp_path) -> None:
     assert "torus point, delta-shimmy branch" in table and "20.0216" in table
     assert "20.046" in table
     assert not math.isnan(res.timings["diagrams"])
+
+
+def test_fig13_tristable_ends_multibody_equals_lagrangian() -> None:
+    """mu = 24 deg, Fz = 5e5 N (Fig. 13): the tristable interval is bounded below by the torus
+    point of the delta-shimmy branch and above by the upper fold of the psi-shimmy isola. In
+    the Lagrangian variant: 14.32622 and 45.45908 m/s (the paper's equations: 14.49108 and
+    44.21734, model-form shifts of 1.1 % and 2.8 %). The multibody model, continued from the
+    variant's torus orbit and from an orbit of the isola 0.4 m/s below its fold, finds both
+    to 1e-4 (the checked tolerance; measured 1e-9 for the torus point, 1e-6 for the fold,
+    whose location moves by that much with the adapted mesh of the path that reaches it)."""
+    from multibody import MultibodyProblem
+    from reduced_model import simulate
+    from reduced_model.bifurcation import hopf_points
+    from reduced_model.continuation import ContinuationSettings, OrbitGuess, continuation
+    from reduced_model.problem import MLGProblem
+
+    lag = MLGProblem(Parameters(mu=24.0, equations="lagrangian"))
+    mb = MultibodyProblem(Parameters(mu=24.0))
+    h = hopf_points(lag.params, 5e5, 5.0, 20.0).hopf[0]
+    delta_branch = continuation(h, settings=ContinuationSettings(ds=0.05, ds_max=1.0,
+                                                                 p_min=5.0, p_max=16.0))
+    tr = delta_branch.point("TR", 1)
+    run = simulate(lag.params, 30.0, 5e5, 15.0, init={"psi": 10.0}, sample_rate=2000.0)
+    m = run.t >= 12.0
+    guess = OrbitGuess.from_samples(lag, run.t[m], run.x[m], lag.with_values(V=30.0, Fz=5e5),
+                                    "V")
+    isola = continuation(guess, settings=ContinuationSettings(ds=0.5, ds_max=2.0, p_min=5.0,
+                                                              p_max=60.0, max_steps=16))
+    lpc = isola.point("LPC", 1)
+    assert tr.param == pytest.approx(14.32622, abs=1e-5)
+    assert lpc.param == pytest.approx(45.45908, abs=2e-4)    # located on another mesh: 1e-6
+    def on_mb(br, k: int) -> OrbitGuess:
+        t, X = br.orbit(k, 200)
+        return OrbitGuess(problem=mb, period=float(br.period[k]), tau=t / br.period[k],
+                          states=X, p=mb.with_values(V=float(br.param[k]), Fz=5e5), param="V")
+
+    k = int(np.argmin(np.abs(isola.param[:lpc.index] - (lpc.param - 0.4))))
+    mb_lpc = continuation(on_mb(isola, k), settings=ContinuationSettings(
+        ds=0.2, ds_max=0.2, p_min=40.0, p_max=50.0, max_steps=8)).point("LPC", 1)
+    mb_tr = continuation(on_mb(delta_branch, tr.index + 1), settings=ContinuationSettings(
+        ds=0.05, ds_max=0.2, p_min=tr.param - 0.05, p_max=16.0), direction=-1).point("TR", 1)
+    assert mb_tr.param == pytest.approx(tr.param, rel=1e-4)
+    assert mb_lpc.param == pytest.approx(lpc.param, rel=1e-4)
+    assert mb_lpc.dominant_dof == "psi" and mb_tr.dominant_dof == "delta"
