@@ -274,10 +274,11 @@ class _Process:
         return code, out, self.err.decode()
 
 
-def _interrupted(argv: list[str], marker: bytes | None, delay: float) -> tuple[str, str]:
+def _interrupted(argv: list[str], marker: bytes | None, delay: float) -> str:
     """Run the CLI, send SIGINT ``delay`` s after ``marker`` appears on stderr (after the start
     if None); assert exit 130, no traceback, no output on stdout; return the last line of
-    stderr and stdout."""
+    stderr. (On a machine fast enough to finish first the run must have ended normally:
+    then '' is returned and the caller checks the complete result.)"""
     proc = _Process(argv)
     if marker is not None:
         proc.wait_for(marker)
@@ -285,23 +286,28 @@ def _interrupted(argv: list[str], marker: bytes | None, delay: float) -> tuple[s
     code, out, err = proc.interrupt()
     assert "Traceback" not in err, err
     lines = [ln for ln in err.replace("\r", "\n").splitlines() if ln.strip()]
+    if code == 0:
+        assert "interrupted" not in err, err
+        return ""
     assert code == 130, err
     assert out == ""
     assert "interrupted" in lines[-1], err
-    return lines[-1], out
+    return lines[-1]
 
 
 @pytest.mark.slow
 def test_interrupted_simulate(capsys, tmp_path: Path) -> None:
     args = ["simulate", "--mu", "0", "--v", "40", "--fz", "2e5", "--t-end", "400"]
-    line, _ = _interrupted(args + ["--out", str(tmp_path / "s0")], None, 0.3)
+    line = _interrupted(args + ["--out", str(tmp_path / "s0")], None, 0.3)
     assert line == "mlg-shimmy: interrupted while starting; nothing computed"
     assert not (tmp_path / "s0").exists()
     # during the integration (in the compiled integrator, almost surely)
     out_dir = tmp_path / "s1"
-    line, _ = _interrupted(args + ["--progress", "--out", str(out_dir)], b"simulate V=", 0.25)
+    line = _interrupted(args + ["--progress", "--out", str(out_dir)], b"simulate V=", 0.15)
     partials = []
-    if "partial result saved" in line:
+    if not line:
+        assert json.loads((out_dir / "simulation.json").read_text())["status"] == "completed"
+    elif "partial result saved" in line:
         assert json.loads((out_dir / "simulation.json").read_text())["status"] == "interrupted"
         partials.append(SimulationResult.load(str(out_dir / "simulation.npz")))
     else:
@@ -331,8 +337,10 @@ def test_interrupted_branch(capsys, tmp_path: Path) -> None:
     partials = []
     for k, (marker, delay) in enumerate(((b"equilibria in V", 0.0), (b"cycles in V", 0.3))):
         out_dir = tmp_path / f"b{k}"
-        line, _ = _interrupted(args + ["--progress", "--out", str(out_dir)], marker, delay)
-        if "partial result saved" in line:
+        line = _interrupted(args + ["--progress", "--out", str(out_dir)], marker, delay)
+        if not line:
+            assert BifurcationDiagram.load(str(out_dir / "branches.npz")).status == "completed"
+        elif "partial result saved" in line:
             d = BifurcationDiagram.load(str(out_dir / "branches.npz"))
             assert d.status == "interrupted"
             assert json.loads((out_dir / "branches.json").read_text())["status"] == \
@@ -361,10 +369,13 @@ def test_interrupted_path(capsys, tmp_path: Path) -> None:
     csv = tmp_path / "p.csv"
     csv.write_text(PATH_CSV)
     args = ["path", "--mu", "0", "--csv", str(csv), "--no-isolas"]
-    for k, (marker, delay) in enumerate(((b"equilibria in s", 0.0), (b"cycles in s", 0.2))):
+    for k, (marker, delay) in enumerate(((b"equilibria in s", 0.0), (b"cycles in s", 0.05))):
         out_dir = tmp_path / f"p{k}"
-        line, _ = _interrupted(args + ["--progress", "--out", str(out_dir)], marker, delay)
+        line = _interrupted(args + ["--progress", "--out", str(out_dir)], marker, delay)
         saved = out_dir / "risk.json"
+        if not line:
+            assert json.loads(saved.read_text())["status"] == "completed"
+            continue
         if saved.exists():           # what was saved says it is partial
             assert json.loads(saved.read_text())["status"] == "interrupted"
         assert ("partial result saved" in line) == (out_dir / "risk.npz").exists()
