@@ -9,6 +9,7 @@ import os
 import re
 import signal
 import sys
+from typing import NoReturn
 
 __all__ = ["main", "build_parser", "COMMANDS"]
 
@@ -104,18 +105,35 @@ def main(argv: list[str] | None = None) -> int:
                 raise KeyboardInterrupt
     except KeyboardInterrupt:
         sys.stderr.write("mlg-shimmy: interrupted while starting; nothing computed\n")
-        if argv is None:
-            # the process entry point: an interrupt inside an extension's import can leave
-            # CPython's "unhandled KeyboardInterrupt" flag set, which would turn the exit
-            # status into a kill by SIGINT; nothing is running yet, so leave directly
-            sys.stdout.flush()
-            sys.stderr.flush()
-            os._exit(130)
-        raise SystemExit(130) from None
+        _exit_interrupted(argv)
     if not getattr(args, "command", None):
         parser.print_help()
         return 2
-    return int(args.run(args) or 0)
+    try:
+        return int(args.run(args) or 0)
+    except SystemExit as exc:
+        if exc.code == 130:
+            _exit_interrupted(argv)
+        raise
+    except KeyboardInterrupt:       # landed between the command's own handling and here
+        sys.stderr.write(f"mlg-shimmy {args.command}: interrupted\n")
+        _exit_interrupted(argv)
+
+
+def _exit_interrupted(argv: list[str] | None) -> NoReturn:
+    """Exit with status 130 after an interrupt.
+
+    As the process entry point (``argv`` None) leave directly once the output is flushed: a
+    KeyboardInterrupt that passed through an extension module's own evaluation of Python
+    code leaves CPython's "unhandled KeyboardInterrupt" flag set, and the interpreter would
+    then end by killing itself with SIGINT instead of returning 130. Files are written
+    atomically before this point, so nothing is lost.
+    """
+    if argv is None:
+        sys.stdout.flush()
+        sys.stderr.flush()
+        os._exit(130)
+    raise SystemExit(130)
 
 
 if __name__ == "__main__":  # pragma: no cover
