@@ -266,6 +266,9 @@ def _search(search: OrbitSearch, problem, p, param: str, settings: ContinuationS
         branches.append(br)
         origins.append(f"simulation {describe(value)} init={init}")
         statuses.append(br.status)
+        if br.status is not Status.COMPLETED:
+            notes.append(f"branch through the orbit simulated at {describe(value)} ({init}): "
+                         f"{br.message}")
     return Status.COMPLETED
 
 

@@ -302,17 +302,18 @@ def _unlocated_hopf(problem: ODEProblem, x: np.ndarray, q: np.ndarray, param: st
 
 def make_hopf_point(problem: ODEProblem, x: np.ndarray, p: np.ndarray, param: str, *,
                     omega: float, q: np.ndarray, lyapunov: float, residual: float,
-                    index: int = 0, located: bool = True) -> HopfPoint:
+                    index: int = 0, located: bool = True, labels: bool = True) -> HopfPoint:
     """A :class:`HopfPoint` with the problem's labels of its critical mode (``classify_mode``
-    and ``mode_family`` hooks)."""
+    and ``mode_family`` hooks; skipped with ``labels=False``)."""
     ip = problem.index(param)
     s = 1j * omega
     return HopfPoint(type="H", index=index, param_name=param, param=float(p[ip]),
                      p=np.array(p, dtype=float), x=np.array(x, dtype=float), located=located,
                      omega=float(omega), q=np.asarray(q, dtype=complex),
                      lyapunov=float(lyapunov), residual=float(residual),
-                     dominant_dof=problem.classify_mode(s, q, x, p),
-                     mode_family=problem.mode_family(s, x, p), problem=problem)
+                     dominant_dof=problem.classify_mode(s, q, x, p) if labels else "",
+                     mode_family=problem.mode_family(s, x, p) if labels else "",
+                     problem=problem)
 
 
 # ---------------------------------------------------------------------------- Hopf points
@@ -326,7 +327,8 @@ def _dJ(problem: ODEProblem, x: np.ndarray, p: np.ndarray, u: np.ndarray, h: flo
 
 
 def locate_hopf(problem: ODEProblem, x0: np.ndarray, p: np.ndarray, param: str, *,
-                tol: float = 1e-10, max_iter: int = 25, index: int = 0) -> HopfPoint:
+                tol: float = 1e-10, max_iter: int = 25, index: int = 0,
+                labels: bool = True) -> HopfPoint:
     """Newton's method on the Hopf system from an approximate Hopf point.
 
     Unknowns (x, a, omega, v_r, v_i) with a the parameter; equations
@@ -334,7 +336,8 @@ def locate_hopf(problem: ODEProblem, x0: np.ndarray, p: np.ndarray, param: str, 
         f(x, a) = 0,  J v_r + omega v_i = 0,  J v_i - omega v_r = 0,  c^T v_r = 1,  c^T v_i = 0,
 
     with c the initial real part of the critical eigenvector. Second derivatives of f enter
-    through central differences of the exact Jacobian.
+    through central differences of the exact Jacobian. ``labels=False`` skips the problem's
+    ``classify_mode`` and ``mode_family`` hooks (which can cost more than the location).
     """
     ip = problem.index(param)
     n = problem.n
@@ -382,7 +385,7 @@ def locate_hopf(problem: ODEProblem, x0: np.ndarray, p: np.ndarray, param: str, 
     qv = qv / np.linalg.norm(qv)
     l1 = first_lyapunov_coefficient(problem, x, q, om, qv)
     return make_hopf_point(problem, x, q, param, omega=float(om), q=qv, lyapunov=l1,
-                           residual=res, index=index)
+                           residual=res, index=index, labels=labels)
 
 
 def _hopf_newton(problem: ODEProblem, z: np.ndarray, unpack, system, n: int, ip: int,

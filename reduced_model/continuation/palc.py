@@ -27,7 +27,7 @@ from typing import Any
 
 import numpy as np
 
-from .errors import ConvergenceError
+from .errors import ConvergenceError, ParameterError
 from .settings import ContinuationSettings, Status
 
 __all__ = ["PALCProblem", "PALCPoint", "PALCEvent", "PALCResult", "palc", "point_counter",
@@ -258,6 +258,7 @@ def palc(prob: PALCProblem, y0: np.ndarray, t0: np.ndarray, settings: Continuati
     failures = 0
     status: Status | None = None
     message = ""
+    domain_exc: ParameterError | None = None
     try:
         while len(pts) <= settings.max_steps:
             if stop is not None:
@@ -276,13 +277,23 @@ def palc(prob: PALCProblem, y0: np.ndarray, t0: np.ndarray, settings: Continuati
             except (ConvergenceError, np.linalg.LinAlgError, ValueError, RuntimeError) as exc:
                 failures += 1
                 ds *= settings.shrink
+                if isinstance(exc, ParameterError):
+                    domain_exc = exc
                 if ds < settings.ds_min or failures > max_failures:
+                    if domain_exc is not None and isinstance(exc, ParameterError):
+                        # every smaller step still leaves the problem's domain: the branch has
+                        # reached its edge (e.g. a damping that would become negative)
+                        status = Status.COMPLETED
+                        message = (f"reached the edge of the problem's domain at "
+                                   f"{prob.describe(prev.y)}: {exc}")
+                        break
                     status = Status.FAILED
                     message = (f"corrector failed at {prob.describe(prev.y)} with step "
                                f"{ds / settings.shrink:.3g}: {exc} (try a smaller ds_min, "
                                "more newton_max_iter or a finer mesh)")
                     break
                 continue
+            domain_exc = None
             failures = 0
             p_new = y_new[pi]
             out_of_window = p_new < settings.p_min or p_new > settings.p_max

@@ -222,11 +222,20 @@ def _inherit(start: SpecialPoint, settings: ContinuationSettings | None,
 
 
 def _directions(run: Callable[[int], Result], both: bool, sign: int) -> Result:
-    """One direction, or both joined (backward reversed, then forward)."""
+    """One direction, or both joined (backward reversed, then forward). If the second half
+    cannot start, the first is returned with a message saying so."""
+    import dataclasses
+
+    from .errors import ConvergenceError
+
     first = run(sign)
     if not both or getattr(first, "closed", False) or first.status is Status.INTERRUPTED:
         return first
-    second = run(-sign)
+    try:
+        second = run(-sign)
+    except (ConvergenceError, ParameterError, np.linalg.LinAlgError) as exc:
+        return dataclasses.replace(first, message=f"{first.message}; the other direction "
+                                                  f"could not start: {exc}")
     backward, forward = (second, first) if sign > 0 else (first, second)
     return concatenate(backward.reversed(), forward,
                        message=f"backward: {backward.message}; forward: {forward.message}")
