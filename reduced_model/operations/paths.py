@@ -33,6 +33,7 @@ from pathlib import Path
 
 import numpy as np
 
+from ..continuation.checks import as_real
 from ..errors import ParameterError
 from ..io import atomic_write_text, load_dataclass, save_dataclass
 from ..parameters import current_envelope
@@ -97,6 +98,11 @@ class OperatingPath:
     interpolation: str = "pchip"
 
     def __post_init__(self) -> None:
+        for name in ("V", "Fz"):
+            kind = np.asarray(getattr(self, name)).dtype.kind
+            if kind not in "iuf":
+                raise ParameterError(f"path {name} = {getattr(self, name)!r:.60} is not an "
+                                     "array of numbers")
         V = np.asarray(self.V, dtype=float).ravel()
         Fz = np.asarray(self.Fz, dtype=float).ravel()
         if V.size != Fz.size:
@@ -233,11 +239,26 @@ class OperatingPath:
 
 # ---------------------------------------------------------------------- generated paths
 def _check_positive(name: str, value: float, unit: str) -> float:
-    v = float(value)
-    if not (math.isfinite(v) and v > 0):
+    """A real number > 0 (bool and strings refused) inside the operating envelope's range of
+    its quantity (``unit`` m/s: V, N: Fz)."""
+    v = as_real(value, name, f"(0, inf) {unit}")
+    if not v > 0:
         raise ParameterError(f"{name} = {value!r} {unit} is outside the allowed range "
                              f"(0, inf) {unit}")
+    env = current_envelope()
+    if env is not None:
+        env.check(v if unit == "m/s" else env.v_min, v if unit == "N" else env.fz_min,
+                  what=f"{name}: ")
     return v
+
+
+def _check_points(V: Sequence[float], Fz: Sequence[float]) -> None:
+    """Every (V, Fz) point of a table or line inside the operating envelope."""
+    env = current_envelope()
+    if env is None:
+        return
+    for i, (v, f) in enumerate(zip(np.asarray(V, float).ravel(), np.asarray(Fz, float).ravel())):
+        env.check(float(v), float(f), what=f"path point {i}: ")
 
 
 def _lift_curve(static_load: float, v_ref: float, v_lo: float, n: int
@@ -320,6 +341,10 @@ def line_path(v_start: float, v_end: float, fz_start: float,
     """A straight path from (v_start, fz_start) to (v_end, fz_end) [m/s, N] (constant Fz if
     ``fz_end`` is omitted)."""
     fz_end = fz_start if fz_end is None else fz_end
+    for name, value, unit in (("v_start", v_start, "m/s"), ("v_end", v_end, "m/s"),
+                              ("fz_start", fz_start, "N"), ("fz_end", fz_end, "N")):
+        as_real(value, name, f"[0, inf) {unit}")
+    _check_points([v_start, v_end], [fz_start, fz_end])
     return OperatingPath(V=np.array([v_start, v_end], float),
                          Fz=np.array([fz_start, fz_end], float), kind="line",
                          description=f"line from (V, Fz) = ({v_start:g} m/s, {fz_start:g} N) "
@@ -331,10 +356,13 @@ def line_path(v_start: float, v_end: float, fz_start: float,
 
 def table_path(V: Sequence[float], Fz: Sequence[float], *, description: str = "table",
                interpolation: str = "pchip") -> OperatingPath:
-    """A path through given (V [m/s], Fz [N]) points, in the order given."""
-    return OperatingPath(V=np.asarray(V, float), Fz=np.asarray(Fz, float), kind="table",
+    """A path through given (V [m/s], Fz [N]) points, in the order given (each inside the
+    operating envelope)."""
+    path = OperatingPath(V=np.asarray(V), Fz=np.asarray(Fz), kind="table",
                          description=description, inputs={"n_points": len(V)},
                          interpolation=interpolation)
+    _check_points(path.V, path.Fz)
+    return path
 
 
 #: Most rows a path table may have (a take-off run needs a few hundred nodes; thin longer
