@@ -25,7 +25,8 @@ from reduced_model.operations.paths import OperatingPath, load_path_csv
 from reduced_model.parameters import OPERATING_ENVELOPE
 from reduced_model.timeseries import SimulationResult
 
-FAST = settings(max_examples=60, deadline=None,
+# no example database: nothing is written into the working tree
+FAST = settings(max_examples=60, deadline=None, database=None,
                 suppress_health_check=[HealthCheck.function_scoped_fixture,
                                        HealthCheck.too_slow])
 
@@ -102,7 +103,7 @@ NUMBER_TEXT = st.one_of(
 )
 
 
-@settings(max_examples=40, deadline=None,
+@settings(max_examples=40, deadline=None, database=None,
           suppress_health_check=[HealthCheck.function_scoped_fixture])
 @given(NUMBER_TEXT, NUMBER_TEXT, NUMBER_TEXT)
 def test_cli_operating_point_is_a_result_or_one_line(capsys, mu: str, v: str, fz: str) -> None:
@@ -213,7 +214,7 @@ def corruption(draw, raw: bytes) -> bytes:
     return _rewrite(members)
 
 
-@settings(max_examples=80, deadline=None,
+@settings(max_examples=80, deadline=None, database=None,
           suppress_health_check=[HealthCheck.function_scoped_fixture])
 @given(st.data())
 def test_corrupted_saved_files_load_or_are_refused(saved, data) -> None:
