@@ -16,7 +16,6 @@ Both return results with a ``status`` (:class:`~reduced_model.continuation.Statu
 from __future__ import annotations
 
 import dataclasses
-import math
 from collections.abc import Sequence
 from dataclasses import dataclass, field
 
@@ -25,6 +24,7 @@ import numpy as np
 from .continuation import (ContinuationSettings, CycleBranch, EquilibriumBranch, HopfPoint,
                            Status, continuation)
 from .continuation.branch import stacked_columns, to_frame, write_csv
+from .continuation.checks import as_real
 from .continuation.settings import worst_status
 from .discovery import OrbitSearch, periodic_branches
 from .errors import ParameterError
@@ -93,10 +93,13 @@ class HopfScan:
         return load_dataclass(cls, path)
 
 
-def _check_window(v_min: float, v_max: float) -> None:
-    if not (math.isfinite(v_min) and math.isfinite(v_max)) or not 0 < v_min < v_max:
+def _check_window(v_min: float, v_max: float) -> tuple[float, float]:
+    v_min = as_real(v_min, "v_min", "(0, inf) m/s")
+    v_max = as_real(v_max, "v_max", "(0, inf) m/s")
+    if not 0 < v_min < v_max:
         raise ParameterError(f"V window [{v_min!r}, {v_max!r}] m/s must satisfy "
                              "0 < v_min < v_max")
+    return v_min, v_max
 
 
 def hopf_points(params: Parameters, Fz: float, v_min: float = V_MIN_DEFAULT,
@@ -124,8 +127,9 @@ def hopf_points(params: Parameters, Fz: float, v_min: float = V_MIN_DEFAULT,
     ParameterError
         For an invalid window or Fz.
     """
-    _check_window(v_min, v_max)
-    if not (math.isfinite(Fz) and Fz >= 0):
+    v_min, v_max = _check_window(v_min, v_max)
+    Fz = as_real(Fz, "Fz", "[0, inf) N")
+    if Fz < 0:
         raise ParameterError(f"Fz = {Fz!r} N is outside the allowed range [0, inf) N")
     prob = problem if problem is not None else MLGProblem(params)
     p = prob.with_values(V=v_min, Fz=Fz)
@@ -287,6 +291,10 @@ def bifurcation_diagram(params: Parameters, Fz: float, v_min: float = V_MIN_DEFA
                 return simulate(params, V, Fz, isola_t_end, init=init, sample_rate=2000.0)
         search = OrbitSearch(values=[float(v) for v in vs], starts=tuple(isola_starts),
                              simulate_at=simulate_at, t_end=isola_t_end)
+    if scan.status is Status.INTERRUPTED:
+        return BifurcationDiagram(params=prob.params, Fz=float(Fz), v_min=float(v_min),
+                                  v_max=float(v_max), hopf=scan, branches=(), origins=(),
+                                  status=Status.INTERRUPTED, message=scan.message)
     found = periodic_branches(
         scan.hopf, settings=settings,
         settings_for=lambda h: settings if h.param <= v_max else settings_ext,

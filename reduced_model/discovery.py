@@ -36,7 +36,8 @@ import numpy as np
 
 from .continuation import (ContinuationSettings, CycleBranch, HopfPoint, OrbitGuess, Status,
                            concatenate, continuation)
-from .continuation.palc import is_interrupt
+from .continuation import interrupt
+from .continuation.interrupt import is_interrupt
 from .continuation.settings import worst_status
 from .errors import ConvergenceError, ParameterError
 
@@ -154,6 +155,7 @@ def periodic_branches(hopf_points: Sequence[HopfPoint], *, settings: Continuatio
     reached: list[float] = []
     try:
         for h in hopf_points:
+            interrupt.check()
             if any(abs(h.param - r) < HOPF_REACHED_TOL * max(1.0, abs(r)) for r in reached):
                 continue
             if not h.located:
@@ -192,6 +194,7 @@ def periodic_branches(hopf_points: Sequence[HopfPoint], *, settings: Continuatio
     except (KeyboardInterrupt, SystemError) as exc:
         if not is_interrupt(exc):
             raise
+        interrupt.note_interrupt()
         return _done(branches, origins, notes, [Status.INTERRUPTED], "interrupted by the user")
     return _done(branches, origins, notes, statuses, "")
 
@@ -218,6 +221,7 @@ def _search(search: OrbitSearch, problem, p, param: str, settings: ContinuationS
     iset = settings.replace(ds=0.5)
     ip = problem.index(param)
     for value, init in jobs:
+        interrupt.check()
         try:
             run = search.simulate_at(value, init)
         except (ConvergenceError, ParameterError) as exc:

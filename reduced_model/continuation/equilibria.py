@@ -18,8 +18,10 @@ from typing import Any
 
 import numpy as np
 
+from . import interrupt
 from .branch import BranchMixin
 from .errors import ConvergenceError, ParameterError
+from .interrupt import is_interrupt
 from .io import TRANSIENT
 from .palc import PALCProblem, PALCResult, palc
 from .points import EquilibriumPoint, HopfPoint, SpecialPoint
@@ -231,7 +233,17 @@ def equilibrium_branch(problem: ODEProblem, x0: np.ndarray, p: np.ndarray, param
     finally:
         if bar is not None:
             bar.close()
-    return _branch_from_result(problem, res, p, param, ip, n, locate, settings)
+    try:
+        return _branch_from_result(problem, res, p, param, ip, n, locate, settings)
+    except (KeyboardInterrupt, SystemError) as exc:
+        if not is_interrupt(exc):
+            raise
+        # interrupted while locating the Hopf points: keep the branch, points unlocated
+        interrupt.note_interrupt()
+        res.status = Status.INTERRUPTED
+        res.message = "interrupted by the user while locating the special points"
+        return _branch_from_result(problem, res, p, param, ip, n, False, settings,
+                                   labels=False)
 
 
 def _progress_bar(progress: bool, settings: ContinuationSettings, param: str):
@@ -252,8 +264,8 @@ def _progress_bar(progress: bool, settings: ContinuationSettings, param: str):
 
 
 def _branch_from_result(problem: ODEProblem, res: PALCResult, p: np.ndarray, param: str,
-                        ip: int, n: int, locate: bool,
-                        settings: ContinuationSettings) -> EquilibriumBranch:
+                        ip: int, n: int, locate: bool, settings: ContinuationSettings,
+                        labels: bool = True) -> EquilibriumBranch:
     ys = np.array([pt.y for pt in res.points])
     ev = np.array([_sorted_eigs_of(pt.aux) for pt in res.points])
     specials: list[SpecialPoint] = []
@@ -269,7 +281,7 @@ def _branch_from_result(problem: ODEProblem, res: PALCResult, p: np.ndarray, par
                 except ConvergenceError:
                     h = None
             if h is None:
-                h = _unlocated_hopf(problem, y[:n], q, param, e.point.aux, e.index)
+                h = _unlocated_hopf(problem, y[:n], q, param, e.point.aux, e.index, labels)
             specials.append(h)
         else:
             specials.append(EquilibriumPoint(
@@ -290,14 +302,15 @@ def _branch_from_result(problem: ODEProblem, res: PALCResult, p: np.ndarray, par
 
 
 def _unlocated_hopf(problem: ODEProblem, x: np.ndarray, q: np.ndarray, param: str,
-                    evs: np.ndarray, index: int) -> HopfPoint:
+                    evs: np.ndarray, index: int, labels: bool = True) -> HopfPoint:
     """A Hopf point known only from the eigenvalues of the step where a pair crossed."""
     crit = evs[np.argmin(np.abs(evs.real) + 1e9 * (evs.imag <= 0))]
     ev, V = np.linalg.eig(_jac(problem, x, q))
     k = int(np.argmin(np.abs(ev - crit)))
     vec = V[:, k] / np.linalg.norm(V[:, k])
     return make_hopf_point(problem, x, q, param, omega=abs(float(crit.imag)), q=vec,
-                           lyapunov=math.nan, residual=math.nan, index=index, located=False)
+                           lyapunov=math.nan, residual=math.nan, index=index, located=False,
+                           labels=labels)
 
 
 def make_hopf_point(problem: ODEProblem, x: np.ndarray, p: np.ndarray, param: str, *,

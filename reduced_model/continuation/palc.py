@@ -27,11 +27,12 @@ from typing import Any
 
 import numpy as np
 
+from . import interrupt
 from .errors import ConvergenceError, ParameterError
+from .interrupt import is_interrupt
 from .settings import ContinuationSettings, Status
 
-__all__ = ["PALCProblem", "PALCPoint", "PALCEvent", "PALCResult", "palc", "point_counter",
-           "is_interrupt"]
+__all__ = ["PALCProblem", "PALCPoint", "PALCEvent", "PALCResult", "palc", "point_counter"]
 
 
 @dataclass
@@ -111,18 +112,6 @@ class PALCResult:
     events: list[PALCEvent]
     status: Status
     message: str
-
-
-def is_interrupt(exc: BaseException) -> bool:
-    """Whether ``exc`` is a KeyboardInterrupt, or one that surfaced inside compiled code
-    (numba reports it as a SystemError whose context is the KeyboardInterrupt)."""
-    while exc is not None:
-        if isinstance(exc, KeyboardInterrupt):
-            return True
-        if not isinstance(exc, SystemError):
-            return False
-        exc = exc.__context__ or exc.__cause__
-    return False
 
 
 def point_counter(enabled: bool, total: int, desc: str):
@@ -261,6 +250,7 @@ def palc(prob: PALCProblem, y0: np.ndarray, t0: np.ndarray, settings: Continuati
     domain_exc: ParameterError | None = None
     try:
         while len(pts) <= settings.max_steps:
+            interrupt.check()          # an interrupt absorbed elsewhere stops this run too
             if stop is not None:
                 reason = stop()
                 if reason:
@@ -338,6 +328,7 @@ def palc(prob: PALCProblem, y0: np.ndarray, t0: np.ndarray, settings: Continuati
     except (KeyboardInterrupt, SystemError) as exc:
         if not is_interrupt(exc):
             raise
+        interrupt.note_interrupt()
         status = Status.INTERRUPTED
         message = f"interrupted by the user at {prob.describe(pts[-1].y)}"
     if status is None and stop is not None and (reason := stop()):

@@ -23,6 +23,7 @@ import enum
 import math
 from dataclasses import dataclass
 
+from .checks import as_int, as_real
 from .errors import ParameterError
 
 __all__ = ["Status", "ContinuationSettings", "KIND_DEFAULTS", "Window"]
@@ -76,6 +77,8 @@ class Window:
     b_max: float
 
     def __post_init__(self) -> None:
+        for name in ("a_min", "a_max", "b_min", "b_max"):
+            object.__setattr__(self, name, as_real(getattr(self, name), f"Window.{name}"))
         if not (self.a_min < self.a_max and self.b_min < self.b_max):
             raise ParameterError(f"window [{self.a_min}, {self.a_max}] x [{self.b_min}, "
                                  f"{self.b_max}] is empty")
@@ -162,21 +165,21 @@ class ContinuationSettings:
         def given(name: str) -> bool:
             return getattr(self, name) is not None
 
+        # one rule for numbers (checks.py): numpy scalars are numbers, bool and str are not
         for name in ("ds", "ds_min", "ds_max", "newton_tol", "grow", "shrink", "locate_tol",
-                     "first_step", "min_amplitude", "max_period"):
+                     "first_step", "min_amplitude", "max_period", "p_min", "p_max"):
             v = getattr(self, name)
-            if v is None:
-                continue
-            if isinstance(v, bool) or not isinstance(v, (int, float)) or not math.isfinite(v):
-                raise ParameterError(f"ContinuationSettings.{name} = {v!r} must be a finite "
-                                     "number")
+            if v is not None:
+                object.__setattr__(self, name, as_real(
+                    v, f"ContinuationSettings.{name}", finite=name not in ("p_min", "p_max")))
         for name in ("max_steps", "newton_max_iter", "max_location_iter", "ntst", "ncol",
                      "adapt_every"):
             v = getattr(self, name)
-            if v is None:
-                continue
-            if isinstance(v, bool) or not isinstance(v, int) and not hasattr(v, "__index__"):
-                raise ParameterError(f"ContinuationSettings.{name} = {v!r} must be an integer")
+            if v is not None:
+                object.__setattr__(self, name, as_int(v, f"ContinuationSettings.{name}"))
+        if self.window is not None and not isinstance(self.window, Window):
+            raise ParameterError(f"ContinuationSettings.window = {self.window!r} must be a "
+                                 "Window(a_min, a_max, b_min, b_max)")
         if given("ds_min") and given("ds_max") and given("ds"):
             if not (0 < self.ds_min <= abs(self.ds) <= self.ds_max):
                 raise ParameterError(
