@@ -83,6 +83,14 @@ class HopfScan:
         """One :func:`hopf_record` per Hopf point."""
         return [hopf_record(h) for h in self.hopf]
 
+    def check_loaded(self) -> None:
+        """Consistency of a loaded scan (raises ValueError naming the fault)."""
+        if not isinstance(self.params, Parameters):
+            raise ValueError(f"params = {self.params!r:.60} is not a Parameters")
+        self.equilibria.check_loaded()
+        if not all(isinstance(h, HopfPoint) for h in self.hopf):
+            raise ValueError("hopf must hold HopfPoint records")
+
     def save(self, path: str) -> None:
         """Write to ``.npz`` atomically."""
         save_dataclass(self, path)
@@ -196,6 +204,17 @@ class BifurcationDiagram:
     def stable_intervals(self) -> list[tuple[float, float, str]]:
         """Stable intervals of all branches, sorted."""
         return sorted(iv for br in self.branches for iv in br.stable_intervals())
+
+    def check_loaded(self) -> None:
+        """Consistency of a loaded diagram (raises ValueError naming the fault)."""
+        self.hopf.check_loaded()
+        if len(self.origins) != len(self.branches):
+            raise ValueError(f"{len(self.branches)} branches but {len(self.origins)} origins")
+        for k, br in enumerate(self.branches):
+            try:
+                br.check_loaded()
+            except ValueError as exc:
+                raise ValueError(f"branch {k}: {exc}") from None
 
     def table(self) -> dict[str, np.ndarray]:
         """All branches one under the other (columns of :meth:`CycleBranch.table` plus

@@ -173,6 +173,21 @@ class Diagram2D:
         d = [b.distance for b in self.boundary if math.isfinite(b.distance)]
         return max(d) if d else math.nan
 
+    def check_loaded(self) -> None:
+        """Consistency of a loaded diagram (raises ValueError naming the fault)."""
+        if not isinstance(self.params, Parameters):
+            raise ValueError(f"params = {self.params!r:.60} is not a Parameters")
+        for name in ("hopf_curves", "lpc_curves", "tr_curves"):
+            for k, c in enumerate(getattr(self, name)):
+                try:
+                    c.check_loaded()
+                except ValueError as exc:
+                    raise ValueError(f"{name}[{k}]: {exc}") from None
+        for r in self.regions:
+            if r.exterior.ndim != 2 or r.exterior.shape[1] != 2 or not np.all(
+                    np.isfinite(r.exterior)):
+                raise ValueError("a region's boundary is not a finite (K, 2) polygon")
+
     def table(self) -> dict[str, np.ndarray]:
         """All curves one under the other: columns ``curve`` (index), ``type`` (hopf, lpc,
         tr), V, Fz and the curve's own columns (freq_hz, period, ...)."""

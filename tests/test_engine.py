@@ -249,6 +249,20 @@ def test_reverse_concatenate_save_load_and_export(tmp_path) -> None:
     assert list(df["special"]).count("H") == 1
 
 
+def test_loading_checks_the_branch(tmp_path) -> None:
+    import dataclasses
+
+    from reduced_model.continuation.io import ResultFileError, save_dataclass
+    prob = FunctionProblem(bautin, 2, ("mu", "beta"), [-0.5, 1.0])
+    eq, _ = _hopf(prob, np.zeros(2), -0.5, 0.5, "mu")
+    save_dataclass(dataclasses.replace(eq, x=eq.x[:-2]), tmp_path / "short.npz")
+    with pytest.raises(ResultFileError, match="short.npz.*x has"):
+        EquilibriumBranch.load(tmp_path / "short.npz")
+    save_dataclass(dataclasses.replace(eq, param=eq.param * np.nan), tmp_path / "nan.npz")
+    with pytest.raises(ResultFileError, match="nan.npz.*non-finite"):
+        EquilibriumBranch.load(tmp_path / "nan.npz")
+
+
 def test_engine_stands_alone(tmp_path) -> None:
     # nothing in the engine imports the gear ...
     for f in ENGINE.glob("*.py"):

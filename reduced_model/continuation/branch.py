@@ -127,6 +127,33 @@ class BranchMixin:
         write_csv(self.table(), path)
 
     # ------------------------------------------------------------------ files
+    def check_loaded(self) -> None:
+        """Consistency of a loaded branch: every per-point field has one entry per point, the
+        special points index into them, the continuation parameter is finite.
+
+        Raises
+        ------
+        ValueError
+            Naming the field at fault.
+        """
+        from .settings import Status
+
+        if not isinstance(getattr(self, "status", Status.COMPLETED), Status):
+            raise ValueError(f"status = {self.status!r} is not a Status")
+        M = len(getattr(self, self._along[0]))
+        if M < 1:
+            raise ValueError(f"{self._along[0]} is empty: a branch has at least one point")
+        for name in self._along:
+            v = getattr(self, name)
+            if len(v) != M:
+                raise ValueError(f"{name} has {len(v)} entries, {self._along[0]} has {M}")
+        first = np.asarray(getattr(self, self._along[0]))
+        if first.dtype.kind in "fc" and not np.all(np.isfinite(first)):
+            raise ValueError(f"{self._along[0]} holds non-finite values")
+        for sp in getattr(self, self._points_field):
+            if not 0 <= int(sp.index) < M:
+                raise ValueError(f"a {sp.type} point has index {sp.index} outside [0, {M})")
+
     def save(self, path: str | Path) -> None:
         """Write to ``.npz`` atomically (the problem is not saved: see :meth:`with_problem`)."""
         save_dataclass(self, path)
