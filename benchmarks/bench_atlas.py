@@ -82,9 +82,14 @@ def _summary(ds, seconds, mem) -> dict:
                         "stages_s": dict(d.timings)} for d in ds]}
 
 
-def run(name: str, n_slices: int) -> dict:
+def run(name: str, n_slices: int, keep: str | None = None) -> dict:
     kw = dict(n_slices=n_slices)
     with tempfile.TemporaryDirectory() as tmp:
+        if keep:
+            tmp = str(Path(keep) / name)
+            if Path(tmp).exists():
+                import shutil
+                shutil.rmtree(tmp)
         if name in ("pool", "pool_structured"):
             import reduced_model.continuation.cycle_curves as cc
             import reduced_model.continuation.verb as verb
@@ -113,11 +118,67 @@ def run(name: str, n_slices: int) -> dict:
         return _summary(ds, dt, mem)
 
 
+def _to_polyline(P, Q):
+    """Distance of every point of P (k, 2) to the polyline Q (l, 2)."""
+    import numpy as np
+    if len(Q) == 1:
+        return np.linalg.norm(P - Q[0], axis=1)
+    A, B = Q[:-1], Q[1:]
+    d = B - A
+    L2 = np.maximum(np.sum(d * d, axis=1), 1e-300)
+    t = np.clip(((P[:, None, :] - A[None]) * d[None]).sum(axis=2) / L2[None], 0.0, 1.0)
+    proj = A[None] + t[:, :, None] * d[None]
+    return np.min(np.linalg.norm(P[:, None, :] - proj, axis=2), axis=1)
+
+
+def compare_runs(dir_a: str, dir_b: str) -> dict:
+    """Curves of two kept runs, panel by panel: for every LPC / TR curve of either, the
+    largest distance of its points (window units) to the nearest curve of the same kind in
+    the other run, without the last point of the curve (its end next to a degenerate point
+    depends on rounding)."""
+    import numpy as np
+    from reduced_model.atlas import load_panel, panel_path
+    out = {}
+    for mu in PAPER_MU_LIST:
+        a, _ = load_panel(panel_path(dir_a, mu))
+        b, _ = load_panel(panel_path(dir_b, mu))
+        if a is None or b is None:
+            continue
+        sa, sb = a.window.scales
+        row = {}
+        for kind in ("hopf_curves", "lpc_curves", "tr_curves"):
+            ca, cb = getattr(a, kind), getattr(b, kind)
+            worst = []
+            for X, Y in ((ca, cb), (cb, ca)):
+                for c in X:
+                    P = np.column_stack([c.a / sa, c.b / sb])[:-1]
+                    if not len(P) or not Y:
+                        worst.append(np.inf)
+                        continue
+                    worst.append(min(float(np.max(_to_polyline(
+                        P, np.column_stack([d.a / sa, d.b / sb])))) for d in Y))
+            row[kind] = {"counts": [len(ca), len(cb)],
+                         "max_distance": max(worst) if worst else 0.0,
+                         "distances": sorted(worst)}
+        out[f"{mu:g}"] = row
+        print(f"mu = {mu:4g}: " + ", ".join(
+            f"{k.split('_')[0]} {r['counts'][0]}/{r['counts'][1]} (max {r['max_distance']:.1e})"
+            for k, r in row.items()))
+    return out
+
+
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.split("\n")[0])
     ap.add_argument("--runs", default="pool,dask1,dask2")
     ap.add_argument("--n-slices", type=int, default=16)
+    ap.add_argument("--keep", metavar="DIR", help="keep the panels in DIR/<run>/ (for "
+                    "comparing runs) instead of a temporary directory")
+    ap.add_argument("--compare", nargs=2, metavar=("DIR_A", "DIR_B"),
+                    help="only compare the curves of two kept runs")
     args = ap.parse_args()
+    if args.compare:
+        compare_runs(*args.compare)
+        return
     res = json.loads(RESULTS.read_text()) if RESULTS.exists() else {}
     res.pop("machine", None)
     res.setdefault("runs", {})
@@ -125,7 +186,7 @@ def main() -> None:
     from reduced_model import Parameters
     two_parameter_diagram(Parameters(mu=0.0), cycles=False, n_slices=2, workers=1)  # numba
     for name in args.runs.split(","):
-        r = run(name, args.n_slices)
+        r = run(name, args.n_slices, args.keep)
         r["n_slices"] = args.n_slices
         r["date"] = time.strftime("%Y-%m-%d %H:%M")
         res["runs"][name] = r

@@ -71,7 +71,8 @@ API
 ``fold_bordered(CJ, B, C) -> (v, w, g)``
     v, w (nu + 1,), g float.
 ``floquet_bordered(CJ, theta, B, C) -> (v, w, g)``
-    theta = pi (or 0): real B, C (nu,), v, w real, g float; otherwise complex B, C, v, w, g.
+    theta = pi (or 0) with real B, C (nu,): v, w real, g float; otherwise (complex borders,
+    or any other theta) complex v, w, g.
     ``w`` is laid out as the rows of L (coll, then bc rows).
 ``floquet_null_vectors(CJ, theta, rng, rounds=4) -> (v, w)``, ``fold_null_vectors``
     Unit right and left null vector approximations from random borders (the starting borders
@@ -149,7 +150,7 @@ def floquet_factors(CJ, theta: float, B: np.ndarray, C: np.ndarray) -> BABDFacto
     """
     n, N, m, nu = _shape(CJ)
     ncoll = N * m * n
-    if _is_real(theta):
+    if _is_real(theta) and not (np.iscomplexobj(B) or np.iscomplexobj(C)):
         B = np.asarray(B, dtype=float)
         C = np.asarray(C, dtype=float)
         Cz = B[:ncoll].reshape(1, N, m * n, 1)
@@ -183,7 +184,7 @@ def floquet_bordered(CJ, theta: float, B: np.ndarray, C: np.ndarray):
     L v = -g B, C^H v = 1, w^H L = -g' C^H (module docstring). Real for theta = 0, pi."""
     _, _, _, nu = _shape(CJ)
     f = floquet_factors(CJ, theta, B, C)
-    if _is_real(theta):
+    if _is_real(theta) and not (np.iscomplexobj(B) or np.iscomplexobj(C)):
         e = np.zeros(nu + 1)
         e[-1] = 1.0
         x = f.solve(e)
