@@ -191,6 +191,11 @@ def test_torus_and_pd_bordered_against_superlu(points) -> None:
         v, w, g = floquet_bordered(CJ, math.pi, Br, Cr)
         v0, w0, g0 = _superlu_bordered(Lp, Br, Cr, False)
         assert _rel(v, v0) < TOL and _rel(w, w0) < TOL and abs(g - g0) < TOL * abs(g0)
+        # complex borders at theta = pi (a torus curve reaching the 1:2 resonance) stay complex
+        Bc, Cc = Br + 1j * rng.normal(size=Br.size), Cr + 1j * rng.normal(size=Cr.size)
+        v, w, g = floquet_bordered(CJ, math.pi, Bc, Cc)
+        v0, w0, g0 = _superlu_bordered(_coll_rows(CJ, -np.exp(1j * math.pi)), Bc, Cc, True)
+        assert _rel(v, v0) < TOL and _rel(w, w0) < TOL and abs(g - g0) < TOL * abs(g0)
 
 
 def test_curve_newton_system_against_superlu(points) -> None:
