@@ -588,15 +588,19 @@ def diagram_metrics(res: DiagramResults, slices: Sequence[DiagramSlice] = DIAGRA
             if o is None:
                 continue
             for j, ck in enumerate(o.checks):
-                d = ck.corrected if kind == "checked" else ck.polyline
+                # checked: the corrected distance (nan, i.e. a failure, if the correction
+                # did not find the point); otherwise that or, failing it, the stored polyline's
+                d = ck.corrected if kind == "checked" or math.isfinite(ck.corrected) \
+                    else ck.polyline
                 metrics.append(Metric.make(
                     f"diagram/hopf_curves/mu={mu:g}/{j + 1}/{model}",
                     f"Hopf curves, {mu_words(mu)}: through the reference's Hopf point at V "
                     f"{ck.V:.4g} m/s, {fz_words(ck.Fz)} (distance)", "diagram", kind, model,
                     0.0, d, "", quantity="hopf_curve", difference=d,
                     note=("distance |V_curve - V| / V-range at the point's Fz (nearest curve "
-                          "point corrected on the Hopf defining system)" if kind == "checked"
-                          else "distance to the nearest curve, window units (polyline)")
+                          "point corrected on the Hopf defining system)"
+                          if math.isfinite(ck.corrected) else
+                          "distance to the nearest curve as stored (polyline), window units")
                          + ("; this point seeded one of the model's curves" if ck.seeded
                             else "")
                          + (f"; reference: {len(refc.curves)} curves" if refc else "")))

@@ -41,6 +41,7 @@ from multibody.tyre import aligning_moment_scalar, lateral_force_scalar
 from reduced_model import Impulse, Parameters, SimulationResult
 from reduced_model import linear_analysis as reduced_linear
 from reduced_model import simulate as reduced_simulate
+from reduced_model.bifurcation import HopfScan
 from reduced_model.bifurcation import hopf_points as reduced_hopf_points
 from reduced_model.continuation import ContinuationSettings, HopfPoint, continuation
 from reduced_model.errors import ParameterError
@@ -576,7 +577,9 @@ def test_backend_json_has_the_reduced_keys() -> None:
     be.linear(p.replace(k_psi=4e5), 60.0, 3e5)
     assert be.model(p) is m1
     assert be.model(p.replace(mu=10.0)) is not m1
-    hp = be.hopf(p, 2e5, 0.05, 350.0, False)  # the CLI passes these positionally
+    scan = be.hopf(p, 2e5, 0.05, 350.0, False)  # the CLI passes these positionally
+    assert isinstance(scan, HopfScan) and scan.status == "completed"
+    hp = scan.hopf
     assert isinstance(hp[0], HopfPoint)       # the engine's type, as for the reduced model
     assert [round(h.param, 4) for h in hp] == [4.4775, 128.3519]
     assert hp[0].kind == "supercritical" and hp[0].dominant_dof == "psi"
