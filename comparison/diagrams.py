@@ -525,11 +525,25 @@ def compute_diagrams(configurations: Sequence[Configuration] = CONFIGURATIONS, *
 
 
 # ---------------------------------------------------------------------------- metrics
-def _match_special(ref: SpecialRecord, cand: Sequence[SpecialRecord]) -> SpecialRecord | None:
-    """The point of the same type and shimmy type nearest in V (within a factor 2)."""
-    same = [s for s in cand if s.type == ref.type and s.dof == ref.dof
-            and 0.5 * ref.V <= s.V <= 2.0 * ref.V]
-    return min(same, key=lambda s: abs(s.V - ref.V)) if same else None
+def _matching(ref: Sequence[SpecialRecord], cand: Sequence[SpecialRecord]
+              ) -> dict[int, SpecialRecord]:
+    """One-to-one matching of special points: within each (type, shimmy type) group, the
+    assignment of least total |log(V / V_ref)|, pairs more than a factor 2 apart left out.
+    Returns {index in ref: matched point of cand}."""
+    from scipy.optimize import linear_sum_assignment
+
+    out: dict[int, SpecialRecord] = {}
+    for key in {(r.type, r.dof) for r in ref}:
+        ri = [i for i, r in enumerate(ref) if (r.type, r.dof) == key]
+        cj = [s for s in cand if (s.type, s.dof) == key and s.V > 0]
+        if not cj:
+            continue
+        cost = np.array([[abs(math.log(c.V / ref[i].V)) for c in cj] for i in ri])
+        rows, cols = linear_sum_assignment(cost)
+        for a, b in zip(rows, cols):
+            if cost[a, b] <= math.log(2.0):
+                out[ri[a]] = cj[b]
+    return out
 
 
 def diagram_metrics(res: DiagramResults, slices: Sequence[DiagramSlice] = DIAGRAM_SLICES
@@ -566,10 +580,11 @@ def diagram_metrics(res: DiagramResults, slices: Sequence[DiagramSlice] = DIAGRA
                                 if oi is not None else f"no {spec.interval_name} interval")
                              + (f"; estimate max |delta| on the orbit = {est:.3g} rad"
                                 if est is not None else "")))
+            matched = _matching(ref.special, o.special)
             for i, rp in enumerate(ref.special):
                 if rp.type not in ("TR", "LPC", "PD"):
                     continue
-                op = _match_special(rp, o.special)
+                op = matched.get(i)
                 est = rp.delta_max if kind == "model-form" else None
                 metrics.append(Metric.make(
                     f"diagram/{spec.name}/{rp.type}{i + 1}/{model}",
@@ -577,7 +592,7 @@ def diagram_metrics(res: DiagramResults, slices: Sequence[DiagramSlice] = DIAGRA
                     f"{rp.V:.4g} m/s, {spec.where}: V", "diagram", kind, model, rp.V,
                     op.V if op is not None else math.nan, "m/s", quantity="special_v",
                     estimate=est,
-                    note=("matched by type, shimmy type and nearest V" if op is not None else
+                    note=("matched one to one by type, shimmy type and V" if op is not None else
                           f"no {rp.type} point of a {rp.dof}-shimmy branch in the {model}")
                          + (f"; estimate max |delta| on the orbit = {est:.3g} rad"
                             if est is not None else "")))
@@ -628,9 +643,11 @@ def special_point_table(res: DiagramResults, slices: Sequence[DiagramSlice] = DI
                 rp = ref.point_at(ri[k])
                 items.append((f"{spec.interval_name} interval, {end} end"
                               + (f" ({rp.type})" if rp else ""), ri[k], ("end", k)))
-        for rp in ref.special:
+        for i, rp in enumerate(ref.special):
             if rp.type in ("TR", "LPC", "PD"):
-                items.append((f"{_type_words(rp.type)}, {rp.dof}-shimmy branch", rp.V, rp))
+                items.append((f"{_type_words(rp.type)}, {rp.dof}-shimmy branch", rp.V, i))
+        matchings = {m: _matching(ref.special, o.special) for m in models
+                     if (o := res.slice_of(m, spec.name)) is not None}
         for what, v_ref, key in items:
             row = {"slice": spec.name, "where": spec.where, "point": what, "V_reference": v_ref,
                    "models": {}}
@@ -642,7 +659,7 @@ def special_point_table(res: DiagramResults, slices: Sequence[DiagramSlice] = DI
                     oi = o.common_interval(spec.interval)
                     v = oi[key[1]] if oi is not None else math.nan
                 else:
-                    op = _match_special(key, o.special)
+                    op = matchings[m].get(key)
                     v = op.V if op is not None else math.nan
                 row["models"][m] = {"V": v, "shift": (v - v_ref) / v_ref if math.isfinite(v)
                                     else math.nan}

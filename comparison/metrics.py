@@ -32,13 +32,15 @@ Tolerances of the checked metrics (relative unless stated) and where they come f
   method to 1e-10 with those Jacobians; measured 1e-12.
 * ``lyapunov`` 1e-3: l1 is a small difference of third derivatives, formed by central
   differences of the Jacobian with a 1e-3 step; the multibody value moves by ~1e-5 between
-  step scales 0.3 and 3 and agrees with the variant's to 1e-4 (measured worst 1.1e-4).
+  step scales 0.3 and 3 and agrees with the variant's to 3e-4 at worst (the report's 22
+  Hopf points at mu = 0 and 24 deg).
 * ``cycle`` 2e-3: the multibody orbit comes from a fixed-step RK44 simulation (1 ms) started on
   the reference orbit (collocation); over the last 4 s the amplitude and the frequency carry
-  RK4's phase and amplitude error, measured 1e-4 (amplitude) and 6e-6 (frequency) at the
-  default step.
+  RK4's phase and amplitude error and the spectral estimate of the frequency; measured worst
+  2.8e-4.
 * ``special_v`` 1e-4 (TR and LPC points of cycle branches, interval ends): both branches use
-  the same collocation mesh (40 intervals, 4 points) and event location; measured 3e-13.
+  the same collocation mesh (40 intervals, 4 points) and event location; measured 1.7e-12
+  (a fold reached along a different path moves by ~1e-6 with the adapted mesh).
 * ``hopf_curve`` 1e-6 in window units (V / V-range, Fz / Fz-range): the distance of each
   Hopf point of the variant (on the report's Fz slices) to the multibody Hopf curve, measured
   at the point's Fz by correcting the nearest curve point on the Hopf defining system.
