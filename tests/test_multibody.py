@@ -289,7 +289,7 @@ def test_eigenvalues_mu24_paper_and_lagrangian_reduced_model(mb24: GearModel, V:
     d_paper = _match(la.eigenvalues, red.eigenvalues)
     assert 1e-5 < d_paper < 1e-3
     xe = fsolve(lambda z: _lagrangian_rhs(z[None], p, V, Fz)[0], red.equilibrium.x,
-                xtol=1e-14)
+                xtol=1e-12)
     np.testing.assert_allclose(la.equilibrium.x, xe, rtol=1e-9, atol=1e-14)
     assert _match(la.eigenvalues, np.linalg.eigvals(_lagrangian_jacobian(xe, p, V, Fz))) < 1e-9
 
@@ -436,7 +436,7 @@ def test_hopf_points_mu24_paper_and_lagrangian(mb24: GearModel) -> None:
 
     def lagrangian_pairs(V: float) -> np.ndarray:
         x0 = reduced_linear(p, V, Fz).equilibrium.x
-        xe = fsolve(lambda z: _lagrangian_rhs(z[None], p, V, Fz)[0], x0, xtol=1e-14)
+        xe = fsolve(lambda z: _lagrangian_rhs(z[None], p, V, Fz)[0], x0, xtol=1e-12)
         ev = np.linalg.eigvals(_lagrangian_jacobian(xe, p, V, Fz))
         return ev[ev.imag > 1e-6]
 
