@@ -41,7 +41,7 @@ from .proximity import (ON_CURVE_TOL, SAME_POINT_TOL, distance_to_curves,
                         distance_to_polyline, on_any_curve, same_curve)
 
 __all__ = ["SliceResult", "Diagram2D", "two_parameter_diagram", "BoundaryCheck",
-           "hopf_curves"]
+           "hopf_curves", "merge_codim2"]
 
 
 @dataclass(frozen=True)
@@ -310,7 +310,10 @@ def _clip(sl: SliceResult, window: Window) -> SliceResult:
 
 
 # ----------------------------------------------------------------------------- curves
-def _merge_codim2(points: list[Codim2Point], window: Window) -> list[Codim2Point]:
+def merge_codim2(points: Sequence[Codim2Point], window: Window) -> list[Codim2Point]:
+    """Codimension-two points, each once: points of one type closer than
+    :data:`reduced_model.proximity.SAME_POINT_TOL` (window units) are one point (a curve
+    continued both ways from a seed, or two curves through one point, list it twice)."""
     out: list[Codim2Point] = []
     sa, sb = window.scales
     for p in sorted(points, key=lambda p: (p.type, p.a)):
@@ -411,7 +414,7 @@ def two_parameter_diagram(params: Parameters, *, v_min: float = V_MIN_DEFAULT,
     statuses += [c.status for group in (hopf_list, lpc_curves, tr_curves) for c in group]
     status = Status.INTERRUPTED if interrupted else worst_status(statuses)
     slices = [_clip(_summarise(d), window) for d in diags]
-    codim2 = _merge_codim2([p for c in hopf_list for p in c.special_points], window)
+    codim2 = merge_codim2([p for c in hopf_list for p in c.special_points], window)
     boundary = _boundary_checks(slices, hopf_list, lpc_curves, tr_curves, window) \
         if curves else []
     regions: list[Region] = []
@@ -451,18 +454,21 @@ def two_parameter_diagram(params: Parameters, *, v_min: float = V_MIN_DEFAULT,
 
 
 def hopf_curves(problem, seeds: Sequence[HopfPoint], window: Window, *,
-                notes: list[str] | None = None, progress: bool = False) -> list[HopfCurve]:
+                settings: ContinuationSettings | None = None, notes: list[str] | None = None,
+                progress: bool = False) -> list[HopfCurve]:
     """The Hopf curves in (V, Fz) through ``seeds`` (Hopf points in V, e.g. of Fz slices),
     each curve once, for any gear problem (reduced or multibody).
 
     A seed already on a computed curve (within :data:`reduced_model.proximity.ON_CURVE_TOL`,
     with a frequency within 3 %) starts none; a curve that repeats another is dropped.
-    Failures are appended to ``notes``. An interruption raises KeyboardInterrupt.
+    ``settings`` (e.g. ``max_steps``, ``ds_max`` in window units) override the engine's
+    defaults; the window is ``window``. Failures are appended to ``notes``. An interruption
+    raises KeyboardInterrupt.
     """
     notes = [] if notes is None else notes
     out: list[HopfCurve] = []
     ifz = problem.index("Fz")
-    settings = ContinuationSettings(window=window)
+    settings = (settings or ContinuationSettings()).replace(window=window)
     for h in seeds:
         Fz = float(h.p[ifz])
         if not window.contains(h.param, Fz):
