@@ -41,7 +41,7 @@ from scipy.optimize import brentq, linear_sum_assignment
 
 from reduced_model.dof import dominant_dof, modal_participation
 from reduced_model.errors import ConvergenceError
-from reduced_model.linear import ModalAnalysisMixin, Mode
+from reduced_model.linear import ModalAnalysisMixin, Mode, follow_modes_to_zero_load
 from reduced_model.parameters import Parameters
 
 from .build import IDX_LAMBDA, N_FULL, N_JOINTS, GearModel
@@ -347,26 +347,11 @@ def mode_families(model: GearModel, V: float, Fz: float, eigenvalues: np.ndarray
     list of str
         'psi', 'delta', 'beta' or 'lambda' for every entry of ``eigenvalues``.
     """
-    target = np.asarray(eigenvalues, dtype=complex)
-    la = linear_analysis(model, V, Fz)
-    ev0 = la.eigenvalues
-    _, cols = linear_sum_assignment(np.abs(target[:, None] - ev0[None, :]))
-    vals = ev0[cols]
-    vecs = np.array([la.modes[c].eigenvector for c in cols])
-    x = la.equilibrium.x
-    for fz in np.linspace(Fz, 0.0, n_steps + 1)[1:]:
-        la = linear_analysis(model, V, float(fz), x0=x)
-        x = la.equilibrium.x
-        ev = la.eigenvalues
-        W = np.array([m.eigenvector for m in la.modes])
-        overlap = np.abs(np.conj(vecs) @ W.T)
-        dist = np.abs(vals[:, None] - ev[None, :]) / (1.0 + np.abs(vals[:, None]))
-        _, cols = linear_sum_assignment((1.0 - overlap) + 0.1 * dist)
-        vals, vecs = ev[cols], W[cols]
-    model.set_operating_point(V, Fz)
-    fam = [m.dominant_dof for m in la.modes]
-    index = {complex(m.eigenvalue): i for i, m in enumerate(la.modes)}
-    return [fam[index[complex(s)]] for s in vals]
+    try:
+        return follow_modes_to_zero_load(
+            lambda fz, x0: linear_analysis(model, V, fz, x0=x0), Fz, eigenvalues, n_steps)
+    finally:
+        model.set_operating_point(V, Fz)
 
 
 # ---------------------------------------------------------------------- Hopf points

@@ -22,11 +22,11 @@ import numpy as np
 from .dof import DOFS, modal_participation
 from .equations import MLGSystem
 from .equilibrium import Equilibrium, straight_rolling
-from .io import load_json, save_json, to_jsonable
+from .io import load_json, save_json
 from .parameters import Parameters
 
 __all__ = ["Mode", "LinearAnalysis", "ModalAnalysisMixin", "linear_analysis",
-           "modal_participation", "mode_families", "DOFS"]
+           "modal_participation", "mode_families", "follow_modes_to_zero_load", "DOFS"]
 
 
 
@@ -186,18 +186,45 @@ def mode_families(system: MLGSystem | Parameters, V: float, Fz: float,
     list of str
         'psi', 'delta', 'beta' or 'lambda' for every entry of ``eigenvalues``.
     """
+    sys_ = system if isinstance(system, MLGSystem) else MLGSystem(system)
+    return follow_modes_to_zero_load(lambda fz, x0: linear_analysis(sys_, V, fz, x0=x0), Fz,
+                                     eigenvalues, n_steps)
+
+
+def follow_modes_to_zero_load(linearise, Fz: float, eigenvalues: np.ndarray,
+                              n_steps: int = 60) -> list[str]:
+    """The mode-family algorithm of :func:`mode_families` for any model.
+
+    Parameters
+    ----------
+    linearise : callable
+        ``linearise(Fz [N], x0) -> analysis`` with ``.eigenvalues``, ``.modes`` (each with
+        ``eigenvalue``, unit-norm ``eigenvector`` and ``dominant_dof``) and
+        ``.equilibrium.x``, at the fixed V of the question (x0: the previous equilibrium, or
+        None).
+    Fz : float
+        Vertical force of the modes [N].
+    eigenvalues : ndarray
+        The eigenvalues to name [1/s].
+    n_steps : int
+        Steps from Fz to 0.
+
+    Returns
+    -------
+    list of str
+        'psi', 'delta', 'beta' or 'lambda' for every entry of ``eigenvalues``.
+    """
     from scipy.optimize import linear_sum_assignment
 
-    sys_ = system if isinstance(system, MLGSystem) else MLGSystem(system)
     target = np.asarray(eigenvalues, dtype=complex)
-    la = linear_analysis(sys_, V, Fz)
+    la = linearise(float(Fz), None)
     ev0 = la.eigenvalues
     _, cols = linear_sum_assignment(np.abs(target[:, None] - ev0[None, :]))
     vals = ev0[cols]
     vecs = np.array([la.modes[c].eigenvector for c in cols])
     x = la.equilibrium.x
     for fz in np.linspace(Fz, 0.0, n_steps + 1)[1:]:
-        la = linear_analysis(sys_, V, float(fz), x0=x)
+        la = linearise(float(fz), x)
         x = la.equilibrium.x
         ev = la.eigenvalues
         W = np.array([m.eigenvector for m in la.modes])
