@@ -23,9 +23,9 @@ Variants, in the same run:
   of the last Newton iterate is reused instead of being evaluated and factorised once more
   (``PALCProblem.reuse_jacobian`` already says the difference does not matter);
 * ``lean`` - ``no_reeval`` plus two changes in reduced_model/problem.py, emulated here:
-  ``MLGProblem.parameters_at`` keeps the Parameters of the last parameter vector (today every
-  orbit's observables and classification rebuild and re-validate a Parameters object, 4420
-  range checks per branch), and the mode family of a branch's terminal Hopf point is not
+  ``MLGProblem.parameters_at`` and ``system_at`` keep the Parameters and MLGSystem of the
+  last parameter vector (today every orbit's observables and classification rebuild and
+  re-validate them: 4420 range checks per branch), and the mode family of a branch's terminal Hopf point is not
   computed (today ``locate_hopf`` -> ``mode_family`` follows the mode to Fz = 0 with ~60
   linear analyses for every branch end; it could be computed when first asked for);
 * ``no_reeval+newton`` - ``no_reeval`` plus a second change in palc.py (``_correct``
@@ -140,16 +140,18 @@ def variant_patches(name: str, prof: Profile, problem_cls) -> list:
     if name.startswith("no_reeval") or name == "lean":
         P.append((cycles, "PALCProblem", _no_reeval_problem(cycles.PALCProblem)))
     if name == "lean":
-        orig = problem_cls.parameters_at
-        cache = {}
+        def cached(orig):
+            cache = {}
 
-        def parameters_at(self, p):
-            key = (id(self), tuple(np.asarray(p[2:]).tolist()))
-            if key not in cache:
-                cache.clear()
-                cache[key] = orig(self, p)
-            return cache[key]
-        P += [(problem_cls, "parameters_at", parameters_at),
+            def fn(self, p):
+                key = (id(self), tuple(np.asarray(p[2:]).tolist()))
+                if key not in cache:
+                    cache.clear()
+                    cache[key] = orig(self, p)
+                return cache[key]
+            return fn
+        P += [(problem_cls, "parameters_at", cached(problem_cls.parameters_at)),
+              (problem_cls, "system_at", cached(problem_cls.system_at)),
               (problem_cls, "mode_family", lambda self, *a, **k: "")]
     if name.endswith("+newton"):
         P.append((palc_mod, "_correct", _correct_contraction))
