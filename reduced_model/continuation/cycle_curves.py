@@ -20,9 +20,12 @@ scalar functions g, defined by a bordered linear system, vanish at the bifurcati
   is one real function as for the fold.
 
 The derivatives of w' A(z) v are second derivatives of F; they are computed without any tensor
-as central differences of the sparse Jacobian along v: grad (w' A(z) v) ~= [F_z(z + e v)' w -
-F_z(z - e v)' w] / (2 e). The border vectors are reset to the current null vectors after every
-step. Linear systems are solved with SuperLU (complex for TR).
+as central differences, along v, of w' times the collocation blocks: grad (w' A(z) v) ~=
+[w' F_z(z + e v) - w' F_z(z - e v)] / (2 e). The border vectors are reset to the current null
+vectors after every step. Every linear system - the bordered systems of g and their
+transposes, and the curve's Newton system - is solved by the structured (bordered
+almost-block-diagonal) elimination of :mod:`._babd_curves`, in real arithmetic (the complex
+Floquet operator of the torus curve in a real two-copy form), as the one-parameter cycles are.
 
 A curve ends when it leaves the window, closes on itself, when its orbits shrink to zero
 amplitude (it has reached a degenerate Hopf point, for LPC, or a double Hopf point, for TR),
@@ -37,9 +40,9 @@ from dataclasses import dataclass, field
 from typing import Any
 
 import numpy as np
-import scipy.sparse as sps
-import scipy.sparse.linalg as spla
 
+from ._babd_curves import (CurveJacobian, collocation_vecmat, floquet_bordered,
+                           floquet_null_vectors, fold_bordered, fold_null_vectors)
 from .branch import BranchMixin
 from .collocation import CollocationMesh, Discretisation
 from .errors import ConvergenceError, ParameterError
@@ -125,56 +128,26 @@ class CycleCurve(BranchMixin):
                 "amplitude": self.amplitude}
 
 
-class _Sparse:
-    """Fast assembly of the collocation Jacobian as a sparse matrix (pattern cached)."""
-
-    def __init__(self, N: int, m: int, n: int, nz: int):
-        self.N, self.m, self.n, self.nz = N, m, n, nz
-        nodes = N * m + 1
-        self.nu = nodes * n
-        j, k, r, i, c = np.meshgrid(np.arange(N), np.arange(m), np.arange(n), np.arange(m + 1),
-                                    np.arange(n), indexing="ij")
-        # C is (N, m n, (m+1) n) with rows (k, r) and columns (i, c)
-        self.r_blk = ((j * m + k) * n + r).ravel()
-        self.c_blk = ((j * m + i) * n + c).ravel()
-        jj, kk, rr, zz = np.meshgrid(np.arange(N), np.arange(m), np.arange(n), np.arange(nz),
-                                     indexing="ij")
-        self.r_z = ((jj * m + kk) * n + rr).ravel()
-        self.c_z = (self.nu + zz).ravel()
-        self.r_per = N * m * n + np.arange(n)
-
-    def coll_rows(self, C: np.ndarray, Cz: np.ndarray, shape: tuple[int, int],
-                  per_left: np.ndarray | complex = -1.0) -> sps.csr_matrix:
-        """Collocation rows + periodicity-type rows ``v_N + per_left v_0``."""
-        n = self.n
-        rows = [self.r_blk, self.r_z, self.r_per, self.r_per]
-        cols = [self.c_blk, self.c_z, (self.nu - n) + np.arange(n), np.arange(n)]
-        dtype = complex if np.iscomplexobj(per_left) else float
-        vals = [C.ravel().astype(dtype), Cz.ravel().astype(dtype), np.ones(n, dtype),
-                np.full(n, per_left, dtype)]
-        return sps.csr_matrix((np.concatenate(vals), (np.concatenate(rows),
-                                                      np.concatenate(cols))), shape=shape)
-
-
-class _TwoParamSystem:
-    """Collocation system F(u, T, a, b) with a sparse Jacobian in all unknowns."""
+class _TwoParamBlocks:
+    """Collocation system F(u, T, a, b) in blocks: F, the cycle Jacobian in (u, T, a), the
+    b column Cb (NTST, NCOL n) and Cz3 = [dF/dT, dF/da, dF/db] (NTST, NCOL n, 3)."""
 
     def __init__(self, problem: ODEProblem, p: np.ndarray, ia: int, ib: int,
                  mesh: CollocationMesh):
         self.problem, self.ia, self.ib = problem, ia, ib
         self.disc = Discretisation(problem, p, ia, mesh)
         self.n = problem.n
-        self._pattern()
 
-    def _pattern(self) -> None:
-        mesh = self.disc.mesh
-        self.sp = _Sparse(mesh.ntst, mesh.ncol, self.n, 3)
-        self.nu = self.sp.nu
-        self.size = self.nu + 3              # u, T, a, b
+    @property
+    def nu(self) -> int:
+        return self.disc.n_u
+
+    @property
+    def size(self) -> int:
+        return self.disc.n_u + 3
 
     def set_mesh(self, mesh: CollocationMesh) -> None:
         self.disc.set_mesh(mesh)
-        self._pattern()
 
     def params_of(self, y: np.ndarray) -> np.ndarray:
         q = self.disc.p.copy()
@@ -182,58 +155,16 @@ class _TwoParamSystem:
         return q
 
     def evaluate(self, y: np.ndarray):
-        """F (nu + 1,), sparse F_y ((nu + 1) x (nu + 3)) and the collocation blocks."""
         d = self.disc
         d.p[self.ib] = y[-1]
-        yy = y[:-1]                                   # (u, T, a) for the 1-parameter system
+        yy = y[:-1]
         F, CJ = d.residual_jacobian(yy)
         mesh = d.mesh
         N, m, n = mesh.ntst, mesh.ncol, self.n
-        # derivative with respect to b at the collocation points
-        Lc, _ = mesh.basis
-        U = d.nodes_of(yy)
-        G = d.interval_nodes(U)
-        uc = np.einsum("ki,jic->jkc", Lc, G).reshape(N * m, n)
-        q = self.params_of(y)
-        fb = self.problem.fp(uc, q, self.ib).reshape(N, m, n)
-        hT = (mesh.h * y[-3])[:, None, None]
-        Cz = np.concatenate([CJ.Cz, (-hT * fb).reshape(N, m * n, 1)], axis=2)
-        A = self.sp.coll_rows(CJ.C, Cz, (self.nu + 1, self.size))
-        phase = sps.csr_matrix((CJ.phase, (np.full(self.nu, self.nu), np.arange(self.nu))),
-                               shape=(self.nu + 1, self.size))
-        return F, (A + phase).tocsr(), CJ
-
-
-def _bordered_solve(Lm: sps.csr_matrix, B: np.ndarray, C: np.ndarray, hermitian: bool
-                    ) -> tuple[np.ndarray, np.ndarray, complex]:
-    """v, w, g of the bordered system [L B; C^H 0] (v, g) = e and its (conjugate) transpose:
-    L v = -g B, C^H v = 1, and w^H L = -g C^H; g = 0 exactly when L is singular."""
-    size = Lm.shape[0]
-    M = sps.bmat([[Lm, sps.csr_matrix(B[:, None])],
-                  [sps.csr_matrix(np.conj(C)[None, :]), None]], format="csc")
-    lu = spla.splu(M, permc_spec="MMD_AT_PLUS_A")
-    e = np.zeros(size + 1, dtype=M.dtype)
-    e[-1] = 1.0
-    x = lu.solve(e)
-    xt = lu.solve(e, trans="H" if hermitian else "T")
-    return x[:-1], xt[:-1], x[-1]
-
-
-def _null_vectors(Lm: sps.csr_matrix, rng: np.random.Generator, complex_: bool
-                  ) -> tuple[np.ndarray, np.ndarray]:
-    """Approximate right and left null vectors of a (nearly) singular L, unit norm: four
-    rounds of the bordered system from random borders."""
-    size = Lm.shape[0]
-    if complex_:
-        B = _unit(rng.normal(size=size) + 1j * rng.normal(size=size))
-        C = _unit(rng.normal(size=size) + 1j * rng.normal(size=size))
-    else:
-        B = _unit(rng.normal(size=size))
-        C = _unit(rng.normal(size=size))
-    for _ in range(4):
-        v, wv, _ = _bordered_solve(Lm, B, C, complex_)
-        C, B = _unit(v), _unit(wv)
-    return C, B
+        uc = d.colloc_values(d.nodes_of(yy))[0].reshape(N * m, n)
+        fb = self.problem.fp(uc, self.params_of(y), self.ib).reshape(N, m * n)
+        Cb = -(mesh.h * y[-3])[:, None] * fb
+        return F, CJ, Cb, np.concatenate([CJ.Cz, Cb[:, :, None]], axis=2)
 
 
 def floquet_eigenfunction(point: CyclePoint, theta: float, *,
@@ -249,14 +180,8 @@ def floquet_eigenfunction(point: CyclePoint, theta: float, *,
     y = np.concatenate([np.asarray(point.profile, float).ravel(), [point.period, point.param]])
     disc.set_reference(y)
     _, CJ = disc.residual_jacobian(y)
-    n = problem.n
-    sp = _Sparse(mesh.ntst, mesh.ncol, n, 0)
-    Cz0 = np.zeros((CJ.C.shape[0], CJ.C.shape[1], 0))
-    real = abs(math.sin(theta)) < 1e-12
-    per = 1.0 if real and math.cos(theta) < 0 else (-1.0 if real else -np.exp(1j * theta))
-    Lm = sp.coll_rows(CJ.C, Cz0, (sp.nu, sp.nu), per_left=per)
-    v, _ = _null_vectors(Lm, np.random.default_rng(11), not real)
-    return v.reshape(-1, n)
+    v, _ = floquet_null_vectors(CJ, theta, np.random.default_rng(11))
+    return v.reshape(-1, problem.n)
 
 
 def _unit(v: np.ndarray) -> np.ndarray:
@@ -305,7 +230,7 @@ def cycle_curve(point: CyclePoint, params: tuple[str, str], *,
     tau0, ncol = np.asarray(point.mesh, float), int(point.ncol)
     profile = np.asarray(point.profile, float)
     mesh = CollocationMesh(tau0, ncol)
-    sysm = _TwoParamSystem(problem, p, ia, ib, mesh)
+    sysm = _TwoParamBlocks(problem, p, ia, ib, mesh)
     disc = sysm.disc
     if ntst != mesh.ntst:
         # re-discretise the start orbit on an error-equidistributing mesh of ntst intervals
@@ -336,84 +261,58 @@ def cycle_curve(point: CyclePoint, params: tuple[str, str], *,
     w = weights()
 
     # ------------------------------------------------------------ bordered systems
-    def L_matrix(y: np.ndarray, CJ) -> sps.csr_matrix:
-        """The operator whose singularity defines the curve (without borders)."""
-        nu = sysm.nu
+    def bordered(y: np.ndarray, CJ):
+        """v, w, g of the bordered system of the curve's singular operator (structured)."""
         if not floquet:
-            F, Fy, _ = st["cache"]["eval"]
-            return Fy[:, :nu + 1]
-        Cz0 = np.zeros((CJ.C.shape[0], CJ.C.shape[1], 0))
-        sp = _Sparse(disc.mesh.ntst, disc.mesh.ncol, n, 0)
-        if not is_ns:
-            return sp.coll_rows(CJ.C, Cz0, (nu, nu), per_left=1.0)    # v(1) + v(0) = 0
-        theta = y[-1]
-        return sp.coll_rows(CJ.C, Cz0, (nu, nu), per_left=-np.exp(1j * theta))
-
-    def bordered(Lm: sps.csr_matrix):
-        return _bordered_solve(Lm, st["B"], st["C"], is_ns)
+            return fold_bordered(CJ, st["B"], st["C"])
+        return floquet_bordered(CJ, y[-1] if is_ns else math.pi, st["B"], st["C"])
 
     def init_borders(y: np.ndarray) -> None:
-        F, Fy, CJ = sysm.evaluate(y[:sysm.size])
-        st["cache"]["eval"] = (F, Fy, CJ)
-        st["C"], st["B"] = _null_vectors(L_matrix(y, CJ), rng, is_ns)
+        F, CJ, Cb, Cz3 = sysm.evaluate(y[:sysm.size])
+        if not floquet:
+            st["C"], st["B"] = fold_null_vectors(CJ, rng)
+        else:
+            st["C"], st["B"] = floquet_null_vectors(CJ, y[-1] if is_ns else math.pi, rng)
 
     # ------------------------------------------------------------ residual / Jacobian
     def residual_jacobian(y: np.ndarray):
         nu = sysm.nu
         yy = y[:sysm.size]
-        F, Fy, CJ = sysm.evaluate(yy)
-        st["cache"]["eval"] = (F, Fy, CJ)
-        Lm = L_matrix(y, CJ)
-        v, wv, g = bordered(Lm)
-        # gradient of g over (u, T, a, b) by differences of F_y along v
+        F, CJ, Cb, Cz3 = sysm.evaluate(yy)
+        v, wv, g = bordered(y, CJ)
+        ncoll = CJ.N * CJ.m * n
+
+        def grad_along(comp: np.ndarray, k: int, w_coll: np.ndarray) -> np.ndarray:
+            # w_coll^T d/dy (F_coll,y) along comp, by central differences of the blocks
+            vv = np.zeros(sysm.size)
+            vv[:k] = comp
+            eps = 1e-6 * (1.0 + np.linalg.norm(yy[:nu])) / max(np.linalg.norm(comp), 1e-300)
+            _, CJp, _, Czp = sysm.evaluate(yy + eps * vv)
+            _, CJm, _, Czm = sysm.evaluate(yy - eps * vv)
+            return (collocation_vecmat(CJp.C, Czp, w_coll)
+                    - collocation_vecmat(CJm.C, Czm, w_coll)) / (2 * eps)
+
         if is_ns:
-            w_rows = np.zeros(nu + 1, dtype=complex)
-            w_rows[:sysm.sp.N * sysm.sp.m * n] = np.conj(wv[:sysm.sp.N * sysm.sp.m * n])
-            grad = np.zeros(sysm.size, dtype=complex)
-            for comp, fac in ((v.real, 1.0), (v.imag, 1j)):
-                vv = np.zeros(sysm.size)
-                vv[:nu] = comp
-                eps = 1e-6 * (1.0 + np.linalg.norm(yy[:nu])) / max(np.linalg.norm(comp), 1e-300)
-                _, Fp, _ = sysm.evaluate(yy + eps * vv)
-                _, Fm, _ = sysm.evaluate(yy - eps * vv)
-                grad += fac * ((Fp - Fm).T @ w_rows) / (2 * eps)
-            dg = -grad
+            w_coll = np.conj(wv[:ncoll])
+            dg = -(grad_along(v.real, nu, w_coll) + 1j * grad_along(v.imag, nu, w_coll))
             wb = np.conj(wv[nu - n:nu])                 # boundary rows of L
             dtheta = -(wb @ (-1j * np.exp(1j * y[-1]) * v[:n]))
-            # w^H (d/dtheta L) v with L rows v_N - e^{i theta} v_0
             dg_full = np.concatenate([dg, [dtheta]])
             G = np.concatenate([F, [g.real, g.imag]])
-            rows = np.vstack([dg_full.real, dg_full.imag])
-            Fy_ext = sps.hstack([Fy, sps.csr_matrix((nu + 1, 1))])
-            J = sps.vstack([Fy_ext, sps.csr_matrix(rows)], format="csr")
+            J = CurveJacobian(CJ, Cb, np.vstack([dg_full.real, dg_full.imag]), n_extra=1)
         elif floquet:
-            # PD: the real operator at theta = pi; the collocation rows of L are those of F_y
-            ncoll = sysm.sp.N * sysm.sp.m * n
-            w_rows = np.zeros(nu + 1)
-            w_rows[:ncoll] = wv[:ncoll]
-            vv = np.zeros(sysm.size)
-            vv[:nu] = v
-            eps = 1e-6 * (1.0 + np.linalg.norm(yy[:nu])) / max(np.linalg.norm(v), 1e-300)
-            _, Fp, _ = sysm.evaluate(yy + eps * vv)
-            _, Fm, _ = sysm.evaluate(yy - eps * vv)
-            dg = -((Fp - Fm).T @ w_rows) / (2 * eps)
+            dg = -grad_along(v, nu, wv[:ncoll])
             G = np.concatenate([F, [g]])
-            J = sps.vstack([Fy, sps.csr_matrix(dg[None, :])], format="csr")
+            J = CurveJacobian(CJ, Cb, dg[None, :])
         else:
-            vv = np.zeros(sysm.size)
-            vv[:nu + 1] = v
-            eps = 1e-6 * (1.0 + np.linalg.norm(yy[:nu])) / max(np.linalg.norm(v), 1e-300)
-            _, Fp, _ = sysm.evaluate(yy + eps * vv)
-            _, Fm, _ = sysm.evaluate(yy - eps * vv)
-            dg = -((Fp - Fm).T @ wv) / (2 * eps)
+            dg = -grad_along(v, nu + 1, wv[:ncoll])
             G = np.concatenate([F, [g]])
-            J = sps.vstack([Fy, sps.csr_matrix(dg[None, :])], format="csr")
+            J = CurveJacobian(CJ, Cb, dg[None, :])
         st["cache"]["vw"] = (v, wv)
         return G, J
 
     def solve(DF, t, rhs):
-        A = sps.vstack([DF, sps.csr_matrix((w * t)[None, :])], format="csc")
-        return spla.splu(A, permc_spec="MMD_AT_PLUS_A").solve(rhs)
+        return DF.solve_bordered(w * t, rhs)
 
     def accept(y, DF):
         st["steps"] += 1
@@ -422,7 +321,6 @@ def cycle_curve(point: CyclePoint, params: tuple[str, str], *,
             scale = np.maximum(np.max(np.abs(U), axis=0), 1e-12)
             new_mesh = disc.adapted_mesh(U, scale)
             y_uTa = disc.remesh(y[:sysm.nu + 2], new_mesh)
-            sysm._pattern()
             y = np.concatenate([y_uTa, y[sysm.nu + 2:]])
             w[:] = weights()
             init_borders(y)
@@ -517,6 +415,3 @@ def cycle_curve(point: CyclePoint, params: tuple[str, str], *,
                       amplitude=np.array(amps), mesh=np.array(meshes), profiles=np.array(profs),
                       ncol=disc.mesh.ncol, closed=st["closed"], end_reason=reason,
                       status=status, message=msg, settings=settings, problem=problem)
-
-
-
