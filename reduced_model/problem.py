@@ -62,8 +62,12 @@ _UNITS = {"V": "m/s", "Fz": "N"}
 
 @dataclass
 class _KCache:
+    """The kernel vector, Parameters and MLGSystem of the last Table 1 part of p."""
+
     key: tuple | None = None
     k: np.ndarray | None = None
+    params: Parameters | None = None
+    system: MLGSystem | None = None
 
 
 class MLGProblem(ODEProblem):
@@ -90,14 +94,25 @@ class MLGProblem(ODEProblem):
         self._cache = _KCache()
 
     # --------------------------------------------------------------- parameters
+    def _cached(self, p: np.ndarray) -> _KCache:
+        key = tuple(np.asarray(p[2:], dtype=float).tolist())
+        c = self._cache
+        if c.key != key:
+            params = dataclasses.replace(self.params,
+                                         **{f: float(v) for f, v in zip(_MLG_FIELDS, key)})
+            system = MLGSystem(params)
+            c.key, c.params, c.system = key, params, system
+            c.k = system.k(1.0, 0.0)
+        return c
+
     def parameters_at(self, p: np.ndarray) -> Parameters:
-        """The :class:`Parameters` of a parameter vector (validated)."""
-        return dataclasses.replace(self.params,
-                                   **{f: float(v) for f, v in zip(_MLG_FIELDS, p[2:])})
+        """The :class:`Parameters` of a parameter vector (validated; cached for the last
+        Table 1 part seen)."""
+        return self._cached(p).params
 
     def system_at(self, p: np.ndarray) -> MLGSystem:
-        """An :class:`MLGSystem` for the Table 1 part of a parameter vector."""
-        return MLGSystem(self.parameters_at(p))
+        """The :class:`MLGSystem` of the Table 1 part of a parameter vector (cached)."""
+        return self._cached(p).system
 
     def with_values(self, **values: float) -> np.ndarray:
         """p0 with some entries replaced by name."""
@@ -118,11 +133,7 @@ class MLGProblem(ODEProblem):
         self._k(p)
 
     def _k(self, p: np.ndarray) -> np.ndarray:
-        key = tuple(p[2:].tolist())
-        if self._cache.key != key:
-            self._cache.k = self.system_at(p).k(1.0, 0.0)
-            self._cache.key = key
-        k = self._cache.k.copy()
+        k = self._cached(p).k.copy()
         if not (np.isfinite(p[0]) and p[0] > 0.0):
             raise ParameterError(f"V = {p[0]!r} m/s is outside the allowed range (0, inf) m/s")
         if not (np.isfinite(p[1]) and p[1] >= 0.0):

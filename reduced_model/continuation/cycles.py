@@ -569,7 +569,7 @@ def _assemble(problem: ODEProblem, disc: Discretisation, res: PALCResult, st: _S
                        ncol=settings.ncol, param_name=param, p=p, dom=dom[-1],
                        problem=problem, tangent=last.t)
     if st.hopf_end:
-        end = _terminal_hopf(problem, p, param, last, settings, n, M - 1) or end
+        end = _terminal_hopf(problem, p, param, last, settings, n, M - 1, dom[-1]) or end
     specials.append(end)
     status = res.status
     message = res.message
@@ -589,8 +589,11 @@ def _assemble(problem: ODEProblem, disc: Discretisation, res: PALCResult, st: _S
 
 
 def _terminal_hopf(problem: ODEProblem, p: np.ndarray, param: str, last,
-                   settings: ContinuationSettings, n: int, index: int) -> HopfPoint | None:
-    """Locate the Hopf point a shrinking branch ends at, from its last (small) orbit."""
+                   settings: ContinuationSettings, n: int, index: int,
+                   dom: str = "") -> HopfPoint | None:
+    """Locate the Hopf point a shrinking branch ends at, from its last (small) orbit; it is
+    labelled by that orbit (the problem's mode hooks are not run: the branch's own Hopf points
+    carry them)."""
     from .equilibria import locate_hopf
 
     ip = problem.index(param)
@@ -599,12 +602,12 @@ def _terminal_hopf(problem: ODEProblem, p: np.ndarray, param: str, last,
     mesh = CollocationMesh(last.aux["tau"], settings.ncol)
     x_mean = mesh.node_weights @ last.y[:-2].reshape(-1, n)
     try:
-        h = locate_hopf(problem, x_mean, q, param, index=index)
+        h = locate_hopf(problem, x_mean, q, param, index=index, labels=False)
     except ConvergenceError:
         return None
     if abs(h.param - last.y[-1]) > 0.15 * max(1.0, abs(last.y[-1])):
         return None
-    return h
+    return dataclasses.replace(h, dominant_dof=dom)
 
 
 def _start_disc(problem: ODEProblem, p: np.ndarray, param: str,

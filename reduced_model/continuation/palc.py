@@ -55,8 +55,9 @@ class PALCProblem:
     test_names : sequence of str
         Names of the test functions (event types).
     accept : callable, optional
-        ``(y, DF) -> y`` called after each accepted step (e.g. update a phase reference or
-        adapt a mesh); returns the (possibly re-discretised) point.
+        ``(y, DF) -> y`` called after each accepted step, after its events are located (e.g.
+        update a phase reference or adapt a mesh); returns the point, or a new array for a
+        re-discretised one (then its Jacobian and test functions are evaluated anew).
     describe : callable, optional
         ``y -> str``: where a point is, for messages (e.g. 'V = 12.3 m/s').
     on_accept : callable, optional
@@ -315,10 +316,19 @@ def palc(prob: PALCProblem, y0: np.ndarray, t0: np.ndarray, settings: Continuati
                 message = (f"reached the end of the window at {prob.describe(pts[-1].y)}")
                 break
             if prob.accept is not None:
-                y_new = prob.accept(y_new, DF_new)
+                # the Jacobian at the accepted point itself (not at the last Newton iterate):
+                # the tangent and the test functions (Floquet multipliers) need it
                 _, DF_new = prob.residual_jacobian(y_new)
             pt = _make_point(prob, y_new, DF_new, prev.t, ds, nit)
+            # events are detected and located on the discretisation of the step, before
+            # ``accept`` may change it (a new collocation mesh): their correctors start from
+            # the previous point, which lives on that discretisation
             _detect(prob, settings, pts, pt, events)
+            if prob.accept is not None:
+                y_acc = prob.accept(y_new, DF_new)
+                if y_acc is not y_new:          # re-discretised: its Jacobian and tests anew
+                    _, DF_acc = prob.residual_jacobian(y_acc)
+                    pt = _make_point(prob, y_acc, DF_acc, prev.t, ds, nit)
             pts.append(pt)
             _accepted(prob, pt, progress)
             if nit <= 3:
