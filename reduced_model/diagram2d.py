@@ -119,8 +119,10 @@ class Diagram2D:
     timings : dict
         Wall time of each stage [s].
     status : Status
-        ``completed`` when every slice and curve ran to its end; otherwise the worst status
-        (``interrupted`` if the user stopped the run: the stages not reached are empty).
+        ``completed`` when every slice ran to its end; otherwise the worst status of the
+        slices (``interrupted`` if the user stopped the run: the stages not reached are
+        empty). A curve that stopped early is named in ``notes`` (each curve has its own
+        ``status``), and the faces it should have bounded come out unresolved.
     message : str
         What stopped early, if anything.
     """
@@ -411,8 +413,17 @@ def two_parameter_diagram(params: Parameters, *, v_min: float = V_MIN_DEFAULT,
             timings["isolas"] = time.perf_counter() - t1
     except KeyboardInterrupt:
         interrupted = True
-    statuses += [c.status for group in (hopf_list, lpc_curves, tr_curves) for c in group]
-    status = Status.INTERRUPTED if interrupted else worst_status(statuses)
+    # a curve that stopped early (a corrector failure inside the window) is reported in the
+    # notes and on the figure (the faces it should have bounded are unresolved), but it does
+    # not make the diagram incomplete: the slices are the diagram's computation of record
+    curve_statuses = [c.status for group in (hopf_list, lpc_curves, tr_curves) for c in group]
+    for name, group in (("Hopf", hopf_list), ("LPC", lpc_curves), ("TR", tr_curves)):
+        for c in group:
+            if c.status is not Status.COMPLETED:
+                notes.append(f"{name} curve from ({c.a[0]:.4g}, {c.b[0]:.4g}) stopped early: "
+                             f"{c.message}")
+    status = Status.INTERRUPTED if interrupted or Status.INTERRUPTED in curve_statuses \
+        else worst_status(statuses)
     slices = [_clip(_summarise(d), window) for d in diags]
     codim2 = merge_codim2([p for c in hopf_list for p in c.special_points], window)
     boundary = _boundary_checks(slices, hopf_list, lpc_curves, tr_curves, window) \
@@ -442,10 +453,10 @@ def two_parameter_diagram(params: Parameters, *, v_min: float = V_MIN_DEFAULT,
     timings["total"] = time.perf_counter() - t0
     for d in diags:
         notes.extend(f"Fz = {d.Fz:g} N: {n}" for n in d.notes)
-    message = ("interrupted by the user" if interrupted else
+    message = ("interrupted by the user" if status is Status.INTERRUPTED else
                "" if status is Status.COMPLETED else
                f"{sum(s is not Status.COMPLETED for s in statuses)} of {len(statuses)} slices "
-               "and curves did not run to their ends (see notes)")
+               "did not run to their ends (see notes)")
     return Diagram2D(params=params, window=window, hopf_curves=tuple(hopf_list),
                      lpc_curves=tuple(lpc_curves), tr_curves=tuple(tr_curves),
                      codim2=tuple(codim2), slices=tuple(slices), boundary=tuple(boundary),

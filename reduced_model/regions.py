@@ -36,7 +36,7 @@ from dataclasses import dataclass
 import numpy as np
 
 __all__ = ["Region", "regions_from_curves", "face_polygons", "states_at", "EDGE_MARGIN",
-           "SNAP_TOL", "MIN_AREA", "AGREEMENT"]
+           "SNAP_TOL", "MIN_AREA", "AGREEMENT", "EXTRA_SLICE_AREA"]
 
 #: Samples within this distance of a face's boundary (window units) are not used.
 EDGE_MARGIN = 2e-3
@@ -46,6 +46,9 @@ SNAP_TOL = 0.03
 MIN_AREA = 2e-4
 #: Fraction of a face's samples that must agree for it to be classified.
 AGREEMENT = 0.6
+#: Faces at least this large (fraction of the window) that no slice crosses get a slice of
+#: their own; smaller ones stay unsampled (not shaded).
+EXTRA_SLICE_AREA = 5e-3
 
 
 @dataclass(frozen=True)
@@ -174,8 +177,9 @@ def regions_from_curves(curves: Sequence, slices: Sequence, window, *,
     window : Window
         V by Fz.
     extra_slice : callable, optional
-        ``Fz -> SliceResult``: a slice to compute through a face no slice crosses (at the Fz
-        of the face's representative point). Its results are returned too.
+        ``Fz -> SliceResult``: a slice to compute through a face of at least
+        :data:`EXTRA_SLICE_AREA` that no slice crosses (at the Fz of the face's representative
+        point). Its results are returned too.
 
     Returns
     -------
@@ -187,7 +191,7 @@ def regions_from_curves(curves: Sequence, slices: Sequence, window, *,
     new_slices: list = []
     for face in faces:
         samples = _samples(face, list(slices) + new_slices, window)
-        if not samples and extra_slice is not None:
+        if not samples and extra_slice is not None and face.area >= EXTRA_SLICE_AREA:
             rp = face.representative_point()
             sl = extra_slice(window.b_min + rp.y * sb)
             if sl is not None:
