@@ -370,16 +370,17 @@ def auto_sequence(build: AutoBuild, ntst: int, ncol: int, repeat: int, tag: str)
     base = WORK / f"{build.name}-{tag}"
     times = {}
     cpu = {}
-    t, eq1 = run_auto(build.eq_exe, base / "eq1", constants(NTST=ntst, NCOL=ncol,
-                                                           UZR={1: [REFINE_WINDOW[0]]}),
+    uzr = {"UZR": {1: [REFINE_WINDOW[0]]}} if REFINE_WINDOW else {}
+    t, eq1 = run_auto(build.eq_exe, base / "eq1", constants(NTST=ntst, NCOL=ncol, **uzr),
                       repeat=repeat)
     times["equilibria"] = t
     cpu["equilibria"] = LAST_CPU[0]
     hopf = [{"v": p["V"], "period": p["last"], "run": "eq1", "lab": p["lab"]}
             for p in labelled(eq1, 3)]
-    in_window = [h for h in hopf if REFINE_WINDOW[0] < h["v"] < REFINE_WINDOW[1]]
+    in_window = [h for h in hopf if REFINE_WINDOW and
+                 REFINE_WINDOW[0] < h["v"] < REFINE_WINDOW[1]]
     missed = None
-    if not in_window:
+    if REFINE_WINDOW and not in_window:
         # Finer run over the window, restarted from the user point at its left end.
         uz = [p for p in eq1 if p["ty"] == -4 and p["lab"] > 0][0]
         t, eq2 = run_auto(build.eq_exe, base / "eq2",
@@ -395,6 +396,8 @@ def auto_sequence(build: AutoBuild, ntst: int, ncol: int, repeat: int, tag: str)
     branches = {}
     for name, v0 in BRANCH_STARTS.items():
         h = min(hopf, key=lambda h: abs(h["v"] - v0))
+        if abs(h["v"] - v0) > 1e-3 * v0:
+            print(f"warning: AUTO has no HB near V = {v0} (nearest {h['v']:.6g})")
         c = constants(IPS=2, ISW=-1, IRS=h["lab"], ICP=[1, 11], NTST=ntst, NCOL=ncol, NMX=800,
                       EPSL=1e-8, EPSU=1e-8)
         t, pts = run_auto(build.cyc_exe, base / f"po-{name}", c,
@@ -535,7 +538,7 @@ def project_sequence(ntst: int, ncol: int, repeat: int) -> dict:
 
     t0 = time.perf_counter()
     equilibria()
-    branch(BRANCH_STARTS["delta"])  # warm-up: numba compilation (cached on disk afterwards)
+    branch(next(iter(BRANCH_STARTS.values())))  # warm-up: numba compilation (cached on disk)
     warm = time.perf_counter() - t0
     times = {}
     times["equilibria"], eq = best(equilibria, "equilibria")
@@ -623,7 +626,19 @@ def main() -> None:
     ap.add_argument("--shipped-repeat", type=int, default=1)
     ap.add_argument("--skip-shipped", action="store_true",
                     help="skip bifpy's transpile=True build (slow to compile and to run)")
+    ap.add_argument("--figure", choices=("9b", "13"), default="9b",
+                    help="9b: mu = 0, Fz = 4e5 (default); 13: mu = 24, Fz = 5e5, the branches "
+                         "from the three Hopf points (not the isola, which no Hopf point "
+                         "reaches)")
     args = ap.parse_args()
+    global MU, FZ, BRANCH_STARTS, REFINE_WINDOW, WORK
+    if args.figure == "13":
+        if not args.skip_shipped:
+            raise SystemExit("--figure 13 runs the -O2 build only: add --skip-shipped")
+        MU, FZ = 24.0, 5e5
+        BRANCH_STARTS = {"H2.722": 2.7222, "H10.511": 10.5113, "H184.08": 184.0761}
+        REFINE_WINDOW = None
+        WORK = VENV_AUTO / "bench-work" / "fig13"
 
     WORK.mkdir(parents=True, exist_ok=True)
     u, V, Fz, F = model_expressions()
@@ -641,7 +656,7 @@ def main() -> None:
 
     git = lambda *a: subprocess.run(["git", *a], cwd=ROOT, capture_output=True,
                                     text=True).stdout.strip()
-    results = {"project_commit": git("rev-parse", "HEAD"),
+    results = {"figure": args.figure, "project_commit": git("rev-parse", "HEAD"),
                "project_uncommitted_engine_changes": git("status", "--porcelain", "reduced_model"),
                "setup": {"mu": MU, "Fz": FZ, "v_window": [V_MIN, V_MAX], "ds": DS,
                          "ds_max": DS_MAX, "auto_constants_equilibria": constants(),
@@ -700,7 +715,7 @@ def main() -> None:
         entry["worst_rel_diff"] = worst
         entry["unmatched"] = [r for r in rows if r["rel_diff"] is None]
         print(f"worst relative difference: {worst:.1e}; unmatched: {len(entry['unmatched'])}")
-    path = write_results("auto", results)
+    path = write_results("auto" if args.figure == "9b" else "auto_fig13", results)
     print(f"\nwrote {path}")
 
 
