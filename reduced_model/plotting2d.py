@@ -65,6 +65,12 @@ def _regions(ax, d, kinds: Sequence[str] = ("psi", "delta", "beta")) -> bool:
     return unresolved
 
 
+def _incomplete(d) -> str:
+    """' (incomplete: <status>)' for a diagram that did not run to its end, else ''."""
+    status = str(getattr(d, "status", "completed"))
+    return "" if status == "completed" else f" (incomplete: {status})"
+
+
 def plot_diagram2d(d, ax=None, *, regions: bool = True, labels: bool = True):
     """Curves, codimension-two points and regions of a :class:`Diagram2D` (Figs. 10, 12)."""
     if ax is None:
@@ -86,7 +92,7 @@ def plot_diagram2d(d, ax=None, *, regions: bool = True, labels: bool = True):
     ax.set_ylim(w.b_min, w.b_max)
     ax.set_xlabel("V [m/s]")
     ax.set_ylabel("Fz [N]")
-    ax.set_title(f"mu = {d.params.mu:g} deg", fontsize=10)
+    ax.set_title(f"mu = {d.params.mu:g} deg" + _incomplete(d), fontsize=10)
     from matplotlib.lines import Line2D
     from matplotlib.patches import Patch
     handles = [Line2D([], [], color=UNSTABLE_COLOR, label="Hopf"),
@@ -121,7 +127,7 @@ def plot_hopf_frequency(d, ax=None, *, colorbar: bool = True, params=None):
     ax.set_ylim(w.b_min, w.b_max)
     ax.set_xlabel("V [m/s]")
     ax.set_ylabel("Fz [N]")
-    ax.set_title(f"mu = {d.params.mu:g} deg", fontsize=10)
+    ax.set_title(f"mu = {d.params.mu:g} deg" + _incomplete(d), fontsize=10)
     if colorbar:
         sm = plt.cm.ScalarMappable(norm=norm, cmap=FREQ_CMAP)
         cb = ax.figure.colorbar(sm, ax=ax)

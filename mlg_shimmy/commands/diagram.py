@@ -94,15 +94,9 @@ def _run_diagram(args: argparse.Namespace) -> int:
                                   progress=progress_enabled(args), **kwargs)
     if target is not None:
         d.save(str(target))
-    try:
-        finish(d, finished=f"{len(d.slices)} slices and {len(d.hopf_curves)} Hopf, "
-                           f"{len(d.lpc_curves)} LPC, {len(d.tr_curves)} TR curves",
-               saved=str(target) if target is not None else "")
-    except Incomplete:
-        if not args.json:
-            _print_diagram(d, params, "INCOMPLETE (partial diagram, no verdict) - ")
-        raise
-    if args.plot:
+    if args.plot and getattr(d, "status", "completed") != "interrupted":
+        # the figure is drawn for an incomplete diagram too: its title says so, and the
+        # faces the missing parts should have bounded are drawn unresolved
         import matplotlib.pyplot as plt
 
         from reduced_model.plotting import save_figure
@@ -112,6 +106,14 @@ def _run_diagram(args: argparse.Namespace) -> int:
         plot_hopf_frequency(d, axes[1])
         fig.tight_layout()
         save_figure(fig, args.plot)
+    try:
+        finish(d, finished=f"{len(d.slices)} slices and {len(d.hopf_curves)} Hopf, "
+                           f"{len(d.lpc_curves)} LPC, {len(d.tr_curves)} TR curves",
+               saved=str(target) if target is not None else "")
+    except Incomplete:
+        if not args.json:
+            _print_diagram(d, params, "INCOMPLETE (partial diagram, no verdict) - ")
+        raise
     if args.json:
         print_json(d.to_json())
         return 0
@@ -158,18 +160,21 @@ def _run_atlas(args: argparse.Namespace) -> int:
                 "tr_curves": len(d.tr_curves),
                 "codim2_points": [{"type": p.type, "v": p.a, "fz": p.b} for p in d.codim2],
                 "seconds": d.timings.get("total")} for d in diags]
+    from reduced_model.plotting import save_figure
+    from reduced_model.plotting2d import plot_atlas
+    if all(getattr(d, "status", "completed") != "interrupted" for d in diags):
+        # incomplete panels are drawn too, with their status in the panel's title
+        save_figure(plot_atlas(diags, "frequency"), out / ATLAS_FIGURES[0])
+        save_figure(plot_atlas(diags, "regions"), out / ATLAS_FIGURES[1])
     try:
         for d in diags:
             finish(d, finished=kept())
     except Incomplete:
         if not args.json:
-            print("INCOMPLETE (some panels stopped early; no figures written):")
+            print("INCOMPLETE (some panels stopped early; their titles in the figures say "
+                  "so):")
             _print_atlas(summary)
         raise
-    from reduced_model.plotting import save_figure
-    from reduced_model.plotting2d import plot_atlas
-    save_figure(plot_atlas(diags, "frequency"), out / ATLAS_FIGURES[0])
-    save_figure(plot_atlas(diags, "regions"), out / ATLAS_FIGURES[1])
     if args.json:
         print_json(summary)
         return 0
