@@ -249,6 +249,20 @@ def test_reverse_concatenate_save_load_and_export(tmp_path) -> None:
     assert list(df["special"]).count("H") == 1
 
 
+def test_edge_of_the_domain_ends_a_branch_not_a_failure() -> None:
+    class Damped(FunctionProblem):
+        def check_parameters(self, p):
+            if p[0] < 0:
+                raise ParameterError(f"c = {p[0]} must be >= 0")
+
+    prob = Damped(lambda x, p: np.array([-(1.0 + p[0]) * x[0] + p[0]]), 1, ("c",), [1.0])
+    eq = continuation(prob, np.zeros(1), prob.p0, "c", direction=-1,
+                      settings=ContinuationSettings(ds=0.1, ds_max=0.2))
+    assert eq.status is Status.COMPLETED and "edge of the problem's domain" in eq.message
+    assert 0.0 <= eq.param[-1] < 1e-6                     # it got to c = 0
+    np.testing.assert_allclose(eq.x[:, 0], eq.param / (1 + eq.param), atol=1e-12)
+
+
 def test_loading_checks_the_branch(tmp_path) -> None:
     import dataclasses
 

@@ -271,12 +271,14 @@ def palc(prob: PALCProblem, y0: np.ndarray, t0: np.ndarray, settings: Continuati
                 if isinstance(exc, ParameterError):
                     domain_exc = exc
                 if ds < settings.ds_min or failures > max_failures:
-                    if domain_exc is not None and isinstance(exc, ParameterError):
-                        # every smaller step still leaves the problem's domain: the branch has
-                        # reached its edge (e.g. a damping that would become negative)
+                    if domain_exc is not None and _outside_domain(
+                            prob, prev.y + (ds / settings.shrink) * prev.t):
+                        # even the smallest step's prediction leaves the problem's domain: the
+                        # branch has reached its edge (e.g. a damping that would become
+                        # negative), not a numerical failure
                         status = Status.COMPLETED
                         message = (f"reached the edge of the problem's domain at "
-                                   f"{prob.describe(prev.y)}: {exc}")
+                                   f"{prob.describe(prev.y)}: {domain_exc}")
                         break
                     status = Status.FAILED
                     message = (f"corrector failed at {prob.describe(prev.y)} with step "
@@ -348,6 +350,18 @@ def palc(prob: PALCProblem, y0: np.ndarray, t0: np.ndarray, settings: Continuati
         message = (f"reached the step limit max_steps = {settings.max_steps} at "
                    f"{prob.describe(pts[-1].y)}: increase max_steps (or ds_max) to go further")
     return PALCResult(points=pts, events=events, status=status, message=message)
+
+
+def _outside_domain(prob: PALCProblem, y: np.ndarray) -> bool:
+    """Whether evaluating the problem at y itself raises ParameterError (y is outside the
+    problem's domain), as opposed to a Newton iterate that wandered off."""
+    try:
+        prob.residual_jacobian(y)
+    except ParameterError:
+        return True
+    except (ConvergenceError, np.linalg.LinAlgError, ValueError, RuntimeError):
+        return False
+    return False
 
 
 def _accepted(prob: PALCProblem, pt: PALCPoint,
