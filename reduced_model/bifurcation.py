@@ -112,7 +112,7 @@ def _check_window(v_min: float, v_max: float) -> tuple[float, float]:
 
 def hopf_points(params: Parameters, Fz: float, v_min: float = V_MIN_DEFAULT,
                 v_max: float = 350.0, *, progress: bool = False,
-                problem: GearProblem | None = None) -> HopfScan:
+                problem: GearProblem | None = None, labels: bool = True) -> HopfScan:
     """Continue straight rolling in V over [v_min, v_max] [m/s] at vertical force Fz [N] and
     locate its Hopf points.
 
@@ -129,6 +129,9 @@ def hopf_points(params: Parameters, Fz: float, v_min: float = V_MIN_DEFAULT,
     problem : GearProblem, optional
         The model (default: the reduced model ``MLGProblem(params)``; e.g. the multibody gear's
         ``MultibodyProblem``).
+    labels : bool
+        Give the Hopf points their dominant DoF and mode family (the family follows the mode
+        to Fz = 0: about 30 ms a point).
 
     Raises
     ------
@@ -146,7 +149,7 @@ def hopf_points(params: Parameters, Fz: float, v_min: float = V_MIN_DEFAULT,
                                     ds_max=min(5.0, span / 10), p_min=v_min, p_max=v_max,
                                     max_steps=5000)
     x0 = np.zeros(prob.n) if problem is None else prob.straight_rolling(p)
-    eq = continuation(prob, x0, p, "V", settings=settings, progress=progress)
+    eq = continuation(prob, x0, p, "V", settings=settings, progress=progress, labels=labels)
     return HopfScan(params=prob.params, Fz=float(Fz), equilibria=eq,
                     hopf=tuple(eq.points("H")))
 
@@ -253,7 +256,8 @@ def bifurcation_diagram(params: Parameters, Fz: float, v_min: float = V_MIN_DEFA
                         max_steps: int = 800, v_scan_max: float | None = None,
                         ds_max: float | None = None, progress: bool = False,
                         problem: GearProblem | None = None,
-                        simulate_at=None, isola_t_end: float = 15.0) -> BifurcationDiagram:
+                        simulate_at=None, isola_t_end: float = 15.0,
+                        labels: bool = True) -> BifurcationDiagram:
     """All periodic-orbit branches in V over [v_min, v_max] at Fz [N].
 
     Parameters
@@ -289,11 +293,14 @@ def bifurcation_diagram(params: Parameters, Fz: float, v_min: float = V_MIN_DEFA
         the isola search (default: the reduced model's ``simulate``).
     isola_t_end : float
         Duration of each isola-search run [s] (the last 3 s are analysed).
+    labels : bool
+        Give the Hopf points their dominant DoF and mode family (see :func:`hopf_points`).
     """
     from .simulate import simulate
 
     v_scan = max(v_max, v_scan_max or v_max)
-    scan = hopf_points(params, Fz, v_min, v_scan, progress=progress, problem=problem)
+    scan = hopf_points(params, Fz, v_min, v_scan, progress=progress, problem=problem,
+                       labels=labels)
     prob = problem if problem is not None else MLGProblem(params)
     span = v_max - v_min
     settings = ContinuationSettings(ds=0.05, ds_min=1e-8,

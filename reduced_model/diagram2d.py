@@ -218,16 +218,17 @@ class Diagram2D:
 
 # ----------------------------------------------------------------------------- slices
 def _slice_job(args: tuple) -> BifurcationDiagram:
+    """One Fz slice (the Hopf points' mode labels are not needed by the diagram: skipped)."""
     params_dict, Fz, v_min, v_max, v_scan, ntst, cycles = args
     params = Parameters(**params_dict)
     if not cycles:
         from .bifurcation import hopf_points
-        scan = hopf_points(params, Fz, v_min, v_max)
+        scan = hopf_points(params, Fz, v_min, v_max, labels=False)
         return BifurcationDiagram(params=params, Fz=float(Fz), v_min=v_min, v_max=v_max,
                                   hopf=scan, branches=(), origins=(), status=scan.status,
                                   message=scan.message)
     return bifurcation_diagram(params, Fz, v_min, v_max, ntst=ntst, ncol=4, isolas=False,
-                               v_scan_max=v_scan, ds_max=(v_max - v_min) / 40)
+                               v_scan_max=v_scan, ds_max=(v_max - v_min) / 40, labels=False)
 
 
 def _run_slices(params: Parameters, fzs: Sequence[float], v_min: float, v_max: float,

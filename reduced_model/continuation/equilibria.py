@@ -143,7 +143,8 @@ def solve_equilibrium(problem: ODEProblem, x0: np.ndarray, p: np.ndarray, *, tol
 def equilibrium_branch(problem: ODEProblem, x0: np.ndarray, p: np.ndarray, param: str, *,
                        settings: ContinuationSettings | None = None, direction: int = 1,
                        locate: bool = True, progress: bool = False,
-                       tangent: np.ndarray | None = None) -> EquilibriumBranch:
+                       tangent: np.ndarray | None = None,
+                       labels: bool = True) -> EquilibriumBranch:
     """Follow equilibria of ``problem`` in parameter ``param`` from (x0, p) in one direction.
 
     Use :func:`~reduced_model.continuation.continuation` (``continuation(problem, x0, p,
@@ -170,6 +171,8 @@ def equilibrium_branch(problem: ODEProblem, x0: np.ndarray, p: np.ndarray, param
     tangent : ndarray (n + 1,), optional
         Leave (x0, p[param]) - a branch point - along this direction instead (branch
         switching): the first stored point is the corrected prediction.
+    labels : bool
+        Run the problem's mode hooks on the Hopf points.
 
     Returns
     -------
@@ -234,7 +237,7 @@ def equilibrium_branch(problem: ODEProblem, x0: np.ndarray, p: np.ndarray, param
         if bar is not None:
             bar.close()
     try:
-        return _branch_from_result(problem, res, p, param, ip, n, locate, settings)
+        return _branch_from_result(problem, res, p, param, ip, n, locate, settings, labels)
     except (KeyboardInterrupt, SystemError) as exc:
         if not is_interrupt(exc):
             raise
@@ -277,7 +280,7 @@ def _branch_from_result(problem: ODEProblem, res: PALCResult, p: np.ndarray, par
             h = None
             if locate:
                 try:
-                    h = locate_hopf(problem, y[:n], q, param, index=e.index)
+                    h = locate_hopf(problem, y[:n], q, param, index=e.index, labels=labels)
                 except ConvergenceError:
                     h = None
             if h is None:

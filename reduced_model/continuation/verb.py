@@ -62,6 +62,7 @@ Result = EquilibriumBranch | CycleBranch | HopfCurve | CycleCurve
 def continuation(start: Any, *args: Any, settings: ContinuationSettings | None = None,
                  direction: int | str = 1, progress: bool = False,
                  problem: ODEProblem | None = None, locate: bool = True,
+                 labels: bool = True,
                  known: Callable[[float, float], bool] | None = None) -> Result:
     """Continue from ``start`` (see the module docstring for what each start gives).
 
@@ -86,6 +87,10 @@ def continuation(start: Any, *args: Any, settings: ContinuationSettings | None =
         branch).
     locate : bool
         Equilibria: locate Hopf points on their defining system (with l1).
+    labels : bool
+        Equilibria: run the problem's ``classify_mode`` and ``mode_family`` hooks on the Hopf
+        points (their ``dominant_dof`` and ``mode_family``; the family can cost more than the
+        location).
     known : callable, optional
         Cycle curves: ``known(a, b)`` says whether (a, b) lies on a curve already computed; the
         curve stops after running along one for three steps.
@@ -118,7 +123,7 @@ def continuation(start: Any, *args: Any, settings: ContinuationSettings | None =
         def run(d: int) -> EquilibriumBranch:
             return equilibrium_branch(start, np.asarray(x0, float), p, param,
                                       settings=settings, direction=d, locate=locate,
-                                      progress=progress)
+                                      labels=labels, progress=progress)
         return _directions(run, both, sign)
 
     if isinstance(start, OrbitGuess):
@@ -180,7 +185,7 @@ def continuation(start: Any, *args: Any, settings: ContinuationSettings | None =
         def run_eq(d: int) -> EquilibriumBranch:
             return equilibrium_branch(problem, start.x, start.p, start.param_name,
                                       settings=st, direction=d, locate=locate,
-                                      progress=progress, tangent=tangent)
+                                      labels=labels, progress=progress, tangent=tangent)
         return _directions(run_eq, both, sign)
 
     raise ParameterError(f"cannot continue from a {type(start).__name__}")
