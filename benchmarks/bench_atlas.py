@@ -6,9 +6,9 @@ Runs (``--runs``, comma-separated, each into a fresh temporary directory):
 * ``pool``  - ``atlas(PAPER_MU_LIST)`` on the local process pool, 2 processes (the default);
 * ``dask1``, ``dask2`` - the same atlas on a ``dask.distributed.LocalCluster`` with 1 and 2
   worker processes (one thread each), submitted with ``atlas(client=...)``;
-* ``pool_structured`` - ``pool`` with the engine's fold/torus curves replaced by the
-  structured prototype of ``curve_prototype.py`` (what switching cycle_curves.py onto
-  ``_babd_curves`` gives; the processes are forked after the replacement).
+* ``pool_sparse`` - ``pool`` with the engine's fold/torus curves replaced by their sparse-LU
+  implementation from before issue 11 (``curve_sparse_reference.py``; the processes are
+  forked after the replacement): what the switch onto ``_babd_curves`` gained.
 
 Memory: the resident set of this process and all its descendants (pool workers, Dask
 nanny/worker processes), sampled every 0.2 s with psutil; the peak of the sum and the
@@ -90,13 +90,13 @@ def run(name: str, n_slices: int, keep: str | None = None) -> dict:
             if Path(tmp).exists():
                 import shutil
                 shutil.rmtree(tmp)
-        if name in ("pool", "pool_structured"):
+        if name in ("pool", "pool_sparse"):
             import reduced_model.continuation.cycle_curves as cc
             import reduced_model.continuation.verb as verb
             original = cc.cycle_curve
-            if name == "pool_structured":
-                from curve_prototype import structured_cycle_curve
-                cc.cycle_curve = verb.cycle_curve = structured_cycle_curve
+            if name == "pool_sparse":
+                from curve_sparse_reference import sparse_cycle_curve
+                cc.cycle_curve = verb.cycle_curve = sparse_cycle_curve
             try:
                 with MemorySampler() as mem:
                     t0 = time.perf_counter()

@@ -18,20 +18,11 @@ Variants, in the same run:
   condensation (``monodromy_once``);
 * ``current`` - the fused compiled assembly, the factorisation kept per Jacobian (tangent
   and multipliers from the Newton factors), the monodromy from the factors;
-* ``no_reeval`` - ``current`` plus, emulated from outside, a change in palc.py: after an
-  accepted step whose point the ``accept`` hook did not change (no remeshing), the Jacobian
-  of the last Newton iterate is reused instead of being evaluated and factorised once more
-  (``PALCProblem.reuse_jacobian`` already says the difference does not matter);
-* ``lean`` - ``no_reeval`` plus two changes in reduced_model/problem.py, emulated here:
-  ``MLGProblem.parameters_at`` and ``system_at`` keep the Parameters and MLGSystem of the
-  last parameter vector (today every orbit's observables and classification rebuild and
-  re-validate them: 4420 range checks per branch), and the mode family of a branch's terminal Hopf point is not
-  computed (today ``locate_hopf`` -> ``mode_family`` follows the mode to Fz = 0 with ~60
-  linear analyses for every branch end; it could be computed when first asked for);
-* ``no_reeval+newton`` - ``no_reeval`` plus a second change in palc.py (``_correct``
-  replaced here by a copy with one changed test): Newton also stops when the next update,
-  estimated from the quadratic convergence of the last two, |dy_k|^2 / |dy_(k-1)|, is below
-  the tolerance - which saves the last, confirming iteration of most correctors.
+(Until commit e173a7a the script also emulated changes of palc.py and problem.py from outside
+- no re-evaluation of the Jacobian after an unchanged ``accept``, cached Parameters/MLGSystem,
+no mode family at branch ends; their measured effect is in docs/performance.md. The engine
+has since taken over the last two and kept the re-evaluation on purpose: the tangent and the
+Floquet multipliers are taken at the accepted point itself.)
 
 Times are CPU times (``time.process_time``: on a machine shared with other jobs the steadier
 measure; the wall time of the best run is stored too). Every variant is profiled by wrapping
@@ -64,7 +55,6 @@ from _engine import MLGProblem, cycles_from_hopf, hopf_near, settings, special_p
 import reduced_model.continuation._babd as babd  # noqa: E402
 import reduced_model.continuation.collocation as col  # noqa: E402
 import reduced_model.continuation.cycles as cycles  # noqa: E402
-import reduced_model.continuation.palc as palc_mod  # noqa: E402
 from reduced_model import Parameters  # noqa: E402
 
 V_MIN, V_MAX, DS, DS_MAX = 0.05, 350.0, 0.05, 3.0
@@ -137,81 +127,7 @@ def variant_patches(name: str, prof: Profile, problem_cls) -> list:
                                                          "remesh")),
           (cycles, "_assemble", prof.wrap(cycles._assemble, "post-processing")),
           (cycles, "_terminal_hopf", prof.wrap(cycles._terminal_hopf, "post-processing"))]
-    if name.startswith("no_reeval") or name == "lean":
-        P.append((cycles, "PALCProblem", _no_reeval_problem(cycles.PALCProblem)))
-    if name == "lean":
-        def cached(orig):
-            cache = {}
-
-            def fn(self, p):
-                key = (id(self), tuple(np.asarray(p[2:]).tolist()))
-                if key not in cache:
-                    cache.clear()
-                    cache[key] = orig(self, p)
-                return cache[key]
-            return fn
-        P += [(problem_cls, "parameters_at", cached(problem_cls.parameters_at)),
-              (problem_cls, "system_at", cached(problem_cls.system_at)),
-              (problem_cls, "mode_family", lambda self, *a, **k: "")]
-    if name.endswith("+newton"):
-        P.append((palc_mod, "_correct", _correct_contraction))
     return P
-
-
-def _correct_contraction(prob, y_pred, y_prev, t_prev, ds, settings):
-    """palc._correct with one more stopping test: the next update estimated from the last
-    two (quadratic convergence) is below the tolerance."""
-    from reduced_model.continuation.errors import ConvergenceError
-    y = y_pred.copy()
-    w = prob.weights
-    sw = np.sqrt(w)
-    upd = prev = math.inf
-    for it in range(1, settings.newton_max_iter + 1):
-        F, DF = prob.residual_jacobian(y)
-        if not np.all(np.isfinite(F)):
-            raise ConvergenceError("non-finite residual")
-        arc = float(np.sum(w * t_prev * (y - y_prev)) - ds)
-        dy = prob.solve(DF, t_prev, -np.append(F, arc))
-        y = y + dy
-        prev, upd = upd, float(np.max(np.abs(dy) * sw))
-        if not math.isfinite(upd):
-            raise ConvergenceError("non-finite Newton update")
-        rel = float(np.max(np.abs(dy) / (1.0 + np.abs(y))))
-        est = upd * upd / prev if it > 1 and upd < prev else math.inf   # next update
-        if ((upd < settings.newton_tol and rel < 100 * settings.newton_tol)
-                or (est < settings.newton_tol and rel * est / upd < 100 * settings.newton_tol)):
-            if not prob.reuse_jacobian:
-                F, DF = prob.residual_jacobian(y)
-            return y, DF, it, upd
-    raise ConvergenceError(f"Newton did not converge in {settings.newton_max_iter} iterations "
-                           f"(last update {upd:.2e})")
-
-
-def _no_reeval_problem(cls):
-    """A PALCProblem whose residual_jacobian returns the last Newton Jacobian when palc asks
-    for it right after an ``accept`` that left the point unchanged (emulates the change in
-    palc.py described in the module docstring)."""
-
-    def make(*, residual_jacobian, accept=None, **kw):
-        last = {}
-
-        def rj(y):
-            if last.get("skip") is not None and last["skip"][0] is y:
-                F, DF = last.pop("skip")[1:]
-                return F, DF
-            last.pop("skip", None)
-            F, DF = residual_jacobian(y)
-            last["F"], last["DF"], last["y"] = F, DF, y
-            return F, DF
-
-        def acc(y, DF):
-            y2 = accept(y, DF) if accept is not None else y
-            if y2 is y:
-                last["skip"] = (y, None, DF)
-            return y2
-
-        return cls(residual_jacobian=rj, accept=acc, **kw)
-    return make
 
 
 # ---------------------------------------------------------------------------- branches
@@ -290,7 +206,7 @@ def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.split("\n")[0])
     ap.add_argument("--repeat", type=int, default=3)
     ap.add_argument("--only", choices=("fig9b", "fig13"))
-    ap.add_argument("--variants", default="previous,current,no_reeval,lean")
+    ap.add_argument("--variants", default="previous,current")
     args = ap.parse_args()
     variants = args.variants.split(",")
     res: dict = {"variants": {}, "setup": {"ds": DS, "ds_max": DS_MAX, "v_window": [V_MIN, V_MAX],

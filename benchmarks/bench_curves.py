@@ -1,8 +1,9 @@
-"""Fold (LPC) and torus (TR) curves of cycles: today's sparse-LU (SuperLU) implementation
-against the same algorithm on the structured solvers (issue 11, target 2).
+"""Fold (LPC) and torus (TR) curves of cycles: the sparse-LU (SuperLU) implementation from
+before issue 11 against the engine's, on the structured solvers (issue 11, target 2).
 
-The structured version is ``benchmarks/curve_prototype.py`` (generated from the engine's
-``cycle_curve`` by ``make_curve_prototype.py``: only the linear algebra differs). Both run
+The sparse version is ``benchmarks/curve_sparse_reference.py`` (the engine's
+``cycle_curves.py`` at commit 4a41498; the engine's ``cycle_curve`` differs from it only in
+the linear algebra, since commit 869f3ac). Both run
 from the same start orbits - the gear's LPC and TR points of tests/data/curve_points.npz
 (mu = 0, Fz = 4e5: TR near V = 20.05 and 205.69; mu = 24, Fz = 5e5: the psi-isola folds near
 V = 8.57 and 44.22) - in (V, Fz) over the window V in [0.05, 350], Fz in [0, 1e6], both
@@ -28,7 +29,7 @@ import numpy as np
 sys.path.insert(0, str(Path(__file__).resolve().parent))
 from _common import write_results  # noqa: E402
 from _engine import MLGProblem  # noqa: E402
-from curve_prototype import structured_cycle_curve  # noqa: E402
+from curve_sparse_reference import sparse_cycle_curve  # noqa: E402
 
 from reduced_model import Parameters  # noqa: E402
 from reduced_model.continuation import ContinuationSettings, Window  # noqa: E402
@@ -82,7 +83,7 @@ def main() -> None:
     ap.add_argument("--repeat", type=int, default=2)
     args = ap.parse_args()
     st = ContinuationSettings(window=WINDOW)
-    impls = {"sparse LU (today)": cycle_curve, "structured": structured_cycle_curve}
+    impls = {"sparse LU (before)": sparse_cycle_curve, "structured (engine)": cycle_curve}
     pts = start_points()
     for _, pt in pts[:1]:                   # warm-up (numba)
         for fn in impls.values():
@@ -124,9 +125,9 @@ def main() -> None:
             res["curves"][f"{label} dir {direction:+d}"] = row
             print(f"{label:38s} {direction:+3d} " + " ".join(
                 f"{row[k]['seconds']:9.2f} s ({row[k]['n_points']:4d})" for k in impls)
-                + f"   {dist:.1e} {dT:.1e}  {row['structured']['end_reason']}")
+                + f"   {dist:.1e} {dT:.1e}  {row['structured (engine)']['end_reason']}")
     res["totals_s"] = totals
-    res["speedup"] = totals["sparse LU (today)"] / totals["structured"]
+    res["speedup"] = totals["sparse LU (before)"] / totals["structured (engine)"]
     print("total", {k: round(v, 2) for k, v in totals.items()}, f"speed-up {res['speedup']:.2f}")
     print("wrote", write_results("curves", res))
 
