@@ -132,11 +132,53 @@ def test_region_faces_reached_by_simulation(mu0) -> None:
         assert _attractors(mu0.params, V, Fz) == expected, (label, V, Fz)
 
 
-def test_region_faces_reached_by_simulation_mu24() -> None:
+@pytest.fixture(scope="module")
+def mu24_window() -> Diagram2D:
     # a second panel: mu = 24 deg, a window of low loads where straight rolling and psi-shimmy
     # share the plane
-    d = two_parameter_diagram(Parameters(mu=24.0), v_min=5.0, v_max=120.0, fz_min=1e5,
-                              fz_max=3.5e5, n_slices=6, workers=2)
+    return two_parameter_diagram(Parameters(mu=24.0), v_min=5.0, v_max=120.0, fz_min=1e5,
+                                 fz_max=3.5e5, n_slices=6, workers=2)
+
+
+def _same_panel(d: Diagram2D, ref: dict) -> None:
+    """d has ref's codimension-two points (to 1e-6 of the window) and, for each reference
+    curve, a curve of the same kind that passes through all of it (to 2e-3 of the window),
+    its ends included: the same curves, ending where they ended, or further. The end of a
+    fold or torus curve at a degenerate or double Hopf point is where its orbits fell below
+    3 % of the largest amplitude met so far, which depends on where the curve was started:
+    the last two stored points there are left out (the HH and DH points themselves are
+    compared)."""
+    from reduced_model.proximity import distance_to_polyline
+
+    sa, sb = d.window.scales
+    got = [(p.type, p.a, p.b) for p in d.codim2]
+    assert len(got) == len(ref["codim2"])
+    for t, a, b in ref["codim2"]:
+        dist = min(math.hypot((a - x) / sa, (b - y) / sb) for tt, x, y in got if tt == t)
+        assert dist < 1e-6, (t, a, b, dist)
+    groups = {"hopf": d.hopf_curves, "lpc": d.lpc_curves, "tr": d.tr_curves}
+    for c in ref["curves"]:
+        ends = (c["end_reason"] or "/").split("/")
+        lo = 2 if ends[0] == "zero_amplitude" else 0
+        hi = len(c["a"]) - (2 if ends[-1] == "zero_amplitude" else 0)
+        pts = list(zip(c["a"], c["b"]))[lo:hi]
+        best = min(max(distance_to_polyline(g.a, g.b, a, b, d.window.scales) for a, b in pts)
+                   for g in groups[c["kind"]])
+        assert best < 2e-3, (c["kind"], c["a"][0], c["b"][0], best)
+
+
+def test_panels_match_the_reference(mu0, mu24_window) -> None:
+    # the curves and codimension-two points the code computed before the engine's redesign
+    # and the structured curve solvers (tests/data/diagram_reference.json; written by
+    # benchmarks/make_diagram_reference.py on commit 8163315)
+    import json
+    ref = json.loads((Path(__file__).parent / "data" / "diagram_reference.json").read_text())
+    _same_panel(mu0, ref["panels"]["mu0_12slices"])
+    _same_panel(mu24_window, ref["panels"]["mu24_window"])
+
+
+def test_region_faces_reached_by_simulation_mu24(mu24_window) -> None:
+    d = mu24_window
     faces = [r for r in d.regions if r.status == "classified" and r.area > 0.05]
     chosen = {}
     for r in sorted(faces, key=lambda r: -r.area):

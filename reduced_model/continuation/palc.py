@@ -394,7 +394,12 @@ def _detect(prob: PALCProblem, settings: ContinuationSettings, pts: list[PALCPoi
 
 def _locate(prob: PALCProblem, settings: ContinuationSettings, prev: PALCPoint, new: PALCPoint,
             i: int, name: str, index: int) -> PALCEvent:
-    """Illinois iteration on the step length s in (0, new.ds) for test i = 0."""
+    """Illinois iteration on the step length s in (0, new.ds) for test i = 0.
+
+    The correctors of the location may take twice the Newton iterations of a step: they start
+    from the previous point along its tangent, which can be a poorer guess than the step's own
+    (e.g. across a fold of cycles, between two mesh adaptations)."""
+    settings = settings.replace(newton_max_iter=2 * settings.newton_max_iter)
     s_lo, s_hi = 0.0, new.ds
     f_lo, f_hi = prev.tests[i], new.tests[i]
     best = new
@@ -408,7 +413,13 @@ def _locate(prob: PALCProblem, settings: ContinuationSettings, prev: PALCPoint, 
         try:
             y, DF, nit, _ = _correct(prob, prev.y + s * prev.t, prev.y, prev.t, s, settings)
         except (ConvergenceError, np.linalg.LinAlgError, ValueError):
-            break
+            # near a fold the tangent predictor can fall outside Newton's basin while the
+            # chord between the two points of the step stays close to the branch
+            try:
+                chord = prev.y + (s / new.ds) * (new.y - prev.y)
+                y, DF, nit, _ = _correct(prob, chord, prev.y, prev.t, s, settings)
+            except (ConvergenceError, np.linalg.LinAlgError, ValueError):
+                break
         pt = _make_point(prob, y, DF, prev.t, s, nit)
         val = pt.tests[i]
         if abs(val) < best_val:
