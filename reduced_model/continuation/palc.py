@@ -229,7 +229,10 @@ def palc(prob: PALCProblem, y0: np.ndarray, t0: np.ndarray, settings: Continuati
             raise ConvergenceError("the first step off the starting point did not converge",
                                    where=prob.describe(y0))
     else:
-        y, DF, it0, _ = _correct(prob, y0, y0, t0, 0.0, settings)
+        # the start may come from another discretisation (a branch's orbit re-meshed for a
+        # curve, a simulated orbit): its corrector gets three times the iterations of a step
+        y, DF, it0, _ = _correct(prob, y0, y0, t0, 0.0,
+                                 settings.replace(newton_max_iter=3 * settings.newton_max_iter))
     t = _tangent(prob, DF, t0)
     tv, aux = prob.tests(y, DF, t) if prob.tests else (np.zeros(0), None)
     pts = []
