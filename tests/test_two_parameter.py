@@ -67,6 +67,22 @@ def test_mu0_tr_curve_through_torus_points(mu0) -> None:
         assert _dist(mu0.tr_curves, v, 4e5, mu0.window) < 2e-3, v
 
 
+def test_small_closed_torus_curve_at_mu90() -> None:
+    # at mu = 90 deg the torus curve is a loop of about a tenth of the window (V 11-39 m/s,
+    # Fz 101-231 kN), a dozen steps round: it is recognised as closed (not run round to the
+    # step limit) and passes through the torus points of one-parameter branches
+    d90 = two_parameter_diagram(Parameters(mu=90.0), n_slices=16, workers=2)
+    assert [c.closed for c in d90.tr_curves] == [True]
+    assert len(d90.tr_curves[0].a) < 100
+    for Fz in (1.2e5, 1.6e5):
+        d = bifurcation_diagram(Parameters(mu=90.0), Fz, isolas=False, ntst=20, labels=False)
+        trs = [s.param for br in d.branches for s in br.special_points if s.type == "TR"]
+        assert len(trs) == 2, (Fz, trs)     # the loop crosses the line twice
+        for v in trs:
+            # 5e-3 of the window: the loop's chords are ~3e-2 long
+            assert _dist(d90.tr_curves, v, Fz, d90.window) < 5e-3, (Fz, v)
+
+
 def test_region_boundaries_lie_on_curves(mu0) -> None:
     checks = [b for b in mu0.boundary if math.isfinite(b.distance)]
     assert len(checks) > 20

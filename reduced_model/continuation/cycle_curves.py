@@ -188,6 +188,14 @@ def _unit(v: np.ndarray) -> np.ndarray:
     return v / np.linalg.norm(v)
 
 
+def _segment_distance(p: tuple[float, float], q: tuple[float, float]) -> float:
+    """Distance from the origin to the segment from p to q."""
+    dx, dy = q[0] - p[0], q[1] - p[1]
+    d2 = dx * dx + dy * dy
+    t = 0.0 if d2 == 0.0 else min(1.0, max(0.0, -(p[0] * dx + p[1] * dy) / d2))
+    return math.hypot(p[0] + t * dx, p[1] + t * dy)
+
+
 def _amplitude(disc: Discretisation, U: np.ndarray) -> float:
     w = disc.mesh.node_weights
     dev = U - w @ U
@@ -250,7 +258,7 @@ def cycle_curve(point: CyclePoint, params: tuple[str, str], *,
         y0 = np.append(y0, theta0)
     disc.set_reference(y0[:sysm.nu + 2])
     rng = np.random.default_rng(7)
-    st = {"B": None, "C": None, "start": None, "left": False, "stop": None, "closed": False,
+    st = {"B": None, "C": None, "start": None, "stop": None, "closed": False,
           "max_amp": 0.0, "steps": 0, "reason": "", "cache": {}}
 
     def weights() -> np.ndarray:
@@ -337,6 +345,8 @@ def cycle_curve(point: CyclePoint, params: tuple[str, str], *,
         st["max_amp"] = max(st["max_amp"], amp)
         if st["start"] is None:
             st["start"] = (a, b)
+            st["prev"], st["far"], st["path"], st["d0"] = (0.0, 0.0), 0.0, 0.0, None
+            st["T0"] = float(y[sysm.nu])
             return
         if not window.contains(a, b):
             st["stop"] = f"left the window at ({params[0]}, {params[1]}) = ({a:.6g}, {b:.6g})"
@@ -362,13 +372,30 @@ def cycle_curve(point: CyclePoint, params: tuple[str, str], *,
                 return
         else:
             st["near_known"] = 0
-        dist = math.hypot((a - st["start"][0]) / sa, (b - st["start"][1]) / sb)
-        if dist > 5 * ds_max:
-            st["left"] = True
-        elif st["left"] and dist < 1.5 * ds_max:
-            st["stop"] = "the curve closed on itself"
-            st["reason"] = "closed"
-            st["closed"] = True
+        # closed: the last chord passes the start, with the start's period, after the curve
+        # went at least two chords away from it (steps are in the weighted norm of the whole
+        # orbit, so a loop as small as at mu = 90 deg can be a dozen chords round: compare
+        # with the chords themselves)
+        cur = ((a - st["start"][0]) / sa, (b - st["start"][1]) / sb)
+        prev = st["prev"]
+        st["prev"] = cur
+        h = math.hypot(cur[0] - prev[0], cur[1] - prev[1])
+        dist = math.hypot(*cur)
+        st["far"] = max(st["far"], dist)
+        st["path"] += h
+        if st["d0"] is None:
+            st["d0"] = cur
+        if st["far"] > 2.0 * h and st["path"] > 4.0 * h and h > 0.0:
+            # the same orbit, passed the same way: not a crossing of the projection (the period
+            # differs) nor a second branch leaving a cusp of the projection back past the
+            # start (at mu = 0 deg a torus curve does so within 1e-4 of the window)
+            same_T = abs(float(y[sysm.nu]) - st["T0"]) < 0.02 * st["T0"]
+            d0 = st["d0"]
+            same_way = (cur[0] - prev[0]) * d0[0] + (cur[1] - prev[1]) * d0[1] > 0.0
+            if same_T and same_way and _segment_distance(prev, cur) < 0.25 * h:
+                st["stop"] = "the curve closed on itself"
+                st["reason"] = "closed"
+                st["closed"] = True
 
     init_borders(y0)
     N_y = y0.size
