@@ -39,7 +39,7 @@ def main() -> None:
         dt = time.perf_counter() - t0
         res[f"fig10_workers{workers}"] = {
             "seconds": dt, "stages": d.timings, "hopf_curves": len(d.hopf_curves),
-            "lpc_curves": len(d.lpc_curves), "ns_curves": len(d.ns_curves),
+            "lpc_curves": len(d.lpc_curves), "tr_curves": len(d.tr_curves),
             "codim2": [[p.type, p.a, p.b] for p in d.codim2],
             "boundary_max_distance": d.max_boundary_distance()}
         print(f"Fig. 10, {workers} process(es): {dt:.1f} s {d.timings}")
@@ -55,7 +55,7 @@ def main() -> None:
             res[f"atlas_{kind}"] = {"seconds": dt, "panels": [
                 {"mu": d.params.mu, "seconds": d.timings.get("total"),
                  "hopf": len(d.hopf_curves), "lpc": len(d.lpc_curves),
-                 "ns": len(d.ns_curves)} for d in ds]}
+                 "tr": len(d.tr_curves)} for d in ds]}
             print(f"atlas ({kind}), 2 processes: {dt:.1f} s")
     print("wrote", write_results("diagrams", res))
 

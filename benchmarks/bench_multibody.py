@@ -6,8 +6,9 @@
   model re-run with output at the multibody sample times), and the
   amplitude and frequency over the last 2 s. Issue target: within 20 times the reduced
   model's time.
-* One linearisation (straight rolling + eigenvalues) and one Hopf search in V (60-point grid,
-  Fz = 2e5 N), multibody against reduced.
+* One linearisation (straight rolling + eigenvalues) and one Hopf search in V (straight
+  rolling continued over 0.05-350 m/s at Fz = 2e5 N, Hopf points located, through the one
+  engine for both, labels included), multibody against reduced.
 
 Usage: python benchmarks/bench_multibody.py
 Writes benchmarks/results/multibody.json.
@@ -24,12 +25,13 @@ sys.path.insert(0, str(Path(__file__).resolve().parent))
 sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
 from _common import best_of, write_results  # noqa: E402
 
-from multibody import GearModel, linear_analysis, simulate  # noqa: E402
-from multibody.linear import hopf_crossings, hopf_points  # noqa: E402
+from multibody import GearModel, MultibodyProblem, linear_analysis, simulate  # noqa: E402
+from multibody import hopf_points as multibody_hopf_points  # noqa: E402
 from multibody.simulate import DEFAULT_STEP  # noqa: E402
 from reduced_model import MLGSystem, Parameters  # noqa: E402
 from reduced_model import linear_analysis as reduced_linear  # noqa: E402
 from reduced_model import simulate as reduced_simulate  # noqa: E402
+from reduced_model.bifurcation import hopf_points as reduced_hopf_points  # noqa: E402
 
 V, FZ, T_END = 40.0, 2e5, 10.0
 
@@ -75,20 +77,23 @@ def main() -> None:
                             "ratio": t_lin_mb / t_lin_red}
     print(f"linearisation: multibody {1e3 * t_lin_mb:.2f} ms, reduced {1e3 * t_lin_red:.2f} ms")
 
-    def red_hopf() -> list:
-        return hopf_crossings(lambda v: np.array(
-            [m.eigenvalue for m in reduced_linear(system, v, FZ).oscillatory_modes()]),
-            0.05, 350.0, 60, 1e-6)
+    problem = MultibodyProblem(p, Fz=FZ)
 
-    t_h_mb = best_of(lambda: hopf_points(model, FZ), repeat=2)
+    def mb_hopf():
+        return multibody_hopf_points(problem, FZ)
+
+    def red_hopf():
+        return reduced_hopf_points(p, FZ)
+
+    t_h_mb = best_of(mb_hopf, repeat=2)
     t_h_red = best_of(red_hopf, repeat=2)
-    hp = hopf_points(model, FZ)
-    hr = red_hopf()
+    hp, hr = mb_hopf().hopf, red_hopf().hopf
     res["hopf_search"] = {"multibody_s": t_h_mb, "reduced_s": t_h_red,
                           "ratio": t_h_mb / t_h_red,
-                          "multibody_v": [h.v for h in hp], "reduced_v": [h[0] for h in hr]}
+                          "multibody_v": [h.param for h in hp],
+                          "reduced_v": [h.param for h in hr]}
     print(f"Hopf search: multibody {t_h_mb:.2f} s, reduced {t_h_red:.2f} s; "
-          f"V = {[round(h.v, 4) for h in hp]} vs {[round(h[0], 4) for h in hr]}")
+          f"V = {[round(h.param, 4) for h in hp]} vs {[round(h.param, 4) for h in hr]}")
     path = write_results("multibody", res)
     print(f"wrote {path}")
 

@@ -33,7 +33,7 @@ PANELS = {
 
 def summary(d) -> dict:
     tr = getattr(d, "tr_curves", None)
-    if tr is None:
+    if tr is None:          # the code before the redesign (commit 8163315) called them NS
         tr = d.ns_curves
     out = {"window": [d.window.a_min, d.window.a_max, d.window.b_min, d.window.b_max],
            "codim2": [[p.type, float(p.a), float(p.b)] for p in d.codim2], "curves": []}
