@@ -110,7 +110,12 @@ def main(argv: list[str] | None = None) -> int:
         parser.print_help()
         return 2
     try:
-        return int(args.run(args) or 0)
+        code = int(args.run(args) or 0)
+        if argv is None:
+            # the command has finished and written its files: a SIGINT from here on (while
+            # the interpreter shuts down) would only turn a finished run into a killed one
+            signal.signal(signal.SIGINT, signal.SIG_IGN)
+        return code
     except SystemExit as exc:
         if exc.code == 130:
             _exit_interrupted(argv)

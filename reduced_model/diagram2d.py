@@ -31,6 +31,7 @@ from .continuation import (Codim2Point, ContinuationSettings, CycleCurve, HopfCu
                            HopfPoint, OrbitGuess, Status, Window, concatenate, continuation)
 from .continuation.branch import stacked_columns, to_frame, write_csv
 from .continuation.collocation import CollocationMesh
+from .continuation import interrupt
 from .continuation.settings import worst_status
 from .errors import ConvergenceError, ParameterError
 from .io import load_dataclass, save_dataclass, to_jsonable
@@ -216,6 +217,30 @@ class Diagram2D:
         return load_dataclass(cls, path)
 
 
+# ----------------------------------------------------------------------------- processes
+class _Pool:
+    """The worker processes of one diagram, started at the first parallel stage and kept for
+    the others (the compiled kernels are loaded once per process, not once per stage)."""
+
+    def __init__(self, workers: int) -> None:
+        self.workers = int(workers)
+        self._ex: ProcessPoolExecutor | None = None
+
+    def map(self, fn, jobs: Sequence):
+        """fn over jobs, in order (an iterator): in the worker processes when there are
+        more than one of each, else here."""
+        if self.workers > 1 and len(jobs) > 1:
+            if self._ex is None:
+                self._ex = ProcessPoolExecutor(max_workers=self.workers)
+            return self._ex.map(fn, jobs)
+        return map(fn, jobs)
+
+    def close(self) -> None:
+        if self._ex is not None:
+            self._ex.shutdown(wait=True, cancel_futures=True)
+            self._ex = None
+
+
 # ----------------------------------------------------------------------------- slices
 def _slice_job(args: tuple) -> BifurcationDiagram:
     """One Fz slice (the Hopf points' mode labels are not needed by the diagram: skipped)."""
@@ -232,7 +257,7 @@ def _slice_job(args: tuple) -> BifurcationDiagram:
 
 
 def _run_slices(params: Parameters, fzs: Sequence[float], v_min: float, v_max: float,
-                v_scan: float, ntst: int, workers: int, progress: bool,
+                v_scan: float, ntst: int, pool: _Pool, progress: bool,
                 cycles: bool = True, out: list | None = None) -> list[BifurcationDiagram]:
     """The slices, in order of Fz (appended to ``out`` as they finish, so that an interrupted
     run keeps the finished ones)."""
@@ -243,17 +268,10 @@ def _run_slices(params: Parameters, fzs: Sequence[float], v_min: float, v_max: f
         bar = tqdm(total=len(jobs), desc=f"slices mu={params.mu:g}", unit="slice")
     out = [] if out is None else out
     try:
-        if workers > 1:
-            with ProcessPoolExecutor(max_workers=workers) as ex:
-                for d in ex.map(_slice_job, jobs):
-                    out.append(d)
-                    if bar is not None:
-                        bar.update(1)
-        else:
-            for job in jobs:
-                out.append(_slice_job(job))
-                if bar is not None:
-                    bar.update(1)
+        for d in pool.map(_slice_job, jobs):
+            out.append(d)
+            if bar is not None:
+                bar.update(1)
     finally:
         if bar is not None:
             bar.close()
@@ -348,7 +366,8 @@ def two_parameter_diagram(params: Parameters, *, v_min: float = V_MIN_DEFAULT,
     ntst : int
         Collocation mesh of the slices (curves use 25 intervals).
     workers : int
-        Processes for the slices (1: in this process).
+        Processes for the slices, the three families of curves and the isola starts (1: all
+        in this process; the results are the same).
     slice_v_factor : float
         The slices are continued up to ``slice_v_factor * v_max``, so that branches born at
         Hopf points beyond the window (the delta-shimmy of high loads) are found; regions and
@@ -368,6 +387,18 @@ def two_parameter_diagram(params: Parameters, *, v_min: float = V_MIN_DEFAULT,
     if n_slices < 2:
         raise ParameterError(f"n_slices = {n_slices} must be >= 2")
     window = Window(v_min, v_max, fz_min, fz_max)
+    pool = _Pool(workers)
+    try:
+        return _diagram(params, window, n_slices, ntst, pool, curves, cycles, slice_v_factor,
+                        progress)
+    finally:
+        pool.close()
+
+
+def _diagram(params: Parameters, window: Window, n_slices: int, ntst: int, pool: _Pool,
+             curves: bool, cycles: bool, slice_v_factor: float, progress: bool) -> Diagram2D:
+    """:func:`two_parameter_diagram` on a pool of processes."""
+    v_min, v_max, fz_min, fz_max = window.a_min, window.a_max, window.b_min, window.b_max
     timings: dict[str, float] = {}
     notes: list[str] = []
     t0 = time.perf_counter()
@@ -377,7 +408,7 @@ def two_parameter_diagram(params: Parameters, *, v_min: float = V_MIN_DEFAULT,
     sliced_ok = True
     try:
         _run_slices(params, fzs, v_min, v_max, max(v_max, slice_v_factor * v_max), ntst,
-                    workers, progress, cycles, out=diags)
+                    pool, progress, cycles, out=diags)
     except KeyboardInterrupt:
         sliced_ok = False
     timings["slices"] = time.perf_counter() - t0
@@ -390,27 +421,38 @@ def two_parameter_diagram(params: Parameters, *, v_min: float = V_MIN_DEFAULT,
     try:
         if curves and not interrupted:
             t1 = time.perf_counter()
-            hopf_list = hopf_curves(prob, [h for d in diags for h in d.hopf.hopf], window,
-                                       notes=notes, progress=progress)
-            timings["hopf_curves"] = time.perf_counter() - t1
+            pd_ = params.to_dict()
+            jobs = [("H", pd_, [h for d in diags for h in d.hopf.hopf], window, (), set(),
+                     progress)]
+            if cycles:
+                jobs += [(kind, pd_, _cycle_seeds(diags, kind), window, (), set(), progress)
+                         for kind in ("TR", "LPC")]
+            results = dict(zip([job[0] for job in jobs], pool.map(_curves_job, jobs)))
+            tried: set = set()
+            for kind, name in (("H", "hopf_curves"), ("LPC", "lpc_curves"),
+                               ("TR", "tr_curves")):
+                if kind in results:
+                    notes.extend(results[kind][1])
+                    tried |= results[kind][2]
+                    timings[name] = results[kind][3]
+            hopf_list = results["H"][0]
+            if cycles:
+                lpc_curves, tr_curves = results["LPC"][0], results["TR"][0]
+            # the three families side by side (workers > 1): the wall time of the three
+            timings["curves"] = time.perf_counter() - t1
         if curves and cycles and not interrupted:
             t1 = time.perf_counter()
-            tried: set = set()
-            lpc_curves = _cycle_curves("LPC", prob, diags, window, notes, progress,
-                                       tried=tried)
-            timings["lpc_curves"] = time.perf_counter() - t1
-            t1 = time.perf_counter()
-            tr_curves = _cycle_curves("TR", prob, diags, window, notes, progress, tried=tried)
-            timings["tr_curves"] = time.perf_counter() - t1
-            t1 = time.perf_counter()
             n_before = sum(len(d.branches) for d in diags)
-            diags = _fill_missing_branches(prob, diags, lpc_curves, window, ntst, notes)
+            diags = _fill_missing_branches(prob, diags, lpc_curves, window, ntst, notes,
+                                           pool)
             if sum(len(d.branches) for d in diags) > n_before:
                 # the new branches may carry folds and torus points of curves not yet followed
-                lpc_curves = _cycle_curves("LPC", prob, diags, window, notes, progress,
-                                           lpc_curves, tried)
-                tr_curves = _cycle_curves("TR", prob, diags, window, notes, progress,
-                                          tr_curves, tried)
+                more = list(pool.map(_curves_job, [
+                    (kind, params.to_dict(), _cycle_seeds(diags, kind), window, existing,
+                     {k for k in tried if k[0] == kind}, progress)
+                    for kind, existing in (("TR", tr_curves), ("LPC", lpc_curves))]))
+                tr_curves, lpc_curves = more[0][0], more[1][0]
+                notes.extend(more[1][1] + more[0][1])
             timings["isolas"] = time.perf_counter() - t1
     except KeyboardInterrupt:
         interrupted = True
@@ -508,99 +550,151 @@ def hopf_curves(problem, seeds: Sequence[HopfPoint], window: Window, *,
     return out
 
 
-def _cycle_curves(kind: str, prob: MLGProblem, diags: list[BifurcationDiagram],
+def _cycle_seeds(diags: Sequence[BifurcationDiagram], kind: str) -> list[tuple[float, object]]:
+    """The slices' special points of one kind, as (Fz, point), in order of the slices."""
+    return [(float(d.Fz), sp) for d in diags for br in d.branches for sp in br.special_points
+            if sp.type == kind]
+
+
+def _cycle_curves(kind: str, prob: MLGProblem, seeds: Sequence[tuple[float, object]],
                   window: Window, notes: list[str], progress: bool,
                   existing: Sequence[CycleCurve] = (),
                   tried: set | None = None) -> list[CycleCurve]:
+    """The LPC or TR curves through the seeds (see :func:`_cycle_seeds`), each once."""
     out: list[CycleCurve] = list(existing)
     tried = set() if tried is None else tried
     settings = ContinuationSettings(window=window)
-    for d in diags:
-        for br in d.branches:
-            for s in br.special_points:
-                if s.type != kind:
-                    continue
-                if not window.contains(s.param, d.Fz):
-                    continue
-                key = (kind, round(s.param, 6), round(d.Fz, 3))
-                if key in tried or on_any_curve(out, s.param, d.Fz, window.scales):
-                    continue
-                tried.add(key)
-                done = list(out)
+    for Fz, s in seeds:
+        if not window.contains(s.param, Fz):
+            continue
+        key = (kind, round(s.param, 6), round(Fz, 3))
+        if key in tried or on_any_curve(out, s.param, Fz, window.scales):
+            continue
+        tried.add(key)
+        done = list(out)
 
-                def known(a: float, b: float, done=done) -> bool:
-                    return on_any_curve(done, a, b, window.scales)
+        def known(a: float, b: float, done=done) -> bool:
+            return on_any_curve(done, a, b, window.scales)
 
-                try:
-                    c = continuation(s, ("V", "Fz"), settings=settings, direction="both",
-                                     progress=progress, known=known, problem=prob)
-                except (ConvergenceError, ParameterError, np.linalg.LinAlgError,
-                        RuntimeError) as exc:
-                    notes.append(f"{kind} curve from (V, Fz) = ({s.param:.4g}, {d.Fz:.4g}): "
-                                 f"{exc}")
-                    continue
-                if c.status is Status.INTERRUPTED:
-                    raise KeyboardInterrupt
-                if c.a.size >= 2 and not any(same_curve(c, o, window.scales) for o in out):
-                    out.append(c)
+        try:
+            c = continuation(s, ("V", "Fz"), settings=settings, direction="both",
+                             progress=progress, known=known, problem=prob)
+        except (ConvergenceError, ParameterError, np.linalg.LinAlgError,
+                RuntimeError) as exc:
+            notes.append(f"{kind} curve from (V, Fz) = ({s.param:.4g}, {Fz:.4g}): {exc}")
+            continue
+        if c.status is Status.INTERRUPTED:
+            raise KeyboardInterrupt
+        if c.a.size >= 2 and not any(same_curve(c, o, window.scales) for o in out):
+            out.append(c)
     return out
 
 
-def _fill_missing_branches(prob: MLGProblem, diags: list[BifurcationDiagram],
-                           lpc_curves: list[CycleCurve], window: Window, ntst: int,
-                           notes: list[str]) -> list[BifurcationDiagram]:
-    """Start branches on slices that an LPC curve crosses without a fold there (isolas)."""
-    import dataclasses
+def _curves_job(args: tuple) -> tuple[list, list[str], set, float]:
+    """One family of curves of a panel (Hopf curves through Hopf points, or LPC or TR curves
+    through the slices' points), e.g. in a worker process: (curves, notes, seeds tried,
+    seconds)."""
+    kind, params_dict, seeds, window, existing, tried, progress = args
+    t0 = time.perf_counter()
+    prob = MLGProblem(Parameters(**params_dict))
+    notes: list[str] = []
+    tried = set(tried)
+    if kind == "H":
+        curves = hopf_curves(prob, seeds, window, notes=notes, progress=progress)
+    else:
+        curves = _cycle_curves(kind, prob, seeds, window, notes, progress, existing, tried)
+    return curves, notes, tried, time.perf_counter() - t0
 
+
+def _lpc_crossings(d: BifurcationDiagram, lpc_curves: list[CycleCurve]) -> list[tuple]:
+    """Where LPC curves cross the slice d: (V of the crossing, and the curve's nearest point:
+    V, period, mesh, ncol, profile)."""
     out = []
+    for c in lpc_curves:
+        for j in range(c.b.size - 1):
+            lo, hi = sorted((c.b[j], c.b[j + 1]))
+            if not lo <= d.Fz < hi:
+                continue
+            s = (d.Fz - c.b[j]) / (c.b[j + 1] - c.b[j])
+            k = j if abs(s) < 0.5 else j + 1
+            out.append((float(c.a[j] + s * (c.a[j + 1] - c.a[j])), float(c.a[k]),
+                        float(c.period[k]), np.asarray(c.mesh[k]), int(c.ncol),
+                        np.asarray(c.profiles[k])))
+    return out
+
+
+def _fill_job(args: tuple) -> tuple[list, list[str], list[str]]:
+    """The branches through one slice's LPC-curve crossings that its branches have no fold
+    at (the crossings in turn; a new branch's folds cover later crossings): (branches,
+    origins, notes)."""
+    params_dict, Fz, have, crossings, window, ntst = args
+    prob = MLGProblem(Parameters(**params_dict))
+    have = list(have)
     span = window.a_max - window.a_min
     settings = ContinuationSettings(ds=0.5, ds_min=1e-8, ds_max=min(3.0, span / 20),
                                     p_min=window.a_min, p_max=window.a_max, max_steps=800,
                                     ntst=ntst, ncol=4)
-    for d in diags:
+    branches, origins, notes = [], [], []
+    for V_cross, a_k, period, mesh_k, ncol, profile in crossings:
+        interrupt.check()
+        if any(abs(v - V_cross) < 0.01 * max(1.0, V_cross) + 0.5 for v in have):
+            continue
+        mesh = CollocationMesh(mesh_k, ncol)
+        tau = mesh.nodes[:-1]
+        X = profile[:-1]
+        br = guess = None
+        for dv in (0.0, 0.01, -0.01, 0.03, -0.03):
+            V0 = float(np.clip(a_k * (1 + dv), window.a_min, window.a_max))
+            guess = OrbitGuess(problem=prob, period=period, tau=tau, states=X,
+                               p=prob.with_values(V=V0, Fz=Fz), param="V")
+            try:
+                br = continuation(guess, settings=settings)
+                if br.param.size > 5:
+                    break
+                br = None
+            except (ConvergenceError, ParameterError, np.linalg.LinAlgError):
+                br = None
+        if br is None:
+            notes.append(f"Fz = {Fz:g} N: LPC curve crosses at V = {V_cross:.4g} but "
+                         "no branch could be started there")
+            continue
+        if not br.closed:
+            try:
+                br2 = continuation(guess, settings=settings, direction=-1)
+                br = concatenate(br2.reversed(), br, message=f"backward: {br2.message}; "
+                                                             f"forward: {br.message}")
+            except ConvergenceError:
+                pass
+        branches.append(br)
+        origins.append(f"LPC curve crossing V={V_cross:.4g}")
+        have.extend(s.param for s in br.special_points if s.type == "LPC")
+    return branches, origins, notes
+
+
+def _fill_missing_branches(prob: MLGProblem, diags: list[BifurcationDiagram],
+                           lpc_curves: list[CycleCurve], window: Window, ntst: int,
+                           notes: list[str], pool: _Pool) -> list[BifurcationDiagram]:
+    """Start branches on slices that an LPC curve crosses without a fold there (isolas); the
+    slices in parallel on the pool's processes (each slice's result does not depend on the
+    others')."""
+    import dataclasses
+
+    jobs, which = [], []
+    for i, d in enumerate(diags):
+        crossings = _lpc_crossings(d, lpc_curves)
+        if not crossings:
+            continue
         have = [s.param for br in d.branches for s in br.special_points if s.type == "LPC"]
-        new_branches = list(d.branches)
-        origins = list(d.origins)
-        for c in lpc_curves:
-            for j in range(c.b.size - 1):
-                lo, hi = sorted((c.b[j], c.b[j + 1]))
-                if not lo <= d.Fz < hi:
-                    continue
-                s = (d.Fz - c.b[j]) / (c.b[j + 1] - c.b[j])
-                V_cross = float(c.a[j] + s * (c.a[j + 1] - c.a[j]))
-                if any(abs(v - V_cross) < 0.01 * max(1.0, V_cross) + 0.5 for v in have):
-                    continue
-                k = j if abs(s) < 0.5 else j + 1
-                mesh = CollocationMesh(c.mesh[k], c.ncol)
-                tau = mesh.nodes[:-1]
-                X = c.profiles[k][:-1]
-                br = guess = None
-                for dv in (0.0, 0.01, -0.01, 0.03, -0.03):
-                    V0 = float(np.clip(c.a[k] * (1 + dv), window.a_min, window.a_max))
-                    guess = OrbitGuess(problem=prob, period=float(c.period[k]), tau=tau,
-                                       states=X, p=prob.with_values(V=V0, Fz=d.Fz), param="V")
-                    try:
-                        br = continuation(guess, settings=settings)
-                        if br.param.size > 5:
-                            break
-                        br = None
-                    except (ConvergenceError, ParameterError, np.linalg.LinAlgError):
-                        br = None
-                if br is None:
-                    notes.append(f"Fz = {d.Fz:g} N: LPC curve crosses at V = {V_cross:.4g} but "
-                                 "no branch could be started there")
-                    continue
-                if not br.closed:
-                    try:
-                        br2 = continuation(guess, settings=settings, direction=-1)
-                        br = concatenate(br2.reversed(), br, message=f"backward: {br2.message}; "
-                                                                     f"forward: {br.message}")
-                    except ConvergenceError:
-                        pass
-                new_branches.append(br)
-                origins.append(f"LPC curve crossing V={V_cross:.4g}")
-                have.extend(s.param for s in br.special_points if s.type == "LPC")
-        out.append(dataclasses.replace(d, branches=tuple(new_branches), origins=tuple(origins)))
+        jobs.append((prob.params.to_dict(), float(d.Fz), have, crossings, window, ntst))
+        which.append(i)
+    results = list(pool.map(_fill_job, jobs))
+    out = list(diags)
+    for i, (branches, origins, job_notes) in zip(which, results):
+        d = diags[i]
+        notes.extend(job_notes)
+        if branches:
+            out[i] = dataclasses.replace(d, branches=tuple(d.branches) + tuple(branches),
+                                         origins=tuple(d.origins) + tuple(origins))
     return out
 
 
