@@ -219,3 +219,40 @@ def test_curve_newton_system_against_superlu(points) -> None:
         ref = J.to_sparse()[:N * m * n].T @ wc
         got = collocation_vecmat(CJ.C, J.Cz[0][:, :, :3], wc)
         assert _rel(got, ref[:nu + 3]) < 1e-12
+
+
+def test_implied_events_are_not_located_and_change_nothing(monkeypatch) -> None:
+    # a fold of cycles moves a multiplier through +1, so the branch-point test changes sign
+    # in the same step; that BP is dropped by the driver, so palc does not locate it
+    # (PALCProblem.implied). The branches of Fig. 13 (mu = 24 deg, Fz = 5e5 N, with their folds)
+    # with and without the shortcut: the same special points, bit for bit, with fewer
+    # correctors
+    import reduced_model.continuation.palc as palc_mod
+    from reduced_model.bifurcation import bifurcation_diagram
+
+    calls = {"n": 0}
+    correct = palc_mod._correct
+
+    def counting(*args, **kwargs):
+        calls["n"] += 1
+        return correct(*args, **kwargs)
+
+    monkeypatch.setattr(palc_mod, "_correct", counting)
+
+    def run() -> tuple[list, int]:
+        calls["n"] = 0
+        d = bifurcation_diagram(Parameters(mu=24.0), 5e5, isolas=False, ntst=20, labels=False)
+        return [[(s.type, s.param) for s in br.special_points] for br in d.branches], calls["n"]
+
+    with_shortcut, n_with = run()
+    original = palc_mod.PALCProblem.__init__
+
+    def no_shortcut(self, *args, **kwargs):
+        kwargs["implied"] = {}
+        original(self, *args, **kwargs)
+
+    monkeypatch.setattr(palc_mod.PALCProblem, "__init__", no_shortcut)
+    without, n_without = run()
+    assert with_shortcut == without
+    assert sum(t == "LPC" for sp in without for t, _ in sp) >= 2
+    assert n_with < n_without

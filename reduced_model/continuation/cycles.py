@@ -441,7 +441,7 @@ def _run(problem: ODEProblem, disc: Discretisation, y0: np.ndarray, t0: np.ndarr
                        param_index=disc.size - 1, tests=tests,
                        test_names=("LPC", "TR", "PD", "BP"),
                        accept=accept, describe=lambda y: problem.describe(label, float(y[-1])),
-                       on_accept=on_accept)
+                       on_accept=on_accept, implied={"BP": "LPC"})
     bar = None
     cb = None
     if progress:

@@ -21,7 +21,7 @@ and why) or on KeyboardInterrupt.
 from __future__ import annotations
 
 import math
-from collections.abc import Callable, Sequence
+from collections.abc import Callable, Mapping, Sequence
 from dataclasses import dataclass, field
 from typing import Any
 
@@ -67,6 +67,11 @@ class PALCProblem:
         After Newton has converged, use the Jacobian of the last iterate for the tangent and
         the test functions instead of evaluating it once more (the difference is of the size
         of the last update).
+    implied : mapping of str to str, optional
+        ``{event: by}``: a sign change of test ``event`` in a step where test ``by`` changes
+        sign too is implied by that one and is not located (e.g. a fold of cycles moves a
+        multiplier through +1, which the branch-point test sees as well; the driver would
+        drop that BP, and its location, which does not converge, is the most expensive).
     """
 
     residual_jacobian: Callable[[np.ndarray], tuple[np.ndarray, Any]]
@@ -79,6 +84,7 @@ class PALCProblem:
     describe: Callable[[np.ndarray], str] = field(default=lambda y: "")
     on_accept: Callable[["PALCPoint"], None] | None = None
     reuse_jacobian: bool = True
+    implied: Mapping[str, str] = field(default_factory=dict)
 
 
 @dataclass
@@ -387,9 +393,13 @@ def _detect(prob: PALCProblem, settings: ContinuationSettings, pts: list[PALCPoi
     prev = pts[-1]
     if prev.tests.size == 0:
         return
-    for i, name in enumerate(prob.test_names):
-        a, b = prev.tests[i], new.tests[i]
-        if not (math.isfinite(a) and math.isfinite(b)) or a == 0.0 or np.sign(a) == np.sign(b):
+    flipped = [i for i in range(len(prob.test_names))
+               if math.isfinite(a := prev.tests[i]) and math.isfinite(b := new.tests[i])
+               and a != 0.0 and np.sign(a) != np.sign(b)]
+    names = {prob.test_names[i] for i in flipped}
+    for i in flipped:
+        name = prob.test_names[i]
+        if prob.implied.get(name) in names:
             continue
         ev = _locate(prob, settings, prev, new, i, name, len(pts))
         events.append(ev)
