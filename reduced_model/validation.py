@@ -254,7 +254,7 @@ def atlas_diagram(mu: float):  # -> Diagram2D
     return two_parameter_diagram(Parameters(mu=mu), cycles=False, n_slices=24, workers=1)
 
 
-def _connectivity(d) -> set[frozenset]:
+def hopf_curve_connectivity(d) -> set[frozenset]:
     """Which sides of the window each open Hopf curve joins (a signature of the connectivity:
     side and position to 1e5 N or 25 m/s)."""
     w = d.window
@@ -270,7 +270,7 @@ def _connectivity(d) -> set[frozenset]:
             for c in d.hopf_curves if not c.closed}
 
 
-def _smallest_gap(d, V: float, Fz: float, box_v: float, box_f: float) -> float:
+def smallest_hopf_gap(d, V: float, Fz: float, box_v: float, box_f: float) -> float:
     """Smallest distance between points of two different Hopf curves inside the box
     |V - V0| < box_v, |Fz - Fz0| < box_f, in window units (350 m/s, 1e6 N)."""
     scale = np.array([350.0, 1e6])
@@ -319,8 +319,9 @@ def row_values(diagrams: Mapping[float, object]) -> dict[str, object]:
                 out["fig11.mu7.hh.freq_beta"] = abs(crit[fam.index("beta")].imag) / (2 * math.pi)
     for key, (mu_a, mu_m, mu_b, V, Fz, bv) in SADDLES.items():
         if all(m in diagrams for m in (mu_a, mu_m, mu_b)):
-            changes = _connectivity(diagrams[mu_a]) != _connectivity(diagrams[mu_b])
-            touch = _smallest_gap(diagrams[mu_m], V, Fz, bv, 0.6e5) < 0.01
+            changes = (hopf_curve_connectivity(diagrams[mu_a])
+                       != hopf_curve_connectivity(diagrams[mu_b]))
+            touch = smallest_hopf_gap(diagrams[mu_m], V, Fz, bv, 0.6e5) < 0.01
             out[key] = "yes" if changes and touch else \
                 f"no (connectivity changes: {changes}; curves within 1 % at mu = {mu_m:g}: {touch})"
     return out

@@ -8,16 +8,7 @@ import sys
 
 import pytest
 
-from mlg_shimmy.cli import main
-
-
-def run(capsys, *argv: str) -> tuple[int, str, str]:
-    try:
-        code = main(list(argv))
-    except SystemExit as exc:
-        code = int(exc.code or 0)
-    out = capsys.readouterr()
-    return code, out.out, out.err
+from _cli import run
 
 
 def test_linear_json(capsys) -> None:

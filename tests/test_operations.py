@@ -17,7 +17,7 @@ import math
 import numpy as np
 import pytest
 
-from mlg_shimmy.cli import main
+from _cli import run as _run
 from reduced_model import ParameterError, Parameters, linear_analysis, simulate
 from reduced_model.bifurcation import bifurcation_diagram, hopf_points
 from reduced_model.operations import (
@@ -56,15 +56,6 @@ def box_mu0() -> DamperResult:
     exists there, see the Fz = 2e5 N slice of the two-parameter tests)."""
     return minimum_damping_box(Parameters(), v_min=1.0, v_max=80.0, fz_max=2e5, n_levels=4,
                                isolas=False)
-
-
-def _run(capsys, *argv: str) -> tuple[int, str, str]:
-    try:
-        code = main(list(argv))
-    except SystemExit as exc:
-        code = int(exc.code or 0)
-    out = capsys.readouterr()
-    return code, out.out, out.err
 
 
 # --------------------------------------------------------------------------- paths

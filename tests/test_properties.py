@@ -17,7 +17,7 @@ import pytest
 from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
-from mlg_shimmy.cli import main
+from _cli import run as _run
 from reduced_model import Parameters, linear_analysis, simulate
 from reduced_model.errors import ParameterError
 from reduced_model.io import ResultFileError
@@ -46,15 +46,6 @@ ANY_VALUE = st.one_of(
     st.integers(min_value=-10**6, max_value=10**6).map(np.int64),
     st.lists(st.floats(), max_size=2),
 )
-
-
-def _run(capsys, *argv: str) -> tuple[int, str, str]:
-    try:
-        code = main(list(argv))
-    except SystemExit as exc:
-        code = int(exc.code or 0)
-    out = capsys.readouterr()
-    return code, out.out, out.err
 
 
 @FAST

@@ -24,6 +24,7 @@ import numpy as np
 import pytest
 
 from mlg_shimmy.cli import main
+from _cli import run
 from reduced_model import Impulse, Parameters, linear_analysis, simulate
 from reduced_model.errors import ParameterError
 from reduced_model.io import ResultFileError
@@ -33,15 +34,6 @@ from reduced_model.timeseries import SimulationResult
 # the take-off path of tests/test_operations.py: one stable psi-shimmy interval from the Hopf
 # point at V = 4.4775228 m/s (Fz = 2e5 N) to the end of the path
 PATH_CSV = "V_mps,Fz_N\n1,1.5e5\n4.4775228030905,2e5\n60,2e5\n"
-
-
-def run(capsys, *argv: str) -> tuple[int, str, str]:
-    try:
-        code = main(list(argv))
-    except SystemExit as exc:
-        code = int(exc.code or 0)
-    out = capsys.readouterr()
-    return code, out.out, out.err
 
 
 def one_line(err: str) -> str:

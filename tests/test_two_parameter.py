@@ -236,39 +236,13 @@ def test_mu7_loop_with_double_hopf_near_145(hopf_only) -> None:
     assert not mismatches(doc.read_text(encoding="utf-8"), rows)
 
 
-def _ends(d: Diagram2D) -> set[frozenset]:
-    """Connectivity signature: each open curve as the pair of window sides it ends on."""
-    w = d.window
-
-    def side(a: float, b: float) -> str:
-        cands = {"left": abs(a - w.a_min) / 350, "right": abs(a - w.a_max) / 350,
-                 "bottom": abs(b - w.b_min) / 1e6, "top": abs(b - w.b_max) / 1e6}
-        s = min(cands, key=cands.get)
-        pos = b if s in ("left", "right") else a
-        return f"{s}:{round(pos / (1e5 if s in ('left', 'right') else 25))}"
-
-    return {frozenset({side(c.a[0], c.b[0]), side(c.a[-1], c.b[-1])})
-            for c in d.hopf_curves if not c.closed}
-
-
-def _gap_near(d: Diagram2D, V: float, Fz: float, box_v: float, box_f: float) -> float:
-    """Smallest distance between two different Hopf curves inside a box around (V, Fz)."""
-    pts = []
-    for i, c in enumerate(d.hopf_curves):
-        m = (np.abs(c.a - V) < box_v) & (np.abs(c.b - Fz) < box_f)
-        pts.append(np.column_stack([c.a[m] / 350, c.b[m] / 1e6]))
-    best = math.inf
-    for i in range(len(pts)):
-        for j in range(i + 1, len(pts)):
-            if pts[i].size and pts[j].size:
-                dd = np.linalg.norm(pts[i][:, None, :] - pts[j][None, :, :], axis=2)
-                best = min(best, float(dd.min()))
-    return best
-
-
 def test_saddle_transitions_of_hopf_curves(hopf_only) -> None:
     # between mu = 20 and 22 near (7, 5.1e5) and between 22 and 24 near (9, 2.6e5) the
     # Hopf curves change connectivity; in between, two curves nearly touch there
+    # (connectivity: each open curve as the pair of window sides it ends on; gap: the
+    # smallest distance between two different Hopf curves in a box, in window units)
+    from reduced_model.validation import hopf_curve_connectivity as _ends
+    from reduced_model.validation import smallest_hopf_gap as _gap_near
     assert _ends(hopf_only[20.0]) != _ends(hopf_only[22.0])
     assert _ends(hopf_only[22.0]) != _ends(hopf_only[24.0])
     assert _gap_near(hopf_only[21.0], 7.0, 5.1e5, 6.0, 0.6e5) < 0.01
