@@ -121,6 +121,31 @@ class PeriodicBranches:
     message: str = ""
 
 
+#: A cycle branch whose corrector failed is recomputed once on a mesh this many times finer
+#: (up to :data:`REFINE_MAX_NTST` intervals): on the coarse meshes of the diagrams' slices
+#: (NTST = 20) an orbit can outgrow its mesh between two adaptations (mu = 20 deg,
+#: Fz = 781 kN: the corrector fails at V = 172.7 m/s on NTST = 20, not on 30 or 40).
+REFINE_FACTOR = 2
+REFINE_MAX_NTST = 80
+
+
+def _refined_if_failed(br, h, notes: list[str], describe, progress: bool):
+    """``br``, or the branch from the same Hopf point on a finer mesh if ``br`` failed and
+    the finer one does not (the note says so)."""
+    if br.status is not Status.FAILED:
+        return br
+    ntst = int(br.settings.ntst)
+    if REFINE_FACTOR * ntst > REFINE_MAX_NTST:
+        return br
+    finer = continuation(h, settings=br.settings.replace(ntst=REFINE_FACTOR * ntst),
+                         progress=progress)
+    if finer.status is Status.FAILED or finer.status is Status.INTERRUPTED:
+        return br if finer.status is Status.FAILED else finer
+    notes.append(f"branch from the Hopf point at {describe(h.param)}: on NTST = {ntst} "
+                 f"{br.message}; recomputed on NTST = {REFINE_FACTOR * ntst}")
+    return finer
+
+
 def periodic_branches(hopf_points: Sequence[HopfPoint], *, settings: ContinuationSettings,
                       settings_for: Callable[[HopfPoint], ContinuationSettings] | None = None,
                       search: OrbitSearch | None = None, problem=None, p=None,
@@ -165,6 +190,7 @@ def periodic_branches(hopf_points: Sequence[HopfPoint], *, settings: Continuatio
             st = settings_for(h) if settings_for is not None else settings
             try:
                 br = continuation(h, settings=st, progress=progress)
+                br = _refined_if_failed(br, h, notes, describe, progress)
             except (ConvergenceError, ParameterError) as exc:
                 notes.append(f"branch from the Hopf point at {describe(h.param)}: {exc}")
                 continue
