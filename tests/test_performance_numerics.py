@@ -221,12 +221,14 @@ def test_curve_newton_system_against_superlu(points) -> None:
         assert _rel(got, ref[:nu + 3]) < 1e-12
 
 
-def test_implied_events_are_not_located_and_change_nothing(monkeypatch) -> None:
-    # a fold of cycles moves a multiplier through +1, so the branch-point test changes sign
-    # in the same step; that BP is dropped by the driver, so palc does not locate it
-    # (PALCProblem.implied). The branches of Fig. 13 (mu = 24 deg, Fz = 5e5 N, with their folds)
-    # with and without the shortcut: the same special points, bit for bit, with fewer
-    # correctors
+def test_skipped_event_locations_change_nothing(monkeypatch) -> None:
+    # palc does not locate events the cycle driver drops for certain: a BP where the LPC test
+    # changes sign in the same step (a fold moves a multiplier through +1;
+    # PALCProblem.implied) and a BP, PD or TR on orbits within 5 % of a Hopf end
+    # (PALCProblem.skip_event). The branches of Fig. 13 (mu = 24 deg, Fz = 5e5 N, with their
+    # folds) and of Fig. 9b (mu = 0, Fz = 4e5 N; the delta branch ends at a Hopf point through
+    # a BP sign change) with and without the shortcuts: the same special points, bit for bit,
+    # with fewer correctors
     import reduced_model.continuation.palc as palc_mod
     from reduced_model.bifurcation import bifurcation_diagram
 
@@ -241,18 +243,23 @@ def test_implied_events_are_not_located_and_change_nothing(monkeypatch) -> None:
 
     def run() -> tuple[list, int]:
         calls["n"] = 0
-        d = bifurcation_diagram(Parameters(mu=24.0), 5e5, isolas=False, ntst=20, labels=False)
-        return [[(s.type, s.param) for s in br.special_points] for br in d.branches], calls["n"]
+        out = []
+        for mu, Fz in ((24.0, 5e5), (0.0, 4e5)):
+            d = bifurcation_diagram(Parameters(mu=mu), Fz, isolas=False, ntst=20,
+                                    labels=False)
+            out += [[(s.type, s.param) for s in br.special_points] for br in d.branches]
+        return out, calls["n"]
 
-    with_shortcut, n_with = run()
+    with_shortcuts, n_with = run()
     original = palc_mod.PALCProblem.__init__
 
-    def no_shortcut(self, *args, **kwargs):
+    def no_shortcuts(self, *args, **kwargs):
         kwargs["implied"] = {}
+        kwargs["skip_event"] = None
         original(self, *args, **kwargs)
 
-    monkeypatch.setattr(palc_mod.PALCProblem, "__init__", no_shortcut)
+    monkeypatch.setattr(palc_mod.PALCProblem, "__init__", no_shortcuts)
     without, n_without = run()
-    assert with_shortcut == without
+    assert with_shortcuts == without
     assert sum(t == "LPC" for sp in without for t, _ in sp) >= 2
     assert n_with < n_without

@@ -36,7 +36,7 @@ from .collocation import CollocationMesh, Discretisation, evaluate_piecewise
 from .errors import ConvergenceError, ParameterError
 from .io import TRANSIENT
 from .equilibria import match_eigenvalues
-from .palc import PALCProblem, PALCResult, palc
+from .palc import PALCPoint, PALCProblem, PALCResult, palc
 from .points import CyclePoint, HopfPoint, SpecialPoint
 from .problem import ODEProblem
 from .settings import ContinuationSettings, Status
@@ -350,7 +350,8 @@ def _cycle_tests(mu: np.ndarray, t_param: float) -> np.ndarray:
 
 def _run(problem: ODEProblem, disc: Discretisation, y0: np.ndarray, t0: np.ndarray,
          settings: ContinuationSettings, *, from_hopf: bool, predict_first: bool,
-         progress: bool, label: str, keep_start: bool = False) -> tuple[PALCResult, _State]:
+         progress: bool, label: str, p: np.ndarray, keep_start: bool = False
+         ) -> tuple[PALCResult, _State]:
     cyc = settings
     st = _State(disc=disc, start_y=None)
     w = _weights(disc)
@@ -360,6 +361,13 @@ def _run(problem: ODEProblem, disc: Discretisation, y0: np.ndarray, t0: np.ndarr
 
     def solve(DF, t, rhs):
         return disc.solve_bordered(DF, t, w, rhs)
+
+    ip = problem.index(label)
+
+    def skip_event(name, pts, new):
+        # not located: an event _assemble drops for certain (next to a Hopf end)
+        return name in ("BP", "PD", "TR") and _surely_dropped_near_hopf_end(
+            problem, pts, new, cyc.ncol, p, ip)
 
     def tests(y, DF, t):
         mu = _multipliers(disc, DF)
@@ -441,7 +449,7 @@ def _run(problem: ODEProblem, disc: Discretisation, y0: np.ndarray, t0: np.ndarr
                        param_index=disc.size - 1, tests=tests,
                        test_names=("LPC", "TR", "PD", "BP"),
                        accept=accept, describe=lambda y: problem.describe(label, float(y[-1])),
-                       on_accept=on_accept, implied={"BP": "LPC"})
+                       on_accept=on_accept, implied={"BP": "LPC"}, skip_event=skip_event)
     bar = None
     cb = None
     if progress:
@@ -500,6 +508,47 @@ def _index_of(br, problem, param_name: str) -> int:
     return prob.index(param_name)
 
 
+#: Events (BP, PD, TR) on orbits smaller than this fraction of the branch's largest (each
+#: observable relative to its largest amplitude) are dropped: next to a Hopf end point the
+#: radial multiplier tends to 1, which is not a bifurcation.
+_HOPF_END_SIZE = 0.05
+
+
+def _observe(problem: ODEProblem, y: np.ndarray, tau: np.ndarray, ncol: int, p: np.ndarray,
+             ip: int) -> tuple[np.ndarray, np.ndarray, np.ndarray, dict]:
+    """The orbit of a stored point sampled at 512 phases: (parameters q, node values U,
+    samples X, the problem's observables of X)."""
+    q = p.copy()
+    q[ip] = y[-1]
+    mesh = CollocationMesh(tau, ncol)
+    U = y[:-2].reshape(-1, problem.n)
+    X = evaluate_piecewise(mesh, U, np.linspace(0.0, 1.0, 512, endpoint=False))
+    return q, U, X, problem.observables(X, q)
+
+
+def _amplitudes(problem: ODEProblem, pt: PALCPoint, ncol: int, p: np.ndarray,
+                ip: int) -> np.ndarray:
+    """Half the peak-to-peak range of each observable of a stored point's orbit."""
+    obs = _observe(problem, pt.y, pt.aux["tau"], ncol, p, ip)[3]
+    return np.array([0.5 * float(np.ptp(v)) for v in obs.values()])
+
+
+def _surely_dropped_near_hopf_end(problem: ODEProblem, pts: list[PALCPoint], new: PALCPoint,
+                                  ncol: int, p: np.ndarray, ip: int) -> bool:
+    """Whether an event at ``new`` will certainly be dropped by :func:`_assemble` as one on
+    an orbit within :data:`_HOPF_END_SIZE` of a Hopf end: its size relative to the largest
+    amplitudes among up to 6 of the points so far (a lower bound of the branch's largest)
+    is below the threshold, with a margin for the re-meshing of the accepted point."""
+    amp_new = _amplitudes(problem, new, ncol, p, ip)
+    pick = np.unique(np.linspace(0, len(pts) - 1, min(len(pts), 6)).astype(int))
+    known = np.vstack([amp_new] + [_amplitudes(problem, pts[i], ncol, p, ip) for i in pick])
+    largest = np.max(np.abs(known), axis=0)
+    if not np.any(largest > 0.0):
+        return False
+    size = float(np.max(amp_new / np.maximum(largest, 1e-300)))
+    return size < _HOPF_END_SIZE * (1.0 - 1e-6)
+
+
 def _assemble(problem: ODEProblem, disc: Discretisation, res: PALCResult, st: _State,
               p: np.ndarray, param: str, settings: ContinuationSettings,
               start: SpecialPoint | None) -> CycleBranch:
@@ -515,13 +564,8 @@ def _assemble(problem: ODEProblem, disc: Discretisation, res: PALCResult, st: _S
     ip = problem.index(param)
     for pt in pts:
         y = pt.y
-        q = p.copy()
-        q[ip] = y[-1]
+        q, U, X, obs = _observe(problem, y, pt.aux["tau"], settings.ncol, p, ip)
         mesh = CollocationMesh(pt.aux["tau"], settings.ncol)
-        U = y[:-2].reshape(-1, n)
-        tau = np.linspace(0.0, 1.0, 512, endpoint=False)
-        X = evaluate_piecewise(mesh, U, tau)
-        obs = problem.observables(X, q)
         names = tuple(obs)
         maxima.append([float(np.max(v)) for v in obs.values()])
         amps.append([0.5 * float(np.ptp(v)) for v in obs.values()])
@@ -551,7 +595,7 @@ def _assemble(problem: ODEProblem, disc: Discretisation, res: PALCResult, st: _S
         if e.name == "BP" and e.index in lpc_steps:
             continue
         size = float(amp_norm[min(e.index, amp_norm.size - 1)])
-        if e.name in ("BP", "PD", "TR") and size < 0.05 * max_size:
+        if e.name in ("BP", "PD", "TR") and size < _HOPF_END_SIZE * max_size:
             # next to a Hopf end point the radial multiplier tends to 1: not a bifurcation
             continue
         if not _event_is_genuine(e.name, e.point.aux["mu"]):
@@ -640,7 +684,7 @@ def cycles_from_hopf(hopf: HopfPoint, *, settings: ContinuationSettings | None =
     run_settings = settings.replace(ds=math.copysign(
         min(max(settings.first_step, settings.ds_min), settings.ds_max), settings.ds))
     res, st = _run(problem, disc, y0, t0, run_settings, from_hopf=True, predict_first=True,
-                   progress=progress, label=param)
+                   progress=progress, label=param, p=np.asarray(p, dtype=float))
     start = dataclasses.replace(hopf, index=0, problem=None, settings=None)
     br = _assemble(problem, disc, res, st, p, param, settings, start)
     # the Hopf point's label: that of the first orbits where the problem labels none
@@ -712,7 +756,7 @@ def cycles_from_orbit(guess: OrbitGuess, *, settings: ContinuationSettings | Non
     t0 = np.zeros(y0.size)
     t0[-1] = 1.0 if direction >= 0 else -1.0
     res, st = _run(problem, disc, y0, t0, settings, from_hopf=False, predict_first=False,
-                   progress=progress, label=param)
+                   progress=progress, label=param, p=np.array(guess.p, dtype=float))
     return _assemble(problem, disc, res, st, np.array(guess.p, dtype=float), param, settings,
                      None)
 
@@ -752,7 +796,7 @@ def cycles_from_point(point: CyclePoint, *, settings: ContinuationSettings | Non
             min(max(settings.first_step, settings.ds_min), settings.ds_max), settings.ds))
     res, st = _run(problem, disc, y0, t0, run_settings, from_hopf=False,
                    predict_first=tangent is not None, keep_start=tangent is not None,
-                   progress=progress, label=param)
+                   progress=progress, label=param, p=np.array(point.p, dtype=float))
     start = None
     if tangent is not None:
         start = dataclasses.replace(point, index=0, problem=None, settings=None)

@@ -72,6 +72,9 @@ class PALCProblem:
         sign too is implied by that one and is not located (e.g. a fold of cycles moves a
         multiplier through +1, which the branch-point test sees as well; the driver would
         drop that BP, and its location, which does not converge, is the most expensive).
+    skip_event : callable, optional
+        ``(name, points so far, new point) -> bool``: True for an event in the step to the
+        new point that the driver will certainly drop (it is not located).
     """
 
     residual_jacobian: Callable[[np.ndarray], tuple[np.ndarray, Any]]
@@ -85,6 +88,7 @@ class PALCProblem:
     on_accept: Callable[["PALCPoint"], None] | None = None
     reuse_jacobian: bool = True
     implied: Mapping[str, str] = field(default_factory=dict)
+    skip_event: Callable[[str, list["PALCPoint"], "PALCPoint"], bool] | None = None
 
 
 @dataclass
@@ -400,6 +404,8 @@ def _detect(prob: PALCProblem, settings: ContinuationSettings, pts: list[PALCPoi
     for i in flipped:
         name = prob.test_names[i]
         if prob.implied.get(name) in names:
+            continue
+        if prob.skip_event is not None and prob.skip_event(name, pts, new):
             continue
         ev = _locate(prob, settings, prev, new, i, name, len(pts))
         events.append(ev)
