@@ -12,6 +12,7 @@ configurations.
 
 from __future__ import annotations
 
+import dataclasses
 from dataclasses import dataclass
 
 from reduced_model import Parameters
@@ -74,11 +75,13 @@ CONFIGURATIONS: tuple[Configuration, ...] = (
 )
 
 
-def reference_parameters(mu: float, **fields: float) -> Parameters:
-    """Table 1 at side-stay angle mu [deg] with the Lagrangian equations (the reference)."""
-    return Parameters(mu=mu, equations="lagrangian", **fields)
+def reference_parameters(mu: float, base: Parameters | None = None, **fields: float
+                         ) -> Parameters:
+    """``base`` (default Table 1) at side-stay angle mu [deg] with the Lagrangian equations
+    (the reference)."""
+    return dataclasses.replace(base or Parameters(), mu=mu, equations="lagrangian", **fields)
 
 
-def paper_parameters(mu: float, **fields: float) -> Parameters:
-    """Table 1 at side-stay angle mu [deg] with the paper's equations."""
-    return Parameters(mu=mu, **fields)
+def paper_parameters(mu: float, base: Parameters | None = None, **fields: float) -> Parameters:
+    """``base`` (default Table 1) at side-stay angle mu [deg] with the paper's equations."""
+    return dataclasses.replace(base or Parameters(), mu=mu, equations="paper", **fields)

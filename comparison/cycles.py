@@ -148,7 +148,8 @@ def _main_and_passive(o: ReducedOrbit) -> tuple[str, str]:
 
 
 def compare_cycles(sample: CycleSample, configurations: Sequence[Configuration],
-                   backends: Mapping[str, object], t_end: float = 12.0
+                   backends: Mapping[str, object], t_end: float = 12.0,
+                   base: Parameters | None = None
                    ) -> tuple[list[Metric], ReducedOrbit, list[SimulationResult]]:
     """The orbit at ``sample`` in every model.
 
@@ -163,10 +164,16 @@ def compare_cycles(sample: CycleSample, configurations: Sequence[Configuration],
 
     Returns
     -------
-    (metrics, reference orbit, multibody runs in the order of ``configurations``)
+    (metrics, reference orbit, multibody runs in the order of ``configurations``); no
+    metrics and no runs if the reference has no limit cycle at the sample (no orbit that
+    collocation converges on; possible on ``base`` parameters other than Table 1).
     """
-    ref = reduced_orbit(sample, reference_parameters(sample.mu))
-    paper = reduced_orbit(sample, paper_parameters(sample.mu))
+    ref = reduced_orbit(sample, reference_parameters(sample.mu, base))
+    if not ref.corrected or ref.shimmy_type == "none":
+        # no limit cycle at the sample with these parameters (the simulation decays and
+        # collocation finds no orbit): nothing to compare
+        return [], ref, []
+    paper = reduced_orbit(sample, paper_parameters(sample.mu, base))
     main, passive = _main_and_passive(ref)
     tag = f"cycle/{sample.name}"
     lab = f"{sample.name} orbit ({sample.where})"
@@ -179,7 +186,7 @@ def compare_cycles(sample: CycleSample, configurations: Sequence[Configuration],
              "1 / period of the collocation-corrected orbit")]
     runs = []
     for cfg in configurations:
-        run = backends[cfg.name].simulate(paper_parameters(sample.mu), sample.V, sample.Fz,
+        run = backends[cfg.name].simulate(paper_parameters(sample.mu, base), sample.V, sample.Fz,
                                           t_end, init={}, impulses=(), progress=False,
                                           x0=ref.x0, step=MB_STEP)
         runs.append(run)

@@ -30,6 +30,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
+from reduced_model import Parameters
 from reduced_model.continuation import Window
 from reduced_model.errors import ConvergenceError, ParameterError
 from reduced_model.io import load_json, save_json
@@ -357,23 +358,25 @@ class DiagramResults:
 
 
 # ---------------------------------------------------------------------------- jobs
-def _problem(model: str, mu: float):
-    """The continuation problem of a model at mu (built in the process that runs the job)."""
+def _problem(model: str, mu: float, base: Parameters | None = None):
+    """The continuation problem of a model at mu on ``base`` (default Table 1; built in the
+    process that runs the job)."""
     if model == REFERENCE_MODEL:
-        return MLGProblem(reference_parameters(mu))
+        return MLGProblem(reference_parameters(mu, base))
     if model == PAPER_MODEL:
-        return MLGProblem(paper_parameters(mu))
+        return MLGProblem(paper_parameters(mu, base))
     from multibody import MultibodyProblem
 
     cfg = next(c for c in CONFIGURATIONS if c.model == model)
-    return MultibodyProblem(paper_parameters(mu), mass=cfg.mass, gyroscopic=cfg.gyroscopic)
+    return MultibodyProblem(paper_parameters(mu, base), mass=cfg.mass,
+                            gyroscopic=cfg.gyroscopic)
 
 
 def slice_outcome(model: str, spec: DiagramSlice, *, ntst: int = 40,
-                  max_steps: int = 800) -> SliceOutcome:
+                  max_steps: int = 800, base: Parameters | None = None) -> SliceOutcome:
     """All cycle branches of ``model`` on the slice ``spec`` (same settings in every model)."""
     t0 = time.perf_counter()
-    prob = _problem(model, spec.mu)
+    prob = _problem(model, spec.mu, base)
     kw = dict(ntst=ntst, ncol=4, isolas=bool(spec.isola_v), max_steps=max_steps,
               isola_v=list(spec.isola_v) or None, isola_starts=tuple(spec.isola_starts))
     if isinstance(prob, MLGProblem):
@@ -405,7 +408,8 @@ def slice_outcome(model: str, spec: DiagramSlice, *, ntst: int = 40,
                         seconds=time.perf_counter() - t0)
 
 
-def curve_outcome(model: str, spec: CurveSpec, *, max_steps: int = 2000) -> CurveOutcome:
+def curve_outcome(model: str, spec: CurveSpec, *, max_steps: int = 2000,
+                  base: Parameters | None = None) -> CurveOutcome:
     """The Hopf curves of ``model`` at ``spec.mu`` in ``spec.window``, and the reference's
     Hopf points of ``spec.check_fz`` against them."""
     from multibody.bifurcation import codim2_points, hopf_curves, hopf_points
@@ -414,7 +418,7 @@ def curve_outcome(model: str, spec: CurveSpec, *, max_steps: int = 2000) -> Curv
 
     t0 = time.perf_counter()
     mu, window = spec.mu, spec.window
-    prob = _problem(model, mu)
+    prob = _problem(model, mu, base)
     notes: list[str] = []
 
     def points(fz: float):
@@ -439,7 +443,7 @@ def curve_outcome(model: str, spec: CurveSpec, *, max_steps: int = 2000) -> Curv
             if fresh:
                 curves += fresh
                 seeded.add((fz, round(h.param, 6)))
-    ref = MLGProblem(reference_parameters(mu))
+    ref = MLGProblem(reference_parameters(mu, base))
     checks = []
     for fz in spec.check_fz:
         for h in reduced_hopf_points(ref.params, fz, window.a_min, window.a_max).hopf:
@@ -482,21 +486,24 @@ def _nearest(curves, V: float, Fz: float, window: Window):
 
 
 def _job(args: tuple) -> SliceOutcome | CurveOutcome:
-    kind, model, what = args
+    kind, model, what, base = args
+    base = None if base is None else Parameters(**base)
     if kind == "slice":
-        return slice_outcome(model, what)
-    return curve_outcome(model, what)
+        return slice_outcome(model, what, base=base)
+    return curve_outcome(model, what, base=base)
 
 
 def compute_diagrams(configurations: Sequence[Configuration] = CONFIGURATIONS, *,
                      slices: Sequence[DiagramSlice] = DIAGRAM_SLICES,
                      curves: Sequence[CurveSpec] = DIAGRAM_CURVES, workers: int = 2,
-                     progress: bool = False) -> DiagramResults:
-    """Every model's slices and Hopf curves (``workers`` processes; 1: in this process)."""
+                     progress: bool = False, base: Parameters | None = None) -> DiagramResults:
+    """Every model's slices and Hopf curves (``workers`` processes; 1: in this process), on
+    ``base`` (the parameters other than mu; default Table 1)."""
     models = ((REFERENCE_MODEL, "reference"), (PAPER_MODEL, "model-form")) + tuple(
         (c.model, c.kind) for c in configurations)
-    jobs = [("slice", m, s) for m, _ in models for s in slices]
-    jobs += [("curves", m, c) for m, _ in models for c in curves]
+    bd = None if base is None else base.to_dict()
+    jobs = [("slice", m, s, bd) for m, _ in models for s in slices]
+    jobs += [("curves", m, c, bd) for m, _ in models for c in curves]
     # the multibody jobs are the long ones: start them first
     jobs.sort(key=lambda j: not j[1].startswith("multibody"))
     bar = None

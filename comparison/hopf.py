@@ -10,7 +10,7 @@ from dataclasses import dataclass
 import numpy as np
 from scipy.optimize import linear_sum_assignment
 
-from reduced_model import linear_analysis
+from reduced_model import Parameters, linear_analysis
 from reduced_model.bifurcation import hopf_points
 from reduced_model.continuation import HopfPoint
 
@@ -72,7 +72,8 @@ def match_points(ref: Sequence[HopfPoint], other: Sequence[HopfPoint]
             [j for j in range(len(other)) if j not in mj])
 
 
-def _first_order_shift(mu: float, h: HopfPoint, Fz: float) -> tuple[float, float]:
+def _first_order_shift(mu: float, h: HopfPoint, Fz: float, base: Parameters | None = None
+                       ) -> tuple[float, float]:
     """First-order estimate of how far the paper's equations move a Hopf point of the
     reference, and the crossing speed.
 
@@ -85,15 +86,15 @@ def _first_order_shift(mu: float, h: HopfPoint, Fz: float) -> tuple[float, float
     -------
     (|dV| / V_h, |d Re s / dV| [1/m])
     """
-    Jl = linear_analysis(reference_parameters(mu), h.param, Fz).jacobian
-    Jp = linear_analysis(paper_parameters(mu), h.param, Fz).jacobian
+    Jl = linear_analysis(reference_parameters(mu, base), h.param, Fz).jacobian
+    Jp = linear_analysis(paper_parameters(mu, base), h.param, Fz).jacobian
     ev, R = np.linalg.eig(Jl)
     i = int(np.argmin(np.abs(ev - 1j * h.omega)))
     evl, L = np.linalg.eig(Jl.conj().T)
     k = int(np.argmin(np.abs(evl + 1j * h.omega)))
     v, w = R[:, i], L[:, k]
     ds = (w.conj() @ (Jp - Jl) @ v) / (w.conj() @ v)
-    p = reference_parameters(mu)
+    p = reference_parameters(mu, base)
     dv = 1e-3 * max(h.param, 0.05)
     res = []
     for V in (h.param - dv, h.param + dv):
@@ -104,8 +105,8 @@ def _first_order_shift(mu: float, h: HopfPoint, Fz: float) -> tuple[float, float
 
 
 def compare_hopf(mu: float, Fz: float, configurations: Sequence[Configuration],
-                 backends: Mapping[str, object], v_min: float = 0.05, v_max: float = 350.0
-                 ) -> tuple[list[Metric], list[HopfPair]]:
+                 backends: Mapping[str, object], v_min: float = 0.05, v_max: float = 350.0,
+                 base: Parameters | None = None) -> tuple[list[Metric], list[HopfPair]]:
     """Hopf points in V over [v_min, v_max] [m/s] at Fz [N] and mu [deg]: velocity,
     frequency and first Lyapunov coefficient of every point, in every model.
 
@@ -113,9 +114,10 @@ def compare_hopf(mu: float, Fz: float, configurations: Sequence[Configuration],
     the Jacobian give (:func:`_first_order_shift`: an O(delta) change of the eigenvalue moves
     a slowly crossing pair far); of a frequency, |delta| of straight rolling (the relative
     size of the neglected terms). The first Lyapunov coefficient has no such estimate (the
-    O(delta) terms enter the cubic normal form at leading order).
+    O(delta) terms enter the cubic normal form at leading order). ``base``: the parameters
+    other than mu (default Table 1).
     """
-    ref_p, paper_p = reference_parameters(mu), paper_parameters(mu)
+    ref_p, paper_p = reference_parameters(mu, base), paper_parameters(mu, base)
     ref = list(hopf_points(ref_p, Fz, v_min, v_max).hopf)
     models: list[tuple[str, str, list[HopfPoint]]] = [
         (PAPER_MODEL, "model-form", list(hopf_points(paper_p, Fz, v_min, v_max).hopf))]
@@ -125,7 +127,7 @@ def compare_hopf(mu: float, Fz: float, configurations: Sequence[Configuration],
     metrics: list[Metric] = []
     hp: list[HopfPair] = []
     where = f"{mu_words(mu)}, {fz_words(Fz)}"
-    shift = {i: _first_order_shift(mu, h, Fz) for i, h in enumerate(ref)}
+    shift = {i: _first_order_shift(mu, h, Fz, base) for i, h in enumerate(ref)}
     for model, kind, pts in models:
         pairs, only_ref, only_other = match_points(ref, pts)
         rows = [(i, j) for i, j in pairs] + [(i, None) for i in only_ref]

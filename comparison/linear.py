@@ -9,7 +9,7 @@ from dataclasses import dataclass
 import numpy as np
 from scipy.optimize import linear_sum_assignment
 
-from reduced_model import linear_analysis
+from reduced_model import Parameters, linear_analysis
 
 from .configs import Configuration, paper_parameters, reference_parameters
 from .metrics import PAPER_MODEL, Metric
@@ -68,17 +68,18 @@ def _pairs(ref, other, mu: float, V: float, Fz: float, model: str) -> list[ModeP
 
 
 def compare_linear(mu: float, V_grid: Sequence[float], Fz_grid: Sequence[float],
-                   configurations: Sequence[Configuration], backends: Mapping[str, object]
-                   ) -> tuple[list[Metric], list[ModePair]]:
+                   configurations: Sequence[Configuration], backends: Mapping[str, object],
+                   base: Parameters | None = None) -> tuple[list[Metric], list[ModePair]]:
     """Modes of straight rolling on V_grid x Fz_grid [m/s x N] at side-stay angle mu [deg].
 
     For each model - the paper's equations and every multibody configuration - and each
     dominant DoF of the reference's modes, the metric is the largest |s - s_ref| / |s_ref|
     over the grid (checked for the matched multibody configuration; model-form, with the
     |delta| of straight rolling at the worst point as its O(delta) estimate, for the paper's
-    equations; sensitivities otherwise). Returns the metrics and every mode pair.
+    equations; sensitivities otherwise). ``base``: the parameters other than mu (default
+    Table 1). Returns the metrics and every mode pair.
     """
-    ref_p, paper_p = reference_parameters(mu), paper_parameters(mu)
+    ref_p, paper_p = reference_parameters(mu, base), paper_parameters(mu, base)
     pairs: list[ModePair] = []
     for V in V_grid:
         for Fz in Fz_grid:

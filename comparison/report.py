@@ -21,6 +21,7 @@ import time
 from dataclasses import dataclass, field
 from pathlib import Path
 
+from reduced_model import Parameters
 from reduced_model.diagram2d import two_parameter_diagram
 from reduced_model.io import atomic_write_bytes, atomic_write_text, to_jsonable
 
@@ -84,6 +85,10 @@ class ReportSettings:
         The one-parameter slices of the diagram section.
     diagram_curves : tuple of CurveSpec
         The Hopf-curve comparisons of the diagram section.
+    base : Parameters or None
+        The parameters other than mu (geometry, damping, tyre; None: Table 1). A limit-cycle
+        sample at which the reference has no limit cycle with these parameters is left out,
+        with a note.
     """
 
     mu_list: tuple[float, ...] = (0.0, 24.0)
@@ -98,6 +103,7 @@ class ReportSettings:
     diagram_workers: int = 2
     diagram_slices: tuple[DiagramSlice, ...] = DIAGRAM_SLICES
     diagram_curves: tuple[CurveSpec, ...] = DIAGRAM_CURVES
+    base: Parameters | None = None
 
 
 def _fig_bytes(fig) -> bytes:
@@ -157,6 +163,7 @@ def run_report(out_dir: str | Path = "report", settings: ReportSettings | None =
             bar.update(1)
 
     metrics: list[Metric] = []
+    notes: list[str] = []
     mode_pairs, hopf_pairs = [], []
     timings: dict[str, float] = {}
     tables: dict = {}
@@ -164,22 +171,23 @@ def run_report(out_dir: str | Path = "report", settings: ReportSettings | None =
     try:
         for mu in settings.mu_list:
             t0 = time.perf_counter()
-            m, pairs = compare_linear(mu, settings.V_grid, settings.Fz_grid, cfgs, backends)
+            m, pairs = compare_linear(mu, settings.V_grid, settings.Fz_grid, cfgs, backends,
+                                      base=settings.base)
             metrics += m
             mode_pairs += pairs
             timings[f"linear mu={mu:g}"] = time.perf_counter() - t0
             tick(f"linear mu={mu:g}")
             t0 = time.perf_counter()
             for Fz in settings.hopf_fz:
-                m, pairs = compare_hopf(mu, Fz, cfgs, backends)
+                m, pairs = compare_hopf(mu, Fz, cfgs, backends, base=settings.base)
                 metrics += m
                 hopf_pairs += pairs
             timings[f"hopf mu={mu:g}"] = time.perf_counter() - t0
             tick(f"hopf mu={mu:g}")
             if settings.hopf_curves:
                 t0 = time.perf_counter()
-                d = two_parameter_diagram(reference_parameters(mu), cycles=False, n_slices=16,
-                                          workers=1)
+                d = two_parameter_diagram(reference_parameters(mu, settings.base),
+                                          cycles=False, n_slices=16, workers=1)
                 figs.add(f"hopf_curves_{mu:g}", hopf_curve_figure(d.hopf_curves, hopf_pairs, mu),
                          f"hopf_points_mu{mu:g}.png",
                          f"Hopf points at the Fz slices, mu = {mu:g} deg: the Lagrangian variant "
@@ -189,7 +197,14 @@ def run_report(out_dir: str | Path = "report", settings: ReportSettings | None =
         passive_rows = []
         for s in samples:
             t0 = time.perf_counter()
-            m, orbit, runs = compare_cycles(s, cfgs, backends, settings.cycle_t_end)
+            m, orbit, runs = compare_cycles(s, cfgs, backends, settings.cycle_t_end,
+                                            base=settings.base)
+            if not runs:
+                notes.append(f"{s.name} ({s.where}): the reference has no limit cycle there "
+                             "with these parameters; sample left out")
+                timings[f"cycle {s.name}"] = time.perf_counter() - t0
+                tick(s.name)
+                continue
             metrics += m
             passive_rows.append((s, orbit, [x for x in m if "passive" in x.label]))
             figs.add(f"overlay_{s.name}", overlay_figure(
@@ -209,7 +224,8 @@ def run_report(out_dir: str | Path = "report", settings: ReportSettings | None =
             t0 = time.perf_counter()
             res = compute_diagrams(cfgs, slices=settings.diagram_slices,
                                    curves=settings.diagram_curves,
-                                   workers=settings.diagram_workers, progress=progress)
+                                   workers=settings.diagram_workers, progress=progress,
+                                   base=settings.base)
             metrics += diagram_metrics(res, settings.diagram_slices)
             tables["special_points"] = special_point_table(res, settings.diagram_slices)
             tables["diagram_models"] = [m for m, _ in res.models]
@@ -246,7 +262,8 @@ def run_report(out_dir: str | Path = "report", settings: ReportSettings | None =
                   "samples": [to_jsonable(s) for s in samples],
                   "configurations": [to_jsonable(c) for c in cfgs],
                   "diagrams": settings.diagrams, "reference": REFERENCE_MODEL,
-                  "tolerances": dict(TOLERANCES)},
+                  "tolerances": dict(TOLERANCES), "base_changes": _base_changes(settings.base),
+                  "notes": list(notes)},
         timings=timings, figures=tuple(f for f, _, _ in figs.items.values()), tables=tables)
     figs.add("summary", summary_chart(result.groups()), "summary.png",
              "Worst checked difference of each group divided by its tolerance.")
@@ -258,6 +275,23 @@ def run_report(out_dir: str | Path = "report", settings: ReportSettings | None =
     atomic_write_text(out / "report.html", _html(result, figs))
     tick("written")
     return result
+
+
+def _base_changes(base: Parameters | None) -> dict:
+    """The fields of ``base`` that differ from Table 1 (mu and equations excepted)."""
+    if base is None:
+        return {}
+    ref = Parameters().to_dict()
+    return {k: v for k, v in base.to_dict().items()
+            if k not in ("mu", "equations") and v != ref.get(k)}
+
+
+def _parameters_text(result: ComparisonResult) -> str:
+    """One sentence: on which parameters the models ran."""
+    ch = result.settings.get("base_changes") or {}
+    if not ch:
+        return "Parameters: Table 1 of Howcroft et al. 2013."
+    return "Parameters: Table 1 of Howcroft et al. 2013 with " + ", ".join(f"{k} = {v}" for k, v in ch.items()) + "."
 
 
 def _slug(s: str) -> str:
@@ -283,8 +317,8 @@ def _fmt2(x: float | None) -> str:
 
 # ---------------------------------------------------------------------------- text
 _INTRO = (
-    "Three models of the gear run on the same parameters (Table 1 of Howcroft et al. 2013, "
-    "side-stay angle mu as listed). The reference is the Lagrangian variant of the reduced "
+    "Three models of the gear run on the same parameters (side-stay angle mu as listed, the "
+    "others below). The reference is the Lagrangian variant of the reduced "
     "equations (Lagrange's equations of the gear's kinetic energy and springs). The multibody "
     "model with matched masses and no gyroscopic effect is the same mechanics assembled by "
     "Exudyn from bodies and joints: it is checked against the reference with tolerances "
@@ -417,7 +451,8 @@ def _markdown(res: ComparisonResult, figs: _Figures) -> str:
     s = figs.items.get("summary")
     if s:
         lines += ["", f"![{s[1]}]({s[0]})", ""]
-    lines += ["", _INTRO, ""]
+    lines += ["", _INTRO + " " + _parameters_text(res), ""]
+    lines += [f"* {n}" for n in res.settings.get("notes", [])]
     for g in res.groups():
         lines += [f"## {g.title}", "", _GROUP_TEXT[g.group], ""]
         for name, cap, _ in _group_figures(g.group, figs):
@@ -474,8 +509,11 @@ def _html(res: ComparisonResult, figs: _Figures) -> str:
     summ = _html_table(_SUMMARY_HEAD, _summary_rows(res), cls="summary", tid="summary",
                        row_classes=["pass" if g.passed else "fail" for g in res.groups()])
     chart = figs.items.get("summary")
+    intro = html.escape(_INTRO + " " + _parameters_text(res))
+    notes_html = "".join(f"<p class='note'>{html.escape(n)}</p>"
+                         for n in res.settings.get("notes", []))
     parts = [f"<section id='summary-section'><h2>Summary</h2><div class='row'>"
-             f"<div class='tables'>{summ}<p class='intro'>{html.escape(_INTRO)}</p></div>"
+             f"<div class='tables'>{summ}<p class='intro'>{intro}</p>{notes_html}</div>"
              + (f"<div class='figs'>{_img(*chart)}</div>" if chart else "")
              + "</div></section>"]
     for g in res.groups():

@@ -198,3 +198,41 @@ def test_fig13_tristable_ends_multibody_equals_lagrangian() -> None:
     assert mb_tr.param == pytest.approx(tr.param, rel=1e-4)
     assert mb_lpc.param == pytest.approx(lpc.param, rel=1e-4)
     assert mb_lpc.dominant_dof == "psi" and mb_tr.dominant_dof == "delta"
+
+
+def test_report_on_other_parameters(tmp_path) -> None:
+    """The report on parameters other than Table 1 (`report --param c_psi=600`): every model
+    runs on them - the reference's Hopf points are those of the Lagrangian variant with
+    c_psi = 600 computed directly, not Table 1's - the matched multibody model still equals
+    the reference (the check does not depend on the parameters), and the report says on
+    which parameters it ran."""
+    from reduced_model.bifurcation import hopf_points
+
+    base = Parameters(c_psi=600.0)
+    settings = ReportSettings(mu_list=(0.0,), V_grid=(40.0,), Fz_grid=(2e5,), hopf_fz=(2e5,),
+                              samples=(), configurations=(REFERENCE,), hopf_curves=False,
+                              base=base)
+    res = run_report(tmp_path / "api", settings, progress=False)
+    assert res.passed and len(res.checked) > 5
+    vs = sorted(m.reference for m in res.of("hopf") if m.label.endswith(": V"))
+    own = sorted(h.param for h in hopf_points(Parameters(mu=0.0, c_psi=600.0,
+                                                         equations="lagrangian"), 2e5).hopf)
+    table1 = sorted(h.param for h in hopf_points(Parameters(mu=0.0, equations="lagrangian"),
+                                                 2e5).hopf)
+    assert sorted(set(round(v, 9) for v in vs)) == [round(v, 9) for v in own]
+    assert [round(v, 3) for v in own] != [round(v, 3) for v in table1]
+    md = (tmp_path / "api" / "report.md").read_text()
+    assert "Parameters: Table 1 of Howcroft et al. 2013 with c_psi = 600.0." in md
+    # the command line passes --param/--params/--rho on (Table 1 itself as None)
+    from mlg_shimmy.commands.report import _settings
+    assert _settings((0.0,), base).base == base
+    assert _settings((0.0,), Parameters()).base is None
+    # with the psi damper at 5000 N m s/rad the Fig. 7 point has no limit cycle: the sample
+    # is left out with a note, not compared as a decaying transient
+    strong = dataclasses.replace(settings, samples=PAPER_SAMPLES[:1], cycle_t_end=6.0,
+                                 base=Parameters(c_psi=5000.0))
+    res = run_report(tmp_path / "strong", strong, progress=False)
+    assert res.passed and not res.of("cycle")
+    assert res.settings["notes"] == ["Fig. 7 (mu 0 deg, V 40 m/s, Fz 2e5 N): the reference "
+                                     "has no limit cycle there with these parameters; sample "
+                                     "left out"]

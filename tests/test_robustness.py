@@ -101,7 +101,9 @@ REFUSED = [
     (["atlas", "--mu", "0,100", "--out", "{tmp}/atlas"], "--mu"),
     (["damper", "--mu", "0", "--param", "mu=3"], "use --mu"),
     (TAKEOFF[:-2] + ["--vr", "900"], "operating envelope"),
-    (["report", "--mu", "0", "--rho", "5", "--out", "{tmp}/rep"], "--rho"),
+    # (report takes --rho/--param/--params like the other commands since issue 10; out of
+    # range they are refused before any work as elsewhere)
+    (["report", "--mu", "0", "--rho", "95", "--out", "{tmp}/rep"], "--rho: 95 deg must be in"),
     # output paths, before any work
     (SIM + ["--out", "{tmp}/exists.txt"], "is an existing file"),
     (SIM + ["--out", "{tmp}/run2.npz"], "names a directory"),

@@ -8,7 +8,7 @@ from pathlib import Path
 
 from reduced_model.parameters import Parameters
 
-from .._common import (CliError, Interrupted, add_geometry_options, add_mu_list_option,
+from .._common import (Interrupted, add_geometry_options, add_mu_list_option,
                        add_out_option, add_progress_option, check_outputs, mus_from_args,
                        parameters_from_args, progress_enabled, run_guarded)
 
@@ -42,16 +42,10 @@ def register(sub: "argparse._SubParsersAction") -> None:
 
 
 def _settings(mus: tuple[float, ...], base: Parameters):
-    """ReportSettings for these angles, on ``base`` if the comparison takes base parameters."""
+    """ReportSettings for these angles, on ``base`` (None for Table 1)."""
     from comparison import ReportSettings
 
-    names = {f.name for f in dataclasses.fields(ReportSettings)}
-    if base == Parameters():
-        return ReportSettings(mu_list=mus)
-    if "base" in names:
-        return ReportSettings(mu_list=mus, base=base)
-    raise CliError("--param/--params/--rho: the comparison runs on Table 1 only in this "
-                   "version (comparison.ReportSettings has no base parameters)")
+    return ReportSettings(mu_list=mus, base=None if base == Parameters() else base)
 
 
 def _run(args: argparse.Namespace) -> int:
