@@ -292,9 +292,17 @@ def _interrupted(argv: list[str], marker: bytes | None, delay: float) -> str:
 @pytest.mark.slow
 def test_interrupted_simulate(capsys, tmp_path: Path) -> None:
     args = ["simulate", "--mu", "0", "--v", "40", "--fz", "2e5", "--t-end", "400"]
+    # while the modules load (0.3 s after the start, almost surely: on a fast, warm machine
+    # the run may already be integrating, and then it must end as an interrupted run does)
     line = _interrupted(args + ["--out", str(tmp_path / "s0")], None, 0.3)
-    assert line == "mlg-shimmy: interrupted while starting; nothing computed"
-    assert not (tmp_path / "s0").exists()
+    if line.endswith("while starting; nothing computed"):
+        assert line == "mlg-shimmy: interrupted while starting; nothing computed"
+        assert not (tmp_path / "s0").exists()
+    elif "partial result saved" in line:
+        assert json.loads((tmp_path / "s0" / "simulation.json").read_text())["status"] == \
+            "interrupted"
+    else:
+        assert "nothing saved" in line and not (tmp_path / "s0" / "simulation.json").exists()
     # during the integration (in the compiled integrator, almost surely)
     out_dir = tmp_path / "s1"
     line = _interrupted(args + ["--progress", "--out", str(out_dir)], b"simulate V=", 0.15)
