@@ -67,11 +67,19 @@ def test_atlas_survives_a_killed_worker(tmp_path) -> None:
             for p in procs:
                 if p.poll() is None:
                     os.killpg(p.pid, signal.SIGTERM)
+            forced = set()          # a worker that does not shut down on SIGTERM in 20 s
             for p in procs:
-                p.wait(20)
+                try:
+                    p.wait(20)
+                except subprocess.TimeoutExpired:
+                    os.killpg(p.pid, signal.SIGKILL)
+                    p.wait(20)
+                    forced.add(p.pid)
             log.close()
     assert killed.get("pid") in [p.pid for p in procs] and killed["running"]
-    assert sum(p.returncode == -signal.SIGKILL for p in procs) == 1
+    # exactly one worker died of the test's SIGKILL during the run
+    assert [p.pid for p in procs if p.returncode == -signal.SIGKILL
+            and p.pid not in forced] == [killed["pid"]]
     # the run finished, every panel is complete, on disk and as returned
     assert [d.params.mu for d in ds] == mus
     for m in mus:
