@@ -427,7 +427,13 @@ def _diagram(params: Parameters, window: Window, n_slices: int, ntst: int, pool:
             if cycles:
                 jobs += [(kind, pd_, _cycle_seeds(diags, kind), window, (), set(), progress)
                          for kind in ("TR", "LPC")]
-            results = dict(zip([job[0] for job in jobs], pool.map(_curves_job, jobs)))
+            results: dict = {}
+            try:
+                # families as they finish, in order: an interrupt keeps those finished
+                for kind, r in zip([job[0] for job in jobs], pool.map(_curves_job, jobs)):
+                    results[kind] = r
+            except KeyboardInterrupt:
+                interrupted = True
             tried: set = set()
             for kind, name in (("H", "hopf_curves"), ("LPC", "lpc_curves"),
                                ("TR", "tr_curves")):
@@ -435,9 +441,9 @@ def _diagram(params: Parameters, window: Window, n_slices: int, ntst: int, pool:
                     notes.extend(results[kind][1])
                     tried |= results[kind][2]
                     timings[name] = results[kind][3]
-            hopf_list = results["H"][0]
-            if cycles:
-                lpc_curves, tr_curves = results["LPC"][0], results["TR"][0]
+            hopf_list = results["H"][0] if "H" in results else []
+            lpc_curves = results["LPC"][0] if "LPC" in results else []
+            tr_curves = results["TR"][0] if "TR" in results else []
             # the three families side by side (workers > 1): the wall time of the three
             timings["curves"] = time.perf_counter() - t1
         if curves and cycles and not interrupted:
