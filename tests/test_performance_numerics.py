@@ -222,10 +222,9 @@ def test_curve_newton_system_against_superlu(points) -> None:
 
 
 def test_skipped_event_locations_change_nothing(monkeypatch) -> None:
-    # palc does not locate events the cycle driver drops for certain: a BP where the LPC test
-    # changes sign in the same step (a fold moves a multiplier through +1;
-    # PALCProblem.implied) and a BP, PD or TR on orbits within 5 % of a Hopf end
-    # (PALCProblem.skip_event). The branches of Fig. 13 (mu = 24 deg, Fz = 5e5 N, with their
+    # palc does not locate events the cycle driver drops for certain
+    # (PALCProblem.skip_event): a BP where the LPC test changes sign in the same step (a fold
+    # moves a multiplier through +1) and a BP, PD or TR on orbits within 5 % of a Hopf end. The branches of Fig. 13 (mu = 24 deg, Fz = 5e5 N, with their
     # folds) and of Fig. 9b (mu = 0, Fz = 4e5 N; the delta branch ends at a Hopf point through
     # a BP sign change) with and without the shortcuts: the same special points, bit for bit,
     # with fewer correctors
@@ -254,7 +253,6 @@ def test_skipped_event_locations_change_nothing(monkeypatch) -> None:
     original = palc_mod.PALCProblem.__init__
 
     def no_shortcuts(self, *args, **kwargs):
-        kwargs["implied"] = {}
         kwargs["skip_event"] = None
         original(self, *args, **kwargs)
 

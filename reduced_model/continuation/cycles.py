@@ -364,8 +364,11 @@ def _run(problem: ODEProblem, disc: Discretisation, y0: np.ndarray, t0: np.ndarr
 
     ip = problem.index(label)
 
-    def skip_event(name, pts, new):
-        # not located: an event _assemble drops for certain (next to a Hopf end)
+    def skip_event(name, flipped, pts, new):
+        # not located: an event _assemble drops for certain - a BP in the step of a fold, or
+        # a BP, PD or TR next to a Hopf end
+        if name == "BP" and "LPC" in flipped:
+            return True
         return name in ("BP", "PD", "TR") and _surely_dropped_near_hopf_end(
             problem, pts, new, cyc.ncol, p, ip)
 
@@ -449,7 +452,7 @@ def _run(problem: ODEProblem, disc: Discretisation, y0: np.ndarray, t0: np.ndarr
                        param_index=disc.size - 1, tests=tests,
                        test_names=("LPC", "TR", "PD", "BP"),
                        accept=accept, describe=lambda y: problem.describe(label, float(y[-1])),
-                       on_accept=on_accept, implied={"BP": "LPC"}, skip_event=skip_event)
+                       on_accept=on_accept, skip_event=skip_event)
     bar = None
     cb = None
     if progress:
@@ -514,13 +517,12 @@ def _index_of(br, problem, param_name: str) -> int:
 _HOPF_END_SIZE = 0.05
 
 
-def _observe(problem: ODEProblem, y: np.ndarray, tau: np.ndarray, ncol: int, p: np.ndarray,
+def _observe(problem: ODEProblem, y: np.ndarray, mesh: CollocationMesh, p: np.ndarray,
              ip: int) -> tuple[np.ndarray, np.ndarray, np.ndarray, dict]:
-    """The orbit of a stored point sampled at 512 phases: (parameters q, node values U,
-    samples X, the problem's observables of X)."""
+    """The orbit of a stored point on its mesh, sampled at 512 phases: (parameters q, node
+    values U, samples X, the problem's observables of X)."""
     q = p.copy()
     q[ip] = y[-1]
-    mesh = CollocationMesh(tau, ncol)
     U = y[:-2].reshape(-1, problem.n)
     X = evaluate_piecewise(mesh, U, np.linspace(0.0, 1.0, 512, endpoint=False))
     return q, U, X, problem.observables(X, q)
@@ -529,7 +531,7 @@ def _observe(problem: ODEProblem, y: np.ndarray, tau: np.ndarray, ncol: int, p: 
 def _amplitudes(problem: ODEProblem, pt: PALCPoint, ncol: int, p: np.ndarray,
                 ip: int) -> np.ndarray:
     """Half the peak-to-peak range of each observable of a stored point's orbit."""
-    obs = _observe(problem, pt.y, pt.aux["tau"], ncol, p, ip)[3]
+    obs = _observe(problem, pt.y, CollocationMesh(pt.aux["tau"], ncol), p, ip)[3]
     return np.array([0.5 * float(np.ptp(v)) for v in obs.values()])
 
 
@@ -564,8 +566,8 @@ def _assemble(problem: ODEProblem, disc: Discretisation, res: PALCResult, st: _S
     ip = problem.index(param)
     for pt in pts:
         y = pt.y
-        q, U, X, obs = _observe(problem, y, pt.aux["tau"], settings.ncol, p, ip)
         mesh = CollocationMesh(pt.aux["tau"], settings.ncol)
+        q, U, X, obs = _observe(problem, y, mesh, p, ip)
         names = tuple(obs)
         maxima.append([float(np.max(v)) for v in obs.values()])
         amps.append([0.5 * float(np.ptp(v)) for v in obs.values()])

@@ -21,7 +21,7 @@ and why) or on KeyboardInterrupt.
 from __future__ import annotations
 
 import math
-from collections.abc import Callable, Mapping, Sequence
+from collections.abc import Callable, Sequence
 from dataclasses import dataclass, field
 from typing import Any
 
@@ -67,14 +67,12 @@ class PALCProblem:
         After Newton has converged, use the Jacobian of the last iterate for the tangent and
         the test functions instead of evaluating it once more (the difference is of the size
         of the last update).
-    implied : mapping of str to str, optional
-        ``{event: by}``: a sign change of test ``event`` in a step where test ``by`` changes
-        sign too is implied by that one and is not located (e.g. a fold of cycles moves a
-        multiplier through +1, which the branch-point test sees as well; the driver would
-        drop that BP, and its location, which does not converge, is the most expensive).
     skip_event : callable, optional
-        ``(name, points so far, new point) -> bool``: True for an event in the step to the
-        new point that the driver will certainly drop (it is not located).
+        ``(name, names of all tests that change sign in the step, points so far, new point)
+        -> bool``: True for an event in the step to the new point that the driver will
+        certainly drop; it is not located (e.g. on cycle branches a BP in the step of a fold,
+        which moves a multiplier through +1 too: its location does not converge and is the
+        most expensive).
     """
 
     residual_jacobian: Callable[[np.ndarray], tuple[np.ndarray, Any]]
@@ -87,8 +85,7 @@ class PALCProblem:
     describe: Callable[[np.ndarray], str] = field(default=lambda y: "")
     on_accept: Callable[["PALCPoint"], None] | None = None
     reuse_jacobian: bool = True
-    implied: Mapping[str, str] = field(default_factory=dict)
-    skip_event: Callable[[str, list["PALCPoint"], "PALCPoint"], bool] | None = None
+    skip_event: Callable[[str, set[str], list["PALCPoint"], "PALCPoint"], bool] | None = None
 
 
 @dataclass
@@ -403,9 +400,7 @@ def _detect(prob: PALCProblem, settings: ContinuationSettings, pts: list[PALCPoi
     names = {prob.test_names[i] for i in flipped}
     for i in flipped:
         name = prob.test_names[i]
-        if prob.implied.get(name) in names:
-            continue
-        if prob.skip_event is not None and prob.skip_event(name, pts, new):
+        if prob.skip_event is not None and prob.skip_event(name, names, pts, new):
             continue
         ev = _locate(prob, settings, prev, new, i, name, len(pts))
         events.append(ev)
