@@ -114,10 +114,19 @@ class ReducedOrbit:
     corrected: bool
 
 
+def _complete(run: SimulationResult) -> SimulationResult:
+    """``run``, if it ran to its end: an interrupted simulation (Ctrl-C) never feeds a
+    comparison - the interrupt goes on to the caller."""
+    if run.status == "interrupted":
+        raise KeyboardInterrupt("the simulation was interrupted")
+    return run
+
+
 def reduced_orbit(sample: CycleSample, params: Parameters, t_end: float = 20.0) -> ReducedOrbit:
     """Simulate the reduced model ``params`` at the sample, then correct the orbit by
     collocation (60 intervals)."""
-    run = simulate(params, sample.V, sample.Fz, t_end, init=sample.init, sample_rate=2000.0)
+    run = _complete(simulate(params, sample.V, sample.Fz, t_end, init=sample.init,
+                             sample_rate=2000.0))
     m = run.t >= t_end - 4.0
     T, tau, X = orbit_guess_from_samples(run.t[m], run.x[m])
     prob = MLGProblem(params)
@@ -186,9 +195,9 @@ def compare_cycles(sample: CycleSample, configurations: Sequence[Configuration],
              "1 / period of the collocation-corrected orbit")]
     runs = []
     for cfg in configurations:
-        run = backends[cfg.name].simulate(paper_parameters(sample.mu, base), sample.V, sample.Fz,
-                                          t_end, init={}, impulses=(), progress=False,
-                                          x0=ref.x0, step=MB_STEP)
+        run = _complete(backends[cfg.name].simulate(
+            paper_parameters(sample.mu, base), sample.V, sample.Fz, t_end, init={},
+            impulses=(), progress=False, x0=ref.x0, step=MB_STEP))
         runs.append(run)
         ss = run.window(t_end - 4.0)
         freq = ss.dominant_freq_hz["psi"] if ss.shimmy_type != "none" else math.nan

@@ -26,6 +26,7 @@ from collections.abc import Mapping, Sequence
 
 import numpy as np
 
+from reduced_model.continuation import interrupt
 from reduced_model.errors import ConvergenceError, ParameterError
 from reduced_model.simulate import initial_state
 from reduced_model.timeseries import Impulse, SimulationResult, SimulationStats, impulse_pieces
@@ -176,6 +177,10 @@ def simulate(model: GearModel, V: float, Fz: float, t_end: float, *,
     ev0 = model.tyre.n_evaluations
     t_wall = time.perf_counter()
     model.tyre.reuse_same_point = True
+    # Exudyn prints a user function's exception before raising it (a page for an
+    # interrupt): the exception carries the message, the console gets nothing
+    print_to_console = exu.config.printToConsole
+    exu.config.printToConsole = False
     try:
         for a, b, m in impulse_pieces(t_end, list(impulses), chunk):
             n = max(1, int(round((b - a) / h)))
@@ -204,13 +209,19 @@ def simulate(model: GearModel, V: float, Fz: float, t_end: float, *,
                                        where=f"t = {b:.6g} s, V = {V:g} m/s, Fz = {Fz:g} N")
             if bar is not None:
                 bar.update(b - a)
-    except KeyboardInterrupt:
-        status = "interrupted"
     except ConvergenceError as exc:
         exc.partial = _result(model, V, Fz, times, states, impulses, h, n_steps, ev0, t_wall,
                               status)
         raise
+    except (KeyboardInterrupt, Exception) as exc:
+        # also an interrupt that landed in the tyre's user function: Exudyn raises a
+        # ModelError from the KeyboardInterrupt
+        if not interrupt.is_interrupt(exc):
+            raise
+        status = "interrupted"
+        interrupt.note_interrupt()
     finally:
+        exu.config.printToConsole = print_to_console
         model.tyre.reuse_same_point = False
         model.tyre.reset_cache()
         model.tyre.joint_load = [0.0] * N_JOINTS
@@ -224,6 +235,9 @@ def _result(model: GearModel, V: float, Fz: float, times: list[np.ndarray],
             ev0: int, t_wall: float, status: str) -> SimulationResult:
     t = np.concatenate(times)
     y = np.concatenate(states, axis=0)
+    # an interrupt between the two appends of a chunk leaves one of them longer
+    n = min(t.size, y.shape[0])
+    t, y = t[:n], y[:n]
     stats = SimulationStats(method=f"exudyn RK44 h={h:.3g}s", rtol=0.0, atol=0.0,
                             n_fev=int(model.tyre.n_evaluations - ev0), n_steps=int(n_steps),
                             n_rejected=0, wall_time_s=time.perf_counter() - t_wall,

@@ -634,3 +634,24 @@ def test_reduced_jacobian_is_in_reduced_coordinates(mb24: GearModel) -> None:
     mb24.set_operating_point(40.0, 2e5)
     J = reduced_jacobian(mb24, mb24.full_state(np.zeros(7)))
     np.testing.assert_allclose(J[:3, 3:6], np.eye(3), atol=1e-9)
+
+
+def test_interrupt_in_the_tyre_user_function_gives_a_partial_run(mb0: GearModel) -> None:
+    # SIGINT during the integration lands, almost always, in the tyre force (an Exudyn user
+    # function), which Exudyn turns into a ModelError raised from the KeyboardInterrupt: the
+    # run ends as interrupted with the samples so far, and nothing is printed
+    import os
+    import signal
+    import threading
+
+    from reduced_model.continuation.interrupt import InterruptScope
+
+    simulate(mb0, 40.0, 2e5, 0.05)                    # warm: the timer hits the integration
+    timer = threading.Timer(0.3, lambda: os.kill(os.getpid(), signal.SIGINT))
+    with InterruptScope() as scope:
+        timer.start()
+        run = simulate(mb0, 40.0, 2e5, 300.0)
+    timer.join()
+    assert scope.interrupted
+    assert run.status == "interrupted" and 0.0 < run.t[-1] < 300.0
+    assert np.all(np.isfinite(run.x)) and run.x.shape == (run.t.size, 7)

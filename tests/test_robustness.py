@@ -290,6 +290,20 @@ def _interrupted(argv: list[str], marker: bytes | None, delay: float) -> str:
 
 
 @pytest.mark.slow
+def test_interrupted_report(tmp_path: Path) -> None:
+    # during the comparison's simulations (reduced and multibody, whose tyre force is an
+    # Exudyn user function): exit 130, one line, no report
+    for k, delay in enumerate((2.0, 5.0)):
+        out_dir = tmp_path / f"r{k}"
+        line = _interrupted(["report", "--mu", "0", "--progress", "--out", str(out_dir)],
+                            b"cross-validation report", delay)
+        if line:
+            assert line.startswith("mlg-shimmy report: interrupted before the report was "
+                                   "written"), line
+            assert not (out_dir / "summary.json").exists()
+
+
+@pytest.mark.slow
 def test_interrupted_simulate(capsys, tmp_path: Path) -> None:
     args = ["simulate", "--mu", "0", "--v", "40", "--fz", "2e5", "--t-end", "400"]
     # while the modules load (0.3 s after the start, almost surely: on a fast, warm machine
@@ -401,6 +415,22 @@ def test_interrupt_inside_compiled_code_is_recognised() -> None:
     except SystemError as exc:
         assert is_interrupt(exc)
     assert not is_interrupt(SystemError("unrelated")) and not is_interrupt(ValueError())
+    # an extension that runs a Python callback (Exudyn's user functions) raises its own
+    # error *from* the interrupt; an error merely raised while one was handled is not one
+    try:
+        try:
+            raise KeyboardInterrupt
+        except KeyboardInterrupt as ki:
+            raise RuntimeError("Error in Python USER FUNCTION") from ki
+    except RuntimeError as exc:
+        assert is_interrupt(exc)
+    try:
+        try:
+            raise KeyboardInterrupt
+        except KeyboardInterrupt:
+            raise RuntimeError("a later failure")
+    except RuntimeError as exc:
+        assert not is_interrupt(exc)
     with InterruptScope() as scope:
         check()                                   # nothing happened yet
         with pytest.raises(KeyboardInterrupt):

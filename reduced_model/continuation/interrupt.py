@@ -73,10 +73,15 @@ def is_interrupt(exc: BaseException | None) -> bool:
     Returns
     -------
     bool
-        True for a :class:`KeyboardInterrupt`, and for a :class:`SystemError` whose cause or
-        context chain holds one (what a numba dispatcher raises when SIGINT lands inside it).
+        True for a :class:`KeyboardInterrupt`; for a :class:`SystemError` whose cause or
+        context chain holds one (what a numba dispatcher raises when SIGINT lands inside it);
+        and for any exception raised explicitly *from* one (what an extension raises when
+        SIGINT lands in a Python callback it runs, e.g. Exudyn's ``ModelError`` from a user
+        function).
     """
     if isinstance(exc, KeyboardInterrupt):
+        return True
+    if isinstance(getattr(exc, "__cause__", None), KeyboardInterrupt):
         return True
     if not isinstance(exc, SystemError):
         return False
@@ -96,7 +101,7 @@ def reraise_interrupt(exc: BaseException) -> None:
     Call it first in an ``except Exception`` clause that guards compiled code, so the
     interrupt reaches the loop that turns it into an interrupted partial result.
     """
-    if isinstance(exc, SystemError) and is_interrupt(exc):
+    if not isinstance(exc, KeyboardInterrupt) and is_interrupt(exc):
         note_interrupt()
         raise KeyboardInterrupt("interrupted inside compiled code") from exc
 
