@@ -19,7 +19,7 @@ from __future__ import annotations
 import numpy as np
 
 __all__ = ["DOFS", "modal_participation", "energy_shares", "dominant_dof",
-           "dominant_dof_of_mode", "dominant_dof_of_orbit"]
+           "dominant_dof_of_mode", "dominant_dof_of_orbit", "dominant_dofs_of_orbits"]
 
 #: The mechanical degrees of freedom, in state order.
 DOFS = ("psi", "delta", "beta")
@@ -79,3 +79,12 @@ def dominant_dof_of_mode(s: complex, v: np.ndarray, params) -> str:
 def dominant_dof_of_orbit(x: np.ndarray, params, weights: np.ndarray | None = None) -> str:
     """'psi', 'delta' or 'beta': the largest oscillation-energy share over the states x."""
     return dominant_dof(energy_shares(x, params, weights))
+
+
+def dominant_dofs_of_orbits(x: np.ndarray, params) -> list[str]:
+    """:func:`dominant_dof_of_orbit` of M orbits x (M, N, 7), uniformly sampled, at once."""
+    x = np.asarray(x, dtype=float)
+    k, inertia = _stiffness_inertia(params)
+    var = np.mean((x - np.mean(x, axis=1, keepdims=True)) ** 2, axis=1)     # (M, 7)
+    e = np.stack([k[i] * var[:, i] + inertia[i] * var[:, 3 + i] for i in range(3)], axis=1)
+    return [DOFS[int(i)] for i in np.argmax(e, axis=1)]

@@ -19,7 +19,7 @@ from .continuation.problem import ODEProblem
 from .equations import MLGSystem, rhs_jac_many_kernel, rhs_many_kernel
 from .errors import ParameterError
 from .parameters import Parameters
-from .dof import dominant_dof_of_mode, dominant_dof_of_orbit
+from .dof import dominant_dof_of_mode, dominant_dof_of_orbit, dominant_dofs_of_orbits
 
 __all__ = ["MLGProblem", "GearProblem"]
 
@@ -68,6 +68,12 @@ class _KCache:
     k: np.ndarray | None = None
     params: Parameters | None = None
     system: MLGSystem | None = None
+
+
+def _same_gear(P: np.ndarray) -> bool:
+    """Whether parameter vectors (M, np) differ in V and Fz only."""
+    P = np.asarray(P, dtype=float)
+    return bool(P.shape[0] == 0 or np.all(P[:, 2:] == P[0, 2:]))
 
 
 class MLGProblem(ODEProblem):
@@ -184,10 +190,25 @@ class MLGProblem(ODEProblem):
         return {"psi": np.degrees(X[:, 0]), "delta": 1e3 * d, "beta": 1e3 * b,
                 "lambda": 1e3 * X[:, 6]}
 
+    def observables_many(self, X: np.ndarray, P: np.ndarray) -> dict[str, np.ndarray]:
+        """:meth:`observables` of M orbits X (M, N, 7) in one pass where they share the gear
+        (every parameter but V and Fz); otherwise one call per orbit."""
+        if not _same_gear(P) or X.shape[0] == 0:
+            return super().observables_many(X, P)
+        obs = self.observables(X.reshape(-1, X.shape[-1]), P[0])
+        return {k: v.reshape(X.shape[:2]) for k, v in obs.items()}
+
     # --------------------------------------------------------------- hooks
     def classify_orbit(self, X: np.ndarray, p: np.ndarray) -> str:
         """The shimmy type of an orbit: the DoF with the largest oscillation-energy share."""
         return dominant_dof_of_orbit(X, self.parameters_at(p))
+
+    def classify_orbits(self, X: np.ndarray, P: np.ndarray) -> list[str]:
+        """:meth:`classify_orbit` of M orbits X (M, N, 7) sharing the gear, vectorised (the
+        same energy shares, see :func:`reduced_model.dof.energy_shares`)."""
+        if not _same_gear(P) or X.shape[0] == 0:
+            return super().classify_orbits(X, P)
+        return dominant_dofs_of_orbits(X, self.parameters_at(P[0]))
 
     def classify_mode(self, eigenvalue: complex, eigenvector: np.ndarray, x: np.ndarray,
                       p: np.ndarray) -> str:

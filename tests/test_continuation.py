@@ -286,19 +286,22 @@ def test_diagram_exports_one_row_per_orbit(tmp_path, fig9b) -> None:
 
 @pytest.mark.slow
 def test_failed_slice_branch_is_recomputed_on_a_finer_mesh() -> None:
-    # mu = 20 deg, Fz = 781 kN, the diagrams' slice mesh NTST = 20: the branch from the
-    # low-speed Hopf point fails its corrector at V = 172.7 m/s (the orbit outgrows the mesh);
-    # the slice recomputes it on NTST = 40, which runs to its end, and says so
+    # mu = 20 deg, Fz = 854 kN (a slice of the default atlas panel), the diagrams' slice mesh
+    # NTST = 20: the branch from the low-speed Hopf point fails its corrector at V = 142.7 m/s
+    # (the orbit outgrows the mesh); the slice recomputes it on NTST = 40, which runs to its
+    # end, and says so. (Until the Newton-chord corrector the slice Fz = 781 kN failed so at
+    # V = 172.7; it now runs to its end on NTST = 20.)
+    fz = 1e6 * 20.5 / 24
     kw = dict(isolas=False, v_scan_max=1050.0, ds_max=(350 - 0.05) / 40, labels=False)
-    d = bifurcation_diagram(Parameters(mu=20.0), 781250.0, 0.05, 350.0, ntst=20, **kw)
+    d = bifurcation_diagram(Parameters(mu=20.0), fz, 0.05, 350.0, ntst=20, **kw)
     assert d.status == "completed"
     (note,) = [n for n in d.notes if "recomputed on NTST = 40" in n]
-    assert "on NTST = 20 corrector failed at V = 172.6" in note
+    assert "on NTST = 20 corrector failed at V = 142.7" in note
     refined = [br for br in d.branches if br.settings.ntst == 40]
     assert len(refined) == 1 and refined[0].status == "completed"
     assert refined[0].param.max() > 175.0           # past where NTST = 20 failed
     # the same branch as a slice computed on NTST = 40 throughout
-    d40 = bifurcation_diagram(Parameters(mu=20.0), 781250.0, 0.05, 350.0, ntst=40, **kw)
+    d40 = bifurcation_diagram(Parameters(mu=20.0), fz, 0.05, 350.0, ntst=40, **kw)
     ref = min(d40.branches, key=lambda b: abs(b.param[0] - refined[0].param[0]))
     assert [(s.type, round(s.param, 6)) for s in ref.special_points] == \
         [(s.type, round(s.param, 6)) for s in refined[0].special_points]

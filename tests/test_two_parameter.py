@@ -181,12 +181,20 @@ def _same_panel(d: Diagram2D, ref: dict) -> None:
         best = min(max(distance_to_polyline(g.a, g.b, a, b, d.window.scales) for a, b in pts)
                    for g in groups[c["kind"]])
         assert best < 2e-3, (c["kind"], c["a"][0], c["b"][0], best)
+    # no fold or torus curve runs along a Hopf curve (the continuation of a spurious fold at
+    # a Hopf point, whose orbits vanish all along: the reference's one such curve is removed,
+    # see its "removed" entry)
+    for c in list(d.lpc_curves) + list(d.tr_curves):
+        far = max(min(distance_to_polyline(h.a, h.b, a, b, d.window.scales)
+                      for h in d.hopf_curves) for a, b in zip(c.a, c.b))
+        assert far > 0.01, (c.a[0], c.b[0], far)
 
 
 def test_panels_match_the_reference(mu0, mu24_window) -> None:
     # the curves and codimension-two points the code computed before the engine's redesign
     # and the structured curve solvers (tests/data/diagram_reference.json; written by
-    # benchmarks/make_diagram_reference.py on commit 8163315)
+    # benchmarks/make_diagram_reference.py on commit 8163315; one spurious curve removed
+    # since, see the file's "removed" entry)
     import json
     ref = json.loads((Path(__file__).parent / "data" / "diagram_reference.json").read_text())
     _same_panel(mu0, ref["panels"]["mu0_12slices"])

@@ -357,6 +357,44 @@ def babd_monodromy(C: np.ndarray, n: int, N: int, m: int) -> np.ndarray:  # prag
     return M
 
 
+# ============================================================================ sampling
+
+@numba.njit(cache=True)
+def piecewise_values(mesh_tau: np.ndarray, U: np.ndarray, tau: np.ndarray,
+                     m: int) -> np.ndarray:  # pragma: no cover - compiled
+    """The collocation polynomial with node values U (N m + 1, n) on the mesh ``mesh_tau``
+    (N + 1,) at the points tau (P,) in [0, 1] (taken modulo 1): (P, n). The Lagrange
+    weights are formed in the order of ``collocation.evaluate_piecewise``'s numpy version."""
+    N = mesh_tau.shape[0] - 1
+    P = tau.shape[0]
+    n = U.shape[1]
+    out = np.zeros((P, n))
+    L = np.empty(m + 1)
+    for q in range(P):
+        t = tau[q] % 1.0
+        # the last mesh point <= t (searchsorted side='right' - 1), clipped to an interval
+        lo, hi = 0, N + 1
+        while lo < hi:
+            mid = (lo + hi) // 2
+            if mesh_tau[mid] <= t:
+                lo = mid + 1
+            else:
+                hi = mid
+        j = min(max(lo - 1, 0), N - 1)
+        s = (t - mesh_tau[j]) / (mesh_tau[j + 1] - mesh_tau[j])
+        for i in range(m + 1):
+            v = 1.0
+            for jj in range(m + 1):
+                if jj != i:
+                    v *= (s - jj / m) / (i / m - jj / m)
+            L[i] = v
+        for i in range(m + 1):
+            row = j * m + i
+            for c in range(n):
+                out[q, c] += L[i] * U[row, c]
+    return out
+
+
 # ============================================================================ fused assembly
 
 @numba.njit(cache=True)

@@ -33,7 +33,8 @@ import numpy as np
 import scipy.sparse as sps
 
 from ._babd import (BABDFactors, babd_condense, babd_factor_monodromy, babd_monodromy,
-                    babd_solve, colloc_interp, collocation_blocks, collocation_system)
+                    babd_solve, colloc_interp, collocation_blocks, collocation_system,
+                    piecewise_values)
 
 __all__ = ["CollocationMesh", "Discretisation", "CollocationJacobian", "evaluate_piecewise"]
 
@@ -150,6 +151,15 @@ class CollocationMesh:
 def evaluate_piecewise(mesh: CollocationMesh, U: np.ndarray, tau: np.ndarray) -> np.ndarray:
     """The collocation polynomial with node values U (n_nodes, n) on ``mesh`` at points tau
     in [0, 1] (taken modulo 1), shape (P, n)."""
+    return piecewise_values(np.ascontiguousarray(mesh.tau, dtype=float),
+                            np.ascontiguousarray(U, dtype=float),
+                            np.ascontiguousarray(np.atleast_1d(tau), dtype=float).ravel(),
+                            mesh.ncol)
+
+
+def evaluate_piecewise_reference(mesh: CollocationMesh, U: np.ndarray,
+                                 tau: np.ndarray) -> np.ndarray:
+    """:func:`evaluate_piecewise` in numpy (the previous implementation, kept for tests)."""
     m = mesh.ncol
     tau = np.mod(np.asarray(tau, float), 1.0)
     j = np.clip(np.searchsorted(mesh.tau, tau, side="right") - 1, 0, mesh.ntst - 1)
@@ -276,6 +286,24 @@ class Discretisation:
                            uc, wref, F, C, Cz)
         return F, CollocationJacobian(C=C, Cz=Cz, phase=prow, n=n, ntst=N, ncol=m)
 
+    def residual(self, y: np.ndarray) -> np.ndarray:
+        """F(y) alone (size - 1,): the problem's right-hand side ``f`` at the N m collocation
+        points, no Jacobian (the chord iterations of the corrector)."""
+        mesh = self.mesh
+        N, m, n = mesh.ntst, mesh.ncol, self.n
+        Lc, Dc = mesh.basis
+        y = np.asarray(y, dtype=float)
+        U = np.ascontiguousarray(y[:self.n_u]).reshape(self.n_nodes, n)
+        wref, _ = self._phase_data()
+        uc, duc = colloc_interp(U, Lc, Dc, N, m, n)
+        f = np.asarray(self.problem.f(uc, self.params_of(y)), dtype=float)
+        F = np.empty(N * m * n + n + 1)
+        hT = np.repeat(mesh.h * float(y[-2]), m)[:, None]
+        F[:N * m * n] = (duc - hT * f.reshape(N * m, n)).ravel()
+        F[N * m * n:-1] = U[-1] - U[0]
+        F[-1] = float(np.sum(wref * uc))
+        return F
+
     def residual_jacobian_reference(self, y: np.ndarray
                                     ) -> tuple[np.ndarray, "CollocationJacobian"]:
         """The same as :meth:`residual_jacobian`, assembled with numpy (the previous
@@ -361,6 +389,15 @@ class Discretisation:
         y_new = np.concatenate([new_U.ravel(), y[-2:]])
         self.set_reference(y_new)
         return y_new
+
+
+    def transferred(self, v: np.ndarray, old_mesh: CollocationMesh) -> np.ndarray:
+        """A vector (node values, then T and a) of ``old_mesh`` - a tangent - interpolated
+        onto the current mesh as :meth:`remesh` does an orbit."""
+        U = v[:-2].reshape(-1, self.n)
+        new_U = evaluate_piecewise(old_mesh, U, self.mesh.nodes)
+        new_U[-1] = new_U[0]
+        return np.concatenate([new_U.ravel(), v[-2:]])
 
 
 class CollocationJacobian:

@@ -384,11 +384,17 @@ def _run(problem: ODEProblem, disc: Discretisation, y0: np.ndarray, t0: np.ndarr
             U = disc.nodes_of(y)
             scale = np.maximum(np.max(np.abs(U), axis=0), 1e-12)
             new_mesh = disc.adapted_mesh(U, scale)
+            st.extra["old_mesh"] = disc.mesh
             y = disc.remesh(y, new_mesh)
             w[:] = _weights(disc)
         return y
 
+    def transfer(v):
+        # a vector of the mesh before the last adaptation (the tangent) onto the new mesh
+        return disc.transferred(v, st.extra["old_mesh"])
+
     def on_accept(pt):
+        pt.aux["tau"] = disc.mesh.tau.copy()   # the mesh of pt.y (adapted in accept)
         st.ref_mult = pt.aux["mu"]
         disc.set_reference(pt.y)
         amp = _amplitude(disc, pt.y)
@@ -452,7 +458,8 @@ def _run(problem: ODEProblem, disc: Discretisation, y0: np.ndarray, t0: np.ndarr
                        param_index=disc.size - 1, tests=tests,
                        test_names=("LPC", "TR", "PD", "BP"),
                        accept=accept, describe=lambda y: problem.describe(label, float(y[-1])),
-                       on_accept=on_accept, skip_event=skip_event)
+                       on_accept=on_accept, skip_event=skip_event, residual=disc.residual,
+                       transfer=transfer)
     bar = None
     cb = None
     if progress:
@@ -535,6 +542,14 @@ def _amplitudes(problem: ODEProblem, pt: PALCPoint, ncol: int, p: np.ndarray,
     return np.array([0.5 * float(np.ptp(v)) for v in obs.values()])
 
 
+def _located_size(problem: ODEProblem, pt: PALCPoint, ncol: int, p: np.ndarray, ip: int,
+                  amps: list) -> float:
+    """The size of a located event's orbit as ``_assemble`` measures the branch's points: its
+    largest observable amplitude relative to that observable's largest along the branch."""
+    largest = np.maximum(np.max(np.abs(np.array(amps)), axis=0), 1e-300)
+    return float(np.max(_amplitudes(problem, pt, ncol, p, ip) / largest))
+
+
 def _surely_dropped_near_hopf_end(problem: ODEProblem, pts: list[PALCPoint], new: PALCPoint,
                                   ncol: int, p: np.ndarray, ip: int) -> bool:
     """Whether an event at ``new`` will certainly be dropped by :func:`_assemble` as one on
@@ -564,14 +579,22 @@ def _assemble(problem: ODEProblem, disc: Discretisation, res: PALCResult, st: _S
     maxima, amps, dom, meshes, profs = [], [], [], [], []
     names: tuple[str, ...] = ()
     ip = problem.index(param)
+    # every orbit sampled at 512 phases, observed and labelled in one call each
+    samples = np.linspace(0.0, 1.0, 512, endpoint=False)
+    Q = np.tile(np.asarray(p, dtype=float), (M, 1))
+    Q[:, ip] = [pt.y[-1] for pt in pts]
+    X = np.array([evaluate_piecewise(CollocationMesh(pt.aux["tau"], settings.ncol),
+                                     pt.y[:-2].reshape(-1, n), samples) for pt in pts])
+    obs = problem.observables_many(X, Q)
+    names = tuple(obs)
+    if names:
+        stacked = np.stack([obs[k] for k in names], axis=1)         # (M, K, 512)
+        maxima = np.max(stacked, axis=2).tolist()
+        amps = (0.5 * np.ptp(stacked, axis=2)).tolist()
+    dom = list(problem.classify_orbits(X, Q))
     for pt in pts:
         y = pt.y
-        mesh = CollocationMesh(pt.aux["tau"], settings.ncol)
-        q, U, X, obs = _observe(problem, y, mesh, p, ip)
-        names = tuple(obs)
-        maxima.append([float(np.max(v)) for v in obs.values()])
-        amps.append([0.5 * float(np.ptp(v)) for v in obs.values()])
-        dom.append(problem.classify_orbit(X, q))
+        U = y[:-2].reshape(-1, n)
         mu = pt.aux["mu"]
         order = np.argsort(-np.abs(mu))
         it = _trivial_index(mu)
@@ -581,7 +604,7 @@ def _assemble(problem: ODEProblem, disc: Discretisation, res: PALCResult, st: _S
         params.append(float(y[-1]))
         periods.append(float(y[-2]))
         mults.append(mu[order])
-        meshes.append(mesh.tau)
+        meshes.append(np.asarray(pt.aux["tau"], dtype=float))
         profs.append(U)
     specials: list[SpecialPoint] = []
     if start is not None:
@@ -599,6 +622,14 @@ def _assemble(problem: ODEProblem, disc: Discretisation, res: PALCResult, st: _S
         size = float(amp_norm[min(e.index, amp_norm.size - 1)])
         if e.name in ("BP", "PD", "TR") and size < _HOPF_END_SIZE * max_size:
             # next to a Hopf end point the radial multiplier tends to 1: not a bifurcation
+            continue
+        if e.name == "LPC" and st.hopf_end and e.index >= M - 2 and _located_size(
+                problem, e.point, settings.ncol, p, ip, amps) < _HOPF_END_SIZE * max_size:
+            # a branch that stepped through its Hopf end point turns back there (in one of
+            # its last two steps: the stop is seen one point after the smallest orbit): its
+            # parameter passes an extremum at the Hopf point itself (V - V_H ~ amplitude^2),
+            # not at a fold of cycles (continued in two parameters, such a point follows the
+            # Hopf curve with vanishing orbits)
             continue
         if not _event_is_genuine(e.name, e.point.aux["mu"]):
             # a sign change of a tracked multiplier that is not a crossing: two pairs whose

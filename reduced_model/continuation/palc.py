@@ -73,6 +73,19 @@ class PALCProblem:
         certainly drop; it is not located (e.g. on cycle branches a BP in the step of a fold,
         which moves a multiplier through +1 too: its location does not converge and is the
         most expensive).
+    residual : callable, optional
+        ``y -> F (N,)`` alone. With it the corrector is a Newton-chord method (as AUTO-07p's
+        NWTN): the Jacobian is evaluated and factorised at the prediction only, the later
+        iterations reuse that factorisation (a residual and a substitution each), and the
+        Jacobian is evaluated once more at the converged point for its tangent and test
+        functions (see :func:`_correct` for when it falls back to Newton's method).
+    transfer : callable, optional
+        ``v -> v`` on the discretisation ``accept`` has just switched to (e.g. a tangent
+        interpolated onto a new collocation mesh). With it a re-discretised point keeps the
+        test values and auxiliary data of the converged point and its tangent is transferred,
+        instead of the Jacobian being evaluated at the interpolated point, which is not a
+        solution of the new discretisation (next to a fold its tangent can then point the
+        other way, and the fold is never detected).
     """
 
     residual_jacobian: Callable[[np.ndarray], tuple[np.ndarray, Any]]
@@ -86,6 +99,8 @@ class PALCProblem:
     on_accept: Callable[["PALCPoint"], None] | None = None
     reuse_jacobian: bool = True
     skip_event: Callable[[str, set[str], list["PALCPoint"], "PALCPoint"], bool] | None = None
+    residual: Callable[[np.ndarray], np.ndarray] | None = None
+    transfer: Callable[[np.ndarray], np.ndarray] | None = None
 
 
 @dataclass
@@ -153,14 +168,52 @@ def _tangent(prob: PALCProblem, DF: Any, t_prev: np.ndarray) -> np.ndarray:
     return t
 
 
+#: The chord iterations of the Newton-chord corrector must shrink their update by at least
+#: this factor each (after a Newton update at a good prediction they shrink it by 1e-3 or so).
+_CHORD_MAX_RATE = 0.25
+
+#: The chord iterations stop when, besides the update being below the Newton tolerance, the
+#: estimated remaining error (the last update times rate / (1 - rate)) is below this fraction
+#: of the tolerance: their points are then as accurate as Newton's, whose error after an
+#: update below the tolerance is quadratically small.
+_CHORD_ERROR = 0.05
+
+
 def _correct(prob: PALCProblem, y_pred: np.ndarray, y_prev: np.ndarray, t_prev: np.ndarray,
-             ds: float, settings: ContinuationSettings) -> tuple[np.ndarray, Any, int, float]:
-    """Newton on [F(y); t^T W (y - y_prev) - ds]; returns (y, DF, iterations, last update)."""
+             ds: float, settings: ContinuationSettings) -> tuple[np.ndarray, Any, int, float, bool]:
+    """Correct y_pred onto [F(y); t^T W (y - y_prev) - ds] = 0.
+
+    With ``prob.residual`` the Newton-chord method is tried first (one Jacobian, at the
+    prediction). It is accepted only where it converges as a chord iteration should: every
+    chord update smaller than the previous by ``_CHORD_MAX_RATE``, within Newton's iteration
+    budget, and ending no further from the prediction than the step itself. Otherwise -
+    and without ``prob.residual`` - Newton's method from the prediction (reusing the
+    Jacobian already evaluated there), so that a hard step is corrected exactly as before.
+
+    Returns
+    -------
+    tuple
+        ``(y, DF, iterations, last update, exact)``: ``exact`` is True when DF was evaluated
+        at y itself (after the Newton-chord method, or with ``prob.reuse_jacobian`` False),
+        False when it is the Jacobian of the last Newton iterate. After the Newton-chord
+        method, ``iterations`` is the count Newton's method would have needed (estimated
+        from the first two updates, see :func:`_newton_count`): the step control is Newton's.
+    """
+    first = None
+    if prob.residual is not None:
+        F, DF = prob.residual_jacobian(y_pred)
+        first = (F, DF)
+        out = _newton_chord(prob, y_pred, y_prev, t_prev, ds, settings, F, DF)
+        if out is not None:
+            return out
     y = y_pred.copy()
     w = prob.weights
     upd = math.inf
     for it in range(1, settings.newton_max_iter + 1):
-        F, DF = prob.residual_jacobian(y)
+        if first is not None:
+            (F, DF), first = first, None
+        else:
+            F, DF = prob.residual_jacobian(y)
         if not np.all(np.isfinite(F)):
             raise ConvergenceError("non-finite residual")
         arc = float(np.sum(w * t_prev * (y - y_prev)) - ds)
@@ -170,15 +223,81 @@ def _correct(prob: PALCProblem, y_pred: np.ndarray, y_prev: np.ndarray, t_prev: 
         if not math.isfinite(upd):
             raise ConvergenceError("non-finite Newton update")
         # converged in the weighted norm and, component by component, to 100 x the tolerance
-        if upd < settings.newton_tol and float(
-                np.max(np.abs(dy) / (1.0 + np.abs(y)))) < 100 * settings.newton_tol:
+        if _small(dy, y, upd, settings.newton_tol):
             if not prob.reuse_jacobian:
                 F, DF = prob.residual_jacobian(y)
+                return y, DF, it, upd, True
             # else: the Jacobian of the last iterate differs from that at y by O(|dy|), far
             # below what the tangent and the test functions need - it is not re-evaluated
-            return y, DF, it, upd
+            return y, DF, it, upd, False
     raise ConvergenceError(f"Newton did not converge in {settings.newton_max_iter} iterations "
                            f"(last update {upd:.2e})")
+
+
+def _small(dy: np.ndarray, y: np.ndarray, upd: float, tol: float) -> bool:
+    """Converged: the update below the tolerance in the weighted norm and, component by
+    component, below 100 x the tolerance."""
+    return upd < tol and float(np.max(np.abs(dy) / (1.0 + np.abs(y)))) < 100 * tol
+
+
+def _newton_chord(prob: PALCProblem, y_pred: np.ndarray, y_prev: np.ndarray,
+                  t_prev: np.ndarray, ds: float, settings: ContinuationSettings,
+                  F: np.ndarray, DF: Any) -> tuple[np.ndarray, Any, int, float, bool] | None:
+    """The Newton-chord iteration of :func:`_correct` from the residual F and Jacobian DF at
+    the prediction; None where it does not converge as it should."""
+    w = prob.weights
+    sw = np.sqrt(w)
+    tol = settings.newton_tol
+    y = y_pred.copy()
+    updates: list[float] = []
+    for it in range(1, settings.newton_max_iter + 1):
+        if it > 1:
+            F = prob.residual(y)
+        if not np.all(np.isfinite(F)):
+            return None
+        arc = float(np.sum(w * t_prev * (y - y_prev)) - ds)
+        dy = prob.solve(DF, t_prev, -np.append(F, arc))
+        y = y + dy
+        upd = float(np.max(np.abs(dy) * sw))
+        if not math.isfinite(upd):
+            return None
+        if it == 1:
+            if _small(dy, y, upd, tol):         # Newton's own stop after one update
+                return None if prob.reuse_jacobian else _at(prob, y, 1, upd)
+        else:
+            rate = upd / updates[-1]
+            if rate > _CHORD_MAX_RATE:
+                return None
+            if (_small(dy, y, upd, tol) and upd * rate / (1.0 - rate) < _CHORD_ERROR * tol):
+                if _wnorm(y - y_pred, w) > abs(ds):
+                    return None                 # converged, but far from the prediction
+                return _at(prob, y, min(it, _newton_count(updates + [upd], tol)), upd)
+        updates.append(upd)
+    return None
+
+
+def _at(prob: PALCProblem, y: np.ndarray, nit: int, upd: float
+        ) -> tuple[np.ndarray, Any, int, float, bool]:
+    """The corrector's result with the Jacobian evaluated at y itself."""
+    _, DF = prob.residual_jacobian(y)
+    return y, DF, nit, upd, True
+
+
+def _newton_count(updates: list[float], tol: float) -> int:
+    """The iterations Newton's method would have taken from the same prediction, for the step
+    control (which is Newton's), from the updates of a Newton-chord correction with one
+    Jacobian: the first update is Newton's, the second equals Newton's second to second
+    order; Newton's later ones follow u_(k+1) = K u_k^2 with K = u_2 / u_1^2."""
+    u1 = updates[0]
+    if u1 < tol or len(updates) < 2:
+        return 1
+    u = updates[1]
+    k = 2
+    K = u / (u1 * u1)
+    while u >= tol and k < 64:
+        u = K * u * u
+        k += 1
+    return k
 
 
 def palc(prob: PALCProblem, y0: np.ndarray, t0: np.ndarray, settings: ContinuationSettings,
@@ -228,7 +347,7 @@ def palc(prob: PALCProblem, y0: np.ndarray, t0: np.ndarray, settings: Continuati
         ds0 = abs(settings.ds)
         for _ in range(12):
             try:
-                y, DF, it0, _ = _correct(prob, y0 + ds0 * t0, y0, t0, ds0, settings)
+                y, DF, it0, _, _ = _correct(prob, y0 + ds0 * t0, y0, t0, ds0, settings)
                 break
             except (ConvergenceError, np.linalg.LinAlgError, ValueError, RuntimeError):
                 ds0 *= 0.5
@@ -238,7 +357,7 @@ def palc(prob: PALCProblem, y0: np.ndarray, t0: np.ndarray, settings: Continuati
     else:
         # the start may come from another discretisation (a branch's orbit re-meshed for a
         # curve, a simulated orbit): its corrector gets three times the iterations of a step
-        y, DF, it0, _ = _correct(prob, y0, y0, t0, 0.0,
+        y, DF, it0, _, _ = _correct(prob, y0, y0, t0, 0.0,
                                  settings.replace(newton_max_iter=3 * settings.newton_max_iter))
     t = _tangent(prob, DF, t0)
     tv, aux = prob.tests(y, DF, t) if prob.tests else (np.zeros(0), None)
@@ -269,8 +388,8 @@ def palc(prob: PALCProblem, y0: np.ndarray, t0: np.ndarray, settings: Continuati
                     break
             prev = pts[-1]
             try:
-                y_new, DF_new, nit, _ = _correct(prob, prev.y + ds * prev.t, prev.y, prev.t, ds,
-                                                 settings)
+                y_new, DF_new, nit, _, exact = _correct(prob, prev.y + ds * prev.t, prev.y,
+                                                        prev.t, ds, settings)
                 # reject steps that turn back sharply (jumping onto another branch)
                 t_new = _tangent(prob, DF_new, prev.t)
                 if np.sum(w * t_new * prev.t) < 0.5 and ds > settings.ds_min * 4:
@@ -306,15 +425,15 @@ def palc(prob: PALCProblem, y0: np.ndarray, t0: np.ndarray, settings: Continuati
                 frac = (bound - prev.y[pi]) / (p_new - prev.y[pi])
                 try:
                     s_b = ds * frac
-                    y_b, DF_b, nit, _ = _correct(prob, prev.y + s_b * prev.t, prev.y, prev.t, s_b,
-                                                 settings)
+                    y_b, DF_b, nit, _, _ = _correct(prob, prev.y + s_b * prev.t, prev.y,
+                                                    prev.t, s_b, settings)
                     for _ in range(6):
                         if abs(y_b[pi] - bound) < 1e-10 * max(1.0, abs(bound)):
                             break
                         t_b = _tangent(prob, DF_b, prev.t)
                         s_b += (bound - y_b[pi]) / t_b[pi]
-                        y_b, DF_b, nit, _ = _correct(prob, prev.y + s_b * prev.t, prev.y,
-                                                     prev.t, s_b, settings)
+                        y_b, DF_b, nit, _, _ = _correct(prob, prev.y + s_b * prev.t, prev.y,
+                                                        prev.t, s_b, settings)
                     y_new, DF_new, ds_used = y_b, DF_b, s_b
                 except (ConvergenceError, np.linalg.LinAlgError, ValueError):
                     ds_used = ds
@@ -327,18 +446,25 @@ def palc(prob: PALCProblem, y0: np.ndarray, t0: np.ndarray, settings: Continuati
                 status = Status.COMPLETED
                 message = (f"reached the end of the window at {prob.describe(pts[-1].y)}")
                 break
-            if prob.accept is not None:
+            if prob.accept is not None and not exact:
                 # the Jacobian at the accepted point itself (not at the last Newton iterate):
                 # the tangent and the test functions (Floquet multipliers) need it
                 _, DF_new = prob.residual_jacobian(y_new)
-            pt = _make_point(prob, y_new, DF_new, prev.t, ds, nit)
+                t_new = None
+            pt = _make_point(prob, y_new, DF_new, prev.t, ds, nit, t_new)
             # events are detected and located on the discretisation of the step, before
             # ``accept`` may change it (a new collocation mesh): their correctors start from
             # the previous point, which lives on that discretisation
             _detect(prob, settings, pts, pt, events)
             if prob.accept is not None:
                 y_acc = prob.accept(y_new, DF_new)
-                if y_acc is not y_new:          # re-discretised: its Jacobian and tests anew
+                if y_acc is not y_new and prob.transfer is not None:
+                    # re-discretised: the converged point's tests, its tangent transferred
+                    t_acc = prob.transfer(pt.t)
+                    t_acc = t_acc / _wnorm(t_acc, w)
+                    pt = PALCPoint(y=y_acc, t=t_acc, tests=pt.tests, aux=pt.aux, ds=ds,
+                                   newton_iter=nit)
+                elif y_acc is not y_new:        # re-discretised: its Jacobian and tests anew
                     _, DF_acc = prob.residual_jacobian(y_acc)
                     pt = _make_point(prob, y_acc, DF_acc, prev.t, ds, nit)
             pts.append(pt)
@@ -383,8 +509,11 @@ def _accepted(prob: PALCProblem, pt: PALCPoint,
 
 
 def _make_point(prob: PALCProblem, y: np.ndarray, DF: Any, t_prev: np.ndarray, ds: float,
-                nit: int) -> PALCPoint:
-    t = _tangent(prob, DF, t_prev)
+                nit: int, t: np.ndarray | None = None) -> PALCPoint:
+    """The accepted point y with its tangent (``t``, if already computed from DF and t_prev)
+    and test functions."""
+    if t is None:
+        t = _tangent(prob, DF, t_prev)
     tv, aux = prob.tests(y, DF, t) if prob.tests else (np.zeros(0), None)
     return PALCPoint(y=y, t=t, tests=np.asarray(tv, float), aux=aux, ds=ds, newton_iter=nit)
 
@@ -425,13 +554,13 @@ def _locate(prob: PALCProblem, settings: ContinuationSettings, prev: PALCPoint, 
         if not (s_lo < s < s_hi):
             s = 0.5 * (s_lo + s_hi)
         try:
-            y, DF, nit, _ = _correct(prob, prev.y + s * prev.t, prev.y, prev.t, s, settings)
+            y, DF, nit, _, _ = _correct(prob, prev.y + s * prev.t, prev.y, prev.t, s, settings)
         except (ConvergenceError, np.linalg.LinAlgError, ValueError):
             # near a fold the tangent predictor can fall outside Newton's basin while the
             # chord between the two points of the step stays close to the branch
             try:
                 chord = prev.y + (s / new.ds) * (new.y - prev.y)
-                y, DF, nit, _ = _correct(prob, chord, prev.y, prev.t, s, settings)
+                y, DF, nit, _, _ = _correct(prob, chord, prev.y, prev.t, s, settings)
             except (ConvergenceError, np.linalg.LinAlgError, ValueError):
                 break
         pt = _make_point(prob, y, DF, prev.t, s, nit)

@@ -94,11 +94,22 @@ class ODEProblem:
         """Named quantities along an orbit or at an equilibrium (default: the states)."""
         return {f"x{i}": X[:, i] for i in range(X.shape[1])}
 
+    def observables_many(self, X: np.ndarray, P: np.ndarray) -> dict[str, np.ndarray]:
+        """:meth:`observables` of M orbits at once: X (M, N, n), parameter vectors P (M, np);
+        each entry (M, N) (default: one call per orbit)."""
+        per = [self.observables(X[i], P[i]) for i in range(X.shape[0])]
+        return {k: np.array([d[k] for d in per]) for k in (per[0] if per else {})}
+
     # ------------------------------------------------------------------ optional hooks
     def classify_orbit(self, X: np.ndarray, p: np.ndarray) -> str:
         """A label for the periodic orbit sampled uniformly in time at X (N, n) (default:
         none)."""
         return ""
+
+    def classify_orbits(self, X: np.ndarray, P: np.ndarray) -> list[str]:
+        """:meth:`classify_orbit` of M orbits at once: X (M, N, n), P (M, np) (default: one
+        call per orbit)."""
+        return [self.classify_orbit(X[i], P[i]) for i in range(X.shape[0])]
 
     def classify_mode(self, eigenvalue: complex, eigenvector: np.ndarray, x: np.ndarray,
                       p: np.ndarray) -> str:
