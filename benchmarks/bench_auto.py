@@ -46,6 +46,7 @@ Writes benchmarks/results/auto.json and prints a table.
 from __future__ import annotations
 
 import argparse
+import gc
 import itertools
 import math
 import resource
@@ -541,6 +542,11 @@ def project_sequence(ntst: int, ncol: int, repeat: int) -> dict:
         cpu[key] = tc
         return tb, out
 
+    # the benchmark's own objects (sympy's expressions of the AUTO equations, tens of
+    # thousands) would otherwise be traversed by every full garbage collection the timed
+    # runs trigger: the project is timed as it runs in a process of its own
+    gc.collect()
+    gc.freeze()
     t0 = time.perf_counter()
     equilibria()
     starts = {name: located(v0) for name, v0 in BRANCH_STARTS.items()}

@@ -120,6 +120,9 @@ def variant_patches(name: str, prof: Profile, problem_cls) -> list:
               (col.CollocationJacobian, "monodromy",
                prof.wrap(col.CollocationJacobian.monodromy, "multipliers"))]
     P += [(problem_cls, "f_fx_fp", prof.wrap(problem_cls.f_fx_fp, "model kernel")),
+          (problem_cls, "f", prof.wrap(problem_cls.f, "model kernel")),
+          (col.Discretisation, "residual", prof.wrap(col.Discretisation.residual,
+                                                     "residual (chord)")),
           (cycles, "_multipliers", prof.wrap(cycles._multipliers, "multipliers")),
           (cycles, "match_eigenvalues", prof.wrap(cycles.match_eigenvalues, "multipliers")),
           (col.Discretisation, "remesh", prof.wrap(col.Discretisation.remesh, "remesh")),

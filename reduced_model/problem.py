@@ -10,6 +10,7 @@ beta).
 from __future__ import annotations
 
 import dataclasses
+import math
 from dataclasses import dataclass
 from typing import Protocol, runtime_checkable
 
@@ -140,11 +141,12 @@ class MLGProblem(ODEProblem):
 
     def _k(self, p: np.ndarray) -> np.ndarray:
         k = self._cached(p).k.copy()
-        if not (np.isfinite(p[0]) and p[0] > 0.0):
+        v, fz = float(p[0]), float(p[1])
+        if not (math.isfinite(v) and v > 0.0):
             raise ParameterError(f"V = {p[0]!r} m/s is outside the allowed range (0, inf) m/s")
-        if not (np.isfinite(p[1]) and p[1] >= 0.0):
+        if not (math.isfinite(fz) and fz >= 0.0):
             raise ParameterError(f"Fz = {p[1]!r} N is outside the allowed range [0, inf) N")
-        k[0], k[1] = p[0], p[1]
+        k[0], k[1] = v, fz
         return k
 
     # --------------------------------------------------------------- evaluations

@@ -102,9 +102,9 @@ class CollocationMesh:
         """Number of mesh intervals."""
         return self.tau.size - 1
 
-    @property
+    @cached_property
     def h(self) -> np.ndarray:
-        """Interval lengths (NTST,)."""
+        """Interval lengths (NTST,) (the mesh is not changed after it is made)."""
         return np.diff(self.tau)
 
     @cached_property
@@ -255,8 +255,14 @@ class Discretisation:
         return u, du
 
     def set_reference(self, y: np.ndarray) -> None:
-        """Use the orbit of y as the phase reference."""
-        self.ref_deriv = self.colloc_values(self.nodes_of(y))[1]
+        """Use the orbit of y as the phase reference (its du/dtau at the collocation points,
+        by the compiled interpolation of the residual)."""
+        mesh = self.mesh
+        N, m, n = mesh.ntst, mesh.ncol, self.n
+        Lc, Dc = mesh.basis
+        U = np.ascontiguousarray(np.asarray(y, dtype=float)[:self.n_u]).reshape(self.n_nodes, n)
+        _, duc = colloc_interp(U, Lc, Dc, N, m, n)
+        self.ref_deriv = duc.reshape(N, m, n) / mesh.h[:, None, None]
 
     # ------------------------------------------------------------------ residual, Jacobian
     def residual_jacobian(self, y: np.ndarray) -> tuple[np.ndarray, "CollocationJacobian"]:

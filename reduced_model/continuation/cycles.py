@@ -30,6 +30,7 @@ from dataclasses import dataclass, field
 from typing import Any
 
 import numpy as np
+from scipy.linalg.lapack import dgeev as _dgeev
 
 from .branch import BranchMixin
 from .collocation import CollocationMesh, Discretisation, evaluate_piecewise
@@ -303,8 +304,13 @@ def _amplitude(disc: Discretisation, y: np.ndarray) -> float:
 
 
 def _multipliers(disc: Discretisation, DF) -> np.ndarray:
+    """The Floquet multipliers: eigenvalues of the monodromy matrix (LAPACK's dgeev, as
+    numpy.linalg.eigvals calls it, without numpy's per-call checks)."""
     M = disc.monodromy(DF)
-    return np.linalg.eigvals(M)
+    wr, wi, _, _, info = _dgeev(M, compute_vl=0, compute_vr=0)
+    if info != 0 or not (np.all(np.isfinite(wr)) and np.all(np.isfinite(wi))):
+        return np.linalg.eigvals(M)
+    return wr + 1j * wi
 
 
 def _trivial_index(mu: np.ndarray) -> int:
@@ -336,15 +342,21 @@ def _cycle_tests(mu: np.ndarray, t_param: float) -> np.ndarray:
     TR, PD and BP are products over the relevant non-trivial multipliers - of tanh((|mu| - 1)
     / 0.01) over the complex pairs, of tanh((mu + 1) / 0.01) and tanh((mu - 1) / 0.01) over the
     real ones - so that they change sign only when a multiplier crosses, not when two pairs
-    exchange their order.
+    exchange their order. (Plain Python over the n multipliers: numpy's per-call cost is
+    larger than the arithmetic.)
     """
-    others = np.delete(mu, _trivial_index(mu))
-    cplx = np.abs(others.imag) > 1e-7 * np.maximum(1.0, np.abs(others))
-    pairs = others[cplx & (others.imag > 0)]
-    real = others[~cplx].real
-    tr = float(np.prod(np.tanh((np.abs(pairs) - 1.0) / 0.01))) if pairs.size else 1.0
-    pd = float(np.prod(np.tanh((real + 1.0) / 0.01))) if real.size else 1.0
-    bp = float(np.prod(np.tanh((real - 1.0) / 0.01))) if real.size else 1.0
+    it = _trivial_index(mu)
+    tr = pd = bp = 1.0
+    for j, z in enumerate(mu.tolist()):
+        if j == it:
+            continue
+        a = abs(z)
+        if abs(z.imag) > 1e-7 * max(1.0, a):
+            if z.imag > 0:
+                tr *= math.tanh((a - 1.0) / 0.01)
+        else:
+            pd *= math.tanh((z.real + 1.0) / 0.01)
+            bp *= math.tanh((z.real - 1.0) / 0.01)
     return np.array([t_param, tr, pd, bp])
 
 

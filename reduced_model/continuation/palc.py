@@ -172,10 +172,10 @@ def _tangent(prob: PALCProblem, DF: Any, t_prev: np.ndarray) -> np.ndarray:
 #: this factor each (after a Newton update at a good prediction they shrink it by 1e-3 or so).
 _CHORD_MAX_RATE = 0.25
 
-#: The chord iterations stop when, besides the update being below the Newton tolerance, the
-#: estimated remaining error (the last update times rate / (1 - rate)) is below this fraction
-#: of the tolerance: their points are then as accurate as Newton's, whose error after an
-#: update below the tolerance is quadratically small.
+#: The chord iterations stop when the estimated remaining error (the last update times
+#: rate / (1 - rate)) is below this fraction of the Newton tolerance (and the update below 100
+#: times it): their points are then as accurate as Newton's, whose error after an update below
+#: the tolerance is quadratically small.
 _CHORD_ERROR = 0.05
 
 
@@ -249,26 +249,34 @@ def _newton_chord(prob: PALCProblem, y_pred: np.ndarray, y_prev: np.ndarray,
     sw = np.sqrt(w)
     tol = settings.newton_tol
     y = y_pred.copy()
+    wt = w * t_prev
+    rhs = np.empty(y.size)
     updates: list[float] = []
     for it in range(1, settings.newton_max_iter + 1):
         if it > 1:
             F = prob.residual(y)
         if not np.all(np.isfinite(F)):
             return None
-        arc = float(np.sum(w * t_prev * (y - y_prev)) - ds)
-        dy = prob.solve(DF, t_prev, -np.append(F, arc))
+        np.negative(F, out=rhs[:-1])
+        rhs[-1] = ds - float(wt @ (y - y_prev))
+        dy = prob.solve(DF, t_prev, rhs)
         y = y + dy
         upd = float(np.max(np.abs(dy) * sw))
         if not math.isfinite(upd):
             return None
         if it == 1:
             if _small(dy, y, upd, tol):         # Newton's own stop after one update
-                return None if prob.reuse_jacobian else _at(prob, y, 1, upd)
+                return _at(prob, y, 1, upd)
         else:
             rate = upd / updates[-1]
             if rate > _CHORD_MAX_RATE:
                 return None
-            if (_small(dy, y, upd, tol) and upd * rate / (1.0 - rate) < _CHORD_ERROR * tol):
+            # the error left after this update is about rate / (1 - rate) times the update (the
+            # chord iteration converges linearly; after the Newton update at the prediction its
+            # rate is about K |y_pred - y|, which the first two updates estimate): below
+            # _CHORD_ERROR x the tolerance, the iterate is as accurate as Newton's final one
+            left = rate / (1.0 - rate)
+            if upd < 100 * tol and _small(dy * left, y, upd * left, _CHORD_ERROR * tol):
                 if _wnorm(y - y_pred, w) > abs(ds):
                     return None                 # converged, but far from the prediction
                 return _at(prob, y, min(it, _newton_count(updates + [upd], tol)), upd)
