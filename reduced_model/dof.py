@@ -85,6 +85,6 @@ def dominant_dofs_of_orbits(x: np.ndarray, params) -> list[str]:
     """:func:`dominant_dof_of_orbit` of M orbits x (M, N, 7), uniformly sampled, at once."""
     x = np.asarray(x, dtype=float)
     k, inertia = _stiffness_inertia(params)
-    var = np.mean((x - np.mean(x, axis=1, keepdims=True)) ** 2, axis=1)     # (M, 7)
+    var = np.var(x[:, :, :6], axis=1)                                        # (M, 6)
     e = np.stack([k[i] * var[:, i] + inertia[i] * var[:, 3 + i] for i in range(3)], axis=1)
     return [DOFS[int(i)] for i in np.argmax(e, axis=1)]

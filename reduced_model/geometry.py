@@ -21,6 +21,7 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass
 
+import numba
 import numpy as np
 
 from .errors import ParameterError
@@ -48,15 +49,32 @@ def rotation_matrix(axis: np.ndarray, theta: float) -> np.ndarray:
 def rotate(axis: np.ndarray, theta: np.ndarray, x: np.ndarray) -> np.ndarray:
     """Rotate vectors ``x`` (shape (..., 3)) by angles ``theta`` (shape (...)) about ``axis``.
 
-    Rodrigues' formula, vectorised over the leading dimensions.
+    Rodrigues' formula, vectorised over the leading dimensions (compiled: the numpy form cost
+    60 ns a vector, most of a branch's post-processing).
     """
-    v = np.asarray(axis, dtype=float)
-    th = np.asarray(theta, dtype=float)[..., None]
+    v = np.ascontiguousarray(axis, dtype=float)
+    th = np.asarray(theta, dtype=float)
     x = np.asarray(x, dtype=float)
-    c, s = np.cos(th), np.sin(th)
-    # v x x as x K^T with K the cross-product matrix of v (np.cross costs 10 times more)
-    K = np.array([[0.0, -v[2], v[1]], [v[2], 0.0, -v[0]], [-v[1], v[0], 0.0]])
-    return x * c + (x @ K.T) * s + v * (x @ v)[..., None] * (1.0 - c)
+    shape = np.broadcast_shapes(th.shape, x.shape[:-1])
+    th_f = np.ascontiguousarray(np.broadcast_to(th, shape)).ravel()
+    x_f = np.ascontiguousarray(np.broadcast_to(x, shape + (3,))).reshape(-1, 3)
+    return _rodrigues(v, th_f, x_f).reshape(shape + (3,))
+
+
+@numba.njit(cache=True)
+def _rodrigues(v: np.ndarray, th: np.ndarray, x: np.ndarray) -> np.ndarray:  # pragma: no cover
+    """x c + (v x x) s + v (v . x) (1 - c) for each row of x (P, 3) and angle th (P,)."""
+    out = np.empty_like(x)
+    v0, v1, v2 = v[0], v[1], v[2]
+    for i in range(x.shape[0]):
+        c = math.cos(th[i])
+        s = math.sin(th[i])
+        x0, x1, x2 = x[i, 0], x[i, 1], x[i, 2]
+        d = (v0 * x0 + v1 * x1 + v2 * x2) * (1.0 - c)
+        out[i, 0] = x0 * c + (v1 * x2 - v2 * x1) * s + v0 * d
+        out[i, 1] = x1 * c + (v2 * x0 - v0 * x2) * s + v1 * d
+        out[i, 2] = x2 * c + (v0 * x1 - v1 * x0) * s + v2 * d
+    return out
 
 
 @dataclass(frozen=True)

@@ -363,13 +363,16 @@ def babd_monodromy(C: np.ndarray, n: int, N: int, m: int) -> np.ndarray:  # prag
 def piecewise_values(mesh_tau: np.ndarray, U: np.ndarray, tau: np.ndarray,
                      m: int) -> np.ndarray:  # pragma: no cover - compiled
     """The collocation polynomial with node values U (N m + 1, n) on the mesh ``mesh_tau``
-    (N + 1,) at the points tau (P,) in [0, 1] (taken modulo 1): (P, n). The Lagrange
-    weights are formed in the order of ``collocation.evaluate_piecewise``'s numpy version."""
+    (N + 1,) at the points tau (P,) in [0, 1] (taken modulo 1): (P, n)."""
     N = mesh_tau.shape[0] - 1
     P = tau.shape[0]
     n = U.shape[1]
     out = np.zeros((P, n))
     L = np.empty(m + 1)
+    inv = np.empty((m + 1, m + 1))      # 1 / (node_i - node_jj) on the reference interval
+    for i in range(m + 1):
+        for jj in range(m + 1):
+            inv[i, jj] = 1.0 / (i / m - jj / m) if jj != i else 0.0
     for q in range(P):
         t = tau[q] % 1.0
         # the last mesh point <= t (searchsorted side='right' - 1), clipped to an interval
@@ -386,7 +389,7 @@ def piecewise_values(mesh_tau: np.ndarray, U: np.ndarray, tau: np.ndarray,
             v = 1.0
             for jj in range(m + 1):
                 if jj != i:
-                    v *= (s - jj / m) / (i / m - jj / m)
+                    v *= (s - jj / m) * inv[i, jj]
             L[i] = v
         for i in range(m + 1):
             row = j * m + i

@@ -336,6 +336,19 @@ def _event_is_genuine(name: str, mu: np.ndarray) -> bool:
     return bool(d.size and float(np.min(d)) < _EVENT_TOL)
 
 
+def _circle_crossed(mu_prev: np.ndarray, mu_new: np.ndarray) -> bool:
+    """Whether some multiplier (matched from point to point), complex at either end of a step,
+    moves across the unit circle in it. The TR test is a product over the complex pairs inside
+    and outside the circle: it also changes sign where a pair inside the circle meets on the
+    real axis (or two real multipliers inside become a pair), which no torus point explains -
+    and whose 'location' bisects a jump."""
+    for a, b in zip(mu_prev.tolist(), mu_new.tolist()):
+        cplx = (abs(a.imag) > 1e-7 * max(1.0, abs(a)) or abs(b.imag) > 1e-7 * max(1.0, abs(b)))
+        if cplx and (abs(a) - 1.0) * (abs(b) - 1.0) <= 0.0:
+            return True
+    return False
+
+
 def _cycle_tests(mu: np.ndarray, t_param: float) -> np.ndarray:
     """(LPC, TR, PD, BP) test functions from the multipliers.
 
@@ -377,9 +390,12 @@ def _run(problem: ODEProblem, disc: Discretisation, y0: np.ndarray, t0: np.ndarr
     ip = problem.index(label)
 
     def skip_event(name, flipped, pts, new):
-        # not located: an event _assemble drops for certain - a BP in the step of a fold, or
-        # a BP, PD or TR next to a Hopf end
+        # not located: an event _assemble drops for certain - a BP in the step of a fold, a TR
+        # sign change with no complex multiplier crossing the unit circle, or a BP, PD or TR
+        # next to a Hopf end
         if name == "BP" and "LPC" in flipped:
+            return True
+        if name == "TR" and not _circle_crossed(pts[-1].aux["mu"], new.aux["mu"]):
             return True
         return name in ("BP", "PD", "TR") and _surely_dropped_near_hopf_end(
             problem, pts, new, cyc.ncol, p, ip)
