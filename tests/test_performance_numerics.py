@@ -261,3 +261,100 @@ def test_skipped_event_locations_change_nothing(monkeypatch) -> None:
     assert with_shortcuts == without
     assert sum(t == "LPC" for sp in without for t, _ in sp) >= 2
     assert n_with < n_without
+
+
+def _fig9b_psi_branch():
+    from reduced_model.continuation import ContinuationSettings, continuation
+    from reduced_model.continuation.equilibria import locate_hopf
+
+    prob = MLGProblem(Parameters(mu=0.0))
+    p = prob.with_values(V=3.1, Fz=4e5)
+    h = locate_hopf(prob, np.zeros(7), p, "V")
+    s = ContinuationSettings(ds=0.05, ds_max=3.0, p_min=0.05, p_max=350.0, max_steps=800,
+                             ntst=40, ncol=4)
+    return continuation(h, settings=s, problem=prob)
+
+
+def test_newton_chord_corrector_matches_newton(monkeypatch) -> None:
+    # the cycle corrector is Newton-chord (one Jacobian at the prediction, chord updates
+    # after it); Newton's method (PALCProblem.residual = None) on the same branch - the
+    # psi-shimmy branch of Fig. 9b - gives the same special points (1e-8 relative, the
+    # location tolerance) and the same critical multipliers at the torus point (1e-8), with
+    # about twice the factorisations. (At the located point the chord's multipliers are the
+    # better ones: they come from the Jacobian at the point itself, Newton's from that of its
+    # last iterate - the trivial multiplier is off by 1.2e-7 there.)
+    import reduced_model.continuation._babd as babd_mod
+    import reduced_model.continuation.palc as palc_mod
+
+    n_fac = {"n": 0}
+    init = babd_mod.BABDFactors.__init__
+
+    def counting(self, *a, **k):
+        n_fac["n"] += 1
+        init(self, *a, **k)
+
+    monkeypatch.setattr(babd_mod.BABDFactors, "__init__", counting)
+    chord = _fig9b_psi_branch()
+    n_chord, n_fac["n"] = n_fac["n"], 0
+    original = palc_mod.PALCProblem.__init__
+
+    def newton_only(self, *args, **kwargs):
+        kwargs["residual"] = None
+        original(self, *args, **kwargs)
+
+    monkeypatch.setattr(palc_mod.PALCProblem, "__init__", newton_only)
+    newton = _fig9b_psi_branch()
+    n_newton = n_fac["n"]
+    a = [(s.type, s.param) for s in chord.special_points]
+    b = [(s.type, s.param) for s in newton.special_points]
+    assert [t for t, _ in a] == [t for t, _ in b] == ["H", "TR", "H"]
+    for (_, x), (_, y) in zip(a, b):
+        assert abs(x - y) < 1e-8 * abs(y), (x, y)
+    tr_a = chord.special_points[1].multipliers
+    tr_b = newton.special_points[1].multipliers
+    crit_a = tr_a[np.argmin(np.abs(np.abs(tr_a) - 1.0) + 10 * (np.abs(tr_a.imag) < 1e-9))]
+    assert np.min(np.abs(tr_b - crit_a)) < 1e-8 and abs(abs(crit_a) - 1.0) < 1e-8
+    assert np.min(np.abs(tr_a - 1.0)) < 1e-8          # the trivial multiplier
+    # the trivial multiplier along the branch: as accurate as with Newton's method (both are
+    # off by up to 1.3e-3 at V = 23 m/s, where a second real multiplier passes close to 1)
+    assert np.median(chord.trivial_error) < 1e-9
+    assert np.max(chord.trivial_error) <= np.max(newton.trivial_error) * (1 + 1e-6)
+    assert abs(chord.param.size - newton.param.size) <= 3
+    assert n_chord < 0.7 * n_newton, (n_chord, n_newton)
+
+
+def test_fold_on_a_remeshing_step_is_found() -> None:
+    # mu = 20 deg, Fz = 781 kN, NTST = 40: the branch from the low-speed Hopf point folds at
+    # V = 182.87, 158.21 and about 172.4 m/s. A step whose accepted point is re-meshed keeps
+    # the tests of the converged point and gets its tangent interpolated onto the new mesh;
+    # before, the tangent evaluated at the interpolated orbit pointed past the third fold
+    # and the fold was never seen (with the Newton-chord corrector's steps)
+    from reduced_model.bifurcation import bifurcation_diagram
+
+    kw = dict(isolas=False, v_scan_max=1050.0, ds_max=(350 - 0.05) / 40, labels=False)
+    d = bifurcation_diagram(Parameters(mu=20.0), 781250.0, 0.05, 350.0, ntst=40, **kw)
+    br = min(d.branches, key=lambda b: abs(b.param[0] - 1.544))
+    lpc = sorted(s.param for s in br.special_points if s.type == "LPC")
+    assert len(lpc) == 3, lpc
+    assert abs(lpc[0] - 158.2124) < 1e-3 and abs(lpc[2] - 182.8745) < 1e-3
+    assert 172.3 < lpc[1] < 172.6
+    # the stored tests change sign exactly where the events are (no sign change is lost at
+    # a re-meshed point): the LPC test is the parameter component of the tangent
+    assert np.sum(np.diff(np.sign(np.diff(br.param))) != 0) == 3
+
+
+def test_no_fold_at_a_hopf_end_stepped_through() -> None:
+    # mu = 24 deg, Fz = 204 kN: the branch from the Hopf point at V = 166.2 m/s ends by
+    # stepping through the Hopf point at V = 12.047, where its parameter turns back
+    # (V - V_H ~ amplitude^2): not a fold of cycles. Before, an LPC was reported there, and
+    # continued in (V, Fz) it ran along the Hopf curve with vanishing orbits
+    from reduced_model.bifurcation import bifurcation_diagram
+
+    d = bifurcation_diagram(Parameters(mu=24.0), 1e6 * 4.9 / 24, 5.0, 120.0, ntst=20,
+                            ncol=4, isolas=False, v_scan_max=360.0, ds_max=(120 - 5.0) / 40,
+                            labels=False)
+    br = min(d.branches, key=lambda b: abs(b.param[0] - 166.2))
+    assert "stepped through" in br.message
+    types = [s.type for s in br.special_points]
+    assert types[-1] == "H" and abs(br.special_points[-1].param - 12.047) < 1e-3
+    assert "LPC" not in types
