@@ -44,6 +44,8 @@ import math
 import numpy as np
 from numba import njit
 
+from reduced_model.continuation.interrupt import is_interrupt
+
 from .build import N_JOINTS, GearModel
 
 __all__ = ["ANGLE_STEP", "LAMBDA_STEP", "PARAM_REL_STEP", "RATE_STEP", "ReducedRHS"]
@@ -195,16 +197,24 @@ class ReducedRHS:
         s = self.model._solver
         mbs = self.model.mbs
         self.n_evaluations += 1
-        if self._joint_path:
-            lam_rate = self.model.tyre.evaluate(mbs, float(self._lam[0]))
-        else:
-            s.ComputeODE1RHS(mbs)
-            lam_rate = float(s.GetSystemResidual()[N_JOINTS])
-        s.ComputeODE2RHS(mbs)
-        f = s.GetSystemResidual()
-        if with_mass:
-            s.ComputeMassMatrix(mbs)
-            self._M = s.GetSystemMassMatrix()
+        try:
+            if self._joint_path:
+                lam_rate = self.model.tyre.evaluate(mbs, float(self._lam[0]))
+            else:
+                s.ComputeODE1RHS(mbs)
+                lam_rate = float(s.GetSystemResidual()[N_JOINTS])
+            s.ComputeODE2RHS(mbs)
+            f = s.GetSystemResidual()
+            if with_mass:
+                s.ComputeMassMatrix(mbs)
+                self._M = s.GetSystemMassMatrix()
+        except Exception as exc:
+            # Ctrl-C inside the tyre's user function reaches here as Exudyn's ModelError
+            # raised from the KeyboardInterrupt: every caller (linear analysis, continuation,
+            # the integrator) sees the interrupt itself
+            if is_interrupt(exc):
+                raise KeyboardInterrupt from None
+            raise
         _finish(self._M, f, self._sin_p, y, lam_rate, self._acc, out)
 
     def _eval(self, y: np.ndarray, out: np.ndarray) -> None:
