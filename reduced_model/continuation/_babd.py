@@ -364,10 +364,28 @@ def piecewise_values(mesh_tau: np.ndarray, U: np.ndarray, tau: np.ndarray,
                      m: int) -> np.ndarray:  # pragma: no cover - compiled
     """The collocation polynomial with node values U (N m + 1, n) on the mesh ``mesh_tau``
     (N + 1,) at the points tau (P,) in [0, 1] (taken modulo 1): (P, n)."""
+    out = np.zeros((tau.shape[0], U.shape[1]))
+    _piecewise_into(mesh_tau, U, tau, m, out)
+    return out
+
+
+@numba.njit(cache=True)
+def piecewise_values_many(mesh_tau: np.ndarray, U: np.ndarray, tau: np.ndarray,
+                          m: int) -> np.ndarray:  # pragma: no cover - compiled
+    """:func:`piecewise_values` of M orbits on meshes of the same NTST: mesh_tau (M, N + 1),
+    U (M, N m + 1, n) -> (M, P, n)."""
+    out = np.zeros((U.shape[0], tau.shape[0], U.shape[2]))
+    for i in range(U.shape[0]):
+        _piecewise_into(mesh_tau[i], U[i], tau, m, out[i])
+    return out
+
+
+@numba.njit(cache=True)
+def _piecewise_into(mesh_tau: np.ndarray, U: np.ndarray, tau: np.ndarray, m: int,
+                    out: np.ndarray) -> None:  # pragma: no cover - compiled
     N = mesh_tau.shape[0] - 1
     P = tau.shape[0]
     n = U.shape[1]
-    out = np.zeros((P, n))
     L = np.empty(m + 1)
     inv = np.empty((m + 1, m + 1))      # 1 / (node_i - node_jj) on the reference interval
     for i in range(m + 1):
@@ -395,7 +413,6 @@ def piecewise_values(mesh_tau: np.ndarray, U: np.ndarray, tau: np.ndarray,
             row = j * m + i
             for c in range(n):
                 out[q, c] += L[i] * U[row, c]
-    return out
 
 
 # ============================================================================ fused assembly

@@ -34,7 +34,7 @@ import scipy.sparse as sps
 
 from ._babd import (BABDFactors, babd_condense, babd_factor_monodromy, babd_monodromy,
                     babd_solve, colloc_interp, collocation_blocks, collocation_system,
-                    piecewise_values)
+                    piecewise_values, piecewise_values_many)
 
 __all__ = ["CollocationMesh", "Discretisation", "CollocationJacobian", "evaluate_piecewise"]
 
@@ -155,6 +155,16 @@ def evaluate_piecewise(mesh: CollocationMesh, U: np.ndarray, tau: np.ndarray) ->
                             np.ascontiguousarray(U, dtype=float),
                             np.ascontiguousarray(np.atleast_1d(tau), dtype=float).ravel(),
                             mesh.ncol)
+
+
+def evaluate_piecewise_many(meshes: np.ndarray, U: np.ndarray, ncol: int,
+                            tau: np.ndarray) -> np.ndarray:
+    """:func:`evaluate_piecewise` of M orbits on meshes of the same NTST: meshes (M, NTST + 1),
+    node values U (M, n_nodes, n) -> (M, P, n)."""
+    return piecewise_values_many(np.ascontiguousarray(meshes, dtype=float),
+                                 np.ascontiguousarray(U, dtype=float),
+                                 np.ascontiguousarray(np.atleast_1d(tau), dtype=float).ravel(),
+                                 int(ncol))
 
 
 def evaluate_piecewise_reference(mesh: CollocationMesh, U: np.ndarray,

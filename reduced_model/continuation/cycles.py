@@ -33,7 +33,8 @@ import numpy as np
 from scipy.linalg.lapack import dgeev as _dgeev
 
 from .branch import BranchMixin
-from .collocation import CollocationMesh, Discretisation, evaluate_piecewise
+from .collocation import (CollocationMesh, Discretisation, evaluate_piecewise,
+                          evaluate_piecewise_many)
 from .errors import ConvergenceError, ParameterError
 from .io import TRANSIENT
 from .equilibria import match_eigenvalues
@@ -451,18 +452,25 @@ def _run(problem: ODEProblem, disc: Discretisation, y0: np.ndarray, t0: np.ndarr
         # isola continued from a simulated orbit; any earlier point, for a branch that has
         # jumped onto a loop) - same parameter, period and amplitude within 0.5 %
         # (moving in the same direction: the two sides of a fold also come close)
-        trace = st.extra.setdefault("trace", [])
+        # (parameter, period, amplitude, parameter component of the unit tangent) of every
+        # point so far, in a buffer that doubles when full
+        trace, k = st.extra.get("trace"), st.extra.get("trace_n", 0)
+        if trace is None or k == trace.shape[0]:
+            grown = np.empty((max(64, 2 * k), 4))
+            if trace is not None:
+                grown[:k] = trace[:k]
+            trace = st.extra["trace"] = grown
         t_par = float(pt.t[-1] / max(np.sqrt(np.sum(w * pt.t * pt.t)), 1e-300))
         cur = (float(pt.y[-1]), float(pt.y[-2]), amp, t_par)
-        if len(trace) > 8:
-            old = np.array(trace[:-6])
+        if k > 8:
+            old = trace[:k - 6]
             d_par = np.abs(old[:, 0] - cur[0]) / max(1.0, abs(cur[0]))
             d_T = np.abs(old[:, 1] - cur[1]) / cur[1]
             d_amp = np.abs(old[:, 2] - cur[2]) / max(st.max_amp, 1e-300)
             same_way = (old[:, 3] * cur[3] > 0) & (np.abs(cur[3]) > 0.05)
             hit = np.where((d_par < 5e-3) & (d_T < 5e-3) & (d_amp < 5e-3) & same_way)[0]
             # ... and only if the branch went far from that point in between
-            arr = np.array(trace)
+            arr = trace[:k]
             far = []
             for i in hit:
                 later = arr[i + 1:]
@@ -480,7 +488,8 @@ def _run(problem: ODEProblem, disc: Discretisation, y0: np.ndarray, t0: np.ndarr
                                   f"{old[hit[0], 0]:.6g}): a closed loop")
                 st.closed = True
                 st.extra["closed_on"] = int(hit[0])
-        trace.append(cur)
+        trace[k] = cur
+        st.extra["trace_n"] = k + 1
 
     prob = PALCProblem(residual_jacobian=residual_jacobian, solve=solve, weights=w,
                        param_index=disc.size - 1, tests=tests,
@@ -611,8 +620,9 @@ def _assemble(problem: ODEProblem, disc: Discretisation, res: PALCResult, st: _S
     samples = np.linspace(0.0, 1.0, 512, endpoint=False)
     Q = np.tile(np.asarray(p, dtype=float), (M, 1))
     Q[:, ip] = [pt.y[-1] for pt in pts]
-    X = np.array([evaluate_piecewise(CollocationMesh(pt.aux["tau"], settings.ncol),
-                                     pt.y[:-2].reshape(-1, n), samples) for pt in pts])
+    X = evaluate_piecewise_many(np.array([pt.aux["tau"] for pt in pts]),
+                                np.array([pt.y[:-2].reshape(-1, n) for pt in pts]),
+                                settings.ncol, samples)
     obs = problem.observables_many(X, Q)
     names = tuple(obs)
     if names:
@@ -620,20 +630,19 @@ def _assemble(problem: ODEProblem, disc: Discretisation, res: PALCResult, st: _S
         maxima = np.max(stacked, axis=2).tolist()
         amps = (0.5 * np.ptp(stacked, axis=2)).tolist()
     dom = list(problem.classify_orbits(X, Q))
-    for pt in pts:
-        y = pt.y
-        U = y[:-2].reshape(-1, n)
-        mu = pt.aux["mu"]
-        order = np.argsort(-np.abs(mu))
-        it = _trivial_index(mu)
-        triv.append(float(abs(mu[it] - 1.0)))
-        others = np.delete(mu, it)
-        nun.append(int(np.sum(np.abs(others) > 1.0 + _STABLE_TOL)))
-        params.append(float(y[-1]))
-        periods.append(float(y[-2]))
-        mults.append(mu[order])
-        meshes.append(np.asarray(pt.aux["tau"], dtype=float))
-        profs.append(U)
+    # multipliers of all points at once: by decreasing modulus, the trivial one (nearest 1)
+    # apart, those outside the unit circle counted
+    MU = np.array([pt.aux["mu"] for pt in pts])
+    rows = np.arange(M)
+    it = np.argmin(np.abs(MU - 1.0), axis=1)
+    triv = np.abs(MU[rows, it] - 1.0)
+    outside = np.abs(MU) > 1.0 + _STABLE_TOL
+    nun = np.sum(outside, axis=1) - outside[rows, it]
+    mults = np.take_along_axis(MU, np.argsort(-np.abs(MU), axis=1), axis=1)
+    params = [float(pt.y[-1]) for pt in pts]
+    periods = [float(pt.y[-2]) for pt in pts]
+    meshes = [np.asarray(pt.aux["tau"], dtype=float) for pt in pts]
+    profs = [pt.y[:-2].reshape(-1, n) for pt in pts]
     specials: list[SpecialPoint] = []
     if start is not None:
         specials.append(start)
