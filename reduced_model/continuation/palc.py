@@ -7,8 +7,9 @@ y_pred = y + ds t and corrects with Newton's method on
     F(y) = 0,    t^T W (y - y_k) - ds = 0,
 
 with W a diagonal weight (so that states, periods and parameters of different units enter the
-arclength sensibly). The step adapts to the Newton iteration count and is halved after a
-failure. After every accepted step, user test functions are evaluated; a sign change is
+arclength sensibly); a problem that also gives its residual alone is corrected by the
+Newton-chord method instead (one Jacobian per step, at the prediction; see :func:`_correct`).
+The step adapts to the Newton iteration count and is halved after a failure. After every accepted step, user test functions are evaluated; a sign change is
 located by the secant-bisection (Illinois) method on the step length, re-solving the corrector
 from the previous point, and reported as an event.
 
