@@ -317,7 +317,7 @@ class Discretisation:
         hT = np.repeat(mesh.h * float(y[-2]), m)[:, None]
         F[:N * m * n] = (duc - hT * f.reshape(N * m, n)).ravel()
         F[N * m * n:-1] = U[-1] - U[0]
-        F[-1] = float(np.sum(wref * uc))
+        F[-1] = float((wref * uc).sum())
         return F
 
     def residual_jacobian_reference(self, y: np.ndarray

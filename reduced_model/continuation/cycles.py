@@ -301,7 +301,7 @@ def _weights(disc: Discretisation) -> np.ndarray:
 def _amplitude(disc: Discretisation, y: np.ndarray) -> float:
     U = disc.nodes_of(y)
     dev = U - disc.mesh.node_weights @ U
-    return float(np.sqrt(np.sum(disc.mesh.node_weights[:, None] * dev * dev)))
+    return math.sqrt(float((disc.mesh.node_weights[:, None] * dev * dev).sum()))
 
 
 def _multipliers(disc: Discretisation, DF) -> np.ndarray:
@@ -309,13 +309,13 @@ def _multipliers(disc: Discretisation, DF) -> np.ndarray:
     numpy.linalg.eigvals calls it, without numpy's per-call checks)."""
     M = disc.monodromy(DF)
     wr, wi, _, _, info = _dgeev(M, compute_vl=0, compute_vr=0)
-    if info != 0 or not (np.all(np.isfinite(wr)) and np.all(np.isfinite(wi))):
+    if info != 0 or not (np.isfinite(wr).all() and np.isfinite(wi).all()):
         return np.linalg.eigvals(M)
     return wr + 1j * wi
 
 
 def _trivial_index(mu: np.ndarray) -> int:
-    return int(np.argmin(np.abs(mu - 1.0)))
+    return int(np.abs(mu - 1.0).argmin())
 
 
 _EVENT_TOL = 1e-4
@@ -460,7 +460,7 @@ def _run(problem: ODEProblem, disc: Discretisation, y0: np.ndarray, t0: np.ndarr
             if trace is not None:
                 grown[:k] = trace[:k]
             trace = st.extra["trace"] = grown
-        t_par = float(pt.t[-1] / max(np.sqrt(np.sum(w * pt.t * pt.t)), 1e-300))
+        t_par = float(pt.t[-1] / max(math.sqrt(float((w * pt.t * pt.t).sum())), 1e-300))
         cur = (float(pt.y[-1]), float(pt.y[-2]), amp, t_par)
         if k > 8:
             old = trace[:k - 6]

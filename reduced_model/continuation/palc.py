@@ -156,7 +156,7 @@ def point_counter(enabled: bool, total: int, desc: str):
 
 
 def _wnorm(z: np.ndarray, w: np.ndarray) -> float:
-    return float(np.sqrt(np.sum(w * z * z)))
+    return math.sqrt(float((w * z * z).sum()))
 
 
 def _tangent(prob: PALCProblem, DF: Any, t_prev: np.ndarray) -> np.ndarray:
@@ -164,7 +164,7 @@ def _tangent(prob: PALCProblem, DF: Any, t_prev: np.ndarray) -> np.ndarray:
     rhs[-1] = 1.0
     t = prob.solve(DF, t_prev, rhs)
     t = t / _wnorm(t, prob.weights)
-    if np.sum(prob.weights * t * t_prev) < 0:
+    if (prob.weights * t * t_prev).sum() < 0:
         t = -t
     return t
 
@@ -215,12 +215,12 @@ def _correct(prob: PALCProblem, y_pred: np.ndarray, y_prev: np.ndarray, t_prev: 
             (F, DF), first = first, None
         else:
             F, DF = prob.residual_jacobian(y)
-        if not np.all(np.isfinite(F)):
+        if not np.isfinite(F).all():
             raise ConvergenceError("non-finite residual")
         arc = float(np.sum(w * t_prev * (y - y_prev)) - ds)
         dy = prob.solve(DF, t_prev, -np.append(F, arc))
         y = y + dy
-        upd = float(np.max(np.abs(dy) * np.sqrt(w)))
+        upd = float((np.abs(dy) * np.sqrt(w)).max())
         if not math.isfinite(upd):
             raise ConvergenceError("non-finite Newton update")
         # converged in the weighted norm and, component by component, to 100 x the tolerance
@@ -238,7 +238,7 @@ def _correct(prob: PALCProblem, y_pred: np.ndarray, y_prev: np.ndarray, t_prev: 
 def _small(dy: np.ndarray, y: np.ndarray, upd: float, tol: float) -> bool:
     """Converged: the update below the tolerance in the weighted norm and, component by
     component, below 100 x the tolerance."""
-    return upd < tol and float(np.max(np.abs(dy) / (1.0 + np.abs(y)))) < 100 * tol
+    return upd < tol and float((np.abs(dy) / (1.0 + np.abs(y))).max()) < 100 * tol
 
 
 def _newton_chord(prob: PALCProblem, y_pred: np.ndarray, y_prev: np.ndarray,
@@ -256,13 +256,13 @@ def _newton_chord(prob: PALCProblem, y_pred: np.ndarray, y_prev: np.ndarray,
     for it in range(1, settings.newton_max_iter + 1):
         if it > 1:
             F = prob.residual(y)
-        if not np.all(np.isfinite(F)):
+        if not np.isfinite(F).all():
             return None
         np.negative(F, out=rhs[:-1])
         rhs[-1] = ds - float(wt @ (y - y_prev))
         dy = prob.solve(DF, t_prev, rhs)
         y = y + dy
-        upd = float(np.max(np.abs(dy) * sw))
+        upd = float((np.abs(dy) * sw).max())
         if not math.isfinite(upd):
             return None
         if it == 1:
@@ -401,7 +401,7 @@ def palc(prob: PALCProblem, y0: np.ndarray, t0: np.ndarray, settings: Continuati
                                                         prev.t, ds, settings)
                 # reject steps that turn back sharply (jumping onto another branch)
                 t_new = _tangent(prob, DF_new, prev.t)
-                if np.sum(w * t_new * prev.t) < 0.5 and ds > settings.ds_min * 4:
+                if (w * t_new * prev.t).sum() < 0.5 and ds > settings.ds_min * 4:
                     raise ConvergenceError("tangent turned by more than 60 degrees")
             except (ConvergenceError, np.linalg.LinAlgError, ValueError, RuntimeError) as exc:
                 failures += 1
