@@ -187,12 +187,19 @@ def mode_families(system: MLGSystem | Parameters, V: float, Fz: float,
         'psi', 'delta', 'beta' or 'lambda' for every entry of ``eigenvalues``.
     """
     sys_ = system if isinstance(system, MLGSystem) else MLGSystem(system)
+
+    def light(fz: float, x0: np.ndarray | None) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        # the steps in between need the eigenpairs only, not the labelled modes
+        x = straight_rolling(sys_, V, fz, x0).x
+        vals, vecs = np.linalg.eig(sys_.jacobian(x, V, fz))
+        return x, vals, vecs.T
+
     return follow_modes_to_zero_load(lambda fz, x0: linear_analysis(sys_, V, fz, x0=x0), Fz,
-                                     eigenvalues, n_steps)
+                                     eigenvalues, n_steps, eigenpairs=light)
 
 
 def follow_modes_to_zero_load(linearise, Fz: float, eigenvalues: np.ndarray,
-                              n_steps: int = 60) -> list[str]:
+                              n_steps: int = 60, eigenpairs=None) -> list[str]:
     """The mode-family algorithm of :func:`mode_families` for any model.
 
     Parameters
@@ -208,6 +215,10 @@ def follow_modes_to_zero_load(linearise, Fz: float, eigenvalues: np.ndarray,
         The eigenvalues to name [1/s].
     n_steps : int
         Steps from Fz to 0.
+    eigenpairs : callable, optional
+        ``eigenpairs(Fz [N], x0) -> (equilibrium x, eigenvalues, unit eigenvectors as rows)``:
+        a cheaper linearisation for the steps between the first and the last (which need no
+        labelled modes); ``linearise`` is used for all steps if omitted.
 
     Returns
     -------
@@ -223,11 +234,15 @@ def follow_modes_to_zero_load(linearise, Fz: float, eigenvalues: np.ndarray,
     vals = ev0[cols]
     vecs = np.array([la.modes[c].eigenvector for c in cols])
     x = la.equilibrium.x
-    for fz in np.linspace(Fz, 0.0, n_steps + 1)[1:]:
-        la = linearise(float(fz), x)
-        x = la.equilibrium.x
-        ev = la.eigenvalues
-        W = np.array([m.eigenvector for m in la.modes])
+    steps = np.linspace(Fz, 0.0, n_steps + 1)[1:]
+    for k, fz in enumerate(steps):
+        if eigenpairs is not None and k < steps.size - 1:
+            x, ev, W = eigenpairs(float(fz), x)
+        else:
+            la = linearise(float(fz), x)
+            x = la.equilibrium.x
+            ev = la.eigenvalues
+            W = np.array([m.eigenvector for m in la.modes])
         overlap = np.abs(np.conj(vecs) @ W.T)            # unit-norm eigenvectors
         dist = np.abs(vals[:, None] - ev[None, :]) / (1.0 + np.abs(vals[:, None]))
         _, cols = linear_sum_assignment((1.0 - overlap) + 0.1 * dist)
