@@ -416,6 +416,16 @@ class Discretisation:
         return np.concatenate([new_U.ravel(), v[-2:]])
 
 
+@lru_cache(maxsize=8)
+def _periodic_coupling(n: int) -> tuple[np.ndarray, np.ndarray]:
+    """The boundary coupling of a periodic orbit in the structured solver's form: X_N - X_0
+    (R = I) with no (T, a) columns (read-only, shared)."""
+    R, Pz = np.eye(n), np.zeros((1, n, 2))
+    R.flags.writeable = False
+    Pz.flags.writeable = False
+    return R, Pz
+
+
 class CollocationJacobian:
     """The Jacobian of the collocation system, kept in blocks, with AUTO-style condensation.
 
@@ -477,8 +487,8 @@ class CollocationJacobian:
             Brd[0, 0] = self.phase.reshape(self.n_nodes, n)
             Brd[1, 0] = brow[:nu].reshape(self.n_nodes, n)
             Bz = np.array([[0.0, 0.0], [brow[nu], brow[nu + 1]]])
-            self._fac = BABDFactors(self.C, self.Cz.reshape(1, N, m * n, 2), np.eye(n),
-                                    np.zeros((1, n, 2)), Brd, Bz)
+            R, Pz = _periodic_coupling(n)
+            self._fac = BABDFactors(self.C, self.Cz.reshape(1, N, m * n, 2), R, Pz, Brd, Bz)
             self._brow = brow.copy()
         return self._fac
 
