@@ -54,12 +54,12 @@ def energy_shares(x: np.ndarray, params, weights: np.ndarray | None = None) -> d
     x = np.asarray(x, dtype=float)
     w = (np.full(x.shape[0], 1.0 / x.shape[0]) if weights is None
          else np.asarray(weights, dtype=float) / np.sum(weights))
-    k, inertia = _stiffness_inertia(params)
 
     def var(v: np.ndarray) -> float:
         return float(w @ (v - w @ v) ** 2)
 
-    e = [k[i] * var(x[:, i]) + inertia[i] * var(x[:, 3 + i]) for i in range(3)]
+    e = [float(ei) for ei in _energies(np.array([var(x[:, i]) for i in range(3)]),
+                                       np.array([var(x[:, 3 + i]) for i in range(3)]), params)]
     tot = float(sum(e))
     if tot == 0.0:
         return {d: 0.0 for d in DOFS}
@@ -83,8 +83,12 @@ def dominant_dof_of_orbit(x: np.ndarray, params, weights: np.ndarray | None = No
 
 def dominant_dofs_of_orbits(x: np.ndarray, params) -> list[str]:
     """:func:`dominant_dof_of_orbit` of M orbits x (M, N, 7), uniformly sampled, at once."""
-    x = np.asarray(x, dtype=float)
+    var = np.var(np.asarray(x, dtype=float)[:, :, :6], axis=1)               # (M, 6)
+    e = _energies(var[:, :3], var[:, 3:], params)
+    return [DOFS[int(i)] for i in np.argmax(np.stack(e, axis=1), axis=1)]
+
+
+def _energies(var_q, var_rate, params) -> list:
+    """E_i = k_i var(q_i) + I_i var(q_i') for psi, delta, beta (scalars or arrays)."""
     k, inertia = _stiffness_inertia(params)
-    var = np.var(x[:, :, :6], axis=1)                                        # (M, 6)
-    e = np.stack([k[i] * var[:, i] + inertia[i] * var[:, 3 + i] for i in range(3)], axis=1)
-    return [DOFS[int(i)] for i in np.argmax(e, axis=1)]
+    return [k[i] * var_q[..., i] + inertia[i] * var_rate[..., i] for i in range(3)]

@@ -399,10 +399,8 @@ class Discretisation:
     def remesh(self, y: np.ndarray, mesh: CollocationMesh) -> np.ndarray:
         """Interpolate the orbit of y onto ``mesh``, switch to it, and make the interpolated
         orbit the phase reference; returns the new unknown vector."""
-        new_U = self.evaluate(self.nodes_of(y), mesh.nodes)
-        new_U[-1] = new_U[0]
+        y_new = _onto_mesh(y, self.mesh, mesh, self.n)
         self.set_mesh(mesh)
-        y_new = np.concatenate([new_U.ravel(), y[-2:]])
         self.set_reference(y_new)
         return y_new
 
@@ -410,10 +408,15 @@ class Discretisation:
     def transferred(self, v: np.ndarray, old_mesh: CollocationMesh) -> np.ndarray:
         """A vector (node values, then T and a) of ``old_mesh`` - a tangent - interpolated
         onto the current mesh as :meth:`remesh` does an orbit."""
-        U = v[:-2].reshape(-1, self.n)
-        new_U = evaluate_piecewise(old_mesh, U, self.mesh.nodes)
-        new_U[-1] = new_U[0]
-        return np.concatenate([new_U.ravel(), v[-2:]])
+        return _onto_mesh(v, old_mesh, self.mesh, self.n)
+
+
+def _onto_mesh(v: np.ndarray, old: CollocationMesh, new: CollocationMesh, n: int) -> np.ndarray:
+    """The vector v (node values on ``old``, then T and a) with its node values interpolated
+    onto the nodes of ``new`` (the last node set to the first: periodic)."""
+    new_U = evaluate_piecewise(old, v[:-2].reshape(-1, n), new.nodes)
+    new_U[-1] = new_U[0]
+    return np.concatenate([new_U.ravel(), v[-2:]])
 
 
 @lru_cache(maxsize=8)

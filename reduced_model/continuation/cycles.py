@@ -318,6 +318,14 @@ def _trivial_index(mu: np.ndarray) -> int:
     return int(np.abs(mu - 1.0).argmin())
 
 
+#: A multiplier is complex when its imaginary part exceeds this fraction of max(1, |mu|).
+_COMPLEX_TOL = 1e-7
+
+
+def _is_complex(z: complex) -> bool:
+    return abs(z.imag) > _COMPLEX_TOL * max(1.0, abs(z))
+
+
 _EVENT_TOL = 1e-4
 
 
@@ -327,7 +335,7 @@ def _event_is_genuine(name: str, mu: np.ndarray) -> bool:
     if name == "LPC":
         return True
     others = np.delete(mu, _trivial_index(mu))
-    cplx = np.abs(others.imag) > 1e-7 * np.maximum(1.0, np.abs(others))
+    cplx = np.abs(others.imag) > _COMPLEX_TOL * np.maximum(1.0, np.abs(others))
     if name == "TR":
         d = np.abs(np.abs(others[cplx]) - 1.0)
     elif name == "PD":
@@ -344,8 +352,7 @@ def _circle_crossed(mu_prev: np.ndarray, mu_new: np.ndarray) -> bool:
     real axis (or two real multipliers inside become a pair), which no torus point explains -
     and whose 'location' bisects a jump."""
     for a, b in zip(mu_prev.tolist(), mu_new.tolist()):
-        cplx = (abs(a.imag) > 1e-7 * max(1.0, abs(a)) or abs(b.imag) > 1e-7 * max(1.0, abs(b)))
-        if cplx and (abs(a) - 1.0) * (abs(b) - 1.0) <= 0.0:
+        if (_is_complex(a) or _is_complex(b)) and (abs(a) - 1.0) * (abs(b) - 1.0) <= 0.0:
             return True
     return False
 
@@ -364,10 +371,9 @@ def _cycle_tests(mu: np.ndarray, t_param: float) -> np.ndarray:
     for j, z in enumerate(mu.tolist()):
         if j == it:
             continue
-        a = abs(z)
-        if abs(z.imag) > 1e-7 * max(1.0, a):
+        if _is_complex(z):
             if z.imag > 0:
-                tr *= math.tanh((a - 1.0) / 0.01)
+                tr *= math.tanh((abs(z) - 1.0) / 0.01)
         else:
             pd *= math.tanh((z.real + 1.0) / 0.01)
             bp *= math.tanh((z.real - 1.0) / 0.01)
@@ -561,30 +567,22 @@ def _index_of(br, problem, param_name: str) -> int:
 _HOPF_END_SIZE = 0.05
 
 
-def _observe(problem: ODEProblem, y: np.ndarray, mesh: CollocationMesh, p: np.ndarray,
-             ip: int) -> tuple[np.ndarray, np.ndarray, np.ndarray, dict]:
-    """The orbit of a stored point on its mesh, sampled at 512 phases: (parameters q, node
-    values U, samples X, the problem's observables of X)."""
-    q = p.copy()
-    q[ip] = y[-1]
-    U = y[:-2].reshape(-1, problem.n)
-    X = evaluate_piecewise(mesh, U, np.linspace(0.0, 1.0, 512, endpoint=False))
-    return q, U, X, problem.observables(X, q)
-
-
 def _amplitudes(problem: ODEProblem, pt: PALCPoint, ncol: int, p: np.ndarray,
                 ip: int) -> np.ndarray:
-    """Half the peak-to-peak range of each observable of a stored point's orbit."""
-    obs = _observe(problem, pt.y, CollocationMesh(pt.aux["tau"], ncol), p, ip)[3]
-    return np.array([0.5 * float(np.ptp(v)) for v in obs.values()])
+    """Half the peak-to-peak range of each observable of a stored point's orbit (sampled at
+    512 phases, as ``_assemble`` samples the branch)."""
+    q = p.copy()
+    q[ip] = pt.y[-1]
+    X = evaluate_piecewise(CollocationMesh(pt.aux["tau"], ncol),
+                           pt.y[:-2].reshape(-1, problem.n),
+                           np.linspace(0.0, 1.0, 512, endpoint=False))
+    return np.array([0.5 * float(np.ptp(v)) for v in problem.observables(X, q).values()])
 
 
-def _located_size(problem: ODEProblem, pt: PALCPoint, ncol: int, p: np.ndarray, ip: int,
-                  amps: list) -> float:
-    """The size of a located event's orbit as ``_assemble`` measures the branch's points: its
-    largest observable amplitude relative to that observable's largest along the branch."""
-    largest = np.maximum(np.max(np.abs(np.array(amps)), axis=0), 1e-300)
-    return float(np.max(_amplitudes(problem, pt, ncol, p, ip) / largest))
+def _relative_size(amp: np.ndarray, largest: np.ndarray) -> np.ndarray:
+    """The size of orbits with amplitudes ``amp`` (..., K): the largest observable amplitude
+    relative to that observable's largest ``largest`` (K,) along the branch."""
+    return np.max(amp / np.maximum(largest, 1e-300), axis=-1)
 
 
 def _surely_dropped_near_hopf_end(problem: ODEProblem, pts: list[PALCPoint], new: PALCPoint,
@@ -599,8 +597,7 @@ def _surely_dropped_near_hopf_end(problem: ODEProblem, pts: list[PALCPoint], new
     largest = np.max(np.abs(known), axis=0)
     if not np.any(largest > 0.0):
         return False
-    size = float(np.max(amp_new / np.maximum(largest, 1e-300)))
-    return size < _HOPF_END_SIZE * (1.0 - 1e-6)
+    return float(_relative_size(amp_new, largest)) < _HOPF_END_SIZE * (1.0 - 1e-6)
 
 
 def _assemble(problem: ODEProblem, disc: Discretisation, res: PALCResult, st: _State,
@@ -647,8 +644,8 @@ def _assemble(problem: ODEProblem, disc: Discretisation, res: PALCResult, st: _S
     if start is not None:
         specials.append(start)
     # orbit size along the branch (each observable relative to its largest amplitude)
-    amp_norm = (np.max(np.array(amps) / np.maximum(np.max(np.abs(np.array(amps)), axis=0),
-                                                    1e-300), axis=1) if amps else np.ones(1))
+    largest = np.max(np.abs(np.array(amps)), axis=0) if amps else None
+    amp_norm = _relative_size(np.array(amps), largest) if amps else np.ones(1)
     max_size = float(np.max(amp_norm))
     lpc_steps = {e.index for e in res.events if e.name == "LPC"}
     for e in res.events:
@@ -660,8 +657,9 @@ def _assemble(problem: ODEProblem, disc: Discretisation, res: PALCResult, st: _S
         if e.name in ("BP", "PD", "TR") and size < _HOPF_END_SIZE * max_size:
             # next to a Hopf end point the radial multiplier tends to 1: not a bifurcation
             continue
-        if e.name == "LPC" and st.hopf_end and e.index >= M - 2 and _located_size(
-                problem, e.point, settings.ncol, p, ip, amps) < _HOPF_END_SIZE * max_size:
+        if e.name == "LPC" and st.hopf_end and e.index >= M - 2 and float(_relative_size(
+                _amplitudes(problem, e.point, settings.ncol, p, ip), largest)
+        ) < _HOPF_END_SIZE * max_size:
             # a branch that stepped through its Hopf end point turns back there (in one of
             # its last two steps: the stop is seen one point after the smallest orbit): its
             # parameter passes an extremum at the Hopf point itself (V - V_H ~ amplitude^2),
