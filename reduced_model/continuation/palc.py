@@ -182,13 +182,21 @@ _CHORD_ERROR = 0.05
 
 
 def _correct(prob: PALCProblem, y_pred: np.ndarray, y_prev: np.ndarray, t_prev: np.ndarray,
-             ds: float, settings: ContinuationSettings) -> tuple[np.ndarray, Any, int, float, bool]:
+             ds: float, settings: ContinuationSettings, chord: Any = None,
+             reach: float | None = None, strict: bool = False
+             ) -> tuple[np.ndarray, Any, int, float, bool]:
     """Correct y_pred onto [F(y); t^T W (y - y_prev) - ds] = 0.
 
     With ``prob.residual`` the Newton-chord method is tried first (one Jacobian, at the
-    prediction). It is accepted only where it converges as a chord iteration should: every
+    prediction; or ``chord``, a Jacobian already evaluated near y_pred, e.g. at the previous
+    iterate of an event location, whose bordered factorisation with the same row t_prev is
+    then reused). It is accepted only where it converges as a chord iteration should: every
     chord update smaller than the previous by ``_CHORD_MAX_RATE``, within Newton's iteration
-    budget, and ending no further from the prediction than the step itself. Otherwise -
+    budget, and ending no further from the prediction than the step itself (or than
+    ``reach``, for a border row that is not the arclength's); with ``strict`` the chord
+    iterations go on until the update itself, not only the estimated error, is below
+    ``_CHORD_ERROR`` x the tolerance (one iteration more, for a point that ends a branch).
+    Otherwise -
     and without ``prob.residual`` - Newton's method from the prediction (reusing the
     Jacobian already evaluated there), so that a hard step is corrected exactly as before.
 
@@ -202,10 +210,15 @@ def _correct(prob: PALCProblem, y_pred: np.ndarray, y_prev: np.ndarray, t_prev: 
         from the first two updates, see :func:`_newton_count`): the step control is Newton's.
     """
     first = None
+    if prob.residual is not None and chord is not None:
+        out = _newton_chord(prob, y_pred, y_prev, t_prev, ds, settings,
+                            prob.residual(y_pred), chord, reach, strict)
+        if out is not None:
+            return out
     if prob.residual is not None:
         F, DF = prob.residual_jacobian(y_pred)
         first = (F, DF)
-        out = _newton_chord(prob, y_pred, y_prev, t_prev, ds, settings, F, DF)
+        out = _newton_chord(prob, y_pred, y_prev, t_prev, ds, settings, F, DF, reach, strict)
         if out is not None:
             return out
     y = y_pred.copy()
@@ -244,7 +257,8 @@ def _small(dy: np.ndarray, y: np.ndarray, upd: float, tol: float) -> bool:
 
 def _newton_chord(prob: PALCProblem, y_pred: np.ndarray, y_prev: np.ndarray,
                   t_prev: np.ndarray, ds: float, settings: ContinuationSettings,
-                  F: np.ndarray, DF: Any) -> tuple[np.ndarray, Any, int, float, bool] | None:
+                  F: np.ndarray, DF: Any, reach: float | None = None, strict: bool = False
+                  ) -> tuple[np.ndarray, Any, int, float, bool] | None:
     """The Newton-chord iteration of :func:`_correct` from the residual F and Jacobian DF at
     the prediction; None where it does not converge as it should."""
     w = prob.weights
@@ -278,8 +292,9 @@ def _newton_chord(prob: PALCProblem, y_pred: np.ndarray, y_prev: np.ndarray,
             # rate is about K |y_pred - y|, which the first two updates estimate): below
             # _CHORD_ERROR x the tolerance, the iterate is as accurate as Newton's final one
             left = rate / (1.0 - rate)
-            if upd < 100 * tol and _small(dy * left, y, upd * left, _CHORD_ERROR * tol):
-                if _wnorm(y - y_pred, w) > abs(ds):
+            if (upd < (_CHORD_ERROR if strict else 100) * tol
+                    and _small(dy * left, y, upd * left, _CHORD_ERROR * tol)):
+                if _wnorm(y - y_pred, w) > (abs(ds) if reach is None else reach):
                     return None                 # converged, but far from the prediction
                 return _at(prob, y, min(it, _newton_count(updates + [upd], tol)), upd)
         updates.append(upd)
@@ -431,23 +446,7 @@ def palc(prob: PALCProblem, y0: np.ndarray, t0: np.ndarray, settings: Continuati
             out_of_window = p_new < settings.p_min or p_new > settings.p_max
             if out_of_window:
                 bound = settings.p_max if p_new > settings.p_max else settings.p_min
-                # land on the boundary: secant on the step length
-                frac = (bound - prev.y[pi]) / (p_new - prev.y[pi])
-                try:
-                    s_b = ds * frac
-                    y_b, DF_b, nit, _, _ = _correct(prob, prev.y + s_b * prev.t, prev.y,
-                                                    prev.t, s_b, settings)
-                    for _ in range(6):
-                        if abs(y_b[pi] - bound) < 1e-10 * max(1.0, abs(bound)):
-                            break
-                        t_b = _tangent(prob, DF_b, prev.t)
-                        s_b += (bound - y_b[pi]) / t_b[pi]
-                        y_b, DF_b, nit, _, _ = _correct(prob, prev.y + s_b * prev.t, prev.y,
-                                                        prev.t, s_b, settings)
-                    y_new, DF_new, ds_used = y_b, DF_b, s_b
-                except (ConvergenceError, np.linalg.LinAlgError, ValueError):
-                    ds_used = ds
-                    y_new = None
+                y_new, DF_new, nit, ds_used = _land(prob, prev, ds, p_new, bound, settings)
                 if y_new is not None:
                     pt = _make_point(prob, y_new, DF_new, prev.t, ds_used, nit)
                     _detect(prob, settings, pts, pt, events)
@@ -496,6 +495,44 @@ def palc(prob: PALCProblem, y0: np.ndarray, t0: np.ndarray, settings: Continuati
         message = (f"reached the step limit max_steps = {settings.max_steps} at "
                    f"{prob.describe(pts[-1].y)}: increase max_steps (or ds_max) to go further")
     return PALCResult(points=pts, events=events, status=status, message=message)
+
+
+def _land(prob: PALCProblem, prev: PALCPoint, ds: float, p_new: float, bound: float,
+          settings: ContinuationSettings) -> tuple[np.ndarray | None, Any, int, float]:
+    """The point of the branch on the window boundary ``bound`` of the parameter, in the step
+    from ``prev`` whose full length ds would end at p_new beyond it.
+
+    One corrector with the parameter fixed at the boundary (the arclength row replaced by
+    p - bound = 0), from the tangent prediction at the interpolated step length; where that
+    fails (e.g. a fold right at the boundary), a secant iteration on the arclength step
+    length. Returns ``(y, DF, iterations, s)`` with s the point's arclength from prev along
+    prev.t (the step length its events are located in), or ``(None, None, 0, ds)``.
+    """
+    w = prob.weights
+    pi = prob.param_index
+    s_b = ds * (bound - prev.y[pi]) / (p_new - prev.y[pi])
+    y_pred = prev.y + s_b * prev.t
+    e_p = np.zeros(prev.y.size)
+    e_p[pi] = 1.0 / w[pi]                  # (W e_p)^T (y - prev.y) = p - prev.p
+    try:
+        y_b, DF_b, nit, _, _ = _correct(prob, y_pred, prev.y, e_p, bound - prev.y[pi],
+                                        settings, reach=abs(s_b), strict=True)
+        if abs(y_b[pi] - bound) < 1e-10 * max(1.0, abs(bound)):
+            return y_b, DF_b, nit, float(np.sum(w * prev.t * (y_b - prev.y)))
+    except (ConvergenceError, np.linalg.LinAlgError, ValueError):
+        pass
+    try:
+        y_b, DF_b, nit, _, _ = _correct(prob, y_pred, prev.y, prev.t, s_b, settings)
+        for _ in range(6):
+            if abs(y_b[pi] - bound) < 1e-10 * max(1.0, abs(bound)):
+                break
+            t_b = _tangent(prob, DF_b, prev.t)
+            s_b += (bound - y_b[pi]) / t_b[pi]
+            y_b, DF_b, nit, _, _ = _correct(prob, prev.y + s_b * prev.t, prev.y, prev.t, s_b,
+                                            settings)
+        return y_b, DF_b, nit, s_b
+    except (ConvergenceError, np.linalg.LinAlgError, ValueError):
+        return None, None, 0, ds
 
 
 def _outside_domain(prob: PALCProblem, y: np.ndarray) -> bool:
@@ -551,43 +588,55 @@ def _locate(prob: PALCProblem, settings: ContinuationSettings, prev: PALCPoint, 
 
     The correctors of the location may take twice the Newton iterations of a step: they start
     from the previous point along its tangent, which can be a poorer guess than the step's own
-    (e.g. across a fold of cycles, between two mesh adaptations)."""
+    (e.g. across a fold of cycles, between two mesh adaptations). With the Newton-chord
+    corrector, every iterate after the first starts from the Jacobian of the one before (its
+    bordered factorisation with the same row prev.t is kept): one Jacobian per iterate.
+
+    Converged when the bracket is below ``locate_tol`` x ds, or when the iterate's distance
+    from the zero, estimated by the secant through the bracket's true test values, is.
+    """
     settings = settings.replace(newton_max_iter=2 * settings.newton_max_iter)
+    tol = settings.locate_tol * max(new.ds, 1e-300)
     s_lo, s_hi = 0.0, new.ds
     f_lo, f_hi = prev.tests[i], new.tests[i]
+    g_lo, g_hi = f_lo, f_hi          # the true values at the bracket (f_* are Illinois-scaled)
     best = new
     best_val = abs(f_hi)
     side = 0
     converged = False
+    DF_last = None
     for _ in range(settings.max_location_iter):
         s = (s_lo * f_hi - s_hi * f_lo) / (f_hi - f_lo) if f_hi != f_lo else 0.5 * (s_lo + s_hi)
         if not (s_lo < s < s_hi):
             s = 0.5 * (s_lo + s_hi)
         try:
-            y, DF, nit, _, _ = _correct(prob, prev.y + s * prev.t, prev.y, prev.t, s, settings)
+            y, DF, nit, _, _ = _correct(prob, prev.y + s * prev.t, prev.y, prev.t, s, settings,
+                                        chord=DF_last)
         except (ConvergenceError, np.linalg.LinAlgError, ValueError):
             # near a fold the tangent predictor can fall outside Newton's basin while the
             # chord between the two points of the step stays close to the branch
             try:
-                chord = prev.y + (s / new.ds) * (new.y - prev.y)
-                y, DF, nit, _, _ = _correct(prob, chord, prev.y, prev.t, s, settings)
+                y_chord = prev.y + (s / new.ds) * (new.y - prev.y)
+                y, DF, nit, _, _ = _correct(prob, y_chord, prev.y, prev.t, s, settings)
             except (ConvergenceError, np.linalg.LinAlgError, ValueError):
                 break
         pt = _make_point(prob, y, DF, prev.t, s, nit)
+        DF_last = DF
         val = pt.tests[i]
         if abs(val) < best_val:
             best, best_val = pt, abs(val)
         if np.sign(val) == np.sign(f_lo):
-            s_lo, f_lo = s, val
+            s_lo, f_lo, g_lo = s, val, val
             if side == -1:
                 f_hi *= 0.5
             side = -1
         else:
-            s_hi, f_hi = s, val
+            s_hi, f_hi, g_hi = s, val, val
             if side == 1:
                 f_lo *= 0.5
             side = 1
-        if s_hi - s_lo < settings.locate_tol * max(new.ds, 1e-300) or val == 0.0:
+        if (s_hi - s_lo < tol or val == 0.0
+                or abs(val) * (s_hi - s_lo) < tol * abs(g_hi - g_lo)):
             converged = True
             break
     return PALCEvent(name=name, index=index, point=best, bracket=(s_lo, s_hi),
