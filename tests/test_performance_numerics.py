@@ -354,7 +354,33 @@ def test_no_fold_at_a_hopf_end_stepped_through() -> None:
                             ncol=4, isolas=False, v_scan_max=360.0, ds_max=(120 - 5.0) / 40,
                             labels=False)
     br = min(d.branches, key=lambda b: abs(b.param[0] - 166.2))
-    assert "stepped through" in br.message
+    # (whether its last step goes through the Hopf point or lands on a vanishing orbit short
+    # of it depends on the step sequence, i.e. on rounding; the stepping through itself is
+    # checked on the normal form below)
+    assert "shrank to a Hopf point" in br.message
     types = [s.type for s in br.special_points]
     assert types[-1] == "H" and abs(br.special_points[-1].param - 12.047) < 1e-3
+    assert "LPC" not in types
+
+
+def test_no_fold_at_a_hopf_end_stepped_through_normal_form() -> None:
+    # orbits r^2 = mu (1 - mu) between the Hopf points mu = 0 and 1: the branch from mu = 0
+    # steps through the Hopf point at mu = 1, where its parameter turns back (mu - 1 ~ -r^2)
+    # and the LPC test (the parameter component of the tangent) changes sign - not a fold
+    from reduced_model.continuation import ContinuationSettings, FunctionProblem, continuation
+
+    def f(x, p):
+        g = p[0] * (1.0 - p[0])
+        r2 = x[0] ** 2 + x[1] ** 2
+        return np.array([g * x[0] - p[1] * x[1] - x[0] * r2,
+                         p[1] * x[0] + g * x[1] - x[1] * r2, -x[2]])
+
+    prob = FunctionProblem(f, 3, ("mu", "omega"), [-0.2, 2.0])
+    eq = continuation(prob, np.zeros(3), prob.p0, "mu",
+                      settings=ContinuationSettings(ds=0.05, ds_max=0.1, p_min=-0.2, p_max=1.2))
+    br = continuation(eq.point("H", 1), settings=ContinuationSettings(
+        ds=0.05, ds_max=0.1, p_min=-0.2, p_max=1.2, ntst=20, ncol=4))
+    assert "stepped through" in br.message
+    types = [s.type for s in br.special_points]
+    assert types[-1] == "H" and abs(br.special_points[-1].param - 1.0) < 1e-6
     assert "LPC" not in types

@@ -489,6 +489,15 @@ def _lu_partial(A: np.ndarray, k: int, piv: np.ndarray) -> None:  # pragma: no c
     first k columns) and rows k.. the eliminated rows (zero in the first k columns, which hold
     multipliers instead).
     """
+    _lu_with_rows(A, k, piv, A[:0])
+
+
+@numba.njit(cache=True, fastmath=True)
+def _lu_with_rows(A: np.ndarray, k: int, piv: np.ndarray,
+                  X: np.ndarray) -> None:  # pragma: no cover
+    """:func:`_lu_partial` of A, with the rows X (same columns) eliminated along but never
+    pivot rows (border rows carried along): afterwards the first k columns of X hold
+    x U^-1 and the others x's reduced entries, for every row x as given."""
     r, c = A.shape
     buf = np.empty(c)   # the pivot row, apart from A (no aliasing: the update vectorises)
     for col in range(k):
@@ -516,6 +525,12 @@ def _lu_partial(A: np.ndarray, k: int, piv: np.ndarray) -> None:  # pragma: no c
             A[i, col] = fct
             row = A[i, col + 1:]
             for jj in range(w):   # (no test for fct == 0 here: it stops the vectorisation)
+                row[jj] -= fct * buf[jj]
+        for i in range(X.shape[0]):
+            fct = X[i, col] / d
+            X[i, col] = fct
+            row = X[i, col + 1:]
+            for jj in range(w):
                 row[jj] -= fct * buf[jj]
 
 
@@ -553,12 +568,13 @@ def _apply_et(A: np.ndarray, piv: np.ndarray, k: int, y: np.ndarray) -> None:  #
 
 @numba.njit(cache=True, fastmath=True)
 def _usolve(A: np.ndarray, k: int, y: np.ndarray) -> None:  # pragma: no cover - compiled
-    """y <- U^-1 y, U the upper triangle of A[:k, :k]."""
+    """y <- U^-1 y, U the upper triangle of A[:k, :k] (column by column: the updates of one
+    column are independent of each other, no chain of dependent additions)."""
     for i in range(k - 1, -1, -1):
-        s = y[i]
-        for jj in range(i + 1, k):
-            s -= A[i, jj] * y[jj]
-        y[i] = s / A[i, i]
+        yi = y[i] / A[i, i]
+        y[i] = yi
+        for r in range(i):
+            y[r] -= A[r, i] * yi
 
 
 @numba.njit(cache=True, fastmath=True)
@@ -622,6 +638,11 @@ def babd_factor(C: np.ndarray, Cz: np.ndarray, R: np.ndarray, Pz: np.ndarray, Br
             for q in range(N + 1):
                 for r in range(n):
                     Bm[i, c, q, r] = Brd[i, c, q * m, r]
+    # the border rows of every copy ride along as extra rows of the interval's elimination
+    # (never pivot rows): their first k columns end as beta = b U11^-1, the others as the
+    # reductions of the mesh-point and z columns
+    nbr = nc * nb
+    X = np.empty((nbr, w1))
     for j in range(N):
         A = LU1[j]
         for r in range(mn):
@@ -633,29 +654,32 @@ def babd_factor(C: np.ndarray, Cz: np.ndarray, R: np.ndarray, Pz: np.ndarray, Br
             for c in range(nc):
                 for t in range(nz):
                     A[r, k + 2 * n + c * nz + t] = Cz[c, j, r, t]
-        _lu_partial(A, k, piv1[j])
+        for c in range(nc):
+            for i in range(nb):
+                x = X[c * nb + i]
+                for q in range(m - 1):
+                    for cc in range(n):
+                        x[q * n + cc] = Brd[i, c, j * m + 1 + q, cc]
+                for cc in range(k, w1):
+                    x[cc] = 0.0
+        _lu_with_rows(A, k, piv1[j], X)
         for c in range(nc):
             for r in range(mn):
                 for t in range(nz):
                     Zs[c, j, r, t] = A[r, k + 2 * n + c * nz + t]
-            # border rows: beta U11 = Brd[interior of j]; then reduce the mesh and z columns
             for i in range(nb):
+                x = X[c * nb + i]
                 b = beta[c, j, i]
                 for cc in range(k):
-                    b[cc] = Brd[i, c, j * m + 1 + cc // n, cc % n]
-                # row-vector solve b <- b U11^-1 (= U11^-T b)
-                _utsolve(A, k, b)
+                    b[cc] = x[cc]
                 BL = Bm[i, c, j]
                 BR = Bm[i, c, j + 1]
                 Bi = Bzw[i]
-                for t in range(k):
-                    bt = b[t]
-                    row = A[t]
-                    for cc in range(n):
-                        BL[cc] -= bt * row[k + cc]
-                        BR[cc] -= bt * row[k + n + cc]
-                    for t2 in range(nz):
-                        Bi[t2] -= bt * row[k + 2 * n + c * nz + t2]
+                for cc in range(n):
+                    BL[cc] += x[k + cc]
+                    BR[cc] += x[k + n + cc]
+                for t2 in range(nz):
+                    Bi[t2] += x[k + 2 * n + c * nz + t2]
     # ---- 2. sequential elimination of U_1 .. U_(N-1)
     w2 = 3 * n + ncz
     nm = max(N - 1, 1)
@@ -672,20 +696,31 @@ def babd_factor(C: np.ndarray, Cz: np.ndarray, R: np.ndarray, Pz: np.ndarray, Br
         for c in range(nc):
             for t in range(nz):
                 Szz[r, c * nz + t] = Zs[c, 0, k + r, t]
+    # as in stage 1, the border rows are eliminated as extra (never pivot) rows
+    X2 = np.empty((nbr, w2))
     for j in range(1, N):
         M2 = LU2[j - 1]
         for r in range(n):
             for cc in range(n):
                 M2[r, cc] = Sj[r, cc]
                 M2[r, n + cc] = S0[r, cc]
+                M2[r, 2 * n + cc] = 0.0
                 M2[n + r, cc] = LU1[j, k + r, k + cc]
+                M2[n + r, n + cc] = 0.0
                 M2[n + r, 2 * n + cc] = LU1[j, k + r, k + n + cc]
             for t in range(ncz):
                 M2[r, 3 * n + t] = Szz[r, t]
             for c in range(nc):
                 for t in range(nz):
                     M2[n + r, 3 * n + c * nz + t] = Zs[c, j, k + r, t]
-        _lu_partial(M2, n, piv2[j - 1])
+        for c in range(nc):
+            for i in range(nb):
+                x = X2[c * nb + i]
+                for cc in range(n):
+                    x[cc] = Bm[i, c, j, cc]
+                for cc in range(n, w2):
+                    x[cc] = 0.0
+        _lu_with_rows(M2, n, piv2[j - 1], X2)
         for r in range(n):
             for cc in range(n):
                 S0[r, cc] = M2[n + r, n + cc]
@@ -694,21 +729,18 @@ def babd_factor(C: np.ndarray, Cz: np.ndarray, R: np.ndarray, Pz: np.ndarray, Br
                 Szz[r, t] = M2[n + r, 3 * n + t]
         for c in range(nc):
             for i in range(nb):
+                row = X2[c * nb + i]
                 g = gamma[c, j - 1, i]
                 for cc in range(n):
-                    g[cc] = Bm[i, c, j, cc]
-                _utsolve(M2, n, g)
+                    g[cc] = row[cc]
                 B0 = Bm[i, c, 0]
                 B1 = Bm[i, c, j + 1]
                 Bi = Bzw[i]
-                for t in range(n):
-                    gt = g[t]
-                    row = M2[t]
-                    for cc in range(n):
-                        B0[cc] -= gt * row[n + cc]
-                        B1[cc] -= gt * row[2 * n + cc]
-                    for t2 in range(nz):
-                        Bi[t2] -= gt * row[3 * n + c * nz + t2]
+                for cc in range(n):
+                    B0[cc] += row[n + cc]
+                    B1[cc] += row[2 * n + cc]
+                for t2 in range(nz):
+                    Bi[t2] += row[3 * n + c * nz + t2]
     # ---- 3. X_N = R X_0 - Pz z + r: the dense system in (X^c_0, z)
     nf = nc * n + nz
     LUf = np.zeros((nf, nf))
@@ -870,14 +902,18 @@ def _fsolve(LU1, piv1, Zs, beta, LU2, piv2, gamma, SN, BmN, LUf, pivf, R, Pz,
             # 5. interior nodes
             for j in range(N):
                 A = LU1[j]
+                # column by column (independent updates, as in _usolve)
                 for r in range(k):
-                    acc = top[c, j, r]
-                    for t in range(n):
-                        acc -= A[r, k + t] * X[off + j * m * n + t, col]
-                        acc -= A[r, k + n + t] * X[off + (j + 1) * m * n + t, col]
-                    for t in range(nz):
-                        acc -= Zs[c, j, r, t] * g[nc * n + t]
-                    rhs[r] = acc
+                    rhs[r] = top[c, j, r]
+                for t in range(n):
+                    xl = X[off + j * m * n + t, col]
+                    xr = X[off + (j + 1) * m * n + t, col]
+                    for r in range(k):
+                        rhs[r] -= A[r, k + t] * xl + A[r, k + n + t] * xr
+                for t in range(nz):
+                    zt = g[nc * n + t]
+                    for r in range(k):
+                        rhs[r] -= Zs[c, j, r, t] * zt
                 _usolve(A, k, rhs)
                 for r in range(k):
                     X[off + j * m * n + n + r, col] = rhs[r]
