@@ -90,6 +90,23 @@ def points() -> list[dict]:
     return out
 
 
+def test_compiled_mesh_kernels_match_numpy(points) -> None:
+    # the adapted mesh and the phase row of the compiled kernels (collocation._mesh) against
+    # their numpy forms, on orbits of the gear (non-uniform meshes) and a uniform one
+    for pt in points[:3]:
+        disc, y = pt["disc"], pt["y"]
+        U = disc.nodes_of(y)
+        for scale in (None, np.maximum(np.max(np.abs(U), axis=0), 1e-12)):
+            new = disc.adapted_mesh(U, scale).tau
+            ref = disc.adapted_mesh_reference(U, scale).tau
+            assert new[0] == 0.0 and new[-1] == 1.0 and np.all(np.diff(new) > 0)
+            assert np.max(np.abs(new - ref)) < 1e-14
+        wref, row = disc._phase_data()
+        wref0, row0 = disc._phase_data_reference()
+        assert np.max(np.abs(wref - wref0)) < 1e-14 * np.max(np.abs(wref0))
+        assert np.max(np.abs(row - row0)) < 1e-14 * np.max(np.abs(row0))
+
+
 def _coll_rows(CJ, per_left) -> sps.csr_matrix:
     """Collocation rows and the rows v_N + per_left v_0, as a sparse matrix (nu x nu)."""
     n, N, m = CJ.n, CJ.N, CJ.m

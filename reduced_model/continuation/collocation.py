@@ -35,6 +35,7 @@ import scipy.sparse as sps
 from ._babd import (BABDFactors, babd_condense, babd_factor_monodromy, babd_monodromy,
                     babd_solve, colloc_interp, collocation_blocks, collocation_system,
                     piecewise_values, piecewise_values_many)
+from ._mesh import equidistributed_mesh, phase_row
 
 __all__ = ["CollocationMesh", "Discretisation", "CollocationJacobian", "evaluate_piecewise"]
 
@@ -222,23 +223,28 @@ class Discretisation:
 
     def _phase_data(self) -> tuple[np.ndarray, np.ndarray]:
         """(quadrature weight x reference derivative (N m, n), phase row (n_u,)), cached until
-        the reference or the mesh changes."""
+        the reference or the mesh changes (compiled: :func:`._mesh.phase_row`)."""
         if self._phase is None:
             if self._ref_deriv is None:
                 raise RuntimeError("phase reference not set")
             mesh = self.mesh
             N, m, n = mesh.ntst, mesh.ncol, self.n
-            ref = np.asarray(self._ref_deriv, float)
+            ref = np.ascontiguousarray(self._ref_deriv, dtype=float)
             if ref.shape != (N, m, n):
                 raise RuntimeError("phase reference does not match the mesh")
-            wref = mesh.quadrature_weights[:, :, None] * ref            # (N, m, n)
-            Lc = mesh.basis[0]
-            coef = np.einsum("ki,jkc->jic", Lc, wref)                   # (N, m+1, n)
-            prow = np.zeros((self.n_nodes, n))
-            prow[:-1].reshape(N, m, n)[:] = coef[:, :m]
-            prow[m::m] += coef[:, m]
-            self._phase = (np.ascontiguousarray(wref.reshape(N * m, n)), prow.ravel())
+            self._phase = phase_row(mesh.quadrature_weights, ref, mesh.basis[0])
         return self._phase
+
+    def _phase_data_reference(self) -> tuple[np.ndarray, np.ndarray]:
+        """:meth:`_phase_data` in numpy (the previous implementation, kept for tests)."""
+        mesh = self.mesh
+        N, m, n = mesh.ntst, mesh.ncol, self.n
+        wref = mesh.quadrature_weights[:, :, None] * np.asarray(self._ref_deriv, float)
+        coef = np.einsum("ki,jkc->jic", mesh.basis[0], wref)            # (N, m+1, n)
+        prow = np.zeros((self.n_nodes, n))
+        prow[:-1].reshape(N, m, n)[:] = coef[:, :m]
+        prow[m::m] += coef[:, m]
+        return np.ascontiguousarray(wref.reshape(N * m, n)), prow.ravel()
 
     def params_of(self, y: np.ndarray) -> np.ndarray:
         """Parameter vector of an unknown vector."""
@@ -373,7 +379,17 @@ class Discretisation:
         return evaluate_piecewise(self.mesh, U, tau)
 
     def adapted_mesh(self, U: np.ndarray, scale: np.ndarray | None = None) -> CollocationMesh:
-        """A mesh with the same NTST equidistributing the local error estimate of U."""
+        """A mesh with the same NTST equidistributing the local error estimate of U (compiled:
+        :func:`._mesh.equidistributed_mesh`; ``scale`` divides each component)."""
+        mesh = self.mesh
+        sc = np.ones(self.n) if scale is None else np.ascontiguousarray(scale, dtype=float)
+        return CollocationMesh(equidistributed_mesh(np.ascontiguousarray(mesh.tau, dtype=float),
+                                                    np.ascontiguousarray(U, dtype=float),
+                                                    mesh.ncol, sc), mesh.ncol)
+
+    def adapted_mesh_reference(self, U: np.ndarray,
+                               scale: np.ndarray | None = None) -> CollocationMesh:
+        """:meth:`adapted_mesh` in numpy (the previous implementation, kept for tests)."""
         mesh = self.mesh
         N, m = mesh.ntst, mesh.ncol
         h = mesh.h
