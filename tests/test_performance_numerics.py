@@ -150,6 +150,8 @@ def test_cycle_jacobian_assembly_solve_and_monodromy(points) -> None:
         r_ph = np.einsum("jk,jkc,jkc->", mesh.quadrature_weights, uc, disc.ref_deriv)
         F_ref = np.concatenate([r_col.ravel(), U[-1] - U[0], [r_ph]])
         assert np.max(np.abs(F - F_ref)) < 1e-12 * max(1.0, np.max(np.abs(F_ref)))
+        # the residual alone (chord iterations) is the residual of the Jacobian evaluation
+        assert np.max(np.abs(disc.residual(y) - F)) < 1e-13 * max(1.0, np.max(np.abs(F)))
         C_ref = (np.einsum("ki,rc->kric", Dc, np.eye(n))[None]
                  - np.einsum("j,ki,jkrc->jkric", mesh.h * y[-2], Lc, Jx.reshape(N, m, n, n)))
         np.testing.assert_allclose(CJ.C, C_ref.reshape(N, m * n, (m + 1) * n), rtol=1e-13,

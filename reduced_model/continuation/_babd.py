@@ -46,6 +46,7 @@ import numba
 import numpy as np
 
 __all__ = ["babd_solve", "babd_monodromy", "collocation_blocks", "collocation_system",
+           "collocation_residual",
            "colloc_interp", "babd_factor", "babd_factor_solve", "babd_factor_solve_transpose",
            "babd_factor_monodromy"]
 
@@ -470,6 +471,30 @@ def collocation_system(Dc: np.ndarray, Lc: np.ndarray, h: np.ndarray, T: float, 
                     C[j, row, base + r] += Dc[k, i]
                 Cz[j, row, 0] = -h[j] * f[p, r]
                 Cz[j, row, 1] = -hT * fa[p, r]
+    nc = N * m * n
+    last = N * m
+    for r in range(n):
+        F[nc + r] = U[last, r] - U[0, r]
+    F[nc + n] = ph
+
+
+@numba.njit(cache=True)
+def collocation_residual(h: np.ndarray, T: float, U: np.ndarray, duc: np.ndarray,
+                         f: np.ndarray, uc: np.ndarray, wref: np.ndarray,
+                         F: np.ndarray) -> None:  # pragma: no cover - compiled
+    """The residual part of :func:`collocation_system` alone (the same arithmetic, so that
+    the residual of a chord iteration is that of a Jacobian evaluation at the same point)."""
+    N = h.shape[0]
+    n = U.shape[1]
+    m = duc.shape[0] // N
+    ph = 0.0
+    for j in range(N):
+        hT = h[j] * T
+        for k in range(m):
+            p = j * m + k
+            for r in range(n):
+                F[p * n + r] = duc[p, r] - hT * f[p, r]
+                ph += wref[p, r] * uc[p, r]
     nc = N * m * n
     last = N * m
     for r in range(n):

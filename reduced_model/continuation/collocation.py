@@ -33,8 +33,8 @@ import numpy as np
 import scipy.sparse as sps
 
 from ._babd import (BABDFactors, babd_condense, babd_factor_monodromy, babd_monodromy,
-                    babd_solve, colloc_interp, collocation_blocks, collocation_system,
-                    piecewise_values, piecewise_values_many)
+                    babd_solve, colloc_interp, collocation_blocks, collocation_residual,
+                    collocation_system, piecewise_values, piecewise_values_many)
 from ._mesh import equidistributed_mesh, phase_row
 
 __all__ = ["CollocationMesh", "Discretisation", "CollocationJacobian", "evaluate_piecewise"]
@@ -318,12 +318,10 @@ class Discretisation:
         U = np.ascontiguousarray(y[:self.n_u]).reshape(self.n_nodes, n)
         wref, _ = self._phase_data()
         uc, duc = colloc_interp(U, Lc, Dc, N, m, n)
-        f = np.asarray(self.problem.f(uc, self.params_of(y)), dtype=float)
+        f = self.problem.f(uc, self.params_of(y))
         F = np.empty(N * m * n + n + 1)
-        hT = np.repeat(mesh.h * float(y[-2]), m)[:, None]
-        F[:N * m * n] = (duc - hT * f.reshape(N * m, n)).ravel()
-        F[N * m * n:-1] = U[-1] - U[0]
-        F[-1] = float((wref * uc).sum())
+        collocation_residual(mesh.h, float(y[-2]), U, duc,
+                             np.ascontiguousarray(f, dtype=float).reshape(N * m, n), uc, wref, F)
         return F
 
     def residual_jacobian_reference(self, y: np.ndarray

@@ -27,6 +27,7 @@ from collections.abc import Callable, Sequence
 from dataclasses import dataclass, field
 from typing import Any
 
+import numba
 import numpy as np
 
 from . import interrupt
@@ -271,17 +272,15 @@ def _newton_chord(prob: PALCProblem, y_pred: np.ndarray, y_prev: np.ndarray,
     for it in range(1, settings.newton_max_iter + 1):
         if it > 1:
             F = prob.residual(y)
-        if not np.isfinite(F).all():
-            return None
-        np.negative(F, out=rhs[:-1])
-        rhs[-1] = ds - float(wt @ (y - y_prev))
+        if not _chord_rhs(F, wt, y, y_prev, ds, rhs):
+            return None                         # a non-finite residual
         dy = prob.solve(DF, t_prev, rhs)
-        y = y + dy
-        upd = float((np.abs(dy) * sw).max())
+        # y += dy; upd = max |dy| sqrt(w) (inf if not finite); rel = max |dy| / (1 + |y|)
+        upd, rel = _chord_update(y, dy, sw)
         if not math.isfinite(upd):
             return None
         if it == 1:
-            if _small(dy, y, upd, tol):         # Newton's own stop after one update
+            if upd < tol and rel < 100 * tol:   # Newton's own stop after one update (_small)
                 return _at(prob, y, 1, upd)
         else:
             rate = upd / updates[-1]
@@ -293,12 +292,53 @@ def _newton_chord(prob: PALCProblem, y_pred: np.ndarray, y_prev: np.ndarray,
             # _CHORD_ERROR x the tolerance, the iterate is as accurate as Newton's final one
             left = rate / (1.0 - rate)
             if (upd < (_CHORD_ERROR if strict else 100) * tol
-                    and _small(dy * left, y, upd * left, _CHORD_ERROR * tol)):
+                    and upd * left < _CHORD_ERROR * tol and rel * left < 100 * _CHORD_ERROR * tol):
                 if _wnorm(y - y_pred, w) > (abs(ds) if reach is None else reach):
                     return None                 # converged, but far from the prediction
                 return _at(prob, y, min(it, _newton_count(updates + [upd], tol)), upd)
         updates.append(upd)
     return None
+
+
+@numba.njit(cache=True)
+def _chord_rhs(F: np.ndarray, wt: np.ndarray, y: np.ndarray, y_prev: np.ndarray, ds: float,
+               rhs: np.ndarray) -> bool:  # pragma: no cover - compiled
+    """rhs = (-F, ds - wt . (y - y_prev)); False if F is not finite."""
+    n = F.shape[0]
+    ok = True
+    for i in range(n):
+        v = F[i]
+        if not np.isfinite(v):
+            ok = False
+        rhs[i] = -v
+    s = 0.0
+    for i in range(y.shape[0]):
+        s += wt[i] * (y[i] - y_prev[i])
+    rhs[n] = ds - s
+    return ok
+
+
+@numba.njit(cache=True)
+def _chord_update(y: np.ndarray, dy: np.ndarray,
+                  sw: np.ndarray) -> tuple[float, float]:  # pragma: no cover - compiled
+    """y += dy in place; returns (max |dy| sqrt(w), max |dy| / (1 + |y|)) - the weighted
+    update (inf if dy is not finite) and the componentwise relative one of :func:`_small`."""
+    upd = 0.0
+    rel = 0.0
+    for i in range(y.shape[0]):
+        d = dy[i]
+        if not np.isfinite(d):
+            return np.inf, np.inf
+        yi = y[i] + d
+        y[i] = yi
+        a = abs(d)
+        u = a * sw[i]
+        if u > upd:
+            upd = u
+        r = a / (1.0 + abs(yi))
+        if r > rel:
+            rel = r
+    return upd, rel
 
 
 def _at(prob: PALCProblem, y: np.ndarray, nit: int, upd: float
