@@ -16,6 +16,7 @@ analyses and the comparison all call :func:`dominant_dof_of_mode` or
 
 from __future__ import annotations
 
+import numba
 import numpy as np
 
 __all__ = ["DOFS", "modal_participation", "energy_shares", "dominant_dof",
@@ -83,9 +84,34 @@ def dominant_dof_of_orbit(x: np.ndarray, params, weights: np.ndarray | None = No
 
 def dominant_dofs_of_orbits(x: np.ndarray, params) -> list[str]:
     """:func:`dominant_dof_of_orbit` of M orbits x (M, N, 7), uniformly sampled, at once."""
-    var = np.var(np.asarray(x, dtype=float)[:, :, :6], axis=1)               # (M, 6)
+    var = _sample_variances(np.ascontiguousarray(x, dtype=float), 6)        # (M, 6)
     e = _energies(var[:, :3], var[:, 3:], params)
     return [DOFS[int(i)] for i in np.argmax(np.stack(e, axis=1), axis=1)]
+
+
+@numba.njit(cache=True)
+def _sample_variances(x: np.ndarray, k: int) -> np.ndarray:  # pragma: no cover - compiled
+    """np.var(x[:, :, :k], axis=1) of orbits x (M, N, n) in one compiled pass per orbit
+    (two-pass: the mean, then the mean squared deviation)."""
+    M, N, n = x.shape
+    out = np.empty((M, k))
+    mean = np.empty(k)
+    for i in range(M):
+        for c in range(k):
+            mean[c] = 0.0
+            out[i, c] = 0.0
+        for j in range(N):
+            for c in range(k):
+                mean[c] += x[i, j, c]
+        for c in range(k):
+            mean[c] /= N
+        for j in range(N):
+            for c in range(k):
+                d = x[i, j, c] - mean[c]
+                out[i, c] += d * d
+        for c in range(k):
+            out[i, c] /= N
+    return out
 
 
 def _energies(var_q, var_rate, params) -> list:

@@ -107,6 +107,17 @@ def test_compiled_mesh_kernels_match_numpy(points) -> None:
         assert np.max(np.abs(row - row0)) < 1e-14 * np.max(np.abs(row0))
 
 
+def test_compiled_sample_variances_match_numpy() -> None:
+    # the variances of the orbit labels (dof.dominant_dofs_of_orbits), with a large mean
+    # on some components (cancellation would show)
+    from reduced_model.dof import _sample_variances
+
+    rng = np.random.default_rng(3)
+    x = rng.normal(size=(9, 512, 7)) * np.arange(1, 8) + np.array([1e3, 0, -5, 0, 0, 0, 2])
+    ref = np.var(x[:, :, :6], axis=1)
+    assert np.max(np.abs(_sample_variances(x, 6) - ref) / ref) < 1e-12
+
+
 def _coll_rows(CJ, per_left) -> sps.csr_matrix:
     """Collocation rows and the rows v_N + per_left v_0, as a sparse matrix (nu x nu)."""
     n, N, m = CJ.n, CJ.N, CJ.m

@@ -364,8 +364,19 @@ class Discretisation:
 
     def solve_bordered(self, DF: "CollocationJacobian", t: np.ndarray, w: np.ndarray,
                        rhs: np.ndarray) -> np.ndarray:
-        """Solve [DF; (w t)^T] z = rhs."""
-        return DF.solve_bordered(w * t, rhs)
+        """Solve [DF; (w t)^T] z = rhs.
+
+        When t and w are the very arrays of DF's last factorisation (the chord iterations of
+        one corrector, the tangent after it), the kept factors are used without forming and
+        comparing the row again; the engine does not change them in place while it keeps a
+        Jacobian (the weights change only when the mesh is adapted, after which every
+        Jacobian is evaluated anew)."""
+        row = DF._row_of
+        if row is not None and row[0] is t and row[1] is w and DF._fac is not None:
+            return DF._fac.solve(rhs)
+        out = DF.solve_bordered(w * t, rhs)
+        DF._row_of = (t, w)
+        return out
 
     def monodromy(self, DF: "CollocationJacobian") -> np.ndarray:
         """Monodromy matrix of the orbit at which DF was evaluated."""
@@ -479,6 +490,7 @@ class CollocationJacobian:
         self.shape = (self.n_nodes * n + 1, self.n_nodes * n + 2)
         self._brow: np.ndarray | None = None
         self._fac: BABDFactors | None = None
+        self._row_of: tuple[np.ndarray, np.ndarray] | None = None   # (t, w) of w t = _brow
         self._condensed: np.ndarray | None = None
         self._mono: np.ndarray | None = None
 
@@ -507,6 +519,7 @@ class CollocationJacobian:
             R, Pz = _periodic_coupling(n)
             self._fac = BABDFactors(self.C, self.Cz.reshape(1, N, m * n, 2), R, Pz, Brd, Bz)
             self._brow = brow.copy()
+            self._row_of = None
         return self._fac
 
     def solve_bordered(self, brow: np.ndarray, rhs: np.ndarray) -> np.ndarray:

@@ -429,6 +429,8 @@ def _run(problem: ODEProblem, disc: Discretisation, y0: np.ndarray, t0: np.ndarr
         return disc.transferred(v, st.extra["old_mesh"])
 
     def on_accept(pt):
+        if pt.aux.get("tau") is None or not np.array_equal(pt.aux["tau"], disc.mesh.tau):
+            pt.aux.pop("amps", None)             # of the orbit before its re-meshing
         pt.aux["tau"] = disc.mesh.tau.copy()   # the mesh of pt.y (adapted in accept)
         st.ref_mult = pt.aux["mu"]
         disc.set_reference(pt.y)
@@ -570,13 +572,18 @@ _HOPF_END_SIZE = 0.05
 def _amplitudes(problem: ODEProblem, pt: PALCPoint, ncol: int, p: np.ndarray,
                 ip: int) -> np.ndarray:
     """Half the peak-to-peak range of each observable of a stored point's orbit (sampled at
-    512 phases, as ``_assemble`` samples the branch)."""
-    q = p.copy()
-    q[ip] = pt.y[-1]
-    X = evaluate_piecewise(CollocationMesh(pt.aux["tau"], ncol),
-                           pt.y[:-2].reshape(-1, problem.n),
-                           np.linspace(0.0, 1.0, 512, endpoint=False))
-    return np.array([0.5 * float(np.ptp(v)) for v in problem.observables(X, q).values()])
+    512 phases, as ``_assemble`` samples the branch); kept in ``pt.aux["amps"]`` (dropped by
+    ``on_accept`` when the point is re-meshed)."""
+    amps = pt.aux.get("amps")
+    if amps is None:
+        q = p.copy()
+        q[ip] = pt.y[-1]
+        X = evaluate_piecewise(CollocationMesh(pt.aux["tau"], ncol),
+                               pt.y[:-2].reshape(-1, problem.n),
+                               np.linspace(0.0, 1.0, 512, endpoint=False))
+        amps = np.array([0.5 * float(np.ptp(v)) for v in problem.observables(X, q).values()])
+        pt.aux["amps"] = amps
+    return amps
 
 
 def _relative_size(amp: np.ndarray, largest: np.ndarray) -> np.ndarray:
