@@ -77,6 +77,48 @@ def _rodrigues(v: np.ndarray, th: np.ndarray, x: np.ndarray) -> np.ndarray:  # p
     return out
 
 
+@numba.njit(cache=True)
+def _deflections(q0: np.ndarray, qb: np.ndarray, ud: np.ndarray, ub: np.ndarray,
+                 nin: np.ndarray, delta: np.ndarray, beta: np.ndarray,
+                 origin: bool) -> tuple[np.ndarray, np.ndarray]:  # pragma: no cover
+    """:meth:`Geometry.deflections` of P states (delta, beta each (P,)): P_0 by the two
+    rotations of :meth:`Geometry.strut_bottom`, its displacement resolved along n_inplane
+    and u_delta0."""
+    P = delta.shape[0]
+    d_out = np.empty(P)
+    b_out = np.empty(P)
+    x = np.empty(3)
+    r = np.empty(3)
+    for i in range(P):
+        _rotate3(ud, delta[i], q0, x)
+        if not origin:
+            for c in range(3):
+                x[c] -= qb[c]
+        _rotate3(ub, beta[i], x, r)
+        if not origin:
+            for c in range(3):
+                r[c] += qb[c]
+        d0 = r[0] - q0[0]
+        d1 = r[1] - q0[1]
+        d2 = r[2] - q0[2]
+        d_out[i] = d0 * nin[0] + d1 * nin[1] + d2 * nin[2]
+        b_out[i] = d0 * ud[0] + d1 * ud[1] + d2 * ud[2]
+    return d_out, b_out
+
+
+@numba.njit(cache=True)
+def _rotate3(v: np.ndarray, th: float, x: np.ndarray,
+             out: np.ndarray) -> None:  # pragma: no cover - compiled
+    """out = x rotated by th about the unit vector v (the formula of :func:`_rodrigues`)."""
+    c = math.cos(th)
+    s = math.sin(th)
+    x0, x1, x2 = x[0], x[1], x[2]
+    d = (v[0] * x0 + v[1] * x1 + v[2] * x2) * (1.0 - c)
+    out[0] = x0 * c + (v[1] * x2 - v[2] * x1) * s + v[0] * d
+    out[1] = x1 * c + (v[2] * x0 - v[0] * x2) * s + v[1] * d
+    out[2] = x2 * c + (v[0] * x1 - v[1] * x0) * s + v[2] * d
+
+
 @dataclass(frozen=True)
 class Configuration:
     """Points [m] and unit vectors of the gear in one state (section 2.3, Fig. 5)."""
@@ -205,6 +247,13 @@ class Geometry:
         delta~ = L_delta delta, and beta~ = L_beta cos p beta ('P_beta') or L_delta cos p beta
         ('origin').
         """
+        delta = np.asarray(delta, dtype=float)
+        beta = np.asarray(beta, dtype=float)
+        if delta.ndim == 1 and beta.shape == delta.shape:
+            # one compiled pass for a series of states (the strut_bottom arithmetic)
+            return _deflections(self.q_0, self.q_beta, self.u_delta0, self.u_beta,
+                                self.n_inplane, np.ascontiguousarray(delta),
+                                np.ascontiguousarray(beta), self.params.beta_pivot == "origin")
         dP = self.strut_bottom(delta, beta) - self.q_0
         return dP @ self.n_inplane, dP @ self.u_delta0
 

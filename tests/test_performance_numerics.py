@@ -118,6 +118,20 @@ def test_compiled_sample_variances_match_numpy() -> None:
     assert np.max(np.abs(_sample_variances(x, 6) - ref) / ref) < 1e-12
 
 
+@pytest.mark.parametrize("mu, pivot", [(0.0, "P_beta"), (24.0, "P_beta"), (24.0, "origin")])
+def test_compiled_deflections_match_strut_bottom(mu, pivot) -> None:
+    # the one-pass deflections of a state series against P_0 - q_0 from strut_bottom
+    from reduced_model.geometry import Geometry
+
+    g = Geometry.from_parameters(Parameters(mu=mu, beta_pivot=pivot))
+    rng = np.random.default_rng(1)
+    delta, beta = 0.05 * rng.normal(size=500), 0.05 * rng.normal(size=500)
+    d, b = g.deflections(delta, beta)
+    dP = g.strut_bottom(delta, beta) - g.q_0
+    assert np.max(np.abs(d - dP @ g.n_inplane)) < 1e-15
+    assert np.max(np.abs(b - dP @ g.u_delta0)) < 1e-15
+
+
 def _coll_rows(CJ, per_left) -> sps.csr_matrix:
     """Collocation rows and the rows v_N + per_left v_0, as a sparse matrix (nu x nu)."""
     n, N, m = CJ.n, CJ.N, CJ.m
