@@ -65,7 +65,7 @@ _UNITS = {"V": "m/s", "Fz": "N"}
 class _KCache:
     """The kernel vector, Parameters and MLGSystem of the last Table 1 part of p."""
 
-    key: tuple | None = None
+    key: bytes | None = None
     k: np.ndarray | None = None
     params: Parameters | None = None
     system: MLGSystem | None = None
@@ -102,11 +102,13 @@ class MLGProblem(ODEProblem):
 
     # --------------------------------------------------------------- parameters
     def _cached(self, p: np.ndarray) -> _KCache:
-        key = tuple(np.asarray(p[2:], dtype=float).tolist())
+        # keyed by the bytes of the Table 1 part (a -0.0 for 0.0 only costs a rebuild)
+        key = np.ascontiguousarray(p[2:], dtype=float).tobytes()
         c = self._cache
         if c.key != key:
+            vals = np.frombuffer(key, dtype=float)
             params = dataclasses.replace(self.params,
-                                         **{f: float(v) for f, v in zip(_MLG_FIELDS, key)})
+                                         **{f: float(v) for f, v in zip(_MLG_FIELDS, vals)})
             system = MLGSystem(params)
             c.key, c.params, c.system = key, params, system
             c.k = system.k(1.0, 0.0)

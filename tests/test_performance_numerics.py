@@ -132,6 +132,27 @@ def test_compiled_deflections_match_strut_bottom(mu, pivot) -> None:
     assert np.max(np.abs(b - dP @ g.u_delta0)) < 1e-15
 
 
+def test_eigenvalue_matching_fast_path_is_the_optimal_assignment() -> None:
+    # where every reference value's nearest value is a different one, match_eigenvalues
+    # takes those (the sum of the row minima bounds every assignment's cost from below);
+    # it must give the Hungarian method's assignment, for close and for scrambled sets
+    from scipy.optimize import linear_sum_assignment
+
+    from reduced_model.continuation.equilibria import match_eigenvalues
+
+    rng = np.random.default_rng(5)
+    fast = 0
+    for trial in range(300):
+        ref = rng.normal(size=7) + 1j * rng.normal(size=7)
+        ev = rng.permutation(ref + (0.05 if trial % 2 else 1.0) * (rng.normal(size=7)
+                                                                   + 1j * rng.normal(size=7)))
+        cost = np.abs(ref[:, None] - ev[None, :])
+        fast += np.unique(np.argmin(cost, axis=1)).size == 7
+        _, cols = linear_sum_assignment(cost)
+        np.testing.assert_array_equal(match_eigenvalues(ref, ev), ev[cols])
+    assert 100 < fast < 300                        # both paths were taken
+
+
 def _coll_rows(CJ, per_left) -> sps.csr_matrix:
     """Collocation rows and the rows v_N + per_left v_0, as a sparse matrix (nu x nu)."""
     n, N, m = CJ.n, CJ.N, CJ.m

@@ -38,7 +38,7 @@ from .collocation import (CollocationMesh, Discretisation, evaluate_piecewise,
 from .errors import ConvergenceError, ParameterError
 from .io import TRANSIENT
 from .equilibria import match_eigenvalues
-from .palc import PALCPoint, PALCProblem, PALCResult, palc
+from .palc import PALCPoint, PALCProblem, PALCResult, _wnorm, palc
 from .points import CyclePoint, HopfPoint, SpecialPoint
 from .problem import ODEProblem
 from .settings import ContinuationSettings, Status
@@ -468,7 +468,7 @@ def _run(problem: ODEProblem, disc: Discretisation, y0: np.ndarray, t0: np.ndarr
             if trace is not None:
                 grown[:k] = trace[:k]
             trace = st.extra["trace"] = grown
-        t_par = float(pt.t[-1] / max(math.sqrt(float((w * pt.t * pt.t).sum())), 1e-300))
+        t_par = float(pt.t[-1] / max(_wnorm(pt.t, w), 1e-300))
         cur = (float(pt.y[-1]), float(pt.y[-2]), amp, t_par)
         if k > 8:
             old = trace[:k - 6]

@@ -100,10 +100,17 @@ def _sorted_eigs(J: np.ndarray) -> np.ndarray:
 
 
 def match_eigenvalues(ref: np.ndarray, ev: np.ndarray) -> np.ndarray:
-    """Reorder ``ev`` so that ev[i] continues ref[i] (minimum total distance assignment)."""
+    """Reorder ``ev`` so that ev[i] continues ref[i] (minimum total distance assignment).
+
+    Where the nearest value of every ref[i] is a different one, that is the assignment (its
+    cost, the sum of the row minima, is a lower bound of every assignment's); otherwise the
+    Hungarian method (scipy's linear_sum_assignment)."""
+    cost = np.abs(ref[:, None] - ev[None, :])
+    cols = np.argmin(cost, axis=1)
+    if np.unique(cols).size == cols.size:
+        return ev[cols]
     from scipy.optimize import linear_sum_assignment
 
-    cost = np.abs(ref[:, None] - ev[None, :])
     _, cols = linear_sum_assignment(cost)
     return ev[cols]
 

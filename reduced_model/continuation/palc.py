@@ -158,7 +158,17 @@ def point_counter(enabled: bool, total: int, desc: str):
 
 
 def _wnorm(z: np.ndarray, w: np.ndarray) -> float:
-    return math.sqrt(float((w * z * z).sum()))
+    """The weighted norm sqrt(sum w z^2)."""
+    return math.sqrt(_wdot(z, w, z))
+
+
+@numba.njit(cache=True)
+def _wdot(a: np.ndarray, w: np.ndarray, b: np.ndarray) -> float:  # pragma: no cover - compiled
+    """sum_i a_i w_i b_i (one pass, no temporaries)."""
+    s = 0.0
+    for i in range(a.shape[0]):
+        s += a[i] * w[i] * b[i]
+    return s
 
 
 def _tangent(prob: PALCProblem, DF: Any, t_prev: np.ndarray) -> np.ndarray:
@@ -166,7 +176,7 @@ def _tangent(prob: PALCProblem, DF: Any, t_prev: np.ndarray) -> np.ndarray:
     rhs[-1] = 1.0
     t = prob.solve(DF, t_prev, rhs)
     t = t / _wnorm(t, prob.weights)
-    if (prob.weights * t * t_prev).sum() < 0:
+    if _wdot(t, prob.weights, t_prev) < 0:
         t = -t
     return t
 
@@ -457,7 +467,7 @@ def palc(prob: PALCProblem, y0: np.ndarray, t0: np.ndarray, settings: Continuati
                                                         prev.t, ds, settings)
                 # reject steps that turn back sharply (jumping onto another branch)
                 t_new = _tangent(prob, DF_new, prev.t)
-                if (w * t_new * prev.t).sum() < 0.5 and ds > settings.ds_min * 4:
+                if _wdot(t_new, w, prev.t) < 0.5 and ds > settings.ds_min * 4:
                     raise ConvergenceError("tangent turned by more than 60 degrees")
             except (ConvergenceError, np.linalg.LinAlgError, ValueError, RuntimeError) as exc:
                 failures += 1
