@@ -210,6 +210,7 @@ class Discretisation:
         self.n_u = self.n_nodes * n
         self.size = self.n_u + 2
         self._phase = None
+        self._ref_of = None
 
     @property
     def ref_deriv(self) -> np.ndarray | None:
@@ -220,6 +221,7 @@ class Discretisation:
     def ref_deriv(self, value: np.ndarray | None) -> None:
         self._ref_deriv = value
         self._phase = None
+        self._ref_of = None
 
     def _phase_data(self) -> tuple[np.ndarray, np.ndarray]:
         """(quadrature weight x reference derivative (N m, n), phase row (n_u,)), cached until
@@ -272,13 +274,17 @@ class Discretisation:
 
     def set_reference(self, y: np.ndarray) -> None:
         """Use the orbit of y as the phase reference (its du/dtau at the collocation points,
-        by the compiled interpolation of the residual)."""
+        by the compiled interpolation of the residual); nothing to do for the very array
+        the reference was last set from on this mesh."""
+        if y is self._ref_of:
+            return
         mesh = self.mesh
         N, m, n = mesh.ntst, mesh.ncol, self.n
         Lc, Dc = mesh.basis
         U = np.ascontiguousarray(np.asarray(y, dtype=float)[:self.n_u]).reshape(self.n_nodes, n)
         _, duc = colloc_interp(U, Lc, Dc, N, m, n)
         self.ref_deriv = duc.reshape(N, m, n) / mesh.h[:, None, None]
+        self._ref_of = y
 
     # ------------------------------------------------------------------ residual, Jacobian
     def residual_jacobian(self, y: np.ndarray) -> tuple[np.ndarray, "CollocationJacobian"]:

@@ -29,6 +29,7 @@ import math
 from dataclasses import dataclass, field
 from typing import Any
 
+import numba
 import numpy as np
 from scipy.linalg.lapack import dgeev as _dgeev
 
@@ -298,10 +299,57 @@ def _weights(disc: Discretisation) -> np.ndarray:
     return w
 
 
+@numba.njit(cache=True)
+def _returns_to(trace: np.ndarray, k: int, par: float, T: float, amp: float, t_par: float,
+                max_amp: float) -> np.ndarray:  # pragma: no cover - compiled
+    """Indices i < k - 6 of the earlier points (trace rows: parameter, period, amplitude,
+    parameter component of the unit tangent) that the current point (par, T, amp, t_par)
+    revisits: parameter, period and amplitude within 0.5 % (of max(1, |par|), T and the
+    largest amplitude), moving the same way (|t_par| > 0.05), after the branch went more
+    than 5 % away from that point in between."""
+    out = np.empty(max(k - 6, 0), dtype=np.int64)
+    nh = 0
+    if abs(t_par) <= 0.05:
+        return out[:0]
+    ap = max(1.0, abs(par))
+    am = max(max_amp, 1e-300)
+    for i in range(k - 6):
+        if (abs(trace[i, 0] - par) / ap < 5e-3 and abs(trace[i, 1] - T) / T < 5e-3
+                and abs(trace[i, 2] - amp) / am < 5e-3 and trace[i, 3] * t_par > 0):
+            pi = max(1.0, abs(trace[i, 0]))
+            exc = 0.0
+            for j in range(i + 1, k):
+                e = max(abs(trace[j, 0] - trace[i, 0]) / pi,
+                        abs(trace[j, 1] - trace[i, 1]) / trace[i, 1],
+                        abs(trace[j, 2] - trace[i, 2]) / am)
+                if e > exc:
+                    exc = e
+            if exc > 0.05:
+                out[nh] = i
+                nh += 1
+    return out[:nh]
+
+
 def _amplitude(disc: Discretisation, y: np.ndarray) -> float:
-    U = disc.nodes_of(y)
-    dev = U - disc.mesh.node_weights @ U
-    return math.sqrt(float((disc.mesh.node_weights[:, None] * dev * dev).sum()))
+    """The L2 size of the orbit about its mean, sqrt(int_0^1 |u - mean u|^2) (node
+    quadrature)."""
+    return _l2_deviation(np.ascontiguousarray(disc.nodes_of(y)), disc.mesh.node_weights)
+
+
+@numba.njit(cache=True)
+def _l2_deviation(U: np.ndarray, w: np.ndarray) -> float:  # pragma: no cover - compiled
+    """sqrt(sum_i w_i |U_i - sum_j w_j U_j|^2) of node values U (nodes, n), weights w."""
+    nn, n = U.shape
+    mean = np.zeros(n)
+    for i in range(nn):
+        for c in range(n):
+            mean[c] += w[i] * U[i, c]
+    s = 0.0
+    for i in range(nn):
+        for c in range(n):
+            d = U[i, c] - mean[c]
+            s += w[i] * d * d
+    return math.sqrt(s)
 
 
 def _multipliers(disc: Discretisation, DF) -> np.ndarray:
@@ -411,7 +459,8 @@ def _run(problem: ODEProblem, disc: Discretisation, y0: np.ndarray, t0: np.ndarr
         mu = _multipliers(disc, DF)
         if st.ref_mult is not None:
             mu = match_eigenvalues(st.ref_mult, mu)
-        return _cycle_tests(mu, t[-1]), {"mu": mu, "tau": disc.mesh.tau.copy()}
+        # (the mesh's own array: a mesh is never changed after it is made)
+        return _cycle_tests(mu, t[-1]), {"mu": mu, "tau": disc.mesh.tau}
 
     def accept(y, DF):
         st.steps += 1
@@ -429,9 +478,9 @@ def _run(problem: ODEProblem, disc: Discretisation, y0: np.ndarray, t0: np.ndarr
         return disc.transferred(v, st.extra["old_mesh"])
 
     def on_accept(pt):
-        if pt.aux.get("tau") is None or not np.array_equal(pt.aux["tau"], disc.mesh.tau):
+        if pt.aux.get("tau") is not disc.mesh.tau:
             pt.aux.pop("amps", None)             # of the orbit before its re-meshing
-        pt.aux["tau"] = disc.mesh.tau.copy()   # the mesh of pt.y (adapted in accept)
+        pt.aux["tau"] = disc.mesh.tau          # the mesh of pt.y (adapted in accept)
         st.ref_mult = pt.aux["mu"]
         disc.set_reference(pt.y)
         amp = _amplitude(disc, pt.y)
@@ -471,24 +520,8 @@ def _run(problem: ODEProblem, disc: Discretisation, y0: np.ndarray, t0: np.ndarr
         t_par = float(pt.t[-1] / max(_wnorm(pt.t, w), 1e-300))
         cur = (float(pt.y[-1]), float(pt.y[-2]), amp, t_par)
         if k > 8:
+            hit = _returns_to(trace, k, cur[0], cur[1], cur[2], cur[3], st.max_amp)
             old = trace[:k - 6]
-            d_par = np.abs(old[:, 0] - cur[0]) / max(1.0, abs(cur[0]))
-            d_T = np.abs(old[:, 1] - cur[1]) / cur[1]
-            d_amp = np.abs(old[:, 2] - cur[2]) / max(st.max_amp, 1e-300)
-            same_way = (old[:, 3] * cur[3] > 0) & (np.abs(cur[3]) > 0.05)
-            hit = np.where((d_par < 5e-3) & (d_T < 5e-3) & (d_amp < 5e-3) & same_way)[0]
-            # ... and only if the branch went far from that point in between
-            arr = trace[:k]
-            far = []
-            for i in hit:
-                later = arr[i + 1:]
-                exc = np.max(np.maximum.reduce([
-                    np.abs(later[:, 0] - arr[i, 0]) / max(1.0, abs(arr[i, 0])),
-                    np.abs(later[:, 1] - arr[i, 1]) / arr[i, 1],
-                    np.abs(later[:, 2] - arr[i, 2]) / max(st.max_amp, 1e-300)]))
-                if exc > 0.05:
-                    far.append(i)
-            hit = np.array(far, dtype=int)
             if hit.size and not st.hopf_end:
                 st.stop_reason = ("the branch closed on itself (isola)" if hit[0] == 0 and
                                   not from_hopf else
@@ -645,7 +678,7 @@ def _assemble(problem: ODEProblem, disc: Discretisation, res: PALCResult, st: _S
     mults = np.take_along_axis(MU, np.argsort(-np.abs(MU), axis=1), axis=1)
     params = [float(pt.y[-1]) for pt in pts]
     periods = [float(pt.y[-2]) for pt in pts]
-    meshes = [np.asarray(pt.aux["tau"], dtype=float) for pt in pts]
+    meshes = [np.array(pt.aux["tau"], dtype=float) for pt in pts]
     profs = [pt.y[:-2].reshape(-1, n) for pt in pts]
     specials: list[SpecialPoint] = []
     if start is not None:
