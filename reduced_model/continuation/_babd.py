@@ -389,7 +389,9 @@ def _piecewise_into(mesh_tau: np.ndarray, U: np.ndarray, tau: np.ndarray, m: int
     n = U.shape[1]
     L = np.empty(m + 1)
     inv = np.empty((m + 1, m + 1))      # 1 / (node_i - node_jj) on the reference interval
+    node = np.empty(m + 1)              # jj / m (once, not per point and factor)
     for i in range(m + 1):
+        node[i] = i / m
         for jj in range(m + 1):
             inv[i, jj] = 1.0 / (i / m - jj / m) if jj != i else 0.0
     for q in range(P):
@@ -408,7 +410,7 @@ def _piecewise_into(mesh_tau: np.ndarray, U: np.ndarray, tau: np.ndarray, m: int
             v = 1.0
             for jj in range(m + 1):
                 if jj != i:
-                    v *= (s - jj / m) * inv[i, jj]
+                    v *= (s - node[jj]) * inv[i, jj]
             L[i] = v
         for i in range(m + 1):
             row = j * m + i
