@@ -153,6 +153,21 @@ def test_eigenvalue_matching_fast_path_is_the_optimal_assignment() -> None:
     assert 100 < fast < 300                        # both paths were taken
 
 
+def test_inverse_quadratic_interpolation_of_the_event_location() -> None:
+    # palc._iqi: exact where s is a quadratic function of the test value g; nan where it
+    # cannot be formed (no third point, two equal values), so that the secant step is taken
+    from reduced_model.continuation.palc import _iqi
+
+    def s_of(g):
+        return 0.7 - 0.3 * g + 0.05 * g * g      # s(0) = 0.7
+
+    pts = [(s_of(g), g) for g in (-1.3, 0.4, 2.1)]
+    (a, fa), (b, fb), third = pts
+    assert abs(_iqi(a, fa, b, fb, third) - 0.7) < 1e-14
+    assert math.isnan(_iqi(a, fa, b, fb, None))
+    assert math.isnan(_iqi(a, fa, b, fb, (0.2, fa)))
+
+
 def _coll_rows(CJ, per_left) -> sps.csr_matrix:
     """Collocation rows and the rows v_N + per_left v_0, as a sparse matrix (nu x nu)."""
     n, N, m = CJ.n, CJ.N, CJ.m

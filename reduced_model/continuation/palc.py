@@ -628,13 +628,30 @@ def _detect(prob: PALCProblem, settings: ContinuationSettings, pts: list[PALCPoi
         name = prob.test_names[i]
         if prob.skip_event is not None and prob.skip_event(name, names, pts, new):
             continue
-        ev = _locate(prob, settings, prev, new, i, name, len(pts))
+        before = pts[-2] if len(pts) > 1 else None
+        ev = _locate(prob, settings, prev, new, i, name, len(pts), before)
         events.append(ev)
 
 
+def _iqi(a: float, fa: float, b: float, fb: float,
+         third: tuple[float, float] | None) -> float:
+    """The zero of the inverse quadratic interpolant through (a, fa), (b, fb) and ``third``;
+    nan without a third point or with two equal values."""
+    if third is None:
+        return math.nan
+    c, fc = third
+    if fa == fb or fa == fc or fb == fc or not math.isfinite(fc):
+        return math.nan
+    return (a * fb * fc / ((fa - fb) * (fa - fc)) + b * fa * fc / ((fb - fa) * (fb - fc))
+            + c * fa * fb / ((fc - fa) * (fc - fb)))
+
+
 def _locate(prob: PALCProblem, settings: ContinuationSettings, prev: PALCPoint, new: PALCPoint,
-            i: int, name: str, index: int) -> PALCEvent:
-    """Illinois iteration on the step length s in (0, new.ds) for test i = 0.
+            i: int, name: str, index: int, before: PALCPoint | None = None) -> PALCEvent:
+    """Zero of test i on the step length s in (0, new.ds): inverse quadratic interpolation
+    through the bracket and a third point (the bracket end last replaced; at first the point
+    ``before`` prev, at s = -prev.ds) where it falls inside the bracket, the Illinois secant
+    step otherwise.
 
     The correctors of the location may take twice the Newton iterations of a step: they start
     from the previous point along its tangent, which can be a poorer guess than the step's own
@@ -655,10 +672,16 @@ def _locate(prob: PALCProblem, settings: ContinuationSettings, prev: PALCPoint, 
     side = 0
     converged = False
     DF_last = None
+    third = None                     # (s, true test value) of a third point, if any
+    if (before is not None and before.tests.size > i and math.isfinite(before.tests[i])
+            and prev.ds > 0.0):
+        third = (-prev.ds, float(before.tests[i]))
     for _ in range(settings.max_location_iter):
-        s = (s_lo * f_hi - s_hi * f_lo) / (f_hi - f_lo) if f_hi != f_lo else 0.5 * (s_lo + s_hi)
+        s = _iqi(s_lo, g_lo, s_hi, g_hi, third)
         if not (s_lo < s < s_hi):
-            s = 0.5 * (s_lo + s_hi)
+            s = (s_lo * f_hi - s_hi * f_lo) / (f_hi - f_lo) if f_hi != f_lo else 0.5 * (s_lo + s_hi)
+            if not (s_lo < s < s_hi):
+                s = 0.5 * (s_lo + s_hi)
         try:
             y, DF, nit, _, _ = _correct(prob, prev.y + s * prev.t, prev.y, prev.t, s, settings,
                                         chord=DF_last)
@@ -676,11 +699,13 @@ def _locate(prob: PALCProblem, settings: ContinuationSettings, prev: PALCPoint, 
         if abs(val) < best_val:
             best, best_val = pt, abs(val)
         if np.sign(val) == np.sign(f_lo):
+            third = (s_lo, g_lo)
             s_lo, f_lo, g_lo = s, val, val
             if side == -1:
                 f_hi *= 0.5
             side = -1
         else:
+            third = (s_hi, g_hi)
             s_hi, f_hi, g_hi = s, val, val
             if side == 1:
                 f_lo *= 0.5

@@ -118,7 +118,8 @@ class ContinuationSettings:
     grow, shrink : float
         Step growth after an easy step (<= 3 Newton iterations) and shrink after a failure.
     locate_tol : float
-        Events are located until the step-length bracket is below this fraction of ds.
+        Events are located until the step-length bracket, or the iterate's distance from the
+        zero estimated by the secant through the bracket, is below this fraction of ds.
     max_location_iter : int
         Iterations of the event location.
     ntst : int
