@@ -1100,7 +1100,7 @@ def _tsolve(LU1, piv1, Zs, beta, LU2, piv2, gamma, SN, BmN, LUf, pivf, R, Pz,
     return Y
 
 
-@numba.njit(cache=True)
+@numba.njit(cache=True, fastmath=True)
 def babd_factor_monodromy(LU1: np.ndarray, n: int) -> np.ndarray:  # pragma: no cover
     """Monodromy matrix G_(N-1) ... G_0 from the condensed interval equations of the
     factorisation, G_j = -S_R,j^-1 S_L,j (the same transfer matrices as
@@ -1112,20 +1112,25 @@ def babd_factor_monodromy(LU1: np.ndarray, n: int) -> np.ndarray:  # pragma: no 
     A = np.empty((n, 2 * n))       # [S_R | S_L M]: G M = -S_R^-1 (S_L M)
     piv = np.zeros(n, dtype=np.int64)
     for j in range(N):
+        L = LU1[j]
         for r in range(n):
+            row = L[k + r]
             for c in range(n):
-                A[r, c] = LU1[j, k + r, k + n + c]
-                s = 0.0
-                for t in range(n):
-                    s += LU1[j, k + r, k + t] * M[t, c]
-                A[r, n + c] = s
+                A[r, c] = row[k + n + c]
+                A[r, n + c] = 0.0
+            for t in range(n):      # S_L M row by row: independent updates, no chains
+                lt = row[k + t]
+                Mt = M[t]
+                for c in range(n):
+                    A[r, n + c] += lt * Mt[c]
         _lu_partial(A, n, piv)
-        for c in range(n):
-            for i in range(n - 1, -1, -1):
+        for i in range(n - 1, -1, -1):
+            inv = 1.0 / A[i, i]
+            for c in range(n):
                 s = A[i, n + c]
                 for t in range(i + 1, n):
                     s -= A[i, t] * Mn[t, c]
-                Mn[i, c] = s / A[i, i]
+                Mn[i, c] = s * inv
         for r in range(n):
             for c in range(n):
                 M[r, c] = -Mn[r, c]
