@@ -424,6 +424,19 @@ def test_interrupt_inside_compiled_code_is_recognised() -> None:
             raise RuntimeError("Error in Python USER FUNCTION") from ki
     except RuntimeError as exc:
         assert is_interrupt(exc)
+    # ... also through a SystemError in between (the tyre's user function: Python reports
+    # "returned a result with an exception set", Exudyn raises its ModelError from that)
+    try:
+        try:
+            try:
+                raise KeyboardInterrupt
+            except KeyboardInterrupt as ki:
+                raise SystemError("<function lambda_rate> returned a result with an "
+                                  "exception set") from ki
+        except SystemError as se:
+            raise RuntimeError("Error in Python USER FUNCTION") from se
+    except RuntimeError as exc:
+        assert is_interrupt(exc)
     try:
         try:
             raise KeyboardInterrupt

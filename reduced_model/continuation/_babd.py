@@ -456,15 +456,13 @@ def collocation_system(Dc: np.ndarray, Lc: np.ndarray, h: np.ndarray, T: float, 
     N = h.shape[0]
     m = Lc.shape[0]
     n = U.shape[1]
-    ph = 0.0
+    collocation_residual(h, T, U, duc, f, uc, wref, F)
     for j in range(N):
         hT = h[j] * T
         for k in range(m):
             p = j * m + k
             for r in range(n):
                 row = k * n + r
-                F[p * n + r] = duc[p, r] - hT * f[p, r]
-                ph += wref[p, r] * uc[p, r]
                 for i in range(m + 1):
                     lc = hT * Lc[k, i]
                     base = i * n
@@ -473,19 +471,14 @@ def collocation_system(Dc: np.ndarray, Lc: np.ndarray, h: np.ndarray, T: float, 
                     C[j, row, base + r] += Dc[k, i]
                 Cz[j, row, 0] = -h[j] * f[p, r]
                 Cz[j, row, 1] = -hT * fa[p, r]
-    nc = N * m * n
-    last = N * m
-    for r in range(n):
-        F[nc + r] = U[last, r] - U[0, r]
-    F[nc + n] = ph
 
 
 @numba.njit(cache=True)
 def collocation_residual(h: np.ndarray, T: float, U: np.ndarray, duc: np.ndarray,
                          f: np.ndarray, uc: np.ndarray, wref: np.ndarray,
                          F: np.ndarray) -> None:  # pragma: no cover - compiled
-    """The residual part of :func:`collocation_system` alone (the same arithmetic, so that
-    the residual of a chord iteration is that of a Jacobian evaluation at the same point)."""
+    """The residual part of :func:`collocation_system` (which calls it: the residual of a
+    chord iteration is that of a Jacobian evaluation at the same point)."""
     N = h.shape[0]
     n = U.shape[1]
     m = duc.shape[0] // N

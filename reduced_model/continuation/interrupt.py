@@ -75,17 +75,23 @@ def is_interrupt(exc: BaseException | None) -> bool:
     bool
         True for a :class:`KeyboardInterrupt`; for a :class:`SystemError` whose cause or
         context chain holds one (what a numba dispatcher raises when SIGINT lands inside it);
-        and for any exception raised explicitly *from* one (what an extension raises when
-        SIGINT lands in a Python callback it runs, e.g. Exudyn's ``ModelError`` from a user
-        function).
+        and for any exception raised explicitly *from* one, directly or through a chain of
+        explicit causes (what an extension raises when SIGINT lands in a Python callback it
+        runs: Exudyn's ``ModelError`` from the ``SystemError`` "returned a result with an
+        exception set" from the KeyboardInterrupt in a user function).
     """
     if isinstance(exc, KeyboardInterrupt):
         return True
-    if isinstance(getattr(exc, "__cause__", None), KeyboardInterrupt):
-        return True
+    seen: set[int] = set()
+    e = getattr(exc, "__cause__", None)
+    while e is not None and id(e) not in seen:
+        if isinstance(e, KeyboardInterrupt):
+            return True
+        seen.add(id(e))
+        e = e.__cause__
     if not isinstance(exc, SystemError):
         return False
-    seen: set[int] = set()
+    seen = set()
     e: BaseException | None = exc
     while e is not None and id(e) not in seen:
         if isinstance(e, KeyboardInterrupt):

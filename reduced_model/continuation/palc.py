@@ -10,9 +10,11 @@ with W a diagonal weight (so that states, periods and parameters of different un
 arclength sensibly); a problem that also gives its residual alone is corrected by the
 Newton-chord method instead (one Jacobian per step, at the prediction; see :func:`_correct`).
 The step adapts to the Newton iteration count and is halved after a failure. After every
-accepted step, user test functions are evaluated; a sign change is located by the
-secant-bisection (Illinois) method on the step length, re-solving the corrector from the
-previous point, and reported as an event.
+accepted step, user test functions are evaluated; a sign change is located on the step
+length (inverse quadratic interpolation where it stays inside the bracket, Illinois secant
+steps otherwise), re-solving the corrector from the previous point, and reported as an event.
+A step that leaves the parameter window is replaced by one corrector with the parameter fixed
+on the boundary.
 
 The driver is model-agnostic: it only sees callables (residual/Jacobian, bordered linear
 solve, test functions). It keeps every accepted point when it stops - at the end of the
