@@ -34,10 +34,12 @@ def settings(**kw):
     return ContinuationSettings(**kw)
 
 
-def equilibria(prob, x0: np.ndarray, p: np.ndarray, param: str, **kw):
-    """The equilibrium branch (with its Hopf points located)."""
+def equilibria(prob, x0: np.ndarray, p: np.ndarray, param: str, labels: bool = True, **kw):
+    """The equilibrium branch (with its Hopf points located; ``labels=False``: without the
+    problem's mode labels of each Hopf point, the work AUTO does)."""
     if _continuation is not None:
-        return _continuation(prob, np.asarray(x0, float), p, param, settings=settings(**kw))
+        return _continuation(prob, np.asarray(x0, float), p, param, settings=settings(**kw),
+                             labels=labels)
     from reduced_model.continuation import continue_equilibria  # pragma: no cover
     return continue_equilibria(prob, x0, p, param, settings=settings(**kw))
 

@@ -36,7 +36,10 @@ measure) of the continuation runs only: for AUTO the AUTO executable (one proces
 started by this script, constants and restart files already written); for the project the
 calls of ``continuation`` (equilibria; cycles from the located Hopf point) after a
 warm-up call (numba compilation excluded). Code generation and compilation of the AUTO
-equations file and the numba warm-up are one-off costs and are reported separately. Each
+equations file and the numba warm-up are one-off costs and are reported separately. The
+project's straight-rolling run is timed twice: as the users run it (with each Hopf point's
+mode labels) and without the labels (``equilibria_unlabelled``, compared with AUTO's run,
+which has none; not in the total). Each
 timing is the best of ``--repeat`` runs (the shipped bifpy build is timed once unless
 ``--shipped-repeat`` says otherwise: it is tens of times slower).
 
@@ -517,8 +520,9 @@ def project_sequence(ntst: int, ncol: int, repeat: int) -> dict:
     cont = dict(ds=DS, ds_max=DS_MAX, p_min=V_MIN, p_max=V_MAX, max_steps=3000)
     cyc = dict(ds=DS, ds_max=DS_MAX, p_min=V_MIN, p_max=V_MAX, max_steps=800)
 
-    def equilibria():
-        return eq_branch(prob, np.zeros(7), prob.with_values(V=V_MIN, Fz=FZ), "V", **cont)
+    def equilibria(labels=True):
+        return eq_branch(prob, np.zeros(7), prob.with_values(V=V_MIN, Fz=FZ), "V",
+                         labels=labels, **cont)
 
     def located(v0):
         p = prob.with_values(V=v0, Fz=FZ)
@@ -554,6 +558,9 @@ def project_sequence(ntst: int, ncol: int, repeat: int) -> dict:
     warm = time.perf_counter() - t0
     times = {}
     times["equilibria"], eq = best(equilibria, "equilibria")
+    # the same run without the mode labels of the Hopf points (AUTO computes none); not part
+    # of the total
+    t_unlab, _ = best(lambda: equilibria(False), "equilibria_unlabelled")
     hopf = [{"v": d["v"], "period": d["period"]} for d in special_points(eq) if d["type"] == "H"]
     branches = {}
     for name, start in starts.items():
@@ -572,7 +579,8 @@ def project_sequence(ntst: int, ncol: int, repeat: int) -> dict:
                           "end_hopf_v": sps[-1]["v"] if sps[-1]["type"] == "H" else None,
                           "n_points": len(br.param)}
     times["total"] = sum(times.values())
-    cpu["total"] = sum(cpu.values())
+    cpu["total"] = sum(v for k, v in cpu.items() if k != "equilibria_unlabelled")
+    times["equilibria_unlabelled"] = t_unlab
     return {"hopf": hopf, "branches": branches, "times_s": times, "cpu_times_s": cpu,
             "warmup_s": warm}
 
@@ -627,6 +635,11 @@ def compare(proj: dict, au: dict) -> list[dict]:
 
 def fmt(v, p=6):
     return "-" if v is None else f"{v:.{p}f}"
+
+
+#: The AUTO timing a project timing is compared with, where the keys differ (the unlabelled
+#: straight-rolling run against AUTO's, which has no labels either).
+AUTO_KEY = {"equilibria_unlabelled": "equilibria"}
 
 
 def main() -> None:
@@ -707,16 +720,18 @@ def main() -> None:
               " ".join(f"{'AUTO ' + n:>13s}" for n in autos) + "  ratio project/AUTO-O2")
         for k in proj["times_s"]:
             pa = proj["times_s"][k]
-            cols = " ".join(f"{autos[n]['times_s'].get(k, math.nan):13.3f}" for n in autos)
-            ao = autos["o2"]["times_s"].get(k)
+            ka = AUTO_KEY.get(k, k)
+            cols = " ".join(f"{autos[n]['times_s'].get(ka, math.nan):13.3f}" for n in autos)
+            ao = autos["o2"]["times_s"].get(ka)
             ratio = f"{pa / ao:.2f}" if ao else "-"
             print(f"{k:22s} {pa:9.3f} {cols}  {ratio}")
         print(f"\n{'CPU time [s]':22s} {'project':>9s} " +
               " ".join(f"{'AUTO ' + n:>13s}" for n in autos) + "  ratio project/AUTO-O2")
         for k in proj["cpu_times_s"]:
             pa = proj["cpu_times_s"][k]
-            cols = " ".join(f"{autos[n]['cpu_times_s'].get(k, math.nan):13.3f}" for n in autos)
-            ao = autos["o2"]["cpu_times_s"].get(k)
+            ka = AUTO_KEY.get(k, k)
+            cols = " ".join(f"{autos[n]['cpu_times_s'].get(ka, math.nan):13.3f}" for n in autos)
+            ao = autos["o2"]["cpu_times_s"].get(ka)
             ratio = f"{pa / ao:.2f}" if ao else "-"
             print(f"{k:22s} {pa:9.3f} {cols}  {ratio}")
         for n in autos:
