@@ -202,8 +202,7 @@ def equilibrium_branch(problem: ODEProblem, x0: np.ndarray, p: np.ndarray, param
     def residual_jacobian(y: np.ndarray):
         x, q = unpack(y)
         problem.check_parameters(q)
-        F, J = problem.f_fx(x[None, :], q)
-        Fp = problem.fp(x[None, :], q, ip)
+        F, J, Fp = problem.f_fx_fp(x[None, :], q, ip)      # (one model call where it can)
         return F[0], np.hstack([J[0], Fp[0][:, None]])
 
     w = np.ones(n + 1)
