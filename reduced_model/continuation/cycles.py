@@ -521,12 +521,11 @@ def _run(problem: ODEProblem, disc: Discretisation, y0: np.ndarray, t0: np.ndarr
         cur = (float(pt.y[-1]), float(pt.y[-2]), amp, t_par)
         if k > 8:
             hit = _returns_to(trace, k, cur[0], cur[1], cur[2], cur[3], st.max_amp)
-            old = trace[:k - 6]
             if hit.size and not st.hopf_end:
                 st.stop_reason = ("the branch closed on itself (isola)" if hit[0] == 0 and
                                   not from_hopf else
                                   f"the branch returned to an earlier point (at {label} = "
-                                  f"{old[hit[0], 0]:.6g}): a closed loop")
+                                  f"{trace[hit[0], 0]:.6g}): a closed loop")
                 st.closed = True
                 st.extra["closed_on"] = int(hit[0])
         trace[k] = cur

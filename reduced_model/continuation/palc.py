@@ -209,9 +209,8 @@ def _correct(prob: PALCProblem, y_pred: np.ndarray, y_prev: np.ndarray, t_prev: 
     ``reach``, for a border row that is not the arclength's); with ``strict`` the chord
     iterations go on until the update itself, not only the estimated error, is below
     ``_CHORD_ERROR`` x the tolerance (one iteration more, for a point that ends a branch).
-    Otherwise -
-    and without ``prob.residual`` - Newton's method from the prediction (reusing the
-    Jacobian already evaluated there), so that a hard step is corrected exactly as before.
+    Otherwise - and without ``prob.residual`` - Newton's method from the prediction (reusing
+    the Jacobian already evaluated there), so that a hard step is corrected exactly as before.
 
     Returns
     -------
