@@ -65,15 +65,8 @@ def rotate(axis: np.ndarray, theta: np.ndarray, x: np.ndarray) -> np.ndarray:
 def _rodrigues(v: np.ndarray, th: np.ndarray, x: np.ndarray) -> np.ndarray:  # pragma: no cover
     """x c + (v x x) s + v (v . x) (1 - c) for each row of x (P, 3) and angle th (P,)."""
     out = np.empty_like(x)
-    v0, v1, v2 = v[0], v[1], v[2]
     for i in range(x.shape[0]):
-        c = math.cos(th[i])
-        s = math.sin(th[i])
-        x0, x1, x2 = x[i, 0], x[i, 1], x[i, 2]
-        d = (v0 * x0 + v1 * x1 + v2 * x2) * (1.0 - c)
-        out[i, 0] = x0 * c + (v1 * x2 - v2 * x1) * s + v0 * d
-        out[i, 1] = x1 * c + (v2 * x0 - v0 * x2) * s + v1 * d
-        out[i, 2] = x2 * c + (v0 * x1 - v1 * x0) * s + v2 * d
+        _rotate3(v, th[i], x[i], out[i])
     return out
 
 
@@ -109,7 +102,7 @@ def _deflections(q0: np.ndarray, qb: np.ndarray, ud: np.ndarray, ub: np.ndarray,
 @numba.njit(cache=True)
 def _rotate3(v: np.ndarray, th: float, x: np.ndarray,
              out: np.ndarray) -> None:  # pragma: no cover - compiled
-    """out = x rotated by th about the unit vector v (the formula of :func:`_rodrigues`)."""
+    """out = x rotated by th about the unit vector v (Rodrigues' formula)."""
     c = math.cos(th)
     s = math.sin(th)
     x0, x1, x2 = x[0], x[1], x[2]

@@ -406,44 +406,28 @@ def test_interrupted_path(capsys, tmp_path: Path) -> None:
 def test_interrupt_inside_compiled_code_is_recognised() -> None:
     from reduced_model.continuation.interrupt import InterruptScope, check, is_interrupt
 
-    try:
-        try:
-            raise KeyboardInterrupt
-        except KeyboardInterrupt as ki:
-            raise SystemError("CPUDispatcher(<function dopri5>) returned a result with an "
-                              "exception set") from ki
-    except SystemError as exc:
-        assert is_interrupt(exc)
+    def chained(*excs: BaseException, explicit: bool = True) -> BaseException:
+        # the last exception, raised from (or, explicit=False, while handling) the one before
+        for prev, nxt in zip(excs, excs[1:]):
+            if explicit:
+                nxt.__cause__ = prev
+            else:
+                nxt.__context__ = prev
+        return excs[-1]
+
+    dispatcher = "CPUDispatcher(<function dopri5>) returned a result with an exception set"
+    assert is_interrupt(chained(KeyboardInterrupt(), SystemError(dispatcher)))
     assert not is_interrupt(SystemError("unrelated")) and not is_interrupt(ValueError())
     # an extension that runs a Python callback (Exudyn's user functions) raises its own
     # error *from* the interrupt; an error merely raised while one was handled is not one
-    try:
-        try:
-            raise KeyboardInterrupt
-        except KeyboardInterrupt as ki:
-            raise RuntimeError("Error in Python USER FUNCTION") from ki
-    except RuntimeError as exc:
-        assert is_interrupt(exc)
+    user = "Error in Python USER FUNCTION"
+    assert is_interrupt(chained(KeyboardInterrupt(), RuntimeError(user)))
     # ... also through a SystemError in between (the tyre's user function: Python reports
     # "returned a result with an exception set", Exudyn raises its ModelError from that)
-    try:
-        try:
-            try:
-                raise KeyboardInterrupt
-            except KeyboardInterrupt as ki:
-                raise SystemError("<function lambda_rate> returned a result with an "
-                                  "exception set") from ki
-        except SystemError as se:
-            raise RuntimeError("Error in Python USER FUNCTION") from se
-    except RuntimeError as exc:
-        assert is_interrupt(exc)
-    try:
-        try:
-            raise KeyboardInterrupt
-        except KeyboardInterrupt:
-            raise RuntimeError("a later failure")
-    except RuntimeError as exc:
-        assert not is_interrupt(exc)
+    assert is_interrupt(chained(KeyboardInterrupt(), SystemError(
+        "<function lambda_rate> returned a result with an exception set"), RuntimeError(user)))
+    assert not is_interrupt(chained(KeyboardInterrupt(), RuntimeError("a later failure"),
+                                    explicit=False))
     with InterruptScope() as scope:
         check()                                   # nothing happened yet
         with pytest.raises(KeyboardInterrupt):

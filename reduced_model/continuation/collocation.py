@@ -377,12 +377,7 @@ class Discretisation:
         comparing the row again; the engine does not change them in place while it keeps a
         Jacobian (the weights change only when the mesh is adapted, after which every
         Jacobian is evaluated anew)."""
-        row = DF._row_of
-        if row is not None and row[0] is t and row[1] is w and DF._fac is not None:
-            return DF._fac.solve(rhs)
-        out = DF.solve_bordered(w * t, rhs)
-        DF._row_of = (t, w)
-        return out
+        return DF.solve_weighted_row(t, w, rhs)
 
     def monodromy(self, DF: "CollocationJacobian") -> np.ndarray:
         """Monodromy matrix of the orbit at which DF was evaluated."""
@@ -532,6 +527,17 @@ class CollocationJacobian:
         """Solve [J; brow^T] z = rhs (brow: an extra full row, e.g. the arclength row);
         rhs (size,) or (size, p)."""
         return self.factorise(brow).solve(rhs)
+
+    def solve_weighted_row(self, t: np.ndarray, w: np.ndarray, rhs: np.ndarray) -> np.ndarray:
+        """Solve [J; (w t)^T] z = rhs; the kept factors are used without forming and comparing
+        the row again when t and w are the very arrays of the last such solve (see
+        :meth:`Discretisation.solve_bordered`)."""
+        row = self._row_of
+        if row is not None and row[0] is t and row[1] is w and self._fac is not None:
+            return self._fac.solve(rhs)
+        out = self.solve_bordered(w * t, rhs)
+        self._row_of = (t, w)
+        return out
 
     def solve_bordered_transpose(self, brow: np.ndarray, rhs: np.ndarray) -> np.ndarray:
         """Solve [J; brow^T]^T z = rhs."""

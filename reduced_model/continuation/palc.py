@@ -235,6 +235,7 @@ def _correct(prob: PALCProblem, y_pred: np.ndarray, y_prev: np.ndarray, t_prev: 
             return out
     y = y_pred.copy()
     w = prob.weights
+    sw = np.sqrt(w)
     upd = math.inf
     for it in range(1, settings.newton_max_iter + 1):
         if first is not None:
@@ -245,12 +246,10 @@ def _correct(prob: PALCProblem, y_pred: np.ndarray, y_prev: np.ndarray, t_prev: 
             raise ConvergenceError("non-finite residual")
         arc = float(np.sum(w * t_prev * (y - y_prev)) - ds)
         dy = prob.solve(DF, t_prev, -np.append(F, arc))
-        y = y + dy
-        upd = float((np.abs(dy) * np.sqrt(w)).max())
+        upd, rel = _chord_update(y, dy, sw)             # y += dy
         if not math.isfinite(upd):
             raise ConvergenceError("non-finite Newton update")
-        # converged in the weighted norm and, component by component, to 100 x the tolerance
-        if _small(dy, y, upd, settings.newton_tol):
+        if _small(upd, rel, settings.newton_tol):
             if not prob.reuse_jacobian:
                 F, DF = prob.residual_jacobian(y)
                 return y, DF, it, upd, True
@@ -261,10 +260,10 @@ def _correct(prob: PALCProblem, y_pred: np.ndarray, y_prev: np.ndarray, t_prev: 
                            f"(last update {upd:.2e})")
 
 
-def _small(dy: np.ndarray, y: np.ndarray, upd: float, tol: float) -> bool:
-    """Converged: the update below the tolerance in the weighted norm and, component by
-    component, below 100 x the tolerance."""
-    return upd < tol and float((np.abs(dy) / (1.0 + np.abs(y))).max()) < 100 * tol
+def _small(upd: float, rel: float, tol: float) -> bool:
+    """Converged: the update below the tolerance in the weighted norm (``upd``) and, component
+    by component relative to 1 + |y| (``rel``, see :func:`_chord_update`), below 100 x it."""
+    return upd < tol and rel < 100 * tol
 
 
 def _newton_chord(prob: PALCProblem, y_pred: np.ndarray, y_prev: np.ndarray,
@@ -291,7 +290,7 @@ def _newton_chord(prob: PALCProblem, y_pred: np.ndarray, y_prev: np.ndarray,
         if not math.isfinite(upd):
             return None
         if it == 1:
-            if upd < tol and rel < 100 * tol:   # Newton's own stop after one update (_small)
+            if _small(upd, rel, tol):           # Newton's own stop after one update
                 return _at(prob, y, 1, upd)
         else:
             rate = upd / updates[-1]
@@ -303,7 +302,7 @@ def _newton_chord(prob: PALCProblem, y_pred: np.ndarray, y_prev: np.ndarray,
             # _CHORD_ERROR x the tolerance, the iterate is as accurate as Newton's final one
             left = rate / (1.0 - rate)
             if (upd < (_CHORD_ERROR if strict else 100) * tol
-                    and upd * left < _CHORD_ERROR * tol and rel * left < 100 * _CHORD_ERROR * tol):
+                    and _small(upd * left, rel * left, _CHORD_ERROR * tol)):
                 if _wnorm(y - y_pred, w) > (abs(ds) if reach is None else reach):
                     return None                 # converged, but far from the prediction
                 return _at(prob, y, min(it, _newton_count(updates + [upd], tol)), upd)
