@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import os
+import signal
 
 import matplotlib
 import pytest
@@ -26,3 +27,16 @@ def sys_mu0() -> MLGSystem:
 @pytest.fixture(scope="session")
 def sys_mu24() -> MLGSystem:
     return MLGSystem(Parameters(mu=24.0))
+
+
+@pytest.fixture(autouse=True, scope="session")
+def _python_sigint_handler():
+    """Python's KeyboardInterrupt handler for SIGINT during the tests, also where the run
+    inherited SIGINT ignored (a background job of a non-interactive shell): the interrupt tests
+    send SIGINT to this process, and the engine honours an ignored SIGINT."""
+    previous = signal.getsignal(signal.SIGINT)
+    if previous is signal.SIG_IGN:
+        signal.signal(signal.SIGINT, signal.default_int_handler)
+    yield
+    if previous is signal.SIG_IGN:
+        signal.signal(signal.SIGINT, previous)

@@ -239,13 +239,20 @@ def test_saved_results_are_checked(tmp_path: Path) -> None:
 
 
 # ------------------------------------------------------------------------- interruption
+def _default_sigint() -> None:
+    signal.signal(signal.SIGINT, signal.SIG_DFL)
+
+
 class _Process:
     """A CLI process whose stderr is collected while it runs."""
 
     def __init__(self, argv: list[str]) -> None:
         self.t0 = time.perf_counter()
+        # SIGINT at its default in the child even where this run inherited it ignored (a
+        # background job of a non-interactive shell): Python then installs its handler
         self.p = subprocess.Popen([sys.executable, "-m", "mlg_shimmy.cli", *argv],
-                                  stdout=subprocess.PIPE, stderr=subprocess.PIPE)
+                                  stdout=subprocess.PIPE, stderr=subprocess.PIPE,
+                                  preexec_fn=_default_sigint)
         self.err = bytearray()
         self._reader = threading.Thread(target=self._read, daemon=True)
         self._reader.start()
