@@ -30,7 +30,7 @@ from .kernel_layout import IDX_FZ, IDX_MEXT, IDX_V, kernel_vector
 from .parameters import Parameters, validate_operating_point
 
 __all__ = ["MLGSystem", "STATE_NAMES", "N_STATE", "rhs_kernel", "rhs_jac_kernel",
-           "rhs_many_kernel", "rhs_jac_many_kernel"]
+           "rhs_many_kernel", "rhs_jac_many_kernel", "rhs_jac_augmented_kernel"]
 
 #: Names of the seven states, in order.
 STATE_NAMES = ("psi", "delta", "beta", "psi_rate", "delta_rate", "beta_rate", "lambda")
@@ -97,6 +97,21 @@ def rhs_jac_many_kernel(X: np.ndarray, k: np.ndarray, out: np.ndarray, jac: np.n
     """f, df/dx and df/d(V, Fz) at many states X (N, 7)."""
     for i in range(X.shape[0]):
         rhs_jac_kernel(X[i], k, out[i], jac[i], jac_p[i])
+
+
+@numba.njit(cache=True)
+def rhs_jac_augmented_kernel(y: np.ndarray, k: np.ndarray, slot: int, out: np.ndarray,
+                             aug: np.ndarray) -> None:  # pragma: no cover
+    """f and the augmented Jacobian [df/dx | df/dk_slot] at y = (x (7,), k_slot), slot 0 (V)
+    or 1 (Fz): k[slot] is set to y[7] (k is changed in place); out (7,), aug (7, 8)."""
+    k[slot] = y[N_STATE]
+    jac = np.empty((N_STATE, N_STATE))
+    jac_p = np.empty((N_STATE, 2))
+    rhs_jac_kernel(y[:N_STATE], k, out, jac, jac_p)
+    for r in range(N_STATE):
+        for c in range(N_STATE):
+            aug[r, c] = jac[r, c]
+        aug[r, N_STATE] = jac_p[r, slot]
 
 
 def _as_states(x: np.ndarray) -> tuple[np.ndarray, bool]:

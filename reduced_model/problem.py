@@ -11,13 +11,15 @@ from __future__ import annotations
 
 import dataclasses
 import math
+from collections.abc import Callable
 from dataclasses import dataclass
 from typing import Protocol, runtime_checkable
 
 import numpy as np
 
 from .continuation.problem import ODEProblem
-from .equations import MLGSystem, rhs_jac_many_kernel, rhs_many_kernel
+from .equations import (MLGSystem, rhs_jac_augmented_kernel, rhs_jac_many_kernel,
+                        rhs_many_kernel)
 from .errors import ParameterError
 from .parameters import Parameters
 from .dof import dominant_dof_of_mode, dominant_dof_of_orbit, dominant_dofs_of_orbits
@@ -69,6 +71,13 @@ class _KCache:
     k: np.ndarray | None = None
     params: Parameters | None = None
     system: MLGSystem | None = None
+
+
+def _operating_value_allowed(i: int, value: float) -> bool:
+    """Whether V (i = 0) may take ``value`` (finite, > 0), or Fz (i = 1) (finite, >= 0)."""
+    if i == 0:
+        return math.isfinite(value) and value > 0.0
+    return math.isfinite(value) and value >= 0.0
 
 
 def _same_gear(P: np.ndarray) -> bool:
@@ -144,9 +153,9 @@ class MLGProblem(ODEProblem):
     def _k(self, p: np.ndarray) -> np.ndarray:
         k = self._cached(p).k.copy()
         v, fz = float(p[0]), float(p[1])
-        if not (math.isfinite(v) and v > 0.0):
+        if not _operating_value_allowed(0, v):
             raise ParameterError(f"V = {p[0]!r} m/s is outside the allowed range (0, inf) m/s")
-        if not (math.isfinite(fz) and fz >= 0.0):
+        if not _operating_value_allowed(1, fz):
             raise ParameterError(f"Fz = {p[1]!r} N is outside the allowed range [0, inf) N")
         k[0], k[1] = v, fz
         return k
@@ -186,6 +195,33 @@ class MLGProblem(ODEProblem):
         if i > 1:
             return super().fp(X, p, i)
         return self._all(X, p)[2][:, :, i]
+
+    def equilibrium_evaluator(self, p: np.ndarray, i: int
+                              ) -> Callable[[np.ndarray], tuple[np.ndarray, np.ndarray]] | None:
+        """f and [f_x | f_p_i] at y = (x, p_i) in one compiled call, for the continuation in
+        V (i = 0) or Fz (i = 1); None for the other parameters (the generic path).
+
+        The kernel vector of p is built and validated once; each call only sets the
+        continuation parameter in it (and checks its range, raising the ParameterError of
+        :meth:`check_parameters`). Subclasses that change the model's equations must override
+        this (return None) along with :meth:`f` and :meth:`f_fx_fp`.
+        """
+        if i > 1:
+            return None
+        p = np.array(p, dtype=float)
+        k = self._k(p)
+
+        def evaluate(y: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+            if not _operating_value_allowed(i, float(y[-1])):
+                q = p.copy()
+                q[i] = y[-1]
+                self.check_parameters(q)
+            out = np.empty(7)
+            aug = np.empty((7, 8))
+            rhs_jac_augmented_kernel(y, k, i, out, aug)
+            return out, aug
+
+        return evaluate
 
     def observables(self, X: np.ndarray, p: np.ndarray) -> dict[str, np.ndarray]:
         """psi [deg], delta~ and beta~ [mm] (strut-bottom deflections), lambda [mm]."""

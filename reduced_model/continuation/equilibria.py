@@ -19,6 +19,7 @@ from typing import Any
 import numpy as np
 
 from . import interrupt
+from ._equilibrium_kernels import (HOPF_IMAG_REL, all_finite, bordered_solve, point_tests)
 from .branch import BranchMixin
 from .errors import ConvergenceError, ParameterError
 from .interrupt import is_interrupt
@@ -27,6 +28,11 @@ from .palc import PALCProblem, PALCResult, palc
 from .points import EquilibriumPoint, HopfPoint, SpecialPoint
 from .problem import ODEProblem
 from .settings import ContinuationSettings, Status
+
+try:    # the gufunc behind np.linalg.eigvals (NumPy's private module; optional)
+    from numpy.linalg._umath_linalg import eigvals as _GEEV
+except ImportError:  # pragma: no cover - another NumPy layout
+    _GEEV = None
 
 __all__ = ["EquilibriumBranch", "equilibrium_branch", "locate_hopf",
            "first_lyapunov_coefficient", "solve_equilibrium", "make_hopf_point"]
@@ -118,7 +124,7 @@ def match_eigenvalues(ref: np.ndarray, ev: np.ndarray) -> np.ndarray:
 def _hopf_tests(ev: np.ndarray) -> np.ndarray:
     """Per eigenvalue slot: Re(s) for the Im > 0 member of a complex pair, else nan."""
     out = np.full(ev.size, np.nan)
-    cplx = ev.imag > 1e-7 * np.maximum(1.0, np.abs(ev))
+    cplx = ev.imag > HOPF_IMAG_REL * np.maximum(1.0, np.abs(ev))
     out[cplx] = ev.real[cplx]
     return out
 
@@ -194,37 +200,19 @@ def equilibrium_branch(problem: ODEProblem, x0: np.ndarray, p: np.ndarray, param
     if tangent is None:
         x0 = solve_equilibrium(problem, x0, p)
 
-    def unpack(y: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-        q = p.copy()
-        q[ip] = y[n]
-        return y[:n], q
-
-    def residual_jacobian(y: np.ndarray):
-        x, q = unpack(y)
-        problem.check_parameters(q)
-        F, J, Fp = problem.f_fx_fp(x[None, :], q, ip)      # (one model call where it can)
-        return F[0], np.hstack([J[0], Fp[0][:, None]])
-
-    w = np.ones(n + 1)
-
-    def solve(DF, t, rhs):
-        return np.linalg.solve(np.vstack([DF, w * t]), rhs)
-
+    # eigenvalues are tracked by continuity from the last accepted point, so that every
+    # complex pair has its own Hopf test (two crossings in one step are both seen)
     ref: dict = {"ev": None}
-
-    def tests(y, DF, t):
-        # eigenvalues are tracked by continuity from the last accepted point, so that every
-        # complex pair has its own Hopf test (two crossings in one step are both seen)
-        ev = _sorted_eigs(DF[:, :n])
-        if ref["ev"] is not None:
-            ev = match_eigenvalues(ref["ev"], ev)
-        det = np.linalg.det(np.vstack([DF, t]))
-        return np.concatenate([[t[n], det], _hopf_tests(ev)]), ev
+    evaluate = problem.equilibrium_evaluator(p, ip)
+    if evaluate is None:
+        residual_jacobian, solve, tests = _numpy_callables(problem, p, ip, ref)
+    else:
+        residual_jacobian, solve, tests = _compiled_callables(evaluate, n, ref)
 
     def on_accept(pt) -> None:
         ref["ev"] = pt.aux
 
-    prob = PALCProblem(residual_jacobian=residual_jacobian, solve=solve, weights=w,
+    prob = PALCProblem(residual_jacobian=residual_jacobian, solve=solve, weights=np.ones(n + 1),
                        param_index=n, tests=tests, test_names=("LP", "BP") + ("H",) * n,
                        describe=lambda y: problem.describe(param, float(y[n])),
                        on_accept=on_accept)
@@ -253,6 +241,61 @@ def equilibrium_branch(problem: ODEProblem, x0: np.ndarray, p: np.ndarray, param
         res.message = "interrupted by the user while locating the special points"
         return _branch_from_result(problem, res, p, param, ip, n, False, settings,
                                    labels=False)
+
+
+def _numpy_callables(problem: ODEProblem, p: np.ndarray, ip: int, ref: dict):
+    """The corrector's residual/Jacobian, bordered solve and test functions of a branch in
+    parameter ``ip`` through the problem's ``f_fx_fp`` and NumPy (the generic path; arclength
+    weights 1); ``ref["ev"]`` holds the last accepted point's eigenvalues."""
+    n = problem.n
+
+    def residual_jacobian(y: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        q = p.copy()
+        q[ip] = y[n]
+        problem.check_parameters(q)
+        F, J, Fp = problem.f_fx_fp(y[None, :n], q, ip)      # (one model call where it can)
+        return F[0], np.hstack([J[0], Fp[0][:, None]])
+
+    def solve(DF: np.ndarray, t: np.ndarray, rhs: np.ndarray) -> np.ndarray:
+        return np.linalg.solve(np.vstack([DF, t]), rhs)
+
+    def tests(y: np.ndarray, DF: np.ndarray, t: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        ev = _sorted_eigs(DF[:, :n])
+        if ref["ev"] is not None:
+            ev = match_eigenvalues(ref["ev"], ev)
+        det = np.linalg.det(np.vstack([DF, t]))
+        return np.concatenate([[t[n], det], _hopf_tests(ev)]), ev
+
+    return residual_jacobian, solve, tests
+
+
+def _compiled_callables(evaluate, n: int, ref: dict):
+    """The callables of :func:`_numpy_callables` for a problem with an
+    :meth:`~ODEProblem.equilibrium_evaluator`: its evaluations, and the compiled bordered
+    solve, determinant and test functions of :mod:`._equilibrium_kernels` (one call each)."""
+    no_ref = np.empty(0, dtype=complex)
+
+    def tests(y: np.ndarray, DF: np.ndarray, t: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        prev = ref["ev"]
+        values, ev, matched = point_tests(_eigenvalues(DF[:, :n]),
+                                          no_ref if prev is None else prev, DF, t)
+        if not matched:                     # the nearest ones are not a permutation
+            ev = match_eigenvalues(prev, ev)
+            values[2:] = _hopf_tests(ev)
+        return values, ev
+
+    return evaluate, bordered_solve, tests
+
+
+def _eigenvalues(J: np.ndarray) -> np.ndarray:
+    """The eigenvalues (complex) of the real square matrix J: those of ``np.linalg.eigvals``
+    (the same LAPACK call, geev), without its wrapper's per-call checks where J is finite and
+    LAPACK converged (otherwise ``np.linalg.eigvals`` itself, and the error it raises)."""
+    if _GEEV is not None and all_finite(J):
+        ev = _GEEV(J, signature="d->D")
+        if all_finite(ev):
+            return ev
+    return np.linalg.eigvals(J).astype(complex)
 
 
 def _progress_bar(progress: bool, settings: ContinuationSettings, param: str):

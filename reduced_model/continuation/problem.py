@@ -90,6 +90,20 @@ class ODEProblem:
     def check_parameters(self, p: np.ndarray) -> None:
         """Raise :class:`ParameterError` if p is outside the problem's domain."""
 
+    def equilibrium_evaluator(self, p: np.ndarray, i: int
+                              ) -> Callable[[np.ndarray], tuple[np.ndarray, np.ndarray]] | None:
+        """Optional fast evaluation for equilibrium branches in parameter i (default: None, the
+        engine then calls :meth:`f_fx_fp` and :meth:`check_parameters` at every point).
+
+        Returns
+        -------
+        callable or None
+            ``y -> (F (n,), DF (n, n + 1))`` for y = (x, a): F = f(x, q) and DF = [f_x | f_p_i]
+            at q = p with q[i] = a, the same numbers as :meth:`f_fx_fp`, in new arrays;
+            raising :class:`ParameterError` where q is outside the domain.
+        """
+        return None
+
     def observables(self, X: np.ndarray, p: np.ndarray) -> dict[str, np.ndarray]:
         """Named quantities along an orbit or at an equilibrium (default: the states)."""
         return {f"x{i}": X[:, i] for i in range(X.shape[1])}
