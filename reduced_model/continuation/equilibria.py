@@ -388,7 +388,14 @@ def _jac(problem: ODEProblem, x: np.ndarray, p: np.ndarray) -> np.ndarray:
 
 def _dJ(problem: ODEProblem, x: np.ndarray, p: np.ndarray, u: np.ndarray, h: float) -> np.ndarray:
     """Directional derivative of the Jacobian along real u: (J(x+hu) - J(x-hu)) / 2h."""
-    return (_jac(problem, x + h * u, p) - _jac(problem, x - h * u, p)) / (2 * h)
+    return _central_differences(problem.fx(np.stack([x + h * u, x - h * u]), p), h)[0]
+
+
+def _central_differences(J: np.ndarray, h: float) -> np.ndarray:
+    """(J(x + h u_k) - J(x - h u_k)) / 2h for k < K from the Jacobians (2K, n, n) at x + h u_k
+    (first K) and x - h u_k (last K)."""
+    k = J.shape[0] // 2
+    return (J[:k] - J[k:]) / (2 * h)
 
 
 def locate_hopf(problem: ODEProblem, x0: np.ndarray, p: np.ndarray, param: str, *,
@@ -426,10 +433,12 @@ def locate_hopf(problem: ODEProblem, x0: np.ndarray, p: np.ndarray, param: str, 
         q[ip] = z[n]
         return z[:n], q, z[n + 1], z[n + 2:2 * n + 2], z[2 * n + 2:]
 
-    def system(z: np.ndarray) -> np.ndarray:
+    def system(z: np.ndarray, Jx: np.ndarray | None = None) -> np.ndarray:
+        # (Jx: f_x at z's state and parameter, where already evaluated)
         x, q, om, vr, vi = unpack(z)
         f = problem.f(x[None, :], q)[0]
-        Jx = _jac(problem, x, q)
+        if Jx is None:
+            Jx = _jac(problem, x, q)
         return np.concatenate([f, Jx @ vr + om * vi, Jx @ vi - om * vr, [c @ vr - 1.0, c @ vi]])
 
     res = math.inf
@@ -455,10 +464,14 @@ def locate_hopf(problem: ODEProblem, x0: np.ndarray, p: np.ndarray, param: str, 
 
 def _hopf_newton(problem: ODEProblem, z: np.ndarray, unpack, system, n: int, ip: int,
                  c: np.ndarray, scale_x: float, tol: float, max_iter: int) -> np.ndarray:
-    """Newton iterations on the Hopf system (steps in the parameter limited to 20 %)."""
+    """Newton iterations on the Hopf system (steps in the parameter limited to 20 %).
+
+    ``system(z, Jx)`` is the residual at z (Jx: f_x there). The Jacobians of an iteration at
+    the state come from one model call: f_x at x and at x +- hx e_k for the derivatives of
+    f_x along each state."""
+    eye = np.eye(n)
     for _ in range(max_iter):
         x, q, om, vr, vi = unpack(z)
-        Jx = _jac(problem, x, q)
         fa = problem.fp(x[None, :], q, ip)[0]
         hx = 1e-6 * max(scale_x, 1e-3)
         ha = 1e-6 * max(1.0, abs(q[ip]))
@@ -466,15 +479,15 @@ def _hopf_newton(problem: ODEProblem, z: np.ndarray, unpack, system, n: int, ip:
         qp[ip] += ha
         qm[ip] -= ha
         dJa = (_jac(problem, x, qp) - _jac(problem, x, qm)) / (2 * ha)
+        Js = problem.fx(np.concatenate([x[None, :], x + hx * eye, x - hx * eye]), q)
+        Jx = Js[0]
+        dJx = _central_differences(Js[1:], hx)         # dJx[k]: along e_k
         M = np.zeros((3 * n + 2, 3 * n + 2))
         M[:n, :n] = Jx
         M[:n, n] = fa
         for k in range(n):
-            e = np.zeros(n)
-            e[k] = 1.0
-            dJk = _dJ(problem, x, q, e, hx)
-            M[n:2 * n, k] = dJk @ vr
-            M[2 * n:3 * n, k] = dJk @ vi
+            M[n:2 * n, k] = dJx[k] @ vr
+            M[2 * n:3 * n, k] = dJx[k] @ vi
         M[n:2 * n, n] = dJa @ vr
         M[2 * n:3 * n, n] = dJa @ vi
         M[n:2 * n, n + 1] = vi
@@ -485,7 +498,7 @@ def _hopf_newton(problem: ODEProblem, z: np.ndarray, unpack, system, n: int, ip:
         M[2 * n:3 * n, 2 * n + 2:] = Jx
         M[3 * n, n + 2:2 * n + 2] = c
         M[3 * n + 1, 2 * n + 2:] = c
-        G = system(z)
+        G = system(z, Jx)
         dz = np.linalg.solve(M, -G)
         lim = 0.2 * max(1.0, abs(z[n]))
         if abs(dz[n]) > lim:
@@ -510,37 +523,42 @@ def first_lyapunov_coefficient(problem: ODEProblem, x: np.ndarray, p: np.ndarray
     central differences of the exact Jacobian (second and mixed third derivatives).
     """
     n = problem.n
-    A = _jac(problem, x, p)
-    ev, W = np.linalg.eig(A.T)
-    pv = W[:, np.argmin(np.abs(ev + 1j * omega))]
-    pv = pv / np.conj(np.conj(pv) @ q)          # p^H q = 1
+    qb = np.conj(q)
     # steps along the unit-norm directions Re q, Im q: truncation O(h^2), round-off
     # O(eps / h^2) for the mixed second differences of J -> h ~ 1e-3 balances both
     h = 1e-3 * lyapunov_step_scale
+    # the terms of C(q, q, qb): pairs of nonzero directions (Re q or Im q) and their factors
+    parts = [(cu * cv, ur, vr) for cu, ur in ((1.0, q.real), (1j, q.imag)) if np.any(ur)
+             for cv, vr in ((1.0, q.real), (1j, q.imag)) if np.any(vr)]
+    # every Jacobian of the formula from one model call: at x; at x +- h u for u = Re q, Im q,
+    # Re qb, Im qb (B); at x +- h u +- h v for the pairs (u, v) of C
+    U = np.array([q.real, q.imag, qb.real, qb.imag])
+    X = [x[None, :], x + h * U, x - h * U]
+    for _, ur, vr in parts:
+        X.append(np.array([x + h * ur + h * vr, x + h * ur - h * vr, x - h * ur + h * vr,
+                           x - h * ur - h * vr]))
+    Js = problem.fx(np.concatenate(X), p)
+    A = Js[0]
+    dJ_q, dJ_qb = _central_differences(Js[1:9], h).reshape(2, 2, n, n)
+    ev, W = np.linalg.eig(A.T)
+    pv = W[:, np.argmin(np.abs(ev + 1j * omega))]
+    pv = pv / np.conj(np.conj(pv) @ q)          # p^H q = 1
 
-    def B(u: np.ndarray, v: np.ndarray) -> np.ndarray:
-        # bilinear in u through the (real) directional derivative of J, linear in v
-        return _dJ(problem, x, p, u.real, h) @ v + 1j * (_dJ(problem, x, p, u.imag, h) @ v)
+    def B(dJ: np.ndarray, v: np.ndarray) -> np.ndarray:
+        # bilinear in u through the (real) directional derivatives dJ of J along Re u and
+        # Im u, linear in v
+        return dJ[0] @ v + 1j * (dJ[1] @ v)
 
-    def d2J(u: np.ndarray, v: np.ndarray) -> np.ndarray:
-        return (_jac(problem, x + h * u + h * v, p) - _jac(problem, x + h * u - h * v, p)
-                - _jac(problem, x - h * u + h * v, p)
-                + _jac(problem, x - h * u - h * v, p)) / (4 * h * h)
-
-    def C(u: np.ndarray, v: np.ndarray, wv: np.ndarray) -> np.ndarray:
+    def C(wv: np.ndarray) -> np.ndarray:
+        # C(q, q, wv): the mixed second differences of J along the pairs of ``parts``
         out = np.zeros(n, dtype=complex)
-        for cu, ur in ((1.0, u.real), (1j, u.imag)):
-            if not np.any(ur):
-                continue
-            for cv, vr in ((1.0, v.real), (1j, v.imag)):
-                if not np.any(vr):
-                    continue
-                out += cu * cv * (d2J(ur, vr) @ wv)
+        for m, (c, _, _) in enumerate(parts):
+            J4 = Js[9 + 4 * m:13 + 4 * m]
+            out += c * ((J4[0] - J4[1] - J4[2] + J4[3]) / (4 * h * h) @ wv)
         return out
 
-    qb = np.conj(q)
     inner = lambda a, b: np.conj(a) @ b  # noqa: E731
-    h11 = np.linalg.solve(A, B(q, qb))
-    h20 = np.linalg.solve(2j * omega * np.eye(n) - A, B(q, q))
-    val = inner(pv, C(q, q, qb)) - 2 * inner(pv, B(q, h11)) + inner(pv, B(qb, h20))
+    h11 = np.linalg.solve(A, B(dJ_q, qb))
+    h20 = np.linalg.solve(2j * omega * np.eye(n) - A, B(dJ_q, q))
+    val = inner(pv, C(qb)) - 2 * inner(pv, B(dJ_q, h11)) + inner(pv, B(dJ_qb, h20))
     return float(val.real / (2 * omega))
