@@ -84,6 +84,13 @@ class PALCProblem:
         iterations reuse that factorisation (a residual and a substitution each), and the
         Jacobian is evaluated once more at the converged point for its tangent and test
         functions (see :func:`_correct` for when it falls back to Newton's method).
+    newton : callable, optional
+        ``(y_pred, y_prev, t_prev, ds, settings) -> (y, DF, iterations, last update)``:
+        Newton's method of :func:`_correct` in one call (e.g. from compiled pieces), for a
+        problem without ``residual``: the same iteration from y_pred (an update from the
+        bordered system at every iterate, stopped by :func:`_small` on the update of
+        :func:`_chord_update`, at most ``settings.newton_max_iter`` updates), DF the Jacobian
+        of the last iterate; raising ConvergenceError where it does not converge.
     transfer : callable, optional
         ``v -> v`` on the discretisation ``accept`` has just switched to (e.g. a tangent
         interpolated onto a new collocation mesh). With it a re-discretised point keeps the
@@ -106,6 +113,8 @@ class PALCProblem:
     skip_event: Callable[[str, set[str], list["PALCPoint"], "PALCPoint"], bool] | None = None
     residual: Callable[[np.ndarray], np.ndarray] | None = None
     transfer: Callable[[np.ndarray], np.ndarray] | None = None
+    newton: Callable[[np.ndarray, np.ndarray, np.ndarray, float, ContinuationSettings],
+                     tuple[np.ndarray, Any, int, float]] | None = None
 
 
 @dataclass
@@ -210,7 +219,8 @@ def _correct(prob: PALCProblem, y_pred: np.ndarray, y_prev: np.ndarray, t_prev: 
     iterations go on until the update itself, not only the estimated error, is below
     ``_CHORD_ERROR`` x the tolerance (one iteration more, for a point that ends a branch).
     Otherwise - and without ``prob.residual`` - Newton's method from the prediction (reusing
-    the Jacobian already evaluated there), so that a hard step is corrected exactly as before.
+    the Jacobian already evaluated there), so that a hard step is corrected exactly as before
+    (``prob.newton``'s, where given and no Jacobian has been evaluated yet).
 
     Returns
     -------
@@ -233,6 +243,12 @@ def _correct(prob: PALCProblem, y_pred: np.ndarray, y_prev: np.ndarray, t_prev: 
         out = _newton_chord(prob, y_pred, y_prev, t_prev, ds, settings, F, DF, reach, strict)
         if out is not None:
             return out
+    if prob.newton is not None and first is None:
+        y, DF, it, upd = prob.newton(y_pred, y_prev, t_prev, ds, settings)
+        if not prob.reuse_jacobian:
+            F, DF = prob.residual_jacobian(y)
+            return y, DF, it, upd, True
+        return y, DF, it, upd, False
     y = y_pred.copy()
     w = prob.weights
     sw = np.sqrt(w)
