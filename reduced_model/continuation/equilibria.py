@@ -130,7 +130,8 @@ def _hopf_tests(ev: np.ndarray) -> np.ndarray:
 
 
 def _sorted_eigs_of(ev: np.ndarray) -> np.ndarray:
-    return ev[np.lexsort((-ev.imag, -ev.real))]
+    """ev (n,) - or each row of ev (M, n) - by decreasing real, then imaginary part."""
+    return np.take_along_axis(ev, np.lexsort((-ev.imag, -ev.real), axis=-1), axis=-1)
 
 
 def solve_equilibrium(problem: ODEProblem, x0: np.ndarray, p: np.ndarray, *, tol: float = 1e-11,
@@ -347,7 +348,7 @@ def _branch_from_result(problem: ODEProblem, res: PALCResult, p: np.ndarray, par
                         ip: int, n: int, locate: bool, settings: ContinuationSettings,
                         labels: bool = True) -> EquilibriumBranch:
     ys = np.array([pt.y for pt in res.points])
-    ev = np.array([_sorted_eigs_of(pt.aux) for pt in res.points])
+    ev = _sorted_eigs_of(np.array([pt.aux for pt in res.points]))
     specials: list[SpecialPoint] = []
     for e in res.events:
         y = e.point.y
@@ -495,34 +496,33 @@ def _hopf_newton(problem: ODEProblem, z: np.ndarray, unpack, system, n: int, ip:
     """Newton iterations on the Hopf system (steps in the parameter limited to 20 %).
 
     ``system(z, Jx)`` is the residual at z (Jx: f_x there). The Jacobians of an iteration at
-    the state come from one model call: f_x at x and at x +- hx e_k for the derivatives of
-    f_x along each state."""
+    the state come from one model call: f_x (and f_p) at x and f_x at x +- hx e_k for the
+    derivatives of f_x along each state."""
     eye = np.eye(n)
     for _ in range(max_iter):
         x, q, om, vr, vi = unpack(z)
-        fa = problem.fp(x[None, :], q, ip)[0]
         hx = 1e-6 * max(scale_x, 1e-3)
         ha = 1e-6 * max(1.0, abs(q[ip]))
         qp, qm = q.copy(), q.copy()
         qp[ip] += ha
         qm[ip] -= ha
         dJa = (_jac(problem, x, qp) - _jac(problem, x, qm)) / (2 * ha)
-        Js = problem.fx(np.concatenate([x[None, :], x + hx * eye, x - hx * eye]), q)
-        Jx = Js[0]
+        _, Js, fas = problem.f_fx_fp(np.concatenate([x[None, :], x + hx * eye, x - hx * eye]),
+                                     q, ip)
+        Jx, fa = Js[0], fas[0]
         dJx = _central_differences(Js[1:], hx)         # dJx[k]: along e_k
         M = np.zeros((3 * n + 2, 3 * n + 2))
         M[:n, :n] = Jx
         M[:n, n] = fa
-        for k in range(n):
-            M[n:2 * n, k] = dJx[k] @ vr
-            M[2 * n:3 * n, k] = dJx[k] @ vi
+        M[n:2 * n, :n] = (dJx @ vr).T                  # column k: dJx[k] @ vr
+        M[2 * n:3 * n, :n] = (dJx @ vi).T
         M[n:2 * n, n] = dJa @ vr
         M[2 * n:3 * n, n] = dJa @ vi
         M[n:2 * n, n + 1] = vi
         M[2 * n:3 * n, n + 1] = -vr
         M[n:2 * n, n + 2:2 * n + 2] = Jx
-        M[n:2 * n, 2 * n + 2:] = om * np.eye(n)
-        M[2 * n:3 * n, n + 2:2 * n + 2] = -om * np.eye(n)
+        M[n:2 * n, 2 * n + 2:] = om * eye
+        M[2 * n:3 * n, n + 2:2 * n + 2] = -om * eye
         M[2 * n:3 * n, 2 * n + 2:] = Jx
         M[3 * n, n + 2:2 * n + 2] = c
         M[3 * n + 1, 2 * n + 2:] = c
