@@ -50,12 +50,7 @@ def _lu_in_place(A: np.ndarray, piv: np.ndarray) -> int:  # pragma: no cover - c
     m = A.shape[0]
     sign = 1
     for k in range(m):
-        p = k
-        big = abs(A[k, k])
-        for i in range(k + 1, m):
-            a = abs(A[i, k])
-            if a > big:
-                p, big = i, a
+        p = k + np.argmax(np.abs(A[k:, k]))     # the first of the largest
         piv[k] = p
         if A[p, k] == 0.0:
             return 0
