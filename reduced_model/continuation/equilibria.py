@@ -19,14 +19,20 @@ from typing import Any
 import numpy as np
 
 from . import interrupt
+from ._equilibrium_kernels import (HOPF_IMAG_REL, all_finite, bordered_solve, point_tests)
 from .branch import BranchMixin
 from .errors import ConvergenceError, ParameterError
 from .interrupt import is_interrupt
 from .io import TRANSIENT
-from .palc import PALCProblem, PALCResult, palc
+from .palc import PALCProblem, PALCResult, _chord_rhs, _chord_update, _small, palc
 from .points import EquilibriumPoint, HopfPoint, SpecialPoint
 from .problem import ODEProblem
 from .settings import ContinuationSettings, Status
+
+try:    # the gufunc behind np.linalg.eigvals (NumPy's private module; optional)
+    from numpy.linalg._umath_linalg import eigvals as _GEEV
+except ImportError:  # pragma: no cover - another NumPy layout
+    _GEEV = None
 
 __all__ = ["EquilibriumBranch", "equilibrium_branch", "locate_hopf",
            "first_lyapunov_coefficient", "solve_equilibrium", "make_hopf_point"]
@@ -118,13 +124,14 @@ def match_eigenvalues(ref: np.ndarray, ev: np.ndarray) -> np.ndarray:
 def _hopf_tests(ev: np.ndarray) -> np.ndarray:
     """Per eigenvalue slot: Re(s) for the Im > 0 member of a complex pair, else nan."""
     out = np.full(ev.size, np.nan)
-    cplx = ev.imag > 1e-7 * np.maximum(1.0, np.abs(ev))
+    cplx = ev.imag > HOPF_IMAG_REL * np.maximum(1.0, np.abs(ev))
     out[cplx] = ev.real[cplx]
     return out
 
 
 def _sorted_eigs_of(ev: np.ndarray) -> np.ndarray:
-    return ev[np.lexsort((-ev.imag, -ev.real))]
+    """ev (n,) - or each row of ev (M, n) - by decreasing real, then imaginary part."""
+    return np.take_along_axis(ev, np.lexsort((-ev.imag, -ev.real), axis=-1), axis=-1)
 
 
 def solve_equilibrium(problem: ODEProblem, x0: np.ndarray, p: np.ndarray, *, tol: float = 1e-11,
@@ -194,40 +201,24 @@ def equilibrium_branch(problem: ODEProblem, x0: np.ndarray, p: np.ndarray, param
     if tangent is None:
         x0 = solve_equilibrium(problem, x0, p)
 
-    def unpack(y: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-        q = p.copy()
-        q[ip] = y[n]
-        return y[:n], q
-
-    def residual_jacobian(y: np.ndarray):
-        x, q = unpack(y)
-        problem.check_parameters(q)
-        F, J, Fp = problem.f_fx_fp(x[None, :], q, ip)      # (one model call where it can)
-        return F[0], np.hstack([J[0], Fp[0][:, None]])
-
-    w = np.ones(n + 1)
-
-    def solve(DF, t, rhs):
-        return np.linalg.solve(np.vstack([DF, w * t]), rhs)
-
+    # eigenvalues are tracked by continuity from the last accepted point, so that every
+    # complex pair has its own Hopf test (two crossings in one step are both seen)
     ref: dict = {"ev": None}
-
-    def tests(y, DF, t):
-        # eigenvalues are tracked by continuity from the last accepted point, so that every
-        # complex pair has its own Hopf test (two crossings in one step are both seen)
-        ev = _sorted_eigs(DF[:, :n])
-        if ref["ev"] is not None:
-            ev = match_eigenvalues(ref["ev"], ev)
-        det = np.linalg.det(np.vstack([DF, t]))
-        return np.concatenate([[t[n], det], _hopf_tests(ev)]), ev
+    evaluate = problem.equilibrium_evaluator(p, ip)
+    newton = None
+    if evaluate is None:
+        residual_jacobian, solve, tests = _numpy_callables(problem, p, ip, ref)
+    else:
+        residual_jacobian, solve, tests = _compiled_callables(evaluate, n, ref)
+        newton = _compiled_newton(evaluate, n)
 
     def on_accept(pt) -> None:
         ref["ev"] = pt.aux
 
-    prob = PALCProblem(residual_jacobian=residual_jacobian, solve=solve, weights=w,
+    prob = PALCProblem(residual_jacobian=residual_jacobian, solve=solve, weights=np.ones(n + 1),
                        param_index=n, tests=tests, test_names=("LP", "BP") + ("H",) * n,
                        describe=lambda y: problem.describe(param, float(y[n])),
-                       on_accept=on_accept)
+                       on_accept=on_accept, newton=newton)
     y0 = np.append(x0, p[ip])
     sign = 1.0 if direction >= 0 else -1.0
     if tangent is None:
@@ -255,6 +246,87 @@ def equilibrium_branch(problem: ODEProblem, x0: np.ndarray, p: np.ndarray, param
                                    labels=False)
 
 
+def _numpy_callables(problem: ODEProblem, p: np.ndarray, ip: int, ref: dict):
+    """The corrector's residual/Jacobian, bordered solve and test functions of a branch in
+    parameter ``ip`` through the problem's ``f_fx_fp`` and NumPy (the generic path; arclength
+    weights 1); ``ref["ev"]`` holds the last accepted point's eigenvalues."""
+    n = problem.n
+
+    def residual_jacobian(y: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        q = p.copy()
+        q[ip] = y[n]
+        problem.check_parameters(q)
+        F, J, Fp = problem.f_fx_fp(y[None, :n], q, ip)      # (one model call where it can)
+        return F[0], np.hstack([J[0], Fp[0][:, None]])
+
+    def solve(DF: np.ndarray, t: np.ndarray, rhs: np.ndarray) -> np.ndarray:
+        return np.linalg.solve(np.vstack([DF, t]), rhs)
+
+    def tests(y: np.ndarray, DF: np.ndarray, t: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        ev = _sorted_eigs(DF[:, :n])
+        if ref["ev"] is not None:
+            ev = match_eigenvalues(ref["ev"], ev)
+        det = np.linalg.det(np.vstack([DF, t]))
+        return np.concatenate([[t[n], det], _hopf_tests(ev)]), ev
+
+    return residual_jacobian, solve, tests
+
+
+def _compiled_callables(evaluate, n: int, ref: dict):
+    """The callables of :func:`_numpy_callables` for a problem with an
+    :meth:`~ODEProblem.equilibrium_evaluator`: its evaluations, and the compiled bordered
+    solve, determinant and test functions of :mod:`._equilibrium_kernels` (one call each)."""
+    no_ref = np.empty(0, dtype=complex)
+
+    def tests(y: np.ndarray, DF: np.ndarray, t: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        prev = ref["ev"]
+        values, ev, matched = point_tests(_eigenvalues(DF[:, :n]),
+                                          no_ref if prev is None else prev, DF, t)
+        if not matched:                     # the nearest ones are not a permutation
+            ev = match_eigenvalues(prev, ev)
+            values[2:] = _hopf_tests(ev)
+        return values, ev
+
+    return evaluate, bordered_solve, tests
+
+
+def _compiled_newton(evaluate, n: int):
+    """The corrector's Newton iteration (:attr:`PALCProblem.newton`) with the problem's
+    evaluator and the compiled right-hand side, bordered solve and update (weights 1)."""
+    ones = np.ones(n + 1)
+
+    def newton(y_pred: np.ndarray, y_prev: np.ndarray, t_prev: np.ndarray, ds: float,
+               settings: ContinuationSettings) -> tuple[np.ndarray, np.ndarray, int, float]:
+        y = y_pred.copy()
+        rhs = np.empty(n + 1)
+        tol = settings.newton_tol
+        upd = math.inf
+        for it in range(1, settings.newton_max_iter + 1):
+            F, DF = evaluate(y)
+            if not _chord_rhs(F, t_prev, y, y_prev, ds, rhs):    # (-F, ds - t_prev.(y - y_prev))
+                raise ConvergenceError("non-finite residual")
+            upd, rel = _chord_update(y, bordered_solve(DF, t_prev, rhs), ones)
+            if not math.isfinite(upd):
+                raise ConvergenceError("non-finite Newton update")
+            if _small(upd, rel, tol):
+                return y, DF, it, upd
+        raise ConvergenceError(f"Newton did not converge in {settings.newton_max_iter} "
+                               f"iterations (last update {upd:.2e})")
+
+    return newton
+
+
+def _eigenvalues(J: np.ndarray) -> np.ndarray:
+    """The eigenvalues (complex) of the real square matrix J: those of ``np.linalg.eigvals``
+    (the same LAPACK call, geev), without its wrapper's per-call checks where J is finite and
+    LAPACK converged (otherwise ``np.linalg.eigvals`` itself, and the error it raises)."""
+    if _GEEV is not None and all_finite(J):
+        ev = _GEEV(J, signature="d->D")
+        if all_finite(ev):
+            return ev
+    return np.linalg.eigvals(J).astype(complex)
+
+
 def _progress_bar(progress: bool, settings: ContinuationSettings, param: str):
     if not progress or not (math.isfinite(settings.p_min) and math.isfinite(settings.p_max)):
         return None, None
@@ -276,7 +348,7 @@ def _branch_from_result(problem: ODEProblem, res: PALCResult, p: np.ndarray, par
                         ip: int, n: int, locate: bool, settings: ContinuationSettings,
                         labels: bool = True) -> EquilibriumBranch:
     ys = np.array([pt.y for pt in res.points])
-    ev = np.array([_sorted_eigs_of(pt.aux) for pt in res.points])
+    ev = _sorted_eigs_of(np.array([pt.aux for pt in res.points]))
     specials: list[SpecialPoint] = []
     for e in res.events:
         y = e.point.y
@@ -345,7 +417,14 @@ def _jac(problem: ODEProblem, x: np.ndarray, p: np.ndarray) -> np.ndarray:
 
 def _dJ(problem: ODEProblem, x: np.ndarray, p: np.ndarray, u: np.ndarray, h: float) -> np.ndarray:
     """Directional derivative of the Jacobian along real u: (J(x+hu) - J(x-hu)) / 2h."""
-    return (_jac(problem, x + h * u, p) - _jac(problem, x - h * u, p)) / (2 * h)
+    return _central_differences(problem.fx(np.stack([x + h * u, x - h * u]), p), h)[0]
+
+
+def _central_differences(J: np.ndarray, h: float) -> np.ndarray:
+    """(J(x + h u_k) - J(x - h u_k)) / 2h for k < K from the Jacobians (2K, n, n) at x + h u_k
+    (first K) and x - h u_k (last K)."""
+    k = J.shape[0] // 2
+    return (J[:k] - J[k:]) / (2 * h)
 
 
 def locate_hopf(problem: ODEProblem, x0: np.ndarray, p: np.ndarray, param: str, *,
@@ -383,10 +462,12 @@ def locate_hopf(problem: ODEProblem, x0: np.ndarray, p: np.ndarray, param: str, 
         q[ip] = z[n]
         return z[:n], q, z[n + 1], z[n + 2:2 * n + 2], z[2 * n + 2:]
 
-    def system(z: np.ndarray) -> np.ndarray:
+    def system(z: np.ndarray, Jx: np.ndarray | None = None) -> np.ndarray:
+        # (Jx: f_x at z's state and parameter, where already evaluated)
         x, q, om, vr, vi = unpack(z)
         f = problem.f(x[None, :], q)[0]
-        Jx = _jac(problem, x, q)
+        if Jx is None:
+            Jx = _jac(problem, x, q)
         return np.concatenate([f, Jx @ vr + om * vi, Jx @ vi - om * vr, [c @ vr - 1.0, c @ vi]])
 
     res = math.inf
@@ -412,37 +493,40 @@ def locate_hopf(problem: ODEProblem, x0: np.ndarray, p: np.ndarray, param: str, 
 
 def _hopf_newton(problem: ODEProblem, z: np.ndarray, unpack, system, n: int, ip: int,
                  c: np.ndarray, scale_x: float, tol: float, max_iter: int) -> np.ndarray:
-    """Newton iterations on the Hopf system (steps in the parameter limited to 20 %)."""
+    """Newton iterations on the Hopf system (steps in the parameter limited to 20 %).
+
+    ``system(z, Jx)`` is the residual at z (Jx: f_x there). The Jacobians of an iteration at
+    the state come from one model call: f_x (and f_p) at x and f_x at x +- hx e_k for the
+    derivatives of f_x along each state."""
+    eye = np.eye(n)
     for _ in range(max_iter):
         x, q, om, vr, vi = unpack(z)
-        Jx = _jac(problem, x, q)
-        fa = problem.fp(x[None, :], q, ip)[0]
         hx = 1e-6 * max(scale_x, 1e-3)
         ha = 1e-6 * max(1.0, abs(q[ip]))
         qp, qm = q.copy(), q.copy()
         qp[ip] += ha
         qm[ip] -= ha
         dJa = (_jac(problem, x, qp) - _jac(problem, x, qm)) / (2 * ha)
+        _, Js, fas = problem.f_fx_fp(np.concatenate([x[None, :], x + hx * eye, x - hx * eye]),
+                                     q, ip)
+        Jx, fa = Js[0], fas[0]
+        dJx = _central_differences(Js[1:], hx)         # dJx[k]: along e_k
         M = np.zeros((3 * n + 2, 3 * n + 2))
         M[:n, :n] = Jx
         M[:n, n] = fa
-        for k in range(n):
-            e = np.zeros(n)
-            e[k] = 1.0
-            dJk = _dJ(problem, x, q, e, hx)
-            M[n:2 * n, k] = dJk @ vr
-            M[2 * n:3 * n, k] = dJk @ vi
+        M[n:2 * n, :n] = (dJx @ vr).T                  # column k: dJx[k] @ vr
+        M[2 * n:3 * n, :n] = (dJx @ vi).T
         M[n:2 * n, n] = dJa @ vr
         M[2 * n:3 * n, n] = dJa @ vi
         M[n:2 * n, n + 1] = vi
         M[2 * n:3 * n, n + 1] = -vr
         M[n:2 * n, n + 2:2 * n + 2] = Jx
-        M[n:2 * n, 2 * n + 2:] = om * np.eye(n)
-        M[2 * n:3 * n, n + 2:2 * n + 2] = -om * np.eye(n)
+        M[n:2 * n, 2 * n + 2:] = om * eye
+        M[2 * n:3 * n, n + 2:2 * n + 2] = -om * eye
         M[2 * n:3 * n, 2 * n + 2:] = Jx
         M[3 * n, n + 2:2 * n + 2] = c
         M[3 * n + 1, 2 * n + 2:] = c
-        G = system(z)
+        G = system(z, Jx)
         dz = np.linalg.solve(M, -G)
         lim = 0.2 * max(1.0, abs(z[n]))
         if abs(dz[n]) > lim:
@@ -467,37 +551,42 @@ def first_lyapunov_coefficient(problem: ODEProblem, x: np.ndarray, p: np.ndarray
     central differences of the exact Jacobian (second and mixed third derivatives).
     """
     n = problem.n
-    A = _jac(problem, x, p)
-    ev, W = np.linalg.eig(A.T)
-    pv = W[:, np.argmin(np.abs(ev + 1j * omega))]
-    pv = pv / np.conj(np.conj(pv) @ q)          # p^H q = 1
+    qb = np.conj(q)
     # steps along the unit-norm directions Re q, Im q: truncation O(h^2), round-off
     # O(eps / h^2) for the mixed second differences of J -> h ~ 1e-3 balances both
     h = 1e-3 * lyapunov_step_scale
+    # the terms of C(q, q, qb): pairs of nonzero directions (Re q or Im q) and their factors
+    parts = [(cu * cv, ur, vr) for cu, ur in ((1.0, q.real), (1j, q.imag)) if np.any(ur)
+             for cv, vr in ((1.0, q.real), (1j, q.imag)) if np.any(vr)]
+    # every Jacobian of the formula from one model call: at x; at x +- h u for u = Re q, Im q,
+    # Re qb, Im qb (B); at x +- h u +- h v for the pairs (u, v) of C
+    U = np.array([q.real, q.imag, qb.real, qb.imag])
+    X = [x[None, :], x + h * U, x - h * U]
+    for _, ur, vr in parts:
+        X.append(np.array([x + h * ur + h * vr, x + h * ur - h * vr, x - h * ur + h * vr,
+                           x - h * ur - h * vr]))
+    Js = problem.fx(np.concatenate(X), p)
+    A = Js[0]
+    dJ_q, dJ_qb = _central_differences(Js[1:9], h).reshape(2, 2, n, n)
+    ev, W = np.linalg.eig(A.T)
+    pv = W[:, np.argmin(np.abs(ev + 1j * omega))]
+    pv = pv / np.conj(np.conj(pv) @ q)          # p^H q = 1
 
-    def B(u: np.ndarray, v: np.ndarray) -> np.ndarray:
-        # bilinear in u through the (real) directional derivative of J, linear in v
-        return _dJ(problem, x, p, u.real, h) @ v + 1j * (_dJ(problem, x, p, u.imag, h) @ v)
+    def B(dJ: np.ndarray, v: np.ndarray) -> np.ndarray:
+        # bilinear in u through the (real) directional derivatives dJ of J along Re u and
+        # Im u, linear in v
+        return dJ[0] @ v + 1j * (dJ[1] @ v)
 
-    def d2J(u: np.ndarray, v: np.ndarray) -> np.ndarray:
-        return (_jac(problem, x + h * u + h * v, p) - _jac(problem, x + h * u - h * v, p)
-                - _jac(problem, x - h * u + h * v, p)
-                + _jac(problem, x - h * u - h * v, p)) / (4 * h * h)
-
-    def C(u: np.ndarray, v: np.ndarray, wv: np.ndarray) -> np.ndarray:
+    def C(wv: np.ndarray) -> np.ndarray:
+        # C(q, q, wv): the mixed second differences of J along the pairs of ``parts``
         out = np.zeros(n, dtype=complex)
-        for cu, ur in ((1.0, u.real), (1j, u.imag)):
-            if not np.any(ur):
-                continue
-            for cv, vr in ((1.0, v.real), (1j, v.imag)):
-                if not np.any(vr):
-                    continue
-                out += cu * cv * (d2J(ur, vr) @ wv)
+        for m, (c, _, _) in enumerate(parts):
+            J4 = Js[9 + 4 * m:13 + 4 * m]
+            out += c * ((J4[0] - J4[1] - J4[2] + J4[3]) / (4 * h * h) @ wv)
         return out
 
-    qb = np.conj(q)
     inner = lambda a, b: np.conj(a) @ b  # noqa: E731
-    h11 = np.linalg.solve(A, B(q, qb))
-    h20 = np.linalg.solve(2j * omega * np.eye(n) - A, B(q, q))
-    val = inner(pv, C(q, q, qb)) - 2 * inner(pv, B(q, h11)) + inner(pv, B(qb, h20))
+    h11 = np.linalg.solve(A, B(dJ_q, qb))
+    h20 = np.linalg.solve(2j * omega * np.eye(n) - A, B(dJ_q, q))
+    val = inner(pv, C(qb)) - 2 * inner(pv, B(dJ_q, h11)) + inner(pv, B(dJ_qb, h20))
     return float(val.real / (2 * omega))
