@@ -12,7 +12,7 @@ from reduced_model import Parameters
 from reduced_model.continuation import ContinuationSettings, continuation
 from reduced_model.continuation._equilibrium_kernels import (bordered_det, bordered_solve,
                                                              point_tests, sort_eigenvalues)
-from reduced_model.continuation.equilibria import _eigenvalues, _hopf_tests, match_eigenvalues
+from reduced_model.continuation.equilibria import _hopf_tests, match_eigenvalues, real_eigenvalues
 from reduced_model.errors import ParameterError
 from reduced_model.problem import MLGProblem
 
@@ -125,7 +125,7 @@ def test_eigenvalues_sorting_and_tests_as_numpy():
         J = rng.normal(size=(7, 7))
         DF = np.hstack([J, rng.normal(size=(7, 1))])
         t = rng.normal(size=8)
-        ev = _eigenvalues(DF[:, :7])
+        ev = real_eigenvalues(DF[:, :7])
         np.testing.assert_array_equal(ev, np.linalg.eigvals(J).astype(complex))
         srt = ev[np.lexsort((-ev.imag, -ev.real))]
         np.testing.assert_array_equal(sort_eigenvalues(ev), srt)

@@ -31,14 +31,13 @@ from typing import Any
 
 import numba
 import numpy as np
-from scipy.linalg.lapack import dgeev as _dgeev
 
 from .branch import BranchMixin
 from .collocation import (CollocationMesh, Discretisation, evaluate_piecewise,
                           evaluate_piecewise_many)
 from .errors import ConvergenceError, ParameterError
 from .io import TRANSIENT
-from .equilibria import match_eigenvalues
+from .equilibria import match_eigenvalues, real_eigenvalues
 from .palc import PALCPoint, PALCProblem, PALCResult, _wnorm, palc
 from .points import CyclePoint, HopfPoint, SpecialPoint
 from .problem import ODEProblem
@@ -355,11 +354,7 @@ def _l2_deviation(U: np.ndarray, w: np.ndarray) -> float:  # pragma: no cover - 
 def _multipliers(disc: Discretisation, DF) -> np.ndarray:
     """The Floquet multipliers: eigenvalues of the monodromy matrix (LAPACK's dgeev, as
     numpy.linalg.eigvals calls it, without numpy's per-call checks)."""
-    M = disc.monodromy(DF)
-    wr, wi, _, _, info = _dgeev(M, compute_vl=0, compute_vr=0)
-    if info != 0 or not (np.isfinite(wr).all() and np.isfinite(wi).all()):
-        return np.linalg.eigvals(M)
-    return wr + 1j * wi
+    return real_eigenvalues(disc.monodromy(DF))
 
 
 def _trivial_index(mu: np.ndarray) -> int:

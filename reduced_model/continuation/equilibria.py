@@ -17,6 +17,7 @@ from dataclasses import dataclass, field
 from typing import Any
 
 import numpy as np
+from scipy.linalg.lapack import dgeev as _dgeev
 
 from . import interrupt
 from ._equilibrium_kernels import (HOPF_IMAG_REL, all_finite, bordered_solve, point_tests)
@@ -28,11 +29,6 @@ from .palc import PALCProblem, PALCResult, _chord_rhs, _chord_update, _small, pa
 from .points import EquilibriumPoint, HopfPoint, SpecialPoint
 from .problem import ODEProblem
 from .settings import ContinuationSettings, Status
-
-try:    # the gufunc behind np.linalg.eigvals (NumPy's private module; optional)
-    from numpy.linalg._umath_linalg import eigvals as _GEEV
-except ImportError:  # pragma: no cover - another NumPy layout
-    _GEEV = None
 
 __all__ = ["EquilibriumBranch", "equilibrium_branch", "locate_hopf",
            "first_lyapunov_coefficient", "solve_equilibrium", "make_hopf_point"]
@@ -280,7 +276,7 @@ def _compiled_callables(evaluate, n: int, ref: dict):
 
     def tests(y: np.ndarray, DF: np.ndarray, t: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         prev = ref["ev"]
-        values, ev, matched = point_tests(_eigenvalues(DF[:, :n]),
+        values, ev, matched = point_tests(real_eigenvalues(DF[:, :n]),
                                           no_ref if prev is None else prev, DF, t)
         if not matched:                     # the nearest ones are not a permutation
             ev = match_eigenvalues(prev, ev)
@@ -316,14 +312,15 @@ def _compiled_newton(evaluate, n: int):
     return newton
 
 
-def _eigenvalues(J: np.ndarray) -> np.ndarray:
-    """The eigenvalues (complex) of the real square matrix J: those of ``np.linalg.eigvals``
-    (the same LAPACK call, geev), without its wrapper's per-call checks where J is finite and
-    LAPACK converged (otherwise ``np.linalg.eigvals`` itself, and the error it raises)."""
-    if _GEEV is not None and all_finite(J):
-        ev = _GEEV(J, signature="d->D")
-        if all_finite(ev):
-            return ev
+def real_eigenvalues(J: np.ndarray) -> np.ndarray:
+    """The eigenvalues (complex) of the real square matrix J by LAPACK's dgeev (the routine
+    of ``np.linalg.eigvals``), called through scipy without NumPy's per-call checks where J is
+    finite and dgeev converges; otherwise ``np.linalg.eigvals`` itself (and the error it
+    raises)."""
+    if all_finite(J):
+        wr, wi, _, _, info = _dgeev(J, compute_vl=0, compute_vr=0)
+        if info == 0 and all_finite(wr) and all_finite(wi):
+            return wr + 1j * wi
     return np.linalg.eigvals(J).astype(complex)
 
 
