@@ -37,7 +37,7 @@ STATE_NAMES = ("psi", "delta", "beta", "psi_rate", "delta_rate", "beta_rate", "l
 N_STATE = 7
 
 #: Modules whose numba-cached functions call the generated kernels (compiled in).
-_KERNEL_CALLERS = ("_kernels", "equations", "integrators")
+_KERNEL_CALLERS = ("_kernels", "equations", "integrators", "_modefollow")
 
 
 def _drop_stale_kernel_caches() -> None:

@@ -19,6 +19,11 @@ from .parameters import Parameters
 
 __all__ = ["Equilibrium", "straight_rolling"]
 
+#: Newton's method for straight rolling: tolerance on the scaled step and on max |f|, and
+#: the iteration limit (the defaults of :func:`straight_rolling`).
+NEWTON_TOL = 1e-12
+NEWTON_MAX_ITER = 50
+
 
 @dataclass(frozen=True)
 class Equilibrium:
@@ -62,8 +67,8 @@ class Equilibrium:
 
 
 def straight_rolling(system: MLGSystem | Parameters, V: float, Fz: float,
-                     x0: np.ndarray | None = None, *, tol: float = 1e-12,
-                     max_iter: int = 50) -> Equilibrium:
+                     x0: np.ndarray | None = None, *, tol: float = NEWTON_TOL,
+                     max_iter: int = NEWTON_MAX_ITER) -> Equilibrium:
     """Solve f(x; V, Fz) = 0 for straight rolling.
 
     Parameters
@@ -98,8 +103,7 @@ def straight_rolling(system: MLGSystem | Parameters, V: float, Fz: float,
         try:
             dx = np.linalg.solve(J, -f)
         except np.linalg.LinAlgError:
-            raise ConvergenceError("singular Jacobian while solving for straight rolling",
-                                   where=f"V = {V:g} m/s, Fz = {Fz:g} N") from None
+            raise singular_jacobian_error(V, Fz) from None
         # damp very large steps (angles beyond ~0.3 rad are not a static deflection)
         scale = max(1.0, float(np.max(np.abs(dx[:3]))) / 0.3)
         x = x + dx / scale
@@ -108,6 +112,20 @@ def straight_rolling(system: MLGSystem | Parameters, V: float, Fz: float,
             res = float(np.max(np.abs(f)))
             return Equilibrium(x=x, V=float(V), Fz=float(Fz), residual=res, iterations=it,
                                params=sys_.params)
-    raise ConvergenceError(f"Newton's method did not converge in {max_iter} iterations "
-                           f"(last max|f| = {np.max(np.abs(f)):.3g})",
-                           where=f"V = {V:g} m/s, Fz = {Fz:g} N")
+    raise not_converged_error(V, Fz, max_iter, float(np.max(np.abs(f))))
+
+
+def singular_jacobian_error(V: float, Fz: float) -> ConvergenceError:
+    """The error of a singular Jacobian in Newton's method for straight rolling at
+    (V [m/s], Fz [N])."""
+    return ConvergenceError("singular Jacobian while solving for straight rolling",
+                            where=f"V = {V:g} m/s, Fz = {Fz:g} N")
+
+
+def not_converged_error(V: float, Fz: float, max_iter: int,
+                        residual: float) -> ConvergenceError:
+    """The error of Newton's method for straight rolling at (V [m/s], Fz [N]) that did not
+    converge in ``max_iter`` iterations (residual: the last max |f|)."""
+    return ConvergenceError(f"Newton's method did not converge in {max_iter} iterations "
+                            f"(last max|f| = {residual:.3g})",
+                            where=f"V = {V:g} m/s, Fz = {Fz:g} N")

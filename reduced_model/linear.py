@@ -19,11 +19,14 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from ._modefollow import (FAMILIES, NO_CONVERGENCE, OK, SINGULAR,
+                          follow_to_zero_load)
 from .dof import DOFS, modal_participation
-from .equations import MLGSystem
-from .equilibrium import Equilibrium, straight_rolling
+from .equations import N_STATE, MLGSystem
+from .equilibrium import (NEWTON_MAX_ITER, NEWTON_TOL, Equilibrium, not_converged_error,
+                          singular_jacobian_error, straight_rolling)
 from .io import load_json, save_json
-from .parameters import Parameters
+from .parameters import Parameters, current_envelope
 
 __all__ = ["Mode", "LinearAnalysis", "ModalAnalysisMixin", "linear_analysis",
            "modal_participation", "mode_families", "follow_modes_to_zero_load", "DOFS"]
@@ -181,12 +184,66 @@ def mode_families(system: MLGSystem | Parameters, V: float, Fz: float,
     curves by (the frequency of the bifurcating orbit near the linear frequency of a DoF); it
     can differ from the energy-dominant DoF of a strongly mixed mode.
 
+    The algorithm is :func:`follow_modes_to_zero_load` with this model's linearisation, run
+    in one compiled call (:mod:`reduced_model._modefollow`); arguments it does not cover (more
+    than 7 or non-finite eigenvalues, an operating envelope with Fz_min > 0, a failed
+    eigen-decomposition) take the generic path, which gives the same labels.
+
+    Parameters
+    ----------
+    system : MLGSystem or Parameters
+        The model.
+    V : float
+        Forward velocity [m/s], fixed while the load is taken off.
+    Fz : float
+        Vertical force of the modes [N].
+    eigenvalues : ndarray
+        The eigenvalues to name [1/s].
+    n_steps : int
+        Steps from Fz to 0.
+
     Returns
     -------
     list of str
         'psi', 'delta', 'beta' or 'lambda' for every entry of ``eigenvalues``.
+
+    Raises
+    ------
+    ConvergenceError
+        If straight rolling cannot be found at a step (the message names the load).
     """
     sys_ = system if isinstance(system, MLGSystem) else MLGSystem(system)
+    target = np.asarray(eigenvalues, dtype=complex)
+    if not _compiled_path_applies(target, n_steps):
+        return _mode_families_reference(sys_, V, Fz, eigenvalues, n_steps)
+    fz0 = float(Fz)
+    k = sys_.k(V, fz0)
+    loads = np.concatenate(([fz0], np.linspace(Fz, 0.0, n_steps + 1)[1:]))
+    status, index, residual, families, _ = follow_to_zero_load(
+        k, loads, target, NEWTON_TOL, NEWTON_MAX_ITER)
+    if status == OK:
+        return [FAMILIES[c] for c in families]
+    if status == SINGULAR:
+        raise singular_jacobian_error(V, float(loads[index]))
+    if status == NO_CONVERGENCE:
+        raise not_converged_error(V, float(loads[index]), NEWTON_MAX_ITER, residual)
+    return _mode_families_reference(sys_, V, Fz, eigenvalues, n_steps)
+
+
+def _compiled_path_applies(target: np.ndarray, n_steps: int) -> bool:
+    """Whether the compiled mode following reproduces the generic path for these arguments:
+    at most 7 finite eigenvalues, a valid step count, and every load of the path inside the
+    operating envelope (the generic path's error where it is not)."""
+    env = current_envelope()
+    return (target.ndim == 1 and target.size <= N_STATE and bool(np.all(np.isfinite(target)))
+            and isinstance(n_steps, (int, np.integer)) and n_steps >= 0
+            and (env is None or env.fz_min <= 0.0))
+
+
+def _mode_families_reference(sys_: MLGSystem, V: float, Fz: float, eigenvalues: np.ndarray,
+                             n_steps: int = 60) -> list[str]:
+    """:func:`mode_families` by the generic :func:`follow_modes_to_zero_load` (one Python
+    step per load): the reference of the compiled path."""
 
     def light(fz: float, x0: np.ndarray | None) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         # the steps in between need the eigenpairs only, not the labelled modes

@@ -230,7 +230,7 @@ class MLGProblem(ODEProblem):
             # an internal step of an analysis (e.g. slices continued beyond the window): the
             # operating envelope guards user input, not the model's domain (V > 0, Fz >= 0)
             with operating_envelope(None):
-                return mode_families(self.parameters_at(p), float(p[0]), float(p[1]),
+                return mode_families(self.system_at(p), float(p[0]), float(p[1]),
                                      np.array([eigenvalue]))[0]
         except ConvergenceError:
             return ""

@@ -1,0 +1,292 @@
+"""Compiled mode following of the reduced model: the loop of
+:func:`reduced_model.linear.mode_families` in one numba call.
+
+:func:`follow_to_zero_load` runs, for every load of a descending sequence Fz_0 > ... > 0 at
+fixed V, the steps of :func:`reduced_model.linear.follow_modes_to_zero_load` with the
+reduced model's linearisation:
+
+1. straight rolling by Newton's method from the previous equilibrium (the first from x = 0),
+   the iteration of :func:`reduced_model.equilibrium.straight_rolling` (same damping, test
+   and limits; dgesv as ``numpy.linalg.solve``);
+2. the eigenpairs of the Jacobian there (dgeev as ``numpy.linalg.eig``); at the first and the
+   last load ordered and normalised as :class:`reduced_model.linear.Mode` has them;
+3. the assignment of the followed modes to the new ones: at the first load the targets to
+   the nearest eigenvalues, afterwards on eigenvector overlap with the eigenvalue distance as
+   tie-breaker (:func:`reduced_model._assignment.solve_assignment`);
+
+and at the last load (Fz = 0) names the family of every followed mode by the dominant-DoF
+rule of :mod:`reduced_model.linear` (``_classify``). Failures are returned as status codes,
+the caller raises.
+"""
+
+from __future__ import annotations
+
+import numba
+import numpy as np
+
+from ._assignment import solve_assignment
+from ._lapack import eig_work, eigenpairs, solve, solve_work
+from .equations import N_STATE, rhs_jac_kernel
+from .kernel_layout import IDX_FZ, K_INDEX
+
+__all__ = ["follow_to_zero_load", "FAMILIES", "OK", "SINGULAR", "NO_CONVERGENCE",
+           "EIG_FAILED"]
+
+#: Status codes of :func:`follow_to_zero_load`.
+OK, SINGULAR, NO_CONVERGENCE, EIG_FAILED = 0, 1, 2, 3
+#: The family names, indexed by the codes :func:`follow_to_zero_load` returns.
+FAMILIES = ("psi", "delta", "beta", "lambda")
+_LAMBDA = 3
+#: Newton's damping: no angle step beyond this [rad] (as straight_rolling).
+_MAX_ANGLE_STEP = 0.3
+#: Weight of the eigenvalue distance against the eigenvector overlap in the matching.
+_DIST_WEIGHT = 0.1
+
+# entries of the kernel vector the classification reads: L [m], k_i [N m/rad], I_i [kg m^2]
+_IDX_L = K_INDEX["L"]
+_IDX_K = (K_INDEX["k_psi"], K_INDEX["k_delta"], K_INDEX["k_beta"])
+_IDX_I = (K_INDEX["I_psi"], K_INDEX["I_delta"], K_INDEX["I_beta"])
+
+
+# ------------------------------------------------------------------------------ Newton
+@numba.njit(cache=True)
+def _max_abs(v: np.ndarray, n: int) -> float:  # pragma: no cover - compiled
+    """max |v[:n]|, nan if any entry is nan (as np.max)."""
+    m = 0.0
+    for i in range(n):
+        a = abs(v[i])
+        if a > m or a != a:
+            m = a
+            if a != a:
+                return a
+    return m
+
+
+@numba.njit(cache=True)
+def _newton(x: np.ndarray, k: np.ndarray, tol: float, max_iter: int, ws: tuple
+            ) -> tuple[int, float]:  # pragma: no cover - compiled
+    """Straight rolling from x (updated in place) by the iteration of ``straight_rolling``.
+
+    Returns (status, max |f| of the last evaluation [model units]); on success f and J of
+    the workspace hold f and df/dx at the solution.
+    """
+    f, J, Jp, dx, lu = ws[0], ws[1], ws[2], ws[3], ws[4]
+    n = x.shape[0]
+    for _ in range(max_iter):
+        rhs_jac_kernel(x, k, f, J, Jp)
+        for i in range(n):
+            dx[i] = -f[i]
+        if solve(J, dx, lu) != 0:
+            return SINGULAR, _max_abs(f, n)
+        scale = _max_abs(dx, 3) / _MAX_ANGLE_STEP
+        if not scale > 1.0:
+            scale = 1.0
+        for i in range(n):
+            x[i] = x[i] + dx[i] / scale
+        if _max_abs(dx, n) < tol * (1.0 + _max_abs(x, n)) and scale == 1.0:
+            rhs_jac_kernel(x, k, f, J, Jp)
+            return OK, _max_abs(f, n)
+    return NO_CONVERGENCE, _max_abs(f, n)
+
+
+# ------------------------------------------------------------------------------ modes
+@numba.njit(cache=True)
+def _all_finite(A: np.ndarray) -> bool:  # pragma: no cover - compiled
+    for i in range(A.shape[0]):
+        for j in range(A.shape[1]):
+            if not np.isfinite(A[i, j]):
+                return False
+    return True
+
+
+@numba.njit(cache=True)
+def _before(a: complex, b: complex) -> bool:  # pragma: no cover - compiled
+    """Whether eigenvalue a comes before b in the order of LinearAnalysis.modes (decreasing
+    real part rounded to 1e-9, then decreasing imaginary part)."""
+    ra, rb = -round(a.real, 9), -round(b.real, 9)
+    if ra != rb:
+        return ra < rb
+    return -a.imag < -b.imag
+
+
+@numba.njit(cache=True)
+def _sort_modes(vals: np.ndarray, vecs: np.ndarray) -> None:  # pragma: no cover - compiled
+    """Order the eigenpairs (rows of vecs) as LinearAnalysis.modes (a stable sort)."""
+    n = vals.shape[0]
+    row = np.empty(vecs.shape[1], dtype=vecs.dtype)
+    for i in range(1, n):
+        s = vals[i]
+        row[:] = vecs[i]
+        j = i
+        while j > 0 and _before(s, vals[j - 1]):
+            vals[j] = vals[j - 1]
+            vecs[j] = vecs[j - 1]
+            j -= 1
+        vals[j] = s
+        vecs[j] = row
+
+
+@numba.njit(cache=True)
+def _normalise(v: np.ndarray) -> None:  # pragma: no cover - compiled
+    """Scale v in place as Mode.eigenvector: its largest angle component (psi, delta, beta;
+    lambda if those vanish) real and positive, unit 2-norm."""
+    j = 0
+    for i in range(1, 3):
+        if abs(v[i]) > abs(v[j]):
+            j = i
+    if not abs(v[j]) > 0.0:
+        j = 6
+    if abs(v[j]) > 0.0:
+        phase = abs(v[j]) / v[j]
+        for i in range(v.shape[0]):
+            v[i] = v[i] * phase
+    sq = 0.0
+    for i in range(v.shape[0]):
+        sq += v[i].real * v[i].real
+    sq_imag = 0.0
+    for i in range(v.shape[0]):
+        sq_imag += v[i].imag * v[i].imag
+    norm = np.sqrt(sq + sq_imag)
+    for i in range(v.shape[0]):
+        v[i] = v[i] / norm
+
+
+@numba.njit(cache=True)
+def _linearise(x: np.ndarray, k: np.ndarray, tol: float, max_iter: int, ws: tuple,
+               labelled: bool) -> tuple[int, float]:  # pragma: no cover - compiled
+    """Straight rolling at the load in k, and the eigenpairs of its Jacobian into ws
+    (``labelled``: ordered and normalised as LinearAnalysis.modes). Returns (status, max
+    |f|)."""
+    status, res = _newton(x, k, tol, max_iter, ws)
+    if status != OK:
+        return status, res
+    J, vals, vecs, eig = ws[1], ws[5], ws[6], ws[7]
+    if not _all_finite(J) or eigenpairs(J, vals, vecs, eig) != 0:
+        return EIG_FAILED, res
+    if labelled:
+        _sort_modes(vals, vecs)
+        for i in range(vals.shape[0]):
+            _normalise(vecs[i])
+    return OK, res
+
+
+# ------------------------------------------------------------------------------ matching
+@numba.njit(cache=True)
+def _match_targets(target: np.ndarray, vals: np.ndarray, cost: np.ndarray
+                   ) -> np.ndarray:  # pragma: no cover - compiled
+    """The column of the nearest eigenvalue for every target (least total |distance|)."""
+    for i in range(target.shape[0]):
+        for j in range(vals.shape[0]):
+            cost[i, j] = abs(target[i] - vals[j])
+    return solve_assignment(cost)
+
+
+@numba.njit(cache=True)
+def _match_modes(f_vals: np.ndarray, f_vecs: np.ndarray, vals: np.ndarray, vecs: np.ndarray,
+                 cost: np.ndarray) -> np.ndarray:  # pragma: no cover - compiled
+    """The new mode of every followed one: least total (1 - |overlap|) + 0.1 distance."""
+    n = vals.shape[0]
+    for i in range(f_vals.shape[0]):
+        scale = 1.0 + abs(f_vals[i])
+        for j in range(n):
+            dot = 0j
+            for c in range(vecs.shape[1]):
+                dot += np.conj(f_vecs[i, c]) * vecs[j, c]
+            dist = abs(f_vals[i] - vals[j]) / scale
+            cost[i, j] = (1.0 - abs(dot)) + _DIST_WEIGHT * dist
+    return solve_assignment(cost)
+
+
+@numba.njit(cache=True)
+def _take(cols: np.ndarray, vals: np.ndarray, vecs: np.ndarray, f_vals: np.ndarray,
+          f_vecs: np.ndarray) -> None:  # pragma: no cover - compiled
+    """The followed modes become the assigned new ones."""
+    for i in range(cols.shape[0]):
+        f_vals[i] = vals[cols[i]]
+        f_vecs[i] = vecs[cols[i]]
+
+
+# ------------------------------------------------------------------------------ families
+@numba.njit(cache=True)
+def _family(s: complex, v: np.ndarray, k: np.ndarray) -> int:  # pragma: no cover - compiled
+    """The code of Mode.dominant_dof of (s [1/s], v): lambda for a real eigenvalue whose
+    eigenvector is mostly tyre deflection, else the largest modal energy share."""
+    if abs(s.imag) < 1e-9 * max(1.0, abs(s)):
+        if abs(v[6]) / k[_IDX_L] > max(abs(v[0]), max(abs(v[1]), abs(v[2]))):
+            return _LAMBDA
+    s2 = abs(s) ** 2
+    w = np.empty(3)
+    for i in range(3):
+        w[i] = (k[_IDX_K[i]] + k[_IDX_I[i]] * s2) * abs(v[i]) ** 2
+    tot = w[0] + w[1] + w[2]
+    if tot == 0.0:
+        return 0
+    best = 0
+    for i in range(1, 3):
+        if w[i] / tot > w[best] / tot:
+            best = i
+    return best
+
+
+# ------------------------------------------------------------------------------ driver
+@numba.njit(cache=True)
+def _workspace(n: int, m: int) -> tuple:  # pragma: no cover - compiled
+    """f, J, df/d(V, Fz), the Newton step, LU work, eigenvalues, eigenvectors (rows), eig
+    work and the assignment costs (m, n)."""
+    return (np.empty(n), np.empty((n, n)), np.empty((n, 2)), np.empty(n), solve_work(n),
+            np.empty(n, dtype=np.complex128), np.empty((n, n), dtype=np.complex128),
+            eig_work(n), np.empty((m, n)))
+
+
+@numba.njit(cache=True)
+def follow_to_zero_load(k: np.ndarray, loads: np.ndarray, target: np.ndarray, tol: float,
+                        max_iter: int) -> tuple:  # pragma: no cover - compiled
+    """Follow the modes nearest ``target`` along ``loads`` and name their families.
+
+    Parameters
+    ----------
+    k : ndarray
+        Kernel vector of the model at the fixed V (its Fz entry is overwritten).
+    loads : ndarray (n_loads,)
+        Vertical forces [N]: the operating point's first, then the steps down to 0.
+    target : ndarray (m,) complex128
+        Eigenvalues to name [1/s], finite, m <= 7.
+    tol, max_iter : float, int
+        Newton's tolerance and iteration limit (those of ``straight_rolling``).
+
+    Returns
+    -------
+    status : int
+        OK, SINGULAR (a singular Jacobian in Newton's method), NO_CONVERGENCE or EIG_FAILED
+        (a non-finite Jacobian or dgeev failed).
+    index : int
+        The load where it stopped (the last on success).
+    residual : float
+        max |f| of Newton's last evaluation there.
+    families : ndarray (m,) int64
+        Indices into FAMILIES of every target (valid on success).
+    eigenvalues : ndarray (m,) complex128
+        The followed eigenvalues at the last load [1/s].
+    """
+    m = target.shape[0]
+    ws = _workspace(N_STATE, m)
+    vals, vecs, cost = ws[5], ws[6], ws[8]
+    f_vals = np.zeros(m, dtype=np.complex128)
+    f_vecs = np.zeros((m, N_STATE), dtype=np.complex128)
+    families = np.full(m, -1, dtype=np.int64)
+    x = np.zeros(N_STATE)
+    last = loads.shape[0] - 1
+    res = 0.0
+    for step in range(last + 1):
+        k[IDX_FZ] = loads[step]
+        status, res = _linearise(x, k, tol, max_iter, ws, step == 0 or step == last)
+        if status != OK:
+            return status, step, res, families, f_vals
+        if step == 0:
+            cols = _match_targets(target, vals, cost)
+        else:
+            cols = _match_modes(f_vals, f_vecs, vals, vecs, cost)
+        _take(cols, vals, vecs, f_vals, f_vecs)
+    for i in range(m):
+        families[i] = _family(f_vals[i], f_vecs[i], k)
+    return OK, last, res, families, f_vals
