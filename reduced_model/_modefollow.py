@@ -26,6 +26,7 @@ import numpy as np
 
 from ._assignment import solve_assignment
 from ._lapack import eig_work, eigenpairs, solve, solve_work
+from .dof import DOFS
 from .equations import N_STATE, rhs_jac_kernel
 from .kernel_layout import IDX_FZ, K_INDEX
 
@@ -35,8 +36,8 @@ __all__ = ["follow_to_zero_load", "FAMILIES", "OK", "SINGULAR", "NO_CONVERGENCE"
 #: Status codes of :func:`follow_to_zero_load`.
 OK, SINGULAR, NO_CONVERGENCE, EIG_FAILED = 0, 1, 2, 3
 #: The family names, indexed by the codes :func:`follow_to_zero_load` returns.
-FAMILIES = ("psi", "delta", "beta", "lambda")
-_LAMBDA = 3
+FAMILIES = DOFS + ("lambda",)
+_LAMBDA = len(DOFS)
 #: Newton's damping: no angle step beyond this [rad] (as straight_rolling).
 _MAX_ANGLE_STEP = 0.3
 #: Weight of the eigenvalue distance against the eigenvector overlap in the matching.
@@ -55,10 +56,10 @@ def _max_abs(v: np.ndarray, n: int) -> float:  # pragma: no cover - compiled
     m = 0.0
     for i in range(n):
         a = abs(v[i])
-        if a > m or a != a:
+        if a != a:
+            return a
+        if a > m:
             m = a
-            if a != a:
-                return a
     return m
 
 
@@ -90,15 +91,6 @@ def _newton(x: np.ndarray, k: np.ndarray, tol: float, max_iter: int, ws: tuple
 
 
 # ------------------------------------------------------------------------------ modes
-@numba.njit(cache=True)
-def _all_finite(A: np.ndarray) -> bool:  # pragma: no cover - compiled
-    for i in range(A.shape[0]):
-        for j in range(A.shape[1]):
-            if not np.isfinite(A[i, j]):
-                return False
-    return True
-
-
 @numba.njit(cache=True)
 def _before(a: complex, b: complex) -> bool:  # pragma: no cover - compiled
     """Whether eigenvalue a comes before b in the order of LinearAnalysis.modes (decreasing
@@ -161,7 +153,7 @@ def _linearise(x: np.ndarray, k: np.ndarray, tol: float, max_iter: int, ws: tupl
     if status != OK:
         return status, res
     J, vals, vecs, eig = ws[1], ws[5], ws[6], ws[7]
-    if not _all_finite(J) or eigenpairs(J, vals, vecs, eig) != 0:
+    if not np.isfinite(J).all() or eigenpairs(J, vals, vecs, eig) != 0:
         return EIG_FAILED, res
     if labelled:
         _sort_modes(vals, vecs)

@@ -195,12 +195,9 @@ def mode_families(system: MLGSystem | Parameters, V: float, Fz: float,
         The model.
     V : float
         Forward velocity [m/s], fixed while the load is taken off.
-    Fz : float
-        Vertical force of the modes [N].
-    eigenvalues : ndarray
-        The eigenvalues to name [1/s].
-    n_steps : int
-        Steps from Fz to 0.
+    Fz, eigenvalues, n_steps
+        As :func:`follow_modes_to_zero_load`: the load of the modes [N], the eigenvalues to
+        name [1/s] and the number of steps to Fz = 0.
 
     Returns
     -------
@@ -214,20 +211,36 @@ def mode_families(system: MLGSystem | Parameters, V: float, Fz: float,
     """
     sys_ = system if isinstance(system, MLGSystem) else MLGSystem(system)
     target = np.asarray(eigenvalues, dtype=complex)
-    if not _compiled_path_applies(target, n_steps):
+    followed = _follow_compiled(sys_, V, Fz, target, n_steps) \
+        if _compiled_path_applies(target, n_steps) else None
+    if followed is None:
         return _mode_families_reference(sys_, V, Fz, eigenvalues, n_steps)
+    return followed[0]
+
+
+def _follow_compiled(sys_: MLGSystem, V: float, Fz: float, target: np.ndarray, n_steps: int
+                     ) -> tuple[list[str], np.ndarray] | None:
+    """The families of ``target`` and their followed eigenvalues at Fz = 0 [1/s] by
+    :func:`reduced_model._modefollow.follow_to_zero_load`; None if an eigen-decomposition
+    failed there (the generic path then raises NumPy's error).
+
+    Raises
+    ------
+    ConvergenceError
+        If Newton's method for straight rolling fails at a load (as ``straight_rolling``).
+    """
     fz0 = float(Fz)
     k = sys_.k(V, fz0)
     loads = np.concatenate(([fz0], np.linspace(Fz, 0.0, n_steps + 1)[1:]))
-    status, index, residual, families, _ = follow_to_zero_load(
+    status, index, residual, families, vals = follow_to_zero_load(
         k, loads, target, NEWTON_TOL, NEWTON_MAX_ITER)
-    if status == OK:
-        return [FAMILIES[c] for c in families]
     if status == SINGULAR:
         raise singular_jacobian_error(V, float(loads[index]))
     if status == NO_CONVERGENCE:
         raise not_converged_error(V, float(loads[index]), NEWTON_MAX_ITER, residual)
-    return _mode_families_reference(sys_, V, Fz, eigenvalues, n_steps)
+    if status != OK:
+        return None
+    return [FAMILIES[c] for c in families], vals
 
 
 def _compiled_path_applies(target: np.ndarray, n_steps: int) -> bool:
