@@ -39,15 +39,19 @@ N_STATE = 7
 #: Modules whose numba-cached functions call the generated kernels (compiled in).
 _KERNEL_CALLERS = ("_kernels", "equations", "integrators", "_modefollow")
 
+#: The source files compiled into those callers: the generated kernels, and the LAPACK
+#: bindings and assignment solver that _modefollow compiles in.
+_COMPILED_IN = ("_kernels.py", "_lapack.py", "_assignment.py")
+
 
 def _drop_stale_kernel_caches() -> None:
-    """Drop numba's disk cache of every compiled caller of the kernels after _kernels.py
-    changed.
+    """Drop numba's disk cache of every compiled caller of the kernels after _kernels.py (or
+    another file of ``_COMPILED_IN``) changed.
 
     numba keys the cache of a compiled function on that function's own source file, not on
     the functions it calls, so after the kernels are regenerated (or a checkout changes them)
     a cached caller such as ``rhs_many_kernel`` or the integrator would keep the old kernels
-    compiled in - and read the new kernel vector with them. A stamp of _kernels.py beside the
+    compiled in - and read the new kernel vector with them. A stamp of those files beside the
     cache detects the change; the stale cache files are removed before anything is compiled.
     """
     import hashlib
@@ -55,7 +59,8 @@ def _drop_stale_kernel_caches() -> None:
     from pathlib import Path
 
     here = Path(__file__).resolve().parent
-    stamp = hashlib.sha1((here / "_kernels.py").read_bytes()).hexdigest()
+    stamp = hashlib.sha1(b"".join((here / name).read_bytes()
+                                  for name in _COMPILED_IN)).hexdigest()
     dirs = [here / "__pycache__"]
     if numba.config.CACHE_DIR:
         dirs.append(Path(numba.config.CACHE_DIR))

@@ -199,3 +199,38 @@ def test_generated_kernels_are_up_to_date() -> None:
             np.testing.assert_allclose(a, b, rtol=1e-12, atol=1e-12 * np.max(np.abs(b)),
                                        err_msg="reduced_model/_kernels.py is stale: run "
                                                "`python -m reduced_model.codegen`")
+
+
+def test_stale_compiled_callers_dropped_when_compiled_in_sources_change(tmp_path, monkeypatch
+                                                                        ) -> None:
+    # numba's cache of a caller is keyed on the caller's own file only: a change of the
+    # kernels, the LAPACK bindings or the assignment solver must drop the callers' cache files
+    # (and only those), once
+    import numba
+
+    from reduced_model import equations
+
+    monkeypatch.setattr(numba.config, "CACHE_DIR", str(tmp_path))
+    stale = tmp_path / "_modefollow.follow-12.py311.nbi"
+    other = tmp_path / "cycles._tests-3.py311.nbi"
+    stale.write_text("x")
+    other.write_text("x")
+    (tmp_path / "mlg_kernels.stamp").write_text("an older stamp")
+    equations._drop_stale_kernel_caches()
+    assert not stale.exists() and other.exists()
+    stamp = (tmp_path / "mlg_kernels.stamp").read_text()
+    stale.write_text("x")                   # compiled anew against the current sources
+    equations._drop_stale_kernel_caches()
+    assert stale.exists() and (tmp_path / "mlg_kernels.stamp").read_text() == stamp
+    # every module whose compiled functions _modefollow compiles in is watched
+    import importlib
+    import re
+    from pathlib import Path
+
+    from numba.core.dispatcher import Dispatcher
+
+    src = (Path(equations.__file__).parent / "_modefollow.py").read_text()
+    for mod, names in re.findall(r"^from \.(\w+) import ([\w, ]+)$", src, re.M):
+        module = importlib.import_module(f"reduced_model.{mod}")
+        if any(isinstance(getattr(module, nm.strip()), Dispatcher) for nm in names.split(",")):
+            assert f"{mod}.py" in equations._COMPILED_IN or mod in equations._KERNEL_CALLERS
