@@ -14,9 +14,9 @@ reduced model's linearisation:
    the nearest eigenvalues, afterwards on eigenvector overlap with the eigenvalue distance as
    tie-breaker (:func:`reduced_model._assignment.solve_assignment`);
 
-and at the last load (Fz = 0) names the family of every followed mode by the dominant-DoF
-rule of :mod:`reduced_model.linear` (``_classify``). Failures are returned as status codes,
-the caller raises.
+and returns the followed eigenpairs at the last load (Fz = 0), whose dominant DoF (the rule
+of :class:`reduced_model.linear.Mode`, applied by the caller) names their family. Failures
+are returned as status codes, the caller raises.
 """
 
 from __future__ import annotations
@@ -26,27 +26,17 @@ import numpy as np
 
 from ._assignment import solve_assignment
 from ._lapack import eig_work, eigenpairs, solve, solve_work
-from .dof import DOFS
 from .equations import N_STATE, rhs_jac_kernel
-from .kernel_layout import IDX_FZ, K_INDEX
+from .kernel_layout import IDX_FZ
 
-__all__ = ["follow_to_zero_load", "FAMILIES", "OK", "SINGULAR", "NO_CONVERGENCE",
-           "EIG_FAILED"]
+__all__ = ["follow_to_zero_load", "OK", "SINGULAR", "NO_CONVERGENCE", "EIG_FAILED"]
 
 #: Status codes of :func:`follow_to_zero_load`.
 OK, SINGULAR, NO_CONVERGENCE, EIG_FAILED = 0, 1, 2, 3
-#: The family names, indexed by the codes :func:`follow_to_zero_load` returns.
-FAMILIES = DOFS + ("lambda",)
-_LAMBDA = len(DOFS)
 #: Newton's damping: no angle step beyond this [rad] (as straight_rolling).
 _MAX_ANGLE_STEP = 0.3
 #: Weight of the eigenvalue distance against the eigenvector overlap in the matching.
 _DIST_WEIGHT = 0.1
-
-# entries of the kernel vector the classification reads: L [m], k_i [N m/rad], I_i [kg m^2]
-_IDX_L = K_INDEX["L"]
-_IDX_K = (K_INDEX["k_psi"], K_INDEX["k_delta"], K_INDEX["k_beta"])
-_IDX_I = (K_INDEX["I_psi"], K_INDEX["I_delta"], K_INDEX["I_beta"])
 
 
 # ------------------------------------------------------------------------------ Newton
@@ -198,28 +188,6 @@ def _take(cols: np.ndarray, vals: np.ndarray, vecs: np.ndarray, f_vals: np.ndarr
         f_vecs[i] = vecs[cols[i]]
 
 
-# ------------------------------------------------------------------------------ families
-@numba.njit(cache=True)
-def _family(s: complex, v: np.ndarray, k: np.ndarray) -> int:  # pragma: no cover - compiled
-    """The code of Mode.dominant_dof of (s [1/s], v): lambda for a real eigenvalue whose
-    eigenvector is mostly tyre deflection, else the largest modal energy share."""
-    if abs(s.imag) < 1e-9 * max(1.0, abs(s)):
-        if abs(v[6]) / k[_IDX_L] > max(abs(v[0]), max(abs(v[1]), abs(v[2]))):
-            return _LAMBDA
-    s2 = abs(s) ** 2
-    w = np.empty(3)
-    for i in range(3):
-        w[i] = (k[_IDX_K[i]] + k[_IDX_I[i]] * s2) * abs(v[i]) ** 2
-    tot = w[0] + w[1] + w[2]
-    if tot == 0.0:
-        return 0
-    best = 0
-    for i in range(1, 3):
-        if w[i] / tot > w[best] / tot:
-            best = i
-    return best
-
-
 # ------------------------------------------------------------------------------ driver
 @numba.njit(cache=True)
 def _workspace(n: int, m: int) -> tuple:  # pragma: no cover - compiled
@@ -233,7 +201,7 @@ def _workspace(n: int, m: int) -> tuple:  # pragma: no cover - compiled
 @numba.njit(cache=True)
 def follow_to_zero_load(k: np.ndarray, loads: np.ndarray, target: np.ndarray, tol: float,
                         max_iter: int) -> tuple:  # pragma: no cover - compiled
-    """Follow the modes nearest ``target`` along ``loads`` and name their families.
+    """Follow the modes nearest ``target`` along ``loads``.
 
     Parameters
     ----------
@@ -255,17 +223,16 @@ def follow_to_zero_load(k: np.ndarray, loads: np.ndarray, target: np.ndarray, to
         The load where it stopped (the last on success).
     residual : float
         max |f| of Newton's last evaluation there.
-    families : ndarray (m,) int64
-        Indices into FAMILIES of every target (valid on success).
     eigenvalues : ndarray (m,) complex128
-        The followed eigenvalues at the last load [1/s].
+        The followed eigenvalues at the last load [1/s] (valid on success).
+    eigenvectors : ndarray (m, 7) complex128
+        Their unit eigenvectors (rows).
     """
     m = target.shape[0]
     ws = _workspace(N_STATE, m)
     vals, vecs, cost = ws[5], ws[6], ws[8]
     f_vals = np.zeros(m, dtype=np.complex128)
     f_vecs = np.zeros((m, N_STATE), dtype=np.complex128)
-    families = np.full(m, -1, dtype=np.int64)
     x = np.zeros(N_STATE)
     last = loads.shape[0] - 1
     res = 0.0
@@ -273,12 +240,10 @@ def follow_to_zero_load(k: np.ndarray, loads: np.ndarray, target: np.ndarray, to
         k[IDX_FZ] = loads[step]
         status, res = _linearise(x, k, tol, max_iter, ws, step == 0 or step == last)
         if status != OK:
-            return status, step, res, families, f_vals
+            return status, step, res, f_vals, f_vecs
         if step == 0:
             cols = _match_targets(target, vals, cost)
         else:
             cols = _match_modes(f_vals, f_vecs, vals, vecs, cost)
         _take(cols, vals, vecs, f_vals, f_vecs)
-    for i in range(m):
-        families[i] = _family(f_vals[i], f_vecs[i], k)
-    return OK, last, res, families, f_vals
+    return OK, last, res, f_vals, f_vecs

@@ -19,8 +19,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from ._modefollow import (FAMILIES, NO_CONVERGENCE, OK, SINGULAR,
-                          follow_to_zero_load)
+from ._modefollow import NO_CONVERGENCE, OK, SINGULAR, follow_to_zero_load
 from .dof import DOFS, modal_participation
 from .equations import N_STATE, MLGSystem
 from .equilibrium import (NEWTON_MAX_ITER, NEWTON_TOL, Equilibrium, not_converged_error,
@@ -232,7 +231,7 @@ def _follow_compiled(sys_: MLGSystem, V: float, Fz: float, target: np.ndarray, n
     fz0 = float(Fz)
     k = sys_.k(V, fz0)
     loads = np.concatenate(([fz0], np.linspace(Fz, 0.0, n_steps + 1)[1:]))
-    status, index, residual, families, vals = follow_to_zero_load(
+    status, index, residual, vals, vecs = follow_to_zero_load(
         k, loads, target, NEWTON_TOL, NEWTON_MAX_ITER)
     if status == SINGULAR:
         raise singular_jacobian_error(V, float(loads[index]))
@@ -240,7 +239,10 @@ def _follow_compiled(sys_: MLGSystem, V: float, Fz: float, target: np.ndarray, n
         raise not_converged_error(V, float(loads[index]), NEWTON_MAX_ITER, residual)
     if status != OK:
         return None
-    return [FAMILIES[c] for c in families], vals
+    params = sys_.params
+    families = [_classify(complex(s), v, modal_participation(complex(s), v, params), params)
+                for s, v in zip(vals, vecs)]
+    return families, vals
 
 
 def _compiled_path_applies(target: np.ndarray, n_steps: int) -> bool:
