@@ -5,7 +5,7 @@ does not depend on bifpy or gfortran)::
 
     bash benchmarks/setup_auto.sh
     .venv-auto/bin/python benchmarks/bench_auto.py [--ntst 40 --ncol 4] [--mesh2 20x4]
-                                                  [--repeat 3] [--skip-shipped]
+                                                  [--repeat 3] [--rounds 3] [--skip-shipped]
 
 What runs, at mu = 0, Fz = 4e5 N, Table 1 parameters, V in [0.05, 350] m/s
 ---------------------------------------------------------------------------
@@ -39,9 +39,12 @@ warm-up call (numba compilation excluded). Code generation and compilation of th
 equations file and the numba warm-up are one-off costs and are reported separately. The
 project's straight-rolling run is timed twice: as the users run it (with each Hopf point's
 mode labels) and without the labels (``equilibria_unlabelled``, compared with AUTO's run,
-which has none; not in the total). Each
-timing is the best of ``--repeat`` runs (the shipped bifpy build is timed once unless
-``--shipped-repeat`` says otherwise: it is tens of times slower).
+which has none; not in the total). The two codes take turns: ``--rounds`` times (default 3)
+the project's whole sequence, then AUTO's, each run ``--repeat`` times; every timing is the
+best over all rounds, and the CPU-time ratios of each round are printed and stored too (on a
+shared machine a slow spell then falls on both codes, and the scatter of single rounds is in
+the record). The shipped bifpy build runs in the first round only, once unless
+``--shipped-repeat`` says otherwise: it is tens of times slower.
 
 Writes benchmarks/results/auto.json and prints a table.
 """
@@ -585,6 +588,17 @@ def project_sequence(ntst: int, ncol: int, repeat: int) -> dict:
             "warmup_s": warm}
 
 
+def best_of_rounds(runs: list[dict]) -> dict:
+    """The first round's results with every time (wall and CPU) the best over all rounds and
+    the totals the sums of those bests (``equilibria_unlabelled`` not in the total)."""
+    out = dict(runs[0])
+    for key in ("times_s", "cpu_times_s"):
+        best = {k: min(r[key][k] for r in runs) for k in runs[0][key] if k != "total"}
+        best["total"] = sum(v for k, v in best.items() if k != "equilibria_unlabelled")
+        out[key] = best
+    return out
+
+
 # --------------------------------------------------------------------------- comparison
 
 def rel(a: float, b: float) -> float:
@@ -648,6 +662,9 @@ def main() -> None:
     ap.add_argument("--ncol", type=int, default=4)
     ap.add_argument("--mesh2", default="20x4", help="second mesh NTSTxNCOL ('' to skip)")
     ap.add_argument("--repeat", type=int, default=3)
+    ap.add_argument("--rounds", type=int, default=3,
+                    help="alternate the project's and AUTO's runs this many times; each row "
+                         "keeps its best time over all rounds (default 3)")
     ap.add_argument("--shipped-repeat", type=int, default=1)
     ap.add_argument("--skip-shipped", action="store_true",
                     help="skip bifpy's transpile=True build (slow to compile and to run)")
@@ -688,25 +705,37 @@ def main() -> None:
                          "auto_constants_cycles": constants(IPS=2, ISW=-1, ICP=[1, 11], NMX=800,
                                                             EPSL=1e-8, EPSU=1e-8),
                          "refine_window": REFINE_WINDOW, "refine_dsmax": REFINE_DSMAX,
-                         "repeat": args.repeat, "shipped_repeat": args.shipped_repeat},
+                         "repeat": args.repeat, "rounds": args.rounds,
+                         "shipped_repeat": args.shipped_repeat},
                "auto_builds": {b.name: {"one_off_s": b.compile_s, "rhs_check_rel": b.check}
                                for b in builds},
                "bifpy_own_results": shipped_own, "meshes": []}
     for ntst, ncol in meshes:
         tag = f"{ntst}x{ncol}"
         print(f"\n=== NTST = {ntst}, NCOL = {ncol} ===")
-        proj = project_sequence(ntst, ncol, args.repeat)
-        autos = {}
-        for b in builds:
-            if b.name == "shipped" and (ntst, ncol) != meshes[0]:
-                continue
-            rep = args.shipped_repeat if b.name == "shipped" else args.repeat
-            autos[b.name] = auto_sequence(b, ntst, ncol, rep, tag)
+        # the two codes alternate, round after round: a slow spell of the (shared) machine
+        # then falls on both, and each row keeps its best time over all rounds
+        proj_rounds, auto_rounds = [], []
+        for rnd in range(args.rounds):
+            proj_rounds.append(project_sequence(ntst, ncol, args.repeat))
+            autos_r = {}
+            for b in builds:
+                if b.name == "shipped" and ((ntst, ncol) != meshes[0] or rnd > 0):
+                    continue
+                rep = args.shipped_repeat if b.name == "shipped" else args.repeat
+                autos_r[b.name] = auto_sequence(b, ntst, ncol, rep, tag)
+            auto_rounds.append(autos_r)
+        proj = best_of_rounds(proj_rounds)
+        autos = {n: best_of_rounds([a[n] for a in auto_rounds if n in a])
+                 for n in auto_rounds[0]}
+        per_round = [{k: pr["cpu_times_s"][k] / ar["o2"]["cpu_times_s"][AUTO_KEY.get(k, k)]
+                      for k in pr["cpu_times_s"]} for pr, ar in zip(proj_rounds, auto_rounds)]
         rows = compare(proj, autos["o2"])
         if "shipped" in autos:
             for r, r2 in zip(rows, compare(proj, autos["shipped"])):
                 r["auto_shipped"], r["rel_diff_shipped"] = r2["auto"], r2["rel_diff"]
-        entry = {"ntst": ntst, "ncol": ncol, "project": proj, "auto": autos, "comparison": rows}
+        entry = {"ntst": ntst, "ncol": ncol, "project": proj, "auto": autos, "comparison": rows,
+                 "cpu_ratio_per_round": per_round}
         results["meshes"].append(entry)
 
         print(f"{'special point':28s} {'project V':>12s} {'AUTO V':>12s} {'rel diff':>9s}"
@@ -734,6 +763,9 @@ def main() -> None:
             ao = autos["o2"]["cpu_times_s"].get(ka)
             ratio = f"{pa / ao:.2f}" if ao else "-"
             print(f"{k:22s} {pa:9.3f} {cols}  {ratio}")
+        print(f"\nCPU ratio project/AUTO-O2 in each of the {args.rounds} rounds:")
+        for k in proj["cpu_times_s"]:
+            print(f"{k:22s} " + " ".join(f"{r[k]:6.2f}" for r in per_round))
         for n in autos:
             if "equilibria_refine" in autos[n]["times_s"]:
                 print(f"  (AUTO {n}: + {autos[n]['times_s']['equilibria_refine']:.3f} s for the "
