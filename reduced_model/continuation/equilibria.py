@@ -20,7 +20,8 @@ import numpy as np
 from scipy.linalg.lapack import dgeev as _dgeev
 
 from . import interrupt
-from ._equilibrium_kernels import (HOPF_IMAG_REL, all_finite, bordered_solve, point_tests)
+from ._equilibrium_kernels import (HOPF_IMAG_REL, all_finite, bordered_solve,
+                                   nearest_assignment, point_tests)
 from .branch import BranchMixin
 from .errors import ConvergenceError, ParameterError
 from .interrupt import is_interrupt
@@ -105,15 +106,17 @@ def match_eigenvalues(ref: np.ndarray, ev: np.ndarray) -> np.ndarray:
     """Reorder ``ev`` so that ev[i] continues ref[i] (minimum total distance assignment).
 
     Where the nearest value of every ref[i] is a different one, that is the assignment (its
-    cost, the sum of the row minima, is a lower bound of every assignment's); otherwise the
-    Hungarian method (scipy's linear_sum_assignment)."""
-    cost = np.abs(ref[:, None] - ev[None, :])
-    cols = np.argmin(cost, axis=1)
-    if np.unique(cols).size == cols.size:
+    cost, the sum of the row minima, is a lower bound of every assignment's; compiled:
+    :func:`._equilibrium_kernels.nearest_assignment`); otherwise the Hungarian method (scipy's
+    linear_sum_assignment)."""
+    ref = np.ascontiguousarray(ref, dtype=complex)
+    ev = np.ascontiguousarray(ev, dtype=complex)
+    cols, unique = nearest_assignment(ref, ev)
+    if unique:
         return ev[cols]
     from scipy.optimize import linear_sum_assignment
 
-    _, cols = linear_sum_assignment(cost)
+    _, cols = linear_sum_assignment(np.abs(ref[:, None] - ev[None, :]))
     return ev[cols]
 
 
