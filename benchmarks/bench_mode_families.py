@@ -12,11 +12,14 @@ Timed (CPU time, best of 5, in the same run):
 The labels of both are checked to be equal.
 
 Usage: python benchmarks/bench_mode_families.py
+Writes benchmarks/results/mode_families.json.
 """
 
 from __future__ import annotations
 
+import sys
 import time
+from pathlib import Path
 
 import numpy as np
 
@@ -25,6 +28,9 @@ from reduced_model.continuation import ContinuationSettings, continuation
 from reduced_model.linear import _mode_families_reference
 from reduced_model.parameters import operating_envelope
 from reduced_model.problem import MLGProblem
+
+sys.path.insert(0, str(Path(__file__).resolve().parent))
+from _common import write_results  # noqa: E402
 
 N_STEPS = 60
 
@@ -66,6 +72,10 @@ def main() -> None:
     print(f"before: {1e3 * t_before:.2f} ms ({1e6 * t_before / steps:.1f} us per step)")
     print(f"after:  {1e3 * t_after:.2f} ms ({1e6 * t_after / steps:.1f} us per step)")
     print(f"ratio:  {t_before / t_after:.1f}")
+    path = write_results("mode_families", {
+        "hopf_v": [float(s.param) for s in hopf], "labels": labels, "steps": steps,
+        "cpu_before_s": t_before, "cpu_after_s": t_after, "ratio": t_before / t_after})
+    print(f"wrote {path}")
 
 
 if __name__ == "__main__":
