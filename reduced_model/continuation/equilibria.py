@@ -26,7 +26,7 @@ from .branch import BranchMixin
 from .errors import ConvergenceError, ParameterError
 from .interrupt import is_interrupt
 from .io import TRANSIENT
-from .palc import PALCProblem, PALCResult, _chord_rhs, _chord_update, _small, palc
+from .palc import PALCProblem, PALCResult, palc
 from .points import EquilibriumPoint, HopfPoint, SpecialPoint
 from .problem import ODEProblem
 from .settings import ContinuationSettings, Status
@@ -204,12 +204,10 @@ def equilibrium_branch(problem: ODEProblem, x0: np.ndarray, p: np.ndarray, param
     # complex pair has its own Hopf test (two crossings in one step are both seen)
     ref: dict = {"ev": None}
     evaluate = problem.equilibrium_evaluator(p, ip)
-    newton = None
     if evaluate is None:
         residual_jacobian, solve, tests = _numpy_callables(problem, p, ip, ref)
     else:
         residual_jacobian, solve, tests = _compiled_callables(evaluate, n, ref)
-        newton = _compiled_newton(evaluate, n)
 
     def on_accept(pt) -> None:
         ref["ev"] = pt.aux
@@ -217,7 +215,7 @@ def equilibrium_branch(problem: ODEProblem, x0: np.ndarray, p: np.ndarray, param
     prob = PALCProblem(residual_jacobian=residual_jacobian, solve=solve, weights=np.ones(n + 1),
                        param_index=n, tests=tests, test_names=("LP", "BP") + ("H",) * n,
                        describe=lambda y: problem.describe(param, float(y[n])),
-                       on_accept=on_accept, newton=newton)
+                       on_accept=on_accept)
     y0 = np.append(x0, p[ip])
     sign = 1.0 if direction >= 0 else -1.0
     if tangent is None:
@@ -287,32 +285,6 @@ def _compiled_callables(evaluate, n: int, ref: dict):
         return values, ev
 
     return evaluate, bordered_solve, tests
-
-
-def _compiled_newton(evaluate, n: int):
-    """The corrector's Newton iteration (:attr:`PALCProblem.newton`) with the problem's
-    evaluator and the compiled right-hand side, bordered solve and update (weights 1)."""
-    ones = np.ones(n + 1)
-
-    def newton(y_pred: np.ndarray, y_prev: np.ndarray, t_prev: np.ndarray, ds: float,
-               settings: ContinuationSettings) -> tuple[np.ndarray, np.ndarray, int, float]:
-        y = y_pred.copy()
-        rhs = np.empty(n + 1)
-        tol = settings.newton_tol
-        upd = math.inf
-        for it in range(1, settings.newton_max_iter + 1):
-            F, DF = evaluate(y)
-            if not _chord_rhs(F, t_prev, y, y_prev, ds, rhs):    # (-F, ds - t_prev.(y - y_prev))
-                raise ConvergenceError("non-finite residual")
-            upd, rel = _chord_update(y, bordered_solve(DF, t_prev, rhs), ones)
-            if not math.isfinite(upd):
-                raise ConvergenceError("non-finite Newton update")
-            if _small(upd, rel, tol):
-                return y, DF, it, upd
-        raise ConvergenceError(f"Newton did not converge in {settings.newton_max_iter} "
-                               f"iterations (last update {upd:.2e})")
-
-    return newton
 
 
 def real_eigenvalues(J: np.ndarray) -> np.ndarray:

@@ -84,13 +84,6 @@ class PALCProblem:
         iterations reuse that factorisation (a residual and a substitution each), and the
         Jacobian is evaluated once more at the converged point for its tangent and test
         functions (see :func:`_correct` for when it falls back to Newton's method).
-    newton : callable, optional
-        ``(y_pred, y_prev, t_prev, ds, settings) -> (y, DF, iterations, last update)``:
-        Newton's method of :func:`_correct` in one call (e.g. from compiled pieces), for a
-        problem without ``residual``: the same iteration from y_pred (an update from the
-        bordered system at every iterate, stopped by :func:`_small` on the update of
-        :func:`_chord_update`, at most ``settings.newton_max_iter`` updates), DF the Jacobian
-        of the last iterate; raising ConvergenceError where it does not converge.
     transfer : callable, optional
         ``v -> v`` on the discretisation ``accept`` has just switched to (e.g. a tangent
         interpolated onto a new collocation mesh). With it a re-discretised point keeps the
@@ -113,8 +106,6 @@ class PALCProblem:
     skip_event: Callable[[str, set[str], list["PALCPoint"], "PALCPoint"], bool] | None = None
     residual: Callable[[np.ndarray], np.ndarray] | None = None
     transfer: Callable[[np.ndarray], np.ndarray] | None = None
-    newton: Callable[[np.ndarray, np.ndarray, np.ndarray, float, ContinuationSettings],
-                     tuple[np.ndarray, Any, int, float]] | None = None
 
 
 @dataclass
@@ -219,8 +210,7 @@ def _correct(prob: PALCProblem, y_pred: np.ndarray, y_prev: np.ndarray, t_prev: 
     iterations go on until the update itself, not only the estimated error, is below
     ``_CHORD_ERROR`` x the tolerance (one iteration more, for a point that ends a branch).
     Otherwise - and without ``prob.residual`` - Newton's method from the prediction (reusing
-    the Jacobian already evaluated there), so that a hard step is corrected exactly as before
-    (``prob.newton``'s, where given and no Jacobian has been evaluated yet).
+    the Jacobian already evaluated there), so that a hard step is corrected exactly as before.
 
     Returns
     -------
@@ -243,26 +233,18 @@ def _correct(prob: PALCProblem, y_pred: np.ndarray, y_prev: np.ndarray, t_prev: 
         out = _newton_chord(prob, y_pred, y_prev, t_prev, ds, settings, F, DF, reach, strict)
         if out is not None:
             return out
-    if prob.newton is not None and first is None:
-        y, DF, it, upd = prob.newton(y_pred, y_prev, t_prev, ds, settings)
-        if not prob.reuse_jacobian:
-            F, DF = prob.residual_jacobian(y)
-            return y, DF, it, upd, True
-        return y, DF, it, upd, False
     y = y_pred.copy()
     w = prob.weights
-    sw = np.sqrt(w)
+    rhs = np.empty(y.size)
     upd = math.inf
     for it in range(1, settings.newton_max_iter + 1):
         if first is not None:
             (F, DF), first = first, None
         else:
             F, DF = prob.residual_jacobian(y)
-        if not np.isfinite(F).all():
-            raise ConvergenceError("non-finite residual")
-        arc = float(np.sum(w * t_prev * (y - y_prev)) - ds)
-        dy = prob.solve(DF, t_prev, -np.append(F, arc))
-        upd, rel = _chord_update(y, dy, sw)             # y += dy
+        if not _chord_rhs(np.asarray(F, dtype=float), w, t_prev, y, y_prev, ds, rhs):
+            raise ConvergenceError("non-finite residual")  # rhs: (-F, ds - t W (y - y_prev))
+        upd, rel = _chord_update(y, prob.solve(DF, t_prev, rhs), w)      # y += dy
         if not math.isfinite(upd):
             raise ConvergenceError("non-finite Newton update")
         if _small(upd, rel, settings.newton_tol):
@@ -289,20 +271,18 @@ def _newton_chord(prob: PALCProblem, y_pred: np.ndarray, y_prev: np.ndarray,
     """The Newton-chord iteration of :func:`_correct` from the residual F and Jacobian DF at
     the prediction; None where it does not converge as it should."""
     w = prob.weights
-    sw = np.sqrt(w)
     tol = settings.newton_tol
     y = y_pred.copy()
-    wt = w * t_prev
     rhs = np.empty(y.size)
     updates: list[float] = []
     for it in range(1, settings.newton_max_iter + 1):
         if it > 1:
             F = prob.residual(y)
-        if not _chord_rhs(F, wt, y, y_prev, ds, rhs):
+        if not _chord_rhs(F, w, t_prev, y, y_prev, ds, rhs):
             return None                         # a non-finite residual
         dy = prob.solve(DF, t_prev, rhs)
         # y += dy; upd = max |dy| sqrt(w) (inf if not finite); rel = max |dy| / (1 + |y|)
-        upd, rel = _chord_update(y, dy, sw)
+        upd, rel = _chord_update(y, dy, w)
         if not math.isfinite(upd):
             return None
         if it == 1:
@@ -327,9 +307,10 @@ def _newton_chord(prob: PALCProblem, y_pred: np.ndarray, y_prev: np.ndarray,
 
 
 @numba.njit(cache=True)
-def _chord_rhs(F: np.ndarray, wt: np.ndarray, y: np.ndarray, y_prev: np.ndarray, ds: float,
-               rhs: np.ndarray) -> bool:  # pragma: no cover - compiled
-    """rhs = (-F, ds - wt . (y - y_prev)); False if F is not finite."""
+def _chord_rhs(F: np.ndarray, w: np.ndarray, t: np.ndarray, y: np.ndarray, y_prev: np.ndarray,
+               ds: float, rhs: np.ndarray) -> bool:  # pragma: no cover - compiled
+    """rhs = (-F, ds - (w t) . (y - y_prev)), w the arclength weights and t the border's
+    tangent; False if F is not finite."""
     n = F.shape[0]
     ok = True
     for i in range(n):
@@ -339,16 +320,17 @@ def _chord_rhs(F: np.ndarray, wt: np.ndarray, y: np.ndarray, y_prev: np.ndarray,
         rhs[i] = -v
     s = 0.0
     for i in range(y.shape[0]):
-        s += wt[i] * (y[i] - y_prev[i])
+        s += (w[i] * t[i]) * (y[i] - y_prev[i])
     rhs[n] = ds - s
     return ok
 
 
 @numba.njit(cache=True)
 def _chord_update(y: np.ndarray, dy: np.ndarray,
-                  sw: np.ndarray) -> tuple[float, float]:  # pragma: no cover - compiled
+                  w: np.ndarray) -> tuple[float, float]:  # pragma: no cover - compiled
     """y += dy in place; returns (max |dy| sqrt(w), max |dy| / (1 + |y|)) - the weighted
-    update (inf if dy is not finite) and the componentwise relative one of :func:`_small`."""
+    update (w the arclength weights; inf if dy is not finite) and the componentwise relative
+    one of :func:`_small`."""
     upd = 0.0
     rel = 0.0
     for i in range(y.shape[0]):
@@ -358,7 +340,7 @@ def _chord_update(y: np.ndarray, dy: np.ndarray,
         yi = y[i] + d
         y[i] = yi
         a = abs(d)
-        u = a * sw[i]
+        u = a * math.sqrt(w[i])
         if u > upd:
             upd = u
         r = a / (1.0 + abs(yi))
