@@ -116,6 +116,8 @@ def variant_patches(name: str, prof: Profile, problem_cls) -> list:
                prof.wrap(col.Discretisation.residual_jacobian, "assembly")),
               (babd.BABDFactors, "__init__", prof.wrap(babd.BABDFactors.__init__,
                                                        "factorisation")),
+              # the branch's Jacobian factorises its blocks in place before bordering them
+              (col, "factor_blocks", prof.wrap(col.factor_blocks, "factorisation")),
               (babd.BABDFactors, "solve", prof.wrap(babd.BABDFactors.solve, "substitution")),
               (col.CollocationJacobian, "monodromy",
                prof.wrap(col.CollocationJacobian.monodromy, "multipliers"))]

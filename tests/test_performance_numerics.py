@@ -15,6 +15,7 @@ import scipy.sparse as sps
 import scipy.sparse.linalg as spla
 
 from reduced_model import Parameters
+from reduced_model.continuation import _babd as babd
 from reduced_model.continuation._babd import BABDFactors
 from reduced_model.continuation._babd_curves import (CurveJacobian, collocation_vecmat,
                                                      floquet_bordered, floquet_null_vectors,
@@ -69,6 +70,28 @@ def test_structured_factorisation_against_dense(N, m, n, nc, nz) -> None:
     assert _rel(f.solve(b), x_ref) < 1e-11
     assert _rel(f.solve_transpose(b), xt_ref) < 1e-11
     assert _rel(f.solve(b[:, 0]), x_ref[:, 0]) < 1e-11
+
+
+@pytest.mark.parametrize("N, m, n, nc, nz", [(4, 3, 3, 2, 2), (5, 4, 7, 1, 2), (1, 3, 2, 2, 1)])
+def test_blocks_bordered_anew_are_the_factorisation_of_the_new_rows(N, m, n, nc, nz) -> None:
+    # the factorised blocks do not depend on the border rows: bordering them again for other
+    # rows gives, bit for bit, the factorisation with those rows - and the blocks unchanged
+    rng = np.random.default_rng(N * 10 + n)
+    C, Cz = rng.normal(size=(N, m * n, (m + 1) * n)), rng.normal(size=(nc, N, m * n, nz))
+    R, Pz = rng.normal(size=(nc * n, nc * n)), rng.normal(size=(nc, n, nz))
+    rows = [(rng.normal(size=(nz, nc, N * m + 1, n)), rng.normal(size=(nz, nz)))
+            for _ in range(2)]
+    blocks = babd.factor_blocks(babd.arranged_blocks(C, Cz, n), n, nc, nz)
+    kept = [a.copy() for a in blocks]
+    for Brd, Bz in rows:
+        fresh = BABDFactors(C, Cz, R, Pz, Brd, Bz)
+        again = BABDFactors(None, None, R, Pz, Brd, Bz, blocks=blocks)
+        for a, b in zip(fresh.f, again.f):
+            np.testing.assert_array_equal(a, b)
+        x_ref = np.linalg.solve(_dense(C, Cz, R, Pz, Brd, Bz), rng.normal(size=fresh.size))
+        assert _rel(again.solve(_dense(C, Cz, R, Pz, Brd, Bz) @ x_ref), x_ref) < 1e-10
+    for a, b in zip(blocks, kept):
+        np.testing.assert_array_equal(a, b)
 
 
 # ----------------------------------------------------------------------------- the gear
@@ -238,6 +261,32 @@ def test_cycle_jacobian_assembly_solve_and_monodromy(points) -> None:
         assert _rel(CJ.monodromy(), M_ref) < 1e-9
         mu = np.linalg.eigvals(CJ.monodromy())
         assert np.min(np.abs(mu - 1.0)) < 1e-6                            # trivial multiplier
+
+
+def test_cycle_jacobian_factorised_in_place_is_the_same(points) -> None:
+    # the branch's Jacobian (blocks in the condensation's order, factorised in place) gives the
+    # solves and monodromy matrix of the copying one bit for bit; its blocks are rebuilt on
+    # request before the first solve, and asking for them afterwards is an error
+    rng = np.random.default_rng(3)
+    for pt in points[:2]:
+        disc, y, CJ = pt["disc"], pt["y"], pt["CJ"]
+        F2, CJ2 = disc.residual_jacobian(y, arranged=True)
+        np.testing.assert_array_equal(F2, pt["F"])
+        np.testing.assert_array_equal(CJ2.C, CJ.C)
+        np.testing.assert_array_equal(CJ2.Cz, CJ.Cz)
+        _, CJ2 = disc.residual_jacobian(y, arranged=True)
+        rows = [rng.normal(size=y.size) for _ in range(2)]
+        rhs = rng.normal(size=y.size)
+        for brow in rows + rows[:1]:            # a new row, another, and back: re-bordered
+            np.testing.assert_array_equal(CJ2.solve_bordered(brow, rhs),
+                                          CJ.solve_bordered(brow, rhs))
+            np.testing.assert_array_equal(CJ2.solve_bordered_transpose(brow, rhs),
+                                          CJ.solve_bordered_transpose(brow, rhs))
+        np.testing.assert_array_equal(CJ2.monodromy(), CJ.monodromy())
+        with pytest.raises(RuntimeError, match="factorised in place"):
+            CJ2.C
+        _, CJ3 = disc.residual_jacobian(y, arranged=True)
+        np.testing.assert_array_equal(CJ3.monodromy(), CJ.monodromy())   # before any solve
 
 
 def test_fold_bordered_against_superlu(points) -> None:

@@ -12,13 +12,17 @@ and two dense rows (phase condition and pseudo-arclength). It is solved in O(NTS
    replaced by U_0 through the periodicity rows;
 3. a dense (n + 2) system for U_0 and (T, a); back-substitution in reverse order.
 
-The border rows are carried along and reduced at every elimination. Everything runs inside
-numba. The transfer matrices of the condensed interval equations give the monodromy matrix.
+The border rows are reduced by every elimination step (as extra rows that are never pivots).
+Everything runs inside numba. The transfer matrices of the condensed interval equations give
+the monodromy matrix.
 
 Factorisation kept for several solves
 -------------------------------------
 :func:`babd_solve` eliminates and solves in one pass. :func:`babd_factor` performs the same
-elimination once and keeps every multiplier, so that :func:`babd_factor_solve` (x = M^-1 b),
+elimination once and keeps every multiplier - the blocks first (:func:`factor_blocks`, which
+does not depend on the border rows and can work in place on blocks assembled in its column
+order, :func:`arranged_blocks`), then the border rows (:func:`border_factors`, which can border
+the same factorised blocks again for other rows) - so that :func:`babd_factor_solve` (x = M^-1 b),
 :func:`babd_factor_solve_transpose` (x = M^-T b) and :func:`babd_factor_monodromy` cost
 O(NTST NCOL^2 n^2) each afterwards. It handles a more general structured matrix M, of which
 the periodic-orbit Jacobian is the case ``nc = 1, R = I, Pz = 0``:
@@ -46,7 +50,8 @@ import numba
 import numpy as np
 
 __all__ = ["babd_solve", "babd_monodromy", "collocation_blocks", "collocation_system",
-           "collocation_residual",
+           "collocation_system_arranged", "collocation_residual", "arranged_blocks",
+           "factor_blocks", "border_factors",
            "colloc_interp", "babd_factor", "babd_factor_solve", "babd_factor_solve_transpose",
            "babd_factor_monodromy"]
 
@@ -453,6 +458,39 @@ def collocation_system(Dc: np.ndarray, Lc: np.ndarray, h: np.ndarray, T: float, 
     :func:`collocation_blocks` does. Shapes: U (N m + 1, n); duc, f, fa, uc (N m, n);
     J (N m, n, n).
     """
+    m = Lc.shape[0]
+    n = U.shape[1]
+    _collocation_into(Dc, Lc, h, T, U, duc, f, J, fa, uc, wref, F, C, Cz,
+                      np.arange(m + 1) * n)
+
+
+@numba.njit(cache=True)
+def collocation_system_arranged(Dc: np.ndarray, Lc: np.ndarray, h: np.ndarray, T: float,
+                                U: np.ndarray, duc: np.ndarray, f: np.ndarray, J: np.ndarray,
+                                fa: np.ndarray, uc: np.ndarray, wref: np.ndarray,
+                                F: np.ndarray, A: np.ndarray) -> None:  # pragma: no cover
+    """:func:`collocation_system` with the blocks and their two z columns written straight
+    into A (N, m n, (m + 1) n + 2) in the column order of the condensation (see
+    :func:`arranged_blocks`), ready to be factorised in place (:func:`factor_blocks`)."""
+    m = Lc.shape[0]
+    n = U.shape[1]
+    k = (m - 1) * n
+    off = np.empty(m + 1, dtype=np.int64)      # first column of node i of the interval
+    off[0] = k
+    for i in range(1, m):
+        off[i] = (i - 1) * n
+    off[m] = k + n
+    _collocation_into(Dc, Lc, h, T, U, duc, f, J, fa, uc, wref, F, A, A[:, :, k + 2 * n:],
+                      off)
+
+
+@numba.njit(cache=True)
+def _collocation_into(Dc: np.ndarray, Lc: np.ndarray, h: np.ndarray, T: float, U: np.ndarray,
+                      duc: np.ndarray, f: np.ndarray, J: np.ndarray, fa: np.ndarray,
+                      uc: np.ndarray, wref: np.ndarray, F: np.ndarray, C: np.ndarray,
+                      Cz: np.ndarray, off: np.ndarray) -> None:  # pragma: no cover - compiled
+    """The pass of :func:`collocation_system`, node i of an interval at columns off[i]..
+    of C."""
     N = h.shape[0]
     m = Lc.shape[0]
     n = U.shape[1]
@@ -465,7 +503,7 @@ def collocation_system(Dc: np.ndarray, Lc: np.ndarray, h: np.ndarray, T: float, 
                 row = k * n + r
                 for i in range(m + 1):
                     lc = hT * Lc[k, i]
-                    base = i * n
+                    base = off[i]
                     for c in range(n):
                         C[j, row, base + c] = -lc * J[p, r, c]
                     C[j, row, base + r] += Dc[k, i]
@@ -507,17 +545,9 @@ def _lu_partial(A: np.ndarray, k: int, piv: np.ndarray) -> None:  # pragma: no c
     multipliers (below the diagonal of the first k columns) are applied interleaved with the
     exchanges (see :func:`_apply_e`). Afterwards rows 0..k-1 hold U (upper triangular in the
     first k columns) and rows k.. the eliminated rows (zero in the first k columns, which hold
-    multipliers instead).
+    multipliers instead). Row col is final once step col is done (later steps exchange and
+    update only rows below it): :func:`_eliminate_rows` replays the elimination on other rows.
     """
-    _lu_with_rows(A, k, piv, A[:0])
-
-
-@numba.njit(cache=True, fastmath=True)
-def _lu_with_rows(A: np.ndarray, k: int, piv: np.ndarray,
-                  X: np.ndarray) -> None:  # pragma: no cover
-    """:func:`_lu_partial` of A, with the rows X (same columns) eliminated along but never
-    pivot rows (border rows carried along): afterwards the first k columns of X hold
-    x U^-1 and the others x's reduced entries, for every row x as given."""
     r, c = A.shape
     buf = np.empty(c)   # the pivot row, apart from A (no aliasing: the update vectorises)
     for col in range(k):
@@ -546,6 +576,24 @@ def _lu_with_rows(A: np.ndarray, k: int, piv: np.ndarray,
             row = A[i, col + 1:]
             for jj in range(w):   # (no test for fct == 0 here: it stops the vectorisation)
                 row[jj] -= fct * buf[jj]
+
+
+@numba.njit(cache=True, fastmath=True)
+def _eliminate_rows(A: np.ndarray, k: int, X: np.ndarray) -> None:  # pragma: no cover
+    """The rows X (same columns as A) eliminated by the steps of :func:`_lu_partial` that left
+    its factors in A, as extra rows that are never pivots (border rows): afterwards the first
+    k columns of X hold x U^-1 and the others x's reduced entries. The same numbers as
+    eliminating them along with A, step by step (U's rows are final when their step is
+    done)."""
+    c = A.shape[1]
+    buf = np.empty(c)
+    for col in range(k):
+        d = A[col, col]
+        if d == 0.0:
+            continue
+        w = c - col - 1
+        for jj in range(w):
+            buf[jj] = A[col, col + 1 + jj]
         for i in range(X.shape[0]):
             fct = X[i, col] / d
             X[i, col] = fct
@@ -636,33 +684,24 @@ def babd_factor(C: np.ndarray, Cz: np.ndarray, R: np.ndarray, Pz: np.ndarray, Br
         :func:`babd_factor_solve`, :func:`babd_factor_solve_transpose` and
         :func:`babd_factor_monodromy`.
     """
+    nc = Cz.shape[0]
+    nz = Cz.shape[3]
+    n = Brd.shape[3]
+    LU1 = arranged_blocks(C, Cz, n)
+    return border_factors(factor_blocks(LU1, n, nc, nz), R, Pz, Brd, Bz)
+
+
+@numba.njit(cache=True)
+def arranged_blocks(C: np.ndarray, Cz: np.ndarray, n: int) -> np.ndarray:  # pragma: no cover
+    """The interval blocks in the column order of the condensation, (N, m n, w1): [interior
+    nodes | left mesh point | right mesh point | z columns of every copy]."""
     N = C.shape[0]
     mn = C.shape[1]
     nc = Cz.shape[0]
     nz = Cz.shape[3]
-    nb = Brd.shape[0]
-    n = Brd.shape[3]
     m = mn // n
     k = (m - 1) * n
-    ncz = nc * nz
-    w1 = k + 2 * n + ncz
-    # ---- 1. condensation of every interval: columns [interior | left | right | z of copies]
-    LU1 = np.empty((N, mn, w1))
-    piv1 = np.zeros((N, k), dtype=np.int64)
-    Zs = np.empty((nc, N, mn, nz))
-    beta = np.zeros((nc, N, nb, k))
-    Bm = np.zeros((nb, nc, N + 1, n))   # border rows over the mesh points
-    Bzw = Bz.copy()
-    for i in range(nb):
-        for c in range(nc):
-            for q in range(N + 1):
-                for r in range(n):
-                    Bm[i, c, q, r] = Brd[i, c, q * m, r]
-    # the border rows of every copy ride along as extra rows of the interval's elimination
-    # (never pivot rows): their first k columns end as beta = b U11^-1, the others as the
-    # reductions of the mesh-point and z columns
-    nbr = nc * nb
-    X = np.empty((nbr, w1))
+    LU1 = np.empty((N, mn, k + 2 * n + nc * nz))
     for j in range(N):
         A = LU1[j]
         for r in range(mn):
@@ -674,38 +713,42 @@ def babd_factor(C: np.ndarray, Cz: np.ndarray, R: np.ndarray, Pz: np.ndarray, Br
             for c in range(nc):
                 for t in range(nz):
                     A[r, k + 2 * n + c * nz + t] = Cz[c, j, r, t]
-        for c in range(nc):
-            for i in range(nb):
-                x = X[c * nb + i]
-                for q in range(m - 1):
-                    for cc in range(n):
-                        x[q * n + cc] = Brd[i, c, j * m + 1 + q, cc]
-                for cc in range(k, w1):
-                    x[cc] = 0.0
-        _lu_with_rows(A, k, piv1[j], X)
+    return LU1
+
+
+@numba.njit(cache=True)
+def factor_blocks(LU1: np.ndarray, n: int, nc: int, nz: int):  # pragma: no cover - compiled
+    """Stages 1 and 2 of the elimination without the border rows, LU1 (see
+    :func:`arranged_blocks`) factorised in place.
+
+    Returns
+    -------
+    tuple
+        ``(LU1, piv1, Zs, LU2, piv2, S0, SN, Szz)``: the interval condensations, the z columns
+        of every copy after them, the mesh-point eliminations, and the equations left in
+        (X_0, X_N, z) - everything of the factorisation that does not depend on the border
+        rows (:func:`border_factors` adds those).
+    """
+    N = LU1.shape[0]
+    mn = LU1.shape[1]
+    m = mn // n
+    k = (m - 1) * n
+    ncz = nc * nz
+    # ---- 1. condensation of every interval: columns [interior | left | right | z of copies]
+    piv1 = np.zeros((N, k), dtype=np.int64)
+    Zs = np.empty((nc, N, mn, nz))
+    for j in range(N):
+        A = LU1[j]
+        _lu_partial(A, k, piv1[j])
         for c in range(nc):
             for r in range(mn):
                 for t in range(nz):
                     Zs[c, j, r, t] = A[r, k + 2 * n + c * nz + t]
-            for i in range(nb):
-                x = X[c * nb + i]
-                b = beta[c, j, i]
-                for cc in range(k):
-                    b[cc] = x[cc]
-                BL = Bm[i, c, j]
-                BR = Bm[i, c, j + 1]
-                Bi = Bzw[i]
-                for cc in range(n):
-                    BL[cc] += x[k + cc]
-                    BR[cc] += x[k + n + cc]
-                for t2 in range(nz):
-                    Bi[t2] += x[k + 2 * n + c * nz + t2]
     # ---- 2. sequential elimination of U_1 .. U_(N-1)
     w2 = 3 * n + ncz
     nm = max(N - 1, 1)
     LU2 = np.zeros((nm, 2 * n, w2))
     piv2 = np.zeros((nm, n), dtype=np.int64)
-    gamma = np.zeros((nc, nm, nb, n))
     S0 = np.empty((n, n))     # coefficient of U_0
     Sj = np.empty((n, n))     # coefficient of U_j
     Szz = np.empty((n, ncz))  # z columns of every copy
@@ -716,8 +759,6 @@ def babd_factor(C: np.ndarray, Cz: np.ndarray, R: np.ndarray, Pz: np.ndarray, Br
         for c in range(nc):
             for t in range(nz):
                 Szz[r, c * nz + t] = Zs[c, 0, k + r, t]
-    # as in stage 1, the border rows are eliminated as extra (never pivot) rows
-    X2 = np.empty((nbr, w2))
     for j in range(1, N):
         M2 = LU2[j - 1]
         for r in range(n):
@@ -733,6 +774,85 @@ def babd_factor(C: np.ndarray, Cz: np.ndarray, R: np.ndarray, Pz: np.ndarray, Br
             for c in range(nc):
                 for t in range(nz):
                     M2[n + r, 3 * n + c * nz + t] = Zs[c, j, k + r, t]
+        _lu_partial(M2, n, piv2[j - 1])
+        for r in range(n):
+            for cc in range(n):
+                S0[r, cc] = M2[n + r, n + cc]
+                Sj[r, cc] = M2[n + r, 2 * n + cc]
+            for t in range(ncz):
+                Szz[r, t] = M2[n + r, 3 * n + t]
+    return LU1, piv1, Zs, LU2, piv2, S0, Sj, Szz
+
+
+@numba.njit(cache=True)
+def border_factors(blocks, R: np.ndarray, Pz: np.ndarray, Brd: np.ndarray,
+                   Bz: np.ndarray):  # pragma: no cover - compiled
+    """The factorisation of :func:`babd_factor` from the factorised blocks of
+    :func:`factor_blocks` (not changed) and the border rows Brd, Bz: the border rows
+    eliminated by the steps of stages 1 and 2 as extra, never-pivot rows, then the dense
+    system of stage 3. The blocks can be bordered anew for other rows at this cost only
+    (``nb`` row eliminations per interval and mesh point, and an (nc n + nz) LU).
+
+    Returns
+    -------
+    tuple
+        ``(LU1, piv1, Zs, beta, LU2, piv2, gamma, SN, BmN, LUf, pivf)``, as
+        :func:`babd_factor`.
+    """
+    LU1, piv1, Zs, LU2, piv2, S0, SN, Szz = blocks
+    N = LU1.shape[0]
+    mn = LU1.shape[1]
+    w1 = LU1.shape[2]
+    nc = Zs.shape[0]
+    nz = Zs.shape[3]
+    nb = Brd.shape[0]
+    n = Brd.shape[3]
+    m = mn // n
+    k = (m - 1) * n
+    ncz = nc * nz
+    # ---- 1. the border rows of every copy through the interval condensations: their first
+    # k columns end as beta = b U11^-1, the others as the reductions of the mesh-point and z
+    # columns
+    beta = np.zeros((nc, N, nb, k))
+    Bm = np.zeros((nb, nc, N + 1, n))   # border rows over the mesh points
+    Bzw = Bz.copy()
+    for i in range(nb):
+        for c in range(nc):
+            for q in range(N + 1):
+                for r in range(n):
+                    Bm[i, c, q, r] = Brd[i, c, q * m, r]
+    nbr = nc * nb
+    X = np.empty((nbr, w1))
+    for j in range(N):
+        for c in range(nc):
+            for i in range(nb):
+                x = X[c * nb + i]
+                for q in range(m - 1):
+                    for cc in range(n):
+                        x[q * n + cc] = Brd[i, c, j * m + 1 + q, cc]
+                for cc in range(k, w1):
+                    x[cc] = 0.0
+        _eliminate_rows(LU1[j], k, X)
+        for c in range(nc):
+            for i in range(nb):
+                x = X[c * nb + i]
+                b = beta[c, j, i]
+                for cc in range(k):
+                    b[cc] = x[cc]
+                BL = Bm[i, c, j]
+                BR = Bm[i, c, j + 1]
+                Bi = Bzw[i]
+                for cc in range(n):
+                    BL[cc] += x[k + cc]
+                    BR[cc] += x[k + n + cc]
+                for t2 in range(nz):
+                    Bi[t2] += x[k + 2 * n + c * nz + t2]
+    # ---- 2. ... and through the mesh-point eliminations
+    w2 = 3 * n + ncz
+    nm = max(N - 1, 1)
+    gamma = np.zeros((nc, nm, nb, n))
+    X2 = np.empty((nbr, w2))
+    for j in range(1, N):
         for c in range(nc):
             for i in range(nb):
                 x = X2[c * nb + i]
@@ -740,13 +860,7 @@ def babd_factor(C: np.ndarray, Cz: np.ndarray, R: np.ndarray, Pz: np.ndarray, Br
                     x[cc] = Bm[i, c, j, cc]
                 for cc in range(n, w2):
                     x[cc] = 0.0
-        _lu_with_rows(M2, n, piv2[j - 1], X2)
-        for r in range(n):
-            for cc in range(n):
-                S0[r, cc] = M2[n + r, n + cc]
-                Sj[r, cc] = M2[n + r, 2 * n + cc]
-            for t in range(ncz):
-                Szz[r, t] = M2[n + r, 3 * n + t]
+        _eliminate_rows(LU2[j - 1], n, X2)
         for c in range(nc):
             for i in range(nb):
                 row = X2[c * nb + i]
@@ -764,7 +878,6 @@ def babd_factor(C: np.ndarray, Cz: np.ndarray, R: np.ndarray, Pz: np.ndarray, Br
     # ---- 3. X_N = R X_0 - Pz z + r: the dense system in (X^c_0, z)
     nf = nc * n + nz
     LUf = np.zeros((nf, nf))
-    SN = Sj.copy()
     BmN = np.empty((nb, nc, n))
     for i in range(nb):
         for c in range(nc):
@@ -803,7 +916,7 @@ def babd_factor(C: np.ndarray, Cz: np.ndarray, R: np.ndarray, Pz: np.ndarray, Br
             LUf[row, nc * n + t2] = s
     pivf = np.zeros(nf, dtype=np.int64)
     _lu_partial(LUf, nf, pivf)
-    return LU1, piv1, Zs, beta, LU2, piv2, gamma, SN, BmN, LUf, pivf
+    return LU1, piv1, Zs, beta, LU2, piv2, gamma, SN.copy(), BmN, LUf, pivf
 
 
 def babd_factor_solve(LU1, piv1, Zs, beta, LU2, piv2, gamma, SN, BmN, LUf, pivf, R, Pz,
@@ -1157,27 +1270,36 @@ class BABDFactors:
     and monodromy matrix.
 
     Parameters are those of :func:`babd_factor`; they are not kept (only the factors and
-    ``R``, ``Pz``).
+    ``R``, ``Pz``). With ``blocks`` - blocks already factorised by :func:`factor_blocks`,
+    which are kept unchanged and can be bordered again for other rows at the cost of the
+    border rows' elimination only - C and Cz are not used (None).
     """
 
     __slots__ = ("f", "R", "Pz", "n", "N", "m", "nc", "nz", "size")
 
-    def __init__(self, C: np.ndarray, Cz: np.ndarray, R: np.ndarray, Pz: np.ndarray,
-                 Brd: np.ndarray, Bz: np.ndarray):
-        C = np.ascontiguousarray(C, dtype=float)
-        Cz = np.ascontiguousarray(Cz, dtype=float)
+    def __init__(self, C: np.ndarray | None, Cz: np.ndarray | None, R: np.ndarray,
+                 Pz: np.ndarray, Brd: np.ndarray, Bz: np.ndarray, blocks: tuple | None = None):
         self.R = np.ascontiguousarray(R, dtype=float)
         self.Pz = np.ascontiguousarray(Pz, dtype=float)
         Brd = np.ascontiguousarray(Brd, dtype=float)
         Bz = np.ascontiguousarray(Bz, dtype=float)
-        self.N, mn = C.shape[0], C.shape[1]
-        self.nc, self.nz = Cz.shape[0], Cz.shape[3]
+        if blocks is None:
+            C = np.ascontiguousarray(C, dtype=float)
+            Cz = np.ascontiguousarray(Cz, dtype=float)
+            self.N, mn = C.shape[0], C.shape[1]
+            self.nc, self.nz = Cz.shape[0], Cz.shape[3]
+        else:
+            self.N, mn = blocks[0].shape[0], blocks[0].shape[1]
+            self.nc, self.nz = blocks[2].shape[0], blocks[2].shape[3]
         self.n = Brd.shape[3]
         self.m = mn // self.n
         if Brd.shape[0] != self.nz or Bz.shape != (self.nz, self.nz):
             raise ValueError("the bordered system must be square: nb = nz border rows")
         self.size = self.nc * (self.N * self.m + 1) * self.n + self.nz
-        self.f = babd_factor(C, Cz, self.R, self.Pz, Brd, Bz)
+        if blocks is None:
+            self.f = babd_factor(C, Cz, self.R, self.Pz, Brd, Bz)
+        else:
+            self.f = border_factors(blocks, self.R, self.Pz, Brd, Bz)
 
     def solve(self, b: np.ndarray) -> np.ndarray:
         """x = M^-1 b; b (size,) or (size, p)."""

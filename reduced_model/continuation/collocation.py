@@ -34,7 +34,8 @@ import scipy.sparse as sps
 
 from ._babd import (BABDFactors, babd_condense, babd_factor_monodromy, babd_monodromy,
                     babd_solve, colloc_interp, collocation_blocks, collocation_residual,
-                    collocation_system, piecewise_values, piecewise_values_many)
+                    collocation_system, collocation_system_arranged, factor_blocks,
+                    piecewise_values, piecewise_values_many)
 from ._mesh import equidistributed_mesh, phase_row
 
 __all__ = ["CollocationMesh", "Discretisation", "CollocationJacobian", "evaluate_piecewise"]
@@ -287,12 +288,15 @@ class Discretisation:
         self._ref_of = y
 
     # ------------------------------------------------------------------ residual, Jacobian
-    def residual_jacobian(self, y: np.ndarray) -> tuple[np.ndarray, "CollocationJacobian"]:
+    def residual_jacobian(self, y: np.ndarray, arranged: bool = False
+                          ) -> tuple[np.ndarray, "CollocationJacobian"]:
         """F(y) (size - 1,) and the structured Jacobian ((size - 1) x size).
 
         One call of the problem's ``f_fx_fp`` at the N m collocation points between two
         compiled passes (interpolation; residual and blocks); the phase row is cached per
-        reference.
+        reference. ``arranged``: the blocks written in the condensation's column order and
+        factorised in place (:meth:`CollocationJacobian.arranged`; for a caller that only
+        solves with the Jacobian and takes its monodromy matrix).
         """
         mesh = self.mesh
         N, m, n = mesh.ntst, mesh.ncol, self.n
@@ -304,14 +308,17 @@ class Discretisation:
         wref, prow = self._phase_data()
         uc, duc = colloc_interp(U, Lc, Dc, N, m, n)
         f, J, fa = self.problem.f_fx_fp(uc, q, self.ip)
+        f = np.ascontiguousarray(f, dtype=float).reshape(N * m, n)
+        J = np.ascontiguousarray(J, dtype=float).reshape(N * m, n, n)
+        fa = np.ascontiguousarray(fa, dtype=float).reshape(N * m, n)
         F = np.empty(N * m * n + n + 1)
+        if arranged:
+            A = np.empty((N, m * n, (m + 1) * n + 2))
+            collocation_system_arranged(Dc, Lc, mesh.h, T, U, duc, f, J, fa, uc, wref, F, A)
+            return F, CollocationJacobian.arranged(A, prow, n, N, m)
         C = np.empty((N, m * n, (m + 1) * n))
         Cz = np.empty((N, m * n, 2))
-        collocation_system(Dc, Lc, mesh.h, T, U, duc,
-                           np.ascontiguousarray(f, dtype=float).reshape(N * m, n),
-                           np.ascontiguousarray(J, dtype=float).reshape(N * m, n, n),
-                           np.ascontiguousarray(fa, dtype=float).reshape(N * m, n),
-                           uc, wref, F, C, Cz)
+        collocation_system(Dc, Lc, mesh.h, T, U, duc, f, J, fa, uc, wref, F, C, Cz)
         return F, CollocationJacobian(C=C, Cz=Cz, phase=prow, n=n, ntst=N, ncol=m)
 
     def residual(self, y: np.ndarray) -> np.ndarray:
@@ -481,11 +488,18 @@ class CollocationJacobian:
     :meth:`solve_bordered` with the same row (the tangent after a Newton step: the same
     matrix) costs only the forward and back substitutions, and :meth:`monodromy` reuses the
     condensed interval blocks. The blocks must not be changed after the first solve.
+
+    Made by :meth:`arranged` (the branch of periodic orbits), the Jacobian holds its blocks
+    in the column order of the condensation and factorises them in place: no copy of the
+    blocks, and a new border row costs only the border rows' elimination (the factorised
+    blocks are kept). ``C`` and ``Cz`` are then rebuilt from that array on request - before
+    the first solve or monodromy matrix only; afterwards the blocks are factors, and asking
+    for them is an error.
     """
 
-    def __init__(self, C: np.ndarray, Cz: np.ndarray, phase: np.ndarray, n: int, ntst: int,
-                 ncol: int):
-        self.C, self.Cz, self.phase = C, Cz, phase
+    def __init__(self, C: np.ndarray | None, Cz: np.ndarray | None, phase: np.ndarray, n: int,
+                 ntst: int, ncol: int):
+        self._C, self._Cz, self.phase = C, Cz, phase
         self.n, self.N, self.m = n, ntst, ncol
         self.n_nodes = ntst * ncol + 1
         self.shape = (self.n_nodes * n + 1, self.n_nodes * n + 2)
@@ -494,12 +508,57 @@ class CollocationJacobian:
         self._row_of: tuple[np.ndarray, np.ndarray] | None = None   # (t, w) of w t = _brow
         self._condensed: np.ndarray | None = None
         self._mono: np.ndarray | None = None
+        self._arranged: np.ndarray | None = None    # blocks in the condensation's order
+        self._blocks: tuple | None = None           # ... factorised in place
+
+    @classmethod
+    def arranged(cls, A: np.ndarray, phase: np.ndarray, n: int, ntst: int,
+                 ncol: int) -> "CollocationJacobian":
+        """The Jacobian from blocks A (NTST, NCOL n, (NCOL + 1) n + 2) in the column order of
+        the condensation (``collocation_system_arranged``), factorised in place when first
+        solved."""
+        CJ = cls(None, None, phase, n, ntst, ncol)
+        CJ._arranged = A
+        return CJ
+
+    @property
+    def C(self) -> np.ndarray:
+        """Collocation blocks (NTST, NCOL n, (NCOL + 1) n): left, interior, right nodes."""
+        if self._C is None:
+            A = self._unfactorised()
+            n, k = self.n, (self.m - 1) * self.n
+            self._C = np.concatenate([A[:, :, k:k + n], A[:, :, :k], A[:, :, k + n:k + 2 * n]],
+                                     axis=2)
+        return self._C
+
+    @property
+    def Cz(self) -> np.ndarray:
+        """Collocation derivatives with respect to (T, a), (NTST, NCOL n, 2)."""
+        if self._Cz is None:
+            k = (self.m - 1) * self.n
+            self._Cz = self._unfactorised()[:, :, k + 2 * self.n:].copy()
+        return self._Cz
+
+    def _unfactorised(self) -> np.ndarray:
+        if self._blocks is not None:
+            raise RuntimeError("the collocation blocks were factorised in place (a Jacobian "
+                               "made by CollocationJacobian.arranged): they are no longer "
+                               "available; build the Jacobian with residual_jacobian(y)")
+        return self._arranged
+
+    def _factorised_blocks(self) -> tuple:
+        """The blocks of an arranged Jacobian factorised in place (once)."""
+        if self._blocks is None:
+            self._blocks = factor_blocks(self._arranged, self.n, 1, 2)
+        return self._blocks
 
     def monodromy(self) -> np.ndarray:
         """Product of the interval transfer matrices (from the kept factorisation, if any)."""
         if self._mono is None:
             if self._fac is not None:
                 LU1 = self._fac.f[0]
+            elif self._arranged is not None:
+                LU1 = self._factorised_blocks()[0]
             else:
                 if self._condensed is None:
                     self._condensed = babd_condense(np.ascontiguousarray(self.C), self.n)
@@ -518,7 +577,12 @@ class CollocationJacobian:
             Brd[1, 0] = brow[:nu].reshape(self.n_nodes, n)
             Bz = np.array([[0.0, 0.0], [brow[nu], brow[nu + 1]]])
             R, Pz = _periodic_coupling(n)
-            self._fac = BABDFactors(self.C, self.Cz.reshape(1, N, m * n, 2), R, Pz, Brd, Bz)
+            if self._arranged is not None:
+                self._fac = BABDFactors(None, None, R, Pz, Brd, Bz,
+                                        blocks=self._factorised_blocks())
+            else:
+                self._fac = BABDFactors(self.C, self.Cz.reshape(1, N, m * n, 2), R, Pz, Brd,
+                                        Bz)
             self._brow = brow.copy()
             self._row_of = None
         return self._fac

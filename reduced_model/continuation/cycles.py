@@ -432,7 +432,9 @@ def _run(problem: ODEProblem, disc: Discretisation, y0: np.ndarray, t0: np.ndarr
     w = _weights(disc)
 
     def residual_jacobian(y):
-        return disc.residual_jacobian(y)
+        # (the driver only solves with it and takes its monodromy matrix: blocks factorised
+        # in place)
+        return disc.residual_jacobian(y, arranged=True)
 
     def solve(DF, t, rhs):
         return disc.solve_bordered(DF, t, w, rhs)
