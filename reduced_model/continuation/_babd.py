@@ -584,22 +584,21 @@ def _eliminate_rows(A: np.ndarray, k: int, X: np.ndarray) -> None:  # pragma: no
     its factors in A, as extra rows that are never pivots (border rows): afterwards the first
     k columns of X hold x U^-1 and the others x's reduced entries. The same numbers as
     eliminating them along with A, step by step (U's rows are final when their step is
-    done)."""
+    done). (The row update of :func:`_lu_partial` on rows that are not A's, reading U's row
+    in place; one helper for both made the factorisation 10 % slower, inlined or not.)"""
     c = A.shape[1]
-    buf = np.empty(c)
     for col in range(k):
         d = A[col, col]
         if d == 0.0:
             continue
         w = c - col - 1
-        for jj in range(w):
-            buf[jj] = A[col, col + 1 + jj]
+        urow = A[col, col + 1:]
         for i in range(X.shape[0]):
             fct = X[i, col] / d
             X[i, col] = fct
             row = X[i, col + 1:]
             for jj in range(w):
-                row[jj] -= fct * buf[jj]
+                row[jj] -= fct * urow[jj]
 
 
 @numba.njit(cache=True, fastmath=True)
