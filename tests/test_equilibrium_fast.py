@@ -146,3 +146,22 @@ def test_eigenvalues_sorting_and_tests_as_numpy():
                                 np.array([1.0, 1.05, 1.06], complex),
                                 np.eye(3, 4), np.ones(4))
     assert not matched                      # two slots nearest the same eigenvalue
+
+
+def test_lyapunov_states_are_the_difference_stencils():
+    # x; x +- h (Re q, Im q, Re qb, Im qb); x +- h u +- h v over the pairs of nonzero
+    # directions, with the factors of C(q, q, qb) - fewer pairs where Re q or Im q vanishes
+    from reduced_model.continuation._equilibrium_kernels import lyapunov_states
+
+    rng = np.random.default_rng(5)
+    x, h = rng.normal(size=4), 1e-3
+    q = rng.normal(size=4) + 1j * rng.normal(size=4)
+    X, coef = lyapunov_states(x, q, h)
+    U = np.array([q.real, q.imag, q.real, -q.imag])
+    np.testing.assert_array_equal(X[:9], np.vstack([x, x + h * U, x - h * U]))
+    np.testing.assert_array_equal(coef, [1.0, 1j, 1j, -1.0])
+    u, v = q.imag, q.real                                  # the third pair: (Im q, Re q)
+    np.testing.assert_array_equal(X[17:21], [x + h * u + h * v, x + h * u - h * v,
+                                             x - h * u + h * v, x - h * u - h * v])
+    X, coef = lyapunov_states(x, q.real + 0j, h)
+    assert X.shape == (13, 4) and list(coef) == [1.0]

@@ -209,3 +209,221 @@ def all_finite(a: np.ndarray) -> bool:  # pragma: no cover - compiled
         if not np.isfinite(v):
             return False
     return True
+
+
+@numba.njit(cache=True)
+def lyapunov_from_jacobians(Js: np.ndarray, q: np.ndarray, omega: float, h: float,
+                            coef: np.ndarray) -> float:  # pragma: no cover - compiled
+    """The first Lyapunov coefficient of :func:`.equilibria.first_lyapunov_coefficient` from
+    its Jacobians, in one compiled call.
+
+    Parameters
+    ----------
+    Js : ndarray (9 + 4 P, n, n)
+        f_x at x; at x + h u_k and at x - h u_k for u = (Re q, Im q, Re qb, Im qb); then,
+        for each of the P pairs (u, v) of C, at x + hu + hv, x + hu - hv, x - hu + hv,
+        x - hu - hv.
+    q : ndarray (n,) complex
+        Critical eigenvector (A q = i omega q, |q| = 1).
+    omega : float
+        Hopf frequency [rad/s].
+    h : float
+        Difference step.
+    coef : ndarray (P,) complex
+        The factor of each pair in C(q, q, qb) (1, i or -1).
+    """
+    n = q.shape[0]
+    A = Js[0]
+    dJ = np.empty((4, n, n))                # along Re q, Im q, Re qb, Im qb
+    for k in range(4):
+        for r in range(n):
+            for c in range(n):
+                dJ[k, r, c] = (Js[1 + k, r, c] - Js[5 + k, r, c]) / (2 * h)
+    ev, W = np.linalg.eig(A.T.astype(np.complex128))
+    best = 0
+    for i in range(1, n):
+        if abs(ev[i] + 1j * omega) < abs(ev[best] + 1j * omega):
+            best = i
+    pv = W[:, best].copy()
+    s = 0.0j
+    for i in range(n):
+        s += np.conj(pv[i]) * q[i]
+    pv = pv / np.conj(s)                    # p^H q = 1
+    qb = np.conj(q)
+    Ac = A.astype(np.complex128)
+    h11 = np.linalg.solve(Ac, _bilinear(dJ[0], dJ[1], qb))
+    M = -Ac
+    for i in range(n):
+        M[i, i] += 2j * omega
+    h20 = np.linalg.solve(M, _bilinear(dJ[0], dJ[1], q))
+    cq = np.zeros(n, dtype=np.complex128)   # C(q, q, qb)
+    for m in range(coef.shape[0]):
+        J4 = Js[9 + 4 * m:13 + 4 * m]
+        for r in range(n):
+            acc = 0.0j
+            for c in range(n):
+                acc += ((J4[0, r, c] - J4[1, r, c] - J4[2, r, c] + J4[3, r, c])
+                        / (4 * h * h)) * qb[c]
+            cq[r] += coef[m] * acc
+    val = (_inner(pv, cq) - 2 * _inner(pv, _bilinear(dJ[0], dJ[1], h11))
+           + _inner(pv, _bilinear(dJ[2], dJ[3], h20)))
+    return val.real / (2 * omega)
+
+
+@numba.njit(cache=True)
+def _bilinear(d_re: np.ndarray, d_im: np.ndarray,
+              v: np.ndarray) -> np.ndarray:  # pragma: no cover - compiled
+    """d_re v + i d_im v: B(u, v) from the real directional derivatives of f_x along Re u
+    and Im u."""
+    n = v.shape[0]
+    out = np.empty(n, dtype=np.complex128)
+    for r in range(n):
+        a = 0.0j
+        b = 0.0j
+        for c in range(n):
+            a += d_re[r, c] * v[c]
+            b += d_im[r, c] * v[c]
+        out[r] = a + 1j * b
+    return out
+
+
+@numba.njit(cache=True)
+def _inner(a: np.ndarray, b: np.ndarray) -> complex:  # pragma: no cover - compiled
+    """a^H b."""
+    s = 0.0j
+    for i in range(a.shape[0]):
+        s += np.conj(a[i]) * b[i]
+    return s
+
+
+@numba.njit(cache=True)
+def lyapunov_states(x: np.ndarray, q: np.ndarray,
+                    h: float) -> tuple[np.ndarray, np.ndarray]:  # pragma: no cover - compiled
+    """The states at which :func:`lyapunov_from_jacobians` needs f_x, and its ``coef``: x;
+    x + h u_k and x - h u_k for u = (Re q, Im q, Re qb, Im qb); for each pair (u, v) of
+    nonzero directions among (Re q, Im q), x + hu + hv, x + hu - hv, x - hu + hv, x - hu - hv.
+    """
+    n = x.shape[0]
+    dirs = np.empty((4, n))
+    for i in range(n):
+        dirs[0, i] = q[i].real
+        dirs[1, i] = q[i].imag
+        dirs[2, i] = q[i].real
+        dirs[3, i] = -q[i].imag
+    nonzero = np.zeros(2, dtype=np.bool_)
+    for d in range(2):
+        for i in range(n):
+            if dirs[d, i] != 0.0:
+                nonzero[d] = True
+    factor = np.array([1.0 + 0.0j, 1j])
+    P = int(nonzero[0]) + int(nonzero[1])
+    P = P * P
+    X = np.empty((9 + 4 * P, n))
+    coef = np.empty(P, dtype=np.complex128)
+    for i in range(n):
+        X[0, i] = x[i]
+        for k in range(4):
+            X[1 + k, i] = x[i] + h * dirs[k, i]
+            X[5 + k, i] = x[i] - h * dirs[k, i]
+    m = 0
+    for a in range(2):
+        if not nonzero[a]:
+            continue
+        for b in range(2):
+            if not nonzero[b]:
+                continue
+            coef[m] = factor[a] * factor[b]
+            for i in range(n):
+                u, v = h * dirs[a, i], h * dirs[b, i]
+                X[9 + 4 * m, i] = x[i] + u + v
+                X[10 + 4 * m, i] = x[i] + u - v
+                X[11 + 4 * m, i] = x[i] - u + v
+                X[12 + 4 * m, i] = x[i] - u - v
+            m += 1
+    return X, coef
+
+
+@numba.njit(cache=True)
+def hopf_newton_update(z: np.ndarray, c: np.ndarray, f: np.ndarray, Js: np.ndarray,
+                       fa: np.ndarray, J_plus: np.ndarray, J_minus: np.ndarray, hx: float,
+                       ha: float) -> np.ndarray:  # pragma: no cover - compiled
+    """The Newton update of the Hopf system of :func:`.equilibria.locate_hopf` at
+    z = (x, a, omega, v_r, v_i), in one compiled call.
+
+    Parameters
+    ----------
+    z : ndarray (3 n + 2,)
+        The iterate.
+    c : ndarray (n,)
+        Normalisation vector (c^T v_r = 1, c^T v_i = 0).
+    f : ndarray (n,)
+        f at (x, a).
+    Js : ndarray (2 n + 1, n, n)
+        f_x at x, then at x + hx e_k and at x - hx e_k (k = 0..n-1).
+    fa : ndarray (n,)
+        df/da at (x, a).
+    J_plus, J_minus : ndarray (n, n)
+        f_x at (x, a + ha) and (x, a - ha).
+    hx, ha : float
+        The difference steps in the states and in the parameter.
+
+    Returns
+    -------
+    ndarray (3 n + 2,)
+        dz solving M dz = -G (M the Jacobian of the system, second derivatives of f by
+        central differences of f_x).
+    """
+    n = c.shape[0]
+    om = z[n + 1]
+    vr = z[n + 2:2 * n + 2]
+    vi = z[2 * n + 2:]
+    Jx = Js[0]
+    N = 3 * n + 2
+    M = np.zeros((N, N))
+    G = np.empty(N)
+    for r in range(n):
+        for k in range(n):
+            M[r, k] = Jx[r, k]
+            # column k of the v-rows: (d f_x / d x_k) v
+            sr = 0.0
+            si = 0.0
+            for cc in range(n):
+                d = (Js[1 + k, r, cc] - Js[1 + n + k, r, cc]) / (2 * hx)
+                sr += d * vr[cc]
+                si += d * vi[cc]
+            M[n + r, k] = sr
+            M[2 * n + r, k] = si
+        M[r, n] = fa[r]
+        sr = 0.0
+        si = 0.0
+        for cc in range(n):
+            d = (J_plus[r, cc] - J_minus[r, cc]) / (2 * ha)
+            sr += d * vr[cc]
+            si += d * vi[cc]
+        M[n + r, n] = sr
+        M[2 * n + r, n] = si
+        M[n + r, n + 1] = vi[r]
+        M[2 * n + r, n + 1] = -vr[r]
+        for cc in range(n):
+            M[n + r, n + 2 + cc] = Jx[r, cc]
+            M[2 * n + r, 2 * n + 2 + cc] = Jx[r, cc]
+        M[n + r, 2 * n + 2 + r] = om
+        M[2 * n + r, n + 2 + r] = -om
+        gr = 0.0
+        gi = 0.0
+        for cc in range(n):
+            gr += Jx[r, cc] * vr[cc]
+            gi += Jx[r, cc] * vi[cc]
+        G[r] = -f[r]
+        G[n + r] = -(gr + om * vi[r])
+        G[2 * n + r] = -(gi - om * vr[r])
+    cr = 0.0
+    ci = 0.0
+    for cc in range(n):
+        M[3 * n, n + 2 + cc] = c[cc]
+        M[3 * n + 1, 2 * n + 2 + cc] = c[cc]
+        cr += c[cc] * vr[cc]
+        ci += c[cc] * vi[cc]
+    G[3 * n] = -(cr - 1.0)
+    G[3 * n + 1] = -ci
+    return np.linalg.solve(M, G)

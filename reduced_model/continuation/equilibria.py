@@ -21,7 +21,8 @@ from scipy.linalg.lapack import dgeev as _dgeev
 
 from . import interrupt
 from ._equilibrium_kernels import (HOPF_IMAG_REL, all_finite, bordered_solve,
-                                   nearest_assignment, point_tests)
+                                   hopf_newton_update, lyapunov_from_jacobians,
+                                   lyapunov_states, nearest_assignment, point_tests)
 from .branch import BranchMixin
 from .errors import ConvergenceError, ParameterError
 from .interrupt import is_interrupt
@@ -434,12 +435,10 @@ def locate_hopf(problem: ODEProblem, x0: np.ndarray, p: np.ndarray, param: str, 
         q[ip] = z[n]
         return z[:n], q, z[n + 1], z[n + 2:2 * n + 2], z[2 * n + 2:]
 
-    def system(z: np.ndarray, Jx: np.ndarray | None = None) -> np.ndarray:
-        # (Jx: f_x at z's state and parameter, where already evaluated)
+    def system(z: np.ndarray) -> np.ndarray:
         x, q, om, vr, vi = unpack(z)
         f = problem.f(x[None, :], q)[0]
-        if Jx is None:
-            Jx = _jac(problem, x, q)
+        Jx = _jac(problem, x, q)
         return np.concatenate([f, Jx @ vr + om * vi, Jx @ vi - om * vr, [c @ vr - 1.0, c @ vi]])
 
     res = math.inf
@@ -467,9 +466,10 @@ def _hopf_newton(problem: ODEProblem, z: np.ndarray, unpack, system, n: int, ip:
                  c: np.ndarray, scale_x: float, tol: float, max_iter: int) -> np.ndarray:
     """Newton iterations on the Hopf system (steps in the parameter limited to 20 %).
 
-    ``system(z, Jx)`` is the residual at z (Jx: f_x there). The Jacobians of an iteration at
-    the state come from one model call: f_x (and f_p) at x and f_x at x +- hx e_k for the
-    derivatives of f_x along each state."""
+    The Jacobians of an iteration at the state come from one model call - f (and f_x, f_p) at
+    x and f_x at x +- hx e_k for the derivatives of f_x along each state - and the update
+    from one compiled call (:func:`._equilibrium_kernels.hopf_newton_update`); ``system(z)``
+    is the residual at z (for the message of a failure)."""
     eye = np.eye(n)
     for _ in range(max_iter):
         x, q, om, vr, vi = unpack(z)
@@ -478,28 +478,12 @@ def _hopf_newton(problem: ODEProblem, z: np.ndarray, unpack, system, n: int, ip:
         qp, qm = q.copy(), q.copy()
         qp[ip] += ha
         qm[ip] -= ha
-        dJa = (_jac(problem, x, qp) - _jac(problem, x, qm)) / (2 * ha)
-        _, Js, fas = problem.f_fx_fp(np.concatenate([x[None, :], x + hx * eye, x - hx * eye]),
-                                     q, ip)
-        Jx, fa = Js[0], fas[0]
-        dJx = _central_differences(Js[1:], hx)         # dJx[k]: along e_k
-        M = np.zeros((3 * n + 2, 3 * n + 2))
-        M[:n, :n] = Jx
-        M[:n, n] = fa
-        M[n:2 * n, :n] = (dJx @ vr).T                  # column k: dJx[k] @ vr
-        M[2 * n:3 * n, :n] = (dJx @ vi).T
-        M[n:2 * n, n] = dJa @ vr
-        M[2 * n:3 * n, n] = dJa @ vi
-        M[n:2 * n, n + 1] = vi
-        M[2 * n:3 * n, n + 1] = -vr
-        M[n:2 * n, n + 2:2 * n + 2] = Jx
-        M[n:2 * n, 2 * n + 2:] = om * eye
-        M[2 * n:3 * n, n + 2:2 * n + 2] = -om * eye
-        M[2 * n:3 * n, 2 * n + 2:] = Jx
-        M[3 * n, n + 2:2 * n + 2] = c
-        M[3 * n + 1, 2 * n + 2:] = c
-        G = system(z, Jx)
-        dz = np.linalg.solve(M, -G)
+        Fs, Js, fas = problem.f_fx_fp(np.concatenate([x[None, :], x + hx * eye, x - hx * eye]),
+                                      q, ip)
+        dz = hopf_newton_update(z, c, np.ascontiguousarray(Fs[0], dtype=float),
+                                np.ascontiguousarray(Js, dtype=float),
+                                np.ascontiguousarray(fas[0], dtype=float),
+                                _jac(problem, x, qp), _jac(problem, x, qm), hx, ha)
         lim = 0.2 * max(1.0, abs(z[n]))
         if abs(dz[n]) > lim:
             dz *= lim / abs(dz[n])
@@ -520,45 +504,17 @@ def first_lyapunov_coefficient(problem: ODEProblem, x: np.ndarray, p: np.ndarray
              / (2 w),
 
     with A q = i w q, A^T p = -i w p, q^H q = 1, p^H q = 1. The multilinear forms B and C are
-    central differences of the exact Jacobian (second and mixed third derivatives).
+    central differences of the exact Jacobian (second and mixed third derivatives), all from
+    one model call; the linear algebra is compiled
+    (:func:`._equilibrium_kernels.lyapunov_from_jacobians`).
     """
-    n = problem.n
-    qb = np.conj(q)
+    q = np.ascontiguousarray(q, dtype=complex)
     # steps along the unit-norm directions Re q, Im q: truncation O(h^2), round-off
     # O(eps / h^2) for the mixed second differences of J -> h ~ 1e-3 balances both
     h = 1e-3 * lyapunov_step_scale
-    # the terms of C(q, q, qb): pairs of nonzero directions (Re q or Im q) and their factors
-    parts = [(cu * cv, ur, vr) for cu, ur in ((1.0, q.real), (1j, q.imag)) if np.any(ur)
-             for cv, vr in ((1.0, q.real), (1j, q.imag)) if np.any(vr)]
     # every Jacobian of the formula from one model call: at x; at x +- h u for u = Re q, Im q,
-    # Re qb, Im qb (B); at x +- h u +- h v for the pairs (u, v) of C
-    U = np.array([q.real, q.imag, qb.real, qb.imag])
-    X = [x[None, :], x + h * U, x - h * U]
-    for _, ur, vr in parts:
-        X.append(np.array([x + h * ur + h * vr, x + h * ur - h * vr, x - h * ur + h * vr,
-                           x - h * ur - h * vr]))
-    Js = problem.fx(np.concatenate(X), p)
-    A = Js[0]
-    dJ_q, dJ_qb = _central_differences(Js[1:9], h).reshape(2, 2, n, n)
-    ev, W = np.linalg.eig(A.T)
-    pv = W[:, np.argmin(np.abs(ev + 1j * omega))]
-    pv = pv / np.conj(np.conj(pv) @ q)          # p^H q = 1
-
-    def B(dJ: np.ndarray, v: np.ndarray) -> np.ndarray:
-        # bilinear in u through the (real) directional derivatives dJ of J along Re u and
-        # Im u, linear in v
-        return dJ[0] @ v + 1j * (dJ[1] @ v)
-
-    def C(wv: np.ndarray) -> np.ndarray:
-        # C(q, q, wv): the mixed second differences of J along the pairs of ``parts``
-        out = np.zeros(n, dtype=complex)
-        for m, (c, _, _) in enumerate(parts):
-            J4 = Js[9 + 4 * m:13 + 4 * m]
-            out += c * ((J4[0] - J4[1] - J4[2] + J4[3]) / (4 * h * h) @ wv)
-        return out
-
-    inner = lambda a, b: np.conj(a) @ b  # noqa: E731
-    h11 = np.linalg.solve(A, B(dJ_q, qb))
-    h20 = np.linalg.solve(2j * omega * np.eye(n) - A, B(dJ_q, q))
-    val = inner(pv, C(qb)) - 2 * inner(pv, B(dJ_q, h11)) + inner(pv, B(dJ_qb, h20))
-    return float(val.real / (2 * omega))
+    # Re qb, Im qb (B); at x +- h u +- h v for the pairs (u, v) of nonzero directions (C)
+    X, coef = lyapunov_states(np.ascontiguousarray(x, dtype=float), q, h)
+    Js = problem.fx(X, p)
+    return float(lyapunov_from_jacobians(np.ascontiguousarray(Js, dtype=float), q,
+                                         float(omega), h, coef))
