@@ -176,6 +176,24 @@ def test_eigenvalue_matching_fast_path_is_the_optimal_assignment() -> None:
     assert 100 < fast < 300                        # both paths were taken
 
 
+def test_sign_changes_of_the_test_functions() -> None:
+    # an event where a test function goes from a nonzero finite value to one of the other
+    # sign or to zero; nothing from or to nan/inf, nothing from zero
+    from reduced_model.continuation.palc import _sign_changes
+
+    a = np.array([1.0, -2.0, 0.0, 3.0, np.nan, 1.0, -1.0, 4.0, 5.0])
+    b = np.array([-1.0, 2.0, 1.0, 3.0, 1.0, np.inf, 0.0, -0.0, 6.0])
+    assert _sign_changes(a, b, 9).tolist() == [0, 1, 6, 7]
+    assert _sign_changes(a, b, 2).tolist() == [0, 1]
+    rng = np.random.default_rng(0)
+    vals = np.array([0.0, -0.0, 1.0, -1.0, 2.5, -3e-300, np.nan, np.inf, -np.inf])
+    for _ in range(500):
+        a, b = rng.choice(vals, 9), rng.choice(vals, 9)
+        want = [i for i in range(9) if math.isfinite(a[i]) and math.isfinite(b[i])
+                and a[i] != 0.0 and np.sign(a[i]) != np.sign(b[i])]
+        assert _sign_changes(a, b, 9).tolist() == want
+
+
 def test_inverse_quadratic_interpolation_of_the_event_location() -> None:
     # palc._iqi: exact where s is a quadratic function of the test value g; nan where it
     # cannot be formed (no third point, two equal values), so that the secant step is taken

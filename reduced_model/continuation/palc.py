@@ -618,9 +618,10 @@ def _detect(prob: PALCProblem, settings: ContinuationSettings, pts: list[PALCPoi
     prev = pts[-1]
     if prev.tests.size == 0:
         return
-    flipped = [i for i in range(len(prob.test_names))
-               if math.isfinite(a := prev.tests[i]) and math.isfinite(b := new.tests[i])
-               and a != 0.0 and np.sign(a) != np.sign(b)]
+    m = min(len(prob.test_names), prev.tests.size, new.tests.size)
+    flipped = _sign_changes(prev.tests, new.tests, m).tolist()
+    if not flipped:
+        return
     names = {prob.test_names[i] for i in flipped}
     for i in flipped:
         name = prob.test_names[i]
@@ -629,6 +630,20 @@ def _detect(prob: PALCProblem, settings: ContinuationSettings, pts: list[PALCPoi
         before = pts[-2] if len(pts) > 1 else None
         ev = _locate(prob, settings, prev, new, i, name, len(pts), before)
         events.append(ev)
+
+
+@numba.njit(cache=True)
+def _sign_changes(a: np.ndarray, b: np.ndarray, m: int) -> np.ndarray:  # pragma: no cover
+    """Indices i < m where the test value changes sign from a[i] to b[i]: both finite, a[i]
+    nonzero, sign(b[i]) not sign(a[i]) (b[i] = 0 counts)."""
+    out = np.empty(m, dtype=np.int64)
+    k = 0
+    for i in range(m):
+        x, y = a[i], b[i]
+        if np.isfinite(x) and np.isfinite(y) and x != 0.0 and np.sign(x) != np.sign(y):
+            out[k] = i
+            k += 1
+    return out[:k]
 
 
 def _iqi(a: float, fa: float, b: float, fb: float,
