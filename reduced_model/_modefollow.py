@@ -25,7 +25,7 @@ import numba
 import numpy as np
 
 from ._assignment import solve_assignment
-from ._lapack import eig_work, eigenpairs, solve, solve_work
+from .continuation._lapack import eig_work, eigenpairs, solve, solve_work
 from .equations import N_STATE, rhs_jac_kernel
 from .kernel_layout import IDX_FZ
 

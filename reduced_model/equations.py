@@ -37,11 +37,13 @@ STATE_NAMES = ("psi", "delta", "beta", "psi_rate", "delta_rate", "beta_rate", "l
 N_STATE = 7
 
 #: Modules whose numba-cached functions call the generated kernels (compiled in).
-_KERNEL_CALLERS = ("_kernels", "equations", "integrators", "_modefollow")
+_KERNEL_CALLERS = ("_kernels", "equations", "integrators", "_modefollow",
+                   "_equilibrium_kernels")
 
-#: The source files compiled into those callers: the generated kernels, and the LAPACK
-#: bindings and assignment solver that _modefollow compiles in.
-_COMPILED_IN = ("_kernels.py", "_lapack.py", "_assignment.py")
+#: The source files compiled into those callers (paths in the package): the generated
+#: kernels, and the LAPACK bindings and assignment solver that _modefollow and the
+#: equilibrium kernels compile in.
+_COMPILED_IN = ("_kernels.py", "continuation/_lapack.py", "_assignment.py")
 
 
 def _drop_stale_kernel_caches() -> None:
@@ -61,7 +63,7 @@ def _drop_stale_kernel_caches() -> None:
     here = Path(__file__).resolve().parent
     stamp = hashlib.sha1(b"".join((here / name).read_bytes()
                                   for name in _COMPILED_IN)).hexdigest()
-    dirs = [here / "__pycache__"]
+    dirs = [here / "__pycache__", here / "continuation" / "__pycache__"]
     if numba.config.CACHE_DIR:
         dirs.append(Path(numba.config.CACHE_DIR))
     for d in dirs:

@@ -222,15 +222,22 @@ def test_stale_compiled_callers_dropped_when_compiled_in_sources_change(tmp_path
     stale.write_text("x")                   # compiled anew against the current sources
     equations._drop_stale_kernel_caches()
     assert stale.exists() and (tmp_path / "mlg_kernels.stamp").read_text() == stamp
-    # every module whose compiled functions _modefollow compiles in is watched
+    # every module whose compiled functions a watched caller compiles in is watched
     import importlib
     import re
     from pathlib import Path
 
     from numba.core.dispatcher import Dispatcher
 
-    src = (Path(equations.__file__).parent / "_modefollow.py").read_text()
-    for mod, names in re.findall(r"^from \.(\w+) import ([\w, ]+)$", src, re.M):
-        module = importlib.import_module(f"reduced_model.{mod}")
-        if any(isinstance(getattr(module, nm.strip()), Dispatcher) for nm in names.split(",")):
-            assert f"{mod}.py" in equations._COMPILED_IN or mod in equations._KERNEL_CALLERS
+    pkg = Path(equations.__file__).parent
+    for caller in ("_modefollow.py", "continuation/_equilibrium_kernels.py"):
+        src = (pkg / caller).read_text()
+        base = "reduced_model" + ("" if "/" not in caller else ".continuation")
+        for mod, names in re.findall(r"^from \.([\w.]+) import \(?([\w, ]+)\)?$", src, re.M):
+            module = importlib.import_module(f"{base}.{mod}")
+            if any(isinstance(getattr(module, nm.strip()), Dispatcher)
+                   for nm in names.split(",") if nm.strip()):
+                path = (mod.replace(".", "/") if base == "reduced_model"
+                        else "continuation/" + mod.replace(".", "/")) + ".py"
+                assert path in equations._COMPILED_IN or mod.split(".")[-1] in \
+                    equations._KERNEL_CALLERS, path

@@ -20,7 +20,10 @@ from __future__ import annotations
 import numba
 import numpy as np
 
-__all__ = ["bordered_solve", "bordered_det", "point_tests", "sort_eigenvalues", "all_finite",
+from ._lapack import eigenvalues, eigvals_work
+
+__all__ = ["bordered_solve", "bordered_det", "point_tests", "branch_point_tests",
+           "real_eigvals", "sort_eigenvalues", "all_finite",
            "nearest_assignment", "HOPF_IMAG_REL"]
 
 #: An eigenvalue s is one of a complex pair where Im s > HOPF_IMAG_REL max(1, |s|).
@@ -427,3 +430,30 @@ def hopf_newton_update(z: np.ndarray, c: np.ndarray, f: np.ndarray, Js: np.ndarr
     G[3 * n] = -(cr - 1.0)
     G[3 * n + 1] = -ci
     return np.linalg.solve(M, G)
+
+
+@numba.njit(cache=True)
+def real_eigvals(J: np.ndarray) -> tuple[np.ndarray, bool]:  # pragma: no cover - compiled
+    """The eigenvalues of the real square matrix J (LAPACK's dgeev, as
+    ``numpy.linalg.eigvals``) and whether they are valid (J finite, dgeev converged, the
+    eigenvalues finite); the caller falls back to NumPy (and its error) where not."""
+    n = J.shape[0]
+    vals = np.zeros(n, dtype=np.complex128)
+    if not all_finite(J):
+        return vals, False
+    info = eigenvalues(J, vals, eigvals_work(n))
+    return vals, info == 0 and all_finite(vals)
+
+
+@numba.njit(cache=True)
+def branch_point_tests(DF: np.ndarray, ref: np.ndarray, t: np.ndarray
+                       ) -> tuple[np.ndarray, np.ndarray, bool, bool]:  # pragma: no cover
+    """:func:`point_tests` of the point with Jacobian DF = [f_x f_p], its eigenvalues from
+    :func:`real_eigvals` in the same call: ``(values, eigenvalues, matched, valid)``; where
+    ``valid`` is False (no valid eigenvalues) the rest means nothing."""
+    n = DF.shape[0]
+    ev, ok = real_eigvals(np.ascontiguousarray(DF[:, :n]))
+    if not ok:
+        return np.empty(n + 2), ev, False, False
+    values, srt, matched = point_tests(ev, ref, DF, t)
+    return values, srt, matched, True

@@ -17,12 +17,12 @@ from dataclasses import dataclass, field
 from typing import Any
 
 import numpy as np
-from scipy.linalg.lapack import dgeev as _dgeev
 
 from . import interrupt
-from ._equilibrium_kernels import (HOPF_IMAG_REL, all_finite, bordered_solve,
+from ._equilibrium_kernels import (HOPF_IMAG_REL, bordered_solve, branch_point_tests,
                                    hopf_newton_update, lyapunov_from_jacobians,
-                                   lyapunov_states, nearest_assignment, point_tests)
+                                   lyapunov_states, nearest_assignment, point_tests,
+                                   real_eigvals)
 from .branch import BranchMixin
 from .errors import ConvergenceError, ParameterError
 from .interrupt import is_interrupt
@@ -278,8 +278,10 @@ def _compiled_callables(evaluate, n: int, ref: dict):
 
     def tests(y: np.ndarray, DF: np.ndarray, t: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         prev = ref["ev"]
-        values, ev, matched = point_tests(real_eigenvalues(DF[:, :n]),
-                                          no_ref if prev is None else prev, DF, t)
+        prev_ev = no_ref if prev is None else prev
+        values, ev, matched, valid = branch_point_tests(DF, prev_ev, t)
+        if not valid:                       # NumPy's eigenvalues, or its error
+            values, ev, matched = point_tests(real_eigenvalues(DF[:, :n]), prev_ev, DF, t)
         if not matched:                     # the nearest ones are not a permutation
             ev = match_eigenvalues(prev, ev)
             values[2:] = _hopf_tests(ev)
@@ -290,13 +292,12 @@ def _compiled_callables(evaluate, n: int, ref: dict):
 
 def real_eigenvalues(J: np.ndarray) -> np.ndarray:
     """The eigenvalues (complex) of the real square matrix J by LAPACK's dgeev (the routine
-    of ``np.linalg.eigvals``), called through scipy without NumPy's per-call checks where J is
-    finite and dgeev converges; otherwise ``np.linalg.eigvals`` itself (and the error it
-    raises)."""
-    if all_finite(J):
-        wr, wi, _, _, info = _dgeev(J, compute_vl=0, compute_vr=0)
-        if info == 0 and all_finite(wr) and all_finite(wi):
-            return wr + 1j * wi
+    of ``np.linalg.eigvals``), called from compiled code (:func:`._equilibrium_kernels.
+    real_eigvals`) where J is finite and dgeev converges; otherwise ``np.linalg.eigvals``
+    itself (and the error it raises)."""
+    vals, ok = real_eigvals(np.ascontiguousarray(J, dtype=float))
+    if ok:
+        return vals
     return np.linalg.eigvals(J).astype(complex)
 
 

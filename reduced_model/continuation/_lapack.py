@@ -24,7 +24,7 @@ from numba import types
 from numba.core import cgutils
 from numba.extending import get_cython_function_address, intrinsic
 
-__all__ = ["eig_work", "eigenpairs", "solve_work", "solve"]
+__all__ = ["eig_work", "eigenpairs", "eigvals_work", "eigenvalues", "solve_work", "solve"]
 
 
 def _bind(name: str, n_args: int) -> types.ExternalFunction:
@@ -136,6 +136,33 @@ def eigenpairs(A: np.ndarray, vals: np.ndarray, vecs: np.ndarray,
             vecs[j + 1, k] = complex(vr[j, k], -vr[j + 1, k])
         j += 2
     return 0
+
+
+@numba.njit(cache=True)
+def eigvals_work(n: int) -> tuple:  # pragma: no cover - compiled
+    """Work arrays of :func:`eigenvalues` for n x n matrices (those of :func:`eig_work`, the
+    job flags ('N', 'N'): no eigenvectors, as ``numpy.linalg.eigvals``)."""
+    ints = np.array([n, 1, -1, 0], dtype=np.int32)
+    flags = np.array([ord("N"), ord("N")], dtype=np.uint8)
+    query = np.zeros(1)
+    head = (np.zeros((n, n)), np.empty(n), np.empty(n), np.empty((1, 1)), np.empty((1, 1)))
+    _dgeev_call(head + (query, ints, flags))
+    ints[2] = max(int(query[0]), 3 * n, 1)
+    return head + (np.empty(ints[2]), ints, flags)
+
+
+@numba.njit(cache=True)
+def eigenvalues(A: np.ndarray, vals: np.ndarray, work: tuple) -> int:  # pragma: no cover
+    """Eigenvalues of a real matrix A (n, n, finite) into vals (n,) complex128, as
+    ``numpy.linalg.eigvals`` (dgeev without eigenvectors, in dgeev's order); work from
+    :func:`eigvals_work`. Returns LAPACK's info (0 on success)."""
+    _to_column_major(A, work[0])
+    info = _dgeev_call(work)
+    if info == 0:
+        wr, wi = work[1], work[2]
+        for j in range(A.shape[0]):
+            vals[j] = complex(wr[j], wi[j])
+    return info
 
 
 @numba.njit(cache=True)
