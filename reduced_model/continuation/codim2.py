@@ -29,7 +29,8 @@ from typing import Any
 import numpy as np
 
 from .branch import BranchMixin
-from .equilibria import _dJ, _jac, first_lyapunov_coefficient, match_eigenvalues
+from .equilibria import (_central_differences, _jac, first_lyapunov_coefficient,
+                         match_eigenvalues)
 from .errors import ParameterError
 from .io import TRANSIENT
 from .palc import PALCProblem, palc, point_counter
@@ -160,12 +161,13 @@ def hopf_curve(hopf: HopfPoint, params: tuple[str, str], *,
         M = np.zeros((3 * n + 2, N))
         M[:n, :n] = J
         scale_x = 1e-6 * max(1e-3, float(np.max(np.abs(x))))
+        # f_x at x +- scale_x e_k for every k from one model call
+        eye = np.eye(n)
+        dJx = _central_differences(
+            problem.fx(np.concatenate([x + scale_x * eye, x - scale_x * eye]), q), scale_x)
         for k in range(n):
-            e = np.zeros(n)
-            e[k] = 1.0
-            dJk = _dJ(problem, x, q, e, scale_x)
-            M[n:2 * n, k] = dJk @ vr
-            M[2 * n:3 * n, k] = dJk @ vi
+            M[n:2 * n, k] = dJx[k] @ vr
+            M[2 * n:3 * n, k] = dJx[k] @ vi
         M[n:2 * n, n] = vi
         M[2 * n:3 * n, n] = -vr
         M[n:2 * n, n + 1:2 * n + 1] = J

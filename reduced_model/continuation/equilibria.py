@@ -389,11 +389,6 @@ def _jac(problem: ODEProblem, x: np.ndarray, p: np.ndarray) -> np.ndarray:
     return problem.fx(x[None, :], p)[0]
 
 
-def _dJ(problem: ODEProblem, x: np.ndarray, p: np.ndarray, u: np.ndarray, h: float) -> np.ndarray:
-    """Directional derivative of the Jacobian along real u: (J(x+hu) - J(x-hu)) / 2h."""
-    return _central_differences(problem.fx(np.stack([x + h * u, x - h * u]), p), h)[0]
-
-
 def _central_differences(J: np.ndarray, h: float) -> np.ndarray:
     """(J(x + h u_k) - J(x - h u_k)) / 2h for k < K from the Jacobians (2K, n, n) at x + h u_k
     (first K) and x - h u_k (last K)."""
