@@ -8,8 +8,9 @@ workspace query and fresh arrays on every call. :func:`eigenpairs` calls dgeev o
 caller keeps, and assembles the complex eigenvectors as NumPy does: unit 2-norm, a conjugate
 pair from the real and imaginary parts dgeev returns in two adjacent columns.
 
-:func:`solve` is dgesv (LU with partial pivoting, the routine of ``numpy.linalg.solve``) on
-kept work arrays.
+:func:`eigenvalues` is dgeev without eigenvectors (``numpy.linalg.eigvals``), for the
+equilibrium test functions and the Floquet multipliers. :func:`solve` is dgesv (LU with
+partial pivoting, the routine of ``numpy.linalg.solve``) on kept work arrays.
 
 The routines are bound by symbol name (``llvmlite.binding.add_symbol``), not as a ctypes
 pointer, so the compiled callers can be cached on disk.
