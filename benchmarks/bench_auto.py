@@ -673,6 +673,8 @@ def main() -> None:
                          "from the three Hopf points (not the isola, which no Hopf point "
                          "reaches)")
     args = ap.parse_args()
+    if args.rounds < 1 or args.repeat < 1:
+        ap.error(f"--rounds ({args.rounds}) and --repeat ({args.repeat}) must be >= 1")
     global MU, FZ, BRANCH_STARTS, REFINE_WINDOW, WORK
     if args.figure == "13":
         if not args.skip_shipped:

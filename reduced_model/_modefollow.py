@@ -25,61 +25,21 @@ import numba
 import numpy as np
 
 from ._assignment import solve_assignment
-from .continuation._lapack import eig_work, eigenpairs, solve, solve_work
-from .equations import N_STATE, rhs_jac_kernel
+from .continuation._lapack import eig_work, eigenpairs, solve_work
+from .equations import N_STATE
+from .equilibrium import NO_CONVERGENCE, OK, SINGULAR, straight_rolling_newton
 from .kernel_layout import IDX_FZ
 
 __all__ = ["follow_to_zero_load", "OK", "SINGULAR", "NO_CONVERGENCE", "EIG_FAILED"]
 
-#: Status codes of :func:`follow_to_zero_load`.
-OK, SINGULAR, NO_CONVERGENCE, EIG_FAILED = 0, 1, 2, 3
-#: Newton's damping: no angle step beyond this [rad] (as straight_rolling).
-_MAX_ANGLE_STEP = 0.3
+#: Status codes of :func:`follow_to_zero_load` (the first three those of
+#: :func:`reduced_model.equilibrium.straight_rolling_newton`).
+EIG_FAILED = 3
 #: Weight of the eigenvalue distance against the eigenvector overlap in the matching.
 _DIST_WEIGHT = 0.1
 
 
 # ------------------------------------------------------------------------------ Newton
-@numba.njit(cache=True)
-def _max_abs(v: np.ndarray, n: int) -> float:  # pragma: no cover - compiled
-    """max |v[:n]|, nan if any entry is nan (as np.max)."""
-    m = 0.0
-    for i in range(n):
-        a = abs(v[i])
-        if a != a:
-            return a
-        if a > m:
-            m = a
-    return m
-
-
-@numba.njit(cache=True)
-def _newton(x: np.ndarray, k: np.ndarray, tol: float, max_iter: int, ws: tuple
-            ) -> tuple[int, float]:  # pragma: no cover - compiled
-    """Straight rolling from x (updated in place) by the iteration of ``straight_rolling``.
-
-    Returns (status, max |f| of the last evaluation [model units]); on success f and J of
-    the workspace hold f and df/dx at the solution.
-    """
-    f, J, Jp, dx, lu = ws[0], ws[1], ws[2], ws[3], ws[4]
-    n = x.shape[0]
-    for _ in range(max_iter):
-        rhs_jac_kernel(x, k, f, J, Jp)
-        for i in range(n):
-            dx[i] = -f[i]
-        if solve(J, dx, lu) != 0:
-            return SINGULAR, _max_abs(f, n)
-        scale = _max_abs(dx, 3) / _MAX_ANGLE_STEP
-        if not scale > 1.0:
-            scale = 1.0
-        for i in range(n):
-            x[i] = x[i] + dx[i] / scale
-        if _max_abs(dx, n) < tol * (1.0 + _max_abs(x, n)) and scale == 1.0:
-            rhs_jac_kernel(x, k, f, J, Jp)
-            return OK, _max_abs(f, n)
-    return NO_CONVERGENCE, _max_abs(f, n)
-
-
 # ------------------------------------------------------------------------------ modes
 @numba.njit(cache=True)
 def _before(a: complex, b: complex) -> bool:  # pragma: no cover - compiled
@@ -139,7 +99,7 @@ def _linearise(x: np.ndarray, k: np.ndarray, tol: float, max_iter: int, ws: tupl
     """Straight rolling at the load in k, and the eigenpairs of its Jacobian into ws
     (``labelled``: ordered and normalised as LinearAnalysis.modes). Returns (status, max
     |f|)."""
-    status, res = _newton(x, k, tol, max_iter, ws)
+    status, res, _ = straight_rolling_newton(x, k, tol, max_iter, ws)
     if status != OK:
         return status, res
     J, vals, vecs, eig = ws[1], ws[5], ws[6], ws[7]

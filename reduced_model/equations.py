@@ -37,13 +37,13 @@ STATE_NAMES = ("psi", "delta", "beta", "psi_rate", "delta_rate", "beta_rate", "l
 N_STATE = 7
 
 #: Modules whose numba-cached functions call the generated kernels (compiled in).
-_KERNEL_CALLERS = ("_kernels", "equations", "integrators", "_modefollow",
+_KERNEL_CALLERS = ("_kernels", "equations", "integrators", "_modefollow", "equilibrium",
                    "_equilibrium_kernels")
 
 #: The source files compiled into those callers (paths in the package): the generated
-#: kernels, and the LAPACK bindings and assignment solver that _modefollow and the
-#: equilibrium kernels compile in.
-_COMPILED_IN = ("_kernels.py", "continuation/_lapack.py", "_assignment.py")
+#: kernels, the LAPACK bindings and assignment solver that _modefollow and the equilibrium
+#: kernels compile in, and the straight-rolling Newton iteration that _modefollow compiles in.
+_COMPILED_IN = ("_kernels.py", "continuation/_lapack.py", "_assignment.py", "equilibrium.py")
 
 
 def _drop_stale_kernel_caches() -> None:

@@ -10,19 +10,25 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 
+import numba
 import numpy as np
 
+from .continuation._lapack import solve, solve_work
 from .equations import MLGSystem, rhs_jac_kernel
 from .errors import ConvergenceError
 from .io import load_json, save_json, to_jsonable
 from .parameters import Parameters
 
-__all__ = ["Equilibrium", "straight_rolling"]
+__all__ = ["Equilibrium", "straight_rolling", "straight_rolling_newton"]
 
 #: Newton's method for straight rolling: tolerance on the scaled step and on max |f|, and
 #: the iteration limit (the defaults of :func:`straight_rolling`).
 NEWTON_TOL = 1e-12
 NEWTON_MAX_ITER = 50
+#: Status codes of :func:`straight_rolling_newton`.
+OK, SINGULAR, NO_CONVERGENCE = 0, 1, 2
+#: Newton's damping: no angle step beyond this [rad].
+_MAX_ANGLE_STEP = 0.3
 
 
 @dataclass(frozen=True)
@@ -94,25 +100,15 @@ def straight_rolling(system: MLGSystem | Parameters, V: float, Fz: float,
     sys_ = system if isinstance(system, MLGSystem) else MLGSystem(system)
     k = sys_.k(V, Fz)
     x = np.zeros(7) if x0 is None else np.array(x0, dtype=float)
-
-    f = np.empty(7)
-    J = np.empty((7, 7))
-    Jp = np.empty((7, 2))
-    for it in range(1, max_iter + 1):
-        rhs_jac_kernel(x, k, f, J, Jp)
-        try:
-            dx = np.linalg.solve(J, -f)
-        except np.linalg.LinAlgError:
-            raise singular_jacobian_error(V, Fz) from None
-        # damp very large steps (angles beyond ~0.3 rad are not a static deflection)
-        scale = max(1.0, float(np.max(np.abs(dx[:3]))) / 0.3)
-        x = x + dx / scale
-        if np.max(np.abs(dx)) < tol * (1.0 + np.max(np.abs(x))) and scale == 1.0:
-            rhs_jac_kernel(x, k, f, J, Jp)
-            res = float(np.max(np.abs(f)))
-            return Equilibrium(x=x, V=float(V), Fz=float(Fz), residual=res, iterations=it,
-                               params=sys_.params)
-    raise not_converged_error(V, Fz, max_iter, float(np.max(np.abs(f))))
+    n = x.shape[0]
+    ws = (np.empty(n), np.empty((n, n)), np.empty((n, 2)), np.empty(n), solve_work(n))
+    status, res, it = straight_rolling_newton(x, k, tol, max_iter, ws)
+    if status == SINGULAR:
+        raise singular_jacobian_error(V, Fz)
+    if status == NO_CONVERGENCE:
+        raise not_converged_error(V, Fz, max_iter, res)
+    return Equilibrium(x=x, V=float(V), Fz=float(Fz), residual=res, iterations=it,
+                       params=sys_.params)
 
 
 def singular_jacobian_error(V: float, Fz: float) -> ConvergenceError:
@@ -129,3 +125,50 @@ def not_converged_error(V: float, Fz: float, max_iter: int,
     return ConvergenceError(f"Newton's method did not converge in {max_iter} iterations "
                             f"(last max|f| = {residual:.3g})",
                             where=f"V = {V:g} m/s, Fz = {Fz:g} N")
+
+
+@numba.njit(cache=True)
+def _max_abs(v: np.ndarray, n: int) -> float:  # pragma: no cover - compiled
+    """max |v[:n]|, nan if any entry is nan (as np.max)."""
+    m = 0.0
+    for i in range(n):
+        a = abs(v[i])
+        if a != a:
+            return a
+        if a > m:
+            m = a
+    return m
+
+
+@numba.njit(cache=True)
+def straight_rolling_newton(x: np.ndarray, k: np.ndarray, tol: float, max_iter: int,
+                            ws: tuple) -> tuple[int, float, int]:  # pragma: no cover
+    """Newton's method for straight rolling from x (updated in place), kernel vector k: steps
+    damped so that no angle moves by more than 0.3 rad; converged when the step is below
+    tol (1 + max |x|) undamped. ``ws`` = (f, J, df/d(V, Fz), step, LU work of
+    :func:`reduced_model.continuation._lapack.solve_work`).
+
+    Returns
+    -------
+    tuple
+        (status OK, SINGULAR or NO_CONVERGENCE, max |f| of the last evaluation [model
+        units], iterations); on success f and J of the workspace hold f and df/dx at the
+        solution.
+    """
+    f, J, Jp, dx, lu = ws[0], ws[1], ws[2], ws[3], ws[4]
+    n = x.shape[0]
+    for it in range(1, max_iter + 1):
+        rhs_jac_kernel(x, k, f, J, Jp)
+        for i in range(n):
+            dx[i] = -f[i]
+        if solve(J, dx, lu) != 0:
+            return SINGULAR, _max_abs(f, n), it
+        scale = _max_abs(dx, 3) / _MAX_ANGLE_STEP
+        if not scale > 1.0:
+            scale = 1.0
+        for i in range(n):
+            x[i] = x[i] + dx[i] / scale
+        if _max_abs(dx, n) < tol * (1.0 + _max_abs(x, n)) and scale == 1.0:
+            rhs_jac_kernel(x, k, f, J, Jp)
+            return OK, _max_abs(f, n), it
+    return NO_CONVERGENCE, _max_abs(f, n), max_iter

@@ -239,5 +239,5 @@ def test_stale_compiled_callers_dropped_when_compiled_in_sources_change(tmp_path
                    for nm in names.split(",") if nm.strip()):
                 path = (mod.replace(".", "/") if base == "reduced_model"
                         else "continuation/" + mod.replace(".", "/")) + ".py"
-                assert path in equations._COMPILED_IN or mod.split(".")[-1] in \
-                    equations._KERNEL_CALLERS, path
+                # (the kernels of equations.py are compiled from _kernels.py, which is watched)
+                assert path in equations._COMPILED_IN or path == "equations.py", path

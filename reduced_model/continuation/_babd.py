@@ -1248,19 +1248,11 @@ def babd_condense(C: np.ndarray, n: int):  # pragma: no cover - compiled
     matrix of a Jacobian that is not solved with."""
     N = C.shape[0]
     mn = C.shape[1]
-    m = mn // n
-    k = (m - 1) * n
-    LU1 = np.empty((N, mn, k + 2 * n))
+    k = (mn // n - 1) * n
+    LU1 = arranged_blocks(C, np.empty((0, N, mn, 0)), n)     # (no z columns)
     piv = np.zeros(k, dtype=np.int64)
     for j in range(N):
-        A = LU1[j]
-        for r in range(mn):
-            for cc in range(k):
-                A[r, cc] = C[j, r, n + cc]
-            for cc in range(n):
-                A[r, k + cc] = C[j, r, cc]
-                A[r, k + n + cc] = C[j, r, m * n + cc]
-        _lu_partial(A, k, piv)
+        _lu_partial(LU1[j], k, piv)
     return LU1
 
 

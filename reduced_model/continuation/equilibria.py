@@ -281,7 +281,8 @@ def _compiled_callables(evaluate, n: int, ref: dict):
         prev_ev = no_ref if prev is None else prev
         values, ev, matched, valid = branch_point_tests(DF, prev_ev, t)
         if not valid:                       # NumPy's eigenvalues, or its error
-            values, ev, matched = point_tests(real_eigenvalues(DF[:, :n]), prev_ev, DF, t)
+            values, ev, matched = point_tests(np.linalg.eigvals(DF[:, :n]).astype(complex),
+                                              prev_ev, DF, t)
         if not matched:                     # the nearest ones are not a permutation
             ev = match_eigenvalues(prev, ev)
             values[2:] = _hopf_tests(ev)
