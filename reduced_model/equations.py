@@ -42,8 +42,10 @@ _KERNEL_CALLERS = ("_kernels", "equations", "integrators", "_modefollow", "equil
 
 #: The source files compiled into those callers (paths in the package): the generated
 #: kernels, the LAPACK bindings and assignment solver that _modefollow and the equilibrium
-#: kernels compile in, and the straight-rolling Newton iteration that _modefollow compiles in.
-_COMPILED_IN = ("_kernels.py", "continuation/_lapack.py", "_assignment.py", "equilibrium.py")
+#: kernels compile in, the straight-rolling Newton iteration that _modefollow compiles in and
+#: the QR eigenvalues the equilibrium kernels compile in.
+_COMPILED_IN = ("_kernels.py", "continuation/_lapack.py", "_assignment.py", "equilibrium.py",
+                "continuation/_qr_eigenvalues.py")
 
 
 def _drop_stale_kernel_caches() -> None:

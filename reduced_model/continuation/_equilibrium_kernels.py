@@ -21,9 +21,10 @@ import numba
 import numpy as np
 
 from ._lapack import eigenvalues, eigvals_work
+from ._qr_eigenvalues import qr_eigenvalues
 
 __all__ = ["bordered_solve", "bordered_det", "point_tests", "branch_point_tests",
-           "real_eigvals", "sort_eigenvalues", "all_finite",
+           "real_eigvals", "jacobian_eigvals", "sort_eigenvalues", "all_finite",
            "nearest_assignment", "HOPF_IMAG_REL"]
 
 #: An eigenvalue s is one of a complex pair where Im s > HOPF_IMAG_REL max(1, |s|).
@@ -446,13 +447,30 @@ def real_eigvals(J: np.ndarray) -> tuple[np.ndarray, bool]:  # pragma: no cover 
 
 
 @numba.njit(cache=True)
+def jacobian_eigvals(J: np.ndarray) -> tuple[np.ndarray, bool]:  # pragma: no cover - compiled
+    """The eigenvalues of the real square matrix J (a small Jacobian [1/s]) by the compiled
+    Francis QR of :mod:`._qr_eigenvalues` (about 4 us at n = 7, dgeev 9-11 us), by dgeev
+    (:func:`real_eigvals`) where that does not converge; and whether they are valid, as
+    :func:`real_eigvals`. The same eigenvalues as NumPy's to rounding (eps times the norm of
+    the balanced J), in another order."""
+    n = J.shape[0]
+    vals = np.zeros(n, dtype=np.complex128)
+    info = qr_eigenvalues(J, vals, np.empty((n, n)), np.empty(max(n, 3)))
+    if info == 1:                           # a non-finite entry
+        return vals, False
+    if info != 0:
+        return real_eigvals(J)
+    return vals, all_finite(vals)
+
+
+@numba.njit(cache=True)
 def branch_point_tests(DF: np.ndarray, ref: np.ndarray, t: np.ndarray
                        ) -> tuple[np.ndarray, np.ndarray, bool, bool]:  # pragma: no cover
     """:func:`point_tests` of the point with Jacobian DF = [f_x f_p], its eigenvalues from
-    :func:`real_eigvals` in the same call: ``(values, eigenvalues, matched, valid)``; where
-    ``valid`` is False (no valid eigenvalues) the rest means nothing."""
+    :func:`jacobian_eigvals` in the same call: ``(values, eigenvalues, matched, valid)``;
+    where ``valid`` is False (no valid eigenvalues) the rest means nothing."""
     n = DF.shape[0]
-    ev, ok = real_eigvals(np.ascontiguousarray(DF[:, :n]))
+    ev, ok = jacobian_eigvals(np.ascontiguousarray(DF[:, :n]))
     if not ok:
         return np.empty(n + 2), ev, False, False
     values, srt, matched = point_tests(ev, ref, DF, t)
