@@ -30,7 +30,8 @@ from .kernel_layout import IDX_FZ, IDX_MEXT, IDX_V, kernel_vector
 from .parameters import Parameters, validate_operating_point
 
 __all__ = ["MLGSystem", "STATE_NAMES", "N_STATE", "rhs_kernel", "rhs_jac_kernel",
-           "rhs_many_kernel", "rhs_jac_many_kernel", "rhs_jac_augmented_kernel"]
+           "rhs_many_kernel", "rhs_jac_many_kernel", "rhs_jac_augmented_kernel",
+           "hopf_jacobians_kernel"]
 
 #: Names of the seven states, in order.
 STATE_NAMES = ("psi", "delta", "beta", "psi_rate", "delta_rate", "beta_rate", "lambda")
@@ -106,6 +107,35 @@ def rhs_jac_many_kernel(X: np.ndarray, k: np.ndarray, out: np.ndarray, jac: np.n
     """f, df/dx and df/d(V, Fz) at many states X (N, 7)."""
     for i in range(X.shape[0]):
         rhs_jac_kernel(X[i], k, out[i], jac[i], jac_p[i])
+
+
+@numba.njit(cache=True)
+def hopf_jacobians_kernel(x: np.ndarray, k: np.ndarray, slot: int, hx: float, ha: float,
+                          f: np.ndarray, Js: np.ndarray, fa: np.ndarray, J_plus: np.ndarray,
+                          J_minus: np.ndarray) -> None:  # pragma: no cover
+    """The derivatives of one Newton iteration on the Hopf system in k[slot] (0: V, 1: Fz):
+    f (7,) and df/dk_slot (7,) at x; the state Jacobians Js (15, 7, 7) at x, x + hx e_j and
+    x - hx e_j; J_plus, J_minus (7, 7) at x with k[slot] +- ha. The numbers of
+    :func:`rhs_jac_many_kernel` at those states (k is left unchanged)."""
+    X = np.empty((2 * N_STATE + 1, N_STATE))
+    for j in range(N_STATE):
+        X[0, j] = x[j]
+    for r in range(N_STATE):
+        for j in range(N_STATE):
+            e = 1.0 if j == r else 0.0
+            X[1 + r, j] = x[j] + hx * e
+            X[1 + N_STATE + r, j] = x[j] - hx * e
+    out = np.empty((2 * N_STATE + 1, N_STATE))
+    jac_p = np.empty((2 * N_STATE + 1, N_STATE, 2))
+    rhs_jac_many_kernel(X, k, out, Js, jac_p)
+    for r in range(N_STATE):
+        f[r] = out[0, r]
+        fa[r] = jac_p[0, r, slot]
+    kk = k.copy()
+    for sign in range(2):
+        kk[slot] = k[slot] + ha if sign == 0 else k[slot] - ha
+        rhs_jac_many_kernel(X[:1], kk, out[:1], (J_plus if sign == 0 else J_minus)[None],
+                            jac_p[:1])
 
 
 @numba.njit(cache=True)

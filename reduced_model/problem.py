@@ -18,7 +18,8 @@ from typing import Protocol, runtime_checkable
 import numpy as np
 
 from .continuation.problem import ODEProblem
-from .equations import (MLGSystem, rhs_jac_augmented_kernel, rhs_jac_many_kernel,
+from .equations import (MLGSystem, hopf_jacobians_kernel, rhs_jac_augmented_kernel,
+                        rhs_jac_many_kernel,
                         rhs_many_kernel)
 from .errors import ParameterError
 from .parameters import Parameters
@@ -84,6 +85,10 @@ def _same_gear(P: np.ndarray) -> bool:
     """Whether parameter vectors (M, np) differ in V and Fz only."""
     P = np.asarray(P, dtype=float)
     return bool(P.shape[0] == 0 or np.all(P[:, 2:] == P[0, 2:]))
+
+
+#: The evaluations of :class:`MLGProblem` a subclass may override to change the equations.
+_EVALUATIONS = ("f", "_all", "f_fx", "fx", "f_fx_fp", "fp")
 
 
 class MLGProblem(ODEProblem):
@@ -196,6 +201,14 @@ class MLGProblem(ODEProblem):
             return super().fp(X, p, i)
         return self._all(X, p)[2][:, :, i]
 
+    def _own_equations(self) -> bool:
+        """Whether the evaluations (f and its derivatives) are this class's own: a subclass
+        that overrides one changes the equations, and the compiled shortcuts that call the
+        kernels directly (:meth:`equilibrium_evaluator`, :meth:`hopf_jacobians`) must then not
+        be taken."""
+        cls = type(self)
+        return all(getattr(cls, name) is getattr(MLGProblem, name) for name in _EVALUATIONS)
+
     def equilibrium_evaluator(self, p: np.ndarray, i: int
                               ) -> Callable[[np.ndarray], tuple[np.ndarray, np.ndarray]] | None:
         """f and [f_x | f_p_i] at y = (x, p_i) in one compiled call, for the continuation in
@@ -203,10 +216,11 @@ class MLGProblem(ODEProblem):
 
         The kernel vector of p is built and validated once; each call only sets the
         continuation parameter in it (and checks its range, raising the ParameterError of
-        :meth:`check_parameters`). Subclasses that change the model's equations must override
-        this (return None) along with :meth:`f` and :meth:`f_fx_fp`.
+        :meth:`check_parameters`). A subclass that overrides one of the evaluations (it
+        changes the model's equations, which this call bypasses) gets None: the generic path
+        through its own methods.
         """
-        if i > 1:
+        if i > 1 or not self._own_equations():
             return None
         p = np.array(p, dtype=float)
         k = self._k(p)
@@ -222,6 +236,26 @@ class MLGProblem(ODEProblem):
             return out, aug
 
         return evaluate
+
+    def hopf_jacobians(self, x: np.ndarray, q: np.ndarray, i: int, hx: float, ha: float
+                       ) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+        """The derivatives of a Newton iteration on the Hopf system (see
+        :meth:`ODEProblem.hopf_jacobians`) in one compiled call for a Hopf point in V (i = 0)
+        or Fz (i = 1): the same numbers as the default's three calls."""
+        if i > 1 or not self._own_equations():
+            return super().hopf_jacobians(x, q, i, hx, ha)
+        k = self._k(q)
+        for a in (float(q[i]) + ha, float(q[i]) - ha):
+            if not _operating_value_allowed(i, a):
+                qa = np.array(q, dtype=float)
+                qa[i] = a
+                self.check_parameters(qa)
+        f, fa = np.empty(7), np.empty(7)
+        Js = np.empty((15, 7, 7))
+        J_plus, J_minus = np.empty((7, 7)), np.empty((7, 7))
+        hopf_jacobians_kernel(np.ascontiguousarray(x, dtype=float), k, i, float(hx), float(ha),
+                              f, Js, fa, J_plus, J_minus)
+        return f, Js, fa, J_plus, J_minus
 
     def observables(self, X: np.ndarray, p: np.ndarray) -> dict[str, np.ndarray]:
         """psi [deg], delta~ and beta~ [mm] (strut-bottom deflections), lambda [mm]."""

@@ -165,3 +165,48 @@ def test_lyapunov_states_are_the_difference_stencils():
                                              x - h * u + h * v, x - h * u - h * v])
     X, coef = lyapunov_states(x, q.real + 0j, h)
     assert X.shape == (13, 4) and list(coef) == [1.0]
+
+
+def test_hopf_jacobians_are_the_generic_calls():
+    # the gear's one compiled call gives the numbers of ODEProblem's three calls, bit for bit
+    from reduced_model.continuation.problem import ODEProblem
+
+    prob = MLGProblem(Parameters(mu=24.0))
+    q = prob.with_values(V=30.0, Fz=5e5)
+    rng = np.random.default_rng(4)
+    for i, scale in ((0, 30.0), (1, 5e5)):
+        for _ in range(10):
+            x = 0.05 * rng.normal(size=7)
+            hx, ha = 1e-6 * rng.uniform(0.5, 2.0), 1e-6 * scale
+            fast = prob.hopf_jacobians(x, q, i, hx, ha)
+            generic = ODEProblem.hopf_jacobians(prob, x, q, i, hx, ha)
+            for a, b in zip(fast, generic):
+                np.testing.assert_array_equal(a, b)
+    # q_V - ha below the allowed range: the ParameterError of the generic calls
+    with pytest.raises(ParameterError, match="V = "):
+        prob.hopf_jacobians(np.zeros(7), prob.with_values(V=1e-7, Fz=5e5), 0, 1e-6, 1e-6)
+
+
+class _ShiftedMLG(MLGProblem):
+    """Another model: the gear's f plus a constant (its evaluations overridden)."""
+
+    SHIFT = np.linspace(-1.0, 1.0, 7)
+
+    def _all(self, X, p):
+        out, J, Jp = super()._all(X, p)
+        return out + self.SHIFT, J, Jp
+
+    def f(self, X, p):
+        return super().f(X, p) + self.SHIFT
+
+
+def test_a_subclass_with_other_equations_is_not_shortcut():
+    # the compiled shortcuts call the kernels, not the methods: a subclass that overrides
+    # an evaluation gets the generic path through its own methods
+    prob = _ShiftedMLG(Parameters(mu=24.0))
+    q = prob.with_values(V=30.0, Fz=5e5)
+    assert prob.equilibrium_evaluator(q, 0) is None
+    f = prob.hopf_jacobians(np.zeros(7), q, 0, 1e-6, 1e-5)[0]
+    np.testing.assert_allclose(f, MLGProblem(Parameters(mu=24.0)).hopf_jacobians(
+        np.zeros(7), q, 0, 1e-6, 1e-5)[0] + _ShiftedMLG.SHIFT, rtol=0, atol=1e-12)
+    assert MLGProblem(Parameters(mu=24.0)).equilibrium_evaluator(q, 0) is not None

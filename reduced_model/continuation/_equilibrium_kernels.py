@@ -20,11 +20,11 @@ from __future__ import annotations
 import numba
 import numpy as np
 
-from ._lapack import eigenvalues, eigvals_work
+from ._lapack import eig_work, eigenpairs, eigenvalues, eigvals_work
 from ._qr_eigenvalues import qr_eigenvalues
 
 __all__ = ["bordered_solve", "bordered_det", "point_tests", "branch_point_tests",
-           "real_eigvals", "jacobian_eigvals", "sort_eigenvalues", "all_finite",
+           "real_eigvals", "real_eig", "jacobian_eigvals", "sort_eigenvalues", "all_finite",
            "nearest_assignment", "HOPF_IMAG_REL"]
 
 #: An eigenvalue s is one of a complex pair where Im s > HOPF_IMAG_REL max(1, |s|).
@@ -444,6 +444,21 @@ def real_eigvals(J: np.ndarray) -> tuple[np.ndarray, bool]:  # pragma: no cover 
         return vals, False
     info = eigenvalues(J, vals, eigvals_work(n))
     return vals, info == 0 and all_finite(vals)
+
+
+@numba.njit(cache=True)
+def real_eig(J: np.ndarray) -> tuple[np.ndarray, np.ndarray, bool]:  # pragma: no cover
+    """Eigenvalues and unit right eigenvectors of the real square matrix J, as
+    ``numpy.linalg.eig`` (dgeev, :func:`._lapack.eigenpairs`): ``(vals, vecs, valid)`` with
+    ``vecs[:, i]`` the eigenvector of ``vals[i]`` (NumPy's layout); ``valid`` False where J
+    is not finite or dgeev did not converge (the caller then falls back to NumPy)."""
+    n = J.shape[0]
+    vals = np.zeros(n, dtype=np.complex128)
+    rows = np.zeros((n, n), dtype=np.complex128)
+    if not all_finite(J):
+        return vals, rows.T, False
+    info = eigenpairs(J, vals, rows, eig_work(n))
+    return vals, rows.T, info == 0
 
 
 @numba.njit(cache=True)

@@ -22,7 +22,7 @@ from . import interrupt
 from ._equilibrium_kernels import (HOPF_IMAG_REL, bordered_solve, branch_point_tests,
                                    hopf_newton_update, lyapunov_from_jacobians,
                                    lyapunov_states, nearest_assignment, point_tests,
-                                   real_eigvals)
+                                   real_eig, real_eigvals)
 from .branch import BranchMixin
 from .errors import ConvergenceError, ParameterError
 from .interrupt import is_interrupt
@@ -413,8 +413,10 @@ def locate_hopf(problem: ODEProblem, x0: np.ndarray, p: np.ndarray, param: str, 
     ip = problem.index(param)
     n = problem.n
     p = np.array(p, dtype=float)
-    J = _jac(problem, x0, p)
-    ev, V = np.linalg.eig(J)
+    J = np.ascontiguousarray(_jac(problem, x0, p), dtype=float)
+    ev, V, valid = real_eig(J)
+    if not valid:
+        ev, V = np.linalg.eig(J)
     cand = np.where(ev.imag > 0)[0]
     if cand.size == 0:
         raise ConvergenceError("no complex eigenvalue pair near the Hopf point",
@@ -434,8 +436,8 @@ def locate_hopf(problem: ODEProblem, x0: np.ndarray, p: np.ndarray, param: str, 
 
     def system(z: np.ndarray) -> np.ndarray:
         x, q, om, vr, vi = unpack(z)
-        f = problem.f(x[None, :], q)[0]
-        Jx = _jac(problem, x, q)
+        F, J = problem.f_fx(x[None, :], q)
+        f, Jx = F[0], J[0]
         return np.concatenate([f, Jx @ vr + om * vi, Jx @ vi - om * vr, [c @ vr - 1.0, c @ vi]])
 
     res = math.inf
@@ -463,24 +465,21 @@ def _hopf_newton(problem: ODEProblem, z: np.ndarray, unpack, system, n: int, ip:
                  c: np.ndarray, scale_x: float, tol: float, max_iter: int) -> np.ndarray:
     """Newton iterations on the Hopf system (steps in the parameter limited to 20 %).
 
-    The Jacobians of an iteration at the state come from one model call - f (and f_x, f_p) at
-    x and f_x at x +- hx e_k for the derivatives of f_x along each state - and the update
-    from one compiled call (:func:`._equilibrium_kernels.hopf_newton_update`); ``system(z)``
-    is the residual at z (for the message of a failure)."""
-    eye = np.eye(n)
+    The Jacobians of an iteration come from :meth:`ODEProblem.hopf_jacobians` - f, f_x and
+    f_p at x, f_x at x +- hx e_k for the derivatives of f_x along each state and at the
+    parameter +- ha for that along the parameter (one compiled call for the gear) - and the
+    update from one compiled call (:func:`._equilibrium_kernels.hopf_newton_update`);
+    ``system(z)`` is the residual at z (for the message of a failure)."""
+    hx = 1e-6 * max(scale_x, 1e-3)
     for _ in range(max_iter):
         x, q, om, vr, vi = unpack(z)
-        hx = 1e-6 * max(scale_x, 1e-3)
         ha = 1e-6 * max(1.0, abs(q[ip]))
-        qp, qm = q.copy(), q.copy()
-        qp[ip] += ha
-        qm[ip] -= ha
-        Fs, Js, fas = problem.f_fx_fp(np.concatenate([x[None, :], x + hx * eye, x - hx * eye]),
-                                      q, ip)
-        dz = hopf_newton_update(z, c, np.ascontiguousarray(Fs[0], dtype=float),
+        f, Js, fa, J_plus, J_minus = problem.hopf_jacobians(x, q, ip, hx, ha)
+        dz = hopf_newton_update(z, c, np.ascontiguousarray(f, dtype=float),
                                 np.ascontiguousarray(Js, dtype=float),
-                                np.ascontiguousarray(fas[0], dtype=float),
-                                _jac(problem, x, qp), _jac(problem, x, qm), hx, ha)
+                                np.ascontiguousarray(fa, dtype=float),
+                                np.ascontiguousarray(J_plus, dtype=float),
+                                np.ascontiguousarray(J_minus, dtype=float), hx, ha)
         lim = 0.2 * max(1.0, abs(z[n]))
         if abs(dz[n]) > lim:
             dz *= lim / abs(dz[n])

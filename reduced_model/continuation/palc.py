@@ -174,13 +174,25 @@ def _wdot(a: np.ndarray, w: np.ndarray, b: np.ndarray) -> float:  # pragma: no c
 
 
 def _tangent(prob: PALCProblem, DF: Any, t_prev: np.ndarray) -> np.ndarray:
+    """The unit tangent (in the weighted norm) at the point with Jacobian DF: the solution of
+    [DF; t_prev^T W] t = e_(N+1), scaled and oriented along t_prev."""
     rhs = np.zeros(t_prev.size)
     rhs[-1] = 1.0
     t = prob.solve(DF, t_prev, rhs)
-    t = t / _wnorm(t, prob.weights)
-    if _wdot(t, prob.weights, t_prev) < 0:
-        t = -t
+    _orient(t, prob.weights, t_prev)
     return t
+
+
+@numba.njit(cache=True)
+def _orient(t: np.ndarray, w: np.ndarray, t_prev: np.ndarray) -> None:  # pragma: no cover
+    """t <- t / sqrt(t^T W t), negated where then t^T W t_prev < 0 (in place; the arithmetic
+    of ``t = t / _wnorm(t, w)``, then ``t = -t``)."""
+    nrm = math.sqrt(_wdot(t, w, t))
+    for i in range(t.shape[0]):
+        t[i] = t[i] / nrm
+    if _wdot(t, w, t_prev) < 0:
+        for i in range(t.shape[0]):
+            t[i] = -t[i]
 
 
 #: The chord iterations of the Newton-chord corrector must shrink their update by at least
@@ -196,7 +208,7 @@ _CHORD_ERROR = 0.05
 
 def _correct(prob: PALCProblem, y_pred: np.ndarray, y_prev: np.ndarray, t_prev: np.ndarray,
              ds: float, settings: ContinuationSettings, chord: Any = None,
-             reach: float | None = None, strict: bool = False
+             reach: float | None = None, strict: bool = False, max_iter: int | None = None
              ) -> tuple[np.ndarray, Any, int, float, bool]:
     """Correct y_pred onto [F(y); t^T W (y - y_prev) - ds] = 0.
 
@@ -211,6 +223,8 @@ def _correct(prob: PALCProblem, y_pred: np.ndarray, y_prev: np.ndarray, t_prev: 
     ``_CHORD_ERROR`` x the tolerance (one iteration more, for a point that ends a branch).
     Otherwise - and without ``prob.residual`` - Newton's method from the prediction (reusing
     the Jacobian already evaluated there), so that a hard step is corrected exactly as before.
+    ``max_iter`` replaces ``settings.newton_max_iter`` (a start or an event location allows
+    more iterations than a step).
 
     Returns
     -------
@@ -222,22 +236,25 @@ def _correct(prob: PALCProblem, y_pred: np.ndarray, y_prev: np.ndarray, t_prev: 
         from the first two updates, see :func:`_newton_count`): the step control is Newton's.
     """
     first = None
+    if max_iter is None:
+        max_iter = settings.newton_max_iter
     if prob.residual is not None and chord is not None:
         out = _newton_chord(prob, y_pred, y_prev, t_prev, ds, settings,
-                            prob.residual(y_pred), chord, reach, strict)
+                            prob.residual(y_pred), chord, reach, strict, max_iter)
         if out is not None:
             return out
     if prob.residual is not None:
         F, DF = prob.residual_jacobian(y_pred)
         first = (F, DF)
-        out = _newton_chord(prob, y_pred, y_prev, t_prev, ds, settings, F, DF, reach, strict)
+        out = _newton_chord(prob, y_pred, y_prev, t_prev, ds, settings, F, DF, reach, strict,
+                            max_iter)
         if out is not None:
             return out
     y = y_pred.copy()
     w = prob.weights
     rhs = np.empty(y.size)
     upd = math.inf
-    for it in range(1, settings.newton_max_iter + 1):
+    for it in range(1, max_iter + 1):
         if first is not None:
             (F, DF), first = first, None
         else:
@@ -254,7 +271,7 @@ def _correct(prob: PALCProblem, y_pred: np.ndarray, y_prev: np.ndarray, t_prev: 
             # else: the Jacobian of the last iterate differs from that at y by O(|dy|), far
             # below what the tangent and the test functions need - it is not re-evaluated
             return y, DF, it, upd, False
-    raise ConvergenceError(f"Newton did not converge in {settings.newton_max_iter} iterations "
+    raise ConvergenceError(f"Newton did not converge in {max_iter} iterations "
                            f"(last update {upd:.2e})")
 
 
@@ -266,16 +283,17 @@ def _small(upd: float, rel: float, tol: float) -> bool:
 
 def _newton_chord(prob: PALCProblem, y_pred: np.ndarray, y_prev: np.ndarray,
                   t_prev: np.ndarray, ds: float, settings: ContinuationSettings,
-                  F: np.ndarray, DF: Any, reach: float | None = None, strict: bool = False
-                  ) -> tuple[np.ndarray, Any, int, float, bool] | None:
+                  F: np.ndarray, DF: Any, reach: float | None = None, strict: bool = False,
+                  max_iter: int | None = None) -> tuple[np.ndarray, Any, int, float, bool] | None:
     """The Newton-chord iteration of :func:`_correct` from the residual F and Jacobian DF at
-    the prediction; None where it does not converge as it should."""
+    the prediction (at most ``max_iter`` updates, by default ``settings.newton_max_iter``);
+    None where it does not converge as it should."""
     w = prob.weights
     tol = settings.newton_tol
     y = y_pred.copy()
     rhs = np.empty(y.size)
     updates: list[float] = []
-    for it in range(1, settings.newton_max_iter + 1):
+    for it in range(1, (settings.newton_max_iter if max_iter is None else max_iter) + 1):
         if it > 1:
             F = prob.residual(y)
         if not _chord_rhs(F, w, t_prev, y, y_prev, ds, rhs):
@@ -430,8 +448,8 @@ def palc(prob: PALCProblem, y0: np.ndarray, t0: np.ndarray, settings: Continuati
     else:
         # the start may come from another discretisation (a branch's orbit re-meshed for a
         # curve, a simulated orbit): its corrector gets three times the iterations of a step
-        y, DF, it0, _, _ = _correct(prob, y0, y0, t0, 0.0,
-                                 settings.replace(newton_max_iter=3 * settings.newton_max_iter))
+        y, DF, it0, _, _ = _correct(prob, y0, y0, t0, 0.0, settings,
+                                    max_iter=3 * settings.newton_max_iter)
     t = _tangent(prob, DF, t0)
     tv, aux = prob.tests(y, DF, t) if prob.tests else (np.zeros(0), None)
     pts = []
@@ -675,7 +693,7 @@ def _locate(prob: PALCProblem, settings: ContinuationSettings, prev: PALCPoint, 
     Converged when the bracket is below ``locate_tol`` x ds, or when the iterate's distance
     from the zero, estimated by the secant through the bracket's true test values, is.
     """
-    settings = settings.replace(newton_max_iter=2 * settings.newton_max_iter)
+    max_iter = 2 * settings.newton_max_iter
     tol = settings.locate_tol * max(new.ds, 1e-300)
     s_lo, s_hi = 0.0, new.ds
     f_lo, f_hi = prev.tests[i], new.tests[i]
@@ -697,13 +715,14 @@ def _locate(prob: PALCProblem, settings: ContinuationSettings, prev: PALCPoint, 
                 s = 0.5 * (s_lo + s_hi)
         try:
             y, DF, nit, _, _ = _correct(prob, prev.y + s * prev.t, prev.y, prev.t, s, settings,
-                                        chord=DF_last)
+                                        chord=DF_last, max_iter=max_iter)
         except (ConvergenceError, np.linalg.LinAlgError, ValueError):
             # near a fold the tangent predictor can fall outside Newton's basin while the
             # chord between the two points of the step stays close to the branch
             try:
                 y_chord = prev.y + (s / new.ds) * (new.y - prev.y)
-                y, DF, nit, _, _ = _correct(prob, y_chord, prev.y, prev.t, s, settings)
+                y, DF, nit, _, _ = _correct(prob, y_chord, prev.y, prev.t, s, settings,
+                                            max_iter=max_iter)
             except (ConvergenceError, np.linalg.LinAlgError, ValueError):
                 break
         pt = _make_point(prob, y, DF, prev.t, s, nit)

@@ -104,6 +104,40 @@ class ODEProblem:
         """
         return None
 
+    def hopf_jacobians(self, x: np.ndarray, q: np.ndarray, i: int, hx: float, ha: float
+                       ) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+        """The derivatives one Newton iteration on the Hopf system needs, at the state x (n,)
+        and parameters q, for the Hopf point in parameter i.
+
+        Parameters
+        ----------
+        x : ndarray (n,)
+            The state.
+        q : ndarray
+            The parameters (q[i] the Hopf parameter's iterate).
+        i : int
+            The index of the Hopf parameter.
+        hx, ha : float
+            The difference steps in the states and in q[i] (their units).
+
+        Returns
+        -------
+        tuple
+            ``(f, Js, fa, J_plus, J_minus)``: f (n,) at (x, q); Js (2n + 1, n, n) the state
+            Jacobians at x, at x + hx e_k and at x - hx e_k (k = 0..n-1, in that order); fa (n,)
+            = df/dq_i at (x, q); J_plus and J_minus (n, n) the state Jacobians at x with q_i
+            + ha and q_i - ha. Default: three calls of :meth:`f_fx_fp` / :meth:`fx`; a
+            problem may give the same numbers in one (raising :class:`ParameterError` for q
+            or q_i +- ha outside the domain, as those calls do).
+        """
+        eye = np.eye(x.size)
+        Fs, Js, fas = self.f_fx_fp(np.concatenate([x[None, :], x + hx * eye, x - hx * eye]),
+                                   q, i)
+        qp, qm = q.copy(), q.copy()
+        qp[i] += ha
+        qm[i] -= ha
+        return (Fs[0], Js, fas[0], self.fx(x[None, :], qp)[0], self.fx(x[None, :], qm)[0])
+
     def observables(self, X: np.ndarray, p: np.ndarray) -> dict[str, np.ndarray]:
         """Named quantities along an orbit or at an equilibrium (default: the states)."""
         return {f"x{i}": X[:, i] for i in range(X.shape[1])}
