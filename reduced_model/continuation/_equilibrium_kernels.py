@@ -24,7 +24,8 @@ from ._lapack import eig_work, eigenpairs, eigenvalues, eigvals_work
 from ._qr_eigenvalues import qr_eigenvalues
 
 __all__ = ["bordered_solve", "bordered_det", "point_tests", "branch_point_tests",
-           "real_eigvals", "real_eig", "jacobian_eigvals", "sort_eigenvalues", "all_finite",
+           "real_eigvals", "real_eig", "jacobian_eigvals", "sort_eigenvalues",
+           "hopf_step", "hopf_residual", "all_finite",
            "nearest_assignment", "HOPF_IMAG_REL"]
 
 #: An eigenvalue s is one of a complex pair where Im s > HOPF_IMAG_REL max(1, |s|).
@@ -431,6 +432,60 @@ def hopf_newton_update(z: np.ndarray, c: np.ndarray, f: np.ndarray, Js: np.ndarr
     G[3 * n] = -(cr - 1.0)
     G[3 * n + 1] = -ci
     return np.linalg.solve(M, G)
+
+
+@numba.njit(cache=True)
+def hopf_step(z: np.ndarray, dz: np.ndarray,
+              n: int) -> tuple[np.ndarray, float]:  # pragma: no cover - compiled
+    """The next iterate of the Hopf Newton iteration: z + dz, the parameter's step (dz[n])
+    limited to 20 % of max(1, |z[n]|) (dz scaled in place where it is larger), and the
+    largest relative update max |dz_i| / (1 + |z_i + dz_i|) over x, the parameter and omega
+    (i < n + 2; nan if an update is nan)."""
+    lim = 0.2 * max(1.0, abs(z[n]))
+    if abs(dz[n]) > lim:
+        scale = lim / abs(dz[n])
+        for i in range(dz.shape[0]):
+            dz[i] *= scale
+    out = np.empty(z.shape[0])
+    for i in range(z.shape[0]):
+        out[i] = z[i] + dz[i]
+    rel = 0.0
+    for i in range(n + 2):
+        r = abs(dz[i]) / (1.0 + abs(out[i]))
+        if np.isnan(r):
+            return out, np.nan
+        rel = max(rel, r)
+    return out, rel
+
+
+@numba.njit(cache=True)
+def hopf_residual(f: np.ndarray, J: np.ndarray, z: np.ndarray,
+                  c: np.ndarray) -> float:  # pragma: no cover - compiled
+    """max |G| of the Hopf system G = (f, J v_r + omega v_i, J v_i - omega v_r, c^T v_r - 1,
+    c^T v_i) at z = (x, a, omega, v_r, v_i), from f and J = f_x at (x, a); nan if G has a
+    nan."""
+    n = f.shape[0]
+    om = z[n + 1]
+    worst = 0.0
+    cr = 0.0
+    ci = 0.0
+    for r in range(n):
+        gr = om * z[2 * n + 2 + r]
+        gi = -om * z[n + 2 + r]
+        for k in range(n):
+            gr += J[r, k] * z[n + 2 + k]
+            gi += J[r, k] * z[2 * n + 2 + k]
+        cr += c[r] * z[n + 2 + r]
+        ci += c[r] * z[2 * n + 2 + r]
+        for g in (f[r], gr, gi):
+            if np.isnan(g):
+                return np.nan
+            worst = max(worst, abs(g))
+    for g in (cr - 1.0, ci):
+        if np.isnan(g):
+            return np.nan
+        worst = max(worst, abs(g))
+    return worst
 
 
 @numba.njit(cache=True)

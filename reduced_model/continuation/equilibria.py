@@ -20,9 +20,9 @@ import numpy as np
 
 from . import interrupt
 from ._equilibrium_kernels import (HOPF_IMAG_REL, bordered_solve, branch_point_tests,
-                                   hopf_newton_update, lyapunov_from_jacobians,
-                                   lyapunov_states, nearest_assignment, point_tests,
-                                   real_eig, real_eigvals)
+                                   hopf_newton_update, hopf_residual, hopf_step,
+                                   lyapunov_from_jacobians, lyapunov_states,
+                                   nearest_assignment, point_tests, real_eig, real_eigvals)
 from .branch import BranchMixin
 from .errors import ConvergenceError, ParameterError
 from .interrupt import is_interrupt
@@ -434,19 +434,20 @@ def locate_hopf(problem: ODEProblem, x0: np.ndarray, p: np.ndarray, param: str, 
         q[ip] = z[n]
         return z[:n], q, z[n + 1], z[n + 2:2 * n + 2], z[2 * n + 2:]
 
-    def system(z: np.ndarray) -> np.ndarray:
-        x, q, om, vr, vi = unpack(z)
+    def residual(z: np.ndarray) -> float:
+        """max |G| of the Hopf system at z."""
+        x, q = unpack(z)[:2]
         F, J = problem.f_fx(x[None, :], q)
-        f, Jx = F[0], J[0]
-        return np.concatenate([f, Jx @ vr + om * vi, Jx @ vi - om * vr, [c @ vr - 1.0, c @ vi]])
+        return hopf_residual(np.ascontiguousarray(F[0], dtype=float),
+                             np.ascontiguousarray(J[0], dtype=float), z, c)
 
     res = math.inf
     try:
-        z = _hopf_newton(problem, z, unpack, system, n, ip, c, scale_x, tol, max_iter)
+        z = _hopf_newton(problem, z, unpack, residual, n, ip, c, scale_x, tol, max_iter)
     except ParameterError as exc:
         raise ConvergenceError(f"Hopf iteration left the parameter domain: {exc}",
                                where=f"{param} near {p[ip]:.6g}") from None
-    res = float(np.max(np.abs(system(z))))
+    res = residual(z)
     x, q, om, vr, vi = unpack(z)
     try:
         problem.check_parameters(q)
@@ -461,15 +462,16 @@ def locate_hopf(problem: ODEProblem, x0: np.ndarray, p: np.ndarray, param: str, 
                            residual=res, index=index, labels=labels)
 
 
-def _hopf_newton(problem: ODEProblem, z: np.ndarray, unpack, system, n: int, ip: int,
+def _hopf_newton(problem: ODEProblem, z: np.ndarray, unpack, residual, n: int, ip: int,
                  c: np.ndarray, scale_x: float, tol: float, max_iter: int) -> np.ndarray:
     """Newton iterations on the Hopf system (steps in the parameter limited to 20 %).
 
     The Jacobians of an iteration come from :meth:`ODEProblem.hopf_jacobians` - f, f_x and
     f_p at x, f_x at x +- hx e_k for the derivatives of f_x along each state and at the
     parameter +- ha for that along the parameter (one compiled call for the gear) - and the
-    update from one compiled call (:func:`._equilibrium_kernels.hopf_newton_update`);
-    ``system(z)`` is the residual at z (for the message of a failure)."""
+    update from one compiled call (:func:`._equilibrium_kernels.hopf_newton_update`), the
+    step and its size from another (:func:`._equilibrium_kernels.hopf_step`);
+    ``residual(z)`` is max |G| at z (for the message of a failure)."""
     hx = 1e-6 * max(scale_x, 1e-3)
     for _ in range(max_iter):
         x, q, om, vr, vi = unpack(z)
@@ -480,13 +482,10 @@ def _hopf_newton(problem: ODEProblem, z: np.ndarray, unpack, system, n: int, ip:
                                 np.ascontiguousarray(fa, dtype=float),
                                 np.ascontiguousarray(J_plus, dtype=float),
                                 np.ascontiguousarray(J_minus, dtype=float), hx, ha)
-        lim = 0.2 * max(1.0, abs(z[n]))
-        if abs(dz[n]) > lim:
-            dz *= lim / abs(dz[n])
-        z = z + dz
-        if np.max(np.abs(dz[:n + 2]) / (1.0 + np.abs(z[:n + 2]))) < tol:
+        z, rel = hopf_step(z, dz, n)
+        if rel < tol:
             return z
-    res = float(np.max(np.abs(system(z))))
+    res = residual(z)
     raise ConvergenceError(f"Hopf system did not converge (residual {res:.2e})",
                            where=f"parameter near {z[n]:.6g}")
 
