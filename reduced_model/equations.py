@@ -24,6 +24,8 @@ import numba
 import numpy as np
 
 from . import _kernels
+from .continuation._equilibrium_kernels import bordered_solve
+from .continuation._newton_kernels import chord_rhs, chord_update
 from .errors import ParameterError
 from .geometry import Geometry
 from .kernel_layout import IDX_FZ, IDX_MEXT, IDX_V, kernel_vector
@@ -31,7 +33,7 @@ from .parameters import Parameters, validate_operating_point
 
 __all__ = ["MLGSystem", "STATE_NAMES", "N_STATE", "rhs_kernel", "rhs_jac_kernel",
            "rhs_many_kernel", "rhs_jac_many_kernel", "rhs_jac_augmented_kernel",
-           "hopf_jacobians_kernel"]
+           "hopf_jacobians_kernel", "augmented_newton_update"]
 
 #: Names of the seven states, in order.
 STATE_NAMES = ("psi", "delta", "beta", "psi_rate", "delta_rate", "beta_rate", "lambda")
@@ -44,9 +46,11 @@ _KERNEL_CALLERS = ("_kernels", "equations", "integrators", "_modefollow", "equil
 #: The source files compiled into those callers (paths in the package): the generated
 #: kernels, the LAPACK bindings and assignment solver that _modefollow and the equilibrium
 #: kernels compile in, the straight-rolling Newton iteration that _modefollow compiles in and
-#: the QR eigenvalues the equilibrium kernels compile in.
+#: the QR eigenvalues the equilibrium kernels compile in, and the bordered solve and Newton
+#: steps that the one-call Newton iteration here compiles in.
 _COMPILED_IN = ("_kernels.py", "continuation/_lapack.py", "_assignment.py", "equilibrium.py",
-                "continuation/_qr_eigenvalues.py")
+                "continuation/_qr_eigenvalues.py", "continuation/_equilibrium_kernels.py",
+                "continuation/_newton_kernels.py")
 
 
 def _drop_stale_kernel_caches() -> None:
@@ -151,6 +155,27 @@ def rhs_jac_augmented_kernel(y: np.ndarray, k: np.ndarray, slot: int, out: np.nd
         for c in range(N_STATE):
             aug[r, c] = jac[r, c]
         aug[r, N_STATE] = jac_p[r, slot]
+
+
+@numba.njit(cache=True)
+def augmented_newton_update(y: np.ndarray, y_prev: np.ndarray, t: np.ndarray, w: np.ndarray,
+                            ds: float, k: np.ndarray, slot: int, out: np.ndarray,
+                            aug: np.ndarray, rhs: np.ndarray
+                            ) -> tuple[float, float, bool]:  # pragma: no cover
+    """One Newton iteration of the pseudo-arclength continuation of equilibria in k[slot]
+    (0: V, 1: Fz), in one call: f and [f_x | f_slot] at y = (x, k_slot) into out (7,) and aug
+    (7, 8) (:func:`rhs_jac_augmented_kernel`, k[slot] set to y[7]), the bordered system
+    [aug; t^T] dy = (-f, ds - (w t) . (y - y_prev)) solved (unit arclength weights w, as the
+    equilibrium branches have them; rhs (8,) is work), y += dy in place. Returns ``(upd, rel,
+    finite)``: the update's sizes as palc's ``chord_update`` gives them, and False (y
+    unchanged) where f is not finite - the arithmetic of palc's loop over the problem's
+    evaluation, ``chord_rhs``, ``bordered_solve`` and ``chord_update``. Raises
+    numpy.linalg.LinAlgError for a singular bordered matrix, as ``bordered_solve``."""
+    rhs_jac_augmented_kernel(y, k, slot, out, aug)
+    if not chord_rhs(out, w, t, y, y_prev, ds, rhs):
+        return np.inf, np.inf, False
+    upd, rel = chord_update(y, bordered_solve(aug, t, rhs), w)
+    return upd, rel, True
 
 
 def _as_states(x: np.ndarray) -> tuple[np.ndarray, bool]:

@@ -18,8 +18,8 @@ from typing import Protocol, runtime_checkable
 import numpy as np
 
 from .continuation.problem import ODEProblem
-from .equations import (MLGSystem, hopf_jacobians_kernel, rhs_jac_augmented_kernel,
-                        rhs_jac_many_kernel,
+from .equations import (MLGSystem, augmented_newton_update, hopf_jacobians_kernel,
+                        rhs_jac_augmented_kernel, rhs_jac_many_kernel,
                         rhs_many_kernel)
 from .errors import ParameterError
 from .parameters import Parameters
@@ -85,6 +85,50 @@ def _same_gear(P: np.ndarray) -> bool:
     """Whether parameter vectors (M, np) differ in V and Fz only."""
     P = np.asarray(P, dtype=float)
     return bool(P.shape[0] == 0 or np.all(P[:, 2:] == P[0, 2:]))
+
+
+class _EquilibriumEvaluator:
+    """The compiled evaluations of an equilibrium branch of the gear in V (i = 0) or Fz (i = 1)
+    at fixed other parameters p: ``evaluator(y)`` gives f and [f_x | f_p_i] at y = (x, p_i)
+    (:meth:`MLGProblem.equilibrium_evaluator`), :meth:`newton_update` one Newton iteration of
+    the continuation. The kernel vector of p is built and validated once."""
+
+    def __init__(self, problem: "MLGProblem", p: np.ndarray, i: int) -> None:
+        self._problem = problem
+        self._p = np.array(p, dtype=float)
+        self._i = i
+        self._k = problem._k(self._p)
+        self._rhs = np.empty(8)
+
+    def _check(self, a: float) -> None:
+        """Raise the ParameterError of check_parameters where p_i = a is outside its range."""
+        if not _operating_value_allowed(self._i, a):
+            q = self._p.copy()
+            q[self._i] = a
+            self._problem.check_parameters(q)
+
+    def __call__(self, y: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        self._check(float(y[-1]))
+        out = np.empty(7)
+        aug = np.empty((7, 8))
+        rhs_jac_augmented_kernel(y, self._k, self._i, out, aug)
+        return out, aug
+
+    def newton_update(self, y: np.ndarray, y_prev: np.ndarray, t: np.ndarray, w: np.ndarray,
+                      ds: float) -> tuple[np.ndarray, float, float, bool]:
+        """One Newton iteration of the pseudo-arclength continuation in one compiled call
+        (:func:`reduced_model.equations.augmented_newton_update`: the evaluation at y, the
+        bordered system [DF; t^T] dy = (-f, ds - (w t) . (y - y_prev)) solved, y += dy in
+        place), the arithmetic of palc's loop over ``__call__`` and the bordered solve, with
+        unit weights w. Returns ``(DF, upd, rel, finite)`` (see
+        :class:`reduced_model.continuation.palc.PALCProblem`); raises ParameterError where
+        y[-1] is outside its range, numpy.linalg.LinAlgError for a singular bordered matrix."""
+        self._check(float(y[-1]))
+        out = np.empty(7)
+        aug = np.empty((7, 8))
+        upd, rel, finite = augmented_newton_update(y, y_prev, t, w, float(ds), self._k, self._i,
+                                                   out, aug, self._rhs)
+        return aug, upd, rel, finite
 
 
 #: The evaluations of :class:`MLGProblem` a subclass may override to change the equations.
@@ -216,26 +260,15 @@ class MLGProblem(ODEProblem):
 
         The kernel vector of p is built and validated once; each call only sets the
         continuation parameter in it (and checks its range, raising the ParameterError of
-        :meth:`check_parameters`). A subclass that overrides one of the evaluations (it
+        :meth:`check_parameters`). The evaluator also does a whole Newton iteration of the
+        continuation in one compiled call (``newton_update``, see :class:`_EquilibriumEvaluator`).
+        A subclass that overrides one of the evaluations (it
         changes the model's equations, which this call bypasses) gets None: the generic path
         through its own methods.
         """
         if i > 1 or not self._own_equations():
             return None
-        p = np.array(p, dtype=float)
-        k = self._k(p)
-
-        def evaluate(y: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-            if not _operating_value_allowed(i, float(y[-1])):
-                q = p.copy()
-                q[i] = y[-1]
-                self.check_parameters(q)
-            out = np.empty(7)
-            aug = np.empty((7, 8))
-            rhs_jac_augmented_kernel(y, k, i, out, aug)
-            return out, aug
-
-        return evaluate
+        return _EquilibriumEvaluator(self, p, i)
 
     def hopf_jacobians(self, x: np.ndarray, q: np.ndarray, i: int, hx: float, ha: float
                        ) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray, np.ndarray]:

@@ -210,3 +210,38 @@ def test_a_subclass_with_other_equations_is_not_shortcut():
     np.testing.assert_allclose(f, MLGProblem(Parameters(mu=24.0)).hopf_jacobians(
         np.zeros(7), q, 0, 1e-6, 1e-5)[0] + _ShiftedMLG.SHIFT, rtol=0, atol=1e-12)
     assert MLGProblem(Parameters(mu=24.0)).equilibrium_evaluator(q, 0) is not None
+
+
+def test_newton_update_is_the_generic_iteration():
+    # the evaluator's one-call Newton iteration against palc's steps over its evaluation and
+    # the bordered solve: the same iterate, Jacobian and update sizes, bit for bit
+    from reduced_model.continuation.palc import _chord_rhs, _chord_update
+
+    prob = MLGProblem(Parameters(mu=24.0))
+    p = prob.with_values(V=30.0, Fz=5e5)
+    rng = np.random.default_rng(6)
+    w = np.ones(8)
+    for i, scale in ((0, 30.0), (1, 5e5)):
+        evaluate = prob.equilibrium_evaluator(p, i)
+        for _ in range(20):
+            y_prev = np.append(0.01 * rng.normal(size=7), scale * rng.uniform(0.5, 1.5))
+            t = rng.normal(size=8)
+            t /= np.linalg.norm(t)
+            ds = rng.uniform(-1.0, 1.0)
+            y = y_prev + ds * t + 1e-4 * rng.normal(size=8)
+            y1, y2 = y.copy(), y.copy()
+            DF1, upd1, rel1, finite = evaluate.newton_update(y1, y_prev, t, w, ds)
+            F, DF2 = evaluate(y2)
+            rhs = np.empty(8)
+            assert finite and _chord_rhs(F, w, t, y2, y_prev, ds, rhs)
+            upd2, rel2 = _chord_update(y2, bordered_solve(DF2, t, rhs), w)
+            np.testing.assert_array_equal(y1, y2)
+            np.testing.assert_array_equal(DF1, DF2)
+            assert (upd1, rel1) == (upd2, rel2)
+    with pytest.raises(ParameterError, match="V = "):
+        prob.equilibrium_evaluator(p, 0).newton_update(np.append(np.zeros(7), -1.0),
+                                                       np.zeros(8), np.ones(8), w, 0.1)
+    y = np.append(np.full(7, np.nan), 30.0)
+    _, upd, _, finite = prob.equilibrium_evaluator(p, 0).newton_update(y.copy(), y, np.ones(8),
+                                                                       w, 0.1)
+    assert not finite and upd == np.inf

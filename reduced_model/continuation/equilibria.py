@@ -216,7 +216,8 @@ def equilibrium_branch(problem: ODEProblem, x0: np.ndarray, p: np.ndarray, param
     prob = PALCProblem(residual_jacobian=residual_jacobian, solve=solve, weights=np.ones(n + 1),
                        param_index=n, tests=tests, test_names=("LP", "BP") + ("H",) * n,
                        describe=lambda y: problem.describe(param, float(y[n])),
-                       on_accept=on_accept)
+                       on_accept=on_accept,
+                       newton_update=getattr(evaluate, "newton_update", None))
     y0 = np.append(x0, p[ip])
     sign = 1.0 if direction >= 0 else -1.0
     if tangent is None:

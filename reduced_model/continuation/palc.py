@@ -33,6 +33,7 @@ import numba
 import numpy as np
 
 from . import interrupt
+from ._newton_kernels import chord_rhs as _chord_rhs, chord_update as _chord_update
 from .errors import ConvergenceError, ParameterError
 from .interrupt import is_interrupt
 from .settings import ContinuationSettings, Status
@@ -91,6 +92,14 @@ class PALCProblem:
         instead of the Jacobian being evaluated at the interpolated point, which is not a
         solution of the new discretisation (next to a fold its tangent can then point the
         other way, and the fold is never detected).
+    newton_update : callable, optional
+        ``(y, y_prev, t, w, ds) -> (DF, upd, rel, finite)``: one iteration of Newton's method
+        in one call - DF from ``residual_jacobian(y)``, the bordered system [DF; t^T W] dy =
+        (-F, ds - (W t) . (y - y_prev)) solved by ``solve``, y += dy in place - with the
+        sizes of the update (those of the loop's own steps; ``finite`` False, y unchanged,
+        where F is not finite). A problem whose evaluation and solve are compiled gives it to
+        save the calls between them (the gear's equilibria); the Newton loop, its stop and
+        its messages stay the driver's.
     """
 
     residual_jacobian: Callable[[np.ndarray], tuple[np.ndarray, Any]]
@@ -106,6 +115,8 @@ class PALCProblem:
     skip_event: Callable[[str, set[str], list["PALCPoint"], "PALCPoint"], bool] | None = None
     residual: Callable[[np.ndarray], np.ndarray] | None = None
     transfer: Callable[[np.ndarray], np.ndarray] | None = None
+    newton_update: Callable[[np.ndarray, np.ndarray, np.ndarray, np.ndarray, float],
+                            tuple[Any, float, float, bool]] | None = None
 
 
 @dataclass
@@ -255,13 +266,20 @@ def _correct(prob: PALCProblem, y_pred: np.ndarray, y_prev: np.ndarray, t_prev: 
     rhs = np.empty(y.size)
     upd = math.inf
     for it in range(1, max_iter + 1):
-        if first is not None:
-            (F, DF), first = first, None
+        if first is None and prob.newton_update is not None:
+            # the steps below in one call
+            DF, upd, rel, finite = prob.newton_update(y, y_prev, t_prev, w, ds)
         else:
-            F, DF = prob.residual_jacobian(y)
-        if not _chord_rhs(np.asarray(F, dtype=float), w, t_prev, y, y_prev, ds, rhs):
-            raise ConvergenceError("non-finite residual")  # rhs: (-F, ds - t W (y - y_prev))
-        upd, rel = _chord_update(y, prob.solve(DF, t_prev, rhs), w)      # y += dy
+            if first is not None:
+                (F, DF), first = first, None
+            else:
+                F, DF = prob.residual_jacobian(y)
+            # rhs: (-F, ds - t W (y - y_prev))
+            finite = _chord_rhs(np.asarray(F, dtype=float), w, t_prev, y, y_prev, ds, rhs)
+            if finite:
+                upd, rel = _chord_update(y, prob.solve(DF, t_prev, rhs), w)      # y += dy
+        if not finite:
+            raise ConvergenceError("non-finite residual")
         if not math.isfinite(upd):
             raise ConvergenceError("non-finite Newton update")
         if _small(upd, rel, settings.newton_tol):
@@ -322,49 +340,6 @@ def _newton_chord(prob: PALCProblem, y_pred: np.ndarray, y_prev: np.ndarray,
                 return _at(prob, y, min(it, _newton_count(updates + [upd], tol)), upd)
         updates.append(upd)
     return None
-
-
-@numba.njit(cache=True)
-def _chord_rhs(F: np.ndarray, w: np.ndarray, t: np.ndarray, y: np.ndarray, y_prev: np.ndarray,
-               ds: float, rhs: np.ndarray) -> bool:  # pragma: no cover - compiled
-    """rhs = (-F, ds - (w t) . (y - y_prev)), w the arclength weights and t the border's
-    tangent; False if F is not finite."""
-    n = F.shape[0]
-    ok = True
-    for i in range(n):
-        v = F[i]
-        if not np.isfinite(v):
-            ok = False
-        rhs[i] = -v
-    s = 0.0
-    for i in range(y.shape[0]):
-        s += (w[i] * t[i]) * (y[i] - y_prev[i])
-    rhs[n] = ds - s
-    return ok
-
-
-@numba.njit(cache=True)
-def _chord_update(y: np.ndarray, dy: np.ndarray,
-                  w: np.ndarray) -> tuple[float, float]:  # pragma: no cover - compiled
-    """y += dy in place; returns (max |dy| sqrt(w), max |dy| / (1 + |y|)) - the weighted
-    update (w the arclength weights; inf if dy is not finite) and the componentwise relative
-    one of :func:`_small`."""
-    upd = 0.0
-    rel = 0.0
-    for i in range(y.shape[0]):
-        d = dy[i]
-        if not np.isfinite(d):
-            return np.inf, np.inf
-        yi = y[i] + d
-        y[i] = yi
-        a = abs(d)
-        u = a * math.sqrt(w[i])
-        if u > upd:
-            upd = u
-        r = a / (1.0 + abs(yi))
-        if r > rel:
-            rel = r
-    return upd, rel
 
 
 def _at(prob: PALCProblem, y: np.ndarray, nit: int, upd: float

@@ -100,7 +100,9 @@ class ODEProblem:
         callable or None
             ``y -> (F (n,), DF (n, n + 1))`` for y = (x, a): F = f(x, q) and DF = [f_x | f_p_i]
             at q = p with q[i] = a, the same numbers as :meth:`f_fx_fp`, in new arrays;
-            raising :class:`ParameterError` where q is outside the domain.
+            raising :class:`ParameterError` where q is outside the domain. It may also have a
+            ``newton_update`` method: one Newton iteration of the continuation in one call
+            (the signature of :attr:`.palc.PALCProblem.newton_update`, unit weights).
         """
         return None
 
