@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import collections
 import json
 import os
 import platform
@@ -50,6 +51,45 @@ def median_of(fn: Callable[[], object], repeat: int = 3) -> float:
         fn()
         times.append(time.perf_counter() - t0)
     return statistics.median(times)
+
+
+class CallTimer:
+    """CPU time (``time.process_time``) and call counts of wrapped functions, by key.
+
+    By default a call is charged its time less that of the wrapped calls inside it
+    (exclusive). With ``outermost`` only the calls outside every other wrapped call are timed
+    - the keys then partition the run - except those of the keys in ``always``, which are
+    timed wherever they happen and taken out of the call they happen in.
+    """
+
+    def __init__(self, outermost: bool = False, always: frozenset[str] = frozenset()):
+        self.t: dict[str, float] = collections.defaultdict(float)
+        self.n: collections.Counter = collections.Counter()
+        self.outermost = outermost
+        self.always = frozenset(always)
+        self._stack: list[list[float]] = []   # per open call: time of the timed calls inside
+
+    def wrap(self, fn: Callable, key: str) -> Callable:
+        """fn, timed under ``key``."""
+        timer = self
+        skip_inside = self.outermost and key not in self.always
+
+        def wrapped(*a, **k):
+            if skip_inside and timer._stack:
+                return fn(*a, **k)
+            timer._stack.append([0.0])
+            t0 = time.process_time()
+            try:
+                return fn(*a, **k)
+            finally:
+                dt = time.process_time() - t0
+                inner = timer._stack.pop()[0]
+                timer.t[key] += dt - inner
+                timer.n[key] += 1
+                if timer._stack:
+                    timer._stack[-1][0] += dt
+        wrapped.__wrapped__ = fn
+        return wrapped
 
 
 def write_results(name: str, data: dict) -> Path:

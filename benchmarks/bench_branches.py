@@ -49,7 +49,7 @@ from pathlib import Path
 import numpy as np
 
 sys.path.insert(0, str(Path(__file__).resolve().parent))
-from _common import write_results  # noqa: E402
+from _common import CallTimer, write_results  # noqa: E402
 from _engine import MLGProblem, cycles_from_hopf, hopf_near, settings, special_points  # noqa: E402
 
 import reduced_model.continuation._babd as babd  # noqa: E402
@@ -61,31 +61,9 @@ V_MIN, V_MAX, DS, DS_MAX = 0.05, 350.0, 0.05, 3.0
 
 
 # ---------------------------------------------------------------------------- instrumentation
-class Profile:
+def Profile() -> CallTimer:
     """CPU time and call counts of wrapped functions (exclusive of wrapped callees)."""
-
-    def __init__(self):
-        self.t = collections.defaultdict(float)
-        self.n = collections.Counter()
-        self._stack: list[list[float]] = []
-
-    def wrap(self, fn, key):
-        prof = self
-
-        def w(*a, **k):
-            prof._stack.append([0.0])
-            t0 = time.process_time()
-            try:
-                return fn(*a, **k)
-            finally:
-                dt = time.process_time() - t0
-                inner = prof._stack.pop()[0]
-                prof.t[key] += dt - inner
-                prof.n[key] += 1
-                if prof._stack:
-                    prof._stack[-1][0] += dt
-        w.__wrapped__ = fn
-        return w
+    return CallTimer()
 
 
 @contextlib.contextmanager
@@ -102,11 +80,15 @@ def patched(targets):
             setattr(o, nm, v)
 
 
-def variant_patches(name: str, prof: Profile, problem_cls) -> list:
+def variant_patches(name: str, prof: CallTimer, problem_cls) -> list:
     P = []
     if name == "previous":
-        P += [(col.Discretisation, "residual_jacobian",
-               prof.wrap(col.Discretisation.residual_jacobian_reference, "assembly")),
+        def reference(disc, y, arranged=False):
+            # (the kernels before issue 11 had one block layout: the cycles' request of the
+            # condensation's column order does not apply to them)
+            return col.Discretisation.residual_jacobian_reference(disc, y)
+
+        P += [(col.Discretisation, "residual_jacobian", prof.wrap(reference, "assembly")),
               (col.CollocationJacobian, "solve_bordered",
                prof.wrap(col.CollocationJacobian.solve_bordered_once, "factorisation")),
               (col.CollocationJacobian, "monodromy",

@@ -35,7 +35,6 @@ Writes benchmarks/results/straight_rolling.json.
 from __future__ import annotations
 
 import argparse
-import collections
 import gc
 import sys
 import time
@@ -45,7 +44,7 @@ import numba
 import numpy as np
 
 sys.path.insert(0, str(Path(__file__).resolve().parent))
-from _common import write_results  # noqa: E402
+from _common import CallTimer, write_results  # noqa: E402
 from _engine import MLGProblem, equilibria as eq_branch  # noqa: E402
 
 import reduced_model.continuation.equilibria as equilibria  # noqa: E402
@@ -69,35 +68,13 @@ WRAPPED = ((palc, "_correct", "corrector"), (palc, "_tangent", "tangent"),
 ALWAYS = {"mode labels"}
 
 
-class Partition:
-    """CPU time of the outermost wrapped calls by category (a call of an ``ALWAYS`` category
-    is timed wherever it happens and taken out of the call it happens in), their counts."""
+class Partition(CallTimer):
+    """The run partitioned among the keys of ``WRAPPED`` (outermost calls only, the ``ALWAYS``
+    keys wherever they happen), while the engine's functions are replaced by timed ones."""
 
     def __init__(self) -> None:
-        self.t: dict[str, float] = collections.defaultdict(float)
-        self.n: collections.Counter = collections.Counter()
-        self._stack: list[list[float]] = []     # [time of ALWAYS calls inside] per open call
+        super().__init__(outermost=True, always=ALWAYS)
         self._saved: list = []
-
-    def wrap(self, fn, key):
-        part = self
-        always = key in ALWAYS
-
-        def wrapped(*a, **k):
-            if part._stack and not always:
-                return fn(*a, **k)
-            part._stack.append([0.0])
-            t0 = time.process_time()
-            try:
-                return fn(*a, **k)
-            finally:
-                dt = time.process_time() - t0
-                inner = part._stack.pop()[0]
-                part.t[key] += dt - inner
-                part.n[key] += 1
-                if part._stack:
-                    part._stack[-1][0] += dt
-        return wrapped
 
     def __enter__(self) -> "Partition":
         for owner, name, key in WRAPPED:
