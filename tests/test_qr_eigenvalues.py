@@ -114,6 +114,20 @@ def test_known_spectra():
     assert _qr(np.zeros((0, 0)))[0] == 0
 
 
+def test_no_convergence_is_reported():
+    # a matrix that needs QR sweeps, with none allowed: code 2 (the caller then uses LAPACK);
+    # one already triangular needs none
+    rng = np.random.default_rng(13)
+    A = rng.normal(size=(6, 6))
+    vals = np.zeros(6, dtype=complex)
+    assert qr_eigenvalues(A, vals, np.empty((6, 6)), np.empty(6), 0) == 2
+    assert qr_eigenvalues(A, vals, np.empty((6, 6)), np.empty(6), 1) == 2
+    assert qr_eigenvalues(A, vals, np.empty((6, 6)), np.empty(6)) == 0
+    U = np.triu(A)
+    assert qr_eigenvalues(U, vals, np.empty((6, 6)), np.empty(6), 0) == 0
+    assert _distance(vals, np.diag(U).astype(complex)) == 0.0
+
+
 def test_non_finite_entries_are_refused():
     for bad in (np.nan, np.inf, -np.inf):
         A = np.eye(5)

@@ -267,8 +267,8 @@ def _sweep(H: np.ndarray, lo: int, hi: int, sweeps: int,
 
 
 @numba.njit(cache=True)
-def qr_eigenvalues(A: np.ndarray, vals: np.ndarray, H: np.ndarray,
-                   v: np.ndarray) -> int:  # pragma: no cover - compiled
+def qr_eigenvalues(A: np.ndarray, vals: np.ndarray, H: np.ndarray, v: np.ndarray,
+                   max_sweeps: int = MAX_SWEEPS_PER_EIGENVALUE) -> int:  # pragma: no cover
     """The eigenvalues of the real square matrix A into vals.
 
     Parameters
@@ -282,6 +282,8 @@ def qr_eigenvalues(A: np.ndarray, vals: np.ndarray, H: np.ndarray,
         Work matrix (overwritten).
     v : ndarray (max(n, 3),) float64
         Work vector (overwritten).
+    max_sweeps : int
+        QR sweeps allowed per eigenvalue (in all, ``max_sweeps * n``).
 
     Returns
     -------
@@ -319,7 +321,7 @@ def qr_eigenvalues(A: np.ndarray, vals: np.ndarray, H: np.ndarray,
             hi -= 2
             sweeps = 0
             continue
-        if total >= MAX_SWEEPS_PER_EIGENVALUE * n:
+        if total >= max_sweeps * n:
             return 2
         sweeps += 1
         total += 1
