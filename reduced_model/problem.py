@@ -261,8 +261,8 @@ class MLGProblem(ODEProblem):
         The kernel vector of p is built and validated once; each call only sets the
         continuation parameter in it (and checks its range, raising the ParameterError of
         :meth:`check_parameters`). The evaluator also does a whole Newton iteration of the
-        continuation in one compiled call (``newton_update``, see :class:`_EquilibriumEvaluator`).
-        A subclass that overrides one of the evaluations (it
+        continuation in one compiled call (``newton_update``, see
+        :class:`_EquilibriumEvaluator`). A subclass that overrides one of the evaluations (it
         changes the model's equations, which this call bypasses) gets None: the generic path
         through its own methods.
         """
