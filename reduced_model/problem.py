@@ -203,9 +203,9 @@ class MLGProblem(ODEProblem):
         k = self._cached(p).k.copy()
         v, fz = float(p[0]), float(p[1])
         if not _operating_value_allowed(0, v):
-            raise ParameterError(f"V = {p[0]!r} m/s is outside the allowed range (0, inf) m/s")
+            raise ParameterError(f"V = {v!r} m/s is outside the allowed range (0, inf) m/s")
         if not _operating_value_allowed(1, fz):
-            raise ParameterError(f"Fz = {p[1]!r} N is outside the allowed range [0, inf) N")
+            raise ParameterError(f"Fz = {fz!r} N is outside the allowed range [0, inf) N")
         k[0], k[1] = v, fz
         return k
 
