@@ -114,6 +114,22 @@ def test_known_spectra():
     assert _qr(np.zeros((0, 0)))[0] == 0
 
 
+def test_entries_near_the_ends_of_the_exponent_range():
+    # D B D^-1 with D spanning 300 decades, and a 2 x 2 whose off-diagonal entries are
+    # 1e300 and 1e-300 (trace 1, determinant -1: eigenvalues (1 +- sqrt 5) / 2) - balancing
+    # by powers of 2 brings both to unit scale without overflow
+    rng = np.random.default_rng(14)
+    B = rng.normal(size=(7, 7))
+    D = 10.0 ** np.linspace(-150.0, 150.0, 7)
+    info, vals = _qr((D[:, None] * B) / D[None, :])
+    assert info == 0
+    assert _distance(vals, np.linalg.eigvals(B)) < 1e-12 * np.abs(B).max()
+    info, vals = _qr(np.array([[1e-300, 1e300], [1e-300, 1.0]]))
+    assert info == 0
+    assert _distance(vals, np.array([(1 + 5 ** 0.5) / 2, (1 - 5 ** 0.5) / 2],
+                                    dtype=complex)) < 1e-12
+
+
 def test_no_convergence_is_reported():
     # a matrix that needs QR sweeps, with none allowed: code 2 (the caller then uses LAPACK);
     # one already triangular needs none
