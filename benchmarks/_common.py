@@ -92,6 +92,17 @@ class CallTimer:
         return wrapped
 
 
+def run_main(main: Callable[[], None]) -> None:
+    """Run a benchmark's main(); Ctrl-C ends it with one line and exit code 130 (its results
+    file is written atomically at the end, so nothing of an earlier run is lost)."""
+    import sys
+    try:
+        main()
+    except KeyboardInterrupt:
+        print("interrupted: no results written", file=sys.stderr)
+        raise SystemExit(130) from None
+
+
 def write_results(name: str, data: dict) -> Path:
     """Write ``benchmarks/results/<name>.json`` atomically and return the path."""
     path = RESULTS / f"{name}.json"

@@ -49,7 +49,7 @@ from pathlib import Path
 import numpy as np
 
 sys.path.insert(0, str(Path(__file__).resolve().parent))
-from _common import CallTimer, write_results  # noqa: E402
+from _common import CallTimer, run_main, write_results  # noqa: E402
 from _engine import MLGProblem, cycles_from_hopf, hopf_near, settings, special_points  # noqa: E402
 
 import reduced_model.continuation._babd as babd  # noqa: E402
@@ -250,4 +250,4 @@ def main() -> None:
 
 
 if __name__ == "__main__":
-    main()
+    run_main(main)

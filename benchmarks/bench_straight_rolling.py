@@ -29,7 +29,8 @@ Then the eigenvalues of the gear's 7 x 7 Jacobian alone: the compiled QR of the 
 functions against LAPACK's dgeev, both from compiled loops.
 
 Usage: python benchmarks/bench_straight_rolling.py [--repeat 20]
-Writes benchmarks/results/straight_rolling.json.
+Writes benchmarks/results/straight_rolling.json (atomically, at the end: Ctrl-C stops it with
+one line and exit code 130, the file of an earlier run intact).
 """
 
 from __future__ import annotations
@@ -44,7 +45,7 @@ import numba
 import numpy as np
 
 sys.path.insert(0, str(Path(__file__).resolve().parent))
-from _common import CallTimer, write_results  # noqa: E402
+from _common import CallTimer, run_main, write_results  # noqa: E402
 from _engine import MLGProblem, equilibria as eq_branch  # noqa: E402
 
 import reduced_model.continuation.equilibria as equilibria  # noqa: E402
@@ -199,4 +200,4 @@ def main(argv=None) -> None:
 
 
 if __name__ == "__main__":
-    main()
+    run_main(main)

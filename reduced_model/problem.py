@@ -100,15 +100,8 @@ class _EquilibriumEvaluator:
         self._k = problem._k(self._p)
         self._rhs = np.empty(8)
 
-    def _check(self, a: float) -> None:
-        """Raise the ParameterError of check_parameters where p_i = a is outside its range."""
-        if not _operating_value_allowed(self._i, a):
-            q = self._p.copy()
-            q[self._i] = a
-            self._problem.check_parameters(q)
-
     def __call__(self, y: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-        self._check(float(y[-1]))
+        self._problem._check_operating_value(self._p, self._i, float(y[-1]))
         out = np.empty(7)
         aug = np.empty((7, 8))
         rhs_jac_augmented_kernel(y, self._k, self._i, out, aug)
@@ -123,7 +116,7 @@ class _EquilibriumEvaluator:
         unit weights w. Returns ``(DF, upd, rel, finite)`` (see
         :class:`reduced_model.continuation.palc.PALCProblem`); raises ParameterError where
         y[-1] is outside its range, numpy.linalg.LinAlgError for a singular bordered matrix."""
-        self._check(float(y[-1]))
+        self._problem._check_operating_value(self._p, self._i, float(y[-1]))
         out = np.empty(7)
         aug = np.empty((7, 8))
         upd, rel, finite = augmented_newton_update(y, y_prev, t, w, float(ds), self._k, self._i,
@@ -209,6 +202,14 @@ class MLGProblem(ODEProblem):
         k[0], k[1] = v, fz
         return k
 
+    def _check_operating_value(self, p: np.ndarray, i: int, a: float) -> None:
+        """Raise the ParameterError of :meth:`check_parameters` where V (i = 0) or Fz (i = 1)
+        = a is outside its range, the other parameters those of p (a cheap test first)."""
+        if not _operating_value_allowed(i, a):
+            q = np.array(p, dtype=float)
+            q[i] = a
+            self.check_parameters(q)
+
     # --------------------------------------------------------------- evaluations
     def f(self, X: np.ndarray, p: np.ndarray) -> np.ndarray:
         X = np.ascontiguousarray(np.atleast_2d(X), dtype=float)
@@ -279,10 +280,7 @@ class MLGProblem(ODEProblem):
             return super().hopf_jacobians(x, q, i, hx, ha)
         k = self._k(q)
         for a in (float(q[i]) + ha, float(q[i]) - ha):
-            if not _operating_value_allowed(i, a):
-                qa = np.array(q, dtype=float)
-                qa[i] = a
-                self.check_parameters(qa)
+            self._check_operating_value(q, i, a)
         f, fa = np.empty(7), np.empty(7)
         Js = np.empty((15, 7, 7))
         J_plus, J_minus = np.empty((7, 7)), np.empty((7, 7))

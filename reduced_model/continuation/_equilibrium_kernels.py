@@ -25,7 +25,7 @@ from ._qr_eigenvalues import qr_eigenvalues
 
 __all__ = ["bordered_solve", "bordered_det", "point_tests", "branch_point_tests",
            "real_eigvals", "real_eig", "jacobian_eigvals", "sort_eigenvalues",
-           "hopf_step", "hopf_residual", "all_finite",
+           "hopf_step", "hopf_system", "hopf_residual", "all_finite",
            "nearest_assignment", "HOPF_IMAG_REL"]
 
 #: An eigenvalue s is one of a complex pair where Im s > HOPF_IMAG_REL max(1, |s|).
@@ -414,24 +414,39 @@ def hopf_newton_update(z: np.ndarray, c: np.ndarray, f: np.ndarray, Js: np.ndarr
             M[2 * n + r, 2 * n + 2 + cc] = Jx[r, cc]
         M[n + r, 2 * n + 2 + r] = om
         M[2 * n + r, n + 2 + r] = -om
-        gr = 0.0
-        gi = 0.0
-        for cc in range(n):
-            gr += Jx[r, cc] * vr[cc]
-            gi += Jx[r, cc] * vi[cc]
-        G[r] = -f[r]
-        G[n + r] = -(gr + om * vi[r])
-        G[2 * n + r] = -(gi - om * vr[r])
-    cr = 0.0
-    ci = 0.0
     for cc in range(n):
         M[3 * n, n + 2 + cc] = c[cc]
         M[3 * n + 1, 2 * n + 2 + cc] = c[cc]
-        cr += c[cc] * vr[cc]
-        ci += c[cc] * vi[cc]
-    G[3 * n] = -(cr - 1.0)
-    G[3 * n + 1] = -ci
+    hopf_system(f, Jx, z, c, G)
+    for i in range(N):
+        G[i] = -G[i]
     return np.linalg.solve(M, G)
+
+
+@numba.njit(cache=True)
+def hopf_system(f: np.ndarray, J: np.ndarray, z: np.ndarray, c: np.ndarray,
+                G: np.ndarray) -> None:  # pragma: no cover - compiled
+    """The Hopf system of :func:`.equilibria.locate_hopf` at z = (x, a, omega, v_r, v_i) into
+    G (3 n + 2,): (f, J v_r + omega v_i, J v_i - omega v_r, c^T v_r - 1, c^T v_i), from f
+    and J = f_x at (x, a)."""
+    n = f.shape[0]
+    om = z[n + 1]
+    for r in range(n):
+        gr = 0.0
+        gi = 0.0
+        for cc in range(n):
+            gr += J[r, cc] * z[n + 2 + cc]
+            gi += J[r, cc] * z[2 * n + 2 + cc]
+        G[r] = f[r]
+        G[n + r] = gr + om * z[2 * n + 2 + r]
+        G[2 * n + r] = gi - om * z[n + 2 + r]
+    cr = 0.0
+    ci = 0.0
+    for cc in range(n):
+        cr += c[cc] * z[n + 2 + cc]
+        ci += c[cc] * z[2 * n + 2 + cc]
+    G[3 * n] = cr - 1.0
+    G[3 * n + 1] = ci
 
 
 @numba.njit(cache=True)
@@ -461,27 +476,12 @@ def hopf_step(z: np.ndarray, dz: np.ndarray,
 @numba.njit(cache=True)
 def hopf_residual(f: np.ndarray, J: np.ndarray, z: np.ndarray,
                   c: np.ndarray) -> float:  # pragma: no cover - compiled
-    """max |G| of the Hopf system G = (f, J v_r + omega v_i, J v_i - omega v_r, c^T v_r - 1,
-    c^T v_i) at z = (x, a, omega, v_r, v_i), from f and J = f_x at (x, a); nan if G has a
-    nan."""
-    n = f.shape[0]
-    om = z[n + 1]
+    """max |G| of the Hopf system (:func:`hopf_system`) at z, from f and J = f_x at (x, a);
+    nan if G has a nan."""
+    G = np.empty(3 * f.shape[0] + 2)
+    hopf_system(f, J, z, c, G)
     worst = 0.0
-    cr = 0.0
-    ci = 0.0
-    for r in range(n):
-        gr = om * z[2 * n + 2 + r]
-        gi = -om * z[n + 2 + r]
-        for k in range(n):
-            gr += J[r, k] * z[n + 2 + k]
-            gi += J[r, k] * z[2 * n + 2 + k]
-        cr += c[r] * z[n + 2 + r]
-        ci += c[r] * z[2 * n + 2 + r]
-        for g in (f[r], gr, gi):
-            if np.isnan(g):
-                return np.nan
-            worst = max(worst, abs(g))
-    for g in (cr - 1.0, ci):
+    for g in G:
         if np.isnan(g):
             return np.nan
         worst = max(worst, abs(g))
