@@ -51,7 +51,7 @@ import numpy as np
 
 __all__ = ["babd_solve", "babd_monodromy", "collocation_blocks", "collocation_system",
            "collocation_system_arranged", "collocation_residual", "arranged_blocks",
-           "factor_blocks", "border_factors",
+           "factor_blocks", "border_factors", "border_factors_flat",
            "colloc_interp", "babd_factor", "babd_factor_solve", "babd_factor_solve_transpose",
            "babd_factor_monodromy"]
 
@@ -730,8 +730,7 @@ def factor_blocks(LU1: np.ndarray, n: int, nc: int, nz: int):  # pragma: no cove
     """
     N = LU1.shape[0]
     mn = LU1.shape[1]
-    m = mn // n
-    k = (m - 1) * n
+    k = mn - n               # the interior unknowns of an interval ((m - 1) n for collocation)
     ncz = nc * nz
     # ---- 1. condensation of every interval: columns [interior | left | right | z of copies]
     piv1 = np.zeros((N, k), dtype=np.int64)
@@ -792,12 +791,27 @@ def border_factors(blocks, R: np.ndarray, Pz: np.ndarray, Brd: np.ndarray,
     system of stage 3. The blocks can be bordered anew for other rows at this cost only
     (``nb`` row eliminations per interval and mesh point, and an (nc n + nz) LU).
 
+    Brd is (nb, nc, N m + 1, n), over the node values of each copy; see
+    :func:`border_factors_flat` for the border rows over any interval layout.
+
     Returns
     -------
     tuple
         ``(LU1, piv1, Zs, beta, LU2, piv2, gamma, SN, BmN, LUf, pivf)``, as
         :func:`babd_factor`.
     """
+    nb, nc = Brd.shape[0], Brd.shape[1]
+    return border_factors_flat(blocks, R, Pz,
+                               Brd.reshape((nb, nc, Brd.shape[2] * Brd.shape[3])), Bz)
+
+
+@numba.njit(cache=True)
+def border_factors_flat(blocks, R: np.ndarray, Pz: np.ndarray, Brd: np.ndarray,
+                        Bz: np.ndarray):  # pragma: no cover - compiled
+    """:func:`border_factors` with the border rows Brd (nb, nc, N s + n) over the unknowns of
+    each copy in the interval layout of the blocks: per interval its left mesh point (n) and
+    its k = s - n interior unknowns, then the last mesh point (for collocation s = m n and
+    this is the node values flattened)."""
     LU1, piv1, Zs, LU2, piv2, S0, SN, Szz = blocks
     N = LU1.shape[0]
     mn = LU1.shape[1]
@@ -805,9 +819,8 @@ def border_factors(blocks, R: np.ndarray, Pz: np.ndarray, Brd: np.ndarray,
     nc = Zs.shape[0]
     nz = Zs.shape[3]
     nb = Brd.shape[0]
-    n = Brd.shape[3]
-    m = mn // n
-    k = (m - 1) * n
+    n = S0.shape[0]
+    k = mn - n
     ncz = nc * nz
     # ---- 1. the border rows of every copy through the interval condensations: their first
     # k columns end as beta = b U11^-1, the others as the reductions of the mesh-point and z
@@ -819,16 +832,15 @@ def border_factors(blocks, R: np.ndarray, Pz: np.ndarray, Brd: np.ndarray,
         for c in range(nc):
             for q in range(N + 1):
                 for r in range(n):
-                    Bm[i, c, q, r] = Brd[i, c, q * m, r]
+                    Bm[i, c, q, r] = Brd[i, c, q * mn + r]
     nbr = nc * nb
     X = np.empty((nbr, w1))
     for j in range(N):
         for c in range(nc):
             for i in range(nb):
                 x = X[c * nb + i]
-                for q in range(m - 1):
-                    for cc in range(n):
-                        x[q * n + cc] = Brd[i, c, j * m + 1 + q, cc]
+                for cc in range(k):
+                    x[cc] = Brd[i, c, j * mn + n + cc]
                 for cc in range(k, w1):
                     x[cc] = 0.0
         _eliminate_rows(LU1[j], k, X)
@@ -934,13 +946,11 @@ def _fsolve(LU1, piv1, Zs, beta, LU2, piv2, gamma, SN, BmN, LUf, pivf, R, Pz,
     N = LU1.shape[0]
     mn = LU1.shape[1]
     n = SN.shape[0]
-    m = mn // n
-    k = (m - 1) * n
+    k = mn - n
     nc = Zs.shape[0]
     nz = Zs.shape[3]
     nb = BmN.shape[0]
-    nodes = N * m + 1
-    nu = nodes * n
+    nu = N * mn + n
     nf = nc * n + nz
     P = B.shape[1]
     X = np.zeros((nc * nu + nz, P))
@@ -1017,20 +1027,20 @@ def _fsolve(LU1, piv1, Zs, beta, LU2, piv2, gamma, SN, BmN, LUf, pivf, R, Pz,
                         acc += R[c * n + r, c2 * n + t] * g[c2 * n + t]
                 for t in range(nz):
                     acc -= Pz[c, r, t] * g[nc * n + t]
-                X[off + N * m * n + r, col] = acc
+                X[off + N * mn + r, col] = acc
             for j in range(N - 1, 0, -1):
                 M2 = LU2[j - 1]
                 for r in range(n):
                     acc = t2[c, j - 1, r]
                     for t in range(n):
                         acc -= M2[r, n + t] * X[off + t, col]
-                        acc -= M2[r, 2 * n + t] * X[off + (j + 1) * m * n + t, col]
+                        acc -= M2[r, 2 * n + t] * X[off + (j + 1) * mn + t, col]
                     for t in range(nz):
                         acc -= M2[r, 3 * n + c * nz + t] * g[nc * n + t]
                     rhs[r] = acc
                 _usolve(M2, n, rhs)
                 for r in range(n):
-                    X[off + j * m * n + r, col] = rhs[r]
+                    X[off + j * mn + r, col] = rhs[r]
             # 5. interior nodes
             for j in range(N):
                 A = LU1[j]
@@ -1038,8 +1048,8 @@ def _fsolve(LU1, piv1, Zs, beta, LU2, piv2, gamma, SN, BmN, LUf, pivf, R, Pz,
                 for r in range(k):
                     rhs[r] = top[c, j, r]
                 for t in range(n):
-                    xl = X[off + j * m * n + t, col]
-                    xr = X[off + (j + 1) * m * n + t, col]
+                    xl = X[off + j * mn + t, col]
+                    xr = X[off + (j + 1) * mn + t, col]
                     for r in range(k):
                         rhs[r] -= A[r, k + t] * xl + A[r, k + n + t] * xr
                 for t in range(nz):
@@ -1048,7 +1058,7 @@ def _fsolve(LU1, piv1, Zs, beta, LU2, piv2, gamma, SN, BmN, LUf, pivf, R, Pz,
                         rhs[r] -= Zs[c, j, r, t] * zt
                 _usolve(A, k, rhs)
                 for r in range(k):
-                    X[off + j * m * n + n + r, col] = rhs[r]
+                    X[off + j * mn + n + r, col] = rhs[r]
     return X
 
 
@@ -1069,13 +1079,11 @@ def _tsolve(LU1, piv1, Zs, beta, LU2, piv2, gamma, SN, BmN, LUf, pivf, R, Pz,
     N = LU1.shape[0]
     mn = LU1.shape[1]
     n = SN.shape[0]
-    m = mn // n
-    k = (m - 1) * n
+    k = mn - n
     nc = Zs.shape[0]
     nz = Zs.shape[3]
     nb = BmN.shape[0]
-    nodes = N * m + 1
-    nu = nodes * n
+    nu = N * mn + n
     nf = nc * n + nz
     P = B.shape[1]
     Y = np.zeros((nc * nu + nb, P))
@@ -1099,7 +1107,7 @@ def _tsolve(LU1, piv1, Zs, beta, LU2, piv2, gamma, SN, BmN, LUf, pivf, R, Pz,
             for j in range(N):
                 A = LU1[j]
                 for r in range(k):
-                    q[r] = Xb[off + j * m * n + n + r]
+                    q[r] = Xb[off + j * mn + n + r]
                 _utsolve(A, k, q)
                 for r in range(k):
                     top[c, j, r] = q[r]
@@ -1109,8 +1117,8 @@ def _tsolve(LU1, piv1, Zs, beta, LU2, piv2, gamma, SN, BmN, LUf, pivf, R, Pz,
                     for r in range(k):
                         aL += A[r, k + t] * q[r]
                         aR += A[r, k + n + t] * q[r]
-                    Xb[off + j * m * n + t] -= aL
-                    Xb[off + (j + 1) * m * n + t] -= aR
+                    Xb[off + j * mn + t] -= aL
+                    Xb[off + (j + 1) * mn + t] -= aR
                 for t in range(nz):
                     acc = 0.0
                     for r in range(k):
@@ -1120,7 +1128,7 @@ def _tsolve(LU1, piv1, Zs, beta, LU2, piv2, gamma, SN, BmN, LUf, pivf, R, Pz,
             for j in range(1, N):
                 M2 = LU2[j - 1]
                 for r in range(n):
-                    q[r] = Xb[off + j * m * n + r]
+                    q[r] = Xb[off + j * mn + r]
                 _utsolve(M2, n, q)
                 for r in range(n):
                     t2[c, j - 1, r] = q[r]
@@ -1131,7 +1139,7 @@ def _tsolve(LU1, piv1, Zs, beta, LU2, piv2, gamma, SN, BmN, LUf, pivf, R, Pz,
                         a0 += M2[r, n + t] * q[r]
                         a1 += M2[r, 2 * n + t] * q[r]
                     Xb[off + t] -= a0
-                    Xb[off + (j + 1) * m * n + t] -= a1
+                    Xb[off + (j + 1) * mn + t] -= a1
                 for t in range(nz):
                     acc = 0.0
                     for r in range(n):
@@ -1139,7 +1147,7 @@ def _tsolve(LU1, piv1, Zs, beta, LU2, piv2, gamma, SN, BmN, LUf, pivf, R, Pz,
                     zb[t] -= acc
         # X_N = R X_0 - Pz z + b_bc
         for c in range(nc):
-            offN = c * nu + N * m * n
+            offN = c * nu + N * mn
             for r in range(n):
                 Y[c * nu + N * mn + r, col] = Xb[offN + r]
         for c2 in range(nc):
@@ -1147,13 +1155,13 @@ def _tsolve(LU1, piv1, Zs, beta, LU2, piv2, gamma, SN, BmN, LUf, pivf, R, Pz,
                 acc = 0.0
                 for c in range(nc):
                     for r in range(n):
-                        acc += R[c * n + r, c2 * n + t] * Xb[c * nu + N * m * n + r]
+                        acc += R[c * n + r, c2 * n + t] * Xb[c * nu + N * mn + r]
                 g[c2 * n + t] = Xb[c2 * nu + t] + acc
         for t in range(nz):
             acc = 0.0
             for c in range(nc):
                 for r in range(n):
-                    acc += Pz[c, r, t] * Xb[c * nu + N * m * n + r]
+                    acc += Pz[c, r, t] * Xb[c * nu + N * mn + r]
             g[nc * n + t] = zb[t] - acc
         # 3'. dense system (transposed) and closure
         _utsolve(LUf, nf, g)
@@ -1211,7 +1219,7 @@ def babd_factor_monodromy(LU1: np.ndarray, n: int) -> np.ndarray:  # pragma: no 
     factorisation, G_j = -S_R,j^-1 S_L,j (the same transfer matrices as
     :func:`babd_monodromy`)."""
     N = LU1.shape[0]
-    k = (LU1.shape[1] // n - 1) * n
+    k = LU1.shape[1] - n
     M = np.eye(n)
     Mn = np.empty((n, n))
     A = np.empty((n, 2 * n))       # [S_R | S_L M]: G M = -S_R^-1 (S_L M)
@@ -1279,16 +1287,19 @@ class BABDFactors:
             Cz = np.ascontiguousarray(Cz, dtype=float)
             self.N, mn = C.shape[0], C.shape[1]
             self.nc, self.nz = Cz.shape[0], Cz.shape[3]
+            self.n = Brd.shape[3]
         else:
             self.N, mn = blocks[0].shape[0], blocks[0].shape[1]
             self.nc, self.nz = blocks[2].shape[0], blocks[2].shape[3]
-        self.n = Brd.shape[3]
-        self.m = mn // self.n
+            self.n = blocks[5].shape[0]
+        self.m = mn // self.n       # (collocation; mn = k + n rows per interval in general)
         if Brd.shape[0] != self.nz or Bz.shape != (self.nz, self.nz):
             raise ValueError("the bordered system must be square: nb = nz border rows")
-        self.size = self.nc * (self.N * self.m + 1) * self.n + self.nz
+        self.size = self.nc * (self.N * mn + self.n) + self.nz
         if blocks is None:
             self.f = babd_factor(C, Cz, self.R, self.Pz, Brd, Bz)
+        elif Brd.ndim == 3:         # border rows over the blocks' interval layout
+            self.f = border_factors_flat(blocks, self.R, self.Pz, Brd, Bz)
         else:
             self.f = border_factors(blocks, self.R, self.Pz, Brd, Bz)
 
