@@ -41,16 +41,17 @@ N_STATE = 7
 
 #: Modules whose numba-cached functions call the generated kernels (compiled in).
 _KERNEL_CALLERS = ("_kernels", "equations", "integrators", "_modefollow", "equilibrium",
-                   "_equilibrium_kernels")
+                   "_equilibrium_kernels", "_kinematic")
 
 #: The source files compiled into those callers (paths in the package): the generated
 #: kernels, the LAPACK bindings and assignment solver that _modefollow and the equilibrium
 #: kernels compile in, the straight-rolling Newton iteration that _modefollow compiles in and
-#: the QR eigenvalues the equilibrium kernels compile in, and the bordered solve and Newton
-#: steps that the one-call Newton iteration here compiles in.
+#: the QR eigenvalues the equilibrium kernels compile in, the bordered solve and Newton
+#: steps that the one-call Newton iteration here compiles in, and the structured solver that
+#: the kinematic reduction (continuation/_kinematic.py) compiles in.
 _COMPILED_IN = ("_kernels.py", "continuation/_lapack.py", "_assignment.py", "equilibrium.py",
                 "continuation/_qr_eigenvalues.py", "continuation/_equilibrium_kernels.py",
-                "continuation/_newton_kernels.py")
+                "continuation/_newton_kernels.py", "continuation/_babd.py")
 
 
 def _drop_stale_kernel_caches() -> None:

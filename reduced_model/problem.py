@@ -150,6 +150,8 @@ class MLGProblem(ODEProblem):
         self.param_names = ("V", "Fz") + _MLG_FIELDS
         self.p0 = np.array([V, Fz] + [getattr(self.params, f) for f in _MLG_FIELDS])
         self._cache = _KCache()
+        # psi' = psi_rate, delta' = delta_rate, beta' = beta_rate (eqs. 2.1-2.3)
+        self.kinematic = ((0, 3), (1, 4), (2, 5))
 
     # --------------------------------------------------------------- parameters
     def _cached(self, p: np.ndarray) -> _KCache:

@@ -230,7 +230,8 @@ def test_stale_compiled_callers_dropped_when_compiled_in_sources_change(tmp_path
     from numba.core.dispatcher import Dispatcher
 
     pkg = Path(equations.__file__).parent
-    for caller in ("_modefollow.py", "continuation/_equilibrium_kernels.py", "equations.py"):
+    for caller in ("_modefollow.py", "continuation/_equilibrium_kernels.py", "equations.py",
+                   "continuation/_kinematic.py"):
         src = (pkg / caller).read_text()
         base = "reduced_model" + ("" if "/" not in caller else ".continuation")
         for mod, names in re.findall(r"^from \.([\w.]+) import \(?([\w, ]+)\)?$", src, re.M):

@@ -570,11 +570,28 @@ def _lu_partial(A: np.ndarray, k: int, piv: np.ndarray) -> None:  # pragma: no c
         w = c - col - 1
         for jj in range(w):
             buf[jj] = A[col, col + 1 + jj]
-        for i in range(col + 1, r):
-            fct = A[i, col] / d
+        # (the multipliers times 1 / d: what the compiler makes of a division by d in the
+        # loop; two rows per pass share the loads of the pivot row; no test for fct == 0:
+        # it stops the vectorisation)
+        rd = 1.0 / d
+        i = col + 1
+        while i + 1 < r:
+            f0 = A[i, col] * rd
+            f1 = A[i + 1, col] * rd
+            A[i, col] = f0
+            A[i + 1, col] = f1
+            r0 = A[i, col + 1:]
+            r1 = A[i + 1, col + 1:]
+            for jj in range(w):
+                b = buf[jj]
+                r0[jj] -= f0 * b
+                r1[jj] -= f1 * b
+            i += 2
+        if i < r:
+            fct = A[i, col] * rd
             A[i, col] = fct
             row = A[i, col + 1:]
-            for jj in range(w):   # (no test for fct == 0 here: it stops the vectorisation)
+            for jj in range(w):
                 row[jj] -= fct * buf[jj]
 
 

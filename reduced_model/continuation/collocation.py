@@ -36,6 +36,7 @@ from ._babd import (BABDFactors, babd_condense, babd_factor_monodromy, babd_mono
                     babd_solve, colloc_interp, collocation_blocks, collocation_residual,
                     collocation_system, collocation_system_arranged, factor_blocks,
                     piecewise_values, piecewise_values_many)
+from ._kinematic import KinematicLayout, ReducedJacobian, reduced_system
 from ._mesh import equidistributed_mesh, phase_row
 
 __all__ = ["CollocationMesh", "Discretisation", "CollocationJacobian", "evaluate_piecewise"]
@@ -200,6 +201,7 @@ class Discretisation:
         self.ip = param_index
         self.n = problem.n
         self._ref_deriv: np.ndarray | None = None
+        self._kin_layout: KinematicLayout | None = None
         self.set_mesh(mesh)
 
     # ------------------------------------------------------------------ structure
@@ -320,6 +322,45 @@ class Discretisation:
         Cz = np.empty((N, m * n, 2))
         collocation_system(Dc, Lc, mesh.h, T, U, duc, f, J, fa, uc, wref, F, C, Cz)
         return F, CollocationJacobian(C=C, Cz=Cz, phase=prow, n=n, ntst=N, ncol=m)
+
+    def residual_jacobian_reduced(self, y: np.ndarray
+                                  ) -> tuple[np.ndarray, "CollocationJacobian | ReducedJacobian"]:
+        """:meth:`residual_jacobian` (``arranged``) with the problem's kinematic equations
+        eliminated first (:mod:`._kinematic`; ``problem.kinematic`` names them): the same
+        residual, and a Jacobian with the same solves and monodromy matrix from interval
+        blocks about a third the size. Without kinematic equations, or where the problem's
+        Jacobian at a collocation point does not have their form, the full system."""
+        pairs = tuple(getattr(self.problem, "kinematic", ()))
+        if not pairs:
+            return self.residual_jacobian(y, arranged=True)
+        mesh = self.mesh
+        N, m, n = mesh.ntst, mesh.ncol, self.n
+        Lc, Dc = mesh.basis
+        L = self._kin_layout
+        if L is None or L.m != m:
+            L = self._kin_layout = KinematicLayout.make(n, pairs, Lc, Dc)
+        y = np.asarray(y, dtype=float)
+        U = np.ascontiguousarray(y[:self.n_u]).reshape(self.n_nodes, n)
+        T = float(y[-2])
+        q = self.params_of(y)
+        wref, prow = self._phase_data()
+        uc, duc = colloc_interp(U, Lc, Dc, N, m, n)
+        f, J, fa = self.problem.f_fx_fp(uc, q, self.ip)
+        f = np.ascontiguousarray(f, dtype=float).reshape(N * m, n)
+        J = np.ascontiguousarray(J, dtype=float).reshape(N * m, n, n)
+        fa = np.ascontiguousarray(fa, dtype=float).reshape(N * m, n)
+        F = np.empty(N * m * n + n + 1)
+        nk, nd = L.kin.size, L.dyn.size
+        A = np.empty((N, L.rows, L.k_red + 2 * n + 2))
+        sig = np.empty((N, m, nd, nk))
+        Ec = np.empty((N, nk, m))
+        if reduced_system(Dc, Lc, mesh.h, T, U, duc, f, J, fa, uc, wref, F, A, sig, Ec, L.kin,
+                          L.rate, L.dyn, L.colmap, L.E, L.a0, L.am, L.G, L.alphaL, L.alphaR,
+                          L.B):
+            return F, ReducedJacobian(A, sig, Ec, mesh.h * T, prow, L, N)
+        A = np.empty((N, m * n, (m + 1) * n + 2))
+        collocation_system_arranged(Dc, Lc, mesh.h, T, U, duc, f, J, fa, uc, wref, F, A)
+        return F, CollocationJacobian.arranged(A, prow, n, N, m)
 
     def residual(self, y: np.ndarray) -> np.ndarray:
         """F(y) alone (size - 1,): the problem's right-hand side ``f`` at the N m collocation

@@ -433,8 +433,8 @@ def _run(problem: ODEProblem, disc: Discretisation, y0: np.ndarray, t0: np.ndarr
 
     def residual_jacobian(y):
         # (the driver only solves with it and takes its monodromy matrix: blocks factorised
-        # in place)
-        return disc.residual_jacobian(y, arranged=True)
+        # in place, the kinematic equations eliminated first)
+        return disc.residual_jacobian_reduced(y)
 
     def solve(DF, t, rhs):
         return disc.solve_bordered(DF, t, w, rhs)

@@ -19,6 +19,12 @@ A problem may override these to label what the engine computes; the defaults say
 * :meth:`ODEProblem.mode_family` - a second label of a Hopf point (the landing gear: the
   uncoupled DoF the mode descends from); default ``""``.
 * :meth:`ODEProblem.describe` - how a parameter value is printed in messages.
+
+A problem may also declare ``kinematic``: pairs (r, s) of components with f_r(x, p) = x_s
+identically (a second-order equation written as two first-order ones, psi' = psi_rate). The
+periodic-orbit solver then eliminates those equations first (:mod:`._kinematic`: smaller
+interval blocks, the same solutions); it checks the form at every collocation point and uses
+the full system where the Jacobian does not have it (e.g. derivatives by differences).
 """
 
 from __future__ import annotations
@@ -43,6 +49,8 @@ class ODEProblem:
     n: int
     param_names: tuple[str, ...]
     p0: np.ndarray
+    #: pairs (r, s) with f_r = x_s exactly (see the module docstring); none by default
+    kinematic: tuple[tuple[int, int], ...] = ()
 
     def index(self, name: str) -> int:
         """Position of a named parameter in the parameter vector."""
@@ -194,11 +202,15 @@ class FunctionProblem(ODEProblem):
         ``jac(x, p) -> (n, n)`` (or (N, n, n) if vectorized); central differences otherwise.
     vectorized : bool
         Whether the callables accept (N, n) arrays.
+    kinematic : sequence of (int, int), optional
+        Pairs (r, s) with f_r(x, p) = x_s (see the module docstring).
     """
 
     def __init__(self, f: Callable, n: int, param_names: Sequence[str], p0: Sequence[float],
-                 jac: Callable | None = None, vectorized: bool = False) -> None:
+                 jac: Callable | None = None, vectorized: bool = False,
+                 kinematic: Sequence[tuple[int, int]] = ()) -> None:
         self._f, self._jac, self._vec = f, jac, vectorized
+        self.kinematic = tuple((int(r), int(s)) for r, s in kinematic)
         self.n = int(n)
         self.param_names = tuple(param_names)
         self.p0 = np.asarray(p0, dtype=float)
