@@ -1,7 +1,8 @@
 """Where the time of a one-parameter cycle branch goes, and what each change gains (issue 11,
 target 1).
 
-Branches (each timed best of ``--repeat``, numba compilation excluded):
+Branches (each timed best of ``--repeat`` rounds that alternate the variants, numba
+compilation excluded):
 
 * Fig. 9b (mu = 0, Fz = 4e5 N): the psi- and delta-shimmy branches from the Hopf points near
   V = 3.108 and 7.927, DS = 0.05, DSMAX = 3, V in [0.05, 350], NTST 40, NCOL 4 (the branches
@@ -16,8 +17,11 @@ Variants, in the same run:
   (``Discretisation.residual_jacobian_reference``), the one-pass elimination without kept
   factors (``CollocationJacobian.solve_bordered_once``) and the monodromy matrix by a second
   condensation (``monodromy_once``);
-* ``current`` - the fused compiled assembly, the factorisation kept per Jacobian (tangent
-  and multipliers from the Newton factors), the monodromy from the factors;
+* ``full`` - the fused compiled assembly, the factorisation kept per Jacobian (tangent
+  and multipliers from the Newton factors), the monodromy from the factors, on the full
+  collocation system (the engine before the kinematic reduction);
+* ``current`` - the same with the kinematic equations eliminated first
+  (``continuation/_kinematic.py``: 19 x 28 interval blocks instead of 28 x 37);
 (Until commit e173a7a the script also emulated changes of palc.py and problem.py from outside
 - no re-evaluation of the Jacobian after an unchanged ``accept``, cached Parameters/MLGSystem,
 no mode family at branch ends; their measured effect is in docs/performance.md. The engine
@@ -53,6 +57,7 @@ from _common import CallTimer, run_main, write_results  # noqa: E402
 from _engine import MLGProblem, cycles_from_hopf, hopf_near, settings, special_points  # noqa: E402
 
 import reduced_model.continuation._babd as babd  # noqa: E402
+import reduced_model.continuation._kinematic as kin  # noqa: E402
 import reduced_model.continuation.collocation as col  # noqa: E402
 import reduced_model.continuation.cycles as cycles  # noqa: E402
 from reduced_model import Parameters  # noqa: E402
@@ -80,6 +85,12 @@ def patched(targets):
             setattr(o, nm, v)
 
 
+def _full_system(disc, y):
+    """The cycles' Jacobian without the kinematic reduction (through whatever
+    ``residual_jacobian`` the variant has)."""
+    return disc.residual_jacobian(y, arranged=True)
+
+
 def variant_patches(name: str, prof: CallTimer, problem_cls) -> list:
     P = []
     if name == "previous":
@@ -89,20 +100,31 @@ def variant_patches(name: str, prof: CallTimer, problem_cls) -> list:
             return col.Discretisation.residual_jacobian_reference(disc, y)
 
         P += [(col.Discretisation, "residual_jacobian", prof.wrap(reference, "assembly")),
+              (col.Discretisation, "residual_jacobian_reduced", _full_system),
               (col.CollocationJacobian, "solve_bordered",
                prof.wrap(col.CollocationJacobian.solve_bordered_once, "factorisation")),
               (col.CollocationJacobian, "monodromy",
                prof.wrap(col.CollocationJacobian.monodromy_once, "multipliers"))]
     else:
+        if name == "full":
+            P += [(col.Discretisation, "residual_jacobian_reduced", _full_system)]
+        else:
+            P += [(col.Discretisation, "residual_jacobian_reduced",
+                   prof.wrap(col.Discretisation.residual_jacobian_reduced, "assembly"))]
         P += [(col.Discretisation, "residual_jacobian",
                prof.wrap(col.Discretisation.residual_jacobian, "assembly")),
               (babd.BABDFactors, "__init__", prof.wrap(babd.BABDFactors.__init__,
                                                        "factorisation")),
               # the branch's Jacobian factorises its blocks in place before bordering them
               (col, "factor_blocks", prof.wrap(col.factor_blocks, "factorisation")),
+              (kin, "factor_blocks", prof.wrap(kin.factor_blocks, "factorisation")),
+              (kin, "reduce_border", prof.wrap(kin.reduce_border, "factorisation")),
               (babd.BABDFactors, "solve", prof.wrap(babd.BABDFactors.solve, "substitution")),
+              (kin, "reduced_solve", prof.wrap(kin.reduced_solve, "substitution")),
               (col.CollocationJacobian, "monodromy",
-               prof.wrap(col.CollocationJacobian.monodromy, "multipliers"))]
+               prof.wrap(col.CollocationJacobian.monodromy, "multipliers")),
+              (kin.ReducedJacobian, "monodromy",
+               prof.wrap(kin.ReducedJacobian.monodromy, "multipliers"))]
     P += [(problem_cls, "f_fx_fp", prof.wrap(problem_cls.f_fx_fp, "model kernel")),
           (problem_cls, "f", prof.wrap(problem_cls.f, "model kernel")),
           (col.Discretisation, "residual", prof.wrap(col.Discretisation.residual,
@@ -193,7 +215,7 @@ def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.split("\n")[0])
     ap.add_argument("--repeat", type=int, default=3)
     ap.add_argument("--only", choices=("fig9b", "fig13"))
-    ap.add_argument("--variants", default="previous,current")
+    ap.add_argument("--variants", default="previous,full,current")
     args = ap.parse_args()
     variants = args.variants.split(",")
     res: dict = {"variants": {}, "setup": {"ds": DS, "ds_max": DS_MAX, "v_window": [V_MIN, V_MAX],
@@ -207,10 +229,16 @@ def main() -> None:
         for v in variants:
             with patched(variant_patches(v, Profile(), type(prob))):
                 jobs[0][1]()
+    # the variants alternated, one run of each per round (a load burst on a shared machine
+    # then hits every variant alike); each keeps its best run
     for setname, prob, jobs in sets:
-        for v in variants:
-            r = run_variant(v, jobs, type(prob), args.repeat)
-            res["variants"].setdefault(v, {}).update(r)
+        for _ in range(args.repeat):
+            for v in variants:
+                r = run_variant(v, jobs, type(prob), 1)
+                mine = res["variants"].setdefault(v, {})
+                for label, best in r.items():
+                    if label not in mine or best["total_s"] < mine[label]["total_s"]:
+                        mine[label] = best
     cur = res["variants"].get("current", {})
     print(f"CPU time [s]\n{'branch':42s} " + " ".join(f"{v:>11s}" for v in variants)
           + "   points")

@@ -110,7 +110,7 @@ def test_not_kinematic_falls_back_to_the_full_system() -> None:
                       2 + np.cos(4 * np.pi * t)], axis=1)
         y = np.concatenate([U.ravel(), [6.6, 0.5]])
         disc.set_reference(y)
-        F1, D1 = disc.residual_jacobian(y, arranged=True)
+        F1, _ = disc.residual_jacobian(y, arranged=True)
         F2, D2 = disc.residual_jacobian_reduced(y)
         assert np.array_equal(F1, F2)
         if jac is None:
