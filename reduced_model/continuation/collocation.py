@@ -303,21 +303,10 @@ class Discretisation:
         mesh = self.mesh
         N, m, n = mesh.ntst, mesh.ncol, self.n
         Lc, Dc = mesh.basis
-        y = np.asarray(y, dtype=float)
-        U = np.ascontiguousarray(y[:self.n_u]).reshape(self.n_nodes, n)
-        T = float(y[-2])
-        q = self.params_of(y)
-        wref, prow = self._phase_data()
-        uc, duc = colloc_interp(U, Lc, Dc, N, m, n)
-        f, J, fa = self.problem.f_fx_fp(uc, q, self.ip)
-        f = np.ascontiguousarray(f, dtype=float).reshape(N * m, n)
-        J = np.ascontiguousarray(J, dtype=float).reshape(N * m, n, n)
-        fa = np.ascontiguousarray(fa, dtype=float).reshape(N * m, n)
+        U, T, wref, prow, uc, duc, f, J, fa = self._evaluated(y)
         F = np.empty(N * m * n + n + 1)
         if arranged:
-            A = np.empty((N, m * n, (m + 1) * n + 2))
-            collocation_system_arranged(Dc, Lc, mesh.h, T, U, duc, f, J, fa, uc, wref, F, A)
-            return F, CollocationJacobian.arranged(A, prow, n, N, m)
+            return F, self._arranged_jacobian(U, T, duc, f, J, fa, uc, wref, prow, F)
         C = np.empty((N, m * n, (m + 1) * n))
         Cz = np.empty((N, m * n, 2))
         collocation_system(Dc, Lc, mesh.h, T, U, duc, f, J, fa, uc, wref, F, C, Cz)
@@ -339,6 +328,26 @@ class Discretisation:
         L = self._kin_layout
         if L is None or L.m != m:
             L = self._kin_layout = KinematicLayout.make(n, pairs, Lc, Dc)
+        U, T, wref, prow, uc, duc, f, J, fa = self._evaluated(y)
+        F = np.empty(N * m * n + n + 1)
+        nk, nd = L.kin.size, L.dyn.size
+        A = np.empty((N, L.rows, L.k_red + 2 * n + 2))
+        sig = np.empty((N, m, nd, nk))
+        Ec = np.empty((N, nk, m))
+        if reduced_system(Dc, Lc, mesh.h, T, U, duc, f, J, fa, uc, wref, F, A, sig, Ec, L.kin,
+                          L.rate, L.dyn, L.colmap, L.E, L.a0, L.am, L.G, L.alphaL, L.alphaR,
+                          L.B):
+            return F, ReducedJacobian(A, sig, Ec, mesh.h * T, prow, L, N)
+        return F, self._arranged_jacobian(U, T, duc, f, J, fa, uc, wref, prow, F)
+
+    def _evaluated(self, y: np.ndarray) -> tuple:
+        """What a Jacobian evaluation at y starts from: ``(U, T, wref, prow, uc, duc, f, J,
+        fa)`` - the node values (n_nodes, n), the period, the phase data, the values and
+        derivatives at the collocation points (N m, n), and the problem's f, f_x and f_p
+        there (one ``f_fx_fp`` call)."""
+        mesh = self.mesh
+        N, m, n = mesh.ntst, mesh.ncol, self.n
+        Lc, Dc = mesh.basis
         y = np.asarray(y, dtype=float)
         U = np.ascontiguousarray(y[:self.n_u]).reshape(self.n_nodes, n)
         T = float(y[-2])
@@ -349,18 +358,18 @@ class Discretisation:
         f = np.ascontiguousarray(f, dtype=float).reshape(N * m, n)
         J = np.ascontiguousarray(J, dtype=float).reshape(N * m, n, n)
         fa = np.ascontiguousarray(fa, dtype=float).reshape(N * m, n)
-        F = np.empty(N * m * n + n + 1)
-        nk, nd = L.kin.size, L.dyn.size
-        A = np.empty((N, L.rows, L.k_red + 2 * n + 2))
-        sig = np.empty((N, m, nd, nk))
-        Ec = np.empty((N, nk, m))
-        if reduced_system(Dc, Lc, mesh.h, T, U, duc, f, J, fa, uc, wref, F, A, sig, Ec, L.kin,
-                          L.rate, L.dyn, L.colmap, L.E, L.a0, L.am, L.G, L.alphaL, L.alphaR,
-                          L.B):
-            return F, ReducedJacobian(A, sig, Ec, mesh.h * T, prow, L, N)
+        return U, T, wref, prow, uc, duc, f, J, fa
+
+    def _arranged_jacobian(self, U, T, duc, f, J, fa, uc, wref, prow,
+                           F) -> "CollocationJacobian":
+        """The residual into F and the Jacobian in the condensation's column order
+        (:meth:`CollocationJacobian.arranged`) from :meth:`_evaluated`'s data."""
+        mesh = self.mesh
+        N, m, n = mesh.ntst, mesh.ncol, self.n
+        Lc, Dc = mesh.basis
         A = np.empty((N, m * n, (m + 1) * n + 2))
         collocation_system_arranged(Dc, Lc, mesh.h, T, U, duc, f, J, fa, uc, wref, F, A)
-        return F, CollocationJacobian.arranged(A, prow, n, N, m)
+        return CollocationJacobian.arranged(A, prow, n, N, m)
 
     def residual(self, y: np.ndarray) -> np.ndarray:
         """F(y) alone (size - 1,): the problem's right-hand side ``f`` at the N m collocation
