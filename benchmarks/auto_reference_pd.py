@@ -40,6 +40,7 @@ from importlib import metadata
 from pathlib import Path
 
 import numpy as np
+from _common import run_main, save_reference
 from scipy.integrate import solve_ivp
 from scipy.optimize import brentq
 
@@ -312,8 +313,7 @@ def main() -> None:
             "meshes": runs}
     res["shooting"] = shooting_reference()
     res["seconds"] = time.perf_counter() - t0
-    OUT.parent.mkdir(parents=True, exist_ok=True)
-    OUT.write_text(json.dumps(res, indent=2) + "\n")
+    save_reference(OUT, json.dumps(res, indent=2) + "\n")
     for what in ("hopf", "pd_primary", "pd_doubled"):
         line = f"{what:11s} shooting a = {res['shooting'][what]['a']:.10f} T = " \
                f"{res['shooting'][what]['period']:.8f}"
@@ -325,4 +325,4 @@ def main() -> None:
 
 
 if __name__ == "__main__":
-    main()
+    run_main(main)

@@ -66,7 +66,7 @@ import numpy as np
 import sympy as sp
 
 sys.path.insert(0, str(Path(__file__).resolve().parent))
-from _common import write_results  # noqa: E402
+from _common import run_main, write_results  # noqa: E402
 
 from reduced_model import Geometry, MLGSystem, Parameters  # noqa: E402
 from _engine import (MLGProblem, cycles_from_hopf, equilibria as eq_branch,  # noqa: E402
@@ -781,4 +781,4 @@ def main() -> None:
 
 
 if __name__ == "__main__":
-    main()
+    run_main(main)

@@ -23,7 +23,7 @@ from pathlib import Path
 import numpy as np
 
 sys.path.insert(0, str(Path(__file__).resolve().parent))
-from _common import write_results  # noqa: E402
+from _common import run_main, write_results  # noqa: E402
 from _engine import MLGProblem, cycles_from_hopf, hopf_near  # noqa: E402
 
 from reduced_model import Parameters  # noqa: E402
@@ -129,4 +129,4 @@ def main() -> None:
 
 
 if __name__ == "__main__":
-    main()
+    run_main(main)

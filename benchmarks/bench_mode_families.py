@@ -30,7 +30,7 @@ from reduced_model.parameters import operating_envelope
 from reduced_model.problem import MLGProblem
 
 sys.path.insert(0, str(Path(__file__).resolve().parent))
-from _common import write_results  # noqa: E402
+from _common import run_main, write_results  # noqa: E402
 
 N_STEPS = 60
 
@@ -79,4 +79,4 @@ def main() -> None:
 
 
 if __name__ == "__main__":
-    main()
+    run_main(main)

@@ -23,7 +23,7 @@ import numpy as np
 
 sys.path.insert(0, str(Path(__file__).resolve().parent))
 sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
-from _common import best_of, write_results  # noqa: E402
+from _common import best_of, run_main, write_results  # noqa: E402
 
 from multibody import GearModel, MultibodyProblem, linear_analysis, simulate  # noqa: E402
 from multibody import hopf_points as multibody_hopf_points  # noqa: E402
@@ -99,4 +99,4 @@ def main() -> None:
 
 
 if __name__ == "__main__":
-    main()
+    run_main(main)

@@ -26,7 +26,7 @@ import numpy as np
 from scipy.integrate import solve_ivp
 
 sys.path.insert(0, str(__import__("pathlib").Path(__file__).resolve().parent))
-from _common import best_of, write_results  # noqa: E402
+from _common import best_of, run_main, write_results  # noqa: E402
 
 from reduced_model import Impulse, MLGSystem, Parameters, simulate, straight_rolling  # noqa: E402
 from reduced_model.equations import rhs_jac_kernel, rhs_kernel  # noqa: E402
@@ -132,4 +132,4 @@ def main() -> None:
 
 
 if __name__ == "__main__":
-    main()
+    run_main(main)

@@ -13,9 +13,11 @@ branches were computed. Usage: python benchmarks/make_curve_points.py (about 20 
 
 from __future__ import annotations
 
+import io
 from pathlib import Path
 
 import numpy as np
+from _common import run_main, save_reference
 
 from reduced_model import Parameters
 from reduced_model.bifurcation import bifurcation_diagram
@@ -43,9 +45,11 @@ def main() -> None:
         rec[f"p{i}_profile"] = np.asarray(s.profile, float)
         print(f"{kind} at mu = {mu}, Fz = {fz:g}: V = {s.param:.6f}, T = {s.period:.6f}, "
               f"theta = {theta:.4f}")
-    np.savez_compressed(OUT, n=np.array(len(WANT)), **rec)
+    buf = io.BytesIO()
+    np.savez_compressed(buf, n=np.array(len(WANT)), **rec)
+    save_reference(OUT, buf.getvalue())
     print("wrote", OUT)
 
 
 if __name__ == "__main__":
-    main()
+    run_main(main)

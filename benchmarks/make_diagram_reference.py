@@ -21,6 +21,8 @@ from pathlib import Path
 
 import numpy as np
 
+from _common import run_main, save_reference
+
 from reduced_model import Parameters
 from reduced_model.diagram2d import two_parameter_diagram
 
@@ -57,10 +59,10 @@ def main(path: str) -> None:
         d = two_parameter_diagram(Parameters(**spec["params"]), **spec["kw"])
         data["panels"][name] = summary(d)
     data["seconds"] = round(time.time() - t0, 1)
-    with open(path, "w") as fh:
-        json.dump(data, fh, indent=1)
+    save_reference(Path(path), json.dumps(data, indent=1))
     print(f"wrote {path} ({data['seconds']} s)")
 
 
 if __name__ == "__main__":
-    main(sys.argv[1] if len(sys.argv) > 1 else "tests/data/diagram_reference.json")
+    run_main(lambda: main(sys.argv[1] if len(sys.argv) > 1
+                          else "tests/data/diagram_reference.json"))
