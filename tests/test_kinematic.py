@@ -52,6 +52,17 @@ def test_bad_pairs_are_named() -> None:
     mesh = CollocationMesh(np.linspace(0.0, 1.0, 3), 4)
     with pytest.raises(ValueError, match=r"kinematic pairs \(\(0, 3\), \(3, 5\)\)"):
         KinematicLayout.make(7, ((0, 3), (3, 5)), *mesh.basis)
+    # a problem's declaration is checked where it is made, with the allowed range
+    for bad in (((0, 3),), ((0, 1), (0, 2)), ((1, 1),), ((0, 1), (1, 2))):
+        with pytest.raises(ValueError, match=r"in 0\.\.2"):
+            FunctionProblem(_oscillator, 3, ("mu",), [0.5], kinematic=bad)
+    with pytest.raises(ValueError, match="pairs"):
+        FunctionProblem(_oscillator, 3, ("mu",), [0.5], kinematic=(0, 1))
+    # ... and a problem that sets the attribute itself, before any continuation step
+    prob = FunctionProblem(_oscillator, 3, ("mu",), [0.5])
+    prob.kinematic = ((0, 7),)
+    with pytest.raises(ValueError, match=r"kinematic pairs \(\(0, 7\),\)"):
+        Discretisation(prob, prob.p0, 0, mesh)
 
 
 def _gear_orbits():

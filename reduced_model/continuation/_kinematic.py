@@ -106,7 +106,8 @@ class KinematicLayout:
         kin = np.array([r for r, _ in pairs], dtype=np.int64)
         rate = np.array([s for _, s in pairs], dtype=np.int64)
         if (len(set(kin.tolist())) != kin.size or np.any(np.isin(rate, kin))
-                or np.any((kin < 0) | (kin >= n) | (rate < 0) | (rate >= n))):
+                or np.any((kin < 0) | (kin >= n) | (rate < 0) | (rate >= n))
+                or kin.size >= n):
             raise ValueError(f"kinematic pairs {pairs} must name distinct components r in "
                              f"0..{n - 1} whose rates s(r) are not themselves kinematic")
         dyn = np.array([c for c in range(n) if c not in set(kin.tolist())], dtype=np.int64)

@@ -214,6 +214,12 @@ class Discretisation:
         self.size = self.n_u + 2
         self._phase = None
         self._ref_of = None
+        pairs = tuple(getattr(self.problem, "kinematic", ()))
+        if pairs and (self._kin_layout is None or self._kin_layout.m != mesh.ncol):
+            # (made here, not at the first Jacobian: a bad declaration is an error of the
+            # problem, raised before any continuation step could mistake it for a failure)
+            Lc, Dc = mesh.basis
+            self._kin_layout = KinematicLayout.make(n, pairs, Lc, Dc)
 
     @property
     def ref_deriv(self) -> np.ndarray | None:
@@ -319,15 +325,12 @@ class Discretisation:
         residual, and a Jacobian with the same solves and monodromy matrix from interval
         blocks about a third the size. Without kinematic equations, or where the problem's
         Jacobian at a collocation point does not have their form, the full system."""
-        pairs = tuple(getattr(self.problem, "kinematic", ()))
-        if not pairs:
+        L = self._kin_layout
+        if L is None:
             return self.residual_jacobian(y, arranged=True)
         mesh = self.mesh
         N, m, n = mesh.ntst, mesh.ncol, self.n
         Lc, Dc = mesh.basis
-        L = self._kin_layout
-        if L is None or L.m != m:
-            L = self._kin_layout = KinematicLayout.make(n, pairs, Lc, Dc)
         U, T, wref, prow, uc, duc, f, J, fa = self._evaluated(y)
         F = np.empty(N * m * n + n + 1)
         nk, nd = L.kin.size, L.dyn.size

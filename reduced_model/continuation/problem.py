@@ -210,8 +210,19 @@ class FunctionProblem(ODEProblem):
                  jac: Callable | None = None, vectorized: bool = False,
                  kinematic: Sequence[tuple[int, int]] = ()) -> None:
         self._f, self._jac, self._vec = f, jac, vectorized
-        self.kinematic = tuple((int(r), int(s)) for r, s in kinematic)
         self.n = int(n)
+        try:
+            self.kinematic = tuple((int(r), int(s)) for r, s in kinematic)
+        except (TypeError, ValueError):
+            raise ValueError(f"kinematic must be pairs (r, s) of state indices, got "
+                             f"{kinematic!r}") from None
+        rs = [r for r, _ in self.kinematic]
+        bad = [(r, s) for r, s in self.kinematic
+               if not (0 <= r < self.n and 0 <= s < self.n) or s in rs or r == s]
+        if bad or len(set(rs)) != len(rs):
+            raise ValueError(f"kinematic pairs {self.kinematic}: each (r, s) must name two "
+                             f"different states in 0..{self.n - 1} (f_r = x_s), every r once, "
+                             f"no s itself kinematic")
         self.param_names = tuple(param_names)
         self.p0 = np.asarray(p0, dtype=float)
 
