@@ -157,10 +157,14 @@ def reduced_system(Dc: np.ndarray, Lc: np.ndarray, h: np.ndarray, T: float, U: n
             for c in range(n):
                 if J[p, r, c] != (1.0 if c == rate[t] else 0.0):
                     return False
+    scol = np.empty((nk, m + 1), dtype=np.int64)     # the columns of the rates s(r)
+    for t in range(nk):
+        for i in range(m + 1):
+            scol[t, i] = colmap[i, rate[t]]
+    wk = np.empty(nk)
     for j in range(N):
         hT = h[j] * T
         Aj = A[j]
-        Aj[:, :] = 0.0
         for t in range(nk):
             r = kin[t]
             for q in range(m):
@@ -170,7 +174,12 @@ def reduced_system(Dc: np.ndarray, Lc: np.ndarray, h: np.ndarray, T: float, U: n
                 Ec[j, t, q] = acc
         for k in range(m):
             p = j * m + k
-            for td in range(nd):
+            for t in range(nk):          # w_k . (E c_r)_(:m-1), the same for every row of k
+                acc = 0.0
+                for q in range(m - 1):
+                    acc += Lc[k, 1 + q] * Ec[j, t, q]
+                wk[t] = acc
+            for td in range(nd):         # (every column of a dynamic row is written)
                 d = dyn[td]
                 row = Aj[k * nd + td]
                 Jd = J[p, d]
@@ -189,27 +198,24 @@ def reduced_system(Dc: np.ndarray, Lc: np.ndarray, h: np.ndarray, T: float, U: n
                 tcol = -h[j] * f[p, d]
                 for t in range(nk):
                     r = kin[t]
-                    s = rate[t]
-                    sg = -hT * J[p, d, r]
+                    sg = -hT * Jd[r]
                     sig[j, k, td, t] = sg
                     row[kr + r] -= sg * alphaL[k]
                     row[kr + n + r] -= sg * alphaR[k]
+                    sh = sg * hT
                     for i in range(m + 1):
-                        row[colmap[i, s]] += sg * hT * B[k, i]
-                    acc = 0.0
-                    for q in range(m - 1):
-                        acc += Lc[k, 1 + q] * Ec[j, t, q]
-                    tcol -= sg * acc
+                        row[scol[t, i]] += sh * B[k, i]
+                    tcol -= sg * wk[t]
                 row[kr + 2 * n] = tcol
                 row[kr + 2 * n + 1] = -hT * fa[p, d]
         for t in range(nk):
             r = kin[t]
-            s = rate[t]
             row = Aj[m * nd + t]
+            row[:] = 0.0
             row[kr + r] = a0[m - 1]
             row[kr + n + r] = am[m - 1]
             for i in range(m + 1):
-                row[colmap[i, s]] -= hT * G[m - 1, i]
+                row[scol[t, i]] -= hT * G[m - 1, i]
             row[kr + 2 * n] = Ec[j, t, m - 1]
     return True
 
