@@ -125,7 +125,7 @@ class _EquilibriumEvaluator:
 
 
 #: The evaluations of :class:`MLGProblem` a subclass may override to change the equations.
-_EVALUATIONS = ("f", "_all", "f_fx", "fx", "f_fx_fp", "fp")
+_EVALUATIONS = ("f", "_all", "f_fx", "fx", "f_fx_fp", "f_fx_fp2", "fp")
 
 
 class MLGProblem(ODEProblem):
@@ -247,6 +247,15 @@ class MLGProblem(ODEProblem):
         if i > 1:
             return super().fp(X, p, i)
         return self._all(X, p)[2][:, :, i]
+
+    def f_fx_fp2(self, X: np.ndarray, p: np.ndarray, i: int, j: int
+                 ) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+        # V and Fz: both derivatives from the one kernel call (for a subclass with its own
+        # equations, or another parameter, the generic path through its methods)
+        if i > 1 or j > 1 or not self._own_equations():
+            return super().f_fx_fp2(X, p, i, j)
+        out, J, Jp = self._all(X, p)
+        return out, J, Jp[:, :, i], Jp[:, :, j]
 
     def _own_equations(self) -> bool:
         """Whether the evaluations (f and its derivatives) are this class's own: a subclass

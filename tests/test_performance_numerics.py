@@ -307,6 +307,50 @@ def test_cycle_jacobian_factorised_in_place_is_the_same(points) -> None:
         np.testing.assert_array_equal(CJ3.monodromy(), CJ.monodromy())   # before any solve
 
 
+def test_second_parameter_derivative_from_the_same_model_call(points) -> None:
+    # the curves' Jacobian with df/db (residual_jacobian_fp, one kernel call for f, f_x,
+    # f_a and f_b) is residual_jacobian's bit for bit, and f_b is the problem's fp at the
+    # collocation points (to rounding: the points interpolated by the compiled pass there);
+    # MLGProblem.f_fx_fp2 is f_fx_fp and fp bit for bit, and a subclass with its own
+    # equations gets them through its methods
+    from reduced_model.continuation.problem import ODEProblem
+
+    for pt in points[:2]:
+        disc, y, CJ, prob, p = pt["disc"], pt["y"], pt["CJ"], pt["prob"], pt["p"]
+        F2, CJ2, fb = disc.residual_jacobian_fp(y, prob.index("Fz"))
+        np.testing.assert_array_equal(F2, pt["F"])
+        np.testing.assert_array_equal(CJ2.C, CJ.C)
+        np.testing.assert_array_equal(CJ2.Cz, CJ.Cz)
+        N, m, n = disc.mesh.ntst, disc.mesh.ncol, disc.n
+        uc = disc.colloc_values(disc.nodes_of(y))[0].reshape(N * m, n)
+        ref = prob.fp(uc, disc.params_of(y), prob.index("Fz"))
+        assert np.abs(fb - ref).max() < 1e-12 * np.abs(ref).max()
+        X = uc[:20]
+        a = prob.f_fx_fp2(X, p, 0, 1)
+        b = prob.f_fx_fp(X, p, 0) + (prob.fp(X, p, 1),)
+        for u, v in zip(a, b):
+            np.testing.assert_array_equal(u, v)
+        # another parameter (by differences) and a subclass: the generic f_fx_fp and fp
+        c = prob.f_fx_fp2(X, p, 0, prob.index("c_psi"))
+        np.testing.assert_array_equal(c[3], prob.fp(X, p, prob.index("c_psi")))
+
+    class Shifted(MLGProblem):
+        def f(self, X, p):
+            return super().f(X, p) + 1.0
+
+        def f_fx_fp(self, X, p, i):
+            f, J, fi = super().f_fx_fp(X, p, i)
+            return f + 1.0, J, fi
+
+    sh = Shifted(Parameters(mu=0.0))
+    q = sh.with_values(V=20.0, Fz=4e5)
+    X = np.zeros((3, 7))
+    assert np.array_equal(sh.f_fx_fp2(X, q, 0, 1)[0],
+                          ODEProblem.f_fx_fp2(sh, X, q, 0, 1)[0])
+    assert np.array_equal(sh.f_fx_fp2(X, q, 0, 1)[0],
+                          MLGProblem(Parameters(mu=0.0)).f_fx_fp2(X, q, 0, 1)[0] + 1.0)
+
+
 def test_fold_bordered_against_superlu(points) -> None:
     for pt in (q for q in points if q["kind"] == "LPC"):
         CJ = pt["CJ"]

@@ -308,15 +308,11 @@ class Discretisation:
         """
         mesh = self.mesh
         N, m, n = mesh.ntst, mesh.ncol, self.n
-        Lc, Dc = mesh.basis
         U, T, wref, prow, uc, duc, f, J, fa = self._evaluated(y)
         F = np.empty(N * m * n + n + 1)
         if arranged:
             return F, self._arranged_jacobian(U, T, duc, f, J, fa, uc, wref, prow, F)
-        C = np.empty((N, m * n, (m + 1) * n))
-        Cz = np.empty((N, m * n, 2))
-        collocation_system(Dc, Lc, mesh.h, T, U, duc, f, J, fa, uc, wref, F, C, Cz)
-        return F, CollocationJacobian(C=C, Cz=Cz, phase=prow, n=n, ntst=N, ncol=m)
+        return F, self._block_jacobian(U, T, duc, f, J, fa, uc, wref, prow, F)
 
     def residual_jacobian_reduced(self, y: np.ndarray
                                   ) -> tuple[np.ndarray, "CollocationJacobian | ReducedJacobian"]:
@@ -343,11 +339,23 @@ class Discretisation:
             return F, ReducedJacobian(A, sig, Ec, mesh.h * T, prow, L, N)
         return F, self._arranged_jacobian(U, T, duc, f, J, fa, uc, wref, prow, F)
 
-    def _evaluated(self, y: np.ndarray) -> tuple:
+    def residual_jacobian_fp(self, y: np.ndarray, j: int
+                             ) -> tuple[np.ndarray, "CollocationJacobian", np.ndarray]:
+        """:meth:`residual_jacobian` and the derivative of f along a second parameter j at
+        the collocation points, (N m, n), from the same model call (``f_fx_fp2``: for the
+        gear one kernel call where f_fx_fp and fp would be two)."""
+        mesh = self.mesh
+        N, m, n = mesh.ntst, mesh.ncol, self.n
+        U, T, wref, prow, uc, duc, f, J, fa, fb = self._evaluated(y, j)
+        F = np.empty(N * m * n + n + 1)
+        return F, self._block_jacobian(U, T, duc, f, J, fa, uc, wref, prow, F), fb
+
+    def _evaluated(self, y: np.ndarray, second: int | None = None) -> tuple:
         """What a Jacobian evaluation at y starts from: ``(U, T, wref, prow, uc, duc, f, J,
         fa)`` - the node values (n_nodes, n), the period, the phase data, the values and
         derivatives at the collocation points (N m, n), and the problem's f, f_x and f_p
-        there (one ``f_fx_fp`` call)."""
+        there (one ``f_fx_fp`` call); with ``second``, also the derivative along that
+        parameter (``f_fx_fp2``), last."""
         mesh = self.mesh
         N, m, n = mesh.ntst, mesh.ncol, self.n
         Lc, Dc = mesh.basis
@@ -357,11 +365,29 @@ class Discretisation:
         q = self.params_of(y)
         wref, prow = self._phase_data()
         uc, duc = colloc_interp(U, Lc, Dc, N, m, n)
-        f, J, fa = self.problem.f_fx_fp(uc, q, self.ip)
+        if second is None:
+            f, J, fa = self.problem.f_fx_fp(uc, q, self.ip)
+        else:
+            f, J, fa, fb = self.problem.f_fx_fp2(uc, q, self.ip, second)
         f = np.ascontiguousarray(f, dtype=float).reshape(N * m, n)
         J = np.ascontiguousarray(J, dtype=float).reshape(N * m, n, n)
         fa = np.ascontiguousarray(fa, dtype=float).reshape(N * m, n)
-        return U, T, wref, prow, uc, duc, f, J, fa
+        if second is None:
+            return U, T, wref, prow, uc, duc, f, J, fa
+        return (U, T, wref, prow, uc, duc, f, J, fa,
+                np.ascontiguousarray(fb, dtype=float).reshape(N * m, n))
+
+    def _block_jacobian(self, U, T, duc, f, J, fa, uc, wref, prow,
+                        F) -> "CollocationJacobian":
+        """The residual into F and the Jacobian in blocks C, Cz from :meth:`_evaluated`'s
+        data."""
+        mesh = self.mesh
+        N, m, n = mesh.ntst, mesh.ncol, self.n
+        Lc, Dc = mesh.basis
+        C = np.empty((N, m * n, (m + 1) * n))
+        Cz = np.empty((N, m * n, 2))
+        collocation_system(Dc, Lc, mesh.h, T, U, duc, f, J, fa, uc, wref, F, C, Cz)
+        return CollocationJacobian(C=C, Cz=Cz, phase=prow, n=n, ntst=N, ncol=m)
 
     def _arranged_jacobian(self, U, T, duc, f, J, fa, uc, wref, prow,
                            F) -> "CollocationJacobian":

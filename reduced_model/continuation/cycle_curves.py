@@ -158,12 +158,10 @@ class _TwoParamBlocks:
         d = self.disc
         d.p[self.ib] = y[-1]
         yy = y[:-1]
-        F, CJ = d.residual_jacobian(yy)
+        F, CJ, fb = d.residual_jacobian_fp(yy, self.ib)
         mesh = d.mesh
         N, m, n = mesh.ntst, mesh.ncol, self.n
-        uc = d.colloc_values(d.nodes_of(yy))[0].reshape(N * m, n)
-        fb = self.problem.fp(uc, self.params_of(y), self.ib).reshape(N, m * n)
-        Cb = -(mesh.h * y[-3])[:, None] * fb
+        Cb = -(mesh.h * y[-3])[:, None] * fb.reshape(N, m * n)
         return F, CJ, Cb, np.concatenate([CJ.Cz, Cb[:, :, None]], axis=2)
 
 

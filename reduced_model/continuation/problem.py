@@ -87,6 +87,13 @@ class ODEProblem:
         f, J = self.f_fx(X, p)
         return f, J, self.fp(X, p, i)
 
+    def f_fx_fp2(self, X: np.ndarray, p: np.ndarray, i: int, j: int
+                 ) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+        """:meth:`f_fx_fp` and the derivative along a second parameter j (the curves of two
+        parameters need both); by default :meth:`f_fx_fp` and :meth:`fp`."""
+        f, J, fi = self.f_fx_fp(X, p, i)
+        return f, J, fi, self.fp(X, p, j)
+
     def fp(self, X: np.ndarray, p: np.ndarray, i: int) -> np.ndarray:
         """Derivative of f with respect to parameter i, (N, n) (default: central differences)."""
         h = 1e-6 * max(1.0, abs(float(p[i])))
