@@ -48,12 +48,17 @@ def test_atlas_survives_a_killed_worker(tmp_path) -> None:
             killed = {}
 
             def killer():
-                # kill a worker once one panel of this run is saved, while the other
-                # worker's panels are still running
+                # kill a worker once one panel of this run is saved, while a worker is
+                # running a panel (polled: right after a save both may be between tasks for
+                # a moment, and fast panels leave only a short window)
                 t_end = time.monotonic() + 120
-                while time.monotonic() < t_end and not writes:
+                busy = []
+                while time.monotonic() < t_end:
+                    if writes:
+                        busy = [ws for ws in client.processing().items() if ws[1]]
+                        if busy:
+                            break
                     time.sleep(0.02)
-                busy = [ws for ws in client.processing().items() if ws[1]]
                 addr = busy[0][0] if busy else next(iter(pid_of))
                 killed["running"] = list(busy[0][1]) if busy else []
                 os.kill(pid_of[addr], signal.SIGKILL)
