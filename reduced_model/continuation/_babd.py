@@ -46,6 +46,8 @@ in reverse order with the same factors.
 
 from __future__ import annotations
 
+import functools
+
 import numba
 import numpy as np
 
@@ -53,7 +55,7 @@ __all__ = ["babd_solve", "babd_monodromy", "collocation_blocks", "collocation_sy
            "collocation_system_arranged", "collocation_residual", "arranged_blocks",
            "factor_blocks", "border_factors", "border_factors_flat",
            "colloc_interp", "babd_factor", "babd_factor_solve", "babd_factor_solve_transpose",
-           "babd_factor_monodromy"]
+           "babd_factor_monodromy", "periodic_coupling"]
 
 
 @numba.njit(cache=True)
@@ -1281,6 +1283,16 @@ def babd_condense(C: np.ndarray, n: int):  # pragma: no cover - compiled
     return LU1
 
 
+@functools.lru_cache(maxsize=8)
+def periodic_coupling(n: int) -> tuple[np.ndarray, np.ndarray]:
+    """The boundary coupling of a periodic orbit in the structured solver's form: X_N - X_0
+    (R = I) with no (T, a) columns (read-only, shared)."""
+    R, Pz = np.eye(n), np.zeros((1, n, 2))
+    R.flags.writeable = False
+    Pz.flags.writeable = False
+    return R, Pz
+
+
 class BABDFactors:
     """A factorised structured matrix (see the module docstring): solve, transposed solve
     and monodromy matrix.
@@ -1291,7 +1303,7 @@ class BABDFactors:
     border rows' elimination only - C and Cz are not used (None).
     """
 
-    __slots__ = ("f", "R", "Pz", "n", "N", "m", "nc", "nz", "size")
+    __slots__ = ("f", "R", "Pz", "n", "N", "nc", "nz", "size")
 
     def __init__(self, C: np.ndarray | None, Cz: np.ndarray | None, R: np.ndarray,
                  Pz: np.ndarray, Brd: np.ndarray, Bz: np.ndarray, blocks: tuple | None = None):
@@ -1309,7 +1321,6 @@ class BABDFactors:
             self.N, mn = blocks[0].shape[0], blocks[0].shape[1]
             self.nc, self.nz = blocks[2].shape[0], blocks[2].shape[3]
             self.n = blocks[5].shape[0]
-        self.m = mn // self.n       # (collocation; mn = k + n rows per interval in general)
         if Brd.shape[0] != self.nz or Bz.shape != (self.nz, self.nz):
             raise ValueError("the bordered system must be square: nb = nz border rows")
         self.size = self.nc * (self.N * mn + self.n) + self.nz

@@ -44,7 +44,8 @@ import numba
 import numpy as np
 
 from ._babd import (BABDFactors, _fsolve, babd_factor_monodromy, collocation_residual,
-                    factor_blocks)
+                    factor_blocks, periodic_coupling)
+from .problem import kinematic_pairs
 
 __all__ = ["KinematicLayout", "ReducedJacobian", "reduced_system", "reduce_rhs",
            "expand_solution", "reduce_border"]
@@ -66,8 +67,6 @@ class KinematicLayout:
     alphaL, alphaR, B : arrays (m,), (m,), (m, m + 1)
         The interior interpolation weights w_k = Lc[k, 1:m] against (E Dc_0)_(:m-1),
         (E Dc_m)_(:m-1) and (E Lc)_(:m-1): the coefficients that (*) brings into row k.
-    R, Pz : arrays (n, n), (1, n, 2)
-        The periodic boundary coupling X_N - X_0 in the structured solver's form.
     """
 
     n: int
@@ -84,8 +83,6 @@ class KinematicLayout:
     alphaL: np.ndarray
     alphaR: np.ndarray
     B: np.ndarray
-    R: np.ndarray
-    Pz: np.ndarray
 
     @property
     def k_red(self) -> int:
@@ -103,13 +100,9 @@ class KinematicLayout:
         """The layout for states of dimension n, kinematic ``pairs`` (r, s(r)) and the
         collocation basis (Lc, Dc) of NCOL = m points ((m, m + 1) each)."""
         m = Dc.shape[0]
+        pairs = kinematic_pairs(pairs, n)
         kin = np.array([r for r, _ in pairs], dtype=np.int64)
         rate = np.array([s for _, s in pairs], dtype=np.int64)
-        if (len(set(kin.tolist())) != kin.size or np.any(np.isin(rate, kin))
-                or np.any((kin < 0) | (kin >= n) | (rate < 0) | (rate >= n))
-                or kin.size >= n):
-            raise ValueError(f"kinematic pairs {pairs} must name distinct components r in "
-                             f"0..{n - 1} whose rates s(r) are not themselves kinematic")
         dyn = np.array([c for c in range(n) if c not in set(kin.tolist())], dtype=np.int64)
         nd = dyn.size
         kr = (m - 1) * nd
@@ -123,9 +116,9 @@ class KinematicLayout:
         E = np.vstack([np.linalg.pinv(DI), left[:, -1]])
         a0, am, G = E @ Dc[:, 0], E @ Dc[:, m], E @ Lc
         w = Lc[:, 1:m]
-        return cls(n=n, m=m, Lc=np.ascontiguousarray(Lc, dtype=float), kin=kin, rate=rate, dyn=dyn, colmap=colmap, E=E, a0=a0, am=am,
-                   G=G, alphaL=w @ a0[:m - 1], alphaR=w @ am[:m - 1], B=w @ G[:m - 1],
-                   R=np.eye(n), Pz=np.zeros((1, n, 2)))
+        return cls(n=n, m=m, Lc=np.ascontiguousarray(Lc, dtype=float), kin=kin, rate=rate,
+                   dyn=dyn, colmap=colmap, E=E, a0=a0, am=am, G=G, alphaL=w @ a0[:m - 1],
+                   alphaR=w @ am[:m - 1], B=w @ G[:m - 1])
 
 
 @numba.njit(cache=True)
@@ -370,19 +363,19 @@ def reduce_border(Brd: np.ndarray, Bz: np.ndarray, n: int, m: int, hT: np.ndarra
 
 
 @numba.njit(cache=True)
-def reduced_solve(fac, B: np.ndarray, m: int, sig: np.ndarray, gam: np.ndarray,
-                  hT: np.ndarray, Ec: np.ndarray, kin: np.ndarray, rate: np.ndarray,
-                  dyn: np.ndarray, E: np.ndarray, Lc: np.ndarray, a0: np.ndarray,
-                  am: np.ndarray, G: np.ndarray) -> np.ndarray:  # pragma: no cover
+def reduced_solve(fac, R: np.ndarray, Pz: np.ndarray, B: np.ndarray, m: int,
+                  sig: np.ndarray, gam: np.ndarray, hT: np.ndarray, Ec: np.ndarray,
+                  kin: np.ndarray, rate: np.ndarray, dyn: np.ndarray, E: np.ndarray,
+                  Lc: np.ndarray, a0: np.ndarray, am: np.ndarray,
+                  G: np.ndarray) -> np.ndarray:  # pragma: no cover
     """Solutions (size, P) of the full bordered system for right-hand sides B (size, P), from
-    the factors of the reduced blocks bordered with the rows of :func:`reduce_border`:
-    :func:`reduce_rhs`, the structured solve and
+    the factors ``fac`` (with their coupling R, Pz) of the reduced blocks bordered with the
+    rows of :func:`reduce_border`: :func:`reduce_rhs`, the structured solve and
     :func:`expand_solution` in one call."""
     LU1, piv1, Zs, beta, LU2, piv2, gamma, SN, BmN, LUf, pivf = fac
     n = SN.shape[0]
     Bred, Eb = reduce_rhs(B, n, m, sig, gam, kin, dyn, E, Lc)
-    X = _fsolve(LU1, piv1, Zs, beta, LU2, piv2, gamma, SN, BmN, LUf, pivf, np.eye(n),
-                np.zeros((1, n, Zs.shape[3])), Bred)
+    X = _fsolve(LU1, piv1, Zs, beta, LU2, piv2, gamma, SN, BmN, LUf, pivf, R, Pz, Bred)
     return expand_solution(X, Eb, n, m, hT, Ec, kin, rate, dyn, a0, am, G)
 
 
@@ -431,7 +424,8 @@ class ReducedJacobian:
             red, Bzr, self._gam = reduce_border(Brd, Bz, self.n, self.m, self._hT, self._Ec,
                                                 L.kin, L.rate, L.dyn, L.colmap, L.a0, L.am,
                                                 L.G)
-            self._fac = BABDFactors(None, None, L.R, L.Pz, red, Bzr,
+            R, Pz = periodic_coupling(self.n)
+            self._fac = BABDFactors(None, None, R, Pz, red, Bzr,
                                     blocks=self._factorised_blocks())
             self._brow = brow.copy()
             self._row_of = None
@@ -441,8 +435,9 @@ class ReducedJacobian:
         L = self.layout
         b = np.asarray(rhs, dtype=float)
         B = np.ascontiguousarray(b.reshape(b.shape[0], -1))
-        X = reduced_solve(self._fac.f, B, self.m, self._sig, self._gam, self._hT, self._Ec, L.kin,
-                          L.rate, L.dyn, L.E, L.Lc, L.a0, L.am, L.G)
+        fac = self._fac
+        X = reduced_solve(fac.f, fac.R, fac.Pz, B, self.m, self._sig, self._gam, self._hT,
+                          self._Ec, L.kin, L.rate, L.dyn, L.E, L.Lc, L.a0, L.am, L.G)
         return X[:, 0] if b.ndim == 1 else X
 
     def solve_bordered(self, brow: np.ndarray, rhs: np.ndarray) -> np.ndarray:

@@ -35,7 +35,7 @@ import scipy.sparse as sps
 from ._babd import (BABDFactors, babd_condense, babd_factor_monodromy, babd_monodromy,
                     babd_solve, colloc_interp, collocation_blocks, collocation_residual,
                     collocation_system, collocation_system_arranged, factor_blocks,
-                    piecewise_values, piecewise_values_many)
+                    periodic_coupling, piecewise_values, piecewise_values_many)
 from ._kinematic import KinematicLayout, ReducedJacobian, reduced_system
 from ._mesh import equidistributed_mesh, phase_row
 
@@ -531,16 +531,6 @@ def _onto_mesh(v: np.ndarray, old: CollocationMesh, new: CollocationMesh, n: int
     return np.concatenate([new_U.ravel(), v[-2:]])
 
 
-@lru_cache(maxsize=8)
-def _periodic_coupling(n: int) -> tuple[np.ndarray, np.ndarray]:
-    """The boundary coupling of a periodic orbit in the structured solver's form: X_N - X_0
-    (R = I) with no (T, a) columns (read-only, shared)."""
-    R, Pz = np.eye(n), np.zeros((1, n, 2))
-    R.flags.writeable = False
-    Pz.flags.writeable = False
-    return R, Pz
-
-
 class CollocationJacobian:
     """The Jacobian of the collocation system, kept in blocks, with AUTO-style condensation.
 
@@ -655,7 +645,7 @@ class CollocationJacobian:
             Brd[0, 0] = self.phase.reshape(self.n_nodes, n)
             Brd[1, 0] = brow[:nu].reshape(self.n_nodes, n)
             Bz = np.array([[0.0, 0.0], [brow[nu], brow[nu + 1]]])
-            R, Pz = _periodic_coupling(n)
+            R, Pz = periodic_coupling(n)
             if self._arranged is not None:
                 self._fac = BABDFactors(None, None, R, Pz, Brd, Bz,
                                         blocks=self._factorised_blocks())

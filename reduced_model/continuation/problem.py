@@ -35,7 +35,30 @@ import numpy as np
 
 from .errors import ParameterError
 
-__all__ = ["ODEProblem", "FunctionProblem"]
+__all__ = ["ODEProblem", "FunctionProblem", "kinematic_pairs"]
+
+
+def kinematic_pairs(pairs, n: int) -> tuple[tuple[int, int], ...]:
+    """A declaration of kinematic equations (``ODEProblem.kinematic``) as a tuple of int
+    pairs (r, s), f_r = x_s, checked against the state dimension n.
+
+    Raises
+    ------
+    ValueError
+        Naming the pairs and the rules: r and s different states in 0..n-1, every r once,
+        no s itself kinematic.
+    """
+    try:
+        out = tuple((int(r), int(s)) for r, s in pairs)
+    except (TypeError, ValueError):
+        raise ValueError(f"kinematic must be pairs (r, s) of state indices, got "
+                         f"{pairs!r}") from None
+    rs = [r for r, _ in out]
+    if len(set(rs)) != len(rs) or any(not (0 <= r < n and 0 <= s < n) or s in rs or r == s
+                                      for r, s in out):
+        raise ValueError(f"kinematic pairs {out}: each (r, s) must name two different states "
+                         f"in 0..{n - 1} (f_r = x_s), every r once, no s itself kinematic")
+    return out
 
 
 class ODEProblem:
@@ -90,7 +113,9 @@ class ODEProblem:
     def f_fx_fp2(self, X: np.ndarray, p: np.ndarray, i: int, j: int
                  ) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
         """:meth:`f_fx_fp` and the derivative along a second parameter j (the curves of two
-        parameters need both); by default :meth:`f_fx_fp` and :meth:`fp`."""
+        parameters need both): f (N, n), f_x (N, n, n), df/dp_i and df/dp_j (N, n each), in
+        the units of f per unit of the parameter; by default :meth:`f_fx_fp` and
+        :meth:`fp`."""
         f, J, fi = self.f_fx_fp(X, p, i)
         return f, J, fi, self.fp(X, p, j)
 
@@ -218,18 +243,7 @@ class FunctionProblem(ODEProblem):
                  kinematic: Sequence[tuple[int, int]] = ()) -> None:
         self._f, self._jac, self._vec = f, jac, vectorized
         self.n = int(n)
-        try:
-            self.kinematic = tuple((int(r), int(s)) for r, s in kinematic)
-        except (TypeError, ValueError):
-            raise ValueError(f"kinematic must be pairs (r, s) of state indices, got "
-                             f"{kinematic!r}") from None
-        rs = [r for r, _ in self.kinematic]
-        bad = [(r, s) for r, s in self.kinematic
-               if not (0 <= r < self.n and 0 <= s < self.n) or s in rs or r == s]
-        if bad or len(set(rs)) != len(rs):
-            raise ValueError(f"kinematic pairs {self.kinematic}: each (r, s) must name two "
-                             f"different states in 0..{self.n - 1} (f_r = x_s), every r once, "
-                             f"no s itself kinematic")
+        self.kinematic = kinematic_pairs(kinematic, self.n)
         self.param_names = tuple(param_names)
         self.p0 = np.asarray(p0, dtype=float)
 
