@@ -96,12 +96,12 @@ def run_main(main: Callable[[], None]) -> None:
     """Run a benchmark's main(); Ctrl-C ends it with one line and exit code 130 (its results
     file is written atomically at the end, so nothing of an earlier run is lost).
 
-    main runs inside an :class:`~reduced_model.continuation.interrupt.InterruptScope`: an
+    main runs inside an :class:`~continuation.interrupt.InterruptScope`: an
     interrupt that a continuation absorbed into a partial result stops the next one at once,
     and :func:`write_results` then refuses to write."""
     import sys
 
-    from reduced_model.continuation import interrupt
+    from continuation import interrupt
     try:
         with interrupt.InterruptScope():
             main()
@@ -116,8 +116,8 @@ def run_main(main: Callable[[], None]) -> None:
 def save_reference(path: Path, data: str | bytes) -> None:
     """Write a reference file (test data) atomically; never from an interrupted run (see
     :func:`write_results`)."""
-    from reduced_model.continuation import interrupt
-    from reduced_model.continuation.io import atomic_write_bytes
+    from continuation import interrupt
+    from continuation.io import atomic_write_bytes
 
     interrupt.check()
     path.parent.mkdir(parents=True, exist_ok=True)
@@ -131,7 +131,7 @@ def write_results(name: str, data: dict) -> Path:
     """Write ``benchmarks/results/<name>.json`` atomically and return the path; never from a
     run that was interrupted (under :func:`run_main` a Ctrl-C that the engine turned into a
     partial branch would otherwise be timed and written as a result)."""
-    from reduced_model.continuation import interrupt
+    from continuation import interrupt
 
     interrupt.check()
     path = RESULTS / f"{name}.json"

@@ -11,14 +11,14 @@ import numpy as np
 try:
     from reduced_model.problem import MLGProblem
 except ImportError:  # pragma: no cover - older layout
-    from reduced_model.continuation import MLGProblem
+    from continuation import MLGProblem
 
 try:
-    from reduced_model.continuation import continuation as _continuation
+    from continuation import continuation as _continuation
 except ImportError:  # pragma: no cover - older API
     _continuation = None
 
-from reduced_model.continuation.equilibria import locate_hopf
+from continuation.equilibria import locate_hopf
 
 __all__ = ["MLGProblem", "equilibria", "hopf_near", "cycles_from_hopf", "special_points",
            "settings"]
@@ -27,9 +27,9 @@ __all__ = ["MLGProblem", "equilibria", "hopf_near", "cycles_from_hopf", "special
 def settings(**kw):
     """ContinuationSettings of the engine (cycle mesh ``ntst``/``ncol`` included)."""
     if _continuation is not None:
-        from reduced_model.continuation import ContinuationSettings
+        from continuation import ContinuationSettings
         return ContinuationSettings(**kw)
-    from reduced_model.continuation.palc import ContinuationSettings  # pragma: no cover
+    from continuation.palc import ContinuationSettings  # pragma: no cover
     kw = {k: v for k, v in kw.items() if k not in ("ntst", "ncol")}
     return ContinuationSettings(**kw)
 
@@ -40,7 +40,7 @@ def equilibria(prob, x0: np.ndarray, p: np.ndarray, param: str, labels: bool = T
     if _continuation is not None:
         return _continuation(prob, np.asarray(x0, float), p, param, settings=settings(**kw),
                              labels=labels)
-    from reduced_model.continuation import continue_equilibria  # pragma: no cover
+    from continuation import continue_equilibria  # pragma: no cover
     return continue_equilibria(prob, x0, p, param, settings=settings(**kw))
 
 
@@ -54,7 +54,7 @@ def cycles_from_hopf(prob, h, p: np.ndarray, param: str, *, ntst: int = 40, ncol
     """The cycle branch born at the Hopf point ``h``."""
     if _continuation is not None:
         return _continuation(h, settings=settings(ntst=ntst, ncol=ncol, **kw), problem=prob)
-    from reduced_model.continuation.cycles import (CycleSettings,  # pragma: no cover
+    from continuation.cycles import (CycleSettings,  # pragma: no cover
                                                    continue_cycles_from_hopf)
     return continue_cycles_from_hopf(prob, h, p, param, settings=settings(**kw),
                                      cycle_settings=CycleSettings(ntst=ntst, ncol=ncol))

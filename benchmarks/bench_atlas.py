@@ -91,8 +91,8 @@ def run(name: str, n_slices: int, keep: str | None = None) -> dict:
                 import shutil
                 shutil.rmtree(tmp)
         if name in ("pool", "pool_sparse"):
-            import reduced_model.continuation.cycle_curves as cc
-            import reduced_model.continuation.verb as verb
+            import continuation.cycle_curves as cc
+            import continuation.verb as verb
             original = cc.cycle_curve
             if name == "pool_sparse":
                 from curve_sparse_reference import sparse_cycle_curve

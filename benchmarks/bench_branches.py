@@ -56,10 +56,10 @@ sys.path.insert(0, str(Path(__file__).resolve().parent))
 from _common import CallTimer, run_main, write_results  # noqa: E402
 from _engine import MLGProblem, cycles_from_hopf, hopf_near, settings, special_points  # noqa: E402
 
-import reduced_model.continuation._babd as babd  # noqa: E402
-import reduced_model.continuation._kinematic as kin  # noqa: E402
-import reduced_model.continuation.collocation as col  # noqa: E402
-import reduced_model.continuation.cycles as cycles  # noqa: E402
+import continuation._babd as babd  # noqa: E402
+import continuation._kinematic as kin  # noqa: E402
+import continuation.collocation as col  # noqa: E402
+import continuation.cycles as cycles  # noqa: E402
 from reduced_model import Parameters  # noqa: E402
 
 V_MIN, V_MAX, DS, DS_MAX = 0.05, 350.0, 0.05, 3.0
@@ -154,7 +154,7 @@ def fig9b_jobs():
 
 def fig13_jobs():
     from reduced_model import simulate
-    from reduced_model.continuation import OrbitGuess, continuation
+    from continuation import OrbitGuess, continuation
     from _engine import equilibria
 
     prob = MLGProblem(Parameters(mu=24.0))

@@ -32,9 +32,9 @@ from _engine import MLGProblem  # noqa: E402
 from curve_sparse_reference import sparse_cycle_curve  # noqa: E402
 
 from reduced_model import Parameters  # noqa: E402
-from reduced_model.continuation import ContinuationSettings, Window  # noqa: E402
-from reduced_model.continuation.cycle_curves import cycle_curve  # noqa: E402
-from reduced_model.continuation.points import CyclePoint  # noqa: E402
+from continuation import ContinuationSettings, Window  # noqa: E402
+from continuation.cycle_curves import cycle_curve  # noqa: E402
+from continuation.points import CyclePoint  # noqa: E402
 
 DATA = Path(__file__).resolve().parents[1] / "tests" / "data" / "curve_points.npz"
 WINDOW = Window(0.05, 350.0, 0.0, 1e6)
@@ -58,7 +58,7 @@ def start_points():
 
 def count_solves(fn):
     import scipy.sparse.linalg as spla
-    from reduced_model.continuation import _babd
+    from continuation import _babd
 
     n = {"splu": 0, "babd_factor": 0}
     orig_splu, orig_f = spla.splu, _babd.BABDFactors.__init__

@@ -27,7 +27,7 @@ from _common import run_main, write_results  # noqa: E402
 from _engine import MLGProblem, cycles_from_hopf, hopf_near  # noqa: E402
 
 from reduced_model import Parameters  # noqa: E402
-from reduced_model.continuation.collocation import (CollocationJacobian,  # noqa: E402
+from continuation.collocation import (CollocationJacobian,  # noqa: E402
                                                      CollocationMesh, Discretisation)
 
 KW = dict(ds=0.05, ds_max=3.0, p_min=0.05, p_max=350.0, max_steps=800)

@@ -24,7 +24,7 @@ from pathlib import Path
 import numpy as np
 
 from reduced_model import MLGSystem, Parameters
-from reduced_model.continuation import ContinuationSettings, continuation
+from continuation import ContinuationSettings, continuation
 from reduced_model.linear import _mode_families_reference
 from reduced_model.parameters import operating_envelope
 from reduced_model.problem import MLGProblem

@@ -48,10 +48,10 @@ sys.path.insert(0, str(Path(__file__).resolve().parent))
 from _common import CallTimer, run_main, write_results  # noqa: E402
 from _engine import MLGProblem, equilibria as eq_branch  # noqa: E402
 
-import reduced_model.continuation.equilibria as equilibria  # noqa: E402
-import reduced_model.continuation.palc as palc  # noqa: E402
-from reduced_model.continuation._lapack import eigenvalues, eigvals_work  # noqa: E402
-from reduced_model.continuation._qr_eigenvalues import qr_eigenvalues  # noqa: E402
+import continuation.equilibria as equilibria  # noqa: E402
+import continuation.palc as palc  # noqa: E402
+from continuation._lapack import eigenvalues, eigvals_work  # noqa: E402
+from continuation._qr_eigenvalues import qr_eigenvalues  # noqa: E402
 from reduced_model import Parameters  # noqa: E402
 
 CASES = {"fig9b": (0.0, 4e5), "fig13": (24.0, 5e5)}

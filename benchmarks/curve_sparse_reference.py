@@ -1,5 +1,5 @@
 """The fold/torus/PD curves of cycles as the engine computed them before issue 11 moved them
-onto the structured solvers: ``reduced_model/continuation/cycle_curves.py`` at commit 4a41498
+onto the structured solvers: ``continuation/cycle_curves.py`` at commit 4a41498
 (sparse matrices, SuperLU, complex arithmetic for TR), kept here unchanged but for the
 imports and the name (``sparse_cycle_curve``) as the baseline of ``bench_curves.py`` and
 ``bench_atlas.py --runs pool_sparse``. Not used by the project.
@@ -15,14 +15,14 @@ import numpy as np
 import scipy.sparse as sps
 import scipy.sparse.linalg as spla
 
-from reduced_model.continuation.collocation import CollocationMesh, Discretisation
-from reduced_model.continuation.errors import ConvergenceError, ParameterError
-from reduced_model.continuation.palc import PALCProblem, palc, point_counter
-from reduced_model.continuation.points import CyclePoint
-from reduced_model.continuation.problem import ODEProblem
-from reduced_model.continuation.settings import ContinuationSettings, Status
+from continuation.collocation import CollocationMesh, Discretisation
+from continuation.errors import ConvergenceError, ParameterError
+from continuation.palc import PALCProblem, palc, point_counter
+from continuation.points import CyclePoint
+from continuation.problem import ODEProblem
+from continuation.settings import ContinuationSettings, Status
 
-from reduced_model.continuation.cycle_curves import CURVE_KINDS, CycleCurve  # noqa: E402
+from continuation.cycle_curves import CURVE_KINDS, CycleCurve  # noqa: E402
 
 __all__ = ["sparse_cycle_curve"]
 
@@ -177,7 +177,7 @@ def sparse_cycle_curve(point: CyclePoint, params: tuple[str, str], *,
                 problem: ODEProblem | None = None) -> CycleCurve:
     """Follow the fold (LPC), torus (TR) or period-doubling (PD) curve through the orbit of
     ``point`` in ``params = (a, b)``, in one direction (the worker of
-    :func:`~reduced_model.continuation.continuation` for ``continuation(cycle_point, (a,
+    :func:`~continuation.continuation` for ``continuation(cycle_point, (a,
     b))``).
 
     The kind of curve is the point's type. The start orbit is re-discretised on

@@ -1,5 +1,5 @@
 """Write tests/data/curve_points.npz: critical orbits of the gear at which the structured
-solvers of fold and torus curves (reduced_model/continuation/_babd_curves.py) are checked
+solvers of fold and torus curves (continuation/_babd_curves.py) are checked
 against sparse LU (tests/test_performance_numerics.py).
 
 * mu = 0, Fz = 4e5 N (Fig. 9b): the torus points near V = 20.05 (delta branch) and 205.69 (psi

@@ -10,7 +10,7 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from reduced_model import Parameters, SimulationResult, simulate
-from reduced_model.continuation import (
+from continuation import (
     ContinuationSettings,
     OrbitGuess,
     continuation,

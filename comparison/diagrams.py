@@ -31,7 +31,7 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from reduced_model import Parameters
-from reduced_model.continuation import Window
+from continuation import Window
 from reduced_model.errors import ConvergenceError, ParameterError
 from reduced_model.io import load_json, save_json
 from reduced_model.problem import MLGProblem
@@ -414,7 +414,7 @@ def curve_outcome(model: str, spec: CurveSpec, *, max_steps: int = 2000,
     Hopf points of ``spec.check_fz`` against them."""
     from multibody.bifurcation import codim2_points, hopf_curves, hopf_points
     from reduced_model.bifurcation import hopf_points as reduced_hopf_points
-    from reduced_model.continuation.equilibria import locate_hopf
+    from continuation.equilibria import locate_hopf
 
     t0 = time.perf_counter()
     mu, window = spec.mu, spec.window

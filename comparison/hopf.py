@@ -12,7 +12,7 @@ from scipy.optimize import linear_sum_assignment
 
 from reduced_model import Parameters, linear_analysis
 from reduced_model.bifurcation import hopf_points
-from reduced_model.continuation import HopfPoint
+from continuation import HopfPoint
 
 from .configs import Configuration, paper_parameters, reference_parameters
 from .metrics import PAPER_MODEL, Metric

@@ -5,7 +5,7 @@ by half the oscillator's phase, so its orbit doubles its period where k^2 r^2 = 
 """
 import numpy as np
 
-from reduced_model.continuation import (ContinuationSettings, FunctionProblem, Window,
+from continuation import (ContinuationSettings, FunctionProblem, Window,
                                         continuation)
 
 

@@ -25,7 +25,7 @@ from collections.abc import Callable, Iterator, Sequence
 from pathlib import Path
 from typing import Any, NoReturn
 
-from reduced_model.continuation import interrupt
+from continuation import interrupt
 from reduced_model.errors import ConvergenceError, ParameterError
 from reduced_model.io import atomic_write_text, to_jsonable
 from reduced_model.parameters import (OPERATING_ENVELOPE, V_MIN_DEFAULT, Parameters,

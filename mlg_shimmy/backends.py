@@ -7,7 +7,7 @@ A back-end provides
   :class:`reduced_model.SimulationResult`;
 * ``hopf(params, Fz, v_min, v_max, progress)`` -> :class:`reduced_model.bifurcation.HopfScan`
   (straight rolling in V and its Hopf points, the engine's
-  :class:`~reduced_model.continuation.HopfPoint` for both models);
+  :class:`~continuation.HopfPoint` for both models);
 * ``branch(params, Fz, v_min, v_max, ...)`` -> :class:`reduced_model.bifurcation.
   BifurcationDiagram` (all periodic-orbit branches in V);
 * ``diagram(params, ...)`` -> :class:`reduced_model.diagram2d.Diagram2D` (the multibody model

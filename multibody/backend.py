@@ -17,8 +17,8 @@ from collections.abc import Mapping, Sequence
 from typing import TYPE_CHECKING, Any
 
 from reduced_model.bifurcation import BifurcationDiagram, HopfScan
-from reduced_model.continuation import HopfCurve, Window
-from reduced_model.continuation.settings import worst_status
+from continuation import HopfCurve, Window
+from continuation.settings import worst_status
 from reduced_model.errors import ParameterError
 from reduced_model.parameters import V_MIN_DEFAULT, Parameters, validate_operating_point
 from reduced_model.timeseries import Impulse, SimulationResult
@@ -101,7 +101,7 @@ class MultibodyBackend:
              v_max: float = 350.0, progress: bool = False) -> HopfScan:
         """Straight rolling in V at fixed Fz [N] over [v_min, v_max] [m/s] and its Hopf
         points: a :class:`reduced_model.bifurcation.HopfScan` whose ``hopf`` are the engine's
-        :class:`~reduced_model.continuation.HopfPoint` (V in ``param``, ``freq_hz``,
+        :class:`~continuation.HopfPoint` (V in ``param``, ``freq_hz``,
         ``lyapunov``, ``dominant_dof``, ``mode_family``), in order of V."""
         from .bifurcation import hopf_points
 

@@ -8,7 +8,7 @@ model's and differences between the models are differences of the models:
 
 * :func:`hopf_points` - straight rolling continued in V, every Hopf point located (first
   Lyapunov coefficient, dominant DoF, mode family): a :class:`reduced_model.bifurcation.
-  HopfScan` of :class:`~reduced_model.continuation.HopfPoint` objects;
+  HopfScan` of :class:`~continuation.HopfPoint` objects;
 * :func:`bifurcation_diagram` - every periodic-orbit branch in V (from each Hopf point, and
   from orbits found by multibody simulation: isolas), with Floquet multipliers and their LPC,
   TR and PD points: a :class:`reduced_model.bifurcation.BifurcationDiagram`;
@@ -22,7 +22,7 @@ from collections.abc import Sequence
 
 from reduced_model import bifurcation as _reduced
 from reduced_model.bifurcation import DEFAULT_ISOLA_STARTS, BifurcationDiagram, HopfScan
-from reduced_model.continuation import ContinuationSettings, HopfCurve, HopfPoint, Window
+from continuation import ContinuationSettings, HopfCurve, HopfPoint, Window
 from reduced_model.diagram2d import hopf_curves as _hopf_curves
 from reduced_model.diagram2d import merge_codim2
 from reduced_model.errors import ParameterError

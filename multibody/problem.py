@@ -1,7 +1,7 @@
 """The Exudyn gear as a problem of the continuation engine.
 
 :class:`MultibodyProblem` puts the assembled multibody system of :mod:`multibody.build`
-behind the engine's :class:`~reduced_model.continuation.problem.ODEProblem` interface, in the
+behind the engine's :class:`~continuation.problem.ODEProblem` interface, in the
 reduced model's coordinates and with the reduced model's parameter vector, so that every
 analysis the engine runs on :class:`reduced_model.problem.MLGProblem` (straight rolling, Hopf
 points with first Lyapunov coefficients, periodic orbits with Floquet multipliers, Hopf, fold
@@ -30,7 +30,7 @@ import math
 
 import numpy as np
 
-from reduced_model.continuation.problem import ODEProblem
+from continuation.problem import ODEProblem
 from reduced_model.dof import dominant_dof_of_mode, dominant_dof_of_orbit
 from reduced_model.errors import ConvergenceError, ParameterError
 from reduced_model.geometry import Geometry
@@ -79,6 +79,9 @@ class MultibodyProblem(ODEProblem):
     ParameterError
         For an unknown configuration.
     """
+
+    #: time in seconds: periods [s], frequencies [Hz]
+    time_unit = "s"
 
     def __init__(self, params: Parameters | None = None, *, mass: str = "matched",
                  gyroscopic: bool = False, aligning: str = "torsional", V: float = 40.0,

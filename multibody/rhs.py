@@ -44,7 +44,7 @@ import math
 import numpy as np
 from numba import njit
 
-from reduced_model.continuation.interrupt import is_interrupt
+from continuation.interrupt import is_interrupt
 
 from .build import N_JOINTS, GearModel
 

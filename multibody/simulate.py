@@ -26,7 +26,7 @@ from collections.abc import Mapping, Sequence
 
 import numpy as np
 
-from reduced_model.continuation import interrupt
+from continuation import interrupt
 from reduced_model.errors import ConvergenceError, ParameterError
 from reduced_model.simulate import initial_state
 from reduced_model.timeseries import Impulse, SimulationResult, SimulationStats, impulse_pieces

@@ -25,7 +25,7 @@ import numba
 import numpy as np
 
 from ._assignment import solve_assignment
-from .continuation._lapack import eig_work, eigenpairs, solve_work
+from continuation.kernels import eig_work, eigenpairs, solve_work
 from .equations import N_STATE
 from .equilibrium import NO_CONVERGENCE, OK, SINGULAR, straight_rolling_newton
 from .kernel_layout import IDX_FZ

@@ -12,7 +12,7 @@ file, so a cluster needs no shared file system). A rerun loads the panels that e
 computes only the others, so an interrupted atlas loses nothing that was finished:
 
 * a panel file that cannot be read (truncated, foreign, damaged, a newer format: the load
-  raises :class:`~reduced_model.continuation.io.ResultFileError`, a ``ValueError``, or an
+  raises :class:`~continuation.io.ResultFileError`, a ``ValueError``, or an
   ``OSError``) is computed again, with an :class:`AtlasWarning` naming the file and the fault;
 * a panel saved with status ``interrupted`` (stopped by the user) is computed again; panels
   that ran to their end with another status (``failed``, ``max_steps``) are results and are
@@ -36,8 +36,8 @@ from collections.abc import Callable, Sequence
 from concurrent.futures import ProcessPoolExecutor, as_completed
 from pathlib import Path
 
-from .continuation.io import atomic_write_bytes
-from .continuation.settings import Status
+from continuation.io import atomic_write_bytes
+from continuation.settings import Status
 from .diagram2d import Diagram2D, two_parameter_diagram
 from .errors import ParameterError
 from .parameters import Parameters

@@ -9,7 +9,7 @@
   the simulated orbit (the psi-shimmy loop of Fig. 13 is reached no other way). The steps are
   those of :func:`reduced_model.discovery.periodic_branches`.
 
-Both return results with a ``status`` (:class:`~reduced_model.continuation.Status`): only a
+Both return results with a ``status`` (:class:`~continuation.Status`): only a
 ``completed`` result may feed a verdict.
 """
 
@@ -21,11 +21,11 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from .continuation import (ContinuationSettings, CycleBranch, EquilibriumBranch, HopfPoint,
+from continuation import (ContinuationSettings, CycleBranch, EquilibriumBranch, HopfPoint,
                            Status, continuation)
-from .continuation.branch import stacked_columns, to_frame, write_csv
-from .continuation.checks import as_real
-from .continuation.settings import worst_status
+from continuation.branch import stacked_columns, to_frame, write_csv
+from continuation.checks import as_real
+from continuation.settings import worst_status
 from .discovery import OrbitSearch, periodic_branches
 from .errors import ParameterError
 from .io import load_dataclass, save_dataclass, to_jsonable

@@ -27,12 +27,12 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from .bifurcation import BifurcationDiagram, bifurcation_diagram
-from .continuation import (Codim2Point, ContinuationSettings, CycleCurve, HopfCurve,
+from continuation import (Codim2Point, ContinuationSettings, CycleCurve, HopfCurve,
                            HopfPoint, OrbitGuess, Status, Window, concatenate, continuation)
-from .continuation.branch import stacked_columns, to_frame, write_csv
-from .continuation.collocation import CollocationMesh
-from .continuation import interrupt
-from .continuation.settings import worst_status
+from continuation.branch import stacked_columns, to_frame, write_csv
+from continuation.collocation import CollocationMesh
+from continuation import interrupt
+from continuation.settings import worst_status
 from .errors import ConvergenceError, ParameterError
 from .io import load_dataclass, save_dataclass, to_jsonable
 from .parameters import V_MIN_DEFAULT, Parameters

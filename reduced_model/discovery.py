@@ -34,11 +34,11 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from .continuation import (ContinuationSettings, CycleBranch, HopfPoint, OrbitGuess, Status,
+from continuation import (ContinuationSettings, CycleBranch, HopfPoint, OrbitGuess, Status,
                            concatenate, continuation)
-from .continuation import interrupt
-from .continuation.interrupt import is_interrupt
-from .continuation.settings import worst_status
+from continuation import interrupt
+from continuation.interrupt import is_interrupt
+from continuation.settings import worst_status
 from .errors import ConvergenceError, ParameterError
 
 __all__ = ["ORBIT_PERIOD_TOL", "ORBIT_PSI_TOL", "HOPF_REACHED_TOL", "OrbitSearch",

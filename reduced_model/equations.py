@@ -19,13 +19,15 @@ Units: angles [rad], rates [rad/s], lambda [m], V [m/s], Fz [N], time [s].
 from __future__ import annotations
 
 from dataclasses import dataclass, field
+from pathlib import Path
 
 import numba
 import numpy as np
 
+import continuation
+from continuation.kernels import bordered_solve, chord_rhs, chord_update
+
 from . import _kernels
-from .continuation._equilibrium_kernels import bordered_solve
-from .continuation._newton_kernels import chord_rhs, chord_update
 from .errors import ParameterError
 from .geometry import Geometry
 from .kernel_layout import IDX_FZ, IDX_MEXT, IDX_V, kernel_vector
@@ -40,6 +42,8 @@ STATE_NAMES = ("psi", "delta", "beta", "psi_rate", "delta_rate", "beta_rate", "l
 N_STATE = 7
 
 #: Modules whose numba-cached functions call the generated kernels (compiled in).
+_ENGINE_DIR = Path(continuation.__file__).resolve().parent
+
 _KERNEL_CALLERS = ("_kernels", "equations", "integrators", "_modefollow", "equilibrium",
                    "_equilibrium_kernels", "_kinematic")
 
@@ -52,6 +56,16 @@ _KERNEL_CALLERS = ("_kernels", "equations", "integrators", "_modefollow", "equil
 _COMPILED_IN = ("_kernels.py", "continuation/_lapack.py", "_assignment.py", "equilibrium.py",
                 "continuation/_qr_eigenvalues.py", "continuation/_equilibrium_kernels.py",
                 "continuation/_newton_kernels.py", "continuation/_babd.py")
+
+
+def _compiled_in_path(name: str) -> "Path":
+    """The file of an entry of ``_COMPILED_IN``: ``continuation/...`` in the engine's package,
+    every other name in this package."""
+    from pathlib import Path
+
+    if name.startswith("continuation/"):
+        return _ENGINE_DIR / name.removeprefix("continuation/")
+    return Path(__file__).resolve().parent / name
 
 
 def _drop_stale_kernel_caches() -> None:
@@ -69,9 +83,9 @@ def _drop_stale_kernel_caches() -> None:
     from pathlib import Path
 
     here = Path(__file__).resolve().parent
-    stamp = hashlib.sha1(b"".join((here / name).read_bytes()
+    stamp = hashlib.sha1(b"".join(_compiled_in_path(name).read_bytes()
                                   for name in _COMPILED_IN)).hexdigest()
-    dirs = [here / "__pycache__", here / "continuation" / "__pycache__"]
+    dirs = [here / "__pycache__", _ENGINE_DIR / "__pycache__"]
     if numba.config.CACHE_DIR:
         dirs.append(Path(numba.config.CACHE_DIR))
     for d in dirs:

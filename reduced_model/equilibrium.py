@@ -13,7 +13,7 @@ from dataclasses import dataclass
 import numba
 import numpy as np
 
-from .continuation._lapack import solve, solve_work
+from continuation.kernels import solve, solve_work
 from .equations import MLGSystem, rhs_jac_kernel
 from .errors import ConvergenceError
 from .io import load_json, save_json, to_jsonable
@@ -146,7 +146,7 @@ def straight_rolling_newton(x: np.ndarray, k: np.ndarray, tol: float, max_iter: 
     """Newton's method for straight rolling from x (updated in place), kernel vector k: steps
     damped so that no angle moves by more than 0.3 rad; converged when the step is below
     tol (1 + max |x|) undamped. ``ws`` = (f, J, df/d(V, Fz), step, LU work of
-    :func:`reduced_model.continuation._lapack.solve_work`).
+    :func:`continuation.kernels.solve_work`).
 
     Returns
     -------

@@ -1,13 +1,13 @@
 """Exception types of the project. Every error names the quantity at fault.
 
 :class:`ParameterError` and :class:`ConvergenceError` are the continuation engine's own
-(:mod:`reduced_model.continuation.errors`), so that an error raised inside the engine and one
+(:mod:`continuation.errors`), so that an error raised inside the engine and one
 raised by the gear are the same type.
 """
 
 from __future__ import annotations
 
-from .continuation.errors import ConvergenceError, ParameterError
+from continuation.errors import ConvergenceError, ParameterError
 
 __all__ = ["ParameterError", "ConvergenceError", "ModelError"]
 

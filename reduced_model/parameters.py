@@ -20,7 +20,7 @@ from dataclasses import dataclass, fields
 from pathlib import Path
 from typing import Any
 
-from .continuation.checks import as_real
+from continuation.checks import as_real
 from .errors import ParameterError
 from .io import atomic_write_text
 
@@ -74,7 +74,7 @@ def _check_range(name: str, value: Any, lo: float | None, hi: float | None,
     """``float(value)`` if it is a real number in the range, else :class:`ParameterError`.
 
     Real numbers are Python and numpy ints and floats; bool and strings are refused with the
-    message of :func:`reduced_model.continuation.checks.as_real`.
+    message of :func:`continuation.checks.as_real`.
     """
     v = as_real(value, f"{owner}{name}", f"{_fmt_range(lo, hi, lo_open, hi_open)} {unit}",
                 finite=False)

@@ -1,7 +1,7 @@
 """The reduced landing-gear model as a problem of the continuation engine.
 
 :class:`MLGProblem` puts the compiled kernels of :mod:`reduced_model.equations` behind the
-engine's :class:`~reduced_model.continuation.problem.ODEProblem` interface: the parameter
+engine's :class:`~continuation.problem.ODEProblem` interface: the parameter
 vector is ``(V, Fz, <every numeric Parameters field>)``, derivatives in V and Fz are exact,
 and the optional hooks label orbits and modes by the paper's degrees of freedom (psi, delta,
 beta).
@@ -17,7 +17,7 @@ from typing import Protocol, runtime_checkable
 
 import numpy as np
 
-from .continuation.problem import ODEProblem
+from continuation.problem import ODEProblem
 from .equations import (MLGSystem, augmented_newton_update, hopf_jacobians_kernel,
                         rhs_jac_augmented_kernel, rhs_jac_many_kernel,
                         rhs_many_kernel)
@@ -114,7 +114,7 @@ class _EquilibriumEvaluator:
         bordered system [DF; t^T] dy = (-f, ds - (w t) . (y - y_prev)) solved, y += dy in
         place), the arithmetic of palc's loop over ``__call__`` and the bordered solve, with
         unit weights w. Returns ``(DF, upd, rel, finite)`` (see
-        :class:`reduced_model.continuation.palc.PALCProblem`); raises ParameterError where
+        :class:`continuation.palc.PALCProblem`); raises ParameterError where
         y[-1] is outside its range, numpy.linalg.LinAlgError for a singular bordered matrix."""
         self._problem._check_operating_value(self._p, self._i, float(y[-1]))
         out = np.empty(7)
@@ -143,6 +143,9 @@ class MLGProblem(ODEProblem):
     V, Fz : float
         Default operating point [m/s], [N].
     """
+
+    #: time in seconds: periods [s], frequencies [Hz]
+    time_unit = "s"
 
     def __init__(self, params: Parameters | None = None, V: float = 40.0, Fz: float = 2e5):
         self.params = params or Parameters()

@@ -8,7 +8,7 @@ instead (implicit ones get the exact Jacobian).
 
 Long runs are integrated in chunks of simulated time with a progress bar; Ctrl-C returns
 what was computed so far (``status == 'interrupted'``), also when the interrupt lands inside
-the compiled integrator (see :mod:`reduced_model.continuation.interrupt`). Before anything is
+the compiled integrator (see :mod:`continuation.interrupt`). Before anything is
 allocated the memory of the samples is estimated (:func:`memory_estimate`) and a run above
 ``memory_limit`` is refused.
 """
@@ -21,8 +21,8 @@ from collections.abc import Iterable, Mapping, Sequence
 
 import numpy as np
 
-from .continuation import interrupt
-from .continuation.checks import as_int, as_real
+from continuation import interrupt
+from continuation.checks import as_int, as_real
 from .equations import MLGSystem, rhs_jac_kernel, rhs_kernel
 from .equilibrium import straight_rolling
 from .errors import ConvergenceError, ParameterError

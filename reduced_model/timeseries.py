@@ -17,8 +17,8 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from .continuation.checks import as_real
-from .continuation.settings import Status
+from continuation.checks import as_real
+from continuation.settings import Status
 from .errors import ParameterError
 from .geometry import Geometry
 from .io import load_dataclass, save_dataclass, to_jsonable

@@ -27,7 +27,7 @@ from comparison.linear import compare_linear
 from comparison.metrics import PAPER_MODEL
 from multibody import MultibodyBackend
 from reduced_model import Parameters
-from reduced_model.continuation import Window
+from continuation import Window
 
 LAGRANGIAN = "equations" in [f.name for f in dataclasses.fields(Parameters)]
 pytestmark = pytest.mark.skipif(
@@ -167,7 +167,7 @@ def test_fig13_tristable_ends_multibody_equals_lagrangian() -> None:
     from multibody import MultibodyProblem
     from reduced_model import simulate
     from reduced_model.bifurcation import hopf_points
-    from reduced_model.continuation import ContinuationSettings, OrbitGuess, continuation
+    from continuation import ContinuationSettings, OrbitGuess, continuation
     from reduced_model.problem import MLGProblem
 
     lag = MLGProblem(Parameters(mu=24.0, equations="lagrangian"))

@@ -12,7 +12,7 @@ from scipy.integrate import solve_ivp
 
 from reduced_model import Parameters, linear_analysis, simulate
 from reduced_model.bifurcation import BifurcationDiagram, bifurcation_diagram, hopf_points
-from reduced_model.continuation import (ContinuationSettings, CycleBranch, FunctionProblem,
+from continuation import (ContinuationSettings, CycleBranch, FunctionProblem,
                                         continuation, orbit_guess_from_samples)
 from reduced_model.problem import MLGProblem
 

@@ -14,6 +14,7 @@ from __future__ import annotations
 
 import ast
 import math
+import re
 import shutil
 import subprocess
 import sys
@@ -22,13 +23,13 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from reduced_model.continuation import (ContinuationSettings, CycleBranch, CyclePoint,
+from continuation import (ContinuationSettings, CycleBranch, CyclePoint,
                                         EquilibriumBranch, EquilibriumPoint, FunctionProblem,
                                         HopfPoint,
                                         ParameterError, Status, Window, concatenate,
                                         continuation)
 
-ENGINE = Path(__file__).resolve().parents[1] / "reduced_model" / "continuation"
+ENGINE = Path(__file__).resolve().parents[1] / "continuation"
 
 
 # ----------------------------------------------------------------------------- problems
@@ -266,7 +267,7 @@ def test_edge_of_the_domain_ends_a_branch_not_a_failure() -> None:
 def test_loading_checks_the_branch(tmp_path) -> None:
     import dataclasses
 
-    from reduced_model.continuation.io import ResultFileError, save_dataclass
+    from continuation.io import ResultFileError, save_dataclass
     prob = FunctionProblem(bautin, 2, ("mu", "beta"), [-0.5, 1.0])
     eq, _ = _hopf(prob, np.zeros(2), -0.5, 0.5, "mu")
     save_dataclass(dataclasses.replace(eq, x=eq.x[:-2]), tmp_path / "short.npz")
@@ -277,6 +278,42 @@ def test_loading_checks_the_branch(tmp_path) -> None:
         EquilibriumBranch.load(tmp_path / "nan.npz")
 
 
+_PROJECT = ("reduced_model", "multibody", "comparison", "mlg_shimmy")
+
+
+def test_engine_source_has_no_gear_words() -> None:
+    # the engine knows nothing of gears: units, parameter names and observables come from
+    # the problem (a word here would be a unit or a name the engine assumed)
+    words = re.compile(r"shimmy|\btyres?\b|\btires?\b|\bFz\b|m/s|\[s\]|\bseconds\b|"
+                       r"\bgears?\b|landing|\bMLG\b|\bpsi\b|side-stay|rad/s|\[Hz\]", re.I)
+    found = [f"{f.name}:{i}: {line.strip()}" for f in sorted(ENGINE.glob("*.py"))
+             for i, line in enumerate(f.read_text().splitlines(), 1) if words.search(line)]
+    assert not found, "\n".join(found)
+
+
+def test_nothing_outside_the_engine_imports_its_private_parts() -> None:
+    # the engine's surface is its __init__ and its public modules; a private module or name
+    # (underscored) is the engine's own business (tests and benchmarks of the internals
+    # excepted)
+    root = ENGINE.parent
+    bad = []
+    for pkg in _PROJECT:
+        for f in (root / pkg).rglob("*.py"):
+            for node in ast.walk(ast.parse(f.read_text())):
+                if isinstance(node, ast.ImportFrom) and node.level == 0 and (
+                        node.module or "").split(".")[0] == "continuation":
+                    parts = node.module.split(".")[1:] + [a.name for a in node.names]
+                    if any(x.startswith("_") and x != "__all__" for x in parts):
+                        bad.append(f"{f.relative_to(root)}: from {node.module} import "
+                                   f"{', '.join(a.name for a in node.names)}")
+                elif isinstance(node, ast.Import):
+                    for a in node.names:
+                        if a.name.split(".")[0] == "continuation" and any(
+                                x.startswith("_") for x in a.name.split(".")[1:]):
+                            bad.append(f"{f.relative_to(root)}: import {a.name}")
+    assert not bad, "\n".join(bad)
+
+
 def test_engine_stands_alone(tmp_path) -> None:
     # nothing in the engine imports the gear ...
     for f in ENGINE.glob("*.py"):
@@ -284,9 +321,9 @@ def test_engine_stands_alone(tmp_path) -> None:
         for node in ast.walk(tree):
             if isinstance(node, ast.ImportFrom):
                 assert node.level <= 1, f"{f.name} imports from outside the engine"
-                assert not (node.module or "").startswith("reduced_model"), f.name
+                assert not (node.module or "").startswith(_PROJECT), f.name
             elif isinstance(node, ast.Import):
-                assert not any(a.name.startswith("reduced_model") for a in node.names), f.name
+                assert not any(a.name.startswith(_PROJECT) for a in node.names), f.name
     # ... so the folder lifted out as a package of its own works unchanged
     shutil.copytree(ENGINE, tmp_path / "contengine", ignore=shutil.ignore_patterns(
         "__pycache__"))

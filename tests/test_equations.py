@@ -230,15 +230,22 @@ def test_stale_compiled_callers_dropped_when_compiled_in_sources_change(tmp_path
     from numba.core.dispatcher import Dispatcher
 
     pkg = Path(equations.__file__).parent
-    for caller in ("_modefollow.py", "continuation/_equilibrium_kernels.py", "equations.py",
-                   "continuation/_kinematic.py"):
-        src = (pkg / caller).read_text()
-        base = "reduced_model" + ("" if "/" not in caller else ".continuation")
-        for mod, names in re.findall(r"^from \.([\w.]+) import \(?([\w, ]+)\)?$", src, re.M):
-            module = importlib.import_module(f"{base}.{mod}")
-            if any(isinstance(getattr(module, nm.strip()), Dispatcher)
-                   for nm in names.split(",") if nm.strip()):
-                path = (mod.replace(".", "/") if base == "reduced_model"
-                        else "continuation/" + mod.replace(".", "/")) + ".py"
-                # (the kernels of equations.py are compiled from _kernels.py, which is watched)
-                assert path in equations._COMPILED_IN or path == "equations.py", path
+    root = pkg.parent
+    for caller in ("reduced_model/_modefollow.py", "continuation/_equilibrium_kernels.py",
+                   "reduced_model/equations.py", "continuation/_kinematic.py"):
+        src = (root / caller).read_text()
+        base = caller.split("/")[0]
+        imports = re.findall(r"^from (\.?[\w.]+) import \(?([\w, ]+)\)?$", src, re.M)
+        for mod, names in imports:
+            if not mod.startswith(".") and mod.split(".")[0] != "continuation":
+                continue        # numpy, numba, ... : nothing of the project compiled in
+            module = importlib.import_module(mod, package=base)
+            for nm in (n.strip() for n in names.split(",") if n.strip()):
+                fn = getattr(module, nm, None)
+                if isinstance(fn, Dispatcher):
+                    # the module that defines it (a re-export such as continuation.kernels
+                    # names the defining module through the function itself)
+                    path = fn.py_func.__module__.replace(".", "/") + ".py"
+                    path = path.removeprefix("reduced_model/")
+                    # (the kernels of equations.py are compiled from _kernels.py, watched)
+                    assert path in equations._COMPILED_IN or path == "equations.py", path

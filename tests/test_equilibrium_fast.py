@@ -1,7 +1,7 @@
 """The compiled path of equilibrium branches (a problem with an ``equilibrium_evaluator``)
 against the generic NumPy path (the same problem without it) and against the special points
 the NumPy path gave before the compiled one existed; and the compiled pieces
-(reduced_model/continuation/_equilibrium_kernels.py) against NumPy."""
+(continuation/_equilibrium_kernels.py) against NumPy."""
 
 from __future__ import annotations
 
@@ -9,10 +9,10 @@ import numpy as np
 import pytest
 
 from reduced_model import Parameters
-from reduced_model.continuation import ContinuationSettings, continuation
-from reduced_model.continuation._equilibrium_kernels import (bordered_det, bordered_solve,
+from continuation import ContinuationSettings, continuation
+from continuation._equilibrium_kernels import (bordered_det, bordered_solve,
                                                              point_tests, sort_eigenvalues)
-from reduced_model.continuation.equilibria import _hopf_tests, match_eigenvalues, real_eigenvalues
+from continuation.equilibria import _hopf_tests, match_eigenvalues, real_eigenvalues
 from reduced_model.errors import ParameterError
 from reduced_model.problem import MLGProblem
 
@@ -151,7 +151,7 @@ def test_eigenvalues_sorting_and_tests_as_numpy():
 def test_lyapunov_states_are_the_difference_stencils():
     # x; x +- h (Re q, Im q, Re qb, Im qb); x +- h u +- h v over the pairs of nonzero
     # directions, with the factors of C(q, q, qb) - fewer pairs where Re q or Im q vanishes
-    from reduced_model.continuation._equilibrium_kernels import lyapunov_states
+    from continuation._equilibrium_kernels import lyapunov_states
 
     rng = np.random.default_rng(5)
     x, h = rng.normal(size=4), 1e-3
@@ -169,7 +169,7 @@ def test_lyapunov_states_are_the_difference_stencils():
 
 def test_hopf_jacobians_are_the_generic_calls():
     # the gear's one compiled call gives the numbers of ODEProblem's three calls, bit for bit
-    from reduced_model.continuation.problem import ODEProblem
+    from continuation.problem import ODEProblem
 
     prob = MLGProblem(Parameters(mu=24.0))
     q = prob.with_values(V=30.0, Fz=5e5)
@@ -215,7 +215,7 @@ def test_a_subclass_with_other_equations_is_not_shortcut():
 def test_newton_update_is_the_generic_iteration():
     # the evaluator's one-call Newton iteration against palc's steps over its evaluation and
     # the bordered solve: the same iterate, Jacobian and update sizes, bit for bit
-    from reduced_model.continuation.palc import _chord_rhs, _chord_update
+    from continuation.palc import _chord_rhs, _chord_update
 
     prob = MLGProblem(Parameters(mu=24.0))
     p = prob.with_values(V=30.0, Fz=5e5)

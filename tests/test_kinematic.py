@@ -12,10 +12,10 @@ import scipy.sparse.linalg as spla
 from scipy.integrate import solve_ivp
 
 from reduced_model import Parameters
-from reduced_model.continuation import (ContinuationSettings, FunctionProblem,
+from continuation import (ContinuationSettings, FunctionProblem,
                                         continuation)
-from reduced_model.continuation._kinematic import KinematicLayout, ReducedJacobian
-from reduced_model.continuation.collocation import (CollocationJacobian, CollocationMesh,
+from continuation._kinematic import KinematicLayout, ReducedJacobian
+from continuation.collocation import (CollocationJacobian, CollocationMesh,
                                                     Discretisation)
 from reduced_model.problem import MLGProblem
 
@@ -68,7 +68,7 @@ def test_bad_pairs_are_named() -> None:
 def _gear_orbits():
     prob = MLGProblem(Parameters(mu=24.0))
     p = prob.with_values(V=10.5113, Fz=5e5)
-    from reduced_model.continuation.equilibria import locate_hopf
+    from continuation.equilibria import locate_hopf
     h = locate_hopf(prob, np.zeros(7), p, "V")
     s = ContinuationSettings(ds=0.05, ds_max=3.0, p_min=0.05, p_max=40.0, max_steps=40,
                              ntst=40, ncol=4)

@@ -43,7 +43,7 @@ from reduced_model import linear_analysis as reduced_linear
 from reduced_model import simulate as reduced_simulate
 from reduced_model.bifurcation import HopfScan
 from reduced_model.bifurcation import hopf_points as reduced_hopf_points
-from reduced_model.continuation import ContinuationSettings, HopfPoint, continuation
+from continuation import ContinuationSettings, HopfPoint, continuation
 from reduced_model.errors import ParameterError
 from reduced_model.geometry import Geometry
 from reduced_model.problem import MLGProblem
@@ -324,7 +324,7 @@ def _lagrangian_problem(p: Parameters, mb: MultibodyProblem):
     """The Lagrangian reduced model as an engine problem, with a fourth-order difference
     Jacobian (steps 1e-3 rad, 1e-5 m; exact central differences along the rates, in which the
     right-hand side is quadratic)."""
-    from reduced_model.continuation import FunctionProblem
+    from continuation import FunctionProblem
 
     def f(X, q):
         return _lagrangian_rhs(np.atleast_2d(X), p, float(q[0]), float(q[1]))
@@ -352,7 +352,7 @@ def test_lyapunov_coefficient_is_the_lagrangian_models() -> None:
     derivatives: with the engine's default step the helper's value still moves by 2e-3
     between step scales 0.3 and 3 (the multibody value by 1.3e-5), so the helper is evaluated
     at scale 3 (truncation ~1e-5). The paper's equations give 0.33 % more (measured)."""
-    from reduced_model.continuation import first_lyapunov_coefficient
+    from continuation import first_lyapunov_coefficient
 
     p = Parameters(mu=0.0)
     mb = MultibodyProblem(p)
@@ -401,7 +401,7 @@ def test_periodic_orbit_from_continuation_matches_simulation(mb0: GearModel) -> 
     collocation on the multibody problem from a multibody simulation, and a multibody
     simulation started on it (RK44 at 0.5 ms) agree in period and psi amplitude to 1e-3
     (measured 1e-6 and 2e-5: RK4 phase error and the zero-crossing estimate)."""
-    from reduced_model.continuation import OrbitGuess
+    from continuation import OrbitGuess
 
     mb = MultibodyProblem(Parameters(mu=0.0), models={mb0.key: mb0})
     q = mb.with_values(V=40.0, Fz=2e5)
@@ -644,7 +644,7 @@ def test_interrupt_in_the_tyre_user_function_gives_a_partial_run(mb0: GearModel)
     import signal
     import threading
 
-    from reduced_model.continuation.interrupt import InterruptScope
+    from continuation.interrupt import InterruptScope
 
     simulate(mb0, 40.0, 2e5, 0.05)                    # warm: the timer hits the integration
     timer = threading.Timer(0.3, lambda: os.kill(os.getpid(), signal.SIGINT))

@@ -1,7 +1,7 @@
 """The compiled structured solvers against dense and sparse (SuperLU) solutions of the same
 systems: the factorised BABD elimination of the cycle Jacobian, and the bordered fold (LPC),
 torus (TR) and period-doubling (PD) systems and Newton systems of cycle curves
-(reduced_model/continuation/_babd_curves.py), at real LPC and TR points of the gear
+(continuation/_babd_curves.py), at real LPC and TR points of the gear
 (tests/data/curve_points.npz, written by benchmarks/make_curve_points.py)."""
 
 from __future__ import annotations
@@ -15,12 +15,12 @@ import scipy.sparse as sps
 import scipy.sparse.linalg as spla
 
 from reduced_model import Parameters
-from reduced_model.continuation import _babd as babd
-from reduced_model.continuation._babd import BABDFactors
-from reduced_model.continuation._babd_curves import (CurveJacobian, collocation_vecmat,
+from continuation import _babd as babd
+from continuation._babd import BABDFactors
+from continuation._babd_curves import (CurveJacobian, collocation_vecmat,
                                                      floquet_bordered, floquet_null_vectors,
                                                      fold_bordered, fold_null_vectors)
-from reduced_model.continuation.collocation import CollocationMesh, Discretisation
+from continuation.collocation import CollocationMesh, Discretisation
 from reduced_model.problem import MLGProblem
 
 DATA = Path(__file__).resolve().parent / "data" / "curve_points.npz"
@@ -32,7 +32,7 @@ def _rel(a: np.ndarray, b: np.ndarray) -> float:
 
 
 def _dense(C, Cz, R, Pz, Brd, Bz) -> np.ndarray:
-    """The structured matrix of reduced_model.continuation._babd, written out."""
+    """The structured matrix of continuation._babd, written out."""
     N, mn, _ = C.shape
     nc, nz = Cz.shape[0], Cz.shape[3]
     nb, _, nodes, n = Brd.shape
@@ -161,7 +161,7 @@ def test_eigenvalue_matching_fast_path_is_the_optimal_assignment() -> None:
     # it must give the Hungarian method's assignment, for close and for scrambled sets
     from scipy.optimize import linear_sum_assignment
 
-    from reduced_model.continuation.equilibria import match_eigenvalues
+    from continuation.equilibria import match_eigenvalues
 
     rng = np.random.default_rng(5)
     fast = 0
@@ -179,7 +179,7 @@ def test_eigenvalue_matching_fast_path_is_the_optimal_assignment() -> None:
 def test_sign_changes_of_the_test_functions() -> None:
     # an event where a test function goes from a nonzero finite value to one of the other
     # sign or to zero; nothing from or to nan/inf, nothing from zero
-    from reduced_model.continuation.palc import _sign_changes
+    from continuation.palc import _sign_changes
 
     a = np.array([1.0, -2.0, 0.0, 3.0, np.nan, 1.0, -1.0, 4.0, 5.0])
     b = np.array([-1.0, 2.0, 1.0, 3.0, 1.0, np.inf, 0.0, -0.0, 6.0])
@@ -197,7 +197,7 @@ def test_sign_changes_of_the_test_functions() -> None:
 def test_inverse_quadratic_interpolation_of_the_event_location() -> None:
     # palc._iqi: exact where s is a quadratic function of the test value g; nan where it
     # cannot be formed (no third point, two equal values), so that the secant step is taken
-    from reduced_model.continuation.palc import _iqi
+    from continuation.palc import _iqi
 
     def s_of(g):
         return 0.7 - 0.3 * g + 0.05 * g * g      # s(0) = 0.7
@@ -313,7 +313,7 @@ def test_second_parameter_derivative_from_the_same_model_call(points) -> None:
     # collocation points (to rounding: the points interpolated by the compiled pass there);
     # MLGProblem.f_fx_fp2 is f_fx_fp and fp bit for bit, and a subclass with its own
     # equations gets them through its methods
-    from reduced_model.continuation.problem import ODEProblem
+    from continuation.problem import ODEProblem
 
     for pt in points[:2]:
         disc, y, CJ, prob, p = pt["disc"], pt["y"], pt["CJ"], pt["prob"], pt["p"]
@@ -419,7 +419,7 @@ def test_skipped_event_locations_change_nothing(monkeypatch) -> None:
     # folds) and of Fig. 9b (mu = 0, Fz = 4e5 N; the delta branch ends at a Hopf point through
     # a BP sign change) with and without the shortcuts: the same special points, bit for bit,
     # with fewer correctors
-    import reduced_model.continuation.palc as palc_mod
+    import continuation.palc as palc_mod
     from reduced_model.bifurcation import bifurcation_diagram
 
     calls = {"n": 0}
@@ -455,8 +455,8 @@ def test_skipped_event_locations_change_nothing(monkeypatch) -> None:
 
 
 def _fig9b_psi_branch():
-    from reduced_model.continuation import ContinuationSettings, continuation
-    from reduced_model.continuation.equilibria import locate_hopf
+    from continuation import ContinuationSettings, continuation
+    from continuation.equilibria import locate_hopf
 
     prob = MLGProblem(Parameters(mu=0.0))
     p = prob.with_values(V=3.1, Fz=4e5)
@@ -474,8 +474,8 @@ def test_newton_chord_corrector_matches_newton(monkeypatch) -> None:
     # about twice the factorisations. (At the located point the chord's multipliers are the
     # better ones: they come from the Jacobian at the point itself, Newton's from that of its
     # last iterate - the trivial multiplier is off by 1.2e-7 there.)
-    import reduced_model.continuation._babd as babd_mod
-    import reduced_model.continuation.palc as palc_mod
+    import continuation._babd as babd_mod
+    import continuation.palc as palc_mod
 
     n_fac = {"n": 0}
     init = babd_mod.BABDFactors.__init__
@@ -558,7 +558,7 @@ def test_no_fold_at_a_hopf_end_stepped_through_normal_form() -> None:
     # orbits r^2 = mu (1 - mu) between the Hopf points mu = 0 and 1: the branch from mu = 0
     # steps through the Hopf point at mu = 1, where its parameter turns back (mu - 1 ~ -r^2)
     # and the LPC test (the parameter component of the tangent) changes sign - not a fold
-    from reduced_model.continuation import ContinuationSettings, FunctionProblem, continuation
+    from continuation import ContinuationSettings, FunctionProblem, continuation
 
     def f(x, p):
         g = p[0] * (1.0 - p[0])

@@ -1,4 +1,4 @@
-"""The compiled Francis QR eigenvalues (reduced_model/continuation/_qr_eigenvalues.py)
+"""The compiled Francis QR eigenvalues (continuation/_qr_eigenvalues.py)
 against NumPy's (LAPACK dgeev) and against matrices whose eigenvalues are known exactly."""
 
 from __future__ import annotations
@@ -8,8 +8,8 @@ import pytest
 from scipy.optimize import linear_sum_assignment
 
 from reduced_model import Parameters
-from reduced_model.continuation._equilibrium_kernels import jacobian_eigvals
-from reduced_model.continuation._qr_eigenvalues import qr_eigenvalues
+from continuation._equilibrium_kernels import jacobian_eigvals
+from continuation._qr_eigenvalues import qr_eigenvalues
 from reduced_model.problem import MLGProblem
 
 EPS = np.finfo(float).eps

@@ -411,7 +411,7 @@ def test_interrupted_path(capsys, tmp_path: Path) -> None:
 
 
 def test_interrupt_inside_compiled_code_is_recognised() -> None:
-    from reduced_model.continuation.interrupt import InterruptScope, check, is_interrupt
+    from continuation.interrupt import InterruptScope, check, is_interrupt
 
     def chained(*excs: BaseException, explicit: bool = True) -> BaseException:
         # the last exception, raised from (or, explicit=False, while handling) the one before

@@ -135,7 +135,7 @@ def _print_diagram(d, params, head: str = "") -> None:
 
 def _run_atlas(args: argparse.Namespace) -> int:
     from reduced_model.atlas import atlas, panel_path
-    from reduced_model.continuation.interrupt import is_interrupt
+    from continuation.interrupt import is_interrupt
 
     mus = mus_from_args(args)
     kwargs = _kwargs(args)

@@ -53,12 +53,12 @@ from typing import Any
 
 import numpy as np
 
-from ..continuation import (ContinuationSettings, CyclePoint, HopfPoint, OrbitGuess, Status,
+from continuation import (ContinuationSettings, CyclePoint, HopfPoint, OrbitGuess, Status,
                             Window, continuation, interrupt)
-from ..continuation.collocation import CollocationMesh, Discretisation
-from ..continuation.equilibria import locate_hopf
-from ..continuation.problem import ODEProblem
-from ..continuation.settings import worst_status
+from continuation.collocation import CollocationMesh, Discretisation
+from continuation.equilibria import locate_hopf
+from continuation.problem import ODEProblem
+from continuation.settings import worst_status
 from ..errors import ConvergenceError, ParameterError
 from ..io import TRANSIENT, load_dataclass, save_dataclass, save_json
 from ..parameters import Parameters

@@ -33,7 +33,7 @@ from pathlib import Path
 
 import numpy as np
 
-from ..continuation.checks import as_real
+from continuation.checks import as_real
 from ..errors import ParameterError
 from ..io import atomic_write_text, load_dataclass, save_dataclass
 from ..parameters import current_envelope

@@ -1,6 +1,6 @@
 """The landing gear along an operating path, as a continuation problem in the arc length s.
 
-:class:`PathProblem` wraps :class:`~reduced_model.continuation.problem.MLGProblem`: its
+:class:`PathProblem` wraps :class:`~continuation.problem.MLGProblem`: its
 parameter vector is ``(s, <every numeric Parameters field>)`` and the operating point is
 (V, Fz) = (V(s), Fz(s)) of an :class:`~reduced_model.operations.paths.OperatingPath`. The
 derivative in s is exact (chain rule on the exact V and Fz derivatives of the generated
@@ -18,7 +18,7 @@ import dataclasses
 
 import numpy as np
 
-from ..continuation.problem import ODEProblem
+from continuation.problem import ODEProblem
 from ..equations import rhs_jac_many_kernel
 from ..parameters import Parameters
 from ..problem import MLGProblem

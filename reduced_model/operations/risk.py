@@ -27,7 +27,7 @@ path is travelled:
 Each shimmy interval has its frequency and amplitude ranges (psi [deg], strut-bottom
 deflections delta~ and beta~ [mm]) from the orbits of the branch.
 
-Every result has a ``status`` (:class:`~reduced_model.continuation.Status`): ``completed`` only
+Every result has a ``status`` (:class:`~continuation.Status`): ``completed`` only
 when straight rolling, every branch and the orbit search ran to their ends. An interruption
 (Ctrl-C) stops the analysis; the partial result has status ``interrupted``. The verdicts
 (:attr:`PathRisk.shimmy_free`, :attr:`PathRisk.straight_rolling_stable`) are None for a result
@@ -43,9 +43,9 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from ..continuation import (ContinuationSettings, CycleBranch, EquilibriumBranch, HopfPoint,
+from continuation import (ContinuationSettings, CycleBranch, EquilibriumBranch, HopfPoint,
                             Status, Window, continuation, interrupt)
-from ..continuation.settings import worst_status
+from continuation.settings import worst_status
 from ..discovery import OrbitSearch, periodic_branches
 from ..errors import ConvergenceError, ParameterError
 from ..io import load_dataclass, save_dataclass, save_json, to_jsonable

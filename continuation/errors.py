@@ -1,4 +1,4 @@
-"""Exception types of the continuation engine (re-exported by the gear's ``errors``).
+"""Exception types of the continuation engine (a model may re-export them).
 
 Every error names the quantity at fault.
 """
@@ -18,7 +18,7 @@ class ConvergenceError(RuntimeError):
     Attributes
     ----------
     where : str
-        Where it failed (e.g. ``'V = 12.3 m/s'``).
+        Where it failed (e.g. ``'a = 12.3'``, the problem's :meth:`describe`).
     partial : object or None
         What was computed before the failure, if anything.
     """

@@ -1,7 +1,7 @@
 """The collocation system of a periodic orbit with its kinematic equations eliminated first.
 
 Many mechanical models are second order written as first: equations x_r' = x_s(r) whose
-right-hand side is another state (psi' = psi_rate for the landing gear: three of its seven
+right-hand side is another state (q' = q_rate for a mechanical model: e.g. three of seven
 equations). On an interval of the collocation mesh the rows of such a component r are
 
     sum_i Dc[k, i] x_(i, r) - h T sum_i Lc[k, i] x_(i, s(r)) - h f_r(z_k) dT = b_(k, r),
@@ -20,7 +20,7 @@ rows of the other ("dynamic") components removes the interior positions from the
 what is left is an interval system of m nd + nk rows (nd dynamic and nk kinematic components)
 in (m - 1) nd interior unknowns and the two mesh points - the same almost-block-diagonal form,
 solved by the same elimination (:mod:`._babd`, whose interval layout is read from the blocks),
-with the border rows (phase, arclength) transformed the same way. For the landing gear
+with the border rows (phase, arclength) transformed the same way. For a model with seven states and three such pairs
 (n = 7, m = 4): 19 x 28 interval blocks with 12 pivots instead of 28 x 37 with 21, about a
 third of the elimination's arithmetic. The positions are recovered from (*) after each solve;
 the condensed equations of an interval, and so the monodromy matrix, are those of the full

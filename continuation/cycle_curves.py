@@ -73,7 +73,7 @@ class CycleCurve(BranchMixin):
     a, b : ndarray (M,)
         The curve.
     period : ndarray (M,)
-        Period of the critical orbit [s].
+        Period of the critical orbit (time units of the problem).
     theta : ndarray (M,)
         Torus rotation angle [rad] (TR; pi for PD; nan for LPC).
     amplitude : ndarray (M,)
@@ -206,7 +206,7 @@ def cycle_curve(point: CyclePoint, params: tuple[str, str], *,
                 problem: ODEProblem | None = None) -> CycleCurve:
     """Follow the fold (LPC), torus (TR) or period-doubling (PD) curve through the orbit of
     ``point`` in ``params = (a, b)``, in one direction (the worker of
-    :func:`~reduced_model.continuation.continuation` for ``continuation(cycle_point, (a,
+    :func:`~continuation.continuation` for ``continuation(cycle_point, (a,
     b))``).
 
     The kind of curve is the point's type. The start orbit is re-discretised on

@@ -17,7 +17,7 @@ it takes, so that no analysis locates a point twice or builds a restart by hand:
 * :class:`Codim2Point` - a codimension-two point on a curve (``HH``, ``DH``, ``ZH``, ``BT``).
 
 A point taken from a branch with ``branch.point(type, k)`` is bound to the branch's problem
-(a transient field, not saved); :func:`~reduced_model.continuation.continuation` needs that
+(a transient field, not saved); :func:`~continuation.continuation` needs that
 binding (or ``problem=``) to continue from it.
 """
 
@@ -132,7 +132,7 @@ class HopfPoint(SpecialPoint):
     Attributes
     ----------
     omega : float
-        Angular frequency of the critical pair [rad/s].
+        Angular frequency of the critical pair [rad per time unit of the problem].
     q : ndarray (n,) complex
         Critical eigenvector (A q = i omega q, q^H q = 1).
     lyapunov : float
@@ -155,12 +155,12 @@ class HopfPoint(SpecialPoint):
 
     @property
     def freq_hz(self) -> float:
-        """omega / (2 pi) [Hz]."""
+        """omega / (2 pi) [cycles per time unit of the problem]."""
         return self.omega / (2 * math.pi)
 
     @property
     def period(self) -> float:
-        """2 pi / omega [s]."""
+        """2 pi / omega (time units of the problem)."""
         return 2 * math.pi / self.omega if self.omega else math.inf
 
     @property
@@ -183,7 +183,7 @@ class CyclePoint(SpecialPoint):
     Attributes
     ----------
     period : float
-        Period [s].
+        Period (time units of the problem).
     ncol : int
         Collocation points per mesh interval.
     mesh : ndarray (NTST + 1,)
@@ -225,9 +225,10 @@ class Codim2Point:
     index : int
         Index of the nearest stored curve point.
     freq_hz : float
-        Frequency of the critical pair [Hz].
+        Frequency of the critical pair [cycles per time unit].
     freq2_hz : float
-        Frequency of the second critical pair at an HH point [Hz] (nan otherwise).
+        Frequency of the second critical pair at an HH point [cycles per time unit]
+        (nan otherwise).
     lyapunov : float
         First Lyapunov coefficient there.
     located : bool

@@ -65,7 +65,7 @@ class PALCProblem:
         update a phase reference or adapt a mesh); returns the point, or a new array for a
         re-discretised one (then its Jacobian and test functions are evaluated anew).
     describe : callable, optional
-        ``y -> str``: where a point is, for messages (e.g. 'V = 12.3 m/s').
+        ``y -> str``: where a point is, for messages (e.g. 'a = 12.3').
     on_accept : callable, optional
         ``point -> None`` called after a point has been appended (e.g. to update the reference
         that test functions compare against).
@@ -98,7 +98,7 @@ class PALCProblem:
         (-F, ds - (W t) . (y - y_prev)) solved by ``solve``, y += dy in place - with the
         sizes of the update (those of the loop's own steps; ``finite`` False, y unchanged,
         where F is not finite). A problem whose evaluation and solve are compiled gives it to
-        save the calls between them (the gear's equilibria); the Newton loop, its stop and
+        save the calls between them (a compiled model's equilibria); the Newton loop, its stop and
         its messages stay the driver's.
     """
 

@@ -58,7 +58,7 @@ class OrbitGuess:
     problem : ODEProblem
         The ODE.
     period : float
-        Period [s].
+        Period (time units of the problem).
     tau : ndarray (K,)
         Phases in [0, 1) of the samples.
     states : ndarray (K, n)
@@ -79,7 +79,7 @@ class OrbitGuess:
     @classmethod
     def from_samples(cls, problem: ODEProblem, t: np.ndarray, x: np.ndarray, p: np.ndarray,
                      param: str, *, component: int | None = None) -> "OrbitGuess":
-        """One period of a settled, uniformly sampled oscillation (t [s], x (N, n)); see
+        """One period of a settled, uniformly sampled oscillation (t (N,) in the problem's time units, x (N, n)); see
         :func:`orbit_guess_from_samples`."""
         T, tau, X = orbit_guess_from_samples(t, x, component=component)
         return cls(problem=problem, period=T, tau=tau, states=X, p=np.array(p, dtype=float),
@@ -101,7 +101,7 @@ class CycleBranch(BranchMixin):
     param : ndarray (M,)
         Parameter along the branch.
     period : ndarray (M,)
-        Period [s].
+        Period (time units of the problem).
     multipliers : ndarray (M, n) complex
         Floquet multipliers, by decreasing modulus.
     trivial_error : ndarray (M,)
@@ -109,13 +109,13 @@ class CycleBranch(BranchMixin):
     n_unstable : ndarray (M,)
         Multipliers outside the unit circle (the trivial one excluded).
     observable_names : tuple of str
-        Names of the observables (the problem's ``observables`` hook; for the MLG: psi [deg],
-        delta, beta (strut-bottom deflections, mm), lambda [mm]).
+        Names of the observables (the problem's ``observables`` hook; by default the
+        states), with their units where the problem gives them.
     maxima, amplitudes : ndarray (M, K)
         Maximum and half peak-to-peak of each observable over the orbit.
     dominant_dof : tuple of str
-        The problem's label of each orbit (``classify_orbit`` hook; for the MLG its shimmy
-        type), '' if the problem has none.
+        The problem's label of each orbit (``classify_orbit`` hook), '' if the problem has
+        none.
     mesh : ndarray (M, ntst + 1)
         Mesh of each orbit.
     profiles : ndarray (M, ntst ncol + 1, n)
@@ -171,7 +171,7 @@ class CycleBranch(BranchMixin):
         return (self.maxima if kind == "max" else self.amplitudes)[:, i]
 
     def orbit(self, index: int, n_points: int = 400) -> tuple[np.ndarray, np.ndarray]:
-        """Orbit ``index`` sampled uniformly in time: (t [s] (P,), states (P, n))."""
+        """Orbit ``index`` sampled uniformly in time: (t (P,) in the problem's time units, states (P, n))."""
         m = CollocationMesh(self.mesh[index], self.ncol)
         tau = np.linspace(0.0, 1.0, n_points, endpoint=False)
         return tau * self.period[index], evaluate_piecewise(m, self.profiles[index], tau)
@@ -290,6 +290,12 @@ class _State:
     hopf_end: bool = False
     closed: bool = False
     extra: dict = field(default_factory=dict)
+
+
+def _unit_suffix(problem: ODEProblem) -> str:
+    """`` <unit>`` of the problem's time (``""`` for dimensionless time), for messages."""
+    unit = getattr(problem, "time_unit", "")
+    return f" {unit}" if unit else ""
 
 
 def _weights(disc: Discretisation) -> np.ndarray:
@@ -487,7 +493,8 @@ def _run(problem: ODEProblem, disc: Discretisation, y0: np.ndarray, t0: np.ndarr
             st.extra["start_T"] = pt.y[-2]
         st.max_amp = max(st.max_amp, amp)
         if pt.y[-2] > cyc.max_period:
-            st.stop_reason = f"the period exceeds max_period = {cyc.max_period:g} s"
+            st.stop_reason = (f"the period exceeds max_period = {cyc.max_period:g}"
+                              f"{_unit_suffix(problem)}")
         prev_amp = st.extra.get("prev_amp")
         falling = st.extra.get("falling", False)
         st.extra["prev_amp"] = amp
@@ -767,7 +774,7 @@ def _start_disc(problem: ODEProblem, p: np.ndarray, param: str,
 def cycles_from_hopf(hopf: HopfPoint, *, settings: ContinuationSettings | None = None,
                      progress: bool = False, problem: ODEProblem | None = None) -> CycleBranch:
     """The branch of periodic orbits born at a located Hopf point (one-direction worker of
-    :func:`~reduced_model.continuation.continuation`).
+    :func:`~continuation.continuation`).
 
     The first step (``first_step``, weighted norm) is taken along the critical eigenvector;
     the branch is continued in the Hopf point's parameter.
@@ -805,7 +812,7 @@ def orbit_guess_from_samples(t: np.ndarray, x: np.ndarray, *, component: int | N
     Parameters
     ----------
     t : ndarray (N,)
-        Uniform sample times [s], covering several periods of a settled oscillation.
+        Uniform sample times (time units of the problem), covering several periods of a settled oscillation.
     x : ndarray (N, n)
         Samples.
     component : int, optional
@@ -815,7 +822,7 @@ def orbit_guess_from_samples(t: np.ndarray, x: np.ndarray, *, component: int | N
     Returns
     -------
     (T, tau, X)
-        Period [s], phases in [0, 1) and states of one period.
+        Period (time units of the problem), phases in [0, 1) and states of one period.
 
     Raises
     ------
@@ -840,9 +847,9 @@ def orbit_guess_from_samples(t: np.ndarray, x: np.ndarray, *, component: int | N
 def cycles_from_orbit(guess: OrbitGuess, *, settings: ContinuationSettings | None = None,
                       direction: int = 1, progress: bool = False) -> CycleBranch:
     """A branch of periodic orbits started from an approximate orbit (one-direction worker of
-    :func:`~reduced_model.continuation.continuation`).
+    :func:`~continuation.continuation`).
 
-    The guess (period T [s], one period of states sampled at phases tau) is interpolated onto
+    The guess (period T, one period of states sampled at phases tau) is interpolated onto
     a uniform mesh and corrected at the fixed parameter value, then continued in
     ``direction``.
     """
@@ -869,7 +876,7 @@ def cycles_from_point(point: CyclePoint, *, settings: ContinuationSettings | Non
                       direction: int = 1, progress: bool = False, tangent: np.ndarray | None
                       = None, problem: ODEProblem | None = None) -> CycleBranch:
     """Continue cycles from the orbit of a special point (one-direction worker of
-    :func:`~reduced_model.continuation.continuation`).
+    :func:`~continuation.continuation`).
 
     Without ``tangent`` the orbit is corrected and continued in ``direction`` of the
     parameter (a restart, e.g. from an end point). With ``tangent`` (unknowns (nodes, T, a) on

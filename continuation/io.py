@@ -255,7 +255,7 @@ def _check_kind(path: str | Path, meta: dict, cls: type) -> None:
         raise ResultFileError(path, f"format version {version!r} is not a version number")
     if version > FORMAT_VERSION:
         raise ResultFileError(path, f"written in format version {version}, newer than this "
-                                    f"program reads ({FORMAT_VERSION}); update mlg-shimmy")
+                                    f"program reads ({FORMAT_VERSION}); update the program")
 
 
 def _rebuild(path: str | Path, cls: type[T], build: Any) -> T:
@@ -333,7 +333,7 @@ def save_dataclass(obj: Any, path: str | Path) -> None:
 def _npz_bytes(arrays: dict[str, np.ndarray]) -> bytes:
     """An ``.npz`` archive (what ``numpy.load`` reads): members up to 1 MB deflated, larger ones
     stored (sampled states do not compress - their low-order bits are noise - and deflating
-    them made saving a long simulation take seconds)."""
+    them made saving a long simulation take long)."""
     buf = io.BytesIO()
     with zipfile.ZipFile(buf, "w", allowZip64=True) as zf:
         for key, a in arrays.items():
@@ -357,7 +357,7 @@ def _read_npz(path: str | Path) -> tuple[dict[str, Any], dict[str, np.ndarray]]:
             files = list(data.files)
             if "__meta__" not in files:
                 raise ResultFileError(path, "an .npz archive without the __meta__ record: "
-                                            "not a result saved by mlg-shimmy")
+                                            "not a result saved by this program")
             text = str(data["__meta__"])
             arrays = {k: data[k] for k in files if k != "__meta__"}
     except ResultFileError:

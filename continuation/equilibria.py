@@ -161,7 +161,7 @@ def equilibrium_branch(problem: ODEProblem, x0: np.ndarray, p: np.ndarray, param
                        labels: bool = True) -> EquilibriumBranch:
     """Follow equilibria of ``problem`` in parameter ``param`` from (x0, p) in one direction.
 
-    Use :func:`~reduced_model.continuation.continuation` (``continuation(problem, x0, p,
+    Use :func:`~continuation.continuation` (``continuation(problem, x0, p,
     param)``); this is its one-direction worker.
 
     Parameters
@@ -469,7 +469,7 @@ def _hopf_newton(problem: ODEProblem, z: np.ndarray, unpack, residual, n: int, i
 
     The Jacobians of an iteration come from :meth:`ODEProblem.hopf_jacobians` - f, f_x and
     f_p at x, f_x at x +- hx e_k for the derivatives of f_x along each state and at the
-    parameter +- ha for that along the parameter (one compiled call for the gear) - and the
+    parameter +- ha for that along the parameter (one compiled call for a model with the hook) - and the
     update from one compiled call (:func:`._equilibrium_kernels.hopf_newton_update`), the
     step and its size from another (:func:`._equilibrium_kernels.hopf_step`);
     ``residual(z)`` is max |G| at z (for the message of a failure)."""

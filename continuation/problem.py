@@ -3,8 +3,8 @@
 The engine needs, at many states at once, the right-hand side, its state Jacobian and its
 derivative with respect to one named parameter. :class:`ODEProblem` is that interface;
 :class:`FunctionProblem` wraps plain Python callables (any smooth ODE, e.g. the Hopf normal
-form of the tests). The landing gear's problem lives with the model
-(:class:`reduced_model.problem.MLGProblem`): the engine knows nothing of it.
+form of the tests). A model's own problem class lives with the model: the engine knows
+nothing of what the states mean, their units or the units of time.
 
 Optional hooks
 --------------
@@ -12,16 +12,16 @@ A problem may override these to label what the engine computes; the defaults say
 
 * :meth:`ODEProblem.observables` - named quantities along an orbit (default: the states);
   cycle branches record their maxima and amplitudes.
-* :meth:`ODEProblem.classify_orbit` - a label for a periodic orbit (the landing gear: its
-  shimmy type, the DoF with the largest oscillation-energy share); default ``""``.
+* :meth:`ODEProblem.classify_orbit` - a label for a periodic orbit (e.g. the state whose
+  oscillation carries the most energy); default ``""``.
 * :meth:`ODEProblem.classify_mode` - a label for a critical eigenvector (the dominant DoF of
   a Hopf point); default ``""``.
-* :meth:`ODEProblem.mode_family` - a second label of a Hopf point (the landing gear: the
-  uncoupled DoF the mode descends from); default ``""``.
+* :meth:`ODEProblem.mode_family` - a second label of a Hopf point (e.g. the uncoupled mode
+  it descends from); default ``""``.
 * :meth:`ODEProblem.describe` - how a parameter value is printed in messages.
 
 A problem may also declare ``kinematic``: pairs (r, s) of components with f_r(x, p) = x_s
-identically (a second-order equation written as two first-order ones, psi' = psi_rate). The
+identically (a second-order equation written as two first-order ones, q' = q_rate). The
 periodic-orbit solver then eliminates those equations first (:mod:`._kinematic`: smaller
 interval blocks, the same solutions); it checks the form at every collocation point and uses
 the full system where the Jacobian does not have it (e.g. derivatives by differences).
@@ -74,6 +74,9 @@ class ODEProblem:
     p0: np.ndarray
     #: pairs (r, s) with f_r = x_s exactly (see the module docstring); none by default
     kinematic: tuple[tuple[int, int], ...] = ()
+    #: the unit of the independent variable t, for messages and labels (e.g. ``"s"``); ``""``
+    #: means dimensionless time. Periods are in this unit, frequencies in its inverse.
+    time_unit: str = ""
 
     def index(self, name: str) -> int:
         """Position of a named parameter in the parameter vector."""

@@ -231,7 +231,7 @@ def lyapunov_from_jacobians(Js: np.ndarray, q: np.ndarray, omega: float, h: floa
     q : ndarray (n,) complex
         Critical eigenvector (A q = i omega q, |q| = 1).
     omega : float
-        Hopf frequency [rad/s].
+        Hopf frequency [rad per time unit of the problem].
     h : float
         Difference step.
     coef : ndarray (P,) complex

@@ -135,7 +135,8 @@ class ContinuationSettings:
         A cycle branch whose orbit shrinks below this fraction of its largest amplitude so far
         has reached a Hopf point and ends there.
     max_period : float
-        A cycle branch stops when the period exceeds this [s] (approach to a homoclinic orbit).
+        A cycle branch stops when the period exceeds this (time units of the problem; the
+        approach to a homoclinic orbit).
     """
 
     ds: float | None = None

@@ -19,7 +19,7 @@ start                                     parameters          result
 ``direction`` is +1 or -1 (initial direction in the parameter, or along the switching
 direction), or ``"both"``: the two halves are computed and joined here (a closed first half is
 returned alone). Settings left at ``None`` take the defaults of the kind of branch
-(:data:`~reduced_model.continuation.settings.KIND_DEFAULTS`); a restart from a special point
+(:data:`~continuation.settings.KIND_DEFAULTS`); a restart from a special point
 inherits the parameter window (``p_min``/``p_max`` for the same parameter, ``window`` for
 curves) of the branch the point was found on.
 
@@ -204,7 +204,7 @@ def _two_params(args: Sequence) -> tuple[str, str] | None:
             isinstance(a, str) for a in args[0]):
         return (args[0][0], args[0][1])
     raise ParameterError(f"expected the two parameters of a curve as a pair of names, e.g. "
-                         f"('V', 'Fz'), got {args!r}")
+                         f"('a', 'b'), got {args!r}")
 
 
 def _inherit(start: SpecialPoint, settings: ContinuationSettings | None,

@@ -55,7 +55,7 @@ class HopfCurve(BranchMixin):
     x : ndarray (M, n)
         Equilibria.
     omega : ndarray (M,)
-        Angular frequency of the critical pair [rad/s].
+        Angular frequency of the critical pair [rad per time unit of the problem].
     lyapunov : ndarray (M,)
         First Lyapunov coefficient along the curve.
     special_points : tuple of Codim2Point
@@ -90,7 +90,7 @@ class HopfCurve(BranchMixin):
 
     @property
     def freq_hz(self) -> np.ndarray:
-        """Frequency of the critical pair [Hz]."""
+        """Frequency of the critical pair [cycles per time unit of the problem]."""
         return self.omega / (2 * math.pi)
 
     def _columns(self) -> dict[str, np.ndarray]:
@@ -110,7 +110,7 @@ def hopf_curve(hopf: HopfPoint, params: tuple[str, str], *,
                settings: ContinuationSettings | None = None, direction: int = 1,
                progress: bool = False, problem=None) -> HopfCurve:
     """Follow the Hopf curve through ``hopf`` in the parameters ``params = (a, b)`` in one
-    direction (the worker of :func:`~reduced_model.continuation.continuation` for
+    direction (the worker of :func:`~continuation.continuation` for
     ``continuation(hopf_point, (a, b))``).
 
     Parameters

@@ -30,7 +30,7 @@ __all__ = ["eig_work", "eigenpairs", "eigvals_work", "eigenvalues", "solve_work"
 
 def _bind(name: str, n_args: int) -> types.ExternalFunction:
     """scipy's LAPACK routine ``name`` as a numba external function of pointer arguments."""
-    symbol = f"mlg_shimmy_{name}"
+    symbol = f"continuation_{name}"
     llvm.add_symbol(symbol, get_cython_function_address("scipy.linalg.cython_lapack", name))
     return types.ExternalFunction(symbol, types.void(*([types.voidptr] * n_args)))
 

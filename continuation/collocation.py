@@ -189,7 +189,7 @@ def evaluate_piecewise_reference(mesh: CollocationMesh, U: np.ndarray,
 
 
 class Discretisation:
-    """Collocation system of an :class:`~reduced_model.continuation.problem.ODEProblem` for
+    """Collocation system of an :class:`~continuation.problem.ODEProblem` for
     periodic orbits in one parameter.
 
     The unknown vector is ``y = (u nodes (flattened), T, a)``.
@@ -343,7 +343,7 @@ class Discretisation:
                              ) -> tuple[np.ndarray, "CollocationJacobian", np.ndarray]:
         """:meth:`residual_jacobian` and the derivative of f along a second parameter j at
         the collocation points, (N m, n), from the same model call (``f_fx_fp2``: for the
-        gear one kernel call where f_fx_fp and fp would be two)."""
+        compiled model one kernel call where f_fx_fp and fp would be two)."""
         mesh = self.mesh
         N, m, n = mesh.ntst, mesh.ncol, self.n
         U, T, wref, prow, uc, duc, f, J, fa, fb = self._evaluated(y, j)

@@ -18,7 +18,7 @@ interrupt happened, even if a loop deep down turned it into a partial result and
 calls it, so the whole computation stops, not only the innermost step. Outside a scope,
 :func:`check` and :func:`interrupted` do nothing: API users keep Python's default behaviour.
 
-This module imports nothing from the gear (or any other part of the project).
+This module imports nothing outside the engine.
 """
 
 from __future__ import annotations

@@ -6,7 +6,7 @@ one that spells a number. Everything else is refused with the same message,
 ``<what> = <value!r> is not a number`` plus the allowed range when the caller states it, as a
 :class:`ParameterError`.
 
-This module imports nothing from the gear.
+This module imports nothing outside the engine.
 """
 
 from __future__ import annotations
