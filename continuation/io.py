@@ -36,13 +36,23 @@ from .errors import ParameterError
 
 __all__ = ["atomic_write_bytes", "atomic_write_text", "save_dataclass", "load_dataclass",
            "to_jsonable", "from_jsonable", "save_json", "load_json", "TRANSIENT",
-           "stored_fields", "FORMAT_VERSION", "ResultFileError"]
+           "stored_fields", "FORMAT_VERSION", "ResultFileError", "set_program_name"]
 
 T = TypeVar("T")
 
 #: Version of the saved-file layout. 1: kind, version and array manifest in ``__meta__``
 #: (files without ``__format__`` are version 0 and load without the manifest checks).
 FORMAT_VERSION = 1
+
+#: The program named in messages about foreign or newer files; an application built on the
+#: engine sets its own name (:func:`set_program_name`).
+_PROGRAM = {"name": "this program"}
+
+
+def set_program_name(name: str) -> None:
+    """Name the application in messages about files it did not write ("not a result saved by
+    NAME", "update NAME")."""
+    _PROGRAM["name"] = str(name)
 
 
 class ResultFileError(ParameterError):
@@ -255,7 +265,7 @@ def _check_kind(path: str | Path, meta: dict, cls: type) -> None:
         raise ResultFileError(path, f"format version {version!r} is not a version number")
     if version > FORMAT_VERSION:
         raise ResultFileError(path, f"written in format version {version}, newer than this "
-                                    f"program reads ({FORMAT_VERSION}); update the program")
+                                    f"program reads ({FORMAT_VERSION}); update {_PROGRAM['name']}")
 
 
 def _rebuild(path: str | Path, cls: type[T], build: Any) -> T:
@@ -357,7 +367,7 @@ def _read_npz(path: str | Path) -> tuple[dict[str, Any], dict[str, np.ndarray]]:
             files = list(data.files)
             if "__meta__" not in files:
                 raise ResultFileError(path, "an .npz archive without the __meta__ record: "
-                                            "not a result saved by this program")
+                                            f"not a result saved by {_PROGRAM['name']}")
             text = str(data["__meta__"])
             arrays = {k: data[k] for k in files if k != "__meta__"}
     except ResultFileError:
