@@ -25,6 +25,7 @@ from .equilibria import EquilibriumBranch, first_lyapunov_coefficient, solve_equ
 from .errors import ConvergenceError, ParameterError
 from .points import Codim2Point, CyclePoint, EquilibriumPoint, HopfPoint, SpecialPoint
 from .problem import FunctionProblem, ODEProblem
+from .registry import register_problem
 from .settings import KIND_DEFAULTS, ContinuationSettings, Status, Window
 from .verb import continuation, switching_direction
 
@@ -34,5 +35,5 @@ __all__ = [
     "CycleBranch", "HopfCurve", "CycleCurve", "SpecialPoint", "EquilibriumPoint", "HopfPoint",
     "CyclePoint", "Codim2Point", "concatenate", "switching_direction",
     "floquet_eigenfunction", "first_lyapunov_coefficient", "solve_equilibrium",
-    "ConvergenceError", "ParameterError",
+    "ConvergenceError", "ParameterError", "register_problem",
 ]

@@ -25,9 +25,11 @@ import numpy as np
 
 from .errors import ParameterError
 from .io import atomic_write_text, load_dataclass, save_dataclass
+from .registry import rebuild_problem, spec_text
 from .settings import worst_status
 
-__all__ = ["BranchMixin", "concatenate", "stacked_columns", "write_csv", "to_frame"]
+__all__ = ["BranchMixin", "concatenate", "stacked_columns", "write_csv", "to_frame",
+           "column_units"]
 
 B = TypeVar("B", bound="BranchMixin")
 
@@ -44,10 +46,26 @@ class BranchMixin:
     def __len__(self) -> int:
         return len(getattr(self, self._along[0]))
 
+    def __post_init__(self) -> None:
+        # the problem is transient; its spec is stored: made from a bound problem, and on a
+        # loaded branch (no problem, a spec) the problem rebuilt where its package registered
+        # its kind (see .registry)
+        fields = getattr(self, "__dataclass_fields__", {})
+        if "problem_spec" not in fields:
+            return
+        problem = getattr(self, "problem", None)
+        if problem is not None and not self.problem_spec:
+            object.__setattr__(self, "problem_spec", spec_text(problem))
+        elif problem is None and self.problem_spec:
+            object.__setattr__(self, "problem", rebuild_problem(self.problem_spec))
+
     def _bind(self, pt: Any) -> Any:
-        if "problem" in getattr(pt, "__dataclass_fields__", {}):
+        fields = getattr(pt, "__dataclass_fields__", {})
+        if "problem" in fields:
+            extra = ({"problem_spec": getattr(self, "problem_spec", "")}
+                     if "problem_spec" in fields else {})
             return dataclasses.replace(pt, problem=getattr(self, "problem", None),
-                                       settings=getattr(self, "settings", None))
+                                       settings=getattr(self, "settings", None), **extra)
         return pt
 
     def points(self, type: str | None = None) -> list:
@@ -74,7 +92,11 @@ class BranchMixin:
         return pts[k - 1] if k > 0 else pts[k]
 
     def with_problem(self: B, problem: Any) -> B:
-        """A copy bound to ``problem`` (e.g. after :meth:`load`, which cannot restore it)."""
+        """A copy bound to ``problem`` (e.g. after :meth:`load` of a result whose problem's
+        package is not imported, see :mod:`.registry`)."""
+        if "problem_spec" in getattr(self, "__dataclass_fields__", {}):
+            return dataclasses.replace(self, problem=problem,
+                                       problem_spec=spec_text(problem) if problem else "")
         return dataclasses.replace(self, problem=problem)
 
     # ------------------------------------------------------------------ reversal
@@ -118,13 +140,26 @@ class BranchMixin:
         cols["special"] = np.array(labels, dtype=object)
         return cols
 
+    def column_units(self) -> dict[str, str]:
+        """The unit of each column of :meth:`table` that has one, from the problem
+        (:meth:`~.problem.ODEProblem.units`, and its ``time_unit`` for periods; observables'
+        ``_max``/``_amplitude`` columns take the observable's unit); empty when the branch is
+        not bound to a problem."""
+        problem = getattr(self, "problem", None)
+        if problem is None:
+            return {}
+        return column_units(self.table(), dict(problem.units()),
+                            getattr(problem, "time_unit", ""))
+
     def to_dataframe(self):
-        """One row per point (pandas, an optional dependency: ``pip install pandas``)."""
-        return to_frame(self.table())
+        """One row per point (pandas, an optional dependency: ``pip install pandas``); the
+        columns' units are in ``df.attrs["units"]`` (column name -> unit)."""
+        return to_frame(self.table(), self.column_units())
 
     def to_csv(self, path: str | Path) -> None:
-        """Write :meth:`table` as CSV (one row per point), atomically."""
-        write_csv(self.table(), path)
+        """Write :meth:`table` as CSV (one row per point), atomically; a column with a unit
+        is headed ``name [unit]`` (e.g. ``psi_max [deg]``)."""
+        write_csv(self.table(), path, self.column_units())
 
     # ------------------------------------------------------------------ files
     def check_loaded(self) -> None:
@@ -155,7 +190,8 @@ class BranchMixin:
                 raise ValueError(f"a {sp.type} point has index {sp.index} outside [0, {M})")
 
     def save(self, path: str | Path) -> None:
-        """Write to ``.npz`` atomically (the problem is not saved: see :meth:`with_problem`)."""
+        """Write to ``.npz`` atomically (the problem itself is not saved, its spec is: loading
+        rebinds it where its package is imported, see :mod:`.registry`)."""
         save_dataclass(self, path)
 
     @classmethod
@@ -196,23 +232,56 @@ def stacked_columns(parts) -> dict[str, np.ndarray]:
     return out
 
 
-def to_frame(columns: dict[str, np.ndarray]):
-    """A pandas DataFrame of ``columns`` (pandas is optional: ``pip install pandas``)."""
+#: suffixes of per-observable columns, which take the observable's unit
+_OBSERVABLE_SUFFIXES = ("_max", "_min", "_amplitude")
+#: columns whose unit follows from the problem's time unit
+_TIME_COLUMNS = {"period": "{t}", "T": "{t}", "t": "{t}", "omega": "rad/{t}",
+                 "freq": "1/{t}"}
+
+
+def column_units(columns: dict[str, Any], units: dict[str, str],
+                 time_unit: str = "") -> dict[str, str]:
+    """The unit of each of the named ``columns`` that has one: a name in ``units`` (parameter
+    or observable name -> unit), an observable's ``_max``/``_min``/``_amplitude`` column, or a
+    period/frequency column from ``time_unit`` (see :meth:`BranchMixin.column_units`)."""
+    units = {k: v for k, v in units.items() if isinstance(v, str) and v}
+    t = time_unit
+    out: dict[str, str] = {}
+    for name in columns:
+        base = name
+        for suffix in _OBSERVABLE_SUFFIXES:
+            if name.endswith(suffix) and name[:-len(suffix)] in units:
+                base = name[:-len(suffix)]
+        if base in units:
+            out[name] = units[base]
+        elif name in _TIME_COLUMNS and t:
+            out[name] = _TIME_COLUMNS[name].format(t=t)
+    return out
+
+
+def to_frame(columns: dict[str, np.ndarray], units: dict[str, str] | None = None):
+    """A pandas DataFrame of ``columns`` (pandas is optional: ``pip install pandas``), with
+    ``df.attrs["units"]`` = ``units`` (column name -> unit, the columns that have one)."""
     try:
         import pandas as pd
     except ImportError as exc:
         raise ImportError("to_dataframe needs pandas: pip install pandas (or use to_csv)") \
             from exc
     df = pd.DataFrame({k: list(v) for k, v in columns.items()})
-    return df.infer_objects()
+    df = df.infer_objects()
+    df.attrs["units"] = {k: v for k, v in (units or {}).items() if k in columns}
+    return df
 
 
-def write_csv(columns: dict[str, np.ndarray], path: str | Path) -> None:
-    """Write ``columns`` (equal lengths) as CSV with a header row, atomically."""
+def write_csv(columns: dict[str, np.ndarray], path: str | Path,
+              units: dict[str, str] | None = None) -> None:
+    """Write ``columns`` (equal lengths) as CSV with a header row, atomically; a column with
+    a unit in ``units`` is headed ``name [unit]``."""
     buf = _io.StringIO()
     w = csv.writer(buf)
     names = list(columns)
-    w.writerow(names)
+    units = units or {}
+    w.writerow([f"{c} [{units[c]}]" if units.get(c) else c for c in names])
     n = len(next(iter(columns.values()))) if columns else 0
     for i in range(n):
         w.writerow([_cell(columns[c][i]) for c in names])

@@ -87,6 +87,8 @@ class HopfCurve(BranchMixin):
     message: str
     settings: ContinuationSettings = field(default_factory=ContinuationSettings)
     problem: Any = field(default=None, compare=False, repr=False, metadata=TRANSIENT)
+    #: how to rebuild the problem after loading (see :mod:`.registry`); set from ``problem``
+    problem_spec: str = field(default="", compare=False, repr=False)
 
     @property
     def freq_hz(self) -> np.ndarray:

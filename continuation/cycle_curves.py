@@ -121,6 +121,8 @@ class CycleCurve(BranchMixin):
     special_points: tuple[Codim2Point, ...] = ()
     settings: ContinuationSettings = field(default_factory=ContinuationSettings)
     problem: Any = field(default=None, compare=False, repr=False, metadata=TRANSIENT)
+    #: how to rebuild the problem after loading (see :mod:`.registry`); set from ``problem``
+    problem_spec: str = field(default="", compare=False, repr=False)
 
     def _columns(self) -> dict[str, np.ndarray]:
         a, b = self.param_names

@@ -159,6 +159,8 @@ class CycleBranch(BranchMixin):
     closed: bool = False
     settings: ContinuationSettings = field(default_factory=ContinuationSettings)
     problem: Any = field(default=None, compare=False, repr=False, metadata=TRANSIENT)
+    #: how to rebuild the problem after loading (see :mod:`.registry`); set from ``problem``
+    problem_spec: str = field(default="", compare=False, repr=False)
 
     @property
     def stable(self) -> np.ndarray:
@@ -594,8 +596,8 @@ def _cycle_point(type_: str, index: int, br_or_none, mu: np.ndarray, *,
 def _index_of(br, problem, param_name: str) -> int:
     prob = problem if problem is not None else getattr(br, "problem", None)
     if prob is None:
-        raise ParameterError("this branch is not bound to a problem (it was loaded from a "
-                             "file): use branch.with_problem(problem) first")
+        from .registry import unbound_message
+        raise ParameterError(unbound_message(getattr(br, "problem_spec", ""), "this branch"))
     return prob.index(param_name)
 
 

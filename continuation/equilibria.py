@@ -79,6 +79,8 @@ class EquilibriumBranch(BranchMixin):
     message: str
     settings: ContinuationSettings = field(default_factory=ContinuationSettings)
     problem: Any = field(default=None, compare=False, repr=False, metadata=TRANSIENT)
+    #: how to rebuild the problem after loading (see :mod:`.registry`); set from ``problem``
+    problem_spec: str = field(default="", compare=False, repr=False)
 
     @property
     def stable(self) -> np.ndarray:

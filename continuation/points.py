@@ -45,7 +45,7 @@ POINT_TYPES: dict[str, str] = {
 }
 
 _SUMMARY_SKIP = ("x", "p", "q", "mesh", "profile", "tangent", "eigenvalues", "problem",
-                 "settings")
+                 "settings", "problem_spec")
 
 
 @dataclass(frozen=True, kw_only=True)
@@ -69,7 +69,8 @@ class SpecialPoint:
     located : bool
         Whether the event location converged.
     problem : ODEProblem or None
-        The problem the point belongs to (transient: not saved; set by ``branch.point``).
+        The problem the point belongs to (transient: not saved; set by ``branch.point``,
+        also on a loaded branch whose problem could be rebuilt, see :mod:`.registry`).
     settings : ContinuationSettings or None
         The settings of the branch it was found on (transient; restarts inherit its window).
     """
@@ -83,6 +84,8 @@ class SpecialPoint:
     located: bool = True
     problem: Any = field(default=None, compare=False, repr=False, metadata=TRANSIENT)
     settings: Any = field(default=None, compare=False, repr=False, metadata=TRANSIENT)
+    #: the spec of the branch's problem (transient; set by ``branch.point`` for messages)
+    problem_spec: str = field(default="", compare=False, repr=False, metadata=TRANSIENT)
 
     def summary(self) -> dict:
         """JSON-ready record of the scalar attributes (no states, meshes or vectors)."""
@@ -99,8 +102,8 @@ class SpecialPoint:
         """The value of any parameter at the point (needs the bound problem)."""
         if self.problem is None:
             from .errors import ParameterError
-            raise ParameterError("this point is not bound to a problem: take it with "
-                                 "branch.point(...) or pass problem=")
+            from .registry import unbound_message
+            raise ParameterError(unbound_message(self.problem_spec, "this point"))
         return float(self.p[self.problem.index(name)])
 
 

@@ -19,6 +19,9 @@ A problem may override these to label what the engine computes; the defaults say
 * :meth:`ODEProblem.mode_family` - a second label of a Hopf point (e.g. the uncoupled mode
   it descends from); default ``""``.
 * :meth:`ODEProblem.describe` - how a parameter value is printed in messages.
+* :meth:`ODEProblem.units` - units of parameters and observables, for tables and CSV headers.
+* :meth:`ODEProblem.spec` - what rebuilds the problem after a saved result is loaded
+  (:mod:`.registry`).
 
 A problem may also declare ``kinematic``: pairs (r, s) of components with f_r(x, p) = x_s
 identically (a second-order equation written as two first-order ones, q' = q_rate). The
@@ -218,6 +221,18 @@ class ODEProblem:
     def describe(self, name: str, value: float) -> str:
         """A parameter value as messages print it (default ``'name = value'``)."""
         return f"{name} = {value:.6g}"
+
+    def units(self) -> dict[str, str]:
+        """The unit of each parameter and observable by name, for tables and CSV headers
+        (``'psi_max [deg]'``); the period's unit is :attr:`time_unit`. Default: none."""
+        return {}
+
+    def spec(self) -> dict | None:
+        """What rebuilds this problem after a result of it is loaded (see :mod:`.registry`):
+        ``{"kind": str, "module": str, "args": dict}`` with JSON-ready ``args`` that the
+        function registered for ``kind`` accepts; ``None`` (the default) if it cannot be
+        rebuilt from data (a loaded result then needs ``with_problem``)."""
+        return None
 
 
 class FunctionProblem(ODEProblem):

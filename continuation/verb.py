@@ -137,8 +137,9 @@ def continuation(start: Any, *args: Any, settings: ContinuationSettings | None =
                              "OrbitGuess")
     problem = problem or start.problem
     if problem is None:
-        raise ParameterError("this special point is not bound to a problem (take it with "
-                             "branch.point(...), or pass problem=)")
+        from .registry import unbound_message
+        raise ParameterError(unbound_message(getattr(start, "problem_spec", ""),
+                                             "this special point"))
     params = _two_params(args)
 
     if isinstance(start, HopfPoint):

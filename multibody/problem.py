@@ -30,11 +30,14 @@ import math
 
 import numpy as np
 
+from continuation import register_problem
+from continuation.io import from_jsonable, to_jsonable
 from continuation.problem import ODEProblem
 from reduced_model.dof import dominant_dof_of_mode, dominant_dof_of_orbit
 from reduced_model.errors import ConvergenceError, ParameterError
 from reduced_model.geometry import Geometry
 from reduced_model.parameters import Parameters
+from reduced_model.problem import gear_units
 
 from .build import GearModel, geometry_key
 from .masses import MASS_CONFIGURATIONS
@@ -255,6 +258,20 @@ class MultibodyProblem(ODEProblem):
         unit = _UNITS.get(name, "")
         return f"{name} = {value:.6g}" + (f" {unit}" if unit else "")
 
+    def units(self) -> dict[str, str]:
+        """The reduced model's units (:func:`reduced_model.problem.gear_units`)."""
+        return gear_units()
+
+    def spec(self) -> dict | None:
+        """Rebuilds the same configuration after a saved result is loaded (``multibody``
+        imported; see :mod:`continuation.registry`); a subclass has none of its own."""
+        if type(self) is not MultibodyProblem:
+            return None
+        return {"kind": SPEC_KIND, "module": __name__,
+                "args": {"params": to_jsonable(self.params), "mass": self.mass,
+                         "gyroscopic": self.gyroscopic, "aligning": self.aligning,
+                         "V": float(self.p0[0]), "Fz": float(self.p0[1])}}
+
     # --------------------------------------------------------------- helpers
     def straight_rolling(self, p: np.ndarray, x0: np.ndarray | None = None) -> np.ndarray:
         """Straight rolling (7,) at the parameter vector (Newton on :meth:`f`)."""
@@ -266,3 +283,18 @@ class MultibodyProblem(ODEProblem):
     def __repr__(self) -> str:
         return (f"MultibodyProblem(mass={self.mass!r}, gyroscopic={self.gyroscopic}, "
                 f"aligning={self.aligning!r}, mu={self.params.mu:g})")
+
+
+#: the kind of the multibody model's problem in saved results (:meth:`MultibodyProblem.spec`)
+SPEC_KIND = "mlg-shimmy/multibody"
+
+
+def _rebuild(args: dict) -> MultibodyProblem:
+    """:class:`MultibodyProblem` from the ``args`` of its spec (ValueError for damaged ones)."""
+    return MultibodyProblem(from_jsonable(Parameters, args["params"]), mass=str(args["mass"]),
+                            gyroscopic=bool(args["gyroscopic"]),
+                            aligning=str(args["aligning"]), V=float(args["V"]),
+                            Fz=float(args["Fz"]))
+
+
+register_problem(SPEC_KIND, _rebuild)

@@ -23,14 +23,14 @@ import numpy as np
 
 from continuation import (ContinuationSettings, CycleBranch, EquilibriumBranch, HopfPoint,
                            Status, continuation)
-from continuation.branch import stacked_columns, to_frame, write_csv
+from continuation.branch import column_units, stacked_columns, to_frame, write_csv
 from continuation.checks import as_real
 from continuation.settings import worst_status
 from .discovery import OrbitSearch, periodic_branches
 from .errors import ParameterError
 from .io import load_dataclass, save_dataclass, to_jsonable
 from .parameters import V_MIN_DEFAULT, Parameters
-from .problem import GearProblem, MLGProblem
+from .problem import GearProblem, MLGProblem, gear_units
 
 __all__ = ["HopfScan", "BifurcationDiagram", "hopf_points", "bifurcation_diagram",
            "DEFAULT_ISOLA_STARTS", "hopf_record"]
@@ -227,11 +227,13 @@ class BifurcationDiagram:
 
     def to_dataframe(self):
         """:meth:`table` as a pandas DataFrame (pandas is optional)."""
-        return to_frame(self.table())
+        table = self.table()
+        return to_frame(table, column_units(table, gear_units(), "s"))
 
     def to_csv(self, path: str) -> None:
         """Write :meth:`table` as CSV, atomically."""
-        write_csv(self.table(), path)
+        table = self.table()
+        write_csv(table, path, column_units(table, gear_units(), "s"))
 
     def save(self, path: str) -> None:
         """Write to ``.npz`` atomically."""

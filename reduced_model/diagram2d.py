@@ -29,14 +29,14 @@ import numpy as np
 from .bifurcation import BifurcationDiagram, bifurcation_diagram
 from continuation import (Codim2Point, ContinuationSettings, CycleCurve, HopfCurve,
                            HopfPoint, OrbitGuess, Status, Window, concatenate, continuation)
-from continuation.branch import stacked_columns, to_frame, write_csv
+from continuation.branch import column_units, stacked_columns, to_frame, write_csv
 from continuation.collocation import CollocationMesh
 from continuation import interrupt
 from continuation.settings import worst_status
 from .errors import ConvergenceError, ParameterError
 from .io import load_dataclass, save_dataclass, to_jsonable
 from .parameters import V_MIN_DEFAULT, Parameters
-from .problem import MLGProblem
+from .problem import MLGProblem, gear_units
 from .regions import Region, regions_from_curves
 from .proximity import (ON_CURVE_TOL, SAME_POINT_TOL, distance_to_curves,
                         distance_to_polyline, on_any_curve, same_curve)
@@ -201,11 +201,13 @@ class Diagram2D:
 
     def to_dataframe(self):
         """:meth:`table` as a pandas DataFrame (pandas is optional)."""
-        return to_frame(self.table())
+        table = self.table()
+        return to_frame(table, column_units(table, gear_units(), "s"))
 
     def to_csv(self, path: str) -> None:
         """Write :meth:`table` as CSV, atomically."""
-        write_csv(self.table(), path)
+        table = self.table()
+        write_csv(table, path, column_units(table, gear_units(), "s"))
 
     def save(self, path: str) -> None:
         """Write to ``.npz`` atomically."""

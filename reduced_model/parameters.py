@@ -321,6 +321,13 @@ class Parameters:
         lo, hi, lo_open, hi_open, unit = _RANGES[name]
         return f"{_fmt_range(lo, hi, lo_open, hi_open)} {unit}"
 
+    @staticmethod
+    def unit(name: str) -> str:
+        """The unit of a numeric field (e.g. ``'deg'`` for mu, ``'N m/rad'`` for k_psi);
+        ``''`` for a model-form option or an unknown name."""
+        entry = _RANGES.get(name)
+        return entry[4] if entry else ""
+
 
 def validate_operating_point(V: Any, Fz: Any, *, v_min: float = 0.0) -> tuple[float, float]:
     """Check the forward velocity and vertical force.

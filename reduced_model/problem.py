@@ -17,6 +17,8 @@ from typing import Protocol, runtime_checkable
 
 import numpy as np
 
+from continuation import register_problem
+from continuation.io import from_jsonable, to_jsonable
 from continuation.problem import ODEProblem
 from .equations import (MLGSystem, augmented_newton_update, hopf_jacobians_kernel,
                         rhs_jac_augmented_kernel, rhs_jac_many_kernel,
@@ -62,6 +64,19 @@ _MLG_FIELDS = tuple(f.name for f in dataclasses.fields(Parameters)
 
 #: Units of the parameters, for messages.
 _UNITS = {"V": "m/s", "Fz": "N"}
+
+#: the kind of the reduced model's problem in saved results (:meth:`MLGProblem.spec`)
+SPEC_KIND = "mlg-shimmy/reduced"
+
+
+def gear_units() -> dict[str, str]:
+    """Units of the gear's parameters (V, Fz, Table 1) and observables (psi [deg]; delta~,
+    beta~, lambda [mm]; frequencies ``freq_hz`` [Hz]), for tables and CSV headers."""
+    units = dict(_UNITS)
+    units.update({f: Parameters.unit(f) for f in _MLG_FIELDS if Parameters.unit(f)})
+    units.update({"psi": "deg", "delta": "mm", "beta": "mm", "lambda": "mm", "freq_hz": "Hz",
+                  "freq": "Hz", "omega": "rad/s"})
+    return units
 
 
 @dataclass
@@ -354,3 +369,26 @@ class MLGProblem(ODEProblem):
         unit = _UNITS.get(name) or Parameters.unit(name) if name in _MLG_FIELDS else \
             _UNITS.get(name, "")
         return f"{name} = {value:.6g}" + (f" {unit}" if unit else "")
+
+    def units(self) -> dict[str, str]:
+        """V [m/s], Fz [N], every Table 1 field's unit, and the observables: psi [deg],
+        delta, beta and lambda [mm], frequencies [Hz] (:func:`gear_units`)."""
+        return gear_units()
+
+    def spec(self) -> dict | None:
+        """Rebuilds the same problem after a saved result is loaded (``reduced_model`` imported;
+        see :mod:`continuation.registry`). A subclass has none unless it defines its own."""
+        if type(self) is not MLGProblem:
+            return None
+        return {"kind": SPEC_KIND, "module": __name__,
+                "args": {"params": to_jsonable(self.params), "V": float(self.p0[0]),
+                         "Fz": float(self.p0[1])}}
+
+
+def _rebuild(args: dict) -> MLGProblem:
+    """:class:`MLGProblem` from the ``args`` of its spec (ValueError for damaged ones)."""
+    params = from_jsonable(Parameters, args["params"])
+    return MLGProblem(params, V=float(args["V"]), Fz=float(args["Fz"]))
+
+
+register_problem(SPEC_KIND, _rebuild)

@@ -269,7 +269,11 @@ def test_hopf_scan_reports_window_errors() -> None:
 def test_diagram_exports_one_row_per_orbit(tmp_path, fig9b) -> None:
     import csv
     fig9b.to_csv(tmp_path / "d.csv")
-    rows = list(csv.DictReader((tmp_path / "d.csv").open()))
+    raw = list(csv.DictReader((tmp_path / "d.csv").open()))
+    # the header carries the units ('name [unit]', docs/cli.md); the rows read by name
+    header = list(raw[0])
+    assert {"V [m/s]", "period [s]", "psi_max [deg]", "delta_max [mm]"} <= set(header)
+    rows = [{k.split(" [")[0]: v for k, v in r.items()} for r in raw]
     assert len(rows) == sum(len(br) for br in fig9b.branches)
     tr = sorted(float(r["V"]) for r in rows if "TR" in r["special"])
     # the labelled rows are the stored orbits nearest the torus points
@@ -282,6 +286,7 @@ def test_diagram_exports_one_row_per_orbit(tmp_path, fig9b) -> None:
     pd = pytest.importorskip("pandas")
     df = fig9b.to_dataframe()
     assert isinstance(df, pd.DataFrame) and len(df) == len(rows)
+    assert df.attrs["units"]["V"] == "m/s" and df.attrs["units"]["psi_max"] == "deg"
 
 
 @pytest.mark.slow
