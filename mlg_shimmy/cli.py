@@ -25,6 +25,9 @@ COMMANDS = {
     "path": "operations",
     "damper": "operations",
     "validate": "validate",
+    "show": "runs",
+    "continue": "runs",
+    "plot": "runs",
 }
 
 

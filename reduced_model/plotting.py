@@ -21,7 +21,8 @@ from .signals import spectrum  # noqa: E402
 from .timeseries import SimulationResult  # noqa: E402
 
 __all__ = ["plot_time_series", "save_figure", "plot_bifurcation_diagram", "plot_bifurcation_panels",
-           "STABLE_COLOR", "UNSTABLE_COLOR"]
+           "STABLE_COLOR", "UNSTABLE_COLOR", "diagram_title", "multistable_intervals",
+           "straight_rolling_stable_intervals", "plot_runs", "RUN_COLORS"]
 
 _SIGNALS = (("psi", r"$\psi$ [deg]"), ("delta", r"$\tilde\delta$ [mm]"),
             ("beta", r"$\tilde\beta$ [mm]"), ("lambda", r"$\lambda$ [mm]"))
@@ -113,7 +114,11 @@ _MARKERS = {"H": dict(color=UNSTABLE_COLOR, marker="o", ms=5, zorder=5),
             "PD": dict(color="tab:blue", marker="s", ms=5, zorder=5),
             "BP": dict(color="tab:purple", marker="^", ms=5, zorder=5)}
 _LABELS = {"psi": r"max $\psi$ [deg]", "delta": r"max $\tilde\delta$ [mm]",
-           "beta": r"max $\tilde\beta$ [mm]", "lambda": r"max $\lambda$ [mm]"}
+           "beta": r"max $\tilde\beta$ [mm]", "lambda": r"max $\lambda$ [mm]",
+           "period": "period [s]"}
+#: one colour per run when runs are overlaid (none of them the paper's green or red)
+RUN_COLORS = ("#1f77b4", "#ff7f0e", "#9467bd", "#8c564b", "#17becf", "#e377c2", "#7f7f7f",
+              "#bcbd22")
 
 
 def _runs(mask: np.ndarray) -> list[tuple[int, int]]:
@@ -129,12 +134,53 @@ def _runs(mask: np.ndarray) -> list[tuple[int, int]]:
     return out
 
 
+_TYPE_NAMES = {"psi": r"$\psi$-shimmy", "delta": r"$\delta$-shimmy", "beta": r"$\beta$-shimmy"}
+_MARKER_NAMES = {"H": "Hopf point", "TR": "torus point", "LPC": "fold of cycles",
+                 "PD": "period doubling", "BP": "branch point"}
+
+
+def straight_rolling_stable_intervals(diagram) -> list[tuple[float, float]]:
+    """V intervals [m/s] where straight rolling is stable, on the diagram's equilibrium
+    branch (ends at its stored points)."""
+    eq = diagram.hopf.equilibria
+    out = []
+    for i, j in _runs(eq.stable):
+        if eq.stable[i]:
+            a, b = sorted((float(eq.param[i]), float(eq.param[j])))
+            out.append((a, b))
+    return out
+
+
+def multistable_intervals(diagram) -> list[tuple[float, float, int]]:
+    """V intervals where two or more stable states coexist (straight rolling and the stable
+    orbits of every branch), ``(v_start, v_end, count)``, from the diagram's stable
+    intervals."""
+    ivs = [(a, b) for a, b, _ in diagram.stable_intervals()]
+    ivs += straight_rolling_stable_intervals(diagram)
+    edges = sorted({v for iv in ivs for v in iv})
+    out: list[tuple[float, float, int]] = []
+    for a, b in zip(edges[:-1], edges[1:]):
+        mid = 0.5 * (a + b)
+        n = sum(1 for lo, hi in ivs if lo < mid < hi)
+        if n >= 2:
+            if out and out[-1][2] == n and abs(out[-1][1] - a) <= 1e-12 * max(1.0, abs(a)):
+                out[-1] = (out[-1][0], b, n)
+            else:
+                out.append((a, b, n))
+    return out
+
+
 def plot_bifurcation_diagram(diagram, observable: str = "psi", ax=None, *,
-                             annotate: bool = True, v_range: tuple[float, float] | None = None):
+                             annotate: bool = True, v_range: tuple[float, float] | None = None,
+                             label: str | None = None, color: str | None = None,
+                             shade_multistable: bool | None = None, legend: bool = True,
+                             title: str | None = None):
     """Amplitude against V in the style of Figs. 9 and 13.
 
     Stable solutions green, unstable red (dashed); Hopf points red dots, torus points black
     dots, folds of cycles green dots; straight rolling drawn at its own value of the observable.
+    With ``color`` (overlaying several runs) every line of this run takes that colour, stable
+    solid and unstable dashed, and ``label`` names the run in the legend.
 
     Parameters
     ----------
@@ -145,49 +191,104 @@ def plot_bifurcation_diagram(diagram, observable: str = "psi", ax=None, *,
     ax : matplotlib Axes, optional
         Where to draw (a new figure otherwise).
     annotate : bool
-        Label each branch with its shimmy type near its largest amplitude.
+        Label each stable part of each branch with its own shimmy type.
     v_range : (float, float), optional
         V axis limits [m/s].
+    label : str, optional
+        The run's name in the legend.
+    color : str, optional
+        One colour for every line of this run (default: the paper's green/red).
+    shade_multistable : bool, optional
+        Shade the V intervals where two or more stable states coexist (default: when no
+        ``color`` is given, i.e. for a single run).
+    legend : bool
+        Draw the legend (line styles, special points, the run's label).
+    title : str, optional
+        The axes title (default: mu, Fz and every non-default parameter).
     """
+    from matplotlib.lines import Line2D
+    from matplotlib.patches import Patch
+
     if ax is None:
         _, ax = plt.subplots(figsize=(7, 4.5))
+    if shade_multistable is None:
+        shade_multistable = color is None
     eq = diagram.hopf.equilibria
     from reduced_model.problem import MLGProblem
     prob = MLGProblem(diagram.params)
     p = prob.with_values(V=1.0, Fz=diagram.Fz)
-    eq_obs = prob.observables(eq.x, p)[observable]
+    period = observable == "period"          # straight rolling has none: not drawn
+    eq_obs = np.full(len(eq), np.nan) if period else prob.observables(eq.x, p)[observable]
+
+    def line(x, y, stable):
+        c = color or (STABLE_COLOR if stable else UNSTABLE_COLOR)
+        ax.plot(x, y, color=c, lw=1.6 if stable else 1.0, ls="-" if stable else "--")
+
     for i, j in _runs(eq.stable):
-        st = eq.stable[i]
-        ax.plot(eq.param[i:j + 1], eq_obs[i:j + 1], color=STABLE_COLOR if st else UNSTABLE_COLOR,
-                lw=1.6 if st else 1.0, ls="-" if st else "--")
+        line(eq.param[i:j + 1], eq_obs[i:j + 1], bool(eq.stable[i]))
+    seen: set[str] = set()
     for br in diagram.branches:
-        y = br.observable(observable)
+        y = br.period if period else br.observable(observable)
         for i, j in _runs(br.stable):
-            st = br.stable[i]
-            ax.plot(br.param[i:j + 1], y[i:j + 1], color=STABLE_COLOR if st else UNSTABLE_COLOR,
-                    lw=1.6 if st else 1.0, ls="-" if st else "--")
+            line(br.param[i:j + 1], y[i:j + 1], bool(br.stable[i]))
         for s in br.special_points:
             if s.type in _MARKERS and s.type != "H":
                 k = min(max(s.index, 0), br.param.size - 1)
                 ax.plot([s.param], [y[k]], ls="none", **_MARKERS[s.type])
+                seen.add(s.type)
         if annotate and br.param.size:
-            k = int(np.argmax(y))
-            dofs = [d for d in br.dominant_dof if d]
-            if dofs:
-                dom = max(set(dofs), key=dofs.count)
-                ax.annotate(rf"$\{dom}$-shimmy" if dom in ("psi", "delta", "beta") else dom,
-                            (br.param[k], y[k]), textcoords="offset points", xytext=(4, 4),
-                            fontsize=8)
+            for a, b, dof in br.stable_intervals():
+                if not dof:
+                    continue
+                mid = 0.5 * (a + b)
+                inside = np.flatnonzero(br.stable & (br.param >= min(a, b))
+                                        & (br.param <= max(a, b)))
+                if inside.size == 0:
+                    continue
+                k = int(inside[np.argmin(np.abs(br.param[inside] - mid))])
+                ax.annotate(_TYPE_NAMES.get(dof, dof), (br.param[k], y[k]),
+                            textcoords="offset points", xytext=(3, 4), fontsize=8,
+                            color=color or "black")
     for h in diagram.hopf.hopf:
         k = int(np.argmin(np.abs(eq.param - h.param)))
-        ax.plot([h.param], [eq_obs[k]], ls="none", **_MARKERS["H"])
+        ax.plot([h.param], [h.period if period else eq_obs[k]], ls="none", **_MARKERS["H"])
+        seen.add("H")
+    shaded = []
+    if shade_multistable:
+        for a, b, n in multistable_intervals(diagram):
+            ax.axvspan(a, b, color="0.6" if n >= 3 else "0.85", alpha=0.35, zorder=0, lw=0)
+            shaded.append(n)
     ax.set_xlabel("V [m/s]")
     ax.set_ylabel(_LABELS.get(observable, observable))
     if v_range:
         ax.set_xlim(*v_range)
     ax.grid(alpha=0.3)
-    ax.set_title(f"mu = {diagram.params.mu:g} deg, Fz = {diagram.Fz:g} N", fontsize=9)
+    ax.set_title(title if title is not None else diagram_title(diagram.params, diagram.Fz),
+                 fontsize=9)
+    if legend:
+        handles = [Line2D([], [], color=color or STABLE_COLOR, lw=1.6, label="stable"),
+                   Line2D([], [], color=color or UNSTABLE_COLOR, lw=1.0, ls="--",
+                          label="unstable")]
+        handles += [Line2D([], [], ls="none", label=_MARKER_NAMES[t], **_MARKERS[t])
+                    for t in _MARKERS if t in seen]
+        for n, name in ((2, "bistable"), (3, "tristable")):
+            if n in shaded or (n == 2 and any(m > 3 for m in shaded)):
+                handles.append(Patch(color="0.6" if n >= 3 else "0.85", alpha=0.35,
+                                     label=name))
+        if label:
+            handles.insert(0, Line2D([], [], color=color or "black", lw=2.0, label=label))
+        ax.legend(handles=handles, fontsize=7, loc="best", framealpha=0.8)
     return ax
+
+
+def diagram_title(params, Fz: float | None = None) -> str:
+    """``mu = .. deg, Fz = .. N`` and every parameter that differs from Table 1 (with its
+    unit), e.g. ``mu = 0 deg, Fz = 400000 N, c_psi = 600 N m s/rad``."""
+    from .runs import nondefault_parameters
+
+    head = f"mu = {params.mu:g} deg" + (f", Fz = {Fz:g} N" if Fz is not None else "")
+    rest = [t for t in nondefault_parameters(params) if not t.startswith("mu =")]
+    return ", ".join([head] + rest)
 
 
 def plot_bifurcation_panels(diagrams, observables: Sequence[str] = ("psi", "delta"),
@@ -201,3 +302,106 @@ def plot_bifurcation_panels(diagrams, observables: Sequence[str] = ("psi", "delt
             plot_bifurcation_diagram(d, obs, axes[r, c], v_range=v_range)
     fig.tight_layout()
     return fig
+
+
+# ----------------------------------------------------------------------------- runs overlaid
+_CURVE_STYLES = {"hopf": dict(color=UNSTABLE_COLOR, ls="-"), "lpc": dict(color=STABLE_COLOR,
+                                                                          ls="--"),
+                 "tr": dict(color="black", ls=":")}
+
+
+def _curves_of(result) -> list[tuple[str, object]]:
+    if hasattr(result, "hopf_curves"):
+        return ([("hopf", c) for c in result.hopf_curves] + [("lpc", c) for c in
+                                                              result.lpc_curves]
+                + [("tr", c) for c in result.tr_curves])
+    if hasattr(result, "omega"):
+        return [("hopf", result)]
+    kind = str(getattr(result, "type", "")).lower() or "tr"
+    return [(kind if kind in _CURVE_STYLES else "tr", result)]
+
+
+def plot_runs(runs, y: str = "psi", x: str = "V", *, log_x: bool = False, ax=None,
+              labels=None, title: str | None = None):
+    """Several saved runs overlaid, one colour per run, in the paper's conventions.
+
+    One-parameter runs (diagrams in V, branches) draw ``y`` (an observable's maximum:
+    'psi' [deg], 'delta', 'beta', 'lambda' [mm], or 'period' [s]) against their parameter;
+    two-parameter runs (a (V, Fz) diagram, a curve) draw their curves in (V, Fz), Hopf solid,
+    folds of cycles dashed, torus curves dotted, in the run's colour.
+
+    Parameters
+    ----------
+    runs : sequence of Run
+        From :func:`reduced_model.runs.load_run`.
+    y, x : str
+        What to draw against what (``x`` the runs' continuation parameter, V or Fz).
+    log_x : bool
+        A logarithmic x axis.
+    ax : matplotlib Axes, optional
+        Where to draw (a new figure otherwise).
+    labels : sequence of str, optional
+        The runs' legend labels (default: what differs between them, see
+        :func:`reduced_model.runs.run_labels`).
+    title : str, optional
+        The title (default: what the runs share).
+    """
+    from matplotlib.lines import Line2D
+
+    from .errors import ParameterError
+    from .runs import run_labels
+
+    runs = list(runs)
+    if not runs:
+        raise ParameterError("plot_runs needs at least one run")
+    auto_labels, auto_title = run_labels(runs)
+    labels = list(labels) if labels is not None else auto_labels
+    if ax is None:
+        _, ax = plt.subplots(figsize=(7.5, 4.8))
+    handles = []
+    single = len(runs) == 1
+    for k, (run, label) in enumerate(zip(runs, labels)):
+        color = None if single else RUN_COLORS[k % len(RUN_COLORS)]
+        res = run.result
+        if hasattr(res, "branches") and hasattr(res, "hopf"):
+            if x != "V":
+                raise ParameterError(f"--x {x}: run {run.name!r} is a diagram in V")
+            plot_bifurcation_diagram(res, y, ax, label=None, color=color, legend=single,
+                                     annotate=single, title="")
+        elif hasattr(res, "observable") and hasattr(res, "param_name"):        # a branch
+            if res.param_name != x:
+                raise ParameterError(f"--x {x}: run {run.name!r} is a branch in "
+                                     f"{res.param_name}")
+            yy = res.period if y == "period" else res.observable(y)
+            for i, j in _runs(res.stable):
+                st = bool(res.stable[i])
+                ax.plot(res.param[i:j + 1], yy[i:j + 1],
+                        color=color or (STABLE_COLOR if st else UNSTABLE_COLOR),
+                        lw=1.6 if st else 1.0, ls="-" if st else "--")
+            for s in res.special_points:
+                if s.type in _MARKERS:
+                    kk = min(max(s.index, 0), res.param.size - 1)
+                    ax.plot([s.param], [yy[kk]], ls="none", **_MARKERS[s.type])
+            ax.set_xlabel(f"{x} [{'m/s' if x == 'V' else 'N'}]")
+            ax.set_ylabel(_LABELS.get(y, y))
+        else:                                                     # curves in (V, Fz)
+            for kind, c in _curves_of(res):
+                style = dict(_CURVE_STYLES[kind])
+                if color:
+                    style["color"] = color
+                ax.plot(c.a, c.b, lw=1.3, **style)
+                for sp in getattr(c, "special_points", ()):
+                    ax.plot([sp.a], [sp.b], "o", color="black", ms=4, zorder=5)
+            ax.set_xlabel("V [m/s]")
+            ax.set_ylabel("Fz [N]")
+        if not single:
+            handles.append(Line2D([], [], color=color, lw=2.0, label=label))
+    if not single:
+        handles += [Line2D([], [], color="0.3", lw=1.6, label="stable"),
+                    Line2D([], [], color="0.3", lw=1.0, ls="--", label="unstable")]
+        ax.legend(handles=handles, fontsize=7, loc="best", framealpha=0.8)
+    if log_x:
+        ax.set_xscale("log")
+    ax.grid(alpha=0.3)
+    ax.set_title(title if title is not None else auto_title, fontsize=9)
+    return ax
