@@ -8,7 +8,12 @@ Exit codes
 1    the computation failed or is incomplete (a step limit, a failed solve; ``report``: a
      metric outside its tolerance): no verdict is printed.
 2    bad input (an option, a value, an input file, an output path): one line, before any work.
-130  interrupted (Ctrl-C): one line saying what was finished and where it was saved.
+3    done, with named open items: the verdicts printed hold for what was found (every branch
+     from a Hopf point complete), but orbits found by the isola search could not be continued
+     (or their branch not to its end); each is listed ("a stable orbit of 36.7 mm near V = 219
+     m/s ... was not continued: ...") in the text, the JSON (``unresolved``) and the files.
+130  interrupted (Ctrl-C or SIGTERM; 143 is not used): one line saying what was finished and
+     where it was saved.
 """
 
 from __future__ import annotations
@@ -40,10 +45,11 @@ __all__ = ["CliError", "Interrupted", "Incomplete", "finite_float", "positive_fl
            "add_plot_option", "check_output_dir", "check_output_file", "check_outputs",
            "parameters_from_args", "mus_from_args", "read_params_file", "status_of", "finish",
            "print_json", "write_json", "fail", "run_guarded", "EXIT_OK", "EXIT_INCOMPLETE",
-           "EXIT_INPUT", "EXIT_INTERRUPTED", "NTST_DEFAULT", "NCOL_DEFAULT", "NTST_MAX",
+           "EXIT_INPUT", "EXIT_INTERRUPTED", "EXIT_UNRESOLVED", "unresolved_exit", "NTST_DEFAULT", "NCOL_DEFAULT", "NTST_MAX",
            "PLOT_SUFFIXES"]
 
 EXIT_OK, EXIT_INCOMPLETE, EXIT_INPUT, EXIT_INTERRUPTED = 0, 1, 2, 130
+EXIT_UNRESOLVED = 3
 
 #: Collocation mesh of periodic orbits, the same default in every command that takes it.
 NTST_DEFAULT = 40
@@ -541,6 +547,18 @@ def finish(result: Any, *, finished: str, saved: str = "") -> None:
         where = f"; partial result saved to {saved}" if saved else ""
         raise Incomplete(f"incomplete ({status}): {message or 'stopped early'}; no verdict"
                          f"{where}")
+
+
+def unresolved_exit(prog: str, lines: Sequence[str]) -> int:
+    """The exit status of a complete result with ``lines`` open items (unresolved probes):
+    :data:`EXIT_OK` if there are none, else :data:`EXIT_UNRESOLVED` after one line on stderr
+    naming how many and the first."""
+    if not lines:
+        return EXIT_OK
+    more = f" (and {len(lines) - 1} more)" if len(lines) > 1 else ""
+    sys.stderr.write(f"{prog}: complete except {len(lines)} unresolved probe(s): "
+                     f"{lines[0]}{more}\n")
+    return EXIT_UNRESOLVED
 
 
 def print_json(obj: Any) -> None:

@@ -26,14 +26,22 @@ from continuation import (ContinuationSettings, CycleBranch, EquilibriumBranch, 
 from continuation.branch import stacked_columns, to_frame, write_csv
 from continuation.checks import as_real
 from continuation.settings import worst_status
-from .discovery import OrbitSearch, periodic_branches
+from .discovery import OrbitSearch, UnresolvedProbe, periodic_branches
 from .errors import ParameterError
 from .io import load_dataclass, save_dataclass, to_jsonable
 from .parameters import V_MIN_DEFAULT, Parameters
 from .problem import GearProblem, MLGProblem
 
 __all__ = ["HopfScan", "BifurcationDiagram", "hopf_points", "bifurcation_diagram",
-           "DEFAULT_ISOLA_STARTS", "hopf_record"]
+           "DEFAULT_ISOLA_STARTS", "hopf_record", "RollingInterval", "rolling_stability",
+           "ISOLA_MAX_T_END"]
+
+#: Largest simulated time of one isola probe [s]: a run that has not settled after
+#: ``isola_t_end`` is continued, doubling its time, up to this (see
+#: :func:`reduced_model.discovery.probe_settled`). At mu = 0, Fz = 4e5 N, V = 219.1 m/s a run
+#: from psi + 10 deg beats between 13.9 and 15.6 Hz for about 60 s before it settles on the
+#: delta-shimmy branch (36.7 mm, 15.58 Hz).
+ISOLA_MAX_T_END = 240.0
 
 #: Initial offsets (from straight rolling) tried by the isola search: large torsion, large and
 #: moderate in-plane, and out-of-plane starts (deg).
@@ -69,6 +77,27 @@ class HopfScan:
     equilibria: EquilibriumBranch
     hopf: tuple[HopfPoint, ...]
 
+    def rolling(self) -> list["RollingInterval"]:
+        """The stability of straight rolling over the V reached (:func:`rolling_stability`)."""
+        return rolling_stability(self.equilibria)
+
+    def rolling_json(self) -> dict:
+        """``{"v_min", "v_max" (the V reached), "intervals": [...]}`` of :meth:`rolling`."""
+        par = self.equilibria.param
+        return {"v_min": float(np.min(par)), "v_max": float(np.max(par)),
+                "intervals": [iv.to_dict() for iv in self.rolling()]}
+
+    def rolling_lines(self) -> list[str]:
+        """The stability of straight rolling, one line per interval."""
+        return [iv.describe() for iv in self.rolling()]
+
+    def to_json(self) -> dict:
+        """The CLI's JSON: status, message, the Hopf points and straight rolling's
+        stability."""
+        return {"mu": self.params.mu, "Fz": self.Fz, "status": str(self.status),
+                "message": self.message, "hopf": self.summary(),
+                "straight_rolling": self.rolling_json()}
+
     @property
     def status(self) -> Status:
         """The status of the continuation of straight rolling."""
@@ -99,6 +128,126 @@ class HopfScan:
     def load(cls, path: str) -> HopfScan:
         """Read a file written by :meth:`save`."""
         return load_dataclass(cls, path)
+
+
+@dataclass(frozen=True)
+class RollingInterval:
+    """An interval of V over which straight rolling has the same number of unstable
+    eigenvalues.
+
+    Attributes
+    ----------
+    v_start, v_end : float
+        The interval [m/s]; its ends are located special points (H, BP, LP) where the count
+        changes at one, else midway between the two computed points, or the ends of the V
+        reached.
+    n_unstable : int
+        Eigenvalues with positive real part (0: stable).
+    v_modes : float
+        The V of the computed point where ``modes`` were read [m/s] (the middle one of the
+        interval).
+    modes : tuple of str
+        The unstable modes at ``v_modes``, e.g. ``"oscillatory 36.4 Hz
+        (psi)"`` or ``"real +161 1/s (psi)"`` (dominant DoF by energy share; '' where the
+        problem gives none).
+    """
+
+    v_start: float
+    v_end: float
+    n_unstable: int
+    modes: tuple[str, ...] = ()
+    v_modes: float = float("nan")
+
+    @property
+    def stable(self) -> bool:
+        """No unstable eigenvalue."""
+        return self.n_unstable == 0
+
+    def describe(self) -> str:
+        """``'stable for V in (a, b) m/s'`` or ``'unstable for V in (a, b) m/s: modes'``."""
+        where = f"V in ({self.v_start:.4f}, {self.v_end:.4f}) m/s"
+        if self.stable:
+            return f"stable for {where}"
+        n = f"{self.n_unstable} unstable eigenvalue(s)"
+        if not self.modes:
+            return f"unstable for {where}: {n}"
+        return f"unstable for {where}: {n}, at V = {self.v_modes:.4g} m/s " + "; ".join(
+            self.modes)
+
+    def to_dict(self) -> dict:
+        """JSON-ready: ``{"v_start", "v_end", "stable", "n_unstable", "modes", "v_modes"}``."""
+        return {"v_start": self.v_start, "v_end": self.v_end, "stable": self.stable,
+                "n_unstable": self.n_unstable, "modes": list(self.modes),
+                "v_modes": None if np.isnan(self.v_modes) else self.v_modes}
+
+
+def _modes_at(eq: EquilibriumBranch, k: int) -> tuple[str, ...]:
+    """The unstable modes of straight rolling at point k of ``eq`` (one per conjugate
+    pair)."""
+    prob = eq.problem
+    lam = eq.eigenvalues[k]
+    unstable = [z for z in lam if z.real > 0 and z.imag >= 0]
+    if prob is None:
+        return tuple(_mode_text(z, "") for z in unstable)
+    q = np.array(eq.p, dtype=float)
+    q[prob.index(eq.param_name)] = eq.param[k]
+    x = np.asarray(eq.x[k], float)
+    w, vecs = np.linalg.eig(prob.fx(x[None, :], q)[0])
+    out = []
+    for z in unstable:
+        j = int(np.argmin(np.abs(w - z)))
+        try:
+            dof = prob.classify_mode(complex(w[j]), vecs[:, j], x, q)
+        except (ValueError, FloatingPointError, np.linalg.LinAlgError):
+            dof = ""
+        out.append(_mode_text(z, dof))
+    return tuple(out)
+
+
+def _mode_text(z: complex, dof: str) -> str:
+    tail = f" ({dof})" if dof else ""
+    if abs(z.imag) > 1e-9 * max(1.0, abs(z)):
+        return f"oscillatory {z.imag / (2 * np.pi):.4g} Hz, growth {z.real:.3g} 1/s{tail}"
+    return f"real {z.real:+.4g} 1/s{tail}"
+
+
+def rolling_stability(eq: EquilibriumBranch) -> list[RollingInterval]:
+    """The stability of straight rolling along ``eq`` (a branch in V): the intervals of
+    constant unstable count, with the unstable modes of each.
+
+    The ends of an interval are the special point between the two points where the count
+    changes (H, BP or LP, located), else their midpoint.
+    """
+    par = np.asarray(eq.param, float)
+    nu = np.asarray(eq.n_unstable, int)
+    if par.size == 0:
+        return []
+    sp = {}
+    for s in eq.special_points:
+        if s.type in ("H", "BP", "LP"):
+            sp.setdefault(int(s.index), float(s.param))
+    runs = []
+    i = 0
+    while i < par.size:
+        j = i
+        while j + 1 < par.size and nu[j + 1] == nu[i]:
+            j += 1
+        runs.append((i, j))
+        i = j + 1
+    ends = []
+    for (i, j), (i2, _) in zip(runs, runs[1:]):
+        cut = next((sp[k] for k in (j, i2) if k in sp), 0.5 * (par[j] + par[i2]))
+        ends.append(cut)
+    out = []
+    for r, (i, j) in enumerate(runs):
+        a = float(par[i]) if r == 0 else ends[r - 1]
+        b = float(par[j]) if r == len(runs) - 1 else ends[r]
+        lo, hi = min(a, b), max(a, b)
+        k = (i + j) // 2
+        modes = _modes_at(eq, k) if nu[i] > 0 else ()
+        out.append(RollingInterval(v_start=lo, v_end=hi, n_unstable=int(nu[i]), modes=modes,
+                                   v_modes=float(par[k]) if nu[i] > 0 else float("nan")))
+    return sorted(out, key=lambda iv: iv.v_start)
 
 
 def _check_window(v_min: float, v_max: float) -> tuple[float, float]:
@@ -179,6 +328,10 @@ class BifurcationDiagram:
         worst of their statuses (``interrupted`` if the user stopped the run).
     message : str
         What stopped early, if anything.
+    unresolved : tuple of UnresolvedProbe
+        Orbits found by the isola search that are on no branch found and could not be
+        continued (or whose branch did not run to its end); they do not change ``status``,
+        which covers straight rolling and the branches from Hopf points.
     """
 
     params: Parameters
@@ -191,6 +344,11 @@ class BifurcationDiagram:
     notes: tuple[str, ...] = field(default=())
     status: Status = Status.COMPLETED
     message: str = ""
+    unresolved: tuple[UnresolvedProbe, ...] = field(default=())
+
+    def unresolved_lines(self) -> list[str]:
+        """What the orbit search left open, one sentence per unresolved probe."""
+        return [u.describe(lambda v: f"V = {v:.4g} m/s") for u in self.unresolved]
 
     def summary(self) -> list[dict]:
         """The CLI's JSON: one object per branch (special points, stable intervals)."""
@@ -246,7 +404,11 @@ class BifurcationDiagram:
         """Summary plus Hopf points, JSON-ready."""
         return {"mu": self.params.mu, "Fz": self.Fz, "status": str(self.status),
                 "message": self.message, "hopf": self.hopf.summary(),
-                "branches": to_jsonable(self.summary()), "notes": list(self.notes)}
+                "straight_rolling": self.hopf.rolling_json(),
+                "branches": to_jsonable(self.summary()),
+                "unresolved": [dict(to_jsonable(u), text=t) for u, t in
+                               zip(self.unresolved, self.unresolved_lines())],
+                "notes": list(self.notes)}
 
 
 def bifurcation_diagram(params: Parameters, Fz: float, v_min: float = V_MIN_DEFAULT,
@@ -257,6 +419,7 @@ def bifurcation_diagram(params: Parameters, Fz: float, v_min: float = V_MIN_DEFA
                         ds_max: float | None = None, progress: bool = False,
                         problem: GearProblem | None = None,
                         simulate_at=None, isola_t_end: float = 15.0,
+                        extend_at=None, isola_max_t_end: float = ISOLA_MAX_T_END,
                         labels: bool = True) -> BifurcationDiagram:
     """All periodic-orbit branches in V over [v_min, v_max] at Fz [N].
 
@@ -292,7 +455,13 @@ def bifurcation_diagram(params: Parameters, Fz: float, v_min: float = V_MIN_DEFA
         ``simulate_at(V, init) -> SimulationResult`` of ``isola_t_end`` seconds at (V, Fz) for
         the isola search (default: the reduced model's ``simulate``).
     isola_t_end : float
-        Duration of each isola-search run [s] (the last 3 s are analysed).
+        Duration of each isola-search run [s].
+    extend_at : callable, optional
+        ``extend_at(V, x0, duration) -> SimulationResult``: continues an isola-search run that
+        has not settled (default: the reduced model's ``simulate`` from ``x0``; with a custom
+        ``simulate_at`` and none given, unsettled runs are recorded as unresolved).
+    isola_max_t_end : float
+        Largest simulated time of one isola-search run [s] (:data:`ISOLA_MAX_T_END`).
     labels : bool
         Give the Hopf points their dominant DoF and mode family (see :func:`hopf_points`).
     """
@@ -315,8 +484,12 @@ def bifurcation_diagram(params: Parameters, Fz: float, v_min: float = V_MIN_DEFA
         if simulate_at is None:
             def simulate_at(V: float, init: dict):
                 return simulate(params, V, Fz, isola_t_end, init=init, sample_rate=2000.0)
+
+            def extend_at(V: float, x0: np.ndarray, duration: float):
+                return simulate(params, V, Fz, duration, x0=x0, sample_rate=2000.0)
         search = OrbitSearch(values=[float(v) for v in vs], starts=tuple(isola_starts),
-                             simulate_at=simulate_at, t_end=isola_t_end)
+                             simulate_at=simulate_at, t_end=isola_t_end, extend_at=extend_at,
+                             max_t_end=max(isola_max_t_end, isola_t_end))
     if scan.status is Status.INTERRUPTED:
         return BifurcationDiagram(params=prob.params, Fz=float(Fz), v_min=float(v_min),
                                   v_max=float(v_max), hopf=scan, branches=(), origins=(),
@@ -332,4 +505,4 @@ def bifurcation_diagram(params: Parameters, Fz: float, v_min: float = V_MIN_DEFA
     return BifurcationDiagram(params=prob.params, Fz=float(Fz), v_min=float(v_min),
                               v_max=float(v_max), hopf=scan, branches=found.branches,
                               origins=found.origins, notes=found.notes, status=status,
-                              message=message)
+                              message=message, unresolved=found.unresolved)

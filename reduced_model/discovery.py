@@ -42,7 +42,8 @@ from continuation.settings import worst_status
 from .errors import ConvergenceError, ParameterError
 
 __all__ = ["ORBIT_PERIOD_TOL", "ORBIT_PSI_TOL", "HOPF_REACHED_TOL", "OrbitSearch",
-           "PeriodicBranches", "periodic_branches", "on_branch", "repeats"]
+           "PeriodicBranches", "UnresolvedProbe", "periodic_branches", "on_branch", "repeats",
+           "probe_settled"]
 
 ORBIT_PERIOD_TOL = 0.01
 ORBIT_PSI_TOL = 0.03
@@ -102,12 +103,66 @@ class OrbitSearch:
         parameter value.
     t_end : float
         Duration of each run [s]; the last 3 s (at most the second half) are analysed.
+    extend_at : callable, optional
+        ``extend_at(value, x0, duration) -> SimulationResult``: a run of ``duration`` seconds
+        from the state ``x0`` (7,). A run that has not settled (:func:`probe_settled`) is
+        continued with it, doubling the simulated time, up to ``max_t_end``. Without it an
+        unsettled run is recorded as unresolved.
+    max_t_end : float
+        Largest simulated time of one probe [s] (default 240).
     """
 
     values: Sequence[float]
     starts: Sequence[dict[str, float]]
     simulate_at: Callable
     t_end: float = 15.0
+    extend_at: Callable | None = None
+    max_t_end: float = 240.0
+
+
+@dataclass(frozen=True)
+class UnresolvedProbe:
+    """An orbit found by simulation that was neither on a known branch nor continued.
+
+    Attributes
+    ----------
+    value : float
+        Parameter value of the simulation (V [m/s] for a diagram in V).
+    start : str
+        The initial offsets of the run, e.g. ``"psi=10"``.
+    shimmy_type : str
+        'psi', 'delta' or 'beta': the DoF with the largest energy share over the last window.
+    amplitude : float
+        Maximum of that DoF's signal over the last window (psi [deg], delta~/beta~ [mm]).
+    unit : str
+        Unit of ``amplitude``.
+    period : float
+        Period of the motion over the last window [s] (1 / dominant frequency).
+    settled : bool
+        Whether the run had settled (then it is a stable orbit of the flow).
+    t_simulated : float
+        Simulated time of the run [s].
+    why : str
+        Why it was not continued.
+    """
+
+    value: float
+    start: str
+    shimmy_type: str
+    amplitude: float
+    unit: str
+    period: float
+    settled: bool
+    t_simulated: float
+    why: str
+
+    def describe(self, describe: Callable[[float], str] = lambda v: f"{v:.6g}") -> str:
+        """One sentence: what the probe leaves open."""
+        what = ("a stable orbit" if self.settled else
+                f"a motion that had not settled after {self.t_simulated:g} s")
+        return (f"{what} of {self.amplitude:.3g} {self.unit} ({self.shimmy_type}, period "
+                f"{self.period:.5g} s) near {describe(self.value)}, simulated from "
+                f"{self.start}, was not continued: {self.why}")
 
 
 @dataclass(frozen=True)
@@ -119,6 +174,7 @@ class PeriodicBranches:
     notes: tuple[str, ...] = ()
     status: Status = Status.COMPLETED
     message: str = ""
+    unresolved: tuple[UnresolvedProbe, ...] = ()
 
 
 #: A cycle branch whose corrector failed is recomputed once on a mesh this many times finer
@@ -177,6 +233,7 @@ def periodic_branches(hopf_points: Sequence[HopfPoint], *, settings: Continuatio
     origins: list[str] = []
     notes: list[str] = []
     statuses: list[Status] = []
+    unresolved: list[UnresolvedProbe] = []
     reached: list[float] = []
     try:
         for h in hopf_points:
@@ -213,37 +270,164 @@ def periodic_branches(hopf_points: Sequence[HopfPoint], *, settings: Continuatio
                              f"{br.message}")
         if search is not None:
             status = _search(search, problem, p, param, settings, branches, origins, notes,
-                             statuses, drop_repeats, describe, progress)
+                             unresolved, drop_repeats, describe, progress)
             if status is Status.INTERRUPTED:
                 return _done(branches, origins, notes, [Status.INTERRUPTED],
-                             "interrupted by the user during the orbit search")
+                             "interrupted by the user during the orbit search", unresolved)
     except (KeyboardInterrupt, SystemError) as exc:
         if not is_interrupt(exc):
             raise
         interrupt.note_interrupt()
-        return _done(branches, origins, notes, [Status.INTERRUPTED], "interrupted by the user")
-    return _done(branches, origins, notes, statuses, "")
+        return _done(branches, origins, notes, [Status.INTERRUPTED], "interrupted by the user",
+                     unresolved)
+    return _done(branches, origins, notes, statuses, "", unresolved)
 
 
-def _done(branches, origins, notes, statuses, message: str) -> PeriodicBranches:
+def _done(branches, origins, notes, statuses, message: str,
+          unresolved: Sequence[UnresolvedProbe] = ()) -> PeriodicBranches:
     status = worst_status(statuses)
     if not message:
         message = ("every branch ended at its end point" if status is Status.COMPLETED else
-                   "; ".join(n for n in notes if "branch" in n) or str(status))
+                   "; ".join(n for n in notes if n.startswith("branch from"))
+                   or str(status))
     return PeriodicBranches(branches=tuple(branches), origins=tuple(origins),
-                            notes=tuple(notes), status=status, message=message)
+                            notes=tuple(notes), status=status, message=message,
+                            unresolved=tuple(unresolved))
+
+
+#: A probe is settled when, over each of the last two windows of :data:`SETTLE_PERIODS`
+#: periods (at least 3 s), the summed amplitude of psi, delta~ and beta~ changes by less than
+#: :data:`SETTLE_AMPLITUDE_TOL` (relative) from its first to its second half, the two windows'
+#: amplitudes and dominant frequencies agree to that tolerance and :data:`SETTLE_FREQ_TOL`,
+#: and every DoF with more than :data:`SETTLE_SHARE` of the energy oscillates at a harmonic of
+#: the dominant DoF's frequency (a beating of two frequencies is not a periodic orbit).
+SETTLE_PERIODS = 30
+SETTLE_AMPLITUDE_TOL = 2e-3
+SETTLE_FREQ_TOL = 2e-3
+SETTLE_SHARE = 0.05
+
+
+def _amp(ss) -> float:
+    return ss.psi_amplitude_deg + ss.delta_tilde_amplitude_mm + ss.beta_tilde_amplitude_mm
+
+
+def probe_settled(run, t_min: float = 0.0) -> tuple[bool, object, str]:
+    """Has the simulated motion ``run`` settled onto a periodic orbit (rules above)?
+
+    Returns
+    -------
+    (settled, steady, why)
+        ``steady`` is the :class:`~reduced_model.timeseries.SteadyState` of the last window;
+        ``why`` says what is not settled ('' if settled).
+    """
+    t_end = float(run.t[-1])
+    span = t_end - max(float(run.t[0]), t_min)
+    last = run.window(t_end - min(3.0, 0.5 * span), t_end)
+    if last.shimmy_type == "none":
+        return False, last, "the motion died out"
+    f = last.dominant_freq_hz[last.shimmy_type]
+    w = max(3.0, SETTLE_PERIODS / f) if f > 0 else 3.0
+    if 2 * w > span:
+        return False, last, f"{span:g} s simulated is shorter than two windows of {w:g} s"
+    a = run.window(t_end - 2 * w, t_end - w)
+    b = run.window(t_end - w, t_end)
+    if b.shimmy_type == "none":
+        return False, b, "the motion died out"
+    for ss in (a, b):
+        if abs(ss.amplitude_trend - 1.0) > SETTLE_AMPLITUDE_TOL:
+            return False, b, f"its amplitude still changes ({ss.amplitude_trend - 1:+.2%} " \
+                             f"over {w / 2:g} s)"
+    if abs(_amp(b) - _amp(a)) > SETTLE_AMPLITUDE_TOL * _amp(b):
+        return False, b, "its amplitude still changes"
+    fa, fb = a.dominant_freq_hz[b.shimmy_type], b.dominant_freq_hz[b.shimmy_type]
+    if fb <= 0 or abs(fa - fb) > SETTLE_FREQ_TOL * fb:
+        return False, b, f"its frequency still changes ({fa:.5g} -> {fb:.5g} Hz)"
+    for dof, share in b.energy_shares.items():
+        fd = b.dominant_freq_hz.get(dof, fb)
+        if share > SETTLE_SHARE and fd > 0:
+            ratio = max(fd, fb) / min(fd, fb)
+            if abs(ratio - round(ratio)) > 0.01 * ratio:
+                return False, b, (f"{dof} oscillates at {fd:.5g} Hz and {b.shimmy_type} at "
+                                  f"{fb:.5g} Hz (not one periodic orbit)")
+    return True, b, ""
+
+
+def _settle(search: OrbitSearch, value: float, run):
+    """Continue ``run`` until it settles or reaches ``search.max_t_end``.
+
+    Returns (run of the last segment, steady state, settled, why, simulated time, interrupted).
+    """
+    total = float(run.t[-1])
+    while True:
+        ok, ss, why = probe_settled(run)
+        if ok or ss.shimmy_type == "none" or search.extend_at is None \
+                or total >= search.max_t_end * (1 - 1e-12):
+            return run, ss, ok, why, total, False
+        duration = min(total, search.max_t_end - total)
+        interrupt.check()
+        run = search.extend_at(value, np.asarray(run.x[-1], float), duration)
+        total += float(run.t[-1] - run.t[0])
+        if getattr(run.stats, "status", "success") == "interrupted":
+            return run, ss, False, why, total, True
+
+
+def _start_text(init: dict) -> str:
+    return ", ".join(f"{k}={v:g}" for k, v in init.items()) or "straight rolling"
+
+
+def _probe_record(value: float, init: dict, ss, settled: bool, total: float,
+                  why: str) -> UnresolvedProbe:
+    signal = {"psi": (ss.psi_max_deg, "deg"), "delta": (ss.delta_tilde_max_mm, "mm"),
+              "beta": (ss.beta_tilde_max_mm, "mm")}
+    kind = ss.shimmy_type if ss.shimmy_type in signal else "psi"
+    amp, unit = signal[kind]
+    f = ss.dominant_freq_hz.get(kind, 0.0)
+    return UnresolvedProbe(value=float(value), start=_start_text(init), shimmy_type=kind,
+                           amplitude=float(amp), unit=unit,
+                           period=float(1.0 / f) if f > 0 else float("nan"),
+                           settled=bool(settled), t_simulated=float(total), why=why)
+
+
+def _correct(guess, settings: ContinuationSettings, direction: int, progress: bool):
+    """The branch from ``guess``; a corrector that fails at the first orbit is retried on a
+    mesh :data:`REFINE_FACTOR` finer with a tenth of the step (the orbit may have been too
+    coarse for its mesh). Returns (branch or None, why)."""
+    tries = [settings]
+    finer = settings.replace(ntst=min(REFINE_FACTOR * int(settings.ntst), REFINE_MAX_NTST),
+                             ds=0.1 * settings.ds)
+    if int(finer.ntst) > int(settings.ntst):
+        tries.append(finer)
+    why = ""
+    br = None
+    for st in tries:
+        try:
+            br = continuation(guess, settings=st, direction=direction, progress=progress)
+        except (ConvergenceError, ParameterError, np.linalg.LinAlgError) as exc:
+            why = f"the corrector did not converge on NTST = {st.ntst}: {exc}"
+            br = None
+            continue
+        if br.status is Status.INTERRUPTED or br.param.size > 1:
+            return br, ""
+        why = f"on NTST = {st.ntst}: {br.message}"
+        br = None
+    return br, why
 
 
 def _search(search: OrbitSearch, problem, p, param: str, settings: ContinuationSettings,
             branches: list[CycleBranch], origins: list[str], notes: list[str],
-            statuses: list[Status], drop_repeats: bool, describe, progress: bool) -> Status:
-    """The orbit search by simulation (appends to branches/origins/notes)."""
+            unresolved: list[UnresolvedProbe], drop_repeats: bool, describe,
+            progress: bool) -> Status:
+    """The orbit search by simulation (appends to branches/origins/notes/unresolved).
+
+    A probe is used only once it has settled (:func:`probe_settled`; the run is continued up
+    to ``search.max_t_end``); a settled orbit on a known branch is skipped; one that cannot be
+    corrected, or whose branch does not run to its end, is recorded in ``unresolved``. The
+    probes never change the status of the branches from Hopf points.
+    """
     jobs = [(float(v), dict(init)) for v in search.values for init in search.starts]
     if progress:
         from tqdm.auto import tqdm
         jobs = tqdm(jobs, desc="isola search", unit="run")
-    t_end = search.t_end
-    t_an = max(t_end - 3.0, 0.5 * t_end)
     iset = settings.replace(ds=0.5)
     ip = problem.index(param)
     for value, init in jobs:
@@ -251,26 +435,45 @@ def _search(search: OrbitSearch, problem, p, param: str, settings: ContinuationS
         try:
             run = search.simulate_at(value, init)
         except (ConvergenceError, ParameterError) as exc:
-            notes.append(f"isola search at {describe(value)} ({init}): {exc}")
+            notes.append(f"isola search at {describe(value)} ({_start_text(init)}): {exc}")
             continue
         if getattr(run.stats, "status", "success") == "interrupted":
             return Status.INTERRUPTED
-        ss = run.window(t_an, t_end)
-        if ss.shimmy_type == "none" or not ss.settled:
+        try:
+            run, ss, settled, why, total, stopped = _settle(search, value, run)
+        except (ConvergenceError, ParameterError) as exc:
+            notes.append(f"isola search at {describe(value)} ({_start_text(init)}): {exc}")
             continue
+        if stopped:
+            return Status.INTERRUPTED
+        if ss.shimmy_type == "none":
+            continue
+        if not settled:
+            if ss.amplitude_trend < 1.0 and _decaying(ss):
+                notes.append(f"isola search at {describe(value)} ({_start_text(init)}): still "
+                             f"decaying after {total:g} s ({why}); no orbit")
+                continue
+            f = ss.dominant_freq_hz.get(ss.shimmy_type, 0.0)
+            if any(f > 0 and on_branch(b, value, 1.0 / f, ss.psi_max_deg) for b in branches):
+                continue
+            unresolved.append(_probe_record(value, init, ss, False, total,
+                                            f"not settled within {total:g} s: {why}"))
+            continue
+        t_an = float(run.t[-1]) - max(3.0, SETTLE_PERIODS /
+                                      ss.dominant_freq_hz[ss.shimmy_type])
         m = run.t >= t_an
         try:
             guess = OrbitGuess.from_samples(problem, run.t[m], run.x[m], _at(p, ip, value),
                                             param)
-        except ConvergenceError:
+        except ConvergenceError as exc:
+            unresolved.append(_probe_record(value, init, ss, True, total,
+                                            f"no period could be read from the run ({exc})"))
             continue
         if any(on_branch(b, value, guess.period, ss.psi_max_deg) for b in branches):
             continue
-        try:
-            fwd = continuation(guess, settings=iset, direction=1, progress=progress)
-        except (ConvergenceError, ParameterError, np.linalg.LinAlgError) as exc:
-            notes.append(f"orbit simulated at {describe(value)} ({init}) did not converge: "
-                         f"{exc}")
+        fwd, why = _correct(guess, iset, 1, progress)
+        if fwd is None:
+            unresolved.append(_probe_record(value, init, ss, True, total, why))
             continue
         if fwd.status is Status.INTERRUPTED:
             return Status.INTERRUPTED
@@ -280,13 +483,13 @@ def _search(search: OrbitSearch, problem, p, param: str, settings: ContinuationS
                          float(fwd.maxima[0, _psi_column(fwd)])) for b in branches):
             continue
         br = fwd
+        half = ""
         if not fwd.closed:
-            try:
-                bwd = continuation(guess, settings=iset, direction=-1, progress=progress)
-            except (ConvergenceError, ParameterError, np.linalg.LinAlgError) as exc:
-                notes.append(f"backward half of the orbit from {describe(value)}: {exc}")
-                bwd = None
-            if bwd is not None:
+            bwd, why = _correct(guess, iset, -1, progress)
+            if bwd is None:
+                half = f"; its backward half failed: {why}"
+                notes.append(f"backward half of the orbit from {describe(value)}: {why}")
+            else:
                 if bwd.status is Status.INTERRUPTED:
                     return Status.INTERRUPTED
                 br = concatenate(bwd.reversed(), fwd,
@@ -295,11 +498,20 @@ def _search(search: OrbitSearch, problem, p, param: str, settings: ContinuationS
             continue
         branches.append(br)
         origins.append(f"simulation {describe(value)} init={init}")
-        statuses.append(br.status)
-        if br.status is not Status.COMPLETED:
-            notes.append(f"branch through the orbit simulated at {describe(value)} ({init}): "
-                         f"{br.message}")
+        if br.status is not Status.COMPLETED or half:
+            lo, hi = float(np.min(br.param)), float(np.max(br.param))
+            unresolved.append(_probe_record(
+                value, init, ss, True, total,
+                f"its branch was continued over [{describe(lo)}, {describe(hi)}] only "
+                f"({br.message}{half})"))
+            notes.append(f"branch through the orbit simulated at {describe(value)} "
+                         f"({_start_text(init)}): {br.message}")
     return Status.COMPLETED
+
+
+def _decaying(ss) -> bool:
+    """A motion whose amplitude falls over the window by more than the settling tolerance."""
+    return ss.amplitude_trend < 1.0 - 0.5 * SETTLE_AMPLITUDE_TOL
 
 
 def _at(p, ip: int, value: float) -> np.ndarray:

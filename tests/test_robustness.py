@@ -374,7 +374,7 @@ def test_interrupted_branch(capsys, tmp_path: Path) -> None:
     out_dir = tmp_path / "b1"
     code, out, err = run(capsys, *args, "--out", str(out_dir), "--json")
     assert code == 0, err
-    (b,) = json.loads(out)
+    (b,) = json.loads(out)["branches"]
     assert [s["type"] for s in b["special_points"]] == ["H", "H"]
     ((v0, v1, dof),) = b["stable_intervals"]
     assert (v0, v1, dof) == (pytest.approx(4.4775, abs=1e-4), pytest.approx(128.352, abs=1e-3),

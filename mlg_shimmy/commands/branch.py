@@ -10,7 +10,7 @@ from .._common import (Incomplete, add_geometry_options, add_max_steps_option,
                        add_plot_option, add_progress_option, add_v_window, check_envelope,
                        check_outputs, check_v_window, finish, nonneg_float,
                        parameters_from_args, print_json, progress_enabled, run_guarded,
-                       write_json)
+                       unresolved_exit, write_json)
 from ..backends import add_model_options, backend_from_args
 
 #: Files written into --out DIR.
@@ -36,7 +36,8 @@ def register(sub: "argparse._SubParsersAction") -> None:
     add_model_options(p)
     add_progress_option(p)
     p.add_argument("--json", action="store_true",
-                   help="print a JSON list of branches with special_points and stable_intervals")
+                   help="print a JSON object: status, message, hopf, straight_rolling, branches "
+                        "(with special_points and stable_intervals), unresolved, notes")
     p.set_defaults(run=lambda a: run_guarded("mlg-shimmy branch", lambda: _run(a), a))
 
 
@@ -67,10 +68,10 @@ def _run(args: argparse.Namespace) -> int:
         from reduced_model.plotting import plot_bifurcation_panels, save_figure
         save_figure(plot_bifurcation_panels([d], ("psi", "delta")), args.plot)
     if args.json:
-        print_json(d.summary())
-        return 0
-    _print(d, params, args)
-    return 0
+        print_json(d.to_json())
+    else:
+        _print(d, params, args)
+    return unresolved_exit("mlg-shimmy branch", d.unresolved_lines())
 
 
 def _print(d, params, args: argparse.Namespace, head: str = "") -> None:
@@ -80,9 +81,19 @@ def _print(d, params, args: argparse.Namespace, head: str = "") -> None:
         for s in b["special_points"]:
             print(f"    {s['type']:4s} V = {s['v']:10.4f} m/s  T = {s['period']:.5f} s  "
                   f"{s['dominant_dof']}")
-        if head:        # an incomplete branch states no stability intervals
+        if head:        # an incomplete diagram states no stability intervals
             continue
+        if b["status"] != "completed":
+            print("    (branch incomplete: the intervals below cover its computed part only)")
         for a, bb, dof in b["stable_intervals"]:
             print(f"    stable {dof}-shimmy for V in ({a:.4f}, {bb:.4f})")
+    if not d.branches:
+        print("- no branch of periodic orbits" + (" found" if args.no_isolas is False else
+                                                  " from a Hopf point (isolas not searched)"))
+    print("straight rolling:")
+    for line in d.hopf.rolling_lines():
+        print(f"  {line}")
+    for line in d.unresolved_lines():
+        print(f"  unresolved: {line}")
     for note in d.notes:
         print(f"  note: {note}")

@@ -23,7 +23,9 @@ def register(sub: "argparse._SubParsersAction") -> None:
     add_model_options(p)
     add_progress_option(p)
     p.add_argument("--json", action="store_true",
-                   help='print a JSON list of {"v", "freq_hz", "lyapunov", "dominant_dof"}')
+                   help='print a JSON object: "hopf" (a list of {"v", "freq_hz", "lyapunov", '
+                        '"dominant_dof", ...}) and "straight_rolling" (its stable and unstable '
+                        'intervals of V, with the unstable modes)')
     p.set_defaults(run=lambda a: run_guarded("mlg-shimmy hopf", lambda: _run(a), a))
 
 
@@ -37,17 +39,20 @@ def _run(args: argparse.Namespace) -> int:
     finish(scan, finished=f"straight rolling in V up to the point reached, "
                           f"{len(records)} Hopf point(s) so far")
     if args.json:
-        print_json(records)
+        print_json(scan.to_json())
         return 0
     print("  (dominant: DoF with the largest energy share of the critical mode; family: the "
           "uncoupled DoF it descends from as Fz -> 0)")
     print(f"Hopf points of straight rolling ({backend.name} model), mu = {params.mu:g} deg, "
           f"Fz = {args.fz:g} N, V in [{args.v_min:g}, {args.v_max:g}] m/s:")
     if not records:
-        print("  none")
+        print("  none in the window (the stability of straight rolling is stated below)")
     for r in records:
         l1 = r.get("lyapunov")
         l1s = f"{l1: .3e}" if isinstance(l1, float) else "      n/a"
         print(f"  V = {r['v']:10.4f} m/s  f = {r['freq_hz']:8.4f} Hz  l1 = {l1s}  "
               f"{r.get('kind', ''):13s} {r['dominant_dof']:6s} (family {r.get('mode_family', '')})")
+    print("straight rolling:")
+    for line in scan.rolling_lines():
+        print(f"  {line}")
     return 0
