@@ -1,0 +1,139 @@
+"""The gear's automatic searches made dependable (issue 28).
+
+* an isola probe is evidence, not a verdict: a simulated orbit is used only once it has
+  settled (the run is continued until it has), a probe that cannot be corrected is recorded as
+  unresolved and leaves the branches from Hopf points their verdicts (exit 3, stated);
+* honest negatives: ``hopf`` and ``branch`` state the stability of straight rolling over the
+  whole window, checked here against the eigenvalues of ``linear_analysis``.
+"""
+
+from __future__ import annotations
+
+import json
+
+import numpy as np
+import pytest
+
+from _cli import run
+from reduced_model import Parameters, linear_analysis, simulate
+from reduced_model import discovery
+from reduced_model.bifurcation import hopf_points
+
+
+# ----------------------------------------------------------------- a probe is evidence
+def test_unsettled_probe_is_continued_until_it_settles() -> None:
+    # mu = 0, Fz = 4e5 N, V = 219.096 m/s from psi + 10 deg (the probe of `branch --mu 0
+    # --fz 4e5 --v-min 0.5`): after 15 s psi beats at 13.9 Hz against delta at 15.6 Hz (the
+    # amplitude trend is within the old 2 % rule); it settles on the delta-shimmy branch
+    p = Parameters(mu=0.0)
+    run15 = simulate(p, 219.096, 4e5, 15.0, init={"psi": 10.0}, sample_rate=2000.0)
+    ok, ss, why = discovery.probe_settled(run15)
+    assert not ok and why
+    search = discovery.OrbitSearch(
+        values=[219.096], starts=[{"psi": 10.0}], simulate_at=None, t_end=15.0,
+        extend_at=lambda V, x0, d: simulate(p, V, 4e5, d, x0=x0, sample_rate=2000.0),
+        max_t_end=240.0)
+    last, ss, ok, why, total, stopped = discovery._settle(search, 219.096, run15)
+    assert ok and not stopped and total <= 240.0
+    assert ss.shimmy_type == "delta"
+    # the independent long run: its last 3 s of a 240 s simulation
+    ref = simulate(p, 219.096, 4e5, 240.0, init={"psi": 10.0}, sample_rate=2000.0)
+    w = ref.window(237.0, 240.0)
+    assert ss.delta_tilde_max_mm == pytest.approx(w.delta_tilde_max_mm, rel=2e-3)
+    assert ss.dominant_freq_hz["delta"] == pytest.approx(w.dominant_freq_hz["delta"],
+                                                         rel=1e-3)
+    assert w.delta_tilde_max_mm == pytest.approx(36.74, abs=0.05)
+
+
+@pytest.mark.slow
+def test_probe_grid_does_not_decide_the_diagram(capsys) -> None:
+    # Fig. 9b on two windows: both complete (exit 0), no unresolved probe, the same special
+    # points in both to 1e-9 relative (window independence)
+    found = []
+    for v_min in ("0.5", "0.05"):
+        code, out, err = run(capsys, "branch", "--mu", "0", "--fz", "4e5", "--v-min", v_min,
+                             "--json")
+        assert code == 0, err
+        d = json.loads(out)
+        assert d["status"] == "completed" and d["unresolved"] == []
+        hopf = [b for b in d["branches"] if b["origin"].startswith("hopf")]
+        assert len(hopf) == 3 and all(b["status"] == "completed" for b in hopf)
+        found.append({(s["type"], round(s["v"], 3)): s["v"] for b in hopf
+                      for s in b["special_points"] if s["v"] > 1.0})
+    common = set(found[0]) & set(found[1])
+    assert {t for t, _ in common} >= {"H", "TR"} and len(common) >= 6
+    for k in common:
+        assert found[0][k] == pytest.approx(found[1][k], rel=1e-9)
+
+
+def test_unresolved_probe_is_named_and_keeps_the_hopf_verdicts(capsys, monkeypatch) -> None:
+    # every settled probe taken as new and its correction made to fail: the branch from the
+    # Hopf point keeps its verdict, the probes are listed, exit 3
+    monkeypatch.setattr(discovery, "on_branch", lambda *a, **k: False)
+    monkeypatch.setattr(discovery, "_correct", lambda *a, **k: (None, "test: no convergence"))
+    code, out, err = run(capsys, "branch", "--mu", "0", "--fz", "2e5", "--v-min", "1",
+                         "--v-max", "20")
+    assert code == 3, err
+    assert "stable psi-shimmy for V in (4.4775, 20.0000)" in out
+    assert "unresolved: a stable orbit of" in out and "was not continued" in out
+    assert "complete except" in err and "unresolved probe(s)" in err
+    code, out, err = run(capsys, "branch", "--mu", "0", "--fz", "2e5", "--v-min", "1",
+                         "--v-max", "20", "--json")
+    assert code == 3
+    d = json.loads(out)
+    assert d["status"] == "completed" and d["unresolved"]
+    u = d["unresolved"][0]
+    assert {"value", "start", "amplitude", "period", "why", "text"} <= set(u)
+    assert 1 <= u["value"] <= 20 and u["shimmy_type"] == "psi" and u["settled"]
+    # the probe is the psi-shimmy orbit of the branch: its period near the branch's
+    (b,) = d["branches"]
+    assert b["status"] == "completed"
+    (h,) = [s for s in b["special_points"] if s["type"] == "H"]
+    assert u["period"] == pytest.approx(h["period"], rel=0.05)
+
+
+# ----------------------------------------------------------------- honest negatives
+def test_hopf_states_straight_rolling_unstable_over_the_window(capsys) -> None:
+    code, out, err = run(capsys, "hopf", "--mu", "40", "--fz", "3e5")
+    assert code == 0, err
+    assert "none in the window" in out
+    assert "unstable for V in (0.0500, 350.0000) m/s" in out
+    code, out, err = run(capsys, "hopf", "--mu", "40", "--fz", "3e5", "--json")
+    d = json.loads(out)
+    assert d["hopf"] == []
+    (iv,) = d["straight_rolling"]["intervals"]
+    assert not iv["stable"] and iv["v_start"] == 0.05 and iv["v_end"] == 350.0
+    assert iv["modes"] and "psi" in iv["modes"][0]
+    # independently: the eigenvalues at six speeds of the window
+    for V in (0.05, 1.0, 10.0, 100.0, 300.0, 350.0):
+        la = linear_analysis(Parameters(mu=40.0), V, 3e5)
+        assert not la.stable
+        assert sum(m.growth_rate > 0 for m in la.modes) == iv["n_unstable"]
+
+
+def test_stability_intervals_end_at_the_hopf_points() -> None:
+    scan = hopf_points(Parameters(mu=0.0), 4e5)
+    ivs = scan.rolling()
+    hs = [h.param for h in scan.hopf]
+    assert [iv.v_end for iv in ivs[:-1]] == hs and [iv.v_start for iv in ivs[1:]] == hs
+    assert [iv.stable for iv in ivs] == [False, True, False, False, False, True]
+    for iv in ivs:                # the count at an inner point, from linear_analysis
+        V = 0.5 * (iv.v_start + iv.v_end)
+        la = linear_analysis(Parameters(mu=0.0), V, 4e5)
+        assert sum(m.growth_rate > 0 for m in la.modes) == iv.n_unstable
+
+
+def test_branch_without_hopf_point_states_straight_rolling(capsys) -> None:
+    code, out, err = run(capsys, "branch", "--mu", "0", "--fz", "1e7", "--no-isolas")
+    assert code == 0, err
+    assert "no branch of periodic orbits from a Hopf point (isolas not searched)" in out
+    assert "unstable for V in (0.0500, 350.0000) m/s: 4 unstable" in out
+    la = linear_analysis(Parameters(mu=0.0), 40.0, 1e7)
+    real = sorted(m.growth_rate for m in la.modes if m.growth_rate > 0 and m.freq_hz == 0)
+    assert len(real) == 2 and real[-1] == pytest.approx(161, abs=1)
+    code, out, err = run(capsys, "branch", "--mu", "0", "--fz", "1e7", "--no-isolas",
+                         "--json")
+    d = json.loads(out)
+    assert d["branches"] == [] and d["status"] == "completed"
+    assert [iv["stable"] for iv in d["straight_rolling"]["intervals"]] == [False]
+    assert np.isfinite(d["straight_rolling"]["v_max"])
