@@ -137,3 +137,57 @@ def test_branch_without_hopf_point_states_straight_rolling(capsys) -> None:
     assert d["branches"] == [] and d["status"] == "completed"
     assert [iv["stable"] for iv in d["straight_rolling"]["intervals"]] == [False]
     assert np.isfinite(d["straight_rolling"]["v_max"])
+
+
+# ----------------------------------------------------------------- path
+def test_path_without_isolas_says_not_searched(capsys, tmp_path) -> None:
+    # mu = 24 deg, 10 -> 20 m/s at 2e5 N: straight rolling unstable, no Hopf point on the
+    # path; without the isola search nothing is known about stable orbits
+    csv = tmp_path / "p.csv"
+    csv.write_text("V_mps,Fz_N\n10,2e5\n20,2e5\n")
+    code, out, err = run(capsys, "path", "--mu", "24", "--csv", str(csv), "--no-isolas",
+                         "--json")
+    assert code == 0, err
+    kinds = [r["kind"] for r in json.loads(out)]
+    assert "no_stable_orbit" not in kinds and "not_searched" in kinds
+
+
+@pytest.mark.slow
+def test_path_with_isolas_finds_the_psi_shimmy(capsys, tmp_path) -> None:
+    csv = tmp_path / "p.csv"
+    csv.write_text("V_mps,Fz_N\n10,2e5\n20,2e5\n")
+    code, out, err = run(capsys, "path", "--mu", "24", "--csv", str(csv), "--json")
+    assert code == 0, err
+    (sh,) = [r for r in json.loads(out) if r["kind"] == "stable_shimmy"]
+    assert sh["dominant_dof"] == "psi"
+    assert sh["psi_amp_deg"][0] == pytest.approx(11.4, abs=0.1)
+    assert sh["psi_amp_deg"][1] == pytest.approx(13.8, abs=0.1)
+
+
+def _tiny_diagram(**changes):
+    """A complete diagram with no curves (enough for the parameter check)."""
+    from continuation import Window
+    from reduced_model.diagram2d import Diagram2D
+    return Diagram2D(params=Parameters(**changes), window=Window(0.05, 350.0, 0.0, 1e6),
+                     hopf_curves=(), lpc_curves=(), tr_curves=(), codim2=(), slices=(),
+                     boundary=())
+
+
+def test_path_refuses_a_diagram_of_other_parameters_or_incomplete(capsys, tmp_path) -> None:
+    import dataclasses
+    csv = tmp_path / "p.csv"
+    csv.write_text("V_mps,Fz_N\n10,2e5\n20,2e5\n")
+    base = _tiny_diagram(mu=0.0)
+    cases = [(dataclasses.replace(base), "mu = 0.0 in the diagram, 24.0 here"),
+             (dataclasses.replace(base, params=Parameters(mu=24.0, c_psi=301.0)),
+              "c_psi = 301.0 in the diagram, 300.0 here"),
+             (dataclasses.replace(base, params=Parameters(mu=24.0), status="interrupted",
+                                  message="interrupted by the user"),
+              "holds an incomplete diagram (status interrupted")]
+    for k, (d, fragment) in enumerate(cases):
+        f = tmp_path / f"d{k}.npz"
+        d.save(str(f))
+        code, out, err = run(capsys, "path", "--mu", "24", "--csv", str(csv), "--no-isolas",
+                             "--diagram", str(f), "--plot", str(tmp_path / "x.png"))
+        assert code == 2 and fragment in err and out == "", err
+        assert not (tmp_path / "x.png").exists()

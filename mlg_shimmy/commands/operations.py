@@ -196,6 +196,28 @@ def _save(obj, path: Path, complete: bool, notes: list[str]) -> str:
     return ""
 
 
+def _check_diagram(path: str, diagram, params) -> None:
+    """Refuse a ``--diagram`` that is not complete or was computed with other parameters
+    (every field of Parameters: mu, rho, every Table 1 value, the model forms)."""
+    import dataclasses
+    import math
+
+    where = f"--diagram {path!r}"
+    if str(diagram.status) != "completed":
+        raise CliError(f"{where} holds an incomplete diagram (status {diagram.status}: "
+                       f"{diagram.message or 'stopped early'}); recompute it with "
+                       "`mlg-shimmy diagram --out`")
+    diffs = []
+    for f in dataclasses.fields(params):
+        a, b = getattr(diagram.params, f.name, None), getattr(params, f.name)
+        same = (math.isclose(a, b, rel_tol=1e-12, abs_tol=0.0)
+                if isinstance(a, float) and isinstance(b, float) else a == b)
+        if not same:
+            diffs.append(f"{f.name} = {a!r} in the diagram, {b!r} here")
+    if diffs:
+        raise CliError(f"{where} was computed with other parameters: " + "; ".join(diffs))
+
+
 def _run_path(args: argparse.Namespace) -> int:
     from reduced_model.operations.risk import analyze_path, crossing_curves
 
@@ -206,6 +228,7 @@ def _run_path(args: argparse.Namespace) -> int:
     if args.diagram:
         from reduced_model.diagram2d import Diagram2D
         diagram = Diagram2D.load(args.diagram)     # ResultFileError names file and fault
+        _check_diagram(args.diagram, diagram, params)
     risk = analyze_path(params, path, ntst=args.ntst, ncol=args.ncol,
                         isolas=not args.no_isolas, max_steps=args.max_steps,
                         progress=progress_enabled(args))
@@ -241,11 +264,11 @@ def _run_path(args: argparse.Namespace) -> int:
     if args.json:
         print_json([iv.to_dict() for iv in risk.intervals])
         return 0
-    _print_path(risk, params, path)
+    _print_path(risk, params, path, searched=not args.no_isolas)
     return 0
 
 
-def _print_path(risk, params, path, head: str = "") -> None:
+def _print_path(risk, params, path, head: str = "", searched: bool = True) -> None:
     print(f"{head}mu = {params.mu:g} deg, {path.description} (arc length {path.length:.4g} "
           "m/s)")
     print("bifurcation points on the path:")
@@ -257,7 +280,9 @@ def _print_path(risk, params, path, head: str = "") -> None:
         pass
     elif not risk.intervals:
         print("no shimmy risk: straight rolling is stable along the whole path and no stable "
-              "periodic orbit was found")
+              "periodic orbit was found" + ("" if searched else
+                                            " on the branches from Hopf points (isolas not "
+                                            "searched)"))
     else:
         print("risk table (in the order travelled):")
         print("  " + risk.table().replace("\n", "\n  "))

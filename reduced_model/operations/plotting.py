@@ -32,7 +32,7 @@ __all__ = [
 
 #: Colours of the path by status.
 STATUS_COLORS = {"safe": "#2ca02c", "hysteresis": "#ff9f1c", "shimmy": "#d62728",
-                 "no_stable_orbit": "#9467bd"}
+                 "no_stable_orbit": "#9467bd", "not_searched": "#bbbbbb"}
 #: Colours of the shimmy types.
 DOF_COLORS = {"psi": "tab:blue", "delta": "tab:red", "beta": "tab:green", "": "0.4"}
 _CURVE_STYLE = {"H": dict(color=UNSTABLE_COLOR, lw=1.2), "LPC": dict(color=STABLE_COLOR, lw=1.1),
@@ -41,7 +41,8 @@ _EVENT_MARK = {"H": ("o", UNSTABLE_COLOR), "LPC": ("s", STABLE_COLOR), "TR": ("D
                "PD": ("^", "tab:purple"), "BP": ("v", "0.3")}
 _KIND_LABEL = {"straight_rolling_unstable": "straight rolling unstable",
                "stable_shimmy": "stable shimmy", "hysteresis": "hysteresis (after a push)",
-               "no_stable_orbit": "no stable orbit"}
+               "no_stable_orbit": "no stable orbit",
+               "not_searched": "unstable, isolas not searched"}
 
 
 def _xaxis(risk: PathRisk, s: np.ndarray) -> tuple[np.ndarray, str]:
@@ -160,7 +161,8 @@ def plot_path_risk(risk: PathRisk, *, diagram=None, curves: CrossingCurves | Non
         xa, _ = _xaxis(risk, np.array([iv.s_start, iv.s_end]))
         col = {"straight_rolling_unstable": "0.45", "stable_shimmy": STATUS_COLORS["shimmy"],
                "hysteresis": STATUS_COLORS["hysteresis"],
-               "no_stable_orbit": STATUS_COLORS["no_stable_orbit"]}[iv.kind]
+               "no_stable_orbit": STATUS_COLORS["no_stable_orbit"],
+               "not_searched": STATUS_COLORS["not_searched"]}[iv.kind]
         ax_t.plot(xa, [y, y], color=col, lw=7, solid_capstyle="butt")
     ax_t.set_yticks(range(len(labels)))
     ax_t.set_yticklabels([f"{_KIND_LABEL[k]}{' ' + d if d else ''}" for k, d in labels],

@@ -22,7 +22,10 @@ path is travelled:
 * ``hysteresis`` - a stable periodic orbit coexists with stable straight rolling: a large
   enough perturbation (a bump, heavy braking, a hard landing) starts shimmy that persists;
 * ``no_stable_orbit`` - straight rolling is unstable and no stable periodic orbit was found
-  (quasi-periodic motion past a torus bifurcation, or an attractor the search missed).
+  (quasi-periodic motion past a torus bifurcation, or an attractor the search missed);
+* ``not_searched`` - straight rolling is unstable, no branch from a Hopf point has a stable
+  orbit there, and the orbit search by simulation (isolas) was not run: whether a stable orbit
+  exists is not known.
 
 Each shimmy interval has its frequency and amplitude ranges (psi [deg], strut-bottom
 deflections delta~ and beta~ [mm]) from the orbits of the branch.
@@ -72,7 +75,8 @@ ISOLA_STARTS: tuple[dict[str, float], ...] = (
     {"psi": 10.0}, {"psi": 2.0}, {"delta": 3.0}, {"delta": 1.0}, {"beta": 1.0})
 
 #: The kinds of risk interval, in the order they are listed at one s.
-RISK_KINDS = ("straight_rolling_unstable", "stable_shimmy", "hysteresis", "no_stable_orbit")
+RISK_KINDS = ("straight_rolling_unstable", "stable_shimmy", "hysteresis", "no_stable_orbit",
+              "not_searched")
 
 _BOUND_TYPES = ("H", "LPC", "TR", "PD", "BP")
 
@@ -130,7 +134,7 @@ class RiskInterval:
         One of :data:`RISK_KINDS`.
     dominant_dof : str
         'psi', 'delta' or 'beta': type of the shimmy (or of the fastest-growing mode, for
-        ``straight_rolling_unstable``); '' for ``no_stable_orbit``.
+        ``straight_rolling_unstable``); '' for ``no_stable_orbit`` and ``not_searched``.
     s_start, s_end : float
         Arc length where the interval starts and ends along the path [m/s] (s_start < s_end).
     v_start, v_end : float
@@ -374,18 +378,23 @@ def analyze_path(params: Parameters, path: OperatingPath, *, ntst: int = 40, nco
     if eq.param[-1] < L * (1 - 1e-9):
         notes.append(f"straight rolling: {eq.message}")
     if eq.status is Status.INTERRUPTED:
-        return _path_risk(prob, eq, (), (), notes, Status.INTERRUPTED, eq.message)
+        return _path_risk(prob, eq, (), (), notes, Status.INTERRUPTED, eq.message,
+                          searched=bool(isolas and isola_points > 0))
 
     def simulate_at(s: float, init: dict[str, float]):
         V, Fz = prob.operating_point(s)
         return simulate(params, V, Fz, isola_t_end, init=init, sample_rate=2000.0)
+
+    def extend_at(s: float, x0: np.ndarray, duration: float):
+        V, Fz = prob.operating_point(s)
+        return simulate(params, V, Fz, duration, x0=x0, sample_rate=2000.0)
 
     search = None
     if isolas and isola_points > 0:
         search = OrbitSearch(values=[float(s) for s in np.linspace(0.04 * L, 0.96 * L,
                                                                    int(isola_points))],
                              starts=tuple(isola_starts), simulate_at=simulate_at,
-                             t_end=isola_t_end)
+                             t_end=isola_t_end, extend_at=extend_at)
     try:
         found = periodic_branches(eq.points("H"), settings=_cycle_settings(L, ntst, ncol,
                                                                            max_steps),
@@ -396,24 +405,27 @@ def analyze_path(params: Parameters, path: OperatingPath, *, ntst: int = 40, nco
         if not interrupt.is_interrupt(exc):
             raise
         interrupt.note_interrupt()
-        return _path_risk(prob, eq, (), (), notes, Status.INTERRUPTED, "interrupted by the user")
+        return _path_risk(prob, eq, (), (), notes, Status.INTERRUPTED, "interrupted by the user",
+                          searched=search is not None)
     notes += found.notes
+    notes += [f"unresolved: {u.describe(lambda v: f's={v:.6g}')}" for u in found.unresolved]
     status = worst_status([eq.status, found.status])
     parts = [] if eq.status.complete else [f"straight rolling: {eq.message}"]
     parts += [f"branch from {o}: {b.message}" for b, o in zip(found.branches, found.origins)
               if not Status(b.status).complete]
     message = "; ".join(parts) or ("" if status.complete else found.message)
-    return _path_risk(prob, eq, found.branches, found.origins, notes, status, message)
+    return _path_risk(prob, eq, found.branches, found.origins, notes, status, message,
+                      searched=search is not None)
 
 
 def _path_risk(prob: PathProblem, eq: EquilibriumBranch, branches: Sequence[CycleBranch],
                origins: Sequence[str], notes: list[str], status: Status,
-               message: str) -> PathRisk:
+               message: str, searched: bool = True) -> PathRisk:
     """The result, with its events and risk table; an interrupt while they are built leaves
     them empty and the status ``interrupted``."""
     try:
         events = _events(prob, eq, branches)
-        intervals = _risk_intervals(prob, eq, branches)
+        intervals = _risk_intervals(prob, eq, branches, searched=searched)
     except (KeyboardInterrupt, SystemError) as exc:
         if not interrupt.is_interrupt(exc):
             raise
@@ -672,7 +684,8 @@ def _eigen_info(prob: PathProblem, eq: EquilibriumBranch, k: int, lo: float,
 
 
 def _risk_intervals(prob: PathProblem, eq: EquilibriumBranch,
-                    branches: Sequence[CycleBranch]) -> list[RiskInterval]:
+                    branches: Sequence[CycleBranch], searched: bool = True
+                    ) -> list[RiskInterval]:
     L = prob.path.length
     tol = 1e-9 * max(L, 1.0)
     runs = _straight_runs(eq, L)
@@ -709,7 +722,8 @@ def _risk_intervals(prob: PathProblem, eq: EquilibriumBranch,
             bb = pc.bound_hi if m == len(edges) - 2 else "stability"
             vals = _piece_values(branches[pc.branch], pc, a, b)
             out.append(row(kind, pc.dof, a, b, vals, pc.branch, (ba, bb)))
-    # 3. unstable straight rolling with no stable orbit
+    # 3. unstable straight rolling with no stable orbit (or none known: isolas not searched)
+    none = "no_stable_orbit" if searched else "not_searched"
     for a, b, ta, tb, _ in runs:
         covered = sorted((max(pc.lo, a), min(pc.hi, b)) for pc in pieces
                          if pc.hi > a + tol and pc.lo < b - tol)
@@ -717,11 +731,11 @@ def _risk_intervals(prob: PathProblem, eq: EquilibriumBranch,
         bound = ta
         for c0, c1 in covered:
             if c0 > x + tol:
-                out.append(row("no_stable_orbit", "", x, c0, {}, -1, (bound, "orbit")))
+                out.append(row(none, "", x, c0, {}, -1, (bound, "orbit")))
             if c1 > x:
                 x, bound = c1, "orbit"
         if b > x + tol:
-            out.append(row("no_stable_orbit", "", x, b, {}, -1, (bound, tb)))
+            out.append(row(none, "", x, b, {}, -1, (bound, tb)))
     out = _merge_rows(out, tol)
     out.sort(key=lambda r: (round(r.s_start / max(L, 1.0), 9), RISK_KINDS.index(r.kind)))
     return out
@@ -734,7 +748,7 @@ def _merge_rows(rows: list[RiskInterval], tol: float) -> list[RiskInterval]:
     for r in sorted(rows, key=lambda r: r.s_start):
         for k, o in enumerate(out):
             if (o.kind, o.dominant_dof, o.branch) != (r.kind, r.dominant_dof, r.branch) \
-                    or (r.branch < 0 and r.kind != "no_stable_orbit"):
+                    or (r.branch < 0 and r.kind not in ("no_stable_orbit", "not_searched")):
                 continue
             if r.s_start <= o.s_end + tol and r.s_end >= o.s_start - tol:
                 first = o if o.s_start <= r.s_start else r
@@ -892,14 +906,15 @@ def crossing_curves(risk: PathRisk, window: tuple[float, float, float, float] | 
 
 
 #: Status of a point of the path, from the risk table (see :func:`status_along`).
-STATUSES = ("safe", "hysteresis", "shimmy", "no_stable_orbit")
+STATUSES = ("safe", "hysteresis", "shimmy", "no_stable_orbit", "not_searched")
 
 
 def status_along(risk: PathRisk, s: Sequence[float] | np.ndarray) -> np.ndarray:
     """What can happen at arc lengths s [m/s]: 'safe' (straight rolling stable, no stable
     orbit), 'hysteresis' (stable shimmy coexists with stable straight rolling), 'shimmy'
-    (straight rolling unstable, stable shimmy) or 'no_stable_orbit' (straight rolling
-    unstable, no stable periodic orbit)."""
+    (straight rolling unstable, stable shimmy), 'no_stable_orbit' (straight rolling
+    unstable, no stable periodic orbit) or 'not_searched' (straight rolling unstable, no
+    stable orbit on the branches from Hopf points, isolas not searched)."""
     s = np.atleast_1d(np.asarray(s, dtype=float))
     out = np.full(s.size, "safe", dtype=object)
     tol = 1e-9 * max(risk.path.length, 1.0)
@@ -913,5 +928,6 @@ def status_along(risk: PathRisk, s: Sequence[float] | np.ndarray) -> np.ndarray:
     out[covered("hysteresis")] = "hysteresis"
     uns = covered("straight_rolling_unstable")
     out[uns] = "no_stable_orbit"
+    out[uns & covered("not_searched")] = "not_searched"
     out[uns & covered("stable_shimmy")] = "shimmy"
     return out.astype(str)
