@@ -30,12 +30,16 @@ from reduced_model.parameters import V_MIN_DEFAULT
 
 from .problem import MultibodyProblem
 
-__all__ = ["ISOLA_STEP", "ISOLA_T_END", "bifurcation_diagram", "codim2_points", "hopf_curves",
+__all__ = ["ISOLA_STEP", "ISOLA_T_END", "ISOLA_MAX_T_END", "bifurcation_diagram", "codim2_points", "hopf_curves",
            "hopf_points"]
 
-#: Duration [s] and RK44 step [s] of each isola-search simulation (the last 3 s are analysed).
+#: Duration [s] and RK44 step [s] of each isola-search simulation; a run that has not settled
+#: is continued (doubling its time) up to :data:`ISOLA_MAX_T_END` [s] (see
+#: :func:`reduced_model.discovery.probe_settled`), less than the reduced model's 240 s because
+#: a multibody second costs about 50 times more.
 ISOLA_T_END = 15.0
 ISOLA_STEP = 1e-3
+ISOLA_MAX_T_END = 60.0
 
 
 def _problem(problem: MultibodyProblem) -> MultibodyProblem:
@@ -84,11 +88,17 @@ def bifurcation_diagram(problem: MultibodyProblem, Fz: float, v_min: float = V_M
         return simulate(m, V, Fz, ISOLA_T_END, init=init, sample_rate=1.0 / ISOLA_STEP,
                         step=ISOLA_STEP)
 
+    def extend_at(V: float, x0, duration: float):
+        m = problem.model_at(problem.with_values(V=V, Fz=Fz))
+        return simulate(m, V, Fz, duration, x0=x0, sample_rate=1.0 / ISOLA_STEP,
+                        step=ISOLA_STEP)
+
     return _reduced.bifurcation_diagram(
         problem.params, Fz, v_min, v_max, ntst=ntst, ncol=ncol, isolas=isolas,
         isola_v=isola_v, isola_starts=isola_starts, max_steps=max_steps,
         v_scan_max=v_scan_max, ds_max=ds_max, progress=progress, problem=problem,
-        simulate_at=simulate_at, isola_t_end=ISOLA_T_END)
+        simulate_at=simulate_at, isola_t_end=ISOLA_T_END, extend_at=extend_at,
+        isola_max_t_end=ISOLA_MAX_T_END)
 
 
 def hopf_curves(problem, seeds: Sequence[HopfPoint], window: Window, *,
