@@ -90,9 +90,10 @@ def _print(d, params, args: argparse.Namespace, head: str = "") -> None:
     if not d.branches:
         print("- no branch of periodic orbits" + (" found" if args.no_isolas is False else
                                                   " from a Hopf point (isolas not searched)"))
-    print("straight rolling:")
-    for line in d.hopf.rolling_lines():
-        print(f"  {line}")
+    if not head:        # no verdict of any kind from an incomplete diagram
+        print("straight rolling:")
+        for line in d.hopf.rolling_lines():
+            print(f"  {line}")
     for line in d.unresolved_lines():
         print(f"  unresolved: {line}")
     for note in d.notes:
