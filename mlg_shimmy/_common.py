@@ -45,8 +45,8 @@ __all__ = ["CliError", "Interrupted", "Incomplete", "finite_float", "positive_fl
            "add_plot_option", "check_output_dir", "check_output_file", "check_outputs",
            "parameters_from_args", "mus_from_args", "read_params_file", "status_of", "finish",
            "print_json", "write_json", "fail", "run_guarded", "EXIT_OK", "EXIT_INCOMPLETE",
-           "EXIT_INPUT", "EXIT_INTERRUPTED", "EXIT_UNRESOLVED", "unresolved_exit", "NTST_DEFAULT", "NCOL_DEFAULT", "NTST_MAX",
-           "PLOT_SUFFIXES"]
+           "EXIT_INPUT", "EXIT_INTERRUPTED", "EXIT_UNRESOLVED", "unresolved_exit",
+           "NTST_DEFAULT", "NCOL_DEFAULT", "NTST_MAX", "PLOT_SUFFIXES"]
 
 EXIT_OK, EXIT_INCOMPLETE, EXIT_INPUT, EXIT_INTERRUPTED = 0, 1, 2, 130
 EXIT_UNRESOLVED = 3

@@ -30,8 +30,8 @@ from reduced_model.parameters import V_MIN_DEFAULT
 
 from .problem import MultibodyProblem
 
-__all__ = ["ISOLA_STEP", "ISOLA_T_END", "ISOLA_MAX_T_END", "bifurcation_diagram", "codim2_points", "hopf_curves",
-           "hopf_points"]
+__all__ = ["ISOLA_STEP", "ISOLA_T_END", "ISOLA_MAX_T_END", "bifurcation_diagram",
+           "codim2_points", "hopf_curves", "hopf_points"]
 
 #: Duration [s] and RK44 step [s] of each isola-search simulation; a run that has not settled
 #: is continued (doubling its time) up to :data:`ISOLA_MAX_T_END` [s] (see

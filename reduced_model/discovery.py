@@ -10,7 +10,10 @@ bifurcation diagram in V (:mod:`reduced_model.bifurcation`), the risk along an o
   orbit search by simulation;
 * :func:`on_branch` / :func:`repeats` - whether an orbit, or most of a branch, lies on a known
   branch (the de-duplication of orbits);
-* :class:`OrbitSearch` - where and how the simulations run.
+* :class:`OrbitSearch` - where and how the simulations run; a run is used only once it has
+  settled (:func:`probe_settled`, continued up to ``max_t_end`` if not), and an orbit that is
+  on no known branch and cannot be corrected is an :class:`UnresolvedProbe` of the result (it
+  does not change the status, which covers the branches from Hopf points).
 
 Tolerances (each stated once, here)
 -----------------------------------
@@ -102,7 +105,7 @@ class OrbitSearch:
         ``simulate_at(value, init) -> SimulationResult``: a run of ``t_end`` seconds at that
         parameter value.
     t_end : float
-        Duration of each run [s]; the last 3 s (at most the second half) are analysed.
+        Duration of each first run [s].
     extend_at : callable, optional
         ``extend_at(value, x0, duration) -> SimulationResult``: a run of ``duration`` seconds
         from the state ``x0`` (7,). A run that has not settled (:func:`probe_settled`) is
