@@ -59,6 +59,27 @@ class BranchMixin:
         elif problem is None and self.problem_spec:
             object.__setattr__(self, "problem", rebuild_problem(self.problem_spec))
 
+    def __repr__(self) -> str:
+        """A short summary: the parameter range, the number of points, the special points by
+        type and how the run ended (no arrays)."""
+        n = len(self)
+        if hasattr(self, "param_names"):
+            a, b = self.param_names
+            av, bv = np.asarray(getattr(self, "a")), np.asarray(getattr(self, "b"))
+            where = (f"{a} in [{av.min():.6g}, {av.max():.6g}], {b} in [{bv.min():.6g}, "
+                     f"{bv.max():.6g}]") if n else "empty"
+        else:
+            pv = np.asarray(getattr(self, "param", ()))
+            name = getattr(self, "param_name", "p")
+            where = f"{name} from {pv[0]:.6g} to {pv[-1]:.6g}" if n else "empty"
+        counts: dict[str, int] = {}
+        for s in getattr(self, self._points_field, ()):
+            counts[s.type] = counts.get(s.type, 0) + 1
+        special = ", ".join(f"{k} {t}" for t, k in counts.items()) or "none"
+        status = getattr(self, "status", None)
+        tail = f"; {status}" if status is not None else ""
+        return f"{type(self).__name__}({where}, {n} points; special: {special}{tail})"
+
     def _bind(self, pt: Any) -> Any:
         fields = getattr(pt, "__dataclass_fields__", {})
         if "problem" in fields:

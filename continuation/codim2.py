@@ -40,7 +40,7 @@ from .settings import ContinuationSettings, Status, Window
 __all__ = ["Window", "Codim2Point", "HopfCurve", "hopf_curve"]
 
 
-@dataclass(frozen=True)
+@dataclass(frozen=True, repr=False)
 class HopfCurve(BranchMixin):
     """A curve of Hopf points in two parameters.
 

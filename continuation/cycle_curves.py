@@ -58,7 +58,7 @@ __all__ = ["CycleCurve", "cycle_curve", "CURVE_KINDS"]
 CURVE_KINDS = ("LPC", "TR", "PD")
 
 
-@dataclass(frozen=True)
+@dataclass(frozen=True, repr=False)
 class CycleCurve(BranchMixin):
     """A curve of LPC, TR or PD points in two parameters.
 

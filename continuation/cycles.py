@@ -41,6 +41,7 @@ from .equilibria import match_eigenvalues, real_eigenvalues
 from .palc import PALCPoint, PALCProblem, PALCResult, _wnorm, palc
 from .points import CyclePoint, HopfPoint, SpecialPoint
 from .problem import ODEProblem
+from .progress import Progress
 from .settings import ContinuationSettings, Status
 
 __all__ = ["CycleBranch", "OrbitGuess", "cycles_from_hopf", "cycles_from_orbit",
@@ -86,7 +87,7 @@ class OrbitGuess:
                    param=param)
 
 
-@dataclass(frozen=True)
+@dataclass(frozen=True, repr=False)
 class CycleBranch(BranchMixin):
     """A branch of periodic orbits in one parameter.
 
@@ -543,21 +544,19 @@ def _run(problem: ODEProblem, disc: Discretisation, y0: np.ndarray, t0: np.ndarr
                        accept=accept, describe=lambda y: problem.describe(label, float(y[-1])),
                        on_accept=on_accept, skip_event=skip_event, residual=disc.residual,
                        transfer=transfer)
-    bar = None
-    cb = None
+    bar = cb = None
     if progress:
-        from tqdm.auto import tqdm
-        bar = tqdm(total=settings.max_steps, desc=f"cycles in {label}", unit="pt")
-
-        def cb(pt):
-            bar.update(1)
-            bar.set_postfix_str(f"{label}={pt.y[-1]:.4g} T={pt.y[-2]:.4g}")
+        # the window's fraction covered, not the step limit (continuation.progress)
+        bar = Progress(f"cycles in {label}", settings.p_min, settings.p_max,
+                       describe=lambda v: problem.describe(label, v))
+        cb = bar.callback
+    res = None
     try:
         res = palc(prob, y0, t0, settings, progress=cb, stop=lambda: st.stop_reason,
                    predict_first=predict_first, keep_start=keep_start)
     finally:
         if bar is not None:
-            bar.close()
+            bar.close(str(res.status) if res is not None else "stopped")
     return res, st
 
 

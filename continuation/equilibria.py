@@ -30,13 +30,14 @@ from .io import TRANSIENT
 from .palc import PALCProblem, PALCResult, palc
 from .points import EquilibriumPoint, HopfPoint, SpecialPoint
 from .problem import ODEProblem
+from .progress import Progress
 from .settings import ContinuationSettings, Status
 
 __all__ = ["EquilibriumBranch", "equilibrium_branch", "locate_hopf",
            "first_lyapunov_coefficient", "solve_equilibrium", "make_hopf_point"]
 
 
-@dataclass(frozen=True)
+@dataclass(frozen=True, repr=False)
 class EquilibriumBranch(BranchMixin):
     """A branch of equilibria in one parameter.
 
@@ -227,13 +228,18 @@ def equilibrium_branch(problem: ODEProblem, x0: np.ndarray, p: np.ndarray, param
         t0[n] = sign
     else:
         t0 = sign * np.asarray(tangent, dtype=float)
-    bar, cb = _progress_bar(progress, settings, param)
+    bar = cb = None
+    if progress:
+        bar = Progress(f"equilibria in {param}", settings.p_min, settings.p_max,
+                       describe=lambda v: problem.describe(param, v))
+        cb = bar.callback
+    res = None
     try:
         res = palc(prob, y0, t0, settings, progress=cb, predict_first=tangent is not None,
                    keep_start=tangent is not None)
     finally:
         if bar is not None:
-            bar.close()
+            bar.close(str(res.status) if res is not None else "stopped")
     try:
         return _branch_from_result(problem, res, p, param, ip, n, locate, settings, labels)
     except (KeyboardInterrupt, SystemError) as exc:
@@ -303,23 +309,6 @@ def real_eigenvalues(J: np.ndarray) -> np.ndarray:
     if ok:
         return vals
     return np.linalg.eigvals(J).astype(complex)
-
-
-def _progress_bar(progress: bool, settings: ContinuationSettings, param: str):
-    if not progress or not (math.isfinite(settings.p_min) and math.isfinite(settings.p_max)):
-        return None, None
-    from tqdm.auto import tqdm
-
-    bar = tqdm(total=settings.p_max - settings.p_min, desc=f"equilibria in {param}", unit="")
-    state = {"last": None}
-
-    def cb(pt) -> None:
-        v = float(pt.y[-1])
-        if state["last"] is not None:
-            bar.update(abs(v - state["last"]))
-        state["last"] = v
-
-    return bar, cb
 
 
 def _branch_from_result(problem: ODEProblem, res: PALCResult, p: np.ndarray, param: str,

@@ -154,20 +154,18 @@ class PALCResult:
 
 
 def point_counter(enabled: bool, total: int, desc: str):
-    """A tqdm bar counting accepted points, and the callback that advances it.
+    """Progress of a curve (no fixed length: its points and where it is, see
+    :mod:`.progress`; ``total``, the step limit, is not a measure of the work), and the
+    callback that advances it.
 
     Returns ``(bar, callback)``, both None when ``enabled`` is False; close the bar when done.
     """
     if not enabled:
         return None, None
-    from tqdm.auto import tqdm
+    from .progress import Progress
 
-    bar = tqdm(total=total, desc=desc, unit="pt")
-
-    def callback(pt: "PALCPoint") -> None:
-        bar.update(1)
-
-    return bar, callback
+    bar = Progress(desc)
+    return bar, bar.callback
 
 
 def _wnorm(z: np.ndarray, w: np.ndarray) -> float:

@@ -48,7 +48,7 @@ _SUMMARY_SKIP = ("x", "p", "q", "mesh", "profile", "tangent", "eigenvalues", "pr
                  "settings", "problem_spec")
 
 
-@dataclass(frozen=True, kw_only=True)
+@dataclass(frozen=True, kw_only=True, repr=False)
 class SpecialPoint:
     """Common part of every special point of a one-parameter branch.
 
@@ -98,6 +98,32 @@ class SpecialPoint:
         out["period"] = to_jsonable(getattr(self, "period", math.nan))
         return out
 
+    def __repr__(self) -> str:
+        return f"{type(self).__name__}({self.type} at {self._where()}{self._details()})"
+
+    def _where(self) -> str:
+        prob = self.problem
+        try:
+            return prob.describe(self.param_name, float(self.param)) if prob is not None \
+                else f"{self.param_name} = {self.param:.6g}"
+        except Exception:  # noqa: BLE001 - a repr never raises
+            return f"{self.param_name} = {self.param:.6g}"
+
+    def _unit(self, name: str) -> str:
+        prob = self.problem
+        try:
+            unit = dict(prob.units()).get(name, "") if prob is not None else ""
+        except Exception:  # noqa: BLE001 - a repr never raises
+            unit = ""
+        return f" {unit}" if unit else ""
+
+    def _time_unit(self) -> str:
+        unit = getattr(self.problem, "time_unit", "") if self.problem is not None else ""
+        return f" {unit}" if unit else ""
+
+    def _details(self) -> str:
+        return "" if self.located else ", not located"
+
     def value(self, name: str) -> float:
         """The value of any parameter at the point (needs the bound problem)."""
         if self.problem is None:
@@ -107,7 +133,7 @@ class SpecialPoint:
         return float(self.p[self.problem.index(name)])
 
 
-@dataclass(frozen=True, kw_only=True)
+@dataclass(frozen=True, kw_only=True, repr=False)
 class EquilibriumPoint(SpecialPoint):
     """A fold (LP), branch point (BP) or end point (EP) of an equilibrium branch.
 
@@ -128,7 +154,7 @@ class EquilibriumPoint(SpecialPoint):
         return math.nan
 
 
-@dataclass(frozen=True, kw_only=True)
+@dataclass(frozen=True, kw_only=True, repr=False)
 class HopfPoint(SpecialPoint):
     """A Hopf point: equilibrium with a pair of eigenvalues +-i omega.
 
@@ -178,8 +204,16 @@ class HopfPoint(SpecialPoint):
         out.update(freq_hz=self.freq_hz, kind=self.kind)
         return out
 
+    def _details(self) -> str:
+        out = f", f = {self.freq_hz:.6g}{self._unit('freq_hz')}, {self.kind}"
+        if math.isfinite(self.lyapunov):
+            out += f" (l1 = {self.lyapunov:.3g})"
+        if self.dominant_dof:
+            out += f", {self.dominant_dof}"
+        return out + super()._details()
 
-@dataclass(frozen=True, kw_only=True)
+
+@dataclass(frozen=True, kw_only=True, repr=False)
 class CyclePoint(SpecialPoint):
     """A special point of a cycle branch, with the orbit it sits on.
 
@@ -213,8 +247,21 @@ class CyclePoint(SpecialPoint):
     torus_angle: float = math.nan
     tangent: np.ndarray = field(default_factory=lambda: np.zeros(0))
 
+    def _details(self) -> str:
+        out = f", T = {self.period:.6g}{self._time_unit()}"
+        if self.multipliers.size:
+            mods = np.sort(np.abs(self.multipliers))
+            trivial = int(np.argmin(np.abs(mods - 1.0)))
+            n_out = int(np.sum(np.delete(mods, trivial) > 1.0 + 1e-9))
+            out += ", stable" if n_out == 0 else f", {n_out} multiplier(s) outside"
+        if math.isfinite(self.torus_angle):
+            out += f", torus angle {self.torus_angle:.4g} rad"
+        if self.dominant_dof:
+            out += f", {self.dominant_dof}"
+        return out + super()._details()
 
-@dataclass(frozen=True, kw_only=True)
+
+@dataclass(frozen=True, kw_only=True, repr=False)
 class Codim2Point:
     """A codimension-two point on a two-parameter curve.
 
@@ -246,6 +293,14 @@ class Codim2Point:
     freq2_hz: float = math.nan
     lyapunov: float = math.nan
     located: bool = True
+
+    def __repr__(self) -> str:
+        out = f"Codim2Point({self.type} at ({self.a:.6g}, {self.b:.6g})"
+        if math.isfinite(self.freq_hz):
+            out += f", f = {self.freq_hz:.6g}"
+        if math.isfinite(self.freq2_hz):
+            out += f" and {self.freq2_hz:.6g}"
+        return out + ("" if self.located else ", not located") + ")"
 
     def summary(self) -> dict:
         """JSON-ready record."""

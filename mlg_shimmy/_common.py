@@ -14,6 +14,7 @@ Exit codes
      m/s ... was not continued: ...") in the text, the JSON (``unresolved``) and the files.
 130  interrupted (Ctrl-C or SIGTERM; 143 is not used): one line saying what was finished and
      where it was saved.
+141  the reader of stdout closed the pipe (``mlg-shimmy linear ... | head -1``): quietly.
 """
 
 from __future__ import annotations
@@ -45,10 +46,13 @@ __all__ = ["CliError", "Interrupted", "Incomplete", "finite_float", "positive_fl
            "add_plot_option", "check_output_dir", "check_output_file", "check_outputs",
            "parameters_from_args", "mus_from_args", "read_params_file", "status_of", "finish",
            "print_json", "write_json", "fail", "run_guarded", "EXIT_OK", "EXIT_INCOMPLETE",
-           "EXIT_INPUT", "EXIT_INTERRUPTED", "EXIT_UNRESOLVED", "unresolved_exit",
+           "EXIT_INPUT", "EXIT_INTERRUPTED", "EXIT_CLOSED_PIPE", "closed_pipe",
+           "EXIT_UNRESOLVED", "unresolved_exit",
            "NTST_DEFAULT", "NCOL_DEFAULT", "NTST_MAX", "PLOT_SUFFIXES"]
 
 EXIT_OK, EXIT_INCOMPLETE, EXIT_INPUT, EXIT_INTERRUPTED = 0, 1, 2, 130
+#: stdout's reader closed the pipe (``| head``): the command ends quietly
+EXIT_CLOSED_PIPE = 141
 EXIT_UNRESOLVED = 3
 
 #: Collocation mesh of periodic orbits, the same default in every command that takes it.
@@ -572,6 +576,19 @@ def write_json(path: Path, obj: Any) -> None:
     atomic_write_text(path, json.dumps(to_jsonable(obj), indent=2))
 
 
+def closed_pipe() -> NoReturn:
+    """The reader of stdout went away (``mlg-shimmy linear ... | head -1``): end quietly with
+    status 141 (128 + SIGPIPE, what the shell reports for a program a closed pipe stopped);
+    stdout is pointed at /dev/null so that the interpreter's own flush at exit cannot fail
+    again."""
+    try:
+        devnull = os.open(os.devnull, os.O_WRONLY)
+        os.dup2(devnull, sys.stdout.fileno())
+    except (OSError, ValueError):
+        pass
+    raise SystemExit(EXIT_CLOSED_PIPE)
+
+
 def fail(prog: str, message: str, status: int = EXIT_INPUT) -> NoReturn:
     """Print ``prog: error: message`` on stderr and exit."""
     sys.stderr.write(f"{prog}: error: {message}\n")
@@ -636,6 +653,8 @@ def run_guarded(prog: str, func: Callable[[], int | None],
     except (OverflowError, FloatingPointError, ZeroDivisionError) as exc:
         fail(prog, f"numerical failure: {type(exc).__name__}: {_one_line(exc)}",
              EXIT_INCOMPLETE)
+    except BrokenPipeError:
+        closed_pipe()
     except OSError as exc:
         fail(prog, f"cannot write {exc.filename or 'the output'}: {exc.strerror or exc}",
              EXIT_INPUT)

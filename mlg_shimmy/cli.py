@@ -115,6 +115,7 @@ def main(argv: list[str] | None = None) -> int:
     try:
         code = int(args.run(args) or 0)
         if argv is None:
+            sys.stdout.flush()      # a closed pipe shows here, not at the interpreter's exit
             # the command has finished and written its files: a SIGINT from here on (while
             # the interpreter shuts down) would only turn a finished run into a killed one
             signal.signal(signal.SIGINT, signal.SIG_IGN)
@@ -123,6 +124,9 @@ def main(argv: list[str] | None = None) -> int:
         if exc.code == 130:
             _exit_interrupted(argv)
         raise
+    except BrokenPipeError:
+        from ._common import closed_pipe
+        closed_pipe()
     except KeyboardInterrupt:       # landed between the command's own handling and here
         sys.stderr.write(f"mlg-shimmy {args.command}: interrupted\n")
         _exit_interrupted(argv)
