@@ -140,15 +140,12 @@ _MARKER_NAMES = {"H": "Hopf point", "TR": "torus point", "LPC": "fold of cycles"
 
 
 def straight_rolling_stable_intervals(diagram) -> list[tuple[float, float]]:
-    """V intervals [m/s] where straight rolling is stable, on the diagram's equilibrium
-    branch (ends at its stored points)."""
-    eq = diagram.hopf.equilibria
-    out = []
-    for i, j in _runs(eq.stable):
-        if eq.stable[i]:
-            a, b = sorted((float(eq.param[i]), float(eq.param[j])))
-            out.append((a, b))
-    return out
+    """V intervals [m/s] where straight rolling is stable, ends at the located Hopf (or fold,
+    branch) points (:func:`reduced_model.bifurcation.rolling_stability`)."""
+    from .bifurcation import rolling_stability
+
+    return [tuple(sorted((iv.v_start, iv.v_end)))
+            for iv in rolling_stability(diagram.hopf.equilibria) if iv.stable]
 
 
 def multistable_intervals(diagram) -> list[tuple[float, float, int]]:
@@ -160,6 +157,8 @@ def multistable_intervals(diagram) -> list[tuple[float, float, int]]:
     edges = sorted({v for iv in ivs for v in iv})
     out: list[tuple[float, float, int]] = []
     for a, b in zip(edges[:-1], edges[1:]):
+        if b - a <= 1e-8 * max(1.0, abs(a)):
+            continue        # one point located twice (a branch's end and straight rolling's)
         mid = 0.5 * (a + b)
         n = sum(1 for lo, hi in ivs if lo < mid < hi)
         if n >= 2:
