@@ -14,7 +14,23 @@ Test functions along the curve:
 * DH (degenerate Hopf / Bautin) - the first Lyapunov coefficient l1;
 * HH (double Hopf)  - Re s of every other complex eigenvalue pair (tracked by continuity);
 * ZH (fold-Hopf / zero-Hopf) - every real eigenvalue;
-* BT (Bogdanov-Takens) - w.
+* BT (Bogdanov-Takens) - see below.
+
+Through a Bogdanov-Takens point the frequency w goes to zero like the square root of the
+distance, and on the system above the Hopf curve then meets the fold curve (w = 0, v_i = 0)
+at a branch point. So where w falls below :data:`KAPPA_SWITCH` times the largest w met on the
+curve, the curve is continued on the system in kappa = w^2 (MatCont's; :mod:`._kappa`)
+
+    f(x; a, b) = 0,   (f_x^2 + kappa I) v = 0,   c1^T v = 1,   c2^T v = 0
+
+(2n + 2 equations in x, kappa, v, a, b), which is regular at BT and goes on through it onto
+the neutral-saddle part (kappa < 0: real eigenvalues +-sqrt(-kappa); those points have omega
+= nan, no Lyapunov coefficient, and are flagged by ``neutral_saddle``). On it the tests are
+BT - kappa, ZH - the product of the eigenvalues other than the critical pair, HH - Re s of
+the other complex pairs, DH - l1 (the last three only where kappa > 0). A BT point is polished
+by Newton's method on the curve system with kappa = 0; a ZH point on the curve system with
+its test = 0; ``located`` says whether that converged. Far from BT (the gear's curves) nothing
+changes: the curve stays on the system in w.
 
 A curve ends when it leaves the window, closes on itself (recognised as closed), or fails
 (with the message).
@@ -22,12 +38,14 @@ A curve ends when it leaves the window, closes on itself (recognised as closed),
 
 from __future__ import annotations
 
+import dataclasses
 import math
 from dataclasses import dataclass, field
 from typing import Any
 
 import numpy as np
 
+from . import _kappa
 from .branch import BranchMixin
 from .equilibria import (_central_differences, _jac, first_lyapunov_coefficient,
                          match_eigenvalues)
@@ -37,7 +55,11 @@ from .palc import PALCProblem, palc, point_counter
 from .points import Codim2Point, HopfPoint
 from .settings import ContinuationSettings, Status, Window
 
-__all__ = ["Window", "Codim2Point", "HopfCurve", "hopf_curve"]
+__all__ = ["Window", "Codim2Point", "HopfCurve", "hopf_curve", "KAPPA_SWITCH"]
+
+#: A Hopf curve leaves the system in w for the one in kappa = w^2 where w falls below this
+#: fraction of the largest w met on the curve so far (the approach to a BT point).
+KAPPA_SWITCH = 0.1
 
 
 @dataclass(frozen=True)
@@ -55,9 +77,10 @@ class HopfCurve(BranchMixin):
     x : ndarray (M, n)
         Equilibria.
     omega : ndarray (M,)
-        Angular frequency of the critical pair [rad per time unit of the problem].
+        Angular frequency of the critical pair [rad per time unit of the problem]; nan on
+        the neutral-saddle part.
     lyapunov : ndarray (M,)
-        First Lyapunov coefficient along the curve.
+        First Lyapunov coefficient along the curve (nan on the neutral-saddle part).
     special_points : tuple of Codim2Point
         HH, DH, BT, ZH points.
     closed : bool
@@ -70,9 +93,12 @@ class HopfCurve(BranchMixin):
         The resolved settings (window included).
     problem : ODEProblem or None
         The problem (transient: not saved).
+    kappa : ndarray (M,)
+        omega^2 where the pair is +-i omega; -s^2 on the neutral-saddle part, where the pair
+        is real, +-s [1 / time unit^2]. (Filled from omega for files saved without it.)
     """
 
-    _along = ("a", "b", "x", "omega", "lyapunov")
+    _along = ("a", "b", "x", "omega", "lyapunov", "kappa")
 
     param_names: tuple[str, str]
     p: np.ndarray
@@ -87,15 +113,29 @@ class HopfCurve(BranchMixin):
     message: str
     settings: ContinuationSettings = field(default_factory=ContinuationSettings)
     problem: Any = field(default=None, compare=False, repr=False, metadata=TRANSIENT)
+    kappa: np.ndarray | None = None
+
+    def __post_init__(self) -> None:
+        if self.kappa is None:
+            object.__setattr__(self, "kappa", np.asarray(self.omega, float) ** 2)
 
     @property
     def freq_hz(self) -> np.ndarray:
         """Frequency of the critical pair [cycles per time unit of the problem]."""
         return self.omega / (2 * math.pi)
 
+    @property
+    def neutral_saddle(self) -> np.ndarray:
+        """Per point: on the neutral-saddle part (kappa < 0: a real pair +-s, not a Hopf
+        point; omega and the Lyapunov coefficient are nan there)."""
+        return np.asarray(self.kappa) < 0
+
     def _columns(self) -> dict[str, np.ndarray]:
         a, b = self.param_names
-        return {a: self.a, b: self.b, "freq_hz": self.freq_hz, "lyapunov": self.lyapunov}
+        cols = {a: self.a, b: self.b, "freq_hz": self.freq_hz, "lyapunov": self.lyapunov}
+        if np.any(self.neutral_saddle):
+            cols["neutral_saddle"] = self.neutral_saddle
+        return cols
 
 
 def _critical_split(ev: np.ndarray, omega: float) -> tuple[np.ndarray, np.ndarray]:
@@ -106,7 +146,7 @@ def _critical_split(ev: np.ndarray, omega: float) -> tuple[np.ndarray, np.ndarra
     return np.array([i1, i2]), others
 
 
-def hopf_curve(hopf: HopfPoint, params: tuple[str, str], *,
+def hopf_curve(hopf: HopfPoint | Codim2Point, params: tuple[str, str], *,
                settings: ContinuationSettings | None = None, direction: int = 1,
                progress: bool = False, problem=None) -> HopfCurve:
     """Follow the Hopf curve through ``hopf`` in the parameters ``params = (a, b)`` in one
@@ -115,19 +155,24 @@ def hopf_curve(hopf: HopfPoint, params: tuple[str, str], *,
 
     Parameters
     ----------
-    hopf : HopfPoint
-        A located Hopf point (bound to its problem, or pass ``problem``).
+    hopf : HopfPoint or Codim2Point
+        A located Hopf point (bound to its problem, or pass ``problem``), or a BT point of a
+        fold or Hopf curve (then the curve starts on the system in kappa, ``direction`` +1
+        towards the Hopf part, kappa > 0, -1 towards the neutral-saddle part).
     params : (str, str)
         The two free parameters.
     settings : ContinuationSettings
         Must give ``window`` (the rectangle in (a, b)); steps are fractions of it (kind
         ``hopf_curve``: ds = 0.005, ds_max = 0.01, max_steps = 4000).
     direction : {+1, -1}
-        Initial direction (in b).
+        Initial direction (in b; from a BT point: in kappa).
     progress : bool
         Show a progress bar.
     """
     problem = problem or hopf.problem
+    if isinstance(hopf, Codim2Point):
+        return _hopf_curve_from_bt(hopf, params, settings=settings, direction=direction,
+                                   progress=progress, problem=problem)
     settings = (settings or ContinuationSettings()).resolved("hopf_curve")
     window = settings.window
     if window is None:
@@ -140,7 +185,8 @@ def hopf_curve(hopf: HopfPoint, params: tuple[str, str], *,
     sa, sb = window.scales
     q0 = hopf.q * np.exp(-1j * np.angle(hopf.q[np.argmax(np.abs(hopf.q))]))
     state = {"c": q0.real / float(q0.real @ q0.real), "ref_ev": None, "start": None,
-             "left": False, "stop": None, "prev_side": None, "steps": 0}
+             "left": False, "stop": None, "prev_side": None, "steps": 0, "om_max": 0.0,
+             "handover": None}
     # unknowns z = (x, w, vr, vi, a, b); weights: parameters in window units
     w = np.concatenate([np.full(n, 1e-10), [1e-10], np.full(2 * n, 1e-10),
                         [1.0 / sa ** 2, 1.0 / sb ** 2]])
@@ -213,7 +259,9 @@ def hopf_curve(hopf: HopfPoint, params: tuple[str, str], *,
                 else math.nan
         except np.linalg.LinAlgError:
             l1 = math.nan
-        vals = np.concatenate([[l1, abs(om)], hh, zh])
+        # BT is not tested here: w only touches zero there (the curve goes over to the system
+        # in kappa before, see on_accept)
+        vals = np.concatenate([[l1, math.nan], hh, zh])
         return vals, {"ev": ev, "l1": l1}
 
     def accept(z, DF):
@@ -233,9 +281,23 @@ def hopf_curve(hopf: HopfPoint, params: tuple[str, str], *,
     def on_accept(pt):
         state["ref_ev"] = pt.aux["ev"]
         a, b = pt.y[-2], pt.y[-1]
+        om = float(pt.y[n])
+        om_prev = state.get("om_last", om)
+        state["om_last"] = om
+        state["om_max"] = max(state["om_max"], abs(om))
         if state["start"] is None:
             state["start"] = (a, b)
             return
+        watch(a, b)
+        if state["stop"] is None and om < KAPPA_SWITCH * state["om_max"]:
+            # approaching omega = 0 (a BT point): go on with the system in kappa, from this
+            # point if it still is one of the Hopf curve, else (a step onto the fold curve,
+            # omega ~ 0, or onto its mirror image, omega < 0) from the one before
+            state["handover"] = "this" if om > 0.25 * om_prev else "previous"
+            state["stop"] = "handover"
+
+    def watch(a: float, b: float) -> None:
+        """Stop on leaving the window or closing (the same rules in both systems)."""
         if not window.contains(a, b):
             state["stop"] = f"left the window at ({params[0]}, {params[1]}) = ({a:.6g}, {b:.6g})"
             return
@@ -266,39 +328,233 @@ def hopf_curve(hopf: HopfPoint, params: tuple[str, str], *,
         if bar is not None:
             bar.close()
     pts = res.points
+    events = list(res.events)
+    status, msg = res.status, res.message
+    rows = [(pt.y[-2], pt.y[-1], pt.y[:n], abs(pt.y[n]), pt.aux["l1"], pt.y[n] ** 2)
+            for pt in pts]
+    specials = [s for s in (_omega_special(e, unpack, params, window) for e in events)
+                if s is not None]
+    if state["handover"] is not None:
+        h = len(pts) - 1 if state["handover"] == "this" else len(pts) - 2
+        state["stop"] = None
+        x, om, vr, vi, q = unpack(pts[h].y)
+        sys = _kappa.KappaSystem(problem, p, ia, ib, c1=np.zeros(n), c2=np.zeros(n))
+        zk = sys.renormalise(sys.pack(x, om * om, vr, q[ia], q[ib]), _jac(problem, x, q))
+        tk = np.zeros(sys.size)
+        tk[-2:] = pts[h].t[-2:]
+        rows, specials = rows[:h], [s for s in specials if s.index < h]
+        left = max_steps - h
+        res2 = _kappa_phase(sys, zk, tk, settings.replace(max_steps=max(left, 1)), params,
+                            window, w[-2:], watch, state, progress)
+        krows, kspecials = _kappa_rows(sys, res2, params, window, problem)
+        rows += krows
+        specials += [dataclasses.replace(s, index=s.index + h) for s in kspecials]
+        status, msg = res2.status, res2.message
+        a_h, b_h = pts[h].y[-2], pts[h].y[-1]
+        msg = (f"{msg} (on the system in kappa = omega^2 from ({params[0]}, {params[1]}) = "
+               f"({a_h:.6g}, {b_h:.6g}), where omega fell below {KAPPA_SWITCH:g} x its "
+               "largest value)")
     # drop a last point outside the window (kept only to know where it left)
-    if pts and not window.contains(pts[-1].y[-2], pts[-1].y[-1]) and len(pts) > 1:
-        last_out = pts[-1]
-        pts = pts[:-1]
-    else:
-        last_out = None
-    Z = np.array([pt.y for pt in pts])
+    if len(rows) > 1 and not window.contains(rows[-1][0], rows[-1][1]):
+        rows = rows[:-1]
+    specials = [dataclasses.replace(s, index=min(s.index, len(rows) - 1)) for s in specials]
+    if state["stop"] and state["stop"] != "handover" and status is not Status.INTERRUPTED:
+        status, msg = Status.COMPLETED, state["stop"]
+    return _curve(params, p, rows, specials, bool(state.get("closed", False)), status, msg,
+                  settings, problem)
+
+
+def _omega_special(e, unpack, params: tuple[str, str], window: Window) -> Codim2Point | None:
+    """The Codim2Point of an event on the system in omega (None outside the window)."""
+    z = e.point.y
+    x, om, vr, vi, q = unpack(z)
+    if not window.contains(z[-2], z[-1]):
+        return None
+    freq2 = math.nan
+    if e.name == "HH":
+        ev = e.point.aux["ev"]
+        _, others = _critical_split(ev, abs(om))
+        sec = ev[others]
+        sec = sec[sec.imag > 0]
+        k2 = int(np.argmin(np.abs(sec.real))) if sec.size else None
+        if k2 is not None:
+            freq2 = float(abs(sec[k2].imag) / (2 * math.pi))
+    return Codim2Point(type=e.name, a=float(z[-2]), b=float(z[-1]), index=e.index,
+                       freq_hz=abs(om) / (2 * math.pi), freq2_hz=freq2,
+                       lyapunov=float(e.point.aux["l1"]), located=e.converged,
+                       x=np.array(x, float), p=q.copy(), param_names=tuple(params))
+
+
+def _curve(params, p, rows, specials, closed, status, msg, settings, problem) -> HopfCurve:
+    """The HopfCurve of rows (a, b, x, omega, l1, kappa)."""
+    a = np.array([r[0] for r in rows], float)
+    b = np.array([r[1] for r in rows], float)
+    x = np.array([r[2] for r in rows], float)
+    om = np.array([r[3] for r in rows], float)
+    l1 = np.array([r[4] for r in rows], float)
+    kappa = np.array([r[5] for r in rows], float)
+    return HopfCurve(param_names=tuple(params), p=p, a=a, b=b, x=x, omega=om, lyapunov=l1,
+                     special_points=tuple(specials), closed=closed, status=status,
+                     message=msg, settings=settings, problem=problem, kappa=kappa)
+
+
+def _kappa_phase(sys: _kappa.KappaSystem, z0: np.ndarray, t0: np.ndarray,
+                 settings: ContinuationSettings, params: tuple[str, str], window: Window,
+                 w_ab: np.ndarray, watch, state: dict, progress: bool, keep_t0: bool = False):
+    """Continue the Hopf curve on the system in kappa from z0 along t0 (PALC; the same
+    arclength weights, window and closure rules as the system in omega)."""
+    n = sys.n
+    N = sys.size
+    w = np.concatenate([np.full(2 * n + 1, 1e-10), w_ab])
+    ref = {"ev": state.get("ref_ev")}
+
+    def tests(z, DF, t):
+        return sys.point_tests(z, DF[:n, :n], ref["ev"])
+
+    def accept(z, DF):
+        return sys.renormalise(z, DF[:n, :n])
+
+    def on_accept(pt):
+        ref["ev"] = pt.aux["ev"]
+        a, b = pt.y[-2], pt.y[-1]
+        if state["start"] is None:
+            state["start"] = (a, b)
+            return
+        watch(a, b)
+
+    def solve(DF, t, rhs):
+        return np.linalg.solve(np.vstack([DF, w * t]), rhs)
+
+    prob = PALCProblem(residual_jacobian=sys.residual_jacobian, solve=solve, weights=w,
+                       param_index=N - 1, tests=tests, test_names=sys.test_names(),
+                       accept=accept,
+                       describe=lambda z: f"({params[0]}, {params[1]}) = ({z[-2]:.6g}, "
+                                          f"{z[-1]:.6g})",
+                       on_accept=on_accept)
+    bar, cb = point_counter(progress, settings.max_steps,
+                            f"Hopf curve (kappa) in ({params[0]}, {params[1]})")
+    try:
+        return palc(prob, z0, t0, settings, progress=cb, stop=lambda: state["stop"])
+    finally:
+        if bar is not None:
+            bar.close()
+
+
+def _kappa_rows(sys: _kappa.KappaSystem, res, params: tuple[str, str], window: Window,
+                problem) -> tuple[list, list]:
+    """The curve's rows (a, b, x, omega, l1, kappa) and Codim2Points of a run on the system
+    in kappa; BT and ZH points polished by Newton's method (``located`` = it converged)."""
+    n = sys.n
+    rows = []
+    for pt in res.points:
+        x, kappa, v, q = sys.unpack(pt.y)
+        om = math.sqrt(kappa) if kappa >= 0 else math.nan
+        rows.append((pt.y[-2], pt.y[-1], x.copy(), om, pt.aux["l1"], kappa))
     specials = []
     for e in res.events:
-        if e.index >= len(pts) + (1 if last_out is not None else 0):
-            continue
         z = e.point.y
-        x, om, vr, vi, q = unpack(z)
         if not window.contains(z[-2], z[-1]):
             continue
+        located = e.converged
+        aux = e.point.aux
+        if e.name in ("BT", "ZH"):
+            if e.name == "BT":
+                e_k = np.zeros(sys.size)
+                e_k[n] = 1.0
+                zz, ok = sys.polish(z, lambda y: y[n], grad=lambda y: e_k)
+            else:
+                zz, ok = sys.polish(z, lambda y: _zh_value(sys, y))
+            close = np.max(np.abs(zz[-2:] - z[-2:]) / np.asarray(window.scales)) < 1e-3
+            if ok and close:
+                z, located = zz, True
+                _, M = sys.residual_jacobian(z)
+                _, aux = sys.point_tests(z, M[:n, :n], e.point.aux["ev"])
+            else:
+                located = False
+        x, kappa, v, q = sys.unpack(z)
+        om = math.sqrt(kappa) if kappa > 0 else 0.0
         freq2 = math.nan
+        ev = aux["ev"]
         if e.name == "HH":
-            ev = e.point.aux["ev"]
-            _, others = _critical_split(ev, abs(om))
+            _, others = _kappa.critical_pair(ev, kappa)
             sec = ev[others]
             sec = sec[sec.imag > 0]
-            k2 = int(np.argmin(np.abs(sec.real))) if sec.size else None
-            if k2 is not None:
-                freq2 = float(abs(sec[k2].imag) / (2 * math.pi))
+            if sec.size:
+                freq2 = float(abs(sec[int(np.argmin(np.abs(sec.real)))].imag) / (2 * math.pi))
         specials.append(Codim2Point(type=e.name, a=float(z[-2]), b=float(z[-1]),
-                                    index=min(e.index, len(pts) - 1),
-                                    freq_hz=abs(om) / (2 * math.pi), freq2_hz=freq2,
-                                    lyapunov=float(e.point.aux["l1"]), located=e.converged))
-    msg = res.message
-    status = res.status
+                                    index=e.index, freq_hz=om / (2 * math.pi),
+                                    freq2_hz=freq2,
+                                    lyapunov=float(aux["l1"]) if e.name != "BT" else math.nan,
+                                    located=bool(located), x=np.array(x, float), p=q.copy(),
+                                    param_names=tuple(params)))
+    return rows, specials
+
+
+def _zh_value(sys: _kappa.KappaSystem, z: np.ndarray) -> float:
+    """The ZH test (product of the eigenvalues off the critical pair) at z."""
+    x, kappa, v, q = sys.unpack(z)
+    ev = np.linalg.eigvals(_jac(sys.problem, x, q))
+    _, others = _kappa.critical_pair(ev, kappa)
+    return float(np.prod(ev[others]).real)
+
+
+def _hopf_curve_from_bt(bt: Codim2Point, params: tuple[str, str], *,
+                        settings: ContinuationSettings | None, direction: int,
+                        progress: bool, problem) -> HopfCurve:
+    """The Hopf curve (with its neutral-saddle part) from a Bogdanov-Takens point, on the
+    system in kappa, towards kappa > 0 for direction +1."""
+    if bt.type != "BT":
+        raise ParameterError(f"a Hopf curve starts at a Hopf point or a 'BT' point, not at a "
+                             f"{bt.type!r} point")
+    settings = (settings or ContinuationSettings()).resolved("hopf_curve")
+    window = settings.window
+    if window is None:
+        raise ParameterError("a Hopf curve needs settings.window = Window(a_min, a_max, b_min, "
+                             "b_max)")
+    n = problem.n
+    ia, ib = problem.index(params[0]), problem.index(params[1])
+    p = np.array(bt.p, dtype=float)
+    if p.size != len(problem.param_names) or np.asarray(bt.x).size != n:
+        raise ParameterError("this BT point carries no state and parameter vector (it was "
+                             "not found on a curve of this engine's kind)")
+    x = np.array(bt.x, float)
+    A = _jac(problem, x, p)
+    _, _, Vt = np.linalg.svd(A)
+    v = Vt[-1]
+    sys = _kappa.KappaSystem(problem, p, ia, ib, c1=np.zeros(n), c2=np.zeros(n))
+    z0 = sys.renormalise(sys.pack(x, 0.0, v, p[ia], p[ib]), A)
+    sa, sb = window.scales
+    _, M = sys.residual_jacobian(z0)
+    # the tangent: the null vector of the curve system's Jacobian, kappa increasing for +1
+    _, _, Vt = np.linalg.svd(M)
+    t0 = Vt[-1]
+    if t0[n] * (1.0 if direction >= 0 else -1.0) < 0:
+        t0 = -t0
+    state = {"start": None, "left": False, "stop": None, "ref_ev": None}
+    ds_max = settings.ds_max
+
+    def watch(a: float, b: float) -> None:
+        if not window.contains(a, b):
+            state["stop"] = f"left the window at ({params[0]}, {params[1]}) = ({a:.6g}, {b:.6g})"
+            return
+        dist = math.hypot((a - state["start"][0]) / sa, (b - state["start"][1]) / sb)
+        if dist > 5 * ds_max:
+            state["left"] = True
+        elif state["left"] and dist < 1.5 * ds_max:
+            state["stop"] = "the curve closed on itself"
+            state["closed"] = True
+
+    res = _kappa_phase(sys, z0, t0, settings, params, window,
+                       np.array([1.0 / sa ** 2, 1.0 / sb ** 2]), watch, state, progress)
+    rows, specials = _kappa_rows(sys, res, params, window, problem)
+    # the start is the BT point itself: not reported again as a point of the curve
+    specials = [s for s in specials if not (s.type == "BT" and s.index <= 1 and math.hypot(
+        (s.a - bt.a) / sa, (s.b - bt.b) / sb) < 1e-6)]
+    if len(rows) > 1 and not window.contains(rows[-1][0], rows[-1][1]):
+        rows = rows[:-1]
+    specials = [dataclasses.replace(s, index=min(s.index, len(rows) - 1)) for s in specials]
+    status, msg = res.status, res.message
     if state["stop"] and status is not Status.INTERRUPTED:
         status, msg = Status.COMPLETED, state["stop"]
-    return HopfCurve(param_names=tuple(params), p=p, a=Z[:, -2], b=Z[:, -1], x=Z[:, :n],
-                     omega=np.abs(Z[:, n]), lyapunov=np.array([pt.aux["l1"] for pt in pts]),
-                     special_points=tuple(specials), closed=bool(state.get("closed", False)),
-                     status=status, message=msg, settings=settings, problem=problem)
+    return _curve(params, p, rows, specials, bool(state.get("closed", False)), status, msg,
+                  settings, problem)

@@ -14,7 +14,9 @@ it takes, so that no analysis locates a point twice or builds a restart by hand:
   ``PD`` period doubling, ``BP`` branch point of cycles, ``EP`` end): the collocation mesh and
   profile of the orbit, its period and Floquet multipliers (and the torus angle at a TR point);
   what starts a two-parameter curve, a period-doubled branch or a switched branch.
-* :class:`Codim2Point` - a codimension-two point on a curve (``HH``, ``DH``, ``ZH``, ``BT``).
+* :class:`Codim2Point` - a codimension-two point on a curve (``HH``, ``DH``, ``ZH``, ``BT``,
+  ``CP``): where it is (both parameters, the state, the parameter vector); a BT point starts
+  the Hopf and the fold curve through it.
 
 A point taken from a branch with ``branch.point(type, k)`` is bound to the branch's problem
 (a transient field, not saved); :func:`~continuation.continuation` needs that
@@ -218,8 +220,8 @@ class Codim2Point:
     Attributes
     ----------
     type : str
-        'HH' (double Hopf), 'DH' (degenerate Hopf / Bautin), 'ZH' (fold-Hopf), 'BT'
-        (Bogdanov-Takens).
+        'HH' (double Hopf), 'DH' (degenerate Hopf / Bautin), 'ZH' (fold-Hopf / zero-Hopf),
+        'BT' (Bogdanov-Takens), 'CP' (cusp).
     a, b : float
         Values of the two parameters.
     index : int
@@ -233,6 +235,14 @@ class Codim2Point:
         First Lyapunov coefficient there.
     located : bool
         Whether the location converged.
+    x : ndarray (n,)
+        The equilibrium there (empty for points from older files).
+    p : ndarray
+        The full parameter vector there (empty for points from older files).
+    param_names : (str, str)
+        The names of a and b (empty for points from older files).
+    problem, settings
+        The curve's problem and settings (transient; set by ``curve.point``).
     """
 
     type: str
@@ -243,7 +253,12 @@ class Codim2Point:
     freq2_hz: float = math.nan
     lyapunov: float = math.nan
     located: bool = True
+    x: np.ndarray = field(default_factory=lambda: np.zeros(0))
+    p: np.ndarray = field(default_factory=lambda: np.zeros(0))
+    param_names: tuple[str, ...] = ()
+    problem: Any = field(default=None, compare=False, repr=False, metadata=TRANSIENT)
+    settings: Any = field(default=None, compare=False, repr=False, metadata=TRANSIENT)
 
     def summary(self) -> dict:
-        """JSON-ready record."""
-        return to_jsonable(self)
+        """JSON-ready record of the scalar attributes (no state or parameter vector)."""
+        return {k: v for k, v in to_jsonable(self).items() if k not in ("x", "p")}
