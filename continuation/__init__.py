@@ -5,6 +5,8 @@ One verb, applied again to its own results (see :mod:`.verb` and docs/engine.md)
     eq   = continuation(problem, x0, p, "a")            # equilibria, with H / LP / BP points
     cyc  = continuation(eq.point("H", 1))               # cycles born at the first Hopf point
     hc   = continuation(eq.point("H", 1), ("a", "b"))   # the Hopf curve
+    fc   = continuation(eq.point("LP", 1), ("a", "b"))  # the fold curve
+    hc2  = continuation(fc.point("BT", 1), ("a", "b"), curve="hopf")  # Hopf curve from BT
     lpc  = continuation(cyc.point("LPC", 1), ("a", "b"))  # the fold-of-cycles curve
     dbl  = continuation(cyc.point("PD", 1))             # the period-doubled branch
 
@@ -12,7 +14,7 @@ Modules: :mod:`.problem` (the ODE interface and its hooks), :mod:`.settings` (on
 type, the run status), :mod:`.points` (typed special points), :mod:`.branch` (reversal,
 joining, export), :mod:`.palc` (pseudo-arclength driver), :mod:`.equilibria`,
 :mod:`.collocation` and :mod:`.cycles` (periodic orbits, Floquet multipliers),
-:mod:`.codim2` (Hopf curves), :mod:`.cycle_curves` (LPC, TR and PD curves), :mod:`.verb`.
+:mod:`.codim2` (Hopf curves), :mod:`.fold_curves` (fold curves of equilibria), :mod:`.cycle_curves` (LPC, TR and PD curves), :mod:`.verb`.
 
 The package imports nothing outside itself but numpy, scipy, numba and tqdm.
 """
@@ -21,6 +23,7 @@ from .branch import concatenate
 from .codim2 import HopfCurve
 from .cycle_curves import CycleCurve, floquet_eigenfunction
 from .cycles import CycleBranch, OrbitGuess, orbit_guess_from_samples
+from .fold_curves import FoldCurve
 from .equilibria import EquilibriumBranch, first_lyapunov_coefficient, solve_equilibrium
 from .errors import ConvergenceError, ParameterError
 from .points import Codim2Point, CyclePoint, EquilibriumPoint, HopfPoint, SpecialPoint
@@ -31,7 +34,7 @@ from .verb import continuation, switching_direction
 __all__ = [
     "continuation", "ODEProblem", "FunctionProblem", "ContinuationSettings", "KIND_DEFAULTS",
     "Status", "Window", "OrbitGuess", "orbit_guess_from_samples", "EquilibriumBranch",
-    "CycleBranch", "HopfCurve", "CycleCurve", "SpecialPoint", "EquilibriumPoint", "HopfPoint",
+    "CycleBranch", "HopfCurve", "FoldCurve", "CycleCurve", "SpecialPoint", "EquilibriumPoint", "HopfPoint",
     "CyclePoint", "Codim2Point", "concatenate", "switching_direction",
     "floquet_eigenfunction", "first_lyapunov_coefficient", "solve_equilibrium",
     "ConvergenceError", "ParameterError",

@@ -519,8 +519,13 @@ def _hopf_curve_from_bt(bt: Codim2Point, params: tuple[str, str], *,
                              "not found on a curve of this engine's kind)")
     x = np.array(bt.x, float)
     A = _jac(problem, x, p)
+    # v: half way between the eigenvector e1 of the double zero and the other direction of
+    # the generalised null plane - not e1 itself: with c2^T e1 = 0 a second solution curve
+    # of the system (kappa = -s^2 for a simple real eigenvalue s) would pass through the start
     _, _, Vt = np.linalg.svd(A)
-    v = Vt[-1]
+    e1 = Vt[-1]
+    _, e2 = _kappa.null_plane(A @ A, e1)
+    v = (e1 + e2) / math.sqrt(2.0)
     sys = _kappa.KappaSystem(problem, p, ia, ib, c1=np.zeros(n), c2=np.zeros(n))
     z0 = sys.renormalise(sys.pack(x, 0.0, v, p[ia], p[ib]), A)
     sa, sb = window.scales

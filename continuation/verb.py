@@ -8,6 +8,9 @@ start                                     parameters          result
 ``problem, x0, p, "a"`` (an ODEProblem)   -                   :class:`EquilibriumBranch` in a
 :class:`HopfPoint`                        -                   :class:`CycleBranch` born there
 :class:`HopfPoint`                        ``("a", "b")``      :class:`HopfCurve`
+:class:`EquilibriumPoint` LP              ``("a", "b")``      :class:`FoldCurve`
+:class:`Codim2Point` BT, ``curve=``       ``("a", "b")``      ``"hopf"``: :class:`HopfCurve`,
+                                                              ``"fold"``: :class:`FoldCurve`
 :class:`CyclePoint` LPC / TR / PD         ``("a", "b")``      :class:`CycleCurve` of the kind
 :class:`CyclePoint` PD                    -                   the period-doubled CycleBranch
 :class:`CyclePoint` BP                    -                   the other CycleBranch (switch)
@@ -49,21 +52,23 @@ from .cycles import (CycleBranch, OrbitGuess, _weights, cycles_from_hopf, cycles
                      cycles_from_point)
 from .collocation import CollocationMesh, Discretisation
 from .equilibria import EquilibriumBranch, equilibrium_branch
+from .fold_curves import FoldCurve, fold_curve
 from .errors import ParameterError
-from .points import CyclePoint, EquilibriumPoint, HopfPoint, SpecialPoint
+from .points import Codim2Point, CyclePoint, EquilibriumPoint, HopfPoint, SpecialPoint
 from .problem import ODEProblem
 from .settings import ContinuationSettings, Status
 
 __all__ = ["continuation", "switching_direction"]
 
-Result = EquilibriumBranch | CycleBranch | HopfCurve | CycleCurve
+Result = EquilibriumBranch | CycleBranch | HopfCurve | FoldCurve | CycleCurve
 
 
 def continuation(start: Any, *args: Any, settings: ContinuationSettings | None = None,
                  direction: int | str = 1, progress: bool = False,
                  problem: ODEProblem | None = None, locate: bool = True,
                  labels: bool = True,
-                 known: Callable[[float, float], bool] | None = None) -> Result:
+                 known: Callable[[float, float], bool] | None = None,
+                 curve: str | None = None) -> Result:
     """Continue from ``start`` (see the module docstring for what each start gives).
 
     Parameters
@@ -94,10 +99,15 @@ def continuation(start: Any, *args: Any, settings: ContinuationSettings | None =
     known : callable, optional
         Cycle curves: ``known(a, b)`` says whether (a, b) lies on a curve already computed; the
         curve stops after running along one for three steps.
+    curve : {"hopf", "fold"}, optional
+        From a BT point (a :class:`Codim2Point` of a Hopf or fold curve): which of the two
+        curves through it to follow (required there, refused elsewhere). The Hopf curve's
+        ``direction`` +1 leaves towards its Hopf part (kappa = omega^2 > 0), -1 along the
+        neutral saddles; the fold curve's is in b.
 
     Returns
     -------
-    EquilibriumBranch, CycleBranch, HopfCurve or CycleCurve
+    EquilibriumBranch, CycleBranch, HopfCurve, FoldCurve or CycleCurve
         Never raises on a numerical failure after the first point: ``status`` and ``message``
         say how it ended; everything computed is kept.
 
@@ -130,6 +140,12 @@ def continuation(start: Any, *args: Any, settings: ContinuationSettings | None =
         _no_params(args, "an orbit guess")
         return _directions(lambda d: cycles_from_orbit(start, settings=settings, direction=d,
                                                        progress=progress), both, sign)
+
+    if curve is not None and not isinstance(start, Codim2Point):
+        raise ParameterError(f"curve = {curve!r} chooses the curve through a BT point; a "
+                             f"{type(start).__name__} starts one kind of curve only")
+    if isinstance(start, Codim2Point):
+        return _from_codim2(start, args, curve, settings, both, sign, progress, problem)
 
     if not isinstance(start, SpecialPoint):
         raise ParameterError(f"cannot continue from a {type(start).__name__}: give a problem "
@@ -177,8 +193,14 @@ def continuation(start: Any, *args: Any, settings: ContinuationSettings | None =
 
     if isinstance(start, EquilibriumPoint):
         if params is not None:
-            raise ParameterError(f"two-parameter curves of {start.type!r} points of equilibria "
-                                 "are not available; Hopf curves start at an 'H' point")
+            if start.type != "LP":
+                raise ParameterError(f"two-parameter curves of {start.type!r} points of "
+                                     "equilibria are not available; fold curves start at an "
+                                     "'LP' point, Hopf curves at an 'H' point")
+            st = _inherit(start, settings, "hopf_curve")
+            return _directions(lambda d: fold_curve(start, params, settings=st, direction=d,
+                                                    progress=progress, problem=problem),
+                               both, sign)
         st = _inherit(start, settings, "equilibria")
         tangent = switching_direction(start, problem) if start.type == "BP" else None
 
@@ -192,6 +214,30 @@ def continuation(start: Any, *args: Any, settings: ContinuationSettings | None =
 
 
 # ---------------------------------------------------------------------------- helpers
+def _from_codim2(start: Codim2Point, args: Sequence, curve: str | None,
+                 settings: ContinuationSettings | None, both: bool, sign: int,
+                 progress: bool, problem: ODEProblem | None) -> HopfCurve | FoldCurve:
+    """The Hopf or fold curve through a BT point."""
+    problem = problem or start.problem
+    if problem is None:
+        raise ParameterError("this codimension-two point is not bound to a problem (take it "
+                             "with curve.point(...), or pass problem=)")
+    params = _two_params(args)
+    if start.type != "BT":
+        raise ParameterError(f"curves start at a 'BT' codimension-two point, not at a "
+                             f"{start.type!r} point")
+    if params is None:
+        raise ParameterError("continuation(bt_point, ('a', 'b'), curve='hopf' or 'fold'): give "
+                             "the two parameters")
+    if curve not in ("hopf", "fold"):
+        raise ParameterError(f"curve = {curve!r}: from a BT point choose curve='hopf' or "
+                             "curve='fold'")
+    st = _inherit(start, settings, "hopf_curve")
+    work = hopf_curve if curve == "hopf" else fold_curve
+    return _directions(lambda d: work(start, params, settings=st, direction=d,
+                                      progress=progress, problem=problem), both, sign)
+
+
 def _no_params(args: Sequence, what: str) -> None:
     if args:
         raise ParameterError(f"continuation from {what} takes no positional parameters")
@@ -207,7 +253,7 @@ def _two_params(args: Sequence) -> tuple[str, str] | None:
                          f"('a', 'b'), got {args!r}")
 
 
-def _inherit(start: SpecialPoint, settings: ContinuationSettings | None,
+def _inherit(start: SpecialPoint | Codim2Point, settings: ContinuationSettings | None,
              kind: str) -> ContinuationSettings:
     """The user's settings, with the window of the branch the point came from where the user
     set none."""
