@@ -29,7 +29,7 @@ the neutral-saddle part (kappa < 0: real eigenvalues +-sqrt(-kappa); those point
 BT - kappa, ZH - the product of the eigenvalues other than the critical pair, HH - Re s of
 the other complex pairs, DH - l1 (the last three only where kappa > 0). A BT point is polished
 by Newton's method on the curve system with kappa = 0; a ZH point on the curve system with
-its test = 0; ``located`` says whether that converged. Far from BT (the gear's curves) nothing
+its test = 0; ``located`` says whether that converged. Far from BT nothing
 changes: the curve stays on the system in w.
 
 A curve ends when it leaves the window, closes on itself (recognised as closed), or fails
