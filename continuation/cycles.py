@@ -80,8 +80,8 @@ class OrbitGuess:
     @classmethod
     def from_samples(cls, problem: ODEProblem, t: np.ndarray, x: np.ndarray, p: np.ndarray,
                      param: str, *, component: int | None = None) -> "OrbitGuess":
-        """One period of a settled, uniformly sampled oscillation (t (N,) in the problem's time units, x (N, n)); see
-        :func:`orbit_guess_from_samples`."""
+        """One period of a settled, uniformly sampled oscillation (t (N,) in the problem's
+        time units, x (N, n)); see :func:`orbit_guess_from_samples`."""
         T, tau, X = orbit_guess_from_samples(t, x, component=component)
         return cls(problem=problem, period=T, tau=tau, states=X, p=np.array(p, dtype=float),
                    param=param)
@@ -174,7 +174,8 @@ class CycleBranch(BranchMixin):
         return (self.maxima if kind == "max" else self.amplitudes)[:, i]
 
     def orbit(self, index: int, n_points: int = 400) -> tuple[np.ndarray, np.ndarray]:
-        """Orbit ``index`` sampled uniformly in time: (t (P,) in the problem's time units, states (P, n))."""
+        """Orbit ``index`` sampled uniformly in time: (t (P,) in the problem's time units,
+        states (P, n))."""
         m = CollocationMesh(self.mesh[index], self.ncol)
         tau = np.linspace(0.0, 1.0, n_points, endpoint=False)
         return tau * self.period[index], evaluate_piecewise(m, self.profiles[index], tau)
@@ -813,7 +814,8 @@ def orbit_guess_from_samples(t: np.ndarray, x: np.ndarray, *, component: int | N
     Parameters
     ----------
     t : ndarray (N,)
-        Uniform sample times (time units of the problem), covering several periods of a settled oscillation.
+        Uniform sample times (time units of the problem), covering several periods of a
+        settled oscillation.
     x : ndarray (N, n)
         Samples.
     component : int, optional

@@ -460,7 +460,8 @@ def _hopf_newton(problem: ODEProblem, z: np.ndarray, unpack, residual, n: int, i
 
     The Jacobians of an iteration come from :meth:`ODEProblem.hopf_jacobians` - f, f_x and
     f_p at x, f_x at x +- hx e_k for the derivatives of f_x along each state and at the
-    parameter +- ha for that along the parameter (one compiled call for a model with the hook) - and the
+    parameter +- ha for that along the parameter (one compiled call for a model with the
+    hook) - and the
     update from one compiled call (:func:`._equilibrium_kernels.hopf_newton_update`), the
     step and its size from another (:func:`._equilibrium_kernels.hopf_step`);
     ``residual(z)`` is max |G| at z (for the message of a failure)."""

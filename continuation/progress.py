@@ -7,8 +7,8 @@ at a fold covers ground twice, and one that ends early stops short of 100 %). A 
 parameters has no fixed length; it reports its points and where it is.
 
 On a terminal the progress is a tqdm bar; otherwise (output redirected to a file or a pipe)
-it is a plain line on stderr at most every ``interval`` seconds and at the end, so a
-redirected run is never silent for minutes::
+it is a plain line on stderr at most once per ``interval`` of wall-clock time and at the end,
+so a redirected run is never silent for minutes::
 
     cycles in a: 42% of [0.05, 350] (a = 147.2), 96 points, 12.4 s
 """
@@ -39,7 +39,7 @@ class Progress:
     stream : file, optional
         Where the lines go (default ``sys.stderr``).
     interval : float
-        Seconds between two lines when not on a terminal.
+        Wall-clock time between two lines when not on a terminal (in s, as time.monotonic).
     """
 
     def __init__(self, desc: str, lo: float | None = None, hi: float | None = None, *,

@@ -15,7 +15,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from continuation import (ContinuationSettings, CycleBranch, EquilibriumBranch, FunctionProblem,
+from continuation import (ContinuationSettings, EquilibriumBranch, FunctionProblem,
                           ParameterError, continuation, registry)
 from continuation.progress import Progress
 from reduced_model import Parameters
