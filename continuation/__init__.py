@@ -14,7 +14,9 @@ Modules: :mod:`.problem` (the ODE interface and its hooks), :mod:`.settings` (on
 type, the run status), :mod:`.points` (typed special points), :mod:`.branch` (reversal,
 joining, export), :mod:`.palc` (pseudo-arclength driver), :mod:`.equilibria`,
 :mod:`.collocation` and :mod:`.cycles` (periodic orbits, Floquet multipliers),
-:mod:`.codim2` (Hopf curves), :mod:`.fold_curves` (fold curves of equilibria), :mod:`.cycle_curves` (LPC, TR and PD curves), :mod:`.verb`.
+:mod:`.codim2` (Hopf curves), :mod:`.fold_curves` (fold curves of equilibria),
+:mod:`.cycle_curves` (LPC, TR and PD curves), :mod:`.verb`; :mod:`.registry` (rebinding a loaded
+result to its problem), :mod:`.progress`, :mod:`.kernels` (compiled building blocks for models).
 
 The package imports nothing outside itself but numpy, scipy, numba and tqdm.
 """
@@ -35,7 +37,8 @@ from .verb import continuation, switching_direction
 __all__ = [
     "continuation", "ODEProblem", "FunctionProblem", "ContinuationSettings", "KIND_DEFAULTS",
     "Status", "Window", "OrbitGuess", "orbit_guess_from_samples", "EquilibriumBranch",
-    "CycleBranch", "HopfCurve", "FoldCurve", "CycleCurve", "SpecialPoint", "EquilibriumPoint", "HopfPoint",
+    "CycleBranch", "HopfCurve", "FoldCurve", "CycleCurve", "SpecialPoint", "EquilibriumPoint",
+    "HopfPoint",
     "CyclePoint", "Codim2Point", "concatenate", "switching_direction",
     "floquet_eigenfunction", "first_lyapunov_coefficient", "solve_equilibrium",
     "ConvergenceError", "ParameterError", "register_problem",

@@ -20,9 +20,9 @@ rows of the other ("dynamic") components removes the interior positions from the
 what is left is an interval system of m nd + nk rows (nd dynamic and nk kinematic components)
 in (m - 1) nd interior unknowns and the two mesh points - the same almost-block-diagonal form,
 solved by the same elimination (:mod:`._babd`, whose interval layout is read from the blocks),
-with the border rows (phase, arclength) transformed the same way. For a model with seven states and three such pairs
-(n = 7, m = 4): 19 x 28 interval blocks with 12 pivots instead of 28 x 37 with 21, about a
-third of the elimination's arithmetic. The positions are recovered from (*) after each solve;
+with the border rows (phase, arclength) transformed the same way. For a model with seven
+states and three such pairs (n = 7, m = 4): 19 x 28 interval blocks with 12 pivots instead of
+28 x 37 with 21, about a third of the elimination's arithmetic. The positions are recovered from (*) after each solve;
 the condensed equations of an interval, and so the monodromy matrix, are those of the full
 system.
 

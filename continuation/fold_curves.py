@@ -31,7 +31,6 @@ fractions of the window).
 
 from __future__ import annotations
 
-import dataclasses
 import math
 from dataclasses import dataclass, field
 from typing import Any
@@ -45,7 +44,7 @@ from .errors import ParameterError
 from .io import TRANSIENT
 from .palc import PALCProblem, palc, point_counter
 from .points import Codim2Point, EquilibriumPoint
-from .settings import ContinuationSettings, Status, Window
+from .settings import ContinuationSettings, Status
 
 __all__ = ["FoldCurve", "fold_curve"]
 

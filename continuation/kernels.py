@@ -1,7 +1,8 @@
 """Compiled building blocks of the engine that a model's own compiled code may call.
 
 A model that compiles its Newton iteration or its mode tracking with numba calls these from
-inside its own ``@numba.njit`` functions; they are the engine's public kernels, re-exported here so that nothing outside the engine imports its private modules.
+inside its own ``@numba.njit`` functions; they are the engine's public kernels, re-exported
+here so that nothing outside the engine imports its private modules.
 
 * :func:`bordered_solve` - the solve with the Jacobian bordered by the tangent row of a
   pseudo-arclength step, (n + 1) x (n + 1), by LU with partial pivoting.

@@ -56,8 +56,9 @@ class PALCProblem:
     param_index : int
         Position of the continuation parameter in y.
     tests : callable, optional
-        ``(y, DF, t) -> (values (m,), aux)`` (t = oriented unit tangent): test functions whose sign changes are events, and
-        any per-point data to store (eigenvalues, multipliers, ...).
+        ``(y, DF, t) -> (values (m,), aux)`` (t = oriented unit tangent): test functions whose
+        sign changes are events, and any per-point data to store (eigenvalues, multipliers,
+        ...).
     test_names : sequence of str
         Names of the test functions (event types).
     accept : callable, optional
