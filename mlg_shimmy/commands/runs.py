@@ -195,8 +195,14 @@ def _register_plot(sub) -> None:
     p.add_argument("--x", choices=("V", "Fz"), default="V",
                    help="the runs' continuation parameter (default V)")
     p.add_argument("--log-x", action="store_true", help="logarithmic x axis")
-    p.add_argument("--out", metavar="FILE", default="runs.png",
-                   help="the figure (png, pdf, svg, ...; default runs.png)")
+    p.add_argument("--out", metavar="FILE",
+                   help="the figure (png, pdf, svg, ...; default runs.png unless --html is "
+                        "given)")
+    p.add_argument("--html", metavar="FILE",
+                   help="also (or only) a self-contained interactive page: hover shows V, the "
+                        "period, the largest multiplier and the type; click a run in the "
+                        "legend to hide it (needs plotly: pip install "
+                        "'mlg-shimmy[interactive]')")
     p.set_defaults(run=lambda a: run_guarded("mlg-shimmy plot", lambda: _plot(a), a))
 
 
@@ -204,9 +210,19 @@ def _plot(args: argparse.Namespace) -> int:
     from reduced_model.plotting import plot_runs, save_figure
     from reduced_model.runs import load_run
 
-    target = check_output_file("--out", args.out)
+    out = args.out if args.out is not None or args.html is not None else "runs.png"
+    target = check_output_file("--out", out) if out is not None else None
+    page = check_output_file("--html", args.html, (".html", ".htm")) if args.html else None
+    if page is not None:
+        from reduced_model.interactive import _plotly
+        _plotly()                       # plotly missing: say so before any work
     runs = [load_run(r) for r in args.run_paths]
-    ax = plot_runs(runs, args.y, args.x, log_x=args.log_x)
-    save_figure(ax.figure, target)
-    print(f"{len(runs)} run(s) plotted to {target}")
+    if target is not None:
+        ax = plot_runs(runs, args.y, args.x, log_x=args.log_x)
+        save_figure(ax.figure, target)
+        print(f"{len(runs)} run(s) plotted to {target}")
+    if page is not None:
+        from reduced_model.interactive import runs_html
+        runs_html(runs, page, args.y, args.x, log_x=args.log_x)
+        print(f"interactive page of {len(runs)} run(s): {page}")
     return 0
