@@ -462,3 +462,9 @@ class ReducedJacobian:
         if self._mono is None:
             self._mono = babd_factor_monodromy(self._factorised_blocks()[0], self.n)
         return self._mono.copy()
+
+    def transfer_matrices(self) -> np.ndarray:
+        """The interval transfer matrices G_j (NTST, n, n), G_0 first, from the reduced
+        condensation (those of the full system)."""
+        from ._floquet import transfer_matrices
+        return transfer_matrices(self._factorised_blocks()[0], self.n)

@@ -36,6 +36,7 @@ from ._babd import (BABDFactors, babd_condense, babd_factor_monodromy, babd_mono
                     babd_solve, colloc_interp, collocation_blocks, collocation_residual,
                     collocation_system, collocation_system_arranged, factor_blocks,
                     periodic_coupling, piecewise_values, piecewise_values_many)
+from ._floquet import transfer_matrices
 from ._kinematic import KinematicLayout, ReducedJacobian, reduced_system
 from ._mesh import equidistributed_mesh, phase_row
 
@@ -624,16 +625,23 @@ class CollocationJacobian:
     def monodromy(self) -> np.ndarray:
         """Product of the interval transfer matrices (from the kept factorisation, if any)."""
         if self._mono is None:
-            if self._fac is not None:
-                LU1 = self._fac.f[0]
-            elif self._arranged is not None:
-                LU1 = self._factorised_blocks()[0]
-            else:
-                if self._condensed is None:
-                    self._condensed = babd_condense(np.ascontiguousarray(self.C), self.n)
-                LU1 = self._condensed
-            self._mono = babd_factor_monodromy(LU1, self.n)
+            self._mono = babd_factor_monodromy(self._condensed_blocks(), self.n)
         return self._mono.copy()
+
+    def _condensed_blocks(self) -> np.ndarray:
+        """The condensed interval blocks (from the kept factorisation, if any)."""
+        if self._fac is not None:
+            return self._fac.f[0]
+        if self._arranged is not None:
+            return self._factorised_blocks()[0]
+        if self._condensed is None:
+            self._condensed = babd_condense(np.ascontiguousarray(self.C), self.n)
+        return self._condensed
+
+    def transfer_matrices(self) -> np.ndarray:
+        """The interval transfer matrices G_j (NTST, n, n), G_0 first: the factors of the
+        monodromy matrix G_(NTST-1) ... G_0."""
+        return transfer_matrices(self._condensed_blocks(), self.n)
 
     def factorise(self, brow: np.ndarray) -> BABDFactors:
         """The factorisation of [J; brow^T] (kept; refactorised only for a different row)."""

@@ -38,6 +38,7 @@ from .collocation import (CollocationMesh, Discretisation, evaluate_piecewise,
 from .errors import ConvergenceError, ParameterError
 from .io import TRANSIENT
 from .equilibria import match_eigenvalues, real_eigenvalues
+from ._floquet import multiplier_check, periodic_multipliers
 from .palc import PALCPoint, PALCProblem, PALCResult, _wnorm, palc
 from .points import CyclePoint, HopfPoint, SpecialPoint
 from .problem import ODEProblem
@@ -105,9 +106,16 @@ class CycleBranch(BranchMixin):
     multipliers : ndarray (M, n) complex
         Floquet multipliers, by decreasing modulus.
     trivial_error : ndarray (M,)
-        |mu_trivial - 1|: an accuracy check of the multipliers (should be ~1e-8 or less).
+        |mu_trivial - 1| of the multipliers stored: their accuracy check (the trivial
+        multiplier is exactly 1 for the true orbit). Above :data:`TRIVIAL_TOL` the point's
+        stability is unknown.
+    multiplier_rounding : ndarray (M,)
+        eps ||M|| of the explicit monodromy product (the rounding level of its eigenvalues);
+        where it exceeds :data:`ROUNDING_TOL` (or the trivial error fails) the multipliers
+        are those of the periodic QR iteration on the interval transfer matrices.
     n_unstable : ndarray (M,)
-        Multipliers outside the unit circle (the trivial one excluded).
+        Multipliers outside the unit circle (the trivial one excluded); -1 where the
+        multipliers failed their check (stability unknown).
     observable_names : tuple of str
         Names of the observables (the problem's ``observables`` hook; by default the
         states), with their units where the problem gives them.
@@ -135,7 +143,8 @@ class CycleBranch(BranchMixin):
         The problem (transient: not saved; :meth:`with_problem` after loading).
     """
 
-    _along = ("param", "period", "multipliers", "trivial_error", "n_unstable", "maxima",
+    _along = ("param", "period", "multipliers", "trivial_error", "multiplier_rounding",
+              "n_unstable", "maxima",
               "amplitudes", "dominant_dof", "mesh", "profiles")
 
     param_name: str
@@ -146,6 +155,7 @@ class CycleBranch(BranchMixin):
     period: np.ndarray
     multipliers: np.ndarray
     trivial_error: np.ndarray
+    multiplier_rounding: np.ndarray
     n_unstable: np.ndarray
     observable_names: tuple[str, ...]
     maxima: np.ndarray
@@ -162,8 +172,19 @@ class CycleBranch(BranchMixin):
 
     @property
     def stable(self) -> np.ndarray:
-        """Stability of each orbit."""
+        """Stability of each orbit (False where it is unknown: :attr:`stability_known`)."""
         return self.n_unstable == 0
+
+    @property
+    def stability_known(self) -> np.ndarray:
+        """Whether each orbit's multipliers passed their accuracy check."""
+        return self.n_unstable >= 0
+
+    @property
+    def stability(self) -> tuple[str, ...]:
+        """'stable', 'unstable' or 'unknown' (multipliers that failed their check) per orbit."""
+        return tuple("unknown" if k < 0 else "stable" if k == 0 else "unstable"
+                     for k in self.n_unstable.tolist())
 
     def observable(self, name: str, kind: str = "max") -> np.ndarray:
         """Maxima (``kind='max'``) or amplitudes (``'amp'``) of one observable along the branch."""
@@ -363,6 +384,39 @@ def _multipliers(disc: Discretisation, DF) -> np.ndarray:
     return real_eigenvalues(disc.monodromy(DF))
 
 
+#: The multipliers are trusted where the trivial one is within this distance of 1.
+TRIVIAL_TOL = 1e-6
+#: The explicit monodromy product's eigenvalues are recomputed from its factors (periodic QR)
+#: where their rounding level eps ||M|| exceeds this, or the trivial one misses TRIVIAL_TOL.
+ROUNDING_TOL = 1e-9
+
+
+def _checked_multipliers(disc: Discretisation, DF) -> tuple[np.ndarray, float, float]:
+    """The Floquet multipliers with their accuracy check: ``(mu, trivial error, rounding)``.
+
+    The eigenvalues of the explicit monodromy product where they pass the check (the trivial
+    multiplier within :data:`TRIVIAL_TOL` of 1, eps ||M|| below :data:`ROUNDING_TOL`);
+    otherwise those of the periodic QR iteration on the interval transfer matrices
+    (:func:`._floquet.periodic_multipliers`), accurate to rounding relative to each
+    multiplier whatever their spread. ``rounding`` is eps ||M|| of the explicit product; the
+    trivial error is that of the multipliers returned.
+    """
+    M = disc.monodromy(DF)
+    finite = bool(np.all(np.isfinite(M)))
+    mu = real_eigenvalues(M) if finite else np.full(disc.n, np.nan + 0j)
+    triv, rounding = multiplier_check(mu, float(np.linalg.norm(M)) if finite else math.inf)
+    if triv <= TRIVIAL_TOL and rounding <= ROUNDING_TOL:
+        return mu, triv, rounding
+    G = DF.transfer_matrices()
+    if not np.all(np.isfinite(G)):
+        return mu, math.inf, rounding
+    mu_p = periodic_multipliers(G)
+    triv_p, _ = multiplier_check(mu_p, 0.0)
+    if triv_p <= triv or not math.isfinite(triv):
+        return mu_p, triv_p, rounding
+    return mu, triv, rounding
+
+
 def _trivial_index(mu: np.ndarray) -> int:
     return int(np.abs(mu - 1.0).argmin())
 
@@ -392,6 +446,36 @@ def _event_is_genuine(name: str, mu: np.ndarray) -> bool:
     else:
         d = np.abs(others[~cplx].real - 1.0)
     return bool(d.size and float(np.min(d)) < _EVENT_TOL)
+
+
+#: At a fold of cycles a second multiplier is at +1; located on a discretised branch, it is
+#: within about the square root of the location's error (a Jordan block splits that way).
+_FOLD_TOL = 0.05
+
+
+def _fold_confirmed(mu: np.ndarray) -> bool:
+    """Whether a non-trivial multiplier is real and within :data:`_FOLD_TOL` of +1."""
+    others = np.delete(mu, _trivial_index(mu))
+    d = np.abs(others - 1.0)
+    return bool(d.size and float(np.min(d)) < _FOLD_TOL)
+
+
+def _unknown_stability_note(problem: ODEProblem, param: str, params: np.ndarray,
+                            triv: np.ndarray, rounding: np.ndarray) -> str:
+    """The sentence of a branch's message on the points whose multipliers failed their check
+    ('' where none did)."""
+    bad = ~(triv <= TRIVIAL_TOL)
+    if not np.any(bad):
+        return ""
+    i = int(np.argmax(bad))
+    why = (f"the trivial multiplier is {triv[i]:.1e} from 1" if math.isfinite(triv[i])
+           else "the monodromy matrix is not finite")
+    if math.isfinite(rounding[i]) and rounding[i] > ROUNDING_TOL:
+        why += (f" (the monodromy product spans {rounding[i] / np.finfo(float).eps:.1e}: "
+                "recomputed by periodic QR)")
+    return (f"; stability unknown on {int(bad.sum())} of {bad.size} orbits, from "
+            f"{problem.describe(param, float(params[i]))} on: {why} (no LPC, TR, PD or BP "
+            "is read off them; try a larger ntst)")
 
 
 def _circle_crossed(mu_prev: np.ndarray, mu_new: np.ndarray) -> bool:
@@ -458,12 +542,23 @@ def _run(problem: ODEProblem, disc: Discretisation, y0: np.ndarray, t0: np.ndarr
         return name in ("BP", "PD", "TR") and _surely_dropped_near_hopf_end(
             problem, pts, new, cyc.ncol, p, ip)
 
+    planar = problem.n == 2
+
     def tests(y, DF, t):
-        mu = _multipliers(disc, DF)
-        if st.ref_mult is not None:
+        mu, triv, rounding = _checked_multipliers(disc, DF)
+        if st.ref_mult is not None and np.all(np.isfinite(mu)) and np.all(
+                np.isfinite(st.ref_mult)):
             mu = match_eigenvalues(st.ref_mult, mu)
+        tv = _cycle_tests(mu, t[-1])
+        if not triv <= TRIVIAL_TOL:
+            # multipliers that failed their check: no TR, PD or BP read off them
+            tv[1:] = math.nan
+        if planar:
+            # the non-trivial multiplier of a planar orbit is exp(int div f) > 0: never a
+            # torus or period doubling
+            tv[1:3] = 1.0
         # (the mesh's own array: a mesh is never changed after it is made)
-        return _cycle_tests(mu, t[-1]), {"mu": mu, "tau": disc.mesh.tau}
+        return tv, {"mu": mu, "tau": disc.mesh.tau, "triv": triv, "rounding": rounding}
 
     def accept(y, DF):
         st.steps += 1
@@ -674,10 +769,13 @@ def _assemble(problem: ODEProblem, disc: Discretisation, res: PALCResult, st: _S
     # apart, those outside the unit circle counted
     MU = np.array([pt.aux["mu"] for pt in pts])
     rows = np.arange(M)
-    it = np.argmin(np.abs(MU - 1.0), axis=1)
-    triv = np.abs(MU[rows, it] - 1.0)
-    outside = np.abs(MU) > 1.0 + _STABLE_TOL
-    nun = np.sum(outside, axis=1) - outside[rows, it]
+    with np.errstate(invalid="ignore"):
+        it = np.argmin(np.nan_to_num(np.abs(MU - 1.0), nan=np.inf), axis=1)
+        triv = np.array([pt.aux.get("triv", math.nan) for pt in pts], dtype=float)
+        known = triv <= TRIVIAL_TOL
+        outside = np.abs(MU) > 1.0 + _STABLE_TOL
+    nun = np.where(known, np.sum(outside, axis=1) - outside[rows, it], -1)
+    rounding = np.array([pt.aux.get("rounding", math.nan) for pt in pts], dtype=float)
     mults = np.take_along_axis(MU, np.argsort(-np.abs(MU), axis=1), axis=1)
     params = [float(pt.y[-1]) for pt in pts]
     periods = [float(pt.y[-2]) for pt in pts]
@@ -709,6 +807,15 @@ def _assemble(problem: ODEProblem, disc: Discretisation, res: PALCResult, st: _S
             # not at a fold of cycles (continued in two parameters, such a point follows the
             # Hopf curve with vanishing orbits)
             continue
+        if not e.point.aux.get("triv", math.inf) <= TRIVIAL_TOL:
+            # the located point's multipliers failed their check: nothing is read off them
+            # (a fold is not confirmed either: a parameter that wiggles by rounding or
+            # discretisation error turns without a fold)
+            continue
+        if e.name == "LPC" and not _fold_confirmed(e.point.aux["mu"]):
+            # the parameter turns, but no second multiplier is at +1: at a fold of cycles
+            # the trivial multiplier is double
+            continue
         if not _event_is_genuine(e.name, e.point.aux["mu"]):
             # a sign change of a tracked multiplier that is not a crossing: two pairs whose
             # arguments pass each other can swap slots in the matching (no multiplier is on
@@ -731,11 +838,13 @@ def _assemble(problem: ODEProblem, disc: Discretisation, res: PALCResult, st: _S
     if st.stop_reason and status is not Status.INTERRUPTED:
         status = Status.COMPLETED
         message = f"stopped at {problem.describe(param, float(last.y[-1]))}: {st.stop_reason}"
+    message += _unknown_stability_note(problem, param, np.array(params), triv, rounding)
     specials.sort(key=lambda s: s.index)
     return CycleBranch(param_name=param, p=p.copy(), ntst=int(settings.ntst),
                        ncol=int(settings.ncol), param=np.array(params),
                        period=np.array(periods), multipliers=np.array(mults),
-                       trivial_error=np.array(triv), n_unstable=np.array(nun),
+                       trivial_error=np.array(triv), multiplier_rounding=rounding,
+                       n_unstable=np.array(nun),
                        observable_names=names, maxima=np.array(maxima),
                        amplitudes=np.array(amps), dominant_dof=tuple(dom),
                        mesh=np.array(meshes), profiles=np.array(profs),
