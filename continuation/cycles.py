@@ -362,6 +362,46 @@ def _amplitude(disc: Discretisation, y: np.ndarray) -> float:
     return _l2_deviation(np.ascontiguousarray(disc.nodes_of(y)), disc.mesh.node_weights)
 
 
+def _excursion(disc: Discretisation, y: np.ndarray) -> float:
+    """The orbit's largest distance from its mean, max_i |u(tau_i) - mean u| over the nodes."""
+    U = disc.nodes_of(y)
+    d = U - disc.mesh.node_weights @ U
+    return float(np.sqrt(np.max(np.sum(d * d, axis=1))))
+
+
+def _note_history(st: "_State", par: float, T: float) -> None:
+    """Keep (parameter, period) of every point, for :func:`_homoclinic_note`."""
+    st.extra.setdefault("history", []).append((par, T))
+
+
+def _homoclinic_note(problem: ODEProblem, param: str, st: "_State") -> str:
+    """'approaches a homoclinic orbit near p = ..., T = ...' where the branch's last points
+    show the period growing at a nearly constant parameter: over the last points whose
+    period at least tripled, the parameter moved by less than 1e-3 of max(1, |p|) and the
+    period grew monotonically; '' otherwise."""
+    hist = st.extra.get("history", [])
+    if len(hist) < 6:
+        return ""
+    P = np.array(hist)
+    a, T = P[:, 0], P[:, 1]
+    k = len(T) - 1
+    j = k
+    while j > 0 and T[j - 1] < T[j]:
+        j -= 1
+    # the last run of growing periods; within it, the points with T >= T_end / 3
+    seg = np.arange(j, k + 1)
+    seg = seg[T[seg] >= T[k] / 3.0]
+    if seg.size < 4 or T[k] < 3.0 * T[j]:
+        return ""
+    spread = float(np.ptp(a[seg]))
+    if spread > 1e-3 * max(1.0, abs(a[k])):
+        return ""
+    unit = _unit_suffix(problem)
+    return (f"; the branch approaches a homoclinic orbit near "
+            f"{problem.describe(param, float(a[k]))}, T = {T[k]:.4g}{unit} (the period grew "
+            f"from {T[seg[0]]:.4g} while {param} moved by {spread:.1e})")
+
+
 @numba.njit(cache=True)
 def _l2_deviation(U: np.ndarray, w: np.ndarray) -> float:  # pragma: no cover - compiled
     """sqrt(sum_i w_i |U_i - sum_j w_j U_j|^2) of node values U (nodes, n), weights w."""
@@ -385,7 +425,7 @@ def _multipliers(disc: Discretisation, DF) -> np.ndarray:
 
 
 #: The multipliers are trusted where the trivial one is within this distance of 1.
-TRIVIAL_TOL = 1e-6
+TRIVIAL_TOL = 1e-4
 #: The explicit monodromy product's eigenvalues are recomputed from its factors (periodic QR)
 #: where their rounding level eps ||M|| exceeds this, or the trivial one misses TRIVIAL_TOL.
 ROUNDING_TOL = 1e-9
@@ -587,19 +627,25 @@ def _run(problem: ODEProblem, disc: Discretisation, y0: np.ndarray, t0: np.ndarr
             st.extra["start_amp"] = amp
             st.extra["start_T"] = pt.y[-2]
         st.max_amp = max(st.max_amp, amp)
+        # the Hopf-end test on the orbit's largest excursion from its mean: an orbit near a
+        # homoclinic orbit spends most of its period at the saddle, and its mean-square
+        # size shrinks while its excursion does not
+        size = _excursion(disc, pt.y)
+        max_size = st.extra["max_size"] = max(st.extra.get("max_size", 0.0), size)
+        _note_history(st, float(pt.y[-1]), float(pt.y[-2]))
         if pt.y[-2] > cyc.max_period:
             st.stop_reason = (f"the period exceeds max_period = {cyc.max_period:g}"
                               f"{_unit_suffix(problem)}")
         prev_amp = st.extra.get("prev_amp")
         falling = st.extra.get("falling", False)
-        st.extra["prev_amp"] = amp
+        st.extra["prev_amp"] = size
         if prev_amp is not None:
-            st.extra["falling"] = amp < prev_amp
-        if st.steps > 2 and amp < cyc.min_amplitude * st.max_amp:
+            st.extra["falling"] = size < prev_amp
+        if st.steps > 2 and size < cyc.min_amplitude * max_size:
             st.stop_reason = "the orbit shrank to a Hopf point"
             st.hopf_end = True
-        elif (st.steps > 2 and falling and prev_amp is not None and amp > prev_amp
-              and prev_amp < 0.15 * st.max_amp):
+        elif (st.steps > 2 and falling and prev_amp is not None and size > prev_amp
+              and prev_amp < 0.15 * max_size):
             # a large step went through the Hopf point and the branch is running back along
             # itself (the amplitude has a minimum at a small value): it ended there
             st.stop_reason = "the orbit shrank to a Hopf point (stepped through it)"
@@ -773,7 +819,7 @@ def _assemble(problem: ODEProblem, disc: Discretisation, res: PALCResult, st: _S
         it = np.argmin(np.nan_to_num(np.abs(MU - 1.0), nan=np.inf), axis=1)
         triv = np.array([pt.aux.get("triv", math.nan) for pt in pts], dtype=float)
         known = triv <= TRIVIAL_TOL
-        outside = np.abs(MU) > 1.0 + _STABLE_TOL
+        outside = np.abs(MU) > 1.0 + np.maximum(_STABLE_TOL, np.nan_to_num(triv))[:, None]
     nun = np.where(known, np.sum(outside, axis=1) - outside[rows, it], -1)
     rounding = np.array([pt.aux.get("rounding", math.nan) for pt in pts], dtype=float)
     mults = np.take_along_axis(MU, np.argsort(-np.abs(MU), axis=1), axis=1)
@@ -826,6 +872,11 @@ def _assemble(problem: ODEProblem, disc: Discretisation, res: PALCResult, st: _S
                                      tau=e.point.aux["tau"], ncol=settings.ncol,
                                      param_name=param, p=p, dom=dom[idx],
                                      located=e.converged, problem=problem, tangent=e.point.t))
+    homoclinic = _homoclinic_note(problem, param, st)
+    if homoclinic and st.hopf_end:
+        # not a Hopf end: the period grows at a nearly constant parameter
+        st.hopf_end = False
+        st.stop_reason = "the period grows at a nearly constant parameter"
     last = pts[-1]
     end = _cycle_point("EP", M - 1, None, last.aux["mu"], y=last.y, tau=last.aux["tau"],
                        ncol=settings.ncol, param_name=param, p=p, dom=dom[-1],
@@ -838,6 +889,7 @@ def _assemble(problem: ODEProblem, disc: Discretisation, res: PALCResult, st: _S
     if st.stop_reason and status is not Status.INTERRUPTED:
         status = Status.COMPLETED
         message = f"stopped at {problem.describe(param, float(last.y[-1]))}: {st.stop_reason}"
+    message += homoclinic
     message += _unknown_stability_note(problem, param, np.array(params), triv, rounding)
     specials.sort(key=lambda s: s.index)
     return CycleBranch(param_name=param, p=p.copy(), ntst=int(settings.ntst),
@@ -1019,6 +1071,8 @@ def cycles_from_point(point: CyclePoint, *, settings: ContinuationSettings | Non
                    progress=progress, label=param, p=np.array(point.p, dtype=float))
     start = None
     if tangent is not None:
-        start = dataclasses.replace(point, index=0, problem=None, settings=None)
+        # the start of a switched branch is its first end point (EP), not a special point of
+        # its own kind: ``point("PD", 1)`` of a period-doubled branch is its own first PD
+        start = dataclasses.replace(point, type="EP", index=0, problem=None, settings=None)
     return _assemble(problem, disc, res, st, np.array(point.p, dtype=float), param, settings,
                      start)

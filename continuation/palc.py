@@ -38,6 +38,11 @@ from .errors import ConvergenceError, ParameterError
 from .interrupt import is_interrupt
 from .settings import ContinuationSettings, Status
 
+#: Exceptions of a numerical failure in a corrector (a step is retried with a smaller one):
+#: ArithmeticError covers a ZeroDivisionError or OverflowError from compiled code.
+_NUMERICAL = (ConvergenceError, np.linalg.LinAlgError, ValueError, RuntimeError,
+              ArithmeticError)
+
 __all__ = ["PALCProblem", "PALCPoint", "PALCEvent", "PALCResult", "palc", "point_counter"]
 
 
@@ -415,7 +420,7 @@ def palc(prob: PALCProblem, y0: np.ndarray, t0: np.ndarray, settings: Continuati
             try:
                 y, DF, it0, _, _ = _correct(prob, y0 + ds0 * t0, y0, t0, ds0, settings)
                 break
-            except (ConvergenceError, np.linalg.LinAlgError, ValueError, RuntimeError):
+            except _NUMERICAL:
                 ds0 *= 0.5
         else:
             raise ConvergenceError("the first step off the starting point did not converge",
@@ -460,7 +465,7 @@ def palc(prob: PALCProblem, y0: np.ndarray, t0: np.ndarray, settings: Continuati
                 t_new = _tangent(prob, DF_new, prev.t)
                 if _wdot(t_new, w, prev.t) < 0.5 and ds > settings.ds_min * 4:
                     raise ConvergenceError("tangent turned by more than 60 degrees")
-            except (ConvergenceError, np.linalg.LinAlgError, ValueError, RuntimeError) as exc:
+            except _NUMERICAL as exc:
                 failures += 1
                 ds *= settings.shrink
                 if isinstance(exc, ParameterError):
@@ -525,10 +530,13 @@ def palc(prob: PALCProblem, y0: np.ndarray, t0: np.ndarray, settings: Continuati
                 ds = max(ds * 0.7, settings.ds_min)
     except (KeyboardInterrupt, SystemError) as exc:
         if not is_interrupt(exc):
-            raise
-        interrupt.note_interrupt()
-        status = Status.INTERRUPTED
-        message = f"interrupted by the user at {prob.describe(pts[-1].y)}"
+            status, message = _failed(prob, pts, exc)
+        else:
+            interrupt.note_interrupt()
+            status = Status.INTERRUPTED
+            message = f"interrupted by the user at {prob.describe(pts[-1].y)}"
+    except Exception as exc:        # noqa: BLE001 - never raise after the first point
+        status, message = _failed(prob, pts, exc)
     if status is None and stop is not None and (reason := stop()):
         status, message = Status.COMPLETED, reason
     if status is None:
@@ -536,6 +544,16 @@ def palc(prob: PALCProblem, y0: np.ndarray, t0: np.ndarray, settings: Continuati
         message = (f"reached the step limit max_steps = {settings.max_steps} at "
                    f"{prob.describe(pts[-1].y)}: increase max_steps (or ds_max) to go further")
     return PALCResult(points=pts, events=events, status=status, message=message)
+
+
+def _failed(prob: PALCProblem, pts: list[PALCPoint], exc: BaseException) -> tuple[Status, str]:
+    """The status and message of a run ended by an exception after its first point."""
+    try:
+        where = prob.describe(pts[-1].y)
+    except Exception:               # noqa: BLE001 - the message must not fail too
+        where = f"point {len(pts)}"
+    return Status.FAILED, (f"failed after {where} (point {len(pts)}): "
+                           f"{type(exc).__name__}: {exc}")
 
 
 def _land(prob: PALCProblem, prev: PALCPoint, ds: float, p_new: float, bound: float,
@@ -560,7 +578,7 @@ def _land(prob: PALCProblem, prev: PALCPoint, ds: float, p_new: float, bound: fl
                                         settings, reach=abs(s_b), strict=True)
         if abs(y_b[pi] - bound) < 1e-10 * max(1.0, abs(bound)):
             return y_b, DF_b, nit, float(np.sum(w * prev.t * (y_b - prev.y)))
-    except (ConvergenceError, np.linalg.LinAlgError, ValueError):
+    except _NUMERICAL:
         pass
     try:
         y_b, DF_b, nit, _, _ = _correct(prob, y_pred, prev.y, prev.t, s_b, settings)
@@ -572,7 +590,7 @@ def _land(prob: PALCProblem, prev: PALCPoint, ds: float, p_new: float, bound: fl
             y_b, DF_b, nit, _, _ = _correct(prob, prev.y + s_b * prev.t, prev.y, prev.t, s_b,
                                             settings)
         return y_b, DF_b, nit, s_b
-    except (ConvergenceError, np.linalg.LinAlgError, ValueError):
+    except _NUMERICAL:
         return None, None, 0, ds
 
 
@@ -583,7 +601,7 @@ def _outside_domain(prob: PALCProblem, y: np.ndarray) -> bool:
         prob.residual_jacobian(y)
     except ParameterError:
         return True
-    except (ConvergenceError, np.linalg.LinAlgError, ValueError, RuntimeError):
+    except _NUMERICAL:
         return False
     return False
 
@@ -691,14 +709,14 @@ def _locate(prob: PALCProblem, settings: ContinuationSettings, prev: PALCPoint, 
         try:
             y, DF, nit, _, _ = _correct(prob, prev.y + s * prev.t, prev.y, prev.t, s, settings,
                                         chord=DF_last, max_iter=max_iter)
-        except (ConvergenceError, np.linalg.LinAlgError, ValueError):
+        except _NUMERICAL:
             # near a fold the tangent predictor can fall outside Newton's basin while the
             # chord between the two points of the step stays close to the branch
             try:
                 y_chord = prev.y + (s / new.ds) * (new.y - prev.y)
                 y, DF, nit, _, _ = _correct(prob, y_chord, prev.y, prev.t, s, settings,
                                             max_iter=max_iter)
-            except (ConvergenceError, np.linalg.LinAlgError, ValueError):
+            except _NUMERICAL:
                 break
         pt = _make_point(prob, y, DF, prev.t, s, nit)
         DF_last = DF

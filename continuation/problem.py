@@ -226,42 +226,118 @@ class FunctionProblem(ODEProblem):
     Parameters
     ----------
     f : callable
-        ``f(x, p) -> (n,)`` for one state, or ``f(X, p) -> (N, n)`` if ``vectorized``.
+        ``f(x, p) -> (n,)`` for one state, or ``f(X, p) -> (N, n)`` if ``vectorized``; real
+        values (checked: a clear :class:`ParameterError` for another shape, a scalar, None
+        or complex values).
     n : int
-        State dimension.
+        State dimension (>= 1).
     param_names : sequence of str
-        Names of the entries of p.
+        Names of the entries of p (distinct, at least one).
     p0 : array_like
-        Default parameter values.
+        Default parameter values, one per name, finite.
     jac : callable, optional
         ``jac(x, p) -> (n, n)`` (or (N, n, n) if vectorized); central differences otherwise.
     vectorized : bool
         Whether the callables accept (N, n) arrays.
     kinematic : sequence of (int, int), optional
         Pairs (r, s) with f_r(x, p) = x_s (see the module docstring).
+    jac_p : callable, optional
+        ``jac_p(x, p) -> (n, len(p))`` (or (N, n, len(p)) if vectorized): the derivatives of f
+        along every parameter (column i along p[i]); central differences otherwise.
+
+    Notes
+    -----
+    Floating-point warnings numpy raises inside the callables (overflow in exp, ...) are not
+    printed: they are counted (:meth:`take_warnings`), and :func:`~continuation.continuation`
+    appends them to its result's message.
     """
 
     def __init__(self, f: Callable, n: int, param_names: Sequence[str], p0: Sequence[float],
                  jac: Callable | None = None, vectorized: bool = False,
-                 kinematic: Sequence[tuple[int, int]] = ()) -> None:
-        self._f, self._jac, self._vec = f, jac, vectorized
+                 kinematic: Sequence[tuple[int, int]] = (),
+                 jac_p: Callable | None = None) -> None:
+        for name, fn in (("f", f), ("jac", jac), ("jac_p", jac_p)):
+            if fn is not None and not callable(fn):
+                raise ParameterError(f"{name} must be callable, got {type(fn).__name__}")
+        if f is None:
+            raise ParameterError("f must be callable, got None")
+        if isinstance(n, bool) or not isinstance(n, (int, np.integer)) or n < 1:
+            raise ParameterError(f"n = {n!r}: the state dimension must be an integer >= 1")
+        if isinstance(param_names, str):
+            raise ParameterError(f"param_names = {param_names!r}: give a sequence of names, "
+                                 "e.g. ('mu',)")
+        names = tuple(param_names)
+        if not names or not all(isinstance(k, str) and k for k in names):
+            raise ParameterError(f"param_names = {param_names!r}: give at least one name, "
+                                 "each a non-empty string")
+        if len(set(names)) != len(names):
+            raise ParameterError(f"param_names = {names!r} has a repeated name")
+        try:
+            p0a = np.asarray(p0, dtype=float)
+        except (TypeError, ValueError):
+            raise ParameterError(f"p0 = {p0!r} is not an array of numbers") from None
+        if p0a.shape != (len(names),):
+            raise ParameterError(f"p0 has shape {p0a.shape}: it needs one value per name of "
+                                 f"param_names ({len(names)}: {names})")
+        if not np.all(np.isfinite(p0a)):
+            raise ParameterError(f"p0 = {p0a.tolist()} is not finite")
+        self._f, self._jac, self._jac_p, self._vec = f, jac, jac_p, bool(vectorized)
         self.n = int(n)
         self.kinematic = kinematic_pairs(kinematic, self.n)
-        self.param_names = tuple(param_names)
-        self.p0 = np.asarray(p0, dtype=float)
+        self.param_names = names
+        self.p0 = p0a
+        self._warnings: dict[str, int] = {}
+
+    # ------------------------------------------------------------------ calls
+    def _note(self, kind: str, flag: int) -> None:
+        self._warnings[kind] = self._warnings.get(kind, 0) + 1
+
+    def take_warnings(self) -> dict[str, int]:
+        """The floating-point warnings raised inside the callables since the last call
+        (kind -> count), and forget them."""
+        out, self._warnings = self._warnings, {}
+        return out
+
+    def _call(self, fn: Callable, what: str, X: np.ndarray, p: np.ndarray,
+              shape: tuple[int, ...]) -> np.ndarray:
+        """fn over the states X (N, n), checked to give real values of ``shape`` per state."""
+        with np.errstate(all="call", call=self._note):
+            if self._vec:
+                vals = [fn(X, p)]
+            else:
+                vals = [fn(x, p) for x in X]
+        out = []
+        for v in vals:
+            if v is None:
+                raise ParameterError(f"{what}(x, p) returned None: it must return an array "
+                                     f"of shape {shape}")
+            a = np.asarray(v)
+            if a.dtype.kind == "c":
+                raise ParameterError(f"{what}(x, p) returned complex values: the ODE must be "
+                                     "real")
+            if a.dtype.kind not in "fiub":
+                raise ParameterError(f"{what}(x, p) returned {a.dtype} values, not numbers")
+            out.append(a.astype(float, copy=False))
+        R = out[0] if self._vec else np.array(out) if all(
+            a.shape == shape for a in out) else None
+        want = (X.shape[0],) + shape
+        if R is None or R.shape != want:
+            got = out[0].shape if self._vec else next(a.shape for a in out if a.shape != shape)
+            raise ParameterError(f"{what}(x, p) returned shape {got}: expected "
+                                 f"{want if self._vec else shape}"
+                                 f"{' (vectorized)' if self._vec else ''}")
+        return R
 
     def f(self, X: np.ndarray, p: np.ndarray) -> np.ndarray:
-        X = np.atleast_2d(X)
-        if self._vec:
-            return np.asarray(self._f(X, p), dtype=float)
-        return np.array([self._f(x, p) for x in X], dtype=float)
+        return self._call(self._f, "f", np.atleast_2d(X), p, (self.n,))
 
     def fx(self, X: np.ndarray, p: np.ndarray) -> np.ndarray:
         if self._jac is None:
             return super().fx(X, p)
-        X = np.atleast_2d(X)
-        if self._vec:
-            return np.asarray(self._jac(X, p), dtype=float)
-        return np.array([self._jac(x, p) for x in X], dtype=float)
+        return self._call(self._jac, "jac", np.atleast_2d(X), p, (self.n, self.n))
 
-
+    def fp(self, X: np.ndarray, p: np.ndarray, i: int) -> np.ndarray:
+        if self._jac_p is None:
+            return super().fp(X, p, i)
+        return self._call(self._jac_p, "jac_p", np.atleast_2d(X), p,
+                          (self.n, len(self.param_names)))[:, :, i]

@@ -36,6 +36,8 @@ the multiplier -1 (v(1) = -v(0)).
 
 from __future__ import annotations
 
+import dataclasses
+import functools
 import math
 from collections.abc import Callable, Sequence
 from typing import Any
@@ -59,7 +61,45 @@ __all__ = ["continuation", "switching_direction"]
 Result = EquilibriumBranch | CycleBranch | HopfCurve | CycleCurve
 
 
-def continuation(start: Any, *args: Any, settings: ContinuationSettings | None = None,
+def _checked_start(problem: ODEProblem, x0: Any, p: Any, param: Any
+                   ) -> tuple[np.ndarray, np.ndarray]:
+    """x0 (n,) and p (one value per parameter name) as finite float arrays, and param a name
+    of the problem's; a :class:`ParameterError` naming the argument otherwise."""
+    n, names = int(problem.n), tuple(problem.param_names)
+    out = []
+    for what, v, shape in (("x0", x0, (n,)), ("p", p, (len(names),))):
+        try:
+            a = np.array(v, dtype=float)
+        except (TypeError, ValueError):
+            raise ParameterError(f"continuation: {what} = {v!r} is not an array of "
+                                 "numbers") from None
+        if a.shape != shape:
+            raise ParameterError(f"continuation: {what} has shape {a.shape}, the problem "
+                                 f"needs {shape}" + (f" (one value per parameter {names})"
+                                                     if what == "p" else " (its state)"))
+        if not np.all(np.isfinite(a)):
+            raise ParameterError(f"continuation: {what} = {a.tolist()} is not finite")
+        out.append(a)
+    if not isinstance(param, str):
+        raise ParameterError(f"continuation: param = {param!r} must be a parameter name, one "
+                             f"of {list(names)}")
+    problem.index(param)
+    return out[0], out[1]
+
+
+def _with_warnings(result: Any, problem: Any) -> Any:
+    """The result with the floating-point warnings of the problem's own functions (a
+    :class:`FunctionProblem`'s) appended to its message, instead of printed."""
+    take = getattr(problem, "take_warnings", None)
+    seen = take() if callable(take) else {}
+    if not seen or not hasattr(result, "message"):
+        return result
+    note = ", ".join(f"{k} ({v} times)" for k, v in sorted(seen.items()))
+    return dataclasses.replace(result, message=f"{result.message}; floating-point warnings "
+                                               f"inside the problem's functions: {note}")
+
+
+def _continuation(start: Any, *args: Any, settings: ContinuationSettings | None = None,
                  direction: int | str = 1, progress: bool = False,
                  problem: ODEProblem | None = None, locate: bool = True,
                  labels: bool = True,
@@ -118,10 +158,11 @@ def continuation(start: Any, *args: Any, settings: ContinuationSettings | None =
             raise ParameterError("continuation(problem, x0, p, param): give the initial state, "
                                  "the parameter vector and the continuation parameter's name")
         x0, p, param = args
+        x0, p = _checked_start(start, x0, p, param)
         settings = settings or ContinuationSettings()
 
         def run(d: int) -> EquilibriumBranch:
-            return equilibrium_branch(start, np.asarray(x0, float), p, param,
+            return equilibrium_branch(start, x0, p, param,
                                       settings=settings, direction=d, locate=locate,
                                       labels=labels, progress=progress)
         return _directions(run, both, sign)
@@ -161,8 +202,11 @@ def continuation(start: Any, *args: Any, settings: ContinuationSettings | None =
                                                      problem=problem), both, sign)
         st = _inherit(start, settings, "cycles")
         if start.type == "PD":
-            doubled, tangent = _period_doubled(start, problem)
-            st = st.replace(ntst=2 * (np.asarray(start.mesh).size - 1))
+            # the doubled orbit on the user's ntst where the settings give one, else on the
+            # parent's mesh traversed twice (2 x its ntst)
+            doubled, tangent = _period_doubled(start, problem,
+                                               settings.ntst if settings else None)
+            st = st.replace(ntst=np.asarray(doubled.mesh).size - 1)
             return _directions(lambda d: cycles_from_point(doubled, settings=st, direction=d,
                                                            tangent=tangent, progress=progress,
                                                            problem=problem), both, sign)
@@ -189,6 +233,18 @@ def continuation(start: Any, *args: Any, settings: ContinuationSettings | None =
         return _directions(run_eq, both, sign)
 
     raise ParameterError(f"cannot continue from a {type(start).__name__}")
+
+
+@functools.wraps(_continuation)
+def continuation(start: Any, *args: Any, **kwargs: Any) -> Result:
+    # (the floating-point warnings of a FunctionProblem's callables: collected on the
+    # result's message, not printed)
+    problem = kwargs.get("problem") or (start if isinstance(start, ODEProblem)
+                                        else getattr(start, "problem", None))
+    take = getattr(problem, "take_warnings", None)
+    if callable(take):
+        take()
+    return _with_warnings(_continuation(start, *args, **kwargs), problem)
 
 
 # ---------------------------------------------------------------------------- helpers
@@ -297,11 +353,11 @@ def switching_direction(point: EquilibriumPoint | CyclePoint,
     return z
 
 
-def _period_doubled(point: CyclePoint, problem: ODEProblem) -> tuple[CyclePoint, np.ndarray]:
+def _period_doubled(point: CyclePoint, problem: ODEProblem, ntst: int | None = None
+                    ) -> tuple[CyclePoint, np.ndarray]:
     """The orbit of a PD point traversed twice (period 2T, doubled mesh) and the direction
-    (v, -v) in which the period-doubled branch leaves it."""
-    import dataclasses
-
+    (v, -v) in which the period-doubled branch leaves it; with ``ntst``, both moved onto an
+    adapted mesh of ntst intervals (else 2 x the point's)."""
     tau = np.asarray(point.mesh, float)
     U = np.asarray(point.profile, float)
     v = floquet_eigenfunction(point, math.pi, problem=problem)
@@ -309,7 +365,19 @@ def _period_doubled(point: CyclePoint, problem: ODEProblem) -> tuple[CyclePoint,
     tau2 = np.concatenate([0.5 * tau, 0.5 + 0.5 * tau[1:]])
     U2 = np.vstack([U, U[1:]])
     V2 = np.vstack([v, -v[1:]])
+    tangent = np.concatenate([V2.ravel(), [0.0, 0.0]])
+    if ntst is not None and int(ntst) != tau2.size - 1:
+        from .collocation import _onto_mesh
+        old = CollocationMesh(tau2, point.ncol)
+        n = U2.shape[1]
+        y2 = np.concatenate([U2.ravel(), [2.0 * point.period, point.param]])
+        # the parent's mesh density (its intervals, traversed twice) with ntst intervals
+        k = tau2.size - 1
+        new = CollocationMesh(np.interp(np.linspace(0.0, k, int(ntst) + 1),
+                                        np.arange(k + 1.0), tau2), point.ncol)
+        y2 = _onto_mesh(y2, old, new, n)
+        tangent = _onto_mesh(tangent, old, new, n)
+        tau2, U2 = new.tau, y2[:-2].reshape(-1, n)
     doubled = dataclasses.replace(point, mesh=tau2, profile=U2, period=2.0 * point.period,
                                   x=U2[0].copy(), tangent=np.zeros(0), index=0)
-    tangent = np.concatenate([V2.ravel(), [0.0, 0.0]])
     return doubled, tangent
