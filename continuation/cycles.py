@@ -424,8 +424,10 @@ def _multipliers(disc: Discretisation, DF) -> np.ndarray:
     return real_eigenvalues(disc.monodromy(DF))
 
 
-#: The multipliers are trusted where the trivial one is within this distance of 1.
-TRIVIAL_TOL = 1e-4
+#: The multipliers are trusted where the trivial one is within this distance of 1 (the gear's
+#: branches at their meshes reach 4e-3; where the check fails - on long orbits near a saddle
+#: - the trivial multiplier is lost altogether, an error of order 1).
+TRIVIAL_TOL = 1e-2
 #: The explicit monodromy product's eigenvalues are recomputed from its factors (periodic QR)
 #: where their rounding level eps ||M|| exceeds this, or the trivial one misses TRIVIAL_TOL.
 ROUNDING_TOL = 1e-9
@@ -488,16 +490,18 @@ def _event_is_genuine(name: str, mu: np.ndarray) -> bool:
     return bool(d.size and float(np.min(d)) < _EVENT_TOL)
 
 
-#: At a fold of cycles a second multiplier is at +1; located on a discretised branch, it is
-#: within about the square root of the location's error (a Jordan block splits that way).
-_FOLD_TOL = 0.05
+#: At a fold of cycles the multiplier +1 is double (a Jordan block); on a discretised
+#: branch the pair splits by about the square root of the discretisation's error, so both
+#: are required within this distance of 1 (the trivial error's own test does not apply).
+_FOLD_TOL = 0.1
 
 
 def _fold_confirmed(mu: np.ndarray) -> bool:
-    """Whether a non-trivial multiplier is real and within :data:`_FOLD_TOL` of +1."""
-    others = np.delete(mu, _trivial_index(mu))
-    d = np.abs(others - 1.0)
-    return bool(d.size and float(np.min(d)) < _FOLD_TOL)
+    """Whether the two multipliers nearest +1 are both within :data:`_FOLD_TOL` of it."""
+    if mu.size < 2 or not np.all(np.isfinite(mu)):
+        return False
+    d = np.sort(np.abs(mu - 1.0))
+    return bool(d[1] < _FOLD_TOL)
 
 
 def _unknown_stability_note(problem: ODEProblem, param: str, params: np.ndarray,
@@ -819,7 +823,7 @@ def _assemble(problem: ODEProblem, disc: Discretisation, res: PALCResult, st: _S
         it = np.argmin(np.nan_to_num(np.abs(MU - 1.0), nan=np.inf), axis=1)
         triv = np.array([pt.aux.get("triv", math.nan) for pt in pts], dtype=float)
         known = triv <= TRIVIAL_TOL
-        outside = np.abs(MU) > 1.0 + np.maximum(_STABLE_TOL, np.nan_to_num(triv))[:, None]
+        outside = np.abs(MU) > 1.0 + _STABLE_TOL
     nun = np.where(known, np.sum(outside, axis=1) - outside[rows, it], -1)
     rounding = np.array([pt.aux.get("rounding", math.nan) for pt in pts], dtype=float)
     mults = np.take_along_axis(MU, np.argsort(-np.abs(MU), axis=1), axis=1)
@@ -853,14 +857,13 @@ def _assemble(problem: ODEProblem, disc: Discretisation, res: PALCResult, st: _S
             # not at a fold of cycles (continued in two parameters, such a point follows the
             # Hopf curve with vanishing orbits)
             continue
-        if not e.point.aux.get("triv", math.inf) <= TRIVIAL_TOL:
-            # the located point's multipliers failed their check: nothing is read off them
-            # (a fold is not confirmed either: a parameter that wiggles by rounding or
+        if e.name == "LPC" and not _fold_confirmed(e.point.aux["mu"]):
+            # the parameter turns, but not two multipliers are at +1: at a fold of cycles
+            # the trivial multiplier is double (a parameter that wiggles by rounding or
             # discretisation error turns without a fold)
             continue
-        if e.name == "LPC" and not _fold_confirmed(e.point.aux["mu"]):
-            # the parameter turns, but no second multiplier is at +1: at a fold of cycles
-            # the trivial multiplier is double
+        if e.name != "LPC" and not e.point.aux.get("triv", math.inf) <= TRIVIAL_TOL:
+            # the located point's multipliers failed their check: nothing is read off them
             continue
         if not _event_is_genuine(e.name, e.point.aux["mu"]):
             # a sign change of a tracked multiplier that is not a crossing: two pairs whose

@@ -301,7 +301,7 @@ class FunctionProblem(ODEProblem):
     def _call(self, fn: Callable, what: str, X: np.ndarray, p: np.ndarray,
               shape: tuple[int, ...]) -> np.ndarray:
         """fn over the states X (N, n), checked to give real values of ``shape`` per state."""
-        with np.errstate(all="call", call=self._note):
+        with np.errstate(over="call", divide="call", invalid="call", call=self._note):
             if self._vec:
                 vals = [fn(X, p)]
             else:
