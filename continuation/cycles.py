@@ -424,9 +424,9 @@ def _multipliers(disc: Discretisation, DF) -> np.ndarray:
     return real_eigenvalues(disc.monodromy(DF))
 
 
-#: The multipliers are trusted where the trivial one is within this distance of 1 (a seven-state
-#: branches at their meshes reach 4e-3; where the check fails - on long orbits near a saddle
-#: - the trivial multiplier is lost altogether, an error of order 1).
+#: The multipliers are trusted where the trivial one is within this distance of 1 (branches
+#: of a seven-state model at their meshes reach 4e-3; where the check fails - long orbits
+#: near a saddle - the trivial multiplier is lost altogether, an error of order 1).
 TRIVIAL_TOL = 1e-2
 #: The explicit monodromy product's eigenvalues are recomputed from its factors (periodic QR)
 #: where their rounding level eps ||M|| exceeds this, or the trivial one misses TRIVIAL_TOL.
