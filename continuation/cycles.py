@@ -38,6 +38,7 @@ from .collocation import (CollocationMesh, Discretisation, evaluate_piecewise,
 from .errors import ConvergenceError, ParameterError
 from .io import TRANSIENT
 from .equilibria import match_eigenvalues, real_eigenvalues
+from ._floquet import multiplier_check, periodic_multipliers
 from .palc import PALCPoint, PALCProblem, PALCResult, _wnorm, palc
 from .points import CyclePoint, HopfPoint, SpecialPoint
 from .problem import ODEProblem
@@ -106,9 +107,16 @@ class CycleBranch(BranchMixin):
     multipliers : ndarray (M, n) complex
         Floquet multipliers, by decreasing modulus.
     trivial_error : ndarray (M,)
-        |mu_trivial - 1|: an accuracy check of the multipliers (should be ~1e-8 or less).
+        |mu_trivial - 1| of the multipliers stored: their accuracy check (the trivial
+        multiplier is exactly 1 for the true orbit). Above :data:`TRIVIAL_TOL` the point's
+        stability is unknown.
+    multiplier_rounding : ndarray (M,)
+        eps ||M|| of the explicit monodromy product (the rounding level of its eigenvalues);
+        where it exceeds :data:`ROUNDING_TOL` (or the trivial error fails) the multipliers
+        are those of the periodic QR iteration on the interval transfer matrices.
     n_unstable : ndarray (M,)
-        Multipliers outside the unit circle (the trivial one excluded).
+        Multipliers outside the unit circle (the trivial one excluded); -1 where the
+        multipliers failed their check (stability unknown).
     observable_names : tuple of str
         Names of the observables (the problem's ``observables`` hook; by default the
         states), with their units where the problem gives them.
@@ -136,7 +144,8 @@ class CycleBranch(BranchMixin):
         The problem (transient: not saved; :meth:`with_problem` after loading).
     """
 
-    _along = ("param", "period", "multipliers", "trivial_error", "n_unstable", "maxima",
+    _along = ("param", "period", "multipliers", "trivial_error", "multiplier_rounding",
+              "n_unstable", "maxima",
               "amplitudes", "dominant_dof", "mesh", "profiles")
 
     param_name: str
@@ -147,6 +156,7 @@ class CycleBranch(BranchMixin):
     period: np.ndarray
     multipliers: np.ndarray
     trivial_error: np.ndarray
+    multiplier_rounding: np.ndarray
     n_unstable: np.ndarray
     observable_names: tuple[str, ...]
     maxima: np.ndarray
@@ -165,8 +175,19 @@ class CycleBranch(BranchMixin):
 
     @property
     def stable(self) -> np.ndarray:
-        """Stability of each orbit."""
+        """Stability of each orbit (False where it is unknown: :attr:`stability_known`)."""
         return self.n_unstable == 0
+
+    @property
+    def stability_known(self) -> np.ndarray:
+        """Whether each orbit's multipliers passed their accuracy check."""
+        return self.n_unstable >= 0
+
+    @property
+    def stability(self) -> tuple[str, ...]:
+        """'stable', 'unstable' or 'unknown' (multipliers that failed their check) per orbit."""
+        return tuple("unknown" if k < 0 else "stable" if k == 0 else "unstable"
+                     for k in self.n_unstable.tolist())
 
     def observable(self, name: str, kind: str = "max") -> np.ndarray:
         """Maxima (``kind='max'``) or amplitudes (``'amp'``) of one observable along the branch."""
@@ -345,6 +366,46 @@ def _amplitude(disc: Discretisation, y: np.ndarray) -> float:
     return _l2_deviation(np.ascontiguousarray(disc.nodes_of(y)), disc.mesh.node_weights)
 
 
+def _excursion(disc: Discretisation, y: np.ndarray) -> float:
+    """The orbit's largest distance from its mean, max_i |u(tau_i) - mean u| over the nodes."""
+    U = disc.nodes_of(y)
+    d = U - disc.mesh.node_weights @ U
+    return float(np.sqrt(np.max(np.sum(d * d, axis=1))))
+
+
+def _note_history(st: "_State", par: float, T: float) -> None:
+    """Keep (parameter, period) of every point, for :func:`_homoclinic_note`."""
+    st.extra.setdefault("history", []).append((par, T))
+
+
+def _homoclinic_note(problem: ODEProblem, param: str, st: "_State") -> str:
+    """'approaches a homoclinic orbit near p = ..., T = ...' where the branch's last points
+    show the period growing at a nearly constant parameter: over the last points whose
+    period at least tripled, the parameter moved by less than 1e-3 of max(1, |p|) and the
+    period grew monotonically; '' otherwise."""
+    hist = st.extra.get("history", [])
+    if len(hist) < 6:
+        return ""
+    P = np.array(hist)
+    a, T = P[:, 0], P[:, 1]
+    k = len(T) - 1
+    j = k
+    while j > 0 and T[j - 1] < T[j]:
+        j -= 1
+    # the last run of growing periods; within it, the points with T >= T_end / 3
+    seg = np.arange(j, k + 1)
+    seg = seg[T[seg] >= T[k] / 3.0]
+    if seg.size < 4 or T[k] < 3.0 * T[j]:
+        return ""
+    spread = float(np.ptp(a[seg]))
+    if spread > 1e-3 * max(1.0, abs(a[k])):
+        return ""
+    unit = _unit_suffix(problem)
+    return (f"; the branch approaches a homoclinic orbit near "
+            f"{problem.describe(param, float(a[k]))}, T = {T[k]:.4g}{unit} (the period grew "
+            f"from {T[seg[0]]:.4g} while {param} moved by {spread:.1e})")
+
+
 @numba.njit(cache=True)
 def _l2_deviation(U: np.ndarray, w: np.ndarray) -> float:  # pragma: no cover - compiled
     """sqrt(sum_i w_i |U_i - sum_j w_j U_j|^2) of node values U (nodes, n), weights w."""
@@ -365,6 +426,41 @@ def _multipliers(disc: Discretisation, DF) -> np.ndarray:
     """The Floquet multipliers: eigenvalues of the monodromy matrix (LAPACK's dgeev, as
     numpy.linalg.eigvals calls it, without numpy's per-call checks)."""
     return real_eigenvalues(disc.monodromy(DF))
+
+
+#: The multipliers are trusted where the trivial one is within this distance of 1 (branches
+#: of a seven-state model at their meshes reach 4e-3; where the check fails - long orbits
+#: near a saddle - the trivial multiplier is lost altogether, an error of order 1).
+TRIVIAL_TOL = 1e-2
+#: The explicit monodromy product's eigenvalues are recomputed from its factors (periodic QR)
+#: where their rounding level eps ||M|| exceeds this, or the trivial one misses TRIVIAL_TOL.
+ROUNDING_TOL = 1e-9
+
+
+def _checked_multipliers(disc: Discretisation, DF) -> tuple[np.ndarray, float, float]:
+    """The Floquet multipliers with their accuracy check: ``(mu, trivial error, rounding)``.
+
+    The eigenvalues of the explicit monodromy product where they pass the check (the trivial
+    multiplier within :data:`TRIVIAL_TOL` of 1, eps ||M|| below :data:`ROUNDING_TOL`);
+    otherwise those of the periodic QR iteration on the interval transfer matrices
+    (:func:`._floquet.periodic_multipliers`), accurate to rounding relative to each
+    multiplier whatever their spread. ``rounding`` is eps ||M|| of the explicit product; the
+    trivial error is that of the multipliers returned.
+    """
+    M = disc.monodromy(DF)
+    finite = bool(np.all(np.isfinite(M)))
+    mu = real_eigenvalues(M) if finite else np.full(disc.n, np.nan + 0j)
+    triv, rounding = multiplier_check(mu, float(np.linalg.norm(M)) if finite else math.inf)
+    if triv <= TRIVIAL_TOL and rounding <= ROUNDING_TOL:
+        return mu, triv, rounding
+    G = DF.transfer_matrices()
+    if not np.all(np.isfinite(G)):
+        return mu, math.inf, rounding
+    mu_p = periodic_multipliers(G)
+    triv_p, _ = multiplier_check(mu_p, 0.0)
+    if triv_p <= triv or not math.isfinite(triv):
+        return mu_p, triv_p, rounding
+    return mu, triv, rounding
 
 
 def _trivial_index(mu: np.ndarray) -> int:
@@ -396,6 +492,38 @@ def _event_is_genuine(name: str, mu: np.ndarray) -> bool:
     else:
         d = np.abs(others[~cplx].real - 1.0)
     return bool(d.size and float(np.min(d)) < _EVENT_TOL)
+
+
+#: At a fold of cycles the multiplier +1 is double (a Jordan block); on a discretised
+#: branch the pair splits by about the square root of the discretisation's error, so both
+#: are required within this distance of 1 (the trivial error's own test does not apply).
+_FOLD_TOL = 0.1
+
+
+def _fold_confirmed(mu: np.ndarray) -> bool:
+    """Whether the two multipliers nearest +1 are both within :data:`_FOLD_TOL` of it."""
+    if mu.size < 2 or not np.all(np.isfinite(mu)):
+        return False
+    d = np.sort(np.abs(mu - 1.0))
+    return bool(d[1] < _FOLD_TOL)
+
+
+def _unknown_stability_note(problem: ODEProblem, param: str, params: np.ndarray,
+                            triv: np.ndarray, rounding: np.ndarray) -> str:
+    """The sentence of a branch's message on the points whose multipliers failed their check
+    ('' where none did)."""
+    bad = ~(triv <= TRIVIAL_TOL)
+    if not np.any(bad):
+        return ""
+    i = int(np.argmax(bad))
+    why = (f"the trivial multiplier is {triv[i]:.1e} from 1" if math.isfinite(triv[i])
+           else "the monodromy matrix is not finite")
+    if math.isfinite(rounding[i]) and rounding[i] > ROUNDING_TOL:
+        why += (f" (the monodromy product spans {rounding[i] / np.finfo(float).eps:.1e}: "
+                "recomputed by periodic QR)")
+    return (f"; stability unknown on {int(bad.sum())} of {bad.size} orbits, from "
+            f"{problem.describe(param, float(params[i]))} on: {why} (no LPC, TR, PD or BP "
+            "is read off them; try a larger ntst)")
 
 
 def _circle_crossed(mu_prev: np.ndarray, mu_new: np.ndarray) -> bool:
@@ -462,12 +590,23 @@ def _run(problem: ODEProblem, disc: Discretisation, y0: np.ndarray, t0: np.ndarr
         return name in ("BP", "PD", "TR") and _surely_dropped_near_hopf_end(
             problem, pts, new, cyc.ncol, p, ip)
 
+    planar = problem.n == 2
+
     def tests(y, DF, t):
-        mu = _multipliers(disc, DF)
-        if st.ref_mult is not None:
+        mu, triv, rounding = _checked_multipliers(disc, DF)
+        if st.ref_mult is not None and np.all(np.isfinite(mu)) and np.all(
+                np.isfinite(st.ref_mult)):
             mu = match_eigenvalues(st.ref_mult, mu)
+        tv = _cycle_tests(mu, t[-1])
+        if not triv <= TRIVIAL_TOL:
+            # multipliers that failed their check: no TR, PD or BP read off them
+            tv[1:] = math.nan
+        if planar:
+            # the non-trivial multiplier of a planar orbit is exp(int div f) > 0: never a
+            # torus or period doubling
+            tv[1:3] = 1.0
         # (the mesh's own array: a mesh is never changed after it is made)
-        return _cycle_tests(mu, t[-1]), {"mu": mu, "tau": disc.mesh.tau}
+        return tv, {"mu": mu, "tau": disc.mesh.tau, "triv": triv, "rounding": rounding}
 
     def accept(y, DF):
         st.steps += 1
@@ -496,19 +635,25 @@ def _run(problem: ODEProblem, disc: Discretisation, y0: np.ndarray, t0: np.ndarr
             st.extra["start_amp"] = amp
             st.extra["start_T"] = pt.y[-2]
         st.max_amp = max(st.max_amp, amp)
+        # the Hopf-end test on the orbit's largest excursion from its mean: an orbit near a
+        # homoclinic orbit spends most of its period at the saddle, and its mean-square
+        # size shrinks while its excursion does not
+        size = _excursion(disc, pt.y)
+        max_size = st.extra["max_size"] = max(st.extra.get("max_size", 0.0), size)
+        _note_history(st, float(pt.y[-1]), float(pt.y[-2]))
         if pt.y[-2] > cyc.max_period:
             st.stop_reason = (f"the period exceeds max_period = {cyc.max_period:g}"
                               f"{_unit_suffix(problem)}")
         prev_amp = st.extra.get("prev_amp")
         falling = st.extra.get("falling", False)
-        st.extra["prev_amp"] = amp
+        st.extra["prev_amp"] = size
         if prev_amp is not None:
-            st.extra["falling"] = amp < prev_amp
-        if st.steps > 2 and amp < cyc.min_amplitude * st.max_amp:
+            st.extra["falling"] = size < prev_amp
+        if st.steps > 2 and size < cyc.min_amplitude * max_size:
             st.stop_reason = "the orbit shrank to a Hopf point"
             st.hopf_end = True
-        elif (st.steps > 2 and falling and prev_amp is not None and amp > prev_amp
-              and prev_amp < 0.15 * st.max_amp):
+        elif (st.steps > 2 and falling and prev_amp is not None and size > prev_amp
+              and prev_amp < 0.15 * max_size):
             # a large step went through the Hopf point and the branch is running back along
             # itself (the amplitude has a minimum at a small value): it ended there
             st.stop_reason = "the orbit shrank to a Hopf point (stepped through it)"
@@ -676,10 +821,13 @@ def _assemble(problem: ODEProblem, disc: Discretisation, res: PALCResult, st: _S
     # apart, those outside the unit circle counted
     MU = np.array([pt.aux["mu"] for pt in pts])
     rows = np.arange(M)
-    it = np.argmin(np.abs(MU - 1.0), axis=1)
-    triv = np.abs(MU[rows, it] - 1.0)
-    outside = np.abs(MU) > 1.0 + _STABLE_TOL
-    nun = np.sum(outside, axis=1) - outside[rows, it]
+    with np.errstate(invalid="ignore"):
+        it = np.argmin(np.nan_to_num(np.abs(MU - 1.0), nan=np.inf), axis=1)
+        triv = np.array([pt.aux.get("triv", math.nan) for pt in pts], dtype=float)
+        known = triv <= TRIVIAL_TOL
+        outside = np.abs(MU) > 1.0 + _STABLE_TOL
+    nun = np.where(known, np.sum(outside, axis=1) - outside[rows, it], -1)
+    rounding = np.array([pt.aux.get("rounding", math.nan) for pt in pts], dtype=float)
     mults = np.take_along_axis(MU, np.argsort(-np.abs(MU), axis=1), axis=1)
     params = [float(pt.y[-1]) for pt in pts]
     periods = [float(pt.y[-2]) for pt in pts]
@@ -711,6 +859,14 @@ def _assemble(problem: ODEProblem, disc: Discretisation, res: PALCResult, st: _S
             # not at a fold of cycles (continued in two parameters, such a point follows the
             # Hopf curve with vanishing orbits)
             continue
+        if e.name == "LPC" and not _fold_confirmed(e.point.aux["mu"]):
+            # the parameter turns, but not two multipliers are at +1: at a fold of cycles
+            # the trivial multiplier is double (a parameter that wiggles by rounding or
+            # discretisation error turns without a fold)
+            continue
+        if e.name != "LPC" and not e.point.aux.get("triv", math.inf) <= TRIVIAL_TOL:
+            # the located point's multipliers failed their check: nothing is read off them
+            continue
         if not _event_is_genuine(e.name, e.point.aux["mu"]):
             # a sign change of a tracked multiplier that is not a crossing: two pairs whose
             # arguments pass each other can swap slots in the matching (no multiplier is on
@@ -721,6 +877,11 @@ def _assemble(problem: ODEProblem, disc: Discretisation, res: PALCResult, st: _S
                                      tau=e.point.aux["tau"], ncol=settings.ncol,
                                      param_name=param, p=p, dom=dom[idx],
                                      located=e.converged, problem=problem, tangent=e.point.t))
+    homoclinic = _homoclinic_note(problem, param, st)
+    if homoclinic and st.hopf_end:
+        # not a Hopf end: the period grows at a nearly constant parameter
+        st.hopf_end = False
+        st.stop_reason = "the period grows at a nearly constant parameter"
     last = pts[-1]
     end = _cycle_point("EP", M - 1, None, last.aux["mu"], y=last.y, tau=last.aux["tau"],
                        ncol=settings.ncol, param_name=param, p=p, dom=dom[-1],
@@ -733,11 +894,14 @@ def _assemble(problem: ODEProblem, disc: Discretisation, res: PALCResult, st: _S
     if st.stop_reason and status is not Status.INTERRUPTED:
         status = Status.COMPLETED
         message = f"stopped at {problem.describe(param, float(last.y[-1]))}: {st.stop_reason}"
+    message += homoclinic
+    message += _unknown_stability_note(problem, param, np.array(params), triv, rounding)
     specials.sort(key=lambda s: s.index)
     return CycleBranch(param_name=param, p=p.copy(), ntst=int(settings.ntst),
                        ncol=int(settings.ncol), param=np.array(params),
                        period=np.array(periods), multipliers=np.array(mults),
-                       trivial_error=np.array(triv), n_unstable=np.array(nun),
+                       trivial_error=np.array(triv), multiplier_rounding=rounding,
+                       n_unstable=np.array(nun),
                        observable_names=names, maxima=np.array(maxima),
                        amplitudes=np.array(amps), dominant_dof=tuple(dom),
                        mesh=np.array(meshes), profiles=np.array(profs),
@@ -913,6 +1077,8 @@ def cycles_from_point(point: CyclePoint, *, settings: ContinuationSettings | Non
                    progress=progress, label=param, p=np.array(point.p, dtype=float))
     start = None
     if tangent is not None:
-        start = dataclasses.replace(point, index=0, problem=None, settings=None)
+        # the start of a switched branch is its first end point (EP), not a special point of
+        # its own kind: ``point("PD", 1)`` of a period-doubled branch is its own first PD
+        start = dataclasses.replace(point, type="EP", index=0, problem=None, settings=None)
     return _assemble(problem, disc, res, st, np.array(point.p, dtype=float), param, settings,
                      start)
