@@ -27,7 +27,7 @@ import numpy as np
 import continuation
 from continuation.kernels import bordered_solve, chord_rhs, chord_update
 
-from . import _kernels
+from . import _freeplay_kernels
 from .errors import ParameterError
 from .geometry import Geometry
 from .kernel_layout import IDX_FZ, IDX_MEXT, IDX_V, kernel_vector
@@ -44,16 +44,17 @@ N_STATE = 7
 #: Modules whose numba-cached functions call the generated kernels (compiled in).
 _ENGINE_DIR = Path(continuation.__file__).resolve().parent
 
-_KERNEL_CALLERS = ("_kernels", "equations", "integrators", "_modefollow", "equilibrium",
-                   "_equilibrium_kernels", "_kinematic")
+_KERNEL_CALLERS = ("_kernels", "_freeplay_kernels", "equations", "integrators", "_modefollow",
+                   "equilibrium", "_equilibrium_kernels", "_kinematic")
 
 #: The source files compiled into those callers (paths in the package): the generated
-#: kernels, the LAPACK bindings and assignment solver that _modefollow and the equilibrium
+#: kernels and the freeplay wrapper around them (rhs_kernel, rhs_jac_kernel), the LAPACK bindings and assignment solver that _modefollow and the equilibrium
 #: kernels compile in, the straight-rolling Newton iteration that _modefollow compiles in and
 #: the QR eigenvalues the equilibrium kernels compile in, the bordered solve and Newton
 #: steps that the one-call Newton iteration here compiles in, and the structured solver that
 #: the kinematic reduction (continuation/_kinematic.py) compiles in.
-_COMPILED_IN = ("_kernels.py", "continuation/_lapack.py", "_assignment.py", "equilibrium.py",
+_COMPILED_IN = ("_kernels.py", "_freeplay_kernels.py", "continuation/_lapack.py", "_assignment.py",
+                "equilibrium.py",
                 "continuation/_qr_eigenvalues.py", "continuation/_equilibrium_kernels.py",
                 "continuation/_newton_kernels.py", "continuation/_babd.py")
 
@@ -109,8 +110,11 @@ def _drop_stale_kernel_caches() -> None:
 
 _drop_stale_kernel_caches()
 
-rhs_kernel = numba.njit(cache=True, fastmath=False, error_model="numpy")(_kernels.rhs)
-rhs_jac_kernel = numba.njit(cache=True, fastmath=False, error_model="numpy")(_kernels.rhs_jac)
+#: f(x, k, out) and f, df/dx, df/d(V, Fz) (x, k, out, jac, jac_p): the generated kernels, with
+#: the torsion link's freeplay where k has one (:mod:`reduced_model._freeplay_kernels`; with
+#: d = eps = 0 exactly the generated kernels' arithmetic).
+rhs_kernel = _freeplay_kernels.rhs
+rhs_jac_kernel = _freeplay_kernels.rhs_jac
 
 
 @numba.njit(cache=True)

@@ -19,6 +19,12 @@ as two switch entries that are exactly 0.0 or 1.0:
 
 A switch multiplies exact zeros into terms, never branches, so one compiled kernel serves
 every option and its exact derivatives stay exact.
+
+The torsion link's freeplay (``Parameters.freeplay_psi``, ``freeplay_smoothing``) enters as the
+last two entries ``freeplay_d`` and ``freeplay_eps`` [rad], after the geometry, so that the
+generated kernels (which read the entries before them) are unchanged. The generated kernels do
+not read them; :mod:`reduced_model._freeplay_kernels` does, and where both are exactly 0.0 it
+calls the generated kernels unchanged (docs/freeplay.md).
 """
 
 from __future__ import annotations
@@ -29,21 +35,26 @@ from .geometry import Geometry
 from .parameters import Parameters
 
 __all__ = ["K_NAMES", "K_INDEX", "N_K", "kernel_vector", "model_form_switches", "IDX_V",
-           "IDX_FZ", "IDX_MEXT"]
+           "IDX_FZ", "IDX_MEXT", "IDX_FREEPLAY"]
 
 _SCALARS = ["V", "Fz", "a", "r", "h", "L", "k_t", "k_alpha", "k_lambda", "c_lambda", "alpha_m",
             "I_psi", "I_delta", "I_beta", "c_psi", "c_delta", "c_beta", "k_psi", "k_delta",
             "k_beta", "sin_p", "cos_p", "M_ext_psi", "M_ext_delta", "M_ext_beta", "psi_s_twist",
             "lagrangian"]
 _VECTORS = ["u_psi0", "u_beta", "u_delta0", "q_beta", "q_0", "q_L", "q_R"]
+#: Read by the freeplay wrapper only (radians), after everything the generated kernels read.
+_FREEPLAY = ["freeplay_d", "freeplay_eps"]
 
 #: Names of the entries of ``k``, in order.
-K_NAMES: tuple[str, ...] = tuple(_SCALARS + [f"{v}_{c}" for v in _VECTORS for c in "xyz"])
+K_NAMES: tuple[str, ...] = tuple(_SCALARS + [f"{v}_{c}" for v in _VECTORS for c in "xyz"]
+                                 + _FREEPLAY)
 K_INDEX: dict[str, int] = {n: i for i, n in enumerate(K_NAMES)}
 N_K = len(K_NAMES)
 IDX_V = K_INDEX["V"]
 IDX_FZ = K_INDEX["Fz"]
 IDX_MEXT = (K_INDEX["M_ext_psi"], K_INDEX["M_ext_delta"], K_INDEX["M_ext_beta"])
+#: Indices of the freeplay half-width d and smoothing eps [rad].
+IDX_FREEPLAY = (K_INDEX["freeplay_d"], K_INDEX["freeplay_eps"])
 
 
 def model_form_switches(params: Parameters) -> dict[str, float]:
@@ -78,4 +89,6 @@ def kernel_vector(geom: Geometry, V: float, Fz: float,
         arr = getattr(geom, v)
         for i, c in enumerate("xyz"):
             k[K_INDEX[f"{v}_{c}"]] = arr[i]
+    k[IDX_FREEPLAY[0]] = prm.freeplay_psi_rad
+    k[IDX_FREEPLAY[1]] = prm.freeplay_smoothing_rad
     return k

@@ -58,6 +58,8 @@ _RANGES: dict[str, tuple[float | None, float | None, bool, bool, str]] = {
     "k_lambda": (0.0, None, False, False, "1/rad"),
     "c_lambda": (0.0, None, False, False, "N m^2/rad"),
     "alpha_m": (0.0, math.pi / 2, True, True, "rad"),
+    "freeplay_psi": (0.0, None, False, False, "deg"),
+    "freeplay_smoothing": (0.0, None, False, False, "deg"),
 }
 
 
@@ -176,6 +178,17 @@ class Parameters:
     alpha_m : float
         Maximum slip angle beyond which the self-aligning moment vanishes [rad].
 
+    Freeplay of the torsion link (docs/freeplay.md)
+    -----------------------------------------------
+    freeplay_psi : float
+        Half-width d >= 0 of the torsion link's free angle [deg]; 0 (default) is the paper's
+        linear spring, bit for bit.
+    freeplay_smoothing : float
+        Smoothing eps >= 0 of the edges of the free angle [deg]: the restoring moment
+        k_psi psi_s becomes k_psi s(psi_s), s(x) = ((x - d) + sqrt((x - d)^2 + eps^2)) / 2
+        - ((-x - d) + sqrt((-x - d)^2 + eps^2)) / 2 (:func:`reduced_model.freeplay.deadzone`).
+        eps = 0 with d > 0 is the exact deadzone (simulation only: continuation needs eps > 0).
+
     Model-form options (strings; see :data:`MODEL_FORM_CHOICES` and docs/model.md)
     ---------------------------------------------------------------------------------
     psi_s : str
@@ -224,6 +237,8 @@ class Parameters:
     k_lambda: float = 0.002
     c_lambda: float = 570.0
     alpha_m: float = 0.1745
+    freeplay_psi: float = 0.0
+    freeplay_smoothing: float = 0.0
     psi_s: str = "twist"
     beta_pivot: str = "P_beta"
     equations: str = "paper"
@@ -261,6 +276,21 @@ class Parameters:
     def phi0_rad(self) -> float:
         """Static rake angle phi0 [rad]."""
         return math.radians(self.phi0)
+
+    @property
+    def freeplay_psi_rad(self) -> float:
+        """Half-width d of the torsion link's free angle [rad]."""
+        return math.radians(self.freeplay_psi)
+
+    @property
+    def freeplay_smoothing_rad(self) -> float:
+        """Smoothing eps of the freeplay's edges [rad]."""
+        return math.radians(self.freeplay_smoothing)
+
+    @property
+    def has_freeplay(self) -> bool:
+        """Whether the torsion spring is not the paper's linear one (d > 0 or eps > 0)."""
+        return self.freeplay_psi != 0.0 or self.freeplay_smoothing != 0.0
 
     @property
     def uncoupled_frequencies_hz(self) -> dict[str, float]:

@@ -14,6 +14,7 @@ from __future__ import annotations
 
 import numpy as np
 
+from .freeplay import spring_moment
 from .geometry import E_Z, Geometry
 from .tire import aligning_moment, lateral_force
 
@@ -84,12 +85,19 @@ def reference_rhs(t: float, x: np.ndarray, geom: Geometry, V: float, Fz: float,
     mom = reference_moments(x, geom, V, Fz)
     sp = geom.sin_p
     cp2 = 1.0 - sp * sp
-    Q_psi = (mom["M_psi"] + M_ext[0] - prm.c_psi * (dpsi + dbeta * sp)
-             - prm.k_psi * (psi + beta * sp))
+    if not prm.has_freeplay:
+        Q_psi = (mom["M_psi"] + M_ext[0] - prm.c_psi * (dpsi + dbeta * sp)
+                 - prm.k_psi * (psi + beta * sp))
+        Q_beta_springs = (M_ext[2] - (prm.c_beta + prm.c_psi * sp * sp) * dbeta
+                          - prm.c_psi * sp * dpsi - (prm.k_beta + prm.k_psi * sp * sp) * beta
+                          - prm.k_psi * sp * psi)
+    else:
+        # the torsion link's freeplay: k_psi s(psi + beta sin p) (reduced_model.freeplay)
+        m_spring = float(spring_moment(psi + beta * sp, prm))
+        Q_psi = mom["M_psi"] + M_ext[0] - prm.c_psi * (dpsi + dbeta * sp) - m_spring
+        Q_beta_springs = (M_ext[2] - (prm.c_beta + prm.c_psi * sp * sp) * dbeta
+                          - prm.c_psi * sp * dpsi - prm.k_beta * beta - sp * m_spring)
     Q_delta = mom["M_delta"] + M_ext[1] - prm.c_delta * ddelta - prm.k_delta * delta
-    Q_beta_springs = (M_ext[2] - (prm.c_beta + prm.c_psi * sp * sp) * dbeta
-                      - prm.c_psi * sp * dpsi - (prm.k_beta + prm.k_psi * sp * sp) * beta
-                      - prm.k_psi * sp * psi)
     if prm.equations == "paper":
         ddpsi = Q_psi / prm.I_psi
         dddelta = Q_delta / prm.I_delta
