@@ -22,6 +22,7 @@ from .equations import (MLGSystem, augmented_newton_update, hopf_jacobians_kerne
                         rhs_jac_augmented_kernel, rhs_jac_many_kernel,
                         rhs_many_kernel)
 from .errors import ParameterError
+from .freeplay import require_smooth_freeplay
 from .parameters import Parameters
 from .dof import dominant_dof_of_mode, dominant_dof_of_orbit, dominant_dofs_of_orbits
 
@@ -134,7 +135,9 @@ class MLGProblem(ODEProblem):
     The parameter vector is ``(V, Fz, <every numeric Parameters field>)`` with the units of
     :class:`Parameters` (mu, rho, phi0 in degrees). Derivatives with respect to V and Fz are
     exact (generated kernels); with respect to other parameters, central differences.
-    Non-numeric fields (choices of model form) are taken from ``params`` and fixed.
+    Non-numeric fields (choices of model form) are taken from ``params`` and fixed. The
+    exact deadzone of the torsion link's freeplay (freeplay_psi > 0, freeplay_smoothing = 0) is
+    refused with a ParameterError (continuation needs a smooth right-hand side).
 
     Parameters
     ----------
@@ -149,6 +152,7 @@ class MLGProblem(ODEProblem):
 
     def __init__(self, params: Parameters | None = None, V: float = 40.0, Fz: float = 2e5):
         self.params = params or Parameters()
+        require_smooth_freeplay(self.params)
         self.n = 7
         self.param_names = ("V", "Fz") + _MLG_FIELDS
         self.p0 = np.array([V, Fz] + [getattr(self.params, f) for f in _MLG_FIELDS])
@@ -165,6 +169,7 @@ class MLGProblem(ODEProblem):
             vals = np.frombuffer(key, dtype=float)
             params = dataclasses.replace(self.params,
                                          **{f: float(v) for f, v in zip(_MLG_FIELDS, vals)})
+            require_smooth_freeplay(params)
             system = MLGSystem(params)
             c.key, c.params, c.system = key, params, system
             c.k = system.k(1.0, 0.0)

@@ -26,6 +26,7 @@ from continuation.checks import as_int, as_real
 from .equations import MLGSystem, rhs_jac_kernel, rhs_kernel
 from .equilibrium import straight_rolling
 from .errors import ConvergenceError, ParameterError
+from .freeplay import integrate_deadzone
 from .integrators import STATUS_MESSAGES, dopri5
 from .kernel_layout import IDX_MEXT
 from .parameters import Parameters, validate_operating_point
@@ -102,7 +103,10 @@ def simulate(system: MLGSystem | Parameters, V: float, Fz: float, t_end: float, 
         Integrator tolerances.
     method : str
         'dopri5' (compiled, default) or a ``solve_ivp`` method name ('RK45', 'DOP853',
-        'Radau', 'BDF', 'LSODA').
+        'Radau', 'BDF', 'LSODA'). With the exact deadzone of the torsion link's freeplay
+        (``freeplay_psi > 0``, ``freeplay_smoothing = 0``) the run uses ``solve_ivp`` with
+        located switching events at |psi_s| = d ('dopri5' means 'DOP853' there), see
+        :func:`reduced_model.freeplay.integrate_deadzone`.
     max_steps : int
         Step budget of the compiled integrator.
     progress : bool
@@ -182,6 +186,8 @@ def simulate(system: MLGSystem | Parameters, V: float, Fz: float, t_end: float, 
     t_grid = np.arange(n_samples) / sample_rate
     y = np.empty((n_samples, 7))
     k_base = sys_.k(V, Fz)
+    prm = sys_.params
+    exact_deadzone = prm.freeplay_psi > 0.0 and prm.freeplay_smoothing == 0.0
     # split at impulse edges, and into chunks for progress reporting / interruption
     pieces = impulse_pieces(float(t_end), list(impulses), chunk)
 
@@ -206,7 +212,14 @@ def simulate(system: MLGSystem | Parameters, V: float, Fz: float, t_end: float, 
             lo = np.searchsorted(t_grid, a, side="right")
             hi = np.searchsorted(t_grid, b + 1e-12, side="right")
             t_out = t_grid[lo:hi]
-            if method == "dopri5":
+            if exact_deadzone:
+                # the exact deadzone (freeplay, eps = 0): located switching events
+                x, nf, na, _ = integrate_deadzone(k, x, float(a), float(b), t_out, y, lo,
+                                                  method, rtol, atol)
+                n_fev += nf
+                n_steps += na
+                written = hi
+            elif method == "dopri5":
                 out = np.empty((t_out.size, 7))
                 st, x_end, t_reached, nf, na, nr, h, nw = dopri5(
                     k, x, float(a), float(b), t_out, out, rtol, atol, h, max_steps, 0.05)
