@@ -15,7 +15,10 @@ link  body                 parent       joint axis, through             spring /
 
 The springs and dampers are Exudyn's joint P/D control (``jointPControlVector``,
 ``jointDControlVector``) on the joint angles, so the torsion spring acts on the relative
-twist psi_s. The tyre deflection lambda is an ``NodeGenericODE1`` coordinate of an
+twist psi_s. The torsion link's freeplay (``Parameters.freeplay_psi``, ``freeplay_smoothing``)
+adds k_psi (psi_s - s(psi_s)) to the torsion joint's force user function
+(:meth:`multibody.tyre.TyreLoads.joint_forces`), so the spring moment is -k_psi s(psi_s), the
+law of :mod:`reduced_model.freeplay`. The tyre deflection lambda is an ``NodeGenericODE1`` coordinate of an
 ``ObjectGenericODE1`` (:mod:`multibody.tyre`). The full state is
 
     x = (q_beta, q_delta, q_psi_s, q_wl, q_wr, their rates, lambda)   (11 values).
@@ -271,9 +274,15 @@ class GearModel:
         return 0.5 * float(v @ self.mass_matrix(x) @ v)
 
     def potential_energy(self, x: np.ndarray) -> float:
-        """Energy stored in the three joint springs [J]."""
+        """Energy stored in the three joint springs [J] (the torsion spring's with the
+        freeplay law, k_psi times the integral of s, where the gear has freeplay)."""
         p = self.params
         q = x[:3]
+        if p.has_freeplay:
+            from reduced_model.freeplay import deadzone_energy
+            e_psi = p.k_psi * float(deadzone_energy(q[2], p.freeplay_psi_rad,
+                                                    p.freeplay_smoothing_rad))
+            return 0.5 * (p.k_beta * q[0] ** 2 + p.k_delta * q[1] ** 2) + e_psi
         return 0.5 * (p.k_beta * q[0] ** 2 + p.k_delta * q[1] ** 2 + p.k_psi * q[2] ** 2)
 
     def axle_kinematics(self, x: np.ndarray) -> dict[str, np.ndarray]:

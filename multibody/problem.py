@@ -33,6 +33,7 @@ import numpy as np
 from continuation.problem import ODEProblem
 from reduced_model.dof import dominant_dof_of_mode, dominant_dof_of_orbit
 from reduced_model.errors import ConvergenceError, ParameterError
+from reduced_model.freeplay import require_smooth_freeplay
 from reduced_model.geometry import Geometry
 from reduced_model.parameters import Parameters
 
@@ -122,6 +123,7 @@ class MultibodyProblem(ODEProblem):
         key = tuple(float(v) for v in p[2:])
         if self._params_cache[0] != key:
             prm = dataclasses.replace(self.params, **dict(zip(PARAMETER_FIELDS, key)))
+            require_smooth_freeplay(prm)
             self._params_cache = (key, prm)
         return self._params_cache[1]
 

@@ -140,6 +140,9 @@ def simulate(model: GearModel, V: float, Fz: float, t_end: float, *,
     for imp in impulses:
         if not isinstance(imp, Impulse):
             raise ParameterError(f"impulses must be Impulse objects, got {imp!r}")
+    from reduced_model.freeplay import require_smooth_freeplay
+    require_smooth_freeplay(model.params, "the multibody simulation (fixed-step RK44 without "
+                                          "event location)")
     h = min(step, MAX_STEP_RELAXATION * model.params.L / V,
             MAX_STEP_OSCILLATION / fastest_structural_rate(model))
     if x0 is not None:

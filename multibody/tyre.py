@@ -69,6 +69,7 @@ from typing import Any
 
 import numpy as np
 
+from reduced_model._freeplay_kernels import deadzone_scalar
 from reduced_model.parameters import Parameters
 from reduced_model.tire import MAGIC_B, MAGIC_C
 
@@ -175,6 +176,10 @@ class TyreLoads:
     @params.setter
     def params(self, prm: Parameters) -> None:
         self._params = prm
+        # the torsion link's freeplay (reduced_model.freeplay): (d, eps [rad], k_psi), or None
+        # for the paper's linear spring (Exudyn's P control alone, as before)
+        self._freeplay = ((prm.freeplay_psi_rad, prm.freeplay_smoothing_rad, prm.k_psi)
+                          if prm.has_freeplay else None)
         self._c[:10] = (prm.r, 0.5 * prm.h, 1.0 / prm.L, prm.a, prm.k_t, prm.k_lambda,
                         prm.k_alpha * prm.alpha_m / math.pi, math.pi / prm.alpha_m,
                         prm.alpha_m, prm.c_lambda)
@@ -285,8 +290,17 @@ class TyreLoads:
     def joint_forces(self, mbs: Any, t: float, itemNumber: Any, q: Any, q_t: Any
                      ) -> list[float]:
         """``ObjectKinematicTree.forceUserFunction``: the ground loads on the hinges ('joint'
-        path), the aligning moment in the torsion joint ('torsional') and
-        :attr:`joint_load` [N m]."""
+        path), the aligning moment in the torsion joint ('torsional'), :attr:`joint_load`
+        [N m] and, with the torsion link's freeplay, the moment k_psi (psi_s - s(psi_s)) that
+        turns the joint's linear spring -k_psi psi_s into -k_psi s(psi_s)
+        (:mod:`reduced_model.freeplay`; psi_s = q[2], the torsion joint's angle)."""
         jl = self.joint_load
         o = self._out
-        return [jl[0] + o[8], jl[1] + o[9], jl[2] + o[10] + o[7], jl[3], jl[4]]
+        fp = self._freeplay
+        if fp is None:
+            return [jl[0] + o[8], jl[1] + o[9], jl[2] + o[10] + o[7], jl[3], jl[4]]
+        # the joint's P control gives -k_psi psi_s; the freeplay law is -k_psi s(psi_s)
+        ps = float(q[2])
+        s_val, _ = deadzone_scalar(ps, fp[0], fp[1])
+        m = fp[2] * (ps - s_val)
+        return [jl[0] + o[8], jl[1] + o[9], jl[2] + o[10] + o[7] + m, jl[3], jl[4]]

@@ -19,8 +19,9 @@ import numpy as np
 from .errors import ParameterError
 from .parameters import Parameters
 
-__all__ = ["deadzone", "deadzone_derivative", "spring_moment", "require_smooth_freeplay",
-           "freeplay_edges"]
+__all__ = ["deadzone", "deadzone_derivative", "deadzone_energy", "spring_moment",
+           "require_smooth_freeplay", "freeplay_edges", "integrate_deadzone",
+           "region_kernel_vector"]
 
 
 def _half(a: np.ndarray, eps: float) -> tuple[np.ndarray, np.ndarray]:
@@ -49,6 +50,23 @@ def deadzone_derivative(x: np.ndarray, d: float, eps: float) -> np.ndarray:
     _, dp = _half(np.asarray(x, dtype=float) - d, eps)
     _, dm = _half(-np.asarray(x, dtype=float) - d, eps)
     return dp + dm
+
+
+def _primitive(a: np.ndarray, eps: float) -> np.ndarray:
+    """H(a) = integral of h from -inf: a^2/4 + (a sqrt(a^2 + eps^2) + eps^2 asinh(a/eps))/4
+    (+ a constant that cancels in :func:`deadzone_energy`)."""
+    a = np.asarray(a, dtype=float)
+    if eps == 0.0:
+        return 0.5 * np.maximum(a, 0.0) ** 2
+    return 0.25 * (a * a + a * np.hypot(a, eps) + eps * eps * np.arcsinh(a / eps))
+
+
+def deadzone_energy(x: np.ndarray, d: float, eps: float) -> np.ndarray:
+    """The integral of s from 0 to x [rad^2]: the torsion spring's energy over k_psi."""
+    _check(d, eps)
+    x = np.asarray(x, dtype=float)
+    return (_primitive(x - d, eps) - _primitive(-d, eps)
+            + _primitive(-x - d, eps) - _primitive(-d, eps))
 
 
 def spring_moment(psi_s: np.ndarray, params: Parameters) -> np.ndarray:
