@@ -25,6 +25,7 @@ import numpy as np
 
 from continuation import ContinuationSettings, OrbitGuess, continuation
 from continuation.cycles import CycleBranch
+from .equations import MLGSystem
 from .errors import ConvergenceError, ParameterError
 from .parameters import Parameters
 from .problem import MLGProblem
@@ -98,9 +99,13 @@ def _crossing_period(t: np.ndarray, y: np.ndarray) -> float:
 
 def simulated_cycle(params: Parameters, V: float, Fz: float, *, t_settle: float = 30.0,
                     t_measure: float = 5.0, init: dict | None = None,
+                    x0: np.ndarray | None = None,
                     sample_rate: float = 20000.0, rtol: float = 1e-11, atol: float = 1e-13,
                     method: str = "dopri5") -> tuple[CycleMeasure, "object"]:
     """Simulate until ``t_settle`` [s], then measure the limit cycle over ``t_measure`` [s].
+
+    The run starts at ``x0`` (absolute state, 7 values) if given, else at straight rolling
+    plus ``init`` (default psi + 1 deg, see :func:`reduced_model.simulate.simulate`).
 
     Returns
     -------
@@ -112,8 +117,8 @@ def simulated_cycle(params: Parameters, V: float, Fz: float, *, t_settle: float 
     from .equilibrium import straight_rolling
     from .simulate import initial_state
 
-    x0 = initial_state(straight_rolling(__import__("reduced_model").MLGSystem(params), V,
-                                        Fz).x, init or {"psi": 1.0})
+    if x0 is None:
+        x0 = initial_state(straight_rolling(MLGSystem(params), V, Fz).x, init or {"psi": 1.0})
     pre = simulate(params, V, Fz, t_settle, x0=x0, sample_rate=10.0, rtol=rtol, atol=atol,
                    method=method)
     run = simulate(params, V, Fz, t_measure, x0=pre.x[-1], sample_rate=sample_rate,
