@@ -11,9 +11,15 @@ and torus curves) runs unchanged on the rigid-body gear:
   spin angles are cyclic and the absolute spin rates conserved: see :mod:`multibody.rhs`);
 * parameters ``(V [m/s], Fz [N], <every numeric Parameters field>)``, in the order of
   :class:`~reduced_model.problem.MLGProblem`;
-* right-hand side and Jacobian from the assembled Exudyn system (:class:`multibody.rhs.
-  ReducedRHS`: Exudyn's ODE1/ODE2 right-hand sides and mass matrix; a fourth-order stencil
-  along angles and lambda, exact central differences along the rates; ~1e-11 relative);
+* the right-hand side from the assembled Exudyn system (:class:`multibody.rhs.ReducedRHS`:
+  Exudyn's ODE1/ODE2 right-hand sides and mass matrix), always;
+* the Jacobian and the derivatives in V and Fz by one of two methods (``jacobian``):
+  ``'tree'`` (default) differences the same kinematic tree compiled
+  (:class:`multibody.jacobian.TreeJacobian`, about 1/20 of the cost), after checking at the
+  states of the call that its right-hand side is Exudyn's to 1e-10 (else it falls back to
+  ``'exudyn'``); ``'exudyn'`` differences Exudyn evaluations (:meth:`ReducedRHS.f_fx`).
+  Both use the same stencils (a fourth-order stencil along angles and lambda, exact central
+  differences along the rates; ~1e-11 relative) and agree to ~1e-11 of each row;
 * the same observables (psi [deg], strut-bottom deflections delta~ and beta~ [mm], lambda
   [mm]) and hooks (shimmy type of an orbit, dominant DoF and family of a critical mode).
 
@@ -27,6 +33,7 @@ from __future__ import annotations
 
 import dataclasses
 import math
+import warnings
 
 import numpy as np
 
@@ -37,10 +44,15 @@ from reduced_model.geometry import Geometry
 from reduced_model.parameters import Parameters
 
 from .build import GearModel, geometry_key
+from .jacobian import TreeJacobian
 from .masses import MASS_CONFIGURATIONS
 from .rhs import PARAM_REL_STEP, ReducedRHS
 
-__all__ = ["PARAMETER_FIELDS", "MultibodyProblem"]
+__all__ = ["JACOBIAN_METHODS", "PARAMETER_FIELDS", "MultibodyProblem"]
+
+#: How :class:`MultibodyProblem` computes Jacobians (the residual is Exudyn's in both):
+#: 'tree' (compiled kinematic tree, default) or 'exudyn' (differences of Exudyn evaluations).
+JACOBIAN_METHODS = ("tree", "exudyn")
 
 #: The numeric fields of :class:`Parameters`, in declaration order: the entries of the
 #: parameter vector after V and Fz (the same rule, and so the same order, as
@@ -73,11 +85,19 @@ class MultibodyProblem(ODEProblem):
     models : dict, optional
         A cache of built models by geometry key to share (e.g. a
         :class:`~multibody.MultibodyBackend`'s); must hold models of the same configuration.
+    jacobian : str
+        'tree' (default) or 'exudyn' (:data:`JACOBIAN_METHODS`; see the module docstring).
+
+    Attributes
+    ----------
+    n_fallbacks : int
+        Calls in which the 'tree' method's right-hand side did not match Exudyn's (or the
+        tree did not apply) and the Jacobian was taken by differencing Exudyn instead.
 
     Raises
     ------
     ParameterError
-        For an unknown configuration.
+        For an unknown configuration or Jacobian method.
     """
 
     #: time in seconds: periods [s], frequencies [Hz]
@@ -85,7 +105,9 @@ class MultibodyProblem(ODEProblem):
 
     def __init__(self, params: Parameters | None = None, *, mass: str = "matched",
                  gyroscopic: bool = False, aligning: str = "torsional", V: float = 40.0,
-                 Fz: float = 2e5, models: dict | None = None) -> None:
+                 Fz: float = 2e5, models: dict | None = None, jacobian: str = "tree") -> None:
+        if jacobian not in JACOBIAN_METHODS:
+            raise ParameterError(f"jacobian = {jacobian!r}: choose one of {JACOBIAN_METHODS}")
         if mass not in MASS_CONFIGURATIONS:
             raise ParameterError(f"mass = {mass!r}: choose one of {MASS_CONFIGURATIONS}")
         if not isinstance(gyroscopic, bool):
@@ -94,12 +116,15 @@ class MultibodyProblem(ODEProblem):
         self.mass = mass
         self.gyroscopic = gyroscopic
         self.aligning = aligning
+        self.jacobian = jacobian
+        self.n_fallbacks = 0
         self.n = 7
         self.param_names = ("V", "Fz") + PARAMETER_FIELDS
         self.p0 = np.array([V, Fz] + [getattr(self.params, f) for f in PARAMETER_FIELDS],
                            dtype=float)
         self._models: dict[tuple[float, ...], GearModel] = {} if models is None else models
         self._rhs: dict[int, ReducedRHS] = {}
+        self._tree: dict[int, TreeJacobian] = {}
         self._params_cache: tuple[tuple[float, ...] | None, Parameters | None] = (None, None)
         self._weights: dict[tuple, Parameters] = {}
         self._geom: dict[tuple, Geometry] = {}
@@ -162,13 +187,52 @@ class MultibodyProblem(ODEProblem):
             r = self._rhs[id(m)] = ReducedRHS(m)
         return r
 
+    def _tree_at(self, p: np.ndarray) -> TreeJacobian:
+        m = self.model_at(p)
+        t = self._tree.get(id(m))
+        if t is None or t.model is not m:
+            t = self._tree[id(m)] = TreeJacobian(m)
+        return t
+
+    def _tree_checked(self, X: np.ndarray, p: np.ndarray, F: np.ndarray | None = None
+                      ) -> tuple[TreeJacobian | None, np.ndarray]:
+        """The compiled tree for p if the 'tree' method applies at the states X (its
+        right-hand side equal to Exudyn's F there), else None; and Exudyn's F."""
+        if F is None:
+            F = self.f(X, p)
+        if self.jacobian != "tree":
+            return None, F
+        t = self._tree_at(p)
+        if not (t.applicable and t.agrees(t.f(X), F)):
+            self._fell_back()
+            return None, F
+        return t, F
+
+    def _fell_back(self) -> None:
+        if self.n_fallbacks == 0:
+            warnings.warn("the compiled kinematic tree's right-hand side differs from "
+                          "Exudyn's (or the ground is off): Jacobians by differencing Exudyn "
+                          "(MultibodyProblem.jacobian = 'exudyn' speed)", RuntimeWarning,
+                          stacklevel=3)
+        self.n_fallbacks += 1
+
     # --------------------------------------------------------------- evaluations
     def f(self, X: np.ndarray, p: np.ndarray) -> np.ndarray:
-        """dy/dt at states X (N, 7)."""
+        """dy/dt at states X (N, 7) (Exudyn's, whatever the Jacobian method)."""
         return self._evaluator(p).f(X)
 
     def f_fx(self, X: np.ndarray, p: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-        """dy/dt (N, 7) and df/dy (N, 7, 7)."""
+        """dy/dt (N, 7; Exudyn's) and df/dy (N, 7, 7; by :attr:`jacobian`)."""
+        if self.jacobian == "exudyn":
+            return self._evaluator(p).f_fx(X)
+        X = np.atleast_2d(np.asarray(X, dtype=float))
+        F = self.f(X, p)
+        t = self._tree_at(p)
+        if t.applicable:
+            Ft, J = t.f_fx(X)
+            if t.agrees(Ft, F):
+                return F, J
+        self._fell_back()
         return self._evaluator(p).f_fx(X)
 
     def fx(self, X: np.ndarray, p: np.ndarray) -> np.ndarray:
@@ -176,9 +240,22 @@ class MultibodyProblem(ODEProblem):
         return self.f_fx(X, p)[1]
 
     def fp(self, X: np.ndarray, p: np.ndarray, i: int) -> np.ndarray:
-        """df/dp_i (N, 7): exact (one-sided) in Fz, a fourth-order stencil otherwise."""
+        """df/dp_i (N, 7): exact (one-sided) in Fz, a fourth-order stencil otherwise; in V
+        and Fz by the compiled tree with the 'tree' method (the same stencils)."""
         X = np.atleast_2d(np.asarray(X, dtype=float))
         p = np.asarray(p, dtype=float)
+        if i in (0, 1) and self.jacobian == "tree":
+            t, _ = self._tree_checked(X, p)
+            if t is not None:
+                return self._tree_fp(t, X, p, i)
+        return self._fp_exudyn(X, p, i)
+
+    def _tree_fp(self, t: TreeJacobian, X: np.ndarray, p: np.ndarray, i: int) -> np.ndarray:
+        if i == 1:
+            return t.fp(X, 1, _FZ_STEP * max(abs(float(p[1])), _FZ_STEP_MIN))
+        return t.fp(X, 0, PARAM_REL_STEP * max(abs(float(p[0])), 1e-3))
+
+    def _fp_exudyn(self, X: np.ndarray, p: np.ndarray, i: int) -> np.ndarray:
         if i == 1:
             h = _FZ_STEP * max(abs(float(p[1])), _FZ_STEP_MIN)
             q = p.copy()
@@ -194,8 +271,35 @@ class MultibodyProblem(ODEProblem):
 
     def f_fx_fp(self, X: np.ndarray, p: np.ndarray, i: int
                 ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """f (Exudyn's), df/dy and df/dp_i at the states X (N, 7), the right-hand side and
+        the tree check done once."""
+        X = np.atleast_2d(np.asarray(X, dtype=float))
+        p = np.asarray(p, dtype=float)
+        if self.jacobian == "tree" and i in (0, 1):
+            F = self.f(X, p)
+            t = self._tree_at(p)
+            if t.applicable:
+                Ft, J = t.f_fx(X)
+                if t.agrees(Ft, F):
+                    return F, J, self._tree_fp(t, X, p, i)
+            self._fell_back()
+            F, J = self._evaluator(p).f_fx(X)
+            return F, J, self._fp_exudyn(X, p, i)
         f, J = self.f_fx(X, p)
         return f, J, self.fp(X, p, i)
+
+    def f_fx_fp2(self, X: np.ndarray, p: np.ndarray, i: int, j: int
+                 ) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+        """:meth:`f_fx_fp` and df/dp_j (the second along the compiled tree, without a
+        second check, when the first was taken there)."""
+        n0 = self.n_fallbacks
+        f, J, fi = self.f_fx_fp(X, p, i)
+        X = np.atleast_2d(np.asarray(X, dtype=float))
+        p = np.asarray(p, dtype=float)
+        if (self.jacobian == "tree" and j in (0, 1) and i in (0, 1)
+                and self.n_fallbacks == n0):
+            return f, J, fi, self._tree_fp(self._tree_at(p), X, p, j)
+        return f, J, fi, self.fp(X, p, j)
 
     # --------------------------------------------------------------- hooks
     def _geometry(self, prm: Parameters) -> Geometry:

@@ -206,6 +206,12 @@ class TyreLoads:
     def aligning(self, value: str) -> None:
         self._c[12] = 1.0 if value == "assembly" else 0.0
 
+    @property
+    def constants(self) -> np.ndarray:
+        """The tyre kernel's constant vector (layout in :mod:`multibody._kernel`; the live
+        array, updated in place with V, Fz and the parameters; do not write)."""
+        return self._c
+
     def reset_cache(self) -> None:
         """Forget the last (t, lambda) so the next ODE1 call recomputes."""
         self._last = (math.nan, math.nan)
