@@ -247,6 +247,79 @@ def test_reduced_rhs_equals_the_full_state_route(mb24: GearModel) -> None:
     assert RATE_STEP == 1.0
 
 
+@pytest.mark.parametrize("kw", [{"mass": "matched"}, {"mass": "physical", "gyroscopic": True}])
+def test_tree_jacobian_equals_the_exudyn_differences(kw: dict) -> None:
+    """The 'tree' Jacobian method (the kinematic tree compiled, multibody/_tree.py) at random
+    large states, mu = 24 deg, rho = 5 deg: its right-hand side is Exudyn's to rounding
+    (measured 1e-15 of each component's largest value; asserted 1e-13), f_fx returns Exudyn's
+    f itself, and its state Jacobian and derivatives in V and Fz equal those of the 'exudyn'
+    method (the same stencils on Exudyn's evaluations) to 1e-10 of each row's largest entry
+    (measured 2.5e-12) and 1e-9 of the largest derivative (measured 1e-11)."""
+    p = Parameters(mu=24.0, rho=5.0)
+    tree = MultibodyProblem(p, **kw)
+    exu = MultibodyProblem(p, jacobian="exudyn", models=tree._models, **kw)
+    q = tree.with_values(V=60.0, Fz=4e5)
+    rng = np.random.default_rng(11)
+    X = rng.normal(size=(12, 7)) * np.array([0.1, 0.05, 0.05, 3.0, 2.0, 2.0, 0.02])
+    F = exu.f(X, q)
+    Ft = tree._tree_at(q).f(X)
+    assert np.max(np.abs(Ft - F) / np.maximum(np.max(np.abs(F), axis=0), 1.0)) < 1e-13
+    for i in (0, 1):
+        a, b = tree.f_fx_fp(X, q, i), exu.f_fx_fp(X, q, i)
+        assert np.array_equal(a[0], F) and np.array_equal(b[0], F)
+        rows = np.max(np.abs(b[1]), axis=2, keepdims=True)
+        assert np.max(np.abs(a[1] - b[1]) / rows) < 1e-10
+        assert np.max(np.abs(a[2] - b[2])) < 1e-9 * np.max(np.abs(b[2]))
+    assert tree.n_fallbacks == 0
+
+
+def test_tree_jacobian_falls_back_where_the_models_differ() -> None:
+    """A tree that no longer matches the Exudyn system (here its torsion stiffness changed by
+    1 %, as a new spring law in the Exudyn model would) is detected at the first call: the
+    Jacobian is Exudyn's differences (bit for bit), with a warning and the count."""
+    p = Parameters(mu=24.0)
+    tree = MultibodyProblem(p)
+    exu = MultibodyProblem(p, jacobian="exudyn", models=tree._models)
+    q = tree.with_values(V=30.0, Fz=5e5)
+    X = np.random.default_rng(3).normal(size=(5, 7)) * np.array([0.1, 0.05, 0.05, 3, 2, 2, .02])
+    tree.f_fx(X, q)
+    tree._tree_at(q)._P[2] *= 1.01          # cached with the parameters: not reset
+    with pytest.warns(RuntimeWarning, match="Exudyn"):
+        F, J = tree.f_fx(X, q)
+    F0, J0 = exu.f_fx(X, q)
+    assert np.array_equal(F, F0) and np.array_equal(J, J0) and tree.n_fallbacks == 1
+    with pytest.raises(ParameterError, match="jacobian"):
+        MultibodyProblem(p, jacobian="analytic")
+
+
+@pytest.mark.slow
+def test_special_point_same_with_both_jacobian_methods() -> None:
+    """The delta-shimmy branch of Fig. 9b (mu = 0, Fz = 4e5 N) from its Hopf point at 7.93 m/s
+    to 20.5 m/s with both Jacobian methods: the torus point agrees to 1e-8 relative (measured
+    3e-16 here, 4e-13 over the benchmark's longer branch) and is 20.0216 m/s
+    (docs/multibody.md). Its orbit is the multibody model's own: the collocation equations
+    u' = T f(u) with Exudyn's right-hand side hold at the Gauss points to 1e-10 of |u'|
+    (measured 2e-14)."""
+    from continuation.collocation import CollocationMesh, Discretisation
+
+    p = Parameters(mu=0.0)
+    tree = MultibodyProblem(p, Fz=4e5)
+    exu = MultibodyProblem(p, Fz=4e5, jacobian="exudyn", models=tree._models)
+    h = min(hopf_points(tree, 4e5).hopf, key=lambda s: abs(s.param - 7.93))
+    st = ContinuationSettings(p_min=0.05, p_max=20.5)
+    tr = [continuation(h, settings=st, problem=prob).points("TR") for prob in (tree, exu)]
+    assert len(tr[0]) == len(tr[1]) == 1
+    a, b = tr[0][0], tr[1][0]
+    assert abs(a.param / b.param - 1.0) < 1e-8
+    assert round(a.param, 4) == 20.0216
+    assert tree.n_fallbacks == 0
+    disc = Discretisation(exu, a.p, 0, CollocationMesh(np.asarray(a.mesh), a.ncol))
+    u, du = disc.colloc_values(np.asarray(a.profile))
+    n = u.shape[-1]
+    r = du.reshape(-1, n) - a.period * ReducedRHS(exu.model_at(a.p)).f(u.reshape(-1, n))
+    assert np.max(np.abs(r)) < 1e-10 * np.max(np.abs(du))
+
+
 @pytest.mark.parametrize("V, Fz", [(10.0, 1e5), (40.0, 2e5), (100.0, 4e5), (250.0, 6e5)])
 def test_eigenvalues_match_reduced_model_mu0(mb0: GearModel, V: float, Fz: float) -> None:
     """At mu = 0 straight rolling has delta = 0, where the paper's equations and the
