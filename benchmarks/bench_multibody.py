@@ -21,7 +21,9 @@
   target: 5 times faster per point.
 
 Usage: python benchmarks/bench_multibody.py [--continuation-only]
-Writes benchmarks/results/multibody.json (with --continuation-only: multibody_continuation.json).
+Writes benchmarks/results/multibody.json (simulation, linearisation, Hopf search; skipped with
+--continuation-only) and benchmarks/results/multibody_continuation.json (the two Jacobian
+methods).
 """
 
 from __future__ import annotations
@@ -127,10 +129,14 @@ def continuation_methods() -> dict:
 
 
 def main() -> None:
-    if "--continuation-only" in sys.argv[1:]:
-        path = write_results("multibody_continuation", {"continuation": continuation_methods()})
-        print(f"wrote {path}")
-        return
+    if "--continuation-only" not in sys.argv[1:]:
+        simulation_and_linear()
+    path = write_results("multibody_continuation", continuation_methods())
+    print(f"wrote {path}")
+
+
+def simulation_and_linear() -> None:
+    """The Fig. 7 run, one linearisation and the Hopf search (see module)."""
     p = Parameters(mu=0.0)
     system = MLGSystem(p)
     model = GearModel(p)
@@ -188,7 +194,6 @@ def main() -> None:
                           "reduced_v": [h.param for h in hr]}
     print(f"Hopf search: multibody {t_h_mb:.2f} s, reduced {t_h_red:.2f} s; "
           f"V = {[round(h.param, 4) for h in hp]} vs {[round(h.param, 4) for h in hr]}")
-    res["continuation"] = continuation_methods()
     path = write_results("multibody", res)
     print(f"wrote {path}")
 

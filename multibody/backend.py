@@ -29,7 +29,7 @@ if TYPE_CHECKING:
 from .build import GearModel, geometry_key
 from .linear import MultibodyLinearAnalysis, linear_analysis
 from .masses import MASS_CONFIGURATIONS
-from .problem import MultibodyProblem
+from .problem import JACOBIAN_METHODS, MultibodyProblem
 from .simulate import simulate
 
 __all__ = ["MultibodyBackend"]
@@ -46,12 +46,17 @@ class MultibodyBackend:
         Wheels spinning at V / r (True) or not (False, the paper's assumption).
     aligning : str
         Where the tyre's aligning moment acts: 'torsional' (paper) or 'assembly'.
+    jacobian : str
+        How the continuation problems take Jacobians: 'tree' (default) or 'exudyn'
+        (:data:`multibody.problem.JACOBIAN_METHODS`).
     """
 
     name = "multibody"
 
     def __init__(self, mass: str = "matched", gyroscopic: bool = False,
-                 aligning: str = "torsional") -> None:
+                 aligning: str = "torsional", jacobian: str = "tree") -> None:
+        if jacobian not in JACOBIAN_METHODS:
+            raise ParameterError(f"jacobian = {jacobian!r}: choose one of {JACOBIAN_METHODS}")
         if mass not in MASS_CONFIGURATIONS:
             raise ParameterError(f"mass = {mass!r}: choose one of {MASS_CONFIGURATIONS}")
         if not isinstance(gyroscopic, bool):
@@ -59,6 +64,7 @@ class MultibodyBackend:
         self.mass = mass
         self.gyroscopic = gyroscopic
         self.aligning = aligning
+        self.jacobian = jacobian
         self._models: dict[tuple[float, ...], GearModel] = {}
 
     def model(self, params: Parameters) -> GearModel:
@@ -95,7 +101,8 @@ class MultibodyBackend:
         if not isinstance(params, Parameters):
             raise ParameterError(f"params must be a Parameters object, not {type(params)!r}")
         return MultibodyProblem(params, mass=self.mass, gyroscopic=self.gyroscopic,
-                                aligning=self.aligning, models=self._models)
+                                aligning=self.aligning, models=self._models,
+                                jacobian=self.jacobian)
 
     def hopf(self, params: Parameters, Fz: float, v_min: float = V_MIN_DEFAULT,
              v_max: float = 350.0, progress: bool = False) -> HopfScan:
