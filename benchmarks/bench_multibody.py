@@ -38,15 +38,15 @@ sys.path.insert(0, str(Path(__file__).resolve().parent))
 sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
 from _common import best_of, run_main, write_results  # noqa: E402
 
+from continuation import ContinuationSettings, continuation  # noqa: E402
 from multibody import GearModel, MultibodyProblem, linear_analysis, simulate  # noqa: E402
 from multibody import hopf_points as multibody_hopf_points  # noqa: E402
 from multibody.simulate import DEFAULT_STEP  # noqa: E402
-from continuation import ContinuationSettings, continuation  # noqa: E402
-from reduced_model.problem import MLGProblem  # noqa: E402
 from reduced_model import MLGSystem, Parameters  # noqa: E402
 from reduced_model import linear_analysis as reduced_linear  # noqa: E402
 from reduced_model import simulate as reduced_simulate  # noqa: E402
 from reduced_model.bifurcation import hopf_points as reduced_hopf_points  # noqa: E402
+from reduced_model.problem import MLGProblem  # noqa: E402
 
 V, FZ, T_END = 40.0, 2e5, 10.0
 
