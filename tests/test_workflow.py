@@ -310,3 +310,34 @@ def test_a_closed_pipe_ends_quietly() -> None:
                          timeout=300, cwd=ROOT)
     status, err = out.stdout.splitlines()[:2]
     assert status in ("0", "141") and err == "''", out.stdout
+
+
+# ----------------------------------------------------------------------------- interactive
+def test_the_interactive_page_opens_in_a_headless_browser_with_its_runs(capsys, fig9b_run,
+                                                                         tmp_path) -> None:
+    import shutil
+    pytest.importorskip("plotly")
+    chromium = shutil.which("chromium") or shutil.which("chromium-browser")
+    if chromium is None:
+        pytest.skip("Debian's chromium is not installed (README's test command installs it)")
+    # a second run: the same diagram saved under another name (a run is a file)
+    from reduced_model.bifurcation import BifurcationDiagram
+    d = BifurcationDiagram.load(fig9b_run / "branches.npz")
+    d.save(tmp_path / "again.npz")
+    page = tmp_path / "runs.html"
+    code, out, err = run(capsys, "plot", str(fig9b_run), str(tmp_path / "again.npz"), "--html",
+                         str(page))
+    assert code == 0, err
+    assert "runs.png" not in out              # --html alone writes only the page
+    res = subprocess.run(
+        [chromium, "--headless", "--no-sandbox", "--disable-gpu", "--disable-quic",
+         "--no-first-run", "--disable-background-networking", "--disable-component-update",
+         "--disable-sync", f"--user-data-dir={tmp_path / 'chrome'}",
+         "--virtual-time-budget=10000", "--dump-dom", page.as_uri()],
+        capture_output=True, text=True, timeout=120)
+    dom = res.stdout
+    # plotly drew the figure: its SVG, and a legend entry per run (toggles)
+    assert 'class="main-svg"' in dom, dom[-400:]
+    legend = dom.count('class="legendtext"')
+    assert legend >= 2
+    assert "fig9b" in dom and "again" in dom
