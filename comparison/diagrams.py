@@ -25,7 +25,6 @@ from __future__ import annotations
 import math
 import time
 from collections.abc import Sequence
-from concurrent.futures import ProcessPoolExecutor
 from dataclasses import dataclass, field
 
 import numpy as np
@@ -36,6 +35,7 @@ from reduced_model.errors import ConvergenceError, ParameterError
 from reduced_model.io import load_json, save_json
 from reduced_model.problem import MLGProblem
 from reduced_model.proximity import distance_to_curves, on_any_curve
+from reduced_model.workers import WorkerPool
 
 from .configs import CONFIGURATIONS, Configuration, paper_parameters, reference_parameters
 from .metrics import PAPER_MODEL, REFERENCE_MODEL, Metric
@@ -513,7 +513,7 @@ def compute_diagrams(configurations: Sequence[Configuration] = CONFIGURATIONS, *
     out: list = []
     try:
         if workers > 1:
-            with ProcessPoolExecutor(max_workers=workers) as ex:
+            with WorkerPool(workers) as ex:
                 for r in ex.map(_job, jobs):
                     out.append(r)
                     if bar is not None:

@@ -277,9 +277,15 @@ class ComparisonResult:
         return out
 
     def summary(self) -> dict:
-        """The content of summary.json: ``passed``, counts, ``groups``, ``metrics``,
-        settings, timings, figures and tables."""
-        return {"passed": self.passed,
+        """The content of summary.json: ``status`` (``completed``: a summary is written only
+        for a finished report), ``message`` (the verdict in words), ``passed``, counts,
+        ``groups``, ``metrics``, settings, timings, figures and tables."""
+        n_failed = len(self.failures())
+        return {"status": "completed",
+                "message": ("every checked metric within its tolerance" if self.passed else
+                            f"{n_failed} of {len(self.checked)} checked metrics outside their "
+                            "tolerance"),
+                "passed": self.passed,
                 "n_metrics": len(self.metrics), "n_checked": len(self.checked),
                 "n_failed": len(self.failures()),
                 "n_model_form": len(self.of(kind="model-form")),

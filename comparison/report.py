@@ -17,6 +17,9 @@ import html
 import io
 import json
 import math
+import os
+import shutil
+import tempfile
 import time
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -131,6 +134,11 @@ def run_report(out_dir: str | Path = "report", settings: ReportSettings | None =
     """Run the comparison and write ``report.html``, ``report.md``, ``summary.json`` and the
     figures into ``out_dir``.
 
+    The files are written into a hidden staging directory inside ``out_dir`` and moved into
+    ``out_dir`` only when the report is complete (figures first, the report pages last), so an
+    interrupted or failed run leaves a report already there untouched (its staging directory
+    is removed).
+
     Parameters
     ----------
     out_dir : path
@@ -141,11 +149,26 @@ def run_report(out_dir: str | Path = "report", settings: ReportSettings | None =
     progress : bool
         Show a progress bar over the stages.
     """
+    out = Path(out_dir)
+    out.mkdir(parents=True, exist_ok=True)
+    staging = Path(tempfile.mkdtemp(prefix=".report-staging-", dir=out))
+    try:
+        result = _run_report(staging, settings, progress)
+        last = ("summary.json", "report.md", "report.html")
+        names = sorted(p.name for p in staging.iterdir() if p.name not in last)
+        for name in names + [n for n in last if (staging / n).exists()]:
+            os.replace(staging / name, out / name)
+    finally:
+        shutil.rmtree(staging, ignore_errors=True)
+    return result
+
+
+def _run_report(out: Path, settings: ReportSettings | None, progress: bool
+                ) -> ComparisonResult:
+    """:func:`run_report` writing into ``out`` (the staging directory)."""
     from multibody import MultibodyBackend
 
     settings = settings or ReportSettings()
-    out = Path(out_dir)
-    out.mkdir(parents=True, exist_ok=True)
     figs = _Figures(out)
     cfgs = settings.configurations
     backends = {c.name: MultibodyBackend(mass=c.mass, gyroscopic=c.gyroscopic) for c in cfgs}

@@ -12,8 +12,16 @@ Exit codes
      from a Hopf point complete), but orbits found by the isola search could not be continued
      (or their branch not to its end); each is listed ("a stable orbit of 36.7 mm near V = 219
      m/s ... was not continued: ...") in the text, the JSON (``unresolved``) and the files.
-130  interrupted (Ctrl-C or SIGTERM; 143 is not used): one line saying what was finished and
-     where it was saved.
+130  interrupted by Ctrl-C (SIGINT): one line saying what was finished and where it was
+     saved.
+143  stopped by SIGTERM (128 + 15, what a supervisor expects): handled exactly like Ctrl-C -
+     the finished work is saved and the same line printed.
+
+An interrupted result is saved beside a complete one, never over it: ``branches.npz``
+becomes ``branches.partial.npz`` (and ``.json``), ``mu_0.npz`` ``mu_0.partial.npz``,
+``simulation.npz`` ``simulation.partial.npz``; a complete result written later removes the
+partial files of its name. Worker processes end with the run, whoever received the signal
+(:mod:`reduced_model.workers`).
 """
 
 from __future__ import annotations
@@ -24,6 +32,7 @@ import dataclasses
 import json
 import math
 import os
+import signal
 import sys
 import tempfile
 from collections.abc import Callable, Iterator, Sequence
@@ -45,11 +54,74 @@ __all__ = ["CliError", "Interrupted", "Incomplete", "finite_float", "positive_fl
            "add_plot_option", "check_output_dir", "check_output_file", "check_outputs",
            "parameters_from_args", "mus_from_args", "read_params_file", "status_of", "finish",
            "print_json", "write_json", "fail", "run_guarded", "EXIT_OK", "EXIT_INCOMPLETE",
-           "EXIT_INPUT", "EXIT_INTERRUPTED", "EXIT_UNRESOLVED", "unresolved_exit",
+           "EXIT_INPUT", "EXIT_INTERRUPTED", "EXIT_UNRESOLVED", "EXIT_TERMINATED",
+           "unresolved_exit",
+           "interrupted_exit_code", "on_sigterm", "partial_name", "result_file",
+           "was_interrupted",
            "NTST_DEFAULT", "NCOL_DEFAULT", "NTST_MAX", "PLOT_SUFFIXES"]
 
 EXIT_OK, EXIT_INCOMPLETE, EXIT_INPUT, EXIT_INTERRUPTED = 0, 1, 2, 130
 EXIT_UNRESOLVED = 3
+EXIT_TERMINATED = 143
+
+#: Set when SIGTERM stopped the run (the exit status is then :data:`EXIT_TERMINATED`).
+_TERMINATED = {"flag": False}
+
+
+def interrupted_exit_code() -> int:
+    """130 after Ctrl-C, 143 after SIGTERM."""
+    return EXIT_TERMINATED if _TERMINATED["flag"] else EXIT_INTERRUPTED
+
+
+def on_sigterm(signum: int, frame: Any) -> None:
+    """Handler of SIGTERM: recorded (exit 143) and handled as Ctrl-C is, by the SIGINT
+    handler in force (the command's interruption scope, which saves the finished work)."""
+    _TERMINATED["flag"] = True
+    handler = signal.getsignal(signal.SIGINT)
+    if callable(handler):
+        handler(signal.SIGINT, frame)   # raises, or defers while numba compiles
+        return
+    raise KeyboardInterrupt
+
+
+@contextlib.contextmanager
+def _sigterm_as_interrupt() -> Iterator[None]:
+    """SIGTERM handled as Ctrl-C while a command runs (main thread only)."""
+    try:
+        previous = signal.signal(signal.SIGTERM, on_sigterm)
+    except (ValueError, OSError):      # not the main thread
+        yield
+        return
+    try:
+        yield
+    finally:
+        signal.signal(signal.SIGTERM, previous)
+
+
+def partial_name(name: str) -> str:
+    """The file name of an interrupted result beside ``name``: ``branches.npz`` ->
+    ``branches.partial.npz``."""
+    p = Path(name)
+    return p.stem + ".partial" + p.suffix
+
+
+def result_file(out: Path, name: str, interrupted: bool) -> Path:
+    """Where a result called ``name`` is written in ``out``: beside it as partial if the run
+    was interrupted; a complete one removes the stale partial file of its name."""
+    if interrupted:
+        return out / partial_name(name)
+    stale = out / partial_name(name)
+    if stale.is_file():
+        try:
+            stale.unlink()
+        except OSError:
+            pass
+    return out / name
+
+
+def was_interrupted(result: Any) -> bool:
+    """Is ``result`` interrupted (its status) or was the run (the active scope)?"""
+    return status_of(result)[0] == "interrupted" or interrupt.interrupted()
 
 #: Collocation mesh of periodic orbits, the same default in every command that takes it.
 NTST_DEFAULT = 40
@@ -72,7 +144,7 @@ class CliError(Exception):
 
 class Interrupted(Exception):
     """The run was interrupted: the message says what was finished and where it was saved
-    (exit status 130)."""
+    (exit status 130, or 143 after SIGTERM)."""
 
 
 class Incomplete(Exception):
@@ -595,7 +667,7 @@ def _envelope_for(args: argparse.Namespace | None) -> Iterator[None]:
 def run_guarded(prog: str, func: Callable[[], int | None],
                 args: argparse.Namespace | None = None) -> int:
     """Run a command: user errors become one line and exit 2, failed or incomplete work exit
-    1, an interruption exit 130 (see the module docstring); never a traceback for these.
+    1, an interruption exit 130 (143 after SIGTERM; see the module docstring); never a traceback for these.
 
     Parameters
     ----------
@@ -607,17 +679,17 @@ def run_guarded(prog: str, func: Callable[[], int | None],
         Its options (``--outside-envelope`` lifts the operating envelope for the run).
     """
     try:
-        with interrupt.InterruptScope() as scope, _envelope_for(args):
+        with interrupt.InterruptScope() as scope, _sigterm_as_interrupt(), _envelope_for(args):
             code = int(func() or 0)
         if scope.interrupted:
             sys.stderr.write(f"{prog}: interrupted\n")
-            raise SystemExit(EXIT_INTERRUPTED)
+            raise SystemExit(interrupted_exit_code())
         return code
     except SystemExit:
         raise
     except Interrupted as exc:
         sys.stderr.write(f"{prog}: {exc}\n")
-        raise SystemExit(EXIT_INTERRUPTED) from None
+        raise SystemExit(interrupted_exit_code()) from None
     except Incomplete as exc:
         sys.stderr.write(f"{prog}: {exc}\n")
         raise SystemExit(EXIT_INCOMPLETE) from None
@@ -629,7 +701,7 @@ def run_guarded(prog: str, func: Callable[[], int | None],
         if not interrupt.is_interrupt(exc):
             raise
         sys.stderr.write(f"{prog}: interrupted before a result was finished; nothing saved\n")
-        raise SystemExit(EXIT_INTERRUPTED) from None
+        raise SystemExit(interrupted_exit_code()) from None
     except MemoryError:
         fail(prog, "out of memory; reduce the size of the run (--t-end, --ntst, --slices)",
              EXIT_INCOMPLETE)

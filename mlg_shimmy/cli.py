@@ -62,11 +62,12 @@ class _Startup:
     recorded, also when it lands where Python can only report it as "Exception ignored"."""
 
     def __init__(self) -> None:
-        self.interrupted = False
-        self._handler = self._hook = None
+        self.interrupted = self.terminated = False
+        self._handler = self._hook = self._term = None
 
     def _on_signal(self, signum, frame) -> None:
         self.interrupted = True
+        self.terminated = self.terminated or signum == signal.SIGTERM
         raise KeyboardInterrupt
 
     def _on_unraisable(self, info) -> None:
@@ -80,8 +81,9 @@ class _Startup:
             self._handler = signal.getsignal(signal.SIGINT)
             if self._handler is not signal.SIG_IGN:
                 signal.signal(signal.SIGINT, self._on_signal)
+            self._term = signal.signal(signal.SIGTERM, self._on_signal)
         except ValueError:          # pragma: no cover - not the main thread
-            self._handler = None
+            self._handler = self._term = None
         self._hook, sys.unraisablehook = sys.unraisablehook, self._on_unraisable
         return self
 
@@ -89,13 +91,16 @@ class _Startup:
         sys.unraisablehook = self._hook
         if self._handler is not None and self._handler is not signal.SIG_IGN:
             signal.signal(signal.SIGINT, self._handler)
+        if self._term is not None:
+            signal.signal(signal.SIGTERM, self._term)
 
 
 def main(argv: list[str] | None = None) -> int:
     """Entry point of the console script.
 
     Returns (or exits with) 0 when done, 1 when the computation failed or is incomplete, 2
-    for bad input and 130 when interrupted (see :mod:`mlg_shimmy._common`).
+    for bad input, 3 when done with named open items, 130 when interrupted (143 when stopped
+    by SIGTERM; see :mod:`mlg_shimmy._common`).
     """
     try:
         with _Startup() as startup:
@@ -105,7 +110,7 @@ def main(argv: list[str] | None = None) -> int:
                 raise KeyboardInterrupt
     except KeyboardInterrupt:
         sys.stderr.write("mlg-shimmy: interrupted while starting; nothing computed\n")
-        _exit_interrupted(argv)
+        _exit_interrupted(argv, 143 if startup.terminated else 130)
     if not getattr(args, "command", None):
         parser.print_help()
         return 2
@@ -117,16 +122,21 @@ def main(argv: list[str] | None = None) -> int:
             signal.signal(signal.SIGINT, signal.SIG_IGN)
         return code
     except SystemExit as exc:
-        if exc.code == 130:
-            _exit_interrupted(argv)
+        if exc.code in (130, 143):
+            _exit_interrupted(argv, int(exc.code))
         raise
     except KeyboardInterrupt:       # landed between the command's own handling and here
         sys.stderr.write(f"mlg-shimmy {args.command}: interrupted\n")
-        _exit_interrupted(argv)
+        _exit_interrupted(argv, _code())
 
 
-def _exit_interrupted(argv: list[str] | None) -> NoReturn:
-    """Exit with status 130 after an interrupt.
+def _code() -> int:
+    from ._common import interrupted_exit_code
+    return interrupted_exit_code()
+
+
+def _exit_interrupted(argv: list[str] | None, code: int = 130) -> NoReturn:
+    """Exit with status ``code`` (130, or 143 after SIGTERM) after an interrupt.
 
     As the process entry point (``argv`` None) leave directly once the output is flushed: a
     KeyboardInterrupt that passed through an extension module's own evaluation of Python
@@ -137,8 +147,8 @@ def _exit_interrupted(argv: list[str] | None) -> NoReturn:
     if argv is None:
         sys.stdout.flush()
         sys.stderr.flush()
-        os._exit(130)
-    raise SystemExit(130)
+        os._exit(code)
+    raise SystemExit(code)
 
 
 if __name__ == "__main__":  # pragma: no cover

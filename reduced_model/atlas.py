@@ -16,7 +16,14 @@ computes only the others, so an interrupted atlas loses nothing that was finishe
   ``OSError``) is computed again, with an :class:`AtlasWarning` naming the file and the fault;
 * a panel saved with status ``interrupted`` (stopped by the user) is computed again; panels
   that ran to their end with another status (``failed``, ``max_steps``) are results and are
-  kept.
+  kept;
+* a panel computed with other parameters or settings than the run asks for (window, slices,
+  mesh, a Table 1 field; or saved before panels recorded their settings) is computed again,
+  with an :class:`AtlasWarning` naming the differences: a panel file is never reused for
+  another question.
+
+A panel whose computation was interrupted is written beside the panel's file as
+``mu_<mu>.partial.npz`` (never over a finished panel) and the atlas stops.
 
 Failures of workers
 -------------------
@@ -33,16 +40,17 @@ import os
 import tempfile
 import warnings
 from collections.abc import Callable, Sequence
-from concurrent.futures import ProcessPoolExecutor, as_completed
+from concurrent.futures import as_completed
 from pathlib import Path
 
 from continuation.io import atomic_write_bytes
 from continuation.settings import Status
-from .diagram2d import Diagram2D, two_parameter_diagram
+from .diagram2d import Diagram2D, diagram_settings, two_parameter_diagram
 from .errors import ParameterError
-from .parameters import Parameters
+from .parameters import V_MIN_DEFAULT, Parameters
+from .workers import WorkerPool
 
-__all__ = ["atlas", "panel_path", "load_panel", "PAPER_MU_LIST", "AtlasWarning"]
+__all__ = ["atlas", "panel_path", "partial_panel_path", "load_panel", "PAPER_MU_LIST", "AtlasWarning"]
 
 #: The side-stay angles of Figs. 11 and 12 [deg].
 PAPER_MU_LIST = (0.0, 7.0, 20.0, 22.0, 24.0, 40.0, 60.0, 90.0)
@@ -57,9 +65,42 @@ def panel_path(out_dir: str | Path, mu: float) -> Path:
     return Path(out_dir) / f"mu_{mu:g}.npz"
 
 
-def load_panel(path: str | Path) -> tuple[Diagram2D | None, str]:
+def partial_panel_path(out_dir: str | Path, mu: float) -> Path:
+    """File of an interrupted panel (beside :func:`panel_path`)."""
+    return Path(out_dir) / f"mu_{mu:g}.partial.npz"
+
+
+def _differences(d: Diagram2D, expected: dict) -> list[str]:
+    """What in a saved panel differs from what the run asks for (``expected``: ``params``,
+    ``window``, ``settings``), each as 'name saved -> asked'."""
+    out: list[str] = []
+    if not d.settings:
+        return ["its settings (saved before panels recorded them)"]
+    for k, want in expected.get("settings", {}).items():
+        got = d.settings.get(k)
+        if got != want:
+            out.append(f"{k} {got!r} -> {want!r}")
+    win = expected.get("window")
+    if win is not None:
+        for k in ("a_min", "a_max", "b_min", "b_max"):
+            got, want = getattr(d.window, k), getattr(win, k)
+            if got != want:
+                name = {"a_min": "v_min", "a_max": "v_max", "b_min": "fz_min",
+                        "b_max": "fz_max"}[k]
+                out.append(f"{name} {got:g} -> {want:g}")
+    params = expected.get("params")
+    if params is not None and d.params != params:
+        a, b = d.params.to_dict(), params.to_dict()
+        out += [f"{k} {a.get(k)!r} -> {b.get(k)!r}" for k in sorted(set(a) | set(b))
+                if a.get(k) != b.get(k)]
+    return out
+
+
+def load_panel(path: str | Path, expected: dict | None = None
+               ) -> tuple[Diagram2D | None, str]:
     """A saved panel, or (None, why it cannot be used): missing, unreadable (the load error),
-    or interrupted."""
+    interrupted, or (with ``expected``: ``params``, ``window``, ``settings``) computed for
+    other parameters or settings (the differences named)."""
     path = Path(path)
     if not path.exists():
         return None, "missing"
@@ -69,13 +110,31 @@ def load_panel(path: str | Path) -> tuple[Diagram2D | None, str]:
         return None, f"cannot be read ({exc})"
     if getattr(d, "status", Status.COMPLETED) is Status.INTERRUPTED:
         return None, "was interrupted before it was finished"
+    if expected is not None:
+        diff = _differences(d, expected)
+        if diff:
+            return None, "was computed with other settings: " + "; ".join(diff)
     return d, ""
+
+
+def _expected(params: Parameters, kwargs: dict) -> dict:
+    """What a panel of these parameters and :func:`two_parameter_diagram` arguments records."""
+    from continuation import Window
+    defaults = dict(v_min=V_MIN_DEFAULT, v_max=350.0, fz_min=0.0, fz_max=1e6, n_slices=24,
+                    ntst=20, curves=True, cycles=True, slice_v_factor=3.0)
+    k = {**defaults, **{n: v for n, v in kwargs.items() if n in defaults}}
+    return {"params": params,
+            "window": Window(float(k["v_min"]), float(k["v_max"]), float(k["fz_min"]),
+                             float(k["fz_max"])),
+            "settings": diagram_settings(n_slices=k["n_slices"], ntst=k["ntst"],
+                                         curves=k["curves"], cycles=k["cycles"],
+                                         slice_v_factor=k["slice_v_factor"])}
 
 
 def _panel_job(params_dict: dict, out: str, kwargs: dict) -> bytes | None:
     """Compute one panel and return the bytes of its file; None if a usable file is already
     there (a task that is run again after its worker died, on a shared file system)."""
-    d, _ = load_panel(out)
+    d, _ = load_panel(out, _expected(Parameters(**params_dict), kwargs))
     if d is not None:
         return None
     d = two_parameter_diagram(Parameters(**params_dict), workers=1, **kwargs)
@@ -134,8 +193,9 @@ def atlas(mu_list: Sequence[float] = PAPER_MU_LIST, out_dir: str | Path = "atlas
         raise ParameterError("mu_list is empty")
     panels: dict[float, Diagram2D] = {}
     todo: list[float] = []
+    kwargs = dict(diagram_kwargs, n_slices=n_slices)
     for m in dict.fromkeys(mus):
-        d, why = load_panel(panel_path(out, m))
+        d, why = load_panel(panel_path(out, m), _expected(base.replace(mu=m), kwargs))
         if d is not None:
             panels[m] = d
             continue
@@ -143,7 +203,6 @@ def atlas(mu_list: Sequence[float] = PAPER_MU_LIST, out_dir: str | Path = "atlas
             warnings.warn(f"atlas: the saved panel {panel_path(out, m)} {why}; it is computed "
                           "again", AtlasWarning, stacklevel=2)
         todo.append(m)
-    kwargs = dict(diagram_kwargs, n_slices=n_slices)
     jobs = {m: (base.replace(mu=m).to_dict(), str(panel_path(out, m)), kwargs) for m in todo}
     bar = None
     if progress:
@@ -154,10 +213,16 @@ def atlas(mu_list: Sequence[float] = PAPER_MU_LIST, out_dir: str | Path = "atlas
     def save(m: float, data: bytes | None) -> None:
         path = panel_path(out, m)
         if data is not None:
-            atomic_write_bytes(path, data)
+            # written as partial first; moved over the panel's file only if it is finished
+            part = partial_panel_path(out, m)
+            atomic_write_bytes(part, data)
+            d, _ = load_panel(part)
+            if d is None:          # interrupted: kept beside, the atlas stops
+                raise KeyboardInterrupt(f"panel mu = {m:g} deg interrupted; kept as {part}")
+            os.replace(part, path)
             if on_saved is not None:
                 on_saved(m, path)
-        d, why = load_panel(path)
+        d, why = load_panel(path, _expected(base.replace(mu=m), kwargs))
         if d is None:
             raise RuntimeError(f"atlas: panel mu = {m:g} deg was computed but {path} {why}")
         panels[m] = d
@@ -168,7 +233,7 @@ def atlas(mu_list: Sequence[float] = PAPER_MU_LIST, out_dir: str | Path = "atlas
         if todo and (scheduler or client is not None):
             _run_dask(todo, jobs, save, scheduler, client)
         elif todo and workers > 1 and len(todo) > 1:
-            with ProcessPoolExecutor(max_workers=min(workers, len(todo))) as ex:
+            with WorkerPool(min(workers, len(todo))) as ex:
                 futs = {ex.submit(_panel_job, *jobs[m]): m for m in todo}
                 for fut in as_completed(futs):
                     save(futs[fut], fut.result())

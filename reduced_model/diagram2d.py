@@ -18,10 +18,10 @@ Results are a :class:`Diagram2D`, saved as one ``.npz``.
 
 from __future__ import annotations
 
+import dataclasses
 import math
 import time
 from collections.abc import Sequence
-from concurrent.futures import ProcessPoolExecutor
 from dataclasses import dataclass, field
 
 import numpy as np
@@ -34,6 +34,7 @@ from continuation.collocation import CollocationMesh
 from continuation import interrupt
 from continuation.settings import worst_status
 from .errors import ConvergenceError, ParameterError
+from .workers import WorkerPool, guarded
 from .io import load_dataclass, save_dataclass, to_jsonable
 from .parameters import V_MIN_DEFAULT, Parameters
 from .problem import MLGProblem
@@ -42,7 +43,7 @@ from .proximity import (ON_CURVE_TOL, SAME_POINT_TOL, distance_to_curves,
                         distance_to_polyline, on_any_curve, same_curve)
 
 __all__ = ["SliceResult", "Diagram2D", "two_parameter_diagram", "BoundaryCheck",
-           "hopf_curves", "merge_codim2"]
+           "hopf_curves", "merge_codim2", "diagram_settings"]
 
 
 @dataclass(frozen=True)
@@ -126,6 +127,10 @@ class Diagram2D:
         ``status``), and the faces it should have bounded come out unresolved.
     message : str
         What stopped early, if anything.
+    settings : dict
+        The settings it was computed with besides ``params`` and ``window`` (``n_slices``,
+        ``ntst``, ``curves``, ``cycles``, ``slice_v_factor``), so that a saved diagram is
+        never reused for other settings (empty in diagrams saved before they were recorded).
     """
 
     params: Parameters
@@ -141,6 +146,7 @@ class Diagram2D:
     timings: dict = field(default_factory=dict)
     status: Status = Status.COMPLETED
     message: str = ""
+    settings: dict = field(default_factory=dict)
 
     def to_json(self) -> dict:
         """``curves`` (type hopf | lpc | tr, points [{v, fz, freq_hz?}], closed) and
@@ -224,21 +230,29 @@ class _Pool:
 
     def __init__(self, workers: int) -> None:
         self.workers = int(workers)
-        self._ex: ProcessPoolExecutor | None = None
+        self._ex: WorkerPool | None = None
 
     def map(self, fn, jobs: Sequence):
         """fn over jobs, in order (an iterator): in the worker processes when there are
         more than one of each, else here."""
         if self.workers > 1 and len(jobs) > 1:
             if self._ex is None:
-                self._ex = ProcessPoolExecutor(max_workers=self.workers)
-            return self._ex.map(fn, jobs)
+                self._ex = WorkerPool(self.workers)
+            return guarded(self._ex.map(fn, jobs))
         return map(fn, jobs)
 
-    def close(self) -> None:
+    def close(self, exc: BaseException | None = None, *, terminate: bool = False) -> None:
+        """Wait for the workers; after an exception (``exc``: an interrupt, a failure) or
+        with ``terminate`` (an interrupted diagram) end them at once instead
+        (:meth:`WorkerPool.terminate`)."""
         if self._ex is not None:
-            self._ex.shutdown(wait=True, cancel_futures=True)
-            self._ex = None
+            ex, self._ex = self._ex, None
+            if exc is not None:
+                ex.__exit__(type(exc), exc, None)
+            elif terminate:
+                ex.terminate()
+            else:
+                ex.shutdown(wait=True, cancel_futures=True)
 
 
 # ----------------------------------------------------------------------------- slices
@@ -389,10 +403,23 @@ def two_parameter_diagram(params: Parameters, *, v_min: float = V_MIN_DEFAULT,
     window = Window(v_min, v_max, fz_min, fz_max)
     pool = _Pool(workers)
     try:
-        return _diagram(params, window, n_slices, ntst, pool, curves, cycles, slice_v_factor,
-                        progress)
-    finally:
-        pool.close()
+        d = _diagram(params, window, n_slices, ntst, pool, curves, cycles, slice_v_factor,
+                     progress)
+    except BaseException as exc:
+        pool.close(exc)
+        raise
+    pool.close(terminate=d.status is Status.INTERRUPTED)
+    return dataclasses.replace(d, settings=diagram_settings(
+        n_slices=n_slices, ntst=ntst, curves=curves, cycles=cycles,
+        slice_v_factor=slice_v_factor))
+
+
+def diagram_settings(*, n_slices: int, ntst: int, curves: bool = True, cycles: bool = True,
+                     slice_v_factor: float = 3.0) -> dict:
+    """The settings a :class:`Diagram2D` records (:attr:`Diagram2D.settings`), in the form
+    saved files hold them."""
+    return {"n_slices": int(n_slices), "ntst": int(ntst), "curves": bool(curves),
+            "cycles": bool(cycles), "slice_v_factor": float(slice_v_factor)}
 
 
 def _diagram(params: Parameters, window: Window, n_slices: int, ntst: int, pool: _Pool,

@@ -319,9 +319,9 @@ def test_interrupted_simulate(capsys, tmp_path: Path) -> None:
     if line.endswith("while starting; nothing computed"):
         assert line == "mlg-shimmy: interrupted while starting; nothing computed"
         assert not (tmp_path / "s0").exists()
-    elif "partial result saved" in line:
-        assert json.loads((tmp_path / "s0" / "simulation.json").read_text())["status"] == \
-            "interrupted"
+    elif "partial result saved" in line:     # beside the complete result's name
+        assert json.loads((tmp_path / "s0" / "simulation.partial.json").read_text()
+                          )["status"] == "interrupted"
     else:
         assert "nothing saved" in line and not (tmp_path / "s0" / "simulation.json").exists()
     # during the integration (in the compiled integrator, almost surely)
@@ -331,8 +331,9 @@ def test_interrupted_simulate(capsys, tmp_path: Path) -> None:
     if not line:
         assert json.loads((out_dir / "simulation.json").read_text())["status"] == "completed"
     elif "partial result saved" in line:
-        assert json.loads((out_dir / "simulation.json").read_text())["status"] == "interrupted"
-        partials.append(SimulationResult.load(str(out_dir / "simulation.npz")))
+        assert json.loads((out_dir / "simulation.partial.json").read_text())["status"] == \
+            "interrupted"
+        partials.append(SimulationResult.load(str(out_dir / "simulation.partial.npz")))
     else:
         assert "nothing saved" in line and not (out_dir / "simulation.json").exists()
     # the same run, uninterrupted, into the same directory: the known answer (Fig. 7), and
@@ -363,11 +364,13 @@ def test_interrupted_branch(capsys, tmp_path: Path) -> None:
         line = _interrupted(args + ["--progress", "--out", str(out_dir)], marker, delay)
         if not line:
             assert BifurcationDiagram.load(str(out_dir / "branches.npz")).status == "completed"
-        elif "partial result saved" in line:
-            d = BifurcationDiagram.load(str(out_dir / "branches.npz"))
+        elif "partial result saved" in line:     # beside the complete result's name
+            assert "branches.partial.npz" in line
+            d = BifurcationDiagram.load(str(out_dir / "branches.partial.npz"))
             assert d.status == "interrupted"
-            assert json.loads((out_dir / "branches.json").read_text())["status"] == \
+            assert json.loads((out_dir / "branches.partial.json").read_text())["status"] == \
                 "interrupted"
+            assert not (out_dir / "branches.npz").exists()
             partials.append(d)
         else:
             assert "nothing saved" in line and not (out_dir / "branches.npz").exists()
@@ -381,6 +384,7 @@ def test_interrupted_branch(capsys, tmp_path: Path) -> None:
                              "psi")
     full = BifurcationDiagram.load(str(out_dir / "branches.npz"))
     assert full.status == "completed"
+    assert not (out_dir / "branches.partial.npz").exists()     # superseded
     for part in partials:
         for pb, fb in zip(part.branches, full.branches):
             n = pb.param.size

@@ -9,8 +9,8 @@ from .._common import (Incomplete, add_geometry_options, add_max_steps_option,
                        add_mesh_options, add_out_option,
                        add_plot_option, add_progress_option, add_v_window, check_envelope,
                        check_outputs, check_v_window, finish, nonneg_float,
-                       parameters_from_args, print_json, progress_enabled, run_guarded,
-                       unresolved_exit, write_json)
+                       parameters_from_args, print_json, progress_enabled, result_file,
+                       run_guarded, unresolved_exit, was_interrupted, write_json)
 from ..backends import add_model_options, backend_from_args
 
 #: Files written into --out DIR.
@@ -31,7 +31,8 @@ def register(sub: "argparse._SubParsersAction") -> None:
     add_max_steps_option(p)
     p.add_argument("--no-isolas", action="store_true",
                    help="skip the search for isolas by simulation")
-    add_out_option(p, f"{OUT_NPZ} (the diagram, with its status) and {OUT_JSON} (its summary)")
+    add_out_option(p, f"{OUT_NPZ} (the diagram, with its status) and {OUT_JSON} (its summary); "
+                      "an interrupted run writes branches.partial.npz/.json instead")
     add_plot_option(p, "plot max psi and max delta~ against V")
     add_model_options(p)
     add_progress_option(p)
@@ -52,10 +53,12 @@ def _run(args: argparse.Namespace) -> int:
                                        progress=progress_enabled(args))
     saved = ""
     if args.out:
-        out = Path(args.out)
-        d.save(str(out / OUT_NPZ))
-        write_json(out / OUT_JSON, d.to_json())
-        saved = str(out / OUT_NPZ)
+        # an interrupted diagram goes beside a complete one (branches.partial.npz), never over
+        out, part = Path(args.out), was_interrupted(d)
+        target = result_file(out, OUT_NPZ, part)
+        d.save(str(target))
+        write_json(result_file(out, OUT_JSON, part), d.to_json())
+        saved = str(target)
     n_pts = sum(len(b.param) for b in d.branches)
     try:
         finish(d, finished=f"{len(d.branches)} branch(es) of periodic orbits ({n_pts} "

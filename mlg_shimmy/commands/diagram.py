@@ -11,7 +11,8 @@ from .._common import (Incomplete, Interrupted, add_fz_window, add_geometry_opti
                        add_mesh_options, add_mu_list_option, add_out_option, add_plot_option,
                        add_progress_option, add_v_window, check_fz_window, check_outputs,
                        check_v_window, finish, int_option, mus_from_args, parameters_from_args,
-                       print_json, progress_enabled, run_guarded)
+                       print_json, progress_enabled, result_file, run_guarded,
+                       was_interrupted)
 from ..backends import add_model_options, backend_from_args
 
 #: Default collocation mesh of the diagrams' slices (their curves use 25 intervals).
@@ -53,7 +54,8 @@ def register(sub: "argparse._SubParsersAction") -> None:
     _workers_option(p, "processes for the slices")
     add_model_options(p, note="multibody: the Hopf curves only, seeded on --slices slices "
                               "(its cycle branches take 20-60 s each)")
-    add_out_option(p, "mu_<mu>.npz (the diagram, with its status; the atlas reads it)")
+    add_out_option(p, "mu_<mu>.npz (the diagram, with its status; the atlas reads it); an "
+                      "interrupted run writes mu_<mu>.partial.npz instead")
     add_plot_option(p, "plot curves and regions (and the Hopf frequency panel)")
     add_progress_option(p)
     p.add_argument("--json", action="store_true",
@@ -93,6 +95,8 @@ def _run_diagram(args: argparse.Namespace) -> int:
         d = two_parameter_diagram(params, workers=args.workers,
                                   progress=progress_enabled(args), **kwargs)
     if target is not None:
+        # an interrupted diagram goes beside a complete one (mu_<mu>.partial.npz)
+        target = result_file(target.parent, target.name, was_interrupted(d))
         d.save(str(target))
     if args.plot and getattr(d, "status", "completed") != "interrupted":
         # the figure is drawn for an incomplete diagram too: its title says so, and the

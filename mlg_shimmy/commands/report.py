@@ -9,7 +9,8 @@ from pathlib import Path
 from reduced_model.parameters import Parameters
 
 from .._common import (Interrupted, add_geometry_options, add_mu_list_option,
-                       add_out_option, add_progress_option, check_outputs, mus_from_args,
+                       add_out_option, add_progress_option, check_outputs, int_option,
+                       mus_from_args,
                        parameters_from_args, progress_enabled, run_guarded)
 
 #: Files written into --out DIR (besides the figures).
@@ -33,8 +34,8 @@ def register(sub: "argparse._SubParsersAction") -> None:
                    help="add the bifurcation-diagram section: torus points and folds of cycles "
                         "of the Fig. 9b and Fig. 13 slices and the Hopf curves at mu = 0 and "
                         "24 deg in every model (about 15 min on 2 cores; docs/report.md)")
-    p.add_argument("--diagram-workers", type=int, default=2,
-                   help="processes of the diagram section (default 2)")
+    p.add_argument("--diagram-workers", type=int_option("--diagram-workers", 1, 64), default=2,
+                   help="processes of the diagram section, 1..64 (default 2)")
     add_progress_option(p)
     p.add_argument("--quiet", dest="progress", action="store_false", help=argparse.SUPPRESS)
     p.add_argument("--json", action="store_true", help="print summary.json on stdout")
@@ -57,14 +58,13 @@ def _run(args: argparse.Namespace) -> int:
     base = parameters_from_args(args)
     check_outputs(args, REPORT_FILES)
     settings = dataclasses.replace(_settings(mus, base), diagrams=args.diagrams,
-                                   diagram_workers=max(1, args.diagram_workers))
+                                   diagram_workers=args.diagram_workers)
     out = Path(args.out)
     try:
         res = run_report(args.out, settings, progress=progress_enabled(args))
     except KeyboardInterrupt:
-        raise Interrupted(f"interrupted before the report was written; {out} may hold some "
-                          "figures of this run, but no new report.html or summary.json"
-                          ) from None
+        raise Interrupted(f"interrupted before the report was written; nothing in {out} was "
+                          "changed (the run's files were staged and are removed)") from None
     if args.json:
         print(json.dumps(res.summary(), indent=2))
         return 0 if res.passed else 1

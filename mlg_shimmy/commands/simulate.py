@@ -13,7 +13,8 @@ from reduced_model.timeseries import WINDOW_MIN_DURATION, parse_impulse
 from .._common import (CliError, Incomplete, add_geometry_options, add_operating_point,
                        add_out_option, add_plot_option, add_progress_option, check_envelope,
                        check_outputs, finish, parameters_from_args, positive_float, print_json,
-                       progress_enabled, run_guarded, write_json)
+                       progress_enabled, result_file, run_guarded, was_interrupted,
+                       write_json)
 from ..backends import add_model_options, backend_from_args
 
 #: Files written into --out DIR.
@@ -120,15 +121,15 @@ def _run(args: argparse.Namespace) -> int:
         saved = _save(out, exc.partial, {}) if exc.partial is not None else ""
         raise Incomplete(f"the integration failed: {exc}"
                          + (f"; partial run saved to {saved}" if saved else "")) from None
-    complete = res.status == "completed"
+    complete = res.status == "completed" and not was_interrupted(res)
     saved = _save(out, res, None if complete else {})
     reached = float(res.t[-1]) if res.t.size else 0.0
     finish(res, finished=f"integrated t = 0..{reached:g} s of {args.t_end:g} s",
            saved=saved)
     summary = res.summary()
     if out is not None:
-        write_json(out / OUT_JSON, {"status": str(res.status), "message": res.message,
-                                    **summary})
+        write_json(result_file(out, OUT_JSON, False), {"status": str(res.status),
+                                                       "message": res.message, **summary})
     if args.plot:
         from reduced_model.plotting import plot_time_series, save_figure
         windows = [(max(0.0, i.t - 5.0), i.t) for i in impulses]
@@ -156,12 +157,15 @@ def _run(args: argparse.Namespace) -> int:
 
 
 def _save(out: Path | None, res, summary: dict | None = None) -> str:
-    """Save the run into ``out`` (if given); a partial run also gets a JSON of its status
-    only (``summary`` = {}), so no earlier summary is left beside it."""
+    """Save the run into ``out`` (if given). An interrupted run is saved beside a complete one
+    (simulation.partial.npz, with a JSON of its status only, ``summary`` = {}), never over
+    it."""
     if out is None:
         return ""
-    res.save(str(out / OUT_NPZ))
+    part = res.status == "interrupted" or was_interrupted(res)
+    target = result_file(out, OUT_NPZ, part)
+    res.save(str(target))
     if summary is not None:
-        write_json(out / OUT_JSON, {"status": str(res.status), "message": res.message,
-                                    **summary})
-    return str(out / OUT_NPZ)
+        write_json(result_file(out, OUT_JSON, part),
+                   {"status": str(res.status), "message": res.message, **summary})
+    return str(target)

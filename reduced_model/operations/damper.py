@@ -1144,8 +1144,8 @@ def damper_study(params: Parameters, mus: Sequence[float], *,
     results: list[DamperResult] = []
     try:
         if workers > 1 and len(jobs) > 1:
-            from concurrent.futures import ProcessPoolExecutor
-            with ProcessPoolExecutor(max_workers=workers) as ex:
+            from ..workers import WorkerPool
+            with WorkerPool(workers) as ex:
                 results.extend(ex.map(_study_job, jobs))
         else:
             for job in jobs:
