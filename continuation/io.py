@@ -8,9 +8,13 @@ is only replaced by a complete one.
 
 Every saved result carries its kind (the class name, ``__class__``) and the format version
 (``__format__``, :data:`FORMAT_VERSION`); an ``.npz`` file also carries a manifest of its arrays
-(shape, dtype, whether all values were finite, CRC-32 of the bytes). Loading checks all of them
-and raises :class:`ResultFileError` - one line naming the file and the fault - for a missing,
-truncated, foreign, corrupted or newer file, so a caller can recompute instead of failing later.
+(shape, dtype, whether all values were finite, CRC-32 of the bytes), and a content hash
+(``__sha256__``: SHA-256 of the rest of the JSON document in canonical form - sorted keys, no
+spaces - which holds the arrays' CRCs, so it covers every value of the file). Loading checks all
+of them and raises :class:`ResultFileError` - one line naming the file and the fault - for a
+missing, truncated, foreign, corrupted, edited or newer file, so a caller can recompute instead
+of failing later. Files written before the hash existed (no ``__sha256__``) still load, with
+the other checks.
 A class may also define ``check_loaded(self)`` (raising ``ValueError``) for checks of its own
 (shapes that must agree, values that must be finite); it runs after every load.
 """
@@ -19,6 +23,7 @@ from __future__ import annotations
 
 import dataclasses
 import enum
+import hashlib
 import io
 import json
 import os
@@ -36,7 +41,8 @@ from .errors import ParameterError
 
 __all__ = ["atomic_write_bytes", "atomic_write_text", "save_dataclass", "load_dataclass",
            "to_jsonable", "from_jsonable", "save_json", "load_json", "TRANSIENT",
-           "stored_fields", "FORMAT_VERSION", "ResultFileError", "set_program_name"]
+           "stored_fields", "FORMAT_VERSION", "ResultFileError", "set_program_name",
+           "content_hash", "HASH_KEY"]
 
 T = TypeVar("T")
 
@@ -204,15 +210,43 @@ def from_jsonable(cls: type[T], data: dict[str, Any]) -> T:
     return cls(**kwargs)
 
 
+#: Key of the content hash in a saved document.
+HASH_KEY = "__sha256__"
+
+
+def content_hash(doc: dict[str, Any]) -> str:
+    """SHA-256 (hex) of a JSON document in canonical form (sorted keys, no spaces), without its
+    own :data:`HASH_KEY`."""
+    body = {k: v for k, v in doc.items() if k != HASH_KEY}
+    text = json.dumps(body, sort_keys=True, separators=(",", ":"), allow_nan=True)
+    return hashlib.sha256(text.encode("utf-8")).hexdigest()
+
+
+def _with_hash(doc: dict[str, Any]) -> dict[str, Any]:
+    return {**doc, HASH_KEY: content_hash(doc)}
+
+
+def _check_hash(path: str | Path, doc: dict[str, Any]) -> None:
+    """Check (and remove) the content hash of a loaded document; none: an older file."""
+    stored = doc.pop(HASH_KEY, None)
+    if stored is None:
+        return
+    if not isinstance(stored, str) or stored != content_hash(doc):
+        raise ResultFileError(path, "content hash mismatch: its metadata or arrays were "
+                                    "changed after it was saved")
+
+
 def save_json(obj: Any, path: str | Path) -> None:
     """Write a dataclass (or JSON-able object) as indented JSON, atomically.
 
     A dataclass is written with its kind (``__class__``) and the format version
-    (``__format__``) as the first keys, which :func:`load_json` checks.
+    (``__format__``) as the first keys and its content hash (``__sha256__``) as the last, which
+    :func:`load_json` checks.
     """
     data = to_jsonable(obj)
     if dataclasses.is_dataclass(obj) and not isinstance(obj, type):
-        data = {"__class__": type(obj).__qualname__, "__format__": FORMAT_VERSION, **data}
+        data = _with_hash({"__class__": type(obj).__qualname__, "__format__": FORMAT_VERSION,
+                           **data})
     atomic_write_text(path, json.dumps(data, indent=2))
 
 
@@ -223,7 +257,8 @@ def load_json(cls: type[T], path: str | Path) -> T:
     ------
     ResultFileError
         If the file is missing, not UTF-8 JSON, holds another kind of object or a newer
-        format, or its values do not make a ``cls``.
+        format, its content hash does not match (edited after it was saved), or its values do
+        not make a ``cls``.
     """
     raw = _read_file(path)
     try:
@@ -236,6 +271,8 @@ def load_json(cls: type[T], path: str | Path) -> T:
     if not isinstance(data, dict):
         raise ResultFileError(path, f"holds a JSON {type(data).__name__}, not a saved "
                                     f"{cls.__qualname__}")
+    _check_kind(path, dict(data), cls)
+    _check_hash(path, data)
     _check_kind(path, data, cls)
     return _rebuild(path, cls, lambda: from_jsonable(cls, data))
 
@@ -329,14 +366,16 @@ def save_dataclass(obj: Any, path: str | Path) -> None:
 
     Numeric arrays anywhere in the object (also inside nested dataclasses, lists and dicts)
     become arrays of the archive; everything else is stored as one JSON document, with the
-    kind (``__class__``), the format version (``__format__``) and the array manifest
-    (``__arrays__``). Use :func:`load_dataclass` with the same class to read it back.
+    kind (``__class__``), the format version (``__format__``), the array manifest
+    (``__arrays__``) and the content hash (``__sha256__``). Use :func:`load_dataclass` with the
+    same class to read it back.
     """
     arrays: dict[str, np.ndarray] = {}
     meta: dict[str, Any] = {"__class__": type(obj).__qualname__, "__format__": FORMAT_VERSION}
     for f in stored_fields(obj):
         meta[f.name] = _split_arrays(getattr(obj, f.name), arrays, f.name)
     meta["__arrays__"] = {k: _manifest_entry(a) for k, a in arrays.items()}
+    meta = _with_hash(meta)
     atomic_write_bytes(path, _npz_bytes({"__meta__": np.array(json.dumps(meta)), **arrays}))
 
 
@@ -356,8 +395,10 @@ def _npz_bytes(arrays: dict[str, np.ndarray]) -> bytes:
     return buf.getvalue()
 
 
-def _read_npz(path: str | Path) -> tuple[dict[str, Any], dict[str, np.ndarray]]:
-    """The metadata and arrays of an ``.npz`` result file (checked against its manifest)."""
+def _read_npz(path: str | Path, cls: type) -> tuple[dict[str, Any], dict[str, np.ndarray]]:
+    """The metadata and arrays of an ``.npz`` result file of a ``cls``: its kind and version
+    checked first (a newer or foreign file is named as such), then its content hash, then the
+    arrays against the manifest."""
     raw = _read_file(path)
     if not raw.startswith(b"PK"):
         raise ResultFileError(path, "not an .npz archive (a saved result starts as a zip "
@@ -389,6 +430,8 @@ def _read_npz(path: str | Path) -> tuple[dict[str, Any], dict[str, np.ndarray]]:
         raise ResultFileError(path, f"corrupted __meta__ record ({exc.msg})") from None
     if not isinstance(meta, dict):
         raise ResultFileError(path, "corrupted __meta__ record (not a JSON object)")
+    _check_kind(path, dict(meta), cls)
+    _check_hash(path, meta)
     manifest = meta.pop("__arrays__", None)
     if manifest is not None:
         _check_manifest(path, manifest, arrays)
@@ -429,11 +472,12 @@ def load_dataclass(cls: type[T], path: str | Path) -> T:
     ------
     ResultFileError
         If the file is missing, not an archive written by :func:`save_dataclass` (truncated,
-        foreign, pickled), holds another kind of object or a newer format, an array differs
-        from the manifest (shape, dtype, NaN/inf, checksum), or the values do not make a
+        foreign, pickled), holds another kind of object or a newer format, its content hash
+        does not match (metadata edited after it was saved), an array differs from the
+        manifest (shape, dtype, NaN/inf, checksum), or the values do not make a
         ``cls`` (including the class's own ``check_loaded``).
     """
-    meta, arrays = _read_npz(path)
+    meta, arrays = _read_npz(path, cls)
     _check_kind(path, meta, cls)
 
     def build() -> T:

@@ -35,6 +35,7 @@ import os
 import signal
 import sys
 import tempfile
+import warnings
 from collections.abc import Callable, Iterator, Sequence
 from pathlib import Path
 from typing import Any, NoReturn
@@ -57,6 +58,7 @@ __all__ = ["CliError", "Interrupted", "Incomplete", "finite_float", "positive_fl
            "EXIT_INPUT", "EXIT_INTERRUPTED", "EXIT_UNRESOLVED", "EXIT_TERMINATED",
            "unresolved_exit",
            "interrupted_exit_code", "on_sigterm", "partial_name", "result_file",
+           "outside_envelope",
            "was_interrupted",
            "NTST_DEFAULT", "NCOL_DEFAULT", "NTST_MAX", "PLOT_SUFFIXES"]
 
@@ -633,9 +635,51 @@ def unresolved_exit(prog: str, lines: Sequence[str]) -> int:
     return EXIT_UNRESOLVED
 
 
+#: The inputs of the running command outside the operating envelope (set by
+#: :func:`run_guarded` under ``--outside-envelope``; every answer then carries the mark).
+_OUTSIDE: list[str] = []
+
+#: Options holding an operating point or a window end: (option, attribute, quantity).
+_ENVELOPE_OPTIONS = (("--v", "v", "V"), ("--fz", "fz", "Fz"), ("--v-min", "v_min", "V"),
+                     ("--v-max", "v_max", "V"), ("--fz-min", "fz_min", "Fz"),
+                     ("--fz-max", "fz_max", "Fz"))
+
+
+def outside_envelope(args: argparse.Namespace) -> list[str]:
+    """The options of ``args`` whose value lies outside :data:`OPERATING_ENVELOPE` (each as
+    ``'--v 500 m/s > 400'``)."""
+    env = OPERATING_ENVELOPE
+    out = []
+    for option, attr, q in _ENVELOPE_OPTIONS:
+        x = getattr(args, attr, None)
+        if not isinstance(x, (int, float)) or isinstance(x, bool):
+            continue
+        lo, hi, unit = ((env.v_min, env.v_max, "m/s") if q == "V"
+                        else (env.fz_min, env.fz_max, "N"))
+        if x < lo:
+            out.append(f"{option} {x:g} {unit} < {lo:g}")
+        elif x > hi:
+            out.append(f"{option} {x:g} {unit} > {hi:g}")
+    return out
+
+
+def _outside_mark() -> dict:
+    return {"note": "outside the operating envelope (--outside-envelope): research only",
+            "envelope": OPERATING_ENVELOPE.describe(), "inputs": list(_OUTSIDE)}
+
+
 def print_json(obj: Any) -> None:
-    """Print an object as JSON on stdout."""
-    json.dump(to_jsonable(obj), sys.stdout, indent=2)
+    """Print an object as JSON on stdout. Under ``--outside-envelope`` with inputs outside
+    the envelope, an object (or every object of a list) gets ``outside_envelope``: a note, the
+    envelope and those inputs."""
+    data = to_jsonable(obj)
+    if _OUTSIDE:
+        if isinstance(data, dict):
+            data = {**data, "outside_envelope": _outside_mark()}
+        elif isinstance(data, list):
+            data = [{**x, "outside_envelope": _outside_mark()} if isinstance(x, dict) else x
+                    for x in data]
+    json.dump(data, sys.stdout, indent=2)
     sys.stdout.write("\n")
 
 
@@ -653,6 +697,26 @@ def fail(prog: str, message: str, status: int = EXIT_INPUT) -> NoReturn:
 def _one_line(exc: BaseException) -> str:
     text = " ".join(str(exc).split())
     return text or type(exc).__name__
+
+
+@contextlib.contextmanager
+def _held_warnings() -> Iterator[None]:
+    """Hold the warnings of a command back until it ends: shown after a result (as before),
+    but a numerical warning (RuntimeWarning: an overflow, an invalid value) of a run that ends
+    in an error is dropped - the one-line error says what failed."""
+    failed = False
+    caught: list = []
+    try:
+        with warnings.catch_warnings(record=True) as caught:
+            try:
+                yield
+            except BaseException:
+                failed = True
+                raise
+    finally:
+        for w in caught:
+            if not (failed and issubclass(w.category, RuntimeWarning)):
+                warnings.showwarning(w.message, w.category, w.filename, w.lineno)
 
 
 @contextlib.contextmanager
@@ -678,9 +742,15 @@ def run_guarded(prog: str, func: Callable[[], int | None],
     args : argparse.Namespace, optional
         Its options (``--outside-envelope`` lifts the operating envelope for the run).
     """
+    _OUTSIDE[:] = (outside_envelope(args) if args is not None
+                   and getattr(args, "outside_envelope", False) else [])
     try:
-        with interrupt.InterruptScope() as scope, _sigterm_as_interrupt(), _envelope_for(args):
+        with interrupt.InterruptScope() as scope, _sigterm_as_interrupt(), \
+                _envelope_for(args), _held_warnings():
             code = int(func() or 0)
+        if _OUTSIDE and not getattr(args, "json", False):
+            print(f"note: outside the operating envelope {OPERATING_ENVELOPE.describe()} "
+                  f"({'; '.join(_OUTSIDE)}; --outside-envelope): research only")
         if scope.interrupted:
             sys.stderr.write(f"{prog}: interrupted\n")
             raise SystemExit(interrupted_exit_code())

@@ -587,6 +587,23 @@ def _markers(name: str) -> tuple[str, str]:
     return f"<!-- BEGIN GENERATED: {name} -->", f"<!-- END GENERATED: {name} -->"
 
 
+#: The generated blocks of docs/validation.md and of the readings document (docs/model.md).
+DOCUMENT_BLOCKS = ("citation", *TABLES)
+READINGS_BLOCKS = ("readings-citation", "readings")
+
+
+def missing_blocks(text: str, names: Sequence[str]) -> list[str]:
+    """The generated blocks of ``names`` that ``text`` lacks (no BEGIN ... END marker pair in
+    that order): a document that is truncated, empty or not the project's."""
+    out = []
+    for name in names:
+        begin, end = _markers(name)
+        i = text.find(begin)
+        if i < 0 or text.find(end, i) < 0:
+            out.append(name)
+    return out
+
+
 def _replace_block(text: str, name: str, body: str) -> str:
     begin, end = _markers(name)
     i, j = text.find(begin), text.find(end)

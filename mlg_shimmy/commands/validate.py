@@ -17,6 +17,22 @@ from pathlib import Path
 from .._common import CliError, Incomplete, run_guarded
 
 _TIERS = ("cheap", "slow", "atlas")
+#: The project's source tree (its docs/ are the default documents).
+_PROJECT = Path(__file__).resolve().parents[2]
+_DEFAULT = "(default)"
+
+
+def _document(option: str, given: str | None, name: str) -> str:
+    """The document of ``option``: as given, or ``docs/<name>`` of the working directory,
+    else of the project's source tree; a missing default names where it looked."""
+    if given is not None and given != _DEFAULT:
+        return given
+    places = [Path.cwd() / "docs" / name, _PROJECT / "docs" / name]
+    for p in places:
+        if p.is_file():
+            return str(p)
+    raise CliError(f"{option}: no docs/{name} found (looked in {places[0]} and {places[1]}); "
+                   f"give {option} FILE")
 
 
 def register(sub: "argparse._SubParsersAction") -> None:
@@ -27,26 +43,43 @@ def register(sub: "argparse._SubParsersAction") -> None:
                     "[deg, mm]) with the project's API, and write the paper-vs-project tables "
                     "into the generated blocks of the document (about 2 minutes; 'atlas' "
                     "rows take most of it).")
-    p.add_argument("--out", metavar="FILE", default="docs/validation.md",
-                   help="the document to update or check (default docs/validation.md)")
+    p.add_argument("--out", metavar="FILE", default=None,
+                   help="the document to update or check (default docs/validation.md of the "
+                        "working directory, else of the project's source tree)")
     p.add_argument("--tiers", default=",".join(_TIERS),
                    help="comma-separated cost tiers to compute: cheap (~1 s), slow (~10 s), "
                         "atlas (~1 min); rows of other tiers keep their printed values "
                         "(default: all)")
-    p.add_argument("--readings", metavar="FILE", nargs="?", const="docs/model.md",
-                   help="also regenerate the readings table of FILE (default docs/model.md; "
-                        "about 1 minute)")
+    p.add_argument("--readings", metavar="FILE", nargs="?", const=_DEFAULT,
+                   help="also regenerate the readings table of FILE (default docs/model.md, "
+                        "found as --out is; about 1 minute)")
     p.add_argument("--check", action="store_true",
                    help="do not write: exit 1 and list the rows whose printed number differs "
                         "from the computed one at its printed precision")
     p.set_defaults(run=lambda a: run_guarded("mlg-shimmy validate", lambda: _run(a), a))
 
 
-def _read(option: str, path: str) -> str:
+def _read(option: str, path: str, blocks: tuple[str, ...]) -> str:
+    """The text of a document, checked before any work: a readable UTF-8 file with every
+    generated block ``blocks`` (a truncated or empty document is refused, naming them)."""
+    from reduced_model.validation import missing_blocks
+
     p = Path(path)
     if not p.is_file():
         raise CliError(f"{option}: {path} is not a file")
-    return p.read_text(encoding="utf-8")
+    try:
+        text = p.read_bytes().decode("utf-8")
+    except UnicodeDecodeError as exc:
+        raise CliError(f"{option} {path}: not UTF-8 text (byte {exc.start})") from None
+    except OSError as exc:
+        raise CliError(f"{option} {path}: cannot be read ({exc.strerror or exc})") from None
+    missing = missing_blocks(text, blocks)
+    if missing:
+        what = "is empty" if not text.strip() else "lacks generated blocks"
+        raise CliError(f"{option} {path} {what} ({', '.join(missing)}: the <!-- BEGIN "
+                       "GENERATED: name --> ... <!-- END GENERATED: name --> markers); "
+                       "truncated, or not the project's document?")
+    return text
 
 
 def _run(args: argparse.Namespace) -> int:
@@ -58,8 +91,12 @@ def _run(args: argparse.Namespace) -> int:
     if bad or not tiers:
         raise CliError(f"--tiers: {','.join(bad) or '(empty)'} is not a tier; choose from "
                        f"{', '.join(_TIERS)}")
-    text = _read("--out", args.out)
-    readings_text = _read("--readings", args.readings) if args.readings else None
+    args.out = _document("--out", args.out, "validation.md")
+    if args.readings:
+        args.readings = _document("--readings", args.readings, "model.md")
+    text = _read("--out", args.out, val.DOCUMENT_BLOCKS)
+    readings_text = (_read("--readings", args.readings, val.READINGS_BLOCKS)
+                     if args.readings else None)
 
     def note(name: str) -> None:
         sys.stderr.write(f"  computing {name}\n")
