@@ -731,7 +731,8 @@ def _envelope_for(args: argparse.Namespace | None) -> Iterator[None]:
 def run_guarded(prog: str, func: Callable[[], int | None],
                 args: argparse.Namespace | None = None) -> int:
     """Run a command: user errors become one line and exit 2, failed or incomplete work exit
-    1, an interruption exit 130 (143 after SIGTERM; see the module docstring); never a traceback for these.
+    1, an interruption exit 130 (143 after SIGTERM; see the module docstring); never a
+    traceback for these.
 
     Parameters
     ----------

@@ -50,7 +50,8 @@ from .errors import ParameterError
 from .parameters import V_MIN_DEFAULT, Parameters
 from .workers import WorkerPool
 
-__all__ = ["atlas", "panel_path", "partial_panel_path", "load_panel", "PAPER_MU_LIST", "AtlasWarning"]
+__all__ = ["atlas", "panel_path", "partial_panel_path", "load_panel", "PAPER_MU_LIST",
+           "AtlasWarning"]
 
 #: The side-stay angles of Figs. 11 and 12 [deg].
 PAPER_MU_LIST = (0.0, 7.0, 20.0, 22.0, 24.0, 40.0, 60.0, 90.0)
