@@ -12,9 +12,17 @@ Exit codes
      from a Hopf point complete), but orbits found by the isola search could not be continued
      (or their branch not to its end); each is listed ("a stable orbit of 36.7 mm near V = 219
      m/s ... was not continued: ...") in the text, the JSON (``unresolved``) and the files.
-130  interrupted (Ctrl-C or SIGTERM; 143 is not used): one line saying what was finished and
-     where it was saved.
+130  interrupted by Ctrl-C (SIGINT): one line saying what was finished and where it was
+     saved.
 141  the reader of stdout closed the pipe (``mlg-shimmy linear ... | head -1``): quietly.
+143  stopped by SIGTERM (128 + 15, what a supervisor expects): handled exactly like Ctrl-C -
+     the finished work is saved and the same line printed.
+
+An interrupted result is saved beside a complete one, never over it: ``branches.npz``
+becomes ``branches.partial.npz`` (and ``.json``), ``mu_0.npz`` ``mu_0.partial.npz``,
+``simulation.npz`` ``simulation.partial.npz``; a complete result written later removes the
+partial files of its name. Worker processes end with the run, whoever received the signal
+(:mod:`reduced_model.workers`).
 """
 
 from __future__ import annotations
@@ -25,8 +33,10 @@ import dataclasses
 import json
 import math
 import os
+import signal
 import sys
 import tempfile
+import warnings
 from collections.abc import Callable, Iterator, Sequence
 from pathlib import Path
 from typing import Any, NoReturn
@@ -46,14 +56,78 @@ __all__ = ["CliError", "Interrupted", "Incomplete", "finite_float", "positive_fl
            "add_plot_option", "check_output_dir", "check_output_file", "check_outputs",
            "parameters_from_args", "mus_from_args", "read_params_file", "status_of", "finish",
            "print_json", "write_json", "fail", "run_guarded", "EXIT_OK", "EXIT_INCOMPLETE",
-           "EXIT_INPUT", "EXIT_INTERRUPTED", "EXIT_CLOSED_PIPE", "closed_pipe",
-           "EXIT_UNRESOLVED", "unresolved_exit",
+           "EXIT_INPUT", "EXIT_INTERRUPTED", "EXIT_UNRESOLVED", "EXIT_TERMINATED",
+           "EXIT_CLOSED_PIPE", "closed_pipe",
+           "unresolved_exit",
+           "interrupted_exit_code", "on_sigterm", "partial_name", "result_file",
+           "outside_envelope",
+           "was_interrupted",
            "NTST_DEFAULT", "NCOL_DEFAULT", "NTST_MAX", "PLOT_SUFFIXES"]
 
 EXIT_OK, EXIT_INCOMPLETE, EXIT_INPUT, EXIT_INTERRUPTED = 0, 1, 2, 130
 #: stdout's reader closed the pipe (``| head``): the command ends quietly
 EXIT_CLOSED_PIPE = 141
 EXIT_UNRESOLVED = 3
+EXIT_TERMINATED = 143
+
+#: Set when SIGTERM stopped the run (the exit status is then :data:`EXIT_TERMINATED`).
+_TERMINATED = {"flag": False}
+
+
+def interrupted_exit_code() -> int:
+    """130 after Ctrl-C, 143 after SIGTERM."""
+    return EXIT_TERMINATED if _TERMINATED["flag"] else EXIT_INTERRUPTED
+
+
+def on_sigterm(signum: int, frame: Any) -> None:
+    """Handler of SIGTERM: recorded (exit 143) and handled as Ctrl-C is, by the SIGINT
+    handler in force (the command's interruption scope, which saves the finished work)."""
+    _TERMINATED["flag"] = True
+    handler = signal.getsignal(signal.SIGINT)
+    if callable(handler):
+        handler(signal.SIGINT, frame)   # raises, or defers while numba compiles
+        return
+    raise KeyboardInterrupt
+
+
+@contextlib.contextmanager
+def _sigterm_as_interrupt() -> Iterator[None]:
+    """SIGTERM handled as Ctrl-C while a command runs (main thread only)."""
+    try:
+        previous = signal.signal(signal.SIGTERM, on_sigterm)
+    except (ValueError, OSError):      # not the main thread
+        yield
+        return
+    try:
+        yield
+    finally:
+        signal.signal(signal.SIGTERM, previous)
+
+
+def partial_name(name: str) -> str:
+    """The file name of an interrupted result beside ``name``: ``branches.npz`` ->
+    ``branches.partial.npz``."""
+    p = Path(name)
+    return p.stem + ".partial" + p.suffix
+
+
+def result_file(out: Path, name: str, interrupted: bool) -> Path:
+    """Where a result called ``name`` is written in ``out``: beside it as partial if the run
+    was interrupted; a complete one removes the stale partial file of its name."""
+    if interrupted:
+        return out / partial_name(name)
+    stale = out / partial_name(name)
+    if stale.is_file():
+        try:
+            stale.unlink()
+        except OSError:
+            pass
+    return out / name
+
+
+def was_interrupted(result: Any) -> bool:
+    """Is ``result`` interrupted (its status) or was the run (the active scope)?"""
+    return status_of(result)[0] == "interrupted" or interrupt.interrupted()
 
 #: Collocation mesh of periodic orbits, the same default in every command that takes it.
 NTST_DEFAULT = 40
@@ -76,7 +150,7 @@ class CliError(Exception):
 
 class Interrupted(Exception):
     """The run was interrupted: the message says what was finished and where it was saved
-    (exit status 130)."""
+    (exit status 130, or 143 after SIGTERM)."""
 
 
 class Incomplete(Exception):
@@ -565,9 +639,51 @@ def unresolved_exit(prog: str, lines: Sequence[str]) -> int:
     return EXIT_UNRESOLVED
 
 
+#: The inputs of the running command outside the operating envelope (set by
+#: :func:`run_guarded` under ``--outside-envelope``; every answer then carries the mark).
+_OUTSIDE: list[str] = []
+
+#: Options holding an operating point or a window end: (option, attribute, quantity).
+_ENVELOPE_OPTIONS = (("--v", "v", "V"), ("--fz", "fz", "Fz"), ("--v-min", "v_min", "V"),
+                     ("--v-max", "v_max", "V"), ("--fz-min", "fz_min", "Fz"),
+                     ("--fz-max", "fz_max", "Fz"))
+
+
+def outside_envelope(args: argparse.Namespace) -> list[str]:
+    """The options of ``args`` whose value lies outside :data:`OPERATING_ENVELOPE` (each as
+    ``'--v 500 m/s > 400'``)."""
+    env = OPERATING_ENVELOPE
+    out = []
+    for option, attr, q in _ENVELOPE_OPTIONS:
+        x = getattr(args, attr, None)
+        if not isinstance(x, (int, float)) or isinstance(x, bool):
+            continue
+        lo, hi, unit = ((env.v_min, env.v_max, "m/s") if q == "V"
+                        else (env.fz_min, env.fz_max, "N"))
+        if x < lo:
+            out.append(f"{option} {x:g} {unit} < {lo:g}")
+        elif x > hi:
+            out.append(f"{option} {x:g} {unit} > {hi:g}")
+    return out
+
+
+def _outside_mark() -> dict:
+    return {"note": "outside the operating envelope (--outside-envelope): research only",
+            "envelope": OPERATING_ENVELOPE.describe(), "inputs": list(_OUTSIDE)}
+
+
 def print_json(obj: Any) -> None:
-    """Print an object as JSON on stdout."""
-    json.dump(to_jsonable(obj), sys.stdout, indent=2)
+    """Print an object as JSON on stdout. Under ``--outside-envelope`` with inputs outside
+    the envelope, an object (or every object of a list) gets ``outside_envelope``: a note, the
+    envelope and those inputs."""
+    data = to_jsonable(obj)
+    if _OUTSIDE:
+        if isinstance(data, dict):
+            data = {**data, "outside_envelope": _outside_mark()}
+        elif isinstance(data, list):
+            data = [{**x, "outside_envelope": _outside_mark()} if isinstance(x, dict) else x
+                    for x in data]
+    json.dump(data, sys.stdout, indent=2)
     sys.stdout.write("\n")
 
 
@@ -601,6 +717,26 @@ def _one_line(exc: BaseException) -> str:
 
 
 @contextlib.contextmanager
+def _held_warnings() -> Iterator[None]:
+    """Hold the warnings of a command back until it ends: shown after a result (as before),
+    but a numerical warning (RuntimeWarning: an overflow, an invalid value) of a run that ends
+    in an error is dropped - the one-line error says what failed."""
+    failed = False
+    caught: list = []
+    try:
+        with warnings.catch_warnings(record=True) as caught:
+            try:
+                yield
+            except BaseException:
+                failed = True
+                raise
+    finally:
+        for w in caught:
+            if not (failed and issubclass(w.category, RuntimeWarning)):
+                warnings.showwarning(w.message, w.category, w.filename, w.lineno)
+
+
+@contextlib.contextmanager
 def _envelope_for(args: argparse.Namespace | None) -> Iterator[None]:
     if args is not None and getattr(args, "outside_envelope", False):
         with operating_envelope(None):
@@ -612,7 +748,8 @@ def _envelope_for(args: argparse.Namespace | None) -> Iterator[None]:
 def run_guarded(prog: str, func: Callable[[], int | None],
                 args: argparse.Namespace | None = None) -> int:
     """Run a command: user errors become one line and exit 2, failed or incomplete work exit
-    1, an interruption exit 130 (see the module docstring); never a traceback for these.
+    1, an interruption exit 130 (143 after SIGTERM; see the module docstring); never a
+    traceback for these.
 
     Parameters
     ----------
@@ -623,18 +760,24 @@ def run_guarded(prog: str, func: Callable[[], int | None],
     args : argparse.Namespace, optional
         Its options (``--outside-envelope`` lifts the operating envelope for the run).
     """
+    _OUTSIDE[:] = (outside_envelope(args) if args is not None
+                   and getattr(args, "outside_envelope", False) else [])
     try:
-        with interrupt.InterruptScope() as scope, _envelope_for(args):
+        with interrupt.InterruptScope() as scope, _sigterm_as_interrupt(), \
+                _envelope_for(args), _held_warnings():
             code = int(func() or 0)
+        if _OUTSIDE and not getattr(args, "json", False):
+            print(f"note: outside the operating envelope {OPERATING_ENVELOPE.describe()} "
+                  f"({'; '.join(_OUTSIDE)}; --outside-envelope): research only")
         if scope.interrupted:
             sys.stderr.write(f"{prog}: interrupted\n")
-            raise SystemExit(EXIT_INTERRUPTED)
+            raise SystemExit(interrupted_exit_code())
         return code
     except SystemExit:
         raise
     except Interrupted as exc:
         sys.stderr.write(f"{prog}: {exc}\n")
-        raise SystemExit(EXIT_INTERRUPTED) from None
+        raise SystemExit(interrupted_exit_code()) from None
     except Incomplete as exc:
         sys.stderr.write(f"{prog}: {exc}\n")
         raise SystemExit(EXIT_INCOMPLETE) from None
@@ -646,7 +789,7 @@ def run_guarded(prog: str, func: Callable[[], int | None],
         if not interrupt.is_interrupt(exc):
             raise
         sys.stderr.write(f"{prog}: interrupted before a result was finished; nothing saved\n")
-        raise SystemExit(EXIT_INTERRUPTED) from None
+        raise SystemExit(interrupted_exit_code()) from None
     except MemoryError:
         fail(prog, "out of memory; reduce the size of the run (--t-end, --ntst, --slices)",
              EXIT_INCOMPLETE)
