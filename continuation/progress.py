@@ -7,8 +7,8 @@ at a fold covers ground twice, and one that ends early stops short of 100 %). A 
 parameters has no fixed length; it reports its points and where it is.
 
 On a terminal the progress is a tqdm bar; otherwise (output redirected to a file or a pipe)
-it is a plain line on stderr at most once per ``interval`` of wall-clock time and at the end,
-so a redirected run is never silent for minutes::
+it is a plain line on stderr at the first point, then at most once per ``interval`` of
+wall-clock time, and at the end, so a redirected run is never silent for minutes::
 
     cycles in a: 42% of [0.05, 350] (a = 147.2), 96 points, 12.4 s
 """
@@ -94,7 +94,7 @@ class Progress:
             self._bar.refresh()
             return
         now = time.monotonic()
-        if now - self._t_line >= self.interval:
+        if self.points == 1 or now - self._t_line >= self.interval:   # a line at the start
             self._t_line = now
             self._line()
 

@@ -269,10 +269,13 @@ def test_progress_reports_the_window_fraction_as_lines_when_not_a_terminal() -> 
     p.close("completed")
     lines = s.getvalue().splitlines()
     assert len(lines) == 6 and lines[-1].endswith("- completed")
+    assert "0% of [0, 10] (1), 1 points" in lines[0]          # a line as soon as it starts
     assert "70% of [0, 10]" in lines[-1] and "5 points" in lines[-1]
     q = Progress("Hopf curve in (V, Fz)", stream=_Stream(), interval=1e9)
     q.update(1.0)
+    q.update(2.0)
     assert math.isnan(q.fraction)
+    assert len(q.stream.getvalue().splitlines()) == 1          # the first point only
 
 
 def test_a_branch_with_progress_writes_lines_on_a_redirected_stderr(capsys) -> None:
