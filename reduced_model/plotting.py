@@ -21,7 +21,7 @@ from .signals import spectrum  # noqa: E402
 from .timeseries import SimulationResult  # noqa: E402
 
 __all__ = ["plot_time_series", "save_figure", "plot_bifurcation_diagram", "plot_bifurcation_panels",
-           "STABLE_COLOR", "UNSTABLE_COLOR", "diagram_title", "multistable_intervals",
+           "STABLE_COLOR", "UNSTABLE_COLOR", "SHIMMY_COLORS", "diagram_title", "multistable_intervals",
            "straight_rolling_stable_intervals", "plot_runs", "RUN_COLORS"]
 
 _SIGNALS = (("psi", r"$\psi$ [deg]"), ("delta", r"$\tilde\delta$ [mm]"),
@@ -108,10 +108,14 @@ def plot_time_series(results: SimulationResult | Sequence[SimulationResult], *,
 # ----------------------------------------------------------------------------- bifurcation
 STABLE_COLOR = "#1a9c3c"     # green, as in the paper
 UNSTABLE_COLOR = "#d62728"   # red
+#: The one colour of each shimmy type in every figure (branch labels, path and damper plots,
+#: region hatching of the (V, Fz) diagrams and atlas, the report) - none of them the green or
+#: red that mean stable and unstable.
+SHIMMY_COLORS = {"psi": "#1f77b4", "delta": "#ff7f0e", "beta": "#9467bd", "": "0.4"}
 _MARKERS = {"H": dict(color=UNSTABLE_COLOR, marker="o", ms=5, zorder=5),
             "TR": dict(color="black", marker="o", ms=5, zorder=5),
             "LPC": dict(color=STABLE_COLOR, marker="o", ms=5, zorder=5, mec="black", mew=0.5),
-            "PD": dict(color="tab:blue", marker="s", ms=5, zorder=5),
+            "PD": dict(color="#17becf", marker="s", ms=5, zorder=5),
             "BP": dict(color="tab:purple", marker="^", ms=5, zorder=5)}
 _LABELS = {"psi": r"max $\psi$ [deg]", "delta": r"max $\tilde\delta$ [mm]",
            "beta": r"max $\tilde\beta$ [mm]", "lambda": r"max $\lambda$ [mm]",
@@ -247,7 +251,7 @@ def plot_bifurcation_diagram(diagram, observable: str = "psi", ax=None, *,
                 k = int(inside[np.argmin(np.abs(br.param[inside] - mid))])
                 ax.annotate(_TYPE_NAMES.get(dof, dof), (br.param[k], y[k]),
                             textcoords="offset points", xytext=(3, 4), fontsize=8,
-                            color=color or "black")
+                            color=color or SHIMMY_COLORS.get(dof, "black"))
     for h in diagram.hopf.hopf:
         k = int(np.argmin(np.abs(eq.param - h.param)))
         ax.plot([h.param], [h.period if period else eq_obs[k]], ls="none", **_MARKERS["H"])

@@ -24,12 +24,12 @@ from matplotlib.collections import LineCollection  # noqa: E402
 from matplotlib.colors import LinearSegmentedColormap  # noqa: E402
 from matplotlib.patches import Polygon  # noqa: E402
 
-from .plotting import STABLE_COLOR, UNSTABLE_COLOR  # noqa: E402
+from .plotting import SHIMMY_COLORS, STABLE_COLOR, UNSTABLE_COLOR  # noqa: E402
 
 __all__ = ["plot_diagram2d", "plot_hopf_frequency", "plot_atlas", "HATCH", "FREQ_CMAP"]
 
 HATCH = {"psi": "////", "delta": "\\\\\\\\", "beta": "...."}
-_REGION_COLOR = {"psi": "tab:blue", "delta": "tab:red", "beta": "tab:green"}
+_REGION_COLOR = SHIMMY_COLORS          # one colour per shimmy type in every figure
 #: psi blue (9.81 Hz) -> beta light green (13.63 Hz) -> delta red (16.05 Hz), as in Fig. 11
 FREQ_CMAP = LinearSegmentedColormap.from_list(
     "mlg_hopf", [(0.0, "#1f3fbf"), (0.35, "#2fa8e0"), (0.58, "#7fd17f"), (0.8, "#f0a030"),
@@ -142,18 +142,26 @@ def plot_hopf_frequency(d, ax=None, *, colorbar: bool = True, params=None):
 def plot_atlas(diagrams, kind: str = "regions", ncols: int = 4) -> "plt.Figure":
     """All panels of Fig. 11 (``kind='frequency'``) or Fig. 12 (``kind='regions'``)."""
     diagrams = sorted(diagrams, key=lambda d: d.params.mu)
-    nrows = int(np.ceil(len(diagrams) / ncols))
+    ncols = max(1, min(ncols, len(diagrams)))        # no blank columns for a few angles
+    nrows = max(1, int(np.ceil(len(diagrams) / ncols)))
     fig, axes = plt.subplots(nrows, ncols, figsize=(4.4 * ncols, 3.8 * nrows), squeeze=False,
                              constrained_layout=True)
+    handles: dict[str, object] = {}
     for ax, d in zip(axes.ravel(), diagrams):
         if kind == "frequency":
             plot_hopf_frequency(d, ax, colorbar=False)
         else:
-            plot_diagram2d(d, ax, labels=False)
-            if ax.get_legend():
-                ax.get_legend().remove()
+            plot_diagram2d(d, ax, labels=True)        # HH, DH, ... named at their points
+            legend = ax.get_legend()
+            if legend is not None:
+                for h, t in zip(legend.legend_handles, legend.get_texts()):
+                    handles.setdefault(t.get_text(), h)
+                legend.remove()
     for ax in axes.ravel()[len(diagrams):]:
         ax.axis("off")
+    if handles:                                    # one legend for the figure (Fig. 12)
+        fig.legend(list(handles.values()), list(handles), loc="outside lower center",
+                   ncols=min(len(handles), 4), fontsize=8, framealpha=0.9)
     if kind == "frequency" and diagrams:
         norm = plt.Normalize(*F_RANGE)
         sm = plt.cm.ScalarMappable(norm=norm, cmap=FREQ_CMAP)

@@ -19,7 +19,7 @@ if matplotlib.get_backend().lower() not in ("agg", "pdf", "svg", "ps", "cairo"):
 import matplotlib.pyplot as plt
 import numpy as np
 
-from ..plotting import STABLE_COLOR, UNSTABLE_COLOR
+from ..plotting import SHIMMY_COLORS, STABLE_COLOR, UNSTABLE_COLOR
 from .risk import CrossingCurves, PathRisk, status_along
 
 __all__ = [
@@ -34,7 +34,7 @@ __all__ = [
 STATUS_COLORS = {"safe": "#2ca02c", "hysteresis": "#ff9f1c", "shimmy": "#d62728",
                  "no_stable_orbit": "#9467bd", "not_searched": "#bbbbbb"}
 #: Colours of the shimmy types.
-DOF_COLORS = {"psi": "tab:blue", "delta": "tab:red", "beta": "tab:green", "": "0.4"}
+DOF_COLORS = SHIMMY_COLORS     # the shimmy types' colours of every figure
 _CURVE_STYLE = {"H": dict(color=UNSTABLE_COLOR, lw=1.2), "LPC": dict(color=STABLE_COLOR, lw=1.1),
                 "TR": dict(color="black", lw=0.9)}
 _EVENT_MARK = {"H": ("o", UNSTABLE_COLOR), "LPC": ("s", STABLE_COLOR), "TR": ("D", "black"),
