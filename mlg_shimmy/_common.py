@@ -53,7 +53,7 @@ __all__ = ["CliError", "Interrupted", "Incomplete", "finite_float", "positive_fl
            "check_fz_window", "add_mesh_options", "add_max_steps_option", "check_mesh",
            "add_progress_option",
            "progress_enabled", "add_envelope_option", "check_envelope", "add_out_option",
-           "add_plot_option", "check_output_dir", "check_output_file", "check_outputs",
+           "add_plot_option", "add_csv_option", "write_csv_output", "check_output_dir", "check_output_file", "check_outputs",
            "parameters_from_args", "mus_from_args", "read_params_file", "status_of", "finish",
            "print_json", "write_json", "fail", "run_guarded", "EXIT_OK", "EXIT_INCOMPLETE",
            "EXIT_INPUT", "EXIT_INTERRUPTED", "EXIT_UNRESOLVED", "EXIT_TERMINATED",
@@ -386,6 +386,21 @@ def add_out_option(p: argparse.ArgumentParser, files: str, *, required: bool = F
                         + (f"; default {default}" if default else "") + ")")
 
 
+def add_csv_option(p: argparse.ArgumentParser, what: str, flag: str = "--csv") -> None:
+    """``--csv FILE``: the result's table as CSV (units in the header, ``V [m/s]``)."""
+    p.add_argument(flag, dest="csv_out", metavar="FILE",
+                   help=f"write {what} as CSV, one row per point, units in the header "
+                        f"('V [m/s]', 'psi_max [deg]'; written only for a complete result)")
+    p.set_defaults(csv_flag=flag)
+
+
+def write_csv_output(args: argparse.Namespace, result: Any) -> None:
+    """Write ``result.to_csv`` to the ``--csv`` file of the command, if one was given."""
+    target = getattr(args, "csv_out", None)
+    if target:
+        result.to_csv(str(target))
+
+
 def add_plot_option(p: argparse.ArgumentParser, what: str) -> None:
     """--plot FILE: a figure."""
     p.add_argument("--plot", metavar="FILE",
@@ -470,6 +485,8 @@ def check_outputs(args: argparse.Namespace, out_names: Sequence[str] = ()) -> No
         check_output_dir("--out", args.out, out_names)
     if getattr(args, "plot", None):
         check_output_file("--plot", args.plot)
+    if getattr(args, "csv_out", None):
+        check_output_file(getattr(args, "csv_flag", "--csv"), args.csv_out, (".csv",))
 
 
 def read_params_file(path: str) -> Parameters:

@@ -266,3 +266,20 @@ def _run_dask(todo: list[float], jobs: dict, save, scheduler: str | None, client
     finally:
         if own:
             client.close()
+
+
+def atlas_csv(diagrams, path: str | Path) -> None:
+    """The curves of every panel one under the other (a first column ``mu [deg]``), as
+    :meth:`Diagram2D.to_csv` writes one panel's, atomically."""
+    from continuation.branch import column_units, stacked_columns, write_csv
+
+    from .problem import gear_units
+
+    parts = []
+    for d in sorted(diagrams, key=lambda d: d.params.mu):
+        curves = ([("hopf", c) for c in d.hopf_curves] + [("lpc", c) for c in d.lpc_curves]
+                  + [("tr", c) for c in d.tr_curves])
+        parts += [({"mu": float(d.params.mu), "curve": k, "type": t}, c)
+                  for k, (t, c) in enumerate(curves)]
+    table = stacked_columns(parts)
+    write_csv(table, path, column_units(table, gear_units(), "s"))

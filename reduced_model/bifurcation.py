@@ -120,6 +120,28 @@ class HopfScan:
         if not all(isinstance(h, HopfPoint) for h in self.hopf):
             raise ValueError("hopf must hold HopfPoint records")
 
+    def table(self) -> dict[str, np.ndarray]:
+        """Straight rolling along V: V, the observables (psi [deg], delta~, beta~, lambda
+        [mm]), the number of unstable eigenvalues, the largest real part [1/s] and the special
+        points' labels (H, EP) at their nearest rows."""
+        eq = self.equilibria
+        prob = eq.problem if eq.problem is not None else MLGProblem(self.params, Fz=self.Fz)
+        p = np.array(eq.p, float)
+        obs = prob.observables(np.asarray(eq.x), p)
+        base = eq.table()
+        cols: dict[str, np.ndarray] = {eq.param_name: np.asarray(eq.param)}
+        cols.update({k: np.asarray(v) for k, v in obs.items()})
+        cols["n_unstable"] = np.asarray(eq.n_unstable)
+        cols["max_re_eigenvalue"] = base["max_re_eigenvalue"]
+        cols["special"] = base["special"]
+        return cols
+
+    def to_csv(self, path: str) -> None:
+        """Write :meth:`table` as CSV, atomically (units in the header)."""
+        table = self.table()
+        units = dict(gear_units(), max_re_eigenvalue="1/s")
+        write_csv(table, path, column_units(table, units, "s"))
+
     def save(self, path: str) -> None:
         """Write to ``.npz`` atomically."""
         save_dataclass(self, path)

@@ -344,3 +344,38 @@ def test_the_interactive_page_opens_in_a_headless_browser_with_its_runs(capsys, 
     legend = dom.count('class="legendtext"')
     assert legend >= 2
     assert "fig9b" in dom and "again" in dom
+
+
+# ----------------------------------------------------------------------------- --csv
+def _header(path: Path) -> list[str]:
+    with open(path) as fh:
+        return next(csv.reader(fh))
+
+
+def test_every_computing_command_writes_csv_with_units(capsys, tmp_path) -> None:
+    code, _, err = run(capsys, "hopf", "--mu", "0", "--fz", "2e5", "--csv",
+                       str(tmp_path / "h.csv"))
+    assert code == 0, err
+    h = _header(tmp_path / "h.csv")
+    assert h[:5] == ["V [m/s]", "psi [deg]", "delta [mm]", "beta [mm]", "lambda [mm]"]
+    with open(tmp_path / "h.csv") as fh:
+        rows = list(csv.DictReader(fh))
+    # Fig. 9a: the two Hopf points of straight rolling (4.478 and 128.35 m/s)
+    assert sum(r["special"] == "H" for r in rows) == 2
+    code, _, err = run(capsys, "branch", "--mu", "0", "--fz", "2e5", "--v-max", "20",
+                       "--no-isolas", "--csv", str(tmp_path / "b.csv"))
+    assert code == 0, err
+    b = _header(tmp_path / "b.csv")
+    assert {"branch", "origin", "V [m/s]", "period [s]", "psi_max [deg]"} <= set(b)
+    path_in = tmp_path / "p.csv"
+    path_in.write_text("V_mps,Fz_N\n1,1.5e5\n4.4775228030905,2e5\n60,2e5\n")
+    code, _, err = run(capsys, "path", "--mu", "0", "--csv", str(path_in), "--no-isolas",
+                       "--csv-out", str(tmp_path / "risk.csv"))
+    assert code == 0, err
+    r = _header(tmp_path / "risk.csv")
+    assert r[:6] == ["kind", "dominant_dof", "s_start", "s_end", "V_start [m/s]",
+                     "V_end [m/s]"]
+    # an unwritable --csv is refused before any work
+    code, _, err = run(capsys, "hopf", "--mu", "0", "--fz", "2e5", "--csv",
+                       str(tmp_path / "h.txt"))
+    assert code == 2 and "--csv" in err and ".csv" in err

@@ -5,7 +5,8 @@ from __future__ import annotations
 import argparse
 from pathlib import Path
 
-from .._common import (Incomplete, add_geometry_options, add_max_steps_option,
+from .._common import (add_csv_option, write_csv_output,
+                       Incomplete, add_geometry_options, add_max_steps_option,
                        add_mesh_options, add_out_option,
                        add_plot_option, add_progress_option, add_v_window, check_envelope,
                        check_outputs, check_v_window, finish, nonneg_float,
@@ -36,6 +37,8 @@ def register(sub: "argparse._SubParsersAction") -> None:
     add_plot_option(p, "plot max psi and max delta~ against V")
     add_model_options(p)
     add_progress_option(p)
+    add_csv_option(p, "every orbit of every branch (columns branch, origin, V, period, "
+                      "maxima and amplitudes, stability)")
     p.add_argument("--json", action="store_true",
                    help="print a JSON object: status, message, hopf, straight_rolling, branches "
                         "(with special_points and stable_intervals), unresolved, notes")
@@ -67,6 +70,7 @@ def _run(args: argparse.Namespace) -> int:
         if not args.json:
             _print(d, params, args, "INCOMPLETE (partial branches, no verdict) - ")
         raise
+    write_csv_output(args, d)
     if args.plot:
         from reduced_model.plotting import plot_bifurcation_panels, save_figure
         save_figure(plot_bifurcation_panels([d], ("psi", "delta")), args.plot)

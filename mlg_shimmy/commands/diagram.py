@@ -7,7 +7,8 @@ from pathlib import Path
 
 from reduced_model.parameters import V_MIN_DEFAULT
 
-from .._common import (Incomplete, Interrupted, add_fz_window, add_geometry_options,
+from .._common import (add_csv_option, write_csv_output,
+                       Incomplete, Interrupted, add_fz_window, add_geometry_options,
                        add_mesh_options, add_mu_list_option, add_out_option, add_plot_option,
                        add_progress_option, add_v_window, check_fz_window, check_outputs,
                        check_v_window, finish, int_option, mus_from_args, parameters_from_args,
@@ -58,6 +59,8 @@ def register(sub: "argparse._SubParsersAction") -> None:
                       "interrupted run writes mu_<mu>.partial.npz instead")
     add_plot_option(p, "plot curves and regions (and the Hopf frequency panel)")
     add_progress_option(p)
+    add_csv_option(p, "every curve (columns curve, type hopf/lpc/tr, V, Fz and the curve's "
+                      "own: freq_hz, period, ...)")
     p.add_argument("--json", action="store_true",
                    help="print curves and codim2_points as JSON")
     p.set_defaults(run=lambda a: run_guarded("mlg-shimmy diagram", lambda: _run_diagram(a), a))
@@ -76,6 +79,7 @@ def register(sub: "argparse._SubParsersAction") -> None:
                    help="Dask scheduler address (needs dask.distributed)")
     _workers_option(q, "local processes when no scheduler is given")
     add_progress_option(q)
+    add_csv_option(q, "the curves of every panel (a column mu [deg] first)")
     q.add_argument("--json", action="store_true", help="print a summary per panel as JSON")
     q.set_defaults(run=lambda a: run_guarded("mlg-shimmy atlas", lambda: _run_atlas(a), a))
 
@@ -118,6 +122,7 @@ def _run_diagram(args: argparse.Namespace) -> int:
         if not args.json:
             _print_diagram(d, params, "INCOMPLETE (partial diagram, no verdict) - ")
         raise
+    write_csv_output(args, d)
     if args.json:
         print_json(d.to_json())
         return 0
@@ -179,6 +184,9 @@ def _run_atlas(args: argparse.Namespace) -> int:
                   "so):")
             _print_atlas(summary)
         raise
+    if getattr(args, "csv_out", None):
+        from reduced_model.atlas import atlas_csv
+        atlas_csv(diags, args.csv_out)
     if args.json:
         print_json(summary)
         return 0

@@ -4,7 +4,8 @@ from __future__ import annotations
 
 import argparse
 
-from .._common import (add_geometry_options, add_progress_option, add_v_window, check_envelope,
+from .._common import (add_csv_option, check_outputs, write_csv_output,
+                       add_geometry_options, add_progress_option, add_v_window, check_envelope,
                        check_v_window, finish, nonneg_float, parameters_from_args, print_json,
                        progress_enabled, run_guarded)
 from ..backends import add_model_options, backend_from_args
@@ -22,6 +23,7 @@ def register(sub: "argparse._SubParsersAction") -> None:
     add_v_window(p)
     add_model_options(p)
     add_progress_option(p)
+    add_csv_option(p, "straight rolling along V (states, unstable count; H rows marked)")
     p.add_argument("--json", action="store_true",
                    help='print a JSON object: "hopf" (a list of {"v", "freq_hz", "lyapunov", '
                         '"dominant_dof", ...}) and "straight_rolling" (its stable and unstable '
@@ -32,12 +34,14 @@ def register(sub: "argparse._SubParsersAction") -> None:
 def _run(args: argparse.Namespace) -> int:
     check_v_window(args)
     check_envelope("--fz", fz=args.fz)
+    check_outputs(args)
     params = parameters_from_args(args)
     backend = backend_from_args(args)
     scan = backend.hopf(params, args.fz, args.v_min, args.v_max, progress_enabled(args))
     records = scan.summary()          # one record per HopfPoint, the same keys for both models
     finish(scan, finished=f"straight rolling in V up to the point reached, "
                           f"{len(records)} Hopf point(s) so far")
+    write_csv_output(args, scan)
     if args.json:
         print_json(scan.to_json())
         return 0

@@ -14,6 +14,7 @@ from .._common import (
     add_geometry_options,
     add_max_steps_option,
     add_mesh_options,
+    add_csv_option,
     add_mu_list_option,
     add_out_option,
     add_plot_option,
@@ -32,6 +33,7 @@ from .._common import (
     progress_enabled,
     run_guarded,
     status_of,
+    write_csv_output,
     write_json,
 )
 
@@ -141,6 +143,9 @@ def register(sub: argparse._SubParsersAction) -> None:
                    help="with --plot: do not continue the (V, Fz) curves through the path's "
                         "bifurcation points (faster)")
     add_progress_option(p)
+    add_csv_option(p, "the risk table (one row per interval: kind, type, V [m/s], Fz [N], "
+                      "frequency [Hz], psi [deg] and delta~ [mm] amplitude ranges)",
+                   flag="--csv-out")
     p.add_argument("--json", action="store_true",
                    help="print the risk intervals as a JSON list of {v_start, v_end [m/s], "
                         "kind, dominant_dof, freq_hz [Hz, min and max], fz_start, fz_end [N], "
@@ -174,6 +179,8 @@ def register(sub: argparse._SubParsersAction) -> None:
     add_out_option(q, "damper.npz (all results) and damper.json (status and summaries)")
     add_plot_option(q, "plot the damping curves (one mu) or c_min against mu (several)")
     add_progress_option(q)
+    add_csv_option(q, "one row per side-stay angle (c_min, the limiting type and point)",
+                   flag="--csv-out")
     q.add_argument("--json", action="store_true",
                    help="print a JSON list, one object per mu: mu [deg], damper, c_min "
                         "[N m s/rad] (null if infeasible), limiting_type (psi, delta, beta), "
@@ -261,6 +268,7 @@ def _run_path(args: argparse.Namespace) -> int:
         raise Interrupted("interrupted after the analysis was finished, while plotting; "
                           + (f"the analysis is saved to {saved}" if saved else
                              "nothing saved")) from None
+    write_csv_output(args, risk)
     if args.json:
         print_json([iv.to_dict() for iv in risk.intervals])
         return 0
@@ -320,6 +328,7 @@ def _run_damper(args: argparse.Namespace) -> int:
                                          "results": [r.summary() for r in study.results]})
     finish(study, finished=f"{len(study.results)} of {len(mus)} damper studies",
            saved=saved)
+    write_csv_output(args, study)
     if args.plot:
         from reduced_model.operations.plotting import plot_damper, plot_damper_study
         from reduced_model.plotting import save_figure

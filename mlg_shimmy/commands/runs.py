@@ -7,9 +7,10 @@ import argparse
 import math
 from pathlib import Path
 
-from .._common import (CliError, Incomplete, add_out_option, add_progress_option,
-                       check_output_dir, check_output_file, finish, int_option, print_json,
-                       progress_enabled, run_guarded, write_json)
+from .._common import (CliError, Incomplete, add_csv_option, add_out_option,
+                       add_progress_option, check_output_dir, check_output_file, check_outputs,
+                       finish, int_option, print_json, progress_enabled, run_guarded,
+                       write_csv_output, write_json)
 
 #: Files ``continue --out DIR`` writes.
 OUT_NPZ, OUT_JSON, OUT_CSV = "run.npz", "run.json", "run.csv"
@@ -100,6 +101,7 @@ def _register_continue(sub) -> None:
                    help="step limit (default: the kind's)")
     add_out_option(p, f"{OUT_NPZ} (the new run), {OUT_JSON} (its summary) and {OUT_CSV}")
     add_progress_option(p)
+    add_csv_option(p, "the new run (one row per point)")
     p.add_argument("--json", action="store_true",
                    help="print the new run's special points as a JSON list (as 'show --json')")
     p.set_defaults(run=lambda a: run_guarded("mlg-shimmy continue", lambda: _continue(a), a))
@@ -111,6 +113,7 @@ def _continue(args: argparse.Namespace) -> int:
 
     if args.out is not None:
         check_output_dir("--out", args.out, (OUT_NPZ, OUT_JSON, OUT_CSV))
+    check_outputs(args)
     run = load_run(args.run_path)
     lp = run.point(args.label)
     start = lp.point
@@ -163,6 +166,7 @@ def _continue(args: argparse.Namespace) -> int:
             print(f"INCOMPLETE - {type(result).__name__} from label {args.label} "
                   f"({lp.type}): {result.message}")
         raise
+    write_csv_output(args, result)
     if args.json:
         print_json(new.table())
         return 0

@@ -424,6 +424,21 @@ class DamperStudy:
         """Write :meth:`summary` as JSON."""
         save_json(self.summary(), path)
 
+    def to_csv(self, path: str) -> None:
+        """One row per side-stay angle, atomically: mu [deg], the damper, the damping that
+        suppresses shimmy c_min (empty for an incomplete study), the baseline, the limiting
+        shimmy type and bifurcation, its V [m/s], Fz [N] and frequency [Hz]."""
+        from continuation.branch import write_csv
+
+        rows = self.summary()
+        names = ("mu", "damper", "status", "c_min", "c_baseline", "limiting_type",
+                 "limiting_bifurcation", "v", "fz", "freq_hz", "feasible", "confirmed")
+        cols = {k: np.array(["" if r.get(k) is None else r.get(k) for r in rows],
+                            dtype=object) for k in names}
+        unit = Parameters.unit(rows[0]["damper"]) if rows else ""
+        write_csv(cols, path, {"mu": "deg", "c_min": unit, "c_baseline": unit, "v": "m/s",
+                               "fz": "N", "freq_hz": "Hz"})
+
 
 # ============================================================================ helpers
 def _num(x: float) -> float | None:

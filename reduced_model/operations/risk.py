@@ -280,6 +280,25 @@ class PathRisk:
                 "intervals": [iv.to_dict() for iv in self.intervals],
                 "notes": list(self.notes)}
 
+    def to_csv(self, path: str) -> None:
+        """The risk table as CSV, one row per interval, atomically: kind, type, s, V [m/s],
+        Fz [N], frequency [Hz], psi amplitude [deg] and delta~ amplitude [mm] ranges."""
+        from continuation.branch import write_csv
+
+        cols: dict[str, list] = {k: [] for k in (
+            "kind", "dominant_dof", "s_start", "s_end", "V_start", "V_end", "Fz_start",
+            "Fz_end", "freq_min", "freq_max", "psi_amp_min", "psi_amp_max", "delta_amp_min",
+            "delta_amp_max")}
+        for iv in self.intervals:
+            row = (iv.kind, iv.dominant_dof, iv.s_start, iv.s_end, iv.v_start, iv.v_end,
+                   iv.fz_start, iv.fz_end, *iv.freq_hz, *iv.psi_amp_deg, *iv.delta_amp_mm)
+            for k, v in zip(cols, row):
+                cols[k].append(v)
+        units = {"V_start": "m/s", "V_end": "m/s", "Fz_start": "N", "Fz_end": "N",
+                 "freq_min": "Hz", "freq_max": "Hz", "psi_amp_min": "deg",
+                 "psi_amp_max": "deg", "delta_amp_min": "mm", "delta_amp_max": "mm"}
+        write_csv({k: np.array(v, dtype=object) for k, v in cols.items()}, path, units)
+
     def table(self) -> str:
         """The risk table as plain text (one row per interval; a last line says so if the
         analysis is incomplete)."""
