@@ -18,6 +18,7 @@ import numpy as np
 
 from .errors import ParameterError
 from .io import atomic_write_text
+from .plotting import _runs
 
 __all__ = ["runs_figure", "runs_html"]
 
@@ -39,17 +40,6 @@ def _plotly():
     return go
 
 
-def _runs_of(mask: np.ndarray) -> list[tuple[int, int]]:
-    out, i = [], 0
-    while i < mask.size:
-        j = i
-        while j + 1 < mask.size and mask[j + 1] == mask[i]:
-            j += 1
-        out.append((i, min(j + 1, mask.size - 1)))
-        i = j + 1
-    return out
-
-
 def _largest_nontrivial(mult: np.ndarray) -> np.ndarray:
     mods = np.abs(np.asarray(mult))
     if mods.ndim != 2 or mods.shape[1] < 2:
@@ -67,7 +57,7 @@ def _branch_traces(go, br, y: str, name: str, color: str | None, first: bool) ->
             f"type: {d or '-'}<br>{'stable' if s else 'unstable'}"
             for v, T, m, d, s in zip(br.param, br.period, mu, br.dominant_dof, br.stable)]
     out = []
-    for i, j in _runs_of(np.asarray(br.stable)):
+    for i, j in _runs(np.asarray(br.stable)):
         st = bool(br.stable[i])
         out.append(go.Scatter(
             x=br.param[i:j + 1], y=yy[i:j + 1], mode="lines", legendgroup=name, name=name,
