@@ -325,8 +325,9 @@ def test_engine_stands_alone(tmp_path) -> None:
             elif isinstance(node, ast.Import):
                 assert not any(a.name.startswith(_PROJECT) for a in node.names), f.name
     # ... so the folder lifted out as a package of its own works unchanged
-    shutil.copytree(ENGINE, tmp_path / "contengine", ignore=shutil.ignore_patterns(
-        "__pycache__"))
+    # (with its __pycache__: numba's cache of the compiled kernels is keyed on each source
+    # file's stamp, which copytree keeps, so the copy does not compile them all again)
+    shutil.copytree(ENGINE, tmp_path / "contengine")
     code = ("import numpy as np\n"
             "from contengine import FunctionProblem, ContinuationSettings, continuation\n"
             "p = FunctionProblem(lambda x, q: np.array([q[0]*x[0] - x[1] - x[0]*(x[0]**2"
