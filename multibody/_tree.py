@@ -22,6 +22,18 @@ axes), Q the tyre's generalised forces and the extra joint loads.
 Layout of the reduced state ``y`` and the map to the joints: as :mod:`multibody.rhs`
 (q = (beta, delta, psi + beta sin p, 0, 0); relative wheel spin rates keeping the absolute
 spin rate).
+
+The torsion link's freeplay (:mod:`reduced_model.freeplay`): the joint's P control gives
+-k_psi psi_s (psi_s = q[2], the torsion joint's angle); with freeplay the moment
+k_psi (psi_s - s(psi_s)) is added to the torsion joint's load, as the Exudyn model's force
+user function does (:meth:`multibody.tyre.TyreLoads.joint_forces`), so the spring is
+-k_psi s(psi_s). ``fpl`` = (d [rad], eps [rad], k_psi [N m/rad], on) carries the law (on = 0:
+the paper's linear spring, the joint loads untouched). In the state Jacobian the moment is
+held at its value at the state while the stencils run (they see only the smooth rest,
+including the mass matrix's dependence on the angles), and its own derivative enters exactly:
+df/dy += M^-1 e_psi_s k_psi (1 - s'(psi_s)) dpsi_s/dy, with dpsi_s/dpsi = 1 and
+dpsi_s/dbeta = sin p. (The stencils' angle step, 1e-3 rad, is not small against a
+smoothing eps ~ 1e-3 rad; the exact term does not depend on it.)
 """
 
 from __future__ import annotations
@@ -31,11 +43,45 @@ import math
 import numpy as np
 from numba import njit
 
+from reduced_model._freeplay_kernels import deadzone_scalar
+
 from ._kernel import N_OUT, tyre_kernel
 
 __all__ = ["tree_f", "tree_f_fx", "tree_fp"]
 
 NL = 5
+
+
+@njit(cache=True)
+def _freeplay_load(q2, jl, fpl, jln):
+    """jln = the joint loads jl with the freeplay moment k_psi (q2 - s(q2)) added on the
+    torsion joint (jl itself where fpl[3] = 0); returns its derivative k_psi (1 - s'(q2))."""
+    for r in range(NL):
+        jln[r] = jl[r]
+    if fpl[3] == 0.0:
+        return 0.0
+    s, ds = deadzone_scalar(q2, fpl[0], fpl[1])
+    jln[2] = jl[2] + fpl[2] * (q2 - s)
+    return fpl[2] * (1.0 - ds)
+
+
+@njit(cache=True)
+def _solve_unit(LU, piv, j, a):
+    """a = M^-1 e_j with the factors of :func:`_prepare`."""
+    for k in range(NL):
+        a[k] = 0.0
+    a[j] = 1.0
+    for k in range(NL):
+        p = piv[k]
+        if p != k:
+            a[k], a[p] = a[p], a[k]
+    for i in range(NL):
+        for k in range(i):
+            a[i] -= LU[i, k] * a[k]
+    for i in range(NL - 1, -1, -1):
+        for k in range(i + 1, NL):
+            a[i] -= LU[i, k] * a[k]
+        a[i] /= LU[i, i]
 
 
 @njit(cache=True)
@@ -258,7 +304,7 @@ def _angles(y, sin_p, q):
 
 
 @njit(cache=True)
-def tree_f(Y, T, o, parent, Icom, com, mass, anc, Pk, Dk, jl, sin_p, ub, spin, c, F):
+def tree_f(Y, T, o, parent, Icom, com, mass, anc, Pk, Dk, jl, sin_p, ub, spin, c, fpl, F):
     """Reduced right-hand side at the states Y (N, 7) into F (N, 7)."""
     A = np.empty((NL, 3, 3))
     P = np.empty((NL, 3))
@@ -270,19 +316,22 @@ def tree_f(Y, T, o, parent, Icom, com, mass, anc, Pk, Dk, jl, sin_p, ub, spin, c
     piv = np.empty(NL, dtype=np.int64)
     q = np.empty(NL)
     ws = _workspace()
+    jln = np.empty(NL)
     for n in range(Y.shape[0]):
         _angles(Y[n], sin_p, q)
+        _freeplay_load(q[2], jl, fpl, jln)
         _prepare(q, T, o, parent, Icom, com, mass, anc, A, P, Z, Rc, Ig, M, LU, piv, ws)
-        _dynamics(Y[n], q, parent, mass, anc, A, P, Z, Rc, Ig, LU, piv, Pk, Dk, jl, sin_p, ub,
+        _dynamics(Y[n], q, parent, mass, anc, A, P, Z, Rc, Ig, LU, piv, Pk, Dk, jln, sin_p, ub,
                   spin, c, ws, F[n])
 
 
 @njit(cache=True)
-def tree_f_fx(Y, T, o, parent, Icom, com, mass, anc, Pk, Dk, jl, sin_p, ub, spin, c,
+def tree_f_fx(Y, T, o, parent, Icom, com, mass, anc, Pk, Dk, jl, sin_p, ub, spin, c, fpl,
               rate_step, lambda_step, angle_step, F, J):
     """Right-hand side F (N, 7) and state Jacobian J (N, 7, 7) at the states Y (N, 7), by
     the stencils of :meth:`multibody.rhs.ReducedRHS.f_fx` (exact central differences along
-    the rates, fourth-order along lambda and the angles) on the compiled tree."""
+    the rates, fourth-order along lambda and the angles) on the compiled tree; the freeplay
+    moment's own derivative exactly (module docstring)."""
     A = np.empty((NL, 3, 3))
     P = np.empty((NL, 3))
     Z = np.empty((NL, 3))
@@ -295,6 +344,8 @@ def tree_f_fx(Y, T, o, parent, Icom, com, mass, anc, Pk, Dk, jl, sin_p, ub, spin
     ws = _workspace()
     g = np.empty((4, 7))
     yp = np.empty(7)
+    jln = np.empty(NL)
+    a = np.empty(NL)
     for n in range(Y.shape[0]):
         y0 = Y[n]
         for k in range(7):
@@ -305,15 +356,19 @@ def tree_f_fx(Y, T, o, parent, Icom, com, mass, anc, Pk, Dk, jl, sin_p, ub, spin
         J[n, 1, 4] = 1.0
         J[n, 2, 5] = 1.0
         _angles(y0, sin_p, q)
+        # the freeplay moment, held at its value at y0 in the stencils; its derivative gm
+        gm = _freeplay_load(q[2], jl, fpl, jln)
         _prepare(q, T, o, parent, Icom, com, mass, anc, A, P, Z, Rc, Ig, M, LU, piv, ws)
-        _dynamics(y0, q, parent, mass, anc, A, P, Z, Rc, Ig, LU, piv, Pk, Dk, jl, sin_p, ub,
+        _dynamics(y0, q, parent, mass, anc, A, P, Z, Rc, Ig, LU, piv, Pk, Dk, jln, sin_p, ub,
                   spin, c, ws, F[n])
+        if gm != 0.0:
+            _solve_unit(LU, piv, 2, a)
         for j in range(3, 6):
             yp[j] = y0[j] + rate_step
-            _dynamics(yp, q, parent, mass, anc, A, P, Z, Rc, Ig, LU, piv, Pk, Dk, jl, sin_p,
+            _dynamics(yp, q, parent, mass, anc, A, P, Z, Rc, Ig, LU, piv, Pk, Dk, jln, sin_p,
                       ub, spin, c, ws, g[0])
             yp[j] = y0[j] - rate_step
-            _dynamics(yp, q, parent, mass, anc, A, P, Z, Rc, Ig, LU, piv, Pk, Dk, jl, sin_p,
+            _dynamics(yp, q, parent, mass, anc, A, P, Z, Rc, Ig, LU, piv, Pk, Dk, jln, sin_p,
                       ub, spin, c, ws, g[1])
             yp[j] = y0[j]
             for k in range(3, 7):
@@ -322,7 +377,7 @@ def tree_f_fx(Y, T, o, parent, Icom, com, mass, anc, Pk, Dk, jl, sin_p, ub, spin
         for i in range(4):
             s = h if i == 0 else (-h if i == 1 else (2.0 * h if i == 2 else -2.0 * h))
             yp[6] = y0[6] + s
-            _dynamics(yp, q, parent, mass, anc, A, P, Z, Rc, Ig, LU, piv, Pk, Dk, jl, sin_p,
+            _dynamics(yp, q, parent, mass, anc, A, P, Z, Rc, Ig, LU, piv, Pk, Dk, jln, sin_p,
                       ub, spin, c, ws, g[i])
         yp[6] = y0[6]
         for k in range(3, 7):
@@ -334,16 +389,23 @@ def tree_f_fx(Y, T, o, parent, Icom, com, mass, anc, Pk, Dk, jl, sin_p, ub, spin
                 yp[j] = y0[j] + s
                 _angles(yp, sin_p, q)
                 _prepare(q, T, o, parent, Icom, com, mass, anc, A, P, Z, Rc, Ig, M, LU, piv, ws)
-                _dynamics(yp, q, parent, mass, anc, A, P, Z, Rc, Ig, LU, piv, Pk, Dk, jl,
+                _dynamics(yp, q, parent, mass, anc, A, P, Z, Rc, Ig, LU, piv, Pk, Dk, jln,
                           sin_p, ub, spin, c, ws, g[i])
             yp[j] = y0[j]
             for k in range(3, 7):
                 J[n, k, j] = (8.0 * (g[0, k] - g[1, k]) - (g[2, k] - g[3, k])) / (12.0 * h)
+        if gm != 0.0:
+            # exact: M^-1 e_psi_s k_psi (1 - s') dpsi_s/dy_j, j = psi (1), beta (sin p)
+            for j in (0, 2):
+                dq = gm if j == 0 else gm * sin_p
+                J[n, 3, j] += (a[2] - sin_p * a[0]) * dq
+                J[n, 4, j] += a[1] * dq
+                J[n, 5, j] += a[0] * dq
 
 
 @njit(cache=True)
-def tree_fp(Y, T, o, parent, Icom, com, mass, anc, Pk, Dk, jl, sin_p, ub, spin, c, which,
-            step, r_spin, Fp):
+def tree_fp(Y, T, o, parent, Icom, com, mass, anc, Pk, Dk, jl, sin_p, ub, spin, c, fpl,
+            which, step, r_spin, Fp):
     """Derivative of the right-hand side along V (which = 0: fourth-order stencil of step
     ``step`` [m/s]; the spin rate V r_spin moves with it) or Fz (which = 1: one-sided of
     step ``step`` [N], exact: the right-hand side is affine in Fz) into Fp (N, 7)."""
@@ -359,14 +421,16 @@ def tree_fp(Y, T, o, parent, Icom, com, mass, anc, Pk, Dk, jl, sin_p, ub, spin, 
     ws = _workspace()
     g = np.empty((4, 7))
     cc = c.copy()
+    jln = np.empty(NL)
     for n in range(Y.shape[0]):
         _angles(Y[n], sin_p, q)
+        _freeplay_load(q[2], jl, fpl, jln)     # independent of V and Fz
         _prepare(q, T, o, parent, Icom, com, mass, anc, A, P, Z, Rc, Ig, M, LU, piv, ws)
         if which == 1:
             cc[11] = c[11] + step
-            _dynamics(Y[n], q, parent, mass, anc, A, P, Z, Rc, Ig, LU, piv, Pk, Dk, jl, sin_p,
+            _dynamics(Y[n], q, parent, mass, anc, A, P, Z, Rc, Ig, LU, piv, Pk, Dk, jln, sin_p,
                       ub, spin, cc, ws, g[0])
-            _dynamics(Y[n], q, parent, mass, anc, A, P, Z, Rc, Ig, LU, piv, Pk, Dk, jl, sin_p,
+            _dynamics(Y[n], q, parent, mass, anc, A, P, Z, Rc, Ig, LU, piv, Pk, Dk, jln, sin_p,
                       ub, spin, c, ws, g[1])
             for k in range(7):
                 Fp[n, k] = (g[0, k] - g[1, k]) / step
@@ -375,7 +439,7 @@ def tree_fp(Y, T, o, parent, Icom, com, mass, anc, Pk, Dk, jl, sin_p, ub, spin, 
                 s = step if i == 0 else (-step if i == 1 else
                                          (2.0 * step if i == 2 else -2.0 * step))
                 cc[10] = c[10] + s
-                _dynamics(Y[n], q, parent, mass, anc, A, P, Z, Rc, Ig, LU, piv, Pk, Dk, jl,
+                _dynamics(Y[n], q, parent, mass, anc, A, P, Z, Rc, Ig, LU, piv, Pk, Dk, jln,
                           sin_p, ub, spin + s * r_spin, cc, ws, g[i])
             for k in range(7):
                 Fp[n, k] = (8.0 * (g[0, k] - g[1, k]) - (g[2, k] - g[3, k])) / (12.0 * step)

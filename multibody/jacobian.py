@@ -3,10 +3,10 @@ residual Exudyn's.
 
 :class:`TreeJacobian` evaluates the same rigid-body system as the Exudyn model of a
 :class:`~multibody.build.GearModel` - the same joint transformations and offsets, link
-masses, centres of mass and inertia tensors, joint springs and dampers, tyre kernel and
-constants, read from the built model at every call - as compiled code
-(:mod:`multibody._tree`), and differences *that* for the state Jacobian and the derivatives
-in V and Fz, with the stencils of :class:`multibody.rhs.ReducedRHS`. One state Jacobian
+masses, centres of mass and inertia tensors, joint springs and dampers (with the torsion
+link's freeplay law, whose own derivative is exact), tyre kernel and constants, read from
+the built model at every call - as compiled code (:mod:`multibody._tree`), and differences
+*that* for the state Jacobian and the derivatives in V and Fz, with the stencils of :class:`multibody.rhs.ReducedRHS`. One state Jacobian
 (23 evaluations) costs a few microseconds instead of 23 Exudyn evaluations (~0.5 ms).
 
 What stays Exudyn's: the right-hand side. :meth:`MultibodyProblem.f_fx` returns Exudyn's f
@@ -68,6 +68,7 @@ class TreeJacobian:
         self._pd_key: object = None
         self._P = np.zeros(5)
         self._D = np.zeros(5)
+        self._fpl = np.zeros(4)
 
     def _args(self) -> tuple:
         m = self.model
@@ -75,11 +76,14 @@ class TreeJacobian:
         if self._pd_key is not prm:
             self._P[:3] = (prm.k_beta, prm.k_delta, prm.k_psi)
             self._D[:3] = (prm.c_beta, prm.c_delta, prm.c_psi)
+            # the torsion link's freeplay law (as TyreLoads.joint_forces; off: all zero)
+            self._fpl[:] = ((prm.freeplay_psi_rad, prm.freeplay_smoothing_rad, prm.k_psi, 1.0)
+                            if prm.has_freeplay else 0.0)
             self._pd_key = prm
         jl = np.asarray(m.tyre.joint_load, dtype=float)
         return (self._T, self._o, self._parent, self._I, self._com, self._mass, self._anc,
                 self._P, self._D, jl, self._sin_p, self._ub, float(m.spin_rate()),
-                m.tyre.constants)
+                m.tyre.constants, self._fpl)
 
     @property
     def applicable(self) -> bool:

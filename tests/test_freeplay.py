@@ -239,6 +239,38 @@ def test_multibody_freeplay_is_the_lagrangian_reduced_model() -> None:
             MultibodyProblem(Parameters()).with_values(V=3.0, Fz=2e5, freeplay_psi=0.5))
 
 
+@pytest.mark.skipif(importlib.util.find_spec("exudyn") is None, reason="exudyn not installed")
+def test_multibody_tree_jacobian_knows_the_freeplay() -> None:
+    """The compiled tree's Jacobian (the default 'tree' method) has the freeplay law: no
+    fall-back to Exudyn differences (no RuntimeWarning), and at random states across the
+    edges it equals the reduced Lagrangian model's exact Jacobian to 1e-10 of each row
+    (measured 8e-13) and central differences of Exudyn's right-hand side (step 1e-6 rad,
+    1e-3 rad/s, 1e-8 m) to 1e-6 (measured 2e-8, the differences' own error)."""
+    import warnings
+
+    from multibody import MultibodyProblem
+
+    for d, eps in ((0.5, 0.05), (1.0, 0.2)):
+        p = Parameters(mu=24.0, equations="lagrangian", freeplay_psi=d, freeplay_smoothing=eps)
+        mb = MultibodyProblem(p)
+        q = mb.with_values(V=30.0, Fz=5e5)
+        X = RNG.normal(size=(6, 7)) * np.array([0.01, 0.03, 0.03, 5.0, 2.0, 2.0, 0.02])
+        with warnings.catch_warnings():
+            warnings.simplefilter("error", RuntimeWarning)
+            _, J = mb.f_fx(X, q)
+            mb.fp(X, q, 0)
+        assert mb.n_fallbacks == 0
+        Jr = MLGProblem(p).fx(X, q)
+        scale = np.max(np.abs(Jr), axis=(0, 2))[None, :, None]
+        assert np.max(np.abs(J - Jr) / scale) < 1e-10
+        Jd = np.empty_like(J)
+        for i, h in enumerate((1e-6,) * 3 + (1e-3,) * 3 + (1e-8,)):
+            e = np.zeros(7)
+            e[i] = h
+            Jd[:, :, i] = (mb.f(X + e, q) - mb.f(X - e, q)) / (2 * h)
+        assert np.max(np.abs(J - Jd) / scale) < 1e-6
+
+
 @pytest.mark.slow
 @pytest.mark.skipif(importlib.util.find_spec("exudyn") is None, reason="exudyn not installed")
 def test_multibody_freeplay_cycle_is_the_lagrangian_cycle() -> None:
@@ -252,10 +284,15 @@ def test_multibody_freeplay_cycle_is_the_lagrangian_cycle() -> None:
     st = ContinuationSettings(p_min=2.0, p_max=4.0, max_steps=1, ntst=40)
     br = cycle_from_simulation(prm, V3, FZ, run, settings=st)
     c = orbit_measures(br, 0)
+    import warnings
+
     mb = MultibodyProblem(prm)
     t, X = br.orbit(0, 200)
-    bm = continuation(OrbitGuess(mb, float(br.period[0]), t / br.period[0], X,
-                                 mb.with_values(V=V3, Fz=FZ), "V"), settings=st)
+    with warnings.catch_warnings():
+        warnings.simplefilter("error", RuntimeWarning)      # the tree Jacobian, no fall-back
+        bm = continuation(OrbitGuess(mb, float(br.period[0]), t / br.period[0], X,
+                                     mb.with_values(V=V3, Fz=FZ), "V"), settings=st)
+    assert mb.n_fallbacks == 0
     cm = orbit_measures(bm, 0)
     assert abs(cm.amplitude - c.amplitude) / c.amplitude < 1e-6
     assert abs(cm.period - c.period) / c.period < 1e-6
