@@ -25,6 +25,7 @@ COMMANDS = {
     "path": "operations",
     "damper": "operations",
     "validate": "validate",
+    "freeplay": "freeplay",
     "show": "runs",
     "continue": "runs",
     "plot": "runs",
