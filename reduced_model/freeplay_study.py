@@ -199,6 +199,9 @@ class FreeplayStudy:
             for sp in b.special:
                 amp = "" if sp.type == "H" else f", psi {sp.amplitude:.4f} deg"
                 out.append(f"  {sp.type:3s} at V = {sp.param:.4f} m/s{amp}")
+            if (b.n_unstable < 0).any():
+                out.append(f"  stability unknown at {int((b.n_unstable < 0).sum())} orbit(s) "
+                           "(multipliers failed their check): refine the mesh (--ntst)")
             if not b.ranges:
                 out.append("  no stable cycle below the linear critical speed on this branch")
             for r in b.ranges:
@@ -298,12 +301,15 @@ def _specials(br, index_map=lambda i: i) -> tuple[tuple[int, SpecialSummary], ..
 
 def shimmy_ranges(V: np.ndarray, amplitude: np.ndarray, stable: np.ndarray,
                   special: Sequence[tuple[int, SpecialSummary]], v_linear_hopf: float,
-                  d: float, end_kinds: tuple[str, str]) -> tuple[ShimmyRange, ...]:
+                  d: float, end_kinds: tuple[str, str], unknown: np.ndarray | None = None
+                  ) -> tuple[ShimmyRange, ...]:
     """Speed intervals of stable cycles below ``v_linear_hopf`` [m/s]: runs of stable orbits
     in branch order (a fold region has several sheets over one V), each end at the located
     special point (``special``: (index along the branch, point)) between the run's last
     stable and the next unstable orbit (else the middle of that step, kind 'step'), the
-    linear critical speed, or the branch's end (``end_kinds``: its first and last point)."""
+    linear critical speed, or the branch's end (``end_kinds``: its first and last point);
+    'unknown' where the next orbit's stability is unknown (its multipliers failed their
+    accuracy check: refine the mesh), so the range may go on."""
     out: list[ShimmyRange] = []
     M = V.size
     vh = v_linear_hopf if math.isfinite(v_linear_hopf) else math.inf
@@ -320,6 +326,8 @@ def shimmy_ranges(V: np.ndarray, amplitude: np.ndarray, stable: np.ndarray,
         for j in (k, nb):
             if j in by_index:
                 return by_index[j].param, by_index[j].type
+        if unknown is not None and unknown[nb]:
+            return float(V[k]), "unknown"
         return float(0.5 * (V[k] + V[nb])), "step"
 
     i = 0
@@ -404,7 +412,7 @@ def freeplay_branch(params: Parameters, d: float, *, Fz: float, v_min: float, v_
     status = str(worst_status([b.status for b in parts]))
     message = "; ".join(f"{'down' if b is down else 'up'}: {b.message}" for b in parts)
     ranges = shimmy_ranges(np.asarray(V), np.asarray(amp), np.asarray(nu) == 0, sp,
-                           v_linear_hopf, d, kinds)
+                           v_linear_hopf, d, kinds, unknown=np.asarray(nu) < 0)
     specials = tuple(s for _, s in sorted(sp, key=lambda t: t[0]))
     return FreeplayBranch(float(d), float(smoothing * d), np.asarray(V, dtype=float),
                           np.asarray(amp, dtype=float), np.asarray(T, dtype=float),
@@ -432,6 +440,8 @@ def freeplay_study(params: Parameters, ds: Sequence[float], *, Fz: float, v_min:
     """Cycle branches in V for each freeplay d in ``ds`` [deg] at Fz [N] (``params.mu`` etc.),
     their freeplay-induced shimmy ranges, and optionally (``amplitude_bound`` [deg]) the
     torsional damping that brings the cycle at ``v_start`` down to that amplitude for each d.
+
+    A range ending at 'unknown' (stability unknown at the next orbit) asks for a finer mesh.
 
     ``v_start`` [m/s] (default: 2/3 of the linear critical speed, inside the window) is
     where each branch starts from a simulated cycle."""
