@@ -291,16 +291,13 @@ def full_jacobian_columns(model: GearModel, x: np.ndarray, cols: list[int]) -> n
 
 
 # ---------------------------------------------------------------------- modes
-def _classify(s: complex, v: np.ndarray, part: dict[str, float], L: float) -> str:
-    if abs(s.imag) < 1e-9 * max(1.0, abs(s)):
-        if abs(v[6]) / L > max(abs(v[0]), abs(v[1]), abs(v[2])):
-            return "lambda"
-    return dominant_dof(part)
-
-
-def modes_of(J: np.ndarray, params: Parameters, inertia: np.ndarray) -> tuple[Mode, ...]:
+def modes_of(J: np.ndarray, params: Parameters, inertia: np.ndarray, Fz: float
+             ) -> tuple[Mode, ...]:
     """Eigenvalues and eigenvectors of a reduced-coordinate Jacobian as :class:`Mode`
-    records (participation weighted with the joint stiffnesses and ``inertia``)."""
+    records: participation by :func:`reduced_model.dof.modal_participation` (energy weighted
+    with the joint stiffnesses, ``inertia`` [kg m^2] and the tyre's lateral spring at the
+    vertical force Fz [N] for an oscillatory mode; amplitude in slip-angle units for a real
+    one), dominant DoF its argmax - the reduced model's rule."""
     weights = params.replace(I_psi=float(max(inertia[0], 1e-12)),
                              I_delta=float(max(inertia[1], 1e-12)),
                              I_beta=float(max(inertia[2], 1e-12)))
@@ -314,10 +311,10 @@ def modes_of(J: np.ndarray, params: Parameters, inertia: np.ndarray) -> tuple[Mo
         if abs(v[j]) > 0:
             v = v * (abs(v[j]) / v[j])
         v = v / np.linalg.norm(v)
-        part = modal_participation(s, v, weights)
+        part = modal_participation(s, v, weights, Fz)
         out.append(Mode(eigenvalue=s, growth_rate=s.real, freq_hz=abs(s.imag) / (2 * math.pi),
                         damping_ratio=(-s.real / abs(s)) if abs(s) > 0 else 0.0,
-                        participation=part, dominant_dof=_classify(s, v, part, params.L),
+                        participation=part, dominant_dof=dominant_dof(part),
                         eigenvector=v))
     return tuple(out)
 
@@ -328,7 +325,7 @@ def linear_analysis(model: GearModel, V: float, Fz: float,
     eq = straight_rolling(model, V, Fz, x0)
     J = reduced_rhs(model).f_fx(eq.x[None, :])[1][0]
     inertia = effective_inertia(model, eq.x_full)
-    return MultibodyLinearAnalysis(equilibrium=eq, modes=modes_of(J, model.params, inertia),
+    return MultibodyLinearAnalysis(equilibrium=eq, modes=modes_of(J, model.params, inertia, Fz),
                                    jacobian=J, mass=model.mass_name,
                                    gyroscopic=model.gyroscopic, effective_inertia=inertia)
 

@@ -1,17 +1,30 @@
 """Which degree of freedom dominates: the one decision behind every shimmy-type label.
 
-The gear has three mechanical DoFs (psi, delta, beta). Whether a mode, an orbit or a time
-series is called psi-, delta- or beta-shimmy is decided here and nowhere else, always by the
-largest share of oscillation energy E_i = k_i |q_i|^2 + I_i |q_i'|^2:
+The gear has three mechanical DoFs (psi, delta, beta) and the tyre's lateral deflection lambda.
+Whether a mode, an orbit or a time series is called psi-, delta- or beta-shimmy (or, for a
+mode, the tyre relaxation mode ``lambda``) is decided here and nowhere else, always as the
+argmax of a reported share:
 
-* a mode s with eigenvector v (:func:`modal_participation`): the rate components of v are
-  s v_i, so w_i = (k_i + I_i |s|^2) |v_i|^2;
+* a mode s with eigenvector v (:func:`modal_participation`), shares of psi, delta, beta and
+  lambda:
+
+  - oscillatory (Im s != 0): the energy share. The rate components of v are s v_i, so the
+    oscillators carry w_i = (k_i + I_i |s|^2) |v_i|^2 and the tyre, a massless spring of
+    lateral stiffness k_y = B k_lambda Fz / L (the slope of (2.5) at lambda = 0, B = 7),
+    w_lambda = k_y |v_lambda|^2;
+  - real (Im s = 0): the amplitude share in slip-angle units, w_i = |v_i|^2 for the angles
+    [rad] and w_lambda = |v_lambda / L|^2 (the slip angle atan(lambda / L) of the tyre's
+    deflection, to first order). A real mode does not oscillate: its "energy" (k_i + I_i s^2)
+    |v_i|^2 is not the energy of an oscillation and, with the tyre's small spring, would call
+    the tyre relaxation mode (eigenvalue near -V / L, mostly lambda) psi-dominated;
+
 * an orbit or a window of a time series (:func:`energy_shares`): w_i = k_i var(q_i) +
-  I_i var(q_i') over the samples, with quadrature weights for a collocation mesh.
+  I_i var(q_i') of psi, delta, beta over the samples, with quadrature weights for a
+  collocation mesh.
 
 Linear analysis, continuation (Hopf points and cycle branches), time series, the operational
-analyses and the comparison all call :func:`dominant_dof_of_mode` or
-:func:`dominant_dof_of_orbit`.
+analyses and the comparison all call :func:`dominant_dof_of_mode` (or
+:func:`modal_participation` and :func:`dominant_dof`) or :func:`dominant_dof_of_orbit`.
 """
 
 from __future__ import annotations
@@ -19,11 +32,18 @@ from __future__ import annotations
 import numba
 import numpy as np
 
-__all__ = ["DOFS", "modal_participation", "energy_shares", "dominant_dof",
-           "dominant_dof_of_mode", "dominant_dof_of_orbit", "dominant_dofs_of_orbits"]
+from reduced_model.tire import MAGIC_B
+
+__all__ = ["DOFS", "MODE_DOFS", "is_real_eigenvalue", "tyre_lateral_stiffness",
+           "modal_participation", "energy_shares", "dominant_dof", "dominant_dof_of_mode",
+           "dominant_dof_of_orbit", "dominant_dofs_of_orbits"]
 
 #: The mechanical degrees of freedom, in state order.
 DOFS = ("psi", "delta", "beta")
+#: The shares of a mode: the mechanical DoFs and the tyre deflection (state 6), in that order.
+MODE_DOFS = DOFS + ("lambda",)
+#: A mode is real if |Im s| < REAL_TOL max(1, |s|).
+REAL_TOL = 1e-9
 
 
 def _stiffness_inertia(params) -> tuple[tuple[float, ...], tuple[float, ...]]:
@@ -31,19 +51,56 @@ def _stiffness_inertia(params) -> tuple[tuple[float, ...], tuple[float, ...]]:
             (params.I_psi, params.I_delta, params.I_beta))
 
 
-def modal_participation(s: complex, v: np.ndarray, params) -> dict[str, float]:
-    """Energy shares of psi, delta and beta in an eigenvector v of eigenvalue s [1/s].
+def is_real_eigenvalue(s: complex) -> bool:
+    """Whether the eigenvalue s [1/s] is real (|Im s| < 1e-9 max(1, |s|)): a non-oscillatory
+    mode, measured by amplitude in :func:`modal_participation`."""
+    s = complex(s)
+    return abs(s.imag) < REAL_TOL * max(1.0, abs(s))
 
-    ``params`` is anything with the stiffness and inertia fields of
-    :class:`reduced_model.Parameters` (k_psi [N m/rad], I_psi [kg m^2], ...).
+
+def tyre_lateral_stiffness(params, Fz: float) -> float:
+    """k_y = B k_lambda Fz / L [N/m]: the slope dF_klambda / dlambda of (2.5) at lambda = 0
+    (B = 7), the tyre's spring in the energy of an oscillatory mode."""
+    return MAGIC_B * params.k_lambda * float(Fz) / params.L
+
+
+def modal_participation(s: complex, v: np.ndarray, params, Fz: float) -> dict[str, float]:
+    """Shares of psi, delta, beta and lambda in an eigenvector v of eigenvalue s [1/s].
+
+    Parameters
+    ----------
+    s : complex
+        The eigenvalue [1/s].
+    v : ndarray (7,)
+        Its eigenvector in state order (psi, delta, beta [rad], rates [rad/s], lambda [m]).
+    params
+        Anything with the stiffness, inertia and tyre fields of
+        :class:`reduced_model.Parameters` (k_psi [N m/rad], I_psi [kg m^2], ..., L [m],
+        k_lambda [1/rad]).
+    Fz : float
+        Vertical force of the operating point [N] (the tyre's lateral stiffness).
+
+    Returns
+    -------
+    dict
+        ``{'psi', 'delta', 'beta', 'lambda'}`` -> share (sum 1; all 0 for v = 0). An
+        oscillatory mode: energy shares (k_i + I_i |s|^2) |v_i|^2 and k_y |v_lambda|^2
+        (:func:`tyre_lateral_stiffness`); a real mode (:func:`is_real_eigenvalue`): amplitude
+        shares in slip-angle units, |v_i|^2 and |v_lambda / L|^2. The mode's label is the
+        argmax (:func:`dominant_dof`).
     """
     k, inertia = _stiffness_inertia(params)
-    s2 = abs(s) ** 2
-    w = [(k[i] + inertia[i] * s2) * abs(v[i]) ** 2 for i in range(3)]
+    a = np.abs(np.asarray(v)[[0, 1, 2, 6]]) ** 2
+    if is_real_eigenvalue(s):
+        w = [float(a[0]), float(a[1]), float(a[2]), float(a[3]) / params.L ** 2]
+    else:
+        s2 = abs(s) ** 2
+        w = [(k[i] + inertia[i] * s2) * float(a[i]) for i in range(3)]
+        w.append(tyre_lateral_stiffness(params, Fz) * float(a[3]))
     tot = sum(w)
     if tot == 0.0:
-        return {d: 0.0 for d in DOFS}
-    return {d: float(wi / tot) for d, wi in zip(DOFS, w)}
+        return {d: 0.0 for d in MODE_DOFS}
+    return {d: float(wi / tot) for d, wi in zip(MODE_DOFS, w)}
 
 
 def energy_shares(x: np.ndarray, params, weights: np.ndarray | None = None) -> dict[str, float]:
@@ -68,13 +125,14 @@ def energy_shares(x: np.ndarray, params, weights: np.ndarray | None = None) -> d
 
 
 def dominant_dof(shares: dict[str, float]) -> str:
-    """The DoF with the largest share (ties: the first in psi, delta, beta order)."""
+    """The DoF with the largest share (ties: the first in psi, delta, beta, lambda order)."""
     return max(shares, key=shares.get)
 
 
-def dominant_dof_of_mode(s: complex, v: np.ndarray, params) -> str:
-    """'psi', 'delta' or 'beta': the largest energy share of the mode (s, v)."""
-    return dominant_dof(modal_participation(s, v, params))
+def dominant_dof_of_mode(s: complex, v: np.ndarray, params, Fz: float) -> str:
+    """'psi', 'delta', 'beta' or 'lambda': the largest share of the mode (s, v) at the
+    vertical force Fz [N] (:func:`modal_participation`)."""
+    return dominant_dof(modal_participation(s, v, params, Fz))
 
 
 def dominant_dof_of_orbit(x: np.ndarray, params, weights: np.ndarray | None = None) -> str:

@@ -1,15 +1,18 @@
 """Linear stability of straight rolling: eigenvalues, frequencies and mode participation.
 
 Each eigenvalue s of the Jacobian at the equilibrium is reported with its growth rate Re s
-[1/s], frequency |Im s| / (2 pi) [Hz], damping ratio -Re s / |s|, and the participation of the
-three mechanical DoFs in its eigenvector v: the modal energy share
+[1/s], frequency |Im s| / (2 pi) [Hz], damping ratio -Re s / |s|, and the participation of
+psi, delta, beta and the tyre deflection lambda in its eigenvector v
+(:func:`reduced_model.dof.modal_participation`):
 
-    w_i = (k_i + I_i |s|^2) |v_i|^2 / sum_j (k_j + I_j |s|^2) |v_j|^2,   i in (psi, delta, beta),
+* an oscillatory mode: the energy share, (k_i + I_i |s|^2) |v_i|^2 for the oscillators and
+  k_y |v_lambda|^2 for the tyre's lateral spring k_y = 7 k_lambda Fz / L, i.e. the fraction of
+  (peak potential plus peak kinetic) energy of the mode carried by each;
+* a real mode: the share of squared amplitude in slip-angle units, |v_i|^2 for the angles and
+  |v_lambda / L|^2 for the tyre.
 
-i.e. the fraction of (peak potential plus peak kinetic) energy of the mode carried by each
-oscillator. A mode is called psi-, delta- or beta-dominated by the largest share, as the paper
-does; a real eigenvalue whose eigenvector is mostly tyre deflection (|v_lambda| / L larger than
-every angle component) is the tyre relaxation mode, ``dominant_dof = 'lambda'``.
+``dominant_dof`` is always the argmax of ``participation``: 'psi', 'delta' or 'beta' as the
+paper names its modes, or 'lambda' (the tyre relaxation mode, a real eigenvalue near -V / L).
 """
 
 from __future__ import annotations
@@ -20,7 +23,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from ._modefollow import NO_CONVERGENCE, OK, SINGULAR, follow_to_zero_load
-from .dof import DOFS, modal_participation
+from .dof import DOFS, dominant_dof, modal_participation
 from .equations import N_STATE, MLGSystem
 from .equilibrium import (NEWTON_MAX_ITER, NEWTON_TOL, Equilibrium, not_converged_error,
                           singular_jacobian_error, straight_rolling)
@@ -47,9 +50,12 @@ class Mode:
     damping_ratio : float
         -Re s / |s| (dimensionless).
     participation : dict
-        Energy shares of psi, delta, beta (sum to 1).
+        Shares of psi, delta, beta and lambda (sum to 1): energy for an oscillatory mode,
+        squared amplitude in slip-angle units for a real one
+        (:func:`reduced_model.dof.modal_participation`).
     dominant_dof : str
-        'psi', 'delta', 'beta' or 'lambda' (tyre relaxation mode).
+        'psi', 'delta', 'beta' or 'lambda' (tyre relaxation mode): the argmax of
+        ``participation``.
     eigenvector : ndarray (7,) complex
         Normalised to unit 2-norm with its largest angle component real and positive.
     """
@@ -68,13 +74,6 @@ class Mode:
                 "freq_hz": self.freq_hz, "damping_ratio": self.damping_ratio,
                 "dominant_dof": self.dominant_dof,
                 "participation": dict(self.participation)}
-
-
-def _classify(s: complex, v: np.ndarray, part: dict[str, float], params: Parameters) -> str:
-    if abs(s.imag) < 1e-9 * max(1.0, abs(s)):
-        if abs(v[6]) / params.L > max(abs(v[0]), abs(v[1]), abs(v[2])):
-            return "lambda"
-    return max(part, key=part.get)
 
 
 class ModalAnalysisMixin:
@@ -143,7 +142,9 @@ class LinearAnalysis(ModalAnalysisMixin):
         return load_json(cls, path)
 
 
-def _modes_from_jacobian(J: np.ndarray, params: Parameters) -> tuple[Mode, ...]:
+def _modes_from_jacobian(J: np.ndarray, params: Parameters, Fz: float) -> tuple[Mode, ...]:
+    """The modes of the Jacobian J at the vertical force Fz [N], sorted by decreasing growth
+    rate, labelled by :func:`reduced_model.dof.modal_participation`."""
     vals, vecs = np.linalg.eig(J)
     order = sorted(range(len(vals)), key=lambda i: (-round(vals[i].real, 9), -vals[i].imag))
     modes = []
@@ -154,10 +155,10 @@ def _modes_from_jacobian(J: np.ndarray, params: Parameters) -> tuple[Mode, ...]:
         if abs(v[j]) > 0:
             v = v * (abs(v[j]) / v[j])
         v = v / np.linalg.norm(v)
-        part = modal_participation(s, v, params)
+        part = modal_participation(s, v, params, Fz)
         modes.append(Mode(eigenvalue=s, growth_rate=s.real, freq_hz=abs(s.imag) / (2 * math.pi),
                           damping_ratio=(-s.real / abs(s)) if abs(s) > 0 else 0.0,
-                          participation=part, dominant_dof=_classify(s, v, part, params),
+                          participation=part, dominant_dof=dominant_dof(part),
                           eigenvector=v))
     return tuple(modes)
 
@@ -168,7 +169,8 @@ def linear_analysis(system: MLGSystem | Parameters, V: float, Fz: float,
     sys_ = system if isinstance(system, MLGSystem) else MLGSystem(system)
     eq = straight_rolling(sys_, V, Fz, x0)
     J = sys_.jacobian(eq.x, V, Fz)
-    return LinearAnalysis(equilibrium=eq, modes=_modes_from_jacobian(J, sys_.params), jacobian=J)
+    return LinearAnalysis(equilibrium=eq, modes=_modes_from_jacobian(J, sys_.params, Fz),
+                          jacobian=J)
 
 
 def mode_families(system: MLGSystem | Parameters, V: float, Fz: float,
@@ -240,7 +242,8 @@ def _follow_compiled(sys_: MLGSystem, V: float, Fz: float, target: np.ndarray, n
     if status != OK:
         return None
     params = sys_.params
-    families = [_classify(complex(s), v, modal_participation(complex(s), v, params), params)
+    fz_last = float(loads[-1])                     # 0: the end of the path
+    families = [dominant_dof(modal_participation(complex(s), v, params, fz_last))
                 for s, v in zip(vals, vecs)]
     return families, vals
 

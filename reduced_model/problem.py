@@ -351,8 +351,9 @@ class MLGProblem(ODEProblem):
 
     def classify_mode(self, eigenvalue: complex, eigenvector: np.ndarray, x: np.ndarray,
                       p: np.ndarray) -> str:
-        """The DoF with the largest energy share in a critical eigenvector."""
-        return dominant_dof_of_mode(eigenvalue, eigenvector, self.parameters_at(p))
+        """The DoF with the largest share in a critical eigenvector
+        (:func:`reduced_model.dof.modal_participation`, at Fz = p[1])."""
+        return dominant_dof_of_mode(eigenvalue, eigenvector, self.parameters_at(p), float(p[1]))
 
     def mode_family(self, eigenvalue: complex, x: np.ndarray, p: np.ndarray) -> str:
         """The uncoupled DoF the mode descends from (followed to Fz = 0, see
