@@ -8,8 +8,10 @@ import numpy as np
 import pytest
 
 from reduced_model import MLGSystem, Parameters, linear_analysis, straight_rolling
+from reduced_model.dof import DOFS, MODE_DOFS, is_real_eigenvalue, tyre_lateral_stiffness
 from reduced_model.linear import LinearAnalysis
 from reduced_model.reference import reference_moments
+from reduced_model.tire import lateral_force
 
 
 def test_equilibrium_is_not_zero_and_balances_moments(sys_mu0: MLGSystem) -> None:
@@ -85,3 +87,77 @@ def test_linear_roundtrip(tmp_path, sys_mu24: MLGSystem) -> None:
     np.testing.assert_array_equal(back.equilibrium.x, la.equilibrium.x)
     assert back.equilibrium.params == la.equilibrium.params
     assert back.to_dict() == la.to_dict()
+
+
+# --------------------------------------------------------------- dominant DoF = argmax
+GRID_MU = (0.0, 24.0, 60.0, 90.0)
+GRID_V = (1.0, 10.0, 40.0, 100.0, 300.0)
+GRID_FZ = (1e5, 4e5, 1e6, 5e6)
+
+
+def _expected_shares(m, p: Parameters, Fz: float) -> np.ndarray:
+    """The rule of docs/model.md (13) written out: squared amplitudes in slip-angle units for
+    a real mode, energies with the tyre's lateral spring for an oscillatory one."""
+    v = np.abs(m.eigenvector)
+    if abs(m.eigenvalue.imag) < 1e-9 * max(1.0, abs(m.eigenvalue)):
+        w = np.array([v[0], v[1], v[2], v[6] / p.L]) ** 2
+    else:
+        s2 = abs(m.eigenvalue) ** 2
+        w = np.array([(p.k_psi + p.I_psi * s2) * v[0] ** 2,
+                      (p.k_delta + p.I_delta * s2) * v[1] ** 2,
+                      (p.k_beta + p.I_beta * s2) * v[2] ** 2,
+                      7.0 * p.k_lambda * Fz / p.L * v[6] ** 2])
+    return w / w.sum()
+
+
+def test_labels_are_the_argmax_of_participation_on_grid() -> None:
+    """Every mode on mu x V x Fz (80 points, 560 modes): participation names psi, delta, beta
+    and lambda, sums to 1, is the measure of docs/model.md (13), and the label is its argmax.
+    Oscillatory modes: the tyre's spring is a small share (< 1 %, measured at most 0.36 %)
+    and leaves every label as the mechanical energies alone give it."""
+    n_real = 0
+    for mu in GRID_MU:
+        p = Parameters(mu=mu)
+        sys_ = MLGSystem(p)
+        for V in GRID_V:
+            for Fz in GRID_FZ:
+                for m in linear_analysis(sys_, V, Fz).modes:
+                    part = m.participation
+                    assert tuple(part) == MODE_DOFS
+                    assert sum(part.values()) == pytest.approx(1.0, abs=1e-12)
+                    np.testing.assert_allclose(list(part.values()), _expected_shares(m, p, Fz),
+                                               rtol=1e-12, atol=1e-15)
+                    assert m.dominant_dof == max(part, key=part.get)
+                    if is_real_eigenvalue(m.eigenvalue):
+                        n_real += 1
+                        continue
+                    assert part["lambda"] < 0.01 and m.dominant_dof != "lambda"
+                    mech = {d: part[d] for d in DOFS}
+                    assert m.dominant_dof == max(mech, key=mech.get)
+    assert n_real == 106                 # the rest are 454 modes of 227 oscillatory pairs
+
+
+def test_tyre_relaxation_mode_is_lambda_by_its_participation(sys_mu0: MLGSystem) -> None:
+    """``linear --mu 0 --v 40 --fz 2e5``: the real eigenvalue -141.04 is the tyre mode, and its
+    participation says so (amplitude in slip-angle units: lambda / L against the angles)."""
+    la = linear_analysis(sys_mu0, 40.0, 2e5)
+    (m,) = [m for m in la.modes if is_real_eigenvalue(m.eigenvalue)]
+    assert m.eigenvalue.real == pytest.approx(-141.04, abs=0.01)
+    assert m.dominant_dof == "lambda" == max(m.participation, key=m.participation.get)
+    v = np.abs(m.eigenvector)
+    slip = v[6] / sys_mu0.params.L
+    assert m.participation["lambda"] == pytest.approx(slip ** 2 / (slip ** 2 + v[0] ** 2
+                                                                   + v[1] ** 2 + v[2] ** 2),
+                                                      rel=1e-12)
+    assert m.participation["lambda"] > 0.99          # measured 0.99264
+    summary = la.to_dict()["eigenvalues"][-1]
+    assert summary["dominant_dof"] == "lambda"
+    assert max(summary["participation"], key=summary["participation"].get) == "lambda"
+
+
+def test_tyre_spring_is_the_slope_of_the_lateral_force_law() -> None:
+    """k_y of the oscillatory-mode energy is dF_klambda/dlambda of (2.5) at lambda = 0."""
+    p = Parameters()
+    h = 1e-7 * p.L
+    slope = (lateral_force(h, 4e5, p) - lateral_force(-h, 4e5, p)) / (2 * h)
+    assert tyre_lateral_stiffness(p, 4e5) == pytest.approx(float(slope), rel=1e-9)

@@ -336,6 +336,28 @@ def test_eigenvalues_match_reduced_model_mu0(mb0: GearModel, V: float, Fz: float
     assert [m.dominant_dof for m in la.modes] == [m.dominant_dof for m in red.modes]
 
 
+
+def test_labels_are_argmax_of_participation_and_match_reduced(mb0: GearModel,
+                                                              mb24: GearModel) -> None:
+    """The reduced model's rule (reduced_model.dof) on the multibody linearisation: on
+    mu in {0, 24} x V in {1, 10, 40, 100, 300} x Fz in {1e5, 4e5, 1e6, 5e6} (280 modes) the
+    participation (effective inertias) sums to 1, names lambda, its argmax is the label, and
+    the labels are the reduced model's, mode by mode (at mu = 60, 10 m/s, 1e6 N one mixed pair
+    is psi here and delta there: the effective inertias differ from I_psi, I_delta)."""
+    for model in (mb0, mb24):
+        for V in (1.0, 10.0, 40.0, 100.0, 300.0):
+            for Fz in (1e5, 4e5, 1e6, 5e6):
+                la = linear_analysis(model, V, Fz)
+                red = reduced_linear(model.params, V, Fz)
+                for m in la.modes:
+                    assert set(m.participation) == {"psi", "delta", "beta", "lambda"}
+                    assert sum(m.participation.values()) == pytest.approx(1.0, abs=1e-12)
+                    assert m.dominant_dof == max(m.participation, key=m.participation.get)
+                assert [m.dominant_dof for m in la.modes] == [m.dominant_dof for m in red.modes]
+    la = linear_analysis(mb0, 40.0, 2e5)
+    assert la.modes[-1].eigenvalue.real == pytest.approx(-141.04, abs=0.01)
+    assert la.modes[-1].dominant_dof == "lambda" and la.modes[-1].participation["lambda"] > 0.99
+
 def test_fig7_point_psi_eigenvalue(mb0: GearModel) -> None:
     s = linear_analysis(mb0, 40.0, 2e5).leading().eigenvalue   # docs/multibody.md
     assert s.real == pytest.approx(2.19600, abs=5e-6)
