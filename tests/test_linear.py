@@ -150,6 +150,10 @@ def test_tyre_relaxation_mode_is_lambda_by_its_participation(sys_mu0: MLGSystem)
                                                                    + v[1] ** 2 + v[2] ** 2),
                                                       rel=1e-12)
     assert m.participation["lambda"] > 0.99          # measured 0.99264
+    # why not energy for a real mode: the tyre's spring holds 4.8 % of the psi term there
+    p = sys_mu0.params
+    e_psi = (p.k_psi + p.I_psi * abs(m.eigenvalue) ** 2) * v[0] ** 2
+    assert tyre_lateral_stiffness(p, 2e5) * v[6] ** 2 / e_psi == pytest.approx(0.0478, abs=5e-4)
     summary = la.to_dict()["eigenvalues"][-1]
     assert summary["dominant_dof"] == "lambda"
     assert max(summary["participation"], key=summary["participation"].get) == "lambda"
