@@ -39,7 +39,7 @@ from dataclasses import dataclass
 import numpy as np
 from scipy.optimize import brentq, linear_sum_assignment
 
-from reduced_model.dof import dominant_dof, modal_participation
+from reduced_model.dof import check_measurable, dominant_dof, modal_participation
 from reduced_model.errors import ConvergenceError
 from reduced_model.linear import ModalAnalysisMixin, Mode, follow_modes_to_zero_load
 from reduced_model.parameters import Parameters
@@ -302,6 +302,7 @@ def modes_of(J: np.ndarray, params: Parameters, inertia: np.ndarray, Fz: float
                              I_delta=float(max(inertia[1], 1e-12)),
                              I_beta=float(max(inertia[2], 1e-12)))
     vals, vecs = np.linalg.eig(J)
+    check_measurable(vals)
     order = sorted(range(len(vals)), key=lambda i: (-round(vals[i].real, 9), -vals[i].imag))
     out = []
     for i in order:

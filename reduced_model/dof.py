@@ -29,13 +29,16 @@ analyses and the comparison all call :func:`dominant_dof_of_mode` (or
 
 from __future__ import annotations
 
+import math
+import sys
+
 import numba
 import numpy as np
 
 from reduced_model.tire import MAGIC_B
 
 __all__ = ["DOFS", "MODE_DOFS", "is_real_eigenvalue", "tyre_lateral_stiffness",
-           "modal_participation", "energy_shares", "dominant_dof", "dominant_dof_of_mode",
+           "check_measurable", "modal_participation", "energy_shares", "dominant_dof", "dominant_dof_of_mode",
            "dominant_dof_of_orbit", "dominant_dofs_of_orbits"]
 
 #: The mechanical degrees of freedom, in state order.
@@ -44,6 +47,8 @@ DOFS = ("psi", "delta", "beta")
 MODE_DOFS = DOFS + ("lambda",)
 #: A mode is real if |Im s| < REAL_TOL max(1, |s|).
 REAL_TOL = 1e-9
+#: The largest |s| [1/s] whose energy weight I |s|^2 is a finite float.
+S_MAX = math.sqrt(sys.float_info.max)
 
 
 def _stiffness_inertia(params) -> tuple[tuple[float, ...], tuple[float, ...]]:
@@ -56,6 +61,22 @@ def is_real_eigenvalue(s: complex) -> bool:
     mode, measured by amplitude in :func:`modal_participation`."""
     s = complex(s)
     return abs(s.imag) < REAL_TOL * max(1.0, abs(s))
+
+
+def check_measurable(eigenvalues: np.ndarray) -> None:
+    """Refuse eigenvalues whose modes cannot be weighed: |s| >= :data:`S_MAX` (I |s|^2
+    overflows) or not finite.
+
+    Raises
+    ------
+    OverflowError
+        Naming the largest |s| [1/s] (the linearisation is outside what a float can measure,
+        e.g. a damping of 1e308 N m s/rad).
+    """
+    mag = np.abs(np.asarray(eigenvalues, dtype=complex))
+    if mag.size and not bool(np.all(mag < S_MAX)):
+        raise OverflowError(f"an eigenvalue of the linearisation has |s| = {np.max(mag):.3g} 1/s"
+                            f" (at most {S_MAX:.3g}): its mode's energy I |s|^2 overflows")
 
 
 def tyre_lateral_stiffness(params, Fz: float) -> float:

@@ -23,7 +23,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from ._modefollow import NO_CONVERGENCE, OK, SINGULAR, follow_to_zero_load
-from .dof import DOFS, dominant_dof, modal_participation
+from .dof import DOFS, check_measurable, dominant_dof, modal_participation
 from .equations import N_STATE, MLGSystem
 from .equilibrium import (NEWTON_MAX_ITER, NEWTON_TOL, Equilibrium, not_converged_error,
                           singular_jacobian_error, straight_rolling)
@@ -146,6 +146,7 @@ def _modes_from_jacobian(J: np.ndarray, params: Parameters, Fz: float) -> tuple[
     """The modes of the Jacobian J at the vertical force Fz [N], sorted by decreasing growth
     rate, labelled by :func:`reduced_model.dof.modal_participation`."""
     vals, vecs = np.linalg.eig(J)
+    check_measurable(vals)
     order = sorted(range(len(vals)), key=lambda i: (-round(vals[i].real, 9), -vals[i].imag))
     modes = []
     for i in order:
