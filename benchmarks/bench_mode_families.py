@@ -23,10 +23,10 @@ from pathlib import Path
 
 import numpy as np
 
-from reduced_model import MLGSystem, Parameters
 from continuation import ContinuationSettings, continuation
+from gear.parameters import operating_envelope
+from reduced_model import MLGSystem, Parameters
 from reduced_model.linear import _mode_families_reference
-from reduced_model.parameters import operating_envelope
 from reduced_model.problem import MLGProblem
 
 sys.path.insert(0, str(Path(__file__).resolve().parent))

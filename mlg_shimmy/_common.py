@@ -42,10 +42,15 @@ from pathlib import Path
 from typing import Any, NoReturn
 
 from continuation import interrupt
+from gear.parameters import (
+    OPERATING_ENVELOPE,
+    V_MIN_DEFAULT,
+    Parameters,
+    current_envelope,
+    operating_envelope,
+)
 from reduced_model.errors import ConvergenceError, ParameterError
 from reduced_model.io import atomic_write_text, to_jsonable
-from reduced_model.parameters import (OPERATING_ENVELOPE, V_MIN_DEFAULT, Parameters,
-                                      current_envelope, operating_envelope)
 
 __all__ = ["CliError", "Interrupted", "Incomplete", "finite_float", "positive_float",
            "nonneg_float", "int_option", "mu_list", "add_geometry_options", "add_mu_list_option",

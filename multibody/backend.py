@@ -16,11 +16,11 @@ from __future__ import annotations
 from collections.abc import Mapping, Sequence
 from typing import TYPE_CHECKING, Any
 
-from reduced_model.bifurcation import BifurcationDiagram, HopfScan
 from continuation import HopfCurve, Window
 from continuation.settings import worst_status
+from gear.parameters import V_MIN_DEFAULT, Parameters, validate_operating_point
+from reduced_model.bifurcation import BifurcationDiagram, HopfScan
 from reduced_model.errors import ParameterError
-from reduced_model.parameters import V_MIN_DEFAULT, Parameters, validate_operating_point
 from reduced_model.timeseries import Impulse, SimulationResult
 
 if TYPE_CHECKING:

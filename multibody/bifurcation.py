@@ -20,13 +20,13 @@ from __future__ import annotations
 
 from collections.abc import Sequence
 
+from continuation import ContinuationSettings, HopfCurve, HopfPoint, Window
+from gear.parameters import V_MIN_DEFAULT
 from reduced_model import bifurcation as _reduced
 from reduced_model.bifurcation import DEFAULT_ISOLA_STARTS, BifurcationDiagram, HopfScan
-from continuation import ContinuationSettings, HopfCurve, HopfPoint, Window
 from reduced_model.diagram2d import hopf_curves as _hopf_curves
 from reduced_model.diagram2d import merge_codim2
 from reduced_model.errors import ParameterError
-from reduced_model.parameters import V_MIN_DEFAULT
 
 from .problem import MultibodyProblem
 

@@ -39,8 +39,8 @@ from typing import Any
 
 import numpy as np
 
+from gear.parameters import Parameters, validate_operating_point
 from reduced_model.errors import ParameterError
-from reduced_model.parameters import Parameters, validate_operating_point
 
 from .geometry import GearGeometry
 from .masses import MASS_CONFIGURATIONS, MassConfiguration, mass_configuration

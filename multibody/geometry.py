@@ -27,8 +27,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from gear.parameters import Parameters
 from reduced_model.errors import ParameterError
-from reduced_model.parameters import Parameters
 
 __all__ = ["P_LIMIT_DEG", "GearGeometry", "rot", "unit"]
 

@@ -39,10 +39,10 @@ from dataclasses import dataclass
 import numpy as np
 from scipy.optimize import brentq, linear_sum_assignment
 
-from reduced_model.dof import dominant_dof, modal_participation
+from gear.dof import dominant_dof, modal_participation
+from gear.parameters import Parameters
 from reduced_model.errors import ConvergenceError
 from reduced_model.linear import ModalAnalysisMixin, Mode, follow_modes_to_zero_load
-from reduced_model.parameters import Parameters
 
 from .build import IDX_LAMBDA, N_FULL, N_JOINTS, GearModel
 from .rhs import ReducedRHS

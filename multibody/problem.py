@@ -40,12 +40,12 @@ import numpy as np
 from continuation import register_problem
 from continuation.io import from_jsonable, to_jsonable
 from continuation.problem import ODEProblem
-from reduced_model.dof import dominant_dof_of_mode, dominant_dof_of_orbit
+from gear.dof import dominant_dof_of_mode, dominant_dof_of_orbit
+from gear.geometry import Geometry
+from gear.observables import gear_units, observables
+from gear.parameters import Parameters
 from reduced_model.errors import ConvergenceError, ParameterError
 from reduced_model.freeplay import require_smooth_freeplay
-from reduced_model.geometry import Geometry
-from reduced_model.parameters import Parameters
-from reduced_model.problem import gear_units
 
 from .build import GearModel, geometry_key
 from .jacobian import TreeJacobian
@@ -335,13 +335,11 @@ class MultibodyProblem(ODEProblem):
     def observables(self, X: np.ndarray, p: np.ndarray) -> dict[str, np.ndarray]:
         """psi [deg], delta~ and beta~ [mm] (strut-bottom deflections, the reduced model's
         definition), lambda [mm]."""
-        d, b = self._geometry(self.parameters_at(p)).deflections(X[:, 1], X[:, 2])
-        return {"psi": np.degrees(X[:, 0]), "delta": 1e3 * d, "beta": 1e3 * b,
-                "lambda": 1e3 * X[:, 6]}
+        return observables(X, self._geometry(self.parameters_at(p)))
 
     def classify_orbit(self, X: np.ndarray, p: np.ndarray) -> str:
         """The shimmy type of an orbit: the DoF with the largest oscillation-energy share
-        (:func:`reduced_model.dof.dominant_dof_of_orbit`, effective inertias)."""
+        (:func:`gear.dof.dominant_dof_of_orbit`, effective inertias)."""
         return dominant_dof_of_orbit(X, self.dof_weights(p))
 
     def classify_mode(self, eigenvalue: complex, eigenvector: np.ndarray, x: np.ndarray,
@@ -365,7 +363,7 @@ class MultibodyProblem(ODEProblem):
         return f"{name} = {value:.6g}" + (f" {unit}" if unit else "")
 
     def units(self) -> dict[str, str]:
-        """The reduced model's units (:func:`reduced_model.problem.gear_units`)."""
+        """The reduced model's units (:func:`gear.observables.gear_units`)."""
         return gear_units()
 
     def spec(self) -> dict | None:

@@ -69,8 +69,8 @@ from typing import Any
 
 import numpy as np
 
+from gear.parameters import Parameters
 from reduced_model._freeplay_kernels import deadzone_scalar
-from reduced_model.parameters import Parameters
 from reduced_model.tire import MAGIC_B, MAGIC_C
 
 from ._kernel import N_CONST, N_OUT, tyre_kernel

@@ -12,12 +12,13 @@ straight_rolling, linear_analysis     - equilibrium and its eigenvalues
 simulate, Impulse, SimulationResult   - time simulation with perturbations
 """
 
+from gear.geometry import Geometry
+from gear.parameters import V_MIN_DEFAULT, Parameters, validate_operating_point
+
 from .equations import N_STATE, STATE_NAMES, MLGSystem
 from .equilibrium import Equilibrium, straight_rolling
 from .errors import ConvergenceError, ModelError, ParameterError
-from .geometry import Geometry
 from .linear import LinearAnalysis, Mode, linear_analysis
-from .parameters import V_MIN_DEFAULT, Parameters, validate_operating_point
 from .simulate import simulate
 from .timeseries import Impulse, SimulationResult, SimulationStats, SteadyState, parse_impulse
 

@@ -45,9 +45,10 @@ from pathlib import Path
 
 from continuation.io import atomic_write_bytes
 from continuation.settings import Status
+from gear.parameters import V_MIN_DEFAULT, Parameters
+
 from .diagram2d import Diagram2D, diagram_settings, two_parameter_diagram
 from .errors import ParameterError
-from .parameters import V_MIN_DEFAULT, Parameters
 from .workers import WorkerPool
 
 __all__ = ["atlas", "panel_path", "partial_panel_path", "load_panel", "PAPER_MU_LIST",
@@ -249,7 +250,8 @@ def atlas(mu_list: Sequence[float] = PAPER_MU_LIST, out_dir: str | Path = "atlas
 
 def _run_dask(todo: list[float], jobs: dict, save, scheduler: str | None, client) -> None:
     try:
-        from dask.distributed import Client, as_completed as dask_completed
+        from dask.distributed import Client
+        from dask.distributed import as_completed as dask_completed
     except ImportError as exc:
         raise ParameterError("--scheduler needs dask.distributed: pip install "
                              "'mlg-shimmy[dask]'") from exc

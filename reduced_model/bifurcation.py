@@ -21,16 +21,24 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from continuation import (ContinuationSettings, CycleBranch, EquilibriumBranch, HopfPoint,
-                           Status, continuation)
+from continuation import (
+    ContinuationSettings,
+    CycleBranch,
+    EquilibriumBranch,
+    HopfPoint,
+    Status,
+    continuation,
+)
 from continuation.branch import column_units, stacked_columns, to_frame, write_csv
 from continuation.checks import as_real
 from continuation.settings import worst_status
+from gear.observables import gear_units
+from gear.parameters import V_MIN_DEFAULT, Parameters
+
 from .discovery import OrbitSearch, UnresolvedProbe, periodic_branches
 from .errors import ParameterError
 from .io import load_dataclass, save_dataclass, to_jsonable
-from .parameters import V_MIN_DEFAULT, Parameters
-from .problem import GearProblem, MLGProblem, gear_units
+from .problem import GearProblem, MLGProblem
 
 __all__ = ["HopfScan", "BifurcationDiagram", "hopf_points", "bifurcation_diagram",
            "DEFAULT_ISOLA_STARTS", "hopf_record", "RollingInterval", "rolling_stability",

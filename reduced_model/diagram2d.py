@@ -26,21 +26,39 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from .bifurcation import BifurcationDiagram, bifurcation_diagram
-from continuation import (Codim2Point, ContinuationSettings, CycleCurve, HopfCurve,
-                           HopfPoint, OrbitGuess, Status, Window, concatenate, continuation)
+from continuation import (
+    Codim2Point,
+    ContinuationSettings,
+    CycleCurve,
+    HopfCurve,
+    HopfPoint,
+    OrbitGuess,
+    Status,
+    Window,
+    concatenate,
+    continuation,
+    interrupt,
+)
 from continuation.branch import column_units, stacked_columns, to_frame, write_csv
 from continuation.collocation import CollocationMesh
-from continuation import interrupt
 from continuation.settings import worst_status
+from gear.observables import gear_units
+from gear.parameters import V_MIN_DEFAULT, Parameters
+
+from .bifurcation import BifurcationDiagram, bifurcation_diagram
 from .errors import ConvergenceError, ParameterError
-from .workers import WorkerPool, guarded
 from .io import load_dataclass, save_dataclass, to_jsonable
-from .parameters import V_MIN_DEFAULT, Parameters
-from .problem import MLGProblem, gear_units
+from .problem import MLGProblem
+from .proximity import (
+    ON_CURVE_TOL,
+    SAME_POINT_TOL,
+    distance_to_curves,
+    distance_to_polyline,
+    on_any_curve,
+    same_curve,
+)
 from .regions import Region, regions_from_curves
-from .proximity import (ON_CURVE_TOL, SAME_POINT_TOL, distance_to_curves,
-                        distance_to_polyline, on_any_curve, same_curve)
+from .workers import WorkerPool, guarded
 
 __all__ = ["SliceResult", "Diagram2D", "two_parameter_diagram", "BoundaryCheck",
            "hopf_curves", "merge_codim2", "diagram_settings"]

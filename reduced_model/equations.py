@@ -26,12 +26,12 @@ import numpy as np
 
 import continuation
 from continuation.kernels import bordered_solve, chord_rhs, chord_update
+from gear.geometry import Geometry
+from gear.parameters import Parameters, validate_operating_point
 
 from . import _freeplay_kernels
 from .errors import ParameterError
-from .geometry import Geometry
 from .kernel_layout import IDX_FZ, IDX_MEXT, IDX_V, kernel_vector
-from .parameters import Parameters, validate_operating_point
 
 __all__ = ["MLGSystem", "STATE_NAMES", "N_STATE", "rhs_kernel", "rhs_jac_kernel",
            "rhs_many_kernel", "rhs_jac_many_kernel", "rhs_jac_augmented_kernel",

@@ -14,10 +14,11 @@ import numba
 import numpy as np
 
 from continuation.kernels import solve, solve_work
+from gear.parameters import Parameters
+
 from .equations import MLGSystem, rhs_jac_kernel
 from .errors import ConvergenceError
 from .io import load_json, save_json, to_jsonable
-from .parameters import Parameters
 
 __all__ = ["Equilibrium", "straight_rolling", "straight_rolling_newton"]
 

@@ -16,8 +16,9 @@ from __future__ import annotations
 
 import numpy as np
 
+from gear.parameters import Parameters
+
 from .errors import ParameterError
-from .parameters import Parameters
 
 __all__ = ["deadzone", "deadzone_derivative", "deadzone_energy", "spring_moment",
            "require_smooth_freeplay", "freeplay_edges", "integrate_deadzone",

@@ -25,9 +25,10 @@ import numpy as np
 
 from continuation import ContinuationSettings, OrbitGuess, continuation
 from continuation.cycles import CycleBranch
+from gear.parameters import Parameters
+
 from .equations import MLGSystem
 from .errors import ConvergenceError, ParameterError
-from .parameters import Parameters
 from .problem import MLGProblem
 from .simulate import simulate
 

@@ -31,8 +31,8 @@ from __future__ import annotations
 
 import numpy as np
 
-from .geometry import Geometry
-from .parameters import Parameters
+from gear.geometry import Geometry
+from gear.parameters import Parameters
 
 __all__ = ["K_NAMES", "K_INDEX", "N_K", "kernel_vector", "model_form_switches", "IDX_V",
            "IDX_FZ", "IDX_MEXT", "IDX_FREEPLAY"]

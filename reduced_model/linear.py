@@ -20,12 +20,12 @@ from dataclasses import dataclass
 import numpy as np
 
 from ._modefollow import NO_CONVERGENCE, OK, SINGULAR, follow_to_zero_load
-from .dof import DOFS, modal_participation
+from gear.dof import DOFS, modal_participation
 from .equations import N_STATE, MLGSystem
 from .equilibrium import (NEWTON_MAX_ITER, NEWTON_TOL, Equilibrium, not_converged_error,
                           singular_jacobian_error, straight_rolling)
 from .io import load_json, save_json
-from .parameters import Parameters, current_envelope
+from gear.parameters import Parameters, current_envelope
 
 __all__ = ["Mode", "LinearAnalysis", "ModalAnalysisMixin", "linear_analysis",
            "modal_participation", "mode_families", "follow_modes_to_zero_load", "DOFS"]

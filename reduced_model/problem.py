@@ -20,13 +20,20 @@ import numpy as np
 from continuation import register_problem
 from continuation.io import from_jsonable, to_jsonable
 from continuation.problem import ODEProblem
-from .equations import (MLGSystem, augmented_newton_update, hopf_jacobians_kernel,
-                        rhs_jac_augmented_kernel, rhs_jac_many_kernel,
-                        rhs_many_kernel)
+from gear.dof import dominant_dof_of_mode, dominant_dof_of_orbit, dominant_dofs_of_orbits
+from gear.observables import gear_units, observables
+from gear.parameters import Parameters
+
+from .equations import (
+    MLGSystem,
+    augmented_newton_update,
+    hopf_jacobians_kernel,
+    rhs_jac_augmented_kernel,
+    rhs_jac_many_kernel,
+    rhs_many_kernel,
+)
 from .errors import ParameterError
 from .freeplay import require_smooth_freeplay
-from .parameters import Parameters
-from .dof import dominant_dof_of_mode, dominant_dof_of_orbit, dominant_dofs_of_orbits
 
 __all__ = ["MLGProblem", "GearProblem"]
 
@@ -68,16 +75,6 @@ _UNITS = {"V": "m/s", "Fz": "N"}
 
 #: the kind of the reduced model's problem in saved results (:meth:`MLGProblem.spec`)
 SPEC_KIND = "mlg-shimmy/reduced"
-
-
-def gear_units() -> dict[str, str]:
-    """Units of the gear's parameters (V, Fz, Table 1) and observables (psi [deg]; delta~,
-    beta~, lambda [mm]; frequencies ``freq_hz`` [Hz]), for tables and CSV headers."""
-    units = dict(_UNITS)
-    units.update({f: Parameters.unit(f) for f in _MLG_FIELDS if Parameters.unit(f)})
-    units.update({"psi": "deg", "delta": "mm", "beta": "mm", "lambda": "mm", "freq_hz": "Hz",
-                  "freq": "Hz", "omega": "rad/s"})
-    return units
 
 
 @dataclass
@@ -208,8 +205,9 @@ class MLGProblem(ODEProblem):
 
     def straight_rolling(self, p: np.ndarray, x0: np.ndarray | None = None) -> np.ndarray:
         """The straight-rolling equilibrium (7,) at p (Newton from x0, default x = 0)."""
+        from gear.parameters import operating_envelope
+
         from .equilibrium import straight_rolling
-        from .parameters import operating_envelope
 
         with operating_envelope(None):      # the model's domain, not the user envelope
             return straight_rolling(self.system_at(p), float(p[0]), float(p[1]), x0).x
@@ -324,10 +322,7 @@ class MLGProblem(ODEProblem):
 
     def observables(self, X: np.ndarray, p: np.ndarray) -> dict[str, np.ndarray]:
         """psi [deg], delta~ and beta~ [mm] (strut-bottom deflections), lambda [mm]."""
-        geom = self.system_at(p).geometry
-        d, b = geom.deflections(X[:, 1], X[:, 2])
-        return {"psi": np.degrees(X[:, 0]), "delta": 1e3 * d, "beta": 1e3 * b,
-                "lambda": 1e3 * X[:, 6]}
+        return observables(X, self.system_at(p).geometry)
 
     def observables_many(self, X: np.ndarray, P: np.ndarray) -> dict[str, np.ndarray]:
         """:meth:`observables` of M orbits X (M, N, 7) in one pass where they share the gear
@@ -344,7 +339,7 @@ class MLGProblem(ODEProblem):
 
     def classify_orbits(self, X: np.ndarray, P: np.ndarray) -> list[str]:
         """:meth:`classify_orbit` of M orbits X (M, N, 7) sharing the gear, vectorised (the
-        same energy shares, see :func:`reduced_model.dof.energy_shares`)."""
+        same energy shares, see :func:`gear.dof.energy_shares`)."""
         if not _same_gear(P) or X.shape[0] == 0:
             return super().classify_orbits(X, P)
         return dominant_dofs_of_orbits(X, self.parameters_at(P[0]))
@@ -357,9 +352,10 @@ class MLGProblem(ODEProblem):
     def mode_family(self, eigenvalue: complex, x: np.ndarray, p: np.ndarray) -> str:
         """The uncoupled DoF the mode descends from (followed to Fz = 0, see
         :func:`reduced_model.linear.mode_families`); '' if that cannot be followed."""
+        from gear.parameters import operating_envelope
+
         from .errors import ConvergenceError
         from .linear import mode_families
-        from .parameters import operating_envelope
 
         try:
             # an internal step of an analysis (e.g. slices continued beyond the window): the

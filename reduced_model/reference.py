@@ -14,8 +14,9 @@ from __future__ import annotations
 
 import numpy as np
 
+from gear.geometry import E_Z, Geometry
+
 from .freeplay import spring_moment
-from .geometry import E_Z, Geometry
 from .tire import aligning_moment, lateral_force
 
 __all__ = ["reference_rhs", "reference_moments"]

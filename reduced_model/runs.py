@@ -30,6 +30,7 @@ import numpy as np
 
 from continuation import CycleBranch, CycleCurve, EquilibriumBranch, HopfCurve
 from continuation.io import ResultFileError, load_dataclass
+from gear.observables import OBSERVABLES
 
 from .errors import ParameterError
 
@@ -39,8 +40,6 @@ __all__ = ["Run", "LabelledPoint", "load_run", "labelled_points", "rebound", "RU
 #: The file a run directory holds, by the command that wrote it (tried in this order).
 RUN_FILES = ("branches.npz", "run.npz", "diagram.npz")
 
-#: observables shown in tables, with their units
-_OBSERVABLES = (("psi", "deg"), ("delta", "mm"), ("beta", "mm"), ("lambda", "mm"))
 
 
 @dataclass(frozen=True)
@@ -87,7 +86,7 @@ class LabelledPoint:
             out["fz"] = _parameter(p, br, "Fz")
             out["period"] = float(getattr(p, "period", math.nan))
             out["stability"] = _stability(p, br)
-        for name, _ in _OBSERVABLES:
+        for name, _ in OBSERVABLES:
             out[f"{name}_amplitude"] = _amplitude(p, br, name)
         out["dominant_dof"] = str(getattr(p, "dominant_dof", "") or "")
         out["where"] = self.where
@@ -169,7 +168,7 @@ class Run:
 
     @property
     def params(self) -> Any:
-        """The run's :class:`~reduced_model.parameters.Parameters` (None if not known)."""
+        """The run's :class:`~gear.parameters.Parameters` (None if not known)."""
         params = getattr(self.result, "params", None)
         if params is not None:
             return params
@@ -316,7 +315,7 @@ def rebound(run: Run, problem: Any) -> Run:
 
 # ----------------------------------------------------------------------- what differs
 def _fmt_value(name: str, value: Any) -> str:
-    from .parameters import Parameters
+    from gear.parameters import Parameters
 
     unit = Parameters.unit(name)
     text = f"{value:g}" if isinstance(value, (int, float)) and not isinstance(value, bool) \
@@ -326,8 +325,8 @@ def _fmt_value(name: str, value: Any) -> str:
 
 def nondefault_parameters(params: Any) -> list[str]:
     """``'name = value unit'`` for every field of ``params`` that differs from Table 1 (the
-    defaults of :class:`~reduced_model.parameters.Parameters`), in field order."""
-    from .parameters import Parameters
+    defaults of :class:`~gear.parameters.Parameters`), in field order."""
+    from gear.parameters import Parameters
 
     if params is None:
         return []
@@ -347,7 +346,7 @@ def run_labels(runs: list[Run]) -> tuple[list[str], str]:
     title : str
         What all runs share.
     """
-    from .parameters import Parameters
+    from gear.parameters import Parameters
 
     params = [r.params for r in runs]
     fields = [f.name for f in dataclasses.fields(Parameters)]

@@ -14,7 +14,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from .dof import dominant_dof, energy_shares
+from gear.dof import dominant_dof, energy_shares
 
 __all__ = ["amplitude", "dominant_frequency", "spectrum", "energy_shares", "shimmy_type",
            "NONE_THRESHOLD_DEG", "NONE_THRESHOLD_MM"]

@@ -23,13 +23,14 @@ import numpy as np
 
 from continuation import interrupt
 from continuation.checks import as_int, as_real
+from gear.parameters import Parameters, validate_operating_point
+
 from .equations import MLGSystem, rhs_jac_kernel, rhs_kernel
 from .equilibrium import straight_rolling
 from .errors import ConvergenceError, ParameterError
 from .freeplay import integrate_deadzone
 from .integrators import STATUS_MESSAGES, dopri5
 from .kernel_layout import IDX_MEXT
-from .parameters import Parameters, validate_operating_point
 from .timeseries import Impulse, SimulationResult, SimulationStats, impulse_pieces
 
 __all__ = ["simulate", "initial_state", "INIT_UNITS", "memory_estimate", "MEMORY_LIMIT"]

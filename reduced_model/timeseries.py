@@ -19,10 +19,11 @@ import numpy as np
 
 from continuation.checks import as_real
 from continuation.settings import Status
+from gear.geometry import Geometry
+from gear.parameters import Parameters
+
 from .errors import ParameterError
-from .geometry import Geometry
 from .io import load_dataclass, save_dataclass, to_jsonable
-from .parameters import Parameters
 from .signals import amplitude, dominant_frequency, energy_shares, shimmy_type
 
 __all__ = ["Impulse", "SimulationStats", "SteadyState", "SimulationResult", "DOF_INDEX",

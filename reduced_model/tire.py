@@ -9,7 +9,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from .parameters import Parameters
+from gear.parameters import Parameters
 
 __all__ = ["slip_angle", "lateral_force", "aligning_moment", "MAGIC_B", "MAGIC_C"]
 

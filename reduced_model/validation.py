@@ -44,8 +44,9 @@ from pathlib import Path
 
 import numpy as np
 
+from gear.parameters import Parameters
+
 from .paper_numbers import PAPER_NUMBERS, PaperNumber, paper_number
-from .parameters import Parameters
 
 __all__ = ["Row", "ROWS", "GROUPS", "TIERS", "compute", "group_values", "render_table",
            "render_citation", "update_document", "document_values", "mismatches",

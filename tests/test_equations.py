@@ -11,8 +11,8 @@ import math
 import numpy as np
 import pytest
 
+from gear.geometry import Geometry
 from reduced_model import MLGSystem, ParameterError, Parameters, simulate
-from reduced_model.geometry import Geometry
 from reduced_model.reference import reference_moments, reference_rhs
 
 RNG = np.random.default_rng(20130723)

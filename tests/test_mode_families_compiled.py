@@ -12,13 +12,13 @@ import scipy.optimize
 from scipy.optimize import linear_sum_assignment
 
 import reduced_model.linear as linear
-from reduced_model import ConvergenceError, MLGSystem, Parameters, ParameterError
-from reduced_model._assignment import solve_assignment
-from continuation._lapack import eig_work, eigenpairs, solve, solve_work
-from reduced_model._modefollow import NO_CONVERGENCE, follow_to_zero_load
 from continuation import ContinuationSettings, continuation
+from continuation._lapack import eig_work, eigenpairs, solve, solve_work
+from gear.parameters import OperatingEnvelope, operating_envelope
+from reduced_model import ConvergenceError, MLGSystem, ParameterError, Parameters
+from reduced_model._assignment import solve_assignment
+from reduced_model._modefollow import NO_CONVERGENCE, follow_to_zero_load
 from reduced_model.linear import _follow_compiled, _mode_families_reference, mode_families
-from reduced_model.parameters import OperatingEnvelope, operating_envelope
 from reduced_model.problem import MLGProblem
 
 

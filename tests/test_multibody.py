@@ -33,6 +33,8 @@ import numpy as np
 import pytest
 from scipy.optimize import fsolve
 
+from continuation import ContinuationSettings, HopfPoint, continuation
+from gear.geometry import Geometry
 from multibody import GearModel, MultibodyBackend, MultibodyProblem, linear_analysis, simulate
 from multibody.bifurcation import hopf_points
 from multibody.linear import effective_inertia, hopf_crossings, reduced_jacobian
@@ -43,9 +45,7 @@ from reduced_model import linear_analysis as reduced_linear
 from reduced_model import simulate as reduced_simulate
 from reduced_model.bifurcation import HopfScan
 from reduced_model.bifurcation import hopf_points as reduced_hopf_points
-from continuation import ContinuationSettings, HopfPoint, continuation
 from reduced_model.errors import ParameterError
-from reduced_model.geometry import Geometry
 from reduced_model.problem import MLGProblem
 from reduced_model.tire import aligning_moment, lateral_force
 

@@ -7,8 +7,8 @@ import math
 import numpy as np
 import pytest
 
+from gear.parameters import MODEL_FORM_CHOICES
 from reduced_model import Geometry, ParameterError, Parameters
-from reduced_model.parameters import MODEL_FORM_CHOICES
 
 
 def test_table1_values(table1: Parameters) -> None:

@@ -14,13 +14,18 @@ import pytest
 import scipy.sparse as sps
 import scipy.sparse.linalg as spla
 
-from reduced_model import Parameters
 from continuation import _babd as babd
 from continuation._babd import BABDFactors
-from continuation._babd_curves import (CurveJacobian, collocation_vecmat,
-                                                     floquet_bordered, floquet_null_vectors,
-                                                     fold_bordered, fold_null_vectors)
+from continuation._babd_curves import (
+    CurveJacobian,
+    collocation_vecmat,
+    floquet_bordered,
+    floquet_null_vectors,
+    fold_bordered,
+    fold_null_vectors,
+)
 from continuation.collocation import CollocationMesh, Discretisation
+from reduced_model import Parameters
 from reduced_model.problem import MLGProblem
 
 DATA = Path(__file__).resolve().parent / "data" / "curve_points.npz"
@@ -133,7 +138,7 @@ def test_compiled_mesh_kernels_match_numpy(points) -> None:
 def test_compiled_sample_variances_match_numpy() -> None:
     # the variances of the orbit labels (dof.dominant_dofs_of_orbits), with a large mean
     # on some components (cancellation would show)
-    from reduced_model.dof import _sample_variances
+    from gear.dof import _sample_variances
 
     rng = np.random.default_rng(3)
     x = rng.normal(size=(9, 512, 7)) * np.arange(1, 8) + np.array([1e3, 0, -5, 0, 0, 0, 2])
@@ -144,7 +149,7 @@ def test_compiled_sample_variances_match_numpy() -> None:
 @pytest.mark.parametrize("mu, pivot", [(0.0, "P_beta"), (24.0, "P_beta"), (24.0, "origin")])
 def test_compiled_deflections_match_strut_bottom(mu, pivot) -> None:
     # the one-pass deflections of a state series against P_0 - q_0 from strut_bottom
-    from reduced_model.geometry import Geometry
+    from gear.geometry import Geometry
 
     g = Geometry.from_parameters(Parameters(mu=mu, beta_pivot=pivot))
     rng = np.random.default_rng(1)

@@ -22,13 +22,13 @@ from pathlib import Path
 
 import numpy as np
 import pytest
-
-from mlg_shimmy.cli import main
 from _cli import run
+
+from gear.parameters import operating_envelope, validate_operating_point
+from mlg_shimmy.cli import main
 from reduced_model import Impulse, Parameters, linear_analysis, simulate
 from reduced_model.errors import ParameterError
 from reduced_model.io import ResultFileError
-from reduced_model.parameters import operating_envelope, validate_operating_point
 from reduced_model.timeseries import SimulationResult
 
 # the take-off path of tests/test_operations.py: one stable psi-shimmy interval from the Hopf

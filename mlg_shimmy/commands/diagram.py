@@ -5,14 +5,32 @@ from __future__ import annotations
 import argparse
 from pathlib import Path
 
-from reduced_model.parameters import V_MIN_DEFAULT
+from gear.parameters import V_MIN_DEFAULT
 
-from .._common import (Incomplete, Interrupted, add_fz_window, add_geometry_options,
-                       add_mesh_options, add_mu_list_option, add_out_option, add_plot_option,
-                       add_progress_option, add_v_window, check_fz_window, check_outputs,
-                       check_v_window, finish, int_option, mus_from_args, parameters_from_args,
-                       print_json, progress_enabled, result_file, run_guarded,
-                       was_interrupted)
+from .._common import (
+    Incomplete,
+    Interrupted,
+    add_fz_window,
+    add_geometry_options,
+    add_mesh_options,
+    add_mu_list_option,
+    add_out_option,
+    add_plot_option,
+    add_progress_option,
+    add_v_window,
+    check_fz_window,
+    check_outputs,
+    check_v_window,
+    finish,
+    int_option,
+    mus_from_args,
+    parameters_from_args,
+    print_json,
+    progress_enabled,
+    result_file,
+    run_guarded,
+    was_interrupted,
+)
 from ..backends import add_model_options, backend_from_args
 
 #: Default collocation mesh of the diagrams' slices (their curves use 25 intervals).
@@ -138,8 +156,8 @@ def _print_diagram(d, params, head: str = "") -> None:
 
 
 def _run_atlas(args: argparse.Namespace) -> int:
-    from reduced_model.atlas import atlas, panel_path
     from continuation.interrupt import is_interrupt
+    from reduced_model.atlas import atlas, panel_path
 
     mus = mus_from_args(args)
     kwargs = _kwargs(args)

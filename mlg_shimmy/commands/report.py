@@ -6,12 +6,21 @@ import argparse
 import dataclasses
 from pathlib import Path
 
-from reduced_model.parameters import Parameters
+from gear.parameters import Parameters
 
-from .._common import (Interrupted, add_geometry_options, add_mu_list_option,
-                       add_out_option, add_progress_option, check_outputs, int_option,
-                       mus_from_args,
-                       parameters_from_args, progress_enabled, run_guarded)
+from .._common import (
+    Interrupted,
+    add_geometry_options,
+    add_mu_list_option,
+    add_out_option,
+    add_progress_option,
+    check_outputs,
+    int_option,
+    mus_from_args,
+    parameters_from_args,
+    progress_enabled,
+    run_guarded,
+)
 
 #: Files written into --out DIR (besides the figures).
 REPORT_FILES = ("report.html", "report.md", "summary.json")

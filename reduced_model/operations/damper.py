@@ -53,15 +53,24 @@ from typing import Any
 
 import numpy as np
 
-from continuation import (ContinuationSettings, CyclePoint, HopfPoint, OrbitGuess, Status,
-                            Window, continuation, interrupt)
+from continuation import (
+    ContinuationSettings,
+    CyclePoint,
+    HopfPoint,
+    OrbitGuess,
+    Status,
+    Window,
+    continuation,
+    interrupt,
+)
 from continuation.collocation import CollocationMesh, Discretisation
 from continuation.equilibria import locate_hopf
 from continuation.problem import ODEProblem
 from continuation.settings import worst_status
+from gear.parameters import Parameters
+
 from ..errors import ConvergenceError, ParameterError
 from ..io import TRANSIENT, load_dataclass, save_dataclass, save_json
-from ..parameters import Parameters
 from ..problem import MLGProblem
 from ..proximity import ON_CURVE_TOL, distance_to_polyline
 from .paths import OperatingPath, line_path

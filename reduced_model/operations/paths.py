@@ -34,9 +34,10 @@ from pathlib import Path
 import numpy as np
 
 from continuation.checks import as_real
+from gear.parameters import current_envelope
+
 from ..errors import ParameterError
 from ..io import atomic_write_text, load_dataclass, save_dataclass
-from ..parameters import current_envelope
 
 __all__ = [
     "FZ_SCALE",
@@ -414,7 +415,7 @@ def load_path_csv(path: str | Path, *, interpolation: str = "pchip",
     optional unit - ``V_mps,Fz_N``, ``V [km/h]; Fz [kN]``, ``speed (kt), load (N)``; V takes
     m/s (default), km/h or kt, Fz takes N (default) or kN; other columns are ignored. Without a
     header the first two columns are V [m/s] and Fz [N]. Every point must lie inside the
-    operating envelope (:func:`reduced_model.parameters.current_envelope`), which catches
+    operating envelope (:func:`gear.parameters.current_envelope`), which catches
     swapped columns and wrong units. Lines starting with '#' are comments; commas, semicolons,
     tabs or spaces separate the columns.
 

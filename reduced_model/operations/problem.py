@@ -19,8 +19,9 @@ import dataclasses
 import numpy as np
 
 from continuation.problem import ODEProblem
+from gear.parameters import Parameters
+
 from ..equations import rhs_jac_many_kernel
-from ..parameters import Parameters
 from ..problem import MLGProblem
 from .paths import OperatingPath
 

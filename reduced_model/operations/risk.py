@@ -46,13 +46,22 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from continuation import (ContinuationSettings, CycleBranch, EquilibriumBranch, HopfPoint,
-                            Status, Window, continuation, interrupt)
+from continuation import (
+    ContinuationSettings,
+    CycleBranch,
+    EquilibriumBranch,
+    HopfPoint,
+    Status,
+    Window,
+    continuation,
+    interrupt,
+)
 from continuation.settings import worst_status
+from gear.parameters import Parameters
+
 from ..discovery import OrbitSearch, periodic_branches
 from ..errors import ConvergenceError, ParameterError
 from ..io import load_dataclass, save_dataclass, save_json, to_jsonable
-from ..parameters import Parameters
 from ..proximity import ON_CURVE_TOL, distance_to_polyline
 from .paths import OperatingPath
 from .problem import PathProblem

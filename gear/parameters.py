@@ -20,9 +20,9 @@ from dataclasses import dataclass, fields
 from pathlib import Path
 from typing import Any
 
+from continuation import ParameterError
 from continuation.checks import as_real
-from .errors import ParameterError
-from .io import atomic_write_text
+from continuation.io import atomic_write_text
 
 __all__ = ["Parameters", "validate_operating_point", "V_MIN_DEFAULT", "OperatingEnvelope",
            "OPERATING_ENVELOPE", "operating_envelope", "current_envelope",
@@ -480,7 +480,7 @@ class OperatingEnvelope:
                 raise ParameterError(
                     f"{what}{name} = {x:g} {unit} is outside the operating envelope "
                     f"{self.describe()} (for research, lift it: --outside-envelope on the "
-                    "command line, reduced_model.parameters.operating_envelope(None) in Python)")
+                    "command line, gear.parameters.operating_envelope(None) in Python)")
 
 
 #: The default operating envelope (V in [0.05, 400] m/s, Fz in [0, 1e7] N).

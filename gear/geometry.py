@@ -24,7 +24,8 @@ from dataclasses import dataclass
 import numba
 import numpy as np
 
-from .errors import ParameterError
+from continuation import ParameterError
+
 from .parameters import Parameters
 
 __all__ = ["Geometry", "rotation_matrix", "rotate", "Configuration", "P_MAX_DEG"]

@@ -1,0 +1,37 @@
+"""The gear: what the reduced and the multibody model of the dual-wheel main landing gear
+(Howcroft et al. 2013) share, depending on neither.
+
+* :mod:`.parameters` - Table 1 as a validated, immutable :class:`Parameters` with units, the
+  operating envelope;
+* :mod:`.geometry` - the section 2.3 geometry (points, axes, strut-bottom deflections);
+* :mod:`.observables` - psi [deg], delta~, beta~, lambda [mm] and the units of tables;
+* :mod:`.dof` - the DoF vocabulary (psi, delta, beta) and the shimmy-type classifier (the
+  largest share of oscillation energy).
+
+It depends on the continuation engine only (its errors and io); see docs/architecture.md.
+"""
+
+from continuation.io import set_program_name
+
+from .dof import DOFS, dominant_dof, dominant_dof_of_mode, dominant_dof_of_orbit
+from .geometry import Geometry
+from .observables import OBSERVABLES, gear_units, observables
+from .parameters import (
+                         OPERATING_ENVELOPE,
+                         V_MIN_DEFAULT,
+                         OperatingEnvelope,
+                         Parameters,
+                         current_envelope,
+                         operating_envelope,
+                         validate_operating_point,
+)
+
+# results saved by the gear's packages name the program in their messages
+set_program_name("mlg-shimmy")
+
+__all__ = [
+    "DOFS", "Geometry", "OBSERVABLES", "OPERATING_ENVELOPE", "OperatingEnvelope", "Parameters",
+    "V_MIN_DEFAULT", "current_envelope", "dominant_dof", "dominant_dof_of_mode",
+    "dominant_dof_of_orbit", "gear_units", "observables", "operating_envelope",
+    "validate_operating_point",
+]
