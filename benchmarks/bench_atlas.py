@@ -31,7 +31,7 @@ from pathlib import Path
 sys.path.insert(0, str(Path(__file__).resolve().parent))
 from _common import run_main, write_results  # noqa: E402
 
-from reduced_model.atlas import PAPER_MU_LIST, atlas  # noqa: E402
+from analyses.atlas import PAPER_MU_LIST, atlas  # noqa: E402
 
 RESULTS = Path(__file__).resolve().parent / "results" / "atlas.json"
 
@@ -111,7 +111,7 @@ def run(name: str, n_slices: int, keep: str | None = None) -> dict:
             with LocalCluster(n_workers=nw, threads_per_worker=1, processes=True,
                               dashboard_address=":0") as cluster, Client(cluster) as client:
                 # warm-up: import the project and load the numba cache in every worker
-                client.run(lambda: __import__("reduced_model.diagram2d"))
+                client.run(lambda: __import__("analyses.diagram2d"))
                 t0 = time.perf_counter()
                 ds = atlas(PAPER_MU_LIST, tmp, client=client, **kw)
                 dt = time.perf_counter() - t0
@@ -137,7 +137,8 @@ def compare_runs(dir_a: str, dir_b: str) -> dict:
     the other run, without the last point of the curve (its end next to a degenerate point
     depends on rounding)."""
     import numpy as np
-    from reduced_model.atlas import load_panel, panel_path
+
+    from analyses.atlas import load_panel, panel_path
     out = {}
     for mu in PAPER_MU_LIST:
         a, _ = load_panel(panel_path(dir_a, mu))
@@ -182,7 +183,7 @@ def main() -> None:
     res = json.loads(RESULTS.read_text()) if RESULTS.exists() else {}
     res.pop("machine", None)
     res.setdefault("runs", {})
-    from reduced_model.diagram2d import two_parameter_diagram
+    from analyses.diagram2d import two_parameter_diagram
     from reduced_model import Parameters
     two_parameter_diagram(Parameters(mu=0.0), cycles=False, n_slices=2, workers=1)  # numba
     for name in args.runs.split(","):

@@ -20,9 +20,9 @@ from pathlib import Path
 sys.path.insert(0, str(Path(__file__).resolve().parent))
 from _common import run_main, write_results  # noqa: E402
 
+from analyses.atlas import PAPER_MU_LIST, atlas  # noqa: E402
+from analyses.diagram2d import two_parameter_diagram  # noqa: E402
 from reduced_model import Parameters  # noqa: E402
-from reduced_model.atlas import PAPER_MU_LIST, atlas  # noqa: E402
-from reduced_model.diagram2d import two_parameter_diagram  # noqa: E402
 
 
 def main() -> None:

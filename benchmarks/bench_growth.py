@@ -26,9 +26,8 @@ sys.path.insert(0, str(Path(__file__).resolve().parent))
 from _common import run_main, write_results  # noqa: E402
 from _engine import MLGProblem, cycles_from_hopf, hopf_near  # noqa: E402
 
+from continuation.collocation import CollocationJacobian, CollocationMesh, Discretisation  # noqa: E402
 from reduced_model import Parameters  # noqa: E402
-from continuation.collocation import (CollocationJacobian,  # noqa: E402
-                                                     CollocationMesh, Discretisation)
 
 KW = dict(ds=0.05, ds_max=3.0, p_min=0.05, p_max=350.0, max_steps=800)
 
@@ -93,7 +92,7 @@ def branch_growth(repeat: int) -> list[dict]:
 
 
 def panel_growth(slices: list[int]) -> list[dict]:
-    from reduced_model.diagram2d import two_parameter_diagram
+    from analyses.diagram2d import two_parameter_diagram
 
     two_parameter_diagram(Parameters(mu=0.0), cycles=False, n_slices=2, workers=1)  # warm-up
     out = []

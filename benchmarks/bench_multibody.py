@@ -38,14 +38,13 @@ sys.path.insert(0, str(Path(__file__).resolve().parent))
 sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
 from _common import best_of, run_main, write_results  # noqa: E402
 
+from analyses.bifurcation import hopf_points as reduced_hopf_points  # noqa: E402
 from continuation import ContinuationSettings, continuation  # noqa: E402
 from multibody import GearModel, MultibodyProblem, linear_analysis, simulate  # noqa: E402
-from multibody import hopf_points as multibody_hopf_points  # noqa: E402
 from multibody.simulate import DEFAULT_STEP  # noqa: E402
 from reduced_model import MLGSystem, Parameters  # noqa: E402
 from reduced_model import linear_analysis as reduced_linear  # noqa: E402
 from reduced_model import simulate as reduced_simulate  # noqa: E402
-from reduced_model.bifurcation import hopf_points as reduced_hopf_points  # noqa: E402
 from reduced_model.problem import MLGProblem  # noqa: E402
 
 V, FZ, T_END = 40.0, 2e5, 10.0
@@ -79,7 +78,7 @@ def continuation_methods() -> dict:
         starts, runs = {}, {}
         for method in ("tree", "exudyn"):
             prob = MultibodyProblem(Parameters(mu=mu), Fz=fz, jacobian=method)
-            hopf = multibody_hopf_points(prob, fz).hopf
+            hopf = reduced_hopf_points(prob.params, fz, problem=prob).hopf
             starts[method] = min(hopf, key=lambda h: abs(h.param - v_hopf))
             continuation(starts[method], settings=st.replace(max_steps=3))   # warm-up
             runs[method] = {"problem": prob, "cpu": [], "wall": []}
@@ -180,7 +179,7 @@ def simulation_and_linear() -> None:
     problem = MultibodyProblem(p, Fz=FZ)
 
     def mb_hopf():
-        return multibody_hopf_points(problem, FZ)
+        return reduced_hopf_points(p, FZ, problem=problem)
 
     def red_hopf():
         return reduced_hopf_points(p, FZ)

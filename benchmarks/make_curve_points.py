@@ -19,8 +19,8 @@ from pathlib import Path
 import numpy as np
 from _common import run_main, save_reference
 
+from analyses.bifurcation import bifurcation_diagram
 from reduced_model import Parameters
-from reduced_model.bifurcation import bifurcation_diagram
 
 OUT = Path(__file__).resolve().parents[1] / "tests" / "data" / "curve_points.npz"
 WANT = [("TR", 0.0, 4e5, 20.05, False), ("TR", 0.0, 4e5, 205.69, False),

@@ -20,11 +20,10 @@ import time
 from pathlib import Path
 
 import numpy as np
-
 from _common import run_main, save_reference
 
+from analyses.diagram2d import two_parameter_diagram
 from reduced_model import Parameters
-from reduced_model.diagram2d import two_parameter_diagram
 
 PANELS = {
     "mu0_12slices": dict(params=dict(mu=0.0), kw=dict(n_slices=12, workers=2)),

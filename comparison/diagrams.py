@@ -29,13 +29,16 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from reduced_model import Parameters
-from continuation import Window
+from analyses.bifurcation import bifurcation_diagram, hopf_points
+from analyses.diagram2d import hopf_curves, merge_codim2
+from analyses.proximity import distance_to_curves, on_any_curve
+from analyses.workers import WorkerPool
+from continuation import ContinuationSettings, Window
+from gear.model import Model
+from reduced_model import Parameters, ReducedModel
 from reduced_model.errors import ConvergenceError, ParameterError
 from reduced_model.io import load_json, save_json
 from reduced_model.problem import MLGProblem
-from reduced_model.proximity import distance_to_curves, on_any_curve
-from reduced_model.workers import WorkerPool
 
 from .configs import CONFIGURATIONS, Configuration, paper_parameters, reference_parameters
 from .metrics import PAPER_MODEL, REFERENCE_MODEL, Metric
@@ -358,35 +361,29 @@ class DiagramResults:
 
 
 # ---------------------------------------------------------------------------- jobs
-def _problem(model: str, mu: float, base: Parameters | None = None):
-    """The continuation problem of a model at mu on ``base`` (default Table 1; built in the
-    process that runs the job)."""
+def _model(model: str, mu: float, base: Parameters | None = None) -> tuple[Model, Parameters]:
+    """The model (:class:`gear.model.Model`) and parameters of a compared model at mu on
+    ``base`` (default Table 1; built in the process that runs the job)."""
     if model == REFERENCE_MODEL:
-        return MLGProblem(reference_parameters(mu, base))
+        return ReducedModel(), reference_parameters(mu, base)
     if model == PAPER_MODEL:
-        return MLGProblem(paper_parameters(mu, base))
-    from multibody import MultibodyProblem
+        return ReducedModel(), paper_parameters(mu, base)
+    from multibody import MultibodyModel
 
     cfg = next(c for c in CONFIGURATIONS if c.model == model)
-    return MultibodyProblem(paper_parameters(mu, base), mass=cfg.mass,
-                            gyroscopic=cfg.gyroscopic)
+    return (MultibodyModel(mass=cfg.mass, gyroscopic=cfg.gyroscopic),
+            paper_parameters(mu, base))
 
 
 def slice_outcome(model: str, spec: DiagramSlice, *, ntst: int = 40,
                   max_steps: int = 800, base: Parameters | None = None) -> SliceOutcome:
     """All cycle branches of ``model`` on the slice ``spec`` (same settings in every model)."""
     t0 = time.perf_counter()
-    prob = _problem(model, spec.mu, base)
-    kw = dict(ntst=ntst, ncol=4, isolas=bool(spec.isola_v), max_steps=max_steps,
-              isola_v=list(spec.isola_v) or None, isola_starts=tuple(spec.isola_starts))
-    if isinstance(prob, MLGProblem):
-        from reduced_model.bifurcation import bifurcation_diagram
-
-        d = bifurcation_diagram(prob.params, spec.Fz, spec.v_min, spec.v_max, **kw)
-    else:
-        from multibody.bifurcation import bifurcation_diagram
-
-        d = bifurcation_diagram(prob, spec.Fz, spec.v_min, spec.v_max, **kw)
+    m, params = _model(model, spec.mu, base)
+    d = bifurcation_diagram(params, spec.Fz, spec.v_min, spec.v_max, ntst=ntst, ncol=4,
+                            isolas=bool(spec.isola_v), max_steps=max_steps,
+                            isola_v=list(spec.isola_v) or None,
+                            isola_starts=tuple(spec.isola_starts), model=m)
     special, traces = [], []
     for k, (br, origin) in enumerate(zip(d.branches, d.origins)):
         ipsi = br.observable_names.index("psi")
@@ -412,31 +409,27 @@ def curve_outcome(model: str, spec: CurveSpec, *, max_steps: int = 2000,
                   base: Parameters | None = None) -> CurveOutcome:
     """The Hopf curves of ``model`` at ``spec.mu`` in ``spec.window``, and the reference's
     Hopf points of ``spec.check_fz`` against them."""
-    from multibody.bifurcation import codim2_points, hopf_curves, hopf_points
-    from reduced_model.bifurcation import hopf_points as reduced_hopf_points
     from continuation.equilibria import locate_hopf
 
     t0 = time.perf_counter()
     mu, window = spec.mu, spec.window
-    prob = _problem(model, mu, base)
+    m, params = _model(model, mu, base)
+    prob = m.problem(params)
     notes: list[str] = []
+    settings = ContinuationSettings(max_steps=max_steps, ds_max=spec.ds_max)
 
     def points(fz: float):
-        if isinstance(prob, MLGProblem):
-            return list(reduced_hopf_points(prob.params, fz, window.a_min, window.a_max).hopf)
-        return list(hopf_points(prob, fz, window.a_min, window.a_max).hopf)
+        return list(hopf_points(params, fz, window.a_min, window.a_max, problem=prob).hopf)
 
     seeds = [h for fz in spec.seed_fz for h in points(fz)]
     check_own = {fz: points(fz) for fz in spec.check_fz}
-    curves = list(hopf_curves(prob, seeds, window, max_steps=max_steps, ds_max=spec.ds_max,
-                              notes=notes))
+    curves = hopf_curves(prob, seeds, window, settings=settings, notes=notes)
     seeded: set[tuple[float, float]] = set()
     for fz in spec.check_fz:
         for h in check_own[fz]:
             if on_any_curve(curves, h.param, fz, window.scales):
                 continue
-            new = hopf_curves(prob, [h], window, max_steps=max_steps, ds_max=spec.ds_max,
-                              notes=notes)
+            new = hopf_curves(prob, [h], window, settings=settings, notes=notes)
             fresh = [c for c in new if distance_to_curves(curves, float(c.a[len(c.a) // 2]),
                                                           float(c.b[len(c.b) // 2]),
                                                           window.scales) > 4e-3]
@@ -446,7 +439,7 @@ def curve_outcome(model: str, spec: CurveSpec, *, max_steps: int = 2000,
     ref = MLGProblem(reference_parameters(mu, base))
     checks = []
     for fz in spec.check_fz:
-        for h in reduced_hopf_points(ref.params, fz, window.a_min, window.a_max).hopf:
+        for h in hopf_points(ref.params, fz, window.a_min, window.a_max).hopf:
             dpoly = distance_to_curves(curves, h.param, fz, window.scales)
             corr = math.nan
             if dpoly < _CORRECT_WITHIN:
@@ -469,7 +462,9 @@ def curve_outcome(model: str, spec: CurveSpec, *, max_steps: int = 2000,
     return CurveOutcome(model=model, mu=mu,
                         curves=tuple(np.column_stack([c.a, c.b]) for c in curves),
                         codim2=tuple((p.type, float(p.a), float(p.b))
-                                     for p in codim2_points(curves, window)),
+                                     for p in merge_codim2(
+                                         [q for c in curves for q in c.special_points],
+                                         window)),
                         checks=tuple(checks), status=status, message="; ".join(notes),
                         seconds=time.perf_counter() - t0)
 

@@ -13,8 +13,8 @@ if matplotlib.get_backend().lower() not in ("agg", "pdf", "svg", "ps", "cairo"):
 import matplotlib.pyplot as plt
 import numpy as np
 
+from analyses.plotting import plot_time_series
 from reduced_model import SimulationResult
-from reduced_model.plotting import plot_time_series
 
 from .hopf import HopfPair
 from .linear import ModePair

@@ -10,9 +10,9 @@ from dataclasses import dataclass
 import numpy as np
 from scipy.optimize import linear_sum_assignment
 
-from reduced_model import Parameters, linear_analysis
-from reduced_model.bifurcation import hopf_points
+from analyses.bifurcation import hopf_points
 from continuation import HopfPoint
+from reduced_model import Parameters, linear_analysis
 
 from .configs import Configuration, paper_parameters, reference_parameters
 from .metrics import PAPER_MODEL, Metric
@@ -123,7 +123,8 @@ def compare_hopf(mu: float, Fz: float, configurations: Sequence[Configuration],
         (PAPER_MODEL, "model-form", list(hopf_points(paper_p, Fz, v_min, v_max).hopf))]
     for cfg in configurations:
         models.append((cfg.model, cfg.kind,
-                       list(backends[cfg.name].hopf(paper_p, Fz, v_min, v_max).hopf)))
+                       list(hopf_points(paper_p, Fz, v_min, v_max,
+                                        model=backends[cfg.name]).hopf)))
     metrics: list[Metric] = []
     hp: list[HopfPair] = []
     where = f"{mu_words(mu)}, {fz_words(Fz)}"

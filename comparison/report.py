@@ -24,8 +24,8 @@ import time
 from dataclasses import dataclass, field
 from pathlib import Path
 
+from analyses.diagram2d import two_parameter_diagram
 from reduced_model import Parameters
-from reduced_model.diagram2d import two_parameter_diagram
 from reduced_model.io import atomic_write_bytes, atomic_write_text, to_jsonable
 
 from .configs import CONFIGURATIONS, Configuration, reference_parameters

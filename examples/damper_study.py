@@ -14,10 +14,10 @@ curves of the first mu). --quick: 3 load lines and no isola search.
 import argparse
 from pathlib import Path
 
+from analyses.operations.damper import damper_study
+from analyses.operations.plotting import plot_damper, plot_damper_study
+from analyses.plotting import save_figure
 from reduced_model import Parameters
-from reduced_model.operations.damper import damper_study
-from reduced_model.operations.plotting import plot_damper, plot_damper_study
-from reduced_model.plotting import save_figure
 
 ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
 ap.add_argument("out", nargs="?", default="damper_study.png")

@@ -5,8 +5,8 @@ Usage: python examples/fig07_torsional_shimmy.py [OUT.png]
 
 import sys
 
+from analyses.plotting import plot_time_series, save_figure
 from reduced_model import Parameters, simulate
-from reduced_model.plotting import plot_time_series, save_figure
 
 out = sys.argv[1] if len(sys.argv) > 1 else "fig07.png"
 run = simulate(Parameters(mu=0.0), V=40.0, Fz=2e5, t_end=10.0)  # starts at psi = 1 deg

@@ -8,8 +8,8 @@ Usage: python examples/fig08_inplane_shimmy.py [OUT.png]
 
 import sys
 
+from analyses.plotting import plot_time_series, save_figure
 from reduced_model import Parameters, simulate
-from reduced_model.plotting import plot_time_series, save_figure
 
 out = sys.argv[1] if len(sys.argv) > 1 else "fig08.png"
 run = simulate(Parameters(mu=0.0), V=100.0, Fz=4e5, t_end=10.0, init={"delta": 4.6})

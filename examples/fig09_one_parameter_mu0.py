@@ -6,9 +6,9 @@ Usage: python examples/fig09_one_parameter_mu0.py [OUT.png]
 
 import sys
 
+from analyses.bifurcation import bifurcation_diagram
+from analyses.plotting import plot_bifurcation_panels, save_figure
 from reduced_model import Parameters
-from reduced_model.bifurcation import bifurcation_diagram
-from reduced_model.plotting import plot_bifurcation_panels, save_figure
 
 out = sys.argv[1] if len(sys.argv) > 1 else "fig09.png"
 diagrams = [bifurcation_diagram(Parameters(mu=0.0), Fz, isolas=False, progress=True)

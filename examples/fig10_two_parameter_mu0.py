@@ -7,10 +7,10 @@ Usage: python examples/fig10_two_parameter_mu0.py [OUT.png]
 
 import sys
 
+from analyses.diagram2d import two_parameter_diagram
+from analyses.plotting import save_figure
+from analyses.plotting2d import plot_diagram2d
 from reduced_model import Parameters
-from reduced_model.diagram2d import two_parameter_diagram
-from reduced_model.plotting import save_figure
-from reduced_model.plotting2d import plot_diagram2d
 
 out = sys.argv[1] if len(sys.argv) > 1 else "fig10.png"
 d = two_parameter_diagram(Parameters(mu=0.0), progress=True)

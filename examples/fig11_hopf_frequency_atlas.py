@@ -7,11 +7,11 @@ Usage: python examples/fig11_hopf_frequency_atlas.py [OUT.png]
 
 import sys
 
+from analyses.atlas import PAPER_MU_LIST
+from analyses.diagram2d import two_parameter_diagram
+from analyses.plotting import save_figure
+from analyses.plotting2d import plot_atlas
 from reduced_model import Parameters
-from reduced_model.atlas import PAPER_MU_LIST
-from reduced_model.diagram2d import two_parameter_diagram
-from reduced_model.plotting import save_figure
-from reduced_model.plotting2d import plot_atlas
 
 out = sys.argv[1] if len(sys.argv) > 1 else "fig11.png"
 diagrams = [two_parameter_diagram(Parameters(mu=mu), cycles=False, workers=1)

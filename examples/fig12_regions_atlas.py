@@ -7,9 +7,9 @@ Usage: python examples/fig12_regions_atlas.py [OUT_DIR]
 
 import sys
 
-from reduced_model.atlas import PAPER_MU_LIST, atlas
-from reduced_model.plotting import save_figure
-from reduced_model.plotting2d import plot_atlas
+from analyses.atlas import PAPER_MU_LIST, atlas
+from analyses.plotting import save_figure
+from analyses.plotting2d import plot_atlas
 
 out = sys.argv[1] if len(sys.argv) > 1 else "atlas"
 diagrams = atlas(PAPER_MU_LIST, out, progress=True)

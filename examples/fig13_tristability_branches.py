@@ -7,9 +7,9 @@ Usage: python examples/fig13_tristability_branches.py [OUT.png]
 
 import sys
 
+from analyses.bifurcation import bifurcation_diagram
+from analyses.plotting import plot_bifurcation_diagram, save_figure
 from reduced_model import Parameters
-from reduced_model.bifurcation import bifurcation_diagram
-from reduced_model.plotting import plot_bifurcation_diagram, save_figure
 
 out = sys.argv[1] if len(sys.argv) > 1 else "fig13.png"
 d = bifurcation_diagram(Parameters(mu=24.0), 5e5, progress=True)

@@ -9,8 +9,8 @@ Usage: python examples/fig14_tristability.py [OUT.png]
 
 import sys
 
+from analyses.plotting import plot_time_series, save_figure
 from reduced_model import Impulse, Parameters, simulate
-from reduced_model.plotting import plot_time_series, save_figure
 
 out = sys.argv[1] if len(sys.argv) > 1 else "fig14.png"
 impulses = [Impulse("delta", t=20.0, magnitude=10e3), Impulse("beta", t=40.0, magnitude=4e3)]

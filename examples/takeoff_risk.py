@@ -11,11 +11,11 @@ skips the isola search and the (V, Fz) curves (a few seconds instead of a few mi
 
 import argparse
 
+from analyses.operations import analyze_path, takeoff_path
+from analyses.operations.plotting import plot_path_risk
+from analyses.operations.risk import crossing_curves
+from analyses.plotting import save_figure
 from reduced_model import Parameters
-from reduced_model.operations import analyze_path, takeoff_path
-from reduced_model.operations.plotting import plot_path_risk
-from reduced_model.operations.risk import crossing_curves
-from reduced_model.plotting import save_figure
 
 ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
 ap.add_argument("prefix", nargs="?", default="takeoff_risk")

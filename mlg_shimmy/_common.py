@@ -22,7 +22,7 @@ An interrupted result is saved beside a complete one, never over it: ``branches.
 becomes ``branches.partial.npz`` (and ``.json``), ``mu_0.npz`` ``mu_0.partial.npz``,
 ``simulation.npz`` ``simulation.partial.npz``; a complete result written later removes the
 partial files of its name. Worker processes end with the run, whoever received the signal
-(:mod:`reduced_model.workers`).
+(:mod:`analyses.workers`).
 """
 
 from __future__ import annotations

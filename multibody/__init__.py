@@ -10,15 +10,14 @@ build      - the Exudyn system (kinematic tree + ODE1 node), state maps, right-h
 rhs        - the assembled system's right-hand side and Jacobian in reduced coordinates
 linear     - straight rolling, linearisation, eigenvalues
 problem    - MultibodyProblem: the gear as a problem of the continuation engine
-bifurcation- Hopf points, periodic-orbit branches and Hopf curves through the engine
 simulate   - time simulation returning reduced_model.SimulationResult
-backend    - MultibodyBackend for the command line
+backend    - MultibodyModel, the model protocol (gear.model.Model) for the studies of
+             analyses/, the CLI and the comparison
 
 See docs/multibody.md.
 """
 
-from .backend import MultibodyBackend
-from .bifurcation import bifurcation_diagram, hopf_curves, hopf_points
+from .backend import MultibodyBackend, MultibodyModel
 from .build import GearModel
 from .geometry import GearGeometry
 from .linear import (
@@ -36,12 +35,10 @@ __all__ = [
                      "GearModel",
                      "MassConfiguration",
                      "MultibodyBackend",
+                     "MultibodyModel",
                      "MultibodyEquilibrium",
                      "MultibodyLinearAnalysis",
                      "MultibodyProblem",
-                     "bifurcation_diagram",
-                     "hopf_curves",
-                     "hopf_points",
                      "linear_analysis",
                      "mass_configuration",
                      "simulate",

@@ -1,30 +1,25 @@
-"""The command-line back-end of the multibody model (``--model multibody``).
+"""The multibody gear behind the model protocol (:class:`gear.model.Model`), for the studies
+(:mod:`analyses`), the CLI (``--model multibody``) and the comparison.
 
-:class:`MultibodyBackend` offers the same calls as ``mlg_shimmy.backends.ReducedBackend``:
-``linear`` (straight rolling and eigenvalues, JSON with the reduced model's keys),
-``simulate`` (a :class:`reduced_model.SimulationResult`), ``hopf`` (a
-:class:`reduced_model.bifurcation.HopfScan` of the engine's HopfPoint), ``branch`` (all
-periodic-orbit branches in V, a :class:`reduced_model.bifurcation.BifurcationDiagram`),
-``hopf_curves`` and ``diagram`` (Hopf curves in (V, Fz)). Built Exudyn systems are cached per
-geometry (:data:`multibody.build.GEOMETRIC_FIELDS`), so a sweep over V and Fz, or over
-stiffness, damping and tyre constants, reuses one system; :meth:`MultibodyBackend.problem`
-shares that cache with the continuation problem.
+:class:`MultibodyModel` gives ``problem`` (:class:`multibody.problem.MultibodyProblem`),
+``straight_rolling``, ``linear`` (straight rolling and eigenvalues, JSON with the reduced
+model's keys), ``simulate`` (a :class:`reduced_model.SimulationResult`) and ``probe`` (the
+isola search's RK44 runs). Built Exudyn systems are cached per geometry
+(:data:`multibody.build.GEOMETRIC_FIELDS`), so a sweep over V and Fz, or over stiffness,
+damping and tyre constants, reuses one system; :meth:`MultibodyModel.problem` shares that
+cache with the continuation problem.
 """
 
 from __future__ import annotations
 
 from collections.abc import Mapping, Sequence
-from typing import TYPE_CHECKING, Any
+from typing import Any
 
-from continuation import HopfCurve, Window
-from continuation.settings import worst_status
-from gear.parameters import V_MIN_DEFAULT, Parameters, validate_operating_point
-from reduced_model.bifurcation import BifurcationDiagram, HopfScan
+import numpy as np
+
+from gear.parameters import Parameters, validate_operating_point
 from reduced_model.errors import ParameterError
 from reduced_model.timeseries import Impulse, SimulationResult
-
-if TYPE_CHECKING:
-    from reduced_model.diagram2d import Diagram2D
 
 from .build import GearModel, geometry_key
 from .linear import MultibodyLinearAnalysis, linear_analysis
@@ -32,10 +27,18 @@ from .masses import MASS_CONFIGURATIONS
 from .problem import JACOBIAN_METHODS, MultibodyProblem
 from .simulate import simulate
 
-__all__ = ["MultibodyBackend"]
+__all__ = ["ISOLA_MAX_T_END", "ISOLA_STEP", "ISOLA_T_END", "MultibodyBackend", "MultibodyModel"]
+
+#: Duration [s] and RK44 step [s] of each isola-search simulation; a run that has not settled
+#: is continued (doubling its time) up to :data:`ISOLA_MAX_T_END` [s] (see
+#: :func:`analyses.discovery.probe_settled`), less than the reduced model's 240 s because
+#: a multibody second costs about 50 times more.
+ISOLA_T_END = 15.0
+ISOLA_STEP = 1e-3
+ISOLA_MAX_T_END = 60.0
 
 
-class MultibodyBackend:
+class MultibodyModel:
     """Exudyn rigid-body model of the gear, for the CLI and for comparisons.
 
     Parameters
@@ -52,6 +55,8 @@ class MultibodyBackend:
     """
 
     name = "multibody"
+    isola_t_end = ISOLA_T_END
+    isola_max_t_end = ISOLA_MAX_T_END
 
     def __init__(self, mass: str = "matched", gyroscopic: bool = False,
                  aligning: str = "torsional", jacobian: str = "tree") -> None:
@@ -104,63 +109,25 @@ class MultibodyBackend:
                                 aligning=self.aligning, models=self._models,
                                 jacobian=self.jacobian)
 
-    def hopf(self, params: Parameters, Fz: float, v_min: float = V_MIN_DEFAULT,
-             v_max: float = 350.0, progress: bool = False) -> HopfScan:
-        """Straight rolling in V at fixed Fz [N] over [v_min, v_max] [m/s] and its Hopf
-        points: a :class:`reduced_model.bifurcation.HopfScan` whose ``hopf`` are the engine's
-        :class:`~continuation.HopfPoint` (V in ``param``, ``freq_hz``,
-        ``lyapunov``, ``dominant_dof``, ``mode_family``), in order of V."""
-        from .bifurcation import hopf_points
+    def describe(self) -> str:
+        return (f"{self.name} model ({self.mass} masses, gyroscopic {self.gyroscopic}, "
+                f"aligning moment {self.aligning})")
 
-        return hopf_points(self.problem(params), Fz, v_min, v_max, progress=progress)
-
-    def branch(self, params: Parameters, Fz: float, v_min: float = V_MIN_DEFAULT,
-               v_max: float = 350.0, *, ntst: int = 40, ncol: int = 4, isolas: bool = True,
-               max_steps: int = 800, progress: bool = False) -> BifurcationDiagram:
-        """All periodic-orbit branches in V at Fz [N] (from every Hopf point and, with
-        ``isolas``, from orbits found by multibody simulation)."""
-        from .bifurcation import bifurcation_diagram
-
-        return bifurcation_diagram(self.problem(params), Fz, v_min, v_max, ntst=ntst,
-                                   ncol=ncol, isolas=isolas, max_steps=max_steps,
-                                   progress=progress)
-
-    def hopf_curves(self, params: Parameters, window: Window, fz_seeds: Sequence[float],
-                    progress: bool = False) -> tuple[HopfCurve, ...]:
-        """The Hopf curves in (V, Fz) inside ``window`` through the Hopf points of the slices
-        Fz in ``fz_seeds`` [N]."""
-        from .bifurcation import hopf_curves, hopf_points
-
+    def straight_rolling(self, params: Parameters, V: float, Fz: float) -> np.ndarray:
+        """The straight-rolling state (7,) in reduced coordinates at (V [m/s], Fz [N])."""
+        V, Fz = validate_operating_point(V, Fz)
         prob = self.problem(params)
-        seeds = [h for fz in fz_seeds for h in hopf_points(prob, fz, window.a_min,
-                                                           window.a_max).hopf]
-        return hopf_curves(prob, seeds, window, progress=progress)
+        return prob.straight_rolling(prob.with_values(V=V, Fz=Fz))
 
-    def diagram(self, params: Parameters, *, v_min: float = V_MIN_DEFAULT,
-                v_max: float = 350.0, fz_min: float = 0.0, fz_max: float = 1e6,
-                n_slices: int = 8, ntst: int = 20, workers: int = 1,
-                progress: bool = False) -> Diagram2D:
-        """The Hopf curves of the (V, Fz) diagram (Fig. 11) with their codimension-two points,
-        seeded by the Hopf points of ``n_slices`` Fz slices (``ntst`` and ``workers`` are
-        accepted for the CLI and unused). Curves of periodic orbits (folds, torus points) and
-        the regions are not computed for the multibody model: each of its cycle branches
-        takes 20-60 s, a full diagram hours (docs/multibody.md)."""
-        import time
+    def probe(self, params: Parameters, V: float, Fz: float, duration: float, *,
+              init: Mapping[str, float] | None = None, x0: np.ndarray | None = None
+              ) -> SimulationResult:
+        """The isola search's run: ``duration`` [s] of RK44 with step :data:`ISOLA_STEP` [s]."""
+        prob = self.problem(params)
+        m = prob.model_at(prob.with_values(V=V, Fz=Fz))
+        return simulate(m, V, Fz, duration, init=init, x0=x0, sample_rate=1.0 / ISOLA_STEP,
+                        step=ISOLA_STEP)
 
-        from reduced_model.diagram2d import Diagram2D
 
-        from .bifurcation import codim2_points
-
-        t0 = time.perf_counter()
-        window = Window(v_min, v_max, fz_min, fz_max)
-        dz = (fz_max - fz_min) / n_slices
-        curves = self.hopf_curves(params, window, [fz_min + (k + 0.5) * dz
-                                                   for k in range(n_slices)], progress)
-        status = worst_status([c.status for c in curves])
-        return Diagram2D(params=params, window=window, hopf_curves=curves, lpc_curves=(),
-                         tr_curves=(), codim2=codim2_points(curves, window),
-                         slices=(), boundary=(),
-                         notes=(f"{self.name} model ({self.mass} masses, gyroscopic "
-                                f"{self.gyroscopic}): Hopf curves only",),
-                         timings={"total": time.perf_counter() - t0}, status=status,
-                         message="" if status == "completed" else "a Hopf curve stopped early")
+#: The name the README and older scripts use.
+MultibodyBackend = MultibodyModel

@@ -10,6 +10,7 @@ Parameters, Geometry                  - Table 1 and the section 2.3 geometry
 MLGSystem                             - fast right-hand side and exact Jacobians
 straight_rolling, linear_analysis     - equilibrium and its eigenvalues
 simulate, Impulse, SimulationResult   - time simulation with perturbations
+ReducedModel                          - the model protocol (gear.model.Model) for analyses/
 """
 
 from gear.geometry import Geometry
@@ -19,6 +20,7 @@ from .equations import N_STATE, STATE_NAMES, MLGSystem
 from .equilibrium import Equilibrium, straight_rolling
 from .errors import ConvergenceError, ModelError, ParameterError
 from .linear import LinearAnalysis, Mode, linear_analysis
+from .model import ReducedModel
 from .simulate import simulate
 from .timeseries import Impulse, SimulationResult, SimulationStats, SteadyState, parse_impulse
 
@@ -27,4 +29,5 @@ __all__ = [
     "straight_rolling", "LinearAnalysis", "Mode", "linear_analysis", "simulate", "Impulse",
     "SimulationResult", "SimulationStats", "SteadyState", "parse_impulse", "ParameterError",
     "ConvergenceError", "ModelError", "V_MIN_DEFAULT", "validate_operating_point",
+    "ReducedModel",
 ]

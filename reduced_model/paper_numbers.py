@@ -8,7 +8,7 @@ the tables check beside the numbers (a shimmy type, a count, a sequence) are ent
 string or integer value.
 
 The table is the single source of the paper's column in docs/validation.md; the computations
-that give the project's column are in :mod:`reduced_model.validation`. Table 1 (the model's
+that give the project's column are in :mod:`analyses.validation`. Table 1 (the model's
 inputs, not results) is checked field by field in ``tests/test_parameters.py``.
 
 Relations

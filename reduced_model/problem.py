@@ -13,7 +13,6 @@ import dataclasses
 import math
 from collections.abc import Callable
 from dataclasses import dataclass
-from typing import Protocol, runtime_checkable
 
 import numpy as np
 
@@ -35,35 +34,7 @@ from .equations import (
 from .errors import ParameterError
 from .freeplay import require_smooth_freeplay
 
-__all__ = ["MLGProblem", "GearProblem"]
-
-
-@runtime_checkable
-class GearProblem(Protocol):
-    """What the gear's analyses (:mod:`reduced_model.bifurcation`, :mod:`reduced_model.diagram2d`,
-    the comparison) need of a model, beyond the engine's ODEProblem: the reduced model
-    (:class:`MLGProblem`) and the multibody gear (``multibody.problem.MultibodyProblem``) both
-    provide it, so one analysis serves both.
-
-    Attributes
-    ----------
-    params : Parameters
-        The base parameter set.
-    param_names : tuple of str
-        Starting with ``("V", "Fz")``.
-    """
-
-    params: Parameters
-    param_names: tuple[str, ...]
-
-    def with_values(self, **values: float) -> np.ndarray:
-        """The default parameter vector with some entries replaced by name."""
-
-    def parameters_at(self, p: np.ndarray) -> Parameters:
-        """The :class:`Parameters` of a parameter vector."""
-
-    def straight_rolling(self, p: np.ndarray, x0: np.ndarray | None = None) -> np.ndarray:
-        """The straight-rolling equilibrium (n,) at the parameter vector p."""
+__all__ = ["MLGProblem"]
 
 
 #: The numeric fields of :class:`Parameters`, in order: the continuation parameters after V, Fz.

@@ -12,7 +12,7 @@ import time
 
 import pytest
 
-from reduced_model.atlas import AtlasWarning, atlas, load_panel, panel_path
+from analyses.atlas import AtlasWarning, atlas, load_panel, panel_path
 from continuation.settings import Status
 
 KW = dict(cycles=False, curves=False, n_slices=8, v_max=60.0, fz_max=3e5)

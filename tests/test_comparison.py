@@ -25,9 +25,9 @@ from comparison.diagrams import CurveSpec, DiagramSlice
 from comparison.hopf import compare_hopf
 from comparison.linear import compare_linear
 from comparison.metrics import PAPER_MODEL
+from continuation import Window
 from multibody import MultibodyBackend
 from reduced_model import Parameters
-from continuation import Window
 
 LAGRANGIAN = "equations" in [f.name for f in dataclasses.fields(Parameters)]
 pytestmark = pytest.mark.skipif(
@@ -164,10 +164,10 @@ def test_fig13_tristable_ends_multibody_equals_lagrangian() -> None:
     variant's torus orbit and from an orbit of the isola 0.4 m/s below its fold, finds both
     to 1e-4 (the checked tolerance; measured 1e-9 for the torus point, 1e-6 for the fold,
     whose location moves by that much with the adapted mesh of the path that reaches it)."""
+    from analyses.bifurcation import hopf_points
+    from continuation import ContinuationSettings, OrbitGuess, continuation
     from multibody import MultibodyProblem
     from reduced_model import simulate
-    from reduced_model.bifurcation import hopf_points
-    from continuation import ContinuationSettings, OrbitGuess, continuation
     from reduced_model.problem import MLGProblem
 
     lag = MLGProblem(Parameters(mu=24.0, equations="lagrangian"))
@@ -206,7 +206,7 @@ def test_report_on_other_parameters(tmp_path) -> None:
     c_psi = 600 computed directly, not Table 1's - the matched multibody model still equals
     the reference (the check does not depend on the parameters), and the report says on
     which parameters it ran."""
-    from reduced_model.bifurcation import hopf_points
+    from analyses.bifurcation import hopf_points
 
     base = Parameters(c_psi=600.0)
     settings = ReportSettings(mu_list=(0.0,), V_grid=(40.0,), Fz_grid=(2e5,), hopf_fz=(2e5,),

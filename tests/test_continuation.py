@@ -10,10 +10,15 @@ import numpy as np
 import pytest
 from scipy.integrate import solve_ivp
 
+from analyses.bifurcation import BifurcationDiagram, bifurcation_diagram, hopf_points
+from continuation import (
+    ContinuationSettings,
+    CycleBranch,
+    FunctionProblem,
+    continuation,
+    orbit_guess_from_samples,
+)
 from reduced_model import Parameters, linear_analysis, simulate
-from reduced_model.bifurcation import BifurcationDiagram, bifurcation_diagram, hopf_points
-from continuation import (ContinuationSettings, CycleBranch, FunctionProblem,
-                                        continuation, orbit_guess_from_samples)
 from reduced_model.problem import MLGProblem
 
 

@@ -56,7 +56,7 @@ def test_content_hash_of_saved_results(tmp_path: Path) -> None:
 
 
 def _panel(settings: dict, params: Parameters = Parameters()):
-    from reduced_model.diagram2d import Diagram2D
+    from analyses.diagram2d import Diagram2D
 
     return Diagram2D(params=params, window=Window(0.05, 350.0, 0.0, 1e6), hopf_curves=(),
                      lpc_curves=(), tr_curves=(), codim2=(), slices=(), boundary=(),
@@ -64,8 +64,8 @@ def _panel(settings: dict, params: Parameters = Parameters()):
 
 
 def test_atlas_panel_of_other_settings_is_not_reused(tmp_path: Path) -> None:
-    from reduced_model.atlas import _expected, load_panel, panel_path
-    from reduced_model.diagram2d import diagram_settings
+    from analyses.atlas import _expected, load_panel, panel_path
+    from analyses.diagram2d import diagram_settings
 
     path = panel_path(tmp_path, 0.0)
     _panel(diagram_settings(n_slices=24, ntst=20)).save(str(path))

@@ -278,7 +278,7 @@ def test_loading_checks_the_branch(tmp_path) -> None:
         EquilibriumBranch.load(tmp_path / "nan.npz")
 
 
-_PROJECT = ("reduced_model", "multibody", "comparison", "mlg_shimmy")
+_PROJECT = ("gear", "reduced_model", "multibody", "analyses", "comparison", "mlg_shimmy")
 
 
 def test_engine_source_has_no_gear_words() -> None:

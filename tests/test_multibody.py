@@ -33,18 +33,24 @@ import numpy as np
 import pytest
 from scipy.optimize import fsolve
 
+from analyses.bifurcation import HopfScan, hopf_points
+from analyses.bifurcation import hopf_points as reduced_hopf_points
 from continuation import ContinuationSettings, HopfPoint, continuation
 from gear.geometry import Geometry
-from multibody import GearModel, MultibodyBackend, MultibodyProblem, linear_analysis, simulate
-from multibody.bifurcation import hopf_points
+from multibody import (
+    GearModel,
+    MultibodyBackend,
+    MultibodyModel,
+    MultibodyProblem,
+    linear_analysis,
+    simulate,
+)
 from multibody.linear import effective_inertia, hopf_crossings, reduced_jacobian
 from multibody.rhs import RATE_STEP, ReducedRHS
 from multibody.tyre import aligning_moment_scalar, lateral_force_scalar
 from reduced_model import Impulse, Parameters, SimulationResult
 from reduced_model import linear_analysis as reduced_linear
 from reduced_model import simulate as reduced_simulate
-from reduced_model.bifurcation import HopfScan
-from reduced_model.bifurcation import hopf_points as reduced_hopf_points
 from reduced_model.errors import ParameterError
 from reduced_model.problem import MLGProblem
 from reduced_model.tire import aligning_moment, lateral_force
@@ -305,7 +311,7 @@ def test_special_point_same_with_both_jacobian_methods() -> None:
     p = Parameters(mu=0.0)
     tree = MultibodyProblem(p, Fz=4e5)
     exu = MultibodyProblem(p, Fz=4e5, jacobian="exudyn", models=tree._models)
-    h = min(hopf_points(tree, 4e5).hopf, key=lambda s: abs(s.param - 7.93))
+    h = min(hopf_points(p, 4e5, problem=tree).hopf, key=lambda s: abs(s.param - 7.93))
     st = ContinuationSettings(p_min=0.05, p_max=20.5)
     tr = [continuation(h, settings=st, problem=prob).points("TR") for prob in (tree, exu)]
     assert len(tr[0]) == len(tr[1]) == 1
@@ -371,7 +377,7 @@ def test_eigenvalues_mu24_paper_and_lagrangian_reduced_model(mb24: GearModel, V:
 @pytest.fixture(scope="module")
 def scan0_4e5() -> tuple:
     p = Parameters(mu=0.0)
-    return hopf_points(MultibodyProblem(p), 4e5), reduced_hopf_points(p, 4e5)
+    return hopf_points(p, 4e5, problem=MultibodyProblem(p)), reduced_hopf_points(p, 4e5)
 
 
 def test_hopf_points_mu0_match_reduced_model(scan0_4e5) -> None:
@@ -429,7 +435,7 @@ def test_lyapunov_coefficient_is_the_lagrangian_models() -> None:
 
     p = Parameters(mu=0.0)
     mb = MultibodyProblem(p)
-    h = hopf_points(mb, 4e5, 7.0, 9.0).hopf[0]
+    h = hopf_points(p, 4e5, 7.0, 9.0, problem=mb).hopf[0]
     q = mb.with_values(V=h.param, Fz=4e5)
     l1 = first_lyapunov_coefficient(_lagrangian_problem(p, mb), h.x, q, h.omega, h.q, 3.0)
     assert h.lyapunov == pytest.approx(l1, rel=1e-4)
@@ -513,7 +519,7 @@ def test_hopf_points_mu24_paper_and_lagrangian(mb24: GearModel) -> None:
         ev = np.linalg.eigvals(_lagrangian_jacobian(xe, p, V, Fz))
         return ev[ev.imag > 1e-6]
 
-    mb = hopf_points(MultibodyProblem(p), Fz).hopf
+    mb = hopf_points(p, Fz, problem=MultibodyProblem(p)).hopf
     paper = reduced_hopf_points(p, Fz).hopf
     lag = hopf_crossings(lagrangian_pairs, 0.05, 350.0, 60, 1e-9)
     assert len(mb) == len(paper) == len(lag) == 3
@@ -650,7 +656,7 @@ def test_backend_json_has_the_reduced_keys() -> None:
     be.linear(p.replace(k_psi=4e5), 60.0, 3e5)
     assert be.model(p) is m1
     assert be.model(p.replace(mu=10.0)) is not m1
-    scan = be.hopf(p, 2e5, 0.05, 350.0, False)  # the CLI passes these positionally
+    scan = hopf_points(p, 2e5, 0.05, 350.0, model=be)  # the studies take the model
     assert isinstance(scan, HopfScan) and scan.status == "completed"
     hp = scan.hopf
     assert isinstance(hp[0], HopfPoint)       # the engine's type, as for the reduced model
@@ -690,7 +696,7 @@ def test_bad_inputs_name_the_parameter(mb0: GearModel) -> None:
     with pytest.raises(ParameterError, match="mu"):
         mb0.set_parameters(p.replace(mu=30.0))
     with pytest.raises(ParameterError, match="V window"):
-        hopf_points(MultibodyProblem(p), 2e5, v_min=10.0, v_max=5.0)
+        hopf_points(p, 2e5, v_min=10.0, v_max=5.0, model=MultibodyModel())
     with pytest.raises(ParameterError, match="V"):
         MultibodyProblem(p).check_parameters(np.r_[-1.0, MultibodyProblem(p).p0[1:]])
     with pytest.raises(ParameterError, match="mass"):

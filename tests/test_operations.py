@@ -16,11 +16,10 @@ import math
 
 import numpy as np
 import pytest
-
 from _cli import run as _run
-from reduced_model import ParameterError, Parameters, linear_analysis, simulate
-from reduced_model.bifurcation import bifurcation_diagram, hopf_points
-from reduced_model.operations import (
+
+from analyses.bifurcation import bifurcation_diagram, hopf_points
+from analyses.operations import (
     FZ_SCALE,
     OperatingPath,
     PathProblem,
@@ -32,13 +31,14 @@ from reduced_model.operations import (
     table_path,
     takeoff_path,
 )
-from reduced_model.operations.damper import (
+from analyses.operations.damper import (
     DamperResult,
     minimum_damping_box,
     minimum_damping_path,
     simulate_below,
 )
-from reduced_model.operations.risk import _risk_intervals, status_along
+from analyses.operations.risk import _risk_intervals, status_along
+from reduced_model import ParameterError, Parameters, linear_analysis, simulate
 from reduced_model.problem import MLGProblem
 
 # --------------------------------------------------------------------------- fixtures
@@ -363,7 +363,7 @@ def test_damper_along_takeoff_runs() -> None:
 def test_interrupted_damper_study_gives_no_verdict(monkeypatch) -> None:
     """An interrupt in the confirming analysis stops the study: status interrupted, no c_min,
     null verdict fields, nothing to simulate below."""
-    from reduced_model.operations import damper
+    from analyses.operations import damper
 
     calls = []
 
@@ -431,8 +431,8 @@ def test_cli_damper_json(capsys) -> None:
 
 
 def test_plots(line_2e5, box_mu0, tmp_path) -> None:
-    from reduced_model.operations.plotting import plot_damper, plot_path_risk
-    from reduced_model.plotting import save_figure
+    from analyses.operations.plotting import plot_damper, plot_path_risk
+    from analyses.plotting import save_figure
 
     save_figure(plot_path_risk(line_2e5), tmp_path / "path.png")
     save_figure(plot_damper(box_mu0), tmp_path / "damper.png")

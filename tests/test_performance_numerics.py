@@ -425,7 +425,7 @@ def test_skipped_event_locations_change_nothing(monkeypatch) -> None:
     # a BP sign change) with and without the shortcuts: the same special points, bit for bit,
     # with fewer correctors
     import continuation.palc as palc_mod
-    from reduced_model.bifurcation import bifurcation_diagram
+    from analyses.bifurcation import bifurcation_diagram
 
     calls = {"n": 0}
     correct = palc_mod._correct
@@ -525,7 +525,7 @@ def test_fold_on_a_remeshing_step_is_found() -> None:
     # the tests of the converged point and gets its tangent interpolated onto the new mesh;
     # before, the tangent evaluated at the interpolated orbit pointed past the third fold
     # and the fold was never seen (with the Newton-chord corrector's steps)
-    from reduced_model.bifurcation import bifurcation_diagram
+    from analyses.bifurcation import bifurcation_diagram
 
     kw = dict(isolas=False, v_scan_max=1050.0, ds_max=(350 - 0.05) / 40, labels=False)
     d = bifurcation_diagram(Parameters(mu=20.0), 781250.0, 0.05, 350.0, ntst=40, **kw)
@@ -544,7 +544,7 @@ def test_no_fold_at_a_hopf_end_stepped_through() -> None:
     # stepping through the Hopf point at V = 12.047, where its parameter turns back
     # (V - V_H ~ amplitude^2): not a fold of cycles. Before, an LPC was reported there, and
     # continued in (V, Fz) it ran along the Hopf curve with vanishing orbits
-    from reduced_model.bifurcation import bifurcation_diagram
+    from analyses.bifurcation import bifurcation_diagram
 
     d = bifurcation_diagram(Parameters(mu=24.0), 1e6 * 4.9 / 24, 5.0, 120.0, ntst=20,
                             ncol=4, isolas=False, v_scan_max=360.0, ds_max=(120 - 5.0) / 40,

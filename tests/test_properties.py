@@ -18,11 +18,11 @@ from _cli import run as _run
 from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
+from analyses.operations.paths import OperatingPath, load_path_csv
 from gear.parameters import OPERATING_ENVELOPE
 from reduced_model import Parameters, linear_analysis, simulate
 from reduced_model.errors import ParameterError
 from reduced_model.io import ResultFileError
-from reduced_model.operations.paths import OperatingPath, load_path_csv
 from reduced_model.timeseries import SimulationResult
 
 # no example database: nothing is written into the working tree

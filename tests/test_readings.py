@@ -16,10 +16,10 @@ from pathlib import Path
 import numpy as np
 import pytest
 
+from analyses.bifurcation import hopf_points
+from analyses.validation import hopf_velocity
 from reduced_model import Parameters, linear_analysis, simulate
-from reduced_model import validation as val
-from reduced_model.bifurcation import hopf_points
-from reduced_model.validation import hopf_velocity
+from analyses import validation as val
 
 MODEL_MD = Path(__file__).resolve().parent.parent / "docs" / "model.md"
 

@@ -25,7 +25,6 @@ import pytest
 from _cli import run
 
 from gear.parameters import operating_envelope, validate_operating_point
-from mlg_shimmy.cli import main
 from reduced_model import Impulse, Parameters, linear_analysis, simulate
 from reduced_model.errors import ParameterError
 from reduced_model.io import ResultFileError
@@ -165,7 +164,7 @@ def test_incomplete_branch_gives_no_verdict(capsys, tmp_path: Path) -> None:
     assert code == 1
     assert one_line(err).startswith("mlg-shimmy branch: incomplete (max_steps)")
     assert out.startswith("INCOMPLETE") and "stable" not in out
-    from reduced_model.bifurcation import BifurcationDiagram
+    from analyses.bifurcation import BifurcationDiagram
     d = BifurcationDiagram.load(str(out_dir / "branches.npz"))
     assert d.status == "max_steps" and not d.status.complete
     assert json.loads((out_dir / "branches.json").read_text())["status"] == "max_steps"
@@ -355,7 +354,7 @@ def test_interrupted_simulate(capsys, tmp_path: Path) -> None:
 
 @pytest.mark.slow
 def test_interrupted_branch(capsys, tmp_path: Path) -> None:
-    from reduced_model.bifurcation import BifurcationDiagram
+    from analyses.bifurcation import BifurcationDiagram
 
     args = ["branch", "--mu", "0", "--fz", "2e5", "--no-isolas"]
     partials = []

@@ -13,11 +13,11 @@ import json
 
 import numpy as np
 import pytest
-
 from _cli import run
+
+from analyses.bifurcation import hopf_points
+from analyses import discovery
 from reduced_model import Parameters, linear_analysis, simulate
-from reduced_model import discovery
-from reduced_model.bifurcation import hopf_points
 
 
 # ----------------------------------------------------------------- a probe is evidence
@@ -166,8 +166,8 @@ def test_path_with_isolas_finds_the_psi_shimmy(capsys, tmp_path) -> None:
 
 def _tiny_diagram(**changes):
     """A complete diagram with no curves (enough for the parameter check)."""
+    from analyses.diagram2d import Diagram2D
     from continuation import Window
-    from reduced_model.diagram2d import Diagram2D
     return Diagram2D(params=Parameters(**changes), window=Window(0.05, 350.0, 0.0, 1e6),
                      hopf_curves=(), lpc_curves=(), tr_curves=(), codim2=(), slices=(),
                      boundary=())

@@ -71,7 +71,7 @@ def test_atlas_stops_with_its_workers(tmp_path: Path, sig, to_group: bool, code:
     assert "interrupted" in text.strip().splitlines()[-1], text
     assert out == b""
     # no finished panel replaced by a partial one: every mu_*.npz is a finished panel
-    from reduced_model.atlas import load_panel
+    from analyses.atlas import load_panel
     for f in (tmp_path / "atlas").glob("mu_*.npz"):
         if ".partial" not in f.name:
             d, why = load_panel(f)
@@ -98,7 +98,7 @@ def test_report_diagram_workers_refused(capsys) -> None:
 
 @pytest.mark.slow
 def test_sigterm_during_branch_saves_beside(tmp_path: Path) -> None:
-    from reduced_model.bifurcation import BifurcationDiagram
+    from analyses.bifurcation import BifurcationDiagram
 
     out_dir = tmp_path / "b"
     out_dir.mkdir()

@@ -10,11 +10,11 @@ from pathlib import Path
 import numpy as np
 import pytest
 
+from analyses.atlas import atlas, panel_path
+from analyses.bifurcation import bifurcation_diagram, hopf_points
+from analyses.diagram2d import Diagram2D, two_parameter_diagram
+from analyses.proximity import distance_to_curves
 from reduced_model import Parameters, simulate
-from reduced_model.atlas import atlas, panel_path
-from reduced_model.bifurcation import bifurcation_diagram, hopf_points
-from reduced_model.diagram2d import Diagram2D, two_parameter_diagram
-from reduced_model.proximity import distance_to_curves
 
 pytestmark = pytest.mark.slow
 
@@ -164,7 +164,7 @@ def _same_panel(d: Diagram2D, ref: dict) -> None:
     3 % of the largest amplitude met so far, which depends on where the curve was started:
     the last two stored points there are left out (the HH and DH points themselves are
     compared)."""
-    from reduced_model.proximity import distance_to_polyline
+    from analyses.proximity import distance_to_polyline
 
     sa, sb = d.window.scales
     got = [(p.type, p.a, p.b) for p in d.codim2]
@@ -218,9 +218,9 @@ def test_region_faces_reached_by_simulation_mu24(mu24_window) -> None:
 def test_mu7_loop_with_double_hopf_near_145(hopf_only) -> None:
     from pathlib import Path
 
+    from analyses.validation import mismatches, row_values
     from reduced_model import linear_analysis
     from reduced_model.linear import mode_families
-    from reduced_model.validation import mismatches, row_values
 
     d = hopf_only[7.0]
     hh = [p for p in d.codim2 if p.type == "HH"]
@@ -238,7 +238,7 @@ def test_mu7_loop_with_double_hopf_near_145(hopf_only) -> None:
     assert np.max(np.abs(crit.real)) < 1e-6              # both pairs critical (measured 7e-13)
     assert sorted(mode_families(prm, p.a, p.b, crit)) == ["beta", "psi"]
     # docs/validation.md's rows of this point are current (atlas tier of
-    # reduced_model.validation, computed from this fixture)
+    # analyses.validation, computed from this fixture)
     rows = {k: v for k, v in row_values({7.0: d}).items() if k.startswith("fig11.mu7")}
     doc = Path(__file__).resolve().parent.parent / "docs" / "validation.md"
     assert not mismatches(doc.read_text(encoding="utf-8"), rows)
@@ -249,14 +249,14 @@ def test_saddle_transitions_of_hopf_curves(hopf_only) -> None:
     # Hopf curves change connectivity; in between, two curves nearly touch there
     # (connectivity: each open curve as the pair of window sides it ends on; gap: the
     # smallest distance between two different Hopf curves in a box, in window units)
-    from reduced_model.validation import hopf_curve_connectivity as _ends
-    from reduced_model.validation import smallest_hopf_gap as _gap_near
+    from analyses.validation import hopf_curve_connectivity as _ends
+    from analyses.validation import smallest_hopf_gap as _gap_near
     assert _ends(hopf_only[20.0]) != _ends(hopf_only[22.0])
     assert _ends(hopf_only[22.0]) != _ends(hopf_only[24.0])
     assert _gap_near(hopf_only[21.0], 7.0, 5.1e5, 6.0, 0.6e5) < 0.01
     assert _gap_near(hopf_only[23.0], 9.0, 2.6e5, 8.0, 0.6e5) < 0.01
     # ... and docs/validation.md says what these diagrams give (staleness of its rows)
-    from reduced_model.validation import mismatches, row_values
+    from analyses.validation import mismatches, row_values
     vals = {k: v for k, v in row_values(hopf_only).items() if k.startswith("fig11.saddle")}
     assert vals
     assert not mismatches((Path(__file__).parents[1] / "docs/validation.md").read_text(), vals)

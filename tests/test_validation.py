@@ -4,7 +4,7 @@ with, the paper's numbers as data, and the comparison itself.
 Cost: the cheap tier (formulas, Figs. 7, 8, 14, Hopf points: ~1 s) is recomputed on every run;
 the slow tier (cycle branches of Figs. 9 and 13, Hopf curves of Fig. 10: ~8 s) by the test
 marked slow; the atlas tier is checked by tests/test_two_parameter.py with its own fixtures
-(see reduced_model/validation.py).
+(see analyses/validation.py).
 """
 
 from __future__ import annotations
@@ -14,7 +14,7 @@ from pathlib import Path
 
 import pytest
 
-from reduced_model import validation as val
+from analyses import validation as val
 from reduced_model.paper_numbers import PAPER_NUMBERS
 
 DOC = Path(__file__).resolve().parent.parent / "docs" / "validation.md"

@@ -14,15 +14,20 @@ from pathlib import Path
 
 import numpy as np
 import pytest
+from _cli import run
 
-from continuation import (ContinuationSettings, EquilibriumBranch, FunctionProblem,
-                          ParameterError, continuation, registry)
+from analyses.runs import load_run, run_labels
+from continuation import (
+    ContinuationSettings,
+    EquilibriumBranch,
+    FunctionProblem,
+    ParameterError,
+    continuation,
+    registry,
+)
 from continuation.progress import Progress
 from reduced_model import Parameters
 from reduced_model.problem import MLGProblem
-from reduced_model.runs import load_run, run_labels
-
-from _cli import run
 
 ROOT = Path(__file__).resolve().parents[1]
 
@@ -121,7 +126,7 @@ def test_show_numbers_the_special_points_of_a_saved_run(capsys, fig9b_run) -> No
     rows = json.loads(out)
     assert [r["label"] for r in rows] == list(range(1, len(rows) + 1))
     assert all({"label", "type", "v"} <= set(r) for r in rows)
-    from reduced_model.bifurcation import BifurcationDiagram
+    from analyses.bifurcation import BifurcationDiagram
     d = BifurcationDiagram.load(fig9b_run / "branches.npz")
     tr = sorted(s.param for br in d.branches for s in br.special_points if s.type == "TR")
     assert sorted(r["v"] for r in rows if r["type"] == "TR") == tr
@@ -167,7 +172,7 @@ def test_continue_from_a_torus_label_into_its_curve_cli_and_python(capsys, fig9b
     # the same from Python after a fresh load, in a new process
     code_py = (
         "import sys, numpy as np\n"
-        "from reduced_model.runs import load_run\n"
+        "from analyses.runs import load_run\n"
         "from continuation import continuation, ContinuationSettings, Window\n"
         f"run = load_run({str(fig9b_run)!r})\n"
         f"pt = run.point({tr['label']}).point\n"
@@ -197,7 +202,7 @@ def test_plot_overlays_runs_with_a_legend_naming_what_differs(capsys, fig9b_run,
     labels, title = run_labels(runs)
     assert labels == ["c_psi = 300 N m s/rad", "c_psi = 600 N m s/rad"]
     assert title == "mu = 0 deg, Fz = 400000 N"
-    from reduced_model.plotting import plot_runs
+    from analyses.plotting import plot_runs
     ax = plot_runs(runs, "delta")
     legend = [t.get_text() for t in ax.get_legend().get_texts()]
     assert legend[:2] == labels
@@ -212,7 +217,7 @@ def test_plot_overlays_runs_with_a_legend_naming_what_differs(capsys, fig9b_run,
 
 
 def test_a_single_run_labels_each_stable_part_with_its_own_type(fig9b_run) -> None:
-    from reduced_model.plotting import multistable_intervals, plot_bifurcation_diagram
+    from analyses.plotting import multistable_intervals, plot_bifurcation_diagram
     d = load_run(fig9b_run).result
     ax = plot_bifurcation_diagram(d, "psi")
     texts = [t.get_text() for t in ax.texts]
@@ -229,7 +234,7 @@ def test_a_single_run_labels_each_stable_part_with_its_own_type(fig9b_run) -> No
 
 
 def test_titles_state_the_non_default_parameters() -> None:
-    from reduced_model.plotting import diagram_title
+    from analyses.plotting import diagram_title
     assert diagram_title(Parameters(mu=24.0), 5e5) == "mu = 24 deg, Fz = 500000 N"
     assert diagram_title(Parameters(mu=0.0, c_psi=600.0, rho=5.0), 4e5) == \
         "mu = 0 deg, Fz = 400000 N, rho = 5 deg, c_psi = 600 N m s/rad"
@@ -324,7 +329,7 @@ def test_the_interactive_page_opens_in_a_headless_browser_with_its_runs(capsys, 
     if chromium is None:
         pytest.skip("Debian's chromium is not installed (README's test command installs it)")
     # a second run: the same diagram saved under another name (a run is a file)
-    from reduced_model.bifurcation import BifurcationDiagram
+    from analyses.bifurcation import BifurcationDiagram
     d = BifurcationDiagram.load(fig9b_run / "branches.npz")
     d.save(tmp_path / "again.npz")
     page = tmp_path / "runs.html"

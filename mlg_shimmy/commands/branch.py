@@ -5,13 +5,30 @@ from __future__ import annotations
 import argparse
 from pathlib import Path
 
-from .._common import (Incomplete, add_geometry_options, add_max_steps_option,
-                       add_mesh_options, add_out_option,
-                       add_plot_option, add_progress_option, add_v_window, check_envelope,
-                       check_outputs, check_v_window, finish, nonneg_float,
-                       parameters_from_args, print_json, progress_enabled, result_file,
-                       run_guarded, unresolved_exit, was_interrupted, write_json)
-from ..backends import add_model_options, backend_from_args
+from .._common import (
+    Incomplete,
+    add_geometry_options,
+    add_max_steps_option,
+    add_mesh_options,
+    add_out_option,
+    add_plot_option,
+    add_progress_option,
+    add_v_window,
+    check_envelope,
+    check_outputs,
+    check_v_window,
+    finish,
+    nonneg_float,
+    parameters_from_args,
+    print_json,
+    progress_enabled,
+    result_file,
+    run_guarded,
+    unresolved_exit,
+    was_interrupted,
+    write_json,
+)
+from ..backends import add_model_options, model_from_args
 
 #: Files written into --out DIR.
 OUT_NPZ, OUT_JSON = "branches.npz", "branches.json"
@@ -47,10 +64,12 @@ def _run(args: argparse.Namespace) -> int:
     check_envelope("--fz", fz=args.fz)
     check_outputs(args, (OUT_NPZ, OUT_JSON))
     params = parameters_from_args(args)
-    d = backend_from_args(args).branch(params, args.fz, args.v_min, args.v_max,
-                                       ntst=args.ntst, ncol=args.ncol,
-                                       isolas=not args.no_isolas, max_steps=args.max_steps,
-                                       progress=progress_enabled(args))
+    from analyses.bifurcation import bifurcation_diagram
+
+    d = bifurcation_diagram(params, args.fz, args.v_min, args.v_max, ntst=args.ntst,
+                            ncol=args.ncol, isolas=not args.no_isolas,
+                            max_steps=args.max_steps, progress=progress_enabled(args),
+                            model=model_from_args(args))
     saved = ""
     if args.out:
         # an interrupted diagram goes beside a complete one (branches.partial.npz), never over
@@ -68,7 +87,7 @@ def _run(args: argparse.Namespace) -> int:
             _print(d, params, args, "INCOMPLETE (partial branches, no verdict) - ")
         raise
     if args.plot:
-        from reduced_model.plotting import plot_bifurcation_panels, save_figure
+        from analyses.plotting import plot_bifurcation_panels, save_figure
         save_figure(plot_bifurcation_panels([d], ("psi", "delta")), args.plot)
     if args.json:
         print_json(d.to_json())

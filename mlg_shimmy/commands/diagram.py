@@ -31,7 +31,7 @@ from .._common import (
     run_guarded,
     was_interrupted,
 )
-from ..backends import add_model_options, backend_from_args
+from ..backends import add_model_options, model_from_args
 
 #: Default collocation mesh of the diagrams' slices (their curves use 25 intervals).
 DIAGRAM_NTST = 20
@@ -99,19 +99,16 @@ def register(sub: "argparse._SubParsersAction") -> None:
 
 
 def _run_diagram(args: argparse.Namespace) -> int:
-    from reduced_model.atlas import panel_path
-    from reduced_model.diagram2d import two_parameter_diagram
+    from analyses.atlas import panel_path
+    from analyses.diagram2d import two_parameter_diagram
 
     kwargs = _kwargs(args)
     params = parameters_from_args(args)
     target = panel_path(args.out, params.mu) if args.out else None
     check_outputs(args, (target.name,) if target is not None else ())
-    if args.model == "multibody":   # Hopf curves only (see MultibodyBackend.diagram)
-        d = backend_from_args(args).diagram(params, workers=args.workers,
-                                            progress=progress_enabled(args), **kwargs)
-    else:
-        d = two_parameter_diagram(params, workers=args.workers,
-                                  progress=progress_enabled(args), **kwargs)
+    # the multibody model gives its Hopf curves only (analyses.diagram2d.hopf_curve_diagram)
+    d = two_parameter_diagram(params, workers=args.workers, progress=progress_enabled(args),
+                              model=model_from_args(args), **kwargs)
     if target is not None:
         # an interrupted diagram goes beside a complete one (mu_<mu>.partial.npz)
         target = result_file(target.parent, target.name, was_interrupted(d))
@@ -121,8 +118,8 @@ def _run_diagram(args: argparse.Namespace) -> int:
         # faces the missing parts should have bounded are drawn unresolved
         import matplotlib.pyplot as plt
 
-        from reduced_model.plotting import save_figure
-        from reduced_model.plotting2d import plot_diagram2d, plot_hopf_frequency
+        from analyses.plotting import save_figure
+        from analyses.plotting2d import plot_diagram2d, plot_hopf_frequency
         fig, axes = plt.subplots(1, 2, figsize=(15, 6))
         plot_diagram2d(d, axes[0])
         plot_hopf_frequency(d, axes[1])
@@ -156,8 +153,8 @@ def _print_diagram(d, params, head: str = "") -> None:
 
 
 def _run_atlas(args: argparse.Namespace) -> int:
+    from analyses.atlas import atlas, panel_path
     from continuation.interrupt import is_interrupt
-    from reduced_model.atlas import atlas, panel_path
 
     mus = mus_from_args(args)
     kwargs = _kwargs(args)
@@ -182,8 +179,8 @@ def _run_atlas(args: argparse.Namespace) -> int:
                 "tr_curves": len(d.tr_curves),
                 "codim2_points": [{"type": p.type, "v": p.a, "fz": p.b} for p in d.codim2],
                 "seconds": d.timings.get("total")} for d in diags]
-    from reduced_model.plotting import save_figure
-    from reduced_model.plotting2d import plot_atlas
+    from analyses.plotting import save_figure
+    from analyses.plotting2d import plot_atlas
     if all(getattr(d, "status", "completed") != "interrupted" for d in diags):
         # incomplete panels are drawn too, with their status in the panel's title
         save_figure(plot_atlas(diags, "frequency"), out / ATLAS_FIGURES[0])

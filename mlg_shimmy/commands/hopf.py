@@ -4,10 +4,20 @@ from __future__ import annotations
 
 import argparse
 
-from .._common import (add_geometry_options, add_progress_option, add_v_window, check_envelope,
-                       check_v_window, finish, nonneg_float, parameters_from_args, print_json,
-                       progress_enabled, run_guarded)
-from ..backends import add_model_options, backend_from_args
+from .._common import (
+    add_geometry_options,
+    add_progress_option,
+    add_v_window,
+    check_envelope,
+    check_v_window,
+    finish,
+    nonneg_float,
+    parameters_from_args,
+    print_json,
+    progress_enabled,
+    run_guarded,
+)
+from ..backends import add_model_options, model_from_args
 
 
 def register(sub: "argparse._SubParsersAction") -> None:
@@ -33,8 +43,11 @@ def _run(args: argparse.Namespace) -> int:
     check_v_window(args)
     check_envelope("--fz", fz=args.fz)
     params = parameters_from_args(args)
-    backend = backend_from_args(args)
-    scan = backend.hopf(params, args.fz, args.v_min, args.v_max, progress_enabled(args))
+    from analyses.bifurcation import hopf_points
+
+    model = model_from_args(args)
+    scan = hopf_points(params, args.fz, args.v_min, args.v_max,
+                       progress=progress_enabled(args), model=model)
     records = scan.summary()          # one record per HopfPoint, the same keys for both models
     finish(scan, finished=f"straight rolling in V up to the point reached, "
                           f"{len(records)} Hopf point(s) so far")
@@ -43,7 +56,7 @@ def _run(args: argparse.Namespace) -> int:
         return 0
     print("  (dominant: DoF with the largest energy share of the critical mode; family: the "
           "uncoupled DoF it descends from as Fz -> 0)")
-    print(f"Hopf points of straight rolling ({backend.name} model), mu = {params.mu:g} deg, "
+    print(f"Hopf points of straight rolling ({model.name} model), mu = {params.mu:g} deg, "
           f"Fz = {args.fz:g} N, V in [{args.v_min:g}, {args.v_max:g}] m/s:")
     if not records:
         print("  none in the window (the stability of straight rolling is stated below)")

@@ -4,9 +4,16 @@ from __future__ import annotations
 
 import argparse
 
-from .._common import (add_geometry_options, add_operating_point, check_envelope, finish,
-                       parameters_from_args, print_json, run_guarded)
-from ..backends import add_model_options, backend_from_args
+from .._common import (
+    add_geometry_options,
+    add_operating_point,
+    check_envelope,
+    finish,
+    parameters_from_args,
+    print_json,
+    run_guarded,
+)
+from ..backends import add_model_options, model_from_args
 
 
 def register(sub: "argparse._SubParsersAction") -> None:
@@ -26,7 +33,7 @@ def _run(args: argparse.Namespace) -> int:
     check_envelope("--v", v=args.v)
     check_envelope("--fz", fz=args.fz)
     params = parameters_from_args(args)
-    la = backend_from_args(args).linear(params, args.v, args.fz)
+    la = model_from_args(args).linear(params, args.v, args.fz)
     finish(la, finished="nothing (the eigenvalues were not finished)")
     d = la.to_dict()
     if args.json:

@@ -69,7 +69,7 @@ def _path_options(p: argparse.ArgumentParser, *, required: bool) -> None:
 
 
 def _build_path(args: argparse.Namespace):
-    from reduced_model.operations.paths import (
+    from analyses.operations.paths import (
         V_START_DEFAULT,
         V_TAXI_DEFAULT,
         landing_path,
@@ -219,14 +219,14 @@ def _check_diagram(path: str, diagram, params) -> None:
 
 
 def _run_path(args: argparse.Namespace) -> int:
-    from reduced_model.operations.risk import analyze_path, crossing_curves
+    from analyses.operations.risk import analyze_path, crossing_curves
 
     params = parameters_from_args(args)
     path = _build_path(args)
     check_outputs(args, PATH_FILES)
     diagram = None
     if args.diagram:
-        from reduced_model.diagram2d import Diagram2D
+        from analyses.diagram2d import Diagram2D
         diagram = Diagram2D.load(args.diagram)     # ResultFileError names file and fault
         _check_diagram(args.diagram, diagram, params)
     risk = analyze_path(params, path, ntst=args.ntst, ncol=args.ncol,
@@ -249,8 +249,8 @@ def _run_path(args: argparse.Namespace) -> int:
         raise
     try:
         if args.plot:
-            from reduced_model.operations.plotting import plot_path_risk
-            from reduced_model.plotting import save_figure
+            from analyses.operations.plotting import plot_path_risk
+            from analyses.plotting import save_figure
             curves = None
             if diagram is None and not args.no_curves:
                 curves = crossing_curves(risk, progress=progress_enabled(args))
@@ -291,7 +291,7 @@ def _print_path(risk, params, path, head: str = "", searched: bool = True) -> No
 
 
 def _run_damper(args: argparse.Namespace) -> int:
-    from reduced_model.operations.damper import damper_study
+    from analyses.operations.damper import damper_study
 
     if not args.margin < 0.5:
         raise CliError(f"--margin {args.margin:g} must be below 0.5")
@@ -321,8 +321,8 @@ def _run_damper(args: argparse.Namespace) -> int:
     finish(study, finished=f"{len(study.results)} of {len(mus)} damper studies",
            saved=saved)
     if args.plot:
-        from reduced_model.operations.plotting import plot_damper, plot_damper_study
-        from reduced_model.plotting import save_figure
+        from analyses.operations.plotting import plot_damper, plot_damper_study
+        from analyses.plotting import save_figure
         fig = (plot_damper(study.results[0]) if len(study.results) == 1
                else plot_damper_study(study))
         save_figure(fig, args.plot)

@@ -1,5 +1,5 @@
 """``mlg-shimmy show | continue | plot``: reopen saved runs, restart from a labelled special
-point, overlay runs (:mod:`reduced_model.runs`)."""
+point, overlay runs (:mod:`analyses.runs`)."""
 
 from __future__ import annotations
 
@@ -7,9 +7,20 @@ import argparse
 import math
 from pathlib import Path
 
-from .._common import (CliError, Incomplete, add_out_option, add_progress_option,
-                       check_output_dir, check_output_file, finish, int_option, print_json,
-                       progress_enabled, run_guarded, write_json)
+from .._common import (
+    CliError,
+    Incomplete,
+    add_out_option,
+    add_progress_option,
+    check_output_dir,
+    check_output_file,
+    finish,
+    int_option,
+    print_json,
+    progress_enabled,
+    run_guarded,
+    write_json,
+)
 
 #: Files ``continue --out DIR`` writes.
 OUT_NPZ, OUT_JSON, OUT_CSV = "run.npz", "run.json", "run.csv"
@@ -45,7 +56,7 @@ def _fmt(v: float, spec: str, width: int) -> str:
 
 
 def _show(args: argparse.Namespace) -> int:
-    from reduced_model.runs import load_run
+    from analyses.runs import load_run
 
     run = load_run(args.run_path)
     rows = run.table()
@@ -106,8 +117,8 @@ def _register_continue(sub) -> None:
 
 
 def _continue(args: argparse.Namespace) -> int:
+    from analyses.runs import Run, labelled_points, load_run
     from continuation import ContinuationSettings, Window, continuation
-    from reduced_model.runs import Run, labelled_points, load_run
 
     if args.out is not None:
         check_output_dir("--out", args.out, (OUT_NPZ, OUT_JSON, OUT_CSV))
@@ -207,14 +218,14 @@ def _register_plot(sub) -> None:
 
 
 def _plot(args: argparse.Namespace) -> int:
-    from reduced_model.plotting import plot_runs, save_figure
-    from reduced_model.runs import load_run
+    from analyses.plotting import plot_runs, save_figure
+    from analyses.runs import load_run
 
     out = args.out if args.out is not None or args.html is not None else "runs.png"
     target = check_output_file("--out", out) if out is not None else None
     page = check_output_file("--html", args.html, (".html", ".htm")) if args.html else None
     if page is not None:
-        from reduced_model.interactive import _plotly
+        from analyses.interactive import _plotly
         _plotly()                       # plotly missing: say so before any work
     runs = [load_run(r) for r in args.run_paths]
     if target is not None:
@@ -222,7 +233,7 @@ def _plot(args: argparse.Namespace) -> int:
         save_figure(ax.figure, target)
         print(f"{len(runs)} run(s) plotted to {target}")
     if page is not None:
-        from reduced_model.interactive import runs_html
+        from analyses.interactive import runs_html
         runs_html(runs, page, args.y, args.x, log_x=args.log_x)
         print(f"interactive page of {len(runs)} run(s): {page}")
     return 0

@@ -10,12 +10,27 @@ from reduced_model.errors import ConvergenceError
 from reduced_model.simulate import INIT_UNITS, MEMORY_LIMIT, memory_estimate
 from reduced_model.timeseries import WINDOW_MIN_DURATION, parse_impulse
 
-from .._common import (CliError, Incomplete, add_geometry_options, add_operating_point,
-                       add_out_option, add_plot_option, add_progress_option, check_envelope,
-                       check_outputs, finish, parameters_from_args, positive_float, print_json,
-                       progress_enabled, result_file, run_guarded, was_interrupted,
-                       write_json)
-from ..backends import add_model_options, backend_from_args
+from .._common import (
+    CliError,
+    Incomplete,
+    add_geometry_options,
+    add_operating_point,
+    add_out_option,
+    add_plot_option,
+    add_progress_option,
+    check_envelope,
+    check_outputs,
+    finish,
+    parameters_from_args,
+    positive_float,
+    print_json,
+    progress_enabled,
+    result_file,
+    run_guarded,
+    was_interrupted,
+    write_json,
+)
+from ..backends import add_model_options, model_from_args
 
 #: Files written into --out DIR.
 OUT_NPZ, OUT_JSON = "simulation.npz", "simulation.json"
@@ -115,7 +130,7 @@ def _run(args: argparse.Namespace) -> int:
         sys.stderr.write(f"simulate: {need / 128:.3g} samples, about {need / 1e6:.0f} MB\n")
     out = Path(args.out) if args.out else None
     try:
-        res = backend_from_args(args).simulate(params, args.v, args.fz, args.t_end, init,
+        res = model_from_args(args).simulate(params, args.v, args.fz, args.t_end, init,
                                                impulses, progress)
     except ConvergenceError as exc:
         saved = _save(out, exc.partial, {}) if exc.partial is not None else ""
@@ -131,7 +146,7 @@ def _run(args: argparse.Namespace) -> int:
         write_json(result_file(out, OUT_JSON, False), {"status": str(res.status),
                                                        "message": res.message, **summary})
     if args.plot:
-        from reduced_model.plotting import plot_time_series, save_figure
+        from analyses.plotting import plot_time_series, save_figure
         windows = [(max(0.0, i.t - 5.0), i.t) for i in impulses]
         if impulses:
             windows.append((max(0.0, args.t_end - 5.0), args.t_end))

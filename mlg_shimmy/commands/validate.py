@@ -1,7 +1,7 @@
 """``mlg-shimmy validate``: the paper's numbers against the project's, written into the docs.
 
 Computes every quantity of :mod:`reduced_model.paper_numbers` with the project's API
-(:mod:`reduced_model.validation`) and rewrites the generated tables of docs/validation.md
+(:mod:`analyses.validation`) and rewrites the generated tables of docs/validation.md
 between their markers (the hand-written text around them is kept); with ``--readings`` also
 the table of docs/model.md that shows what each model-form option changes. ``--check``
 compares instead of writing and exits 1 if a committed number differs from the computed one
@@ -62,7 +62,7 @@ def register(sub: "argparse._SubParsersAction") -> None:
 def _read(option: str, path: str, blocks: tuple[str, ...]) -> str:
     """The text of a document, checked before any work: a readable UTF-8 file with every
     generated block ``blocks`` (a truncated or empty document is refused, naming them)."""
-    from reduced_model.validation import missing_blocks
+    from analyses.validation import missing_blocks
 
     p = Path(path)
     if not p.is_file():
@@ -83,7 +83,7 @@ def _read(option: str, path: str, blocks: tuple[str, ...]) -> str:
 
 
 def _run(args: argparse.Namespace) -> int:
-    from reduced_model import validation as val
+    from analyses import validation as val
     from reduced_model.io import atomic_write_text
 
     tiers = tuple(t.strip() for t in args.tiers.split(",") if t.strip())

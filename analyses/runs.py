@@ -2,8 +2,8 @@
 
 AUTO-07p numbers every special point of a saved run (``LAB``) and restarts from any label in
 a later run (``IRS=label``). Here a *run* is a saved result of the project - a
-:class:`~reduced_model.bifurcation.BifurcationDiagram` (``mlg-shimmy branch --out``), a
-:class:`~reduced_model.diagram2d.Diagram2D` (``diagram --out``), or one branch or curve of the
+:class:`~analyses.bifurcation.BifurcationDiagram` (``mlg-shimmy branch --out``), a
+:class:`~analyses.diagram2d.Diagram2D` (``diagram --out``), or one branch or curve of the
 engine (``mlg-shimmy continue --out``) - and its special points are numbered 1, 2, ... in a
 fixed order that depends only on the saved content:
 
@@ -31,8 +31,7 @@ import numpy as np
 from continuation import CycleBranch, CycleCurve, EquilibriumBranch, HopfCurve
 from continuation.io import ResultFileError, load_dataclass
 from gear.observables import OBSERVABLES
-
-from .errors import ParameterError
+from reduced_model.errors import ParameterError
 
 __all__ = ["Run", "LabelledPoint", "load_run", "labelled_points", "rebound", "RUN_FILES",
            "nondefault_parameters", "run_labels"]

@@ -60,11 +60,11 @@ def plot_path_risk(risk: PathRisk, *, diagram=None, curves: CrossingCurves | Non
     risk : PathRisk
         A path analysis.
     diagram : Diagram2D, optional
-        A two-parameter diagram (:func:`reduced_model.diagram2d.two_parameter_diagram`) drawn
+        A two-parameter diagram (:func:`analyses.diagram2d.two_parameter_diagram`) drawn
         under the path with its regions.
     curves : CrossingCurves, optional
         The curves through the path's bifurcation points
-        (:func:`reduced_model.operations.risk.crossing_curves`), drawn when no diagram is given.
+        (:func:`analyses.operations.risk.crossing_curves`), drawn when no diagram is given.
     title : str, optional
         Figure title (default: mu and the path description).
     """

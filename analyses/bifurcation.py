@@ -7,7 +7,7 @@
   (a branch that ends at another Hopf point is not started again from there), plus isolas found
   by time simulation from a set of initial conditions at a grid of V values and continued from
   the simulated orbit (the psi-shimmy loop of Fig. 13 is reached no other way). The steps are
-  those of :func:`reduced_model.discovery.periodic_branches`.
+  those of :func:`analyses.discovery.periodic_branches`.
 
 Both return results with a ``status`` (:class:`~continuation.Status`): only a
 ``completed`` result may feed a verdict.
@@ -32,24 +32,19 @@ from continuation import (
 from continuation.branch import column_units, stacked_columns, to_frame, write_csv
 from continuation.checks import as_real
 from continuation.settings import worst_status
+from gear.model import GearProblem, Model
 from gear.observables import gear_units
 from gear.parameters import V_MIN_DEFAULT, Parameters
+from reduced_model.errors import ParameterError
+from reduced_model.io import load_dataclass, save_dataclass, to_jsonable
+from reduced_model.model import ISOLA_MAX_T_END, ReducedModel
+from reduced_model.problem import MLGProblem
 
 from .discovery import OrbitSearch, UnresolvedProbe, periodic_branches
-from .errors import ParameterError
-from .io import load_dataclass, save_dataclass, to_jsonable
-from .problem import GearProblem, MLGProblem
 
 __all__ = ["HopfScan", "BifurcationDiagram", "hopf_points", "bifurcation_diagram",
            "DEFAULT_ISOLA_STARTS", "hopf_record", "RollingInterval", "rolling_stability",
            "ISOLA_MAX_T_END"]
-
-#: Largest simulated time of one isola probe [s]: a run that has not settled after
-#: ``isola_t_end`` is continued, doubling its time, up to this (see
-#: :func:`reduced_model.discovery.probe_settled`). At mu = 0, Fz = 4e5 N, V = 219.1 m/s a run
-#: from psi + 10 deg beats between 13.9 and 15.6 Hz for about 60 s before it settles on the
-#: delta-shimmy branch (36.7 mm, 15.58 Hz).
-ISOLA_MAX_T_END = 240.0
 
 #: Initial offsets (from straight rolling) tried by the isola search: large torsion, large and
 #: moderate in-plane, and out-of-plane starts (deg).
@@ -269,7 +264,8 @@ def _check_window(v_min: float, v_max: float) -> tuple[float, float]:
 
 def hopf_points(params: Parameters, Fz: float, v_min: float = V_MIN_DEFAULT,
                 v_max: float = 350.0, *, progress: bool = False,
-                problem: GearProblem | None = None, labels: bool = True) -> HopfScan:
+                problem: GearProblem | None = None, labels: bool = True,
+                model: Model | None = None) -> HopfScan:
     """Continue straight rolling in V over [v_min, v_max] [m/s] at vertical force Fz [N] and
     locate its Hopf points.
 
@@ -284,11 +280,12 @@ def hopf_points(params: Parameters, Fz: float, v_min: float = V_MIN_DEFAULT,
     progress : bool
         Show a progress bar.
     problem : GearProblem, optional
-        The model (default: the reduced model ``MLGProblem(params)``; e.g. the multibody gear's
-        ``MultibodyProblem``).
+        The continuation problem (default: ``model.problem(params)``).
     labels : bool
         Give the Hopf points their dominant DoF and mode family (the family follows the mode
         to Fz = 0: about 30 ms a point).
+    model : Model, optional
+        The model (:class:`gear.model.Model`; default: the reduced model).
 
     Raises
     ------
@@ -299,13 +296,14 @@ def hopf_points(params: Parameters, Fz: float, v_min: float = V_MIN_DEFAULT,
     Fz = as_real(Fz, "Fz", "[0, inf) N")
     if Fz < 0:
         raise ParameterError(f"Fz = {Fz!r} N is outside the allowed range [0, inf) N")
-    prob = problem if problem is not None else MLGProblem(params)
+    prob = problem if problem is not None else (model or ReducedModel()).problem(params)
     p = prob.with_values(V=v_min, Fz=Fz)
     span = v_max - v_min
     settings = ContinuationSettings(ds=min(0.5, span / 20), ds_min=1e-9 * span,
                                     ds_max=min(5.0, span / 10), p_min=v_min, p_max=v_max,
                                     max_steps=5000)
-    x0 = np.zeros(prob.n) if problem is None else prob.straight_rolling(p)
+    # the reduced model's straight rolling is found from x = 0 by the first correction
+    x0 = np.zeros(prob.n) if type(prob) is MLGProblem else prob.straight_rolling(p)
     eq = continuation(prob, x0, p, "V", settings=settings, progress=progress, labels=labels)
     return HopfScan(params=prob.params, Fz=float(Fz), equilibria=eq,
                     hopf=tuple(eq.points("H")))
@@ -428,9 +426,10 @@ def bifurcation_diagram(params: Parameters, Fz: float, v_min: float = V_MIN_DEFA
                         max_steps: int = 800, v_scan_max: float | None = None,
                         ds_max: float | None = None, progress: bool = False,
                         problem: GearProblem | None = None,
-                        simulate_at=None, isola_t_end: float = 15.0,
-                        extend_at=None, isola_max_t_end: float = ISOLA_MAX_T_END,
-                        labels: bool = True) -> BifurcationDiagram:
+                        simulate_at=None, isola_t_end: float | None = None,
+                        extend_at=None, isola_max_t_end: float | None = None,
+                        labels: bool = True, model: Model | None = None
+                        ) -> BifurcationDiagram:
     """All periodic-orbit branches in V over [v_min, v_max] at Fz [N].
 
     Parameters
@@ -460,27 +459,33 @@ def bifurcation_diagram(params: Parameters, Fz: float, v_min: float = V_MIN_DEFA
     progress : bool
         Show progress bars.
     problem : GearProblem, optional
-        The model (default: the reduced model; e.g. the multibody gear's problem).
+        The continuation problem (default: ``model.problem(params)``).
     simulate_at : callable, optional
         ``simulate_at(V, init) -> SimulationResult`` of ``isola_t_end`` seconds at (V, Fz) for
-        the isola search (default: the reduced model's ``simulate``).
-    isola_t_end : float
-        Duration of each isola-search run [s].
+        the isola search (default: the model's :meth:`~gear.model.Model.probe`).
+    isola_t_end : float, optional
+        Duration of each isola-search run [s] (default: the model's ``isola_t_end``).
     extend_at : callable, optional
         ``extend_at(V, x0, duration) -> SimulationResult``: continues an isola-search run that
-        has not settled (default: the reduced model's ``simulate`` from ``x0``; with a custom
+        has not settled (default: the model's ``probe`` from ``x0``; with a custom
         ``simulate_at`` and none given, unsettled runs are recorded as unresolved).
-    isola_max_t_end : float
-        Largest simulated time of one isola-search run [s] (:data:`ISOLA_MAX_T_END`).
+    isola_max_t_end : float, optional
+        Largest simulated time of one isola-search run [s] (default: the model's
+        ``isola_max_t_end``).
     labels : bool
         Give the Hopf points their dominant DoF and mode family (see :func:`hopf_points`).
+    model : Model, optional
+        The model (:class:`gear.model.Model`; default: the reduced model): its problem and,
+        for the isola search, its simulation.
     """
-    from .simulate import simulate
+    model = model or ReducedModel()
+    isola_t_end = model.isola_t_end if isola_t_end is None else isola_t_end
+    isola_max_t_end = model.isola_max_t_end if isola_max_t_end is None else isola_max_t_end
 
     v_scan = max(v_max, v_scan_max or v_max)
-    scan = hopf_points(params, Fz, v_min, v_scan, progress=progress, problem=problem,
+    prob = problem if problem is not None else model.problem(params)
+    scan = hopf_points(params, Fz, v_min, v_scan, progress=progress, problem=prob,
                        labels=labels)
-    prob = problem if problem is not None else MLGProblem(params)
     span = v_max - v_min
     settings = ContinuationSettings(ds=0.05, ds_min=1e-8,
                                     ds_max=ds_max if ds_max else min(3.0, span / 20),
@@ -493,10 +498,10 @@ def bifurcation_diagram(params: Parameters, Fz: float, v_min: float = V_MIN_DEFA
               else np.linspace(v_min + 0.04 * span, v_max - 0.04 * span, 12))
         if simulate_at is None:
             def simulate_at(V: float, init: dict):
-                return simulate(params, V, Fz, isola_t_end, init=init, sample_rate=2000.0)
+                return model.probe(prob.params, V, Fz, isola_t_end, init=init)
 
             def extend_at(V: float, x0: np.ndarray, duration: float):
-                return simulate(params, V, Fz, duration, x0=x0, sample_rate=2000.0)
+                return model.probe(prob.params, V, Fz, duration, x0=x0)
         search = OrbitSearch(values=[float(v) for v in vs], starts=tuple(isola_starts),
                              simulate_at=simulate_at, t_end=isola_t_end, extend_at=extend_at,
                              max_t_end=max(isola_max_t_end, isola_t_end))

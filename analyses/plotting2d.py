@@ -2,7 +2,7 @@
 
 Curves: Hopf red, fold of cycles (LPC) green, torus (TR) black; codimension-two points labelled.
 Regions of stable shimmy are the faces of the arrangement of the curves
-(:mod:`reduced_model.regions`): psi left-slanted hatching, delta right-slanted, beta dotted
+(:mod:`analyses.regions`): psi left-slanted hatching, delta right-slanted, beta dotted
 (overlaid where several are stable); where only straight rolling is stable the plane is left
 white; a face whose slices disagree (a bounding curve was not followed) is drawn grey with a
 '?' and named in the legend, not shaded with a guess.

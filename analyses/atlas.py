@@ -46,9 +46,9 @@ from pathlib import Path
 from continuation.io import atomic_write_bytes
 from continuation.settings import Status
 from gear.parameters import V_MIN_DEFAULT, Parameters
+from reduced_model.errors import ParameterError
 
 from .diagram2d import Diagram2D, diagram_settings, two_parameter_diagram
-from .errors import ParameterError
 from .workers import WorkerPool
 
 __all__ = ["atlas", "panel_path", "partial_panel_path", "load_panel", "PAPER_MU_LIST",

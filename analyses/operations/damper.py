@@ -9,7 +9,7 @@ parts of the curves that bound unstable straight rolling or a stable orbit - a p
 two Hopf points (or two folds, two torus points) on the path meet and vanish, or where a
 curve leaves the path through one of its ends. :func:`minimum_damping_path` finds it:
 
-1. analyse the path at the current damping (:func:`~reduced_model.operations.risk.analyze_path`);
+1. analyse the path at the current damping (:func:`~analyses.operations.risk.analyze_path`);
 2. seed curves in (s, c): from every Hopf point of straight rolling and every LPC and torus
    point that bounds a stable orbit on the path, and from "probes" - one-parameter
    continuations in c, at the middle of every risk interval, of the stable orbit (or of
@@ -68,10 +68,10 @@ from continuation.equilibria import locate_hopf
 from continuation.problem import ODEProblem
 from continuation.settings import worst_status
 from gear.parameters import Parameters
+from reduced_model.errors import ConvergenceError, ParameterError
+from reduced_model.io import TRANSIENT, load_dataclass, save_dataclass, save_json
+from reduced_model.problem import MLGProblem
 
-from ..errors import ConvergenceError, ParameterError
-from ..io import TRANSIENT, load_dataclass, save_dataclass, save_json
-from ..problem import MLGProblem
 from ..proximity import ON_CURVE_TOL, distance_to_polyline
 from .paths import OperatingPath, line_path
 from .problem import PathProblem
@@ -1185,7 +1185,7 @@ def simulate_below(result: DamperResult, factor: float = 0.9, *, t_end: float = 
     rolling is unstable there below c_min). Returns the
     :class:`~reduced_model.timeseries.SteadyState` of the last 3 s.
     """
-    from ..simulate import simulate
+    from reduced_model.simulate import simulate
 
     if not result.complete:
         raise ParameterError(f"the study is incomplete ({result.status}: {result.message}): "

@@ -1,7 +1,7 @@
 """Shimmy risk along an operating path: continuation in the path's arc length and a risk table.
 
 :func:`analyze_path` treats a take-off or landing run (or any path in the (V, Fz) plane) as a
-one-parameter problem in its arc length s (:class:`~reduced_model.operations.problem.PathProblem`):
+one-parameter problem in its arc length s (:class:`~analyses.operations.problem.PathProblem`):
 
 1. straight rolling is continued along the whole path; every Hopf point is located on the Hopf
    defining system in s, i.e. exactly where the path crosses a Hopf curve of the (V, Fz) plane;
@@ -11,7 +11,7 @@ one-parameter problem in its arc length s (:class:`~reduced_model.operations.pro
    are found by simulation from several initial conditions at points along the path and
    continued from the simulated orbit in both directions.
 
-Steps 2 and 3 are :func:`reduced_model.discovery.periodic_branches`. The result,
+Steps 2 and 3 are :func:`analyses.discovery.periodic_branches`. The result,
 :class:`PathRisk`, holds the branches and a table of :class:`RiskInterval`\\ s in the order the
 path is travelled:
 
@@ -58,10 +58,10 @@ from continuation import (
 )
 from continuation.settings import worst_status
 from gear.parameters import Parameters
+from reduced_model.errors import ConvergenceError, ParameterError
+from reduced_model.io import load_dataclass, save_dataclass, save_json, to_jsonable
 
 from ..discovery import OrbitSearch, periodic_branches
-from ..errors import ConvergenceError, ParameterError
-from ..io import load_dataclass, save_dataclass, save_json, to_jsonable
 from ..proximity import ON_CURVE_TOL, distance_to_polyline
 from .paths import OperatingPath
 from .problem import PathProblem
@@ -350,7 +350,7 @@ def analyze_path(params: Parameters, path: OperatingPath, *, ntst: int = 40, nco
     params : Parameters
         Geometry and Table 1 values (mu, damping, ...).
     path : OperatingPath
-        The path; see :mod:`reduced_model.operations.paths`.
+        The path; see :mod:`analyses.operations.paths`.
     ntst, ncol : int
         Collocation mesh of the periodic orbits.
     isolas : bool
@@ -377,7 +377,7 @@ def analyze_path(params: Parameters, path: OperatingPath, *, ntst: int = 40, nco
     ConvergenceError
         If straight rolling cannot be continued from the start of the path.
     """
-    from ..simulate import simulate
+    from reduced_model.simulate import simulate
 
     prob = PathProblem(path, params)
     L = path.length

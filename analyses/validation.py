@@ -3,8 +3,8 @@
 Every row of the generated tables in docs/validation.md is one statement of the paper
 (:mod:`reduced_model.paper_numbers`) with the value the project computes for it through its
 public API (:func:`reduced_model.simulate`, :func:`reduced_model.linear_analysis`,
-:func:`reduced_model.bifurcation.hopf_points`, :func:`~reduced_model.bifurcation.
-bifurcation_diagram`, :func:`~reduced_model.diagram2d.two_parameter_diagram`). The command
+:func:`analyses.bifurcation.hopf_points`, :func:`~analyses.bifurcation.
+bifurcation_diagram`, :func:`~analyses.diagram2d.two_parameter_diagram`). The command
 ``mlg-shimmy validate`` (:mod:`mlg_shimmy.commands.validate`) computes them and rewrites the
 tables between their markers, keeping the hand-written text around them.
 
@@ -45,8 +45,7 @@ from pathlib import Path
 import numpy as np
 
 from gear.parameters import Parameters
-
-from .paper_numbers import PAPER_NUMBERS, PaperNumber, paper_number
+from reduced_model.paper_numbers import PAPER_NUMBERS, PaperNumber, paper_number
 
 __all__ = ["Row", "ROWS", "GROUPS", "TIERS", "compute", "group_values", "render_table",
            "render_citation", "update_document", "document_values", "mismatches",
@@ -74,7 +73,7 @@ ATLAS_MUS = (7.0, 20.0, 21.0, 22.0, 23.0, 24.0)
 
 # ----------------------------------------------------------------------------- small helpers
 def hopf_velocity(h: object) -> float:
-    """V [m/s] of a Hopf point of :func:`~reduced_model.bifurcation.hopf_points`: ``param``
+    """V [m/s] of a Hopf point of :func:`~analyses.bifurcation.hopf_points`: ``param``
     (the engine's HopfPoint) or ``v`` (the older record)."""
     return float(h.param) if hasattr(h, "param") else float(h.v)
 
@@ -114,7 +113,7 @@ def _linear() -> dict[str, object]:
 
 
 def _simulation(spec: dict, impulses: Sequence = ()):  # -> SimulationResult
-    from .simulate import simulate
+    from reduced_model.simulate import simulate
 
     return simulate(Parameters(mu=spec["mu"]), spec["V"], spec["Fz"], spec["t_end"],
                     init=spec["init"], impulses=list(impulses))
@@ -144,7 +143,7 @@ def _fig8() -> dict[str, object]:
 
 
 def _fig14() -> dict[str, object]:
-    from .timeseries import Impulse
+    from reduced_model.timeseries import Impulse
 
     run = _simulation(FIG14, [Impulse("delta", 20.0, 1e4), Impulse("beta", 40.0, 4e3)])
     wins = [run.window(a, a + 5.0) for a in (15.0, 35.0, 55.0)]
@@ -301,7 +300,7 @@ def row_values(diagrams: Mapping[float, object]) -> dict[str, object]:
     between the outer two values of mu and two different curves come within 1 % of the window
     of each other, inside the paper's box, at the middle one). ``tests/test_two_parameter.py``
     passes its fixtures here."""
-    from .linear import linear_analysis, mode_families
+    from reduced_model.linear import linear_analysis, mode_families
 
     out: dict[str, object] = {}
     if 7.0 in diagrams:
@@ -773,9 +772,10 @@ READING_ROWS: tuple[ReadingRow, ...] = _readings_rows()
 
 
 def _reading_values(options: Mapping[str, str], tiers: Sequence[str]) -> dict[str, float]:
+    from reduced_model.linear import linear_analysis
+    from reduced_model.simulate import simulate
+
     from .bifurcation import bifurcation_diagram, hopf_points
-    from .linear import linear_analysis
-    from .simulate import simulate
 
     out: dict[str, float] = {}
     if "cheap" in tiers:

@@ -1,6 +1,6 @@
 """An interactive page of saved runs: one self-contained HTML file to explore rather than read.
 
-:func:`runs_html` draws the runs of :func:`reduced_model.plotting.plot_runs` with plotly (an
+:func:`runs_html` draws the runs of :func:`analyses.plotting.plot_runs` with plotly (an
 optional extra: ``pip install 'mlg-shimmy[interactive]'``): every orbit's hover shows V, the
 period, the largest non-trivial Floquet multiplier's modulus, the shimmy type and the
 stability; every special point its label (the one ``mlg-shimmy show`` prints), type, V and
@@ -12,12 +12,11 @@ from __future__ import annotations
 
 import math
 from pathlib import Path
-from typing import Any
 
 import numpy as np
 
-from .errors import ParameterError
-from .io import atomic_write_text
+from reduced_model.errors import ParameterError
+from reduced_model.io import atomic_write_text
 
 __all__ = ["runs_figure", "runs_html"]
 
@@ -79,7 +78,7 @@ def _branch_traces(go, br, y: str, name: str, color: str | None, first: bool) ->
 
 def runs_figure(runs, y: str = "psi", x: str = "V", *, log_x: bool = False,
                 labels=None, title: str | None = None):
-    """A plotly Figure of ``runs`` (:class:`reduced_model.runs.Run`), one legend group per
+    """A plotly Figure of ``runs`` (:class:`analyses.runs.Run`), one legend group per
     run (see the module docstring)."""
     go = _plotly()
     from .runs import run_labels

@@ -2,7 +2,7 @@
 
 :class:`PathProblem` wraps :class:`~continuation.problem.MLGProblem`: its
 parameter vector is ``(s, <every numeric Parameters field>)`` and the operating point is
-(V, Fz) = (V(s), Fz(s)) of an :class:`~reduced_model.operations.paths.OperatingPath`. The
+(V, Fz) = (V(s), Fz(s)) of an :class:`~analyses.operations.paths.OperatingPath`. The
 derivative in s is exact (chain rule on the exact V and Fz derivatives of the generated
 kernels, with the exact derivatives of the path interpolant); derivatives in the other
 parameters (e.g. the damping c_psi) are central differences, as in ``MLGProblem``.
@@ -20,9 +20,9 @@ import numpy as np
 
 from continuation.problem import ODEProblem
 from gear.parameters import Parameters
+from reduced_model.equations import rhs_jac_many_kernel
+from reduced_model.problem import MLGProblem
 
-from ..equations import rhs_jac_many_kernel
-from ..problem import MLGProblem
 from .paths import OperatingPath
 
 __all__ = ["PathProblem"]

@@ -16,9 +16,9 @@ if matplotlib.get_backend().lower() not in ("agg", "pdf", "svg", "ps", "cairo"):
 import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 
-from .io import atomic_write_bytes  # noqa: E402
-from .signals import spectrum  # noqa: E402
-from .timeseries import SimulationResult  # noqa: E402
+from reduced_model.io import atomic_write_bytes  # noqa: E402
+from reduced_model.signals import spectrum  # noqa: E402
+from reduced_model.timeseries import SimulationResult  # noqa: E402
 
 __all__ = ["plot_time_series", "save_figure", "plot_bifurcation_diagram", "plot_bifurcation_panels",
            "STABLE_COLOR", "UNSTABLE_COLOR", "diagram_title", "multistable_intervals",
@@ -141,7 +141,7 @@ _MARKER_NAMES = {"H": "Hopf point", "TR": "torus point", "LPC": "fold of cycles"
 
 def straight_rolling_stable_intervals(diagram) -> list[tuple[float, float]]:
     """V intervals [m/s] where straight rolling is stable, ends at the located Hopf (or fold,
-    branch) points (:func:`reduced_model.bifurcation.rolling_stability`)."""
+    branch) points (:func:`analyses.bifurcation.rolling_stability`)."""
     from .bifurcation import rolling_stability
 
     return [tuple(sorted((iv.v_start, iv.v_end)))
@@ -184,7 +184,7 @@ def plot_bifurcation_diagram(diagram, observable: str = "psi", ax=None, *,
     Parameters
     ----------
     diagram : BifurcationDiagram
-        From :func:`reduced_model.bifurcation.bifurcation_diagram`.
+        From :func:`analyses.bifurcation.bifurcation_diagram`.
     observable : str
         'psi' [deg], 'delta' or 'beta' (strut-bottom deflections [mm]), 'lambda' [mm].
     ax : matplotlib Axes, optional
@@ -332,7 +332,7 @@ def plot_runs(runs, y: str = "psi", x: str = "V", *, log_x: bool = False, ax=Non
     Parameters
     ----------
     runs : sequence of Run
-        From :func:`reduced_model.runs.load_run`.
+        From :func:`analyses.runs.load_run`.
     y, x : str
         What to draw against what (``x`` the runs' continuation parameter, V or Fz).
     log_x : bool
@@ -341,13 +341,14 @@ def plot_runs(runs, y: str = "psi", x: str = "V", *, log_x: bool = False, ax=Non
         Where to draw (a new figure otherwise).
     labels : sequence of str, optional
         The runs' legend labels (default: what differs between them, see
-        :func:`reduced_model.runs.run_labels`).
+        :func:`analyses.runs.run_labels`).
     title : str, optional
         The title (default: what the runs share).
     """
     from matplotlib.lines import Line2D
 
-    from .errors import ParameterError
+    from reduced_model.errors import ParameterError
+
     from .runs import run_labels
 
     runs = list(runs)

@@ -35,9 +35,8 @@ import numpy as np
 
 from continuation.checks import as_real
 from gear.parameters import current_envelope
-
-from ..errors import ParameterError
-from ..io import atomic_write_text, load_dataclass, save_dataclass
+from reduced_model.errors import ParameterError
+from reduced_model.io import atomic_write_text, load_dataclass, save_dataclass
 
 __all__ = [
     "FZ_SCALE",

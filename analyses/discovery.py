@@ -2,8 +2,8 @@
 from orbits found by time simulation (isolas).
 
 This is the one home of the steps that every one-parameter analysis of the gear needs - the
-bifurcation diagram in V (:mod:`reduced_model.bifurcation`), the risk along an operating path
-(:mod:`reduced_model.operations.risk`) and the damper study:
+bifurcation diagram in V (:mod:`analyses.bifurcation`), the risk along an operating path
+(:mod:`analyses.operations.risk`) and the damper study:
 
 * :func:`periodic_branches` - a cycle branch from every Hopf point of an equilibrium branch
   (a Hopf point that an earlier branch ended at is not started again), then, optionally, the
@@ -37,12 +37,19 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from continuation import (ContinuationSettings, CycleBranch, HopfPoint, OrbitGuess, Status,
-                           concatenate, continuation)
-from continuation import interrupt
+from continuation import (
+    ContinuationSettings,
+    CycleBranch,
+    HopfPoint,
+    OrbitGuess,
+    Status,
+    concatenate,
+    continuation,
+    interrupt,
+)
 from continuation.interrupt import is_interrupt
 from continuation.settings import worst_status
-from .errors import ConvergenceError, ParameterError
+from reduced_model.errors import ConvergenceError, ParameterError
 
 __all__ = ["ORBIT_PERIOD_TOL", "ORBIT_PSI_TOL", "HOPF_REACHED_TOL", "OrbitSearch",
            "PeriodicBranches", "UnresolvedProbe", "periodic_branches", "on_branch", "repeats",

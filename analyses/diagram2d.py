@@ -10,7 +10,7 @@
 4. branches the slices missed - isolas not connected to any Hopf point - started on every slice
    that an LPC curve crosses without a matching fold on that slice;
 5. the stability regions: the faces of the arrangement of the curves, each classified by the
-   stable states the slices find inside it (:mod:`reduced_model.regions`), plus a check that
+   stable states the slices find inside it (:mod:`analyses.regions`), plus a check that
    every interval end of a slice lies on a curve of the right type.
 
 Results are a :class:`Diagram2D`, saved as one ``.npz``.
@@ -42,13 +42,15 @@ from continuation import (
 from continuation.branch import column_units, stacked_columns, to_frame, write_csv
 from continuation.collocation import CollocationMesh
 from continuation.settings import worst_status
+from gear.model import Model
 from gear.observables import gear_units
 from gear.parameters import V_MIN_DEFAULT, Parameters
+from reduced_model.errors import ConvergenceError, ParameterError
+from reduced_model.io import load_dataclass, save_dataclass, to_jsonable
+from reduced_model.model import ReducedModel
+from reduced_model.problem import MLGProblem
 
-from .bifurcation import BifurcationDiagram, bifurcation_diagram
-from .errors import ConvergenceError, ParameterError
-from .io import load_dataclass, save_dataclass, to_jsonable
-from .problem import MLGProblem
+from .bifurcation import BifurcationDiagram, bifurcation_diagram, hopf_points
 from .proximity import (
     ON_CURVE_TOL,
     SAME_POINT_TOL,
@@ -367,7 +369,7 @@ def _clip(sl: SliceResult, window: Window) -> SliceResult:
 # ----------------------------------------------------------------------------- curves
 def merge_codim2(points: Sequence[Codim2Point], window: Window) -> list[Codim2Point]:
     """Codimension-two points, each once: points of one type closer than
-    :data:`reduced_model.proximity.SAME_POINT_TOL` (window units) are one point (a curve
+    :data:`analyses.proximity.SAME_POINT_TOL` (window units) are one point (a curve
     continued both ways from a seed, or two curves through one point, list it twice)."""
     out: list[Codim2Point] = []
     sa, sb = window.scales
@@ -384,7 +386,8 @@ def two_parameter_diagram(params: Parameters, *, v_min: float = V_MIN_DEFAULT,
                           v_max: float = 350.0, fz_min: float = 0.0, fz_max: float = 1e6,
                           n_slices: int = 24, ntst: int = 20, workers: int = 2,
                           curves: bool = True, cycles: bool = True,
-                          slice_v_factor: float = 3.0, progress: bool = False) -> Diagram2D:
+                          slice_v_factor: float = 3.0, progress: bool = False,
+                          model: Model | None = None) -> Diagram2D:
     """The (V, Fz) diagram of one parameter set.
 
     Parameters
@@ -413,6 +416,12 @@ def two_parameter_diagram(params: Parameters, *, v_min: float = V_MIN_DEFAULT,
         the Hopf curves alone (Fig. 11), much faster.
     progress : bool
         Show progress bars.
+    model : Model, optional
+        The model (default: the reduced model). For any other model (the multibody gear)
+        the diagram holds the Hopf curves with their codimension-two points only, seeded by
+        the Hopf points of ``n_slices`` Fz slices (``ntst``, ``workers``, ``curves``,
+        ``cycles`` and ``slice_v_factor`` unused; a note says so): each multibody cycle
+        branch takes 20-60 s, a full diagram hours (docs/multibody.md).
     """
     if not (0 < v_min < v_max and 0 <= fz_min < fz_max) or not all(
             map(math.isfinite, (v_min, v_max, fz_min, fz_max))):
@@ -421,6 +430,8 @@ def two_parameter_diagram(params: Parameters, *, v_min: float = V_MIN_DEFAULT,
     if n_slices < 2:
         raise ParameterError(f"n_slices = {n_slices} must be >= 2")
     window = Window(v_min, v_max, fz_min, fz_max)
+    if model is not None and not isinstance(model, ReducedModel):
+        return hopf_curve_diagram(model, params, window, n_slices, progress=progress)
     pool = _Pool(workers)
     try:
         d = _diagram(params, window, n_slices, ntst, pool, curves, cycles, slice_v_factor,
@@ -560,13 +571,34 @@ def _diagram(params: Parameters, window: Window, n_slices: int, ntst: int, pool:
                      status=status, message=message)
 
 
+def hopf_curve_diagram(model: Model, params: Parameters, window: Window, n_slices: int, *,
+                       progress: bool = False) -> Diagram2D:
+    """The Hopf curves of ``model`` in ``window`` with their codimension-two points, seeded by
+    the Hopf points of ``n_slices`` Fz slices at the centres of equal cells (a
+    :class:`Diagram2D` without cycles: no LPC or torus curves, no regions)."""
+    t0 = time.perf_counter()
+    prob = model.problem(params)
+    dz = (window.b_max - window.b_min) / n_slices
+    seeds = [h for k in range(n_slices)
+             for h in hopf_points(params, window.b_min + (k + 0.5) * dz, window.a_min,
+                                  window.a_max, problem=prob).hopf]
+    curves = tuple(hopf_curves(prob, seeds, window, progress=progress))
+    status = worst_status([c.status for c in curves])
+    return Diagram2D(params=params, window=window, hopf_curves=curves, lpc_curves=(),
+                     tr_curves=(), codim2=tuple(merge_codim2(
+                         [p for c in curves for p in c.special_points], window)),
+                     slices=(), boundary=(), notes=(f"{model.describe()}: Hopf curves only",),
+                     timings={"total": time.perf_counter() - t0}, status=status,
+                     message="" if status == "completed" else "a Hopf curve stopped early")
+
+
 def hopf_curves(problem, seeds: Sequence[HopfPoint], window: Window, *,
                 settings: ContinuationSettings | None = None, notes: list[str] | None = None,
                 progress: bool = False) -> list[HopfCurve]:
     """The Hopf curves in (V, Fz) through ``seeds`` (Hopf points in V, e.g. of Fz slices),
     each curve once, for any gear problem (reduced or multibody).
 
-    A seed already on a computed curve (within :data:`reduced_model.proximity.ON_CURVE_TOL`,
+    A seed already on a computed curve (within :data:`analyses.proximity.ON_CURVE_TOL`,
     with a frequency within 3 %) starts none; a curve that repeats another is dropped.
     ``settings`` (e.g. ``max_steps``, ``ds_max`` in window units) override the engine's
     defaults; the window is ``window``. Failures are appended to ``notes``. An interruption

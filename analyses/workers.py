@@ -28,10 +28,10 @@ import os
 import signal
 import sys
 import time
+from collections.abc import Iterator
 from concurrent.futures import ProcessPoolExecutor
 from concurrent.futures.process import BrokenProcessPool
 from types import TracebackType
-from collections.abc import Iterator
 from typing import Any, TypeVar
 
 T = TypeVar("T")
