@@ -22,7 +22,7 @@ An interrupted result is saved beside a complete one, never over it: ``branches.
 becomes ``branches.partial.npz`` (and ``.json``), ``mu_0.npz`` ``mu_0.partial.npz``,
 ``simulation.npz`` ``simulation.partial.npz``; a complete result written later removes the
 partial files of its name. Worker processes end with the run, whoever received the signal
-(:mod:`reduced_model.workers`).
+(:mod:`analyses.workers`).
 """
 
 from __future__ import annotations
@@ -42,10 +42,15 @@ from pathlib import Path
 from typing import Any, NoReturn
 
 from continuation import interrupt
+from gear.parameters import (
+    OPERATING_ENVELOPE,
+    V_MIN_DEFAULT,
+    Parameters,
+    current_envelope,
+    operating_envelope,
+)
 from reduced_model.errors import ConvergenceError, ParameterError
 from reduced_model.io import atomic_write_text, to_jsonable
-from reduced_model.parameters import (OPERATING_ENVELOPE, V_MIN_DEFAULT, Parameters,
-                                      current_envelope, operating_envelope)
 
 __all__ = ["CliError", "Interrupted", "Incomplete", "finite_float", "positive_float",
            "nonneg_float", "int_option", "mu_list", "add_geometry_options", "add_mu_list_option",

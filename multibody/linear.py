@@ -39,10 +39,10 @@ from dataclasses import dataclass
 import numpy as np
 from scipy.optimize import brentq, linear_sum_assignment
 
-from reduced_model.dof import check_measurable, dominant_dof, modal_participation
+from gear.dof import check_measurable, dominant_dof, modal_participation
+from gear.parameters import Parameters
 from reduced_model.errors import ConvergenceError
 from reduced_model.linear import ModalAnalysisMixin, Mode, follow_modes_to_zero_load
-from reduced_model.parameters import Parameters
 
 from .build import IDX_LAMBDA, N_FULL, N_JOINTS, GearModel
 from .rhs import ReducedRHS
@@ -294,7 +294,7 @@ def full_jacobian_columns(model: GearModel, x: np.ndarray, cols: list[int]) -> n
 def modes_of(J: np.ndarray, params: Parameters, inertia: np.ndarray, Fz: float
              ) -> tuple[Mode, ...]:
     """Eigenvalues and eigenvectors of a reduced-coordinate Jacobian as :class:`Mode`
-    records: participation by :func:`reduced_model.dof.modal_participation` (energy weighted
+    records: participation by :func:`gear.dof.modal_participation` (energy weighted
     with the joint stiffnesses, ``inertia`` [kg m^2] and the tyre's lateral spring at the
     vertical force Fz [N] for an oscillatory mode; amplitude in slip-angle units for a real
     one), dominant DoF its argmax - the reduced model's rule."""

@@ -3,7 +3,7 @@
 Each eigenvalue s of the Jacobian at the equilibrium is reported with its growth rate Re s
 [1/s], frequency |Im s| / (2 pi) [Hz], damping ratio -Re s / |s|, and the participation of
 psi, delta, beta and the tyre deflection lambda in its eigenvector v
-(:func:`reduced_model.dof.modal_participation`):
+(:func:`gear.dof.modal_participation`):
 
 * an oscillatory mode: the energy share, (k_i + I_i |s|^2) |v_i|^2 for the oscillators and
   k_y |v_lambda|^2 for the tyre's lateral spring k_y = 7 k_lambda Fz / L, i.e. the fraction of
@@ -23,12 +23,12 @@ from dataclasses import dataclass
 import numpy as np
 
 from ._modefollow import NO_CONVERGENCE, OK, SINGULAR, follow_to_zero_load
-from .dof import DOFS, check_measurable, dominant_dof, modal_participation
+from gear.dof import DOFS, check_measurable, dominant_dof, modal_participation
 from .equations import N_STATE, MLGSystem
 from .equilibrium import (NEWTON_MAX_ITER, NEWTON_TOL, Equilibrium, not_converged_error,
                           singular_jacobian_error, straight_rolling)
 from .io import load_json, save_json
-from .parameters import Parameters, current_envelope
+from gear.parameters import Parameters, current_envelope
 
 __all__ = ["Mode", "LinearAnalysis", "ModalAnalysisMixin", "linear_analysis",
            "modal_participation", "mode_families", "follow_modes_to_zero_load", "DOFS"]
@@ -52,7 +52,7 @@ class Mode:
     participation : dict
         Shares of psi, delta, beta and lambda (sum to 1): energy for an oscillatory mode,
         squared amplitude in slip-angle units for a real one
-        (:func:`reduced_model.dof.modal_participation`).
+        (:func:`gear.dof.modal_participation`).
     dominant_dof : str
         'psi', 'delta', 'beta' or 'lambda' (tyre relaxation mode): the argmax of
         ``participation``.
@@ -144,7 +144,7 @@ class LinearAnalysis(ModalAnalysisMixin):
 
 def _modes_from_jacobian(J: np.ndarray, params: Parameters, Fz: float) -> tuple[Mode, ...]:
     """The modes of the Jacobian J at the vertical force Fz [N], sorted by decreasing growth
-    rate, labelled by :func:`reduced_model.dof.modal_participation`."""
+    rate, labelled by :func:`gear.dof.modal_participation`."""
     vals, vecs = np.linalg.eig(J)
     check_measurable(vals)
     order = sorted(range(len(vals)), key=lambda i: (-round(vals[i].real, 9), -vals[i].imag))

@@ -15,7 +15,7 @@ import pytest
 from continuation import ContinuationSettings, Window, continuation
 from reduced_model import Parameters
 from reduced_model.freeplay_cycles import orbit_measures, simulated_cycle
-from reduced_model.freeplay_study import (FreeplayStudy, branch_in_freeplay,
+from analyses.freeplay_study import (FreeplayStudy, branch_in_freeplay,
                                           damping_for_amplitude, freeplay_branch)
 
 P0 = Parameters(mu=0.0)

@@ -8,7 +8,7 @@ import numpy as np
 import pytest
 
 from reduced_model import MLGSystem, Parameters, linear_analysis, straight_rolling
-from reduced_model.dof import DOFS, MODE_DOFS, is_real_eigenvalue, tyre_lateral_stiffness
+from gear.dof import DOFS, MODE_DOFS, is_real_eigenvalue, tyre_lateral_stiffness
 from reduced_model.linear import LinearAnalysis
 from reduced_model.reference import reference_moments
 from reduced_model.tire import lateral_force

@@ -14,13 +14,18 @@ import pytest
 import scipy.sparse as sps
 import scipy.sparse.linalg as spla
 
-from reduced_model import Parameters
 from continuation import _babd as babd
 from continuation._babd import BABDFactors
-from continuation._babd_curves import (CurveJacobian, collocation_vecmat,
-                                                     floquet_bordered, floquet_null_vectors,
-                                                     fold_bordered, fold_null_vectors)
+from continuation._babd_curves import (
+    CurveJacobian,
+    collocation_vecmat,
+    floquet_bordered,
+    floquet_null_vectors,
+    fold_bordered,
+    fold_null_vectors,
+)
 from continuation.collocation import CollocationMesh, Discretisation
+from reduced_model import Parameters
 from reduced_model.problem import MLGProblem
 
 DATA = Path(__file__).resolve().parent / "data" / "curve_points.npz"
@@ -133,7 +138,7 @@ def test_compiled_mesh_kernels_match_numpy(points) -> None:
 def test_compiled_sample_variances_match_numpy() -> None:
     # the variances of the orbit labels (dof.dominant_dofs_of_orbits), with a large mean
     # on some components (cancellation would show)
-    from reduced_model.dof import _sample_variances
+    from gear.dof import _sample_variances
 
     rng = np.random.default_rng(3)
     x = rng.normal(size=(9, 512, 7)) * np.arange(1, 8) + np.array([1e3, 0, -5, 0, 0, 0, 2])
@@ -144,7 +149,7 @@ def test_compiled_sample_variances_match_numpy() -> None:
 @pytest.mark.parametrize("mu, pivot", [(0.0, "P_beta"), (24.0, "P_beta"), (24.0, "origin")])
 def test_compiled_deflections_match_strut_bottom(mu, pivot) -> None:
     # the one-pass deflections of a state series against P_0 - q_0 from strut_bottom
-    from reduced_model.geometry import Geometry
+    from gear.geometry import Geometry
 
     g = Geometry.from_parameters(Parameters(mu=mu, beta_pivot=pivot))
     rng = np.random.default_rng(1)
@@ -420,7 +425,7 @@ def test_skipped_event_locations_change_nothing(monkeypatch) -> None:
     # a BP sign change) with and without the shortcuts: the same special points, bit for bit,
     # with fewer correctors
     import continuation.palc as palc_mod
-    from reduced_model.bifurcation import bifurcation_diagram
+    from analyses.bifurcation import bifurcation_diagram
 
     calls = {"n": 0}
     correct = palc_mod._correct
@@ -520,7 +525,7 @@ def test_fold_on_a_remeshing_step_is_found() -> None:
     # the tests of the converged point and gets its tangent interpolated onto the new mesh;
     # before, the tangent evaluated at the interpolated orbit pointed past the third fold
     # and the fold was never seen (with the Newton-chord corrector's steps)
-    from reduced_model.bifurcation import bifurcation_diagram
+    from analyses.bifurcation import bifurcation_diagram
 
     kw = dict(isolas=False, v_scan_max=1050.0, ds_max=(350 - 0.05) / 40, labels=False)
     d = bifurcation_diagram(Parameters(mu=20.0), 781250.0, 0.05, 350.0, ntst=40, **kw)
@@ -539,7 +544,7 @@ def test_no_fold_at_a_hopf_end_stepped_through() -> None:
     # stepping through the Hopf point at V = 12.047, where its parameter turns back
     # (V - V_H ~ amplitude^2): not a fold of cycles. Before, an LPC was reported there, and
     # continued in (V, Fz) it ran along the Hopf curve with vanishing orbits
-    from reduced_model.bifurcation import bifurcation_diagram
+    from analyses.bifurcation import bifurcation_diagram
 
     d = bifurcation_diagram(Parameters(mu=24.0), 1e6 * 4.9 / 24, 5.0, 120.0, ntst=20,
                             ncol=4, isolas=False, v_scan_max=360.0, ds_max=(120 - 5.0) / 40,

@@ -29,7 +29,7 @@ def _d_list(text: str) -> tuple[float, ...]:
 
 
 def register(sub: "argparse._SubParsersAction") -> None:
-    from reduced_model.freeplay_study import NTST_FREEPLAY, SMOOTHING_DEFAULT
+    from analyses.freeplay_study import NTST_FREEPLAY, SMOOTHING_DEFAULT
 
     p = sub.add_parser(
         "freeplay", help="freeplay of the torsion link: shimmy below the linear critical speed",
@@ -68,7 +68,7 @@ def register(sub: "argparse._SubParsersAction") -> None:
 
 
 def _run(args: argparse.Namespace) -> int:
-    from reduced_model.freeplay_study import freeplay_study, plot_amplitude
+    from analyses.freeplay_study import freeplay_study, plot_amplitude
 
     check_v_window(args)
     check_envelope("--fz", fz=args.fz)
@@ -92,7 +92,7 @@ def _run(args: argparse.Namespace) -> int:
         write_json(out / OUT_JSON, study.summary())
         saved = str(out)
     if args.plot:
-        from reduced_model.plotting import save_figure
+        from analyses.plotting import save_figure
         save_figure(plot_amplitude(study), args.plot)
     finish(study, finished=f"{len(study.branches)} branch(es)", saved=saved)
     if args.json:

@@ -2,8 +2,8 @@
 
 AUTO-07p numbers every special point of a saved run (``LAB``) and restarts from any label in
 a later run (``IRS=label``). Here a *run* is a saved result of the project - a
-:class:`~reduced_model.bifurcation.BifurcationDiagram` (``mlg-shimmy branch --out``), a
-:class:`~reduced_model.diagram2d.Diagram2D` (``diagram --out``), or one branch or curve of the
+:class:`~analyses.bifurcation.BifurcationDiagram` (``mlg-shimmy branch --out``), a
+:class:`~analyses.diagram2d.Diagram2D` (``diagram --out``), or one branch or curve of the
 engine (``mlg-shimmy continue --out``) - and its special points are numbered 1, 2, ... in a
 fixed order that depends only on the saved content:
 
@@ -30,8 +30,8 @@ import numpy as np
 
 from continuation import CycleBranch, CycleCurve, EquilibriumBranch, HopfCurve
 from continuation.io import ResultFileError, load_dataclass
-
-from .errors import ParameterError
+from gear.observables import OBSERVABLES
+from reduced_model.errors import ParameterError
 
 __all__ = ["Run", "LabelledPoint", "load_run", "labelled_points", "rebound", "RUN_FILES",
            "nondefault_parameters", "run_labels"]
@@ -39,8 +39,6 @@ __all__ = ["Run", "LabelledPoint", "load_run", "labelled_points", "rebound", "RU
 #: The file a run directory holds, by the command that wrote it (tried in this order).
 RUN_FILES = ("branches.npz", "run.npz", "diagram.npz")
 
-#: observables shown in tables, with their units
-_OBSERVABLES = (("psi", "deg"), ("delta", "mm"), ("beta", "mm"), ("lambda", "mm"))
 
 
 @dataclass(frozen=True)
@@ -87,7 +85,7 @@ class LabelledPoint:
             out["fz"] = _parameter(p, br, "Fz")
             out["period"] = float(getattr(p, "period", math.nan))
             out["stability"] = _stability(p, br)
-        for name, _ in _OBSERVABLES:
+        for name, _ in OBSERVABLES:
             out[f"{name}_amplitude"] = _amplitude(p, br, name)
         out["dominant_dof"] = str(getattr(p, "dominant_dof", "") or "")
         out["where"] = self.where
@@ -169,7 +167,7 @@ class Run:
 
     @property
     def params(self) -> Any:
-        """The run's :class:`~reduced_model.parameters.Parameters` (None if not known)."""
+        """The run's :class:`~gear.parameters.Parameters` (None if not known)."""
         params = getattr(self.result, "params", None)
         if params is not None:
             return params
@@ -316,7 +314,7 @@ def rebound(run: Run, problem: Any) -> Run:
 
 # ----------------------------------------------------------------------- what differs
 def _fmt_value(name: str, value: Any) -> str:
-    from .parameters import Parameters
+    from gear.parameters import Parameters
 
     unit = Parameters.unit(name)
     text = f"{value:g}" if isinstance(value, (int, float)) and not isinstance(value, bool) \
@@ -326,8 +324,8 @@ def _fmt_value(name: str, value: Any) -> str:
 
 def nondefault_parameters(params: Any) -> list[str]:
     """``'name = value unit'`` for every field of ``params`` that differs from Table 1 (the
-    defaults of :class:`~reduced_model.parameters.Parameters`), in field order."""
-    from .parameters import Parameters
+    defaults of :class:`~gear.parameters.Parameters`), in field order."""
+    from gear.parameters import Parameters
 
     if params is None:
         return []
@@ -347,7 +345,7 @@ def run_labels(runs: list[Run]) -> tuple[list[str], str]:
     title : str
         What all runs share.
     """
-    from .parameters import Parameters
+    from gear.parameters import Parameters
 
     params = [r.params for r in runs]
     fields = [f.name for f in dataclasses.fields(Parameters)]

@@ -39,9 +39,9 @@ import numpy as np
 from continuation import ContinuationSettings, OrbitGuess, Window, continuation
 from continuation.io import load_dataclass, save_dataclass, save_json
 from continuation.settings import worst_status
-from .errors import ConvergenceError, ParameterError
-from .freeplay_cycles import _crossing_period, orbit_measures, simulated_cycle
-from .parameters import Parameters
+from reduced_model.errors import ConvergenceError, ParameterError
+from reduced_model.freeplay_cycles import _crossing_period, orbit_measures, simulated_cycle
+from gear.parameters import Parameters
 
 __all__ = ["NTST_FREEPLAY", "SMOOTHING_DEFAULT", "SpecialSummary", "ShimmyRange",
            "FreeplayBranch", "DampingBound", "FreeplayStudy", "freeplay_problem",
@@ -245,7 +245,7 @@ def freeplay_problem(params: Parameters, model: str = "reduced", *, mass: str = 
                      gyroscopic: bool = False):
     """The continuation problem of ``model`` ('reduced' or 'multibody') at ``params``."""
     if model == "reduced":
-        from .problem import MLGProblem
+        from reduced_model.problem import MLGProblem
         return MLGProblem(params)
     if model == "multibody":
         from multibody import MultibodyProblem
@@ -524,7 +524,7 @@ def damping_for_amplitude(params: Parameters, d: float, *, V: float, Fz: float, 
     amplitude ``bound`` [deg]: the cycle (simulated at the given c_psi) continued in c_psi
     upwards until its amplitude crosses the bound, the crossing then solved by the secant
     method on orbits corrected at fixed c_psi (the branch ended on the window c_psi = c)
-    to 1e-8 deg. (The reduced model's damper study, :mod:`reduced_model.operations.damper`,
+    to 1e-8 deg. (The reduced model's damper study, :mod:`analyses.operations.damper`,
     removes every stable shimmy; a bound on the amplitude is a different question.)"""
     _check_d(d, smoothing)
     if not (math.isfinite(bound) and bound > 0.0):
