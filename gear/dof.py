@@ -35,7 +35,7 @@ import sys
 import numba
 import numpy as np
 
-from reduced_model.tire import MAGIC_B
+from gear.tire import MAGIC_B
 
 __all__ = ["DOFS", "MODE_DOFS", "is_real_eigenvalue", "tyre_lateral_stiffness",
            "check_measurable", "modal_participation", "energy_shares", "dominant_dof", "dominant_dof_of_mode",

@@ -56,7 +56,7 @@ stage, then the kinematic tree (and loads). So :meth:`TyreLoads.lambda_rate` rea
 and computes all tyre quantities once per stage; the other callbacks return them.
 :meth:`multibody.build.GearModel.rhs` keeps the same order for the linearisation.
 
-The constitutive laws (2.5) and (2.6) are those of :mod:`reduced_model.tire` (Table 1
+The constitutive laws (2.5) and (2.6) are those of :mod:`gear.tire` (Table 1
 material laws, shared by both models); they are restated here for scalars with ``math``
 because the numpy versions cost more than the rest of a stage (tests check they agree). The
 arithmetic itself runs in a numba kernel (:mod:`multibody._kernel`).
@@ -71,7 +71,7 @@ import numpy as np
 
 from gear.parameters import Parameters
 from reduced_model._freeplay_kernels import deadzone_scalar
-from reduced_model.tire import MAGIC_B, MAGIC_C
+from gear.tire import MAGIC_B, MAGIC_C
 
 from ._kernel import N_CONST, N_OUT, tyre_kernel
 

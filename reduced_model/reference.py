@@ -17,7 +17,7 @@ import numpy as np
 from gear.geometry import E_Z, Geometry
 
 from .freeplay import spring_moment
-from .tire import aligning_moment, lateral_force
+from gear.tire import aligning_moment, lateral_force
 
 __all__ = ["reference_rhs", "reference_moments"]
 

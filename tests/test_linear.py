@@ -11,7 +11,7 @@ from reduced_model import MLGSystem, Parameters, linear_analysis, straight_rolli
 from gear.dof import DOFS, MODE_DOFS, is_real_eigenvalue, tyre_lateral_stiffness
 from reduced_model.linear import LinearAnalysis
 from reduced_model.reference import reference_moments
-from reduced_model.tire import lateral_force
+from gear.tire import lateral_force
 
 
 def test_equilibrium_is_not_zero_and_balances_moments(sys_mu0: MLGSystem) -> None:

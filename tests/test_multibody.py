@@ -53,7 +53,7 @@ from reduced_model import linear_analysis as reduced_linear
 from reduced_model import simulate as reduced_simulate
 from reduced_model.errors import ParameterError
 from reduced_model.problem import MLGProblem
-from reduced_model.tire import aligning_moment, lateral_force
+from gear.tire import aligning_moment, lateral_force
 
 
 @pytest.fixture(scope="module")
