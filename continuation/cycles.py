@@ -39,6 +39,7 @@ from .errors import ConvergenceError, ParameterError
 from .io import TRANSIENT
 from .equilibria import match_eigenvalues, real_eigenvalues
 from ._floquet import multiplier_check, periodic_multipliers
+from ._refine import REFINE_FACTORS, refined_multipliers
 from .palc import PALCPoint, PALCProblem, PALCResult, _wnorm, palc
 from .points import CyclePoint, HopfPoint, SpecialPoint
 from .problem import ODEProblem
@@ -508,6 +509,38 @@ def _fold_confirmed(mu: np.ndarray) -> bool:
     return bool(d[1] < _FOLD_TOL)
 
 
+#: Failing points in a row that the finer meshes did not rescue, after which a branch stops
+#: trying them (until a point passes its check on its own mesh again).
+_REFINE_GIVE_UP = 3
+
+
+def _finer_multipliers(problem: ODEProblem, p: np.ndarray, ip: int, y: np.ndarray,
+                       t: np.ndarray, tau: np.ndarray, settings: ContinuationSettings,
+                       mu: np.ndarray, triv: float, rounding: float, *,
+                       accept=None) -> tuple[np.ndarray, float, float, int]:
+    """The multipliers of an orbit whose own failed their check, from the orbit solved again
+    on its mesh split 2 and then 4 times (:func:`._refine.refined_multipliers`):
+    ``(mu, trivial error, rounding, factor)`` of the first finer mesh whose multipliers pass
+    ``accept`` (default: the trivial error within :data:`TRIVIAL_TOL`), else of the mesh with
+    the smallest trivial error (``factor`` 1: the orbit's own)."""
+    if accept is None:
+        def accept(m, tr):
+            return tr <= TRIVIAL_TOL
+    best = (mu, triv, rounding, 1)
+    for factor in REFINE_FACTORS:
+        out = refined_multipliers(problem, p, ip, y, t, tau, settings.ncol, factor, settings,
+                                  _checked_multipliers)
+        if out is None:
+            break
+        if accept(out[0], out[1]):
+            return out[0], out[1], out[2], factor
+        if not out[1] < 0.5 * best[1] and math.isfinite(best[1]):
+            # no better on the finer mesh: a still finer one will not rescue it either
+            break
+        best = (out[0], out[1], out[2], factor)
+    return best
+
+
 def _unknown_stability_note(problem: ODEProblem, param: str, params: np.ndarray,
                             triv: np.ndarray, rounding: np.ndarray) -> str:
     """The sentence of a branch's message on the points whose multipliers failed their check
@@ -594,6 +627,19 @@ def _run(problem: ODEProblem, disc: Discretisation, y0: np.ndarray, t0: np.ndarr
 
     def tests(y, DF, t):
         mu, triv, rounding = _checked_multipliers(disc, DF)
+        factor = 1
+        if triv <= TRIVIAL_TOL:
+            st.extra["refine_failed"] = 0
+        elif st.extra.get("refine_failed", 0) < _REFINE_GIVE_UP:
+            # multipliers that failed their check: the orbit solved again on finer meshes
+            # (given up after a few points in a row that it did not rescue: next to a
+            # saddle's homoclinic orbit the discretisation error is amplified by the large
+            # multiplier, and no affordable mesh brings the trivial one back)
+            mu, triv, rounding, factor = _finer_multipliers(problem, p, ip, y, t,
+                                                            disc.mesh.tau, cyc, mu, triv,
+                                                            rounding)
+            st.extra["refine_failed"] = (0 if triv <= TRIVIAL_TOL else
+                                         st.extra.get("refine_failed", 0) + 1)
         if st.ref_mult is not None and np.all(np.isfinite(mu)) and np.all(
                 np.isfinite(st.ref_mult)):
             mu = match_eigenvalues(st.ref_mult, mu)
@@ -606,7 +652,8 @@ def _run(problem: ODEProblem, disc: Discretisation, y0: np.ndarray, t0: np.ndarr
             # torus or period doubling
             tv[1:3] = 1.0
         # (the mesh's own array: a mesh is never changed after it is made)
-        return tv, {"mu": mu, "tau": disc.mesh.tau, "triv": triv, "rounding": rounding}
+        return tv, {"mu": mu, "tau": disc.mesh.tau, "triv": triv, "rounding": rounding,
+                    "refined": factor}
 
     def accept(y, DF):
         st.steps += 1
@@ -862,8 +909,16 @@ def _assemble(problem: ODEProblem, disc: Discretisation, res: PALCResult, st: _S
         if e.name == "LPC" and not _fold_confirmed(e.point.aux["mu"]):
             # the parameter turns, but not two multipliers are at +1: at a fold of cycles
             # the trivial multiplier is double (a parameter that wiggles by rounding or
-            # discretisation error turns without a fold)
-            continue
+            # discretisation error turns without a fold). The located orbit solved again on
+            # finer meshes decides: a fold's double multiplier is there.
+            aux = e.point.aux
+            mu_f, _, _, factor = _finer_multipliers(
+                problem, p, ip, e.point.y, e.point.t, aux["tau"], settings, aux["mu"],
+                aux.get("triv", math.inf), aux.get("rounding", math.nan),
+                accept=lambda m, tr: _fold_confirmed(m))
+            if factor == 1 or not _fold_confirmed(mu_f):
+                continue
+            aux["mu"], aux["refined"] = mu_f, factor
         if e.name != "LPC" and not e.point.aux.get("triv", math.inf) <= TRIVIAL_TOL:
             # the located point's multipliers failed their check: nothing is read off them
             continue

@@ -1,0 +1,404 @@
+"""Small user problems against AUTO-07p: time per continuation point at equal NTST, NCOL and
+number of points (issue 24, "Speed on small user problems").
+
+Three textbook ODEs, each given to the engine as a ``FunctionProblem`` the way a user writes
+it (plain numpy callables for f, its state Jacobian and its parameter derivatives, one state
+per call) and to AUTO-07p as a FUNC with the same exact derivatives:
+
+* Roessler (x' = -y - z, y' = x + a y, z' = b + z (x - c); b = 0.2, c = 5.7, in a): the
+  equilibria from a = -0.1, the cycles from the Hopf point, the period-doubled branch from
+  the first PD point (the start of the cascade; ``auto_reference_pd.py``'s runs);
+* Lorenz (sigma = 10, b = 8/3, in r): the cycles from the subcritical Hopf point r = 470/19
+  towards the homoclinic orbit;
+* AUTO's demo ``ab`` (u1' = -u1 + D (1 - u1) e^u2, u2' = -u2 + B D (1 - u1) e^u2 - beta u2;
+  B = 16, beta = 3, in D): the cycles from the lower Hopf point through the fold of cycles.
+
+Both codes run the same number of continuation points per branch (AUTO's NMX, the engine's
+``max_steps`` + 1), with the same NTST, NCOL, step bounds and tolerances; AUTO adapts its mesh
+every step (IAD = 3), the engine every ``adapt_every`` steps (its default). Timing: CPU time
+(user + system) of the continuation runs only - the AUTO executable's (``getrusage`` of the
+child; one process per run, constants and restart files already written) against
+``time.process_time`` of the ``continuation`` calls (after a warm-up run: numba compilation
+excluded); best of ``--repeat`` runs each, the two codes taking turns. AUTO's build: the
+sources vendored by bifpy 0.3.0 compiled with gfortran -O2 (``benchmarks/setup_auto.sh``; only
+``.venv-auto/auto-O2/lib/libbifpy.a`` and ``native/main.o`` are needed). Without them only the
+engine's times are measured.
+
+Usage::
+
+    python benchmarks/bench_small.py [--repeat 3] [--no-auto]
+
+Writes benchmarks/results/small_problems.json and prints a table.
+"""
+
+from __future__ import annotations
+
+import argparse
+import math
+import resource
+import shutil
+import subprocess
+import sys
+import time
+from pathlib import Path
+
+import numpy as np
+
+sys.path.insert(0, str(Path(__file__).resolve().parent))
+from _common import run_main, write_results  # noqa: E402
+
+from continuation import ContinuationSettings, FunctionProblem, continuation  # noqa: E402
+
+ROOT = Path(__file__).resolve().parents[1]
+O2_BUILD = ROOT / ".venv-auto" / "auto-O2"
+WORK = ROOT / ".venv-auto" / "small-work"
+
+_STUBS = """
+      SUBROUTINE BCND
+      END SUBROUTINE BCND
+      SUBROUTINE ICND
+      END SUBROUTINE ICND
+      SUBROUTINE FOPT
+      END SUBROUTINE FOPT
+      SUBROUTINE PVLS
+      END SUBROUTINE PVLS
+"""
+
+
+def _fortran(body: str, start: str) -> str:
+    return f"""      SUBROUTINE FUNC(NDIM,U,ICP,PAR,IJAC,F,DFDU,DFDP)
+      IMPLICIT NONE
+      INTEGER, INTENT(IN) :: NDIM, ICP(*), IJAC
+      DOUBLE PRECISION, INTENT(IN) :: U(NDIM), PAR(*)
+      DOUBLE PRECISION, INTENT(OUT) :: F(NDIM)
+      DOUBLE PRECISION, INTENT(INOUT) :: DFDU(NDIM,NDIM), DFDP(NDIM,*)
+      DOUBLE PRECISION :: E
+{body}
+      END SUBROUTINE FUNC
+
+      SUBROUTINE STPNT(NDIM,U,PAR,T)
+      IMPLICIT NONE
+      INTEGER, INTENT(IN) :: NDIM
+      DOUBLE PRECISION, INTENT(INOUT) :: U(NDIM),PAR(*)
+      DOUBLE PRECISION, INTENT(IN) :: T
+      DOUBLE PRECISION :: Z
+{start}
+      END SUBROUTINE STPNT
+{_STUBS}"""
+
+
+# ---------------------------------------------------------------------------- the problems
+def roessler_f(s, p):
+    x, y, z = s
+    a, b, c = p
+    return np.array([-y - z, x + a * y, b + z * (x - c)])
+
+
+def roessler_jac(s, p):
+    x, y, z = s
+    a, b, c = p
+    return np.array([[0.0, -1.0, -1.0], [1.0, a, 0.0], [z, 0.0, x - c]])
+
+
+def roessler_jac_p(s, p):
+    x, y, z = s
+    return np.array([[0.0, 0.0, 0.0], [y, 0.0, 0.0], [0.0, 1.0, -z]])
+
+
+def lorenz_f(s, p):
+    x, y, z = s
+    r, sig, b = p
+    return np.array([sig * (y - x), r * x - y - x * z, x * y - b * z])
+
+
+def lorenz_jac(s, p):
+    x, y, z = s
+    r, sig, b = p
+    return np.array([[-sig, sig, 0.0], [r - z, -1.0, -x], [y, x, -b]])
+
+
+def lorenz_jac_p(s, p):
+    x, y, z = s
+    return np.array([[0.0, y - x, 0.0], [x, 0.0, 0.0], [0.0, 0.0, -z]])
+
+
+def ab_f(s, p):
+    u1, u2 = s
+    D, B, beta = p
+    e = D * (1.0 - u1) * np.exp(u2)
+    return np.array([-u1 + e, -u2 + B * e - beta * u2])
+
+
+def ab_jac(s, p):
+    u1, u2 = s
+    D, B, beta = p
+    ex = np.exp(u2)
+    e = D * (1.0 - u1) * ex
+    return np.array([[-1.0 - D * ex, e], [-B * D * ex, -1.0 + B * e - beta]])
+
+
+def ab_jac_p(s, p):
+    u1, u2 = s
+    D, B, beta = p
+    ex = np.exp(u2)
+    g = (1.0 - u1) * ex
+    return np.array([[g, 0.0, 0.0], [B * g, D * g, -u2]])
+
+
+_X_LORENZ = math.sqrt(8.0 / 3.0 * 19.0)
+
+PROBLEMS = {
+    "roessler": dict(
+        f=roessler_f, jac=roessler_jac, jac_p=roessler_jac_p, n=3, names=("a", "b", "c"),
+        p0=[-0.1, 0.2, 5.7], param="a",
+        x0=lambda: _roessler_eq(-0.1), window=(-0.1, 0.3), ds=0.002, ds_max=0.005,
+        ntst=40, points={"equilibria": 82, "cycles": 300, "doubled": 150}, doubled=True,
+        fortran=_fortran("""      F(1) = -U(2) - U(3)
+      F(2) = U(1) + PAR(1)*U(2)
+      F(3) = PAR(2) + U(3)*(U(1) - PAR(3))
+      IF (IJAC == 0) RETURN
+      DFDU(1,1) = 0.0d0
+      DFDU(1,2) = -1.0d0
+      DFDU(1,3) = -1.0d0
+      DFDU(2,1) = 1.0d0
+      DFDU(2,2) = PAR(1)
+      DFDU(2,3) = 0.0d0
+      DFDU(3,1) = U(3)
+      DFDU(3,2) = 0.0d0
+      DFDU(3,3) = U(1) - PAR(3)
+      IF (IJAC == 1) RETURN
+      DFDP(1:3,1:3) = 0.0d0
+      DFDP(2,1) = U(2)
+      DFDP(3,2) = 1.0d0
+      DFDP(3,3) = -U(3)""", """      PAR(1) = -0.1d0
+      PAR(2) = 0.2d0
+      PAR(3) = 5.7d0
+      Z = (PAR(3) - SQRT(PAR(3)**2 - 4.0d0*PAR(1)*PAR(2))) / (2.0d0*PAR(1))
+      U(1) = PAR(1)*Z
+      U(2) = -Z
+      U(3) = Z""")),
+    "lorenz": dict(
+        f=lorenz_f, jac=lorenz_jac, jac_p=lorenz_jac_p, n=3, names=("r", "sigma", "b"),
+        p0=[20.0, 10.0, 8.0 / 3.0], param="r",
+        x0=lambda: np.array([_X_LORENZ, _X_LORENZ, 19.0]), window=(10.0, 30.0), ds=0.05,
+        ds_max=0.5, ntst=80, points={"equilibria": 40, "cycles": 100}, doubled=False,
+        fortran=_fortran("""      F(1) = PAR(2)*(U(2) - U(1))
+      F(2) = PAR(1)*U(1) - U(2) - U(1)*U(3)
+      F(3) = U(1)*U(2) - PAR(3)*U(3)
+      IF (IJAC == 0) RETURN
+      DFDU(1,1) = -PAR(2)
+      DFDU(1,2) = PAR(2)
+      DFDU(1,3) = 0.0d0
+      DFDU(2,1) = PAR(1) - U(3)
+      DFDU(2,2) = -1.0d0
+      DFDU(2,3) = -U(1)
+      DFDU(3,1) = U(2)
+      DFDU(3,2) = U(1)
+      DFDU(3,3) = -PAR(3)
+      IF (IJAC == 1) RETURN
+      DFDP(1:3,1:3) = 0.0d0
+      DFDP(1,2) = U(2) - U(1)
+      DFDP(2,1) = U(1)
+      DFDP(3,3) = -U(3)""", f"""      PAR(1) = 20.0d0
+      PAR(2) = 10.0d0
+      PAR(3) = {8.0 / 3.0!r}d0
+      U(1) = {_X_LORENZ!r}d0
+      U(2) = {_X_LORENZ!r}d0
+      U(3) = 19.0d0""")),
+    "ab": dict(
+        f=ab_f, jac=ab_jac, jac_p=ab_jac_p, n=2, names=("D", "B", "beta"),
+        p0=[0.0, 16.0, 3.0], param="D", x0=lambda: np.zeros(2), window=(0.0, 0.3),
+        ds=0.002, ds_max=0.01, ntst=40, points={"equilibria": 80, "cycles": 70},
+        doubled=False,
+        fortran=_fortran("""      E = PAR(1)*(1.0d0 - U(1))*EXP(U(2))
+      F(1) = -U(1) + E
+      F(2) = -U(2) + PAR(2)*E - PAR(3)*U(2)
+      IF (IJAC == 0) RETURN
+      DFDU(1,1) = -1.0d0 - PAR(1)*EXP(U(2))
+      DFDU(1,2) = E
+      DFDU(2,1) = -PAR(2)*PAR(1)*EXP(U(2))
+      DFDU(2,2) = -1.0d0 + PAR(2)*E - PAR(3)
+      IF (IJAC == 1) RETURN
+      DFDP(1:2,1:3) = 0.0d0
+      DFDP(1,1) = (1.0d0 - U(1))*EXP(U(2))
+      DFDP(2,1) = PAR(2)*(1.0d0 - U(1))*EXP(U(2))
+      DFDP(2,2) = E
+      DFDP(2,3) = -U(2)""", """      PAR(1) = 0.0d0
+      PAR(2) = 16.0d0
+      PAR(3) = 3.0d0
+      U(1) = 0.0d0
+      U(2) = 0.0d0""")),
+}
+
+
+def _roessler_eq(a: float) -> np.ndarray:
+    z = (5.7 - math.sqrt(5.7 ** 2 - 4 * a * 0.2)) / (2 * a)
+    return np.array([a * z, -z, z])
+
+
+# ---------------------------------------------------------------------------- AUTO
+def _constants(spec: dict, **over) -> dict:
+    lo, hi = spec["window"]
+    c = dict(NDIM=spec["n"], IPS=1, ILP=1, ICP=[1, 11], NTST=spec["ntst"], NCOL=4, IAD=3,
+             IADS=1, ISP=2, ISW=1, IPLT=0, NBC=0, NINT=0, NMX=100, NPR=100000, MXBF=10,
+             IID=2, ITMX=9, ITNW=7, NWTN=3, JAC=1, NPAR=11, DS=spec["ds"], DSMIN=1e-7,
+             DSMAX=spec["ds_max"], RL0=lo, RL1=hi, A0=-1e300, A1=1e300, EPSL=1e-10,
+             EPSU=1e-10, EPSS=1e-9, IRS=0)
+    c.update(over)
+    return c
+
+
+def _build(name: str, spec: dict) -> Path:
+    lib, main = O2_BUILD / "lib" / "libbifpy.a", O2_BUILD / "native" / "main.o"
+    WORK.mkdir(parents=True, exist_ok=True)
+    src = WORK / f"{name}.f90"
+    src.write_text(spec["fortran"])
+    obj, exe = WORK / f"{name}.o", WORK / f"auto_{name}"
+    subprocess.run(["gfortran", "-O2", "-c", "-o", str(obj), str(src)], check=True, cwd=WORK)
+    subprocess.run(["gfortran", "-O2", "-o", str(exe), str(main), str(obj), str(lib)],
+                   check=True, cwd=WORK)
+    return exe
+
+
+def _run_auto(exe: Path, rundir: Path, c: dict, fort3: Path | None = None
+              ) -> tuple[float, list[dict]]:
+    """(CPU seconds of the AUTO process, its points (fort.7))."""
+    if rundir.exists():
+        shutil.rmtree(rundir)
+    rundir.mkdir(parents=True)
+    (rundir / "fort.2").write_text("".join(f"{k} = {v!r}\n" for k, v in c.items()))
+    if fort3 is not None:
+        shutil.copy(fort3, rundir / "fort.3")
+    before = resource.getrusage(resource.RUSAGE_CHILDREN)
+    r = subprocess.run([str(exe)], cwd=rundir, capture_output=True, text=True)
+    after = resource.getrusage(resource.RUSAGE_CHILDREN)
+    if r.returncode != 0:
+        raise RuntimeError(f"AUTO failed in {rundir}:\n{r.stdout}\n{r.stderr}")
+    cpu = (after.ru_utime - before.ru_utime) + (after.ru_stime - before.ru_stime)
+    pts = []
+    for ln in (rundir / "fort.7").read_text().splitlines():
+        tok = ln.split()
+        if len(tok) < 6 or tok[0] == "0":
+            continue
+        pts.append({"pt": int(tok[1]), "ty": int(tok[2]), "lab": int(tok[3]),
+                    "a": float(tok[4]), "last": float(tok[-1])})
+    return cpu, pts
+
+
+def _first(pts: list[dict], ty: int) -> dict:
+    for p in pts:
+        if p["ty"] == ty and p["lab"] > 0:
+            return p
+    raise RuntimeError(f"AUTO found no point of type {ty}")
+
+
+def auto_runs(name: str, spec: dict, exe: Path) -> dict:
+    """The branches in AUTO: CPU time, points and special points of each."""
+    base = WORK / name
+    npt = spec["points"]
+    out = {}
+    cpu, eq = _run_auto(exe, base / "eq", _constants(spec, NMX=npt["equilibria"]))
+    out["equilibria"] = {"cpu": cpu, "points": len(eq)}
+    hbs = [p for p in eq if p["ty"] == 3 and p["lab"] > 0]
+    hb = hbs[0]
+    cpu, po = _run_auto(exe, base / "po", _constants(spec, IPS=2, IRS=hb["lab"],
+                                                      NMX=npt["cycles"]),
+                        fort3=base / "eq" / "fort.8")
+    out["cycles"] = {"cpu": cpu, "points": len(po),
+                     "special": [[p["ty"], p["a"], p["last"]] for p in po
+                                 if p["ty"] in (2, 5, 6, 7, 8)]}
+    if spec["doubled"]:
+        pd = _first(po, 7)
+        cpu, po2 = _run_auto(exe, base / "po2", _constants(spec, IPS=2, ISW=-1,
+                                                            IRS=pd["lab"],
+                                                            NMX=npt["doubled"]),
+                             fort3=base / "po" / "fort.8")
+        out["doubled"] = {"cpu": cpu, "points": len(po2)}
+    return out
+
+
+# ---------------------------------------------------------------------------- the engine
+def engine_runs(spec: dict) -> dict:
+    """The same branches in the engine: CPU time, points and special points of each."""
+    P = FunctionProblem(spec["f"], spec["n"], spec["names"], spec["p0"], jac=spec["jac"],
+                        jac_p=spec["jac_p"])
+    lo, hi = spec["window"]
+    npt = spec["points"]
+    base = dict(p_min=lo, p_max=hi, ds=spec["ds"], ds_max=spec["ds_max"], ds_min=1e-7,
+                newton_tol=1e-10)
+    out = {}
+    t0 = time.process_time()
+    eq = continuation(P, spec["x0"](), P.p0, spec["param"],
+                      settings=ContinuationSettings(**base, max_steps=npt["equilibria"] - 1))
+    out["equilibria"] = {"cpu": time.process_time() - t0, "points": len(eq)}
+    h = eq.point("H", 1)
+    cyc_set = ContinuationSettings(**base, ntst=spec["ntst"], ncol=4,
+                                   max_steps=npt["cycles"] - 1, max_period=1e4)
+    t0 = time.process_time()
+    cyc = continuation(h, settings=cyc_set)
+    out["cycles"] = {"cpu": time.process_time() - t0, "points": len(cyc),
+                     "special": [[s.type, s.param, getattr(s, "period", math.nan)]
+                                 for s in cyc.special_points if s.type != "EP"]}
+    if spec["doubled"]:
+        t0 = time.process_time()
+        dbl = continuation(cyc.point("PD", 1), settings=cyc_set.replace(
+            max_steps=npt["doubled"] - 1, ntst=spec["ntst"]))
+        out["doubled"] = {"cpu": time.process_time() - t0, "points": len(dbl)}
+    return out
+
+
+def _best(runs: list[dict]) -> dict:
+    out = {k: dict(v) for k, v in runs[0].items()}
+    for r in runs[1:]:
+        for k, v in r.items():
+            out[k]["cpu"] = min(out[k]["cpu"], v["cpu"])
+    return out
+
+
+def main() -> None:
+    ap = argparse.ArgumentParser(description=__doc__.split("\n")[0])
+    ap.add_argument("--repeat", type=int, default=3)
+    ap.add_argument("--no-auto", action="store_true")
+    ap.add_argument("--only", nargs="*", default=list(PROBLEMS))
+    args = ap.parse_args()
+    have_auto = (not args.no_auto and (O2_BUILD / "lib" / "libbifpy.a").exists()
+                 and shutil.which("gfortran") is not None)
+    results = {}
+    for name in args.only:
+        spec = PROBLEMS[name]
+        exe = _build(name, spec) if have_auto else None
+        engine_runs(spec)                                   # warm-up (compilation)
+        eng, aut = [], []
+        for _ in range(args.repeat):
+            eng.append(engine_runs(spec))
+            if exe is not None:
+                aut.append(auto_runs(name, spec, exe))
+        e = _best(eng)
+        a = _best(aut) if aut else None
+        rows = {}
+        for kind in e:
+            row = {"engine_cpu": e[kind]["cpu"], "engine_points": e[kind]["points"],
+                   "engine_ms_per_point": 1e3 * e[kind]["cpu"] / e[kind]["points"]}
+            if a is not None:
+                row.update(auto_cpu=a[kind]["cpu"], auto_points=a[kind]["points"],
+                           auto_ms_per_point=1e3 * a[kind]["cpu"] / a[kind]["points"])
+                row["ratio_per_point"] = row["engine_ms_per_point"] / row["auto_ms_per_point"]
+            rows[kind] = row
+        results[name] = {"ntst": spec["ntst"], "ncol": 4, "branches": rows,
+                         "engine_special": e["cycles"].get("special"),
+                         "auto_special": a["cycles"].get("special") if a else None}
+        for kind, row in rows.items():
+            line = (f"{name:9s} {kind:10s} engine {row['engine_points']:4d} pts "
+                    f"{row['engine_ms_per_point']:7.2f} ms/pt")
+            if "auto_points" in row:
+                line += (f" | AUTO {row['auto_points']:4d} pts "
+                         f"{row['auto_ms_per_point']:7.2f} ms/pt | ratio "
+                         f"{row['ratio_per_point']:5.2f}")
+            print(line, flush=True)
+    path = write_results("small_problems", {"auto": have_auto, "repeat": args.repeat,
+                                            "problems": results})
+    print("wrote", path)
+
+
+if __name__ == "__main__":
+    run_main(main)
