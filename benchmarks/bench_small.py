@@ -152,7 +152,7 @@ PROBLEMS = {
         f=roessler_f, jac=roessler_jac, jac_p=roessler_jac_p, n=3, names=("a", "b", "c"),
         p0=[-0.1, 0.2, 5.7], param="a",
         x0=lambda: _roessler_eq(-0.1), window=(-0.1, 0.3), ds=0.002, ds_max=0.005,
-        ntst=40, points={"equilibria": 82, "cycles": 300, "doubled": 150}, doubled=True,
+        ntst=40, points={"equilibria": 82, "cycles": 1800, "doubled": 400}, doubled=True,
         fortran=_fortran("""      F(1) = -U(2) - U(3)
       F(2) = U(1) + PAR(1)*U(2)
       F(3) = PAR(2) + U(3)*(U(1) - PAR(3))
@@ -208,7 +208,7 @@ PROBLEMS = {
     "ab": dict(
         f=ab_f, jac=ab_jac, jac_p=ab_jac_p, n=2, names=("D", "B", "beta"),
         p0=[0.0, 16.0, 3.0], param="D", x0=lambda: np.zeros(2), window=(0.0, 0.3),
-        ds=0.002, ds_max=0.01, ntst=40, points={"equilibria": 80, "cycles": 70},
+        ds=0.002, ds_max=0.01, ntst=40, points={"equilibria": 300, "cycles": 70},
         doubled=False,
         fortran=_fortran("""      E = PAR(1)*(1.0d0 - U(1))*EXP(U(2))
       F(1) = -U(1) + E

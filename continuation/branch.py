@@ -353,6 +353,22 @@ def concatenate(first: B, second: B, *, message: str | None = None) -> B:
     if hasattr(first, "message"):
         changes["message"] = message if message is not None else \
             f"{first.message}; {second.message}"
+    if hasattr(first, "warnings"):
+        changes["warnings"] = _merged_warnings(first.warnings, second.warnings)
     for name in first._joined:
         changes[name] = f"{getattr(first, name)}/{getattr(second, name)}"
     return dataclasses.replace(second, **changes)
+
+
+def _merged_warnings(a: tuple[str, ...], b: tuple[str, ...]) -> tuple[str, ...]:
+    """The warnings of two halves of a result: counts of the same kind ("overflow (3
+    times)") added, other entries kept once, in order."""
+    counts: dict[str, int] = {}
+    other: list[str] = []
+    for w in tuple(a) + tuple(b):
+        kind, sep, rest = w.partition(" (")
+        if sep and rest.endswith(" times)") and rest[:-7].isdigit():
+            counts[kind] = counts.get(kind, 0) + int(rest[:-7])
+        elif w not in other:
+            other.append(w)
+    return tuple(f"{k} ({v} times)" for k, v in counts.items()) + tuple(other)

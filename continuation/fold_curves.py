@@ -99,6 +99,10 @@ class FoldCurve(BranchMixin):
     problem: Any = field(default=None, compare=False, repr=False, metadata=TRANSIENT)
     #: how to rebuild the problem after loading (see :mod:`.registry`); set from ``problem``
     problem_spec: str = field(default="", compare=False, repr=False)
+    #: floating-point warnings numpy raised inside the problem's own functions during the
+    #: run (e.g. ``"overflow (49 times)"``), collected instead of printed; () for none (and
+    #: for files written before the field existed)
+    warnings: tuple[str, ...] = field(default=())
 
     def _columns(self) -> dict[str, np.ndarray]:
         a, b = self.param_names

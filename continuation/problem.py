@@ -302,6 +302,8 @@ class FunctionProblem(ODEProblem):
         self.param_names = names
         self.p0 = p0a
         self._warnings: dict[str, int] = {}
+        #: per callable: whether it may be called with all states as columns (see _call)
+        self._broadcast: dict[str, bool] = {}
 
     # ------------------------------------------------------------------ calls
     def _note(self, kind: str, flag: int) -> None:
@@ -315,12 +317,62 @@ class FunctionProblem(ODEProblem):
 
     def _call(self, fn: Callable, what: str, X: np.ndarray, p: np.ndarray,
               shape: tuple[int, ...]) -> np.ndarray:
-        """fn over the states X (N, n), checked to give real values of ``shape`` per state."""
+        """fn over the states X (N, n), checked to give real values of ``shape`` per state.
+
+        A callable written for one state is first tried on all of them at once, given the
+        states as columns (an (n, N) array: ``x, y, z = s`` then unpacks rows of N values and
+        numpy's elementwise arithmetic does the rest). That form is used only after it gave,
+        on states that are not all equal, the values of the calls state by state (to 1e-13
+        relative); where it raises or returns another shape or other values, the callable is
+        called state by state, as before."""
+        if not self._vec and X.shape[0] > 1 and self._broadcast.get(what) is not False:
+            R = self._call_columns(fn, what, X, p, shape)
+            if R is not None:
+                return R
+        return self._call_each(fn, what, X, p, shape)
+
+    def _call_columns(self, fn: Callable, what: str, X: np.ndarray, p: np.ndarray,
+                      shape: tuple[int, ...]) -> np.ndarray | None:
+        """fn of the states as columns (see :meth:`_call`), or None where that form is not
+        (yet) known to give the values of the calls state by state."""
+        N = X.shape[0]
+        try:
+            with np.errstate(over="call", divide="call", invalid="call", call=self._note):
+                A = np.asarray(fn(X.T, p))
+        except Exception:                # noqa: BLE001 - any failure: call state by state
+            self._broadcast[what] = False
+            return None
+        if A.dtype.kind != "f" or A.shape != shape + (N,):
+            self._broadcast[what] = False
+            return None
+        R = np.ascontiguousarray(np.moveaxis(A, -1, 0))
+        if self._broadcast.get(what):
+            return R
+        if not np.any(np.ptp(X, axis=0) > 0.0):
+            return None                  # equal states cannot tell: decide on a later call
+        ref = self._call_each(fn, what, X, p, shape)
+        scale = float(np.max(np.abs(ref))) if ref.size else 0.0
+        same = bool(np.all(np.isfinite(R) == np.isfinite(ref))) and bool(
+            np.all(np.abs(np.nan_to_num(R - ref)) <= 1e-13 * max(scale, 1e-300)))
+        self._broadcast[what] = same
+        return ref
+
+    def _call_each(self, fn: Callable, what: str, X: np.ndarray, p: np.ndarray,
+                   shape: tuple[int, ...]) -> np.ndarray:
+        """fn state by state (or once, vectorized), with the checks of what it returns."""
         with np.errstate(over="call", divide="call", invalid="call", call=self._note):
             if self._vec:
                 vals = [fn(X, p)]
             else:
                 vals = [fn(x, p) for x in X]
+        if not self._vec:
+            # the usual case at once: real arrays of the right shape
+            try:
+                R = np.array(vals)
+            except (ValueError, TypeError):
+                R = None
+            if R is not None and R.dtype.kind == "f" and R.shape == (X.shape[0],) + shape:
+                return R
         out = []
         for v in vals:
             if v is None:

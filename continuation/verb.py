@@ -93,14 +93,20 @@ def _checked_start(problem: ODEProblem, x0: Any, p: Any, param: Any
 
 def _with_warnings(result: Any, problem: Any) -> Any:
     """The result with the floating-point warnings of the problem's own functions (a
-    :class:`FunctionProblem`'s) appended to its message, instead of printed."""
+    :class:`FunctionProblem`'s) in its ``warnings`` field (``"overflow (49 times)"``, ...) and
+    named at the end of its message, instead of printed."""
     take = getattr(problem, "take_warnings", None)
     seen = take() if callable(take) else {}
     if not seen or not hasattr(result, "message"):
         return result
-    note = ", ".join(f"{k} ({v} times)" for k, v in sorted(seen.items()))
-    return dataclasses.replace(result, message=f"{result.message}; floating-point warnings "
-                                               f"inside the problem's functions: {note}")
+    found = tuple(f"{k} ({v} times)" for k, v in sorted(seen.items()))
+    changes: dict[str, Any] = {"message": f"{result.message}; floating-point warnings "
+                                          f"inside the problem's functions: "
+                                          f"{', '.join(found)}"}
+    if hasattr(result, "warnings"):
+        from .branch import _merged_warnings
+        changes["warnings"] = _merged_warnings(result.warnings, found)
+    return dataclasses.replace(result, **changes)
 
 
 def _continuation(start: Any, *args: Any, settings: ContinuationSettings | None = None,

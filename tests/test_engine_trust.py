@@ -95,6 +95,21 @@ def test_lorenz_cycles_to_the_homoclinic_orbit_have_no_fold(lorenz_hopf) -> None
         assert "stability unknown" in br.message
 
 
+@pytest.mark.slow
+def test_lorenz_issue_case_to_period_1000_has_no_fold(lorenz_hopf) -> None:
+    # the issue's case in full: NTST 80, NCOL 4, max_period 1000 (528 points); it reported
+    # six folds at r = 13.9265574 (T 15 to 35). Even where the multipliers are recomputed on
+    # 2x and 4x meshes no fold's double multiplier +1 appears: none is reported
+    br = continuation(lorenz_hopf, settings=ContinuationSettings(
+        ntst=80, ncol=4, max_period=1000.0, p_min=5.0, p_max=30.0, max_steps=2000))
+    assert br.status is Status.COMPLETED
+    assert br.period[-1] > 1000.0
+    assert not br.points("LPC") and not br.points("PD") and not br.points("TR")
+    assert "approaches a homoclinic orbit near r = 13.926" in br.message
+    known = br.stability_known
+    assert known[:20].all() and np.all(br.n_unstable[known] == 1)
+
+
 def _ab_hopf(B: float, k: int):
     P = FunctionProblem(ab, 2, ("D", "B", "beta"), [0.0, B, 3.0])
     eq = continuation(P, np.zeros(2), P.p0, "D",
@@ -127,6 +142,22 @@ def test_ab_b16_passes_the_fold_of_cycles() -> None:
     assert br.n_unstable[0] == 1 and br.n_unstable[-1] == 0
     assert br.special_points[-1].type == "H"
     assert br.special_points[-1].param == pytest.approx(0.254188399, abs=1e-6)
+    # the fold of cycles AUTO-07p passes: the parameter turns once, and the located turning is
+    # reported although the double multiplier +1 shows only on a finer mesh (the orbit is
+    # solved again there: at NTST 40 the pair is (0.28, 3.2), at NTST 100 (0.95, 1.05))
+    turns = np.sum(np.diff(np.sign(np.diff(br.param))) != 0)
+    assert turns == 1
+    lpc = br.points("LPC")
+    assert len(lpc) == 1
+    # where the parameter turns (the turning's parameter to the spacing of the points
+    # there), and the fold's D on NTST 40 and 100 agree to 1e-9 (measured 1e-10)
+    i = int(np.argmin(br.param[: br.param.size // 2 + 20]))
+    assert lpc[0].param == pytest.approx(br.param[i], abs=1e-8)
+    assert lpc[0].param == pytest.approx(0.1306373152, abs=1e-9)
+    d = np.sort(np.abs(lpc[0].multipliers - 1.0))
+    assert d[1] < 0.1                                    # the fold's double multiplier
+    # the finer mesh on the spot: fewer points of unknown stability (6 before, of 71)
+    assert np.sum(~br.stability_known) <= 3
 
 
 def test_nan_during_cycle_continuation_ends_failed(lorenz_hopf) -> None:
@@ -239,3 +270,50 @@ def test_warnings_of_the_users_function_are_collected(recwarn) -> None:
                       settings=ContinuationSettings(p_min=-1.0, p_max=-0.5))
     assert "overflow" in br.message
     assert not [w for w in recwarn.list if issubclass(w.category, RuntimeWarning)]
+    # on the result's own field: one entry per kind, with the number of times
+    assert len(br.warnings) == 1 and br.warnings[0].startswith("overflow (")
+    count = int(br.warnings[0].split("(")[1].split()[0])
+    assert count >= len(br)                          # f is called at least once a point
+
+
+def test_warnings_field_saves_and_old_files_load(tmp_path) -> None:
+    import json
+    import zipfile
+
+    from continuation import EquilibriumBranch
+
+    def f(s, p):
+        np.exp(np.array([1000.0]))
+        return np.array([p[0] * s[0] - s[0] ** 3])
+
+    P = FunctionProblem(f, 1, ("mu",), [-1.0])
+    br = continuation(P, np.zeros(1), P.p0, "mu", direction="both",
+                      settings=ContinuationSettings(p_min=-1.0, p_max=-0.5))
+    assert br.warnings and br.warnings[0].startswith("overflow (")
+    path = tmp_path / "eq.npz"
+    br.save(path)
+    back = EquilibriumBranch.load(path)
+    assert back.warnings == br.warnings
+    # a file written before the field existed (its __meta__ without "warnings") loads,
+    # with no warnings
+    old = tmp_path / "old.npz"
+    with zipfile.ZipFile(path) as zin, zipfile.ZipFile(old, "w") as zout:
+        for item in zin.infolist():
+            data = zin.read(item.filename)
+            if item.filename == "__meta__.npy":
+                with zin.open(item) as fh:
+                    meta = json.loads(str(np.lib.format.read_array(fh)))
+                del meta["warnings"]
+                import io as _io
+                buf = _io.BytesIO()
+                np.lib.format.write_array(buf, np.array(json.dumps(meta)))
+                data = buf.getvalue()
+            zout.writestr(item, data)
+    legacy = EquilibriumBranch.load(old)
+    assert legacy.warnings == ()
+    np.testing.assert_array_equal(legacy.param, br.param)
+    # a run without warnings has none
+    Q = FunctionProblem(lambda s, p: np.array([p[0] * s[0] - s[0] ** 3]), 1, ("mu",), [-1.0])
+    clean = continuation(Q, np.zeros(1), Q.p0, "mu",
+                         settings=ContinuationSettings(p_min=-1.0, p_max=-0.5))
+    assert clean.warnings == ()
