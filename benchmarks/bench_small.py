@@ -26,7 +26,8 @@ engine's times are measured.
 
 Usage::
 
-    python benchmarks/bench_small.py [--repeat 3] [--no-auto]
+    python benchmarks/bench_small.py [--repeat 3] [--no-auto] [--only roessler lorenz ab]
+                                     [--name small_problems]
 
 Writes benchmarks/results/small_problems.json and prints a table.
 """
@@ -360,6 +361,8 @@ def main() -> None:
     ap.add_argument("--repeat", type=int, default=3)
     ap.add_argument("--no-auto", action="store_true")
     ap.add_argument("--only", nargs="*", default=list(PROBLEMS))
+    ap.add_argument("--name", default="small_problems",
+                    help="results file benchmarks/results/NAME.json")
     args = ap.parse_args()
     have_auto = (not args.no_auto and (O2_BUILD / "lib" / "libbifpy.a").exists()
                  and shutil.which("gfortran") is not None)
@@ -395,7 +398,8 @@ def main() -> None:
                          f"{row['auto_ms_per_point']:7.2f} ms/pt | ratio "
                          f"{row['ratio_per_point']:5.2f}")
             print(line, flush=True)
-    path = write_results("small_problems", {"auto": have_auto, "repeat": args.repeat,
+    import continuation as engine
+    path = write_results(args.name, {"engine": str(Path(engine.__file__).parent),"auto": have_auto, "repeat": args.repeat,
                                             "problems": results})
     print("wrote", path)
 
