@@ -1,8 +1,10 @@
-"""Limit cycles inside the shimmy regions: the reduced models' orbits (simulation corrected by
-collocation) against multibody simulations started on the reference orbit."""
+"""Limit cycles inside the shimmy regions, compared as orbits: the reference's orbit
+(simulation corrected by collocation) and every other model's orbit corrected by collocation
+from it, so two models are never compared on different attractors."""
 
 from __future__ import annotations
 
+import dataclasses
 import math
 from collections.abc import Mapping, Sequence
 from dataclasses import dataclass, field
@@ -16,25 +18,29 @@ from continuation import (
     continuation,
     orbit_guess_from_samples,
 )
-from reduced_model.errors import ConvergenceError
+from reduced_model.errors import ConvergenceError, ParameterError
 from reduced_model.problem import MLGProblem
 
 from .configs import Configuration, paper_parameters, reference_parameters
-from .metrics import PAPER_MODEL, Metric
+from .metrics import PAPER_MODEL, REFERENCE_MODEL, Metric
 from .words import fz_words, mu_words
 
 __all__ = [
-    "MB_STEP",
+    "ORBIT_NTST",
     "PAPER_SAMPLES",
     "CycleSample",
+    "ModelOrbit",
     "ReducedOrbit",
     "compare_cycles",
+    "correct_orbit",
     "reduced_orbit",
+    "same_orbit",
 ]
 
-#: RK44 step of the multibody runs started on the reference orbit [s] (keeps the integration
-#: error of a 16 Hz cycle over 12 s below 3e-4).
-MB_STEP = 1e-3
+#: Collocation mesh of every orbit of the comparison (intervals; 4 points each).
+ORBIT_NTST = 60
+#: Samples of one period in the stored, phase-aligned signals of an orbit.
+_N_SIGNAL = 400
 
 
 @dataclass(frozen=True)
@@ -77,8 +83,64 @@ PAPER_SAMPLES: tuple[CycleSample, ...] = (
 
 
 @dataclass(frozen=True)
+class ModelOrbit:
+    """One model's periodic orbit at a sample, from collocation.
+
+    Attributes
+    ----------
+    model : str
+        Model name.
+    converged : bool
+        Whether collocation converged on an orbit (else every number is nan).
+    period : float
+        Period [s].
+    psi_amp_deg, delta_amp_mm, beta_amp_mm : float
+        Half peak-to-peak of psi [deg], delta~ and beta~ [mm].
+    shimmy_type : str
+        Dominant DoF of the orbit.
+    stable : bool or None
+        Orbital stability from the Floquet multipliers (None: not known).
+    delta_max : float
+        Largest |delta| over the orbit [rad].
+    t : ndarray (N,)
+        Time over one period [s], t = 0 at the maximum of psi (phase-aligned).
+    signals : dict of str to ndarray (N,)
+        psi [deg], delta and beta (strut-bottom deflections delta~, beta~ [mm]), lambda [mm]
+        at ``t``.
+    how : str
+        Where the collocation started ('the reference orbit', 'a simulation of the model').
+    message : str
+        Why it did not converge, if it did not.
+    """
+
+    model: str
+    converged: bool
+    period: float
+    psi_amp_deg: float
+    delta_amp_mm: float
+    beta_amp_mm: float
+    shimmy_type: str
+    stable: bool | None
+    delta_max: float
+    t: np.ndarray
+    signals: dict
+    how: str = ""
+    message: str = ""
+
+    @property
+    def freq_hz(self) -> float:
+        """1 / period [Hz] (nan if not converged)."""
+        return 1.0 / self.period if self.converged and self.period > 0 else math.nan
+
+    def value(self, name: str) -> float:
+        """'freq', 'psi', 'delta' or 'beta' (Hz, deg, mm, mm)."""
+        return {"freq": self.freq_hz, "psi": self.psi_amp_deg, "delta": self.delta_amp_mm,
+                "beta": self.beta_amp_mm}[name]
+
+
+@dataclass(frozen=True)
 class ReducedOrbit:
-    """A reduced model's orbit at a sample: from a simulation, corrected by collocation.
+    """The reference's orbit at a sample: from a simulation, corrected by collocation.
 
     Attributes
     ----------
@@ -100,6 +162,11 @@ class ReducedOrbit:
     corrected : bool
         Whether the collocation correction converged (else the numbers are the
         simulation's).
+    orbit : ModelOrbit or None
+        The corrected orbit (None if the correction did not converge).
+    guess : tuple or None
+        (period, tau (N,), states (N, 7)) of the corrected orbit: the start of every other
+        model's correction.
     """
 
     sample: CycleSample
@@ -112,6 +179,8 @@ class ReducedOrbit:
     x0: np.ndarray
     delta_max: float
     corrected: bool
+    orbit: ModelOrbit | None = None
+    guess: tuple | None = None
 
 
 def _complete(run: SimulationResult) -> SimulationResult:
@@ -122,33 +191,94 @@ def _complete(run: SimulationResult) -> SimulationResult:
     return run
 
 
+def _failed(model: str, how: str, message: str) -> ModelOrbit:
+    nan = math.nan
+    return ModelOrbit(model=model, converged=False, period=nan, psi_amp_deg=nan,
+                      delta_amp_mm=nan, beta_amp_mm=nan, shimmy_type="", stable=None,
+                      delta_max=nan, t=np.zeros(0), signals={}, how=how, message=message)
+
+
+def correct_orbit(problem, model: str, period: float, tau: np.ndarray, states: np.ndarray,
+                  V: float, Fz: float, how: str) -> tuple[ModelOrbit, tuple | None]:
+    """Correct an orbit guess of ``problem`` at (V [m/s], Fz [N]) by collocation
+    (:data:`ORBIT_NTST` x 4, Newton to 1e-10, V fixed).
+
+    Returns
+    -------
+    (the orbit, (period, tau, states) of the corrected orbit or None); a guess that does not
+    converge, converges to straight rolling (amplitude of psi and delta below 1e-6) or to
+    another V gives an orbit with ``converged=False`` and the reason.
+    """
+    p = problem.with_values(V=V, Fz=Fz)
+    try:
+        br = continuation(OrbitGuess(problem=problem, period=period, tau=tau, states=states,
+                                     p=p, param="V"),
+                          settings=ContinuationSettings(ds=0.01, ds_max=0.01, max_steps=1,
+                                                        ntst=ORBIT_NTST, ncol=4,
+                                                        adapt_every=0, newton_tol=1e-10,
+                                                        newton_max_iter=12))
+    except (ConvergenceError, ParameterError, np.linalg.LinAlgError) as exc:
+        return _failed(model, how, f"collocation from {how} did not converge ({exc})"), None
+    if len(br.param) == 0 or abs(br.param[0] - V) > 1e-9 * max(1.0, V):
+        return _failed(model, how, f"collocation from {how} did not converge at V = {V:g}"), \
+            None
+    amps = {n: float(br.observable(n, "amp")[0]) for n in ("psi", "delta", "beta")}
+    if max(amps["psi"], amps["delta"], amps["beta"]) < 1e-6:
+        return _failed(model, how, f"collocation from {how} collapsed onto straight rolling"), \
+            None
+    t, X = br.orbit(0, _N_SIGNAL)
+    T = float(br.period[0])
+    obs = problem.observables(X, p)
+    k = int(np.argmax(obs["psi"]))
+    sig = {n: np.roll(np.asarray(v, float), -k) for n, v in obs.items()}
+    known = bool(br.stability_known[0]) if hasattr(br, "stability_known") else True
+    orbit = ModelOrbit(model=model, converged=True, period=T, psi_amp_deg=amps["psi"],
+                       delta_amp_mm=amps["delta"], beta_amp_mm=amps["beta"],
+                       shimmy_type=br.dominant_dof[0],
+                       stable=bool(br.stable[0]) if known else None,
+                       delta_max=float(np.max(np.abs(X[:, 1]))), t=np.asarray(t), signals=sig,
+                       how=how)
+    return orbit, (T, t / T, X)
+
+
 def reduced_orbit(sample: CycleSample, params: Parameters, t_end: float = 20.0) -> ReducedOrbit:
     """Simulate the reduced model ``params`` at the sample, then correct the orbit by
-    collocation (60 intervals)."""
+    collocation (:data:`ORBIT_NTST` intervals)."""
     run = _complete(simulate(params, sample.V, sample.Fz, t_end, init=sample.init,
                              sample_rate=2000.0))
     m = run.t >= t_end - 4.0
     T, tau, X = orbit_guess_from_samples(run.t[m], run.x[m])
     prob = MLGProblem(params)
-    p = prob.with_values(V=sample.V, Fz=sample.Fz)
-    try:
-        br = continuation(OrbitGuess(problem=prob, period=T, tau=tau, states=X, p=p, param="V"),
-                          settings=ContinuationSettings(ds=0.01, ds_max=0.01, max_steps=1,
-                                                        ntst=60, ncol=4, adapt_every=0))
-        amps = {n: br.observable(n, "amp")[0] for n in ("psi", "delta", "beta")}
-        period = float(br.period[0])
-        dom = br.dominant_dof[0]
-        _, Xo = br.orbit(0, 400)
-        x0, dmax, ok = Xo[0], float(np.max(np.abs(Xo[:, 1]))), True
-    except ConvergenceError:
-        ss = run.window(t_end - 4.0)
-        amps = {"psi": ss.psi_amplitude_deg, "delta": ss.delta_tilde_amplitude_mm,
-                "beta": ss.beta_tilde_amplitude_mm}
-        period, dom, x0 = T, ss.shimmy_type, run.x[-1]
-        dmax, ok = float(np.max(np.abs(run.x[m, 1]))), False
-    return ReducedOrbit(sample=sample, run=run, period=period, psi_amp_deg=float(amps["psi"]),
-                        delta_amp_mm=float(amps["delta"]), beta_amp_mm=float(amps["beta"]),
-                        shimmy_type=dom, x0=np.asarray(x0), delta_max=dmax, corrected=ok)
+    name = REFERENCE_MODEL if params.equations == "lagrangian" else PAPER_MODEL
+    orbit, guess = correct_orbit(prob, name, T, tau, X, sample.V, sample.Fz,
+                                 "a simulation of the model")
+    if orbit.converged:
+        return ReducedOrbit(sample=sample, run=run, period=orbit.period,
+                            psi_amp_deg=orbit.psi_amp_deg, delta_amp_mm=orbit.delta_amp_mm,
+                            beta_amp_mm=orbit.beta_amp_mm, shimmy_type=orbit.shimmy_type,
+                            x0=np.asarray(guess[2][0]), delta_max=orbit.delta_max,
+                            corrected=True, orbit=orbit, guess=guess)
+    ss = run.window(t_end - 4.0)
+    return ReducedOrbit(sample=sample, run=run, period=T, psi_amp_deg=ss.psi_amplitude_deg,
+                        delta_amp_mm=ss.delta_tilde_amplitude_mm,
+                        beta_amp_mm=ss.beta_tilde_amplitude_mm, shimmy_type=ss.shimmy_type,
+                        x0=run.x[-1], delta_max=float(np.max(np.abs(run.x[m, 1]))),
+                        corrected=False)
+
+
+def same_orbit(a: ReducedOrbit, b: ReducedOrbit, rtol: float = 1e-6, atol_amp: float = 1e-3
+               ) -> bool:
+    """Whether two corrected orbits at the same operating point are one orbit: periods within
+    ``rtol`` and the three amplitudes within ``atol_amp`` relative (amplitudes are taken over
+    the mesh points, so they depend on the orbit's phase on the mesh by up to ~1e-5)."""
+    if not (a.corrected and b.corrected) or (a.sample.mu, a.sample.V, a.sample.Fz) != (
+            b.sample.mu, b.sample.V, b.sample.Fz):
+        return False
+    if abs(a.period - b.period) > rtol * a.period:
+        return False
+    pairs = [(a.psi_amp_deg, b.psi_amp_deg), (a.delta_amp_mm, b.delta_amp_mm),
+             (a.beta_amp_mm, b.beta_amp_mm)]
+    return all(abs(x - y) <= atol_amp * max(abs(x), abs(y), 1e-9) for x, y in pairs)
 
 
 def _main_and_passive(o: ReducedOrbit) -> tuple[str, str]:
@@ -156,78 +286,91 @@ def _main_and_passive(o: ReducedOrbit) -> tuple[str, str]:
     return ("delta", "beta") if o.delta_amp_mm >= o.beta_amp_mm else ("beta", "delta")
 
 
-def compare_cycles(sample: CycleSample, configurations: Sequence[Configuration],
-                   backends: Mapping[str, object], t_end: float = 12.0,
-                   base: Parameters | None = None
-                   ) -> tuple[list[Metric], ReducedOrbit, list[SimulationResult]]:
-    """The orbit at ``sample`` in every model.
+def _model_orbit(sample: CycleSample, problem, model: str, ref: ReducedOrbit) -> ModelOrbit:
+    """``model``'s orbit at the sample, corrected by collocation from the reference's orbit
+    (not converged: no orbit of the model near the reference's, with the reason)."""
+    T, tau, X = ref.guess
+    orbit, _ = correct_orbit(problem, model, T, tau, X, sample.V, sample.Fz,
+                             "the reference orbit")
+    if not orbit.converged:
+        return dataclasses.replace(orbit, message=orbit.message + ": no orbit of this model "
+                                   "near the reference's, so none to compare with it")
+    return orbit
 
-    The reference orbit is the Lagrangian variant's (simulated, corrected by collocation);
-    the paper's equations give theirs the same way (model-form; estimate: the largest |delta|
-    on the reference orbit); each multibody configuration is simulated for ``t_end`` s from a
-    point of the reference orbit (RK44 at :data:`MB_STEP`) and analysed over the last 4 s.
-    Compared: shimmy type, frequency, psi amplitude and the main strut deflection's amplitude.
-    The passive deflection (the smaller one, e.g. beta~ at twice the shimmy frequency) is a
-    second-order response to inertial and geometric couplings: its amplitude in each model is
-    reported side by side, as a sensitivity without a verdict.
+
+def compare_cycles(sample: CycleSample, configurations: Sequence[Configuration],
+                   backends: Mapping[str, object], t_end: float = 20.0,
+                   base: Parameters | None = None
+                   ) -> tuple[list[Metric], ReducedOrbit, list[ModelOrbit]]:
+    """The orbit at ``sample`` in every model, compared as orbits.
+
+    The reference orbit is the Lagrangian variant's (simulated from ``sample.init`` for
+    ``t_end`` s [s], corrected by collocation from the last 4 s). Every other model's orbit is corrected by collocation from
+    it (same mesh, same V and Fz), so each model is compared on its own orbit near the
+    reference's - never on another attractor a simulation happened to reach: the paper's
+    equations (model-form; estimate: the largest |delta| on the reference orbit) and each
+    multibody configuration (its backend's problem: the residual is the multibody model's
+    own). A model without an orbit near the reference's (Newton's method from it does not
+    converge, e.g. physical masses) is reported as not comparable there, with the reason:
+    its metrics are nan (a checked one fails). Compared: shimmy type,
+    frequency, psi amplitude and the main strut deflection's amplitude; stability (Floquet
+    multipliers) in the notes. The passive deflection (the smaller one, e.g. beta~ at twice
+    the shimmy frequency) is a second-order response to inertial and geometric couplings:
+    its amplitude in each model is reported side by side, as a sensitivity without a
+    verdict.
 
     Returns
     -------
-    (metrics, reference orbit, multibody runs in the order of ``configurations``); no
-    metrics and no runs if the reference has no limit cycle at the sample (no orbit that
-    collocation converges on; possible on ``base`` parameters other than Table 1).
+    (metrics, reference orbit, the other models' orbits: the paper's equations, then
+    ``configurations`` in order); no metrics and no orbits if the reference has no limit
+    cycle at the sample (no orbit that collocation converges on; possible on ``base``
+    parameters other than Table 1).
     """
-    ref = reduced_orbit(sample, reference_parameters(sample.mu, base))
+    ref = reduced_orbit(sample, reference_parameters(sample.mu, base), t_end)
     if not ref.corrected or ref.shimmy_type == "none":
-        # no limit cycle at the sample with these parameters (the simulation decays and
-        # collocation finds no orbit): nothing to compare
         return [], ref, []
-    paper = reduced_orbit(sample, paper_parameters(sample.mu, base))
+    pp = paper_parameters(sample.mu, base)
+    orbits = [_model_orbit(sample, MLGProblem(pp), PAPER_MODEL, ref)]
+    kinds = [(PAPER_MODEL, "model-form")]
+    for cfg in configurations:
+        orbits.append(_model_orbit(sample, backends[cfg.name].problem(pp), cfg.model, ref))
+        kinds.append((cfg.model, cfg.kind))
     main, passive = _main_and_passive(ref)
     tag = f"cycle/{sample.name}"
     lab = f"{sample.name} orbit ({sample.where})"
     metrics: list[Metric] = []
-    ref_vals = {"freq": 1.0 / ref.period, "psi": ref.psi_amp_deg,
-                "delta": ref.delta_amp_mm, "beta": ref.beta_amp_mm}
-    rows = [(PAPER_MODEL, "model-form", {"freq": 1.0 / paper.period, "psi": paper.psi_amp_deg,
-                                        "delta": paper.delta_amp_mm,
-                                        "beta": paper.beta_amp_mm}, paper.shimmy_type,
-             "1 / period of the collocation-corrected orbit")]
-    runs = []
-    for cfg in configurations:
-        run = _complete(backends[cfg.name].simulate(
-            paper_parameters(sample.mu, base), sample.V, sample.Fz, t_end, init={},
-            impulses=(), progress=False, x0=ref.x0, step=MB_STEP))
-        runs.append(run)
-        ss = run.window(t_end - 4.0)
-        freq = ss.dominant_freq_hz["psi"] if ss.shimmy_type != "none" else math.nan
-        rows.append((cfg.model, cfg.kind,
-                     {"freq": freq, "psi": ss.psi_amplitude_deg,
-                      "delta": ss.delta_tilde_amplitude_mm, "beta": ss.beta_tilde_amplitude_mm},
-                     ss.shimmy_type, "dominant frequency of psi over the last 4 s of the run"))
-    for model, kind, vals, dom, how in rows:
+    ref_o = ref.orbit
+    stab = {True: "stable", False: "unstable", None: "stability unknown"}
+    for (model, kind), o in zip(kinds, orbits):
         mf = kind == "model-form"
         est = ref.delta_max if mf else None
+        if o.converged:
+            how = (f"{model}: orbit corrected by collocation from {o.how} "
+                   f"({stab[o.stable]}; reference {stab[ref_o.stable]})")
+        else:
+            how = f"cannot be compared: {o.message}"
+        type_diff = 0.0 if o.converged and o.shimmy_type == ref.shimmy_type else 1.0
         metrics += [
             Metric.make(f"{tag}/type/{model}", f"{lab}: shimmy type", "cycle", kind, model,
-                        0.0, 0.0 if dom == ref.shimmy_type else 1.0, "", quantity="cycle_type",
-                        difference=0.0 if dom == ref.shimmy_type else 1.0,
-                        note=f"dominant DoF: reference {ref.shimmy_type}, {model} {dom}"),
+                        0.0, type_diff if o.converged else math.nan, "",
+                        quantity="cycle_type", difference=type_diff,
+                        note=f"dominant DoF: reference {ref.shimmy_type}, {model} "
+                             f"{o.shimmy_type or 'none'}; {how}"),
             Metric.make(f"{tag}/frequency/{model}", f"{lab}: frequency", "cycle", kind, model,
-                        ref_vals["freq"], vals["freq"], "Hz", quantity="cycle", estimate=est,
-                        note=f"reference: 1 / period (collocation); {model}: {how}"),
+                        ref_o.freq_hz, o.freq_hz, "Hz", quantity="cycle", estimate=est,
+                        note=f"1 / period; {how}"),
             Metric.make(f"{tag}/psi_amplitude/{model}", f"{lab}: psi amplitude", "cycle",
-                        kind, model, ref_vals["psi"], vals["psi"], "deg", quantity="cycle",
-                        estimate=est, note="half peak-to-peak of psi"),
+                        kind, model, ref_o.psi_amp_deg, o.psi_amp_deg, "deg",
+                        quantity="cycle", estimate=est, note="half peak-to-peak of psi"),
             Metric.make(f"{tag}/{main}_amplitude/{model}", f"{lab}: {main}~ amplitude "
-                        "(main strut deflection)", "cycle", kind, model, ref_vals[main],
-                        vals[main], "mm", quantity="cycle", estimate=est,
+                        "(main strut deflection)", "cycle", kind, model, ref_o.value(main),
+                        o.value(main), "mm", quantity="cycle", estimate=est,
                         note=f"half peak-to-peak of the strut-bottom deflection {main}~"),
         ]
-    for model, _, vals, _, _ in rows:
+    for (model, _), o in zip(kinds, orbits):
         metrics.append(Metric.make(
             f"{tag}/{passive}_amplitude/{model}", f"{lab}: passive {passive}~ amplitude",
-            "cycle", "sensitivity", model, ref_vals[passive], vals[passive], "mm",
+            "cycle", "sensitivity", model, ref_o.value(passive), o.value(passive), "mm",
             note=f"the smaller strut deflection, a second-order response; amplitudes side by "
-                 f"side, no verdict (main deflection: {main}~ = {ref_vals[main]:.4g} mm)"))
-    return metrics, ref, runs
+                 f"side, no verdict (main deflection: {main}~ = {ref_o.value(main):.4g} mm)"))
+    return metrics, ref, orbits

@@ -224,6 +224,8 @@ class SliceOutcome:
         What stopped early, if anything.
     seconds : float
         Wall time [s].
+    rolling : BranchTrace or None
+        Straight rolling along the slice (``psi_max``: its psi [deg]).
     """
 
     model: str
@@ -235,6 +237,7 @@ class SliceOutcome:
     status: str
     message: str
     seconds: float
+    rolling: BranchTrace | None = None
 
     def common_interval(self, types: Sequence[str]) -> tuple[float, float] | None:
         """The longest V interval in which every shimmy type of ``types`` is stable."""
@@ -280,6 +283,9 @@ class CurveCheck:
     seeded : bool
         Whether this point seeded a curve of the model itself (then the curve passes through
         the model's own Hopf point at this Fz by construction).
+    V_curve : float
+        The Hopf speed of the model's curve at this Fz [m/s] (the corrected point; nan as for
+        ``corrected``).
     """
 
     Fz: float
@@ -288,6 +294,7 @@ class CurveCheck:
     polyline: float
     corrected: float
     seeded: bool
+    V_curve: float = math.nan
 
 
 @dataclass(frozen=True)
@@ -401,11 +408,16 @@ def slice_outcome(model: str, spec: DiagramSlice, *, ntst: int = 40,
             special.append(SpecialRecord(type=s.type, V=float(s.param), dof=s.dominant_dof,
                                          period=float(s.period), delta_max=dmax, branch=k))
     special.sort(key=lambda r: r.V)
+    eq = d.hopf.equilibria
+    rolling = BranchTrace(V=np.asarray(eq.param, float),
+                          psi_max=np.degrees(np.asarray(eq.x, float)[:, 0]),
+                          stable=np.asarray(eq.stable, bool), dof=("",) * len(eq.param),
+                          origin="straight rolling")
     return SliceOutcome(model=model, slice=spec.name, hopf=tuple(h.param for h in d.hopf.hopf),
                         special=tuple(special),
                         stable=tuple((float(a), float(b), t) for a, b, t in d.stable_intervals()),
                         branches=tuple(traces), status=str(d.status), message=d.message,
-                        seconds=time.perf_counter() - t0)
+                        seconds=time.perf_counter() - t0, rolling=rolling)
 
 
 def curve_outcome(model: str, spec: CurveSpec, *, max_steps: int = 2000,
@@ -448,7 +460,7 @@ def curve_outcome(model: str, spec: CurveSpec, *, max_steps: int = 2000,
     for fz in spec.check_fz:
         for h in reduced_hopf_points(ref.params, fz, window.a_min, window.a_max).hopf:
             dpoly = distance_to_curves(curves, h.param, fz, window.scales)
-            corr = math.nan
+            corr = v_curve = math.nan
             if dpoly < _CORRECT_WITHIN:
                 c, k = _nearest(curves, h.param, fz, window)
                 q = prob.p0.copy()
@@ -457,13 +469,14 @@ def curve_outcome(model: str, spec: CurveSpec, *, max_steps: int = 2000,
                     hh = locate_hopf(prob, c.x[k], q, "V")
                     if abs(hh.omega - h.omega) < 0.01 * h.omega:
                         corr = abs(hh.param - h.param) / window.scales[0]
+                        v_curve = float(hh.param)
                 except (ConvergenceError, ParameterError, np.linalg.LinAlgError) as exc:
                     notes.append(f"correcting onto the curve at Fz = {fz:g}: {exc}")
             own = any(abs(o.param - h.param) < 1e-3 * max(1.0, h.param) and
                       (fz, round(o.param, 6)) in seeded for o in check_own[fz])
             checks.append(CurveCheck(Fz=fz, V=float(h.param), freq_hz=float(h.freq_hz),
                                      polyline=float(dpoly), corrected=float(corr),
-                                     seeded=bool(own)))
+                                     seeded=bool(own), V_curve=v_curve))
     statuses = {str(c.status) for c in curves}
     status = "completed" if statuses <= {"completed"} else sorted(statuses - {"completed"})[0]
     return CurveOutcome(model=model, mu=mu,
@@ -496,9 +509,11 @@ def _job(args: tuple) -> SliceOutcome | CurveOutcome:
 def compute_diagrams(configurations: Sequence[Configuration] = CONFIGURATIONS, *,
                      slices: Sequence[DiagramSlice] = DIAGRAM_SLICES,
                      curves: Sequence[CurveSpec] = DIAGRAM_CURVES, workers: int = 2,
-                     progress: bool = False, base: Parameters | None = None) -> DiagramResults:
+                     progress: bool = False, base: Parameters | None = None,
+                     on_job=None) -> DiagramResults:
     """Every model's slices and Hopf curves (``workers`` processes; 1: in this process), on
-    ``base`` (the parameters other than mu; default Table 1)."""
+    ``base`` (the parameters other than mu; default Table 1). ``on_job``: called with each
+    finished job's outcome (progress lines)."""
     models = ((REFERENCE_MODEL, "reference"), (PAPER_MODEL, "model-form")) + tuple(
         (c.model, c.kind) for c in configurations)
     bd = None if base is None else base.to_dict()
@@ -518,11 +533,15 @@ def compute_diagrams(configurations: Sequence[Configuration] = CONFIGURATIONS, *
                     out.append(r)
                     if bar is not None:
                         bar.update(1)
+                    if on_job is not None:
+                        on_job(r)
         else:
             for j in jobs:
                 out.append(_job(j))
                 if bar is not None:
                     bar.update(1)
+                if on_job is not None:
+                    on_job(out[-1])
     finally:
         if bar is not None:
             bar.close()
@@ -610,19 +629,21 @@ def diagram_metrics(res: DiagramResults, slices: Sequence[DiagramSlice] = DIAGRA
             if o is None:
                 continue
             for j, ck in enumerate(o.checks):
-                # checked: the corrected distance (nan, i.e. a failure, if the correction
-                # did not find the point); otherwise that or, failing it, the stored polyline's
-                d = ck.corrected if kind == "checked" or math.isfinite(ck.corrected) \
-                    else ck.polyline
+                # the Hopf speed of the model's curve at the point's Fz (the nearest curve
+                # point corrected on the Hopf defining system) against the reference's;
+                # nan - a failure if checked - where the correction did not find the point
                 metrics.append(Metric.make(
                     f"diagram/hopf_curves/mu={mu:g}/{j + 1}/{model}",
-                    f"Hopf curves, {mu_words(mu)}: through the reference's Hopf point at V "
-                    f"{ck.V:.4g} m/s, {fz_words(ck.Fz)} (distance)", "diagram", kind, model,
-                    0.0, d, "", quantity="hopf_curve", difference=d,
-                    note=("distance |V_curve - V| / V-range at the point's Fz (nearest curve "
-                          "point corrected on the Hopf defining system)"
-                          if math.isfinite(ck.corrected) else
-                          "distance to the nearest curve as stored (polyline), window units")
+                    f"Hopf curves, {mu_words(mu)}: Hopf speed at {fz_words(ck.Fz)} near V "
+                    f"{ck.V:.4g} m/s", "diagram", kind, model, ck.V, ck.V_curve, "m/s",
+                    quantity="hopf_curve_v",
+                    note=("V of the model's curve at the point's Fz (nearest curve point "
+                          "corrected on the Hopf defining system), relative to the "
+                          "reference's Hopf point"
+                          if math.isfinite(ck.V_curve) else
+                          f"no point of the model's curves corrected onto this Hopf point "
+                          f"(distance to the nearest curve as stored: {ck.polyline:.2g} "
+                          "window units)")
                          + ("; this point seeded one of the model's curves" if ck.seeded
                             else "")
                          + (f"; reference: {len(refc.curves)} curves" if refc else "")))

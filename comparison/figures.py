@@ -2,7 +2,6 @@
 
 from __future__ import annotations
 
-import dataclasses
 import math
 from collections.abc import Sequence
 
@@ -13,22 +12,25 @@ if matplotlib.get_backend().lower() not in ("agg", "pdf", "svg", "ps", "cairo"):
 import matplotlib.pyplot as plt
 import numpy as np
 
-from reduced_model import SimulationResult
-from reduced_model.plotting import plot_time_series
+from reduced_model.plotting import STABLE_COLOR, UNSTABLE_COLOR
 
 from .hopf import HopfPair
 from .linear import ModePair
 from .metrics import PAPER_MODEL, REFERENCE_MODEL, GroupSummary
 
 __all__ = [
+    "FIGURE_DPI",
+    "FONT_PT",
+    "MODEL_LINE",
     "MODEL_STYLE",
-    "curves_figure",
+    "min_font_pt",
+    "orbit_overlay_figure",
+    "paper_curves_figure",
+    "paper_slice_figure",
     "hopf_curve_figure",
     "hopf_deviation_figure",
     "linear_deviation_figure",
-    "overlay_figure",
-    "slice_figure",
-    "summary_chart",
+        "summary_chart",
 ]
 
 #: Line colour and marker of every model in every figure.
@@ -42,6 +44,187 @@ MODEL_STYLE: dict[str, dict] = {
 }
 
 
+#: The smallest font of every figure [pt]; figures are drawn at most 6.4 in wide and shown at
+#: 100 CSS px per inch (their printed size), so a label is shown at its size in points.
+FONT_PT = 9.5
+#: Resolution of the saved PNG [dots per inch]: twice the shown size (click: full size).
+FIGURE_DPI = 200
+#: Width of every figure [in].
+FIG_W = 6.4
+plt.rcParams.update({"font.size": 10, "xtick.labelsize": FONT_PT, "ytick.labelsize": FONT_PT,
+                     "legend.fontsize": FONT_PT, "axes.titlesize": 10,
+                     "axes.labelsize": 10, "figure.titlesize": 10})
+
+#: Line style of every model in the diagrams drawn in the paper's colours (stable green,
+#: unstable red): the model is told by the line, the stability by the colour.
+MODEL_LINE: dict[str, dict] = {
+    REFERENCE_MODEL: dict(ls="-", lw=4.0, alpha=0.35, ms=9),
+    PAPER_MODEL: dict(ls=(0, (6, 2)), lw=1.3, alpha=0.9, ms=5),
+    "multibody matched": dict(ls=(0, (1, 1.5)), lw=2.0, alpha=1.0, ms=4),
+    "multibody matched+gyro": dict(ls="-.", lw=1.1, alpha=0.9, ms=4),
+    "multibody physical": dict(ls=(0, (3, 1, 1, 1, 1, 1)), lw=1.1, alpha=0.9, ms=4),
+    "multibody physical+gyro": dict(ls=(0, (8, 2, 1, 2)), lw=1.1, alpha=0.9, ms=4),
+}
+
+
+def min_font_pt(fig: plt.Figure) -> float:
+    """The smallest font size [pt] of the visible, non-empty text of ``fig`` (tick labels,
+    labels, titles, legends, annotations)."""
+    fig.canvas.draw()
+    sizes = [t.get_fontsize() for t in fig.findobj(matplotlib.text.Text)
+             if t.get_visible() and t.get_text().strip()]
+    return float(min(sizes)) if sizes else math.inf
+
+
+def _line(model: str) -> dict:
+    return MODEL_LINE.get(model, dict(ls="-", lw=1.0, alpha=1.0, ms=4))
+
+
+def _say_empty(ax, why: str) -> None:
+    """Write on an empty panel why it is empty."""
+    ax.text(0.5, 0.5, why, transform=ax.transAxes, ha="center", va="center", fontsize=FONT_PT,
+            wrap=True, color="0.3")
+
+
+def paper_slice_figure(res, spec) -> plt.Figure:
+    """One slice in the paper's conventions (Figs. 9b, 13): max psi of straight rolling and of
+    every periodic orbit against V, stable green, unstable red; Hopf points red dots, torus
+    points black dots, folds of cycles green dots; every model overlaid, told apart by its line
+    style (legend); the reference's multistable interval shaded."""
+    from matplotlib.lines import Line2D
+
+    fig, ax = plt.subplots(figsize=(FIG_W, 4.4))
+    models = [m for m, _ in res.models if res.slice_of(m, spec.name) is not None]
+    handles, empty = [], []
+    for m in models:
+        o = res.slice_of(m, spec.name)
+        st = _line(m)
+        traces = ([o.rolling] if o.rolling is not None else []) + list(o.branches)
+        for b in traces:
+            V, y, ok = np.asarray(b.V), np.asarray(b.psi_max), np.asarray(b.stable, bool)
+            for mask, col in ((ok, STABLE_COLOR), (~ok, UNSTABLE_COLOR)):
+                # keep the segments touching a change of stability joined
+                m2 = mask | np.r_[False, mask[:-1]] if mask.any() else mask
+                ax.plot(V, np.where(m2, y, np.nan), color=col, ls=st["ls"], lw=st["lw"],
+                        alpha=st["alpha"])
+        if o.rolling is not None:
+            for h in o.hopf:
+                k = int(np.argmin(np.abs(o.rolling.V - h)))
+                ax.plot(h, o.rolling.psi_max[k], "o", color=UNSTABLE_COLOR, ms=st["ms"],
+                        alpha=max(st["alpha"], 0.6), zorder=5)
+        for sp in o.special:
+            if sp.type not in ("TR", "LPC"):
+                continue
+            b = o.branches[sp.branch]
+            yv = float(np.interp(sp.V, *_monotone(np.asarray(b.V), np.asarray(b.psi_max))))
+            ax.plot(sp.V, yv, "o", color="black" if sp.type == "TR" else STABLE_COLOR,
+                    mec="black", mew=0.5, ms=st["ms"], alpha=max(st["alpha"], 0.6), zorder=6)
+        if not o.branches:
+            empty.append(m)
+        handles.append(Line2D([], [], color="0.2", ls=st["ls"], lw=st["lw"], alpha=st["alpha"],
+                              label=m))
+    ref = res.slice_of(REFERENCE_MODEL, spec.name)
+    iv = ref.common_interval(spec.interval) if ref is not None else None
+    if iv is not None:
+        ax.axvspan(iv[0], iv[1], color="0.88", zorder=0, lw=0)
+    handles += [Line2D([], [], color=STABLE_COLOR, lw=1.6, label="stable"),
+                Line2D([], [], color=UNSTABLE_COLOR, lw=1.6, label="unstable"),
+                Line2D([], [], ls="none", marker="o", color=UNSTABLE_COLOR, label="Hopf"),
+                Line2D([], [], ls="none", marker="o", color="black", label="torus (TR)"),
+                Line2D([], [], ls="none", marker="o", color=STABLE_COLOR, mec="black",
+                       label="fold (LPC)")]
+    if not models:
+        _say_empty(ax, f"no model computed {spec.name}")
+    elif empty:
+        ax.text(0.02, 0.97, "no periodic orbit (no Hopf point in the window, no isola found): "
+                + ", ".join(empty), transform=ax.transAxes, va="top", fontsize=FONT_PT,
+                color="0.3", wrap=True)
+    ax.set_xlim(spec.v_min, spec.v_max)
+    ax.set_ylim(bottom=min(0.0, ax.get_ylim()[0]))
+    ax.set_xlabel("V [m/s]")
+    ax.set_ylabel("max psi [deg]")
+    ax.set_title(f"{spec.name}: {spec.where}" + (f" (shaded: {spec.interval_name} interval of "
+                                                  "the Lagrangian variant)" if iv else ""))
+    ax.grid(alpha=0.3)
+    fig.legend(handles=handles, loc="lower center", ncol=3, frameon=False,
+               bbox_to_anchor=(0.5, 0.0))
+    fig.tight_layout(rect=(0, 0.03 + 0.055 * math.ceil(len(handles) / 3), 1, 1))
+    return fig
+
+
+def paper_curves_figure(res, mu: float) -> plt.Figure:
+    """The Hopf curves at one mu in the paper's convention (red), every model overlaid, told
+    apart by its line style; circles: the Hopf points of the reference whose speed is
+    checked."""
+    from matplotlib.lines import Line2D
+
+    fig, ax = plt.subplots(figsize=(FIG_W, 4.4))
+    handles = []
+    outs = [(m, res.curves_of(m, mu)) for m, _ in res.models]
+    outs = [(m, o) for m, o in outs if o is not None]
+    for m, o in outs:
+        st = _line(m)
+        for c in o.curves:
+            ax.plot(c[:, 0], c[:, 1], color=UNSTABLE_COLOR, ls=st["ls"], lw=st["lw"],
+                    alpha=st["alpha"])
+        handles.append(Line2D([], [], color=UNSTABLE_COLOR, ls=st["ls"], lw=st["lw"],
+                              alpha=st["alpha"], label=m + ("" if o.curves else
+                                                            " (no Hopf curve in the window)")))
+    ref = res.curves_of(REFERENCE_MODEL, mu)
+    if ref is not None and ref.checks:
+        ax.plot([ck.V for ck in ref.checks], [ck.Fz for ck in ref.checks], "o", mfc="none",
+                mec="black", ms=6, zorder=4)
+        handles.append(Line2D([], [], ls="none", marker="o", mfc="none", mec="black",
+                              label="checked Hopf points"))
+    if not outs:
+        _say_empty(ax, f"no Hopf curves computed at mu = {mu:g} deg")
+    ax.set_xlim(0, 350)
+    ax.set_ylim(0, 1e6)
+    ax.set_xlabel("V [m/s]")
+    ax.set_ylabel("Fz [N]")
+    ax.set_title(f"Hopf curves, mu = {mu:g} deg")
+    ax.grid(alpha=0.3)
+    fig.legend(handles=handles, loc="lower center", ncol=2, frameon=False,
+               bbox_to_anchor=(0.5, 0.0))
+    fig.tight_layout(rect=(0, 0.03 + 0.06 * math.ceil(len(handles) / 2), 1, 1))
+    return fig
+
+
+_OVERLAY_SIGNALS = (("psi", "psi [deg]"), ("delta", "delta~ [mm]"), ("beta", "beta~ [mm]"),
+                    ("lambda", "lambda [mm]"))
+
+
+def orbit_overlay_figure(orbits, title: str, periods: float = 2.0) -> plt.Figure:
+    """Periodic orbits of several models over ``periods`` periods, each aligned in phase
+    (t = 0 at its maximum of psi): psi, delta~, beta~ and lambda. ``orbits``: ModelOrbit
+    records (the reference first); one that did not converge is named in the legend."""
+    fig, axes = plt.subplots(4, 1, figsize=(FIG_W, 7.2), sharex=True)
+    for o in orbits:
+        st = _style(o.model)
+        ln = _line(o.model)
+        if not o.converged:
+            axes[0].plot([], [], color=st["color"], label=f"{o.model}: no orbit near the "
+                                                          "reference's")
+            continue
+        T = o.period
+        n = int(math.ceil(periods))
+        t = np.concatenate([o.t + k * T for k in range(n)] + [[n * T]])
+        for ax, (name, lab) in zip(axes, _OVERLAY_SIGNALS):
+            y = np.asarray(o.signals[name])
+            yy = np.concatenate([y] * n + [y[:1]])
+            keep = t <= periods * T + 1e-12
+            ax.plot(1e3 * t[keep], yy[keep], color=st["color"], ls=ln["ls"],
+                    lw=max(ln["lw"] * 0.6, 1.0), alpha=ln["alpha"],
+                    label=o.model + ("" if o.stable is not False else " (unstable)"))
+            ax.set_ylabel(lab)
+            ax.grid(alpha=0.3)
+    axes[-1].set_xlabel("t [ms] (t = 0 at each orbit's maximum of psi)")
+    axes[0].set_title(title)
+    axes[0].legend(loc="upper right", fontsize=FONT_PT, framealpha=0.85)
+    fig.tight_layout()
+    return fig
+
+
 def _style(model: str) -> dict:
     return MODEL_STYLE.get(model, dict(color="C0", marker="."))
 
@@ -49,7 +232,7 @@ def _style(model: str) -> dict:
 def summary_chart(groups: Sequence[GroupSummary]) -> plt.Figure:
     """One bar per group: its worst checked difference divided by its tolerance (log scale;
     the verdict line at 1)."""
-    fig, ax = plt.subplots(figsize=(6.0, 0.55 * max(len(groups), 1) + 1.3))
+    fig, ax = plt.subplots(figsize=(FIG_W, 0.6 * max(len(groups), 1) + 1.4))
     names = [g.title for g in groups]
     vals = [max(g.worst.ratio, 1e-16) if g.worst is not None else np.nan for g in groups]
     y = np.arange(len(groups))[::-1]
@@ -58,32 +241,22 @@ def summary_chart(groups: Sequence[GroupSummary]) -> plt.Figure:
     ax.axvline(1.0, color="k", lw=1.2, ls="--")
     ax.set_xscale("log")
     ax.set_yticks(y)
-    ax.set_yticklabels(names, fontsize=9)
+    ax.set_yticklabels(names)
     finite = [v for v in vals if np.isfinite(v)]
     lo = min(finite + [1e-6]) / 10
     ax.set_xlim(lo, max(finite + [1.0]) * 10)
-    ax.set_xlabel("worst difference / tolerance (checked metrics; < 1 passes)", fontsize=8)
+    ax.set_xlabel("worst difference / tolerance (checked metrics; < 1 passes)")
     for yi, v in zip(y, vals):
         if np.isfinite(v):
-            ax.text(v * 1.3, yi, f"{v:.1e}", va="center", fontsize=8)
+            ax.text(v * 1.3, yi, f"{v:.1e}", va="center", fontsize=FONT_PT)
     ax.grid(alpha=0.3, axis="x", which="both")
     fig.tight_layout()
     return fig
 
 
-def overlay_figure(reduced: SimulationResult, multibody: Sequence[SimulationResult],
-                   labels: Sequence[str], title: str, show: float = 0.6) -> plt.Figure:
-    """Last ``show`` seconds of every run on a common time axis (t - t_end), with spectra of
-    the last 4 s."""
-    runs = [reduced, *multibody]
-    shifted = [dataclasses.replace(r, t=r.t - r.t[-1]) for r in runs]
-    return plot_time_series(shifted, t_range=(-show, 0.0), spectrum_window=(-4.0, 0.0),
-                            labels=[REFERENCE_MODEL, *labels], title=title)
-
-
 def hopf_curve_figure(curves, pairs: Sequence[HopfPair], mu: float) -> plt.Figure:
     """Hopf curves of the reference with the Hopf points of every model on the Fz slices."""
-    fig, ax = plt.subplots(figsize=(6.5, 4.6))
+    fig, ax = plt.subplots(figsize=(FIG_W, 4.8))
     for c in curves:
         ax.plot(c.a, c.b, color="0.6", lw=1.0, zorder=1)
     sel = [p for p in pairs if p.mu == mu]
@@ -103,9 +276,8 @@ def hopf_curve_figure(curves, pairs: Sequence[HopfPair], mu: float) -> plt.Figur
     ax.set_ylabel("Fz [N]")
     ax.set_xlim(0, 350)
     ax.set_ylim(0, 1e6)
-    ax.set_title(f"Hopf points on the reference's Hopf curves (grey), mu = {mu:g} deg",
-                 fontsize=9)
-    ax.legend(fontsize=7)
+    ax.set_title(f"Hopf points on the reference's Hopf curves (grey), mu = {mu:g} deg")
+    ax.legend()
     ax.grid(alpha=0.3)
     fig.tight_layout()
     return fig
@@ -114,9 +286,10 @@ def hopf_curve_figure(curves, pairs: Sequence[HopfPair], mu: float) -> plt.Figur
 def linear_deviation_figure(pairs: Sequence[ModePair]) -> plt.Figure:
     """|s - s_ref| / |s_ref| of every matched mode against V, by model and mu."""
     mus = sorted({p.mu for p in pairs})
-    fig, axes = plt.subplots(1, len(mus), figsize=(4.6 * len(mus), 3.8), squeeze=False)
+    fig, axes = plt.subplots(len(mus), 1, figsize=(FIG_W, 3.4 * len(mus) + 0.6),
+                             squeeze=False)
     for c, mu in enumerate(mus):
-        ax = axes[0, c]
+        ax = axes[c, 0]
         for k, name in enumerate(MODEL_STYLE):
             sel = [p for p in pairs if p.mu == mu and p.model == name]
             if not sel:
@@ -130,20 +303,21 @@ def linear_deviation_figure(pairs: Sequence[ModePair]) -> plt.Figure:
         ax.set_xscale("log")
         ax.set_xlabel("V [m/s]")
         ax.set_ylabel("|s - s_ref| / |s_ref|")
-        ax.set_title(f"mu = {mu:g} deg (dashed: tolerance of the checked model)", fontsize=8)
+        ax.set_title(f"mu = {mu:g} deg (dashed: tolerance of the checked model)")
         ax.grid(alpha=0.3, which="both")
-    axes[0, 0].legend(fontsize=6)
+    axes[0, 0].legend(fontsize=FONT_PT, ncol=2)
     fig.tight_layout()
     return fig
 
 
 def hopf_deviation_figure(pairs: Sequence[HopfPair]) -> plt.Figure:
-    """|V - V_ref| / V_ref of every Hopf point, by model."""
+    """|V - V_ref| / V_ref of every Hopf point, by model (one row of bars per point)."""
     keys = sorted({(p.mu, p.Fz, round(p.v_reference, 3)) for p in pairs
                    if math.isfinite(p.v_reference)})
     models = [m for m in MODEL_STYLE if m != REFERENCE_MODEL]
-    fig, ax = plt.subplots(figsize=(max(6.5, 0.5 * len(keys) + 2), 4.0))
+    fig, ax = plt.subplots(figsize=(FIG_W, 0.42 * max(len(keys), 1) + 2.0))
     width = 0.8 / len(models)
+    y0 = np.arange(len(keys))[::-1]
     for k, name in enumerate(models):
         vals = []
         for mu, Fz, v in keys:
@@ -151,57 +325,16 @@ def hopf_deviation_figure(pairs: Sequence[HopfPair]) -> plt.Figure:
                  and math.isfinite(p.v_reference) and round(p.v_reference, 3) == v]
             vals.append(max(abs(m[0].v_value / m[0].v_reference - 1.0), 1e-16)
                         if m and math.isfinite(m[0].v_value) else np.nan)
-        ax.bar(np.arange(len(keys)) + k * width, vals, width, color=_style(name)["color"],
-               label=name)
-    ax.axhline(1e-6, color="C3", lw=0.8, ls="--")
-    ax.set_yscale("log")
-    ax.set_xticks(np.arange(len(keys)) + 0.4 - width / 2)
-    ax.set_xticklabels([f"mu {mu:g}\nFz {Fz:.0e}\nV {v:.4g}" for mu, Fz, v in keys],
-                       fontsize=6)
-    ax.set_ylabel("|V - V_ref| / V_ref")
-    ax.set_title("Hopf velocities against the Lagrangian variant (no bar: no matching point; "
-                 "dashed: tolerance of the checked model)", fontsize=8)
-    ax.legend(fontsize=6)
-    ax.grid(alpha=0.3, axis="y")
-    fig.tight_layout()
-    return fig
-
-
-def slice_figure(res, spec) -> plt.Figure:
-    """Max psi of every periodic orbit against V on one slice, one panel per model (solid:
-    stable), with its special points."""
-    outs = [(m, res.slice_of(m, spec.name)) for m, _ in res.models]
-    outs = [(m, o) for m, o in outs if o is not None]
-    n = len(outs)
-    cols = min(3, n)
-    rows = math.ceil(n / cols)
-    fig, axes = plt.subplots(rows, cols, figsize=(4.3 * cols, 3.1 * rows), squeeze=False,
-                             sharex=True, sharey=True)
-    marks = {"TR": ("D", "C0"), "LPC": ("s", "C1"), "PD": ("^", "C2"), "BP": ("x", "k")}
-    for ax, (m, o) in zip(axes.ravel(), outs):
-        for b in o.branches:
-            V, y, st = np.asarray(b.V), np.asarray(b.psi_max), np.asarray(b.stable, bool)
-            ax.plot(V, np.where(st, y, np.nan), color=_style(m)["color"], lw=1.4)
-            ax.plot(V, np.where(~st, y, np.nan), color=_style(m)["color"], lw=0.8, ls=":")
-        for s in o.special:
-            b = o.branches[s.branch]
-            yv = float(np.interp(s.V, *_monotone(np.asarray(b.V), np.asarray(b.psi_max))))
-            mk, col = marks.get(s.type, (".", "k"))
-            ax.plot(s.V, yv, mk, color=col, ms=5)
-        iv = o.common_interval(spec.interval)
-        if iv is not None:
-            ax.axvspan(iv[0], iv[1], color="0.9", zorder=0)
-        ax.set_title(f"{m}", fontsize=8)
-        ax.grid(alpha=0.3)
-    for ax in axes[-1]:
-        ax.set_xlabel("V [m/s]")
-    for ax in axes[:, 0]:
-        ax.set_ylabel("max psi [deg]")
-    for ax in axes.ravel()[n:]:
-        ax.set_visible(False)
-    fig.suptitle(f"{spec.name} ({spec.where}): periodic orbits (solid stable, dotted "
-                 f"unstable; diamonds TR, squares LPC; shaded: {spec.interval_name} interval)",
-                 fontsize=9)
+        ax.barh(y0 - k * width + 0.4 - width / 2, vals, width, color=_style(name)["color"],
+                label=name)
+    ax.axvline(1e-6, color="C3", lw=0.8, ls="--")
+    ax.set_xscale("log")
+    ax.set_yticks(y0)
+    ax.set_yticklabels([f"mu {mu:g}, Fz {Fz:.0e}, V {v:.4g}" for mu, Fz, v in keys])
+    ax.set_xlabel("|V - V_ref| / V_ref (no bar: no matching point)")
+    ax.set_title("Hopf velocities against the Lagrangian variant (dashed: tolerance)")
+    ax.legend(loc="lower center", bbox_to_anchor=(0.5, 1.06), ncol=2, frameon=False)
+    ax.grid(alpha=0.3, axis="x")
     fig.tight_layout()
     return fig
 
@@ -209,41 +342,3 @@ def slice_figure(res, spec) -> plt.Figure:
 def _monotone(V: np.ndarray, y: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     order = np.argsort(V)
     return V[order], y[order]
-
-
-def curves_figure(res, mu: float) -> plt.Figure:
-    """The Hopf curves of every model at one mu, one panel per model over the reference's
-    (grey), with the checked Hopf points of the reference."""
-    outs = [(m, res.curves_of(m, mu)) for m, _ in res.models]
-    outs = [(m, o) for m, o in outs if o is not None]
-    ref = res.curves_of(REFERENCE_MODEL, mu)
-    n = len(outs)
-    cols = min(3, n)
-    rows = math.ceil(n / cols)
-    fig, axes = plt.subplots(rows, cols, figsize=(4.3 * cols, 3.2 * rows), squeeze=False,
-                             sharex=True, sharey=True)
-    for ax, (m, o) in zip(axes.ravel(), outs):
-        if ref is not None and m != REFERENCE_MODEL:
-            for c in ref.curves:
-                ax.plot(c[:, 0], c[:, 1], color="0.75", lw=2.5, zorder=1)
-        for c in o.curves:
-            ax.plot(c[:, 0], c[:, 1], color=_style(m)["color"], lw=1.0, zorder=2)
-        for t, a, b in o.codim2:
-            ax.plot(a, b, "*", color="k", ms=6, zorder=3)
-        if ref is not None:
-            ax.plot([ck.V for ck in ref.checks], [ck.Fz for ck in ref.checks], "o", mfc="none",
-                    mec="k", ms=4, zorder=4)
-        ax.set_title(m, fontsize=8)
-        ax.set_xlim(0, 350)
-        ax.set_ylim(0, 1e6)
-        ax.grid(alpha=0.3)
-    for ax in axes[-1]:
-        ax.set_xlabel("V [m/s]")
-    for ax in axes[:, 0]:
-        ax.set_ylabel("Fz [N]")
-    for ax in axes.ravel()[n:]:
-        ax.set_visible(False)
-    fig.suptitle(f"Hopf curves, mu = {mu:g} deg (grey: the Lagrangian variant's; stars: "
-                 "codimension-two points; circles: the checked Hopf points)", fontsize=9)
-    fig.tight_layout()
-    return fig

@@ -101,11 +101,11 @@ def compare_linear(mu: float, V_grid: Sequence[float], Fz_grid: Sequence[float],
             metrics.append(Metric.make(
                 f"linear/mu={mu:g}/{dof}/eigenvalue/{model}",
                 f"{dof}-dominated modes, mu {mu:g} deg: eigenvalue",
-                "linear", kind, model, abs(w.s_reference), abs(w.s_value), "1/s",
+                "linear", kind, model, w.s_reference.real, w.s_value.real, "1/s",
                 quantity="eigenvalue", difference=w.rel_diff, estimate=est,
+                reference_im=w.s_reference.imag, value_im=w.s_value.imag,
                 note=f"largest |s - s_ref| / |s_ref| over {len(sel)} {dof}-dominated modes of "
-                     f"the grid, at V = {w.V:g} m/s, {fz_words(w.Fz)} (s_ref = "
-                     f"{w.s_reference.real:.6g} {w.s_reference.imag:+.6g}i)"
+                     f"the grid, at V = {w.V:g} m/s, {fz_words(w.Fz)}"
                      + ("; estimate |delta| of straight rolling there" if est is not None
                         else "")))
     return metrics, pairs

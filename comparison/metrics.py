@@ -34,16 +34,20 @@ Tolerances of the checked metrics (relative unless stated) and where they come f
   differences of the Jacobian with a 1e-3 step; the multibody value moves by ~1e-5 between
   step scales 0.3 and 3 and agrees with the variant's to 3e-4 at worst (the report's 22
   Hopf points at mu = 0 and 24 deg).
-* ``cycle`` 2e-3: the multibody orbit comes from a fixed-step RK44 simulation (1 ms) started on
-  the reference orbit (collocation); over the last 4 s the amplitude and the frequency carry
-  RK4's phase and amplitude error and the spectral estimate of the frequency; measured worst
-  2.8e-4.
+* ``cycle`` 1e-6 (frequency, psi amplitude and main deflection of a limit cycle): both orbits
+  solve the same collocation system (60 intervals, 4 points, V fixed) from the same start
+  (the reference's orbit), Newton's method to 1e-10 with residuals equal to 2.5e-14; the
+  amplitudes are taken over the same mesh points in the same phase; measured worst 1.5e-10
+  (the paper's five orbits).
 * ``special_v`` 1e-4 (TR and LPC points of cycle branches, interval ends): both branches use
   the same collocation mesh (40 intervals, 4 points) and event location; measured 1.7e-12
   (a fold reached along a different path moves by ~1e-6 with the adapted mesh).
-* ``hopf_curve`` 1e-6 in window units (V / V-range, Fz / Fz-range): the distance of each
-  Hopf point of the variant (on the report's Fz slices) to the multibody Hopf curve, measured
-  at the point's Fz by correcting the nearest curve point on the Hopf defining system.
+* ``hopf_curve`` 1e-6 in window units (V / V-range, Fz / Fz-range): the distance of a Hopf
+  point to a curve (kept for saved results; the report checks ``hopf_curve_v``).
+* ``hopf_curve_v`` 1e-5 (relative): the Hopf speed of the multibody Hopf curve at the Fz of
+  each Hopf point of the variant (on the report's Fz slices), found by correcting the
+  nearest curve point on the Hopf defining system (Newton to 1e-10), against the variant's
+  Hopf point; measured ~1e-12.
 """
 
 from __future__ import annotations
@@ -71,17 +75,18 @@ TOLERANCES: dict[str, float] = {
     "hopf_v": 1e-6,
     "hopf_freq": 1e-6,
     "lyapunov": 1e-3,
-    "cycle": 2e-3,
+    "cycle": 1e-6,
     "cycle_type": 0.5,
     "special_v": 1e-4,
     "hopf_curve": 1e-6,
+    "hopf_curve_v": 1e-5,
 }
 
 #: The groups of the report, in report order, with their headings.
 GROUPS: dict[str, str] = {
     "linear": "Linear modes of straight rolling",
     "hopf": "Hopf points in V",
-    "cycle": "Limit cycles (simulation)",
+    "cycle": "Limit cycles (collocation)",
     "diagram": "Bifurcation diagrams",
 }
 
@@ -136,6 +141,9 @@ class Metric:
         O(delta) size estimate of a model-form difference (relative, as ``difference``).
     note : str
         What is compared and how.
+    reference_im, value_im : float or None
+        Imaginary parts where the compared numbers are complex (eigenvalues: ``reference`` and
+        ``value`` are then the real parts, s = reference + i reference_im).
     """
 
     name: str
@@ -151,12 +159,15 @@ class Metric:
     passed: bool | None = None
     estimate: float | None = None
     note: str = ""
+    reference_im: float | None = None
+    value_im: float | None = None
 
     @classmethod
     def make(cls, name: str, label: str, group: str, kind: str, model: str, reference: float,
              value: float, unit: str, *, quantity: str | None = None,
              difference: float | None = None, estimate: float | None = None,
-             note: str = "") -> Metric:
+             note: str = "", reference_im: float | None = None,
+             value_im: float | None = None) -> Metric:
         """Build a metric; a checked one gets the tolerance of ``quantity`` and its verdict.
 
         A value missing in either model (nan) is an infinite difference (a checked metric
@@ -174,7 +185,9 @@ class Metric:
                    reference=float(reference), value=float(value), unit=unit,
                    difference=float(diff), tolerance=tol,
                    passed=(bool(diff <= tol) if tol is not None else None),
-                   estimate=None if estimate is None else float(estimate), note=note)
+                   estimate=None if estimate is None else float(estimate), note=note,
+                   reference_im=None if reference_im is None else float(reference_im),
+                   value_im=None if value_im is None else float(value_im))
 
     @property
     def ratio(self) -> float:

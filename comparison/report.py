@@ -29,7 +29,8 @@ from reduced_model.diagram2d import two_parameter_diagram
 from reduced_model.io import atomic_write_bytes, atomic_write_text, to_jsonable
 
 from .configs import CONFIGURATIONS, Configuration, reference_parameters
-from .cycles import PAPER_SAMPLES, CycleSample, compare_cycles
+from .answers import answer_table, quick_answer_table
+from .cycles import PAPER_SAMPLES, CycleSample, compare_cycles, same_orbit
 from .diagrams import (
     DIAGRAM_CURVES,
     DIAGRAM_SLICES,
@@ -40,12 +41,15 @@ from .diagrams import (
     special_point_table,
 )
 from .figures import (
-    curves_figure,
+    FIG_W,
+    FIGURE_DPI,
     hopf_curve_figure,
     hopf_deviation_figure,
     linear_deviation_figure,
-    overlay_figure,
-    slice_figure,
+    min_font_pt,
+    orbit_overlay_figure,
+    paper_curves_figure,
+    paper_slice_figure,
     summary_chart,
 )
 from .hopf import compare_hopf
@@ -75,15 +79,19 @@ class ReportSettings:
     configurations : tuple of Configuration
         Multibody configurations.
     cycle_t_end : float
-        Multibody simulation time of a cycle sample [s].
+        Simulation time of the reference at a cycle sample [s] (its orbit is corrected by
+        collocation from the last 4 s; every other model's orbit from the reference's).
     hopf_curves : bool
         Draw the reference's Hopf curves under the Hopf points.
     diagrams : bool
-        Add the bifurcation-diagram section (special points of cycle branches on the Fig. 9b
-        and Fig. 13 slices, Hopf curves at mu = 0 and 24 deg, every model; about 15 minutes
-        on two cores, docs/report.md).
+        The bifurcation-diagram section (special points of cycle branches on the Fig. 9b
+        and Fig. 13 slices, Hopf curves at mu = 0 and 24 deg, the models of
+        ``diagram_configurations``), run beside the other stages; False: the linear-level
+        report (``--quick``). Run time: docs/report.md.
     diagram_workers : int
         Processes of the diagram section.
+    diagram_configurations : tuple of Configuration or None
+        The multibody configurations of the diagram section (None: ``configurations``).
     diagram_slices : tuple of DiagramSlice
         The one-parameter slices of the diagram section.
     diagram_curves : tuple of CurveSpec
@@ -100,33 +108,59 @@ class ReportSettings:
     hopf_fz: tuple[float, ...] = (2e5, 4e5, 5e5)
     samples: tuple[CycleSample, ...] = PAPER_SAMPLES
     configurations: tuple[Configuration, ...] = CONFIGURATIONS
-    cycle_t_end: float = 12.0
+    cycle_t_end: float = 20.0
     hopf_curves: bool = True
-    diagrams: bool = False
+    diagrams: bool = True
     diagram_workers: int = 2
+    diagram_configurations: tuple[Configuration, ...] | None = None
     diagram_slices: tuple[DiagramSlice, ...] = DIAGRAM_SLICES
     diagram_curves: tuple[CurveSpec, ...] = DIAGRAM_CURVES
     base: Parameters | None = None
 
 
-def _fig_bytes(fig) -> bytes:
+def _fig_bytes(fig) -> tuple[bytes, float, float]:
+    """PNG of ``fig`` at :data:`FIGURE_DPI`, its width [in] and its smallest font [pt]."""
     import matplotlib.pyplot as plt
 
+    small = min_font_pt(fig)
+    width = float(fig.get_size_inches()[0])
     buf = io.BytesIO()
-    fig.savefig(buf, format="png", dpi=100, bbox_inches="tight")
+    fig.savefig(buf, format="png", dpi=FIGURE_DPI)
     plt.close(fig)
-    return buf.getvalue()
+    return buf.getvalue(), width, small
+
+
+#: Shown size of the figures on the page: CSS px per inch of the figure (a font of n pt in
+#: the figure is shown at n pt).
+SHOWN_PX_PER_IN = 100
 
 
 @dataclass
 class _Figures:
     out: Path
     items: dict[str, tuple[str, str, bytes]] = field(default_factory=dict)  # key -> file, cap
+    info: dict[str, dict] = field(default_factory=dict)                     # file -> sizes
 
     def add(self, key: str, fig, name: str, caption: str) -> None:
-        data = _fig_bytes(fig)
+        data, width, small = _fig_bytes(fig)
         atomic_write_bytes(self.out / name, data)
         self.items[key] = (name, caption, data)
+        self.info[name] = {"width_in": width, "min_font_pt": small,
+                           "shown_width_px": round(width * SHOWN_PX_PER_IN)}
+
+
+class _Stages:
+    """One line per stage on stderr with the elapsed time (a terminal or not)."""
+
+    def __init__(self, on: bool) -> None:
+        self.on = on
+        self.t0 = time.perf_counter()
+
+    def __call__(self, label: str) -> None:
+        if self.on:
+            import sys
+            print(f"report [{time.perf_counter() - self.t0:7.1f} s] {label}", file=sys.stderr,
+                  flush=True)
 
 
 def run_report(out_dir: str | Path = "report", settings: ReportSettings | None = None, *,
@@ -166,24 +200,21 @@ def run_report(out_dir: str | Path = "report", settings: ReportSettings | None =
 def _run_report(out: Path, settings: ReportSettings | None, progress: bool
                 ) -> ComparisonResult:
     """:func:`run_report` writing into ``out`` (the staging directory)."""
+    import threading
+
     from multibody import MultibodyBackend
 
     settings = settings or ReportSettings()
     figs = _Figures(out)
     cfgs = settings.configurations
+    dcfgs = settings.diagram_configurations if settings.diagram_configurations is not None \
+        else cfgs
     backends = {c.name: MultibodyBackend(mass=c.mass, gyroscopic=c.gyroscopic) for c in cfgs}
     samples = [s for s in settings.samples if s.mu in settings.mu_list]
-    n_stages = (len(settings.mu_list) * (2 + int(settings.hopf_curves)) + len(samples) + 2
-                + int(settings.diagrams))
-    bar = None
-    if progress:
-        from tqdm.auto import tqdm
-        bar = tqdm(total=n_stages, desc="cross-validation report", unit="stage")
-
-    def tick(label: str) -> None:
-        if bar is not None:
-            bar.set_postfix_str(label)
-            bar.update(1)
+    tick = _Stages(progress)
+    tick("started" + (" (the diagram section runs beside the other stages on "
+                      f"{settings.diagram_workers} process(es))" if settings.diagrams else
+                      " (quick: no diagram section)"))
 
     metrics: list[Metric] = []
     notes: list[str] = []
@@ -191,113 +222,152 @@ def _run_report(out: Path, settings: ReportSettings | None, progress: bool
     timings: dict[str, float] = {}
     tables: dict = {}
     t_all = time.perf_counter()
-    try:
-        for mu in settings.mu_list:
-            t0 = time.perf_counter()
-            m, pairs = compare_linear(mu, settings.V_grid, settings.Fz_grid, cfgs, backends,
-                                      base=settings.base)
+    diag: dict = {}
+
+    def run_diagrams() -> None:
+        t0 = time.perf_counter()
+        try:
+            diag["res"] = compute_diagrams(
+                dcfgs, slices=settings.diagram_slices, curves=settings.diagram_curves,
+                workers=settings.diagram_workers, base=settings.base,
+                on_job=lambda o: tick(f"diagram job done: {_job_words(o)} "
+                                      f"({o.seconds:.1f} s)"))
+        except BaseException as exc:          # noqa: BLE001 - re-raised in the main thread
+            diag["error"] = exc
+        diag["seconds"] = time.perf_counter() - t0
+
+    worker = None
+    if settings.diagrams:
+        worker = threading.Thread(target=run_diagrams, name="report-diagrams", daemon=True)
+        worker.start()
+    for mu in settings.mu_list:
+        t0 = time.perf_counter()
+        m, pairs = compare_linear(mu, settings.V_grid, settings.Fz_grid, cfgs, backends,
+                                  base=settings.base)
+        metrics += m
+        mode_pairs += pairs
+        timings[f"linear mu={mu:g}"] = time.perf_counter() - t0
+        tick(f"linear modes, mu = {mu:g} deg")
+        t0 = time.perf_counter()
+        for Fz in settings.hopf_fz:
+            m, pairs = compare_hopf(mu, Fz, cfgs, backends, base=settings.base)
             metrics += m
-            mode_pairs += pairs
-            timings[f"linear mu={mu:g}"] = time.perf_counter() - t0
-            tick(f"linear mu={mu:g}")
+            hopf_pairs += pairs
+        timings[f"hopf mu={mu:g}"] = time.perf_counter() - t0
+        tick(f"Hopf points, mu = {mu:g} deg")
+        if settings.hopf_curves:
             t0 = time.perf_counter()
-            for Fz in settings.hopf_fz:
-                m, pairs = compare_hopf(mu, Fz, cfgs, backends, base=settings.base)
-                metrics += m
-                hopf_pairs += pairs
-            timings[f"hopf mu={mu:g}"] = time.perf_counter() - t0
-            tick(f"hopf mu={mu:g}")
-            if settings.hopf_curves:
-                t0 = time.perf_counter()
-                d = two_parameter_diagram(reference_parameters(mu, settings.base),
-                                          cycles=False, n_slices=16, workers=1)
-                figs.add(f"hopf_curves_{mu:g}", hopf_curve_figure(d.hopf_curves, hopf_pairs, mu),
-                         f"hopf_points_mu{mu:g}.png",
-                         f"Hopf points at the Fz slices, mu = {mu:g} deg: the Lagrangian variant "
-                         "(circles) and every other model, on the variant's Hopf curves.")
-                timings[f"hopf curves mu={mu:g}"] = time.perf_counter() - t0
-                tick(f"Hopf curves mu={mu:g}")
-        passive_rows = []
-        for s in samples:
-            t0 = time.perf_counter()
-            m, orbit, runs = compare_cycles(s, cfgs, backends, settings.cycle_t_end,
-                                            base=settings.base)
-            if not runs:
-                notes.append(f"{s.name} ({s.where}): the reference has no limit cycle there "
-                             "with these parameters; sample left out")
-                timings[f"cycle {s.name}"] = time.perf_counter() - t0
-                tick(s.name)
-                continue
-            metrics += m
-            passive_rows.append((s, orbit, [x for x in m if "passive" in x.label]))
-            figs.add(f"overlay_{s.name}", overlay_figure(
-                orbit.run, runs, [c.model for c in cfgs],
-                f"{s.name}: {s.where} ({orbit.shimmy_type}-shimmy)"),
-                f"overlay_{_slug(s.name)}.png",
-                f"{s.name}: the Lagrangian variant's orbit and the multibody configurations "
-                "started on it (last 0.6 s, spectra of the last 4 s).")
-            timings[f"cycle {s.name}"] = time.perf_counter() - t0
-            tick(s.name)
-        tables["passive"] = [{"sample": s.name, "where": s.where,
-                              "deflection": ps[0].label.rsplit("passive ", 1)[-1] if ps else "",
-                              REFERENCE_MODEL: ps[0].reference if ps else math.nan,
-                              **{x.model: x.value for x in ps}}
-                             for s, _, ps in passive_rows]
-        if settings.diagrams:
-            t0 = time.perf_counter()
-            res = compute_diagrams(cfgs, slices=settings.diagram_slices,
-                                   curves=settings.diagram_curves,
-                                   workers=settings.diagram_workers, progress=progress,
-                                   base=settings.base)
-            metrics += diagram_metrics(res, settings.diagram_slices)
-            tables["special_points"] = special_point_table(res, settings.diagram_slices)
-            tables["diagram_models"] = [m for m, _ in res.models]
-            tables["diagram_seconds"] = {f"{o.model} / {o.slice}": o.seconds
-                                         for o in res.slices}
-            tables["diagram_seconds"].update({f"{o.model} / Hopf curves mu={o.mu:g}": o.seconds
-                                              for o in res.curves})
-            res.save(str(out / "diagrams.json"))
-            for spec in settings.diagram_slices:
-                figs.add(f"slice_{spec.name}", slice_figure(res, spec),
-                         f"diagram_{_slug(spec.name)}.png",
-                         f"{spec.name} ({spec.where}): the periodic orbits of every model, the "
-                         f"{spec.interval_name} interval shaded.")
-            for cs in settings.diagram_curves:
-                figs.add(f"curves_{cs.mu:g}", curves_figure(res, cs.mu),
-                         f"hopf_curves_mu{cs.mu:g}.png",
-                         f"Hopf curves at mu = {cs.mu:g} deg in every model.")
-            timings["diagrams"] = time.perf_counter() - t0
-            tick("diagrams")
-        figs.add("linear_deviation", linear_deviation_figure(mode_pairs), "linear_deviation.png",
-                 "|s - s_ref| / |s_ref| of every oscillatory mode of straight rolling on the "
-                 "(V, Fz) grid, by model.")
-        figs.add("hopf_deviation", hopf_deviation_figure(hopf_pairs), "hopf_deviation.png",
-                 "Relative difference of every Hopf velocity from the Lagrangian variant's.")
-        tick("figures")
-    finally:
-        if bar is not None:
-            bar.close()
+            d = two_parameter_diagram(reference_parameters(mu, settings.base),
+                                      cycles=False, n_slices=16, workers=1)
+            figs.add(f"hopf_curves_{mu:g}", hopf_curve_figure(d.hopf_curves, hopf_pairs, mu),
+                     f"hopf_points_mu{mu:g}.png",
+                     f"Hopf points at the Fz slices, mu = {mu:g} deg: the Lagrangian variant "
+                     "(circles) and every other model, on the variant's Hopf curves.")
+            timings[f"hopf curves mu={mu:g}"] = time.perf_counter() - t0
+            tick(f"Hopf curves of the reference, mu = {mu:g} deg")
+    passive_rows = []
+    done: list = []
+    for s in samples:
+        t0 = time.perf_counter()
+        m, orbit, orbits = compare_cycles(s, cfgs, backends, settings.cycle_t_end,
+                                          base=settings.base)
+        timings[f"cycle {s.name}"] = time.perf_counter() - t0
+        tick(f"limit cycle {s.name}")
+        if not orbits:
+            notes.append(f"{s.name} ({s.where}): the reference has no limit cycle there "
+                         "with these parameters; sample left out")
+            continue
+        twin = next((d for d in done if same_orbit(d, orbit)), None)
+        if twin is not None:
+            notes.append(f"{s.name} ({s.where}): the start {s.init} reaches the same orbit as "
+                         f"{twin.sample.name} ({orbit.shimmy_type}-shimmy) with these "
+                         f"parameters, so the {s.expected}-shimmy orbit of the paper is not "
+                         "reached and not compared there; sample left out")
+            continue
+        done.append(orbit)
+        if s.expected and orbit.shimmy_type != s.expected:
+            notes.append(f"{s.name} ({s.where}): the start reaches a {orbit.shimmy_type}-shimmy "
+                         f"orbit with these parameters, not the paper's {s.expected}-shimmy; "
+                         "compared as found")
+        if orbit.orbit.stable is False:
+            notes.append(f"{s.name} ({s.where}): the reference's orbit there is unstable "
+                         "(Floquet multipliers); every model is compared on its own orbit "
+                         "near it, by collocation")
+        metrics += m
+        passive_rows.append((s, orbit, [x for x in m if "passive" in x.label]))
+        figs.add(f"overlay_{s.name}", orbit_overlay_figure(
+            [orbit.orbit, *orbits], f"{s.name}: {s.where} ({orbit.shimmy_type}-shimmy)"),
+            f"overlay_{_slug(s.name)}.png",
+            f"{s.name}: every model's periodic orbit (collocation), two periods, aligned in "
+            "phase at the maximum of psi.")
+    tables["passive"] = [{"sample": s.name, "where": s.where,
+                          "deflection": ps[0].label.rsplit("passive ", 1)[-1] if ps else "",
+                          REFERENCE_MODEL: ps[0].reference if ps else math.nan,
+                          **{x.model: x.value for x in ps}}
+                         for s, _, ps in passive_rows]
+    figs.add("linear_deviation", linear_deviation_figure(mode_pairs), "linear_deviation.png",
+             "|s - s_ref| / |s_ref| of every oscillatory mode of straight rolling on the "
+             "(V, Fz) grid, by model.")
+    figs.add("hopf_deviation", hopf_deviation_figure(hopf_pairs), "hopf_deviation.png",
+             "Relative difference of every Hopf velocity from the Lagrangian variant's.")
+    tick("linear-level figures")
+    if worker is not None:
+        while worker.is_alive():
+            worker.join(0.2)
+        if "error" in diag:
+            raise diag["error"]
+        res = diag["res"]
+        metrics += diagram_metrics(res, settings.diagram_slices)
+        tables["special_points"] = special_point_table(res, settings.diagram_slices)
+        tables["diagram_models"] = [m for m, _ in res.models]
+        tables["diagram_seconds"] = {f"{o.model} / {o.slice}": o.seconds for o in res.slices}
+        tables["diagram_seconds"].update({f"{o.model} / Hopf curves mu={o.mu:g}": o.seconds
+                                          for o in res.curves})
+        tables["answers"] = answer_table(res, settings.diagram_slices, hopf_pairs)
+        res.save(str(out / "diagrams.json"))
+        for spec in settings.diagram_slices:
+            figs.add(f"slice_{spec.name}", paper_slice_figure(res, spec),
+                     f"diagram_{_slug(spec.name)}.png",
+                     f"{spec.name} ({spec.where}) in the paper's conventions, every model "
+                     "overlaid (line style: model; colour: stability).")
+        for cs in settings.diagram_curves:
+            figs.add(f"curves_{cs.mu:g}", paper_curves_figure(res, cs.mu),
+                     f"hopf_curves_mu{cs.mu:g}.png",
+                     f"Hopf curves at mu = {cs.mu:g} deg, every model overlaid.")
+        timings["diagrams"] = diag["seconds"]
+        tick("diagram figures")
+    else:
+        tables["answers"] = quick_answer_table(hopf_pairs, settings.mu_list, settings.hopf_fz)
     timings["total"] = time.perf_counter() - t_all
-    result = ComparisonResult(
-        metrics=tuple(metrics),
-        settings={"mu_list": list(settings.mu_list), "V_grid": list(settings.V_grid),
-                  "Fz_grid": list(settings.Fz_grid), "hopf_fz": list(settings.hopf_fz),
-                  "samples": [to_jsonable(s) for s in samples],
-                  "configurations": [to_jsonable(c) for c in cfgs],
-                  "diagrams": settings.diagrams, "reference": REFERENCE_MODEL,
-                  "tolerances": dict(TOLERANCES), "base_changes": _base_changes(settings.base),
-                  "notes": list(notes)},
-        timings=timings, figures=tuple(f for f, _, _ in figs.items.values()), tables=tables)
+    settings_rec = {"mu_list": list(settings.mu_list), "V_grid": list(settings.V_grid),
+                    "Fz_grid": list(settings.Fz_grid), "hopf_fz": list(settings.hopf_fz),
+                    "samples": [to_jsonable(s) for s in samples],
+                    "configurations": [to_jsonable(c) for c in cfgs],
+                    "diagram_configurations": [to_jsonable(c) for c in dcfgs]
+                    if settings.diagrams else [],
+                    "diagrams": settings.diagrams, "reference": REFERENCE_MODEL,
+                    "tolerances": dict(TOLERANCES),
+                    "base_changes": _base_changes(settings.base), "notes": list(notes)}
+    result = ComparisonResult(metrics=tuple(metrics), settings=settings_rec, timings=timings,
+                              figures=(), tables=tables)
     figs.add("summary", summary_chart(result.groups()), "summary.png",
              "Worst checked difference of each group divided by its tolerance.")
-    result = ComparisonResult(metrics=result.metrics, settings=result.settings,
-                              timings=timings,
+    tables["figures"] = dict(figs.info)
+    result = ComparisonResult(metrics=result.metrics, settings=settings_rec, timings=timings,
                               figures=tuple(f for f, _, _ in figs.items.values()), tables=tables)
     atomic_write_text(out / "summary.json", json.dumps(result.summary(), indent=2))
     atomic_write_text(out / "report.md", _markdown(result, figs))
     atomic_write_text(out / "report.html", _html(result, figs))
-    tick("written")
+    tick(f"written ({len(result.checked)} checked metrics, "
+         f"{'PASSED' if result.passed else 'FAILED'})")
     return result
+
+
+def _job_words(o) -> str:
+    """'multibody matched, Fig. 13' or 'multibody matched, Hopf curves mu = 24 deg'."""
+    if hasattr(o, "slice"):
+        return f"{o.model}, {o.slice}"
+    return f"{o.model}, Hopf curves mu = {o.mu:g} deg"
 
 
 def _base_changes(base: Parameters | None) -> dict:
@@ -357,14 +427,16 @@ _GROUP_TEXT = {
     "hopf": "Hopf points of straight rolling in V on the Fz slices: velocity, frequency and "
             "first Lyapunov coefficient of each point of the reference and the matching point "
             "of each model.",
-    "cycle": "The paper's limit cycles: the reference orbit (simulation corrected by "
-             "collocation), the paper's orbit found the same way, and multibody simulations "
-             "started on the reference orbit (RK44 at 1 ms, last 4 s). The passive strut "
-             "deflection is shown as amplitudes side by side, without a verdict.",
+    "cycle": "The paper's limit cycles compared as orbits: the reference's orbit (a "
+             "simulation from the paper's start, corrected by collocation), and every other "
+             "model's orbit corrected by collocation from it on the same mesh - each model on "
+             "its own orbit near the reference's, never on another attractor. The passive "
+             "strut deflection is shown as amplitudes side by side, without a verdict.",
     "diagram": "Special points of the periodic-orbit branches (torus points TR, folds of "
                "cycles LPC) on the Fig. 9b and Fig. 13 slices, the bistable and tristable "
-               "intervals they bound, and the Hopf curves at mu = 0 and 24 deg, in every "
-               "model.",
+               "intervals they bound, and the Hopf speeds of every model's Hopf curves at mu "
+               "= 0 and 24 deg at the reference's Hopf points (the diagrams are on the first "
+               "screen).",
 }
 
 _KIND_TITLE = {"checked": "Checked: multibody (matched masses, no gyroscopic effect) against "
@@ -380,15 +452,23 @@ _HEAD = {"checked": ["metric", "reference", "multibody", "unit", "difference", "
                          "note"]}
 
 
+def _fmt_c(re: float, im: float | None) -> str:
+    """A value, complex (re, im) where the metric has an imaginary part."""
+    if im is None:
+        return _fmt(re)
+    if not (math.isfinite(re) and math.isfinite(im)):
+        return "none"
+    return f"{re:.6g} {'+' if im >= 0 else '-'} {abs(im):.6g}i"
+
+
 def _row(m: Metric) -> list[str]:
+    ref, val = _fmt_c(m.reference, m.reference_im), _fmt_c(m.value, m.value_im)
     if m.kind == "checked":
-        return [m.label, _fmt(m.reference), _fmt(m.value), m.unit, _fmt2(m.difference),
+        return [m.label, ref, val, m.unit, _fmt2(m.difference),
                 _fmt2(m.tolerance), "pass" if m.passed else "FAIL", m.note]
     if m.kind == "model-form":
-        return [m.label, _fmt(m.reference), _fmt(m.value), m.unit, _fmt2(m.difference),
-                _fmt2(m.estimate), m.note]
-    return [m.label, m.model, _fmt(m.reference), _fmt(m.value), m.unit, _fmt2(m.difference),
-            m.note]
+        return [m.label, ref, val, m.unit, _fmt2(m.difference), _fmt2(m.estimate), m.note]
+    return [m.label, m.model, ref, val, m.unit, _fmt2(m.difference), m.note]
 
 
 def _verdict(res: ComparisonResult) -> str:
@@ -445,7 +525,63 @@ def _special_rows(res: ComparisonResult) -> tuple[list[str], list[list[str]]]:
 
 #: Figures of each group: keys of :class:`_Figures` (by prefix), in order.
 _GROUP_FIGURES = {"linear": ("linear_deviation",), "hopf": ("hopf_deviation", "hopf_curves_"),
-                  "cycle": ("overlay_",), "diagram": ("slice_", "curves_")}
+                  "cycle": ("overlay_",), "diagram": ()}
+#: Figures of the first screen (the answer), by prefix.
+_ANSWER_FIGURES = ("slice_", "curves_")
+
+
+def _iv(ab) -> str:
+    return f"({ab[0]:.5g}, {ab[1]:.5g})"
+
+
+def _answer_blocks(res: ComparisonResult) -> list[tuple[str, list[str], list[list[str]], str]]:
+    """The answer tables: (title, head, rows, id) per slice, then the Hopf speeds."""
+    ans = res.tables.get("answers") or {}
+    out = []
+    for sl in ans.get("slices", []):
+        head = ["model", "Hopf speeds [m/s]"] + [f"stable {t}-shimmy, V [m/s]"
+                                                for t in ("psi", "delta", "beta")] + [
+            f"{sl['interval_name']} interval ({', '.join(sl['interval_types'])} stable), "
+            "V [m/s]"]
+        rows = []
+        for r in sl["models"]:
+            rows.append([r["model"] + ("" if r["kind"] in ("reference", "checked") else
+                                       f" ({r['kind']})"),
+                         ", ".join(f"{v:.5g}" for v in r["hopf"]) or "none in the window"]
+                        + [", ".join(_iv(ab) for ab in r["stable"][t]) or "none"
+                           for t in ("psi", "delta", "beta")]
+                        + [_iv(r["interval"]) if r["interval"] else "none"])
+        pap = sl["paper"]
+        if pap.get("interval"):
+            rows.append(["published (Howcroft et al. 2013)", pap["hopf"], "-", "-", "-",
+                         f"({pap['printed'][0]}, {pap['printed'][1]}), {pap['where']}"])
+        v0, v1 = sl["v_window"]
+        out.append((f"{sl['slice']}: {sl['where']}, V in ({v0:g}, {v1:g}) m/s", head, rows,
+                    "answers-" + _slug(sl["slice"])))
+    hop = ans.get("hopf", [])
+    if hop:
+        models = []
+        for r in hop:
+            models += [m for m in r["models"] if m not in models]
+        head = ["slice"] + [f"{m}: Hopf speeds [m/s]" for m in models]
+        rows = [[r["where"]] + [", ".join(f"{v:.5g}" for v in r["models"].get(m, [])) or "none"
+                                for m in models] for r in hop]
+        out.append(("Hopf speeds of straight rolling on the Fz slices (V in (0.05, 350) m/s; "
+                    "the paper shows them only in its figures)", head, rows, "answers-hopf"))
+    return out
+
+
+def _answer_note(res: ComparisonResult) -> str:
+    if res.settings.get("diagrams"):
+        return ("Stable-shimmy intervals: V ranges of stable periodic orbits of each type on "
+                "every cycle branch found in the window (from each Hopf point, and the isola "
+                "search of Fig. 13); ends at located torus points, folds or Hopf points.")
+    return ("Quick report (--quick): Hopf speeds only; the stable-shimmy intervals and the "
+            "paper's diagrams need the diagram section (the default report).")
+
+
+def _answer_figures(figs: _Figures) -> list[tuple[str, str, bytes]]:
+    return [figs.items[k] for pre in _ANSWER_FIGURES for k in figs.items if k.startswith(pre)]
 
 
 def _group_figures(group: str, figs: _Figures) -> list[tuple[str, str, bytes]]:
@@ -469,7 +605,13 @@ def _md_table(head: list[str], rows: list[list[str]], fold: str | None = None) -
 def _markdown(res: ComparisonResult, figs: _Figures) -> str:
     lines = ["# Cross-validation: reduced models against the multibody model", "",
              f"**Verdict: {_verdict(res)}** Run time {res.timings.get('total', 0):.0f} s.", "",
-             "## Summary", ""]
+             "## Answer: shimmy speeds and stable-shimmy intervals", "",
+             _answer_note(res), ""]
+    for title, head, rows, _ in _answer_blocks(res):
+        lines += [f"### {title}", ""] + _md_table(head, rows) + [""]
+    for name, cap, _ in _answer_figures(figs):
+        lines += [f"![{cap}]({name})", "", f"*{cap}*", ""]
+    lines += ["## Summary of the verification", ""]
     lines += _md_table(_SUMMARY_HEAD, _summary_rows(res))
     s = figs.items.get("summary")
     if s:
@@ -521,8 +663,11 @@ def _fold(title: str, inner: str, n: int, open_: bool = False) -> str:
             f"</summary>{inner}</details>")
 
 
-def _img(name: str, cap: str, data: bytes) -> str:
-    return (f"<figure><img class='fig' alt='{html.escape(cap)}' "
+def _img(name: str, cap: str, data: bytes, info: dict | None = None) -> str:
+    w = (info or {}).get("shown_width_px")
+    wattr = f" width='{w}'" if w else ""
+    return (f"<figure><img class='fig' data-file='{html.escape(name)}'{wattr} "
+            f"title='click: full size' alt='{html.escape(cap)}' "
             f"src='data:image/png;base64,{base64.b64encode(data).decode()}'>"
             f"<figcaption>{html.escape(cap)}</figcaption></figure>")
 
@@ -535,12 +680,20 @@ def _html(res: ComparisonResult, figs: _Figures) -> str:
     intro = html.escape(_INTRO + " " + _parameters_text(res))
     notes_html = "".join(f"<p class='note'>{html.escape(n)}</p>"
                          for n in res.settings.get("notes", []))
-    parts = [f"<section id='summary-section'><h2>Summary</h2><div class='row'>"
+    info = res.tables.get("figures", {})
+    ans = "".join(f"<h3>{html.escape(t)}</h3>" + _html_table(h, r, cls="answers", tid=i)
+                  for t, h, r, i in _answer_blocks(res))
+    ans_figs = "".join(_img(*f, info.get(f[0])) for f in _answer_figures(figs))
+    parts = [f"<section id='answer'><h2>Answer: shimmy speeds and stable-shimmy intervals</h2>"
+             f"<p class='intro'>{html.escape(_answer_note(res))}</p>{ans}"
+             f"<div class='row answer-figs'>{ans_figs}</div></section>"]
+    parts += [f"<section id='summary-section'><h2>Summary of the verification</h2>"
+              f"<div class='row'>"
              f"<div class='tables'>{summ}<p class='intro'>{intro}</p>{notes_html}</div>"
-             + (f"<div class='figs'>{_img(*chart)}</div>" if chart else "")
+             + (f"<div class='figs'>{_img(*chart, info.get(chart[0]))}</div>" if chart else "")
              + "</div></section>"]
     for g in res.groups():
-        fig_html = "".join(_img(*f) for f in _group_figures(g.group, figs))
+        fig_html = "".join(_img(*f, info.get(f[0])) for f in _group_figures(g.group, figs))
         tabs = []
         if g.group == "cycle" and res.tables.get("passive"):
             head, body = _passive_rows(res)
@@ -580,9 +733,10 @@ tr.pass td:nth-last-child(2), table.summary tr.pass td:last-child
   {{ color: #1a7f37; font-weight: bold; }}
 tr.fail td {{ background: #ffe5e5; }}
 .row {{ display: flex; flex-wrap: wrap; gap: 1.5em; align-items: flex-start; }}
-.figs {{ flex: 1 1 480px; max-width: 640px; }} .tables {{ flex: 2 1 560px; min-width: 0;
+.figs {{ flex: 0 0 auto; }} .tables {{ flex: 2 1 560px; min-width: 0;
   overflow-x: auto; }}
-figure {{ margin: 0 0 1em 0; }} img.fig {{ max-width: 100%; }}
+figure {{ margin: 0 0 1em 0; }} img.fig {{ max-width: none; cursor: zoom-in; }}
+img.fig.full {{ cursor: zoom-out; }}
 figcaption {{ font-size: 11px; color: #555; }}
 details summary {{ cursor: pointer; font-weight: bold; margin: 0.6em 0; }}
 .verdict {{ font-size: 1.25em; font-weight: bold; color: {'#1a7f37' if ok else '#c00'}; }}
@@ -600,6 +754,13 @@ window.addEventListener('load', function () {{
   imgs.forEach(function (i) {{ if (i.complete && i.naturalWidth > 0) ok++; }});
   document.getElementById('figure-check').textContent =
       'figures-loaded:' + ok + '/' + imgs.length;
+  imgs.forEach(function (i) {{
+    var shown = i.getAttribute('width');
+    i.addEventListener('click', function () {{
+      if (i.classList.toggle('full')) {{ i.removeAttribute('width'); }}
+      else if (shown) {{ i.setAttribute('width', shown); }}
+    }});
+  }});
 }});
 </script>
 </body></html>
