@@ -67,17 +67,19 @@ def test_linear_and_hopf_mu24_three_models(backends) -> None:
 
 
 def test_fig7_cycle_and_passive_deflection(backends) -> None:
-    """Fig. 7 (mu = 0, V = 40 m/s, Fz = 2e5 N): the multibody simulation started on the
-    Lagrangian variant's orbit agrees in type, frequency, psi amplitude and delta~ to 2e-3
-    (RK44 at 1 ms; measured 2e-4). The passive beta~ (twice the shimmy frequency) is a
-    sensitivity: 0.00545 mm in the variant and the multibody model (agreeing to 1e-3;
-    measured 2e-5), 0.0247 mm - 4.5 times more - in the paper's equations, whose O(delta)
-    inertial terms drive it at second order."""
-    metrics, orbit, runs = compare_cycles(PAPER_SAMPLES[0], (REFERENCE,), backends, t_end=6.0)
+    """Fig. 7 (mu = 0, V = 40 m/s, Fz = 2e5 N), compared as orbits: the multibody orbit,
+    corrected by collocation from the Lagrangian variant's on the same mesh, agrees in type,
+    frequency, psi amplitude and delta~ to 1e-6 (measured 3e-14: the residuals are equal to
+    2.5e-14). The passive beta~ (twice the shimmy frequency) is a sensitivity: 0.00545 mm in
+    the variant and the multibody model (agreeing to 1e-3), 0.0247 mm - 4.5 times more - in
+    the paper's equations, whose O(delta) inertial terms drive it at second order."""
+    metrics, orbit, orbits = compare_cycles(PAPER_SAMPLES[0], (REFERENCE,), backends,
+                                            t_end=6.0)
     assert orbit.shimmy_type == "psi" and orbit.corrected
     assert orbit.psi_amp_deg == pytest.approx(8.9798, abs=1e-3)
     checked = [m for m in metrics if m.kind == "checked"]
     assert len(checked) == 4 and all(m.passed for m in checked)
+    assert max(m.difference for m in checked) < 1e-9
     passive = {m.model: m for m in metrics if "passive" in m.label}
     assert set(passive) == {PAPER_MODEL, "multibody matched"}
     assert all(m.passed is None and m.tolerance is None for m in passive.values())
@@ -85,7 +87,44 @@ def test_fig7_cycle_and_passive_deflection(backends) -> None:
     assert ref == pytest.approx(0.00545, abs=5e-5)
     assert passive["multibody matched"].value == pytest.approx(ref, rel=1e-3)
     assert passive[PAPER_MODEL].value / ref == pytest.approx(4.5, abs=0.2)
-    assert len(runs) == 1 and runs[0].model == "multibody/matched"
+    assert [o.model for o in orbits] == [PAPER_MODEL, "multibody matched"]
+    mb = orbits[1]
+    assert mb.converged and mb.stable is True and mb.how == "the reference orbit"
+    # aligned in phase: every orbit's psi is largest at t = 0
+    for o in (orbit.orbit, *orbits):
+        assert int(np.argmax(o.signals["psi"])) == 0 and o.t[0] == 0.0
+
+
+def test_other_parameters_orbits_compared_as_orbits(tmp_path) -> None:
+    """`report --param c_psi=600 --rho 5` at the Fig. 14 point (mu = 24 deg, V = 30 m/s):
+    simulation windows compared the models on different attractors there (psi amplitude
+    7.518 against 7.591 deg, beta~ 20.20 against 20.66 mm: four failures). As orbits - the
+    multibody orbit corrected from the reference's - they agree to 1e-6 (measured 1e-10);
+    the reference's psi-shimmy orbit there is unstable, which the report says; and the start
+    of the Fig. 14 beta sample reaches the same psi-shimmy orbit, so that sample is left out
+    with the reason instead of being compared twice."""
+    base = Parameters(c_psi=600.0, rho=5.0)
+    settings = ReportSettings(mu_list=(24.0,), V_grid=(40.0,), Fz_grid=(5e5,),
+                              hopf_fz=(5e5,), samples=(PAPER_SAMPLES[2], PAPER_SAMPLES[4]),
+                              configurations=(REFERENCE,), hopf_curves=False, diagrams=False,
+                              base=base)
+    res = run_report(tmp_path, settings, progress=False)
+    assert res.passed
+    cyc = [m for m in res.of("cycle", "checked")]
+    assert len(cyc) == 4 and max(m.difference for m in cyc) < 1e-6
+    psi = next(m for m in cyc if m.label.endswith("psi amplitude"))
+    assert psi.reference == pytest.approx(7.518, abs=1e-3)
+    notes = res.settings["notes"]
+    assert any(n.startswith("Fig. 14 beta") and "same orbit as Fig. 14 psi" in n
+               for n in notes), notes
+    assert any(n.startswith("Fig. 14 psi") and "unstable" in n for n in notes), notes
+    # eigenvalue rows show the eigenvalue, not its modulus
+    lin = res.of("linear", "checked")[0]
+    assert lin.reference_im is not None and abs(lin.reference_im) > 10 * abs(lin.reference)
+    md = (tmp_path / "report.md").read_text()
+    assert f"{lin.reference:.6g} {'+' if lin.reference_im >= 0 else '-'} " \
+           f"{abs(lin.reference_im):.6g}i" in md
+    assert "Quick report (--quick)" in md
 
 
 #: A slice and a Hopf-curve window cheap enough for the test suite: the delta-shimmy branch of
@@ -130,7 +169,7 @@ def test_report_files_and_browser(tmp_path) -> None:
     for f in summary["figures"]:
         assert (tmp_path / f).stat().st_size > 5000
     md = (tmp_path / "report.md").read_text()
-    order = [md.index(h) for h in ("## Summary", "## Linear modes", "## Hopf points",
+    order = [md.index(h) for h in ("## Answer", "## Summary", "## Linear modes", "## Hopf points",
                                    "## Limit cycles", "## Bifurcation diagrams")]
     assert order == sorted(order) and "PASSED" in md
     assert "How far each special point moves" in md
@@ -154,6 +193,25 @@ def test_report_files_and_browser(tmp_path) -> None:
     assert "torus point, delta-shimmy branch" in table and "20.0216" in table
     assert "20.046" in table
     assert not math.isnan(res.timings["diagrams"])
+    # the first screen: the answer table and the paper's diagrams, before the verification
+    assert dom.index('id="answer"') < dom.index('id="summary-section"')
+    ans = dom[dom.index('id="answers-fig_9b_delta_branch"'):]
+    ans = ans[:ans.index("</table>")]
+    lag = next(r for r in summary["tables"]["answers"]["slices"][0]["models"]
+               if r["model"] == "Lagrangian variant")
+    (lo, hi), = lag["stable"]["delta"]
+    assert lo < 20.0216 and hi == pytest.approx(20.0216, abs=1e-4)
+    for model in ("Lagrangian variant", "paper's equations", "multibody matched"):
+        assert f"<td>{model}" in ans
+    assert f"{hi:.5g})" in ans and "20.022" in ans
+    first = dom[dom.index('id="answer"'):dom.index('id="summary-section"')]
+    assert first.count("<img class=\"fig\"") == 2          # the slice and the Hopf curves
+    assert "diagram_fig_9b_delta_branch.png" in first and "hopf_curves_mu0.png" in first
+    # figures readable: fonts >= 9 pt at the size shown (100 CSS px per inch of figure)
+    for name, info in summary["tables"]["figures"].items():
+        assert info["min_font_pt"] >= 9.0, name
+        assert info["shown_width_px"] == round(100 * info["width_in"]) <= 700
+        assert f'data-file="{name}" width="{info["shown_width_px"]}"' in dom
 
 
 def test_fig13_tristable_ends_multibody_equals_lagrangian() -> None:
@@ -211,7 +269,7 @@ def test_report_on_other_parameters(tmp_path) -> None:
     base = Parameters(c_psi=600.0)
     settings = ReportSettings(mu_list=(0.0,), V_grid=(40.0,), Fz_grid=(2e5,), hopf_fz=(2e5,),
                               samples=(), configurations=(REFERENCE,), hopf_curves=False,
-                              base=base)
+                              diagrams=False, base=base)
     res = run_report(tmp_path / "api", settings, progress=False)
     assert res.passed and len(res.checked) > 5
     vs = sorted(m.reference for m in res.of("hopf") if m.label.endswith(": V"))

@@ -11,7 +11,7 @@ from reduced_model.parameters import Parameters
 from .._common import (Interrupted, add_geometry_options, add_mu_list_option,
                        add_out_option, add_progress_option, check_outputs, int_option,
                        mus_from_args,
-                       parameters_from_args, progress_enabled, run_guarded)
+                       parameters_from_args, run_guarded)
 
 #: Files written into --out DIR (besides the figures).
 REPORT_FILES = ("report.html", "report.md", "summary.json")
@@ -21,19 +21,24 @@ def register(sub: "argparse._SubParsersAction") -> None:
     p = sub.add_parser(
         "report", help="cross-validation report: reduced model against multibody model",
         description="Run both models on the same parameters and compare linear frequencies and "
-                    "damping on a (V, Fz) grid, Hopf points in V on Fz slices and limit-cycle "
-                    "amplitudes and frequencies at the paper's shimmy examples, for the "
+                    "damping on a (V, Fz) grid, Hopf points in V on Fz slices, the paper's "
+                    "limit cycles (as orbits, by collocation) and the bifurcation diagrams of "
+                    "Figs. 9b and 13 with the Hopf curves at mu = 0 and 24 deg, for the "
                     "multibody model with matched and physical masses, with and without the "
-                    "gyroscopic effect. Writes report.html (self-contained), report.md, "
+                    "gyroscopic effect; first the answer (Hopf speeds, stable-shimmy "
+                    "intervals, the paper's numbers). A line per stage on stderr. Writes report.html (self-contained), report.md, "
                     "summary.json and the figures. Exit status 0 if every checked metric is "
                     "within its tolerance, 1 otherwise.")
     add_out_option(p, "report.html, report.md, summary.json and the figures", default="report")
     add_mu_list_option(p, default=(0.0, 24.0), what="side-stay angles compared")
     add_geometry_options(p, mu=False)
+    p.add_argument("--quick", action="store_true",
+                   help="the linear-level report only (eigenvalues, Hopf points, limit "
+                        "cycles): no diagram section (torus points and folds of the Fig. 9b "
+                        "and Fig. 13 slices, Hopf curves at mu = 0 and 24 deg), no "
+                        "stable-shimmy intervals in the answer")
     p.add_argument("--diagrams", action="store_true",
-                   help="add the bifurcation-diagram section: torus points and folds of cycles "
-                        "of the Fig. 9b and Fig. 13 slices and the Hopf curves at mu = 0 and "
-                        "24 deg in every model (about 15 min on 2 cores; docs/report.md)")
+                   help=argparse.SUPPRESS)   # the default since the diagram section is fast
     p.add_argument("--diagram-workers", type=int_option("--diagram-workers", 1, 64), default=2,
                    help="processes of the diagram section, 1..64 (default 2)")
     add_progress_option(p)
@@ -57,11 +62,13 @@ def _run(args: argparse.Namespace) -> int:
     mus = tuple(mus_from_args(args))
     base = parameters_from_args(args)
     check_outputs(args, REPORT_FILES)
-    settings = dataclasses.replace(_settings(mus, base), diagrams=args.diagrams,
+    settings = dataclasses.replace(_settings(mus, base), diagrams=not args.quick,
                                    diagram_workers=args.diagram_workers)
     out = Path(args.out)
+    # a line per stage on stderr, on a terminal or not (--no-progress: none)
+    stages = args.progress is not False
     try:
-        res = run_report(args.out, settings, progress=progress_enabled(args))
+        res = run_report(args.out, settings, progress=stages)
     except KeyboardInterrupt:
         raise Interrupted(f"interrupted before the report was written; nothing in {out} was "
                           "changed (the run's files were staged and are removed)") from None
