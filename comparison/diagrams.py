@@ -56,9 +56,12 @@ __all__ = [
     "DiagramSlice",
     "SliceOutcome",
     "SpecialRecord",
+    "collect_diagrams",
     "compute_diagrams",
+    "diagram_jobs",
     "curve_outcome",
     "diagram_metrics",
+    "run_diagram_job",
     "slice_outcome",
     "special_point_table",
 ]
@@ -506,6 +509,37 @@ def _job(args: tuple) -> SliceOutcome | CurveOutcome:
     return curve_outcome(model, what, base=base)
 
 
+def diagram_jobs(configurations: Sequence[Configuration] = CONFIGURATIONS, *,
+                 slices: Sequence[DiagramSlice] = DIAGRAM_SLICES,
+                 curves: Sequence[CurveSpec] = DIAGRAM_CURVES,
+                 base: Parameters | None = None) -> tuple[tuple, list[tuple]]:
+    """The models of the diagram section and its jobs (multibody jobs first: the long ones).
+
+    Returns
+    -------
+    (models: (name, kind) in report order, jobs for :func:`run_diagram_job`)
+    """
+    models = ((REFERENCE_MODEL, "reference"), (PAPER_MODEL, "model-form")) + tuple(
+        (c.model, c.kind) for c in configurations)
+    bd = None if base is None else base.to_dict()
+    jobs = [("slice", m, s, bd) for m, _ in models for s in slices]
+    jobs += [("curves", m, c, bd) for m, _ in models for c in curves]
+    jobs.sort(key=lambda j: not j[1].startswith("multibody"))
+    return models, jobs
+
+
+def run_diagram_job(job: tuple) -> SliceOutcome | CurveOutcome:
+    """Run one job of :func:`diagram_jobs` (in a worker process or here)."""
+    return _job(job)
+
+
+def collect_diagrams(models: tuple, outcomes: Sequence) -> DiagramResults:
+    """The :class:`DiagramResults` of the finished jobs."""
+    return DiagramResults(slices=tuple(r for r in outcomes if isinstance(r, SliceOutcome)),
+                          curves=tuple(r for r in outcomes if isinstance(r, CurveOutcome)),
+                          models=models)
+
+
 def compute_diagrams(configurations: Sequence[Configuration] = CONFIGURATIONS, *,
                      slices: Sequence[DiagramSlice] = DIAGRAM_SLICES,
                      curves: Sequence[CurveSpec] = DIAGRAM_CURVES, workers: int = 2,
@@ -514,13 +548,7 @@ def compute_diagrams(configurations: Sequence[Configuration] = CONFIGURATIONS, *
     """Every model's slices and Hopf curves (``workers`` processes; 1: in this process), on
     ``base`` (the parameters other than mu; default Table 1). ``on_job``: called with each
     finished job's outcome (progress lines)."""
-    models = ((REFERENCE_MODEL, "reference"), (PAPER_MODEL, "model-form")) + tuple(
-        (c.model, c.kind) for c in configurations)
-    bd = None if base is None else base.to_dict()
-    jobs = [("slice", m, s, bd) for m, _ in models for s in slices]
-    jobs += [("curves", m, c, bd) for m, _ in models for c in curves]
-    # the multibody jobs are the long ones: start them first
-    jobs.sort(key=lambda j: not j[1].startswith("multibody"))
+    models, jobs = diagram_jobs(configurations, slices=slices, curves=curves, base=base)
     bar = None
     if progress:
         from tqdm.auto import tqdm
@@ -545,9 +573,7 @@ def compute_diagrams(configurations: Sequence[Configuration] = CONFIGURATIONS, *
     finally:
         if bar is not None:
             bar.close()
-    return DiagramResults(slices=tuple(r for r in out if isinstance(r, SliceOutcome)),
-                          curves=tuple(r for r in out if isinstance(r, CurveOutcome)),
-                          models=models)
+    return collect_diagrams(models, out)
 
 
 # ---------------------------------------------------------------------------- metrics

@@ -27,6 +27,7 @@ from pathlib import Path
 from reduced_model import Parameters
 from reduced_model.diagram2d import two_parameter_diagram
 from reduced_model.io import atomic_write_bytes, atomic_write_text, to_jsonable
+from reduced_model.workers import WorkerPool
 
 from .configs import CONFIGURATIONS, Configuration, reference_parameters
 from .answers import answer_table, quick_answer_table
@@ -36,12 +37,13 @@ from .diagrams import (
     DIAGRAM_SLICES,
     CurveSpec,
     DiagramSlice,
-    compute_diagrams,
+    collect_diagrams,
+    diagram_jobs,
     diagram_metrics,
+    run_diagram_job,
     special_point_table,
 )
 from .figures import (
-    FIG_W,
     FIGURE_DPI,
     hopf_curve_figure,
     hopf_deviation_figure,
@@ -200,7 +202,7 @@ def run_report(out_dir: str | Path = "report", settings: ReportSettings | None =
 def _run_report(out: Path, settings: ReportSettings | None, progress: bool
                 ) -> ComparisonResult:
     """:func:`run_report` writing into ``out`` (the staging directory)."""
-    import threading
+    import contextlib
 
     from multibody import MultibodyBackend
 
@@ -212,34 +214,40 @@ def _run_report(out: Path, settings: ReportSettings | None, progress: bool
     backends = {c.name: MultibodyBackend(mass=c.mass, gyroscopic=c.gyroscopic) for c in cfgs}
     samples = [s for s in settings.samples if s.mu in settings.mu_list]
     tick = _Stages(progress)
-    tick("started" + (" (the diagram section runs beside the other stages on "
-                      f"{settings.diagram_workers} process(es))" if settings.diagrams else
-                      " (quick: no diagram section)"))
+    tick("started" + ((" (the diagram section runs beside the other stages on "
+                       f"{settings.diagram_workers} processes)" if settings.diagram_workers > 1
+                       else " (the diagram section runs last, in this process)")
+                      if settings.diagrams else " (quick: no diagram section)"))
+
+    t_all = time.perf_counter()
+    # the diagram jobs go to the worker processes first (forked before anything else runs
+    # here), then this process does the other stages while they run
+    stack = contextlib.ExitStack()
+    futures: dict = {}
+    d_models: tuple = ()
+    t_diag = time.perf_counter()
+    if settings.diagrams:
+        d_models, jobs = diagram_jobs(dcfgs, slices=settings.diagram_slices,
+                                      curves=settings.diagram_curves, base=settings.base)
+        if settings.diagram_workers > 1:
+            pool = stack.enter_context(WorkerPool(settings.diagram_workers))
+            futures = {pool.submit(run_diagram_job, j): k for k, j in enumerate(jobs)}
+    with stack:
+        result = _stages(out, settings, figs, cfgs, dcfgs, backends, samples, tick, futures,
+                         d_models, jobs if settings.diagrams else [], t_diag, t_all)
+    return result
+
+
+def _stages(out, settings, figs, cfgs, dcfgs, backends, samples, tick, futures, d_models,
+            jobs, t_diag, t_all) -> ComparisonResult:
+    """The stages of :func:`_run_report` (the diagram jobs in ``futures`` already running)."""
+    from concurrent.futures import as_completed
 
     metrics: list[Metric] = []
     notes: list[str] = []
     mode_pairs, hopf_pairs = [], []
     timings: dict[str, float] = {}
     tables: dict = {}
-    t_all = time.perf_counter()
-    diag: dict = {}
-
-    def run_diagrams() -> None:
-        t0 = time.perf_counter()
-        try:
-            diag["res"] = compute_diagrams(
-                dcfgs, slices=settings.diagram_slices, curves=settings.diagram_curves,
-                workers=settings.diagram_workers, base=settings.base,
-                on_job=lambda o: tick(f"diagram job done: {_job_words(o)} "
-                                      f"({o.seconds:.1f} s)"))
-        except BaseException as exc:          # noqa: BLE001 - re-raised in the main thread
-            diag["error"] = exc
-        diag["seconds"] = time.perf_counter() - t0
-
-    worker = None
-    if settings.diagrams:
-        worker = threading.Thread(target=run_diagrams, name="report-diagrams", daemon=True)
-        worker.start()
     for mu in settings.mu_list:
         t0 = time.perf_counter()
         m, pairs = compare_linear(mu, settings.V_grid, settings.Fz_grid, cfgs, backends,
@@ -311,12 +319,17 @@ def _run_report(out: Path, settings: ReportSettings | None, progress: bool
     figs.add("hopf_deviation", hopf_deviation_figure(hopf_pairs), "hopf_deviation.png",
              "Relative difference of every Hopf velocity from the Lagrangian variant's.")
     tick("linear-level figures")
-    if worker is not None:
-        while worker.is_alive():
-            worker.join(0.2)
-        if "error" in diag:
-            raise diag["error"]
-        res = diag["res"]
+    if settings.diagrams:
+        outcomes: list = [None] * len(jobs)
+        if futures:
+            for f in as_completed(futures):
+                o = outcomes[futures[f]] = f.result()
+                tick(f"diagram job done: {_job_words(o)} ({o.seconds:.1f} s)")
+        else:
+            for k, j in enumerate(jobs):
+                o = outcomes[k] = run_diagram_job(j)
+                tick(f"diagram job done: {_job_words(o)} ({o.seconds:.1f} s)")
+        res = collect_diagrams(d_models, outcomes)
         metrics += diagram_metrics(res, settings.diagram_slices)
         tables["special_points"] = special_point_table(res, settings.diagram_slices)
         tables["diagram_models"] = [m for m, _ in res.models]
@@ -334,7 +347,7 @@ def _run_report(out: Path, settings: ReportSettings | None, progress: bool
             figs.add(f"curves_{cs.mu:g}", paper_curves_figure(res, cs.mu),
                      f"hopf_curves_mu{cs.mu:g}.png",
                      f"Hopf curves at mu = {cs.mu:g} deg, every model overlaid.")
-        timings["diagrams"] = diag["seconds"]
+        timings["diagrams"] = time.perf_counter() - t_diag
         tick("diagram figures")
     else:
         tables["answers"] = quick_answer_table(hopf_pairs, settings.mu_list, settings.hopf_fz)
