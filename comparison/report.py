@@ -232,6 +232,10 @@ def _run_report(out: Path, settings: ReportSettings | None, progress: bool
         if settings.diagram_workers > 1:
             pool = stack.enter_context(WorkerPool(settings.diagram_workers))
             futures = {pool.submit(run_diagram_job, j): k for k, j in enumerate(jobs)}
+            for f in futures:     # a line as each job ends (from the pool's thread)
+                f.add_done_callback(lambda f: None if f.cancelled() or f.exception() else tick(
+                    f"diagram job done: {_job_words(f.result())} "
+                    f"({f.result().seconds:.1f} s)"))
     with stack:
         result = _stages(out, settings, figs, cfgs, dcfgs, backends, samples, tick, futures,
                          d_models, jobs if settings.diagrams else [], t_diag, t_all)
@@ -323,8 +327,7 @@ def _stages(out, settings, figs, cfgs, dcfgs, backends, samples, tick, futures, 
         outcomes: list = [None] * len(jobs)
         if futures:
             for f in as_completed(futures):
-                o = outcomes[futures[f]] = f.result()
-                tick(f"diagram job done: {_job_words(o)} ({o.seconds:.1f} s)")
+                outcomes[futures[f]] = f.result()
         else:
             for k, j in enumerate(jobs):
                 o = outcomes[k] = run_diagram_job(j)
