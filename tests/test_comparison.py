@@ -200,10 +200,10 @@ def test_report_files_and_browser(tmp_path) -> None:
     lag = next(r for r in summary["tables"]["answers"]["slices"][0]["models"]
                if r["model"] == "Lagrangian variant")
     (lo, hi), = lag["stable"]["delta"]
-    assert lo < 20.0216 and hi == pytest.approx(20.0216, abs=1e-4)
+    assert lo == pytest.approx(20.0216, abs=1e-4) and hi == 22.0   # up to the window's end
     for model in ("Lagrangian variant", "paper's equations", "multibody matched"):
         assert f"<td>{model}" in ans
-    assert f"{hi:.5g})" in ans and "20.022" in ans
+    assert f"({lo:.5g}, 22)" in ans
     first = dom[dom.index('id="answer"'):dom.index('id="summary-section"')]
     assert first.count("<img class=\"fig\"") == 2          # the slice and the Hopf curves
     assert "diagram_fig_9b_delta_branch.png" in first and "hopf_curves_mu0.png" in first
