@@ -305,8 +305,8 @@ def compare_cycles(sample: CycleSample, configurations: Sequence[Configuration],
     """The orbit at ``sample`` in every model, compared as orbits.
 
     The reference orbit is the Lagrangian variant's (simulated from ``sample.init`` for
-    ``t_end`` s [s], corrected by collocation from the last 4 s). Every other model's orbit is corrected by collocation from
-    it (same mesh, same V and Fz), so each model is compared on its own orbit near the
+    ``t_end`` s [s], corrected by collocation from the last 4 s). Every other model's orbit
+    is corrected by collocation from it (same mesh, same V and Fz), so each model is compared on its own orbit near the
     reference's - never on another attractor a simulation happened to reach: the paper's
     equations (model-form; estimate: the largest |delta| on the reference orbit) and each
     multibody configuration (its backend's problem: the residual is the multibody model's

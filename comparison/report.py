@@ -214,10 +214,11 @@ def _run_report(out: Path, settings: ReportSettings | None, progress: bool
     backends = {c.name: MultibodyBackend(mass=c.mass, gyroscopic=c.gyroscopic) for c in cfgs}
     samples = [s for s in settings.samples if s.mu in settings.mu_list]
     tick = _Stages(progress)
-    tick("started" + ((" (the diagram section runs beside the other stages on "
-                       f"{settings.diagram_workers} processes)" if settings.diagram_workers > 1
-                       else " (the diagram section runs last, in this process)")
-                      if settings.diagrams else " (quick: no diagram section)"))
+    where = ((" (the diagram section runs beside the other stages on "
+              f"{settings.diagram_workers} processes)" if settings.diagram_workers > 1
+              else " (the diagram section runs last, in this process)")
+             if settings.diagrams else " (quick: no diagram section)")
+    tick("cross-validation report started" + where)
 
     t_all = time.perf_counter()
     # the diagram jobs go to the worker processes first (forked before anything else runs

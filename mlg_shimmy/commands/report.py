@@ -26,7 +26,8 @@ def register(sub: "argparse._SubParsersAction") -> None:
                     "Figs. 9b and 13 with the Hopf curves at mu = 0 and 24 deg, for the "
                     "multibody model with matched and physical masses, with and without the "
                     "gyroscopic effect; first the answer (Hopf speeds, stable-shimmy "
-                    "intervals, the paper's numbers). A line per stage on stderr. Writes report.html (self-contained), report.md, "
+                    "intervals, the paper's numbers). A line per stage on stderr. Writes "
+                    "report.html (self-contained), report.md, "
                     "summary.json and the figures. Exit status 0 if every checked metric is "
                     "within its tolerance, 1 otherwise.")
     add_out_option(p, "report.html, report.md, summary.json and the figures", default="report")
