@@ -104,12 +104,35 @@ def straight_rolling(system: MLGSystem | Parameters, V: float, Fz: float,
     n = x.shape[0]
     ws = (np.empty(n), np.empty((n, n)), np.empty((n, 2)), np.empty(n), solve_work(n))
     status, res, it = straight_rolling_newton(x, k, tol, max_iter, ws)
+    if status != OK and x0 is None and Fz > 0:
+        # the undeflected gear is too far from straight rolling under a large load (seen at
+        # V = 1 m/s, Fz = 2.2e6 N): follow the load up from zero, each solution the next guess
+        x, status, res, it = _load_homotopy(sys_, V, Fz, tol, max_iter, ws, status, res, it)
     if status == SINGULAR:
         raise singular_jacobian_error(V, Fz)
     if status == NO_CONVERGENCE:
         raise not_converged_error(V, Fz, max_iter, res)
     return Equilibrium(x=x, V=float(V), Fz=float(Fz), residual=res, iterations=it,
                        params=sys_.params)
+
+
+def _load_homotopy(sys_: MLGSystem, V: float, Fz: float, tol: float, max_iter: int,
+                   ws: tuple, status: int, res: float, it: int) -> tuple:
+    """Straight rolling at (V, Fz) reached from Fz = 0 in 4, 16 or 64 equal load steps, each
+    step's solution the guess of the next; ``(x, status, residual, iterations)`` of the first
+    path that arrives, else the failure given."""
+    for n_steps in (4, 16, 64):
+        x = np.zeros(7)
+        total = 0
+        for j in range(1, n_steps + 1):
+            st, r, i = straight_rolling_newton(x, sys_.k(V, Fz * j / n_steps), tol, max_iter,
+                                               ws)
+            total += i
+            if st != OK:
+                break
+        else:
+            return x, st, r, total
+    return np.zeros(7), status, res, it
 
 
 def singular_jacobian_error(V: float, Fz: float) -> ConvergenceError:

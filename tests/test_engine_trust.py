@@ -304,6 +304,7 @@ def test_warnings_field_saves_and_old_files_load(tmp_path) -> None:
                 with zin.open(item) as fh:
                     meta = json.loads(str(np.lib.format.read_array(fh)))
                 del meta["warnings"]
+                meta.pop("__sha256__", None)    # such files had no content hash either
                 import io as _io
                 buf = _io.BytesIO()
                 np.lib.format.write_array(buf, np.array(json.dumps(meta)))

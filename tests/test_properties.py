@@ -15,7 +15,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 from _cli import run as _run
-from hypothesis import HealthCheck, given, settings
+from hypothesis import HealthCheck, example, given, settings
 from hypothesis import strategies as st
 
 from analyses.operations.paths import OperatingPath, load_path_csv
@@ -75,6 +75,7 @@ OPERATING_VALUE = st.one_of(
 
 @FAST
 @given(OPERATING_VALUE, OPERATING_VALUE)
+@example(1.0, 2215430)        # Newton from the undeflected gear failed: now a load homotopy
 def test_operating_points_give_a_result_or_a_parameter_error(V, Fz) -> None:
     try:
         la = linear_analysis(Parameters(), V, Fz)
