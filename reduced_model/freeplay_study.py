@@ -20,8 +20,8 @@ Conventions
   whose amplitude does not exceed d, or that has not settled, is not used) and otherwise from
   the lowest Hopf point of straight rolling that the smoothing creates (eps > 0 leaves a small
   torsional stiffness inside the free angle); ``start`` says which.
-* Steps: arclength steps of at most :data:`DS_MAX_FREEPLAY` (0.02; the engine's cycle default
-  2.0 steps over the fold pair at low V).
+* Steps: arclength steps of at most :data:`DS_MAX_FREEPLAY` (0.005; 0.02 steps over a tiny
+  fold pair at d 1 deg, the engine's cycle default 2.0 over the fold pair at low V).
 * Mesh: NTST 100 by default (:data:`NTST_FREEPLAY`). At small eps the orbit has sharp corners
   where psi_s crosses the edges of the free angle; the project's default NTST 40 then misses
   the fold pair that bounds the shimmy range at low speed (docs/freeplay.md).
@@ -40,6 +40,7 @@ from continuation import ContinuationSettings, OrbitGuess, Window, continuation
 from continuation.io import load_dataclass, save_dataclass, save_json
 from continuation.settings import worst_status
 from .errors import ConvergenceError, ParameterError
+from .freeplay_curves import FreeplayCurves
 from .freeplay_cycles import _crossing_period, orbit_measures, simulated_cycle
 from .parameters import Parameters
 
@@ -51,10 +52,12 @@ __all__ = ["NTST_FREEPLAY", "SMOOTHING_DEFAULT", "SpecialSummary", "ShimmyRange"
 
 #: Collocation intervals of the freeplay cycles (NTST 40 misses the low-speed fold pair).
 NTST_FREEPLAY = 100
-#: Largest arclength step of the cycle branches in V and d (the engine's default 2.0 steps
-#: over the fold pair at low V: at d 0.25 deg even 0.1 does; 0.03 and 0.01 find the same folds
-#: to 4 digits at d 0.25, 0.5 and 1 deg).
-DS_MAX_FREEPLAY = 0.02
+#: Largest arclength step of the cycle branches in V and d. At d 1 deg (eps 0.1 d) a second,
+#: tiny fold pair at V 2.1393 / 2.1424 m/s (a hysteresis of 0.003 m/s, confirmed by
+#: simulation) is stepped over at 0.02 (and, at d 0.25 deg, the low-speed pair at 0.1; the
+#: engine's cycle default is 2.0); 0.005 and 0.0025 find the same special points at d 0.25,
+#: 0.5 and 1 deg over V in [1, 6] m/s (docs/freeplay.md).
+DS_MAX_FREEPLAY = 0.005
 #: Largest step of the continuation in c_psi [N m s/rad].
 DS_MAX_DAMPING = 20.0
 #: eps / d of the study (0.1: d 0.5 deg, eps 0.05 deg as in docs/freeplay.md).
@@ -163,11 +166,14 @@ class FreeplayStudy:
     branches: tuple[FreeplayBranch, ...]
     damping: tuple[DampingBound, ...] = ()
     params: dict = field(default_factory=dict)
+    curves: tuple[FreeplayCurves, ...] = ()
 
     @property
     def complete(self) -> bool:
-        """Every branch ran to both ends (window, a Hopf point or closed)."""
-        return all(b.status == "completed" for b in self.branches)
+        """Every branch ran to both ends (window, a Hopf point or closed), and every curve
+        (if computed) to both of its ends."""
+        return (all(b.status == "completed" for b in self.branches)
+                and all(c.complete for c in self.curves))
 
     def summary(self) -> dict:
         """JSON-ready summary (no arrays)."""
@@ -183,6 +189,7 @@ class FreeplayStudy:
                               "shimmy_ranges": [dataclasses.asdict(r) for r in b.ranges]}
                              for b in self.branches],
                 "damping": [dataclasses.asdict(x) for x in self.damping],
+                "curves": [c.summary() for c in self.curves],
                 "complete": self.complete}
 
     def lines(self) -> list[str]:
@@ -218,6 +225,9 @@ class FreeplayStudy:
             else:
                 out.append(f"d = {x.d:g} deg, V = {x.V:g} m/s: bound {x.bound:g} deg not "
                            f"reached: {x.message}")
+        for b, c in zip(self.branches, self.curves):
+            out.append(f"d = {b.d:g} deg: " + c.lines()[0])
+            out += c.lines()[1:]
         return out
 
     def save(self, path: str) -> None:
@@ -362,7 +372,7 @@ def _end_kind(br, window: tuple[float, float]) -> str:
 
 def freeplay_branch(params: Parameters, d: float, *, Fz: float, v_min: float, v_max: float,
                     v_start: float, smoothing: float = SMOOTHING_DEFAULT,
-                    ntst: int = NTST_FREEPLAY, max_steps: int = 1500, model: str = "reduced",
+                    ntst: int = NTST_FREEPLAY, max_steps: int = 4000, model: str = "reduced",
                     v_linear_hopf: float = math.nan, mass: str = "matched",
                     gyroscopic: bool = False, keep_branches: list | None = None
                     ) -> FreeplayBranch:
@@ -434,9 +444,10 @@ def linear_critical_speed(params: Parameters, Fz: float, v_min: float, v_max: fl
 def freeplay_study(params: Parameters, ds: Sequence[float], *, Fz: float, v_min: float = 1.0,
                    v_max: float = 6.0, v_start: float | None = None,
                    smoothing: float = SMOOTHING_DEFAULT, ntst: int = NTST_FREEPLAY,
-                   max_steps: int = 1500, model: str = "reduced", mass: str = "matched",
+                   max_steps: int = 4000, model: str = "reduced", mass: str = "matched",
                    gyroscopic: bool = False, amplitude_bound: float | None = None,
-                   c_max: float = 1e4) -> FreeplayStudy:
+                   c_max: float = 1e4, curves: tuple[float, float] | None = None
+                   ) -> FreeplayStudy:
     """Cycle branches in V for each freeplay d in ``ds`` [deg] at Fz [N] (``params.mu`` etc.),
     their freeplay-induced shimmy ranges, and optionally (``amplitude_bound`` [deg]) the
     torsional damping that brings the cycle at ``v_start`` down to that amplitude for each d.
@@ -444,7 +455,11 @@ def freeplay_study(params: Parameters, ds: Sequence[float], *, Fz: float, v_min:
     A range ending at 'unknown' (stability unknown at the next orbit) asks for a finer mesh.
 
     ``v_start`` [m/s] (default: 2/3 of the linear critical speed, inside the window) is
-    where each branch starts from a simulated cycle."""
+    where each branch starts from a simulated cycle.
+
+    ``curves = (fz_min, fz_max)`` [N]: also the curves in (V, Fz) of each branch's folds of
+    cycles and torus points in the window [v_min, v_max] x [fz_min, fz_max], with their
+    cusps (:func:`reduced_model.freeplay_curves.special_point_curves`)."""
     if model not in MODELS:
         raise ParameterError(f"model = {model!r}: choose one of {MODELS}")
     if not (0.0 < v_min < v_max and math.isfinite(v_max)):
@@ -455,6 +470,11 @@ def freeplay_study(params: Parameters, ds: Sequence[float], *, Fz: float, v_min:
         _check_d(d, smoothing)
     if not (isinstance(ntst, int) and 10 <= ntst <= 1000):
         raise ParameterError(f"ntst = {ntst!r} must be an integer in [10, 1000]")
+    if curves is not None:
+        fz_lo, fz_hi = (float(x) for x in curves)
+        if not (0.0 <= fz_lo < Fz < fz_hi and math.isfinite(fz_hi)):
+            raise ParameterError(f"curves: the Fz window [{fz_lo!r}, {fz_hi!r}] N must "
+                                 f"contain Fz = {Fz:g} N (0 <= fz_min < Fz < fz_max)")
     kw = dict(mass=mass, gyroscopic=gyroscopic)
     vh = linear_critical_speed(params, Fz, v_min, v_max, model, **kw)
     if v_start is None:
@@ -463,19 +483,27 @@ def freeplay_study(params: Parameters, ds: Sequence[float], *, Fz: float, v_min:
     if not (v_min <= v_start <= v_max):
         raise ParameterError(f"v_start = {v_start!r} m/s must lie in the window "
                              f"[{v_min:g}, {v_max:g}] m/s")
-    branches, damping = [], []
+    branches, damping, curve_sets = [], [], []
     for d in ds:
+        keep: list = []
         b = freeplay_branch(params, float(d), Fz=Fz, v_min=v_min, v_max=v_max,
                             v_start=v_start, smoothing=smoothing, ntst=ntst,
-                            max_steps=max_steps, model=model, v_linear_hopf=vh, **kw)
+                            max_steps=max_steps, model=model, v_linear_hopf=vh,
+                            keep_branches=keep, **kw)
         branches.append(b)
+        if curves is not None:
+            from .freeplay_curves import special_point_curves
+            curve_sets.append(special_point_curves(
+                keep, ("V", "Fz"), Window(v_min, v_max, fz_lo, fz_hi),
+                fixed={"mu": float(params.mu), "d": float(d), "eps": float(smoothing * d)}))
         if amplitude_bound is not None:
             damping.append(damping_for_amplitude(params, float(d), V=v_start, Fz=Fz,
                                                  bound=amplitude_bound, smoothing=smoothing,
                                                  ntst=ntst, c_max=c_max, model=model, **kw))
     return FreeplayStudy(model, float(params.mu), float(Fz), float(v_min), float(v_max),
                          float(v_start), float(smoothing), int(ntst), float(vh),
-                         tuple(branches), tuple(damping), params.to_dict())
+                         tuple(branches), tuple(damping), params.to_dict(),
+                         tuple(curve_sets))
 
 
 # ------------------------------------------------------------------ in d, (V, d), c_psi
@@ -501,19 +529,16 @@ def branch_in_freeplay(params: Parameters, *, V: float, Fz: float, d_start: floa
 
 
 def fold_curves_v_d(cycle_branches: Sequence, *, v_window: tuple[float, float],
-                    d_window: tuple[float, float], max_steps: int = 200) -> list:
+                    d_window: tuple[float, float], max_steps: int = 600) -> FreeplayCurves:
     """The curves in (V, d) of every fold of cycles (LPC) of the given V-branches (engine
     CycleBranch objects; eps fixed at each branch's value [deg], so eps / d varies along a
     curve), each followed in both directions inside the window (V [m/s], d [deg]) on the
-    branch's mesh (NTST)."""
+    branch's mesh (NTST), with the cusps where two of them meet
+    (:func:`reduced_model.freeplay_curves.special_point_curves`)."""
+    from .freeplay_curves import special_point_curves
     win = Window(a_min=v_window[0], a_max=v_window[1], b_min=d_window[0], b_max=d_window[1])
-    out = []
-    for br in cycle_branches:
-        for pt in br.points("LPC"):
-            out.append(continuation(pt, ("V", "freeplay_psi"), direction="both",
-                                    settings=ContinuationSettings(window=win, ntst=br.ntst,
-                                                                  max_steps=max_steps)))
-    return out
+    return special_point_curves(cycle_branches, ("V", "freeplay_psi"), win, kinds=("LPC",),
+                                max_steps=max_steps)
 
 
 def damping_for_amplitude(params: Parameters, d: float, *, V: float, Fz: float, bound: float,

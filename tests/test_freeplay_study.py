@@ -10,6 +10,7 @@ import math
 import subprocess
 import sys
 
+import numpy as np
 import pytest
 
 from continuation import ContinuationSettings, Window, continuation
@@ -119,3 +120,126 @@ def test_cli_freeplay(tmp_path) -> None:
              "3.5", "--v-start", "3", "--ntst", "40")
     assert r.returncode == 0, r.stderr
     assert "(unknown)" in r.stdout and "refine the mesh" in r.stdout
+
+
+# ------------------------------------------------------------------ curves, cusp, fold pair
+def _branch_at(keep, name: str, value: float, v_min: float = 1.3):
+    """The cycle branch in V (downwards from 3 m/s, [v_min, 3]) at ``name`` = ``value``,
+    reached from the V 3 m/s orbit of the d 0.5 deg branch by a one-parameter continuation in
+    ``name`` at V 3 m/s (independent of the curve code)."""
+    from continuation import OrbitGuess
+    from reduced_model.freeplay_study import _settings
+
+    up = keep[1]
+    prob = up.problem
+    p0 = float(up.orbit_at(0).p[prob.index(name)])
+    lo, hi = sorted((p0, value))
+    st = ContinuationSettings(ntst=60, p_min=lo, p_max=hi, max_steps=400,
+                              ds=0.005, ds_max=0.005)
+    br = continuation(_as_guess(up, 0, name), settings=st, direction=1 if value > p0 else -1)
+    assert br.param[-1] == pytest.approx(value, rel=1e-12), br.message
+    k = br.param.size - 1
+    t, X = br.orbit(k, 300)
+    T = float(br.period[k])
+    p = np.array(br.orbit_at(k).p, dtype=float)
+    return continuation(OrbitGuess(prob, T, t / T, X, p, "V"),
+                        settings=_settings(60, v_min, 3.0, 1500), direction=-1)
+
+
+def _as_guess(branch, k: int, name: str):
+    from continuation import OrbitGuess
+
+    t, X = branch.orbit(k, 300)
+    T = float(branch.period[k])
+    return OrbitGuess(branch.problem, T, t / T, X, np.array(branch.orbit_at(k).p, float), name)
+
+
+@pytest.mark.slow
+def test_v_fz_curves_are_the_folds_and_torus_points_at_other_fz(branch_d05) -> None:
+    """The (V, Fz) curves of the fold pair and the torus point (d 0.5, eps 0.05 deg): a point
+    (V_k, Fz_k) of each, a few steps from Fz 2e5 N, is the LPC / TR of the one-parameter
+    branch in V at Fz_k (reached by continuation in Fz at V 3 m/s, not by the curve code) to
+    1e-6 m/s."""
+    from continuation import Window
+    from reduced_model.freeplay_curves import special_point_curves
+
+    _, keep = branch_d05
+    res = special_point_curves(keep, ("V", "Fz"), Window(1.3, 3.0, 1.5e5, 2.5e5), max_steps=10)
+    kinds = sorted(c.kind for c in res.curves)
+    assert kinds == ["LPC", "LPC", "TR"] and not res.failures
+    for c in res.curves:
+        i0 = int(np.argmin(np.abs(c.b - FZ)))
+        assert c.b[i0] == FZ and c.a[i0] == pytest.approx(c.start, abs=1e-9)
+    checks = [(c.kind, c.a[k], c.b[k]) for c in res.curves if c.kind == "TR"
+              for k in (-1,)]
+    lpc = [c for c in res.curves if c.kind == "LPC"]
+    checks.append(("LPC", lpc[0].a[0], lpc[0].b[0]))
+    for kind, v_k, fz_k in checks:
+        assert abs(fz_k - FZ) > 2e3                                # another Fz
+        br = _branch_at(keep, "Fz", float(fz_k))
+        found = [float(s.param) for s in br.special_points if s.type == kind]
+        assert found and min(abs(v - v_k) for v in found) < 1e-6, (kind, v_k, found)
+
+
+@pytest.mark.slow
+def test_fold_curves_in_v_d_end_in_a_cusp(branch_d05) -> None:
+    """The two fold curves in (V, d) (eps 0.05 deg) meet in a cusp of folds of cycles at
+    (1.60997 m/s, 0.12740 deg) (measured at NTST 60 and 100: 1.609968, 0.127402): both end
+    there with a message, not as a failure; the one-parameter branch in V has the fold pair at
+    d 0.14 deg (both folds within 3e-3 m/s of the cusp's V) and none at d 0.12 deg."""
+    from reduced_model.freeplay_study import fold_curves_v_d
+
+    _, keep = branch_d05
+    res = fold_curves_v_d(keep, v_window=(1.3, 3.0), d_window=(0.1, 0.6))
+    assert len(res.curves) == 2 and len(res.cusps) == 1
+    (x,) = res.cusps
+    assert x.a == pytest.approx(1.609968, abs=1e-5) and x.b == pytest.approx(0.127402, abs=1e-5)
+    assert x.alignment > 0.99 and x.gap_b < 1e-5
+    for c in res.curves:
+        assert "cusp" in c.ends and "failed" not in c.ends
+        assert any("cusp of folds of cycles" in m for m in c.messages)
+    assert res.complete
+    above = _branch_at(keep, "freeplay_psi", 0.14, v_min=1.5)
+    lpc = sorted(float(s.param) for s in above.special_points if s.type == "LPC")
+    assert len(lpc) == 2 and max(abs(v - x.a) for v in lpc) < 3e-3
+    below = _branch_at(keep, "freeplay_psi", 0.12, v_min=1.5)
+    assert not [s for s in below.special_points if s.type == "LPC"]
+
+
+@pytest.mark.slow
+def test_small_fold_pair_at_d1_is_found_and_real() -> None:
+    """d 1 deg, eps 0.1 deg: the study's steps (DS_MAX_FREEPLAY 0.005) find the tiny fold
+    pair at 2.139293 / 2.142414 m/s (NTST 100 and 160 agree to 1e-6; steps 0.02 step over
+    it), and it is real: at V 2.141 m/s simulations from the two stable sheets settle on two
+    different cycles (psi 1.63638 and 1.62424 deg), the continuation's two stable orbits
+    there (1e-7)."""
+    from reduced_model.freeplay_study import freeplay_branch
+
+    keep: list = []
+    b = freeplay_branch(P0, 1.0, Fz=FZ, v_min=2.05, v_max=2.3, v_start=2.2, ntst=60,
+                        keep_branches=keep)
+    lpc = sorted(s.param for s in b.special if s.type == "LPC")
+    assert len(lpc) == 2
+    assert lpc[0] == pytest.approx(2.139293, abs=1e-5)
+    assert lpc[1] == pytest.approx(2.142414, abs=1e-5)
+    down = keep[0]
+    V, vt = down.param, 2.141
+    prm = Parameters(mu=0.0, freeplay_psi=1.0, freeplay_smoothing=0.1)
+    amps = []
+    # the stable orbits next to V 2.141 on either side of the unstable middle segment
+    unstable = np.nonzero(down.n_unstable > 0)[0]
+    assert unstable.size > 0
+    for k0 in (int(unstable[0]) - 1, int(unstable[-1]) + 1):
+        assert down.n_unstable[k0] == 0
+        sub = continuation(down.orbit_at(k0), settings=ContinuationSettings(
+            ntst=60, p_min=min(vt, V[k0]), p_max=max(vt, V[k0]), max_steps=50, ds=0.001,
+            ds_max=0.001), direction=1 if vt > V[k0] else -1)
+        j = sub.param.size - 1
+        assert sub.param[j] == pytest.approx(vt, abs=1e-12) and sub.n_unstable[j] == 0
+        c = orbit_measures(sub, j)
+        t, X = sub.orbit(j, 400)
+        m, _ = simulated_cycle(prm, vt, FZ, t_settle=20.0, t_measure=1.0, x0=X[0])
+        assert m.drift < 1e-8
+        assert abs(m.amplitude - c.amplitude) / c.amplitude < 1e-7
+        amps.append(m.amplitude)
+    assert abs(amps[0] - amps[1]) / amps[1] > 5e-3                # two distinct cycles

@@ -8,7 +8,7 @@ from pathlib import Path
 
 from .._common import (CliError, add_geometry_options, add_max_steps_option, add_mesh_options,
                        add_out_option, add_plot_option, add_v_window, check_envelope,
-                       check_outputs, check_v_window, finish, nonneg_float,
+                       check_output_file, check_outputs, check_v_window, finish, nonneg_float,
                        parameters_from_args, positive_float, print_json, run_guarded,
                        write_json)
 from ..backends import add_model_options
@@ -25,6 +25,16 @@ def _d_list(text: str) -> tuple[float, ...]:
                                          "numbers [deg]") from None
     if not vals or not all(math.isfinite(v) and v > 0 for v in vals):
         raise argparse.ArgumentTypeError(f"{text}: every freeplay d must be > 0 deg")
+    return vals
+
+
+def _fz_window(text: str) -> tuple[float, float]:
+    try:
+        vals = tuple(float(x) for x in text.replace(" ", "").split(","))
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"{text!r} is not FZMIN,FZMAX [N]") from None
+    if len(vals) != 2 or not all(math.isfinite(v) for v in vals) or not 0 <= vals[0] < vals[1]:
+        raise argparse.ArgumentTypeError(f"{text}: give FZMIN,FZMAX [N] with 0 <= FZMIN < FZMAX")
     return vals
 
 
@@ -56,10 +66,16 @@ def register(sub: "argparse._SubParsersAction") -> None:
     p.add_argument("--amplitude-bound", type=positive_float("--amplitude-bound", "deg"),
                    default=None, help="also find the c_psi [N m s/rad] at which the cycle at "
                                       "--v-start has this psi amplitude [deg], for each d")
+    p.add_argument("--curves", type=_fz_window, default=None, metavar="FZMIN,FZMAX",
+                   help="also the curves in (V, Fz) of each branch's folds of cycles (LPC) and "
+                        "torus points (TR), over the V window and Fz in [FZMIN, FZMAX] N, with "
+                        "the cusps where two fold curves meet (must contain --fz)")
+    p.add_argument("--curves-plot", metavar="FILE", default=None,
+                   help="plot the (V, Fz) curves of --curves (one colour per d)")
     add_mesh_options(p, ntst=NTST_FREEPLAY, ncol=False,
                      why="; the project's default 40 misses the fold pair at low V: the "
                          "orbit has sharp corners at the stops")
-    add_max_steps_option(p, default=1500)
+    add_max_steps_option(p, default=4000)
     add_model_options(p)
     add_out_option(p, f"{OUT_NPZ} (the study) and {OUT_JSON} (its summary)")
     add_plot_option(p, "plot psi amplitude against V for each d")
@@ -77,13 +93,20 @@ def _run(args: argparse.Namespace) -> int:
     if args.v_start is not None and not args.v_min <= args.v_start <= args.v_max:
         raise CliError(f"--v-start {args.v_start:g} m/s must lie in [--v-min, --v-max] = "
                        f"[{args.v_min:g}, {args.v_max:g}] m/s")
+    if args.curves is not None and not args.curves[0] < args.fz < args.curves[1]:
+        raise CliError(f"--curves {args.curves[0]:g},{args.curves[1]:g}: the Fz window must "
+                       f"contain --fz {args.fz:g} N")
+    if args.curves_plot is not None and args.curves is None:
+        raise CliError("--curves-plot needs --curves FZMIN,FZMAX")
     check_outputs(args, (OUT_NPZ, OUT_JSON))
+    if args.curves_plot:
+        check_output_file("--curves-plot", args.curves_plot)
     params = parameters_from_args(args)
     study = freeplay_study(params, args.freeplay, Fz=args.fz, v_min=args.v_min,
                            v_max=args.v_max, v_start=args.v_start, smoothing=args.smoothing,
                            ntst=args.ntst, max_steps=args.max_steps, model=args.model,
                            mass=args.mass, gyroscopic=args.gyroscopic,
-                           amplitude_bound=args.amplitude_bound)
+                           amplitude_bound=args.amplitude_bound, curves=args.curves)
     saved = ""
     if args.out is not None:
         out = Path(args.out)
@@ -94,6 +117,11 @@ def _run(args: argparse.Namespace) -> int:
     if args.plot:
         from reduced_model.plotting import save_figure
         save_figure(plot_amplitude(study), args.plot)
+    if args.curves_plot:
+        from reduced_model.freeplay_curves import plot_curves
+        from reduced_model.plotting import save_figure
+        save_figure(plot_curves(study.curves, [f"d = {b.d:g} deg" for b in study.branches]),
+                    args.curves_plot)
     finish(study, finished=f"{len(study.branches)} branch(es)", saved=saved)
     if args.json:
         print_json(study.summary())
