@@ -67,9 +67,9 @@ for a, zoom in ((ax, False), (axz, True)):
                 a.plot(s.param, s.amplitude, "o" if s.type == "LPC" else "s", color=col, ms=4)
     a.plot(*zip(*dead), "kx", ms=7, label="eps = 0 (simulation)")
     st = lin.stable
-    a.plot(lin.param, np.where(st, np.degrees(lin.maxima[:, 0]), np.nan), "-", color="0.45",
+    a.plot(lin.param, np.where(st, lin.observable("psi"), np.nan), "-", color="0.45",
            lw=1.0, label="no freeplay")
-    a.plot(lin.param, np.where(~st, np.degrees(lin.maxima[:, 0]), np.nan), ":", color="0.45",
+    a.plot(lin.param, np.where(~st, lin.observable("psi"), np.nan), ":", color="0.45",
            lw=1.0)
     a.axvline(h.param, color="k", lw=0.6, ls="--")
     a.set_xlabel("V [m/s]")

@@ -275,7 +275,8 @@ def test_multibody_tree_jacobian_knows_the_freeplay() -> None:
 @pytest.mark.skipif(importlib.util.find_spec("exudyn") is None, reason="exudyn not installed")
 def test_multibody_freeplay_cycle_is_the_lagrangian_cycle() -> None:
     """The freeplay cycle at V 3 m/s corrected by collocation in the multibody model equals
-    the Lagrangian reduced model's to 1e-6 (measured 2e-13 in amplitude, 1e-14 in period)."""
+    the Lagrangian reduced model's to 1e-6 (measured 2e-13 in amplitude, 1e-14 in period);
+    the multibody simulation gives the reduced simulation's cycle to RK44's accuracy."""
     from continuation import OrbitGuess, continuation
     from multibody import MultibodyProblem
 
@@ -296,3 +297,20 @@ def test_multibody_freeplay_cycle_is_the_lagrangian_cycle() -> None:
     cm = orbit_measures(bm, 0)
     assert abs(cm.amplitude - c.amplitude) / c.amplitude < 1e-6
     assert abs(cm.period - c.period) / c.period < 1e-6
+    # ... and the multibody simulation (Exudyn's fixed-step RK44) from the reduced cycle's
+    # state: 8 s, measured over the last 4 s, against the reduced simulation (whose own
+    # measurement over 1 s is good to ~2e-7). RK44's error goes like h^4: against a 2 s
+    # reduced measurement, 1 ms 2.2e-7 / 1.8e-7, 0.5 ms 1.5e-8 / 8.8e-9 (amplitude / period);
+    # the default 2.98 ms step 7.8e-5 / 3.2e-5 (docs/freeplay.md)
+    from multibody.build import GearModel
+    from multibody.simulate import simulate as mb_simulate
+    from reduced_model.freeplay_cycles import _crossing_period, peak_amplitude
+
+    model = GearModel(prm, mass="matched")
+    for h, tol in ((1e-3, 1e-6), (5e-4, 5e-7)):
+        r = mb_simulate(model, V3, FZ, 8.0, x0=run.x[-1], init={}, step=h, sample_rate=1 / h)
+        keep = r.t >= r.t[-1] - 4.0
+        amp = float(np.mean(peak_amplitude(r.t[keep], np.degrees(r.x[keep, 0]))))
+        T = _crossing_period(r.t[keep], r.x[keep, 0])
+        assert abs(amp - m.amplitude) / m.amplitude < tol
+        assert abs(T - m.period) / m.period < tol

@@ -134,8 +134,9 @@ def _branch_at(keep, name: str, value: float, v_min: float = 1.3):
     prob = up.problem
     p0 = float(up.orbit_at(0).p[prob.index(name)])
     lo, hi = sorted((p0, value))
-    st = ContinuationSettings(ntst=60, p_min=lo, p_max=hi, max_steps=400,
-                              ds=0.005, ds_max=0.005)
+    step = (hi - lo) / 20.0                          # parameter units (N or deg)
+    st = ContinuationSettings(ntst=60, p_min=lo, p_max=hi, max_steps=400, ds=step,
+                              ds_max=step)
     br = continuation(_as_guess(up, 0, name), settings=st, direction=1 if value > p0 else -1)
     assert br.param[-1] == pytest.approx(value, rel=1e-12), br.message
     k = br.param.size - 1
