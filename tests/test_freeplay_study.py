@@ -106,6 +106,10 @@ def test_cli_freeplay(tmp_path) -> None:
     assert bad.returncode == 2 and "--freeplay" in bad.stderr
     bad = _cli("--mu", "0", "--fz", "2e5", "--freeplay", "0.5", "--smoothing", "2")
     assert bad.returncode == 2 and "--smoothing" in bad.stderr
+    bad = _cli("--mu", "0", "--fz", "2e5", "--freeplay", "0.5", "--curves", "3e5,4e5")
+    assert bad.returncode == 2 and "--curves" in bad.stderr and "contain --fz" in bad.stderr
+    bad = _cli("--mu", "0", "--fz", "2e5", "--freeplay", "0.5", "--curves", "4e5,3e5")
+    assert bad.returncode == 2 and "--curves" in bad.stderr
     r = _cli("--mu", "0", "--fz", "2e5", "--freeplay", "0.5", "--v-min", "2.5", "--v-max",
              "3.5", "--v-start", "3", "--json", "--out", str(tmp_path))
     assert r.returncode == 0, r.stderr
