@@ -19,10 +19,10 @@ import numpy as np
 
 from continuation import ContinuationSettings, continuation
 from reduced_model import Parameters
-from reduced_model.bifurcation import hopf_points
+from analyses.bifurcation import hopf_points
 from reduced_model.freeplay_cycles import simulated_cycle
 from analyses.freeplay_study import freeplay_branch
-from reduced_model.plotting import save_figure
+from analyses.plotting import save_figure
 
 ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
 ap.add_argument("out", nargs="?", default=str(Path(__file__).resolve().parents[1] / "docs"
