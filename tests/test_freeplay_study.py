@@ -118,12 +118,15 @@ def test_cli_freeplay(tmp_path) -> None:
     (rng,) = out["branches"][0]["shimmy_ranges"]
     assert (rng["v_lo"], rng["v_hi"]) == (2.5, 3.5)
     assert FreeplayStudy.load(str(tmp_path / "freeplay.npz")).branches[0].d == 0.5
-    # NTST 40: the multipliers of some orbits fail their check near V 3 m/s; the range stops
-    # there as 'unknown', not as a bifurcation
+    # NTST 40: the multipliers of some orbits near V 3 m/s fail their check on their own
+    # mesh; the engine takes them from the orbit solved again on a finer mesh (docs/engine.md),
+    # so the range is the same as at NTST 100 and no end is 'unknown'
     r = _cli("--mu", "0", "--fz", "2e5", "--freeplay", "0.5", "--v-min", "2.5", "--v-max",
-             "3.5", "--v-start", "3", "--ntst", "40")
+             "3.5", "--v-start", "3", "--ntst", "40", "--json")
     assert r.returncode == 0, r.stderr
-    assert "(unknown)" in r.stdout and "refine the mesh" in r.stdout
+    (rng40,) = json.loads(r.stdout)["branches"][0]["shimmy_ranges"]
+    assert (rng40["v_lo"], rng40["v_hi"]) == (2.5, 3.5)
+    assert "unknown" not in (rng40.get("lo_kind"), rng40.get("hi_kind"))
 
 
 # ------------------------------------------------------------------ curves, cusp, fold pair
