@@ -36,6 +36,7 @@ default 3) a panel whose workers keep dying is reported as an error.
 
 from __future__ import annotations
 
+import dataclasses
 import os
 import tempfile
 import warnings
@@ -45,8 +46,10 @@ from pathlib import Path
 
 from continuation.io import atomic_write_bytes
 from continuation.settings import Status
+from gear.model import Model
 from gear.parameters import V_MIN_DEFAULT, Parameters
 from reduced_model.errors import ParameterError
+from reduced_model.model import ReducedModel
 
 from .diagram2d import Diagram2D, diagram_settings, two_parameter_diagram
 from .workers import WorkerPool
@@ -78,8 +81,10 @@ def _differences(d: Diagram2D, expected: dict) -> list[str]:
     out: list[str] = []
     if not d.settings:
         return ["its settings (saved before panels recorded them)"]
-    for k, want in expected.get("settings", {}).items():
-        got = d.settings.get(k)
+    want_settings = expected.get("settings", {})
+    # every key of either (a panel of another model records its ``model``)
+    for k in dict.fromkeys([*want_settings, *d.settings]):
+        got, want = d.settings.get(k), want_settings.get(k)
         if got != want:
             out.append(f"{k} {got!r} -> {want!r}")
     win = expected.get("window")
@@ -120,7 +125,8 @@ def load_panel(path: str | Path, expected: dict | None = None
 
 
 def _expected(params: Parameters, kwargs: dict) -> dict:
-    """What a panel of these parameters and :func:`two_parameter_diagram` arguments records."""
+    """What a panel of these parameters and :func:`two_parameter_diagram` arguments records
+    (the settings, and for a model other than the reduced one its ``model`` description)."""
     from continuation import Window
     defaults = dict(v_min=V_MIN_DEFAULT, v_max=350.0, fz_min=0.0, fz_max=1e6, n_slices=24,
                     ntst=20, curves=True, cycles=True, slice_v_factor=3.0)
@@ -128,9 +134,18 @@ def _expected(params: Parameters, kwargs: dict) -> dict:
     return {"params": params,
             "window": Window(float(k["v_min"]), float(k["v_max"]), float(k["fz_min"]),
                              float(k["fz_max"])),
-            "settings": diagram_settings(n_slices=k["n_slices"], ntst=k["ntst"],
-                                         curves=k["curves"], cycles=k["cycles"],
-                                         slice_v_factor=k["slice_v_factor"])}
+            "settings": {**diagram_settings(n_slices=k["n_slices"], ntst=k["ntst"],
+                                            curves=k["curves"], cycles=k["cycles"],
+                                            slice_v_factor=k["slice_v_factor"]),
+                         **_model_setting(kwargs.get("model"))}}
+
+
+def _model_setting(model: Model | None) -> dict:
+    """The ``model`` entry of a panel's settings: none for the reduced model (so that the
+    panels saved before models were recorded stay valid), its description for another."""
+    if model is None or isinstance(model, ReducedModel):
+        return {}
+    return {"model": model.describe()}
 
 
 def _panel_job(params_dict: dict, out: str, kwargs: dict) -> bytes | None:
@@ -140,6 +155,9 @@ def _panel_job(params_dict: dict, out: str, kwargs: dict) -> bytes | None:
     if d is not None:
         return None
     d = two_parameter_diagram(Parameters(**params_dict), workers=1, **kwargs)
+    extra = _model_setting(kwargs.get("model"))
+    if extra:       # the model's diagram with the settings it was asked for
+        d = dataclasses.replace(d, settings=_expected(d.params, kwargs)["settings"])
     fd, tmp = tempfile.mkstemp(suffix=".npz")
     os.close(fd)
     try:
@@ -153,7 +171,7 @@ def atlas(mu_list: Sequence[float] = PAPER_MU_LIST, out_dir: str | Path = "atlas
           base: Parameters | None = None, scheduler: str | None = None, workers: int = 2,
           n_slices: int = 16, progress: bool = False, client=None,
           on_saved: Callable[[float, Path], None] | None = None,
-          **diagram_kwargs) -> list[Diagram2D]:
+          model: Model | None = None, **diagram_kwargs) -> list[Diagram2D]:
     """Compute (or load) the (V, Fz) diagram for every mu in ``mu_list`` [deg].
 
     Parameters
@@ -179,6 +197,11 @@ def atlas(mu_list: Sequence[float] = PAPER_MU_LIST, out_dir: str | Path = "atlas
         An existing client to submit to (instead of ``scheduler``).
     on_saved : callable, optional
         ``on_saved(mu, path)`` after each panel file is written.
+    model : Model, optional
+        The model (:class:`gear.model.Model`; default the reduced model); for another
+        model a panel holds its Hopf curves with their codimension-two points only (see
+        :func:`two_parameter_diagram`) and records the model's description in its settings
+        (a panel is never reused for another model).
     **diagram_kwargs
         Passed to :func:`two_parameter_diagram` (window, ntst, cycles, ...).
 
@@ -196,6 +219,8 @@ def atlas(mu_list: Sequence[float] = PAPER_MU_LIST, out_dir: str | Path = "atlas
     panels: dict[float, Diagram2D] = {}
     todo: list[float] = []
     kwargs = dict(diagram_kwargs, n_slices=n_slices)
+    if model is not None and not isinstance(model, ReducedModel):
+        kwargs["model"] = model
     for m in dict.fromkeys(mus):
         d, why = load_panel(panel_path(out, m), _expected(base.replace(mu=m), kwargs))
         if d is not None:

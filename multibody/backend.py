@@ -72,6 +72,11 @@ class MultibodyModel:
         self.jacobian = jacobian
         self._models: dict[tuple[float, ...], GearModel] = {}
 
+    def __getstate__(self) -> dict:
+        """Pickled without the built systems (for a process pool: each worker builds its
+        own)."""
+        return {**self.__dict__, "_models": {}}
+
     def model(self, params: Parameters) -> GearModel:
         """The built Exudyn model for this geometry (built on first use, then reused with the
         non-geometric parameters updated)."""

@@ -11,7 +11,6 @@ from gear.parameters import Parameters, validate_operating_point
 from .equilibrium import straight_rolling
 from .linear import LinearAnalysis, linear_analysis
 from .problem import MLGProblem
-from .simulate import simulate
 from .timeseries import Impulse, SimulationResult
 
 __all__ = ["ISOLA_MAX_T_END", "ISOLA_SAMPLE_RATE", "ISOLA_T_END", "ReducedModel"]
@@ -55,6 +54,8 @@ class ReducedModel:
                  init: Mapping[str, float] | None = None, impulses: Sequence[Impulse] = (),
                  progress: bool = False, **options) -> SimulationResult:
         """Time simulation of ``t_end`` [s] (:func:`reduced_model.simulate`)."""
+        from .simulate import simulate      # looked up at each call (tests replace it)
+
         return simulate(params, V, Fz, t_end, init=init, impulses=impulses, progress=progress,
                         **options)
 
@@ -62,6 +63,8 @@ class ReducedModel:
               init: Mapping[str, float] | None = None, x0: np.ndarray | None = None
               ) -> SimulationResult:
         """The isola search's run: ``duration`` [s], :data:`ISOLA_SAMPLE_RATE` samples/s."""
+        from .simulate import simulate      # looked up at each call (tests replace it)
+
         V, Fz = validate_operating_point(V, Fz)
         return simulate(params, V, Fz, duration, init=init, x0=x0,
                         sample_rate=ISOLA_SAMPLE_RATE)

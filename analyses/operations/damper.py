@@ -67,14 +67,15 @@ from continuation.collocation import CollocationMesh, Discretisation
 from continuation.equilibria import locate_hopf
 from continuation.problem import ODEProblem
 from continuation.settings import worst_status
+from gear.model import GearProblem, Model
 from gear.parameters import Parameters
 from reduced_model.errors import ConvergenceError, ParameterError
 from reduced_model.io import TRANSIENT, load_dataclass, save_dataclass, save_json
-from reduced_model.problem import MLGProblem
+from reduced_model.model import ReducedModel
 
 from ..proximity import ON_CURVE_TOL, distance_to_polyline
 from .paths import OperatingPath, line_path
-from .problem import PathProblem
+from .problem import PathProblem, WithoutModeFamily
 from .risk import PathRisk, _mode_dof, _stable_pieces, analyze_path
 
 __all__ = [
@@ -326,6 +327,8 @@ class DamperResult:
         seed, i.e. lowered a candidate, which the confirming analyses then catch.
     message : str
         What did not run to its end ('' when complete).
+    model : str
+        The model studied (:meth:`gear.model.Model.describe`).
     """
 
     params: Parameters
@@ -347,6 +350,7 @@ class DamperResult:
     notes: tuple[str, ...] = field(default=())
     status: Status = Status.COMPLETED
     message: str = ""
+    model: str = "reduced model"
 
     @property
     def complete(self) -> bool:
@@ -373,7 +377,7 @@ class DamperResult:
                 "by_type": self.by_type(), "box": list(self.box),
                 "c_search_max": self.c_search_max,
                 "n_curves": len(self.curves), "n_probes": len(self.probes),
-                "notes": list(self.notes)}
+                "notes": list(self.notes), "model": self.model}
 
     def by_type(self) -> dict[str, float | str]:
         """Damping each shimmy type needs [N m s/rad]: the highest top of the counted curves
@@ -462,6 +466,7 @@ class _Ctx:
     c_lo: float
     c_hi: float
     notes: list[str]
+    model: str = "reduced model"
 
     def part(self, what: str, result: Any) -> None:
         """Note a part that did not run to its end; an interrupted part stops the study."""
@@ -472,13 +477,11 @@ class _Ctx:
             self.notes.append(f"{what} did not run to its end ({status}): {result.message}")
 
 
-class _PlaneProblem(MLGProblem):
-    """The gear in (V, Fz, c) for the box refinement, without the mode-family label (which
-    follows each mode to Fz = 0, about 0.1 s per Hopf point; the refinement locates dozens of
-    Hopf points and needs only their dominant DoF)."""
-
-    def mode_family(self, eigenvalue: complex, x: np.ndarray, p: np.ndarray) -> str:
-        return ""
+def _plane_problem(model: Model, params: Parameters) -> WithoutModeFamily:
+    """The model's problem in (V, Fz, c) for the box refinement, without the mode-family
+    label (which follows each mode to Fz = 0, about 0.1 s per Hopf point; the refinement
+    locates dozens of Hopf points and needs only their dominant DoF)."""
+    return WithoutModeFamily(model.problem(params))
 
 
 def _operating(problem: ODEProblem, p: np.ndarray) -> tuple[float, float]:
@@ -863,7 +866,7 @@ def _none_point() -> LimitingPoint:
 
 def _solve(params: Parameters, paths: list[OperatingPath], damper: str, *, c_min: float,
            c_max: float, margin: float, max_rounds: int, analysis: dict,
-           refine: Callable | None, progress: bool) -> dict:
+           refine: Callable | None, progress: bool, model: Model) -> dict:
     """The loop shared by the path and box studies."""
     if damper not in DAMPERS:
         raise ParameterError(f"damper {damper!r}: choose one of {list(DAMPERS)}")
@@ -873,7 +876,7 @@ def _solve(params: Parameters, paths: list[OperatingPath], damper: str, *, c_min
     if not 0 < margin < 0.5:
         raise ParameterError(f"margin = {margin!r} must be in (0, 0.5)")
     notes: list[str] = []
-    ctx = _Ctx(damper=damper, c_lo=c_min, c_hi=c_max, notes=notes)
+    ctx = _Ctx(damper=damper, c_lo=c_min, c_hi=c_max, notes=notes, model=model.describe())
     c_now = min(max(float(getattr(params, damper)), c_min), c_max)
     curves: list[DampingCurve] = []
     probes: list[Probe] = []
@@ -889,7 +892,7 @@ def _solve(params: Parameters, paths: list[OperatingPath], damper: str, *, c_min
             interrupt.check()
             if progress:
                 print(f"  analysing path {k} ({path.description}) at {damper} = {c:.6g}")
-            out.append(analyze_path(pr, path, **analysis))
+            out.append(analyze_path(pr, path, model=model, **analysis))
             ctx.part(f"path {k} at {damper} = {c:.6g}", out[-1])
         checks.extend(_check(c, out))
         return out
@@ -907,7 +910,7 @@ def _solve(params: Parameters, paths: list[OperatingPath], damper: str, *, c_min
         for rnd in range(max_rounds):
             pr = params.replace(**{damper: c_now})
             for k, (path, risk) in enumerate(zip(paths, risks)):
-                prob = PathProblem(path, pr)
+                prob = PathProblem(path, pr, model=model)
                 p = prob.with_values(s=0.0)
                 _path_seeds(risk, prob, p, k, ctx, curves)
                 _probes(risk, prob, p, k, ctx, curves, probes)
@@ -979,13 +982,14 @@ def _outcome(ctx: _Ctx, basis: list[tuple[Status, str]], c_min: float, feasible:
     return {"c_min": c_min, "feasible": feasible, "confirmed": confirmed, "limiting": limiting,
             "persistent": tuple(sorted(persistent)), "curves": tuple(curves),
             "probes": tuple(probes), "checks": tuple(checks), "notes": tuple(ctx.notes),
-            "paths": tuple(paths), "status": status, "message": message}
+            "paths": tuple(paths), "status": status, "message": message,
+            "model": ctx.model}
 
 
 def minimum_damping_path(params: Parameters, path: OperatingPath, *, damper: str = "c_psi",
                          c_min: float = 0.0, c_max: float = 5000.0, margin: float = 0.01,
                          max_rounds: int = 4, isolas: bool = True, ntst: int = 40,
-                         progress: bool = False) -> DamperResult:
+                         progress: bool = False, model: Model | None = None) -> DamperResult:
     """The least damping for which no stable shimmy exists along a path.
 
     Parameters
@@ -1008,6 +1012,8 @@ def minimum_damping_path(params: Parameters, path: OperatingPath, *, damper: str
         Collocation mesh of the path analyses (the curves use 25 intervals).
     progress : bool
         Print what is being analysed.
+    model : Model, optional
+        The model (:class:`gear.model.Model`; default the reduced model).
 
     Returns
     -------
@@ -1017,7 +1023,7 @@ def minimum_damping_path(params: Parameters, path: OperatingPath, *, damper: str
     """
     out = _solve(params, [path], damper, c_min=c_min, c_max=c_max, margin=margin,
                  max_rounds=max_rounds, analysis={"isolas": isolas, "ntst": ntst},
-                 refine=None, progress=progress)
+                 refine=None, progress=progress, model=model or ReducedModel())
     return DamperResult(params=params, damper=damper, region="path", box=(),
                         c_search_min=float(c_min), c_search_max=float(c_max),
                         margin=float(margin), **out)
@@ -1034,7 +1040,7 @@ def box_lines(v_min: float, v_max: float, fz_min: float, fz_max: float,
     return [line_path(v_min, v_max, float(f)) for f in levels]
 
 
-def _top_start(cv: DampingCurve, kind: str, mlg: MLGProblem, p: np.ndarray, damper: str):
+def _top_start(cv: DampingCurve, kind: str, mlg: GearProblem, p: np.ndarray, damper: str):
     """What continues the curve through the top of ``cv`` in the plane problem: its located
     Hopf point (mapped from the path, nothing located again), a Hopf point located in the
     damping at a top that was not refined, or the critical orbit at the top (LPC, TR)."""
@@ -1051,7 +1057,7 @@ def _top_start(cv: DampingCurve, kind: str, mlg: MLGProblem, p: np.ndarray, damp
 
 
 def _ascend(best: LimitingPoint, curves: list[DampingCurve], ctx: _Ctx, params: Parameters,
-            box: tuple[float, float, float, float], max_iter: int = 6
+            box: tuple[float, float, float, float], model: Model, max_iter: int = 6
             ) -> tuple[LimitingPoint, OperatingPath | None]:
     """Move the limiting point of a box study off its line: follow its curve in (Fz, c) at
     fixed V, then in (V, c) at fixed Fz, ... while its top rises."""
@@ -1061,7 +1067,7 @@ def _ascend(best: LimitingPoint, curves: list[DampingCurve], ctx: _Ctx, params: 
     src = [cv for cv in curves if cv.type == best.type and cv.c_top == best.damping]
     if not src:
         return best, None
-    mlg = _PlaneProblem(params)
+    mlg = _plane_problem(model, params)
     ic = mlg.index(ctx.damper)
     V, Fz, c = best.V, best.Fz, best.damping
     cur = src[0]
@@ -1103,7 +1109,8 @@ def minimum_damping_box(params: Parameters, *, v_min: float = 1.0, v_max: float 
                         fz_min: float = 0.0, fz_max: float = 4e5, n_levels: int = 5,
                         damper: str = "c_psi", c_min: float = 0.0, c_max: float = 5000.0,
                         margin: float = 0.01, max_rounds: int = 4, isolas: bool = True,
-                        ntst: int = 40, progress: bool = False) -> DamperResult:
+                        ntst: int = 40, progress: bool = False, model: Model | None = None
+                        ) -> DamperResult:
     """The least damping for which no stable shimmy exists anywhere in an operating box.
 
     Parameters
@@ -1117,7 +1124,7 @@ def minimum_damping_box(params: Parameters, *, v_min: float = 1.0, v_max: float 
         Load range [N] (default up to 4e5).
     n_levels : int
         Horizontal lines the box is analysed on (default 5, evenly spaced up to fz_max).
-    damper, c_min, c_max, margin, max_rounds, isolas, ntst, progress
+    damper, c_min, c_max, margin, max_rounds, isolas, ntst, progress, model
         As for :func:`minimum_damping_path`.
     """
     for name, v in (("v_min", v_min), ("v_max", v_max), ("fz_min", fz_min),
@@ -1134,13 +1141,14 @@ def minimum_damping_box(params: Parameters, *, v_min: float = 1.0, v_max: float 
         raise ParameterError(f"n_levels = {n_levels} must be >= 1")
     box = (float(v_min), float(v_max), float(fz_min), float(fz_max))
     lines = box_lines(v_min, v_max, fz_min, fz_max, n_levels)
+    model = model or ReducedModel()
 
     def refine(best, curves, ctx, pr):
-        return _ascend(best, curves, ctx, pr, box)
+        return _ascend(best, curves, ctx, pr, box, model)
 
     out = _solve(params, lines, damper, c_min=c_min, c_max=c_max, margin=margin,
                  max_rounds=max_rounds, analysis={"isolas": isolas, "ntst": ntst},
-                 refine=refine, progress=progress)
+                 refine=refine, progress=progress, model=model)
     return DamperResult(params=params, damper=damper, region="box", box=box,
                         c_search_min=float(c_min), c_search_max=float(c_max),
                         margin=float(margin), **out)
@@ -1191,16 +1199,17 @@ def damper_study(params: Parameters, mus: Sequence[float], *,
 
 
 def simulate_below(result: DamperResult, factor: float = 0.9, *, t_end: float = 40.0,
-                   init: dict[str, float] | None = None):
+                   init: dict[str, float] | None = None, model: Model | None = None):
     """Simulate at the limiting point with the damping ``factor`` times the minimum (default
     10 % below): the shimmy it sets should be there.
 
     Starts from the critical orbit of an LPC/TR limit (a point of it, so that the stable orbit
     nearby is reached), or from straight rolling plus psi = 2 deg for a Hopf limit (straight
     rolling is unstable there below c_min). Returns the
-    :class:`~reduced_model.timeseries.SteadyState` of the last 3 s.
+    :class:`~reduced_model.timeseries.SteadyState` of the last 3 s. ``model``: the model
+    the study ran on (default the reduced model).
     """
-    from reduced_model.simulate import simulate
+    model = model or ReducedModel()
 
     if not result.complete:
         raise ParameterError(f"the study is incomplete ({result.status}: {result.message}): "
@@ -1218,5 +1227,5 @@ def simulate_below(result: DamperResult, factor: float = 0.9, *, t_end: float = 
             x0 = np.asarray(src[0].top_profile[0], float)
         else:
             init = {"psi": 2.0}
-    run = simulate(pr, lim.V, lim.Fz, t_end, init=init, x0=x0, sample_rate=1000.0)
+    run = model.simulate(pr, lim.V, lim.Fz, t_end, init=init, x0=x0, sample_rate=1000.0)
     return run.window(t_end - 3.0, t_end)

@@ -1,11 +1,13 @@
 """The landing gear along an operating path, as a continuation problem in the arc length s.
 
-:class:`PathProblem` wraps :class:`~continuation.problem.MLGProblem`: its
-parameter vector is ``(s, <every numeric Parameters field>)`` and the operating point is
-(V, Fz) = (V(s), Fz(s)) of an :class:`~analyses.operations.paths.OperatingPath`. The
-derivative in s is exact (chain rule on the exact V and Fz derivatives of the generated
-kernels, with the exact derivatives of the path interpolant); derivatives in the other
-parameters (e.g. the damping c_psi) are central differences, as in ``MLGProblem``.
+:class:`PathProblem` wraps the continuation problem of any model (:meth:`gear.model.Model.problem`:
+an engine ``ODEProblem`` with parameters ``(V, Fz, <the model's others>)``): its parameter
+vector is ``(s, <the model's others>)`` and the operating point is (V, Fz) = (V(s), Fz(s)) of
+an :class:`~analyses.operations.paths.OperatingPath`. The derivative in s is the chain rule
+df/ds = df/dV V'(s) + df/dFz Fz'(s) on the model's own V and Fz derivatives (the reduced
+model's: exact, from the generated kernels; the multibody model's: its difference stencils)
+with the exact derivatives of the path interpolant; derivatives in the other parameters (e.g.
+the damping c_psi) are the model's.
 
 Every continuation tool of the engine works on it unchanged: equilibria and periodic orbits in
 s (Hopf, fold and torus points are then located exactly where the path crosses the curves),
@@ -19,16 +21,64 @@ import dataclasses
 import numpy as np
 
 from continuation.problem import ODEProblem
+from gear.model import GearProblem, Model
 from gear.parameters import Parameters
-from reduced_model.equations import rhs_jac_many_kernel
-from reduced_model.problem import MLGProblem
+from reduced_model.errors import ParameterError
+from reduced_model.model import ReducedModel
 
 from .paths import OperatingPath
 
-__all__ = ["PathProblem"]
+__all__ = ["PathProblem", "WithoutModeFamily"]
+
+#: The evaluations and hooks of the engine's problem interface a wrapper forwards.
+_FORWARDED = ("f", "fx", "f_fx", "f_fx_fp", "f_fx_fp2", "fp", "check_parameters",
+              "equilibrium_evaluator", "hopf_jacobians", "observables", "observables_many",
+              "classify_orbit", "classify_orbits", "classify_mode", "describe", "units")
+
+
+class WithoutModeFamily(ODEProblem):
+    """A model's continuation problem without the mode-family label (which follows each
+    critical mode to Fz = 0, about 0.1 s per Hopf point on the reduced model): the same
+    evaluations, the same numbers (every method of the engine's interface is the wrapped
+    problem's), ``mode_family`` ``''``. Other attributes (``with_values``,
+    ``parameters_at``, ``straight_rolling``, ...) are the wrapped problem's.
+
+    Parameters
+    ----------
+    base : ODEProblem
+        The problem (e.g. ``model.problem(params)``).
+    """
+
+    def __init__(self, base: ODEProblem) -> None:
+        self.base = base
+        self.n, self.param_names, self.p0 = base.n, base.param_names, base.p0
+        self.kinematic, self.time_unit = base.kinematic, base.time_unit
+
+    def mode_family(self, eigenvalue: complex, x: np.ndarray, p: np.ndarray) -> str:
+        return ""
+
+    def spec(self) -> dict | None:
+        return None
+
+    def __getattr__(self, name: str):
+        if name == "base":          # not yet set (unpickling)
+            raise AttributeError(name)
+        return getattr(self.base, name)
+
+
+def _forward(name: str):
+    def method(self, *args, **kwargs):
+        return getattr(self.base, name)(*args, **kwargs)
+    method.__name__ = name
+    method.__doc__ = f"The wrapped problem's ``{name}``."
+    return method
+
+
+for _name in _FORWARDED:
+    setattr(WithoutModeFamily, _name, _forward(_name))
 
 class PathProblem(ODEProblem):
-    """The reduced MLG model on an operating path.
+    """A gear model on an operating path.
 
     Parameters
     ----------
@@ -36,33 +86,43 @@ class PathProblem(ODEProblem):
         The path (V(s) [m/s], Fz(s) [N]) with s in [0, path.length] [m/s].
     params : Parameters
         Geometry and Table 1 values (their values fill ``p0``, with s = 0).
+    model : Model, optional
+        The model (:class:`gear.model.Model`; default the reduced model).
+    base : GearProblem, optional
+        The model's continuation problem to wrap (default ``model.problem(params)``), with
+        parameters ``("V", "Fz", ...)``.
 
     Notes
     -----
-    The parameter vector is ``(s, rho, mu, e, ...)`` (the numeric fields) with the units of
-    :class:`Parameters`
+    The parameter vector is ``(s, <the base's parameters after V and Fz>)``: for both models
+    ``(s, rho, mu, e, ...)`` (the numeric fields) with the units of :class:`Parameters`
     (mu, rho, phi0 in degrees; damping in N m s/rad).
     """
 
-    def __init__(self, path: OperatingPath, params: Parameters | None = None) -> None:
+    def __init__(self, path: OperatingPath, params: Parameters | None = None, *,
+                 model: Model | None = None, base: GearProblem | None = None) -> None:
         self.path = path
         self.params = params or Parameters()
-        self.base = MLGProblem(self.params)
-        self.n = 7
-        # MLGProblem's parameters with (V, Fz) replaced by s (non-numeric fields, choices of
+        self.model = model or ReducedModel()
+        self.base = base if base is not None else self.model.problem(self.params)
+        if tuple(self.base.param_names[:2]) != ("V", "Fz"):
+            raise ParameterError(f"a path needs a problem with parameters (V, Fz, ...), not "
+                                 f"{tuple(self.base.param_names[:2])}")
+        self.n = self.base.n
+        # the base's parameters with (V, Fz) replaced by s (non-numeric fields, choices of
         # model form, are fixed by ``params``)
-        self.param_names = ("s",) + self.base.param_names[2:]
+        self.param_names = ("s",) + tuple(self.base.param_names[2:])
         self.p0 = np.concatenate([[0.0], self.base.p0[2:]])
 
     # --------------------------------------------------------------- parameters
     def mlg_parameters(self, p: np.ndarray) -> np.ndarray:
-        """The ``MLGProblem`` parameter vector (V, Fz, fields...) of a path parameter vector."""
+        """The base problem's parameter vector (V, Fz, fields...) of a path parameter vector."""
         V, Fz, _, _ = self.path.at(p[0])
         return np.concatenate([[V, Fz], p[1:]])
 
     def plane_point(self, point):
         """A special point of a branch on the path (a Hopf point, an LPC or TR point of a cycle
-        branch) as the same point of ``MLGProblem`` (parameters V, Fz, fields...), ready to be
+        branch) as the same point of the base problem (parameters V, Fz, fields...), ready to be
         continued in the (V, Fz) plane or, if it was found in a damping, at its operating
         point: the parameter vector is mapped, the state, eigenvector or orbit are the same
         (nothing is located again). A point found in s is labelled as found in V."""
@@ -107,13 +167,9 @@ class PathProblem(ODEProblem):
                  ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         V, Fz, dV, dFz = self.path.at(p[0])
         q = np.concatenate([[V, Fz], p[1:]])
-        X = np.ascontiguousarray(np.atleast_2d(X), dtype=float)
-        N = X.shape[0]
-        out = np.empty((N, 7))
-        J = np.empty((N, 7, 7))
-        Jp = np.empty((N, 7, 2))
-        rhs_jac_many_kernel(X, self.base._k(q), out, J, Jp)
-        return out, J, Jp[:, :, 0] * dV + Jp[:, :, 1] * dFz
+        # the reduced model gives f, f_x, df/dV and df/dFz from one kernel call
+        out, J, fV, fFz = self.base.f_fx_fp2(X, q, 0, 1)
+        return out, J, fV * dV + fFz * dFz
 
     def f_fx_fp(self, X: np.ndarray, p: np.ndarray, i: int
                 ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
@@ -125,7 +181,7 @@ class PathProblem(ODEProblem):
     def fp(self, X: np.ndarray, p: np.ndarray, i: int) -> np.ndarray:
         if i == 0:
             return self._f_fx_fs(X, p)[2]
-        # a Parameters field: MLGProblem's index is one more (V, Fz replace s)
+        # a Parameters field: the base's index is one more (V, Fz replace s)
         return self.base.fp(X, self.mlg_parameters(p), i + 1)
 
     def observables(self, X: np.ndarray, p: np.ndarray) -> dict[str, np.ndarray]:
@@ -133,10 +189,10 @@ class PathProblem(ODEProblem):
         return self.base.observables(X, self.mlg_parameters(p))
 
     def classify_orbit(self, X: np.ndarray, p: np.ndarray) -> str:
-        """The shimmy type of an orbit (see :meth:`MLGProblem.classify_orbit`)."""
+        """The shimmy type of an orbit (the base problem's)."""
         return self.base.classify_orbit(X, self.mlg_parameters(p))
 
     def classify_mode(self, eigenvalue: complex, eigenvector: np.ndarray, x: np.ndarray,
                       p: np.ndarray) -> str:
-        """The dominant DoF of a critical mode (see :meth:`MLGProblem.classify_mode`)."""
+        """The dominant DoF of a critical mode (the base problem's)."""
         return self.base.classify_mode(eigenvalue, eigenvector, x, self.mlg_parameters(p))

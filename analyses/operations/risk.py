@@ -57,9 +57,11 @@ from continuation import (
     interrupt,
 )
 from continuation.settings import worst_status
+from gear.model import Model
 from gear.parameters import Parameters
 from reduced_model.errors import ConvergenceError, ParameterError
 from reduced_model.io import load_dataclass, save_dataclass, save_json, to_jsonable
+from reduced_model.model import ReducedModel
 
 from ..discovery import OrbitSearch, periodic_branches
 from ..proximity import ON_CURVE_TOL, distance_to_polyline
@@ -230,6 +232,8 @@ class PathRisk:
         analysis, which then ended there).
     message : str
         What stopped early ('' when complete).
+    model : str
+        The model analysed (:meth:`gear.model.Model.describe`).
     """
 
     params: Parameters
@@ -242,6 +246,7 @@ class PathRisk:
     notes: tuple[str, ...] = field(default=())
     status: Status = Status.COMPLETED
     message: str = ""
+    model: str = "reduced model"
 
     # ------------------------------------------------------------------ queries
     @property
@@ -360,8 +365,8 @@ def _cycle_settings(L: float, ntst: int, ncol: int, max_steps: int) -> Continuat
 def analyze_path(params: Parameters, path: OperatingPath, *, ntst: int = 40, ncol: int = 4,
                  isolas: bool = True, isola_points: int = 8,
                  isola_starts: Sequence[dict[str, float]] = ISOLA_STARTS,
-                 isola_t_end: float = 15.0, max_steps: int = 800,
-                 progress: bool = False) -> PathRisk:
+                 isola_t_end: float | None = None, max_steps: int = 800,
+                 progress: bool = False, model: Model | None = None) -> PathRisk:
     """Continue straight rolling and all periodic orbits along a path; build the risk table.
 
     Parameters
@@ -378,12 +383,18 @@ def analyze_path(params: Parameters, path: OperatingPath, *, ntst: int = 40, nco
         Points along the path (evenly spaced in s, away from its ends) where the search runs.
     isola_starts : sequence of dict
         Initial offsets of the search runs (see :data:`ISOLA_STARTS`).
-    isola_t_end : float
-        Duration of each search run [s] (the last 3 s are analysed).
+    isola_t_end : float, optional
+        Duration of each search run [s] (the last 3 s are analysed; default the model's
+        ``isola_t_end``, 15 s); a run that has not settled is continued up to the model's
+        ``isola_max_t_end``.
     max_steps : int
         Step limit per branch.
     progress : bool
         Show progress bars.
+    model : Model, optional
+        The model (:class:`gear.model.Model`; default the reduced model): its continuation
+        problem on the path (:class:`PathProblem`) and its isola-search simulations
+        (:meth:`~gear.model.Model.probe`).
 
     Returns
     -------
@@ -396,13 +407,14 @@ def analyze_path(params: Parameters, path: OperatingPath, *, ntst: int = 40, nco
     ConvergenceError
         If straight rolling cannot be continued from the start of the path.
     """
-    from reduced_model.simulate import simulate
-
-    prob = PathProblem(path, params)
+    model = model or ReducedModel()
+    isola_t_end = model.isola_t_end if isola_t_end is None else isola_t_end
+    prob = PathProblem(path, params, model=model)
     L = path.length
     p = prob.with_values(s=0.0)
     notes: list[str] = []
-    eq = continuation(prob, np.zeros(7), p, "s", settings=_eq_settings(L), progress=progress)
+    eq = continuation(prob, np.zeros(prob.n), p, "s", settings=_eq_settings(L),
+                      progress=progress)
     if eq.param[-1] < L * (1 - 1e-9):
         notes.append(f"straight rolling: {eq.message}")
     if eq.status is Status.INTERRUPTED:
@@ -411,18 +423,19 @@ def analyze_path(params: Parameters, path: OperatingPath, *, ntst: int = 40, nco
 
     def simulate_at(s: float, init: dict[str, float]):
         V, Fz = prob.operating_point(s)
-        return simulate(params, V, Fz, isola_t_end, init=init, sample_rate=2000.0)
+        return model.probe(params, V, Fz, isola_t_end, init=init)
 
     def extend_at(s: float, x0: np.ndarray, duration: float):
         V, Fz = prob.operating_point(s)
-        return simulate(params, V, Fz, duration, x0=x0, sample_rate=2000.0)
+        return model.probe(params, V, Fz, duration, x0=x0)
 
     search = None
     if isolas and isola_points > 0:
         search = OrbitSearch(values=[float(s) for s in np.linspace(0.04 * L, 0.96 * L,
                                                                    int(isola_points))],
                              starts=tuple(isola_starts), simulate_at=simulate_at,
-                             t_end=isola_t_end, extend_at=extend_at)
+                             t_end=isola_t_end, extend_at=extend_at,
+                             max_t_end=model.isola_max_t_end)
     try:
         found = periodic_branches(eq.points("H"), settings=_cycle_settings(L, ntst, ncol,
                                                                            max_steps),
@@ -462,7 +475,8 @@ def _path_risk(prob: PathProblem, eq: EquilibriumBranch, branches: Sequence[Cycl
         status, message = Status.INTERRUPTED, "interrupted by the user"
     return PathRisk(params=prob.params, path=prob.path, equilibria=eq, branches=tuple(branches),
                     origins=tuple(origins), events=tuple(events), intervals=tuple(intervals),
-                    notes=tuple(notes), status=status, message=message)
+                    notes=tuple(notes), status=status, message=message,
+                    model=prob.model.describe())
 
 
 # ============================================================================ events
@@ -859,7 +873,8 @@ class CrossingCurves:
 
 
 def crossing_curves(risk: PathRisk, window: tuple[float, float, float, float] | None = None,
-                    *, cycles: bool = True, progress: bool = False) -> CrossingCurves:
+                    *, cycles: bool = True, progress: bool = False,
+                    model: Model | None = None) -> CrossingCurves:
     """Continue, in the (V, Fz) plane, the Hopf curve through every Hopf point of the path and
     (if ``cycles``) the fold and torus curves through its LPC and TR points.
 
@@ -874,13 +889,18 @@ def crossing_curves(risk: PathRisk, window: tuple[float, float, float, float] | 
         Also follow LPC and TR curves (slower).
     progress : bool
         Show progress bars.
+    model : Model, optional
+        The model the risk was analysed on (default: the analysis's own problem's, for a
+        result of this session; else the reduced model).
     """
     path = risk.path
     if window is None:
         window = (0.05, 1.3 * path.v_range[1], 0.0, 1.3 * max(path.fz_range[1], 1e4))
     settings = ContinuationSettings(window=Window(*window))
     scales = settings.window.scales
-    prob = PathProblem(path, risk.params)
+    if model is None and isinstance(getattr(risk.equilibria, "problem", None), PathProblem):
+        model = risk.equilibria.problem.model
+    prob = PathProblem(path, risk.params, model=model)
     out: list[PlaneCurve] = []
     notes: list[str] = []
 

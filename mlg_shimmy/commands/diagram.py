@@ -97,6 +97,8 @@ def register(sub: "argparse._SubParsersAction") -> None:
     q.add_argument("--scheduler", metavar="ADDRESS", default=None,
                    help="Dask scheduler address (needs dask.distributed)")
     _workers_option(q, "local processes when no scheduler is given")
+    add_model_options(q, note="multibody: each panel holds the Hopf curves only, seeded on "
+                              "--slices slices")
     add_progress_option(q)
     add_csv_option(q, "the curves of every panel (a column mu [deg] first)")
     q.add_argument("--json", action="store_true", help="print a summary per panel as JSON")
@@ -175,7 +177,7 @@ def _run_atlas(args: argparse.Namespace) -> int:
 
     try:
         diags = atlas(mus, out, base=base, scheduler=args.scheduler, workers=args.workers,
-                      progress=progress_enabled(args), **kwargs)
+                      progress=progress_enabled(args), model=model_from_args(args), **kwargs)
     except (KeyboardInterrupt, SystemError) as exc:
         if not is_interrupt(exc):
             raise

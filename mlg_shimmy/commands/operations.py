@@ -36,6 +36,7 @@ from .._common import (
     write_csv_output,
     write_json,
 )
+from ..backends import add_model_options, model_from_args
 
 #: Files written into --out DIR.
 PATH_FILES = ("risk.npz", "risk.json", "path.csv", "curves.npz")
@@ -128,6 +129,7 @@ def register(sub: argparse._SubParsersAction) -> None:
                     "where stable shimmy of each type exists (also hysteresis zones where "
                     "straight rolling is stable too), with frequency and amplitude ranges.")
     add_geometry_options(p)
+    add_model_options(p)
     _path_options(p, required=True)
     _analysis_options(p, ncol=True)
     add_max_steps_option(p)
@@ -161,6 +163,7 @@ def register(sub: argparse._SubParsersAction) -> None:
                     "sets it; for one or more side-stay angles mu.")
     add_mu_list_option(q, default=None)
     add_geometry_options(q, mu=False)
+    add_model_options(q)
     q.add_argument("--damper", choices=("c_psi", "c_delta", "c_beta"), default="c_psi",
                    help="damping coefficient to size [N m s/rad] (default c_psi, torsional)")
     add_v_window(q, 1.0, 80.0, what="box: ")
@@ -236,9 +239,10 @@ def _run_path(args: argparse.Namespace) -> int:
         from analyses.diagram2d import Diagram2D
         diagram = Diagram2D.load(args.diagram)     # ResultFileError names file and fault
         _check_diagram(args.diagram, diagram, params)
+    model = model_from_args(args)
     risk = analyze_path(params, path, ntst=args.ntst, ncol=args.ncol,
                         isolas=not args.no_isolas, max_steps=args.max_steps,
-                        progress=progress_enabled(args))
+                        progress=progress_enabled(args), model=model)
     status, message = status_of(risk)
     complete = status == "completed"
     out = Path(args.out) if args.out else None
@@ -260,7 +264,7 @@ def _run_path(args: argparse.Namespace) -> int:
             from analyses.plotting import save_figure
             curves = None
             if diagram is None and not args.no_curves:
-                curves = crossing_curves(risk, progress=progress_enabled(args))
+                curves = crossing_curves(risk, progress=progress_enabled(args), model=model)
                 if out is not None:
                     curves.save(str(out / "curves.npz"))
             save_figure(plot_path_risk(risk, diagram=diagram, curves=curves), args.plot)
@@ -310,7 +314,8 @@ def _run_damper(args: argparse.Namespace) -> int:
                        f"{args.damper} = {getattr(base, args.damper):g} N m s/rad")
     path = _build_path(args)
     kw = dict(damper=args.damper, c_max=args.c_max, margin=args.margin,
-              isolas=not args.no_isolas, ntst=args.ntst, progress=progress_enabled(args))
+              isolas=not args.no_isolas, ntst=args.ntst, progress=progress_enabled(args),
+              model=model_from_args(args))
     if path is None:
         check_v_window(args)
         check_fz_window(args)
