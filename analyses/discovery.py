@@ -327,7 +327,7 @@ def probe_settled(run, t_min: float = 0.0) -> tuple[bool, object, str]:
     Returns
     -------
     (settled, steady, why)
-        ``steady`` is the :class:`~reduced_model.timeseries.SteadyState` of the last window;
+        ``steady`` is the :class:`~gear.timeseries.SteadyState` of the last window;
         ``why`` says what is not settled ('' if settled).
     """
     t_end = float(run.t[-1])

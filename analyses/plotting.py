@@ -17,8 +17,8 @@ import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 
 from reduced_model.io import atomic_write_bytes  # noqa: E402
-from reduced_model.signals import spectrum  # noqa: E402
-from reduced_model.timeseries import SimulationResult  # noqa: E402
+from gear.signals import spectrum  # noqa: E402
+from gear.timeseries import SimulationResult  # noqa: E402
 
 __all__ = ["plot_time_series", "save_figure", "plot_bifurcation_diagram", "plot_bifurcation_panels",
            "STABLE_COLOR", "UNSTABLE_COLOR", "SHIMMY_COLORS", "diagram_title", "multistable_intervals",

@@ -143,7 +143,7 @@ def _fig8() -> dict[str, object]:
 
 
 def _fig14() -> dict[str, object]:
-    from reduced_model.timeseries import Impulse
+    from gear.timeseries import Impulse
 
     run = _simulation(FIG14, [Impulse("delta", 20.0, 1e4), Impulse("beta", 40.0, 4e3)])
     wins = [run.window(a, a + 5.0) for a in (15.0, 35.0, 55.0)]

@@ -31,7 +31,7 @@ from _common import best_of, run_main, write_results  # noqa: E402
 from reduced_model import Impulse, MLGSystem, Parameters, simulate, straight_rolling  # noqa: E402
 from reduced_model.equations import rhs_jac_kernel, rhs_kernel  # noqa: E402
 from reduced_model.reference import reference_rhs  # noqa: E402
-from reduced_model.simulate import initial_state  # noqa: E402
+from gear.timeseries import initial_state  # noqa: E402
 
 V, FZ, T_END = 30.0, 5e5, 60.0
 IMPULSES = [Impulse("delta", 20.0, 1e4), Impulse("beta", 40.0, 4e3)]

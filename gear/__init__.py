@@ -6,7 +6,13 @@
 * :mod:`.geometry` - the section 2.3 geometry (points, axes, strut-bottom deflections);
 * :mod:`.observables` - psi [deg], delta~, beta~, lambda [mm] and the units of tables;
 * :mod:`.dof` - the DoF vocabulary (psi, delta, beta) and the shimmy-type classifier (the
-  largest share of oscillation energy).
+  largest share of oscillation energy);
+* :mod:`.tire` - the tyre's constitutive laws (2.5)-(2.6);
+* :mod:`.freeplay` - the torsion link's freeplay law (and its compiled scalar form);
+* :mod:`.timeseries`, :mod:`.signals` - simulation results (initial offsets, impulses, the
+  steady-state window and its shimmy type), as both models' simulations return them;
+* :mod:`.modal` - the eigen-analyses' shared part (modes, their queries, mode families);
+* :mod:`.model` - the model protocol.
 
 It depends on the continuation engine only (its errors and io); see docs/architecture.md.
 """

@@ -186,7 +186,7 @@ class Parameters:
     freeplay_smoothing : float
         Smoothing eps >= 0 of the edges of the free angle [deg]: the restoring moment
         k_psi psi_s becomes k_psi s(psi_s), s(x) = ((x - d) + sqrt((x - d)^2 + eps^2)) / 2
-        - ((-x - d) + sqrt((-x - d)^2 + eps^2)) / 2 (:func:`reduced_model.freeplay.deadzone`).
+        - ((-x - d) + sqrt((-x - d)^2 + eps^2)) / 2 (:func:`gear.freeplay.deadzone`).
         eps = 0 with d > 0 is the exact deadzone (simulation only: continuation needs eps > 0).
 
     Model-form options (strings; see :data:`MODEL_FORM_CHOICES` and docs/model.md)

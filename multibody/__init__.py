@@ -10,7 +10,7 @@ build      - the Exudyn system (kinematic tree + ODE1 node), state maps, right-h
 rhs        - the assembled system's right-hand side and Jacobian in reduced coordinates
 linear     - straight rolling, linearisation, eigenvalues
 problem    - MultibodyProblem: the gear as a problem of the continuation engine
-simulate   - time simulation returning reduced_model.SimulationResult
+simulate   - time simulation returning gear.timeseries.SimulationResult
 backend    - MultibodyModel, the model protocol (gear.model.Model) for the studies of
              analyses/, the CLI and the comparison
 

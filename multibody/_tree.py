@@ -23,7 +23,7 @@ Layout of the reduced state ``y`` and the map to the joints: as :mod:`multibody.
 (q = (beta, delta, psi + beta sin p, 0, 0); relative wheel spin rates keeping the absolute
 spin rate).
 
-The torsion link's freeplay (:mod:`reduced_model.freeplay`): the joint's P control gives
+The torsion link's freeplay (:mod:`gear.freeplay`): the joint's P control gives
 -k_psi psi_s (psi_s = q[2], the torsion joint's angle); with freeplay the moment
 k_psi (psi_s - s(psi_s)) is added to the torsion joint's load, as the Exudyn model's force
 user function does (:meth:`multibody.tyre.TyreLoads.joint_forces`), so the spring is
@@ -43,7 +43,7 @@ import math
 import numpy as np
 from numba import njit
 
-from reduced_model._freeplay_kernels import deadzone_scalar
+from gear.freeplay import deadzone_scalar
 
 from ._kernel import N_OUT, tyre_kernel
 

@@ -3,7 +3,7 @@
 
 :class:`MultibodyModel` gives ``problem`` (:class:`multibody.problem.MultibodyProblem`),
 ``straight_rolling``, ``linear`` (straight rolling and eigenvalues, JSON with the reduced
-model's keys), ``simulate`` (a :class:`reduced_model.SimulationResult`) and ``probe`` (the
+model's keys), ``simulate`` (a :class:`gear.timeseries.SimulationResult`) and ``probe`` (the
 isola search's RK44 runs). Built Exudyn systems are cached per geometry
 (:data:`multibody.build.GEOMETRIC_FIELDS`), so a sweep over V and Fz, or over stiffness,
 damping and tyre constants, reuses one system; :meth:`MultibodyModel.problem` shares that
@@ -18,8 +18,8 @@ from typing import Any
 import numpy as np
 
 from gear.parameters import Parameters, validate_operating_point
-from reduced_model.errors import ParameterError
-from reduced_model.timeseries import Impulse, SimulationResult
+from continuation.errors import ParameterError
+from gear.timeseries import Impulse, SimulationResult
 
 from .build import GearModel, geometry_key
 from .linear import MultibodyLinearAnalysis, linear_analysis

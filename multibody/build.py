@@ -18,7 +18,7 @@ The springs and dampers are Exudyn's joint P/D control (``jointPControlVector``,
 twist psi_s. The torsion link's freeplay (``Parameters.freeplay_psi``, ``freeplay_smoothing``)
 adds k_psi (psi_s - s(psi_s)) to the torsion joint's force user function
 (:meth:`multibody.tyre.TyreLoads.joint_forces`), so the spring moment is -k_psi s(psi_s), the
-law of :mod:`reduced_model.freeplay`. The tyre deflection lambda is an ``NodeGenericODE1`` coordinate of an
+law of :mod:`gear.freeplay`. The tyre deflection lambda is an ``NodeGenericODE1`` coordinate of an
 ``ObjectGenericODE1`` (:mod:`multibody.tyre`). The full state is
 
     x = (q_beta, q_delta, q_psi_s, q_wl, q_wr, their rates, lambda)   (11 values).
@@ -40,7 +40,7 @@ from typing import Any
 import numpy as np
 
 from gear.parameters import Parameters, validate_operating_point
-from reduced_model.errors import ParameterError
+from continuation.errors import ParameterError
 
 from .geometry import GearGeometry
 from .masses import MASS_CONFIGURATIONS, MassConfiguration, mass_configuration
@@ -279,7 +279,7 @@ class GearModel:
         p = self.params
         q = x[:3]
         if p.has_freeplay:
-            from reduced_model.freeplay import deadzone_energy
+            from gear.freeplay import deadzone_energy
             e_psi = p.k_psi * float(deadzone_energy(q[2], p.freeplay_psi_rad,
                                                     p.freeplay_smoothing_rad))
             return 0.5 * (p.k_beta * q[0] ** 2 + p.k_delta * q[1] ** 2) + e_psi

@@ -28,7 +28,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from gear.parameters import Parameters
-from reduced_model.errors import ParameterError
+from continuation.errors import ParameterError
 
 __all__ = ["P_LIMIT_DEG", "GearGeometry", "rot", "unit"]
 

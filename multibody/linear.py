@@ -41,8 +41,8 @@ from scipy.optimize import brentq, linear_sum_assignment
 
 from gear.dof import check_measurable, dominant_dof, modal_participation
 from gear.parameters import Parameters
-from reduced_model.errors import ConvergenceError
-from reduced_model.linear import ModalAnalysisMixin, Mode, follow_modes_to_zero_load
+from continuation.errors import ConvergenceError
+from gear.modal import ModalAnalysisMixin, Mode, follow_modes_to_zero_load
 
 from .build import IDX_LAMBDA, N_FULL, N_JOINTS, GearModel
 from .rhs import ReducedRHS

@@ -36,7 +36,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from reduced_model.errors import ParameterError
+from continuation.errors import ParameterError
 
 from .geometry import GearGeometry
 

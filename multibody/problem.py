@@ -44,8 +44,8 @@ from gear.dof import dominant_dof_of_mode, dominant_dof_of_orbit
 from gear.geometry import Geometry
 from gear.observables import gear_units, observables
 from gear.parameters import Parameters
-from reduced_model.errors import ConvergenceError, ParameterError
-from reduced_model.freeplay import require_smooth_freeplay
+from continuation.errors import ConvergenceError, ParameterError
+from gear.freeplay import require_smooth_freeplay
 
 from .build import GearModel, geometry_key
 from .jacobian import TreeJacobian

@@ -3,7 +3,7 @@
 Inputs and output match :func:`reduced_model.simulate`: the run starts from straight rolling
 plus offsets (angles in deg, rates in deg/s, lambda in m; default psi + 1 deg), impulses are
 generalised moments on the reduced DoFs psi, delta, beta spread over their windows, and the
-result is a :class:`reduced_model.SimulationResult` in the reduced model's coordinates.
+result is a :class:`gear.timeseries.SimulationResult` in the reduced model's coordinates.
 
 Integration: Exudyn's RK44 (classical Runge-Kutta) at a fixed step, 3 ms by default, reduced
 when needed so that h V / L stays below 1.5 (the tyre relaxation eigenvalue -V/L must stay
@@ -27,9 +27,9 @@ from collections.abc import Mapping, Sequence
 import numpy as np
 
 from continuation import interrupt
-from reduced_model.errors import ConvergenceError, ParameterError
-from reduced_model.simulate import initial_state
-from reduced_model.timeseries import Impulse, SimulationResult, SimulationStats, impulse_pieces
+from continuation.errors import ConvergenceError, ParameterError
+from gear.timeseries import (Impulse, SimulationResult, SimulationStats, impulse_pieces,
+                             initial_state)
 
 from .build import N_JOINTS, GearModel
 from .linear import effective_inertia, straight_rolling
@@ -140,7 +140,7 @@ def simulate(model: GearModel, V: float, Fz: float, t_end: float, *,
     for imp in impulses:
         if not isinstance(imp, Impulse):
             raise ParameterError(f"impulses must be Impulse objects, got {imp!r}")
-    from reduced_model.freeplay import require_smooth_freeplay
+    from gear.freeplay import require_smooth_freeplay
     require_smooth_freeplay(model.params, "the multibody simulation (fixed-step RK44 without "
                                           "event location)")
     h = min(step, MAX_STEP_RELAXATION * model.params.L / V,

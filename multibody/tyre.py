@@ -70,7 +70,7 @@ from typing import Any
 import numpy as np
 
 from gear.parameters import Parameters
-from reduced_model._freeplay_kernels import deadzone_scalar
+from gear.freeplay import deadzone_scalar
 from gear.tire import MAGIC_B, MAGIC_C
 
 from ._kernel import N_CONST, N_OUT, tyre_kernel
@@ -176,7 +176,7 @@ class TyreLoads:
     @params.setter
     def params(self, prm: Parameters) -> None:
         self._params = prm
-        # the torsion link's freeplay (reduced_model.freeplay): (d, eps [rad], k_psi), or None
+        # the torsion link's freeplay (gear.freeplay): (d, eps [rad], k_psi), or None
         # for the paper's linear spring (Exudyn's P control alone, as before)
         self._freeplay = ((prm.freeplay_psi_rad, prm.freeplay_smoothing_rad, prm.k_psi)
                           if prm.has_freeplay else None)
@@ -299,7 +299,7 @@ class TyreLoads:
         path), the aligning moment in the torsion joint ('torsional'), :attr:`joint_load`
         [N m] and, with the torsion link's freeplay, the moment k_psi (psi_s - s(psi_s)) that
         turns the joint's linear spring -k_psi psi_s into -k_psi s(psi_s)
-        (:mod:`reduced_model.freeplay`; psi_s = q[2], the torsion joint's angle)."""
+        (:mod:`gear.freeplay`; psi_s = q[2], the torsion joint's angle)."""
         jl = self.joint_load
         o = self._out
         fp = self._freeplay

@@ -14,6 +14,7 @@ ReducedModel                          - the model protocol (gear.model.Model) fo
 """
 
 from gear.geometry import Geometry
+from gear.timeseries import Impulse, SimulationResult, SimulationStats, SteadyState, parse_impulse
 from gear.parameters import V_MIN_DEFAULT, Parameters, validate_operating_point
 
 from .equations import N_STATE, STATE_NAMES, MLGSystem
@@ -22,7 +23,6 @@ from .errors import ConvergenceError, ModelError, ParameterError
 from .linear import LinearAnalysis, Mode, linear_analysis
 from .model import ReducedModel
 from .simulate import simulate
-from .timeseries import Impulse, SimulationResult, SimulationStats, SteadyState, parse_impulse
 
 __all__ = [
     "Parameters", "Geometry", "MLGSystem", "STATE_NAMES", "N_STATE", "Equilibrium",

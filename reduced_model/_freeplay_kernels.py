@@ -30,6 +30,8 @@ import math
 import numba
 import numpy as np
 
+from gear.freeplay import deadzone_scalar
+
 from . import _kernels
 from .kernel_layout import IDX_FREEPLAY, IDX_MEXT, K_INDEX
 
@@ -52,30 +54,6 @@ _ILAG = K_INDEX["lagrangian"]
 _IUPSI0 = K_INDEX["u_psi0_x"]
 _IUBETA = K_INDEX["u_beta_x"]
 _IUDELTA0 = K_INDEX["u_delta0_x"]
-
-
-@numba.njit(**_OPTS)
-def _half(a: float, eps: float) -> tuple[float, float]:  # pragma: no cover - compiled
-    """(a + sqrt(a^2 + eps^2)) / 2 and its derivative in a, without cancellation for a < 0."""
-    r = math.hypot(a, eps)
-    if r == 0.0:
-        return 0.0, 0.5
-    if a >= 0.0:
-        return 0.5 * (a + r), 0.5 * (1.0 + a / r)
-    q = r - a                      # > 0: |a| + r
-    e2 = eps * eps
-    return 0.5 * e2 / q, 0.5 * e2 / (r * q)
-
-
-@numba.njit(**_OPTS)
-def deadzone_scalar(x: float, d: float, eps: float) -> tuple[float, float]:  # pragma: no cover
-    """s(x) = h(x - d) - h(-x - d), h(a) = (a + sqrt(a^2 + eps^2)) / 2, and ds/dx [rad, 1].
-
-    For eps = 0, s is the exact deadzone (0 inside |x| <= d, x - d sign(x) outside; the
-    derivative at |x| = d is taken as 1/2)."""
-    hp, dhp = _half(x - d, eps)
-    hm, dhm = _half(-x - d, eps)
-    return hp - hm, dhp + dhm
 
 
 @numba.njit(**_OPTS)

@@ -11,7 +11,7 @@ from gear.parameters import Parameters, validate_operating_point
 from .equilibrium import straight_rolling
 from .linear import LinearAnalysis, linear_analysis
 from .problem import MLGProblem
-from .timeseries import Impulse, SimulationResult
+from gear.timeseries import Impulse, SimulationResult
 
 __all__ = ["ISOLA_MAX_T_END", "ISOLA_SAMPLE_RATE", "ISOLA_T_END", "ReducedModel"]
 

@@ -32,7 +32,7 @@ from .equations import (
     rhs_many_kernel,
 )
 from .errors import ParameterError
-from .freeplay import require_smooth_freeplay
+from gear.freeplay import require_smooth_freeplay
 
 __all__ = ["MLGProblem"]
 

@@ -16,7 +16,7 @@ import numpy as np
 
 from gear.geometry import E_Z, Geometry
 
-from .freeplay import spring_moment
+from gear.freeplay import spring_moment
 from gear.tire import aligning_moment, lateral_force
 
 __all__ = ["reference_rhs", "reference_moments"]
@@ -93,7 +93,7 @@ def reference_rhs(t: float, x: np.ndarray, geom: Geometry, V: float, Fz: float,
                           - prm.c_psi * sp * dpsi - (prm.k_beta + prm.k_psi * sp * sp) * beta
                           - prm.k_psi * sp * psi)
     else:
-        # the torsion link's freeplay: k_psi s(psi + beta sin p) (reduced_model.freeplay)
+        # the torsion link's freeplay: k_psi s(psi + beta sin p) (gear.freeplay)
         m_spring = float(spring_moment(psi + beta * sp, prm))
         Q_psi = mom["M_psi"] + M_ext[0] - prm.c_psi * (dpsi + dbeta * sp) - m_spring
         Q_beta_springs = (M_ext[2] - (prm.c_beta + prm.c_psi * sp * sp) * dbeta

@@ -24,6 +24,14 @@ import numpy as np
 from continuation import interrupt
 from continuation.checks import as_int, as_real
 from gear.parameters import Parameters, validate_operating_point
+from gear.timeseries import (
+    INIT_UNITS,
+    Impulse,
+    SimulationResult,
+    SimulationStats,
+    impulse_pieces,
+    initial_state,
+)
 
 from .equations import MLGSystem, rhs_jac_kernel, rhs_kernel
 from .equilibrium import straight_rolling
@@ -31,7 +39,6 @@ from .errors import ConvergenceError, ParameterError
 from .freeplay import integrate_deadzone
 from .integrators import STATUS_MESSAGES, dopri5
 from .kernel_layout import IDX_MEXT
-from .timeseries import Impulse, SimulationResult, SimulationStats, impulse_pieces
 
 __all__ = ["simulate", "initial_state", "INIT_UNITS", "memory_estimate", "MEMORY_LIMIT"]
 
@@ -42,27 +49,6 @@ MEMORY_LIMIT = 2e9
 #: and the result, which a partial run copies).
 _BYTES_PER_SAMPLE = 2 * 8 * 8
 
-#: Names accepted as initial offsets, with the unit they are given in.
-INIT_UNITS = {"psi": "deg", "delta": "deg", "beta": "deg", "psi_rate": "deg/s",
-              "delta_rate": "deg/s", "beta_rate": "deg/s", "lambda": "m"}
-_INIT_INDEX = {n: i for i, n in enumerate(INIT_UNITS)}
-
-
-def initial_state(base: np.ndarray, offsets: Mapping[str, float] | None) -> np.ndarray:
-    """Add offsets (angles in deg, rates in deg/s, lambda in m) to a base state (7,).
-
-    Raises
-    ------
-    ParameterError
-        For an unknown name or a non-finite value.
-    """
-    x = np.array(base, dtype=float)
-    for name, value in (offsets or {}).items():
-        if not isinstance(name, str) or name not in _INIT_INDEX:
-            raise ParameterError(f"initial offset {name!r}: choose one of {list(INIT_UNITS)}")
-        v = as_real(value, f"initial offset {name}", f"(-inf, inf) {INIT_UNITS[name]}")
-        x[_INIT_INDEX[name]] += v if name == "lambda" else math.radians(v)
-    return x
 
 
 def memory_estimate(t_end: float, sample_rate: float = 1000.0) -> float:

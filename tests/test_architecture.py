@@ -2,6 +2,8 @@
 
     continuation <- gear <- reduced_model, multibody <- analyses <- comparison <- mlg_shimmy
 
+(the two models independent of each other: what both need is in gear/ or the engine)
+
 checked on the import statements of every module (module level and inside functions), and
 the model protocol is met by both models.
 """
@@ -16,8 +18,8 @@ ROOT = Path(__file__).resolve().parents[1]
 #: each package and the project packages it must not import
 FORBIDDEN = {
     "gear": ("reduced_model", "multibody", "analyses", "comparison", "mlg_shimmy"),
-    "reduced_model": ("analyses", "comparison", "mlg_shimmy"),
-    "multibody": ("analyses", "comparison", "mlg_shimmy"),
+    "reduced_model": ("multibody", "analyses", "comparison", "mlg_shimmy"),
+    "multibody": ("reduced_model", "analyses", "comparison", "mlg_shimmy"),
     "analyses": ("comparison", "mlg_shimmy"),
     "comparison": ("mlg_shimmy",),
 }

@@ -13,9 +13,10 @@ import pytest
 
 from continuation import ContinuationSettings
 from reduced_model import MLGSystem, ParameterError, Parameters
-from reduced_model._freeplay_kernels import deadzone_scalar, rhs_jac_linear, rhs_linear
+from gear.freeplay import deadzone_scalar
+from reduced_model._freeplay_kernels import rhs_jac_linear, rhs_linear
 from reduced_model.equations import rhs_jac_kernel, rhs_kernel
-from reduced_model.freeplay import deadzone, deadzone_derivative, deadzone_energy
+from gear.freeplay import deadzone, deadzone_derivative, deadzone_energy
 from reduced_model.freeplay_cycles import (cycle_from_simulation, orbit_measures,
                                            simulated_cycle)
 from reduced_model.problem import MLGProblem

@@ -23,7 +23,7 @@ from gear.parameters import OPERATING_ENVELOPE
 from reduced_model import Parameters, linear_analysis, simulate
 from reduced_model.errors import ParameterError
 from reduced_model.io import ResultFileError
-from reduced_model.timeseries import SimulationResult
+from gear.timeseries import SimulationResult
 
 # no example database: nothing is written into the working tree
 FAST = settings(max_examples=60, deadline=None, database=None,

@@ -28,7 +28,7 @@ from gear.parameters import operating_envelope, validate_operating_point
 from reduced_model import Impulse, Parameters, linear_analysis, simulate
 from reduced_model.errors import ParameterError
 from reduced_model.io import ResultFileError
-from reduced_model.timeseries import SimulationResult
+from gear.timeseries import SimulationResult
 
 # the take-off path of tests/test_operations.py: one stable psi-shimmy interval from the Hopf
 # point at V = 4.4775228 m/s (Fz = 2e5 N) to the end of the path

@@ -9,7 +9,7 @@ import pytest
 
 from reduced_model import (Impulse, MLGSystem, ParameterError, Parameters, SimulationResult,
                            simulate, straight_rolling)
-from reduced_model.timeseries import parse_impulse
+from gear.timeseries import parse_impulse
 
 
 @pytest.fixture(scope="module")

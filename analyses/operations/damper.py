@@ -1206,7 +1206,7 @@ def simulate_below(result: DamperResult, factor: float = 0.9, *, t_end: float = 
     Starts from the critical orbit of an LPC/TR limit (a point of it, so that the stable orbit
     nearby is reached), or from straight rolling plus psi = 2 deg for a Hopf limit (straight
     rolling is unstable there below c_min). Returns the
-    :class:`~reduced_model.timeseries.SteadyState` of the last 3 s. ``model``: the model
+    :class:`~gear.timeseries.SteadyState` of the last 3 s. ``model``: the model
     the study ran on (default the reduced model).
     """
     model = model or ReducedModel()

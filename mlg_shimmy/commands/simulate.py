@@ -8,7 +8,7 @@ from pathlib import Path
 
 from reduced_model.errors import ConvergenceError
 from reduced_model.simulate import INIT_UNITS, MEMORY_LIMIT, memory_estimate
-from reduced_model.timeseries import WINDOW_MIN_DURATION, parse_impulse
+from gear.timeseries import WINDOW_MIN_DURATION, parse_impulse
 
 from .._common import (
     CliError,

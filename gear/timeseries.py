@@ -12,21 +12,21 @@ from __future__ import annotations
 
 import functools
 import math
-from collections.abc import Sequence
+from collections.abc import Mapping, Sequence
 from dataclasses import dataclass, field
 
 import numpy as np
 
 from continuation.checks import as_real
+from continuation.errors import ParameterError
+from continuation.io import load_dataclass, save_dataclass, to_jsonable
 from continuation.settings import Status
 from gear.geometry import Geometry
 from gear.parameters import Parameters
 
-from .errors import ParameterError
-from .io import load_dataclass, save_dataclass, to_jsonable
 from .signals import amplitude, dominant_frequency, energy_shares, shimmy_type
 
-__all__ = ["Impulse", "SimulationStats", "SteadyState", "SimulationResult", "DOF_INDEX",
+__all__ = ["INIT_UNITS", "initial_state", "Impulse", "SimulationStats", "SteadyState", "SimulationResult", "DOF_INDEX",
            "parse_impulse", "impulse_pieces", "IMPULSE_MIN_DURATION", "WINDOW_MIN_DURATION"]
 
 DOF_INDEX = {"psi": 0, "delta": 1, "beta": 2}
@@ -38,6 +38,30 @@ DOF_INDEX = {"psi": 0, "delta": 1, "beta": 2}
 IMPULSE_MIN_DURATION = 1e-6
 #: Shortest analysis window of :meth:`SimulationResult.steady_state` [s].
 WINDOW_MIN_DURATION = 1.0
+
+
+#: Names accepted as initial offsets, with the unit they are given in.
+INIT_UNITS = {"psi": "deg", "delta": "deg", "beta": "deg", "psi_rate": "deg/s",
+              "delta_rate": "deg/s", "beta_rate": "deg/s", "lambda": "m"}
+_INIT_INDEX = {n: i for i, n in enumerate(INIT_UNITS)}
+
+
+def initial_state(base: np.ndarray, offsets: Mapping[str, float] | None) -> np.ndarray:
+    """Add offsets (angles in deg, rates in deg/s, lambda in m) to a base state (7,).
+
+    Raises
+    ------
+    ParameterError
+        For an unknown name or a non-finite value.
+    """
+    x = np.array(base, dtype=float)
+    for name, value in (offsets or {}).items():
+        if not isinstance(name, str) or name not in _INIT_INDEX:
+            raise ParameterError(f"initial offset {name!r}: choose one of {list(INIT_UNITS)}")
+        v = as_real(value, f"initial offset {name}", f"(-inf, inf) {INIT_UNITS[name]}")
+        x[_INIT_INDEX[name]] += v if name == "lambda" else math.radians(v)
+    return x
+
 
 
 @dataclass(frozen=True)
