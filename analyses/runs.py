@@ -359,7 +359,9 @@ def run_labels(runs: list[Run]) -> tuple[list[str], str]:
             parts.append(m or "reduced")
         if len(set(fzs)) > 1 and fz is not None:
             parts.append(f"Fz = {fz:g} N")
-        labels.append(", ".join(parts) if parts else r.name)
+        label = ", ".join(parts) if parts else r.name
+        status = str(getattr(r.result, "status", "completed"))
+        labels.append(label if status == "completed" else f"{label} (incomplete: {status})")
     q0 = params[0] if params else None
     shared = [] if q0 is None else [t for t in nondefault_parameters(q0)
                                     if t.split(" = ")[0] not in differ and

@@ -18,9 +18,13 @@ from .._common import (
     check_outputs,
     finish,
     int_option,
+    nonneg_float,
+    positive_float,
     print_json,
     progress_enabled,
+    result_file,
     run_guarded,
+    was_interrupted,
     write_csv_output,
     write_json,
 )
@@ -103,13 +107,14 @@ def _register_continue(sub) -> None:
                    help="the special point's label")
     p.add_argument("--in", dest="pair", type=_pair, metavar="A,B",
                    help="two parameters (e.g. V,Fz): continue the point as a curve")
-    p.add_argument("--v-min", type=float, help="lower end of V [m/s] (curves; default: the "
-                                               "run's window)")
-    p.add_argument("--v-max", type=float, help="upper end of V [m/s]")
-    p.add_argument("--fz-min", type=float, default=0.0, help="lower end of Fz [N] (curves; "
-                                                             "default 0)")
-    p.add_argument("--fz-max", type=float, default=1e6, help="upper end of Fz [N] (curves; "
-                                                             "default 1e6)")
+    p.add_argument("--v-min", type=positive_float("--v-min", "m/s"),
+                   help="lower end of V [m/s] (> 0; curves; default: the run's window)")
+    p.add_argument("--v-max", type=positive_float("--v-max", "m/s"),
+                   help="upper end of V [m/s] (> 0; curves; default: the run's window)")
+    p.add_argument("--fz-min", type=nonneg_float("--fz-min", "N"), default=0.0,
+                   help="lower end of Fz [N] (>= 0; curves; default 0)")
+    p.add_argument("--fz-max", type=nonneg_float("--fz-max", "N"), default=1e6,
+                   help="upper end of Fz [N] (>= 0; curves; default 1e6)")
     p.add_argument("--max-steps", type=int_option("--max-steps", 1, 100000), default=None,
                    help="step limit (default: the kind's)")
     add_out_option(p, f"{OUT_NPZ} (the new run), {OUT_JSON} (its summary) and {OUT_CSV}")
@@ -163,15 +168,17 @@ def _continue(args: argparse.Namespace) -> int:
               points=labelled_points(result))
     saved = ""
     if args.out is not None:
-        out = Path(args.out)
+        # an interrupted run goes beside a complete one (run.partial.npz), never over it
+        out, part = Path(args.out), was_interrupted(result)
         out.mkdir(parents=True, exist_ok=True)
-        result.save(str(out / OUT_NPZ))
-        write_json(out / OUT_JSON, {"from": {"run": str(run.path), "label": args.label,
+        target = result_file(out, OUT_NPZ, part)
+        result.save(str(target))
+        write_json(result_file(out, OUT_JSON, part), {"from": {"run": str(run.path), "label": args.label,
                                              "type": lp.type},
                                     "status": str(result.status), "message": result.message,
                                     "special_points": new.table()})
-        result.to_csv(str(out / OUT_CSV))
-        saved = str(out / OUT_NPZ)
+        result.to_csv(str(result_file(out, OUT_CSV, part)))
+        saved = str(target)
     try:
         finish(result, finished=f"{len(result)} point(s) from label {args.label}", saved=saved)
     except Incomplete:
