@@ -298,9 +298,9 @@ def _run_dask(todo: list[float], jobs: dict, save, scheduler: str | None, client
 def atlas_csv(diagrams, path: str | Path) -> None:
     """The curves of every panel one under the other (a first column ``mu [deg]``), as
     :meth:`Diagram2D.to_csv` writes one panel's, atomically."""
-    from continuation.branch import column_units, stacked_columns, write_csv
+    from continuation.branch import stacked_columns, write_csv
 
-    from .problem import gear_units
+    from gear.observables import table_units
 
     parts = []
     for d in sorted(diagrams, key=lambda d: d.params.mu):
@@ -309,4 +309,4 @@ def atlas_csv(diagrams, path: str | Path) -> None:
         parts += [({"mu": float(d.params.mu), "curve": k, "type": t}, c)
                   for k, (t, c) in enumerate(curves)]
     table = stacked_columns(parts)
-    write_csv(table, path, column_units(table, gear_units(), "s"))
+    write_csv(table, path, table_units(table))

@@ -29,11 +29,11 @@ from continuation import (
     Status,
     continuation,
 )
-from continuation.branch import column_units, stacked_columns, to_frame, write_csv
+from continuation.branch import stacked_columns, to_frame, write_csv
 from continuation.checks import as_real
 from continuation.settings import worst_status
 from gear.model import GearProblem, Model
-from gear.observables import gear_units
+from gear.observables import table_units
 from gear.parameters import V_MIN_DEFAULT, Parameters
 from reduced_model.errors import ParameterError
 from reduced_model.io import load_dataclass, save_dataclass, to_jsonable
@@ -142,8 +142,7 @@ class HopfScan:
     def to_csv(self, path: str) -> None:
         """Write :meth:`table` as CSV, atomically (units in the header)."""
         table = self.table()
-        units = dict(gear_units(), max_re_eigenvalue="1/s")
-        write_csv(table, path, column_units(table, units, "s"))
+        write_csv(table, path, table_units(table, max_re_eigenvalue="1/s"))
 
     def save(self, path: str) -> None:
         """Write to ``.npz`` atomically."""
@@ -414,12 +413,12 @@ class BifurcationDiagram:
     def to_dataframe(self):
         """:meth:`table` as a pandas DataFrame (pandas is optional)."""
         table = self.table()
-        return to_frame(table, column_units(table, gear_units(), "s"))
+        return to_frame(table, table_units(table))
 
     def to_csv(self, path: str) -> None:
         """Write :meth:`table` as CSV, atomically."""
         table = self.table()
-        write_csv(table, path, column_units(table, gear_units(), "s"))
+        write_csv(table, path, table_units(table))
 
     def save(self, path: str) -> None:
         """Write to ``.npz`` atomically."""

@@ -39,11 +39,11 @@ from continuation import (
     continuation,
     interrupt,
 )
-from continuation.branch import column_units, stacked_columns, to_frame, write_csv
+from continuation.branch import stacked_columns, to_frame, write_csv
 from continuation.collocation import CollocationMesh
 from continuation.settings import worst_status
 from gear.model import Model
-from gear.observables import gear_units
+from gear.observables import table_units
 from gear.parameters import V_MIN_DEFAULT, Parameters
 from reduced_model.errors import ConvergenceError, ParameterError
 from reduced_model.io import load_dataclass, save_dataclass, to_jsonable
@@ -228,12 +228,12 @@ class Diagram2D:
     def to_dataframe(self):
         """:meth:`table` as a pandas DataFrame (pandas is optional)."""
         table = self.table()
-        return to_frame(table, column_units(table, gear_units(), "s"))
+        return to_frame(table, table_units(table))
 
     def to_csv(self, path: str) -> None:
         """Write :meth:`table` as CSV, atomically."""
         table = self.table()
-        write_csv(table, path, column_units(table, gear_units(), "s"))
+        write_csv(table, path, table_units(table))
 
     def save(self, path: str) -> None:
         """Write to ``.npz`` atomically."""

@@ -172,22 +172,7 @@ class KappaSystem:
         """Newton's method on the curve system with one more equation ``extra(z) = 0`` (a
         square system: kappa = 0 at BT, the ZH test at ZH); ``grad(z)`` its gradient (central
         differences by default). Returns (z, converged)."""
-        z = np.array(z, float)
-        for _ in range(max_iter):
-            try:
-                G, M = self.residual_jacobian(z)
-                g = float(extra(z))
-                row = grad(z) if grad is not None else _fd_gradient(extra, z)
-                dz = np.linalg.solve(np.vstack([M, row]), -np.append(G, g))
-            except (np.linalg.LinAlgError, ValueError):
-                return z, False
-            if not np.all(np.isfinite(dz)):
-                return z, False
-            z = z + dz
-            if np.max(np.abs(dz)) < tol * (1.0 + np.max(np.abs(z))):
-                G, _ = self.residual_jacobian(z)
-                return z, bool(np.max(np.abs(G)) < 1e-8)
-        return z, False
+        return polish_with_test(self.residual_jacobian, z, extra, grad, tol, max_iter)
 
 
 def _fd_gradient(fun, z: np.ndarray) -> np.ndarray:
@@ -200,3 +185,27 @@ def _fd_gradient(fun, z: np.ndarray) -> np.ndarray:
         zm[k] -= h
         g[k] = (fun(zp) - fun(zm)) / (2 * h)
     return g
+
+
+def polish_with_test(residual_jacobian, z: np.ndarray, extra, grad=None, tol: float = 1e-12,
+                     max_iter: int = 12) -> tuple[np.ndarray, bool]:
+    """Newton's method on a curve's defining system ``residual_jacobian(z) -> (G (m,), M
+    (m, m + 1))`` with one more equation ``extra(z) = 0`` (a codimension-two test), its
+    gradient ``grad(z)`` or central differences. Converged when the step is below ``tol`` of
+    the iterate and the curve system's residual below 1e-8. Returns (z, converged)."""
+    z = np.array(z, float)
+    for _ in range(max_iter):
+        try:
+            G, M = residual_jacobian(z)
+            g = float(extra(z))
+            row = grad(z) if grad is not None else _fd_gradient(extra, z)
+            dz = np.linalg.solve(np.vstack([M, row]), -np.append(G, g))
+        except (np.linalg.LinAlgError, ValueError):
+            return z, False
+        if not np.all(np.isfinite(dz)):
+            return z, False
+        z = z + dz
+        if np.max(np.abs(dz)) < tol * (1.0 + np.max(np.abs(z))):
+            G, _ = residual_jacobian(z)
+            return z, bool(np.max(np.abs(G)) < 1e-8)
+    return z, False

@@ -37,7 +37,7 @@ from typing import Any
 
 import numpy as np
 
-from ._kappa import _fd_gradient
+from ._kappa import polish_with_test
 from .branch import BranchMixin
 from .equilibria import _central_differences, _jac, match_eigenvalues
 from .errors import ParameterError
@@ -201,25 +201,8 @@ class _FoldSystem:
                max_iter: int = 12) -> tuple[np.ndarray, bool]:
         """Newton's method on the fold system with test ``key`` = 0 (gradient by central
         differences). Returns (z, converged)."""
-        z = np.array(z, float)
-
-        def g(y: np.ndarray) -> float:
-            return self.quantities(y)[key]
-
-        for _ in range(max_iter):
-            try:
-                G, M = self.residual_jacobian(z)
-                dz = np.linalg.solve(np.vstack([M, _fd_gradient(g, z)]),
-                                     -np.append(G, g(z)))
-            except (np.linalg.LinAlgError, ValueError):
-                return z, False
-            if not np.all(np.isfinite(dz)):
-                return z, False
-            z = z + dz
-            if np.max(np.abs(dz)) < tol * (1.0 + np.max(np.abs(z))):
-                G, _ = self.residual_jacobian(z)
-                return z, bool(np.max(np.abs(G)) < 1e-8)
-        return z, False
+        return polish_with_test(self.residual_jacobian, z,
+                                lambda y: self.quantities(y)[key], None, tol, max_iter)
 
 
 def fold_curve(start: EquilibriumPoint | Codim2Point, params: tuple[str, str], *,

@@ -21,7 +21,7 @@ import numpy as np
 from .geometry import Geometry
 from .parameters import Parameters
 
-__all__ = ["OBSERVABLES", "gear_units", "observables"]
+__all__ = ["OBSERVABLES", "gear_units", "table_units", "observables"]
 
 #: The observables in table order, with their units.
 OBSERVABLES: tuple[tuple[str, str], ...] = (("psi", "deg"), ("delta", "mm"), ("beta", "mm"),
@@ -40,6 +40,14 @@ def gear_units() -> dict[str, str]:
     units.update(dict(OBSERVABLES))
     units.update({"freq_hz": "Hz", "freq": "Hz", "omega": "rad/s"})
     return units
+
+
+def table_units(table: dict, **extra: str) -> dict[str, str]:
+    """The unit of each column of a gear result's ``table`` (``to_csv`` heads them
+    ``name [unit]``): :func:`gear_units` and periods in s, plus ``extra`` (column -> unit)."""
+    from continuation.branch import column_units
+
+    return column_units(table, {**gear_units(), **extra}, "s")
 
 
 def observables(X: np.ndarray, geometry: Geometry) -> dict[str, np.ndarray]:

@@ -380,6 +380,11 @@ def test_every_computing_command_writes_csv_with_units(capsys, tmp_path) -> None
     r = _header(tmp_path / "risk.csv")
     assert r[:6] == ["kind", "dominant_dof", "s_start", "s_end", "V_start [m/s]",
                      "V_end [m/s]"]
+    code, _, err = run(capsys, "atlas", "--mu", "0", "--slices", "2", "--fz-max", "5e5",
+                       "--out", str(tmp_path / "atlas"), "--csv", str(tmp_path / "a.csv"))
+    assert code in (0, 3), err                   # 3: open items named (a coarse atlas)
+    assert _header(tmp_path / "a.csv")[:5] == ["mu [deg]", "curve", "type", "V [m/s]",
+                                               "Fz [N]"]
     # an unwritable --csv is refused before any work
     code, _, err = run(capsys, "hopf", "--mu", "0", "--fz", "2e5", "--csv",
                        str(tmp_path / "h.txt"))
