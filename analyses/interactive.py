@@ -18,7 +18,7 @@ import numpy as np
 from reduced_model.errors import ParameterError
 from reduced_model.io import atomic_write_text
 
-from .plotting import _runs
+from .plotting import _runs, stability_state
 
 __all__ = ["runs_figure", "runs_html"]
 
@@ -54,16 +54,19 @@ def _branch_traces(go, br, y: str, name: str, color: str | None, first: bool) ->
     yy = br.period if y == "period" else br.observable(y)
     mu = _largest_nontrivial(br.multipliers)
     text = [f"V = {v:.4f} m/s<br>T = {T:.5f} s<br>|mu| max (non-trivial) = {m:.4f}<br>"
-            f"type: {d or '-'}<br>{'stable' if s else 'unstable'}"
-            for v, T, m, d, s in zip(br.param, br.period, mu, br.dominant_dof, br.stable)]
+            f"type: {d or '-'}<br>{s}"
+            for v, T, m, d, s in zip(br.param, br.period, mu, br.dominant_dof, br.stability)]
     out = []
-    for i, j in _runs(np.asarray(br.stable)):
-        st = bool(br.stable[i])
+    state = stability_state(br)
+    for i, j in _runs(state):
+        st = int(state[i])
+        line = (dict(color="#8c8c8c", width=1.2, dash="dot") if st < 0 else
+                dict(color=color or (_STABLE if st else _UNSTABLE), width=2.2 if st else 1.2,
+                     dash="solid" if st else "dash"))
         out.append(go.Scatter(
             x=br.param[i:j + 1], y=yy[i:j + 1], mode="lines", legendgroup=name, name=name,
             showlegend=first and not out, hovertext=text[i:j + 1], hoverinfo="text",
-            line=dict(color=color or (_STABLE if st else _UNSTABLE), width=2.2 if st else 1.2,
-                      dash="solid" if st else "dash")))
+            line=line))
     return out
 
 

@@ -21,8 +21,9 @@ from gear.signals import spectrum  # noqa: E402
 from gear.timeseries import SimulationResult  # noqa: E402
 
 __all__ = ["plot_time_series", "save_figure", "plot_bifurcation_diagram", "plot_bifurcation_panels",
-           "STABLE_COLOR", "UNSTABLE_COLOR", "SHIMMY_COLORS", "diagram_title", "multistable_intervals",
-           "straight_rolling_stable_intervals", "plot_runs", "RUN_COLORS"]
+           "STABLE_COLOR", "UNSTABLE_COLOR", "SHIMMY_COLORS", "UNKNOWN_COLOR", "diagram_title",
+           "multistable_intervals", "straight_rolling_stable_intervals", "plot_runs",
+           "RUN_COLORS", "stability_state", "stability_style"]
 
 _SIGNALS = (("psi", r"$\psi$ [deg]"), ("delta", r"$\tilde\delta$ [mm]"),
             ("beta", r"$\tilde\beta$ [mm]"), ("lambda", r"$\lambda$ [mm]"))
@@ -125,6 +126,27 @@ RUN_COLORS = ("#1f77b4", "#ff7f0e", "#9467bd", "#8c564b", "#17becf", "#e377c2", 
               "#bcbd22")
 
 
+#: line style of a solution by stability state: 1 stable, 0 unstable, -1 unknown (Floquet
+#: multipliers that failed their accuracy check: drawn grey and dotted, never as a verdict)
+UNKNOWN_COLOR = "0.55"
+
+
+def stability_state(br) -> np.ndarray:
+    """Per point of a branch: 1 stable, 0 unstable, -1 unknown (``n_unstable < 0``)."""
+    n = np.asarray(br.n_unstable)
+    return np.where(n < 0, -1, np.where(n == 0, 1, 0))
+
+
+def stability_style(state: int, color: str | None = None) -> dict:
+    """matplotlib line style of a stability state (see :data:`UNKNOWN_COLOR`); ``color`` (a
+    run's colour when runs are overlaid) replaces the green/red, not the unknown grey."""
+    if state < 0:
+        return dict(color=UNKNOWN_COLOR, lw=1.0, ls=":")
+    stable = state > 0
+    return dict(color=color or (STABLE_COLOR if stable else UNSTABLE_COLOR),
+                lw=1.6 if stable else 1.0, ls="-" if stable else "--")
+
+
 def _runs(mask: np.ndarray) -> list[tuple[int, int]]:
     """Index ranges [i, j] of constant mask value (consecutive, overlapping at the ends)."""
     out = []
@@ -223,17 +245,19 @@ def plot_bifurcation_diagram(diagram, observable: str = "psi", ax=None, *,
     period = observable == "period"          # straight rolling has none: not drawn
     eq_obs = np.full(len(eq), np.nan) if period else prob.observables(eq.x, p)[observable]
 
-    def line(x, y, stable):
-        c = color or (STABLE_COLOR if stable else UNSTABLE_COLOR)
-        ax.plot(x, y, color=c, lw=1.6 if stable else 1.0, ls="-" if stable else "--")
+    def line(x, y, state):
+        ax.plot(x, y, **stability_style(state, color))
 
     for i, j in _runs(eq.stable):
-        line(eq.param[i:j + 1], eq_obs[i:j + 1], bool(eq.stable[i]))
+        line(eq.param[i:j + 1], eq_obs[i:j + 1], 1 if eq.stable[i] else 0)
     seen: set[str] = set()
+    unknown = False
     for br in diagram.branches:
         y = br.period if period else br.observable(observable)
-        for i, j in _runs(br.stable):
-            line(br.param[i:j + 1], y[i:j + 1], bool(br.stable[i]))
+        state = stability_state(br)
+        unknown = unknown or bool(np.any(state < 0))
+        for i, j in _runs(state):
+            line(br.param[i:j + 1], y[i:j + 1], int(state[i]))
         for s in br.special_points:
             if s.type in _MARKERS and s.type != "H":
                 k = min(max(s.index, 0), br.param.size - 1)
@@ -272,6 +296,9 @@ def plot_bifurcation_diagram(diagram, observable: str = "psi", ax=None, *,
         handles = [Line2D([], [], color=color or STABLE_COLOR, lw=1.6, label="stable"),
                    Line2D([], [], color=color or UNSTABLE_COLOR, lw=1.0, ls="--",
                           label="unstable")]
+        if unknown:
+            handles.append(Line2D([], [], label="stability unknown (multipliers failed their "
+                                  "check)", **stability_style(-1)))
         handles += [Line2D([], [], ls="none", label=_MARKER_NAMES[t], **_MARKERS[t])
                     for t in _MARKERS if t in seen]
         for n, name in ((2, "bistable"), (3, "tristable")):
@@ -377,11 +404,9 @@ def plot_runs(runs, y: str = "psi", x: str = "V", *, log_x: bool = False, ax=Non
                 raise ParameterError(f"--x {x}: run {run.name!r} is a branch in "
                                      f"{res.param_name}")
             yy = res.period if y == "period" else res.observable(y)
-            for i, j in _runs(res.stable):
-                st = bool(res.stable[i])
-                ax.plot(res.param[i:j + 1], yy[i:j + 1],
-                        color=color or (STABLE_COLOR if st else UNSTABLE_COLOR),
-                        lw=1.6 if st else 1.0, ls="-" if st else "--")
+            state = stability_state(res)
+            for i, j in _runs(state):
+                ax.plot(res.param[i:j + 1], yy[i:j + 1], **stability_style(int(state[i]), color))
             for s in res.special_points:
                 if s.type in _MARKERS:
                     kk = min(max(s.index, 0), res.param.size - 1)

@@ -106,8 +106,9 @@ def _parameter(p: Any, br: Any, name: str) -> float:
 
 
 def _stability(p: Any, br: Any) -> str:
-    """'stable' / 'unstable' for the orbit or equilibrium at the point (its branch's row);
-    'supercritical' / 'subcritical' for a Hopf point."""
+    """'stable' / 'unstable' for the orbit or equilibrium at the point (its branch's row),
+    'unknown' where its multipliers failed their accuracy check; 'supercritical' /
+    'subcritical' for a Hopf point."""
     kind = getattr(p, "kind", None)
     if isinstance(kind, str) and p.type == "H":
         return kind
@@ -115,7 +116,8 @@ def _stability(p: Any, br: Any) -> str:
     if n_unstable is None or not len(n_unstable):
         return ""
     k = min(max(int(p.index), 0), len(n_unstable) - 1)
-    return "stable" if int(n_unstable[k]) == 0 else "unstable"
+    n = int(n_unstable[k])
+    return "unknown" if n < 0 else "stable" if n == 0 else "unstable"
 
 
 def _amplitude(p: Any, br: Any, name: str) -> float:

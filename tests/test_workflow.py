@@ -389,3 +389,30 @@ def test_every_computing_command_writes_csv_with_units(capsys, tmp_path) -> None
     code, _, err = run(capsys, "hopf", "--mu", "0", "--fz", "2e5", "--csv",
                        str(tmp_path / "h.txt"))
     assert code == 2 and "--csv" in err and ".csv" in err
+
+
+def test_orbits_of_unknown_stability_are_drawn_and_listed_as_unknown(fig9b_run) -> None:
+    # multipliers that failed their accuracy check (n_unstable = -1) are never shown as a
+    # verdict: grey dotted in the figure, 'unknown' in the special-point table
+    import dataclasses
+
+    from analyses.plotting import plot_bifurcation_diagram, stability_style
+    from analyses.runs import labelled_points
+    d = load_run(fig9b_run).result
+    k = max(range(len(d.branches)), key=lambda i: len(d.branches[i]))
+    br = d.branches[k]
+    n = np.array(br.n_unstable)
+    n[: len(n) // 2] = -1
+    d2 = dataclasses.replace(d, branches=tuple(dataclasses.replace(b, n_unstable=n) if i == k
+                                               else b for i, b in enumerate(d.branches)))
+    ax = plot_bifurcation_diagram(d2, "psi")
+    grey = stability_style(-1)
+    assert any(ln.get_linestyle() == ":" and ln.get_color() == grey["color"]
+               for ln in ax.get_lines())
+    assert any("stability unknown" in t.get_text() for t in ax.get_legend().get_texts())
+    mine = [lp for lp in labelled_points(d2) if lp.branch is d2.branches[k]
+            and lp.type != "H"]
+    assert mine
+    for lp in mine:
+        unknown = n[min(lp.point.index, len(n) - 1)] < 0
+        assert (lp.row()["stability"] == "unknown") == unknown
