@@ -40,7 +40,7 @@ from reduced_model.io import load_dataclass, save_dataclass, to_jsonable
 from reduced_model.model import ISOLA_MAX_T_END, ReducedModel
 from reduced_model.problem import MLGProblem
 
-from .discovery import OrbitSearch, UnresolvedProbe, periodic_branches
+from .discovery import OpenEnd, OrbitSearch, UnresolvedProbe, periodic_branches
 
 __all__ = ["HopfScan", "BifurcationDiagram", "hopf_points", "bifurcation_diagram",
            "DEFAULT_ISOLA_STARTS", "hopf_record", "RollingInterval", "rolling_stability",
@@ -360,6 +360,11 @@ class BifurcationDiagram:
         Orbits found by the isola search that are on no branch found and could not be
         continued (or whose branch did not run to its end); they do not change ``status``,
         which covers straight rolling and the branches from Hopf points.
+    open_ends : tuple of OpenEnd
+        Branches from Hopf points whose corrector failed inside the window (also on a finer
+        mesh with a smaller step) after at least two orbits: they keep their points and
+        special points, and the diagram keeps ``status`` completed, but what lies beyond each
+        open end is not known (listed by :meth:`unresolved_lines`).
     """
 
     params: Parameters
@@ -373,10 +378,16 @@ class BifurcationDiagram:
     status: Status = Status.COMPLETED
     message: str = ""
     unresolved: tuple[UnresolvedProbe, ...] = field(default=())
+    open_ends: tuple[OpenEnd, ...] = field(default=())
 
     def unresolved_lines(self) -> list[str]:
-        """What the orbit search left open, one sentence per unresolved probe."""
-        return [u.describe(lambda v: f"V = {v:.4g} m/s") for u in self.unresolved]
+        """What the diagram leaves open, one sentence per unresolved probe, then one per open
+        end of a branch."""
+        def v(x: float) -> str:
+            return f"V = {x:.4g} m/s"
+
+        return ([u.describe(v) for u in self.unresolved] +
+                [e.describe(v) for e in self.open_ends])
 
     def summary(self) -> list[dict]:
         """The CLI's JSON: one object per branch (special points, stable intervals)."""
@@ -438,6 +449,9 @@ class BifurcationDiagram:
                 "branches": to_jsonable(self.summary()),
                 "unresolved": [dict(to_jsonable(u), text=t) for u, t in
                                zip(self.unresolved, self.unresolved_lines())],
+                "open_ends": [dict(to_jsonable(e), text=t) for e, t in
+                              zip(self.open_ends,
+                                  self.unresolved_lines()[len(self.unresolved):])],
                 "notes": list(self.notes)}
 
 
@@ -450,8 +464,8 @@ def bifurcation_diagram(params: Parameters, Fz: float, v_min: float = V_MIN_DEFA
                         problem: GearProblem | None = None,
                         simulate_at=None, isola_t_end: float | None = None,
                         extend_at=None, isola_max_t_end: float | None = None,
-                        labels: bool = True, model: Model | None = None
-                        ) -> BifurcationDiagram:
+                        labels: bool = True, model: Model | None = None,
+                        open_ends: bool = True) -> BifurcationDiagram:
     """All periodic-orbit branches in V over [v_min, v_max] at Fz [N].
 
     Parameters
@@ -499,6 +513,10 @@ def bifurcation_diagram(params: Parameters, Fz: float, v_min: float = V_MIN_DEFA
     model : Model, optional
         The model (:class:`gear.model.Model`; default: the reduced model): its problem and,
         for the isola search, its simulation.
+    open_ends : bool
+        A branch from a Hopf point whose corrector fails inside the window (after a retry on
+        a mesh twice as fine with half the largest step) ends there with its points, recorded
+        in ``open_ends``; the diagram stays ``completed`` (False: it is ``failed``).
     """
     model = model or ReducedModel()
     isola_t_end = model.isola_t_end if isola_t_end is None else isola_t_end
@@ -535,11 +553,12 @@ def bifurcation_diagram(params: Parameters, Fz: float, v_min: float = V_MIN_DEFA
         scan.hopf, settings=settings,
         settings_for=lambda h: settings if h.param <= v_max else settings_ext,
         search=search, problem=prob, p=prob.with_values(V=v_min, Fz=Fz), param="V",
-        describe=lambda v: f"V={v:.6g}", progress=progress)
+        describe=lambda v: f"V={v:.6g}", progress=progress, open_ends=open_ends)
     status = worst_status([scan.status, found.status])
     message = found.message if found.status is not Status.COMPLETED else (
         scan.message if scan.status is not Status.COMPLETED else "")
     return BifurcationDiagram(params=prob.params, Fz=float(Fz), v_min=float(v_min),
                               v_max=float(v_max), hopf=scan, branches=found.branches,
                               origins=found.origins, notes=found.notes, status=status,
-                              message=message, unresolved=found.unresolved)
+                              message=message, unresolved=found.unresolved,
+                              open_ends=found.open_ends)

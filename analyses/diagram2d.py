@@ -289,7 +289,8 @@ def _slice_job(args: tuple) -> BifurcationDiagram:
                                   hopf=scan, branches=(), origins=(), status=scan.status,
                                   message=scan.message)
     return bifurcation_diagram(params, Fz, v_min, v_max, ntst=ntst, ncol=4, isolas=False,
-                               v_scan_max=v_scan, ds_max=(v_max - v_min) / 40, labels=False)
+                               v_scan_max=v_scan, ds_max=(v_max - v_min) / 40, labels=False,
+                               open_ends=False)
 
 
 def _run_slices(params: Parameters, fzs: Sequence[float], v_min: float, v_max: float,

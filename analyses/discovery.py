@@ -51,7 +51,7 @@ from continuation.interrupt import is_interrupt
 from continuation.settings import worst_status
 from reduced_model.errors import ConvergenceError, ParameterError
 
-__all__ = ["ORBIT_PERIOD_TOL", "ORBIT_PSI_TOL", "HOPF_REACHED_TOL", "OrbitSearch",
+__all__ = ["ORBIT_PERIOD_TOL", "ORBIT_PSI_TOL", "HOPF_REACHED_TOL", "OrbitSearch", "OpenEnd",
            "PeriodicBranches", "UnresolvedProbe", "periodic_branches", "on_branch", "repeats",
            "probe_settled"]
 
@@ -185,31 +185,88 @@ class PeriodicBranches:
     status: Status = Status.COMPLETED
     message: str = ""
     unresolved: tuple[UnresolvedProbe, ...] = ()
+    open_ends: tuple[OpenEnd, ...] = ()
 
 
 #: A cycle branch whose corrector failed is recomputed once on a mesh this many times finer
-#: (up to :data:`REFINE_MAX_NTST` intervals): on the coarse meshes of the diagrams' slices
-#: (NTST = 20) an orbit can outgrow its mesh between two adaptations (mu = 20 deg,
-#: Fz = 781 kN: the corrector fails at V = 172.7 m/s on NTST = 20, not on 30 or 40).
+#: (up to :data:`REFINE_MAX_NTST` intervals) with :data:`REFINE_STEP_FACTOR` of the largest
+#: step: on the coarse meshes of the diagrams' slices (NTST = 20) an orbit can outgrow its
+#: mesh between two adaptations (mu = 20 deg, Fz = 781 kN: the corrector fails at
+#: V = 172.7 m/s on NTST = 20, not on 30 or 40).
 REFINE_FACTOR = 2
 REFINE_MAX_NTST = 80
+REFINE_STEP_FACTOR = 0.5
 
 
-def _refined_if_failed(br, h, notes: list[str], describe, progress: bool):
-    """``br``, or the branch from the same Hopf point on a finer mesh if ``br`` failed and
-    the finer one does not (the note says so)."""
+@dataclass(frozen=True)
+class OpenEnd:
+    """A branch from a Hopf point whose corrector failed inside the window, also on the finer
+    retry: it keeps its points and special points up to there; beyond that orbit the branch
+    is not known.
+
+    Attributes
+    ----------
+    origin : float
+        Parameter value of the Hopf point the branch started at (V [m/s] in a diagram in V).
+    value : float
+        Parameter value of the last orbit computed.
+    period : float
+        Period of that orbit [s].
+    n_special : int
+        Special points found on the branch (the Hopf point and the end not counted).
+    why : str
+        How the continuation ended (the corrector's message, on the finest mesh tried).
+    """
+
+    origin: float
+    value: float
+    period: float
+    n_special: int
+    why: str
+
+    def describe(self, describe: Callable[[float], str] = lambda v: f"{v:.6g}") -> str:
+        """One sentence: what the open end leaves open."""
+        return (f"the branch from the Hopf point at {describe(self.origin)} ends at "
+                f"{describe(self.value)} (period {self.period:.5g} s, after "
+                f"{self.n_special} special point(s)): {self.why}; it is not followed beyond")
+
+
+def _reach(br) -> float:
+    """How far a branch ran: the length of its path in the parameter."""
+    return float(np.sum(np.abs(np.diff(np.asarray(br.param, float))))) if br.param.size else 0.0
+
+
+def _refined_if_failed(br, h, st: ContinuationSettings, notes: list[str], describe,
+                       progress: bool):
+    """``br`` (computed with settings ``st``), or the branch from the same Hopf point on a
+    finer mesh with a smaller step if ``br`` failed: the finer one if it does not fail, or if
+    it fails too but runs further (the note says so)."""
     if br.status is not Status.FAILED:
         return br
-    ntst = int(br.settings.ntst)
+    ntst = int(st.ntst if st.ntst is not None else br.settings.ntst)
     if REFINE_FACTOR * ntst > REFINE_MAX_NTST:
         return br
-    finer = continuation(h, settings=br.settings.replace(ntst=REFINE_FACTOR * ntst),
-                         progress=progress)
-    if finer.status is Status.FAILED or finer.status is Status.INTERRUPTED:
-        return br if finer.status is Status.FAILED else finer
+    finer_st = st.replace(ntst=REFINE_FACTOR * ntst,
+                          ds_max=REFINE_STEP_FACTOR * st.ds_max if st.ds_max else None)
+    finer = continuation(h, settings=finer_st, progress=progress)
+    if finer.status is Status.INTERRUPTED:
+        return finer
+    if finer.status is Status.FAILED and _reach(finer) <= _reach(br):
+        return br
+    step = f" with ds_max = {finer_st.ds_max:.3g}" if finer_st.ds_max else ""
     notes.append(f"branch from the Hopf point at {describe(h.param)}: on NTST = {ntst} "
-                 f"{br.message}; recomputed on NTST = {REFINE_FACTOR * ntst}")
+                 f"{br.message}; recomputed on NTST = {REFINE_FACTOR * ntst}{step}")
     return finer
+
+
+def _open_end(br, h) -> OpenEnd | None:
+    """The :class:`OpenEnd` of a failed branch that computed at least one orbit past its
+    Hopf point, else None (a branch that could not leave its Hopf point is a failure)."""
+    if br.status is not Status.FAILED or br.param.size < 3:
+        return None
+    n_sp = sum(s.type not in ("EP",) for s in br.special_points) - 1
+    return OpenEnd(origin=float(h.param), value=float(br.param[-1]),
+                   period=float(br.period[-1]), n_special=max(n_sp, 0), why=br.message)
 
 
 def periodic_branches(hopf_points: Sequence[HopfPoint], *, settings: ContinuationSettings,
@@ -217,7 +274,7 @@ def periodic_branches(hopf_points: Sequence[HopfPoint], *, settings: Continuatio
                       search: OrbitSearch | None = None, problem=None, p=None,
                       param: str | None = None, drop_repeats: bool = False,
                       describe: Callable[[float], str] = lambda v: f"{v:.6g}",
-                      progress: bool = False) -> PeriodicBranches:
+                      progress: bool = False, open_ends: bool = False) -> PeriodicBranches:
     """Every cycle branch from ``hopf_points``, then (with ``search``) from simulated orbits.
 
     Parameters
@@ -238,12 +295,19 @@ def periodic_branches(hopf_points: Sequence[HopfPoint], *, settings: Continuatio
         ``value -> text`` for notes and origins (e.g. 'V=12.3').
     progress : bool
         Progress bars.
+    open_ends : bool
+        A branch from a Hopf point whose corrector fails inside the window, on the finer
+        retry too (:func:`_refined_if_failed`), after at least two orbits: kept with its
+        points and recorded as an :class:`OpenEnd` of the result instead of making the result
+        ``failed`` (the open end is named; it does not change the status). Without it such a
+        branch makes the result ``failed``.
     """
     branches: list[CycleBranch] = []
     origins: list[str] = []
     notes: list[str] = []
     statuses: list[Status] = []
     unresolved: list[UnresolvedProbe] = []
+    ends: list[OpenEnd] = []
     reached: list[float] = []
     try:
         for h in hopf_points:
@@ -257,7 +321,7 @@ def periodic_branches(hopf_points: Sequence[HopfPoint], *, settings: Continuatio
             st = settings_for(h) if settings_for is not None else settings
             try:
                 br = continuation(h, settings=st, progress=progress)
-                br = _refined_if_failed(br, h, notes, describe, progress)
+                br = _refined_if_failed(br, h, st, notes, describe, progress)
             except (ConvergenceError, ParameterError) as exc:
                 notes.append(f"branch from the Hopf point at {describe(h.param)}: {exc}")
                 continue
@@ -265,17 +329,23 @@ def periodic_branches(hopf_points: Sequence[HopfPoint], *, settings: Continuatio
             if br.status is Status.INTERRUPTED:
                 branches.append(br)
                 origins.append(f"hopf {describe(h.param)}")
-                return _done(branches, origins, notes, [Status.INTERRUPTED], br.message)
+                return _done(branches, origins, notes, [Status.INTERRUPTED], br.message,
+                             open_ends=ends)
             if drop_repeats and repeats(br, branches):
                 notes.append(f"branch from the Hopf point at {describe(h.param)} repeats an "
                              "earlier branch; dropped")
                 continue
             branches.append(br)
             origins.append(f"hopf {describe(h.param)}")
-            statuses.append(br.status)
+            oe = _open_end(br, h) if open_ends else None
+            if oe is not None:
+                ends.append(oe)
+                notes.append(f"open end: {oe.describe(describe)}")
+            else:
+                statuses.append(br.status)
             if end.type == "H":
                 reached.append(end.param)
-            if br.status is not Status.COMPLETED:
+            if br.status is not Status.COMPLETED and oe is None:
                 notes.append(f"branch from the Hopf point at {describe(h.param)}: "
                              f"{br.message}")
         if search is not None:
@@ -283,26 +353,30 @@ def periodic_branches(hopf_points: Sequence[HopfPoint], *, settings: Continuatio
                              unresolved, drop_repeats, describe, progress)
             if status is Status.INTERRUPTED:
                 return _done(branches, origins, notes, [Status.INTERRUPTED],
-                             "interrupted by the user during the orbit search", unresolved)
+                             "interrupted by the user during the orbit search", unresolved,
+                             ends)
     except (KeyboardInterrupt, SystemError) as exc:
         if not is_interrupt(exc):
             raise
         interrupt.note_interrupt()
         return _done(branches, origins, notes, [Status.INTERRUPTED], "interrupted by the user",
-                     unresolved)
-    return _done(branches, origins, notes, statuses, "", unresolved)
+                     unresolved, ends)
+    return _done(branches, origins, notes, statuses, "", unresolved, ends)
 
 
 def _done(branches, origins, notes, statuses, message: str,
-          unresolved: Sequence[UnresolvedProbe] = ()) -> PeriodicBranches:
+          unresolved: Sequence[UnresolvedProbe] = (),
+          open_ends: Sequence[OpenEnd] = ()) -> PeriodicBranches:
     status = worst_status(statuses)
     if not message:
-        message = ("every branch ended at its end point" if status is Status.COMPLETED else
+        message = ((f"{len(open_ends)} branch(es) from Hopf points end inside the window "
+                    "(open ends); every other branch ended at its end point" if open_ends else
+                    "every branch ended at its end point") if status is Status.COMPLETED else
                    "; ".join(n for n in notes if n.startswith("branch from"))
                    or str(status))
     return PeriodicBranches(branches=tuple(branches), origins=tuple(origins),
                             notes=tuple(notes), status=status, message=message,
-                            unresolved=tuple(unresolved))
+                            unresolved=tuple(unresolved), open_ends=tuple(open_ends))
 
 
 #: A probe is settled when, over each of the last two windows of :data:`SETTLE_PERIODS`

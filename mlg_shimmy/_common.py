@@ -649,14 +649,15 @@ def finish(result: Any, *, finished: str, saved: str = "") -> None:
                          f"{where}")
 
 
-def unresolved_exit(prog: str, lines: Sequence[str]) -> int:
+def unresolved_exit(prog: str, lines: Sequence[str],
+                    noun: str = "unresolved probe(s)") -> int:
     """The exit status of a complete result with ``lines`` open items (unresolved probes):
     :data:`EXIT_OK` if there are none, else :data:`EXIT_UNRESOLVED` after one line on stderr
     naming how many and the first."""
     if not lines:
         return EXIT_OK
     more = f" (and {len(lines) - 1} more)" if len(lines) > 1 else ""
-    sys.stderr.write(f"{prog}: complete except {len(lines)} unresolved probe(s): "
+    sys.stderr.write(f"{prog}: complete except {len(lines)} {noun}: "
                      f"{lines[0]}{more}\n")
     return EXIT_UNRESOLVED
 

@@ -191,3 +191,98 @@ def test_path_refuses_a_diagram_of_other_parameters_or_incomplete(capsys, tmp_pa
                              "--diagram", str(f), "--plot", str(tmp_path / "x.png"))
         assert code == 2 and fragment in err and out == "", err
         assert not (tmp_path / "x.png").exists()
+
+
+# ----------------------------------------------------------------- branch ends
+def _failing_hopf_branches(monkeypatch, v_cut: float | None, fail_finer: bool) -> list:
+    """Make the branches from Hopf points fail at V = v_cut: the engine's branch is computed
+    up to v_cut (p_max; None: one step only) and its end turned into a corrector failure;
+    with ``fail_finer`` also on the finer retry. Returns the list of the settings of the
+    calls."""
+    import dataclasses
+
+    from continuation import HopfPoint, Status
+
+    calls = []
+    real = discovery.continuation
+
+    def fake(start, *args, **kwargs):
+        if not isinstance(start, HopfPoint):
+            return real(start, *args, **kwargs)
+        st = kwargs["settings"]
+        calls.append(st)
+        if len(calls) > 1 and not fail_finer:
+            return real(start, *args, **kwargs)
+        cut = st.replace(p_max=v_cut) if v_cut is not None else st.replace(max_steps=1)
+        br = real(start, *args, **dict(kwargs, settings=cut))
+        return dataclasses.replace(br, status=Status.FAILED,
+                                   message=f"corrector failed at V = {br.param[-1]:g} (test)")
+
+    monkeypatch.setattr(discovery, "continuation", fake)
+    return calls
+
+
+def test_branch_failing_after_its_special_points_ends_open(capsys, monkeypatch) -> None:
+    # mu = 0, Fz = 2e5 N, V in [1, 20]: one psi-shimmy branch from the Hopf point at 4.4775
+    # m/s, stable to the window's end. Made to fail at V = 15 (also on the finer retry): the
+    # branch keeps its points up to 15 m/s, the diagram is complete except the open end
+    # (exit 3), the verdict up to 15 m/s is the untouched run's
+    code, out, err = run(capsys, "branch", "--mu", "0", "--fz", "2e5", "--v-min", "1",
+                         "--v-max", "20", "--no-isolas", "--json")
+    assert code == 0, err
+    ref = json.loads(out)
+    calls = _failing_hopf_branches(monkeypatch, 15.0, fail_finer=True)
+    code, out, err = run(capsys, "branch", "--mu", "0", "--fz", "2e5", "--v-min", "1",
+                         "--v-max", "20", "--no-isolas", "--json")
+    assert code == 3, err
+    assert "complete except 1 open item(s)" in err
+    d = json.loads(out)
+    assert d["status"] == "completed"
+    (b,) = d["branches"]
+    assert b["status"] == "failed"
+    # retried once on a mesh twice as fine with half the largest step
+    assert len(calls) == 2 and calls[1].ntst == 2 * calls[0].ntst
+    assert calls[1].ds_max == pytest.approx(0.5 * calls[0].ds_max)
+    (e,) = d["open_ends"]
+    assert e["value"] == pytest.approx(15.0, abs=1e-6)
+    assert e["origin"] == pytest.approx(ref["hopf"][0]["v"], rel=1e-12)
+    assert "corrector failed at V = 15 (test)" in e["text"] and "not followed beyond" in \
+        e["text"]
+    ((a, bb, dof),) = b["stable_intervals"]
+    ((a0, _, dof0),) = ref["branches"][0]["stable_intervals"]
+    assert dof == dof0 == "psi" and a == pytest.approx(a0, rel=1e-6)
+    assert bb == pytest.approx(15.0, abs=1e-6)
+    code, out, err = run(capsys, "branch", "--mu", "0", "--fz", "2e5", "--v-min", "1",
+                         "--v-max", "20", "--no-isolas")
+    assert code == 3
+    assert "unresolved: the branch from the Hopf point at V = 4.478 m/s ends at V = 15 m/s" \
+        in out
+    assert "branch incomplete" in out
+
+
+def test_branch_failure_is_retried_on_a_finer_mesh(capsys, monkeypatch) -> None:
+    # the first attempt fails at V = 15, the finer retry runs to the window's end: complete,
+    # exit 0, the same special points as the untouched run (to the location tolerance), a
+    # note naming the retry
+    code, out, err = run(capsys, "branch", "--mu", "0", "--fz", "2e5", "--v-min", "1",
+                         "--v-max", "20", "--no-isolas", "--json")
+    ref = json.loads(out)
+    calls = _failing_hopf_branches(monkeypatch, 15.0, fail_finer=False)
+    code, out, err = run(capsys, "branch", "--mu", "0", "--fz", "2e5", "--v-min", "1",
+                         "--v-max", "20", "--no-isolas", "--json")
+    assert code == 0, err
+    d = json.loads(out)
+    assert len(calls) == 2 and d["open_ends"] == [] and d["status"] == "completed"
+    assert any("recomputed on NTST = 80" in n for n in d["notes"])
+    ((a, bb, _),) = d["branches"][0]["stable_intervals"]
+    ((a0, b0, _),) = ref["branches"][0]["stable_intervals"]
+    assert a == pytest.approx(a0, rel=1e-6) and bb == pytest.approx(b0, rel=1e-9)
+
+
+def test_branch_that_cannot_leave_its_hopf_point_fails(capsys, monkeypatch) -> None:
+    # a failure at the first orbit after the Hopf point is no open end: the diagram is
+    # failed (exit 1)
+    _failing_hopf_branches(monkeypatch, None, fail_finer=True)
+    code, out, err = run(capsys, "branch", "--mu", "0", "--fz", "2e5", "--v-min", "1",
+                         "--v-max", "20", "--no-isolas")
+    assert code == 1 and "incomplete (failed)" in err

@@ -98,7 +98,9 @@ def _run(args: argparse.Namespace) -> int:
         print_json(d.to_json())
     else:
         _print(d, params, args)
-    return unresolved_exit("mlg-shimmy branch", d.unresolved_lines())
+    return unresolved_exit("mlg-shimmy branch", d.unresolved_lines(),
+                           "open item(s) (unresolved probes, open branch ends)"
+                           if d.open_ends else "unresolved probe(s)")
 
 
 def _print(d, params, args: argparse.Namespace, head: str = "") -> None:
