@@ -540,6 +540,12 @@ def _search(search: OrbitSearch, problem, p, param: str, settings: ContinuationS
             f = ss.dominant_freq_hz.get(ss.shimmy_type, 0.0)
             if any(f > 0 and on_branch(b, value, 1.0 / f, ss.psi_max_deg) for b in branches):
                 continue
+            target = next((t for b in branches if f > 0
+                           for t in [_approached(b, value, 1.0 / f, ss)] if t), "")
+            if target:
+                notes.append(f"isola search at {describe(value)} ({_start_text(init)}): not "
+                             f"settled after {total:g} s, {target}; no new orbit")
+                continue
             unresolved.append(_probe_record(value, init, ss, False, total,
                                             f"not settled within {total:g} s: {why}"))
             continue
@@ -591,6 +597,43 @@ def _search(search: OrbitSearch, problem, p, param: str, settings: ContinuationS
             notes.append(f"branch through the orbit simulated at {describe(value)} "
                          f"({_start_text(init)}): {br.message}")
     return Status.COMPLETED
+
+
+def _approached(br: CycleBranch, value: float, period: float, ss) -> str:
+    """The stable orbit of ``br`` that an unsettled motion ``ss`` (steady state of its last
+    window, dominant ``period`` [s]) at parameter ``value`` is moving towards, described
+    ('' if none): an orbit of the same period (:data:`ORBIT_PERIOD_TOL`, plus half the change
+    between neighbours), stable on both neighbouring stored orbits, whose maximum of the
+    motion's dominant DoF is above the motion's if its amplitude grows, below it if it
+    decays (the motion is being attracted by a known stable orbit: no new branch)."""
+    kind = ss.shimmy_type
+    names = br.observable_names
+    if kind not in names or br.param.size < 2:
+        return ""
+    col = names.index(kind)
+    amp = {"psi": ss.psi_max_deg, "delta": ss.delta_tilde_max_mm,
+           "beta": ss.beta_tilde_max_mm}.get(kind)
+    trend = ss.amplitude_trend - 1.0
+    if amp is None or abs(trend) <= 0.0:
+        return ""
+    par = br.param
+    for i in range(par.size - 1):
+        a, b = par[i], par[i + 1]
+        if not (min(a, b) - 1e-9 <= value <= max(a, b) + 1e-9):
+            continue
+        if not (br.stable[i] and br.stable[i + 1]):
+            continue
+        w = 0.0 if b == a else (value - a) / (b - a)
+        Ti = br.period[i] + w * (br.period[i + 1] - br.period[i])
+        if abs(Ti - period) >= ORBIT_PERIOD_TOL * period + 0.5 * abs(
+                br.period[i + 1] - br.period[i]):
+            continue
+        mi = br.maxima[i, col] + w * (br.maxima[i + 1, col] - br.maxima[i, col])
+        if (trend > 0 and mi > amp) or (trend < 0 and mi < amp):
+            return (f"its {kind} amplitude {amp:.3g} {'grows' if trend > 0 else 'decays'} "
+                    f"towards the stable orbit of {mi:.3g} (period {Ti:.5g} s) of a branch "
+                    "found")
+    return ""
 
 
 def _decaying(ss) -> bool:

@@ -286,3 +286,27 @@ def test_branch_that_cannot_leave_its_hopf_point_fails(capsys, monkeypatch) -> N
     code, out, err = run(capsys, "branch", "--mu", "0", "--fz", "2e5", "--v-min", "1",
                          "--v-max", "20", "--no-isolas")
     assert code == 1 and "incomplete (failed)" in err
+
+
+def test_unsettled_probe_growing_towards_a_known_stable_orbit_is_matched() -> None:
+    # mu = 0, Fz = 4e5 N (Fig. 9b): at V = 248.2 m/s from psi + 2 deg the motion is still
+    # growing after 15 s (2.8 mm of delta~): it grows towards the stable delta-shimmy orbit of
+    # the branch from the Hopf point at 7.93 m/s (31.7 mm), which a 240 s run reaches (the
+    # multibody probes of `branch --model multibody --mu 0 --fz 4e5` after 60 s, issue 28)
+    from analyses.bifurcation import bifurcation_diagram
+    p = Parameters(mu=0.0)
+    d = bifurcation_diagram(p, 4e5, isolas=False)
+    run15 = simulate(p, 248.2, 4e5, 15.0, init={"psi": 2.0}, sample_rate=2000.0)
+    ok, ss, why = discovery.probe_settled(run15)
+    assert not ok and ss.shimmy_type == "delta" and ss.amplitude_trend > 1.0
+    f = ss.dominant_freq_hz["delta"]
+    found = [discovery._approached(b, 248.2, 1.0 / f, ss) for b in d.branches]
+    (k,) = [i for i, t in enumerate(found) if t]
+    assert d.origins[k].startswith("hopf V=7.927")
+    ref = simulate(p, 248.2, 4e5, 240.0, init={"psi": 2.0}, sample_rate=2000.0)
+    w = ref.window(237.0, 240.0)
+    assert f"stable orbit of {w.delta_tilde_max_mm:.3g}" in found[k]
+    # a decaying motion is not attracted by an orbit larger than itself
+    import dataclasses
+    decaying = dataclasses.replace(ss, amplitude_trend=0.9)
+    assert discovery._approached(d.branches[k], 248.2, 1.0 / f, decaying) == ""
