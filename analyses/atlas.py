@@ -48,7 +48,12 @@ from continuation.settings import Status
 from gear.parameters import V_MIN_DEFAULT, Parameters
 from reduced_model.errors import ParameterError
 
-from .diagram2d import Diagram2D, diagram_settings, two_parameter_diagram
+from .diagram2d import (
+    HOPF_CHECK_DFZ,
+    Diagram2D,
+    diagram_settings,
+    two_parameter_diagram,
+)
 from .workers import WorkerPool
 
 __all__ = ["atlas", "panel_path", "partial_panel_path", "load_panel", "PAPER_MU_LIST",
@@ -123,14 +128,16 @@ def _expected(params: Parameters, kwargs: dict) -> dict:
     """What a panel of these parameters and :func:`two_parameter_diagram` arguments records."""
     from continuation import Window
     defaults = dict(v_min=V_MIN_DEFAULT, v_max=350.0, fz_min=0.0, fz_max=1e6, n_slices=24,
-                    ntst=20, curves=True, cycles=True, slice_v_factor=3.0)
+                    ntst=20, curves=True, cycles=True, slice_v_factor=3.0,
+                    hopf_check_dfz=HOPF_CHECK_DFZ)
     k = {**defaults, **{n: v for n, v in kwargs.items() if n in defaults}}
     return {"params": params,
             "window": Window(float(k["v_min"]), float(k["v_max"]), float(k["fz_min"]),
                              float(k["fz_max"])),
             "settings": diagram_settings(n_slices=k["n_slices"], ntst=k["ntst"],
                                          curves=k["curves"], cycles=k["cycles"],
-                                         slice_v_factor=k["slice_v_factor"])}
+                                         slice_v_factor=k["slice_v_factor"],
+                                         hopf_check_dfz=k["hopf_check_dfz"])}
 
 
 def _panel_job(params_dict: dict, out: str, kwargs: dict) -> bytes | None:

@@ -35,7 +35,6 @@ from continuation import (
     OrbitGuess,
     Status,
     Window,
-    concatenate,
     continuation,
     interrupt,
 )
@@ -51,19 +50,27 @@ from reduced_model.model import ReducedModel
 from reduced_model.problem import MLGProblem
 
 from .bifurcation import BifurcationDiagram, bifurcation_diagram, hopf_points
+from .discovery import both_ways
 from .proximity import (
-    ON_CURVE_TOL,
-    SAME_POINT_TOL,
     distance_to_curves,
-    distance_to_polyline,
+    hopf_on_curves,
     on_any_curve,
     same_curve,
+    same_point,
 )
 from .regions import Region, regions_from_curves
 from .workers import WorkerPool, guarded
 
 __all__ = ["SliceResult", "Diagram2D", "two_parameter_diagram", "BoundaryCheck",
-           "hopf_curves", "merge_codim2", "diagram_settings"]
+           "hopf_curves", "merge_codim2", "diagram_settings", "check_hopf_coverage",
+           "HOPF_CHECK_DFZ", "HOPF_CHECK_ROUNDS"]
+
+
+#: Rounds of the Hopf-curve check: each starts curves from the Hopf points still off the
+#: curves (:func:`check_hopf_coverage`).
+HOPF_CHECK_ROUNDS = 2
+#: Spacing of the check slices of straight rolling [N] (40 slices on the 1e6 N window).
+HOPF_CHECK_DFZ = 2.5e4
 
 
 @dataclass(frozen=True)
@@ -167,6 +174,21 @@ class Diagram2D:
     status: Status = Status.COMPLETED
     message: str = ""
     settings: dict = field(default_factory=dict)
+    hopf_off_curves: tuple[tuple[float, float, float], ...] = ()
+    hopf_check: dict = field(default_factory=dict)
+
+    def open_items(self) -> list[str]:
+        """What the diagram does not cover, one sentence each: Hopf points of the check
+        slices off every Hopf curve (:func:`check_hopf_coverage`) and unresolved faces."""
+        out = [f"a Hopf point at (V, Fz) = ({v:.4g} m/s, {fz:.4g} N), {f:.4g} Hz, lies on no "
+               "Hopf curve computed" for v, fz, f in self.hopf_off_curves]
+        for r in self.regions:
+            if r.status == "unresolved":
+                out.append(f"the face around (V, Fz) = ({r.sample[0]:.4g} m/s, "
+                           f"{r.sample[1]:.4g} N) ({r.area:.1%} of the window) is unresolved: "
+                           f"its slice samples disagree (the majority {r.agreement:.0%} < "
+                           "60 %; a curve bounding a region inside it was not followed)")
+        return out
 
     def to_json(self) -> dict:
         """``curves`` (type hopf | lpc | tr, points [{v, fz, freq_hz?}], closed) and
@@ -194,6 +216,10 @@ class Diagram2D:
                              "area": r.area, "n_samples": r.n_samples,
                              "agreement": r.agreement} for r in self.regions],
                 "boundary_max_distance": self.max_boundary_distance(),
+                "hopf_check": dict(self.hopf_check),
+                "hopf_off_curves": [{"v": v, "fz": fz, "freq_hz": f}
+                                    for v, fz, f in self.hopf_off_curves],
+                "open_items": self.open_items(),
                 "status": str(self.status), "message": self.message,
                 "notes": list(self.notes), "timings": dict(self.timings)}
 
@@ -373,10 +399,9 @@ def merge_codim2(points: Sequence[Codim2Point], window: Window) -> list[Codim2Po
     :data:`analyses.proximity.SAME_POINT_TOL` (window units) are one point (a curve
     continued both ways from a seed, or two curves through one point, list it twice)."""
     out: list[Codim2Point] = []
-    sa, sb = window.scales
     for p in sorted(points, key=lambda p: (p.type, p.a)):
-        if any(q.type == p.type and math.hypot((q.a - p.a) / sa, (q.b - p.b) / sb)
-               < SAME_POINT_TOL for q in out):
+        if any(q.type == p.type and same_point((q.a, q.b), (p.a, p.b), window.scales)
+               for q in out):
             continue
         out.append(p)
     return out
@@ -388,7 +413,8 @@ def two_parameter_diagram(params: Parameters, *, v_min: float = V_MIN_DEFAULT,
                           n_slices: int = 24, ntst: int = 20, workers: int = 2,
                           curves: bool = True, cycles: bool = True,
                           slice_v_factor: float = 3.0, progress: bool = False,
-                          model: Model | None = None) -> Diagram2D:
+                          model: Model | None = None,
+                          hopf_check_dfz: float = HOPF_CHECK_DFZ) -> Diagram2D:
     """The (V, Fz) diagram of one parameter set.
 
     Parameters
@@ -423,6 +449,10 @@ def two_parameter_diagram(params: Parameters, *, v_min: float = V_MIN_DEFAULT,
         the Hopf points of ``n_slices`` Fz slices (``ntst``, ``workers``, ``curves``,
         ``cycles`` and ``slice_v_factor`` unused; a note says so): each multibody cycle
         branch takes 20-60 s, a full diagram hours (docs/multibody.md).
+    hopf_check_dfz : float
+        Spacing [N] of the slices of straight rolling whose Hopf points must lie on the Hopf
+        curves (:func:`check_hopf_coverage`; those off start curves, those still off are
+        :attr:`Diagram2D.hopf_off_curves`); 0: no check.
     """
     if not (0 < v_min < v_max and 0 <= fz_min < fz_max) or not all(
             map(math.isfinite, (v_min, v_max, fz_min, fz_max))):
@@ -436,26 +466,29 @@ def two_parameter_diagram(params: Parameters, *, v_min: float = V_MIN_DEFAULT,
     pool = _Pool(workers)
     try:
         d = _diagram(params, window, n_slices, ntst, pool, curves, cycles, slice_v_factor,
-                     progress)
+                     progress, hopf_check_dfz)
     except BaseException as exc:
         pool.close(exc)
         raise
     pool.close(terminate=d.status is Status.INTERRUPTED)
     return dataclasses.replace(d, settings=diagram_settings(
         n_slices=n_slices, ntst=ntst, curves=curves, cycles=cycles,
-        slice_v_factor=slice_v_factor))
+        slice_v_factor=slice_v_factor, hopf_check_dfz=hopf_check_dfz))
 
 
 def diagram_settings(*, n_slices: int, ntst: int, curves: bool = True, cycles: bool = True,
-                     slice_v_factor: float = 3.0) -> dict:
+                     slice_v_factor: float = 3.0, hopf_check_dfz: float = HOPF_CHECK_DFZ
+                     ) -> dict:
     """The settings a :class:`Diagram2D` records (:attr:`Diagram2D.settings`), in the form
     saved files hold them."""
     return {"n_slices": int(n_slices), "ntst": int(ntst), "curves": bool(curves),
-            "cycles": bool(cycles), "slice_v_factor": float(slice_v_factor)}
+            "cycles": bool(cycles), "slice_v_factor": float(slice_v_factor),
+            "hopf_check_dfz": float(hopf_check_dfz)}
 
 
 def _diagram(params: Parameters, window: Window, n_slices: int, ntst: int, pool: _Pool,
-             curves: bool, cycles: bool, slice_v_factor: float, progress: bool) -> Diagram2D:
+             curves: bool, cycles: bool, slice_v_factor: float, progress: bool,
+             hopf_check_dfz: float = 0.0) -> Diagram2D:
     """:func:`two_parameter_diagram` on a pool of processes."""
     v_min, v_max, fz_min, fz_max = window.a_min, window.a_max, window.b_min, window.b_max
     timings: dict[str, float] = {}
@@ -473,6 +506,8 @@ def _diagram(params: Parameters, window: Window, n_slices: int, ntst: int, pool:
     timings["slices"] = time.perf_counter() - t0
     prob = MLGProblem(params)
     hopf_list: list[HopfCurve] = []
+    hopf_off: tuple = ()
+    hopf_record: dict = {}
     lpc_curves: list[CycleCurve] = []
     tr_curves: list[CycleCurve] = []
     statuses = [d.status for d in diags]
@@ -501,6 +536,13 @@ def _diagram(params: Parameters, window: Window, n_slices: int, ntst: int, pool:
                     tried |= results[kind][2]
                     timings[name] = results[kind][3]
             hopf_list = results["H"][0] if "H" in results else []
+            if hopf_check_dfz > 0 and "H" in results:
+                t2 = time.perf_counter()
+                hopf_list, off, hopf_record = check_hopf_coverage(
+                    params, window, hopf_list, hopf_check_dfz, pool, notes, progress)
+                hopf_off = tuple((float(h.param), float(h.p[prob.index("Fz")]),
+                                  float(h.freq_hz)) for h in off)
+                timings["hopf_check"] = time.perf_counter() - t2
             lpc_curves = results["LPC"][0] if "LPC" in results else []
             tr_curves = results["TR"][0] if "TR" in results else []
             # the three families side by side (workers > 1): the wall time of the three
@@ -569,7 +611,56 @@ def _diagram(params: Parameters, window: Window, n_slices: int, ntst: int, pool:
                      lpc_curves=tuple(lpc_curves), tr_curves=tuple(tr_curves),
                      codim2=tuple(codim2), slices=tuple(slices), boundary=tuple(boundary),
                      regions=tuple(regions), notes=tuple(notes), timings=timings,
-                     status=status, message=message)
+                     status=status, message=message, hopf_off_curves=hopf_off,
+                     hopf_check=hopf_record)
+
+
+def check_hopf_coverage(params: Parameters, window: Window, curves: Sequence[HopfCurve],
+                        dfz: float, pool: _Pool, notes: list[str], progress: bool = False
+                        ) -> tuple[list[HopfCurve], list[HopfPoint], dict]:
+    """Check that every Hopf point of straight rolling on slices every ``dfz`` [N] (at the
+    centres of equal cells of the Fz window) lies on one of ``curves``
+    (:func:`analyses.proximity.hopf_on_curves`); the points that do not start new curves, for
+    up to :data:`HOPF_CHECK_ROUNDS` rounds (a seed whose curve repeats one already there is
+    on it).
+
+    Returns
+    -------
+    (curves, off, record)
+        The curves (``curves`` and the new ones), the Hopf points still off them, and
+        ``{"dfz", "n_slices", "points", "new_curves", "off", "seconds"}``.
+    """
+    t0 = time.perf_counter()
+    n = max(2, int(math.ceil((window.b_max - window.b_min) / dfz - 1e-9)))
+    dz = (window.b_max - window.b_min) / n
+    fzs = [window.b_min + (k + 0.5) * dz for k in range(n)]
+    scans = _run_slices(params, fzs, window.a_min, window.a_max, window.a_max, 0, pool,
+                        progress, cycles=False)
+    ifz = MLGProblem(params).index("Fz")
+    points = [h for d in scans for h in d.hopf.hopf
+              if h.located and window.contains(h.param, float(h.p[ifz]))]
+    out = list(curves)
+
+    def off_of(pts: Sequence[HopfPoint]) -> list[HopfPoint]:
+        return [h for h in pts if not hopf_on_curves(out, h.param, float(h.p[ifz]),
+                                                      h.freq_hz, window.scales)]
+
+    off = off_of(points)
+    for _ in range(HOPF_CHECK_ROUNDS):
+        if not off:
+            break
+        repeated: list[HopfPoint] = []
+        out = hopf_curves(MLGProblem(params), off, window, notes=notes, progress=progress,
+                          existing=out, repeated=repeated)
+        seen = {id(h) for h in repeated}
+        off = off_of([h for h in off if id(h) not in seen])
+    for d in scans:
+        if d.status is not Status.COMPLETED:
+            notes.append(f"Hopf check slice at Fz = {d.Fz:g} N: {d.message}")
+    record = {"dfz": float(dfz), "n_slices": n, "points": len(points),
+              "new_curves": len(out) - len(curves), "off": len(off),
+              "seconds": time.perf_counter() - t0}
+    return out, off, record
 
 
 def hopf_curve_diagram(model: Model, params: Parameters, window: Window, n_slices: int, *,
@@ -595,7 +686,8 @@ def hopf_curve_diagram(model: Model, params: Parameters, window: Window, n_slice
 
 def hopf_curves(problem, seeds: Sequence[HopfPoint], window: Window, *,
                 settings: ContinuationSettings | None = None, notes: list[str] | None = None,
-                progress: bool = False) -> list[HopfCurve]:
+                progress: bool = False, existing: Sequence[HopfCurve] = (),
+                repeated: list | None = None) -> list[HopfCurve]:
     """The Hopf curves in (V, Fz) through ``seeds`` (Hopf points in V, e.g. of Fz slices),
     each curve once, for any gear problem (reduced or multibody).
 
@@ -603,25 +695,20 @@ def hopf_curves(problem, seeds: Sequence[HopfPoint], window: Window, *,
     with a frequency within 3 %) starts none; a curve that repeats another is dropped.
     ``settings`` (e.g. ``max_steps``, ``ds_max`` in window units) override the engine's
     defaults; the window is ``window``. Failures are appended to ``notes``. An interruption
-    raises KeyboardInterrupt.
+    raises KeyboardInterrupt. ``existing`` curves are kept first (seeds on them start none);
+    seeds whose curve repeats a curve already there are appended to ``repeated`` (a curve
+    through the seed exists: the seed is on it, though maybe off its polyline where it
+    bends).
     """
     notes = [] if notes is None else notes
-    out: list[HopfCurve] = []
+    out: list[HopfCurve] = list(existing)
     ifz = problem.index("Fz")
     settings = (settings or ContinuationSettings()).replace(window=window)
     for h in seeds:
         Fz = float(h.p[ifz])
         if not window.contains(h.param, Fz):
             continue
-        covered = False
-        for c in out:
-            if distance_to_polyline(c.a, c.b, h.param, Fz, window.scales) < ON_CURVE_TOL:
-                k = int(np.argmin(np.hypot((c.a - h.param) / window.scales[0],
-                                           (c.b - Fz) / window.scales[1])))
-                if abs(c.freq_hz[k] - h.freq_hz) < 0.03 * h.freq_hz:
-                    covered = True
-                    break
-        if covered:
+        if hopf_on_curves(out, h.param, Fz, h.freq_hz, window.scales):
             continue
         try:
             c = continuation(h, ("V", "Fz"), settings=settings, direction="both",
@@ -633,6 +720,8 @@ def hopf_curves(problem, seeds: Sequence[HopfPoint], window: Window, *,
             raise KeyboardInterrupt
         if not any(same_curve(c, o, window.scales) for o in out):
             out.append(c)
+        elif repeated is not None:
+            repeated.append(h)
     return out
 
 
@@ -744,13 +833,7 @@ def _fill_job(args: tuple) -> tuple[list, list[str], list[str]]:
             notes.append(f"Fz = {Fz:g} N: LPC curve crosses at V = {V_cross:.4g} but "
                          "no branch could be started there")
             continue
-        if not br.closed:
-            try:
-                br2 = continuation(guess, settings=settings, direction=-1)
-                br = concatenate(br2.reversed(), br, message=f"backward: {br2.message}; "
-                                                             f"forward: {br.message}")
-            except ConvergenceError:
-                pass
+        br, _ = both_ways(br, guess, settings)
         branches.append(br)
         origins.append(f"LPC curve crossing V={V_cross:.4g}")
         have.extend(s.param for s in br.special_points if s.type == "LPC")

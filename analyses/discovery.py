@@ -472,14 +472,15 @@ def _probe_record(value: float, init: dict, ss, settled: bool, total: float,
                            settled=bool(settled), t_simulated=float(total), why=why)
 
 
-def _correct(guess, settings: ContinuationSettings, direction: int, progress: bool):
-    """The branch from ``guess``; a corrector that fails at the first orbit is retried on a
-    mesh :data:`REFINE_FACTOR` finer with a tenth of the step (the orbit may have been too
-    coarse for its mesh). Returns (branch or None, why)."""
+def _correct(guess, settings: ContinuationSettings, direction: int, progress: bool,
+             refine: bool = True):
+    """The branch from ``guess``; a corrector that fails at the first orbit is retried (with
+    ``refine``) on a mesh :data:`REFINE_FACTOR` finer with a tenth of the step (the orbit may
+    have been too coarse for its mesh). Returns (branch or None, why)."""
     tries = [settings]
     finer = settings.replace(ntst=min(REFINE_FACTOR * int(settings.ntst), REFINE_MAX_NTST),
                              ds=0.1 * settings.ds)
-    if int(finer.ntst) > int(settings.ntst):
+    if refine and int(finer.ntst) > int(settings.ntst):
         tries.append(finer)
     why = ""
     br = None
@@ -495,6 +496,31 @@ def _correct(guess, settings: ContinuationSettings, direction: int, progress: bo
         why = f"on NTST = {st.ntst}: {br.message}"
         br = None
     return br, why
+
+
+def both_ways(forward, guess, settings: ContinuationSettings, progress: bool = False):
+    """The branch through ``guess`` both ways: ``forward`` (continued from ``guess`` in the
+    direction +1) joined to the backward half, on ``forward``'s mesh (NTST), so that the two
+    halves join; the one home of this join for the isola search and the diagrams' isola
+    starts. A closed ``forward`` is returned as it is.
+
+    Returns
+    -------
+    (branch, why)
+        The joined branch (``forward`` alone if the backward half failed, with ``why`` saying
+        how; an interrupted backward half is returned as it is).
+    """
+    if forward.closed:
+        return forward, ""
+    st = settings.replace(ntst=int(forward.settings.ntst)) if getattr(
+        forward, "settings", None) is not None and forward.settings.ntst else settings
+    backward, why = _correct(guess, st, -1, progress, refine=False)
+    if backward is None:
+        return forward, why
+    if backward.status is Status.INTERRUPTED:
+        return backward, ""
+    return concatenate(backward.reversed(), forward,
+                       message=f"backward: {backward.message}; forward: {forward.message}"), ""
 
 
 def _search(search: OrbitSearch, problem, p, param: str, settings: ContinuationSettings,
@@ -572,18 +598,13 @@ def _search(search: OrbitSearch, problem, p, param: str, settings: ContinuationS
         if any(on_branch(b, float(fwd.param[0]), float(fwd.period[0]),
                          float(fwd.maxima[0, _psi_column(fwd)])) for b in branches):
             continue
-        br = fwd
         half = ""
-        if not fwd.closed:
-            bwd, why = _correct(guess, iset, -1, progress)
-            if bwd is None:
-                half = f"; its backward half failed: {why}"
-                notes.append(f"backward half of the orbit from {describe(value)}: {why}")
-            else:
-                if bwd.status is Status.INTERRUPTED:
-                    return Status.INTERRUPTED
-                br = concatenate(bwd.reversed(), fwd,
-                                 message=f"backward: {bwd.message}; forward: {fwd.message}")
+        br, why = both_ways(fwd, guess, iset, progress)
+        if br.status is Status.INTERRUPTED:
+            return Status.INTERRUPTED
+        if why:
+            half = f"; its backward half failed: {why}"
+            notes.append(f"backward half of the orbit from {describe(value)}: {why}")
         if drop_repeats and repeats(br, branches):
             continue
         branches.append(br)

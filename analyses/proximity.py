@@ -12,7 +12,10 @@ Tolerances (each stated once, here)
   curve that has run onto one computed before);
 * :data:`SAME_CURVE_TOL` = 5e-3 - a curve repeats another if 80 % of (up to 40 of) its points
   lie this close to the other;
-* :data:`SAME_POINT_TOL` = 5e-3 - two codimension-two points of one type are one point.
+* :data:`SAME_POINT_TOL` = 5e-3 - two codimension-two points of one type are one point;
+* :data:`SAME_FREQ_TOL` = 0.03 - a Hopf point lies on a Hopf curve if it is within
+  :data:`ON_CURVE_TOL` of it and its frequency is within 3 % of the curve's nearest point
+  (two Hopf curves of different modes can cross).
 """
 
 from __future__ import annotations
@@ -22,12 +25,23 @@ from collections.abc import Iterable
 
 import numpy as np
 
-__all__ = ["ON_CURVE_TOL", "SAME_CURVE_TOL", "SAME_POINT_TOL", "distance_to_polyline",
-           "distance_to_curves", "on_any_curve", "same_curve"]
+__all__ = [
+    "ON_CURVE_TOL",
+    "SAME_CURVE_TOL",
+    "SAME_FREQ_TOL",
+    "SAME_POINT_TOL",
+    "distance_to_curves",
+    "distance_to_polyline",
+    "hopf_on_curves",
+    "on_any_curve",
+    "same_curve",
+    "same_point",
+]
 
 ON_CURVE_TOL = 4e-3
 SAME_CURVE_TOL = 5e-3
 SAME_POINT_TOL = 5e-3
+SAME_FREQ_TOL = 0.03
 
 
 def distance_to_polyline(xs: np.ndarray, ys: np.ndarray, x: float, y: float,
@@ -69,3 +83,26 @@ def same_curve(c, other, scales: tuple[float, float], tol: float = SAME_CURVE_TO
     k = np.linspace(0, c.a.size - 1, min(c.a.size, 40)).astype(int)
     near = [distance_to_polyline(other.a, other.b, c.a[i], c.b[i], scales) < tol for i in k]
     return float(np.mean(near)) > 0.8
+
+
+def same_point(a: tuple[float, float], b: tuple[float, float], scales: tuple[float, float],
+               tol: float = SAME_POINT_TOL) -> bool:
+    """Are the points ``a`` and ``b`` of the plane one point (closer than ``tol``, window
+    units)?"""
+    sx, sy = scales
+    return math.hypot((a[0] - b[0]) / sx, (a[1] - b[1]) / sy) < tol
+
+
+def hopf_on_curves(curves: Iterable, x: float, y: float, freq_hz: float,
+                   scales: tuple[float, float], tol: float = ON_CURVE_TOL) -> bool:
+    """Does the Hopf point (x, y) of frequency ``freq_hz`` [Hz] lie on one of the Hopf
+    ``curves`` (objects with ``a``, ``b``, ``freq_hz``): within ``tol`` of it and of a
+    frequency within :data:`SAME_FREQ_TOL` of the curve's nearest computed point?"""
+    sx, sy = scales
+    for c in curves:
+        if distance_to_polyline(c.a, c.b, x, y, scales) >= tol:
+            continue
+        k = int(np.argmin(np.hypot((np.asarray(c.a) - x) / sx, (np.asarray(c.b) - y) / sy)))
+        if abs(c.freq_hz[k] - freq_hz) < SAME_FREQ_TOL * abs(freq_hz):
+            return True
+    return False

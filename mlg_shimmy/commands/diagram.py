@@ -30,6 +30,7 @@ from .._common import (
     progress_enabled,
     result_file,
     run_guarded,
+    unresolved_exit,
     was_interrupted,
     write_csv_output,
 )
@@ -63,7 +64,7 @@ def _workers_option(p: argparse.ArgumentParser, what: str) -> None:
                    help=f"{what}, 1..64 (default 2)")
 
 
-def register(sub: "argparse._SubParsersAction") -> None:
+def register(sub: argparse._SubParsersAction) -> None:
     p = sub.add_parser(
         "diagram", help="two-parameter (V, Fz) diagram for one mu (Figs. 10-12)",
         description="Hopf, fold-of-cycles and torus curves in the (V, Fz) plane with their "
@@ -139,11 +140,12 @@ def _run_diagram(args: argparse.Namespace) -> int:
             _print_diagram(d, params, "INCOMPLETE (partial diagram, no verdict) - ")
         raise
     write_csv_output(args, d)
+    items = d.open_items() if hasattr(d, "open_items") else []
     if args.json:
         print_json(d.to_json())
-        return 0
-    _print_diagram(d, params)
-    return 0
+    else:
+        _print_diagram(d, params)
+    return unresolved_exit("mlg-shimmy diagram", items, "open item(s)")
 
 
 def _print_diagram(d, params, head: str = "") -> None:
@@ -154,6 +156,13 @@ def _print_diagram(d, params, head: str = "") -> None:
         print(f"  {pt.type:2s} at V = {pt.a:8.3f} m/s, Fz = {pt.b:10.1f} N")
     print(f"  region boundaries: largest distance to a curve {d.max_boundary_distance():.3g} "
           "(window units)")
+    chk = getattr(d, "hopf_check", {})
+    if chk:
+        print(f"  Hopf check: {chk['points']} Hopf points on {chk['n_slices']} slices every "
+              f"{chk['dfz']:g} N; {chk['new_curves']} new curve(s), {chk['off']} off the "
+              f"curves ({chk['seconds']:.1f} s)")
+    for line in (d.open_items() if hasattr(d, "open_items") else []):
+        print(f"  open: {line}")
     for n in d.notes[:20]:
         print(f"  note: {n}")
 
@@ -184,7 +193,9 @@ def _run_atlas(args: argparse.Namespace) -> int:
                 "hopf_curves": len(d.hopf_curves), "lpc_curves": len(d.lpc_curves),
                 "tr_curves": len(d.tr_curves),
                 "codim2_points": [{"type": p.type, "v": p.a, "fz": p.b} for p in d.codim2],
-                "seconds": d.timings.get("total")} for d in diags]
+                "seconds": d.timings.get("total"),
+                "hopf_check": dict(getattr(d, "hopf_check", {})),
+                "open_items": d.open_items()} for d in diags]
     from analyses.plotting import save_figure
     from analyses.plotting2d import plot_atlas
     if all(getattr(d, "status", "completed") != "interrupted" for d in diags):
@@ -203,12 +214,13 @@ def _run_atlas(args: argparse.Namespace) -> int:
     if getattr(args, "csv_out", None):
         from analyses.atlas import atlas_csv
         atlas_csv(diags, args.csv_out)
+    items = [f"mu = {s['mu']:g} deg: {line}" for s in summary for line in s["open_items"]]
     if args.json:
         print_json(summary)
-        return 0
-    _print_atlas(summary)
-    print(f"wrote {out / ATLAS_FIGURES[0]} and {out / ATLAS_FIGURES[1]}")
-    return 0
+    else:
+        _print_atlas(summary)
+        print(f"wrote {out / ATLAS_FIGURES[0]} and {out / ATLAS_FIGURES[1]}")
+    return unresolved_exit("mlg-shimmy atlas", items, "open item(s)")
 
 
 def _print_atlas(summary: list[dict]) -> None:
@@ -216,3 +228,10 @@ def _print_atlas(summary: list[dict]) -> None:
         print(f"mu = {s['mu']:5g} deg: {s['hopf_curves']} Hopf, {s['lpc_curves']} LPC, "
               f"{s['tr_curves']} TR curves, {len(s['codim2_points'])} codim-2 points"
               + ("" if s["status"] == "completed" else f" ({s['status']})"))
+        chk = s.get("hopf_check") or {}
+        if chk:
+            print(f"  Hopf check: {chk['points']} Hopf points on {chk['n_slices']} slices "
+                  f"every {chk['dfz']:g} N; {chk['new_curves']} new curve(s), {chk['off']} "
+                  "off the curves")
+        for line in s.get("open_items", []):
+            print(f"  open: {line}")
