@@ -310,3 +310,24 @@ def test_unsettled_probe_growing_towards_a_known_stable_orbit_is_matched() -> No
     import dataclasses
     decaying = dataclasses.replace(ss, amplitude_trend=0.9)
     assert discovery._approached(d.branches[k], 248.2, 1.0 / f, decaying) == ""
+
+
+# ----------------------------------------------------------------- maps
+def test_hopf_check_finds_the_curves_the_seeding_slices_missed() -> None:
+    # `atlas --mu 90 --slices 2`: the two seeding slices (Fz = 2.5e5, 7.5e5 N) have no Hopf
+    # point, while `hopf --mu 90 --fz 1e5` has three: the check slices (every 2.5e4 N) start
+    # the curves through them, and no Hopf point of the check slices is left off the curves
+    from analyses.diagram2d import two_parameter_diagram
+    from analyses.proximity import hopf_on_curves
+    p = Parameters(mu=90.0)
+    bare = two_parameter_diagram(p, n_slices=2, cycles=False, workers=1, hopf_check_dfz=0)
+    assert bare.hopf_curves == () and bare.hopf_check == {}
+    d = two_parameter_diagram(p, n_slices=2, cycles=False, workers=1)
+    assert d.status == "completed" and d.hopf_off_curves == () and d.open_items() == []
+    assert d.hopf_check["n_slices"] == 40 and d.hopf_check["off"] == 0
+    assert d.hopf_check["new_curves"] == len(d.hopf_curves) >= 1
+    scan = hopf_points(p, 1e5)
+    assert [round(h.param, 2) for h in scan.hopf] == [10.64, 41.81, 128.80]
+    for h in scan.hopf:          # an independent slice, not one of the check slices
+        assert hopf_on_curves(d.hopf_curves, h.param, 1e5, h.freq_hz, d.window.scales)
+    assert d.settings["hopf_check_dfz"] == 2.5e4
