@@ -51,7 +51,7 @@ from continuation.interrupt import is_interrupt
 from continuation.settings import worst_status
 from reduced_model.errors import ConvergenceError, ParameterError
 
-__all__ = ["ORBIT_PERIOD_TOL", "ORBIT_PSI_TOL", "HOPF_REACHED_TOL", "OrbitSearch",
+__all__ = ["ORBIT_PERIOD_TOL", "ORBIT_PSI_TOL", "HOPF_REACHED_TOL", "OrbitSearch", "OpenEnd",
            "PeriodicBranches", "UnresolvedProbe", "periodic_branches", "on_branch", "repeats",
            "probe_settled"]
 
@@ -185,31 +185,87 @@ class PeriodicBranches:
     status: Status = Status.COMPLETED
     message: str = ""
     unresolved: tuple[UnresolvedProbe, ...] = ()
+    open_ends: tuple[OpenEnd, ...] = ()
 
 
 #: A cycle branch whose corrector failed is recomputed once on a mesh this many times finer
-#: (up to :data:`REFINE_MAX_NTST` intervals): on the coarse meshes of the diagrams' slices
-#: (NTST = 20) an orbit can outgrow its mesh between two adaptations (mu = 20 deg,
-#: Fz = 781 kN: the corrector fails at V = 172.7 m/s on NTST = 20, not on 30 or 40).
+#: (up to :data:`REFINE_MAX_NTST` intervals) with the same largest step: on the coarse meshes
+#: of the diagrams' slices (NTST = 20) an orbit can outgrow its mesh between two adaptations
+#: (mu = 20 deg, Fz = 781 kN: the corrector fails at V = 172.7 m/s on NTST = 20, not on 30 or
+#: 40). The mesh is what fails there, not the step (the step control already shortens steps
+#: the corrector cannot take), and keeping the step keeps the retry's special points those of
+#: a run on the finer mesh from the start (``tests/test_continuation.py``).
 REFINE_FACTOR = 2
 REFINE_MAX_NTST = 80
 
 
-def _refined_if_failed(br, h, notes: list[str], describe, progress: bool):
-    """``br``, or the branch from the same Hopf point on a finer mesh if ``br`` failed and
-    the finer one does not (the note says so)."""
+@dataclass(frozen=True)
+class OpenEnd:
+    """A branch from a Hopf point whose corrector failed inside the window, also on the finer
+    retry: it keeps its points and special points up to there; beyond that orbit the branch
+    is not known.
+
+    Attributes
+    ----------
+    origin : float
+        Parameter value of the Hopf point the branch started at (V [m/s] in a diagram in V).
+    value : float
+        Parameter value of the last orbit computed.
+    period : float
+        Period of that orbit [s].
+    n_special : int
+        Special points found on the branch (the Hopf point and the end not counted).
+    why : str
+        How the continuation ended (the corrector's message, on the finest mesh tried).
+    """
+
+    origin: float
+    value: float
+    period: float
+    n_special: int
+    why: str
+
+    def describe(self, describe: Callable[[float], str] = lambda v: f"{v:.6g}") -> str:
+        """One sentence: what the open end leaves open."""
+        return (f"the branch from the Hopf point at {describe(self.origin)} ends at "
+                f"{describe(self.value)} (period {self.period:.5g} s, after "
+                f"{self.n_special} special point(s)): {self.why}; it is not followed beyond")
+
+
+def _reach(br) -> float:
+    """How far a branch ran: the length of its path in the parameter."""
+    return float(np.sum(np.abs(np.diff(np.asarray(br.param, float))))) if br.param.size else 0.0
+
+
+def _refined_if_failed(br, h, st: ContinuationSettings, notes: list[str], describe,
+                       progress: bool):
+    """``br`` (computed with settings ``st``), or the branch from the same Hopf point on a
+    finer mesh if ``br`` failed: the finer one if it does not fail, or if
+    it fails too but runs further (the note says so)."""
     if br.status is not Status.FAILED:
         return br
-    ntst = int(br.settings.ntst)
+    ntst = int(st.ntst if st.ntst is not None else br.settings.ntst)
     if REFINE_FACTOR * ntst > REFINE_MAX_NTST:
         return br
-    finer = continuation(h, settings=br.settings.replace(ntst=REFINE_FACTOR * ntst),
-                         progress=progress)
-    if finer.status is Status.FAILED or finer.status is Status.INTERRUPTED:
-        return br if finer.status is Status.FAILED else finer
+    finer_st = st.replace(ntst=REFINE_FACTOR * ntst)
+    finer = continuation(h, settings=finer_st, progress=progress)
+    if finer.status is Status.INTERRUPTED:
+        return finer
+    if finer.status is Status.FAILED and _reach(finer) <= _reach(br):
+        return br
     notes.append(f"branch from the Hopf point at {describe(h.param)}: on NTST = {ntst} "
                  f"{br.message}; recomputed on NTST = {REFINE_FACTOR * ntst}")
     return finer
+
+
+def _open_end(br, h) -> OpenEnd | None:
+    """The :class:`OpenEnd` of a failed branch that computed at least one orbit past its
+    Hopf point, else None (a branch that could not leave its Hopf point is a failure)."""
+    if br.status is not Status.FAILED or br.param.size < 3:
+        return None
+    n_sp = sum(s.type not in ("EP",) for s in br.special_points) - 1
+    return OpenEnd(origin=float(h.param), value=float(br.param[-1]),
+                   period=float(br.period[-1]), n_special=max(n_sp, 0), why=br.message)
 
 
 def periodic_branches(hopf_points: Sequence[HopfPoint], *, settings: ContinuationSettings,
@@ -217,7 +273,7 @@ def periodic_branches(hopf_points: Sequence[HopfPoint], *, settings: Continuatio
                       search: OrbitSearch | None = None, problem=None, p=None,
                       param: str | None = None, drop_repeats: bool = False,
                       describe: Callable[[float], str] = lambda v: f"{v:.6g}",
-                      progress: bool = False) -> PeriodicBranches:
+                      progress: bool = False, open_ends: bool = False) -> PeriodicBranches:
     """Every cycle branch from ``hopf_points``, then (with ``search``) from simulated orbits.
 
     Parameters
@@ -238,12 +294,19 @@ def periodic_branches(hopf_points: Sequence[HopfPoint], *, settings: Continuatio
         ``value -> text`` for notes and origins (e.g. 'V=12.3').
     progress : bool
         Progress bars.
+    open_ends : bool
+        A branch from a Hopf point whose corrector fails inside the window, on the finer
+        retry too (:func:`_refined_if_failed`), after at least two orbits: kept with its
+        points and recorded as an :class:`OpenEnd` of the result instead of making the result
+        ``failed`` (the open end is named; it does not change the status). Without it such a
+        branch makes the result ``failed``.
     """
     branches: list[CycleBranch] = []
     origins: list[str] = []
     notes: list[str] = []
     statuses: list[Status] = []
     unresolved: list[UnresolvedProbe] = []
+    ends: list[OpenEnd] = []
     reached: list[float] = []
     try:
         for h in hopf_points:
@@ -257,7 +320,7 @@ def periodic_branches(hopf_points: Sequence[HopfPoint], *, settings: Continuatio
             st = settings_for(h) if settings_for is not None else settings
             try:
                 br = continuation(h, settings=st, progress=progress)
-                br = _refined_if_failed(br, h, notes, describe, progress)
+                br = _refined_if_failed(br, h, st, notes, describe, progress)
             except (ConvergenceError, ParameterError) as exc:
                 notes.append(f"branch from the Hopf point at {describe(h.param)}: {exc}")
                 continue
@@ -265,17 +328,23 @@ def periodic_branches(hopf_points: Sequence[HopfPoint], *, settings: Continuatio
             if br.status is Status.INTERRUPTED:
                 branches.append(br)
                 origins.append(f"hopf {describe(h.param)}")
-                return _done(branches, origins, notes, [Status.INTERRUPTED], br.message)
+                return _done(branches, origins, notes, [Status.INTERRUPTED], br.message,
+                             open_ends=ends)
             if drop_repeats and repeats(br, branches):
                 notes.append(f"branch from the Hopf point at {describe(h.param)} repeats an "
                              "earlier branch; dropped")
                 continue
             branches.append(br)
             origins.append(f"hopf {describe(h.param)}")
-            statuses.append(br.status)
+            oe = _open_end(br, h) if open_ends else None
+            if oe is not None:
+                ends.append(oe)
+                notes.append(f"open end: {oe.describe(describe)}")
+            else:
+                statuses.append(br.status)
             if end.type == "H":
                 reached.append(end.param)
-            if br.status is not Status.COMPLETED:
+            if br.status is not Status.COMPLETED and oe is None:
                 notes.append(f"branch from the Hopf point at {describe(h.param)}: "
                              f"{br.message}")
         if search is not None:
@@ -283,26 +352,30 @@ def periodic_branches(hopf_points: Sequence[HopfPoint], *, settings: Continuatio
                              unresolved, drop_repeats, describe, progress)
             if status is Status.INTERRUPTED:
                 return _done(branches, origins, notes, [Status.INTERRUPTED],
-                             "interrupted by the user during the orbit search", unresolved)
+                             "interrupted by the user during the orbit search", unresolved,
+                             ends)
     except (KeyboardInterrupt, SystemError) as exc:
         if not is_interrupt(exc):
             raise
         interrupt.note_interrupt()
         return _done(branches, origins, notes, [Status.INTERRUPTED], "interrupted by the user",
-                     unresolved)
-    return _done(branches, origins, notes, statuses, "", unresolved)
+                     unresolved, ends)
+    return _done(branches, origins, notes, statuses, "", unresolved, ends)
 
 
 def _done(branches, origins, notes, statuses, message: str,
-          unresolved: Sequence[UnresolvedProbe] = ()) -> PeriodicBranches:
+          unresolved: Sequence[UnresolvedProbe] = (),
+          open_ends: Sequence[OpenEnd] = ()) -> PeriodicBranches:
     status = worst_status(statuses)
     if not message:
-        message = ("every branch ended at its end point" if status is Status.COMPLETED else
+        message = ((f"{len(open_ends)} branch(es) from Hopf points end inside the window "
+                    "(open ends); every other branch ended at its end point" if open_ends else
+                    "every branch ended at its end point") if status is Status.COMPLETED else
                    "; ".join(n for n in notes if n.startswith("branch from"))
                    or str(status))
     return PeriodicBranches(branches=tuple(branches), origins=tuple(origins),
                             notes=tuple(notes), status=status, message=message,
-                            unresolved=tuple(unresolved))
+                            unresolved=tuple(unresolved), open_ends=tuple(open_ends))
 
 
 #: A probe is settled when, over each of the last two windows of :data:`SETTLE_PERIODS`
@@ -398,14 +471,15 @@ def _probe_record(value: float, init: dict, ss, settled: bool, total: float,
                            settled=bool(settled), t_simulated=float(total), why=why)
 
 
-def _correct(guess, settings: ContinuationSettings, direction: int, progress: bool):
-    """The branch from ``guess``; a corrector that fails at the first orbit is retried on a
-    mesh :data:`REFINE_FACTOR` finer with a tenth of the step (the orbit may have been too
-    coarse for its mesh). Returns (branch or None, why)."""
+def _correct(guess, settings: ContinuationSettings, direction: int, progress: bool,
+             refine: bool = True):
+    """The branch from ``guess``; a corrector that fails at the first orbit is retried (with
+    ``refine``) on a mesh :data:`REFINE_FACTOR` finer with a tenth of the step (the orbit may
+    have been too coarse for its mesh). Returns (branch or None, why)."""
     tries = [settings]
     finer = settings.replace(ntst=min(REFINE_FACTOR * int(settings.ntst), REFINE_MAX_NTST),
                              ds=0.1 * settings.ds)
-    if int(finer.ntst) > int(settings.ntst):
+    if refine and int(finer.ntst) > int(settings.ntst):
         tries.append(finer)
     why = ""
     br = None
@@ -421,6 +495,31 @@ def _correct(guess, settings: ContinuationSettings, direction: int, progress: bo
         why = f"on NTST = {st.ntst}: {br.message}"
         br = None
     return br, why
+
+
+def both_ways(forward, guess, settings: ContinuationSettings, progress: bool = False):
+    """The branch through ``guess`` both ways: ``forward`` (continued from ``guess`` in the
+    direction +1) joined to the backward half, on ``forward``'s mesh (NTST), so that the two
+    halves join; the one home of this join for the isola search and the diagrams' isola
+    starts. A closed ``forward`` is returned as it is.
+
+    Returns
+    -------
+    (branch, why)
+        The joined branch (``forward`` alone if the backward half failed, with ``why`` saying
+        how; an interrupted backward half is returned as it is).
+    """
+    if forward.closed:
+        return forward, ""
+    st = settings.replace(ntst=int(forward.settings.ntst)) if getattr(
+        forward, "settings", None) is not None and forward.settings.ntst else settings
+    backward, why = _correct(guess, st, -1, progress, refine=False)
+    if backward is None:
+        return forward, why
+    if backward.status is Status.INTERRUPTED:
+        return backward, ""
+    return concatenate(backward.reversed(), forward,
+                       message=f"backward: {backward.message}; forward: {forward.message}"), ""
 
 
 def _search(search: OrbitSearch, problem, p, param: str, settings: ContinuationSettings,
@@ -466,6 +565,12 @@ def _search(search: OrbitSearch, problem, p, param: str, settings: ContinuationS
             f = ss.dominant_freq_hz.get(ss.shimmy_type, 0.0)
             if any(f > 0 and on_branch(b, value, 1.0 / f, ss.psi_max_deg) for b in branches):
                 continue
+            target = next((t for b in branches if f > 0
+                           for t in [_approached(b, value, 1.0 / f, ss)] if t), "")
+            if target:
+                notes.append(f"isola search at {describe(value)} ({_start_text(init)}): not "
+                             f"settled after {total:g} s, {target}; no new orbit")
+                continue
             unresolved.append(_probe_record(value, init, ss, False, total,
                                             f"not settled within {total:g} s: {why}"))
             continue
@@ -492,18 +597,13 @@ def _search(search: OrbitSearch, problem, p, param: str, settings: ContinuationS
         if any(on_branch(b, float(fwd.param[0]), float(fwd.period[0]),
                          float(fwd.maxima[0, _psi_column(fwd)])) for b in branches):
             continue
-        br = fwd
         half = ""
-        if not fwd.closed:
-            bwd, why = _correct(guess, iset, -1, progress)
-            if bwd is None:
-                half = f"; its backward half failed: {why}"
-                notes.append(f"backward half of the orbit from {describe(value)}: {why}")
-            else:
-                if bwd.status is Status.INTERRUPTED:
-                    return Status.INTERRUPTED
-                br = concatenate(bwd.reversed(), fwd,
-                                 message=f"backward: {bwd.message}; forward: {fwd.message}")
+        br, why = both_ways(fwd, guess, iset, progress)
+        if br.status is Status.INTERRUPTED:
+            return Status.INTERRUPTED
+        if why:
+            half = f"; its backward half failed: {why}"
+            notes.append(f"backward half of the orbit from {describe(value)}: {why}")
         if drop_repeats and repeats(br, branches):
             continue
         branches.append(br)
@@ -517,6 +617,43 @@ def _search(search: OrbitSearch, problem, p, param: str, settings: ContinuationS
             notes.append(f"branch through the orbit simulated at {describe(value)} "
                          f"({_start_text(init)}): {br.message}")
     return Status.COMPLETED
+
+
+def _approached(br: CycleBranch, value: float, period: float, ss) -> str:
+    """The stable orbit of ``br`` that an unsettled motion ``ss`` (steady state of its last
+    window, dominant ``period`` [s]) at parameter ``value`` is moving towards, described
+    ('' if none): an orbit of the same period (:data:`ORBIT_PERIOD_TOL`, plus half the change
+    between neighbours), stable on both neighbouring stored orbits, whose maximum of the
+    motion's dominant DoF is above the motion's if its amplitude grows, below it if it
+    decays (the motion is being attracted by a known stable orbit: no new branch)."""
+    kind = ss.shimmy_type
+    names = br.observable_names
+    if kind not in names or br.param.size < 2:
+        return ""
+    col = names.index(kind)
+    amp = {"psi": ss.psi_max_deg, "delta": ss.delta_tilde_max_mm,
+           "beta": ss.beta_tilde_max_mm}.get(kind)
+    trend = ss.amplitude_trend - 1.0
+    if amp is None or abs(trend) <= 0.0:
+        return ""
+    par = br.param
+    for i in range(par.size - 1):
+        a, b = par[i], par[i + 1]
+        if not (min(a, b) - 1e-9 <= value <= max(a, b) + 1e-9):
+            continue
+        if not (br.stable[i] and br.stable[i + 1]):
+            continue
+        w = 0.0 if b == a else (value - a) / (b - a)
+        Ti = br.period[i] + w * (br.period[i + 1] - br.period[i])
+        if abs(Ti - period) >= ORBIT_PERIOD_TOL * period + 0.5 * abs(
+                br.period[i + 1] - br.period[i]):
+            continue
+        mi = br.maxima[i, col] + w * (br.maxima[i + 1, col] - br.maxima[i, col])
+        if (trend > 0 and mi > amp) or (trend < 0 and mi < amp):
+            return (f"its {kind} amplitude {amp:.3g} {'grows' if trend > 0 else 'decays'} "
+                    f"towards the stable orbit of {mi:.3g} (period {Ti:.5g} s) of a branch "
+                    "found")
+    return ""
 
 
 def _decaying(ss) -> bool:

@@ -191,3 +191,143 @@ def test_path_refuses_a_diagram_of_other_parameters_or_incomplete(capsys, tmp_pa
                              "--diagram", str(f), "--plot", str(tmp_path / "x.png"))
         assert code == 2 and fragment in err and out == "", err
         assert not (tmp_path / "x.png").exists()
+
+
+# ----------------------------------------------------------------- branch ends
+def _failing_hopf_branches(monkeypatch, v_cut: float | None, fail_finer: bool) -> list:
+    """Make the branches from Hopf points fail at V = v_cut: the engine's branch is computed
+    up to v_cut (p_max; None: one step only) and its end turned into a corrector failure;
+    with ``fail_finer`` also on the finer retry. Returns the list of the settings of the
+    calls."""
+    import dataclasses
+
+    from continuation import HopfPoint, Status
+
+    calls = []
+    real = discovery.continuation
+
+    def fake(start, *args, **kwargs):
+        if not isinstance(start, HopfPoint):
+            return real(start, *args, **kwargs)
+        st = kwargs["settings"]
+        calls.append(st)
+        if len(calls) > 1 and not fail_finer:
+            return real(start, *args, **kwargs)
+        cut = st.replace(p_max=v_cut) if v_cut is not None else st.replace(max_steps=1)
+        br = real(start, *args, **dict(kwargs, settings=cut))
+        return dataclasses.replace(br, status=Status.FAILED,
+                                   message=f"corrector failed at V = {br.param[-1]:g} (test)")
+
+    monkeypatch.setattr(discovery, "continuation", fake)
+    return calls
+
+
+def test_branch_failing_after_its_special_points_ends_open(capsys, monkeypatch) -> None:
+    # mu = 0, Fz = 2e5 N, V in [1, 20]: one psi-shimmy branch from the Hopf point at 4.4775
+    # m/s, stable to the window's end. Made to fail at V = 15 (also on the finer retry): the
+    # branch keeps its points up to 15 m/s, the diagram is complete except the open end
+    # (exit 3), the verdict up to 15 m/s is the untouched run's
+    code, out, err = run(capsys, "branch", "--mu", "0", "--fz", "2e5", "--v-min", "1",
+                         "--v-max", "20", "--no-isolas", "--json")
+    assert code == 0, err
+    ref = json.loads(out)
+    calls = _failing_hopf_branches(monkeypatch, 15.0, fail_finer=True)
+    code, out, err = run(capsys, "branch", "--mu", "0", "--fz", "2e5", "--v-min", "1",
+                         "--v-max", "20", "--no-isolas", "--json")
+    assert code == 3, err
+    assert "complete except 1 open item(s)" in err
+    d = json.loads(out)
+    assert d["status"] == "completed"
+    (b,) = d["branches"]
+    assert b["status"] == "failed"
+    # retried once on a mesh twice as fine with the same largest step
+    assert len(calls) == 2 and calls[1].ntst == 2 * calls[0].ntst
+    assert calls[1].ds_max == calls[0].ds_max
+    (e,) = d["open_ends"]
+    assert e["value"] == pytest.approx(15.0, abs=1e-6)
+    assert e["origin"] == pytest.approx(ref["hopf"][0]["v"], rel=1e-12)
+    assert "corrector failed at V = 15 (test)" in e["text"] and "not followed beyond" in \
+        e["text"]
+    ((a, bb, dof),) = b["stable_intervals"]
+    ((a0, _, dof0),) = ref["branches"][0]["stable_intervals"]
+    assert dof == dof0 == "psi" and a == pytest.approx(a0, rel=1e-6)
+    assert bb == pytest.approx(15.0, abs=1e-6)
+    code, out, err = run(capsys, "branch", "--mu", "0", "--fz", "2e5", "--v-min", "1",
+                         "--v-max", "20", "--no-isolas")
+    assert code == 3
+    assert "unresolved: the branch from the Hopf point at V = 4.478 m/s ends at V = 15 m/s" \
+        in out
+    assert "branch incomplete" in out
+
+
+def test_branch_failure_is_retried_on_a_finer_mesh(capsys, monkeypatch) -> None:
+    # the first attempt fails at V = 15, the finer retry runs to the window's end: complete,
+    # exit 0, the same special points as the untouched run (to the location tolerance), a
+    # note naming the retry
+    code, out, err = run(capsys, "branch", "--mu", "0", "--fz", "2e5", "--v-min", "1",
+                         "--v-max", "20", "--no-isolas", "--json")
+    ref = json.loads(out)
+    calls = _failing_hopf_branches(monkeypatch, 15.0, fail_finer=False)
+    code, out, err = run(capsys, "branch", "--mu", "0", "--fz", "2e5", "--v-min", "1",
+                         "--v-max", "20", "--no-isolas", "--json")
+    assert code == 0, err
+    d = json.loads(out)
+    assert len(calls) == 2 and d["open_ends"] == [] and d["status"] == "completed"
+    assert any("recomputed on NTST = 80" in n for n in d["notes"])
+    ((a, bb, _),) = d["branches"][0]["stable_intervals"]
+    ((a0, b0, _),) = ref["branches"][0]["stable_intervals"]
+    assert a == pytest.approx(a0, rel=1e-6) and bb == pytest.approx(b0, rel=1e-9)
+
+
+def test_branch_that_cannot_leave_its_hopf_point_fails(capsys, monkeypatch) -> None:
+    # a failure at the first orbit after the Hopf point is no open end: the diagram is
+    # failed (exit 1)
+    _failing_hopf_branches(monkeypatch, None, fail_finer=True)
+    code, out, err = run(capsys, "branch", "--mu", "0", "--fz", "2e5", "--v-min", "1",
+                         "--v-max", "20", "--no-isolas")
+    assert code == 1 and "incomplete (failed)" in err
+
+
+def test_unsettled_probe_growing_towards_a_known_stable_orbit_is_matched() -> None:
+    # mu = 0, Fz = 4e5 N (Fig. 9b): at V = 248.2 m/s from psi + 2 deg the motion is still
+    # growing after 15 s (2.8 mm of delta~): it grows towards the stable delta-shimmy orbit of
+    # the branch from the Hopf point at 7.93 m/s (31.7 mm), which a 240 s run reaches (the
+    # multibody probes of `branch --model multibody --mu 0 --fz 4e5` after 60 s, issue 28)
+    from analyses.bifurcation import bifurcation_diagram
+    p = Parameters(mu=0.0)
+    d = bifurcation_diagram(p, 4e5, isolas=False)
+    run15 = simulate(p, 248.2, 4e5, 15.0, init={"psi": 2.0}, sample_rate=2000.0)
+    ok, ss, why = discovery.probe_settled(run15)
+    assert not ok and ss.shimmy_type == "delta" and ss.amplitude_trend > 1.0
+    f = ss.dominant_freq_hz["delta"]
+    found = [discovery._approached(b, 248.2, 1.0 / f, ss) for b in d.branches]
+    (k,) = [i for i, t in enumerate(found) if t]
+    assert d.origins[k].startswith("hopf V=7.927")
+    ref = simulate(p, 248.2, 4e5, 240.0, init={"psi": 2.0}, sample_rate=2000.0)
+    w = ref.window(237.0, 240.0)
+    assert f"stable orbit of {w.delta_tilde_max_mm:.3g}" in found[k]
+    # a decaying motion is not attracted by an orbit larger than itself
+    import dataclasses
+    decaying = dataclasses.replace(ss, amplitude_trend=0.9)
+    assert discovery._approached(d.branches[k], 248.2, 1.0 / f, decaying) == ""
+
+
+# ----------------------------------------------------------------- maps
+def test_hopf_check_finds_the_curves_the_seeding_slices_missed() -> None:
+    # `atlas --mu 90 --slices 2`: the two seeding slices (Fz = 2.5e5, 7.5e5 N) have no Hopf
+    # point, while `hopf --mu 90 --fz 1e5` has three: the check slices (every 2.5e4 N) start
+    # the curves through them, and no Hopf point of the check slices is left off the curves
+    from analyses.diagram2d import two_parameter_diagram
+    from analyses.proximity import hopf_on_curves
+    p = Parameters(mu=90.0)
+    bare = two_parameter_diagram(p, n_slices=2, cycles=False, workers=1, hopf_check_dfz=0)
+    assert bare.hopf_curves == () and bare.hopf_check == {}
+    d = two_parameter_diagram(p, n_slices=2, cycles=False, workers=1)
+    assert d.status == "completed" and d.hopf_off_curves == () and d.open_items() == []
+    assert d.hopf_check["n_slices"] == 40 and d.hopf_check["off"] == 0
+    assert d.hopf_check["new_curves"] == len(d.hopf_curves) >= 1
+    scan = hopf_points(p, 1e5)
+    assert [round(h.param, 2) for h in scan.hopf] == [10.64, 41.81, 128.80]
+    for h in scan.hopf:          # an independent slice, not one of the check slices
+        assert hopf_on_curves(d.hopf_curves, h.param, 1e5, h.freq_hz, d.window.scales)
+    assert d.settings["hopf_check_dfz"] == 2.5e4
