@@ -266,6 +266,23 @@ class _Process:
             assert time.perf_counter() - self.t0 < timeout, self.err.decode()
             time.sleep(0.005)
 
+    def wait_for_imports(self, timeout: float = 60.0) -> None:
+        """Until the child's Python imports numpy (its SIGINT handler is installed before any
+        import): a signal sent earlier, on a loaded machine, kills the interpreter while it
+        starts, before any of the program runs. Where /proc is missing, 0.3 s."""
+        maps = Path(f"/proc/{self.p.pid}/maps")
+        if not maps.exists():
+            time.sleep(0.3)
+            return
+        while True:
+            try:
+                if "numpy" in maps.read_text():
+                    return
+            except OSError:
+                return                                   # finished: interrupt() reports it
+            assert time.perf_counter() - self.t0 < timeout, self.err.decode()
+            time.sleep(0.002)
+
     def interrupt(self) -> tuple[int, str, str]:
         self.p.send_signal(signal.SIGINT)
         out = self.p.stdout.read().decode()
@@ -275,13 +292,15 @@ class _Process:
 
 
 def _interrupted(argv: list[str], marker: bytes | None, delay: float) -> str:
-    """Run the CLI, send SIGINT ``delay`` s after ``marker`` appears on stderr (after the start
-    if None); assert exit 130, no traceback, no output on stdout; return the last line of
+    """Run the CLI, send SIGINT ``delay`` s after ``marker`` appears on stderr (after the
+    child's Python began importing its modules if None); assert exit 130, no traceback, no output on stdout; return the last line of
     stderr. (On a machine fast enough to finish first the run must have ended normally:
     then '' is returned and the caller checks the complete result.)"""
     proc = _Process(argv)
     if marker is not None:
         proc.wait_for(marker)
+    else:
+        proc.wait_for_imports()
     time.sleep(delay)
     code, out, err = proc.interrupt()
     assert "Traceback" not in err, err
@@ -312,9 +331,9 @@ def test_interrupted_report(tmp_path: Path) -> None:
 @pytest.mark.slow
 def test_interrupted_simulate(capsys, tmp_path: Path) -> None:
     args = ["simulate", "--mu", "0", "--v", "40", "--fz", "2e5", "--t-end", "400"]
-    # while the modules load (0.3 s after the start, almost surely: on a fast, warm machine
-    # the run may already be integrating, and then it must end as an interrupted run does)
-    line = _interrupted(args + ["--out", str(tmp_path / "s0")], None, 0.3)
+    # while the modules load (as numpy loads, almost surely: on a fast, warm machine the run
+    # may already be integrating, and then it must end as an interrupted run does)
+    line = _interrupted(args + ["--out", str(tmp_path / "s0")], None, 0.0)
     if line.endswith("while starting; nothing computed"):
         assert line == "mlg-shimmy: interrupted while starting; nothing computed"
         assert not (tmp_path / "s0").exists()
