@@ -319,10 +319,11 @@ def auto_runs(name: str, spec: dict, exe: Path) -> dict:
 
 
 # ---------------------------------------------------------------------------- the engine
-def engine_runs(spec: dict) -> dict:
-    """The same branches in the engine: CPU time, points and special points of each."""
+def engine_runs(spec: dict, jit: bool = False) -> dict:
+    """The same branches in the engine: CPU time, points and special points of each
+    (``jit``: the callables compiled with numba, ``FunctionProblem(..., jit=True)``)."""
     P = FunctionProblem(spec["f"], spec["n"], spec["names"], spec["p0"], jac=spec["jac"],
-                        jac_p=spec["jac_p"])
+                        jac_p=spec["jac_p"], jit=jit)
     lo, hi = spec["window"]
     npt = spec["points"]
     base = dict(p_min=lo, p_max=hi, ds=spec["ds"], ds_max=spec["ds_max"], ds_min=1e-7,
@@ -371,36 +372,49 @@ def main() -> None:
         spec = PROBLEMS[name]
         exe = _build(name, spec) if have_auto else None
         engine_runs(spec)                                   # warm-up (compilation)
-        eng, aut = [], []
+        t0 = time.process_time()
+        engine_runs(spec, jit=True)                         # the same with jit=True
+        jit_first = time.process_time() - t0
+        eng, jit, aut = [], [], []
         for _ in range(args.repeat):
             eng.append(engine_runs(spec))
+            jit.append(engine_runs(spec, jit=True))
             if exe is not None:
                 aut.append(auto_runs(name, spec, exe))
         e = _best(eng)
+        ej = _best(jit)
+        jit_compile = jit_first - sum(v["cpu"] for v in ej.values())
         a = _best(aut) if aut else None
         rows = {}
         for kind in e:
             row = {"engine_cpu": e[kind]["cpu"], "engine_points": e[kind]["points"],
-                   "engine_ms_per_point": 1e3 * e[kind]["cpu"] / e[kind]["points"]}
+                   "engine_ms_per_point": 1e3 * e[kind]["cpu"] / e[kind]["points"],
+                   "engine_jit_ms_per_point": 1e3 * ej[kind]["cpu"] / ej[kind]["points"]}
             if a is not None:
                 row.update(auto_cpu=a[kind]["cpu"], auto_points=a[kind]["points"],
                            auto_ms_per_point=1e3 * a[kind]["cpu"] / a[kind]["points"])
                 row["ratio_per_point"] = row["engine_ms_per_point"] / row["auto_ms_per_point"]
+                row["ratio_jit_per_point"] = (row["engine_jit_ms_per_point"]
+                                              / row["auto_ms_per_point"])
             rows[kind] = row
         results[name] = {"ntst": spec["ntst"], "ncol": 4, "branches": rows,
+                         "jit_compile_cpu": jit_compile,
                          "engine_special": e["cycles"].get("special"),
+                         "engine_jit_special": ej["cycles"].get("special"),
                          "auto_special": a["cycles"].get("special") if a else None}
         for kind, row in rows.items():
             line = (f"{name:9s} {kind:10s} engine {row['engine_points']:4d} pts "
-                    f"{row['engine_ms_per_point']:7.2f} ms/pt")
+                    f"{row['engine_ms_per_point']:7.2f} ms/pt, jit "
+                    f"{row['engine_jit_ms_per_point']:7.2f} ms/pt")
             if "auto_points" in row:
                 line += (f" | AUTO {row['auto_points']:4d} pts "
                          f"{row['auto_ms_per_point']:7.2f} ms/pt | ratio "
-                         f"{row['ratio_per_point']:5.2f}")
+                         f"{row['ratio_per_point']:5.2f}, jit {row['ratio_jit_per_point']:5.2f}")
             print(line, flush=True)
     import continuation as engine
-    path = write_results(args.name, {"engine": str(Path(engine.__file__).parent),"auto": have_auto, "repeat": args.repeat,
-                                            "problems": results})
+    path = write_results(args.name, {"engine": str(Path(engine.__file__).parent),
+                                     "auto": have_auto, "repeat": args.repeat,
+                                     "problems": results})
     print("wrote", path)
 
 

@@ -259,6 +259,14 @@ class FunctionProblem(ODEProblem):
     jac_p : callable, optional
         ``jac_p(x, p) -> (n, len(p))`` (or (N, n, len(p)) if vectorized): the derivatives of f
         along every parameter (column i along p[i]); central differences otherwise.
+    jit : bool
+        Compile the callables with numba (:mod:`._compiled_calls`) and evaluate them over all
+        the states of an evaluation in one compiled call: for callables numba can compile
+        (numpy arithmetic, ``np.array`` of nested lists, ``np.exp``...). The first call of each
+        is checked against the Python callable on the same states (to 1e-13 relative); a
+        callable numba cannot compile, or whose compiled values differ, raises
+        :class:`ParameterError` naming it. About a second of compilation per callable, once
+        per process; compiled callables raise no floating-point warnings to count.
 
     Notes
     -----
@@ -270,7 +278,7 @@ class FunctionProblem(ODEProblem):
     def __init__(self, f: Callable, n: int, param_names: Sequence[str], p0: Sequence[float],
                  jac: Callable | None = None, vectorized: bool = False,
                  kinematic: Sequence[tuple[int, int]] = (),
-                 jac_p: Callable | None = None) -> None:
+                 jac_p: Callable | None = None, jit: bool = False) -> None:
         for name, fn in (("f", f), ("jac", jac), ("jac_p", jac_p)):
             if fn is not None and not callable(fn):
                 raise ParameterError(f"{name} must be callable, got {type(fn).__name__}")
@@ -304,6 +312,10 @@ class FunctionProblem(ODEProblem):
         self._warnings: dict[str, int] = {}
         #: per callable: whether it may be called with all states as columns (see _call)
         self._broadcast: dict[str, bool] = {}
+        self.jit = bool(jit)
+        #: per callable: its compiled evaluation over states, and whether it was checked
+        self._compiled: dict[str, Callable] = {}
+        self._compiled_checked: set[str] = set()
 
     # ------------------------------------------------------------------ calls
     def _note(self, kind: str, flag: int) -> None:
@@ -324,12 +336,44 @@ class FunctionProblem(ODEProblem):
         numpy's elementwise arithmetic does the rest). That form is used only after it gave,
         on states that are not all equal, the values of the calls state by state (to 1e-13
         relative); where it raises or returns another shape or other values, the callable is
-        called state by state, as before."""
+        called state by state, as before. With ``jit`` the compiled evaluation is used
+        (:meth:`_call_compiled`)."""
+        if self.jit:
+            return self._call_compiled(fn, what, X, p, shape)
         if not self._vec and X.shape[0] > 1 and self._broadcast.get(what) is not False:
             R = self._call_columns(fn, what, X, p, shape)
             if R is not None:
                 return R
         return self._call_each(fn, what, X, p, shape)
+
+    def _call_compiled(self, fn: Callable, what: str, X: np.ndarray, p: np.ndarray,
+                       shape: tuple[int, ...]) -> np.ndarray:
+        """fn compiled over the states X; its first call checked against the Python calls."""
+        from ._compiled_calls import CompileError, compiled_over_states
+        run = self._compiled.get(what)
+        if run is None:
+            run = self._compiled[what] = compiled_over_states(fn, shape, self._vec)
+        Xc = np.ascontiguousarray(X, dtype=float)
+        pc = np.ascontiguousarray(p, dtype=float)
+        try:
+            R = run(Xc, pc)
+        except CompileError as exc:
+            raise ParameterError(f"jit=True: numba cannot compile {what}: {exc} (give "
+                                 "jit=False to call it from Python)") from None
+        except Exception as exc:         # noqa: BLE001 - shape errors inside compiled code
+            raise ParameterError(f"jit=True: the compiled {what} failed on states of shape "
+                                 f"{X.shape}: {type(exc).__name__}: {exc}") from None
+        if what in self._compiled_checked:
+            return R
+        ref = self._call_each(fn, what, X, p, shape)
+        scale = float(np.max(np.abs(ref))) if ref.size else 0.0
+        if R.shape != ref.shape or R.dtype.kind != "f" or not (
+                bool(np.all(np.isfinite(R) == np.isfinite(ref))) and bool(
+                np.all(np.abs(np.nan_to_num(R - ref)) <= 1e-13 * max(scale, 1e-300)))):
+            raise ParameterError(f"jit=True: the compiled {what} gives other values than the "
+                                 "Python callable (give jit=False)")
+        self._compiled_checked.add(what)
+        return ref
 
     def _call_columns(self, fn: Callable, what: str, X: np.ndarray, p: np.ndarray,
                       shape: tuple[int, ...]) -> np.ndarray | None:

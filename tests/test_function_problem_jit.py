@@ -1,0 +1,88 @@
+"""FunctionProblem(jit=True): the user's callables compiled with numba give the branches of
+the Python callables (to rounding), and what numba cannot compile is refused by name."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from continuation import ContinuationSettings, FunctionProblem, ParameterError, continuation
+
+pytestmark = pytest.mark.slow          # numba compiles six small callables (~5 s)
+
+
+def roessler_f(s, p):
+    x, y, z = s
+    a, b, c = p
+    return np.array([-y - z, x + a * y, b + z * (x - c)])
+
+
+def roessler_jac(s, p):
+    x, y, z = s
+    a, b, c = p
+    return np.array([[0.0, -1.0, -1.0], [1.0, a, 0.0], [z, 0.0, x - c]])
+
+
+def roessler_jac_p(s, p):
+    x, y, z = s
+    return np.array([[0.0, 0.0, 0.0], [y, 0.0, 0.0], [0.0, 1.0, -z]])
+
+
+def _equilibrium(a: float, b: float = 0.2, c: float = 5.7) -> np.ndarray:
+    # the equilibrium near the origin: z = (c - sqrt(c^2 - 4 a b)) / (2 a) -> b / c as a -> 0
+    z = (c - np.sqrt(c * c - 4.0 * a * b)) / (2.0 * a)
+    return np.array([a * z, -z, z])
+
+
+def _branches(jit: bool):
+    P = FunctionProblem(roessler_f, 3, ("a", "b", "c"), [-0.1, 0.2, 5.7], jac=roessler_jac,
+                        jac_p=roessler_jac_p, jit=jit)
+    base = dict(p_min=-0.1, p_max=0.3, ds=0.002, ds_max=0.005, ds_min=1e-7, newton_tol=1e-10)
+    eq = continuation(P, _equilibrium(-0.1), P.p0, "a",
+                      settings=ContinuationSettings(**base, max_steps=81))
+    cyc = continuation(eq.point("H", 1), settings=ContinuationSettings(
+        **base, ntst=20, ncol=4, max_steps=60, max_period=1e4))
+    return eq, cyc
+
+
+def test_jit_gives_the_branches_of_the_python_callables() -> None:
+    eq0, cyc0 = _branches(False)
+    eq1, cyc1 = _branches(True)
+    # the Hopf point of the Roessler system at b = 0.2, c = 5.7: a = 0.0059784418
+    # (AUTO-07p and shooting, tests/data/auto_pd_reference.json)
+    h0, h1 = eq0.point("H", 1), eq1.point("H", 1)
+    assert h1.param == pytest.approx(0.0059784418, abs=1e-9)
+    assert h1.param == pytest.approx(h0.param, rel=1e-12)
+    assert len(eq1) == len(eq0) and np.allclose(eq1.param, eq0.param, rtol=0, atol=1e-12)
+    # the cycle branch: the same points to rounding (the same arithmetic in another order)
+    assert len(cyc1) == len(cyc0)
+    assert np.allclose(cyc1.param, cyc0.param, rtol=0, atol=1e-10)
+    assert np.allclose(cyc1.period, cyc0.period, rtol=1e-10)
+
+
+def test_jit_vectorized_callable() -> None:
+    def f_all(X, p):
+        out = np.empty_like(X)
+        out[:, 0] = -X[:, 1] - X[:, 2]
+        out[:, 1] = X[:, 0] + p[0] * X[:, 1]
+        out[:, 2] = p[1] + X[:, 2] * (X[:, 0] - p[2])
+        return out
+    P = FunctionProblem(f_all, 3, ("a", "b", "c"), [0.1, 0.2, 5.7], vectorized=True, jit=True)
+    X = np.random.default_rng(1).normal(size=(7, 3))
+    ref = np.array([roessler_f(x, P.p0) for x in X])
+    assert np.array_equal(P.f(X, P.p0), ref)
+    assert np.array_equal(P.f(X, P.p0), ref)           # after the first-call check
+
+
+def test_jit_refuses_what_numba_cannot_compile() -> None:
+    names = {0: "x"}
+
+    def f_uses_a_dict(s, p):                           # a Python dict of strings: no numba type
+        return np.array([-s[0] if names[0] == "x" else s[0]])
+
+    P = FunctionProblem(f_uses_a_dict, 1, ("a",), [1.0], jit=True)
+    with pytest.raises(ParameterError, match="numba cannot compile f"):
+        P.f(np.array([[1.0], [2.0]]), P.p0)
+    # the same callable from Python works
+    Q = FunctionProblem(f_uses_a_dict, 1, ("a",), [1.0])
+    assert Q.f(np.array([[1.0], [2.0]]), Q.p0).tolist() == [[-1.0], [-2.0]]
