@@ -32,6 +32,7 @@ __all__ = [
     "SAME_POINT_TOL",
     "distance_to_curves",
     "distance_to_polyline",
+    "nearest_on_polyline",
     "hopf_on_curves",
     "on_any_curve",
     "same_curve",
@@ -44,23 +45,33 @@ SAME_POINT_TOL = 5e-3
 SAME_FREQ_TOL = 0.03
 
 
-def distance_to_polyline(xs: np.ndarray, ys: np.ndarray, x: float, y: float,
-                         scales: tuple[float, float]) -> float:
-    """Distance of (x, y) to the polyline (xs, ys), in window units (inf for an empty
-    polyline)."""
+def nearest_on_polyline(xs: np.ndarray, ys: np.ndarray, x: float, y: float,
+                        scales: tuple[float, float]) -> tuple[float, int, float]:
+    """The point of the polyline (xs, ys) nearest to (x, y): ``(distance, k, t)`` with the
+    point at ``(1 - t) * P[k] + t * P[k + 1]`` (t = 0 for a polyline of one point), distance
+    in window units ((inf, -1, 0) for an empty polyline)."""
     sx, sy = scales
     xs, ys = np.asarray(xs, float), np.asarray(ys, float)
     if xs.size == 0:
-        return math.inf
+        return math.inf, -1, 0.0
     P = np.column_stack([xs / sx, ys / sy])
     q = np.array([x / sx, y / sy])
     if P.shape[0] == 1:
-        return float(np.linalg.norm(P[0] - q))
+        return float(np.linalg.norm(P[0] - q)), 0, 0.0
     A, B = P[:-1], P[1:]
     AB = B - A
     t = np.clip(np.einsum("ij,ij->i", q - A, AB) / np.maximum(np.einsum("ij,ij->i", AB, AB),
                                                                 1e-300), 0.0, 1.0)
-    return float(np.min(np.linalg.norm(A + t[:, None] * AB - q, axis=1)))
+    d = np.linalg.norm(A + t[:, None] * AB - q, axis=1)
+    k = int(np.argmin(d))
+    return float(d[k]), k, float(t[k])
+
+
+def distance_to_polyline(xs: np.ndarray, ys: np.ndarray, x: float, y: float,
+                         scales: tuple[float, float]) -> float:
+    """Distance of (x, y) to the polyline (xs, ys), in window units (inf for an empty
+    polyline)."""
+    return nearest_on_polyline(xs, ys, x, y, scales)[0]
 
 
 def distance_to_curves(curves: Iterable, x: float, y: float,

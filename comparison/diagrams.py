@@ -31,7 +31,7 @@ import numpy as np
 
 from analyses.bifurcation import bifurcation_diagram, hopf_points
 from analyses.diagram2d import hopf_curves, merge_codim2
-from analyses.proximity import distance_to_curves, on_any_curve
+from analyses.proximity import distance_to_curves, nearest_on_polyline, on_any_curve
 from analyses.workers import WorkerPool
 from continuation import ContinuationSettings, Window
 from gear.model import Model
@@ -444,12 +444,10 @@ def curve_outcome(model: str, spec: CurveSpec, *, max_steps: int = 2000,
         for h in check_own[fz]:
             if on_any_curve(curves, h.param, fz, window.scales):
                 continue
-            new = hopf_curves(prob, [h], window, settings=settings, notes=notes)
-            fresh = [c for c in new if distance_to_curves(curves, float(c.a[len(c.a) // 2]),
-                                                          float(c.b[len(c.b) // 2]),
-                                                          window.scales) > 4e-3]
-            if fresh:
-                curves += fresh
+            n_before = len(curves)
+            curves = hopf_curves(prob, [h], window, settings=settings, notes=notes,
+                                 existing=curves)
+            if len(curves) > n_before:
                 seeded.add((fz, round(h.param, 6)))
     ref = MLGProblem(reference_parameters(mu, base))
     checks = []
@@ -458,11 +456,11 @@ def curve_outcome(model: str, spec: CurveSpec, *, max_steps: int = 2000,
             dpoly = distance_to_curves(curves, h.param, fz, window.scales)
             corr = v_curve = math.nan
             if dpoly < _CORRECT_WITHIN:
-                c, k = _nearest(curves, h.param, fz, window)
+                v0, x0 = _nearest(curves, h.param, fz, window)
                 q = prob.p0.copy()
-                q[prob.index("V")], q[prob.index("Fz")] = c.a[k], fz
+                q[prob.index("V")], q[prob.index("Fz")] = v0, fz
                 try:
-                    hh = locate_hopf(prob, c.x[k], q, "V")
+                    hh = locate_hopf(prob, x0, q, "V")
                     if abs(hh.omega - h.omega) < 0.01 * h.omega:
                         corr = abs(hh.param - h.param) / window.scales[0]
                         v_curve = float(hh.param)
@@ -485,15 +483,16 @@ def curve_outcome(model: str, spec: CurveSpec, *, max_steps: int = 2000,
                         seconds=time.perf_counter() - t0)
 
 
-def _nearest(curves, V: float, Fz: float, window: Window):
-    sa, sb = window.scales
-    best = None
-    for c in curves:
-        d = np.hypot((c.a - V) / sa, (c.b - Fz) / sb)
-        k = int(np.argmin(d))
-        if best is None or d[k] < best[0]:
-            best = (d[k], c, k)
-    return best[1], best[2]
+def _nearest(curves, V: float, Fz: float, window: Window) -> tuple[float, np.ndarray]:
+    """The point of ``curves`` nearest to (V, Fz) in window units, on their polylines (not
+    only at their computed points: a curve nearly along a line of constant Fz has its points
+    far apart in V there): its V [m/s] and its equilibrium, both interpolated linearly along
+    the nearest segment."""
+    _, k, t, c = min(((*nearest_on_polyline(c.a, c.b, V, Fz, window.scales), c)
+                      for c in curves if len(c.a)), key=lambda r: r[0])
+    k1 = min(k + 1, len(c.a) - 1)
+    return (float((1 - t) * c.a[k] + t * c.a[k1]),
+            (1 - t) * np.asarray(c.x[k]) + t * np.asarray(c.x[k1]))
 
 
 def _job(args: tuple) -> SliceOutcome | CurveOutcome:
