@@ -9,8 +9,13 @@ from __future__ import annotations
 
 from continuation.errors import ConvergenceError, ParameterError
 
-__all__ = ["ParameterError", "ConvergenceError", "ModelError"]
+__all__ = ["ParameterError", "ConvergenceError", "ModelError", "VariantError"]
 
 
 class ModelError(RuntimeError):
     """The model was evaluated where it is not defined (e.g. a non-finite state)."""
+
+
+class VariantError(TypeError):
+    """A variant of a model (a subclass of its continuation problem) changed the equations but
+    inherits evaluations (derivatives, straight rolling) that still compute the base model's."""

@@ -31,7 +31,7 @@ from .equations import (
     rhs_jac_many_kernel,
     rhs_many_kernel,
 )
-from .errors import ParameterError
+from .errors import ParameterError, VariantError
 from gear.freeplay import require_smooth_freeplay
 
 __all__ = ["MLGProblem"]
@@ -111,6 +111,10 @@ class _EquilibriumEvaluator:
 #: The evaluations of :class:`MLGProblem` a subclass may override to change the equations.
 _EVALUATIONS = ("f", "_all", "f_fx", "fx", "f_fx_fp", "f_fx_fp2", "fp")
 
+#: The probe state of :meth:`MLGProblem._check_inherited` (every angle, rate and lambda
+#: non-zero: rad, rad/s, m).
+_PROBE_STATE = np.array([[0.03, 0.01, 0.01, 2.0, 1.0, 1.0, 0.005]])
+
 
 class MLGProblem(ODEProblem):
     """The reduced MLG model as a continuation problem.
@@ -132,6 +136,10 @@ class MLGProblem(ODEProblem):
 
     #: time in seconds: periods [s], frequencies [Hz]
     time_unit = "s"
+    #: a subclass that overrides only ``f`` sets this to take every derivative by central
+    #: differences of its ``f`` (otherwise it must override ``_all``, see
+    #: :meth:`_check_inherited`)
+    finite_difference_derivatives = False
 
     def __init__(self, params: Parameters | None = None, V: float = 40.0, Fz: float = 2e5):
         self.params = params or Parameters()
@@ -181,7 +189,10 @@ class MLGProblem(ODEProblem):
         from .equilibrium import straight_rolling
 
         with operating_envelope(None):      # the model's domain, not the user envelope
-            return straight_rolling(self.system_at(p), float(p[0]), float(p[1]), x0).x
+            x = straight_rolling(self.system_at(p), float(p[0]), float(p[1]), x0).x
+        if type(self).f is not MLGProblem.f:
+            self._check_inherited(p, "straight_rolling", x)
+        return x
 
     def check_parameters(self, p: np.ndarray) -> None:
         self._k(p)
@@ -212,8 +223,14 @@ class MLGProblem(ODEProblem):
         return out
 
     def _all(self, X: np.ndarray, p: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-        """One kernel call: f, df/dx and df/d(V, Fz) at states X."""
+        """One kernel call: f, df/dx and df/d(V, Fz) at states X (for a subclass that
+        overrides only ``f``: checked against it, or central differences of it, see
+        :meth:`_check_inherited`)."""
         X = np.ascontiguousarray(np.atleast_2d(X), dtype=float)
+        if type(self).f is not MLGProblem.f:
+            if self.finite_difference_derivatives:
+                return (self.f(X, p), ODEProblem.fx(self, X, p),
+                        np.stack([ODEProblem.fp(self, X, p, i) for i in (0, 1)], axis=-1))
         N = X.shape[0]
         out = np.empty((N, 7))
         J = np.empty((N, 7, 7))
@@ -222,22 +239,30 @@ class MLGProblem(ODEProblem):
         return out, J, Jp
 
     def f_fx(self, X: np.ndarray, p: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        if self._inherits_compiled("f_fx"):
+            self._check_inherited(p, "f_fx")
         out, J, _ = self._all(X, p)
         return out, J
 
     def fx(self, X: np.ndarray, p: np.ndarray) -> np.ndarray:
+        if self._inherits_compiled("fx"):
+            self._check_inherited(p, "fx")
         return self._all(X, p)[1]
 
     def f_fx_fp(self, X: np.ndarray, p: np.ndarray, i: int
                 ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         if i > 1:
             return super().f_fx_fp(X, p, i)
+        if self._inherits_compiled("f_fx_fp"):
+            self._check_inherited(p, "f_fx_fp")
         out, J, Jp = self._all(X, p)
         return out, J, Jp[:, :, i]
 
     def fp(self, X: np.ndarray, p: np.ndarray, i: int) -> np.ndarray:
         if i > 1:
             return super().fp(X, p, i)
+        if self._inherits_compiled("fp"):
+            self._check_inherited(p, "fp")
         return self._all(X, p)[2][:, :, i]
 
     def f_fx_fp2(self, X: np.ndarray, p: np.ndarray, i: int, j: int
@@ -248,6 +273,51 @@ class MLGProblem(ODEProblem):
             return super().f_fx_fp2(X, p, i, j)
         out, J, Jp = self._all(X, p)
         return out, J, Jp[:, :, i], Jp[:, :, j]
+
+    def _inherits_compiled(self, name: str) -> bool:
+        """Whether the evaluation ``name``, inherited by a subclass with its own ``f``, still
+        computes the compiled reduced model (``_all`` inherited, no finite differences)."""
+        cls = type(self)
+        return (cls.f is not MLGProblem.f and cls._all is MLGProblem._all
+                and getattr(cls, name) is getattr(MLGProblem, name)
+                and not self.finite_difference_derivatives)
+
+    def _check_inherited(self, p: np.ndarray, name: str, X: np.ndarray | None = None) -> None:
+        """Raise a VariantError where a subclass's ``f`` disagrees with the compiled equations
+        that its inherited ``name`` computes: at the probe state :data:`_PROBE_STATE`, df/dx and
+        df/d(V, Fz) by central differences of its f against the compiled ones (each column to
+        1e-5 of its largest entry), and for the evaluations that return f (``name`` with
+        ``f``) and straight rolling (the states X) the values (1e-9 relative, 1e-12
+        absolute); once per Table 1 part of p. A probe cannot see a change confined to
+        elsewhere in the state space: a variant overrides ``_all`` (f, df/dx, df/d(V, Fz)),
+        and ``straight_rolling`` where its equilibrium moves, or sets
+        :attr:`finite_difference_derivatives`."""
+        key = (np.ascontiguousarray(p[2:], dtype=float).tobytes(), name, X is None)
+        if key in getattr(self, "_checked", set()):
+            return
+        Y = _PROBE_STATE if X is None else np.ascontiguousarray(np.atleast_2d(X), dtype=float)
+        f, J, Jp = MLGProblem._all(self, Y, p)
+        err, what = 0.0, ""
+        if X is None:
+            fd = (ODEProblem.fx(self, Y, p),
+                  np.stack([ODEProblem.fp(self, Y, p, i) for i in (0, 1)], axis=-1))
+            for a, b, label in ((fd[0], J, "df/dx"), (fd[1], Jp, "df/d(V, Fz)")):
+                scale = np.maximum(np.abs(a).max(axis=1, keepdims=True),
+                                   np.abs(b).max(axis=1, keepdims=True))
+                rel = np.max(np.abs(a - b) / np.maximum(scale, 1e-300))
+                if rel > 1e-5 and rel > err:
+                    err, what = rel, f"{label} (relative {rel:.3g})"
+        if name.startswith("f_") or X is not None:
+            d = np.abs(self.f(Y, p) - f)
+            if not np.all(d <= 1e-9 * np.abs(f) + 1e-12):
+                err, what = 1.0, f"f (by up to {d.max():.3g})"
+        if what:
+            raise VariantError(
+                f"{type(self).__name__} overrides f, but its inherited {name} computes the "
+                f"reduced model's equations, whose {what} differ from its f at a probe state: "
+                "override _all (f, df/dx, df/d(V, Fz)) and straight_rolling if the equilibrium "
+                "moves, or set finite_difference_derivatives = True")
+        self._checked = getattr(self, "_checked", set()) | {key}
 
     def _own_equations(self) -> bool:
         """Whether the evaluations (f and its derivatives) are this class's own: a subclass
