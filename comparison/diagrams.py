@@ -33,7 +33,7 @@ from analyses.bifurcation import bifurcation_diagram, hopf_points
 from analyses.diagram2d import hopf_curves, merge_codim2
 from analyses.proximity import distance_to_curves, on_any_curve
 from analyses.workers import WorkerPool
-from continuation import ContinuationSettings, Window
+from continuation import ContinuationSettings, Window, worst_status
 from gear.model import Model
 from reduced_model import Parameters, ReducedModel
 from reduced_model.errors import ConvergenceError, ParameterError
@@ -473,8 +473,7 @@ def curve_outcome(model: str, spec: CurveSpec, *, max_steps: int = 2000,
             checks.append(CurveCheck(Fz=fz, V=float(h.param), freq_hz=float(h.freq_hz),
                                      polyline=float(dpoly), corrected=float(corr),
                                      seeded=bool(own), V_curve=v_curve))
-    statuses = {str(c.status) for c in curves}
-    status = "completed" if statuses <= {"completed"} else sorted(statuses - {"completed"})[0]
+    status = str(worst_status(c.status for c in curves))
     return CurveOutcome(model=model, mu=mu,
                         curves=tuple(np.column_stack([c.a, c.b]) for c in curves),
                         codim2=tuple((p.type, float(p.a), float(p.b))

@@ -31,12 +31,14 @@ from .errors import ConvergenceError, ParameterError
 from .points import Codim2Point, CyclePoint, EquilibriumPoint, HopfPoint, SpecialPoint
 from .problem import FunctionProblem, ODEProblem
 from .registry import register_problem
-from .settings import KIND_DEFAULTS, ContinuationSettings, Status, Window
+from .settings import (KIND_DEFAULTS, STATUS_SEVERITY, ContinuationSettings, Status, Window,
+                       worst_status)
 from .verb import continuation, switching_direction
 
 __all__ = [
     "continuation", "ODEProblem", "FunctionProblem", "ContinuationSettings", "KIND_DEFAULTS",
-    "Status", "Window", "OrbitGuess", "orbit_guess_from_samples", "EquilibriumBranch",
+    "Status", "STATUS_SEVERITY", "worst_status", "Window", "OrbitGuess",
+    "orbit_guess_from_samples", "EquilibriumBranch",
     "CycleBranch", "HopfCurve", "FoldCurve", "CycleCurve", "SpecialPoint", "EquilibriumPoint",
     "HopfPoint",
     "CyclePoint", "Codim2Point", "concatenate", "switching_direction",

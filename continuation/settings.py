@@ -26,7 +26,8 @@ from dataclasses import dataclass
 from .checks import as_int, as_real
 from .errors import ParameterError
 
-__all__ = ["Status", "ContinuationSettings", "KIND_DEFAULTS", "Window"]
+__all__ = ["Status", "STATUS_SEVERITY", "worst_status", "ContinuationSettings",
+           "KIND_DEFAULTS", "Window"]
 
 
 class Status(str, enum.Enum):
@@ -55,16 +56,19 @@ class Status(str, enum.Enum):
         return self is Status.COMPLETED
 
 
+#: The statuses from least to most severe, the one order in which the statuses of a
+#: computation's parts combine (:func:`worst_status`): an interrupted part makes the whole
+#: interrupted (the user stopped it: what came after was never tried, and callers keep the
+#: result as partial), a failed part makes it failed, a part at its step limit max_steps.
+STATUS_SEVERITY = (Status.COMPLETED, Status.MAX_STEPS, Status.FAILED, Status.INTERRUPTED)
+
+
 def worst_status(statuses) -> Status:
-    """The status of a computation made of parts: interrupted > failed > max_steps >
-    completed."""
-    order = [Status.COMPLETED, Status.MAX_STEPS, Status.FAILED, Status.INTERRUPTED]
-    worst = Status.COMPLETED
-    for s in statuses:
-        s = Status(s)
-        if order.index(s) > order.index(worst):
-            worst = s
-    return worst
+    """The status of a computation made of parts, the most severe of theirs in
+    :data:`STATUS_SEVERITY` (interrupted > failed > max_steps > completed); completed for no
+    parts. Raises ValueError for a string that is not a status."""
+    return max((Status(s) for s in statuses), key=STATUS_SEVERITY.index,
+               default=Status.COMPLETED)
 
 
 @dataclass(frozen=True)

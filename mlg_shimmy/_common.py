@@ -41,7 +41,7 @@ from collections.abc import Callable, Iterator, Sequence
 from pathlib import Path
 from typing import Any, NoReturn
 
-from continuation import interrupt
+from continuation import STATUS_SEVERITY, interrupt, worst_status
 from gear.parameters import (
     OPERATING_ENVELOPE,
     V_MIN_DEFAULT,
@@ -605,17 +605,15 @@ def _statuses(obj: Any, depth: int = 2) -> list[str]:
     return out
 
 
-_ORDER = ("completed", "max_steps", "failed", "interrupted")
-
-
 def status_of(result: Any) -> tuple[str, str]:
     """(status, message) of a result: its own ``status`` and ``message`` if it has them,
     else the worst status of its parts (``completed`` if none has one)."""
     st = getattr(result, "status", None)
     if st is not None:
         return str(st), str(getattr(result, "message", "") or "")
-    parts = [s for s in _statuses(result) if s in _ORDER]   # other vocabularies: ignored
-    worst = max(parts, key=_ORDER.index, default="completed")
+    severity = [str(s) for s in STATUS_SEVERITY]
+    worst = str(worst_status(s for s in _statuses(result)
+                             if s in severity))          # other vocabularies: ignored
     return worst, ("" if worst == "completed" else f"a part of the result stopped with "
                                                    f"status {worst}")
 

@@ -339,3 +339,45 @@ def test_engine_stands_alone(tmp_path) -> None:
                          text=True, timeout=120)
     assert out.returncode == 0, out.stderr
     assert abs(float(out.stdout.strip())) < 1e-9
+
+
+def test_statuses_combine_in_one_severity_order() -> None:
+    # issue 23: comparison/ took the alphabetically first status, mlg_shimmy had its own list;
+    # now both use continuation.worst_status and its one order
+    import dataclasses
+    import itertools
+
+    from continuation import STATUS_SEVERITY, Status, worst_status
+    from mlg_shimmy._common import status_of
+
+    assert [str(s) for s in STATUS_SEVERITY] == ["completed", "max_steps", "failed",
+                                                 "interrupted"]
+    assert worst_status([]) is Status.COMPLETED
+    # where the alphabetical choice was wrong: failed + interrupted is interrupted, and
+    # max_steps + failed is failed (alphabetical happened to agree there)
+    assert sorted({"failed", "interrupted"})[0] == "failed"
+    assert worst_status(["failed", "interrupted"]) is Status.INTERRUPTED
+    assert worst_status(["max_steps", "completed", "failed"]) is Status.FAILED
+    assert worst_status(["completed", "max_steps"]) is Status.MAX_STEPS
+    for a, b in itertools.product(STATUS_SEVERITY, repeat=2):
+        assert worst_status([a, b]) is max(a, b, key=STATUS_SEVERITY.index)
+    with pytest.raises(ValueError):
+        worst_status(["done"])
+
+    @dataclasses.dataclass(frozen=True)
+    class Part:
+        status: str
+
+    @dataclasses.dataclass(frozen=True)
+    class Whole:
+        parts: tuple
+
+    whole = Whole((Part("failed"), Part("interrupted"), Part("settled")))   # 'settled': ignored
+    assert status_of(whole)[0] == "interrupted"
+    assert status_of(Whole((Part("completed"), Part("max_steps"))))[0] == "max_steps"
+    # no other order of statuses in the studies, the comparison or the CLI
+    root = Path(__file__).resolve().parents[1]
+    for pkg in ("analyses", "comparison", "mlg_shimmy", "gear", "reduced_model", "multibody"):
+        for f in (root / pkg).rglob("*.py"):
+            text = f.read_text()
+            assert "sorted(statuses" not in text and '("completed", "max_steps"' not in text, f
