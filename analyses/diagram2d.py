@@ -414,7 +414,8 @@ def two_parameter_diagram(params: Parameters, *, v_min: float = V_MIN_DEFAULT,
                           curves: bool = True, cycles: bool = True,
                           slice_v_factor: float = 3.0, progress: bool = False,
                           model: Model | None = None,
-                          hopf_check_dfz: float = HOPF_CHECK_DFZ) -> Diagram2D:
+                          hopf_check_dfz: float = HOPF_CHECK_DFZ,
+                          isolas: bool = True) -> Diagram2D:
     """The (V, Fz) diagram of one parameter set.
 
     Parameters
@@ -453,6 +454,9 @@ def two_parameter_diagram(params: Parameters, *, v_min: float = V_MIN_DEFAULT,
         Spacing [N] of the slices of straight rolling whose Hopf points must lie on the Hopf
         curves (:func:`check_hopf_coverage`; those off start curves, those still off are
         :attr:`Diagram2D.hopf_off_curves`); 0: no check.
+    isolas : bool
+        Start branches on the slices an LPC curve crosses without a fold there (step 4 of
+        the module docstring); False skips that search (faster; misses such isolas).
     """
     if not (0 < v_min < v_max and 0 <= fz_min < fz_max) or not all(
             map(math.isfinite, (v_min, v_max, fz_min, fz_max))):
@@ -466,29 +470,29 @@ def two_parameter_diagram(params: Parameters, *, v_min: float = V_MIN_DEFAULT,
     pool = _Pool(workers)
     try:
         d = _diagram(params, window, n_slices, ntst, pool, curves, cycles, slice_v_factor,
-                     progress, hopf_check_dfz)
+                     progress, hopf_check_dfz, isolas)
     except BaseException as exc:
         pool.close(exc)
         raise
     pool.close(terminate=d.status is Status.INTERRUPTED)
     return dataclasses.replace(d, settings=diagram_settings(
         n_slices=n_slices, ntst=ntst, curves=curves, cycles=cycles,
-        slice_v_factor=slice_v_factor, hopf_check_dfz=hopf_check_dfz))
+        slice_v_factor=slice_v_factor, hopf_check_dfz=hopf_check_dfz, isolas=isolas))
 
 
 def diagram_settings(*, n_slices: int, ntst: int, curves: bool = True, cycles: bool = True,
-                     slice_v_factor: float = 3.0, hopf_check_dfz: float = HOPF_CHECK_DFZ
-                     ) -> dict:
+                     slice_v_factor: float = 3.0, hopf_check_dfz: float = HOPF_CHECK_DFZ,
+                     isolas: bool = True) -> dict:
     """The settings a :class:`Diagram2D` records (:attr:`Diagram2D.settings`), in the form
-    saved files hold them."""
+    saved files hold them (``isolas`` only when off, so that panels saved before it match)."""
     return {"n_slices": int(n_slices), "ntst": int(ntst), "curves": bool(curves),
             "cycles": bool(cycles), "slice_v_factor": float(slice_v_factor),
-            "hopf_check_dfz": float(hopf_check_dfz)}
+            "hopf_check_dfz": float(hopf_check_dfz), **({} if isolas else {"isolas": False})}
 
 
 def _diagram(params: Parameters, window: Window, n_slices: int, ntst: int, pool: _Pool,
              curves: bool, cycles: bool, slice_v_factor: float, progress: bool,
-             hopf_check_dfz: float = 0.0) -> Diagram2D:
+             hopf_check_dfz: float = 0.0, isolas: bool = True) -> Diagram2D:
     """:func:`two_parameter_diagram` on a pool of processes."""
     v_min, v_max, fz_min, fz_max = window.a_min, window.a_max, window.b_min, window.b_max
     timings: dict[str, float] = {}
@@ -547,7 +551,7 @@ def _diagram(params: Parameters, window: Window, n_slices: int, ntst: int, pool:
             tr_curves = results["TR"][0] if "TR" in results else []
             # the three families side by side (workers > 1): the wall time of the three
             timings["curves"] = time.perf_counter() - t1
-        if curves and cycles and not interrupted:
+        if curves and cycles and isolas and not interrupted:
             t1 = time.perf_counter()
             n_before = sum(len(d.branches) for d in diags)
             diags = _fill_missing_branches(prob, diags, lpc_curves, window, ntst, notes,

@@ -73,3 +73,85 @@ def test_help_has_units(cmd: str, units: list[str]) -> None:
                          capture_output=True, text=True, check=True).stdout
     for u in units:
         assert u in out
+
+
+# ----------------------------------------------------------------------------- CLI drift (issue 23)
+def _subparsers() -> dict:
+    import argparse
+
+    from mlg_shimmy.cli import build_parser
+
+    act = next(a for a in build_parser()._actions if isinstance(a, argparse._SubParsersAction))
+    return dict(act.choices)
+
+
+def _option(parser, dest: str):
+    return next((a for a in parser._actions if a.dest == dest), None)
+
+
+def test_ntst_defaults_are_the_project_default_or_say_why() -> None:
+    from mlg_shimmy._common import NTST_DEFAULT
+
+    seen = {}
+    for name, parser in _subparsers().items():
+        opt = _option(parser, "ntst")
+        if opt is None:
+            continue
+        seen[name] = opt.default
+        if opt.default != NTST_DEFAULT:
+            # the help says why this command differs from the others' 40
+            assert f"{NTST_DEFAULT}" in opt.help and ("not the other commands'" in opt.help
+                                                      or "the project's default" in opt.help), \
+                (name, opt.help)
+    assert seen["branch"] == NTST_DEFAULT == 40 and seen["diagram"] == seen["atlas"] == 20
+
+
+def test_diagram_takes_no_isolas(capsys, monkeypatch) -> None:
+    import analyses.diagram2d as d2
+
+    got = {}
+
+    def fake(params, **kwargs):
+        from reduced_model import ParameterError
+
+        got.update(kwargs)
+        raise ParameterError("stop")     # stop here: only the arguments are under test
+
+    monkeypatch.setattr(d2, "two_parameter_diagram", fake)
+    assert run(capsys, "diagram", "--mu", "0", "--no-isolas", "--slices", "2")[0] == 2
+    assert got["isolas"] is False
+    assert run(capsys, "diagram", "--mu", "0", "--slices", "2")[0] == 2
+    assert got["isolas"] is True
+    # a diagram without the search records it (and one with it records what it always did,
+    # so that panels saved before match)
+    assert d2.diagram_settings(n_slices=2, ntst=20, isolas=False)["isolas"] is False
+    assert "isolas" not in d2.diagram_settings(n_slices=2, ntst=20)
+
+
+def test_validate_out_is_a_directory(capsys, tmp_path) -> None:
+    # checked before any work: a directory without the document, a missing directory
+    code, _, err = run(capsys, "validate", "--check", "--out", str(tmp_path))
+    assert code == 2 and "has no validation.md" in err
+    code, _, err = run(capsys, "validate", "--check", "--out", str(tmp_path / "nowhere"))
+    assert code == 2 and "no such directory" in err
+    # a file path (the form before): still the document itself, with a note
+    doc = tmp_path / "other.md"
+    doc.write_text("no blocks", encoding="utf-8")
+    code, _, err = run(capsys, "validate", "--check", "--out", str(doc))
+    assert code == 2 and "names a file, used as the document" in err and "lacks generated" in err
+    (tmp_path / "validation.md").write_text("no blocks", encoding="utf-8")
+    code, _, err = run(capsys, "validate", "--check", "--out", str(tmp_path))
+    assert code == 2 and "validation.md lacks generated blocks" in err and "note" not in err
+
+
+def test_hopf_json_help_lists_every_key(capsys) -> None:
+    import re
+
+    code, out, err = run(capsys, "hopf", "--mu", "0", "--fz", "2e5", "--v-min", "1",
+                         "--v-max", "10", "--json")
+    assert code == 0, err
+    data = json.loads(out)
+    assert data["hopf"], "one Hopf point in [1, 10] m/s at mu = 0, Fz = 2e5 N (4.48 m/s)"
+    helped = set(re.findall(r'"(\w+)"', _option(_subparsers()["hopf"], "json").help))
+    assert set(data) <= helped and set(data["hopf"][0]) <= helped
+    assert set(data["straight_rolling"]) <= helped

@@ -36,7 +36,9 @@ from .._common import (
 )
 from ..backends import add_model_options, model_from_args
 
-#: Default collocation mesh of the diagrams' slices (their curves use 25 intervals).
+#: Default collocation mesh of the diagrams' slices (their curves use 25 intervals): a diagram
+#: continues --slices whole branch diagrams, and at mu = 0 the torus points of NTST 20 and 40
+#: differ by < 1e-4 relative (docs/validation.md, test_mesh_refinement_converges).
 DIAGRAM_NTST = 20
 PAPER_MU = (0.0, 7.0, 20.0, 22.0, 24.0, 40.0, 60.0, 90.0)
 ATLAS_FIGURES = ("fig11_hopf_frequency.png", "fig12_regions.png")
@@ -49,7 +51,9 @@ def _window_options(p: argparse.ArgumentParser, slices: int = 24) -> None:
                    help=f"one-parameter slices in Fz behind the regions, 2..200 (default "
                         f"{slices})")
     add_mesh_options(p, ntst=DIAGRAM_NTST, ncol=False,
-                     why=" for the slices of a diagram; its curves use 25")
+                     why=" for the slices of a diagram, not the other commands' 40: it "
+                         "continues --slices branch diagrams, and NTST 20 and 40 give the "
+                         "torus points to < 1e-4 relative; its curves use 25")
 
 
 def _kwargs(args: argparse.Namespace) -> dict:
@@ -78,6 +82,10 @@ def register(sub: argparse._SubParsersAction) -> None:
     add_out_option(p, "mu_<mu>.npz (the diagram, with its status; the atlas reads it); an "
                       "interrupted run writes mu_<mu>.partial.npz instead")
     add_plot_option(p, "plot curves and regions (and the Hopf frequency panel)")
+    p.add_argument("--no-isolas", action="store_true",
+                   help="skip the search for branches not born at a Hopf point (started on "
+                        "the slices a fold-of-cycles curve crosses without a fold there): "
+                        "faster, misses such isolas")
     add_progress_option(p)
     add_csv_option(p, "every curve (columns curve, type hopf/lpc/tr, V, Fz and the curve's "
                       "own: freq_hz, period, ...)")
@@ -116,7 +124,7 @@ def _run_diagram(args: argparse.Namespace) -> int:
     check_outputs(args, (target.name,) if target is not None else ())
     # the multibody model gives its Hopf curves only (analyses.diagram2d.hopf_curve_diagram)
     d = two_parameter_diagram(params, workers=args.workers, progress=progress_enabled(args),
-                              model=model_from_args(args), **kwargs)
+                              model=model_from_args(args), isolas=not args.no_isolas, **kwargs)
     if target is not None:
         # an interrupted diagram goes beside a complete one (mu_<mu>.partial.npz)
         target = result_file(target.parent, target.name, was_interrupted(d))

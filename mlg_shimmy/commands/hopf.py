@@ -37,9 +37,11 @@ def register(sub: "argparse._SubParsersAction") -> None:
     add_progress_option(p)
     add_csv_option(p, "straight rolling along V (states, unstable count; H rows marked)")
     p.add_argument("--json", action="store_true",
-                   help='print a JSON object: "hopf" (a list of {"v", "freq_hz", "lyapunov", '
-                        '"dominant_dof", ...}) and "straight_rolling" (its stable and unstable '
-                        'intervals of V, with the unstable modes)')
+                   help='print a JSON object: "mu" [deg], "Fz" [N], "status", "message", '
+                        '"hopf" (a list of {"v" [m/s], "freq_hz", "lyapunov", "dominant_dof", '
+                        '"mode_family", "kind"}) and "straight_rolling" ({"v_min", "v_max" '
+                        '(the V reached), "intervals": its stable and unstable intervals of V, '
+                        'with the unstable modes})')
     p.set_defaults(run=lambda a: run_guarded("mlg-shimmy hopf", lambda: _run(a), a))
 
 

@@ -35,6 +35,28 @@ def _document(option: str, given: str | None, name: str) -> str:
                    f"give {option} FILE")
 
 
+def _out_document(given: str | None) -> str:
+    """The document of ``--out DIR``: ``DIR/validation.md`` (default: docs/ of the working
+    directory, else of the project's source tree). A path to a file (an existing one, or a
+    ``.md`` name) is the document itself, as before ``--out`` named a directory like every
+    other command's: kept working, with a note on stderr."""
+    if given is None:
+        return _document("--out", None, "validation.md")
+    p = Path(given)
+    if p.is_dir():
+        doc = p / "validation.md"
+        if not doc.is_file():
+            raise CliError(f"--out {given}: the directory has no validation.md (--out names the "
+                           "directory holding the document, e.g. docs)")
+        return str(doc)
+    if p.is_file() or p.suffix.lower() == ".md":
+        sys.stderr.write(f"note: --out {given} names a file, used as the document; --out names "
+                         "a directory (the one holding validation.md), as for every command\n")
+        return given
+    raise CliError(f"--out {given}: no such directory (--out names the directory holding "
+                   "validation.md, e.g. docs)")
+
+
 def register(sub: "argparse._SubParsersAction") -> None:
     p = sub.add_parser(
         "validate", help="compute the paper's numbers and write/check docs/validation.md",
@@ -43,9 +65,10 @@ def register(sub: "argparse._SubParsersAction") -> None:
                     "[deg, mm]) with the project's API, and write the paper-vs-project tables "
                     "into the generated blocks of the document (about 2 minutes; 'atlas' "
                     "rows take most of it).")
-    p.add_argument("--out", metavar="FILE", default=None,
-                   help="the document to update or check (default docs/validation.md of the "
-                        "working directory, else of the project's source tree)")
+    p.add_argument("--out", metavar="DIR", default=None,
+                   help="directory of the document validation.md to update or check (default "
+                        "docs/ of the working directory, else of the project's source tree; "
+                        "a file path is still taken as the document, with a note)")
     p.add_argument("--tiers", default=",".join(_TIERS),
                    help="comma-separated cost tiers to compute: cheap (~1 s), slow (~10 s), "
                         "atlas (~1 min); rows of other tiers keep their printed values "
@@ -91,7 +114,7 @@ def _run(args: argparse.Namespace) -> int:
     if bad or not tiers:
         raise CliError(f"--tiers: {','.join(bad) or '(empty)'} is not a tier; choose from "
                        f"{', '.join(_TIERS)}")
-    args.out = _document("--out", args.out, "validation.md")
+    args.out = _out_document(args.out)
     if args.readings:
         args.readings = _document("--readings", args.readings, "model.md")
     text = _read("--out", args.out, val.DOCUMENT_BLOCKS)
