@@ -22,7 +22,6 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from continuation import (
-    ContinuationSettings,
     CycleBranch,
     EquilibriumBranch,
     HopfPoint,
@@ -41,6 +40,7 @@ from reduced_model.model import ISOLA_MAX_T_END, ReducedModel
 from reduced_model.problem import MLGProblem
 
 from .discovery import OpenEnd, OrbitSearch, UnresolvedProbe, periodic_branches
+from .steps import CYCLES, HOPF_SCAN, window_settings
 
 __all__ = ["HopfScan", "BifurcationDiagram", "hopf_points", "bifurcation_diagram",
            "DEFAULT_ISOLA_STARTS", "hopf_record", "RollingInterval", "rolling_stability",
@@ -319,10 +319,7 @@ def hopf_points(params: Parameters, Fz: float, v_min: float = V_MIN_DEFAULT,
         raise ParameterError(f"Fz = {Fz!r} N is outside the allowed range [0, inf) N")
     prob = problem if problem is not None else (model or ReducedModel()).problem(params)
     p = prob.with_values(V=v_min, Fz=Fz)
-    span = v_max - v_min
-    settings = ContinuationSettings(ds=min(0.5, span / 20), ds_min=1e-9 * span,
-                                    ds_max=min(5.0, span / 10), p_min=v_min, p_max=v_max,
-                                    max_steps=5000)
+    settings = window_settings(HOPF_SCAN, v_min, v_max)
     # the reduced model's straight rolling is found from x = 0 by the first correction
     x0 = np.zeros(prob.n) if type(prob) is MLGProblem else prob.straight_rolling(p)
     eq = continuation(prob, x0, p, "V", settings=settings, progress=progress, labels=labels)
@@ -526,10 +523,8 @@ def bifurcation_diagram(params: Parameters, Fz: float, v_min: float = V_MIN_DEFA
     scan = hopf_points(params, Fz, v_min, v_scan, progress=progress, problem=prob,
                        labels=labels)
     span = v_max - v_min
-    settings = ContinuationSettings(ds=0.05, ds_min=1e-8,
-                                    ds_max=ds_max if ds_max else min(3.0, span / 20),
-                                    p_min=v_min, p_max=v_max, max_steps=max_steps, ntst=ntst,
-                                    ncol=ncol)
+    settings = window_settings(CYCLES, v_min, v_max, max_steps=max_steps, ntst=ntst, ncol=ncol,
+                               **({"ds_max": ds_max} if ds_max else {}))
     settings_ext = dataclasses.replace(settings, p_max=v_scan)
     search = None
     if isolas:

@@ -59,6 +59,7 @@ from .proximity import (
     same_point,
 )
 from .regions import Region, regions_from_curves
+from .steps import FILL_CYCLES, SLICE_CYCLES, window_settings
 from .workers import WorkerPool, guarded
 
 __all__ = ["SliceResult", "Diagram2D", "two_parameter_diagram", "BoundaryCheck",
@@ -315,7 +316,8 @@ def _slice_job(args: tuple) -> BifurcationDiagram:
                                   hopf=scan, branches=(), origins=(), status=scan.status,
                                   message=scan.message)
     return bifurcation_diagram(params, Fz, v_min, v_max, ntst=ntst, ncol=4, isolas=False,
-                               v_scan_max=v_scan, ds_max=(v_max - v_min) / 40, labels=False,
+                               v_scan_max=v_scan, labels=False,
+                               ds_max=window_settings(SLICE_CYCLES, v_min, v_max).ds_max,
                                open_ends=False)
 
 
@@ -809,10 +811,7 @@ def _fill_job(args: tuple) -> tuple[list, list[str], list[str]]:
     params_dict, Fz, have, crossings, window, ntst = args
     prob = MLGProblem(Parameters(**params_dict))
     have = list(have)
-    span = window.a_max - window.a_min
-    settings = ContinuationSettings(ds=0.5, ds_min=1e-8, ds_max=min(3.0, span / 20),
-                                    p_min=window.a_min, p_max=window.a_max, max_steps=800,
-                                    ntst=ntst, ncol=4)
+    settings = window_settings(FILL_CYCLES, window.a_min, window.a_max, ntst=ntst, ncol=4)
     branches, origins, notes = [], [], []
     for V_cross, a_k, period, mesh_k, ncol, profile in crossings:
         interrupt.check()

@@ -42,6 +42,7 @@ from continuation.settings import worst_status
 from gear.parameters import Parameters
 from reduced_model.errors import ConvergenceError, ParameterError
 from .freeplay_curves import FreeplayCurves
+from .steps import fixed_steps, window_settings
 from reduced_model.freeplay_cycles import _crossing_period, orbit_measures, simulated_cycle
 
 __all__ = ["NTST_FREEPLAY", "SMOOTHING_DEFAULT", "SpecialSummary", "ShimmyRange",
@@ -265,8 +266,7 @@ def freeplay_problem(params: Parameters, model: str = "reduced", *, mass: str = 
 
 def _settings(ntst: int, p_min: float, p_max: float, max_steps: int,
               ds_max: float = DS_MAX_FREEPLAY) -> ContinuationSettings:
-    return ContinuationSettings(ntst=ntst, p_min=p_min, p_max=p_max, max_steps=max_steps,
-                                ds=ds_max, ds_max=ds_max)
+    return window_settings(fixed_steps(ds_max), p_min, p_max, ntst=ntst, max_steps=max_steps)
 
 
 def _simulated_guess(problem, params: Parameters, V: float, Fz: float, d: float, param: str,

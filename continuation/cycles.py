@@ -1002,10 +1002,18 @@ def cycles_from_hopf(hopf: HopfPoint, *, settings: ContinuationSettings | None =
     :func:`~continuation.continuation`).
 
     The first step (``first_step``, weighted norm) is taken along the critical eigenvector;
-    the branch is continued in the Hopf point's parameter.
+    the branch is continued in the Hopf point's parameter. The mesh (``ntst``, ``ncol``) is
+    that of ``settings``, else that of the settings of the branch the point was found on (a
+    mesh given for the equilibria is the one their cycles are computed on), else the default.
     """
     problem = problem or hopf.problem
-    settings = (settings or ContinuationSettings()).resolved("cycles")
+    settings = settings or ContinuationSettings()
+    parent = getattr(hopf, "settings", None)
+    if parent is not None:
+        settings = settings.replace(**{k: getattr(parent, k) for k in ("ntst", "ncol")
+                                       if getattr(settings, k) is None
+                                       and getattr(parent, k) is not None})
+    settings = settings.resolved("cycles")
     param = hopf.param_name
     p = np.array(hopf.p, dtype=float)
     mesh = CollocationMesh.uniform(settings.ntst, settings.ncol)

@@ -75,6 +75,7 @@ from reduced_model.model import ReducedModel
 
 from ..proximity import ON_CURVE_TOL, distance_to_polyline
 from .paths import OperatingPath, line_path
+from ..steps import DAMPING_PROBE, window_settings
 from .problem import PathProblem, WithoutModeFamily
 from .risk import PathRisk, _mode_dof, _stable_pieces, analyze_path
 
@@ -731,10 +732,7 @@ def _path_seeds(risk: PathRisk, prob: PathProblem, p: np.ndarray, k_path: int, c
 
 
 def _probe_settings(ctx: _Ctx) -> ContinuationSettings:
-    span = ctx.c_hi - ctx.c_lo
-    return ContinuationSettings(ds=min(5.0, span / 500), ds_min=1e-7 * span,
-                                ds_max=span / 200, p_min=ctx.c_lo, p_max=ctx.c_hi,
-                                max_steps=800)
+    return window_settings(DAMPING_PROBE, ctx.c_lo, ctx.c_hi)
 
 
 def _probes(risk: PathRisk, prob: PathProblem, p: np.ndarray, k_path: int, ctx: _Ctx,

@@ -66,6 +66,7 @@ from reduced_model.model import ReducedModel
 from ..discovery import OrbitSearch, periodic_branches
 from ..proximity import ON_CURVE_TOL, distance_to_polyline
 from .paths import OperatingPath
+from ..steps import PATH_CYCLES, PATH_EQUILIBRIA, window_settings
 from .problem import PathProblem
 
 __all__ = [
@@ -349,17 +350,14 @@ class PathRisk:
 
 # ============================================================================ analysis
 def _eq_settings(L: float) -> ContinuationSettings:
-    return ContinuationSettings(ds=min(0.5, L / 20), ds_min=1e-9 * L, ds_max=min(3.0, L / 20),
-                                p_min=0.0, p_max=L, max_steps=5000)
+    return window_settings(PATH_EQUILIBRIA, 0.0, L)
 
 
 def _cycle_settings(L: float, ntst: int, ncol: int, max_steps: int) -> ContinuationSettings:
     # a branch ends at a Hopf point once its orbit has shrunk below 6 % of its largest size
     # (the engine's 3 % lets a coarse step pass through the Hopf point and run back)
-    ds_max = min(3.0, L / 20)
-    return ContinuationSettings(ds=min(0.05, ds_max), ds_min=1e-8, ds_max=ds_max, p_min=0.0,
-                                p_max=L, max_steps=max_steps, ntst=ntst, ncol=ncol,
-                                min_amplitude=0.06)
+    return window_settings(PATH_CYCLES, 0.0, L, max_steps=max_steps, ntst=ntst, ncol=ncol,
+                           min_amplitude=0.06)
 
 
 def analyze_path(params: Parameters, path: OperatingPath, *, ntst: int = 40, ncol: int = 4,
