@@ -173,7 +173,12 @@ def test_fig9b_delta_pair_and_torus_points(fig9b) -> None:
     # paper: bistability for V in (19.5, 205.7), bounded by torus bifurcations
     lo, hi = delta_iv[0], psi_iv[1]
     assert hi == pytest.approx(205.7, rel=5e-4)
-    assert lo == pytest.approx(19.5, rel=0.03)  # 20.05 here: see docs/validation.md
+    # the lower end is the mesh-converged 20.0460 (NTST 20, 40 and 80, docs/validation.md;
+    # measured 20.046004 here); it differs from the paper's 19.5 by 2.8 %, a difference of the
+    # model, not of the numerics ("Where the project and the paper differ"), so the paper's
+    # tolerance is that difference and not a multiple of a numerical error
+    assert lo == pytest.approx(20.0460, abs=1e-4)
+    assert lo == pytest.approx(19.5, rel=0.03)
     tr = [s.param for br in fig9b.branches for s in br.special_points if s.type == "TR"]
     assert min(abs(t - hi) for t in tr) < 1e-6 and min(abs(t - lo) for t in tr) < 1e-6
 

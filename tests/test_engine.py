@@ -227,7 +227,9 @@ def test_reverse_concatenate_save_load_and_export(tmp_path) -> None:
     np.testing.assert_array_equal(rev.param, cyc.param[::-1])
     assert [s.type for s in rev.special_points] == [s.type for s in cyc.special_points][::-1]
     assert rev.point("LPC", 1).param == cyc.point("LPC", 1).param
-    assert all(rev.param[s.index] == pytest.approx(s.param, abs=0.2) for s in
+    # a located point lies within one step of the stored point it is indexed at: |d mu| <=
+    # ds_max = 0.1 (the bound, not a fit to the run: measured 2.5e-3 at most here)
+    assert all(rev.param[s.index] == pytest.approx(s.param, abs=0.1) for s in
                rev.special_points)
     joined = concatenate(rev, cyc)                  # ends where it began: shared point once
     assert len(joined) == 2 * len(cyc) - 1

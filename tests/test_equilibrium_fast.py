@@ -72,7 +72,12 @@ def test_compiled_path_gives_the_generic_numbers(branches):
 def test_hopf_points_as_recorded(branches):
     case, fast, generic = branches
     for br in (fast, generic):
-        assert br.param.size == 128
+        # the branch covers the window in steps no longer than ds_max (V has weight 1), and
+        # ends at its end: what the run promises, not how many steps it took
+        assert br.status == "completed"
+        assert (br.param[0], br.param[-1]) == (pytest.approx(0.05, abs=1e-12),
+                                               pytest.approx(350.0, abs=1e-9))
+        assert np.all(np.diff(br.param) > 0) and np.max(np.diff(br.param)) <= 3.0 + 1e-12
         hopf = [(h.param, h.lyapunov) for h in br.hopf_points()]
         assert len(hopf) == len(RECORDED_HOPF[case])
         for (v, l1), (v0, l10) in zip(hopf, RECORDED_HOPF[case]):

@@ -76,7 +76,9 @@ def test_delta_mode_unstable_at_fig8_point(sys_mu0: MLGSystem) -> None:
     la = linear_analysis(sys_mu0, 100.0, 4e5)
     unstable = {m.dominant_dof for m in la.modes if m.growth_rate > 0}
     assert unstable == {"psi", "delta"}
-    assert la.leading("delta").freq_hz == pytest.approx(15.5, abs=0.3)
+    # the paper's "about 15.5 Hz" (Fig. 8's delta-shimmy response, printed to 0.1 Hz): the
+    # linear delta mode there is within half its last digit (measured 15.540 Hz)
+    assert la.leading("delta").freq_hz == pytest.approx(15.5, abs=0.05)
 
 
 def test_linear_roundtrip(tmp_path, sys_mu24: MLGSystem) -> None:

@@ -573,18 +573,19 @@ def test_fig14_shimmy_sequence(mb24: GearModel) -> None:
     """Fig. 14 (mu = 24 deg, V = 30 m/s, Fz = 5e5 N, psi + 10 deg, impulses of 10 kN m s on
     delta at 20 s and 4 kN m s on beta at 40 s): the multibody model switches psi -> delta ->
     beta shimmy like the reduced model, window frequencies within 0.2 % (measured 0.12 %) and
-    the dominant amplitudes within 5 % (measured 0.4-3 %)."""
+    the dominant amplitudes within about twice their measured differences (psi 0.37 %, delta~
+    0.19 %, beta~ 1.55 %)."""
     p = Parameters(mu=24.0)
     imps = (Impulse("delta", 20.0, 1e4), Impulse("beta", 40.0, 4e3))
     r = simulate(mb24, 30.0, 5e5, 60.0, init={"psi": 10.0}, impulses=imps)
     ref = reduced_simulate(p, 30.0, 5e5, 60.0, init={"psi": 10.0}, impulses=imps)
-    for (a, b), kind, key in (((15.0, 20.0), "psi", "psi_amplitude_deg"),
-                              ((35.0, 40.0), "delta", "delta_tilde_amplitude_mm"),
-                              ((55.0, 60.0), "beta", "beta_tilde_amplitude_mm")):
+    for (a, b), kind, key, tol in (((15.0, 20.0), "psi", "psi_amplitude_deg", 1e-2),
+                                   ((35.0, 40.0), "delta", "delta_tilde_amplitude_mm", 5e-3),
+                                   ((55.0, 60.0), "beta", "beta_tilde_amplitude_mm", 3e-2)):
         w, wr = r.window(a, b), ref.window(a, b)
         assert w.shimmy_type == wr.shimmy_type == kind
         assert w.dominant_freq_hz["psi"] == pytest.approx(wr.dominant_freq_hz["psi"], rel=2e-3)
-        assert getattr(w, key) == pytest.approx(getattr(wr, key), rel=0.05)
+        assert getattr(w, key) == pytest.approx(getattr(wr, key), rel=tol)
 
 
 @pytest.mark.parametrize("mu, tol", [(0.0, 5e-4), (24.0, 3e-3)])
