@@ -32,31 +32,37 @@ __all__ = ["Parameters", "validate_operating_point", "V_MIN_DEFAULT", "Operating
 #: tyre damping term and the V / L relaxation term), see docs/model.md.
 V_MIN_DEFAULT = 0.05
 
-# (lower, upper, lower_open, upper_open, unit) for every field; None = unbounded.
+# (lower, upper, lower_open, upper_open, unit) for every field; None = unbounded (every value
+# must still be finite). The upper bounds that are not geometric are physical ones, far above
+# Table 1 (lengths 8 to 30 times, k_alpha and k_lambda 100 to 5000 times, inertias, dampings
+# and stiffnesses 10^3 to 10^5 times) and every study's range (the damper sizing goes to
+# c_psi = 1e4), so that a typo such as c_psi = 1e308 is refused by name instead of overflowing.
+# The freeplay's angles stay unbounded: a free angle wider than any motion is the spring
+# switched off, which the model handles.
 _RANGES: dict[str, tuple[float | None, float | None, bool, bool, str]] = {
     "rho": (-80.0, 80.0, False, False, "deg"),
     "mu": (-90.0, 90.0, False, False, "deg"),
     "e": (-1.0, 1.0, False, False, "m"),
     "phi0": (-30.0, 30.0, False, False, "deg"),
     "a": (0.0, 2.0, True, False, "m"),
-    "L_delta": (0.0, None, True, False, "m"),
-    "L_beta": (0.0, None, True, False, "m"),
-    "I_psi": (0.0, None, True, False, "kg m^2"),
-    "I_delta": (0.0, None, True, False, "kg m^2"),
-    "I_beta": (0.0, None, True, False, "kg m^2"),
-    "c_psi": (0.0, None, False, False, "N m s/rad"),
-    "c_delta": (0.0, None, False, False, "N m s/rad"),
-    "c_beta": (0.0, None, False, False, "N m s/rad"),
-    "k_psi": (0.0, None, True, False, "N m/rad"),
-    "k_delta": (0.0, None, True, False, "N m/rad"),
-    "k_beta": (0.0, None, True, False, "N m/rad"),
+    "L_delta": (0.0, 20.0, True, False, "m"),
+    "L_beta": (0.0, 20.0, True, False, "m"),
+    "I_psi": (0.0, 1e6, True, False, "kg m^2"),
+    "I_delta": (0.0, 1e6, True, False, "kg m^2"),
+    "I_beta": (0.0, 1e6, True, False, "kg m^2"),
+    "c_psi": (0.0, 1e7, False, False, "N m s/rad"),
+    "c_delta": (0.0, 1e7, False, False, "N m s/rad"),
+    "c_beta": (0.0, 1e7, False, False, "N m s/rad"),
+    "k_psi": (0.0, 1e10, True, False, "N m/rad"),
+    "k_delta": (0.0, 1e10, True, False, "N m/rad"),
+    "k_beta": (0.0, 1e10, True, False, "N m/rad"),
     "r": (0.0, 3.0, True, False, "m"),
-    "h": (0.0, None, True, False, "m"),
-    "L": (0.0, None, True, False, "m"),
-    "k_t": (0.0, None, True, False, "N/m"),
-    "k_alpha": (0.0, None, False, False, "m"),
-    "k_lambda": (0.0, None, False, False, "1/rad"),
-    "c_lambda": (0.0, None, False, False, "N m^2/rad"),
+    "h": (0.0, 6.0, True, False, "m"),
+    "L": (0.0, 10.0, True, False, "m"),
+    "k_t": (0.0, 1e10, True, False, "N/m"),
+    "k_alpha": (0.0, 100.0, False, False, "m"),
+    "k_lambda": (0.0, 10.0, False, False, "1/rad"),
+    "c_lambda": (0.0, 1e7, False, False, "N m^2/rad"),
     "alpha_m": (0.0, math.pi / 2, True, True, "rad"),
     "freeplay_psi": (0.0, None, False, False, "deg"),
     "freeplay_smoothing": (0.0, None, False, False, "deg"),

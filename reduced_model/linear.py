@@ -27,6 +27,7 @@ from gear.dof import DOFS, check_measurable, dominant_dof, modal_participation
 from .equations import N_STATE, MLGSystem
 from .equilibrium import (NEWTON_MAX_ITER, NEWTON_TOL, Equilibrium, not_converged_error,
                           singular_jacobian_error, straight_rolling)
+from .errors import ConvergenceError
 from .io import load_json, save_json
 from gear.modal import ModalAnalysisMixin, Mode, follow_modes_to_zero_load
 from gear.parameters import Parameters, current_envelope
@@ -129,14 +130,26 @@ def mode_families(system: MLGSystem | Parameters, V: float, Fz: float,
     Raises
     ------
     ConvergenceError
-        If straight rolling cannot be found at a step (the message names the load).
+        If straight rolling is lost on the way to Fz = 0 (at a high load the branch of
+        straight rolling in Fz can fold, e.g. mu = 24 deg, V = 40 m/s near Fz = 2.2e6 N): the
+        families are then unknown, and the message says so and names the load where it was
+        lost.
     """
     sys_ = system if isinstance(system, MLGSystem) else MLGSystem(system)
     target = np.asarray(eigenvalues, dtype=complex)
-    followed = _follow_compiled(sys_, V, Fz, target, n_steps) \
-        if _compiled_path_applies(target, n_steps) else None
-    if followed is None:
-        return _mode_families_reference(sys_, V, Fz, eigenvalues, n_steps)
+    try:
+        followed = _follow_compiled(sys_, V, Fz, target, n_steps) \
+            if _compiled_path_applies(target, n_steps) else None
+        if followed is None:
+            return _mode_families_reference(sys_, V, Fz, eigenvalues, n_steps)
+    except ConvergenceError as exc:
+        lost = f" at {exc.where}" if exc.where else ""
+        raise ConvergenceError(
+            f"the mode families are unknown: a family is the DoF a mode descends from as the "
+            f"load is taken off at fixed V, and straight rolling, followed from Fz = {Fz:g} N "
+            f"towards 0 N in {n_steps} steps, was lost{lost} (the branch folds there, or "
+            f"the step to it was too long: {str(exc).split(' (at ')[0]})",
+            where=f"V = {V:g} m/s, Fz = {Fz:g} N") from None
     return followed[0]
 
 

@@ -138,7 +138,7 @@ def test_validate_out_is_a_directory(capsys, tmp_path) -> None:
     doc = tmp_path / "other.md"
     doc.write_text("no blocks", encoding="utf-8")
     code, _, err = run(capsys, "validate", "--check", "--out", str(doc))
-    assert code == 2 and "names a file, used as the document" in err and "lacks generated" in err
+    assert code == 2 and "other.md lacks generated" in err and len(err.strip().splitlines()) == 1
     (tmp_path / "validation.md").write_text("no blocks", encoding="utf-8")
     code, _, err = run(capsys, "validate", "--check", "--out", str(tmp_path))
     assert code == 2 and "validation.md lacks generated blocks" in err and "note" not in err

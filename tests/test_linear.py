@@ -167,3 +167,24 @@ def test_tyre_spring_is_the_slope_of_the_lateral_force_law() -> None:
     h = 1e-7 * p.L
     slope = (lateral_force(h, 4e5, p) - lateral_force(-h, 4e5, p)) / (2 * h)
     assert tyre_lateral_stiffness(p, 4e5) == pytest.approx(float(slope), rel=1e-9)
+
+
+def test_mode_families_lost_on_the_way_to_zero_load_say_so() -> None:
+    # mu = 24 deg, V = 40 m/s: straight rolling in Fz folds near 2.2e6 N, so the modes at
+    # 3e6 N cannot be followed to Fz = 0; a clear ConvergenceError, not Newton's bare one
+    from reduced_model.errors import ConvergenceError
+    from reduced_model.linear import mode_families
+    from reduced_model.problem import MLGProblem
+
+    p = Parameters(mu=24.0)
+    la = linear_analysis(p, 40.0, 3e6)
+    with pytest.raises(ConvergenceError, match=r"mode families are unknown.*lost at V = 40 "
+                                               r"m/s, Fz = 2\.2e\+06 N") as exc:
+        mode_families(p, 40.0, 3e6, la.eigenvalues)
+    assert exc.value.where == "V = 40 m/s, Fz = 3e+06 N"
+    # the continuation problem's label is '' there (unknown), and a load that can be
+    # followed still gets its families
+    prob = MLGProblem(p)
+    q = prob.with_values(V=40.0, Fz=3e6)
+    assert prob.mode_family(la.eigenvalues[1], prob.straight_rolling(q), q) == ""
+    assert mode_families(p, 40.0, 1e6, linear_analysis(p, 40.0, 1e6).eigenvalues)

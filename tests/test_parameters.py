@@ -2,7 +2,9 @@
 
 from __future__ import annotations
 
+
 import math
+import re
 
 import numpy as np
 import pytest
@@ -34,7 +36,15 @@ def test_uncoupled_frequencies(table1: Parameters) -> None:
 @pytest.mark.parametrize("field,value,fragment", [
     ("mu", 95.0, "Parameters.mu = 95.0 deg is outside the allowed range [-90, 90] deg"),
     ("c_psi", -1.0, "Parameters.c_psi"),
-    ("k_delta", 0.0, "(0, inf) N m/rad"),
+    ("k_delta", 0.0, "(0, 1e+10] N m/rad"),
+    # finite and physically bounded (issue 23: c_psi = 1e308 was accepted)
+    ("c_psi", 1e308, "Parameters.c_psi = 1e+308 N m s/rad is outside the allowed range "
+                     "[0, 1e+07] N m s/rad"),
+    ("k_psi", float("inf"), "Parameters.k_psi = inf N m/rad is outside the allowed range"),
+    ("I_psi", 2e6, "Parameters.I_psi = 2000000.0 kg m^2 is outside the allowed range "
+                   "(0, 1e+06] kg m^2"),
+    ("c_lambda", 1e30, "Parameters.c_lambda"),
+    ("L", 50.0, "(0, 10] m"),
     ("alpha_m", 2.0, "alpha_m"),
     ("L", float("nan"), "Parameters.L"),
     ("r", "abc", "Parameters.r = 'abc' is not a number"),
@@ -163,3 +173,19 @@ def test_deflections_small_angle(table1: Parameters, pivot: str, arm: float) -> 
     assert d[0] == pytest.approx(0.75e-6, rel=1e-5)
     assert b[0] == pytest.approx(0.0, abs=1e-15)
     assert b[1] == pytest.approx(arm * 1e-6 * math.cos(g.p), rel=1e-5)
+
+
+def test_every_numeric_field_is_bounded_except_the_freeplay_angles() -> None:
+    # every Table 1 value inside its range, and a value above the bound refused by name
+    from gear.parameters import _RANGES
+
+    table1 = Parameters()
+    for name, (lo, hi, *_rest, unit) in _RANGES.items():
+        if name.startswith("freeplay_"):
+            assert hi is None        # a free angle wider than any motion: the spring off
+            continue
+        assert hi is not None, name
+        v = getattr(table1, name)
+        assert lo <= v <= hi, (name, v, hi)
+        with pytest.raises(ParameterError, match=rf"Parameters\.{name} = .* {re.escape(unit)}"):
+            Parameters(**{name: 10 * abs(hi) + 1.0})

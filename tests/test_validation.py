@@ -102,7 +102,13 @@ def test_cli_check_and_regenerate(tmp_path, doc: str, capsys) -> None:
     assert exc.value.code == 1
     assert "linear.beta: document says 13.6276" in capsys.readouterr().out
     assert main(["validate", "--tiers", "cheap", "--out", str(path)]) == 0
+    # --out names a directory (issue 23); the file path of before still works, with a note
+    assert "names a file, used as the document" in capsys.readouterr().err
     new = path.read_text(encoding="utf-8")
+    path.write_text(stale, encoding="utf-8")
+    assert main(["validate", "--tiers", "cheap", "--out", str(tmp_path)]) == 0
+    assert "note" not in capsys.readouterr().err
+    assert path.read_text(encoding="utf-8") == new
     assert val.document_values(new) == val.document_values(doc)
     strip = re.compile(r"<!-- BEGIN GENERATED: citation -->.*?<!-- END GENERATED: citation -->",
                        re.S)

@@ -35,24 +35,23 @@ def _document(option: str, given: str | None, name: str) -> str:
                    f"give {option} FILE")
 
 
-def _out_document(given: str | None) -> str:
-    """The document of ``--out DIR``: ``DIR/validation.md`` (default: docs/ of the working
-    directory, else of the project's source tree). A path to a file (an existing one, or a
-    ``.md`` name) is the document itself, as before ``--out`` named a directory like every
-    other command's: kept working, with a note on stderr."""
+def _out_document(given: str | None) -> tuple[str, str]:
+    """The document of ``--out DIR``, ``DIR/validation.md`` (default: docs/ of the working
+    directory, else of the project's source tree), and a note for stderr. A path to a file (an
+    existing one, or a ``.md`` name) is the document itself, as before ``--out`` named a
+    directory like every other command's: kept working, the note says so."""
     if given is None:
-        return _document("--out", None, "validation.md")
+        return _document("--out", None, "validation.md"), ""
     p = Path(given)
     if p.is_dir():
         doc = p / "validation.md"
         if not doc.is_file():
             raise CliError(f"--out {given}: the directory has no validation.md (--out names the "
                            "directory holding the document, e.g. docs)")
-        return str(doc)
+        return str(doc), ""
     if p.is_file() or p.suffix.lower() == ".md":
-        sys.stderr.write(f"note: --out {given} names a file, used as the document; --out names "
-                         "a directory (the one holding validation.md), as for every command\n")
-        return given
+        return given, (f"note: --out {given} names a file, used as the document; --out names a "
+                       "directory (the one holding validation.md), as for every command")
     raise CliError(f"--out {given}: no such directory (--out names the directory holding "
                    "validation.md, e.g. docs)")
 
@@ -114,12 +113,14 @@ def _run(args: argparse.Namespace) -> int:
     if bad or not tiers:
         raise CliError(f"--tiers: {','.join(bad) or '(empty)'} is not a tier; choose from "
                        f"{', '.join(_TIERS)}")
-    args.out = _out_document(args.out)
+    args.out, out_note = _out_document(args.out)
     if args.readings:
         args.readings = _document("--readings", args.readings, "model.md")
     text = _read("--out", args.out, val.DOCUMENT_BLOCKS)
     readings_text = (_read("--readings", args.readings, val.READINGS_BLOCKS)
                      if args.readings else None)
+    if out_note:                 # after the checks: a refused document is one line
+        sys.stderr.write(out_note + "\n")
 
     def note(name: str) -> None:
         sys.stderr.write(f"  computing {name}\n")
