@@ -137,20 +137,28 @@ def mode_families(system: MLGSystem | Parameters, V: float, Fz: float,
     """
     sys_ = system if isinstance(system, MLGSystem) else MLGSystem(system)
     target = np.asarray(eigenvalues, dtype=complex)
+    if not _compiled_path_applies(target, n_steps):
+        return _mode_families_reference(sys_, V, Fz, eigenvalues, n_steps)
     try:
-        followed = _follow_compiled(sys_, V, Fz, target, n_steps) \
-            if _compiled_path_applies(target, n_steps) else None
-        if followed is None:
-            return _mode_families_reference(sys_, V, Fz, eigenvalues, n_steps)
+        followed = _follow_compiled(sys_, V, Fz, target, n_steps)
     except ConvergenceError as exc:
-        lost = f" at {exc.where}" if exc.where else ""
-        raise ConvergenceError(
-            f"the mode families are unknown: a family is the DoF a mode descends from as the "
-            f"load is taken off at fixed V, and straight rolling, followed from Fz = {Fz:g} N "
-            f"towards 0 N in {n_steps} steps, was lost{lost} (the branch folds there, or "
-            f"the step to it was too long: {str(exc).split(' (at ')[0]})",
-            where=f"V = {V:g} m/s, Fz = {Fz:g} N") from None
+        raise _families_lost(exc, V, Fz, n_steps) from None
+    if followed is None:
+        return _mode_families_reference(sys_, V, Fz, eigenvalues, n_steps)
     return followed[0]
+
+
+def _families_lost(exc: ConvergenceError, V: float, Fz: float, n_steps: int
+                   ) -> ConvergenceError:
+    """The error of :func:`mode_families` where straight rolling was lost (``exc``) on the way
+    from Fz [N] to 0 at V [m/s]: the families are unknown, and where it was lost."""
+    lost = f" at {exc.where}" if exc.where else ""
+    return ConvergenceError(
+        f"the mode families are unknown: a family is the DoF a mode descends from as the "
+        f"load is taken off at fixed V, and straight rolling, followed from Fz = {Fz:g} N "
+        f"towards 0 N in {n_steps} steps, was lost{lost} (the branch folds there, or the step "
+        f"to it was too long: {str(exc).split(' (at ')[0]})",
+        where=f"V = {V:g} m/s, Fz = {Fz:g} N")
 
 
 def _follow_compiled(sys_: MLGSystem, V: float, Fz: float, target: np.ndarray, n_steps: int
@@ -203,5 +211,8 @@ def _mode_families_reference(sys_: MLGSystem, V: float, Fz: float, eigenvalues: 
         vals, vecs = np.linalg.eig(sys_.jacobian(x, V, fz))
         return x, vals, vecs.T
 
-    return follow_modes_to_zero_load(lambda fz, x0: linear_analysis(sys_, V, fz, x0=x0), Fz,
-                                     eigenvalues, n_steps, eigenpairs=light)
+    try:
+        return follow_modes_to_zero_load(lambda fz, x0: linear_analysis(sys_, V, fz, x0=x0), Fz,
+                                         eigenvalues, n_steps, eigenpairs=light)
+    except ConvergenceError as exc:
+        raise _families_lost(exc, V, Fz, n_steps) from None
