@@ -59,6 +59,7 @@ from .proximity import (
     same_point,
 )
 from .regions import Region, regions_from_curves
+from .steps import FILL_CYCLES, SLICE_CYCLES, window_settings
 from .workers import WorkerPool, guarded
 
 __all__ = ["SliceResult", "Diagram2D", "two_parameter_diagram", "BoundaryCheck",
@@ -315,7 +316,8 @@ def _slice_job(args: tuple) -> BifurcationDiagram:
                                   hopf=scan, branches=(), origins=(), status=scan.status,
                                   message=scan.message)
     return bifurcation_diagram(params, Fz, v_min, v_max, ntst=ntst, ncol=4, isolas=False,
-                               v_scan_max=v_scan, ds_max=(v_max - v_min) / 40, labels=False,
+                               v_scan_max=v_scan, labels=False,
+                               ds_max=window_settings(SLICE_CYCLES, v_min, v_max).ds_max,
                                open_ends=False)
 
 
@@ -414,7 +416,8 @@ def two_parameter_diagram(params: Parameters, *, v_min: float = V_MIN_DEFAULT,
                           curves: bool = True, cycles: bool = True,
                           slice_v_factor: float = 3.0, progress: bool = False,
                           model: Model | None = None,
-                          hopf_check_dfz: float = HOPF_CHECK_DFZ) -> Diagram2D:
+                          hopf_check_dfz: float = HOPF_CHECK_DFZ,
+                          isolas: bool = True) -> Diagram2D:
     """The (V, Fz) diagram of one parameter set.
 
     Parameters
@@ -453,6 +456,9 @@ def two_parameter_diagram(params: Parameters, *, v_min: float = V_MIN_DEFAULT,
         Spacing [N] of the slices of straight rolling whose Hopf points must lie on the Hopf
         curves (:func:`check_hopf_coverage`; those off start curves, those still off are
         :attr:`Diagram2D.hopf_off_curves`); 0: no check.
+    isolas : bool
+        Start branches on the slices an LPC curve crosses without a fold there (step 4 of
+        the module docstring); False skips that search (faster; misses such isolas).
     """
     if not (0 < v_min < v_max and 0 <= fz_min < fz_max) or not all(
             map(math.isfinite, (v_min, v_max, fz_min, fz_max))):
@@ -466,29 +472,29 @@ def two_parameter_diagram(params: Parameters, *, v_min: float = V_MIN_DEFAULT,
     pool = _Pool(workers)
     try:
         d = _diagram(params, window, n_slices, ntst, pool, curves, cycles, slice_v_factor,
-                     progress, hopf_check_dfz)
+                     progress, hopf_check_dfz, isolas)
     except BaseException as exc:
         pool.close(exc)
         raise
     pool.close(terminate=d.status is Status.INTERRUPTED)
     return dataclasses.replace(d, settings=diagram_settings(
         n_slices=n_slices, ntst=ntst, curves=curves, cycles=cycles,
-        slice_v_factor=slice_v_factor, hopf_check_dfz=hopf_check_dfz))
+        slice_v_factor=slice_v_factor, hopf_check_dfz=hopf_check_dfz, isolas=isolas))
 
 
 def diagram_settings(*, n_slices: int, ntst: int, curves: bool = True, cycles: bool = True,
-                     slice_v_factor: float = 3.0, hopf_check_dfz: float = HOPF_CHECK_DFZ
-                     ) -> dict:
+                     slice_v_factor: float = 3.0, hopf_check_dfz: float = HOPF_CHECK_DFZ,
+                     isolas: bool = True) -> dict:
     """The settings a :class:`Diagram2D` records (:attr:`Diagram2D.settings`), in the form
-    saved files hold them."""
+    saved files hold them (``isolas`` only when off, so that panels saved before it match)."""
     return {"n_slices": int(n_slices), "ntst": int(ntst), "curves": bool(curves),
             "cycles": bool(cycles), "slice_v_factor": float(slice_v_factor),
-            "hopf_check_dfz": float(hopf_check_dfz)}
+            "hopf_check_dfz": float(hopf_check_dfz), **({} if isolas else {"isolas": False})}
 
 
 def _diagram(params: Parameters, window: Window, n_slices: int, ntst: int, pool: _Pool,
              curves: bool, cycles: bool, slice_v_factor: float, progress: bool,
-             hopf_check_dfz: float = 0.0) -> Diagram2D:
+             hopf_check_dfz: float = 0.0, isolas: bool = True) -> Diagram2D:
     """:func:`two_parameter_diagram` on a pool of processes."""
     v_min, v_max, fz_min, fz_max = window.a_min, window.a_max, window.b_min, window.b_max
     timings: dict[str, float] = {}
@@ -547,7 +553,7 @@ def _diagram(params: Parameters, window: Window, n_slices: int, ntst: int, pool:
             tr_curves = results["TR"][0] if "TR" in results else []
             # the three families side by side (workers > 1): the wall time of the three
             timings["curves"] = time.perf_counter() - t1
-        if curves and cycles and not interrupted:
+        if curves and cycles and isolas and not interrupted:
             t1 = time.perf_counter()
             n_before = sum(len(d.branches) for d in diags)
             diags = _fill_missing_branches(prob, diags, lpc_curves, window, ntst, notes,
@@ -805,10 +811,7 @@ def _fill_job(args: tuple) -> tuple[list, list[str], list[str]]:
     params_dict, Fz, have, crossings, window, ntst = args
     prob = MLGProblem(Parameters(**params_dict))
     have = list(have)
-    span = window.a_max - window.a_min
-    settings = ContinuationSettings(ds=0.5, ds_min=1e-8, ds_max=min(3.0, span / 20),
-                                    p_min=window.a_min, p_max=window.a_max, max_steps=800,
-                                    ntst=ntst, ncol=4)
+    settings = window_settings(FILL_CYCLES, window.a_min, window.a_max, ntst=ntst, ncol=4)
     branches, origins, notes = [], [], []
     for V_cross, a_k, period, mesh_k, ncol, profile in crossings:
         interrupt.check()

@@ -27,6 +27,7 @@ from gear.dof import DOFS, check_measurable, dominant_dof, modal_participation
 from .equations import N_STATE, MLGSystem
 from .equilibrium import (NEWTON_MAX_ITER, NEWTON_TOL, Equilibrium, not_converged_error,
                           singular_jacobian_error, straight_rolling)
+from .errors import ConvergenceError
 from .io import load_json, save_json
 from gear.modal import ModalAnalysisMixin, Mode, follow_modes_to_zero_load
 from gear.parameters import Parameters, current_envelope
@@ -129,15 +130,35 @@ def mode_families(system: MLGSystem | Parameters, V: float, Fz: float,
     Raises
     ------
     ConvergenceError
-        If straight rolling cannot be found at a step (the message names the load).
+        If straight rolling is lost on the way to Fz = 0 (at a high load the branch of
+        straight rolling in Fz can fold, e.g. mu = 24 deg, V = 40 m/s near Fz = 2.2e6 N): the
+        families are then unknown, and the message says so and names the load where it was
+        lost.
     """
     sys_ = system if isinstance(system, MLGSystem) else MLGSystem(system)
     target = np.asarray(eigenvalues, dtype=complex)
-    followed = _follow_compiled(sys_, V, Fz, target, n_steps) \
-        if _compiled_path_applies(target, n_steps) else None
+    if not _compiled_path_applies(target, n_steps):
+        return _mode_families_reference(sys_, V, Fz, eigenvalues, n_steps)
+    try:
+        followed = _follow_compiled(sys_, V, Fz, target, n_steps)
+    except ConvergenceError as exc:
+        raise _families_lost(exc, V, Fz, n_steps) from None
     if followed is None:
         return _mode_families_reference(sys_, V, Fz, eigenvalues, n_steps)
     return followed[0]
+
+
+def _families_lost(exc: ConvergenceError, V: float, Fz: float, n_steps: int
+                   ) -> ConvergenceError:
+    """The error of :func:`mode_families` where straight rolling was lost (``exc``) on the way
+    from Fz [N] to 0 at V [m/s]: the families are unknown, and where it was lost."""
+    lost = f" at {exc.where}" if exc.where else ""
+    return ConvergenceError(
+        f"the mode families are unknown: a family is the DoF a mode descends from as the "
+        f"load is taken off at fixed V, and straight rolling, followed from Fz = {Fz:g} N "
+        f"towards 0 N in {n_steps} steps, was lost{lost} (the branch folds there, or the step "
+        f"to it was too long: {str(exc).split(' (at ')[0]})",
+        where=f"V = {V:g} m/s, Fz = {Fz:g} N")
 
 
 def _follow_compiled(sys_: MLGSystem, V: float, Fz: float, target: np.ndarray, n_steps: int
@@ -190,5 +211,8 @@ def _mode_families_reference(sys_: MLGSystem, V: float, Fz: float, eigenvalues: 
         vals, vecs = np.linalg.eig(sys_.jacobian(x, V, fz))
         return x, vals, vecs.T
 
-    return follow_modes_to_zero_load(lambda fz, x0: linear_analysis(sys_, V, fz, x0=x0), Fz,
-                                     eigenvalues, n_steps, eigenpairs=light)
+    try:
+        return follow_modes_to_zero_load(lambda fz, x0: linear_analysis(sys_, V, fz, x0=x0), Fz,
+                                         eigenvalues, n_steps, eigenpairs=light)
+    except ConvergenceError as exc:
+        raise _families_lost(exc, V, Fz, n_steps) from None
