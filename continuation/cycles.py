@@ -622,7 +622,8 @@ def _run(problem: ODEProblem, disc: Discretisation, y0: np.ndarray, t0: np.ndarr
         # next to a Hopf end
         if name == "BP" and "LPC" in flipped:
             return True
-        if name == "TR" and not _circle_crossed(pts[-1].aux["mu"], new.aux["mu"]):
+        if name == "TR" and not _circle_crossed(pts[-1].aux["multipliers"],
+                                                new.aux["multipliers"]):
             return True
         return name in ("BP", "PD", "TR") and _surely_dropped_near_hopf_end(
             problem, pts, new, cyc.ncol, p, ip)
@@ -656,7 +657,7 @@ def _run(problem: ODEProblem, disc: Discretisation, y0: np.ndarray, t0: np.ndarr
             # torus or period doubling
             tv[1:3] = 1.0
         # (the mesh's own array: a mesh is never changed after it is made)
-        return tv, {"mu": mu, "tau": disc.mesh.tau, "triv": triv, "rounding": rounding,
+        return tv, {"multipliers": mu, "tau": disc.mesh.tau, "triv": triv, "rounding": rounding,
                     "refined": factor}
 
     def accept(y, DF):
@@ -678,7 +679,7 @@ def _run(problem: ODEProblem, disc: Discretisation, y0: np.ndarray, t0: np.ndarr
         if pt.aux.get("tau") is not disc.mesh.tau:
             pt.aux.pop("amps", None)             # of the orbit before its re-meshing
         pt.aux["tau"] = disc.mesh.tau          # the mesh of pt.y (adapted in accept)
-        st.ref_mult = pt.aux["mu"]
+        st.ref_mult = pt.aux["multipliers"]
         disc.set_reference(pt.y)
         amp = _amplitude(disc, pt.y)
         if st.start_y is None:
@@ -870,7 +871,7 @@ def _assemble(problem: ODEProblem, disc: Discretisation, res: PALCResult, st: _S
     dom = list(problem.classify_orbits(X, Q))
     # multipliers of all points at once: by decreasing modulus, the trivial one (nearest 1)
     # apart, those outside the unit circle counted
-    MU = np.array([pt.aux["mu"] for pt in pts])
+    MU = np.array([pt.aux["multipliers"] for pt in pts])
     rows = np.arange(M)
     with np.errstate(invalid="ignore"):
         it = np.argmin(np.nan_to_num(np.abs(MU - 1.0), nan=np.inf), axis=1)
@@ -910,29 +911,30 @@ def _assemble(problem: ODEProblem, disc: Discretisation, res: PALCResult, st: _S
             # not at a fold of cycles (continued in two parameters, such a point follows the
             # Hopf curve with vanishing orbits)
             continue
-        if e.name == "LPC" and not _fold_confirmed(e.point.aux["mu"]):
+        if e.name == "LPC" and not _fold_confirmed(e.point.aux["multipliers"]):
             # the parameter turns, but not two multipliers are at +1: at a fold of cycles
             # the trivial multiplier is double (a parameter that wiggles by rounding or
             # discretisation error turns without a fold). The located orbit solved again on
             # finer meshes decides: a fold's double multiplier is there.
             aux = e.point.aux
             mu_f, _, _, factor = _finer_multipliers(
-                problem, p, ip, e.point.y, e.point.t, aux["tau"], settings, aux["mu"],
+                problem, p, ip, e.point.y, e.point.t, aux["tau"], settings, aux["multipliers"],
                 aux.get("triv", math.inf), aux.get("rounding", math.nan),
                 accept=lambda m, tr: _fold_confirmed(m))
             if factor == 1 or not _fold_confirmed(mu_f):
                 continue
-            aux["mu"], aux["refined"] = mu_f, factor
+            aux["multipliers"], aux["refined"] = mu_f, factor
         if e.name != "LPC" and not e.point.aux.get("triv", math.inf) <= TRIVIAL_TOL:
             # the located point's multipliers failed their check: nothing is read off them
             continue
-        if not _event_is_genuine(e.name, e.point.aux["mu"]):
+        if not _event_is_genuine(e.name, e.point.aux["multipliers"]):
             # a sign change of a tracked multiplier that is not a crossing: two pairs whose
             # arguments pass each other can swap slots in the matching (no multiplier is on
             # the unit circle / at -1 / at +1 at the located point)
             continue
         idx = min(e.index, M - 1)
-        specials.append(_cycle_point(e.name, idx, None, e.point.aux["mu"], y=e.point.y,
+        specials.append(_cycle_point(e.name, idx, None, e.point.aux["multipliers"],
+                                     y=e.point.y,
                                      tau=e.point.aux["tau"], ncol=settings.ncol,
                                      param_name=param, p=p, dom=dom[idx],
                                      located=e.converged, problem=problem, tangent=e.point.t))
@@ -942,7 +944,8 @@ def _assemble(problem: ODEProblem, disc: Discretisation, res: PALCResult, st: _S
         st.hopf_end = False
         st.stop_reason = "the period grows at a nearly constant parameter"
     last = pts[-1]
-    end = _cycle_point("EP", M - 1, None, last.aux["mu"], y=last.y, tau=last.aux["tau"],
+    end = _cycle_point("EP", M - 1, None, last.aux["multipliers"], y=last.y,
+                       tau=last.aux["tau"],
                        ncol=settings.ncol, param_name=param, p=p, dom=dom[-1],
                        problem=problem, tangent=last.t)
     if st.hopf_end:
