@@ -46,6 +46,7 @@ from typing import Any
 import numpy as np
 
 from . import _kappa
+from ._curve_watch import CurveWatch
 from .branch import BranchMixin
 from .equilibria import (_central_differences, _jac, first_lyapunov_coefficient,
                          match_eigenvalues)
@@ -292,10 +293,12 @@ def hopf_curve(hopf: HopfPoint | Codim2Point, params: tuple[str, str], *,
         om_prev = state.get("om_last", om)
         state["om_last"] = om
         state["om_max"] = max(state["om_max"], abs(om))
-        if state["start"] is None:
+        first = state["start"] is None
+        if first:
             state["start"] = (a, b)
+        watch(a, b, pt.t)
+        if first:
             return
-        watch(a, b)
         if state["stop"] is None and om < KAPPA_SWITCH * state["om_max"]:
             # approaching omega = 0 (a BT point): go on with the system in kappa, from this
             # point if it still is one of the Hopf curve, else (a step onto the fold curve,
@@ -303,19 +306,7 @@ def hopf_curve(hopf: HopfPoint | Codim2Point, params: tuple[str, str], *,
             state["handover"] = "this" if om > 0.25 * om_prev else "previous"
             state["stop"] = "handover"
 
-    def watch(a: float, b: float) -> None:
-        """Stop on leaving the window or closing (the same rules in both systems)."""
-        if not window.contains(a, b):
-            state["stop"] = f"left the window at ({params[0]}, {params[1]}) = ({a:.6g}, {b:.6g})"
-            return
-        da = (a - state["start"][0]) / sa
-        db = (b - state["start"][1]) / sb
-        dist = math.hypot(da, db)
-        if dist > 5 * ds_max:
-            state["left"] = True
-        elif state["left"] and dist < 1.5 * ds_max:
-            state["stop"] = "the curve closed on itself"
-            state["closed"] = True
+    watch = _watcher(window, params, ds_max, state)
 
     z0 = np.concatenate([hopf.x, [hopf.omega], q0.real / (state["c"] @ q0.real),
                          q0.imag / (state["c"] @ q0.real), [p[ia], p[ib]]])
@@ -369,6 +360,19 @@ def hopf_curve(hopf: HopfPoint | Codim2Point, params: tuple[str, str], *,
         status, msg = Status.COMPLETED, state["stop"]
     return _curve(params, p, rows, specials, bool(state.get("closed", False)), status, msg,
                   settings, problem)
+
+
+def _watcher(window: Window, params: tuple[str, str], ds_max: float, state: dict):
+    """watch(a, b, t): the curve's stop rules (:class:`._curve_watch.CurveWatch`), its verdict
+    copied into ``state`` ("stop", "closed") - the same rules in both systems."""
+    cw = CurveWatch(window, params, ds_max)
+
+    def watch(a: float, b: float, t: np.ndarray | None = None) -> None:
+        cw(a, b, t)
+        if cw.stop is not None:
+            state["stop"] = cw.stop
+            state["closed"] = cw.closed
+    return watch
 
 
 def _omega_special(e, unpack, params: tuple[str, str], window: Window) -> Codim2Point | None:
@@ -426,8 +430,7 @@ def _kappa_phase(sys: _kappa.KappaSystem, z0: np.ndarray, t0: np.ndarray,
         a, b = pt.y[-2], pt.y[-1]
         if state["start"] is None:
             state["start"] = (a, b)
-            return
-        watch(a, b)
+        watch(a, b, pt.t)
 
     def solve(DF, t, rhs):
         return np.linalg.solve(np.vstack([DF, w * t]), rhs)
@@ -543,18 +546,7 @@ def _hopf_curve_from_bt(bt: Codim2Point, params: tuple[str, str], *,
     if t0[n] * (1.0 if direction >= 0 else -1.0) < 0:
         t0 = -t0
     state = {"start": None, "left": False, "stop": None, "ref_ev": None}
-    ds_max = settings.ds_max
-
-    def watch(a: float, b: float) -> None:
-        if not window.contains(a, b):
-            state["stop"] = f"left the window at ({params[0]}, {params[1]}) = ({a:.6g}, {b:.6g})"
-            return
-        dist = math.hypot((a - state["start"][0]) / sa, (b - state["start"][1]) / sb)
-        if dist > 5 * ds_max:
-            state["left"] = True
-        elif state["left"] and dist < 1.5 * ds_max:
-            state["stop"] = "the curve closed on itself"
-            state["closed"] = True
+    watch = _watcher(window, params, settings.ds_max, state)
 
     res = _kappa_phase(sys, z0, t0, settings, params, window,
                        np.array([1.0 / sa ** 2, 1.0 / sb ** 2]), watch, state, progress)

@@ -37,6 +37,7 @@ from typing import Any
 
 import numpy as np
 
+from ._curve_watch import CurveWatch
 from ._kappa import polish_with_test
 from .branch import BranchMixin
 from .equilibria import _central_differences, _jac, match_eigenvalues
@@ -262,25 +263,13 @@ def fold_curve(start: EquilibriumPoint | Codim2Point, params: tuple[str, str], *
     z0 = np.concatenate([x0, v0, [p[ia], p[ib]]])
     t0 = np.zeros(N)
     t0[-1] = (1.0 if direction >= 0 else -1.0) * sb
-    state: dict = {"start": None, "left": False, "stop": None}
+    watch = CurveWatch(window, params, ds_max)
     sysf.w_ref = sysf.left_vector(A0)
 
     def on_accept(pt) -> None:
         sysf.w_ref = pt.aux["w"]
         sysf.ev_ref = pt.aux["ev"]
-        a, b = pt.y[-2], pt.y[-1]
-        if state["start"] is None:
-            state["start"] = (a, b)
-            return
-        if not window.contains(a, b):
-            state["stop"] = f"left the window at ({params[0]}, {params[1]}) = ({a:.6g}, {b:.6g})"
-            return
-        dist = math.hypot((a - state["start"][0]) / sa, (b - state["start"][1]) / sb)
-        if dist > 5 * ds_max:
-            state["left"] = True
-        elif state["left"] and dist < 1.5 * ds_max:
-            state["stop"] = "the curve closed on itself"
-            state["closed"] = True
+        watch(pt.y[-2], pt.y[-1], pt.t)
 
     def solve(DF, t, rhs):
         return np.linalg.solve(np.vstack([DF, w * t]), rhs)
@@ -294,7 +283,7 @@ def fold_curve(start: EquilibriumPoint | Codim2Point, params: tuple[str, str], *
     bar, cb = point_counter(progress, settings.max_steps,
                             f"fold curve in ({params[0]}, {params[1]})")
     try:
-        res = palc(prob, z0, t0, settings, progress=cb, stop=lambda: state["stop"])
+        res = palc(prob, z0, t0, settings, progress=cb, stop=lambda: watch.stop)
     finally:
         if bar is not None:
             bar.close()
@@ -333,11 +322,11 @@ def fold_curve(start: EquilibriumPoint | Codim2Point, params: tuple[str, str], *
                                     located=located, x=x.copy(), p=q.copy(),
                                     param_names=tuple(params)))
     status, msg = res.status, res.message
-    if state["stop"] and status is not Status.INTERRUPTED:
-        status, msg = Status.COMPLETED, state["stop"]
+    if watch.stop and status is not Status.INTERRUPTED:
+        status, msg = Status.COMPLETED, watch.stop
     Z = np.array([pt.y for pt in pts])
     return FoldCurve(param_names=tuple(params), p=p, a=Z[:, -2], b=Z[:, -1], x=Z[:, :n],
                      eigenvalues=np.array([pt.aux["ev"] for pt in pts]),
                      normal_form_a=np.array([pt.aux["a"] for pt in pts], float),
-                     special_points=tuple(specials), closed=bool(state.get("closed", False)),
+                     special_points=tuple(specials), closed=watch.closed,
                      status=status, message=msg, settings=settings, problem=problem)

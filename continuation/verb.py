@@ -60,7 +60,8 @@ from .points import Codim2Point, CyclePoint, EquilibriumPoint, HopfPoint, Specia
 from .problem import ODEProblem
 from .settings import ContinuationSettings, Status
 
-__all__ = ["continuation", "switching_direction"]
+__all__ = ["CODIM2_CURVES", "DH_OFFSET", "StartRequest", "continuation", "start_from",
+           "switching_direction"]
 
 Result = EquilibriumBranch | CycleBranch | HopfCurve | FoldCurve | CycleCurve
 
@@ -109,23 +110,54 @@ def _with_warnings(result: Any, problem: Any) -> Any:
     return dataclasses.replace(result, **changes)
 
 
+@dataclasses.dataclass(frozen=True)
+class StartRequest:
+    """What :func:`continuation` was asked, besides the start (the verb's keyword arguments,
+    ``direction`` split into ``both`` and ``sign``)."""
+
+    args: tuple
+    settings: ContinuationSettings | None
+    both: bool
+    sign: int
+    progress: bool
+    problem: ODEProblem | None
+    locate: bool
+    labels: bool
+    known: Callable[[float, float], bool] | None
+    curve: str | None
+    which: int | None
+
+    def directions(self, run: Callable[[int], Result]) -> Result:
+        """``run(direction)`` once, or both ways joined."""
+        return _directions(run, self.both, self.sign)
+
+
+@functools.singledispatch
+def start_from(start: Any, req: StartRequest) -> Result:
+    """Continue from ``start``: each start type registers how it starts
+    (``@start_from.register``); this default refuses what no type claims."""
+    raise ParameterError(f"cannot continue from a {type(start).__name__}: give a problem "
+                         "with an initial point, a special point of a branch, a "
+                         "codimension-two point of a curve, or an OrbitGuess")
+
+
 def _continuation(start: Any, *args: Any, settings: ContinuationSettings | None = None,
                  direction: int | str = 1, progress: bool = False,
                  problem: ODEProblem | None = None, locate: bool = True,
                  labels: bool = True,
                  known: Callable[[float, float], bool] | None = None,
-                 curve: str | None = None) -> Result:
+                 curve: str | None = None, which: int | None = None) -> Result:
     """Continue from ``start`` (see the module docstring for what each start gives).
 
     Parameters
     ----------
-    start : ODEProblem, HopfPoint, CyclePoint, EquilibriumPoint or OrbitGuess
+    start : ODEProblem, HopfPoint, CyclePoint, EquilibriumPoint, Codim2Point or OrbitGuess
         Where to start. With a problem, the next three positional arguments are the initial
         state guess x0 (n,), the parameter vector p and the name of the continuation
         parameter.
     *args
         ``x0, p, param`` after a problem; optionally ``(a, b)``, the two parameters of a curve,
-        after a Hopf, LPC, TR or PD point.
+        after a Hopf, LP, LPC, TR or PD point; ``(a, b)`` after a codimension-two point.
     settings : ContinuationSettings, optional
         Steps, tolerances, window, mesh; ``None`` fields take the kind's defaults.
     direction : {1, -1, "both"}
@@ -146,10 +178,14 @@ def _continuation(start: Any, *args: Any, settings: ContinuationSettings | None 
         Cycle curves: ``known(a, b)`` says whether (a, b) lies on a curve already computed; the
         curve stops after running along one for three steps.
     curve : {"hopf", "fold"}, optional
-        From a BT point (a :class:`Codim2Point` of a Hopf or fold curve): which of the two
-        curves through it to follow (required there, refused elsewhere). The Hopf curve's
-        ``direction`` +1 leaves towards its Hopf part (kappa = omega^2 > 0), -1 along the
-        neutral saddles; the fold curve's is in b.
+        From a :class:`Codim2Point`: which curve through it to follow (required there, refused
+        elsewhere; :data:`CODIM2_CURVES`). BT and ZH points: ``"hopf"`` or ``"fold"``; HH and
+        DH points: ``"hopf"``. From a BT point the Hopf curve's ``direction`` +1 leaves
+        towards its Hopf part (kappa = omega^2 > 0), -1 along the neutral saddles; every other
+        curve's is in b.
+    which : {1, 2}, optional
+        At an HH (double-Hopf) point: the Hopf curve of the pair of frequency ``freq_hz`` (1,
+        the curve the point was found on) or ``freq2_hz`` (2, the other). Refused elsewhere.
 
     Returns
     -------
@@ -167,101 +203,19 @@ def _continuation(start: Any, *args: Any, settings: ContinuationSettings | None 
     both = direction == "both"
     if not both and direction not in (1, -1):
         raise ParameterError(f"direction = {direction!r} must be 1, -1 or 'both'")
-    sign = 1 if both else int(direction)
-
-    if isinstance(start, ODEProblem):
-        if len(args) != 3:
-            raise ParameterError("continuation(problem, x0, p, param): give the initial state, "
-                                 "the parameter vector and the continuation parameter's name")
-        x0, p, param = args
-        x0, p = _checked_start(start, x0, p, param)
-        settings = settings or ContinuationSettings()
-
-        def run(d: int) -> EquilibriumBranch:
-            return equilibrium_branch(start, x0, p, param,
-                                      settings=settings, direction=d, locate=locate,
-                                      labels=labels, progress=progress)
-        return _directions(run, both, sign)
-
-    if isinstance(start, OrbitGuess):
-        _no_params(args, "an orbit guess")
-        return _directions(lambda d: cycles_from_orbit(start, settings=settings, direction=d,
-                                                       progress=progress), both, sign)
-
-    if curve is not None and not isinstance(start, Codim2Point):
-        raise ParameterError(f"curve = {curve!r} chooses the curve through a BT point; a "
-                             f"{type(start).__name__} starts one kind of curve only")
-    if isinstance(start, Codim2Point):
-        return _from_codim2(start, args, curve, settings, both, sign, progress, problem)
-
-    if not isinstance(start, SpecialPoint):
-        raise ParameterError(f"cannot continue from a {type(start).__name__}: give a problem "
-                             "with an initial point, a special point of a branch, or an "
-                             "OrbitGuess")
-    problem = problem or start.problem
-    if problem is None:
-        from .registry import unbound_message
-        raise ParameterError(unbound_message(getattr(start, "problem_spec", ""),
-                                             "this special point"))
-    params = _two_params(args)
-
-    if isinstance(start, HopfPoint):
-        if params is None:
-            st = _inherit(start, settings, "cycles")
-            return cycles_from_hopf(start, settings=st, progress=progress, problem=problem)
-        st = _inherit(start, settings, "hopf_curve")
-        return _directions(lambda d: hopf_curve(start, params, settings=st, direction=d,
-                                                progress=progress, problem=problem),
-                           both, sign)
-
-    if isinstance(start, CyclePoint):
-        if params is not None:
-            if start.type not in CURVE_KINDS:
-                raise ParameterError(f"a curve in {params} starts at an LPC, TR or PD point, "
-                                     f"not at a {start.type!r} point")
-            st = _inherit(start, settings, "cycle_curve")
-            return _directions(lambda d: cycle_curve(start, params, settings=st, direction=d,
-                                                     progress=progress, known=known,
-                                                     problem=problem), both, sign)
-        st = _inherit(start, settings, "cycles")
-        if start.type == "PD":
-            # the doubled orbit on the user's ntst where the settings give one, else on the
-            # parent's mesh traversed twice (2 x its ntst)
-            doubled, tangent = _period_doubled(start, problem,
-                                               settings.ntst if settings else None)
-            st = st.replace(ntst=np.asarray(doubled.mesh).size - 1)
-            return _directions(lambda d: cycles_from_point(doubled, settings=st, direction=d,
-                                                           tangent=tangent, progress=progress,
-                                                           problem=problem), both, sign)
-        if start.type == "BP":
-            tangent = switching_direction(start, problem)
-            return _directions(lambda d: cycles_from_point(start, settings=st, direction=d,
-                                                           tangent=tangent, progress=progress,
-                                                           problem=problem), both, sign)
-        return _directions(lambda d: cycles_from_point(start, settings=st, direction=d,
-                                                       progress=progress, problem=problem),
-                           both, sign)
-
-    if isinstance(start, EquilibriumPoint):
-        if params is not None:
-            if start.type != "LP":
-                raise ParameterError(f"two-parameter curves of {start.type!r} points of "
-                                     "equilibria are not available; fold curves start at an "
-                                     "'LP' point, Hopf curves at an 'H' point")
-            st = _inherit(start, settings, "hopf_curve")
-            return _directions(lambda d: fold_curve(start, params, settings=st, direction=d,
-                                                    progress=progress, problem=problem),
-                               both, sign)
-        st = _inherit(start, settings, "equilibria")
-        tangent = switching_direction(start, problem) if start.type == "BP" else None
-
-        def run_eq(d: int) -> EquilibriumBranch:
-            return equilibrium_branch(problem, start.x, start.p, start.param_name,
-                                      settings=st, direction=d, locate=locate,
-                                      labels=labels, progress=progress, tangent=tangent)
-        return _directions(run_eq, both, sign)
-
-    raise ParameterError(f"cannot continue from a {type(start).__name__}")
+    if not isinstance(start, Codim2Point):
+        if curve is not None:
+            raise ParameterError(f"curve = {curve!r} chooses the curve through a "
+                                 f"codimension-two point; a {type(start).__name__} starts "
+                                 "one kind of curve only")
+        if which is not None:
+            raise ParameterError(f"which = {which!r} chooses one of the two Hopf curves "
+                                 f"through an HH point; not for a {type(start).__name__}")
+    req = StartRequest(args=tuple(args), settings=settings, both=both,
+                       sign=1 if both else int(direction), progress=progress,
+                       problem=problem, locate=locate, labels=labels, known=known,
+                       curve=curve, which=which)
+    return start_from(start, req)
 
 
 @functools.wraps(_continuation)
@@ -276,31 +230,276 @@ def continuation(start: Any, *args: Any, **kwargs: Any) -> Result:
     return _with_warnings(_continuation(start, *args, **kwargs), problem)
 
 
-# ---------------------------------------------------------------------------- helpers
-def _from_codim2(start: Codim2Point, args: Sequence, curve: str | None,
-                 settings: ContinuationSettings | None, both: bool, sign: int,
-                 progress: bool, problem: ODEProblem | None) -> HopfCurve | FoldCurve:
-    """The Hopf or fold curve through a BT point."""
-    problem = problem or start.problem
+# ---------------------------------------------------------------------------- the starts
+@start_from.register
+def _from_problem(start: ODEProblem, req: StartRequest) -> EquilibriumBranch:
+    """A problem with an initial point: the equilibrium branch through it."""
+    if len(req.args) != 3:
+        raise ParameterError("continuation(problem, x0, p, param): give the initial state, "
+                             "the parameter vector and the continuation parameter's name")
+    x0, p, param = req.args
+    x0, p = _checked_start(start, x0, p, param)
+    settings = req.settings or ContinuationSettings()
+    return req.directions(lambda d: equilibrium_branch(
+        start, x0, p, param, settings=settings, direction=d, locate=req.locate,
+        labels=req.labels, progress=req.progress))
+
+
+@start_from.register
+def _from_orbit_guess(start: OrbitGuess, req: StartRequest) -> CycleBranch:
+    """An orbit guess (e.g. from a simulation): the cycle branch through its corrected orbit."""
+    _no_params(req.args, "an orbit guess")
+    return req.directions(lambda d: cycles_from_orbit(start, settings=req.settings,
+                                                      direction=d, progress=req.progress))
+
+
+def _bound(start: SpecialPoint, req: StartRequest) -> ODEProblem:
+    """The problem of a special point (``problem=`` or its binding)."""
+    problem = req.problem or start.problem
+    if problem is None:
+        from .registry import unbound_message
+        raise ParameterError(unbound_message(getattr(start, "problem_spec", ""),
+                                             "this special point"))
+    return problem
+
+
+@start_from.register
+def _from_special_point(start: SpecialPoint, req: StartRequest) -> Result:
+    """A special point of a type without a start of its own."""
+    _bound(start, req)
+    raise ParameterError(f"cannot continue from a {type(start).__name__}")
+
+
+@start_from.register
+def _from_hopf(start: HopfPoint, req: StartRequest) -> CycleBranch | HopfCurve:
+    """A Hopf point: the cycles born there, or (with two parameters) the Hopf curve."""
+    problem = _bound(start, req)
+    params = _two_params(req.args)
+    if params is None:
+        st = _inherit(start, req.settings, "cycles")
+        return cycles_from_hopf(start, settings=st, progress=req.progress, problem=problem)
+    st = _inherit(start, req.settings, "hopf_curve")
+    return req.directions(lambda d: hopf_curve(start, params, settings=st, direction=d,
+                                               progress=req.progress, problem=problem))
+
+
+@start_from.register
+def _from_cycle_point(start: CyclePoint, req: StartRequest) -> CycleBranch | CycleCurve:
+    """A point of a cycle branch: its curve (LPC, TR, PD with two parameters), the
+    period-doubled branch (PD), the other branch (BP), or the branch resumed."""
+    problem = _bound(start, req)
+    params = _two_params(req.args)
+    settings, progress = req.settings, req.progress
+    if params is not None:
+        if start.type not in CURVE_KINDS:
+            raise ParameterError(f"a curve in {params} starts at an LPC, TR or PD point, "
+                                 f"not at a {start.type!r} point")
+        st = _inherit(start, settings, "cycle_curve")
+        return req.directions(lambda d: cycle_curve(start, params, settings=st, direction=d,
+                                                    progress=progress, known=req.known,
+                                                    problem=problem))
+    st = _inherit(start, settings, "cycles")
+    if start.type == "PD":
+        # the doubled orbit on the user's ntst where the settings give one, else on the
+        # parent's mesh traversed twice (2 x its ntst)
+        doubled, tangent = _period_doubled(start, problem, settings.ntst if settings else None)
+        st = st.replace(ntst=np.asarray(doubled.mesh).size - 1)
+        return req.directions(lambda d: cycles_from_point(doubled, settings=st, direction=d,
+                                                          tangent=tangent, progress=progress,
+                                                          problem=problem))
+    if start.type == "BP":
+        tangent = switching_direction(start, problem)
+        return req.directions(lambda d: cycles_from_point(start, settings=st, direction=d,
+                                                          tangent=tangent, progress=progress,
+                                                          problem=problem))
+    return req.directions(lambda d: cycles_from_point(start, settings=st, direction=d,
+                                                      progress=progress, problem=problem))
+
+
+@start_from.register
+def _from_equilibrium_point(start: EquilibriumPoint, req: StartRequest
+                            ) -> EquilibriumBranch | FoldCurve:
+    """A point of an equilibrium branch: the fold curve (LP, two parameters), the other
+    branch (BP), or the branch resumed."""
+    problem = _bound(start, req)
+    params = _two_params(req.args)
+    if params is not None:
+        if start.type != "LP":
+            raise ParameterError(f"two-parameter curves of {start.type!r} points of "
+                                 "equilibria are not available; fold curves start at an "
+                                 "'LP' point, Hopf curves at an 'H' point")
+        st = _inherit(start, req.settings, "hopf_curve")
+        return req.directions(lambda d: fold_curve(start, params, settings=st, direction=d,
+                                                   progress=req.progress, problem=problem))
+    st = _inherit(start, req.settings, "equilibria")
+    tangent = switching_direction(start, problem) if start.type == "BP" else None
+    return req.directions(lambda d: equilibrium_branch(
+        problem, start.x, start.p, start.param_name, settings=st, direction=d,
+        locate=req.locate, labels=req.labels, progress=req.progress, tangent=tangent))
+
+
+#: The curves that start at a codimension-two point, by its type (the ``curve=`` choices).
+CODIM2_CURVES: dict[str, tuple[str, ...]] = {
+    "BT": ("hopf", "fold"), "ZH": ("hopf", "fold"), "HH": ("hopf",), "DH": ("hopf", "lpc"),
+}
+
+#: How far along the Hopf curve from a DH point the cycles are started that fold into the
+#: LPC curve (window units; the fold is quadratically closer to the Hopf curve than that).
+DH_OFFSET = 0.05
+
+
+
+@start_from.register
+def _from_codim2(start: Codim2Point, req: StartRequest) -> HopfCurve | FoldCurve:
+    """A codimension-two point of a curve: one of the curves through it
+    (:data:`CODIM2_CURVES`), the start not listed again as a point of its own type."""
+    problem = req.problem or start.problem
     if problem is None:
         raise ParameterError("this codimension-two point is not bound to a problem (take it "
                              "with curve.point(...), or pass problem=)")
-    params = _two_params(args)
-    if start.type != "BT":
-        raise ParameterError(f"curves start at a 'BT' codimension-two point, not at a "
-                             f"{start.type!r} point")
+    offers = CODIM2_CURVES.get(start.type)
+    if not offers:
+        where = ", ".join(f"{k} ({' or '.join(v)})" for k, v in CODIM2_CURVES.items())
+        raise ParameterError(f"no curve starts at a {start.type!r} codimension-two point "
+                             f"(curves start at {where})")
+    params = _two_params(req.args)
+    curve = req.curve
+    if curve not in offers:
+        choices = " or ".join(f"curve={c!r}" for c in offers)
+        raise ParameterError(f"curve = {curve!r}: from a {start.type} point choose {choices}")
     if params is None:
-        raise ParameterError("continuation(bt_point, ('a', 'b'), curve='hopf' or 'fold'): give "
-                             "the two parameters")
-    if curve not in ("hopf", "fold"):
-        raise ParameterError(f"curve = {curve!r}: from a BT point choose curve='hopf' or "
-                             "curve='fold'")
-    st = _inherit(start, settings, "hopf_curve")
+        raise ParameterError(f"continuation({start.type.lower()}_point, ('a', 'b'), "
+                             f"curve={curve!r}): give the two parameters")
+    if start.type == "HH":
+        if req.which not in (1, 2):
+            raise ParameterError(f"which = {req.which!r}: at an HH point choose which=1 (the "
+                                 "Hopf curve of the pair of frequency freq_hz, the one the "
+                                 "point was found on) or which=2 (that of freq2_hz)")
+    elif req.which is not None:
+        raise ParameterError(f"which = {req.which!r} chooses one of the two Hopf curves "
+                             f"through an HH point, not through a {start.type} point")
+    if start.type != "BT" and (np.asarray(start.x).size != problem.n
+                               or np.asarray(start.p).size != len(problem.param_names)):
+        raise ParameterError(f"this {start.type} point carries no state and parameter vector "
+                             "(it was not found on a curve of this engine's kind)")
+    if curve == "lpc":
+        return _lpc_from_dh(start, params, problem, req)
+    st = _inherit(start, req.settings, "hopf_curve")
+    seed: Codim2Point | HopfPoint | EquilibriumPoint
+    if start.type == "BT":
+        seed = start
+    elif curve == "fold":
+        seed = _fold_seed(start, params, problem)
+    else:
+        seed = _hopf_seed(start, params, problem, req.which or 1)
     work = hopf_curve if curve == "hopf" else fold_curve
-    return _directions(lambda d: work(start, params, settings=st, direction=d,
-                                      progress=progress, problem=problem), both, sign)
+    out = req.directions(lambda d: work(seed, params, settings=st, direction=d,
+                                        progress=req.progress, problem=problem))
+    return _without_start(out, start)
 
 
+def _lpc_from_dh(start: Codim2Point, params: tuple[str, str], problem: ODEProblem,
+                 req: StartRequest) -> CycleCurve:
+    """The fold-of-cycles curve that emanates from a DH (Bautin) point: on each side of it in
+    turn, the Hopf point :data:`DH_OFFSET` along the Hopf curve, its cycles (in ``a``, inside
+    the window, on the settings' mesh), and the first fold of them; the LPC curve through it.
+
+    Raises
+    ------
+    ParameterError
+        Without a window, or if neither side's small cycles fold inside the window.
+    """
+    st = _inherit(start, req.settings, "cycle_curve")
+    window = st.window
+    if window is None:
+        raise ParameterError("a curve needs settings.window = Window(a_min, a_max, b_min, "
+                             "b_max)")
+    sa, sb = window.scales
+    seed = _hopf_seed(start, params, problem, 1)
+    user = req.settings or ContinuationSettings()
+    short = ContinuationSettings(window=window, max_steps=int(4 * DH_OFFSET / 0.01) + 2)
+    cyc_st = ContinuationSettings(p_min=window.a_min, p_max=window.a_max, ntst=user.ntst,
+                                  ncol=user.ncol, max_steps=200)
+    tried = []
+    for side in (1, -1):
+        hc = hopf_curve(seed, params, settings=short, direction=side, problem=problem)
+        far = np.hypot((hc.a - start.a) / sa, (hc.b - start.b) / sb)
+        ks = np.nonzero((far >= DH_OFFSET) & np.isfinite(hc.omega))[0]
+        if ks.size == 0:
+            tried.append(f"the Hopf curve towards {side:+d} stops within {DH_OFFSET:g} of the "
+                         f"window ({hc.message})")
+            continue
+        k = int(ks[0])
+        q = np.asarray(start.p, float).copy()
+        q[problem.index(params[0])], q[problem.index(params[1])] = hc.a[k], hc.b[k]
+        h = _hopf_seed(dataclasses.replace(start, x=np.asarray(hc.x[k], float), p=q,
+                                           a=float(hc.a[k]), b=float(hc.b[k]),
+                                           freq_hz=float(hc.omega[k]) / (2 * math.pi)),
+                       params, problem, 1)
+        branch = cycles_from_hopf(h, settings=cyc_st, problem=problem)
+        lpcs = [pt for pt in branch.points("LPC") if pt.located]
+        if lpcs:
+            lpc = lpcs[0]
+            return req.directions(lambda d: cycle_curve(lpc, params, settings=st, direction=d,
+                                                        progress=req.progress, known=req.known,
+                                                        problem=problem))
+        tried.append(f"the cycles from the Hopf point at ({params[0]}, {params[1]}) = "
+                     f"({hc.a[k]:.6g}, {hc.b[k]:.6g}) do not fold ({branch.message})")
+    raise ParameterError("no fold of cycles next to this DH point: " + "; ".join(tried))
+
+
+def _hopf_seed(start: Codim2Point, params: tuple[str, str], problem: ODEProblem,
+               which: int) -> HopfPoint:
+    """The Hopf point at a codimension-two point: its pair of frequency ``freq_hz`` (or
+    ``freq2_hz`` for which=2), the eigenvector from the Jacobian there."""
+    from .equilibria import _jac
+    name = "freq2_hz" if which == 2 else "freq_hz"
+    freq = start.freq2_hz if which == 2 else start.freq_hz
+    if not (math.isfinite(freq) and freq > 0):
+        raise ParameterError(f"this {start.type} point has {name} = {freq!r}: no Hopf curve "
+                             "of that pair starts there")
+    x, p = np.asarray(start.x, float), np.asarray(start.p, float)
+    omega = 2 * math.pi * freq
+    ev, vecs = np.linalg.eig(_jac(problem, x, p))
+    k = int(np.argmin(np.abs(ev - 1j * omega)))
+    if abs(ev[k] - 1j * omega) > 1e-4 * max(1.0, omega):
+        raise ParameterError(f"at this {start.type} point f_x has no eigenvalue near i omega "
+                             f"= {1j * omega:.6g} (the nearest is {ev[k]:.6g}): it is not a "
+                             "Hopf point of this problem")
+    q = vecs[:, k] / np.linalg.norm(vecs[:, k])
+    return HopfPoint(type="H", index=start.index, param_name=params[0],
+                     param=float(p[problem.index(params[0])]), p=p.copy(), x=x.copy(),
+                     located=start.located, omega=float(abs(ev[k].imag)), q=q,
+                     problem=problem, settings=start.settings)
+
+
+def _fold_seed(start: Codim2Point, params: tuple[str, str], problem: ODEProblem
+               ) -> EquilibriumPoint:
+    """The fold point at a codimension-two point (its state and parameters)."""
+    p = np.asarray(start.p, float)
+    return EquilibriumPoint(type="LP", index=start.index, param_name=params[0],
+                            param=float(p[problem.index(params[0])]), p=p.copy(),
+                            x=np.asarray(start.x, float).copy(), located=start.located,
+                            problem=problem, settings=start.settings)
+
+
+def _without_start(curve: Result, start: Codim2Point) -> Result:
+    """The curve without its start listed again as a special point of the start's type (within
+    1e-6 of the window's size)."""
+    sps = getattr(curve, "special_points", ())
+    settings = getattr(curve, "settings", None)
+    window = getattr(settings, "window", None)
+    if not sps or window is None:
+        return curve
+    sa, sb = window.scales
+    keep = tuple(s for s in sps if not (
+        s.type == start.type and math.hypot((s.a - start.a) / sa, (s.b - start.b) / sb) < 1e-6))
+    if len(keep) == len(sps):
+        return curve
+    return dataclasses.replace(curve, special_points=keep)
+
+
+# ---------------------------------------------------------------------------- helpers
 def _no_params(args: Sequence, what: str) -> None:
     if args:
         raise ParameterError(f"continuation from {what} takes no positional parameters")

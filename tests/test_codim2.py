@@ -282,3 +282,25 @@ def test_hopf_curve_save_load_keeps_kappa(ab_curves, tmp_path) -> None:
     np.testing.assert_array_equal(back.neutral_saddle, hc.neutral_saddle)
     bt = back.with_problem(hc.problem).point("BT", 1)
     np.testing.assert_array_equal(bt.x, hc.point("BT", 1).x)
+
+
+def test_ab_hopf_curve_from_the_degenerate_bt_point(ab_curves) -> None:
+    """Issue 24: from the BT point (e^-2, 1), also a cusp, the Hopf curve ran back past its
+    start on its other leg (in the opposite direction) and was taken for closed after 46
+    points. Now it is the curve from the Hopf point: through the DH point to the other BT."""
+    prob, hc, fc = ab_curves
+    exact = _ab_bt_points()
+    deg = min(fc.points("BT"), key=lambda s: _dist(s, math.exp(-2.0), 1.0))
+    assert _dist(deg, math.exp(-2.0), 1.0) < 1e-8
+    up = continuation(deg, ("D", "beta"), curve="hopf")
+    assert not up.closed and "left the window" in up.message
+    far = up.points("BT")
+    assert len(far) == 1 and far[0].located and _dist(far[0], *exact[0]) < 1e-8
+    dh, dh0 = up.points("DH"), hc.points("DH")
+    assert len(dh) == 1 and len(dh0) == 1 and _dist(dh[0], dh0[0].a, dh0[0].b) < 1e-6
+    for k in range(len(up)):
+        J = prob.fx(up.x[k][None, :], np.array([up.a[k], 8.0, up.b[k]]))[0]
+        assert abs(np.trace(J)) < 1e-7 and abs(np.linalg.det(J) - up.kappa[k]) < 1e-7
+    # the neutral-saddle side: kappa < 0 all along
+    down = continuation(deg, ("D", "beta"), curve="hopf", direction=-1)
+    assert np.all(down.kappa[1:] < 0) and np.all(down.neutral_saddle[1:])
