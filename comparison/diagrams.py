@@ -424,7 +424,7 @@ def curve_outcome(model: str, spec: CurveSpec, *, max_steps: int = 2000,
                   base: Parameters | None = None) -> CurveOutcome:
     """The Hopf curves of ``model`` at ``spec.mu`` in ``spec.window``, and the reference's
     Hopf points of ``spec.check_fz`` against them."""
-    from continuation.equilibria import locate_hopf
+    from continuation import OtherModeError, locate_hopf
 
     t0 = time.perf_counter()
     mu, window = spec.mu, spec.window
@@ -462,10 +462,11 @@ def curve_outcome(model: str, spec: CurveSpec, *, max_steps: int = 2000,
                 q = prob.p0.copy()
                 q[prob.index("V")], q[prob.index("Fz")] = c.a[k], fz
                 try:
-                    hh = locate_hopf(prob, c.x[k], q, "V")
-                    if abs(hh.omega - h.omega) < 0.01 * h.omega:
-                        corr = abs(hh.param - h.param) / window.scales[0]
-                        v_curve = float(hh.param)
+                    hh = locate_hopf(prob, c.x[k], q, "V", omega=h.omega, omega_rtol=0.01)
+                    corr = abs(hh.param - h.param) / window.scales[0]
+                    v_curve = float(hh.param)
+                except OtherModeError:
+                    pass            # the curve's nearest point is of another mode
                 except (ConvergenceError, ParameterError, np.linalg.LinAlgError) as exc:
                     notes.append(f"correcting onto the curve at Fz = {fz:g}: {exc}")
             own = any(abs(o.param - h.param) < 1e-3 * max(1.0, h.param) and

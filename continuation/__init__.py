@@ -26,8 +26,9 @@ from .codim2 import HopfCurve
 from .cycle_curves import CycleCurve, floquet_eigenfunction
 from .cycles import CycleBranch, OrbitGuess, orbit_guess_from_samples
 from .fold_curves import FoldCurve
-from .equilibria import EquilibriumBranch, first_lyapunov_coefficient, solve_equilibrium
-from .errors import ConvergenceError, ParameterError
+from .equilibria import (EquilibriumBranch, first_lyapunov_coefficient, locate_hopf,
+                         solve_equilibrium)
+from .errors import ConvergenceError, OtherModeError, ParameterError
 from .points import Codim2Point, CyclePoint, EquilibriumPoint, HopfPoint, SpecialPoint
 from .problem import FunctionProblem, ODEProblem
 from .registry import register_problem
@@ -41,5 +42,5 @@ __all__ = [
     "HopfPoint",
     "CyclePoint", "Codim2Point", "concatenate", "switching_direction",
     "floquet_eigenfunction", "first_lyapunov_coefficient", "solve_equilibrium",
-    "ConvergenceError", "ParameterError", "register_problem",
+    "ConvergenceError", "ParameterError", "OtherModeError", "register_problem", "locate_hopf",
 ]

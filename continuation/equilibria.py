@@ -24,7 +24,7 @@ from ._equilibrium_kernels import (HOPF_IMAG_REL, bordered_solve, branch_point_t
                                    lyapunov_from_jacobians, lyapunov_states,
                                    nearest_assignment, point_tests, real_eig, real_eigvals)
 from .branch import BranchMixin
-from .errors import ConvergenceError, ParameterError
+from .errors import ConvergenceError, OtherModeError, ParameterError
 from .interrupt import is_interrupt
 from .io import TRANSIENT
 from .palc import PALCProblem, PALCResult, palc
@@ -395,8 +395,10 @@ def _central_differences(J: np.ndarray, h: float) -> np.ndarray:
 
 def locate_hopf(problem: ODEProblem, x0: np.ndarray, p: np.ndarray, param: str, *,
                 tol: float = 1e-10, max_iter: int = 25, index: int = 0,
-                labels: bool = True) -> HopfPoint:
-    """Newton's method on the Hopf system from an approximate Hopf point.
+                labels: bool = True, omega: float | None = None,
+                omega_rtol: float = 0.03) -> HopfPoint:
+    """Newton's method on the Hopf system from an approximate Hopf point: the one way of the
+    engine to (re)locate a Hopf point from a guess (a point of a curve, a moved parameter).
 
     Unknowns (x, a, omega, v_r, v_i) with a the parameter; equations
 
@@ -405,6 +407,10 @@ def locate_hopf(problem: ODEProblem, x0: np.ndarray, p: np.ndarray, param: str, 
     with c the initial real part of the critical eigenvector. Second derivatives of f enter
     through central differences of the exact Jacobian. ``labels=False`` skips the problem's
     ``classify_mode`` and ``mode_family`` hooks (which can cost more than the location).
+
+    With ``omega`` (the angular frequency of the mode meant), a point whose frequency differs
+    from it by more than ``omega_rtol * omega`` is refused: :class:`OtherModeError` (a
+    :class:`ConvergenceError`), before its Lyapunov coefficient is computed.
     """
     ip = problem.index(param)
     n = problem.n
@@ -451,6 +457,8 @@ def locate_hopf(problem: ODEProblem, x0: np.ndarray, p: np.ndarray, param: str, 
         raise ConvergenceError(f"Hopf iteration left the parameter domain: {exc}") from None
     if om < 0:
         om, vi = -om, -vi
+    if omega is not None and abs(om - omega) > omega_rtol * omega:
+        raise OtherModeError(om, omega)
     qv = vr + 1j * vi
     qv = qv / np.linalg.norm(qv)
     l1 = first_lyapunov_coefficient(problem, x, q, om, qv)

@@ -62,9 +62,9 @@ from continuation import (
     Window,
     continuation,
     interrupt,
+    locate_hopf,
 )
 from continuation.collocation import CollocationMesh, Discretisation
-from continuation.equilibria import locate_hopf
 from continuation.problem import ODEProblem
 from continuation.settings import worst_status
 from gear.model import GearProblem, Model
@@ -546,11 +546,8 @@ def _locate_in_c(problem: ODEProblem, x0: np.ndarray, p: np.ndarray, ix: int, xv
                  cval: float, ctx: _Ctx, omega: float) -> HopfPoint:
     """The Hopf point of the mode of frequency omega at coordinate xval, located in the
     damping from (x0, cval) (regular at the top of a curve, where locating in x is not)."""
-    h = locate_hopf(problem, x0, _with(_with(p, ix, xval), problem.index(ctx.damper), cval),
-                    ctx.damper)
-    if abs(h.omega - omega) > 0.03 * omega:
-        raise ConvergenceError("located a Hopf point of another mode")
-    return h
+    return locate_hopf(problem, x0, _with(_with(p, ix, xval), problem.index(ctx.damper), cval),
+                       ctx.damper, omega=omega, omega_rtol=0.03)
 
 
 def _hopf_top(problem: ODEProblem, curve: DampingCurve, X: np.ndarray, om: np.ndarray,
@@ -1050,8 +1047,10 @@ def _top_start(cv: DampingCurve, kind: str, mlg: GearProblem, p: np.ndarray, dam
                           ncol=cv.ncol, mesh=cv.top_mesh, profile=cv.top_profile,
                           torus_angle=cv.top_theta, problem=mlg)
     h = cv.top_point
-    if h is None:
-        return locate_hopf(mlg, cv.top_state, p, damper)
+    if h is None:       # the mode of the curve's top (3 % in frequency, as in the refinement)
+        w = 2 * math.pi * cv.freq_hz
+        return locate_hopf(mlg, cv.top_state, p, damper,
+                           omega=w if math.isfinite(w) and w > 0 else None)
     return dataclasses.replace(h.problem.plane_point(h) if isinstance(h.problem, PathProblem)
                                else h, problem=mlg)
 
