@@ -24,7 +24,7 @@ The package imports nothing outside itself but numpy, scipy, numba and tqdm.
 from .branch import concatenate
 from .codim2 import HopfCurve
 from .cycle_curves import CycleCurve, floquet_eigenfunction
-from .cycles import CycleBranch, OrbitGuess, orbit_guess_from_samples
+from .cycles import CycleBranch, OrbitGuess, correct_orbit, orbit_guess_from_samples
 from .fold_curves import FoldCurve
 from .equilibria import (EquilibriumBranch, first_lyapunov_coefficient, locate_hopf,
                          solve_equilibrium)
@@ -37,7 +37,8 @@ from .verb import continuation, switching_direction
 
 __all__ = [
     "continuation", "ODEProblem", "FunctionProblem", "ContinuationSettings", "KIND_DEFAULTS",
-    "Status", "Window", "OrbitGuess", "orbit_guess_from_samples", "EquilibriumBranch",
+    "Status", "Window", "OrbitGuess", "orbit_guess_from_samples", "correct_orbit",
+    "EquilibriumBranch",
     "CycleBranch", "HopfCurve", "FoldCurve", "CycleCurve", "SpecialPoint", "EquilibriumPoint",
     "HopfPoint",
     "CyclePoint", "Codim2Point", "concatenate", "switching_direction",

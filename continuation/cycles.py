@@ -46,8 +46,8 @@ from .problem import ODEProblem
 from .progress import Progress
 from .settings import ContinuationSettings, Status
 
-__all__ = ["CycleBranch", "OrbitGuess", "cycles_from_hopf", "cycles_from_orbit",
-           "cycles_from_point", "orbit_guess_from_samples"]
+__all__ = ["CORRECTED", "CycleBranch", "OrbitGuess", "correct_orbit", "cycles_from_hopf",
+           "cycles_from_orbit", "cycles_from_point", "orbit_guess_from_samples"]
 
 _STABLE_TOL = 1e-6
 
@@ -600,8 +600,8 @@ def _cycle_tests(mu: np.ndarray, t_param: float) -> np.ndarray:
 
 def _run(problem: ODEProblem, disc: Discretisation, y0: np.ndarray, t0: np.ndarray,
          settings: ContinuationSettings, *, from_hopf: bool, predict_first: bool,
-         progress: bool, label: str, p: np.ndarray, keep_start: bool = False
-         ) -> tuple[PALCResult, _State]:
+         progress: bool, label: str, p: np.ndarray, keep_start: bool = False,
+         no_step: bool = False) -> tuple[PALCResult, _State]:
     cyc = settings
     st = _State(disc=disc, start_y=None)
     w = _weights(disc)
@@ -750,7 +750,7 @@ def _run(problem: ODEProblem, disc: Discretisation, y0: np.ndarray, t0: np.ndarr
         cb = bar.callback
     res = None
     try:
-        res = palc(prob, y0, t0, settings, progress=cb, stop=lambda: st.stop_reason,
+        res = palc(prob, y0, t0, settings, progress=cb, stop=(lambda: CORRECTED) if no_step else (lambda: st.stop_reason),
                    predict_first=predict_first, keep_start=keep_start)
     finally:
         if bar is not None:
@@ -1088,10 +1088,7 @@ def cycles_from_orbit(guess: OrbitGuess, *, settings: ContinuationSettings | Non
     n = problem.n
     mesh = CollocationMesh.uniform(settings.ntst, settings.ncol)
     disc, ip = _start_disc(problem, guess.p, param, mesh)
-    tt = np.append(guess.tau, 1.0)
-    XX = np.vstack([guess.states, guess.states[:1]])
-    U = np.array([np.interp(mesh.nodes, tt, XX[:, i]) for i in range(n)]).T
-    y0 = np.concatenate([U.ravel(), [guess.period, guess.p[ip]]])
+    y0 = _guess_on_mesh(guess, mesh, n, ip)
     disc.set_reference(y0)
     t0 = np.zeros(y0.size)
     t0[-1] = 1.0 if direction >= 0 else -1.0
@@ -1099,6 +1096,44 @@ def cycles_from_orbit(guess: OrbitGuess, *, settings: ContinuationSettings | Non
                    progress=progress, label=param, p=np.array(guess.p, dtype=float))
     return _assemble(problem, disc, res, st, np.array(guess.p, dtype=float), param, settings,
                      None)
+
+
+#: The message of :func:`correct_orbit`'s one-orbit branch.
+CORRECTED = "the orbit guess corrected at its parameter (no continuation step)"
+
+
+def correct_orbit(guess: OrbitGuess, *, settings: ContinuationSettings | None = None
+                  ) -> CycleBranch:
+    """The orbit guess corrected by collocation at its fixed parameter value, with its Floquet
+    multipliers: a :class:`CycleBranch` of that one orbit (status completed, message
+    :data:`CORRECTED`), or a :class:`ConvergenceError` if the corrector does not converge.
+
+    The same corrector as the first point of ``continuation(guess)`` (the guess interpolated
+    onto a uniform mesh of ``settings.ntst`` intervals, three times ``newton_max_iter``
+    Newton iterations); no step is taken, so nothing else is computed.
+    """
+    problem = guess.problem
+    settings = (settings or ContinuationSettings()).resolved("cycles")
+    param = guess.param
+    n = problem.n
+    mesh = CollocationMesh.uniform(settings.ntst, settings.ncol)
+    disc, ip = _start_disc(problem, guess.p, param, mesh)
+    y0 = _guess_on_mesh(guess, mesh, n, ip)
+    disc.set_reference(y0)
+    t0 = np.zeros(y0.size)
+    t0[-1] = 1.0
+    res, st = _run(problem, disc, y0, t0, settings, from_hopf=False, predict_first=False,
+                   progress=False, label=param, p=np.array(guess.p, dtype=float), no_step=True)
+    return _assemble(problem, disc, res, st, np.array(guess.p, dtype=float), param, settings,
+                     None)
+
+
+def _guess_on_mesh(guess: OrbitGuess, mesh: CollocationMesh, n: int, ip: int) -> np.ndarray:
+    """The unknowns (nodes, T, a) of an orbit guess interpolated onto ``mesh``."""
+    tt = np.append(guess.tau, 1.0)
+    XX = np.vstack([guess.states, guess.states[:1]])
+    U = np.array([np.interp(mesh.nodes, tt, XX[:, i]) for i in range(n)]).T
+    return np.concatenate([U.ravel(), [guess.period, guess.p[ip]]])
 
 
 def cycles_from_point(point: CyclePoint, *, settings: ContinuationSettings | None = None,

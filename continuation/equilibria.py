@@ -412,6 +412,7 @@ def locate_hopf(problem: ODEProblem, x0: np.ndarray, p: np.ndarray, param: str, 
     from it by more than ``omega_rtol * omega`` is refused: :class:`OtherModeError` (a
     :class:`ConvergenceError`), before its Lyapunov coefficient is computed.
     """
+    asked = None if omega is None else float(omega)
     ip = problem.index(param)
     n = problem.n
     p = np.array(p, dtype=float)
@@ -457,8 +458,8 @@ def locate_hopf(problem: ODEProblem, x0: np.ndarray, p: np.ndarray, param: str, 
         raise ConvergenceError(f"Hopf iteration left the parameter domain: {exc}") from None
     if om < 0:
         om, vi = -om, -vi
-    if omega is not None and abs(om - omega) > omega_rtol * omega:
-        raise OtherModeError(om, omega)
+    if asked is not None and abs(om - asked) > omega_rtol * asked:
+        raise OtherModeError(om, asked)
     qv = vr + 1j * vi
     qv = qv / np.linalg.norm(qv)
     l1 = first_lyapunov_coefficient(problem, x, q, om, qv)

@@ -9,8 +9,11 @@ start                                     parameters          result
 :class:`HopfPoint`                        -                   :class:`CycleBranch` born there
 :class:`HopfPoint`                        ``("a", "b")``      :class:`HopfCurve`
 :class:`EquilibriumPoint` LP              ``("a", "b")``      :class:`FoldCurve`
-:class:`Codim2Point` BT, ``curve=``       ``("a", "b")``      ``"hopf"``: :class:`HopfCurve`,
+:class:`Codim2Point` BT/ZH, ``curve=``    ``("a", "b")``      ``"hopf"``: :class:`HopfCurve`,
                                                               ``"fold"``: :class:`FoldCurve`
+:class:`Codim2Point` HH, ``which=1|2``    ``("a", "b")``      the :class:`HopfCurve` of pair 1/2
+:class:`Codim2Point` DH, ``curve=``       ``("a", "b")``      ``"hopf"``: :class:`HopfCurve`,
+                                                              ``"lpc"``: LPC :class:`CycleCurve`
 :class:`CyclePoint` LPC / TR / PD         ``("a", "b")``      :class:`CycleCurve` of the kind
 :class:`CyclePoint` PD                    -                   the period-doubled CycleBranch
 :class:`CyclePoint` BP                    -                   the other CycleBranch (switch)
@@ -18,6 +21,8 @@ start                                     parameters          result
 :class:`CyclePoint` / EP of equilibria    -                   the same kind of branch, resumed
 :class:`OrbitGuess` (e.g. a simulation)   -                   the CycleBranch through it
 ========================================  ==================  ===============================
+
+Each start type registers its start with :func:`start_from` (``functools.singledispatch``).
 
 ``direction`` is +1 or -1 (initial direction in the parameter, or along the switching
 direction), or ``"both"``: the two halves are computed and joined here (a closed first half is

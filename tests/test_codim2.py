@@ -304,3 +304,11 @@ def test_ab_hopf_curve_from_the_degenerate_bt_point(ab_curves) -> None:
     # the neutral-saddle side: kappa < 0 all along
     down = continuation(deg, ("D", "beta"), curve="hopf", direction=-1)
     assert np.all(down.kappa[1:] < 0) and np.all(down.neutral_saddle[1:])
+    # the fold curve from it (there also a cusp): folds all along, through the other BT point
+    fold = continuation(deg, ("D", "beta"), curve="fold", direction="both")
+    for k in range(len(fold)):
+        p = np.array([fold.a[k], 8.0, fold.b[k]])
+        assert np.max(np.abs(prob.f(fold.x[k][None, :], p))) < 1e-9
+        assert abs(np.linalg.det(prob.fx(fold.x[k][None, :], p)[0])) < 1e-7
+    bt = fold.points("BT")
+    assert len(bt) == 1 and bt[0].located and _dist(bt[0], *exact[0]) < 1e-8

@@ -1,0 +1,76 @@
+"""The engine's one way to correct an orbit guess (``correct_orbit``, no step) and to
+(re)locate a Hopf point of a given mode (``locate_hopf(..., omega=)``), on problems with
+exact answers (issue 23: no hand-built one-step runs or frequency checks outside the engine).
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import pytest
+
+from continuation import (CycleBranch, ContinuationSettings, ConvergenceError, FunctionProblem,
+                          OrbitGuess, OtherModeError, Status, continuation, correct_orbit,
+                          locate_hopf)
+from continuation.cycles import CORRECTED
+
+
+def _hopf_oscillator(x, p):
+    """r' = r (mu - r^2), theta' = 1, z' = -z: the orbit r^2 = mu of period 2 pi, multipliers
+    1, exp(-4 pi mu), exp(-2 pi)."""
+    (mu,) = p
+    r2 = x[0] ** 2 + x[1] ** 2
+    return np.array([mu * x[0] - x[1] - r2 * x[0], x[0] + mu * x[1] - r2 * x[1], -x[2]])
+
+
+def _two_modes(x, p):
+    """Two oscillators with rates b1 + b2 (frequency 1) and b2 - b1 / 2 (frequency sqrt(2) +
+    b1); equilibrium 0."""
+    b1, b2 = p
+    m1, m2, w2 = b1 + b2, b2 - 0.5 * b1, math.sqrt(2.0) + b1
+    r1, r2 = x[0] ** 2 + x[1] ** 2, x[2] ** 2 + x[3] ** 2
+    return np.array([m1 * x[0] - x[1] - r1 * x[0], x[0] + m1 * x[1] - r1 * x[1],
+                     m2 * x[2] - w2 * x[3] - r2 * x[2], w2 * x[2] + m2 * x[3] - r2 * x[3]])
+
+
+def test_correct_orbit_is_the_first_point_of_a_run_and_takes_no_step() -> None:
+    prob = FunctionProblem(_hopf_oscillator, 3, ("mu",), (0.25,))
+    tau = np.linspace(0.0, 1.0, 50, endpoint=False)
+    X = np.column_stack([0.55 * np.cos(2 * np.pi * tau), 0.55 * np.sin(2 * np.pi * tau),
+                         np.full(tau.size, 0.01)])
+    guess = OrbitGuess(problem=prob, period=6.0, tau=tau, states=X, p=np.array([0.25]),
+                       param="mu")
+    st = ContinuationSettings(ds=0.01, ds_max=0.01, ntst=20, ncol=4, adapt_every=0,
+                              newton_tol=1e-10, newton_max_iter=12)
+    one = correct_orbit(guess, settings=st)
+    assert isinstance(one, CycleBranch) and len(one) == 1
+    assert one.status is Status.COMPLETED and one.message == CORRECTED
+    assert one.param[0] == 0.25                                  # the parameter is fixed
+    assert one.period[0] == pytest.approx(2 * math.pi, abs=1e-9)
+    r2 = one.profiles[0][:, 0] ** 2 + one.profiles[0][:, 1] ** 2
+    np.testing.assert_allclose(r2, 0.25, atol=1e-8)
+    mu = np.sort(np.abs(one.multipliers[0]))[::-1]
+    np.testing.assert_allclose(mu, [1.0, math.exp(-math.pi), math.exp(-2 * math.pi)],
+                               atol=1e-8)
+    assert bool(one.stable[0])
+    # the same corrector as the first point of a run from the guess
+    run = continuation(guess, settings=st.replace(max_steps=1))
+    assert len(run) == 2 and run.period[0] == one.period[0]
+    np.testing.assert_array_equal(run.multipliers[0], one.multipliers[0])
+    np.testing.assert_array_equal(run.profiles[0], one.profiles[0])
+
+
+def test_locate_hopf_of_a_given_mode() -> None:
+    prob = FunctionProblem(_two_modes, 4, ("b1", "b2"), (-0.29, 0.3))
+    p = np.array([-0.29, 0.3])
+    h = locate_hopf(prob, np.zeros(4), p, "b1", omega=1.0)       # m1 = 0: b1 = -b2
+    assert h.param == pytest.approx(-0.3, abs=1e-10) and h.omega == pytest.approx(1.0, 1e-10)
+    with pytest.raises(OtherModeError) as err:
+        locate_hopf(prob, np.zeros(4), p, "b1", omega=math.sqrt(2.0) - 0.29)
+    assert isinstance(err.value, ConvergenceError)
+    assert err.value.omega == pytest.approx(1.0, 1e-10)
+    assert "another mode" in str(err.value)
+    # within the tolerance: accepted
+    h2 = locate_hopf(prob, np.zeros(4), p, "b1", omega=1.02, omega_rtol=0.03)
+    assert h2.param == h.param
