@@ -210,6 +210,25 @@ class CycleBranch(BranchMixin):
         """Orbit ``index`` as a point to continue from (``continuation(br.orbit_at(k))``)."""
         return self._bind(_cycle_point("EP", index, self, self.multipliers[index]))
 
+    def guess_at(self, index: int, *, param: str | None = None, p: np.ndarray | None = None,
+                 n_points: int = 400, problem: ODEProblem | None = None) -> OrbitGuess:
+        """Orbit ``index`` as a guess to restart from in another parameter (``param``, default
+        the branch's) or at another parameter vector ``p`` (default the orbit's own): the
+        orbit sampled at ``n_points`` uniform phases; ``continuation(guess)`` corrects it
+        there and continues. ``problem`` defaults to the branch's."""
+        problem = problem or self.problem
+        if problem is None:
+            from .errors import ParameterError
+            raise ParameterError("guess_at: this branch is not bound to a problem (pass "
+                                 "problem=)")
+        if p is None:
+            p = np.array(self.p, dtype=float)
+            p[problem.index(self.param_name)] = self.param[index]
+        t, X = self.orbit(index, n_points)
+        T = float(self.period[index])
+        return OrbitGuess(problem=problem, period=T, tau=t / T, states=X,
+                          p=np.array(p, dtype=float), param=param or self.param_name)
+
     def stable_intervals(self) -> list[tuple[float, float, str]]:
         """Parameter intervals of stable orbits, ``(start, end, dominant_dof)``, with the ends
         at located special points where one bounds the interval. On a closed branch a stable

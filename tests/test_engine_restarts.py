@@ -74,3 +74,34 @@ def test_locate_hopf_of_a_given_mode() -> None:
     # within the tolerance: accepted
     h2 = locate_hopf(prob, np.zeros(4), p, "b1", omega=1.02, omega_rtol=0.03)
     assert h2.param == h.param
+
+
+def _oscillator_w(x, p):
+    """r' = r (mu - r^2), theta' = w: orbits r^2 = mu of period 2 pi / w."""
+    mu, w = p
+    r2 = x[0] ** 2 + x[1] ** 2
+    return np.array([mu * x[0] - w * x[1] - r2 * x[0], w * x[0] + mu * x[1] - r2 * x[1]])
+
+
+def test_guess_at_restarts_an_orbit_of_a_branch_in_another_parameter() -> None:
+    prob = FunctionProblem(_oscillator_w, 2, ("mu", "w"), (-0.2, 1.0))
+    eq = continuation(prob, np.zeros(2), prob.p0, "mu",
+                      settings=ContinuationSettings(ds=0.05, p_min=-0.2, p_max=0.5))
+    br = continuation(eq.point("H", 1), settings=ContinuationSettings(ntst=20, ds_max=0.05,
+                                                                      p_min=-0.2, p_max=0.5))
+    k = int(np.argmin(np.abs(br.param - 0.3)))
+    mu_k = float(br.param[k])
+    guess = br.guess_at(k, param="w", n_points=200)
+    assert guess.param == "w" and guess.p[0] == mu_k and guess.period == br.period[k]
+    on = continuation(guess, direction="both",
+                      settings=ContinuationSettings(ntst=20, ds=0.05, ds_max=0.1, p_min=0.5,
+                                                    p_max=2.0))
+    assert on.param_name == "w" and on.param.min() < 0.55 and on.param.max() > 1.95
+    np.testing.assert_allclose(on.period, 2 * math.pi / on.param, rtol=1e-8)
+    r2 = np.array([prof[:, 0] ** 2 + prof[:, 1] ** 2 for prof in on.profiles])
+    np.testing.assert_allclose(r2, mu_k, atol=1e-7)
+    # at another parameter vector: the orbit of mu_k as a guess at mu = 0.2 (corrected there)
+    other = correct_orbit(br.guess_at(k, p=np.array([0.2, 1.0])),
+                          settings=ContinuationSettings(ntst=20))
+    r2 = other.profiles[0][:, 0] ** 2 + other.profiles[0][:, 1] ** 2
+    np.testing.assert_allclose(r2, 0.2, atol=1e-7)

@@ -57,7 +57,6 @@ from continuation import (
     ContinuationSettings,
     CyclePoint,
     HopfPoint,
-    OrbitGuess,
     Status,
     Window,
     continuation,
@@ -786,10 +785,8 @@ def _probes(risk: PathRisk, prob: PathProblem, p: np.ndarray, k_path: int, ctx: 
                 continue
             m = int(inside[np.argmin(np.abs(br0.param[inside] - s_mid))])
             s_m = float(br0.param[m])
-            t, X = br0.orbit(m, 300)
-            T = float(br0.period[m])
-            guess = OrbitGuess(problem=prob, period=T, tau=t / T, states=X, p=_with(p, 0, s_m),
-                               param=ctx.damper)
+            guess = br0.guess_at(m, param=ctx.damper, p=_with(p, 0, s_m), n_points=300,
+                                 problem=prob)
             try:
                 br = continuation(guess, settings=_probe_settings(ctx), direction=1)
             except (ConvergenceError, ParameterError, np.linalg.LinAlgError) as exc:
