@@ -15,9 +15,9 @@ from reduced_model import Parameters, SimulationResult, simulate
 from continuation import (
     ContinuationSettings,
     OrbitGuess,
-    correct_orbit,
     orbit_guess_from_samples,
 )
+from continuation import correct_orbit as corrected_guess
 from reduced_model.errors import ConvergenceError, ParameterError
 from reduced_model.problem import MLGProblem
 
@@ -211,12 +211,12 @@ def correct_orbit(problem, model: str, period: float, tau: np.ndarray, states: n
     """
     p = problem.with_values(V=V, Fz=Fz)
     try:
-        br = correct_orbit(OrbitGuess(problem=problem, period=period, tau=tau, states=states,
-                                      p=p, param="V"),
-                           settings=ContinuationSettings(ds=0.01, ds_max=0.01,
-                                                         ntst=ORBIT_NTST, ncol=4,
-                                                         adapt_every=0, newton_tol=1e-10,
-                                                         newton_max_iter=12))
+        br = corrected_guess(OrbitGuess(problem=problem, period=period, tau=tau,
+                                        states=states, p=p, param="V"),
+                             settings=ContinuationSettings(ds=0.01, ds_max=0.01,
+                                                           ntst=ORBIT_NTST, ncol=4,
+                                                           adapt_every=0, newton_tol=1e-10,
+                                                           newton_max_iter=12))
     except (ConvergenceError, ParameterError, np.linalg.LinAlgError) as exc:
         return _failed(model, how, f"collocation from {how} did not converge ({exc})"), None
     if len(br.param) == 0 or abs(br.param[0] - V) > 1e-9 * max(1.0, V):

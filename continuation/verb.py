@@ -444,10 +444,9 @@ def _lpc_from_dh(start: Codim2Point, params: tuple[str, str], problem: ODEProble
         branch = cycles_from_hopf(h, settings=cyc_st, problem=problem)
         lpcs = [pt for pt in branch.points("LPC") if pt.located]
         if lpcs:
-            lpc = lpcs[0]
-            return req.directions(lambda d: cycle_curve(lpc, params, settings=st, direction=d,
-                                                        progress=req.progress, known=req.known,
-                                                        problem=problem))
+            return req.directions(lambda d, lpc=lpcs[0]: cycle_curve(
+                lpc, params, settings=st, direction=d, progress=req.progress, known=req.known,
+                problem=problem))
         tried.append(f"the cycles from the Hopf point at ({params[0]}, {params[1]}) = "
                      f"({hc.a[k]:.6g}, {hc.b[k]:.6g}) do not fold ({branch.message})")
     raise ParameterError("no fold of cycles next to this DH point: " + "; ".join(tried))
