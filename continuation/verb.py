@@ -182,10 +182,11 @@ def _continuation(start: Any, *args: Any, settings: ContinuationSettings | None 
     known : callable, optional
         Cycle curves: ``known(a, b)`` says whether (a, b) lies on a curve already computed; the
         curve stops after running along one for three steps.
-    curve : {"hopf", "fold"}, optional
+    curve : {"hopf", "fold", "lpc"}, optional
         From a :class:`Codim2Point`: which curve through it to follow (required there, refused
-        elsewhere; :data:`CODIM2_CURVES`). BT and ZH points: ``"hopf"`` or ``"fold"``; HH and
-        DH points: ``"hopf"``. From a BT point the Hopf curve's ``direction`` +1 leaves
+        elsewhere; :data:`CODIM2_CURVES`). BT and ZH points: ``"hopf"`` or ``"fold"``; HH
+        points: ``"hopf"``; DH points: ``"hopf"`` or ``"lpc"`` (the fold-of-cycles curve
+        that emanates from it). From a BT point the Hopf curve's ``direction`` +1 leaves
         towards its Hopf part (kappa = omega^2 > 0), -1 along the neutral saddles; every other
         curve's is in b.
     which : {1, 2}, optional
