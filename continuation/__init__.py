@@ -24,10 +24,11 @@ The package imports nothing outside itself but numpy, scipy, numba and tqdm.
 from .branch import concatenate
 from .codim2 import HopfCurve
 from .cycle_curves import CycleCurve, floquet_eigenfunction
-from .cycles import CycleBranch, OrbitGuess, orbit_guess_from_samples
+from .cycles import CycleBranch, OrbitGuess, correct_orbit, orbit_guess_from_samples
 from .fold_curves import FoldCurve
-from .equilibria import EquilibriumBranch, first_lyapunov_coefficient, solve_equilibrium
-from .errors import ConvergenceError, ParameterError
+from .equilibria import (EquilibriumBranch, first_lyapunov_coefficient, locate_hopf,
+                         solve_equilibrium)
+from .errors import ConvergenceError, OtherModeError, ParameterError
 from .points import Codim2Point, CyclePoint, EquilibriumPoint, HopfPoint, SpecialPoint
 from .problem import FunctionProblem, ODEProblem
 from .registry import register_problem
@@ -38,10 +39,10 @@ from .verb import continuation, switching_direction
 __all__ = [
     "continuation", "ODEProblem", "FunctionProblem", "ContinuationSettings", "KIND_DEFAULTS",
     "Status", "STATUS_SEVERITY", "worst_status", "Window", "OrbitGuess",
-    "orbit_guess_from_samples", "EquilibriumBranch",
+    "orbit_guess_from_samples", "correct_orbit", "EquilibriumBranch",
     "CycleBranch", "HopfCurve", "FoldCurve", "CycleCurve", "SpecialPoint", "EquilibriumPoint",
     "HopfPoint",
     "CyclePoint", "Codim2Point", "concatenate", "switching_direction",
     "floquet_eigenfunction", "first_lyapunov_coefficient", "solve_equilibrium",
-    "ConvergenceError", "ParameterError", "register_problem",
+    "ConvergenceError", "ParameterError", "OtherModeError", "register_problem", "locate_hopf",
 ]

@@ -46,8 +46,8 @@ from .problem import ODEProblem
 from .progress import Progress
 from .settings import ContinuationSettings, Status
 
-__all__ = ["CycleBranch", "OrbitGuess", "cycles_from_hopf", "cycles_from_orbit",
-           "cycles_from_point", "orbit_guess_from_samples"]
+__all__ = ["CORRECTED", "CycleBranch", "OrbitGuess", "correct_orbit", "cycles_from_hopf",
+           "cycles_from_orbit", "cycles_from_point", "orbit_guess_from_samples"]
 
 _STABLE_TOL = 1e-6
 
@@ -209,6 +209,25 @@ class CycleBranch(BranchMixin):
     def orbit_at(self, index: int) -> CyclePoint:
         """Orbit ``index`` as a point to continue from (``continuation(br.orbit_at(k))``)."""
         return self._bind(_cycle_point("EP", index, self, self.multipliers[index]))
+
+    def guess_at(self, index: int, *, param: str | None = None, p: np.ndarray | None = None,
+                 n_points: int = 400, problem: ODEProblem | None = None) -> OrbitGuess:
+        """Orbit ``index`` as a guess to restart from in another parameter (``param``, default
+        the branch's) or at another parameter vector ``p`` (default the orbit's own): the
+        orbit sampled at ``n_points`` uniform phases; ``continuation(guess)`` corrects it
+        there and continues. ``problem`` defaults to the branch's."""
+        problem = problem or self.problem
+        if problem is None:
+            from .errors import ParameterError
+            raise ParameterError("guess_at: this branch is not bound to a problem (pass "
+                                 "problem=)")
+        if p is None:
+            p = np.array(self.p, dtype=float)
+            p[problem.index(self.param_name)] = self.param[index]
+        t, X = self.orbit(index, n_points)
+        T = float(self.period[index])
+        return OrbitGuess(problem=problem, period=T, tau=t / T, states=X,
+                          p=np.array(p, dtype=float), param=param or self.param_name)
 
     def stable_intervals(self) -> list[tuple[float, float, str]]:
         """Parameter intervals of stable orbits, ``(start, end, dominant_dof)``, with the ends
@@ -600,8 +619,8 @@ def _cycle_tests(mu: np.ndarray, t_param: float) -> np.ndarray:
 
 def _run(problem: ODEProblem, disc: Discretisation, y0: np.ndarray, t0: np.ndarray,
          settings: ContinuationSettings, *, from_hopf: bool, predict_first: bool,
-         progress: bool, label: str, p: np.ndarray, keep_start: bool = False
-         ) -> tuple[PALCResult, _State]:
+         progress: bool, label: str, p: np.ndarray, keep_start: bool = False,
+         no_step: bool = False) -> tuple[PALCResult, _State]:
     cyc = settings
     st = _State(disc=disc, start_y=None)
     w = _weights(disc)
@@ -622,7 +641,8 @@ def _run(problem: ODEProblem, disc: Discretisation, y0: np.ndarray, t0: np.ndarr
         # next to a Hopf end
         if name == "BP" and "LPC" in flipped:
             return True
-        if name == "TR" and not _circle_crossed(pts[-1].aux["mu"], new.aux["mu"]):
+        if name == "TR" and not _circle_crossed(pts[-1].aux["multipliers"],
+                                                new.aux["multipliers"]):
             return True
         return name in ("BP", "PD", "TR") and _surely_dropped_near_hopf_end(
             problem, pts, new, cyc.ncol, p, ip)
@@ -656,7 +676,7 @@ def _run(problem: ODEProblem, disc: Discretisation, y0: np.ndarray, t0: np.ndarr
             # torus or period doubling
             tv[1:3] = 1.0
         # (the mesh's own array: a mesh is never changed after it is made)
-        return tv, {"mu": mu, "tau": disc.mesh.tau, "triv": triv, "rounding": rounding,
+        return tv, {"multipliers": mu, "tau": disc.mesh.tau, "triv": triv, "rounding": rounding,
                     "refined": factor}
 
     def accept(y, DF):
@@ -678,7 +698,7 @@ def _run(problem: ODEProblem, disc: Discretisation, y0: np.ndarray, t0: np.ndarr
         if pt.aux.get("tau") is not disc.mesh.tau:
             pt.aux.pop("amps", None)             # of the orbit before its re-meshing
         pt.aux["tau"] = disc.mesh.tau          # the mesh of pt.y (adapted in accept)
-        st.ref_mult = pt.aux["mu"]
+        st.ref_mult = pt.aux["multipliers"]
         disc.set_reference(pt.y)
         amp = _amplitude(disc, pt.y)
         if st.start_y is None:
@@ -749,7 +769,7 @@ def _run(problem: ODEProblem, disc: Discretisation, y0: np.ndarray, t0: np.ndarr
         cb = bar.callback
     res = None
     try:
-        res = palc(prob, y0, t0, settings, progress=cb, stop=lambda: st.stop_reason,
+        res = palc(prob, y0, t0, settings, progress=cb, stop=(lambda: CORRECTED) if no_step else (lambda: st.stop_reason),
                    predict_first=predict_first, keep_start=keep_start)
     finally:
         if bar is not None:
@@ -870,7 +890,7 @@ def _assemble(problem: ODEProblem, disc: Discretisation, res: PALCResult, st: _S
     dom = list(problem.classify_orbits(X, Q))
     # multipliers of all points at once: by decreasing modulus, the trivial one (nearest 1)
     # apart, those outside the unit circle counted
-    MU = np.array([pt.aux["mu"] for pt in pts])
+    MU = np.array([pt.aux["multipliers"] for pt in pts])
     rows = np.arange(M)
     with np.errstate(invalid="ignore"):
         it = np.argmin(np.nan_to_num(np.abs(MU - 1.0), nan=np.inf), axis=1)
@@ -910,29 +930,30 @@ def _assemble(problem: ODEProblem, disc: Discretisation, res: PALCResult, st: _S
             # not at a fold of cycles (continued in two parameters, such a point follows the
             # Hopf curve with vanishing orbits)
             continue
-        if e.name == "LPC" and not _fold_confirmed(e.point.aux["mu"]):
+        if e.name == "LPC" and not _fold_confirmed(e.point.aux["multipliers"]):
             # the parameter turns, but not two multipliers are at +1: at a fold of cycles
             # the trivial multiplier is double (a parameter that wiggles by rounding or
             # discretisation error turns without a fold). The located orbit solved again on
             # finer meshes decides: a fold's double multiplier is there.
             aux = e.point.aux
             mu_f, _, _, factor = _finer_multipliers(
-                problem, p, ip, e.point.y, e.point.t, aux["tau"], settings, aux["mu"],
+                problem, p, ip, e.point.y, e.point.t, aux["tau"], settings, aux["multipliers"],
                 aux.get("triv", math.inf), aux.get("rounding", math.nan),
                 accept=lambda m, tr: _fold_confirmed(m))
             if factor == 1 or not _fold_confirmed(mu_f):
                 continue
-            aux["mu"], aux["refined"] = mu_f, factor
+            aux["multipliers"], aux["refined"] = mu_f, factor
         if e.name != "LPC" and not e.point.aux.get("triv", math.inf) <= TRIVIAL_TOL:
             # the located point's multipliers failed their check: nothing is read off them
             continue
-        if not _event_is_genuine(e.name, e.point.aux["mu"]):
+        if not _event_is_genuine(e.name, e.point.aux["multipliers"]):
             # a sign change of a tracked multiplier that is not a crossing: two pairs whose
             # arguments pass each other can swap slots in the matching (no multiplier is on
             # the unit circle / at -1 / at +1 at the located point)
             continue
         idx = min(e.index, M - 1)
-        specials.append(_cycle_point(e.name, idx, None, e.point.aux["mu"], y=e.point.y,
+        specials.append(_cycle_point(e.name, idx, None, e.point.aux["multipliers"],
+                                     y=e.point.y,
                                      tau=e.point.aux["tau"], ncol=settings.ncol,
                                      param_name=param, p=p, dom=dom[idx],
                                      located=e.converged, problem=problem, tangent=e.point.t))
@@ -942,7 +963,8 @@ def _assemble(problem: ODEProblem, disc: Discretisation, res: PALCResult, st: _S
         st.hopf_end = False
         st.stop_reason = "the period grows at a nearly constant parameter"
     last = pts[-1]
-    end = _cycle_point("EP", M - 1, None, last.aux["mu"], y=last.y, tau=last.aux["tau"],
+    end = _cycle_point("EP", M - 1, None, last.aux["multipliers"], y=last.y,
+                       tau=last.aux["tau"],
                        ncol=settings.ncol, param_name=param, p=p, dom=dom[-1],
                        problem=problem, tangent=last.t)
     if st.hopf_end:
@@ -1093,10 +1115,7 @@ def cycles_from_orbit(guess: OrbitGuess, *, settings: ContinuationSettings | Non
     n = problem.n
     mesh = CollocationMesh.uniform(settings.ntst, settings.ncol)
     disc, ip = _start_disc(problem, guess.p, param, mesh)
-    tt = np.append(guess.tau, 1.0)
-    XX = np.vstack([guess.states, guess.states[:1]])
-    U = np.array([np.interp(mesh.nodes, tt, XX[:, i]) for i in range(n)]).T
-    y0 = np.concatenate([U.ravel(), [guess.period, guess.p[ip]]])
+    y0 = _guess_on_mesh(guess, mesh, n, ip)
     disc.set_reference(y0)
     t0 = np.zeros(y0.size)
     t0[-1] = 1.0 if direction >= 0 else -1.0
@@ -1104,6 +1123,44 @@ def cycles_from_orbit(guess: OrbitGuess, *, settings: ContinuationSettings | Non
                    progress=progress, label=param, p=np.array(guess.p, dtype=float))
     return _assemble(problem, disc, res, st, np.array(guess.p, dtype=float), param, settings,
                      None)
+
+
+#: The message of :func:`correct_orbit`'s one-orbit branch.
+CORRECTED = "the orbit guess corrected at its parameter (no continuation step)"
+
+
+def correct_orbit(guess: OrbitGuess, *, settings: ContinuationSettings | None = None
+                  ) -> CycleBranch:
+    """The orbit guess corrected by collocation at its fixed parameter value, with its Floquet
+    multipliers: a :class:`CycleBranch` of that one orbit (status completed, message
+    :data:`CORRECTED`), or a :class:`ConvergenceError` if the corrector does not converge.
+
+    The same corrector as the first point of ``continuation(guess)`` (the guess interpolated
+    onto a uniform mesh of ``settings.ntst`` intervals, three times ``newton_max_iter``
+    Newton iterations); no step is taken, so nothing else is computed.
+    """
+    problem = guess.problem
+    settings = (settings or ContinuationSettings()).resolved("cycles")
+    param = guess.param
+    n = problem.n
+    mesh = CollocationMesh.uniform(settings.ntst, settings.ncol)
+    disc, ip = _start_disc(problem, guess.p, param, mesh)
+    y0 = _guess_on_mesh(guess, mesh, n, ip)
+    disc.set_reference(y0)
+    t0 = np.zeros(y0.size)
+    t0[-1] = 1.0
+    res, st = _run(problem, disc, y0, t0, settings, from_hopf=False, predict_first=False,
+                   progress=False, label=param, p=np.array(guess.p, dtype=float), no_step=True)
+    return _assemble(problem, disc, res, st, np.array(guess.p, dtype=float), param, settings,
+                     None)
+
+
+def _guess_on_mesh(guess: OrbitGuess, mesh: CollocationMesh, n: int, ip: int) -> np.ndarray:
+    """The unknowns (nodes, T, a) of an orbit guess interpolated onto ``mesh``."""
+    tt = np.append(guess.tau, 1.0)
+    XX = np.vstack([guess.states, guess.states[:1]])
+    U = np.array([np.interp(mesh.nodes, tt, XX[:, i]) for i in range(n)]).T
+    return np.concatenate([U.ravel(), [guess.period, guess.p[ip]]])
 
 
 def cycles_from_point(point: CyclePoint, *, settings: ContinuationSettings | None = None,
