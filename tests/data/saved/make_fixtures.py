@@ -1,0 +1,58 @@
+"""Write the saved-file fixtures of tests/test_serial.py: small results saved by the code of
+the commit that added them (before the one serializer), so that a later change of the saving
+code is tested against files that code wrote.
+
+Run from the repository root: ``python tests/data/saved/make_fixtures.py`` (about 1-2 min).
+Do not rerun it after a format change: the point is that these files stay as they were written.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+from pathlib import Path
+
+import numpy as np
+
+from analyses.bifurcation import bifurcation_diagram
+from analyses.diagram2d import Diagram2D
+from analyses.discovery import UnresolvedProbe
+from analyses.operations import analyze_path, takeoff_path
+from continuation import ContinuationSettings, continuation
+from continuation.settings import Window
+from reduced_model import Parameters, linear_analysis, simulate, straight_rolling
+from reduced_model.problem import MLGProblem
+
+HERE = Path(__file__).parent
+
+
+def main() -> None:
+    p = Parameters(mu=7.0)
+    p.save(HERE / "parameters.json")
+    straight_rolling(Parameters(), 40.0, 4e5).save(HERE / "equilibrium.json")
+    linear_analysis(Parameters(), 40.0, 4e5).save(HERE / "linear.json")
+    r = simulate(Parameters(), 40.0, 4e5, 0.2, init={"psi": 1.0})
+    r.save(HERE / "simulation.npz")
+
+    gear = MLGProblem(Parameters(mu=0.0))
+    eq = continuation(gear, np.zeros(7), gear.with_values(V=0.05, Fz=2e5), "V",
+                      settings=ContinuationSettings(p_min=0.05, p_max=20.0))
+    eq.save(HERE / "equilibrium_branch.npz")
+
+    d = bifurcation_diagram(Parameters(mu=0.0), 4e5, v_max=80.0, ntst=10, isolas=False)
+    probe = UnresolvedProbe(value=12.5, start="psi=10", shimmy_type="psi", amplitude=3.25,
+                            unit="deg", period=0.0625, settled=True, t_simulated=40.0,
+                            why="a fixture")
+    d = dataclasses.replace(d, unresolved=(probe,))
+    d.save(HERE / "diagram.npz")
+
+    path = takeoff_path(3e5, 75.0, n_nodes=41)
+    path.save(HERE / "path.npz")
+    analyze_path(Parameters(), path, isolas=False, ntst=10).save(HERE / "risk.npz")
+
+    Diagram2D(params=Parameters(), window=Window(0.05, 350.0, 0.0, 1e6), hopf_curves=(),
+              lpc_curves=(), tr_curves=(), codim2=(), slices=(), boundary=(),
+              settings={"ntst": 20}).save(HERE / "panel.npz")
+
+
+if __name__ == "__main__":
+    main()
