@@ -54,5 +54,31 @@ def main() -> None:
               settings={"ntst": 20}).save(HERE / "panel.npz")
 
 
+
+
+def comparison_fixtures() -> None:
+    """The comparison's JSON records (no computation): a slice outcome whose special points
+    and branch traces name the shimmy type ``dof`` (its name then), and a result of metrics."""
+    from comparison.diagrams import BranchTrace, DiagramResults, SliceOutcome, SpecialRecord
+    from comparison.metrics import ComparisonResult, Metric
+
+    trace = BranchTrace(V=np.array([10.0, 20.0, 30.0]), psi_max=np.array([0.5, 1.5, 2.0]),
+                        stable=np.array([True, True, False]), dof=("psi", "psi", "delta"),
+                        origin="the Hopf point at V = 5")
+    so = SliceOutcome(model="reduced", slice="mu=0, Fz=400 kN", hopf=(5.0, 61.0),
+                      special=(SpecialRecord(type="TR", V=25.0, dof="psi", period=0.07,
+                                             delta_max=1e-3, branch=0),),
+                      stable=((5.0, 25.0, "psi"),), branches=(trace,), status="completed",
+                      message="", seconds=1.5, rolling=None)
+    so.save(HERE / "slice.json")
+    DiagramResults(slices=(so,), curves=()).save(HERE / "diagram_results.json")
+    m = Metric(name="hopf/mu=0/V1", label="first Hopf point", group="hopf", kind="model-form",
+               model="multibody", reference=5.0, value=5.0001, unit="m/s", difference=2e-5,
+               tolerance=1e-3, passed=True)
+    ComparisonResult(metrics=(m,), settings={"ntst": 20}, timings={"hopf": 1.0}).save(
+        HERE / "comparison.json")
+
+
 if __name__ == "__main__":
     main()
+    comparison_fixtures()
