@@ -36,7 +36,7 @@ from gear.model import GearProblem, Model
 from gear.observables import table_units
 from gear.parameters import V_MIN_DEFAULT, Parameters
 from reduced_model.errors import ParameterError
-from reduced_model.io import load_dataclass, save_dataclass, to_jsonable
+from reduced_model.io import Saved, to_jsonable
 from reduced_model.model import ISOLA_MAX_T_END, ReducedModel
 from reduced_model.problem import MLGProblem
 
@@ -60,7 +60,7 @@ def hopf_record(h: HopfPoint) -> dict:
 
 
 @dataclass(frozen=True)
-class HopfScan:
+class HopfScan(Saved):
     """Straight rolling in V and its Hopf points.
 
     Attributes
@@ -143,15 +143,6 @@ class HopfScan:
         """Write :meth:`table` as CSV, atomically (units in the header)."""
         table = self.table()
         write_csv(table, path, table_units(table, max_re_eigenvalue="1/s"))
-
-    def save(self, path: str) -> None:
-        """Write to ``.npz`` atomically."""
-        save_dataclass(self, path)
-
-    @classmethod
-    def load(cls, path: str) -> HopfScan:
-        """Read a file written by :meth:`save`."""
-        return load_dataclass(cls, path)
 
 
 @dataclass(frozen=True)
@@ -331,7 +322,7 @@ def hopf_points(params: Parameters, Fz: float, v_min: float = V_MIN_DEFAULT,
 
 
 @dataclass(frozen=True)
-class BifurcationDiagram:
+class BifurcationDiagram(Saved):
     """All branches in V at one (mu, Fz): straight rolling and periodic orbits.
 
     Attributes
@@ -430,15 +421,6 @@ class BifurcationDiagram:
         """Write :meth:`table` as CSV, atomically."""
         table = self.table()
         write_csv(table, path, table_units(table))
-
-    def save(self, path: str) -> None:
-        """Write to ``.npz`` atomically."""
-        save_dataclass(self, path)
-
-    @classmethod
-    def load(cls, path: str) -> BifurcationDiagram:
-        """Read a file written by :meth:`save`."""
-        return load_dataclass(cls, path)
 
     def to_json(self) -> dict:
         """Summary plus Hopf points, JSON-ready."""

@@ -45,7 +45,7 @@ from gear.model import Model
 from gear.observables import table_units
 from gear.parameters import V_MIN_DEFAULT, Parameters
 from reduced_model.errors import ConvergenceError, ParameterError
-from reduced_model.io import load_dataclass, save_dataclass, to_jsonable
+from reduced_model.io import Saved, to_jsonable
 from reduced_model.model import ReducedModel
 from reduced_model.problem import MLGProblem
 
@@ -123,7 +123,7 @@ class BoundaryCheck:
 
 
 @dataclass(frozen=True)
-class Diagram2D:
+class Diagram2D(Saved):
     """The two-parameter diagram of one parameter set.
 
     Attributes
@@ -260,15 +260,6 @@ class Diagram2D:
         """Write :meth:`table` as CSV, atomically."""
         table = self.table()
         write_csv(table, path, table_units(table))
-
-    def save(self, path: str) -> None:
-        """Write to ``.npz`` atomically."""
-        save_dataclass(self, path)
-
-    @classmethod
-    def load(cls, path: str) -> "Diagram2D":
-        """Read a file written by :meth:`save`."""
-        return load_dataclass(cls, path)
 
 
 # ----------------------------------------------------------------------------- processes

@@ -32,7 +32,7 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from continuation import ContinuationSettings, Window, continuation
-from continuation.io import load_dataclass, save_dataclass, save_json
+from continuation.io import Saved, save_json
 from reduced_model.errors import ConvergenceError, ParameterError
 
 __all__ = ["CURVE_KINDS", "SpecialCurve", "FoldCusp", "FreeplayCurves",
@@ -135,7 +135,7 @@ class FoldCusp:
 
 
 @dataclass(frozen=True)
-class FreeplayCurves:
+class FreeplayCurves(Saved):
     """The LPC and TR curves in ``params`` = (a, b) of one freeplay gear.
 
     ``fixed``: the fixed values the curves were computed at (mu [deg], d and eps [deg], and
@@ -189,13 +189,6 @@ class FreeplayCurves:
                        f"{x.period:.6g} s, psi {x.amplitude:.4f} deg")
         out += [f"  not started: {f}" for f in self.failures]
         return out
-
-    def save(self, path: str) -> None:
-        save_dataclass(self, path)
-
-    @classmethod
-    def load(cls, path: str) -> "FreeplayCurves":
-        return load_dataclass(cls, path)
 
     def save_json(self, path: str) -> None:
         save_json(self.summary(), path)

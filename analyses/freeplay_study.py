@@ -37,7 +37,7 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from continuation import ContinuationSettings, OrbitGuess, Window, continuation
-from continuation.io import load_dataclass, save_dataclass, save_json
+from continuation.io import Saved, save_json
 from continuation.settings import worst_status
 from gear.parameters import Parameters
 from reduced_model.errors import ConvergenceError, ParameterError
@@ -151,7 +151,7 @@ class DampingBound:
 
 
 @dataclass(frozen=True)
-class FreeplayStudy:
+class FreeplayStudy(Saved):
     """:func:`freeplay_study`'s result (save/load as .npz through continuation.io)."""
 
     model: str
@@ -229,13 +229,6 @@ class FreeplayStudy:
             out.append(f"d = {b.d:g} deg: " + c.lines()[0])
             out += c.lines()[1:]
         return out
-
-    def save(self, path: str) -> None:
-        save_dataclass(self, path)
-
-    @classmethod
-    def load(cls, path: str) -> "FreeplayStudy":
-        return load_dataclass(cls, path)
 
     def save_json(self, path: str) -> None:
         save_json(self.summary(), path)

@@ -29,7 +29,7 @@ from typing import Any
 import numpy as np
 
 from continuation import CycleBranch, CycleCurve, EquilibriumBranch, HopfCurve
-from continuation.io import ResultFileError, load_dataclass
+from continuation.io import ResultFileError, load_result, stored_class_name
 from gear.observables import OBSERVABLES
 from reduced_model.errors import ParameterError
 
@@ -246,22 +246,12 @@ def labelled_points(result: Any) -> tuple[LabelledPoint, ...]:
 
 def _result_class(path: Path) -> type:
     """The class a saved file holds (its ``__class__`` record), among the kinds of runs."""
-    import io
-    import json
-    import zipfile
-
     from .bifurcation import BifurcationDiagram
     from .diagram2d import Diagram2D
 
     kinds = {c.__qualname__: c for c in (BifurcationDiagram, Diagram2D, CycleBranch,
                                          EquilibriumBranch, HopfCurve, CycleCurve)}
-    try:
-        with zipfile.ZipFile(path) as zf:
-            raw = zf.read("__meta__.npy")
-        meta = json.loads(str(np.load(io.BytesIO(raw), allow_pickle=False)))
-        stored = meta.get("__class__") if isinstance(meta, dict) else None
-    except (OSError, KeyError, ValueError, zipfile.BadZipFile):
-        stored = None              # load_dataclass names the fault below
+    stored = stored_class_name(path)     # None: load_result names the fault below
     if stored is None:
         return BifurcationDiagram
     if stored not in kinds:
@@ -296,7 +286,7 @@ def load_run(path: str | Path) -> Run:
     cls = _result_class(p) if p.is_file() else None
     if cls is None:
         raise ResultFileError(p, "does not exist")
-    result = load_dataclass(cls, p)
+    result = load_result(cls, p)
     return Run(path=p, result=result, points=labelled_points(result))
 
 

@@ -55,7 +55,7 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass, field
 
-from reduced_model.io import load_json, save_json, to_jsonable
+from reduced_model.io import Saved, to_jsonable
 
 __all__ = [
     "GROUPS",
@@ -230,7 +230,7 @@ class GroupSummary:
 
 
 @dataclass(frozen=True)
-class ComparisonResult:
+class ComparisonResult(Saved):
     """All metrics of a report run, with settings and timings.
 
     Attributes
@@ -247,6 +247,8 @@ class ComparisonResult:
         Extra tables of the report (e.g. ``special_points``: rows of the special points of
         the diagrams in every model), JSON-ready.
     """
+
+    _saved_as = "json"
 
     metrics: tuple[Metric, ...]
     settings: dict = field(default_factory=dict)
@@ -312,11 +314,3 @@ class ComparisonResult:
                 "settings": to_jsonable(self.settings), "timings": dict(self.timings),
                 "figures": list(self.figures), "tables": to_jsonable(self.tables)}
 
-    def save(self, path: str) -> None:
-        """Write as JSON (atomically)."""
-        save_json(self, path)
-
-    @classmethod
-    def load(cls, path: str) -> ComparisonResult:
-        """Read a file written by :meth:`save`."""
-        return load_json(cls, path)

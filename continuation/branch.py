@@ -24,7 +24,7 @@ from typing import Any, ClassVar, TypeVar
 import numpy as np
 
 from .errors import ParameterError
-from .io import atomic_write_text, load_dataclass, save_dataclass
+from .io import Saved, atomic_write_text
 from .registry import rebuild_problem, spec_text
 from .settings import worst_status
 
@@ -34,8 +34,10 @@ __all__ = ["BranchMixin", "concatenate", "stacked_columns", "write_csv", "to_fra
 B = TypeVar("B", bound="BranchMixin")
 
 
-class BranchMixin:
-    """Shared behaviour of branches and curves (see the module docstring)."""
+class BranchMixin(Saved):
+    """Shared behaviour of branches and curves (see the module docstring); saved and loaded
+    by the engine's serializer (:class:`.io.Saved`: ``.npz``; the problem itself is not saved,
+    its spec is: loading rebinds it where its package is imported, see :mod:`.registry`)."""
 
     _along: ClassVar[tuple[str, ...]] = ()
     _points_field: ClassVar[str] = "special_points"
@@ -210,15 +212,6 @@ class BranchMixin:
             if not 0 <= int(sp.index) < M:
                 raise ValueError(f"a {sp.type} point has index {sp.index} outside [0, {M})")
 
-    def save(self, path: str | Path) -> None:
-        """Write to ``.npz`` atomically (the problem itself is not saved, its spec is: loading
-        rebinds it where its package is imported, see :mod:`.registry`)."""
-        save_dataclass(self, path)
-
-    @classmethod
-    def load(cls: type[B], path: str | Path) -> B:
-        """Read a file written by :meth:`save`."""
-        return load_dataclass(cls, path)
 
 
 def stacked_columns(parts) -> dict[str, np.ndarray]:

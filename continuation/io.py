@@ -17,6 +17,20 @@ of failing later. Files written before the hash existed (no ``__sha256__``) stil
 the other checks.
 A class may also define ``check_loaded(self)`` (raising ``ValueError``) for checks of its own
 (shapes that must agree, values that must be finite); it runs after every load.
+
+**The one serializer.** A result class derives from :class:`Saved` and gets ``obj.save(path)``
+and ``Class.load(path)``, which call :func:`save_result` and :func:`load_result`; the class
+states what differs, as class attributes (not fields):
+
+* ``_saved_as``: the layout, ``"npz"`` (default: arrays in the archive) or ``"json"``;
+* ``_saved_version``: the version of the class's own fields (default 1), written as
+  ``__version__`` beside ``__class__``; a file of a newer version of the class is refused, an
+  older one is passed through the class's ``_upgrade(version, data)`` (a classmethod returning
+  the fields as they are now), if it has one;
+* ``_renamed_fields``: ``{old name: new name}`` of renamed fields, so that a file written
+  before the rename loads (applied to nested dataclasses too, at any depth).
+
+Files written before ``__version__`` existed are version 1 of their class.
 """
 
 from __future__ import annotations
@@ -33,7 +47,7 @@ import typing
 import zipfile
 import zlib
 from pathlib import Path
-from typing import Any, TypeVar
+from typing import Any, ClassVar, TypeVar
 
 import numpy as np
 
@@ -42,7 +56,8 @@ from .errors import ParameterError
 __all__ = ["atomic_write_bytes", "atomic_write_text", "save_dataclass", "load_dataclass",
            "to_jsonable", "from_jsonable", "save_json", "load_json", "TRANSIENT",
            "stored_fields", "FORMAT_VERSION", "ResultFileError", "set_program_name",
-           "content_hash", "HASH_KEY"]
+           "content_hash", "HASH_KEY", "Saved", "save_result", "load_result",
+           "read_json_object", "stored_class_name", "class_version"]
 
 T = TypeVar("T")
 
@@ -73,8 +88,8 @@ class ResultFileError(ParameterError):
         What is wrong with it.
     """
 
-    def __init__(self, path: str | Path, fault: str):
-        super().__init__(f"result file {str(path)!r}: {fault}")
+    def __init__(self, path: str | Path, fault: str, what: str = "result file"):
+        super().__init__(f"{what} {str(path)!r}: {fault}")
         self.path = str(path)
         self.fault = fault
 
@@ -201,6 +216,7 @@ def from_jsonable(cls: type[T], data: dict[str, Any]) -> T:
 
     Fields declared with ``init=False`` are skipped (they are derived in ``__post_init__``).
     """
+    data = _with_new_names(cls, data)
     hints = typing.get_type_hints(cls)
     kwargs = {}
     for f in stored_fields(cls):
@@ -208,6 +224,20 @@ def from_jsonable(cls: type[T], data: dict[str, Any]) -> T:
             continue
         kwargs[f.name] = _from_value(hints.get(f.name, Any), data[f.name])
     return cls(**kwargs)
+
+
+def _with_new_names(cls: type, data: dict[str, Any]) -> dict[str, Any]:
+    """``data`` with the old names of renamed fields (``cls._renamed_fields``) replaced by the
+    new ones (a file that holds both keeps the new one)."""
+    renamed = getattr(cls, "_renamed_fields", None)
+    if not renamed or not isinstance(data, dict):
+        return data
+    out = dict(data)
+    for old, new in renamed.items():
+        if old in out:
+            value = out.pop(old)
+            out.setdefault(new, value)
+    return out
 
 
 #: Key of the content hash in a saved document.
@@ -245,9 +275,19 @@ def save_json(obj: Any, path: str | Path) -> None:
     """
     data = to_jsonable(obj)
     if dataclasses.is_dataclass(obj) and not isinstance(obj, type):
-        data = _with_hash({"__class__": type(obj).__qualname__, "__format__": FORMAT_VERSION,
-                           **data})
+        data = _with_hash({**_tags(type(obj)), **data})
     atomic_write_text(path, json.dumps(data, indent=2))
+
+
+def _tags(cls: type) -> dict[str, Any]:
+    """The first keys of a saved document: kind, format version, the class's version."""
+    return {"__class__": cls.__qualname__, "__format__": FORMAT_VERSION,
+            "__version__": class_version(cls)}
+
+
+def class_version(cls: type) -> int:
+    """The version of a class's saved fields (``cls._saved_version``, default 1)."""
+    return int(getattr(cls, "_saved_version", 1))
 
 
 def load_json(cls: type[T], path: str | Path) -> T:
@@ -260,40 +300,57 @@ def load_json(cls: type[T], path: str | Path) -> T:
         format, its content hash does not match (edited after it was saved), or its values do
         not make a ``cls``.
     """
-    raw = _read_file(path)
+    data = read_json_object(path, what="result file", holds=f"a saved {cls.__qualname__}")
+    _check_kind(path, dict(data), cls)
+    _check_hash(path, data)
+    version = _check_kind(path, data, cls)
+    return _rebuild(path, cls, lambda: from_jsonable(cls, _upgraded(cls, version, data)))
+
+
+def read_json_object(path: str | Path, *, what: str = "result file",
+                     holds: str = "a JSON object") -> dict[str, Any]:
+    """The JSON object a file holds, or :class:`ResultFileError` (``what`` 'path': fault) for a
+    missing, unreadable, non-UTF-8, invalid or non-object file (``holds`` names what it should
+    hold, for that message)."""
+    raw = _read_file(path, what)
     try:
         data = json.loads(raw.decode("utf-8"))
     except UnicodeDecodeError as exc:
-        raise ResultFileError(path, f"not UTF-8 text (byte {exc.start})") from None
+        raise ResultFileError(path, f"not UTF-8 text (byte {exc.start})", what) from None
     except json.JSONDecodeError as exc:
         raise ResultFileError(path, f"not valid JSON (line {exc.lineno}, column {exc.colno}: "
-                                    f"{exc.msg}); the file may be truncated") from None
+                                    f"{exc.msg}); the file may be truncated", what) from None
     if not isinstance(data, dict):
-        raise ResultFileError(path, f"holds a JSON {type(data).__name__}, not a saved "
-                                    f"{cls.__qualname__}")
-    _check_kind(path, dict(data), cls)
-    _check_hash(path, data)
-    _check_kind(path, data, cls)
-    return _rebuild(path, cls, lambda: from_jsonable(cls, data))
+        raise ResultFileError(path, f"holds a JSON {type(data).__name__}, not {holds}", what)
+    return data
 
 
-def _read_file(path: str | Path) -> bytes:
-    """The bytes of a result file, or :class:`ResultFileError` saying why not."""
+def _upgraded(cls: type, version: int, data: dict[str, Any]) -> dict[str, Any]:
+    """The fields of an older version of ``cls`` as they are now (``cls._upgrade``)."""
+    upgrade = getattr(cls, "_upgrade", None)
+    if version < class_version(cls) and callable(upgrade):
+        return upgrade(version, data)
+    return data
+
+
+def _read_file(path: str | Path, what: str = "result file") -> bytes:
+    """The bytes of a file, or :class:`ResultFileError` saying why not."""
     p = Path(path)
     try:
         return p.read_bytes()
     except FileNotFoundError:
-        raise ResultFileError(path, "no such file") from None
+        raise ResultFileError(path, "no such file", what) from None
     except IsADirectoryError:
-        raise ResultFileError(path, "is a directory, not a file") from None
+        raise ResultFileError(path, "is a directory, not a file", what) from None
     except PermissionError:
-        raise ResultFileError(path, "permission denied") from None
+        raise ResultFileError(path, "permission denied", what) from None
     except OSError as exc:
-        raise ResultFileError(path, f"cannot be read ({exc.strerror or exc})") from None
+        raise ResultFileError(path, f"cannot be read ({exc.strerror or exc})", what) from None
 
 
-def _check_kind(path: str | Path, meta: dict, cls: type) -> None:
-    """Check the stored kind and format version against ``cls`` and this program."""
+def _check_kind(path: str | Path, meta: dict, cls: type) -> int:
+    """Check the stored kind, format version and class version against ``cls`` and this
+    program; the class version of the file (1 if it names none)."""
     stored = meta.pop("__class__", None)
     if stored is not None and stored != cls.__qualname__:
         raise ResultFileError(path, f"holds a {stored}, not a {cls.__qualname__}")
@@ -303,6 +360,15 @@ def _check_kind(path: str | Path, meta: dict, cls: type) -> None:
     if version > FORMAT_VERSION:
         raise ResultFileError(path, f"written in format version {version}, newer than this "
                                     f"program reads ({FORMAT_VERSION}); update {_PROGRAM['name']}")
+    own = meta.pop("__version__", 1)
+    if isinstance(own, bool) or not isinstance(own, int) or own < 1:
+        raise ResultFileError(path, f"version {own!r} of {cls.__qualname__} is not a version "
+                                    "number")
+    if own > class_version(cls):
+        raise ResultFileError(path, f"holds version {own} of {cls.__qualname__}, newer than "
+                                    f"this program reads ({class_version(cls)}); update "
+                                    f"{_PROGRAM['name']}")
+    return own
 
 
 def _rebuild(path: str | Path, cls: type[T], build: Any) -> T:
@@ -371,7 +437,7 @@ def save_dataclass(obj: Any, path: str | Path) -> None:
     same class to read it back.
     """
     arrays: dict[str, np.ndarray] = {}
-    meta: dict[str, Any] = {"__class__": type(obj).__qualname__, "__format__": FORMAT_VERSION}
+    meta: dict[str, Any] = _tags(type(obj))
     for f in stored_fields(obj):
         meta[f.name] = _split_arrays(getattr(obj, f.name), arrays, f.name)
     meta["__arrays__"] = {k: _manifest_entry(a) for k, a in arrays.items()}
@@ -478,15 +544,16 @@ def load_dataclass(cls: type[T], path: str | Path) -> T:
         ``cls`` (including the class's own ``check_loaded``).
     """
     meta, arrays = _read_npz(path, cls)
-    _check_kind(path, meta, cls)
+    version = _check_kind(path, meta, cls)
 
     def build() -> T:
+        data = _upgraded(cls, version, _with_new_names(cls, meta))
         hints = typing.get_type_hints(cls)
         values: dict[str, Any] = {}
         for f in stored_fields(cls):
-            if f.init and f.name in meta:
+            if f.init and f.name in data:
                 try:
-                    joined = _join_arrays(meta[f.name], arrays)
+                    joined = _join_arrays(data[f.name], arrays)
                 except KeyError as exc:
                     raise ResultFileError(path, f"field {f.name!r} refers to a missing array "
                                                 f"{exc}") from None
@@ -494,3 +561,82 @@ def load_dataclass(cls: type[T], path: str | Path) -> T:
         return cls(**values)
 
     return _rebuild(path, cls, build)
+
+
+def stored_class_name(path: str | Path) -> str | None:
+    """The kind (``__class__``) an ``.npz`` or JSON result file names, or ``None`` if it cannot
+    be read or names none (:func:`load_result` then says what is wrong with it)."""
+    try:
+        raw = Path(path).read_bytes()
+        if raw.startswith(b"PK"):
+            with zipfile.ZipFile(io.BytesIO(raw)) as zf:
+                member = zf.read("__meta__.npy")
+            meta = json.loads(str(np.load(io.BytesIO(member), allow_pickle=False)))
+        else:
+            meta = json.loads(raw.decode("utf-8"))
+    except (OSError, KeyError, ValueError, zipfile.BadZipFile, zlib.error, EOFError):
+        return None
+    stored = meta.get("__class__") if isinstance(meta, dict) else None
+    return stored if isinstance(stored, str) else None
+
+
+def save_result(obj: Any, path: str | Path) -> None:
+    """Save a result dataclass atomically in its class's layout (``_saved_as``: ``"npz"``,
+    the default, or ``"json"``), with its kind, versions and content hash."""
+    if not (dataclasses.is_dataclass(obj) and not isinstance(obj, type)):
+        raise TypeError(f"save_result saves dataclass instances, not {type(obj).__name__}")
+    layout = getattr(type(obj), "_saved_as", "npz")
+    if layout == "json":
+        save_json(obj, path)
+    elif layout == "npz":
+        save_dataclass(obj, path)
+    else:
+        raise ValueError(f"{type(obj).__qualname__}._saved_as = {layout!r}: 'npz' or 'json'")
+
+
+def load_result(cls: type[T], path: str | Path) -> T:
+    """Load a ``cls`` saved by :func:`save_result` (or by the older ``save_dataclass`` /
+    ``save_json``): old field names and older versions of the class are read as they are now.
+
+    Raises
+    ------
+    ResultFileError
+        As :func:`load_dataclass` and :func:`load_json`.
+    """
+    layout = getattr(cls, "_saved_as", "npz")
+    if layout == "json":
+        return load_json(cls, path)
+    if layout == "npz":
+        return load_dataclass(cls, path)
+    raise ValueError(f"{cls.__qualname__}._saved_as = {layout!r}: 'npz' or 'json'")
+
+
+class Saved:
+    """Base of a result dataclass: ``obj.save(path)`` and ``Class.load(path)`` through
+    :func:`save_result` and :func:`load_result`.
+
+    Class attributes (not fields) a subclass may set: ``_saved_as`` (``"npz"`` or
+    ``"json"``), ``_saved_version`` (int, default 1), ``_renamed_fields`` (old name -> new
+    name) and the classmethod ``_upgrade(version, data) -> data``; see the module docstring.
+    """
+
+    _saved_as: ClassVar[str] = "npz"
+    _saved_version: ClassVar[int] = 1
+    _renamed_fields: ClassVar[dict[str, str]] = {}
+
+    def save(self, path: str | Path) -> None:
+        """Write to a file atomically (``.npz`` or JSON: the class's layout); loading it with
+        :meth:`load` gives an equal object. Transient fields (the problem) are not saved."""
+        save_result(self, path)
+
+    @classmethod
+    def load(cls: type[T], path: str | Path) -> T:
+        """Read a file written by :meth:`save` (also one written before a field was renamed).
+
+        Raises
+        ------
+        ResultFileError
+            If the file is missing, damaged, foreign, edited or written by a newer version,
+            naming the file and the fault.
+        """
+        return load_result(cls, path)

@@ -22,7 +22,7 @@ from typing import Any
 
 from continuation import ParameterError
 from continuation.checks import as_real
-from continuation.io import atomic_write_text
+from continuation.io import atomic_write_text, read_json_object
 
 __all__ = ["Parameters", "validate_operating_point", "V_MIN_DEFAULT", "OperatingEnvelope",
            "OPERATING_ENVELOPE", "operating_envelope", "current_envelope",
@@ -347,26 +347,9 @@ class Parameters:
             One line naming the file and the fault: missing, a directory, unreadable, not
             UTF-8, not JSON, not an object, unknown names or values out of range.
         """
+        data = read_json_object(path, what="parameters file",
+                                holds="an object of parameter names and values")
         where = f"parameters file {str(path)!r}"
-        try:
-            raw = Path(path).read_bytes()
-        except FileNotFoundError:
-            raise ParameterError(f"{where}: no such file") from None
-        except IsADirectoryError:
-            raise ParameterError(f"{where} is a directory, not a file") from None
-        except OSError as exc:
-            raise ParameterError(f"{where}: cannot be read ({exc.strerror or exc})") from None
-        try:
-            data = json.loads(raw.decode("utf-8"))
-        except UnicodeDecodeError as exc:
-            raise ParameterError(f"{where}: not UTF-8 text (byte {exc.start}); a binary "
-                                 "file?") from None
-        except json.JSONDecodeError as exc:
-            raise ParameterError(f"{where}: not valid JSON (line {exc.lineno}, column "
-                                 f"{exc.colno}: {exc.msg}); truncated?") from None
-        if not isinstance(data, dict):
-            raise ParameterError(f"{where}: holds a JSON {type(data).__name__}, not an object "
-                                 "of parameter names and values")
         try:
             return cls.from_dict(data)
         except TypeError as exc:

@@ -50,7 +50,7 @@ from gear.parameters import (
     operating_envelope,
 )
 from reduced_model.errors import ConvergenceError, ParameterError
-from reduced_model.io import atomic_write_text, to_jsonable
+from reduced_model.io import ResultFileError, atomic_write_text, read_json_object, to_jsonable
 
 __all__ = ["CliError", "Interrupted", "Incomplete", "finite_float", "positive_float",
            "nonneg_float", "int_option", "mu_list", "add_geometry_options", "add_mu_list_option",
@@ -503,32 +503,14 @@ def read_params_file(path: str) -> Parameters:
         One line naming the file and the fault (missing, a directory, not UTF-8, not JSON,
         not an object, unknown names, values out of range).
     """
-    where = f"--params {path!r}"
-    p = Path(path)
     try:
-        raw = p.read_bytes()
-    except FileNotFoundError:
-        raise CliError(f"{where}: no such file") from None
-    except IsADirectoryError:
-        raise CliError(f"{where} is a directory, not a file") from None
-    except OSError as exc:
-        raise CliError(f"{where}: cannot be read ({exc.strerror or exc})") from None
-    try:
-        data = json.loads(raw.decode("utf-8"))
-    except UnicodeDecodeError as exc:
-        raise CliError(f"{where}: not UTF-8 text (byte {exc.start})") from None
-    except json.JSONDecodeError as exc:
-        raise CliError(f"{where}: not valid JSON (line {exc.lineno}, column {exc.colno}: "
-                       f"{exc.msg}); truncated?") from None
-    if not isinstance(data, dict):
-        raise CliError(f"{where}: holds a JSON {type(data).__name__}, not an object of "
-                       "parameter names and values")
-    try:
+        data = read_json_object(path, what="--params",
+                                holds="an object of parameter names and values")
         return Parameters.from_dict(data)
-    except ParameterError as exc:
-        raise CliError(f"{where}: {exc}") from None
-    except TypeError as exc:
-        raise CliError(f"{where}: {exc}") from None
+    except ResultFileError as exc:
+        raise CliError(f"--params {path!r}: {exc.fault}") from None
+    except (ParameterError, TypeError) as exc:
+        raise CliError(f"--params {path!r}: {exc}") from None
 
 
 def parameters_from_args(args: argparse.Namespace) -> Parameters:

@@ -18,7 +18,7 @@ from gear.parameters import Parameters
 
 from .equations import MLGSystem, rhs_jac_kernel
 from .errors import ConvergenceError
-from .io import load_json, save_json, to_jsonable
+from .io import Saved, to_jsonable
 
 __all__ = ["Equilibrium", "straight_rolling", "straight_rolling_newton"]
 
@@ -33,7 +33,7 @@ _MAX_ANGLE_STEP = 0.3
 
 
 @dataclass(frozen=True)
-class Equilibrium:
+class Equilibrium(Saved):
     """An equilibrium (straight rolling) of the reduced model.
 
     Attributes
@@ -52,6 +52,8 @@ class Equilibrium:
         The parameter set.
     """
 
+    _saved_as = "json"
+
     x: np.ndarray
     V: float
     Fz: float
@@ -62,15 +64,6 @@ class Equilibrium:
     def to_dict(self) -> dict:
         """JSON-ready dict."""
         return to_jsonable(self)
-
-    def save(self, path: str) -> None:
-        """Write as JSON (atomically)."""
-        save_json(self, path)
-
-    @classmethod
-    def load(cls, path: str) -> "Equilibrium":
-        """Read a file written by :meth:`save`."""
-        return load_json(cls, path)
 
 
 def straight_rolling(system: MLGSystem | Parameters, V: float, Fz: float,

@@ -27,7 +27,7 @@ from gear.dof import DOFS, check_measurable, dominant_dof, modal_participation
 from .equations import N_STATE, MLGSystem
 from .equilibrium import (NEWTON_MAX_ITER, NEWTON_TOL, Equilibrium, not_converged_error,
                           singular_jacobian_error, straight_rolling)
-from .io import load_json, save_json
+from .io import Saved
 from gear.modal import ModalAnalysisMixin, Mode, follow_modes_to_zero_load
 from gear.parameters import Parameters, current_envelope
 
@@ -35,7 +35,7 @@ __all__ = ["Mode", "LinearAnalysis", "ModalAnalysisMixin", "linear_analysis",
            "modal_participation", "mode_families", "follow_modes_to_zero_load", "DOFS"]
 
 @dataclass(frozen=True)
-class LinearAnalysis(ModalAnalysisMixin):
+class LinearAnalysis(ModalAnalysisMixin, Saved):
     """Eigen-analysis of straight rolling at one operating point.
 
     Attributes
@@ -48,18 +48,11 @@ class LinearAnalysis(ModalAnalysisMixin):
         df/dx at the equilibrium.
     """
 
+    _saved_as = "json"
+
     equilibrium: Equilibrium
     modes: tuple[Mode, ...]
     jacobian: np.ndarray
-
-    def save(self, path: str) -> None:
-        """Write everything (including eigenvectors and the Jacobian) as JSON, atomically."""
-        save_json(self, path)
-
-    @classmethod
-    def load(cls, path: str) -> "LinearAnalysis":
-        """Read a file written by :meth:`save`."""
-        return load_json(cls, path)
 
 
 def _modes_from_jacobian(J: np.ndarray, params: Parameters, Fz: float) -> tuple[Mode, ...]:

@@ -36,7 +36,7 @@ import numpy as np
 from continuation.checks import as_real
 from gear.parameters import current_envelope
 from reduced_model.errors import ParameterError
-from reduced_model.io import atomic_write_text, load_dataclass, save_dataclass
+from reduced_model.io import Saved, atomic_write_text
 
 __all__ = [
     "FZ_SCALE",
@@ -65,7 +65,7 @@ S_MARGIN = 0.05
 
 
 @dataclass(frozen=True)
-class OperatingPath:
+class OperatingPath(Saved):
     """A path in the (V, Fz) plane parameterised by its arc length s in [0, length] [m/s].
 
     Attributes
@@ -226,15 +226,6 @@ class OperatingPath:
         """Write the nodes as CSV with header ``V_mps,Fz_N`` (atomically)."""
         lines = ["V_mps,Fz_N"] + [f"{v:.10g},{f:.10g}" for v, f in zip(self.V, self.Fz)]
         atomic_write_text(Path(path), "\n".join(lines) + "\n")
-
-    def save(self, path: str | Path) -> None:
-        """Write to ``.npz`` (atomically)."""
-        save_dataclass(self, path)
-
-    @classmethod
-    def load(cls, path: str | Path) -> OperatingPath:
-        """Read a file written by :meth:`save`."""
-        return load_dataclass(cls, path)
 
 
 # ---------------------------------------------------------------------- generated paths

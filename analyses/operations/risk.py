@@ -60,7 +60,7 @@ from continuation.settings import worst_status
 from gear.model import Model
 from gear.parameters import Parameters
 from reduced_model.errors import ConvergenceError, ParameterError
-from reduced_model.io import load_dataclass, save_dataclass, save_json, to_jsonable
+from reduced_model.io import Saved, save_json, to_jsonable
 from reduced_model.model import ReducedModel
 
 from ..discovery import OrbitSearch, periodic_branches
@@ -204,7 +204,7 @@ def _json_pair(a: tuple[float, float]) -> list[float | None] | None:
 
 
 @dataclass(frozen=True)
-class PathRisk:
+class PathRisk(Saved):
     """Straight rolling, periodic orbits and the risk table along one path.
 
     Attributes
@@ -331,16 +331,6 @@ class PathRisk:
             rows.append(f"INCOMPLETE ({self.status}): {self.message}; the table holds only "
                         "the work finished")
         return "\n".join(rows)
-
-    # ------------------------------------------------------------------ files
-    def save(self, path: str) -> None:
-        """Write to ``.npz`` atomically."""
-        save_dataclass(self, path)
-
-    @classmethod
-    def load(cls, path: str) -> PathRisk:
-        """Read a file written by :meth:`save`."""
-        return load_dataclass(cls, path)
 
     def save_json(self, path: str) -> None:
         """Write :meth:`summary` as JSON (atomically)."""
@@ -844,7 +834,7 @@ class PlaneCurve:
 
 
 @dataclass(frozen=True)
-class CrossingCurves:
+class CrossingCurves(Saved):
     """The (V, Fz) curves through the bifurcation points of a path (for the path plot).
 
     ``status`` is the worst of the curves' statuses (``interrupted`` if the user stopped the
@@ -861,15 +851,6 @@ class CrossingCurves:
     def complete(self) -> bool:
         """Did every curve run to its end?"""
         return Status(self.status).complete
-
-    def save(self, path: str) -> None:
-        """Write to ``.npz`` atomically."""
-        save_dataclass(self, path)
-
-    @classmethod
-    def load(cls, path: str) -> CrossingCurves:
-        """Read a file written by :meth:`save`."""
-        return load_dataclass(cls, path)
 
 
 def crossing_curves(risk: PathRisk, window: tuple[float, float, float, float] | None = None,
