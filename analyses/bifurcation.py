@@ -428,7 +428,8 @@ class BifurcationDiagram(Saved):
                 "message": self.message, "hopf": self.hopf.summary(),
                 "straight_rolling": self.hopf.rolling_json(),
                 "branches": to_jsonable(self.summary()),
-                "unresolved": [dict(to_jsonable(u), text=t) for u, t in
+                "unresolved": [dict(to_jsonable(u), text=t, shimmy_type=u.dominant_dof)  # old key
+                               for u, t in
                                zip(self.unresolved, self.unresolved_lines())],
                 "open_ends": [dict(to_jsonable(e), text=t) for e, t in
                               zip(self.open_ends,

@@ -34,6 +34,7 @@ from __future__ import annotations
 
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass
+from typing import ClassVar
 
 import numpy as np
 
@@ -140,8 +141,10 @@ class UnresolvedProbe:
         Parameter value of the simulation (V [m/s] for a diagram in V).
     start : str
         The initial offsets of the run, e.g. ``"psi=10"``.
-    shimmy_type : str
-        'psi', 'delta' or 'beta': the DoF with the largest energy share over the last window.
+    dominant_dof : str
+        The shimmy type, 'psi', 'delta' or 'beta': the DoF with the largest energy share over
+        the last window (``shimmy_type`` before: still read from old files, and a read-only
+        alias for one release).
     amplitude : float
         Maximum of that DoF's signal over the last window (psi [deg], delta~/beta~ [mm]).
     unit : str
@@ -158,7 +161,7 @@ class UnresolvedProbe:
 
     value: float
     start: str
-    shimmy_type: str
+    dominant_dof: str
     amplitude: float
     unit: str
     period: float
@@ -166,11 +169,18 @@ class UnresolvedProbe:
     t_simulated: float
     why: str
 
+    _renamed_fields: ClassVar[dict[str, str]] = {"shimmy_type": "dominant_dof"}
+
+    @property
+    def shimmy_type(self) -> str:
+        """Deprecated alias of :attr:`dominant_dof` (one release)."""
+        return self.dominant_dof
+
     def describe(self, describe: Callable[[float], str] = lambda v: f"{v:.6g}") -> str:
         """One sentence: what the probe leaves open."""
         what = ("a stable orbit" if self.settled else
                 f"a motion that had not settled after {self.t_simulated:g} s")
-        return (f"{what} of {self.amplitude:.3g} {self.unit} ({self.shimmy_type}, period "
+        return (f"{what} of {self.amplitude:.3g} {self.unit} ({self.dominant_dof}, period "
                 f"{self.period:.5g} s) near {describe(self.value)}, simulated from "
                 f"{self.start}, was not continued: {self.why}")
 
@@ -406,15 +416,15 @@ def probe_settled(run, t_min: float = 0.0) -> tuple[bool, object, str]:
     t_end = float(run.t[-1])
     span = t_end - max(float(run.t[0]), t_min)
     last = run.window(t_end - min(3.0, 0.5 * span), t_end)
-    if last.shimmy_type == "none":
+    if last.dominant_dof == "none":
         return False, last, "the motion died out"
-    f = last.dominant_freq_hz[last.shimmy_type]
+    f = last.dominant_freq_hz[last.dominant_dof]
     w = max(3.0, SETTLE_PERIODS / f) if f > 0 else 3.0
     if 2 * w > span:
         return False, last, f"{span:g} s simulated is shorter than two windows of {w:g} s"
     a = run.window(t_end - 2 * w, t_end - w)
     b = run.window(t_end - w, t_end)
-    if b.shimmy_type == "none":
+    if b.dominant_dof == "none":
         return False, b, "the motion died out"
     for ss in (a, b):
         if abs(ss.amplitude_trend - 1.0) > SETTLE_AMPLITUDE_TOL:
@@ -422,7 +432,7 @@ def probe_settled(run, t_min: float = 0.0) -> tuple[bool, object, str]:
                              f"over {w / 2:g} s)"
     if abs(_amp(b) - _amp(a)) > SETTLE_AMPLITUDE_TOL * _amp(b):
         return False, b, "its amplitude still changes"
-    fa, fb = a.dominant_freq_hz[b.shimmy_type], b.dominant_freq_hz[b.shimmy_type]
+    fa, fb = a.dominant_freq_hz[b.dominant_dof], b.dominant_freq_hz[b.dominant_dof]
     if fb <= 0 or abs(fa - fb) > SETTLE_FREQ_TOL * fb:
         return False, b, f"its frequency still changes ({fa:.5g} -> {fb:.5g} Hz)"
     for dof, share in b.energy_shares.items():
@@ -430,7 +440,7 @@ def probe_settled(run, t_min: float = 0.0) -> tuple[bool, object, str]:
         if share > SETTLE_SHARE and fd > 0:
             ratio = max(fd, fb) / min(fd, fb)
             if abs(ratio - round(ratio)) > 0.01 * ratio:
-                return False, b, (f"{dof} oscillates at {fd:.5g} Hz and {b.shimmy_type} at "
+                return False, b, (f"{dof} oscillates at {fd:.5g} Hz and {b.dominant_dof} at "
                                   f"{fb:.5g} Hz (not one periodic orbit)")
     return True, b, ""
 
@@ -443,7 +453,7 @@ def _settle(search: OrbitSearch, value: float, run):
     total = float(run.t[-1])
     while True:
         ok, ss, why = probe_settled(run)
-        if ok or ss.shimmy_type == "none" or search.extend_at is None \
+        if ok or ss.dominant_dof == "none" or search.extend_at is None \
                 or total >= search.max_t_end * (1 - 1e-12):
             return run, ss, ok, why, total, False
         duration = min(total, search.max_t_end - total)
@@ -462,10 +472,10 @@ def _probe_record(value: float, init: dict, ss, settled: bool, total: float,
                   why: str) -> UnresolvedProbe:
     signal = {"psi": (ss.psi_max_deg, "deg"), "delta": (ss.delta_tilde_max_mm, "mm"),
               "beta": (ss.beta_tilde_max_mm, "mm")}
-    kind = ss.shimmy_type if ss.shimmy_type in signal else "psi"
+    kind = ss.dominant_dof if ss.dominant_dof in signal else "psi"
     amp, unit = signal[kind]
     f = ss.dominant_freq_hz.get(kind, 0.0)
-    return UnresolvedProbe(value=float(value), start=_start_text(init), shimmy_type=kind,
+    return UnresolvedProbe(value=float(value), start=_start_text(init), dominant_dof=kind,
                            amplitude=float(amp), unit=unit,
                            period=float(1.0 / f) if f > 0 else float("nan"),
                            settled=bool(settled), t_simulated=float(total), why=why)
@@ -555,14 +565,14 @@ def _search(search: OrbitSearch, problem, p, param: str, settings: ContinuationS
             continue
         if stopped:
             return Status.INTERRUPTED
-        if ss.shimmy_type == "none":
+        if ss.dominant_dof == "none":
             continue
         if not settled:
             if ss.amplitude_trend < 1.0 and _decaying(ss):
                 notes.append(f"isola search at {describe(value)} ({_start_text(init)}): still "
                              f"decaying after {total:g} s ({why}); no orbit")
                 continue
-            f = ss.dominant_freq_hz.get(ss.shimmy_type, 0.0)
+            f = ss.dominant_freq_hz.get(ss.dominant_dof, 0.0)
             if any(f > 0 and on_branch(b, value, 1.0 / f, ss.psi_max_deg) for b in branches):
                 continue
             target = next((t for b in branches if f > 0
@@ -575,7 +585,7 @@ def _search(search: OrbitSearch, problem, p, param: str, settings: ContinuationS
                                             f"not settled within {total:g} s: {why}"))
             continue
         t_an = float(run.t[-1]) - max(3.0, SETTLE_PERIODS /
-                                      ss.dominant_freq_hz[ss.shimmy_type])
+                                      ss.dominant_freq_hz[ss.dominant_dof])
         m = run.t >= t_an
         try:
             guess = OrbitGuess.from_samples(problem, run.t[m], run.x[m], _at(p, ip, value),
@@ -626,7 +636,7 @@ def _approached(br: CycleBranch, value: float, period: float, ss) -> str:
     between neighbours), stable on both neighbouring stored orbits, whose maximum of the
     motion's dominant DoF is above the motion's if its amplitude grows, below it if it
     decays (the motion is being attracted by a known stable orbit: no new branch)."""
-    kind = ss.shimmy_type
+    kind = ss.dominant_dof
     names = br.observable_names
     if kind not in names or br.param.size < 2:
         return ""

@@ -110,7 +110,7 @@ def main() -> None:
     windows = [(15.0, 20.0), (35.0, 40.0), (55.0, 60.0)]
     fig14 = {"compiled_s": t_fast, "compiled_nfev": fast.stats.n_fev,
              "compiled_error_0_5s": err_fast,
-             "compiled_windows": [[fast.window(a, b).shimmy_type,
+             "compiled_windows": [[fast.window(a, b).dominant_dof,
                                    fast.window(a, b).dominant_freq_hz["psi"]] for a, b in windows]}
     print(f"Fig. 14 compiled: {t_fast:.3f} s, {fast.stats.n_fev} f-evals, error {err_fast:.2e}")
     if not args.skip_baseline_run:
@@ -122,7 +122,7 @@ def main() -> None:
         base = SimulationResult(t=fast.t, x=yb, params=s.params, V=V, Fz=FZ)
         fig14.update({"baseline_s": t_base, "baseline_nfev": nfev_b,
                       "baseline_error_0_5s": err_base, "ratio": t_base / t_fast,
-                      "baseline_windows": [[base.window(a, b).shimmy_type,
+                      "baseline_windows": [[base.window(a, b).dominant_dof,
                                             base.window(a, b).dominant_freq_hz["psi"]]
                                            for a, b in windows]})
         print(f"Fig. 14 baseline: {t_base:.1f} s, {nfev_b} f-evals, error {err_base:.2e}, "

@@ -8,16 +8,17 @@ import dataclasses
 import math
 from collections.abc import Mapping, Sequence
 from dataclasses import dataclass, field
+from typing import ClassVar
 
 import numpy as np
 
-from reduced_model import Parameters, SimulationResult, simulate
 from continuation import (
     ContinuationSettings,
     OrbitGuess,
     continuation,
     orbit_guess_from_samples,
 )
+from reduced_model import Parameters, SimulationResult, simulate
 from reduced_model.errors import ConvergenceError, ParameterError
 from reduced_model.problem import MLGProblem
 
@@ -96,8 +97,8 @@ class ModelOrbit:
         Period [s].
     psi_amp_deg, delta_amp_mm, beta_amp_mm : float
         Half peak-to-peak of psi [deg], delta~ and beta~ [mm].
-    shimmy_type : str
-        Dominant DoF of the orbit.
+    dominant_dof : str
+        Dominant DoF of the orbit (the shimmy type).
     stable : bool or None
         Orbital stability from the Floquet multipliers (None: not known).
     delta_max : float
@@ -119,13 +120,20 @@ class ModelOrbit:
     psi_amp_deg: float
     delta_amp_mm: float
     beta_amp_mm: float
-    shimmy_type: str
+    dominant_dof: str
     stable: bool | None
     delta_max: float
     t: np.ndarray
     signals: dict
     how: str = ""
     message: str = ""
+
+    _renamed_fields: ClassVar[dict[str, str]] = {"shimmy_type": "dominant_dof"}
+
+    @property
+    def shimmy_type(self) -> str:
+        """Deprecated alias of :attr:`dominant_dof` (one release)."""
+        return self.dominant_dof
 
     @property
     def freq_hz(self) -> float:
@@ -152,8 +160,8 @@ class ReducedOrbit:
         Period [s].
     psi_amp_deg, delta_amp_mm, beta_amp_mm : float
         Half peak-to-peak of psi [deg], delta~ and beta~ [mm].
-    shimmy_type : str
-        Dominant DoF of the orbit.
+    dominant_dof : str
+        Dominant DoF of the orbit (the shimmy type).
     x0 : ndarray (7,)
         A point of the orbit.
     delta_max : float
@@ -175,12 +183,19 @@ class ReducedOrbit:
     psi_amp_deg: float
     delta_amp_mm: float
     beta_amp_mm: float
-    shimmy_type: str
+    dominant_dof: str
     x0: np.ndarray
     delta_max: float
     corrected: bool
     orbit: ModelOrbit | None = None
     guess: tuple | None = None
+
+    _renamed_fields: ClassVar[dict[str, str]] = {"shimmy_type": "dominant_dof"}
+
+    @property
+    def shimmy_type(self) -> str:
+        """Deprecated alias of :attr:`dominant_dof` (one release)."""
+        return self.dominant_dof
 
 
 def _complete(run: SimulationResult) -> SimulationResult:
@@ -194,7 +209,7 @@ def _complete(run: SimulationResult) -> SimulationResult:
 def _failed(model: str, how: str, message: str) -> ModelOrbit:
     nan = math.nan
     return ModelOrbit(model=model, converged=False, period=nan, psi_amp_deg=nan,
-                      delta_amp_mm=nan, beta_amp_mm=nan, shimmy_type="", stable=None,
+                      delta_amp_mm=nan, beta_amp_mm=nan, dominant_dof="", stable=None,
                       delta_max=nan, t=np.zeros(0), signals={}, how=how, message=message)
 
 
@@ -234,7 +249,7 @@ def correct_orbit(problem, model: str, period: float, tau: np.ndarray, states: n
     known = bool(br.stability_known[0]) if hasattr(br, "stability_known") else True
     orbit = ModelOrbit(model=model, converged=True, period=T, psi_amp_deg=amps["psi"],
                        delta_amp_mm=amps["delta"], beta_amp_mm=amps["beta"],
-                       shimmy_type=br.dominant_dof[0],
+                       dominant_dof=br.dominant_dof[0],
                        stable=bool(br.stable[0]) if known else None,
                        delta_max=float(np.max(np.abs(X[:, 1]))), t=np.asarray(t), signals=sig,
                        how=how)
@@ -255,13 +270,13 @@ def reduced_orbit(sample: CycleSample, params: Parameters, t_end: float = 20.0) 
     if orbit.converged:
         return ReducedOrbit(sample=sample, run=run, period=orbit.period,
                             psi_amp_deg=orbit.psi_amp_deg, delta_amp_mm=orbit.delta_amp_mm,
-                            beta_amp_mm=orbit.beta_amp_mm, shimmy_type=orbit.shimmy_type,
+                            beta_amp_mm=orbit.beta_amp_mm, dominant_dof=orbit.dominant_dof,
                             x0=np.asarray(guess[2][0]), delta_max=orbit.delta_max,
                             corrected=True, orbit=orbit, guess=guess)
     ss = run.window(t_end - 4.0)
     return ReducedOrbit(sample=sample, run=run, period=T, psi_amp_deg=ss.psi_amplitude_deg,
                         delta_amp_mm=ss.delta_tilde_amplitude_mm,
-                        beta_amp_mm=ss.beta_tilde_amplitude_mm, shimmy_type=ss.shimmy_type,
+                        beta_amp_mm=ss.beta_tilde_amplitude_mm, dominant_dof=ss.dominant_dof,
                         x0=run.x[-1], delta_max=float(np.max(np.abs(run.x[m, 1]))),
                         corrected=False)
 
@@ -327,7 +342,7 @@ def compare_cycles(sample: CycleSample, configurations: Sequence[Configuration],
     parameters other than Table 1).
     """
     ref = reduced_orbit(sample, reference_parameters(sample.mu, base), t_end)
-    if not ref.corrected or ref.shimmy_type == "none":
+    if not ref.corrected or ref.dominant_dof == "none":
         return [], ref, []
     pp = paper_parameters(sample.mu, base)
     orbits = [_model_orbit(sample, MLGProblem(pp), PAPER_MODEL, ref)]
@@ -349,13 +364,13 @@ def compare_cycles(sample: CycleSample, configurations: Sequence[Configuration],
                    f"({stab[o.stable]}; reference {stab[ref_o.stable]})")
         else:
             how = f"cannot be compared: {o.message}"
-        type_diff = 0.0 if o.converged and o.shimmy_type == ref.shimmy_type else 1.0
+        type_diff = 0.0 if o.converged and o.dominant_dof == ref.dominant_dof else 1.0
         metrics += [
             Metric.make(f"{tag}/type/{model}", f"{lab}: shimmy type", "cycle", kind, model,
                         0.0, type_diff if o.converged else math.nan, "",
                         quantity="cycle_type", difference=type_diff,
-                        note=f"dominant DoF: reference {ref.shimmy_type}, {model} "
-                             f"{o.shimmy_type or 'none'}; {how}"),
+                        note=f"dominant DoF: reference {ref.dominant_dof}, {model} "
+                             f"{o.dominant_dof or 'none'}; {how}"),
             Metric.make(f"{tag}/frequency/{model}", f"{lab}: frequency", "cycle", kind, model,
                         ref_o.freq_hz, o.freq_hz, "Hz", quantity="cycle", estimate=est,
                         note=f"1 / period; {how}"),

@@ -26,6 +26,7 @@ import math
 import time
 from collections.abc import Sequence
 from dataclasses import dataclass, field
+from typing import ClassVar
 
 import numpy as np
 
@@ -37,7 +38,7 @@ from continuation import ContinuationSettings, Window
 from gear.model import Model
 from reduced_model import Parameters, ReducedModel
 from reduced_model.errors import ConvergenceError, ParameterError
-from reduced_model.io import load_json, save_json
+from reduced_model.io import Saved
 from reduced_model.problem import MLGProblem
 
 from .configs import CONFIGURATIONS, Configuration, paper_parameters, reference_parameters
@@ -52,17 +53,17 @@ __all__ = [
     "SEED_FZ",
     "WINDOW",
     "BranchTrace",
-    "CurveSpec",
     "CurveCheck",
     "CurveOutcome",
+    "CurveSpec",
     "DiagramResults",
     "DiagramSlice",
     "SliceOutcome",
     "SpecialRecord",
     "collect_diagrams",
     "compute_diagrams",
-    "diagram_jobs",
     "curve_outcome",
+    "diagram_jobs",
     "diagram_metrics",
     "run_diagram_job",
     "slice_outcome",
@@ -163,8 +164,8 @@ class SpecialRecord:
         'TR', 'LPC', 'PD' or 'BP'.
     V : float
         Velocity [m/s].
-    dof : str
-        Shimmy type of the orbit there.
+    dominant_dof : str
+        Shimmy type of the orbit there (``dof`` in files written before: still read).
     period : float
         Period [s].
     delta_max : float
@@ -175,10 +176,12 @@ class SpecialRecord:
 
     type: str
     V: float
-    dof: str
+    dominant_dof: str
     period: float
     delta_max: float
     branch: int
+
+    _renamed_fields: ClassVar[dict[str, str]] = {"dof": "dominant_dof"}
 
 
 @dataclass(frozen=True)
@@ -193,8 +196,8 @@ class BranchTrace:
         Maximum of psi over each orbit [deg].
     stable : ndarray (M,)
         Stability of each orbit.
-    dof : tuple of str
-        Shimmy type of each orbit.
+    dominant_dof : tuple of str
+        Shimmy type of each orbit (``dof`` in files written before: still read).
     origin : str
         How the branch was started.
     """
@@ -202,12 +205,14 @@ class BranchTrace:
     V: np.ndarray
     psi_max: np.ndarray
     stable: np.ndarray
-    dof: tuple[str, ...]
+    dominant_dof: tuple[str, ...]
     origin: str
+
+    _renamed_fields: ClassVar[dict[str, str]] = {"dof": "dominant_dof"}
 
 
 @dataclass(frozen=True)
-class SliceOutcome:
+class SliceOutcome(Saved):
     """One model's branches on one slice.
 
     Attributes
@@ -234,6 +239,8 @@ class SliceOutcome:
         Straight rolling along the slice (``psi_max``: its psi [deg]).
     """
 
+    _saved_as = "json"
+
     model: str
     slice: str
     hopf: tuple[float, ...]
@@ -259,15 +266,6 @@ class SliceOutcome:
         """The special point at V (relative 1e-9), if any: the end of a stable interval."""
         c = [s for s in self.special if abs(s.V - V) <= 1e-9 * max(1.0, abs(V))]
         return c[0] if c else None
-
-    def save(self, path: str) -> None:
-        """Write as JSON (atomically)."""
-        save_json(self, path)
-
-    @classmethod
-    def load(cls, path: str) -> SliceOutcome:
-        """Read a file written by :meth:`save`."""
-        return load_json(cls, path)
 
 
 @dataclass(frozen=True)
@@ -336,7 +334,7 @@ class CurveOutcome:
 
 
 @dataclass(frozen=True)
-class DiagramResults:
+class DiagramResults(Saved):
     """Every model's slices and Hopf curves.
 
     Attributes
@@ -347,6 +345,8 @@ class DiagramResults:
         (model name, kind) in report order: the reference, the paper's equations, each
         multibody configuration.
     """
+
+    _saved_as = "json"
 
     slices: tuple[SliceOutcome, ...]
     curves: tuple[CurveOutcome, ...]
@@ -359,15 +359,6 @@ class DiagramResults:
     def curves_of(self, model: str, mu: float) -> CurveOutcome | None:
         """One model's Hopf curves at one mu."""
         return next((c for c in self.curves if c.model == model and c.mu == mu), None)
-
-    def save(self, path: str) -> None:
-        """Write as JSON (atomically)."""
-        save_json(self, path)
-
-    @classmethod
-    def load(cls, path: str) -> DiagramResults:
-        """Read a file written by :meth:`save`."""
-        return load_json(cls, path)
 
 
 # ---------------------------------------------------------------------------- jobs
@@ -398,20 +389,20 @@ def slice_outcome(model: str, spec: DiagramSlice, *, ntst: int = 40,
     for k, (br, origin) in enumerate(zip(d.branches, d.origins)):
         ipsi = br.observable_names.index("psi")
         traces.append(BranchTrace(V=np.asarray(br.param), psi_max=np.asarray(br.maxima[:, ipsi]),
-                                  stable=np.asarray(br.stable), dof=tuple(br.dominant_dof),
+                                  stable=np.asarray(br.stable), dominant_dof=tuple(br.dominant_dof),
                                   origin=origin))
         for s in br.special_points:
             if s.type not in ("TR", "LPC", "PD", "BP"):
                 continue
             dmax = float(np.max(np.abs(np.asarray(s.profile)[:, 1]))) if np.size(
                 s.profile) else math.nan
-            special.append(SpecialRecord(type=s.type, V=float(s.param), dof=s.dominant_dof,
+            special.append(SpecialRecord(type=s.type, V=float(s.param), dominant_dof=s.dominant_dof,
                                          period=float(s.period), delta_max=dmax, branch=k))
     special.sort(key=lambda r: r.V)
     eq = d.hopf.equilibria
     rolling = BranchTrace(V=np.asarray(eq.param, float),
                           psi_max=np.degrees(np.asarray(eq.x, float)[:, 0]),
-                          stable=np.asarray(eq.stable, bool), dof=("",) * len(eq.param),
+                          stable=np.asarray(eq.stable, bool), dominant_dof=("",) * len(eq.param),
                           origin="straight rolling")
     return SliceOutcome(model=model, slice=spec.name, hopf=tuple(h.param for h in d.hopf.hopf),
                         special=tuple(special),
@@ -580,9 +571,9 @@ def _matching(ref: Sequence[SpecialRecord], cand: Sequence[SpecialRecord]
     from scipy.optimize import linear_sum_assignment
 
     out: dict[int, SpecialRecord] = {}
-    for key in {(r.type, r.dof) for r in ref}:
-        ri = [i for i, r in enumerate(ref) if (r.type, r.dof) == key]
-        cj = [s for s in cand if (s.type, s.dof) == key and s.V > 0]
+    for key in {(r.type, r.dominant_dof) for r in ref}:
+        ri = [i for i, r in enumerate(ref) if (r.type, r.dominant_dof) == key]
+        cj = [s for s in cand if (s.type, s.dominant_dof) == key and s.V > 0]
         if not cj:
             continue
         cost = np.array([[abs(math.log(c.V / ref[i].V)) for c in cj] for i in ri])
@@ -635,12 +626,12 @@ def diagram_metrics(res: DiagramResults, slices: Sequence[DiagramSlice] = DIAGRA
                 est = rp.delta_max if kind == "model-form" else None
                 metrics.append(Metric.make(
                     f"diagram/{spec.name}/{rp.type}{i + 1}/{model}",
-                    f"{spec.name} {_type_words(rp.type)} ({rp.dof}-shimmy branch) near V "
+                    f"{spec.name} {_type_words(rp.type)} ({rp.dominant_dof}-shimmy branch) near V "
                     f"{rp.V:.4g} m/s, {spec.where}: V", "diagram", kind, model, rp.V,
                     op.V if op is not None else math.nan, "m/s", quantity="special_v",
                     estimate=est,
                     note=("matched one to one by type, shimmy type and V" if op is not None else
-                          f"no {rp.type} point of a {rp.dof}-shimmy branch in the {model}")
+                          f"no {rp.type} point of a {rp.dominant_dof}-shimmy branch in the {model}")
                          + (f"; estimate max |delta| on the orbit = {est:.3g} rad"
                             if est is not None else "")))
     for mu in sorted({c.mu for c in res.curves}):
@@ -694,7 +685,7 @@ def special_point_table(res: DiagramResults, slices: Sequence[DiagramSlice] = DI
                               + (f" ({rp.type})" if rp else ""), ri[k], ("end", k)))
         for i, rp in enumerate(ref.special):
             if rp.type in ("TR", "LPC", "PD"):
-                items.append((f"{_type_words(rp.type)}, {rp.dof}-shimmy branch", rp.V, i))
+                items.append((f"{_type_words(rp.type)}, {rp.dominant_dof}-shimmy branch", rp.V, i))
         matchings = {m: _matching(ref.special, o.special) for m in models
                      if (o := res.slice_of(m, spec.name)) is not None}
         for what, v_ref, key in items:

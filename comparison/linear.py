@@ -28,8 +28,8 @@ class ModePair:
         Side-stay angle [deg], velocity [m/s], vertical force [N].
     model : str
         The compared model ("paper's equations", 'multibody matched', ...).
-    dof : str
-        Dominant DoF in the reference.
+    dominant_dof : str
+        Dominant DoF (the shimmy type) of the mode in the reference.
     s_reference, s_value : complex
         Eigenvalues [1/s].
     delta_eq : float
@@ -41,7 +41,7 @@ class ModePair:
     V: float
     Fz: float
     model: str
-    dof: str
+    dominant_dof: str
     s_reference: complex
     s_value: complex
     delta_eq: float
@@ -62,7 +62,7 @@ def _pairs(ref, other, mu: float, V: float, Fz: float, model: str) -> list[ModeP
     cost = np.abs(sr[:, None] - sm[None, :]) / np.abs(sr)[:, None]
     rows, cols = linear_sum_assignment(cost)
     d = float(ref.equilibrium.x[1])
-    return [ModePair(mu=mu, V=V, Fz=Fz, model=model, dof=red[i].dominant_dof,
+    return [ModePair(mu=mu, V=V, Fz=Fz, model=model, dominant_dof=red[i].dominant_dof,
                      s_reference=complex(sr[i]), s_value=complex(sm[j]), delta_eq=d)
             for i, j in zip(rows, cols)]
 
@@ -93,7 +93,7 @@ def compare_linear(mu: float, V_grid: Sequence[float], Fz_grid: Sequence[float],
     metrics = []
     for model, kind in models:
         for dof in ("psi", "delta", "beta"):
-            sel = [p for p in pairs if p.model == model and p.dof == dof]
+            sel = [p for p in pairs if p.model == model and p.dominant_dof == dof]
             if not sel:
                 continue
             w = max(sel, key=lambda p: p.rel_diff)

@@ -293,13 +293,13 @@ def _stages(out, settings, figs, cfgs, dcfgs, backends, samples, tick, futures, 
         twin = next((d for d in done if same_orbit(d, orbit)), None)
         if twin is not None:
             notes.append(f"{s.name} ({s.where}): the start {s.init} reaches the same orbit as "
-                         f"{twin.sample.name} ({orbit.shimmy_type}-shimmy) with these "
+                         f"{twin.sample.name} ({orbit.dominant_dof}-shimmy) with these "
                          f"parameters, so the {s.expected}-shimmy orbit of the paper is not "
                          "reached and not compared there; sample left out")
             continue
         done.append(orbit)
-        if s.expected and orbit.shimmy_type != s.expected:
-            notes.append(f"{s.name} ({s.where}): the start reaches a {orbit.shimmy_type}-shimmy "
+        if s.expected and orbit.dominant_dof != s.expected:
+            notes.append(f"{s.name} ({s.where}): the start reaches a {orbit.dominant_dof}-shimmy "
                          f"orbit with these parameters, not the paper's {s.expected}-shimmy; "
                          "compared as found")
         if orbit.orbit.stable is False:
@@ -309,7 +309,7 @@ def _stages(out, settings, figs, cfgs, dcfgs, backends, samples, tick, futures, 
         metrics += m
         passive_rows.append((s, orbit, [x for x in m if "passive" in x.label]))
         figs.add(f"overlay_{s.name}", orbit_overlay_figure(
-            [orbit.orbit, *orbits], f"{s.name}: {s.where} ({orbit.shimmy_type}-shimmy)"),
+            [orbit.orbit, *orbits], f"{s.name}: {s.where} ({orbit.dominant_dof}-shimmy)"),
             f"overlay_{_slug(s.name)}.png",
             f"{s.name}: every model's periodic orbit (collocation), two periods, aligned in "
             "phase at the maximum of psi.")

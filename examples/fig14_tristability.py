@@ -19,6 +19,6 @@ run = simulate(Parameters(mu=24.0), V=30.0, Fz=5e5, t_end=60.0, init={"psi": 10.
 windows = [(15.0, 20.0), (35.0, 40.0), (55.0, 60.0)]
 for a, b in windows:
     w = run.window(a, b)
-    print(f"t in [{a:g}, {b:g}] s: {w.shimmy_type}-shimmy at {w.dominant_freq_hz['psi']:.2f} Hz")
+    print(f"t in [{a:g}, {b:g}] s: {w.dominant_dof}-shimmy at {w.dominant_freq_hz['psi']:.2f} Hz")
 save_figure(plot_time_series(run, windows=windows, spectrum_window=(55.0, 60.0)), out)
 print(f"wrote {out}")

@@ -16,8 +16,8 @@ import numpy as np
 
 from gear.dof import dominant_dof, energy_shares
 
-__all__ = ["amplitude", "dominant_frequency", "spectrum", "energy_shares", "shimmy_type",
-           "NONE_THRESHOLD_DEG", "NONE_THRESHOLD_MM"]
+__all__ = ["amplitude", "dominant_frequency", "spectrum", "energy_shares",
+           "dominant_dof_of_window", "NONE_THRESHOLD_DEG", "NONE_THRESHOLD_MM"]
 
 NONE_THRESHOLD_DEG = 1e-3
 NONE_THRESHOLD_MM = 1e-3
@@ -62,9 +62,10 @@ def dominant_frequency(t: np.ndarray, signal: np.ndarray) -> float:
     return float(f[i])
 
 
-def shimmy_type(psi_amp_deg: float, delta_amp_mm: float, beta_amp_mm: float,
-                shares: dict[str, float]) -> str:
-    """'psi', 'delta', 'beta' (largest energy share) or 'none' (motion died out)."""
+def dominant_dof_of_window(psi_amp_deg: float, delta_amp_mm: float, beta_amp_mm: float,
+                           shares: dict[str, float]) -> str:
+    """The dominant DoF of a window of a run: 'psi', 'delta', 'beta' (largest energy share)
+    or 'none' (motion died out)."""
     if (psi_amp_deg < NONE_THRESHOLD_DEG and delta_amp_mm < NONE_THRESHOLD_MM
             and beta_amp_mm < NONE_THRESHOLD_MM):
         return "none"

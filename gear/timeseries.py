@@ -14,17 +14,18 @@ import functools
 import math
 from collections.abc import Mapping, Sequence
 from dataclasses import dataclass, field
+from typing import ClassVar
 
 import numpy as np
 
 from continuation.checks import as_real
 from continuation.errors import ParameterError
-from continuation.io import load_dataclass, save_dataclass, to_jsonable
+from continuation.io import Saved, to_jsonable
 from continuation.settings import Status
 from gear.geometry import Geometry
 from gear.parameters import Parameters
 
-from .signals import amplitude, dominant_frequency, energy_shares, shimmy_type
+from .signals import amplitude, dominant_dof_of_window, dominant_frequency, energy_shares
 
 __all__ = ["INIT_UNITS", "initial_state", "Impulse", "SimulationStats", "SteadyState", "SimulationResult", "DOF_INDEX",
            "parse_impulse", "impulse_pieces", "IMPULSE_MIN_DURATION", "WINDOW_MIN_DURATION"]
@@ -192,8 +193,10 @@ class SteadyState:
         Dominant frequency of psi, delta (delta~), beta (beta~) and lambda [Hz].
     energy_shares : dict
         Oscillation-energy shares of psi, delta, beta.
-    shimmy_type : str
-        'psi', 'delta', 'beta' or 'none'.
+    dominant_dof : str
+        The shimmy type: 'psi', 'delta', 'beta' (the DoF with the largest energy share) or
+        'none' (the motion died out). Called ``shimmy_type`` before; that name is still read
+        from old files and is a read-only alias for one release.
     amplitude_trend : float
         psi-energy-weighted amplitude in the second half of the window divided by that in the
         first half: ~1 for a settled oscillation, < 1 decaying, > 1 growing.
@@ -210,8 +213,15 @@ class SteadyState:
     beta_tilde_max_mm: float
     dominant_freq_hz: dict[str, float]
     energy_shares: dict[str, float]
-    shimmy_type: str
+    dominant_dof: str
     amplitude_trend: float
+
+    _renamed_fields: ClassVar[dict[str, str]] = {"shimmy_type": "dominant_dof"}
+
+    @property
+    def shimmy_type(self) -> str:
+        """Deprecated alias of :attr:`dominant_dof` (one release)."""
+        return self.dominant_dof
 
     @property
     def settled(self) -> bool:
@@ -222,11 +232,12 @@ class SteadyState:
         """JSON-ready dict (the keys of ``mlg-shimmy simulate --json``)."""
         d = to_jsonable(self)
         d["settled"] = self.settled
+        d["shimmy_type"] = self.dominant_dof      # deprecated key, one release (docs/cli.md)
         return d
 
 
 @dataclass(frozen=True)
-class SimulationResult:
+class SimulationResult(Saved):
     """A time simulation of the gear in the reduced model's coordinates.
 
     Attributes
@@ -320,7 +331,7 @@ class SimulationResult:
             beta_tilde_max_mm=float(np.max(sig["beta"])),
             dominant_freq_hz={n: dominant_frequency(t, s) for n, s in sig.items()},
             energy_shares=shares,
-            shimmy_type=shimmy_type(amps["psi"], amps["delta"], amps["beta"], shares),
+            dominant_dof=dominant_dof_of_window(amps["psi"], amps["delta"], amps["beta"], shares),
             amplitude_trend=float(trend))
 
     def steady_state(self, fraction: float = 0.2, min_duration: float = WINDOW_MIN_DURATION,
@@ -421,18 +432,3 @@ class SimulationResult:
             raise ValueError(f"V = {self.V!r} m/s and Fz = {self.Fz!r} N must be finite, "
                              "V > 0 and Fz >= 0")
 
-    def save(self, path: str) -> None:
-        """Write to an ``.npz`` file (atomically)."""
-        save_dataclass(self, path)
-
-    @classmethod
-    def load(cls, path: str) -> "SimulationResult":
-        """Read a file written by :meth:`save`.
-
-        Raises
-        ------
-        ResultFileError
-            If the file is missing, damaged or foreign, or its samples are inconsistent
-            (see :meth:`check_loaded`).
-        """
-        return load_dataclass(cls, path)

@@ -30,22 +30,23 @@ def test_simulate_json_and_files(capsys, tmp_path) -> None:
     assert code == 0
     d = json.loads(out)
     for key in ("psi_amplitude_deg", "delta_tilde_amplitude_mm", "beta_tilde_amplitude_mm",
-                "dominant_freq_hz", "shimmy_type"):
+                "dominant_freq_hz", "dominant_dof"):
         assert key in d
     assert set(d["dominant_freq_hz"]) == {"psi", "delta", "beta", "lambda"}
-    assert d["shimmy_type"] == "psi" and d["status"] == "completed"
+    assert d["dominant_dof"] == "psi" and d["status"] == "completed"
+    assert d["shimmy_type"] == d["dominant_dof"]            # the old key, kept one release
     assert out_file.stat().st_size > 1000 and png.stat().st_size > 10000
     saved = json.loads((tmp_path / "run" / "simulation.json").read_text())
-    assert saved["status"] == "completed" and saved["shimmy_type"] == "psi"
+    assert saved["status"] == "completed" and saved["dominant_dof"] == "psi"
 
 
 def test_simulate_init_and_impulse(capsys) -> None:
     code, out, _ = run(capsys, "simulate", "--mu", "0", "--v", "100", "--fz", "4e5",
                        "--t-end", "8", "--init", "delta=4.6", "--json")
-    assert code == 0 and json.loads(out)["shimmy_type"] == "delta"
+    assert code == 0 and json.loads(out)["dominant_dof"] == "delta"
     code, out, _ = run(capsys, "simulate", "--mu", "24", "--v", "30", "--fz", "5e5", "--t-end",
                        "30", "--init", "psi=10", "--impulse", "delta:20:10", "--json")
-    assert code == 0 and json.loads(out)["shimmy_type"] == "delta"
+    assert code == 0 and json.loads(out)["dominant_dof"] == "delta"
 
 
 @pytest.mark.parametrize("argv,fragment", [

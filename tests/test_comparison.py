@@ -75,7 +75,7 @@ def test_fig7_cycle_and_passive_deflection(backends) -> None:
     the paper's equations, whose O(delta) inertial terms drive it at second order."""
     metrics, orbit, orbits = compare_cycles(PAPER_SAMPLES[0], (REFERENCE,), backends,
                                             t_end=6.0)
-    assert orbit.shimmy_type == "psi" and orbit.corrected
+    assert orbit.dominant_dof == "psi" and orbit.corrected
     assert orbit.psi_amp_deg == pytest.approx(8.9798, abs=1e-3)
     checked = [m for m in metrics if m.kind == "checked"]
     assert len(checked) == 4 and all(m.passed for m in checked)

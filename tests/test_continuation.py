@@ -191,7 +191,7 @@ def test_branch_agrees_with_long_simulation(fig9a) -> None:
     assert 1.0 / ss.dominant_freq_hz["psi"] == pytest.approx(T_sim, rel=1e-4)  # FFT estimate
     assert br.observable("psi", "amp")[k] == pytest.approx(ss.psi_amplitude_deg, rel=1e-4)
     assert br.observable("psi")[k] == pytest.approx(ss.psi_max_deg, rel=1e-4)
-    assert br.dominant_dof[k] == ss.shimmy_type == "psi"
+    assert br.dominant_dof[k] == ss.dominant_dof == "psi"
 
 
 def test_floquet_multipliers_against_variational_integration(fig9b) -> None:

@@ -561,7 +561,7 @@ def test_fig7_limit_cycle_amplitude_and_frequency(mb0: GearModel) -> None:
     assert r.x.shape[1] == 7 and r.stats.status == "success"
     ref = reduced_simulate(p, 40.0, 2e5, 30.0).steady_state()
     ss = r.steady_state()
-    assert ss.shimmy_type == "psi"
+    assert ss.dominant_dof == "psi"
     assert ss.psi_amplitude_deg == pytest.approx(ref.psi_amplitude_deg, rel=1e-3)
     assert ss.dominant_freq_hz["psi"] == pytest.approx(ref.dominant_freq_hz["psi"], rel=1e-4)
     assert ss.psi_amplitude_deg == pytest.approx(8.98, abs=0.01)
@@ -582,7 +582,7 @@ def test_fig14_shimmy_sequence(mb24: GearModel) -> None:
                               ((35.0, 40.0), "delta", "delta_tilde_amplitude_mm"),
                               ((55.0, 60.0), "beta", "beta_tilde_amplitude_mm")):
         w, wr = r.window(a, b), ref.window(a, b)
-        assert w.shimmy_type == wr.shimmy_type == kind
+        assert w.dominant_dof == wr.dominant_dof == kind
         assert w.dominant_freq_hz["psi"] == pytest.approx(wr.dominant_freq_hz["psi"], rel=2e-3)
         assert getattr(w, key) == pytest.approx(getattr(wr, key), rel=0.05)
 

@@ -222,7 +222,7 @@ def test_takeoff_risk_matches_simulation() -> None:
     br = r.branches[sh.branch]
     amp = float(np.interp(s, br.param, br.observable("psi", "amp")))
     f = float(np.interp(s, br.param, 1.0 / br.period))
-    assert st.shimmy_type == "psi" and st.settled
+    assert st.dominant_dof == "psi" and st.settled
     assert st.psi_amplitude_deg == pytest.approx(amp, rel=1e-2)
     assert st.dominant_freq_hz["psi"] == pytest.approx(f, rel=1e-2)
     assert status_along(r, [s])[0] == "shimmy"
@@ -308,7 +308,7 @@ def test_minimum_damping_removes_all_shimmy_in_the_box(box_mu0) -> None:
         assert not d.hopf.hopf and not d.branches, fz
         assert np.all(d.hopf.equilibria.n_unstable == 0)
     st = simulate_below(r, 0.9)
-    assert st.shimmy_type == "psi" and st.settled and st.psi_amplitude_deg > 1.0
+    assert st.dominant_dof == "psi" and st.settled and st.psi_amplitude_deg > 1.0
 
 
 def test_minimum_damping_is_the_top_of_the_hopf_curve(box_mu0) -> None:
@@ -333,7 +333,8 @@ def test_damper_results_save_and_load(box_mu0, tmp_path) -> None:
     back = DamperResult.load(str(tmp_path / "d.npz"))
     assert back.c_min == box_mu0.c_min and back.limiting == box_mu0.limiting
     assert len(back.curves) == len(box_mu0.curves)
-    assert json.loads(json.dumps(back.summary(), allow_nan=False))["limiting_type"] == "psi"
+    summary = json.loads(json.dumps(back.summary(), allow_nan=False))
+    assert summary["limiting_dominant_dof"] == "psi" == summary["limiting_type"]  # old key: alias
 
 
 @pytest.mark.slow
@@ -347,7 +348,7 @@ def test_damper_along_takeoff_runs() -> None:
     assert (r.limiting.type, r.limiting.dominant_dof) == ("H", "psi")
     assert 300 < r.c_min < 916.2          # the path lies in the box: it needs no more
     st = simulate_below(r, 0.9)
-    assert st.shimmy_type == "psi" and st.psi_amplitude_deg > 0.5
+    assert st.dominant_dof == "psi" and st.psi_amplitude_deg > 0.5
     inf = minimum_damping_path(Parameters(), takeoff_path(3e5, 75.0), isolas=False)
     assert not inf.feasible and "delta" in inf.persistent
     assert math.isnan(inf.c_min) and inf.summary()["c_min"] is None
@@ -356,7 +357,7 @@ def test_damper_along_takeoff_runs() -> None:
     run = simulate(Parameters(c_psi=1.05 * inf.by_type()["psi"]), pb.V, pb.Fz, 20.0,
                    init={"delta": 1.0})
     w = run.window(17.0, 20.0)
-    assert w.shimmy_type == "delta" and w.dominant_freq_hz["delta"] == pytest.approx(15.7,
+    assert w.dominant_dof == "delta" and w.dominant_freq_hz["delta"] == pytest.approx(15.7,
                                                                                     abs=0.1)
 
 
@@ -424,7 +425,8 @@ def test_cli_damper_json(capsys) -> None:
     assert code == 0
     (row,) = json.loads(out)
     assert row["c_psi_min"] == pytest.approx(916.15, abs=0.05) == row["c_min"]
-    assert row["limiting_type"] == "psi" and row["limiting_bifurcation"] == "H"
+    assert row["limiting_dominant_dof"] == "psi" and row["limiting_bifurcation"] == "H"
+    assert row["limiting_type"] == row["limiting_dominant_dof"]       # the old key, one release
     assert row["feasible"] and row["confirmed"]
     for key in ("v", "fz", "freq_hz", "persistent", "by_type"):
         assert key in row

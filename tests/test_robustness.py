@@ -341,7 +341,7 @@ def test_interrupted_simulate(capsys, tmp_path: Path) -> None:
     code, out, err = run(capsys, *args, "--out", str(full_dir), "--json")
     assert code == 0, err
     d = json.loads(out)
-    assert d["status"] == "completed" and d["shimmy_type"] == "psi"
+    assert d["status"] == "completed" and d["dominant_dof"] == "psi"
     assert d["psi_amplitude_deg"] == pytest.approx(8.98, abs=0.01)
     assert d["dominant_freq_hz"]["psi"] == pytest.approx(10.61, abs=0.01)
     full = SimulationResult.load(str(full_dir / "simulation.npz"))

@@ -35,7 +35,7 @@ def test_unsettled_probe_is_continued_until_it_settles() -> None:
         max_t_end=240.0)
     last, ss, ok, why, total, stopped = discovery._settle(search, 219.096, run15)
     assert ok and not stopped and total <= 240.0
-    assert ss.shimmy_type == "delta"
+    assert ss.dominant_dof == "delta"
     # the independent long run: its last 3 s of a 240 s simulation
     ref = simulate(p, 219.096, 4e5, 240.0, init={"psi": 10.0}, sample_rate=2000.0)
     w = ref.window(237.0, 240.0)
@@ -84,7 +84,8 @@ def test_unresolved_probe_is_named_and_keeps_the_hopf_verdicts(capsys, monkeypat
     assert d["status"] == "completed" and d["unresolved"]
     u = d["unresolved"][0]
     assert {"value", "start", "amplitude", "period", "why", "text"} <= set(u)
-    assert 1 <= u["value"] <= 20 and u["shimmy_type"] == "psi" and u["settled"]
+    assert 1 <= u["value"] <= 20 and u["dominant_dof"] == "psi" and u["settled"]
+    assert u["shimmy_type"] == "psi"                  # the old key, kept one release
     # the probe is the psi-shimmy orbit of the branch: its period near the branch's
     (b,) = d["branches"]
     assert b["status"] == "completed"
@@ -298,7 +299,7 @@ def test_unsettled_probe_growing_towards_a_known_stable_orbit_is_matched() -> No
     d = bifurcation_diagram(p, 4e5, isolas=False)
     run15 = simulate(p, 248.2, 4e5, 15.0, init={"psi": 2.0}, sample_rate=2000.0)
     ok, ss, why = discovery.probe_settled(run15)
-    assert not ok and ss.shimmy_type == "delta" and ss.amplitude_trend > 1.0
+    assert not ok and ss.dominant_dof == "delta" and ss.amplitude_trend > 1.0
     f = ss.dominant_freq_hz["delta"]
     found = [discovery._approached(b, 248.2, 1.0 / f, ss) for b in d.branches]
     (k,) = [i for i, t in enumerate(found) if t]

@@ -19,7 +19,7 @@ def fig7(sys_mu0: MLGSystem) -> SimulationResult:
 
 def test_fig7_torsional_shimmy(fig7: SimulationResult) -> None:
     ss = fig7.steady_state()
-    assert ss.shimmy_type == "psi" and ss.settled
+    assert ss.dominant_dof == "psi" and ss.settled
     # "a relatively large amplitude of nearly 10 deg" read off Fig. 7: 15 % is honest
     assert ss.psi_amplitude_deg == pytest.approx(10.0, rel=0.15)
     # "psi and delta locked into ~10.6 Hz, beta at twice this value": +-0.1 Hz (the quoted digit)
@@ -35,7 +35,7 @@ def test_fig8_inplane_shimmy_and_bistability(sys_mu0: MLGSystem) -> None:
     # bistable point: a large delta start ends on delta-shimmy, the default psi start on psi
     r = simulate(sys_mu0, 100.0, 4e5, 10.0, init={"delta": 4.6})
     ss = r.steady_state()
-    assert ss.shimmy_type == "delta" and ss.settled
+    assert ss.dominant_dof == "delta" and ss.settled
     assert ss.dominant_freq_hz["delta"] == pytest.approx(15.5, rel=0.02)  # "about 15.5 Hz"
     # "lambda oscillates with the frequency of delta, a phase shift of pi/2"
     m = r.t >= ss.t_start
@@ -44,13 +44,13 @@ def test_fig8_inplane_shimmy_and_bistability(sys_mu0: MLGSystem) -> None:
     cosphase = (d @ lam) / math.sqrt((d @ d) * (lam @ lam))
     assert abs(cosphase) < 0.35  # |phase| within about 70-110 deg
     r2 = simulate(sys_mu0, 100.0, 4e5, 10.0)
-    assert r2.steady_state().shimmy_type == "psi"
+    assert r2.steady_state().dominant_dof == "psi"
 
 
 def test_fig14_switching(sys_mu24: MLGSystem) -> None:
     imps = [Impulse("delta", 20.0, 1e4), Impulse("beta", 40.0, 4e3)]
     r = simulate(sys_mu24, 30.0, 5e5, 60.0, impulses=imps, init={"psi": 10.0})
-    kinds = [r.window(a, a + 5.0).shimmy_type for a in (15.0, 35.0, 55.0)]
+    kinds = [r.window(a, a + 5.0).dominant_dof for a in (15.0, 35.0, 55.0)]
     assert kinds == ["psi", "delta", "beta"]
     f = [r.window(a, a + 5.0).dominant_freq_hz["psi"] for a in (15.0, 35.0, 55.0)]
     # each near its DoF's coupled frequency: psi < beta < delta (uncoupled 9.81 < 13.63 < 16.05)

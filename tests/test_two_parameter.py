@@ -112,7 +112,7 @@ def test_region_samples_by_simulation(mu0) -> None:
         V_k = float(br.param[k])
         run = simulate(Parameters(mu=0.0), V_k, Fz, 8.0, x0=br.profiles[k][0], init={})
         ss = run.window(6.0, 8.0)
-        assert ss.shimmy_type == dof and ss.settled
+        assert ss.dominant_dof == dof and ss.settled
         assert ss.psi_max_deg == pytest.approx(br.observable("psi")[k], rel=0.02)
 
 
@@ -124,11 +124,11 @@ def _attractors(params: Parameters, V: float, Fz: float) -> set[str]:
     for init in starts:
         run = simulate(params, V, Fz, 16.0, init=init, sample_rate=1000.0)
         ss = run.window(13.0, 16.0)
-        if not ss.settled and ss.shimmy_type != "none" and ss.amplitude_trend > 0.8:
+        if not ss.settled and ss.dominant_dof != "none" and ss.amplitude_trend > 0.8:
             run = simulate(params, V, Fz, 16.0, x0=run.x[-1], init={}, sample_rate=1000.0)
             ss = run.window(13.0, 16.0)
-        decaying = ss.amplitude_trend < 0.8 or ss.shimmy_type == "none"
-        out.add("none" if decaying else ss.shimmy_type)
+        decaying = ss.amplitude_trend < 0.8 or ss.dominant_dof == "none"
+        out.add("none" if decaying else ss.dominant_dof)
     return out
 
 

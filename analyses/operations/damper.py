@@ -70,7 +70,7 @@ from continuation.settings import worst_status
 from gear.model import GearProblem, Model
 from gear.parameters import Parameters
 from reduced_model.errors import ConvergenceError, ParameterError
-from reduced_model.io import TRANSIENT, load_dataclass, save_dataclass, save_json
+from reduced_model.io import Saved, TRANSIENT, save_json
 from reduced_model.model import ReducedModel
 
 from ..proximity import ON_CURVE_TOL, distance_to_polyline
@@ -277,7 +277,7 @@ class LimitingPoint:
 
 
 @dataclass(frozen=True)
-class DamperResult:
+class DamperResult(Saved):
     """The minimum damping of one parameter set along paths or over a box.
 
     Attributes
@@ -359,9 +359,10 @@ class DamperResult:
 
     def summary(self) -> dict:
         """The record of ``mlg-shimmy damper --json``: ``mu``, ``damper``, ``status``,
-        ``complete``, ``message``, ``c_min``, ``limiting_type``, ``limiting_bifurcation``,
-        ``v``, ``fz``, ``freq_hz``, ``feasible``, ``confirmed``, ``persistent`` and the
-        baseline damping. The verdict (``c_min``, ``feasible``, ``confirmed``) is null for an
+        ``complete``, ``message``, ``c_min``, ``limiting_dominant_dof`` (the shimmy type of the
+        limiting point; ``limiting_type``, its old name, is kept as an alias for one release),
+        ``limiting_bifurcation``, ``v``, ``fz``, ``freq_hz``, ``feasible``, ``confirmed``,
+        ``persistent`` and the baseline damping. The verdict (``c_min``, ``feasible``, ``confirmed``) is null for an
         incomplete study; the limiting point is then the candidate reached so far."""
         lim = self.limiting
         verdict = self.complete
@@ -369,7 +370,7 @@ class DamperResult:
                 "status": str(self.status), "complete": verdict, "message": self.message,
                 "c_min": _num(self.c_min) if verdict else None,
                 "c_baseline": getattr(self.params, self.damper),
-                "limiting_type": lim.dominant_dof, "limiting_bifurcation": lim.type,
+                "limiting_dominant_dof": lim.dominant_dof, "limiting_bifurcation": lim.type,
                 "v": _num(lim.V), "fz": _num(lim.Fz), "freq_hz": _num(lim.freq_hz),
                 "feasible": self.feasible if verdict else None,
                 "confirmed": self.confirmed if verdict else None,
@@ -377,7 +378,8 @@ class DamperResult:
                 "by_type": self.by_type(), "box": list(self.box),
                 "c_search_max": self.c_search_max,
                 "n_curves": len(self.curves), "n_probes": len(self.probes),
-                "notes": list(self.notes), "model": self.model}
+                "notes": list(self.notes), "model": self.model,
+                "limiting_type": lim.dominant_dof}      # deprecated alias, one release
 
     def by_type(self) -> dict[str, float | str]:
         """Damping each shimmy type needs [N m s/rad]: the highest top of the counted curves
@@ -392,18 +394,9 @@ class DamperResult:
             out[t] = "persistent"
         return out
 
-    def save(self, path: str) -> None:
-        """Write to ``.npz`` atomically."""
-        save_dataclass(self, path)
-
-    @classmethod
-    def load(cls, path: str) -> DamperResult:
-        """Read a file written by :meth:`save`."""
-        return load_dataclass(cls, path)
-
 
 @dataclass(frozen=True)
-class DamperStudy:
+class DamperStudy(Saved):
     """Damper results for a list of side-stay angles mu.
 
     ``status`` is the worst of the results' (``interrupted``: the study stopped there and
@@ -424,15 +417,6 @@ class DamperStudy:
         """One :meth:`DamperResult.summary` per mu."""
         return [r.summary() for r in self.results]
 
-    def save(self, path: str) -> None:
-        """Write to ``.npz`` atomically."""
-        save_dataclass(self, path)
-
-    @classmethod
-    def load(cls, path: str) -> DamperStudy:
-        """Read a file written by :meth:`save`."""
-        return load_dataclass(cls, path)
-
     def save_json(self, path: str) -> None:
         """Write :meth:`summary` as JSON."""
         save_json(self.summary(), path)
@@ -444,7 +428,7 @@ class DamperStudy:
         from continuation.branch import write_csv
 
         rows = self.summary()
-        names = ("mu", "damper", "status", "c_min", "c_baseline", "limiting_type",
+        names = ("mu", "damper", "status", "c_min", "c_baseline", "limiting_dominant_dof",
                  "limiting_bifurcation", "v", "fz", "freq_hz", "feasible", "confirmed")
         cols = {k: np.array(["" if r.get(k) is None else r.get(k) for r in rows],
                             dtype=object) for k in names}

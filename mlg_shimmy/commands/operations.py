@@ -186,7 +186,8 @@ def register(sub: argparse._SubParsersAction) -> None:
                    flag="--csv-out")
     q.add_argument("--json", action="store_true",
                    help="print a JSON list, one object per mu: mu [deg], damper, c_min "
-                        "[N m s/rad] (null if infeasible), limiting_type (psi, delta, beta), "
+                        "[N m s/rad] (null if infeasible), limiting_dominant_dof (psi, delta, "
+                        "beta; limiting_type: its old name, kept for one release), "
                         "limiting_bifurcation (H, LPC, TR), v [m/s], fz [N], freq_hz [Hz], "
                         "feasible, confirmed, persistent, by_type")
     q.set_defaults(run=lambda a: run_guarded("mlg-shimmy damper", lambda: _run_damper(a), a))

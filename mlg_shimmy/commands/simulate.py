@@ -157,7 +157,7 @@ def _run(args: argparse.Namespace) -> int:
     print(f"{res.model} model, mu = {params.mu:g} deg, V = {args.v:g} m/s, Fz = {args.fz:g} N, "
           f"t = 0..{args.t_end:g} s ({res.stats.status}, {res.stats.wall_time_s:.2f} s wall)")
     print(f"  analysis window        {summary['t_start']:.2f} .. {summary['t_end']:.2f} s")
-    print(f"  shimmy type            {summary['shimmy_type']}")
+    print(f"  shimmy type            {summary['dominant_dof']}")
     print(f"  psi amplitude          {summary['psi_amplitude_deg']:.4f} deg")
     print(f"  delta~ amplitude       {summary['delta_tilde_amplitude_mm']:.4f} mm")
     print(f"  beta~ amplitude        {summary['beta_tilde_amplitude_mm']:.4f} mm")
