@@ -54,9 +54,11 @@ DEFAULT_ISOLA_STARTS: tuple[dict[str, float], ...] = (
 
 def hopf_record(h: HopfPoint) -> dict:
     """The CLI record of a Hopf point in V: ``{"v" [m/s], "freq_hz", "lyapunov",
-    "dominant_dof", "mode_family", "kind"}``."""
+    "dominant_dof", "mode_family", "criticality"}`` (and ``"kind"``, the old name of
+    ``criticality``, for one release)."""
     return {"v": h.param, "freq_hz": h.freq_hz, "lyapunov": h.lyapunov,
-            "dominant_dof": h.dominant_dof, "mode_family": h.mode_family, "kind": h.kind}
+            "dominant_dof": h.dominant_dof, "mode_family": h.mode_family,
+            "criticality": h.criticality, "kind": h.criticality}
 
 
 @dataclass(frozen=True)

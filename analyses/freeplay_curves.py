@@ -28,6 +28,7 @@ import dataclasses
 import math
 from collections.abc import Sequence
 from dataclasses import dataclass, field
+from typing import ClassVar
 
 import numpy as np
 
@@ -62,8 +63,9 @@ class SpecialCurve:
 
     Attributes
     ----------
-    kind : str
-        'LPC' or 'TR'.
+    type : str
+        'LPC' or 'TR': the type of its special points (``kind`` before: read from old files,
+        and a read-only alias for one release).
     start : float
         V [m/s] (the branch's parameter) of the special point of the one-parameter branch it
         started from (at the branch's fixed b).
@@ -83,7 +85,7 @@ class SpecialCurve:
         The engine's message for each end (for a cusp: where, and with which curve).
     """
 
-    kind: str
+    type: str
     start: float
     a: np.ndarray
     b: np.ndarray
@@ -92,6 +94,13 @@ class SpecialCurve:
     theta: np.ndarray
     ends: tuple[str, str]
     messages: tuple[str, str]
+
+    _renamed_fields: ClassVar[dict[str, str]] = {"kind": "type"}
+
+    @property
+    def kind(self) -> str:
+        """Deprecated alias of :attr:`type` (one release)."""
+        return self.type
 
     @property
     def complete(self) -> bool:
@@ -163,7 +172,8 @@ class FreeplayCurves(Saved):
         return {"params": list(self.params), "window": list(self.window),
                 "b_start": self.b_start, "ntst": self.ntst, "fixed": dict(self.fixed),
                 "complete": self.complete,
-                "curves": [{"kind": c.kind, "start": c.start, "n_points": int(c.a.size),
+                "curves": [{"type": c.type, "kind": c.type,     # "kind": old key, one release
+                            "start": c.start, "n_points": int(c.a.size),
                             "ends": [{"kind": e, a: float(c.a[k]), b: float(c.b[k]),
                                       "message": m}
                                      for e, m, k in zip(c.ends, c.messages, (0, -1))]}
@@ -181,7 +191,7 @@ class FreeplayCurves(Saved):
         for c in self.curves:
             ends = "; ".join(f"{e} at ({c.a[k]:.5g}, {c.b[k]:.5g})"
                              for e, k in zip(c.ends, (0, -1)))
-            out.append(f"  {c.kind} curve from {a} = {c.start:.4f} {ua}: {c.a.size} points, "
+            out.append(f"  {c.type} curve from {a} = {c.start:.4f} {ua}: {c.a.size} points, "
                        f"ends: {ends}")
         for x in self.cusps:
             out.append(f"  cusp of folds of cycles at ({a}, {b}) = ({x.a:.6g} {ua}, "
@@ -276,7 +286,7 @@ def find_cusps(curves: Sequence[SpecialCurve], window: Window, params: tuple[str
     """Pairs of failed fold-curve ends that meet in a cusp (module docstring): the curves with
     those ends marked 'cusp' and the cusps."""
     scales = window.scales
-    ends = [(i, e) for i, c in enumerate(curves) if c.kind == "LPC" and c.a.size >= 3
+    ends = [(i, e) for i, c in enumerate(curves) if c.type == "LPC" and c.a.size >= 3
             for e in (0, 1) if c.ends[e] == "failed"]
     out = list(curves)
     cusps = []
@@ -333,10 +343,10 @@ def plot_curves(curves: Sequence[FreeplayCurves], labels: Sequence[str] | None =
         col = f"C{n}"
         lab = labels[n] if labels is not None else None
         for c in res.curves:
-            ls = "-" if c.kind == "LPC" else "--"
+            ls = "-" if c.type == "LPC" else "--"
             ax.plot(c.a, c.b, ls, color=col, lw=1.2,
-                    label=(f"{lab}: {c.kind}" if lab else c.kind) if c is next(
-                        (d for d in res.curves if d.kind == c.kind), None) else None)
+                    label=(f"{lab}: {c.type}" if lab else c.type) if c is next(
+                        (d for d in res.curves if d.type == c.type), None) else None)
         for x in res.cusps:
             ax.plot(x.a, x.b, "x", color="k", ms=7)
         ax.axhline(res.b_start, color="0.5", lw=0.6, ls=":")

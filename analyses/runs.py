@@ -109,9 +109,9 @@ def _stability(p: Any, br: Any) -> str:
     """'stable' / 'unstable' for the orbit or equilibrium at the point (its branch's row),
     'unknown' where its multipliers failed their accuracy check; 'supercritical' /
     'subcritical' for a Hopf point."""
-    kind = getattr(p, "kind", None)
-    if isinstance(kind, str) and p.type == "H":
-        return kind
+    criticality = getattr(p, "criticality", None)
+    if isinstance(criticality, str) and p.type == "H":
+        return criticality
     n_unstable = getattr(br, "n_unstable", None)
     if n_unstable is None or not len(n_unstable):
         return ""

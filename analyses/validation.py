@@ -159,7 +159,7 @@ def _fig9a_hopf() -> dict[str, object]:
     hopf = hopf_points(Parameters(mu=0.0), 2e5).hopf
     vs = sorted(hopf_velocity(h) for h in hopf)
     return {"fig9a.n_hopf": len(hopf),
-            "fig9a.kinds": ", ".join(sorted({str(h.kind) for h in hopf})),
+            "fig9a.kinds": ", ".join(sorted({str(h.criticality) for h in hopf})),
             "fig9a.hopf1": vs[0], "fig9a.hopf2": vs[-1]}
 
 

@@ -37,7 +37,7 @@ from __future__ import annotations
 import math
 from collections.abc import Callable
 from dataclasses import dataclass, field
-from typing import Any
+from typing import Any, ClassVar
 
 import numpy as np
 
@@ -64,8 +64,10 @@ class CycleCurve(BranchMixin):
 
     Attributes
     ----------
-    kind : str
-        'LPC' (fold of cycles), 'TR' (torus) or 'PD' (period doubling).
+    type : str
+        'LPC' (fold of cycles), 'TR' (torus) or 'PD' (period doubling): the type of the
+        special points it continues (``kind`` before: read from old files, and a read-only
+        alias for one release).
     param_names : tuple of str
         (a, b).
     p : ndarray
@@ -102,8 +104,9 @@ class CycleCurve(BranchMixin):
 
     _along = ("a", "b", "period", "theta", "amplitude", "mesh", "profiles")
     _joined = ("end_reason",)
+    _renamed_fields: ClassVar[dict[str, str]] = {"kind": "type"}
 
-    kind: str
+    type: str
     param_names: tuple[str, str]
     p: np.ndarray
     a: np.ndarray
@@ -127,6 +130,11 @@ class CycleCurve(BranchMixin):
     #: run (e.g. ``"overflow (49 times)"``), collected instead of printed; () for none (and
     #: for files written before the field existed)
     warnings: tuple[str, ...] = field(default=())
+
+    @property
+    def kind(self) -> str:
+        """Deprecated alias of :attr:`type` (one release)."""
+        return self.type
 
     def _columns(self) -> dict[str, np.ndarray]:
         a, b = self.param_names
@@ -442,7 +450,7 @@ def cycle_curve(point: CyclePoint, params: tuple[str, str], *,
         status, msg = Status.COMPLETED, st["stop"]
     if kind == "PD":
         th = np.full(a.size, math.pi)
-    return CycleCurve(kind=kind, param_names=tuple(params), p=p, a=a, b=b, period=T, theta=th,
+    return CycleCurve(type=kind, param_names=tuple(params), p=p, a=a, b=b, period=T, theta=th,
                       amplitude=np.array(amps), mesh=np.array(meshes), profiles=np.array(profs),
                       ncol=disc.mesh.ncol, closed=st["closed"], end_reason=reason,
                       status=status, message=msg, settings=settings, problem=problem)

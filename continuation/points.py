@@ -195,19 +195,25 @@ class HopfPoint(SpecialPoint):
         return 2 * math.pi / self.omega if self.omega else math.inf
 
     @property
-    def kind(self) -> str:
+    def criticality(self) -> str:
         """'supercritical', 'subcritical' or 'degenerate' (l1 zero or not computed)."""
         if not math.isfinite(self.lyapunov) or self.lyapunov == 0.0:
             return "degenerate"
         return "supercritical" if self.lyapunov < 0 else "subcritical"
 
+    @property
+    def kind(self) -> str:
+        """Deprecated alias of :attr:`criticality` (one release)."""
+        return self.criticality
+
     def summary(self) -> dict:
         out = super().summary()
-        out.update(freq_hz=self.freq_hz, kind=self.kind)
+        out.update(freq_hz=self.freq_hz, criticality=self.criticality,
+                   kind=self.criticality)          # "kind": the old key, one release
         return out
 
     def _details(self) -> str:
-        out = f", f = {self.freq_hz:.6g}{self._unit('freq_hz')}, {self.kind}"
+        out = f", f = {self.freq_hz:.6g}{self._unit('freq_hz')}, {self.criticality}"
         if math.isfinite(self.lyapunov):
             out += f" (l1 = {self.lyapunov:.3g})"
         if self.dominant_dof:

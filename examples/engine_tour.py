@@ -23,7 +23,7 @@ ode = FunctionProblem(f, 4, ("mu", "beta", "lam", "k"), [-0.5, 1.0, -1.0, 1.0])
 window = ContinuationSettings(p_min=-0.5, p_max=0.6, ntst=30)
 eq = continuation(ode, np.zeros(4), ode.p0, "mu", settings=window)    # equilibria in mu
 hopf = eq.point("H", 1)                                               # located, with l1
-print(f"Hopf at mu = {hopf.param:.6f}, {hopf.kind}, l1 = {hopf.lyapunov:.4f}")
+print(f"Hopf at mu = {hopf.param:.6f}, {hopf.criticality}, l1 = {hopf.lyapunov:.4f}")
 cycles = continuation(hopf)                                           # the orbits born there
 for pt in cycles.points("LPC") + cycles.points("PD"):
     print(f"{pt.type} at mu = {pt.param:.6f}, period {pt.period:.6f}")

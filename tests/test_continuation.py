@@ -56,7 +56,7 @@ def test_normal_form_hopf_point_and_lyapunov(sig: float) -> None:
     # l1 = Re(c1) / omega with c1 = 2 sigma for the normalisation q^H q = 1 (Kuznetsov);
     # the x^5 and x^2 terms do not enter l1 but test the finite-difference forms
     assert h.lyapunov == pytest.approx(2 * sig / 2.0, rel=1e-4)
-    assert h.kind == ("supercritical" if sig < 0 else "subcritical")
+    assert h.criticality == ("supercritical" if sig < 0 else "subcritical")
     assert br.status == "completed"
     assert np.all(br.n_unstable[br.param < -1e-6] == 0)
     assert np.all(br.n_unstable[br.param > 1e-6] == 2)
@@ -124,7 +124,7 @@ def fig9b() -> BifurcationDiagram:
 def test_fig9a_two_supercritical_hopf_points_joined_by_psi_shimmy(fig9a) -> None:
     hopf = fig9a.hopf.hopf
     assert len(hopf) == 2
-    assert all(h.kind == "supercritical" and h.mode_family == "psi" for h in hopf)
+    assert all(h.criticality == "supercritical" and h.mode_family == "psi" for h in hopf)
     (br,) = fig9a.branches
     assert br.special_points[0].type == "H" and br.special_points[-1].type == "H"
     assert br.special_points[-1].param == pytest.approx(hopf[1].param, rel=1e-8)

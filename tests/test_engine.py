@@ -85,7 +85,7 @@ def _hopf(prob, x0, lo, hi, param):
 def test_bautin_fold_of_cycles_curve_is_exact() -> None:
     prob = FunctionProblem(bautin, 2, ("mu", "beta"), [-0.5, 1.0])
     _, h = _hopf(prob, np.zeros(2), -0.5, 0.5, "mu")
-    assert h.kind == "subcritical" and h.lyapunov > 0           # beta > 0
+    assert h.criticality == "subcritical" and h.lyapunov > 0           # beta > 0
     cyc = continuation(h, settings=ContinuationSettings(ntst=20, ds_max=0.05, p_min=-1,
                                                         p_max=1))
     lpc = cyc.point("LPC", 1)
@@ -94,7 +94,7 @@ def test_bautin_fold_of_cycles_curve_is_exact() -> None:
     curve = continuation(lpc, ("mu", "beta"), direction="both",
                          settings=ContinuationSettings(window=Window(-1.0, 0.1, 0.2, 1.5),
                                                        ntst=12, ds_max=0.06))
-    assert curve.kind == "LPC" and curve.status is Status.COMPLETED and len(curve) > 20
+    assert curve.type == "LPC" and curve.status is Status.COMPLETED and len(curve) > 20
     assert curve.b.min() < 0.3 and curve.b.max() > 1.4            # across the window
     np.testing.assert_allclose(curve.a, -curve.b ** 2 / 4, atol=1e-9)
     # the critical orbit has r^2 = beta / 2 all along the curve
@@ -111,7 +111,7 @@ def test_lorenz_hopf_point() -> None:
     # at the Hopf point the characteristic polynomial s^3 + (sigma + b + 1) s^2 +
     # b (sigma + r) s + 2 b sigma (r - 1) has the roots +-i omega, omega^2 = b (sigma + r)
     assert h.omega == pytest.approx(math.sqrt(b * (s + h.param)), rel=1e-8)
-    assert h.kind == "subcritical"                      # the classical result for Lorenz
+    assert h.criticality == "subcritical"                      # the classical result for Lorenz
     assert eq.n_unstable[eq.param < h.param - 1e-6].max() == 0
     assert eq.n_unstable[eq.param > h.param + 1e-6].min() == 2
 
@@ -185,7 +185,7 @@ def test_period_doubling_curve_is_exact(twisted_branch) -> None:
     curve = continuation(cyc.point("PD", 1), ("mu", "lambda"), direction="both",
                          settings=ContinuationSettings(window=Window(0.0, 2.0, -1.0, -0.2),
                                                        ntst=16, ds_max=0.06))
-    assert curve.kind == "PD" and curve.status is Status.COMPLETED and len(curve) > 10
+    assert curve.type == "PD" and curve.status is Status.COMPLETED and len(curve) > 10
     assert curve.b.min() == pytest.approx(-1.0, abs=0.05)
     assert curve.b.max() == pytest.approx(-0.2, abs=0.05)
     np.testing.assert_allclose(curve.a, curve.b ** 2 + 0.25, atol=1e-9)
@@ -197,7 +197,7 @@ def test_points_are_typed_bound_and_restart_without_relocation() -> None:
     prob = FunctionProblem(bautin, 2, ("mu", "beta"), [-0.5, -1.0])   # supercritical
     eq, h = _hopf(prob, np.zeros(2), -0.5, 0.5, "mu")
     assert isinstance(eq, EquilibriumBranch) and isinstance(h, HopfPoint)
-    assert h.problem is prob and h.value("beta") == -1.0 and h.kind == "supercritical"
+    assert h.problem is prob and h.value("beta") == -1.0 and h.criticality == "supercritical"
     assert h.settings.p_max == 0.5
     cyc = continuation(h)                          # inherits the window mu in [-0.5, 0.5]
     assert isinstance(cyc.special_points[0], HopfPoint)

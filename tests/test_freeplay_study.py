@@ -173,14 +173,14 @@ def test_v_fz_curves_are_the_folds_and_torus_points_at_other_fz(branch_d05) -> N
 
     _, keep = branch_d05
     res = special_point_curves(keep, ("V", "Fz"), Window(1.3, 3.0, 1.5e5, 2.5e5), max_steps=10)
-    kinds = sorted(c.kind for c in res.curves)
+    kinds = sorted(c.type for c in res.curves)
     assert kinds == ["LPC", "LPC", "TR"] and not res.failures
     for c in res.curves:
         i0 = int(np.argmin(np.abs(c.b - FZ)))
         assert c.b[i0] == FZ and c.a[i0] == pytest.approx(c.start, abs=1e-9)
-    checks = [(c.kind, c.a[k], c.b[k]) for c in res.curves if c.kind == "TR"
+    checks = [(c.type, c.a[k], c.b[k]) for c in res.curves if c.type == "TR"
               for k in (-1,)]
-    lpc = [c for c in res.curves if c.kind == "LPC"]
+    lpc = [c for c in res.curves if c.type == "LPC"]
     checks.append(("LPC", lpc[0].a[0], lpc[0].b[0]))
     for kind, v_k, fz_k in checks:
         assert abs(fz_k - FZ) > 2e3                                # another Fz

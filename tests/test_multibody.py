@@ -414,7 +414,7 @@ def test_hopf_points_mu0_match_reduced_model(scan0_4e5) -> None:
     for a, b in zip(mb.hopf, red.hopf):
         assert a.param == pytest.approx(b.param, rel=1e-10)
         assert a.freq_hz == pytest.approx(b.freq_hz, rel=1e-10)
-        assert a.kind == b.kind == "supercritical"
+        assert a.criticality == b.criticality == "supercritical"
         assert 1e-4 < abs(a.lyapunov / b.lyapunov - 1.0) < 1e-2
         assert a.dominant_dof == b.dominant_dof and a.mode_family == b.mode_family
     assert [round(h.param, 4) for h in mb.hopf] == [1.2145, 3.1081, 7.9270, 214.5989,
@@ -683,7 +683,7 @@ def test_backend_json_has_the_reduced_keys() -> None:
     hp = scan.hopf
     assert isinstance(hp[0], HopfPoint)       # the engine's type, as for the reduced model
     assert [round(h.param, 4) for h in hp] == [4.4775, 128.3519]
-    assert hp[0].kind == "supercritical" and hp[0].dominant_dof == "psi"
+    assert hp[0].criticality == "supercritical" and hp[0].dominant_dof == "psi"
     assert be.problem(p).model_at(be.problem(p).p0) is m1
 
 

@@ -21,7 +21,7 @@ from analyses.diagram2d import Diagram2D
 from analyses.operations import OperatingPath, PathRisk, takeoff_path
 from comparison.diagrams import DiagramResults, SliceOutcome
 from comparison.metrics import ComparisonResult
-from continuation import EquilibriumBranch
+from continuation import CycleCurve, EquilibriumBranch
 from continuation.io import (
     ResultFileError,
     Saved,
@@ -46,7 +46,7 @@ FILES = [(Parameters, "parameters.json"), (Equilibrium, "equilibrium.json"),
          (EquilibriumBranch, "equilibrium_branch.npz"), (BifurcationDiagram, "diagram.npz"),
          (OperatingPath, "path.npz"), (PathRisk, "risk.npz"), (Diagram2D, "panel.npz"),
          (SliceOutcome, "slice.json"), (DiagramResults, "diagram_results.json"),
-         (ComparisonResult, "comparison.json")]
+         (ComparisonResult, "comparison.json"), (CycleCurve, "lpc_curve.npz")]
 
 
 def same(a, b, where: str = "") -> None:
@@ -106,6 +106,8 @@ def test_old_file_loads_and_saves_again_to_the_same_content(cls, name, tmp_path)
     a.pop("__sha256__", None)
     renamed = json.dumps(a).replace('"shimmy_type"', '"dominant_dof"').replace(
         '"dof"', '"dominant_dof"')
+    if cls is CycleCurve:
+        renamed = renamed.replace('"kind"', '"type"')
     assert json.loads(renamed) == b
     if name.endswith(".npz"):
         with np.load(DATA / name) as za, np.load(again) as zb:
@@ -143,6 +145,9 @@ def test_renamed_fields_of_old_files() -> None:
     s = SliceOutcome.load(DATA / "slice.json")
     assert s.special[0].dominant_dof == "psi"
     assert s.branches[0].dominant_dof == ("psi", "psi", "delta")
+    c = CycleCurve.load(DATA / "lpc_curve.npz")
+    assert c.type == c.kind == "LPC" and '"kind"' in json.dumps(_meta(DATA / "lpc_curve.npz"))
+    np.testing.assert_allclose(c.a, -c.b ** 2 / 4, atol=1e-6)   # the Bautin fold of cycles
     r = SimulationResult.load(DATA / "simulation.npz")
     ss = r.window(0.0, 0.2)
     assert ss.dominant_dof == ss.shimmy_type == "psi"
@@ -274,3 +279,17 @@ def test_save_result_refuses_what_is_not_a_result(tmp_path) -> None:
         load_result(OuterJson, tmp_path / "o.json")
     with pytest.raises(ResultFileError, match="holds a SliceOutcome, not a DiagramResults"):
         DiagramResults.load(DATA / "slice.json")
+
+
+def test_hopf_record_names_the_criticality() -> None:
+    """The Hopf records of the CLI (hopf/branch --json) name l1's verdict ``criticality``;
+    ``kind``, its old name, is kept for one release with the same value."""
+    from analyses.bifurcation import hopf_record
+
+    d = BifurcationDiagram.load(DATA / "diagram.npz")
+    assert d.hopf.hopf
+    for h in d.hopf.hopf:
+        rec = hopf_record(h)
+        want = "supercritical" if h.lyapunov < 0 else "subcritical"
+        assert rec["criticality"] == rec["kind"] == h.criticality == h.kind == want
+        assert h.summary()["criticality"] == want

@@ -481,7 +481,7 @@ def _events(prob: PathProblem, eq: EquilibriumBranch,
         out.append(PathEvent(type="H" if hopf else f"{sp.type}(eq)", s=float(sp.param), V=V,
                              Fz=Fz, freq_hz=sp.freq_hz if hopf else math.nan,
                              dominant_dof=sp.dominant_dof if hopf else "", branch=-1,
-                             detail=sp.kind if hopf and sp.located else ""))
+                             detail=sp.criticality if hopf and sp.located else ""))
     for k, br in enumerate(branches):
         for sp in br.special_points:
             if sp.type not in ("LPC", "TR", "PD", "BP"):

@@ -70,7 +70,7 @@ def _run(args: argparse.Namespace) -> int:
         l1 = r.get("lyapunov")
         l1s = f"{l1: .3e}" if isinstance(l1, float) else "      n/a"
         print(f"  V = {r['v']:10.4f} m/s  f = {r['freq_hz']:8.4f} Hz  l1 = {l1s}  "
-              f"{r.get('kind', ''):13s} {r['dominant_dof']:6s} (family {r.get('mode_family', '')})")
+              f"{r.get('criticality', ''):13s} {r['dominant_dof']:6s} (family {r.get('mode_family', '')})")
     print("straight rolling:")
     for line in scan.rolling_lines():
         print(f"  {line}")

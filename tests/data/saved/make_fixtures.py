@@ -82,3 +82,27 @@ def comparison_fixtures() -> None:
 if __name__ == "__main__":
     main()
     comparison_fixtures()
+    engine_fixtures()
+
+
+def engine_fixtures() -> None:
+    """An LPC curve of the engine's Bautin normal form (its curve type then named ``kind``)."""
+    import math
+
+    from continuation import FunctionProblem
+
+    def bautin(x, p):
+        mu, beta = p
+        r2 = x[0] ** 2 + x[1] ** 2
+        g = mu + beta * r2 - r2 ** 2
+        return np.array([g * x[0] - x[1], x[0] + g * x[1]])
+
+    prob = FunctionProblem(bautin, 2, ("mu", "beta"), [-0.5, 1.0])
+    eq = continuation(prob, np.zeros(2), prob.p0, "mu",
+                      settings=ContinuationSettings(ds=0.1, p_min=-0.5, p_max=0.5))
+    cyc = continuation(eq.point("H", 1), settings=ContinuationSettings(
+        ntst=10, ds_max=0.05, p_min=-1, p_max=1))
+    curve = continuation(cyc.point("LPC", 1), ("mu", "beta"), settings=ContinuationSettings(
+        window=Window(-1.0, 0.1, 0.9, 1.3), ntst=8, ds_max=0.1))
+    assert curve.kind == "LPC" and math.isfinite(curve.a[-1])
+    curve.save(HERE / "lpc_curve.npz")
