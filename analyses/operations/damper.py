@@ -70,7 +70,7 @@ from continuation.settings import worst_status
 from gear.model import GearProblem, Model
 from gear.parameters import Parameters
 from reduced_model.errors import ConvergenceError, ParameterError
-from reduced_model.io import Saved, TRANSIENT, save_json
+from reduced_model.io import TRANSIENT, Saved, save_json
 from reduced_model.model import ReducedModel
 
 from ..proximity import ON_CURVE_TOL, distance_to_polyline

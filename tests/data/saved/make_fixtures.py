@@ -2,8 +2,10 @@
 the commit that added them (before the one serializer), so that a later change of the saving
 code is tested against files that code wrote.
 
-Run from the repository root: ``python tests/data/saved/make_fixtures.py`` (about 1-2 min).
-Do not rerun it after a format change: the point is that these files stay as they were written.
+It ran on the code of commit 2dbc9d4 (before the serializer and the renames of issue 23: it
+names fields by their old names, ``shimmy_type``, ``dof``, ``kind``), from the repository root:
+``python tests/data/saved/make_fixtures.py`` (about 1-2 min). It does not run on later code and
+is not to be rerun: the point is that these files stay as the old code wrote them.
 """
 
 from __future__ import annotations
@@ -79,11 +81,6 @@ def comparison_fixtures() -> None:
         HERE / "comparison.json")
 
 
-if __name__ == "__main__":
-    main()
-    comparison_fixtures()
-    engine_fixtures()
-
 
 def engine_fixtures() -> None:
     """An LPC curve of the engine's Bautin normal form (its curve type then named ``kind``)."""
@@ -106,3 +103,9 @@ def engine_fixtures() -> None:
         window=Window(-1.0, 0.1, 0.9, 1.3), ntst=8, ds_max=0.1))
     assert curve.kind == "LPC" and math.isfinite(curve.a[-1])
     curve.save(HERE / "lpc_curve.npz")
+
+
+if __name__ == "__main__":
+    main()
+    comparison_fixtures()
+    engine_fixtures()
