@@ -35,7 +35,7 @@ from gear.model import GearProblem, Model
 from gear.observables import table_units
 from gear.parameters import V_MIN_DEFAULT, Parameters
 from reduced_model.errors import ParameterError
-from reduced_model.io import load_dataclass, save_dataclass, to_jsonable
+from reduced_model.io import Saved, to_jsonable
 from reduced_model.model import ISOLA_MAX_T_END, ReducedModel
 from reduced_model.problem import MLGProblem
 
@@ -54,13 +54,15 @@ DEFAULT_ISOLA_STARTS: tuple[dict[str, float], ...] = (
 
 def hopf_record(h: HopfPoint) -> dict:
     """The CLI record of a Hopf point in V: ``{"v" [m/s], "freq_hz", "lyapunov",
-    "dominant_dof", "mode_family", "kind"}``."""
+    "dominant_dof", "mode_family", "criticality"}`` (and ``"kind"``, the old name of
+    ``criticality``, for one release)."""
     return {"v": h.param, "freq_hz": h.freq_hz, "lyapunov": h.lyapunov,
-            "dominant_dof": h.dominant_dof, "mode_family": h.mode_family, "kind": h.kind}
+            "dominant_dof": h.dominant_dof, "mode_family": h.mode_family,
+            "criticality": h.criticality, "kind": h.criticality}
 
 
 @dataclass(frozen=True)
-class HopfScan:
+class HopfScan(Saved):
     """Straight rolling in V and its Hopf points.
 
     Attributes
@@ -143,15 +145,6 @@ class HopfScan:
         """Write :meth:`table` as CSV, atomically (units in the header)."""
         table = self.table()
         write_csv(table, path, table_units(table, max_re_eigenvalue="1/s"))
-
-    def save(self, path: str) -> None:
-        """Write to ``.npz`` atomically."""
-        save_dataclass(self, path)
-
-    @classmethod
-    def load(cls, path: str) -> HopfScan:
-        """Read a file written by :meth:`save`."""
-        return load_dataclass(cls, path)
 
 
 @dataclass(frozen=True)
@@ -328,7 +321,7 @@ def hopf_points(params: Parameters, Fz: float, v_min: float = V_MIN_DEFAULT,
 
 
 @dataclass(frozen=True)
-class BifurcationDiagram:
+class BifurcationDiagram(Saved):
     """All branches in V at one (mu, Fz): straight rolling and periodic orbits.
 
     Attributes
@@ -428,22 +421,14 @@ class BifurcationDiagram:
         table = self.table()
         write_csv(table, path, table_units(table))
 
-    def save(self, path: str) -> None:
-        """Write to ``.npz`` atomically."""
-        save_dataclass(self, path)
-
-    @classmethod
-    def load(cls, path: str) -> BifurcationDiagram:
-        """Read a file written by :meth:`save`."""
-        return load_dataclass(cls, path)
-
     def to_json(self) -> dict:
         """Summary plus Hopf points, JSON-ready."""
         return {"mu": self.params.mu, "Fz": self.Fz, "status": str(self.status),
                 "message": self.message, "hopf": self.hopf.summary(),
                 "straight_rolling": self.hopf.rolling_json(),
                 "branches": to_jsonable(self.summary()),
-                "unresolved": [dict(to_jsonable(u), text=t) for u, t in
+                "unresolved": [dict(to_jsonable(u), text=t, shimmy_type=u.dominant_dof)  # old key
+                               for u, t in
                                zip(self.unresolved, self.unresolved_lines())],
                 "open_ends": [dict(to_jsonable(e), text=t) for e, t in
                               zip(self.open_ends,

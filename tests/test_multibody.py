@@ -414,7 +414,7 @@ def test_hopf_points_mu0_match_reduced_model(scan0_4e5) -> None:
     for a, b in zip(mb.hopf, red.hopf):
         assert a.param == pytest.approx(b.param, rel=1e-10)
         assert a.freq_hz == pytest.approx(b.freq_hz, rel=1e-10)
-        assert a.kind == b.kind == "supercritical"
+        assert a.criticality == b.criticality == "supercritical"
         assert 1e-4 < abs(a.lyapunov / b.lyapunov - 1.0) < 1e-2
         assert a.dominant_dof == b.dominant_dof and a.mode_family == b.mode_family
     assert [round(h.param, 4) for h in mb.hopf] == [1.2145, 3.1081, 7.9270, 214.5989,
@@ -561,7 +561,7 @@ def test_fig7_limit_cycle_amplitude_and_frequency(mb0: GearModel) -> None:
     assert r.x.shape[1] == 7 and r.stats.status == "success"
     ref = reduced_simulate(p, 40.0, 2e5, 30.0).steady_state()
     ss = r.steady_state()
-    assert ss.shimmy_type == "psi"
+    assert ss.dominant_dof == "psi"
     assert ss.psi_amplitude_deg == pytest.approx(ref.psi_amplitude_deg, rel=1e-3)
     assert ss.dominant_freq_hz["psi"] == pytest.approx(ref.dominant_freq_hz["psi"], rel=1e-4)
     assert ss.psi_amplitude_deg == pytest.approx(8.98, abs=0.01)
@@ -583,7 +583,7 @@ def test_fig14_shimmy_sequence(mb24: GearModel) -> None:
                                    ((35.0, 40.0), "delta", "delta_tilde_amplitude_mm", 5e-3),
                                    ((55.0, 60.0), "beta", "beta_tilde_amplitude_mm", 3e-2)):
         w, wr = r.window(a, b), ref.window(a, b)
-        assert w.shimmy_type == wr.shimmy_type == kind
+        assert w.dominant_dof == wr.dominant_dof == kind
         assert w.dominant_freq_hz["psi"] == pytest.approx(wr.dominant_freq_hz["psi"], rel=2e-3)
         assert getattr(w, key) == pytest.approx(getattr(wr, key), rel=tol)
 
@@ -684,7 +684,7 @@ def test_backend_json_has_the_reduced_keys() -> None:
     hp = scan.hopf
     assert isinstance(hp[0], HopfPoint)       # the engine's type, as for the reduced model
     assert [round(h.param, 4) for h in hp] == [4.4775, 128.3519]
-    assert hp[0].kind == "supercritical" and hp[0].dominant_dof == "psi"
+    assert hp[0].criticality == "supercritical" and hp[0].dominant_dof == "psi"
     assert be.problem(p).model_at(be.problem(p).p0) is m1
 
 

@@ -60,7 +60,7 @@ from continuation.settings import worst_status
 from gear.model import Model
 from gear.parameters import Parameters
 from reduced_model.errors import ConvergenceError, ParameterError
-from reduced_model.io import load_dataclass, save_dataclass, save_json, to_jsonable
+from reduced_model.io import Saved, save_json, to_jsonable
 from reduced_model.model import ReducedModel
 
 from ..discovery import OrbitSearch, periodic_branches
@@ -205,7 +205,7 @@ def _json_pair(a: tuple[float, float]) -> list[float | None] | None:
 
 
 @dataclass(frozen=True)
-class PathRisk:
+class PathRisk(Saved):
     """Straight rolling, periodic orbits and the risk table along one path.
 
     Attributes
@@ -332,16 +332,6 @@ class PathRisk:
             rows.append(f"INCOMPLETE ({self.status}): {self.message}; the table holds only "
                         "the work finished")
         return "\n".join(rows)
-
-    # ------------------------------------------------------------------ files
-    def save(self, path: str) -> None:
-        """Write to ``.npz`` atomically."""
-        save_dataclass(self, path)
-
-    @classmethod
-    def load(cls, path: str) -> PathRisk:
-        """Read a file written by :meth:`save`."""
-        return load_dataclass(cls, path)
 
     def save_json(self, path: str) -> None:
         """Write :meth:`summary` as JSON (atomically)."""
@@ -489,7 +479,7 @@ def _events(prob: PathProblem, eq: EquilibriumBranch,
         out.append(PathEvent(type="H" if hopf else f"{sp.type}(eq)", s=float(sp.param), V=V,
                              Fz=Fz, freq_hz=sp.freq_hz if hopf else math.nan,
                              dominant_dof=sp.dominant_dof if hopf else "", branch=-1,
-                             detail=sp.kind if hopf and sp.located else ""))
+                             detail=sp.criticality if hopf and sp.located else ""))
     for k, br in enumerate(branches):
         for sp in br.special_points:
             if sp.type not in ("LPC", "TR", "PD", "BP"):
@@ -842,7 +832,7 @@ class PlaneCurve:
 
 
 @dataclass(frozen=True)
-class CrossingCurves:
+class CrossingCurves(Saved):
     """The (V, Fz) curves through the bifurcation points of a path (for the path plot).
 
     ``status`` is the worst of the curves' statuses (``interrupted`` if the user stopped the
@@ -859,15 +849,6 @@ class CrossingCurves:
     def complete(self) -> bool:
         """Did every curve run to its end?"""
         return Status(self.status).complete
-
-    def save(self, path: str) -> None:
-        """Write to ``.npz`` atomically."""
-        save_dataclass(self, path)
-
-    @classmethod
-    def load(cls, path: str) -> CrossingCurves:
-        """Read a file written by :meth:`save`."""
-        return load_dataclass(cls, path)
 
 
 def crossing_curves(risk: PathRisk, window: tuple[float, float, float, float] | None = None,
