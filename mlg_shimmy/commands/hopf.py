@@ -39,7 +39,8 @@ def register(sub: "argparse._SubParsersAction") -> None:
     p.add_argument("--json", action="store_true",
                    help='print a JSON object: "mu" [deg], "Fz" [N], "status", "message", '
                         '"hopf" (a list of {"v" [m/s], "freq_hz", "lyapunov", "dominant_dof", '
-                        '"mode_family", "kind"}) and "straight_rolling" ({"v_min", "v_max" '
+                        '"mode_family", "criticality" (and its old name "kind", kept for one '
+                        'release)}) and "straight_rolling" ({"v_min", "v_max" '
                         '(the V reached), "intervals": its stable and unstable intervals of V, '
                         'with the unstable modes})')
     p.set_defaults(run=lambda a: run_guarded("mlg-shimmy hopf", lambda: _run(a), a))
