@@ -30,7 +30,8 @@ __all__ = [
     "hopf_curve_figure",
     "hopf_deviation_figure",
     "linear_deviation_figure",
-        "summary_chart",
+    "summary_chart",
+    "freeplay_figure",
 ]
 
 #: Line colour and marker of every model in every figure.
@@ -220,8 +221,13 @@ def orbit_overlay_figure(orbits, title: str, periods: float = 2.0) -> plt.Figure
             ax.grid(alpha=0.3)
     axes[-1].set_xlabel("t [ms] (t = 0 at each orbit's maximum of psi)")
     axes[0].set_title(title)
-    axes[0].legend(loc="upper right", fontsize=FONT_PT, framealpha=0.85)
-    fig.tight_layout()
+    # the legend below the panels, outside every axes, so it covers no data
+    handles, labels = axes[0].get_legend_handles_labels()
+    ncol = 2
+    fig.legend(handles, labels, loc="lower center", ncol=ncol, fontsize=FONT_PT,
+               frameon=False, bbox_to_anchor=(0.5, 0.0))
+    rows = math.ceil(len(labels) / ncol)
+    fig.tight_layout(rect=(0, 0.01 + 0.032 * rows, 1, 1))
     return fig
 
 
@@ -342,3 +348,94 @@ def hopf_deviation_figure(pairs: Sequence[HopfPair]) -> plt.Figure:
 def _monotone(V: np.ndarray, y: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     order = np.argsort(V)
     return V[order], y[order]
+
+
+def freeplay_figure(out) -> plt.Figure:
+    """The freeplay section's figure (:class:`comparison.freeplay.FreeplayOutcome`): psi
+    amplitude against V of the reference's freeplay cycle branch and of straight rolling, in
+    the paper's conventions (stable green solid, unstable red dashed, stability unknown grey
+    dotted; Hopf points red dots, torus points black dots, folds of cycles green dots), the
+    linear critical speed (no freeplay) as a vertical line, every model's cycle at the
+    compared speed as its marker; the right panel enlarges the low-speed end (the fold pair
+    and torus point)."""
+    from matplotlib.lines import Line2D
+
+    from analyses.plotting import stability_style
+
+    from .freeplay import branch_trace
+
+    s = out.spec
+    fig, (ax, az) = plt.subplots(1, 2, figsize=(FIG_W, 4.4),
+                                 gridspec_kw={"width_ratios": [3, 2]})
+    b = out.branch
+    for a in (ax, az):
+        traces = []
+        if out.rolling is not None:
+            traces.append(out.rolling)
+        if b is not None:
+            traces.append(branch_trace(b))
+        for V, y, state in traces:
+            for st in (1, 0, -1):
+                mask = state == st
+                if not mask.any():
+                    continue
+                # keep the segments touching a change of stability joined
+                m2 = mask | np.r_[False, mask[:-1]]
+                a.plot(V, np.where(m2, y, np.nan), **stability_style(st))
+        for h in out.rolling_hopf:
+            a.plot(h, 0.0, "o", color=UNSTABLE_COLOR, ms=5, zorder=5)
+        if b is not None:
+            for p in b.special:
+                if p.type in ("TR", "LPC"):
+                    a.plot(p.param, p.amplitude, "o", ms=5, zorder=6, mec="black", mew=0.5,
+                           color="black" if p.type == "TR" else STABLE_COLOR)
+        if math.isfinite(out.v_linear_hopf):
+            a.axvline(out.v_linear_hopf, color="0.35", lw=0.9, ls=(0, (4, 2)))
+        for o in out.orbits:
+            if o.converged:
+                st = _style(o.model)
+                a.plot(s.V, o.psi_amp_deg, ls="none", marker=st["marker"], color=st["color"],
+                       mfc="none" if st["marker"] == "o" else st["color"],
+                       ms=9 if o.model == REFERENCE_MODEL else 6, zorder=7)
+        a.grid(alpha=0.3)
+        a.set_xlabel("V [m/s]")
+    ax.set_xlim(s.v_min, s.v_max)
+    ax.set_ylim(bottom=-0.2)
+    ax.set_ylabel("psi amplitude [deg]")
+    if b is None:
+        _say_empty(ax, f"no branch in V: {out.message}")
+    # the low-speed end enlarged: the fold pair and the torus point
+    lows = [p.param for p in (b.special if b is not None else ()) if p.type in ("LPC", "TR")]
+    if lows:
+        lo, hi = min(lows), max(lows)
+        pad = max(0.3 * (hi - lo), 0.01)
+        az.set_xlim(lo - pad, hi + pad)
+        V, y, _ = branch_trace(b)
+        sel = (V >= lo - pad) & (V <= hi + pad)
+        y0, y1 = float(np.min(y[sel])), float(np.max(y[sel]))
+        span = max(y1 - y0, 1e-3)
+        az.set_ylim(y0 - 0.1 * span, y1 + 0.1 * span)
+        az.set_title("folds and torus point (enlarged)", fontsize=FONT_PT)
+    else:
+        _say_empty(az, "no fold or torus point on the branch")
+    ax.set_title(f"freeplay: {s.where}", fontsize=FONT_PT)
+    handles = [Line2D([], [], color=STABLE_COLOR, lw=1.6, label="stable"),
+               Line2D([], [], color=UNSTABLE_COLOR, lw=1.0, ls="--", label="unstable"),
+               Line2D([], [], ls="none", marker="o", color=UNSTABLE_COLOR, label="Hopf"),
+               Line2D([], [], ls="none", marker="o", color="black", label="torus (TR)"),
+               Line2D([], [], ls="none", marker="o", color=STABLE_COLOR, mec="black",
+                      label="fold (LPC)"),
+               Line2D([], [], color="0.35", lw=0.9, ls=(0, (4, 2)),
+                      label="linear critical speed" + (f" {out.v_linear_hopf:.4f} m/s"
+                                                       if math.isfinite(out.v_linear_hopf)
+                                                       else ""))]
+    for o in out.orbits:
+        if o.converged:
+            st = _style(o.model)
+            handles.append(Line2D([], [], ls="none", marker=st["marker"], color=st["color"],
+                                  mfc="none" if st["marker"] == "o" else st["color"],
+                                  label=f"{o.model}, V {s.V:g} m/s"))
+    fig.legend(handles=handles, loc="lower center", ncol=3, frameon=False, fontsize=FONT_PT,
+               bbox_to_anchor=(0.5, 0.0))
+    fig.tight_layout(rect=(0, 0.03 + 0.055 * math.ceil(len(handles) / 3), 1, 1))
+    return fig

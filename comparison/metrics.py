@@ -39,6 +39,8 @@ Tolerances of the checked metrics (relative unless stated) and where they come f
   (the reference's orbit), Newton's method to 1e-10 with residuals equal to 2.5e-14; the
   amplitudes are taken over the same mesh points in the same phase; measured worst 1.5e-10
   (the paper's five orbits).
+  The freeplay cycle (group ``freeplay``: d 0.5 deg, eps 0.05 deg, mu 0, V 3 m/s, Fz 2e5 N)
+  is held to the same 1e-6 on the same mesh; measured 4e-14 (amplitude), 1e-16 (frequency).
 * ``special_v`` 1e-4 (TR and LPC points of cycle branches, interval ends): both branches use
   the same collocation mesh (40 intervals, 4 points) and event location; measured 1.7e-12
   (a fold reached along a different path moves by ~1e-6 with the adapted mesh).
@@ -88,6 +90,7 @@ GROUPS: dict[str, str] = {
     "hopf": "Hopf points in V",
     "cycle": "Limit cycles (collocation)",
     "diagram": "Bifurcation diagrams",
+    "freeplay": "Freeplay: torsional shimmy below the linear critical speed",
 }
 
 #: Kinds of metric (see the module docstring).

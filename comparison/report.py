@@ -45,6 +45,7 @@ from .diagrams import (
 )
 from .figures import (
     FIGURE_DPI,
+    freeplay_figure,
     hopf_curve_figure,
     hopf_deviation_figure,
     linear_deviation_figure,
@@ -54,7 +55,9 @@ from .figures import (
     paper_slice_figure,
     summary_chart,
 )
+from .freeplay import FreeplaySpec, compare_freeplay
 from .hopf import compare_hopf
+from .interactive import write_interactive
 from .linear import compare_linear
 from .metrics import PAPER_MODEL, REFERENCE_MODEL, TOLERANCES, ComparisonResult, Metric
 
@@ -102,6 +105,16 @@ class ReportSettings:
         The parameters other than mu (geometry, damping, tyre; None: Table 1). A limit-cycle
         sample at which the reference has no limit cycle with these parameters is left out,
         with a note.
+    freeplay : bool or None
+        The freeplay section (:mod:`comparison.freeplay`: the freeplay cycle in every reduced
+        model and the matched multibody model, the reference's branch in V; about 20-30 s);
+        None: with the diagram section (so ``--quick`` has none).
+    freeplay_spec : FreeplaySpec
+        Where the freeplay section looks (default mu 0, V 3 m/s, Fz 2e5 N, d 0.5 deg, eps
+        0.05 deg, branch over V in [1, 5] m/s at NTST 100).
+    interactive : bool
+        Write ``interactive.html`` (the diagrams and the freeplay branch, plotly) beside the
+        report and link it, when plotly is importable; else the report says how to get it.
     """
 
     mu_list: tuple[float, ...] = (0.0, 24.0)
@@ -118,6 +131,14 @@ class ReportSettings:
     diagram_slices: tuple[DiagramSlice, ...] = DIAGRAM_SLICES
     diagram_curves: tuple[CurveSpec, ...] = DIAGRAM_CURVES
     base: Parameters | None = None
+    freeplay: bool | None = None
+    freeplay_spec: FreeplaySpec = FreeplaySpec()
+    interactive: bool = True
+
+    @property
+    def with_freeplay(self) -> bool:
+        """Whether the freeplay section runs (``freeplay``, or None: with the diagrams)."""
+        return self.diagrams if self.freeplay is None else bool(self.freeplay)
 
 
 def _fig_bytes(fig) -> tuple[bytes, float, float]:
@@ -313,6 +334,23 @@ def _stages(out, settings, figs, cfgs, dcfgs, backends, samples, tick, futures, 
             f"overlay_{_slug(s.name)}.png",
             f"{s.name}: every model's periodic orbit (collocation), two periods, aligned in "
             "phase at the maximum of psi.")
+    fp_out = None
+    if settings.with_freeplay:
+        t0 = time.perf_counter()
+        c0 = time.process_time()
+        m, fp_out = compare_freeplay(settings.freeplay_spec, cfgs, backends, base=settings.base)
+        metrics += m
+        tables["freeplay"] = fp_out.table()
+        tables["freeplay"]["cpu_seconds"] = time.process_time() - c0
+        if fp_out.message:
+            notes.append(f"Freeplay ({settings.freeplay_spec.where}): {fp_out.message}")
+        figs.add("freeplay", freeplay_figure(fp_out), "freeplay.png",
+                 f"Freeplay ({settings.freeplay_spec.where}): psi amplitude of the "
+                 "reference's freeplay cycle branch and of straight rolling against V "
+                 "(stable green, unstable red dashed; right: the fold pair and torus point "
+                 "enlarged); markers: every model's cycle at the compared speed.")
+        timings["freeplay"] = time.perf_counter() - t0
+        tick("freeplay section")
     tables["passive"] = [{"sample": s.name, "where": s.where,
                           "deflection": ps[0].label.rsplit("passive ", 1)[-1] if ps else "",
                           REFERENCE_MODEL: ps[0].reference if ps else math.nan,
@@ -354,7 +392,11 @@ def _stages(out, settings, figs, cfgs, dcfgs, backends, samples, tick, futures, 
         timings["diagrams"] = time.perf_counter() - t_diag
         tick("diagram figures")
     else:
+        res = None
         tables["answers"] = quick_answer_table(hopf_pairs, settings.mu_list, settings.hopf_fz)
+    if settings.interactive:
+        tables["interactive"] = write_interactive(
+            out, res, settings.diagram_slices if settings.diagrams else (), fp_out)
     timings["total"] = time.perf_counter() - t_all
     settings_rec = {"mu_list": list(settings.mu_list), "V_grid": list(settings.V_grid),
                     "Fz_grid": list(settings.Fz_grid), "hopf_fz": list(settings.hopf_fz),
@@ -364,7 +406,9 @@ def _stages(out, settings, figs, cfgs, dcfgs, backends, samples, tick, futures, 
                     if settings.diagrams else [],
                     "diagrams": settings.diagrams, "reference": REFERENCE_MODEL,
                     "tolerances": dict(TOLERANCES),
-                    "base_changes": _base_changes(settings.base), "notes": list(notes)}
+                    "base_changes": _base_changes(settings.base), "notes": list(notes),
+                    "freeplay": to_jsonable(settings.freeplay_spec)
+                    if settings.with_freeplay else None}
     result = ComparisonResult(metrics=tuple(metrics), settings=settings_rec, timings=timings,
                               figures=(), tables=tables)
     figs.add("summary", summary_chart(result.groups()), "summary.png",
@@ -454,6 +498,16 @@ _GROUP_TEXT = {
                "intervals they bound, and the Hopf speeds of every model's Hopf curves at mu "
                "= 0 and 24 deg at the reference's Hopf points (the diagrams are on the first "
                "screen).",
+    "freeplay": "A freeplay in the torsion link (the torsion spring acts only beyond the free "
+                "angle d, its edges smoothed over eps; docs/freeplay.md) sustains a torsional "
+                "limit cycle below the linear critical speed. The cycle at one speed in every "
+                "model: the reference's orbit (a simulation corrected by collocation) and "
+                "each other model's orbit corrected by collocation from it on the same mesh "
+                "(60 x 4); the matched multibody model is checked (psi amplitude, frequency: "
+                "1e-6), the paper's equations are a model-form difference. The reference's "
+                "cycle branch in V (NTST and window below) gives the speed ranges of "
+                "freeplay-induced shimmy, each end named; the multibody branch is not "
+                "computed here (about 70 s: mlg-shimmy freeplay --model multibody).",
 }
 
 _KIND_TITLE = {"checked": "Checked: multibody (matched masses, no gyroscopic effect) against "
@@ -542,7 +596,7 @@ def _special_rows(res: ComparisonResult) -> tuple[list[str], list[list[str]]]:
 
 #: Figures of each group: keys of :class:`_Figures` (by prefix), in order.
 _GROUP_FIGURES = {"linear": ("linear_deviation",), "hopf": ("hopf_deviation", "hopf_curves_"),
-                  "cycle": ("overlay_",), "diagram": ()}
+                  "cycle": ("overlay_",), "diagram": (), "freeplay": ("freeplay",)}
 #: Figures of the first screen (the answer), by prefix.
 _ANSWER_FIGURES = ("slice_", "curves_")
 
@@ -588,6 +642,70 @@ def _answer_blocks(res: ComparisonResult) -> list[tuple[str, list[str], list[lis
     return out
 
 
+def _freeplay_block(res: ComparisonResult) -> tuple[str, list[str], list[list[str]], str] | None:
+    """The freeplay answer table: the cycle at the compared speed in every model."""
+    fp = res.tables.get("freeplay")
+    if not fp or not fp.get("orbits"):
+        return None
+    stab = {True: "stable", False: "unstable", None: "unknown"}
+    head = ["model", "psi amplitude [deg]", "frequency [Hz]", "period [s]", "stability"]
+    rows = []
+    for o in fp["orbits"]:
+        name = o["model"] + ("" if o["kind"] in ("reference", "checked") else
+                             f" ({o['kind']})")
+        if not o["converged"]:
+            rows.append([name, "none", "none", "none", o["message"]])
+            continue
+        rows.append([name, f"{o['psi_amplitude_deg']:.7g}", f"{o['frequency_hz']:.7g}",
+                     f"{o['period_s']:.7g}", stab[o["stable"]]])
+    return (f"Freeplay: the torsional limit cycle at {fp['where']} (collocation, each model "
+            "on its own orbit)", head, rows, "answers-freeplay")
+
+
+def _freeplay_answer(res: ComparisonResult) -> str:
+    fp = res.tables.get("freeplay")
+    if fp:
+        return fp.get("answer", "")
+    if not res.settings.get("diagrams"):
+        return ("Freeplay: no section in the quick report (--quick); the default report has "
+                "it.")
+    return ""
+
+
+def _freeplay_tables(res: ComparisonResult) -> list[tuple[str, list[str], list[list[str]], str]]:
+    """The freeplay section's tables: the reference branch's special points and its speed
+    ranges of freeplay-induced shimmy (no verdict)."""
+    fp = res.tables.get("freeplay") or {}
+    b = fp.get("branch")
+    if not b:
+        return []
+    sec = fp.get("seconds", {})
+    what = (f"{b['n_orbits']} orbits, NTST {fp['ntst_branch']}, V in ({fp['v_window'][0]:g}, "
+            f"{fp['v_window'][1]:g}) m/s, {b['status']}; start: {b['start']}; "
+            f"{sec.get('branch', math.nan):.1f} s")
+    sp = [[p["type"], f"{p['V']:.6f}", f"{p['psi_amplitude_deg']:.5f}"] for p in b["special"]]
+    sp = sp or [["none in the window", "-", "-"]]
+    rg = [[f"{r['v_lo']:.4f} ({r['lo_kind']})", f"{r['v_hi']:.4f} ({r['hi_kind']})",
+           f"{r['psi_min_deg']:.4g}", f"{r['psi_max_deg']:.4g}"] for r in b["ranges"]]
+    rg = rg or [["none", "-", "-", "-"]]
+    vh = fp.get("v_linear_hopf", math.nan)
+    return [(f"Special points of the Lagrangian variant's freeplay branch ({what})",
+             ["point", "V [m/s]", "psi amplitude [deg]"], sp, "freeplay-special"),
+            (f"Freeplay-induced shimmy: stable cycles below the linear critical speed "
+             f"{_fmt(vh)} m/s (Lagrangian variant)",
+             ["from V [m/s]", "to V [m/s]", "psi min [deg]", "psi max [deg]"], rg,
+             "freeplay-ranges")]
+
+
+def _interactive_text(res: ComparisonResult) -> tuple[str, str | None]:
+    """(sentence, file or None) of the interactive page."""
+    it = res.tables.get("interactive") or {}
+    if it.get("file"):
+        return ("Interactive page of the diagrams (hover: V, amplitude, stability, type; "
+                "click a model in the legend to hide it): ", it["file"])
+    return (it.get("hint", ""), None)
+
+
 def _answer_note(res: ComparisonResult) -> str:
     if res.settings.get("diagrams"):
         return ("Stable-shimmy intervals: V ranges of stable periodic orbits of each type on "
@@ -628,6 +746,15 @@ def _markdown(res: ComparisonResult, figs: _Figures) -> str:
         lines += [f"### {title}", ""] + _md_table(head, rows) + [""]
     for name, cap, _ in _answer_figures(figs):
         lines += [f"![{cap}]({name})", "", f"*{cap}*", ""]
+    fb = _freeplay_block(res)
+    if fb:
+        lines += [f"### {fb[0]}", ""] + _md_table(fb[1], fb[2]) + [""]
+    fa = _freeplay_answer(res)
+    if fa:
+        lines += [f"**{fa}**" if res.tables.get("freeplay") else fa, ""]
+    txt, link = _interactive_text(res)
+    if txt:
+        lines += [txt + (f"[{link}]({link})" if link else ""), ""]
     lines += ["## Summary of the verification", ""]
     lines += _md_table(_SUMMARY_HEAD, _summary_rows(res))
     s = figs.items.get("summary")
@@ -648,6 +775,9 @@ def _markdown(res: ComparisonResult, figs: _Figures) -> str:
             lines += ["### How far each special point moves (V, and shift relative to the "
                       "Lagrangian variant)", ""]
             lines += _md_table(head, body) + [""]
+        if g.group == "freeplay":
+            for title, head, body, _ in _freeplay_tables(res):
+                lines += [f"### {title}", ""] + _md_table(head, body) + [""]
         for kind in ("checked", "model-form", "sensitivity"):
             sel = res.of(g.group, kind)
             if sel:
@@ -701,9 +831,22 @@ def _html(res: ComparisonResult, figs: _Figures) -> str:
     ans = "".join(f"<h3>{html.escape(t)}</h3>" + _html_table(h, r, cls="answers", tid=i)
                   for t, h, r, i in _answer_blocks(res))
     ans_figs = "".join(_img(*f, info.get(f[0])) for f in _answer_figures(figs))
+    fb = _freeplay_block(res)
+    if fb:
+        ans += f"<h3>{html.escape(fb[0])}</h3>" + _html_table(fb[1], fb[2], cls="answers",
+                                                               tid=fb[3])
+    fa = _freeplay_answer(res)
+    if fa:
+        ans += f"<p class='freeplay-answer' id='freeplay-answer'><b>{html.escape(fa)}</b></p>"
+    txt, link = _interactive_text(res)
+    inter = ""
+    if txt:
+        inter = (f"<p class='interactive' id='interactive'>{html.escape(txt)}"
+                 + (f"<a href='{html.escape(link)}'>{html.escape(link)}</a>" if link else "")
+                 + "</p>")
     parts = [f"<section id='answer'><h2>Answer: shimmy speeds and stable-shimmy intervals</h2>"
              f"<p class='intro'>{html.escape(_answer_note(res))}</p>{ans}"
-             f"<div class='row answer-figs'>{ans_figs}</div></section>"]
+             f"<div class='row answer-figs'>{ans_figs}</div>{inter}</section>"]
     parts += [f"<section id='summary-section'><h2>Summary of the verification</h2>"
               f"<div class='row'>"
              f"<div class='tables'>{summ}<p class='intro'>{intro}</p>{notes_html}</div>"
@@ -721,6 +864,10 @@ def _html(res: ComparisonResult, figs: _Figures) -> str:
             tabs.append("<h4>How far each special point moves (V, and shift relative to the "
                         "Lagrangian variant)</h4>"
                         + _html_table(head, body, tid="special-points"))
+        if g.group == "freeplay":
+            for title, head, body, tid in _freeplay_tables(res):
+                tabs.append(f"<h4>{html.escape(title)}</h4>"
+                            + _html_table(head, body, tid=tid))
         for kind in ("checked", "model-form", "sensitivity"):
             sel = res.of(g.group, kind)
             if not sel:
