@@ -45,7 +45,7 @@ def register(sub: "argparse._SubParsersAction") -> None:
                    help="the linear-level report only (eigenvalues, Hopf points, limit "
                         "cycles): no diagram section (torus points and folds of the Fig. 9b "
                         "and Fig. 13 slices, Hopf curves at mu = 0 and 24 deg), no "
-                        "stable-shimmy intervals in the answer")
+                        "stable-shimmy intervals in the answer, no freeplay section")
     p.add_argument("--diagrams", action="store_true",
                    help=argparse.SUPPRESS)   # the default since the diagram section is fast
     p.add_argument("--diagram-workers", type=int_option("--diagram-workers", 1, 64), default=2,
@@ -93,4 +93,9 @@ def _run(args: argparse.Namespace) -> int:
         print(f"  FAIL {m.label} ({m.model}): reference {m.reference:.6g}, {m.model} "
               f"{m.value:.6g} {m.unit}, difference {m.difference:.3g} > {m.tolerance:.3g}")
     print(f"wrote {out / 'report.html'}, {out / 'report.md'}, {out / 'summary.json'}")
+    inter = res.tables.get("interactive") or {}
+    if inter.get("file"):
+        print(f"wrote {out / inter['file']} (interactive diagrams, linked from report.html)")
+    elif inter.get("hint"):
+        print(inter["hint"])
     return 0 if res.passed else 1
