@@ -22,6 +22,7 @@ from comparison import ReportSettings, run_report
 from comparison.configs import REFERENCE
 from comparison.cycles import PAPER_SAMPLES, compare_cycles
 from comparison.diagrams import CurveSpec, DiagramSlice
+from comparison.freeplay import FreeplaySpec
 from comparison.hopf import compare_hopf
 from comparison.linear import compare_linear
 from comparison.metrics import PAPER_MODEL
@@ -147,11 +148,13 @@ def test_report_files_and_browser(tmp_path) -> None:
                               samples=PAPER_SAMPLES[:1], configurations=(REFERENCE,),
                               cycle_t_end=6.0, hopf_curves=False, diagrams=True,
                               diagram_workers=1, diagram_slices=(TEST_SLICE,),
-                              diagram_curves=(TEST_CURVES,))
+                              diagram_curves=(TEST_CURVES,),
+                              freeplay_spec=FreeplaySpec(v_min=2.5, v_max=3.5, ntst=60))
     res = run_report(tmp_path, settings, progress=False)
     summary = json.loads((tmp_path / "summary.json").read_text())
     assert summary["passed"] is True and summary["passed"] == res.passed
-    assert [g["group"] for g in summary["groups"]] == ["linear", "hopf", "cycle", "diagram"]
+    assert [g["group"] for g in summary["groups"]] == ["linear", "hopf", "cycle", "diagram",
+                                                       "freeplay"]
     assert all(g["passed"] and g["worst_ratio"] < 1.0 for g in summary["groups"])
     n_checked = summary["n_checked"]
     assert n_checked == len(res.checked) > 20
@@ -212,6 +215,19 @@ def test_report_files_and_browser(tmp_path) -> None:
         assert info["min_font_pt"] >= 9.0, name
         assert info["shown_width_px"] == round(100 * info["width_in"]) <= 700
         assert f'data-file="{name}" width="{info["shown_width_px"]}"' in dom
+    # the freeplay answer on the first screen; the interactive page linked and rendered
+    assert 'id="answers-freeplay"' in first and 'id="freeplay-answer"' in first
+    if summary["tables"]["interactive"].get("file"):
+        assert '<a href="interactive.html">' in first
+        out = subprocess.run(
+            [chromium, "--headless", "--no-sandbox", "--disable-gpu", "--no-first-run",
+             "--disable-background-networking", f"--user-data-dir={tmp_path / 'chrome2'}",
+             "--virtual-time-budget=10000", "--dump-dom",
+             (tmp_path / "interactive.html").as_uri()],
+            capture_output=True, text=True, timeout=120)
+        page = out.stdout
+        assert page.count('class="plot-container plotly"') == 2, page[-500:]
+        assert "Fig. 9b delta branch" in page and "Freeplay: d 0.5 deg" in page
 
 
 def test_fig13_tristable_ends_multibody_equals_lagrangian() -> None:
