@@ -385,9 +385,16 @@ def freeplay_figure(out) -> plt.Figure:
         for h in out.rolling_hopf:
             a.plot(h, 0.0, "o", color=UNSTABLE_COLOR, ms=5, zorder=5)
         if b is not None:
+            V_b, y_b, _ = branch_trace(b)
+            sy = max(float(np.ptp(y_b)), 1e-9) if y_b.size else 1.0
+            sv = max(float(np.ptp(V_b)), 1e-9) if V_b.size else 1.0
             for p in b.special:
-                if p.type in ("TR", "LPC"):
-                    a.plot(p.param, p.amplitude, "o", ms=5, zorder=6, mec="black", mew=0.5,
+                if p.type in ("TR", "LPC") and V_b.size:
+                    # on the drawn curve: the branch's orbit nearest the point (its amplitude
+                    # is measured on a neighbouring orbit at 20000 phases)
+                    j = int(np.argmin(np.abs(V_b - p.param) / sv
+                                      + np.abs(y_b - p.amplitude) / sy))
+                    a.plot(p.param, y_b[j], "o", ms=5, zorder=6, mec="black", mew=0.5,
                            color="black" if p.type == "TR" else STABLE_COLOR)
         if math.isfinite(out.v_linear_hopf):
             a.axvline(out.v_linear_hopf, color="0.35", lw=0.9, ls=(0, (4, 2)))
@@ -418,7 +425,8 @@ def freeplay_figure(out) -> plt.Figure:
         az.set_title("folds and torus point (enlarged)", fontsize=FONT_PT)
     else:
         _say_empty(az, "no fold or torus point on the branch")
-    ax.set_title(f"freeplay: {s.where}", fontsize=FONT_PT)
+    ax.set_title("the reference's freeplay cycles", fontsize=FONT_PT)
+    fig.suptitle(f"Freeplay: {s.where}", fontsize=10)
     handles = [Line2D([], [], color=STABLE_COLOR, lw=1.6, label="stable"),
                Line2D([], [], color=UNSTABLE_COLOR, lw=1.0, ls="--", label="unstable"),
                Line2D([], [], ls="none", marker="o", color=UNSTABLE_COLOR, label="Hopf"),
