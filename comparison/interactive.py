@@ -74,6 +74,12 @@ def _traces(go, V, y, state, model: str, dof, shown: set, extra: str = "") -> li
     dash, width, alpha = _MODEL_LINE.get(model, ("solid", 1.6, 1.0))
     words = {1: "stable", 0: "unstable", -1: "stability unknown"}
     out = []
+    if model not in shown:
+        # the legend entry: the model's line in grey (the colour means stability)
+        out.append(go.Scatter(x=[None], y=[None], mode="lines", name=model, legendgroup=model,
+                              showlegend=True, opacity=max(alpha, 0.6), hoverinfo="skip",
+                              line=dict(color="#555555", width=width, dash=dash)))
+        shown.add(model)
     for i, k, st in _segments(V, y, state):
         col = _STABLE if st == 1 else _UNSTABLE if st == 0 else _UNKNOWN
         ds = "dot" if st < 0 else "dash" if (st == 0 and dash == "solid") else dash
@@ -82,11 +88,10 @@ def _traces(go, V, y, state, model: str, dof, shown: set, extra: str = "") -> li
                 for m, (v, a) in enumerate(zip(V[i:k + 1], y[i:k + 1]), start=i)]
         out.append(go.Scatter(x=np.asarray(V[i:k + 1]), y=np.asarray(y[i:k + 1]),
                               mode="lines", name=model, legendgroup=model,
-                              showlegend=model not in shown, opacity=alpha,
+                              showlegend=False, opacity=alpha,
                               line=dict(color=col, width=width if st == 1 else
                                         max(width * 0.6, 1.2), dash=ds),
                               hovertext=text, hoverinfo="text"))
-        shown.add(model)
     return out
 
 
