@@ -28,6 +28,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from continuation import interrupt
 from reduced_model import Parameters
 from reduced_model.errors import ConvergenceError, ParameterError
 from reduced_model.problem import MLGProblem
@@ -235,6 +236,12 @@ def compare_freeplay(spec: FreeplaySpec, configurations: Sequence[Configuration]
                                  v_linear_hopf=vh)
         except (ConvergenceError, ParameterError) as exc:
             message = (message + "; " if message else "") + f"branch in V failed: {exc}"
+        # a Ctrl-C the continuation turned into a partial branch stops the report here
+        # (under the command line's interrupt scope; a no-op for API users)
+        interrupt.check()
+        if br is not None and br.status != "completed":
+            message = ((message + "; " if message else "") + f"the branch in V is incomplete "
+                       f"({br.status}): {br.message}")
         seconds["branch"] = time.perf_counter() - t0
     seconds["total"] = time.perf_counter() - t_all
     return metrics, FreeplayOutcome(spec, tuple(orbits), tuple(kinds), br, vh, seconds,
@@ -284,6 +291,8 @@ def freeplay_answer(out: FreeplayOutcome) -> str:
                 f"{s.v_max:g}) m/s.")
     lo = min(r.v_lo for r in rng)
     hi = max(r.v_hi for r in rng)
+    if b.status != "completed":
+        head += f" (the branch in V is incomplete, {b.status}: ranges may go on)"
     words = (head + f", torsional shimmy (a stable freeplay cycle) from V = {lo:.4f} to "
              f"{hi:.4f} m/s, below the linear critical speed {vh_w} (the reference's branch, "
              f"V in ({s.v_min:g}, {s.v_max:g}) m/s): " + ", ".join(_ends(r) for r in rng))
