@@ -7,7 +7,10 @@ limit cycles, bifurcation diagrams) with its worst checked difference against it
 drawn as one chart - then one section per group, each figure beside the table it illustrates,
 metrics labelled in words, long tables folded (``<details>``). The optional diagram section
 (:attr:`ReportSettings.diagrams`) compares special points of cycle branches and Hopf curves
-(:mod:`comparison.diagrams`).
+(:mod:`comparison.diagrams`); the freeplay section (:attr:`ReportSettings.freeplay`, with
+the diagrams by default) the freeplay-induced torsional cycle (:mod:`comparison.freeplay`).
+``interactive.html`` (:mod:`comparison.interactive`, plotly) is written beside the pages and
+linked when plotly is importable; else the pages say how to get it.
 """
 
 from __future__ import annotations
