@@ -156,3 +156,16 @@ def test_freeplay_answer_names_the_range_ends(cycle) -> None:
     assert "from V = 1.1650 to 4.4775 m/s" in words
     assert "[1.1650 (H), 1.5910 (TR)]" in words and "1.5446 (LPC)" in words
     assert "coexist for V in (1.5446, 1.5910)" in words and "residual torsional" in words
+
+
+def test_quick_report_says_it_has_no_freeplay_section(tmp_path) -> None:
+    """``--quick`` (no diagram section) skips the freeplay section and says so."""
+    from comparison.metrics import ComparisonResult
+    from comparison.report import _Figures, _markdown
+
+    assert not ReportSettings(diagrams=False).with_freeplay
+    assert ReportSettings().with_freeplay and ReportSettings(diagrams=False,
+                                                             freeplay=True).with_freeplay
+    md = _markdown(ComparisonResult(metrics=(), settings={"diagrams": False}),
+                   _Figures(tmp_path))
+    assert "Freeplay: no section in the quick report (--quick)" in md
