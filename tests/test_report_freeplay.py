@@ -169,3 +169,21 @@ def test_quick_report_says_it_has_no_freeplay_section(tmp_path) -> None:
     md = _markdown(ComparisonResult(metrics=(), settings={"diagrams": False}),
                    _Figures(tmp_path))
     assert "Freeplay: no section in the quick report (--quick)" in md
+
+
+def test_an_interrupted_branch_stops_the_section(monkeypatch) -> None:
+    """A Ctrl-C that the continuation turned into a partial (interrupted) branch stops the
+    section under the command line's interrupt scope, instead of reporting the partial
+    branch's ranges as the answer."""
+    import analyses.freeplay_study as fs
+    from continuation import interrupt
+
+    def interrupted_branch(*args, **kwargs):
+        interrupt.note_interrupt()          # what the engine does when it absorbs a Ctrl-C
+        return None
+
+    monkeypatch.setattr(fs, "freeplay_branch", interrupted_branch)
+    spec = FreeplaySpec(t_end=4.0)
+    with interrupt.InterruptScope():
+        with pytest.raises(KeyboardInterrupt):
+            compare_freeplay(spec, (), {}, branch=True)
