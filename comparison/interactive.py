@@ -198,6 +198,8 @@ def write_interactive(out: str | Path, diagrams=None, slices=(), freeplay=None) 
         ``{"file": name, "panels": [titles]}`` (written), or ``{"hint": sentence}`` (plotly
         missing, or nothing to draw): ``tables.interactive`` of summary.json.
     """
+    if diagrams is None and freeplay is None:
+        return {"hint": "No interactive page: no diagram to draw (quick report)."}
     go = _go()
     if go is None:
         return {"hint": INTERACTIVE_HINT}
