@@ -119,7 +119,7 @@ def _run(args: argparse.Namespace) -> int:
         save_figure(plot_amplitude(study), args.plot)
     if args.curves_plot:
         from analyses.freeplay_curves import plot_curves
-        from reduced_model.plotting import save_figure
+        from analyses.plotting import save_figure
         save_figure(plot_curves(study.curves, [f"d = {b.d:g} deg" for b in study.branches]),
                     args.curves_plot)
     finish(study, finished=f"{len(study.branches)} branch(es)", saved=saved)
