@@ -150,6 +150,20 @@ class DampingBound:
     found: bool
     message: str
 
+    def line(self) -> str:
+        """One line: the damping that meets the bound, that the cycle is already within it at
+        the given damping, or why the bound was not reached."""
+        head = f"d = {self.d:g} deg, V = {self.V:g} m/s:"
+        if self.found and self.c_psi == self.c_psi_start and self.amplitude <= self.bound:
+            return (f"{head} psi amplitude {self.amplitude:.4f} deg at c_psi = {self.c_psi:g} "
+                    f"N m s/rad, already within the bound {self.bound:g} deg: no more "
+                    "torsional damping needed")
+        if self.found:
+            return (f"{head} psi amplitude {self.bound:g} deg at c_psi = {self.c_psi:.2f} "
+                    f"N m s/rad (first crossing along the cycle in c_psi; psi "
+                    f"{self.amplitude_start:.4f} deg at c_psi = {self.c_psi_start:g})")
+        return f"{head} bound {self.bound:g} deg not reached: {self.message}"
+
 
 @dataclass(frozen=True)
 class FreeplayStudy(Saved):
@@ -217,15 +231,7 @@ class FreeplayStudy(Saved):
                 out.append(f"  freeplay-induced shimmy: V in [{r.v_lo:.4f} ({r.lo_kind}), "
                            f"{r.v_hi:.4f} ({r.hi_kind})] m/s, psi {r.amplitude_min:.3f}-"
                            f"{r.amplitude_max:.3f} deg{note}")
-        for x in self.damping:
-            if x.found:
-                out.append(f"d = {x.d:g} deg, V = {x.V:g} m/s: psi amplitude {x.bound:g} deg at "
-                           f"c_psi = {x.c_psi:.2f} N m s/rad (first crossing along the cycle "
-                           f"in c_psi; psi {x.amplitude_start:.4f} deg at c_psi = "
-                           f"{x.c_psi_start:g})")
-            else:
-                out.append(f"d = {x.d:g} deg, V = {x.V:g} m/s: bound {x.bound:g} deg not "
-                           f"reached: {x.message}")
+        out += [x.line() for x in self.damping]
         for b, c in zip(self.branches, self.curves):
             out.append(f"d = {b.d:g} deg: " + c.lines()[0])
             out += c.lines()[1:]

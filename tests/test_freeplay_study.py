@@ -16,7 +16,7 @@ import pytest
 from continuation import ContinuationSettings, Window, continuation
 from reduced_model import Parameters
 from reduced_model.freeplay_cycles import orbit_measures, simulated_cycle
-from analyses.freeplay_study import (FreeplayStudy, branch_in_freeplay,
+from analyses.freeplay_study import (DampingBound, FreeplayStudy, branch_in_freeplay,
                                           damping_for_amplitude, freeplay_branch)
 
 P0 = Parameters(mu=0.0)
@@ -94,6 +94,20 @@ def test_branch_in_d_and_damping_against_simulation() -> None:
                                        c_psi=x.c_psi), 3.0, FZ, t_settle=30.0, t_measure=1.0,
                             init={"psi": 1.25})
     assert abs(m2.amplitude - 0.75) / 0.75 < 1e-5
+
+
+def test_damping_line_says_when_the_cycle_is_already_within_the_bound() -> None:
+    # d = 0.25 deg at c_psi = 300: the cycle is at 0.6646 deg, below a bound of 0.75 deg;
+    # the line used to read "psi amplitude 0.75 deg at c_psi = 300.00" as if it were met there
+    within = DampingBound(3.0, 0.25, 0.75, 300.0, 0.6646, 300.0, 0.6646, True, "")
+    assert within.line() == ("d = 0.25 deg, V = 3 m/s: psi amplitude 0.6646 deg at c_psi = "
+                             "300 N m s/rad, already within the bound 0.75 deg: no more "
+                             "torsional damping needed")
+    met = DampingBound(3.0, 0.5, 0.75, 647.47, 0.75, 300.0, 1.3255, True, "")
+    assert "psi amplitude 0.75 deg at c_psi = 647.47" in met.line()
+    assert "psi 1.3255 deg at c_psi = 300" in met.line()
+    missed = DampingBound(3.0, 0.5, 0.1, math.nan, 0.2, 300.0, 1.3, False, "why")
+    assert missed.line() == "d = 0.5 deg, V = 3 m/s: bound 0.1 deg not reached: why"
 
 
 def _cli(*args: str) -> subprocess.CompletedProcess:
