@@ -114,7 +114,7 @@ def _slice_figure(go, res, spec):
             ok = np.asarray(b.stable, bool)
             state = np.where(ok, 1, 0)
             for t in _traces(go, np.asarray(b.V), np.asarray(b.psi_max), state, model,
-                             b.dof, shown, extra="" if k or o.rolling is None else
+                             b.dominant_dof, shown, extra="" if k or o.rolling is None else
                              " (straight rolling)"):
                 fig.add_trace(t)
         xs, ys, ts, lab = [], [], [], []
@@ -127,7 +127,7 @@ def _slice_figure(go, res, spec):
             b = o.branches[sp.branch]
             j = int(np.argmin(np.abs(np.asarray(b.V) - sp.V)))
             xs.append(sp.V), ys.append(float(b.psi_max[j])), ts.append(sp.type)
-            lab.append(f"{html.escape(model)}: {sp.type} ({sp.dof}-shimmy)<br>V = {sp.V:.6f} "
+            lab.append(f"{html.escape(model)}: {sp.type} ({sp.dominant_dof}-shimmy)<br>V = {sp.V:.6f} "
                        f"m/s<br>T = {sp.period:.6f} s")
         if xs:
             fig.add_trace(_points(go, xs, ys, ts, model, lab))
