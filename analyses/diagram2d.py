@@ -89,6 +89,10 @@ class SliceResult:
         (type, V) of the H, LPC, TR and PD points on the slice.
     n_branches : int
         Periodic-orbit branches on the slice.
+    unknown : tuple of (float, float)
+        V spans [m/s] of orbits whose multipliers failed their accuracy check (stability
+        unknown), each from the last checked orbit before to the first after: a face's
+        sample there is not evidence of either state (:func:`analyses.regions.states_at`).
     """
 
     Fz: float
@@ -96,6 +100,7 @@ class SliceResult:
     stable: tuple[tuple[float, float, str], ...]
     special: tuple[tuple[str, float], ...]
     n_branches: int
+    unknown: tuple[tuple[float, float], ...] = ()
 
 
 @dataclass(frozen=True)
@@ -374,7 +379,28 @@ def _summarise(d: BifurcationDiagram) -> SliceResult:
     return SliceResult(Fz=d.Fz, straight_stable=tuple(ss),
                        stable=tuple((a, b, dof) for a, b, dof in d.stable_intervals()),
                        special=tuple(sorted(set(special), key=lambda t: t[1])),
-                       n_branches=len(d.branches))
+                       n_branches=len(d.branches),
+                       unknown=tuple(s for br in d.branches for s in _unknown_spans(br)))
+
+
+def _unknown_spans(br) -> list[tuple[float, float]]:
+    """The V spans [m/s] of a branch's runs of orbits with unknown stability
+    (``n_unstable < 0``), each widened to the checked orbits on either side."""
+    known = np.asarray(br.n_unstable) >= 0
+    v = np.asarray(br.param, float)
+    out = []
+    i = 0
+    while i < v.size:
+        if known[i]:
+            i += 1
+            continue
+        j = i
+        while j + 1 < v.size and not known[j + 1]:
+            j += 1
+        lo, hi = v[max(i - 1, 0)], v[min(j + 1, v.size - 1)]
+        out.append((float(min(lo, hi, *v[i:j + 1])), float(max(lo, hi, *v[i:j + 1]))))
+        i = j + 1
+    return out
 
 
 def _clip(sl: SliceResult, window: Window) -> SliceResult:
@@ -390,7 +416,8 @@ def _clip(sl: SliceResult, window: Window) -> SliceResult:
     ss = tuple(c for c in (cut(a, b) for a, b in sl.straight_stable) if c)
     st = tuple((*c, t) for a, b, t in sl.stable if (c := cut(a, b)))
     sp = tuple((t, v) for t, v in sl.special if lo <= v <= hi)
-    return dataclasses.replace(sl, straight_stable=ss, stable=st, special=sp)
+    un = tuple(c for c in (cut(a, b) for a, b in sl.unknown) if c)
+    return dataclasses.replace(sl, straight_stable=ss, stable=st, special=sp, unknown=un)
 
 
 # ----------------------------------------------------------------------------- curves
@@ -798,17 +825,55 @@ def _lpc_crossings(d: BifurcationDiagram, lpc_curves: list[CycleCurve]) -> list[
     return out
 
 
+#: Collocation intervals of the branches started at LPC-curve crossings (at least; the
+#: slices' ``ntst`` if larger): those isolas carry large psi-shimmy orbits whose tyre moment
+#: has a kink (|alpha| = alpha_m), where on 20 intervals the trivial multiplier misses its
+#: check on a fifth of the orbits at Fz = 8.1e5 N, mu = 0 (unknown stability, and the torus
+#: points between them unread); on 80, on 2 of 111.
+FILL_NTST = 80
+#: A crossing within this many window units (V) of a Hopf point of the slice is started from
+#: that Hopf point, with steps of a quarter of the distance (a fold of the orbits next to a
+#: degenerate Hopf point: the orbits there are too small for a guess from the LPC curve).
+FILL_NEAR_HOPF = 0.05
+
+
+def _start_near_hopf(prob: MLGProblem, hopf: Sequence[HopfPoint], V_cross: float,
+                     window: Window, settings: ContinuationSettings):
+    """The branch from the slice's Hopf point nearest to ``V_cross`` [m/s] (within
+    :data:`FILL_NEAR_HOPF` of the window's V range), with steps of at most a quarter of the
+    distance, over a V span of ten times the distance around it (it is the start of a branch
+    the slice has: only its fold is wanted); None if there is no such Hopf point or it
+    fails."""
+    span = window.a_max - window.a_min
+    near = [h for h in hopf if getattr(h, "located", True)
+            and abs(h.param - V_cross) < FILL_NEAR_HOPF * span]
+    if not near:
+        return None
+    h = min(near, key=lambda h: abs(h.param - V_cross))
+    gap = max(abs(h.param - V_cross), 1e-3 * span)
+    st = settings.replace(ds=gap / 8, ds_max=gap / 4, max_steps=200,
+                          p_min=max(window.a_min, h.param - 10 * gap),
+                          p_max=min(window.a_max, h.param + 10 * gap))
+    try:
+        br = continuation(h, settings=st, problem=prob)
+    except (ConvergenceError, ParameterError, np.linalg.LinAlgError):
+        return None
+    return br if br.param.size > 5 else None
+
+
 def _fill_job(args: tuple) -> tuple[list, list[str], list[str]]:
     """The branches through one slice's LPC-curve crossings that its branches have no fold
     at (the crossings in turn; a new branch's folds cover later crossings): (branches,
-    origins, notes)."""
-    params_dict, Fz, have, crossings, window, ntst = args
+    origins, notes). A crossing whose orbit guess from the curve cannot be corrected is
+    started from a Hopf point of the slice next to it (:func:`_start_near_hopf`)."""
+    params_dict, Fz, have, crossings, window, ntst = args[:6]
+    hopf = args[6] if len(args) > 6 else ()
     prob = MLGProblem(Parameters(**params_dict))
     have = list(have)
     span = window.a_max - window.a_min
     settings = ContinuationSettings(ds=0.5, ds_min=1e-8, ds_max=min(3.0, span / 20),
                                     p_min=window.a_min, p_max=window.a_max, max_steps=800,
-                                    ntst=ntst, ncol=4)
+                                    ntst=max(int(ntst), FILL_NTST), ncol=4)
     branches, origins, notes = [], [], []
     for V_cross, a_k, period, mesh_k, ncol, profile in crossings:
         interrupt.check()
@@ -830,12 +895,21 @@ def _fill_job(args: tuple) -> tuple[list, list[str], list[str]]:
             except (ConvergenceError, ParameterError, np.linalg.LinAlgError):
                 br = None
         if br is None:
-            notes.append(f"Fz = {Fz:g} N: LPC curve crosses at V = {V_cross:.4g} but "
-                         "no branch could be started there")
-            continue
-        br, _ = both_ways(br, guess, settings)
+            br = _start_near_hopf(prob, hopf, V_cross, window, settings)
+            if br is None:
+                why = ("the orbit guess from the curve could not be corrected and no Hopf "
+                       "point of the slice is near" if not hopf else
+                       "neither the orbit guess from the curve nor a Hopf point of the slice "
+                       "started one")
+                notes.append(f"Fz = {Fz:g} N: LPC curve crosses at V = {V_cross:.4g} but "
+                             f"no branch could be started there ({why})")
+                continue
+            origin = f"LPC curve crossing V={V_cross:.4g} (from the Hopf point nearby)"
+        else:
+            br, _ = both_ways(br, guess, settings)
+            origin = f"LPC curve crossing V={V_cross:.4g}"
         branches.append(br)
-        origins.append(f"LPC curve crossing V={V_cross:.4g}")
+        origins.append(origin)
         have.extend(s.param for s in br.special_points if s.type == "LPC")
     return branches, origins, notes
 
@@ -854,7 +928,8 @@ def _fill_missing_branches(prob: MLGProblem, diags: list[BifurcationDiagram],
         if not crossings:
             continue
         have = [s.param for br in d.branches for s in br.special_points if s.type == "LPC"]
-        jobs.append((prob.params.to_dict(), float(d.Fz), have, crossings, window, ntst))
+        jobs.append((prob.params.to_dict(), float(d.Fz), have, crossings, window, ntst,
+                     tuple(h for h in d.hopf.hopf if h.located)))
         which.append(i)
     results = list(pool.map(_fill_job, jobs))
     out = list(diags)

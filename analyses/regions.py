@@ -11,7 +11,9 @@ states are stable; the face's samples are the midpoints of its chords along the 
   branch where its continuation failed; the majority decides, and ``agreement`` records it);
 * ``unresolved`` - no such majority: a curve that bounds a region inside the face was not
   followed (it ended, or was never started); the figure says so rather than shade a guess;
-* ``unsampled`` - no slice crosses the face (:func:`regions_from_curves` can run extra slices
+* ``unsampled`` - no slice crosses the face (or every crossing is where an orbit's
+  stability is unknown: its multipliers failed their accuracy check, so that sample is no
+  evidence) (:func:`regions_from_curves` can run extra slices
   through such faces).
 
 Samples closer to a face's boundary than :data:`EDGE_MARGIN` (window units) are not used: a
@@ -35,8 +37,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
-__all__ = ["Region", "regions_from_curves", "face_polygons", "states_at", "EDGE_MARGIN",
-           "SNAP_TOL", "MIN_AREA", "AGREEMENT", "EXTRA_SLICE_AREA"]
+__all__ = ["Region", "regions_from_curves", "face_polygons", "states_at", "known_at",
+           "EDGE_MARGIN", "SNAP_TOL", "MIN_AREA", "AGREEMENT", "EXTRA_SLICE_AREA"]
 
 #: Samples within this distance of a face's boundary (window units) are not used.
 EDGE_MARGIN = 2e-3
@@ -132,10 +134,17 @@ def face_polygons(curves: Sequence, window) -> list:
 
 
 def states_at(slice_, V: float) -> tuple[bool, tuple[str, ...]]:
-    """(straight rolling stable, stable shimmy types) of a slice at V [m/s]."""
+    """(straight rolling stable, stable shimmy types) of a slice at V [m/s] (where an orbit of
+    the slice has unknown stability, :func:`known_at` is False and this is no evidence)."""
     straight = any(a <= V <= b for a, b in slice_.straight_stable)
     shimmy = tuple(sorted({t for a, b, t in slice_.stable if a <= V <= b}))
     return straight, shimmy
+
+
+def known_at(slice_, V: float) -> bool:
+    """Whether the slice's states at V [m/s] are known: V is in no span of orbits whose
+    multipliers failed their check (``slice_.unknown``)."""
+    return not any(a <= V <= b for a, b in getattr(slice_, "unknown", ()))
 
 
 def _samples(face, slices: Sequence, window) -> list[tuple[float, float, bool, tuple]]:
@@ -158,6 +167,8 @@ def _samples(face, slices: Sequence, window) -> list[tuple[float, float, bool, t
             if boundary.distance(Point(xm, y)) < EDGE_MARGIN:
                 continue
             V = window.a_min + xm * sa
+            if not known_at(sl, V):
+                continue          # an orbit of unknown stability: not evidence either way
             straight, shimmy = states_at(sl, V)
             out.append((V, sl.Fz, straight, shimmy))
     return out

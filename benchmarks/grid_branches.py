@@ -18,7 +18,9 @@ Usage::
     python benchmarks/grid_branches.py --mu 0 --fz 4e5 --v-min 0.5   # one case
 
 The table (one row per case) is printed as Markdown and written with the run time to
-``benchmarks/results/grid_branches[_<model>].json`` (or ``--out``).
+``benchmarks/results/grid_branches[_<model>].json`` (or ``--out``). Every finished case is
+appended at once to ``<name>.partial.jsonl`` beside it, so an interrupted run keeps its cases;
+``--resume`` skips the cases already there (their rows and times are kept).
 """
 
 from __future__ import annotations
@@ -31,7 +33,7 @@ from pathlib import Path
 
 sys.path.insert(0, str(Path(__file__).resolve().parent.parent))
 
-from benchmarks._common import write_results  # noqa: E402
+from benchmarks._common import RESULTS, write_results  # noqa: E402
 
 GRID_MU = (0.0, 7.0, 20.0, 22.0, 24.0, 40.0, 60.0, 90.0)
 GRID_FZ = tuple(k * 1e5 for k in range(1, 10))
@@ -79,6 +81,25 @@ def table(rows: list[dict]) -> str:
     return "\n".join(out)
 
 
+def _key(case: tuple) -> tuple:
+    """A case's identity (model, mu, Fz, v_min), rounded for matching."""
+    model, mu, fz, v_min = case
+    return (model, round(float(mu), 9), round(float(fz), 3), round(float(v_min), 9))
+
+
+def _load_partial(path: Path) -> dict:
+    """The cases already finished in ``path`` (one JSON row a line), by :func:`_key`."""
+    done = {}
+    if path.exists():
+        for line in path.read_text(encoding="utf-8").splitlines():
+            try:
+                r = json.loads(line)
+            except json.JSONDecodeError:      # a line cut by an interruption
+                continue
+            done[_key((r["model"], r["mu"], r["fz"], r["v_min"]))] = r
+    return done
+
+
 def _floats(text: str) -> tuple[float, ...]:
     return tuple(float(x) for x in text.split(","))
 
@@ -91,23 +112,37 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument("--v-min", type=_floats, default=GRID_V_MIN, help="window starts [m/s]")
     ap.add_argument("--workers", type=int, default=2, help="processes (one case each)")
     ap.add_argument("--out", default=None, help="result name (default grid_branches[_model])")
+    ap.add_argument("--resume", action="store_true",
+                    help="skip the cases already in <name>.partial.jsonl")
     a = ap.parse_args(argv)
+    name = a.out or ("grid_branches" if a.model == "reduced" else f"grid_branches_{a.model}")
+    partial = RESULTS / f"{name}.partial.jsonl"
     cases = [(a.model, mu, fz, v) for mu in a.mu for fz in a.fz for v in a.v_min]
+    done = _load_partial(partial) if a.resume else {}
+    if not a.resume:
+        partial.unlink(missing_ok=True)
+    rows: list[dict] = [done[_key(c)] for c in cases if _key(c) in done]
+    todo = [c for c in cases if _key(c) not in done]
     t0 = time.perf_counter()
-    rows: list[dict] = []
-    if a.workers > 1 and len(cases) > 1:
+
+    def record(r: dict) -> None:
+        rows.append(r)
+        with open(partial, "a", encoding="utf-8") as fh:   # one line per finished case
+            fh.write(json.dumps(r) + "\n")
+        print(json.dumps({k: r[k] for k in ("mu", "fz", "v_min", "verdict", "seconds")}),
+              flush=True)
+
+    if a.workers > 1 and len(todo) > 1:
         from analyses.workers import WorkerPool, guarded
         with WorkerPool(a.workers) as ex:
-            for r in guarded(ex.map(_job, cases)):
-                rows.append(r)
-                print(json.dumps({k: r[k] for k in ("mu", "fz", "v_min", "verdict",
-                                                    "seconds")}), flush=True)
+            for r in guarded(ex.map(_job, todo)):
+                record(r)
     else:
-        for c in cases:
-            rows.append(run_case(*c))
-            print(json.dumps({k: rows[-1][k] for k in ("mu", "fz", "v_min", "verdict",
-                                                         "seconds")}), flush=True)
-    wall = time.perf_counter() - t0
+        for c in todo:
+            record(run_case(*c))
+    wall = time.perf_counter() - t0 + sum(r["seconds"] for r in rows[:len(rows) - len(todo)])
+    order = {_key(c): i for i, c in enumerate(cases)}
+    rows.sort(key=lambda r: order[_key((r["model"], r["mu"], r["fz"], r["v_min"]))])
     counts = {v: sum(r["verdict"] == v for r in rows) for v in ("complete", "open",
                                                                  "incomplete")}
     print(table(rows))
@@ -116,7 +151,6 @@ def main(argv: list[str] | None = None) -> int:
         if r["verdict"] == "incomplete":
             print(f"incomplete: mu = {r['mu']:g}, Fz = {r['fz']:g}, v_min = {r['v_min']:g}: "
                   f"{r['message']}")
-    name = a.out or ("grid_branches" if a.model == "reduced" else f"grid_branches_{a.model}")
     path = write_results(name, {"wall_seconds": wall, "workers": a.workers, "counts": counts,
                                 "cases": rows})
     print(f"wrote {path}")

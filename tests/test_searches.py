@@ -331,3 +331,16 @@ def test_hopf_check_finds_the_curves_the_seeding_slices_missed() -> None:
     for h in scan.hopf:          # an independent slice, not one of the check slices
         assert hopf_on_curves(d.hopf_curves, h.param, 1e5, h.freq_hz, d.window.scales)
     assert d.settings["hopf_check_dfz"] == 2.5e4
+
+
+def test_path_without_isolas_gives_no_shimmy_free_verdict() -> None:
+    # mu = 0, 220 -> 240 m/s at 1.5e5 N: straight rolling stable along the path (the
+    # 'straight' face of diagram --mu 0), no Hopf point on it. Without the isola search a
+    # stable orbit coexisting with it is not looked for: no verdict (None), not True.
+    from analyses.operations.paths import line_path
+    from analyses.operations.risk import analyze_path
+    path = line_path(220.0, 240.0, 1.5e5)
+    off = analyze_path(Parameters(mu=0.0), path, isolas=False)
+    assert off.complete and not off.intervals and off.straight_rolling_stable is True
+    assert off.isolas_searched is False and off.shimmy_free is None
+    assert off.summary()["shimmy_free"] is None and off.summary()["isolas_searched"] is False

@@ -234,6 +234,11 @@ class PathRisk:
         What stopped early ('' when complete).
     model : str
         The model analysed (:meth:`gear.model.Model.describe`).
+    isolas_searched : bool
+        Whether the orbit search by simulation (isolas, branches born beyond the path's ends)
+        ran: without it a stable orbit on no branch from a Hopf point is not known, so a run
+        with no risk found is no verdict (:attr:`shimmy_free` None) and an unstable stretch
+        with no stable orbit is ``not_searched``.
     """
 
     params: Parameters
@@ -247,6 +252,7 @@ class PathRisk:
     status: Status = Status.COMPLETED
     message: str = ""
     model: str = "reduced model"
+    isolas_searched: bool = True
 
     # ------------------------------------------------------------------ queries
     @property
@@ -276,16 +282,21 @@ class PathRisk:
     @property
     def shimmy_free(self) -> bool | None:
         """No risk at all: straight rolling stable everywhere and no stable periodic orbit.
-        None if the analysis is incomplete: an incomplete analysis gives no verdict."""
+        None if the analysis is incomplete, or if it found no risk without the isola search
+        (a stable orbit coexisting with stable straight rolling on no branch from a Hopf
+        point is not looked for then): no verdict."""
         if not self.complete:
             return None
-        return not self.intervals
+        if self.intervals:
+            return False
+        return True if self.isolas_searched else None
 
     def summary(self) -> dict:
         """JSON-ready: the status, the verdict (null when incomplete), the path, the events and
         the risk table."""
         return {"mu": self.params.mu, "status": str(self.status), "complete": self.complete,
                 "message": self.message, "shimmy_free": self.shimmy_free,
+                "isolas_searched": self.isolas_searched,
                 "straight_rolling_stable": self.straight_rolling_stable,
                 "path": {"kind": self.path.kind, "description": self.path.description,
                          "inputs": to_jsonable(self.path.inputs),
@@ -476,7 +487,7 @@ def _path_risk(prob: PathProblem, eq: EquilibriumBranch, branches: Sequence[Cycl
     return PathRisk(params=prob.params, path=prob.path, equilibria=eq, branches=tuple(branches),
                     origins=tuple(origins), events=tuple(events), intervals=tuple(intervals),
                     notes=tuple(notes), status=status, message=message,
-                    model=prob.model.describe())
+                    model=prob.model.describe(), isolas_searched=bool(searched))
 
 
 # ============================================================================ events
