@@ -63,7 +63,7 @@ from .workers import WorkerPool, guarded
 
 __all__ = ["SliceResult", "Diagram2D", "two_parameter_diagram", "BoundaryCheck",
            "hopf_curves", "merge_codim2", "diagram_settings", "check_hopf_coverage",
-           "HOPF_CHECK_DFZ", "HOPF_CHECK_ROUNDS"]
+           "HOPF_CHECK_DFZ", "HOPF_CHECK_ROUNDS", "curve_defects"]
 
 
 #: Rounds of the Hopf-curve check: each starts curves from the Hopf points still off the
@@ -758,14 +758,54 @@ def _cycle_seeds(diags: Sequence[BifurcationDiagram], kind: str) -> list[tuple[f
             if sp.type == kind]
 
 
+#: Largest step of the LPC and TR curves [window units] (the engine's default for curves).
+CURVE_DS_MAX = 0.03
+#: A chord of a curve longer than this [window units] (a corrector that went far from its
+#: prediction) or a turn sharper than :data:`CURVE_KINK_DEG` between chords longer than
+#: :data:`CURVE_KINK_MIN` makes the curve computed again with steps :data:`CURVE_REFINE`
+#: times smaller.
+CURVE_CHORD_MAX = 0.045
+CURVE_KINK_DEG = 30.0
+CURVE_KINK_MIN = 0.004
+CURVE_REFINE = 4
+
+
+def curve_defects(a: np.ndarray, b: np.ndarray, window: Window) -> list[str]:
+    """Where a polyline in (V, Fz) is not a faithful curve: chords longer than
+    :data:`CURVE_CHORD_MAX` and turns sharper than :data:`CURVE_KINK_DEG` (between chords
+    longer than :data:`CURVE_KINK_MIN`), in the window's scales; one sentence each."""
+    sa, sb = window.scales
+    x = np.column_stack([np.asarray(a, float) / sa, np.asarray(b, float) / sb])
+    d = np.diff(x, axis=0)
+    h = np.hypot(d[:, 0], d[:, 1])
+    out = [f"a chord of {h[k]:.3g} window units from (V, Fz) = ({a[k]:.4g} m/s, "
+           f"{b[k]:.4g} N) to ({a[k + 1]:.4g}, {b[k + 1]:.4g})"
+           for k in np.flatnonzero(h > CURVE_CHORD_MAX)]
+    for k in range(h.size - 1):
+        if h[k] > CURVE_KINK_MIN and h[k + 1] > CURVE_KINK_MIN:
+            cos = float(d[k] @ d[k + 1]) / (h[k] * h[k + 1])
+            turn = math.degrees(math.acos(min(1.0, max(-1.0, cos))))
+            if turn > CURVE_KINK_DEG:
+                out.append(f"a turn of {turn:.0f} deg at (V, Fz) = ({a[k + 1]:.4g} m/s, "
+                           f"{b[k + 1]:.4g} N)")
+    return out
+
+
 def _cycle_curves(kind: str, prob: MLGProblem, seeds: Sequence[tuple[float, object]],
                   window: Window, notes: list[str], progress: bool,
                   existing: Sequence[CycleCurve] = (),
                   tried: set | None = None) -> list[CycleCurve]:
-    """The LPC or TR curves through the seeds (see :func:`_cycle_seeds`), each once."""
+    """The LPC or TR curves through the seeds (see :func:`_cycle_seeds`), each once.
+
+    A curve with a long chord or a sharp turn (:func:`curve_defects`), or whose continuation
+    raised, is computed again with steps :data:`CURVE_REFINE` times smaller (and as many
+    more of them); the refined curve is kept when it has fewer defects, and a defect left
+    is noted."""
     out: list[CycleCurve] = list(existing)
     tried = set() if tried is None else tried
-    settings = ContinuationSettings(window=window)
+    settings = ContinuationSettings(window=window, ds_max=CURVE_DS_MAX)
+    fine = settings.replace(ds=0.005 / CURVE_REFINE, ds_max=CURVE_DS_MAX / CURVE_REFINE,
+                            max_steps=500 * CURVE_REFINE)
     for Fz, s in seeds:
         if not window.contains(s.param, Fz):
             continue
@@ -778,15 +818,29 @@ def _cycle_curves(kind: str, prob: MLGProblem, seeds: Sequence[tuple[float, obje
         def known(a: float, b: float, done=done) -> bool:
             return on_any_curve(done, a, b, window.scales)
 
-        try:
-            c = continuation(s, ("V", "Fz"), settings=settings, direction="both",
-                             progress=progress, known=known, problem=prob)
-        except (ConvergenceError, ParameterError, np.linalg.LinAlgError,
-                RuntimeError) as exc:
-            notes.append(f"{kind} curve from (V, Fz) = ({s.param:.4g}, {Fz:.4g}): {exc}")
+        c, error, defects = None, "", []
+        for k, st in enumerate((settings, fine)):
+            try:
+                ck = continuation(s, ("V", "Fz"), settings=st, direction="both",
+                                  progress=progress, known=known, problem=prob)
+            except (ConvergenceError, ParameterError, np.linalg.LinAlgError,
+                    RuntimeError) as exc:
+                error = error or str(exc)
+                continue
+            if ck.status is Status.INTERRUPTED:
+                raise KeyboardInterrupt
+            dk = curve_defects(ck.a, ck.b, window)
+            if c is None or len(dk) < len(defects):
+                c, defects = ck, dk
+            if not dk:
+                break
+        if c is None:
+            notes.append(f"{kind} curve from (V, Fz) = ({s.param:.4g}, {Fz:.4g}): {error}")
             continue
-        if c.status is Status.INTERRUPTED:
-            raise KeyboardInterrupt
+        if defects:
+            notes.append(f"{kind} curve from (V, Fz) = ({s.param:.4g}, {Fz:.4g}) keeps "
+                         f"{len(defects)} defect(s) on steps {CURVE_REFINE} times smaller: "
+                         + "; ".join(defects[:3]))
         if c.a.size >= 2 and not any(same_curve(c, o, window.scales) for o in out):
             out.append(c)
     return out

@@ -1,0 +1,86 @@
+"""Faces and curves of the (V, Fz) diagram that issue 28 found wrong: orbits of unknown
+stability voting on a face, a fold next to a degenerate Hopf point that no branch was started
+at, and curves drawn with long chords and kinks."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from analyses.diagram2d import (
+    CURVE_CHORD_MAX,
+    SliceResult,
+    _start_near_hopf,
+    curve_defects,
+)
+from analyses.regions import known_at, regions_from_curves
+from continuation import ContinuationSettings, Window
+from reduced_model import Parameters
+
+WINDOW = Window(0.05, 350.0, 0.0, 1e6)
+
+
+class _Line:
+    """A curve of the arrangement: V = v0 across the whole Fz window."""
+
+    def __init__(self, v0: float) -> None:
+        self.a = np.array([v0, v0])
+        self.b = np.array([0.0, 1e6])
+        self.closed = False
+
+
+def _slice(fz: float, psi: bool, unknown=()) -> SliceResult:
+    return SliceResult(Fz=fz, straight_stable=((175.0, 350.0),),
+                       stable=((0.05, 175.0, "psi"),) if psi else (), special=(("H", 175.0),),
+                       n_branches=1, unknown=tuple(unknown))
+
+
+def test_orbits_of_unknown_stability_do_not_vote() -> None:
+    # the face V < 175 m/s: four slices see stable psi-shimmy; four others have no stable
+    # orbit there only because their orbits' multipliers failed the accuracy check
+    # (SliceResult.unknown): they are no evidence, the face is psi (agreement 1)
+    good = [_slice(fz, True) for fz in (1e5, 3e5, 5e5, 7e5)]
+    bad = [_slice(fz, False, unknown=((0.05, 175.0),)) for fz in (2e5, 4e5, 6e5, 8e5)]
+    regions, _ = regions_from_curves([_Line(175.0)], good + bad, WINDOW)
+    (left,) = [r for r in regions if r.sample[0] < 175.0]
+    assert left.status == "classified" and left.shimmy == ("psi",)
+    assert left.n_samples == 4 and left.agreement == 1.0
+    # counted as evidence (no unknown span) the same slices split the face 50/50
+    worse = [_slice(fz, False) for fz in (2e5, 4e5, 6e5, 8e5)]
+    regions, _ = regions_from_curves([_Line(175.0)], good + worse, WINDOW)
+    (left,) = [r for r in regions if r.sample[0] < 175.0]
+    assert left.status == "unresolved" and left.agreement == 0.5
+    assert not known_at(bad[0], 100.0) and known_at(bad[0], 200.0) and known_at(good[0], 100.0)
+
+
+def test_curve_defects_finds_chords_and_kinks() -> None:
+    # a straight, finely sampled curve has none; a chord of 0.3 window units and a right
+    # angle are found (window units: V / 349.95 m/s, Fz / 1e6 N)
+    t = np.linspace(0.0, 1.0, 101)
+    assert curve_defects(50 + 100 * t, 2e5 + 3e5 * t, WINDOW) == []
+    # (the mu = 20 torus curve of issue 28: straight from (115, 2.2e5) to (140, 5.2e5))
+    long = curve_defects(np.array([115.0 - 25 / 30, 115.0, 140.0, 140.0 + 25 / 60]),
+                         np.array([2.1e5, 2.2e5, 5.2e5, 5.25e5]), WINDOW)
+    assert len(long) == 1 and "from (V, Fz) = (115 m/s, 2.2e+05 N)" in long[0]
+    assert 0.3 > CURVE_CHORD_MAX
+    kink = curve_defects(np.array([100.0, 105.0, 105.0]), np.array([5e5, 5e5, 5.05e5]),
+                         WINDOW)
+    assert len(kink) == 1 and "turn of 90 deg" in kink[0]
+
+
+def test_fold_next_to_a_degenerate_hopf_point_is_started() -> None:
+    # diagram --mu 0: at Fz = 437500 N an LPC curve (from the DH point at (210.7 m/s,
+    # 4.268e5 N)) crosses at V = 207.3 m/s, 1 m/s from the slice's Hopf point at 206.3: its
+    # orbits are too small for a guess from the curve, and the branch is started from the
+    # Hopf point instead; its fold is the curve's crossing (to the 4 digits the curve gave)
+    from analyses.bifurcation import hopf_points
+    from reduced_model.problem import MLGProblem
+    params = Parameters(mu=0.0)
+    scan = hopf_points(params, 437500.0, 0.05, 350.0, labels=False)
+    settings = ContinuationSettings(ds=0.5, ds_min=1e-8, ds_max=3.0, p_min=0.05, p_max=350.0,
+                                    max_steps=800, ntst=20, ncol=4)
+    br = _start_near_hopf(MLGProblem(params), scan.hopf, 207.3, WINDOW, settings)
+    assert br is not None
+    (lpc,) = [s for s in br.special_points if s.type == "LPC"]
+    assert lpc.param == pytest.approx(207.3, abs=0.05)
+    assert _start_near_hopf(MLGProblem(params), scan.hopf, 120.0, WINDOW, settings) is None
