@@ -63,9 +63,13 @@ from .workers import WorkerPool, guarded
 
 __all__ = ["SliceResult", "Diagram2D", "two_parameter_diagram", "BoundaryCheck",
            "hopf_curves", "merge_codim2", "diagram_settings", "check_hopf_coverage",
-           "HOPF_CHECK_DFZ", "HOPF_CHECK_ROUNDS", "curve_defects"]
+           "HOPF_CHECK_DFZ", "HOPF_CHECK_ROUNDS", "curve_defects", "BOUNDARY_OPEN_TOL"]
 
 
+#: A slice's interval end at a special point farther than this (window units) from every
+#: curve of its type is an open item (:meth:`Diagram2D.open_items`): the curve through it
+#: was not followed. The boundaries of the followed curves lie within 4e-3 (mu = 0, 20).
+BOUNDARY_OPEN_TOL = 0.01
 #: Rounds of the Hopf-curve check: each starts curves from the Hopf points still off the
 #: curves (:func:`check_hopf_coverage`).
 HOPF_CHECK_ROUNDS = 2
@@ -184,9 +188,19 @@ class Diagram2D:
 
     def open_items(self) -> list[str]:
         """What the diagram does not cover, one sentence each: Hopf points of the check
-        slices off every Hopf curve (:func:`check_hopf_coverage`) and unresolved faces."""
+        slices off every Hopf curve (:func:`check_hopf_coverage`), special points bounding
+        a slice's stable interval farther than :data:`BOUNDARY_OPEN_TOL` from every curve of
+        their type, and unresolved faces."""
         out = [f"a Hopf point at (V, Fz) = ({v:.4g} m/s, {fz:.4g} N), {f:.4g} Hz, lies on no "
                "Hopf curve computed" for v, fz, f in self.hopf_off_curves]
+        names = {"hopf": "Hopf", "lpc": "fold-of-cycles (LPC)", "tr": "torus (TR)"}
+        for b in self.boundary:
+            if math.isfinite(b.distance) and b.distance > BOUNDARY_OPEN_TOL:
+                out.append(f"the {b.type} point at (V, Fz) = ({b.V:.4g} m/s, {b.Fz:.4g} N) "
+                           f"that bounds a stable interval of its slice lies "
+                           f"{b.distance:.3g} window units from every {names[b.curve_type]} "
+                           "curve: the curve through it was not followed, and the faces "
+                           "next to it may be classified across it")
         for r in self.regions:
             if r.status == "unresolved":
                 out.append(f"the face around (V, Fz) = ({r.sample[0]:.4g} m/s, "
@@ -797,10 +811,12 @@ def _cycle_curves(kind: str, prob: MLGProblem, seeds: Sequence[tuple[float, obje
                   tried: set | None = None) -> list[CycleCurve]:
     """The LPC or TR curves through the seeds (see :func:`_cycle_seeds`), each once.
 
-    A curve with a long chord or a sharp turn (:func:`curve_defects`), or whose continuation
-    raised, is computed again with steps :data:`CURVE_REFINE` times smaller (and as many
-    more of them); the refined curve is kept when it has fewer defects, and a defect left
-    is noted."""
+    A curve whose continuation raised is computed again on the seed's own mesh where that
+    is finer than the curves' 25 intervals (a seed from an isola on :data:`FILL_NTST`
+    intervals, whose orbit on 25 does not converge). A curve with a long chord or a sharp
+    turn (:func:`curve_defects`), or that raised, is computed again with steps
+    :data:`CURVE_REFINE` times smaller (and as many more of them); the refined curve is kept
+    when it has fewer defects, and a defect left is noted."""
     out: list[CycleCurve] = list(existing)
     tried = set() if tried is None else tried
     settings = ContinuationSettings(window=window, ds_max=CURVE_DS_MAX)
@@ -819,21 +835,32 @@ def _cycle_curves(kind: str, prob: MLGProblem, seeds: Sequence[tuple[float, obje
             return on_any_curve(done, a, b, window.scales)
 
         c, error, defects = None, "", []
-        for k, st in enumerate((settings, fine)):
+
+        def attempt(st: ContinuationSettings) -> None:
+            nonlocal c, error, defects
             try:
                 ck = continuation(s, ("V", "Fz"), settings=st, direction="both",
                                   progress=progress, known=known, problem=prob)
             except (ConvergenceError, ParameterError, np.linalg.LinAlgError,
                     RuntimeError) as exc:
                 error = error or str(exc)
-                continue
+                return
             if ck.status is Status.INTERRUPTED:
                 raise KeyboardInterrupt
             dk = curve_defects(ck.a, ck.b, window)
+            if ck.status is not Status.COMPLETED:
+                dk.append(f"it stopped early ({ck.message})")
             if c is None or len(dk) < len(defects):
                 c, defects = ck, dk
-            if not dk:
-                break
+
+        own = max(int(np.size(getattr(s, "mesh", ()))) - 1, 0)
+        attempt(settings)
+        mesh_change = {}
+        if c is None and own > 25:      # the seed's own, finer mesh
+            mesh_change = {"ntst": own}
+            attempt(settings.replace(**mesh_change))
+        if c is None or defects:
+            attempt(fine.replace(**mesh_change))
         if c is None:
             notes.append(f"{kind} curve from (V, Fz) = ({s.param:.4g}, {Fz:.4g}): {error}")
             continue

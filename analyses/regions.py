@@ -21,6 +21,9 @@ slice's interval ends and the curves agree only to the continuation's accuracy.
 
 Two repairs make the arrangement what the mathematics says it is:
 
+* a curve whose last chord, continued, meets the window's frame within :data:`SNAP_TOL`
+  left the window there (the continuation keeps only the points inside): it is continued
+  to the frame, so that no face leaks past its end;
 * a curve that ends inside the window where its orbits shrank to zero amplitude (an LPC curve
   at a degenerate Hopf point, a TR curve at a double Hopf point) ends on a Hopf curve; the
   continuation stops a little before it (at 3 % of the largest amplitude), so that end is
@@ -123,14 +126,40 @@ def face_polygons(curves: Sequence, window) -> list:
             continue
         others = unary_union([frame.boundary] + [ln for j, (ln, _) in enumerate(lines)
                                                   if j != k])
-        for end in (Point(line.coords[0]), Point(line.coords[-1])):
+        coords = list(line.coords)
+        for end, before in ((Point(coords[0]), coords[1]), (Point(coords[-1]), coords[-2])):
             if frame.boundary.distance(end) < 1e-9 or others.distance(end) < 1e-12:
+                continue
+            exit_ = _ray_to_frame(before, (end.x, end.y))
+            if exit_ is not None:
+                # the curve left the window: its last chord goes on to the frame
+                pieces.append(LineString([end, exit_]))
                 continue
             if others.distance(end) < SNAP_TOL:
                 target = nearest_points(end, others)[1]
                 pieces.append(LineString([end, target]))
     merged = unary_union([pc.intersection(frame) for pc in pieces])
     return [f for f in polygonize(merged) if f.area > MIN_AREA]
+
+
+def _ray_to_frame(before: tuple, end: tuple) -> tuple | None:
+    """Where the chord from ``before`` to ``end`` (window units), continued beyond ``end``,
+    meets the frame of the window, if within :data:`SNAP_TOL` of ``end``; else None."""
+    dx, dy = end[0] - before[0], end[1] - before[1]
+    h = math.hypot(dx, dy)
+    if h == 0.0:
+        return None
+    dx, dy = dx / h, dy / h
+    ts = []
+    for e, d in ((end[0], dx), (end[1], dy)):
+        if d > 0:
+            ts.append((1.0 - e) / d)
+        elif d < 0:
+            ts.append(-e / d)
+    t = min(ts) if ts else math.inf
+    if not 0.0 <= t < SNAP_TOL:
+        return None
+    return (min(1.0, max(0.0, end[0] + t * dx)), min(1.0, max(0.0, end[1] + t * dy)))
 
 
 def states_at(slice_, V: float) -> tuple[bool, tuple[str, ...]]:

@@ -84,3 +84,36 @@ def test_fold_next_to_a_degenerate_hopf_point_is_started() -> None:
     (lpc,) = [s for s in br.special_points if s.type == "LPC"]
     assert lpc.param == pytest.approx(207.3, abs=0.05)
     assert _start_near_hopf(MLGProblem(params), scan.hopf, 120.0, WINDOW, settings) is None
+
+
+def test_a_curve_that_left_the_window_is_continued_to_the_frame() -> None:
+    # diagram --mu 0: the LPC curve near V = 5 m/s ends at Fz = 9.855e5 N (its last point
+    # inside the window), 0.0145 window units below the frame; continued along its last chord
+    # it closes the face left of it, which otherwise leaked past its end into the face on its
+    # right (one 'unresolved' face of 15.7 % of the window)
+    from analyses.regions import face_polygons
+
+    class _Open:
+        closed = False
+
+        def __init__(self, a, b) -> None:
+            self.a, self.b = np.array(a), np.array(b)
+
+    # a second curve 0.01 window units to its right ends 0.016 below the frame: each end
+    # is nearer the other curve than the frame, and joined to each other they left a gap
+    # under the frame through which the faces left of the first and right of the second met
+    first = _Open([175.0, 175.0], [0.0, 0.9855e6])
+    second = _Open([178.4995, 178.4995], [0.5e6, 0.984e6])
+    faces = face_polygons([first, second], WINDOW)
+    assert sorted(round(f.area, 3) for f in faces) == [0.005, 0.495, 0.5]
+
+
+def test_a_stable_interval_bounded_off_every_curve_is_an_open_item() -> None:
+    from analyses.diagram2d import BOUNDARY_OPEN_TOL, BoundaryCheck, Diagram2D
+    far = BoundaryCheck(Fz=9.792e5, V=11.8, type="TR", curve_type="tr", distance=0.0194)
+    near = BoundaryCheck(Fz=8.125e5, V=10.54, type="TR", curve_type="tr", distance=0.0039)
+    d = Diagram2D(params=Parameters(mu=0.0), window=WINDOW, hopf_curves=(), lpc_curves=(),
+                  tr_curves=(), codim2=(), slices=(), boundary=(far, near))
+    (item,) = d.open_items()
+    assert near.distance < BOUNDARY_OPEN_TOL < far.distance
+    assert "(11.8 m/s, 9.792e+05 N)" in item and "torus (TR) curve" in item
