@@ -120,6 +120,7 @@ def face_polygons(curves: Sequence, window) -> list:
         if line.length > 0.0:
             lines.append((line, bool(getattr(c, "closed", False))))
     pieces = [frame.boundary]
+    joins = []
     for k, (line, closed) in enumerate(lines):
         pieces.append(line)
         if closed:
@@ -128,18 +129,39 @@ def face_polygons(curves: Sequence, window) -> list:
                                                   if j != k])
         coords = list(line.coords)
         for end, before in ((Point(coords[0]), coords[1]), (Point(coords[-1]), coords[-2])):
+            e = (end.x, end.y)
             if frame.boundary.distance(end) < 1e-9 or others.distance(end) < 1e-12:
+                # on the frame or on another curve to rounding: a step across it, so that
+                # the union nodes the two (a point a rounding error off a line is no node)
+                joins.append(LineString([e, _beyond(before, e)]))
                 continue
-            exit_ = _ray_to_frame(before, (end.x, end.y))
+            exit_ = _ray_to_frame(before, e)
             if exit_ is not None:
                 # the curve left the window: its last chord goes on to the frame
-                pieces.append(LineString([end, exit_]))
+                joins.append(LineString([e, _beyond(e, exit_)]))
                 continue
             if others.distance(end) < SNAP_TOL:
                 target = nearest_points(end, others)[1]
-                pieces.append(LineString([end, target]))
-    merged = unary_union([pc.intersection(frame) for pc in pieces])
-    return [f for f in polygonize(merged) if f.area > MIN_AREA]
+                joins.append(LineString([e, _beyond(e, (target.x, target.y))]))
+    # the joins are not clipped: each ends a step past the line it meets (the step is a
+    # dangle, which polygonize drops), where clipping could leave its end a rounding error
+    # short of that line
+    merged = unary_union([pc.intersection(frame) for pc in pieces] + joins)
+    return [f for f in polygonize(merged) if f.area > MIN_AREA
+            and frame.contains(f.representative_point())]
+
+
+#: How far a join goes past the line it meets [window units].
+_OVERSHOOT = 1e-9
+
+
+def _beyond(p: tuple, q: tuple) -> tuple:
+    """The point :data:`_OVERSHOOT` past q on the line from p through q."""
+    dx, dy = q[0] - p[0], q[1] - p[1]
+    h = math.hypot(dx, dy)
+    if h == 0.0:
+        return q
+    return (q[0] + _OVERSHOOT * dx / h, q[1] + _OVERSHOOT * dy / h)
 
 
 def _ray_to_frame(before: tuple, end: tuple) -> tuple | None:
