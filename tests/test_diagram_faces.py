@@ -117,3 +117,31 @@ def test_a_stable_interval_bounded_off_every_curve_is_an_open_item() -> None:
     (item,) = d.open_items()
     assert near.distance < BOUNDARY_OPEN_TOL < far.distance
     assert "(11.8 m/s, 9.792e+05 N)" in item and "torus (TR) curve" in item
+
+
+def test_a_curve_end_snapped_onto_a_slanted_curve_splits_the_face() -> None:
+    # a curve from the top of the window ending 0.003 window units above a slanted curve
+    # across the window: snapped onto it, it splits the face above into two (3 faces). The
+    # snap's end, computed as the nearest point of the slanted line, lies a rounding error
+    # off it; before the joins went a step past, half of these configurations came out as
+    # 2 faces (the curve a dangle), among them the mu = 0 atlas panel's LPC curve at its
+    # degenerate Hopf point
+    from analyses.regions import face_polygons
+
+    class _Open:
+        closed = False
+
+        def __init__(self, a, b) -> None:
+            self.a, self.b = np.array(a, float), np.array(b, float)
+
+    sa, _ = WINDOW.scales
+    rng = np.random.default_rng(1)
+    for _ in range(40):
+        y0, y1 = rng.uniform(0.2, 0.8, 2)
+        x = rng.uniform(0.3, 0.7)
+        slanted = _Open([WINDOW.a_min, WINDOW.a_max], [y0 * 1e6, y1 * 1e6])
+        y = y0 + (y1 - y0) * x + 0.003
+        down = _Open([WINDOW.a_min + 0.2 * sa, WINDOW.a_min + x * sa], [1e6, y * 1e6])
+        faces = face_polygons([slanted, down], WINDOW)
+        assert len(faces) == 3
+        assert sum(f.area for f in faces) == pytest.approx(1.0, abs=1e-6)
