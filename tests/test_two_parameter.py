@@ -286,3 +286,15 @@ def test_atlas_on_local_dask_cluster_and_resume(tmp_path) -> None:
     ds2 = atlas([0.0, 40.0, 90.0], tmp_path, workers=1, **kw)   # resumes: only 90 is new
     assert panel_path(tmp_path, 0.0).stat().st_mtime_ns == stamp
     assert len(ds2) == 3 and ds2[0].to_json() == ds[0].to_json()
+
+
+def test_mu0_high_load_face_resolved_and_reached_by_simulation(mu0) -> None:
+    # issue 28: the face over V 0-130 m/s, Fz 0.55e6-1e6 N was '? unresolved' (orbits of
+    # unknown stability voting, a face leaking past curve ends). Now no face is unresolved
+    # and the face at (80 m/s, 7.7e5 N) is psi + delta, which simulations from five starts
+    # reach (both, and nothing else)
+    from shapely.geometry import Point, Polygon
+    assert not [r for r in mu0.regions if r.status == "unresolved"]
+    (face,) = [r for r in mu0.regions if Polygon(r.exterior).contains(Point(80.0, 7.7e5))]
+    assert face.status == "classified" and face.label == "delta+psi"
+    assert _attractors(Parameters(mu=0.0), 80.0, 7.7e5) == {"psi", "delta"}
