@@ -24,3 +24,27 @@ def test_grid_subset_ends_complete_or_with_named_open_items(mu, fz, v_min) -> No
     assert r["hopf"] >= 1 and r["branches"] >= 1
     row = table([r]).splitlines()[-1]
     assert f"| reduced | {mu:g} | {fz:.0e} | {v_min:g} | {r['verdict']} |" in row
+
+
+def test_grid_keeps_finished_cases_and_resumes(tmp_path, monkeypatch, capsys) -> None:
+    # every finished case is appended to <name>.partial.jsonl at once; --resume computes
+    # only the cases not there (here none: the row written before is used, its time kept),
+    # and a line cut by an interruption is skipped
+    import json
+
+    import benchmarks._common as common
+    import benchmarks.grid_branches as grid
+    monkeypatch.setattr(common, "RESULTS", tmp_path)
+    monkeypatch.setattr(grid, "RESULTS", tmp_path)
+    monkeypatch.setattr(grid, "run_case", lambda *a: pytest.fail(f"computed {a}"))
+    row = {"model": "reduced", "mu": 0.0, "fz": 1e5, "v_min": 0.5, "verdict": "complete",
+           "status": "completed", "branches": 1, "hopf": 2, "unresolved": 0, "open_ends": 0,
+           "message": "", "open": [], "seconds": 12.3, "probe_failure": False}
+    (tmp_path / "g.partial.jsonl").write_text(json.dumps(row) + "\n" + '{"model": "red')
+    code = grid.main(["--mu", "0", "--fz", "1e5", "--v-min", "0.5", "--workers", "1",
+                      "--out", "g", "--resume"])
+    assert code == 0
+    saved = json.loads((tmp_path / "g.json").read_text())
+    assert saved["cases"] == [row] and saved["wall_seconds"] == pytest.approx(12.3)
+    assert "| reduced | 0 | 1e+05 | 0.5 | complete | 2 | 1 | 0 | 0 | 12.3 |" in (
+        capsys.readouterr().out)
