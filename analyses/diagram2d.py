@@ -63,7 +63,8 @@ from .workers import WorkerPool, guarded
 
 __all__ = ["SliceResult", "Diagram2D", "two_parameter_diagram", "BoundaryCheck",
            "hopf_curves", "merge_codim2", "diagram_settings", "check_hopf_coverage",
-           "HOPF_CHECK_DFZ", "HOPF_CHECK_ROUNDS", "curve_defects", "BOUNDARY_OPEN_TOL"]
+           "HOPF_CHECK_DFZ", "HOPF_CHECK_ROUNDS", "curve_defects", "BOUNDARY_OPEN_TOL",
+           "cut_at_jumps"]
 
 
 #: A slice's interval end at a special point farther than this (window units) from every
@@ -784,6 +785,36 @@ CURVE_KINK_MIN = 0.004
 CURVE_REFINE = 4
 
 
+#: A chord longer than this [window units], several times the largest step, is a jump of
+#: the corrector onto another curve: the curve is cut there (:func:`cut_at_jumps`).
+CURVE_JUMP = 0.1
+
+
+def cut_at_jumps(c: CycleCurve, seed: tuple[float, float], window: Window
+                 ) -> tuple[CycleCurve, list[str]]:
+    """The part of curve ``c`` through its point nearest to ``seed`` (V [m/s], Fz [N])
+    between chords longer than :data:`CURVE_JUMP` window units (the corrector jumped onto
+    another curve there: what follows a jump is not this curve), and one sentence per cut."""
+    sa, sb = window.scales
+    a, b = np.asarray(c.a, float), np.asarray(c.b, float)
+    h = np.hypot(np.diff(a) / sa, np.diff(b) / sb)
+    jumps = np.flatnonzero(h > CURVE_JUMP)
+    if jumps.size == 0:
+        return c, []
+    k0 = int(np.argmin(np.hypot((a - seed[0]) / sa, (b - seed[1]) / sb)))
+    lo = int(max([j + 1 for j in jumps if j < k0], default=0))
+    hi = int(min([j for j in jumps if j >= k0], default=a.size - 1))
+    cuts = [f"cut at a jump of {h[j]:.3g} window units from (V, Fz) = ({a[j]:.4g} m/s, "
+            f"{b[j]:.4g} N) to ({a[j + 1]:.4g}, {b[j + 1]:.4g}) (the corrector converged "
+            "onto another curve)" for j in jumps if j == lo - 1 or j == hi]
+    changes = {name: getattr(c, name)[lo:hi + 1] for name in c._along}
+    changes["special_points"] = tuple(dataclasses.replace(p, index=p.index - lo)
+                                      for p in c.special_points
+                                      if lo <= getattr(p, "index", lo) <= hi)
+    changes["message"] = f"{c.message}; " + "; ".join(cuts)
+    return dataclasses.replace(c, **changes), cuts
+
+
 def curve_defects(a: np.ndarray, b: np.ndarray, window: Window) -> list[str]:
     """Where a polyline in (V, Fz) is not a faithful curve: chords longer than
     :data:`CURVE_CHORD_MAX` and turns sharper than :data:`CURVE_KINK_DEG` (between chords
@@ -847,7 +878,8 @@ def _cycle_curves(kind: str, prob: MLGProblem, seeds: Sequence[tuple[float, obje
                 return
             if ck.status is Status.INTERRUPTED:
                 raise KeyboardInterrupt
-            dk = curve_defects(ck.a, ck.b, window)
+            ck, cuts = cut_at_jumps(ck, (s.param, Fz), window)
+            dk = curve_defects(ck.a, ck.b, window) + [f"it was {c_}" for c_ in cuts]
             if ck.status is not Status.COMPLETED:
                 dk.append(f"it stopped early ({ck.message})")
             if c is None or len(dk) < len(defects):

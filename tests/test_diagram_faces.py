@@ -145,3 +145,26 @@ def test_a_curve_end_snapped_onto_a_slanted_curve_splits_the_face() -> None:
         faces = face_polygons([slanted, down], WINDOW)
         assert len(faces) == 3
         assert sum(f.area for f in faces) == pytest.approx(1.0, abs=1e-6)
+
+
+def test_a_curve_is_cut_where_its_corrector_jumped_onto_another() -> None:
+    # atlas mu = 22 (16 slices): an LPC curve ran from (250 m/s, 3.18e5 N) to (151.3 m/s,
+    # 8.489e5 N) in steps below 0.03 window units, then its next point was (44.7 m/s,
+    # 5.245e5 N), 0.445 window units away, on another fold curve; the part through its seed
+    # is kept, up to the jump
+    from continuation import CycleCurve, Status
+    from analyses.diagram2d import cut_at_jumps
+    t = np.linspace(0.0, 1.0, 30)
+    a = np.concatenate([250.0 - 98.7 * t, [44.72, 44.69]])
+    b = np.concatenate([3.18e5 + 5.309e5 * t, [5.245e5, 5.247e5]])
+    M = a.size
+    c = CycleCurve(kind="LPC", param_names=("V", "Fz"), p=np.zeros(3), a=a, b=b,
+                   period=np.full(M, 0.09), theta=np.full(M, np.nan), amplitude=np.ones(M),
+                   mesh=np.tile(np.linspace(0, 1, 3), (M, 1)), profiles=np.zeros((M, 9, 2)),
+                   ncol=4, closed=False, end_reason="zero_amplitude/joined",
+                   status=Status.COMPLETED, message="m")
+    cut, why = cut_at_jumps(c, (246.6, 3.36e5), WINDOW)
+    assert cut.a.tolist() == a[:30].tolist() and cut.profiles.shape == (30, 9, 2)
+    assert len(why) == 1 and "0.445 window units" in why[0] and why[0] in cut.message
+    same, none = cut_at_jumps(cut, (246.6, 3.36e5), WINDOW)
+    assert same is cut and none == []
