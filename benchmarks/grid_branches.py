@@ -20,7 +20,9 @@ Usage::
 The table (one row per case) is printed as Markdown and written with the run time to
 ``benchmarks/results/grid_branches[_<model>].json`` (or ``--out``). Every finished case is
 appended at once to ``<name>.partial.jsonl`` beside it, so an interrupted run keeps its cases;
-``--resume`` skips the cases already there (their rows and times are kept).
+``--resume`` skips the cases already there (their rows and times are kept);
+``--table-only`` computes nothing and writes the table of the cases there, listing the
+others as not run.
 """
 
 from __future__ import annotations
@@ -114,7 +116,12 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument("--out", default=None, help="result name (default grid_branches[_model])")
     ap.add_argument("--resume", action="store_true",
                     help="skip the cases already in <name>.partial.jsonl")
+    ap.add_argument("--table-only", action="store_true",
+                    help="compute nothing: the table and result file of the cases already in "
+                         "<name>.partial.jsonl (of an interrupted run), the others listed as "
+                         "not run")
     a = ap.parse_args(argv)
+    a.resume = a.resume or a.table_only
     name = a.out or ("grid_branches" if a.model == "reduced" else f"grid_branches_{a.model}")
     partial = RESULTS / f"{name}.partial.jsonl"
     cases = [(a.model, mu, fz, v) for mu in a.mu for fz in a.fz for v in a.v_min]
@@ -123,6 +130,9 @@ def main(argv: list[str] | None = None) -> int:
         partial.unlink(missing_ok=True)
     rows: list[dict] = [done[_key(c)] for c in cases if _key(c) in done]
     todo = [c for c in cases if _key(c) not in done]
+    not_run = []
+    if a.table_only:
+        not_run, todo = todo, []
     t0 = time.perf_counter()
 
     def record(r: dict) -> None:
@@ -147,12 +157,17 @@ def main(argv: list[str] | None = None) -> int:
                                                                  "incomplete")}
     print(table(rows))
     print(f"\n{len(rows)} cases in {wall:.0f} s on {a.workers} process(es): {counts}")
+    if not_run:
+        print(f"{len(not_run)} case(s) not run: " + ", ".join(
+            f"mu {c[1]:g} Fz {c[2]:.0e} v-min {c[3]:g}" for c in not_run))
     for r in rows:
         if r["verdict"] == "incomplete":
             print(f"incomplete: mu = {r['mu']:g}, Fz = {r['fz']:g}, v_min = {r['v_min']:g}: "
                   f"{r['message']}")
     path = write_results(name, {"wall_seconds": wall, "workers": a.workers, "counts": counts,
-                                "cases": rows})
+                                "cases": rows,
+                                "not_run": [{"mu": c[1], "fz": c[2], "v_min": c[3]}
+                                            for c in not_run]})
     print(f"wrote {path}")
     return 1 if any(r["probe_failure"] for r in rows) else 0
 

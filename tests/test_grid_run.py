@@ -48,3 +48,23 @@ def test_grid_keeps_finished_cases_and_resumes(tmp_path, monkeypatch, capsys) ->
     assert saved["cases"] == [row] and saved["wall_seconds"] == pytest.approx(12.3)
     assert "| reduced | 0 | 1e+05 | 0.5 | complete | 2 | 1 | 0 | 0 | 12.3 |" in (
         capsys.readouterr().out)
+
+
+def test_grid_table_only_lists_the_cases_not_run(tmp_path, monkeypatch, capsys) -> None:
+    import json
+
+    import benchmarks._common as common
+    import benchmarks.grid_branches as grid
+    monkeypatch.setattr(common, "RESULTS", tmp_path)
+    monkeypatch.setattr(grid, "RESULTS", tmp_path)
+    monkeypatch.setattr(grid, "run_case", lambda *a: pytest.fail(f"computed {a}"))
+    row = {"model": "reduced", "mu": 0.0, "fz": 1e5, "v_min": 0.5, "verdict": "open",
+           "status": "completed", "branches": 1, "hopf": 2, "unresolved": 1, "open_ends": 0,
+           "message": "", "open": ["x"], "seconds": 2.0, "probe_failure": False}
+    (tmp_path / "g.partial.jsonl").write_text(json.dumps(row) + "\n")
+    assert grid.main(["--mu", "0", "--fz", "1e5,2e5", "--v-min", "0.5", "--out", "g",
+                      "--table-only"]) == 0
+    saved = json.loads((tmp_path / "g.json").read_text())
+    assert saved["cases"] == [row] and saved["counts"]["open"] == 1
+    assert saved["not_run"] == [{"mu": 0.0, "fz": 2e5, "v_min": 0.5}]
+    assert "1 case(s) not run: mu 0 Fz 2e+05 v-min 0.5" in capsys.readouterr().out
