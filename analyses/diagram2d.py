@@ -867,7 +867,7 @@ def _cycle_curves(kind: str, prob: MLGProblem, seeds: Sequence[tuple[float, obje
 
         c, error, defects = None, "", []
 
-        def attempt(st: ContinuationSettings) -> None:
+        def attempt(st: ContinuationSettings, s=s, Fz=Fz, known=known) -> None:
             nonlocal c, error, defects
             try:
                 ck = continuation(s, ("V", "Fz"), settings=st, direction="both",

@@ -152,8 +152,8 @@ def test_a_curve_is_cut_where_its_corrector_jumped_onto_another() -> None:
     # 8.489e5 N) in steps below 0.03 window units, then its next point was (44.7 m/s,
     # 5.245e5 N), 0.445 window units away, on another fold curve; the part through its seed
     # is kept, up to the jump
-    from continuation import CycleCurve, Status
     from analyses.diagram2d import cut_at_jumps
+    from continuation import CycleCurve, Status
     t = np.linspace(0.0, 1.0, 30)
     a = np.concatenate([250.0 - 98.7 * t, [44.72, 44.69]])
     b = np.concatenate([3.18e5 + 5.309e5 * t, [5.245e5, 5.247e5]])
