@@ -64,9 +64,14 @@ from .workers import WorkerPool, guarded
 
 __all__ = ["SliceResult", "Diagram2D", "two_parameter_diagram", "BoundaryCheck",
            "hopf_curves", "merge_codim2", "diagram_settings", "check_hopf_coverage",
-           "HOPF_CHECK_DFZ", "HOPF_CHECK_ROUNDS"]
+           "HOPF_CHECK_DFZ", "HOPF_CHECK_ROUNDS", "curve_defects", "BOUNDARY_OPEN_TOL",
+           "cut_at_jumps"]
 
 
+#: A slice's interval end at a special point farther than this (window units) from every
+#: curve of its type is an open item (:meth:`Diagram2D.open_items`): the curve through it
+#: was not followed. The boundaries of the followed curves lie within 4e-3 (mu = 0, 20).
+BOUNDARY_OPEN_TOL = 0.01
 #: Rounds of the Hopf-curve check: each starts curves from the Hopf points still off the
 #: curves (:func:`check_hopf_coverage`).
 HOPF_CHECK_ROUNDS = 2
@@ -90,6 +95,10 @@ class SliceResult:
         (type, V) of the H, LPC, TR and PD points on the slice.
     n_branches : int
         Periodic-orbit branches on the slice.
+    unknown : tuple of (float, float)
+        V spans [m/s] of orbits whose multipliers failed their accuracy check (stability
+        unknown), each from the last checked orbit before to the first after: a face's
+        sample there is not evidence of either state (:func:`analyses.regions.states_at`).
     """
 
     Fz: float
@@ -97,6 +106,7 @@ class SliceResult:
     stable: tuple[tuple[float, float, str], ...]
     special: tuple[tuple[str, float], ...]
     n_branches: int
+    unknown: tuple[tuple[float, float], ...] = ()
 
 
 @dataclass(frozen=True)
@@ -180,9 +190,19 @@ class Diagram2D(Saved):
 
     def open_items(self) -> list[str]:
         """What the diagram does not cover, one sentence each: Hopf points of the check
-        slices off every Hopf curve (:func:`check_hopf_coverage`) and unresolved faces."""
+        slices off every Hopf curve (:func:`check_hopf_coverage`), special points bounding
+        a slice's stable interval farther than :data:`BOUNDARY_OPEN_TOL` from every curve of
+        their type, and unresolved faces."""
         out = [f"a Hopf point at (V, Fz) = ({v:.4g} m/s, {fz:.4g} N), {f:.4g} Hz, lies on no "
                "Hopf curve computed" for v, fz, f in self.hopf_off_curves]
+        names = {"hopf": "Hopf", "lpc": "fold-of-cycles (LPC)", "tr": "torus (TR)"}
+        for b in self.boundary:
+            if math.isfinite(b.distance) and b.distance > BOUNDARY_OPEN_TOL:
+                out.append(f"the {b.type} point at (V, Fz) = ({b.V:.4g} m/s, {b.Fz:.4g} N) "
+                           f"that bounds a stable interval of its slice lies "
+                           f"{b.distance:.3g} window units from every {names[b.curve_type]} "
+                           "curve: the curve through it was not followed, and the faces "
+                           "next to it may be classified across it")
         for r in self.regions:
             if r.status == "unresolved":
                 out.append(f"the face around (V, Fz) = ({r.sample[0]:.4g} m/s, "
@@ -367,7 +387,28 @@ def _summarise(d: BifurcationDiagram) -> SliceResult:
     return SliceResult(Fz=d.Fz, straight_stable=tuple(ss),
                        stable=tuple((a, b, dof) for a, b, dof in d.stable_intervals()),
                        special=tuple(sorted(set(special), key=lambda t: t[1])),
-                       n_branches=len(d.branches))
+                       n_branches=len(d.branches),
+                       unknown=tuple(s for br in d.branches for s in _unknown_spans(br)))
+
+
+def _unknown_spans(br) -> list[tuple[float, float]]:
+    """The V spans [m/s] of a branch's runs of orbits with unknown stability
+    (``n_unstable < 0``), each widened to the checked orbits on either side."""
+    known = np.asarray(br.n_unstable) >= 0
+    v = np.asarray(br.param, float)
+    out = []
+    i = 0
+    while i < v.size:
+        if known[i]:
+            i += 1
+            continue
+        j = i
+        while j + 1 < v.size and not known[j + 1]:
+            j += 1
+        lo, hi = v[max(i - 1, 0)], v[min(j + 1, v.size - 1)]
+        out.append((float(min(lo, hi, *v[i:j + 1])), float(max(lo, hi, *v[i:j + 1]))))
+        i = j + 1
+    return out
 
 
 def _clip(sl: SliceResult, window: Window) -> SliceResult:
@@ -383,7 +424,8 @@ def _clip(sl: SliceResult, window: Window) -> SliceResult:
     ss = tuple(c for c in (cut(a, b) for a, b in sl.straight_stable) if c)
     st = tuple((*c, t) for a, b, t in sl.stable if (c := cut(a, b)))
     sp = tuple((t, v) for t, v in sl.special if lo <= v <= hi)
-    return dataclasses.replace(sl, straight_stable=ss, stable=st, special=sp)
+    un = tuple(c for c in (cut(a, b) for a, b in sl.unknown) if c)
+    return dataclasses.replace(sl, straight_stable=ss, stable=st, special=sp, unknown=un)
 
 
 # ----------------------------------------------------------------------------- curves
@@ -728,14 +770,86 @@ def _cycle_seeds(diags: Sequence[BifurcationDiagram], kind: str) -> list[tuple[f
             if sp.type == kind]
 
 
+#: Largest step of the LPC and TR curves [window units] (the engine's default for curves).
+CURVE_DS_MAX = 0.03
+#: A chord of a curve longer than this [window units] (a corrector that went far from its
+#: prediction) or a turn sharper than :data:`CURVE_KINK_DEG` between chords longer than
+#: :data:`CURVE_KINK_MIN` makes the curve computed again with steps :data:`CURVE_REFINE`
+#: times smaller.
+CURVE_CHORD_MAX = 0.045
+CURVE_KINK_DEG = 30.0
+CURVE_KINK_MIN = 0.004
+CURVE_REFINE = 4
+
+
+#: A chord longer than this [window units], several times the largest step, is a jump of
+#: the corrector onto another curve: the curve is cut there (:func:`cut_at_jumps`).
+CURVE_JUMP = 0.1
+
+
+def cut_at_jumps(c: CycleCurve, seed: tuple[float, float], window: Window
+                 ) -> tuple[CycleCurve, list[str]]:
+    """The part of curve ``c`` through its point nearest to ``seed`` (V [m/s], Fz [N])
+    between chords longer than :data:`CURVE_JUMP` window units (the corrector jumped onto
+    another curve there: what follows a jump is not this curve), and one sentence per cut."""
+    sa, sb = window.scales
+    a, b = np.asarray(c.a, float), np.asarray(c.b, float)
+    h = np.hypot(np.diff(a) / sa, np.diff(b) / sb)
+    jumps = np.flatnonzero(h > CURVE_JUMP)
+    if jumps.size == 0:
+        return c, []
+    k0 = int(np.argmin(np.hypot((a - seed[0]) / sa, (b - seed[1]) / sb)))
+    lo = int(max([j + 1 for j in jumps if j < k0], default=0))
+    hi = int(min([j for j in jumps if j >= k0], default=a.size - 1))
+    cuts = [f"cut at a jump of {h[j]:.3g} window units from (V, Fz) = ({a[j]:.4g} m/s, "
+            f"{b[j]:.4g} N) to ({a[j + 1]:.4g}, {b[j + 1]:.4g}) (the corrector converged "
+            "onto another curve)" for j in jumps if j == lo - 1 or j == hi]
+    changes = {name: getattr(c, name)[lo:hi + 1] for name in c._along}
+    changes["special_points"] = tuple(dataclasses.replace(p, index=p.index - lo)
+                                      for p in c.special_points
+                                      if lo <= getattr(p, "index", lo) <= hi)
+    changes["message"] = f"{c.message}; " + "; ".join(cuts)
+    return dataclasses.replace(c, **changes), cuts
+
+
+def curve_defects(a: np.ndarray, b: np.ndarray, window: Window) -> list[str]:
+    """Where a polyline in (V, Fz) is not a faithful curve: chords longer than
+    :data:`CURVE_CHORD_MAX` and turns sharper than :data:`CURVE_KINK_DEG` (between chords
+    longer than :data:`CURVE_KINK_MIN`), in the window's scales; one sentence each."""
+    sa, sb = window.scales
+    x = np.column_stack([np.asarray(a, float) / sa, np.asarray(b, float) / sb])
+    d = np.diff(x, axis=0)
+    h = np.hypot(d[:, 0], d[:, 1])
+    out = [f"a chord of {h[k]:.3g} window units from (V, Fz) = ({a[k]:.4g} m/s, "
+           f"{b[k]:.4g} N) to ({a[k + 1]:.4g}, {b[k + 1]:.4g})"
+           for k in np.flatnonzero(h > CURVE_CHORD_MAX)]
+    for k in range(h.size - 1):
+        if h[k] > CURVE_KINK_MIN and h[k + 1] > CURVE_KINK_MIN:
+            cos = float(d[k] @ d[k + 1]) / (h[k] * h[k + 1])
+            turn = math.degrees(math.acos(min(1.0, max(-1.0, cos))))
+            if turn > CURVE_KINK_DEG:
+                out.append(f"a turn of {turn:.0f} deg at (V, Fz) = ({a[k + 1]:.4g} m/s, "
+                           f"{b[k + 1]:.4g} N)")
+    return out
+
+
 def _cycle_curves(kind: str, prob: MLGProblem, seeds: Sequence[tuple[float, object]],
                   window: Window, notes: list[str], progress: bool,
                   existing: Sequence[CycleCurve] = (),
                   tried: set | None = None) -> list[CycleCurve]:
-    """The LPC or TR curves through the seeds (see :func:`_cycle_seeds`), each once."""
+    """The LPC or TR curves through the seeds (see :func:`_cycle_seeds`), each once.
+
+    A curve whose continuation raised is computed again on the seed's own mesh where that
+    is finer than the curves' 25 intervals (a seed from an isola on :data:`FILL_NTST`
+    intervals, whose orbit on 25 does not converge). A curve with a long chord or a sharp
+    turn (:func:`curve_defects`), or that raised, is computed again with steps
+    :data:`CURVE_REFINE` times smaller (and as many more of them); the refined curve is kept
+    when it has fewer defects, and a defect left is noted."""
     out: list[CycleCurve] = list(existing)
     tried = set() if tried is None else tried
-    settings = ContinuationSettings(window=window)
+    settings = ContinuationSettings(window=window, ds_max=CURVE_DS_MAX)
+    fine = settings.replace(ds=0.005 / CURVE_REFINE, ds_max=CURVE_DS_MAX / CURVE_REFINE,
+                            max_steps=500 * CURVE_REFINE)
     for Fz, s in seeds:
         if not window.contains(s.param, Fz):
             continue
@@ -748,15 +862,41 @@ def _cycle_curves(kind: str, prob: MLGProblem, seeds: Sequence[tuple[float, obje
         def known(a: float, b: float, done=done) -> bool:
             return on_any_curve(done, a, b, window.scales)
 
-        try:
-            c = continuation(s, ("V", "Fz"), settings=settings, direction="both",
-                             progress=progress, known=known, problem=prob)
-        except (ConvergenceError, ParameterError, np.linalg.LinAlgError,
-                RuntimeError) as exc:
-            notes.append(f"{kind} curve from (V, Fz) = ({s.param:.4g}, {Fz:.4g}): {exc}")
+        c, error, defects = None, "", []
+
+        def attempt(st: ContinuationSettings, s=s, Fz=Fz, known=known) -> None:
+            nonlocal c, error, defects
+            try:
+                ck = continuation(s, ("V", "Fz"), settings=st, direction="both",
+                                  progress=progress, known=known, problem=prob)
+            except (ConvergenceError, ParameterError, np.linalg.LinAlgError,
+                    RuntimeError) as exc:
+                error = error or str(exc)
+                return
+            if ck.status is Status.INTERRUPTED:
+                raise KeyboardInterrupt
+            ck, cuts = cut_at_jumps(ck, (s.param, Fz), window)
+            dk = curve_defects(ck.a, ck.b, window) + [f"it was {c_}" for c_ in cuts]
+            if ck.status is not Status.COMPLETED:
+                dk.append(f"it stopped early ({ck.message})")
+            if c is None or len(dk) < len(defects):
+                c, defects = ck, dk
+
+        own = max(int(np.size(getattr(s, "mesh", ()))) - 1, 0)
+        attempt(settings)
+        mesh_change = {}
+        if c is None and own > 25:      # the seed's own, finer mesh
+            mesh_change = {"ntst": own}
+            attempt(settings.replace(**mesh_change))
+        if c is None or defects:
+            attempt(fine.replace(**mesh_change))
+        if c is None:
+            notes.append(f"{kind} curve from (V, Fz) = ({s.param:.4g}, {Fz:.4g}): {error}")
             continue
-        if c.status is Status.INTERRUPTED:
-            raise KeyboardInterrupt
+        if defects:
+            notes.append(f"{kind} curve from (V, Fz) = ({s.param:.4g}, {Fz:.4g}) keeps "
+                         f"{len(defects)} defect(s) on steps {CURVE_REFINE} times smaller: "
+                         + "; ".join(defects[:3]))
         if c.a.size >= 2 and not any(same_curve(c, o, window.scales) for o in out):
             out.append(c)
     return out
@@ -795,14 +935,53 @@ def _lpc_crossings(d: BifurcationDiagram, lpc_curves: list[CycleCurve]) -> list[
     return out
 
 
+#: Collocation intervals of the branches started at LPC-curve crossings (at least; the
+#: slices' ``ntst`` if larger): those isolas carry large psi-shimmy orbits whose tyre moment
+#: has a kink (|alpha| = alpha_m), where on 20 intervals the trivial multiplier misses its
+#: check on a fifth of the orbits at Fz = 8.1e5 N, mu = 0 (unknown stability, and the torus
+#: points between them unread); on 80, on 2 of 111.
+FILL_NTST = 80
+#: A crossing within this many window units (V) of a Hopf point of the slice is started from
+#: that Hopf point, with steps of a quarter of the distance (a fold of the orbits next to a
+#: degenerate Hopf point: the orbits there are too small for a guess from the LPC curve).
+FILL_NEAR_HOPF = 0.05
+
+
+def _start_near_hopf(prob: MLGProblem, hopf: Sequence[HopfPoint], V_cross: float,
+                     window: Window, settings: ContinuationSettings):
+    """The branch from the slice's Hopf point nearest to ``V_cross`` [m/s] (within
+    :data:`FILL_NEAR_HOPF` of the window's V range), with steps of at most a quarter of the
+    distance, over a V span of ten times the distance around it (it is the start of a branch
+    the slice has: only its fold is wanted); None if there is no such Hopf point or it
+    fails."""
+    span = window.a_max - window.a_min
+    near = [h for h in hopf if getattr(h, "located", True)
+            and abs(h.param - V_cross) < FILL_NEAR_HOPF * span]
+    if not near:
+        return None
+    h = min(near, key=lambda h: abs(h.param - V_cross))
+    gap = max(abs(h.param - V_cross), 1e-3 * span)
+    st = settings.replace(ds=gap / 8, ds_max=gap / 4, max_steps=200,
+                          p_min=max(window.a_min, h.param - 10 * gap),
+                          p_max=min(window.a_max, h.param + 10 * gap))
+    try:
+        br = continuation(h, settings=st, problem=prob)
+    except (ConvergenceError, ParameterError, np.linalg.LinAlgError):
+        return None
+    return br if br.param.size > 5 else None
+
+
 def _fill_job(args: tuple) -> tuple[list, list[str], list[str]]:
     """The branches through one slice's LPC-curve crossings that its branches have no fold
     at (the crossings in turn; a new branch's folds cover later crossings): (branches,
-    origins, notes)."""
-    params_dict, Fz, have, crossings, window, ntst = args
+    origins, notes). A crossing whose orbit guess from the curve cannot be corrected is
+    started from a Hopf point of the slice next to it (:func:`_start_near_hopf`)."""
+    params_dict, Fz, have, crossings, window, ntst = args[:6]
+    hopf = args[6] if len(args) > 6 else ()
     prob = MLGProblem(Parameters(**params_dict))
     have = list(have)
-    settings = window_settings(FILL_CYCLES, window.a_min, window.a_max, ntst=ntst, ncol=4)
+    settings = window_settings(FILL_CYCLES, window.a_min, window.a_max,
+                               ntst=max(int(ntst), FILL_NTST), ncol=4)
     branches, origins, notes = [], [], []
     for V_cross, a_k, period, mesh_k, ncol, profile in crossings:
         interrupt.check()
@@ -824,12 +1003,21 @@ def _fill_job(args: tuple) -> tuple[list, list[str], list[str]]:
             except (ConvergenceError, ParameterError, np.linalg.LinAlgError):
                 br = None
         if br is None:
-            notes.append(f"Fz = {Fz:g} N: LPC curve crosses at V = {V_cross:.4g} but "
-                         "no branch could be started there")
-            continue
-        br, _ = both_ways(br, guess, settings)
+            br = _start_near_hopf(prob, hopf, V_cross, window, settings)
+            if br is None:
+                why = ("the orbit guess from the curve could not be corrected and no Hopf "
+                       "point of the slice is near" if not hopf else
+                       "neither the orbit guess from the curve nor a Hopf point of the slice "
+                       "started one")
+                notes.append(f"Fz = {Fz:g} N: LPC curve crosses at V = {V_cross:.4g} but "
+                             f"no branch could be started there ({why})")
+                continue
+            origin = f"LPC curve crossing V={V_cross:.4g} (from the Hopf point nearby)"
+        else:
+            br, _ = both_ways(br, guess, settings)
+            origin = f"LPC curve crossing V={V_cross:.4g}"
         branches.append(br)
-        origins.append(f"LPC curve crossing V={V_cross:.4g}")
+        origins.append(origin)
         have.extend(s.param for s in br.special_points if s.type == "LPC")
     return branches, origins, notes
 
@@ -848,7 +1036,8 @@ def _fill_missing_branches(prob: MLGProblem, diags: list[BifurcationDiagram],
         if not crossings:
             continue
         have = [s.param for br in d.branches for s in br.special_points if s.type == "LPC"]
-        jobs.append((prob.params.to_dict(), float(d.Fz), have, crossings, window, ntst))
+        jobs.append((prob.params.to_dict(), float(d.Fz), have, crossings, window, ntst,
+                     tuple(h for h in d.hopf.hopf if h.located)))
         which.append(i)
     results = list(pool.map(_fill_job, jobs))
     out = list(diags)

@@ -11,7 +11,9 @@ states are stable; the face's samples are the midpoints of its chords along the 
   branch where its continuation failed; the majority decides, and ``agreement`` records it);
 * ``unresolved`` - no such majority: a curve that bounds a region inside the face was not
   followed (it ended, or was never started); the figure says so rather than shade a guess;
-* ``unsampled`` - no slice crosses the face (:func:`regions_from_curves` can run extra slices
+* ``unsampled`` - no slice crosses the face (or every crossing is where an orbit's
+  stability is unknown: its multipliers failed their accuracy check, so that sample is no
+  evidence) (:func:`regions_from_curves` can run extra slices
   through such faces).
 
 Samples closer to a face's boundary than :data:`EDGE_MARGIN` (window units) are not used: a
@@ -19,6 +21,9 @@ slice's interval ends and the curves agree only to the continuation's accuracy.
 
 Two repairs make the arrangement what the mathematics says it is:
 
+* a curve whose last chord, continued, meets the window's frame within :data:`SNAP_TOL`
+  left the window there (the continuation keeps only the points inside): it is continued
+  to the frame, so that no face leaks past its end;
 * a curve that ends inside the window where its orbits shrank to zero amplitude (an LPC curve
   at a degenerate Hopf point, a TR curve at a double Hopf point) ends on a Hopf curve; the
   continuation stops a little before it (at 3 % of the largest amplitude), so that end is
@@ -35,8 +40,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
-__all__ = ["Region", "regions_from_curves", "face_polygons", "states_at", "EDGE_MARGIN",
-           "SNAP_TOL", "MIN_AREA", "AGREEMENT", "EXTRA_SLICE_AREA"]
+__all__ = ["Region", "regions_from_curves", "face_polygons", "states_at", "known_at",
+           "EDGE_MARGIN", "SNAP_TOL", "MIN_AREA", "AGREEMENT", "EXTRA_SLICE_AREA"]
 
 #: Samples within this distance of a face's boundary (window units) are not used.
 EDGE_MARGIN = 2e-3
@@ -115,27 +120,82 @@ def face_polygons(curves: Sequence, window) -> list:
         if line.length > 0.0:
             lines.append((line, bool(getattr(c, "closed", False))))
     pieces = [frame.boundary]
+    joins = []
     for k, (line, closed) in enumerate(lines):
         pieces.append(line)
         if closed:
             continue
         others = unary_union([frame.boundary] + [ln for j, (ln, _) in enumerate(lines)
                                                   if j != k])
-        for end in (Point(line.coords[0]), Point(line.coords[-1])):
+        coords = list(line.coords)
+        for end, before in ((Point(coords[0]), coords[1]), (Point(coords[-1]), coords[-2])):
+            e = (end.x, end.y)
             if frame.boundary.distance(end) < 1e-9 or others.distance(end) < 1e-12:
+                # on the frame or on another curve to rounding: a step across it, so that
+                # the union nodes the two (a point a rounding error off a line is no node)
+                joins.append(LineString([e, _beyond(before, e)]))
+                continue
+            exit_ = _ray_to_frame(before, e)
+            if exit_ is not None:
+                # the curve left the window: its last chord goes on to the frame
+                joins.append(LineString([e, _beyond(e, exit_)]))
                 continue
             if others.distance(end) < SNAP_TOL:
                 target = nearest_points(end, others)[1]
-                pieces.append(LineString([end, target]))
-    merged = unary_union([pc.intersection(frame) for pc in pieces])
-    return [f for f in polygonize(merged) if f.area > MIN_AREA]
+                joins.append(LineString([e, _beyond(e, (target.x, target.y))]))
+    # the joins are not clipped: each ends a step past the line it meets (the step is a
+    # dangle, which polygonize drops), where clipping could leave its end a rounding error
+    # short of that line
+    merged = unary_union([pc.intersection(frame) for pc in pieces] + joins)
+    return [f for f in polygonize(merged) if f.area > MIN_AREA
+            and frame.contains(f.representative_point())]
+
+
+#: How far a join goes past the line it meets [window units].
+_OVERSHOOT = 1e-9
+
+
+def _beyond(p: tuple, q: tuple) -> tuple:
+    """The point :data:`_OVERSHOOT` past q on the line from p through q."""
+    dx, dy = q[0] - p[0], q[1] - p[1]
+    h = math.hypot(dx, dy)
+    if h == 0.0:
+        return q
+    return (q[0] + _OVERSHOOT * dx / h, q[1] + _OVERSHOOT * dy / h)
+
+
+def _ray_to_frame(before: tuple, end: tuple) -> tuple | None:
+    """Where the chord from ``before`` to ``end`` (window units), continued beyond ``end``,
+    meets the frame of the window, if within :data:`SNAP_TOL` of ``end``; else None."""
+    dx, dy = end[0] - before[0], end[1] - before[1]
+    h = math.hypot(dx, dy)
+    if h == 0.0:
+        return None
+    dx, dy = dx / h, dy / h
+    ts = []
+    for e, d in ((end[0], dx), (end[1], dy)):
+        if d > 0:
+            ts.append((1.0 - e) / d)
+        elif d < 0:
+            ts.append(-e / d)
+    t = min(ts) if ts else math.inf
+    if not 0.0 <= t < SNAP_TOL:
+        return None
+    return (min(1.0, max(0.0, end[0] + t * dx)), min(1.0, max(0.0, end[1] + t * dy)))
 
 
 def states_at(slice_, V: float) -> tuple[bool, tuple[str, ...]]:
-    """(straight rolling stable, stable shimmy types) of a slice at V [m/s]."""
+    """(straight rolling stable, stable shimmy types) of a slice at V [m/s] (where an orbit of
+    the slice has unknown stability, :func:`known_at` is False and this is no evidence)."""
     straight = any(a <= V <= b for a, b in slice_.straight_stable)
     shimmy = tuple(sorted({t for a, b, t in slice_.stable if a <= V <= b}))
     return straight, shimmy
+
+
+def known_at(slice_, V: float) -> bool:
+    """Whether the slice's states at V [m/s] are known: V is in no span of orbits whose
+    multipliers failed their check (``slice_.unknown``)."""
+    return not any(a <= V <= b for a, b in getattr(slice_, "unknown", ()))
 
 
 def _samples(face, slices: Sequence, window) -> list[tuple[float, float, bool, tuple]]:
@@ -158,6 +218,8 @@ def _samples(face, slices: Sequence, window) -> list[tuple[float, float, bool, t
             if boundary.distance(Point(xm, y)) < EDGE_MARGIN:
                 continue
             V = window.a_min + xm * sa
+            if not known_at(sl, V):
+                continue          # an orbit of unknown stability: not evidence either way
             straight, shimmy = states_at(sl, V)
             out.append((V, sl.Fz, straight, shimmy))
     return out
