@@ -6,11 +6,17 @@ mode followed to Fz = 0, where the DoF decouple).
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass
 
 import numpy as np
 
-__all__ = ["ModalAnalysisMixin", "Mode", "follow_modes_to_zero_load"]
+from continuation.errors import ConvergenceError
+
+from .dof import check_measurable, dominant_dof, modal_participation
+
+__all__ = ["ModalAnalysisMixin", "Mode", "families_unknown", "follow_modes_to_zero_load",
+           "modes_of_jacobian"]
 
 
 @dataclass(frozen=True)
@@ -54,6 +60,51 @@ class Mode:
                 "participation": dict(self.participation)}
 
 
+def modes_of_jacobian(J: np.ndarray, weights, Fz: float, *,
+                      fallback: int | None = None) -> tuple[Mode, ...]:
+    """The modes of the Jacobian ``J`` of straight rolling at the vertical force Fz [N]: the
+    one rule of every model.
+
+    Sorted by decreasing growth rate (conjugate pairs adjacent, Im >= 0 first); each
+    eigenvector rotated so that its largest angle component (psi, delta or beta: the first
+    three states) is real and positive, then scaled to unit 2-norm; participation by
+    :func:`gear.dof.modal_participation` with the parameters ``weights`` (stiffnesses,
+    inertias [kg m^2], tyre constants), dominant DoF its argmax.
+
+    Parameters
+    ----------
+    J : ndarray (n, n)
+        df/dx at the equilibrium.
+    weights : Parameters
+        The parameters that weigh the participation.
+    Fz : float
+        Vertical force [N].
+    fallback : int, optional
+        The component made real and positive where the three angles of an eigenvector are
+        all zero (None: the first angle, i.e. no rotation).
+    """
+    vals, vecs = np.linalg.eig(J)
+    check_measurable(vals)
+    order = sorted(range(len(vals)), key=lambda i: (-round(vals[i].real, 9), -vals[i].imag))
+    modes = []
+    for i in order:
+        s = complex(vals[i])
+        v = vecs[:, i].copy()
+        if fallback is not None and not np.max(np.abs(v[:3])) > 0:
+            j = fallback
+        else:
+            j = int(np.argmax(np.abs(v[:3])))
+        if abs(v[j]) > 0:
+            v = v * (abs(v[j]) / v[j])
+        v = v / np.linalg.norm(v)
+        part = modal_participation(s, v, weights, Fz)
+        modes.append(Mode(eigenvalue=s, growth_rate=s.real, freq_hz=abs(s.imag) / (2 * math.pi),
+                          damping_ratio=(-s.real / abs(s)) if abs(s) > 0 else 0.0,
+                          participation=part, dominant_dof=dominant_dof(part),
+                          eigenvector=v))
+    return tuple(modes)
+
+
 class ModalAnalysisMixin:
     """Queries shared by eigen-analyses of straight rolling (reduced and multibody models).
 
@@ -91,6 +142,20 @@ class ModalAnalysisMixin:
                 "equilibrium": [float(v) for v in eq.x], "stable": self.stable,
                 "eigenvalues": [m.summary() for m in self.modes]}
 
+
+
+def families_unknown(exc: ConvergenceError, V: float, Fz: float, n_steps: int
+                     ) -> ConvergenceError:
+    """The error of a model's ``mode_families`` where straight rolling was lost (``exc``, its
+    ``where`` naming the load) on the way from Fz [N] to 0 at V [m/s]: the families are
+    unknown, and where it was lost (one message for every model)."""
+    lost = f" at {exc.where}" if exc.where else ""
+    return ConvergenceError(
+        f"the mode families are unknown: a family is the DoF a mode descends from as the "
+        f"load is taken off at fixed V, and straight rolling, followed from Fz = {Fz:g} N "
+        f"towards 0 N in {n_steps} steps, was lost{lost} (the branch folds there, or the step "
+        f"to it was too long: {str(exc).split(' (at ')[0]})",
+        where=f"V = {V:g} m/s, Fz = {Fz:g} N")
 
 
 def follow_modes_to_zero_load(linearise, Fz: float, eigenvalues: np.ndarray,

@@ -32,17 +32,16 @@ come from the continuation engine (:mod:`multibody.problem`, :mod:`multibody.bif
 
 from __future__ import annotations
 
-import math
 from collections.abc import Callable
 from dataclasses import dataclass
 
 import numpy as np
 from scipy.optimize import brentq, linear_sum_assignment
 
-from gear.dof import check_measurable, dominant_dof, modal_participation
 from gear.parameters import Parameters
 from continuation.errors import ConvergenceError
-from gear.modal import ModalAnalysisMixin, Mode, follow_modes_to_zero_load
+from gear.modal import (ModalAnalysisMixin, Mode, families_unknown, follow_modes_to_zero_load,
+                        modes_of_jacobian)
 
 from .build import IDX_LAMBDA, N_FULL, N_JOINTS, GearModel
 from .rhs import ReducedRHS
@@ -301,23 +300,7 @@ def modes_of(J: np.ndarray, params: Parameters, inertia: np.ndarray, Fz: float
     weights = params.replace(I_psi=float(max(inertia[0], 1e-12)),
                              I_delta=float(max(inertia[1], 1e-12)),
                              I_beta=float(max(inertia[2], 1e-12)))
-    vals, vecs = np.linalg.eig(J)
-    check_measurable(vals)
-    order = sorted(range(len(vals)), key=lambda i: (-round(vals[i].real, 9), -vals[i].imag))
-    out = []
-    for i in order:
-        s = complex(vals[i])
-        v = vecs[:, i].copy()
-        j = int(np.argmax(np.abs(v[:3])))
-        if abs(v[j]) > 0:
-            v = v * (abs(v[j]) / v[j])
-        v = v / np.linalg.norm(v)
-        part = modal_participation(s, v, weights, Fz)
-        out.append(Mode(eigenvalue=s, growth_rate=s.real, freq_hz=abs(s.imag) / (2 * math.pi),
-                        damping_ratio=(-s.real / abs(s)) if abs(s) > 0 else 0.0,
-                        participation=part, dominant_dof=dominant_dof(part),
-                        eigenvector=v))
-    return tuple(out)
+    return modes_of_jacobian(J, weights, Fz)
 
 
 def linear_analysis(model: GearModel, V: float, Fz: float,
@@ -344,10 +327,20 @@ def mode_families(model: GearModel, V: float, Fz: float, eigenvalues: np.ndarray
     -------
     list of str
         'psi', 'delta', 'beta' or 'lambda' for every entry of ``eigenvalues``.
+
+    Raises
+    ------
+    ConvergenceError
+        If straight rolling is lost on the way to Fz = 0 (the branch of straight rolling in
+        Fz can fold at a high load): the families are then unknown, and the message says so
+        and names the load where it was lost (:func:`gear.modal.families_unknown`, the
+        reduced model's message).
     """
     try:
         return follow_modes_to_zero_load(
             lambda fz, x0: linear_analysis(model, V, fz, x0=x0), Fz, eigenvalues, n_steps)
+    except ConvergenceError as exc:
+        raise families_unknown(exc, V, Fz, n_steps) from None
     finally:
         model.set_operating_point(V, Fz)
 

@@ -17,19 +17,19 @@ paper names its modes, or 'lambda' (the tyre relaxation mode, a real eigenvalue 
 
 from __future__ import annotations
 
-import math
 from dataclasses import dataclass
 
 import numpy as np
 
 from ._modefollow import NO_CONVERGENCE, OK, SINGULAR, follow_to_zero_load
-from gear.dof import DOFS, check_measurable, dominant_dof, modal_participation
+from gear.dof import DOFS, dominant_dof, modal_participation
 from .equations import N_STATE, MLGSystem
 from .equilibrium import (NEWTON_MAX_ITER, NEWTON_TOL, Equilibrium, not_converged_error,
                           singular_jacobian_error, straight_rolling)
 from .errors import ConvergenceError
 from .io import Saved
-from gear.modal import ModalAnalysisMixin, Mode, follow_modes_to_zero_load
+from gear.modal import (ModalAnalysisMixin, Mode, families_unknown, follow_modes_to_zero_load,
+                        modes_of_jacobian)
 from gear.parameters import Parameters, current_envelope
 
 __all__ = ["Mode", "LinearAnalysis", "ModalAnalysisMixin", "linear_analysis",
@@ -59,23 +59,7 @@ class LinearAnalysis(ModalAnalysisMixin, Saved):
 def _modes_from_jacobian(J: np.ndarray, params: Parameters, Fz: float) -> tuple[Mode, ...]:
     """The modes of the Jacobian J at the vertical force Fz [N], sorted by decreasing growth
     rate, labelled by :func:`gear.dof.modal_participation`."""
-    vals, vecs = np.linalg.eig(J)
-    check_measurable(vals)
-    order = sorted(range(len(vals)), key=lambda i: (-round(vals[i].real, 9), -vals[i].imag))
-    modes = []
-    for i in order:
-        s = complex(vals[i])
-        v = vecs[:, i].copy()
-        j = int(np.argmax(np.abs(v[:3]))) if np.max(np.abs(v[:3])) > 0 else 6
-        if abs(v[j]) > 0:
-            v = v * (abs(v[j]) / v[j])
-        v = v / np.linalg.norm(v)
-        part = modal_participation(s, v, params, Fz)
-        modes.append(Mode(eigenvalue=s, growth_rate=s.real, freq_hz=abs(s.imag) / (2 * math.pi),
-                          damping_ratio=(-s.real / abs(s)) if abs(s) > 0 else 0.0,
-                          participation=part, dominant_dof=dominant_dof(part),
-                          eigenvector=v))
-    return tuple(modes)
+    return modes_of_jacobian(J, params, Fz, fallback=6)
 
 
 def linear_analysis(system: MLGSystem | Parameters, V: float, Fz: float,
@@ -135,23 +119,10 @@ def mode_families(system: MLGSystem | Parameters, V: float, Fz: float,
     try:
         followed = _follow_compiled(sys_, V, Fz, target, n_steps)
     except ConvergenceError as exc:
-        raise _families_lost(exc, V, Fz, n_steps) from None
+        raise families_unknown(exc, V, Fz, n_steps) from None
     if followed is None:
         return _mode_families_reference(sys_, V, Fz, eigenvalues, n_steps)
     return followed[0]
-
-
-def _families_lost(exc: ConvergenceError, V: float, Fz: float, n_steps: int
-                   ) -> ConvergenceError:
-    """The error of :func:`mode_families` where straight rolling was lost (``exc``) on the way
-    from Fz [N] to 0 at V [m/s]: the families are unknown, and where it was lost."""
-    lost = f" at {exc.where}" if exc.where else ""
-    return ConvergenceError(
-        f"the mode families are unknown: a family is the DoF a mode descends from as the "
-        f"load is taken off at fixed V, and straight rolling, followed from Fz = {Fz:g} N "
-        f"towards 0 N in {n_steps} steps, was lost{lost} (the branch folds there, or the step "
-        f"to it was too long: {str(exc).split(' (at ')[0]})",
-        where=f"V = {V:g} m/s, Fz = {Fz:g} N")
 
 
 def _follow_compiled(sys_: MLGSystem, V: float, Fz: float, target: np.ndarray, n_steps: int
@@ -208,4 +179,4 @@ def _mode_families_reference(sys_: MLGSystem, V: float, Fz: float, eigenvalues: 
         return follow_modes_to_zero_load(lambda fz, x0: linear_analysis(sys_, V, fz, x0=x0), Fz,
                                          eigenvalues, n_steps, eigenpairs=light)
     except ConvergenceError as exc:
-        raise _families_lost(exc, V, Fz, n_steps) from None
+        raise families_unknown(exc, V, Fz, n_steps) from None

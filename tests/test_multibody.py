@@ -757,3 +757,22 @@ def test_interrupt_in_the_tyre_user_function_gives_a_partial_run(mb0: GearModel)
     assert scope.interrupted
     assert run.status == "interrupted" and 0.0 < run.t[-1] < 300.0
     assert np.all(np.isfinite(run.x)) and run.x.shape == (run.t.size, 7)
+
+
+def test_mode_families_lost_on_the_way_to_zero_load_say_so(mb24: GearModel) -> None:
+    # the reduced model's case (tests/test_linear.py): mu = 24 deg, V = 40 m/s, straight
+    # rolling in Fz folds near 2.2e6 N, so the modes at 3e6 N cannot be followed to Fz = 0;
+    # the multibody model gives the same clear ConvergenceError, not Newton's bare one, and
+    # leaves its operating point where it was asked
+    from multibody.linear import linear_analysis, mode_families
+    from reduced_model.errors import ConvergenceError
+
+    la = linear_analysis(mb24, 40.0, 3e6)
+    with pytest.raises(ConvergenceError, match=r"mode families are unknown.*lost at V = 40 "
+                                               r"m/s, Fz = 2\.2e\+06 N") as exc:
+        mode_families(mb24, 40.0, 3e6, la.eigenvalues)
+    assert exc.value.where == "V = 40 m/s, Fz = 3e+06 N"
+    assert (mb24.V, mb24.Fz) == (40.0, 3e6)
+    # a load that can be followed still gets its families
+    assert mode_families(mb24, 40.0, 1e6, linear_analysis(mb24, 40.0, 1e6).eigenvalues) == [
+        "psi", "psi", "beta", "beta", "delta", "delta", "lambda"]
