@@ -182,10 +182,7 @@ def hopf_curve(hopf: HopfPoint | Codim2Point, params: tuple[str, str], *,
         return _hopf_curve_from_bt(hopf, params, settings=settings, direction=direction,
                                    progress=progress, problem=problem)
     settings = (settings or ContinuationSettings()).resolved("hopf_curve")
-    window = settings.window
-    if window is None:
-        raise ParameterError("a Hopf curve needs settings.window = Window(a_min, a_max, b_min, "
-                             "b_max)")
+    window = settings.window_or_raise("a Hopf curve")
     ds_max, max_steps = settings.ds_max, settings.max_steps
     n = problem.n
     ia, ib = problem.index(params[0]), problem.index(params[1])
@@ -517,10 +514,7 @@ def _hopf_curve_from_bt(bt: Codim2Point, params: tuple[str, str], *,
         raise ParameterError(f"a Hopf curve starts at a Hopf point or a 'BT' point, not at a "
                              f"{bt.type!r} point")
     settings = (settings or ContinuationSettings()).resolved("hopf_curve")
-    window = settings.window
-    if window is None:
-        raise ParameterError("a Hopf curve needs settings.window = Window(a_min, a_max, b_min, "
-                             "b_max)")
+    window = settings.window_or_raise("a Hopf curve")
     n = problem.n
     ia, ib = problem.index(params[0]), problem.index(params[1])
     p = np.array(bt.p, dtype=float)

@@ -34,6 +34,7 @@ when theta reaches 0 or pi (strong resonances, TR), or on a failure.
 
 from __future__ import annotations
 
+import dataclasses
 import math
 from collections.abc import Callable
 from dataclasses import dataclass, field
@@ -43,6 +44,7 @@ import numpy as np
 
 from ._babd_curves import (CurveJacobian, collocation_vecmat, floquet_bordered,
                            floquet_null_vectors, fold_bordered, fold_null_vectors)
+from ._curve_watch import CurveWatch
 from .branch import BranchMixin
 from .collocation import CollocationMesh, Discretisation
 from .errors import ConvergenceError, ParameterError
@@ -136,6 +138,51 @@ class CycleCurve(BranchMixin):
         """Deprecated alias of :attr:`type` (one release)."""
         return self.type
 
+    def point_at(self, index: int, *, param: str | None = None, p: np.ndarray | None = None,
+                 problem: ODEProblem | None = None) -> CyclePoint:
+        """The critical orbit ``index`` of the curve as a special point of the curve's type
+        ('LPC', 'TR' or 'PD', with its torus angle) to continue from:
+        ``continuation(curve.point_at(k), (a, b))`` restarts the curve there, in any pair of
+        parameters.
+
+        Parameters
+        ----------
+        index : int
+            The curve point.
+        param : str, optional
+            The parameter the point is taken as found in (default the curve's a).
+        p : ndarray, optional
+            Full parameter vector of the point (default the curve's at ``index``: its p with
+            a[index], b[index]); another one (e.g. a refined point between two computed ones,
+            or the same point in another problem's parameters) takes the orbit as it is.
+        problem : ODEProblem, optional
+            The problem the point is bound to (default the curve's; another one must have the
+            same state).
+        """
+        problem = problem or self.problem
+        if problem is None:
+            raise ParameterError("point_at: this curve is not bound to a problem (pass "
+                                 "problem=)")
+        k = int(index)
+        if not -self.a.size <= k < self.a.size:
+            raise ParameterError(f"point_at: index = {index!r} must be in [0, {self.a.size})")
+        if p is None:
+            p = np.array(self.p, dtype=float)
+            p[problem.index(self.param_names[0])] = self.a[k]
+            p[problem.index(self.param_names[1])] = self.b[k]
+        p = np.asarray(p, dtype=float)
+        name = param or self.param_names[0]
+        profile = np.asarray(self.profiles[k])
+        pt = CyclePoint(type=self.type, index=k, param_name=name,
+                        param=float(p[problem.index(name)]), p=p,
+                        x=np.asarray(profile[0], float), period=float(self.period[k]),
+                        ncol=int(self.ncol), mesh=np.asarray(self.mesh[k]), profile=profile,
+                        torus_angle=float(self.theta[k]))
+        pt = self._bind(pt)
+        if problem is not self.problem:     # bound to another problem: not the curve's spec
+            pt = dataclasses.replace(pt, problem=problem, problem_spec="")
+        return pt
+
     def _columns(self) -> dict[str, np.ndarray]:
         a, b = self.param_names
         return {a: self.a, b: self.b, "period": self.period, "theta": self.theta,
@@ -200,14 +247,6 @@ def _unit(v: np.ndarray) -> np.ndarray:
     return v / np.linalg.norm(v)
 
 
-def _segment_distance(p: tuple[float, float], q: tuple[float, float]) -> float:
-    """Distance from the origin to the segment from p to q."""
-    dx, dy = q[0] - p[0], q[1] - p[1]
-    d2 = dx * dx + dy * dy
-    t = 0.0 if d2 == 0.0 else min(1.0, max(0.0, -(p[0] * dx + p[1] * dy) / d2))
-    return math.hypot(p[0] + t * dx, p[1] + t * dy)
-
-
 def _amplitude(disc: Discretisation, U: np.ndarray) -> float:
     w = disc.mesh.node_weights
     dev = U - w @ U
@@ -235,10 +274,7 @@ def cycle_curve(point: CyclePoint, params: tuple[str, str], *,
         raise ParameterError(f"a two-parameter curve of cycles starts at an LPC, TR or PD "
                              f"point, not at a {kind!r} point")
     settings = (settings or ContinuationSettings()).resolved("cycle_curve")
-    window = settings.window
-    if window is None:
-        raise ParameterError("a curve needs settings.window = Window(a_min, a_max, b_min, "
-                             "b_max)")
+    window = settings.window_or_raise("a curve")
     ds_max, max_steps = settings.ds_max, settings.max_steps
     adapt_every, ntst = settings.adapt_every, settings.ntst
     theta0 = float(point.torus_angle) if kind == "TR" else math.pi
@@ -270,7 +306,8 @@ def cycle_curve(point: CyclePoint, params: tuple[str, str], *,
         y0 = np.append(y0, theta0)
     disc.set_reference(y0[:sysm.nu + 2])
     rng = np.random.default_rng(7)
-    st = {"B": None, "C": None, "start": None, "stop": None, "closed": False,
+    watch = CurveWatch(window, params, ds_max, chords=True)
+    st = {"B": None, "C": None, "stop": None, "closed": False,
           "max_amp": 0.0, "steps": 0, "reason": "", "cache": {}}
 
     def weights() -> np.ndarray:
@@ -355,14 +392,11 @@ def cycle_curve(point: CyclePoint, params: tuple[str, str], *,
         a, b = y[sysm.nu + 1], y[sysm.nu + 2]
         amp = _amplitude(disc, disc.nodes_of(y[:sysm.nu + 2]))
         st["max_amp"] = max(st["max_amp"], amp)
-        if st["start"] is None:
-            st["start"] = (a, b)
-            st["prev"], st["far"], st["path"], st["d0"] = (0.0, 0.0), 0.0, 0.0, None
+        if watch.begin(a, b):
             st["T0"] = float(y[sysm.nu])
             return
-        if not window.contains(a, b):
-            st["stop"] = f"left the window at ({params[0]}, {params[1]}) = ({a:.6g}, {b:.6g})"
-            st["reason"] = "window"
+        if watch.outside(a, b):
+            st["stop"], st["reason"] = watch.stop, "window"
             return
         if amp < 0.03 * st["max_amp"]:
             st["stop"] = {"LPC": "the orbits shrank to zero amplitude (a degenerate Hopf "
@@ -384,30 +418,11 @@ def cycle_curve(point: CyclePoint, params: tuple[str, str], *,
                 return
         else:
             st["near_known"] = 0
-        # closed: the last chord passes the start, with the start's period, after the curve
-        # went at least two chords away from it (steps are in the weighted norm of the whole
-        # orbit, so a loop as small as at mu = 90 deg can be a dozen chords round: compare
-        # with the chords themselves)
-        cur = ((a - st["start"][0]) / sa, (b - st["start"][1]) / sb)
-        prev = st["prev"]
-        st["prev"] = cur
-        h = math.hypot(cur[0] - prev[0], cur[1] - prev[1])
-        dist = math.hypot(*cur)
-        st["far"] = max(st["far"], dist)
-        st["path"] += h
-        if st["d0"] is None:
-            st["d0"] = cur
-        if st["far"] > 2.0 * h and st["path"] > 4.0 * h and h > 0.0:
-            # the same orbit, passed the same way: not a crossing of the projection (the period
-            # differs) nor a second branch leaving a cusp of the projection back past the
-            # start (at mu = 0 deg a torus curve does so within 1e-4 of the window)
-            same_T = abs(float(y[sysm.nu]) - st["T0"]) < 0.02 * st["T0"]
-            d0 = st["d0"]
-            same_way = (cur[0] - prev[0]) * d0[0] + (cur[1] - prev[1]) * d0[1] > 0.0
-            if same_T and same_way and _segment_distance(prev, cur) < 0.25 * h:
-                st["stop"] = "the curve closed on itself"
-                st["reason"] = "closed"
-                st["closed"] = True
+        # closed (the chord rule of :class:`._curve_watch.CurveWatch`): the same orbit (the
+        # start's period within 2 %), passed the same way
+        watch.check_closed(a, b, same=abs(float(y[sysm.nu]) - st["T0"]) < 0.02 * st["T0"])
+        if watch.closed:
+            st["stop"], st["reason"], st["closed"] = watch.stop, "closed", True
 
     init_borders(y0)
     N_y = y0.size

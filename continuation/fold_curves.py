@@ -242,10 +242,7 @@ def fold_curve(start: EquilibriumPoint | Codim2Point, params: tuple[str, str], *
     else:
         raise ParameterError(f"a fold curve cannot start at a {type(start).__name__}")
     settings = (settings or ContinuationSettings()).resolved("hopf_curve")
-    window = settings.window
-    if window is None:
-        raise ParameterError("a fold curve needs settings.window = Window(a_min, a_max, b_min, "
-                             "b_max)")
+    window = settings.window_or_raise("a fold curve")
     ds_max = settings.ds_max
     n = problem.n
     ia, ib = problem.index(params[0]), problem.index(params[1])

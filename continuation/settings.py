@@ -226,6 +226,14 @@ class ContinuationSettings:
         values["ds"] = math.copysign(min(max(abs(ds), values["ds_min"]), values["ds_max"]), ds)
         return ContinuationSettings(**values)
 
+    def window_or_raise(self, what: str) -> "Window":
+        """The window of a two-parameter curve (``what``: e.g. 'a Hopf curve', in the error),
+        or a :class:`ParameterError` saying it needs one."""
+        if self.window is None:
+            raise ParameterError(f"{what} needs settings.window = Window(a_min, a_max, b_min, "
+                                 "b_max)")
+        return self.window
+
     def replace(self, **changes) -> "ContinuationSettings":
         """A copy with some fields changed (validated)."""
         return dataclasses.replace(self, **changes)

@@ -416,10 +416,7 @@ def _lpc_from_dh(start: Codim2Point, params: tuple[str, str], problem: ODEProble
         Without a window, or if neither side's small cycles fold inside the window.
     """
     st = _inherit(start, req.settings, "cycle_curve")
-    window = st.window
-    if window is None:
-        raise ParameterError("a curve needs settings.window = Window(a_min, a_max, b_min, "
-                             "b_max)")
+    window = st.window_or_raise("a curve")
     sa, sb = window.scales
     seed = _hopf_seed(start, params, problem, 1)
     user = req.settings or ContinuationSettings()

@@ -100,6 +100,20 @@ def test_bautin_fold_of_cycles_curve_is_exact() -> None:
     # the critical orbit has r^2 = beta / 2 all along the curve
     r2 = curve.profiles[:, 0, 0] ** 2 + curve.profiles[:, 0, 1] ** 2
     np.testing.assert_allclose(r2, curve.b / 2, atol=1e-8)
+    # a curve point as a start (CycleCurve.point_at): the LPC orbit there, bound to the
+    # problem; the curve restarted from it starts at that point and stays on a = -b^2 / 4
+    k = len(curve) // 2
+    pt = curve.point_at(k)
+    assert (pt.type, pt.param_name, pt.problem) == ("LPC", "mu", prob)
+    assert (pt.p[0], pt.p[1]) == (curve.a[k], curve.b[k]) and pt.param == curve.a[k]
+    np.testing.assert_array_equal(pt.profile, curve.profiles[k])
+    again = continuation(pt, ("mu", "beta"), settings=ContinuationSettings(
+        window=Window(-1.0, 0.1, curve.b[k] - 0.1, curve.b[k] + 0.1), ntst=12, ds_max=0.06))
+    assert (again.a[0], again.b[0]) == pytest.approx((curve.a[k], curve.b[k]), abs=1e-9)
+    assert len(again) > 2
+    np.testing.assert_allclose(again.a, -again.b ** 2 / 4, atol=1e-9)
+    with pytest.raises(ParameterError, match="index"):
+        curve.point_at(len(curve))
 
 
 def test_lorenz_hopf_point() -> None:
