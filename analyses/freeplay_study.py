@@ -38,6 +38,7 @@ import numpy as np
 
 from continuation import ContinuationSettings, OrbitGuess, Window, continuation
 from continuation.io import Saved, save_json
+from continuation.branch import true_runs
 from continuation.settings import worst_status
 from gear.parameters import Parameters
 from reduced_model.errors import ConvergenceError, ParameterError
@@ -333,14 +334,7 @@ def shimmy_ranges(V: np.ndarray, amplitude: np.ndarray, stable: np.ndarray,
             return float(V[k]), "unknown"
         return float(0.5 * (V[k] + V[nb])), "step"
 
-    i = 0
-    while i < M:
-        if not stable[i]:
-            i += 1
-            continue
-        j = i
-        while j + 1 < M and stable[j + 1]:
-            j += 1
+    for i, j in true_runs(stable):
         (a, ka), (b, kb) = sorted([edge(i, i - 1), edge(j, j + 1)])
         if a < vh:
             if b >= vh:
@@ -349,7 +343,6 @@ def shimmy_ranges(V: np.ndarray, amplitude: np.ndarray, stable: np.ndarray,
             amps = amplitude[i:j + 1][sel] if sel.any() else amplitude[i:j + 1]
             out.append(ShimmyRange(a, b, ka, kb, float(np.min(amps)), float(np.max(amps)),
                                    bool(np.max(amps) < d)))
-        i = j + 1
     return tuple(sorted(out, key=lambda r: r.v_lo))
 
 

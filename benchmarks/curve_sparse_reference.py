@@ -415,7 +415,7 @@ def sparse_cycle_curve(point: CyclePoint, params: tuple[str, str], *,
         status, msg = Status.COMPLETED, st["stop"]
     if kind == "PD":
         th = np.full(a.size, math.pi)
-    return CycleCurve(kind=kind, param_names=tuple(params), p=p, a=a, b=b, period=T, theta=th,
+    return CycleCurve(type=kind, param_names=tuple(params), p=p, a=a, b=b, period=T, theta=th,
                       amplitude=np.array(amps), mesh=np.array(meshes), profiles=np.array(profs),
                       ncol=disc.mesh.ncol, closed=st["closed"], end_reason=reason,
                       status=status, message=msg, settings=settings, problem=problem)

@@ -29,9 +29,28 @@ from .registry import rebuild_problem, spec_text
 from .settings import worst_status
 
 __all__ = ["BranchMixin", "concatenate", "stacked_columns", "write_csv", "to_frame",
-           "column_units"]
+           "column_units", "true_runs"]
 
 B = TypeVar("B", bound="BranchMixin")
+
+
+def true_runs(mask: np.ndarray) -> list[tuple[int, int]]:
+    """The maximal runs of True in the boolean array ``mask`` (e.g. a branch's ``stable``):
+    ``(first, last)`` index pairs, both included, in order."""
+    mask = np.asarray(mask, dtype=bool)
+    M = mask.size
+    runs = []
+    i = 0
+    while i < M:
+        if not mask[i]:
+            i += 1
+            continue
+        j = i
+        while j + 1 < M and mask[j + 1]:
+            j += 1
+        runs.append((i, j))
+        i = j + 1
+    return runs
 
 
 class BranchMixin(Saved):

@@ -32,7 +32,7 @@ from typing import Any
 import numba
 import numpy as np
 
-from .branch import BranchMixin
+from .branch import BranchMixin, true_runs
 from .collocation import (CollocationMesh, Discretisation, evaluate_piecewise,
                           evaluate_piecewise_many)
 from .errors import ConvergenceError, ParameterError
@@ -236,21 +236,11 @@ class CycleBranch(BranchMixin):
         out = []
         st = self.stable
         M = st.size
-        i = 0
         sp_by_index: dict[int, list] = {}
         for s in self.special_points:
             if s.type in ("TR", "LPC", "PD", "BP", "H"):
                 sp_by_index.setdefault(s.index, []).append(s)
-        runs = []
-        while i < M:
-            if not st[i]:
-                i += 1
-                continue
-            j = i
-            while j + 1 < M and st[j + 1]:
-                j += 1
-            runs.append((i, j))
-            i = j + 1
+        runs = true_runs(st)
         wrap = (self.closed and len(runs) > 1 and runs[0][0] == 0 and runs[-1][1] == M - 1
                 and self._closes_on_start())
         for k, (i, j) in enumerate(runs):
@@ -1109,20 +1099,7 @@ def cycles_from_orbit(guess: OrbitGuess, *, settings: ContinuationSettings | Non
     a uniform mesh and corrected at the fixed parameter value, then continued in
     ``direction``.
     """
-    problem = guess.problem
-    settings = (settings or ContinuationSettings()).resolved("cycles")
-    param = guess.param
-    n = problem.n
-    mesh = CollocationMesh.uniform(settings.ntst, settings.ncol)
-    disc, ip = _start_disc(problem, guess.p, param, mesh)
-    y0 = _guess_on_mesh(guess, mesh, n, ip)
-    disc.set_reference(y0)
-    t0 = np.zeros(y0.size)
-    t0[-1] = 1.0 if direction >= 0 else -1.0
-    res, st = _run(problem, disc, y0, t0, settings, from_hopf=False, predict_first=False,
-                   progress=progress, label=param, p=np.array(guess.p, dtype=float))
-    return _assemble(problem, disc, res, st, np.array(guess.p, dtype=float), param, settings,
-                     None)
+    return _from_guess(guess, settings, direction, progress, no_step=False)
 
 
 #: The message of :func:`correct_orbit`'s one-orbit branch.
@@ -1139,6 +1116,15 @@ def correct_orbit(guess: OrbitGuess, *, settings: ContinuationSettings | None = 
     onto a uniform mesh of ``settings.ntst`` intervals, three times ``newton_max_iter``
     Newton iterations); no step is taken, so nothing else is computed.
     """
+    return _from_guess(guess, settings, 1, False, no_step=True)
+
+
+def _from_guess(guess: OrbitGuess, settings: ContinuationSettings | None, direction: int,
+                progress: bool, *, no_step: bool) -> CycleBranch:
+    """The guess interpolated onto a uniform mesh of ``settings.ntst`` intervals, corrected at
+    its parameter, then continued in ``direction`` (``no_step``: the corrected orbit only):
+    the one start from an orbit guess, of :func:`cycles_from_orbit` and
+    :func:`correct_orbit`."""
     problem = guess.problem
     settings = (settings or ContinuationSettings()).resolved("cycles")
     param = guess.param
@@ -1148,9 +1134,10 @@ def correct_orbit(guess: OrbitGuess, *, settings: ContinuationSettings | None = 
     y0 = _guess_on_mesh(guess, mesh, n, ip)
     disc.set_reference(y0)
     t0 = np.zeros(y0.size)
-    t0[-1] = 1.0
+    t0[-1] = 1.0 if direction >= 0 else -1.0
     res, st = _run(problem, disc, y0, t0, settings, from_hopf=False, predict_first=False,
-                   progress=False, label=param, p=np.array(guess.p, dtype=float), no_step=True)
+                   progress=progress, label=param, p=np.array(guess.p, dtype=float),
+                   no_step=no_step)
     return _assemble(problem, disc, res, st, np.array(guess.p, dtype=float), param, settings,
                      None)
 

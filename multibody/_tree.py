@@ -71,6 +71,13 @@ def _solve_unit(LU, piv, j, a):
     for k in range(NL):
         a[k] = 0.0
     a[j] = 1.0
+    _lu_solve(LU, piv, a)
+
+
+@njit(cache=True)
+def _lu_solve(LU, piv, a):
+    """a <- M^-1 a in place, with the factors of :func:`_prepare` (row swaps ``piv``, then
+    the unit-lower and the upper triangle of ``LU``)."""
     for k in range(NL):
         p = piv[k]
         if p != k:
@@ -266,18 +273,7 @@ def _dynamics(y, q, parent, mass, anc, A, P, Z, Rc, Ig, LU, piv, Pk, Dk, jl, sin
             tz = Nl[i, 2] + dx * Fl[i, 1] - dy * Fl[i, 0]
             b += Z[j, 0] * tx + Z[j, 1] * ty + Z[j, 2] * tz
         f[j] -= b
-    # solve M a = f with the factors
-    for k in range(NL):
-        p = piv[k]
-        if p != k:
-            f[k], f[p] = f[p], f[k]
-    for i in range(NL):
-        for k in range(i):
-            f[i] -= LU[i, k] * f[k]
-    for i in range(NL - 1, -1, -1):
-        for k in range(i + 1, NL):
-            f[i] -= LU[i, k] * f[k]
-        f[i] /= LU[i, i]
+    _lu_solve(LU, piv, f)             # solve M a = f with the factors
     out[0] = y[3]
     out[1] = y[4]
     out[2] = y[5]

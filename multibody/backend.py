@@ -23,8 +23,7 @@ from gear.timeseries import Impulse, SimulationResult
 
 from .build import GearModel, geometry_key
 from .linear import MultibodyLinearAnalysis, linear_analysis
-from .masses import MASS_CONFIGURATIONS
-from .problem import JACOBIAN_METHODS, MultibodyProblem
+from .problem import MultibodyProblem, check_configuration
 from .simulate import simulate
 
 __all__ = ["ISOLA_MAX_T_END", "ISOLA_STEP", "ISOLA_T_END", "MultibodyBackend", "MultibodyModel"]
@@ -60,12 +59,7 @@ class MultibodyModel:
 
     def __init__(self, mass: str = "matched", gyroscopic: bool = False,
                  aligning: str = "torsional", jacobian: str = "tree") -> None:
-        if jacobian not in JACOBIAN_METHODS:
-            raise ParameterError(f"jacobian = {jacobian!r}: choose one of {JACOBIAN_METHODS}")
-        if mass not in MASS_CONFIGURATIONS:
-            raise ParameterError(f"mass = {mass!r}: choose one of {MASS_CONFIGURATIONS}")
-        if not isinstance(gyroscopic, bool):
-            raise ParameterError(f"gyroscopic = {gyroscopic!r} must be True or False")
+        check_configuration(mass, gyroscopic, jacobian)
         self.mass = mass
         self.gyroscopic = gyroscopic
         self.aligning = aligning

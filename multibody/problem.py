@@ -58,6 +58,18 @@ __all__ = ["JACOBIAN_METHODS", "PARAMETER_FIELDS", "MultibodyProblem"]
 #: 'tree' (compiled kinematic tree, default) or 'exudyn' (differences of Exudyn evaluations).
 JACOBIAN_METHODS = ("tree", "exudyn")
 
+
+def check_configuration(mass: str, gyroscopic: bool, jacobian: str) -> None:
+    """Refuse a multibody configuration outside its choices, naming the argument: ``mass``
+    (:data:`multibody.masses.MASS_CONFIGURATIONS`), ``gyroscopic`` (True or False),
+    ``jacobian`` (:data:`JACOBIAN_METHODS`)."""
+    if jacobian not in JACOBIAN_METHODS:
+        raise ParameterError(f"jacobian = {jacobian!r}: choose one of {JACOBIAN_METHODS}")
+    if mass not in MASS_CONFIGURATIONS:
+        raise ParameterError(f"mass = {mass!r}: choose one of {MASS_CONFIGURATIONS}")
+    if not isinstance(gyroscopic, bool):
+        raise ParameterError(f"gyroscopic = {gyroscopic!r} must be True or False")
+
 #: The numeric fields of :class:`Parameters`, in declaration order: the entries of the
 #: parameter vector after V and Fz (the same rule, and so the same order, as
 #: :class:`reduced_model.problem.MLGProblem`).
@@ -110,12 +122,7 @@ class MultibodyProblem(ODEProblem):
     def __init__(self, params: Parameters | None = None, *, mass: str = "matched",
                  gyroscopic: bool = False, aligning: str = "torsional", V: float = 40.0,
                  Fz: float = 2e5, models: dict | None = None, jacobian: str = "tree") -> None:
-        if jacobian not in JACOBIAN_METHODS:
-            raise ParameterError(f"jacobian = {jacobian!r}: choose one of {JACOBIAN_METHODS}")
-        if mass not in MASS_CONFIGURATIONS:
-            raise ParameterError(f"mass = {mass!r}: choose one of {MASS_CONFIGURATIONS}")
-        if not isinstance(gyroscopic, bool):
-            raise ParameterError(f"gyroscopic = {gyroscopic!r} must be True or False")
+        check_configuration(mass, gyroscopic, jacobian)
         self.params = params or Parameters()
         self.mass = mass
         self.gyroscopic = gyroscopic
