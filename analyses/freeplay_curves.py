@@ -51,6 +51,8 @@ CHORD = 1e-4
 #: Largest step of the curves (fraction of the window; with the engine's 0.03 a step of a
 #: fold curve in (V, Fz) over [1, 6] m/s x [2e4, 1e6] N jumps onto a vanishing orbit).
 DS_MAX_CURVES = 0.01
+#: The gear JSON's keys of a point's V and Fz (``v``, ``fz``, as in ``diagram --json``).
+_POINT_KEYS = {"V": "v", "Fz": "fz"}
 #: Units of the parameters the curves are computed in.
 UNITS = {"V": "m/s", "Fz": "N", "freeplay_psi": "deg", "mu": "deg", "c_psi": "N m s/rad"}
 _END = {"window": "window", "closed": "closed", "zero_amplitude": "zero amplitude",
@@ -174,7 +176,12 @@ class FreeplayCurves(Saved):
                 "complete": self.complete,
                 "curves": [{"type": c.type, "kind": c.type,     # "kind": old key, one release
                             "start": c.start, "n_points": int(c.a.size),
-                            "ends": [{"kind": e, a: float(c.a[k]), b: float(c.b[k]),
+                            # "kind": the old name of "end", for one release; V and Fz also
+                            # as "v", "fz" (the gear JSON's point coordinates)
+                            "ends": [{"end": e, "kind": e, a: float(c.a[k]),
+                                      b: float(c.b[k]),
+                                      **{_POINT_KEYS[n]: float(x[k]) for n, x in
+                                         ((a, c.a), (b, c.b)) if n in _POINT_KEYS},
                                       "message": m}
                                      for e, m, k in zip(c.ends, c.messages, (0, -1))]}
                            for c in self.curves],
@@ -205,7 +212,7 @@ class FreeplayCurves(Saved):
 
 
 # ------------------------------------------------------------------ computation
-def _end_kind(curve) -> str:
+def _how_it_ends(curve) -> str:
     reason = str(curve.end_reason)
     return _END.get(reason, str(curve.status.value if hasattr(curve.status, "value")
                                  else curve.status))
@@ -258,7 +265,7 @@ def special_point_curves(cycle_branches: Sequence, params: tuple[str, str], wind
             curves.append(SpecialCurve(
                 pt.type, float(pt.param), join(lo.a, hi.a), join(lo.b, hi.b),
                 join(lo.period, hi.period), join(_psi_amplitude(lo), _psi_amplitude(hi)),
-                join(lo.theta, hi.theta), (_end_kind(lo), _end_kind(hi)),
+                join(lo.theta, hi.theta), (_how_it_ends(lo), _how_it_ends(hi)),
                 (str(lo.message), str(hi.message))))
     curves, cusps = find_cusps(curves, window, params, cusp_tol=cusp_tol)
     return FreeplayCurves(tuple(params), (window.a_min, window.a_max, window.b_min,

@@ -61,9 +61,14 @@ class Configuration:
         return f"multibody {self.name}"
 
     @property
-    def kind(self) -> str:
-        """'checked' or 'sensitivity'."""
+    def metric_class(self) -> str:
+        """The class of this configuration's metrics: 'checked' or 'sensitivity'."""
         return "checked" if self.checked else "sensitivity"
+
+    @property
+    def kind(self) -> str:
+        """Deprecated alias of :attr:`metric_class` (one release)."""
+        return self.metric_class
 
 
 REFERENCE = Configuration("matched", "matched", False, True)

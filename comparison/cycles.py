@@ -349,7 +349,7 @@ def compare_cycles(sample: CycleSample, configurations: Sequence[Configuration],
     kinds = [(PAPER_MODEL, "model-form")]
     for cfg in configurations:
         orbits.append(_model_orbit(sample, backends[cfg.name].problem(pp), cfg.model, ref))
-        kinds.append((cfg.model, cfg.kind))
+        kinds.append((cfg.model, cfg.metric_class))
     main, passive = _main_and_passive(ref)
     tag = f"cycle/{sample.name}"
     lab = f"{sample.name} orbit ({sample.where})"

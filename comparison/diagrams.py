@@ -505,7 +505,7 @@ def diagram_jobs(configurations: Sequence[Configuration] = CONFIGURATIONS, *,
     (models: (name, kind) in report order, jobs for :func:`run_diagram_job`)
     """
     models = ((REFERENCE_MODEL, "reference"), (PAPER_MODEL, "model-form")) + tuple(
-        (c.model, c.kind) for c in configurations)
+        (c.model, c.metric_class) for c in configurations)
     bd = None if base is None else base.to_dict()
     jobs = [("slice", m, s, bd) for m, _ in models for s in slices]
     jobs += [("curves", m, c, bd) for m, _ in models for c in curves]

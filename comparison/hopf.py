@@ -122,7 +122,7 @@ def compare_hopf(mu: float, Fz: float, configurations: Sequence[Configuration],
     models: list[tuple[str, str, list[HopfPoint]]] = [
         (PAPER_MODEL, "model-form", list(hopf_points(paper_p, Fz, v_min, v_max).hopf))]
     for cfg in configurations:
-        models.append((cfg.model, cfg.kind,
+        models.append((cfg.model, cfg.metric_class,
                        list(hopf_points(paper_p, Fz, v_min, v_max,
                                         model=backends[cfg.name]).hopf)))
     metrics: list[Metric] = []

@@ -89,7 +89,7 @@ def compare_linear(mu: float, V_grid: Sequence[float], Fz_grid: Sequence[float],
             for cfg in configurations:
                 pairs += _pairs(ref, backends[cfg.name].linear(paper_p, V, Fz), mu, V, Fz,
                                 cfg.model)
-    models = [(PAPER_MODEL, "model-form")] + [(c.model, c.kind) for c in configurations]
+    models = [(PAPER_MODEL, "model-form")] + [(c.model, c.metric_class) for c in configurations]
     metrics = []
     for model, kind in models:
         for dof in ("psi", "delta", "beta"):

@@ -54,6 +54,7 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass, field
+from typing import ClassVar
 
 from reduced_model.io import Saved, to_jsonable
 
@@ -121,8 +122,10 @@ class Metric:
         The metric in words, e.g. 'Hopf point 1 (beta family), mu 24 deg, Fz 2e5 N: V'.
     group : str
         One of :data:`GROUPS`.
-    kind : str
-        One of :data:`KINDS`.
+    metric_class : str
+        One of :data:`KINDS` ('checked', 'model-form', 'sensitivity') (``kind`` before:
+        read from old files and kept in summary.json, and a read-only alias, for one
+        release).
     model : str
         The compared model ('multibody matched', "paper's equations", ...).
     reference : float
@@ -146,10 +149,12 @@ class Metric:
         ``value`` are then the real parts, s = reference + i reference_im).
     """
 
+    _renamed_fields: ClassVar[dict[str, str]] = {"kind": "metric_class"}
+
     name: str
     label: str
     group: str
-    kind: str
+    metric_class: str
     model: str
     reference: float
     value: float
@@ -163,7 +168,8 @@ class Metric:
     value_im: float | None = None
 
     @classmethod
-    def make(cls, name: str, label: str, group: str, kind: str, model: str, reference: float,
+    def make(cls, name: str, label: str, group: str, metric_class: str, model: str,
+             reference: float,
              value: float, unit: str, *, quantity: str | None = None,
              difference: float | None = None, estimate: float | None = None,
              note: str = "", reference_im: float | None = None,
@@ -173,21 +179,27 @@ class Metric:
         A value missing in either model (nan) is an infinite difference (a checked metric
         then fails).
         """
-        if group not in GROUPS or kind not in KINDS:
-            raise ValueError(f"group {group!r} / kind {kind!r} unknown")
+        if group not in GROUPS or metric_class not in KINDS:
+            raise ValueError(f"group {group!r} / metric class {metric_class!r} unknown")
         diff = rel_diff(reference, value) if difference is None else difference
         if not (math.isfinite(reference) and math.isfinite(value)):
             diff = math.inf
-        tol = tolerance(quantity) if kind == "checked" and quantity is not None else None
-        if kind == "checked" and tol is None:
+        tol = (tolerance(quantity) if metric_class == "checked" and quantity is not None
+               else None)
+        if metric_class == "checked" and tol is None:
             raise ValueError(f"checked metric {name!r} needs a quantity with a tolerance")
-        return cls(name=name, label=label, group=group, kind=kind, model=model,
+        return cls(name=name, label=label, group=group, metric_class=metric_class, model=model,
                    reference=float(reference), value=float(value), unit=unit,
                    difference=float(diff), tolerance=tol,
                    passed=(bool(diff <= tol) if tol is not None else None),
                    estimate=None if estimate is None else float(estimate), note=note,
                    reference_im=None if reference_im is None else float(reference_im),
                    value_im=None if value_im is None else float(value_im))
+
+    @property
+    def kind(self) -> str:
+        """Deprecated alias of :attr:`metric_class` (one release)."""
+        return self.metric_class
 
     @property
     def ratio(self) -> float:
@@ -259,7 +271,7 @@ class ComparisonResult(Saved):
     @property
     def checked(self) -> list[Metric]:
         """Metrics with a tolerance."""
-        return [m for m in self.metrics if m.kind == "checked"]
+        return [m for m in self.metrics if m.metric_class == "checked"]
 
     @property
     def passed(self) -> bool:
@@ -270,10 +282,13 @@ class ComparisonResult(Saved):
         """Checked metrics outside their tolerance."""
         return [m for m in self.checked if not m.passed]
 
-    def of(self, group: str | None = None, kind: str | None = None) -> list[Metric]:
-        """The metrics of one group and/or kind, in report order."""
+    def of(self, group: str | None = None, metric_class: str | None = None, *,
+           kind: str | None = None) -> list[Metric]:
+        """The metrics of one group and/or metric class, in report order (``kind=``: the old
+        name of ``metric_class``, kept for one release)."""
+        metric_class = metric_class if metric_class is not None else kind
         return [m for m in self.metrics if (group is None or m.group == group)
-                and (kind is None or m.kind == kind)]
+                and (metric_class is None or m.metric_class == metric_class)]
 
     def groups(self) -> list[GroupSummary]:
         """One :class:`GroupSummary` per group that has metrics, in report order."""
@@ -282,12 +297,13 @@ class ComparisonResult(Saved):
             ms = self.of(g)
             if not ms:
                 continue
-            chk = [m for m in ms if m.kind == "checked"]
+            chk = [m for m in ms if m.metric_class == "checked"]
             worst = max(chk, key=lambda m: m.ratio) if chk else None
             out.append(GroupSummary(group=g, title=title, n_checked=len(chk),
                                     n_failed=sum(not m.passed for m in chk),
-                                    n_model_form=sum(m.kind == "model-form" for m in ms),
-                                    n_sensitivity=sum(m.kind == "sensitivity" for m in ms),
+                                    n_model_form=sum(m.metric_class == "model-form" for m in ms),
+                                    n_sensitivity=sum(m.metric_class == "sensitivity"
+                                                        for m in ms),
                                     worst=worst))
         return out
 
@@ -303,14 +319,15 @@ class ComparisonResult(Saved):
                 "passed": self.passed,
                 "n_metrics": len(self.metrics), "n_checked": len(self.checked),
                 "n_failed": len(self.failures()),
-                "n_model_form": len(self.of(kind="model-form")),
-                "n_sensitivity": len(self.of(kind="sensitivity")),
+                "n_model_form": len(self.of(metric_class="model-form")),
+                "n_sensitivity": len(self.of(metric_class="sensitivity")),
                 "groups": [{"group": s.group, "title": s.title, "n_checked": s.n_checked,
                             "n_failed": s.n_failed, "passed": s.passed,
                             "worst": None if s.worst is None else s.worst.label,
                             "worst_ratio": None if s.worst is None else s.worst.ratio}
                            for s in self.groups()],
-                "metrics": [to_jsonable(m) for m in self.metrics],
+                # "kind": the old name of "metric_class", kept for one release
+                "metrics": [{**to_jsonable(m), "kind": m.metric_class} for m in self.metrics],
                 "settings": to_jsonable(self.settings), "timings": dict(self.timings),
                 "figures": list(self.figures), "tables": to_jsonable(self.tables)}
 

@@ -480,10 +480,10 @@ def _fmt_c(re: float, im: float | None) -> str:
 
 def _row(m: Metric) -> list[str]:
     ref, val = _fmt_c(m.reference, m.reference_im), _fmt_c(m.value, m.value_im)
-    if m.kind == "checked":
+    if m.metric_class == "checked":
         return [m.label, ref, val, m.unit, _fmt2(m.difference),
                 _fmt2(m.tolerance), "pass" if m.passed else "FAIL", m.note]
-    if m.kind == "model-form":
+    if m.metric_class == "model-form":
         return [m.label, ref, val, m.unit, _fmt2(m.difference), _fmt2(m.estimate), m.note]
     return [m.label, m.model, ref, val, m.unit, _fmt2(m.difference), m.note]
 
@@ -491,8 +491,8 @@ def _row(m: Metric) -> list[str]:
 def _verdict(res: ComparisonResult) -> str:
     v = "PASSED" if res.passed else "FAILED"
     return (f"{v}: {len(res.checked)} checked metrics, {len(res.failures())} outside "
-            f"tolerance; {len(res.of(kind='model-form'))} model-form differences and "
-            f"{len(res.of(kind='sensitivity'))} sensitivities reported without a verdict.")
+            f"tolerance; {len(res.of(metric_class='model-form'))} model-form differences and "
+            f"{len(res.of(metric_class='sensitivity'))} sensitivities reported without a verdict.")
 
 
 def _summary_rows(res: ComparisonResult) -> list[list[str]]:
@@ -725,7 +725,8 @@ def _html(res: ComparisonResult, figs: _Figures) -> str:
             sel = res.of(g.group, kind)
             if not sel:
                 continue
-            rc = [("pass" if m.passed else "fail") if m.kind == "checked" else "" for m in sel]
+            rc = [("pass" if m.passed else "fail") if m.metric_class == "checked" else ""
+                  for m in sel]
             t = _html_table(_HEAD[kind], [_row(m) for m in sel], cls=f"metrics {kind}",
                             row_classes=rc)
             tabs.append(_fold(_KIND_TITLE[kind], t, len(sel),

@@ -79,6 +79,23 @@ def same(a, b, where: str = "") -> None:
         assert a == b and type(a) is type(b), f"{where}: {a!r} != {b!r}"
 
 
+#: Where an old file of the class holds a "kind" of another meaning, and its name now (the
+#: serializer's _renamed_fields read the old one).
+_KIND_RENAMED = {OperatingPath: (("", "origin"),),
+                 PathRisk: (("path", "origin"), ("intervals[]", "category")),
+                 ComparisonResult: (("metrics[]", "metric_class"),)}
+
+
+def _at(doc: dict, where: str) -> list[dict]:
+    """The dicts at ``where`` in ``doc`` ('' the document, 'a' its key a, 'a[]' each element
+    of the list at a)."""
+    if not where:
+        return [doc]
+    if where.endswith("[]"):
+        return list(doc[where[:-2]])
+    return [doc[where]]
+
+
 def _meta(path: Path) -> dict:
     """The JSON document of a saved file (the __meta__ record of an .npz)."""
     raw = path.read_bytes()
@@ -108,7 +125,11 @@ def test_old_file_loads_and_saves_again_to_the_same_content(cls, name, tmp_path)
         '"dof"', '"dominant_dof"')
     if cls is CycleCurve:
         renamed = renamed.replace('"kind"', '"type"')
-    assert json.loads(renamed) == b
+    renamed = json.loads(renamed)
+    for where, new in _KIND_RENAMED.get(cls, ()):          # the other meanings of "kind"
+        for d in _at(renamed, where):
+            d[new] = d.pop("kind")
+    assert renamed == b
     if name.endswith(".npz"):
         with np.load(DATA / name) as za, np.load(again) as zb:
             assert set(za.files) == set(zb.files)
@@ -148,6 +169,23 @@ def test_renamed_fields_of_old_files() -> None:
     c = CycleCurve.load(DATA / "lpc_curve.npz")
     assert c.type == c.kind == "LPC" and '"kind"' in json.dumps(_meta(DATA / "lpc_curve.npz"))
     np.testing.assert_allclose(c.a, -c.b ** 2 / 4, atol=1e-6)   # the Bautin fold of cycles
+    # the other meanings of "kind": a path's origin, a risk interval's category, a metric's
+    # class, each read from the old key, the old attribute an alias
+    path = OperatingPath.load(DATA / "path.npz")
+    assert path.origin == path.kind == "takeoff" and '"kind"' in json.dumps(
+        _meta(DATA / "path.npz"))
+    risk = PathRisk.load(DATA / "risk.npz")
+    assert risk.path.origin == "takeoff"
+    assert [iv.category for iv in risk.intervals] == [iv.kind for iv in risk.intervals] == [
+        "straight_rolling_unstable", "stable_shimmy"]
+    rec = risk.intervals[1].to_dict()
+    assert rec["category"] == rec["kind"] == "stable_shimmy"
+    assert risk.summary()["path"]["origin"] == risk.summary()["path"]["kind"] == "takeoff"
+    cr = ComparisonResult.load(DATA / "comparison.json")
+    assert cr.metrics[0].metric_class == cr.metrics[0].kind == "model-form"
+    assert cr.of(metric_class="model-form") == cr.of(kind="model-form") == list(cr.metrics)
+    m = cr.summary()["metrics"][0]
+    assert m["metric_class"] == m["kind"] == "model-form"
     r = SimulationResult.load(DATA / "simulation.npz")
     ss = r.window(0.0, 0.2)
     assert ss.dominant_dof == ss.shimmy_type == "psi"
@@ -293,3 +331,24 @@ def test_hopf_record_names_the_criticality() -> None:
         want = "supercritical" if h.lyapunov < 0 else "subcritical"
         assert rec["criticality"] == rec["kind"] == h.criticality == h.kind == want
         assert h.summary()["criticality"] == want
+
+
+def test_damper_records_read_their_old_kind_names() -> None:
+    """A damper probe's ``kind`` is its ``target`` now, a damper check's ``kinds`` its
+    ``categories`` (no file of the old code holds them: the records as the old code wrote
+    them)."""
+    from analyses.operations.damper import DamperCheck, Probe
+    from continuation.io import from_jsonable, to_jsonable
+
+    pb = Probe(target="orbit", path_index=0, s=1.0, V=2.0, Fz=3e5, dominant_dof="psi",
+               c_start=10.0, c_hit=math.nan, hit_type="", persistent=True, message="m")
+    old = {("kind" if k == "target" else k): v for k, v in to_jsonable(pb).items()}
+    again = from_jsonable(Probe, old)
+    same(again, pb)
+    assert again.kind == again.target == "orbit"
+    ck = DamperCheck(damping=5.0, path_index=0, shimmy_free=False,
+                     categories=("stable_shimmy",), types=("psi",))
+    old = {("kinds" if k == "categories" else k): v for k, v in to_jsonable(ck).items()}
+    again = from_jsonable(DamperCheck, old)
+    same(again, ck)
+    assert again.kinds == again.categories == ("stable_shimmy",)

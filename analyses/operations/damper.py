@@ -49,7 +49,7 @@ import dataclasses
 import math
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass, field
-from typing import Any
+from typing import Any, ClassVar
 
 import numpy as np
 
@@ -144,6 +144,11 @@ class DampingCurve:
         Collocation points per interval of the stored orbit.
     top_point : HopfPoint or None
         The Hopf point located at a refined top (transient: not saved).
+    top_curve : CycleCurve or None
+        The engine's LPC / TR curve the top orbit is point ``top_index`` of (transient: not
+        saved; what continues the curve from its top, :meth:`CycleCurve.point_at`).
+    top_index : int
+        That point's index (-1: none).
     """
 
     type: str
@@ -170,6 +175,8 @@ class DampingCurve:
     top_theta: float = math.nan
     ncol: int = 0
     top_point: Any = field(default=None, compare=False, repr=False, metadata=TRANSIENT)
+    top_curve: Any = field(default=None, compare=False, repr=False, metadata=TRANSIENT)
+    top_index: int = field(default=-1, compare=False, repr=False, metadata=TRANSIENT)
 
 
 @dataclass(frozen=True)
@@ -178,8 +185,10 @@ class Probe:
 
     Attributes
     ----------
-    kind : str
-        'orbit' (a stable periodic orbit) or 'straight' (unstable straight rolling).
+    target : str
+        What the probe follows: 'orbit' (a stable periodic orbit) or 'straight' (unstable
+        straight rolling) (``kind`` before: read from old files, and a read-only alias for
+        one release).
     path_index : int
         Path (line) of the interval.
     s, V, Fz : float
@@ -201,7 +210,9 @@ class Probe:
         Its status (a probe that did not run to its end proves no persistence).
     """
 
-    kind: str
+    _renamed_fields: ClassVar[dict[str, str]] = {"kind": "target"}
+
+    target: str
     path_index: int
     s: float
     V: float
@@ -213,6 +224,11 @@ class Probe:
     persistent: bool
     message: str
     status: Status = Status.COMPLETED
+
+    @property
+    def kind(self) -> str:
+        """Deprecated alias of :attr:`target` (one release)."""
+        return self.target
 
 
 @dataclass(frozen=True)
@@ -227,8 +243,9 @@ class DamperCheck:
         Which path (line).
     shimmy_free : bool or None
         No risk interval at all on that path (None: the analysis is incomplete).
-    kinds : tuple of str
-        The risk kinds present.
+    categories : tuple of str
+        The risk categories present (``kinds`` before: read from old files, and a read-only
+        alias for one release).
     types : tuple of str
         The shimmy types present (stable_shimmy and hysteresis intervals).
     status : Status
@@ -238,9 +255,16 @@ class DamperCheck:
     damping: float
     path_index: int
     shimmy_free: bool | None
-    kinds: tuple[str, ...]
+    categories: tuple[str, ...]
     types: tuple[str, ...]
     status: Status = Status.COMPLETED
+
+    _renamed_fields: ClassVar[dict[str, str]] = {"kinds": "categories"}
+
+    @property
+    def kinds(self) -> tuple[str, ...]:
+        """Deprecated alias of :attr:`categories` (one release)."""
+        return self.categories
 
 
 @dataclass(frozen=True)
@@ -670,7 +694,7 @@ def _cycle_top(problem: ODEProblem, curve: DampingCurve, c, p: np.ndarray,
                                dominant_dof=problem.classify_orbit(U, q),
                                freq_hz=1.0 / float(c.period[k]), top_profile=U,
                                top_mesh=np.asarray(c.mesh[k]), top_period=float(c.period[k]),
-                               top_theta=float(c.theta[k]))
+                               top_theta=float(c.theta[k]), top_curve=c, top_index=k)
 
 
 # ============================================================================ seeds
@@ -728,7 +752,7 @@ def _probes(risk: PathRisk, prob: PathProblem, p: np.ndarray, k_path: int, ctx: 
         interrupt.check()
         s_mid = 0.5 * (iv.s_start + iv.s_end)
         V, Fz = prob.operating_point(s_mid)
-        if iv.kind == "straight_rolling_unstable":
+        if iv.category == "straight_rolling_unstable":
             k = int(np.argmin(np.abs(eq.param - s_mid)))
             q = _with(p, 0, float(eq.param[k]))
             try:
@@ -743,7 +767,7 @@ def _probes(risk: PathRisk, prob: PathProblem, p: np.ndarray, k_path: int, ctx: 
             # the mode still unstable at the largest damping
             dof = (_mode_dof(prob, br.x[-1], _with(q, ic, float(br.param[-1]))) if persistent
                    else iv.dominant_dof)
-            probes.append(Probe(kind="straight", path_index=k_path, s=float(q[0]), V=V, Fz=Fz,
+            probes.append(Probe(target="straight", path_index=k_path, s=float(q[0]), V=V, Fz=Fz,
                                 dominant_dof=dof, c_start=c0,
                                 c_hit=float(hs[-1].param) if hs else math.nan,
                                 hit_type="H" if hs else "", persistent=persistent,
@@ -759,7 +783,7 @@ def _probes(risk: PathRisk, prob: PathProblem, p: np.ndarray, k_path: int, ctx: 
                             f"path {k_path} probe s={q[0]:.6g} H c={hp.param:.6g}")
                 if cv is not None:
                     curves.append(cv)
-        elif iv.kind in ("stable_shimmy", "hysteresis") and iv.branch >= 0:
+        elif iv.category in ("stable_shimmy", "hysteresis") and iv.branch >= 0:
             br0 = risk.branches[iv.branch]
             inside = np.where((br0.param >= iv.s_start) & (br0.param <= iv.s_end)
                               & br0.stable)[0]
@@ -786,7 +810,7 @@ def _probes(risk: PathRisk, prob: PathProblem, p: np.ndarray, k_path: int, ctx: 
             persistent = (hit is None and first_unstable.size == 0
                           and br.param[-1] >= ctx.c_hi * (1 - 1e-9))
             V_m, Fz_m = prob.operating_point(s_m)
-            probes.append(Probe(kind="orbit", path_index=k_path, s=s_m, V=V_m, Fz=Fz_m,
+            probes.append(Probe(target="orbit", path_index=k_path, s=s_m, V=V_m, Fz=Fz_m,
                                 dominant_dof=iv.dominant_dof, c_start=c0,
                                 c_hit=float(hit.param) if hit is not None else math.nan,
                                 hit_type=hit.type if hit is not None else "",
@@ -805,7 +829,7 @@ def _probes(risk: PathRisk, prob: PathProblem, p: np.ndarray, k_path: int, ctx: 
 # ============================================================================ main loop
 def _check(c: float, risks: Sequence[PathRisk]) -> list[DamperCheck]:
     return [DamperCheck(damping=float(c), path_index=k, shimmy_free=r.shimmy_free,
-                        kinds=tuple(sorted({iv.kind for iv in r.intervals})),
+                        categories=tuple(sorted({iv.category for iv in r.intervals})),
                         types=r.stable_shimmy_types, status=r.status)
             for k, r in enumerate(risks)]
 
@@ -892,7 +916,7 @@ def _solve(params: Parameters, paths: list[OperatingPath], damper: str, *, c_min
                 _probes(risk, prob, p, k, ctx, curves, probes)
             for pb in probes:
                 if pb.persistent:
-                    persistent.add(pb.dominant_dof if pb.kind == "orbit"
+                    persistent.add(pb.dominant_dof if pb.target == "orbit"
                                    else f"straight_rolling({pb.dominant_dof})")
             if persistent:
                 break
@@ -913,7 +937,7 @@ def _solve(params: Parameters, paths: list[OperatingPath], damper: str, *, c_min
             if _no_shimmy(risks):
                 confirmed = True
                 break
-            left = sorted({f"{iv.kind}:{iv.dominant_dof}" for r in risks for iv in r.intervals})
+            left = sorted({f"{iv.category}:{iv.dominant_dof}" for r in risks for iv in r.intervals})
             notes.append(f"round {rnd}: shimmy remains at {damper} = {c_next:.6g} N m s/rad "
                          f"({left}); seeding again")
             c_now = c_next
@@ -1021,10 +1045,10 @@ def _top_start(cv: DampingCurve, kind: str, mlg: GearProblem, p: np.ndarray, dam
     Hopf point (mapped from the path, nothing located again), a Hopf point located in the
     damping at a top that was not refined, or the critical orbit at the top (LPC, TR)."""
     if kind != "H":
-        return CyclePoint(type=kind, index=0, param_name=damper, param=float(p[mlg.index(damper)]),
-                          p=p, x=np.asarray(cv.top_profile[0], float), period=cv.top_period,
-                          ncol=cv.ncol, mesh=cv.top_mesh, profile=cv.top_profile,
-                          torus_angle=cv.top_theta, problem=mlg)
+        if cv.top_curve is None:
+            raise ParameterError(f"the {kind} curve's top orbit is not known in this run (a "
+                                 "curve loaded from a file)")
+        return cv.top_curve.point_at(cv.top_index, param=damper, p=p, problem=mlg)
     h = cv.top_point
     if h is None:       # the mode of the curve's top (3 % in frequency, as in the refinement)
         w = 2 * math.pi * cv.freq_hz

@@ -29,6 +29,7 @@ import math
 import re
 from collections.abc import Sequence
 from dataclasses import dataclass, field
+from typing import ClassVar
 from pathlib import Path
 
 import numpy as np
@@ -74,8 +75,9 @@ class OperatingPath(Saved):
         Forward velocity at the nodes [m/s] (> 0), in the order the path is travelled.
     Fz : ndarray (M,)
         Vertical force on the gear at the nodes [N] (>= 0).
-    kind : str
-        'takeoff', 'landing', 'line' or 'table'.
+    origin : str
+        Where the path comes from: 'takeoff', 'landing', 'line' or 'table' (``kind``
+        before: read from old files, and a read-only alias for one release).
     description : str
         One line saying what the path is (model and inputs).
     inputs : dict
@@ -92,7 +94,9 @@ class OperatingPath(Saved):
 
     V: np.ndarray
     Fz: np.ndarray
-    kind: str = "table"
+    _renamed_fields: ClassVar[dict[str, str]] = {"kind": "origin"}
+
+    origin: str = "table"
     description: str = ""
     inputs: dict = field(default_factory=dict)
     interpolation: str = "pchip"
@@ -133,6 +137,11 @@ class OperatingPath(Saved):
         """Arc length of the nodes [m/s] (0 at the first node)."""
         seg = np.hypot(np.diff(self.V), np.diff(self.Fz) / FZ_SCALE)
         return np.concatenate([[0.0], np.cumsum(seg)])
+
+    @property
+    def kind(self) -> str:
+        """Deprecated alias of :attr:`origin` (one release)."""
+        return self.origin
 
     @property
     def length(self) -> float:
@@ -291,7 +300,7 @@ def takeoff_path(static_load: float, v_rotation: float, *, v_start: float = V_ST
         raise ParameterError(f"start speed {v0:g} m/s must be below the rotation speed "
                              f"V_R = {vr:g} m/s")
     V, Fz = _lift_curve(fz0, vr, v0, max(int(n_nodes), 8))
-    return OperatingPath(V=V, Fz=Fz, kind="takeoff",
+    return OperatingPath(V=V, Fz=Fz, origin="takeoff",
                          description=f"take-off: Fz = {fz0:g} N (1 - (V / {vr:g} m/s)^2), "
                                      f"V from {v0:g} to {vr:g} m/s",
                          inputs={"static_load_N": fz0, "v_rotation_mps": vr,
@@ -320,7 +329,7 @@ def landing_path(static_load: float, v_touchdown: float, *, v_taxi: float = V_TA
         raise ParameterError(f"taxi speed {vt:g} m/s must be below the touchdown speed "
                              f"V_TD = {vtd:g} m/s")
     V, Fz = _lift_curve(fz0, vtd, vt, max(int(n_nodes), 8))
-    return OperatingPath(V=V[::-1].copy(), Fz=Fz[::-1].copy(), kind="landing",
+    return OperatingPath(V=V[::-1].copy(), Fz=Fz[::-1].copy(), origin="landing",
                          description=f"landing: Fz = {fz0:g} N (1 - (V / {vtd:g} m/s)^2), "
                                      f"V from {vtd:g} down to {vt:g} m/s",
                          inputs={"static_load_N": fz0, "v_touchdown_mps": vtd,
@@ -337,7 +346,7 @@ def line_path(v_start: float, v_end: float, fz_start: float,
         as_real(value, name, f"[0, inf) {unit}")
     _check_points([v_start, v_end], [fz_start, fz_end])
     return OperatingPath(V=np.array([v_start, v_end], float),
-                         Fz=np.array([fz_start, fz_end], float), kind="line",
+                         Fz=np.array([fz_start, fz_end], float), origin="line",
                          description=f"line from (V, Fz) = ({v_start:g} m/s, {fz_start:g} N) "
                                      f"to ({v_end:g} m/s, {fz_end:g} N)",
                          inputs={"v_start_mps": float(v_start), "v_end_mps": float(v_end),
@@ -349,7 +358,7 @@ def table_path(V: Sequence[float], Fz: Sequence[float], *, description: str = "t
                interpolation: str = "pchip") -> OperatingPath:
     """A path through given (V [m/s], Fz [N]) points, in the order given (each inside the
     operating envelope)."""
-    path = OperatingPath(V=np.asarray(V), Fz=np.asarray(Fz), kind="table",
+    path = OperatingPath(V=np.asarray(V), Fz=np.asarray(Fz), origin="table",
                          description=description, inputs={"n_points": len(V)},
                          interpolation=interpolation)
     _check_points(path.V, path.Fz)
@@ -500,7 +509,7 @@ def load_path_csv(path: str | Path, *, interpolation: str = "pchip",
         V.append(v)
         Fz.append(f)
     try:
-        return OperatingPath(V=np.array(V), Fz=np.array(Fz), kind="table",
+        return OperatingPath(V=np.array(V), Fz=np.array(Fz), origin="table",
                              description=f"table {p.name} ({len(V)} points)",
                              inputs={"file": str(p), "n_points": len(V)},
                              interpolation=interpolation)

@@ -154,15 +154,15 @@ def plot_path_risk(risk: PathRisk, *, diagram=None, curves: CrossingCurves | Non
     # ---------------------------------------------------------------- the risk table as bars
     rows = []
     for iv in risk.intervals:
-        rows.append((iv.kind, iv.dominant_dof))
+        rows.append((iv.category, iv.dominant_dof))
     labels = list(dict.fromkeys(rows))
     for iv in risk.intervals:
-        y = labels.index((iv.kind, iv.dominant_dof))
+        y = labels.index((iv.category, iv.dominant_dof))
         xa, _ = _xaxis(risk, np.array([iv.s_start, iv.s_end]))
         col = {"straight_rolling_unstable": "0.45", "stable_shimmy": STATUS_COLORS["shimmy"],
                "hysteresis": STATUS_COLORS["hysteresis"],
                "no_stable_orbit": STATUS_COLORS["no_stable_orbit"],
-               "not_searched": STATUS_COLORS["not_searched"]}[iv.kind]
+               "not_searched": STATUS_COLORS["not_searched"]}[iv.category]
         ax_t.plot(xa, [y, y], color=col, lw=7, solid_capstyle="butt")
     ax_t.set_yticks(range(len(labels)))
     ax_t.set_yticklabels([f"{_KIND_LABEL[k]}{' ' + d if d else ''}" for k, d in labels],

@@ -43,6 +43,7 @@ import dataclasses
 import math
 from collections.abc import Sequence
 from dataclasses import dataclass, field
+from typing import ClassVar
 
 import numpy as np
 
@@ -56,6 +57,7 @@ from continuation import (
     continuation,
     interrupt,
 )
+from continuation.branch import true_runs
 from continuation.settings import worst_status
 from gear.model import Model
 from gear.parameters import Parameters
@@ -142,8 +144,9 @@ class RiskInterval:
 
     Attributes
     ----------
-    kind : str
-        One of :data:`RISK_KINDS`.
+    category : str
+        One of :data:`RISK_KINDS` (``kind`` before: read from old files, and a read-only
+        alias for one release).
     dominant_dof : str
         'psi', 'delta' or 'beta': type of the shimmy (or of the fastest-growing mode, for
         ``straight_rolling_unstable``); '' for ``no_stable_orbit`` and ``not_searched``.
@@ -167,7 +170,9 @@ class RiskInterval:
         or 'stability' (straight rolling changes stability at a Hopf point of another mode).
     """
 
-    kind: str
+    _renamed_fields: ClassVar[dict[str, str]] = {"kind": "category"}
+
+    category: str
     dominant_dof: str
     s_start: float
     s_end: float
@@ -182,10 +187,17 @@ class RiskInterval:
     branch: int
     bounded_by: tuple[str, str]
 
+    @property
+    def kind(self) -> str:
+        """Deprecated alias of :attr:`category` (one release)."""
+        return self.category
+
     def to_dict(self) -> dict:
-        """The record of ``mlg-shimmy path --json``: ``v_start``, ``v_end``, ``kind``,
-        ``dominant_dof``, ``freq_hz`` ([min, max]) and the other fields."""
-        return {"v_start": self.v_start, "v_end": self.v_end, "kind": self.kind,
+        """The record of ``mlg-shimmy path --json``: ``v_start``, ``v_end``, ``category``,
+        ``dominant_dof``, ``freq_hz`` ([min, max]) and the other fields (``kind``, the old
+        name of ``category``, kept for one release)."""
+        return {"v_start": self.v_start, "v_end": self.v_end, "category": self.category,
+                "kind": self.category,
                 "dominant_dof": self.dominant_dof, "freq_hz": _json_pair(self.freq_hz),
                 "fz_start": self.fz_start, "fz_end": self.fz_end, "s_start": self.s_start,
                 "s_end": self.s_end, "psi_amp_deg": _json_pair(self.psi_amp_deg),
@@ -255,9 +267,9 @@ class PathRisk(Saved):
         """Did every part of the analysis run to its end (only then is there a verdict)?"""
         return Status(self.status).complete
 
-    def intervals_of(self, kind: str) -> list[RiskInterval]:
+    def intervals_of(self, category: str) -> list[RiskInterval]:
         """The intervals of one kind."""
-        return [iv for iv in self.intervals if iv.kind == kind]
+        return [iv for iv in self.intervals if iv.category == category]
 
     @property
     def straight_rolling_stable(self) -> bool | None:
@@ -272,7 +284,7 @@ class PathRisk(Saved):
         """Types of stable shimmy found somewhere on the path (with or without stable straight
         rolling); of the work finished if the analysis is incomplete."""
         return tuple(sorted({iv.dominant_dof for iv in self.intervals
-                             if iv.kind in ("stable_shimmy", "hysteresis")}))
+                             if iv.category in ("stable_shimmy", "hysteresis")}))
 
     @property
     def shimmy_free(self) -> bool | None:
@@ -288,7 +300,8 @@ class PathRisk(Saved):
         return {"mu": self.params.mu, "status": str(self.status), "complete": self.complete,
                 "message": self.message, "shimmy_free": self.shimmy_free,
                 "straight_rolling_stable": self.straight_rolling_stable,
-                "path": {"kind": self.path.kind, "description": self.path.description,
+                "path": {"origin": self.path.origin, "kind": self.path.origin,
+                         "description": self.path.description,
                          "inputs": to_jsonable(self.path.inputs),
                          "length": self.path.length},
                 "events": [e.to_dict() for e in self.events],
@@ -296,7 +309,8 @@ class PathRisk(Saved):
                 "notes": list(self.notes)}
 
     def to_csv(self, path: str) -> None:
-        """The risk table as CSV, one row per interval, atomically: kind, type, s, V [m/s],
+        """The risk table as CSV, one row per interval, atomically: kind (the category; the
+        column keeps its name), type, s, V [m/s],
         Fz [N], frequency [Hz], psi amplitude [deg] and delta~ amplitude [mm] ranges."""
         from continuation.branch import write_csv
 
@@ -305,7 +319,7 @@ class PathRisk(Saved):
             "Fz_end", "freq_min", "freq_max", "psi_amp_min", "psi_amp_max", "delta_amp_min",
             "delta_amp_max")}
         for iv in self.intervals:
-            row = (iv.kind, iv.dominant_dof, iv.s_start, iv.s_end, iv.v_start, iv.v_end,
+            row = (iv.category, iv.dominant_dof, iv.s_start, iv.s_end, iv.v_start, iv.v_end,
                    iv.fz_start, iv.fz_end, *iv.freq_hz, *iv.psi_amp_deg, *iv.delta_amp_mm)
             for k, v in zip(cols, row):
                 cols[k].append(v)
@@ -317,14 +331,14 @@ class PathRisk(Saved):
     def table(self) -> str:
         """The risk table as plain text (one row per interval; a last line says so if the
         analysis is incomplete)."""
-        rows = [f"{'kind':26s} {'type':6s} {'V from':>8s} {'V to':>8s} {'Fz from':>10s} "
+        rows = [f"{'category':26s} {'type':6s} {'V from':>8s} {'V to':>8s} {'Fz from':>10s} "
                 f"{'Fz to':>10s} {'f [Hz]':>13s} {'psi [deg]':>13s} {'delta~ [mm]':>13s}"]
         for iv in self.intervals:
             def rng(a: tuple[float, float], fmt: str = ".2f") -> str:
                 if not all(map(math.isfinite, a)):
                     return "-"
                 return f"{a[0]:{fmt}}-{a[1]:{fmt}}"
-            rows.append(f"{iv.kind:26s} {iv.dominant_dof or '-':6s} {iv.v_start:8.3f} "
+            rows.append(f"{iv.category:26s} {iv.dominant_dof or '-':6s} {iv.v_start:8.3f} "
                         f"{iv.v_end:8.3f} {iv.fz_start:10.4g} {iv.fz_end:10.4g} "
                         f"{rng(iv.freq_hz):>13s} {rng(iv.psi_amp_deg):>13s} "
                         f"{rng(iv.delta_amp_mm, '.3f'):>13s}")
@@ -531,14 +545,7 @@ def _stable_pieces(br: CycleBranch, k: int, L: float,
         if sp.type in _BOUND_TYPES:
             by_index.setdefault(sp.index, []).append(sp)
     out: list[_Piece] = []
-    i = 0
-    while i < M:
-        if not st[i]:
-            i += 1
-            continue
-        j = i
-        while j + 1 < M and st[j + 1]:
-            j += 1
+    for i, j in true_runs(st):
         # edges of the run at located special points, else midway / the branch end
         lo_sp = by_index.get(i, [])
         if lo_sp:
@@ -578,7 +585,6 @@ def _stable_pieces(br: CycleBranch, k: int, L: float,
                 out.append(_mk_piece(k, start, m, s_a, s_mid, br.dominant_dof[m], t_a, "type"))
                 start, s_a, t_a = m + 1, s_mid, "type"
         out.append(_mk_piece(k, start, j, s_a, b, br.dominant_dof[start], t_a, tb))
-        i = j + 1
     # the window ends are path ends
     fixed = []
     for pc in out:
@@ -729,7 +735,7 @@ def _risk_intervals(prob: PathProblem, eq: EquilibriumBranch,
             bounds: tuple[str, str]) -> RiskInterval:
         V0, F0 = prob.operating_point(lo)
         V1, F1 = prob.operating_point(hi)
-        return RiskInterval(kind=kind, dominant_dof=dof, s_start=float(lo), s_end=float(hi),
+        return RiskInterval(category=kind, dominant_dof=dof, s_start=float(lo), s_end=float(hi),
                             v_start=V0, v_end=V1, fz_start=F0, fz_end=F1,
                             freq_hz=vals.get("freq", _nan2()),
                             psi_amp_deg=vals.get("psi", _nan2()),
@@ -767,7 +773,7 @@ def _risk_intervals(prob: PathProblem, eq: EquilibriumBranch,
         if b > x + tol:
             out.append(row(none, "", x, b, {}, -1, (bound, tb)))
     out = _merge_rows(out, tol)
-    out.sort(key=lambda r: (round(r.s_start / max(L, 1.0), 9), RISK_KINDS.index(r.kind)))
+    out.sort(key=lambda r: (round(r.s_start / max(L, 1.0), 9), RISK_KINDS.index(r.category)))
     return out
 
 
@@ -777,8 +783,8 @@ def _merge_rows(rows: list[RiskInterval], tol: float) -> list[RiskInterval]:
     out: list[RiskInterval] = []
     for r in sorted(rows, key=lambda r: r.s_start):
         for k, o in enumerate(out):
-            if (o.kind, o.dominant_dof, o.branch) != (r.kind, r.dominant_dof, r.branch) \
-                    or (r.branch < 0 and r.kind not in ("no_stable_orbit", "not_searched")):
+            if (o.category, o.dominant_dof, o.branch) != (r.category, r.dominant_dof, r.branch) \
+                    or (r.branch < 0 and r.category not in ("no_stable_orbit", "not_searched")):
                 continue
             if r.s_start <= o.s_end + tol and r.s_end >= o.s_start - tol:
                 first = o if o.s_start <= r.s_start else r

@@ -86,8 +86,8 @@ def _run(args: argparse.Namespace) -> int:
         return 0 if res.passed else 1
     print(f"{'PASSED' if res.passed else 'FAILED'}: {len(res.checked)} checked metrics, "
           f"{len(res.failures())} outside tolerance; "
-          f"{len(res.of(kind='model-form'))} model-form differences and "
-          f"{len(res.of(kind='sensitivity'))} sensitivities without a verdict "
+          f"{len(res.of(metric_class='model-form'))} model-form differences and "
+          f"{len(res.of(metric_class='sensitivity'))} sensitivities without a verdict "
           f"({res.timings.get('total', 0):.0f} s)")
     for m in res.failures():
         print(f"  FAIL {m.label} ({m.model}): reference {m.reference:.6g}, {m.model} "
