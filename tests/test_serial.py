@@ -352,3 +352,23 @@ def test_damper_records_read_their_old_kind_names() -> None:
     again = from_jsonable(DamperCheck, old)
     same(again, ck)
     assert again.kinds == again.categories == ("stable_shimmy",)
+
+
+def test_freeplay_curve_ends_say_how_they_end() -> None:
+    """``freeplay --json``'s curve ends: ``end`` (``kind``, its old name, beside it), each
+    parameter under its name and V, Fz also as the gear JSON's ``v``, ``fz``."""
+    from analyses.freeplay_curves import FreeplayCurves, SpecialCurve
+
+    two = np.array([1.5, 2.5])
+    c = SpecialCurve(type="LPC", start=2.0, a=two, b=np.array([3e5, 4e5]), period=two,
+                     amplitude=two, theta=np.full(2, math.nan), ends=("window", "cusp"),
+                     messages=("left", "met"))
+    fc = FreeplayCurves(params=("V", "Fz"), window=(1.0, 3.0, 2e5, 5e5), b_start=3.5e5,
+                        ntst=10, fixed={}, curves=(c,))
+    ends = fc.summary()["curves"][0]["ends"]
+    assert ends[1] == {"end": "cusp", "kind": "cusp", "V": 2.5, "Fz": 4e5, "v": 2.5,
+                       "fz": 4e5, "message": "met"}
+    fd = dataclasses.replace(fc, params=("V", "freeplay_psi"))
+    assert fd.summary()["curves"][0]["ends"][0] == {
+        "end": "window", "kind": "window", "V": 1.5, "freeplay_psi": 3e5, "v": 1.5,
+        "message": "left"}
