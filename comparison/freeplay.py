@@ -201,7 +201,7 @@ def compare_freeplay(spec: FreeplaySpec, configurations: Sequence[Configuration]
             if cfg.checked:
                 orbits.append(_model_orbit(sample, backends[cfg.name].problem(pp), cfg.model,
                                            ref))
-                kinds.append(cfg.kind)
+                kinds.append(cfg.metric_class)
         metrics = _metrics(spec, ref, orbits, kinds)
     else:
         message = ("the reference has no freeplay cycle beyond d at V = "

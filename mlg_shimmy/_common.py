@@ -765,6 +765,7 @@ def run_guarded(prog: str, func: Callable[[], int | None],
     """
     _OUTSIDE[:] = (outside_envelope(args) if args is not None
                    and getattr(args, "outside_envelope", False) else [])
+    scope = None
     try:
         with interrupt.InterruptScope() as scope, _sigterm_as_interrupt(), \
                 _envelope_for(args), _held_warnings():
@@ -788,8 +789,11 @@ def run_guarded(prog: str, func: Callable[[], int | None],
         fail(prog, _one_line(exc), EXIT_INPUT)
     except ConvergenceError as exc:
         fail(prog, f"numerical failure: {_one_line(exc)}", EXIT_INCOMPLETE)
-    except (KeyboardInterrupt, SystemError) as exc:
-        if not interrupt.is_interrupt(exc):
+    except (KeyboardInterrupt, SystemError, ImportError) as exc:
+        # an ImportError after an interrupt: the signal landed while an extension module
+        # initialised (Exudyn then reports "initialization failed", with no chained cause)
+        if not (interrupt.is_interrupt(exc) or (isinstance(exc, ImportError)
+                                                and scope is not None and scope.interrupted)):
             raise
         sys.stderr.write(f"{prog}: interrupted before a result was finished; nothing saved\n")
         raise SystemExit(interrupted_exit_code()) from None

@@ -104,7 +104,10 @@ def test_sigterm_during_branch_saves_beside(tmp_path: Path) -> None:
     out_dir.mkdir()
     earlier = out_dir / "branches.npz"          # stands for a complete earlier result
     earlier.write_bytes(b"a complete result of an earlier run")
-    proc = _start(["branch", "--mu", "0", "--fz", "2e5", "--no-isolas", "--progress",
+    # with the isola search (several seconds of simulation after the cycles): without it
+    # the whole run ended within the 0.5 s below on an idle machine, and the SIGTERM then
+    # met the finished process at exit (killed, -15) instead of a run to interrupt
+    proc = _start(["branch", "--mu", "0", "--fz", "2e5", "--progress",
                    "--out", str(out_dir)])
     err = bytearray()
     t0 = time.monotonic()

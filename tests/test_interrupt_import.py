@@ -1,0 +1,32 @@
+"""An interrupt that lands while an extension module initialises reaches the command line as
+an ImportError with no chained cause (measured: SIGINT 0.05 s into `import exudyn` gives
+"Exudyn could not import its compiled module ... initialization failed"): after an interrupt
+it is an interrupted run (exit 130, one line), without one a genuine import failure."""
+
+from __future__ import annotations
+
+import pytest
+
+from continuation import interrupt
+from mlg_shimmy._common import run_guarded
+
+
+def test_import_error_after_an_interrupt_is_an_interruption(capsys) -> None:
+    def command() -> int:
+        interrupt.note_interrupt()          # what the scope's SIGINT handler records
+        raise ImportError("Exudyn could not import its compiled module: initialization "
+                          "failed")
+
+    with pytest.raises(SystemExit) as exc:
+        run_guarded("mlg-shimmy report", command)
+    assert exc.value.code == 130
+    err = capsys.readouterr().err
+    assert err == "mlg-shimmy report: interrupted before a result was finished; nothing saved\n"
+
+
+def test_import_error_without_an_interrupt_is_raised() -> None:
+    def command() -> int:
+        raise ImportError("No module named 'exudynCPP'")
+
+    with pytest.raises(ImportError, match="exudynCPP"):
+        run_guarded("mlg-shimmy report", command)
