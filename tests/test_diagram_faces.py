@@ -158,7 +158,7 @@ def test_a_curve_is_cut_where_its_corrector_jumped_onto_another() -> None:
     a = np.concatenate([250.0 - 98.7 * t, [44.72, 44.69]])
     b = np.concatenate([3.18e5 + 5.309e5 * t, [5.245e5, 5.247e5]])
     M = a.size
-    c = CycleCurve(kind="LPC", param_names=("V", "Fz"), p=np.zeros(3), a=a, b=b,
+    c = CycleCurve(type="LPC", param_names=("V", "Fz"), p=np.zeros(3), a=a, b=b,
                    period=np.full(M, 0.09), theta=np.full(M, np.nan), amplitude=np.ones(M),
                    mesh=np.tile(np.linspace(0, 1, 3), (M, 1)), profiles=np.zeros((M, 9, 2)),
                    ncol=4, closed=False, end_reason="zero_amplitude/joined",

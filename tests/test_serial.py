@@ -105,6 +105,11 @@ def _meta(path: Path) -> dict:
     return json.loads(raw.decode("utf-8"))
 
 
+#: fields a class gained after the fixtures were written, with the value an old file loads
+#: with (PathRisk.isolas_searched: issue 28's path without the isola search)
+_ADDED = {PathRisk: {"isolas_searched": True}}
+
+
 @pytest.mark.parametrize("cls,name", FILES, ids=[n for _, n in FILES])
 def test_old_file_loads_and_saves_again_to_the_same_content(cls, name, tmp_path) -> None:
     """Load a file of the old code; save it with the new one; the new file loads to an equal
@@ -129,6 +134,9 @@ def test_old_file_loads_and_saves_again_to_the_same_content(cls, name, tmp_path)
     for where, new in _KIND_RENAMED.get(cls, ()):          # the other meanings of "kind"
         for d in _at(renamed, where):
             d[new] = d.pop("kind")
+    for field_name, default in _ADDED.get(cls, {}).items():   # fields added since, defaults
+        assert field_name not in renamed
+        renamed[field_name] = default
     assert renamed == b
     if name.endswith(".npz"):
         with np.load(DATA / name) as za, np.load(again) as zb:
