@@ -18,7 +18,10 @@ import sys
 
 def dump(path: str) -> None:
     from reduced_model import Parameters
-    from reduced_model.bifurcation import bifurcation_diagram
+    try:
+        from analyses.bifurcation import bifurcation_diagram
+    except ImportError:                  # trees before the move to analyses/
+        from reduced_model.bifurcation import bifurcation_diagram
 
     out = {}
     for name, mu, Fz in (("9b", 0.0, 4e5), ("13", 24.0, 5e5)):

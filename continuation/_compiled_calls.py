@@ -1,10 +1,20 @@
 """A user's Python callable compiled with numba and evaluated over many states in one call.
 
-:class:`~continuation.problem.FunctionProblem` with ``compile=True`` calls its callables
+:class:`~continuation.problem.FunctionProblem` with ``jit=True`` calls its callables
 through :func:`compiled_over_states`: the callable ``fn(x, p)`` (one state) is compiled with
 ``numba.njit`` and called for every state inside one compiled loop, so the engine's one call
 per evaluation costs what the arithmetic costs, not one Python call per collocation point. A
 callable written for all states at once (``vectorized``) is compiled and called once.
+:func:`compiled_f_fx_fp` evaluates the right-hand side, its state Jacobian and its
+derivative along one parameter in one such loop (one call per Jacobian evaluation where
+three would be made).
+
+A one-state callable that returns ``np.array`` of a nested list display (``np.array([[0.0,
+-1.0], [x, a]])``) is compiled first in a form with tuple displays in place of the lists
+(:func:`_tuple_form`): the same values (``np.array`` of nested tuples of scalars is the array
+of the nested lists), without the heap-allocated lists numba builds for every state (about
+three times faster for a 3 x 3 Jacobian). Where that form does not compile (mixed element
+types, ...), or the source is not available, the callable as written is compiled.
 
 Compiling costs about a second per callable, once per process and callable; it pays for
 itself on branches of a few hundred points and more (``benchmarks/bench_small.py``).
@@ -12,16 +22,105 @@ itself on branches of a few hundred points and more (``benchmarks/bench_small.py
 
 from __future__ import annotations
 
+import ast
 import functools
+import inspect
+import textwrap
 from collections.abc import Callable
 
 import numpy as np
 
-__all__ = ["compiled_over_states", "CompileError"]
+__all__ = ["compiled_over_states", "compiled_f_fx_fp", "CompileError"]
 
 
 class CompileError(Exception):
     """numba could not compile a callable (its first message line in ``str``)."""
+
+
+class _ListsToTuples(ast.NodeTransformer):
+    """``np.array([...])`` / ``numpy.array([...])`` of (nested) list displays -> of tuples."""
+
+    changed = False
+
+    @staticmethod
+    def _as_tuple(node: ast.AST) -> ast.AST:
+        if isinstance(node, ast.List):
+            return ast.Tuple(elts=[_ListsToTuples._as_tuple(e) for e in node.elts],
+                             ctx=ast.Load())
+        return node
+
+    def visit_Call(self, node: ast.Call) -> ast.AST:
+        self.generic_visit(node)
+        fn = node.func
+        if (isinstance(fn, ast.Attribute) and fn.attr == "array"
+                and isinstance(fn.value, ast.Name) and fn.value.id in ("np", "numpy")
+                and node.args and isinstance(node.args[0], ast.List)
+                and not any(isinstance(e, ast.Starred) for e in ast.walk(node.args[0]))):
+            node.args[0] = self._as_tuple(node.args[0])
+            self.changed = True
+        return node
+
+
+def _tuple_form(fn: Callable) -> Callable | None:
+    """``fn`` rebuilt from its source with :class:`_ListsToTuples` applied, in its own
+    globals; None where nothing changes or it cannot be rebuilt (no source, a closure,
+    decorators, a lambda)."""
+    code = getattr(fn, "__code__", None)
+    if code is None or code.co_freevars or fn.__name__ == "<lambda>":
+        return None
+    try:
+        tree = ast.parse(textwrap.dedent(inspect.getsource(fn)))
+    except (OSError, TypeError, SyntaxError, IndentationError):
+        return None
+    if len(tree.body) != 1 or not isinstance(tree.body[0], ast.FunctionDef) or (
+            tree.body[0].decorator_list or tree.body[0].name != fn.__name__):
+        return None
+    tr = _ListsToTuples()
+    tree = ast.fix_missing_locations(tr.visit(tree))
+    if not tr.changed:
+        return None
+    space: dict = {}
+    try:
+        exec(compile(tree, code.co_filename, "exec"), fn.__globals__, space)  # noqa: S102
+    except Exception:                    # noqa: BLE001 - keep the callable as written
+        return None
+    new = space.get(fn.__name__)
+    if not callable(new):
+        return None
+    new.__defaults__ = fn.__defaults__
+    return new
+
+
+def _forms(fn: Callable) -> list[Callable]:
+    """The one-state forms of ``fn`` to compile, in order of preference."""
+    t = _tuple_form(fn)
+    return [fn] if t is None else [t, fn]
+
+
+class _FirstCompiling:
+    """Kernels built from the forms of the callables, the first that compiles kept."""
+
+    def __init__(self, builds: list[Callable]) -> None:
+        self._builds = builds
+        self._kernel = None
+
+    def __call__(self, *args):
+        if self._kernel is not None:
+            return self._kernel(*args)
+        from numba.core.errors import NumbaError
+        first = None
+        for build in self._builds:
+            k = build()
+            try:
+                out = k(*args)
+            except NumbaError as exc:
+                if first is None:
+                    first = exc
+                continue
+            self._kernel = k
+            return out
+        msg = next((ln.strip() for ln in str(first).splitlines() if ln.strip()), repr(first))
+        raise CompileError(msg) from None
 
 
 @functools.lru_cache(maxsize=128)
@@ -42,27 +141,70 @@ def compiled_over_states(fn: Callable, shape: tuple[int, ...], vectorized: bool
     -------
     callable
         The compiled evaluation (one per callable, shape and form in a process: a problem
-        built again from the same callables does not compile them again). Nothing is compiled until its first call; numba's typing
-        errors then raise :class:`CompileError`.
+        built again from the same callables does not compile them again). Nothing is
+        compiled until its first call; numba's typing errors then raise
+        :class:`CompileError`.
     """
     import numba
 
-    jfn = numba.njit(fn)
     if vectorized:
+        jfn = numba.njit(fn)
+
         def run_vectorized(X: np.ndarray, p: np.ndarray) -> np.ndarray:
             return np.asarray(_typed(jfn, X, p), dtype=float)
         return run_vectorized
 
-    @numba.njit
-    def each(X, p, out):                                    # pragma: no cover - compiled
-        for i in range(X.shape[0]):
-            out[i] = jfn(X[i], p)
+    def build(form: Callable) -> Callable:
+        def make():
+            jfn = numba.njit(form)
+
+            @numba.njit
+            def each(X, p, out):                            # pragma: no cover - compiled
+                for i in range(X.shape[0]):
+                    out[i] = jfn(X[i], p)
+            return each
+        return make
+    kernel = _FirstCompiling([build(g) for g in _forms(fn)])
 
     def run_each(X: np.ndarray, p: np.ndarray) -> np.ndarray:
         out = np.empty((X.shape[0],) + shape)
-        _typed(each, X, p, out)
+        kernel(X, p, out)
         return out
     return run_each
+
+
+@functools.lru_cache(maxsize=128)
+def compiled_f_fx_fp(f: Callable, jac: Callable, jac_p: Callable, n: int, n_par: int
+                     ) -> Callable[[np.ndarray, np.ndarray, int], tuple]:
+    """``X (N, n), p, i -> (f (N, n), f_x (N, n, n), df/dp_i (N, n))``: the three one-state
+    callables compiled in one loop over the states (the forms of
+    :func:`compiled_over_states`, so the values are those of its three evaluations).
+
+    Raises :class:`CompileError` at the first call where numba cannot compile them."""
+    import numba
+
+    def build(ff: Callable, fj: Callable, fq: Callable) -> Callable:
+        def make():
+            jf, jj, jq = numba.njit(ff), numba.njit(fj), numba.njit(fq)
+
+            @numba.njit
+            def fused(X, p, i, F, J, Fa):                   # pragma: no cover - compiled
+                for k in range(X.shape[0]):
+                    x = X[k]
+                    F[k] = jf(x, p)
+                    J[k] = jj(x, p)
+                    Fa[k] = jq(x, p)[:, i]
+            return fused
+        return make
+    kernel = _FirstCompiling([build(a, b, c) for a in _forms(f) for b in _forms(jac)
+                              for c in _forms(jac_p)])
+
+    def run(X: np.ndarray, p: np.ndarray, i: int) -> tuple:
+        N = X.shape[0]
+        F, J, Fa = np.empty((N, n)), np.empty((N, n, n)), np.empty((N, n))
+        kernel(X, p, i, F, J, Fa)
+        return F, J, Fa
+    return run
 
 
 def _typed(dispatcher, *args):

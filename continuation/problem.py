@@ -316,6 +316,8 @@ class FunctionProblem(ODEProblem):
         #: per callable: its compiled evaluation over states, and whether it was checked
         self._compiled: dict[str, Callable] = {}
         self._compiled_checked: set[str] = set()
+        #: with jit: f, jac and jac_p compiled in one loop (once all three were checked)
+        self._fused: Callable | None = None
 
     # ------------------------------------------------------------------ calls
     def _note(self, kind: str, flag: int) -> None:
@@ -349,8 +351,15 @@ class FunctionProblem(ODEProblem):
     def _call_compiled(self, fn: Callable, what: str, X: np.ndarray, p: np.ndarray,
                        shape: tuple[int, ...]) -> np.ndarray:
         """fn compiled over the states X; its first call checked against the Python calls."""
-        from ._compiled_calls import CompileError, compiled_over_states
         run = self._compiled.get(what)
+        if what in self._compiled_checked:           # validated: the compiled call alone
+            try:
+                return run(np.ascontiguousarray(X, dtype=float),
+                           np.ascontiguousarray(p, dtype=float))
+            except Exception as exc:     # noqa: BLE001 - shape errors inside compiled code
+                raise ParameterError(f"jit=True: the compiled {what} failed on states of "
+                                     f"shape {X.shape}: {type(exc).__name__}: {exc}") from None
+        from ._compiled_calls import CompileError, compiled_over_states
         if run is None:
             run = self._compiled[what] = compiled_over_states(fn, shape, self._vec)
         Xc = np.ascontiguousarray(X, dtype=float)
@@ -363,8 +372,6 @@ class FunctionProblem(ODEProblem):
         except Exception as exc:         # noqa: BLE001 - shape errors inside compiled code
             raise ParameterError(f"jit=True: the compiled {what} failed on states of shape "
                                  f"{X.shape}: {type(exc).__name__}: {exc}") from None
-        if what in self._compiled_checked:
-            return R
         ref = self._call_each(fn, what, X, p, shape)
         scale = float(np.max(np.abs(ref))) if ref.size else 0.0
         if R.shape != ref.shape or R.dtype.kind != "f" or not (
@@ -441,6 +448,23 @@ class FunctionProblem(ODEProblem):
 
     def f(self, X: np.ndarray, p: np.ndarray) -> np.ndarray:
         return self._call(self._f, "f", np.atleast_2d(X), p, (self.n,))
+
+    def f_fx_fp(self, X: np.ndarray, p: np.ndarray, i: int
+                ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """f, its state Jacobians and df/dp_i at the states X (N, n). With ``jit``, one-state
+        callables ``f``, ``jac`` and ``jac_p`` and each of them already checked against its
+        Python values (:meth:`_call_compiled`): one compiled loop over the states for the
+        three (:func:`._compiled_calls.compiled_f_fx_fp`, the same values)."""
+        fused = self._fused
+        if fused is None and self.jit and not self._vec and self._jac is not None and (
+                self._jac_p is not None) and self._compiled_checked >= {"f", "jac", "jac_p"}:
+            from ._compiled_calls import compiled_f_fx_fp
+            fused = self._fused = compiled_f_fx_fp(self._f, self._jac, self._jac_p, self.n,
+                                                   len(self.param_names))
+        if fused is None:
+            return super().f_fx_fp(X, p, i)
+        return fused(np.ascontiguousarray(np.atleast_2d(X), dtype=float),
+                     np.ascontiguousarray(p, dtype=float), int(i))
 
     def fx(self, X: np.ndarray, p: np.ndarray) -> np.ndarray:
         if self._jac is None:
