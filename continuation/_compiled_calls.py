@@ -30,7 +30,7 @@ from collections.abc import Callable
 
 import numpy as np
 
-__all__ = ["compiled_over_states", "compiled_f_fx_fp", "CompileError"]
+__all__ = ["compiled_over_states", "compiled_f_fx_fp", "compiled_equilibrium", "CompileError"]
 
 
 class CompileError(Exception):
@@ -205,6 +205,34 @@ def compiled_f_fx_fp(f: Callable, jac: Callable, jac_p: Callable, n: int, n_par:
         kernel(X, p, i, F, J, Fa)
         return F, J, Fa
     return run
+
+
+@functools.lru_cache(maxsize=128)
+def compiled_equilibrium(f: Callable, jac: Callable, jac_p: Callable, n: int, n_par: int
+                         ) -> Callable:
+    """``kernel(y, p, i, F, DF)``: at y = (x, a) and q = p with q[i] = a, F (n,) = f(x, q)
+    and DF (n, n + 1) = [f_x | df/dp_i] (the forms of :func:`compiled_over_states`, so the
+    values of :func:`compiled_f_fx_fp` at the one state x) in one compiled call.
+
+    Raises :class:`CompileError` at the first call where numba cannot compile them."""
+    import numba
+
+    def build(ff: Callable, fj: Callable, fq: Callable) -> Callable:
+        def make():
+            jf, jj, jq = numba.njit(ff), numba.njit(fj), numba.njit(fq)
+
+            @numba.njit
+            def at(y, p, i, F, DF):                         # pragma: no cover - compiled
+                q = p.copy()
+                q[i] = y[n]
+                x = y[:n].copy()
+                F[:] = jf(x, q)
+                DF[:, :n] = jj(x, q)
+                DF[:, n] = jq(x, q)[:, i]
+            return at
+        return make
+    return _FirstCompiling([build(a, b, c) for a in _forms(f) for b in _forms(jac)
+                            for c in _forms(jac_p)])
 
 
 def _typed(dispatcher, *args):

@@ -449,6 +449,18 @@ class FunctionProblem(ODEProblem):
     def f(self, X: np.ndarray, p: np.ndarray) -> np.ndarray:
         return self._call(self._f, "f", np.atleast_2d(X), p, (self.n,))
 
+    def equilibrium_evaluator(self, p: np.ndarray, i: int
+                              ) -> Callable[[np.ndarray], tuple[np.ndarray, np.ndarray]] | None:
+        """With ``jit`` and one-state callables ``f``, ``jac`` and ``jac_p``: ``y -> (F,
+        DF)`` (see :meth:`ODEProblem.equilibrium_evaluator`) in one compiled call
+        (:func:`._compiled_calls.compiled_equilibrium`; its calls before all three callables
+        were checked against their Python values go through :meth:`f_fx_fp`, which checks
+        them). Otherwise None (the generic path)."""
+        if not (self.jit and not self._vec and self._jac is not None
+                and self._jac_p is not None):
+            return None
+        return _JitEquilibrium(self, p, i)
+
     def f_fx_fp(self, X: np.ndarray, p: np.ndarray, i: int
                 ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         """f, its state Jacobians and df/dp_i at the states X (N, n). With ``jit``, one-state
@@ -476,3 +488,36 @@ class FunctionProblem(ODEProblem):
             return super().fp(X, p, i)
         return self._call(self._jac_p, "jac_p", np.atleast_2d(X), p,
                           (self.n, len(self.param_names)))[:, :, i]
+
+
+class _JitEquilibrium:
+    """:meth:`FunctionProblem.equilibrium_evaluator`: f and [f_x | f_p_i] at y = (x, p_i)."""
+
+    __slots__ = ("problem", "p", "i", "n", "_kernel")
+
+    def __init__(self, problem: FunctionProblem, p: np.ndarray, i: int) -> None:
+        self.problem, self.i, self.n = problem, int(i), problem.n
+        self.p = np.array(p, dtype=float)
+        self._kernel: Callable | None = None
+
+    def __call__(self, y: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        n = self.n
+        k = self._kernel
+        if k is None:
+            P = self.problem
+            if not P._compiled_checked >= {"f", "jac", "jac_p"}:
+                q = self.p.copy()
+                q[self.i] = y[n]
+                F, J, Fp = P.f_fx_fp(y[None, :n], q, self.i)
+                return F[0], np.hstack([J[0], Fp[0][:, None]])
+            from ._compiled_calls import compiled_equilibrium
+            k = self._kernel = compiled_equilibrium(P._f, P._jac, P._jac_p, n,
+                                                    len(P.param_names))
+        F, DF = np.empty(n), np.empty((n, n + 1))
+        try:
+            k(np.ascontiguousarray(y, dtype=float), self.p, self.i, F, DF)
+        except Exception as exc:         # noqa: BLE001 - errors inside compiled code
+            raise ParameterError(f"jit=True: the compiled callables failed at y = "
+                                 f"{np.asarray(y).tolist()}: {type(exc).__name__}: "
+                                 f"{exc}") from None
+        return F, DF
