@@ -1284,9 +1284,10 @@ def babd_condense(C: np.ndarray, n: int):  # pragma: no cover - compiled
 
 
 @functools.lru_cache(maxsize=8)
+@functools.lru_cache(maxsize=32)
 def periodic_coupling(n: int) -> tuple[np.ndarray, np.ndarray]:
     """The boundary coupling of a periodic orbit in the structured solver's form: X_N - X_0
-    (R = I) with no (T, a) columns (read-only, shared)."""
+    (R = I) with no (T, a) columns (read-only, shared: one pair per n)."""
     R, Pz = np.eye(n), np.zeros((1, n, 2))
     R.flags.writeable = False
     Pz.flags.writeable = False

@@ -650,9 +650,12 @@ class CollocationJacobian:
             n, N, m = self.n, self.N, self.m
             nu = self.n_nodes * n
             Brd = np.empty((2, 1, self.n_nodes, n))
-            Brd[0, 0] = self.phase.reshape(self.n_nodes, n)
-            Brd[1, 0] = brow[:nu].reshape(self.n_nodes, n)
-            Bz = np.array([[0.0, 0.0], [brow[nu], brow[nu + 1]]])
+            Bf = Brd.reshape(2, nu)
+            Bf[0] = self.phase
+            Bf[1] = brow[:nu]
+            Bz = np.zeros((2, 2))
+            Bz[1, 0] = brow[nu]
+            Bz[1, 1] = brow[nu + 1]
             R, Pz = periodic_coupling(n)
             if self._arranged is not None:
                 self._fac = BABDFactors(None, None, R, Pz, Brd, Bz,
