@@ -88,6 +88,7 @@ def _tuple_form(fn: Callable) -> Callable | None:
     if not callable(new):
         return None
     new.__defaults__ = fn.__defaults__
+    new.__kwdefaults__ = fn.__kwdefaults__
     return new
 
 

@@ -86,3 +86,39 @@ def test_jit_refuses_what_numba_cannot_compile() -> None:
     # the same callable from Python works
     Q = FunctionProblem(f_uses_a_dict, 1, ("a",), [1.0])
     assert Q.f(np.array([[1.0], [2.0]]), Q.p0).tolist() == [[-1.0], [-2.0]]
+
+
+def test_jit_fused_evaluations_give_the_values_of_the_single_calls() -> None:
+    # the three callables in one compiled loop (f_fx_fp) and the equilibrium evaluator give
+    # bit for bit the values of the separately compiled callables, which the first calls
+    # checked against Python to 1e-13
+    from continuation._compiled_calls import _tuple_form
+
+    P = FunctionProblem(roessler_f, 3, ("a", "b", "c"), [0.1, 0.2, 5.7], jac=roessler_jac,
+                        jac_p=roessler_jac_p, jit=True)
+    X = np.random.default_rng(4).normal(size=(9, 3))
+    q = P.p0
+    f, J, Jp = P.f(X, q), P.fx(X, q), P.fp(X, q, 2)      # checked against Python here
+    f_ref = np.array([roessler_f(x, q) for x in X])
+    J_ref = np.array([roessler_jac(x, q) for x in X])
+    assert np.allclose(f, f_ref, rtol=1e-13, atol=0) and np.allclose(J, J_ref, rtol=1e-13,
+                                                                     atol=0)
+    Ff, Jf, Fpf = P.f_fx_fp(X, q, 2)
+    assert np.array_equal(Ff, P.f(X, q)) and np.array_equal(Jf, P.fx(X, q))
+    assert np.array_equal(Fpf, P.fp(X, q, 2)) and np.array_equal(Fpf, Jp)
+    ev = P.equilibrium_evaluator(q, 0)
+    y = np.append(X[3], 0.37)
+    qa = q.copy()
+    qa[0] = 0.37
+    F1, DF1 = ev(y)
+    F0, J0, Fp0 = P.f_fx_fp(X[3:4], qa, 0)
+    assert np.array_equal(F1, F0[0]) and np.array_equal(DF1, np.hstack([J0[0], Fp0[0][:, None]]))
+    # the tuple form of a Jacobian written with nested lists: the same values in Python;
+    # a closure is compiled as written (no tuple form)
+    t = _tuple_form(roessler_jac)
+    assert t is not None and np.array_equal(t(X[0], q), roessler_jac(X[0], q))
+    k = 2.0
+
+    def closure(s, p):
+        return np.array([k * s[0], s[1], s[2]])
+    assert _tuple_form(closure) is None
