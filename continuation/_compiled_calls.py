@@ -61,6 +61,7 @@ class _ListsToTuples(ast.NodeTransformer):
         return node
 
 
+@functools.lru_cache(maxsize=256)
 def _tuple_form(fn: Callable) -> Callable | None:
     """``fn`` rebuilt from its source with :class:`_ListsToTuples` applied, in its own
     globals; None where nothing changes or it cannot be rebuilt (no source, a closure,
@@ -90,6 +91,14 @@ def _tuple_form(fn: Callable) -> Callable | None:
     new.__defaults__ = fn.__defaults__
     new.__kwdefaults__ = fn.__kwdefaults__
     return new
+
+
+@functools.lru_cache(maxsize=256)
+def _njit(form: Callable) -> Callable:
+    """``numba.njit(form)``, one dispatcher per form: the kernels that call a callable share
+    its compiled code (compiled once per argument types, not once per kernel)."""
+    import numba
+    return numba.njit(form)
 
 
 def _forms(fn: Callable) -> list[Callable]:
@@ -157,7 +166,7 @@ def compiled_over_states(fn: Callable, shape: tuple[int, ...], vectorized: bool
 
     def build(form: Callable) -> Callable:
         def make():
-            jfn = numba.njit(form)
+            jfn = _njit(form)
 
             @numba.njit
             def each(X, p, out):                            # pragma: no cover - compiled
@@ -186,7 +195,7 @@ def compiled_f_fx_fp(f: Callable, jac: Callable, jac_p: Callable, n: int, n_par:
 
     def build(ff: Callable, fj: Callable, fq: Callable) -> Callable:
         def make():
-            jf, jj, jq = numba.njit(ff), numba.njit(fj), numba.njit(fq)
+            jf, jj, jq = _njit(ff), _njit(fj), _njit(fq)
 
             @numba.njit
             def fused(X, p, i, F, J, Fa):                   # pragma: no cover - compiled
@@ -220,7 +229,7 @@ def compiled_equilibrium(f: Callable, jac: Callable, jac_p: Callable, n: int, n_
 
     def build(ff: Callable, fj: Callable, fq: Callable) -> Callable:
         def make():
-            jf, jj, jq = numba.njit(ff), numba.njit(fj), numba.njit(fq)
+            jf, jj, jq = _njit(ff), _njit(fj), _njit(fq)
 
             @numba.njit
             def at(y, p, i, F, DF):                         # pragma: no cover - compiled
