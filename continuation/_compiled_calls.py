@@ -93,6 +93,89 @@ def _tuple_form(fn: Callable) -> Callable | None:
     return new
 
 
+_STACK = "_engine_stack_rows_"
+
+
+class _ListsToStack(ast.NodeTransformer):
+    """``np.array([...])`` of a list display (no other arguments) -> ``_STACK([...])``."""
+
+    changed = False
+
+    def visit_Call(self, node: ast.Call) -> ast.AST:
+        self.generic_visit(node)
+        fn = node.func
+        if (isinstance(fn, ast.Attribute) and fn.attr == "array"
+                and isinstance(fn.value, ast.Name) and fn.value.id in ("np", "numpy")
+                and len(node.args) == 1 and not node.keywords
+                and isinstance(node.args[0], ast.List)
+                and not any(isinstance(e, ast.Starred) for e in ast.walk(node.args[0]))):
+            self.changed = True
+            return ast.Call(func=ast.Name(id=_STACK, ctx=ast.Load()), args=node.args,
+                            keywords=[])
+        return node
+
+
+def _stack_rows(rows: list) -> np.ndarray:
+    """``np.array(rows)`` for a regular nested list whose entries are scalars or arrays of
+    one broadcast shape S: the entries broadcast to S, shape (*nesting, *S)."""
+    flat: list = []
+
+    def walk(x, depth: int) -> tuple[int, ...]:
+        if isinstance(x, list):
+            shapes = {walk(e, depth + 1) for e in x}
+            if len(shapes) > 1:
+                raise ValueError("irregular nesting")
+            return (len(x),) + (shapes.pop() if shapes else ())
+        flat.append(x)
+        return ()
+    nest = walk(rows, 0)
+    parts = np.broadcast_arrays(*[np.asarray(v) for v in flat])
+    out = np.array(parts)
+    return out.reshape(nest + out.shape[1:])
+
+
+@functools.lru_cache(maxsize=256)
+def broadcast_form(fn: Callable) -> Callable | None:
+    """``fn`` rebuilt from its source with every ``np.array`` of a list display made by
+    :func:`_stack_rows` (the scalar entries broadcast against the array ones), so that a
+    one-state callable such as ``lambda s, p: np.array([[0.0, -1.0], [s[1], p[0]]])`` can be
+    called with the states as columns (:meth:`.problem.FunctionProblem._call_columns`, which
+    uses it only after it gave the values of the calls state by state). None where nothing
+    changes or the source cannot be rebuilt (see :func:`_tuple_form`)."""
+    code = getattr(fn, "__code__", None)
+    if code is None or code.co_freevars or fn.__name__ == "<lambda>":
+        return None
+    try:
+        tree = ast.parse(textwrap.dedent(inspect.getsource(fn)))
+    except (OSError, TypeError, SyntaxError, IndentationError):
+        return None
+    if len(tree.body) != 1 or not isinstance(tree.body[0], ast.FunctionDef) or (
+            tree.body[0].decorator_list or tree.body[0].name != fn.__name__):
+        return None
+    tr = _ListsToStack()
+    fdef = tr.visit(tree.body[0])
+    if not tr.changed:
+        return None
+    # the helper as a closure variable of the rebuilt function: nothing is added to the
+    # globals it shares with fn
+    maker = ast.FunctionDef(
+        name="_engine_make_", args=ast.arguments(
+            posonlyargs=[], args=[ast.arg(arg=_STACK)], vararg=None, kwonlyargs=[],
+            kw_defaults=[], kwarg=None, defaults=[]),
+        body=[fdef, ast.Return(value=ast.Name(id=fn.__name__, ctx=ast.Load()))],
+        decorator_list=[], returns=None, type_params=[])
+    mod = ast.fix_missing_locations(ast.Module(body=[maker], type_ignores=[]))
+    space: dict = {}
+    try:
+        exec(compile(mod, code.co_filename, "exec"), fn.__globals__, space)  # noqa: S102
+        new = space["_engine_make_"](_stack_rows)
+    except Exception:                    # noqa: BLE001 - keep the callable as written
+        return None
+    new.__defaults__ = fn.__defaults__
+    new.__kwdefaults__ = fn.__kwdefaults__
+    return new
+
+
 @functools.lru_cache(maxsize=256)
 def _njit(form: Callable) -> Callable:
     """``numba.njit(form)``, one dispatcher per form: the kernels that call a callable share

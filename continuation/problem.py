@@ -312,6 +312,8 @@ class FunctionProblem(ODEProblem):
         self._warnings: dict[str, int] = {}
         #: per callable: whether it may be called with all states as columns (see _call)
         self._broadcast: dict[str, bool] = {}
+        #: per callable: the forms of it tried with the states as columns (see _call_columns)
+        self._columns_forms: dict[str, list[Callable]] = {}
         self.jit = bool(jit)
         #: per callable: its compiled evaluation over states, and whether it was checked
         self._compiled: dict[str, Callable] = {}
@@ -387,13 +389,27 @@ class FunctionProblem(ODEProblem):
         """fn of the states as columns (see :meth:`_call`), or None where that form is not
         (yet) known to give the values of the calls state by state."""
         N = X.shape[0]
-        try:
-            with np.errstate(over="call", divide="call", invalid="call", call=self._note):
-                A = np.asarray(fn(X.T, p))
-        except Exception:                # noqa: BLE001 - any failure: call state by state
-            self._broadcast[what] = False
-            return None
-        if A.dtype.kind != "f" or A.shape != shape + (N,):
+        forms = self._columns_forms.get(what)
+        if forms is None:
+            # fn as written, then with its np.array of list displays broadcast (a Jacobian
+            # that mixes constants and state entries); the first that works is kept
+            from ._compiled_calls import broadcast_form
+            g = broadcast_form(fn)
+            forms = self._columns_forms[what] = [fn] if g is None else [fn, g]
+        A = None
+        for k, form in enumerate(forms):
+            try:
+                with np.errstate(over="call", divide="call", invalid="call",
+                                 call=self._note):
+                    A = np.asarray(form(X.T, p))
+            except Exception:            # noqa: BLE001 - any failure: the next form
+                A = None
+            if A is not None and A.dtype.kind == "f" and A.shape == shape + (N,):
+                if k:
+                    self._columns_forms[what] = forms[k:]
+                break
+            A = None
+        if A is None:                    # no form works: call state by state
             self._broadcast[what] = False
             return None
         R = np.ascontiguousarray(np.moveaxis(A, -1, 0))
