@@ -340,7 +340,11 @@ class FunctionProblem(ODEProblem):
         numpy's elementwise arithmetic does the rest). That form is used only after it gave,
         on states that are not all equal, the values of the calls state by state (to 1e-13
         relative); where it raises or returns another shape or other values, the callable is
-        called state by state, as before. With ``jit`` the compiled evaluation is used
+        called state by state, as before. A callable whose ``np.array`` of a list display
+        mixes constants and state entries (``np.array([[0.0, -1.0], [x, a]])``) raises on
+        columns as written; it is then tried in a form rebuilt from its source that
+        broadcasts those entries (:func:`._compiled_calls.broadcast_form`), under the same
+        check. With ``jit`` the compiled evaluation is used
         (:meth:`_call_compiled`)."""
         if self.jit:
             return self._call_compiled(fn, what, X, p, shape)
