@@ -312,10 +312,14 @@ class FunctionProblem(ODEProblem):
         self._warnings: dict[str, int] = {}
         #: per callable: whether it may be called with all states as columns (see _call)
         self._broadcast: dict[str, bool] = {}
+        #: per callable: the forms of it tried with the states as columns (see _call_columns)
+        self._columns_forms: dict[str, list[Callable]] = {}
         self.jit = bool(jit)
         #: per callable: its compiled evaluation over states, and whether it was checked
         self._compiled: dict[str, Callable] = {}
         self._compiled_checked: set[str] = set()
+        #: with jit: f, jac and jac_p compiled in one loop (once all three were checked)
+        self._fused: Callable | None = None
 
     # ------------------------------------------------------------------ calls
     def _note(self, kind: str, flag: int) -> None:
@@ -336,7 +340,11 @@ class FunctionProblem(ODEProblem):
         numpy's elementwise arithmetic does the rest). That form is used only after it gave,
         on states that are not all equal, the values of the calls state by state (to 1e-13
         relative); where it raises or returns another shape or other values, the callable is
-        called state by state, as before. With ``jit`` the compiled evaluation is used
+        called state by state, as before. A callable whose ``np.array`` of a list display
+        mixes constants and state entries (``np.array([[0.0, -1.0], [x, a]])``) raises on
+        columns as written; it is then tried in a form rebuilt from its source that
+        broadcasts those entries (:func:`._compiled_calls.broadcast_form`), under the same
+        check. With ``jit`` the compiled evaluation is used
         (:meth:`_call_compiled`)."""
         if self.jit:
             return self._call_compiled(fn, what, X, p, shape)
@@ -349,8 +357,15 @@ class FunctionProblem(ODEProblem):
     def _call_compiled(self, fn: Callable, what: str, X: np.ndarray, p: np.ndarray,
                        shape: tuple[int, ...]) -> np.ndarray:
         """fn compiled over the states X; its first call checked against the Python calls."""
-        from ._compiled_calls import CompileError, compiled_over_states
         run = self._compiled.get(what)
+        if what in self._compiled_checked:           # validated: the compiled call alone
+            try:
+                return run(np.ascontiguousarray(X, dtype=float),
+                           np.ascontiguousarray(p, dtype=float))
+            except Exception as exc:     # noqa: BLE001 - shape errors inside compiled code
+                raise ParameterError(f"jit=True: the compiled {what} failed on states of "
+                                     f"shape {X.shape}: {type(exc).__name__}: {exc}") from None
+        from ._compiled_calls import CompileError, compiled_over_states
         if run is None:
             run = self._compiled[what] = compiled_over_states(fn, shape, self._vec)
         Xc = np.ascontiguousarray(X, dtype=float)
@@ -363,8 +378,6 @@ class FunctionProblem(ODEProblem):
         except Exception as exc:         # noqa: BLE001 - shape errors inside compiled code
             raise ParameterError(f"jit=True: the compiled {what} failed on states of shape "
                                  f"{X.shape}: {type(exc).__name__}: {exc}") from None
-        if what in self._compiled_checked:
-            return R
         ref = self._call_each(fn, what, X, p, shape)
         scale = float(np.max(np.abs(ref))) if ref.size else 0.0
         if R.shape != ref.shape or R.dtype.kind != "f" or not (
@@ -380,13 +393,27 @@ class FunctionProblem(ODEProblem):
         """fn of the states as columns (see :meth:`_call`), or None where that form is not
         (yet) known to give the values of the calls state by state."""
         N = X.shape[0]
-        try:
-            with np.errstate(over="call", divide="call", invalid="call", call=self._note):
-                A = np.asarray(fn(X.T, p))
-        except Exception:                # noqa: BLE001 - any failure: call state by state
-            self._broadcast[what] = False
-            return None
-        if A.dtype.kind != "f" or A.shape != shape + (N,):
+        forms = self._columns_forms.get(what)
+        if forms is None:
+            # fn as written, then with its np.array of list displays broadcast (a Jacobian
+            # that mixes constants and state entries); the first that works is kept
+            from ._compiled_calls import broadcast_form
+            g = broadcast_form(fn)
+            forms = self._columns_forms[what] = [fn] if g is None else [fn, g]
+        A = None
+        for k, form in enumerate(forms):
+            try:
+                with np.errstate(over="call", divide="call", invalid="call",
+                                 call=self._note):
+                    A = np.asarray(form(X.T, p))
+            except Exception:            # noqa: BLE001 - any failure: the next form
+                A = None
+            if A is not None and A.dtype.kind == "f" and A.shape == shape + (N,):
+                if k:
+                    self._columns_forms[what] = forms[k:]
+                break
+            A = None
+        if A is None:                    # no form works: call state by state
             self._broadcast[what] = False
             return None
         R = np.ascontiguousarray(np.moveaxis(A, -1, 0))
@@ -442,6 +469,35 @@ class FunctionProblem(ODEProblem):
     def f(self, X: np.ndarray, p: np.ndarray) -> np.ndarray:
         return self._call(self._f, "f", np.atleast_2d(X), p, (self.n,))
 
+    def equilibrium_evaluator(self, p: np.ndarray, i: int
+                              ) -> Callable[[np.ndarray], tuple[np.ndarray, np.ndarray]] | None:
+        """With ``jit`` and one-state callables ``f``, ``jac`` and ``jac_p``: ``y -> (F,
+        DF)`` (see :meth:`ODEProblem.equilibrium_evaluator`) in one compiled call
+        (:func:`._compiled_calls.compiled_equilibrium`; its calls before all three callables
+        were checked against their Python values go through :meth:`f_fx_fp`, which checks
+        them). Otherwise None (the generic path)."""
+        if not (self.jit and not self._vec and self._jac is not None
+                and self._jac_p is not None):
+            return None
+        return _JitEquilibrium(self, p, i)
+
+    def f_fx_fp(self, X: np.ndarray, p: np.ndarray, i: int
+                ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """f, its state Jacobians and df/dp_i at the states X (N, n). With ``jit``, one-state
+        callables ``f``, ``jac`` and ``jac_p`` and each of them already checked against its
+        Python values (:meth:`_call_compiled`): one compiled loop over the states for the
+        three (:func:`._compiled_calls.compiled_f_fx_fp`, the same values)."""
+        fused = self._fused
+        if fused is None and self.jit and not self._vec and self._jac is not None and (
+                self._jac_p is not None) and self._compiled_checked >= {"f", "jac", "jac_p"}:
+            from ._compiled_calls import compiled_f_fx_fp
+            fused = self._fused = compiled_f_fx_fp(self._f, self._jac, self._jac_p, self.n,
+                                                   len(self.param_names))
+        if fused is None:
+            return super().f_fx_fp(X, p, i)
+        return fused(np.ascontiguousarray(np.atleast_2d(X), dtype=float),
+                     np.ascontiguousarray(p, dtype=float), int(i))
+
     def fx(self, X: np.ndarray, p: np.ndarray) -> np.ndarray:
         if self._jac is None:
             return super().fx(X, p)
@@ -452,3 +508,36 @@ class FunctionProblem(ODEProblem):
             return super().fp(X, p, i)
         return self._call(self._jac_p, "jac_p", np.atleast_2d(X), p,
                           (self.n, len(self.param_names)))[:, :, i]
+
+
+class _JitEquilibrium:
+    """:meth:`FunctionProblem.equilibrium_evaluator`: f and [f_x | f_p_i] at y = (x, p_i)."""
+
+    __slots__ = ("problem", "p", "i", "n", "_kernel")
+
+    def __init__(self, problem: FunctionProblem, p: np.ndarray, i: int) -> None:
+        self.problem, self.i, self.n = problem, int(i), problem.n
+        self.p = np.array(p, dtype=float)
+        self._kernel: Callable | None = None
+
+    def __call__(self, y: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        n = self.n
+        k = self._kernel
+        if k is None:
+            P = self.problem
+            if not P._compiled_checked >= {"f", "jac", "jac_p"}:
+                q = self.p.copy()
+                q[self.i] = y[n]
+                F, J, Fp = P.f_fx_fp(y[None, :n], q, self.i)
+                return F[0], np.hstack([J[0], Fp[0][:, None]])
+            from ._compiled_calls import compiled_equilibrium
+            k = self._kernel = compiled_equilibrium(P._f, P._jac, P._jac_p, n,
+                                                    len(P.param_names))
+        F, DF = np.empty(n), np.empty((n, n + 1))
+        try:
+            k(np.ascontiguousarray(y, dtype=float), self.p, self.i, F, DF)
+        except Exception as exc:         # noqa: BLE001 - errors inside compiled code
+            raise ParameterError(f"jit=True: the compiled callables failed at y = "
+                                 f"{np.asarray(y).tolist()}: {type(exc).__name__}: "
+                                 f"{exc}") from None
+        return F, DF
