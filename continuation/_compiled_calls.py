@@ -61,11 +61,9 @@ class _ListsToTuples(ast.NodeTransformer):
         return node
 
 
-@functools.lru_cache(maxsize=256)
-def _tuple_form(fn: Callable) -> Callable | None:
-    """``fn`` rebuilt from its source with :class:`_ListsToTuples` applied, in its own
-    globals; None where nothing changes or it cannot be rebuilt (no source, a closure,
-    decorators, a lambda)."""
+def _source_tree(fn: Callable) -> ast.Module | None:
+    """The parsed source of ``fn``: one plain ``def`` (no closure, no decorator, not a
+    lambda) of the same name; None otherwise or where the source is not available."""
     code = getattr(fn, "__code__", None)
     if code is None or code.co_freevars or fn.__name__ == "<lambda>":
         return None
@@ -76,6 +74,18 @@ def _tuple_form(fn: Callable) -> Callable | None:
     if len(tree.body) != 1 or not isinstance(tree.body[0], ast.FunctionDef) or (
             tree.body[0].decorator_list or tree.body[0].name != fn.__name__):
         return None
+    return tree
+
+
+@functools.lru_cache(maxsize=256)
+def _tuple_form(fn: Callable) -> Callable | None:
+    """``fn`` rebuilt from its source with :class:`_ListsToTuples` applied, in its own
+    globals; None where nothing changes or it cannot be rebuilt (no source, a closure,
+    decorators, a lambda)."""
+    tree = _source_tree(fn)
+    if tree is None:
+        return None
+    code = fn.__code__
     tr = _ListsToTuples()
     tree = ast.fix_missing_locations(tr.visit(tree))
     if not tr.changed:
@@ -138,20 +148,14 @@ def _stack_rows(rows: list) -> np.ndarray:
 def broadcast_form(fn: Callable) -> Callable | None:
     """``fn`` rebuilt from its source with every ``np.array`` of a list display made by
     :func:`_stack_rows` (the scalar entries broadcast against the array ones), so that a
-    one-state callable such as ``lambda s, p: np.array([[0.0, -1.0], [s[1], p[0]]])`` can be
-    called with the states as columns (:meth:`.problem.FunctionProblem._call_columns`, which
-    uses it only after it gave the values of the calls state by state). None where nothing
-    changes or the source cannot be rebuilt (see :func:`_tuple_form`)."""
-    code = getattr(fn, "__code__", None)
-    if code is None or code.co_freevars or fn.__name__ == "<lambda>":
+    one-state callable such as ``def jac(s, p): return np.array([[0.0, -1.0], [s[1], p[0]]])``
+    can be called with the states as columns (:meth:`.problem.FunctionProblem._call_columns`,
+    which uses it only after it gave the values of the calls state by state). None where
+    nothing changes or the source cannot be rebuilt (:func:`_source_tree`)."""
+    tree = _source_tree(fn)
+    if tree is None:
         return None
-    try:
-        tree = ast.parse(textwrap.dedent(inspect.getsource(fn)))
-    except (OSError, TypeError, SyntaxError, IndentationError):
-        return None
-    if len(tree.body) != 1 or not isinstance(tree.body[0], ast.FunctionDef) or (
-            tree.body[0].decorator_list or tree.body[0].name != fn.__name__):
-        return None
+    code = fn.__code__
     tr = _ListsToStack()
     fdef = tr.visit(tree.body[0])
     if not tr.changed:
