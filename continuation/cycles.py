@@ -1138,8 +1138,29 @@ def _from_guess(guess: OrbitGuess, settings: ContinuationSettings | None, direct
     res, st = _run(problem, disc, y0, t0, settings, from_hopf=False, predict_first=False,
                    progress=progress, label=param, p=np.array(guess.p, dtype=float),
                    no_step=no_step)
+    if res.points and res.points[0].y.size == y0.size:
+        osc0, osc = _oscillation(y0, n), _oscillation(res.points[0].y, n)
+        if osc0 > 0.0 and osc < COLLAPSE_FRACTION * osc0:
+            raise ConvergenceError(
+                f"the orbit guess collapsed onto an equilibrium at {param} = "
+                f"{res.points[0].y[-1]:.6g} (oscillation {osc:.2g} against the guess's "
+                f"{osc0:.2g}): no periodic orbit was found there")
     return _assemble(problem, disc, res, st, np.array(guess.p, dtype=float), param, settings,
                      None)
+
+
+#: A corrected orbit guess whose oscillation (the largest peak-to-peak range of a state over
+#: the mesh) is below this fraction of the guess's has collapsed onto an equilibrium: a
+#: constant solves the collocation equations at any period, so the corrector can converge to
+#: it where no periodic orbit exists (a guess beyond a fold of cycles).
+COLLAPSE_FRACTION = 1e-6
+
+
+def _oscillation(y: np.ndarray, n: int) -> float:
+    """The largest peak-to-peak range of a state over the mesh nodes of the unknowns y
+    (nodes, then T and the parameter)."""
+    U = np.asarray(y[:-2], float).reshape(-1, n)
+    return float(np.max(np.ptp(U, axis=0)))
 
 
 def _guess_on_mesh(guess: OrbitGuess, mesh: CollocationMesh, n: int, ip: int) -> np.ndarray:

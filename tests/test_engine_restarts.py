@@ -105,3 +105,41 @@ def test_guess_at_restarts_an_orbit_of_a_branch_in_another_parameter() -> None:
                           settings=ContinuationSettings(ntst=20))
     r2 = other.profiles[0][:, 0] ** 2 + other.profiles[0][:, 1] ** 2
     np.testing.assert_allclose(r2, 0.2, atol=1e-7)
+
+
+def _bautin_with_twist():
+    """r' = r (mu + beta r^2 - r^4), theta' = 1 + r^2 in Cartesian form: cycles of
+    r^2 = (beta +- sqrt(beta^2 + 4 mu)) / 2 for -beta^2 / 4 < mu < 0 (a fold of cycles at
+    mu = -beta^2 / 4), period 2 pi / (1 + r^2); none for mu < -beta^2 / 4."""
+    def f(s, p):
+        x, y = s
+        mu, b = p
+        r2 = x * x + y * y
+        g = mu + b * r2 - r2 * r2
+        w = 1.0 + r2
+        return np.array([g * x - w * y, w * x + g * y])
+    return FunctionProblem(f, 2, ("mu", "beta"), [-0.2, 1.0])
+
+
+def _circle(P, mu: float, r2: float) -> OrbitGuess:
+    tau = np.linspace(0.0, 1.0, 40, endpoint=False)
+    X = np.sqrt(r2) * np.column_stack([np.cos(2 * np.pi * tau), np.sin(2 * np.pi * tau)])
+    return OrbitGuess(P, 2 * np.pi / (1 + r2), tau, X, np.array([mu, 1.0]), "mu")
+
+
+def test_a_guess_beyond_a_fold_of_cycles_is_refused_not_collapsed() -> None:
+    # beyond the fold (mu = -0.27 < -1/4) the collocation equations still have a solution:
+    # the equilibrium at the origin, a constant of any period; it was returned as a
+    # 'completed' orbit of amplitude 7e-30
+    P = _bautin_with_twist()
+    st = ContinuationSettings(ntst=20, ncol=4, p_min=-1.0, p_max=1.0, max_steps=10)
+    with pytest.raises(ConvergenceError, match="collapsed onto an equilibrium at mu = -0.27"):
+        correct_orbit(_circle(P, -0.27, 0.5), settings=st)
+    with pytest.raises(ConvergenceError, match="collapsed onto an equilibrium"):
+        continuation(_circle(P, -0.27, 0.5), settings=st)
+    # inside the fold the guess converges to the outer cycle, r^2 = (1 + sqrt(1 - 0.8)) / 2
+    b = correct_orbit(_circle(P, -0.2, 0.7), settings=st)
+    r2 = (1.0 + math.sqrt(1.0 - 0.8)) / 2.0
+    x = b.observable("x0")[0]
+    assert x ** 2 == pytest.approx(r2, rel=1e-7)
+    assert b.period[0] == pytest.approx(2 * np.pi / (1 + r2), rel=1e-7)
