@@ -228,7 +228,12 @@ def test_takeoff_risk_matches_simulation() -> None:
     assert status_along(r, [s])[0] == "shimmy"
     s_out = 0.5 * (sh.s_end + path.length)
     V2, F2 = path.evaluate([s_out])
-    assert status_along(r, [s_out])[0] == "safe"
+    # computed without the isola search: stable straight rolling with no stable orbit found
+    # is not called safe there (a stable isola may coexist; it was 'safe' until issue 28)
+    assert status_along(r, [s_out])[0] == "stable_rolling"
+    import dataclasses
+    searched = dataclasses.replace(r, isolas_searched=True)
+    assert status_along(searched, [s, s_out]).tolist() == ["shimmy", "safe"]
     run2 = simulate(Parameters(), float(V2[0]), float(F2[0]), 10.0, init={"psi": 1.0})
     assert run2.window(9.0, 10.0).psi_amplitude_deg < 0.1
 

@@ -32,7 +32,8 @@ __all__ = [
 
 #: Colours of the path by status.
 STATUS_COLORS = {"safe": "#2ca02c", "hysteresis": "#ff9f1c", "shimmy": "#d62728",
-                 "no_stable_orbit": "#9467bd", "not_searched": "#bbbbbb"}
+                 "no_stable_orbit": "#9467bd", "not_searched": "#bbbbbb",
+                 "stable_rolling": "#98df8a"}
 #: Colours of the shimmy types.
 DOF_COLORS = SHIMMY_COLORS     # the shimmy types' colours of every figure
 _CURVE_STYLE = {"H": dict(color=UNSTABLE_COLOR, lw=1.2), "LPC": dict(color=STABLE_COLOR, lw=1.1),
@@ -109,6 +110,9 @@ def plot_path_risk(risk: PathRisk, *, diagram=None, curves: CrossingCurves | Non
                (("safe", "safe"), ("hysteresis", "hysteresis: shimmy after a push"),
                 ("shimmy", "straight rolling unstable: shimmy"),
                 ("no_stable_orbit", "unstable, no stable orbit"))]
+    handles += [Line2D([], [], color=STATUS_COLORS[k], lw=4, label=lab) for k, lab in
+                (("not_searched", "unstable, isolas not searched"),
+                 ("stable_rolling", "stable rolling, isolas not searched")) if k in set(st)]
     handles += [Line2D([], [], ls="", marker=_EVENT_MARK[t][0], color=_EVENT_MARK[t][1],
                        mfc="white" if t == "H" else _EVENT_MARK[t][1], label=lab)
                 for t, lab in (("H", "Hopf"), ("LPC", "fold of cycles"), ("TR", "torus"))]

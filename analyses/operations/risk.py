@@ -950,17 +950,19 @@ def crossing_curves(risk: PathRisk, window: tuple[float, float, float, float] | 
 
 
 #: Status of a point of the path, from the risk table (see :func:`status_along`).
-STATUSES = ("safe", "hysteresis", "shimmy", "no_stable_orbit", "not_searched")
+STATUSES = ("safe", "hysteresis", "shimmy", "no_stable_orbit", "not_searched", "stable_rolling")
 
 
 def status_along(risk: PathRisk, s: Sequence[float] | np.ndarray) -> np.ndarray:
     """What can happen at arc lengths s [m/s]: 'safe' (straight rolling stable, no stable
     orbit), 'hysteresis' (stable shimmy coexists with stable straight rolling), 'shimmy'
     (straight rolling unstable, stable shimmy), 'no_stable_orbit' (straight rolling
-    unstable, no stable periodic orbit) or 'not_searched' (straight rolling unstable, no
-    stable orbit on the branches from Hopf points, isolas not searched)."""
+    unstable, no stable periodic orbit), 'not_searched' (straight rolling unstable, no
+    stable orbit on the branches from Hopf points, isolas not searched) or 'stable_rolling'
+    (straight rolling stable and no stable orbit on the branches from Hopf points, isolas
+    not searched: a stable isola may coexist, so not 'safe')."""
     s = np.atleast_1d(np.asarray(s, dtype=float))
-    out = np.full(s.size, "safe", dtype=object)
+    out = np.full(s.size, "safe" if risk.isolas_searched else "stable_rolling", dtype=object)
     tol = 1e-9 * max(risk.path.length, 1.0)
 
     def covered(kind: str) -> np.ndarray:
