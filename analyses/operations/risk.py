@@ -247,11 +247,12 @@ class PathRisk(Saved):
         What stopped early ('' when complete).
     model : str
         The model analysed (:meth:`gear.model.Model.describe`).
-    isolas_searched : bool
+    isolas_searched : bool or None
         Whether the orbit search by simulation (isolas, branches born beyond the path's ends)
         ran: without it a stable orbit on no branch from a Hopf point is not known, so a run
-        with no risk found is no verdict (:attr:`shimmy_free` None) and an unstable stretch
-        with no stable orbit is ``not_searched``.
+        with no risk found is no verdict (:attr:`shimmy_free` None), an unstable stretch
+        with no stable orbit is ``not_searched`` and a stable one ``stable_rolling``. None:
+        not recorded (a file saved before the field existed), treated as not searched.
     """
 
     params: Parameters
@@ -265,7 +266,7 @@ class PathRisk(Saved):
     status: Status = Status.COMPLETED
     message: str = ""
     model: str = "reduced model"
-    isolas_searched: bool = True
+    isolas_searched: bool | None = None
 
     # ------------------------------------------------------------------ queries
     @property
