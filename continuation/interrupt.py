@@ -62,13 +62,18 @@ def _wait_for_compiler() -> None:
     lock.release()
 
 
-def is_interrupt(exc: BaseException | None) -> bool:
+def is_interrupt(exc: BaseException | None, scope: "InterruptScope | None" = None) -> bool:
     """Is ``exc`` a user interrupt, directly or wrapped by a compiled function?
 
     Parameters
     ----------
     exc : BaseException or None
         An exception caught by the caller.
+    scope : InterruptScope, optional
+        The scope the exception left (default: the active ones): an :class:`ImportError`
+        after that scope recorded an interrupt is one (the signal landed while an extension
+        module initialised: Exudyn then reports "initialization failed", with no chained
+        cause).
 
     Returns
     -------
@@ -81,6 +86,9 @@ def is_interrupt(exc: BaseException | None) -> bool:
         exception set" from the KeyboardInterrupt in a user function).
     """
     if isinstance(exc, KeyboardInterrupt):
+        return True
+    if isinstance(exc, ImportError) and (scope.interrupted if scope is not None
+                                         else interrupted()):
         return True
     seen: set[int] = set()
     e = getattr(exc, "__cause__", None)

@@ -790,10 +790,7 @@ def run_guarded(prog: str, func: Callable[[], int | None],
     except ConvergenceError as exc:
         fail(prog, f"numerical failure: {_one_line(exc)}", EXIT_INCOMPLETE)
     except (KeyboardInterrupt, SystemError, ImportError) as exc:
-        # an ImportError after an interrupt: the signal landed while an extension module
-        # initialised (Exudyn then reports "initialization failed", with no chained cause)
-        if not (interrupt.is_interrupt(exc) or (isinstance(exc, ImportError)
-                                                and scope is not None and scope.interrupted)):
+        if not interrupt.is_interrupt(exc, scope):
             raise
         sys.stderr.write(f"{prog}: interrupted before a result was finished; nothing saved\n")
         raise SystemExit(interrupted_exit_code()) from None

@@ -30,3 +30,15 @@ def test_import_error_without_an_interrupt_is_raised() -> None:
 
     with pytest.raises(ImportError, match="exudynCPP"):
         run_guarded("mlg-shimmy report", command)
+
+
+def test_is_interrupt_reads_an_import_error_by_its_scope() -> None:
+    err = ImportError("initialization failed")
+    assert not interrupt.is_interrupt(err)
+    with interrupt.InterruptScope() as scope:
+        assert not interrupt.is_interrupt(err)          # no interrupt recorded yet
+        interrupt.note_interrupt()
+        assert interrupt.is_interrupt(err)              # the active scope recorded one
+    assert not interrupt.is_interrupt(err)              # the scope has ended...
+    assert interrupt.is_interrupt(err, scope)           # ...but it says what happened
+    assert not interrupt.is_interrupt(ValueError("x"), scope)
