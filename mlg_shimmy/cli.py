@@ -112,9 +112,14 @@ def main(argv: list[str] | None = None) -> int:
             args = parser.parse_args(argv)
             if startup.interrupted:
                 raise KeyboardInterrupt
+    except Exception as exc:        # noqa: BLE001 - re-raised unless it follows a SIGINT
+        # a SIGINT that lands while an extension module initialises (numpy importing
+        # datetime) reaches us as that module's ImportError: an interrupt all the same
+        if not startup.interrupted:
+            raise
+        _startup_interrupted(argv, startup)
     except KeyboardInterrupt:
-        sys.stderr.write("mlg-shimmy: interrupted while starting; nothing computed\n")
-        _exit_interrupted(argv, 143 if startup.terminated else 130)
+        _startup_interrupted(argv, startup)
     if not getattr(args, "command", None):
         parser.print_help()
         return 2
@@ -136,6 +141,11 @@ def main(argv: list[str] | None = None) -> int:
     except KeyboardInterrupt:       # landed between the command's own handling and here
         sys.stderr.write(f"mlg-shimmy {args.command}: interrupted\n")
         _exit_interrupted(argv, _code())
+
+
+def _startup_interrupted(argv: list[str] | None, startup: _Startup) -> NoReturn:
+    sys.stderr.write("mlg-shimmy: interrupted while starting; nothing computed\n")
+    _exit_interrupted(argv, 143 if startup.terminated else 130)
 
 
 def _code() -> int:

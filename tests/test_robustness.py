@@ -468,3 +468,30 @@ def test_interrupt_inside_compiled_code_is_recognised() -> None:
         with pytest.raises(KeyboardInterrupt):
             check()                               # later loops stop too
     check()                                       # outside the scope: nothing
+
+
+def test_interrupt_during_an_extension_import_at_startup(monkeypatch) -> None:
+    """SIGINT while numpy's C extension imports ``datetime`` reaches the CLI as an
+    ImportError (PyCapsule_Import swallows the KeyboardInterrupt): exit 130 with the
+    startup message, not a traceback; an ImportError with no interrupt stays an error."""
+    from mlg_shimmy import cli
+
+    def interrupted_import() -> None:
+        try:
+            signal.raise_signal(signal.SIGINT)
+            for _ in range(10_000):               # the handler runs between bytecodes
+                time.sleep(0.0001)
+        except KeyboardInterrupt:
+            raise ImportError('PyCapsule_Import could not import module "datetime"') from None
+
+    monkeypatch.setattr(cli, "build_parser", interrupted_import)
+    with pytest.raises(SystemExit) as stop:
+        cli.main(["linear"])
+    assert stop.value.code == 130
+
+    def broken_import() -> None:
+        raise ImportError("no module named nothing")
+
+    monkeypatch.setattr(cli, "build_parser", broken_import)
+    with pytest.raises(ImportError, match="nothing"):
+        cli.main(["linear"])
