@@ -33,6 +33,7 @@ import dataclasses
 import math
 from collections.abc import Sequence
 from dataclasses import dataclass, field
+from typing import ClassVar
 
 import numpy as np
 
@@ -81,18 +82,39 @@ class SpecialSummary:
 @dataclass(frozen=True)
 class ShimmyRange:
     """One speed interval [m/s] of stable freeplay-induced cycles (below the linear critical
-    speed), its ends' kinds (:data:`SpecialSummary.type`, 'linear Hopf', 'window' or
-    'branch end') and the psi amplitudes [deg] over it. ``inside_free_angle``: the largest
+    speed), what ends it at each side (``lo_end``, ``hi_end``: a special point's
+    :data:`SpecialSummary.type`, 'H' (the linear critical speed), 'window', 'branch end' or
+    'step') and the psi amplitudes [deg] over it. ``inside_free_angle``: the largest
     amplitude is below d - a small cycle of the smoothing's residual stiffness, not contact
     shimmy (see docs/freeplay.md)."""
 
     v_lo: float
     v_hi: float
-    lo_kind: str
-    hi_kind: str
+    lo_end: str
+    hi_end: str
     amplitude_min: float
     amplitude_max: float
     inside_free_angle: bool
+
+    _renamed_fields: ClassVar[dict[str, str]] = {"lo_kind": "lo_end", "hi_kind": "hi_end"}
+
+    @property
+    def lo_kind(self) -> str:
+        """Deprecated alias of :attr:`lo_end` (one release)."""
+        return self.lo_end
+
+    @property
+    def hi_kind(self) -> str:
+        """Deprecated alias of :attr:`hi_end` (one release)."""
+        return self.hi_end
+
+
+def _range_json(r: ShimmyRange) -> dict:
+    """A range as JSON: its fields, and the old keys ``lo_kind``, ``hi_kind`` beside
+    ``lo_end``, ``hi_end`` (one release)."""
+    out = dataclasses.asdict(r)
+    out["lo_kind"], out["hi_kind"] = r.lo_end, r.hi_end
+    return out
 
 
 @dataclass(frozen=True)
@@ -202,7 +224,7 @@ class FreeplayStudy(Saved):
                               "status": b.status, "message": b.message,
                               "n_points": int(b.V.size),
                               "special": [dataclasses.asdict(s) for s in b.special],
-                              "shimmy_ranges": [dataclasses.asdict(r) for r in b.ranges]}
+                              "shimmy_ranges": [_range_json(r) for r in b.ranges]}
                              for b in self.branches],
                 "damping": [dataclasses.asdict(x) for x in self.damping],
                 "curves": [c.summary() for c in self.curves],
@@ -229,8 +251,8 @@ class FreeplayStudy(Saved):
                 out.append("  no stable cycle below the linear critical speed on this branch")
             for r in b.ranges:
                 note = " (inside the free angle: the smoothing's)" if r.inside_free_angle else ""
-                out.append(f"  freeplay-induced shimmy: V in [{r.v_lo:.4f} ({r.lo_kind}), "
-                           f"{r.v_hi:.4f} ({r.hi_kind})] m/s, psi {r.amplitude_min:.3f}-"
+                out.append(f"  freeplay-induced shimmy: V in [{r.v_lo:.4f} ({r.lo_end}), "
+                           f"{r.v_hi:.4f} ({r.hi_end})] m/s, psi {r.amplitude_min:.3f}-"
                            f"{r.amplitude_max:.3f} deg{note}")
         out += [x.line() for x in self.damping]
         for b, c in zip(self.branches, self.curves):

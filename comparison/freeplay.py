@@ -107,8 +107,9 @@ class FreeplayOutcome:
     orbits : tuple of ModelOrbit
         The cycle at V in every model (the reference first; a model without an orbit near
         the reference's has ``converged=False`` and the reason).
-    kinds : tuple of str
-        'reference', 'model-form', 'checked' or 'sensitivity', per orbit.
+    metric_classes : tuple of str
+        'reference', 'model-form', 'checked' or 'sensitivity', per orbit (``kinds``: its
+        old name, an alias for one release).
     branch : FreeplayBranch or None
         The reference's branch in V (None if it failed: ``message`` says why).
     v_linear_hopf : float
@@ -126,13 +127,18 @@ class FreeplayOutcome:
 
     spec: FreeplaySpec
     orbits: tuple[ModelOrbit, ...]
-    kinds: tuple[str, ...]
+    metric_classes: tuple[str, ...]
     branch: object
     v_linear_hopf: float
     seconds: dict
     message: str = ""
     rolling: tuple | None = None
     rolling_hopf: tuple[float, ...] = ()
+
+    @property
+    def kinds(self) -> tuple[str, ...]:
+        """Deprecated alias of :attr:`metric_classes` (one release)."""
+        return self.metric_classes
 
     def table(self) -> dict:
         """JSON-ready summary (``tables.freeplay`` of summary.json)."""
@@ -142,10 +148,11 @@ class FreeplayOutcome:
                "v_linear_hopf": self.v_linear_hopf, "message": self.message,
                "rolling_hopf": list(self.rolling_hopf),
                "seconds": dict(self.seconds),
-               "orbits": [{"model": o.model, "kind": k, "converged": o.converged,
+               "orbits": [{"model": o.model, "metric_class": k, "kind": k,
+                           "converged": o.converged,
                            "psi_amplitude_deg": o.psi_amp_deg, "frequency_hz": o.freq_hz,
                            "period_s": o.period, "stable": o.stable, "message": o.message}
-                          for o, k in zip(self.orbits, self.kinds)],
+                          for o, k in zip(self.orbits, self.metric_classes)],
                "branch": None, "answer": freeplay_answer(self)}
         b = self.branch
         if b is not None:
@@ -154,8 +161,9 @@ class FreeplayOutcome:
                 "message": b.message, "start": b.start,
                 "special": [{"type": p.type, "V": p.param, "psi_amplitude_deg": p.amplitude}
                             for p in b.special],
-                "ranges": [{"v_lo": r.v_lo, "v_hi": r.v_hi, "lo_kind": r.lo_kind,
-                            "hi_kind": r.hi_kind, "psi_min_deg": r.amplitude_min,
+                "ranges": [{"v_lo": r.v_lo, "v_hi": r.v_hi, "lo_end": r.lo_end,
+                            "hi_end": r.hi_end, "lo_kind": r.lo_end, "hi_kind": r.hi_end,
+                            "psi_min_deg": r.amplitude_min,
                             "psi_max_deg": r.amplitude_max,
                             "inside_free_angle": r.inside_free_angle} for r in b.ranges]}
         return out
@@ -271,7 +279,7 @@ def _metrics(spec: FreeplaySpec, ref, orbits: Sequence[ModelOrbit], kinds: Seque
 
 
 def _ends(r) -> str:
-    return f"[{r.v_lo:.4f} ({r.lo_kind}), {r.v_hi:.4f} ({r.hi_kind})]"
+    return f"[{r.v_lo:.4f} ({r.lo_end}), {r.v_hi:.4f} ({r.hi_end})]"
 
 
 def freeplay_answer(out: FreeplayOutcome) -> str:
@@ -302,7 +310,7 @@ def freeplay_answer(out: FreeplayOutcome) -> str:
         if ov:
             words += "; two stable cycles coexist for V in " + ", ".join(
                 f"({a:.4f}, {b_:.4f})" for a, b_ in ov) + " m/s"
-    h = [r for r in rng if r.lo_kind == "H"]
+    h = [r for r in rng if r.lo_end == "H"]
     if h:
         words += ("; the lowest end is a Hopf point of the smoothing's residual torsional "
                   f"stiffness inside the free angle (cycles there from psi "

@@ -654,8 +654,8 @@ def _freeplay_block(res: ComparisonResult) -> tuple[str, list[str], list[list[st
     head = ["model", "psi amplitude [deg]", "frequency [Hz]", "period [s]", "stability"]
     rows = []
     for o in fp["orbits"]:
-        name = o["model"] + ("" if o["kind"] in ("reference", "checked") else
-                             f" ({o['kind']})")
+        cls = o.get("metric_class", o.get("kind"))
+        name = o["model"] + ("" if cls in ("reference", "checked") else f" ({cls})")
         if not o["converged"]:
             rows.append([name, "none", "none", "none", o["message"]])
             continue
@@ -688,7 +688,8 @@ def _freeplay_tables(res: ComparisonResult) -> list[tuple[str, list[str], list[l
             f"{sec.get('branch', math.nan):.1f} s")
     sp = [[p["type"], f"{p['V']:.6f}", f"{p['psi_amplitude_deg']:.5f}"] for p in b["special"]]
     sp = sp or [["none in the window", "-", "-"]]
-    rg = [[f"{r['v_lo']:.4f} ({r['lo_kind']})", f"{r['v_hi']:.4f} ({r['hi_kind']})",
+    rg = [[f"{r['v_lo']:.4f} ({r.get('lo_end', r.get('lo_kind'))})",
+           f"{r['v_hi']:.4f} ({r.get('hi_end', r.get('hi_kind'))})",
            f"{r['psi_min_deg']:.4g}", f"{r['psi_max_deg']:.4g}"] for r in b["ranges"]]
     rg = rg or [["none", "-", "-", "-"]]
     vh = fp.get("v_linear_hopf", math.nan)

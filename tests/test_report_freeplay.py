@@ -102,6 +102,8 @@ def test_report_has_the_freeplay_section(tmp_path) -> None:
     assert b["status"] == "completed" and b["n_orbits"] > 10
     (rng,) = b["ranges"]                 # stable over the whole small window
     assert (rng["v_lo"], rng["v_hi"]) == (2.5, 3.5) and rng["lo_kind"] == "window"
+    assert rng["lo_end"] == "window" and rng["hi_end"] == rng["hi_kind"]
+    assert all(o["metric_class"] == o["kind"] for o in fp["orbits"])
     assert fp["answer"].startswith("With 0.5 deg freeplay") and "4.4775 m/s" in fp["answer"]
     md = (tmp_path / "report.md").read_text()
     assert md.index("### Freeplay: the torsional limit cycle") < md.index("## Summary")

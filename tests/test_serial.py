@@ -363,6 +363,25 @@ def test_damper_records_read_their_old_kind_names() -> None:
     assert again.kinds == again.categories == ("stable_shimmy",)
 
 
+def test_freeplay_ranges_read_their_old_kind_names() -> None:
+    """A freeplay shimmy range's ends are ``lo_end``, ``hi_end`` now (``lo_kind``,
+    ``hi_kind`` before): the old record loads to an equal range, the aliases read the new
+    fields, and the JSON holds both names with one value."""
+    from analyses.freeplay_study import ShimmyRange, _range_json
+    from continuation.io import from_jsonable, to_jsonable
+
+    r = ShimmyRange(2.5, 3.75, "window", "TR", 0.61, 1.32, False)
+    old = {{"lo_end": "lo_kind", "hi_end": "hi_kind"}.get(k, k): v
+           for k, v in to_jsonable(r).items()}
+    assert "lo_end" not in old and old["hi_kind"] == "TR"
+    again = from_jsonable(ShimmyRange, old)
+    same(again, r)
+    assert (again.lo_kind, again.hi_kind) == (again.lo_end, again.hi_end) == ("window", "TR")
+    doc = _range_json(r)
+    assert (doc["lo_end"], doc["hi_end"]) == (doc["lo_kind"], doc["hi_kind"]) == ("window",
+                                                                                  "TR")
+
+
 def test_freeplay_curve_ends_say_how_they_end() -> None:
     """``freeplay --json``'s curve ends: ``end`` (``kind``, its old name, beside it), each
     parameter under its name and V, Fz also as the gear JSON's ``v``, ``fz``."""
