@@ -33,7 +33,7 @@ from typing import ClassVar
 import numpy as np
 
 from continuation import ContinuationSettings, Window, continuation
-from continuation.io import Saved, save_json
+from continuation.io import Saved
 from reduced_model.errors import ConvergenceError, ParameterError
 
 __all__ = ["CURVE_KINDS", "SpecialCurve", "FoldCusp", "FreeplayCurves",
@@ -207,8 +207,6 @@ class FreeplayCurves(Saved):
         out += [f"  not started: {f}" for f in self.failures]
         return out
 
-    def save_json(self, path: str) -> None:
-        save_json(self.summary(), path)
 
 
 # ------------------------------------------------------------------ computation

@@ -38,7 +38,7 @@ from typing import ClassVar
 import numpy as np
 
 from continuation import ContinuationSettings, OrbitGuess, Window, continuation
-from continuation.io import Saved, save_json
+from continuation.io import Saved
 from continuation.branch import true_runs
 from continuation.settings import worst_status
 from gear.parameters import Parameters
@@ -260,8 +260,6 @@ class FreeplayStudy(Saved):
             out += c.lines()[1:]
         return out
 
-    def save_json(self, path: str) -> None:
-        save_json(self.summary(), path)
 
 
 # ------------------------------------------------------------------ pieces

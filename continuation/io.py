@@ -629,6 +629,14 @@ class Saved:
         :meth:`load` gives an equal object. Transient fields (the problem) are not saved."""
         save_result(self, path)
 
+    def save_json(self, path: str | Path) -> None:
+        """Write the result's ``summary()`` (a JSON-ready report, for a class that defines
+        one) as indented JSON, atomically; not a file :meth:`load` reads."""
+        summary = getattr(self, "summary", None)
+        if not callable(summary):
+            raise TypeError(f"{type(self).__qualname__} has no summary() to write as JSON")
+        save_json(summary(), path)
+
     @classmethod
     def load(cls: type[T], path: str | Path) -> T:
         """Read a file written by :meth:`save` (also one written before a field was renamed).

@@ -400,3 +400,26 @@ def test_freeplay_curve_ends_say_how_they_end() -> None:
     assert fd.summary()["curves"][0]["ends"][0] == {
         "end": "window", "kind": "window", "V": 1.5, "freeplay_psi": 3e5, "v": 1.5,
         "message": "left"}
+
+
+def test_saved_save_json_writes_the_summary(tmp_path: Path) -> None:
+    """``Saved.save_json`` writes ``summary()`` atomically (the four study classes' one
+    writer); a class without a summary says so instead of writing a file."""
+    from continuation.io import Saved
+
+    @dataclass(frozen=True)
+    class WithSummary(Saved):
+        x: float
+
+        def summary(self) -> dict:
+            return {"x": self.x, "twice": 2.0 * self.x}
+
+    @dataclass(frozen=True)
+    class WithoutSummary(Saved):
+        x: float
+
+    WithSummary(1.5).save_json(tmp_path / "s.json")
+    assert json.loads((tmp_path / "s.json").read_text()) == {"x": 1.5, "twice": 3.0}
+    with pytest.raises(TypeError, match="WithoutSummary has no summary"):
+        WithoutSummary(1.0).save_json(tmp_path / "t.json")
+    assert not (tmp_path / "t.json").exists()

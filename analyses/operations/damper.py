@@ -69,7 +69,7 @@ from continuation.settings import worst_status
 from gear.model import GearProblem, Model
 from gear.parameters import Parameters
 from reduced_model.errors import ConvergenceError, ParameterError
-from reduced_model.io import TRANSIENT, Saved, save_json
+from reduced_model.io import TRANSIENT, Saved
 from reduced_model.model import ReducedModel
 
 from ..proximity import ON_CURVE_TOL, distance_to_polyline
@@ -441,9 +441,6 @@ class DamperStudy(Saved):
         """One :meth:`DamperResult.summary` per mu."""
         return [r.summary() for r in self.results]
 
-    def save_json(self, path: str) -> None:
-        """Write :meth:`summary` as JSON."""
-        save_json(self.summary(), path)
 
     def to_csv(self, path: str) -> None:
         """One row per side-stay angle, atomically: mu [deg], the damper, the damping that

@@ -62,7 +62,7 @@ from continuation.settings import worst_status
 from gear.model import Model
 from gear.parameters import Parameters
 from reduced_model.errors import ConvergenceError, ParameterError
-from reduced_model.io import Saved, save_json, to_jsonable
+from reduced_model.io import Saved, to_jsonable
 from reduced_model.model import ReducedModel
 
 from ..discovery import OrbitSearch, periodic_branches
@@ -359,9 +359,6 @@ class PathRisk(Saved):
                         "the work finished")
         return "\n".join(rows)
 
-    def save_json(self, path: str) -> None:
-        """Write :meth:`summary` as JSON (atomically)."""
-        save_json(self.summary(), path)
 
 
 # ============================================================================ analysis
