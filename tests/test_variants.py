@@ -130,3 +130,32 @@ def test_a_subclass_with_a_consistent_shift_is_not_refused() -> None:
     np.testing.assert_array_equal(sh.fx(STATES, q), MLGProblem(P).fx(STATES, q))
     with pytest.raises(VariantError, match="inherited f_fx"):
         sh.f_fx(STATES, q)           # it returns the compiled f, not the shifted one
+
+
+def test_the_cli_runs_a_registered_variant(capsys, tmp_path, cubic_branch) -> None:
+    """``--model cubic-damper --model-option c3=5`` runs the variant through the same study:
+    the saved branch is the API's to rounding (its psi amplitudes, 6.240 deg at 40 m/s, not
+    the reduced model's 9.10); bad options are refused naming the option and its range."""
+    from _cli import run
+
+    from analyses.bifurcation import BifurcationDiagram
+
+    args = ["branch", "--mu", "0", "--fz", "2e5", "--v-min", "1", "--v-max", "60",
+            "--ntst", "20", "--no-isolas"]
+    code, _, err = run(capsys, *args, "--model", "cubic-damper", "--model-option", "c3=5",
+                       "--out", str(tmp_path / "cd"))
+    assert code == 0, err
+    (cli,) = BifurcationDiagram.load(str(tmp_path / "cd" / "branches.npz")).branches
+    (api,) = cubic_branch[1].branches
+    assert cli.param.shape == api.param.shape
+    np.testing.assert_allclose(cli.observable("psi", "amp"), api.observable("psi", "amp"),
+                               rtol=1e-9, atol=1e-9)
+    for bad, says in ((["--model-option", "c4=5"], "--model-option c4: --model cubic-damper "
+                                                   "takes c3"),
+                      (["--model-option", "c3=-1"], "outside the range [0, 1e6]"),
+                      (["--model-option", "c3=x"], "not a number"),
+                      (["--model-option", "c3"], "give NAME=VALUE")):
+        code, _, err = run(capsys, *args, "--model", "cubic-damper", *bad)
+        assert code == 2 and says in err, err
+    code, _, err = run(capsys, *args, "--model-option", "c3=5")
+    assert code == 2 and "the reduced model takes none" in err

@@ -76,7 +76,7 @@ def register(sub: "argparse._SubParsersAction") -> None:
                      why="; the project's default 40 misses the fold pair at low V: the "
                          "orbit has sharp corners at the stops")
     add_max_steps_option(p, default=4000)
-    add_model_options(p)
+    add_model_options(p, variants=False)
     add_out_option(p, f"{OUT_NPZ} (the study) and {OUT_JSON} (its summary)")
     add_plot_option(p, "plot psi amplitude against V for each d")
     p.add_argument("--json", action="store_true", help="print the summary as JSON")
