@@ -54,7 +54,7 @@ from reduced_model.io import ResultFileError, atomic_write_text, read_json_objec
 
 __all__ = ["CliError", "Interrupted", "Incomplete", "finite_float", "positive_float",
            "nonneg_float", "int_option", "mu_list", "add_geometry_options", "add_mu_list_option",
-           "add_operating_point", "add_v_window", "add_fz_window", "check_v_window",
+           "add_operating_point", "add_fz", "add_v_window", "add_fz_window", "check_v_window",
            "check_fz_window", "add_mesh_options", "add_max_steps_option", "check_mesh",
            "add_progress_option",
            "progress_enabled", "add_envelope_option", "check_envelope", "add_out_option",
@@ -280,8 +280,13 @@ def add_operating_point(p: argparse.ArgumentParser) -> None:
     env = OPERATING_ENVELOPE
     p.add_argument("--v", type=positive_float("--v", "m/s"), required=True,
                    help=f"forward velocity V [m/s] (envelope [{env.v_min:g}, {env.v_max:g}])")
+    add_fz(p, f"envelope [{env.fz_min:g}, {env.fz_max:g}]")
+
+
+def add_fz(p: argparse.ArgumentParser, allowed: str = ">= 0") -> None:
+    """--fz [N], required: the vertical force of a study at one Fz."""
     p.add_argument("--fz", type=nonneg_float("--fz", "N"), required=True,
-                   help=f"vertical force Fz [N] (envelope [{env.fz_min:g}, {env.fz_max:g}])")
+                   help=f"vertical force Fz [N] ({allowed})")
 
 
 def add_v_window(p: argparse.ArgumentParser, v_min: float = V_MIN_DEFAULT,

@@ -8,6 +8,7 @@ from pathlib import Path
 from .._common import (
     Incomplete,
     add_csv_option,
+    add_fz,
     add_geometry_options,
     add_max_steps_option,
     add_mesh_options,
@@ -19,7 +20,6 @@ from .._common import (
     check_outputs,
     check_v_window,
     finish,
-    nonneg_float,
     parameters_from_args,
     print_json,
     progress_enabled,
@@ -43,8 +43,7 @@ def register(sub: "argparse._SubParsersAction") -> None:
                     "and from orbits found by simulation (isolas); report the special points "
                     "(H, LPC, TR, PD, BP) and the V intervals of stable shimmy of each type.")
     add_geometry_options(p)
-    p.add_argument("--fz", type=nonneg_float("--fz", "N"), required=True,
-                   help="vertical force Fz [N] (>= 0)")
+    add_fz(p)
     add_v_window(p)
     add_mesh_options(p)
     add_max_steps_option(p)

@@ -6,11 +6,26 @@ import argparse
 import math
 from pathlib import Path
 
-from .._common import (CliError, add_geometry_options, add_max_steps_option, add_mesh_options,
-                       add_out_option, add_plot_option, add_v_window, check_envelope,
-                       check_output_file, check_outputs, check_v_window, finish, nonneg_float,
-                       parameters_from_args, positive_float, print_json, run_guarded,
-                       write_json)
+from .._common import (
+    CliError,
+    add_fz,
+    add_geometry_options,
+    add_max_steps_option,
+    add_mesh_options,
+    add_out_option,
+    add_plot_option,
+    add_v_window,
+    check_envelope,
+    check_output_file,
+    check_outputs,
+    check_v_window,
+    finish,
+    parameters_from_args,
+    positive_float,
+    print_json,
+    run_guarded,
+    write_json,
+)
 from ..backends import add_model_options
 
 #: Files written into --out DIR.
@@ -50,8 +65,7 @@ def register(sub: "argparse._SubParsersAction") -> None:
                     "Hopf point) with their ends (LPC, TR, H, ...); optionally the torsional "
                     "damping c_psi that brings the cycle at --v-start to --amplitude-bound.")
     add_geometry_options(p)
-    p.add_argument("--fz", type=nonneg_float("--fz", "N"), required=True,
-                   help="vertical force Fz [N] (>= 0)")
+    add_fz(p)
     p.add_argument("--freeplay", type=_d_list, required=True, metavar="D[,D...]",
                    help="freeplay half-widths d [deg], comma-separated, e.g. 0.25,0.5,1")
     p.add_argument("--smoothing", type=positive_float("--smoothing", "(fraction of d)"),

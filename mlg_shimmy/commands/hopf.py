@@ -6,6 +6,7 @@ import argparse
 
 from .._common import (
     add_csv_option,
+    add_fz,
     add_geometry_options,
     add_progress_option,
     add_v_window,
@@ -13,7 +14,6 @@ from .._common import (
     check_outputs,
     check_v_window,
     finish,
-    nonneg_float,
     parameters_from_args,
     print_json,
     progress_enabled,
@@ -30,8 +30,7 @@ def register(sub: "argparse._SubParsersAction") -> None:
                     "[m/s], frequency [Hz], first Lyapunov coefficient (< 0: supercritical) and "
                     "the DoF that dominates the critical mode.")
     add_geometry_options(p)
-    p.add_argument("--fz", type=nonneg_float("--fz", "N"), required=True,
-                   help="vertical force Fz [N] (>= 0)")
+    add_fz(p)
     add_v_window(p)
     add_model_options(p)
     add_progress_option(p)
