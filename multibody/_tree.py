@@ -178,7 +178,7 @@ def _prepare(q, T, o, parent, Icom, com, mass, anc, A, P, Z, Rc, Ig, M, LU, piv,
 
 
 @njit(cache=True)
-def _dynamics(y, q, parent, mass, anc, A, P, Z, Rc, Ig, LU, piv, Pk, Dk, jl, sin_p, ub,
+def _dynamics(y, q, parent, mass, anc, A, P, Z, Rc, Ig, Icom, LU, piv, Pk, Dk, jl, sin_p, ub,
               spin, c, ws, out):
     """The reduced rate of change (7,) at y, with the angle-dependent quantities prepared
     for q (:func:`_prepare`); tyre constants c (with V and Fz), absolute spin rate, work
@@ -249,12 +249,24 @@ def _dynamics(y, q, parent, mass, anc, A, P, Z, Rc, Ig, LU, piv, Pk, Dk, jl, sin
         acz = apz + (alx * ey - aly * ex) + (wx * vy - wy * vx)
         m = mass[i]
         Fl[i, 0], Fl[i, 1], Fl[i, 2] = m * acx, m * acy, m * acz
-        Iw0 = Ig[i, 0, 0] * wx + Ig[i, 0, 1] * wy + Ig[i, 0, 2] * wz
-        Iw1 = Ig[i, 1, 0] * wx + Ig[i, 1, 1] * wy + Ig[i, 1, 2] * wz
-        Iw2 = Ig[i, 2, 0] * wx + Ig[i, 2, 1] * wy + Ig[i, 2, 2] * wz
-        Nl[i, 0] = Ig[i, 0, 0] * alx + Ig[i, 0, 1] * aly + Ig[i, 0, 2] * alz + (wy * Iw2 - wz * Iw1)
-        Nl[i, 1] = Ig[i, 1, 0] * alx + Ig[i, 1, 1] * aly + Ig[i, 1, 2] * alz + (wz * Iw0 - wx * Iw2)
-        Nl[i, 2] = Ig[i, 2, 0] * alx + Ig[i, 2, 1] * aly + Ig[i, 2, 2] * alz + (wx * Iw1 - wy * Iw0)
+        # omega x I omega in the link's own axes, omega_l = A_i^T omega_parent + e_z q_i'
+        # (A_i^T z_i = e_z exactly): a wheel spinning at V / r about its symmetry axis gives
+        # no term of order (V / r)^2 to cancel (module docstring, "Spinning wheels")
+        ox = A[i, 0, 0] * wpx + A[i, 1, 0] * wpy + A[i, 2, 0] * wpz
+        oy = A[i, 0, 1] * wpx + A[i, 1, 1] * wpy + A[i, 2, 1] * wpz
+        oz = A[i, 0, 2] * wpx + A[i, 1, 2] * wpy + A[i, 2, 2] * wpz + s
+        Iw0 = Icom[i, 0, 0] * ox + Icom[i, 0, 1] * oy + Icom[i, 0, 2] * oz
+        Iw1 = Icom[i, 1, 0] * ox + Icom[i, 1, 1] * oy + Icom[i, 1, 2] * oz
+        Iw2 = Icom[i, 2, 0] * ox + Icom[i, 2, 1] * oy + Icom[i, 2, 2] * oz
+        gx = oy * Iw2 - oz * Iw1
+        gy = oz * Iw0 - ox * Iw2
+        gz = ox * Iw1 - oy * Iw0
+        Nl[i, 0] = (Ig[i, 0, 0] * alx + Ig[i, 0, 1] * aly + Ig[i, 0, 2] * alz
+                    + A[i, 0, 0] * gx + A[i, 0, 1] * gy + A[i, 0, 2] * gz)
+        Nl[i, 1] = (Ig[i, 1, 0] * alx + Ig[i, 1, 1] * aly + Ig[i, 1, 2] * alz
+                    + A[i, 1, 0] * gx + A[i, 1, 1] * gy + A[i, 1, 2] * gz)
+        Nl[i, 2] = (Ig[i, 2, 0] * alx + Ig[i, 2, 1] * aly + Ig[i, 2, 2] * alz
+                    + A[i, 2, 0] * gx + A[i, 2, 1] * gy + A[i, 2, 2] * gz)
     f = ws[9, 0, :NL]
     f[0] = jl[0] + tout[8]
     f[1] = jl[1] + tout[9]
@@ -317,7 +329,7 @@ def tree_f(Y, T, o, parent, Icom, com, mass, anc, Pk, Dk, jl, sin_p, ub, spin, c
         _angles(Y[n], sin_p, q)
         _freeplay_load(q[2], jl, fpl, jln)
         _prepare(q, T, o, parent, Icom, com, mass, anc, A, P, Z, Rc, Ig, M, LU, piv, ws)
-        _dynamics(Y[n], q, parent, mass, anc, A, P, Z, Rc, Ig, LU, piv, Pk, Dk, jln, sin_p, ub,
+        _dynamics(Y[n], q, parent, mass, anc, A, P, Z, Rc, Ig, Icom, LU, piv, Pk, Dk, jln, sin_p, ub,
                   spin, c, ws, F[n])
 
 
@@ -355,16 +367,16 @@ def tree_f_fx(Y, T, o, parent, Icom, com, mass, anc, Pk, Dk, jl, sin_p, ub, spin
         # the freeplay moment, held at its value at y0 in the stencils; its derivative gm
         gm = _freeplay_load(q[2], jl, fpl, jln)
         _prepare(q, T, o, parent, Icom, com, mass, anc, A, P, Z, Rc, Ig, M, LU, piv, ws)
-        _dynamics(y0, q, parent, mass, anc, A, P, Z, Rc, Ig, LU, piv, Pk, Dk, jln, sin_p, ub,
+        _dynamics(y0, q, parent, mass, anc, A, P, Z, Rc, Ig, Icom, LU, piv, Pk, Dk, jln, sin_p, ub,
                   spin, c, ws, F[n])
         if gm != 0.0:
             _solve_unit(LU, piv, 2, a)
         for j in range(3, 6):
             yp[j] = y0[j] + rate_step
-            _dynamics(yp, q, parent, mass, anc, A, P, Z, Rc, Ig, LU, piv, Pk, Dk, jln, sin_p,
+            _dynamics(yp, q, parent, mass, anc, A, P, Z, Rc, Ig, Icom, LU, piv, Pk, Dk, jln, sin_p,
                       ub, spin, c, ws, g[0])
             yp[j] = y0[j] - rate_step
-            _dynamics(yp, q, parent, mass, anc, A, P, Z, Rc, Ig, LU, piv, Pk, Dk, jln, sin_p,
+            _dynamics(yp, q, parent, mass, anc, A, P, Z, Rc, Ig, Icom, LU, piv, Pk, Dk, jln, sin_p,
                       ub, spin, c, ws, g[1])
             yp[j] = y0[j]
             for k in range(3, 7):
@@ -373,7 +385,7 @@ def tree_f_fx(Y, T, o, parent, Icom, com, mass, anc, Pk, Dk, jl, sin_p, ub, spin
         for i in range(4):
             s = h if i == 0 else (-h if i == 1 else (2.0 * h if i == 2 else -2.0 * h))
             yp[6] = y0[6] + s
-            _dynamics(yp, q, parent, mass, anc, A, P, Z, Rc, Ig, LU, piv, Pk, Dk, jln, sin_p,
+            _dynamics(yp, q, parent, mass, anc, A, P, Z, Rc, Ig, Icom, LU, piv, Pk, Dk, jln, sin_p,
                       ub, spin, c, ws, g[i])
         yp[6] = y0[6]
         for k in range(3, 7):
@@ -385,7 +397,7 @@ def tree_f_fx(Y, T, o, parent, Icom, com, mass, anc, Pk, Dk, jl, sin_p, ub, spin
                 yp[j] = y0[j] + s
                 _angles(yp, sin_p, q)
                 _prepare(q, T, o, parent, Icom, com, mass, anc, A, P, Z, Rc, Ig, M, LU, piv, ws)
-                _dynamics(yp, q, parent, mass, anc, A, P, Z, Rc, Ig, LU, piv, Pk, Dk, jln,
+                _dynamics(yp, q, parent, mass, anc, A, P, Z, Rc, Ig, Icom, LU, piv, Pk, Dk, jln,
                           sin_p, ub, spin, c, ws, g[i])
             yp[j] = y0[j]
             for k in range(3, 7):
@@ -424,9 +436,9 @@ def tree_fp(Y, T, o, parent, Icom, com, mass, anc, Pk, Dk, jl, sin_p, ub, spin, 
         _prepare(q, T, o, parent, Icom, com, mass, anc, A, P, Z, Rc, Ig, M, LU, piv, ws)
         if which == 1:
             cc[11] = c[11] + step
-            _dynamics(Y[n], q, parent, mass, anc, A, P, Z, Rc, Ig, LU, piv, Pk, Dk, jln, sin_p,
+            _dynamics(Y[n], q, parent, mass, anc, A, P, Z, Rc, Ig, Icom, LU, piv, Pk, Dk, jln, sin_p,
                       ub, spin, cc, ws, g[0])
-            _dynamics(Y[n], q, parent, mass, anc, A, P, Z, Rc, Ig, LU, piv, Pk, Dk, jln, sin_p,
+            _dynamics(Y[n], q, parent, mass, anc, A, P, Z, Rc, Ig, Icom, LU, piv, Pk, Dk, jln, sin_p,
                       ub, spin, c, ws, g[1])
             for k in range(7):
                 Fp[n, k] = (g[0, k] - g[1, k]) / step
@@ -435,7 +447,7 @@ def tree_fp(Y, T, o, parent, Icom, com, mass, anc, Pk, Dk, jl, sin_p, ub, spin, 
                 s = step if i == 0 else (-step if i == 1 else
                                          (2.0 * step if i == 2 else -2.0 * step))
                 cc[10] = c[10] + s
-                _dynamics(Y[n], q, parent, mass, anc, A, P, Z, Rc, Ig, LU, piv, Pk, Dk, jln,
+                _dynamics(Y[n], q, parent, mass, anc, A, P, Z, Rc, Ig, Icom, LU, piv, Pk, Dk, jln,
                           sin_p, ub, spin + s * r_spin, cc, ws, g[i])
             for k in range(7):
                 Fp[n, k] = (8.0 * (g[0, k] - g[1, k]) - (g[2, k] - g[3, k])) / (12.0 * step)
