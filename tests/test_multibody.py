@@ -298,6 +298,43 @@ def test_tree_jacobian_falls_back_where_the_models_differ() -> None:
         MultibodyProblem(p, jacobian="analytic")
 
 
+@pytest.mark.parametrize("mass, gyro", [("matched", True), ("matched", False),
+                                        ("physical", True)])
+def test_tree_equals_exudyn_with_fast_spinning_wheels(mass: str, gyro: bool) -> None:
+    """The compiled tree against Exudyn at large-amplitude states (psi ~ 0.1 rad, rates
+    ~ 3 rad/s) and near-Hopf states (rates ~ 1e-6 rad/s), mu = 0, Fz = 4e5 N, at V = 40 and
+    350 m/s and at V = 4e10 m/s, where the Fig. 9b slice's refined-mesh corrector once sent
+    its Newton iterates (matched+gyro; the wheels then spin at 1.1e11 rad/s). Right-hand
+    sides agree to 1e-13 of each component's largest value (floor 1) (measured 5e-14; before
+    the wheels' omega x I omega was taken in their own axes the (V/r)^2 terms cancelled in
+    rounding and the tree differed by 0.47 with the gyroscopic effect), the state Jacobian
+    equals the fourth-order differences of Exudyn's right-hand side
+    (:meth:`ReducedRHS.f_fx`) to 1e-9 of each row's largest entry (measured 4.5e-11; before:
+    3.6e-3), and the problem takes the tree without a fallback or warning."""
+    import warnings
+
+    p = Parameters(mu=0.0)
+    tree = MultibodyProblem(p, mass=mass, gyroscopic=gyro, Fz=4e5)
+    rng = np.random.default_rng(5)
+    X = np.vstack([rng.normal(size=(6, 7)) * np.array([0.1, 0.05, 0.05, 3.0, 2.0, 2.0, 0.02]),
+                   rng.normal(size=(6, 7)) * np.array([1e-2, 1e-3, 1e-3, 1e-6, 1e-6, 1e-6,
+                                                       5e-3])])
+    for V in (40.0, 350.0, 4e10):
+        q = tree.with_values(V=V)
+        ev, t = tree._evaluator(q), tree._tree_at(q)
+        for Y in (X[:6], X[6:]):
+            F, Je = ev.f_fx(Y)
+            Ft, Jt = t.f_fx(Y)
+            assert np.max(np.abs(Ft - F) / np.maximum(np.max(np.abs(F), axis=0), 1.0)) < 1e-13
+            rows = np.max(np.abs(Je), axis=2, keepdims=True)
+            assert np.max(np.abs(Jt - Je) / rows) < 1e-9, V
+            with warnings.catch_warnings():
+                warnings.simplefilter("error", RuntimeWarning)
+                f, _ = tree.f_fx(Y, q)
+            assert np.array_equal(f, F)
+    assert tree.n_fallbacks == 0
+
+
 @pytest.mark.slow
 def test_special_point_same_with_both_jacobian_methods() -> None:
     """The delta-shimmy branch of Fig. 9b (mu = 0, Fz = 4e5 N) from its Hopf point at 7.93 m/s
