@@ -19,6 +19,17 @@ m J_v^T J_v + J_w^T I J_w and b the generalised inertial forces at q'' = 0 (recu
 velocities and accelerations, then the links' inertial wrenches projected onto the joint
 axes), Q the tyre's generalised forces and the extra joint loads.
 
+Spinning wheels: with the gyroscopic effect the wheels turn at V / r about the axle, and
+omega x I omega of a wheel (|omega| ~ V / r) has no component of order (V / r)^2 for a wheel
+spinning about its symmetry axis - but evaluated in global axes, with I_global = A I A^T,
+the (V / r)^2 parts of its products cancel only up to rounding, eps J_p (V / r)^2. So it is
+evaluated in each link's own axes, omega_l = A_i^T omega_parent + e_z q_i' (the joint rate
+added exactly along the local z, A_i^T z_i = e_z), and rotated back: each product is then of
+the size of the physical gyroscopic moment J_p (V / r) omega_transverse. (In global axes the
+tree differed from Exudyn by 2e-6 to 0.8 of the accelerations at V ~ 4e10 m/s, where a
+refined-mesh Newton corrector of the Fig. 9b slice once sent its iterates; with the local
+axes it agrees to 5e-14 there, tests/test_multibody.py.)
+
 Layout of the reduced state ``y`` and the map to the joints: as :mod:`multibody.rhs`
 (q = (beta, delta, psi + beta sin p, 0, 0); relative wheel spin rates keeping the absolute
 spin rate).
