@@ -2,7 +2,8 @@
 
 Where a point's multipliers fail their accuracy check (the trivial one far from 1), or a
 located fold of cycles does not show the double multiplier +1 of a fold, the orbit is solved
-again on its own mesh with every interval split into ``factor`` equal parts (2, then 4), and
+again on its own mesh with every interval split into ``factor`` equal parts (2, 4, then 8, up
+to :data:`REFINE_MAX_NTST` intervals), and
 the multipliers of that solution are taken instead. The corrector is Newton's method on the
 collocation system of the finer mesh bordered by the row t^T W (y - y_0) = 0 (t the point's
 unit tangent, y_0 the orbit interpolated onto the finer mesh): regular at a fold of cycles,
@@ -21,10 +22,15 @@ from .collocation import CollocationMesh, Discretisation, _onto_mesh
 from .errors import ConvergenceError, ParameterError
 from .settings import ContinuationSettings
 
-__all__ = ["split_mesh", "refined_multipliers", "REFINE_FACTORS"]
+__all__ = ["split_mesh", "refined_multipliers", "REFINE_FACTORS", "REFINE_MAX_NTST"]
 
-#: The finer meshes tried, as multiples of the point's NTST.
-REFINE_FACTORS = (2, 4)
+#: The finer meshes tried, as multiples of the point's NTST. Every one is tried in turn (the
+#: error of the trivial multiplier need not fall from one to the next: an orbit through the
+#: kink of a piecewise-smooth vector field converges unevenly, e.g. 2.6e-2, 2.2e-2, 9.7e-3 on
+#: 20, 40 and 80 intervals, or 1.2e-1, 2.3e-2, 4.5e-2, 4.7e-3 on 20 to 160).
+REFINE_FACTORS = (2, 4, 8)
+#: No finer mesh beyond this many intervals is tried.
+REFINE_MAX_NTST = 160
 
 _NUMERICAL = (ConvergenceError, ParameterError, np.linalg.LinAlgError, ValueError,
               RuntimeError, ArithmeticError)

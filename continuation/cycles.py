@@ -39,7 +39,7 @@ from .errors import ConvergenceError, ParameterError
 from .io import TRANSIENT
 from .equilibria import match_eigenvalues, real_eigenvalues
 from ._floquet import multiplier_check, periodic_multipliers
-from ._refine import REFINE_FACTORS, refined_multipliers
+from ._refine import REFINE_FACTORS, REFINE_MAX_NTST, refined_multipliers
 from .palc import PALCPoint, PALCProblem, PALCResult, _wnorm, palc
 from .points import CyclePoint, HopfPoint, SpecialPoint
 from .problem import ODEProblem
@@ -530,23 +530,38 @@ _REFINE_GIVE_UP = 3
 def _finer_multipliers(problem: ODEProblem, p: np.ndarray, ip: int, y: np.ndarray,
                        t: np.ndarray, tau: np.ndarray, settings: ContinuationSettings,
                        mu: np.ndarray, triv: float, rounding: float, *,
-                       accept=None) -> tuple[np.ndarray, float, float, int]:
+                       accept=None, every_factor: bool = False
+                       ) -> tuple[np.ndarray, float, float, int]:
     """The multipliers of an orbit whose own failed their check, from the orbit solved again
-    on its mesh split 2 and then 4 times (:func:`._refine.refined_multipliers`):
+    on its mesh split 2, 4 (and 8) times (:func:`._refine.refined_multipliers`):
     ``(mu, trivial error, rounding, factor)`` of the first finer mesh whose multipliers pass
     ``accept`` (default: the trivial error within :data:`TRIVIAL_TOL`), else of the mesh with
-    the smallest trivial error (``factor`` 1: the orbit's own)."""
+    the smallest trivial error (``factor`` 1: the orbit's own).
+
+    With ``every_factor`` every mesh of :data:`._refine.REFINE_FACTORS` up to
+    :data:`._refine.REFINE_MAX_NTST` intervals is tried in turn (the trivial multiplier's
+    error need not fall from one mesh to the next); otherwise the factors 2 and 4, stopping
+    at a mesh no better than the one before by half."""
     if accept is None:
         def accept(m, tr):
             return tr <= TRIVIAL_TOL
+    ntst = max(int(np.size(tau)) - 1, 1)
+    factors = ([f for f in REFINE_FACTORS if f == REFINE_FACTORS[0]
+                or ntst * f <= REFINE_MAX_NTST] if every_factor else [2, 4])
     best = (mu, triv, rounding, 1)
-    for factor in REFINE_FACTORS:
+    for factor in factors:
         out = refined_multipliers(problem, p, ip, y, t, tau, settings.ncol, factor, settings,
                                   _checked_multipliers)
         if out is None:
+            if every_factor:
+                continue
             break
         if accept(out[0], out[1]):
             return out[0], out[1], out[2], factor
+        if every_factor:
+            if not out[1] >= best[1]:
+                best = (out[0], out[1], out[2], factor)
+            continue
         if not out[1] < 0.5 * best[1] and math.isfinite(best[1]):
             # no better on the finer mesh: a still finer one will not rescue it either
             break
@@ -651,7 +666,7 @@ def _run(problem: ODEProblem, disc: Discretisation, y0: np.ndarray, t0: np.ndarr
             # multiplier, and no affordable mesh brings the trivial one back)
             mu, triv, rounding, factor = _finer_multipliers(problem, p, ip, y, t,
                                                             disc.mesh.tau, cyc, mu, triv,
-                                                            rounding)
+                                                            rounding, every_factor=True)
             st.extra["refine_failed"] = (0 if triv <= TRIVIAL_TOL else
                                          st.extra.get("refine_failed", 0) + 1)
         if st.ref_mult is not None and np.all(np.isfinite(mu)) and np.all(
