@@ -312,7 +312,8 @@ def atlas_csv(diagrams, path: str | Path) -> None:
     parts = []
     for d in sorted(diagrams, key=lambda d: d.params.mu):
         curves = ([("hopf", c) for c in d.hopf_curves] + [("lpc", c) for c in d.lpc_curves]
-                  + [("tr", c) for c in d.tr_curves])
+                  + [("tr", c) for c in d.tr_curves]
+                  + [("pd", c) for c in getattr(d, "pd_curves", ())])
         parts += [({"mu": float(d.params.mu), "curve": k, "type": t}, c)
                   for k, (t, c) in enumerate(curves)]
     table = stacked_columns(parts)

@@ -7,6 +7,8 @@
 2. the Hopf curves through the Hopf points of the slices (each curve once), with their
    double-Hopf, degenerate-Hopf, fold-Hopf and Bogdanov-Takens points;
 3. the fold-of-cycles (LPC) and torus (TR) curves through the LPC and TR points of the slices;
+   and the period-doubling (PD) curves through their PD points (a PD point bounds a stable
+   interval as a fold or torus point does);
 4. branches the slices missed - isolas not connected to any Hopf point - started on every slice
    that an LPC curve crosses without a matching fold on that slice;
 5. the stability regions: the faces of the arrangement of the curves, each classified by the
@@ -145,6 +147,8 @@ class Diagram2D(Saved):
         V [m/s] by Fz [N].
     hopf_curves, lpc_curves, tr_curves : tuple
         The Hopf, fold-of-cycles and torus curves.
+    pd_curves : tuple
+        The period-doubling curves (empty in diagrams saved before they were followed).
     codim2 : tuple of Codim2Point
         HH, DH, BT, ZH points (duplicates on intersecting curves merged).
     slices : tuple of SliceResult
@@ -187,6 +191,7 @@ class Diagram2D(Saved):
     settings: dict = field(default_factory=dict)
     hopf_off_curves: tuple[tuple[float, float, float], ...] = ()
     hopf_check: dict = field(default_factory=dict)
+    pd_curves: tuple[CycleCurve, ...] = ()
 
     def open_items(self) -> list[str]:
         """What the diagram does not cover, one sentence each: Hopf points of the check
@@ -195,7 +200,8 @@ class Diagram2D(Saved):
         their type, and unresolved faces."""
         out = [f"a Hopf point at (V, Fz) = ({v:.4g} m/s, {fz:.4g} N), {f:.4g} Hz, lies on no "
                "Hopf curve computed" for v, fz, f in self.hopf_off_curves]
-        names = {"hopf": "Hopf", "lpc": "fold-of-cycles (LPC)", "tr": "torus (TR)"}
+        names = {"hopf": "Hopf", "lpc": "fold-of-cycles (LPC)", "tr": "torus (TR)",
+                 "pd": "period-doubling (PD)"}
         for b in self.boundary:
             if math.isfinite(b.distance) and b.distance > BOUNDARY_OPEN_TOL:
                 out.append(f"the {b.type} point at (V, Fz) = ({b.V:.4g} m/s, {b.Fz:.4g} N) "
@@ -212,14 +218,15 @@ class Diagram2D(Saved):
         return out
 
     def to_json(self) -> dict:
-        """``curves`` (type hopf | lpc | tr, points [{v, fz, freq_hz?}], closed) and
+        """``curves`` (type hopf | lpc | tr | pd, points [{v, fz, freq_hz?}], closed) and
         ``codim2_points`` ([{type, v, fz}]), plus the slices and the boundary check."""
         curves = []
         for c in self.hopf_curves:
             curves.append({"type": "hopf", "closed": c.closed,
                            "points": [{"v": float(a), "fz": float(b), "freq_hz": float(f)}
                                       for a, b, f in zip(c.a, c.b, c.freq_hz)]})
-        for kind, group in (("lpc", self.lpc_curves), ("tr", self.tr_curves)):
+        for kind, group in (("lpc", self.lpc_curves), ("tr", self.tr_curves),
+                            ("pd", self.pd_curves)):
             for c in group:
                 curves.append({"type": kind, "closed": c.closed, "end": c.end_reason,
                                "points": [{"v": float(a), "fz": float(b), "period": float(T)}
@@ -253,7 +260,7 @@ class Diagram2D(Saved):
         """Consistency of a loaded diagram (raises ValueError naming the fault)."""
         if not isinstance(self.params, Parameters):
             raise ValueError(f"params = {self.params!r:.60} is not a Parameters")
-        for name in ("hopf_curves", "lpc_curves", "tr_curves"):
+        for name in ("hopf_curves", "lpc_curves", "tr_curves", "pd_curves"):
             for k, c in enumerate(getattr(self, name)):
                 try:
                     c.check_loaded()
@@ -269,7 +276,7 @@ class Diagram2D(Saved):
         tr), V, Fz and the curve's own columns (freq_hz, period, ...)."""
         parts = [({"curve": k, "type": t}, c) for k, (t, c) in enumerate(
             [("hopf", c) for c in self.hopf_curves] + [("lpc", c) for c in self.lpc_curves]
-            + [("tr", c) for c in self.tr_curves])]
+            + [("tr", c) for c in self.tr_curves] + [("pd", c) for c in self.pd_curves])]
         return stacked_columns(parts)
 
     def to_dataframe(self):
@@ -549,6 +556,7 @@ def _diagram(params: Parameters, window: Window, n_slices: int, ntst: int, pool:
     hopf_record: dict = {}
     lpc_curves: list[CycleCurve] = []
     tr_curves: list[CycleCurve] = []
+    pd_curves: list[CycleCurve] = []
     statuses = [d.status for d in diags]
     interrupted = Status.INTERRUPTED in statuses or not sliced_ok
     try:
@@ -559,7 +567,7 @@ def _diagram(params: Parameters, window: Window, n_slices: int, ntst: int, pool:
                      progress)]
             if cycles:
                 jobs += [(kind, pd_, _cycle_seeds(diags, kind), window, (), set(), progress)
-                         for kind in ("TR", "LPC")]
+                         for kind in ("TR", "LPC", "PD")]
             results: dict = {}
             try:
                 # families as they finish, in order: an interrupt keeps those finished
@@ -569,7 +577,7 @@ def _diagram(params: Parameters, window: Window, n_slices: int, ntst: int, pool:
                 interrupted = True
             tried: set = set()
             for kind, name in (("H", "hopf_curves"), ("LPC", "lpc_curves"),
-                               ("TR", "tr_curves")):
+                               ("TR", "tr_curves"), ("PD", "pd_curves")):
                 if kind in results:
                     notes.extend(results[kind][1])
                     tried |= results[kind][2]
@@ -584,6 +592,7 @@ def _diagram(params: Parameters, window: Window, n_slices: int, ntst: int, pool:
                 timings["hopf_check"] = time.perf_counter() - t2
             lpc_curves = results["LPC"][0] if "LPC" in results else []
             tr_curves = results["TR"][0] if "TR" in results else []
+            pd_curves = results["PD"][0] if "PD" in results else []
             # the three families side by side (workers > 1): the wall time of the three
             timings["curves"] = time.perf_counter() - t1
         if curves and cycles and isolas and not interrupted:
@@ -596,17 +605,20 @@ def _diagram(params: Parameters, window: Window, n_slices: int, ntst: int, pool:
                 more = list(pool.map(_curves_job, [
                     (kind, params.to_dict(), _cycle_seeds(diags, kind), window, existing,
                      {k for k in tried if k[0] == kind}, progress)
-                    for kind, existing in (("TR", tr_curves), ("LPC", lpc_curves))]))
-                tr_curves, lpc_curves = more[0][0], more[1][0]
-                notes.extend(more[1][1] + more[0][1])
+                    for kind, existing in (("TR", tr_curves), ("LPC", lpc_curves),
+                                           ("PD", pd_curves))]))
+                tr_curves, lpc_curves, pd_curves = more[0][0], more[1][0], more[2][0]
+                notes.extend(more[1][1] + more[0][1] + more[2][1])
             timings["isolas"] = time.perf_counter() - t1
     except KeyboardInterrupt:
         interrupted = True
     # a curve that stopped early (a corrector failure inside the window) is reported in the
     # notes and on the figure (the faces it should have bounded are unresolved), but it does
     # not make the diagram incomplete: the slices are the diagram's computation of record
-    curve_statuses = [c.status for group in (hopf_list, lpc_curves, tr_curves) for c in group]
-    for name, group in (("Hopf", hopf_list), ("LPC", lpc_curves), ("TR", tr_curves)):
+    curve_statuses = [c.status for group in (hopf_list, lpc_curves, tr_curves, pd_curves)
+                      for c in group]
+    for name, group in (("Hopf", hopf_list), ("LPC", lpc_curves), ("TR", tr_curves),
+                        ("PD", pd_curves)):
         for c in group:
             if c.status is not Status.COMPLETED:
                 notes.append(f"{name} curve from ({c.a[0]:.4g}, {c.b[0]:.4g}) stopped early: "
@@ -615,8 +627,8 @@ def _diagram(params: Parameters, window: Window, n_slices: int, ntst: int, pool:
         else worst_status(statuses)
     slices = [_clip(_summarise(d), window) for d in diags]
     codim2 = merge_codim2([p for c in hopf_list for p in c.special_points], window)
-    boundary = _boundary_checks(slices, hopf_list, lpc_curves, tr_curves, window) \
-        if curves else []
+    boundary = _boundary_checks(slices, hopf_list, lpc_curves, tr_curves, window,
+                                pd_curves) if curves else []
     regions: list[Region] = []
     if curves and cycles and not interrupted:
         t1 = time.perf_counter()
@@ -633,7 +645,8 @@ def _diagram(params: Parameters, window: Window, n_slices: int, ntst: int, pool:
 
         try:
             regions, more = regions_from_curves(
-                list(hopf_list) + list(lpc_curves) + list(tr_curves), slices, window,
+                list(hopf_list) + list(lpc_curves) + list(tr_curves) + list(pd_curves),
+                slices, window,
                 extra_slice=extra_slice)
             slices = sorted(slices + more, key=lambda sl: sl.Fz)
         except KeyboardInterrupt:
@@ -651,7 +664,7 @@ def _diagram(params: Parameters, window: Window, n_slices: int, ntst: int, pool:
                      codim2=tuple(codim2), slices=tuple(slices), boundary=tuple(boundary),
                      regions=tuple(regions), notes=tuple(notes), timings=timings,
                      status=status, message=message, hopf_off_curves=hopf_off,
-                     hopf_check=hopf_record)
+                     hopf_check=hopf_record, pd_curves=tuple(pd_curves))
 
 
 def check_hopf_coverage(params: Parameters, window: Window, curves: Sequence[HopfCurve],
@@ -772,6 +785,11 @@ def _cycle_seeds(diags: Sequence[BifurcationDiagram], kind: str) -> list[tuple[f
 
 #: Largest step of the LPC and TR curves [window units] (the engine's default for curves).
 CURVE_DS_MAX = 0.03
+#: Collocation intervals of the last attempt at an LPC, TR or PD curve that stopped with a
+#: corrector failure on 25 (a PD curve at mu = 24 deg: on 25 intervals it fails within
+#: 0.05 window units of its seed at (98.5 m/s, 9.06e5 N) both ways; on 60 it reaches the
+#: window's top edge).
+CURVE_FINE_NTST = 60
 #: A chord of a curve longer than this [window units] (a corrector that went far from its
 #: prediction) or a turn sharper than :data:`CURVE_KINK_DEG` between chords longer than
 #: :data:`CURVE_KINK_MIN` makes the curve computed again with steps :data:`CURVE_REFINE`
@@ -843,8 +861,9 @@ def _cycle_curves(kind: str, prob: MLGProblem, seeds: Sequence[tuple[float, obje
     is finer than the curves' 25 intervals (a seed from an isola on :data:`FILL_NTST`
     intervals, whose orbit on 25 does not converge). A curve with a long chord or a sharp
     turn (:func:`curve_defects`), or that raised, is computed again with steps
-    :data:`CURVE_REFINE` times smaller (and as many more of them); the refined curve is kept
-    when it has fewer defects, and a defect left is noted."""
+    :data:`CURVE_REFINE` times smaller (and as many more of them); one that still stopped
+    early (a corrector failure) once more on :data:`CURVE_FINE_NTST` intervals; the curve
+    with the fewest defects is kept, and a defect left is noted."""
     out: list[CycleCurve] = list(existing)
     tried = set() if tried is None else tried
     settings = ContinuationSettings(window=window, ds_max=CURVE_DS_MAX)
@@ -890,6 +909,11 @@ def _cycle_curves(kind: str, prob: MLGProblem, seeds: Sequence[tuple[float, obje
             attempt(settings.replace(**mesh_change))
         if c is None or defects:
             attempt(fine.replace(**mesh_change))
+        if c is None or c.status is not Status.COMPLETED:
+            # a corrector failure: again on a finer mesh (an orbit through the tyre kink that
+            # 25 intervals do not resolve), with steps a third as long
+            attempt(settings.replace(ntst=max(CURVE_FINE_NTST, own),
+                                     ds_max=CURVE_DS_MAX / 3, max_steps=1500))
         if c is None:
             notes.append(f"{kind} curve from (V, Fz) = ({s.param:.4g}, {Fz:.4g}): {error}")
             continue
@@ -1052,8 +1076,11 @@ def _fill_missing_branches(prob: MLGProblem, diags: list[BifurcationDiagram],
 
 def _boundary_checks(slices: list[SliceResult], hopf_curves: list[HopfCurve],
                      lpc_curves: list[CycleCurve], tr_curves: list[CycleCurve],
-                     window: Window) -> list[BoundaryCheck]:
+                     window: Window, pd_curves: Sequence[CycleCurve] | None = None
+                     ) -> list[BoundaryCheck]:
     fam = {"H": ("hopf", hopf_curves), "LPC": ("lpc", lpc_curves), "TR": ("tr", tr_curves)}
+    if pd_curves is not None:
+        fam["PD"] = ("pd", list(pd_curves))
     out = []
     for sl in slices:
         specials = list(sl.special)

@@ -337,14 +337,15 @@ def plot_bifurcation_panels(diagrams, observables: Sequence[str] = ("psi", "delt
 # ----------------------------------------------------------------------------- runs overlaid
 _CURVE_STYLES = {"hopf": dict(color=UNSTABLE_COLOR, ls="-"), "lpc": dict(color=STABLE_COLOR,
                                                                           ls="--"),
-                 "tr": dict(color="black", ls=":")}
+                 "tr": dict(color="black", ls=":"), "pd": dict(color="black", ls="-.")}
 
 
 def _curves_of(result) -> list[tuple[str, object]]:
     if hasattr(result, "hopf_curves"):
         return ([("hopf", c) for c in result.hopf_curves] + [("lpc", c) for c in
                                                               result.lpc_curves]
-                + [("tr", c) for c in result.tr_curves])
+                + [("tr", c) for c in result.tr_curves]
+                + [("pd", c) for c in getattr(result, "pd_curves", ())])
     if hasattr(result, "omega"):
         return [("hopf", result)]
     kind = str(getattr(result, "type", "")).lower() or "tr"

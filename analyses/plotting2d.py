@@ -82,6 +82,8 @@ def plot_diagram2d(d, ax=None, *, regions: bool = True, labels: bool = True):
         ax.plot(*_xy(c), color=STABLE_COLOR, lw=1.3, zorder=3)
     for c in d.tr_curves:
         ax.plot(*_xy(c), color="black", lw=1.1, zorder=3)
+    for c in getattr(d, "pd_curves", ()):
+        ax.plot(*_xy(c), color="black", lw=1.1, ls="--", zorder=3)
     for p in d.codim2:
         ax.plot([p.a], [p.b], "o", ms=5, color="black", mfc="white", zorder=5)
         if labels:
@@ -98,6 +100,8 @@ def plot_diagram2d(d, ax=None, *, regions: bool = True, labels: bool = True):
     handles = [Line2D([], [], color=UNSTABLE_COLOR, label="Hopf"),
                Line2D([], [], color=STABLE_COLOR, label="fold of cycles"),
                Line2D([], [], color="black", label="torus")]
+    if getattr(d, "pd_curves", ()):
+        handles.append(Line2D([], [], color="black", ls="--", label="period doubling"))
     if regions:
         handles += [Patch(fill=False, hatch=HATCH[k], ec=_REGION_COLOR[k], label=f"{k}-shimmy")
                     for k in ("psi", "delta", "beta")]

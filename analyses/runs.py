@@ -217,7 +217,8 @@ def _branches(result: Any) -> list[Any]:
     if hasattr(result, "branches") and hasattr(result, "hopf"):            # diagram in V
         return [result.hopf.equilibria, *result.branches]
     if hasattr(result, "hopf_curves"):                                       # (V, Fz)
-        return [*result.hopf_curves, *result.lpc_curves, *result.tr_curves]
+        return [*result.hopf_curves, *result.lpc_curves, *result.tr_curves,
+                *getattr(result, "pd_curves", ())]
     return [result]
 
 
@@ -232,7 +233,8 @@ def labelled_points(result: Any) -> tuple[LabelledPoint, ...]:
             parts.append((f"branch {k + 1}" + (f" ({origin})" if origin else ""), br))
     elif hasattr(result, "hopf_curves"):
         for name, curves in (("Hopf curve", result.hopf_curves),
-                             ("LPC curve", result.lpc_curves), ("TR curve", result.tr_curves)):
+                             ("LPC curve", result.lpc_curves), ("TR curve", result.tr_curves),
+                             ("PD curve", getattr(result, "pd_curves", ()))):
             parts += [(f"{name} {k + 1}", c) for k, c in enumerate(curves)]
     else:
         parts.append((type(result).__name__, result))
