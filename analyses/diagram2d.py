@@ -101,6 +101,11 @@ class SliceResult:
         V spans [m/s] of orbits whose multipliers failed their accuracy check (stability
         unknown), each from the last checked orbit before to the first after: a face's
         sample there is not evidence of either state (:func:`analyses.regions.states_at`).
+    morphs : tuple of (float, str, str)
+        (V [m/s], type before, type after) where a run of stable orbits of one branch changes
+        its dominant DoF between two orbits with no special point between them: one stable
+        shimmy whose type changes continuously, so that the faces it crosses may hold
+        samples of both types without a curve between them.
     """
 
     Fz: float
@@ -109,6 +114,7 @@ class SliceResult:
     special: tuple[tuple[str, float], ...]
     n_branches: int
     unknown: tuple[tuple[float, float], ...] = ()
+    morphs: tuple[tuple[float, str, str], ...] = ()
 
 
 @dataclass(frozen=True)
@@ -211,10 +217,13 @@ class Diagram2D(Saved):
                            "next to it may be classified across it")
         for r in self.regions:
             if r.status == "unresolved":
+                why = face_reasons(self, r)
                 out.append(f"the face around (V, Fz) = ({r.sample[0]:.4g} m/s, "
                            f"{r.sample[1]:.4g} N) ({r.area:.1%} of the window) is unresolved: "
                            f"its slice samples disagree (the majority {r.agreement:.0%} < "
-                           "60 %; a curve bounding a region inside it was not followed)")
+                           "60 %; " + ("; ".join(why) if why else
+                                       "a curve bounding a region inside it was not "
+                                       "followed") + ")")
         return out
 
     def to_json(self) -> dict:
@@ -395,7 +404,26 @@ def _summarise(d: BifurcationDiagram) -> SliceResult:
                        stable=tuple((a, b, dof) for a, b, dof in d.stable_intervals()),
                        special=tuple(sorted(set(special), key=lambda t: t[1])),
                        n_branches=len(d.branches),
-                       unknown=tuple(s for br in d.branches for s in _unknown_spans(br)))
+                       unknown=tuple(s for br in d.branches for s in _unknown_spans(br)),
+                       morphs=tuple(m for br in d.branches for m in _morphs(br)))
+
+
+def _morphs(br) -> list[tuple[float, str, str]]:
+    """Where a branch's stable orbits change their dominant DoF from one orbit to the next
+    with no special point between them: (V midway [m/s], type before, type after), in
+    the order of V."""
+    stable = np.asarray(br.n_unstable) == 0
+    v = np.asarray(br.param, float)
+    dof = list(br.dominant_dof)
+    at = {int(getattr(sp, "index", -1)) for sp in br.special_points}
+    out = []
+    for k in range(v.size - 1):
+        if not (stable[k] and stable[k + 1]) or k in at or k + 1 in at:
+            continue
+        if dof[k] and dof[k + 1] and dof[k] != dof[k + 1]:
+            lo, hi = (dof[k], dof[k + 1]) if v[k + 1] >= v[k] else (dof[k + 1], dof[k])
+            out.append((float(0.5 * (v[k] + v[k + 1])), lo, hi))
+    return sorted(out)
 
 
 def _unknown_spans(br) -> list[tuple[float, float]]:
@@ -432,7 +460,9 @@ def _clip(sl: SliceResult, window: Window) -> SliceResult:
     st = tuple((*c, t) for a, b, t in sl.stable if (c := cut(a, b)))
     sp = tuple((t, v) for t, v in sl.special if lo <= v <= hi)
     un = tuple(c for c in (cut(a, b) for a, b in sl.unknown) if c)
-    return dataclasses.replace(sl, straight_stable=ss, stable=st, special=sp, unknown=un)
+    mo = tuple(m for m in getattr(sl, "morphs", ()) if lo <= m[0] <= hi)
+    return dataclasses.replace(sl, straight_stable=ss, stable=st, special=sp, unknown=un,
+                               morphs=mo)
 
 
 # ----------------------------------------------------------------------------- curves
@@ -1071,6 +1101,54 @@ def _fill_missing_branches(prob: MLGProblem, diags: list[BifurcationDiagram],
         if branches:
             out[i] = dataclasses.replace(d, branches=tuple(d.branches) + tuple(branches),
                                          origins=tuple(d.origins) + tuple(origins))
+    return out
+
+
+def face_reasons(d: "Diagram2D", r: Region) -> list[str]:
+    """Why the face ``r`` of ``d`` may be unresolved, as far as the diagram shows it, one
+    clause each: curves that end inside it (not on its boundary, the frame or another
+    curve: the region they bound is not closed), with why they ended, and the places where
+    a stable orbit of a slice changes its dominant DoF inside it with no bifurcation between
+    (one stable shimmy whose type changes across the face: its samples name either type).
+    Empty if neither is found."""
+    from shapely.geometry import Point, Polygon
+
+    w = d.window
+    sa, sb = w.scales
+
+    def unit(a: float, b: float) -> tuple[float, float]:
+        return ((a - w.a_min) / sa, (b - w.b_min) / sb)
+
+    ext = [unit(a, b) for a, b in np.asarray(r.exterior)]
+    holes = [[unit(a, b) for a, b in np.asarray(h)] for h in r.interiors]
+    face = Polygon(ext, holes)
+    if not face.is_valid or face.is_empty:
+        return []
+    out = []
+    from .regions import SNAP_TOL
+    for name, group in (("Hopf", d.hopf_curves), ("LPC", d.lpc_curves),
+                        ("TR", d.tr_curves), ("PD", d.pd_curves)):
+        for c in group:
+            if getattr(c, "closed", False) or np.size(c.a) < 2:
+                continue
+            for k in (0, -1):
+                pt = Point(*unit(float(c.a[k]), float(c.b[k])))
+                if face.contains(pt) and face.exterior.distance(pt) > SNAP_TOL:
+                    failed = "corrector failed" in str(getattr(c, "message", ""))
+                    out.append(f"the {name} curve through ({float(c.a[k]):.4g} m/s, "
+                               f"{float(c.b[k]):.4g} N) ends inside it"
+                               + (" (a corrector failure there)" if failed else ""))
+    morphs: dict[tuple[str, str], list[tuple[float, float]]] = {}
+    for sl in d.slices:
+        for v, lo, hi in getattr(sl, "morphs", ()):
+            if face.contains(Point(*unit(v, sl.Fz))):
+                morphs.setdefault((lo, hi), []).append((v, sl.Fz))
+    for (lo, hi), where in morphs.items():
+        v, fz = where[0]
+        out.append(f"a stable orbit turns from {lo}- to {hi}-shimmy (its dominant DoF) "
+                   f"inside it with no bifurcation between, on {len(where)} slice(s), e.g. "
+                   f"at ({v:.4g} m/s, {fz:.4g} N): one stable shimmy whose type is not one "
+                   "over the face")
     return out
 
 

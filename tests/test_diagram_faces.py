@@ -168,3 +168,49 @@ def test_a_curve_is_cut_where_its_corrector_jumped_onto_another() -> None:
     assert len(why) == 1 and "0.445 window units" in why[0] and why[0] in cut.message
     same, none = cut_at_jumps(cut, (246.6, 3.36e5), WINDOW)
     assert same is cut and none == []
+
+
+class _Branch:
+    """A branch in V of stable orbits whose dominant DoF changes at its 4th orbit."""
+
+    def __init__(self, special_at: tuple[int, ...] = ()) -> None:
+        from types import SimpleNamespace
+        self.param = np.array([10.0, 20.0, 30.0, 40.0, 50.0, 60.0])
+        self.n_unstable = np.array([0, 0, 0, 0, 0, 1])
+        self.dominant_dof = ("beta", "beta", "beta", "psi", "psi", "psi")
+        self.special_points = tuple(SimpleNamespace(index=k, type="TR") for k in special_at)
+
+
+def test_type_change_of_a_stable_orbit_is_found_and_named() -> None:
+    # a stable run whose dominant DoF turns from beta to psi between V = 30 and 40 m/s with
+    # no special point there is a 'morph' at 35 m/s; with a TR point at either orbit it is
+    # not (the TR may be where the stability of the other mode changes)
+    from analyses.diagram2d import _morphs
+    assert _morphs(_Branch()) == [(35.0, "beta", "psi")]
+    assert _morphs(_Branch(special_at=(3,))) == []
+    # a face whose slices' stable orbit turns from beta to psi at V = 35 or 150 m/s (the
+    # samples, at the chords' midpoints near 87 m/s, split 2:2) with no curve between:
+    # unresolved, and the open item names the type change and where
+    import dataclasses
+
+    from analyses.diagram2d import Diagram2D
+
+    slices = [SliceResult(Fz=fz, straight_stable=(), special=(("H", 175.0),),
+                          stable=((0.05, v, "beta"), (v, 175.0, "psi")), n_branches=1,
+                          morphs=((v, "beta", "psi"),))
+              for fz, v in ((1e5, 35.0), (3e5, 150.0), (5e5, 35.0), (7e5, 150.0))]
+    regions, _ = regions_from_curves([_Line(175.0)], slices, WINDOW)
+    (left,) = [r for r in regions if r.sample[0] < 175.0]
+    assert left.status == "unresolved"
+    d = Diagram2D(params=Parameters(mu=0.0), window=WINDOW, hopf_curves=(), lpc_curves=(),
+                  tr_curves=(), codim2=(), slices=tuple(slices), boundary=(),
+                  regions=(left,))
+    (item,) = d.open_items()
+    assert "turns from beta- to psi-shimmy" in item and "on 4 slice(s)" in item
+    assert "(35 m/s, 1e+05 N)" in item
+    # a curve that stops inside the face (a corrector failure) is named as well
+    stub = dataclasses.make_dataclass("Stub", ["a", "b", "message"])(
+        np.array([100.0, 100.0]), np.array([9e5, 5e5]),
+        "backward: corrector failed at (V, Fz) = (100, 5e5); forward: left the window")
+    (item,) = dataclasses.replace(d, pd_curves=(stub,)).open_items()
+    assert "the PD curve through (100 m/s, 5e+05 N) ends inside it (a corrector failure" in item
