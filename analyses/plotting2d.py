@@ -58,7 +58,8 @@ def _regions(ax, d, kinds: Sequence[str] = ("psi", "delta", "beta")) -> bool:
         if r.status != "classified":
             continue
         for kind in kinds:
-            if kind in r.shimmy:
+            # ('beta/psi': one stable shimmy whose type changes across the face: both)
+            if any(kind in t.split("/") for t in r.shimmy):
                 ax.add_patch(Polygon(r.exterior, closed=True, fill=False, lw=0,
                                      hatch=HATCH[kind], ec=_REGION_COLOR[kind], alpha=0.45,
                                      zorder=1))

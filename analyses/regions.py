@@ -11,6 +11,11 @@ states are stable; the face's samples are the midpoints of its chords along the 
   branch where its continuation failed; the majority decides, and ``agreement`` records it);
 * ``unresolved`` - no such majority: a curve that bounds a region inside the face was not
   followed (it ended, or was never started); the figure says so rather than shade a guess;
+* a face whose samples reach no majority only because a stable orbit changes its dominant DoF
+  inside it (a slice inside the face has a stable run turning from beta- to psi-dominated
+  orbits with no special point between: ``SliceResult.morphs``) is classified once those
+  types are one: its label names them together (``'beta/psi'``), a stable shimmy whose type
+  changes across the face;
 * ``unsampled`` - no slice crosses the face (or every crossing is where an orbit's
   stability is unknown: its multipliers failed their accuracy check, so that sample is no
   evidence) (:func:`regions_from_curves` can run extra slices
@@ -71,7 +76,9 @@ class Region:
     straight_stable : bool
         Straight rolling is stable on the face (meaningful when classified).
     shimmy : tuple of str
-        The stable shimmy types on the face ('psi', 'delta', 'beta'), sorted.
+        The stable shimmy types on the face ('psi', 'delta', 'beta'), sorted; two types
+        joined by '/' ('beta/psi') are one stable shimmy whose type changes across the face
+        (its orbits turn from one dominant DoF to the other with no bifurcation between).
     status : str
         'classified', 'unresolved' or 'unsampled'.
     n_samples : int
@@ -225,6 +232,32 @@ def _samples(face, slices: Sequence, window) -> list[tuple[float, float, bool, t
     return out
 
 
+def _merged_types(face, slices: Sequence, window) -> dict[str, str]:
+    """Shimmy types that a stable orbit of a slice turns between inside ``face`` (window
+    units), each mapped to the name of its group (``'beta/psi'``); empty if none does."""
+    from shapely.geometry import Point
+
+    sa, sb = window.scales
+    groups: list[set[str]] = []
+    for sl in slices:
+        y = (sl.Fz - window.b_min) / sb
+        for v, lo, hi in getattr(sl, "morphs", ()):
+            if not face.contains(Point((v - window.a_min) / sa, y)):
+                continue
+            touching = [g for g in groups if lo in g or hi in g]
+            merged = set().union({lo, hi}, *touching)
+            groups = [g for g in groups if g not in touching] + [merged]
+    return {t: "/".join(sorted(g)) for g in groups for t in g}
+
+
+def _vote(samples: list) -> tuple[tuple, float]:
+    votes: dict[tuple, int] = {}
+    for smp in samples:
+        votes[(smp[2], smp[3])] = votes.get((smp[2], smp[3]), 0) + 1
+    state = max(votes, key=lambda k: (votes[k], k))
+    return state, votes[state] / len(samples)
+
+
 def regions_from_curves(curves: Sequence, slices: Sequence, window, *,
                         extra_slice: Callable[[float], object] | None = None
                         ) -> tuple[list[Region], list]:
@@ -261,11 +294,16 @@ def regions_from_curves(curves: Sequence, slices: Sequence, window, *,
                 samples = _samples(face, [sl], window)
         agreement = 0.0
         if samples:
-            votes: dict[tuple, int] = {}
-            for smp in samples:
-                votes[(smp[2], smp[3])] = votes.get((smp[2], smp[3]), 0) + 1
-            state = max(votes, key=lambda k: (votes[k], k))
-            agreement = votes[state] / len(samples)
+            state, agreement = _vote(samples)
+            if agreement < AGREEMENT:
+                # types a stable orbit turns between inside the face count as one
+                rename = _merged_types(face, list(slices) + new_slices, window)
+                if rename:
+                    merged = [(V, Fz, st, tuple(sorted({rename.get(t, t) for t in sh})))
+                              for V, Fz, st, sh in samples]
+                    m_state, m_agreement = _vote(merged)
+                    if m_agreement >= AGREEMENT:
+                        samples, state, agreement = merged, m_state, m_agreement
             status = "classified" if agreement >= AGREEMENT else "unresolved"
             # of the samples with that state, the one nearest the face's centre stands for it
             cx, cy = face.centroid.x, face.centroid.y

@@ -189,21 +189,38 @@ def test_type_change_of_a_stable_orbit_is_found_and_named() -> None:
     assert _morphs(_Branch()) == [(35.0, "beta", "psi")]
     assert _morphs(_Branch(special_at=(3,))) == []
     # a face whose slices' stable orbit turns from beta to psi at V = 35 or 150 m/s (the
-    # samples, at the chords' midpoints near 87 m/s, split 2:2) with no curve between:
-    # unresolved, and the open item names the type change and where
+    # samples, at the chords' midpoints near 87 m/s, split 2:2) with no curve between: one
+    # stable shimmy whose type changes across the face, classified 'beta/psi'; the same
+    # samples without the type change seen on a slice stay unresolved
     import dataclasses
 
     from analyses.diagram2d import Diagram2D
 
-    slices = [SliceResult(Fz=fz, straight_stable=(), special=(("H", 175.0),),
-                          stable=((0.05, v, "beta"), (v, 175.0, "psi")), n_branches=1,
-                          morphs=((v, "beta", "psi"),))
-              for fz, v in ((1e5, 35.0), (3e5, 150.0), (5e5, 35.0), (7e5, 150.0))]
-    regions, _ = regions_from_curves([_Line(175.0)], slices, WINDOW)
-    (left,) = [r for r in regions if r.sample[0] < 175.0]
-    assert left.status == "unresolved"
+    def slices(morph: bool, fzs=(1e5, 3e5, 5e5, 7e5), vs=(35.0, 150.0, 35.0, 150.0)):
+        return [SliceResult(Fz=fz, straight_stable=(), special=(("H", 175.0),),
+                            stable=((0.05, v, "beta"), (v, 175.0, "psi")), n_branches=1,
+                            morphs=((v, "beta", "psi"),) if morph else ())
+                for fz, v in zip(fzs, vs)]
+
+    def left_face(sl):
+        regions, _ = regions_from_curves([_Line(175.0)], sl, WINDOW)
+        (left,) = [r for r in regions if r.sample[0] < 175.0]
+        return left
+
+    left = left_face(slices(True))
+    assert left.status == "classified" and left.shimmy == ("beta/psi",)
+    assert left.agreement == 1.0 and left.label == "beta/psi"
+    assert left_face(slices(False)).status == "unresolved"
+    # with three more slices of delta-shimmy alone the merged majority is 4/7 < 60 %:
+    # unresolved, and the open item names the type change and where it was seen
+    delta = [SliceResult(Fz=fz, straight_stable=(), special=(("H", 175.0),),
+                         stable=((0.05, 175.0, "delta"),), n_branches=1)
+             for fz in (2e5, 4e5, 6e5)]
+    sl = slices(True) + delta
+    left = left_face(sl)
+    assert left.status == "unresolved" and left.agreement == pytest.approx(3 / 7)
     d = Diagram2D(params=Parameters(mu=0.0), window=WINDOW, hopf_curves=(), lpc_curves=(),
-                  tr_curves=(), codim2=(), slices=tuple(slices), boundary=(),
+                  tr_curves=(), codim2=(), slices=tuple(sl), boundary=(),
                   regions=(left,))
     (item,) = d.open_items()
     assert "turns from beta- to psi-shimmy" in item and "on 4 slice(s)" in item
