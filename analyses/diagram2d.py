@@ -410,15 +410,14 @@ def _summarise(d: BifurcationDiagram) -> SliceResult:
 
 def _morphs(br) -> list[tuple[float, str, str]]:
     """Where a branch's stable orbits change their dominant DoF from one orbit to the next
-    with no special point between them: (V midway [m/s], type before, type after), in
-    the order of V."""
+    (both stable: no change of stability between them): (V midway [m/s], type before,
+    type after), in the order of V."""
     stable = np.asarray(br.n_unstable) == 0
     v = np.asarray(br.param, float)
     dof = list(br.dominant_dof)
-    at = {int(getattr(sp, "index", -1)) for sp in br.special_points}
     out = []
     for k in range(v.size - 1):
-        if not (stable[k] and stable[k + 1]) or k in at or k + 1 in at:
+        if not (stable[k] and stable[k + 1]):
             continue
         if dof[k] and dof[k + 1] and dof[k] != dof[k + 1]:
             lo, hi = (dof[k], dof[k + 1]) if v[k + 1] >= v[k] else (dof[k + 1], dof[k])
@@ -1125,7 +1124,7 @@ def face_reasons(d: "Diagram2D", r: Region) -> list[str]:
     if not face.is_valid or face.is_empty:
         return []
     out = []
-    from .regions import SNAP_TOL
+    from .regions import MORPH_MARGIN, SNAP_TOL
     for name, group in (("Hopf", d.hopf_curves), ("LPC", d.lpc_curves),
                         ("TR", d.tr_curves), ("PD", d.pd_curves)):
         for c in group:
@@ -1139,9 +1138,10 @@ def face_reasons(d: "Diagram2D", r: Region) -> list[str]:
                                f"{float(c.b[k]):.4g} N) ends inside it"
                                + (" (a corrector failure there)" if failed else ""))
     morphs: dict[tuple[str, str], list[tuple[float, float]]] = {}
+    near = face.buffer(MORPH_MARGIN)
     for sl in d.slices:
         for v, lo, hi in getattr(sl, "morphs", ()):
-            if face.contains(Point(*unit(v, sl.Fz))):
+            if near.contains(Point(*unit(v, sl.Fz))):
                 morphs.setdefault((lo, hi), []).append((v, sl.Fz))
     for (lo, hi), where in morphs.items():
         v, fz = where[0]

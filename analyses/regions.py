@@ -56,6 +56,11 @@ SNAP_TOL = 0.03
 MIN_AREA = 2e-4
 #: Fraction of a face's samples that must agree for it to be classified.
 AGREEMENT = 0.6
+#: A type change of a slice's stable orbit (``SliceResult.morphs``) this close to a face
+#: (window units) counts as inside it: the change is placed midway between two orbits of
+#: the slice's branch, and may sit next to the fold or torus point where the stable run
+#: ends on the face's boundary.
+MORPH_MARGIN = 0.01
 #: Faces at least this large (fraction of the window) that no slice crosses get a slice of
 #: their own; smaller ones stay unsampled (not shaded).
 EXTRA_SLICE_AREA = 5e-3
@@ -239,10 +244,11 @@ def _merged_types(face, slices: Sequence, window) -> dict[str, str]:
 
     sa, sb = window.scales
     groups: list[set[str]] = []
+    near = face.buffer(MORPH_MARGIN)
     for sl in slices:
         y = (sl.Fz - window.b_min) / sb
         for v, lo, hi in getattr(sl, "morphs", ()):
-            if not face.contains(Point((v - window.a_min) / sa, y)):
+            if not near.contains(Point((v - window.a_min) / sa, y)):
                 continue
             touching = [g for g in groups if lo in g or hi in g]
             merged = set().union({lo, hi}, *touching)

@@ -173,21 +173,20 @@ def test_a_curve_is_cut_where_its_corrector_jumped_onto_another() -> None:
 class _Branch:
     """A branch in V of stable orbits whose dominant DoF changes at its 4th orbit."""
 
-    def __init__(self, special_at: tuple[int, ...] = ()) -> None:
-        from types import SimpleNamespace
+    def __init__(self) -> None:
         self.param = np.array([10.0, 20.0, 30.0, 40.0, 50.0, 60.0])
         self.n_unstable = np.array([0, 0, 0, 0, 0, 1])
         self.dominant_dof = ("beta", "beta", "beta", "psi", "psi", "psi")
-        self.special_points = tuple(SimpleNamespace(index=k, type="TR") for k in special_at)
 
 
 def test_type_change_of_a_stable_orbit_is_found_and_named() -> None:
-    # a stable run whose dominant DoF turns from beta to psi between V = 30 and 40 m/s with
-    # no special point there is a 'morph' at 35 m/s; with a TR point at either orbit it is
-    # not (the TR may be where the stability of the other mode changes)
+    # a stable run whose dominant DoF turns from beta to psi between V = 30 and 40 m/s is a
+    # 'morph' at 35 m/s; between a stable and an unstable orbit it is not
     from analyses.diagram2d import _morphs
     assert _morphs(_Branch()) == [(35.0, "beta", "psi")]
-    assert _morphs(_Branch(special_at=(3,))) == []
+    br = _Branch()
+    br.n_unstable = np.array([0, 0, 0, 1, 1, 1])
+    assert _morphs(br) == []
     # a face whose slices' stable orbit turns from beta to psi at V = 35 or 150 m/s (the
     # samples, at the chords' midpoints near 87 m/s, split 2:2) with no curve between: one
     # stable shimmy whose type changes across the face, classified 'beta/psi'; the same
