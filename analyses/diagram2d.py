@@ -218,10 +218,11 @@ class Diagram2D(Saved):
         for r in self.regions:
             if r.status == "unresolved":
                 why = face_reasons(self, r)
+                votes = ", ".join(f"{n} x {lab}" for lab, n in getattr(r, "votes", ()))
                 out.append(f"the face around (V, Fz) = ({r.sample[0]:.4g} m/s, "
                            f"{r.sample[1]:.4g} N) ({r.area:.1%} of the window) is unresolved: "
-                           f"its slice samples disagree (the majority {r.agreement:.0%} < "
-                           "60 %; " + ("; ".join(why) if why else
+                           f"its slice samples disagree ({votes + ': ' if votes else ''}"
+                           f"the majority {r.agreement:.0%} < 60 %; " + ("; ".join(why) if why else
                                        "a curve bounding a region inside it was not "
                                        "followed") + ")")
         return out
@@ -251,7 +252,10 @@ class Diagram2D(Saved):
                              "straight_stable": r.straight_stable, "shimmy": list(r.shimmy),
                              "sample": {"v": float(r.sample[0]), "fz": float(r.sample[1])},
                              "area": r.area, "n_samples": r.n_samples,
-                             "agreement": r.agreement} for r in self.regions],
+                             "agreement": r.agreement,
+                             "votes": [{"label": lab, "samples": n}
+                                       for lab, n in getattr(r, "votes", ())]}
+                            for r in self.regions],
                 "boundary_max_distance": self.max_boundary_distance(),
                 "hopf_check": dict(self.hopf_check),
                 "hopf_off_curves": [{"v": v, "fz": fz, "freq_hz": f}

@@ -92,6 +92,9 @@ class Region:
         Fraction of the samples with the face's classification.
     area : float
         Area in window units (fraction of the window).
+    votes : tuple of (str, int)
+        The samples' labels (as :attr:`label` names them) and how many samples gave each,
+        most first (empty in regions saved before they were recorded).
     """
 
     exterior: np.ndarray
@@ -103,6 +106,7 @@ class Region:
     n_samples: int
     agreement: float
     area: float
+    votes: tuple[tuple[str, int], ...] = ()
 
     @property
     def label(self) -> str:
@@ -257,11 +261,21 @@ def _merged_types(face, slices: Sequence, window) -> dict[str, str]:
 
 
 def _vote(samples: list) -> tuple[tuple, float]:
+    votes = _votes(samples)
+    state = max(votes, key=lambda k: (votes[k], k))
+    return state, votes[state] / len(samples)
+
+
+def _votes(samples: list) -> dict[tuple, int]:
     votes: dict[tuple, int] = {}
     for smp in samples:
         votes[(smp[2], smp[3])] = votes.get((smp[2], smp[3]), 0) + 1
-    state = max(votes, key=lambda k: (votes[k], k))
-    return state, votes[state] / len(samples)
+    return votes
+
+
+def _label(straight: bool, shimmy: tuple) -> str:
+    parts = (["straight"] if straight else []) + list(shimmy)
+    return "+".join(parts) if parts else "none"
 
 
 def regions_from_curves(curves: Sequence, slices: Sequence, window, *,
@@ -331,5 +345,8 @@ def regions_from_curves(curves: Sequence, slices: Sequence, window, *,
         regions.append(Region(exterior=to_phys(ext), interiors=tuple(to_phys(r) for r in ints),
                               sample=sample, straight_stable=bool(straight),
                               shimmy=tuple(shimmy), status=status, n_samples=len(samples),
-                              agreement=float(agreement), area=float(face.area)))
+                              agreement=float(agreement), area=float(face.area),
+                              votes=tuple(sorted(((_label(*k), n) for k, n in
+                                                  _votes(samples).items()),
+                                                 key=lambda t: (-t[1], t[0])))))
     return regions, new_slices

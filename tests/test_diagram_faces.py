@@ -223,7 +223,7 @@ def test_type_change_of_a_stable_orbit_is_found_and_named() -> None:
                   regions=(left,))
     (item,) = d.open_items()
     assert "turns from beta- to psi-shimmy" in item and "on 4 slice(s)" in item
-    assert "(35 m/s, 1e+05 N)" in item
+    assert "(35 m/s, 1e+05 N)" in item and "(3 x delta, 2 x beta, 2 x psi: " in item
     # a curve that stops inside the face (a corrector failure) is named as well
     stub = dataclasses.make_dataclass("Stub", ["a", "b", "message"])(
         np.array([100.0, 100.0]), np.array([9e5, 5e5]),
