@@ -681,6 +681,26 @@ def _diagram(params: Parameters, window: Window, n_slices: int, ntst: int, pool:
                 list(hopf_list) + list(lpc_curves) + list(tr_curves) + list(pd_curves),
                 slices, window,
                 extra_slice=extra_slice)
+            if isolas and any(r.status == "unresolved" for r in regions):
+                # a stable orbit one slice of a face has and another lacks: continued in Fz
+                # to the other slice, where a branch is started if it gets there stable
+                diags, bridged = _bridge_faces(prob, diags, regions, slices, window, ntst,
+                                               notes)
+                if bridged:
+                    more_c = list(pool.map(_curves_job, [
+                        (kind, params.to_dict(), _cycle_seeds(diags, kind), window, existing,
+                         {k for k in tried if k[0] == kind}, progress)
+                        for kind, existing in (("TR", tr_curves), ("LPC", lpc_curves),
+                                               ("PD", pd_curves))]))
+                    tr_curves, lpc_curves, pd_curves = (more_c[0][0], more_c[1][0],
+                                                        more_c[2][0])
+                    notes.extend(more_c[1][1] + more_c[0][1] + more_c[2][1])
+                    slices = [_clip(_summarise(d), window) for d in diags]
+                    boundary = _boundary_checks(slices, hopf_list, lpc_curves, tr_curves,
+                                                window, pd_curves)
+                    regions, more = regions_from_curves(
+                        list(hopf_list) + list(lpc_curves) + list(tr_curves)
+                        + list(pd_curves), slices, window, extra_slice=extra_slice)
             slices = sorted(slices + more, key=lambda sl: sl.Fz)
         except KeyboardInterrupt:
             interrupted, status = True, Status.INTERRUPTED
@@ -1154,6 +1174,107 @@ def face_reasons(d: "Diagram2D", r: Region) -> list[str]:
                    f"at ({v:.4g} m/s, {fz:.4g} N): one stable shimmy whose type is not one "
                    "over the face")
     return out
+
+
+#: Largest number of orbits :func:`_bridge_faces` continues in Fz for one diagram.
+BRIDGE_MAX = 12
+
+
+def _bridge_faces(prob: MLGProblem, diags: list[BifurcationDiagram], regions: Sequence,
+                  slices: Sequence[SliceResult], window: Window, ntst: int,
+                  notes: list[str]) -> tuple[list[BifurcationDiagram], int]:
+    """Branches the slices of unresolved faces missed: where one sample of a face has a
+    stable shimmy type that another sample's slice lacks, the stable orbit of that type
+    nearest the first sample is continued in Fz at its V to the other slice; if it arrives
+    there stable (no special point on the way: nothing bounds the region between), the
+    branch through it in V is started on that slice and added to it (at most
+    :data:`BRIDGE_MAX` continuations). Returns (diagrams, branches added)."""
+    from shapely.geometry import Polygon
+
+    from .regions import _samples
+
+    sa, sb = window.scales
+    by_fz = {float(d.Fz): i for i, d in enumerate(diags)}
+    out = list(diags)
+    added, tries, done = 0, 0, set()
+    settings = window_settings(FILL_CYCLES, window.a_min, window.a_max,
+                               ntst=max(int(ntst), FILL_NTST), ncol=4)
+    for r in regions:
+        if r.status != "unresolved":
+            continue
+        face = Polygon([((a - window.a_min) / sa, (b - window.b_min) / sb)
+                        for a, b in np.asarray(r.exterior)])
+        smp = _samples(face, slices, window)
+        for V1, F1, _, sh1 in smp:
+            for V2, F2, _, sh2 in smp:
+                for t in set(sh1) - set(sh2):
+                    key = (round(F2, 3), t, round(V2 / sa, 2))
+                    if F1 == F2 or key in done or tries >= BRIDGE_MAX:
+                        continue
+                    if F1 not in by_fz or F2 not in by_fz:
+                        continue
+                    done.add(key)
+                    tries += 1
+                    br = _bridge(prob, out[by_fz[F1]], V1, F1, F2, t, settings)
+                    if br is None:
+                        continue
+                    i = by_fz[F2]
+                    out[i] = dataclasses.replace(
+                        out[i], branches=tuple(out[i].branches) + (br,),
+                        origins=tuple(out[i].origins) + (
+                            f"stable {t}-shimmy continued in Fz from ({V1:.4g} m/s, "
+                            f"{F1:.4g} N)",))
+                    added += 1
+                    notes.append(f"Fz = {F2:g} N: a stable {t}-shimmy orbit continued in Fz "
+                                 f"from the slice at {F1:g} N (V = {V1:.4g} m/s) arrives "
+                                 "stable: its branch, missed by the slice, was started")
+    return out, added
+
+
+def _bridge(prob: MLGProblem, d: BifurcationDiagram, V: float, F1: float, F2: float,
+            dof: str, settings: ContinuationSettings):
+    """The branch in V on the slice Fz = F2 [N] through the stable orbit of type ``dof``
+    of slice ``d`` (Fz = F1) nearest V [m/s], continued in Fz at its V (None if it does not
+    arrive at F2 stable, or the branch fails)."""
+    best = None
+    for br in d.branches:
+        for k in np.flatnonzero((np.asarray(br.n_unstable) == 0)):
+            if br.dominant_dof[k] == dof and (best is None or abs(br.param[k] - V)
+                                              < abs(best[0].param[best[1]] - V)):
+                best = (br, int(k))
+    if best is None:
+        return None
+    br, k = best
+    mesh = CollocationMesh(np.asarray(br.mesh[k]), int(br.ncol))
+    V0 = float(br.param[k])
+    guess = OrbitGuess(problem=prob, period=float(br.period[k]), tau=mesh.nodes[:-1],
+                       states=np.asarray(br.profiles[k])[:-1],
+                       p=prob.with_values(V=V0, Fz=F1), param="Fz")
+    span = abs(F2 - F1)
+    st = ContinuationSettings(ntst=int(br.ntst), ncol=int(br.ncol), p_min=min(F1, F2),
+                              p_max=max(F1, F2), ds=span / 50, ds_max=span / 20,
+                              max_steps=300)
+    try:
+        c = continuation(guess, settings=st, problem=prob, direction="both")
+    except (ConvergenceError, ParameterError, np.linalg.LinAlgError):
+        return None
+    j = int(np.argmin(np.abs(np.asarray(c.param) - F2)))
+    if abs(c.param[j] - F2) > 1e-6 * span or c.n_unstable[j] != 0:
+        return None
+    if any(s.type in ("LPC", "TR", "PD", "BP") for s in c.special_points):
+        return None
+    m2 = CollocationMesh(np.asarray(c.mesh[j]), int(c.ncol))
+    guess2 = OrbitGuess(problem=prob, period=float(c.period[j]), tau=m2.nodes[:-1],
+                        states=np.asarray(c.profiles[j])[:-1],
+                        p=prob.with_values(V=V0, Fz=F2), param="V")
+    try:
+        b = continuation(guess2, settings=settings)
+    except (ConvergenceError, ParameterError, np.linalg.LinAlgError):
+        return None
+    if b.param.size <= 5:
+        return None
+    b, _ = both_ways(b, guess2, settings)
+    return b
 
 
 def _boundary_checks(slices: list[SliceResult], hopf_curves: list[HopfCurve],

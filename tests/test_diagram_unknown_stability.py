@@ -72,3 +72,31 @@ def test_pd_curve_followed_on_the_finer_mesh(slice24) -> None:
                                                    ntst=CURVE_FINE_NTST, max_steps=1500))
     assert c.b.max() > 0.99e6 and c.b.min() < 8.7e5
     assert np.all(np.diff(c.a) ** 2 / 350.0 ** 2 + np.diff(c.b) ** 2 / 1e12 < 0.045 ** 2)
+
+
+@pytest.mark.slow
+def test_stable_orbit_missed_by_a_slice_is_bridged_from_its_neighbour() -> None:
+    # the atlas at mu = 24: the slice at Fz = 4.6875e5 N has stable beta-shimmy over almost
+    # the whole window, the one at 4.0625e5 none, and no curve between (a face of two
+    # samples, unresolved). The beta orbit near V = 233 m/s continued in Fz at its V
+    # stays stable down to 4.0625e5 N with no special point: the lower slice missed that
+    # branch. Started there, it has stable beta-shimmy orbits near 236 m/s, and a
+    # simulation from one (10 % off) returns to it
+    from analyses.diagram2d import FILL_NTST, _bridge
+    from analyses.steps import FILL_CYCLES, window_settings
+
+    params = Parameters(mu=MU)
+    upper = _slice_job((params.to_dict(), 468750.0, 0.05, 350.0, 1050.0, 20, True))
+    lower = _slice_job((params.to_dict(), 406250.0, 0.05, 350.0, 1050.0, 20, True))
+    assert not any(t == "beta" and a < 236.0 < b for a, b, t in lower.stable_intervals())
+    settings = window_settings(FILL_CYCLES, 0.05, 350.0, ntst=FILL_NTST, ncol=4)
+    br = _bridge(MLGProblem(params), upper, 233.0, 468750.0, 406250.0, "beta", settings)
+    assert br is not None
+    assert any(t == "beta" and a < 236.0 < b for a, b, t in br.stable_intervals())
+    k = int(np.argmin(np.where(br.stable, np.abs(br.param - 236.0), np.inf)))
+    V, T = float(br.param[k]), float(br.period[k])
+    run = simulate(params, V, 406250.0, 200 * T, x0=1.1 * br.profiles[k][0], init={},
+                   sample_rate=2000.0)
+    ss = run.window(190 * T, 200 * T)
+    assert ss.dominant_dof == "beta"
+    assert ss.psi_max_deg == pytest.approx(br.observable("psi")[k], rel=0.03)
