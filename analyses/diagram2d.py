@@ -1127,7 +1127,7 @@ def _fill_missing_branches(prob: MLGProblem, diags: list[BifurcationDiagram],
     return out
 
 
-def face_reasons(d: "Diagram2D", r: Region) -> list[str]:
+def face_reasons(d: Diagram2D, r: Region) -> list[str]:
     """Why the face ``r`` of ``d`` may be unresolved, as far as the diagram shows it, one
     clause each: curves that end inside it (not on its boundary, the frame or another
     curve: the region they bound is not closed), with why they ended, and the places where
@@ -1222,8 +1222,8 @@ def _bridge_faces(prob: MLGProblem, diags: list[BifurcationDiagram], regions: Se
                     out[i] = dataclasses.replace(
                         out[i], branches=tuple(out[i].branches) + (br,),
                         origins=tuple(out[i].origins) + (
-                            f"stable {t}-shimmy continued in Fz from ({V1:.4g} m/s, "
-                            f"{F1:.4g} N)",))
+                            (f"stable {t}-shimmy continued in Fz from ({V1:.4g} m/s, "
+                             f"{F1:.4g} N)"),))
                     added += 1
                     notes.append(f"Fz = {F2:g} N: a stable {t}-shimmy orbit continued in Fz "
                                  f"from the slice at {F1:g} N (V = {V1:.4g} m/s) arrives "
@@ -1238,7 +1238,7 @@ def _bridge(prob: MLGProblem, d: BifurcationDiagram, V: float, F1: float, F2: fl
     arrive at F2 stable, or the branch fails)."""
     best = None
     for br in d.branches:
-        for k in np.flatnonzero((np.asarray(br.n_unstable) == 0)):
+        for k in np.flatnonzero(np.asarray(br.n_unstable) == 0):
             if br.dominant_dof[k] == dof and (best is None or abs(br.param[k] - V)
                                               < abs(best[0].param[best[1]] - V)):
                 best = (br, int(k))

@@ -337,7 +337,8 @@ def plot_bifurcation_panels(diagrams, observables: Sequence[str] = ("psi", "delt
 # ----------------------------------------------------------------------------- runs overlaid
 _CURVE_STYLES = {"hopf": dict(color=UNSTABLE_COLOR, ls="-"), "lpc": dict(color=STABLE_COLOR,
                                                                           ls="--"),
-                 "tr": dict(color="black", ls=":"), "pd": dict(color="black", ls="-.")}
+                 "tr": dict(color="black", ls=":"),
+                 "pd": {"color": "black", "ls": "-."}}
 
 
 def _curves_of(result) -> list[tuple[str, object]]:
