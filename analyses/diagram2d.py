@@ -7,6 +7,8 @@
 2. the Hopf curves through the Hopf points of the slices (each curve once), with their
    double-Hopf, degenerate-Hopf, fold-Hopf and Bogdanov-Takens points;
 3. the fold-of-cycles (LPC) and torus (TR) curves through the LPC and TR points of the slices;
+   and the period-doubling (PD) curves through their PD points (a PD point bounds a stable
+   interval as a fold or torus point does);
 4. branches the slices missed - isolas not connected to any Hopf point - started on every slice
    that an LPC curve crosses without a matching fold on that slice;
 5. the stability regions: the faces of the arrangement of the curves, each classified by the
@@ -99,6 +101,11 @@ class SliceResult:
         V spans [m/s] of orbits whose multipliers failed their accuracy check (stability
         unknown), each from the last checked orbit before to the first after: a face's
         sample there is not evidence of either state (:func:`analyses.regions.states_at`).
+    morphs : tuple of (float, str, str)
+        (V [m/s], type before, type after) where a run of stable orbits of one branch changes
+        its dominant DoF between two orbits with no special point between them: one stable
+        shimmy whose type changes continuously, so that the faces it crosses may hold
+        samples of both types without a curve between them.
     """
 
     Fz: float
@@ -107,6 +114,7 @@ class SliceResult:
     special: tuple[tuple[str, float], ...]
     n_branches: int
     unknown: tuple[tuple[float, float], ...] = ()
+    morphs: tuple[tuple[float, str, str], ...] = ()
 
 
 @dataclass(frozen=True)
@@ -145,6 +153,8 @@ class Diagram2D(Saved):
         V [m/s] by Fz [N].
     hopf_curves, lpc_curves, tr_curves : tuple
         The Hopf, fold-of-cycles and torus curves.
+    pd_curves : tuple
+        The period-doubling curves (empty in diagrams saved before they were followed).
     codim2 : tuple of Codim2Point
         HH, DH, BT, ZH points (duplicates on intersecting curves merged).
     slices : tuple of SliceResult
@@ -187,6 +197,7 @@ class Diagram2D(Saved):
     settings: dict = field(default_factory=dict)
     hopf_off_curves: tuple[tuple[float, float, float], ...] = ()
     hopf_check: dict = field(default_factory=dict)
+    pd_curves: tuple[CycleCurve, ...] = ()
 
     def open_items(self) -> list[str]:
         """What the diagram does not cover, one sentence each: Hopf points of the check
@@ -195,7 +206,8 @@ class Diagram2D(Saved):
         their type, and unresolved faces."""
         out = [f"a Hopf point at (V, Fz) = ({v:.4g} m/s, {fz:.4g} N), {f:.4g} Hz, lies on no "
                "Hopf curve computed" for v, fz, f in self.hopf_off_curves]
-        names = {"hopf": "Hopf", "lpc": "fold-of-cycles (LPC)", "tr": "torus (TR)"}
+        names = {"hopf": "Hopf", "lpc": "fold-of-cycles (LPC)", "tr": "torus (TR)",
+                 "pd": "period-doubling (PD)"}
         for b in self.boundary:
             if math.isfinite(b.distance) and b.distance > BOUNDARY_OPEN_TOL:
                 out.append(f"the {b.type} point at (V, Fz) = ({b.V:.4g} m/s, {b.Fz:.4g} N) "
@@ -205,21 +217,26 @@ class Diagram2D(Saved):
                            "next to it may be classified across it")
         for r in self.regions:
             if r.status == "unresolved":
+                why = face_reasons(self, r)
+                votes = ", ".join(f"{n} x {lab}" for lab, n in getattr(r, "votes", ()))
                 out.append(f"the face around (V, Fz) = ({r.sample[0]:.4g} m/s, "
                            f"{r.sample[1]:.4g} N) ({r.area:.1%} of the window) is unresolved: "
-                           f"its slice samples disagree (the majority {r.agreement:.0%} < "
-                           "60 %; a curve bounding a region inside it was not followed)")
+                           f"its slice samples disagree ({votes + ': ' if votes else ''}"
+                           f"the majority {r.agreement:.0%} < 60 %; " + ("; ".join(why) if why else
+                                       "a curve bounding a region inside it was not "
+                                       "followed") + ")")
         return out
 
     def to_json(self) -> dict:
-        """``curves`` (type hopf | lpc | tr, points [{v, fz, freq_hz?}], closed) and
+        """``curves`` (type hopf | lpc | tr | pd, points [{v, fz, freq_hz?}], closed) and
         ``codim2_points`` ([{type, v, fz}]), plus the slices and the boundary check."""
         curves = []
         for c in self.hopf_curves:
             curves.append({"type": "hopf", "closed": c.closed,
                            "points": [{"v": float(a), "fz": float(b), "freq_hz": float(f)}
                                       for a, b, f in zip(c.a, c.b, c.freq_hz)]})
-        for kind, group in (("lpc", self.lpc_curves), ("tr", self.tr_curves)):
+        for kind, group in (("lpc", self.lpc_curves), ("tr", self.tr_curves),
+                            ("pd", self.pd_curves)):
             for c in group:
                 curves.append({"type": kind, "closed": c.closed, "end": c.end_reason,
                                "points": [{"v": float(a), "fz": float(b), "period": float(T)}
@@ -235,7 +252,10 @@ class Diagram2D(Saved):
                              "straight_stable": r.straight_stable, "shimmy": list(r.shimmy),
                              "sample": {"v": float(r.sample[0]), "fz": float(r.sample[1])},
                              "area": r.area, "n_samples": r.n_samples,
-                             "agreement": r.agreement} for r in self.regions],
+                             "agreement": r.agreement,
+                             "votes": [{"label": lab, "samples": n}
+                                       for lab, n in getattr(r, "votes", ())]}
+                            for r in self.regions],
                 "boundary_max_distance": self.max_boundary_distance(),
                 "hopf_check": dict(self.hopf_check),
                 "hopf_off_curves": [{"v": v, "fz": fz, "freq_hz": f}
@@ -253,7 +273,7 @@ class Diagram2D(Saved):
         """Consistency of a loaded diagram (raises ValueError naming the fault)."""
         if not isinstance(self.params, Parameters):
             raise ValueError(f"params = {self.params!r:.60} is not a Parameters")
-        for name in ("hopf_curves", "lpc_curves", "tr_curves"):
+        for name in ("hopf_curves", "lpc_curves", "tr_curves", "pd_curves"):
             for k, c in enumerate(getattr(self, name)):
                 try:
                     c.check_loaded()
@@ -269,7 +289,7 @@ class Diagram2D(Saved):
         tr), V, Fz and the curve's own columns (freq_hz, period, ...)."""
         parts = [({"curve": k, "type": t}, c) for k, (t, c) in enumerate(
             [("hopf", c) for c in self.hopf_curves] + [("lpc", c) for c in self.lpc_curves]
-            + [("tr", c) for c in self.tr_curves])]
+            + [("tr", c) for c in self.tr_curves] + [("pd", c) for c in self.pd_curves])]
         return stacked_columns(parts)
 
     def to_dataframe(self):
@@ -388,7 +408,25 @@ def _summarise(d: BifurcationDiagram) -> SliceResult:
                        stable=tuple((a, b, dof) for a, b, dof in d.stable_intervals()),
                        special=tuple(sorted(set(special), key=lambda t: t[1])),
                        n_branches=len(d.branches),
-                       unknown=tuple(s for br in d.branches for s in _unknown_spans(br)))
+                       unknown=tuple(s for br in d.branches for s in _unknown_spans(br)),
+                       morphs=tuple(m for br in d.branches for m in _morphs(br)))
+
+
+def _morphs(br) -> list[tuple[float, str, str]]:
+    """Where a branch's stable orbits change their dominant DoF from one orbit to the next
+    (both stable: no change of stability between them): (V midway [m/s], type before,
+    type after), in the order of V."""
+    stable = np.asarray(br.n_unstable) == 0
+    v = np.asarray(br.param, float)
+    dof = list(br.dominant_dof)
+    out = []
+    for k in range(v.size - 1):
+        if not (stable[k] and stable[k + 1]):
+            continue
+        if dof[k] and dof[k + 1] and dof[k] != dof[k + 1]:
+            lo, hi = (dof[k], dof[k + 1]) if v[k + 1] >= v[k] else (dof[k + 1], dof[k])
+            out.append((float(0.5 * (v[k] + v[k + 1])), lo, hi))
+    return sorted(out)
 
 
 def _unknown_spans(br) -> list[tuple[float, float]]:
@@ -425,7 +463,9 @@ def _clip(sl: SliceResult, window: Window) -> SliceResult:
     st = tuple((*c, t) for a, b, t in sl.stable if (c := cut(a, b)))
     sp = tuple((t, v) for t, v in sl.special if lo <= v <= hi)
     un = tuple(c for c in (cut(a, b) for a, b in sl.unknown) if c)
-    return dataclasses.replace(sl, straight_stable=ss, stable=st, special=sp, unknown=un)
+    mo = tuple(m for m in getattr(sl, "morphs", ()) if lo <= m[0] <= hi)
+    return dataclasses.replace(sl, straight_stable=ss, stable=st, special=sp, unknown=un,
+                               morphs=mo)
 
 
 # ----------------------------------------------------------------------------- curves
@@ -549,6 +589,7 @@ def _diagram(params: Parameters, window: Window, n_slices: int, ntst: int, pool:
     hopf_record: dict = {}
     lpc_curves: list[CycleCurve] = []
     tr_curves: list[CycleCurve] = []
+    pd_curves: list[CycleCurve] = []
     statuses = [d.status for d in diags]
     interrupted = Status.INTERRUPTED in statuses or not sliced_ok
     try:
@@ -559,7 +600,7 @@ def _diagram(params: Parameters, window: Window, n_slices: int, ntst: int, pool:
                      progress)]
             if cycles:
                 jobs += [(kind, pd_, _cycle_seeds(diags, kind), window, (), set(), progress)
-                         for kind in ("TR", "LPC")]
+                         for kind in ("TR", "LPC", "PD")]
             results: dict = {}
             try:
                 # families as they finish, in order: an interrupt keeps those finished
@@ -569,7 +610,7 @@ def _diagram(params: Parameters, window: Window, n_slices: int, ntst: int, pool:
                 interrupted = True
             tried: set = set()
             for kind, name in (("H", "hopf_curves"), ("LPC", "lpc_curves"),
-                               ("TR", "tr_curves")):
+                               ("TR", "tr_curves"), ("PD", "pd_curves")):
                 if kind in results:
                     notes.extend(results[kind][1])
                     tried |= results[kind][2]
@@ -584,6 +625,7 @@ def _diagram(params: Parameters, window: Window, n_slices: int, ntst: int, pool:
                 timings["hopf_check"] = time.perf_counter() - t2
             lpc_curves = results["LPC"][0] if "LPC" in results else []
             tr_curves = results["TR"][0] if "TR" in results else []
+            pd_curves = results["PD"][0] if "PD" in results else []
             # the three families side by side (workers > 1): the wall time of the three
             timings["curves"] = time.perf_counter() - t1
         if curves and cycles and isolas and not interrupted:
@@ -596,17 +638,20 @@ def _diagram(params: Parameters, window: Window, n_slices: int, ntst: int, pool:
                 more = list(pool.map(_curves_job, [
                     (kind, params.to_dict(), _cycle_seeds(diags, kind), window, existing,
                      {k for k in tried if k[0] == kind}, progress)
-                    for kind, existing in (("TR", tr_curves), ("LPC", lpc_curves))]))
-                tr_curves, lpc_curves = more[0][0], more[1][0]
-                notes.extend(more[1][1] + more[0][1])
+                    for kind, existing in (("TR", tr_curves), ("LPC", lpc_curves),
+                                           ("PD", pd_curves))]))
+                tr_curves, lpc_curves, pd_curves = more[0][0], more[1][0], more[2][0]
+                notes.extend(more[1][1] + more[0][1] + more[2][1])
             timings["isolas"] = time.perf_counter() - t1
     except KeyboardInterrupt:
         interrupted = True
     # a curve that stopped early (a corrector failure inside the window) is reported in the
     # notes and on the figure (the faces it should have bounded are unresolved), but it does
     # not make the diagram incomplete: the slices are the diagram's computation of record
-    curve_statuses = [c.status for group in (hopf_list, lpc_curves, tr_curves) for c in group]
-    for name, group in (("Hopf", hopf_list), ("LPC", lpc_curves), ("TR", tr_curves)):
+    curve_statuses = [c.status for group in (hopf_list, lpc_curves, tr_curves, pd_curves)
+                      for c in group]
+    for name, group in (("Hopf", hopf_list), ("LPC", lpc_curves), ("TR", tr_curves),
+                        ("PD", pd_curves)):
         for c in group:
             if c.status is not Status.COMPLETED:
                 notes.append(f"{name} curve from ({c.a[0]:.4g}, {c.b[0]:.4g}) stopped early: "
@@ -615,8 +660,8 @@ def _diagram(params: Parameters, window: Window, n_slices: int, ntst: int, pool:
         else worst_status(statuses)
     slices = [_clip(_summarise(d), window) for d in diags]
     codim2 = merge_codim2([p for c in hopf_list for p in c.special_points], window)
-    boundary = _boundary_checks(slices, hopf_list, lpc_curves, tr_curves, window) \
-        if curves else []
+    boundary = _boundary_checks(slices, hopf_list, lpc_curves, tr_curves, window,
+                                pd_curves) if curves else []
     regions: list[Region] = []
     if curves and cycles and not interrupted:
         t1 = time.perf_counter()
@@ -633,8 +678,29 @@ def _diagram(params: Parameters, window: Window, n_slices: int, ntst: int, pool:
 
         try:
             regions, more = regions_from_curves(
-                list(hopf_list) + list(lpc_curves) + list(tr_curves), slices, window,
+                list(hopf_list) + list(lpc_curves) + list(tr_curves) + list(pd_curves),
+                slices, window,
                 extra_slice=extra_slice)
+            if isolas and any(r.status == "unresolved" for r in regions):
+                # a stable orbit one slice of a face has and another lacks: continued in Fz
+                # to the other slice, where a branch is started if it gets there stable
+                diags, bridged = _bridge_faces(prob, diags, regions, slices, window, ntst,
+                                               notes)
+                if bridged:
+                    more_c = list(pool.map(_curves_job, [
+                        (kind, params.to_dict(), _cycle_seeds(diags, kind), window, existing,
+                         {k for k in tried if k[0] == kind}, progress)
+                        for kind, existing in (("TR", tr_curves), ("LPC", lpc_curves),
+                                               ("PD", pd_curves))]))
+                    tr_curves, lpc_curves, pd_curves = (more_c[0][0], more_c[1][0],
+                                                        more_c[2][0])
+                    notes.extend(more_c[1][1] + more_c[0][1] + more_c[2][1])
+                    slices = [_clip(_summarise(d), window) for d in diags]
+                    boundary = _boundary_checks(slices, hopf_list, lpc_curves, tr_curves,
+                                                window, pd_curves)
+                    regions, more = regions_from_curves(
+                        list(hopf_list) + list(lpc_curves) + list(tr_curves)
+                        + list(pd_curves), slices, window, extra_slice=extra_slice)
             slices = sorted(slices + more, key=lambda sl: sl.Fz)
         except KeyboardInterrupt:
             interrupted, status = True, Status.INTERRUPTED
@@ -651,7 +717,7 @@ def _diagram(params: Parameters, window: Window, n_slices: int, ntst: int, pool:
                      codim2=tuple(codim2), slices=tuple(slices), boundary=tuple(boundary),
                      regions=tuple(regions), notes=tuple(notes), timings=timings,
                      status=status, message=message, hopf_off_curves=hopf_off,
-                     hopf_check=hopf_record)
+                     hopf_check=hopf_record, pd_curves=tuple(pd_curves))
 
 
 def check_hopf_coverage(params: Parameters, window: Window, curves: Sequence[HopfCurve],
@@ -772,6 +838,11 @@ def _cycle_seeds(diags: Sequence[BifurcationDiagram], kind: str) -> list[tuple[f
 
 #: Largest step of the LPC and TR curves [window units] (the engine's default for curves).
 CURVE_DS_MAX = 0.03
+#: Collocation intervals of the last attempt at an LPC, TR or PD curve that stopped with a
+#: corrector failure on 25 (a PD curve at mu = 24 deg: on 25 intervals it fails within
+#: 0.05 window units of its seed at (98.5 m/s, 9.06e5 N) both ways; on 60 it reaches the
+#: window's top edge).
+CURVE_FINE_NTST = 60
 #: A chord of a curve longer than this [window units] (a corrector that went far from its
 #: prediction) or a turn sharper than :data:`CURVE_KINK_DEG` between chords longer than
 #: :data:`CURVE_KINK_MIN` makes the curve computed again with steps :data:`CURVE_REFINE`
@@ -843,8 +914,9 @@ def _cycle_curves(kind: str, prob: MLGProblem, seeds: Sequence[tuple[float, obje
     is finer than the curves' 25 intervals (a seed from an isola on :data:`FILL_NTST`
     intervals, whose orbit on 25 does not converge). A curve with a long chord or a sharp
     turn (:func:`curve_defects`), or that raised, is computed again with steps
-    :data:`CURVE_REFINE` times smaller (and as many more of them); the refined curve is kept
-    when it has fewer defects, and a defect left is noted."""
+    :data:`CURVE_REFINE` times smaller (and as many more of them); one that still stopped
+    early (a corrector failure) once more on :data:`CURVE_FINE_NTST` intervals; the curve
+    with the fewest defects is kept, and a defect left is noted."""
     out: list[CycleCurve] = list(existing)
     tried = set() if tried is None else tried
     settings = ContinuationSettings(window=window, ds_max=CURVE_DS_MAX)
@@ -890,6 +962,11 @@ def _cycle_curves(kind: str, prob: MLGProblem, seeds: Sequence[tuple[float, obje
             attempt(settings.replace(**mesh_change))
         if c is None or defects:
             attempt(fine.replace(**mesh_change))
+        if c is None or c.status is not Status.COMPLETED:
+            # a corrector failure: again on a finer mesh (an orbit through the tyre kink that
+            # 25 intervals do not resolve), with steps a third as long
+            attempt(settings.replace(ntst=max(CURVE_FINE_NTST, own),
+                                     ds_max=CURVE_DS_MAX / 3, max_steps=1500))
         if c is None:
             notes.append(f"{kind} curve from (V, Fz) = ({s.param:.4g}, {Fz:.4g}): {error}")
             continue
@@ -1050,10 +1127,163 @@ def _fill_missing_branches(prob: MLGProblem, diags: list[BifurcationDiagram],
     return out
 
 
+def face_reasons(d: Diagram2D, r: Region) -> list[str]:
+    """Why the face ``r`` of ``d`` may be unresolved, as far as the diagram shows it, one
+    clause each: curves that end inside it (not on its boundary, the frame or another
+    curve: the region they bound is not closed), with why they ended, and the places where
+    a stable orbit of a slice changes its dominant DoF inside it with no bifurcation between
+    (one stable shimmy whose type changes across the face: its samples name either type).
+    Empty if neither is found."""
+    from shapely.geometry import Point, Polygon
+
+    w = d.window
+    sa, sb = w.scales
+
+    def unit(a: float, b: float) -> tuple[float, float]:
+        return ((a - w.a_min) / sa, (b - w.b_min) / sb)
+
+    ext = [unit(a, b) for a, b in np.asarray(r.exterior)]
+    holes = [[unit(a, b) for a, b in np.asarray(h)] for h in r.interiors]
+    face = Polygon(ext, holes)
+    if not face.is_valid or face.is_empty:
+        return []
+    out = []
+    from .regions import MORPH_MARGIN, SNAP_TOL
+    for name, group in (("Hopf", d.hopf_curves), ("LPC", d.lpc_curves),
+                        ("TR", d.tr_curves), ("PD", d.pd_curves)):
+        for c in group:
+            if getattr(c, "closed", False) or np.size(c.a) < 2:
+                continue
+            for k in (0, -1):
+                pt = Point(*unit(float(c.a[k]), float(c.b[k])))
+                if face.contains(pt) and face.exterior.distance(pt) > SNAP_TOL:
+                    failed = "corrector failed" in str(getattr(c, "message", ""))
+                    out.append(f"the {name} curve through ({float(c.a[k]):.4g} m/s, "
+                               f"{float(c.b[k]):.4g} N) ends inside it"
+                               + (" (a corrector failure there)" if failed else ""))
+    morphs: dict[tuple[str, str], list[tuple[float, float]]] = {}
+    near = face.buffer(MORPH_MARGIN)
+    for sl in d.slices:
+        for v, lo, hi in getattr(sl, "morphs", ()):
+            if near.contains(Point(*unit(v, sl.Fz))):
+                morphs.setdefault((lo, hi), []).append((v, sl.Fz))
+    for (lo, hi), where in morphs.items():
+        v, fz = where[0]
+        out.append(f"a stable orbit turns from {lo}- to {hi}-shimmy (its dominant DoF) "
+                   f"inside it with no bifurcation between, on {len(where)} slice(s), e.g. "
+                   f"at ({v:.4g} m/s, {fz:.4g} N): one stable shimmy whose type is not one "
+                   "over the face")
+    return out
+
+
+#: Largest number of orbits :func:`_bridge_faces` continues in Fz for one diagram.
+BRIDGE_MAX = 12
+
+
+def _bridge_faces(prob: MLGProblem, diags: list[BifurcationDiagram], regions: Sequence,
+                  slices: Sequence[SliceResult], window: Window, ntst: int,
+                  notes: list[str]) -> tuple[list[BifurcationDiagram], int]:
+    """Branches the slices of unresolved faces missed: where one sample of a face has a
+    stable shimmy type that another sample's slice lacks, the stable orbit of that type
+    nearest the first sample is continued in Fz at its V to the other slice; if it arrives
+    there stable (no special point on the way: nothing bounds the region between), the
+    branch through it in V is started on that slice and added to it (at most
+    :data:`BRIDGE_MAX` continuations). Returns (diagrams, branches added)."""
+    from shapely.geometry import Polygon
+
+    from .regions import _samples
+
+    sa, sb = window.scales
+    by_fz = {float(d.Fz): i for i, d in enumerate(diags)}
+    out = list(diags)
+    added, tries, done = 0, 0, set()
+    settings = window_settings(FILL_CYCLES, window.a_min, window.a_max,
+                               ntst=max(int(ntst), FILL_NTST), ncol=4)
+    for r in regions:
+        if r.status != "unresolved":
+            continue
+        face = Polygon([((a - window.a_min) / sa, (b - window.b_min) / sb)
+                        for a, b in np.asarray(r.exterior)])
+        smp = _samples(face, slices, window)
+        for V1, F1, _, sh1 in smp:
+            for V2, F2, _, sh2 in smp:
+                for t in set(sh1) - set(sh2):
+                    key = (round(F2, 3), t, round(V2 / sa, 2))
+                    if F1 == F2 or key in done or tries >= BRIDGE_MAX:
+                        continue
+                    if F1 not in by_fz or F2 not in by_fz:
+                        continue
+                    done.add(key)
+                    tries += 1
+                    br = _bridge(prob, out[by_fz[F1]], V1, F1, F2, t, settings)
+                    if br is None:
+                        continue
+                    i = by_fz[F2]
+                    out[i] = dataclasses.replace(
+                        out[i], branches=tuple(out[i].branches) + (br,),
+                        origins=tuple(out[i].origins) + (
+                            (f"stable {t}-shimmy continued in Fz from ({V1:.4g} m/s, "
+                             f"{F1:.4g} N)"),))
+                    added += 1
+                    notes.append(f"Fz = {F2:g} N: a stable {t}-shimmy orbit continued in Fz "
+                                 f"from the slice at {F1:g} N (V = {V1:.4g} m/s) arrives "
+                                 "stable: its branch, missed by the slice, was started")
+    return out, added
+
+
+def _bridge(prob: MLGProblem, d: BifurcationDiagram, V: float, F1: float, F2: float,
+            dof: str, settings: ContinuationSettings):
+    """The branch in V on the slice Fz = F2 [N] through the stable orbit of type ``dof``
+    of slice ``d`` (Fz = F1) nearest V [m/s], continued in Fz at its V (None if it does not
+    arrive at F2 stable, or the branch fails)."""
+    best = None
+    for br in d.branches:
+        for k in np.flatnonzero(np.asarray(br.n_unstable) == 0):
+            if br.dominant_dof[k] == dof and (best is None or abs(br.param[k] - V)
+                                              < abs(best[0].param[best[1]] - V)):
+                best = (br, int(k))
+    if best is None:
+        return None
+    br, k = best
+    mesh = CollocationMesh(np.asarray(br.mesh[k]), int(br.ncol))
+    V0 = float(br.param[k])
+    guess = OrbitGuess(problem=prob, period=float(br.period[k]), tau=mesh.nodes[:-1],
+                       states=np.asarray(br.profiles[k])[:-1],
+                       p=prob.with_values(V=V0, Fz=F1), param="Fz")
+    span = abs(F2 - F1)
+    st = ContinuationSettings(ntst=int(br.ntst), ncol=int(br.ncol), p_min=min(F1, F2),
+                              p_max=max(F1, F2), ds=span / 50, ds_max=span / 20,
+                              max_steps=300)
+    try:
+        c = continuation(guess, settings=st, problem=prob, direction="both")
+    except (ConvergenceError, ParameterError, np.linalg.LinAlgError):
+        return None
+    j = int(np.argmin(np.abs(np.asarray(c.param) - F2)))
+    if abs(c.param[j] - F2) > 1e-6 * span or c.n_unstable[j] != 0:
+        return None
+    if any(s.type in ("LPC", "TR", "PD", "BP") for s in c.special_points):
+        return None
+    m2 = CollocationMesh(np.asarray(c.mesh[j]), int(c.ncol))
+    guess2 = OrbitGuess(problem=prob, period=float(c.period[j]), tau=m2.nodes[:-1],
+                        states=np.asarray(c.profiles[j])[:-1],
+                        p=prob.with_values(V=V0, Fz=F2), param="V")
+    try:
+        b = continuation(guess2, settings=settings)
+    except (ConvergenceError, ParameterError, np.linalg.LinAlgError):
+        return None
+    if b.param.size <= 5:
+        return None
+    b, _ = both_ways(b, guess2, settings)
+    return b
+
+
 def _boundary_checks(slices: list[SliceResult], hopf_curves: list[HopfCurve],
                      lpc_curves: list[CycleCurve], tr_curves: list[CycleCurve],
-                     window: Window) -> list[BoundaryCheck]:
+                     window: Window, pd_curves: Sequence[CycleCurve] | None = None
+                     ) -> list[BoundaryCheck]:
     fam = {"H": ("hopf", hopf_curves), "LPC": ("lpc", lpc_curves), "TR": ("tr", tr_curves)}
+    if pd_curves is not None:
+        fam["PD"] = ("pd", list(pd_curves))
     out = []
     for sl in slices:
         specials = list(sl.special)

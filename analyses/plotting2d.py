@@ -58,7 +58,8 @@ def _regions(ax, d, kinds: Sequence[str] = ("psi", "delta", "beta")) -> bool:
         if r.status != "classified":
             continue
         for kind in kinds:
-            if kind in r.shimmy:
+            # ('beta/psi': one stable shimmy whose type changes across the face: both)
+            if any(kind in t.split("/") for t in r.shimmy):
                 ax.add_patch(Polygon(r.exterior, closed=True, fill=False, lw=0,
                                      hatch=HATCH[kind], ec=_REGION_COLOR[kind], alpha=0.45,
                                      zorder=1))
@@ -82,6 +83,8 @@ def plot_diagram2d(d, ax=None, *, regions: bool = True, labels: bool = True):
         ax.plot(*_xy(c), color=STABLE_COLOR, lw=1.3, zorder=3)
     for c in d.tr_curves:
         ax.plot(*_xy(c), color="black", lw=1.1, zorder=3)
+    for c in getattr(d, "pd_curves", ()):
+        ax.plot(*_xy(c), color="black", lw=1.1, ls="--", zorder=3)
     for p in d.codim2:
         ax.plot([p.a], [p.b], "o", ms=5, color="black", mfc="white", zorder=5)
         if labels:
@@ -98,6 +101,8 @@ def plot_diagram2d(d, ax=None, *, regions: bool = True, labels: bool = True):
     handles = [Line2D([], [], color=UNSTABLE_COLOR, label="Hopf"),
                Line2D([], [], color=STABLE_COLOR, label="fold of cycles"),
                Line2D([], [], color="black", label="torus")]
+    if getattr(d, "pd_curves", ()):
+        handles.append(Line2D([], [], color="black", ls="--", label="period doubling"))
     if regions:
         handles += [Patch(fill=False, hatch=HATCH[k], ec=_REGION_COLOR[k], label=f"{k}-shimmy")
                     for k in ("psi", "delta", "beta")]

@@ -11,6 +11,11 @@ states are stable; the face's samples are the midpoints of its chords along the 
   branch where its continuation failed; the majority decides, and ``agreement`` records it);
 * ``unresolved`` - no such majority: a curve that bounds a region inside the face was not
   followed (it ended, or was never started); the figure says so rather than shade a guess;
+* a face whose samples reach no majority only because a stable orbit changes its dominant DoF
+  inside it (a slice inside the face has a stable run turning from beta- to psi-dominated
+  orbits with no special point between: ``SliceResult.morphs``) is classified once those
+  types are one: its label names them together (``'beta/psi'``), a stable shimmy whose type
+  changes across the face;
 * ``unsampled`` - no slice crosses the face (or every crossing is where an orbit's
   stability is unknown: its multipliers failed their accuracy check, so that sample is no
   evidence) (:func:`regions_from_curves` can run extra slices
@@ -51,6 +56,11 @@ SNAP_TOL = 0.03
 MIN_AREA = 2e-4
 #: Fraction of a face's samples that must agree for it to be classified.
 AGREEMENT = 0.6
+#: A type change of a slice's stable orbit (``SliceResult.morphs``) this close to a face
+#: (window units) counts as inside it: the change is placed midway between two orbits of
+#: the slice's branch, and may sit next to the fold or torus point where the stable run
+#: ends on the face's boundary.
+MORPH_MARGIN = 0.01
 #: Faces at least this large (fraction of the window) that no slice crosses get a slice of
 #: their own; smaller ones stay unsampled (not shaded).
 EXTRA_SLICE_AREA = 5e-3
@@ -71,7 +81,9 @@ class Region:
     straight_stable : bool
         Straight rolling is stable on the face (meaningful when classified).
     shimmy : tuple of str
-        The stable shimmy types on the face ('psi', 'delta', 'beta'), sorted.
+        The stable shimmy types on the face ('psi', 'delta', 'beta'), sorted; two types
+        joined by '/' ('beta/psi') are one stable shimmy whose type changes across the face
+        (its orbits turn from one dominant DoF to the other with no bifurcation between).
     status : str
         'classified', 'unresolved' or 'unsampled'.
     n_samples : int
@@ -80,6 +92,9 @@ class Region:
         Fraction of the samples with the face's classification.
     area : float
         Area in window units (fraction of the window).
+    votes : tuple of (str, int)
+        The samples' labels (as :attr:`label` names them) and how many samples gave each,
+        most first (empty in regions saved before they were recorded).
     """
 
     exterior: np.ndarray
@@ -91,6 +106,7 @@ class Region:
     n_samples: int
     agreement: float
     area: float
+    votes: tuple[tuple[str, int], ...] = ()
 
     @property
     def label(self) -> str:
@@ -225,6 +241,43 @@ def _samples(face, slices: Sequence, window) -> list[tuple[float, float, bool, t
     return out
 
 
+def _merged_types(face, slices: Sequence, window) -> dict[str, str]:
+    """Shimmy types that a stable orbit of a slice turns between inside ``face`` (window
+    units), each mapped to the name of its group (``'beta/psi'``); empty if none does."""
+    from shapely.geometry import Point
+
+    sa, sb = window.scales
+    groups: list[set[str]] = []
+    near = face.buffer(MORPH_MARGIN)
+    for sl in slices:
+        y = (sl.Fz - window.b_min) / sb
+        for v, lo, hi in getattr(sl, "morphs", ()):
+            if not near.contains(Point((v - window.a_min) / sa, y)):
+                continue
+            touching = [g for g in groups if lo in g or hi in g]
+            merged = set().union({lo, hi}, *touching)
+            groups = [g for g in groups if g not in touching] + [merged]
+    return {t: "/".join(sorted(g)) for g in groups for t in g}
+
+
+def _vote(samples: list) -> tuple[tuple, float]:
+    votes = _votes(samples)
+    state = max(votes, key=lambda k: (votes[k], k))
+    return state, votes[state] / len(samples)
+
+
+def _votes(samples: list) -> dict[tuple, int]:
+    votes: dict[tuple, int] = {}
+    for smp in samples:
+        votes[(smp[2], smp[3])] = votes.get((smp[2], smp[3]), 0) + 1
+    return votes
+
+
+def _label(straight: bool, shimmy: tuple) -> str:
+    parts = (["straight"] if straight else []) + list(shimmy)
+    return "+".join(parts) if parts else "none"
+
+
 def regions_from_curves(curves: Sequence, slices: Sequence, window, *,
                         extra_slice: Callable[[float], object] | None = None
                         ) -> tuple[list[Region], list]:
@@ -261,11 +314,16 @@ def regions_from_curves(curves: Sequence, slices: Sequence, window, *,
                 samples = _samples(face, [sl], window)
         agreement = 0.0
         if samples:
-            votes: dict[tuple, int] = {}
-            for smp in samples:
-                votes[(smp[2], smp[3])] = votes.get((smp[2], smp[3]), 0) + 1
-            state = max(votes, key=lambda k: (votes[k], k))
-            agreement = votes[state] / len(samples)
+            state, agreement = _vote(samples)
+            if agreement < AGREEMENT:
+                # types a stable orbit turns between inside the face count as one
+                rename = _merged_types(face, list(slices) + new_slices, window)
+                if rename:
+                    merged = [(V, Fz, st, tuple(sorted({rename.get(t, t) for t in sh})))
+                              for V, Fz, st, sh in samples]
+                    m_state, m_agreement = _vote(merged)
+                    if m_agreement >= AGREEMENT:
+                        samples, state, agreement = merged, m_state, m_agreement
             status = "classified" if agreement >= AGREEMENT else "unresolved"
             # of the samples with that state, the one nearest the face's centre stands for it
             cx, cy = face.centroid.x, face.centroid.y
@@ -287,5 +345,8 @@ def regions_from_curves(curves: Sequence, slices: Sequence, window, *,
         regions.append(Region(exterior=to_phys(ext), interiors=tuple(to_phys(r) for r in ints),
                               sample=sample, straight_stable=bool(straight),
                               shimmy=tuple(shimmy), status=status, n_samples=len(samples),
-                              agreement=float(agreement), area=float(face.area)))
+                              agreement=float(agreement), area=float(face.area),
+                              votes=tuple(sorted(((_label(*k), n) for k, n in
+                                                  _votes(samples).items()),
+                                                 key=lambda t: (-t[1], t[0])))))
     return regions, new_slices

@@ -168,3 +168,65 @@ def test_a_curve_is_cut_where_its_corrector_jumped_onto_another() -> None:
     assert len(why) == 1 and "0.445 window units" in why[0] and why[0] in cut.message
     same, none = cut_at_jumps(cut, (246.6, 3.36e5), WINDOW)
     assert same is cut and none == []
+
+
+class _Branch:
+    """A branch in V of stable orbits whose dominant DoF changes at its 4th orbit."""
+
+    def __init__(self) -> None:
+        self.param = np.array([10.0, 20.0, 30.0, 40.0, 50.0, 60.0])
+        self.n_unstable = np.array([0, 0, 0, 0, 0, 1])
+        self.dominant_dof = ("beta", "beta", "beta", "psi", "psi", "psi")
+
+
+def test_type_change_of_a_stable_orbit_is_found_and_named() -> None:
+    # a stable run whose dominant DoF turns from beta to psi between V = 30 and 40 m/s is a
+    # 'morph' at 35 m/s; between a stable and an unstable orbit it is not
+    from analyses.diagram2d import _morphs
+    assert _morphs(_Branch()) == [(35.0, "beta", "psi")]
+    br = _Branch()
+    br.n_unstable = np.array([0, 0, 0, 1, 1, 1])
+    assert _morphs(br) == []
+    # a face whose slices' stable orbit turns from beta to psi at V = 35 or 150 m/s (the
+    # samples, at the chords' midpoints near 87 m/s, split 2:2) with no curve between: one
+    # stable shimmy whose type changes across the face, classified 'beta/psi'; the same
+    # samples without the type change seen on a slice stay unresolved
+    import dataclasses
+
+    from analyses.diagram2d import Diagram2D
+
+    def slices(morph: bool, fzs=(1e5, 3e5, 5e5, 7e5), vs=(35.0, 150.0, 35.0, 150.0)):
+        return [SliceResult(Fz=fz, straight_stable=(), special=(("H", 175.0),),
+                            stable=((0.05, v, "beta"), (v, 175.0, "psi")), n_branches=1,
+                            morphs=((v, "beta", "psi"),) if morph else ())
+                for fz, v in zip(fzs, vs)]
+
+    def left_face(sl):
+        regions, _ = regions_from_curves([_Line(175.0)], sl, WINDOW)
+        (left,) = [r for r in regions if r.sample[0] < 175.0]
+        return left
+
+    left = left_face(slices(True))
+    assert left.status == "classified" and left.shimmy == ("beta/psi",)
+    assert left.agreement == 1.0 and left.label == "beta/psi"
+    assert left_face(slices(False)).status == "unresolved"
+    # with three more slices of delta-shimmy alone the merged majority is 4/7 < 60 %:
+    # unresolved, and the open item names the type change and where it was seen
+    delta = [SliceResult(Fz=fz, straight_stable=(), special=(("H", 175.0),),
+                         stable=((0.05, 175.0, "delta"),), n_branches=1)
+             for fz in (2e5, 4e5, 6e5)]
+    sl = slices(True) + delta
+    left = left_face(sl)
+    assert left.status == "unresolved" and left.agreement == pytest.approx(3 / 7)
+    d = Diagram2D(params=Parameters(mu=0.0), window=WINDOW, hopf_curves=(), lpc_curves=(),
+                  tr_curves=(), codim2=(), slices=tuple(sl), boundary=(),
+                  regions=(left,))
+    (item,) = d.open_items()
+    assert "turns from beta- to psi-shimmy" in item and "on 4 slice(s)" in item
+    assert "(35 m/s, 1e+05 N)" in item and "(3 x delta, 2 x beta, 2 x psi: " in item
+    # a curve that stops inside the face (a corrector failure) is named as well
+    stub = dataclasses.make_dataclass("Stub", ["a", "b", "message"])(
+        np.array([100.0, 100.0]), np.array([9e5, 5e5]),
+        "backward: corrector failed at (V, Fz) = (100, 5e5); forward: left the window")
+    (item,) = dataclasses.replace(d, pd_curves=(stub,)).open_items()
+    assert "the PD curve through (100 m/s, 5e+05 N) ends inside it (a corrector failure" in item
