@@ -103,6 +103,74 @@ def _tuple_form(fn: Callable) -> Callable | None:
     return new
 
 
+class _ReturnsToTuples(ast.NodeTransformer):
+    """``return np.array(<nested list or tuple display>)`` -> ``return <nested tuple display>``
+    with every leaf as ``float(leaf)``; ``ok`` False where some ``return`` has another form
+    (or there is a nested function, whose returns are not the callable's)."""
+
+    def __init__(self) -> None:
+        self.ok = True
+        self.count = 0
+
+    @staticmethod
+    def _leaves(node: ast.AST) -> ast.AST:
+        if isinstance(node, (ast.List, ast.Tuple)):
+            return ast.Tuple(elts=[_ReturnsToTuples._leaves(e) for e in node.elts],
+                             ctx=ast.Load())
+        return ast.Call(func=ast.Name(id="float", ctx=ast.Load()), args=[node], keywords=[])
+
+    def visit_FunctionDef(self, node: ast.FunctionDef) -> ast.AST:
+        if self.count or any(isinstance(e, (ast.FunctionDef, ast.Lambda, ast.AsyncFunctionDef))
+                             for e in ast.walk(node) if e is not node):
+            self.ok = False
+            return node
+        self.count += 1
+        self.generic_visit(node)
+        return node
+
+    def visit_Return(self, node: ast.Return) -> ast.AST:
+        v = node.value
+        if (isinstance(v, ast.Call) and isinstance(v.func, ast.Attribute)
+                and v.func.attr == "array" and isinstance(v.func.value, ast.Name)
+                and v.func.value.id in ("np", "numpy") and len(v.args) == 1
+                and not v.keywords and isinstance(v.args[0], (ast.List, ast.Tuple))
+                and not any(isinstance(e, ast.Starred) for e in ast.walk(v.args[0]))):
+            node.value = self._leaves(v.args[0])
+        else:
+            self.ok = False
+        return node
+
+
+@functools.lru_cache(maxsize=256)
+def tuple_return_form(fn: Callable) -> Callable | None:
+    """``fn`` rebuilt from its source with every ``return np.array([...])`` of a (nested)
+    display returning the nested tuple of its entries as floats instead - the same numbers
+    (``np.array`` of a display of real scalars is the float64 array of them), without an
+    array allocated per call: compiled, a tuple of floats lives on the stack. For the
+    compiled collocation kernels (:mod:`._jit_collocation`), which copy the entries out. None
+    where a ``return`` has another form or the source cannot be rebuilt
+    (:func:`_source_tree`)."""
+    tree = _source_tree(fn)
+    if tree is None:
+        return None
+    code = fn.__code__
+    tr = _ReturnsToTuples()
+    tree = ast.fix_missing_locations(tr.visit(tree))
+    if not tr.ok:
+        return None
+    space: dict = {}
+    try:
+        exec(compile(tree, code.co_filename, "exec"), fn.__globals__, space)  # noqa: S102
+    except Exception:                    # noqa: BLE001 - keep the callable as written
+        return None
+    new = space.get(fn.__name__)
+    if not callable(new):
+        return None
+    new.__defaults__ = fn.__defaults__
+    new.__kwdefaults__ = fn.__kwdefaults__
+    return new
+
+
 _STACK = "_engine_stack_rows_"
 
 

@@ -203,6 +203,8 @@ class Discretisation:
         self.n = problem.n
         self._ref_deriv: np.ndarray | None = None
         self._kin_layout: KinematicLayout | None = None
+        #: the problem's compiled kernels, once it has them (see compiled_kernels)
+        self._kernels = None
         self.set_mesh(mesh)
 
     # ------------------------------------------------------------------ structure
@@ -309,11 +311,64 @@ class Discretisation:
         """
         mesh = self.mesh
         N, m, n = mesh.ntst, mesh.ncol, self.n
+        if arranged:
+            K = self.compiled_kernels()
+            if K is not None:
+                return self._compiled_jacobian(K, y)
         U, T, wref, prow, uc, duc, f, J, fa = self._evaluated(y)
         F = np.empty(N * m * n + n + 1)
         if arranged:
             return F, self._arranged_jacobian(U, T, duc, f, J, fa, uc, wref, prow, F)
         return F, self._block_jacobian(U, T, duc, f, J, fa, uc, wref, prow, F)
+
+    def compiled_kernels(self):
+        """The problem's compiled collocation kernels (``problem.collocation_kernels()``,
+        :mod:`._jit_collocation`) once they are known to give this discretisation's values:
+        their first residual and Jacobian are compared with those of the problem's own
+        evaluations (:meth:`_evaluated`) at the same point, to 1e-13 of their size, and the
+        kernels are used only where they agree. None without kernels (the default) and for
+        problems with kinematic equations (:meth:`residual_jacobian_reduced`). Before that
+        check (at the first Jacobian) the residual alone is not taken from them."""
+        K = self._kernels
+        if K is None:
+            if self._kin_layout is not None:
+                return None
+            get = getattr(self.problem, "collocation_kernels", None)
+            K = get() if get is not None else None
+            if K is None:
+                return None
+            self._kernels = K
+        return K if K.usable else None
+
+    def _compiled_jacobian(self, K, y: np.ndarray) -> tuple[np.ndarray, "CollocationJacobian"]:
+        mesh = self.mesh
+        N, m, n = mesh.ntst, mesh.ncol, self.n
+        Lc, Dc = mesh.basis
+        y = np.ascontiguousarray(y, dtype=float)
+        wref, prow = self._phase_data()
+        F = np.empty(N * m * n + n + 1)
+        A = np.empty((N, m * n, (m + 1) * n + 2))
+        try:
+            K.jacobian(y, self.p, self.ip, Lc, Dc, mesh.h, wref, n, F, A)
+        except Exception as exc:         # noqa: BLE001 - errors inside the compiled callables
+            if not K.checked:
+                K.usable = False         # never compiled or never ran: the problem's path
+                return self.residual_jacobian(y, arranged=True)
+            from .errors import ParameterError
+            raise ParameterError(f"jit=True: the compiled callables failed in the collocation "
+                                 f"system: {type(exc).__name__}: {exc}") from None
+        if not K.checked:
+            U, T, wref, prow, uc, duc, f, J, fa = self._evaluated(y)
+            F0 = np.empty_like(F)
+            A0 = np.empty_like(A)
+            collocation_system_arranged(Dc, Lc, mesh.h, T, U, duc, f, J, fa, uc, wref, F0, A0)
+            R0 = np.empty_like(F)
+            K.residual(y, self.p, self.ip, Lc, Dc, mesh.h, wref, n, R0)
+            if not (_agree(F, F0) and _agree(A, A0) and _agree(R0, F0)):
+                K.usable = False
+                return F0, CollocationJacobian.arranged(A0, prow, n, N, m)
+            K.checked = True
+        return F, CollocationJacobian.arranged(A, prow, n, N, m)
 
     def residual_jacobian_reduced(self, y: np.ndarray
                                   ) -> tuple[np.ndarray, "CollocationJacobian | ReducedJacobian"]:
@@ -407,6 +462,19 @@ class Discretisation:
         mesh = self.mesh
         N, m, n = mesh.ntst, mesh.ncol, self.n
         Lc, Dc = mesh.basis
+        K = self.compiled_kernels()
+        if K is not None and K.checked:
+            wref, _ = self._phase_data()
+            F = np.empty(N * m * n + n + 1)
+            try:
+                K.residual(np.ascontiguousarray(y, dtype=float), self.p, self.ip, Lc, Dc,
+                           mesh.h, wref, n, F)
+            except Exception as exc:     # noqa: BLE001 - errors inside the compiled callables
+                from .errors import ParameterError
+                raise ParameterError(f"jit=True: the compiled callables failed in the "
+                                     f"collocation residual: {type(exc).__name__}: "
+                                     f"{exc}") from None
+            return F
         y = np.asarray(y, dtype=float)
         U = np.ascontiguousarray(y[:self.n_u]).reshape(self.n_nodes, n)
         wref, _ = self._phase_data()
@@ -416,6 +484,40 @@ class Discretisation:
         collocation_residual(mesh.h, float(y[-2]), U, duc,
                              np.ascontiguousarray(f, dtype=float).reshape(N * m, n), uc, wref, F)
         return F
+
+    def chord(self, DF: "CollocationJacobian", y_pred: np.ndarray, y_prev: np.ndarray,
+              t: np.ndarray, w: np.ndarray, ds: float, F: np.ndarray, tol: float,
+              max_iter: int, reach: float | None, strict: bool, max_rate: float,
+              chord_error: float):
+        """The Newton-chord iteration of :func:`.palc._newton_chord` in one compiled call
+        (:mod:`._jit_collocation`) from the residual F and Jacobian DF at y_pred, the border
+        row w t: ``(y, iterations, last update)``, None where it does not converge as it
+        should, NotImplemented without checked compiled kernels or for a Jacobian that is
+        not this discretisation's arranged one (the caller's loop then runs)."""
+        K = self.compiled_kernels()
+        if K is None or not K.checked or not isinstance(DF, CollocationJacobian) or (
+                DF._arranged is None):
+            return NotImplemented
+        fac = DF.factors_weighted_row(t, w)
+        mesh = self.mesh
+        Lc, Dc = mesh.basis
+        wref, _ = self._phase_data()
+        y = np.array(y_pred, dtype=float)
+        try:
+            status, nit, upd = K.chord(
+                y, np.ascontiguousarray(y_pred, dtype=float),
+                np.ascontiguousarray(y_prev, dtype=float), np.ascontiguousarray(t, dtype=float),
+                w, float(ds), np.ascontiguousarray(F, dtype=float), fac.f, fac.R, fac.Pz,
+                self.p, self.ip, Lc, Dc, mesh.h, wref, self.n, float(tol), int(max_iter),
+                math.nan if reach is None else float(reach), bool(strict), float(max_rate),
+                float(chord_error))
+        except Exception as exc:         # noqa: BLE001 - errors inside the compiled callables
+            from .errors import ParameterError
+            raise ParameterError(f"jit=True: the compiled callables failed in the "
+                                 f"collocation residual: {type(exc).__name__}: {exc}") from None
+        if status != 1:
+            return None
+        return y, int(nit), float(upd)
 
     def residual_jacobian_reference(self, y: np.ndarray
                                     ) -> tuple[np.ndarray, "CollocationJacobian"]:
@@ -522,6 +624,13 @@ class Discretisation:
         """A vector (node values, then T and a) of ``old_mesh`` - a tangent - interpolated
         onto the current mesh as :meth:`remesh` does an orbit."""
         return _onto_mesh(v, old_mesh, self.mesh, self.n)
+
+
+def _agree(a: np.ndarray, b: np.ndarray) -> bool:
+    """Whether a and b are equal to 1e-13 of the largest |b| (both finite where b is)."""
+    scale = float(np.max(np.abs(b))) if b.size else 0.0
+    return bool(np.all(np.isfinite(a) == np.isfinite(b))) and bool(
+        np.all(np.abs(np.nan_to_num(a - b)) <= 1e-13 * max(scale, 1e-300)))
 
 
 def _onto_mesh(v: np.ndarray, old: CollocationMesh, new: CollocationMesh, n: int) -> np.ndarray:
@@ -682,6 +791,15 @@ class CollocationJacobian:
         out = self.solve_bordered(w * t, rhs)
         self._row_of = (t, w)
         return out
+
+    def factors_weighted_row(self, t: np.ndarray, w: np.ndarray) -> BABDFactors:
+        """The factorisation of [J; (w t)^T], kept as :meth:`solve_weighted_row` keeps it (a
+        later solve with the very arrays t and w reuses it)."""
+        row = self._row_of
+        if not (row is not None and row[0] is t and row[1] is w and self._fac is not None):
+            self.factorise(w * t)
+            self._row_of = (t, w)
+        return self._fac
 
     def solve_bordered_transpose(self, brow: np.ndarray, rhs: np.ndarray) -> np.ndarray:
         """Solve [J; brow^T]^T z = rhs."""

@@ -750,7 +750,7 @@ def _run(problem: ODEProblem, disc: Discretisation, y0: np.ndarray, t0: np.ndarr
                        test_names=("LPC", "TR", "PD", "BP"),
                        accept=accept, describe=lambda y: problem.describe(label, float(y[-1])),
                        on_accept=on_accept, skip_event=skip_event, residual=disc.residual,
-                       transfer=transfer)
+                       transfer=transfer, chord=disc.chord)
     bar = cb = None
     if progress:
         # the window's fraction covered, not the step limit (continuation.progress)

@@ -106,6 +106,13 @@ class PALCProblem:
         where F is not finite). A problem whose evaluation and solve are compiled gives it to
         save the calls between them (a compiled model's equilibria); the Newton loop, its stop and
         its messages stay the driver's.
+    chord : callable, optional
+        ``(DF, y_pred, y_prev, t, w, ds, F, tol, max_iter, reach, strict, max_rate,
+        chord_error) -> (y, iterations, last update) | None | NotImplemented``: the whole
+        Newton-chord iteration of :func:`_newton_chord` in one call (its updates, tests and
+        iteration count, step by step: a problem whose residual and substitutions are
+        compiled together with its right-hand side); None where it does not converge as it
+        should, NotImplemented where it cannot run (the driver's loop then does).
     """
 
     residual_jacobian: Callable[[np.ndarray], tuple[np.ndarray, Any]]
@@ -123,6 +130,7 @@ class PALCProblem:
     transfer: Callable[[np.ndarray], np.ndarray] | None = None
     newton_update: Callable[[np.ndarray, np.ndarray, np.ndarray, np.ndarray, float],
                             tuple[Any, float, float, bool]] | None = None
+    chord: Callable[..., Any] | None = None
 
 
 @dataclass
@@ -312,10 +320,20 @@ def _newton_chord(prob: PALCProblem, y_pred: np.ndarray, y_prev: np.ndarray,
     None where it does not converge as it should."""
     w = prob.weights
     tol = settings.newton_tol
+    if max_iter is None:
+        max_iter = settings.newton_max_iter
+    if prob.chord is not None:
+        out = prob.chord(DF, y_pred, y_prev, t_prev, w, ds, F, tol, max_iter, reach, strict,
+                         _CHORD_MAX_RATE, _CHORD_ERROR)
+        if out is None:
+            return None
+        if out is not NotImplemented:
+            y, nit, upd = out
+            return _at(prob, y, nit, upd)
     y = y_pred.copy()
     rhs = np.empty(y.size)
     updates: list[float] = []
-    for it in range(1, (settings.newton_max_iter if max_iter is None else max_iter) + 1):
+    for it in range(1, max_iter + 1):
         if it > 1:
             F = prob.residual(y)
         if not _chord_rhs(F, w, t_prev, y, y_prev, ds, rhs):

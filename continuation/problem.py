@@ -152,6 +152,13 @@ class ODEProblem:
         """
         return None
 
+    def collocation_kernels(self):
+        """Compiled kernels of the collocation system that include the problem's own
+        evaluations (:class:`._jit_collocation.CollocationKernels`), or None (the default:
+        the discretisation calls :meth:`f_fx_fp` and :meth:`f` between its compiled
+        passes)."""
+        return None
+
     def hopf_jacobians(self, x: np.ndarray, q: np.ndarray, i: int, hx: float, ha: float
                        ) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
         """The derivatives one Newton iteration on the Hopf system needs, at the state x (n,)
@@ -497,6 +504,18 @@ class FunctionProblem(ODEProblem):
             return super().f_fx_fp(X, p, i)
         return fused(np.ascontiguousarray(np.atleast_2d(X), dtype=float),
                      np.ascontiguousarray(p, dtype=float), int(i))
+
+    def collocation_kernels(self):
+        """With ``jit``, one-state callables ``f``, ``jac`` and ``jac_p`` and each of them
+        already checked against its Python values: the collocation system's kernels compiled
+        with them (:func:`._jit_collocation.compiled_collocation`; the discretisation checks
+        their first values against :meth:`f_fx_fp`'s before it uses them). None otherwise."""
+        if not (self.jit and not self._vec and self._jac is not None
+                and self._jac_p is not None
+                and self._compiled_checked >= {"f", "jac", "jac_p"}):
+            return None
+        from ._jit_collocation import compiled_collocation
+        return compiled_collocation(self._f, self._jac, self._jac_p)
 
     def fx(self, X: np.ndarray, p: np.ndarray) -> np.ndarray:
         if self._jac is None:
