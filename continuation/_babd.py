@@ -825,6 +825,26 @@ def border_factors(blocks, R: np.ndarray, Pz: np.ndarray, Brd: np.ndarray,
 
 
 @numba.njit(cache=True)
+def border_periodic(blocks, phase: np.ndarray, brow: np.ndarray, R: np.ndarray,
+                    Pz: np.ndarray):  # pragma: no cover - compiled
+    """:func:`border_factors` of a periodic orbit's collocation Jacobian (one copy, z = (T,
+    a)) for its two border rows, the phase row ``phase`` (over the node values) and ``brow``
+    (over the node values, then T and a), built here: the factors of
+    ``CollocationJacobian.factorise`` in one call."""
+    nu = phase.shape[0]
+    n = R.shape[0]
+    Brd = np.empty((2, 1, nu // n, n))
+    Bf = Brd.reshape((2, nu))
+    for i in range(nu):
+        Bf[0, i] = phase[i]
+        Bf[1, i] = brow[i]
+    Bz = np.zeros((2, 2))
+    Bz[1, 0] = brow[nu]
+    Bz[1, 1] = brow[nu + 1]
+    return border_factors(blocks, R, Pz, Brd, Bz)
+
+
+@numba.njit(cache=True)
 def border_factors_flat(blocks, R: np.ndarray, Pz: np.ndarray, Brd: np.ndarray,
                         Bz: np.ndarray):  # pragma: no cover - compiled
     """:func:`border_factors` with the border rows Brd (nb, nc, N s + n) over the unknowns of
@@ -1331,6 +1351,18 @@ class BABDFactors:
             self.f = border_factors_flat(blocks, self.R, self.Pz, Brd, Bz)
         else:
             self.f = border_factors(blocks, self.R, self.Pz, Brd, Bz)
+
+    @classmethod
+    def of_factors(cls, f: tuple, R: np.ndarray, Pz: np.ndarray) -> "BABDFactors":
+        """The object of factors ``f`` already computed (e.g. by :func:`border_periodic`)
+        with the boundary coupling R, Pz (contiguous float arrays)."""
+        self = cls.__new__(cls)
+        self.f, self.R, self.Pz = f, R, Pz
+        self.N, mn = f[0].shape[0], f[0].shape[1]
+        self.nc, self.nz = f[2].shape[0], f[2].shape[3]
+        self.n = f[7].shape[0]
+        self.size = self.nc * (self.N * mn + self.n) + self.nz
+        return self
 
     def solve(self, b: np.ndarray) -> np.ndarray:
         """x = M^-1 b; b (size,) or (size, p)."""

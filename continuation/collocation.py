@@ -33,9 +33,9 @@ import numpy as np
 import scipy.sparse as sps
 
 from ._babd import (BABDFactors, babd_condense, babd_factor_monodromy, babd_monodromy,
-                    babd_solve, colloc_interp, collocation_blocks, collocation_residual,
-                    collocation_system, collocation_system_arranged, factor_blocks,
-                    periodic_coupling, piecewise_values, piecewise_values_many)
+                    babd_solve, border_periodic, colloc_interp, collocation_blocks,
+                    collocation_residual, collocation_system, collocation_system_arranged,
+                    factor_blocks, periodic_coupling, piecewise_values, piecewise_values_many)
 from ._floquet import transfer_matrices
 from ._kinematic import KinematicLayout, ReducedJacobian, reduced_system
 from ._mesh import equidistributed_mesh, phase_row
@@ -755,7 +755,15 @@ class CollocationJacobian:
     def factorise(self, brow: np.ndarray) -> BABDFactors:
         """The factorisation of [J; brow^T] (kept; refactorised only for a different row)."""
         brow = np.asarray(brow, dtype=float)
-        if self._fac is None or not np.array_equal(brow, self._brow):
+        if self._fac is None and self._arranged is not None and self.phase.dtype == float:
+            # the blocks factorised in place, then the border rows, in two compiled calls
+            R, Pz = periodic_coupling(self.n)
+            self._fac = BABDFactors.of_factors(
+                border_periodic(self._factorised_blocks(), np.ascontiguousarray(self.phase),
+                                np.ascontiguousarray(brow), R, Pz), R, Pz)
+            self._brow = brow.copy()
+            self._row_of = None
+        elif self._fac is None or not np.array_equal(brow, self._brow):
             n, N, m = self.n, self.N, self.m
             nu = self.n_nodes * n
             Brd = np.empty((2, 1, self.n_nodes, n))

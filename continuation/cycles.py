@@ -382,9 +382,7 @@ def _amplitude(disc: Discretisation, y: np.ndarray) -> float:
 
 def _excursion(disc: Discretisation, y: np.ndarray) -> float:
     """The orbit's largest distance from its mean, max_i |u(tau_i) - mean u| over the nodes."""
-    U = disc.nodes_of(y)
-    d = U - disc.mesh.node_weights @ U
-    return float(np.sqrt(np.max(np.sum(d * d, axis=1))))
+    return _max_deviation(np.ascontiguousarray(disc.nodes_of(y)), disc.mesh.node_weights)
 
 
 def _note_history(st: "_State", par: float, T: float) -> None:
@@ -434,6 +432,26 @@ def _l2_deviation(U: np.ndarray, w: np.ndarray) -> float:  # pragma: no cover - 
             d = U[i, c] - mean[c]
             s += w[i] * d * d
     return math.sqrt(s)
+
+
+@numba.njit(cache=True)
+def _max_deviation(U: np.ndarray, w: np.ndarray) -> float:  # pragma: no cover - compiled
+    """max_i |U_i - sum_j w_j U_j| of node values U (nodes, n), weights w (one pass for the
+    mean, one for the distances)."""
+    nn, n = U.shape
+    mean = np.zeros(n)
+    for i in range(nn):
+        for c in range(n):
+            mean[c] += w[i] * U[i, c]
+    best = 0.0
+    for i in range(nn):
+        s = 0.0
+        for c in range(n):
+            d = U[i, c] - mean[c]
+            s += d * d
+        if s > best:
+            best = s
+    return math.sqrt(best)
 
 
 def _multipliers(disc: Discretisation, DF) -> np.ndarray:
