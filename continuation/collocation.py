@@ -491,9 +491,11 @@ class Discretisation:
               chord_error: float):
         """The Newton-chord iteration of :func:`.palc._newton_chord` in one compiled call
         (:mod:`._jit_collocation`) from the residual F and Jacobian DF at y_pred, the border
-        row w t: ``(y, iterations, last update)``, None where it does not converge as it
+        row w t; None where it does not converge as it
         should, NotImplemented without checked compiled kernels or for a Jacobian that is
-        not this discretisation's arranged one (the caller's loop then runs)."""
+        not this discretisation's arranged one (the caller's loop then runs). On
+        convergence also the Jacobian at y, factorised with the same border row
+        (:meth:`_jacobian_bordered`): ``(y, iterations, last update, DF)``."""
         K = self.compiled_kernels()
         if K is None or not K.checked or not isinstance(DF, CollocationJacobian) or (
                 DF._arranged is None):
@@ -517,7 +519,34 @@ class Discretisation:
                                  f"collocation residual: {type(exc).__name__}: {exc}") from None
         if status != 1:
             return None
-        return y, int(nit), float(upd)
+        return y, int(nit), float(upd), self._jacobian_bordered(K, y, t, w)
+
+    def _jacobian_bordered(self, K, y: np.ndarray, t: np.ndarray,
+                           w: np.ndarray) -> "CollocationJacobian":
+        """The arranged Jacobian at y, factorised with the border row w t (and the kept
+        factors as :meth:`CollocationJacobian.factors_weighted_row` keeps them), from one
+        compiled call."""
+        mesh = self.mesh
+        N, m, n = mesh.ntst, mesh.ncol, self.n
+        Lc, Dc = mesh.basis
+        wref, prow = self._phase_data()
+        F = np.empty(N * m * n + n + 1)
+        A = np.empty((N, m * n, (m + 1) * n + 2))
+        brow = w * t
+        R, Pz = periodic_coupling(n)
+        try:
+            blocks, fac = K.jacobian_bordered(y, self.p, self.ip, Lc, Dc, mesh.h, wref, n, F,
+                                              A, prow, brow, R, Pz)
+        except Exception as exc:         # noqa: BLE001 - errors inside the compiled callables
+            from .errors import ParameterError
+            raise ParameterError(f"jit=True: the compiled callables failed in the collocation "
+                                 f"system: {type(exc).__name__}: {exc}") from None
+        CJ = CollocationJacobian.arranged(A, prow, n, N, m)
+        CJ._blocks = blocks
+        CJ._fac = BABDFactors.of_factors(fac, R, Pz)
+        CJ._brow = brow
+        CJ._row_of = (t, w)
+        return CJ
 
     def residual_jacobian_reference(self, y: np.ndarray
                                     ) -> tuple[np.ndarray, "CollocationJacobian"]:

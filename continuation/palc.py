@@ -108,11 +108,12 @@ class PALCProblem:
         its messages stay the driver's.
     chord : callable, optional
         ``(DF, y_pred, y_prev, t, w, ds, F, tol, max_iter, reach, strict, max_rate,
-        chord_error) -> (y, iterations, last update) | None | NotImplemented``: the whole
-        Newton-chord iteration of :func:`_newton_chord` in one call (its updates, tests and
-        iteration count, step by step: a problem whose residual and substitutions are
-        compiled together with its right-hand side); None where it does not converge as it
-        should, NotImplemented where it cannot run (the driver's loop then does).
+        chord_error) -> (y, iterations, last update, DF) | None | NotImplemented``: the
+        whole Newton-chord iteration of :func:`_newton_chord` in one call (its updates, tests
+        and iteration count, step by step: a problem whose residual and substitutions are
+        compiled together with its right-hand side), with DF = ``residual_jacobian(y)``'s
+        Jacobian at the converged y; None where it does not converge as it should,
+        NotImplemented where it cannot run (the driver's loop then does).
     """
 
     residual_jacobian: Callable[[np.ndarray], tuple[np.ndarray, Any]]
@@ -328,8 +329,8 @@ def _newton_chord(prob: PALCProblem, y_pred: np.ndarray, y_prev: np.ndarray,
         if out is None:
             return None
         if out is not NotImplemented:
-            y, nit, upd = out
-            return _at(prob, y, nit, upd)
+            y, nit, upd, DF = out
+            return y, DF, nit, upd, True
     y = y_pred.copy()
     rhs = np.empty(y.size)
     updates: list[float] = []
