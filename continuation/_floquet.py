@@ -180,5 +180,18 @@ def periodic_multipliers(G: np.ndarray, max_sweeps: int = 60) -> np.ndarray:
 def multiplier_check(mu: np.ndarray, monodromy_norm: float) -> tuple[float, float]:
     """(|mu_trivial - 1|, eps ||M||): the distance of the multiplier nearest 1 from 1, and the
     rounding level of the eigenvalues of the explicit monodromy product."""
-    triv = float(np.min(np.abs(mu - 1.0))) if np.all(np.isfinite(mu)) else math.inf
-    return triv, _EPS * float(monodromy_norm)
+    return _trivial_error(np.ascontiguousarray(mu, dtype=complex)), _EPS * float(monodromy_norm)
+
+
+@numba.njit(cache=True)
+def _trivial_error(mu: np.ndarray) -> float:  # pragma: no cover - compiled
+    """min_i |mu_i - 1| (inf where some mu_i is not finite), in one pass."""
+    best = math.inf
+    for i in range(mu.shape[0]):
+        z = mu[i]
+        if not (math.isfinite(z.real) and math.isfinite(z.imag)):
+            return math.inf
+        d = abs(z - 1.0)
+        if d < best:
+            best = d
+    return best

@@ -435,6 +435,16 @@ def _l2_deviation(U: np.ndarray, w: np.ndarray) -> float:  # pragma: no cover - 
 
 
 @numba.njit(cache=True)
+def _all_finite(M: np.ndarray) -> bool:  # pragma: no cover - compiled
+    """Whether every entry of the matrix M is finite."""
+    for i in range(M.shape[0]):
+        for j in range(M.shape[1]):
+            if not math.isfinite(M[i, j]):
+                return False
+    return True
+
+
+@numba.njit(cache=True)
 def _max_deviation(U: np.ndarray, w: np.ndarray) -> float:  # pragma: no cover - compiled
     """max_i |U_i - sum_j w_j U_j| of node values U (nodes, n), weights w (one pass for the
     mean, one for the distances)."""
@@ -480,7 +490,7 @@ def _checked_multipliers(disc: Discretisation, DF) -> tuple[np.ndarray, float, f
     trivial error is that of the multipliers returned.
     """
     M = disc.monodromy(DF)
-    finite = bool(np.all(np.isfinite(M)))
+    finite = _all_finite(M)
     mu = real_eigenvalues(M) if finite else np.full(disc.n, np.nan + 0j)
     triv, rounding = multiplier_check(mu, float(np.linalg.norm(M)) if finite else math.inf)
     if triv <= TRIVIAL_TOL and rounding <= ROUNDING_TOL:
