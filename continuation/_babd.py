@@ -850,6 +850,15 @@ def border_periodic(blocks, phase: np.ndarray, brow: np.ndarray, R: np.ndarray,
 
 
 @numba.njit(cache=True)
+def factor_border_periodic(LU1: np.ndarray, n: int, phase: np.ndarray, brow: np.ndarray,
+                           R: np.ndarray, Pz: np.ndarray):  # pragma: no cover - compiled
+    """:func:`factor_blocks` of the arranged blocks LU1 (in place), then
+    :func:`border_periodic`, in one call: (blocks, factors)."""
+    blocks = factor_blocks(LU1, n, 1, 2)
+    return blocks, border_periodic(blocks, phase, brow, R, Pz)
+
+
+@numba.njit(cache=True)
 def border_factors_flat(blocks, R: np.ndarray, Pz: np.ndarray, Brd: np.ndarray,
                         Bz: np.ndarray):  # pragma: no cover - compiled
     """:func:`border_factors` with the border rows Brd (nb, nc, N s + n) over the unknowns of

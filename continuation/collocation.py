@@ -29,13 +29,15 @@ import math
 from dataclasses import dataclass
 from functools import cached_property, lru_cache
 
+import numba
 import numpy as np
 import scipy.sparse as sps
 
 from ._babd import (BABDFactors, babd_condense, babd_factor_monodromy, babd_monodromy,
                     babd_solve, border_periodic, colloc_interp, collocation_blocks,
                     collocation_residual, collocation_system, collocation_system_arranged,
-                    factor_blocks, periodic_coupling, piecewise_values, piecewise_values_many)
+                    factor_blocks, factor_border_periodic, periodic_coupling,
+                    piecewise_values, piecewise_values_many)
 from ._floquet import transfer_matrices
 from ._kinematic import KinematicLayout, ReducedJacobian, reduced_system
 from ._mesh import equidistributed_mesh, phase_row
@@ -294,8 +296,7 @@ class Discretisation:
         N, m, n = mesh.ntst, mesh.ncol, self.n
         Lc, Dc = mesh.basis
         U = np.ascontiguousarray(np.asarray(y, dtype=float)[:self.n_u]).reshape(self.n_nodes, n)
-        _, duc = colloc_interp(U, Lc, Dc, N, m, n)
-        self.ref_deriv = duc.reshape(N, m, n) / mesh.h[:, None, None]
+        self.ref_deriv = _reference_derivative(U, Lc, Dc, mesh.h, N, m, n)
         self._ref_of = y
 
     # ------------------------------------------------------------------ residual, Jacobian
@@ -655,6 +656,20 @@ class Discretisation:
         return _onto_mesh(v, old_mesh, self.mesh, self.n)
 
 
+@numba.njit(cache=True)
+def _reference_derivative(U: np.ndarray, Lc: np.ndarray, Dc: np.ndarray, h: np.ndarray, N: int,
+                          m: int, n: int) -> np.ndarray:  # pragma: no cover - compiled
+    """du/dtau at the collocation points (N, m, n): ``colloc_interp``'s du/dsigma divided by
+    the interval lengths h."""
+    _, duc = colloc_interp(U, Lc, Dc, N, m, n)
+    out = np.empty((N, m, n))
+    for j in range(N):
+        for k in range(m):
+            for c in range(n):
+                out[j, k, c] = duc[j * m + k, c] / h[j]
+    return out
+
+
 def _agree(a: np.ndarray, b: np.ndarray) -> bool:
     """Whether a and b are equal to 1e-13 of the largest |b| (both finite where b is)."""
     scale = float(np.max(np.abs(b))) if b.size else 0.0
@@ -787,9 +802,13 @@ class CollocationJacobian:
         if self._fac is None and self._arranged is not None and self.phase.dtype == float:
             # the blocks factorised in place, then the border rows, in two compiled calls
             R, Pz = periodic_coupling(self.n)
-            self._fac = BABDFactors.of_factors(
-                border_periodic(self._factorised_blocks(), np.ascontiguousarray(self.phase),
-                                np.ascontiguousarray(brow), R, Pz), R, Pz)
+            phase, brow_c = np.ascontiguousarray(self.phase), np.ascontiguousarray(brow)
+            if self._blocks is None:
+                self._blocks, fac = factor_border_periodic(self._arranged, self.n, phase,
+                                                           brow_c, R, Pz)
+            else:
+                fac = border_periodic(self._blocks, phase, brow_c, R, Pz)
+            self._fac = BABDFactors.of_factors(fac, R, Pz)
             self._brow = brow.copy()
             self._row_of = None
         elif self._fac is None or not np.array_equal(brow, self._brow):
