@@ -46,9 +46,7 @@ class CollocationKernels:
     """The compiled kernels of one problem's callables (see the module docstring).
 
     ``jacobian(y, p, ip, Lc, Dc, h, wref, n, F, A)``: F and the arranged blocks A at y;
-    ``residual(y, p, ip, Lc, Dc, h, wref, n, F)``: F alone; ``chord(...)``: the iteration;
-    ``jacobian_bordered(y, ..., F, A, phase, brow, R, Pz)``: ``jacobian`` and the
-    factorisation of the Jacobian bordered with the phase row and brow.
+    ``residual(y, p, ip, Lc, Dc, h, wref, n, F)``: F alone; ``chord(...)``: the iteration.
     The forms of the callables are chosen at the first ``jacobian`` call (the first that
     compiles; :class:`._compiled_calls.CompileError` if none does) and shared by the three.
     ``checked`` is set by the discretisation once the first evaluations agreed with the
@@ -89,14 +87,10 @@ class CollocationKernels:
     def chord(self, *args) -> tuple[int, int, float]:
         return self._kernels[2](*args)
 
-    def jacobian_bordered(self, *args) -> tuple:
-        return self._kernels[3](*args)
-
 
 def _build(ff: Callable, fj: Callable, fq: Callable):
     """The kernels for one choice of forms (compiled at their first call)."""
-    from ._babd import (_fsolve, border_periodic, colloc_interp, collocation_residual,
-                        collocation_system_arranged, factor_blocks)
+    from ._babd import _fsolve, colloc_interp, collocation_residual, collocation_system_arranged
     from ._newton_kernels import chord_rhs, chord_update
 
     jf, jj, jq = _njit(ff), _njit(fj), _njit(fq)
@@ -135,15 +129,6 @@ def _build(ff: Callable, fj: Callable, fq: Callable):
         U, uc, duc, f, J, fa = _values(y, p, ip, Lc, Dc, h, n, True)
         collocation_system_arranged(Dc, Lc, h, y[y.shape[0] - 2], U, duc, f, J, fa, uc, wref,
                                     F, A)
-
-    @numba.njit
-    def jacobian_bordered(y, p, ip, Lc, Dc, h, wref, n, F, A, phase, brow, R,
-                          Pz):                            # pragma: no cover - compiled
-        """:func:`jacobian`, then A factorised in place and bordered with the phase row and
-        brow (``CollocationJacobian.factorise``'s two calls): (blocks, factors)."""
-        jacobian(y, p, ip, Lc, Dc, h, wref, n, F, A)
-        blocks = factor_blocks(A, n, 1, 2)
-        return blocks, border_periodic(blocks, phase, brow, R, Pz)
 
     @numba.njit
     def residual(y, p, ip, Lc, Dc, h, wref, n, F):        # pragma: no cover - compiled
@@ -195,7 +180,7 @@ def _build(ff: Callable, fj: Callable, fq: Callable):
             updates[it - 1] = upd
         return CHORD_FAILED, 0, 0.0
 
-    return jacobian, residual, chord, jacobian_bordered
+    return jacobian, residual, chord
 
 
 @numba.njit(cache=True)

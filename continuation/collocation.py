@@ -525,8 +525,8 @@ class Discretisation:
     def _jacobian_bordered(self, K, y: np.ndarray, t: np.ndarray,
                            w: np.ndarray) -> "CollocationJacobian":
         """The arranged Jacobian at y, factorised with the border row w t (and the kept
-        factors as :meth:`CollocationJacobian.factors_weighted_row` keeps them), from one
-        compiled call."""
+        factors as :meth:`CollocationJacobian.factors_weighted_row` keeps them), from two
+        compiled calls."""
         mesh = self.mesh
         N, m, n = mesh.ntst, mesh.ncol, self.n
         Lc, Dc = mesh.basis
@@ -536,8 +536,10 @@ class Discretisation:
         brow = w * t
         R, Pz = periodic_coupling(n)
         try:
-            blocks, fac = K.jacobian_bordered(y, self.p, self.ip, Lc, Dc, mesh.h, wref, n, F,
-                                              A, prow, brow, R, Pz)
+            K.jacobian(y, self.p, self.ip, Lc, Dc, mesh.h, wref, n, F, A)
+            # (the cached generic kernel: a kernel with the user's callables that did this
+            # too would take seconds more to compile for a call less)
+            blocks, fac = factor_border_periodic(A, n, prow, brow, R, Pz)
         except Exception as exc:         # noqa: BLE001 - errors inside the compiled callables
             from .errors import ParameterError
             raise ParameterError(f"jit=True: the compiled callables failed in the collocation "
