@@ -538,7 +538,7 @@ class Discretisation:
         try:
             K.jacobian(y, self.p, self.ip, Lc, Dc, mesh.h, wref, n, F, A)
             # (the cached generic kernel: a kernel with the user's callables that did this
-            # too would take seconds more to compile for a call less)
+            # too would compile several times longer for a call less)
             blocks, fac = factor_border_periodic(A, n, prow, brow, R, Pz)
         except Exception as exc:         # noqa: BLE001 - errors inside the compiled callables
             from .errors import ParameterError

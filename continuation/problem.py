@@ -273,7 +273,7 @@ class FunctionProblem(ODEProblem):
         is checked against the Python callable on the same states (to 1e-13 relative); a
         callable numba cannot compile, or whose compiled values differ, raises
         :class:`ParameterError` naming it. About a second of compilation per callable, once
-        per process, and a few seconds for the kernels of periodic orbits that include them
+        per process, and some more for the kernels of periodic orbits that include them
         (:meth:`collocation_kernels`); compiled callables raise no floating-point warnings to
         count.
 
