@@ -499,18 +499,23 @@ def _collocation_into(Dc: np.ndarray, Lc: np.ndarray, h: np.ndarray, T: float, U
     collocation_residual(h, T, U, duc, f, uc, wref, F)
     for j in range(N):
         hT = h[j] * T
+        Cj = C[j]
+        Czj = Cz[j]
         for k in range(m):
             p = j * m + k
+            Jp = J[p]
             for r in range(n):
                 row = k * n + r
+                Crow = Cj[row]
+                Jr = Jp[r]
                 for i in range(m + 1):
                     lc = hT * Lc[k, i]
                     base = off[i]
                     for c in range(n):
-                        C[j, row, base + c] = -lc * J[p, r, c]
-                    C[j, row, base + r] += Dc[k, i]
-                Cz[j, row, 0] = -h[j] * f[p, r]
-                Cz[j, row, 1] = -hT * fa[p, r]
+                        Crow[base + c] = -lc * Jr[c]
+                    Crow[base + r] += Dc[k, i]
+                Czj[row, 0] = -h[j] * f[p, r]
+                Czj[row, 1] = -hT * fa[p, r]
 
 
 @numba.njit(cache=True)
@@ -822,6 +827,35 @@ def border_factors(blocks, R: np.ndarray, Pz: np.ndarray, Brd: np.ndarray,
     nb, nc = Brd.shape[0], Brd.shape[1]
     return border_factors_flat(blocks, R, Pz,
                                Brd.reshape((nb, nc, Brd.shape[2] * Brd.shape[3])), Bz)
+
+
+@numba.njit(cache=True)
+def border_periodic(blocks, phase: np.ndarray, brow: np.ndarray, R: np.ndarray,
+                    Pz: np.ndarray):  # pragma: no cover - compiled
+    """:func:`border_factors` of a periodic orbit's collocation Jacobian (one copy, z = (T,
+    a)) for its two border rows, the phase row ``phase`` (over the node values) and ``brow``
+    (over the node values, then T and a), built here: the factors of
+    ``CollocationJacobian.factorise`` in one call."""
+    nu = phase.shape[0]
+    n = R.shape[0]
+    Brd = np.empty((2, 1, nu // n, n))
+    Bf = Brd.reshape((2, nu))
+    for i in range(nu):
+        Bf[0, i] = phase[i]
+        Bf[1, i] = brow[i]
+    Bz = np.zeros((2, 2))
+    Bz[1, 0] = brow[nu]
+    Bz[1, 1] = brow[nu + 1]
+    return border_factors(blocks, R, Pz, Brd, Bz)
+
+
+@numba.njit(cache=True)
+def factor_border_periodic(LU1: np.ndarray, n: int, phase: np.ndarray, brow: np.ndarray,
+                           R: np.ndarray, Pz: np.ndarray):  # pragma: no cover - compiled
+    """:func:`factor_blocks` of the arranged blocks LU1 (in place), then
+    :func:`border_periodic`, in one call: (blocks, factors)."""
+    blocks = factor_blocks(LU1, n, 1, 2)
+    return blocks, border_periodic(blocks, phase, brow, R, Pz)
 
 
 @numba.njit(cache=True)
@@ -1331,6 +1365,18 @@ class BABDFactors:
             self.f = border_factors_flat(blocks, self.R, self.Pz, Brd, Bz)
         else:
             self.f = border_factors(blocks, self.R, self.Pz, Brd, Bz)
+
+    @classmethod
+    def of_factors(cls, f: tuple, R: np.ndarray, Pz: np.ndarray) -> "BABDFactors":
+        """The object of factors ``f`` already computed (e.g. by :func:`border_periodic`)
+        with the boundary coupling R, Pz (contiguous float arrays)."""
+        self = cls.__new__(cls)
+        self.f, self.R, self.Pz = f, R, Pz
+        self.N, mn = f[0].shape[0], f[0].shape[1]
+        self.nc, self.nz = f[2].shape[0], f[2].shape[3]
+        self.n = f[7].shape[0]
+        self.size = self.nc * (self.N * mn + self.n) + self.nz
+        return self
 
     def solve(self, b: np.ndarray) -> np.ndarray:
         """x = M^-1 b; b (size,) or (size, p)."""

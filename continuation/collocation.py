@@ -29,13 +29,15 @@ import math
 from dataclasses import dataclass
 from functools import cached_property, lru_cache
 
+import numba
 import numpy as np
 import scipy.sparse as sps
 
 from ._babd import (BABDFactors, babd_condense, babd_factor_monodromy, babd_monodromy,
-                    babd_solve, colloc_interp, collocation_blocks, collocation_residual,
-                    collocation_system, collocation_system_arranged, factor_blocks,
-                    periodic_coupling, piecewise_values, piecewise_values_many)
+                    babd_solve, border_periodic, colloc_interp, collocation_blocks,
+                    collocation_residual, collocation_system, collocation_system_arranged,
+                    factor_blocks, factor_border_periodic, periodic_coupling,
+                    piecewise_values, piecewise_values_many)
 from ._floquet import transfer_matrices
 from ._kinematic import KinematicLayout, ReducedJacobian, reduced_system
 from ._mesh import equidistributed_mesh, phase_row
@@ -203,6 +205,8 @@ class Discretisation:
         self.n = problem.n
         self._ref_deriv: np.ndarray | None = None
         self._kin_layout: KinematicLayout | None = None
+        #: the problem's compiled kernels, once it has them (see compiled_kernels)
+        self._kernels = None
         self.set_mesh(mesh)
 
     # ------------------------------------------------------------------ structure
@@ -292,8 +296,7 @@ class Discretisation:
         N, m, n = mesh.ntst, mesh.ncol, self.n
         Lc, Dc = mesh.basis
         U = np.ascontiguousarray(np.asarray(y, dtype=float)[:self.n_u]).reshape(self.n_nodes, n)
-        _, duc = colloc_interp(U, Lc, Dc, N, m, n)
-        self.ref_deriv = duc.reshape(N, m, n) / mesh.h[:, None, None]
+        self.ref_deriv = _reference_derivative(U, Lc, Dc, mesh.h, N, m, n)
         self._ref_of = y
 
     # ------------------------------------------------------------------ residual, Jacobian
@@ -309,11 +312,64 @@ class Discretisation:
         """
         mesh = self.mesh
         N, m, n = mesh.ntst, mesh.ncol, self.n
+        if arranged:
+            K = self.compiled_kernels()
+            if K is not None:
+                return self._compiled_jacobian(K, y)
         U, T, wref, prow, uc, duc, f, J, fa = self._evaluated(y)
         F = np.empty(N * m * n + n + 1)
         if arranged:
             return F, self._arranged_jacobian(U, T, duc, f, J, fa, uc, wref, prow, F)
         return F, self._block_jacobian(U, T, duc, f, J, fa, uc, wref, prow, F)
+
+    def compiled_kernels(self):
+        """The problem's compiled collocation kernels (``problem.collocation_kernels()``,
+        :mod:`._jit_collocation`) once they are known to give this discretisation's values:
+        their first residual and Jacobian are compared with those of the problem's own
+        evaluations (:meth:`_evaluated`) at the same point, to 1e-13 of their size, and the
+        kernels are used only where they agree. None without kernels (the default) and for
+        problems with kinematic equations (:meth:`residual_jacobian_reduced`). Before that
+        check (at the first Jacobian) the residual alone is not taken from them."""
+        K = self._kernels
+        if K is None:
+            if self._kin_layout is not None:
+                return None
+            get = getattr(self.problem, "collocation_kernels", None)
+            K = get() if get is not None else None
+            if K is None:
+                return None
+            self._kernels = K
+        return K if K.usable else None
+
+    def _compiled_jacobian(self, K, y: np.ndarray) -> tuple[np.ndarray, "CollocationJacobian"]:
+        mesh = self.mesh
+        N, m, n = mesh.ntst, mesh.ncol, self.n
+        Lc, Dc = mesh.basis
+        y = np.ascontiguousarray(y, dtype=float)
+        wref, prow = self._phase_data()
+        F = np.empty(N * m * n + n + 1)
+        A = np.empty((N, m * n, (m + 1) * n + 2))
+        try:
+            K.jacobian(y, self.p, self.ip, Lc, Dc, mesh.h, wref, n, F, A)
+        except Exception as exc:         # noqa: BLE001 - errors inside the compiled callables
+            if not K.checked:
+                K.usable = False         # never compiled or never ran: the problem's path
+                return self.residual_jacobian(y, arranged=True)
+            from .errors import ParameterError
+            raise ParameterError(f"jit=True: the compiled callables failed in the collocation "
+                                 f"system: {type(exc).__name__}: {exc}") from None
+        if not K.checked:
+            U, T, wref, prow, uc, duc, f, J, fa = self._evaluated(y)
+            F0 = np.empty_like(F)
+            A0 = np.empty_like(A)
+            collocation_system_arranged(Dc, Lc, mesh.h, T, U, duc, f, J, fa, uc, wref, F0, A0)
+            R0 = np.empty_like(F)
+            K.residual(y, self.p, self.ip, Lc, Dc, mesh.h, wref, n, R0)
+            if not (_agree(F, F0) and _agree(A, A0) and _agree(R0, F0)):
+                K.usable = False
+                return F0, CollocationJacobian.arranged(A0, prow, n, N, m)
+            K.checked = True
+        return F, CollocationJacobian.arranged(A, prow, n, N, m)
 
     def residual_jacobian_reduced(self, y: np.ndarray
                                   ) -> tuple[np.ndarray, "CollocationJacobian | ReducedJacobian"]:
@@ -407,6 +463,19 @@ class Discretisation:
         mesh = self.mesh
         N, m, n = mesh.ntst, mesh.ncol, self.n
         Lc, Dc = mesh.basis
+        K = self.compiled_kernels()
+        if K is not None and K.checked:
+            wref, _ = self._phase_data()
+            F = np.empty(N * m * n + n + 1)
+            try:
+                K.residual(np.ascontiguousarray(y, dtype=float), self.p, self.ip, Lc, Dc,
+                           mesh.h, wref, n, F)
+            except Exception as exc:     # noqa: BLE001 - errors inside the compiled callables
+                from .errors import ParameterError
+                raise ParameterError(f"jit=True: the compiled callables failed in the "
+                                     f"collocation residual: {type(exc).__name__}: "
+                                     f"{exc}") from None
+            return F
         y = np.asarray(y, dtype=float)
         U = np.ascontiguousarray(y[:self.n_u]).reshape(self.n_nodes, n)
         wref, _ = self._phase_data()
@@ -416,6 +485,71 @@ class Discretisation:
         collocation_residual(mesh.h, float(y[-2]), U, duc,
                              np.ascontiguousarray(f, dtype=float).reshape(N * m, n), uc, wref, F)
         return F
+
+    def chord(self, DF: "CollocationJacobian", y_pred: np.ndarray, y_prev: np.ndarray,
+              t: np.ndarray, w: np.ndarray, ds: float, F: np.ndarray, tol: float,
+              max_iter: int, reach: float | None, strict: bool, max_rate: float,
+              chord_error: float):
+        """The Newton-chord iteration of :func:`.palc._newton_chord` in one compiled call
+        (:mod:`._jit_collocation`) from the residual F and Jacobian DF at y_pred, the border
+        row w t; None where it does not converge as it
+        should, NotImplemented without checked compiled kernels or for a Jacobian that is
+        not this discretisation's arranged one (the caller's loop then runs). On
+        convergence also the Jacobian at y, factorised with the same border row
+        (:meth:`_jacobian_bordered`): ``(y, iterations, last update, DF)``."""
+        K = self.compiled_kernels()
+        if K is None or not K.checked or not isinstance(DF, CollocationJacobian) or (
+                DF._arranged is None):
+            return NotImplemented
+        fac = DF.factors_weighted_row(t, w)
+        mesh = self.mesh
+        Lc, Dc = mesh.basis
+        wref, _ = self._phase_data()
+        y = np.array(y_pred, dtype=float)
+        try:
+            status, nit, upd = K.chord(
+                y, np.ascontiguousarray(y_pred, dtype=float),
+                np.ascontiguousarray(y_prev, dtype=float), np.ascontiguousarray(t, dtype=float),
+                w, float(ds), np.ascontiguousarray(F, dtype=float), fac.f, fac.R, fac.Pz,
+                self.p, self.ip, Lc, Dc, mesh.h, wref, self.n, float(tol), int(max_iter),
+                math.nan if reach is None else float(reach), bool(strict), float(max_rate),
+                float(chord_error))
+        except Exception as exc:         # noqa: BLE001 - errors inside the compiled callables
+            from .errors import ParameterError
+            raise ParameterError(f"jit=True: the compiled callables failed in the "
+                                 f"collocation residual: {type(exc).__name__}: {exc}") from None
+        if status != 1:
+            return None
+        return y, int(nit), float(upd), self._jacobian_bordered(K, y, t, w)
+
+    def _jacobian_bordered(self, K, y: np.ndarray, t: np.ndarray,
+                           w: np.ndarray) -> "CollocationJacobian":
+        """The arranged Jacobian at y, factorised with the border row w t (and the kept
+        factors as :meth:`CollocationJacobian.factors_weighted_row` keeps them), from two
+        compiled calls."""
+        mesh = self.mesh
+        N, m, n = mesh.ntst, mesh.ncol, self.n
+        Lc, Dc = mesh.basis
+        wref, prow = self._phase_data()
+        F = np.empty(N * m * n + n + 1)
+        A = np.empty((N, m * n, (m + 1) * n + 2))
+        brow = w * t
+        R, Pz = periodic_coupling(n)
+        try:
+            K.jacobian(y, self.p, self.ip, Lc, Dc, mesh.h, wref, n, F, A)
+            # (the cached generic kernel: a kernel with the user's callables that did this
+            # too would compile several times longer for a call less)
+            blocks, fac = factor_border_periodic(A, n, prow, brow, R, Pz)
+        except Exception as exc:         # noqa: BLE001 - errors inside the compiled callables
+            from .errors import ParameterError
+            raise ParameterError(f"jit=True: the compiled callables failed in the collocation "
+                                 f"system: {type(exc).__name__}: {exc}") from None
+        CJ = CollocationJacobian.arranged(A, prow, n, N, m)
+        CJ._blocks = blocks
+        CJ._fac = BABDFactors.of_factors(fac, R, Pz)
+        CJ._brow = brow
+        CJ._row_of = (t, w)
+        return CJ
 
     def residual_jacobian_reference(self, y: np.ndarray
                                     ) -> tuple[np.ndarray, "CollocationJacobian"]:
@@ -522,6 +656,27 @@ class Discretisation:
         """A vector (node values, then T and a) of ``old_mesh`` - a tangent - interpolated
         onto the current mesh as :meth:`remesh` does an orbit."""
         return _onto_mesh(v, old_mesh, self.mesh, self.n)
+
+
+@numba.njit(cache=True)
+def _reference_derivative(U: np.ndarray, Lc: np.ndarray, Dc: np.ndarray, h: np.ndarray, N: int,
+                          m: int, n: int) -> np.ndarray:  # pragma: no cover - compiled
+    """du/dtau at the collocation points (N, m, n): ``colloc_interp``'s du/dsigma divided by
+    the interval lengths h."""
+    _, duc = colloc_interp(U, Lc, Dc, N, m, n)
+    out = np.empty((N, m, n))
+    for j in range(N):
+        for k in range(m):
+            for c in range(n):
+                out[j, k, c] = duc[j * m + k, c] / h[j]
+    return out
+
+
+def _agree(a: np.ndarray, b: np.ndarray) -> bool:
+    """Whether a and b are equal to 1e-13 of the largest |b| (both finite where b is)."""
+    scale = float(np.max(np.abs(b))) if b.size else 0.0
+    return bool(np.all(np.isfinite(a) == np.isfinite(b))) and bool(
+        np.all(np.abs(np.nan_to_num(a - b)) <= 1e-13 * max(scale, 1e-300)))
 
 
 def _onto_mesh(v: np.ndarray, old: CollocationMesh, new: CollocationMesh, n: int) -> np.ndarray:
@@ -646,7 +801,19 @@ class CollocationJacobian:
     def factorise(self, brow: np.ndarray) -> BABDFactors:
         """The factorisation of [J; brow^T] (kept; refactorised only for a different row)."""
         brow = np.asarray(brow, dtype=float)
-        if self._fac is None or not np.array_equal(brow, self._brow):
+        if self._fac is None and self._arranged is not None and self.phase.dtype == float:
+            # the blocks factorised in place, then the border rows, in two compiled calls
+            R, Pz = periodic_coupling(self.n)
+            phase, brow_c = np.ascontiguousarray(self.phase), np.ascontiguousarray(brow)
+            if self._blocks is None:
+                self._blocks, fac = factor_border_periodic(self._arranged, self.n, phase,
+                                                           brow_c, R, Pz)
+            else:
+                fac = border_periodic(self._blocks, phase, brow_c, R, Pz)
+            self._fac = BABDFactors.of_factors(fac, R, Pz)
+            self._brow = brow.copy()
+            self._row_of = None
+        elif self._fac is None or not np.array_equal(brow, self._brow):
             n, N, m = self.n, self.N, self.m
             nu = self.n_nodes * n
             Brd = np.empty((2, 1, self.n_nodes, n))
@@ -682,6 +849,15 @@ class CollocationJacobian:
         out = self.solve_bordered(w * t, rhs)
         self._row_of = (t, w)
         return out
+
+    def factors_weighted_row(self, t: np.ndarray, w: np.ndarray) -> BABDFactors:
+        """The factorisation of [J; (w t)^T], kept as :meth:`solve_weighted_row` keeps it (a
+        later solve with the very arrays t and w reuses it)."""
+        row = self._row_of
+        if not (row is not None and row[0] is t and row[1] is w and self._fac is not None):
+            self.factorise(w * t)
+            self._row_of = (t, w)
+        return self._fac
 
     def solve_bordered_transpose(self, brow: np.ndarray, rhs: np.ndarray) -> np.ndarray:
         """Solve [J; brow^T]^T z = rhs."""

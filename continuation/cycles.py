@@ -382,9 +382,7 @@ def _amplitude(disc: Discretisation, y: np.ndarray) -> float:
 
 def _excursion(disc: Discretisation, y: np.ndarray) -> float:
     """The orbit's largest distance from its mean, max_i |u(tau_i) - mean u| over the nodes."""
-    U = disc.nodes_of(y)
-    d = U - disc.mesh.node_weights @ U
-    return float(np.sqrt(np.max(np.sum(d * d, axis=1))))
+    return _max_deviation(np.ascontiguousarray(disc.nodes_of(y)), disc.mesh.node_weights)
 
 
 def _note_history(st: "_State", par: float, T: float) -> None:
@@ -436,6 +434,36 @@ def _l2_deviation(U: np.ndarray, w: np.ndarray) -> float:  # pragma: no cover - 
     return math.sqrt(s)
 
 
+@numba.njit(cache=True)
+def _all_finite(M: np.ndarray) -> bool:  # pragma: no cover - compiled
+    """Whether every entry of the matrix M is finite."""
+    for i in range(M.shape[0]):
+        for j in range(M.shape[1]):
+            if not math.isfinite(M[i, j]):
+                return False
+    return True
+
+
+@numba.njit(cache=True)
+def _max_deviation(U: np.ndarray, w: np.ndarray) -> float:  # pragma: no cover - compiled
+    """max_i |U_i - sum_j w_j U_j| of node values U (nodes, n), weights w (one pass for the
+    mean, one for the distances)."""
+    nn, n = U.shape
+    mean = np.zeros(n)
+    for i in range(nn):
+        for c in range(n):
+            mean[c] += w[i] * U[i, c]
+    best = 0.0
+    for i in range(nn):
+        s = 0.0
+        for c in range(n):
+            d = U[i, c] - mean[c]
+            s += d * d
+        if s > best:
+            best = s
+    return math.sqrt(best)
+
+
 def _multipliers(disc: Discretisation, DF) -> np.ndarray:
     """The Floquet multipliers: eigenvalues of the monodromy matrix (LAPACK's dgeev, as
     numpy.linalg.eigvals calls it, without numpy's per-call checks)."""
@@ -462,7 +490,7 @@ def _checked_multipliers(disc: Discretisation, DF) -> tuple[np.ndarray, float, f
     trivial error is that of the multipliers returned.
     """
     M = disc.monodromy(DF)
-    finite = bool(np.all(np.isfinite(M)))
+    finite = _all_finite(M)
     mu = real_eigenvalues(M) if finite else np.full(disc.n, np.nan + 0j)
     triv, rounding = multiplier_check(mu, float(np.linalg.norm(M)) if finite else math.inf)
     if triv <= TRIVIAL_TOL and rounding <= ROUNDING_TOL:
@@ -765,7 +793,7 @@ def _run(problem: ODEProblem, disc: Discretisation, y0: np.ndarray, t0: np.ndarr
                        test_names=("LPC", "TR", "PD", "BP"),
                        accept=accept, describe=lambda y: problem.describe(label, float(y[-1])),
                        on_accept=on_accept, skip_event=skip_event, residual=disc.residual,
-                       transfer=transfer)
+                       transfer=transfer, chord=disc.chord)
     bar = cb = None
     if progress:
         # the window's fraction covered, not the step limit (continuation.progress)
