@@ -47,7 +47,7 @@ from gear.freeplay import deadzone_scalar
 
 from ._kernel import N_OUT, tyre_kernel
 
-__all__ = ["tree_f", "tree_f_fx", "tree_fp"]
+__all__ = ["tree_f", "tree_f_fx", "tree_fp", "tree_rk4"]
 
 NL = 5
 
@@ -439,3 +439,58 @@ def tree_fp(Y, T, o, parent, Icom, com, mass, anc, Pk, Dk, jl, sin_p, ub, spin, 
                           sin_p, ub, spin + s * r_spin, cc, ws, g[i])
             for k in range(7):
                 Fp[n, k] = (8.0 * (g[0, k] - g[1, k]) - (g[2, k] - g[3, k])) / (12.0 * step)
+
+
+@njit(cache=True)
+def tree_rk4(y0, h, n_steps, every, T, o, parent, Icom, com, mass, anc, Pk, Dk, jl, sin_p,
+             ub, spin, c, fpl, X, y_end):
+    """Classical fourth-order Runge-Kutta (Exudyn's RK44 tableau) of the reduced right-hand
+    side from y0 (7,): ``n_steps`` steps of ``h`` [s], the state after every ``every`` steps
+    into the rows of X (n_steps // every, 7) and the last state into y_end (7,). Returns the
+    steps taken: fewer if the state stops being finite (then y_end is the non-finite state
+    and no row of it is written)."""
+    A = np.empty((NL, 3, 3))
+    P = np.empty((NL, 3))
+    Z = np.empty((NL, 3))
+    Rc = np.empty((NL, 3))
+    Ig = np.empty((NL, 3, 3))
+    M = np.empty((NL, NL))
+    LU = np.empty((NL, NL))
+    piv = np.empty(NL, dtype=np.int64)
+    q = np.empty(NL)
+    ws = _workspace()
+    jln = np.empty(NL)
+    k = np.empty((4, 7))
+    y = y0.copy()
+    ys = np.empty(7)
+    row = 0
+    for step in range(n_steps):
+        for st in range(4):
+            if st == 0:
+                for i in range(7):
+                    ys[i] = y[i]
+            else:
+                w = h if st == 3 else 0.5 * h
+                for i in range(7):
+                    ys[i] = y[i] + w * k[st - 1, i]
+            _angles(ys, sin_p, q)
+            _freeplay_load(q[2], jl, fpl, jln)
+            _prepare(q, T, o, parent, Icom, com, mass, anc, A, P, Z, Rc, Ig, M, LU, piv, ws)
+            _dynamics(ys, q, parent, mass, anc, A, P, Z, Rc, Ig, LU, piv, Pk, Dk, jln, sin_p,
+                      ub, spin, c, ws, k[st])
+        finite = True
+        for i in range(7):
+            y[i] += h / 6.0 * (k[0, i] + 2.0 * k[1, i] + 2.0 * k[2, i] + k[3, i])
+            if not math.isfinite(y[i]):
+                finite = False
+        if not finite:
+            for i in range(7):
+                y_end[i] = y[i]
+            return step
+        if (step + 1) % every == 0:
+            for i in range(7):
+                X[row, i] = y[i]
+            row += 1
+    for i in range(7):
+        y_end[i] = y[i]
+    return n_steps

@@ -23,10 +23,12 @@ from gear.timeseries import Impulse, SimulationResult
 
 from .build import GearModel, geometry_key
 from .linear import MultibodyLinearAnalysis, linear_analysis
+from .probe import probe_tree
 from .problem import MultibodyProblem, check_configuration
 from .simulate import simulate
 
-__all__ = ["ISOLA_MAX_T_END", "ISOLA_STEP", "ISOLA_T_END", "MultibodyBackend", "MultibodyModel"]
+__all__ = ["ISOLA_MAX_T_END", "ISOLA_STEP", "ISOLA_T_END", "MultibodyBackend", "MultibodyModel",
+           "PROBE_INTEGRATORS"]
 
 #: Duration [s] and RK44 step [s] of each isola-search simulation; a run that has not settled
 #: is continued (doubling its time) up to :data:`ISOLA_MAX_T_END` [s] (see
@@ -35,6 +37,8 @@ __all__ = ["ISOLA_MAX_T_END", "ISOLA_STEP", "ISOLA_T_END", "MultibodyBackend", "
 ISOLA_T_END = 15.0
 ISOLA_STEP = 1e-3
 ISOLA_MAX_T_END = 60.0
+#: The integrators of the isola search's runs (:attr:`MultibodyModel.probe_integrator`).
+PROBE_INTEGRATORS = ("tree", "exudyn")
 
 
 class MultibodyModel:
@@ -51,6 +55,10 @@ class MultibodyModel:
     jacobian : str
         How the continuation problems take Jacobians: 'tree' (default) or 'exudyn'
         (:data:`multibody.problem.JACOBIAN_METHODS`).
+    probe_integrator : str
+        How the isola search's runs (:meth:`probe`) integrate: 'tree' (default; the
+        compiled kinematic tree, :mod:`multibody.probe`) or 'exudyn' (Exudyn's RK44, as
+        :meth:`simulate`). Both take the same RK44 steps of the same system.
     """
 
     name = "multibody"
@@ -58,8 +66,13 @@ class MultibodyModel:
     isola_max_t_end = ISOLA_MAX_T_END
 
     def __init__(self, mass: str = "matched", gyroscopic: bool = False,
-                 aligning: str = "torsional", jacobian: str = "tree") -> None:
+                 aligning: str = "torsional", jacobian: str = "tree",
+                 probe_integrator: str = "tree") -> None:
         check_configuration(mass, gyroscopic, jacobian)
+        if probe_integrator not in PROBE_INTEGRATORS:
+            raise ParameterError(f"probe_integrator = {probe_integrator!r}: choose one of "
+                                 f"{PROBE_INTEGRATORS}")
+        self.probe_integrator = probe_integrator
         self.mass = mass
         self.gyroscopic = gyroscopic
         self.aligning = aligning
@@ -121,9 +134,19 @@ class MultibodyModel:
     def probe(self, params: Parameters, V: float, Fz: float, duration: float, *,
               init: Mapping[str, float] | None = None, x0: np.ndarray | None = None
               ) -> SimulationResult:
-        """The isola search's run: ``duration`` [s] of RK44 with step :data:`ISOLA_STEP` [s]."""
+        """The isola search's run: ``duration`` [s] of RK44 with step :data:`ISOLA_STEP` [s],
+        on the compiled kinematic tree (:func:`multibody.probe.probe_tree`, its right-hand
+        side checked against Exudyn's on the run) with :attr:`probe_integrator` 'tree'
+        (default), else (or where the tree does not apply) through Exudyn."""
+        V, Fz = validate_operating_point(V, Fz)
         prob = self.problem(params)
-        m = prob.model_at(prob.with_values(V=V, Fz=Fz))
+        pv = prob.with_values(V=V, Fz=Fz)
+        if self.probe_integrator == "tree":
+            run = probe_tree(prob, pv, duration, init=init, x0=x0,
+                             sample_rate=1.0 / ISOLA_STEP, step=ISOLA_STEP)
+            if run is not None:
+                return run
+        m = prob.model_at(pv)
         return simulate(m, V, Fz, duration, init=init, x0=x0, sample_rate=1.0 / ISOLA_STEP,
                         step=ISOLA_STEP)
 

@@ -23,7 +23,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from ._tree import tree_f, tree_f_fx, tree_fp
+from ._tree import tree_f, tree_f_fx, tree_fp, tree_rk4
 from .build import GearModel
 from .rhs import ANGLE_STEP, LAMBDA_STEP, RATE_STEP
 
@@ -116,6 +116,24 @@ class TreeJacobian:
         r_spin = 1.0 / m.params.r if m.gyroscopic else 0.0
         tree_fp(Y, *self._args(), int(which), float(step), r_spin, Fp)
         return Fp
+
+    def rk4(self, y0: np.ndarray, h: float, n_steps: int, every: int
+            ) -> tuple[np.ndarray, np.ndarray, int]:
+        """``n_steps`` classical RK4 steps of ``h`` [s] of the compiled right-hand side from
+        the reduced state y0 (7,).
+
+        Returns
+        -------
+        (X, y_end, taken)
+            The state after every ``every`` steps (rows), the last state (7,) and the steps
+            taken (fewer than ``n_steps`` if the state stopped being finite; y_end is then
+            that non-finite state).
+        """
+        X = np.empty((int(n_steps) // int(every), 7))
+        y_end = np.empty(7)
+        taken = tree_rk4(np.ascontiguousarray(y0, dtype=float), float(h), int(n_steps),
+                         int(every), *self._args(), X, y_end)
+        return X[:taken // int(every)], y_end, int(taken)
 
     @staticmethod
     def agrees(F_tree: np.ndarray, F_exudyn: np.ndarray, tol: float = AGREEMENT_TOL) -> bool:
