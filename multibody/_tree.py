@@ -499,8 +499,8 @@ def tree_rk4(y0, h, n_steps, every, T, o, parent, Icom, com, mass, anc, Pk, Dk, 
             _angles(ys, sin_p, q)
             _freeplay_load(q[2], jl, fpl, jln)
             _prepare(q, T, o, parent, Icom, com, mass, anc, A, P, Z, Rc, Ig, M, LU, piv, ws)
-            _dynamics(ys, q, parent, mass, anc, A, P, Z, Rc, Ig, LU, piv, Pk, Dk, jln, sin_p,
-                      ub, spin, c, ws, k[st])
+            _dynamics(ys, q, parent, mass, anc, A, P, Z, Rc, Ig, Icom, LU, piv, Pk, Dk, jln,
+                      sin_p, ub, spin, c, ws, k[st])
         finite = True
         for i in range(7):
             y[i] += h / 6.0 * (k[0, i] + 2.0 * k[1, i] + 2.0 * k[2, i] + k[3, i])

@@ -107,8 +107,9 @@ def _meta(path: Path) -> dict:
 
 #: fields a class gained after the fixtures were written, with the value an old file loads
 #: with (PathRisk.isolas_searched: issue 28's path without the isola search; an old file
-#: does not say whether the search ran: None, no verdict of 'safe')
-_ADDED = {PathRisk: {"isolas_searched": None}}
+#: does not say whether the search ran: None, no verdict of 'safe'; Diagram2D.pd_curves:
+#: the period-doubling curves, not followed before, none in an old file)
+_ADDED = {PathRisk: {"isolas_searched": None}, Diagram2D: {"pd_curves": []}}
 
 
 @pytest.mark.parametrize("cls,name", FILES, ids=[n for _, n in FILES])
