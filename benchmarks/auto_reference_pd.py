@@ -33,81 +33,31 @@ import argparse
 import json
 import math
 import platform
-import shutil
 import subprocess
 import time
 from importlib import metadata
 from pathlib import Path
 
 import numpy as np
+import _auto
+from _auto import O2_BUILD, ROESSLER_FUNC, build_executable, equations_file, roessler_start
 from _common import run_main, save_reference
 from scipy.integrate import solve_ivp
 from scipy.optimize import brentq
 
 ROOT = Path(__file__).resolve().parents[1]
 VENV_AUTO = ROOT / ".venv-auto"
-O2_BUILD = VENV_AUTO / "auto-O2"
 WORK = VENV_AUTO / "pd-work"
 OUT = ROOT / "tests" / "data" / "auto_pd_reference.json"
 
 B, C = 0.2, 5.7
 A_START, A_END = -0.1, 0.3
 
-EQUATIONS = f"""!     Roessler system, PAR(1) = a, PAR(2) = b, PAR(3) = c
-!     (written by benchmarks/auto_reference_pd.py)
-      SUBROUTINE FUNC(NDIM,U,ICP,PAR,IJAC,F,DFDU,DFDP)
-      IMPLICIT NONE
-      INTEGER, INTENT(IN) :: NDIM, ICP(*), IJAC
-      DOUBLE PRECISION, INTENT(IN) :: U(NDIM), PAR(*)
-      DOUBLE PRECISION, INTENT(OUT) :: F(NDIM)
-      DOUBLE PRECISION, INTENT(INOUT) :: DFDU(NDIM,NDIM), DFDP(NDIM,*)
-      F(1) = -U(2) - U(3)
-      F(2) = U(1) + PAR(1)*U(2)
-      F(3) = PAR(2) + U(3)*(U(1) - PAR(3))
-      IF (IJAC == 0) RETURN
-      DFDU(1,1) = 0.0d0
-      DFDU(1,2) = -1.0d0
-      DFDU(1,3) = -1.0d0
-      DFDU(2,1) = 1.0d0
-      DFDU(2,2) = PAR(1)
-      DFDU(2,3) = 0.0d0
-      DFDU(3,1) = U(3)
-      DFDU(3,2) = 0.0d0
-      DFDU(3,3) = U(1) - PAR(3)
-      IF (IJAC == 1) RETURN
-      DFDP(1:3,1:3) = 0.0d0
-      DFDP(2,1) = U(2)
-      DFDP(3,2) = 1.0d0
-      DFDP(3,3) = -U(3)
-      END SUBROUTINE FUNC
-
-      SUBROUTINE STPNT(NDIM,U,PAR,T)
-      IMPLICIT NONE
-      INTEGER, INTENT(IN) :: NDIM
-      DOUBLE PRECISION, INTENT(INOUT) :: U(NDIM),PAR(*)
-      DOUBLE PRECISION, INTENT(IN) :: T
-      DOUBLE PRECISION :: Z
-      PAR(1) = {A_START!r}d0
-      PAR(2) = {B!r}d0
-      PAR(3) = {C!r}d0
-      Z = (PAR(3) - SQRT(PAR(3)**2 - 4.0d0*PAR(1)*PAR(2))) / (2.0d0*PAR(1))
-      U(1) = PAR(1)*Z
-      U(2) = -Z
-      U(3) = Z
-      END SUBROUTINE STPNT
-
-      SUBROUTINE BCND
-      END SUBROUTINE BCND
-
-      SUBROUTINE ICND
-      END SUBROUTINE ICND
-
-      SUBROUTINE FOPT
-      END SUBROUTINE FOPT
-
-      SUBROUTINE PVLS
-      END SUBROUTINE PVLS
-"""
+EQUATIONS = equations_file(
+    ROESSLER_FUNC, roessler_start(f"{A_START!r}d0", f"{B!r}d0", f"{C!r}d0"),
+    start_locals="      DOUBLE PRECISION :: Z",
+    comment="!     Roessler system, PAR(1) = a, PAR(2) = b, PAR(3) = c\n"
+            "!     (written by benchmarks/auto_reference_pd.py)")
 
 
 # ---------------------------------------------------------------------------- AUTO
@@ -121,40 +71,11 @@ def constants(**over) -> dict:
 
 
 def build() -> Path:
-    lib = O2_BUILD / "lib" / "libbifpy.a"
-    main = O2_BUILD / "native" / "main.o"
-    if not lib.exists() or not main.exists():
-        raise SystemExit(f"{lib} missing: run benchmarks/setup_auto.sh first")
-    WORK.mkdir(parents=True, exist_ok=True)
-    src = WORK / "roessler.f90"
-    src.write_text(EQUATIONS)
-    subprocess.run(["gfortran", "-O2", "-c", "-o", str(WORK / "roessler.o"), str(src)],
-                   check=True, cwd=WORK)
-    exe = WORK / "auto_roessler"
-    subprocess.run(["gfortran", "-O2", "-o", str(exe), str(main), str(WORK / "roessler.o"),
-                    str(lib)], check=True, cwd=WORK)
-    return exe
+    return build_executable(EQUATIONS, "roessler", WORK)
 
 
 def run_auto(exe: Path, rundir: Path, c: dict, fort3: Path | None = None) -> list[dict]:
-    if rundir.exists():
-        shutil.rmtree(rundir)
-    rundir.mkdir(parents=True)
-    (rundir / "fort.2").write_text("".join(f"{k} = {v!r}\n" for k, v in c.items()))
-    if fort3 is not None:
-        shutil.copy(fort3, rundir / "fort.3")
-    r = subprocess.run([str(exe)], cwd=rundir, capture_output=True, text=True)
-    if r.returncode != 0:
-        raise RuntimeError(f"AUTO failed in {rundir}:\n{r.stdout}\n{r.stderr}")
-    pts = []
-    for ln in (rundir / "fort.7").read_text().splitlines():
-        tok = ln.split()
-        if len(tok) < 6 or tok[0] == "0":
-            continue
-        vals = [float(t) for t in tok[4:]]
-        pts.append({"pt": int(tok[1]), "ty": int(tok[2]), "lab": int(tok[3]), "a": vals[0],
-                    "last": vals[-1]})
-    return pts
+    return _auto.run_auto(exe, rundir, c, fort3).points
 
 
 def first(pts: list[dict], ty: int, after: float = -math.inf) -> dict:

@@ -36,9 +36,6 @@ from __future__ import annotations
 
 import argparse
 import math
-import resource
-import shutil
-import subprocess
 import sys
 import time
 from pathlib import Path
@@ -46,46 +43,19 @@ from pathlib import Path
 import numpy as np
 
 sys.path.insert(0, str(Path(__file__).resolve().parent))
+from _auto import (ROESSLER_FUNC, build_executable, equations_file,  # noqa: E402
+                   have_o2_build, roessler_start, run_auto)
 from _common import run_main, write_results  # noqa: E402
 
 from continuation import ContinuationSettings, FunctionProblem, continuation  # noqa: E402
 
 ROOT = Path(__file__).resolve().parents[1]
-O2_BUILD = ROOT / ".venv-auto" / "auto-O2"
 WORK = ROOT / ".venv-auto" / "small-work"
-
-_STUBS = """
-      SUBROUTINE BCND
-      END SUBROUTINE BCND
-      SUBROUTINE ICND
-      END SUBROUTINE ICND
-      SUBROUTINE FOPT
-      END SUBROUTINE FOPT
-      SUBROUTINE PVLS
-      END SUBROUTINE PVLS
-"""
 
 
 def _fortran(body: str, start: str) -> str:
-    return f"""      SUBROUTINE FUNC(NDIM,U,ICP,PAR,IJAC,F,DFDU,DFDP)
-      IMPLICIT NONE
-      INTEGER, INTENT(IN) :: NDIM, ICP(*), IJAC
-      DOUBLE PRECISION, INTENT(IN) :: U(NDIM), PAR(*)
-      DOUBLE PRECISION, INTENT(OUT) :: F(NDIM)
-      DOUBLE PRECISION, INTENT(INOUT) :: DFDU(NDIM,NDIM), DFDP(NDIM,*)
-      DOUBLE PRECISION :: E
-{body}
-      END SUBROUTINE FUNC
-
-      SUBROUTINE STPNT(NDIM,U,PAR,T)
-      IMPLICIT NONE
-      INTEGER, INTENT(IN) :: NDIM
-      DOUBLE PRECISION, INTENT(INOUT) :: U(NDIM),PAR(*)
-      DOUBLE PRECISION, INTENT(IN) :: T
-      DOUBLE PRECISION :: Z
-{start}
-      END SUBROUTINE STPNT
-{_STUBS}"""
+    return equations_file(body, start, func_locals="      DOUBLE PRECISION :: E",
+                          start_locals="      DOUBLE PRECISION :: Z")
 
 
 # ---------------------------------------------------------------------------- the problems
@@ -154,30 +124,7 @@ PROBLEMS = {
         p0=[-0.1, 0.2, 5.7], param="a",
         x0=lambda: _roessler_eq(-0.1), window=(-0.1, 0.3), ds=0.002, ds_max=0.005,
         ntst=40, points={"equilibria": 82, "cycles": 1800, "doubled": 400}, doubled=True,
-        fortran=_fortran("""      F(1) = -U(2) - U(3)
-      F(2) = U(1) + PAR(1)*U(2)
-      F(3) = PAR(2) + U(3)*(U(1) - PAR(3))
-      IF (IJAC == 0) RETURN
-      DFDU(1,1) = 0.0d0
-      DFDU(1,2) = -1.0d0
-      DFDU(1,3) = -1.0d0
-      DFDU(2,1) = 1.0d0
-      DFDU(2,2) = PAR(1)
-      DFDU(2,3) = 0.0d0
-      DFDU(3,1) = U(3)
-      DFDU(3,2) = 0.0d0
-      DFDU(3,3) = U(1) - PAR(3)
-      IF (IJAC == 1) RETURN
-      DFDP(1:3,1:3) = 0.0d0
-      DFDP(2,1) = U(2)
-      DFDP(3,2) = 1.0d0
-      DFDP(3,3) = -U(3)""", """      PAR(1) = -0.1d0
-      PAR(2) = 0.2d0
-      PAR(3) = 5.7d0
-      Z = (PAR(3) - SQRT(PAR(3)**2 - 4.0d0*PAR(1)*PAR(2))) / (2.0d0*PAR(1))
-      U(1) = PAR(1)*Z
-      U(2) = -Z
-      U(3) = Z""")),
+        fortran=_fortran(ROESSLER_FUNC, roessler_start("-0.1d0", "0.2d0", "5.7d0"))),
     "lorenz": dict(
         f=lorenz_f, jac=lorenz_jac, jac_p=lorenz_jac_p, n=3, names=("r", "sigma", "b"),
         p0=[20.0, 10.0, 8.0 / 3.0], param="r",
@@ -249,41 +196,11 @@ def _constants(spec: dict, **over) -> dict:
     return c
 
 
-def _build(name: str, spec: dict) -> Path:
-    lib, main = O2_BUILD / "lib" / "libbifpy.a", O2_BUILD / "native" / "main.o"
-    WORK.mkdir(parents=True, exist_ok=True)
-    src = WORK / f"{name}.f90"
-    src.write_text(spec["fortran"])
-    obj, exe = WORK / f"{name}.o", WORK / f"auto_{name}"
-    subprocess.run(["gfortran", "-O2", "-c", "-o", str(obj), str(src)], check=True, cwd=WORK)
-    subprocess.run(["gfortran", "-O2", "-o", str(exe), str(main), str(obj), str(lib)],
-                   check=True, cwd=WORK)
-    return exe
-
-
 def _run_auto(exe: Path, rundir: Path, c: dict, fort3: Path | None = None
               ) -> tuple[float, list[dict]]:
     """(CPU seconds of the AUTO process, its points (fort.7))."""
-    if rundir.exists():
-        shutil.rmtree(rundir)
-    rundir.mkdir(parents=True)
-    (rundir / "fort.2").write_text("".join(f"{k} = {v!r}\n" for k, v in c.items()))
-    if fort3 is not None:
-        shutil.copy(fort3, rundir / "fort.3")
-    before = resource.getrusage(resource.RUSAGE_CHILDREN)
-    r = subprocess.run([str(exe)], cwd=rundir, capture_output=True, text=True)
-    after = resource.getrusage(resource.RUSAGE_CHILDREN)
-    if r.returncode != 0:
-        raise RuntimeError(f"AUTO failed in {rundir}:\n{r.stdout}\n{r.stderr}")
-    cpu = (after.ru_utime - before.ru_utime) + (after.ru_stime - before.ru_stime)
-    pts = []
-    for ln in (rundir / "fort.7").read_text().splitlines():
-        tok = ln.split()
-        if len(tok) < 6 or tok[0] == "0":
-            continue
-        pts.append({"pt": int(tok[1]), "ty": int(tok[2]), "lab": int(tok[3]),
-                    "a": float(tok[4]), "last": float(tok[-1])})
-    return cpu, pts
+    run = run_auto(exe, rundir, c, fort3)
+    return run.cpu, run.points
 
 
 def _first(pts: list[dict], ty: int) -> dict:
@@ -365,12 +282,11 @@ def main() -> None:
     ap.add_argument("--name", default="small_problems",
                     help="results file benchmarks/results/NAME.json")
     args = ap.parse_args()
-    have_auto = (not args.no_auto and (O2_BUILD / "lib" / "libbifpy.a").exists()
-                 and shutil.which("gfortran") is not None)
+    have_auto = not args.no_auto and have_o2_build()
     results = {}
     for name in args.only:
         spec = PROBLEMS[name]
-        exe = _build(name, spec) if have_auto else None
+        exe = build_executable(spec["fortran"], name, WORK) if have_auto else None
         engine_runs(spec)                                   # warm-up (compilation)
         t0 = time.process_time()
         engine_runs(spec, jit=True)                         # the same with jit=True
