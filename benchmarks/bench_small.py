@@ -48,6 +48,9 @@ from _auto import (ROESSLER_FUNC, build_executable, equations_file,  # noqa: E40
 from _common import run_main, write_results  # noqa: E402
 
 from continuation import ContinuationSettings, FunctionProblem, continuation  # noqa: E402
+from continuation.examples import (ab_f, ab_jac, ab_jac_p, lorenz_f, lorenz_jac,  # noqa: E402
+                                   lorenz_jac_p, roessler_equilibrium, roessler_f,
+                                   roessler_jac, roessler_jac_p)
 
 ROOT = Path(__file__).resolve().parents[1]
 WORK = ROOT / ".venv-auto" / "small-work"
@@ -59,61 +62,6 @@ def _fortran(body: str, start: str) -> str:
 
 
 # ---------------------------------------------------------------------------- the problems
-def roessler_f(s, p):
-    x, y, z = s
-    a, b, c = p
-    return np.array([-y - z, x + a * y, b + z * (x - c)])
-
-
-def roessler_jac(s, p):
-    x, y, z = s
-    a, b, c = p
-    return np.array([[0.0, -1.0, -1.0], [1.0, a, 0.0], [z, 0.0, x - c]])
-
-
-def roessler_jac_p(s, p):
-    x, y, z = s
-    return np.array([[0.0, 0.0, 0.0], [y, 0.0, 0.0], [0.0, 1.0, -z]])
-
-
-def lorenz_f(s, p):
-    x, y, z = s
-    r, sig, b = p
-    return np.array([sig * (y - x), r * x - y - x * z, x * y - b * z])
-
-
-def lorenz_jac(s, p):
-    x, y, z = s
-    r, sig, b = p
-    return np.array([[-sig, sig, 0.0], [r - z, -1.0, -x], [y, x, -b]])
-
-
-def lorenz_jac_p(s, p):
-    x, y, z = s
-    return np.array([[0.0, y - x, 0.0], [x, 0.0, 0.0], [0.0, 0.0, -z]])
-
-
-def ab_f(s, p):
-    u1, u2 = s
-    D, B, beta = p
-    e = D * (1.0 - u1) * np.exp(u2)
-    return np.array([-u1 + e, -u2 + B * e - beta * u2])
-
-
-def ab_jac(s, p):
-    u1, u2 = s
-    D, B, beta = p
-    ex = np.exp(u2)
-    e = D * (1.0 - u1) * ex
-    return np.array([[-1.0 - D * ex, e], [-B * D * ex, -1.0 + B * e - beta]])
-
-
-def ab_jac_p(s, p):
-    u1, u2 = s
-    D, B, beta = p
-    ex = np.exp(u2)
-    g = (1.0 - u1) * ex
-    return np.array([[g, 0.0, 0.0], [B * g, D * g, -u2]])
 
 
 _X_LORENZ = math.sqrt(8.0 / 3.0 * 19.0)
@@ -122,7 +70,7 @@ PROBLEMS = {
     "roessler": dict(
         f=roessler_f, jac=roessler_jac, jac_p=roessler_jac_p, n=3, names=("a", "b", "c"),
         p0=[-0.1, 0.2, 5.7], param="a",
-        x0=lambda: _roessler_eq(-0.1), window=(-0.1, 0.3), ds=0.002, ds_max=0.005,
+        x0=lambda: roessler_equilibrium(-0.1), window=(-0.1, 0.3), ds=0.002, ds_max=0.005,
         ntst=40, points={"equilibria": 82, "cycles": 1800, "doubled": 400}, doubled=True,
         fortran=_fortran(ROESSLER_FUNC, roessler_start("-0.1d0", "0.2d0", "5.7d0"))),
     "lorenz": dict(
@@ -177,11 +125,6 @@ PROBLEMS = {
       U(1) = 0.0d0
       U(2) = 0.0d0""")),
 }
-
-
-def _roessler_eq(a: float) -> np.ndarray:
-    z = (5.7 - math.sqrt(5.7 ** 2 - 4 * a * 0.2)) / (2 * a)
-    return np.array([a * z, -z, z])
 
 
 # ---------------------------------------------------------------------------- AUTO

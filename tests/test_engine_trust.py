@@ -13,19 +13,8 @@ import scipy.linalg as sl
 from continuation import (ContinuationSettings, FunctionProblem, ParameterError, Status,
                           continuation)
 from continuation._floquet import periodic_multipliers
-
-
-def lorenz(s, p):
-    x, y, z = s
-    r, sig, b = p
-    return np.array([sig * (y - x), r * x - y - x * z, x * y - b * z])
-
-
-def ab(s, p):
-    u1, u2 = s
-    D, B, beta = p
-    e = D * (1.0 - u1) * np.exp(u2)
-    return np.array([-u1 + e, -u2 + B * e - beta * u2])
+from continuation.examples import ab_f as ab
+from continuation.examples import lorenz_f as lorenz
 
 
 def twisted(x, p):

@@ -10,24 +10,13 @@ import pytest
 
 from continuation import FunctionProblem
 from continuation._compiled_calls import _stack_rows, broadcast_form
+from continuation.examples import roessler_f, roessler_jac
 
 SCALE = 1.0
 
 
-def roessler_f(s, p):
-    x, y, z = s
-    a, b, c = p
-    return np.array([-y - z, x + a * y, b + z * (x - c)])
-
-
 def plain_f(s, p):
     return -s
-
-
-def roessler_jac(s, p):
-    x, y, z = s
-    a, b, c = p
-    return np.array([[0.0, -1.0, -1.0], [1.0, a, 0.0], [z, 0.0, x - c]])
 
 
 def scaled_jac(s, p):

@@ -7,38 +7,17 @@ import numpy as np
 import pytest
 
 from continuation import ContinuationSettings, FunctionProblem, ParameterError, continuation
+from continuation.examples import (roessler_equilibrium, roessler_f, roessler_jac,
+                                   roessler_jac_p)
 
 pytestmark = pytest.mark.slow          # numba compiles six small callables (~5 s)
-
-
-def roessler_f(s, p):
-    x, y, z = s
-    a, b, c = p
-    return np.array([-y - z, x + a * y, b + z * (x - c)])
-
-
-def roessler_jac(s, p):
-    x, y, z = s
-    a, b, c = p
-    return np.array([[0.0, -1.0, -1.0], [1.0, a, 0.0], [z, 0.0, x - c]])
-
-
-def roessler_jac_p(s, p):
-    x, y, z = s
-    return np.array([[0.0, 0.0, 0.0], [y, 0.0, 0.0], [0.0, 1.0, -z]])
-
-
-def _equilibrium(a: float, b: float = 0.2, c: float = 5.7) -> np.ndarray:
-    # the equilibrium near the origin: z = (c - sqrt(c^2 - 4 a b)) / (2 a) -> b / c as a -> 0
-    z = (c - np.sqrt(c * c - 4.0 * a * b)) / (2.0 * a)
-    return np.array([a * z, -z, z])
 
 
 def _branches(jit: bool):
     P = FunctionProblem(roessler_f, 3, ("a", "b", "c"), [-0.1, 0.2, 5.7], jac=roessler_jac,
                         jac_p=roessler_jac_p, jit=jit)
     base = dict(p_min=-0.1, p_max=0.3, ds=0.002, ds_max=0.005, ds_min=1e-7, newton_tol=1e-10)
-    eq = continuation(P, _equilibrium(-0.1), P.p0, "a",
+    eq = continuation(P, roessler_equilibrium(-0.1), P.p0, "a",
                       settings=ContinuationSettings(**base, max_steps=81))
     cyc = continuation(eq.point("H", 1), settings=ContinuationSettings(
         **base, ntst=20, ncol=4, max_steps=60, max_period=1e4))
