@@ -314,6 +314,16 @@ def _workspace():
 
 
 @njit(cache=True)
+def _work():
+    """The arrays one evaluation of the tree fills: the links' rotations A, positions P,
+    joint axes Z, centres Rc, inertias Ig, mass matrix M and its LU factors (LU, piv), the
+    joint angles q, the work space ws (:func:`_workspace`) and the joint loads jln."""
+    return (np.empty((NL, 3, 3)), np.empty((NL, 3)), np.empty((NL, 3)), np.empty((NL, 3)),
+            np.empty((NL, 3, 3)), np.empty((NL, NL)), np.empty((NL, NL)),
+            np.empty(NL, dtype=np.int64), np.empty(NL), _workspace(), np.empty(NL))
+
+
+@njit(cache=True)
 def _angles(y, sin_p, q):
     q[0] = y[2]
     q[1] = y[1]
@@ -325,17 +335,7 @@ def _angles(y, sin_p, q):
 @njit(cache=True)
 def tree_f(Y, T, o, parent, Icom, com, mass, anc, Pk, Dk, jl, sin_p, ub, spin, c, fpl, F):
     """Reduced right-hand side at the states Y (N, 7) into F (N, 7)."""
-    A = np.empty((NL, 3, 3))
-    P = np.empty((NL, 3))
-    Z = np.empty((NL, 3))
-    Rc = np.empty((NL, 3))
-    Ig = np.empty((NL, 3, 3))
-    M = np.empty((NL, NL))
-    LU = np.empty((NL, NL))
-    piv = np.empty(NL, dtype=np.int64)
-    q = np.empty(NL)
-    ws = _workspace()
-    jln = np.empty(NL)
+    A, P, Z, Rc, Ig, M, LU, piv, q, ws, jln = _work()
     for n in range(Y.shape[0]):
         _angles(Y[n], sin_p, q)
         _freeplay_load(q[2], jl, fpl, jln)
@@ -351,19 +351,9 @@ def tree_f_fx(Y, T, o, parent, Icom, com, mass, anc, Pk, Dk, jl, sin_p, ub, spin
     the stencils of :meth:`multibody.rhs.ReducedRHS.f_fx` (exact central differences along
     the rates, fourth-order along lambda and the angles) on the compiled tree; the freeplay
     moment's own derivative exactly (module docstring)."""
-    A = np.empty((NL, 3, 3))
-    P = np.empty((NL, 3))
-    Z = np.empty((NL, 3))
-    Rc = np.empty((NL, 3))
-    Ig = np.empty((NL, 3, 3))
-    M = np.empty((NL, NL))
-    LU = np.empty((NL, NL))
-    piv = np.empty(NL, dtype=np.int64)
-    q = np.empty(NL)
-    ws = _workspace()
+    A, P, Z, Rc, Ig, M, LU, piv, q, ws, jln = _work()
     g = np.empty((4, 7))
     yp = np.empty(7)
-    jln = np.empty(NL)
     a = np.empty(NL)
     for n in range(Y.shape[0]):
         y0 = Y[n]
@@ -428,19 +418,9 @@ def tree_fp(Y, T, o, parent, Icom, com, mass, anc, Pk, Dk, jl, sin_p, ub, spin, 
     """Derivative of the right-hand side along V (which = 0: fourth-order stencil of step
     ``step`` [m/s]; the spin rate V r_spin moves with it) or Fz (which = 1: one-sided of
     step ``step`` [N], exact: the right-hand side is affine in Fz) into Fp (N, 7)."""
-    A = np.empty((NL, 3, 3))
-    P = np.empty((NL, 3))
-    Z = np.empty((NL, 3))
-    Rc = np.empty((NL, 3))
-    Ig = np.empty((NL, 3, 3))
-    M = np.empty((NL, NL))
-    LU = np.empty((NL, NL))
-    piv = np.empty(NL, dtype=np.int64)
-    q = np.empty(NL)
-    ws = _workspace()
+    A, P, Z, Rc, Ig, M, LU, piv, q, ws, jln = _work()
     g = np.empty((4, 7))
     cc = c.copy()
-    jln = np.empty(NL)
     for n in range(Y.shape[0]):
         _angles(Y[n], sin_p, q)
         _freeplay_load(q[2], jl, fpl, jln)     # independent of V and Fz
@@ -472,17 +452,7 @@ def tree_rk4(y0, h, n_steps, every, T, o, parent, Icom, com, mass, anc, Pk, Dk, 
     into the rows of X (n_steps // every, 7) and the last state into y_end (7,). Returns the
     steps taken: fewer if the state stops being finite (then y_end is the non-finite state
     and no row of it is written)."""
-    A = np.empty((NL, 3, 3))
-    P = np.empty((NL, 3))
-    Z = np.empty((NL, 3))
-    Rc = np.empty((NL, 3))
-    Ig = np.empty((NL, 3, 3))
-    M = np.empty((NL, NL))
-    LU = np.empty((NL, NL))
-    piv = np.empty(NL, dtype=np.int64)
-    q = np.empty(NL)
-    ws = _workspace()
-    jln = np.empty(NL)
+    A, P, Z, Rc, Ig, M, LU, piv, q, ws, jln = _work()
     k = np.empty((4, 7))
     y = y0.copy()
     ys = np.empty(7)
