@@ -85,14 +85,17 @@ def _tuple_form(fn: Callable) -> Callable | None:
     tree = _source_tree(fn)
     if tree is None:
         return None
-    code = fn.__code__
     tr = _ListsToTuples()
     tree = ast.fix_missing_locations(tr.visit(tree))
-    if not tr.changed:
-        return None
+    return _rebuilt(fn, tree) if tr.changed else None
+
+
+def _rebuilt(fn: Callable, tree: ast.Module) -> Callable | None:
+    """The function ``fn`` defined again by ``tree`` (its transformed source) in ``fn``'s
+    globals, with its defaults; None where that fails (the callable is kept as written)."""
     space: dict = {}
     try:
-        exec(compile(tree, code.co_filename, "exec"), fn.__globals__, space)  # noqa: S102
+        exec(compile(tree, fn.__code__.co_filename, "exec"), fn.__globals__, space)  # noqa: S102
     except Exception:                    # noqa: BLE001 - keep the callable as written
         return None
     new = space.get(fn.__name__)
@@ -153,22 +156,9 @@ def tuple_return_form(fn: Callable) -> Callable | None:
     tree = _source_tree(fn)
     if tree is None:
         return None
-    code = fn.__code__
     tr = _ReturnsToTuples()
     tree = ast.fix_missing_locations(tr.visit(tree))
-    if not tr.ok:
-        return None
-    space: dict = {}
-    try:
-        exec(compile(tree, code.co_filename, "exec"), fn.__globals__, space)  # noqa: S102
-    except Exception:                    # noqa: BLE001 - keep the callable as written
-        return None
-    new = space.get(fn.__name__)
-    if not callable(new):
-        return None
-    new.__defaults__ = fn.__defaults__
-    new.__kwdefaults__ = fn.__kwdefaults__
-    return new
+    return _rebuilt(fn, tree) if tr.ok else None
 
 
 _STACK = "_engine_stack_rows_"
