@@ -30,11 +30,9 @@ import numpy as np
 from continuation import interrupt
 from continuation.errors import ConvergenceError, ParameterError
 from gear.freeplay import require_smooth_freeplay
-from gear.timeseries import SimulationResult, SimulationStats, impulse_pieces, initial_state
+from gear.timeseries import SimulationResult, SimulationStats, impulse_pieces
 
-from .linear import straight_rolling
-from .simulate import (MAX_STEP_OSCILLATION, MAX_STEP_RELAXATION, fastest_structural_rate,
-                       model_name)
+from .simulate import model_name, rk44_step, start_state
 
 __all__ = ["CHECK_SAMPLES", "probe_tree"]
 
@@ -93,17 +91,8 @@ def probe_tree(problem, p: np.ndarray, duration: float, *,
     tree = problem._tree_at(p)
     if not tree.applicable or any(abs(v) > 0.0 for v in m.tyre.joint_load):
         return None
-    h = min(float(step), MAX_STEP_RELAXATION * m.params.L / V,
-            MAX_STEP_OSCILLATION / fastest_structural_rate(m))
-    if x0 is not None:
-        y0 = np.array(x0, dtype=float)
-        if y0.shape != (7,) or not np.all(np.isfinite(y0)):
-            raise ParameterError("x0 must be 7 finite numbers (psi, delta, beta [rad], rates "
-                                 "[rad/s], lambda [m])")
-        y0 = initial_state(y0, init)
-    else:
-        y0 = initial_state(straight_rolling(m, V, Fz).x, init if init is not None
-                           else {"psi": 1.0})
+    h = rk44_step(m, V, step)
+    y0 = start_state(m, V, Fz, x0, init)
     every = max(1, int(round(1.0 / (sample_rate * h))))
     times: list[np.ndarray] = [np.array([0.0])]
     states: list[np.ndarray] = [y0[None, :]]

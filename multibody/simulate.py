@@ -66,6 +66,28 @@ def fastest_structural_rate(model: GearModel) -> float:
     return cache[key]
 
 
+def rk44_step(model: GearModel, V: float, step: float) -> float:
+    """The fixed RK44 step [s]: ``step``, at most MAX_STEP_RELAXATION of the tyre's
+    relaxation time L / V and MAX_STEP_OSCILLATION of the fastest structural mode's period
+    scale."""
+    return min(float(step), MAX_STEP_RELAXATION * model.params.L / V,
+               MAX_STEP_OSCILLATION / fastest_structural_rate(model))
+
+
+def start_state(model: GearModel, V: float, Fz: float, x0, init) -> np.ndarray:
+    """The initial state (7,): ``x0`` (psi, delta, beta [rad], their rates [rad/s], lambda
+    [m]) if given, else straight rolling at (V, Fz), plus the offsets ``init``
+    (default psi + 1 deg when neither is given)."""
+    if x0 is not None:
+        y0 = np.array(x0, dtype=float)
+        if y0.shape != (7,) or not np.all(np.isfinite(y0)):
+            raise ParameterError("x0 must be 7 finite numbers (psi, delta, beta [rad], rates "
+                                 "[rad/s], lambda [m])")
+        return initial_state(y0, init)
+    base = straight_rolling(model, V, Fz).x
+    return initial_state(base, init if init is not None else {"psi": 1.0})
+
+
 def model_name(model: GearModel) -> str:
     """'multibody/<mass>' plus '+gyro' when the wheels spin."""
     return f"multibody/{model.mass_name}" + ("+gyro" if model.gyroscopic else "")
@@ -143,17 +165,8 @@ def simulate(model: GearModel, V: float, Fz: float, t_end: float, *,
     from gear.freeplay import require_smooth_freeplay
     require_smooth_freeplay(model.params, "the multibody simulation (fixed-step RK44 without "
                                           "event location)")
-    h = min(step, MAX_STEP_RELAXATION * model.params.L / V,
-            MAX_STEP_OSCILLATION / fastest_structural_rate(model))
-    if x0 is not None:
-        y0 = np.array(x0, dtype=float)
-        if y0.shape != (7,) or not np.all(np.isfinite(y0)):
-            raise ParameterError("x0 must be 7 finite numbers (psi, delta, beta [rad], rates "
-                                 "[rad/s], lambda [m])")
-        y0 = initial_state(y0, init)
-    else:
-        base = straight_rolling(model, V, Fz).x
-        y0 = initial_state(base, init if init is not None else {"psi": 1.0})
+    h = rk44_step(model, V, step)
+    y0 = start_state(model, V, Fz, x0, init)
 
     exu = model._exu
     mbs = model.mbs
