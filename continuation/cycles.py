@@ -38,7 +38,8 @@ from .collocation import (CollocationMesh, Discretisation, evaluate_piecewise,
 from .errors import ConvergenceError, ParameterError
 from .io import TRANSIENT
 from .equilibria import match_eigenvalues, real_eigenvalues
-from ._floquet import multiplier_check, periodic_multipliers
+from ._equilibrium_kernels import nearest_assignment, real_eigvals
+from ._floquet import _EPS, _trivial_error, multiplier_check, periodic_multipliers
 from ._refine import REFINE_FACTORS, REFINE_MAX_NTST, refined_multipliers
 from .palc import PALCPoint, PALCProblem, PALCResult, _wnorm, palc
 from .points import CyclePoint, HopfPoint, SpecialPoint
@@ -490,9 +491,12 @@ def _checked_multipliers(disc: Discretisation, DF) -> tuple[np.ndarray, float, f
     trivial error is that of the multipliers returned.
     """
     M = disc.monodromy(DF)
-    finite = _all_finite(M)
-    mu = real_eigenvalues(M) if finite else np.full(disc.n, np.nan + 0j)
-    triv, rounding = multiplier_check(mu, float(np.linalg.norm(M)) if finite else math.inf)
+    # (finiteness, dgeev and the trivial multiplier's distance from 1 in one compiled call)
+    mu, state, triv = _explicit_multipliers(M)
+    if state == 1:                  # dgeev failed on a finite M: numpy's eigvals (and error)
+        mu = real_eigenvalues(M)
+        triv = multiplier_check(mu, 0.0)[0]
+    rounding = _EPS * float(np.linalg.norm(M)) if state != 2 else math.inf
     if triv <= TRIVIAL_TOL and rounding <= ROUNDING_TOL:
         return mu, triv, rounding
     G = DF.transfer_matrices()
@@ -503,6 +507,77 @@ def _checked_multipliers(disc: Discretisation, DF) -> tuple[np.ndarray, float, f
     if triv_p <= triv or not math.isfinite(triv):
         return mu_p, triv_p, rounding
     return mu, triv, rounding
+
+
+@numba.njit(cache=True)
+def _explicit_multipliers(M: np.ndarray) -> tuple[np.ndarray, int, float]:  # pragma: no cover
+    """The eigenvalues of the monodromy matrix M by dgeev (:func:`.equilibria.
+    real_eigenvalues`) and the distance of the one nearest 1 from 1
+    (:func:`._floquet.multiplier_check`), in one call: ``(mu, state, trivial error)``,
+    state 0 where they are valid, 1 where dgeev failed on a finite M (the caller falls back
+    to numpy), 2 where M is not finite (mu all nan, the error inf)."""
+    n = M.shape[0]
+    if not _all_finite(M):
+        mu = np.empty(n, dtype=np.complex128)
+        for i in range(n):
+            mu[i] = complex(np.nan, 0.0)
+        return mu, 2, math.inf
+    vals, ok = real_eigvals(M)
+    if not ok:
+        return vals, 1, math.inf
+    return vals, 0, _trivial_error(vals)
+
+
+@numba.njit(cache=True)
+def _matched_tests(ref: np.ndarray, mu: np.ndarray, t_param: float
+                   ) -> tuple[np.ndarray, bool, np.ndarray]:  # pragma: no cover - compiled
+    """:func:`.equilibria.match_eigenvalues` of mu against ref where both are finite and the
+    nearest values are a permutation (its compiled case), then :func:`_cycle_tests`, in one
+    call: ``(mu matched, done, tests)``; done False where the caller's path must run (a
+    non-finite multiplier or reference, or an assignment that needs the Hungarian method)."""
+    n = mu.shape[0]
+    tv = np.empty(4)
+    for i in range(n):
+        if not (math.isfinite(mu[i].real) and math.isfinite(mu[i].imag)):
+            return mu, False, tv
+    for i in range(ref.shape[0]):
+        if not (math.isfinite(ref[i].real) and math.isfinite(ref[i].imag)):
+            return mu, False, tv
+    cols, unique = nearest_assignment(ref, mu)
+    if not unique:
+        return mu, False, tv
+    out = np.empty(cols.shape[0], dtype=np.complex128)
+    for i in range(cols.shape[0]):
+        out[i] = mu[cols[i]]
+    _cycle_tests_into(out, t_param, tv)
+    return out, True, tv
+
+
+@numba.njit(cache=True)
+def _cycle_tests_into(mu: np.ndarray, t_param: float,
+                      tv: np.ndarray) -> None:  # pragma: no cover - compiled
+    """:func:`_cycle_tests` compiled (the same operations in the same order), into tv."""
+    it = 0
+    dbest = abs(mu[0] - 1.0)
+    for j in range(1, mu.shape[0]):
+        d = abs(mu[j] - 1.0)
+        if d < dbest:
+            it, dbest = j, d
+    tr = pd = bp = 1.0
+    for j in range(mu.shape[0]):
+        if j == it:
+            continue
+        z = mu[j]
+        if abs(z.imag) > _COMPLEX_TOL * max(1.0, abs(z)):
+            if z.imag > 0:
+                tr *= math.tanh((abs(z) - 1.0) / 0.01)
+        else:
+            pd *= math.tanh((z.real + 1.0) / 0.01)
+            bp *= math.tanh((z.real - 1.0) / 0.01)
+    tv[0] = t_param
+    tv[1] = tr
+    tv[2] = pd
+    tv[3] = bp
 
 
 def _trivial_index(mu: np.ndarray) -> int:
@@ -697,10 +772,18 @@ def _run(problem: ODEProblem, disc: Discretisation, y0: np.ndarray, t0: np.ndarr
                                                             rounding, every_factor=True)
             st.extra["refine_failed"] = (0 if triv <= TRIVIAL_TOL else
                                          st.extra.get("refine_failed", 0) + 1)
-        if st.ref_mult is not None and np.all(np.isfinite(mu)) and np.all(
-                np.isfinite(st.ref_mult)):
-            mu = match_eigenvalues(st.ref_mult, mu)
-        tv = _cycle_tests(mu, t[-1])
+        done = False
+        if st.ref_mult is not None and mu.dtype == np.complex128 and (
+                st.ref_mult.dtype == np.complex128):
+            # the matching's compiled case and the test functions in one call
+            mu_m, done, tv = _matched_tests(st.ref_mult, mu, float(t[-1]))
+            if done:
+                mu = mu_m
+        if not done:
+            if st.ref_mult is not None and np.all(np.isfinite(mu)) and np.all(
+                    np.isfinite(st.ref_mult)):
+                mu = match_eigenvalues(st.ref_mult, mu)
+            tv = _cycle_tests(mu, t[-1])
         if not triv <= TRIVIAL_TOL:
             # multipliers that failed their check: no TR, PD or BP read off them
             tv[1:] = math.nan
