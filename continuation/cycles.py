@@ -339,9 +339,40 @@ def _unit_suffix(problem: ODEProblem) -> str:
 
 
 def _weights(disc: Discretisation) -> np.ndarray:
-    n = disc.n
-    w = np.concatenate([np.repeat(disc.mesh.node_weights, n), [1.0, 1.0]])
+    w = np.empty(disc.size)
+    _fill_weights(disc.mesh.node_weights, disc.n, w)
     return w
+
+
+@numba.njit(cache=True)
+def _fill_weights(node_w: np.ndarray, n: int, w: np.ndarray) -> None:  # pragma: no cover
+    """w <- (each node weight n times, then 1, 1): the arclength weights of a cycle's
+    unknowns (node values, T, parameter), in place."""
+    k = 0
+    for i in range(node_w.shape[0]):
+        for _ in range(n):
+            w[k] = node_w[i]
+            k += 1
+    w[k] = 1.0
+    w[k + 1] = 1.0
+
+
+@numba.njit(cache=True)
+def _node_scale(U: np.ndarray) -> np.ndarray:  # pragma: no cover - compiled
+    """max(max_i |U_i,c|, 1e-12) per component c (nan where a column holds a nan, as
+    ``np.maximum(np.max(np.abs(U), axis=0), 1e-12)``)."""
+    nn, n = U.shape
+    out = np.empty(n)
+    for c in range(n):
+        best = abs(U[0, c])
+        for i in range(1, nn):
+            v = abs(U[i, c])
+            if v > best or math.isnan(v):
+                best = v
+                if math.isnan(v):
+                    break
+        out[c] = best if (math.isnan(best) or best > 1e-12) else 1e-12
+    return out
 
 
 @numba.njit(cache=True)
@@ -799,11 +830,10 @@ def _run(problem: ODEProblem, disc: Discretisation, y0: np.ndarray, t0: np.ndarr
         st.steps += 1
         if cyc.adapt_every and st.steps % cyc.adapt_every == 0:
             U = disc.nodes_of(y)
-            scale = np.maximum(np.max(np.abs(U), axis=0), 1e-12)
-            new_mesh = disc.adapted_mesh(U, scale)
+            new_mesh = disc.adapted_mesh(U, _node_scale(U))
             st.extra["old_mesh"] = disc.mesh
             y = disc.remesh(y, new_mesh)
-            w[:] = _weights(disc)
+            _fill_weights(disc.mesh.node_weights, disc.n, w)
         return y
 
     def transfer(v):
