@@ -109,16 +109,37 @@ class CollocationMesh:
         return self.tau.size - 1
 
     @cached_property
+    def _arrays(self) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+        """(h, nodes, quadrature weights, node weights) in one compiled call
+        (:func:`_mesh_arrays`; the arithmetic of the numpy expressions in
+        :meth:`_arrays_reference`)."""
+        m = self.ncol
+        return _mesh_arrays(np.ascontiguousarray(self.tau, dtype=float), m, _gauss(m)[1],
+                            _node_integrals(m))
+
+    def _arrays_reference(self) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+        """:attr:`_arrays` in numpy (the previous implementation, kept for tests)."""
+        m = self.ncol
+        h = np.diff(self.tau)
+        t = (self.tau[:-1, None] + h[:, None] * (np.arange(m) / m)[None, :]).ravel()
+        nodes = np.append(t, 1.0)
+        qw = h[:, None] * self.gauss[1][None, :]
+        Lc, _ = self.basis
+        wq = self.gauss[1] @ Lc  # integral of each basis polynomial over [0, 1]
+        w = np.zeros(nodes.size)
+        w[:-1].reshape(self.ntst, m)[:] = h[:, None] * wq[None, :m]
+        w[m::m] += h * wq[m]
+        return h, nodes, qw, w
+
+    @cached_property
     def h(self) -> np.ndarray:
         """Interval lengths (NTST,) (the mesh is not changed after it is made)."""
-        return np.diff(self.tau)
+        return self._arrays[0]
 
     @cached_property
     def nodes(self) -> np.ndarray:
         """All node positions (NTST NCOL + 1,)."""
-        m = self.ncol
-        t = (self.tau[:-1, None] + self.h[:, None] * (np.arange(m) / m)[None, :]).ravel()
-        return np.append(t, 1.0)
+        return self._arrays[1]
 
     @cached_property
     def gauss(self) -> tuple[np.ndarray, np.ndarray]:
@@ -139,19 +160,47 @@ class CollocationMesh:
     @cached_property
     def quadrature_weights(self) -> np.ndarray:
         """Weights of the Gauss quadrature over [0, 1] at the collocation points (NTST, NCOL)."""
-        return self.h[:, None] * self.gauss[1][None, :]
+        return self._arrays[2]
 
     @cached_property
     def node_weights(self) -> np.ndarray:
         """Quadrature weights of the node values (Newton-Cotes by interval), (NTST NCOL + 1,)."""
-        m = self.ncol
-        Lc, _ = self.basis
-        wq = self.gauss[1] @ Lc  # integral of each basis polynomial over [0, 1]
-        w = np.zeros(self.nodes.size)
-        h = self.h
-        w[:-1].reshape(self.ntst, m)[:] = h[:, None] * wq[None, :m]
-        w[m::m] += h * wq[m]
-        return w
+        return self._arrays[3]
+
+
+@lru_cache(maxsize=None)
+def _node_integrals(m: int) -> np.ndarray:
+    """The integral over [0, 1] of each Lagrange basis polynomial on the nodes i/m (m + 1,),
+    by the Gauss quadrature (read-only, shared by all meshes)."""
+    wq = _gauss(m)[1] @ _basis(m)[0]
+    wq.setflags(write=False)
+    return wq
+
+
+@numba.njit(cache=True)
+def _mesh_arrays(tau: np.ndarray, m: int, wg: np.ndarray,
+                 wq: np.ndarray):  # pragma: no cover - compiled
+    """(h, nodes, quadrature weights, node weights) of the mesh tau with m collocation points
+    per interval (Gauss weights wg, basis integrals wq): h_j = tau_(j+1) - tau_j, the nodes
+    tau_j + h_j i / m and 1, h_j wg_k, and h_j wq_i summed over the intervals that share a
+    node."""
+    N = tau.shape[0] - 1
+    h = np.empty(N)
+    for j in range(N):
+        h[j] = tau[j + 1] - tau[j]
+    nodes = np.empty(N * m + 1)
+    qw = np.empty((N, wg.shape[0]))
+    w = np.zeros(N * m + 1)
+    for j in range(N):
+        for i in range(m):
+            nodes[j * m + i] = tau[j] + h[j] * (i / m)
+            w[j * m + i] = h[j] * wq[i]
+        for k in range(wg.shape[0]):
+            qw[j, k] = h[j] * wg[k]
+    nodes[N * m] = 1.0
+    for j in range(N):
+        w[(j + 1) * m] += h[j] * wq[m]
+    return h, nodes, qw, w
 
 
 def evaluate_piecewise(mesh: CollocationMesh, U: np.ndarray, tau: np.ndarray) -> np.ndarray:
