@@ -546,6 +546,13 @@ def collocation_residual(h: np.ndarray, T: float, U: np.ndarray, duc: np.ndarray
 
 @numba.njit(cache=True, fastmath=True)
 def _lu_partial(A: np.ndarray, k: int, piv: np.ndarray) -> None:  # pragma: no cover
+    """:func:`_lu_partial_buf` with a buffer of its own."""
+    _lu_partial_buf(A, k, piv, np.empty(A.shape[1]))
+
+
+@numba.njit(cache=True, fastmath=True)
+def _lu_partial_buf(A: np.ndarray, k: int, piv: np.ndarray,
+                    buf: np.ndarray) -> None:  # pragma: no cover
     """In-place LU with partial (row) pivoting of the first k columns of A (r x c, r >= k).
 
     At step col the rows col and piv[col] are exchanged in columns col.. only, so the stored
@@ -554,9 +561,10 @@ def _lu_partial(A: np.ndarray, k: int, piv: np.ndarray) -> None:  # pragma: no c
     first k columns) and rows k.. the eliminated rows (zero in the first k columns, which hold
     multipliers instead). Row col is final once step col is done (later steps exchange and
     update only rows below it): :func:`_eliminate_rows` replays the elimination on other rows.
+    (``buf``, at least c long: the pivot row, apart from A - no aliasing, so the update
+    vectorises; a caller factorising many blocks passes one buffer for all.)
     """
     r, c = A.shape
-    buf = np.empty(c)   # the pivot row, apart from A (no aliasing: the update vectorises)
     for col in range(k):
         p = col
         best = abs(A[col, col])
@@ -759,9 +767,10 @@ def factor_blocks(LU1: np.ndarray, n: int, nc: int, nz: int):  # pragma: no cove
     # ---- 1. condensation of every interval: columns [interior | left | right | z of copies]
     piv1 = np.zeros((N, k), dtype=np.int64)
     Zs = np.empty((nc, N, mn, nz))
+    buf = np.empty(LU1.shape[2])
     for j in range(N):
         A = LU1[j]
-        _lu_partial(A, k, piv1[j])
+        _lu_partial_buf(A, k, piv1[j], buf)
         for c in range(nc):
             for r in range(mn):
                 for t in range(nz):
@@ -796,7 +805,7 @@ def factor_blocks(LU1: np.ndarray, n: int, nc: int, nz: int):  # pragma: no cove
             for c in range(nc):
                 for t in range(nz):
                     M2[n + r, 3 * n + c * nz + t] = Zs[c, j, k + r, t]
-        _lu_partial(M2, n, piv2[j - 1])
+        _lu_partial_buf(M2, n, piv2[j - 1], buf)
         for r in range(n):
             for cc in range(n):
                 S0[r, cc] = M2[n + r, n + cc]
