@@ -862,9 +862,17 @@ def border_periodic(blocks, phase: np.ndarray, brow: np.ndarray, R: np.ndarray,
 def factor_border_periodic(LU1: np.ndarray, n: int, phase: np.ndarray, brow: np.ndarray,
                            R: np.ndarray, Pz: np.ndarray):  # pragma: no cover - compiled
     """:func:`factor_blocks` of the arranged blocks LU1 (in place), then
-    :func:`border_periodic`, in one call: (blocks, factors)."""
+    :func:`border_periodic`, in one call: (the factors, then S0, SN and Szz of the blocks;
+    :func:`blocks_of` makes the blocks' tuple of them without returning the arrays they
+    share twice)."""
     blocks = factor_blocks(LU1, n, 1, 2)
-    return blocks, border_periodic(blocks, phase, brow, R, Pz)
+    return border_periodic(blocks, phase, brow, R, Pz), blocks[5], blocks[6], blocks[7]
+
+
+def blocks_of(fac: tuple, S0: np.ndarray, SN: np.ndarray, Szz: np.ndarray) -> tuple:
+    """The tuple of :func:`factor_blocks` from the factors of :func:`factor_border_periodic`
+    (which hold its LU1, piv1, Zs, LU2 and piv2) and its S0, SN and Szz."""
+    return fac[0], fac[1], fac[2], fac[4], fac[5], S0, SN, Szz
 
 
 @numba.njit(cache=True)

@@ -34,7 +34,7 @@ import numpy as np
 import scipy.sparse as sps
 
 from ._babd import (BABDFactors, babd_condense, babd_factor_monodromy, babd_monodromy,
-                    babd_solve, border_periodic, colloc_interp, collocation_blocks,
+                    babd_solve, blocks_of, border_periodic, colloc_interp, collocation_blocks,
                     collocation_residual, collocation_system, collocation_system_arranged,
                     factor_blocks, factor_border_periodic, periodic_coupling,
                     piecewise_values, piecewise_values_many)
@@ -588,7 +588,8 @@ class Discretisation:
             K.jacobian(y, self.p, self.ip, Lc, Dc, mesh.h, wref, n, F, A)
             # (the cached generic kernel: a kernel with the user's callables that did this
             # too would compile several times longer for a call less)
-            blocks, fac = factor_border_periodic(A, n, prow, brow, R, Pz)
+            fac, S0, SN, Szz = factor_border_periodic(A, n, prow, brow, R, Pz)
+            blocks = blocks_of(fac, S0, SN, Szz)
         except Exception as exc:         # noqa: BLE001 - errors inside the compiled callables
             from .errors import ParameterError
             raise ParameterError(f"jit=True: the compiled callables failed in the collocation "
@@ -855,8 +856,9 @@ class CollocationJacobian:
             R, Pz = periodic_coupling(self.n)
             phase, brow_c = np.ascontiguousarray(self.phase), np.ascontiguousarray(brow)
             if self._blocks is None:
-                self._blocks, fac = factor_border_periodic(self._arranged, self.n, phase,
-                                                           brow_c, R, Pz)
+                fac, S0, SN, Szz = factor_border_periodic(self._arranged, self.n, phase,
+                                                          brow_c, R, Pz)
+                self._blocks = blocks_of(fac, S0, SN, Szz)
             else:
                 fac = border_periodic(self._blocks, phase, brow_c, R, Pz)
             self._fac = BABDFactors.of_factors(fac, R, Pz)
