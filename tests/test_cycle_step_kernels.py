@@ -8,9 +8,9 @@ import math
 import numpy as np
 
 from continuation import cycles
+from continuation._floquet import multiplier_check
 from continuation.collocation import CollocationMesh
 from continuation.equilibria import match_eigenvalues, real_eigenvalues
-from continuation._floquet import multiplier_check
 
 
 def _meshes(rng, count=60):
