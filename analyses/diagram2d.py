@@ -681,26 +681,33 @@ def _diagram(params: Parameters, window: Window, n_slices: int, ntst: int, pool:
                 list(hopf_list) + list(lpc_curves) + list(tr_curves) + list(pd_curves),
                 slices, window,
                 extra_slice=extra_slice)
-            if isolas and any(r.status == "unresolved" for r in regions):
+            done: set = set()
+            for _ in range(BRIDGE_ROUNDS if isolas else 0):
+                if not any(r.status == "unresolved" for r in regions):
+                    break
                 # a stable orbit one slice of a face has and another lacks: continued in Fz
-                # to the other slice, where a branch is started if it gets there stable
+                # to the other slice, where a branch is started if it gets there stable, and
+                # the curve through the point that bounds it on the way is followed
+                found: list = []
                 diags, bridged = _bridge_faces(prob, diags, regions, slices, window, ntst,
-                                               notes)
-                if bridged:
-                    more_c = list(pool.map(_curves_job, [
-                        (kind, params.to_dict(), _cycle_seeds(diags, kind), window, existing,
-                         {k for k in tried if k[0] == kind}, progress)
-                        for kind, existing in (("TR", tr_curves), ("LPC", lpc_curves),
-                                               ("PD", pd_curves))]))
-                    tr_curves, lpc_curves, pd_curves = (more_c[0][0], more_c[1][0],
-                                                        more_c[2][0])
-                    notes.extend(more_c[1][1] + more_c[0][1] + more_c[2][1])
-                    slices = [_clip(_summarise(d), window) for d in diags]
-                    boundary = _boundary_checks(slices, hopf_list, lpc_curves, tr_curves,
-                                                window, pd_curves)
-                    regions, more = regions_from_curves(
-                        list(hopf_list) + list(lpc_curves) + list(tr_curves)
-                        + list(pd_curves), slices, window, extra_slice=extra_slice)
+                                               notes, done=done, seeds=found)
+                if not bridged and not found:
+                    break
+                more_c = list(pool.map(_curves_job, [
+                    (kind, params.to_dict(), _cycle_seeds(diags, kind)
+                     + [(fz, sp) for fz, sp in found if sp.type == kind], window, existing,
+                     {k for k in tried if k[0] == kind}, progress)
+                    for kind, existing in (("TR", tr_curves), ("LPC", lpc_curves),
+                                           ("PD", pd_curves))]))
+                tr_curves, lpc_curves, pd_curves = (more_c[0][0], more_c[1][0],
+                                                    more_c[2][0])
+                notes.extend(more_c[1][1] + more_c[0][1] + more_c[2][1])
+                slices = [_clip(_summarise(d), window) for d in diags]
+                boundary = _boundary_checks(slices, hopf_list, lpc_curves, tr_curves,
+                                            window, pd_curves)
+                regions, more = regions_from_curves(
+                    list(hopf_list) + list(lpc_curves) + list(tr_curves)
+                    + list(pd_curves), slices, window, extra_slice=extra_slice)
             slices = sorted(slices + more, key=lambda sl: sl.Fz)
         except KeyboardInterrupt:
             interrupted, status = True, Status.INTERRUPTED
@@ -1022,6 +1029,12 @@ FILL_NTST = 80
 #: that Hopf point, with steps of a quarter of the distance (a fold of the orbits next to a
 #: degenerate Hopf point: the orbits there are too small for a guess from the LPC curve).
 FILL_NEAR_HOPF = 0.05
+#: Relative offsets in V from an LPC-curve point at which its orbit is tried as a guess on
+#: the slice, in turn. The orbit is a fold: corrected at fixed V next to the fold, Newton
+#: starts where its Jacobian is singular and fails; farther inside it converges (mu = 40
+#: deg, Fz = 2.8125e5 N: the psi-shimmy isola between the crossings at 6.23 and 58.5 m/s is
+#: started from +20 % and -5 %, not from +-1 or +-3 %).
+FILL_OFFSETS = (0.0, 0.01, -0.01, 0.03, -0.03, 0.1, -0.1, 0.2, -0.2)
 
 
 def _start_near_hopf(prob: MLGProblem, hopf: Sequence[HopfPoint], V_cross: float,
@@ -1068,7 +1081,7 @@ def _fill_job(args: tuple) -> tuple[list, list[str], list[str]]:
         tau = mesh.nodes[:-1]
         X = profile[:-1]
         br = guess = None
-        for dv in (0.0, 0.01, -0.01, 0.03, -0.03):
+        for dv in FILL_OFFSETS:
             V0 = float(np.clip(a_k * (1 + dv), window.a_min, window.a_max))
             guess = OrbitGuess(problem=prob, period=period, tau=tau, states=X,
                                p=prob.with_values(V=V0, Fz=Fz), param="V")
@@ -1178,17 +1191,26 @@ def face_reasons(d: Diagram2D, r: Region) -> list[str]:
 
 #: Largest number of orbits :func:`_bridge_faces` continues in Fz for one diagram.
 BRIDGE_MAX = 12
+#: Rounds of :func:`_bridge_faces`: a branch bridged onto a slice changes that slice's
+#: samples, which may disagree with a third slice's (mu = 22 deg: beta-shimmy bridged from
+#: 4.6875e5 to 4.0625e5 N, then missing on 3.4375e5 N).
+BRIDGE_ROUNDS = 3
 
 
 def _bridge_faces(prob: MLGProblem, diags: list[BifurcationDiagram], regions: Sequence,
                   slices: Sequence[SliceResult], window: Window, ntst: int,
-                  notes: list[str]) -> tuple[list[BifurcationDiagram], int]:
+                  notes: list[str], done: set | None = None,
+                  seeds: list | None = None) -> tuple[list[BifurcationDiagram], int]:
     """Branches the slices of unresolved faces missed: where one sample of a face has a
     stable shimmy type that another sample's slice lacks, the stable orbit of that type
-    nearest the first sample is continued in Fz at its V to the other slice; if it arrives
-    there stable (no special point on the way: nothing bounds the region between), the
-    branch through it in V is started on that slice and added to it (at most
-    :data:`BRIDGE_MAX` continuations). Returns (diagrams, branches added)."""
+    nearest the first sample, and the one nearest the second sample's V, is continued in Fz
+    at its V to the other slice; if it arrives there stable (no special point on the way:
+    nothing bounds the region between), the branch through it in V is started on that
+    slice and added to it (at most :data:`BRIDGE_MAX` continuations, counted over the
+    rounds in ``done``). If it meets a fold, torus or period-doubling point on the way, that
+    point bounds the stable orbit between the two samples: it is appended to ``seeds`` as
+    (Fz [N], point with V as its parameter), to start the curve through it. Returns
+    (diagrams, branches added)."""
     from shapely.geometry import Polygon
 
     from .regions import _samples
@@ -1196,7 +1218,8 @@ def _bridge_faces(prob: MLGProblem, diags: list[BifurcationDiagram], regions: Se
     sa, sb = window.scales
     by_fz = {float(d.Fz): i for i, d in enumerate(diags)}
     out = list(diags)
-    added, tries, done = 0, 0, set()
+    added = 0
+    done = set() if done is None else done
     settings = window_settings(FILL_CYCLES, window.a_min, window.a_max,
                                ntst=max(int(ntst), FILL_NTST), ncol=4)
     for r in regions:
@@ -1207,35 +1230,56 @@ def _bridge_faces(prob: MLGProblem, diags: list[BifurcationDiagram], regions: Se
         smp = _samples(face, slices, window)
         for V1, F1, _, sh1 in smp:
             for V2, F2, _, sh2 in smp:
-                for t in set(sh1) - set(sh2):
-                    key = (round(F2, 3), t, round(V2 / sa, 2))
-                    if F1 == F2 or key in done or tries >= BRIDGE_MAX:
+                for t in sorted(set(sh1) - set(sh2)):
+                    if F1 == F2 or F1 not in by_fz or F2 not in by_fz:
                         continue
-                    if F1 not in by_fz or F2 not in by_fz:
-                        continue
-                    done.add(key)
-                    tries += 1
-                    br = _bridge(prob, out[by_fz[F1]], V1, F1, F2, t, settings)
-                    if br is None:
-                        continue
-                    i = by_fz[F2]
-                    out[i] = dataclasses.replace(
-                        out[i], branches=tuple(out[i].branches) + (br,),
-                        origins=tuple(out[i].origins) + (
-                            (f"stable {t}-shimmy continued in Fz from ({V1:.4g} m/s, "
-                             f"{F1:.4g} N)"),))
-                    added += 1
-                    notes.append(f"Fz = {F2:g} N: a stable {t}-shimmy orbit continued in Fz "
-                                 f"from the slice at {F1:g} N (V = {V1:.4g} m/s) arrives "
-                                 "stable: its branch, missed by the slice, was started")
+                    for Vs in dict.fromkeys((V1, V2)):
+                        key = (round(F2, 3), t, round(Vs / sa, 2))
+                        if key in done or len(done) >= BRIDGE_MAX:
+                            continue
+                        done.add(key)
+                        found: list = []
+                        br = _bridge(prob, out[by_fz[F1]], Vs, F1, F2, t, settings,
+                                     seeds=found)
+                        for Fz_s, sp in found:
+                            notes.append(f"a stable {t}-shimmy orbit continued in Fz from "
+                                         f"({sp.param:.4g} m/s, {F1:g} N) towards {F2:g} N "
+                                         f"meets a {sp.type} point at Fz = {Fz_s:.6g} N: "
+                                         "the curve through it is followed")
+                        if seeds is not None:
+                            seeds.extend(found)
+                        if br is None:
+                            continue
+                        i = by_fz[F2]
+                        out[i] = dataclasses.replace(
+                            out[i], branches=tuple(out[i].branches) + (br,),
+                            origins=tuple(out[i].origins) + (
+                                (f"stable {t}-shimmy continued in Fz from ({Vs:.4g} m/s, "
+                                 f"{F1:.4g} N)"),))
+                        added += 1
+                        notes.append(f"Fz = {F2:g} N: a stable {t}-shimmy orbit continued "
+                                     f"in Fz from the slice at {F1:g} N (V = {Vs:.4g} m/s) "
+                                     "arrives stable: its branch, missed by the slice, was "
+                                     "started")
+                        break
     return out, added
 
 
+def _as_v_point(sp, prob: MLGProblem):
+    """A special point of a branch in Fz as one of a branch in V at its (V, Fz): the
+    two-parameter curves are seeded by points whose ``param`` is V; its tangent (in Fz) is
+    dropped."""
+    iv = prob.index("V")
+    return dataclasses.replace(sp, param=float(np.asarray(sp.p)[iv]), param_name="V",
+                               tangent=np.zeros(0))
+
+
 def _bridge(prob: MLGProblem, d: BifurcationDiagram, V: float, F1: float, F2: float,
-            dof: str, settings: ContinuationSettings):
+            dof: str, settings: ContinuationSettings, seeds: list | None = None):
     """The branch in V on the slice Fz = F2 [N] through the stable orbit of type ``dof``
     of slice ``d`` (Fz = F1) nearest V [m/s], continued in Fz at its V (None if it does not
-    arrive at F2 stable, or the branch fails)."""
+    arrive at F2 stable, or the branch fails). The LPC, TR and PD points the continuation in
+    Fz meets between F1 and F2 are appended to ``seeds`` as (Fz [N], point in V)."""
     best = None
     for br in d.branches:
         for k in np.flatnonzero(np.asarray(br.n_unstable) == 0):
@@ -1258,10 +1302,15 @@ def _bridge(prob: MLGProblem, d: BifurcationDiagram, V: float, F1: float, F2: fl
         c = continuation(guess, settings=st, problem=prob, direction="both")
     except (ConvergenceError, ParameterError, np.linalg.LinAlgError):
         return None
+    bounds = [s for s in c.special_points if s.type in ("LPC", "TR", "PD")]
+    if bounds and seeds is not None:
+        # the special point nearest F1 on the way bounds the stable run that starts there
+        s = min(bounds, key=lambda s: abs(s.param - F1))
+        seeds.append((float(s.param), _as_v_point(s, prob)))
     j = int(np.argmin(np.abs(np.asarray(c.param) - F2)))
     if abs(c.param[j] - F2) > 1e-6 * span or c.n_unstable[j] != 0:
         return None
-    if any(s.type in ("LPC", "TR", "PD", "BP") for s in c.special_points):
+    if bounds or any(s.type == "BP" for s in c.special_points):
         return None
     m2 = CollocationMesh(np.asarray(c.mesh[j]), int(c.ncol))
     guess2 = OrbitGuess(problem=prob, period=float(c.period[j]), tau=m2.nodes[:-1],
