@@ -1244,8 +1244,9 @@ def _bridge_faces(prob: MLGProblem, diags: list[BifurcationDiagram], regions: Se
                         for Fz_s, sp in found:
                             notes.append(f"a stable {t}-shimmy orbit continued in Fz from "
                                          f"({sp.param:.4g} m/s, {F1:g} N) towards {F2:g} N "
-                                         f"meets a {sp.type} point at Fz = {Fz_s:.6g} N: "
-                                         "the curve through it is followed")
+                                         f"meets a {sp.type} point at Fz = {Fz_s:.6g} N, "
+                                         "which bounds it: the curve through it is followed "
+                                         "if not computed yet")
                         if seeds is not None:
                             seeds.extend(found)
                         if br is None:
