@@ -13,7 +13,6 @@ import pytest
 
 import analyses.diagram2d as d2
 from continuation import OrbitGuess, Window, continuation
-from continuation.collocation import CollocationMesh
 from reduced_model import Parameters, simulate
 from reduced_model.problem import MLGProblem
 
