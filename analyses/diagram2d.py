@@ -1033,7 +1033,7 @@ FILL_NEAR_HOPF = 0.05
 #: the slice, in turn. The orbit is a fold: corrected at fixed V next to the fold, Newton
 #: starts where its Jacobian is singular and fails; farther inside it converges (mu = 40
 #: deg, Fz = 2.8125e5 N: the psi-shimmy isola between the crossings at 6.23 and 58.5 m/s is
-#: started from +20 % and -5 %, not from +-1 or +-3 %).
+#: started from 20 % above the first or 10 % below the second, not from +-1 or +-3 %).
 FILL_OFFSETS = (0.0, 0.01, -0.01, 0.03, -0.03, 0.1, -0.1, 0.2, -0.2)
 
 
