@@ -15,7 +15,8 @@ states are stable; the face's samples are the midpoints of its chords along the 
   inside it (a slice inside the face has a stable run turning from beta- to psi-dominated
   orbits with no special point between: ``SliceResult.morphs``) is classified once those
   types are one: its label names them together (``'beta/psi'``), a stable shimmy whose type
-  changes across the face;
+  changes across the face - unless a sample of the face has both types stable at once (two
+  distinct orbits there: the face stays unresolved);
 * ``unsampled`` - no slice crosses the face (or every crossing is where an orbit's
   stability is unknown: its multipliers failed their accuracy check, so that sample is no
   evidence) (:func:`regions_from_curves` can run extra slices
@@ -260,6 +261,19 @@ def _merged_types(face, slices: Sequence, window) -> dict[str, str]:
     return {t: "/".join(sorted(g)) for g in groups for t in g}
 
 
+def _distinct(samples: list, rename: dict[str, str]) -> bool:
+    """Whether a sample has two types of one group of ``rename`` stable at once: two
+    distinct stable orbits there, not one orbit whose type changes, so the group is no
+    single state of the face (mu = 22 deg: a beta-to-psi change near (0.9 m/s, 2.19e5 N)
+    beside a face whose sample at (11.8 m/s, 3.44e5 N) has beta- and psi-shimmy, which a
+    simulation reaches from different starts as two orbits of 12.7 and 10.6 Hz)."""
+    for smp in samples:
+        groups = [rename[t] for t in smp[3] if t in rename]
+        if len(groups) != len(set(groups)):
+            return True
+    return False
+
+
 def _vote(samples: list) -> tuple[tuple, float]:
     votes = _votes(samples)
     state = max(votes, key=lambda k: (votes[k], k))
@@ -318,7 +332,7 @@ def regions_from_curves(curves: Sequence, slices: Sequence, window, *,
             if agreement < AGREEMENT:
                 # types a stable orbit turns between inside the face count as one
                 rename = _merged_types(face, list(slices) + new_slices, window)
-                if rename:
+                if rename and not _distinct(samples, rename):
                     merged = [(V, Fz, st, tuple(sorted({rename.get(t, t) for t in sh})))
                               for V, Fz, st, sh in samples]
                     m_state, m_agreement = _vote(merged)
