@@ -230,3 +230,21 @@ def test_type_change_of_a_stable_orbit_is_found_and_named() -> None:
         "backward: corrector failed at (V, Fz) = (100, 5e5); forward: left the window")
     (item,) = dataclasses.replace(d, pd_curves=(stub,)).open_items()
     assert "the PD curve through (100 m/s, 5e+05 N) ends inside it (a corrector failure" in item
+
+
+def test_types_stable_at_once_on_a_sample_are_not_merged() -> None:
+    # the same face as above (the type change seen on every slice), but one slice's sample
+    # has beta- and psi-shimmy stable at once (two orbits: at mu = 22 deg, (11.8 m/s,
+    # 3.44e5 N), simulations reach beta-shimmy at 12.5 Hz and psi-shimmy at 10.4 Hz): beta
+    # and psi are then no single stable shimmy of the face, which stays unresolved
+    sl = [SliceResult(Fz=fz, straight_stable=(), special=(("H", 175.0),),
+                      stable=((0.05, v, "beta"), (v, 175.0, "psi")), n_branches=1,
+                      morphs=((v, "beta", "psi"),))
+          for fz, v in zip((1e5, 3e5, 5e5), (35.0, 150.0, 35.0))]
+    sl.append(SliceResult(Fz=7e5, straight_stable=(), special=(("H", 175.0),),
+                          stable=((0.05, 175.0, "beta"), (0.05, 175.0, "psi")),
+                          n_branches=2))
+    regions, _ = regions_from_curves([_Line(175.0)], sl, WINDOW)
+    (left,) = [r for r in regions if r.sample[0] < 175.0]
+    assert left.status == "unresolved" and left.agreement == pytest.approx(0.5)
+    assert dict(left.votes) == {"psi": 2, "beta": 1, "beta+psi": 1}
