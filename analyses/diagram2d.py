@@ -405,33 +405,11 @@ def _summarise(d: BifurcationDiagram) -> SliceResult:
             if s.type in ("H", "LPC", "TR", "PD"):
                 special.append((s.type, float(s.param)))
     return SliceResult(Fz=d.Fz, straight_stable=tuple(ss),
-                       stable=tuple(sorted(iv for br in d.branches
-                                           for iv in _typed_intervals(br))),
+                       stable=tuple((a, b, dof) for a, b, dof in d.stable_intervals()),
                        special=tuple(sorted(set(special), key=lambda t: t[1])),
                        n_branches=len(d.branches),
                        unknown=tuple(s for br in d.branches for s in _unknown_spans(br)),
                        morphs=tuple(m for br in d.branches for m in _morphs(br)))
-
-
-def _typed_intervals(br) -> list[tuple[float, float, str]]:
-    """The branch's stable intervals (V from, to [m/s], shimmy type), each cut where its
-    orbits change their dominant DoF (:func:`_morphs`): a stable run labelled by the type of
-    most of its orbits would name that type where its orbits are of the other (mu = 7 deg,
-    Fz = 4.0625e5 N: a run stable over 3.2-210.6 m/s is psi-shimmy below 88 and above 162
-    m/s and beta-shimmy between, so its samples near 135 m/s voted psi)."""
-    morphs = _morphs(br)
-    out = []
-    for a, b, dof in br.stable_intervals():
-        cuts = [m for m in morphs if a < m[0] < b]
-        if not cuts:
-            out.append((a, b, dof))
-            continue
-        lo = a
-        for v, below, _ in cuts:
-            out.append((lo, v, below))
-            lo = v
-        out.append((lo, b, cuts[-1][2]))
-    return out
 
 
 def _morphs(br) -> list[tuple[float, str, str]]:

@@ -248,16 +248,3 @@ def test_types_stable_at_once_on_a_sample_are_not_merged() -> None:
     (left,) = [r for r in regions if r.sample[0] < 175.0]
     assert left.status == "unresolved" and left.agreement == pytest.approx(0.5)
     assert dict(left.votes) == {"psi": 2, "beta": 1, "beta+psi": 1}
-
-
-def test_a_stable_interval_is_cut_where_its_orbits_change_type() -> None:
-    # the branch of _Branch plus its stable interval 10-50 m/s: beta below the change at
-    # 35 m/s, psi above (not 'beta' over all of it, the type of most of its orbits)
-    from analyses.diagram2d import _typed_intervals
-
-    br = _Branch()
-    br.stable_intervals = lambda: [(10.0, 55.0, "beta")]
-    assert _typed_intervals(br) == [(10.0, 35.0, "beta"), (35.0, 55.0, "psi")]
-    br.n_unstable = np.array([0, 0, 0, 1, 1, 1])
-    br.stable_intervals = lambda: [(10.0, 35.0, "beta")]
-    assert _typed_intervals(br) == [(10.0, 35.0, "beta")]
