@@ -265,8 +265,9 @@ def _distinct(samples: list, rename: dict[str, str]) -> bool:
     """Whether a sample has two types of one group of ``rename`` stable at once: two
     distinct stable orbits there, not one orbit whose type changes, so the group is no
     single state of the face (mu = 22 deg: a beta-to-psi change near (0.9 m/s, 2.19e5 N)
-    beside a face whose sample at (11.8 m/s, 3.44e5 N) has beta- and psi-shimmy, which a
-    simulation reaches from different starts as two orbits of 12.7 and 10.6 Hz)."""
+    beside a face whose sample at (11.8 m/s, 3.44e5 N) has beta- and psi-shimmy; at its
+    other sample, (36.5 m/s, 2.81e5 N), simulations from different starts reach both, two
+    orbits of 12.7 and 10.6 Hz)."""
     for smp in samples:
         groups = [rename[t] for t in smp[3] if t in rename]
         if len(groups) != len(set(groups)):
