@@ -13,59 +13,16 @@ import pytest
 from continuation import ContinuationSettings, FunctionProblem, continuation
 from continuation._compiled_calls import tuple_return_form
 from continuation.collocation import Discretisation
+from continuation.examples import (ab_f, ab_jac, ab_jac_p, roessler_equilibrium, roessler_f,
+                                   roessler_jac, roessler_jac_p)
 
 pytestmark = pytest.mark.slow          # numba compiles the kernels (~10-20 s)
-
-
-def roessler_f(s, p):
-    x, y, z = s
-    a, b, c = p
-    return np.array([-y - z, x + a * y, b + z * (x - c)])
-
-
-def roessler_jac(s, p):
-    x, y, z = s
-    a, b, c = p
-    return np.array([[0.0, -1.0, -1.0], [1.0, a, 0.0], [z, 0.0, x - c]])
-
-
-def roessler_jac_p(s, p):
-    x, y, z = s
-    return np.array([[0.0, 0.0, 0.0], [y, 0.0, 0.0], [0.0, 1.0, -z]])
-
-
-def ab_f(s, p):
-    u1, u2 = s
-    D, B, beta = p
-    e = D * (1.0 - u1) * np.exp(u2)
-    return np.array([-u1 + e, -u2 + B * e - beta * u2])
-
-
-def ab_jac(s, p):
-    u1, u2 = s
-    D, B, beta = p
-    ex = np.exp(u2)
-    e = D * (1.0 - u1) * ex
-    return np.array([[-1.0 - D * ex, e], [-B * D * ex, -1.0 + B * e - beta]])
-
-
-def ab_jac_p(s, p):
-    u1, u2 = s
-    D, B, beta = p
-    ex = np.exp(u2)
-    g = (1.0 - u1) * ex
-    return np.array([[g, 0.0, 0.0], [B * g, D * g, -u2]])
-
-
-def _roessler_eq(a: float) -> np.ndarray:
-    z = (5.7 - np.sqrt(5.7 ** 2 - 4.0 * a * 0.2)) / (2.0 * a)
-    return np.array([a * z, -z, z])
 
 
 CASES = {
     "roessler": dict(f=roessler_f, jac=roessler_jac, jac_p=roessler_jac_p, n=3,
                      names=("a", "b", "c"), p0=[-0.1, 0.2, 5.7], param="a",
-                     x0=_roessler_eq(-0.1), window=(-0.1, 0.3), ds=0.002, ds_max=0.5,
+                     x0=roessler_equilibrium(-0.1), window=(-0.1, 0.3), ds=0.002, ds_max=0.5,
                      eq_steps=81, cyc_steps=80, special="PD"),
     "ab": dict(f=ab_f, jac=ab_jac, jac_p=ab_jac_p, n=2, names=("D", "B", "beta"),
                p0=[0.0, 16.0, 3.0], param="D", x0=np.zeros(2), window=(0.0, 0.3), ds=0.002,
