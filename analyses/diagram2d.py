@@ -635,13 +635,9 @@ def _diagram(params: Parameters, window: Window, n_slices: int, ntst: int, pool:
                                            pool)
             if sum(len(d.branches) for d in diags) > n_before:
                 # the new branches may carry folds and torus points of curves not yet followed
-                more = list(pool.map(_curves_job, [
-                    (kind, params.to_dict(), _cycle_seeds(diags, kind), window, existing,
-                     {k for k in tried if k[0] == kind}, progress)
-                    for kind, existing in (("TR", tr_curves), ("LPC", lpc_curves),
-                                           ("PD", pd_curves))]))
-                tr_curves, lpc_curves, pd_curves = more[0][0], more[1][0], more[2][0]
-                notes.extend(more[1][1] + more[0][1] + more[2][1])
+                tr_curves, lpc_curves, pd_curves = _more_cycle_curves(
+                    pool, params, diags, window, (tr_curves, lpc_curves, pd_curves), tried,
+                    notes, progress)
             timings["isolas"] = time.perf_counter() - t1
     except KeyboardInterrupt:
         interrupted = True
@@ -666,15 +662,21 @@ def _diagram(params: Parameters, window: Window, n_slices: int, ntst: int, pool:
     if curves and cycles and not interrupted:
         t1 = time.perf_counter()
 
+        extra: dict[float, SliceResult | None] = {}
+
         def extra_slice(Fz: float):
-            # a face no slice crosses: one more slice through it
+            # a face no slice crosses: one more slice through it (computed once: the faces
+            # are classified again after each round of bridging)
+            if float(Fz) in extra:
+                return extra[float(Fz)]
             try:
                 d = _slice_job((params.to_dict(), float(Fz), v_min, v_max,
                                 max(v_max, slice_v_factor * v_max), ntst, True))
+                extra[float(Fz)] = _clip(_summarise(d), window)
             except (ConvergenceError, ParameterError) as exc:
                 notes.append(f"extra slice at Fz = {Fz:g} N: {exc}")
-                return None
-            return _clip(_summarise(d), window)
+                extra[float(Fz)] = None
+            return extra[float(Fz)]
 
         try:
             regions, more = regions_from_curves(
@@ -693,15 +695,9 @@ def _diagram(params: Parameters, window: Window, n_slices: int, ntst: int, pool:
                                                notes, done=done, seeds=found)
                 if not bridged and not found:
                     break
-                more_c = list(pool.map(_curves_job, [
-                    (kind, params.to_dict(), _cycle_seeds(diags, kind)
-                     + [(fz, sp) for fz, sp in found if sp.type == kind], window, existing,
-                     {k for k in tried if k[0] == kind}, progress)
-                    for kind, existing in (("TR", tr_curves), ("LPC", lpc_curves),
-                                           ("PD", pd_curves))]))
-                tr_curves, lpc_curves, pd_curves = (more_c[0][0], more_c[1][0],
-                                                    more_c[2][0])
-                notes.extend(more_c[1][1] + more_c[0][1] + more_c[2][1])
+                tr_curves, lpc_curves, pd_curves = _more_cycle_curves(
+                    pool, params, diags, window, (tr_curves, lpc_curves, pd_curves), tried,
+                    notes, progress, found)
                 slices = [_clip(_summarise(d), window) for d in diags]
                 boundary = _boundary_checks(slices, hopf_list, lpc_curves, tr_curves,
                                             window, pd_curves)
@@ -725,6 +721,23 @@ def _diagram(params: Parameters, window: Window, n_slices: int, ntst: int, pool:
                      regions=tuple(regions), notes=tuple(notes), timings=timings,
                      status=status, message=message, hopf_off_curves=hopf_off,
                      hopf_check=hopf_record, pd_curves=tuple(pd_curves))
+
+
+def _more_cycle_curves(pool: _Pool, params: Parameters, diags: list[BifurcationDiagram],
+                       window: Window, curves: tuple[list, list, list], tried: set,
+                       notes: list[str], progress: bool, found: Sequence = ()
+                       ) -> tuple[list, list, list]:
+    """The TR, LPC and PD curves (``curves``, in that order) with those through the slices'
+    special points not yet on one (and through ``found``: (Fz [N], special point) pairs
+    met by a bridging continuation) followed, the three families on the pool side by side;
+    their notes appended to ``notes``."""
+    more = list(pool.map(_curves_job, [
+        (kind, params.to_dict(), _cycle_seeds(diags, kind)
+         + [(fz, sp) for fz, sp in found if sp.type == kind], window, existing,
+         {k for k in tried if k[0] == kind}, progress)
+        for kind, existing in zip(("TR", "LPC", "PD"), curves)]))
+    notes.extend(more[1][1] + more[0][1] + more[2][1])
+    return more[0][0], more[1][0], more[2][0]
 
 
 def check_hopf_coverage(params: Parameters, window: Window, curves: Sequence[HopfCurve],
