@@ -646,6 +646,54 @@ def _event_is_genuine(name: str, mu: np.ndarray) -> bool:
 #: branch the pair splits by about the square root of the discretisation's error, so both
 #: are required within this distance of 1 (the trivial error's own test does not apply).
 _FOLD_TOL = 0.1
+#: Points on each side of a located fold of cycles within which the branch's stability is
+#: read to confirm it where its double multiplier cannot be (:func:`_fold_by_stability`).
+_FOLD_SIDE = 3
+
+
+def _fold_by_stability(MU: np.ndarray, outside: np.ndarray, it: np.ndarray,
+                       known: np.ndarray, index: int) -> bool:
+    """Whether the branch's own stability confirms a fold of cycles located in the step
+    ending at point ``index``: the nearest points on each side (within :data:`_FOLD_SIDE`)
+    whose multipliers passed their check differ by exactly one multiplier outside the unit
+    circle, and that multiplier is real and positive (it passed through +1, as at a fold; a
+    period doubling moves one through -1, a torus point a pair).
+
+    Where the orbit is ill-conditioned (long periods with strong contraction) the
+    multipliers of the fold itself cannot show the double +1 on any affordable mesh, while
+    those a few points away pass their check: demo ``ab`` at B = 16, NTST 40, the fold at
+    D = 0.13063732 (period 13.8) keeps its two multipliers nearest 1 at (0.02, 0.1) from 1
+    on 160 and on 320 intervals, and one real multiplier leaves the unit circle between the
+    points next to it (1 and 0 outside, both checked).
+
+    Parameters
+    ----------
+    MU : ndarray (M, n)
+        The multipliers of the branch's points (as computed at each point).
+    outside : ndarray of bool (M, n)
+        Which of them lie outside the unit circle.
+    it : ndarray of int (M,)
+        The index of each point's trivial multiplier.
+    known : ndarray of bool (M,)
+        Which points' multipliers passed their check.
+    index : int
+        The point after the located fold."""
+    M = MU.shape[0]
+    before = [k for k in range(index - 1, max(index - 1 - _FOLD_SIDE, -1), -1) if known[k]]
+    after = [k for k in range(index, min(index + _FOLD_SIDE, M)) if known[k]]
+    if not before or not after:
+        return False
+    a, b = before[0], after[0]
+
+    def real_positive_outside(k: int) -> int:
+        others = np.delete(np.arange(MU.shape[1]), it[k])
+        m = MU[k, others]
+        real = np.abs(m.imag) <= _COMPLEX_TOL * np.maximum(1.0, np.abs(m))
+        return int(np.sum(outside[k, others] & real & (m.real > 0)))
+
+    n_a = int(np.sum(outside[a]) - outside[a, it[a]])
+    n_b = int(np.sum(outside[b]) - outside[b, it[b]])
+    return abs(n_a - n_b) == 1 and abs(real_positive_outside(a) - real_positive_outside(b)) == 1
 
 
 def _fold_confirmed(mu: np.ndarray) -> bool:
@@ -1086,9 +1134,14 @@ def _assemble(problem: ODEProblem, disc: Discretisation, res: PALCResult, st: _S
                 problem, p, ip, e.point.y, e.point.t, aux["tau"], settings, aux["multipliers"],
                 aux.get("triv", math.inf), aux.get("rounding", math.nan),
                 accept=lambda m, tr: _fold_confirmed(m))
-            if factor == 1 or not _fold_confirmed(mu_f):
+            if not (factor > 1 and _fold_confirmed(mu_f)) and not _fold_by_stability(
+                    MU, outside, it, known, e.index):
+                # nor does the branch's stability change there by one multiplier through
+                # +1: a turning of rounding or discretisation error, not a fold
                 continue
-            aux["multipliers"], aux["refined"] = mu_f, factor
+            if factor > 1:
+                # the finer mesh's multipliers (the best of them, if none showed the pair)
+                aux["multipliers"], aux["refined"] = mu_f, factor
         if e.name != "LPC" and not e.point.aux.get("triv", math.inf) <= TRIVIAL_TOL:
             # the located point's multipliers failed their check: nothing is read off them
             continue

@@ -144,7 +144,13 @@ def test_ab_b16_passes_the_fold_of_cycles() -> None:
     assert lpc[0].param == pytest.approx(br.param[i], abs=1e-8)
     assert lpc[0].param == pytest.approx(0.1306373152, abs=1e-9)
     d = np.sort(np.abs(lpc[0].multipliers - 1.0))
-    assert d[1] < 0.1                                    # the fold's double multiplier
+    # the fold's double multiplier, from the orbit solved again on 160 intervals: its pair is
+    # within 0.1 of 1 on some machines, 0.106 on an AMD EPYC (the orbit is ill-conditioned:
+    # 320 intervals give 0.109); where it is not within 0.1 the fold is confirmed by the
+    # branch's stability beside it: one real multiplier leaves the unit circle through +1
+    assert d[1] < 0.12
+    k = lpc[0].index
+    assert {int(br.n_unstable[k - 1]), int(br.n_unstable[k])} == {0, 1}
     # the finer mesh on the spot: fewer points of unknown stability (6 before, of 71)
     assert np.sum(~br.stability_known) <= 3
 
