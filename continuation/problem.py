@@ -103,8 +103,20 @@ class ODEProblem:
             Xp, Xm = X.copy(), X.copy()
             Xp[:, j] += h
             Xm[:, j] -= h
-            J[:, :, j] = (self.f(Xp, p) - self.f(Xm, p)) / (2 * h)[:, None]
+            fp_, fm_ = self.f(Xp, p), self.f(Xm, p)
+            with self._difference_errstate():
+                J[:, :, j] = (fp_ - fm_) / (2 * h)[:, None]
         return J
+
+    def _difference_errstate(self):
+        """The floating-point state for the central differences of the default
+        derivatives: where the problem collects the warnings of its own functions
+        (:meth:`FunctionProblem.take_warnings`), a difference of their non-finite values is
+        counted with them, not printed."""
+        note = getattr(self, "_note", None)
+        if note is None:
+            return np.errstate()
+        return np.errstate(over="call", divide="call", invalid="call", call=note)
 
     def f_fx(self, X: np.ndarray, p: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         """Right-hand side and state Jacobians together."""
@@ -131,7 +143,9 @@ class ODEProblem:
         pp, pm = np.array(p, float), np.array(p, float)
         pp[i] += h
         pm[i] -= h
-        return (self.f(X, pp) - self.f(X, pm)) / (2 * h)
+        fp_, fm_ = self.f(X, pp), self.f(X, pm)
+        with self._difference_errstate():
+            return (fp_ - fm_) / (2 * h)
 
     def check_parameters(self, p: np.ndarray) -> None:
         """Raise :class:`ParameterError` if p is outside the problem's domain."""

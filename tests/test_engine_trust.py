@@ -6,6 +6,8 @@ from __future__ import annotations
 
 import math
 
+import warnings
+
 import numpy as np
 import pytest
 import scipy.linalg as sl
@@ -123,9 +125,15 @@ def test_ab_b17_upper_hopf_no_pd_no_false_fold_and_homoclinic() -> None:
 @pytest.mark.slow
 def test_ab_b16_passes_the_fold_of_cycles() -> None:
     h = _ab_hopf(16.0, 0)
-    br = continuation(h, settings=ContinuationSettings(ntst=40, max_steps=1000,
-                                                       max_period=1000.0, p_min=0.0,
-                                                       p_max=0.3))
+    with warnings.catch_warnings(record=True) as seen:
+        warnings.simplefilter("always")
+        br = continuation(h, settings=ContinuationSettings(ntst=40, max_steps=1000,
+                                                           max_period=1000.0, p_min=0.0,
+                                                           p_max=0.3))
+    # exp overflows in the user's f and the differences of its infinite values (the
+    # default Jacobian's) are counted on the result, not printed
+    assert not [w for w in seen if issubclass(w.category, RuntimeWarning)]
+    assert "floating-point warnings inside the problem's functions" in br.message
     assert br.status is Status.COMPLETED
     # from the subcritical Hopf point (unstable orbits) to the supercritical one (stable)
     assert br.n_unstable[0] == 1 and br.n_unstable[-1] == 0
