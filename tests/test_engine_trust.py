@@ -5,7 +5,6 @@ door (issues 24 and 28, the engine's part)."""
 from __future__ import annotations
 
 import math
-
 import warnings
 
 import numpy as np
