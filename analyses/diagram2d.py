@@ -40,7 +40,7 @@ from continuation import (
     continuation,
     interrupt,
 )
-from continuation.branch import stacked_columns, to_frame, write_csv
+from continuation.branch import stacked_columns, to_frame, true_runs, write_csv
 from continuation.collocation import CollocationMesh
 from continuation.settings import worst_status
 from gear.model import Model
@@ -106,6 +106,15 @@ class SliceResult:
         its dominant DoF between two orbits with no special point between them: one stable
         shimmy whose type changes continuously, so that the faces it crosses may hold
         samples of both types without a curve between them.
+    pieces : tuple of (float, float, str, int)
+        Each run of stable orbits of each branch, not merged with others (``stable`` merges
+        overlapping runs of one type, as across the two folds of an S-shaped branch), cut
+        where its orbits change dominant DoF: (V start, V end [m/s], the dominant DoF of
+        its orbits there, the id of the run). A run whose orbits keep one type is one
+        piece; the pieces of one run are one stable shimmy whose type changes continuously.
+        The face samples read these (:func:`analyses.regions.states_at`). Empty in slices
+        saved before they were recorded (each interval of ``stable`` then stands for
+        itself).
     """
 
     Fz: float
@@ -115,6 +124,7 @@ class SliceResult:
     n_branches: int
     unknown: tuple[tuple[float, float], ...] = ()
     morphs: tuple[tuple[float, str, str], ...] = ()
+    pieces: tuple[tuple[float, float, str, int], ...] = ()
 
 
 @dataclass(frozen=True)
@@ -404,8 +414,11 @@ def _summarise(d: BifurcationDiagram) -> SliceResult:
         for s in br.special_points:
             if s.type in ("H", "LPC", "TR", "PD"):
                 special.append((s.type, float(s.param)))
+    runs = [run for br in d.branches for run in _stable_runs(br)]
     return SliceResult(Fz=d.Fz, straight_stable=tuple(ss),
                        stable=tuple((a, b, dof) for a, b, dof in d.stable_intervals()),
+                       pieces=tuple((a, b, t, k) for k, run in enumerate(runs)
+                                    for a, b, t in run),
                        special=tuple(sorted(set(special), key=lambda t: t[1])),
                        n_branches=len(d.branches),
                        unknown=tuple(s for br in d.branches for s in _unknown_spans(br)),
@@ -427,6 +440,63 @@ def _morphs(br) -> list[tuple[float, str, str]]:
             lo, hi = (dof[k], dof[k + 1]) if v[k + 1] >= v[k] else (dof[k + 1], dof[k])
             out.append((float(0.5 * (v[k] + v[k + 1])), lo, hi))
     return sorted(out)
+
+
+def _stable_runs(br) -> list[list[tuple[float, float, str]]]:
+    """The runs of stable orbits of branch ``br``, each as its pieces of one dominant DoF:
+    ``[(a, v1, t0), (v1, v2, t1), ..., (vk, b, tk)]`` (V [m/s], in the order of V), cut
+    midway between two consecutive orbits of different types. A run's ends ``a``, ``b`` are
+    those of :meth:`CycleBranch.stable_intervals` (the special point that bounds it, else
+    midway to the next orbit), but runs are not merged: stable runs of one type that
+    overlap in V across a pair of folds (an S-shaped branch) are separate orbits, each with
+    its own types. A run that turns back in V is one piece of the type of most of its
+    orbits."""
+    st = np.asarray(br.stable, bool)
+    v = np.asarray(br.param, float)
+    dof = list(br.dominant_dof)
+    M = st.size
+    bounds: dict[int, float] = {}
+    for s in br.special_points:
+        if s.type in ("TR", "LPC", "PD", "BP", "H"):
+            bounds.setdefault(int(s.index), float(s.param))
+
+    def edge(i: int, side: int) -> float:
+        k = i if side < 0 else i + 1
+        if k in bounds:
+            return bounds[k]
+        if side > 0 and i == M - 1 and i in bounds:
+            return bounds[i]
+        if side < 0 and i == 0 or side > 0 and i == M - 1:
+            return float(v[i])
+        return float(0.5 * (v[i] + v[i + side]))
+
+    runs = [(list(range(i, j + 1)), edge(i, -1), edge(j, +1)) for i, j in true_runs(st)]
+    if (getattr(br, "closed", False) and len(runs) > 1 and runs[0][0][0] == 0
+            and runs[-1][0][-1] == M - 1 and v[0] == v[-1]):
+        # a run through a closed branch's first (= last) point is one run
+        last, first = runs[-1], runs[0]
+        runs = runs[1:-1] + [(last[0] + first[0], last[1], first[2])]
+    out = []
+    for idx, a, b in runs:
+        lo, hi = sorted((a, b))
+        if not hi > lo:
+            continue
+        typed = [q for q in idx if dof[q]]
+        dofs = [dof[q] for q in typed]
+        dom = max(sorted(set(dofs)), key=dofs.count) if dofs else ""
+        path = np.concatenate([[a], v[idx], [b]])
+        step = np.diff(path)
+        if len(set(dofs)) < 2 or not (np.all(step >= 0) or np.all(step <= 0)):
+            out.append([(float(lo), float(hi), dom)])
+            continue
+        typed.sort(key=lambda q: v[q])
+        cuts = [(float(0.5 * (v[p] + v[q])), dof[q]) for p, q in zip(typed[:-1], typed[1:])
+                if dof[p] != dof[q]]
+        ends = [lo] + [c for c, _ in cuts] + [hi]
+        types = [dof[typed[0]]] + [t for _, t in cuts]
+        out.append([(float(x), float(y), t) for x, y, t in zip(ends[:-1], ends[1:], types)
+                    if y > x])
+    return out
 
 
 def _unknown_spans(br) -> list[tuple[float, float]]:
@@ -464,8 +534,9 @@ def _clip(sl: SliceResult, window: Window) -> SliceResult:
     sp = tuple((t, v) for t, v in sl.special if lo <= v <= hi)
     un = tuple(c for c in (cut(a, b) for a, b in sl.unknown) if c)
     mo = tuple(m for m in getattr(sl, "morphs", ()) if lo <= m[0] <= hi)
+    pc = tuple((*c, t, k) for a, b, t, k in getattr(sl, "pieces", ()) if (c := cut(a, b)))
     return dataclasses.replace(sl, straight_stable=ss, stable=st, special=sp, unknown=un,
-                               morphs=mo)
+                               morphs=mo, pieces=pc)
 
 
 # ----------------------------------------------------------------------------- curves
@@ -1158,8 +1229,9 @@ def face_reasons(d: Diagram2D, r: Region) -> list[str]:
     clause each: curves that end inside it (not on its boundary, the frame or another
     curve: the region they bound is not closed), with why they ended, and the places where
     a stable orbit of a slice changes its dominant DoF inside it with no bifurcation between
-    (one stable shimmy whose type changes across the face: its samples name either type).
-    Empty if neither is found."""
+    (one stable shimmy whose type changes across the face: its samples name either type),
+    and the stable orbits at its samples whose runs turn type along them (inside the face
+    or past it). Empty if none is found."""
     from shapely.geometry import Point, Polygon
 
     w = d.window
@@ -1199,6 +1271,15 @@ def face_reasons(d: Diagram2D, r: Region) -> list[str]:
                    f"inside it with no bifurcation between, on {len(where)} slice(s), e.g. "
                    f"at ({v:.4g} m/s, {fz:.4g} N): one stable shimmy whose type is not one "
                    "over the face")
+    from .regions import _sample_orbits
+    turning: dict[tuple[str, ...], tuple[float, float, str]] = {}
+    for smp in _sample_orbits(face, d.slices, w):
+        for t, types in smp[4]:
+            if len(types) > 1:
+                turning.setdefault(tuple(sorted(types)), (smp[0], smp[1], t))
+    for types, (v, fz, t) in turning.items():
+        out.append(f"the stable {t}-shimmy at its sample ({v:.4g} m/s, {fz:.4g} N) lies on a "
+                   f"run of its slice whose orbits turn between {' and '.join(types)} along it")
     return out
 
 

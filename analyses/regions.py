@@ -6,17 +6,28 @@ face the set of stable states - straight rolling and each stable shimmy type - d
 change, because every change of stability happens on one of those curves. Each face is
 classified from the one-parameter slices that cross it: a slice at Fz gives, at every V, which
 states are stable; the face's samples are the midpoints of its chords along the slices.
+A stable orbit at a sample is named by its own dominant DoF, that of the orbits of its
+stable run at the sample's V (``SliceResult.pieces``), not by the type of most of the run's
+orbits: a run over 3.2-210.6 m/s of mu = 7 deg, psi-dominated below 88 and above 162.5 m/s,
+is beta-shimmy at 134.9 m/s (simulations there settle on beta-shimmy of 105 mm).
 
 * ``classified`` - at least :data:`AGREEMENT` of the samples agree (a single slice can miss a
   branch where its continuation failed; the majority decides, and ``agreement`` records it);
 * ``unresolved`` - no such majority: a curve that bounds a region inside the face was not
   followed (it ended, or was never started); the figure says so rather than shade a guess;
 * a face whose samples reach no majority only because a stable orbit changes its dominant DoF
-  inside it (a slice inside the face has a stable run turning from beta- to psi-dominated
-  orbits with no special point between: ``SliceResult.morphs``) is classified once those
-  types are one: its label names them together (``'beta/psi'``), a stable shimmy whose type
-  changes across the face - unless a sample of the face has both types stable at once (two
-  distinct orbits there: the face stays unresolved);
+  (a slice inside the face has a stable run turning from beta- to psi-dominated orbits with
+  no special point between: ``SliceResult.morphs``; or a stable orbit at a sample lies on a
+  run whose orbits turn type along it, inside the face or past its edge:
+  ``SliceResult.pieces``) is classified once those types are one: its label names them
+  together (``'beta/psi'``), a stable shimmy whose type changes across the face. The
+  samples are then compared by how many distinct stable orbits of each such group they
+  have: a majority with one orbit of the group is ``'beta/psi'``, with two ``'beta+psi'``
+  (two stable shimmies, one of which turns type: mu = 24 deg, (64.6 m/s, 2.19e5 N) has a
+  beta- and a psi-shimmy, (6.6 m/s, 2.81e5 N) a psi-shimmy and one whose orbits turn to
+  beta-shimmy further along its run); a sample with more distinct orbits of a group than
+  the majority names keeps the face unresolved (a slice may miss an orbit, it does not
+  make one up);
 * ``unsampled`` - no slice crosses the face (or every crossing is where an orbit's
   stability is unknown: its multipliers failed their accuracy check, so that sample is no
   evidence) (:func:`regions_from_curves` can run extra slices
@@ -47,6 +58,7 @@ from dataclasses import dataclass
 import numpy as np
 
 __all__ = ["Region", "regions_from_curves", "face_polygons", "states_at", "known_at",
+           "stable_orbits_at",
            "EDGE_MARGIN", "SNAP_TOL", "MIN_AREA", "AGREEMENT", "EXTRA_SLICE_AREA"]
 
 #: Samples within this distance of a face's boundary (window units) are not used.
@@ -85,6 +97,8 @@ class Region:
         The stable shimmy types on the face ('psi', 'delta', 'beta'), sorted; two types
         joined by '/' ('beta/psi') are one stable shimmy whose type changes across the face
         (its orbits turn from one dominant DoF to the other with no bifurcation between).
+        Two distinct stable orbits of such a group, one of which at least turns type, are
+        named by the group's two types ('beta', 'psi'); see :func:`_merged_sample`.
     status : str
         'classified', 'unresolved' or 'unsampled'.
     n_samples : int
@@ -201,11 +215,33 @@ def _ray_to_frame(before: tuple, end: tuple) -> tuple | None:
     return (min(1.0, max(0.0, end[0] + t * dx)), min(1.0, max(0.0, end[1] + t * dy)))
 
 
+def stable_orbits_at(slice_, V: float) -> list[tuple[str, frozenset, int]]:
+    """The stable shimmy orbits of a slice at V [m/s], one per stable run through V:
+    (the dominant DoF of the run's orbits at V, the types its orbits take along the whole
+    run, the run's id on the slice). A run whose orbits turn from one type to another with
+    no special point between is one stable shimmy whose type changes continuously
+    (``SliceResult.pieces``); a slice without pieces has each interval of ``stable`` as a
+    run of its one type."""
+    pieces = getattr(slice_, "pieces", ())
+    if not pieces:
+        return [(t, frozenset((t,)), k) for k, (a, b, t) in enumerate(slice_.stable)
+                if a <= V <= b]
+    types: dict[int, set[str]] = {}
+    for _, _, t, k in pieces:
+        types.setdefault(k, set()).add(t)
+    out: dict[int, tuple[str, frozenset, int]] = {}
+    for a, b, t, k in pieces:
+        if a <= V <= b and k not in out:
+            out[k] = (t, frozenset(types[k]), k)
+    return list(out.values())
+
+
 def states_at(slice_, V: float) -> tuple[bool, tuple[str, ...]]:
-    """(straight rolling stable, stable shimmy types) of a slice at V [m/s] (where an orbit of
-    the slice has unknown stability, :func:`known_at` is False and this is no evidence)."""
+    """(straight rolling stable, stable shimmy types) of a slice at V [m/s]: the type of each
+    stable orbit is that of the orbits at V, not of most of its run (where an orbit of the
+    slice has unknown stability, :func:`known_at` is False and this is no evidence)."""
     straight = any(a <= V <= b for a, b in slice_.straight_stable)
-    shimmy = tuple(sorted({t for a, b, t in slice_.stable if a <= V <= b}))
+    shimmy = tuple(sorted({t for t, _, _ in stable_orbits_at(slice_, V)}))
     return straight, shimmy
 
 
@@ -216,7 +252,14 @@ def known_at(slice_, V: float) -> bool:
 
 
 def _samples(face, slices: Sequence, window) -> list[tuple[float, float, bool, tuple]]:
-    """Slice samples inside a face: chord midpoints of each slice line, off the boundary."""
+    """Slice samples inside a face: chord midpoints of each slice line, off the boundary:
+    (V [m/s], Fz [N], straight rolling stable, stable shimmy types)."""
+    return [smp[:4] for smp in _sample_orbits(face, slices, window)]
+
+
+def _sample_orbits(face, slices: Sequence, window) -> list[tuple]:
+    """:func:`_samples` with a fifth entry: each stable orbit at the sample as (its type
+    there, the types its orbits take along its run: :func:`stable_orbits_at`)."""
     from shapely.geometry import LineString, Point
 
     sa, sb = window.scales
@@ -238,41 +281,82 @@ def _samples(face, slices: Sequence, window) -> list[tuple[float, float, bool, t
             if not known_at(sl, V):
                 continue          # an orbit of unknown stability: not evidence either way
             straight, shimmy = states_at(sl, V)
-            out.append((V, sl.Fz, straight, shimmy))
+            out.append((V, sl.Fz, straight, shimmy,
+                        tuple((t, ts) for t, ts, _ in stable_orbits_at(sl, V))))
     return out
 
 
-def _merged_types(face, slices: Sequence, window) -> dict[str, str]:
-    """Shimmy types that a stable orbit of a slice turns between inside ``face`` (window
-    units), each mapped to the name of its group (``'beta/psi'``); empty if none does."""
+def _merged_types(face, slices: Sequence, window, samples: Sequence = ()) -> dict[str, str]:
+    """Shimmy types that one stable orbit turns between, each mapped to the name of its
+    group (``'beta/psi'``); empty if none does. A type change counts where a stable orbit of
+    a slice turns type inside ``face`` (window units; ``SliceResult.morphs``) and where a
+    stable orbit at one of the face's ``samples`` (:func:`_sample_orbits`) lies on a run
+    whose orbits turn type along it, inside the face or not: the face's samples may then
+    name that one orbit by either type."""
     from shapely.geometry import Point
 
     sa, sb = window.scales
     groups: list[set[str]] = []
+
+    def join(types: set[str]) -> None:
+        nonlocal groups
+        touching = [g for g in groups if g & types]
+        merged = set().union(types, *touching)
+        groups = [g for g in groups if g not in touching] + [merged]
+
     near = face.buffer(MORPH_MARGIN)
     for sl in slices:
         y = (sl.Fz - window.b_min) / sb
         for v, lo, hi in getattr(sl, "morphs", ()):
-            if not near.contains(Point((v - window.a_min) / sa, y)):
-                continue
-            touching = [g for g in groups if lo in g or hi in g]
-            merged = set().union({lo, hi}, *touching)
-            groups = [g for g in groups if g not in touching] + [merged]
+            if near.contains(Point((v - window.a_min) / sa, y)):
+                join({lo, hi})
+    for smp in samples:
+        for _, types in (smp[4] if len(smp) > 4 else ()):
+            if len(types) > 1:
+                join(set(types))
     return {t: "/".join(sorted(g)) for g in groups for t in g}
 
 
-def _distinct(samples: list, rename: dict[str, str]) -> bool:
-    """Whether a sample has two types of one group of ``rename`` stable at once: two
-    distinct stable orbits there, not one orbit whose type changes, so the group is no
-    single state of the face (mu = 22 deg: a beta-to-psi change near (0.9 m/s, 2.19e5 N)
+def _merged_sample(smp: tuple, rename: dict[str, str]) -> tuple[tuple, dict[str, int]]:
+    """A sample (:func:`_sample_orbits`) with the types of each group of ``rename`` counted
+    as one kind of shimmy: (the sample as ``(V, Fz, straight, shimmy)``, the number of
+    distinct stable orbits of each group there). Orbits of one group with the same type at
+    the sample and the same types along their runs count once (one orbit found on two
+    branches, or two orbits the sample cannot tell apart, as types are counted without
+    groups). A group of one orbit is named for the group (``'beta/psi'``: one stable shimmy
+    whose type changes across the face); of as many orbits as the group has types, by those
+    types (``'beta'``, ``'psi'``: two stable shimmies, one of which at least turns type);
+    otherwise by the group's name once per orbit."""
+    V, Fz, straight, shimmy = smp[:4]
+    orbits = smp[4] if len(smp) > 4 else tuple((t, frozenset((t,))) for t in shimmy)
+    found: dict[str, set] = {}
+    for t, types in orbits:
+        if t in rename:
+            found.setdefault(rename[t], set()).add((t, types))
+    counts = {g: len(o) for g, o in found.items()}
+    names = {t for t in shimmy if t not in rename}
+    out = list(names)
+    for g, k in counts.items():
+        members = g.split("/")
+        out += [g] if k == 1 else members if k == len(members) else [g] * k
+    return (V, Fz, straight, tuple(sorted(out))), counts
+
+
+def _merged(orbits: list, rename: dict[str, str]) -> tuple[list, tuple, float] | None:
+    """The samples with the groups of ``rename`` merged (:func:`_merged_sample`), their
+    majority state and its agreement; None if a sample has more distinct stable orbits of a
+    group than that state names (a slice may miss an orbit where its continuation failed,
+    but it does not make one up: mu = 22 deg, a beta-to-psi change near (0.9 m/s, 2.19e5 N)
     beside a face whose sample at (11.8 m/s, 3.44e5 N) has beta- and psi-shimmy; at its
     other sample, (36.5 m/s, 2.81e5 N), simulations from different starts reach both, two
     orbits of 12.7 and 10.6 Hz)."""
-    for smp in samples:
-        groups = [rename[t] for t in smp[3] if t in rename]
-        if len(groups) != len(set(groups)):
-            return True
-    return False
+    merged = [_merged_sample(smp, rename) for smp in orbits]
+    samples = [m for m, _ in merged]
+    state, agreement = _vote(samples)
+    winner = next(c for m, c in merged if (m[2], m[3]) == state)
+    if any(k > winner.get(g, 0) for _, c in merged for g, k in c.items()):
+        return None
+    return samples, state, agreement
 
 
 def _vote(samples: list) -> tuple[tuple, float]:
@@ -320,25 +404,23 @@ def regions_from_curves(curves: Sequence, slices: Sequence, window, *,
     regions: list[Region] = []
     new_slices: list = []
     for face in faces:
-        samples = _samples(face, list(slices) + new_slices, window)
-        if not samples and extra_slice is not None and face.area >= EXTRA_SLICE_AREA:
+        orbits = _sample_orbits(face, list(slices) + new_slices, window)
+        if not orbits and extra_slice is not None and face.area >= EXTRA_SLICE_AREA:
             rp = face.representative_point()
             sl = extra_slice(window.b_min + rp.y * sb)
             if sl is not None:
                 new_slices.append(sl)
-                samples = _samples(face, [sl], window)
+                orbits = _sample_orbits(face, [sl], window)
+        samples = [smp[:4] for smp in orbits]
         agreement = 0.0
         if samples:
             state, agreement = _vote(samples)
             if agreement < AGREEMENT:
-                # types a stable orbit turns between inside the face count as one
-                rename = _merged_types(face, list(slices) + new_slices, window)
-                if rename and not _distinct(samples, rename):
-                    merged = [(V, Fz, st, tuple(sorted({rename.get(t, t) for t in sh})))
-                              for V, Fz, st, sh in samples]
-                    m_state, m_agreement = _vote(merged)
-                    if m_agreement >= AGREEMENT:
-                        samples, state, agreement = merged, m_state, m_agreement
+                # types one stable orbit turns between count as one
+                rename = _merged_types(face, list(slices) + new_slices, window, orbits)
+                merged = _merged(orbits, rename) if rename else None
+                if merged is not None and merged[2] >= AGREEMENT:
+                    samples, state, agreement = merged
             status = "classified" if agreement >= AGREEMENT else "unresolved"
             # of the samples with that state, the one nearest the face's centre stands for it
             cx, cy = face.centroid.x, face.centroid.y
