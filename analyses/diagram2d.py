@@ -472,7 +472,8 @@ def _stable_runs(br) -> list[list[tuple[float, float, str]]]:
 
     runs = [(list(range(i, j + 1)), edge(i, -1), edge(j, +1)) for i, j in true_runs(st)]
     if (getattr(br, "closed", False) and len(runs) > 1 and runs[0][0][0] == 0
-            and runs[-1][0][-1] == M - 1 and v[0] == v[-1]):
+            and runs[-1][0][-1] == M - 1 and v[0] == v[-1]
+            and np.asarray(br.period)[0] == np.asarray(br.period)[-1]):
         # a run through a closed branch's first (= last) point is one run
         last, first = runs[-1], runs[0]
         runs = runs[1:-1] + [(last[0] + first[0], last[1], first[2])]

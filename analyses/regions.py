@@ -7,9 +7,10 @@ change, because every change of stability happens on one of those curves. Each f
 classified from the one-parameter slices that cross it: a slice at Fz gives, at every V, which
 states are stable; the face's samples are the midpoints of its chords along the slices.
 A stable orbit at a sample is named by its own dominant DoF, that of the orbits of its
-stable run at the sample's V (``SliceResult.pieces``), not by the type of most of the run's
-orbits: a run over 3.2-210.6 m/s of mu = 7 deg, psi-dominated below 88 and above 162.5 m/s,
-is beta-shimmy at 134.9 m/s (simulations there settle on beta-shimmy of 105 mm).
+stable run at the sample's V (``SliceResult.pieces``), not by the type of most of the orbits
+of a stable interval: at mu = 7 deg, Fz = 4.0625e5 N the psi interval over 3.2-210.6 m/s
+merges three stable runs of an S-shaped branch, and the one stable at 134.9 m/s has
+beta-dominated orbits there (simulations settle on beta-shimmy of 100-105 mm).
 
 * ``classified`` - at least :data:`AGREEMENT` of the samples agree (a single slice can miss a
   branch where its continuation failed; the majority decides, and ``agreement`` records it);

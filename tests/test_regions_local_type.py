@@ -41,6 +41,7 @@ class _Branch:
         self.dominant_dof = tuple(dof)
         self.special_points = [_Point(*sp) for sp in special]
         self.closed = False
+        self.period = np.ones(self.param.size)
 
 
 def _left(slices):
@@ -81,6 +82,14 @@ def test_stable_runs_are_cut_where_their_orbits_turn_type() -> None:
     assert _stable_runs(s_br) == [[(10.0, 112.0, "psi")],
                                   [(84.0, 95.0, "psi"), (95.0, 165.0, "beta"),
                                    (165.0, 180.0, "psi")]]
+    # a closed branch (an isola) whose first (= last) orbit is inside a stable run: the
+    # run through it is one run, 17.5-32.5 m/s (its ends midway to the unstable orbits),
+    # psi up to 27.5 m/s and beta beyond
+    loop = _Branch([25.0, 30.0, 35.0, 30.0, 20.0, 15.0, 20.0, 25.0],
+                   [0, 0, 1, 1, 1, 1, 0, 0],
+                   ["psi", "beta", "beta", "beta", "psi", "psi", "psi", "psi"])
+    loop.closed = True
+    assert _stable_runs(loop) == [[(17.5, 27.5, "psi"), (27.5, 32.5, "beta")]]
 
 
 def test_a_sample_names_the_local_type_of_a_run_typed_psi_by_most_of_its_orbits() -> None:
