@@ -52,7 +52,7 @@ from reduced_model.model import ReducedModel
 from reduced_model.problem import MLGProblem
 
 from .bifurcation import BifurcationDiagram, bifurcation_diagram, hopf_points
-from .discovery import both_ways
+from .discovery import both_ways, on_branch, repeats
 from .proximity import (
     distance_to_curves,
     hopf_on_curves,
@@ -1334,8 +1334,15 @@ def _bridge_faces(prob: MLGProblem, diags: list[BifurcationDiagram], regions: Se
                             continue
                         done.add(key)
                         found: list = []
+                        already: list = []
                         br = _bridge(prob, out[by_fz[F1]], Vs, F1, F2, t, settings,
-                                     seeds=found)
+                                     seeds=found, target=out[by_fz[F2]], already=already)
+                        for origin, Va in already:
+                            notes.append(f"Fz = {F2:g} N: a stable {t}-shimmy orbit continued "
+                                         f"in Fz from the slice at {F1:g} N (V = {Vs:.4g} "
+                                         f"m/s) arrives at V = {Va:.4g} m/s on the slice's "
+                                         f"branch from {origin}: not missed, not started "
+                                         "again")
                         for Fz_s, sp in found:
                             notes.append(f"a stable {t}-shimmy orbit continued in Fz from "
                                          f"({sp.param:.4g} m/s, {F1:g} N) towards {F2:g} N "
@@ -1371,11 +1378,17 @@ def _as_v_point(sp, prob: MLGProblem):
 
 
 def _bridge(prob: MLGProblem, d: BifurcationDiagram, V: float, F1: float, F2: float,
-            dof: str, settings: ContinuationSettings, seeds: list | None = None):
+            dof: str, settings: ContinuationSettings, seeds: list | None = None,
+            target: BifurcationDiagram | None = None, already: list | None = None):
     """The branch in V on the slice Fz = F2 [N] through the stable orbit of type ``dof``
     of slice ``d`` (Fz = F1) nearest V [m/s], continued in Fz at its V (None if it does not
     arrive at F2 stable, or the branch fails). The LPC, TR and PD points the continuation in
-    Fz meets between F1 and F2 are appended to ``seeds`` as (Fz [N], point in V)."""
+    Fz meets between F1 and F2 are appended to ``seeds`` as (Fz [N], point in V).
+
+    With ``target`` (the slice at F2), an orbit that arrives on one of its branches
+    (:func:`.discovery.on_branch`), or a branch that repeats one (:func:`.discovery.repeats`),
+    is not a branch the slice missed: None, and (the branch's origin, V [m/s]) is appended
+    to ``already``."""
     best = None
     for br in d.branches:
         for k in np.flatnonzero(np.asarray(br.n_unstable) == 0):
@@ -1408,6 +1421,13 @@ def _bridge(prob: MLGProblem, d: BifurcationDiagram, V: float, F1: float, F2: fl
         return None
     if bounds or any(s.type == "BP" for s in c.special_points):
         return None
+    if target is not None:
+        psi_col = c.observable_names.index("psi") if "psi" in c.observable_names else 0
+        for b, origin in zip(target.branches, target.origins):
+            if on_branch(b, V0, float(c.period[j]), float(c.maxima[j, psi_col])):
+                if already is not None:
+                    already.append((origin, V0))
+                return None
     m2 = CollocationMesh(np.asarray(c.mesh[j]), int(c.ncol))
     guess2 = OrbitGuess(problem=prob, period=float(c.period[j]), tau=m2.nodes[:-1],
                         states=np.asarray(c.profiles[j])[:-1],
@@ -1419,6 +1439,12 @@ def _bridge(prob: MLGProblem, d: BifurcationDiagram, V: float, F1: float, F2: fl
     if b.param.size <= 5:
         return None
     b, _ = both_ways(b, guess2, settings)
+    if target is not None:
+        for other, origin in zip(target.branches, target.origins):
+            if repeats(b, [other]):
+                if already is not None:
+                    already.append((origin, V0))
+                return None
     return b
 
 

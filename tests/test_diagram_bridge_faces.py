@@ -88,6 +88,13 @@ def test_a_branch_bridged_onto_a_slice_is_bridged_on_to_the_next() -> None:
     assert first is not None
     middle = dataclasses.replace(middle, branches=tuple(middle.branches) + (first,),
                                  origins=tuple(middle.origins) + ("bridged",))
+    # the same orbit bridged again onto that slice arrives on the branch it now has: not a
+    # branch the slice missed, so none is started (and the branch it is on is named)
+    already: list = []
+    assert d2._bridge(prob, upper, 20.53, 468750.0, 406250.0, "beta", st, target=middle,
+                      already=already) is None
+    assert [origin for origin, _ in already] == ["bridged"]
+    assert first.param.min() <= already[0][1] <= first.param.max()
     V = 47.89
     second = d2._bridge(prob, middle, V, 406250.0, 343750.0, "beta", st)
     assert second is not None
