@@ -8,6 +8,7 @@ One verb, applied again to its own results (see :mod:`.verb` and docs/engine.md)
     fc   = continuation(eq.point("LP", 1), ("a", "b"))  # the fold curve
     hc2  = continuation(fc.point("BT", 1), ("a", "b"), curve="hopf")  # Hopf curve from BT
     lpc  = continuation(cyc.point("LPC", 1), ("a", "b"))  # the fold-of-cycles curve
+    isl  = continuation(lpc.point_where("b", b0, near=a0))  # the branch in a through its fold
     dbl  = continuation(cyc.point("PD", 1))             # the period-doubled branch
 
 Modules: :mod:`.problem` (the ODE interface and its hooks), :mod:`.settings` (one settings
@@ -23,8 +24,9 @@ The package imports nothing outside itself but numpy, scipy, numba and tqdm.
 
 from .branch import concatenate
 from .codim2 import HopfCurve
-from .cycle_curves import CycleCurve, floquet_eigenfunction
-from .cycles import CycleBranch, OrbitGuess, correct_orbit, orbit_guess_from_samples
+from .cycle_curves import CycleCurve, floquet_eigenfunction, locate_cycle_point
+from .cycles import (CycleBranch, OrbitGuess, branch_tangent, correct_orbit,
+                     orbit_guess_from_samples)
 from .fold_curves import FoldCurve
 from .equilibria import (EquilibriumBranch, first_lyapunov_coefficient, locate_hopf,
                          solve_equilibrium)
@@ -45,4 +47,5 @@ __all__ = [
     "CyclePoint", "Codim2Point", "concatenate", "switching_direction",
     "floquet_eigenfunction", "first_lyapunov_coefficient", "solve_equilibrium",
     "ConvergenceError", "ParameterError", "OtherModeError", "register_problem", "locate_hopf",
+    "locate_cycle_point", "branch_tangent",
 ]

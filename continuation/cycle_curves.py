@@ -52,12 +52,15 @@ from .io import TRANSIENT
 from .palc import PALCProblem, palc, point_counter
 from .points import Codim2Point, CyclePoint
 from .problem import ODEProblem
-from .settings import ContinuationSettings, Status
+from .settings import ContinuationSettings, Status, Window
 
-__all__ = ["CycleCurve", "cycle_curve", "CURVE_KINDS"]
+__all__ = ["CycleCurve", "cycle_curve", "CURVE_KINDS", "CORRECTED_ON_CURVE", "locate_cycle_point"]
 
 #: The kinds of cycle curves, by the special point they continue.
 CURVE_KINDS = ("LPC", "TR", "PD")
+
+#: The message of the one-point curve of ``cycle_curve(..., correct_only=True)``.
+CORRECTED_ON_CURVE = "the start orbit corrected on the curve's defining system (no step)"
 
 
 @dataclass(frozen=True, repr=False)
@@ -183,6 +186,90 @@ class CycleCurve(BranchMixin):
             pt = dataclasses.replace(pt, problem=problem, problem_spec="")
         return pt
 
+    def point_where(self, name: str, value: float, *, near: float | None = None,
+                    param: str | None = None, ntst: int | None = None,
+                    problem: ODEProblem | None = None) -> CyclePoint:
+        """The critical orbit where the curve crosses ``name = value``, corrected there on the
+        curve's own defining system (the collocation system and the fold, torus or
+        period-doubling condition) with ``name`` fixed at ``value`` and the curve's other
+        parameter free: a point of the curve's type exactly on that line (to the Newton
+        tolerance), not an interpolation between two computed points.
+
+        ``continuation(curve.point_where("b", b0, param="a"))`` then starts the
+        one-parameter branch in ``a`` at ``b = b0`` through it - at an LPC point, along the
+        fold's tangent (:func:`~continuation.cycles.cycles_from_fold`).
+
+        Parameters
+        ----------
+        name : str
+            One of the curve's two parameters (``param_names``).
+        value : float
+            Its value on the line (parameter units).
+        near : float, optional
+            Where the curve crosses the line more than once: the crossing whose other
+            parameter (by linear interpolation between the computed points) is nearest to
+            ``near`` (required then).
+        param : str, optional
+            The parameter the point is taken as found in (default: the curve's other one).
+        ntst : int, optional
+            Mesh intervals of the corrected orbit (default: those of the computed point next
+            to the crossing); another number re-discretises it first on an
+            error-equidistributing mesh (as :func:`cycle_curve` does).
+        problem : ODEProblem, optional
+            The problem (default the curve's).
+
+        Raises
+        ------
+        ParameterError
+            If ``name`` is not one of the curve's parameters, the curve does not cross the
+            line, or crosses it more than once and ``near`` is not given.
+        ConvergenceError
+            If the corrector does not converge (the curve's points next to the line are too
+            far from it).
+        """
+        problem = problem or self.problem
+        if problem is None:
+            raise ParameterError("point_where: this curve is not bound to a problem (pass "
+                                 "problem=)")
+        if name not in self.param_names:
+            raise ParameterError(f"point_where: name = {name!r} must be one of the curve's "
+                                 f"parameters {self.param_names}")
+        value = float(value)
+        first = name == self.param_names[0]
+        other = self.param_names[1] if first else self.param_names[0]
+        along, across = (self.a, self.b) if first else (self.b, self.a)
+        hits = []       # (the other parameter there, the computed point nearer to it)
+        for j in range(along.size):
+            if along[j] == value:
+                hits.append((float(across[j]), j))
+            elif j + 1 < along.size and (along[j] - value) * (along[j + 1] - value) < 0:
+                s = (value - along[j]) / (along[j + 1] - along[j])
+                hits.append((float(across[j] + s * (across[j + 1] - across[j])),
+                             j if s < 0.5 else j + 1))
+        if not hits:
+            raise ParameterError(f"point_where: the curve does not cross {name} = {value:g} "
+                                 f"(its {name} runs over [{np.min(along):g}, "
+                                 f"{np.max(along):g}])")
+        if len(hits) > 1 and near is None:
+            at = ", ".join(f"{h[0]:.6g}" for h in hits)
+            raise ParameterError(f"point_where: the curve crosses {name} = {value:g} "
+                                 f"{len(hits)} times (at {other} = {at}): choose one with "
+                                 "near=")
+        _, k = min(hits, key=lambda h: abs(h[0] - near)) if near is not None else hits[0]
+        q = np.array(self.p, dtype=float)
+        q[problem.index(self.param_names[0])] = self.a[k]
+        q[problem.index(self.param_names[1])] = self.b[k]
+        q[problem.index(name)] = value
+        start = self.point_at(k, param=other, p=q, problem=problem)
+        w = self.settings.window
+        if w is not None and first:     # in (other, name): the window's sides swapped
+            w = Window(w.b_min, w.b_max, w.a_min, w.a_max)
+        st = ContinuationSettings(window=w, ntst=ntst, newton_tol=self.settings.newton_tol,
+                                  newton_max_iter=self.settings.newton_max_iter)
+        pt = locate_cycle_point(start, (other, name), settings=st, problem=problem)
+        return pt if param in (None, other) else dataclasses.replace(
+            pt, param_name=param, param=float(pt.p[problem.index(param)]))
+
     def _columns(self) -> dict[str, np.ndarray]:
         a, b = self.param_names
         return {a: self.a, b: self.b, "period": self.period, "theta": self.theta,
@@ -253,10 +340,70 @@ def _amplitude(disc: Discretisation, U: np.ndarray) -> float:
     return float(np.sqrt(np.sum(w[:, None] * dev * dev)))
 
 
+def locate_cycle_point(point: CyclePoint, params: tuple[str, str], *,
+                       settings: ContinuationSettings | None = None,
+                       problem: ODEProblem | None = None) -> CyclePoint:
+    """The fold (LPC), torus (TR) or period-doubling (PD) point of cycles next to the orbit of
+    ``point`` at b fixed at its value: Newton on the curve's defining system (the collocation
+    system and the condition g = 0 of :func:`cycle_curve`) in the unknowns (orbit, period,
+    a[, torus angle]), with ``params = (a, b)`` - the point of that curve on the line b =
+    p[b]. The analogue of :func:`~continuation.locate_hopf` for cycles: e.g. an LPC curve's
+    computed point next to a line of b taken onto the line, from which
+    ``continuation(point)`` starts the branch in a through the fold
+    (:func:`~continuation.cycles.cycles_from_fold`).
+
+    Parameters
+    ----------
+    point : CyclePoint
+        Its type (LPC, TR or PD) is the condition; its orbit, period, torus angle (TR) and
+        parameter vector ``p`` (b at the line's value, a the first guess) are the start.
+    params : (str, str)
+        (a, b): a is freed, b fixed.
+    settings : ContinuationSettings, optional
+        ``ntst``: re-discretise the orbit on that many intervals of an error-equidistributing
+        mesh first (default: the point's own mesh); ``newton_tol``, ``newton_max_iter``;
+        ``window`` (only its sides scale the unknowns; default one of width 2 max(1, |a|)
+        by 2 max(1, |b|) about the point).
+    problem : ODEProblem, optional
+        The problem (default the point's).
+
+    Returns
+    -------
+    CyclePoint
+        Of the point's type, in parameter a, with ``p`` at the located a and b unchanged.
+
+    Raises
+    ------
+    ConvergenceError
+        If Newton does not converge (no such point near the orbit at this b).
+    ParameterError
+        For a point of another type, or parameters the problem does not have.
+    """
+    problem = problem or point.problem
+    if problem is None:
+        raise ParameterError("locate_cycle_point: the point is not bound to a problem (pass "
+                             "problem=)")
+    if point.type not in CURVE_KINDS:
+        raise ParameterError(f"locate_cycle_point: an LPC, TR or PD point, not a "
+                             f"{point.type!r} point")
+    a, b = params
+    p = np.asarray(point.p, dtype=float)
+    va, vb = float(p[problem.index(a)]), float(p[problem.index(b)])
+    user = settings or ContinuationSettings()
+    window = user.window
+    if window is None:
+        sa, sb = max(1.0, abs(va)), max(1.0, abs(vb))
+        window = Window(va - sa, va + sa, vb - sb, vb + sb)
+    own = int(np.asarray(point.mesh).size) - 1
+    st = user.replace(window=window, ntst=user.ntst or own)
+    c = cycle_curve(point, (a, b), settings=st, problem=problem, correct_only=True)
+    return c.point_at(0, param=a, problem=problem)
+
+
 def cycle_curve(point: CyclePoint, params: tuple[str, str], *,
                 settings: ContinuationSettings | None = None, direction: int = 1,
                 progress: bool = False, known: Callable[[float, float], bool] | None = None,
-                problem: ODEProblem | None = None) -> CycleCurve:
+                problem: ODEProblem | None = None, correct_only: bool = False) -> CycleCurve:
     """Follow the fold (LPC), torus (TR) or period-doubling (PD) curve through the orbit of
     ``point`` in ``params = (a, b)``, in one direction (the worker of
     :func:`~continuation.continuation` for ``continuation(cycle_point, (a,
@@ -267,6 +414,10 @@ def cycle_curve(point: CyclePoint, params: tuple[str, str], *,
     set it to the point's NTST to keep its mesh); steps are fractions of ``settings.window``.
     ``known(a, b)`` (optional) says whether a point lies on a curve already computed; the
     continuation stops when it has run along one for three steps.
+
+    The first point is the start orbit corrected on the curve's defining system at the
+    point's b, a free (the arclength row of the first correction fixes b). ``correct_only``:
+    that point alone, no step (:meth:`CycleCurve.point_where`).
     """
     problem = problem or point.problem
     kind = point.type
@@ -438,7 +589,8 @@ def cycle_curve(point: CyclePoint, params: tuple[str, str], *,
                        on_accept=on_accept)
     bar, cb = point_counter(progress, max_steps, f"{kind} curve")
     try:
-        res = palc(prob, y0, t0, settings, progress=cb, stop=lambda: st["stop"])
+        res = palc(prob, y0, t0, settings, progress=cb,
+                   stop=(lambda: CORRECTED_ON_CURVE) if correct_only else (lambda: st["stop"]))
     except ConvergenceError as exc:
         raise ConvergenceError(f"{kind} curve could not start: {exc}",
                                where=problem.describe(params[0], float(p[ia]))) from None

@@ -2,9 +2,10 @@
 
 Branches start at a Hopf point (the first step is taken along the critical eigenvector), at a
 periodic orbit found by time simulation (:class:`OrbitGuess`; needed for isolas, which no Hopf
-point reaches), at a branch point of cycles (the step is taken along the second null vector)
-or at a period-doubling point (the orbit traversed twice, left along the Floquet eigenfunction
-of the multiplier -1).
+point reaches), at a fold of cycles (:func:`cycles_from_fold`: corrected and left along the
+fold's tangent, e.g. a point of an LPC curve, which reaches isolas too), at a branch point of
+cycles (the step is taken along the second null vector) or at a period-doubling point (the
+orbit traversed twice, left along the Floquet eigenfunction of the multiplier -1).
 Along the branch, Floquet multipliers from the condensed collocation blocks give stability and
 the test functions:
 
@@ -47,8 +48,9 @@ from .problem import ODEProblem
 from .progress import Progress
 from .settings import ContinuationSettings, Status
 
-__all__ = ["CORRECTED", "CycleBranch", "OrbitGuess", "correct_orbit", "cycles_from_hopf",
-           "cycles_from_orbit", "cycles_from_point", "orbit_guess_from_samples"]
+__all__ = ["CORRECTED", "CycleBranch", "OrbitGuess", "branch_tangent", "correct_orbit",
+           "cycles_from_fold", "cycles_from_hopf", "cycles_from_orbit", "cycles_from_point",
+           "orbit_guess_from_samples"]
 
 _STABLE_TOL = 1e-6
 
@@ -406,6 +408,33 @@ def _returns_to(trace: np.ndarray, k: int, par: float, T: float, amp: float, t_p
     return out[:nh]
 
 
+def _back_at_fold(st: "_State", trace: np.ndarray, k: int, cur: tuple) -> bool:
+    """Whether a branch started at a fold (:func:`cycles_from_fold`) is back at it, after
+    going more than 5 % away (parameter, period, amplitude relative to max(1, |par|), the
+    start's period and the largest amplitude): its current point is less than a step's
+    change from the start in each of them (or within 0.5 %) - the next step would reach it.
+    The steps are too long for the 0.5 % box of :func:`_returns_to` to catch the return next
+    to the fold, where the orbit changes fastest. Sets the closure (on the first point) and
+    ``fold_close``: ``"append"`` (the start is the next point of the loop) or ``"replace"``
+    (this step passed the fold - the parameter component of the tangent changed sign - and
+    the start replaces the point beyond it)."""
+    s0 = trace[0]
+    scale = (max(1.0, abs(s0[0])), abs(s0[1]), max(st.max_amp, 1e-300))
+    dev = max(abs(cur[q] - s0[q]) / scale[q] for q in range(3))
+    st.extra["fold_far"] = max(st.extra.get("fold_far", 0.0), dev)
+    if k < 3 or st.extra["fold_far"] <= 0.05:
+        return False
+    prev = trace[k - 1]
+    if any(abs(cur[q] - s0[q]) > max(5e-3 * scale[q], abs(cur[q] - prev[q]))
+           for q in range(3)):
+        return False
+    st.closed = True
+    st.extra["closed_on"] = 0
+    st.extra["fold_close"] = "replace" if cur[3] * prev[3] < 0 else "append"
+    st.stop_reason = "the branch closed on itself (isola)"
+    return True
+
+
 def _amplitude(disc: Discretisation, y: np.ndarray) -> float:
     """The L2 size of the orbit about its mean, sqrt(int_0^1 |u - mean u|^2) (node
     quadrature)."""
@@ -759,9 +788,11 @@ def _cycle_tests(mu: np.ndarray, t_param: float) -> np.ndarray:
 def _run(problem: ODEProblem, disc: Discretisation, y0: np.ndarray, t0: np.ndarray,
          settings: ContinuationSettings, *, from_hopf: bool, predict_first: bool,
          progress: bool, label: str, p: np.ndarray, keep_start: bool = False,
-         no_step: bool = False) -> tuple[PALCResult, _State]:
+         no_step: bool = False, fold_start: bool = False) -> tuple[PALCResult, _State]:
     cyc = settings
     st = _State(disc=disc, start_y=None)
+    if fold_start:
+        st.extra["fold_start"] = True
     w = _weights(disc)
 
     def residual_jacobian(y):
@@ -891,6 +922,9 @@ def _run(problem: ODEProblem, disc: Discretisation, y0: np.ndarray, t0: np.ndarr
         cur = (float(pt.y[-1]), float(pt.y[-2]), amp, t_par)
         if k > 8:
             hit = _returns_to(trace, k, cur[0], cur[1], cur[2], cur[3], st.max_amp)
+            if st.extra.get("fold_start") and not st.hopf_end and _back_at_fold(st, trace, k,
+                                                                                 cur):
+                hit = np.zeros(0, dtype=np.int64)
             if hit.size and not st.hopf_end:
                 st.stop_reason = ("the branch closed on itself (isola)" if hit[0] == 0 and
                                   not from_hopf else
@@ -898,6 +932,10 @@ def _run(problem: ODEProblem, disc: Discretisation, y0: np.ndarray, t0: np.ndarr
                                   f"{trace[hit[0], 0]:.6g}): a closed loop")
                 st.closed = True
                 st.extra["closed_on"] = int(hit[0])
+        if k == 0 and st.extra.get("fold_start"):
+            # the start is a fold (t_par = 0 up to rounding): the closure test of
+            # _returns_to, which needs a direction, never takes it; _back_at_fold does
+            cur = (cur[0], cur[1], cur[2], 0.0)
         trace[k] = cur
         st.extra["trace_n"] = k + 1
 
@@ -916,7 +954,8 @@ def _run(problem: ODEProblem, disc: Discretisation, y0: np.ndarray, t0: np.ndarr
     res = None
     try:
         res = palc(prob, y0, t0, settings, progress=cb, stop=(lambda: CORRECTED) if no_step else (lambda: st.stop_reason),
-                   predict_first=predict_first, keep_start=keep_start)
+                   predict_first=predict_first, keep_start=keep_start,
+                   quiet_start=fold_start)
     finally:
         if bar is not None:
             bar.close(str(res.status) if res is not None else "stopped")
@@ -1013,8 +1052,12 @@ def _assemble(problem: ODEProblem, disc: Discretisation, res: PALCResult, st: _S
     n = problem.n
     pts = list(res.points)
     if st.closed and st.extra.get("closed_on") == 0 and len(pts) > 2:
-        # an isola: end exactly on the first point, so the loop is closed
-        pts[-1] = pts[0]
+        # an isola: end exactly on the first point, so the loop is closed (after the last
+        # point, for a loop from a fold that stopped a step before it: _back_at_fold)
+        if st.extra.get("fold_close") == "append":
+            pts.append(pts[0])
+        else:
+            pts[-1] = pts[0]
     M = len(pts)
     params, periods, mults, triv, nun = [], [], [], [], []
     maxima, amps, dom, meshes, profs = [], [], [], [], []
@@ -1058,8 +1101,12 @@ def _assemble(problem: ODEProblem, disc: Discretisation, res: PALCResult, st: _S
     amp_norm = _relative_size(np.array(amps), largest) if amps else np.ones(1)
     max_size = float(np.max(amp_norm))
     lpc_steps = {e.index for e in res.events if e.name == "LPC"}
+    fold_loop = st.extra.get("fold_close") == "replace"
     for e in res.events:
         if e.index >= M + (0 if not st.closed else 1):
+            continue
+        if fold_loop and e.name == "LPC" and e.index >= M - 1:
+            # a loop from a fold closes on it: a fold in its closing step is the start's
             continue
         if e.name == "BP" and e.index in lpc_steps:
             continue
@@ -1325,6 +1372,93 @@ def _guess_on_mesh(guess: OrbitGuess, mesh: CollocationMesh, n: int, ip: int) ->
     XX = np.vstack([guess.states, guess.states[:1]])
     U = np.array([np.interp(mesh.nodes, tt, XX[:, i]) for i in range(n)]).T
     return np.concatenate([U.ravel(), [guess.period, guess.p[ip]]])
+
+
+def branch_tangent(point: CyclePoint, problem: ODEProblem | None = None) -> np.ndarray:
+    """The unit tangent (weighted norm of the cycle branches) of the branch of cycles in the
+    point's parameter through its orbit: the null vector z of the collocation Jacobian
+    DF = [F_(u,T) F_a] at (u, T, a), on the point's mesh (unknowns: nodes, period, parameter),
+    from the bordered system [DF; (W r)^T] z = (0, 1) with a random border r and once more with
+    r = z. Oriented so that the period grows along it.
+
+    At a fold of cycles F_(u,T) is singular and z = (v, 0), v its null vector: the direction
+    in which the branch passes the fold, with no component in the parameter - the direction
+    a start at fixed parameter (Newton on F at fixed a, singular there) cannot take, and
+    along which the pseudo-arclength system [DF; z^T W] is regular.
+    """
+    problem = problem or point.problem
+    mesh = CollocationMesh(np.asarray(point.mesh, float), int(point.ncol))
+    disc, _ = _start_disc(problem, np.asarray(point.p, float), point.param_name, mesh)
+    y = np.concatenate([np.asarray(point.profile, float).ravel(), [point.period, point.param]])
+    disc.set_reference(y)
+    _, DF = disc.residual_jacobian(y)
+    w = _weights(disc)
+    rhs = np.zeros(y.size)
+    rhs[-1] = 1.0
+    z = np.random.default_rng(5).normal(size=y.size)
+    for _ in range(2):
+        z = disc.solve_bordered(DF, z, w, rhs)
+        z = z / math.sqrt(np.sum(w * z * z))
+    if not np.all(np.isfinite(z)):
+        raise ConvergenceError("the tangent of the branch at this orbit is not finite (the "
+                               "collocation Jacobian has a null space of dimension > 1?)")
+    return -z if z[-2] < 0 else z
+
+
+#: A start of :func:`cycles_from_fold` is at the fold where, corrected, the parameter
+#: component of its unit tangent (weighted norm) is below this: its first point is then the
+#: branch's LPC point (and no event is detected in the step off it); farther from the fold
+#: it is an ordinary first point, and the fold is found where the branch passes it.
+FOLD_TANGENT_TOL = 1e-5
+
+
+def cycles_from_fold(point: CyclePoint, *, settings: ContinuationSettings | None = None,
+                     direction: int = 1, progress: bool = False,
+                     problem: ODEProblem | None = None) -> CycleBranch:
+    """The branch of cycles in the point's parameter through a fold of cycles (one-direction
+    worker of :func:`~continuation.continuation` for an LPC point), e.g. a point of an LPC
+    curve on a line of its other parameter (:meth:`CycleCurve.point_where`).
+
+    The orbit is corrected by pseudo-arclength Newton with the fold's tangent t
+    (:func:`branch_tangent`) as the border, [F; t^T W (y - y0)] = 0, which is regular at the
+    fold (a correction at the fixed parameter is singular there), and the branch leaves it
+    along t (``direction`` +1: the side of growing period), the first step ``first_step``
+    long. A start at the fold (:data:`FOLD_TANGENT_TOL`) is listed as the LPC point of the
+    branch (index 0; no event is detected in the step off it), and a branch that runs round
+    an isola back to it ends on it (``closed``). A start next to a fold (a guess) is an
+    ordinary first point, and the fold is detected where one of the two directions passes
+    it. The mesh is the point's (its ``ncol`` and intervals).
+    """
+    problem = problem or point.problem
+    settings = (settings or ContinuationSettings()).resolved("cycles")
+    param = point.param_name
+    mesh = CollocationMesh(np.asarray(point.mesh, float), point.ncol)
+    settings = settings.replace(ncol=point.ncol, ntst=mesh.ntst)
+    disc, ip = _start_disc(problem, point.p, param, mesh)
+    y0 = np.concatenate([np.asarray(point.profile, float).ravel(), [point.period,
+                                                                     point.param]])
+    t0 = (1.0 if direction >= 0 else -1.0) * branch_tangent(point, problem)
+    p = np.array(point.p, dtype=float)
+    disc.set_reference(y0)
+    # the start corrected along the tangent (no step), to see whether it is at the fold
+    pre, _ = _run(problem, disc, y0, t0, settings, from_hopf=False, predict_first=False,
+                  progress=False, label=param, p=p, no_step=True)
+    first = pre.points[0]
+    at_fold = abs(first.t[-1]) / max(_wnorm(first.t, _weights(disc)), 1e-300) \
+        < FOLD_TANGENT_TOL
+    disc.set_reference(first.y)
+    run_settings = settings.replace(ds=min(max(settings.first_step, settings.ds_min),
+                                           settings.ds_max))
+    res, st = _run(problem, disc, first.y, first.t, run_settings, from_hopf=False,
+                   predict_first=False, progress=progress, label=param, p=p,
+                   fold_start=at_fold)
+    br = _assemble(problem, disc, res, st, p, param, settings, None)
+    if not at_fold:
+        return br
+    fold = _cycle_point("LPC", 0, br, np.asarray(br.multipliers[0]), problem=problem,
+                        tangent=res.points[0].t)
+    sp = sorted([fold] + list(br.special_points), key=lambda s: s.index)
+    return dataclasses.replace(br, special_points=tuple(sp))
 
 
 def cycles_from_point(point: CyclePoint, *, settings: ContinuationSettings | None = None,

@@ -392,7 +392,8 @@ def _newton_count(updates: list[float], tol: float) -> int:
 def palc(prob: PALCProblem, y0: np.ndarray, t0: np.ndarray, settings: ContinuationSettings,
          *, progress: Callable[[PALCPoint], None] | None = None, max_failures: int = 60,
          stop: Callable[[], str | None] | None = None,
-         predict_first: bool = False, keep_start: bool = False) -> PALCResult:
+         predict_first: bool = False, keep_start: bool = False,
+         quiet_start: bool = False) -> PALCResult:
     """Continue from the solution y0 along the initial direction t0.
 
     Parameters
@@ -418,6 +419,10 @@ def palc(prob: PALCProblem, y0: np.ndarray, t0: np.ndarray, settings: Continuati
     keep_start : bool
         With ``predict_first``: store y0 itself (a solution, e.g. a branch point) as the first
         point, with t0 as its tangent; no event is detected in the step off it.
+    quiet_start : bool
+        Without ``predict_first``: no event is detected in the step off the (corrected) first
+        point (its test values are stored as nan) - a start at a special point, e.g. at a fold
+        with the fold's tangent as t0, where a test function is zero and its sign noise.
 
     Returns
     -------
@@ -458,7 +463,10 @@ def palc(prob: PALCProblem, y0: np.ndarray, t0: np.ndarray, settings: Continuati
                              tests=np.full(np.size(tv0), np.nan), aux=aux0, ds=0.0,
                              newton_iter=0))
         _accepted(prob, pts[-1], progress)
-    pts.append(PALCPoint(y=y, t=t, tests=np.asarray(tv, float), aux=aux,
+    tv = np.asarray(tv, float)
+    if quiet_start and not predict_first:
+        tv = np.full(tv.size, np.nan)
+    pts.append(PALCPoint(y=y, t=t, tests=tv, aux=aux,
                          ds=ds0 if keep_start else 0.0, newton_iter=it0))
     _accepted(prob, pts[-1], progress)
     events: list[PALCEvent] = []

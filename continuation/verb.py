@@ -15,6 +15,8 @@ start                                     parameters          result
 :class:`Codim2Point` DH, ``curve=``       ``("a", "b")``      ``"hopf"``: :class:`HopfCurve`,
                                                               ``"lpc"``: LPC :class:`CycleCurve`
 :class:`CyclePoint` LPC / TR / PD         ``("a", "b")``      :class:`CycleCurve` of the kind
+:class:`CyclePoint` LPC                   -                   the CycleBranch through the
+                                                              fold, along its tangent
 :class:`CyclePoint` PD                    -                   the period-doubled CycleBranch
 :class:`CyclePoint` BP                    -                   the other CycleBranch (switch)
 :class:`EquilibriumPoint` BP              -                   the other EquilibriumBranch
@@ -55,8 +57,8 @@ import numpy as np
 from .branch import concatenate
 from .codim2 import HopfCurve, hopf_curve
 from .cycle_curves import CURVE_KINDS, CycleCurve, cycle_curve, floquet_eigenfunction
-from .cycles import (CycleBranch, OrbitGuess, _weights, cycles_from_hopf, cycles_from_orbit,
-                     cycles_from_point)
+from .cycles import (CycleBranch, OrbitGuess, _weights, cycles_from_fold, cycles_from_hopf,
+                     cycles_from_orbit, cycles_from_point)
 from .collocation import CollocationMesh, Discretisation
 from .equilibria import EquilibriumBranch, equilibrium_branch
 from .fold_curves import FoldCurve, fold_curve
@@ -291,8 +293,10 @@ def _from_hopf(start: HopfPoint, req: StartRequest) -> CycleBranch | HopfCurve:
 
 @start_from.register
 def _from_cycle_point(start: CyclePoint, req: StartRequest) -> CycleBranch | CycleCurve:
-    """A point of a cycle branch: its curve (LPC, TR, PD with two parameters), the
-    period-doubled branch (PD), the other branch (BP), or the branch resumed."""
+    """A point of a cycle branch: its curve (LPC, TR, PD with two parameters), the branch
+    through the fold (LPC: :func:`~continuation.cycles.cycles_from_fold`, e.g. from a point
+    of an LPC curve), the period-doubled branch (PD), the other branch (BP), or the branch
+    resumed."""
     problem = _bound(start, req)
     params = _two_params(req.args)
     settings, progress = req.settings, req.progress
@@ -313,6 +317,10 @@ def _from_cycle_point(start: CyclePoint, req: StartRequest) -> CycleBranch | Cyc
         return req.directions(lambda d: cycles_from_point(doubled, settings=st, direction=d,
                                                           tangent=tangent, progress=progress,
                                                           problem=problem))
+    if start.type == "LPC":
+        # through the fold along its tangent (a restart at the fixed parameter is singular)
+        return req.directions(lambda d: cycles_from_fold(start, settings=st, direction=d,
+                                                         progress=progress, problem=problem))
     if start.type == "BP":
         tangent = switching_direction(start, problem)
         return req.directions(lambda d: cycles_from_point(start, settings=st, direction=d,
