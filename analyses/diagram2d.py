@@ -32,6 +32,7 @@ from continuation import (
     Codim2Point,
     ContinuationSettings,
     CycleCurve,
+    CyclePoint,
     HopfCurve,
     HopfPoint,
     OrbitGuess,
@@ -39,6 +40,7 @@ from continuation import (
     Window,
     continuation,
     interrupt,
+    locate_cycle_point,
 )
 from continuation.branch import stacked_columns, to_frame, write_csv
 from continuation.collocation import CollocationMesh
@@ -1017,7 +1019,8 @@ def _curves_job(args: tuple) -> tuple[list, list[str], set, float]:
 
 def _lpc_crossings(d: BifurcationDiagram, lpc_curves: list[CycleCurve]) -> list[tuple]:
     """Where LPC curves cross the slice d: (V of the crossing, and the curve's nearest point:
-    V, period, mesh, ncol, profile)."""
+    V, period, mesh, ncol, profile), the start from which :func:`_fill_job` locates the
+    fold on the slice."""
     out = []
     for c in lpc_curves:
         for j in range(c.b.size - 1):
@@ -1038,49 +1041,27 @@ def _lpc_crossings(d: BifurcationDiagram, lpc_curves: list[CycleCurve]) -> list[
 #: check on a fifth of the orbits at Fz = 8.1e5 N, mu = 0 (unknown stability, and the torus
 #: points between them unread); on 80, on 2 of 111.
 FILL_NTST = 80
-#: A crossing within this many window units (V) of a Hopf point of the slice is started from
-#: that Hopf point, with steps of a quarter of the distance (a fold of the orbits next to a
-#: degenerate Hopf point: the orbits there are too small for a guess from the LPC curve).
-FILL_NEAR_HOPF = 0.05
-#: Relative offsets in V from an LPC-curve point at which its orbit is tried as a guess on
-#: the slice, in turn. The orbit is a fold: corrected at fixed V next to the fold, Newton
-#: starts where its Jacobian is singular and fails; farther inside it converges (mu = 40
-#: deg, Fz = 2.8125e5 N: the psi-shimmy isola between the crossings at 6.23 and 58.5 m/s is
-#: started from 20 % above the first or 10 % below the second, not from +-1 or +-3 %).
-FILL_OFFSETS = (0.0, 0.01, -0.01, 0.03, -0.03, 0.1, -0.1, 0.2, -0.2)
-
-
-def _start_near_hopf(prob: MLGProblem, hopf: Sequence[HopfPoint], V_cross: float,
-                     window: Window, settings: ContinuationSettings):
-    """The branch from the slice's Hopf point nearest to ``V_cross`` [m/s] (within
-    :data:`FILL_NEAR_HOPF` of the window's V range), with steps of at most a quarter of the
-    distance, over a V span of ten times the distance around it (it is the start of a branch
-    the slice has: only its fold is wanted); None if there is no such Hopf point or it
-    fails."""
-    span = window.a_max - window.a_min
-    near = [h for h in hopf if getattr(h, "located", True)
-            and abs(h.param - V_cross) < FILL_NEAR_HOPF * span]
-    if not near:
-        return None
-    h = min(near, key=lambda h: abs(h.param - V_cross))
-    gap = max(abs(h.param - V_cross), 1e-3 * span)
-    st = settings.replace(ds=gap / 8, ds_max=gap / 4, max_steps=200,
-                          p_min=max(window.a_min, h.param - 10 * gap),
-                          p_max=min(window.a_max, h.param + 10 * gap))
-    try:
-        br = continuation(h, settings=st, problem=prob)
-    except (ConvergenceError, ParameterError, np.linalg.LinAlgError):
-        return None
-    return br if br.param.size > 5 else None
-
-
 def _fill_job(args: tuple) -> tuple[list, list[str], list[str]]:
     """The branches through one slice's LPC-curve crossings that its branches have no fold
     at (the crossings in turn; a new branch's folds cover later crossings): (branches,
-    origins, notes). A crossing whose orbit guess from the curve cannot be corrected is
-    started from a Hopf point of the slice next to it (:func:`_start_near_hopf`)."""
+    origins, notes).
+
+    Each crossing's fold orbit (the curve's computed point next to the slice) is located on
+    the slice on the LPC curve's defining system with Fz fixed at the slice's value and V
+    free (:func:`continuation.locate_cycle_point`, on :data:`FILL_NTST` intervals), and the
+    branch in V is continued from that fold both ways along its tangent
+    (``continuation(fold)``: the pseudo-arclength system is regular there, where a
+    correction at fixed V is singular). A crossing whose fold cannot be located or continued
+    is a note saying which.
+
+    This start replaced orbit guesses at fixed V offsets from the curve's point and a start
+    from a Hopf point next to the crossing: in the atlas's eight angles (mu = 0, 7, 20, 22,
+    24, 40, 60, 90 deg, 24 slices) every crossing those started is started from its fold,
+    also the three (mu = 0, 40, 24) that only the Hopf point started and the two (mu = 22,
+    24) that neither did; the two it does not start (mu = 20, Fz = 854167 N, V = 142.6 m/s)
+    are folds of the curve's 25-interval orbits only, where the guesses had landed on the
+    slice's own branch (a fold at 175.87 m/s)."""
     params_dict, Fz, have, crossings, window, ntst = args[:6]
-    hopf = args[6] if len(args) > 6 else ()
     prob = MLGProblem(Parameters(**params_dict))
     have = list(have)
     settings = window_settings(FILL_CYCLES, window.a_min, window.a_max,
@@ -1090,39 +1071,53 @@ def _fill_job(args: tuple) -> tuple[list, list[str], list[str]]:
         interrupt.check()
         if any(abs(v - V_cross) < 0.01 * max(1.0, V_cross) + 0.5 for v in have):
             continue
-        mesh = CollocationMesh(mesh_k, ncol)
-        tau = mesh.nodes[:-1]
-        X = profile[:-1]
-        br = guess = None
-        for dv in FILL_OFFSETS:
-            V0 = float(np.clip(a_k * (1 + dv), window.a_min, window.a_max))
-            guess = OrbitGuess(problem=prob, period=period, tau=tau, states=X,
-                               p=prob.with_values(V=V0, Fz=Fz), param="V")
+        profile = np.asarray(profile, dtype=float)
+        near = CyclePoint(type="LPC", index=0, param_name="V", param=float(a_k),
+                          p=prob.with_values(V=float(a_k), Fz=Fz), x=profile[0].copy(),
+                          period=float(period), ncol=int(ncol),
+                          mesh=np.asarray(mesh_k, dtype=float), profile=profile,
+                          problem=prob)
+        br, located = None, True
+        try:
+            fold = locate_cycle_point(near, ("V", "Fz"), settings=ContinuationSettings(
+                window=window, ntst=int(settings.ntst)))
+        except (ConvergenceError, ParameterError, np.linalg.LinAlgError):
+            located = False
+        if located:
             try:
-                br = continuation(guess, settings=settings)
-                if br.param.size > 5:
-                    break
-                br = None
+                br = continuation(fold, settings=settings, direction="both")
+                if br.param.size <= 5:
+                    br = None
             except (ConvergenceError, ParameterError, np.linalg.LinAlgError):
                 br = None
         if br is None:
-            br = _start_near_hopf(prob, hopf, V_cross, window, settings)
-            if br is None:
-                why = ("the orbit guess from the curve could not be corrected and no Hopf "
-                       "point of the slice is near" if not hopf else
-                       "neither the orbit guess from the curve nor a Hopf point of the slice "
-                       "started one")
-                notes.append(f"Fz = {Fz:g} N: LPC curve crosses at V = {V_cross:.4g} but "
-                             f"no branch could be started there ({why})")
-                continue
-            origin = f"LPC curve crossing V={V_cross:.4g} (from the Hopf point nearby)"
-        else:
-            br, _ = both_ways(br, guess, settings)
-            origin = f"LPC curve crossing V={V_cross:.4g}"
+            why = "could not be continued" if located else _unlocated(near, window,
+                                                                      settings.ntst)
+            notes.append(f"Fz = {Fz:g} N: LPC curve crosses at V = {V_cross:.4g} but no "
+                         f"branch could be started there (its fold on the slice {why})")
+            continue
         branches.append(br)
-        origins.append(origin)
+        origins.append(f"LPC curve crossing V={V_cross:.4g}")
         have.extend(s.param for s in br.special_points if s.type == "LPC")
     return branches, origins, notes
+
+
+def _unlocated(near: CyclePoint, window: Window, ntst: int) -> str:
+    """Why the fold orbit ``near`` (a point of an LPC curve, on the curve's mesh, at the
+    slice's Fz) was not located on the slice on ``ntst`` intervals: located on the curve's
+    own mesh it is a fold of that discretisation only (at mu = 20 deg, Fz = 854167 N, V =
+    142.59 m/s on 25 intervals, where the orbits of 80 intervals pass without a fold and
+    fold at 175.87 m/s), or not even there."""
+    own = int(np.asarray(near.mesh).size) - 1
+    try:
+        coarse = locate_cycle_point(near, ("V", "Fz"),
+                                    settings=ContinuationSettings(window=window))
+    except (ConvergenceError, ParameterError, np.linalg.LinAlgError):
+        coarse = None
+    if coarse is None or abs(coarse.param - near.param) > 0.01 * max(1.0, near.param) + 0.5:
+        return f"could not be located, on {int(ntst)} intervals nor on the curve's {own}"
+    return (f"is a fold of the curve's {own}-interval orbits only (at V = {coarse.param:.4g} "
+            f"m/s): on {int(ntst)} intervals none was located next to it")
 
 
 def _fill_missing_branches(prob: MLGProblem, diags: list[BifurcationDiagram],
@@ -1139,8 +1134,7 @@ def _fill_missing_branches(prob: MLGProblem, diags: list[BifurcationDiagram],
         if not crossings:
             continue
         have = [s.param for br in d.branches for s in br.special_points if s.type == "LPC"]
-        jobs.append((prob.params.to_dict(), float(d.Fz), have, crossings, window, ntst,
-                     tuple(h for h in d.hopf.hopf if h.located)))
+        jobs.append((prob.params.to_dict(), float(d.Fz), have, crossings, window, ntst))
         which.append(i)
     results = list(pool.map(_fill_job, jobs))
     out = list(diags)

@@ -20,13 +20,15 @@ WINDOW = Window(0.05, 350.0, 0.0, 1e6)
 DATA = Path(__file__).resolve().parent / "data" / "lpc_crossing_mu40.npz"
 
 
-def test_isola_at_an_lpc_crossing_is_started_from_its_fold_orbit(monkeypatch) -> None:
+def test_isola_at_an_lpc_crossing_is_started_from_its_fold_orbit() -> None:
     # mu = 40 deg, Fz = 2.8125e5 N (a slice of the 16): an LPC curve crosses it at V = 6.23
     # and 58.5 m/s (the folds of a psi-shimmy isola no Hopf point of the slice reaches). A
     # simulation at 17.6 m/s from psi + 5 deg settles on psi-shimmy of 12.2 deg at 10.47 Hz
     # (and from beta + 2 deg on beta-shimmy: both stable). The fold orbit of that isola, as
-    # the crossing hands it over, is corrected at fixed V neither at the fold nor 1 or 3 %
-    # from it; from 10-20 % inside it is, and the isola is the simulated one
+    # the crossing hands it over, was corrected at fixed V neither at the fold nor 1 or 3 %
+    # from it (a singular Jacobian at the fold); it is now located on the slice on the LPC
+    # system and the isola continued from the fold along its tangent, and it is the
+    # simulated one
     params = Parameters(mu=40.0)
     prob = MLGProblem(params)
     Fz, V = 281250.0, 17.6
@@ -48,12 +50,14 @@ def test_isola_at_an_lpc_crossing_is_started_from_its_fold_orbit(monkeypatch) ->
     crossing = (float(z["v_cross"]), float(z["v"]), float(z["period"]), z["mesh"],
                 int(z["ncol"]), z["profile"])
     job = (params.to_dict(), Fz, [], [crossing], WINDOW, 20, ())
-    monkeypatch.setattr(d2, "FILL_OFFSETS", d2.FILL_OFFSETS[:5])    # 0, +-1, +-3 %
-    assert d2._fill_job(job)[0] == []
-    monkeypatch.undo()
     branches, _, notes = d2._fill_job(job)
     assert len(branches) == 1 and not notes
     (isola,) = branches
+    # started at the fold itself (located on the slice, then left along its tangent): the
+    # isola's first point is its LPC point, the fold of the branch from the simulation
+    assert isola.special_points[0].type == "LPC" and isola.special_points[0].index == 0
+    assert isola.param[0] == pytest.approx(fold[0].param, abs=1e-3)
+    assert isola.closed
     assert any(t == "psi" and a < V < b for a, b, t in isola.stable_intervals())
     # the stable orbits either side of V, interpolated to it
     v, ok = np.asarray(isola.param), np.asarray(isola.stable) & (np.array(list(isola.dominant_dof)) == "psi")

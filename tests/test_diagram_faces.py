@@ -1,6 +1,6 @@
 """Faces and curves of the (V, Fz) diagram that issue 28 found wrong: orbits of unknown
-stability voting on a face, a fold next to a degenerate Hopf point that no branch was started
-at, and curves drawn with long chords and kinks."""
+stability voting on a face and curves drawn with long chords and kinks (the fold next to a
+degenerate Hopf point that no branch was started at: tests/test_diagram_fold_starts.py)."""
 
 from __future__ import annotations
 
@@ -10,11 +10,10 @@ import pytest
 from analyses.diagram2d import (
     CURVE_CHORD_MAX,
     SliceResult,
-    _start_near_hopf,
     curve_defects,
 )
 from analyses.regions import known_at, regions_from_curves
-from continuation import ContinuationSettings, Window
+from continuation import Window
 from reduced_model import Parameters
 
 WINDOW = Window(0.05, 350.0, 0.0, 1e6)
@@ -66,24 +65,6 @@ def test_curve_defects_finds_chords_and_kinks() -> None:
     kink = curve_defects(np.array([100.0, 105.0, 105.0]), np.array([5e5, 5e5, 5.05e5]),
                          WINDOW)
     assert len(kink) == 1 and "turn of 90 deg" in kink[0]
-
-
-def test_fold_next_to_a_degenerate_hopf_point_is_started() -> None:
-    # diagram --mu 0: at Fz = 437500 N an LPC curve (from the DH point at (210.7 m/s,
-    # 4.268e5 N)) crosses at V = 207.3 m/s, 1 m/s from the slice's Hopf point at 206.3: its
-    # orbits are too small for a guess from the curve, and the branch is started from the
-    # Hopf point instead; its fold is the curve's crossing (to the 4 digits the curve gave)
-    from analyses.bifurcation import hopf_points
-    from reduced_model.problem import MLGProblem
-    params = Parameters(mu=0.0)
-    scan = hopf_points(params, 437500.0, 0.05, 350.0, labels=False)
-    settings = ContinuationSettings(ds=0.5, ds_min=1e-8, ds_max=3.0, p_min=0.05, p_max=350.0,
-                                    max_steps=800, ntst=20, ncol=4)
-    br = _start_near_hopf(MLGProblem(params), scan.hopf, 207.3, WINDOW, settings)
-    assert br is not None
-    (lpc,) = [s for s in br.special_points if s.type == "LPC"]
-    assert lpc.param == pytest.approx(207.3, abs=0.05)
-    assert _start_near_hopf(MLGProblem(params), scan.hopf, 120.0, WINDOW, settings) is None
 
 
 def test_a_curve_that_left_the_window_is_continued_to_the_frame() -> None:
