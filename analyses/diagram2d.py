@@ -1058,9 +1058,10 @@ def _fill_job(args: tuple) -> tuple[list, list[str], list[str]]:
     from a Hopf point next to the crossing: in the atlas's eight angles (mu = 0, 7, 20, 22,
     24, 40, 60, 90 deg, 24 slices) every crossing those started is started from its fold,
     also the three (mu = 0, 40, 24) that only the Hopf point started and the two (mu = 22,
-    24) that neither did; the two it does not start (mu = 20, Fz = 854167 N, V = 142.6 m/s)
-    are folds of the curve's 25-interval orbits only, where the guesses had landed on the
-    slice's own branch (a fold at 175.87 m/s)."""
+    24) that neither did; of the two it does not start (mu = 20, Fz = 854167 N, two curves
+    crossing at V = 142.6 m/s, where the guesses had landed on the slice's own branch, with
+    its fold at 175.87 m/s) one is a fold of its curve's 25-interval orbits only, the other
+    is not located on those either (:func:`_unlocated`)."""
     params_dict, Fz, have, crossings, window, ntst = args[:6]
     prob = MLGProblem(Parameters(**params_dict))
     have = list(have)
