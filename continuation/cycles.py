@@ -435,6 +435,33 @@ def _back_at_fold(st: "_State", trace: np.ndarray, k: int, cur: tuple) -> bool:
     return True
 
 
+def _back_at_start(st: "_State", trace: np.ndarray, k: int, cur: tuple) -> bool:
+    """Whether a branch started from an orbit that is not a fold (a simulated orbit, a
+    guess, a point of another branch) is back at its start, moving the same way, after going
+    more than 5 % away (as in :func:`_back_at_fold`): its current point is less than a step's
+    change from the start in parameter, period and amplitude (or within 0.5 %). The 0.5 % box
+    of :func:`_returns_to` alone misses a return that the steps straddle, and the branch runs
+    round its loop again (an isola of circles continued from a circle: four folds for two).
+    Sets the closure on the first point and ``start_close``: ``"replace"`` where this step
+    passed the start (its parameter lies between the last two points), else ``"append"``."""
+    s0 = trace[0]
+    scale = (max(1.0, abs(s0[0])), abs(s0[1]), max(st.max_amp, 1e-300))
+    dev = max(abs(cur[q] - s0[q]) / scale[q] for q in range(3))
+    st.extra["start_far"] = max(st.extra.get("start_far", 0.0), dev)
+    if k < 3 or st.extra["start_far"] <= 0.05 or not cur[3] * s0[3] > 0:
+        return False
+    prev = trace[k - 1]
+    if any(abs(cur[q] - s0[q]) > max(5e-3 * scale[q], abs(cur[q] - prev[q]))
+           for q in range(3)):
+        return False
+    st.closed = True
+    st.extra["closed_on"] = 0
+    st.extra["start_close"] = ("replace" if (cur[0] - s0[0]) * (prev[0] - s0[0]) <= 0
+                               else "append")
+    st.stop_reason = "the branch closed on itself (isola)"
+    return True
+
+
 def _amplitude(disc: Discretisation, y: np.ndarray) -> float:
     """The L2 size of the orbit about its mean, sqrt(int_0^1 |u - mean u|^2) (node
     quadrature)."""
@@ -973,6 +1000,9 @@ def _run(problem: ODEProblem, disc: Discretisation, y0: np.ndarray, t0: np.ndarr
             if st.extra.get("fold_start") and not st.hopf_end and _back_at_fold(st, trace, k,
                                                                                  cur):
                 hit = np.zeros(0, dtype=np.int64)
+            elif (not st.extra.get("fold_start") and not from_hopf and not st.hopf_end
+                  and not (hit.size and hit[0] == 0) and _back_at_start(st, trace, k, cur)):
+                hit = np.zeros(0, dtype=np.int64)
             if hit.size and not st.hopf_end:
                 st.stop_reason = ("the branch closed on itself (isola)" if hit[0] == 0 and
                                   not from_hopf else
@@ -1102,7 +1132,7 @@ def _assemble(problem: ODEProblem, disc: Discretisation, res: PALCResult, st: _S
     if st.closed and st.extra.get("closed_on") == 0 and len(pts) > 2:
         # an isola: end exactly on the first point, so the loop is closed (after the last
         # point, for a loop from a fold that stopped a step before it: _back_at_fold)
-        if st.extra.get("fold_close") == "append":
+        if "append" in (st.extra.get("fold_close"), st.extra.get("start_close")):
             pts.append(pts[0])
         else:
             pts[-1] = pts[0]

@@ -70,6 +70,25 @@ def _circle_guess(problem, r2: float, b1: float, b2: float) -> OrbitGuess:
                       p=np.array([b1, b2]), param="b1")
 
 
+def test_an_isola_from_a_guess_closes_on_its_start_once(problem) -> None:
+    """The isola of circles at b2 = 1, continued from a circle that is not a fold (r^2 = 2.5
+    at b1 = sqrt(0.75)), closes on its start after one round: its two folds b1 = +-1 once
+    each (the steps straddle the start, which the 0.5 % box alone missed: four folds), and
+    every orbit on it has (r^2 - 2)^2 + b1^2 = 1."""
+    st = ContinuationSettings(p_min=-1.5, p_max=1.5, ntst=20, ds=0.05, ds_max=0.1,
+                              max_steps=400)
+    isola = continuation(_circle_guess(problem, 2.5, math.sqrt(0.75), 1.0), settings=st)
+    assert isola.closed and "closed on itself (isola)" in isola.message
+    lpc = sorted(s.param for s in isola.points("LPC"))
+    assert lpc == pytest.approx([-1.0, 1.0], abs=1e-6)
+    assert isola.param[-1] == isola.param[0] == pytest.approx(math.sqrt(0.75), abs=1e-9)
+    r2 = np.array([np.mean(np.sum(np.asarray(x) ** 2, axis=1)) for x in isola.profiles])
+    assert np.allclose((r2 - 2.0) ** 2 + isola.param ** 2, 1.0, atol=1e-6)
+    # once round: b1 passes each value of (-1, 1) twice (upper and lower circles), no more
+    crossings = np.sum(np.diff(np.sign(isola.param - 0.3)) != 0)
+    assert crossings == 2
+
+
 @pytest.fixture(scope="module")
 def lpc_curve(problem):
     """The LPC curve in (b1, b2) through the fold b1 = +1 of the isola at b2 = 1 (that
