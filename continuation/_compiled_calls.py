@@ -246,6 +246,17 @@ def _njit(form: Callable) -> Callable:
     return numba.njit(form)
 
 
+@functools.lru_cache(maxsize=256)
+def _njit_inline(form: Callable) -> Callable:
+    """``numba.njit(form, inline='always')``: ``form`` inlined into every kernel that calls
+    it (in numba's IR, before LLVM sees it), so that the state it is handed as a row of an
+    array is no view made and reference-counted per call, and its returned tuple is no
+    value passed back (the same operations in the same order: the same numbers; each kernel
+    compiles its own copy)."""
+    import numba
+    return numba.njit(inline="always")(form)
+
+
 def _forms(fn: Callable) -> list[Callable]:
     """The one-state forms of ``fn`` to compile, in order of preference."""
     t = _tuple_form(fn)

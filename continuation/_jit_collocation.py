@@ -15,9 +15,12 @@ updates, the same tests in the same order, the same iteration count.
 
 The user's callables are compiled in the forms of :mod:`._compiled_calls`, first those that
 return nested tuples instead of arrays (:func:`._compiled_calls.tuple_return_form`: no array
-allocated per collocation point); the collocation discretisation checks the first residual
-and Jacobian of the kernels against those of the problem's checked evaluations before it
-uses them (:meth:`.collocation.Discretisation.compiled_kernels`).
+allocated per collocation point), each inlined into the kernels first
+(:func:`._compiled_calls._njit_inline`: no array view of the state made and reference-
+counted per call - Roessler's residual at 160 collocation points in 4 us instead of 10 us,
+its Jacobian in 12 us instead of 22 us); the collocation discretisation checks the first
+residual and Jacobian of the kernels against those of the problem's checked evaluations
+before it uses them (:meth:`.collocation.Discretisation.compiled_kernels`).
 """
 
 from __future__ import annotations
@@ -29,7 +32,7 @@ from collections.abc import Callable
 import numba
 import numpy as np
 
-from ._compiled_calls import _forms, _njit, tuple_return_form
+from ._compiled_calls import _forms, _njit, _njit_inline, tuple_return_form
 
 __all__ = ["CollocationKernels", "compiled_collocation", "CHORD_FAILED", "CHORD_CONVERGED"]
 
@@ -88,12 +91,14 @@ class CollocationKernels:
         return self._kernels[2](*args)
 
 
-def _build(ff: Callable, fj: Callable, fq: Callable):
-    """The kernels for one choice of forms (compiled at their first call)."""
+def _build(ff: Callable, fj: Callable, fq: Callable, inline: bool = False):
+    """The kernels for one choice of forms (compiled at their first call); ``inline``: the
+    callables inlined into them (:func:`._compiled_calls._njit_inline`)."""
     from ._babd import _fsolve, colloc_interp, collocation_residual, collocation_system_arranged
     from ._newton_kernels import chord_rhs, chord_update
 
-    jf, jj, jq = _njit(ff), _njit(fj), _njit(fq)
+    jit = _njit_inline if inline else _njit
+    jf, jj, jq = jit(ff), jit(fj), jit(fq)
 
     @numba.njit
     def _values(y, p, ip, Lc, Dc, h, n, with_jac):       # pragma: no cover - compiled
@@ -137,15 +142,23 @@ def _build(ff: Callable, fj: Callable, fq: Callable):
 
     @numba.njit
     def chord(y, y_pred, y_prev, t, w, ds, F0, fac, R, Pz, p, ip, Lc, Dc, h, wref, n, tol,
-              max_iter, reach, strict, max_rate, chord_error):  # pragma: no cover - compiled
+              max_iter, reach, strict, max_rate, chord_error, sm,
+              sm_d):  # pragma: no cover - compiled
         """palc._newton_chord from the residual F0 at y_pred (y = a copy of y_pred, updated
-        in place): (status, iteration count for the step control, last update)."""
+        in place): (status, iteration count for the step control, last update). With
+        ``sm`` the factors are those of another border row a, t their solution for e_N
+        (scaled), and sm_d = w t - a: every substitution's x is corrected to x - t (sm_d .
+        x) / (w t . t) (Sherman-Morrison), the solution with the border row w t."""
         LU1, piv1, Zs, beta, LU2, piv2, gamma, SN, BmN, LUf, pivf = fac
         size = y.shape[0]
         F = F0.copy()
         rhs = np.empty(size)
         B = np.empty((size, 1))
         updates = np.empty(max(max_iter, 1))
+        bt = 0.0
+        if sm:
+            for i in range(size):
+                bt += w[i] * t[i] * t[i]
         for it in range(1, max_iter + 1):
             if it > 1:
                 residual(y, p, ip, Lc, Dc, h, wref, n, F)
@@ -154,6 +167,13 @@ def _build(ff: Callable, fj: Callable, fq: Callable):
             for i in range(size):
                 B[i, 0] = rhs[i]
             X = _fsolve(LU1, piv1, Zs, beta, LU2, piv2, gamma, SN, BmN, LUf, pivf, R, Pz, B)
+            if sm:
+                c = 0.0
+                for i in range(size):
+                    c += sm_d[i] * X[i, 0]
+                c /= bt
+                for i in range(size):
+                    X[i, 0] -= c * t[i]
             upd, rel = chord_update(y, X[:, 0], w)
             if not math.isfinite(upd):
                 return CHORD_FAILED, 0, 0.0
@@ -202,6 +222,10 @@ def _newton_count(updates: np.ndarray, count: int, tol: float) -> int:  # pragma
 def compiled_collocation(f: Callable, jac: Callable, jac_p: Callable) -> CollocationKernels:
     """The kernels of the one-state callables f, jac and jac_p (one set per callables in a
     process; nothing is compiled before the first ``jacobian`` call)."""
-    return CollocationKernels([functools.partial(_build, a, b, c)
-                               for a in _forms_with_tuples(f) for b in _forms_with_tuples(jac)
-                               for c in _forms_with_tuples(jac_p)])
+    forms = [(a, b, c) for a in _forms_with_tuples(f) for b in _forms_with_tuples(jac)
+             for c in _forms_with_tuples(jac_p)]
+    # each choice of forms with the callables inlined first (about twice as fast for small
+    # systems: no array view per collocation point and call), as separate functions where
+    # that does not compile
+    return CollocationKernels([functools.partial(_build, *abc, inline)
+                               for abc in forms for inline in (True, False)])

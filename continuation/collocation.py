@@ -550,7 +550,18 @@ class Discretisation:
         if K is None or not K.checked or not isinstance(DF, CollocationJacobian) or (
                 DF._arranged is None):
             return NotImplemented
-        fac = DF.factors_weighted_row(t, w)
+        if DF.unit_solution_of(t, w):
+            # DF factorised with another border row a = DF._brow, t its tangent (J t = 0):
+            # [J; b^T] with b = w t is [J; a^T] + e_N (b - a)^T, whose solution is x - t
+            # (b - a) . x / (b . t) with x that of [J; a^T] (Sherman-Morrison; J t = 0) -
+            # the blocks are not bordered anew
+            fac = DF._fac
+            sm_d = w * t - DF._brow
+            sm = True
+        else:
+            fac = DF.factors_weighted_row(t, w)
+            sm_d = _NO_CORRECTION
+            sm = False
         mesh = self.mesh
         Lc, Dc = mesh.basis
         wref, _ = self._phase_data()
@@ -562,7 +573,7 @@ class Discretisation:
                 w, float(ds), np.ascontiguousarray(F, dtype=float), fac.f, fac.R, fac.Pz,
                 self.p, self.ip, Lc, Dc, mesh.h, wref, self.n, float(tol), int(max_iter),
                 math.nan if reach is None else float(reach), bool(strict), float(max_rate),
-                float(chord_error))
+                float(chord_error), sm, sm_d)
         except Exception as exc:         # noqa: BLE001 - errors inside the compiled callables
             from .errors import ParameterError
             raise ParameterError(f"jit=True: the compiled callables failed in the "
@@ -722,6 +733,10 @@ def _reference_derivative(U: np.ndarray, Lc: np.ndarray, Dc: np.ndarray, h: np.n
     return out
 
 
+#: (no Sherman-Morrison correction in the compiled chord iteration)
+_NO_CORRECTION = np.zeros(0)
+
+
 def _agree(a: np.ndarray, b: np.ndarray) -> bool:
     """Whether a and b are equal to 1e-13 of the largest |b| (both finite where b is)."""
     scale = float(np.max(np.abs(b))) if b.size else 0.0
@@ -781,6 +796,9 @@ class CollocationJacobian:
         self._brow: np.ndarray | None = None
         self._fac: BABDFactors | None = None
         self._row_of: tuple[np.ndarray, np.ndarray] | None = None   # (t, w) of w t = _brow
+        #: the array returned by the last solve with the kept factors for the right-hand
+        #: side e_N (the tangent; scaled in place by the driver, not otherwise changed)
+        self._unit_solution: np.ndarray | None = None
         self._condensed: np.ndarray | None = None
         self._mono: np.ndarray | None = None
         self._arranged: np.ndarray | None = None    # blocks in the condensation's order
@@ -864,6 +882,7 @@ class CollocationJacobian:
             self._fac = BABDFactors.of_factors(fac, R, Pz)
             self._brow = brow.copy()
             self._row_of = None
+            self._unit_solution = None
         elif self._fac is None or not np.array_equal(brow, self._brow):
             n, N, m = self.n, self.N, self.m
             nu = self.n_nodes * n
@@ -883,6 +902,7 @@ class CollocationJacobian:
                                         Bz)
             self._brow = brow.copy()
             self._row_of = None
+            self._unit_solution = None
         return self._fac
 
     def solve_bordered(self, brow: np.ndarray, rhs: np.ndarray) -> np.ndarray:
@@ -895,11 +915,22 @@ class CollocationJacobian:
         the row again when t and w are the very arrays of the last such solve (see
         :meth:`Discretisation.solve_bordered`)."""
         row = self._row_of
-        if row is not None and row[0] is t and row[1] is w and self._fac is not None:
-            return self._fac.solve(rhs)
-        out = self.solve_bordered(w * t, rhs)
-        self._row_of = (t, w)
+        if not (row is not None and row[0] is t and row[1] is w and self._fac is not None):
+            self.factorise(w * t)
+            self._row_of = (t, w)
+        out = self._fac.solve(rhs)
+        if rhs.ndim == 1 and rhs[-1] == 1.0 and not rhs[:-1].any():
+            self._unit_solution = out
         return out
+
+    def unit_solution_of(self, t: np.ndarray, w: np.ndarray) -> bool:
+        """Whether the kept factors are those of [J; (w r)^T] for a row r other than t (and
+        the very weights w) and t is the array of their solution for e_N, scaled (the
+        tangent solved with them): then [J; (w t)^T] is solved with them and one
+        Sherman-Morrison correction along t (:meth:`Discretisation.chord`)."""
+        row = self._row_of
+        return (row is not None and row[1] is w and row[0] is not t and self._fac is not None
+                and self._unit_solution is t)
 
     def factors_weighted_row(self, t: np.ndarray, w: np.ndarray) -> BABDFactors:
         """The factorisation of [J; (w t)^T], kept as :meth:`solve_weighted_row` keeps it (a

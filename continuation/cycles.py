@@ -906,7 +906,11 @@ def _run(problem: ODEProblem, disc: Discretisation, y0: np.ndarray, t0: np.ndarr
                        test_names=("LPC", "TR", "PD", "BP"),
                        accept=accept, describe=lambda y: problem.describe(label, float(y[-1])),
                        on_accept=on_accept, skip_event=skip_event, residual=disc.residual,
-                       transfer=transfer, chord=disc.chord)
+                       transfer=transfer, chord=disc.chord,
+                       # (the step's one Jacobian is the previous point's where that
+                       # converges; the factorised blocks of a system with kinematic
+                       # equations eliminated are not bordered anew)
+                       reuse_factorisation=disc._kin_layout is None)
     bar = cb = None
     if progress:
         # the window's fraction covered, not the step limit (continuation.progress)

@@ -114,6 +114,15 @@ class PALCProblem:
         compiled together with its right-hand side), with DF = ``residual_jacobian(y)``'s
         Jacobian at the converged y; None where it does not converge as it should,
         NotImplemented where it cannot run (the driver's loop then does).
+    reuse_factorisation : bool
+        With ``residual``: a step whose predecessor was corrected in at most two (Newton)
+        iterations is corrected first by the Newton-chord method with the predecessor's own
+        Jacobian (evaluated at the accepted point for its tangent and test functions, and
+        factorised with the border row of the step to it), as ``_correct``'s ``chord``,
+        instead of a Jacobian evaluated and factorised at the prediction; where that does
+        not converge as a chord iteration should, the step is corrected as without it. One
+        Jacobian evaluation and factorisation per step instead of two, for a few more chord
+        iterations; the points differ from those without it by less than the tolerance.
     """
 
     residual_jacobian: Callable[[np.ndarray], tuple[np.ndarray, Any]]
@@ -132,6 +141,7 @@ class PALCProblem:
     newton_update: Callable[[np.ndarray, np.ndarray, np.ndarray, np.ndarray, float],
                             tuple[Any, float, float, bool]] | None = None
     chord: Callable[..., Any] | None = None
+    reuse_factorisation: bool = False
 
 
 @dataclass
@@ -462,6 +472,7 @@ def palc(prob: PALCProblem, y0: np.ndarray, t0: np.ndarray, settings: Continuati
                          ds=ds0 if keep_start else 0.0, newton_iter=it0))
     _accepted(prob, pts[-1], progress)
     events: list[PALCEvent] = []
+    DF_keep = None
     ds = abs(settings.ds)
     failures = 0
     status: Status | None = None
@@ -478,7 +489,7 @@ def palc(prob: PALCProblem, y0: np.ndarray, t0: np.ndarray, settings: Continuati
             prev = pts[-1]
             try:
                 y_new, DF_new, nit, _, exact = _correct(prob, prev.y + ds * prev.t, prev.y,
-                                                        prev.t, ds, settings)
+                                                        prev.t, ds, settings, chord=DF_keep)
                 # reject steps that turn back sharply (jumping onto another branch)
                 t_new = _tangent(prob, DF_new, prev.t)
                 if _wdot(t_new, w, prev.t) < 0.5 and ds > settings.ds_min * 4:
@@ -540,6 +551,10 @@ def palc(prob: PALCProblem, y0: np.ndarray, t0: np.ndarray, settings: Continuati
                 elif y_acc is not y_new:        # re-discretised: its Jacobian and tests anew
                     _, DF_acc = prob.residual_jacobian(y_acc)
                     pt = _make_point(prob, y_acc, DF_acc, prev.t, ds, nit)
+            # the point's Jacobian for the next step's chord iterations (not after a
+            # re-discretisation, nor after a harder correction: the next would be harder too)
+            DF_keep = (DF_new if prob.reuse_factorisation and exact and pt.y is y_new
+                       and nit <= 2 else None)
             pts.append(pt)
             _accepted(prob, pt, progress)
             if nit <= 3:
