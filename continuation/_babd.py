@@ -432,18 +432,22 @@ def colloc_interp(U: np.ndarray, Lc: np.ndarray, Dc: np.ndarray, N: int, m: int,
                   n: int) -> tuple[np.ndarray, np.ndarray]:  # pragma: no cover - compiled
     """u and du/dsigma at the collocation points from the node values U (nodes, n): two
     (N m, n) arrays (row j m + k: interval j, Gauss point k)."""
-    uc = np.zeros((N * m, n))
-    duc = np.zeros((N * m, n))
+    uc = np.empty((N * m, n))
+    duc = np.empty((N * m, n))
     for j in range(N):
         for k in range(m):
             row = j * m + k
-            for i in range(m + 1):
-                lc = Lc[k, i]
-                dc = Dc[k, i]
-                q = j * m + i
-                for c in range(n):
-                    uc[row, c] += lc * U[q, c]
-                    duc[row, c] += dc * U[q, c]
+            for c in range(n):
+                # (the sums in local variables, node by node from 0.0: the arithmetic of
+                # adding into zeroed arrays, without a store and load per term)
+                su = 0.0
+                sd = 0.0
+                for i in range(m + 1):
+                    x = U[j * m + i, c]
+                    su += Lc[k, i] * x
+                    sd += Dc[k, i] * x
+                uc[row, c] = su
+                duc[row, c] = sd
     return uc, duc
 
 
@@ -589,25 +593,23 @@ def _lu_partial_buf(A: np.ndarray, k: int, piv: np.ndarray,
         # loop; two rows per pass share the loads of the pivot row; no test for fct == 0:
         # it stops the vectorisation)
         rd = 1.0 / d
+        c1 = col + 1
         i = col + 1
         while i + 1 < r:
             f0 = A[i, col] * rd
             f1 = A[i + 1, col] * rd
             A[i, col] = f0
             A[i + 1, col] = f1
-            r0 = A[i, col + 1:]
-            r1 = A[i + 1, col + 1:]
             for jj in range(w):
                 b = buf[jj]
-                r0[jj] -= f0 * b
-                r1[jj] -= f1 * b
+                A[i, c1 + jj] -= f0 * b
+                A[i + 1, c1 + jj] -= f1 * b
             i += 2
         if i < r:
             fct = A[i, col] * rd
             A[i, col] = fct
-            row = A[i, col + 1:]
             for jj in range(w):
-                row[jj] -= fct * buf[jj]
+                A[i, c1 + jj] -= fct * buf[jj]
 
 
 @numba.njit(cache=True, fastmath=True)
@@ -624,13 +626,12 @@ def _eliminate_rows(A: np.ndarray, k: int, X: np.ndarray) -> None:  # pragma: no
         if d == 0.0:
             continue
         w = c - col - 1
-        urow = A[col, col + 1:]
+        c1 = col + 1
         for i in range(X.shape[0]):
             fct = X[i, col] / d
             X[i, col] = fct
-            row = X[i, col + 1:]
             for jj in range(w):
-                row[jj] -= fct * urow[jj]
+                X[i, c1 + jj] -= fct * A[col, c1 + jj]
 
 
 @numba.njit(cache=True, fastmath=True)
