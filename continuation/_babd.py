@@ -870,6 +870,28 @@ def factor_border_periodic(LU1: np.ndarray, n: int, phase: np.ndarray, brow: np.
     return border_periodic(blocks, phase, brow, R, Pz), blocks[5], blocks[6], blocks[7]
 
 
+@numba.njit(cache=True)
+def factor_border_tangent_periodic(LU1: np.ndarray, n: int, phase: np.ndarray,
+                                   brow: np.ndarray, R: np.ndarray,
+                                   Pz: np.ndarray):  # pragma: no cover - compiled
+    """:func:`factor_border_periodic`, then with the factors the solution x of M x = e_N
+    (:func:`_fsolve`; the tangent, unscaled) and the monodromy matrix
+    (:func:`babd_factor_monodromy`), in one call - the numbers of the three calls:
+    (factors, S0, SN, Szz, x, monodromy)."""
+    blocks = factor_blocks(LU1, n, 1, 2)
+    fac = border_periodic(blocks, phase, brow, R, Pz)
+    LU1f, piv1, Zs, beta, LU2, piv2, gamma, SN, BmN, LUf, pivf = fac
+    size = phase.shape[0] + 2
+    B = np.zeros((size, 1))
+    B[size - 1, 0] = 1.0
+    X = _fsolve(LU1f, piv1, Zs, beta, LU2, piv2, gamma, SN, BmN, LUf, pivf, R, Pz, B)
+    x = np.empty(size)
+    for i in range(size):
+        x[i] = X[i, 0]
+    M = babd_factor_monodromy(LU1f, n)
+    return fac, blocks[5], blocks[6], blocks[7], x, M
+
+
 def blocks_of(fac: tuple, S0: np.ndarray, SN: np.ndarray, Szz: np.ndarray) -> tuple:
     """The tuple of :func:`factor_blocks` from the factors of :func:`factor_border_periodic`
     (which hold its LU1, piv1, Zs, LU2 and piv2) and its S0, SN and Szz."""

@@ -36,7 +36,8 @@ import scipy.sparse as sps
 from ._babd import (BABDFactors, babd_condense, babd_factor_monodromy, babd_monodromy,
                     babd_solve, blocks_of, border_periodic, colloc_interp, collocation_blocks,
                     collocation_residual, collocation_system, collocation_system_arranged,
-                    factor_blocks, factor_border_periodic, periodic_coupling,
+                    factor_blocks, factor_border_periodic, factor_border_tangent_periodic,
+                    periodic_coupling,
                     piecewise_values, piecewise_values_many)
 from ._floquet import transfer_matrices
 from ._kinematic import KinematicLayout, ReducedJacobian, reduced_system
@@ -585,8 +586,9 @@ class Discretisation:
     def _jacobian_bordered(self, K, y: np.ndarray, t: np.ndarray,
                            w: np.ndarray) -> "CollocationJacobian":
         """The arranged Jacobian at y, factorised with the border row w t (and the kept
-        factors as :meth:`CollocationJacobian.factors_weighted_row` keeps them), from two
-        compiled calls."""
+        factors as :meth:`CollocationJacobian.factors_weighted_row` keeps them), with its
+        solution for e_N (the tangent the driver solves for next) and its monodromy matrix,
+        from two compiled calls."""
         mesh = self.mesh
         N, m, n = mesh.ntst, mesh.ncol, self.n
         Lc, Dc = mesh.basis
@@ -599,7 +601,8 @@ class Discretisation:
             K.jacobian(y, self.p, self.ip, Lc, Dc, mesh.h, wref, n, F, A)
             # (the cached generic kernel: a kernel with the user's callables that did this
             # too would compile several times longer for a call less)
-            fac, S0, SN, Szz = factor_border_periodic(A, n, prow, brow, R, Pz)
+            fac, S0, SN, Szz, z, mono = factor_border_tangent_periodic(A, n, prow, brow, R,
+                                                                       Pz)
             blocks = blocks_of(fac, S0, SN, Szz)
         except Exception as exc:         # noqa: BLE001 - errors inside the compiled callables
             from .errors import ParameterError
@@ -610,6 +613,8 @@ class Discretisation:
         CJ._fac = BABDFactors.of_factors(fac, R, Pz)
         CJ._brow = brow
         CJ._row_of = (t, w)
+        CJ._unit_z = z
+        CJ._mono = mono
         return CJ
 
     def residual_jacobian_reference(self, y: np.ndarray
@@ -799,6 +804,9 @@ class CollocationJacobian:
         #: the array returned by the last solve with the kept factors for the right-hand
         #: side e_N (the tangent; scaled in place by the driver, not otherwise changed)
         self._unit_solution: np.ndarray | None = None
+        #: the solution for e_N with the kept factors, computed with them and not yet
+        #: handed out (:meth:`Discretisation._jacobian_bordered`)
+        self._unit_z: np.ndarray | None = None
         self._condensed: np.ndarray | None = None
         self._mono: np.ndarray | None = None
         self._arranged: np.ndarray | None = None    # blocks in the condensation's order
@@ -883,6 +891,7 @@ class CollocationJacobian:
             self._brow = brow.copy()
             self._row_of = None
             self._unit_solution = None
+            self._unit_z = None
         elif self._fac is None or not np.array_equal(brow, self._brow):
             n, N, m = self.n, self.N, self.m
             nu = self.n_nodes * n
@@ -903,6 +912,7 @@ class CollocationJacobian:
             self._brow = brow.copy()
             self._row_of = None
             self._unit_solution = None
+            self._unit_z = None
         return self._fac
 
     def solve_bordered(self, brow: np.ndarray, rhs: np.ndarray) -> np.ndarray:
@@ -918,8 +928,12 @@ class CollocationJacobian:
         if not (row is not None and row[0] is t and row[1] is w and self._fac is not None):
             self.factorise(w * t)
             self._row_of = (t, w)
-        out = self._fac.solve(rhs)
-        if rhs.ndim == 1 and rhs[-1] == 1.0 and not rhs[:-1].any():
+        unit = rhs.ndim == 1 and rhs[-1] == 1.0 and not rhs[:-1].any()
+        if unit and self._unit_z is not None:
+            out, self._unit_z = self._unit_z, None     # (solved with the factors, once)
+        else:
+            out = self._fac.solve(rhs)
+        if unit:
             self._unit_solution = out
         return out
 
