@@ -118,11 +118,13 @@ class PALCProblem:
         With ``residual``: a step whose predecessor was corrected in at most two (Newton)
         iterations is corrected first by the Newton-chord method with the predecessor's own
         Jacobian (evaluated at the accepted point for its tangent and test functions, and
-        factorised with the border row of the step to it), as ``_correct``'s ``chord``,
-        instead of a Jacobian evaluated and factorised at the prediction; where that does
-        not converge as a chord iteration should, the step is corrected as without it. One
-        Jacobian evaluation and factorisation per step instead of two, for a few more chord
-        iterations; the points differ from those without it by less than the tolerance.
+        factorised with the border row of the step to it; ``solve`` and ``chord`` are given
+        the predecessor's tangent as the new row), as ``_correct``'s ``chord``, instead of
+        a Jacobian evaluated and factorised at the prediction; where that does not converge
+        as a chord iteration should, the step is corrected as without it. One Jacobian
+        evaluation and factorisation per step instead of two, for a chord iteration more
+        at times; the points differ from those without it by less than the tolerance. Not
+        after a re-discretisation (``accept`` returned a new array).
     """
 
     residual_jacobian: Callable[[np.ndarray], tuple[np.ndarray, Any]]
