@@ -36,7 +36,8 @@ import scipy.sparse as sps
 from ._babd import (BABDFactors, babd_condense, babd_factor_monodromy, babd_monodromy,
                     babd_solve, blocks_of, border_periodic, colloc_interp, collocation_blocks,
                     collocation_residual, collocation_system, collocation_system_arranged,
-                    factor_blocks, factor_border_periodic, periodic_coupling,
+                    factor_blocks, factor_border_periodic, factor_border_tangent_periodic,
+                    periodic_coupling,
                     piecewise_values, piecewise_values_many)
 from ._floquet import transfer_matrices
 from ._kinematic import KinematicLayout, ReducedJacobian, reduced_system
@@ -550,7 +551,18 @@ class Discretisation:
         if K is None or not K.checked or not isinstance(DF, CollocationJacobian) or (
                 DF._arranged is None):
             return NotImplemented
-        fac = DF.factors_weighted_row(t, w)
+        if DF.unit_solution_of(t, w):
+            # DF factorised with another border row a = DF._brow, t its tangent (J t = 0):
+            # [J; b^T] with b = w t is [J; a^T] + e_N (b - a)^T, whose solution is x - t
+            # (b - a) . x / (b . t) with x that of [J; a^T] (Sherman-Morrison; J t = 0) -
+            # the blocks are not bordered anew
+            fac = DF._fac
+            sm_d = w * t - DF._brow
+            sm = True
+        else:
+            fac = DF.factors_weighted_row(t, w)
+            sm_d = _NO_CORRECTION
+            sm = False
         mesh = self.mesh
         Lc, Dc = mesh.basis
         wref, _ = self._phase_data()
@@ -562,7 +574,7 @@ class Discretisation:
                 w, float(ds), np.ascontiguousarray(F, dtype=float), fac.f, fac.R, fac.Pz,
                 self.p, self.ip, Lc, Dc, mesh.h, wref, self.n, float(tol), int(max_iter),
                 math.nan if reach is None else float(reach), bool(strict), float(max_rate),
-                float(chord_error))
+                float(chord_error), sm, sm_d)
         except Exception as exc:         # noqa: BLE001 - errors inside the compiled callables
             from .errors import ParameterError
             raise ParameterError(f"jit=True: the compiled callables failed in the "
@@ -574,8 +586,9 @@ class Discretisation:
     def _jacobian_bordered(self, K, y: np.ndarray, t: np.ndarray,
                            w: np.ndarray) -> "CollocationJacobian":
         """The arranged Jacobian at y, factorised with the border row w t (and the kept
-        factors as :meth:`CollocationJacobian.factors_weighted_row` keeps them), from two
-        compiled calls."""
+        factors as :meth:`CollocationJacobian.factors_weighted_row` keeps them), with its
+        solution for e_N (the tangent the driver solves for next) and its monodromy matrix,
+        from two compiled calls."""
         mesh = self.mesh
         N, m, n = mesh.ntst, mesh.ncol, self.n
         Lc, Dc = mesh.basis
@@ -588,7 +601,8 @@ class Discretisation:
             K.jacobian(y, self.p, self.ip, Lc, Dc, mesh.h, wref, n, F, A)
             # (the cached generic kernel: a kernel with the user's callables that did this
             # too would compile several times longer for a call less)
-            fac, S0, SN, Szz = factor_border_periodic(A, n, prow, brow, R, Pz)
+            fac, S0, SN, Szz, z, mono = factor_border_tangent_periodic(A, n, prow, brow, R,
+                                                                       Pz)
             blocks = blocks_of(fac, S0, SN, Szz)
         except Exception as exc:         # noqa: BLE001 - errors inside the compiled callables
             from .errors import ParameterError
@@ -599,6 +613,8 @@ class Discretisation:
         CJ._fac = BABDFactors.of_factors(fac, R, Pz)
         CJ._brow = brow
         CJ._row_of = (t, w)
+        CJ._unit_z = z
+        CJ._mono = mono
         return CJ
 
     def residual_jacobian_reference(self, y: np.ndarray
@@ -722,6 +738,10 @@ def _reference_derivative(U: np.ndarray, Lc: np.ndarray, Dc: np.ndarray, h: np.n
     return out
 
 
+#: (no Sherman-Morrison correction in the compiled chord iteration)
+_NO_CORRECTION = np.zeros(0)
+
+
 def _agree(a: np.ndarray, b: np.ndarray) -> bool:
     """Whether a and b are equal to 1e-13 of the largest |b| (both finite where b is)."""
     scale = float(np.max(np.abs(b))) if b.size else 0.0
@@ -781,6 +801,12 @@ class CollocationJacobian:
         self._brow: np.ndarray | None = None
         self._fac: BABDFactors | None = None
         self._row_of: tuple[np.ndarray, np.ndarray] | None = None   # (t, w) of w t = _brow
+        #: the array returned by the last solve with the kept factors for the right-hand
+        #: side e_N (the tangent; scaled in place by the driver, not otherwise changed)
+        self._unit_solution: np.ndarray | None = None
+        #: the solution for e_N with the kept factors, computed with them and not yet
+        #: handed out (:meth:`Discretisation._jacobian_bordered`)
+        self._unit_z: np.ndarray | None = None
         self._condensed: np.ndarray | None = None
         self._mono: np.ndarray | None = None
         self._arranged: np.ndarray | None = None    # blocks in the condensation's order
@@ -864,6 +890,8 @@ class CollocationJacobian:
             self._fac = BABDFactors.of_factors(fac, R, Pz)
             self._brow = brow.copy()
             self._row_of = None
+            self._unit_solution = None
+            self._unit_z = None
         elif self._fac is None or not np.array_equal(brow, self._brow):
             n, N, m = self.n, self.N, self.m
             nu = self.n_nodes * n
@@ -883,6 +911,8 @@ class CollocationJacobian:
                                         Bz)
             self._brow = brow.copy()
             self._row_of = None
+            self._unit_solution = None
+            self._unit_z = None
         return self._fac
 
     def solve_bordered(self, brow: np.ndarray, rhs: np.ndarray) -> np.ndarray:
@@ -895,11 +925,26 @@ class CollocationJacobian:
         the row again when t and w are the very arrays of the last such solve (see
         :meth:`Discretisation.solve_bordered`)."""
         row = self._row_of
-        if row is not None and row[0] is t and row[1] is w and self._fac is not None:
-            return self._fac.solve(rhs)
-        out = self.solve_bordered(w * t, rhs)
-        self._row_of = (t, w)
+        if not (row is not None and row[0] is t and row[1] is w and self._fac is not None):
+            self.factorise(w * t)
+            self._row_of = (t, w)
+        unit = rhs.ndim == 1 and rhs[-1] == 1.0 and not rhs[:-1].any()
+        if unit and self._unit_z is not None:
+            out, self._unit_z = self._unit_z, None     # (solved with the factors, once)
+        else:
+            out = self._fac.solve(rhs)
+        if unit:
+            self._unit_solution = out
         return out
+
+    def unit_solution_of(self, t: np.ndarray, w: np.ndarray) -> bool:
+        """Whether the kept factors are those of [J; (w r)^T] for a row r other than t (and
+        the very weights w) and t is the array of their solution for e_N, scaled (the
+        tangent solved with them): then [J; (w t)^T] is solved with them and one
+        Sherman-Morrison correction along t (:meth:`Discretisation.chord`)."""
+        row = self._row_of
+        return (row is not None and row[1] is w and row[0] is not t and self._fac is not None
+                and self._unit_solution is t)
 
     def factors_weighted_row(self, t: np.ndarray, w: np.ndarray) -> BABDFactors:
         """The factorisation of [J; (w t)^T], kept as :meth:`solve_weighted_row` keeps it (a
