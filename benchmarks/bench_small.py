@@ -14,8 +14,8 @@ per call) and to AUTO-07p as a FUNC with the same exact derivatives:
   B = 16, beta = 3, in D): the cycles from the lower Hopf point through the fold of cycles.
 
 Both codes run the same number of continuation points per branch (AUTO's NMX, the engine's
-``max_steps`` + 1), with the same NTST, NCOL, step bounds and tolerances; AUTO adapts its mesh
-every step (IAD = 3), the engine every ``adapt_every`` steps (its default). Timing: CPU time
+``max_steps`` + 1), with the same NTST, NCOL, step bounds and tolerances; both adapt the mesh
+every third step (AUTO's IAD = 3, the engine's default ``adapt_every`` = 3 for cycles). Timing: CPU time
 (user + system) of the continuation runs only - the AUTO executable's (``getrusage`` of the
 child; one process per run, constants and restart files already written) against
 ``time.process_time`` of the ``continuation`` calls (after a warm-up run: numba compilation
