@@ -56,6 +56,7 @@ from reduced_model.problem import MLGProblem
 from .bifurcation import BifurcationDiagram, bifurcation_diagram, hopf_points
 from .discovery import both_ways, on_branch, repeats
 from .proximity import (
+    ON_CURVE_TOL,
     distance_to_curves,
     hopf_on_curves,
     on_any_curve,
@@ -1142,7 +1143,9 @@ def _fill_job(args: tuple) -> tuple[list, list[str], list[str]]:
     branches, origins, notes = [], [], []
     for V_cross, a_k, period, mesh_k, ncol, profile in crossings:
         interrupt.check()
-        if any(abs(v - V_cross) < 0.01 * max(1.0, V_cross) + 0.5 for v in have):
+        if any(same_point((v, Fz), (V_cross, Fz), window.scales, tol=ON_CURVE_TOL)
+               for v in have):
+            # a fold of the slice lies on the LPC curve at its crossing: it is covered
             continue
         profile = np.asarray(profile, dtype=float)
         near = CyclePoint(type="LPC", index=0, param_name="V", param=float(a_k),
@@ -1187,7 +1190,8 @@ def _unlocated(near: CyclePoint, window: Window, ntst: int) -> str:
                                     settings=ContinuationSettings(window=window))
     except (ConvergenceError, ParameterError, np.linalg.LinAlgError):
         coarse = None
-    if coarse is None or abs(coarse.param - near.param) > 0.01 * max(1.0, near.param) + 0.5:
+    if coarse is None or not same_point((coarse.param, 0.0), (near.param, 0.0), window.scales,
+                                        tol=ON_CURVE_TOL):
         return f"could not be located, on {int(ntst)} intervals nor on the curve's {own}"
     return (f"is a fold of the curve's {own}-interval orbits only (at V = {coarse.param:.4g} "
             f"m/s): on {int(ntst)} intervals none was located next to it")

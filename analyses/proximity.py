@@ -9,7 +9,8 @@ every panel.
 Tolerances (each stated once, here)
 -----------------------------------
 * :data:`ON_CURVE_TOL` = 4e-3 - a point lies on a curve (a seed that needs no new curve; a
-  curve that has run onto one computed before);
+  curve that has run onto one computed before; a fold of a slice at an LPC curve's
+  crossing, which needs no branch started there);
 * :data:`SAME_CURVE_TOL` = 5e-3 - a curve repeats another if 80 % of (up to 40 of) its points
   lie this close to the other;
 * :data:`SAME_POINT_TOL` = 5e-3 - two codimension-two points of one type are one point;
