@@ -192,6 +192,10 @@ class Diagram2D(Saved):
         The settings it was computed with besides ``params`` and ``window`` (``n_slices``,
         ``ntst``, ``curves``, ``cycles``, ``slice_v_factor``), so that a saved diagram is
         never reused for other settings (empty in diagrams saved before they were recorded).
+    unstarted_crossings : tuple of str
+        The LPC-curve crossings of a slice at which no branch could be started, one
+        sentence each with why (:func:`_fill_job`): open items (empty in diagrams saved
+        before they were recorded).
     """
 
     params: Parameters
@@ -211,12 +215,14 @@ class Diagram2D(Saved):
     hopf_off_curves: tuple[tuple[float, float, float], ...] = ()
     hopf_check: dict = field(default_factory=dict)
     pd_curves: tuple[CycleCurve, ...] = ()
+    unstarted_crossings: tuple[str, ...] = ()
 
     def open_items(self) -> list[str]:
         """What the diagram does not cover, one sentence each: Hopf points of the check
         slices off every Hopf curve (:func:`check_hopf_coverage`), special points bounding
         a slice's stable interval farther than :data:`BOUNDARY_OPEN_TOL` from every curve of
-        their type, and unresolved faces."""
+        their type, LPC-curve crossings of a slice that start no branch, and unresolved
+        faces."""
         out = [f"a Hopf point at (V, Fz) = ({v:.4g} m/s, {fz:.4g} N), {f:.4g} Hz, lies on no "
                "Hopf curve computed" for v, fz, f in self.hopf_off_curves]
         names = {"hopf": "Hopf", "lpc": "fold-of-cycles (LPC)", "tr": "torus (TR)",
@@ -228,6 +234,9 @@ class Diagram2D(Saved):
                            f"{b.distance:.3g} window units from every {names[b.curve_type]} "
                            "curve: the curve through it was not followed, and the faces "
                            "next to it may be classified across it")
+        out.extend(f"{c}: a fold or isola of that slice is not computed there, and the LPC "
+                   "curve there is checked by no branch (the faces beside it are bounded by "
+                   "the curve as computed)" for c in self.unstarted_crossings)
         for r in self.regions:
             if r.status == "unresolved":
                 why = face_reasons(self, r)
@@ -647,6 +656,7 @@ def _diagram(params: Parameters, window: Window, n_slices: int, ntst: int, pool:
     v_min, v_max, fz_min, fz_max = window.a_min, window.a_max, window.b_min, window.b_max
     timings: dict[str, float] = {}
     notes: list[str] = []
+    unstarted: list[str] = []
     t0 = time.perf_counter()
     dz = (fz_max - fz_min) / n_slices
     fzs = [fz_min + (k + 0.5) * dz for k in range(n_slices)]
@@ -707,7 +717,7 @@ def _diagram(params: Parameters, window: Window, n_slices: int, ntst: int, pool:
             t1 = time.perf_counter()
             n_before = sum(len(d.branches) for d in diags)
             diags = _fill_missing_branches(prob, diags, lpc_curves, window, ntst, notes,
-                                           pool)
+                                           pool, unstarted)
             if sum(len(d.branches) for d in diags) > n_before:
                 # the new branches may carry folds and torus points of curves not yet followed
                 tr_curves, lpc_curves, pd_curves = _more_cycle_curves(
@@ -795,7 +805,8 @@ def _diagram(params: Parameters, window: Window, n_slices: int, ntst: int, pool:
                      codim2=tuple(codim2), slices=tuple(slices), boundary=tuple(boundary),
                      regions=tuple(regions), notes=tuple(notes), timings=timings,
                      status=status, message=message, hopf_off_curves=hopf_off,
-                     hopf_check=hopf_record, pd_curves=tuple(pd_curves))
+                     hopf_check=hopf_record, pd_curves=tuple(pd_curves),
+                     unstarted_crossings=tuple(unstarted))
 
 
 def _more_cycle_curves(pool: _Pool, params: Parameters, diags: list[BifurcationDiagram],
@@ -1199,10 +1210,12 @@ def _unlocated(near: CyclePoint, window: Window, ntst: int) -> str:
 
 def _fill_missing_branches(prob: MLGProblem, diags: list[BifurcationDiagram],
                            lpc_curves: list[CycleCurve], window: Window, ntst: int,
-                           notes: list[str], pool: _Pool) -> list[BifurcationDiagram]:
+                           notes: list[str], pool: _Pool,
+                           unstarted: list[str] | None = None) -> list[BifurcationDiagram]:
     """Start branches on slices that an LPC curve crosses without a fold there (isolas); the
     slices in parallel on the pool's processes (each slice's result does not depend on the
-    others')."""
+    others'). The crossings that start none (:func:`_fill_job`'s notes) are appended to
+    ``notes`` and to ``unstarted``."""
     import dataclasses
 
     jobs, which = [], []
@@ -1218,6 +1231,8 @@ def _fill_missing_branches(prob: MLGProblem, diags: list[BifurcationDiagram],
     for i, (branches, origins, job_notes) in zip(which, results):
         d = diags[i]
         notes.extend(job_notes)
+        if unstarted is not None:
+            unstarted.extend(job_notes)
         if branches:
             out[i] = dataclasses.replace(d, branches=tuple(d.branches) + tuple(branches),
                                          origins=tuple(d.origins) + tuple(origins))

@@ -53,3 +53,24 @@ def test_fold_next_to_a_degenerate_hopf_point_is_started_from_the_fold() -> None
     assert ends[1] == pytest.approx(h.param, abs=1e-3)
     assert [s.type for s in br.special_points].count("H") >= 1
     assert ends[0] < 5.0
+
+
+def test_a_crossing_that_starts_no_branch_is_an_open_item(tmp_path) -> None:
+    """An LPC-curve crossing at which no branch could be started (here the sentence
+    :func:`_fill_job` writes for the atlas's mu = 24 deg panel, Fz = 843750 N) is an open
+    item of the diagram, saved and loaded with it; a diagram saved before such crossings were
+    recorded loads with none."""
+    why = ("Fz = 843750 N: LPC curve crosses at V = 162 but no branch could be started there "
+           "(its fold on the slice is a fold of the curve's 25-interval orbits only (at V = "
+           "162 m/s): on 80 intervals none was located next to it)")
+    d = d2.Diagram2D(params=Parameters(mu=24.0), window=Window(0.05, 350.0, 0.0, 1e6),
+                     hopf_curves=(), lpc_curves=(), tr_curves=(), codim2=(), slices=(),
+                     boundary=(), unstarted_crossings=(why,))
+    (item,) = d.open_items()
+    assert item.startswith(why) and "checked by no branch" in item
+    d.save(tmp_path / "d.npz")
+    back = d2.Diagram2D.load(tmp_path / "d.npz")
+    assert back.unstarted_crossings == (why,) and back.open_items() == [item]
+    assert d2.Diagram2D(params=Parameters(mu=24.0), window=Window(0.05, 350.0, 0.0, 1e6),
+                        hopf_curves=(), lpc_curves=(), tr_curves=(), codim2=(), slices=(),
+                        boundary=()).open_items() == []

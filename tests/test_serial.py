@@ -109,7 +109,7 @@ def _meta(path: Path) -> dict:
 #: with (PathRisk.isolas_searched: issue 28's path without the isola search; an old file
 #: does not say whether the search ran: None, no verdict of 'safe'; Diagram2D.pd_curves:
 #: the period-doubling curves, not followed before, none in an old file)
-_ADDED = {PathRisk: {"isolas_searched": None}, Diagram2D: {"pd_curves": []}}
+_ADDED = {PathRisk: {"isolas_searched": None}, Diagram2D: {"pd_curves": [], "unstarted_crossings": []}}
 
 
 @pytest.mark.parametrize("cls,name", FILES, ids=[n for _, n in FILES])
