@@ -399,28 +399,24 @@ def _run_slices(params: Parameters, fzs: Sequence[float], v_min: float, v_max: f
 def _summarise(d: BifurcationDiagram) -> SliceResult:
     eq = d.hopf.equilibria
     st = eq.stable
-    ss = []
-    i = 0
-    while i < st.size:
-        if st[i]:
-            j = i
-            while j + 1 < st.size and st[j + 1]:
-                j += 1
-            ss.append((float(eq.param[i]), float(eq.param[j])))
-            i = j + 1
-        else:
-            i += 1
-    # snap straight-rolling interval ends to the Hopf points
+    eq_runs = true_runs(st)
+    ss = [(float(eq.param[i]), float(eq.param[j])) for i, j in eq_runs]
+    # snap straight-rolling interval ends to the Hopf points: an end is the last stable
+    # point of a run, and the Hopf point that ends it lies in the step to the next point
     hv = [h.param for h in d.hopf.hopf]
+    P = np.asarray(eq.param, dtype=float)
 
-    def snap(v: float) -> float:
-        if not hv:
+    def snap(k: int, other: int) -> float:
+        v = float(P[k])
+        if not hv or not 0 <= other < P.size:
             return v
-        k = int(np.argmin([abs(v - h) for h in hv]))
-        return hv[k] if abs(v - hv[k]) < 0.05 * max(1.0, v) else v
+        lo, hi = sorted((v, float(P[other])))
+        pad = 1e-9 * max(1.0, abs(hi))
+        inside = [h for h in hv if lo - pad <= h <= hi + pad]
+        return min(inside, key=lambda h: abs(h - v)) if inside else v
 
-    ss = [(snap(a) if a > d.v_min + 1e-9 else a, snap(b) if b < d.v_max - 1e-9 else b)
-          for a, b in ss]
+    ss = [(snap(i, i - 1) if a > d.v_min + 1e-9 else a, snap(j, j + 1) if b < d.v_max - 1e-9
+           else b) for (i, j), (a, b) in zip(eq_runs, ss)]
     special = []
     for br in d.branches:
         for s in br.special_points:

@@ -582,7 +582,11 @@ def _stable_pieces(br: CycleBranch, k: int, L: float,
                        if sp.type == "LPC"]
                 s_t = lpc[0].param if lpc else float(br.param[m])
                 t_t = "turn"
-                near = [h for h in hopf_s if abs(h - s_t) < 0.01 * max(L, 1.0)]
+                # a Hopf point the branch turns at lies in the steps around the turn
+                span = br.param[max(m - 1, 0):m + 2]
+                pad = 1e-9 * max(L, 1.0)
+                near = [h for h in hopf_s
+                        if float(np.min(span)) - pad <= h <= float(np.max(span)) + pad]
                 if near:
                     s_t, t_t = min(near, key=lambda h: abs(h - s_t)), "H"
                 out.append(_mk_piece(k, start, m, s_a, s_t, br.dominant_dof[m], t_a, t_t))
