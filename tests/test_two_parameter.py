@@ -12,6 +12,7 @@ import pytest
 
 from analyses.atlas import atlas, panel_path
 from analyses.bifurcation import bifurcation_diagram, hopf_points
+import analyses.diagram2d as d2
 from analyses.diagram2d import Diagram2D, two_parameter_diagram
 from analyses.proximity import distance_to_curves
 from reduced_model import Parameters, simulate
@@ -298,3 +299,26 @@ def test_mu0_high_load_face_resolved_and_reached_by_simulation(mu0) -> None:
     (face,) = [r for r in mu0.regions if Polygon(r.exterior).contains(Point(80.0, 7.7e5))]
     assert face.status == "classified" and face.label == "delta+psi"
     assert _attractors(Parameters(mu=0.0), 80.0, 7.7e5) == {"psi", "delta"}
+
+
+def test_straight_rolling_intervals_end_at_their_hopf_points() -> None:
+    """A slice's straight-rolling stable intervals end at the Hopf points that bound them,
+    however long the equilibrium branch's steps are: at mu = 20 deg, Fz = 218750 N the
+    branch's points 0.05 (stable) and 0.55 m/s (unstable) bracket the Hopf point at 0.107
+    m/s, 0.55 and 1.25 m/s (stable) the one at 0.76 m/s, and 3.602 (stable) and 5.52 m/s the
+    one at 4.45 m/s (a rule of 5 % of V snapped none of them: the intervals were 1.25-3.602
+    m/s, and none from 0.05). Checked against the eigenvalues at points inside and outside
+    each interval."""
+    from reduced_model import linear_analysis
+
+    params = Parameters(mu=20.0)
+    d = d2._slice_job((params.to_dict(), 218750.0, 0.05, 350.0, 1050.0, 20, False))
+    sl = d2._summarise(d)
+    hv = {h.param for h in d.hopf.hopf}
+    for a, b in sl.straight_stable:
+        assert a == 0.05 or a in hv
+        assert b == 350.0 or b in hv
+    assert [round(a, 3) for a, _ in sl.straight_stable][:2] == [0.05, 0.76]
+    assert [round(b, 3) for _, b in sl.straight_stable][:2] == [0.107, 4.455]
+    for V, stable in ((0.08, True), (0.3, False), (1.0, True), (4.3, True), (4.6, False)):
+        assert linear_analysis(params, V, 218750.0).stable is stable
