@@ -408,58 +408,63 @@ def _returns_to(trace: np.ndarray, k: int, par: float, T: float, amp: float, t_p
     return out[:nh]
 
 
-def _back_at_fold(st: "_State", trace: np.ndarray, k: int, cur: tuple) -> bool:
-    """Whether a branch started at a fold (:func:`cycles_from_fold`) is back at it, after
-    going more than 5 % away (parameter, period, amplitude relative to max(1, |par|), the
-    start's period and the largest amplitude): its current point is less than a step's
-    change from the start in each of them (or within 0.5 %) - the next step would reach it.
-    The steps are too long for the 0.5 % box of :func:`_returns_to` to catch the return next
-    to the fold, where the orbit changes fastest. Sets the closure (on the first point) and
-    ``fold_close``: ``"append"`` (the start is the next point of the loop) or ``"replace"``
-    (this step passed the fold - the parameter component of the tangent changed sign - and
-    the start replaces the point beyond it)."""
+def _within_a_step_of_start(st: "_State", trace: np.ndarray, k: int, cur: tuple,
+                            far_key: str) -> np.ndarray | None:
+    """The previous point's trace row if the current point ``cur`` is back at the start
+    (trace row 0) after the branch went more than 5 % away from it (parameter, period,
+    amplitude relative to max(1, |par|), the start's period and the largest amplitude; the
+    largest distance so far kept in ``st.extra[far_key]``): less than a step's change from
+    it in each of them (or within 0.5 %), so that the next step would reach it; else
+    None."""
     s0 = trace[0]
     scale = (max(1.0, abs(s0[0])), abs(s0[1]), max(st.max_amp, 1e-300))
     dev = max(abs(cur[q] - s0[q]) / scale[q] for q in range(3))
-    st.extra["fold_far"] = max(st.extra.get("fold_far", 0.0), dev)
-    if k < 3 or st.extra["fold_far"] <= 0.05:
-        return False
+    st.extra[far_key] = max(st.extra.get(far_key, 0.0), dev)
+    if k < 3 or st.extra[far_key] <= 0.05:
+        return None
     prev = trace[k - 1]
     if any(abs(cur[q] - s0[q]) > max(5e-3 * scale[q], abs(cur[q] - prev[q]))
            for q in range(3)):
-        return False
+        return None
+    return prev
+
+
+def _close_on_start(st: "_State", key: str, mode: str) -> bool:
     st.closed = True
     st.extra["closed_on"] = 0
-    st.extra["fold_close"] = "replace" if cur[3] * prev[3] < 0 else "append"
+    st.extra[key] = mode
     st.stop_reason = "the branch closed on itself (isola)"
     return True
+
+
+def _back_at_fold(st: "_State", trace: np.ndarray, k: int, cur: tuple) -> bool:
+    """Whether a branch started at a fold (:func:`cycles_from_fold`) is back at it
+    (:func:`_within_a_step_of_start`). The steps are too long for the 0.5 % box of
+    :func:`_returns_to` to catch the return next to the fold, where the orbit changes
+    fastest. Sets the closure (on the first point) and ``fold_close``: ``"append"`` (the
+    start is the next point of the loop) or ``"replace"`` (this step passed the fold - the
+    parameter component of the tangent changed sign - and the start replaces the point
+    beyond it)."""
+    prev = _within_a_step_of_start(st, trace, k, cur, "fold_far")
+    if prev is None:
+        return False
+    return _close_on_start(st, "fold_close", "replace" if cur[3] * prev[3] < 0 else "append")
 
 
 def _back_at_start(st: "_State", trace: np.ndarray, k: int, cur: tuple) -> bool:
     """Whether a branch started from an orbit that is not a fold (a simulated orbit, a
-    guess, a point of another branch) is back at its start, moving the same way, after going
-    more than 5 % away (as in :func:`_back_at_fold`): its current point is less than a step's
-    change from the start in parameter, period and amplitude (or within 0.5 %). The 0.5 % box
-    of :func:`_returns_to` alone misses a return that the steps straddle, and the branch runs
-    round its loop again (an isola of circles continued from a circle: four folds for two).
-    Sets the closure on the first point and ``start_close``: ``"replace"`` where this step
-    passed the start (its parameter lies between the last two points), else ``"append"``."""
+    guess, a point of another branch) is back at its start, moving the same way
+    (:func:`_within_a_step_of_start`). The 0.5 % box of :func:`_returns_to` alone misses a
+    return that the steps straddle, and the branch runs round its loop again (an isola of
+    circles continued from a circle: four folds for two). Sets the closure on the first
+    point and ``start_close``: ``"replace"`` where this step passed the start (its parameter
+    lies between the last two points), else ``"append"``."""
+    prev = _within_a_step_of_start(st, trace, k, cur, "start_far")
+    if prev is None or not cur[3] * trace[0][3] > 0:
+        return False
     s0 = trace[0]
-    scale = (max(1.0, abs(s0[0])), abs(s0[1]), max(st.max_amp, 1e-300))
-    dev = max(abs(cur[q] - s0[q]) / scale[q] for q in range(3))
-    st.extra["start_far"] = max(st.extra.get("start_far", 0.0), dev)
-    if k < 3 or st.extra["start_far"] <= 0.05 or not cur[3] * s0[3] > 0:
-        return False
-    prev = trace[k - 1]
-    if any(abs(cur[q] - s0[q]) > max(5e-3 * scale[q], abs(cur[q] - prev[q]))
-           for q in range(3)):
-        return False
-    st.closed = True
-    st.extra["closed_on"] = 0
-    st.extra["start_close"] = ("replace" if (cur[0] - s0[0]) * (prev[0] - s0[0]) <= 0
-                               else "append")
-    st.stop_reason = "the branch closed on itself (isola)"
-    return True
+    return _close_on_start(st, "start_close", "replace" if (cur[0] - s0[0]) * (prev[0] - s0[0])
+                           <= 0 else "append")
 
 
 def _amplitude(disc: Discretisation, y: np.ndarray) -> float:
