@@ -13,19 +13,10 @@ from analyses.diagram2d import (
     curve_defects,
 )
 from analyses.regions import known_at, regions_from_curves
-from continuation import Window
 from reduced_model import Parameters
 
-WINDOW = Window(0.05, 350.0, 0.0, 1e6)
-
-
-class _Line:
-    """A curve of the arrangement: V = v0 across the whole Fz window."""
-
-    def __init__(self, v0: float) -> None:
-        self.a = np.array([v0, v0])
-        self.b = np.array([0.0, 1e6])
-        self.closed = False
+from _regions import WINDOW
+from _regions import VerticalLine as _Line
 
 
 def _slice(fz: float, psi: bool, unknown=()) -> SliceResult:

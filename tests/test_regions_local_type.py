@@ -11,18 +11,9 @@ import pytest
 
 from analyses.diagram2d import SliceResult, _stable_runs
 from analyses.regions import regions_from_curves, stable_orbits_at, states_at
-from continuation import Window
 
-WINDOW = Window(0.05, 350.0, 0.0, 1e6)
-
-
-class _Line:
-    """A curve of the arrangement: V = v0 across the whole Fz window."""
-
-    def __init__(self, v0: float) -> None:
-        self.a = np.array([v0, v0])
-        self.b = np.array([0.0, 1e6])
-        self.closed = False
+from _regions import WINDOW
+from _regions import VerticalLine as _Line
 
 
 class _Point:
