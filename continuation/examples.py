@@ -10,7 +10,10 @@ numpy, so ``jit=True`` compiles them), and as a function returning the problem:
 * :func:`lorenz` - x' = sigma (y - x), y' = r x - y - x z, z' = x y - b z; p = (r, sigma, b),
   default (20, 10, 8/3): the subcritical Hopf points at r = 470/19;
 * :func:`ab` - u1' = -u1 + D (1 - u1) e^u2, u2' = -u2 + B D (1 - u1) e^u2 - beta u2;
-  p = (D, B, beta), default (0, 16, 3): folds and Hopf points of equilibria in D.
+  p = (D, B, beta), default (0, 16, 3): folds and Hopf points of equilibria in D;
+* :func:`radial_form` - r' = r g(r^2, p), theta' = 1 + r^2 in Cartesian form, for a given
+  g: circular cycles of radius r wherever g(r^2, p) = 0, with period 2 pi / (1 + r^2)
+  (normal forms with folds of cycles and isolas at known places).
 
 The benchmarks against AUTO-07p (benchmarks/bench_small.py) and the engine's tests use these.
 """
@@ -25,7 +28,7 @@ from .problem import FunctionProblem
 
 __all__ = ["roessler", "roessler_f", "roessler_jac", "roessler_jac_p", "roessler_equilibrium",
            "lorenz", "lorenz_f", "lorenz_jac", "lorenz_jac_p", "ab", "ab_f", "ab_jac",
-           "ab_jac_p"]
+           "ab_jac_p", "radial_form"]
 
 
 def roessler_f(s, p):
@@ -108,3 +111,43 @@ def ab(p0=(0.0, 16.0, 3.0), jit: bool = False) -> FunctionProblem:
     """AUTO-07p's demo ab with its exact derivatives (see the module docstring)."""
     return FunctionProblem(ab_f, 2, ("D", "B", "beta"), p0, jac=ab_jac, jac_p=ab_jac_p,
                            jit=jit)
+
+
+def radial_form(g, g_r2=None):
+    """The planar system x' = g x - w y, y' = g y + w x with r^2 = x^2 + y^2 and
+    w = 1 + r^2 (r' = r g, theta' = w): its periodic orbits are the circles r^2 = c with
+    g(c, p) = 0, of period 2 pi / (1 + c), and the equilibrium x = y = 0.
+
+    Parameters
+    ----------
+    g : callable
+        g(r2, p), the radial growth rate.
+    g_r2 : callable, optional
+        dg/d(r^2)(r2, p); with it the state Jacobian is returned as well.
+
+    Returns
+    -------
+    (f, jac)
+        The right-hand side f(s, p) and, with ``g_r2``, its state Jacobian jac(s, p) (else
+        None), in the form :class:`~continuation.FunctionProblem` takes.
+    """
+    def f(s, p):
+        x, y = s
+        r2 = x * x + y * y
+        gv = g(r2, p)
+        w = 1.0 + r2
+        return np.array([gv * x - w * y, gv * y + w * x])
+
+    if g_r2 is None:
+        return f, None
+
+    def jac(s, p):
+        x, y = s
+        r2 = x * x + y * y
+        gv = g(r2, p)
+        gr = g_r2(r2, p)
+        w = 1.0 + r2
+        return np.array([[gv + 2 * x * x * gr - 2 * x * y, -w + 2 * x * y * gr - 2 * y * y],
+                         [2 * x * y * gr + w + 2 * x * x, gv + 2 * y * y * gr + 2 * x * y]])
+
+    return f, jac

@@ -14,6 +14,7 @@ from continuation import (CycleBranch, ContinuationSettings, ConvergenceError, F
                           OrbitGuess, OtherModeError, Status, continuation, correct_orbit,
                           locate_hopf)
 from continuation.cycles import CORRECTED
+from continuation.examples import radial_form
 
 
 def _hopf_oscillator(x, p):
@@ -111,13 +112,7 @@ def _bautin_with_twist():
     """r' = r (mu + beta r^2 - r^4), theta' = 1 + r^2 in Cartesian form: cycles of
     r^2 = (beta +- sqrt(beta^2 + 4 mu)) / 2 for -beta^2 / 4 < mu < 0 (a fold of cycles at
     mu = -beta^2 / 4), period 2 pi / (1 + r^2); none for mu < -beta^2 / 4."""
-    def f(s, p):
-        x, y = s
-        mu, b = p
-        r2 = x * x + y * y
-        g = mu + b * r2 - r2 * r2
-        w = 1.0 + r2
-        return np.array([g * x - w * y, w * x + g * y])
+    f, _ = radial_form(lambda r2, p: p[0] + p[1] * r2 - r2 * r2)
     return FunctionProblem(f, 2, ("mu", "beta"), [-0.2, 1.0])
 
 

@@ -26,26 +26,12 @@ import pytest
 from continuation import (ContinuationSettings, FunctionProblem, OrbitGuess, ParameterError,
                           Status, Window, continuation)
 from continuation.cycles import branch_tangent
+from continuation.examples import radial_form
 
 
-def _f(s, p):
-    x, y = s
-    b1, b2 = p
-    r2 = x * x + y * y
-    g = b2 - (r2 - 2.0) ** 2 - b1 * b1
-    w = 1.0 + r2
-    return np.array([g * x - w * y, g * y + w * x])
-
-
-def _jac(s, p):
-    x, y = s
-    b1, b2 = p
-    r2 = x * x + y * y
-    g = b2 - (r2 - 2.0) ** 2 - b1 * b1
-    w = 1.0 + r2
-    gr = -2.0 * (r2 - 2.0)                 # dg/d(r^2); d(r^2)/dx = 2x, d(r^2)/dy = 2y
-    return np.array([[g + 2 * x * x * gr - 2 * x * y, -w + 2 * x * y * gr - 2 * y * y],
-                     [2 * x * y * gr + w + 2 * x * x, g + 2 * y * y * gr + 2 * x * y]])
+# g = b2 - (r^2 - 2)^2 - b1^2, dg/d(r^2) = -2 (r^2 - 2)
+_f, _jac = radial_form(lambda r2, p: p[1] - (r2 - 2.0) ** 2 - p[0] * p[0],
+                       lambda r2, p: -2.0 * (r2 - 2.0))
 
 
 def _jac_p(s, p):
@@ -170,24 +156,9 @@ def test_branch_from_the_fold_is_the_isola(problem, lpc_curve) -> None:
 
 
 # ---------------------------------------------------------------- the Bautin normal form
-def _bautin_f(s, p):
-    x, y = s
-    b1, b2 = p
-    r2 = x * x + y * y
-    g = b1 + b2 * r2 - r2 * r2
-    w = 1.0 + r2
-    return np.array([g * x - w * y, g * y + w * x])
-
-
-def _bautin_jac(s, p):
-    x, y = s
-    b1, b2 = p
-    r2 = x * x + y * y
-    g = b1 + b2 * r2 - r2 * r2
-    w = 1.0 + r2
-    gr = b2 - 2.0 * r2
-    return np.array([[g + 2 * x * x * gr - 2 * x * y, -w + 2 * x * y * gr - 2 * y * y],
-                     [2 * x * y * gr + w + 2 * x * x, g + 2 * y * y * gr + 2 * x * y]])
+# g = b1 + b2 r^2 - r^4, dg/d(r^2) = b2 - 2 r^2
+_bautin_f, _bautin_jac = radial_form(lambda r2, p: p[0] + p[1] * r2 - r2 * r2,
+                                     lambda r2, p: p[1] - 2.0 * r2)
 
 
 def _bautin_jac_p(s, p):
