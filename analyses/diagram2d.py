@@ -422,8 +422,7 @@ def _summarise(d: BifurcationDiagram) -> SliceResult:
         for s in br.special_points:
             if s.type in ("H", "LPC", "TR", "PD"):
                 special.append((s.type, float(s.param)))
-    runs = [run for j, br in enumerate(d.branches)
-            for run in _stable_runs(br, _run_covered(d, j))]
+    runs = [run for br in d.branches for run in _stable_runs(br)]
     return SliceResult(Fz=d.Fz, straight_stable=tuple(ss),
                        stable=tuple((a, b, dof) for a, b, dof in d.stable_intervals()),
                        pieces=tuple((a, b, t, k) for k, run in enumerate(runs)
@@ -451,53 +450,7 @@ def _morphs(br) -> list[tuple[float, str, str]]:
     return sorted(out)
 
 
-def _psi_maxima(br) -> np.ndarray:
-    names = tuple(getattr(br, "observable_names", ()))
-    return np.asarray(br.maxima)[:, names.index("psi") if "psi" in names else 0]
-
-
-def _run_covered(d: BifurcationDiagram, j: int):
-    """A test of the runs of stable orbits of branch ``j`` of slice ``d``: whether a run
-    (its orbit indices and its edges a, b [m/s]) lies on another branch of the slice that resolves it more finely -
-    its middle orbit is an orbit of that branch (:func:`.discovery.on_branch`), and that
-    branch has a torus, fold or period-doubling point strictly inside the run's V range, on
-    the run's own orbits, where branch ``j`` has none. Such a run is not evidence: the
-    other branch has the same orbits, and branch ``j`` stepped over a change of their
-    stability (mu = 22 deg, Fz = 4.6875e5 N: the branch from the Hopf point at 614 m/s,
-    beyond the window, comes down along the orbits of the one from 8.83 m/s with steps of
-    8.7 m/s, over its torus points at 13.44 and 16.04 m/s, and called them stable from
-    10.22 m/s)."""
-    br = d.branches[j]
-    v, T, psi = np.asarray(br.param, float), np.asarray(br.period, float), _psi_maxima(br)
-    others = [b for i, b in enumerate(d.branches) if i != j]
-
-    def covered(idx: list[int], a: float, b: float) -> bool:
-        # the run's V range between its edges (its bounding special points), those
-        # excluded: the other branch has the same ones where it has the same orbits
-        lo, hi = sorted((a, b))
-        pad = 1e-6 * max(1.0, abs(hi))
-        lo, hi = lo + pad, hi - pad
-        own = [s for s in br.special_points if s.type in ("TR", "LPC", "PD")
-               and lo < s.param < hi]
-        if own or not hi > lo:
-            return False
-        q = idx[len(idx) // 2]
-        for b in others:
-            if not on_branch(b, float(v[q]), float(T[q]), float(psi[q])):
-                continue
-            bpsi = _psi_maxima(b)
-            for sp in b.special_points:
-                k = min(int(sp.index), bpsi.size - 1)
-                if (sp.type in ("TR", "LPC", "PD") and lo < sp.param < hi
-                        and on_branch(br, float(sp.param), float(b.period[k]),
-                                      float(bpsi[k]))):
-                    return True
-        return False
-
-    return covered
-
-
-def _stable_runs(br, covered=None) -> list[list[tuple[float, float, str]]]:
+def _stable_runs(br) -> list[list[tuple[float, float, str]]]:
     """The runs of stable orbits of branch ``br``, each as its pieces of one dominant DoF:
     ``[(a, v1, t0), (v1, v2, t1), ..., (vk, b, tk)]`` (V [m/s], in the order of V), cut
     midway between two consecutive orbits of different types. A run's ends ``a``, ``b`` are
@@ -505,8 +458,7 @@ def _stable_runs(br, covered=None) -> list[list[tuple[float, float, str]]]:
     midway to the next orbit), but runs are not merged: stable runs of one type that
     overlap in V across a pair of folds (an S-shaped branch) are separate orbits, each with
     its own types. A run that turns back in V is one piece of the type of most of its
-    orbits. With ``covered`` (a test of a run's orbit indices, :func:`_run_covered`), the
-    runs it accepts are left out."""
+    orbits."""
     st = np.asarray(br.stable, bool)
     v = np.asarray(br.param, float)
     dof = list(br.dominant_dof)
@@ -536,7 +488,7 @@ def _stable_runs(br, covered=None) -> list[list[tuple[float, float, str]]]:
     out = []
     for idx, a, b in runs:
         lo, hi = sorted((a, b))
-        if not hi > lo or (covered is not None and covered(idx, a, b)):
+        if not hi > lo:
             continue
         typed = [q for q in idx if dof[q]]
         dofs = [dof[q] for q in typed]

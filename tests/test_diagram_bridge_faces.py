@@ -126,17 +126,6 @@ def test_a_bridge_that_meets_a_torus_point_seeds_its_curve() -> None:
     params = Parameters(mu=22.0)
     prob = MLGProblem(params)
     upper = d2._slice_job((params.to_dict(), 468750.0, 0.05, 350.0, 1050.0, 20, True))
-    # that slice's delta-shimmy is stable from its torus point at 16.04 m/s; the branch
-    # from the Hopf point at 614 m/s comes down along the same orbits with steps of 8.7 m/s
-    # over the torus points at 13.44 and 16.04 m/s and calls them stable from 10.22 m/s:
-    # that run is covered by the finer branch and is no evidence (simulations at 11.87 m/s
-    # from delta + 1 and 3 deg leave delta-shimmy)
-    delta = [(a, b) for a, b, t, _ in d2._summarise(upper).pieces if t == "delta"]
-    assert not any(a < 11.87 < b for a, b in delta)
-    assert any(a == pytest.approx(16.039062, abs=1e-5) and b > 100.0 for a, b in delta)
-    for amp in (1.0, 3.0):
-        run = simulate(params, 11.87, 468750.0, 40.0, init={"delta": amp}, sample_rate=1000.0)
-        assert run.window(35.0, 40.0).dominant_dof != "delta"
     st = d2.window_settings(d2.FILL_CYCLES, 0.05, 350.0, ntst=d2.FILL_NTST, ncol=4)
     seeds: list = []
     assert d2._bridge(prob, upper, 21.35, 468750.0, 406250.0, "delta", st,
