@@ -401,16 +401,25 @@ def _piecewise_into(mesh_tau: np.ndarray, U: np.ndarray, tau: np.ndarray, m: int
         node[i] = i / m
         for jj in range(m + 1):
             inv[i, jj] = 1.0 / (i / m - jj / m) if jj != i else 0.0
+    lo = 0
     for q in range(P):
-        t = tau[q] % 1.0
-        # the last mesh point <= t (searchsorted side='right' - 1), clipped to an interval
-        lo, hi = 0, N + 1
-        while lo < hi:
-            mid = (lo + hi) // 2
-            if mesh_tau[mid] <= t:
-                lo = mid + 1
-            else:
-                hi = mid
+        t = tau[q]
+        if not 0.0 < t < 1.0:
+            t = t % 1.0                     # (a t inside (0, 1) is its own remainder)
+        # the last mesh point <= t (searchsorted side='right' - 1), clipped to an interval:
+        # lo, the number of mesh points <= t (unique: the mesh is sorted), found from the
+        # previous point's by a few steps forward for sorted points (a branch's samples),
+        # else by bisection
+        while lo <= N and mesh_tau[lo] <= t:
+            lo += 1
+        if lo > 0 and not mesh_tau[lo - 1] <= t:
+            lo, hi = 0, N + 1
+            while lo < hi:
+                mid = (lo + hi) // 2
+                if mesh_tau[mid] <= t:
+                    lo = mid + 1
+                else:
+                    hi = mid
         j = min(max(lo - 1, 0), N - 1)
         s = (t - mesh_tau[j]) / (mesh_tau[j + 1] - mesh_tau[j])
         for i in range(m + 1):

@@ -725,6 +725,19 @@ class Discretisation:
 
 
 @numba.njit(cache=True)
+def _is_unit_last(v: np.ndarray) -> bool:  # pragma: no cover - compiled
+    """Whether v is e_N: its last entry 1, every other 0 (``v[-1] == 1.0 and not
+    v[:-1].any()``, without numpy's per-call cost)."""
+    last = v.shape[0] - 1
+    if not v[last] == 1.0:
+        return False
+    for i in range(last):
+        if v[i] != 0.0:
+            return False
+    return True
+
+
+@numba.njit(cache=True)
 def _reference_derivative(U: np.ndarray, Lc: np.ndarray, Dc: np.ndarray, h: np.ndarray, N: int,
                           m: int, n: int) -> np.ndarray:  # pragma: no cover - compiled
     """du/dtau at the collocation points (N, m, n): ``colloc_interp``'s du/dsigma divided by
@@ -928,7 +941,7 @@ class CollocationJacobian:
         if not (row is not None and row[0] is t and row[1] is w and self._fac is not None):
             self.factorise(w * t)
             self._row_of = (t, w)
-        unit = rhs.ndim == 1 and rhs[-1] == 1.0 and not rhs[:-1].any()
+        unit = rhs.ndim == 1 and _is_unit_last(rhs)
         if unit and self._unit_z is not None:
             out, self._unit_z = self._unit_z, None     # (solved with the factors, once)
         else:

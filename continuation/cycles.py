@@ -462,17 +462,6 @@ def _back_at_start(st: "_State", trace: np.ndarray, k: int, cur: tuple) -> bool:
     return True
 
 
-def _amplitude(disc: Discretisation, y: np.ndarray) -> float:
-    """The L2 size of the orbit about its mean, sqrt(int_0^1 |u - mean u|^2) (node
-    quadrature)."""
-    return _l2_deviation(np.ascontiguousarray(disc.nodes_of(y)), disc.mesh.node_weights)
-
-
-def _excursion(disc: Discretisation, y: np.ndarray) -> float:
-    """The orbit's largest distance from its mean, max_i |u(tau_i) - mean u| over the nodes."""
-    return _max_deviation(np.ascontiguousarray(disc.nodes_of(y)), disc.mesh.node_weights)
-
-
 def _note_history(st: "_State", par: float, T: float) -> None:
     """Keep (parameter, period) of every point, for :func:`_homoclinic_note`."""
     st.extra.setdefault("history", []).append((par, T))
@@ -520,6 +509,28 @@ def _l2_deviation(U: np.ndarray, w: np.ndarray) -> float:  # pragma: no cover - 
             d = U[i, c] - mean[c]
             s += w[i] * d * d
     return math.sqrt(s)
+
+
+@numba.njit(cache=True)
+def _orbit_sizes(U: np.ndarray, w: np.ndarray) -> tuple[float, float]:  # pragma: no cover
+    """(:func:`_l2_deviation`, :func:`_max_deviation`) of node values U (nodes, n), weights
+    w, in one call (the same operations in the same order: one mean for both)."""
+    nn, n = U.shape
+    mean = np.zeros(n)
+    for i in range(nn):
+        for c in range(n):
+            mean[c] += w[i] * U[i, c]
+    s = 0.0
+    best = 0.0
+    for i in range(nn):
+        si = 0.0
+        for c in range(n):
+            d = U[i, c] - mean[c]
+            s += w[i] * d * d
+            si += d * d
+        if si > best:
+            best = si
+    return math.sqrt(s), math.sqrt(best)
 
 
 @numba.njit(cache=True)
@@ -583,7 +594,13 @@ def _checked_multipliers(disc: Discretisation, DF) -> tuple[np.ndarray, float, f
     if state == 1:                  # dgeev failed on a finite M: numpy's eigvals (and error)
         mu = real_eigenvalues(M)
         triv = multiplier_check(mu, 0.0)[0]
-    rounding = _EPS * float(np.linalg.norm(M)) if state != 2 else math.inf
+    if state != 2:
+        # eps ||M||_F, as np.linalg.norm(M) computes it (the dot product of the flattened
+        # matrix with itself, its square root), without norm's per-call checks
+        Mr = M.ravel(order="K")
+        rounding = _EPS * math.sqrt(float(Mr.dot(Mr)))
+    else:
+        rounding = math.inf
     if triv <= TRIVIAL_TOL and rounding <= ROUNDING_TOL:
         return mu, triv, rounding
     G = DF.transfer_matrices()
@@ -952,7 +969,10 @@ def _run(problem: ODEProblem, disc: Discretisation, y0: np.ndarray, t0: np.ndarr
         pt.aux["tau"] = disc.mesh.tau          # the mesh of pt.y (adapted in accept)
         st.ref_mult = pt.aux["multipliers"]
         disc.set_reference(pt.y)
-        amp = _amplitude(disc, pt.y)
+        # (the L2 size about the mean, _amplitude, and the largest excursion, _excursion, in
+        # one compiled call)
+        amp, size = _orbit_sizes(np.ascontiguousarray(disc.nodes_of(pt.y)),
+                                 disc.mesh.node_weights)
         if st.start_y is None:
             st.start_y = pt.y.copy()
             st.extra["start_amp"] = amp
@@ -961,7 +981,6 @@ def _run(problem: ODEProblem, disc: Discretisation, y0: np.ndarray, t0: np.ndarr
         # the Hopf-end test on the orbit's largest excursion from its mean: an orbit near a
         # homoclinic orbit spends most of its period at the saddle, and its mean-square
         # size shrinks while its excursion does not
-        size = _excursion(disc, pt.y)
         max_size = st.extra["max_size"] = max(st.extra.get("max_size", 0.0), size)
         _note_history(st, float(pt.y[-1]), float(pt.y[-2]))
         if pt.y[-2] > cyc.max_period:
