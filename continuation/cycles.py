@@ -1168,8 +1168,8 @@ def _assemble(problem: ODEProblem, disc: Discretisation, res: PALCResult, st: _S
     samples = np.linspace(0.0, 1.0, 512, endpoint=False)
     Q = np.tile(np.asarray(p, dtype=float), (M, 1))
     Q[:, ip] = [pt.y[-1] for pt in pts]
-    X = evaluate_piecewise_many(np.array([pt.aux["tau"] for pt in pts]),
-                                np.array([pt.y[:-2].reshape(-1, n) for pt in pts]),
+    X = evaluate_piecewise_many(np.stack([pt.aux["tau"] for pt in pts]),
+                                np.stack([pt.y[:-2].reshape(-1, n) for pt in pts]),
                                 settings.ncol, samples)
     obs = problem.observables_many(X, Q)
     names = tuple(obs)

@@ -213,7 +213,10 @@ class ODEProblem:
 
     def observables_many(self, X: np.ndarray, P: np.ndarray) -> dict[str, np.ndarray]:
         """:meth:`observables` of M orbits at once: X (M, N, n), parameter vectors P (M, np);
-        each entry (M, N) (default: one call per orbit)."""
+        each entry (M, N) (default: one call per orbit; for the default observables, the
+        states, their columns copied at once)."""
+        if type(self).observables is ODEProblem.observables and X.ndim == 3 and X.shape[0]:
+            return {f"x{i}": np.array(X[:, :, i]) for i in range(X.shape[2])}
         per = [self.observables(X[i], P[i]) for i in range(X.shape[0])]
         return {k: np.array([d[k] for d in per]) for k in (per[0] if per else {})}
 
