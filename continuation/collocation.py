@@ -346,7 +346,12 @@ class Discretisation:
         N, m, n = mesh.ntst, mesh.ncol, self.n
         Lc, Dc = mesh.basis
         U = np.ascontiguousarray(np.asarray(y, dtype=float)[:self.n_u]).reshape(self.n_nodes, n)
-        self.ref_deriv = _reference_derivative(U, Lc, Dc, mesh.h, N, m, n)
+        # the reference derivative and the phase data of :meth:`_phase_data` from it, in one
+        # compiled call (the next corrector needs them)
+        ref, wref, prow = _reference_phase(U, Lc, Dc, mesh.h, N, m, n,
+                                           mesh.quadrature_weights)
+        self.ref_deriv = ref
+        self._phase = (wref, prow)
         self._ref_of = y
 
     # ------------------------------------------------------------------ residual, Jacobian
@@ -749,6 +754,17 @@ def _reference_derivative(U: np.ndarray, Lc: np.ndarray, Dc: np.ndarray, h: np.n
             for c in range(n):
                 out[j, k, c] = duc[j * m + k, c] / h[j]
     return out
+
+
+@numba.njit(cache=True)
+def _reference_phase(U: np.ndarray, Lc: np.ndarray, Dc: np.ndarray, h: np.ndarray, N: int,
+                     m: int, n: int, qw: np.ndarray
+                     ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:  # pragma: no cover
+    """:func:`_reference_derivative`, then :func:`._mesh.phase_row` of it (quadrature
+    weights qw (N, m)), in one call: (reference derivative (N, m, n), wref, phase row)."""
+    ref = _reference_derivative(U, Lc, Dc, h, N, m, n)
+    wref, row = phase_row(qw, ref, Lc)
+    return ref, wref, row
 
 
 #: (no Sherman-Morrison correction in the compiled chord iteration)
