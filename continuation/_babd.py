@@ -660,6 +660,34 @@ def _apply_e(A: np.ndarray, piv: np.ndarray, k: int, y: np.ndarray) -> None:  # 
 
 
 @numba.njit(cache=True, fastmath=True)
+def _apply_e_of(A: np.ndarray, piv: np.ndarray, j: int, k: int,
+                y: np.ndarray) -> None:  # pragma: no cover - compiled
+    """:func:`_apply_e` with the j-th factors of stacked A (J, r, c) and piv (J, k), indexed
+    in place (no view of them per call: a view costs two atomic reference counts)."""
+    r = y.shape[0]
+    for col in range(k):
+        p = piv[j, col]
+        if p != col:
+            tmp = y[col]
+            y[col] = y[p]
+            y[p] = tmp
+        yc = y[col]
+        if yc != 0.0:
+            for i in range(col + 1, r):
+                y[i] -= A[j, i, col] * yc
+
+
+@numba.njit(cache=True, fastmath=True)
+def _usolve_of(A: np.ndarray, j: int, k: int, y: np.ndarray) -> None:  # pragma: no cover
+    """:func:`_usolve` with the j-th block of stacked A (J, r, c), indexed in place."""
+    for i in range(k - 1, -1, -1):
+        yi = y[i] / A[j, i, i]
+        y[i] = yi
+        for r in range(i):
+            y[r] -= A[j, r, i] * yi
+
+
+@numba.njit(cache=True, fastmath=True)
 def _apply_et(A: np.ndarray, piv: np.ndarray, k: int, y: np.ndarray) -> None:  # pragma: no cover
     """y <- E^T y (the transpose of :func:`_apply_e`)."""
     r = y.shape[0]
@@ -1073,7 +1101,7 @@ def _fsolve(LU1, piv1, Zs, beta, LU2, piv2, gamma, SN, BmN, LUf, pivf, R, Pz,
             for j in range(N):
                 for r in range(mn):
                     y[r] = B[off + j * mn + r, col]
-                _apply_e(LU1[j], piv1[j], k, y)
+                _apply_e_of(LU1, piv1, j, k, y)
                 for r in range(mn):
                     top[c, j, r] = y[r]
                 for i in range(nb):
@@ -1089,7 +1117,7 @@ def _fsolve(LU1, piv1, Zs, beta, LU2, piv2, gamma, SN, BmN, LUf, pivf, R, Pz,
                 for r in range(n):
                     v[r] = s[c, r]
                     v[n + r] = top[c, j, k + r]
-                _apply_e(LU2[j - 1], piv2[j - 1], n, v)
+                _apply_e_of(LU2, piv2, j - 1, n, v)
                 for r in range(n):
                     t2[c, j - 1, r] = v[r]
                     s[c, r] = v[n + r]
@@ -1131,21 +1159,20 @@ def _fsolve(LU1, piv1, Zs, beta, LU2, piv2, gamma, SN, BmN, LUf, pivf, R, Pz,
                     acc -= Pz[c, r, t] * g[nc * n + t]
                 X[off + N * mn + r, col] = acc
             for j in range(N - 1, 0, -1):
-                M2 = LU2[j - 1]
+                jm = j - 1
                 for r in range(n):
-                    acc = t2[c, j - 1, r]
+                    acc = t2[c, jm, r]
                     for t in range(n):
-                        acc -= M2[r, n + t] * X[off + t, col]
-                        acc -= M2[r, 2 * n + t] * X[off + (j + 1) * mn + t, col]
+                        acc -= LU2[jm, r, n + t] * X[off + t, col]
+                        acc -= LU2[jm, r, 2 * n + t] * X[off + (j + 1) * mn + t, col]
                     for t in range(nz):
-                        acc -= M2[r, 3 * n + c * nz + t] * g[nc * n + t]
+                        acc -= LU2[jm, r, 3 * n + c * nz + t] * g[nc * n + t]
                     rhs[r] = acc
-                _usolve(M2, n, rhs)
+                _usolve_of(LU2, jm, n, rhs)
                 for r in range(n):
                     X[off + j * mn + r, col] = rhs[r]
             # 5. interior nodes
             for j in range(N):
-                A = LU1[j]
                 # column by column (independent updates, as in _usolve)
                 for r in range(k):
                     rhs[r] = top[c, j, r]
@@ -1153,12 +1180,12 @@ def _fsolve(LU1, piv1, Zs, beta, LU2, piv2, gamma, SN, BmN, LUf, pivf, R, Pz,
                     xl = X[off + j * mn + t, col]
                     xr = X[off + (j + 1) * mn + t, col]
                     for r in range(k):
-                        rhs[r] -= A[r, k + t] * xl + A[r, k + n + t] * xr
+                        rhs[r] -= LU1[j, r, k + t] * xl + LU1[j, r, k + n + t] * xr
                 for t in range(nz):
                     zt = g[nc * n + t]
                     for r in range(k):
                         rhs[r] -= Zs[c, j, r, t] * zt
-                _usolve(A, k, rhs)
+                _usolve_of(LU1, j, k, rhs)
                 for r in range(k):
                     X[off + j * mn + n + r, col] = rhs[r]
     return X

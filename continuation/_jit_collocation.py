@@ -113,8 +113,10 @@ def _build(ff: Callable, fj: Callable, fq: Callable, inline: bool = False):
         f = np.empty((N * m, n))
         J = np.empty((N * m, n, n) if with_jac else (1, n, n))
         fa = np.empty((N * m, n) if with_jac else (1, n))
+        x = np.empty(n)                     # (one state at a time: no view per point)
         for k in range(N * m):
-            x = uc[k]
+            for r in range(n):
+                x[r] = uc[k, r]
             v = jf(x, q)
             for r in range(n):
                 f[k, r] = v[r]
