@@ -965,29 +965,27 @@ def border_factors_flat(blocks, R: np.ndarray, Pz: np.ndarray, Brd: np.ndarray,
                     Bm[i, c, q, r] = Brd[i, c, q * mn + r]
     nbr = nc * nb
     X = np.empty((nbr, w1))
+    # (the rows, blocks and border entries indexed in place, no view of them per interval:
+    # a view costs two atomic reference counts)
     for j in range(N):
         for c in range(nc):
             for i in range(nb):
-                x = X[c * nb + i]
+                q = c * nb + i
                 for cc in range(k):
-                    x[cc] = Brd[i, c, j * mn + n + cc]
+                    X[q, cc] = Brd[i, c, j * mn + n + cc]
                 for cc in range(k, w1):
-                    x[cc] = 0.0
+                    X[q, cc] = 0.0
         _eliminate_rows(LU1[j], k, X)
         for c in range(nc):
             for i in range(nb):
-                x = X[c * nb + i]
-                b = beta[c, j, i]
+                q = c * nb + i
                 for cc in range(k):
-                    b[cc] = x[cc]
-                BL = Bm[i, c, j]
-                BR = Bm[i, c, j + 1]
-                Bi = Bzw[i]
+                    beta[c, j, i, cc] = X[q, cc]
                 for cc in range(n):
-                    BL[cc] += x[k + cc]
-                    BR[cc] += x[k + n + cc]
+                    Bm[i, c, j, cc] += X[q, k + cc]
+                    Bm[i, c, j + 1, cc] += X[q, k + n + cc]
                 for t2 in range(nz):
-                    Bi[t2] += x[k + 2 * n + c * nz + t2]
+                    Bzw[i, t2] += X[q, k + 2 * n + c * nz + t2]
     # ---- 2. ... and through the mesh-point eliminations
     w2 = 3 * n + ncz
     nm = max(N - 1, 1)
@@ -996,26 +994,22 @@ def border_factors_flat(blocks, R: np.ndarray, Pz: np.ndarray, Brd: np.ndarray,
     for j in range(1, N):
         for c in range(nc):
             for i in range(nb):
-                x = X2[c * nb + i]
+                q = c * nb + i
                 for cc in range(n):
-                    x[cc] = Bm[i, c, j, cc]
+                    X2[q, cc] = Bm[i, c, j, cc]
                 for cc in range(n, w2):
-                    x[cc] = 0.0
+                    X2[q, cc] = 0.0
         _eliminate_rows(LU2[j - 1], n, X2)
         for c in range(nc):
             for i in range(nb):
-                row = X2[c * nb + i]
-                g = gamma[c, j - 1, i]
+                q = c * nb + i
                 for cc in range(n):
-                    g[cc] = row[cc]
-                B0 = Bm[i, c, 0]
-                B1 = Bm[i, c, j + 1]
-                Bi = Bzw[i]
+                    gamma[c, j - 1, i, cc] = X2[q, cc]
                 for cc in range(n):
-                    B0[cc] += row[n + cc]
-                    B1[cc] += row[2 * n + cc]
+                    Bm[i, c, 0, cc] += X2[q, n + cc]
+                    Bm[i, c, j + 1, cc] += X2[q, 2 * n + cc]
                 for t2 in range(nz):
-                    Bi[t2] += row[3 * n + c * nz + t2]
+                    Bzw[i, t2] += X2[q, 3 * n + c * nz + t2]
     # ---- 3. X_N = R X_0 - Pz z + r: the dense system in (X^c_0, z)
     nf = nc * n + nz
     LUf = np.zeros((nf, nf))
