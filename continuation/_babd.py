@@ -401,16 +401,25 @@ def _piecewise_into(mesh_tau: np.ndarray, U: np.ndarray, tau: np.ndarray, m: int
         node[i] = i / m
         for jj in range(m + 1):
             inv[i, jj] = 1.0 / (i / m - jj / m) if jj != i else 0.0
+    lo = 0
     for q in range(P):
-        t = tau[q] % 1.0
-        # the last mesh point <= t (searchsorted side='right' - 1), clipped to an interval
-        lo, hi = 0, N + 1
-        while lo < hi:
-            mid = (lo + hi) // 2
-            if mesh_tau[mid] <= t:
-                lo = mid + 1
-            else:
-                hi = mid
+        t = tau[q]
+        if not 0.0 < t < 1.0:
+            t = t % 1.0                     # (a t inside (0, 1) is its own remainder)
+        # the last mesh point <= t (searchsorted side='right' - 1), clipped to an interval:
+        # lo, the number of mesh points <= t (unique: the mesh is sorted), found from the
+        # previous point's by a few steps forward for sorted points (a branch's samples),
+        # else by bisection
+        while lo <= N and mesh_tau[lo] <= t:
+            lo += 1
+        if lo > 0 and not mesh_tau[lo - 1] <= t:
+            lo, hi = 0, N + 1
+            while lo < hi:
+                mid = (lo + hi) // 2
+                if mesh_tau[mid] <= t:
+                    lo = mid + 1
+                else:
+                    hi = mid
         j = min(max(lo - 1, 0), N - 1)
         s = (t - mesh_tau[j]) / (mesh_tau[j + 1] - mesh_tau[j])
         for i in range(m + 1):
@@ -648,6 +657,34 @@ def _apply_e(A: np.ndarray, piv: np.ndarray, k: int, y: np.ndarray) -> None:  # 
         if yc != 0.0:
             for i in range(col + 1, r):
                 y[i] -= A[i, col] * yc
+
+
+@numba.njit(cache=True, fastmath=True)
+def _apply_e_of(A: np.ndarray, piv: np.ndarray, j: int, k: int,
+                y: np.ndarray) -> None:  # pragma: no cover - compiled
+    """:func:`_apply_e` with the j-th factors of stacked A (J, r, c) and piv (J, k), indexed
+    in place (no view of them per call: a view costs two atomic reference counts)."""
+    r = y.shape[0]
+    for col in range(k):
+        p = piv[j, col]
+        if p != col:
+            tmp = y[col]
+            y[col] = y[p]
+            y[p] = tmp
+        yc = y[col]
+        if yc != 0.0:
+            for i in range(col + 1, r):
+                y[i] -= A[j, i, col] * yc
+
+
+@numba.njit(cache=True, fastmath=True)
+def _usolve_of(A: np.ndarray, j: int, k: int, y: np.ndarray) -> None:  # pragma: no cover
+    """:func:`_usolve` with the j-th block of stacked A (J, r, c), indexed in place."""
+    for i in range(k - 1, -1, -1):
+        yi = y[i] / A[j, i, i]
+        y[i] = yi
+        for r in range(i):
+            y[r] -= A[j, r, i] * yi
 
 
 @numba.njit(cache=True, fastmath=True)
@@ -928,29 +965,27 @@ def border_factors_flat(blocks, R: np.ndarray, Pz: np.ndarray, Brd: np.ndarray,
                     Bm[i, c, q, r] = Brd[i, c, q * mn + r]
     nbr = nc * nb
     X = np.empty((nbr, w1))
+    # (the rows, blocks and border entries indexed in place, no view of them per interval:
+    # a view costs two atomic reference counts)
     for j in range(N):
         for c in range(nc):
             for i in range(nb):
-                x = X[c * nb + i]
+                q = c * nb + i
                 for cc in range(k):
-                    x[cc] = Brd[i, c, j * mn + n + cc]
+                    X[q, cc] = Brd[i, c, j * mn + n + cc]
                 for cc in range(k, w1):
-                    x[cc] = 0.0
+                    X[q, cc] = 0.0
         _eliminate_rows(LU1[j], k, X)
         for c in range(nc):
             for i in range(nb):
-                x = X[c * nb + i]
-                b = beta[c, j, i]
+                q = c * nb + i
                 for cc in range(k):
-                    b[cc] = x[cc]
-                BL = Bm[i, c, j]
-                BR = Bm[i, c, j + 1]
-                Bi = Bzw[i]
+                    beta[c, j, i, cc] = X[q, cc]
                 for cc in range(n):
-                    BL[cc] += x[k + cc]
-                    BR[cc] += x[k + n + cc]
+                    Bm[i, c, j, cc] += X[q, k + cc]
+                    Bm[i, c, j + 1, cc] += X[q, k + n + cc]
                 for t2 in range(nz):
-                    Bi[t2] += x[k + 2 * n + c * nz + t2]
+                    Bzw[i, t2] += X[q, k + 2 * n + c * nz + t2]
     # ---- 2. ... and through the mesh-point eliminations
     w2 = 3 * n + ncz
     nm = max(N - 1, 1)
@@ -959,26 +994,22 @@ def border_factors_flat(blocks, R: np.ndarray, Pz: np.ndarray, Brd: np.ndarray,
     for j in range(1, N):
         for c in range(nc):
             for i in range(nb):
-                x = X2[c * nb + i]
+                q = c * nb + i
                 for cc in range(n):
-                    x[cc] = Bm[i, c, j, cc]
+                    X2[q, cc] = Bm[i, c, j, cc]
                 for cc in range(n, w2):
-                    x[cc] = 0.0
+                    X2[q, cc] = 0.0
         _eliminate_rows(LU2[j - 1], n, X2)
         for c in range(nc):
             for i in range(nb):
-                row = X2[c * nb + i]
-                g = gamma[c, j - 1, i]
+                q = c * nb + i
                 for cc in range(n):
-                    g[cc] = row[cc]
-                B0 = Bm[i, c, 0]
-                B1 = Bm[i, c, j + 1]
-                Bi = Bzw[i]
+                    gamma[c, j - 1, i, cc] = X2[q, cc]
                 for cc in range(n):
-                    B0[cc] += row[n + cc]
-                    B1[cc] += row[2 * n + cc]
+                    Bm[i, c, 0, cc] += X2[q, n + cc]
+                    Bm[i, c, j + 1, cc] += X2[q, 2 * n + cc]
                 for t2 in range(nz):
-                    Bi[t2] += row[3 * n + c * nz + t2]
+                    Bzw[i, t2] += X2[q, 3 * n + c * nz + t2]
     # ---- 3. X_N = R X_0 - Pz z + r: the dense system in (X^c_0, z)
     nf = nc * n + nz
     LUf = np.zeros((nf, nf))
@@ -1064,7 +1095,7 @@ def _fsolve(LU1, piv1, Zs, beta, LU2, piv2, gamma, SN, BmN, LUf, pivf, R, Pz,
             for j in range(N):
                 for r in range(mn):
                     y[r] = B[off + j * mn + r, col]
-                _apply_e(LU1[j], piv1[j], k, y)
+                _apply_e_of(LU1, piv1, j, k, y)
                 for r in range(mn):
                     top[c, j, r] = y[r]
                 for i in range(nb):
@@ -1080,7 +1111,7 @@ def _fsolve(LU1, piv1, Zs, beta, LU2, piv2, gamma, SN, BmN, LUf, pivf, R, Pz,
                 for r in range(n):
                     v[r] = s[c, r]
                     v[n + r] = top[c, j, k + r]
-                _apply_e(LU2[j - 1], piv2[j - 1], n, v)
+                _apply_e_of(LU2, piv2, j - 1, n, v)
                 for r in range(n):
                     t2[c, j - 1, r] = v[r]
                     s[c, r] = v[n + r]
@@ -1122,21 +1153,20 @@ def _fsolve(LU1, piv1, Zs, beta, LU2, piv2, gamma, SN, BmN, LUf, pivf, R, Pz,
                     acc -= Pz[c, r, t] * g[nc * n + t]
                 X[off + N * mn + r, col] = acc
             for j in range(N - 1, 0, -1):
-                M2 = LU2[j - 1]
+                jm = j - 1
                 for r in range(n):
-                    acc = t2[c, j - 1, r]
+                    acc = t2[c, jm, r]
                     for t in range(n):
-                        acc -= M2[r, n + t] * X[off + t, col]
-                        acc -= M2[r, 2 * n + t] * X[off + (j + 1) * mn + t, col]
+                        acc -= LU2[jm, r, n + t] * X[off + t, col]
+                        acc -= LU2[jm, r, 2 * n + t] * X[off + (j + 1) * mn + t, col]
                     for t in range(nz):
-                        acc -= M2[r, 3 * n + c * nz + t] * g[nc * n + t]
+                        acc -= LU2[jm, r, 3 * n + c * nz + t] * g[nc * n + t]
                     rhs[r] = acc
-                _usolve(M2, n, rhs)
+                _usolve_of(LU2, jm, n, rhs)
                 for r in range(n):
                     X[off + j * mn + r, col] = rhs[r]
             # 5. interior nodes
             for j in range(N):
-                A = LU1[j]
                 # column by column (independent updates, as in _usolve)
                 for r in range(k):
                     rhs[r] = top[c, j, r]
@@ -1144,12 +1174,12 @@ def _fsolve(LU1, piv1, Zs, beta, LU2, piv2, gamma, SN, BmN, LUf, pivf, R, Pz,
                     xl = X[off + j * mn + t, col]
                     xr = X[off + (j + 1) * mn + t, col]
                     for r in range(k):
-                        rhs[r] -= A[r, k + t] * xl + A[r, k + n + t] * xr
+                        rhs[r] -= LU1[j, r, k + t] * xl + LU1[j, r, k + n + t] * xr
                 for t in range(nz):
                     zt = g[nc * n + t]
                     for r in range(k):
                         rhs[r] -= Zs[c, j, r, t] * zt
-                _usolve(A, k, rhs)
+                _usolve_of(LU1, j, k, rhs)
                 for r in range(k):
                     X[off + j * mn + n + r, col] = rhs[r]
     return X
