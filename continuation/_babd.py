@@ -1387,7 +1387,6 @@ def babd_condense(C: np.ndarray, n: int):  # pragma: no cover - compiled
     return LU1
 
 
-@functools.lru_cache(maxsize=8)
 @functools.lru_cache(maxsize=32)
 def periodic_coupling(n: int) -> tuple[np.ndarray, np.ndarray]:
     """The boundary coupling of a periodic orbit in the structured solver's form: X_N - X_0
