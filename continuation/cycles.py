@@ -501,25 +501,10 @@ def _homoclinic_note(problem: ODEProblem, param: str, st: "_State") -> str:
 
 
 @numba.njit(cache=True)
-def _l2_deviation(U: np.ndarray, w: np.ndarray) -> float:  # pragma: no cover - compiled
-    """sqrt(sum_i w_i |U_i - sum_j w_j U_j|^2) of node values U (nodes, n), weights w."""
-    nn, n = U.shape
-    mean = np.zeros(n)
-    for i in range(nn):
-        for c in range(n):
-            mean[c] += w[i] * U[i, c]
-    s = 0.0
-    for i in range(nn):
-        for c in range(n):
-            d = U[i, c] - mean[c]
-            s += w[i] * d * d
-    return math.sqrt(s)
-
-
-@numba.njit(cache=True)
 def _orbit_sizes(U: np.ndarray, w: np.ndarray) -> tuple[float, float]:  # pragma: no cover
-    """(:func:`_l2_deviation`, :func:`_max_deviation`) of node values U (nodes, n), weights
-    w, in one call (the same operations in the same order: one mean for both)."""
+    """The orbit's L2 size about its mean, sqrt(sum_i w_i |U_i - m|^2), and its largest
+    excursion from it, max_i |U_i - m|, with m = sum_j w_j U_j, of node values U (nodes, n)
+    and weights w, in one call (one mean for both)."""
     nn, n = U.shape
     mean = np.zeros(n)
     for i in range(nn):
@@ -546,26 +531,6 @@ def _all_finite(M: np.ndarray) -> bool:  # pragma: no cover - compiled
             if not math.isfinite(M[i, j]):
                 return False
     return True
-
-
-@numba.njit(cache=True)
-def _max_deviation(U: np.ndarray, w: np.ndarray) -> float:  # pragma: no cover - compiled
-    """max_i |U_i - sum_j w_j U_j| of node values U (nodes, n), weights w (one pass for the
-    mean, one for the distances)."""
-    nn, n = U.shape
-    mean = np.zeros(n)
-    for i in range(nn):
-        for c in range(n):
-            mean[c] += w[i] * U[i, c]
-    best = 0.0
-    for i in range(nn):
-        s = 0.0
-        for c in range(n):
-            d = U[i, c] - mean[c]
-            s += d * d
-        if s > best:
-            best = s
-    return math.sqrt(best)
 
 
 def _multipliers(disc: Discretisation, DF) -> np.ndarray:

@@ -11,7 +11,7 @@ from continuation._babd import piecewise_values, piecewise_values_many
 from continuation._mesh import phase_row
 from continuation.collocation import (CollocationMesh, Discretisation, _is_unit_last,
                                       _reference_derivative, evaluate_piecewise_reference)
-from continuation.cycles import _l2_deviation, _max_deviation, _orbit_sizes
+from continuation.cycles import _orbit_sizes
 from continuation.examples import roessler_f, roessler_jac, roessler_jac_p
 
 
@@ -26,10 +26,7 @@ def test_orbit_sizes_are_the_l2_deviation_and_the_largest_excursion() -> None:
     w = rng.uniform(0.5, 1.5, 49)
     w /= w.sum()
     amp, size = _orbit_sizes(U, w)
-    # the same operations as the two separate kernels: equal to the last bit
-    assert amp == _l2_deviation(U, w)
-    assert size == _max_deviation(U, w)
-    # and the quantities themselves (numpy, another summation order): to 1e-14
+    # the quantities themselves (numpy, another summation order): to 1e-14
     dev = U - w @ U
     assert abs(amp - np.sqrt(np.sum(w[:, None] * dev ** 2))) < 1e-14 * amp
     assert abs(size - np.max(np.linalg.norm(dev, axis=1))) < 1e-14 * size
