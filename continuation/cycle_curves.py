@@ -51,7 +51,7 @@ from .errors import ConvergenceError, ParameterError
 from .io import TRANSIENT
 from .palc import PALCProblem, palc, point_counter
 from .points import Codim2Point, CyclePoint
-from .problem import ODEProblem
+from .problem import ODEProblem, parameter_pair
 from .settings import ContinuationSettings, Status, Window
 
 __all__ = ["CycleCurve", "cycle_curve", "CURVE_KINDS", "CORRECTED_ON_CURVE", "locate_cycle_point"]
@@ -386,7 +386,7 @@ def locate_cycle_point(point: CyclePoint, params: tuple[str, str], *,
     if point.type not in CURVE_KINDS:
         raise ParameterError(f"locate_cycle_point: an LPC, TR or PD point, not a "
                              f"{point.type!r} point")
-    a, b = params
+    a, b = parameter_pair(params, "locate_cycle_point")
     p = np.asarray(point.p, dtype=float)
     va, vb = float(p[problem.index(a)]), float(p[problem.index(b)])
     user = settings or ContinuationSettings()

@@ -131,6 +131,11 @@ def radial_form(g, g_r2=None):
         The right-hand side f(s, p) and, with ``g_r2``, its state Jacobian jac(s, p) (else
         None), in the form :class:`~continuation.FunctionProblem` takes.
     """
+    for name, fn in (("g", g), ("g_r2", g_r2)):
+        if fn is not None and not callable(fn):
+            raise TypeError(f"radial_form: {name} must be a function of (r2, p), got "
+                            f"{type(fn).__name__}")
+
     def f(s, p):
         x, y = s
         r2 = x * x + y * y

@@ -38,7 +38,25 @@ import numpy as np
 
 from .errors import ParameterError
 
-__all__ = ["ODEProblem", "FunctionProblem", "kinematic_pairs"]
+__all__ = ["ODEProblem", "FunctionProblem", "kinematic_pairs", "parameter_pair"]
+
+
+def parameter_pair(params, where: str) -> tuple[str, str]:
+    """The two parameters of a curve, ``(a, b)``: two different names.
+
+    Raises
+    ------
+    ParameterError
+        Naming ``where`` and what was given, for anything else.
+    """
+    if (isinstance(params, (tuple, list)) and len(params) == 2
+            and all(isinstance(q, str) for q in params)):
+        if params[0] == params[1]:
+            raise ParameterError(f"{where}: the two parameters of a curve must differ, got "
+                                 f"({params[0]!r}, {params[1]!r})")
+        return (params[0], params[1])
+    raise ParameterError(f"{where}: expected the two parameters of a curve as a pair of "
+                         f"names, e.g. ('a', 'b'), got {params!r}")
 
 
 def kinematic_pairs(pairs, n: int) -> tuple[tuple[int, int], ...]:

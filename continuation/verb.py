@@ -64,7 +64,7 @@ from .equilibria import EquilibriumBranch, equilibrium_branch
 from .fold_curves import FoldCurve, fold_curve
 from .errors import ParameterError
 from .points import Codim2Point, CyclePoint, EquilibriumPoint, HopfPoint, SpecialPoint
-from .problem import ODEProblem
+from .problem import ODEProblem, parameter_pair
 from .settings import ContinuationSettings, Status
 
 __all__ = ["CODIM2_CURVES", "DH_OFFSET", "StartRequest", "continuation", "start_from",
@@ -518,11 +518,7 @@ def _no_params(args: Sequence, what: str) -> None:
 def _two_params(args: Sequence) -> tuple[str, str] | None:
     if not args:
         return None
-    if len(args) == 1 and isinstance(args[0], (tuple, list)) and len(args[0]) == 2 and all(
-            isinstance(a, str) for a in args[0]):
-        return (args[0][0], args[0][1])
-    raise ParameterError(f"expected the two parameters of a curve as a pair of names, e.g. "
-                         f"('a', 'b'), got {args!r}")
+    return parameter_pair(args[0] if len(args) == 1 else tuple(args), "continuation")
 
 
 def _inherit(start: SpecialPoint | Codim2Point, settings: ContinuationSettings | None,

@@ -24,7 +24,7 @@ import numpy as np
 import pytest
 
 from continuation import (ContinuationSettings, FunctionProblem, OrbitGuess, ParameterError,
-                          Status, Window, continuation)
+                          Status, Window, continuation, locate_cycle_point)
 from continuation.cycles import branch_tangent
 from continuation.examples import radial_form
 
@@ -218,3 +218,19 @@ def test_locate_cycle_point_from_a_guess_off_the_line(problem, lpc_curve) -> Non
     with pytest.raises(ParameterError, match="not a 'EP' point"):
         locate_cycle_point(dataclasses.replace(lpc_curve.point_at(k), type="EP"),
                            ("b1", "b2"))
+
+
+def test_a_curve_needs_two_different_parameters(lpc_curve, problem) -> None:
+    """One parameter twice, or three, is refused with one line naming the call (the curves
+    of the verb and locate_cycle_point share the check); a non-function g of radial_form too."""
+    pt = lpc_curve.point_where("b2", 0.64, near=0.8)
+    with pytest.raises(ParameterError, match="locate_cycle_point: the two parameters of a "
+                                             "curve must differ"):
+        locate_cycle_point(pt, ("b1", "b1"))
+    with pytest.raises(ParameterError, match="locate_cycle_point: expected the two "):
+        locate_cycle_point(pt, ("b1", "b2", "b1"))
+    with pytest.raises(ParameterError, match="continuation: the two parameters of a curve "
+                                             "must differ"):
+        continuation(pt, ("b2", "b2"))
+    with pytest.raises(TypeError, match="radial_form: g must be a function"):
+        radial_form(3.0)
