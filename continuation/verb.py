@@ -518,7 +518,10 @@ def _no_params(args: Sequence, what: str) -> None:
 def _two_params(args: Sequence) -> tuple[str, str] | None:
     if not args:
         return None
-    return parameter_pair(args[0] if len(args) == 1 else tuple(args), "continuation")
+    if len(args) != 1:
+        raise ParameterError(f"continuation: expected the two parameters of a curve as a pair "
+                             f"of names, e.g. ('a', 'b'), got {args!r}")
+    return parameter_pair(args[0], "continuation")
 
 
 def _inherit(start: SpecialPoint | Codim2Point, settings: ContinuationSettings | None,
