@@ -1488,6 +1488,26 @@ def branch_tangent(point: CyclePoint, problem: ODEProblem | None = None) -> np.n
 FOLD_TANGENT_TOL = 1e-5
 
 
+def _point_start(point: CyclePoint, settings: ContinuationSettings | None,
+                 problem: ODEProblem | None):
+    """What a branch from the orbit of a cycle point starts with: (problem, the settings
+    resolved for cycles on the point's mesh and ncol, the parameter's name, the
+    discretisation with the orbit as its phase reference, the parameter's index, the
+    unknowns (nodes, T, a) of the orbit)."""
+    problem = problem or point.problem
+    settings = (settings or ContinuationSettings()).resolved("cycles")
+    mesh = CollocationMesh(np.asarray(point.mesh, float), point.ncol)
+    if settings.ncol != point.ncol:
+        settings = settings.replace(ncol=point.ncol)
+    if settings.ntst != mesh.ntst:
+        settings = settings.replace(ntst=mesh.ntst)
+    disc, ip = _start_disc(problem, point.p, point.param_name, mesh)
+    y0 = np.concatenate([np.asarray(point.profile, float).ravel(), [point.period,
+                                                                     point.param]])
+    disc.set_reference(y0)
+    return problem, settings, point.param_name, disc, ip, y0
+
+
 def cycles_from_fold(point: CyclePoint, *, settings: ContinuationSettings | None = None,
                      direction: int = 1, progress: bool = False,
                      problem: ODEProblem | None = None) -> CycleBranch:
@@ -1505,17 +1525,9 @@ def cycles_from_fold(point: CyclePoint, *, settings: ContinuationSettings | None
     ordinary first point, and the fold is detected where one of the two directions passes
     it. The mesh is the point's (its ``ncol`` and intervals).
     """
-    problem = problem or point.problem
-    settings = (settings or ContinuationSettings()).resolved("cycles")
-    param = point.param_name
-    mesh = CollocationMesh(np.asarray(point.mesh, float), point.ncol)
-    settings = settings.replace(ncol=point.ncol, ntst=mesh.ntst)
-    disc, ip = _start_disc(problem, point.p, param, mesh)
-    y0 = np.concatenate([np.asarray(point.profile, float).ravel(), [point.period,
-                                                                     point.param]])
+    problem, settings, param, disc, ip, y0 = _point_start(point, settings, problem)
     t0 = (1.0 if direction >= 0 else -1.0) * branch_tangent(point, problem)
     p = np.array(point.p, dtype=float)
-    disc.set_reference(y0)
     # the start corrected along the tangent (no step), to see whether it is at the fold
     pre, _ = _run(problem, disc, y0, t0, settings, from_hopf=False, predict_first=False,
                   progress=False, label=param, p=p, no_step=True)
@@ -1548,18 +1560,7 @@ def cycles_from_point(point: CyclePoint, *, settings: ContinuationSettings | Non
     the point's mesh) the branch leaves the point along it without correcting the point itself
     - the step off a branch point of cycles or off a period-doubling point.
     """
-    problem = problem or point.problem
-    settings = (settings or ContinuationSettings()).resolved("cycles")
-    param = point.param_name
-    mesh = CollocationMesh(np.asarray(point.mesh, float), point.ncol)
-    if settings.ncol != point.ncol:
-        settings = settings.replace(ncol=point.ncol)
-    if settings.ntst != mesh.ntst:
-        settings = settings.replace(ntst=mesh.ntst)
-    disc, ip = _start_disc(problem, point.p, param, mesh)
-    y0 = np.concatenate([np.asarray(point.profile, float).ravel(), [point.period,
-                                                                     point.param]])
-    disc.set_reference(y0)
+    problem, settings, param, disc, ip, y0 = _point_start(point, settings, problem)
     w = _weights(disc)
     if tangent is None:
         t0 = np.zeros(y0.size)
