@@ -27,12 +27,18 @@ from ._tree import tree_f, tree_f_fx, tree_fp, tree_rk4
 from .build import GearModel
 from .rhs import ANGLE_STEP, LAMBDA_STEP, RATE_STEP
 
-__all__ = ["AGREEMENT_TOL", "TreeJacobian"]
+__all__ = ["AGREEMENT_TOL", "ROUNDING_STEPS", "TreeJacobian"]
 
 #: Largest accepted difference between the compiled tree's and Exudyn's right-hand sides,
 #: per component relative to that component's largest magnitude over the states of a call
 #: (floor 1 in SI units). Measured: about 1e-15 (rounding).
 AGREEMENT_TOL = 1e-10
+
+#: Relative changes of one state component by which :meth:`TreeJacobian.agrees` measures
+#: the right-hand side's rounding sensitivity: a few units in the last place, and up to 1e-12
+#: (where f is dominated by rounding noise, a change of a few ulps may miss its jumps; where
+#: it is not, a 1e-12 change moves f by ~1e-12 of itself, below :data:`AGREEMENT_TOL`).
+ROUNDING_STEPS = (4.0 * np.finfo(float).eps, 1e-13, 1e-12)
 
 
 class TreeJacobian:
@@ -135,10 +141,38 @@ class TreeJacobian:
                          int(every), *self._args(), X, y_end)
         return X[:taken // int(every)], y_end, int(taken)
 
-    @staticmethod
-    def agrees(F_tree: np.ndarray, F_exudyn: np.ndarray, tol: float = AGREEMENT_TOL) -> bool:
+    def agrees(self, F_tree: np.ndarray, F_exudyn: np.ndarray, X: np.ndarray | None = None,
+               tol: float = AGREEMENT_TOL) -> bool:
         """Whether two right-hand sides (N, 7) agree to ``tol`` per component, relative to
-        the component's largest magnitude over the N states (floor 1)."""
+        the component's largest magnitude over the N states (floor 1).
+
+        With the states X (N, 7), a state where they do not is accepted if the difference is
+        within ten times the right-hand side's own rounding sensitivity there: the largest
+        change of the compiled f when one state component moves by a few units in the last
+        place or up to 1e-12 of itself (:data:`ROUNDING_STEPS`). Where the wheel lies nearly flat (side-stay
+        angle near 90 deg, the axle nearly vertical: 1 - a_z^2 ~ 1e-8 in the tyre's contact
+        geometry) f is conditioned at ~1e7, and the two codes' rounding differs by ~1e-8 of
+        f (measured on a corrector iterate at psi = -113 deg, beta = -93 deg); a force law
+        that the compiled tree does not know differs by far more than that.
+        """
+        F_tree = np.asarray(F_tree, dtype=float)
+        F_exudyn = np.asarray(F_exudyn, dtype=float)
         scale = np.maximum(np.max(np.abs(F_exudyn), axis=0), 1.0)
-        err = np.max(np.abs(F_tree - F_exudyn), axis=0)
-        return bool(np.all(err <= tol * scale))
+        diff = np.abs(F_tree - F_exudyn)
+        if bool(np.all(np.max(diff, axis=0) <= tol * scale)):
+            return True
+        if X is None:
+            return False
+        X = np.ascontiguousarray(np.atleast_2d(X), dtype=float)
+        rows = np.flatnonzero(np.any(diff > tol * scale, axis=1))
+        if not np.all(np.isfinite(diff[rows])):
+            return False
+        Xr = X[rows]
+        sens = np.zeros((rows.size, 7))
+        for k in range(7):
+            for step in ROUNDING_STEPS:
+                for sign in (1.0, -1.0):
+                    Xp = Xr.copy()
+                    Xp[:, k] *= 1.0 + sign * step
+                    sens = np.maximum(sens, np.abs(self.f(Xp) - F_tree[rows]))
+        return bool(np.all(diff[rows] <= tol * scale + 10.0 * sens))

@@ -122,7 +122,7 @@ def probe_tree(problem, p: np.ndarray, duration: float, *,
     run = _result(m, V, Fz, times, states, h, n_steps, t_wall, status)
     k = np.unique(np.linspace(0, run.x.shape[0] - 1, CHECK_SAMPLES + 1).astype(int))
     X = run.x[k]
-    if not tree.agrees(tree.f(X), problem.f(X, p)):
+    if not tree.agrees(tree.f(X), problem.f(X, p), X):
         warnings.warn("the compiled kinematic tree's right-hand side differs from Exudyn's "
                       f"on an isola-search run at V = {V:g} m/s, Fz = {Fz:g} N: simulated "
                       "through Exudyn", RuntimeWarning, stacklevel=2)

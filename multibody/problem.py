@@ -215,7 +215,7 @@ class MultibodyProblem(ODEProblem):
         if self.jacobian != "tree":
             return None, F
         t = self._tree_at(p)
-        if not (t.applicable and t.agrees(t.f(X), F)):
+        if not (t.applicable and t.agrees(t.f(X), F, X)):
             self._fell_back()
             return None, F
         return t, F
@@ -242,7 +242,7 @@ class MultibodyProblem(ODEProblem):
         t = self._tree_at(p)
         if t.applicable:
             Ft, J = t.f_fx(X)
-            if t.agrees(Ft, F):
+            if t.agrees(Ft, F, X):
                 return F, J
         self._fell_back()
         return self._evaluator(p).f_fx(X)
@@ -292,7 +292,7 @@ class MultibodyProblem(ODEProblem):
             t = self._tree_at(p)
             if t.applicable:
                 Ft, J = t.f_fx(X)
-                if t.agrees(Ft, F):
+                if t.agrees(Ft, F, X):
                     return F, J, self._tree_fp(t, X, p, i)
             self._fell_back()
             F, J = self._evaluator(p).f_fx(X)

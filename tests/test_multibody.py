@@ -298,6 +298,40 @@ def test_tree_jacobian_falls_back_where_the_models_differ() -> None:
         MultibodyProblem(p, jacobian="analytic")
 
 
+def test_tree_agreement_allows_the_rounding_of_a_wheel_lying_flat() -> None:
+    """A Newton iterate of the ``report --param c_psi=600 --rho 5`` orbit correction (Fig. 14's
+    beta orbit, physical masses, mu 24 deg, V 30 m/s, Fz 5e5 N) went to psi = -113 deg,
+    beta = -93 deg: the wheel lies nearly flat, the tyre's contact geometry divides by
+    sqrt(1 - a_z^2) ~ 1e-4, and a change of psi by 1e-15 of itself moves the compiled f by
+    1.1e-8 of itself. There the tree and Exudyn differed by 2.2e-8 (over AGREEMENT_TOL), and
+    the problem fell back with a RuntimeWarning that the tree is wrong. Differences within ten
+    times the measured rounding sensitivity now agree (no fallback, no warning); a difference
+    of 1e-6 of one component at the same states (a force law the tree does not know) still
+    does not."""
+    import warnings
+
+    p = Parameters(mu=24.0, rho=5.0, c_psi=600.0)
+    prob = MultibodyProblem(p, mass="physical")
+    q = prob.with_values(V=30.0, Fz=5e5)
+    x = np.array([-1.974089902295482, -0.06688802950701787, -1.6304014374777893,
+                  -1.400825002763854e-07, -7.516588369335928e-09, -1.211345918826682e-07,
+                  0.19760208447869787])
+    X = x + np.outer(np.linspace(-1, 1, 9), [1e-12, 1e-11, 1e-12, 1e-9, 1e-9, 1e-9, 1e-12])
+    t = prob._tree_at(q)
+    F, Ft = prob.f(X, q), t.f(X)
+    rel = np.max(np.abs(Ft - F) / np.maximum(np.max(np.abs(F), axis=0), 1.0))
+    assert 1e-10 < rel < 1e-6                         # over AGREEMENT_TOL, at rounding's size
+    assert not t.agrees(Ft, F) and t.agrees(Ft, F, X)
+    with warnings.catch_warnings():
+        warnings.simplefilter("error", RuntimeWarning)
+        f, _ = prob.f_fx(X, q)
+    assert np.array_equal(f, F) and prob.n_fallbacks == 0
+    for k in (3, 4, 5):
+        Fb = F.copy()
+        Fb[:, k] *= 1.0 + 1e-6
+        assert not t.agrees(Ft, Fb, X)
+
+
 @pytest.mark.parametrize("mass, gyro", [("matched", True), ("matched", False),
                                         ("physical", True)])
 def test_tree_equals_exudyn_with_fast_spinning_wheels(mass: str, gyro: bool) -> None:
