@@ -381,20 +381,45 @@ def piecewise_values(mesh_tau: np.ndarray, U: np.ndarray, tau: np.ndarray,
 def piecewise_values_many(mesh_tau: np.ndarray, U: np.ndarray, tau: np.ndarray,
                           m: int) -> np.ndarray:  # pragma: no cover - compiled
     """:func:`piecewise_values` of M orbits on meshes of the same NTST: mesh_tau (M, N + 1),
-    U (M, N m + 1, n) -> (M, P, n)."""
-    out = np.zeros((U.shape[0], tau.shape[0], U.shape[2]))
-    for i in range(U.shape[0]):
-        _piecewise_into(mesh_tau[i], U[i], tau, m, out[i])
+    U (M, N m + 1, n) -> (M, P, n). The interval and basis values of every point are
+    computed once for a run of orbits on the same mesh (a branch adapts its mesh every few
+    steps) and applied to each (the same numbers as computing them per orbit)."""
+    M = U.shape[0]
+    P = tau.shape[0]
+    out = np.zeros((M, P, U.shape[2]))
+    js = np.empty(P, dtype=np.int64)
+    Ls = np.empty((P, m + 1))
+    for i in range(M):
+        same = i > 0
+        if same:
+            for r in range(mesh_tau.shape[1]):
+                if mesh_tau[i, r] != mesh_tau[i - 1, r]:
+                    same = False
+                    break
+        if not same:
+            _piecewise_basis(mesh_tau[i], tau, m, js, Ls)
+        _piecewise_apply(U[i], js, Ls, m, out[i])
     return out
 
 
 @numba.njit(cache=True)
 def _piecewise_into(mesh_tau: np.ndarray, U: np.ndarray, tau: np.ndarray, m: int,
                     out: np.ndarray) -> None:  # pragma: no cover - compiled
+    """out += the collocation polynomial of U on the mesh at the points tau."""
+    P = tau.shape[0]
+    js = np.empty(P, dtype=np.int64)
+    Ls = np.empty((P, m + 1))
+    _piecewise_basis(mesh_tau, tau, m, js, Ls)
+    _piecewise_apply(U, js, Ls, m, out)
+
+
+@numba.njit(cache=True)
+def _piecewise_basis(mesh_tau: np.ndarray, tau: np.ndarray, m: int, js: np.ndarray,
+                     Ls: np.ndarray) -> None:  # pragma: no cover - compiled
+    """The interval js[q] of every point tau[q] (modulo 1) on the mesh and the values Ls[q]
+    of the m + 1 Lagrange basis polynomials of its nodes there."""
     N = mesh_tau.shape[0] - 1
     P = tau.shape[0]
-    n = U.shape[1]
-    L = np.empty(m + 1)
     inv = np.empty((m + 1, m + 1))      # 1 / (node_i - node_jj) on the reference interval
     node = np.empty(m + 1)              # jj / m (once, not per point and factor)
     for i in range(m + 1):
@@ -421,17 +446,28 @@ def _piecewise_into(mesh_tau: np.ndarray, U: np.ndarray, tau: np.ndarray, m: int
                 else:
                     hi = mid
         j = min(max(lo - 1, 0), N - 1)
+        js[q] = j
         s = (t - mesh_tau[j]) / (mesh_tau[j + 1] - mesh_tau[j])
         for i in range(m + 1):
             v = 1.0
             for jj in range(m + 1):
                 if jj != i:
                     v *= (s - node[jj]) * inv[i, jj]
-            L[i] = v
+            Ls[q, i] = v
+
+
+@numba.njit(cache=True)
+def _piecewise_apply(U: np.ndarray, js: np.ndarray, Ls: np.ndarray, m: int,
+                     out: np.ndarray) -> None:  # pragma: no cover - compiled
+    """out[q] += sum_i Ls[q, i] U[js[q] m + i] (see :func:`_piecewise_basis`)."""
+    n = U.shape[1]
+    for q in range(js.shape[0]):
+        j = js[q]
         for i in range(m + 1):
             row = j * m + i
+            li = Ls[q, i]
             for c in range(n):
-                out[q, c] += L[i] * U[row, c]
+                out[q, c] += li * U[row, c]
 
 
 # ============================================================================ fused assembly
