@@ -388,7 +388,7 @@ def piecewise_values_many(mesh_tau: np.ndarray, U: np.ndarray, tau: np.ndarray,
     P = tau.shape[0]
     out = np.zeros((M, P, U.shape[2]))
     js = np.empty(P, dtype=np.int64)
-    Ls = np.empty((P, m + 1))
+    Ls = np.empty((m + 1, P))
     for i in range(M):
         same = i > 0
         if same:
@@ -408,7 +408,7 @@ def _piecewise_into(mesh_tau: np.ndarray, U: np.ndarray, tau: np.ndarray, m: int
     """out += the collocation polynomial of U on the mesh at the points tau."""
     P = tau.shape[0]
     js = np.empty(P, dtype=np.int64)
-    Ls = np.empty((P, m + 1))
+    Ls = np.empty((m + 1, P))
     _piecewise_basis(mesh_tau, tau, m, js, Ls)
     _piecewise_apply(U, js, Ls, m, out)
 
@@ -416,8 +416,10 @@ def _piecewise_into(mesh_tau: np.ndarray, U: np.ndarray, tau: np.ndarray, m: int
 @numba.njit(cache=True)
 def _piecewise_basis(mesh_tau: np.ndarray, tau: np.ndarray, m: int, js: np.ndarray,
                      Ls: np.ndarray) -> None:  # pragma: no cover - compiled
-    """The interval js[q] of every point tau[q] (modulo 1) on the mesh and the values Ls[q]
-    of the m + 1 Lagrange basis polynomials of its nodes there."""
+    """The interval js[q] of every point tau[q] (modulo 1) on the mesh and the values
+    Ls[i, q] of the m + 1 Lagrange basis polynomials of its nodes there, each the product
+    over jj != i of (s - jj/m) / (i/m - jj/m) in the order of jj (the loop over the points
+    innermost, vectorised; every value as a point-by-point product gives it)."""
     N = mesh_tau.shape[0] - 1
     P = tau.shape[0]
     inv = np.empty((m + 1, m + 1))      # 1 / (node_i - node_jj) on the reference interval
@@ -426,6 +428,7 @@ def _piecewise_basis(mesh_tau: np.ndarray, tau: np.ndarray, m: int, js: np.ndarr
         node[i] = i / m
         for jj in range(m + 1):
             inv[i, jj] = 1.0 / (i / m - jj / m) if jj != i else 0.0
+    sv = np.empty(P)
     lo = 0
     for q in range(P):
         t = tau[q]
@@ -447,27 +450,51 @@ def _piecewise_basis(mesh_tau: np.ndarray, tau: np.ndarray, m: int, js: np.ndarr
                     hi = mid
         j = min(max(lo - 1, 0), N - 1)
         js[q] = j
-        s = (t - mesh_tau[j]) / (mesh_tau[j + 1] - mesh_tau[j])
-        for i in range(m + 1):
-            v = 1.0
-            for jj in range(m + 1):
-                if jj != i:
-                    v *= (s - node[jj]) * inv[i, jj]
-            Ls[q, i] = v
+        sv[q] = (t - mesh_tau[j]) / (mesh_tau[j + 1] - mesh_tau[j])
+    for i in range(m + 1):
+        Li = Ls[i]
+        for q in range(P):
+            Li[q] = 1.0
+        for jj in range(m + 1):
+            if jj != i:
+                nj = node[jj]
+                w = inv[i, jj]
+                for q in range(P):
+                    Li[q] *= (sv[q] - nj) * w
 
 
 @numba.njit(cache=True)
 def _piecewise_apply(U: np.ndarray, js: np.ndarray, Ls: np.ndarray, m: int,
                      out: np.ndarray) -> None:  # pragma: no cover - compiled
-    """out[q] += sum_i Ls[q, i] U[js[q] m + i] (see :func:`_piecewise_basis`)."""
+    """out[q] += sum_i Ls[i, q] U[js[q] m + i] (see :func:`_piecewise_basis`).
+
+    Points of one interval are taken together (a run of equal js: a branch's sorted
+    samples), the sum over i in the same order for every point, so the loop over the points
+    is contiguous (vectorised) and the values are those of a point-by-point sum."""
     n = U.shape[1]
-    for q in range(js.shape[0]):
-        j = js[q]
+    P = js.shape[0]
+    acc = np.empty((n, P))
+    for c in range(n):
+        for q in range(P):
+            acc[c, q] = out[q, c]
+    q0 = 0
+    while q0 < P:
+        j = js[q0]
+        q1 = q0 + 1
+        while q1 < P and js[q1] == j:
+            q1 += 1
         for i in range(m + 1):
             row = j * m + i
-            li = Ls[q, i]
+            li = Ls[i]
             for c in range(n):
-                out[q, c] += li * U[row, c]
+                u = U[row, c]
+                a = acc[c]
+                for q in range(q0, q1):
+                    a[q] += li[q] * u
+        q0 = q1
+    for q in range(P):
+        for c in range(n):
+            out[q, c] = acc[c, q]
 
 
 # ============================================================================ fused assembly

@@ -1131,16 +1131,16 @@ def _assemble(problem: ODEProblem, disc: Discretisation, res: PALCResult, st: _S
             pts[-1] = pts[0]
     M = len(pts)
     params, periods, mults, triv, nun = [], [], [], [], []
-    maxima, amps, dom, meshes, profs = [], [], [], [], []
+    maxima, amps, dom = [], [], []
     names: tuple[str, ...] = ()
     ip = problem.index(param)
     # every orbit sampled at 512 phases, observed and labelled in one call each
     samples = np.linspace(0.0, 1.0, 512, endpoint=False)
     Q = np.tile(np.asarray(p, dtype=float), (M, 1))
     Q[:, ip] = [pt.y[-1] for pt in pts]
-    X = evaluate_piecewise_many(np.stack([pt.aux["tau"] for pt in pts]),
-                                np.stack([pt.y[:-2].reshape(-1, n) for pt in pts]),
-                                settings.ncol, samples)
+    mesh_all = np.stack([pt.aux["tau"] for pt in pts]).astype(float, copy=False)
+    prof_all = np.stack([pt.y[:-2].reshape(-1, n) for pt in pts])
+    X = evaluate_piecewise_many(mesh_all, prof_all, settings.ncol, samples)
     obs = problem.observables_many(X, Q)
     names = tuple(obs)
     if names:
@@ -1162,8 +1162,6 @@ def _assemble(problem: ODEProblem, disc: Discretisation, res: PALCResult, st: _S
     mults = np.take_along_axis(MU, np.argsort(-np.abs(MU), axis=1), axis=1)
     params = [float(pt.y[-1]) for pt in pts]
     periods = [float(pt.y[-2]) for pt in pts]
-    meshes = [np.array(pt.aux["tau"], dtype=float) for pt in pts]
-    profs = [pt.y[:-2].reshape(-1, n) for pt in pts]
     specials: list[SpecialPoint] = []
     if start is not None:
         specials.append(start)
@@ -1254,7 +1252,7 @@ def _assemble(problem: ODEProblem, disc: Discretisation, res: PALCResult, st: _S
                        n_unstable=np.array(nun),
                        observable_names=names, maxima=np.array(maxima),
                        amplitudes=np.array(amps), dominant_dof=tuple(dom),
-                       mesh=np.array(meshes), profiles=np.array(profs),
+                       mesh=mesh_all, profiles=prof_all,
                        special_points=tuple(specials), status=status, message=message,
                        closed=bool(st.closed), settings=settings, problem=problem)
 

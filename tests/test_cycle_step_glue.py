@@ -65,6 +65,26 @@ def test_piecewise_values_at_sorted_and_unsorted_points() -> None:
     assert np.array_equal(many[0], b)
 
 
+def test_piecewise_values_many_shares_the_basis_of_equal_meshes_only() -> None:
+    """A branch's orbits sampled together: runs of orbits on one mesh share its interval and
+    basis values, a changed mesh (even one mesh point by one ulp) gets its own; every orbit
+    equals its own :func:`piecewise_values` to the last bit, at sorted and unsorted points."""
+    rng = np.random.default_rng(5)
+    base = _mesh(rng)
+    m, n = base.ncol, 3
+    taus = [base.tau.copy() for _ in range(7)]
+    taus[3] = _mesh(rng).tau                              # another mesh between equal runs
+    taus[5] = taus[4].copy()
+    taus[5][4] = np.nextafter(taus[5][4], 1.0)            # one mesh point by one ulp
+    meshes = np.stack(taus)
+    U = rng.standard_normal((7, base.ntst * m + 1, n))
+    for tau in (np.linspace(0.0, 1.0, 512, endpoint=False),
+                rng.uniform(-1.0, 2.0, 300), np.sort(np.concatenate([base.tau, [0.0, 1.0]]))):
+        many = piecewise_values_many(meshes, U, tau, m)
+        for i in range(7):
+            assert np.array_equal(many[i], piecewise_values(meshes[i], U[i], tau, m))
+
+
 def test_set_reference_gives_the_phase_data_of_the_two_kernels() -> None:
     rng = np.random.default_rng(2)
     P = FunctionProblem(roessler_f, 3, ("a", "b", "c"), [0.1, 0.2, 5.7], jac=roessler_jac,
