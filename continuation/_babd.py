@@ -54,7 +54,8 @@ import numpy as np
 __all__ = ["babd_solve", "babd_monodromy", "collocation_blocks", "collocation_system",
            "collocation_system_arranged", "collocation_residual", "arranged_blocks",
            "factor_blocks", "border_factors", "border_factors_flat",
-           "colloc_interp", "babd_factor", "babd_factor_solve", "babd_factor_solve_transpose",
+           "colloc_interp", "piecewise_extrema_many", "babd_factor", "babd_factor_solve",
+           "babd_factor_solve_transpose",
            "babd_factor_monodromy", "periodic_coupling"]
 
 
@@ -400,6 +401,49 @@ def piecewise_values_many(mesh_tau: np.ndarray, U: np.ndarray, tau: np.ndarray,
             _piecewise_basis(mesh_tau[i], tau, m, js, Ls)
         _piecewise_apply(U[i], js, Ls, m, out[i])
     return out
+
+
+@numba.njit(cache=True)
+def piecewise_extrema_many(mesh_tau: np.ndarray, U: np.ndarray, tau: np.ndarray,
+                           m: int):  # pragma: no cover - compiled
+    """The largest and smallest value of each component over the points tau of M orbits on
+    meshes of the same NTST: ``(hi, lo)``, each (M, n) - the maximum and minimum over axis 1
+    of :func:`piecewise_values_many` (the same values; nan where a value is nan), without
+    the (M, P, n) array."""
+    M = U.shape[0]
+    P = tau.shape[0]
+    n = U.shape[2]
+    hi = np.empty((M, n))
+    lo = np.empty((M, n))
+    js = np.empty(P, dtype=np.int64)
+    Ls = np.empty((m + 1, P))
+    out = np.empty((P, n))
+    for i in range(M):
+        same = i > 0
+        if same:
+            for r in range(mesh_tau.shape[1]):
+                if mesh_tau[i, r] != mesh_tau[i - 1, r]:
+                    same = False
+                    break
+        if not same:
+            _piecewise_basis(mesh_tau[i], tau, m, js, Ls)
+        out[:] = 0.0
+        _piecewise_apply(U[i], js, Ls, m, out)
+        for c in range(n):
+            a = out[0, c]
+            b = a
+            bad = a != a
+            for q in range(1, P):
+                v = out[q, c]
+                if v != v:
+                    bad = True
+                elif v > a:
+                    a = v
+                elif v < b:
+                    b = v
+            hi[i, c] = np.nan if bad else a
+            lo[i, c] = np.nan if bad else b
+    return hi, lo
 
 
 @numba.njit(cache=True)

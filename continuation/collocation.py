@@ -37,8 +37,8 @@ from ._babd import (BABDFactors, babd_condense, babd_factor_monodromy, babd_mono
                     babd_solve, blocks_of, border_periodic, colloc_interp, collocation_blocks,
                     collocation_residual, collocation_system, collocation_system_arranged,
                     factor_blocks, factor_border_periodic, factor_border_tangent_periodic,
-                    periodic_coupling,
-                    piecewise_values, piecewise_values_many)
+                    periodic_coupling, piecewise_extrema_many, piecewise_values,
+                    piecewise_values_many)
 from ._floquet import transfer_matrices
 from ._kinematic import KinematicLayout, ReducedJacobian, reduced_system
 from ._mesh import equidistributed_mesh, phase_row
@@ -221,6 +221,17 @@ def evaluate_piecewise_many(meshes: np.ndarray, U: np.ndarray, ncol: int,
                                  np.ascontiguousarray(U, dtype=float),
                                  np.ascontiguousarray(np.atleast_1d(tau), dtype=float).ravel(),
                                  int(ncol))
+
+
+def extrema_piecewise_many(meshes: np.ndarray, U: np.ndarray, ncol: int,
+                           tau: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """The largest and smallest value of each state over the points tau of M orbits (as
+    :func:`evaluate_piecewise_many`): ``(hi, lo)``, each (M, n); the maximum and minimum of
+    its samples over the points, nan where one is nan."""
+    return piecewise_extrema_many(np.ascontiguousarray(meshes, dtype=float),
+                                  np.ascontiguousarray(U, dtype=float),
+                                  np.ascontiguousarray(np.atleast_1d(tau), dtype=float).ravel(),
+                                  int(ncol))
 
 
 def evaluate_piecewise_reference(mesh: CollocationMesh, U: np.ndarray,

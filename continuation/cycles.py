@@ -35,7 +35,7 @@ import numpy as np
 
 from .branch import BranchMixin, true_runs
 from .collocation import (CollocationMesh, Discretisation, evaluate_piecewise,
-                          evaluate_piecewise_many)
+                          evaluate_piecewise_many, extrema_piecewise_many)
 from .errors import ConvergenceError, ParameterError
 from .io import TRANSIENT
 from .equilibria import match_eigenvalues, real_eigenvalues
@@ -1117,6 +1117,16 @@ def _surely_dropped_near_hopf_end(problem: ODEProblem, pts: list[PALCPoint], new
     return float(_relative_size(amp_new, largest)) < _HOPF_END_SIZE * (1.0 - 1e-6)
 
 
+def _default_observed(problem: ODEProblem) -> bool:
+    """Whether the problem observes its orbits by the states themselves and labels none
+    (:class:`ODEProblem`'s own observables and classification)."""
+    cls = type(problem)
+    return (cls.observables is ODEProblem.observables
+            and cls.observables_many is ODEProblem.observables_many
+            and cls.classify_orbit is ODEProblem.classify_orbit
+            and cls.classify_orbits is ODEProblem.classify_orbits)
+
+
 def _assemble(problem: ODEProblem, disc: Discretisation, res: PALCResult, st: _State,
               p: np.ndarray, param: str, settings: ContinuationSettings,
               start: SpecialPoint | None) -> CycleBranch:
@@ -1140,14 +1150,23 @@ def _assemble(problem: ODEProblem, disc: Discretisation, res: PALCResult, st: _S
     Q[:, ip] = [pt.y[-1] for pt in pts]
     mesh_all = np.stack([pt.aux["tau"] for pt in pts]).astype(float, copy=False)
     prof_all = np.stack([pt.y[:-2].reshape(-1, n) for pt in pts])
-    X = evaluate_piecewise_many(mesh_all, prof_all, settings.ncol, samples)
-    obs = problem.observables_many(X, Q)
-    names = tuple(obs)
-    if names:
-        stacked = np.stack([obs[k] for k in names], axis=1)         # (M, K, 512)
-        maxima = np.max(stacked, axis=2).tolist()
-        amps = (0.5 * np.ptp(stacked, axis=2)).tolist()
-    dom = list(problem.classify_orbits(X, Q))
+    if _default_observed(problem):
+        # the states themselves, no labels: their largest and smallest sampled values in
+        # one compiled call, without the (M, 512, n) samples (the same numbers)
+        hi, lo = extrema_piecewise_many(mesh_all, prof_all, settings.ncol, samples)
+        names = tuple(f"x{i}" for i in range(n))
+        maxima = hi.tolist()
+        amps = (0.5 * (hi - lo)).tolist()
+        dom = [""] * M
+    else:
+        X = evaluate_piecewise_many(mesh_all, prof_all, settings.ncol, samples)
+        obs = problem.observables_many(X, Q)
+        names = tuple(obs)
+        if names:
+            stacked = np.stack([obs[k] for k in names], axis=1)         # (M, K, 512)
+            maxima = np.max(stacked, axis=2).tolist()
+            amps = (0.5 * np.ptp(stacked, axis=2)).tolist()
+        dom = list(problem.classify_orbits(X, Q))
     # multipliers of all points at once: by decreasing modulus, the trivial one (nearest 1)
     # apart, those outside the unit circle counted
     MU = np.array([pt.aux["multipliers"] for pt in pts])

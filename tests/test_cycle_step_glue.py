@@ -119,3 +119,25 @@ def test_default_observables_of_many_orbits_are_those_of_each() -> None:
         assert v.shape == (4, 16) and v.flags.c_contiguous
         assert np.array_equal(v, np.array([d[k] for d in per]))
     assert P.observables_many(X[:0], Q[:0]) == {}
+
+
+def test_extrema_of_the_samples_without_the_samples() -> None:
+    """The largest and smallest sampled value of each state (a branch of a problem that
+    observes its states) equal numpy's max and min over :func:`piecewise_values_many`'s
+    samples to the last bit, on meshes shared by runs of orbits and not, with a nan state
+    value giving nan for that orbit's component only."""
+    from continuation.collocation import extrema_piecewise_many
+
+    rng = np.random.default_rng(8)
+    meshes = np.stack([_mesh(rng).tau for _ in range(4)] * 3)      # runs of equal meshes
+    meshes = meshes[np.argsort(np.arange(12) % 4, kind="stable")]
+    m, n = 4, 3
+    U = rng.standard_normal((12, (meshes.shape[1] - 1) * m + 1, n))
+    U[7, 5, 2] = np.nan
+    tau = np.linspace(0.0, 1.0, 512, endpoint=False)
+    X = piecewise_values_many(meshes, U, tau, m)
+    hi, lo = extrema_piecewise_many(meshes, U, m, tau)
+    assert np.array_equal(hi, X.max(axis=1), equal_nan=True)
+    assert np.array_equal(lo, X.min(axis=1), equal_nan=True)
+    assert np.isnan(hi[7, 2]) and np.isnan(lo[7, 2]) and np.isfinite(hi[7, :2]).all()
+    assert np.isfinite(np.delete(hi, 7, axis=0)).all()
