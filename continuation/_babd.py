@@ -1026,9 +1026,8 @@ def factor_border_tangent_periodic(LU1: np.ndarray, n: int, phase: np.ndarray,
     fac = border_periodic(blocks, phase, brow, R, Pz)
     LU1f, piv1, Zs, beta, LU2, piv2, gamma, SN, BmN, LUf, pivf = fac
     size = phase.shape[0] + 2
-    B = np.zeros((size, 1))
-    B[size - 1, 0] = 1.0
-    X = _fsolve(LU1f, piv1, Zs, beta, LU2, piv2, gamma, SN, BmN, LUf, pivf, R, Pz, B)
+    X = _fsolve_unit_last(LU1f, piv1, Zs, beta, LU2, piv2, gamma, SN, BmN, LUf, pivf, R, Pz,
+                          size)
     x = np.empty(size)
     for i in range(size):
         x[i] = X[i, 0]
@@ -1194,102 +1193,163 @@ def _fsolve(LU1, piv1, Zs, beta, LU2, piv2, gamma, SN, BmN, LUf, pivf, R, Pz,
     bB = np.empty(nb)
     rhs = np.empty(max(k, n))
     for col in range(P):
-        for i in range(nb):
-            bB[i] = B[nc * nu + i, col]
-        # 1. interval eliminations
-        for c in range(nc):
-            off = c * nu
-            for j in range(N):
-                for r in range(mn):
-                    y[r] = B[off + j * mn + r, col]
-                _apply_e_of(LU1, piv1, j, k, y)
-                for r in range(mn):
-                    top[c, j, r] = y[r]
-                for i in range(nb):
-                    acc = 0.0
-                    for t in range(k):
-                        acc += beta[c, j, i, t] * y[t]
-                    bB[i] -= acc
-        # 2. chain
-        for c in range(nc):
+        _fsolve_forward(LU1, piv1, beta, LU2, piv2, gamma, B, col, top, t2, s, bB, y, v)
+        _fsolve_back(LU1, Zs, LU2, SN, BmN, LUf, pivf, R, Pz, B, col, top, t2, s, bB, g, rhs, X)
+    return X
+
+
+@numba.njit(cache=True)
+def _fsolve_unit_last(LU1, piv1, Zs, beta, LU2, piv2, gamma, SN, BmN, LUf, pivf, R, Pz,
+                      size):  # pragma: no cover - compiled
+    """:func:`_fsolve` of the last unit vector e_N (size,) alone, (size, 1): its forward
+    eliminations (stages 1 and 2) leave zeros throughout (they subtract multiples of zeros)
+    and only the last border row's 1, so they are not run; the same numbers wherever the
+    factors are finite (the solve of the tangent)."""
+    N = LU1.shape[0]
+    mn = LU1.shape[1]
+    n = SN.shape[0]
+    k = mn - n
+    nc = Zs.shape[0]
+    nz = Zs.shape[3]
+    nb = BmN.shape[0]
+    nf = nc * n + nz
+    B = np.zeros((size, 1))
+    B[size - 1, 0] = 1.0
+    X = np.zeros((size, 1))
+    top = np.zeros((nc, N, mn))
+    t2 = np.zeros((nc, max(N - 1, 1), n))
+    s = np.zeros((nc, n))
+    g = np.empty(nf)
+    bB = np.zeros(nb)
+    bB[nb - 1] = 1.0
+    rhs = np.empty(max(k, n))
+    _fsolve_back(LU1, Zs, LU2, SN, BmN, LUf, pivf, R, Pz, B, 0, top, t2, s, bB, g, rhs, X)
+    return X
+
+
+@numba.njit(cache=True)
+def _fsolve_forward(LU1, piv1, beta, LU2, piv2, gamma, B, col, top, t2, s, bB, y,
+                    v):  # pragma: no cover - compiled
+    """Stages 1 and 2 of :func:`_fsolve` for column col of B: the interval eliminations and
+    the chain, into top, t2, s and the border rows' bB."""
+    N = LU1.shape[0]
+    mn = LU1.shape[1]
+    n = s.shape[1]
+    k = mn - n
+    nc = top.shape[0]
+    nb = bB.shape[0]
+    nu = N * mn + n
+    for i in range(nb):
+        bB[i] = B[nc * nu + i, col]
+    # 1. interval eliminations
+    for c in range(nc):
+        off = c * nu
+        for j in range(N):
+            for r in range(mn):
+                y[r] = B[off + j * mn + r, col]
+            _apply_e_of(LU1, piv1, j, k, y)
+            for r in range(mn):
+                top[c, j, r] = y[r]
+            for i in range(nb):
+                acc = 0.0
+                for t in range(k):
+                    acc += beta[c, j, i, t] * y[t]
+                bB[i] -= acc
+    # 2. chain
+    for c in range(nc):
+        for r in range(n):
+            s[c, r] = top[c, 0, k + r]
+        for j in range(1, N):
             for r in range(n):
-                s[c, r] = top[c, 0, k + r]
-            for j in range(1, N):
-                for r in range(n):
-                    v[r] = s[c, r]
-                    v[n + r] = top[c, j, k + r]
-                _apply_e_of(LU2, piv2, j - 1, n, v)
-                for r in range(n):
-                    t2[c, j - 1, r] = v[r]
-                    s[c, r] = v[n + r]
-                for i in range(nb):
-                    acc = 0.0
-                    for t in range(n):
-                        acc += gamma[c, j - 1, i, t] * v[t]
-                    bB[i] -= acc
-        # 3. closure and the dense system
+                v[r] = s[c, r]
+                v[n + r] = top[c, j, k + r]
+            _apply_e_of(LU2, piv2, j - 1, n, v)
+            for r in range(n):
+                t2[c, j - 1, r] = v[r]
+                s[c, r] = v[n + r]
+            for i in range(nb):
+                acc = 0.0
+                for t in range(n):
+                    acc += gamma[c, j - 1, i, t] * v[t]
+                bB[i] -= acc
+
+
+@numba.njit(cache=True)
+def _fsolve_back(LU1, Zs, LU2, SN, BmN, LUf, pivf, R, Pz, B, col, top, t2, s, bB, g, rhs,
+                 X):  # pragma: no cover - compiled
+    """Stages 3 to 5 of :func:`_fsolve` for column col of B from the forward eliminations'
+    top, t2, s and bB: the closure, the dense system and the back-substitutions into X."""
+    N = LU1.shape[0]
+    mn = LU1.shape[1]
+    n = SN.shape[0]
+    k = mn - n
+    nc = Zs.shape[0]
+    nz = Zs.shape[3]
+    nb = BmN.shape[0]
+    nu = N * mn + n
+    nf = nc * n + nz
+    # 3. closure and the dense system
+    for c in range(nc):
+        off = c * nu + N * mn
+        for r in range(n):
+            acc = s[c, r]
+            for t in range(n):
+                acc -= SN[r, t] * B[off + t, col]
+            g[c * n + r] = acc
+    for i in range(nb):
+        acc = bB[i]
         for c in range(nc):
             off = c * nu + N * mn
-            for r in range(n):
-                acc = s[c, r]
+            for t in range(n):
+                acc -= BmN[i, c, t] * B[off + t, col]
+        g[nc * n + i] = acc
+    _apply_e(LUf, pivf, nf, g)
+    _usolve(LUf, nf, g)
+    for i in range(nz):
+        X[nc * nu + i, col] = g[nc * n + i]
+    # 4. back-substitution: X_N, then U_(N-1) .. U_1
+    for c in range(nc):
+        off = c * nu
+        for r in range(n):
+            X[off + r, col] = g[c * n + r]
+        for r in range(n):
+            acc = B[off + N * mn + r, col]
+            for c2 in range(nc):
                 for t in range(n):
-                    acc -= SN[r, t] * B[off + t, col]
-                g[c * n + r] = acc
-        for i in range(nb):
-            acc = bB[i]
-            for c in range(nc):
-                off = c * nu + N * mn
+                    acc += R[c * n + r, c2 * n + t] * g[c2 * n + t]
+            for t in range(nz):
+                acc -= Pz[c, r, t] * g[nc * n + t]
+            X[off + N * mn + r, col] = acc
+        for j in range(N - 1, 0, -1):
+            jm = j - 1
+            for r in range(n):
+                acc = t2[c, jm, r]
                 for t in range(n):
-                    acc -= BmN[i, c, t] * B[off + t, col]
-            g[nc * n + i] = acc
-        _apply_e(LUf, pivf, nf, g)
-        _usolve(LUf, nf, g)
-        for i in range(nz):
-            X[nc * nu + i, col] = g[nc * n + i]
-        # 4. back-substitution: X_N, then U_(N-1) .. U_1
-        for c in range(nc):
-            off = c * nu
-            for r in range(n):
-                X[off + r, col] = g[c * n + r]
-            for r in range(n):
-                acc = B[off + N * mn + r, col]
-                for c2 in range(nc):
-                    for t in range(n):
-                        acc += R[c * n + r, c2 * n + t] * g[c2 * n + t]
+                    acc -= LU2[jm, r, n + t] * X[off + t, col]
+                    acc -= LU2[jm, r, 2 * n + t] * X[off + (j + 1) * mn + t, col]
                 for t in range(nz):
-                    acc -= Pz[c, r, t] * g[nc * n + t]
-                X[off + N * mn + r, col] = acc
-            for j in range(N - 1, 0, -1):
-                jm = j - 1
-                for r in range(n):
-                    acc = t2[c, jm, r]
-                    for t in range(n):
-                        acc -= LU2[jm, r, n + t] * X[off + t, col]
-                        acc -= LU2[jm, r, 2 * n + t] * X[off + (j + 1) * mn + t, col]
-                    for t in range(nz):
-                        acc -= LU2[jm, r, 3 * n + c * nz + t] * g[nc * n + t]
-                    rhs[r] = acc
-                _usolve_of(LU2, jm, n, rhs)
-                for r in range(n):
-                    X[off + j * mn + r, col] = rhs[r]
-            # 5. interior nodes
-            for j in range(N):
-                # column by column (independent updates, as in _usolve)
+                    acc -= LU2[jm, r, 3 * n + c * nz + t] * g[nc * n + t]
+                rhs[r] = acc
+            _usolve_of(LU2, jm, n, rhs)
+            for r in range(n):
+                X[off + j * mn + r, col] = rhs[r]
+        # 5. interior nodes
+        for j in range(N):
+            # column by column (independent updates, as in _usolve)
+            for r in range(k):
+                rhs[r] = top[c, j, r]
+            for t in range(n):
+                xl = X[off + j * mn + t, col]
+                xr = X[off + (j + 1) * mn + t, col]
                 for r in range(k):
-                    rhs[r] = top[c, j, r]
-                for t in range(n):
-                    xl = X[off + j * mn + t, col]
-                    xr = X[off + (j + 1) * mn + t, col]
-                    for r in range(k):
-                        rhs[r] -= LU1[j, r, k + t] * xl + LU1[j, r, k + n + t] * xr
-                for t in range(nz):
-                    zt = g[nc * n + t]
-                    for r in range(k):
-                        rhs[r] -= Zs[c, j, r, t] * zt
-                _usolve_of(LU1, j, k, rhs)
+                    rhs[r] -= LU1[j, r, k + t] * xl + LU1[j, r, k + n + t] * xr
+            for t in range(nz):
+                zt = g[nc * n + t]
                 for r in range(k):
-                    X[off + j * mn + n + r, col] = rhs[r]
-    return X
+                    rhs[r] -= Zs[c, j, r, t] * zt
+            _usolve_of(LU1, j, k, rhs)
+            for r in range(k):
+                X[off + j * mn + n + r, col] = rhs[r]
 
 
 def babd_factor_solve_transpose(LU1, piv1, Zs, beta, LU2, piv2, gamma, SN, BmN, LUf, pivf, R,
