@@ -752,18 +752,10 @@ def _eliminate_rows(A: np.ndarray, k: int, X: np.ndarray) -> None:  # pragma: no
 
 @numba.njit(cache=True, fastmath=True)
 def _apply_e(A: np.ndarray, piv: np.ndarray, k: int, y: np.ndarray) -> None:  # pragma: no cover
-    """y <- E y with E = L_(k-1)^-1 P_(k-1) ... L_0^-1 P_0 the elimination of _lu_partial."""
-    r = y.shape[0]
-    for col in range(k):
-        p = piv[col]
-        if p != col:
-            tmp = y[col]
-            y[col] = y[p]
-            y[p] = tmp
-        yc = y[col]
-        if yc != 0.0:
-            for i in range(col + 1, r):
-                y[i] -= A[i, col] * yc
+    """y <- E y with E = L_(k-1)^-1 P_(k-1) ... L_0^-1 P_0 the elimination of _lu_partial
+    (:func:`_apply_e_of` of the one block)."""
+    _apply_e_of(A.reshape((1, A.shape[0], A.shape[1])), piv.reshape((1, piv.shape[0])), 0, k,
+                y)
 
 
 @numba.njit(cache=True, fastmath=True)
