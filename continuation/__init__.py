@@ -22,6 +22,12 @@ result to its problem), :mod:`.progress`, :mod:`.kernels` (compiled building blo
 The package imports nothing outside itself but numpy, scipy, numba and tqdm.
 """
 
+# first: the compiled kernels' disk cache keyed on the sources of every package sharing them
+# (a kernel calling a changed kernel of another file compiles again; see _numba_cache)
+from ._numba_cache import install as _install_cache_locators
+
+_install_cache_locators()
+
 from .branch import concatenate
 from .codim2 import HopfCurve
 from .cycle_curves import CycleCurve, floquet_eigenfunction, locate_cycle_point

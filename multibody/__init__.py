@@ -17,6 +17,8 @@ backend    - MultibodyModel, the model protocol (gear.model.Model) for the studi
 See docs/multibody.md.
 """
 
+import continuation as _continuation  # noqa: F401  (first: the kernels' disk cache keyed on
+#                                      the sources of every package sharing them)
 from .backend import MultibodyBackend, MultibodyModel
 from .build import GearModel
 from .geometry import GearGeometry

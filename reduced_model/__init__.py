@@ -13,6 +13,8 @@ simulate, Impulse, SimulationResult   - time simulation with perturbations
 ReducedModel                          - the model protocol (gear.model.Model) for analyses/
 """
 
+import continuation as _continuation  # noqa: F401  (first: the kernels' disk cache keyed on
+#                                      the sources of every package sharing them)
 from gear.geometry import Geometry
 from gear.timeseries import Impulse, SimulationResult, SimulationStats, SteadyState, parse_impulse
 from gear.parameters import V_MIN_DEFAULT, Parameters, validate_operating_point
