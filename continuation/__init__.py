@@ -17,17 +17,15 @@ joining, export), :mod:`.palc` (pseudo-arclength driver), :mod:`.equilibria`,
 :mod:`.collocation` and :mod:`.cycles` (periodic orbits, Floquet multipliers),
 :mod:`.codim2` (Hopf curves), :mod:`.fold_curves` (fold curves of equilibria),
 :mod:`.cycle_curves` (LPC, TR and PD curves), :mod:`.verb`; :mod:`.registry` (rebinding a loaded
-result to its problem), :mod:`.progress`, :mod:`.kernels` (compiled building blocks for models).
+result to its problem), :mod:`.progress`, :mod:`.kernels` (compiled building blocks for models), :mod:`.kernel_cache`
+(numba's disk cache stamped with every source a package's kernels share).
 
 The package imports nothing outside itself but numpy, scipy, numba and tqdm.
 """
 
-# first: the compiled kernels' disk cache keyed on the sources of every package sharing them
-# (a kernel calling a changed kernel of another file compiles again; see _numba_cache)
-from ._numba_cache import install as _install_cache_locators
-
-_install_cache_locators()
-
+# first: the compiled kernels' disk cache keyed on every source they share (a kernel calling
+# a changed kernel of another file compiles again; see kernel_cache)
+from . import kernel_cache  # noqa: F401  (registers the engine)
 from .branch import concatenate
 from .codim2 import HopfCurve
 from .cycle_curves import CycleCurve, floquet_eigenfunction, locate_cycle_point

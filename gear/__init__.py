@@ -14,10 +14,16 @@
 * :mod:`.modal` - the eigen-analyses' shared part (modes, their queries, mode families);
 * :mod:`.model` - the model protocol.
 
-It depends on the continuation engine only (its errors and io); see docs/architecture.md.
+It depends on the continuation engine only (its errors, io and kernel cache); see
+docs/architecture.md.
 """
 
-from continuation.io import set_program_name
+# first: the kernels' disk cache keyed on the sources they share (continuation.kernel_cache)
+from continuation.kernel_cache import share_compiled_code
+
+share_compiled_code(__path__[0])
+
+from continuation.io import set_program_name  # noqa: E402
 
 from .dof import DOFS, dominant_dof, dominant_dof_of_mode, dominant_dof_of_orbit
 from .geometry import Geometry

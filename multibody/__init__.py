@@ -17,8 +17,11 @@ backend    - MultibodyModel, the model protocol (gear.model.Model) for the studi
 See docs/multibody.md.
 """
 
-import continuation as _continuation  # noqa: F401  (first: the kernels' disk cache keyed on
-#                                      the sources of every package sharing them)
+# first: the kernels' disk cache keyed on the sources they share (continuation.kernel_cache)
+from continuation.kernel_cache import share_compiled_code
+
+share_compiled_code(__path__[0], depends_on=("gear",))
+
 from .backend import MultibodyBackend, MultibodyModel
 from .build import GearModel
 from .geometry import GearGeometry

@@ -13,8 +13,11 @@ simulate, Impulse, SimulationResult   - time simulation with perturbations
 ReducedModel                          - the model protocol (gear.model.Model) for analyses/
 """
 
-import continuation as _continuation  # noqa: F401  (first: the kernels' disk cache keyed on
-#                                      the sources of every package sharing them)
+# first: the kernels' disk cache keyed on the sources they share (continuation.kernel_cache)
+from continuation.kernel_cache import share_compiled_code
+
+share_compiled_code(__path__[0], depends_on=("gear",))
+
 from gear.geometry import Geometry
 from gear.timeseries import Impulse, SimulationResult, SimulationStats, SteadyState, parse_impulse
 from gear.parameters import V_MIN_DEFAULT, Parameters, validate_operating_point
