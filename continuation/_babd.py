@@ -379,6 +379,17 @@ def piecewise_values(mesh_tau: np.ndarray, U: np.ndarray, tau: np.ndarray,
 
 
 @numba.njit(cache=True)
+def _same_mesh_as_before(mesh_tau: np.ndarray, i: int) -> bool:  # pragma: no cover - compiled
+    """Whether orbit i's mesh (row i of mesh_tau) is orbit i - 1's, point for point."""
+    if i == 0:
+        return False
+    for r in range(mesh_tau.shape[1]):
+        if mesh_tau[i, r] != mesh_tau[i - 1, r]:
+            return False
+    return True
+
+
+@numba.njit(cache=True)
 def piecewise_values_many(mesh_tau: np.ndarray, U: np.ndarray, tau: np.ndarray,
                           m: int) -> np.ndarray:  # pragma: no cover - compiled
     """:func:`piecewise_values` of M orbits on meshes of the same NTST: mesh_tau (M, N + 1),
@@ -391,13 +402,7 @@ def piecewise_values_many(mesh_tau: np.ndarray, U: np.ndarray, tau: np.ndarray,
     js = np.empty(P, dtype=np.int64)
     Ls = np.empty((m + 1, P))
     for i in range(M):
-        same = i > 0
-        if same:
-            for r in range(mesh_tau.shape[1]):
-                if mesh_tau[i, r] != mesh_tau[i - 1, r]:
-                    same = False
-                    break
-        if not same:
+        if not _same_mesh_as_before(mesh_tau, i):
             _piecewise_basis(mesh_tau[i], tau, m, js, Ls)
         _piecewise_apply(U[i], js, Ls, m, out[i])
     return out
@@ -419,13 +424,7 @@ def piecewise_extrema_many(mesh_tau: np.ndarray, U: np.ndarray, tau: np.ndarray,
     Ls = np.empty((m + 1, P))
     out = np.empty((P, n))
     for i in range(M):
-        same = i > 0
-        if same:
-            for r in range(mesh_tau.shape[1]):
-                if mesh_tau[i, r] != mesh_tau[i - 1, r]:
-                    same = False
-                    break
-        if not same:
+        if not _same_mesh_as_before(mesh_tau, i):
             _piecewise_basis(mesh_tau[i], tau, m, js, Ls)
         out[:] = 0.0
         _piecewise_apply(U[i], js, Ls, m, out)
@@ -1163,17 +1162,21 @@ def babd_factor_solve(LU1, piv1, Zs, beta, LU2, piv2, gamma, SN, BmN, LUf, pivf,
 
 
 @numba.njit(cache=True)
-def _fsolve(LU1, piv1, Zs, beta, LU2, piv2, gamma, SN, BmN, LUf, pivf, R, Pz,
-            B):  # pragma: no cover - compiled
+def _solve_sizes(LU1, Zs, SN, BmN):  # pragma: no cover - compiled
+    """The sizes of a factorisation (see :func:`babd_factor`): (N, m n, n, k = m n - n, nc,
+    nz, nb, the unknowns of a copy N m n + n, the dense system's nc n + nz)."""
     N = LU1.shape[0]
     mn = LU1.shape[1]
     n = SN.shape[0]
-    k = mn - n
     nc = Zs.shape[0]
     nz = Zs.shape[3]
-    nb = BmN.shape[0]
-    nu = N * mn + n
-    nf = nc * n + nz
+    return N, mn, n, mn - n, nc, nz, BmN.shape[0], N * mn + n, nc * n + nz
+
+
+@numba.njit(cache=True)
+def _fsolve(LU1, piv1, Zs, beta, LU2, piv2, gamma, SN, BmN, LUf, pivf, R, Pz,
+            B):  # pragma: no cover - compiled
+    N, mn, n, k, nc, nz, nb, nu, nf = _solve_sizes(LU1, Zs, SN, BmN)
     P = B.shape[1]
     X = np.zeros((nc * nu + nz, P))
     top = np.empty((nc, N, mn))
@@ -1197,14 +1200,7 @@ def _fsolve_unit_last(LU1, piv1, Zs, beta, LU2, piv2, gamma, SN, BmN, LUf, pivf,
     eliminations (stages 1 and 2) leave zeros throughout (they subtract multiples of zeros)
     and only the last border row's 1, so they are not run; the same numbers wherever the
     factors are finite (the solve of the tangent)."""
-    N = LU1.shape[0]
-    mn = LU1.shape[1]
-    n = SN.shape[0]
-    k = mn - n
-    nc = Zs.shape[0]
-    nz = Zs.shape[3]
-    nb = BmN.shape[0]
-    nf = nc * n + nz
+    N, mn, n, k, nc, nz, nb, nu, nf = _solve_sizes(LU1, Zs, SN, BmN)
     B = np.zeros((size, 1))
     B[size - 1, 0] = 1.0
     X = np.zeros((size, 1))
@@ -1271,15 +1267,7 @@ def _fsolve_back(LU1, Zs, LU2, SN, BmN, LUf, pivf, R, Pz, B, col, top, t2, s, bB
                  X):  # pragma: no cover - compiled
     """Stages 3 to 5 of :func:`_fsolve` for column col of B from the forward eliminations'
     top, t2, s and bB: the closure, the dense system and the back-substitutions into X."""
-    N = LU1.shape[0]
-    mn = LU1.shape[1]
-    n = SN.shape[0]
-    k = mn - n
-    nc = Zs.shape[0]
-    nz = Zs.shape[3]
-    nb = BmN.shape[0]
-    nu = N * mn + n
-    nf = nc * n + nz
+    N, mn, n, k, nc, nz, nb, nu, nf = _solve_sizes(LU1, Zs, SN, BmN)
     # 3. closure and the dense system
     for c in range(nc):
         off = c * nu + N * mn
@@ -1358,15 +1346,7 @@ def babd_factor_solve_transpose(LU1, piv1, Zs, beta, LU2, piv2, gamma, SN, BmN, 
 def _tsolve(LU1, piv1, Zs, beta, LU2, piv2, gamma, SN, BmN, LUf, pivf, R, Pz,
             B):  # pragma: no cover - compiled
     # The adjoint of every step of _fsolve, in reverse order.
-    N = LU1.shape[0]
-    mn = LU1.shape[1]
-    n = SN.shape[0]
-    k = mn - n
-    nc = Zs.shape[0]
-    nz = Zs.shape[3]
-    nb = BmN.shape[0]
-    nu = N * mn + n
-    nf = nc * n + nz
+    N, mn, n, k, nc, nz, nb, nu, nf = _solve_sizes(LU1, Zs, SN, BmN)
     P = B.shape[1]
     Y = np.zeros((nc * nu + nb, P))
     Xb = np.empty(nc * nu)
