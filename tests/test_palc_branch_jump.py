@@ -51,7 +51,7 @@ def test_slice_has_the_two_ends_of_one_branch(slice_22) -> None:
 @pytest.mark.xfail(strict=True, reason="known defect: the step from V = 9.31 m/s jumps past the "
                    "fold at 8.40 m/s onto the family born at 1.92 m/s (tangent turn 55.6 deg, "
                    "under the 60-degree bound); no local step test separates it from ordinary "
-                   "steps into folds (see the report of branch jump22)")
+                   "steps into folds (docs/cli.md, 'Known defect')")
 def test_branch_from_beyond_the_window_turns_at_its_fold(slice_22) -> None:
     """Continued from 614.1 m/s the branch meets the fold of the branch from 8.83 m/s (within
     1e-4 m/s) and ends at the Hopf point 8.83 m/s (1e-3 m/s); it never goes below the fold."""
