@@ -53,8 +53,8 @@ import numpy as np
 
 from .errors import ParameterError
 
-__all__ = ["atomic_write_bytes", "atomic_write_text", "save_dataclass", "load_dataclass",
-           "to_jsonable", "from_jsonable", "save_json", "load_json", "TRANSIENT",
+__all__ = ["atomic_write_bytes", "atomic_write_text", "written_files", "save_dataclass",
+           "load_dataclass", "to_jsonable", "from_jsonable", "save_json", "load_json", "TRANSIENT",
            "stored_fields", "FORMAT_VERSION", "ResultFileError", "set_program_name",
            "content_hash", "HASH_KEY", "Saved", "save_result", "load_result",
            "read_json_object", "stored_class_name", "class_version"]
@@ -103,8 +103,19 @@ def stored_fields(obj_or_cls: Any) -> list[dataclasses.Field]:
     return [f for f in dataclasses.fields(obj_or_cls) if not f.metadata.get("transient")]
 
 
+#: every path :func:`atomic_write_bytes` completed in this process, in order
+_WRITTEN: list[str] = []
+
+
+def written_files(since: int = 0) -> list[str]:
+    """The paths this process has written with :func:`atomic_write_bytes` (each complete),
+    from the ``since``-th on (``len(written_files())`` before a run marks its start)."""
+    return _WRITTEN[since:]
+
+
 def atomic_write_bytes(path: str | Path, data: bytes) -> None:
-    """Write ``data`` to ``path`` atomically (temporary file + rename)."""
+    """Write ``data`` to ``path`` atomically (temporary file + rename; recorded in
+    :func:`written_files`)."""
     path = Path(path)
     path.parent.mkdir(parents=True, exist_ok=True)
     fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.", suffix=".tmp", dir=path.parent)
@@ -117,6 +128,7 @@ def atomic_write_bytes(path: str | Path, data: bytes) -> None:
             fh.flush()
             os.fsync(fh.fileno())
         os.replace(tmp, path)
+        _WRITTEN.append(str(path))
     except BaseException:
         try:
             os.unlink(tmp)

@@ -50,6 +50,7 @@ from gear.parameters import (
     operating_envelope,
 )
 from reduced_model.errors import ConvergenceError, ParameterError
+from continuation.io import written_files
 from reduced_model.io import ResultFileError, atomic_write_text, read_json_object, to_jsonable
 
 __all__ = ["CliError", "Interrupted", "Incomplete", "finite_float", "positive_float",
@@ -771,6 +772,7 @@ def run_guarded(prog: str, func: Callable[[], int | None],
     _OUTSIDE[:] = (outside_envelope(args) if args is not None
                    and getattr(args, "outside_envelope", False) else [])
     scope = None
+    n_written = len(written_files())
     try:
         with interrupt.InterruptScope() as scope, _sigterm_as_interrupt(), \
                 _envelope_for(args), _held_warnings():
@@ -797,7 +799,16 @@ def run_guarded(prog: str, func: Callable[[], int | None],
     except (KeyboardInterrupt, SystemError, ImportError) as exc:
         if not interrupt.is_interrupt(exc, scope):
             raise
-        sys.stderr.write(f"{prog}: interrupted before a result was finished; nothing saved\n")
+        saved = written_files(n_written)
+        if saved:
+            # (the interrupt came after the command had written complete files)
+            names = ("... " if len(saved) > 3 else "") + ", ".join(saved[-3:])
+            plural = "s" if len(saved) > 1 else ""
+            sys.stderr.write(f"{prog}: interrupted after saving {len(saved)} complete "
+                             f"file{plural} ({names})\n")
+        else:
+            sys.stderr.write(f"{prog}: interrupted before a result was finished; "
+                             "nothing saved\n")
         raise SystemExit(interrupted_exit_code()) from None
     except MemoryError:
         fail(prog, "out of memory; reduce the size of the run (--t-end, --ntst, --slices)",

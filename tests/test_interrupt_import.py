@@ -42,3 +42,25 @@ def test_is_interrupt_reads_an_import_error_by_its_scope() -> None:
     assert not interrupt.is_interrupt(err)              # the scope has ended...
     assert interrupt.is_interrupt(err, scope)           # ...but it says what happened
     assert not interrupt.is_interrupt(ValueError("x"), scope)
+
+
+def test_an_interrupt_after_the_result_was_saved_says_what_was_saved(capsys, tmp_path) -> None:
+    """A SIGINT that lands after the command wrote its complete result (seen once on an idle
+    machine: test_interrupted_branch's run had saved branches.npz when the interrupt came)
+    names the files written, instead of 'nothing saved'; one written before the command
+    began is not counted."""
+    from continuation.io import atomic_write_text
+
+    atomic_write_text(tmp_path / "before.json", "{}")
+
+    def command() -> int:
+        atomic_write_text(tmp_path / "branches.json", "{}")
+        atomic_write_text(tmp_path / "branches.npz", "x")
+        raise KeyboardInterrupt
+
+    with pytest.raises(SystemExit) as exc:
+        run_guarded("mlg-shimmy branch", command)
+    assert exc.value.code == 130
+    err = capsys.readouterr().err
+    assert err == (f"mlg-shimmy branch: interrupted after saving 2 complete files "
+                   f"({tmp_path / 'branches.json'}, {tmp_path / 'branches.npz'})\n")

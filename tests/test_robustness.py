@@ -390,6 +390,9 @@ def test_interrupted_branch(capsys, tmp_path: Path) -> None:
                 "interrupted"
             assert not (out_dir / "branches.npz").exists()
             partials.append(d)
+        elif "interrupted after saving" in line:   # the interrupt came after the save
+            assert str(out_dir / "branches.npz") in line
+            assert BifurcationDiagram.load(str(out_dir / "branches.npz")).status == "completed"
         else:
             assert "nothing saved" in line and not (out_dir / "branches.npz").exists()
     out_dir = tmp_path / "b1"
