@@ -340,6 +340,9 @@ def test_interrupted_simulate(capsys, tmp_path: Path) -> None:
     elif "partial result saved" in line:     # beside the complete result's name
         assert json.loads((tmp_path / "s0" / "simulation.partial.json").read_text()
                           )["status"] == "interrupted"
+    elif "interrupted after saving" in line:     # the interrupt came after the save
+        assert json.loads((tmp_path / "s0" / "simulation.json").read_text()
+                          )["status"] == "completed"
     else:
         assert "nothing saved" in line and not (tmp_path / "s0" / "simulation.json").exists()
     # during the integration (in the compiled integrator, almost surely)
@@ -352,6 +355,8 @@ def test_interrupted_simulate(capsys, tmp_path: Path) -> None:
         assert json.loads((out_dir / "simulation.partial.json").read_text())["status"] == \
             "interrupted"
         partials.append(SimulationResult.load(str(out_dir / "simulation.partial.npz")))
+    elif "interrupted after saving" in line:
+        assert json.loads((out_dir / "simulation.json").read_text())["status"] == "completed"
     else:
         assert "nothing saved" in line and not (out_dir / "simulation.json").exists()
     # the same run, uninterrupted, into the same directory: the known answer (Fig. 7), and
