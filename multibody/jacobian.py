@@ -149,11 +149,12 @@ class TreeJacobian:
         With the states X (N, 7), a state where they do not is accepted if the difference is
         within ten times the right-hand side's own rounding sensitivity there: the largest
         change of the compiled f when one state component moves by a few units in the last
-        place or up to 1e-12 of itself (:data:`ROUNDING_STEPS`). Where the wheel lies nearly flat (side-stay
-        angle near 90 deg, the axle nearly vertical: 1 - a_z^2 ~ 1e-8 in the tyre's contact
-        geometry) f is conditioned at ~1e7, and the two codes' rounding differs by ~1e-8 of
-        f (measured on a corrector iterate at psi = -113 deg, beta = -93 deg); a force law
-        that the compiled tree does not know differs by far more than that.
+        place or up to 1e-12 of itself (:data:`ROUNDING_STEPS`). On a corrector iterate at
+        psi = -113 deg, beta = -93 deg (the wheel lying nearly flat; the tyre's contact
+        geometry divides by sqrt(1 - a_z^2), a_z the axle's vertical component - the likely
+        cause) a change of psi by 1e-15 of itself moved f by 1.1e-8 of itself, and the two
+        codes' right-hand sides differed by 2.2e-8; a force law that the compiled tree does
+        not know differs by far more than that.
         """
         F_tree = np.asarray(F_tree, dtype=float)
         F_exudyn = np.asarray(F_exudyn, dtype=float)

@@ -301,9 +301,9 @@ def test_tree_jacobian_falls_back_where_the_models_differ() -> None:
 def test_tree_agreement_allows_the_rounding_of_a_wheel_lying_flat() -> None:
     """A Newton iterate of the ``report --param c_psi=600 --rho 5`` orbit correction (Fig. 14's
     beta orbit, physical masses, mu 24 deg, V 30 m/s, Fz 5e5 N) went to psi = -113 deg,
-    beta = -93 deg: the wheel lies nearly flat, the tyre's contact geometry divides by
-    sqrt(1 - a_z^2) ~ 1e-4, and a change of psi by 1e-15 of itself moves the compiled f by
-    1.1e-8 of itself. There the tree and Exudyn differed by 2.2e-8 (over AGREEMENT_TOL), and
+    beta = -93 deg: the wheel lies nearly flat (the tyre's contact geometry divides by
+    sqrt(1 - a_z^2), the likely cause), and a change of psi by 1e-15 of itself moves the
+    compiled f by 1.1e-8 of itself. There the tree and Exudyn differed by 2.2e-8 (over AGREEMENT_TOL), and
     the problem fell back with a RuntimeWarning that the tree is wrong. Differences within ten
     times the measured rounding sensitivity now agree (no fallback, no warning); a difference
     of 1e-6 of one component at the same states (a force law the tree does not know) still
