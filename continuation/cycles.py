@@ -644,10 +644,14 @@ def _cycle_tests_into(mu: np.ndarray, t_param: float,
         z = mu[j]
         if abs(z.imag) > _COMPLEX_TOL * max(1.0, abs(z)):
             if z.imag > 0:
-                tr *= math.tanh((abs(z) - 1.0) / 0.01)
+                tr *= math.tanh((z.real * z.real + z.imag * z.imag - 1.0) / 0.02)
         else:
             pd *= math.tanh((z.real + 1.0) / 0.01)
             bp *= math.tanh((z.real - 1.0) / 0.01)
+            for i in range(j):
+                w = mu[i]
+                if i != it and not abs(w.imag) > _COMPLEX_TOL * max(1.0, abs(w)):
+                    tr *= math.tanh((w.real * z.real - 1.0) / 0.02)
     tv[0] = t_param
     tv[1] = tr
     tv[2] = pd
@@ -827,23 +831,36 @@ def _circle_crossed(mu_prev: np.ndarray, mu_new: np.ndarray) -> bool:
 def _cycle_tests(mu: np.ndarray, t_param: float) -> np.ndarray:
     """(LPC, TR, PD, BP) test functions from the multipliers.
 
-    TR, PD and BP are products over the relevant non-trivial multipliers - of tanh((|mu| - 1)
-    / 0.01) over the complex pairs, of tanh((mu + 1) / 0.01) and tanh((mu - 1) / 0.01) over the
-    real ones - so that they change sign only when a multiplier crosses, not when two pairs
-    exchange their order. (Plain Python over the n multipliers: numpy's per-call cost is
-    larger than the arithmetic.)
+    PD and BP are products over the real non-trivial multipliers of tanh((mu + 1) / 0.01) and
+    tanh((mu - 1) / 0.01), so that they change sign only when a multiplier crosses, not when
+    two multipliers exchange their order. TR is the product, over the pairs of non-trivial
+    multipliers i < j whose product mu_i mu_j is real - a complex pair (|mu|^2) or two real
+    multipliers - of tanh((mu_i mu_j - 1) / 0.02) (the other pairs' factors come in conjugate
+    pairs, |mu_i mu_j - 1|^2 > 0): the sign of the eigenvalues mu_i mu_j - 1 of the bialternate
+    product, as MatCont's Neimark-Sacker test. It changes sign where a complex pair crosses
+    the unit circle or two real multipliers are reciprocal (a neutral saddle, no bifurcation:
+    :func:`_circle_crossed` and :func:`_event_is_genuine` tell them apart), and, unlike a
+    product over the complex pairs alone, not where two real multipliers become a pair (their
+    product is the pair's |mu|^2: continuous), so such a change cannot cancel a crossing in
+    the same step. (Plain Python over the n multipliers: numpy's per-call cost is larger than
+    the arithmetic.)
     """
     it = _trivial_index(mu)
     tr = pd = bp = 1.0
-    for j, z in enumerate(mu.tolist()):
+    zs = mu.tolist()
+    for j, z in enumerate(zs):
         if j == it:
             continue
         if _is_complex(z):
             if z.imag > 0:
-                tr *= math.tanh((abs(z) - 1.0) / 0.01)
+                tr *= math.tanh((z.real * z.real + z.imag * z.imag - 1.0) / 0.02)
         else:
             pd *= math.tanh((z.real + 1.0) / 0.01)
             bp *= math.tanh((z.real - 1.0) / 0.01)
+            for i in range(j):
+                w = zs[i]
+                if i != it and not _is_complex(w):
+                    tr *= math.tanh((w.real * z.real - 1.0) / 0.02)
     return np.array([t_param, tr, pd, bp])
 
 

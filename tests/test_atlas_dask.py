@@ -7,7 +7,6 @@ import os
 import signal
 import subprocess
 import sys
-import threading
 import time
 
 import pytest
@@ -32,10 +31,14 @@ def test_atlas_survives_a_killed_worker(tmp_path) -> None:
     before = panel_path(tmp_path, 0.0).stat().st_mtime_ns
     writes: dict[float, int] = {}
     stamps: dict[float, int] = {}
+    killed: dict = {}
+    kill_first_box: list = [None]
 
     def on_saved(m, path):
         writes[m] = writes.get(m, 0) + 1
         stamps[m] = path.stat().st_mtime_ns
+        if kill_first_box[0] is not None and "pid" not in killed:
+            kill_first_box[0]()
 
     log = open(tmp_path / "workers.log", "wb")
     with distributed.LocalCluster(n_workers=0, processes=True, dashboard_address=":0",
@@ -45,29 +48,20 @@ def test_atlas_survives_a_killed_worker(tmp_path) -> None:
         try:
             client.wait_for_workers(2, timeout=60)
             pid_of = client.run(os.getpid)              # worker address -> process id
-            killed = {}
 
-            def killer():
-                # kill a worker once one panel of this run is saved, while a worker is
-                # running a panel (polled: right after a save both may be between tasks for
-                # a moment, and fast panels leave only a short window)
-                t_end = time.monotonic() + 120
-                busy = []
-                while time.monotonic() < t_end:
-                    if writes:
-                        busy = [ws for ws in client.processing().items() if ws[1]]
-                        if busy:
-                            break
-                    time.sleep(0.02)
+            def kill_first():
+                # when the first panel of this run is saved (in the client, before the next
+                # result is taken): kill a worker that holds a panel still to be computed
+                # (the scheduler assigns the panels to the workers at once; a thread polling
+                # for a running panel lost the race to fast panels)
+                busy = [ws for ws in client.processing().items() if ws[1]]
                 addr = busy[0][0] if busy else next(iter(pid_of))
                 killed["running"] = list(busy[0][1]) if busy else []
                 os.kill(pid_of[addr], signal.SIGKILL)
                 killed["pid"] = pid_of[addr]
 
-            th = threading.Thread(target=killer, daemon=True)
-            th.start()
+            kill_first_box[0] = kill_first
             ds = atlas(mus, tmp_path, client=client, on_saved=on_saved, **KW)
-            th.join(10)
         finally:
             for p in procs:
                 if p.poll() is None:
