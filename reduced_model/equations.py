@@ -19,12 +19,10 @@ Units: angles [rad], rates [rad/s], lambda [m], V [m/s], Fz [N], time [s].
 from __future__ import annotations
 
 from dataclasses import dataclass, field
-from pathlib import Path
 
 import numba
 import numpy as np
 
-import continuation
 from continuation.kernels import bordered_solve, chord_rhs, chord_update
 from gear.geometry import Geometry
 from gear.parameters import Parameters, validate_operating_point
@@ -41,74 +39,9 @@ __all__ = ["MLGSystem", "STATE_NAMES", "N_STATE", "rhs_kernel", "rhs_jac_kernel"
 STATE_NAMES = ("psi", "delta", "beta", "psi_rate", "delta_rate", "beta_rate", "lambda")
 N_STATE = 7
 
-#: Modules whose numba-cached functions call the generated kernels (compiled in).
-_ENGINE_DIR = Path(continuation.__file__).resolve().parent
-
-_KERNEL_CALLERS = ("_kernels", "_freeplay_kernels", "equations", "integrators", "_modefollow",
-                   "equilibrium", "_equilibrium_kernels", "_kinematic")
-
-#: The source files compiled into those callers (paths in the package): the generated
-#: kernels and the freeplay wrapper around them (rhs_kernel, rhs_jac_kernel), the LAPACK bindings and assignment solver that _modefollow and the equilibrium
-#: kernels compile in, the straight-rolling Newton iteration that _modefollow compiles in and
-#: the QR eigenvalues the equilibrium kernels compile in, the bordered solve and Newton
-#: steps that the one-call Newton iteration here compiles in, and the structured solver that
-#: the kinematic reduction (continuation/_kinematic.py) compiles in.
-_COMPILED_IN = ("_kernels.py", "_freeplay_kernels.py", "continuation/_lapack.py", "_assignment.py",
-                "equilibrium.py",
-                "continuation/_qr_eigenvalues.py", "continuation/_equilibrium_kernels.py",
-                "continuation/_newton_kernels.py", "continuation/_babd.py")
-
-
-def _compiled_in_path(name: str) -> "Path":
-    """The file of an entry of ``_COMPILED_IN``: ``continuation/...`` in the engine's package,
-    every other name in this package."""
-    from pathlib import Path
-
-    if name.startswith("continuation/"):
-        return _ENGINE_DIR / name.removeprefix("continuation/")
-    return Path(__file__).resolve().parent / name
-
-
-def _drop_stale_kernel_caches() -> None:
-    """Drop numba's disk cache of every compiled caller of the kernels after _kernels.py (or
-    another file of ``_COMPILED_IN``) changed.
-
-    numba keys the cache of a compiled function on that function's own source file, not on
-    the functions it calls, so after the kernels are regenerated (or a checkout changes them)
-    a cached caller such as ``rhs_many_kernel`` or the integrator would keep the old kernels
-    compiled in - and read the new kernel vector with them. A stamp of those files beside the
-    cache detects the change; the stale cache files are removed before anything is compiled.
-    """
-    import hashlib
-    import os
-    from pathlib import Path
-
-    here = Path(__file__).resolve().parent
-    stamp = hashlib.sha1(b"".join(_compiled_in_path(name).read_bytes()
-                                  for name in _COMPILED_IN)).hexdigest()
-    dirs = [here / "__pycache__", _ENGINE_DIR / "__pycache__"]
-    if numba.config.CACHE_DIR:
-        dirs.append(Path(numba.config.CACHE_DIR))
-    for d in dirs:
-        marker = d / "mlg_kernels.stamp"
-        try:
-            if marker.read_text() == stamp:
-                continue
-        except OSError:
-            pass
-        try:
-            for mod in _KERNEL_CALLERS:
-                for f in d.rglob(f"{mod}.*.nb[ci]"):
-                    f.unlink()
-            d.mkdir(parents=True, exist_ok=True)
-            tmp = d / f".mlg_kernels.stamp.{os.getpid()}"
-            tmp.write_text(stamp)
-            os.replace(tmp, marker)
-        except OSError:
-            pass   # a read-only install: nothing cached there to go stale
-
-
-_drop_stale_kernel_caches()
+# (a cached caller of the generated kernels is compiled again after they change: numba's
+# cache of this package is stamped with its sources, the gear's and the engine's -
+# continuation.kernel_cache, registered in reduced_model/__init__)
 
 #: f(x, k, out) and f, df/dx, df/d(V, Fz) (x, k, out, jac, jac_p): the generated kernels, with
 #: the torsion link's freeplay where k has one (:mod:`reduced_model._freeplay_kernels`; with

@@ -201,40 +201,27 @@ def test_generated_kernels_are_up_to_date() -> None:
                                                "`python -m reduced_model.codegen`")
 
 
-def test_stale_compiled_callers_dropped_when_compiled_in_sources_change(tmp_path, monkeypatch
-                                                                        ) -> None:
-    # numba's cache of a caller is keyed on the caller's own file only: a change of the
-    # kernels, the LAPACK bindings or the assignment solver must drop the callers' cache files
-    # (and only those), once
-    import numba
-
-    from reduced_model import equations
-
-    monkeypatch.setattr(numba.config, "CACHE_DIR", str(tmp_path))
-    stale = tmp_path / "_modefollow.follow-12.py311.nbi"
-    other = tmp_path / "cycles._tests-3.py311.nbi"
-    stale.write_text("x")
-    other.write_text("x")
-    (tmp_path / "mlg_kernels.stamp").write_text("an older stamp")
-    equations._drop_stale_kernel_caches()
-    assert not stale.exists() and other.exists()
-    stamp = (tmp_path / "mlg_kernels.stamp").read_text()
-    stale.write_text("x")                   # compiled anew against the current sources
-    equations._drop_stale_kernel_caches()
-    assert stale.exists() and (tmp_path / "mlg_kernels.stamp").read_text() == stamp
-    # every module whose compiled functions a watched caller compiles in is watched
+def test_stale_compiled_callers_dropped_when_compiled_in_sources_change() -> None:
+    # numba's cache of a caller is keyed on the caller's own file only: every module whose
+    # compiled functions a cached caller compiles in is among the sources stamping that
+    # caller's cache (continuation.kernel_cache; a change there compiles it again,
+    # tests/test_numba_cache.py)
     import importlib
     import re
     from pathlib import Path
 
     from numba.core.dispatcher import Dispatcher
 
-    pkg = Path(equations.__file__).parent
-    root = pkg.parent
+    from reduced_model import equations
+
+    root = Path(equations.__file__).resolve().parents[1]
     for caller in ("reduced_model/_modefollow.py", "continuation/_equilibrium_kernels.py",
                    "reduced_model/equations.py", "continuation/_kinematic.py"):
         src = (root / caller).read_text()
         base = caller.split("/")[0]
+        own = importlib.import_module(caller.removesuffix(".py").replace("/", "."))
+        stamped = next(f._cache._impl.locator._shared for f in vars(own).values()
+                       if isinstance(f, Dispatcher) and f.py_func.__module__ == own.__name__)
         imports = re.findall(r"^from (\.?[\w.]+) import \(?([\w, ]+)\)?$", src, re.M)
         for mod, names in imports:
             if not mod.startswith(".") and mod.split(".")[0] != "continuation":
@@ -243,9 +230,8 @@ def test_stale_compiled_callers_dropped_when_compiled_in_sources_change(tmp_path
             for nm in (n.strip() for n in names.split(",") if n.strip()):
                 fn = getattr(module, nm, None)
                 if isinstance(fn, Dispatcher):
-                    # the module that defines it (a re-export such as continuation.kernels
+                    # the file that defines it (a re-export such as continuation.kernels
                     # names the defining module through the function itself)
-                    path = fn.py_func.__module__.replace(".", "/") + ".py"
-                    path = path.removeprefix("reduced_model/")
-                    # (the kernels of equations.py are compiled from _kernels.py, watched)
-                    assert path in equations._COMPILED_IN or path == "equations.py", path
+                    path = str(Path(importlib.import_module(fn.py_func.__module__).__file__
+                                    ).resolve())
+                    assert any(path.startswith(d) for d in stamped), (caller, path)
