@@ -413,8 +413,10 @@ def piecewise_extrema_many(mesh_tau: np.ndarray, U: np.ndarray, tau: np.ndarray,
                            m: int):  # pragma: no cover - compiled
     """The largest and smallest value of each component over the points tau of M orbits on
     meshes of the same NTST: ``(hi, lo)``, each (M, n) - the maximum and minimum over axis 1
-    of :func:`piecewise_values_many` (the same values; nan where a value is nan), without
-    the (M, P, n) array."""
+    of :func:`piecewise_values_many` (the same values: each the sum over the basis in the
+    order of :func:`_piecewise_apply`; nan where a value is nan), without the (M, P, n)
+    array: one component of one orbit at a time, over all points at once, scanned as it is
+    summed."""
     M = U.shape[0]
     P = tau.shape[0]
     n = U.shape[2]
@@ -422,26 +424,32 @@ def piecewise_extrema_many(mesh_tau: np.ndarray, U: np.ndarray, tau: np.ndarray,
     lo = np.empty((M, n))
     js = np.empty(P, dtype=np.int64)
     Ls = np.empty((m + 1, P))
-    out = np.empty((P, n))
+    a = np.empty(P)
     for i in range(M):
         if not _same_mesh_as_before(mesh_tau, i):
             _piecewise_basis(mesh_tau[i], tau, m, js, Ls)
-        out[:] = 0.0
-        _piecewise_apply(U[i], js, Ls, m, out)
+            for q in range(P):
+                js[q] *= m                  # the first node of the point's interval
         for c in range(n):
-            a = out[0, c]
-            b = a
-            bad = a != a
+            for q in range(P):
+                a[q] = 0.0
+            for ii in range(m + 1):
+                li = Ls[ii]
+                for q in range(P):
+                    a[q] += li[q] * U[i, js[q] + ii, c]
+            big = a[0]
+            small = big
+            bad = big != big
             for q in range(1, P):
-                v = out[q, c]
+                v = a[q]
                 if v != v:
                     bad = True
-                elif v > a:
-                    a = v
-                elif v < b:
-                    b = v
-            hi[i, c] = np.nan if bad else a
-            lo[i, c] = np.nan if bad else b
+                elif v > big:
+                    big = v
+                elif v < small:
+                    small = v
+            hi[i, c] = np.nan if bad else big
+            lo[i, c] = np.nan if bad else small
     return hi, lo
 
 

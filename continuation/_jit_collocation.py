@@ -143,17 +143,22 @@ def _build(ff: Callable, fj: Callable, fq: Callable, inline: bool = False):
         collocation_residual(h, y[y.shape[0] - 2], U, duc, f, uc, wref, F)
 
     @numba.njit
-    def chord(y, y_pred, y_prev, t, w, ds, F0, fac, R, Pz, p, ip, Lc, Dc, h, wref, n, tol,
-              max_iter, reach, strict, max_rate, chord_error, sm,
+    def chord(y, y_pred, y_prev, t, w, ds, F0, have_f0, fac, R, Pz, p, ip, Lc, Dc, h, wref,
+              n, tol, max_iter, reach, strict, max_rate, chord_error, sm,
               sm_d):  # pragma: no cover - compiled
         """palc._newton_chord from the residual F0 at y_pred (y = a copy of y_pred, updated
-        in place): (status, iteration count for the step control, last update). With
+        in place; without ``have_f0`` the residual at y_pred is evaluated here first, F0
+        unused): (status, iteration count for the step control, last update). With
         ``sm`` the factors are those of another border row a, t their solution for e_N
         (scaled), and sm_d = w t - a: every substitution's x is corrected to x - t (sm_d .
         x) / (w t . t) (Sherman-Morrison), the solution with the border row w t."""
         LU1, piv1, Zs, beta, LU2, piv2, gamma, SN, BmN, LUf, pivf = fac
         size = y.shape[0]
-        F = F0.copy()
+        if have_f0:
+            F = F0.copy()
+        else:
+            F = np.empty(size - 1)
+            residual(y, p, ip, Lc, Dc, h, wref, n, F)
         rhs = np.empty(size)
         B = np.empty((size, 1))
         updates = np.empty(max(max_iter, 1))

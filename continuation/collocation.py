@@ -553,11 +553,12 @@ class Discretisation:
         return F
 
     def chord(self, DF: "CollocationJacobian", y_pred: np.ndarray, y_prev: np.ndarray,
-              t: np.ndarray, w: np.ndarray, ds: float, F: np.ndarray, tol: float,
+              t: np.ndarray, w: np.ndarray, ds: float, F: np.ndarray | None, tol: float,
               max_iter: int, reach: float | None, strict: bool, max_rate: float,
               chord_error: float):
         """The Newton-chord iteration of :func:`.palc._newton_chord` in one compiled call
-        (:mod:`._jit_collocation`) from the residual F and Jacobian DF at y_pred, the border
+        (:mod:`._jit_collocation`) from the residual F (None: evaluated in that call, the
+        same numbers as :meth:`residual`) and Jacobian DF at y_pred, the border
         row w t; None where it does not converge as it
         should, NotImplemented without checked compiled kernels or for a Jacobian that is
         not this discretisation's arranged one (the caller's loop then runs). On
@@ -587,7 +588,8 @@ class Discretisation:
             status, nit, upd = K.chord(
                 y, np.ascontiguousarray(y_pred, dtype=float),
                 np.ascontiguousarray(y_prev, dtype=float), np.ascontiguousarray(t, dtype=float),
-                w, float(ds), np.ascontiguousarray(F, dtype=float), fac.f, fac.R, fac.Pz,
+                w, float(ds), _NO_CORRECTION if F is None else np.ascontiguousarray(
+                    F, dtype=float), F is not None, fac.f, fac.R, fac.Pz,
                 self.p, self.ip, Lc, Dc, mesh.h, wref, self.n, float(tol), int(max_iter),
                 math.nan if reach is None else float(reach), bool(strict), float(max_rate),
                 float(chord_error), sm, sm_d)

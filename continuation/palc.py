@@ -113,7 +113,9 @@ class PALCProblem:
         and iteration count, step by step: a problem whose residual and substitutions are
         compiled together with its right-hand side), with DF = ``residual_jacobian(y)``'s
         Jacobian at the converged y; None where it does not converge as it should,
-        NotImplemented where it cannot run (the driver's loop then does).
+        NotImplemented where it cannot run (the driver's loop then does). F may be None:
+        the residual at y_pred, not yet evaluated (the call evaluates it as ``residual``
+        does).
     reuse_factorisation : bool
         With ``residual``: a step whose predecessor was corrected in at most two (Newton)
         iterations is corrected first by the Newton-chord method with the predecessor's own
@@ -275,8 +277,10 @@ def _correct(prob: PALCProblem, y_pred: np.ndarray, y_prev: np.ndarray, t_prev: 
     if max_iter is None:
         max_iter = settings.newton_max_iter
     if prob.residual is not None and chord is not None:
+        # (the residual at y_pred is evaluated by prob.chord itself where it has one)
         out = _newton_chord(prob, y_pred, y_prev, t_prev, ds, settings,
-                            prob.residual(y_pred), chord, reach, strict, max_iter)
+                            None if prob.chord is not None else prob.residual(y_pred), chord,
+                            reach, strict, max_iter)
         if out is not None:
             return out
     if prob.residual is not None:
@@ -326,11 +330,12 @@ def _small(upd: float, rel: float, tol: float) -> bool:
 
 def _newton_chord(prob: PALCProblem, y_pred: np.ndarray, y_prev: np.ndarray,
                   t_prev: np.ndarray, ds: float, settings: ContinuationSettings,
-                  F: np.ndarray, DF: Any, reach: float | None = None, strict: bool = False,
-                  max_iter: int | None = None) -> tuple[np.ndarray, Any, int, float, bool] | None:
-    """The Newton-chord iteration of :func:`_correct` from the residual F and Jacobian DF at
-    the prediction (at most ``max_iter`` updates, by default ``settings.newton_max_iter``);
-    None where it does not converge as it should."""
+                  F: np.ndarray | None, DF: Any, reach: float | None = None,
+                  strict: bool = False, max_iter: int | None = None
+                  ) -> tuple[np.ndarray, Any, int, float, bool] | None:
+    """The Newton-chord iteration of :func:`_correct` from the residual F (None: not yet
+    evaluated) and Jacobian DF at the prediction (at most ``max_iter`` updates, by default
+    ``settings.newton_max_iter``); None where it does not converge as it should."""
     w = prob.weights
     tol = settings.newton_tol
     if max_iter is None:
@@ -343,6 +348,8 @@ def _newton_chord(prob: PALCProblem, y_pred: np.ndarray, y_prev: np.ndarray,
         if out is not NotImplemented:
             y, nit, upd, DF = out
             return y, DF, nit, upd, True
+    if F is None:
+        F = prob.residual(y_pred)
     y = y_pred.copy()
     rhs = np.empty(y.size)
     updates: list[float] = []

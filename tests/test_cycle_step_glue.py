@@ -5,6 +5,7 @@ plain numpy computation of the same quantity."""
 from __future__ import annotations
 
 import numpy as np
+import pytest
 
 from continuation import FunctionProblem
 from continuation._babd import piecewise_values, piecewise_values_many
@@ -141,3 +142,62 @@ def test_extrema_of_the_samples_without_the_samples() -> None:
     assert np.array_equal(lo, X.min(axis=1), equal_nan=True)
     assert np.isnan(hi[7, 2]) and np.isnan(lo[7, 2]) and np.isfinite(hi[7, :2]).all()
     assert np.isfinite(np.delete(hi, 7, axis=0)).all()
+
+
+def test_extrema_at_unsorted_points_and_other_degrees() -> None:
+    """The same equality at unsorted points outside [0, 1) (taken modulo 1), for NCOL 1 to
+    6 and up to seven states: the extrema follow the values of :func:`piecewise_values` to
+    the last bit whatever the order in which the points visit the intervals."""
+    from continuation.collocation import extrema_piecewise_many
+
+    rng = np.random.default_rng(21)
+    for m in range(1, 7):
+        n = int(rng.integers(1, 8))
+        meshes = np.stack([_mesh(rng, ntst=9, ncol=m).tau
+                           for _ in range(5)])
+        U = rng.standard_normal((5, 9 * m + 1, n)) * 10.0 ** rng.uniform(-6, 6)
+        tau = rng.uniform(-1.5, 2.5, 300)
+        hi, lo = extrema_piecewise_many(meshes, U, m, tau)
+        for i in range(5):
+            X = piecewise_values(meshes[i], U[i], tau, m)
+            assert np.array_equal(hi[i], X.max(axis=0)) and np.array_equal(lo[i], X.min(axis=0))
+
+
+def test_chord_evaluates_the_prediction_residual_itself() -> None:
+    """The compiled chord iteration given no residual (it evaluates F(y_pred) in the same
+    call) converges to the very point, in the same iterations, as given the residual of
+    :meth:`Discretisation.residual` at the prediction."""
+    from continuation import ContinuationSettings, continuation
+    from continuation import palc as palc_module
+    from continuation.examples import roessler_equilibrium
+
+    P = FunctionProblem(roessler_f, 3, ("a", "b", "c"), [-0.1, 0.2, 5.7], jac=roessler_jac,
+                        jac_p=roessler_jac_p, jit=True)
+    base = dict(p_min=-0.1, p_max=0.3, ds=0.002, ds_max=0.005, ds_min=1e-7, newton_tol=1e-10)
+    eq = continuation(P, roessler_equilibrium(-0.1), P.p0, "a",
+                      settings=ContinuationSettings(**base, max_steps=81))
+    seen = []
+    real = palc_module._correct
+
+    def spy(prob, y_pred, y_prev, t_prev, ds, settings, chord=None, **kw):
+        if chord is not None and len(seen) < 3:
+            disc = prob.residual.__self__
+            args = (y_pred, y_prev, t_prev, prob.weights, ds)
+            rest = (settings.newton_tol, 8, None, False, palc_module._CHORD_MAX_RATE,
+                    palc_module._CHORD_ERROR)
+            u = chord._unit_solution
+            a = disc.chord(chord, *args, disc.residual(y_pred), *rest)
+            chord._unit_solution = u
+            b = disc.chord(chord, *args, None, *rest)
+            chord._unit_solution = u
+            seen.append((a, b))
+        return real(prob, y_pred, y_prev, t_prev, ds, settings, chord=chord, **kw)
+
+    with pytest.MonkeyPatch.context() as mp:
+        mp.setattr(palc_module, "_correct", spy)
+        continuation(eq.point("H", 1), settings=ContinuationSettings(
+            **base, ntst=20, ncol=4, max_steps=12, max_period=1e4))
+    assert len(seen) == 3
+    for a, b in seen:
+        assert a is not None and b is not None
+        assert np.array_equal(a[0], b[0]) and a[1:3] == b[1:3]
