@@ -19,7 +19,10 @@ every third step (AUTO's IAD = 3, the engine's default ``adapt_every`` = 3 for c
 (user + system) of the continuation runs only - the AUTO executable's (``getrusage`` of the
 child; one process per run, constants and restart files already written) against
 ``time.process_time`` of the ``continuation`` calls (after a warm-up run: numba compilation
-excluded); best of ``--repeat`` runs each, the two codes taking turns. AUTO's build: the
+excluded); best of ``--repeat`` runs each, the two codes taking turns (the jit run and
+AUTO's back to back in each turn; besides the ratio of the bests, the ratio within each turn
+and their median, which a drift of the machine's speed between turns does not move; the
+bests can come from turns minutes apart on a machine whose speed varies). AUTO's build: the
 sources vendored by bifpy 0.3.0 compiled with gfortran -O2 (``benchmarks/setup_auto.sh``; only
 ``.venv-auto/auto-O2/lib/libbifpy.a`` and ``native/main.o`` are needed). Without them only the
 engine's times are measured.
@@ -255,6 +258,12 @@ def main() -> None:
                 row["ratio_per_point"] = row["engine_ms_per_point"] / row["auto_ms_per_point"]
                 row["ratio_jit_per_point"] = (row["engine_jit_ms_per_point"]
                                               / row["auto_ms_per_point"])
+                # the ratio within each turn (the jit run and AUTO's back to back): a drift
+                # of the machine's speed between turns cancels; their median and range
+                turns = [(j[kind]["cpu"] / j[kind]["points"])
+                         / (u[kind]["cpu"] / u[kind]["points"]) for j, u in zip(jit, aut)]
+                row["ratio_jit_turns"] = turns
+                row["ratio_jit_median_of_turns"] = float(np.median(turns))
             rows[kind] = row
         results[name] = {"ntst": spec["ntst"], "ncol": 4, "branches": rows,
                          "jit_compile_cpu": jit_compile,
@@ -268,7 +277,9 @@ def main() -> None:
             if "auto_points" in row:
                 line += (f" | AUTO {row['auto_points']:4d} pts "
                          f"{row['auto_ms_per_point']:7.2f} ms/pt | ratio "
-                         f"{row['ratio_per_point']:5.2f}, jit {row['ratio_jit_per_point']:5.2f}")
+                         f"{row['ratio_per_point']:5.2f}, jit {row['ratio_jit_per_point']:5.2f}"
+                         f" (turns: median {row['ratio_jit_median_of_turns']:.2f}, "
+                         f"{min(row['ratio_jit_turns']):.2f}-{max(row['ratio_jit_turns']):.2f})")
             print(line, flush=True)
     import continuation as engine
     path = write_results(args.name, {"engine": str(Path(engine.__file__).parent),
