@@ -144,14 +144,16 @@ def _build(ff: Callable, fj: Callable, fq: Callable, inline: bool = False):
 
     @numba.njit
     def chord(y, y_pred, y_prev, t, w, ds, F0, have_f0, fac, R, Pz, p, ip, Lc, Dc, h, wref,
-              n, tol, max_iter, reach, strict, max_rate, chord_error, sm,
-              sm_d):  # pragma: no cover - compiled
+              n, tol, max_iter, reach, strict, max_rate, chord_error, sm, sm_d, F_at,
+              A_at):  # pragma: no cover - compiled
         """palc._newton_chord from the residual F0 at y_pred (y = a copy of y_pred, updated
         in place; without ``have_f0`` the residual at y_pred is evaluated here first, F0
         unused): (status, iteration count for the step control, last update). With
         ``sm`` the factors are those of another border row a, t their solution for e_N
         (scaled), and sm_d = w t - a: every substitution's x is corrected to x - t (sm_d .
-        x) / (w t . t) (Sherman-Morrison), the solution with the border row w t."""
+        x) / (w t . t) (Sherman-Morrison), the solution with the border row w t. On
+        convergence F_at and A_at are filled with the residual and the arranged blocks at
+        the converged y (``jacobian``'s, in the same call)."""
         LU1, piv1, Zs, beta, LU2, piv2, gamma, SN, BmN, LUf, pivf = fac
         size = y.shape[0]
         if have_f0:
@@ -186,6 +188,7 @@ def _build(ff: Callable, fj: Callable, fq: Callable, inline: bool = False):
                 return CHORD_FAILED, 0, 0.0
             if it == 1:
                 if upd < tol and rel < 100 * tol:
+                    jacobian(y, p, ip, Lc, Dc, h, wref, n, F_at, A_at)
                     return CHORD_CONVERGED, 1, upd
             else:
                 rate = upd / updates[it - 2]
@@ -203,6 +206,7 @@ def _build(ff: Callable, fj: Callable, fq: Callable, inline: bool = False):
                     if math.sqrt(s) > far:
                         return CHORD_FAILED, 0, 0.0
                     updates[it - 1] = upd
+                    jacobian(y, p, ip, Lc, Dc, h, wref, n, F_at, A_at)
                     return CHORD_CONVERGED, min(it, _newton_count(updates, it, tol)), upd
             updates[it - 1] = upd
         return CHORD_FAILED, 0, 0.0

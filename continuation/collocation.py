@@ -584,6 +584,10 @@ class Discretisation:
         Lc, Dc = mesh.basis
         wref, _ = self._phase_data()
         y = np.array(y_pred, dtype=float)
+        N, m, n = mesh.ntst, mesh.ncol, self.n
+        # (the residual and blocks at the converged y, filled by the same call)
+        F_at = np.empty(N * m * n + n + 1)
+        A_at = np.empty((N, m * n, (m + 1) * n + 2))
         try:
             status, nit, upd = K.chord(
                 y, np.ascontiguousarray(y_pred, dtype=float),
@@ -592,31 +596,28 @@ class Discretisation:
                     F, dtype=float), F is not None, fac.f, fac.R, fac.Pz,
                 self.p, self.ip, Lc, Dc, mesh.h, wref, self.n, float(tol), int(max_iter),
                 math.nan if reach is None else float(reach), bool(strict), float(max_rate),
-                float(chord_error), sm, sm_d)
+                float(chord_error), sm, sm_d, F_at, A_at)
         except Exception as exc:         # noqa: BLE001 - errors inside the compiled callables
             from .errors import ParameterError
             raise ParameterError(f"jit=True: the compiled callables failed in the "
                                  f"collocation residual: {type(exc).__name__}: {exc}") from None
         if status != 1:
             return None
-        return y, int(nit), float(upd), self._jacobian_bordered(K, y, t, w)
+        return y, int(nit), float(upd), self._jacobian_bordered(A_at, t, w)
 
-    def _jacobian_bordered(self, K, y: np.ndarray, t: np.ndarray,
+    def _jacobian_bordered(self, A: np.ndarray, t: np.ndarray,
                            w: np.ndarray) -> "CollocationJacobian":
-        """The arranged Jacobian at y, factorised with the border row w t (and the kept
-        factors as :meth:`CollocationJacobian.factors_weighted_row` keeps them), with its
-        solution for e_N (the tangent the driver solves for next) and its monodromy matrix,
-        from two compiled calls."""
+        """The arranged Jacobian of the blocks A (evaluated at the converged point by the
+        chord iteration's call), factorised with the border row w t (and the kept factors
+        as :meth:`CollocationJacobian.factors_weighted_row` keeps them), with its solution
+        for e_N (the tangent the driver solves for next) and its monodromy matrix, from one
+        compiled call."""
         mesh = self.mesh
         N, m, n = mesh.ntst, mesh.ncol, self.n
-        Lc, Dc = mesh.basis
-        wref, prow = self._phase_data()
-        F = np.empty(N * m * n + n + 1)
-        A = np.empty((N, m * n, (m + 1) * n + 2))
+        _, prow = self._phase_data()
         brow = w * t
         R, Pz = periodic_coupling(n)
         try:
-            K.jacobian(y, self.p, self.ip, Lc, Dc, mesh.h, wref, n, F, A)
             # (the cached generic kernel: a kernel with the user's callables that did this
             # too would compile several times longer for a call less)
             fac, S0, SN, Szz, z, mono = factor_border_tangent_periodic(A, n, prow, brow, R,
