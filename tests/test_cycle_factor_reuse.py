@@ -43,12 +43,18 @@ def test_inlined_callables_give_the_same_residual_and_jacobian() -> None:
         assert np.array_equal(a, b)
 
 
-def test_sherman_morrison_chord_converges_to_the_rebordered_point(monkeypatch) -> None:
+def _roessler_equilibria() -> tuple:
+    """The Roessler equilibria of the small-problem benchmark (jit=True) and its settings."""
     P = FunctionProblem(roessler_f, 3, ("a", "b", "c"), [-0.1, 0.2, 5.7], jac=roessler_jac,
                         jac_p=roessler_jac_p, jit=True)
     base = dict(p_min=-0.1, p_max=0.3, ds=0.002, ds_max=0.005, ds_min=1e-7, newton_tol=1e-10)
     eq = continuation(P, roessler_equilibrium(-0.1), P.p0, "a",
                       settings=ContinuationSettings(**base, max_steps=81))
+    return eq, base
+
+
+def test_sherman_morrison_chord_converges_to_the_rebordered_point(monkeypatch) -> None:
+    eq, base = _roessler_equilibria()
     seen = []
     real = palc_module._correct
 
@@ -76,6 +82,37 @@ def test_sherman_morrison_chord_converges_to_the_rebordered_point(monkeypatch) -
     # the same linear systems solved two ways: the points agree to rounding (the corrector's
     # tolerance is 1e-10 in the weighted norm)
     assert np.max(np.abs(y_sm - y_re)) < 1e-12
+
+
+def test_chord_evaluates_the_prediction_residual_itself(monkeypatch) -> None:
+    """The compiled chord iteration given no residual (it evaluates F(y_pred) in the same
+    call) converges to the very point, in the same iterations, as given the residual of
+    :meth:`Discretisation.residual` at the prediction."""
+    eq, base = _roessler_equilibria()
+    seen = []
+    real = palc_module._correct
+
+    def spy(prob, y_pred, y_prev, t_prev, ds, settings, chord=None, **kw):
+        if chord is not None and len(seen) < 3:
+            disc = prob.residual.__self__
+            args = (y_pred, y_prev, t_prev, prob.weights, ds)
+            rest = (settings.newton_tol, 8, None, False, palc_module._CHORD_MAX_RATE,
+                    palc_module._CHORD_ERROR)
+            u = chord._unit_solution
+            a = disc.chord(chord, *args, disc.residual(y_pred), *rest)
+            chord._unit_solution = u
+            b = disc.chord(chord, *args, None, *rest)
+            chord._unit_solution = u
+            seen.append((a, b))
+        return real(prob, y_pred, y_prev, t_prev, ds, settings, chord=chord, **kw)
+
+    monkeypatch.setattr(palc_module, "_correct", spy)
+    continuation(eq.point("H", 1), settings=ContinuationSettings(
+        **base, ntst=20, ncol=4, max_steps=12, max_period=1e4))
+    assert len(seen) == 3
+    for a, b in seen:
+        assert a is not None and b is not None
+        assert np.array_equal(a[0], b[0]) and a[1:3] == b[1:3]
 
 
 def test_factorisation_with_tangent_and_monodromy_is_the_three_calls() -> None:
