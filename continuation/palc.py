@@ -507,10 +507,15 @@ def palc(prob: PALCProblem, y0: np.ndarray, t0: np.ndarray, settings: Continuati
             try:
                 y_new, DF_new, nit, _, exact = _correct(prob, prev.y + ds * prev.t, prev.y,
                                                         prev.t, ds, settings, chord=DF_keep)
-                # reject steps that turn back sharply (jumping onto another branch)
+                # reject steps that turn back sharply (jumping onto another branch), and check
+                # those that turn by more than 30 degrees by two half steps (a jump across a
+                # fold onto another family can turn less than 60)
                 t_new = _tangent(prob, DF_new, prev.t)
-                if _wdot(t_new, w, prev.t) < 0.5 and ds > settings.ds_min * 4:
+                turn = _wdot(t_new, w, prev.t)
+                if turn < 0.5 and ds > settings.ds_min * 4:
                     raise ConvergenceError("tangent turned by more than 60 degrees")
+                if turn < _CHECK_TURN_COS and ds > settings.ds_min * 4:
+                    _check_by_half_steps(prob, prev, ds, y_new, settings)
             except _NUMERICAL as exc:
                 failures += 1
                 ds *= settings.shrink
@@ -594,6 +599,28 @@ def palc(prob: PALCProblem, y0: np.ndarray, t0: np.ndarray, settings: Continuati
         message = (f"reached the step limit max_steps = {settings.max_steps} at "
                    f"{prob.describe(pts[-1].y)}: increase max_steps (or ds_max) to go further")
     return PALCResult(points=pts, events=events, status=status, message=message)
+
+
+#: A step whose tangent turns by more than 30 degrees is checked by two half steps ...
+_CHECK_TURN_COS = math.cos(math.radians(30.0))
+#: ... which must end within this fraction of the step length of its point
+_CHECK_TOL = 0.05
+
+
+def _check_by_half_steps(prob: PALCProblem, prev: PALCPoint, ds: float, y_new: np.ndarray,
+                         settings: ContinuationSettings) -> None:
+    """Raise ConvergenceError where two half steps from prev, the second onto the step's own
+    hyperplane, do not end at the step's point y_new (within ``_CHECK_TOL`` x ds): the step
+    left its branch (jumped onto another family across a fold). A step that passes is kept
+    as it is: the check changes nothing else."""
+    h = 0.5 * ds
+    y_h, DF_h, _, _, _ = _correct(prob, prev.y + h * prev.t, prev.y, prev.t, h, settings)
+    t_h = _tangent(prob, DF_h, prev.t)
+    y_2, _, _, _, _ = _correct(prob, y_h + h * t_h, prev.y, prev.t, ds, settings)
+    gap = _wnorm(y_2 - y_new, prob.weights)
+    if not gap <= _CHECK_TOL * abs(ds):
+        raise ConvergenceError(f"the step left its branch: two half steps end {gap:.3g} from "
+                               f"its point (step {ds:.3g})")
 
 
 def _failed(prob: PALCProblem, pts: list[PALCPoint], exc: BaseException) -> tuple[Status, str]:

@@ -1,4 +1,5 @@
-"""A cycle branch that jumps onto another family in one continuation step (known defect).
+"""A cycle branch that jumped onto another family in one continuation step (a defect, fixed
+by the driver's check of a sharply turning step by two half steps).
 
 mu = 22 deg, Fz = 468750 N - a slice of ``mlg-shimmy diagram --mu 22 --slices 16`` (20 mesh
 intervals, V continued up to 3 x 350 m/s, the slices' largest step 350/40 m/s). Straight
@@ -6,9 +7,11 @@ rolling has Hopf points at about 1.92, 8.83, 229.1 and 614.1 m/s. The branches f
 from 614.1 m/s are one branch seen from its two ends: both pass the torus points at 10.22,
 115.5 and 216.4 m/s. Continued from 8.83 m/s it turns at its fold (LPC) at 8.40 m/s; continued
 down from 614.1 m/s in steps of 8.75 (the largest step) it must reach the same fold and end at
-the Hopf point at 8.83 m/s. Instead its step from V = 9.31 m/s (with 7 of 8 Newton iterations,
-a tangent turned by 55.6 degrees, under the driver's 60-degree bound) lands at V = 1.73 m/s on
-the orbits born at 1.92 m/s and follows them down to the window's end.
+the Hopf point at 8.83 m/s. Its step from V = 9.31 m/s (7 of 8 Newton iterations, a tangent
+turned by 55.6 degrees, under the driver's 60-degree bound) used to land at V = 1.73 m/s on
+the orbits born at 1.92 m/s and follow them down to the window's end. Two half steps from
+9.31 m/s do not end there (``palc._check_by_half_steps``): the step is rejected and retried
+shorter, and the branch turns at its fold.
 
 Two independent continuations are compared (no stored values): the fold and the Hopf end of
 the branch from 614.1 m/s against the fold of the branch from 8.83 m/s and the Hopf point of
@@ -48,10 +51,6 @@ def test_slice_has_the_two_ends_of_one_branch(slice_22) -> None:
         assert len(a) == len(b) == 1 and b[0] == pytest.approx(a[0], rel=1e-6)
 
 
-@pytest.mark.xfail(strict=True, reason="known defect: the step from V = 9.31 m/s jumps past the "
-                   "fold at 8.40 m/s onto the family born at 1.92 m/s (tangent turn 55.6 deg, "
-                   "under the 60-degree bound); no local step test separates it from ordinary "
-                   "steps into folds (docs/cli.md, 'Known defect')")
 def test_branch_from_beyond_the_window_turns_at_its_fold(slice_22) -> None:
     """Continued from 614.1 m/s the branch meets the fold of the branch from 8.83 m/s (within
     1e-4 m/s) and ends at the Hopf point 8.83 m/s (1e-3 m/s); it never goes below the fold."""
