@@ -600,7 +600,8 @@ class Discretisation:
         except Exception as exc:         # noqa: BLE001 - errors inside the compiled callables
             from .errors import ParameterError
             raise ParameterError(f"jit=True: the compiled callables failed in the "
-                                 f"collocation residual: {type(exc).__name__}: {exc}") from None
+                                 f"collocation residual or system: {type(exc).__name__}: "
+                                 f"{exc}") from None
         if status != 1:
             return None
         return y, int(nit), float(upd), self._jacobian_bordered(A_at, t, w)

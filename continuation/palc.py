@@ -277,10 +277,10 @@ def _correct(prob: PALCProblem, y_pred: np.ndarray, y_prev: np.ndarray, t_prev: 
     if max_iter is None:
         max_iter = settings.newton_max_iter
     if prob.residual is not None and chord is not None:
-        # (the residual at y_pred is evaluated by prob.chord itself where it has one)
-        out = _newton_chord(prob, y_pred, y_prev, t_prev, ds, settings,
-                            None if prob.chord is not None else prob.residual(y_pred), chord,
-                            reach, strict, max_iter)
+        # (F = None: the residual at y_pred is evaluated by prob.chord itself, or by
+        # _newton_chord's own loop)
+        out = _newton_chord(prob, y_pred, y_prev, t_prev, ds, settings, None, chord, reach,
+                            strict, max_iter)
         if out is not None:
             return out
     if prob.residual is not None:
