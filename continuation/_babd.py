@@ -624,25 +624,22 @@ def _collocation_into(Dc: np.ndarray, Lc: np.ndarray, h: np.ndarray, T: float, U
     m = Lc.shape[0]
     n = U.shape[1]
     collocation_residual(h, T, U, duc, f, uc, wref, F)
+    # (the blocks, rows and Jacobians indexed in place, no view of them per row: a view
+    # costs two atomic reference counts; 10 % of the pass)
     for j in range(N):
         hT = h[j] * T
-        Cj = C[j]
-        Czj = Cz[j]
         for k in range(m):
             p = j * m + k
-            Jp = J[p]
             for r in range(n):
                 row = k * n + r
-                Crow = Cj[row]
-                Jr = Jp[r]
                 for i in range(m + 1):
                     lc = hT * Lc[k, i]
                     base = off[i]
                     for c in range(n):
-                        Crow[base + c] = -lc * Jr[c]
-                    Crow[base + r] += Dc[k, i]
-                Czj[row, 0] = -h[j] * f[p, r]
-                Czj[row, 1] = -hT * fa[p, r]
+                        C[j, row, base + c] = -lc * J[p, r, c]
+                    C[j, row, base + r] += Dc[k, i]
+                Cz[j, row, 0] = -h[j] * f[p, r]
+                Cz[j, row, 1] = -hT * fa[p, r]
 
 
 @numba.njit(cache=True)

@@ -761,13 +761,16 @@ def _is_unit_last(v: np.ndarray) -> bool:  # pragma: no cover - compiled
 def _reference_derivative(U: np.ndarray, Lc: np.ndarray, Dc: np.ndarray, h: np.ndarray, N: int,
                           m: int, n: int) -> np.ndarray:  # pragma: no cover - compiled
     """du/dtau at the collocation points (N, m, n): ``colloc_interp``'s du/dsigma divided by
-    the interval lengths h."""
-    _, duc = colloc_interp(U, Lc, Dc, N, m, n)
+    the interval lengths h (its sums, node by node from 0.0, without the values u it also
+    computes)."""
     out = np.empty((N, m, n))
     for j in range(N):
         for k in range(m):
             for c in range(n):
-                out[j, k, c] = duc[j * m + k, c] / h[j]
+                sd = 0.0
+                for i in range(m + 1):
+                    sd += Dc[k, i] * U[j * m + i, c]
+                out[j, k, c] = sd / h[j]
     return out
 
 
