@@ -58,8 +58,20 @@ def _householder_qr(A: np.ndarray) -> tuple[np.ndarray, np.ndarray]:  # pragma: 
     """Q R = A (n x n) by Householder reflections, with diag(R) >= 0."""
     n = A.shape[0]
     R = A.copy()
-    Q = np.eye(n)
-    v = np.empty(n)
+    Q = np.empty((n, n))
+    _householder_qr_into(R, Q, np.empty(n))
+    return Q, R
+
+
+@numba.njit(cache=True)
+def _householder_qr_into(R: np.ndarray, Q: np.ndarray,
+                         v: np.ndarray) -> None:  # pragma: no cover - compiled
+    """:func:`_householder_qr` in place: R (n x n, the matrix A on entry) becomes R, Q is
+    overwritten with Q (v: a buffer of n)."""
+    n = R.shape[0]
+    for i in range(n):
+        for c in range(n):
+            Q[i, c] = 1.0 if i == c else 0.0
     for c in range(n - 1):
         s = 0.0
         for i in range(c, n):
@@ -100,19 +112,69 @@ def _householder_qr(A: np.ndarray) -> tuple[np.ndarray, np.ndarray]:  # pragma: 
                 R[c, col] = -R[c, col]
             for row in range(n):
                 Q[row, c] = -Q[row, c]
-    return Q, R
 
 
 @numba.njit(cache=True)
 def _sweep(G: np.ndarray, Q0: np.ndarray) -> tuple[np.ndarray, np.ndarray]:  # pragma: no cover
-    """One sweep G_j Q_j = Q_(j+1) R_j, j = 0 .. N-1: (Q_N, R (N, n, n))."""
+    """One sweep G_j Q_j = Q_(j+1) R_j, j = 0 .. N-1: (Q_N, R (N, n, n)) (the
+    decompositions in place, into the output: no factors allocated per interval; the
+    products by BLAS, as before - near a homoclinic orbit the multipliers the sweeps give
+    move by 1 % under a change of the products' rounding, see docs/engine.md)."""
     N, n = G.shape[0], G.shape[1]
     Rs = np.empty((N, n, n))
     Q = Q0.copy()
+    v = np.empty(n)
     for j in range(N):
-        Q, Rj = _householder_qr(G[j] @ Q)
-        Rs[j] = Rj
+        P = G[j] @ Q
+        for r in range(n):
+            for c in range(n):
+                Rs[j, r, c] = P[r, c]
+        _householder_qr_into(Rs[j], Q, v)
     return Q, Rs
+
+
+@numba.njit(cache=True)
+def _orthogonal_iteration(G: np.ndarray, max_sweeps: int
+                          ) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:  # pragma: no cover
+    """The sweeps of :func:`periodic_multipliers` until its groups are settled: (Z, R
+    factors, the log moduli ell (n,), splits (n - 1,)) of the last sweep."""
+    N, n = G.shape[0], G.shape[1]
+    Q0 = np.eye(n)
+    splits = np.zeros(max(n - 1, 0), dtype=np.bool_)
+    Z = np.eye(n)
+    ell = np.empty(n)
+    Rs = np.empty((N, n, n))
+    for sweep in range(max_sweeps):
+        QN, Rs = _sweep(G, Q0)
+        Z = Q0.T @ QN
+        for i in range(n):                  # log |diag R| summed over the factors
+            s = 0.0
+            for j in range(N):
+                s += math.log(abs(Rs[j, i, i])) if Rs[j, i, i] != 0.0 else -math.inf
+            ell[i] = s
+        # a split after i: the coupling below it under eps x the ratio of the moduli
+        for i in range(n - 1):
+            low = 0.0
+            for r in range(i + 1, n):
+                for c in range(i + 1):
+                    z = abs(Z[r, c])
+                    if math.isnan(z) or math.isnan(low):
+                        low = math.nan
+                    elif z > low:
+                        low = z
+            gap = ell[i + 1] - ell[i]           # log of (lower group / upper group), < 0
+            splits[i] = gap < 0.0 and low <= 100.0 * n * _EPS
+        Q0 = QN
+        # settled when every pair of neighbours is split or of nearly equal modulus (their
+        # split needs more sweeps than it is worth: solved as one block)
+        settled = True
+        for i in range(n - 1):
+            if not (splits[i] or abs(ell[i + 1] - ell[i]) < 0.05 * (sweep + 1)):
+                settled = False
+                break
+        if settled:
+            break
+    return Z, Rs, ell, splits
 
 
 def periodic_multipliers(G: np.ndarray, max_sweeps: int = 60) -> np.ndarray:
@@ -134,24 +196,8 @@ def periodic_multipliers(G: np.ndarray, max_sweeps: int = 60) -> np.ndarray:
     """
     G = np.ascontiguousarray(G, dtype=float)
     N, n = G.shape[0], G.shape[1]
-    Q0 = np.eye(n)
-    splits = np.zeros(n - 1, dtype=bool)
-    for sweep in range(max_sweeps):
-        QN, Rs = _sweep(G, Q0)
-        Z = Q0.T @ QN
-        with np.errstate(divide="ignore"):
-            ell = np.sum(np.log(np.abs(np.diagonal(Rs, axis1=1, axis2=2))), axis=0)
-        # a split after i: the coupling below it under eps x the ratio of the moduli
-        for i in range(n - 1):
-            low = np.max(np.abs(Z[i + 1:, :i + 1]))
-            gap = ell[i + 1] - ell[i]           # log of (lower group / upper group), < 0
-            splits[i] = bool(gap < 0.0 and low <= 100.0 * n * _EPS)
-        Q0 = QN
-        # settled when every pair of neighbours is split or of nearly equal modulus (their
-        # split needs more sweeps than it is worth: solved as one block)
-        if all(splits[i] or abs(ell[i + 1] - ell[i]) < 0.05 * (sweep + 1)
-               for i in range(n - 1)):
-            break
+    # (the sweeps and their split tests in one compiled call)
+    Z, Rs, ell, splits = _orthogonal_iteration(G, int(max_sweeps))
     out = np.empty(n, dtype=complex)
     a = 0
     for b in range(1, n + 1):

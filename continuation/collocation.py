@@ -623,11 +623,14 @@ class Discretisation:
             # too would compile several times longer for a call less)
             fac, S0, SN, Szz, z, mono = factor_border_tangent_periodic(A, n, prow, brow, R,
                                                                        Pz)
-            blocks = blocks_of(fac, S0, SN, Szz)
-        except Exception as exc:         # noqa: BLE001 - errors inside the compiled callables
-            from .errors import ParameterError
-            raise ParameterError(f"jit=True: the compiled callables failed in the collocation "
-                                 f"system: {type(exc).__name__}: {exc}") from None
+        except ArithmeticError as exc:
+            # no user callable runs here (the blocks A were evaluated by the chord's call): a
+            # failure is the factorisation's own, a numerical one the driver retries
+            from .errors import ConvergenceError
+            raise ConvergenceError(f"the factorisation of the collocation system at the "
+                                   f"converged point failed: {type(exc).__name__}: "
+                                   f"{exc}") from None
+        blocks = blocks_of(fac, S0, SN, Szz)
         CJ = CollocationJacobian.arranged(A, prow, n, N, m)
         CJ._blocks = blocks
         CJ._fac = BABDFactors.of_factors(fac, R, Pz)

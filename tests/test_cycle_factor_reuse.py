@@ -136,3 +136,36 @@ def test_factorisation_with_tangent_and_monodromy_is_the_three_calls() -> None:
     # and the solution is the one of the bordered system: [J; brow] x = e_N (the residual of
     # the rows at rounding level; checked on the last row, brow . x = 1)
     assert float(brow @ x) == pytest.approx(1.0, abs=1e-10)
+
+
+def test_a_failed_factorisation_at_the_converged_point_is_numerical(monkeypatch) -> None:
+    """A failure of the generic factorisation after the chord iteration (no user callable
+    runs there) is a numerical failure: the step is retried shorter and the branch goes on;
+    where it persists the branch ends 'failed' with its points and a message naming the
+    factorisation (not the user's callables)."""
+    import continuation.collocation as col
+
+    eq, base = _roessler_equilibria()
+    real = col.factor_border_tangent_periodic
+    state = {"calls": 0, "fail": set(), "fail_from": None}
+
+    def flaky(*args):
+        state["calls"] += 1
+        k = state["calls"]
+        if k in state["fail"] or (state["fail_from"] is not None and k >= state["fail_from"]):
+            raise ZeroDivisionError("division by zero")
+        return real(*args)
+
+    monkeypatch.setattr(col, "factor_border_tangent_periodic", flaky)
+    settings = ContinuationSettings(**base, ntst=20, ncol=4, max_steps=12, max_period=1e4)
+    # twice in a row at the eighth call: the step is retried, the branch has all its points
+    state["fail"] = {8, 9}
+    br = continuation(eq.point("H", 1), settings=settings)
+    assert len(br) == 13 and br.status != "failed"
+    assert state["calls"] > 13
+    # from the eighth call on, always: the branch ends failed and keeps what it computed
+    state.update(calls=0, fail=set(), fail_from=8)
+    br = continuation(eq.point("H", 1), settings=settings)
+    assert br.status == "failed" and 3 <= len(br) < 13
+    assert "factorisation of the collocation system" in br.message
+    assert "callables" not in br.message
