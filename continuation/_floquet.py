@@ -16,8 +16,10 @@ gives M Q_0 = Q_N R_(N-1) ... R_0, an upper-triangular product in the basis Q_0 
 orthogonal Z = Q_0^T Q_N, which tends to a block-diagonal matrix (blocks of multipliers of
 equal modulus) at the rate of the moduli's ratios. The multipliers are then those of the
 diagonal blocks Z_gg (R_(N-1) ... R_0)_gg - for a block of one multiplier the product of the
-R_j's diagonal entries, its modulus summed in logarithms: each to about N eps relative,
-whatever the spread. A split between two groups is accepted once the coupling Z leaves
+R_j's diagonal entries, its modulus summed in logarithms: backward stable (each to about N
+eps relative where the factors determine it well, whatever the spread; where the multipliers
+are ill-conditioned in the factors - next to a homoclinic orbit - their forward error is that
+condition times the rounding). A split between two groups is accepted once the coupling Z leaves
 below it is at rounding level (100 n eps: a backward error of that size in one factor, the
 deflation rule of the periodic QR algorithm).
 
@@ -118,8 +120,9 @@ def _householder_qr_into(R: np.ndarray, Q: np.ndarray,
 def _sweep(G: np.ndarray, Q0: np.ndarray) -> tuple[np.ndarray, np.ndarray]:  # pragma: no cover
     """One sweep G_j Q_j = Q_(j+1) R_j, j = 0 .. N-1: (Q_N, R (N, n, n)) (the
     decompositions in place, into the output: no factors allocated per interval; the
-    products by BLAS, as before - near a homoclinic orbit the multipliers the sweeps give
-    move by 1 % under a change of the products' rounding, see docs/engine.md)."""
+    products by BLAS, as before: next to a homoclinic orbit the multipliers are so
+    ill-conditioned in the factors that a change of the products' rounding moves them far
+    beyond it, see docs/engine.md)."""
     N, n = G.shape[0], G.shape[1]
     Rs = np.empty((N, n, n))
     Q = Q0.copy()
