@@ -19,8 +19,8 @@ diagonal blocks Z_gg (R_(N-1) ... R_0)_gg - for a block of one multiplier the pr
 R_j's diagonal entries, its modulus summed in logarithms: backward stable (each to about N
 eps relative where the factors determine it well, whatever the spread; where the multipliers
 are ill-conditioned in the factors - next to a homoclinic orbit - their forward error is that
-condition times the rounding). A split between two groups is accepted once the coupling Z leaves
-below it is at rounding level (100 n eps: a backward error of that size in one factor, the
+condition times the rounding). A split between two groups is accepted once the coupling Z
+leaves below it is at rounding level (100 n eps: a backward error of that size in one factor, the
 deflation rule of the periodic QR algorithm).
 
 :func:`multiplier_check` is the per-point accuracy measure the branches store: the trivial
@@ -138,7 +138,8 @@ def _sweep(G: np.ndarray, Q0: np.ndarray) -> tuple[np.ndarray, np.ndarray]:  # p
 
 @numba.njit(cache=True)
 def _orthogonal_iteration(G: np.ndarray, max_sweeps: int
-                          ) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:  # pragma: no cover
+                          ) -> tuple[np.ndarray, np.ndarray, np.ndarray,
+                                     np.ndarray]:  # pragma: no cover - compiled
     """The sweeps of :func:`periodic_multipliers` until its groups are settled: (Z, R
     factors, the log moduli ell (n,), splits (n - 1,)) of the last sweep."""
     N, n = G.shape[0], G.shape[1]
@@ -197,6 +198,8 @@ def periodic_multipliers(G: np.ndarray, max_sweeps: int = 60) -> np.ndarray:
     ndarray (n,) complex
         The multipliers (by decreasing modulus; inf where one overflows).
     """
+    if max_sweeps < 1:
+        raise ValueError(f"max_sweeps = {max_sweeps} must be >= 1")
     G = np.ascontiguousarray(G, dtype=float)
     N, n = G.shape[0], G.shape[1]
     # (the sweeps and their split tests in one compiled call)
