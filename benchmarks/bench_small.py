@@ -182,32 +182,47 @@ def auto_runs(name: str, spec: dict, exe: Path) -> dict:
 
 
 # ---------------------------------------------------------------------------- the engine
-def engine_runs(spec: dict, jit: bool = False) -> dict:
-    """The same branches in the engine: CPU time, points and special points of each
-    (``jit``: the callables compiled with numba, ``FunctionProblem(..., jit=True)``)."""
-    P = FunctionProblem(spec["f"], spec["n"], spec["names"], spec["p0"], jac=spec["jac"],
-                        jac_p=spec["jac_p"], jit=jit)
+def engine_problem(spec: dict, jit: bool = False) -> FunctionProblem:
+    """The problem of ``spec`` as a user writes it (``jit``: the callables compiled with
+    numba, ``FunctionProblem(..., jit=True)``)."""
+    return FunctionProblem(spec["f"], spec["n"], spec["names"], spec["p0"], jac=spec["jac"],
+                           jac_p=spec["jac_p"], jit=jit)
+
+
+def engine_settings(spec: dict) -> dict[str, ContinuationSettings]:
+    """The settings of the branches of ``spec`` (``equilibria``, ``cycles``, ``doubled``):
+    AUTO's runs' window, steps, tolerances, mesh and number of points."""
     lo, hi = spec["window"]
     npt = spec["points"]
     base = dict(p_min=lo, p_max=hi, ds=spec["ds"], ds_max=spec["ds_max"], ds_min=1e-7,
                 newton_tol=1e-10)
-    out = {}
-    t0 = time.process_time()
-    eq = continuation(P, spec["x0"](), P.p0, spec["param"],
-                      settings=ContinuationSettings(**base, max_steps=npt["equilibria"] - 1))
-    out["equilibria"] = {"cpu": time.process_time() - t0, "points": len(eq)}
-    h = eq.point("H", 1)
     cyc_set = ContinuationSettings(**base, ntst=spec["ntst"], ncol=4,
                                    max_steps=npt["cycles"] - 1, max_period=1e4)
+    out = {"equilibria": ContinuationSettings(**base, max_steps=npt["equilibria"] - 1),
+           "cycles": cyc_set}
+    if spec["doubled"]:
+        out["doubled"] = cyc_set.replace(max_steps=npt["doubled"] - 1, ntst=spec["ntst"])
+    return out
+
+
+def engine_runs(spec: dict, jit: bool = False) -> dict:
+    """The same branches in the engine: CPU time, points and special points of each
+    (``jit``: the callables compiled with numba, ``FunctionProblem(..., jit=True)``)."""
+    P = engine_problem(spec, jit)
+    sets = engine_settings(spec)
+    out = {}
     t0 = time.process_time()
-    cyc = continuation(h, settings=cyc_set)
+    eq = continuation(P, spec["x0"](), P.p0, spec["param"], settings=sets["equilibria"])
+    out["equilibria"] = {"cpu": time.process_time() - t0, "points": len(eq)}
+    h = eq.point("H", 1)
+    t0 = time.process_time()
+    cyc = continuation(h, settings=sets["cycles"])
     out["cycles"] = {"cpu": time.process_time() - t0, "points": len(cyc),
                      "special": [[s.type, s.param, getattr(s, "period", math.nan)]
                                  for s in cyc.special_points if s.type != "EP"]}
-    if spec["doubled"]:
+    if "doubled" in sets:
         t0 = time.process_time()
-        dbl = continuation(cyc.point("PD", 1), settings=cyc_set.replace(
-            max_steps=npt["doubled"] - 1, ntst=spec["ntst"]))
+        dbl = continuation(cyc.point("PD", 1), settings=sets["doubled"])
         out["doubled"] = {"cpu": time.process_time() - t0, "points": len(dbl)}
     return out
 

@@ -37,7 +37,7 @@ import bench_small  # noqa: E402
 from _common import run_main, write_results  # noqa: E402
 
 import continuation as C  # noqa: E402
-from continuation import ContinuationSettings, FunctionProblem, continuation  # noqa: E402
+from continuation import continuation  # noqa: E402
 
 _PALC = ("_correct", "_tangent", "_make_point", "_detect", "_accepted")
 _DISC = ("chord", "_jacobian_bordered", "residual_jacobian", "remesh", "adapted_mesh",
@@ -105,24 +105,22 @@ def _instrument(kernels: _Timers, stages: _Timers) -> None:
 
 
 def _branch(spec: dict):
-    P = FunctionProblem(spec["f"], spec["n"], spec["names"], spec["p0"], jac=spec["jac"],
-                        jac_p=spec["jac_p"], jit=True)
-    lo, hi = spec["window"]
-    base = dict(p_min=lo, p_max=hi, ds=spec["ds"], ds_max=spec["ds_max"], ds_min=1e-7,
-                newton_tol=1e-10)
-    eq = continuation(P, spec["x0"](), P.p0, spec["param"], settings=ContinuationSettings(
-        **base, max_steps=spec["points"]["equilibria"] - 1))
-    cs = ContinuationSettings(**base, ntst=spec["ntst"], ncol=4,
-                              max_steps=spec["points"]["cycles"] - 1, max_period=1e4)
+    """A call that continues the cycles of ``spec`` from its Hopf point (``jit=True``; the
+    equilibria continued once, here)."""
+    P = bench_small.engine_problem(spec, jit=True)
+    sets = bench_small.engine_settings(spec)
+    eq = continuation(P, spec["x0"](), P.p0, spec["param"], settings=sets["equilibria"])
     h = eq.point("H", 1)
-    return lambda: continuation(h, settings=cs)
+    return lambda: continuation(h, settings=sets["cycles"])
 
 
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.split("\n")[0])
     ap.add_argument("--problem", default="roessler", choices=sorted(bench_small.PROBLEMS))
-    ap.add_argument("--repeat", type=int, default=3)
+    ap.add_argument("--repeat", type=int, default=3, help="runs timed (>= 1; the best kept)")
     a = ap.parse_args()
+    if a.repeat < 1:
+        ap.error(f"--repeat {a.repeat}: must be >= 1")
     run = _branch(bench_small.PROBLEMS[a.problem])
     run()                                           # compilation
     plain = []

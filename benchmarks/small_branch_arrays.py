@@ -11,10 +11,13 @@ Usage::
     python benchmarks/small_branch_arrays.py compare DIR_A DIR_B
 
 ``compare`` prints every array that differs (with its largest relative difference, for
-floating-point arrays) and the count; the saved files' checksums are left out (they differ
-wherever an array does). To dump another commit's engine, run the script from a worktree of
+floating-point arrays) and the count, and exits 1 where any differs (0 where none; 2 with one
+line for a missing directory, an empty one or an unreadable file); the saved files'
+checksums are left out (they differ wherever an array does). To dump another commit's engine, run the script from a worktree of
 it (``git worktree add /tmp/base <commit>``; ``PYTHONPATH=/tmp/base python
-benchmarks/small_branch_arrays.py dump /tmp/a``).
+benchmarks/small_branch_arrays.py dump /tmp/a``). Ctrl-C ends a dump with one line and exit
+code 130, keeping the branches saved before it (each file is a complete branch: the one the
+interrupt cut short is not saved).
 """
 
 from __future__ import annotations
@@ -29,30 +32,32 @@ import numpy as np
 sys.path.insert(0, str(Path(__file__).resolve().parent))
 import bench_small  # noqa: E402
 
-from continuation import ContinuationSettings, FunctionProblem, continuation  # noqa: E402
+from _common import run_main  # noqa: E402
+
+from continuation import continuation  # noqa: E402
 
 
 def dump(out: Path) -> None:
+    from continuation import interrupt
+
+    def save(branch, name: str) -> None:
+        # (never a branch cut short by Ctrl-C: the engine returns it as a partial result)
+        interrupt.check()
+        branch.save(out / name)
+
     out.mkdir(parents=True, exist_ok=True)
     for name, spec in bench_small.PROBLEMS.items():
+        sets = bench_small.engine_settings(spec)
         for jit in (True, False):
-            P = FunctionProblem(spec["f"], spec["n"], spec["names"], spec["p0"],
-                                jac=spec["jac"], jac_p=spec["jac_p"], jit=jit)
-            lo, hi = spec["window"]
-            npt = spec["points"]
-            base = dict(p_min=lo, p_max=hi, ds=spec["ds"], ds_max=spec["ds_max"],
-                        ds_min=1e-7, newton_tol=1e-10)
-            eq = continuation(P, spec["x0"](), P.p0, spec["param"], settings=(
-                ContinuationSettings(**base, max_steps=npt["equilibria"] - 1)))
-            eq.save(out / f"{name}_equilibria_jit{jit}.npz")
-            cs = ContinuationSettings(**base, ntst=spec["ntst"], ncol=4,
-                                      max_steps=npt["cycles"] - 1, max_period=1e4)
-            cyc = continuation(eq.point("H", 1), settings=cs)
-            cyc.save(out / f"{name}_cycles_jit{jit}.npz")
-            if spec["doubled"]:
-                dbl = continuation(cyc.point("PD", 1),
-                                   settings=cs.replace(max_steps=npt["doubled"] - 1))
-                dbl.save(out / f"{name}_doubled_jit{jit}.npz")
+            P = bench_small.engine_problem(spec, jit)
+            eq = continuation(P, spec["x0"](), P.p0, spec["param"],
+                              settings=sets["equilibria"])
+            save(eq, f"{name}_equilibria_jit{jit}.npz")
+            cyc = continuation(eq.point("H", 1), settings=sets["cycles"])
+            save(cyc, f"{name}_cycles_jit{jit}.npz")
+            if "doubled" in sets:
+                dbl = continuation(cyc.point("PD", 1), settings=sets["doubled"])
+                save(dbl, f"{name}_doubled_jit{jit}.npz")
     print(f"wrote the branches to {out}")
 
 
@@ -65,15 +70,35 @@ def _without_checksums(meta: object) -> object:
     return meta
 
 
+def _fail(msg: str) -> None:
+    """One line on stderr, exit code 2 (a bad argument, not a difference)."""
+    print(f"error: {msg}", file=sys.stderr)
+    raise SystemExit(2)
+
+
+def _load(path: Path):
+    try:
+        return np.load(path, allow_pickle=False)
+    except (OSError, ValueError) as exc:
+        _fail(f"{path} is not a readable .npz file ({type(exc).__name__})")
+
+
 def compare(a: Path, b: Path) -> int:
+    """Print every array of the dump ``a`` that differs in ``b``; returns their count."""
+    for d in (a, b):
+        if not d.is_dir():
+            _fail(f"{d} is not a directory (a dump of this script)")
+    files = sorted(a.glob("*.npz"))
+    if not files:
+        _fail(f"{a} holds no .npz files (a dump of this script)")
     count = differ = 0
-    for fa in sorted(a.glob("*.npz")):
+    for fa in files:
         fb = b / fa.name
         if not fb.exists():
             print(f"{fa.name}: missing in {b}")
             differ += 1
             continue
-        za, zb = np.load(fa, allow_pickle=False), np.load(fb, allow_pickle=False)
+        za, zb = _load(fa), _load(fb)
         for key in za.files:
             count += 1
             va, vb = za[key], zb[key] if key in zb.files else None
@@ -117,4 +142,4 @@ def main() -> None:
 
 
 if __name__ == "__main__":
-    main()
+    run_main(main)

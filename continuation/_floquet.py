@@ -128,10 +128,7 @@ def _sweep(G: np.ndarray, Q0: np.ndarray) -> tuple[np.ndarray, np.ndarray]:  # p
     Q = Q0.copy()
     v = np.empty(n)
     for j in range(N):
-        P = G[j] @ Q
-        for r in range(n):
-            for c in range(n):
-                Rs[j, r, c] = P[r, c]
+        Rs[j] = G[j] @ Q
         _householder_qr_into(Rs[j], Q, v)
     return Q, Rs
 
@@ -197,6 +194,11 @@ def periodic_multipliers(G: np.ndarray, max_sweeps: int = 60) -> np.ndarray:
     -------
     ndarray (n,) complex
         The multipliers (by decreasing modulus; inf where one overflows).
+
+    Raises
+    ------
+    ValueError
+        ``max_sweeps`` below 1.
     """
     if max_sweeps < 1:
         raise ValueError(f"max_sweeps = {max_sweeps} must be >= 1")
